@@ -1,0 +1,67 @@
+"""The ``evoscape`` command: one thin subcommand per stage, one error handler."""
+
+from __future__ import annotations
+
+import importlib
+import sys
+from typing import Any
+
+import click
+
+from .. import __version__
+from ..errors import EvoscapeError
+
+
+class EvoscapeGroup(click.Group):
+    """Maps the library's errors to DESIGN.md's exit codes and one-line messages."""
+
+    def invoke(self, ctx: click.Context) -> Any:
+        try:
+            return super().invoke(ctx)
+        except EvoscapeError as exc:
+            if ctx.meta.get("evoscape.debug"):
+                raise
+            for line in str(exc).splitlines():
+                click.echo(f"evoscape: error: {line}", err=True)
+            ctx.exit(exc.exit_code)
+        except KeyboardInterrupt:
+            click.echo("evoscape: interrupted", err=True)
+            ctx.exit(130)
+
+
+@click.group(cls=EvoscapeGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="evoscape")
+@click.option("--debug", is_flag=True, help="Show a traceback on errors.")
+@click.pass_context
+def cli(ctx: click.Context, debug: bool) -> None:
+    """Evolve POV-Ray fractal landscapes with a genetic algorithm.
+
+    A run folder holds genomes/ (one XML file per landscape, one folder per
+    generation) and renders/ (their pictures). Rank pictures by renaming or
+    tagging them, or let a measure rank them, and breed the next generation.
+    """
+    ctx.meta["evoscape.debug"] = debug
+
+
+#: Modules of pipeline.cli whose COMMANDS list joins the group (one per stage family).
+COMMAND_MODULES = (
+    "genomes",
+)
+
+
+def _register() -> None:
+    for name in COMMAND_MODULES:
+        module = importlib.import_module(f"{__name__}.{name}")
+        for command in module.COMMANDS:
+            cli.add_command(command)
+
+
+_register()
+
+
+def main() -> None:
+    cli(prog_name="evoscape")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,119 @@
+"""The one owner of the folder layout: generation numbers, ids and file names.
+
+A run folder (``--root``, default the current folder) holds::
+
+    genomes/run.toml              the run's settings (profile, seed, population)
+    genomes/gen-NNNN/<id>.xml     one genome per file
+    renders/gen-NNNN/<id>.png     its picture (and .pov scene, .log, key)
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+from .errors import GenomeError, LayoutError
+
+PACKAGE_DIR = Path(__file__).resolve().parent
+PROJECT_DIR = PACKAGE_DIR.parent
+SHIPPED_PROFILES = PROJECT_DIR / "genomes" / "profiles"
+TEMPLATES_DIR = PROJECT_DIR / "templates"
+
+ID_PATTERN = re.compile(r"g(?P<generation>[0-9]{4})-(?P<index>[0-9]{2,})")
+GENERATION_PATTERN = re.compile(r"gen-(?P<generation>[0-9]{4})")
+GENOME_SUFFIX = ".xml"
+MAX_GENERATION = 9999
+
+
+def genome_id(generation: int, index: int) -> str:
+    """The id of the ``index``-th genome of a generation, e.g. ``g0003-07``."""
+    if not 0 <= generation <= MAX_GENERATION or index < 0:
+        raise ValueError(f"no id for generation {generation}, index {index}")
+    return f"g{generation:04d}-{index:02d}"
+
+
+def parse_genome_id(text: str) -> tuple[int, int]:
+    """(generation, index) of an id; GenomeError when it is not an id."""
+    match = ID_PATTERN.fullmatch(text)
+    if match is None:
+        raise GenomeError(f"{text!r} is not a genome id (like g0003-07)")
+    return int(match["generation"]), int(match["index"])
+
+
+def is_genome_id(text: str) -> bool:
+    return ID_PATTERN.fullmatch(text) is not None
+
+
+def generation_name(generation: int) -> str:
+    return f"gen-{generation:04d}"
+
+
+def parse_generation(text: str) -> int:
+    """A generation number from ``3``, ``0003`` or ``gen-0003``."""
+    match = GENERATION_PATTERN.fullmatch(text)
+    digits = match["generation"] if match else text
+    if not digits.isdigit() or int(digits) > MAX_GENERATION:
+        raise LayoutError(f"{text!r} is not a generation (a number, or gen-NNNN)")
+    return int(digits)
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Paths of one run folder."""
+
+    root: Path
+
+    @property
+    def genomes_dir(self) -> Path:
+        return self.root / "genomes"
+
+    @property
+    def renders_dir(self) -> Path:
+        return self.root / "renders"
+
+    @property
+    def settings_file(self) -> Path:
+        return self.genomes_dir / "run.toml"
+
+    def generation_dir(self, generation: int) -> Path:
+        return self.genomes_dir / generation_name(generation)
+
+    def render_dir(self, generation: int) -> Path:
+        return self.renders_dir / generation_name(generation)
+
+    def genome_file(self, gid: str) -> Path:
+        generation, _ = parse_genome_id(gid)
+        return self.generation_dir(generation) / f"{gid}{GENOME_SUFFIX}"
+
+    def render_file(self, gid: str, suffix: str) -> Path:
+        """A per-genome render artefact: ``.pov``, ``.png``, ``.log``, ``.key``."""
+        generation, _ = parse_genome_id(gid)
+        return self.render_dir(generation) / f"{gid}{suffix}"
+
+    def generations(self) -> list[int]:
+        """Generation numbers that have a genome folder, ascending."""
+        if not self.genomes_dir.is_dir():
+            return []
+        found = []
+        for child in self.genomes_dir.iterdir():
+            match = GENERATION_PATTERN.fullmatch(child.name)
+            if match and child.is_dir():
+                found.append(int(match["generation"]))
+        return sorted(found)
+
+    def latest_generation(self) -> int:
+        found = self.generations()
+        if not found:
+            raise LayoutError(f"no generation yet (run `evoscape init` first)", self.genomes_dir)
+        return found[-1]
+
+    def resolve_generation(self, text: str | None) -> int:
+        """The generation a command names, or the latest one."""
+        return self.latest_generation() if text is None else parse_generation(text)
+
+    def genome_files(self, generation: int) -> list[Path]:
+        folder = self.generation_dir(generation)
+        if not folder.is_dir():
+            raise LayoutError(f"generation {generation} does not exist", folder)
+        return sorted(folder.glob(f"*{GENOME_SUFFIX}"))
