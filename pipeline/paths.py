@@ -23,6 +23,8 @@ TEMPLATES_DIR = PROJECT_DIR / "templates"
 ID_PATTERN = re.compile(r"g(?P<generation>[0-9]{4})-(?P<index>[0-9]{2,})")
 GENERATION_PATTERN = re.compile(r"gen-(?P<generation>[0-9]{4})")
 GENOME_SUFFIX = ".xml"
+#: A picture renamed by a user to rank it: ``1-g0003-07.png``, ``2_g0003-01.png``, ``3.g0003-11.png``.
+RANKED_PICTURE = re.compile(r"(?P<rank>[0-9]+)[-_.](?P<id>.+)\.png")
 MAX_GENERATION = 9999
 
 
@@ -43,6 +45,14 @@ def parse_genome_id(text: str) -> tuple[int, int]:
 
 def is_genome_id(text: str) -> bool:
     return ID_PATTERN.fullmatch(text) is not None
+
+
+def parse_ranked_picture(name: str) -> tuple[int, str] | None:
+    """(rank, id text) of a rank-prefixed picture name, or None if it has no prefix."""
+    match = RANKED_PICTURE.fullmatch(name)
+    if match is None or is_genome_id(name[:-4]):
+        return None
+    return int(match["rank"]), match["id"]
 
 
 def generation_name(generation: int) -> str:
@@ -90,6 +100,21 @@ class Layout:
         """A per-genome render artefact: ``.pov``, ``.png``, ``.log``, ``.key``."""
         generation, _ = parse_genome_id(gid)
         return self.render_dir(generation) / f"{gid}{suffix}"
+
+    def scores_file(self, generation: int) -> Path:
+        return self.render_dir(generation) / "scores.tsv"
+
+    def ranking_file(self, generation: int) -> Path:
+        """The user's plain-text ranking: ids best first."""
+        return self.render_dir(generation) / "ranking.txt"
+
+    def decision_file(self, generation: int) -> Path:
+        """The effective ranking a generation was bred from, and who decided it."""
+        return self.render_dir(generation) / "ranking.tsv"
+
+    @property
+    def report_dir(self) -> Path:
+        return self.renders_dir / "report"
 
     def generations(self) -> list[int]:
         """Generation numbers that have a genome folder, ascending."""
