@@ -38,7 +38,8 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install -q -e '.[test]'
 	@touch $@
 
-test: setup  ## Run the whole test suite
+test: setup  ## Type-check and run the whole test suite
+	$(BIN)/mypy --no-error-summary
 	$(BIN)/python -m pytest -q
 
 demo: setup  ## The main job: a small real run, in runs/demo

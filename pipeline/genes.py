@@ -77,14 +77,15 @@ def encode_gene(value: float, spec: GeneSpec) -> int:
 
 
 def format_value(value: float) -> str:
-    """The text form of a decoded value in files: short and stable."""
-    text = f"{value:.6g}"
-    return "0" if text == "-0" else text
+    """The text form of a value in files: exact (shortest round-trip), stable."""
+    if value == int(value) and abs(value) < 1e15:
+        return str(int(value))
+    return repr(value)
 
 
 def values_agree(value: float, code: int, spec: GeneSpec) -> bool:
     """Whether a written value is the decoding of its code (to 1% of a step)."""
     expected = decode_gene(code, spec)
     tolerance = 0.01 * spec.step if not spec.static else 0.0
-    tolerance = max(tolerance, 1e-6 * max(1.0, abs(expected)))
+    tolerance = max(tolerance, 1e-12 * max(1.0, abs(expected)))
     return abs(value - expected) <= tolerance

@@ -32,7 +32,9 @@ def init(profile: str, population: int, seed: int | None, force: bool, root: Pat
 def show(genome: Path) -> None:
     """Print a genome's genes: name, code, value and range."""
     from ..genome_xml import read_genome
-    from ..genes import format_value
+
+    def format_value(v: float) -> str:
+        return f"{v:.6g}"
 
     g = read_genome(genome)
     click.echo(f"{g.id}  generation {g.generation}  profile {g.profile}  origin {g.origin.kind}"

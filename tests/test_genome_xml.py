@@ -1,0 +1,98 @@
+"""Genome files: canonical writing, round trips, and every refused input."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from pipeline.errors import GenomeError
+from pipeline.genome import Genome, Operation, Origin
+from pipeline.genome_xml import genome_to_xml, parse_genome, read_genome
+from pipeline.profile import load_profile
+
+PROFILES = {name: load_profile(name) for name in ("experiment1", "experiment2")}
+
+
+@st.composite
+def genomes(draw: st.DrawFn) -> Genome:
+    profile = PROFILES[draw(st.sampled_from(sorted(PROFILES)))]
+    generation = draw(st.integers(0, 9999))
+    index = draw(st.integers(0, 999))
+    codes = tuple(0 if s.static else draw(st.integers(0, 255)) for s in profile.specs)
+    kind = draw(st.sampled_from(["random", "bred", "elite"]))
+    parents = tuple(f"g{max(generation - 1, 0):04d}-{draw(st.integers(0, 99)):02d}"
+                    for _ in range(2 if kind == "bred" else 0))
+    ops = (Operation("crossover", (("kind", "per-gene"), ("cuts", "1,2,3"))),) if kind == "bred" else ()
+    origin = Origin(kind, draw(st.none() | st.integers(0, 2**32)), parents, ops)
+    return Genome(f"g{generation:04d}-{index:02d}", generation, profile.name, profile.specs, codes, origin)
+
+
+@settings(max_examples=150)
+@given(genomes())
+def test_write_read_write_is_byte_identical(genome: Genome) -> None:
+    data = genome_to_xml(genome)
+    again = parse_genome(data, Path(f"{genome.id}.xml"))
+    assert again == genome
+    assert genome_to_xml(again) == data
+
+
+def good_file(run_root: Path) -> Path:
+    return run_root / "genomes" / "gen-0000" / "g0000-03.xml"
+
+
+def test_reads_what_init_wrote(run_root: Path) -> None:
+    genome = read_genome(good_file(run_root))
+    assert genome.id == "g0000-03" and genome.profile == "experiment1"
+    assert genome.origin == Origin("random", seed=7)
+
+
+def test_hand_edited_genome_whose_code_and_value_agree(run_root: Path, tmp_path: Path) -> None:
+    text = good_file(run_root).read_text()
+    edited = text.replace('name="sun_elevation" code="68" value="24"', 'name="sun_elevation" code="85" value="30"')
+    assert edited != text
+    path = tmp_path / "g0000-03.xml"
+    path.write_text(edited)
+    assert read_genome(path).code("sun_elevation") == 85
+
+
+GENE = 'name="sun_elevation" code="68" value="24" min="0" max="90"'
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda t: t.replace("</genome>", ""), "malformed XML"),
+    (lambda t: t.replace("<genome ", '<!DOCTYPE genome [<!ENTITY x "y">]>\n<genome '), "refused"),
+    (lambda t: t.replace("<genome ", '<!DOCTYPE genome SYSTEM "file:///etc/passwd">\n<genome '), "refused"),
+    (lambda t: t.replace('version="1"', 'version="2"'), "version 2 is newer"),
+    (lambda t: t.replace('version="1"', 'version="0"'), "version 0 is unknown"),
+    (lambda t: t.replace('version="1"', 'version="one"'), "version must be an integer"),
+    (lambda t: t.replace(f"<gene {GENE} />", ""), "missing gene(s): sun_elevation"),
+    (lambda t: t.replace(f"<gene {GENE} />", f"<gene {GENE} /><gene {GENE} />"), "appears twice"),
+    (lambda t: t.replace('name="sun_elevation"', 'name="moon_phase"'), "unknown gene 'moon_phase'"),
+    (lambda t: t.replace('code="68" value="24"', 'code="256" value="24"'), "outside 0..255"),
+    (lambda t: t.replace('code="68" value="24"', 'code="-1" value="24"'), "outside 0..255"),
+    (lambda t: t.replace('code="68" value="24"', 'code="6.5" value="24"'), "must be an integer"),
+    (lambda t: t.replace('code="68" value="24"', 'code="68" value="25"'), "disagrees with code 68"),
+    (lambda t: t.replace('id="g0000-03"', 'id="g0000-04"'), "does not match the file name"),
+    (lambda t: t.replace('id="g0000-03"', 'id="../etc"'), "does not match g<4 digits>"),
+    (lambda t: t.replace('generation="0"', 'generation="5"'), "disagrees with id"),
+])
+def test_bad_genome_is_refused(run_root: Path, tmp_path: Path, edit, message: str) -> None:  # type: ignore[no-untyped-def]
+    text = good_file(run_root).read_text()
+    bad = edit(text)
+    assert bad != text
+    path = tmp_path / "g0000-03.xml"
+    path.write_text(bad)
+    with pytest.raises(GenomeError) as info:
+        read_genome(path)
+    assert message in str(info.value)
+    assert str(info.value).startswith(str(path)) and "\n" not in str(info.value)
+
+
+def test_billion_laughs_is_refused(tmp_path: Path) -> None:
+    path = tmp_path / "g0000-00.xml"
+    path.write_text('<?xml version="1.0"?><!DOCTYPE lolz [<!ENTITY lol "lol">'
+                    '<!ENTITY lol2 "&lol;&lol;&lol;">]><genome>&lol2;</genome>')
+    with pytest.raises(GenomeError, match="refused"):
+        read_genome(path)
