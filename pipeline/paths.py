@@ -23,6 +23,7 @@ TEMPLATES_DIR = PROJECT_DIR / "templates"
 ID_PATTERN = re.compile(r"g(?P<generation>[0-9]{4})-(?P<index>[0-9]{2,})")
 GENERATION_PATTERN = re.compile(r"gen-(?P<generation>[0-9]{4})")
 GENOME_SUFFIX = ".xml"
+PICTURE_SUFFIX = ".png"
 #: A picture renamed by a user to rank it: ``1-g0003-07.png``, ``2_g0003-01.png``, ``3.g0003-11.png``.
 RANKED_PICTURE = re.compile(r"(?P<rank>[0-9]+)[-_.](?P<id>.+)\.png")
 MAX_GENERATION = 9999
@@ -107,6 +108,17 @@ class Layout:
     def ranking_file(self, generation: int) -> Path:
         """The user's plain-text ranking: ids best first."""
         return self.render_dir(generation) / "ranking.txt"
+
+    def picture_files(self, generation: int) -> list[Path]:
+        """Every picture in a generation's render folder, renamed or not (none if no folder)."""
+        folder = self.render_dir(generation)
+        if not folder.is_dir():
+            return []
+        return sorted(p for p in folder.glob(f"*{PICTURE_SUFFIX}") if p.is_file())
+
+    def genome_ids(self, generation: int) -> list[str]:
+        """The ids of a generation's genome files, sorted (other .xml names are not genomes)."""
+        return [p.stem for p in self.genome_files(generation) if is_genome_id(p.stem)]
 
     def decision_file(self, generation: int) -> Path:
         """The effective ranking a generation was bred from, and who decided it."""

@@ -1,0 +1,63 @@
+"""Shared set-up of the evolution tests: small runs and placeholder pictures in tmp_path."""
+
+from __future__ import annotations
+
+import errno
+import os
+from pathlib import Path
+
+import pytest
+
+from pipeline.paths import Layout
+from pipeline.run import init_run
+
+TAGS = "user.xdg.tags"
+RATING = "user.baloo.rating"
+
+
+def make_run(root: Path, population: int = 8, profile: str = "experiment1", seed: int = 1) -> Layout:
+    """A run folder with a random generation 0."""
+    layout, _, _ = init_run(root, profile, population, seed)
+    return layout
+
+
+def place_pictures(layout: Layout, generation: int = 0) -> dict[str, Path]:
+    """A placeholder picture per genome (ranking reads only names and xattrs)."""
+    folder = layout.render_dir(generation)
+    folder.mkdir(parents=True, exist_ok=True)
+    pictures = {}
+    for gid in layout.genome_ids(generation):
+        path = folder / f"{gid}.png"
+        path.write_bytes(b"\x89PNG placeholder")
+        pictures[gid] = path
+    return pictures
+
+
+def rename(picture: Path, prefix: str) -> Path:
+    """Rank a picture the way a user does in a file manager: rename it."""
+    target = picture.with_name(prefix + picture.name)
+    picture.rename(target)
+    return target
+
+
+def set_xattr(path: Path, name: str, value: str) -> None:
+    """Set an extended attribute, skipping the test where the filesystem has none."""
+    if not hasattr(os, "setxattr"):
+        pytest.skip("this platform has no extended attributes (os.setxattr)")
+    try:
+        os.setxattr(path, name, value.encode("utf-8"))
+    except OSError as exc:
+        if exc.errno in (errno.ENOTSUP, errno.EOPNOTSUPP, errno.EPERM):
+            reason = f"the filesystem of {path.parent} has no user extended attributes ({exc.strerror})"
+            print(reason)
+            pytest.skip(reason)
+        raise
+
+
+def write_scores(layout: Layout, generation: int, scores: dict[str, float], measure: str = "gcf") -> Path:
+    """A scores.tsv like the score stage's: id, the measures, total."""
+    path = layout.scores_file(generation)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    rows = [f"id\t{measure}\ttotal\tmeasure"] + [f"{gid}\t{v}\t{v}\t{measure}" for gid, v in scores.items()]
+    path.write_text("\n".join(rows) + "\n", encoding="utf-8")
+    return path
