@@ -23,6 +23,7 @@ TEMPLATES_DIR = PROJECT_DIR / "templates"
 ID_PATTERN = re.compile(r"g(?P<generation>[0-9]{4})-(?P<index>[0-9]{2,})")
 GENERATION_PATTERN = re.compile(r"gen-(?P<generation>[0-9]{4})")
 GENOME_SUFFIX = ".xml"
+PICTURE_SUFFIX = ".png"
 #: A picture renamed by a user to rank it: ``1-g0003-07.png``, ``2_g0003-01.png``, ``3.g0003-11.png``.
 RANKED_PICTURE = re.compile(r"(?P<rank>[0-9]+)[-_.](?P<id>.+)\.png")
 MAX_GENERATION = 9999
@@ -104,6 +105,10 @@ class Layout:
     def scores_file(self, generation: int) -> Path:
         return self.render_dir(generation) / "scores.tsv"
 
+    def scores_cache_file(self, generation: int) -> Path:
+        """Raw measure values by picture content hash, so unchanged pictures are not re-measured."""
+        return self.render_dir(generation) / ".scores-cache.json"
+
     def ranking_file(self, generation: int) -> Path:
         """The user's plain-text ranking: ids best first."""
         return self.render_dir(generation) / "ranking.txt"
@@ -136,6 +141,30 @@ class Layout:
     def resolve_generation(self, text: str | None) -> int:
         """The generation a command names, or the latest one."""
         return self.latest_generation() if text is None else parse_generation(text)
+
+    def picture_files(self, generation: int) -> dict[str, Path]:
+        """Genome id → its picture in renders/gen-N/, under ``<id>.png`` or a rank-prefixed name.
+
+        The plain name wins when both exist; two rank-prefixed names of one id
+        are an error (the ranking stage reports the conflict in full).
+        """
+        folder = self.render_dir(generation)
+        plain: dict[str, Path] = {}
+        renamed: dict[str, list[Path]] = {}
+        if folder.is_dir():
+            for child in sorted(folder.glob(f"*{PICTURE_SUFFIX}")):
+                if is_genome_id(child.stem):
+                    plain[child.stem] = child
+                elif (ranked := parse_ranked_picture(child.name)) is not None:
+                    renamed.setdefault(ranked[1], []).append(child)
+        for gid, paths in renamed.items():
+            if gid in plain:
+                continue
+            if len(paths) > 1:
+                raise LayoutError(f"several pictures of {gid}: {', '.join(p.name for p in paths)}",
+                                  folder)
+            plain[gid] = paths[0]
+        return plain
 
     def genome_files(self, generation: int) -> list[Path]:
         folder = self.generation_dir(generation)

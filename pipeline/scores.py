@@ -1,0 +1,294 @@
+"""Scores of a generation's pictures: ``renders/gen-N/scores.tsv`` (``evoscape score``).
+
+Every picture is measured by every registered measure; the chosen measure
+gives the total and the rank. Raw values are cached by the picture's content
+hash (``renders/gen-N/.scores-cache.json``), so a re-run measures only pictures
+that changed and rewrites nothing when nothing changed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+from . import atomic
+from .errors import EvoscapeError, GenomeError, LayoutError, MultipleErrors
+from .imageio import read_grey8
+from .measures import COMBINATIONS, MEASURES, TIED_SCORE, combine, components, normalise, ranks
+from .paths import PICTURE_SUFFIX, Layout, generation_name, is_genome_id
+
+FORMAT_VERSION = 1
+CACHE_VERSION = 1
+NORMALISED_SUFFIX = "_norm"
+MEASURE_LINE = "# measure:"
+#: Below this many pictures to measure, threads cost more than they save (bench/measures.py:
+#: at 320×240 on 2 cores, 4 pictures take 21 ms serial or 22 in threads, 8 take 42 or 32).
+PARALLEL_MIN_PICTURES = 8
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True, eq=False)
+class ScoreTable:
+    """The scores of one generation: raw and normalised values, total and rank per id.
+
+    Arrays are aligned with ``ids`` (ascending). ``computed`` names the ids whose
+    pictures were measured by the call that made the table (not taken from the cache).
+    """
+
+    generation: int
+    measure: str
+    ids: tuple[str, ...]
+    raw: Mapping[str, FloatArray]
+    normalised: Mapping[str, FloatArray]
+    total: FloatArray
+    rank: npt.NDArray[np.int64]
+    computed: tuple[str, ...] = ()
+
+    def index(self, gid: str) -> int:
+        try:
+            return self.ids.index(gid)
+        except ValueError:
+            raise KeyError(f"{gid} has no score in generation {self.generation}") from None
+
+    def raw_of(self, gid: str, name: str) -> float:
+        """The raw value of one per-image measure for one genome."""
+        return float(self.raw[name][self.index(gid)])
+
+    def normalised_of(self, gid: str, name: str) -> float:
+        return float(self.normalised[name][self.index(gid)])
+
+    def total_of(self, gid: str) -> float:
+        return float(self.total[self.index(gid)])
+
+    def rank_of(self, gid: str) -> int:
+        return int(self.rank[self.index(gid)])
+
+    def ranked_ids(self) -> list[str]:
+        """Ids best first."""
+        return [self.ids[i] for i in np.argsort(self.rank, kind="stable")]
+
+
+def build_table(generation: int, measure: str, ids: Sequence[str],
+                raw: Mapping[str, npt.ArrayLike], computed: Sequence[str] = ()) -> ScoreTable:
+    """A score table from raw values aligned with ``ids`` (any order; stored ascending)."""
+    components(measure)  # an unknown measure fails here, before anything is computed
+    order = sorted(range(len(ids)), key=lambda i: ids[i])
+    sorted_ids = tuple(ids[i] for i in order)
+    raw_sorted = {name: np.asarray(values, dtype=np.float64)[order] for name, values in raw.items()}
+    normalised = {name: normalise(values) for name, values in raw_sorted.items()}
+    total = combine(raw_sorted, measure)
+    return ScoreTable(generation, measure, sorted_ids, raw_sorted, normalised, total,
+                      ranks(total, sorted_ids), tuple(sorted(computed)))
+
+
+# --- the cache ---------------------------------------------------------------------------
+
+def _versions() -> dict[str, str]:
+    return {name: m.version for name, m in MEASURES.items()}
+
+
+def _load_cache(path: Path) -> dict[str, dict[str, float]]:
+    """Content hash → {measure: value}, keeping only values of current measure versions."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        if data.get("version") != CACHE_VERSION:
+            return {}
+        current = {n for n, v in data["measures"].items() if _versions().get(n) == v}
+        return {digest: {n: float(x) for n, x in values.items() if n in current}
+                for digest, values in data["pictures"].items()}
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return {}  # a missing or damaged cache only costs a re-measure
+
+
+def _cache_bytes(cache: Mapping[str, Mapping[str, float]]) -> bytes:
+    data = {"version": CACHE_VERSION, "measures": _versions(),
+            "pictures": {d: dict(sorted(v.items())) for d, v in sorted(cache.items())}}
+    return (json.dumps(data, indent=1) + "\n").encode("utf-8")
+
+
+def _digest(path: Path) -> str:
+    try:
+        with path.open("rb") as handle:
+            return hashlib.file_digest(handle, "sha256").hexdigest()
+    except OSError as exc:
+        raise LayoutError(f"cannot read picture: {exc.strerror}", path) from None
+
+
+# --- measuring ---------------------------------------------------------------------------
+
+def measure_picture(path: Path, names: Sequence[str]) -> dict[str, float]:
+    """Raw values of the named per-image measures of one picture (read once)."""
+    grey = read_grey8(path)
+    return {name: MEASURES[name](grey) for name in names}
+
+
+def _measure_all(work: list[tuple[Path, tuple[str, ...]]],
+                 jobs: int | None) -> list[dict[str, float]]:
+    """Measure pictures, in threads when there are enough of them to pay.
+
+    Threads, not processes: decoding (OpenImageIO), numpy and zlib release the
+    GIL, and a thread pool starts in a millisecond where worker processes take
+    a few hundred, more than measuring a whole generation of 16 pictures costs.
+    """
+    workers = jobs if jobs is not None else (os.cpu_count() or 1)
+    workers = min(workers, len(work))
+    if workers <= 1 or len(work) < PARALLEL_MIN_PICTURES:
+        return [measure_picture(path, names) for path, names in work]
+    from joblib import Parallel, delayed
+
+    parallel = Parallel(n_jobs=workers, backend="threading")
+    return list(parallel(delayed(measure_picture)(path, names) for path, names in work))
+
+
+def _raise_all(errors: list[EvoscapeError]) -> None:
+    raise errors[0] if len(errors) == 1 else MultipleErrors(errors)
+
+
+def _generation_ids(layout: Layout, generation: int) -> list[str]:
+    files = layout.genome_files(generation)
+    bad = [f for f in files if not is_genome_id(f.stem)]
+    if bad:
+        _raise_all([GenomeError("file name is not a genome id (like g0003-07.xml)", f)
+                    for f in bad])
+    if not files:
+        raise LayoutError("generation holds no genomes", layout.generation_dir(generation))
+    return [f.stem for f in files]
+
+
+def score_generation(layout: Layout, generation: int, measure: str,
+                     jobs: int | None = None) -> ScoreTable:
+    """Measure every picture of a generation and write ``renders/gen-N/scores.tsv``.
+
+    Only pictures whose content is not in the cache are measured; the files are
+    rewritten only when their content changes.
+
+    Args:
+        layout: the run folder.
+        generation: the generation whose genomes' pictures are scored.
+        measure: the measure that gives the total and rank (see measures.measure_names).
+        jobs: threads to measure with (None: one per core; 1: serial).
+
+    Raises:
+        LayoutError: a genome has no picture (each missing one is named).
+        ImageError: a picture cannot be read.
+    """
+    components(measure)
+    ids = _generation_ids(layout, generation)
+    pictures = layout.picture_files(generation)
+    missing = [gid for gid in ids if gid not in pictures]
+    if missing:
+        _raise_all([LayoutError("no picture (run `evoscape render` first)",
+                                layout.render_file(gid, PICTURE_SUFFIX)) for gid in missing])
+    cache_file = layout.scores_cache_file(generation)
+    cache = _load_cache(cache_file)
+    names = tuple(MEASURES)
+    digests = {gid: _digest(pictures[gid]) for gid in ids}
+    todo: dict[str, tuple[str, ...]] = {}  # digest → measures it lacks (duplicates measured once)
+    owners: dict[str, str] = {}
+    for gid in ids:
+        lacking = tuple(n for n in names if n not in cache.get(digests[gid], {}))
+        if lacking and digests[gid] not in todo:
+            todo[digests[gid]] = lacking
+            owners[digests[gid]] = gid
+    results = _measure_all([(pictures[owners[d]], todo[d]) for d in todo], jobs)
+    for digest, values in zip(todo, results):
+        cache.setdefault(digest, {}).update(values)
+    kept = {digests[gid]: cache[digests[gid]] for gid in ids}  # forget pictures now gone
+    raw = {name: [kept[digests[gid]][name] for gid in ids] for name in names}
+    table = build_table(generation, measure, ids, raw,
+                        computed=[gid for gid in ids if digests[gid] in todo])
+    # Scores first: a crash in between leaves a cache that is merely incomplete.
+    atomic.write_if_changed(layout.scores_file(generation), format_scores(table).encode("utf-8"))
+    atomic.write_if_changed(cache_file, _cache_bytes(kept))
+    return table
+
+
+# --- the TSV file ------------------------------------------------------------------------
+
+def _total_description(measure: str) -> str:
+    if measure in COMBINATIONS:
+        parts = " and ".join(f"{n}{NORMALISED_SUFFIX}" for n in COMBINATIONS[measure])
+        return f"mean of {parts}"
+    return f"raw {measure}"
+
+
+def format_scores(table: ScoreTable) -> str:
+    """The text of scores.tsv: self-describing comment lines, a header, rows best first."""
+    names = list(table.raw)
+    described = "; ".join(f"{n}: {MEASURES[n].description}" for n in names if n in MEASURES)
+    lines = [
+        f"# evoscape scores, format {FORMAT_VERSION}, generation {generation_name(table.generation)}",
+        f"{MEASURE_LINE} {table.measure} (total = {_total_description(table.measure)}; "
+        "rank 1 = best, equal totals by id)",
+        f"# {described}",
+        f"# *{NORMALISED_SUFFIX}: min-max normalised over this generation to [0, 1] "
+        f"({TIED_SCORE:g} when all are equal)",
+        "\t".join(["id", *names, *(f"{n}{NORMALISED_SUFFIX}" for n in names), "total", "rank"]),
+    ]
+    for gid in table.ranked_ids():
+        i = table.index(gid)
+        values = [table.raw[n][i] for n in names] + [table.normalised[n][i] for n in names]
+        lines.append("\t".join([gid, *(repr(float(v)) for v in values),
+                                repr(float(table.total[i])), str(int(table.rank[i]))]))
+    return "\n".join(lines) + "\n"
+
+
+def parse_scores(text: str, path: Path, generation: int) -> ScoreTable:
+    """A ScoreTable from the text of a scores.tsv (normalised values, total, rank recomputed)."""
+    def bad(message: str) -> LayoutError:
+        return LayoutError(f"{message} (rerun `evoscape score`)", path)
+
+    measure = None
+    header: list[str] | None = None
+    rows: list[list[str]] = []
+    for line in text.splitlines():
+        if line.startswith(MEASURE_LINE):
+            words = line[len(MEASURE_LINE):].split()
+            measure = words[0] if words else None
+        elif line.startswith("#") or not line.strip():
+            continue
+        elif header is None:
+            header = line.split("\t")
+        else:
+            rows.append(line.split("\t"))
+    if measure is None or header is None or header[0] != "id":
+        raise bad("not a scores file: no measure line or header")
+    raw_names = [n for n in header[1:] if n in MEASURES]
+    columns = {name: header.index(name) for name in raw_names}
+    ids: list[str] = []
+    raw: dict[str, list[float]] = {name: [] for name in raw_names}
+    for number, row in enumerate(rows, start=1):
+        if len(row) != len(header) or not is_genome_id(row[0]):
+            raise bad(f"row {number} is malformed")
+        ids.append(row[0])
+        for name, column in columns.items():
+            try:
+                value = float(row[column])
+            except ValueError:
+                raise bad(f"row {number}: {name} is not a number: {row[column]!r}") from None
+            if not math.isfinite(value):
+                raise bad(f"row {number}: {name} is not finite")
+            raw[name].append(value)
+    try:
+        return build_table(generation, measure, ids, raw)
+    except KeyError as exc:
+        raise bad(str(exc.args[0])) from None
+
+
+def read_scores(layout: Layout, generation: int) -> ScoreTable | None:
+    """The scores of a generation as last written by ``score``, or None if never scored."""
+    path = layout.scores_file(generation)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        return None
+    return parse_scores(text, path, generation)

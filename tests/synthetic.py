@@ -1,0 +1,50 @@
+"""Synthetic test images with known measures, shared by the measure tests."""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+WIDTH, HEIGHT = 1024, 768
+
+
+def uniform(value: int = 128, height: int = HEIGHT, width: int = WIDTH) -> npt.NDArray[np.uint8]:
+    return np.full((height, width), value, dtype=np.uint8)
+
+
+def checkerboard(block: int, height: int = HEIGHT, width: int = WIDTH) -> npt.NDArray[np.uint8]:
+    """0/255 squares of ``block`` pixels, the top-left one black."""
+    y, x = np.mgrid[:height, :width]
+    return (((y // block) + (x // block)) % 2 * 255).astype(np.uint8)
+
+
+def ramp(height: int = HEIGHT, width: int = WIDTH) -> npt.NDArray[np.uint8]:
+    """round(linspace(0, 255, width)) in every row."""
+    row = np.round(np.linspace(0, 255, width)).astype(np.uint8)
+    return np.tile(row, (height, 1))
+
+
+def noise(seed: int, shape: tuple[int, ...]) -> npt.NDArray[np.uint8]:
+    return np.random.default_rng(seed).integers(0, 256, size=shape, dtype=np.uint8)
+
+
+def reference_gcf_levels(grey: npt.NDArray[np.uint8], levels: int = 9) -> npt.NDArray[np.float64]:
+    """DESIGN.md's GCF levels written the plain way, in float64, for comparison."""
+    linear = (grey.astype(np.float64) / 255.0) ** 2.2
+    contrasts = np.zeros(levels)
+    for i in range(levels):
+        height, width = linear.shape
+        if height * width == 0:
+            break
+        perceptual = 100.0 * np.sqrt(linear)
+        padded = np.pad(perceptual, 1, constant_values=np.nan)
+        centre = padded[1:-1, 1:-1]
+        neighbours = [padded[:-2, 1:-1], padded[2:, 1:-1], padded[1:-1, :-2], padded[1:-1, 2:]]
+        diffs = np.stack([np.abs(centre - n) for n in neighbours])
+        counts = np.sum(~np.isnan(diffs), axis=0)
+        sums = np.nansum(diffs, axis=0)
+        local = np.divide(sums, counts, out=np.zeros_like(sums), where=counts > 0)
+        contrasts[i] = local.mean()
+        h, w = height // 2, width // 2
+        linear = linear[:2 * h, :2 * w].reshape(h, 2, w, 2).mean(axis=(1, 3))
+    return contrasts

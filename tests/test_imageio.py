@@ -1,0 +1,180 @@
+"""Reading any picture as the 8-bit grey image of DESIGN.md; atomic PNG writes."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pipeline.errors import ImageError
+from pipeline.imageio import grey8, read_grey8, write_image, write_png
+from synthetic import noise
+
+
+def luma(rgb: np.ndarray) -> np.ndarray:
+    """round(0.299 R + 0.587 G + 0.114 B) with halves up, in exact integers."""
+    r, g, b = (rgb[..., i].astype(np.int64) for i in range(3))
+    return ((299 * r + 587 * g + 114 * b + 500) // 1000).astype(np.uint8)
+
+
+def smooth_rgb(height: int = 36, width: int = 48) -> np.ndarray:
+    y, x = np.mgrid[:height, :width]
+    return np.dstack([x * 5, y * 7, 255 - x * 3 - y * 2]).clip(0, 255).astype(np.uint8)
+
+
+def test_grey_png_reads_back_exactly(tmp_path: Path) -> None:
+    grey = noise(1, (37, 53))
+    write_png(tmp_path / "a.png", grey)
+    assert np.array_equal(read_grey8(tmp_path / "a.png"), grey)
+
+
+def test_rgb_png_gives_the_luma_of_design(tmp_path: Path) -> None:
+    rgb = noise(2, (31, 45, 3))
+    write_png(tmp_path / "rgb.png", rgb)
+    grey = read_grey8(tmp_path / "rgb.png")
+    assert grey.dtype == np.uint8 and grey.shape == (31, 45)
+    assert np.array_equal(grey, luma(rgb))
+
+
+@pytest.mark.parametrize(("rgb", "expected"), [
+    ((255, 0, 0), 76),     # 76.245
+    ((0, 255, 0), 150),    # 149.685
+    ((0, 0, 255), 29),     # 29.07
+    ((10, 20, 30), 18),    # 18.15
+    ((200, 200, 200), 200),
+    ((1, 0, 0), 0),        # 0.299
+    ((0, 1, 0), 1),        # 0.587
+])
+def test_known_grey_values(rgb: tuple[int, int, int], expected: int) -> None:
+    pixel = np.array(rgb, dtype=np.uint8).reshape(1, 1, 3)
+    assert grey8(pixel)[0, 0] == expected
+
+
+def test_exact_halves_round_up() -> None:
+    values = np.arange(256, dtype=np.int64)
+    r, g, b = (c.ravel() for c in np.meshgrid(values, values, [0, 5, 77], indexing="ij"))
+    thousandths = 299 * r + 587 * g + 114 * b
+    halves = thousandths % 1000 == 500  # the grey value is exactly n + 0.5
+    assert halves.sum() > 100
+    rgb = np.stack([r[halves], g[halves], b[halves]], axis=-1).astype(np.uint8)[np.newaxis]
+    assert np.array_equal(grey8(rgb)[0], thousandths[halves] // 1000 + 1)
+
+
+@pytest.mark.parametrize("alpha", [0, 128, 255])
+def test_alpha_is_ignored(tmp_path: Path, alpha: int) -> None:
+    rgb = smooth_rgb()
+    rgba = np.dstack([rgb, np.full(rgb.shape[:2], alpha, np.uint8)])
+    write_png(tmp_path / "rgba.png", rgba)
+    assert np.array_equal(read_grey8(tmp_path / "rgba.png"), luma(rgb))
+
+
+def test_grey_alpha_uses_the_grey_channel(tmp_path: Path) -> None:
+    grey = noise(3, (20, 30))
+    write_png(tmp_path / "ga.png", np.dstack([grey, np.zeros_like(grey)]))
+    assert np.array_equal(read_grey8(tmp_path / "ga.png"), grey)
+
+
+def test_16_bit_copy_of_an_8_bit_png_reads_identically(tmp_path: Path) -> None:
+    rgb = noise(4, (29, 41, 3))
+    write_png(tmp_path / "8.png", rgb)
+    write_png(tmp_path / "16.png", rgb.astype(np.uint16) * 257)
+    assert np.array_equal(read_grey8(tmp_path / "16.png"), read_grey8(tmp_path / "8.png"))
+
+
+def test_16_bit_values_round_to_nearest_8_bit(tmp_path: Path) -> None:
+    values = np.arange(65536, dtype=np.uint16).reshape(256, 256)
+    write_png(tmp_path / "all16.png", values)
+    expected = np.floor(values.astype(np.float64) * 255 / 65535 + 0.5).astype(np.uint8)
+    assert np.array_equal(read_grey8(tmp_path / "all16.png"), expected)
+
+
+@pytest.mark.parametrize("suffix", [".tif", ".png"])
+def test_8_and_16_bit_tiff_and_png(tmp_path: Path, suffix: str) -> None:
+    rgb = noise(5, (17, 23, 3))
+    write_image(tmp_path / f"a{suffix}", rgb)
+    write_image(tmp_path / f"b{suffix}", rgb.astype(np.uint16) * 257)
+    assert np.array_equal(read_grey8(tmp_path / f"a{suffix}"), luma(rgb))
+    assert np.array_equal(read_grey8(tmp_path / f"b{suffix}"), luma(rgb))
+
+
+@pytest.mark.parametrize("suffix", [".exr", ".tif"])
+def test_float_images_are_quantised_to_8_bit(tmp_path: Path, suffix: str) -> None:
+    rgb = noise(6, (19, 27, 3))
+    write_image(tmp_path / f"f{suffix}", rgb.astype(np.float32) / 255)
+    assert np.array_equal(read_grey8(tmp_path / f"f{suffix}"), luma(rgb))
+
+
+def test_half_float_exr(tmp_path: Path) -> None:
+    import OpenImageIO as oiio
+
+    rgb = noise(7, (13, 21, 3))
+    path = tmp_path / "half.exr"
+    output = oiio.ImageOutput.create(str(path))
+    assert output.open(str(path), oiio.ImageSpec(21, 13, 3, "half"))
+    assert output.write_image(rgb.astype(np.float32) / 255)
+    output.close()
+    assert np.array_equal(read_grey8(path), luma(rgb))
+
+
+def test_float_values_outside_0_1_are_clamped(tmp_path: Path) -> None:
+    pixels = np.array([[-0.5, 0.0, 1.0, 7.0]], dtype=np.float32)
+    write_image(tmp_path / "hdr.exr", pixels)
+    assert read_grey8(tmp_path / "hdr.exr").tolist() == [[0, 0, 255, 255]]
+
+
+def test_jpeg_reads_close_to_its_source(tmp_path: Path) -> None:
+    rgb = smooth_rgb(64, 80)
+    write_image(tmp_path / "a.jpg", rgb)
+    grey = read_grey8(tmp_path / "a.jpg")
+    assert grey.shape == (64, 80)
+    assert np.abs(grey.astype(int) - luma(rgb)).mean() < 2.0
+
+
+def _truncated(tmp_path: Path, suffix: str) -> Path:
+    source = tmp_path / f"whole{suffix}"
+    write_image(source, noise(8, (64, 64, 3)))
+    data = source.read_bytes()
+    path = tmp_path / f"cut{suffix}"
+    path.write_bytes(data[: len(data) // 2])
+    return path
+
+
+@pytest.mark.parametrize("suffix", [".png", ".jpg", ".tif", ".exr"])
+def test_truncated_files_are_an_image_error_naming_them(tmp_path: Path, suffix: str) -> None:
+    path = _truncated(tmp_path, suffix)
+    with pytest.raises(ImageError) as info:
+        read_grey8(path)
+    assert str(path) in str(info.value)
+    assert info.value.exit_code == 3
+
+
+@pytest.mark.parametrize("content", [b"", b"not an image at all\n"])
+def test_empty_and_junk_files_are_image_errors(tmp_path: Path, content: bytes) -> None:
+    path = tmp_path / "bad.png"
+    path.write_bytes(content)
+    with pytest.raises(ImageError, match="bad.png: cannot read image"):
+        read_grey8(path)
+
+
+def test_missing_file_is_an_image_error(tmp_path: Path) -> None:
+    with pytest.raises(ImageError, match="nothing.png"):
+        read_grey8(tmp_path / "nothing.png")
+
+
+def test_write_png_leaves_no_temporary_file_and_replaces(tmp_path: Path) -> None:
+    path = tmp_path / "sub" / "p.png"
+    write_png(path, noise(9, (5, 6)))
+    write_png(path, noise(10, (5, 6, 3)))
+    assert sorted(p.name for p in path.parent.iterdir()) == ["p.png"]
+    assert np.array_equal(read_grey8(path), luma(noise(10, (5, 6, 3))))
+
+
+def test_write_png_refuses_what_it_cannot_write(tmp_path: Path) -> None:
+    with pytest.raises(ValueError):
+        write_png(tmp_path / "a.jpg", noise(1, (4, 4)))
+    with pytest.raises(ValueError):
+        write_png(tmp_path / "a.png", np.zeros((4, 4), dtype=np.int64))
+    with pytest.raises(ValueError):
+        write_png(tmp_path / "a.png", np.zeros((0, 4), dtype=np.uint8))
+    assert list(tmp_path.iterdir()) == []

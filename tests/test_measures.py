@@ -1,0 +1,211 @@
+"""GCF and Kolmogorov complexity against DESIGN.md's definition and reference values."""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from pipeline.imageio import grey8, read_grey8, write_png
+from pipeline.measures import (COMBINATIONS, MEASURES, TIED_SCORE, combine, components, gcf,
+                               gcf_levels, gcf_weights, kolmogorov, measure_names, normalise,
+                               ranks)
+from synthetic import checkerboard, noise, ramp, reference_gcf_levels, uniform
+
+DESIGN_REFERENCES = [
+    (lambda: uniform(128), 0.0),
+    (lambda: checkerboard(8), 28.2871),
+    (lambda: checkerboard(1), 11.9910),
+    (ramp, 1.3779),
+]
+
+
+@pytest.mark.parametrize(("image", "expected"), DESIGN_REFERENCES,
+                         ids=["uniform", "checkerboard-8", "checkerboard-1", "ramp"])
+def test_design_reference_values(image, expected: float) -> None:
+    grey = image()
+    assert grey.shape == (768, 1024)
+    assert round(gcf(grey), 4) == expected
+
+
+def test_checkerboard_top_left_is_black() -> None:
+    board = checkerboard(8)
+    assert board[0, 0] == 0 and board[0, 8] == 255 and board[8, 8] == 0
+
+
+def test_weights_are_the_published_polynomial() -> None:
+    weights = gcf_weights()
+    assert weights.shape == (9,)
+    assert weights[0] == pytest.approx((-0.406385 / 9 + 0.334573) / 9 + 0.0877526)
+    assert weights[8] == pytest.approx(-0.406385 + 0.334573 + 0.0877526)
+
+
+def test_levels_sum_to_gcf_and_match_the_plain_float64_definition() -> None:
+    grey = noise(11, (768, 1024))
+    levels = gcf_levels(grey)
+    assert levels.shape == (9,)
+    assert levels == pytest.approx(reference_gcf_levels(grey), abs=1e-5)
+    assert gcf(grey) == pytest.approx(float(levels @ gcf_weights()), rel=1e-12)
+
+
+def test_one_pixel_checkerboard_has_contrast_only_at_level_one() -> None:
+    levels = gcf_levels(checkerboard(1))
+    assert levels[0] == pytest.approx(100.0)  # every neighbour differs by L = 100
+    assert np.all(levels[1:] == 0)            # 2x2 means are all 0.5
+
+
+@given(value=st.integers(0, 255), height=st.integers(1, 300), width=st.integers(1, 300))
+@settings(max_examples=40, deadline=None)
+def test_uniform_images_have_gcf_zero_at_any_size(value: int, height: int, width: int) -> None:
+    assert gcf(uniform(value, height, width)) == 0.0
+
+
+@given(grey=arrays(np.uint8, st.tuples(st.integers(1, 70), st.integers(1, 70))))
+@settings(max_examples=150, deadline=None)
+def test_any_size_matches_the_plain_definition(grey: np.ndarray) -> None:
+    # Odd sizes drop a row or column per level, tiny ones lose levels: both as the plain code.
+    assert gcf_levels(grey) == pytest.approx(reference_gcf_levels(grey), rel=1e-5, abs=1e-5)
+
+
+@pytest.mark.parametrize(("shape", "live_levels"), [
+    ((1, 1), 0), ((1, 2), 1), ((2, 1), 1), ((3, 5), 2), ((511, 300), 8), ((512, 300), 9), ((2, 600), 2)])
+def test_vanished_levels_contribute_zero(shape: tuple[int, int], live_levels: int) -> None:
+    levels = gcf_levels(noise(12, shape))
+    assert np.all(levels[live_levels:] == 0)
+    assert np.all(levels[:live_levels] > 0)
+
+
+def test_sizes_below_2_to_the_9_work() -> None:
+    for shape in [(1, 1), (1, 9), (7, 1), (13, 17), (255, 101)]:
+        value = gcf(noise(13, shape))
+        assert np.isfinite(value) and value >= 0
+
+
+power_of_two_images = arrays(
+    np.uint8, st.tuples(st.sampled_from([1, 2, 4, 8, 16, 32, 64]),
+                        st.sampled_from([1, 2, 4, 8, 16, 32, 64])))
+
+
+@given(grey=power_of_two_images)
+@settings(max_examples=80, deadline=None)
+def test_gcf_is_not_negative_and_invariant_under_flips(grey: np.ndarray) -> None:
+    # Power-of-two sides so no level drops a row or column (which breaks the symmetry).
+    value = gcf(grey)
+    assert value >= 0
+    for turned in (grey[:, ::-1], grey[::-1, :], np.rot90(grey, 2)):
+        assert gcf(np.ascontiguousarray(turned)) == pytest.approx(value, rel=1e-5, abs=1e-6)
+
+
+def test_flip_invariance_at_the_reference_size() -> None:
+    grey = noise(14, (768, 1024))
+    value = gcf(grey)
+    for turned in (grey[:, ::-1], grey[::-1, :], np.rot90(grey, 2)):
+        assert gcf(np.ascontiguousarray(turned)) == pytest.approx(value, rel=1e-6)
+
+
+@given(rgb=arrays(np.uint8, st.tuples(st.integers(1, 40), st.integers(1, 40), st.just(3))))
+@settings(max_examples=30, deadline=None)
+def test_gcf_of_an_rgb_picture_is_gcf_of_its_grey_conversion(rgb: np.ndarray) -> None:
+    with tempfile.TemporaryDirectory() as folder:
+        write_png(Path(folder) / "rgb.png", rgb)
+        write_png(Path(folder) / "grey.png", grey8(rgb))
+        from_rgb, from_grey = read_grey8(Path(folder) / "rgb.png"), read_grey8(Path(folder) / "grey.png")
+    assert np.array_equal(from_rgb, from_grey)
+    assert gcf(from_rgb) == gcf(from_grey)
+    assert kolmogorov(from_rgb) == kolmogorov(from_grey)
+
+
+def test_8_and_16_bit_pngs_give_the_same_scores(tmp_path: Path) -> None:
+    rgb = np.dstack([checkerboard(3, 96, 128), ramp(96, 128), noise(15, (96, 128))])
+    write_png(tmp_path / "8.png", rgb)
+    write_png(tmp_path / "16.png", rgb.astype(np.uint16) * 257)
+    eight, sixteen = read_grey8(tmp_path / "8.png"), read_grey8(tmp_path / "16.png")
+    for measure in MEASURES.values():
+        assert measure(eight) == measure(sixteen)
+
+
+@given(value=st.integers(0, 255), height=st.integers(8, 200), width=st.integers(8, 200),
+       seed=st.integers(0, 2**32 - 1))
+@settings(max_examples=30, deadline=None)
+def test_kolmogorov_of_a_constant_is_below_noise(value: int, height: int, width: int,
+                                                 seed: int) -> None:
+    constant = kolmogorov(uniform(value, height, width))
+    random = kolmogorov(noise(seed, (height, width)))
+    assert 0 < constant < random
+
+
+def test_kolmogorov_orders_structure() -> None:
+    assert kolmogorov(uniform(7)) < kolmogorov(checkerboard(8)) < kolmogorov(noise(16, (768, 1024)))
+    assert kolmogorov(noise(16, (768, 1024))) == pytest.approx(1.0, abs=0.01)
+
+
+def test_measures_are_deterministic() -> None:
+    grey = noise(17, (120, 160))
+    for measure in MEASURES.values():
+        assert measure(grey) == measure(grey.copy())
+
+
+def test_measures_refuse_what_is_not_an_8_bit_grey_image() -> None:
+    with pytest.raises(ValueError):
+        gcf(np.zeros((4, 4), dtype=np.float32))  # type: ignore[arg-type]
+    with pytest.raises(ValueError):
+        gcf(np.zeros((4, 4, 3), dtype=np.uint8))
+
+
+# --- registry, normalisation, combination -------------------------------------------------
+
+def test_registry_every_measure_gives_a_float() -> None:
+    grey = noise(18, (30, 40))
+    for name, measure in MEASURES.items():
+        assert measure.name == name and measure.description and measure.version
+        assert isinstance(measure(grey), float)
+
+
+def test_measure_names_are_measures_then_combinations() -> None:
+    assert measure_names() == ["gcf", "kolmogorov", "both"]
+    for name in COMBINATIONS:
+        assert all(part in MEASURES for part in components(name))
+    with pytest.raises(KeyError, match="unknown measure"):
+        components("beauty")
+
+
+def test_normalise_is_min_max_to_0_1() -> None:
+    assert normalise([2.0, 4.0, 3.0]).tolist() == [0.0, 1.0, 0.5]
+    assert normalise([-1.0, 9.0]).tolist() == [0.0, 1.0]
+
+
+def test_normalise_when_all_are_equal() -> None:
+    assert normalise([3.5, 3.5, 3.5]).tolist() == [TIED_SCORE] * 3
+    assert normalise([1.0]).tolist() == [TIED_SCORE]
+    assert TIED_SCORE == 0.5
+
+
+def test_both_is_the_mean_of_normalised_measures() -> None:
+    raw = {"gcf": np.array([10.0, 20.0, 15.0]), "kolmogorov": np.array([0.3, 0.1, 0.5])}
+    # gcf -> 0, 1, 0.5; kolmogorov -> 0.5, 0, 1
+    assert combine(raw, "both").tolist() == pytest.approx([0.25, 0.5, 0.75])
+
+
+def test_both_with_one_measure_all_equal_lets_the_other_decide() -> None:
+    raw = {"gcf": np.array([5.0, 5.0, 5.0]), "kolmogorov": np.array([0.2, 0.9, 0.4])}
+    total = combine(raw, "both")
+    assert np.argsort(-total).tolist() == np.argsort(-raw["kolmogorov"]).tolist()
+    assert total.tolist() == pytest.approx([0.25, 0.75, (0.5 + 2 / 7) / 2])
+
+
+def test_a_single_measure_total_is_its_raw_value() -> None:
+    raw = {"gcf": np.array([1.5, 0.5]), "kolmogorov": np.array([0.2, 0.9])}
+    assert combine(raw, "gcf").tolist() == [1.5, 0.5]
+    assert combine(raw, "kolmogorov").tolist() == [0.2, 0.9]
+    with pytest.raises(KeyError):
+        combine({"gcf": np.array([1.0])}, "both")
+
+
+def test_ranks_best_first_ties_by_id() -> None:
+    ids = ["g0001-02", "g0001-00", "g0001-01", "g0001-03"]
+    assert ranks([0.5, 0.9, 0.5, 0.1], ids).tolist() == [3, 1, 2, 4]
