@@ -24,7 +24,7 @@ import numpy.typing as npt  # noqa: E402
 
 from pipeline.imageio import write_png  # noqa: E402
 from pipeline.measures import gcf, gcf_weights, kolmogorov  # noqa: E402
-from pipeline.scores import _measure_all  # noqa: E402
+from pipeline.scores import measure_picture  # noqa: E402
 
 WIDTH, HEIGHT = 1024, 768
 
@@ -92,26 +92,26 @@ def main() -> None:
                             ("bz2 9", lambda: bz2.compress(data, 9)),
                             ("lzma 6", lambda: lzma.compress(data, preset=6))]:
         print(f"  {label:7s} {len(compress()) / len(data):.4f}  {milliseconds(compress, 3):7.1f} ms")
-    print("scoring pictures of 320x240 (read + gcf + kolmogorov), serial vs 2 threads:")
+    print("scoring pictures (read + gcf + kolmogorov), serial vs 2 joblib threads, best of 5:")
     with tempfile.TemporaryDirectory() as folder:
-        paths = []
-        for i in range(32):
-            path = Path(folder) / f"{i}.png"
-            grey = landscape_like(i, 240, 320)
-            write_png(path, np.dstack([grey, grey // 2, 255 - grey]))
-            paths.append(path)
-        names = ("gcf", "kolmogorov")
-        for count in (2, 4, 8, 16, 32):
-            work = [(p, names) for p in paths[:count]]
-            serial = milliseconds(lambda: [_measure_all([w], 1) for w in work], 3)
-            threads = milliseconds(lambda: _threads(work), 3)
-            print(f"  {count:3d} pictures: serial {serial:6.1f} ms   threads {threads:6.1f} ms")
+        for (height, width), counts in [((240, 320), (2, 4, 8, 16, 32)), ((768, 1024), (1, 2, 4, 8))]:
+            paths = []
+            for i in range(max(counts)):
+                path = Path(folder) / f"{width}-{i}.png"
+                grey = landscape_like(i, height, width)
+                write_png(path, np.dstack([grey, grey // 2, 255 - grey]))
+                paths.append(path)
+            names = ("gcf", "kolmogorov")
+            for count in counts:
+                work = [(p, names) for p in paths[:count]]
+                serial = milliseconds(lambda: [measure_picture(p, n) for p, n in work], 5)
+                threads = milliseconds(lambda: _threads(work), 5)
+                print(f"  {count:3d} x {width}x{height} ({count * width * height / 1e6:5.2f} Mpx): "
+                      f"serial {serial:7.1f} ms   threads {threads:7.1f} ms")
 
 
 def _threads(work: list[tuple[Path, tuple[str, ...]]]) -> None:
     from joblib import Parallel, delayed
-
-    from pipeline.scores import measure_picture
 
     Parallel(n_jobs=2, backend="threading")(delayed(measure_picture)(p, n) for p, n in work)
 

@@ -28,8 +28,8 @@ def _first_line(message: str) -> str:
     return lines[0] if lines else "unknown error"
 
 
-def _read_channels(path: Path) -> npt.NDArray[Any]:
-    """The colour channels (at most three) of subimage 0, as 8-bit values (H, W, C)."""
+def _open(path: Path) -> Any:
+    """An open OpenImageIO ImageInput of ``path``; ImageError when it is no image."""
     import OpenImageIO as oiio
 
     # Colours as stored: a PNG's colour under alpha 0 is not premultiplied away.
@@ -38,10 +38,28 @@ def _read_channels(path: Path) -> npt.NDArray[Any]:
     image = oiio.ImageInput.open(str(path), config)
     if image is None:
         raise ImageError(f"cannot read image: {_first_line(oiio.geterror())}", path)
+    spec = image.spec()
+    if spec.width < 1 or spec.height < 1 or spec.nchannels < 1:
+        image.close()
+        raise ImageError("image has no pixels", path)
+    return image
+
+
+def image_size(path: Path | str) -> tuple[int, int]:
+    """(width, height) of an image, from its header only."""
+    image = _open(Path(path))
+    spec = image.spec()
+    image.close()
+    return spec.width, spec.height
+
+
+def _read_channels(path: Path) -> npt.NDArray[Any]:
+    """The colour channels (at most three) of subimage 0, as 8-bit values (H, W, C)."""
+    import OpenImageIO as oiio
+
+    image = _open(path)
     try:
         spec = image.spec()
-        if spec.width < 1 or spec.height < 1 or spec.nchannels < 1:
-            raise ImageError("image has no pixels", path)
         # One channel is grey, two are grey + alpha, three or more start with R, G, B.
         channels = 3 if spec.nchannels >= 3 else 1
         basetype = spec.format.basetype
@@ -67,7 +85,7 @@ def _read_channels(path: Path) -> npt.NDArray[Any]:
     if kind == "uint16":
         # round(v * 255 / 65535) exactly; no value sits on a half, so no tie rule is needed.
         return ((pixels.astype(np.uint32) * 255 + 32767) // 65535).astype(np.uint8)
-    return np.rint(np.clip(pixels, 0.0, 1.0) * 255.0).astype(np.uint8)
+    return np.floor(np.clip(pixels, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)  # halves up
 
 
 def grey8(pixels: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint8]:

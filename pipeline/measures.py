@@ -17,6 +17,7 @@ import numpy as np
 import numpy.typing as npt
 
 GreyImage = npt.NDArray[np.uint8]
+FloatImage = npt.NDArray[np.float32] | npt.NDArray[np.float64]
 
 GCF_LEVELS = 9
 GAMMA = 2.2
@@ -46,7 +47,7 @@ def _neighbour_counts(n: int) -> npt.NDArray[np.int64]:
     return counts
 
 
-def _weighted_diff_sum(diffs: npt.NDArray[np.float32], across: npt.NDArray[np.int64],
+def _weighted_diff_sum(diffs: FloatImage, across: npt.NDArray[np.int64],
                        along: npt.NDArray[np.int64]) -> float:
     """Σ diffs[r, c] · (1/n(r, c) + 1/n(r, c+1)), with n = across[r] + along[c].
 
@@ -67,7 +68,7 @@ def _weighted_diff_sum(diffs: npt.NDArray[np.float32], across: npt.NDArray[np.in
     return total
 
 
-def mean_local_contrast(perceptual: npt.NDArray[np.float32]) -> float:
+def mean_local_contrast(perceptual: FloatImage) -> float:
     """Mean over pixels of the mean |ΔL| to their existing 4-neighbours (0 without any)."""
     height, width = perceptual.shape
     if height * width <= 1:
@@ -86,12 +87,16 @@ def mean_local_contrast(perceptual: npt.NDArray[np.float32]) -> float:
     return total / (height * width)
 
 
-def _halve(linear: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
-    """2×2 block means of the linear luminance; an odd last row or column is dropped."""
+def _halve(linear: FloatImage) -> npt.NDArray[np.float64]:
+    """2×2 block means of the linear luminance; an odd last row or column is dropped.
+
+    In float64: coarse levels hold few pixels, whose rounding errors would not
+    average out, and they cost a quarter of the work of level 1 together.
+    """
     h, w = linear.shape[0] // 2, linear.shape[1] // 2
-    pairs = linear[0:2 * h:2] + linear[1:2 * h:2]
+    pairs = np.add(linear[0:2 * h:2], linear[1:2 * h:2], dtype=np.float64)
     quads = pairs[:, 0:2 * w:2] + pairs[:, 1:2 * w:2]
-    quads *= np.float32(0.25)
+    quads *= 0.25
     return quads
 
 
@@ -106,9 +111,10 @@ def gcf_levels(grey: GreyImage, levels: int = GCF_LEVELS) -> npt.NDArray[np.floa
     if grey.ndim != 2 or grey.dtype != np.uint8:
         raise ValueError(f"want an 8-bit grey image (H, W), not {grey.dtype} {grey.shape}")
     contrasts = np.zeros(levels, dtype=np.float64)
-    # np.take is twice as fast as fancy indexing with a uint8 index.
-    linear = np.take(_LINEAR_LUT, grey)
-    perceptual = np.take(_PERCEPTUAL_LUT, grey)
+    # Level 1, the bulk of the work, in float32 from tables (np.take is twice as fast as
+    # indexing with uint8); its errors are half an ulp per pixel and average out.
+    linear: FloatImage = np.take(_LINEAR_LUT, grey)
+    perceptual: FloatImage = np.take(_PERCEPTUAL_LUT, grey)
     for i in range(levels):
         if linear.size == 0:
             break
@@ -116,7 +122,7 @@ def gcf_levels(grey: GreyImage, levels: int = GCF_LEVELS) -> npt.NDArray[np.floa
         if i + 1 < levels:
             linear = _halve(linear)
             perceptual = np.sqrt(linear)
-            perceptual *= np.float32(100.0)
+            perceptual *= 100.0
     return contrasts
 
 

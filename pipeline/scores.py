@@ -21,7 +21,7 @@ import numpy.typing as npt
 
 from . import atomic
 from .errors import EvoscapeError, GenomeError, LayoutError, MultipleErrors
-from .imageio import read_grey8
+from .imageio import image_size, read_grey8
 from .measures import COMBINATIONS, MEASURES, TIED_SCORE, combine, components, normalise, ranks
 from .paths import PICTURE_SUFFIX, Layout, generation_name, is_genome_id
 
@@ -29,9 +29,10 @@ FORMAT_VERSION = 1
 CACHE_VERSION = 1
 NORMALISED_SUFFIX = "_norm"
 MEASURE_LINE = "# measure:"
-#: Below this many pictures to measure, threads cost more than they save (bench/measures.py:
-#: at 320×240 on 2 cores, 4 pictures take 21 ms serial or 22 in threads, 8 take 42 or 32).
-PARALLEL_MIN_PICTURES = 8
+#: Below this many pixels to measure, threads cost more than they save. Measured on 2 cores
+#: (bench/measures.py): break-even near 0.6 Mpx; 4 pictures of 320x240 take 19 ms serial and
+#: 22 in threads, 16 take 74 and 44, 8 of 1024x768 take 363 and 197.
+PARALLEL_MIN_PIXELS = 1_000_000
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -131,17 +132,18 @@ def measure_picture(path: Path, names: Sequence[str]) -> dict[str, float]:
     return {name: MEASURES[name](grey) for name in names}
 
 
-def _measure_all(work: list[tuple[Path, tuple[str, ...]]],
-                 jobs: int | None) -> list[dict[str, float]]:
+def _measure_all(work: list[tuple[Path, tuple[str, ...]]], jobs: int | None,
+                 pixels: int) -> list[dict[str, float]]:
     """Measure pictures, in threads when there are enough of them to pay.
 
     Threads, not processes: decoding (OpenImageIO), numpy and zlib release the
     GIL, and a thread pool starts in a millisecond where worker processes take
     a few hundred, more than measuring a whole generation of 16 pictures costs.
+    ``pixels`` is the size of one picture.
     """
     workers = jobs if jobs is not None else (os.cpu_count() or 1)
     workers = min(workers, len(work))
-    if workers <= 1 or len(work) < PARALLEL_MIN_PICTURES:
+    if workers <= 1 or len(work) * pixels < PARALLEL_MIN_PIXELS:
         return [measure_picture(path, names) for path, names in work]
     from joblib import Parallel, delayed
 
@@ -164,6 +166,21 @@ def _generation_ids(layout: Layout, generation: int) -> list[str]:
     return [f.stem for f in files]
 
 
+def _one_size(pictures: Mapping[str, Path]) -> tuple[int, int]:
+    """The (width, height) of all pictures; a LayoutError if they differ (GCF compares one size)."""
+    sizes: dict[tuple[int, int], list[str]] = {}
+    for gid, path in pictures.items():
+        sizes.setdefault(image_size(path), []).append(gid)
+    if len(sizes) > 1:
+        common = max(sizes, key=lambda size: len(sizes[size]))
+        odd = ", ".join(f"{gid} is {w}x{h}" for (w, h), gids in sizes.items() if (w, h) != common
+                        for gid in gids)
+        folder = next(iter(pictures.values())).parent
+        raise LayoutError(f"pictures differ in size ({odd}; the others {common[0]}x{common[1]}): "
+                          "measures compare only pictures of one size, render them again", folder)
+    return next(iter(sizes))
+
+
 def score_generation(layout: Layout, generation: int, measure: str,
                      jobs: int | None = None) -> ScoreTable:
     """Measure every picture of a generation and write ``renders/gen-N/scores.tsv``.
@@ -178,7 +195,8 @@ def score_generation(layout: Layout, generation: int, measure: str,
         jobs: threads to measure with (None: one per core; 1: serial).
 
     Raises:
-        LayoutError: a genome has no picture (each missing one is named).
+        LayoutError: a genome has no picture (each missing one is named), or the
+            pictures differ in size.
         ImageError: a picture cannot be read.
     """
     components(measure)
@@ -188,6 +206,7 @@ def score_generation(layout: Layout, generation: int, measure: str,
     if missing:
         _raise_all([LayoutError("no picture (run `evoscape render` first)",
                                 layout.render_file(gid, PICTURE_SUFFIX)) for gid in missing])
+    width, height = _one_size({gid: pictures[gid] for gid in ids})
     cache_file = layout.scores_cache_file(generation)
     cache = _load_cache(cache_file)
     names = tuple(MEASURES)
@@ -199,7 +218,7 @@ def score_generation(layout: Layout, generation: int, measure: str,
         if lacking and digests[gid] not in todo:
             todo[digests[gid]] = lacking
             owners[digests[gid]] = gid
-    results = _measure_all([(pictures[owners[d]], todo[d]) for d in todo], jobs)
+    results = _measure_all([(pictures[owners[d]], todo[d]) for d in todo], jobs, width * height)
     for digest, values in zip(todo, results):
         cache.setdefault(digest, {}).update(values)
     kept = {digests[gid]: cache[digests[gid]] for gid in ids}  # forget pictures now gone

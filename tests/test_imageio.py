@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from pipeline.errors import ImageError
-from pipeline.imageio import grey8, read_grey8, write_image, write_png
+from pipeline.imageio import grey8, image_size, read_grey8, write_image, write_png
 from synthetic import noise
 
 
@@ -178,3 +178,11 @@ def test_write_png_refuses_what_it_cannot_write(tmp_path: Path) -> None:
     with pytest.raises(ValueError):
         write_png(tmp_path / "a.png", np.zeros((0, 4), dtype=np.uint8))
     assert list(tmp_path.iterdir()) == []
+
+
+def test_image_size_reads_the_header(tmp_path: Path) -> None:
+    write_png(tmp_path / "a.png", noise(1, (7, 11, 3)))
+    assert image_size(tmp_path / "a.png") == (11, 7)
+    (tmp_path / "b.png").write_bytes(b"")
+    with pytest.raises(ImageError, match="b.png"):
+        image_size(tmp_path / "b.png")

@@ -49,7 +49,7 @@ def test_levels_sum_to_gcf_and_match_the_plain_float64_definition() -> None:
     grey = noise(11, (768, 1024))
     levels = gcf_levels(grey)
     assert levels.shape == (9,)
-    assert levels == pytest.approx(reference_gcf_levels(grey), abs=1e-5)
+    assert levels == pytest.approx(reference_gcf_levels(grey), rel=0, abs=1e-6)
     assert gcf(grey) == pytest.approx(float(levels @ gcf_weights()), rel=1e-12)
 
 
@@ -69,7 +69,8 @@ def test_uniform_images_have_gcf_zero_at_any_size(value: int, height: int, width
 @settings(max_examples=150, deadline=None)
 def test_any_size_matches_the_plain_definition(grey: np.ndarray) -> None:
     # Odd sizes drop a row or column per level, tiny ones lose levels: both as the plain code.
-    assert gcf_levels(grey) == pytest.approx(reference_gcf_levels(grey), rel=1e-5, abs=1e-5)
+    # 1e-5 bounds level 1's float32 rounding (half an ulp of L <= 100 per pixel, two per pair).
+    assert gcf_levels(grey) == pytest.approx(reference_gcf_levels(grey), rel=0, abs=1e-5)
 
 
 @pytest.mark.parametrize(("shape", "live_levels"), [

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -10,7 +11,7 @@ import pytest
 
 from pipeline import scores
 from pipeline.errors import EvoscapeError, ImageError, LayoutError
-from pipeline.imageio import read_grey8, write_png
+from pipeline.imageio import image_size, read_grey8, write_png
 from pipeline.measures import MEASURES, TIED_SCORE, measure_names
 from pipeline.paths import Layout
 from pipeline.run import init_run
@@ -159,16 +160,38 @@ def test_a_damaged_cache_costs_only_a_re_measure(run: tuple[Layout, list[str]]) 
     assert np.array_equal(again.total, first.total)
 
 
-def test_parallel_and_serial_agree(tmp_path: Path) -> None:
-    layout, ids = make_run(tmp_path, scores.PARALLEL_MIN_PICTURES + 2)
+def test_threads_and_serial_agree(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    layout, ids = make_run(tmp_path, 8)
     for i, gid in enumerate(ids):
         write_png(layout.render_file(gid, ".png"), picture(i, (48, 64)))
+    threads: set[str] = set()
+    measure = scores.measure_picture
+
+    def spy(path: Path, names: tuple[str, ...]) -> dict[str, float]:
+        threads.add(threading.current_thread().name)
+        return measure(path, names)
+
+    monkeypatch.setattr(scores, "measure_picture", spy)
+    monkeypatch.setattr(scores, "PARALLEL_MIN_PIXELS", 1)
     parallel = score_generation(layout, 0, "both", jobs=2)
+    assert threading.current_thread().name not in threads  # measured in worker threads
     layout.scores_cache_file(0).unlink()
+    threads.clear()
     serial = score_generation(layout, 0, "both", jobs=1)
+    assert threads == {threading.current_thread().name}
     assert serial.computed == parallel.computed == tuple(ids)
     for name in MEASURES:
         assert np.array_equal(parallel.raw[name], serial.raw[name])
+
+
+def test_few_pixels_are_measured_serially(run: tuple[Layout, list[str]],
+                                          monkeypatch: pytest.MonkeyPatch) -> None:
+    threads: set[str] = set()
+    measure = scores.measure_picture
+    monkeypatch.setattr(scores, "measure_picture",
+                        lambda p, n: threads.add(threading.current_thread().name) or measure(p, n))
+    score_generation(run[0], 0, "gcf", jobs=2)  # 6 pictures of 48x36
+    assert threads == {threading.current_thread().name}
 
 
 def test_a_renamed_picture_is_still_scored(run: tuple[Layout, list[str]]) -> None:
@@ -222,10 +245,23 @@ def test_a_malformed_scores_file_is_reported(run: tuple[Layout, list[str]]) -> N
         read_scores(layout, 0)
 
 
-def test_an_unreadable_picture_is_reported_from_threads_too(tmp_path: Path) -> None:
-    layout, ids = make_run(tmp_path, scores.PARALLEL_MIN_PICTURES)
+def test_an_unreadable_picture_is_reported_from_threads_too(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    layout, ids = make_run(tmp_path, 8)
     for i, gid in enumerate(ids):
         write_png(layout.render_file(gid, ".png"), picture(i))
-    layout.render_file(ids[-1], ".png").write_bytes(b"")
+    monkeypatch.setattr(scores, "PARALLEL_MIN_PIXELS", 1)
+    # The size check reads headers first; damage the pixels only, past the header.
+    path = layout.render_file(ids[-1], ".png")
+    path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
+    assert image_size(path) == (48, 36)
     with pytest.raises(ImageError, match=ids[-1]):
         score_generation(layout, 0, "gcf", jobs=2)
+
+
+def test_pictures_of_different_sizes_are_refused(run: tuple[Layout, list[str]]) -> None:
+    layout, ids = run
+    write_png(layout.render_file(ids[1], ".png"), noise(1, (72, 96)))
+    with pytest.raises(LayoutError, match=f"{ids[1]} is 96x72; the others 48x36"):
+        score_generation(layout, 0, "gcf")
+    assert not layout.scores_file(0).exists()
