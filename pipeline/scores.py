@@ -3,7 +3,8 @@
 Every picture is measured by every registered measure; the chosen measure
 gives the total and the rank. Raw values are cached by the picture's content
 hash (``renders/gen-N/.scores-cache.json``), so a re-run measures only pictures
-that changed and rewrites nothing when nothing changed.
+that changed and rewrites nothing when nothing changed (an unchanged scores file
+older than a picture is only touched, so make sees it up to date).
 """
 
 from __future__ import annotations
@@ -226,9 +227,18 @@ def score_generation(layout: Layout, generation: int, measure: str,
     table = build_table(generation, measure, ids, raw,
                         computed=[gid for gid in ids if digests[gid] in todo])
     # Scores first: a crash in between leaves a cache that is merely incomplete.
-    atomic.write_if_changed(layout.scores_file(generation), format_scores(table).encode("utf-8"))
+    scores_file = layout.scores_file(generation)
+    if not atomic.write_if_changed(scores_file, format_scores(table).encode("utf-8")):
+        _keep_newer(scores_file, [pictures[gid] for gid in ids])
     atomic.write_if_changed(cache_file, _cache_bytes(kept))
     return table
+
+
+def _keep_newer(path: Path, sources: list[Path]) -> None:
+    """Touch an unchanged output that is older than a source (a picture rendered again
+    to the same bytes), so make sees it up to date instead of scoring on every run."""
+    if max(s.stat().st_mtime_ns for s in sources) > path.stat().st_mtime_ns:
+        os.utime(path)
 
 
 # --- the TSV file ------------------------------------------------------------------------

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import threading
 from pathlib import Path
 
@@ -120,6 +121,19 @@ def test_second_run_measures_nothing_and_rewrites_nothing(run: tuple[Layout, lis
     assert again.computed == ()
     assert [f.stat().st_mtime_ns for f in files] == before
     assert np.array_equal(again.total, first.total)
+
+
+def test_an_unchanged_scores_file_is_kept_newer_than_its_pictures(
+        run: tuple[Layout, list[str]]) -> None:
+    layout, ids = run
+    score_generation(layout, 0, "gcf")
+    scores_file = layout.scores_file(0)
+    text = scores_file.read_text()
+    os.utime(scores_file, ns=(1_000_000_000, 1_000_000_000))  # as if scored long ago
+    assert score_generation(layout, 0, "gcf").computed == ()
+    assert scores_file.read_text() == text
+    newest = max(layout.render_file(gid, ".png").stat().st_mtime_ns for gid in ids)
+    assert scores_file.stat().st_mtime_ns >= newest
 
 
 def test_only_changed_pictures_are_measured(run: tuple[Layout, list[str]]) -> None:
