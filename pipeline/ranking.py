@@ -184,7 +184,7 @@ def read_claims(layout: Layout, generation: int,
     """
     claims: list[Claim] = []
     errors: list[EvoscapeError] = []
-    for picture in layout.picture_files(generation):
+    for picture in layout.all_pictures(generation):
         found, problems = _picture_claims(picture)
         claims += found
         errors += problems
