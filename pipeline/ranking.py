@@ -433,39 +433,3 @@ def read_decision(layout: Layout, generation: int) -> Ranking | None:
     except ValueError as exc:
         raise RankingError(f"bad row: {exc}", path) from None
     return Ranking(generation, entries)
-
-
-def read_scores(path: Path, column: str | None = None) -> tuple[dict[str, float], str | None] | None:
-    """Scores from a ``scores.tsv``: id → value, and the measure's name if the file says it.
-
-    The file is tab-separated with a header row; only ``id`` and the score column
-    are needed, other columns are ignored. The score column is ``column`` when the
-    header has it, else ``total``; but a ``total`` that a ``measure`` column says
-    is another measure's is refused rather than passed off as ``column``'s. Rows
-    whose score is empty or not a number are left unscored. The measure's name is
-    ``column`` if given, else the ``measure`` column's when every row agrees on it.
-
-    Returns:
-        None when the file does not exist.
-    """
-    if not path.is_file():
-        return None
-    header, rows = _tsv_rows(path)
-    named = {row.get("measure", "") for row in rows} - {""}
-    total_of = named.pop() if len(named) == 1 else None
-    value_column = column if column is not None and column in header else "total"
-    missing = [c for c in ("id", value_column) if c not in header]
-    if missing:
-        raise RankingError(f"no {' or '.join(repr(c) for c in missing)} column "
-                           f"(columns: {', '.join(header) or 'none'})", path)
-    if column is not None and value_column != column and total_of not in (None, column):
-        raise RankingError(f"no {column!r} column, and its total is of measure {total_of!r}", path)
-    scores: dict[str, float] = {}
-    for row in rows:
-        try:
-            value = float(row.get(value_column, ""))
-        except ValueError:
-            continue
-        if not math.isnan(value):
-            scores[row.get("id", "")] = value
-    return scores, column if column is not None else total_of

@@ -321,3 +321,18 @@ def read_scores(layout: Layout, generation: int) -> ScoreTable | None:
     except FileNotFoundError:
         return None
     return parse_scores(text, path, generation)
+
+
+def measure_totals(layout: Layout, generation: int,
+                   measure: str | None = None) -> tuple[dict[str, float], str] | None:
+    """id → total of ``measure`` (default: the one scores.tsv was made with), and its name.
+
+    Any registered measure can be asked for: its total is rebuilt from the raw
+    values in scores.tsv. None when the generation was never scored.
+    """
+    table = read_scores(layout, generation)
+    if table is None:
+        return None
+    if measure is not None and measure != table.measure:
+        table = build_table(generation, measure, table.ids, table.raw)
+    return {gid: table.total_of(gid) for gid in table.ids}, table.measure

@@ -54,10 +54,15 @@ def set_xattr(path: Path, name: str, value: str) -> None:
         raise
 
 
-def write_scores(layout: Layout, generation: int, scores: dict[str, float], measure: str = "gcf") -> Path:
-    """A scores.tsv like the score stage's: id, the measures, total."""
+def write_scores(layout: Layout, generation: int, scores: dict[str, float], measure: str = "gcf",
+                 other: dict[str, float] | None = None) -> Path:
+    """A real scores.tsv whose ``measure`` column holds ``scores`` (the other measure: ``other``)."""
+    from pipeline.scores import build_table, format_scores
+
+    ids = list(scores)
+    second = "kolmogorov" if measure == "gcf" else "gcf"
+    raw = {measure: [scores[g] for g in ids], second: [(other or scores)[g] for g in ids]}
     path = layout.scores_file(generation)
     path.parent.mkdir(parents=True, exist_ok=True)
-    rows = [f"id\t{measure}\ttotal\tmeasure"] + [f"{gid}\t{v}\t{v}\t{measure}" for gid, v in scores.items()]
-    path.write_text("\n".join(rows) + "\n", encoding="utf-8")
+    path.write_text(format_scores(build_table(generation, measure, ids, raw)), encoding="utf-8")
     return path

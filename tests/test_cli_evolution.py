@@ -188,10 +188,9 @@ def test_breed_options_reach_the_origins(layout):
 
 
 def test_breed_measure_picks_the_scores_column(layout):
-    path = layout.scores_file(0)
-    path.parent.mkdir(parents=True)
-    rows = ["id\tgcf\tkolmogorov\ttotal"] + [f"g0000-{i:02d}\t{i}\t{7 - i}\t{i % 3}" for i in range(8)]
-    path.write_text("\n".join(rows) + "\n")
+    ids = [f"g0000-{i:02d}" for i in range(8)]
+    write_scores(layout, 0, {g: float(i) for i, g in enumerate(ids)}, "gcf",
+                 other={g: float(7 - i) for i, g in enumerate(ids)})
     assert invoke("breed", "--measure", "kolmogorov", *_root(layout)).exit_code == 0
     decision = read_decision(layout, 0)
     assert decision.ids[0] == "g0000-00" and decision.entries[0].decided_by == "kolmogorov"

@@ -9,7 +9,7 @@ import pytest
 from evolution_helpers import RATING, TAGS, make_run, place_pictures, rename, set_xattr, write_scores
 from pipeline.errors import InputError, MultipleErrors, RankingError
 from pipeline.ranking import (RankEntry, Ranking, decision_text, effective_ranking, read_decision,
-                              read_scores, write_decision, write_user_ranking)
+                              write_decision, write_user_ranking)
 
 
 @pytest.fixture
@@ -310,32 +310,11 @@ def test_decision_of_unscored_ranking_has_empty_scores():
     assert decision_text(ranking) == "rank\tid\tdecided_by\tscore\n1\tg0003-01\tid\t\n"
 
 
-def test_read_scores_tolerates_extra_columns_and_gaps(tmp_path):
-    path = tmp_path / "scores.tsv"
-    path.write_text("# written by score\nid\tgcf\tkolmogorov\ttotal\tmeasure\n"
-                    "g0000-00\t3.5\t0.2\t0.75\tboth\n"
-                    "g0000-01\t\t0.1\t\tboth\n"
-                    "g0000-02\t1.0\t0.3\tnan\tboth\n\n", encoding="utf-8")
-    assert read_scores(path) == ({"g0000-00": 0.75}, "both")
-    assert read_scores(path, "gcf") == ({"g0000-00": 3.5, "g0000-02": 1.0}, "gcf")
-    assert read_scores(path, "both") == ({"g0000-00": 0.75}, "both")  # the total is both's
-    with pytest.raises(RankingError, match="no 'complexity' column, and its total is of measure 'both'"):
-        read_scores(path, "complexity")
-    assert read_scores(tmp_path / "none.tsv") is None
-
-
-def test_read_scores_needs_id_and_total(tmp_path):
-    path = tmp_path / "scores.tsv"
-    path.write_text("name\tvalue\ng0000-00\t1\n", encoding="utf-8")
-    with pytest.raises(RankingError, match="scores.tsv"):
-        read_scores(path)
-    path.write_text("id\ttotal\ng0000-00\t1\n", encoding="utf-8")
-    assert read_scores(path, "gcf") == ({"g0000-00": 1.0}, "gcf")  # nothing says whose total it is
-
-
 def test_scores_file_of_the_score_stage(run):
     layout, _ = run
     write_scores(layout, 0, SCORES, "kolmogorov")
-    scores, name = read_scores(layout.scores_file(0))
+    from pipeline.scores import measure_totals
+
+    scores, name = measure_totals(layout, 0)  # type: ignore[misc]
     assert name == "kolmogorov"
     assert list(effective_ranking(layout, 0, scores, name).ids) == BY_SCORE

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import click
 
-from .options import root_option
+from .options import LazyChoice, _measure_names, root_option
 
 if TYPE_CHECKING:
     from ..paths import Layout
@@ -18,9 +18,9 @@ if TYPE_CHECKING:
 CROSSOVER_KINDS = ("per-gene", "single-point", "uniform")
 
 measure_option = click.option(
-    "--measure", default=None, metavar="NAME",
-    help="Order the genomes the user did not rank by this column of scores.tsv "
-         "(default: its 'total' column).")
+    "--measure", type=LazyChoice(_measure_names), default=None,
+    help="Order the genomes the user did not rank by this measure "
+         "(default: the one renders/gen-N/scores.tsv was scored with).")
 pressure_option = click.option(
     "--pressure", type=click.FloatRange(1.0, 2.0), default=None,
     help="Selection pressure of the rank-based wheel, 1 (fair) to 2 (default: 1.8).")
@@ -29,9 +29,10 @@ seed_option = click.option("--seed", type=click.IntRange(min=0), default=None,
 
 
 def _effective(layout: Layout, generation: int, measure: str | None) -> Ranking:
-    from ..ranking import effective_ranking, read_scores
+    from ..ranking import effective_ranking
+    from ..scores import measure_totals
 
-    found = read_scores(layout.scores_file(generation), measure)
+    found = measure_totals(layout, generation, measure)
     scores, name = found if found is not None else (None, None)
     return effective_ranking(layout, generation, scores, name)
 
@@ -62,7 +63,8 @@ def rank(args: tuple[str, ...], measure: str | None, root: Path) -> None:
     """
     from ..errors import RankingError
     from ..paths import Layout, parse_genome_id
-    from ..ranking import read_scores, write_user_ranking
+    from ..ranking import write_user_ranking
+    from ..scores import measure_totals
 
     layout = Layout(root)
     gen_text, ids = _split_generation(args)
@@ -72,7 +74,7 @@ def rank(args: tuple[str, ...], measure: str | None, root: Path) -> None:
         if generations != {generation}:
             raise RankingError(f"ids of generation(s) {', '.join(map(str, sorted(generations)))} "
                                f"cannot rank generation {generation}")
-        found = read_scores(layout.scores_file(generation), measure)
+        found = measure_totals(layout, generation, measure)
         scores, name = found if found is not None else (None, None)
         write_user_ranking(layout, generation, ids, scores, name)
         click.echo(f"wrote {layout.ranking_file(generation)} ({len(ids)} ranked)")
