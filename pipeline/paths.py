@@ -5,6 +5,7 @@ A run folder (``--root``, default the current folder) holds::
     genomes/run.toml              the run's settings (profile, seed, population)
     genomes/gen-NNNN/<id>.xml     one genome per file
     renders/gen-NNNN/<id>.png     its picture (and .pov scene, .log, key)
+    renders/report/               fitness plot, contact sheets, gallery page
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ PACKAGE_DIR = Path(__file__).resolve().parent
 PROJECT_DIR = PACKAGE_DIR.parent
 SHIPPED_PROFILES = PROJECT_DIR / "genomes" / "profiles"
 TEMPLATES_DIR = PROJECT_DIR / "templates"
+GALLERY_TEMPLATE = "gallery.html.j2"
 
 ID_PATTERN = re.compile(r"g(?P<generation>[0-9]{4})-(?P<index>[0-9]{2,})")
 GENERATION_PATTERN = re.compile(r"gen-(?P<generation>[0-9]{4})")
@@ -128,9 +130,31 @@ class Layout:
         """The effective ranking a generation was bred from, and who decided it."""
         return self.render_dir(generation) / "ranking.tsv"
 
+    def render_manifest(self, generation: int) -> Path:
+        """What the render stage did per picture: id, status (rendered/cached/copied/failed), seconds."""
+        return self.render_dir(generation) / "renders.tsv"
+
     @property
     def report_dir(self) -> Path:
         return self.renders_dir / "report"
+
+    @property
+    def fitness_plot(self) -> Path:
+        """Best, mean and worst of the measures per generation (``evoscape report``)."""
+        return self.report_dir / "fitness.png"
+
+    @property
+    def history_table(self) -> Path:
+        """The run history the fitness plot is drawn from, as TSV."""
+        return self.report_dir / "history.tsv"
+
+    @property
+    def gallery_page(self) -> Path:
+        return self.report_dir / "index.html"
+
+    def contact_sheet(self, generation: int) -> Path:
+        """A generation's pictures on one labelled sheet."""
+        return self.report_dir / f"{generation_name(generation)}{PICTURE_SUFFIX}"
 
     def generations(self) -> list[int]:
         """Generation numbers that have a genome folder, ascending."""

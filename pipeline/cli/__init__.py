@@ -47,6 +47,7 @@ COMMAND_MODULES = (
     "genomes",
     "measures",
     "evolution",
+    "report",
 )
 
 
