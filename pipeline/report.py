@@ -243,7 +243,7 @@ def _file_stamp(path: Path | None) -> list[Any] | None:
         stat = path.stat()
     except OSError:
         return None
-    return [str(path), stat.st_size, stat.st_mtime_ns]
+    return [path.name, stat.st_size, stat.st_mtime_ns]
 
 
 def stored_key(path: Path) -> str | None:
