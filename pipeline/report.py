@@ -307,7 +307,7 @@ def ranking_summary(g: Generation) -> str:
     if ranking.status == PENDING:
         return f"ranked by {decider_label(ranking.decided_by)}, not bred from yet"
     if ranking.status == HINT:
-        return f"not ranked yet: in {ranking.decided_by}'s order"
+        return f"not ranked yet, ordered by {ranking.decided_by}"
     return "not scored or ranked yet"
 
 
