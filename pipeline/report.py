@@ -49,7 +49,7 @@ from .ranking import BY_ID, USER, RankEntry, Ranking, effective_ranking, read_de
 from .scores import ScoreTable, read_scores
 
 #: Bumped whenever the drawing changes, so existing plots and sheets are redrawn.
-DRAWING_VERSION = "1"
+DRAWING_VERSION = "2"
 #: PNG text chunk holding the digest of an image's inputs.
 INPUTS_KEY = "evoscape:inputs"
 
@@ -65,6 +65,9 @@ LABEL_FONT_SIZE = 16
 #: Fonts shipped with OpenImageIO's wheel (share/fonts/OpenImageIO), found without system fonts.
 FONT = "DroidSans"
 BOLD_FONT = "DroidSans-Bold"
+#: Resize filter of the thumbnails: OpenImageIO's default (lanczos3) takes 200 ms a 1024x768
+#: picture on 2 cores, blackman-harris 70 ms and looks as sharp (box 26 ms, but aliases).
+THUMB_FILTER = "blackman-harris"
 BACKGROUND = (0.11, 0.12, 0.13)
 CELL_BACKGROUND = (0.17, 0.18, 0.20)
 TEXT = (0.95, 0.95, 0.95)
@@ -457,7 +460,7 @@ class _Canvas:
         channels = source.spec().nchannels
         rgb = self.iba.channels(source, (0, 1, 2) if channels >= 3 else (0, 0, 0))
         roi = self.oiio.ROI(0, width, 0, height, 0, 1, 0, 3)
-        fitted = self.iba.fit(rgb, roi=roi, fillmode="letterbox")
+        fitted = self.iba.fit(rgb, filtername=THUMB_FILTER, roi=roi, fillmode="letterbox")
         if fitted.has_error or source.has_error:
             source.geterror()
             fitted.geterror()
