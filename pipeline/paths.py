@@ -26,6 +26,13 @@ GENOME_SUFFIX = ".xml"
 #: A picture renamed by a user to rank it: ``1-g0003-07.png``, ``2_g0003-01.png``, ``3.g0003-11.png``.
 RANKED_PICTURE = re.compile(r"(?P<rank>[0-9]+)[-_.](?P<id>.+)\.png")
 MAX_GENERATION = 9999
+#: Hidden folder in renders/gen-NNNN/ with POV-Ray's ini and its private HOME.
+POVRAY_SETTINGS_DIR = ".povray"
+
+
+def partial_picture(picture: Path) -> Path:
+    """Where POV-Ray writes a picture until it is complete (hidden, same folder)."""
+    return picture.with_name(f".{picture.stem}.partial{picture.suffix}")
 
 
 def genome_id(generation: int, index: int) -> str:
@@ -100,6 +107,10 @@ class Layout:
         """A per-genome render artefact: ``.pov``, ``.png``, ``.log``, ``.key``."""
         generation, _ = parse_genome_id(gid)
         return self.render_dir(generation) / f"{gid}{suffix}"
+
+    def povray_dir(self, generation: int) -> Path:
+        """POV-Ray's settings for a generation's renders: its ini and I/O-restriction conf."""
+        return self.render_dir(generation) / POVRAY_SETTINGS_DIR
 
     def scores_file(self, generation: int) -> Path:
         return self.render_dir(generation) / "scores.tsv"

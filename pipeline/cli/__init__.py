@@ -46,6 +46,7 @@ def cli(ctx: click.Context, debug: bool) -> None:
 #: Modules of pipeline.cli whose COMMANDS list joins the group (one per stage family).
 COMMAND_MODULES = (
     "genomes",
+    "render",
 )
 
 
