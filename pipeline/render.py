@@ -388,7 +388,11 @@ def run_jobs(jobs: list[RenderJob], n_jobs: int | None = None, backend: str = "l
         raise RenderError(f"unknown render backend {backend!r} (known: {', '.join(BACKENDS)})") from None
     by_key: dict[str, list[RenderJob]] = {}
     for job in jobs:
-        by_key.setdefault(job.key, []).append(job)
+        try:
+            key = job.key
+        except OSError:  # render_one reports the unreadable scene
+            key = f"unreadable {job.id}"
+        by_key.setdefault(key, []).append(job)
     firsts = {group[0].id: group for group in by_key.values()}
     unique = [group[0] for group in by_key.values()]
 

@@ -207,8 +207,8 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
 
     sand_top = ground_stop(water + 40.0)
     vegetation_bottom = max(sand_top, ground_stop(water + 160.0))
-    grass_line = max(vegetation_bottom, ground_stop(LOWLAND_BASE + LOWLAND_RELIEF + 0.25 * height))
-    rock_line = max(grass_line, ground_stop(LOWLAND_BASE + LOWLAND_RELIEF + 0.40 * height))
+    grass_line = max(vegetation_bottom, ground_stop(LOWLAND_BASE + LOWLAND_RELIEF + 0.15 * height))
+    rock_line = max(grass_line, ground_stop(LOWLAND_BASE + LOWLAND_RELIEF + 0.30 * height))
 
     thickness = max(v["cloud_depth"], 0.0) * CLOUD_DEPTH_UNIT
     density = max(v["cloud_density"], 0.0)
@@ -260,8 +260,8 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "sand_colour": fv(_colour(v, "sand")),
         "grass_colour": fv(_colour(v, "grass")),
         "rock_colour": fv(_colour(v, "rock")),
-        "rock_slope": f(0.80),
-        "grass_slope": f(0.86),
+        "rock_slope": f(0.86),
+        "grass_slope": f(0.91),
         "ground_turbulence": f(0.02),
         "sand_top": f(sand_top),
         "vegetation_bottom": f(vegetation_bottom),

@@ -1,0 +1,94 @@
+"""Tests of the scene and render commands (click's CliRunner, real POV-Ray)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from pipeline.cli import cli
+
+
+def invoke(*args: str):
+    return CliRunner().invoke(cli, list(args), catch_exceptions=False)
+
+
+@pytest.fixture()
+def run(tmp_path: Path) -> Path:
+    root = tmp_path / "run"
+    result = invoke("init", "--root", str(root), "--population", "3", "--seed", "8")
+    assert result.exit_code == 0, result.output
+    return root
+
+
+def test_scene_writes_a_generation(run: Path) -> None:
+    result = invoke("scene", "--root", str(run))
+    assert result.exit_code == 0, result.output
+    assert sorted(p.name for p in (run / "renders" / "gen-0000").glob("*.pov")) == [
+        "g0000-00.pov", "g0000-01.pov", "g0000-02.pov"]
+
+
+def test_scene_of_genome_files(run: Path) -> None:
+    genome = run / "genomes" / "gen-0000" / "g0000-01.xml"
+    result = invoke("scene", "--root", str(run), str(genome))
+    assert result.exit_code == 0, result.output
+    assert [p.name for p in (run / "renders" / "gen-0000").glob("*.pov")] == ["g0000-01.pov"]
+
+
+def test_scene_of_a_bad_genome_exits_3(run: Path) -> None:
+    bad = run / "genomes" / "gen-0000" / "g0000-01.xml"
+    bad.write_text("<genome", encoding="utf-8")
+    result = invoke("scene", "--root", str(run), str(bad))
+    assert result.exit_code == 3
+    assert "g0000-01.xml" in result.output
+
+
+@pytest.mark.parametrize("size", ["48", "0x36", "axb", "48x"])
+def test_render_refuses_a_bad_size(run: Path, size: str) -> None:
+    result = invoke("render", "--root", str(run), "--size", size)
+    assert result.exit_code == 2
+    assert "size" in result.output
+
+
+@pytest.mark.povray
+def test_render_a_generation_then_nothing(run: Path) -> None:
+    folder = run / "renders" / "gen-0000"
+    result = invoke("render", "--root", str(run), "--size", "48x36", "--jobs", "2")
+    assert result.exit_code == 0, result.output
+    assert "3 rendered, 0 up to date, 0 failed" in result.output
+    assert sorted(p.name for p in folder.glob("*.png")) == ["g0000-00.png", "g0000-01.png", "g0000-02.png"]
+    again = invoke("render", "--root", str(run), "--size", "48x36", "-q")
+    assert again.exit_code == 0 and again.output == ""
+
+
+@pytest.mark.povray
+def test_a_corrupt_scene_exits_4_naming_it(run: Path) -> None:
+    folder = run / "renders" / "gen-0000"
+    assert invoke("scene", "--root", str(run)).exit_code == 0
+    (folder / "g0000-02.pov").write_text("this is not a scene\n", encoding="utf-8")
+    result = invoke("render", "--root", str(run), "--size", "48x36")
+    assert result.exit_code == 4
+    assert "g0000-02: failed" in result.output
+    assert "g0000-00" not in result.output.split("failed:")[-1]
+    assert (folder / "g0000-00.png").is_file() and (folder / "g0000-01.png").is_file()
+    assert not (folder / "g0000-02.png").exists()
+    # the user throws the broken scene away; a rerun renders only that one
+    (folder / "g0000-02.pov").unlink()
+    rerun = invoke("render", "--root", str(run), "--size", "48x36")
+    assert rerun.exit_code == 0, rerun.output
+    assert "1 rendered, 2 up to date, 0 failed" in rerun.output
+
+
+@pytest.mark.povray
+def test_a_timeout_exits_4(run: Path) -> None:
+    result = invoke("render", "--root", str(run), "--size", "640x480", "--timeout", "0.5", "-q")
+    assert result.exit_code == 4
+    assert "g0000-00: timeout: killed after 0.5 s" in result.output
+    assert not list((run / "renders" / "gen-0000").glob("*.png"))
+
+
+def test_render_without_a_run_exits_1(tmp_path: Path) -> None:
+    result = invoke("render", "--root", str(tmp_path))
+    assert result.exit_code == 1
+    assert "evoscape init" in result.output

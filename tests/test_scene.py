@@ -1,0 +1,171 @@
+"""Tests of pipeline.scene: genome → POV-Ray scene text, and what POV-Ray makes of it."""
+
+from __future__ import annotations
+
+import os
+import re
+from pathlib import Path
+
+import numpy as np
+import OpenImageIO as oiio
+import pytest
+
+from conftest import TINY, make_genome
+from pipeline.genes import CODE_MAX, GENE_NAMES
+from pipeline.genome import random_genomes
+from pipeline.genome_xml import write_genome
+from pipeline.paths import TEMPLATES_DIR, Layout
+from pipeline.profile import Profile
+from pipeline.render import plan_jobs, run_jobs
+from pipeline.scene import (QUALITIES, TEMPLATE_NAME, format_number, scene_text, scene_values,
+                            write_scenes)
+
+GOLDEN = Path(__file__).parent / "golden" / "landscape-draft.pov"
+#: Mean absolute difference (0..255 per channel) two pictures must exceed to
+#: count as visibly different. Renders are deterministic, so the noise floor is
+#: exactly 0; 2.0 is, for instance, a tenth of the picture changing by 20 levels,
+#: which the eye sees at once. The weakest single-gene effects measure about 4.5.
+VISIBLE = 2.0
+
+
+def golden_genome(profile: Profile):
+    """A fixed genome with every gene set to a different code."""
+    codes = {name: (37 * i + 11) % (CODE_MAX + 1) for i, name in enumerate(GENE_NAMES)}
+    return make_genome(profile, "g0003-07", **codes)
+
+
+def test_golden_scene(experiment1: Profile) -> None:
+    text = scene_text(golden_genome(experiment1), "draft")
+    if os.environ.get("EVOSCAPE_UPDATE_GOLDEN"):
+        GOLDEN.write_text(text, encoding="utf-8")
+    assert text == GOLDEN.read_text(encoding="utf-8"), \
+        "scene text changed: check the pictures, then rerun with EVOSCAPE_UPDATE_GOLDEN=1"
+
+
+def test_template_gets_every_variable(experiment1: Profile) -> None:
+    import jinja2
+    from jinja2 import meta
+
+    env = jinja2.Environment()
+    source = (TEMPLATES_DIR / TEMPLATE_NAME).read_text(encoding="utf-8")
+    wanted = meta.find_undeclared_variables(env.parse(source)) - {"slice"}
+    given = set(scene_values(golden_genome(experiment1), "draft"))
+    assert wanted <= given
+    assert given - wanted == set(), "values the template never uses"
+
+
+def test_scene_holds_no_genome_text(experiment1: Profile) -> None:
+    genome = golden_genome(experiment1)
+    text = scene_text(genome, "draft")
+    assert genome.id not in text and genome.profile not in text
+    # every value is code-formatted: no exponents, no Python reprs
+    assert not re.search(r"\d[eE][+-]?\d", text)
+    assert "None" not in text and "nan" not in text.lower()
+
+
+def test_scene_is_deterministic_and_depends_on_quality(experiment1: Profile) -> None:
+    genome = golden_genome(experiment1)
+    assert scene_text(genome, "draft") == scene_text(genome, "draft")
+    assert scene_text(genome, "draft") != scene_text(genome, "final")
+
+
+def test_unknown_quality_is_refused(experiment1: Profile) -> None:
+    from pipeline.errors import RenderError
+
+    with pytest.raises(RenderError, match="unknown quality"):
+        scene_text(golden_genome(experiment1), "ultra")
+
+
+@pytest.mark.parametrize("value, text", [(0.0, "0"), (-0.0, "0"), (1e-7, "0.0000001"), (1e8, "100000000"),
+                                         (12.5, "12.5"), (-3.0, "-3"), (2 / 3, "0.666667")])
+def test_format_number(value: float, text: str) -> None:
+    assert format_number(value) == text
+
+
+def test_write_scenes_only_when_changed(tmp_path: Path, experiment1: Profile) -> None:
+    layout = Layout(tmp_path)
+    genomes = random_genomes(experiment1, 0, 3, seed=4)
+    for genome in genomes:
+        write_genome(genome, layout.generation_dir(0))
+    first = write_scenes(layout, 0)
+    assert [p.name for p in first] == ["g0000-00.pov", "g0000-01.pov", "g0000-02.pov"]
+    stamps = [p.stat().st_mtime_ns for p in first]
+    os.utime(first[0], ns=(1, 1))  # an old file with the right text is not rewritten either
+    again = write_scenes(layout, genomes)
+    assert again == first
+    assert [p.stat().st_mtime_ns for p in again][1:] == stamps[1:]
+    assert first[0].stat().st_mtime_ns == 1
+    assert not list(layout.render_dir(0).glob(".*tmp"))
+
+
+def test_stale_rule_keeps_an_edited_scene(tmp_path: Path, experiment1: Profile) -> None:
+    layout = Layout(tmp_path)
+    genome = random_genomes(experiment1, 0, 1, seed=4)[0]
+    write_genome(genome, layout.generation_dir(0))
+    [scene] = write_scenes(layout, 0)
+    scene.write_text("// edited by hand\n", encoding="utf-8")
+    write_scenes(layout, 0, only_stale=True)
+    assert scene.read_text(encoding="utf-8") == "// edited by hand\n"
+    write_scenes(layout, 0)
+    assert scene.read_text(encoding="utf-8") == scene_text(genome, "draft")
+
+
+def _pixels(path: Path) -> np.ndarray:
+    return oiio.ImageBuf(str(path)).get_pixels(oiio.UINT8).astype(np.float64)
+
+
+@pytest.mark.povray
+@pytest.mark.slow
+def test_every_gene_is_visible(tmp_path: Path, experiment1: Profile) -> None:
+    """Each gene alone at its minimum and maximum gives visibly different pictures.
+
+    The base genome sits mid-range with sparse clouds (cloud_mix a quarter)
+    so that the ground colours are in sunlight. The sun's heading is an
+    angle, where the minimum 0 and maximum 360 are the same sun, so it is
+    compared at 0 and 180 degrees.
+    """
+    base = {"cloud_mix": 64}
+    genomes = [make_genome(experiment1, "g0000-00", **base)]
+    pairs: dict[str, tuple[str, str]] = {}
+    for name in GENE_NAMES:
+        high = 128 if name == "sun_heading" else CODE_MAX
+        ids = []
+        for code in (0, high):
+            gid = f"g0000-{len(genomes):02d}"
+            genomes.append(make_genome(experiment1, gid, **{**base, name: code}))
+            ids.append(gid)
+        pairs[name] = (ids[0], ids[1])
+    layout = Layout(tmp_path)
+    summary = run_jobs(plan_jobs(layout, genomes, TINY), progress=False)
+    assert summary.failed == []
+    differences = {
+        name: float(np.abs(_pixels(layout.render_file(a, ".png")) - _pixels(layout.render_file(b, ".png"))).mean())
+        for name, (a, b) in pairs.items()}
+    invisible = {name: round(d, 2) for name, d in differences.items() if d <= VISIBLE}
+    assert invisible == {}, f"genes without a visible effect: {invisible}"
+
+
+@pytest.mark.povray
+@pytest.mark.slow
+@pytest.mark.parametrize("profile_name", ["experiment1", "experiment2"])
+def test_no_max_gradient_warning(tmp_path: Path, profile_name: str, request: pytest.FixtureRequest) -> None:
+    """POV-Ray finds no place steeper than the max_gradient of any slice.
+
+    Random genomes plus the extremes (tallest, most rugged terrain), rendered
+    at 64 x 48 so that POV-Ray samples each slice's function densely enough.
+    """
+    profile: Profile = request.getfixturevalue(profile_name)
+    genomes = random_genomes(profile, 0, 14, seed=20240)
+    genomes.append(make_genome(profile, "g0000-14", terrain_height=CODE_MAX, terrain_spikes=CODE_MAX,
+                               sun_elevation=3))
+    genomes.append(make_genome(profile, "g0000-15", terrain_height=CODE_MAX, terrain_spikes=0))
+    summary = run_jobs(plan_jobs(Layout(tmp_path), genomes, (64, 48)), progress=False)
+    assert summary.failed == []
+    assert {r.id: r.warnings for r in summary.records if r.warnings} == {}
+
+
+def test_quality_presets() -> None:
+    assert set(QUALITIES) == {"draft", "final"}
+    draft, final = QUALITIES["draft"], QUALITIES["final"]
+    assert draft.antialias is None and final.antialias is not None
+    assert final.media_samples > draft.media_samples
