@@ -370,12 +370,22 @@ def _copy_render(source: RenderJob, target: RenderJob, seconds: float) -> Render
                         f"same scene as {source.id}")
 
 
-def default_jobs() -> int:
+def cores() -> int:
     """Cores this process may use."""
     try:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover - not Linux
         return os.cpu_count() or 1
+
+
+def default_jobs() -> int:
+    """POV-Rays at once by default: one per core, plus one.
+
+    POV-Ray's console front end idles about 0.6 s per picture (it polls its
+    render thread); the extra worker renders meanwhile. Measured on 2 cores,
+    16 draft pictures: 35.4 s with 2 workers, 31.4 s with 3.
+    """
+    return cores() + 1
 
 
 def run_jobs(jobs: list[RenderJob], n_jobs: int | None = None, backend: str = "loky",

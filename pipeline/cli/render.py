@@ -48,7 +48,7 @@ def scene(targets: tuple[Path, ...], quality: str, root: Path) -> None:
 @click.command()
 @click.argument("generation", required=False, metavar="[GEN]")
 @click.option("--jobs", "-j", type=click.IntRange(min=1), default=None,
-              help="POV-Rays at once, one thread each (default: one per core).")
+              help="POV-Rays at once, one thread each (default: one per core, plus one).")
 @click.option("--size", default="320x240", show_default=True, help="Picture size, WIDTHxHEIGHT.")
 @click.option("--quality", type=click.Choice(QUALITY_NAMES), default="draft", show_default=True,
               help="draft for evolving (fast), final for pictures to keep (anti-aliased).")

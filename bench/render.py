@@ -1,0 +1,67 @@
+"""Render benchmark: seconds per draft frame, and parallel throughput against one POV-Ray at a time.
+
+For a fixed set of 16 experiment1 genomes (seed 1) at 320x240 draft, it
+renders three ways, each from a cold cache in a fresh folder:
+
+* serial:   one POV-Ray at a time, one thread (+WT1): seconds per frame;
+* parallel: the default mode, single-threaded POV-Rays, one per core plus one (loky);
+* threaded: one POV-Ray at a time with +WT<cores>.
+
+and prints the median frame time and the throughput ratio parallel/threaded.
+
+Usage: python bench/render.py [--count 16] [--size 320x240] [--skip-serial]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+from pipeline.genome import random_genomes
+from pipeline.paths import Layout
+from pipeline.profile import load_profile
+from pipeline.render import cores as count_cores, default_jobs, plan_jobs, run_jobs
+
+
+def timed_run(genomes: list, size: tuple[int, int], n_jobs: int, threads: int) -> tuple[float, list[float]]:
+    """Wall seconds for the whole set, and each frame's seconds."""
+    with tempfile.TemporaryDirectory(prefix="evoscape-bench-") as folder:
+        jobs = plan_jobs(Layout(Path(folder)), genomes, size, "draft", threads=threads)
+        start = time.monotonic()
+        summary = run_jobs(jobs, n_jobs=n_jobs, progress=False)
+        wall = time.monotonic() - start
+    if summary.failed:
+        raise SystemExit(f"renders failed: {summary.failed}")
+    return wall, [r.seconds for r in summary.records]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--count", type=int, default=16)
+    parser.add_argument("--size", default="320x240")
+    parser.add_argument("--skip-serial", action="store_true", help="skip the one-core frame timing")
+    args = parser.parse_args()
+    width, height = (int(v) for v in args.size.split("x"))
+    size = (width, height)
+    genomes = random_genomes(load_profile("experiment1"), 0, args.count, seed=1)
+    cores = count_cores()
+    workers = default_jobs()
+    print(f"{args.count} experiment1 genomes (seed 1), {width}x{height} draft, {cores} cores")
+
+    if not args.skip_serial:
+        wall, frames = timed_run(genomes, size, n_jobs=1, threads=1)
+        print(f"serial   (+WT1, one at a time):   {wall:6.1f} s, median frame {statistics.median(frames):.2f} s, "
+              f"min {min(frames):.2f} s, max {max(frames):.2f} s")
+    parallel, frames = timed_run(genomes, size, n_jobs=workers, threads=1)
+    print(f"parallel ({workers} x +WT1, default):     {parallel:6.1f} s, {args.count / parallel:.2f} frames/s, "
+          f"median frame {statistics.median(frames):.2f} s")
+    threaded, _ = timed_run(genomes, size, n_jobs=1, threads=cores)
+    print(f"threaded (1 x +WT{cores}, one at a time): {threaded:6.1f} s, {args.count / threaded:.2f} frames/s")
+    print(f"throughput ratio parallel / threaded: {threaded / parallel:.2f}")
+
+
+if __name__ == "__main__":
+    main()
