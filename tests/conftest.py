@@ -7,8 +7,13 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
+from pipeline.genes import GENE_NAMES
+from pipeline.genome import Genome
 from pipeline.paths import Layout
+from pipeline.profile import Profile, load_profile
 from pipeline.run import init_run
+
+TINY = (48, 36)
 
 
 @pytest.fixture
@@ -27,6 +32,25 @@ def run_root(tmp_path: Path) -> Path:
 @pytest.fixture
 def layout(run_root: Path) -> Layout:
     return Layout(run_root)
+
+
+@pytest.fixture(scope="session")
+def experiment1() -> Profile:
+    return load_profile("experiment1")
+
+
+@pytest.fixture(scope="session")
+def experiment2() -> Profile:
+    return load_profile("experiment2")
+
+
+def make_genome(profile: Profile, gid: str, code: int = 128, **codes: int) -> Genome:
+    """A genome with every evolved gene at ``code`` except the ones named."""
+    unknown = set(codes) - set(GENE_NAMES)
+    assert not unknown, unknown
+    values = tuple(0 if spec.static else codes.get(spec.name, code) for spec in profile.specs)
+    generation = int(gid[1:5])
+    return Genome(gid, generation, profile.name, profile.specs, values)
 
 
 def snapshot(folder: Path) -> dict[str, bytes]:

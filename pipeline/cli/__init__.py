@@ -48,6 +48,7 @@ COMMAND_MODULES = (
     "measures",
     "evolution",
     "report",
+    "render",
 )
 
 
