@@ -33,7 +33,7 @@ MANIFEST_COLUMNS = ("id", "status", "seconds")
 
 
 @dataclass(frozen=True)
-class RenderRecord:
+class ManifestEntry:
     """What the render stage did for one genome."""
 
     id: str
@@ -57,7 +57,7 @@ class RenderCounts:
         return self.cached + self.copied
 
 
-def format_render_manifest(records: Iterable[RenderRecord]) -> str:
+def format_render_manifest(records: Iterable[ManifestEntry]) -> str:
     """The text of a renders.tsv, rows in id order."""
     lines = ["\t".join(MANIFEST_COLUMNS)]
     for record in sorted(records, key=lambda r: r.id):
@@ -67,13 +67,13 @@ def format_render_manifest(records: Iterable[RenderRecord]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_render_manifest(layout: Layout, generation: int, records: Iterable[RenderRecord]) -> None:
+def write_render_manifest(layout: Layout, generation: int, records: Iterable[ManifestEntry]) -> None:
     """Write (atomically, only when it changes) a generation's renders.tsv."""
     text = format_render_manifest(records)
     atomic.write_if_changed(layout.render_manifest(generation), text.encode("utf-8"))
 
 
-def read_render_manifest(layout: Layout, generation: int) -> list[RenderRecord] | None:
+def read_render_manifest(layout: Layout, generation: int) -> list[ManifestEntry] | None:
     """The rows of a generation's renders.tsv, or None when the render stage wrote none.
 
     Raises:
@@ -101,11 +101,11 @@ def read_render_manifest(layout: Layout, generation: int) -> list[RenderRecord] 
             duration = float(seconds) if seconds else 0.0
         except ValueError:
             raise LayoutError(f"row {number}: seconds {seconds!r} is not a number", path) from None
-        records.append(RenderRecord(gid, status, duration if math.isfinite(duration) else 0.0))
+        records.append(ManifestEntry(gid, status, duration if math.isfinite(duration) else 0.0))
     return records
 
 
-def count_renders(records: Iterable[RenderRecord]) -> RenderCounts:
+def count_renders(records: Iterable[ManifestEntry]) -> RenderCounts:
     """Totals per status, and the seconds spent."""
     listed = list(records)
     by_status = Counter(r.status for r in listed)

@@ -146,6 +146,15 @@ class Layout:
         return self.render_dir(generation) / "renders.tsv"
 
     @property
+    def autopilot_file(self) -> Path:
+        """Where the autopilot (``evoscape evolve``) is going, so a rerun resumes it."""
+        return self.renders_dir / "autopilot.toml"
+
+    def autopilot_record(self, generation: int) -> Path:
+        """The settings a generation was ranked and bred with by the autopilot."""
+        return self.render_dir(generation) / "autopilot.toml"
+
+    @property
     def report_dir(self) -> Path:
         return self.renders_dir / "report"
 

@@ -25,9 +25,11 @@ from pathlib import Path
 
 from . import atomic
 from .backends import BACKENDS
-from .errors import EvoscapeError, RenderError
+from .errors import EvoscapeError, LayoutError, RenderError
 from .genome import Genome
 from .genome_xml import read_genome
+from .manifest import (CACHED, COPIED, FAILED, RENDERED, ManifestEntry, read_render_manifest,
+                       write_render_manifest)
 from .paths import TEMPLATES_DIR, Layout, partial_picture
 from .scene import QUALITIES, scene_text, write_scenes
 
@@ -46,7 +48,7 @@ ALLOWED_INCLUDES = frozenset({"functions.inc"})
 GRADIENT_WARNING = re.compile(r"The maximum gradient found was [0-9.]+, but max_gradient of\s+the\s+"
                               r"isosurface was set to [0-9.]+\. The isosurface may contain holes!")
 
-STATUSES = ("done", "skipped", "failed", "timeout")
+STATUSES = ("done", "copied", "skipped", "failed", "timeout")
 
 
 @dataclass(frozen=True)
@@ -82,7 +84,7 @@ class RenderRecord:
 
     @property
     def ok(self) -> bool:
-        return self.status in ("done", "skipped")
+        return self.status in ("done", "copied", "skipped")
 
 
 @dataclass
@@ -366,8 +368,66 @@ def _copy_render(source: RenderJob, target: RenderJob, seconds: float) -> Render
     atomic.write_bytes(target.output, source.output.read_bytes())
     shutil.copyfile(source.log, target.log)
     atomic.write_text(target.key_file, key + "\n")
-    return RenderRecord(target.id, "done", round(time.monotonic() - start, 3), target.log,
+    return RenderRecord(target.id, "copied", round(time.monotonic() - start, 3), target.log,
                         f"same scene as {source.id}")
+
+
+def keep_renamed_pictures(layout: Layout, generation: int,
+                          jobs: list[RenderJob]) -> tuple[list[RenderRecord], list[RenderJob]]:
+    """Pictures the user renamed to rank them (``1-<id>.png``) count as up to date.
+
+    Their key file still sits under the plain id; a changed scene renders anew.
+    """
+    pictures = layout.pictures_by_id(generation)
+    kept, rest = [], []
+    for job in jobs:
+        picture = pictures.get(job.id)
+        if picture is not None and picture.resolve() != job.output and is_up_to_date(
+                replace(job, output=picture.resolve())):
+            kept.append(RenderRecord(job.id, "skipped", 0.0, job.log, f"kept as {picture.name}"))
+        else:
+            rest.append(job)
+    return kept, rest
+
+
+def reuse_earlier_renders(layout: Layout, jobs: list[RenderJob]) -> tuple[list[RenderRecord], list[RenderJob]]:
+    """Copy pictures whose scene another generation of the run rendered already.
+
+    An elite, or any child identical to an earlier genome, is never rendered
+    twice in a run. Returns the records of the copies and the jobs still to run.
+    """
+    wanted = {}
+    for job in jobs:
+        if not is_up_to_date(job):
+            try:
+                wanted[job.id] = job.key
+            except OSError:
+                continue  # render_one reports the unreadable scene
+    if not wanted:
+        return [], jobs
+    known: dict[str, Path] = {}
+    own = {job.key_file for job in jobs}
+    for key_file in sorted(layout.renders_dir.glob("gen-*/*.key")):
+        if key_file.resolve() in own or not key_file.with_suffix(".png").is_file():
+            continue
+        known.setdefault(key_file.read_text(encoding="ascii").strip(), key_file)
+    copies, rest = [], []
+    for job in jobs:
+        source = known.get(wanted.get(job.id, ""))
+        if source is None:
+            rest.append(job)
+            continue
+        start = time.monotonic()
+        atomic.write_bytes(job.output, source.with_suffix(".png").read_bytes())
+        if source.with_suffix(".log").is_file():
+            shutil.copyfile(source.with_suffix(".log"), job.log)
+        atomic.write_text(job.key_file, wanted[job.id] + "\n")
+        copies.append(RenderRecord(job.id, "copied", round(time.monotonic() - start, 3), job.log,
+                                   f"same scene as {source.stem} of {source.parent.name}"))
+    return copies, rest
+
+
+MANIFEST_STATUS = {"done": RENDERED, "copied": COPIED, "skipped": CACHED, "failed": FAILED, "timeout": FAILED}
 
 
 def cores() -> int:
@@ -446,4 +506,24 @@ def render_generation(layout: Layout, generation: int, jobs: int | None = None,
     """
     genomes = generation_genomes(layout, generation)
     planned = plan_jobs(layout, genomes, size, quality, timeout)
-    return run_jobs(planned, jobs, backend, progress)
+    kept, planned = keep_renamed_pictures(layout, generation, planned)
+    copies, pending = reuse_earlier_renders(layout, planned)
+    summary = run_jobs(pending, jobs, backend, progress)
+    summary.records = sorted(kept + copies + summary.records, key=lambda r: r.id)
+    record_manifest(layout, generation, summary)
+    return summary
+
+
+def record_manifest(layout: Layout, generation: int, summary: RenderSummary) -> None:
+    """Write renders.tsv; a picture found up to date keeps what made it earlier."""
+    try:
+        earlier = {e.id: e for e in read_render_manifest(layout, generation) or []}
+    except LayoutError:
+        earlier = {}  # a damaged manifest is only history: write it anew
+    entries = []
+    for record in summary.records:
+        entry = ManifestEntry(record.id, MANIFEST_STATUS[record.status], record.seconds)
+        if record.status == "skipped" and record.id in earlier:
+            entry = earlier[record.id]
+        entries.append(entry)
+    write_render_manifest(layout, generation, entries)

@@ -13,7 +13,7 @@ from pipeline.errors import LayoutError
 from pipeline.history import (ID_ORDER, MEASURE, PERSON, UNDECIDED, Spread, decider_kind,
                               format_history, format_history_table, history_columns,
                               plotted_measures, run_history)
-from pipeline.manifest import (CACHED, COPIED, FAILED, RENDERED, RenderRecord,
+from pipeline.manifest import (CACHED, COPIED, FAILED, RENDERED, ManifestEntry,
                                read_render_manifest, write_render_manifest)
 from pipeline.measures import MEASURES
 from pipeline.paths import Layout
@@ -77,7 +77,7 @@ def test_spread_ignores_values_that_are_not_finite() -> None:
 def test_new_renders_come_from_the_render_manifest(run: Layout, tmp_path: Path) -> None:
     ids = run.genome_ids(1)
     statuses = [RENDERED] * 5 + [CACHED, COPIED, FAILED]
-    records = [RenderRecord(gid, status, 2.5 if status == RENDERED else 0.0)
+    records = [ManifestEntry(gid, status, 2.5 if status == RENDERED else 0.0)
                for gid, status in zip(ids, statuses)]
     write_render_manifest(run, 1, records)
     try:

@@ -38,7 +38,7 @@ def test_every_backend_maps_all_jobs(name: str) -> None:
 
 
 def test_cli_choices_follow_the_registries() -> None:
-    from pipeline.cli.render import BACKEND_NAMES, QUALITY_NAMES
+    from pipeline.cli.options import BACKEND_NAMES, QUALITY_NAMES
     from pipeline.scene import QUALITIES
 
     assert set(BACKEND_NAMES) == set(BACKENDS)
@@ -99,7 +99,7 @@ def test_a_generation_renders(rendered: tuple[Layout, list]) -> None:
 def test_a_duplicate_renders_once(rendered: tuple[Layout, list]) -> None:
     layout, (jobs, summary) = rendered
     twin = next(r for r in summary.records if r.id == "g0000-04")
-    assert twin.status == "done" and twin.message == "same scene as g0000-00"
+    assert twin.status == "copied" and twin.message == "same scene as g0000-00"
     assert jobs[4].output.read_bytes() == jobs[0].output.read_bytes()
 
 

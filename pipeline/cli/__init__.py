@@ -49,6 +49,7 @@ COMMAND_MODULES = (
     "evolution",
     "report",
     "render",
+    "evolve",
 )
 
 

@@ -48,3 +48,41 @@ def _measure_names() -> list[str]:
 measure_option = click.option(
     "--measure", type=LazyChoice(_measure_names), default="gcf", show_default=True,
     help="The measure that ranks the pictures (both: mean of the normalised gcf and kolmogorov).")
+
+
+QUALITY_NAMES = ("draft", "final")  # pipeline.scene.QUALITIES; kept here so --help stays instant
+BACKEND_NAMES = ("loky", "serial")  # pipeline.backends.BACKENDS (a test checks they agree)
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """``320x240`` → (320, 240)."""
+    width, sep, height = text.lower().partition("x")
+    if not sep or not width.isdigit() or not height.isdigit() or int(width) < 1 or int(height) < 1:
+        raise click.BadParameter(f"{text!r} is not a size like 320x240")
+    return int(width), int(height)
+
+
+def _size(ctx: click.Context, param: click.Parameter, value: str) -> tuple[int, int]:
+    return parse_size(value)
+
+
+_RENDER_OPTIONS = [
+    click.option("--jobs", "-j", type=click.IntRange(min=1), default=None,
+                 help="POV-Rays at once, one thread each (default: one per core, plus one)."),
+    click.option("--size", default="320x240", show_default=True, callback=_size,
+                 help="Picture size, WIDTHxHEIGHT."),
+    click.option("--quality", type=click.Choice(QUALITY_NAMES), default="draft", show_default=True,
+                 help="draft for evolving (fast), final for pictures to keep (anti-aliased)."),
+    click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=None,
+                 help="Seconds one picture may take before POV-Ray is killed (default: no limit)."),
+    click.option("--backend", type=click.Choice(BACKEND_NAMES), default="loky", show_default=True,
+                 help="How the renders run in parallel."),
+    click.option("-q", "--quiet", is_flag=True, help="No progress bar and no summary; errors only."),
+]
+
+
+def render_options(command: Callable[..., None]) -> Callable[..., None]:
+    """--jobs, --size, --quality, --timeout, --backend and -q, as render takes them."""
+    for option in reversed(_RENDER_OPTIONS):
+        command = option(command)
+    return command

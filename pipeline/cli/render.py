@@ -6,19 +6,7 @@ from pathlib import Path
 
 import click
 
-from .options import root_option
-
-QUALITY_NAMES = ("draft", "final")  # pipeline.scene.QUALITIES; kept here so --help stays instant
-BACKEND_NAMES = ("loky", "serial")  # pipeline.backends.BACKENDS (a test checks they agree)
-
-
-def parse_size(text: str) -> tuple[int, int]:
-    """``320x240`` → (320, 240)."""
-    width, sep, height = text.lower().partition("x")
-    if not sep or not width.isdigit() or not height.isdigit() or int(width) < 1 or int(height) < 1:
-        raise click.BadParameter(f"{text!r} is not a size like 320x240")
-    return int(width), int(height)
-
+from .options import QUALITY_NAMES, render_options, root_option
 
 @click.command()
 @click.argument("targets", nargs=-1, type=click.Path(path_type=Path), metavar="[GEN | GENOME.xml...]")
@@ -47,18 +35,10 @@ def scene(targets: tuple[Path, ...], quality: str, root: Path) -> None:
 
 @click.command()
 @click.argument("generation", required=False, metavar="[GEN]")
-@click.option("--jobs", "-j", type=click.IntRange(min=1), default=None,
-              help="POV-Rays at once, one thread each (default: one per core, plus one).")
-@click.option("--size", default="320x240", show_default=True, help="Picture size, WIDTHxHEIGHT.")
-@click.option("--quality", type=click.Choice(QUALITY_NAMES), default="draft", show_default=True,
-              help="draft for evolving (fast), final for pictures to keep (anti-aliased).")
-@click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=None,
-              help="Seconds one picture may take before POV-Ray is killed (default: no limit).")
-@click.option("--backend", type=click.Choice(BACKEND_NAMES), default="loky", show_default=True,
-              help="How the renders run in parallel.")
-@click.option("-q", "--quiet", is_flag=True, help="No progress bar and no summary; errors only.")
+@render_options
 @root_option
-def render(generation: str | None, jobs: int | None, size: str, quality: str, timeout: float | None,
+def render(generation: str | None, jobs: int | None, size: tuple[int, int], quality: str,
+           timeout: float | None,
            backend: str, quiet: bool, root: Path) -> None:
     """Render every genome of a generation to renders/gen-N/<id>.png (default: the latest).
 
@@ -71,7 +51,7 @@ def render(generation: str | None, jobs: int | None, size: str, quality: str, ti
 
     layout = Layout(root)
     number = layout.resolve_generation(generation)
-    summary = render_generation(layout, number, jobs=jobs, size=parse_size(size), quality=quality,
+    summary = render_generation(layout, number, jobs=jobs, size=size, quality=quality,
                                 timeout=timeout, backend=backend, progress=not quiet)
     if not quiet:
         click.echo(f"generation {number}: {summary.count('done')} rendered, "
