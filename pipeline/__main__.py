@@ -1,0 +1,5 @@
+"""``python -m pipeline``: the evoscape command."""
+
+from .cli import main
+
+main()

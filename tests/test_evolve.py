@@ -1,0 +1,114 @@
+"""The autopilot and the hand-ranked step, end to end with real POV-Ray at a tiny size."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from conftest import snapshot
+from pipeline.breed import breed_genomes, read_generation
+from pipeline.cli import cli
+from pipeline.paths import Layout
+from pipeline.ranking import read_decision
+from pipeline.run import init_run
+
+pytestmark = pytest.mark.povray
+TINY = ["--size", "48x36", "-q"]
+
+
+def evoscape(*args: str) -> None:
+    result = CliRunner().invoke(cli, list(args))
+    assert result.exit_code == 0, result.output
+
+
+def test_autopilot_then_the_person_ranks(tmp_path: Path) -> None:
+    root = tmp_path / "run"
+    init_run(root, "experiment1", 16, 11)
+    layout = Layout(root)
+    evoscape("evolve", "--generations", "2", "--measure", "gcf", *TINY, "--root", str(root))
+    assert layout.generations() == [0, 1, 2]
+    assert (layout.scores_file(2)).is_file() and len(layout.pictures_by_id(2)) == 16
+    for generation in (0, 1):
+        decision = read_decision(layout, generation)
+        assert decision is not None and decision.decided_by == "gcf"
+    assert read_decision(layout, 2) is None  # handed back: the person decides generation 2
+    # The person picks three pictures, not the measure's favourites, by renaming them.
+    picks = ["g0002-13", "g0002-04", "g0002-09"]
+    for rank, gid in enumerate(picks, start=1):
+        picture = layout.render_file(gid, ".png")
+        picture.rename(picture.with_name(f"{rank}-{picture.name}"))
+    evoscape("breed", "--root", str(root))
+    decision = read_decision(layout, 2)
+    assert decision is not None and decision.ids[:3] == tuple(picks)
+    assert decision.decided_by == "user+gcf"
+    children = read_generation(layout, 3)
+    slots = [p for child in children for p in child.origin.parents]
+    # Over many seeds of the same ranking the top three are drawn far more often than chance.
+    ranked = [g for gid in decision.ids for g in read_generation(layout, 2) if g.id == gid]
+    draws = [p for seed in range(300) for child in breed_genomes(ranked, 3, seed, 0)
+             for p in child.origin.parents]
+    share = np.mean([p in picks for p in draws])
+    assert share > 0.28 > 3 / 16 + 0.05, share
+    assert set(slots) <= set(decision.ids)
+    # Renamed pictures were not rendered again when generation 2 was looked at.
+    assert not any(layout.render_file(gid, ".png").exists() for gid in picks)
+
+
+def test_interrupted_autopilot_resumes_to_the_same_result(tmp_path: Path) -> None:
+    command = [sys.executable, "-m", "pipeline", "evolve", "-n", "2", *TINY]
+    whole, broken = tmp_path / "whole", tmp_path / "broken"
+    for root in (whole, broken):
+        init_run(root, "experiment1", 6, 5)
+    subprocess.run([*command, "--root", str(whole)], check=True, timeout=300)
+    process = subprocess.Popen([*command, "--root", str(broken)], start_new_session=True)
+    deadline = time.monotonic() + 120
+    while not (broken / "genomes" / "gen-0001").exists():
+        assert process.poll() is None and time.monotonic() < deadline
+        time.sleep(0.05)
+    os.killpg(process.pid, signal.SIGKILL)
+    process.wait()
+    assert not (broken / "renders" / "gen-0002" / "scores.tsv").exists()
+    subprocess.run([*command, "--root", str(broken)], check=True, timeout=300)
+
+    def outcome(root: Path) -> dict[str, bytes]:
+        files = snapshot(root)
+        return {k: v for k, v in files.items() if k.endswith((".xml", ".png", "ranking.tsv", "scores.tsv"))}
+
+    assert outcome(broken) == outcome(whole)
+    assert len([k for k in outcome(whole) if k.endswith(".png")]) == 18
+
+
+def test_next_needs_a_ranking_or_a_measure(tmp_path: Path) -> None:
+    root = tmp_path / "run"
+    init_run(root, "experiment2", 4, 3)
+    layout = Layout(root)
+    result = CliRunner().invoke(cli, ["next", *TINY, "--root", str(root)])
+    assert result.exit_code == 3
+    assert "generation 0 is not ranked" in result.output and "--measure" in result.output
+    assert layout.generations() == [0]
+    layout.ranking_file(0).write_text("g0000-02\n")
+    evoscape("next", *TINY, "--root", str(root))
+    assert layout.generations() == [0, 1] and len(layout.pictures_by_id(1)) == 4
+    assert read_decision(layout, 0).decided_by == "user+gcf"  # type: ignore[union-attr]
+    evoscape("next", "--measure", "kolmogorov", *TINY, "--root", str(root))
+    assert read_decision(layout, 1).decided_by == "kolmogorov"  # type: ignore[union-attr]
+
+
+def test_an_unfinished_autopilot_of_another_measure_is_not_mixed(tmp_path: Path) -> None:
+    root = tmp_path / "run"
+    init_run(root, "experiment1", 4, 3)
+    layout = Layout(root)
+    layout.autopilot_file.parent.mkdir(parents=True)
+    layout.autopilot_file.write_text('start = 0\ntarget = 3\nmeasure = "both"\n')
+    before = snapshot(root)
+    result = CliRunner().invoke(cli, ["evolve", "-n", "1", "--measure", "gcf", *TINY, "--root", str(root)])
+    assert result.exit_code == 1 and "--measure both" in result.output
+    assert snapshot(root) == before
