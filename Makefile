@@ -1,5 +1,12 @@
-# Evoscape: setup, tests, the demo, and the generation steps.
-# Variables: RUN (run folder, default: this folder), PROFILE, POPULATION, SEED.
+# Evoscape: setup, tests, the demo, and the generation steps of a run.
+#
+#   make demo                      the main job: a small real evolution, with its report
+#   make test                      type-check and run the whole test suite
+#   make init PROFILE=experiment2  start a run (in RUN, default this folder)
+#   make render / score / next / auto / report     the generation steps
+#
+# Variables: RUN (run folder), PROFILE, POPULATION, SEED, JOBS, SIZE, QUALITY,
+# BACKEND, MEASURE, GENERATIONS. `make help` lists the targets.
 
 SHELL := /bin/bash
 PYTHON ?= python3
@@ -7,44 +14,126 @@ VENV := .venv
 BIN := $(VENV)/bin
 EVOSCAPE := $(BIN)/evoscape
 STAMP := $(VENV)/.evoscape-installed
+
 RUN ?= .
 PROFILE ?= experiment1
 POPULATION ?= 16
 SEED ?= 1
-DEMO_RUN ?= runs/demo
+JOBS ?=
+SIZE ?= 320x240
+QUALITY ?= draft
+BACKEND ?= loky
+MEASURE ?=
+GENERATIONS ?= 10
 
-.PHONY: help setup povray test demo clean
+RENDER_FLAGS = --size $(SIZE) --quality $(QUALITY) --backend $(BACKEND) $(if $(JOBS),--jobs $(JOBS))
+# The latest generation of the run, as its four digits (empty before `make init`).
+GEN = $(lastword $(patsubst $(RUN)/genomes/gen-%,%,$(sort $(wildcard $(RUN)/genomes/gen-[0-9][0-9][0-9][0-9]))))
+GEN_DIR = $(RUN)/genomes/gen-$(GEN)
+REN_DIR = $(RUN)/renders/gen-$(GEN)
+
+.PHONY: help setup povray chromium test demo clean init render score next auto report \
+        experiment1 experiment2 have-run
 
 help:  ## List the targets
-	@grep -E '^[a-z0-9-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-14s %s\n", $$1, $$2}'
+	@grep -E '^[a-z0-9-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-13s %s\n", $$1, $$2}'
+
+# ---- setup ---------------------------------------------------------------------------------
 
 setup: povray $(STAMP)  ## Install POV-Ray (if missing) and the Python environment
 
-povray:
-	@if command -v povray >/dev/null 2>&1; then :; \
+# apt_install NAME PROGRAM: install a Debian package when PROGRAM is not on PATH.
+define apt_install
+	@if command -v $(2) >/dev/null 2>&1; then :; \
 	elif [ "$$(id -u)" = 0 ]; then \
-	  echo "installing POV-Ray with apt-get"; \
-	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq povray >/dev/null; \
+	  echo "installing $(1) with apt-get"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(1) >/dev/null; \
 	elif command -v sudo >/dev/null 2>&1; then \
-	  echo "installing POV-Ray with sudo apt-get"; \
-	  sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq povray >/dev/null; \
+	  echo "installing $(1) with sudo apt-get"; \
+	  sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(1) >/dev/null; \
 	else \
-	  echo "error: POV-Ray is not installed and this user can neither apt-get nor sudo;" \
-	       "install the Debian package 'povray' (POV-Ray 3.7) and run make again" >&2; exit 1; \
+	  echo "error: $(2) is not installed and this user can neither apt-get nor sudo;" \
+	       "install the Debian package '$(1)' and run make again" >&2; exit 1; \
 	fi
+endef
+
+povray:
+	$(call apt_install,povray,povray)
+
+chromium:  # the gallery's browser test opens the page in headless Chromium
+	$(call apt_install,chromium,chromium)
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install -q -e '.[test]'
 	@touch $@
 
-test: setup  ## Type-check and run the whole test suite
+test: setup chromium  ## Type-check and run the whole test suite
 	$(BIN)/mypy --no-error-summary
 	$(BIN)/python -m pytest -q
 
-demo: setup  ## The main job: a small real run, in runs/demo
-	$(EVOSCAPE) init --root $(DEMO_RUN) --profile $(PROFILE) --population $(POPULATION) --seed $(SEED) --force
-	$(EVOSCAPE) show $(DEMO_RUN)/genomes/gen-0000/g0000-00.xml
-
 clean:  ## Remove what runs produce (keeps the environment)
-	rm -rf runs renders/gen-* renders/report genomes/gen-* genomes/run.toml .pytest_cache .mypy_cache
+	rm -rf runs renders/gen-* renders/report renders/autopilot.toml genomes/gen-* genomes/run.toml \
+	       .pytest_cache .mypy_cache
+
+# ---- a run, step by step (RUN=folder, default this one) ----------------------------------------
+
+init: setup  ## Start a run: generation 0 of PROFILE (POPULATION genomes, SEED)
+	$(EVOSCAPE) init --root $(RUN) --profile $(PROFILE) --population $(POPULATION) --seed $(SEED)
+
+have-run:
+	@if [ -z "$(GEN)" ]; then echo "no generation in $(RUN)/genomes: run 'make init' first" >&2; exit 1; fi
+
+render: setup have-run  ## Render the latest generation (only what is out of date)
+	@$(MAKE) -s --no-print-directory $(REN_DIR)/renders.tsv
+
+score: render  ## Score the latest generation's pictures (MEASURE, default gcf)
+	@$(MAKE) -s --no-print-directory $(REN_DIR)/scores.tsv
+
+.SECONDEXPANSION:
+$(RUN)/renders/gen-%/renders.tsv: $$(wildcard $(RUN)/genomes/gen-$$*/*.xml)
+	$(EVOSCAPE) render $* --root $(RUN) $(RENDER_FLAGS)
+	@touch $@
+
+$(RUN)/renders/gen-%/scores.tsv: $(RUN)/renders/gen-%/renders.tsv
+	$(EVOSCAPE) score $* --root $(RUN) --measure $(or $(MEASURE),gcf)
+	@touch $@
+
+next: score  ## Breed from your ranking (or MEASURE's), render and score the new generation
+	$(EVOSCAPE) next --root $(RUN) $(if $(MEASURE),--measure $(MEASURE)) $(RENDER_FLAGS)
+
+auto: setup have-run  ## The autopilot: MEASURE (default gcf) breeds GENERATIONS generations
+	$(EVOSCAPE) evolve --root $(RUN) --generations $(GENERATIONS) --measure $(or $(MEASURE),gcf) $(RENDER_FLAGS)
+
+report: setup have-run  ## Fitness plot, contact sheets and gallery in renders/report/
+	$(EVOSCAPE) report --root $(RUN)
+
+# ---- the paper's experiments and the demo, each in a run folder of its own ----------------------
+
+# experiment FOLDER,PROFILE,GENERATIONS,SIZE: start the run once, evolve it to GENERATIONS with the
+# GCF autopilot (resuming an interrupted one; nothing to do when done), then write the report.
+define experiment
+	@test -f $(1)/genomes/run.toml || \
+	  $(EVOSCAPE) init --root $(1) --profile $(2) --population 16 --seed $(SEED)
+	@if [ -f "$(1)/renders/gen-$$(printf %04d $(3))/scores.tsv" ]; then \
+	  echo "$(1): generation $(3) is evolved already"; \
+	else \
+	  $(EVOSCAPE) evolve --root $(1) --generations $(3) --measure gcf --size $(4) --quality $(QUALITY) \
+	    --backend $(BACKEND) $(if $(JOBS),--jobs $(JOBS)); \
+	fi
+	@$(EVOSCAPE) report --root $(1)
+endef
+
+experiment1: setup  ## The paper's Experiment 1 (Table 1, GCF autopilot) in runs/experiment1
+	$(call experiment,runs/experiment1,experiment1,$(GENERATIONS),$(SIZE))
+
+experiment2: setup  ## The paper's Experiment 2 (Table 2, GCF autopilot) in runs/experiment2
+	$(call experiment,runs/experiment2,experiment2,$(GENERATIONS),$(SIZE))
+
+demo: setup  ## The main job: experiment1, 3 autopilot generations at 160x120, in runs/demo
+	$(call experiment,runs/demo,experiment1,3,160x120)
+	@echo
+	@echo "Look at: runs/demo/renders/report/gen-0003.png (the last generation's contact sheet)"
+	@echo "         runs/demo/renders/report/index.html (the gallery: open it in a browser)"
+	@echo "Rank the pictures in runs/demo/renders/gen-0003/ (rename the best to 1-<id>.png, 2-…),"
+	@echo "then: make next RUN=runs/demo SIZE=160x120"

@@ -117,7 +117,7 @@ def rank_and_breed(layout: Layout, generation: int, table: ScoreTable, decider: 
     if decider is None and not ranking.user_ranked:
         raise RankingError(
             f"generation {generation} is not ranked: rename its best pictures 1-<id>.png, 2-…, "
-            "tag them rank1…, or list ids in ranking.txt; or let a measure decide (--measure gcf)",
+            "tag them rank1…, or list ids in ranking.txt; or let a measure decide (--measure gcf; in make: MEASURE=gcf)",
             layout.render_dir(generation))
     breed(layout, generation, ranking)
     return ranking
