@@ -19,6 +19,7 @@ from dataclasses import asdict, dataclass
 import tomli_w
 
 from . import atomic
+from .backends import BackendOptions
 from .breed import breed
 from .errors import LayoutError, RankingError
 from .paths import Layout
@@ -40,6 +41,8 @@ class RenderSettings:
     jobs: int | None = None
     timeout: float | None = None
     backend: str = "loky"
+    #: Where the backend runs (a Dask scheduler); scoring always stays on this machine.
+    options: BackendOptions = BackendOptions()
 
 
 @dataclass(frozen=True)
@@ -98,7 +101,8 @@ def render_and_score(layout: Layout, generation: int, measure: str, render: Rend
                      progress: bool, echo: Echo) -> ScoreTable:
     """Render what is missing of a generation and score it (both cheap when up to date)."""
     render_generation(layout, generation, jobs=render.jobs, size=render.size, quality=render.quality,
-                      timeout=render.timeout, backend=render.backend, progress=progress)
+                      timeout=render.timeout, backend=render.backend, progress=progress,
+                      options=render.options)
     table = score_generation(layout, generation, measure)
     best = table.ranked_ids()[0]
     echo(f"generation {generation}: best {best} {measure} {table.total_of(best):.4f}, "

@@ -5,6 +5,7 @@ A run folder (``--root``, default the current folder) holds::
     genomes/run.toml              the run's settings (profile, seed, population)
     genomes/gen-NNNN/<id>.xml     one genome per file
     renders/gen-NNNN/<id>.png     its picture (and .pov scene, .log, key)
+    renders/gen-NNNN/renders.tsv  what rendering did per picture (shard-K-of-N.tsv per shard)
     renders/report/               fitness plot, contact sheets, gallery page
 """
 
@@ -144,6 +145,15 @@ class Layout:
     def render_manifest(self, generation: int) -> Path:
         """What the render stage did per picture: id, status (rendered/cached/copied/failed), seconds."""
         return self.render_dir(generation) / "renders.tsv"
+
+    def shard_manifest(self, generation: int, index: int, count: int) -> Path:
+        """What shard ``index`` of ``count`` (1-based) did: id, status, seconds, attempts."""
+        return self.render_dir(generation) / f"shard-{index:02d}-of-{count:02d}.tsv"
+
+    def shard_manifests(self, generation: int, count: int) -> list[Path]:
+        """The manifests the shards of a ``count``-way split have written so far."""
+        folder = self.render_dir(generation)
+        return sorted(folder.glob(f"shard-[0-9][0-9]*-of-{count:02d}.tsv")) if folder.is_dir() else []
 
     @property
     def autopilot_file(self) -> Path:

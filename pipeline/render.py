@@ -24,7 +24,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from . import atomic
-from .backends import BACKENDS
+from .backends import BACKENDS, BackendOptions, TaskLost
 from .errors import EvoscapeError, LayoutError, RenderError
 from .genome import Genome
 from .genome_xml import read_genome
@@ -32,11 +32,13 @@ from .manifest import (CACHED, COPIED, FAILED, RENDERED, ManifestEntry, read_ren
                        write_render_manifest)
 from .paths import TEMPLATES_DIR, Layout, partial_picture
 from .scene import QUALITIES, scene_text, write_scenes
+from .shard import Shard, ShardRow, read_shard_manifests, select, write_shard_manifest
 
 POVRAY = "povray"
 POVRAY_INCLUDE_DIR = Path("/usr/share/povray-3.7/include")
 DEFAULT_SIZE = (320, 240)
 LOG_TAIL_LINES = 12
+DEFAULT_RETRIES = 1
 #: Bumped when the way a scene becomes a picture changes (options, PNG cleaning).
 RENDER_FORMAT = 1
 
@@ -65,6 +67,8 @@ class RenderJob:
     quality: str = "draft"
     timeout: float | None = None
     threads: int = 1
+    #: POV-Ray runs again this many times after a non-zero exit (a timeout is final).
+    retries: int = DEFAULT_RETRIES
 
     @property
     def key(self) -> str:
@@ -81,6 +85,8 @@ class RenderRecord:
     log: Path
     message: str = ""
     warnings: tuple[str, ...] = ()
+    #: How many times POV-Ray ran for it (0: skipped, copied, or refused before POV-Ray).
+    attempts: int = 0
 
     @property
     def ok(self) -> bool:
@@ -286,8 +292,10 @@ def render_one(job: RenderJob) -> RenderRecord:
     """Render one job (or skip it when its picture is up to date); never raises for POV-Ray's failures."""
     start = time.monotonic()
 
-    def record(status: str, message: str = "", warnings: tuple[str, ...] = ()) -> RenderRecord:
-        return RenderRecord(job.id, status, round(time.monotonic() - start, 3), job.log, message, warnings)
+    def record(status: str, message: str = "", warnings: tuple[str, ...] = (), attempts: int = 0
+               ) -> RenderRecord:
+        return RenderRecord(job.id, status, round(time.monotonic() - start, 3), job.log, message,
+                            warnings, attempts)
 
     try:
         text = job.scene.read_text(encoding="utf-8")
@@ -301,36 +309,52 @@ def render_one(job: RenderJob) -> RenderRecord:
         return record("failed", str(exc))
 
     partial = partial_picture(job.output)
-    partial.unlink(missing_ok=True)
     job.key_file.unlink(missing_ok=True)
+    attempts = 0
+    while True:
+        attempts += 1
+        try:
+            returncode = _run_povray(job, partial)
+        except subprocess.TimeoutExpired:
+            return record("timeout", f"killed after {job.timeout:g} s; log: {log_tail(job.log)}",
+                          attempts=attempts)
+        # A crash (a signal, a full disk) may not recur: try again, a bounded number of times.
+        if (returncode == 0 and partial.is_file()) or attempts > job.retries:
+            break
+    warnings = tuple(" ".join(m.split()) for m in GRADIENT_WARNING.findall(
+        job.log.read_text(encoding="utf-8", errors="replace")))
+    if returncode != 0 or not partial.is_file():
+        partial.unlink(missing_ok=True)
+        return record("failed", f"POV-Ray exit {returncode} ({attempts} attempt(s)); "
+                      f"log: {log_tail(job.log)}", warnings, attempts)
+    try:
+        atomic.write_bytes(job.output, strip_png_metadata(partial.read_bytes()))
+    except EvoscapeError as exc:
+        return record("failed", f"{exc}; log: {log_tail(job.log)}", warnings, attempts)
+    finally:
+        partial.unlink(missing_ok=True)
+    atomic.write_text(job.key_file, key + "\n")
+    return record("done", warnings=warnings, attempts=attempts)
+
+
+def _run_povray(job: RenderJob, partial: Path) -> int:
+    """POV-Ray once, in its own process group, into ``partial``; its exit code.
+
+    Raises:
+        subprocess.TimeoutExpired: it ran past the job's timeout (the group is killed).
+    """
+    partial.unlink(missing_ok=True)
     with open(job.log, "wb") as log:
         process = subprocess.Popen(povray_command(job, partial), cwd=job.output.parent,
                                    env=_povray_env(job), stdin=subprocess.DEVNULL, stdout=log,
                                    stderr=subprocess.STDOUT, start_new_session=True,
                                    preexec_fn=_die_with_parent if sys.platform == "linux" else None)
         try:
-            returncode = process.wait(timeout=job.timeout)
-        except subprocess.TimeoutExpired:
-            _kill_group(process)
-            partial.unlink(missing_ok=True)
-            return record("timeout", f"killed after {job.timeout:g} s; log: {log_tail(job.log)}")
+            return process.wait(timeout=job.timeout)
         except BaseException:
             _kill_group(process)
             partial.unlink(missing_ok=True)
             raise
-    warnings = tuple(" ".join(m.split()) for m in GRADIENT_WARNING.findall(
-        job.log.read_text(encoding="utf-8", errors="replace")))
-    if returncode != 0 or not partial.is_file():
-        partial.unlink(missing_ok=True)
-        return record("failed", f"POV-Ray exit {returncode}; log: {log_tail(job.log)}", warnings)
-    try:
-        atomic.write_bytes(job.output, strip_png_metadata(partial.read_bytes()))
-    except EvoscapeError as exc:
-        return record("failed", f"{exc}; log: {log_tail(job.log)}", warnings)
-    finally:
-        partial.unlink(missing_ok=True)
-    atomic.write_text(job.key_file, key + "\n")
-    return record("done", warnings=warnings)
 
 
 # ---- a generation ------------------------------------------------------------
@@ -410,15 +434,22 @@ def reuse_earlier_renders(layout: Layout, jobs: list[RenderJob]) -> tuple[list[R
     for key_file in sorted(layout.renders_dir.glob("gen-*/*.key")):
         if key_file.resolve() in own or not key_file.with_suffix(".png").is_file():
             continue
-        known.setdefault(key_file.read_text(encoding="ascii").strip(), key_file)
+        try:
+            known.setdefault(key_file.read_text(encoding="ascii").strip(), key_file)
+        except (FileNotFoundError, UnicodeDecodeError):
+            continue  # another shard is re-rendering that picture right now
     copies, rest = [], []
     for job in jobs:
         source = known.get(wanted.get(job.id, ""))
-        if source is None:
+        try:
+            picture = source.with_suffix(".png").read_bytes() if source is not None else None
+        except FileNotFoundError:
+            picture = None
+        if source is None or picture is None:
             rest.append(job)
             continue
         start = time.monotonic()
-        atomic.write_bytes(job.output, source.with_suffix(".png").read_bytes())
+        atomic.write_bytes(job.output, picture)
         if source.with_suffix(".log").is_file():
             shutil.copyfile(source.with_suffix(".log"), job.log)
         atomic.write_text(job.key_file, wanted[job.id] + "\n")
@@ -448,14 +479,13 @@ def default_jobs() -> int:
     return cores() + 1
 
 
-def run_jobs(jobs: list[RenderJob], n_jobs: int | None = None, backend: str = "loky",
-             progress: bool = True, on_record: Callable[[RenderRecord], None] | None = None
-             ) -> RenderSummary:
-    """Render every job through a backend; identical scenes render once."""
-    try:
-        parallel_map = BACKENDS[backend]
-    except KeyError:
-        raise RenderError(f"unknown render backend {backend!r} (known: {', '.join(BACKENDS)})") from None
+def lost_record(lost: TaskLost[RenderJob]) -> RenderRecord:
+    """A failed record for a render the parallel engine gave up on (its workers kept dying)."""
+    return RenderRecord(lost.job.id, "failed", 0.0, lost.job.log, f"lost by the cluster: {lost.reason}")
+
+
+def group_identical(jobs: Iterable[RenderJob]) -> list[list[RenderJob]]:
+    """Jobs whose scenes render alike, together; groups in the order of their first job."""
     by_key: dict[str, list[RenderJob]] = {}
     for job in jobs:
         try:
@@ -463,8 +493,20 @@ def run_jobs(jobs: list[RenderJob], n_jobs: int | None = None, backend: str = "l
         except OSError:  # render_one reports the unreadable scene
             key = f"unreadable {job.id}"
         by_key.setdefault(key, []).append(job)
-    firsts = {group[0].id: group for group in by_key.values()}
-    unique = [group[0] for group in by_key.values()]
+    return list(by_key.values())
+
+
+def run_jobs(jobs: list[RenderJob], n_jobs: int | None = None, backend: str = "loky",
+             progress: bool = True, on_record: Callable[[RenderRecord], None] | None = None,
+             options: BackendOptions = BackendOptions()) -> RenderSummary:
+    """Render every job through a backend; identical scenes render once."""
+    try:
+        parallel_map = BACKENDS[backend]
+    except KeyError:
+        raise RenderError(f"unknown render backend {backend!r} (known: {', '.join(BACKENDS)})") from None
+    groups = group_identical(jobs)
+    firsts = {group[0].id: group for group in groups}
+    unique = [group[0] for group in groups]
 
     from tqdm import tqdm
 
@@ -472,8 +514,10 @@ def run_jobs(jobs: list[RenderJob], n_jobs: int | None = None, backend: str = "l
     show = progress and sys.stderr.isatty()
     with tqdm(total=len(jobs), unit="picture", desc="render", disable=not show,
               dynamic_ncols=True) as bar:
-        results: Iterator[RenderRecord] = parallel_map(render_one, unique, n_jobs or default_jobs())
-        for result in results:
+        results: Iterator[RenderRecord | TaskLost[RenderJob]] = parallel_map(
+            render_one, unique, n_jobs or default_jobs(), options)
+        for answer in results:
+            result = lost_record(answer) if isinstance(answer, TaskLost) else answer
             group = firsts[result.id]
             done = [result]
             for twin in group[1:]:
@@ -497,21 +541,48 @@ def generation_genomes(layout: Layout, generation: int) -> list[Genome]:
 def render_generation(layout: Layout, generation: int, jobs: int | None = None,
                       size: tuple[int, int] = DEFAULT_SIZE, quality: str = "draft",
                       timeout: float | None = None, backend: str = "loky",
-                      progress: bool = True) -> RenderSummary:
-    """Render every genome of a generation to ``renders/gen-N/<id>.png``.
+                      progress: bool = True, options: BackendOptions = BackendOptions(),
+                      shard: Shard | None = None) -> RenderSummary:
+    """Render every genome of a generation (or one shard of it) to ``renders/gen-N/<id>.png``.
 
     Failed and timed-out renders are recorded, not raised; the others go on.
     Call ``raise_for_failures()`` on the result to turn failures into a
     RenderError (exit 4). A rerun renders only what is missing or stale.
+
+    With ``shard`` only that shard's part is rendered and its manifest written
+    (``shard-KK-of-NN.tsv``); the generation's ``renders.tsv`` is written once
+    the shards' manifests together name every genome.
     """
     genomes = generation_genomes(layout, generation)
     planned = plan_jobs(layout, genomes, size, quality, timeout)
+    if shard is not None:
+        planned = [job for group in select(group_identical(planned), shard) for job in group]
     kept, planned = keep_renamed_pictures(layout, generation, planned)
     copies, pending = reuse_earlier_renders(layout, planned)
-    summary = run_jobs(pending, jobs, backend, progress)
+    summary = run_jobs(pending, jobs, backend, progress, options=options)
     summary.records = sorted(kept + copies + summary.records, key=lambda r: r.id)
-    record_manifest(layout, generation, summary)
+    if shard is None:
+        record_manifest(layout, generation, summary)
+    else:
+        write_shard_manifest(layout, generation, shard, [
+            ShardRow(r.id, r.status, r.seconds, r.attempts) for r in summary.records])
+        merge_shard_manifests(layout, generation, shard.count)
     return summary
+
+
+def merge_shard_manifests(layout: Layout, generation: int, count: int) -> bool:
+    """Write renders.tsv from the ``count`` shards' manifests once they name every genome.
+
+    Every shard calls it after writing its own manifest, so the last one to
+    finish sees them all. Returns whether renders.tsv was written.
+    """
+    rows = read_shard_manifests(layout, generation, count)
+    if not set(layout.genome_ids(generation)) <= set(rows):
+        return False
+    records = [RenderRecord(row.id, row.status, row.seconds, layout.render_file(row.id, ".log"))
+               for row in rows.values() if row.id in set(layout.genome_ids(generation))]
+    record_manifest(layout, generation, RenderSummary(sorted(records, key=lambda r: r.id)))
+    return True
 
 
 def record_manifest(layout: Layout, generation: int, summary: RenderSummary) -> None:

@@ -7,17 +7,18 @@ from typing import TYPE_CHECKING
 
 import click
 
-from .options import LazyChoice, _measure_names, render_options, root_option
+from .options import LazyChoice, _measure_names, backend_options, render_options, root_option
 
 if TYPE_CHECKING:
     from ..evolve import RenderSettings
 
 
 def _settings(jobs: int | None, size: tuple[int, int], quality: str, timeout: float | None,
-              backend: str) -> RenderSettings:
+              backend: str, scheduler: str | None, scheduler_file: Path | None) -> RenderSettings:
     from ..evolve import RenderSettings
 
-    return RenderSettings(size, quality, jobs, timeout, backend)
+    return RenderSettings(size, quality, jobs, timeout, backend,
+                          backend_options(backend, scheduler, scheduler_file))
 
 
 def _echo(quiet: bool):  # type: ignore[no-untyped-def]
@@ -33,7 +34,8 @@ def _echo(quiet: bool):  # type: ignore[no-untyped-def]
 @render_options
 @root_option
 def evolve(generations: int, measure: str, restart: bool, jobs: int | None, size: tuple[int, int],
-           quality: str, timeout: float | None, backend: str, quiet: bool, root: Path) -> None:
+           quality: str, timeout: float | None, backend: str, scheduler: str | None,
+           scheduler_file: Path | None, quiet: bool, root: Path) -> None:
     """Let a measure rank and breed N generations, then hand back to you.
 
     From the latest generation: render, score, rank by the measure (your own
@@ -45,7 +47,8 @@ def evolve(generations: int, measure: str, restart: bool, jobs: int | None, size
     from ..paths import Layout
 
     layout = Layout(root)
-    plan = run_autopilot(layout, generations, measure, _settings(jobs, size, quality, timeout, backend),
+    settings = _settings(jobs, size, quality, timeout, backend, scheduler, scheduler_file)
+    plan = run_autopilot(layout, generations, measure, settings,
                          restart=restart, progress=not quiet, echo=_echo(quiet))
     if not quiet:
         click.echo(f"autopilot done: generation {plan.target} is rendered and scored in "
@@ -59,13 +62,15 @@ def evolve(generations: int, measure: str, restart: bool, jobs: int | None, size
 @render_options
 @root_option
 def next_command(measure: str | None, jobs: int | None, size: tuple[int, int], quality: str,
-                 timeout: float | None, backend: str, quiet: bool, root: Path) -> None:
+                 timeout: float | None, backend: str, scheduler: str | None,
+                 scheduler_file: Path | None, quiet: bool, root: Path) -> None:
     """Breed the next generation from your ranking of the latest, render and score it."""
     from ..evolve import next_generation
     from ..paths import Layout
 
     layout = Layout(root)
-    new = next_generation(layout, measure, render=_settings(jobs, size, quality, timeout, backend),
+    settings = _settings(jobs, size, quality, timeout, backend, scheduler, scheduler_file)
+    new = next_generation(layout, measure, render=settings,
                           progress=not quiet, echo=_echo(quiet))
     if not quiet:
         click.echo(f"generation {new} is ready in {layout.render_dir(new)}")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
@@ -51,7 +52,7 @@ measure_option = click.option(
 
 
 QUALITY_NAMES = ("draft", "final")  # pipeline.scene.QUALITIES; kept here so --help stays instant
-BACKEND_NAMES = ("loky", "serial")  # pipeline.backends.BACKENDS (a test checks they agree)
+BACKEND_NAMES = ("loky", "dask", "serial")  # pipeline.backends.BACKENDS (a test checks they agree)
 
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -76,13 +77,34 @@ _RENDER_OPTIONS = [
     click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=None,
                  help="Seconds one picture may take before POV-Ray is killed (default: no limit)."),
     click.option("--backend", type=click.Choice(BACKEND_NAMES), default="loky", show_default=True,
-                 help="How the renders run in parallel."),
+                 help="How the renders run in parallel: loky on this machine, dask on a Dask "
+                      "cluster (a local one of --jobs workers unless --scheduler/--scheduler-file)."),
+    click.option("--scheduler", metavar="tcp://HOST:PORT", default=None,
+                 help="The Dask scheduler to render on (with --backend dask)."),
+    click.option("--scheduler-file", type=click.Path(dir_okay=False, path_type=Path), default=None,
+                 help="The Dask scheduler file (dask scheduler --scheduler-file) to render on."),
     click.option("-q", "--quiet", is_flag=True, help="No progress bar and no summary; errors only."),
 ]
 
 
 def render_options(command: Callable[..., None]) -> Callable[..., None]:
-    """--jobs, --size, --quality, --timeout, --backend and -q, as render takes them."""
+    """--jobs, --size, --quality, --timeout, --backend, --scheduler(-file) and -q, as render takes them."""
     for option in reversed(_RENDER_OPTIONS):
         command = option(command)
     return command
+
+
+if TYPE_CHECKING:
+    from ..backends import BackendOptions
+
+
+def backend_options(backend: str, scheduler: str | None, scheduler_file: Path | None) -> BackendOptions:
+    """The backend's options from --scheduler and --scheduler-file (which need --backend dask)."""
+    from ..backends import BackendOptions
+
+    if scheduler is not None and scheduler_file is not None:
+        raise click.UsageError("give --scheduler or --scheduler-file, not both")
+    if (scheduler is not None or scheduler_file is not None) and backend != "dask":
+        raise click.UsageError("--scheduler and --scheduler-file need --backend dask")
+    return BackendOptions(scheduler=scheduler,
+                          scheduler_file=scheduler_file.resolve() if scheduler_file else None)

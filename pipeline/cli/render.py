@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
-from .options import QUALITY_NAMES, render_options, root_option
+from .options import QUALITY_NAMES, backend_options, render_options, root_option
+
+if TYPE_CHECKING:
+    from ..shard import Shard
 
 @click.command()
 @click.argument("targets", nargs=-1, type=click.Path(path_type=Path), metavar="[GEN | GENOME.xml...]")
@@ -33,28 +37,47 @@ def scene(targets: tuple[Path, ...], quality: str, root: Path) -> None:
     click.echo(f"{len(paths)} scene(s) in {sorted({str(p.parent) for p in paths})[0] if paths else '-'}")
 
 
+def _shard(ctx: click.Context, param: click.Parameter, value: str | None) -> Shard | None:
+    from ..shard import parse_shard
+
+    if value is None:
+        return None
+    try:
+        return parse_shard(value)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc)) from None
+
+
 @click.command()
 @click.argument("generation", required=False, metavar="[GEN]")
 @render_options
+@click.option("--shard", metavar="K/N|auto", default=None, callback=_shard,
+              help="Render only part K of N (1-based) of the generation, for job arrays; "
+                   "auto: this Slurm array task's part (SLURM_ARRAY_TASK_ID, _MIN, _COUNT).")
 @root_option
 def render(generation: str | None, jobs: int | None, size: tuple[int, int], quality: str,
-           timeout: float | None,
-           backend: str, quiet: bool, root: Path) -> None:
+           timeout: float | None, backend: str, scheduler: str | None, scheduler_file: Path | None,
+           quiet: bool, shard: Shard | None, root: Path) -> None:
     """Render every genome of a generation to renders/gen-N/<id>.png (default: the latest).
 
     Pictures that are up to date are skipped; identical scenes render once. A
     failed or timed-out render is reported by id after all others are tried
-    (exit code 4); run the command again to render only what is missing.
+    (exit code 4); run the command again to render only what is missing. With
+    --shard, many processes (a job array) share a generation's renders, each
+    writing renders/gen-N/shard-KK-of-NN.tsv.
     """
     from ..paths import Layout
     from ..render import render_generation
 
+    options = backend_options(backend, scheduler, scheduler_file)
     layout = Layout(root)
     number = layout.resolve_generation(generation)
     summary = render_generation(layout, number, jobs=jobs, size=size, quality=quality,
-                                timeout=timeout, backend=backend, progress=not quiet)
+                                timeout=timeout, backend=backend, progress=not quiet,
+                                options=options, shard=shard)
     if not quiet:
-        click.echo(f"generation {number}: {summary.count('done')} rendered, "
+        part = f" shard {shard}" if shard else ""
+        click.echo(f"generation {number}{part}: {summary.count('done')} rendered, "
                    f"{summary.count('skipped')} up to date, {len(summary.failed)} failed "
                    f"({layout.render_dir(number)})")
     summary.raise_for_failures()

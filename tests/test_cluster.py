@@ -1,0 +1,148 @@
+"""The dask backend with real Dask (loopback only) and the real POV-Ray, at tiny sizes."""
+
+from __future__ import annotations
+
+import concurrent.futures
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from pipeline.backends import BackendOptions
+from pipeline.cli import cli
+from pipeline.manifest import read_render_manifest
+from pipeline.paths import Layout
+from pipeline.render import generation_genomes, plan_jobs, render_generation, run_jobs
+from pipeline.run import init_run
+
+pytestmark = [pytest.mark.cluster, pytest.mark.povray]
+
+SMALL = (32, 24)
+BIN = Path(sys.executable).parent
+
+
+def _run(tmp_path: Path, name: str, population: int = 4, seed: int = 5) -> Layout:
+    root = tmp_path / name
+    init_run(root, "experiment1", population, seed)
+    return Layout(root)
+
+
+def _pictures(layout: Layout) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in layout.all_pictures(0)}
+
+
+def test_a_local_cluster_renders_the_same_bytes_as_loky(tmp_path: Path) -> None:
+    loky, dask = _run(tmp_path, "loky"), _run(tmp_path, "dask")
+    render_generation(loky, 0, jobs=2, size=SMALL, backend="loky", progress=False)
+    summary = render_generation(dask, 0, jobs=2, size=SMALL, backend="dask", progress=False)
+    assert summary.failed == [] and summary.count("done") == 4
+    assert len(_pictures(dask)) == 4
+    assert _pictures(dask) == _pictures(loky)
+    assert [e.status for e in read_render_manifest(dask, 0) or []] == ["rendered"] * 4
+
+
+def _start(*args: str) -> subprocess.Popen[bytes]:
+    return subprocess.Popen([str(BIN / "dask"), *args], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+
+
+def _stop(process: subprocess.Popen[bytes]) -> None:
+    if process.poll() is None:
+        os.killpg(process.pid, signal.SIGTERM)
+        try:
+            process.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait()
+
+
+def _wait_for(condition, seconds: float, what: str) -> None:  # type: ignore[no-untyped-def]
+    deadline = time.monotonic() + seconds
+    while not condition():
+        if time.monotonic() > deadline:
+            raise AssertionError(f"no {what} after {seconds} s")
+        time.sleep(0.1)
+
+
+def test_render_on_command_line_scheduler_and_workers(tmp_path: Path) -> None:
+    layout = _run(tmp_path, "run")
+    scheduler_file = tmp_path / "scheduler.json"
+    scheduler = _start("scheduler", "--scheduler-file", str(scheduler_file), "--host", "127.0.0.1",
+                       "--port", "0", "--no-dashboard")
+    workers: list[subprocess.Popen[bytes]] = []
+    try:
+        _wait_for(scheduler_file.is_file, 30, "scheduler file")
+        workers = [_start("worker", "--scheduler-file", str(scheduler_file), "--host", "127.0.0.1",
+                          "--nthreads", "1", "--resources", "povray=1", "--no-dashboard")
+                   for _ in range(2)]
+        assert json.loads(scheduler_file.read_text())["address"].startswith("tcp://127.0.0.1:")
+        result = CliRunner().invoke(cli, ["render", "--root", str(layout.root), "--size", "32x24",
+                                          "--backend", "dask", "--scheduler-file", str(scheduler_file)],
+                                    catch_exceptions=False)
+        assert result.exit_code == 0, result.output
+        assert "4 rendered, 0 up to date, 0 failed" in result.output
+        assert len(_pictures(layout)) == 4
+    finally:
+        for process in [*workers, scheduler]:
+            _stop(process)
+
+
+def test_a_scheduler_option_needs_the_dask_backend(tmp_path: Path) -> None:
+    layout = _run(tmp_path, "run")
+    result = CliRunner().invoke(cli, ["render", "--root", str(layout.root), "--scheduler", "tcp://127.0.0.1:1"])
+    assert result.exit_code == 2
+    assert "--backend dask" in result.output
+
+
+def test_a_missing_scheduler_file_is_a_clear_error(tmp_path: Path) -> None:
+    layout = _run(tmp_path, "run")
+    result = CliRunner().invoke(cli, ["render", "--root", str(layout.root), "--backend", "dask",
+                                      "--scheduler-file", str(tmp_path / "nowhere.json")])
+    assert result.exit_code == 1
+    assert "nowhere.json" in result.output
+
+
+def test_a_killed_worker_becomes_a_retried_render(tmp_path: Path) -> None:
+    from distributed import Client, LocalCluster
+
+    layout = _run(tmp_path, "run", population=4, seed=9)
+    jobs = plan_jobs(layout, generation_genomes(layout, 0), (160, 120))
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                      resources={"povray": 1}) as cluster, Client(cluster) as client:
+        options = BackendOptions(scheduler=cluster.scheduler_address)
+        with concurrent.futures.ThreadPoolExecutor(1) as pool:
+            rendering = pool.submit(run_jobs, jobs, 2, "dask", False, None, options)
+
+            def busy() -> dict[str, list[str]]:
+                return {w: list(keys) for w, keys in client.processing().items() if keys}
+
+            # Kill a worker once POV-Ray runs under it (its log is open).
+            _wait_for(lambda: busy() and any(job.log.exists() for job in jobs), 60, "running render")
+            victim, keys = next(iter(busy().items()))
+            pid = client.run(os.getpid, workers=[victim])[victim]
+            os.kill(pid, signal.SIGKILL)
+            summary = rendering.result(timeout=120)  # a hang fails here
+        assert summary.failed == [] and summary.count("done") == 4
+        assert all(job.output.is_file() for job in jobs)
+        story = client.story(keys[0])
+        assert sum(1 for event in story if event[2] == "processing") >= 2, story
+        assert pid not in client.run(os.getpid).values()
+
+
+def test_an_always_failing_render_exits_4_the_others_done(tmp_path: Path) -> None:
+    layout = _run(tmp_path, "run")
+    runner = CliRunner()
+    assert runner.invoke(cli, ["scene", "--root", str(layout.root)]).exit_code == 0
+    layout.render_file("g0000-01", ".pov").write_text("camera { this is not a scene\n", encoding="utf-8")
+    result = runner.invoke(cli, ["render", "--root", str(layout.root), "--size", "32x24",
+                                 "--backend", "dask", "--jobs", "2"], catch_exceptions=False)
+    assert result.exit_code == 4, result.output
+    assert "g0000-01: failed: POV-Ray exit" in result.output
+    assert "(2 attempt(s))" in result.output
+    assert sorted(_pictures(layout)) == ["g0000-00.png", "g0000-02.png", "g0000-03.png"]
