@@ -1,0 +1,125 @@
+"""Tests of pipeline.shard and ``render --shard``: disjoint covering shards, concurrent array tasks."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+from hypothesis import given
+from hypothesis import strategies as st
+
+from pipeline.cli import cli
+from pipeline.manifest import read_render_manifest
+from pipeline.paths import PICTURE_SUFFIX, Layout, genome_id, partial_picture
+from pipeline.run import init_run
+from pipeline.shard import Shard, parse_shard, partition, read_shard_manifest, select
+
+EVOSCAPE = str(Path(sys.executable).parent / "evoscape")
+
+
+def test_parse_shard() -> None:
+    assert parse_shard("2/8") == Shard(2, 8)
+    assert parse_shard("auto", {"SLURM_ARRAY_TASK_ID": "7", "SLURM_ARRAY_TASK_MIN": "5",
+                                "SLURM_ARRAY_TASK_COUNT": "4"}) == Shard(3, 4)
+    for bad in ("0/3", "4/3", "1", "a/b", "1/0"):
+        with pytest.raises(ValueError):
+            parse_shard(bad)
+    with pytest.raises(ValueError, match="SLURM_ARRAY_TASK_ID"):
+        parse_shard("auto", {})
+
+
+@given(st.integers(1, 20), st.lists(st.booleans(), min_size=0, max_size=60))
+def test_shards_of_pending_renders_are_disjoint_and_cover(count: int, pending_flags: list[bool]) -> None:
+    ids = [genome_id(3, i) for i in range(len(pending_flags))]
+    pending = {gid for gid, flag in zip(ids, pending_flags) if flag}
+    picks = [set(select(ids, Shard(k, count))) & pending for k in range(1, count + 1)]
+    assert set().union(*picks) == pending
+    assert sum(len(p) for p in picks) == len(pending)
+    sizes = [len(part) for part in partition(ids, count)]
+    assert max(sizes) - min(sizes) <= 1
+
+
+def test_a_bad_shard_is_a_usage_error(tmp_path: Path) -> None:
+    init_run(tmp_path / "run", "experiment1", 4, 1)
+    result = CliRunner().invoke(cli, ["render", "--root", str(tmp_path / "run"), "--shard", "3/2"])
+    assert result.exit_code == 2 and "1 <= K <= N" in result.output
+    result = CliRunner().invoke(cli, ["render", "--root", str(tmp_path / "run"), "--shard", "auto"],
+                                env={"SLURM_ARRAY_TASK_ID": None})
+    assert result.exit_code == 2 and "job array" in result.output
+
+
+def _array_task(root: Path, task: int, count: int, size: str = "32x24") -> subprocess.Popen[bytes]:
+    env = dict(os.environ, SLURM_ARRAY_TASK_ID=str(task), SLURM_ARRAY_TASK_MIN="1",
+               SLURM_ARRAY_TASK_COUNT=str(count))
+    return subprocess.Popen([EVOSCAPE, "render", "0", "--root", str(root), "--shard", "auto",
+                             "--jobs", "1", "--size", size, "-q"], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+
+
+def _complete_pngs(layout: Layout) -> None:
+    """Every picture under a final name is a whole PNG (ends with its IEND chunk)."""
+    for picture in layout.all_pictures(0):
+        data = picture.read_bytes()
+        assert data.startswith(b"\x89PNG") and data.endswith(b"IEND\xaeB`\x82"), picture
+
+
+@pytest.mark.povray
+def test_concurrent_array_tasks_render_each_picture_once(tmp_path: Path) -> None:
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", 6, 3)
+    tasks = [_array_task(layout.root, k, 3) for k in (1, 2, 3)]
+    outputs = [task.communicate(timeout=120)[0] for task in tasks]
+    assert [task.returncode for task in tasks] == [0, 0, 0], outputs
+    rows = [row for k in (1, 2, 3) for row in read_shard_manifest(layout.shard_manifest(0, k, 3))]
+    done = [row.id for row in rows if row.status == "done"]
+    assert sorted(done) == layout.genome_ids(0)  # each exactly once
+    assert sum(row.attempts for row in rows) == 6  # POV-Ray ran six times in all
+    assert len(layout.all_pictures(0)) == 6
+    _complete_pngs(layout)
+    manifest = read_render_manifest(layout, 0)
+    assert manifest is not None and [e.status for e in manifest] == ["rendered"] * 6
+
+
+@pytest.mark.povray
+def test_a_killed_shard_rerun_renders_only_what_it_missed(tmp_path: Path) -> None:
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", 6, 4)
+    mine = [gid for gid in select(layout.genome_ids(0), Shard(1, 2))]
+    task = _array_task(layout.root, 1, 2, size="160x120")
+    first = layout.render_file(mine[0], PICTURE_SUFFIX)
+    deadline = time.monotonic() + 60
+    while not first.exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    task.send_signal(signal.SIGKILL)
+    task.wait()
+    assert not layout.shard_manifest(0, 1, 2).exists()
+    _complete_pngs(layout)
+    finished = {p.stem for p in layout.all_pictures(0)}
+    assert mine[0] in finished and not set(mine) <= finished
+    rerun = _array_task(layout.root, 1, 2, size="160x120")
+    output = rerun.communicate(timeout=120)[0]
+    assert rerun.returncode == 0, output
+    rows = {row.id: row.status for row in read_shard_manifest(layout.shard_manifest(0, 1, 2))}
+    assert rows == {gid: ("skipped" if gid in finished else "done") for gid in mine}
+    assert {p.stem for p in layout.all_pictures(0)} == set(mine)  # shard 2's part is not touched
+    assert not list(layout.render_dir(0).glob(partial_picture(Path("*.png")).name))
+    _complete_pngs(layout)
+    assert read_render_manifest(layout, 0) is None  # shard 2 has not run yet
+
+
+@pytest.mark.povray
+def test_a_failing_shard_exits_4_naming_its_id(tmp_path: Path) -> None:
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", 4, 2)
+    runner = CliRunner()
+    assert runner.invoke(cli, ["scene", "--root", str(layout.root)]).exit_code == 0
+    bad = select(layout.genome_ids(0), Shard(2, 2))[0]
+    layout.render_file(bad, ".pov").write_text("not a scene\n", encoding="utf-8")
+    result = runner.invoke(cli, ["render", "--root", str(layout.root), "--size", "32x24",
+                                 "--shard", "2/2", "--jobs", "1"])
+    assert result.exit_code == 4 and f"{bad}: failed" in result.output
+    rows = {row.id: row.status for row in read_shard_manifest(layout.shard_manifest(0, 2, 2))}
+    assert rows[bad] == "failed" and list(rows.values()).count("done") == 1
