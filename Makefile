@@ -1,5 +1,6 @@
 # Evoscape: setup, tests, the demo, and the generation steps.
-# Variables: RUN (run folder, default: this folder), PROFILE, POPULATION, SEED.
+# Variables: RUN (run folder, default: this folder), PROFILE, POPULATION, SEED;
+# for cluster-script: GEN (default: the latest generation), TASKS, CONCURRENT.
 
 SHELL := /bin/bash
 PYTHON ?= python3
@@ -12,8 +13,11 @@ PROFILE ?= experiment1
 POPULATION ?= 16
 SEED ?= 1
 DEMO_RUN ?= runs/demo
+GEN ?=
+TASKS ?=
+CONCURRENT ?=
 
-.PHONY: help setup povray test demo clean
+.PHONY: help setup povray test demo cluster-script clean
 
 help:  ## List the targets
 	@grep -E '^[a-z0-9-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-14s %s\n", $$1, $$2}'
@@ -45,6 +49,10 @@ test: setup  ## Type-check and run the whole test suite
 demo: setup  ## The main job: a small real run, in runs/demo
 	$(EVOSCAPE) init --root $(DEMO_RUN) --profile $(PROFILE) --population $(POPULATION) --seed $(SEED) --force
 	$(EVOSCAPE) show $(DEMO_RUN)/genomes/gen-0000/g0000-00.xml
+
+cluster-script: setup  ## Write a Slurm job-array script rendering generation GEN of RUN
+	$(EVOSCAPE) cluster slurm $(GEN) --root $(RUN) $(if $(TASKS),--tasks $(TASKS)) \
+	  $(if $(CONCURRENT),--concurrent $(CONCURRENT))
 
 clean:  ## Remove what runs produce (keeps the environment)
 	rm -rf runs renders/gen-* renders/report genomes/gen-* genomes/run.toml .pytest_cache .mypy_cache

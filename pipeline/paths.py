@@ -155,6 +155,14 @@ class Layout:
         folder = self.render_dir(generation)
         return sorted(folder.glob(f"shard-[0-9][0-9]*-of-{count:02d}.tsv")) if folder.is_dir() else []
 
+    def slurm_script(self, generation: int) -> Path:
+        """The job-array script ``evoscape cluster slurm`` writes for a generation by default."""
+        return self.render_dir(generation) / "render-array.sbatch"
+
+    def slurm_log_pattern(self, generation: int) -> Path:
+        """Where Slurm writes each array task's output (%A job id, %a task id)."""
+        return self.render_dir(generation) / "slurm-%A_%a.out"
+
     @property
     def autopilot_file(self) -> Path:
         """Where the autopilot (``evoscape evolve``) is going, so a rerun resumes it."""

@@ -50,6 +50,7 @@ COMMAND_MODULES = (
     "report",
     "render",
     "evolve",
+    "cluster",
 )
 
 

@@ -1,0 +1,74 @@
+"""Tests of ``evoscape cluster slurm``: the job-array script is valid bash and asks for what it should."""
+
+from __future__ import annotations
+
+import shlex
+import subprocess
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from pipeline.cli import cli
+from pipeline.run import init_run
+from pipeline.shard import Shard
+
+
+def _sbatch_directives(text: str) -> dict[str, str]:
+    """The ``#SBATCH --name=value`` lines as sbatch reads them (before the first command)."""
+    found = {}
+    for line in text.splitlines():
+        if line.startswith("#SBATCH "):
+            name, _, value = line.removeprefix("#SBATCH --").partition("=")
+            found[name] = value
+        elif line.strip() and not line.startswith("#"):
+            break  # sbatch stops reading directives at the first command
+    return found
+
+
+@pytest.fixture()
+def run(tmp_path: Path) -> Path:
+    init_run(tmp_path / "my run", "experiment1", 5, 2)
+    return tmp_path / "my run"
+
+
+def test_the_script_is_a_ready_job_array(run: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    result = CliRunner().invoke(cli, ["cluster", "slurm", "0", "--root", str(run), "--tasks", "3",
+                                      "--concurrent", "2", "--partition", "render", "--time", "0:30:00",
+                                      "--mem", "1G", "--size", "64x48", "--timeout", "600"])
+    assert result.exit_code == 0, result.output
+    script = run / "renders" / "gen-0000" / "render-array.sbatch"
+    assert "sbatch" in result.output and str(script) in result.output
+    text = script.read_text(encoding="utf-8")
+    assert text.startswith("#!/bin/bash\n") and script.stat().st_mode & 0o111
+    assert subprocess.run(["bash", "-n", str(script)]).returncode == 0
+    assert _sbatch_directives(text) == {
+        "job-name": "evoscape-gen-0000", "array": "1-3%2", "ntasks": "1", "cpus-per-task": "1",
+        "output": str((run / "renders" / "gen-0000" / "slurm-%A_%a.out").resolve()),
+        "partition": "render", "time": "0:30:00", "mem": "1G"}
+    command = shlex.split([line for line in text.splitlines() if line.startswith("exec ")][0])[1:]
+    assert Path(command[0]).is_absolute() and Path(command[0]).name == "evoscape"
+    assert command[1:] == ["render", "0", "--root", str(run.resolve()), "--shard", "auto", "--jobs", "1",
+                           "--size", "64x48", "--quality", "draft", "--quiet", "--timeout", "600"]
+    # the task's command is one evoscape itself accepts, and in task 2 of 3 it renders shard 2/3
+    for name, value in (("SLURM_ARRAY_TASK_ID", "2"), ("SLURM_ARRAY_TASK_MIN", "1"),
+                        ("SLURM_ARRAY_TASK_COUNT", "3")):
+        monkeypatch.setenv(name, value)
+    render = cli.commands["render"]
+    parsed = render.make_context("render", command[2:])
+    assert parsed.params["root"] == run.resolve() and parsed.params["shard"] == Shard(2, 3)
+    assert parsed.params["size"] == (64, 48) and parsed.params["jobs"] == 1
+
+
+def test_the_default_is_one_task_per_genome_and_the_latest_generation(run: Path, tmp_path: Path) -> None:
+    out = tmp_path / "array.sh"
+    result = CliRunner().invoke(cli, ["cluster", "slurm", "--root", str(run), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    directives = _sbatch_directives(out.read_text(encoding="utf-8"))
+    assert directives["array"] == "1-5" and "partition" not in directives
+
+
+def test_a_missing_generation_exits_1(run: Path) -> None:
+    result = CliRunner().invoke(cli, ["cluster", "slurm", "7", "--root", str(run)])
+    assert result.exit_code == 1
+    assert not (run / "renders" / "gen-0007").exists()
