@@ -146,3 +146,23 @@ def test_an_always_failing_render_exits_4_the_others_done(tmp_path: Path) -> Non
     assert "g0000-01: failed: POV-Ray exit" in result.output
     assert "(2 attempt(s))" in result.output
     assert sorted(_pictures(layout)) == ["g0000-00.png", "g0000-02.png", "g0000-03.png"]
+
+
+def test_evolve_runs_the_autopilot_on_dask(tmp_path: Path) -> None:
+    layout = _run(tmp_path, "run")
+    result = CliRunner().invoke(cli, ["evolve", "-n", "1", "--root", str(layout.root), "--size", "32x24",
+                                      "--backend", "dask", "--jobs", "2", "-q"], catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    assert len(layout.all_pictures(1)) == 4 and layout.scores_file(1).is_file()
+    assert 'backend = "dask"' in layout.autopilot_record(0).read_text(encoding="utf-8")
+
+
+def test_without_dask_the_error_says_how_to_install_it(tmp_path: Path) -> None:
+    layout = _run(tmp_path, "run")
+    # An interpreter where importing distributed fails, as it does when the extra is not installed.
+    code = ("import sys; sys.modules['distributed'] = None; from pipeline.cli import main; "
+            f"sys.argv = ['evoscape', 'render', '--root', {str(layout.root)!r}, '--backend', 'dask']; main()")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 1
+    assert "pip install 'evoscape[cluster]'" in result.stderr
+    assert not layout.all_pictures(0)
