@@ -6,7 +6,8 @@
 #   make render / score / next / auto / report     the generation steps
 #
 # Variables: RUN (run folder), PROFILE, POPULATION, SEED, JOBS, SIZE, QUALITY,
-# BACKEND, MEASURE, GENERATIONS. `make help` lists the targets.
+# BACKEND, MEASURE, GENERATIONS; for cluster-script GEN (default: the latest), TASKS,
+# CONCURRENT. `make help` lists the targets.
 
 SHELL := /bin/bash
 PYTHON ?= python3
@@ -25,6 +26,8 @@ QUALITY ?= draft
 BACKEND ?= loky
 MEASURE ?=
 GENERATIONS ?= 10
+TASKS ?=
+CONCURRENT ?=
 
 RENDER_FLAGS = --size $(SIZE) --quality $(QUALITY) --backend $(BACKEND) $(if $(JOBS),--jobs $(JOBS))
 # The latest generation of the run, as its four digits (empty before `make init`).
@@ -33,7 +36,7 @@ GEN_DIR = $(RUN)/genomes/gen-$(GEN)
 REN_DIR = $(RUN)/renders/gen-$(GEN)
 
 .PHONY: help setup povray chromium test demo clean init render score next auto report \
-        experiment1 experiment2 have-run
+        experiment1 experiment2 have-run cluster-script
 
 help:  ## List the targets
 	@grep -E '^[a-z0-9-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-13s %s\n", $$1, $$2}'
@@ -107,6 +110,10 @@ auto: setup have-run  ## The autopilot: MEASURE (default gcf) breeds GENERATIONS
 
 report: setup have-run  ## Fitness plot, contact sheets and gallery in renders/report/
 	$(EVOSCAPE) report --root $(RUN)
+
+cluster-script: setup have-run  ## Write a Slurm job-array script rendering generation GEN of RUN
+	$(EVOSCAPE) cluster slurm $(GEN) --root $(RUN) --size $(SIZE) --quality $(QUALITY) \
+	  $(if $(TASKS),--tasks $(TASKS)) $(if $(CONCURRENT),--concurrent $(CONCURRENT))
 
 # ---- the paper's experiments and the demo, each in a run folder of its own ----------------------
 
