@@ -35,7 +35,7 @@ GEN = $(lastword $(patsubst $(RUN)/genomes/gen-%,%,$(sort $(wildcard $(RUN)/geno
 GEN_DIR = $(RUN)/genomes/gen-$(GEN)
 REN_DIR = $(RUN)/renders/gen-$(GEN)
 
-.PHONY: help setup povray chromium test demo clean init render score next auto report \
+.PHONY: help setup povray chromium slurm test demo clean init render score next auto report \
         experiment1 experiment2 have-run cluster-script
 
 help:  ## List the targets
@@ -71,7 +71,15 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install -q -e '.[test]'
 	@touch $@
 
-test: setup chromium  ## Type-check and run the whole test suite
+# SLURM=1: also start a single-node Slurm (root only) so the sbatch test runs instead of skipping.
+SLURM ?=
+
+slurm:  # a single-node Slurm from Debian's packages, for tests/test_slurm.py
+	@if [ "$$(id -u)" != 0 ]; then echo "SLURM=1 needs root; the Slurm test will be skipped" >&2; \
+	elif ! bash tests/slurm_single_node.sh >/dev/null 2>&1; then \
+	  echo "could not start a single-node Slurm; the Slurm test will be skipped" >&2; fi
+
+test: setup chromium $(if $(SLURM),slurm)  ## Type-check and run the whole test suite (SLURM=1: with Slurm)
 	$(BIN)/mypy --no-error-summary
 	$(BIN)/python -m pytest -q
 

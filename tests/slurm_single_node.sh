@@ -1,7 +1,8 @@
 #!/bin/bash
 # A single-node Slurm on this machine (Debian's packages), for tests/test_slurm.py. Run as root.
 set -euo pipefail
-DEBIAN_FRONTEND=noninteractive apt-get install -y -qq slurmctld slurmd slurm-client munge >/dev/null
+install() { DEBIAN_FRONTEND=noninteractive apt-get install -y -qq slurmctld slurmd slurm-client munge >/dev/null; }
+install || { apt-get update -qq && install; }
 host=$(hostname -s)
 mkdir -p /var/spool/slurmctld /var/spool/slurmd /var/log/slurm /run/munge
 chown munge:munge /run/munge
