@@ -169,13 +169,13 @@ plane {
     normal {
       average
       normal_map {
-        [1 bumps 0.25 scale <360, 360, 126>]
-        [1 bumps 0.207059 scale 30]
+        [1 bumps 0.142857 scale <360, 360, 126>]
+        [1 bumps 0.258824 scale 120]
       }
     }
     finish {
       ambient 0 diffuse 0.153529
-      specular 0.6 roughness 0.00717647
+      specular 0.4 roughness 0.00717647
       reflection { 0.118941, 0.663647 falloff 3 }
     }
   }
