@@ -42,7 +42,8 @@ def scene(targets: tuple[Path, ...], quality: str, root: Path) -> None:
     else:
         generation = layout.resolve_generation(str(targets[0]) if targets else None)
         paths = write_scenes(layout, generation, quality)
-    click.echo(f"{len(paths)} scene(s) in {sorted({str(p.parent) for p in paths})[0] if paths else '-'}")
+    folders = ", ".join(sorted({str(p.parent) for p in paths}))
+    click.echo(f"{len(paths)} scene(s) in {folders}")
 
 
 @click.command()
