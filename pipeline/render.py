@@ -300,7 +300,9 @@ def render_one(job: RenderJob) -> RenderRecord:
 
     partial = partial_picture(job.output)
     partial.unlink(missing_ok=True)
+    # a picture of an older scene must not outlive a failed render of the new one
     job.key_file.unlink(missing_ok=True)
+    job.output.unlink(missing_ok=True)
     with open(job.log, "wb") as log:
         process = subprocess.Popen(povray_command(job, partial), cwd=job.output.parent,
                                    env=_povray_env(job), stdin=subprocess.DEVNULL, stdout=log,

@@ -122,7 +122,7 @@ def ridge_gain(spikes: float) -> float:
 
 
 def peak_sharpness(spikes: float) -> float:
-    """The exponent on the mountain profile: 1 rounded, 2 needle-sharp peaks."""
+    """How sharp the peaks are: 1 rounded (the ridge value), 2 sharp (its square)."""
     return 1.0 + _clamp(spikes, 0.0, 1.0)
 
 
@@ -248,7 +248,8 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "ridge_gain": f(ridge_gain(spikes)),
         "ridge_maximum": f(ridge_maximum(ridge_gain(spikes))),
         "ranges_maximum": f(RANGES_MAXIMUM),
-        "peak_sharpness": f(peak_sharpness(spikes)),
+        "profile_linear": f(2.0 - peak_sharpness(spikes)),
+        "profile_square": f(peak_sharpness(spikes) - 1.0),
         "lowland_base": f(LOWLAND_BASE),
         "lowland_relief": f(LOWLAND_RELIEF),
         "mountain_height": f(height),

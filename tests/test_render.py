@@ -174,3 +174,14 @@ def test_a_missing_scene_is_a_failed_record(tmp_path: Path) -> None:
     record = render_one(job)
     assert record.status == "failed" and "cannot read the scene" in record.message
     assert not os.path.exists(job.output)
+
+
+@pytest.mark.povray
+def test_a_failed_rerender_removes_the_stale_picture(tmp_path: Path, experiment1: Profile) -> None:
+    layout = Layout(tmp_path)
+    [job] = plan_jobs(layout, [make_genome(experiment1, "g0000-00")], TINY)
+    assert render_one(job).status == "done"
+    job.scene.write_text("#version 3.7;\nnot a scene\n", encoding="utf-8")
+    record = render_one(job)
+    assert record.status == "failed"
+    assert not job.output.exists() and not job.key_file.exists()

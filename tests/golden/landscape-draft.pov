@@ -72,14 +72,18 @@ fog {
 // lacunarity stay fixed here and ruggedness goes through the gain instead.
 // The noises are called directly (not through declared functions): each
 // function call costs, and this one runs for every step of every ray.
+// The mountain profile of a normalised ridge value r in 0..1: r itself
+// (rounded) blended towards r*r (broad valleys, sharp peaks) by the
+// sharpness; cheaper than pow(r, sharpness) and shaped much like it.
+#declare Profile = function(r) { r*(0.521569 + 0.478431*r) }
 #declare Height = function(x, z) {
   -1000 + 1600*f_noise3d(x*0.0000833333, 0, z*0.0000833333)
   + 8000
     * min(1, max(0, (z - 5000)/25000))
     * (0.25 + (1 - 0.25)
        * min(1, f_noise3d(x*0.000025 + 17.3, 0, z*0.000025 + 4.1)/0.84))
-    * pow(f_ridged_mf(x*0.0000416667, 0, z*0.0000416667, 0.9, 2.1, 5, 1.0, 1.69608, 2)
-          /2.04, 1.47843)
+    * Profile(f_ridged_mf(x*0.0000416667, 0, z*0.0000416667, 0.9, 2.1, 5, 1.0, 1.69608, 2)
+              /2.04)
 }
 
 #declare Sand = texture {
