@@ -15,6 +15,7 @@ Usage: python bench/render.py [--count 16] [--size 320x240] [--skip-serial]
 from __future__ import annotations
 
 import argparse
+import resource
 import statistics
 import tempfile
 import time
@@ -26,16 +27,31 @@ from pipeline.profile import load_profile
 from pipeline.render import cores as count_cores, default_jobs, plan_jobs, run_jobs
 
 
-def timed_run(genomes: list, size: tuple[int, int], n_jobs: int, threads: int) -> tuple[float, list[float]]:
-    """Wall seconds for the whole set, and each frame's seconds."""
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def timed_run(genomes: list, size: tuple[int, int], n_jobs: int, threads: int
+              ) -> tuple[float, list[float], list[float]]:
+    """Wall seconds for the whole set, each frame's seconds, and (one at a time) each frame's CPU seconds."""
+    cpu: list[float] = []
+    last = [_children_cpu()]
+
+    def on_record(_record: object) -> None:
+        # with one job at a time POV-Ray runs as a child of this process
+        now = _children_cpu()
+        cpu.append(now - last[0])
+        last[0] = now
+
     with tempfile.TemporaryDirectory(prefix="evoscape-bench-") as folder:
         jobs = plan_jobs(Layout(Path(folder)), genomes, size, "draft", threads=threads)
         start = time.monotonic()
-        summary = run_jobs(jobs, n_jobs=n_jobs, progress=False)
+        summary = run_jobs(jobs, n_jobs=n_jobs, progress=False, on_record=on_record if n_jobs == 1 else None)
         wall = time.monotonic() - start
     if summary.failed:
         raise SystemExit(f"renders failed: {summary.failed}")
-    return wall, [r.seconds for r in summary.records]
+    return wall, [r.seconds for r in summary.records], cpu
 
 
 def main() -> None:
@@ -52,13 +68,14 @@ def main() -> None:
     print(f"{args.count} experiment1 genomes (seed 1), {width}x{height} draft, {cores} cores")
 
     if not args.skip_serial:
-        wall, frames = timed_run(genomes, size, n_jobs=1, threads=1)
+        wall, frames, cpu = timed_run(genomes, size, n_jobs=1, threads=1)
         print(f"serial   (+WT1, one at a time):   {wall:6.1f} s, median frame {statistics.median(frames):.2f} s, "
-              f"min {min(frames):.2f} s, max {max(frames):.2f} s")
-    parallel, frames = timed_run(genomes, size, n_jobs=workers, threads=1)
+              f"min {min(frames):.2f} s, max {max(frames):.2f} s; "
+              f"POV-Ray CPU per frame: median {statistics.median(cpu):.2f} s")
+    parallel, frames, _ = timed_run(genomes, size, n_jobs=workers, threads=1)
     print(f"parallel ({workers} x +WT1, default):     {parallel:6.1f} s, {args.count / parallel:.2f} frames/s, "
           f"median frame {statistics.median(frames):.2f} s")
-    threaded, _ = timed_run(genomes, size, n_jobs=1, threads=cores)
+    threaded, _, _ = timed_run(genomes, size, n_jobs=1, threads=cores)
     print(f"threaded (1 x +WT{cores}, one at a time): {threaded:6.1f} s, {args.count / threaded:.2f} frames/s")
     print(f"throughput ratio parallel / threaded: {threaded / parallel:.2f}")
 
