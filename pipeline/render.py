@@ -309,7 +309,9 @@ def render_one(job: RenderJob) -> RenderRecord:
         return record("failed", str(exc))
 
     partial = partial_picture(job.output)
+    # a picture of an older scene must not outlive a failed render of the new one
     job.key_file.unlink(missing_ok=True)
+    job.output.unlink(missing_ok=True)
     attempts = 0
     while True:
         attempts += 1

@@ -122,7 +122,7 @@ def ridge_gain(spikes: float) -> float:
 
 
 def peak_sharpness(spikes: float) -> float:
-    """The exponent on the mountain profile: 1 rounded, 2 needle-sharp peaks."""
+    """How sharp the peaks are: 1 rounded (the ridge value), 2 sharp (its square)."""
     return 1.0 + _clamp(spikes, 0.0, 1.0)
 
 
@@ -248,7 +248,8 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "ridge_gain": f(ridge_gain(spikes)),
         "ridge_maximum": f(ridge_maximum(ridge_gain(spikes))),
         "ranges_maximum": f(RANGES_MAXIMUM),
-        "peak_sharpness": f(peak_sharpness(spikes)),
+        "profile_linear": f(2.0 - peak_sharpness(spikes)),
+        "profile_square": f(peak_sharpness(spikes) - 1.0),
         "lowland_base": f(LOWLAND_BASE),
         "lowland_relief": f(LOWLAND_RELIEF),
         "mountain_height": f(height),
@@ -271,13 +272,13 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "ground_bottom": f(ground_bottom),
         "water_level": f(water),
         "water_colour": fv((0.01, 0.04, 0.06)),
-        "wave_strength": f(min(1.2, waves / 80.0)),
+        "wave_strength": f(min(0.7, waves / 140.0)),
         "wave_length": f(200.0 + 8.0 * waves),
         "wave_length_across": f(0.35 * (200.0 + 8.0 * waves)),
-        "ripple_strength": f(min(1.0, roughness * 2.0)),
-        "ripple_length": f(30.0),
+        "ripple_strength": f(min(0.8, roughness * 2.5)),
+        "ripple_length": f(120.0),
         "water_diffuse": f(0.05 + roughness),
-        "water_specular": f(0.6),
+        "water_specular": f(0.4),
         "water_specular_roughness": f(0.002 + 0.05 * roughness),
         "reflection_min": f(_clamp(0.15 - 0.3 * roughness, 0.03, 0.15)),
         "reflection_max": f(_clamp(0.85 - 1.8 * roughness, 0.2, 0.85)),
