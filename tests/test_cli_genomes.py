@@ -123,3 +123,14 @@ def test_help_imports_nothing_heavy() -> None:
             " if m in sys.modules]\nprint('HEAVY', heavy)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert "HEAVY []" in out
+
+
+def test_global_quiet_silences_summaries(runner: CliRunner, tmp_path: Path) -> None:
+    root = tmp_path / "run"
+    result = runner.invoke(cli, ["-q", "init", "--seed", "1", "--root", str(root)])
+    assert result.exit_code == 0 and result.output == ""
+    assert runner.invoke(cli, ["-q", "validate", "--root", str(root)]).output == ""
+    loud = runner.invoke(cli, ["validate", "--root", str(root)])
+    assert loud.output == "16 genome(s) valid\n"
+    bad = runner.invoke(cli, ["-q", "show", str(tmp_path / "none.xml")])
+    assert bad.exit_code == 3 and "cannot read" in bad.output

@@ -31,8 +31,10 @@ class EvoscapeGroup(click.Group):
 @click.group(cls=EvoscapeGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="evoscape")
 @click.option("--debug", is_flag=True, help="Show a traceback on errors.")
+@click.option("-q", "--quiet", is_flag=True,
+              help="Print errors only: no summaries, no progress bars (any command).")
 @click.pass_context
-def cli(ctx: click.Context, debug: bool) -> None:
+def cli(ctx: click.Context, debug: bool, quiet: bool) -> None:
     """Evolve POV-Ray fractal landscapes with a genetic algorithm.
 
     A run folder holds genomes/ (one XML file per landscape, one folder per
@@ -40,6 +42,7 @@ def cli(ctx: click.Context, debug: bool) -> None:
     tagging them, or let a measure rank them, and breed the next generation.
     """
     ctx.meta["evoscape.debug"] = debug
+    ctx.meta["evoscape.quiet"] = quiet
 
 
 #: Modules of pipeline.cli whose COMMANDS list joins the group (one per stage family).

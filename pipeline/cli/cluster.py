@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from .options import QUALITY_NAMES, parse_size, root_option
+from .options import QUALITY_NAMES, parse_size, root_option, say
 
 
 @click.group()
@@ -49,7 +49,7 @@ def slurm(generation: str | None, tasks: int | None, concurrent: int | None, par
     array = SlurmArray(number, tasks or len(layout.genome_ids(number)) or 1, concurrent, partition,
                        time_limit, mem, size, quality, timeout)
     path = write_sbatch_script(layout, array, out)
-    click.echo(f"{path}: generation {number} in {array.tasks} array task(s); submit with: sbatch {path}")
+    say(f"{path}: generation {number} in {array.tasks} array task(s); submit with: sbatch {path}")
 
 
 COMMANDS = [cluster]

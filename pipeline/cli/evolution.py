@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import click
 
-from .options import LazyChoice, _measure_names, root_option
+from .options import LazyChoice, _measure_names, root_option, say
 
 if TYPE_CHECKING:
     from ..paths import Layout
@@ -77,7 +77,7 @@ def rank(args: tuple[str, ...], measure: str | None, root: Path) -> None:
         found = measure_totals(layout, generation, measure)
         scores, name = found if found is not None else (None, None)
         write_user_ranking(layout, generation, ids, scores, name)
-        click.echo(f"wrote {layout.ranking_file(generation)} ({len(ids)} ranked)")
+        say(f"wrote {layout.ranking_file(generation)} ({len(ids)} ranked)")
         return
     generation = layout.resolve_generation(gen_text)
     ranking = _effective(layout, generation, measure)
@@ -125,7 +125,7 @@ def select(generation: str | None, pairs: int | None, elite: int | None, seed: i
         click.echo(text, nl=False)
     else:
         atomic.write_text(out, text)
-        click.echo(f"wrote {len(chosen)} pairs to {out}")
+        say(f"wrote {len(chosen)} pairs to {out}")
 
 
 children_ids_option = click.option(
@@ -164,7 +164,7 @@ def crossover(first: Path, second: Path, out: Path, seed: int | None, kind: str,
             raise click.BadParameter("give two ids separated by a comma", param_hint="--ids")
         pair = (parts[0], parts[1])
     for path in cross_files(first, second, out, seed, kind, rate, pair, force):
-        click.echo(f"wrote {path}")
+        say(f"wrote {path}")
 
 
 @click.command()
@@ -182,7 +182,7 @@ def mutate(source: Path, out: Path, seed: int | None, rate: float | None, gid: s
     """Flip random bits of a genome file's evolved genes; write it to DIR."""
     from ..breed import mutate_file
 
-    click.echo(f"wrote {mutate_file(source, out, seed, rate, gid, force)}")
+    say(f"wrote {mutate_file(source, out, seed, rate, gid, force)}")
 
 
 @click.command()
@@ -221,7 +221,7 @@ def breed(generation: str | None, elite: int | None, seed: int | None, force: bo
                                  mutation_rate, DEFAULT_PRESSURE if pressure is None else pressure,
                                  force)
     users = len(ranking.user_ranked)
-    click.echo(f"bred {len(offspring)} genomes ({elite} elite) into {layout.generation_dir(number + 1)} "
+    say(f"bred {len(offspring)} genomes ({elite} elite) into {layout.generation_dir(number + 1)} "
                f"from generation {number} ranked by {ranking.decided_by}"
                f"{f' ({users} by the user)' if users else ''}; seed {seed}")
 

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from .options import root_option
+from .options import root_option, say
 
 
 @click.command()
@@ -23,7 +23,7 @@ def init(profile: str, population: int, seed: int | None, force: bool, root: Pat
     from ..run import init_run
 
     layout, prof, settings = init_run(root, profile, population, seed, force)
-    click.echo(f"wrote {population} genomes of profile {prof.name} (seed {settings.seed}) "
+    say(f"wrote {population} genomes of profile {prof.name} (seed {settings.seed}) "
                f"to {layout.generation_dir(0)}")
 
 
@@ -62,7 +62,7 @@ def validate(paths: tuple[Path, ...], root: Path) -> None:
     genomes, problems = validate_paths(targets)
     if problems:
         raise MultipleErrors(problems)
-    click.echo(f"{len(genomes)} genome(s) valid")
+    say(f"{len(genomes)} genome(s) valid")
 
 
 COMMANDS = [init, show, validate]

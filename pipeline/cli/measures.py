@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from .options import measure_option, root_option
+from .options import measure_option, root_option, say
 
 #: How many of the best a score summary names (the paper's hint shows three).
 SHOWN_BEST = 3
@@ -32,10 +32,10 @@ def score(generation: str | None, measure: str, jobs: int | None, root: Path) ->
     number = layout.resolve_generation(generation)
     table = score_generation(layout, number, measure, jobs)
     reused = len(table.ids) - len(table.computed)
-    click.echo(f"scored {len(table.ids)} pictures by {measure} ({len(table.computed)} measured, "
+    say(f"scored {len(table.ids)} pictures by {measure} ({len(table.computed)} measured, "
                f"{reused} unchanged): {layout.scores_file(number)}")
     for gid in table.ranked_ids()[:SHOWN_BEST]:
-        click.echo(f"  {table.rank_of(gid)}  {gid}  {table.total_of(gid):.6f}")
+        say(f"  {table.rank_of(gid)}  {gid}  {table.total_of(gid):.6f}")
 
 
 def _measure_images(images: tuple[Path, ...], name: str, levels: bool, as_json: bool) -> None:

@@ -12,6 +12,19 @@ root_option = click.option(
     "--root", type=click.Path(file_okay=False, path_type=Path), default=Path("."),
     show_default=True, help="The run folder (holds genomes/ and renders/).")
 
+def say(message: str) -> None:
+    """Print a command's summary line, unless ``evoscape -q`` asked for errors only."""
+    ctx = click.get_current_context(silent=True)
+    if ctx is None or not ctx.find_root().meta.get("evoscape.quiet"):
+        click.echo(message)
+
+
+def globally_quiet() -> bool:
+    """True under ``evoscape -q COMMAND``."""
+    ctx = click.get_current_context(silent=True)
+    return bool(ctx is not None and ctx.find_root().meta.get("evoscape.quiet"))
+
+
 verbosity_options = [
     click.option("-v", "--verbose", count=True, help="Say more."),
     click.option("-q", "--quiet", is_flag=True, help="Say nothing but errors."),
@@ -83,7 +96,8 @@ _RENDER_OPTIONS = [
                  help="The Dask scheduler to render on (with --backend dask)."),
     click.option("--scheduler-file", type=click.Path(dir_okay=False, path_type=Path), default=None,
                  help="The Dask scheduler file (dask scheduler --scheduler-file) to render on."),
-    click.option("-q", "--quiet", is_flag=True, help="No progress bar and no summary; errors only."),
+    click.option("-q", "--quiet", is_flag=True, callback=lambda ctx, param, value: value or globally_quiet(),
+                 help="No progress bar and no summary; errors only."),
 ]
 
 

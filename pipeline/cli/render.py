@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import click
 
-from .options import QUALITY_NAMES, backend_options, render_options, root_option
+from .options import QUALITY_NAMES, backend_options, render_options, root_option, say
 
 if TYPE_CHECKING:
     from ..shard import Shard
@@ -35,7 +35,7 @@ def scene(targets: tuple[Path, ...], quality: str, root: Path) -> None:
         generation = layout.resolve_generation(str(targets[0]) if targets else None)
         paths = write_scenes(layout, generation, quality)
     folders = ", ".join(sorted({str(p.parent) for p in paths}))
-    click.echo(f"{len(paths)} scene(s) in {folders}")
+    say(f"{len(paths)} scene(s) in {folders}")
 
 
 def _shard(ctx: click.Context, param: click.Parameter, value: str | None) -> Shard | None:

@@ -9,7 +9,7 @@ from typing import Any, TypeVar
 
 import click
 
-from .options import LazyChoice, verbosity_options
+from .options import LazyChoice, globally_quiet, verbosity_options
 
 run_option = click.option(
     "--root", "--run", "root", type=click.Path(file_okay=False, path_type=Path), default=Path("."),
@@ -52,7 +52,7 @@ def report(root: Path, measures: tuple[str, ...], verbose: int, quiet: bool) -> 
 
     layout = Layout(root)
     paths = write_report(layout, list(measures) or None)
-    if quiet:
+    if quiet or globally_quiet():
         return
     total = len(paths.sheets) + 3
     click.echo(f"report: {paths.folder} ({len(paths.written)} of {total} files written, "
