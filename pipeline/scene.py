@@ -74,6 +74,12 @@ ACCURACY = 3.0               # metres: coarser leaves shadow acne (dark single p
 #: Where the terrain is cut into slices (metres north of the camera), each with
 #: its own box and max_gradient: the mountains' weight ramps up over them.
 SLICE_EDGES: tuple[float, ...] = (0.0, 5000.0, 10000.0, 17500.0, 30000.0, TERRAIN_DEPTH)
+#: The height field standing in for the terrain in shadows and reflections:
+#: grid cells of about 370 m, lowered by a few metres plus 2 % of the relief
+#: (more than the grid's error in the rounded valleys of the ridged noise).
+STAND_IN_GRID = (600, 400)
+STAND_IN_DROP_METRES = 5.0
+STAND_IN_DROP_RELIEF = 0.02
 PEAK_MARGIN = 1.02           # the sampled maxima are on a grid: room for peaks between
 CLOUD_HALF_WIDTH = 160000.0
 CLOUD_BRIGHTNESS = 3.0       # scattering over extinction: stands in for multiple scattering
@@ -199,7 +205,8 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
 
     terrain_bottom = LOWLAND_BASE - 1.0
     terrain_top = LOWLAND_BASE + LOWLAND_RELIEF + height * PEAK_MARGIN + 1.0
-    ground_bottom = terrain_bottom - 1.0
+    stand_in_drop = STAND_IN_DROP_METRES + STAND_IN_DROP_RELIEF * height
+    ground_bottom = terrain_bottom - stand_in_drop - 1.0
     ground_span = terrain_top - ground_bottom + 1.0
 
     def ground_stop(altitude: float) -> float:
@@ -257,6 +264,14 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "mountain_ramp": f(MOUNTAIN_RAMP),
         "range_floor": f(RANGE_FLOOR),
         "terrain_slices": terrain_slices(height, spikes),
+        "stand_in_columns": str(STAND_IN_GRID[0]),
+        "stand_in_rows": str(STAND_IN_GRID[1]),
+        "stand_in_west": f(-TERRAIN_HALF_WIDTH),
+        "stand_in_width": f(2.0 * TERRAIN_HALF_WIDTH),
+        "stand_in_depth": f(TERRAIN_DEPTH),
+        "stand_in_bottom": f(terrain_bottom - stand_in_drop),
+        "stand_in_span": f(terrain_top - terrain_bottom + stand_in_drop),
+        "stand_in_drop": f(stand_in_drop),
         "accuracy": f(ACCURACY),
         "sand_colour": fv(_colour(v, "sand")),
         "grass_colour": fv(_colour(v, "grass")),

@@ -116,25 +116,28 @@ fog {
   turbulence 0.02
   texture_map {
     [0.00 Sand]
-    [0.0900507 Sand]
-    [0.102341 Vegetation]
-    [0.286973 Vegetation]
-    [0.409873 Rock]
+    [0.105172 Sand]
+    [0.117258 Vegetation]
+    [0.298822 Vegetation]
+    [0.41968 Rock]
     [1.00 Rock]
   }
-  scale 9764
-  translate y*-1002
+  scale 9929
+  translate y*-1167
 }
 
-// The terrain in slices from near to far: one function, but each slice has
-// its own tight box and max_gradient (the mountains, and so the steepness,
-// grow with distance), so rays through the gentle foreground march quickly.
+// The terrain the camera sees, in slices from near to far: one function, but
+// each slice has its own tight box and max_gradient (the mountains, and so the
+// steepness, grow with distance), so rays through the gentle foreground march
+// quickly.
 isosurface {
   function { y - Height(x, z) }
   contained_by { box { <-110000, -1001, 0>, <110000, 601, 5000> } }
   max_gradient 1.16
   accuracy 3
   texture { Ground }
+  no_shadow
+  no_reflection
 }
 isosurface {
   function { y - Height(x, z) }
@@ -142,6 +145,8 @@ isosurface {
   max_gradient 1.79
   accuracy 3
   texture { Ground }
+  no_shadow
+  no_reflection
 }
 isosurface {
   function { y - Height(x, z) }
@@ -149,6 +154,8 @@ isosurface {
   max_gradient 2.15901
   accuracy 3
   texture { Ground }
+  no_shadow
+  no_reflection
 }
 isosurface {
   function { y - Height(x, z) }
@@ -156,6 +163,8 @@ isosurface {
   max_gradient 2.77402
   accuracy 3
   texture { Ground }
+  no_shadow
+  no_reflection
 }
 isosurface {
   function { y - Height(x, z) }
@@ -163,6 +172,24 @@ isosurface {
   max_gradient 2.39002
   accuracy 3
   texture { Ground }
+  no_shadow
+  no_reflection
+}
+
+// Its stand-in for shadows and reflections in the water: the same height
+// function sampled on a 600 x 400 grid (a height field traces several
+// times faster than the isosurface), lowered a little so that it never rises
+// through the terrain it stands for and shades it by mistake.
+height_field {
+  function 600, 400 {
+    (Height(-110000 + x*220000, 140000*(1 - y)) - 165 - -1166)
+    / 9927
+  }
+  smooth
+  texture { Ground }
+  no_image
+  scale <220000, 9927, 140000>
+  translate <-110000, -1166, 0>
 }
 
 // ---- water (water_level, water_waves, water_roughness) -------------------
