@@ -80,6 +80,7 @@ SLICE_EDGES: tuple[float, ...] = (0.0, 5000.0, 10000.0, 17500.0, 30000.0, TERRAI
 STAND_IN_GRID = (600, 400)
 STAND_IN_DROP_METRES = 5.0
 STAND_IN_DROP_RELIEF = 0.02
+WATER_FLOOR_DEPTH = 2.0      # metres below the water where the terrain's boxes end
 PEAK_MARGIN = 1.02           # the sampled maxima are on a grid: room for peaks between
 CLOUD_HALF_WIDTH = 160000.0
 CLOUD_BRIGHTNESS = 3.0       # scattering over extinction: stands in for multiple scattering
@@ -166,13 +167,19 @@ def max_gradient(terrain_height: float, spikes: float, z_near: float = TERRAIN_D
     return 1.0 + 1.2 * (mountains + ramp + lowland)
 
 
-def terrain_slices(terrain_height: float, spikes: float) -> list[dict[str, str]]:
-    """Box corners and max_gradient of each terrain slice, formatted for the template."""
+def terrain_slices(terrain_height: float, spikes: float, water_level: float = LOWLAND_BASE
+                   ) -> list[dict[str, str]]:
+    """Box corners and max_gradient of each terrain slice, formatted for the template.
+
+    The boxes stop just under the water: the water is opaque, so rays that
+    hit it need not search the drowned terrain behind it (the box's floor
+    closes the surface there, out of sight).
+    """
     relief = max(terrain_height, 0.0)
-    bottom = LOWLAND_BASE - 1.0
     slices = []
     for near, far in zip(SLICE_EDGES, SLICE_EDGES[1:]):
         top = LOWLAND_BASE + LOWLAND_RELIEF + relief * mountain_weight(far) * PEAK_MARGIN + 1.0
+        bottom = min(max(LOWLAND_BASE - 1.0, water_level - WATER_FLOOR_DEPTH), top - 1.0)
         slices.append({
             "min": format_vector((-TERRAIN_HALF_WIDTH, bottom, near)),
             "max": format_vector((TERRAIN_HALF_WIDTH, top, far)),
@@ -263,7 +270,7 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "mountain_start": f(MOUNTAIN_START),
         "mountain_ramp": f(MOUNTAIN_RAMP),
         "range_floor": f(RANGE_FLOOR),
-        "terrain_slices": terrain_slices(height, spikes),
+        "terrain_slices": terrain_slices(height, spikes, water),
         "stand_in_columns": str(STAND_IN_GRID[0]),
         "stand_in_rows": str(STAND_IN_GRID[1]),
         "stand_in_west": f(-TERRAIN_HALF_WIDTH),

@@ -132,7 +132,7 @@ fog {
 // quickly.
 isosurface {
   function { y - Height(x, z) }
-  contained_by { box { <-110000, -1001, 0>, <110000, 601, 5000> } }
+  contained_by { box { <-110000, -164.745, 0>, <110000, 601, 5000> } }
   max_gradient 1.16
   accuracy 3
   texture { Ground }
@@ -141,7 +141,7 @@ isosurface {
 }
 isosurface {
   function { y - Height(x, z) }
-  contained_by { box { <-110000, -1001, 5000>, <110000, 2233, 10000> } }
+  contained_by { box { <-110000, -164.745, 5000>, <110000, 2233, 10000> } }
   max_gradient 1.79
   accuracy 3
   texture { Ground }
@@ -150,7 +150,7 @@ isosurface {
 }
 isosurface {
   function { y - Height(x, z) }
-  contained_by { box { <-110000, -1001, 10000>, <110000, 4681, 17500> } }
+  contained_by { box { <-110000, -164.745, 10000>, <110000, 4681, 17500> } }
   max_gradient 2.15901
   accuracy 3
   texture { Ground }
@@ -159,7 +159,7 @@ isosurface {
 }
 isosurface {
   function { y - Height(x, z) }
-  contained_by { box { <-110000, -1001, 17500>, <110000, 8761, 30000> } }
+  contained_by { box { <-110000, -164.745, 17500>, <110000, 8761, 30000> } }
   max_gradient 2.77402
   accuracy 3
   texture { Ground }
@@ -168,7 +168,7 @@ isosurface {
 }
 isosurface {
   function { y - Height(x, z) }
-  contained_by { box { <-110000, -1001, 30000>, <110000, 8761, 140000> } }
+  contained_by { box { <-110000, -164.745, 30000>, <110000, 8761, 140000> } }
   max_gradient 2.39002
   accuracy 3
   texture { Ground }
