@@ -80,6 +80,7 @@ SLICE_EDGES: tuple[float, ...] = (0.0, 5000.0, 10000.0, 17500.0, 30000.0, TERRAI
 STAND_IN_GRID = (600, 400)
 STAND_IN_DROP_METRES = 5.0
 STAND_IN_DROP_RELIEF = 0.02
+SLICE_OVERLAP = 100.0        # metres each slice reaches into its neighbours
 WATER_FLOOR_DEPTH = 2.0      # metres below the water where the terrain's boxes end
 PEAK_MARGIN = 1.02           # the sampled maxima are on a grid: room for peaks between
 CLOUD_HALF_WIDTH = 160000.0
@@ -172,12 +173,15 @@ def terrain_slices(terrain_height: float, spikes: float, water_level: float = LO
     """Box corners and max_gradient of each terrain slice, formatted for the template.
 
     The boxes stop just under the water: the water is opaque, so rays that
-    hit it need not search the drowned terrain behind it (the box's floor
-    closes the surface there, out of sight).
+    hit it need not search the drowned terrain behind it.
     """
     relief = max(terrain_height, 0.0)
     slices = []
     for near, far in zip(SLICE_EDGES, SLICE_EDGES[1:]):
+        # neighbours overlap: a ray that meets the ground right at an edge is
+        # then found by the nearer slice, never as the face of the farther box
+        near = max(SLICE_EDGES[0], near - SLICE_OVERLAP)
+        far = min(SLICE_EDGES[-1], far + SLICE_OVERLAP)
         top = LOWLAND_BASE + LOWLAND_RELIEF + relief * mountain_weight(far) * PEAK_MARGIN + 1.0
         bottom = min(max(LOWLAND_BASE - 1.0, water_level - WATER_FLOOR_DEPTH), top - 1.0)
         slices.append({

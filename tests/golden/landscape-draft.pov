@@ -132,45 +132,60 @@ fog {
 // quickly.
 isosurface {
   function { y - Height(x, z) }
-  contained_by { box { <-110000, -164.745, 0>, <110000, 601, 5000> } }
-  max_gradient 1.16
+  contained_by { box { <-110000, -164.745, 0>, <110000, 633.64, 5100> } }
+  max_gradient 1.54892
   accuracy 3
+  // no faces of its own: where a ray meets the ground right at a slice's
+  // edge, it shades as ground, never as the side of a box
+  open
   texture { Ground }
   no_shadow
   no_reflection
 }
 isosurface {
   function { y - Height(x, z) }
-  contained_by { box { <-110000, -164.745, 5000>, <110000, 2233, 10000> } }
-  max_gradient 1.79
+  contained_by { box { <-110000, -164.745, 4900>, <110000, 2265.64, 10100> } }
+  max_gradient 1.79493
   accuracy 3
+  // no faces of its own: where a ray meets the ground right at a slice's
+  // edge, it shades as ground, never as the side of a box
+  open
   texture { Ground }
   no_shadow
   no_reflection
 }
 isosurface {
   function { y - Height(x, z) }
-  contained_by { box { <-110000, -164.745, 10000>, <110000, 4681, 17500> } }
-  max_gradient 2.15901
+  contained_by { box { <-110000, -164.745, 9900>, <110000, 4713.64, 17600> } }
+  max_gradient 2.16393
   accuracy 3
+  // no faces of its own: where a ray meets the ground right at a slice's
+  // edge, it shades as ground, never as the side of a box
+  open
   texture { Ground }
   no_shadow
   no_reflection
 }
 isosurface {
   function { y - Height(x, z) }
-  contained_by { box { <-110000, -164.745, 17500>, <110000, 8761, 30000> } }
+  contained_by { box { <-110000, -164.745, 17400>, <110000, 8761, 30100> } }
   max_gradient 2.77402
   accuracy 3
+  // no faces of its own: where a ray meets the ground right at a slice's
+  // edge, it shades as ground, never as the side of a box
+  open
   texture { Ground }
   no_shadow
   no_reflection
 }
 isosurface {
   function { y - Height(x, z) }
-  contained_by { box { <-110000, -164.745, 30000>, <110000, 8761, 140000> } }
-  max_gradient 2.39002
+  contained_by { box { <-110000, -164.745, 29900>, <110000, 8761, 140000> } }
+  max_gradient 2.77402
   accuracy 3
+  // no faces of its own: where a ray meets the ground right at a slice's
+  // edge, it shades as ground, never as the side of a box
+  open
   texture { Ground }
   no_shadow
   no_reflection
