@@ -74,6 +74,14 @@ ACCURACY = 3.0               # metres: coarser leaves shadow acne (dark single p
 #: Where the terrain is cut into slices (metres north of the camera), each with
 #: its own box and max_gradient: the mountains' weight ramps up over them.
 SLICE_EDGES: tuple[float, ...] = (0.0, 5000.0, 10000.0, 17500.0, 30000.0, TERRAIN_DEPTH)
+#: The height field standing in for the terrain in shadows and reflections:
+#: grid cells of about 370 m, lowered by a few metres plus 2 % of the relief
+#: (more than the grid's error in the rounded valleys of the ridged noise).
+STAND_IN_GRID = (600, 400)
+STAND_IN_DROP_METRES = 5.0
+STAND_IN_DROP_RELIEF = 0.02
+SLICE_OVERLAP = 100.0        # metres each slice reaches into its neighbours
+WATER_FLOOR_DEPTH = 2.0      # metres below the water where the terrain's boxes end
 PEAK_MARGIN = 1.02           # the sampled maxima are on a grid: room for peaks between
 CLOUD_HALF_WIDTH = 160000.0
 CLOUD_BRIGHTNESS = 3.0       # scattering over extinction: stands in for multiple scattering
@@ -160,13 +168,22 @@ def max_gradient(terrain_height: float, spikes: float, z_near: float = TERRAIN_D
     return 1.0 + 1.2 * (mountains + ramp + lowland)
 
 
-def terrain_slices(terrain_height: float, spikes: float) -> list[dict[str, str]]:
-    """Box corners and max_gradient of each terrain slice, formatted for the template."""
+def terrain_slices(terrain_height: float, spikes: float, water_level: float = LOWLAND_BASE
+                   ) -> list[dict[str, str]]:
+    """Box corners and max_gradient of each terrain slice, formatted for the template.
+
+    The boxes stop just under the water: the water is opaque, so rays that
+    hit it need not search the drowned terrain behind it.
+    """
     relief = max(terrain_height, 0.0)
-    bottom = LOWLAND_BASE - 1.0
     slices = []
     for near, far in zip(SLICE_EDGES, SLICE_EDGES[1:]):
+        # neighbours overlap: a ray that meets the ground right at an edge is
+        # then found by the nearer slice, never as the face of the farther box
+        near = max(SLICE_EDGES[0], near - SLICE_OVERLAP)
+        far = min(SLICE_EDGES[-1], far + SLICE_OVERLAP)
         top = LOWLAND_BASE + LOWLAND_RELIEF + relief * mountain_weight(far) * PEAK_MARGIN + 1.0
+        bottom = min(max(LOWLAND_BASE - 1.0, water_level - WATER_FLOOR_DEPTH), top - 1.0)
         slices.append({
             "min": format_vector((-TERRAIN_HALF_WIDTH, bottom, near)),
             "max": format_vector((TERRAIN_HALF_WIDTH, top, far)),
@@ -199,7 +216,8 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
 
     terrain_bottom = LOWLAND_BASE - 1.0
     terrain_top = LOWLAND_BASE + LOWLAND_RELIEF + height * PEAK_MARGIN + 1.0
-    ground_bottom = terrain_bottom - 1.0
+    stand_in_drop = STAND_IN_DROP_METRES + STAND_IN_DROP_RELIEF * height
+    ground_bottom = terrain_bottom - stand_in_drop - 1.0
     ground_span = terrain_top - ground_bottom + 1.0
 
     def ground_stop(altitude: float) -> float:
@@ -256,7 +274,15 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "mountain_start": f(MOUNTAIN_START),
         "mountain_ramp": f(MOUNTAIN_RAMP),
         "range_floor": f(RANGE_FLOOR),
-        "terrain_slices": terrain_slices(height, spikes),
+        "terrain_slices": terrain_slices(height, spikes, water),
+        "stand_in_columns": str(STAND_IN_GRID[0]),
+        "stand_in_rows": str(STAND_IN_GRID[1]),
+        "stand_in_west": f(-TERRAIN_HALF_WIDTH),
+        "stand_in_width": f(2.0 * TERRAIN_HALF_WIDTH),
+        "stand_in_depth": f(TERRAIN_DEPTH),
+        "stand_in_bottom": f(terrain_bottom - stand_in_drop),
+        "stand_in_span": f(terrain_top - terrain_bottom + stand_in_drop),
+        "stand_in_drop": f(stand_in_drop),
         "accuracy": f(ACCURACY),
         "sand_colour": fv(_colour(v, "sand")),
         "grass_colour": fv(_colour(v, "grass")),
