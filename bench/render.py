@@ -9,7 +9,10 @@ renders three ways, each from a cold cache in a fresh folder:
 
 and prints the median frame time and the throughput ratio parallel/threaded.
 
-Usage: python bench/render.py [--count 16] [--size 320x240] [--skip-serial]
+Usage: python bench/render.py [--count 16] [--size 320x240] [--repeat N] [--skip-serial]
+
+With --repeat N each mode runs N times and the fastest run counts (other
+work on the machine only ever slows a run down).
 """
 
 from __future__ import annotations
@@ -54,10 +57,17 @@ def timed_run(genomes: list, size: tuple[int, int], n_jobs: int, threads: int
     return wall, [r.seconds for r in summary.records], cpu
 
 
+def best_run(repeat: int, genomes: list, size: tuple[int, int], n_jobs: int, threads: int
+             ) -> tuple[float, list[float], list[float]]:
+    return min((timed_run(genomes, size, n_jobs, threads) for _ in range(max(1, repeat))),
+               key=lambda run: run[0])
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--count", type=int, default=16)
     parser.add_argument("--size", default="320x240")
+    parser.add_argument("--repeat", type=int, default=1, help="runs per mode; the fastest counts")
     parser.add_argument("--skip-serial", action="store_true", help="skip the one-core frame timing")
     args = parser.parse_args()
     width, height = (int(v) for v in args.size.split("x"))
@@ -68,14 +78,14 @@ def main() -> None:
     print(f"{args.count} experiment1 genomes (seed 1), {width}x{height} draft, {cores} cores")
 
     if not args.skip_serial:
-        wall, frames, cpu = timed_run(genomes, size, n_jobs=1, threads=1)
+        wall, frames, cpu = best_run(args.repeat, genomes, size, n_jobs=1, threads=1)
         print(f"serial   (+WT1, one at a time):   {wall:6.1f} s, median frame {statistics.median(frames):.2f} s, "
               f"min {min(frames):.2f} s, max {max(frames):.2f} s; "
               f"POV-Ray CPU per frame: median {statistics.median(cpu):.2f} s")
-    parallel, frames, _ = timed_run(genomes, size, n_jobs=workers, threads=1)
+    parallel, frames, _ = best_run(args.repeat, genomes, size, n_jobs=workers, threads=1)
     print(f"parallel ({workers} x +WT1, default):     {parallel:6.1f} s, {args.count / parallel:.2f} frames/s, "
           f"median frame {statistics.median(frames):.2f} s")
-    threaded, _, _ = timed_run(genomes, size, n_jobs=1, threads=cores)
+    threaded, _, _ = best_run(args.repeat, genomes, size, n_jobs=1, threads=cores)
     print(f"threaded (1 x +WT{cores}, one at a time): {threaded:6.1f} s, {args.count / threaded:.2f} frames/s")
     print(f"throughput ratio parallel / threaded: {threaded / parallel:.2f}")
 
