@@ -29,7 +29,7 @@ from .errors import EvoscapeError, RenderError
 from .genome import Genome
 from .genome_xml import read_genome
 from .paths import TEMPLATES_DIR, Layout, partial_picture
-from .scene import QUALITIES, scene_text, write_scenes
+from .scene import QUALITIES, write_scenes
 
 POVRAY = "povray"
 POVRAY_INCLUDE_DIR = Path("/usr/share/povray-3.7/include")
@@ -359,7 +359,7 @@ def plan_jobs(layout: Layout, genomes: Iterable[Genome], size: tuple[int, int] =
     return jobs
 
 
-def _copy_render(source: RenderJob, target: RenderJob, seconds: float) -> RenderRecord:
+def _copy_render(source: RenderJob, target: RenderJob) -> RenderRecord:
     """Give a duplicate scene the picture of its twin (same key, same bytes)."""
     start = time.monotonic()
     key = source.key_file.read_text(encoding="ascii").strip()
@@ -420,7 +420,7 @@ def run_jobs(jobs: list[RenderJob], n_jobs: int | None = None, backend: str = "l
             done = [result]
             for twin in group[1:]:
                 if result.ok:
-                    done.append(_copy_render(group[0], twin, result.seconds))
+                    done.append(_copy_render(group[0], twin))
                 else:
                     done.append(replace(result, id=twin.id, log=twin.log))
             for item in done:
