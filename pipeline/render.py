@@ -31,7 +31,7 @@ from .genome_xml import read_genome
 from .manifest import (CACHED, COPIED, FAILED, RENDERED, ManifestEntry, read_render_manifest,
                        write_render_manifest)
 from .paths import TEMPLATES_DIR, Layout, partial_picture
-from .scene import QUALITIES, scene_text, write_scenes
+from .scene import QUALITIES, write_scenes
 from .shard import Shard, ShardRow, read_shard_manifests, select, write_shard_manifest
 
 POVRAY = "povray"
@@ -385,7 +385,7 @@ def plan_jobs(layout: Layout, genomes: Iterable[Genome], size: tuple[int, int] =
     return jobs
 
 
-def _copy_render(source: RenderJob, target: RenderJob, seconds: float) -> RenderRecord:
+def _copy_render(source: RenderJob, target: RenderJob) -> RenderRecord:
     """Give a duplicate scene the picture of its twin (same key, same bytes)."""
     start = time.monotonic()
     key = source.key_file.read_text(encoding="ascii").strip()
@@ -524,7 +524,7 @@ def run_jobs(jobs: list[RenderJob], n_jobs: int | None = None, backend: str = "l
             done = [result]
             for twin in group[1:]:
                 if result.ok:
-                    done.append(_copy_render(group[0], twin, result.seconds))
+                    done.append(_copy_render(group[0], twin))
                 else:
                     done.append(replace(result, id=twin.id, log=twin.log))
             for item in done:
