@@ -37,6 +37,8 @@ class BackendOptions:
     scheduler: str | None = None
     scheduler_file: Path | None = None
     task_retries: int = DASK_TASK_RETRIES
+    #: Seconds a named cluster may take to have a first worker before the render gives up.
+    worker_wait: float = 120.0
 
     @property
     def remote(self) -> bool:
@@ -101,9 +103,10 @@ def dask_client(options: BackendOptions, n_jobs: int):  # type: ignore[no-untype
             if not Path(options.scheduler_file).is_file():
                 raise BackendError(f"no Dask scheduler file {options.scheduler_file} "
                                    "(start `dask scheduler --scheduler-file` first)")
-            return distributed.Client(scheduler_file=str(options.scheduler_file), timeout="30s")
+            return _with_workers(distributed.Client(scheduler_file=str(options.scheduler_file),
+                                                    timeout="30s"), options)
         if options.scheduler is not None:
-            return distributed.Client(options.scheduler, timeout="30s")
+            return _with_workers(distributed.Client(options.scheduler, timeout="30s"), options)
     except (OSError, TimeoutError) as exc:
         where = options.scheduler or options.scheduler_file
         raise BackendError(f"cannot reach the Dask scheduler {where}: {exc}") from None
@@ -113,6 +116,18 @@ def dask_client(options: BackendOptions, n_jobs: int):  # type: ignore[no-untype
     client = distributed.Client(cluster)
     # The client owns the local cluster: closing one closes both.
     client._evoscape_local_cluster = cluster
+    return client
+
+
+def _with_workers(client, options: BackendOptions):  # type: ignore[no-untyped-def]
+    """The client, once its cluster has a worker; BackendError when none comes in time."""
+    try:
+        client.wait_for_workers(1, timeout=options.worker_wait)
+    except TimeoutError:
+        where = options.scheduler or options.scheduler_file
+        client.close()
+        raise BackendError(f"the Dask scheduler {where} has no worker after {options.worker_wait:g} s "
+                           "(start `dask worker` processes on it)") from None
     return client
 
 

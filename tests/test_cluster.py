@@ -93,6 +93,21 @@ def test_render_on_command_line_scheduler_and_workers(tmp_path: Path) -> None:
             _stop(process)
 
 
+def test_a_scheduler_without_workers_is_a_clear_error_not_a_hang(tmp_path: Path) -> None:
+    from pipeline.backends import BackendError, dask_map
+
+    scheduler_file = tmp_path / "scheduler.json"
+    scheduler = _start("scheduler", "--scheduler-file", str(scheduler_file), "--host", "127.0.0.1",
+                       "--port", "0", "--no-dashboard")
+    try:
+        _wait_for(scheduler_file.is_file, 30, "scheduler file")
+        options = BackendOptions(scheduler_file=scheduler_file, worker_wait=2)
+        with pytest.raises(BackendError, match="has no worker after 2 s"):
+            list(dask_map(abs, [-1, -2], 2, options))
+    finally:
+        _stop(scheduler)
+
+
 def test_a_scheduler_option_needs_the_dask_backend(tmp_path: Path) -> None:
     layout = _run(tmp_path, "run")
     result = CliRunner().invoke(cli, ["render", "--root", str(layout.root), "--scheduler", "tcp://127.0.0.1:1"])
