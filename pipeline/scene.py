@@ -73,7 +73,7 @@ OCTAVES = 5                  # finer octaves would be smaller than a pixel at 32
 ACCURACY = 3.0               # metres: coarser leaves shadow acne (dark single pixels)
 #: Where the terrain is cut into slices (metres north of the camera), each with
 #: its own box and max_gradient: the mountains' weight ramps up over them.
-SLICE_EDGES: tuple[float, ...] = (0.0, 5000.0, 10000.0, 17500.0, 30000.0, TERRAIN_DEPTH)
+SLICE_EDGES: tuple[float, ...] = (0.0, 5000.0, 10000.0, 17500.0, 30100.0, TERRAIN_DEPTH)
 #: The height field standing in for the terrain in shadows and reflections:
 #: grid cells of about 370 m, lowered by a few metres plus 2 % of the relief
 #: (more than the grid's error in the rounded valleys of the ridged noise).
@@ -82,8 +82,15 @@ STAND_IN_DROP_METRES = 5.0
 STAND_IN_DROP_RELIEF = 0.02
 SLICE_OVERLAP = 100.0        # metres each slice reaches into its neighbours
 WATER_FLOOR_DEPTH = 2.0      # metres below the water where the terrain's boxes end
+GRADIENT_MARGIN = 1.25       # over the steepest slope POV-Ray found in any genome
 PEAK_MARGIN = 1.02           # the sampled maxima are on a grid: room for peaks between
 CLOUD_HALF_WIDTH = 160000.0
+#: Objects are written in metres and scaled by this into kilometres: POV-Ray
+#: tests an object whose bounding box holds more than 2e10 cubic units against
+#: every ray (as if it were infinite), and in metres every terrain slice does.
+WORLD_SCALE = 0.001
+HAZE_DISTANCE = 60000.0      # metres
+HAZE_ALTITUDE = 2500.0       # metres
 CLOUD_BRIGHTNESS = 3.0       # scattering over extinction: stands in for multiple scattering
 CLOUD_DEPTH_UNIT = 20.0      # metres of cloud per unit of cloud_depth
 
@@ -150,22 +157,31 @@ def mountain_weight(z: float) -> float:
     return _clamp((z - MOUNTAIN_START) / MOUNTAIN_RAMP, 0.0, 1.0)
 
 
-def max_gradient(terrain_height: float, spikes: float, z_near: float = TERRAIN_DEPTH,
-                 z_far: float = TERRAIN_DEPTH) -> float:
-    """An upper bound of the terrain function's gradient between two distances.
+def terrain_gradient(terrain_height: float, spikes: float, z_near: float = TERRAIN_DEPTH,
+                     z_far: float = TERRAIN_DEPTH) -> float:
+    """An upper bound of the height's slope (metres per metre) between two distances.
 
     The height grows linearly with terrain_height over TERRAIN_SCALE; the
-    steepness per unit of relief was measured with POV-Ray's own gradient
-    report over the spikes range, and a 20 % margin added. Where the
-    mountains ramp up, their slope towards the camera adds height / ramp.
+    steepness per unit of relief (2.5 + 4 sqrt(spikes)) is an envelope of
+    the steepest slopes POV-Ray found over 120 random genomes of both
+    profiles at 320 x 240, anti-aliased (bench/gradients.py), and a 25 %
+    margin is added; test_max_gradient_bounds_the_steepest_slope holds it.
+    Where the mountains ramp up, their slope towards the camera adds
+    height / ramp (the far slice starts beyond the ramp and its overlap).
+
+    The isosurface function is y - height, so along a ray of unit direction d
+    it changes by at most |d_y| + this slope per unit of length. Only camera
+    rays meet the terrain (it casts no shadow and is not reflected), so the
+    template adds the steepest camera ray's |d_y| (which depends on the
+    picture's shape) to make the max_gradient.
     """
     s = _clamp(spikes, 0.0, 1.0)
     relief = max(terrain_height, 0.0)
-    per_relief = 1.0 + 3.0 * math.sqrt(s)  # |grad height| x TERRAIN_SCALE / relief
+    per_relief = 2.5 + 4.0 * math.sqrt(s)  # |grad height| x TERRAIN_SCALE / relief
     lowland = 2.0 * LOWLAND_RELIEF / TERRAIN_SCALE
     ramp = relief / MOUNTAIN_RAMP if z_far > MOUNTAIN_START and z_near < MOUNTAIN_START + MOUNTAIN_RAMP else 0.0
     mountains = mountain_weight(z_far) * relief * per_relief / TERRAIN_SCALE
-    return 1.0 + 1.2 * (mountains + ramp + lowland)
+    return GRADIENT_MARGIN * (mountains + ramp + lowland)
 
 
 def terrain_slices(terrain_height: float, spikes: float, water_level: float = LOWLAND_BASE
@@ -185,9 +201,9 @@ def terrain_slices(terrain_height: float, spikes: float, water_level: float = LO
         top = LOWLAND_BASE + LOWLAND_RELIEF + relief * mountain_weight(far) * PEAK_MARGIN + 1.0
         bottom = min(max(LOWLAND_BASE - 1.0, water_level - WATER_FLOOR_DEPTH), top - 1.0)
         slices.append({
-            "min": format_vector((-TERRAIN_HALF_WIDTH, bottom, near)),
-            "max": format_vector((TERRAIN_HALF_WIDTH, top, far)),
-            "max_gradient": format_number(max_gradient(relief, spikes, near, far)),
+            "min": format_vector(tuple(WORLD_SCALE * v for v in (-TERRAIN_HALF_WIDTH, bottom, near))),
+            "max": format_vector(tuple(WORLD_SCALE * v for v in (TERRAIN_HALF_WIDTH, top, far))),
+            "terrain_gradient": format_number(terrain_gradient(relief, spikes, near, far)),
         })
     return slices
 
@@ -244,6 +260,7 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "look_at_altitude": f(LOOK_AT_ALTITUDE),
         "look_at_distance": f(LOOK_AT_DISTANCE),
         "camera_angle": f(CAMERA_ANGLE),
+        "camera_pitch": f(math.atan2(CAMERA_ALTITUDE - LOOK_AT_ALTITUDE, LOOK_AT_DISTANCE)),
         "sun_direction": fv(to_sun),
         "sun_x": f(to_sun[0]),
         "sun_y": f(to_sun[1]),
@@ -256,9 +273,11 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "glow_power": f(6.0 + 30.0 * (1.0 - low_sun)),
         "ambient_light": fv(ambient_light),
         "ambient": f(0.25),
-        "haze_distance": f(60000.0),
+        "world_scale": f(WORLD_SCALE),
+        "metres_per_unit": f(1.0 / WORLD_SCALE),
+        "haze_distance": f(HAZE_DISTANCE * WORLD_SCALE),
         "haze_offset": f(0.0),
-        "haze_altitude": f(2500.0),
+        "haze_altitude": f(HAZE_ALTITUDE * WORLD_SCALE),
         "lowland_frequency": f(2.0 / TERRAIN_SCALE),
         "range_frequency": f(0.6 / TERRAIN_SCALE),
         "ridge_frequency": f(1.0 / TERRAIN_SCALE),
@@ -283,7 +302,7 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "stand_in_bottom": f(terrain_bottom - stand_in_drop),
         "stand_in_span": f(terrain_top - terrain_bottom + stand_in_drop),
         "stand_in_drop": f(stand_in_drop),
-        "accuracy": f(ACCURACY),
+        "accuracy": f(ACCURACY * WORLD_SCALE),
         "sand_colour": fv(_colour(v, "sand")),
         "grass_colour": fv(_colour(v, "grass")),
         "rock_colour": fv(_colour(v, "rock")),
@@ -313,9 +332,10 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "cloud_max": fv((CLOUD_HALF_WIDTH, altitude + thickness, CLOUD_HALF_WIDTH)),
         "cloud_altitude": f(altitude),
         "cloud_thickness": f(max(thickness, 1.0)),
-        "cloud_scattering": f(density * CLOUD_BRIGHTNESS),
+        # media coefficients are per unit of world space: per kilometre
+        "cloud_scattering": f(density * CLOUD_BRIGHTNESS / WORLD_SCALE),
         "cloud_extinction": f(1.0 / CLOUD_BRIGHTNESS),
-        "cloud_emission": fv(tuple(density * 0.35 * c for c in ambient_light)),
+        "cloud_emission": fv(tuple(density * 0.35 * c / WORLD_SCALE for c in ambient_light)),
         "cloud_turbulence": f(0.1 + 0.9 * mix),
         "cloud_edge": f(cloud_edge),
         "cloud_core": f(cloud_edge + 0.18),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 import re
 from pathlib import Path
@@ -16,6 +17,7 @@ from pipeline.genome import random_genomes
 from pipeline.genome_xml import write_genome
 from pipeline.paths import TEMPLATES_DIR, Layout
 from pipeline.profile import Profile
+from pipeline import scene
 from pipeline.render import plan_jobs, run_jobs
 from pipeline.scene import (QUALITIES, TEMPLATE_NAME, format_number, scene_text, scene_values,
                             write_scenes)
@@ -145,23 +147,54 @@ def test_every_gene_is_visible(tmp_path: Path, experiment1: Profile) -> None:
     assert invisible == {}, f"genes without a visible effect: {invisible}"
 
 
+#: POV-Ray's report of a slice's steepest slope against its max_gradient.
+GRADIENT_REPORT = re.compile(r"Line: (\d+)\s+Shutdown Warning: The maximum gradient found was ([0-9]+\.[0-9]+)")
+
+
 @pytest.mark.povray
 @pytest.mark.slow
-@pytest.mark.parametrize("profile_name", ["experiment1", "experiment2"])
-def test_no_max_gradient_warning(tmp_path: Path, profile_name: str, request: pytest.FixtureRequest) -> None:
-    """POV-Ray finds no place steeper than the max_gradient of any slice.
+def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Profile,
+                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+    """Every slice's max_gradient stays 10 % above the steepest slope POV-Ray finds.
 
-    Random genomes plus the extremes (tallest, most rugged terrain), rendered
-    at 64 x 48 so that POV-Ray samples each slice's function densely enough.
+    POV-Ray's own "holes" warning is no proof: it compares against the slopes
+    its search met, and a search held back by a low max_gradient meets gentle
+    ones. So these scenes are rendered with every terrain bound inflated (the
+    search then samples densely and POV-Ray reports each slice's steepest
+    slope), and the reports are held against the real bounds. Random genomes
+    (the terrain genes are the same in both profiles) plus the extremes, at
+    200 x 150: with the 25 % margin in scene.py the steepest is 15 % under, and
+    with a margin of 5 % this test fails.
     """
-    profile: Profile = request.getfixturevalue(profile_name)
-    genomes = random_genomes(profile, 0, 14, seed=20240)
-    genomes.append(make_genome(profile, "g0000-14", terrain_height=CODE_MAX, terrain_spikes=CODE_MAX,
+    genomes = random_genomes(experiment1, 0, 16, seed=31)
+    genomes.append(make_genome(experiment1, "g0000-16", terrain_height=CODE_MAX, terrain_spikes=CODE_MAX,
                                sun_elevation=3))
-    genomes.append(make_genome(profile, "g0000-15", terrain_height=CODE_MAX, terrain_spikes=0))
-    summary = run_jobs(plan_jobs(Layout(tmp_path), genomes, (64, 48)), progress=False)
+    genomes.append(make_genome(experiment1, "g0000-17", terrain_height=CODE_MAX, terrain_spikes=0))
+    size = (200, 150)
+    bounds = {}
+    for genome in genomes:
+        values = scene_values(genome, "draft")
+        bounds[genome.id] = [float(s["terrain_gradient"]) for s in values["terrain_slices"]]  # type: ignore[attr-defined]
+    real = scene.terrain_gradient
+    monkeypatch.setattr(scene, "terrain_gradient", lambda *args: 3.0 * real(*args) + 1.0)
+    layout = Layout(tmp_path)
+    summary = run_jobs(plan_jobs(layout, genomes, size), progress=False)
     assert summary.failed == []
-    assert {r.id: r.warnings for r in summary.records if r.warnings} == {}
+    pitch = math.atan2(scene.CAMERA_ALTITUDE - scene.LOOK_AT_ALTITUDE, scene.LOOK_AT_DISTANCE)
+    half = math.tan(math.radians(scene.CAMERA_ANGLE / 2)) * size[1] / size[0]
+    steepness = (math.sin(pitch) + half * math.cos(pitch)) / math.sqrt(1 + half * half)
+    ratios = {}
+    for genome in genomes:
+        text = layout.render_file(genome.id, ".pov").read_text(encoding="utf-8")
+        lines = [n for n, line in enumerate(text.splitlines(), 1) if line.lstrip().startswith("function { y - Height")]
+        found = {int(line): float(slope) for line, slope in GRADIENT_REPORT.findall(
+            layout.render_file(genome.id, ".log").read_text(encoding="utf-8"))}
+        assert set(found) <= set(lines)
+        ratios[genome.id] = [found[line] / (steepness + bound)
+                             for line, bound in zip(lines, bounds[genome.id]) if line in found]
+    assert sum(len(r) for r in ratios.values()) >= 3 * len(genomes), "POV-Ray reported too few slopes"
+    steep = {gid: [round(r, 3) for r in rs] for gid, rs in ratios.items() if max(rs) > 0.9}
+    assert steep == {}
 
 
 def test_quality_presets() -> None:

@@ -21,7 +21,14 @@ camera {
   look_at <0, 900, 20000>
   angle 62
   right x*image_width/image_height
+  scale 0.001
 }
+// How steeply the steepest camera ray (at the bottom middle of the picture)
+// climbs or falls, as |d_y| of its unit direction: the terrain's max_gradient
+// needs it, and it depends on the picture's shape (the angle is horizontal).
+#declare CameraPitch = 0.0449697;
+#declare HalfHeight = tan(radians(62/2))*image_height/image_width;
+#declare CameraSteepness = (sin(CameraPitch) + HalfHeight*cos(CameraPitch))/sqrt(1 + HalfHeight*HalfHeight);
 
 // ---- sun and sky (sun_elevation, sun_heading) ----------------------------
 #declare SunDirection = <0.923513, 0.067708, 0.377543>;
@@ -34,6 +41,7 @@ light_source {
   parallel
   point_at <0, 0, 0>
   media_interaction off
+  scale 0.001
 }
 
 sky_sphere {
@@ -55,13 +63,14 @@ sky_sphere {
   }
 }
 
-// haze thickening towards the ground, coloured like the horizon
+// haze thickening towards the ground, coloured like the horizon (its
+// distance and altitude are in kilometres: fog lives in world space)
 fog {
   fog_type 2
-  distance 60000
+  distance 60
   color rgb <0.853257, 0.546338, 0.40243>
   fog_offset 0
-  fog_alt 2500
+  fog_alt 2.5
 }
 
 // ---- terrain (terrain_height, terrain_spikes) ----------------------------
@@ -131,62 +140,72 @@ fog {
 // steepness, grow with distance), so rays through the gentle foreground march
 // quickly.
 isosurface {
-  function { y - Height(x, z) }
-  contained_by { box { <-110000, -164.745, 0>, <110000, 633.64, 5100> } }
-  max_gradient 1.54892
-  accuracy 3
+  // in kilometres, like its box and accuracy: the height function works in
+  // metres, and max_gradient has no unit (metres per metre)
+  function { y - Height(x*1000, z*1000)*0.001 }
+  contained_by { box { <-110, -0.164745, 0>, <110, 0.63364, 5.1> } }
+  max_gradient CameraSteepness + 0.575445
+  accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open
-  texture { Ground }
+  texture { Ground scale 0.001 }
   no_shadow
   no_reflection
 }
 isosurface {
-  function { y - Height(x, z) }
-  contained_by { box { <-110000, -164.745, 4900>, <110000, 2265.64, 10100> } }
-  max_gradient 1.79493
-  accuracy 3
+  // in kilometres, like its box and accuracy: the height function works in
+  // metres, and max_gradient has no unit (metres per metre)
+  function { y - Height(x*1000, z*1000)*0.001 }
+  contained_by { box { <-110, -0.164745, 4.9>, <110, 2.26564, 10.1> } }
+  max_gradient CameraSteepness + 1.01434
+  accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open
-  texture { Ground }
+  texture { Ground scale 0.001 }
   no_shadow
   no_reflection
 }
 isosurface {
-  function { y - Height(x, z) }
-  contained_by { box { <-110000, -164.745, 9900>, <110000, 4713.64, 17600> } }
-  max_gradient 2.16393
-  accuracy 3
+  // in kilometres, like its box and accuracy: the height function works in
+  // metres, and max_gradient has no unit (metres per metre)
+  function { y - Height(x*1000, z*1000)*0.001 }
+  contained_by { box { <-110, -0.164745, 9.9>, <110, 4.71364, 17.6> } }
+  max_gradient CameraSteepness + 1.67268
+  accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open
-  texture { Ground }
+  texture { Ground scale 0.001 }
   no_shadow
   no_reflection
 }
 isosurface {
-  function { y - Height(x, z) }
-  contained_by { box { <-110000, -164.745, 17400>, <110000, 8761, 30100> } }
-  max_gradient 2.77402
-  accuracy 3
+  // in kilometres, like its box and accuracy: the height function works in
+  // metres, and max_gradient has no unit (metres per metre)
+  function { y - Height(x*1000, z*1000)*0.001 }
+  contained_by { box { <-110, -0.164745, 17.4>, <110, 8.761, 30.2> } }
+  max_gradient CameraSteepness + 2.76115
+  accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open
-  texture { Ground }
+  texture { Ground scale 0.001 }
   no_shadow
   no_reflection
 }
 isosurface {
-  function { y - Height(x, z) }
-  contained_by { box { <-110000, -164.745, 29900>, <110000, 8761, 140000> } }
-  max_gradient 2.77402
-  accuracy 3
+  // in kilometres, like its box and accuracy: the height function works in
+  // metres, and max_gradient has no unit (metres per metre)
+  function { y - Height(x*1000, z*1000)*0.001 }
+  contained_by { box { <-110, -0.164745, 30>, <110, 8.761, 140> } }
+  max_gradient CameraSteepness + 2.36115
+  accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open
-  texture { Ground }
+  texture { Ground scale 0.001 }
   no_shadow
   no_reflection
 }
@@ -205,6 +224,7 @@ height_field {
   no_image
   scale <220000, 9927, 140000>
   translate <-110000, -1166, 0>
+  scale 0.001
 }
 
 // ---- water (water_level, water_waves, water_roughness) -------------------
@@ -225,6 +245,7 @@ plane {
       reflection { 0.118941, 0.663647 falloff 3 }
     }
   }
+  scale 0.001
 }
 
 // ---- clouds (cloud_altitude, cloud_depth, cloud_density, cloud_mix) ------
@@ -235,6 +256,7 @@ light_source {
   parallel
   point_at <0, 0, 0>
   shadowless
+  scale 0.001
 }
 box {
   <-160000, 14352.9, -160000>, <160000, 14462.7, 160000>
@@ -249,9 +271,10 @@ box {
       aa_level MediaAALevel
       aa_threshold 0.1
       // brighter than single scattering alone (clouds scatter light many times)
-      // at the same optical depth, plus the sky's light from all around
-      scattering { 5, rgb 0.137059 eccentricity 0.3 extinction 0.333333 }
-      emission rgb <0.00728792, 0.00525917, 0.00574465>
+      // at the same optical depth, plus the sky's light from all around;
+      // per kilometre of world space, like the haze's distance
+      scattering { 5, rgb 137.059 eccentricity 0.3 extinction 0.333333 }
+      emission rgb <7.28792, 5.25917, 5.74465>
       // coverage and turbulence from cloud_mix
       density {
         bozo
@@ -281,6 +304,7 @@ box {
       }
     }
   }
+  scale 0.001
 }
   global_lights off
 }

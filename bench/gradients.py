@@ -1,0 +1,84 @@
+"""Terrain gradient bench: how close each slice's steepest slope comes to its max_gradient.
+
+For random genomes of both profiles it renders every scene with the terrain
+bounds inflated (so POV-Ray's root search samples densely and reports each
+slice's steepest slope), then prints, per slice, the margin the bound in
+pipeline/scene.py would need: (steepest slope - camera steepness) / slope
+bound without its margin. A value above scene.GRADIENT_MARGIN means a genome
+whose terrain is steeper than its max_gradient allows (holes are possible).
+
+Usage: python bench/gradients.py [--count 20] [--seed 7] [--size 320x240] [--final]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import re
+import subprocess
+import tempfile
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+from pipeline import scene
+from pipeline.genome import random_genomes
+from pipeline.profile import load_profile
+from pipeline.render import cores
+
+REPORT = re.compile(r"Line: (\d+)\s+Shutdown Warning: The maximum gradient found was ([0-9]+\.[0-9]+)")
+
+
+def camera_steepness(width: int, height: int) -> float:
+    pitch = math.atan2(scene.CAMERA_ALTITUDE - scene.LOOK_AT_ALTITUDE, scene.LOOK_AT_DISTANCE)
+    half = math.tan(math.radians(scene.CAMERA_ANGLE / 2)) * height / width
+    return (math.sin(pitch) + half * math.cos(pitch)) / math.sqrt(1 + half * half)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--count", type=int, default=20, help="genomes per profile")
+    parser.add_argument("--seed", type=int, default=7)
+    parser.add_argument("--size", default="320x240")
+    parser.add_argument("--final", action="store_true", help="anti-aliased, as the final preset")
+    args = parser.parse_args()
+    width, height = (int(v) for v in args.size.split("x"))
+    steepness = camera_steepness(width, height)
+    real = scene.terrain_gradient
+    edges = scene.SLICE_EDGES
+    genomes = [(name, g) for i, name in enumerate(("experiment1", "experiment2"))
+               for g in random_genomes(load_profile(name), 0, args.count, seed=args.seed + i)]
+
+    def measure(folder: Path, name: str, genome) -> list[tuple[float, str]]:
+        scene.terrain_gradient = lambda *a: 3.0 * real(*a) + 1.0  # type: ignore[assignment]
+        text = scene.scene_text(genome)
+        stem = f"{name}-{genome.id}"
+        (folder / f"{stem}.pov").write_text(text, encoding="utf-8")
+        lines = [n for n, line in enumerate(text.splitlines(), 1) if line.lstrip().startswith("function { y - Height")]
+        log = subprocess.run(["povray", "-D", "+WT1", f"+W{width}", f"+H{height}",
+                              "+A0.2" if args.final else "-A", f"+I{stem}.pov", f"+O{stem}.png"],
+                             cwd=folder, capture_output=True, text=True).stderr
+        found = {int(line): float(slope) for line, slope in REPORT.findall(log)}
+        v = genome.values
+        needed = []
+        for k, line in enumerate(lines):
+            near = max(edges[0], edges[k] - scene.SLICE_OVERLAP)
+            far = min(edges[-1], edges[k + 1] + scene.SLICE_OVERLAP)
+            bound = real(max(v["terrain_height"], 1.0), v["terrain_spikes"], near, far) / scene.GRADIENT_MARGIN
+            needed.append(((found.get(line, 0.0) - steepness) / bound, stem))
+        return needed
+
+    with tempfile.TemporaryDirectory(prefix="evoscape-gradients-") as folder:
+        with ThreadPoolExecutor(cores()) as pool:
+            results = list(pool.map(lambda job: measure(Path(folder), *job), genomes))
+    scene.terrain_gradient = real  # type: ignore[assignment]
+    print(f"{len(genomes)} genomes, {width}x{height} {'final' if args.final else 'draft'}, "
+          f"camera steepness {steepness:.4f}, margin in scene.py {scene.GRADIENT_MARGIN}")
+    for k in range(len(edges) - 1):
+        column = sorted((r[k] for r in results), reverse=True)
+        mean = sum(m for m, _ in column) / len(column)
+        print(f"slice {k} ({edges[k] / 1000:g}-{edges[k + 1] / 1000:g} km): margin needed max {column[0][0]:.3f} "
+              f"({column[0][1]}), mean {mean:.3f}")
+
+
+if __name__ == "__main__":
+    main()
