@@ -3,9 +3,10 @@
 For random genomes of both profiles it renders every scene with the terrain
 bounds inflated (so POV-Ray's root search samples densely and reports each
 slice's steepest slope), then prints, per slice, the margin the bound in
-pipeline/scene.py would need: (steepest slope - camera steepness) / slope
-bound without its margin. A value above scene.GRADIENT_MARGIN means a genome
-whose terrain is steeper than its max_gradient allows (holes are possible).
+pipeline/scene.py would need: (steepest slope - camera steepness) /
+scene.slope_bound. A value above the slice's scene.SLICE_MARGINS means a
+genome whose terrain is steeper than its max_gradient allows (holes are
+possible).
 
 Usage: python bench/gradients.py [--count 20] [--seed 7] [--size 320x240] [--final]
 """
@@ -63,7 +64,7 @@ def main() -> None:
         for k, line in enumerate(lines):
             near = max(edges[0], edges[k] - scene.SLICE_OVERLAP)
             far = min(edges[-1], edges[k + 1] + scene.SLICE_OVERLAP)
-            bound = real(max(v["terrain_height"], 1.0), v["terrain_spikes"], near, far) / scene.GRADIENT_MARGIN
+            bound = scene.slope_bound(max(v["terrain_height"], 1.0), v["terrain_spikes"], near, far)
             needed.append(((found.get(line, 0.0) - steepness) / bound, stem))
         return needed
 
@@ -72,12 +73,12 @@ def main() -> None:
             results = list(pool.map(lambda job: measure(Path(folder), *job), genomes))
     scene.terrain_gradient = real  # type: ignore[assignment]
     print(f"{len(genomes)} genomes, {width}x{height} {'final' if args.final else 'draft'}, "
-          f"camera steepness {steepness:.4f}, margin in scene.py {scene.GRADIENT_MARGIN}")
+          f"camera steepness {steepness:.4f}")
     for k in range(len(edges) - 1):
         column = sorted((r[k] for r in results), reverse=True)
         mean = sum(m for m, _ in column) / len(column)
         print(f"slice {k} ({edges[k] / 1000:g}-{edges[k + 1] / 1000:g} km): margin needed max {column[0][0]:.3f} "
-              f"({column[0][1]}), mean {mean:.3f}")
+              f"({column[0][1]}), mean {mean:.3f}; scene.py's margin {scene.SLICE_MARGINS[k]}")
 
 
 if __name__ == "__main__":

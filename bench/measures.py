@@ -101,7 +101,7 @@ def main() -> None:
                 grey = landscape_like(i, height, width)
                 write_png(path, np.dstack([grey, grey // 2, 255 - grey]))
                 paths.append(path)
-            names = ("gcf", "kolmogorov")
+            names: tuple[str, ...] = ("gcf", "kolmogorov")
             for count in counts:
                 work = [(p, names) for p in paths[:count]]
                 serial = milliseconds(lambda: [measure_picture(p, n) for p, n in work], 5)

@@ -82,7 +82,12 @@ STAND_IN_DROP_METRES = 5.0
 STAND_IN_DROP_RELIEF = 0.02
 SLICE_OVERLAP = 100.0        # metres each slice reaches into its neighbours
 WATER_FLOOR_DEPTH = 2.0      # metres below the water where the terrain's boxes end
-GRADIENT_MARGIN = 1.25       # over the steepest slope POV-Ray found in any genome
+#: Each slice's max_gradient over its slope bound: the steepest slope that
+#: bench/gradients.py found (120 random genomes, 320 x 240 anti-aliased) needed
+#: 0.34, 0.27, 0.38, 0.48 and 1.04 of the bound, near to far; these leave 30 %
+#: (the far slice 20 %) above that. The near slices' bound is loose (the ramp's
+#: slope and the mountains' rarely peak together), the far slice's is not.
+SLICE_MARGINS: tuple[float, ...] = (0.45, 0.35, 0.5, 0.62, 1.25)
 PEAK_MARGIN = 1.02           # the sampled maxima are on a grid: room for peaks between
 CLOUD_HALF_WIDTH = 160000.0
 #: Objects are written in metres and scaled by this into kilometres: POV-Ray
@@ -157,9 +162,9 @@ def mountain_weight(z: float) -> float:
     return _clamp((z - MOUNTAIN_START) / MOUNTAIN_RAMP, 0.0, 1.0)
 
 
-def terrain_gradient(terrain_height: float, spikes: float, z_near: float = TERRAIN_DEPTH,
-                     z_far: float = TERRAIN_DEPTH) -> float:
-    """An upper bound of the height's slope (metres per metre) between two distances.
+def slope_bound(terrain_height: float, spikes: float, z_near: float = TERRAIN_DEPTH,
+                z_far: float = TERRAIN_DEPTH) -> float:
+    """An envelope of the height's slope (metres per metre) between two distances.
 
     The height grows linearly with terrain_height over TERRAIN_SCALE; the
     steepness per unit of relief (2.5 + 4 sqrt(spikes)) is an envelope of
@@ -181,7 +186,13 @@ def terrain_gradient(terrain_height: float, spikes: float, z_near: float = TERRA
     lowland = 2.0 * LOWLAND_RELIEF / TERRAIN_SCALE
     ramp = relief / MOUNTAIN_RAMP if z_far > MOUNTAIN_START and z_near < MOUNTAIN_START + MOUNTAIN_RAMP else 0.0
     mountains = mountain_weight(z_far) * relief * per_relief / TERRAIN_SCALE
-    return GRADIENT_MARGIN * (mountains + ramp + lowland)
+    return mountains + ramp + lowland
+
+
+def terrain_gradient(terrain_height: float, spikes: float, z_near: float, z_far: float,
+                     margin: float) -> float:
+    """A slice's slope bound with its margin: the terrain's part of its max_gradient."""
+    return margin * slope_bound(terrain_height, spikes, z_near, z_far)
 
 
 def terrain_slices(terrain_height: float, spikes: float, water_level: float = LOWLAND_BASE
@@ -193,7 +204,7 @@ def terrain_slices(terrain_height: float, spikes: float, water_level: float = LO
     """
     relief = max(terrain_height, 0.0)
     slices = []
-    for near, far in zip(SLICE_EDGES, SLICE_EDGES[1:]):
+    for (near, far), margin in zip(zip(SLICE_EDGES, SLICE_EDGES[1:]), SLICE_MARGINS, strict=True):
         # neighbours overlap: a ray that meets the ground right at an edge is
         # then found by the nearer slice, never as the face of the farther box
         near = max(SLICE_EDGES[0], near - SLICE_OVERLAP)
@@ -203,7 +214,7 @@ def terrain_slices(terrain_height: float, spikes: float, water_level: float = LO
         slices.append({
             "min": format_vector(tuple(WORLD_SCALE * v for v in (-TERRAIN_HALF_WIDTH, bottom, near))),
             "max": format_vector(tuple(WORLD_SCALE * v for v in (TERRAIN_HALF_WIDTH, top, far))),
-            "terrain_gradient": format_number(terrain_gradient(relief, spikes, near, far)),
+            "terrain_gradient": format_number(terrain_gradient(relief, spikes, near, far, margin)),
         })
     return slices
 

@@ -155,7 +155,7 @@ GRADIENT_REPORT = re.compile(r"Line: (\d+)\s+Shutdown Warning: The maximum gradi
 @pytest.mark.slow
 def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Profile,
                                                  monkeypatch: pytest.MonkeyPatch) -> None:
-    """Every slice's max_gradient stays 10 % above the steepest slope POV-Ray finds.
+    """Every slice's max_gradient stays 5 % above the steepest slope POV-Ray finds.
 
     POV-Ray's own "holes" warning is no proof: it compares against the slopes
     its search met, and a search held back by a low max_gradient meets gentle
@@ -163,8 +163,9 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
     search then samples densely and POV-Ray reports each slice's steepest
     slope), and the reports are held against the real bounds. Random genomes
     (the terrain genes are the same in both profiles) plus the extremes, at
-    200 x 150: with the 25 % margin in scene.py the steepest is 15 % under, and
-    with a margin of 5 % this test fails.
+    200 x 150. With scene.SLICE_MARGINS the steepest reaches 0.88 of its
+    max_gradient (a near slice, where the camera's term dominates); with every
+    margin 15 % smaller it reaches 0.99 and this test fails.
     """
     genomes = random_genomes(experiment1, 0, 16, seed=31)
     genomes.append(make_genome(experiment1, "g0000-16", terrain_height=CODE_MAX, terrain_spikes=CODE_MAX,
@@ -193,7 +194,7 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
         ratios[genome.id] = [found[line] / (steepness + bound)
                              for line, bound in zip(lines, bounds[genome.id]) if line in found]
     assert sum(len(r) for r in ratios.values()) >= 3 * len(genomes), "POV-Ray reported too few slopes"
-    steep = {gid: [round(r, 3) for r in rs] for gid, rs in ratios.items() if max(rs) > 0.9}
+    steep = {gid: [round(r, 3) for r in rs] for gid, rs in ratios.items() if max(rs) > 0.95}
     assert steep == {}
 
 

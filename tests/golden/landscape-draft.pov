@@ -144,7 +144,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, z*1000)*0.001 }
   contained_by { box { <-110, -0.164745, 0>, <110, 0.63364, 5.1> } }
-  max_gradient CameraSteepness + 0.575445
+  max_gradient CameraSteepness + 0.20716
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -158,7 +158,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, z*1000)*0.001 }
   contained_by { box { <-110, -0.164745, 4.9>, <110, 2.26564, 10.1> } }
-  max_gradient CameraSteepness + 1.01434
+  max_gradient CameraSteepness + 0.284015
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -172,7 +172,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, z*1000)*0.001 }
   contained_by { box { <-110, -0.164745, 9.9>, <110, 4.71364, 17.6> } }
-  max_gradient CameraSteepness + 1.67268
+  max_gradient CameraSteepness + 0.669074
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -186,7 +186,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, z*1000)*0.001 }
   contained_by { box { <-110, -0.164745, 17.4>, <110, 8.761, 30.2> } }
-  max_gradient CameraSteepness + 2.76115
+  max_gradient CameraSteepness + 1.36953
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
