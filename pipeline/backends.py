@@ -11,6 +11,7 @@ a :class:`TaskLost` instead of a result, so one lost render never stops the rest
 from __future__ import annotations
 
 import logging
+import time
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,6 +29,8 @@ POVRAY_RESOURCE = "povray"
 #: kills workers is given up as ``KilledWorker``).
 DASK_TASK_RETRIES = 2
 CLUSTER_EXTRA_HINT = "pip install 'evoscape[cluster]'"
+#: Seconds between looks at the cluster while no render finishes.
+WATCH_INTERVAL = 1.0
 
 
 @dataclass(frozen=True)
@@ -37,7 +40,8 @@ class BackendOptions:
     scheduler: str | None = None
     scheduler_file: Path | None = None
     task_retries: int = DASK_TASK_RETRIES
-    #: Seconds a named cluster may take to have a first worker before the render gives up.
+    #: Seconds a cluster may go without any worker (before the first one comes,
+    #: or after the last one left) before the render gives up on what is left.
     worker_wait: float = 120.0
 
     @property
@@ -149,7 +153,10 @@ def dask_map(func: Callable[[J], R], jobs: Iterable[J], n_jobs: int,
 
     A worker that dies mid-task makes the scheduler run the task again elsewhere
     (``retries`` and Dask's allowed failures); a task given up on comes back as
-    :class:`TaskLost`. Tasks ask for the povray resource when the workers declare it.
+    :class:`TaskLost`. So does every task still waiting once the cluster has
+    had no worker at all for ``options.worker_wait`` seconds: the scheduler
+    would hold them for ever. Tasks ask for the povray resource when the
+    workers declare it.
     """
     job_list = list(jobs)
     if not job_list:
@@ -161,14 +168,29 @@ def dask_map(func: Callable[[J], R], jobs: Iterable[J], n_jobs: int,
         futures = [client.submit(func, job, pure=False, retries=options.task_retries,
                                  resources=resources) for job in job_list]
         job_of = {future.key: job for future, job in zip(futures, job_list)}
-        for future in distributed.as_completed(futures):
-            job = job_of[future.key]
+        pending = set(futures)
+        alone_since: float | None = None
+        while pending:
             try:
-                result = future.result()
-            except Exception as exc:  # KilledWorker, a worker's own crash: this job only
-                yield TaskLost(job, f"{type(exc).__name__}: {exc}")
-            else:
-                yield result
+                done, pending = distributed.wait(pending, timeout=WATCH_INTERVAL, return_when="FIRST_COMPLETED")
+            except TimeoutError:
+                if client.scheduler_info().get("workers"):
+                    alone_since = None
+                    continue
+                alone_since = alone_since if alone_since is not None else time.monotonic()
+                if time.monotonic() - alone_since < options.worker_wait:
+                    continue
+                client.cancel(list(pending))
+                for future in pending:
+                    yield TaskLost(job_of[future.key], f"no Dask worker left for {options.worker_wait:g} s")
+                return
+            for future in done:
+                try:
+                    result = future.result()
+                except Exception as exc:  # KilledWorker, a worker's own crash: this job only
+                    yield TaskLost(job_of[future.key], f"{type(exc).__name__}: {exc}")
+                else:
+                    yield result
     finally:
         _close(client)
 

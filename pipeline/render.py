@@ -482,7 +482,7 @@ def default_jobs() -> int:
 
 
 def lost_record(lost: TaskLost[RenderJob]) -> RenderRecord:
-    """A failed record for a render the parallel engine gave up on (its workers kept dying)."""
+    """A failed record for a render the parallel engine gave up on (workers kept dying, or none was left)."""
     return RenderRecord(lost.job.id, "failed", 0.0, lost.job.log, f"lost by the cluster: {lost.reason}")
 
 

@@ -108,6 +108,34 @@ def test_a_scheduler_without_workers_is_a_clear_error_not_a_hang(tmp_path: Path)
         _stop(scheduler)
 
 
+def test_when_the_last_worker_leaves_the_render_gives_up_not_hangs(tmp_path: Path) -> None:
+    layout = _run(tmp_path, "run", population=3, seed=9)
+    jobs = plan_jobs(layout, generation_genomes(layout, 0), (320, 240))
+    scheduler_file = tmp_path / "scheduler.json"
+    scheduler = _start("scheduler", "--scheduler-file", str(scheduler_file), "--host", "127.0.0.1",
+                       "--port", "0", "--no-dashboard")
+    worker = None
+    try:
+        _wait_for(scheduler_file.is_file, 30, "scheduler file")
+        worker = _start("worker", "--scheduler-file", str(scheduler_file), "--host", "127.0.0.1",
+                        "--nthreads", "1", "--no-dashboard")
+        options = BackendOptions(scheduler_file=scheduler_file, worker_wait=3)
+        with concurrent.futures.ThreadPoolExecutor(1) as pool:
+            rendering = pool.submit(run_jobs, jobs, 1, "dask", False, None, options)
+            _wait_for(lambda: any(job.log.exists() for job in jobs), 60, "running render")
+            _stop(worker)  # the worker and its nanny: no worker is left
+            summary = rendering.result(timeout=90)  # a hang fails here
+        assert summary.failed, "every render finished before the worker left"
+        assert summary.count("done") + len(summary.failed) == 3
+        lost = [r for r in summary.records if r.status == "failed"]
+        assert all("no Dask worker left for 3 s" in r.message for r in lost), [r.message for r in lost]
+        assert not any(job.output.exists() for job in jobs if job.id in summary.failed)
+    finally:
+        for process in [worker, scheduler]:
+            if process is not None:
+                _stop(process)
+
+
 def test_a_scheduler_option_needs_the_dask_backend(tmp_path: Path) -> None:
     layout = _run(tmp_path, "run")
     result = CliRunner().invoke(cli, ["render", "--root", str(layout.root), "--scheduler", "tcp://127.0.0.1:1"])
