@@ -27,6 +27,7 @@ T = TypeVar("T")
 SLURM_TASK_ID = "SLURM_ARRAY_TASK_ID"
 SLURM_TASK_MIN = "SLURM_ARRAY_TASK_MIN"
 SLURM_TASK_COUNT = "SLURM_ARRAY_TASK_COUNT"
+SLURM_TASK_STEP = "SLURM_ARRAY_TASK_STEP"
 SHARD_COLUMNS = ("id", "status", "seconds", "attempts")
 SHARD_STATUSES = ("done", "copied", "skipped", "failed", "timeout")
 
@@ -61,16 +62,24 @@ def parse_shard(text: str, env: Mapping[str, str] | None = None) -> Shard:
 
 
 def shard_from_slurm(env: Mapping[str, str]) -> Shard:
-    """The shard of this Slurm array task: its rank from the array's first task id, of the task count."""
+    """The shard of this Slurm array task: its rank in the array (first id, step), of the task count.
+
+    An array with a step (``--array=1-9:2``) ranks 1, 3, 5, 7, 9 as shards 1 to 5;
+    an array whose ids follow no step (``--array=1,4,10``) has no rank to go by.
+    """
     missing = [name for name in (SLURM_TASK_ID, SLURM_TASK_MIN, SLURM_TASK_COUNT) if name not in env]
     if missing:
         raise ValueError(f"--shard auto needs a Slurm job array ({', '.join(missing)} not set)")
     try:
         task, first, count = (int(env[name]) for name in (SLURM_TASK_ID, SLURM_TASK_MIN, SLURM_TASK_COUNT))
+        step = int(env.get(SLURM_TASK_STEP, "1"))
     except ValueError:
         raise ValueError("--shard auto: the SLURM_ARRAY_* variables are not numbers") from None
-    # Arrays with a step (--array=1-9:2) would need the step too; ranks stay dense otherwise.
-    return Shard(task - first + 1, count)
+    offset = task - first
+    if step < 1 or offset < 0 or offset % step or offset // step >= count:
+        raise ValueError(f"--shard auto: array task {task} (first {first}, step {step}, {count} tasks) has no "
+                         "rank in a regular array; give --shard K/N")
+    return Shard(offset // step + 1, count)
 
 
 def partition(items: Sequence[T], count: int) -> list[list[T]]:

@@ -34,6 +34,17 @@ def test_parse_shard() -> None:
         parse_shard("auto", {})
 
 
+def test_shard_auto_in_an_array_with_a_step() -> None:
+    def array(task: int) -> dict[str, str]:  # --array=1-9:2: tasks 1, 3, 5, 7, 9
+        return {"SLURM_ARRAY_TASK_ID": str(task), "SLURM_ARRAY_TASK_MIN": "1",
+                "SLURM_ARRAY_TASK_COUNT": "5", "SLURM_ARRAY_TASK_STEP": "2"}
+
+    assert [parse_shard("auto", array(task)) for task in (1, 3, 5, 7, 9)] == [Shard(k, 5) for k in range(1, 6)]
+    for task in (2, 11):  # not in the array's step, or past its end
+        with pytest.raises(ValueError, match="give --shard K/N"):
+            parse_shard("auto", array(task))
+
+
 @given(st.integers(1, 20), st.lists(st.booleans(), min_size=0, max_size=60))
 def test_shards_of_pending_renders_are_disjoint_and_cover(count: int, pending_flags: list[bool]) -> None:
     ids = [genome_id(3, i) for i in range(len(pending_flags))]
