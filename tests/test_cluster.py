@@ -104,8 +104,22 @@ def test_a_scheduler_without_workers_is_a_clear_error_not_a_hang(tmp_path: Path)
         options = BackendOptions(scheduler_file=scheduler_file, worker_wait=2)
         with pytest.raises(BackendError, match="has no worker after 2 s"):
             list(dask_map(abs, [-1, -2], 2, options))
+        layout = _run(tmp_path, "run")
+        result = CliRunner().invoke(cli, ["render", "--root", str(layout.root), "--backend", "dask",
+                                          "--scheduler-file", str(scheduler_file), "--worker-wait", "1.5"])
+        assert result.exit_code == 1, result.output
+        assert "has no worker after 1.5 s" in result.output
+        assert not any(layout.all_pictures(0))
     finally:
         _stop(scheduler)
+
+
+def test_worker_wait_needs_the_dask_backend(tmp_path: Path) -> None:
+    layout = _run(tmp_path, "run")
+    for command in (["render"], ["evolve", "-n", "1", "--measure", "gcf"], ["next", "--measure", "gcf"]):
+        result = CliRunner().invoke(cli, [*command, "--root", str(layout.root), "--worker-wait", "5"])
+        assert result.exit_code == 2, (command, result.output)
+        assert "--worker-wait needs --backend dask" in result.output
 
 
 def test_when_the_last_worker_leaves_the_render_gives_up_not_hangs(tmp_path: Path) -> None:

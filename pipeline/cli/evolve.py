@@ -14,11 +14,12 @@ if TYPE_CHECKING:
 
 
 def _settings(jobs: int | None, size: tuple[int, int], quality: str, timeout: float | None,
-              backend: str, scheduler: str | None, scheduler_file: Path | None) -> RenderSettings:
+              backend: str, scheduler: str | None, scheduler_file: Path | None,
+              worker_wait: float | None) -> RenderSettings:
     from ..evolve import RenderSettings
 
     return RenderSettings(size, quality, jobs, timeout, backend,
-                          backend_options(backend, scheduler, scheduler_file))
+                          backend_options(backend, scheduler, scheduler_file, worker_wait))
 
 
 def _echo(quiet: bool):  # type: ignore[no-untyped-def]
@@ -35,7 +36,7 @@ def _echo(quiet: bool):  # type: ignore[no-untyped-def]
 @root_option
 def evolve(generations: int, measure: str, restart: bool, jobs: int | None, size: tuple[int, int],
            quality: str, timeout: float | None, backend: str, scheduler: str | None,
-           scheduler_file: Path | None, quiet: bool, root: Path) -> None:
+           scheduler_file: Path | None, worker_wait: float | None, quiet: bool, root: Path) -> None:
     """Let a measure rank and breed N generations, then hand back to you.
 
     From the latest generation: render, score, rank by the measure (your own
@@ -47,7 +48,7 @@ def evolve(generations: int, measure: str, restart: bool, jobs: int | None, size
     from ..paths import Layout
 
     layout = Layout(root)
-    settings = _settings(jobs, size, quality, timeout, backend, scheduler, scheduler_file)
+    settings = _settings(jobs, size, quality, timeout, backend, scheduler, scheduler_file, worker_wait)
     plan = run_autopilot(layout, generations, measure, settings,
                          restart=restart, progress=not quiet, echo=_echo(quiet))
     if not quiet:
@@ -63,13 +64,13 @@ def evolve(generations: int, measure: str, restart: bool, jobs: int | None, size
 @root_option
 def next_command(measure: str | None, jobs: int | None, size: tuple[int, int], quality: str,
                  timeout: float | None, backend: str, scheduler: str | None,
-                 scheduler_file: Path | None, quiet: bool, root: Path) -> None:
+                 scheduler_file: Path | None, worker_wait: float | None, quiet: bool, root: Path) -> None:
     """Breed the next generation from your ranking of the latest, render and score it."""
     from ..evolve import next_generation
     from ..paths import Layout
 
     layout = Layout(root)
-    settings = _settings(jobs, size, quality, timeout, backend, scheduler, scheduler_file)
+    settings = _settings(jobs, size, quality, timeout, backend, scheduler, scheduler_file, worker_wait)
     new = next_generation(layout, measure, render=settings,
                           progress=not quiet, echo=_echo(quiet))
     if not quiet:

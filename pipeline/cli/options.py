@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -96,13 +97,17 @@ _RENDER_OPTIONS = [
                  help="The Dask scheduler to render on (with --backend dask)."),
     click.option("--scheduler-file", type=click.Path(dir_okay=False, path_type=Path), default=None,
                  help="The Dask scheduler file (dask scheduler --scheduler-file) to render on."),
+    click.option("--worker-wait", type=click.FloatRange(min=0, min_open=True), default=None,
+                 metavar="SECONDS",
+                 help="Seconds a Dask cluster may have no worker at all (none yet, or the last one "
+                      "gone) before the renders left are given up as failed  [default: 120]."),
     click.option("-q", "--quiet", is_flag=True, callback=lambda ctx, param, value: value or globally_quiet(),
                  help="No progress bar and no summary; errors only."),
 ]
 
 
 def render_options(command: Callable[..., None]) -> Callable[..., None]:
-    """--jobs, --size, --quality, --timeout, --backend, --scheduler(-file) and -q, as render takes them."""
+    """--jobs, --size, --quality, --timeout, --backend, --scheduler(-file), --worker-wait and -q."""
     for option in reversed(_RENDER_OPTIONS):
         command = option(command)
     return command
@@ -112,13 +117,17 @@ if TYPE_CHECKING:
     from ..backends import BackendOptions
 
 
-def backend_options(backend: str, scheduler: str | None, scheduler_file: Path | None) -> BackendOptions:
-    """The backend's options from --scheduler and --scheduler-file (which need --backend dask)."""
+def backend_options(backend: str, scheduler: str | None, scheduler_file: Path | None,
+                    worker_wait: float | None = None) -> BackendOptions:
+    """The backend's options from --scheduler, --scheduler-file and --worker-wait (which need --backend dask)."""
     from ..backends import BackendOptions
 
     if scheduler is not None and scheduler_file is not None:
         raise click.UsageError("give --scheduler or --scheduler-file, not both")
     if (scheduler is not None or scheduler_file is not None) and backend != "dask":
         raise click.UsageError("--scheduler and --scheduler-file need --backend dask")
-    return BackendOptions(scheduler=scheduler,
-                          scheduler_file=scheduler_file.resolve() if scheduler_file else None)
+    if worker_wait is not None and backend != "dask":
+        raise click.UsageError("--worker-wait needs --backend dask")
+    options = BackendOptions(scheduler=scheduler,
+                             scheduler_file=scheduler_file.resolve() if scheduler_file else None)
+    return options if worker_wait is None else replace(options, worker_wait=worker_wait)

@@ -54,11 +54,11 @@ def _shard(ctx: click.Context, param: click.Parameter, value: str | None) -> Sha
 @render_options
 @click.option("--shard", metavar="K/N|auto", default=None, callback=_shard,
               help="Render only part K of N (1-based) of the generation, for job arrays; "
-                   "auto: this Slurm array task's part (SLURM_ARRAY_TASK_ID, _MIN, _COUNT).")
+                   "auto: this Slurm array task's part (SLURM_ARRAY_TASK_ID, _MIN, _STEP, _COUNT).")
 @root_option
 def render(generation: str | None, jobs: int | None, size: tuple[int, int], quality: str,
            timeout: float | None, backend: str, scheduler: str | None, scheduler_file: Path | None,
-           quiet: bool, shard: Shard | None, root: Path) -> None:
+           worker_wait: float | None, quiet: bool, shard: Shard | None, root: Path) -> None:
     """Render every genome of a generation to renders/gen-N/<id>.png (default: the latest).
 
     Pictures that are up to date are skipped; identical scenes render once. A
@@ -70,7 +70,7 @@ def render(generation: str | None, jobs: int | None, size: tuple[int, int], qual
     from ..paths import Layout
     from ..render import render_generation
 
-    options = backend_options(backend, scheduler, scheduler_file)
+    options = backend_options(backend, scheduler, scheduler_file, worker_wait)
     layout = Layout(root)
     number = layout.resolve_generation(generation)
     summary = render_generation(layout, number, jobs=jobs, size=size, quality=quality,
