@@ -28,9 +28,41 @@ def _first_line(message: str) -> str:
     return lines[0] if lines else "unknown error"
 
 
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+def _check_png(path: Path) -> None:
+    """ImageError for a PNG cut short (an interrupted copy or render), before libpng sees it.
+
+    libpng reports a truncated file on the process's stderr itself, above the
+    one-line error; walking the chunks (length, type, data, CRC) up to IEND
+    finds the cut without decoding anything.
+    """
+    try:
+        data = path.read_bytes()
+    except OSError:
+        return  # OpenImageIO reports what cannot be read
+    if not data.startswith(PNG_SIGNATURE):
+        return
+    position = len(PNG_SIGNATURE)
+    while position + 8 <= len(data):
+        length = int.from_bytes(data[position:position + 4], "big")
+        kind = data[position + 4:position + 8]
+        end = position + 12 + length
+        if end > len(data):
+            raise ImageError(f"cannot read image: truncated PNG (cut inside its {kind.decode('latin-1')!r} chunk)",
+                             path)
+        if kind == b"IEND":
+            return
+        position = end
+    raise ImageError("cannot read image: truncated PNG (no IEND chunk)", path)
+
+
 def _open(path: Path) -> Any:
     """An open OpenImageIO ImageInput of ``path``; ImageError when it is no image."""
     import OpenImageIO as oiio
+
+    _check_png(path)
 
     # Colours as stored: a PNG's colour under alpha 0 is not premultiplied away.
     config = oiio.ImageSpec()

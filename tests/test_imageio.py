@@ -149,6 +149,25 @@ def test_truncated_files_are_an_image_error_naming_them(tmp_path: Path, suffix: 
     assert info.value.exit_code == 3
 
 
+@pytest.mark.parametrize("keep", [0.3, 0.5, 0.99, -12])
+def test_a_truncated_png_is_one_line_and_nothing_on_stderr(tmp_path: Path, keep: float,
+                                                            capfd: pytest.CaptureFixture[str]) -> None:
+    source = tmp_path / "whole.png"
+    write_image(source, noise(8, (64, 64, 3)))
+    data = source.read_bytes()
+    path = tmp_path / "cut.png"
+    path.write_bytes(data[:int(keep * len(data))] if keep > 0 else data[:int(keep)])  # -12: no IEND
+    with pytest.raises(ImageError, match="cut.png: cannot read image: truncated PNG") as info:
+        read_grey8(path)
+    assert "\n" not in str(info.value)
+    assert capfd.readouterr().err == ""  # libpng never saw it
+
+
+def test_a_whole_png_passes_the_chunk_check(tmp_path: Path) -> None:
+    write_image(tmp_path / "a.png", noise(3, (9, 7, 3)))
+    assert np.array_equal(read_grey8(tmp_path / "a.png"), luma(noise(3, (9, 7, 3))))
+
+
 @pytest.mark.parametrize("content", [b"", b"not an image at all\n"])
 def test_empty_and_junk_files_are_image_errors(tmp_path: Path, content: bytes) -> None:
     path = tmp_path / "bad.png"
