@@ -58,11 +58,16 @@ def _check_png(path: Path) -> None:
     raise ImageError("cannot read image: truncated PNG (no IEND chunk)", path)
 
 
-def _open(path: Path) -> Any:
-    """An open OpenImageIO ImageInput of ``path``; ImageError when it is no image."""
+def _open(path: Path, whole: bool = True) -> Any:
+    """An open OpenImageIO ImageInput of ``path``; ImageError when it is no image.
+
+    ``whole=False`` is for reading the header only: a PNG is then not checked
+    for truncation (its pixels are never decoded).
+    """
     import OpenImageIO as oiio
 
-    _check_png(path)
+    if whole:
+        _check_png(path)
 
     # Colours as stored: a PNG's colour under alpha 0 is not premultiplied away.
     config = oiio.ImageSpec()
@@ -79,7 +84,7 @@ def _open(path: Path) -> Any:
 
 def image_size(path: Path | str) -> tuple[int, int]:
     """(width, height) of an image, from its header only."""
-    image = _open(Path(path))
+    image = _open(Path(path), whole=False)
     spec = image.spec()
     image.close()
     return spec.width, spec.height
