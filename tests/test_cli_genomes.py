@@ -134,3 +134,21 @@ def test_global_quiet_silences_summaries(runner: CliRunner, tmp_path: Path) -> N
     assert loud.output == "16 genome(s) valid\n"
     bad = runner.invoke(cli, ["-q", "show", str(tmp_path / "none.xml")])
     assert bad.exit_code == 3 and "cannot read" in bad.output
+
+
+def test_every_command_takes_q_after_its_name_too(runner: CliRunner, tmp_path: Path) -> None:
+    import click
+
+    def leaves(group: click.Group, path: tuple[str, ...] = ()) -> list[tuple[str, ...]]:
+        found = []
+        for name, command in group.commands.items():
+            found += leaves(command, path + (name,)) if isinstance(command, click.Group) else [path + (name,)]
+        return found
+
+    for path in leaves(cli):
+        assert "-q, --quiet" in runner.invoke(cli, [*path, "--help"]).output, path
+    root = tmp_path / "run"
+    result = runner.invoke(cli, ["init", "--seed", "1", "--root", str(root), "-q"])
+    assert result.exit_code == 0 and result.output == ""
+    assert runner.invoke(cli, ["validate", "--root", str(root), "-q"]).output == ""
+    assert runner.invoke(cli, ["validate", "--root", str(root)]).output == "16 genome(s) valid\n"

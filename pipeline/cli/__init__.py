@@ -57,10 +57,26 @@ COMMAND_MODULES = (
 )
 
 
+def _set_quiet(ctx: click.Context, _param: click.Parameter, value: bool) -> None:
+    if value:
+        ctx.meta["evoscape.quiet"] = True  # meta is shared by the whole context tree
+
+
+def _accept_quiet(command: click.Command) -> None:
+    """Give a command without a -q of its own the global one: ``evoscape init -q`` works too."""
+    if isinstance(command, click.Group):
+        for sub in command.commands.values():
+            _accept_quiet(sub)
+    elif not any(param.name == "quiet" for param in command.params):
+        command.params.append(click.Option(["-q", "--quiet"], is_flag=True, expose_value=False,
+                                           callback=_set_quiet, help="No summary lines (as evoscape -q)."))
+
+
 def _register() -> None:
     for name in COMMAND_MODULES:
         module = importlib.import_module(f"{__name__}.{name}")
         for command in module.COMMANDS:
+            _accept_quiet(command)
             cli.add_command(command)
 
 
