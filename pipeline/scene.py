@@ -169,10 +169,11 @@ def slope_bound(terrain_height: float, spikes: float, z_near: float = TERRAIN_DE
     The height grows linearly with terrain_height over TERRAIN_SCALE; the
     steepness per unit of relief (2.5 + 4 sqrt(spikes)) is an envelope of
     the steepest slopes POV-Ray found over 120 random genomes of both
-    profiles at 320 x 240, anti-aliased (bench/gradients.py), and a 25 %
-    margin is added; test_max_gradient_bounds_the_steepest_slope holds it.
-    Where the mountains ramp up, their slope towards the camera adds
-    height / ramp (the far slice starts beyond the ramp and its overlap).
+    profiles at 320 x 240, anti-aliased (bench/gradients.py). Where the
+    mountains ramp up, their slope towards the camera adds height / ramp
+    (the far slice starts beyond the ramp and its overlap). Each slice
+    multiplies the envelope by its SLICE_MARGINS entry;
+    test_max_gradient_bounds_the_steepest_slope holds the result.
 
     The isosurface function is y - height, so along a ray of unit direction d
     it changes by at most |d_y| + this slope per unit of length. Only camera
