@@ -138,7 +138,8 @@ fog {
 // The terrain the camera sees, in slices from near to far: one function, but
 // each slice has its own tight box and max_gradient (the mountains, and so the
 // steepness, grow with distance), so rays through the gentle foreground march
-// quickly.
+// quickly; and a ray that has met the ground is not tested against the slices
+// behind it (POV-Ray's bounding boxes skip them: see World scale above).
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
