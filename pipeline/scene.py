@@ -91,8 +91,9 @@ SLICE_MARGINS: tuple[float, ...] = (0.45, 0.35, 0.5, 0.62, 1.25)
 PEAK_MARGIN = 1.02           # the sampled maxima are on a grid: room for peaks between
 CLOUD_HALF_WIDTH = 160000.0
 #: Objects are written in metres and scaled by this into kilometres: POV-Ray
-#: tests an object whose bounding box holds more than 2e10 cubic units against
-#: every ray (as if it were infinite), and in metres every terrain slice does.
+#: tests an object whose bounding box holds more than about 2e10 cubic units
+#: against every ray, as if it were infinite (measured: a 1.6e10 box is culled
+#: behind a nearer hit, a 3.6e10 one is not), and in metres every slice does.
 WORLD_SCALE = 0.001
 HAZE_DISTANCE = 60000.0      # metres
 HAZE_ALTITUDE = 2500.0       # metres
