@@ -14,7 +14,6 @@ Usage: python bench/gradients.py [--count 20] [--seed 7] [--size 320x240] [--fin
 from __future__ import annotations
 
 import argparse
-import math
 import re
 import subprocess
 import tempfile
@@ -29,12 +28,6 @@ from pipeline.render import cores
 REPORT = re.compile(r"Line: (\d+)\s+Shutdown Warning: The maximum gradient found was ([0-9]+\.[0-9]+)")
 
 
-def camera_steepness(width: int, height: int) -> float:
-    pitch = math.atan2(scene.CAMERA_ALTITUDE - scene.LOOK_AT_ALTITUDE, scene.LOOK_AT_DISTANCE)
-    half = math.tan(math.radians(scene.CAMERA_ANGLE / 2)) * height / width
-    return (math.sin(pitch) + half * math.cos(pitch)) / math.sqrt(1 + half * half)
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--count", type=int, default=20, help="genomes per profile")
@@ -43,7 +36,7 @@ def main() -> None:
     parser.add_argument("--final", action="store_true", help="anti-aliased, as the final preset")
     args = parser.parse_args()
     width, height = (int(v) for v in args.size.split("x"))
-    steepness = camera_steepness(width, height)
+    steepness = scene.camera_steepness(width, height)
     real = scene.terrain_gradient
     edges = scene.SLICE_EDGES
     genomes = [(name, g) for i, name in enumerate(("experiment1", "experiment2"))

@@ -158,6 +158,22 @@ def ridge_maximum(gain: float) -> float:
     return points[-1][1]
 
 
+def camera_pitch() -> float:
+    """How far the camera looks down, in radians."""
+    return math.atan2(CAMERA_ALTITUDE - LOOK_AT_ALTITUDE, LOOK_AT_DISTANCE)
+
+
+def camera_steepness(width: int, height: int) -> float:
+    """|d_y| of the steepest camera ray (bottom middle) of a width x height picture.
+
+    The template computes the same in POV-Ray (CameraSteepness) from the
+    picture it renders; this is for the benches and tests that check it.
+    """
+    pitch = camera_pitch()
+    half = math.tan(math.radians(CAMERA_ANGLE / 2)) * height / width
+    return (math.sin(pitch) + half * math.cos(pitch)) / math.sqrt(1 + half * half)
+
+
 def mountain_weight(z: float) -> float:
     """How much of the mountains' height stands at distance z (0 near, 1 far)."""
     return _clamp((z - MOUNTAIN_START) / MOUNTAIN_RAMP, 0.0, 1.0)
@@ -273,7 +289,7 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "look_at_altitude": f(LOOK_AT_ALTITUDE),
         "look_at_distance": f(LOOK_AT_DISTANCE),
         "camera_angle": f(CAMERA_ANGLE),
-        "camera_pitch": f(math.atan2(CAMERA_ALTITUDE - LOOK_AT_ALTITUDE, LOOK_AT_DISTANCE)),
+        "camera_pitch": f(camera_pitch()),
         "sun_direction": fv(to_sun),
         "sun_x": f(to_sun[0]),
         "sun_y": f(to_sun[1]),

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import os
 import re
 from pathlib import Path
@@ -181,9 +180,7 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
     layout = Layout(tmp_path)
     summary = run_jobs(plan_jobs(layout, genomes, size), progress=False)
     assert summary.failed == []
-    pitch = math.atan2(scene.CAMERA_ALTITUDE - scene.LOOK_AT_ALTITUDE, scene.LOOK_AT_DISTANCE)
-    half = math.tan(math.radians(scene.CAMERA_ANGLE / 2)) * size[1] / size[0]
-    steepness = (math.sin(pitch) + half * math.cos(pitch)) / math.sqrt(1 + half * half)
+    steepness = scene.camera_steepness(*size)
     ratios = {}
     for genome in genomes:
         text = layout.render_file(genome.id, ".pov").read_text(encoding="utf-8")
