@@ -1,4 +1,4 @@
-# Evoscape: setup, tests, the demo, and the generation steps of a run.
+# Terravolve: setup, tests, the demo, and the generation steps of a run.
 #
 #   make demo                      the main job: a small real evolution, with its report
 #   make test                      type-check and run the whole test suite
@@ -13,8 +13,8 @@ SHELL := /bin/bash
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
-EVOSCAPE := $(BIN)/evoscape
-STAMP := $(VENV)/.evoscape-installed
+TERRAVOLVE := $(BIN)/terravolve
+STAMP := $(VENV)/.terravolve-installed
 
 RUN ?= .
 PROFILE ?= experiment1
@@ -90,7 +90,7 @@ clean:  ## Remove what runs produce (keeps the environment)
 # ---- a run, step by step (RUN=folder, default this one) ----------------------------------------
 
 init: setup  ## Start a run: generation 0 of PROFILE (POPULATION genomes, SEED)
-	$(EVOSCAPE) init --root $(RUN) --profile $(PROFILE) --population $(POPULATION) --seed $(SEED)
+	$(TERRAVOLVE) init --root $(RUN) --profile $(PROFILE) --population $(POPULATION) --seed $(SEED)
 
 have-run:
 	@if [ -z "$(GEN)" ]; then echo "no generation in $(RUN)/genomes: run 'make init' first" >&2; exit 1; fi
@@ -103,24 +103,24 @@ score: render  ## Score the latest generation's pictures (MEASURE, default gcf)
 
 .SECONDEXPANSION:
 $(RUN)/renders/gen-%/renders.tsv: $$(wildcard $(RUN)/genomes/gen-$$*/*.xml)
-	$(EVOSCAPE) render $* --root $(RUN) $(RENDER_FLAGS)
+	$(TERRAVOLVE) render $* --root $(RUN) $(RENDER_FLAGS)
 	@touch $@
 
 $(RUN)/renders/gen-%/scores.tsv: $(RUN)/renders/gen-%/renders.tsv
-	$(EVOSCAPE) score $* --root $(RUN) --measure $(or $(MEASURE),gcf)
+	$(TERRAVOLVE) score $* --root $(RUN) --measure $(or $(MEASURE),gcf)
 	@touch $@
 
 next: score  ## Breed from your ranking (or MEASURE's), render and score the new generation
-	$(EVOSCAPE) next --root $(RUN) $(if $(MEASURE),--measure $(MEASURE)) $(RENDER_FLAGS)
+	$(TERRAVOLVE) next --root $(RUN) $(if $(MEASURE),--measure $(MEASURE)) $(RENDER_FLAGS)
 
 auto: setup have-run  ## The autopilot: MEASURE (default gcf) breeds GENERATIONS generations
-	$(EVOSCAPE) evolve --root $(RUN) --generations $(GENERATIONS) --measure $(or $(MEASURE),gcf) $(RENDER_FLAGS)
+	$(TERRAVOLVE) evolve --root $(RUN) --generations $(GENERATIONS) --measure $(or $(MEASURE),gcf) $(RENDER_FLAGS)
 
 report: setup have-run  ## Fitness plot, contact sheets and gallery in renders/report/
-	$(EVOSCAPE) report --root $(RUN)
+	$(TERRAVOLVE) report --root $(RUN)
 
 cluster-script: setup have-run  ## Write a Slurm job-array script rendering generation GEN of RUN
-	$(EVOSCAPE) cluster slurm $(GEN) --root $(RUN) --size $(SIZE) --quality $(QUALITY) \
+	$(TERRAVOLVE) cluster slurm $(GEN) --root $(RUN) --size $(SIZE) --quality $(QUALITY) \
 	  $(if $(TASKS),--tasks $(TASKS)) $(if $(CONCURRENT),--concurrent $(CONCURRENT))
 
 # ---- the paper's experiments and the demo, each in a run folder of its own ----------------------
@@ -129,14 +129,14 @@ cluster-script: setup have-run  ## Write a Slurm job-array script rendering gene
 # GCF autopilot (resuming an interrupted one; nothing to do when done), then write the report.
 define experiment
 	@test -f $(1)/genomes/run.toml || \
-	  $(EVOSCAPE) init --root $(1) --profile $(2) --population 16 --seed $(SEED)
+	  $(TERRAVOLVE) init --root $(1) --profile $(2) --population 16 --seed $(SEED)
 	@if [ -f "$(1)/renders/gen-$$(printf %04d $(3))/scores.tsv" ]; then \
 	  echo "$(1): generation $(3) is evolved already"; \
 	else \
-	  $(EVOSCAPE) evolve --root $(1) --generations $(3) --measure gcf --size $(4) --quality $(QUALITY) \
+	  $(TERRAVOLVE) evolve --root $(1) --generations $(3) --measure gcf --size $(4) --quality $(QUALITY) \
 	    --backend $(BACKEND) $(if $(JOBS),--jobs $(JOBS)); \
 	fi
-	@$(EVOSCAPE) report --root $(1)
+	@$(TERRAVOLVE) report --root $(1)
 endef
 
 experiment1: setup  ## The paper's Experiment 1 (Table 1, GCF autopilot) in runs/experiment1

@@ -8,13 +8,13 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline.breed import breed, breed_genomes
-from pipeline.genome import random_genomes
-from pipeline.mutation import mutate
-from pipeline.profile import load_profile
-from pipeline.ranking import effective_ranking
-from pipeline.run import init_run
-from pipeline.selection import select_indices, selection_probabilities
+from terravolve.ga.breed import breed, breed_genomes
+from terravolve.genome import random_genomes
+from terravolve.ga.mutation import mutate
+from terravolve.profile import load_profile
+from terravolve.ranking import effective_ranking
+from terravolve.run import init_run
+from terravolve.ga.selection import select_indices, selection_probabilities
 
 
 def main() -> None:

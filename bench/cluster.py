@@ -2,7 +2,7 @@
 
 Each way renders a fresh copy of the same generation on this machine (so
 nothing is cached); the Dask figure includes starting and stopping its local
-cluster, the shard figure two concurrent ``evoscape render --shard K/2 --jobs 1``
+cluster, the shard figure two concurrent ``terravolve render --shard K/2 --jobs 1``
 processes, as two Slurm array tasks would run. Prints seconds per way.
 
     .venv/bin/python bench/cluster.py [--repeat 2] [--jobs N]
@@ -17,14 +17,14 @@ import tempfile
 import time
 from pathlib import Path
 
-from pipeline.paths import Layout
-from pipeline.render import default_jobs, render_generation
-from pipeline.run import init_run
+from terravolve.paths import Layout
+from terravolve.render.generation import default_jobs, render_generation
+from terravolve.run import init_run
 
 SIZE = (160, 120)
 POPULATION = 16
 SEED = 21
-EVOSCAPE = str(Path(sys.executable).parent / "evoscape")
+TERRAVOLVE = str(Path(sys.executable).parent / "terravolve")
 
 
 def fresh_run(folder: Path, name: str) -> Layout:
@@ -44,7 +44,7 @@ def time_backend(folder: Path, name: str, backend: str, jobs: int) -> float:
 def time_shards(folder: Path, name: str, shards: int) -> float:
     layout = fresh_run(folder, name)
     start = time.perf_counter()
-    tasks = [subprocess.Popen([EVOSCAPE, "render", "0", "--root", str(layout.root), "--shard",
+    tasks = [subprocess.Popen([TERRAVOLVE, "render", "0", "--root", str(layout.root), "--shard",
                                f"{k}/{shards}", "--jobs", "1", "--size", f"{SIZE[0]}x{SIZE[1]}", "-q"])
              for k in range(1, shards + 1)]
     codes = [task.wait() for task in tasks]

@@ -3,7 +3,7 @@
 For random genomes of both profiles it renders every scene with the terrain
 bounds inflated (so POV-Ray's root search samples densely and reports each
 slice's steepest slope), then prints, per slice, the margin the bound in
-pipeline/scene.py would need: (steepest slope - camera steepness) /
+pipeline/terravolve/render/scene.py would need: (steepest slope - camera steepness) /
 scene.slope_bound. A value above the slice's scene.SLICE_MARGINS means a
 genome whose terrain is steeper than its max_gradient allows (holes are
 possible).
@@ -20,10 +20,10 @@ import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from pipeline import scene
-from pipeline.genome import random_genomes
-from pipeline.profile import load_profile
-from pipeline.render import cores
+from terravolve.render import scene
+from terravolve.genome import random_genomes
+from terravolve.profile import load_profile
+from terravolve.render.generation import cores
 
 REPORT = re.compile(r"Line: (\d+)\s+Shutdown Warning: The maximum gradient found was ([0-9]+\.[0-9]+)")
 
@@ -61,7 +61,7 @@ def main() -> None:
             needed.append(((found.get(line, 0.0) - steepness) / bound, stem))
         return needed
 
-    with tempfile.TemporaryDirectory(prefix="evoscape-gradients-") as folder:
+    with tempfile.TemporaryDirectory(prefix="terravolve-gradients-") as folder:
         with ThreadPoolExecutor(cores()) as pool:
             results = list(pool.map(lambda job: measure(Path(folder), *job), genomes))
     scene.terrain_gradient = real  # type: ignore[assignment]

@@ -22,9 +22,9 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 import numpy.typing as npt  # noqa: E402
 
-from pipeline.imageio import write_png  # noqa: E402
-from pipeline.measures import gcf, gcf_weights, kolmogorov  # noqa: E402
-from pipeline.scores import measure_picture  # noqa: E402
+from terravolve.imageio import write_png
+from terravolve.measures import gcf, gcf_weights, kolmogorov
+from terravolve.scores import measure_picture
 
 WIDTH, HEIGHT = 1024, 768
 

@@ -24,10 +24,10 @@ import tempfile
 import time
 from pathlib import Path
 
-from pipeline.genome import random_genomes
-from pipeline.paths import Layout
-from pipeline.profile import load_profile
-from pipeline.render import cores as count_cores, default_jobs, plan_jobs, run_jobs
+from terravolve.genome import random_genomes
+from terravolve.paths import Layout
+from terravolve.profile import load_profile
+from terravolve.render.generation import cores as count_cores, default_jobs, plan_jobs, run_jobs
 
 
 def _children_cpu() -> float:
@@ -47,7 +47,7 @@ def timed_run(genomes: list, size: tuple[int, int], n_jobs: int, threads: int
         cpu.append(now - last[0])
         last[0] = now
 
-    with tempfile.TemporaryDirectory(prefix="evoscape-bench-") as folder:
+    with tempfile.TemporaryDirectory(prefix="terravolve-bench-") as folder:
         jobs = plan_jobs(Layout(Path(folder)), genomes, size, "draft", threads=threads)
         start = time.monotonic()
         summary = run_jobs(jobs, n_jobs=n_jobs, progress=False, on_record=on_record if n_jobs == 1 else None)

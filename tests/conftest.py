@@ -7,11 +7,11 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from pipeline.genes import GENE_NAMES
-from pipeline.genome import Genome
-from pipeline.paths import Layout
-from pipeline.profile import Profile, load_profile
-from pipeline.run import init_run
+from terravolve.genes import GENE_NAMES
+from terravolve.genome import Genome
+from terravolve.paths import Layout
+from terravolve.profile import Profile, load_profile
+from terravolve.run import init_run
 
 TINY = (48, 36)
 

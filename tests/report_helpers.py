@@ -7,13 +7,13 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from pipeline.breed import breed
-from pipeline.genome import Genome
-from pipeline.genome_xml import read_genome
-from pipeline.paths import Layout
-from pipeline.ranking import effective_ranking, write_user_ranking
-from pipeline.run import init_run
-from pipeline.scores import measure_totals, score_generation
+from terravolve.ga.breed import breed
+from terravolve.genome import Genome
+from terravolve.genome_xml import read_genome
+from terravolve.paths import Layout
+from terravolve.ranking import effective_ranking, write_user_ranking
+from terravolve.run import init_run
+from terravolve.scores import measure_totals, score_generation
 
 SIZE = (64, 48)  # width, height: small, so a run of a few generations takes well under a second
 
@@ -40,7 +40,7 @@ def landscape(genome: Genome, size: tuple[int, int] = SIZE) -> npt.NDArray[np.ui
 
 def paint_generation(layout: Layout, generation: int, size: tuple[int, int] = SIZE) -> list[Path]:
     """Write ``renders/gen-N/<id>.png`` for every genome of a generation."""
-    from pipeline.imageio import write_png
+    from terravolve.imageio import write_png
 
     written = []
     for path in layout.genome_files(generation):

@@ -7,7 +7,7 @@ host=$(hostname -s)
 mkdir -p /var/spool/slurmctld /var/spool/slurmd /var/log/slurm /run/munge
 chown munge:munge /run/munge
 cat > /etc/slurm/slurm.conf <<CONF
-ClusterName=evoscape
+ClusterName=terravolve
 SlurmctldHost=$host
 AuthType=auth/munge
 CredType=cred/munge

@@ -8,17 +8,16 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from evolution_helpers import make_run, place_pictures, rename
-from pipeline.breed import (breed, breed_genomes, default_elite, default_seed, derive_seed,
-                            next_free_ids, read_generation, replay_origin)
-from pipeline.crossover import apply_swap, recorded_swap
-from pipeline.errors import EvoscapeError, GenomeError, LayoutError, RankingError
-from pipeline.genes import GeneSpec
-from pipeline.genome import random_genomes
-from pipeline.genome_xml import read_genome, write_genome
-from pipeline.mutation import parse_flips
-from pipeline.profile import load_profile
-from pipeline.ranking import effective_ranking, read_decision
-from pipeline.run import init_run
+from terravolve.ga.breed import breed, breed_genomes, default_elite, default_seed, derive_seed, next_free_ids, read_generation, replay_origin
+from terravolve.ga.crossover import apply_swap, recorded_swap
+from terravolve.errors import TerravolveError, GenomeError, LayoutError, RankingError
+from terravolve.genes import GeneSpec
+from terravolve.genome import random_genomes
+from terravolve.genome_xml import read_genome, write_genome
+from terravolve.ga.mutation import parse_flips
+from terravolve.profile import load_profile
+from terravolve.ranking import effective_ranking, read_decision
+from terravolve.run import init_run
 
 
 def _files(layout, generation):
@@ -186,7 +185,7 @@ def test_odd_population_and_elite_bounds(tmp_path):
     layout = make_run(tmp_path, population=5)
     ranking = effective_ranking(layout, 0)
     assert len(breed(layout, 0, ranking, seed=1, elite=0)) == 5
-    with pytest.raises(EvoscapeError, match="elite 6"):
+    with pytest.raises(TerravolveError, match="elite 6"):
         breed(layout, 0, ranking, seed=1, elite=6, force=True)
     assert [g.origin.kind for g in breed(layout, 0, ranking, seed=1, elite=5, force=True)] == ["elite"] * 5
 

@@ -1,4 +1,4 @@
-"""Tests of ``evoscape cluster slurm``: the job-array script is valid bash and asks for what it should."""
+"""Tests of ``terravolve cluster slurm``: the job-array script is valid bash and asks for what it should."""
 
 from __future__ import annotations
 
@@ -9,9 +9,9 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from pipeline.cli import cli
-from pipeline.run import init_run
-from pipeline.shard import Shard
+from terravolve.cli import cli
+from terravolve.run import init_run
+from terravolve.render.shard import Shard
 
 
 def _sbatch_directives(text: str) -> dict[str, str]:
@@ -43,14 +43,14 @@ def test_the_script_is_a_ready_job_array(run: Path, monkeypatch: pytest.MonkeyPa
     assert text.startswith("#!/bin/bash\n") and script.stat().st_mode & 0o111
     assert subprocess.run(["bash", "-n", str(script)]).returncode == 0
     assert _sbatch_directives(text) == {
-        "job-name": "evoscape-gen-0000", "array": "1-3%2", "ntasks": "1", "cpus-per-task": "1",
+        "job-name": "terravolve-gen-0000", "array": "1-3%2", "ntasks": "1", "cpus-per-task": "1",
         "output": str((run / "renders" / "gen-0000" / "slurm-%A_%a.out").resolve()),
         "partition": "render", "time": "0:30:00", "mem": "1G"}
     command = shlex.split([line for line in text.splitlines() if line.startswith("exec ")][0])[1:]
-    assert Path(command[0]).is_absolute() and Path(command[0]).name == "evoscape"
+    assert Path(command[0]).is_absolute() and Path(command[0]).name == "terravolve"
     assert command[1:] == ["render", "0", "--root", str(run.resolve()), "--shard", "auto", "--jobs", "1",
                            "--size", "64x48", "--quality", "draft", "--quiet", "--timeout", "600"]
-    # the task's command is one evoscape itself accepts, and in task 2 of 3 it renders shard 2/3
+    # the task's command is one terravolve itself accepts, and in task 2 of 3 it renders shard 2/3
     for name, value in (("SLURM_ARRAY_TASK_ID", "2"), ("SLURM_ARRAY_TASK_MIN", "1"),
                         ("SLURM_ARRAY_TASK_COUNT", "3")):
         monkeypatch.setenv(name, value)

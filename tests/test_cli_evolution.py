@@ -7,10 +7,10 @@ import pytest
 from click.testing import CliRunner
 
 from evolution_helpers import TAGS, make_run, place_pictures, rename, set_xattr, write_scores
-from pipeline.breed import replay_origin
-from pipeline.cli import cli
-from pipeline.genome_xml import read_genome
-from pipeline.ranking import read_decision
+from terravolve.ga.breed import replay_origin
+from terravolve.cli import cli
+from terravolve.genome_xml import read_genome
+from terravolve.ranking import read_decision
 
 
 def invoke(*args: str):

@@ -9,11 +9,11 @@ from pathlib import Path
 from click.testing import CliRunner
 
 from conftest import snapshot
-from pipeline import __version__
-from pipeline.cli import cli
-from pipeline.genes import GENE_NAMES
-from pipeline.genome_xml import read_genome
-from pipeline.profile import load_profile
+from terravolve import __version__
+from terravolve.cli import cli
+from terravolve.genes import GENE_NAMES
+from terravolve.genome_xml import read_genome
+from terravolve.profile import load_profile
 
 
 def test_init_same_seed_gives_identical_files(runner: CliRunner, tmp_path: Path) -> None:
@@ -77,7 +77,7 @@ def test_show_of_a_bad_genome(runner: CliRunner, tmp_path: Path) -> None:
     path.write_text("<genome")
     result = runner.invoke(cli, ["show", str(path)])
     assert result.exit_code == 3
-    assert result.output == f"evoscape: error: {path}: malformed XML: unclosed token: line 1, column 0\n"
+    assert result.output == f"terravolve: error: {path}: malformed XML: unclosed token: line 1, column 0\n"
 
 
 def test_validate_lists_every_problem(runner: CliRunner, run_root: Path) -> None:
@@ -117,7 +117,7 @@ def test_usage_error_exit_code(runner: CliRunner) -> None:
 
 
 def test_help_imports_nothing_heavy() -> None:
-    code = ("import sys; from pipeline.cli import cli\n"
+    code = ("import sys; from terravolve.cli import cli\n"
             "try:\n    cli(['--help'])\nexcept SystemExit:\n    pass\n"
             "heavy = [m for m in ('OpenImageIO', 'joblib', 'jinja2', 'matplotlib', 'dask', 'distributed')"
             " if m in sys.modules]\nprint('HEAVY', heavy)")

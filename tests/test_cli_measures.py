@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from pipeline.cli import cli
-from pipeline.imageio import read_grey8, write_png
-from pipeline.measures import gcf, gcf_levels, kolmogorov, measure_names
-from pipeline.paths import Layout
-from pipeline.run import init_run
-from pipeline.scores import read_scores
+from terravolve.cli import cli
+from terravolve.imageio import read_grey8, write_png
+from terravolve.measures import gcf, gcf_levels, kolmogorov, measure_names
+from terravolve.paths import Layout
+from terravolve.run import init_run
+from terravolve.scores import read_scores
 from synthetic import checkerboard, noise, ramp
 
 

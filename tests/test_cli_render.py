@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from pipeline.cli import cli
+from terravolve.cli import cli
 
 
 def invoke(*args: str):
@@ -91,4 +91,4 @@ def test_a_timeout_exits_4(run: Path) -> None:
 def test_render_without_a_run_exits_1(tmp_path: Path) -> None:
     result = invoke("render", "--root", str(tmp_path))
     assert result.exit_code == 1
-    assert "evoscape init" in result.output
+    assert "terravolve init" in result.output

@@ -14,12 +14,12 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from pipeline.backends import BackendOptions
-from pipeline.cli import cli
-from pipeline.manifest import read_render_manifest
-from pipeline.paths import Layout
-from pipeline.render import generation_genomes, plan_jobs, render_generation, run_jobs
-from pipeline.run import init_run
+from terravolve.render.backends import BackendOptions
+from terravolve.cli import cli
+from terravolve.render.manifest import read_render_manifest
+from terravolve.paths import Layout
+from terravolve.render.generation import generation_genomes, plan_jobs, render_generation, run_jobs
+from terravolve.run import init_run
 
 pytestmark = [pytest.mark.cluster, pytest.mark.povray]
 
@@ -94,7 +94,7 @@ def test_render_on_command_line_scheduler_and_workers(tmp_path: Path) -> None:
 
 
 def test_a_scheduler_without_workers_is_a_clear_error_not_a_hang(tmp_path: Path) -> None:
-    from pipeline.backends import BackendError, dask_map
+    from terravolve.render.backends import BackendError, dask_map
 
     scheduler_file = tmp_path / "scheduler.json"
     scheduler = _start("scheduler", "--scheduler-file", str(scheduler_file), "--host", "127.0.0.1",
@@ -217,9 +217,9 @@ def test_evolve_runs_the_autopilot_on_dask(tmp_path: Path) -> None:
 def test_without_dask_the_error_says_how_to_install_it(tmp_path: Path) -> None:
     layout = _run(tmp_path, "run")
     # An interpreter where importing distributed fails, as it does when the extra is not installed.
-    code = ("import sys; sys.modules['distributed'] = None; from pipeline.cli import main; "
-            f"sys.argv = ['evoscape', 'render', '--root', {str(layout.root)!r}, '--backend', 'dask']; main()")
+    code = ("import sys; sys.modules['distributed'] = None; from terravolve.cli import main; "
+            f"sys.argv = ['terravolve', 'render', '--root', {str(layout.root)!r}, '--backend', 'dask']; main()")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert result.returncode == 1
-    assert "pip install 'evoscape[cluster]'" in result.stderr
+    assert "pip install 'terravolve[cluster]'" in result.stderr
     assert not layout.all_pictures(0)

@@ -8,12 +8,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from pipeline.cli.evolution import CROSSOVER_KINDS
-from pipeline.crossover import CROSSOVERS, RECORD_READERS, cross_genomes, crossover, recorded_swap
-from pipeline.errors import GenomeError
-from pipeline.genes import GENE_NAMES
-from pipeline.genome import random_genomes
-from pipeline.profile import load_profile
+from terravolve.cli.evolution import CROSSOVER_KINDS
+from terravolve.ga.crossover import CROSSOVERS, RECORD_READERS, cross_genomes, crossover, recorded_swap
+from terravolve.errors import GenomeError
+from terravolve.genes import GENE_NAMES
+from terravolve.genome import random_genomes
+from terravolve.profile import load_profile
 
 N = len(GENE_NAMES)
 codes_strategy = hnp.arrays(np.uint8, N, elements=st.integers(0, 255))

@@ -14,17 +14,17 @@ import pytest
 from click.testing import CliRunner
 
 from conftest import snapshot
-from pipeline.breed import breed_genomes, read_generation
-from pipeline.cli import cli
-from pipeline.paths import Layout
-from pipeline.ranking import read_decision
-from pipeline.run import init_run
+from terravolve.ga.breed import breed_genomes, read_generation
+from terravolve.cli import cli
+from terravolve.paths import Layout
+from terravolve.ranking import read_decision
+from terravolve.run import init_run
 
 pytestmark = pytest.mark.povray
 TINY = ["--size", "48x36", "-q"]
 
 
-def evoscape(*args: str) -> None:
+def terravolve(*args: str) -> None:
     result = CliRunner().invoke(cli, list(args))
     assert result.exit_code == 0, result.output
 
@@ -33,7 +33,7 @@ def test_autopilot_then_the_person_ranks(tmp_path: Path) -> None:
     root = tmp_path / "run"
     init_run(root, "experiment1", 16, 11)
     layout = Layout(root)
-    evoscape("evolve", "--generations", "2", "--measure", "gcf", *TINY, "--root", str(root))
+    terravolve("evolve", "--generations", "2", "--measure", "gcf", *TINY, "--root", str(root))
     assert layout.generations() == [0, 1, 2]
     assert (layout.scores_file(2)).is_file() and len(layout.pictures_by_id(2)) == 16
     for generation in (0, 1):
@@ -45,7 +45,7 @@ def test_autopilot_then_the_person_ranks(tmp_path: Path) -> None:
     for rank, gid in enumerate(picks, start=1):
         picture = layout.render_file(gid, ".png")
         picture.rename(picture.with_name(f"{rank}-{picture.name}"))
-    evoscape("breed", "--root", str(root))
+    terravolve("breed", "--root", str(root))
     decision = read_decision(layout, 2)
     assert decision is not None and decision.ids[:3] == tuple(picks)
     assert decision.decided_by == "user+gcf"
@@ -63,7 +63,7 @@ def test_autopilot_then_the_person_ranks(tmp_path: Path) -> None:
 
 
 def test_interrupted_autopilot_resumes_to_the_same_result(tmp_path: Path) -> None:
-    command = [sys.executable, "-m", "pipeline", "evolve", "-n", "2", *TINY]
+    command = [sys.executable, "-m", "terravolve", "evolve", "-n", "2", *TINY]
     whole, broken = tmp_path / "whole", tmp_path / "broken"
     for root in (whole, broken):
         init_run(root, "experiment1", 6, 5)
@@ -95,10 +95,10 @@ def test_next_needs_a_ranking_or_a_measure(tmp_path: Path) -> None:
     assert "generation 0 is not ranked" in result.output and "--measure" in result.output
     assert layout.generations() == [0]
     layout.ranking_file(0).write_text("g0000-02\n")
-    evoscape("next", *TINY, "--root", str(root))
+    terravolve("next", *TINY, "--root", str(root))
     assert layout.generations() == [0, 1] and len(layout.pictures_by_id(1)) == 4
     assert read_decision(layout, 0).decided_by == "user+gcf"  # type: ignore[union-attr]
-    evoscape("next", "--measure", "kolmogorov", *TINY, "--root", str(root))
+    terravolve("next", "--measure", "kolmogorov", *TINY, "--root", str(root))
     assert read_decision(layout, 1).decided_by == "kolmogorov"  # type: ignore[union-attr]
 
 

@@ -7,10 +7,10 @@ from pathlib import Path
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from pipeline.errors import GenomeError
-from pipeline.genome import Genome, Operation, Origin
-from pipeline.genome_xml import genome_to_xml, parse_genome, read_genome
-from pipeline.profile import load_profile
+from terravolve.errors import GenomeError
+from terravolve.genome import Genome, Operation, Origin
+from terravolve.genome_xml import genome_to_xml, parse_genome, read_genome
+from terravolve.profile import load_profile
 
 PROFILES = {name: load_profile(name) for name in ("experiment1", "experiment2")}
 

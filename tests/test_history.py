@@ -9,16 +9,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pipeline.errors import LayoutError
-from pipeline.history import (ID_ORDER, MEASURE, PERSON, UNDECIDED, Spread, decider_kind,
-                              format_history, format_history_table, history_columns,
-                              plotted_measures, run_history)
-from pipeline.manifest import (CACHED, COPIED, FAILED, RENDERED, ManifestEntry,
-                               read_render_manifest, write_render_manifest)
-from pipeline.measures import MEASURES
-from pipeline.paths import Layout
-from pipeline.run import init_run
-from pipeline.scores import read_scores
+from terravolve.errors import LayoutError
+from terravolve.report.history import ID_ORDER, MEASURE, PERSON, UNDECIDED, Spread, decider_kind, format_history, format_history_table, history_columns, plotted_measures, run_history
+from terravolve.render.manifest import CACHED, COPIED, FAILED, RENDERED, ManifestEntry, read_render_manifest, write_render_manifest
+from terravolve.measures import MEASURES
+from terravolve.paths import Layout
+from terravolve.run import init_run
+from terravolve.scores import read_scores
 from report_helpers import make_report_run
 
 

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pipeline.errors import ImageError
-from pipeline.imageio import grey8, image_size, read_grey8, write_image, write_png
+from terravolve.errors import ImageError
+from terravolve.imageio import grey8, image_size, read_grey8, write_image, write_png
 from synthetic import noise
 
 

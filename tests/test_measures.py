@@ -11,10 +11,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from pipeline.imageio import grey8, read_grey8, write_png
-from pipeline.measures import (COMBINATIONS, MEASURES, TIED_SCORE, combine, components, gcf,
-                               gcf_levels, gcf_weights, kolmogorov, measure_names, normalise,
-                               ranks)
+from terravolve.imageio import grey8, read_grey8, write_png
+from terravolve.measures import COMBINATIONS, MEASURES, TIED_SCORE, combine, components, gcf, gcf_levels, gcf_weights, kolmogorov, measure_names, normalise, ranks
 from synthetic import checkerboard, noise, ramp, reference_gcf_levels, uniform
 
 DESIGN_REFERENCES = [

@@ -8,11 +8,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from pipeline.genes import GENE_NAMES
-from pipeline.genome import random_genomes
-from pipeline.mutation import (apply_flips, default_rate, format_flips, mutate, mutate_genome,
-                               parse_flips)
-from pipeline.profile import load_profile
+from terravolve.genes import GENE_NAMES
+from terravolve.genome import random_genomes
+from terravolve.ga.mutation import apply_flips, default_rate, format_flips, mutate, mutate_genome, parse_flips
+from terravolve.profile import load_profile
 
 N = len(GENE_NAMES)
 codes_strategy = hnp.arrays(np.uint8, N, elements=st.integers(0, 255))

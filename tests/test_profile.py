@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from pipeline.errors import ProfileError
-from pipeline.genes import GENE_NAMES
-from pipeline.profile import load_profile
+from terravolve.errors import ProfileError
+from terravolve.genes import GENE_NAMES
+from terravolve.profile import load_profile
 
 SHIPPED = Path(__file__).resolve().parent.parent / "genomes" / "profiles"
 

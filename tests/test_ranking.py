@@ -7,9 +7,8 @@ import math
 import pytest
 
 from evolution_helpers import RATING, TAGS, make_run, place_pictures, rename, set_xattr, write_scores
-from pipeline.errors import InputError, MultipleErrors, RankingError
-from pipeline.ranking import (RankEntry, Ranking, decision_text, effective_ranking, read_decision,
-                              write_decision, write_user_ranking)
+from terravolve.errors import InputError, MultipleErrors, RankingError
+from terravolve.ranking import RankEntry, Ranking, decision_text, effective_ranking, read_decision, write_decision, write_user_ranking
 
 
 @pytest.fixture
@@ -313,7 +312,7 @@ def test_decision_of_unscored_ranking_has_empty_scores():
 def test_scores_file_of_the_score_stage(run):
     layout, _ = run
     write_scores(layout, 0, SCORES, "kolmogorov")
-    from pipeline.scores import measure_totals
+    from terravolve.scores import measure_totals
 
     scores, name = measure_totals(layout, 0)  # type: ignore[misc]
     assert name == "kolmogorov"

@@ -1,4 +1,4 @@
-"""Tests of pipeline.render and pipeline.backends with the real POV-Ray, at tiny sizes."""
+"""Tests of terravolve.render with the real POV-Ray, at tiny sizes."""
 
 from __future__ import annotations
 
@@ -9,13 +9,13 @@ import OpenImageIO as oiio
 import pytest
 
 from conftest import TINY, make_genome
-from pipeline.backends import BACKENDS
-from pipeline.errors import RenderError
-from pipeline.genome import random_genomes
-from pipeline.paths import Layout, partial_picture
-from pipeline.profile import Profile
-from pipeline.render import (RenderJob, check_scene, io_restrictions_conf, plan_jobs, render_one,
-                             run_jobs, strip_png_metadata)
+from terravolve.render.backends import BACKENDS
+from terravolve.errors import RenderError
+from terravolve.genome import random_genomes
+from terravolve.paths import Layout, partial_picture
+from terravolve.profile import Profile
+from terravolve.render.job import RenderJob, check_scene, io_restrictions_conf, render_one, strip_png_metadata
+from terravolve.render.generation import plan_jobs, run_jobs
 
 
 def _chunks(data: bytes) -> list[bytes]:
@@ -38,8 +38,8 @@ def test_every_backend_maps_all_jobs(name: str) -> None:
 
 
 def test_cli_choices_follow_the_registries() -> None:
-    from pipeline.cli.options import BACKEND_NAMES, QUALITY_NAMES
-    from pipeline.scene import QUALITIES
+    from terravolve.cli.options import BACKEND_NAMES, QUALITY_NAMES
+    from terravolve.render.scene import QUALITIES
 
     assert set(BACKEND_NAMES) == set(BACKENDS)
     assert set(QUALITY_NAMES) == set(QUALITIES)

@@ -12,14 +12,15 @@ import numpy as np
 import numpy.typing as npt
 import pytest
 
-from pipeline.errors import LayoutError
-from pipeline.history import MEASURE, PERSON, UNDECIDED, run_history
-from pipeline.paths import Layout
-from pipeline import report
-from pipeline.report import (BACKGROUND, GAP, LABEL_HEIGHT, PERSON_COLOUR, PLOT_PERSON,
-                             THUMB_WIDTH, TITLE_HEIGHT, best_lineage, fitness_series,
-                             gather_generation, write_report)
-from pipeline.scores import read_scores
+from terravolve.errors import LayoutError
+from terravolve.report.history import MEASURE, PERSON, UNDECIDED, run_history
+from terravolve.paths import Layout
+from terravolve.report import sheets
+from terravolve.report.sheets import BACKGROUND, GAP, LABEL_HEIGHT, PERSON_COLOUR, THUMB_WIDTH, TITLE_HEIGHT
+from terravolve.report.plot import PLOT_PERSON, fitness_series
+from terravolve.report.gather import best_lineage, gather_generation
+from terravolve.report.build import write_report
+from terravolve.scores import read_scores
 from report_helpers import make_report_run
 
 THUMB_HEIGHT = THUMB_WIDTH * 3 // 4  # the test pictures are 4:3
@@ -159,7 +160,7 @@ def test_missing_and_unreadable_pictures_get_placeholders(own_run: Layout) -> No
     for index in range(2):
         x = GAP + index * (THUMB_WIDTH + GAP)
         cell = sheet[TITLE_HEIGHT:TITLE_HEIGHT + THUMB_HEIGHT, x:x + THUMB_WIDTH]
-        assert near(cell, colour8(report.CELL_BACKGROUND), 2) > 0.9 * cell.shape[0] * cell.shape[1]
+        assert near(cell, colour8(sheets.CELL_BACKGROUND), 2) > 0.9 * cell.shape[0] * cell.shape[1]
     page = page_of(own_run)
     assert not any(first in src for src in page.images)
     assert "no picture yet" in own_run.gallery_page.read_text(encoding="utf-8")
@@ -191,7 +192,7 @@ def test_a_person_ranked_generation_is_marked_apart(run: Layout, tmp_path: Path)
 
 
 def read_decision_user(layout: Layout, generation: int) -> tuple[str, ...]:
-    from pipeline.ranking import read_decision
+    from terravolve.ranking import read_decision
 
     decision = read_decision(layout, generation)
     assert decision is not None
@@ -239,7 +240,7 @@ def test_every_link_and_picture_of_the_page_resolves(run: Layout) -> None:
 
 
 def test_every_child_links_to_its_parents(run: Layout) -> None:
-    from pipeline.genome_xml import read_genome
+    from terravolve.genome_xml import read_genome
 
     page = page_of(run)
     for generation in (1, 2):
@@ -252,7 +253,7 @@ def test_every_child_links_to_its_parents(run: Layout) -> None:
 
 
 def test_the_lineage_of_the_best_goes_back_to_generation_zero(run: Layout) -> None:
-    from pipeline.genome_xml import read_genome
+    from terravolve.genome_xml import read_genome
 
     generations = [gather_generation(run, n) for n in run.generations()]
     found = best_lineage(generations)
@@ -286,7 +287,7 @@ def test_a_second_report_writes_nothing(own_run: Layout) -> None:
 
 
 def test_a_changed_picture_redraws_only_its_sheet(own_run: Layout) -> None:
-    from pipeline.imageio import write_png
+    from terravolve.imageio import write_png
 
     gid = own_run.genome_ids(1)[4]
     write_png(own_run.render_file(gid, ".png"), np.zeros((48, 64, 3), dtype=np.uint8))
@@ -316,7 +317,7 @@ def test_a_run_without_generations_has_no_report(tmp_path: Path) -> None:
 
 
 def test_an_unscored_run_still_gets_a_report(tmp_path: Path) -> None:
-    from pipeline.run import init_run
+    from terravolve.run import init_run
 
     layout, _, _ = init_run(tmp_path / "run", "experiment1", 5, 2)
     paths = write_report(layout)

@@ -1,4 +1,4 @@
-"""Tests of pipeline.scene: genome → POV-Ray scene text, and what POV-Ray makes of it."""
+"""Tests of terravolve.render.scene: genome → POV-Ray scene text, and what POV-Ray makes of it."""
 
 from __future__ import annotations
 
@@ -11,15 +11,14 @@ import OpenImageIO as oiio
 import pytest
 
 from conftest import TINY, make_genome
-from pipeline.genes import CODE_MAX, GENE_NAMES
-from pipeline.genome import random_genomes
-from pipeline.genome_xml import write_genome
-from pipeline.paths import TEMPLATES_DIR, Layout
-from pipeline.profile import Profile
-from pipeline import scene
-from pipeline.render import plan_jobs, run_jobs
-from pipeline.scene import (QUALITIES, TEMPLATE_NAME, format_number, scene_text, scene_values,
-                            write_scenes)
+from terravolve.genes import CODE_MAX, GENE_NAMES
+from terravolve.genome import random_genomes
+from terravolve.genome_xml import write_genome
+from terravolve.paths import Layout, templates_dir
+from terravolve.profile import Profile
+from terravolve.render import scene
+from terravolve.render.generation import plan_jobs, run_jobs
+from terravolve.render.scene import QUALITIES, TEMPLATE_NAME, format_number, scene_text, scene_values, write_scenes
 
 GOLDEN = Path(__file__).parent / "golden" / "landscape-draft.pov"
 #: Mean absolute difference (0..255 per channel) two pictures must exceed to
@@ -37,10 +36,10 @@ def golden_genome(profile: Profile):
 
 def test_golden_scene(experiment1: Profile) -> None:
     text = scene_text(golden_genome(experiment1), "draft")
-    if os.environ.get("EVOSCAPE_UPDATE_GOLDEN"):
+    if os.environ.get("TERRAVOLVE_UPDATE_GOLDEN"):
         GOLDEN.write_text(text, encoding="utf-8")
     assert text == GOLDEN.read_text(encoding="utf-8"), \
-        "scene text changed: check the pictures, then rerun with EVOSCAPE_UPDATE_GOLDEN=1"
+        "scene text changed: check the pictures, then rerun with TERRAVOLVE_UPDATE_GOLDEN=1"
 
 
 def test_template_gets_every_variable(experiment1: Profile) -> None:
@@ -48,7 +47,7 @@ def test_template_gets_every_variable(experiment1: Profile) -> None:
     from jinja2 import meta
 
     env = jinja2.Environment()
-    source = (TEMPLATES_DIR / TEMPLATE_NAME).read_text(encoding="utf-8")
+    source = (templates_dir() / TEMPLATE_NAME).read_text(encoding="utf-8")
     wanted = meta.find_undeclared_variables(env.parse(source)) - {"slice"}
     given = set(scene_values(golden_genome(experiment1), "draft"))
     assert wanted <= given
@@ -71,7 +70,7 @@ def test_scene_is_deterministic_and_depends_on_quality(experiment1: Profile) -> 
 
 
 def test_unknown_quality_is_refused(experiment1: Profile) -> None:
-    from pipeline.errors import RenderError
+    from terravolve.errors import RenderError
 
     with pytest.raises(RenderError, match="unknown quality"):
         scene_text(golden_genome(experiment1), "ultra")

@@ -10,13 +10,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pipeline import scores
-from pipeline.errors import EvoscapeError, ImageError, LayoutError
-from pipeline.imageio import image_size, read_grey8, write_png
-from pipeline.measures import MEASURES, TIED_SCORE, measure_names
-from pipeline.paths import Layout
-from pipeline.run import init_run
-from pipeline.scores import read_scores, score_generation
+from terravolve import scores
+from terravolve.errors import TerravolveError, ImageError, LayoutError
+from terravolve.imageio import image_size, read_grey8, write_png
+from terravolve.measures import MEASURES, TIED_SCORE, measure_names
+from terravolve.paths import Layout
+from terravolve.run import init_run
+from terravolve.scores import read_scores, score_generation
 from synthetic import checkerboard, noise, ramp, uniform
 
 
@@ -220,7 +220,7 @@ def test_missing_pictures_are_named(run: tuple[Layout, list[str]]) -> None:
     layout, ids = run
     for gid in ids[1:3]:
         layout.render_file(gid, ".png").unlink()
-    with pytest.raises(EvoscapeError) as info:
+    with pytest.raises(TerravolveError) as info:
         score_generation(layout, 0, "gcf")
     assert info.value.exit_code == 1
     for gid in ids[1:3]:

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pipeline.selection import DEFAULT_PRESSURE, select_indices, select_pairs, selection_probabilities
+from terravolve.ga.selection import DEFAULT_PRESSURE, select_indices, select_pairs, selection_probabilities
 
 #: Upper 0.1% point of the chi-square distribution with 15 degrees of freedom.
 CHI2_15_999 = 37.697

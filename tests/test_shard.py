@@ -1,4 +1,4 @@
-"""Tests of pipeline.shard and ``render --shard``: disjoint covering shards, concurrent array tasks."""
+"""Tests of terravolve.render.shard and ``render --shard``: disjoint covering shards, concurrent array tasks."""
 
 from __future__ import annotations
 
@@ -14,13 +14,13 @@ from click.testing import CliRunner
 from hypothesis import given
 from hypothesis import strategies as st
 
-from pipeline.cli import cli
-from pipeline.manifest import read_render_manifest
-from pipeline.paths import PICTURE_SUFFIX, Layout, genome_id, partial_picture
-from pipeline.run import init_run
-from pipeline.shard import Shard, parse_shard, partition, read_shard_manifest, select
+from terravolve.cli import cli
+from terravolve.render.manifest import read_render_manifest
+from terravolve.paths import PICTURE_SUFFIX, Layout, genome_id, partial_picture
+from terravolve.run import init_run
+from terravolve.render.shard import Shard, parse_shard, partition, read_shard_manifest, select
 
-EVOSCAPE = str(Path(sys.executable).parent / "evoscape")
+TERRAVOLVE = str(Path(sys.executable).parent / "terravolve")
 
 
 def test_parse_shard() -> None:
@@ -68,7 +68,7 @@ def test_a_bad_shard_is_a_usage_error(tmp_path: Path) -> None:
 def _array_task(root: Path, task: int, count: int, size: str = "32x24") -> subprocess.Popen[bytes]:
     env = dict(os.environ, SLURM_ARRAY_TASK_ID=str(task), SLURM_ARRAY_TASK_MIN="1",
                SLURM_ARRAY_TASK_COUNT=str(count))
-    return subprocess.Popen([EVOSCAPE, "render", "0", "--root", str(root), "--shard", "auto",
+    return subprocess.Popen([TERRAVOLVE, "render", "0", "--root", str(root), "--shard", "auto",
                              "--jobs", "1", "--size", size, "-q"], env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
 

@@ -9,10 +9,10 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from pipeline.cli import cli
-from pipeline.manifest import read_render_manifest
-from pipeline.run import init_run
-from pipeline.shard import read_shard_manifest
+from terravolve.cli import cli
+from terravolve.render.manifest import read_render_manifest
+from terravolve.run import init_run
+from terravolve.render.shard import read_shard_manifest
 
 
 def _slurm_answers() -> bool:

@@ -1,8 +1,8 @@
-// Evoscape landscape, POV-Ray 3.7. Generated; edit the genome, not this file.
+// Terravolve landscape, POV-Ray 3.7. Generated; edit the genome, not this file.
 #version 3.7;
 #include "functions.inc"
 
-// Sampling: evoscape render declares these for the quality it renders at;
+// Sampling: terravolve render declares these for the quality it renders at;
 // the values here are the ones this scene was written for.
 #ifndef (TraceLevel) #declare TraceLevel = 3; #end
 #ifndef (MediaSamples) #declare MediaSamples = 3; #end

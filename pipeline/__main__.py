@@ -1,5 +1,0 @@
-"""``python -m pipeline``: the evoscape command."""
-
-from .cli import main
-
-main()
