@@ -114,7 +114,8 @@ def povray_version() -> str:
     try:
         result = subprocess.run([POVRAY, "--version"], capture_output=True, text=True, timeout=30)
     except FileNotFoundError:
-        raise RenderError("POV-Ray is not installed (run `make setup`)", POVRAY) from None
+        raise RenderError("POV-Ray 3.7 is not installed: install it with `apt-get install povray` "
+                          "(Debian, Ubuntu) or your system's package manager", POVRAY) from None
     for line in (result.stdout + result.stderr).splitlines():
         if line.startswith("POV-Ray"):
             return line.strip()
