@@ -44,7 +44,7 @@ def paint_generation(layout: Layout, generation: int, size: tuple[int, int] = SI
 
     written = []
     for path in layout.genome_files(generation):
-        picture = layout.render_file(path.stem, ".png")
+        picture = layout.picture_file(path.stem)
         write_png(picture, landscape(read_genome(path), size))
         written.append(picture)
     return written

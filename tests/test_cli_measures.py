@@ -27,7 +27,7 @@ def run(tmp_path: Path) -> tuple[Layout, list[str]]:
     layout, _, _ = init_run(tmp_path / "run", "experiment1", 4, seed=9)
     ids = [p.stem for p in layout.genome_files(0)]
     for i, gid in enumerate(ids):
-        write_png(layout.render_file(gid, ".png"), noise(i, (24, 32, 3)) // (i + 1))
+        write_png(layout.picture_file(gid), noise(i, (24, 32, 3)) // (i + 1))
     return layout, ids
 
 
@@ -82,7 +82,7 @@ def test_score_of_a_missing_generation(run: tuple[Layout, list[str]]) -> None:
 
 def test_score_names_a_missing_picture(run: tuple[Layout, list[str]]) -> None:
     layout, ids = run
-    layout.render_file(ids[1], ".png").unlink()
+    layout.picture_file(ids[1]).unlink()
     result = invoke("score", "--root", layout.root)
     assert result.exit_code == 1
     assert f"{ids[1]}.png: no picture" in result.output
@@ -93,7 +93,7 @@ def test_score_names_a_missing_picture(run: tuple[Layout, list[str]]) -> None:
 def test_score_of_an_empty_or_truncated_picture_exits_3(run: tuple[Layout, list[str]],
                                                         cut: int) -> None:
     layout, ids = run
-    path = layout.render_file(ids[2], ".png")
+    path = layout.picture_file(ids[2])
     path.write_bytes(path.read_bytes()[:cut])
     result = invoke("score", "--root", layout.root)
     assert result.exit_code == 3

@@ -25,7 +25,7 @@ def run(tmp_path: Path) -> Path:
 def test_scene_writes_a_generation(run: Path) -> None:
     result = invoke("scene", "--root", str(run))
     assert result.exit_code == 0, result.output
-    assert sorted(p.name for p in (run / "renders" / "gen-0000").glob("*.pov")) == [
+    assert sorted(p.name for p in (run / "renders" / "gen-0000" / ".work").glob("*.pov")) == [
         "g0000-00.pov", "g0000-01.pov", "g0000-02.pov"]
 
 
@@ -33,7 +33,7 @@ def test_scene_of_genome_files(run: Path) -> None:
     genome = run / "genomes" / "gen-0000" / "g0000-01.xml"
     result = invoke("scene", "--root", str(run), str(genome))
     assert result.exit_code == 0, result.output
-    assert [p.name for p in (run / "renders" / "gen-0000").glob("*.pov")] == ["g0000-01.pov"]
+    assert [p.name for p in (run / "renders" / "gen-0000" / ".work").glob("*.pov")] == ["g0000-01.pov"]
 
 
 def test_scene_of_a_bad_genome_exits_3(run: Path) -> None:
@@ -58,6 +58,9 @@ def test_render_a_generation_then_nothing(run: Path) -> None:
     assert result.exit_code == 0, result.output
     assert "3 rendered, 0 up to date, 0 failed" in result.output
     assert sorted(p.name for p in folder.glob("*.png")) == ["g0000-00.png", "g0000-01.png", "g0000-02.png"]
+    # a person sees the pictures and the tables; scenes, logs and keys are hidden
+    assert sorted(p.name for p in folder.iterdir() if not p.name.startswith(".")) == [
+        "g0000-00.png", "g0000-01.png", "g0000-02.png", "renders.tsv"]
     again = invoke("render", "--root", str(run), "--size", "48x36", "-q")
     assert again.exit_code == 0 and again.output == ""
 
@@ -66,7 +69,7 @@ def test_render_a_generation_then_nothing(run: Path) -> None:
 def test_a_corrupt_scene_exits_4_naming_it(run: Path) -> None:
     folder = run / "renders" / "gen-0000"
     assert invoke("scene", "--root", str(run)).exit_code == 0
-    (folder / "g0000-02.pov").write_text("this is not a scene\n", encoding="utf-8")
+    (folder / ".work" / "g0000-02.pov").write_text("this is not a scene\n", encoding="utf-8")
     result = invoke("render", "--root", str(run), "--size", "48x36")
     assert result.exit_code == 4
     assert "g0000-02: failed" in result.output
@@ -74,7 +77,7 @@ def test_a_corrupt_scene_exits_4_naming_it(run: Path) -> None:
     assert (folder / "g0000-00.png").is_file() and (folder / "g0000-01.png").is_file()
     assert not (folder / "g0000-02.png").exists()
     # the user throws the broken scene away; a rerun renders only that one
-    (folder / "g0000-02.pov").unlink()
+    (folder / ".work" / "g0000-02.pov").unlink()
     rerun = invoke("render", "--root", str(run), "--size", "48x36")
     assert rerun.exit_code == 0, rerun.output
     assert "1 rendered, 2 up to date, 0 failed" in rerun.output
@@ -92,3 +95,17 @@ def test_render_without_a_run_exits_1(tmp_path: Path) -> None:
     result = invoke("render", "--root", str(tmp_path))
     assert result.exit_code == 1
     assert "terravolve init" in result.output
+
+
+@pytest.mark.povray
+def test_commands_find_the_run_from_a_folder_inside_it(run: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    folder = run / "renders" / "gen-0000"
+    assert invoke("render", "--root", str(run), "--size", "32x24", "-q").exit_code == 0
+    monkeypatch.chdir(folder)
+    ranked = invoke("rank", "g0000-02")
+    assert ranked.exit_code == 0, ranked.output
+    assert (folder / "ranking.txt").read_text(encoding="utf-8").split("\n")[-2] == "g0000-02"
+    shown = invoke("rank")
+    assert shown.exit_code == 0 and shown.output.splitlines()[1].split()[:3] == ["1", "g0000-02", "user"]
+    monkeypatch.chdir(run / "genomes")
+    assert invoke("validate").output.strip() == "3 genome(s) valid"

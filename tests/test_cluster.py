@@ -196,7 +196,7 @@ def test_an_always_failing_render_exits_4_the_others_done(tmp_path: Path) -> Non
     layout = _run(tmp_path, "run")
     runner = CliRunner()
     assert runner.invoke(cli, ["scene", "--root", str(layout.root)]).exit_code == 0
-    layout.render_file("g0000-01", ".pov").write_text("camera { this is not a scene\n", encoding="utf-8")
+    layout.scene_file("g0000-01").write_text("camera { this is not a scene\n", encoding="utf-8")
     result = runner.invoke(cli, ["render", "--root", str(layout.root), "--size", "32x24",
                                  "--backend", "dask", "--jobs", "2"], catch_exceptions=False)
     assert result.exit_code == 4, result.output

@@ -43,7 +43,7 @@ def test_autopilot_then_the_person_ranks(tmp_path: Path) -> None:
     # The person picks three pictures, not the measure's favourites, by renaming them.
     picks = ["g0002-13", "g0002-04", "g0002-09"]
     for rank, gid in enumerate(picks, start=1):
-        picture = layout.render_file(gid, ".png")
+        picture = layout.picture_file(gid)
         picture.rename(picture.with_name(f"{rank}-{picture.name}"))
     terravolve("breed", "--root", str(root))
     decision = read_decision(layout, 2)
@@ -59,7 +59,7 @@ def test_autopilot_then_the_person_ranks(tmp_path: Path) -> None:
     assert share > 0.28 > 3 / 16 + 0.05, share
     assert set(slots) <= set(decision.ids)
     # Renamed pictures were not rendered again when generation 2 was looked at.
-    assert not any(layout.render_file(gid, ".png").exists() for gid in picks)
+    assert not any(layout.picture_file(gid).exists() for gid in picks)
 
 
 def test_interrupted_autopilot_resumes_to_the_same_result(tmp_path: Path) -> None:

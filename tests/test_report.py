@@ -121,7 +121,7 @@ def test_contact_sheet_size_and_cells(tmp_path: Path, population: int, rows: int
         row, column = divmod(index, 4)
         x, y = GAP + column * (THUMB_WIDTH + GAP), TITLE_HEIGHT + row * cell_height
         thumb = sheet[y:y + THUMB_HEIGHT, x:x + THUMB_WIDTH]
-        source = rgb(layout.render_file(gid, ".png"))
+        source = rgb(layout.picture_file(gid))
         assert thumb.std() > 5, f"cell {index} ({gid}) is blank"
         assert np.allclose(thumb.mean(axis=(0, 1)), source.mean(axis=(0, 1)), atol=4), gid
         label = sheet[y + THUMB_HEIGHT:y + THUMB_HEIGHT + LABEL_HEIGHT, x:x + THUMB_WIDTH]
@@ -152,8 +152,8 @@ def test_missing_and_unreadable_pictures_get_placeholders(own_run: Layout) -> No
     table = read_scores(own_run, 2)
     assert table is not None
     first, second = table.ranked_ids()[:2]
-    own_run.render_file(first, ".png").unlink()
-    own_run.render_file(second, ".png").write_bytes(b"not a picture")
+    own_run.picture_file(first).unlink()
+    own_run.picture_file(second).write_bytes(b"not a picture")
     paths = write_report(own_run)
     assert paths.sheets[2] in paths.written
     sheet = rgb(paths.sheets[2])
@@ -203,7 +203,7 @@ def test_pending_user_ranks_show_before_breeding(own_run: Layout) -> None:
     table = read_scores(own_run, 2)
     assert table is not None
     worst = table.ranked_ids()[-1]
-    picture = own_run.render_file(worst, ".png")
+    picture = own_run.picture_file(worst)
     picture.rename(picture.with_name(f"1-{picture.name}"))
     paths = write_report(own_run)
     assert set(paths.written) == {own_run.contact_sheet(2), own_run.gallery_page}
@@ -216,7 +216,7 @@ def test_pending_user_ranks_show_before_breeding(own_run: Layout) -> None:
 
 def test_a_contradictory_ranking_is_shown_not_raised(own_run: Layout) -> None:
     ids = own_run.genome_ids(2)
-    picture = own_run.render_file(ids[0], ".png")
+    picture = own_run.picture_file(ids[0])
     picture.rename(picture.with_name(f"1-{picture.name}"))
     own_run.ranking_file(2).write_text(f"{ids[1]}\n", encoding="utf-8")
     write_report(own_run)
@@ -290,7 +290,7 @@ def test_a_changed_picture_redraws_only_its_sheet(own_run: Layout) -> None:
     from terravolve.imageio import write_png
 
     gid = own_run.genome_ids(1)[4]
-    write_png(own_run.render_file(gid, ".png"), np.zeros((48, 64, 3), dtype=np.uint8))
+    write_png(own_run.picture_file(gid), np.zeros((48, 64, 3), dtype=np.uint8))
     paths = write_report(own_run)
     assert paths.written == (own_run.contact_sheet(1),)
 

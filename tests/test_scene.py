@@ -139,7 +139,7 @@ def test_every_gene_is_visible(tmp_path: Path, experiment1: Profile) -> None:
     summary = run_jobs(plan_jobs(layout, genomes, TINY), progress=False)
     assert summary.failed == []
     differences = {
-        name: float(np.abs(_pixels(layout.render_file(a, ".png")) - _pixels(layout.render_file(b, ".png"))).mean())
+        name: float(np.abs(_pixels(layout.picture_file(a)) - _pixels(layout.picture_file(b))).mean())
         for name, (a, b) in pairs.items()}
     invisible = {name: round(d, 2) for name, d in differences.items() if d <= VISIBLE}
     assert invisible == {}, f"genes without a visible effect: {invisible}"
@@ -182,10 +182,10 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
     steepness = scene.camera_steepness(*size)
     ratios = {}
     for genome in genomes:
-        text = layout.render_file(genome.id, ".pov").read_text(encoding="utf-8")
+        text = layout.scene_file(genome.id).read_text(encoding="utf-8")
         lines = [n for n, line in enumerate(text.splitlines(), 1) if line.lstrip().startswith("function { y - Height")]
         found = {int(line): float(slope) for line, slope in GRADIENT_REPORT.findall(
-            layout.render_file(genome.id, ".log").read_text(encoding="utf-8"))}
+            layout.log_file(genome.id).read_text(encoding="utf-8"))}
         assert set(found) <= set(lines)
         ratios[genome.id] = [found[line] / (steepness + bound)
                              for line, bound in zip(lines, bounds[genome.id]) if line in found]

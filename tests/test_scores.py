@@ -38,7 +38,7 @@ def picture(index: int, shape: tuple[int, int] = (36, 48)) -> np.ndarray:
 def run(tmp_path: Path) -> tuple[Layout, list[str]]:
     layout, ids = make_run(tmp_path, 6)
     for i, gid in enumerate(ids):
-        write_png(layout.render_file(gid, ".png"), picture(i))
+        write_png(layout.picture_file(gid), picture(i))
     return layout, ids
 
 
@@ -55,7 +55,7 @@ def test_scores_file_has_a_row_per_genome(run: tuple[Layout, list[str]]) -> None
     assert "# measure: gcf " in text
     assert table.ids == tuple(ids)
     for gid, row in zip((r[0] for r in rows), rows):
-        grey = read_grey8(layout.render_file(gid, ".png"))
+        grey = read_grey8(layout.picture_file(gid))
         assert float(row[1]) == MEASURES["gcf"](grey)
         assert float(row[2]) == MEASURES["kolmogorov"](grey)
         assert float(row[5]) == float(row[1])  # gcf's total is raw gcf
@@ -104,7 +104,7 @@ def test_both_totals_are_means_of_normalised_scores(run: tuple[Layout, list[str]
 def test_identical_pictures_tie_and_rank_by_id(tmp_path: Path) -> None:
     layout, ids = make_run(tmp_path, 3)
     for gid in ids:
-        write_png(layout.render_file(gid, ".png"), checkerboard(2, 20, 20))
+        write_png(layout.picture_file(gid), checkerboard(2, 20, 20))
     table = score_generation(layout, 0, "both")
     assert table.total.tolist() == [TIED_SCORE] * 3
     assert table.ranked_ids() == ids
@@ -132,14 +132,14 @@ def test_an_unchanged_scores_file_is_kept_newer_than_its_pictures(
     os.utime(scores_file, ns=(1_000_000_000, 1_000_000_000))  # as if scored long ago
     assert score_generation(layout, 0, "gcf").computed == ()
     assert scores_file.read_text() == text
-    newest = max(layout.render_file(gid, ".png").stat().st_mtime_ns for gid in ids)
+    newest = max(layout.picture_file(gid).stat().st_mtime_ns for gid in ids)
     assert scores_file.stat().st_mtime_ns >= newest
 
 
 def test_only_changed_pictures_are_measured(run: tuple[Layout, list[str]]) -> None:
     layout, ids = run
     score_generation(layout, 0, "gcf")
-    write_png(layout.render_file(ids[2], ".png"), noise(99, (36, 48)))
+    write_png(layout.picture_file(ids[2]), noise(99, (36, 48)))
     table = score_generation(layout, 0, "gcf")
     assert table.computed == (ids[2],)
     assert table.raw_of(ids[2], "gcf") == MEASURES["gcf"](noise(99, (36, 48)))
@@ -177,7 +177,7 @@ def test_a_damaged_cache_costs_only_a_re_measure(run: tuple[Layout, list[str]]) 
 def test_threads_and_serial_agree(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     layout, ids = make_run(tmp_path, 8)
     for i, gid in enumerate(ids):
-        write_png(layout.render_file(gid, ".png"), picture(i, (48, 64)))
+        write_png(layout.picture_file(gid), picture(i, (48, 64)))
     threads: set[str] = set()
     measure = scores.measure_picture
 
@@ -210,7 +210,7 @@ def test_few_pixels_are_measured_serially(run: tuple[Layout, list[str]],
 
 def test_a_renamed_picture_is_still_scored(run: tuple[Layout, list[str]]) -> None:
     layout, ids = run
-    plain = layout.render_file(ids[3], ".png")
+    plain = layout.picture_file(ids[3])
     plain.rename(plain.with_name(f"1-{plain.name}"))
     table = score_generation(layout, 0, "gcf")
     assert table.ids == tuple(ids)
@@ -219,7 +219,7 @@ def test_a_renamed_picture_is_still_scored(run: tuple[Layout, list[str]]) -> Non
 def test_missing_pictures_are_named(run: tuple[Layout, list[str]]) -> None:
     layout, ids = run
     for gid in ids[1:3]:
-        layout.render_file(gid, ".png").unlink()
+        layout.picture_file(gid).unlink()
     with pytest.raises(TerravolveError) as info:
         score_generation(layout, 0, "gcf")
     assert info.value.exit_code == 1
@@ -230,7 +230,7 @@ def test_missing_pictures_are_named(run: tuple[Layout, list[str]]) -> None:
 
 def test_an_unreadable_picture_writes_nothing(run: tuple[Layout, list[str]]) -> None:
     layout, ids = run
-    path = layout.render_file(ids[4], ".png")
+    path = layout.picture_file(ids[4])
     path.write_bytes(path.read_bytes()[:60])
     with pytest.raises(ImageError, match=ids[4]):
         score_generation(layout, 0, "gcf")
@@ -240,7 +240,7 @@ def test_an_unreadable_picture_writes_nothing(run: tuple[Layout, list[str]]) -> 
 
 def test_one_missing_picture_is_a_layout_error(run: tuple[Layout, list[str]]) -> None:
     layout, ids = run
-    layout.render_file(ids[0], ".png").unlink()
+    layout.picture_file(ids[0]).unlink()
     with pytest.raises(LayoutError, match=f"{ids[0]}.png: no picture"):
         score_generation(layout, 0, "gcf")
 
@@ -263,10 +263,10 @@ def test_an_unreadable_picture_is_reported_from_threads_too(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     layout, ids = make_run(tmp_path, 8)
     for i, gid in enumerate(ids):
-        write_png(layout.render_file(gid, ".png"), picture(i))
+        write_png(layout.picture_file(gid), picture(i))
     monkeypatch.setattr(scores, "PARALLEL_MIN_PIXELS", 1)
     # The size check reads headers first; damage the pixels only, past the header.
-    path = layout.render_file(ids[-1], ".png")
+    path = layout.picture_file(ids[-1])
     path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
     assert image_size(path) == (48, 36)
     with pytest.raises(ImageError, match=ids[-1]):
@@ -275,7 +275,7 @@ def test_an_unreadable_picture_is_reported_from_threads_too(
 
 def test_pictures_of_different_sizes_are_refused(run: tuple[Layout, list[str]]) -> None:
     layout, ids = run
-    write_png(layout.render_file(ids[1], ".png"), noise(1, (72, 96)))
+    write_png(layout.picture_file(ids[1]), noise(1, (72, 96)))
     with pytest.raises(LayoutError, match=f"{ids[1]} is 96x72; the others 48x36"):
         score_generation(layout, 0, "gcf")
     assert not layout.scores_file(0).exists()

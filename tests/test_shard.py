@@ -101,7 +101,7 @@ def test_a_killed_shard_rerun_renders_only_what_it_missed(tmp_path: Path) -> Non
     layout, _, _ = init_run(tmp_path / "run", "experiment1", 6, 4)
     mine = [gid for gid in select(layout.genome_ids(0), Shard(1, 2))]
     task = _array_task(layout.root, 1, 2, size="160x120")
-    first = layout.render_file(mine[0], PICTURE_SUFFIX)
+    first = layout.picture_file(mine[0])
     deadline = time.monotonic() + 60
     while not first.exists() and time.monotonic() < deadline:
         time.sleep(0.05)
@@ -128,7 +128,7 @@ def test_a_failing_shard_exits_4_naming_its_id(tmp_path: Path) -> None:
     runner = CliRunner()
     assert runner.invoke(cli, ["scene", "--root", str(layout.root)]).exit_code == 0
     bad = select(layout.genome_ids(0), Shard(2, 2))[0]
-    layout.render_file(bad, ".pov").write_text("not a scene\n", encoding="utf-8")
+    layout.scene_file(bad).write_text("not a scene\n", encoding="utf-8")
     result = runner.invoke(cli, ["render", "--root", str(layout.root), "--size", "32x24",
                                  "--shard", "2/2", "--jobs", "1"])
     assert result.exit_code == 4 and f"{bad}: failed" in result.output

@@ -1,11 +1,14 @@
 """The one owner of the folder layout: generation numbers, ids and file names.
 
-A run folder (``--root``, default the current folder) holds::
+A run folder (``--root``, or found from the current folder as git finds its
+repository) holds::
 
     genomes/run.toml              the run's settings (profile, seed, population)
     genomes/gen-NNNN/<id>.xml     one genome per file
-    renders/gen-NNNN/<id>.png     its picture (and .pov scene, .log, key)
-    renders/gen-NNNN/renders.tsv  what rendering did per picture (shard-K-of-N.tsv per shard)
+    renders/gen-NNNN/<id>.png     its picture: a person ranks by renaming or tagging these
+    renders/gen-NNNN/*.tsv        the tables a person reads: renders, scores, ranking
+    renders/gen-NNNN/.work/       hidden: scenes (.pov), POV-Ray logs (.log), cache keys (.key),
+                                  POV-Ray's settings, shard manifests and Slurm files
     renders/report/               fitness plot, contact sheets, gallery page
 """
 
@@ -47,8 +50,13 @@ PICTURE_SUFFIX = ".png"
 #: A picture renamed by a user to rank it: ``1-g0003-07.png``, ``2_g0003-01.png``, ``3.g0003-11.png``.
 RANKED_PICTURE = re.compile(r"(?P<rank>[0-9]+)[-_.](?P<id>.+)\.png")
 MAX_GENERATION = 9999
-#: Hidden folder in renders/gen-NNNN/ with POV-Ray's ini and its private HOME.
-POVRAY_SETTINGS_DIR = ".povray"
+#: Hidden folder in renders/gen-NNNN/ with what a person does not read: scenes, logs, keys.
+WORK_DIR = ".work"
+SCENE_SUFFIX = ".pov"
+LOG_SUFFIX = ".log"
+KEY_SUFFIX = ".key"
+#: The file that marks a run folder (found from any folder inside it).
+SETTINGS_FILE = "run.toml"
 
 
 def partial_picture(picture: Path) -> Path:
@@ -96,6 +104,16 @@ def parse_generation(text: str) -> int:
     return int(digits)
 
 
+def find_run(start: Path) -> Path:
+    """The run folder ``start`` is in, as git finds its repository: the nearest of ``start``
+    and its parents that holds ``genomes/run.toml``; ``start`` itself when none does."""
+    start = start.absolute()
+    for folder in (start, *start.parents):
+        if (folder / "genomes" / SETTINGS_FILE).is_file():
+            return folder
+    return start
+
+
 @dataclass(frozen=True)
 class Layout:
     """Paths of one run folder."""
@@ -112,7 +130,7 @@ class Layout:
 
     @property
     def settings_file(self) -> Path:
-        return self.genomes_dir / "run.toml"
+        return self.genomes_dir / SETTINGS_FILE
 
     def generation_dir(self, generation: int) -> Path:
         return self.genomes_dir / generation_name(generation)
@@ -124,21 +142,45 @@ class Layout:
         generation, _ = parse_genome_id(gid)
         return self.generation_dir(generation) / f"{gid}{GENOME_SUFFIX}"
 
-    def render_file(self, gid: str, suffix: str) -> Path:
-        """A per-genome render artefact: ``.pov``, ``.png``, ``.log``, ``.key``."""
+    def picture_file(self, gid: str) -> Path:
+        """A genome's picture under its plain name (``pictures_by_id`` also finds renamed ones)."""
         generation, _ = parse_genome_id(gid)
-        return self.render_dir(generation) / f"{gid}{suffix}"
+        return self.render_dir(generation) / f"{gid}{PICTURE_SUFFIX}"
+
+    def work_dir(self, generation: int) -> Path:
+        """The hidden folder of a generation's scenes, logs, cache keys and cluster files."""
+        return self.render_dir(generation) / WORK_DIR
+
+    def _work_file(self, gid: str, suffix: str) -> Path:
+        generation, _ = parse_genome_id(gid)
+        return self.work_dir(generation) / f"{gid}{suffix}"
+
+    def scene_file(self, gid: str) -> Path:
+        """The POV-Ray scene of a genome."""
+        return self._work_file(gid, SCENE_SUFFIX)
+
+    def log_file(self, gid: str) -> Path:
+        """POV-Ray's output for a genome's render."""
+        return self._work_file(gid, LOG_SUFFIX)
+
+    def key_file(self, gid: str) -> Path:
+        """The cache key of a genome's picture: what it was rendered from."""
+        return self._work_file(gid, KEY_SUFFIX)
+
+    def key_files(self) -> list[Path]:
+        """Every cache key of the run, so a picture rendered once is copied, not rendered again."""
+        return sorted(self.renders_dir.glob(f"gen-[0-9][0-9][0-9][0-9]/{WORK_DIR}/*{KEY_SUFFIX}"))
 
     def povray_dir(self, generation: int) -> Path:
         """POV-Ray's settings for a generation's renders: its ini and I/O-restriction conf."""
-        return self.render_dir(generation) / POVRAY_SETTINGS_DIR
+        return self.work_dir(generation) / "povray"
 
     def scores_file(self, generation: int) -> Path:
         return self.render_dir(generation) / "scores.tsv"
 
     def scores_cache_file(self, generation: int) -> Path:
         """Raw measure values by picture content hash, so unchanged pictures are not re-measured."""
-        return self.render_dir(generation) / ".scores-cache.json"
+        return self.work_dir(generation) / "scores-cache.json"
 
     def ranking_file(self, generation: int) -> Path:
         """The user's plain-text ranking: ids best first."""
@@ -165,20 +207,20 @@ class Layout:
 
     def shard_manifest(self, generation: int, index: int, count: int) -> Path:
         """What shard ``index`` of ``count`` (1-based) did: id, status, seconds, attempts."""
-        return self.render_dir(generation) / f"shard-{index:02d}-of-{count:02d}.tsv"
+        return self.work_dir(generation) / f"shard-{index:02d}-of-{count:02d}.tsv"
 
     def shard_manifests(self, generation: int, count: int) -> list[Path]:
         """The manifests the shards of a ``count``-way split have written so far."""
-        folder = self.render_dir(generation)
+        folder = self.work_dir(generation)
         return sorted(folder.glob(f"shard-[0-9][0-9]*-of-{count:02d}.tsv")) if folder.is_dir() else []
 
     def slurm_script(self, generation: int) -> Path:
         """The job-array script ``terravolve cluster slurm`` writes for a generation by default."""
-        return self.render_dir(generation) / "render-array.sbatch"
+        return self.work_dir(generation) / "render-array.sbatch"
 
     def slurm_log_pattern(self, generation: int) -> Path:
         """Where Slurm writes each array task's output (%A job id, %a task id)."""
-        return self.render_dir(generation) / "slurm-%A_%a.out"
+        return self.work_dir(generation) / "slurm-%A_%a.out"
 
     @property
     def autopilot_file(self) -> Path:

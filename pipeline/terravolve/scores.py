@@ -206,7 +206,7 @@ def score_generation(layout: Layout, generation: int, measure: str,
     missing = [gid for gid in ids if gid not in pictures]
     if missing:
         _raise_all([LayoutError("no picture (run `terravolve render` first)",
-                                layout.render_file(gid, PICTURE_SUFFIX)) for gid in missing])
+                                layout.picture_file(gid)) for gid in missing])
     width, height = _one_size({gid: pictures[gid] for gid in ids})
     cache_file = layout.scores_cache_file(generation)
     cache = _load_cache(cache_file)

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from terravolve.cli.options import root_option, say
+from terravolve.cli.options import new_root_option, root_option, say
 
 
 @click.command()
@@ -17,7 +17,7 @@ from terravolve.cli.options import root_option, say
 @click.option("--seed", type=click.IntRange(min=0), default=None,
               help="Seed of the random generation (default: a fresh one, recorded in run.toml).")
 @click.option("--force", is_flag=True, help="Replace an existing generation 0.")
-@root_option
+@new_root_option
 def init(profile: str, population: int, seed: int | None, force: bool, root: Path) -> None:
     """Write a random generation 0 (genomes/gen-0000/) and the run's settings."""
     from terravolve.run import init_run

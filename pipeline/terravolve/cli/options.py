@@ -9,9 +9,22 @@ from typing import TYPE_CHECKING
 
 import click
 
+def _find_run(ctx: click.Context, param: click.Parameter, value: Path | None) -> Path:
+    from ..paths import find_run
+
+    if value is not None:
+        return value
+    found = find_run(Path.cwd())
+    return Path(".") if found == Path.cwd().absolute() else found
+
+
 root_option = click.option(
-    "--root", type=click.Path(file_okay=False, path_type=Path), default=Path("."),
-    show_default=True, help="The run folder (holds genomes/ and renders/).")
+    "--root", type=click.Path(file_okay=False, path_type=Path), default=None, callback=_find_run,
+    help="The run folder (holds genomes/ and renders/)  [default: the run the current folder is in].")
+#: init's --root: a new run goes where it is asked, by default right here.
+new_root_option = click.option(
+    "--root", type=click.Path(file_okay=False, path_type=Path), default=Path("."), show_default=True,
+    help="The folder of the new run (holds genomes/ and renders/).")
 
 def say(message: str) -> None:
     """Print a command's summary line, unless ``terravolve -q`` asked for errors only."""

@@ -35,13 +35,13 @@ def plan_jobs(layout: Layout, genomes: Iterable[Genome], size: tuple[int, int] =
     for genome, scene in zip(genome_list, scenes):
         generation = genome.generation
         settings_dir = layout.povray_dir(generation).resolve()
-        out_dir = layout.render_dir(generation).resolve()
-        write_settings(settings_dir, out_dir, out_dir)
+        write_settings(settings_dir, layout.work_dir(generation).resolve(),
+                       layout.render_dir(generation).resolve())
         jobs.append(RenderJob(
             id=genome.id, scene=scene.resolve(),
-            output=layout.render_file(genome.id, ".png").resolve(),
-            log=layout.render_file(genome.id, ".log").resolve(),
-            key_file=layout.render_file(genome.id, ".key").resolve(),
+            output=layout.picture_file(genome.id).resolve(),
+            log=layout.log_file(genome.id).resolve(),
+            key_file=layout.key_file(genome.id).resolve(),
             settings_dir=settings_dir, size=size, quality=quality, timeout=timeout, threads=threads))
     return jobs
 
@@ -94,8 +94,8 @@ def reuse_earlier_renders(layout: Layout, jobs: list[RenderJob]) -> tuple[list[R
         return [], jobs
     known: dict[str, Path] = {}
     own = {job.key_file for job in jobs}
-    for key_file in sorted(layout.renders_dir.glob("gen-*/*.key")):
-        if key_file.resolve() in own or not key_file.with_suffix(".png").is_file():
+    for key_file in layout.key_files():
+        if key_file.resolve() in own or not layout.picture_file(key_file.stem).is_file():
             continue
         try:
             known.setdefault(key_file.read_text(encoding="ascii").strip(), key_file)
@@ -105,7 +105,7 @@ def reuse_earlier_renders(layout: Layout, jobs: list[RenderJob]) -> tuple[list[R
     for job in jobs:
         source = known.get(wanted.get(job.id, ""))
         try:
-            picture = source.with_suffix(".png").read_bytes() if source is not None else None
+            picture = layout.picture_file(source.stem).read_bytes() if source is not None else None
         except FileNotFoundError:
             picture = None
         if source is None or picture is None:
@@ -113,11 +113,11 @@ def reuse_earlier_renders(layout: Layout, jobs: list[RenderJob]) -> tuple[list[R
             continue
         start = time.monotonic()
         atomic.write_bytes(job.output, picture)
-        if source.with_suffix(".log").is_file():
-            shutil.copyfile(source.with_suffix(".log"), job.log)
+        if layout.log_file(source.stem).is_file():
+            shutil.copyfile(layout.log_file(source.stem), job.log)
         atomic.write_text(job.key_file, wanted[job.id] + "\n")
         copies.append(RenderRecord(job.id, "copied", round(time.monotonic() - start, 3), job.log,
-                                   f"same scene as {source.stem} of {source.parent.name}"))
+                                   f"same scene as {source.stem} of {layout.picture_file(source.stem).parent.name}"))
     return copies, rest
 
 
@@ -242,7 +242,7 @@ def merge_shard_manifests(layout: Layout, generation: int, count: int) -> bool:
     rows = read_shard_manifests(layout, generation, count)
     if not set(layout.genome_ids(generation)) <= set(rows):
         return False
-    records = [RenderRecord(row.id, row.status, row.seconds, layout.render_file(row.id, ".log"))
+    records = [RenderRecord(row.id, row.status, row.seconds, layout.log_file(row.id))
                for row in rows.values() if row.id in set(layout.genome_ids(generation))]
     record_manifest(layout, generation, RenderSummary(sorted(records, key=lambda r: r.id)))
     return True

@@ -25,7 +25,6 @@ if TYPE_CHECKING:
     import jinja2
 
 TEMPLATE_NAME = "landscape.pov.j2"
-SCENE_SUFFIX = ".pov"
 
 
 @dataclass(frozen=True)
@@ -413,7 +412,7 @@ def scene_is_current(scene: Path, genome_file: Path | None) -> bool:
 
 def write_scenes(layout: Layout, generation: int | Iterable[Genome], quality: str = "draft",
                  only_stale: bool = False) -> list[Path]:
-    """Write ``renders/gen-N/<id>.pov`` for a generation (a number) or for given genomes.
+    """Write ``renders/gen-N/.work/<id>.pov`` for a generation (a number) or for given genomes.
 
     Files whose text would not change are left alone. With ``only_stale`` a
     scene newer than its genome file and the template is kept as it is (the
@@ -421,7 +420,7 @@ def write_scenes(layout: Layout, generation: int | Iterable[Genome], quality: st
     """
     paths = []
     for genome in _genomes(layout, generation):
-        path = layout.render_file(genome.id, SCENE_SUFFIX)
+        path = layout.scene_file(genome.id)
         if not (only_stale and scene_is_current(path, layout.genome_file(genome.id))):
             atomic.write_if_changed(path, scene_text(genome, quality).encode("utf-8"))
         paths.append(path)

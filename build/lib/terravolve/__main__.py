@@ -1,0 +1,5 @@
+"""``python -m terravolve``: the terravolve command."""
+
+from .cli import main
+
+main()

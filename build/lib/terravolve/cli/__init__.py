@@ -1,0 +1,91 @@
+"""The ``terravolve`` command: one thin subcommand per stage, one error handler."""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+import click
+
+from terravolve import __version__
+from terravolve.errors import TerravolveError
+
+
+class TerravolveGroup(click.Group):
+    """Maps the library's errors to DESIGN.md's exit codes and one-line messages."""
+
+    def invoke(self, ctx: click.Context) -> Any:
+        try:
+            return super().invoke(ctx)
+        except TerravolveError as exc:
+            if ctx.meta.get("terravolve.debug"):
+                raise
+            for line in str(exc).splitlines():
+                click.echo(f"terravolve: error: {line}", err=True)
+            ctx.exit(exc.exit_code)
+        except KeyboardInterrupt:
+            click.echo("terravolve: interrupted", err=True)
+            ctx.exit(130)
+
+
+@click.group(cls=TerravolveGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="terravolve")
+@click.option("--debug", is_flag=True, help="Show a traceback on errors.")
+@click.option("-q", "--quiet", is_flag=True,
+              help="Print errors only: no summaries, no progress bars (any command).")
+@click.pass_context
+def cli(ctx: click.Context, debug: bool, quiet: bool) -> None:
+    """Evolve POV-Ray fractal landscapes with a genetic algorithm.
+
+    A run folder holds genomes/ (one XML file per landscape, one folder per
+    generation) and renders/ (their pictures). Rank pictures by renaming or
+    tagging them, or let a measure rank them, and breed the next generation.
+    """
+    ctx.meta["terravolve.debug"] = debug
+    ctx.meta["terravolve.quiet"] = quiet
+
+
+#: Modules of pipeline.cli whose COMMANDS list joins the group (one per stage family).
+COMMAND_MODULES = (
+    "genomes",
+    "measures",
+    "evolution",
+    "report",
+    "render",
+    "evolve",
+    "cluster",
+)
+
+
+def _set_quiet(ctx: click.Context, _param: click.Parameter, value: bool) -> None:
+    if value:
+        ctx.meta["terravolve.quiet"] = True  # meta is shared by the whole context tree
+
+
+def _accept_quiet(command: click.Command) -> None:
+    """Give a command without a -q of its own the global one: ``terravolve init -q`` works too."""
+    if isinstance(command, click.Group):
+        for sub in command.commands.values():
+            _accept_quiet(sub)
+    elif not any(param.name == "quiet" for param in command.params):
+        command.params.append(click.Option(["-q", "--quiet"], is_flag=True, expose_value=False,
+                                           callback=_set_quiet, help="No summary lines (as terravolve -q)."))
+
+
+def _register() -> None:
+    for name in COMMAND_MODULES:
+        module = importlib.import_module(f"{__name__}.{name}")
+        for command in module.COMMANDS:
+            _accept_quiet(command)
+            cli.add_command(command)
+
+
+_register()
+
+
+def main() -> None:
+    cli(prog_name="terravolve")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

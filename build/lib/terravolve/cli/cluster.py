@@ -1,0 +1,55 @@
+"""Commands for render clusters: ``terravolve cluster slurm`` writes a job-array script."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from terravolve.cli.options import QUALITY_NAMES, parse_size, root_option, say
+
+
+@click.group()
+def cluster() -> None:
+    """Render on a cluster (see the README's "Rendering on a cluster")."""
+
+
+@cluster.command()
+@click.argument("generation", required=False, metavar="[GEN]")
+@click.option("--tasks", "-n", type=click.IntRange(min=1), default=None,
+              help="Array tasks, one shard each (default: one per genome).")
+@click.option("--concurrent", "-p", type=click.IntRange(min=1), default=None,
+              help="At most this many tasks at once (--array=1-N%P).")
+@click.option("--partition", default=None, help="Slurm partition.")
+@click.option("--time", "time_limit", default=None, metavar="D-HH:MM:SS",
+              help="Slurm time limit per task.")
+@click.option("--mem", default=None, metavar="SIZE", help="Slurm memory per task, e.g. 1G.")
+@click.option("--size", default="320x240", show_default=True,
+              callback=lambda ctx, param, value: parse_size(value), help="Picture size, WIDTHxHEIGHT.")
+@click.option("--quality", type=click.Choice(QUALITY_NAMES), default="draft", show_default=True)
+@click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="Seconds one picture may take before POV-Ray is killed.")
+@click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Where to write the script (default: renders/gen-N/render-array.sbatch).")
+@root_option
+def slurm(generation: str | None, tasks: int | None, concurrent: int | None, partition: str | None,
+          time_limit: str | None, mem: str | None, size: tuple[int, int], quality: str,
+          timeout: float | None, out: Path | None, root: Path) -> None:
+    """Write an sbatch job-array script that renders a generation (default: the latest).
+
+    Each array task renders its shard (terravolve render --shard auto --jobs 1)
+    in the shared run folder; submit it with sbatch, and again to render only
+    what is missing.
+    """
+    from terravolve.paths import Layout
+    from terravolve.render.slurm import SlurmArray, write_sbatch_script
+
+    layout = Layout(root)
+    number = layout.resolve_generation(generation)
+    array = SlurmArray(number, tasks or len(layout.genome_ids(number)) or 1, concurrent, partition,
+                       time_limit, mem, size, quality, timeout)
+    path = write_sbatch_script(layout, array, out)
+    say(f"{path}: generation {number} in {array.tasks} array task(s); submit with: sbatch {path}")
+
+
+COMMANDS = [cluster]

@@ -1,0 +1,229 @@
+"""Commands of the genetic algorithm: rank, select, crossover, mutate, breed."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import click
+
+from terravolve.cli.options import LazyChoice, _measure_names, root_option, say
+
+if TYPE_CHECKING:
+    from terravolve.paths import Layout
+    from terravolve.ranking import Ranking
+
+# Kept here so the choices need no import of numpy at start-up; a test checks they
+# match crossover.CROSSOVERS.
+CROSSOVER_KINDS = ("per-gene", "single-point", "uniform")
+
+measure_option = click.option(
+    "--measure", type=LazyChoice(_measure_names), default=None,
+    help="Order the genomes the user did not rank by this measure "
+         "(default: the one renders/gen-N/scores.tsv was scored with).")
+pressure_option = click.option(
+    "--pressure", type=click.FloatRange(1.0, 2.0), default=None,
+    help="Selection pressure of the rank-based wheel, 1 (fair) to 2 (default: 1.8).")
+seed_option = click.option("--seed", type=click.IntRange(min=0), default=None,
+                           help="Seed of every random choice (default: derived from the run's seed).")
+
+
+def _effective(layout: Layout, generation: int, measure: str | None) -> Ranking:
+    from terravolve.ranking import effective_ranking
+    from terravolve.scores import measure_totals
+
+    found = measure_totals(layout, generation, measure)
+    scores, name = found if found is not None else (None, None)
+    return effective_ranking(layout, generation, scores, name)
+
+
+def _split_generation(args: tuple[str, ...]) -> tuple[str | None, list[str]]:
+    """``[GEN] [ID...]``: the first argument is a generation unless it is an id."""
+    from terravolve.paths import is_genome_id
+
+    if args and not is_genome_id(args[0]):
+        return args[0], list(args[1:])
+    return None, list(args)
+
+
+def _format_score(score: float | None) -> str:
+    return "" if score is None else f"{score:.6g}"
+
+
+@click.command()
+@click.argument("args", nargs=-1, metavar="[GEN] [ID...]")
+@measure_option
+@root_option
+def rank(args: tuple[str, ...], measure: str | None, root: Path) -> None:
+    """Show a generation's effective ranking, or rank it by listing ids best first.
+
+    With ids, writes renders/gen-N/ranking.txt (the generation defaults to the
+    ids'). Without, prints rank, id, who decided the place (user, a measure or
+    id order) and the measure's score. GEN defaults to the latest generation.
+    """
+    from terravolve.errors import RankingError
+    from terravolve.paths import Layout, parse_genome_id
+    from terravolve.ranking import write_user_ranking
+    from terravolve.scores import measure_totals
+
+    layout = Layout(root)
+    gen_text, ids = _split_generation(args)
+    if ids:
+        generations = {parse_genome_id(gid)[0] for gid in ids}
+        generation = layout.resolve_generation(gen_text) if gen_text is not None else min(generations)
+        if generations != {generation}:
+            raise RankingError(f"ids of generation(s) {', '.join(map(str, sorted(generations)))} "
+                               f"cannot rank generation {generation}")
+        found = measure_totals(layout, generation, measure)
+        scores, name = found if found is not None else (None, None)
+        write_user_ranking(layout, generation, ids, scores, name)
+        say(f"wrote {layout.ranking_file(generation)} ({len(ids)} ranked)")
+        return
+    generation = layout.resolve_generation(gen_text)
+    ranking = _effective(layout, generation, measure)
+    click.echo(f"{'rank':>4}  {'id':<10}  {'decided by':<10}  score")
+    for entry in ranking.entries:
+        click.echo(f"{entry.rank:>4}  {entry.id:<10}  {entry.decided_by:<10}  {_format_score(entry.score)}")
+
+
+@click.command()
+@click.argument("generation", required=False, metavar="[GEN]")
+@click.option("--pairs", type=click.IntRange(min=1), default=None,
+              help="How many pairs (default: as many as breed needs).")
+@click.option("--elite", type=click.IntRange(min=0), default=None,
+              help="Elites breed would keep, for the default --pairs (default: the run's, else 1).")
+@seed_option
+@pressure_option
+@measure_option
+@click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Write the pairs to this file instead of printing them.")
+@root_option
+def select(generation: str | None, pairs: int | None, elite: int | None, seed: int | None,
+           pressure: float | None, measure: str | None, out: Path | None, root: Path) -> None:
+    """Draw parent pairs from the rank-based roulette wheel: one pair a line, two ids.
+
+    With the default seed and --pairs, these are the pairs `terravolve breed` draws.
+    """
+    import numpy as np
+
+    from terravolve import atomic
+    from terravolve.ga.breed import default_elite, default_seed, pairs_needed
+    from terravolve.paths import Layout
+    from terravolve.ga.selection import DEFAULT_PRESSURE, select_pairs
+
+    layout = Layout(root)
+    number = layout.resolve_generation(generation)
+    ranking = _effective(layout, number, measure)
+    if pairs is None:
+        k = default_elite(layout) if elite is None else elite
+        pairs = pairs_needed(len(ranking.ids), k)
+    seed = default_seed(layout, number) if seed is None else seed
+    chosen = select_pairs(ranking.ids, pairs, np.random.default_rng(seed),
+                          DEFAULT_PRESSURE if pressure is None else pressure)
+    text = "".join(f"{a}\t{b}\n" for a, b in chosen)
+    if out is None:
+        click.echo(text, nl=False)
+    else:
+        atomic.write_text(out, text)
+        say(f"wrote {len(chosen)} pairs to {out}")
+
+
+children_ids_option = click.option(
+    "--ids", default=None, metavar="ID,ID",
+    help="The children's ids (default: the next free ones of their generation in DIR).")
+
+out_option = click.option("--out", required=True, type=click.Path(file_okay=False, path_type=Path),
+                          metavar="DIR", help="The folder to write to.")
+force_option = click.option("--force", is_flag=True, help="Replace existing output files.")
+
+
+@click.command()
+@click.argument("first", type=click.Path(dir_okay=False, path_type=Path), metavar="A.xml")
+@click.argument("second", type=click.Path(dir_okay=False, path_type=Path), metavar="B.xml")
+@out_option
+@click.option("--seed", type=click.IntRange(min=0), default=None,
+              help="Seed of the cut points (default: a fresh one, recorded in the children).")
+@click.option("--kind", type=click.Choice(CROSSOVER_KINDS), default="per-gene", show_default=True,
+              help="Cut points per gene (the paper's), one over the chromosome, or per bit.")
+@click.option("--rate", type=click.FloatRange(0.0, 1.0), default=1.0, show_default=True,
+              help="Probability of crossing at all (else the children are copies).")
+@children_ids_option
+@force_option
+def crossover(first: Path, second: Path, out: Path, seed: int | None, kind: str, rate: float,
+              ids: str | None, force: bool) -> None:
+    """Cross two genome files into two children written to DIR.
+
+    The children belong to the generation after the later parent's.
+    """
+    from terravolve.ga.breed import cross_files
+
+    pair = None
+    if ids is not None:
+        parts = [p.strip() for p in ids.split(",")]
+        if len(parts) != 2:
+            raise click.BadParameter("give two ids separated by a comma", param_hint="--ids")
+        pair = (parts[0], parts[1])
+    for path in cross_files(first, second, out, seed, kind, rate, pair, force):
+        say(f"wrote {path}")
+
+
+@click.command()
+@click.argument("source", type=click.Path(dir_okay=False, path_type=Path), metavar="X.xml")
+@out_option
+@click.option("--seed", type=click.IntRange(min=0), default=None,
+              help="Seed of the flips (default: a fresh one, recorded in the genome).")
+@click.option("--rate", type=click.FloatRange(0.0, 1.0), default=None,
+              help="Per-bit flip probability (default: one flip per genome on average).")
+@click.option("--id", "gid", default=None, metavar="ID",
+              help="The mutated genome's id (default: the input's).")
+@force_option
+def mutate(source: Path, out: Path, seed: int | None, rate: float | None, gid: str | None,
+           force: bool) -> None:
+    """Flip random bits of a genome file's evolved genes; write it to DIR."""
+    from terravolve.ga.breed import mutate_file
+
+    say(f"wrote {mutate_file(source, out, seed, rate, gid, force)}")
+
+
+@click.command()
+@click.argument("generation", required=False, metavar="[GEN]")
+@click.option("--elite", type=click.IntRange(min=0), default=None,
+              help="Copy the K best unchanged (default: the run's setting, else 1).")
+@seed_option
+@click.option("--force", is_flag=True, help="Replace an existing next generation.")
+@measure_option
+@click.option("--kind", type=click.Choice(CROSSOVER_KINDS), default="per-gene", show_default=True,
+              help="Crossover kind.")
+@click.option("--crossover-rate", type=click.FloatRange(0.0, 1.0), default=1.0, show_default=True,
+              help="Probability a pair is crossed at all.")
+@click.option("--mutation-rate", type=click.FloatRange(0.0, 1.0), default=None,
+              help="Per-bit flip probability (default: one flip per child on average).")
+@pressure_option
+@root_option
+def breed(generation: str | None, elite: int | None, seed: int | None, force: bool,
+          measure: str | None, kind: str, crossover_rate: float, mutation_rate: float | None,
+          pressure: float | None, root: Path) -> None:
+    """Breed generation GEN+1 from GEN's effective ranking (GEN: the latest).
+
+    The user's ranked pictures come first, then the measure's order from
+    scores.tsv, then id order. Records the ranking used in renders/gen-N/ranking.tsv.
+    """
+    from terravolve.ga.breed import breed as breed_generation, default_elite, default_seed
+    from terravolve.paths import Layout
+    from terravolve.ga.selection import DEFAULT_PRESSURE
+
+    layout = Layout(root)
+    number = layout.resolve_generation(generation)
+    ranking = _effective(layout, number, measure)
+    seed = default_seed(layout, number) if seed is None else seed
+    elite = default_elite(layout) if elite is None else elite
+    offspring = breed_generation(layout, number, ranking, seed, elite, kind, crossover_rate,
+                                 mutation_rate, DEFAULT_PRESSURE if pressure is None else pressure,
+                                 force)
+    users = len(ranking.user_ranked)
+    say(f"bred {len(offspring)} genomes ({elite} elite) into {layout.generation_dir(number + 1)} "
+               f"from generation {number} ranked by {ranking.decided_by}"
+               f"{f' ({users} by the user)' if users else ''}; seed {seed}")
+
+
+COMMANDS = [rank, select, crossover, mutate, breed]

@@ -1,0 +1,80 @@
+"""Commands that run whole generation steps: next (by hand) and evolve (the autopilot)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import click
+
+from terravolve.cli.options import LazyChoice, _measure_names, backend_options, render_options, root_option
+
+if TYPE_CHECKING:
+    from terravolve.evolve import RenderSettings
+
+
+def _settings(jobs: int | None, size: tuple[int, int], quality: str, timeout: float | None,
+              backend: str, scheduler: str | None, scheduler_file: Path | None,
+              worker_wait: float | None) -> RenderSettings:
+    from terravolve.evolve import RenderSettings
+
+    return RenderSettings(size, quality, jobs, timeout, backend,
+                          backend_options(backend, scheduler, scheduler_file, worker_wait))
+
+
+def _echo(quiet: bool):  # type: ignore[no-untyped-def]
+    return (lambda _: None) if quiet else click.echo
+
+
+@click.command()
+@click.option("--generations", "-n", type=click.IntRange(min=0), required=True,
+              help="How many generations the measure breeds before handing back.")
+@click.option("--measure", type=LazyChoice(_measure_names), default="gcf", show_default=True,
+              help="The measure that ranks each generation.")
+@click.option("--restart", is_flag=True, help="Forget an unfinished autopilot run and plan anew.")
+@render_options
+@root_option
+def evolve(generations: int, measure: str, restart: bool, jobs: int | None, size: tuple[int, int],
+           quality: str, timeout: float | None, backend: str, scheduler: str | None,
+           scheduler_file: Path | None, worker_wait: float | None, quiet: bool, root: Path) -> None:
+    """Let a measure rank and breed N generations, then hand back to you.
+
+    From the latest generation: render, score, rank by the measure (your own
+    ranks of that generation, if any, come first), breed; N times. Stops with the
+    last generation rendered and scored, ready for you to rank. Interrupted, the
+    same command resumes where it stopped, with the same result.
+    """
+    from terravolve.evolve import evolve as run_autopilot
+    from terravolve.paths import Layout
+
+    layout = Layout(root)
+    settings = _settings(jobs, size, quality, timeout, backend, scheduler, scheduler_file, worker_wait)
+    plan = run_autopilot(layout, generations, measure, settings,
+                         restart=restart, progress=not quiet, echo=_echo(quiet))
+    if not quiet:
+        click.echo(f"autopilot done: generation {plan.target} is rendered and scored in "
+                   f"{layout.render_dir(plan.target)}; rank it, or evolve further")
+
+
+@click.command("next")
+@click.option("--measure", type=LazyChoice(_measure_names), default=None,
+              help="Let this measure decide the genomes you did not rank "
+                   "(default: you must rank some; gcf orders the rest as a hint).")
+@render_options
+@root_option
+def next_command(measure: str | None, jobs: int | None, size: tuple[int, int], quality: str,
+                 timeout: float | None, backend: str, scheduler: str | None,
+                 scheduler_file: Path | None, worker_wait: float | None, quiet: bool, root: Path) -> None:
+    """Breed the next generation from your ranking of the latest, render and score it."""
+    from terravolve.evolve import next_generation
+    from terravolve.paths import Layout
+
+    layout = Layout(root)
+    settings = _settings(jobs, size, quality, timeout, backend, scheduler, scheduler_file, worker_wait)
+    new = next_generation(layout, measure, render=settings,
+                          progress=not quiet, echo=_echo(quiet))
+    if not quiet:
+        click.echo(f"generation {new} is ready in {layout.render_dir(new)}")
+
+
+COMMANDS = [evolve, next_command]

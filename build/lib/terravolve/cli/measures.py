@@ -1,0 +1,102 @@
+"""Commands of the aesthetic measures: score, gcf, complexity."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from terravolve.cli.options import measure_option, root_option, say
+
+#: How many of the best a score summary names (the paper's hint shows three).
+SHOWN_BEST = 3
+
+
+@click.command()
+@click.argument("generation", required=False)
+@measure_option
+@click.option("--jobs", type=click.IntRange(min=1), default=None,
+              help="Pictures measured at once (default: one per core; serial for few pictures).")
+@root_option
+def score(generation: str | None, measure: str, jobs: int | None, root: Path) -> None:
+    """Score a generation's pictures into renders/gen-N/scores.tsv.
+
+    GENERATION is a number or gen-NNNN (default: the latest). Only pictures
+    that changed since the last score are measured again.
+    """
+    from terravolve.paths import Layout
+    from terravolve.scores import score_generation
+
+    layout = Layout(root)
+    number = layout.resolve_generation(generation)
+    table = score_generation(layout, number, measure, jobs)
+    reused = len(table.ids) - len(table.computed)
+    say(f"scored {len(table.ids)} pictures by {measure} ({len(table.computed)} measured, "
+               f"{reused} unchanged): {layout.scores_file(number)}")
+    for gid in table.ranked_ids()[:SHOWN_BEST]:
+        say(f"  {table.rank_of(gid)}  {gid}  {table.total_of(gid):.6f}")
+
+
+def _measure_images(images: tuple[Path, ...], name: str, levels: bool, as_json: bool) -> None:
+    """Print one line (or JSON object) per image; report unreadable ones after the rest."""
+    from terravolve.errors import TerravolveError, MultipleErrors
+    from terravolve.imageio import read_grey8
+    from terravolve.measures import MEASURES, gcf_levels
+
+    results: list[dict[str, object]] = []
+    problems: list[TerravolveError] = []
+    for path in images:
+        try:
+            grey = read_grey8(path)
+        except TerravolveError as exc:
+            problems.append(exc)
+            continue
+        value = MEASURES[name](grey)
+        contrasts = [float(c) for c in gcf_levels(grey)] if levels else []
+        result: dict[str, object] = {"path": str(path), name: value}
+        if levels:
+            result["levels"] = contrasts
+        results.append(result)
+        if not as_json:
+            click.echo("\t".join([str(path), *(f"{v:.6f}" for v in [value, *contrasts])]))
+    if as_json:
+        click.echo(json.dumps(results, indent=2))
+    if problems:
+        raise MultipleErrors(problems)
+
+
+images_argument = click.argument(
+    "images", nargs=-1, required=True, type=click.Path(dir_okay=False, path_type=Path))
+json_option = click.option("--json", "as_json", is_flag=True, help="Print JSON for scripts.")
+
+
+@click.command()
+@images_argument
+@click.option("--levels", is_flag=True, help="Also print the nine per-level contrasts C1..C9.")
+@json_option
+def gcf(images: tuple[Path, ...], levels: bool, as_json: bool) -> None:
+    """Print the Global Contrast Factor of images.
+
+    One line per image: path, then value (with --levels, then C1..C9).
+
+    GCF depends on the image size: compare only images of one size.
+    """
+    _measure_images(images, "gcf", levels, as_json)
+
+
+@click.command()
+@images_argument
+@json_option
+def complexity(images: tuple[Path, ...], as_json: bool) -> None:
+    """Print the compression (Kolmogorov) complexity of images.
+
+    One line per image: path, then value.
+
+    The value is the zlib level-9 compressed size of the 8-bit grey image over
+    its raw size: near 0 for flat images, about 1 for noise.
+    """
+    _measure_images(images, "kolmogorov", False, as_json)
+
+
+COMMANDS = [score, gcf, complexity]

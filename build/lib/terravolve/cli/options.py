@@ -1,0 +1,133 @@
+"""Options shared by several commands."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from dataclasses import replace
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import click
+
+root_option = click.option(
+    "--root", type=click.Path(file_okay=False, path_type=Path), default=Path("."),
+    show_default=True, help="The run folder (holds genomes/ and renders/).")
+
+def say(message: str) -> None:
+    """Print a command's summary line, unless ``terravolve -q`` asked for errors only."""
+    ctx = click.get_current_context(silent=True)
+    if ctx is None or not ctx.find_root().meta.get("terravolve.quiet"):
+        click.echo(message)
+
+
+def globally_quiet() -> bool:
+    """True under ``terravolve -q COMMAND``."""
+    ctx = click.get_current_context(silent=True)
+    return bool(ctx is not None and ctx.find_root().meta.get("terravolve.quiet"))
+
+
+verbosity_options = [
+    click.option("-v", "--verbose", count=True, help="Say more."),
+    click.option("-q", "--quiet", is_flag=True, help="Say nothing but errors."),
+]
+
+
+class LazyChoice(click.Choice):  # type: ignore[type-arg]
+    """A click.Choice whose names come from a registry imported only when needed.
+
+    Keeps ``terravolve --help`` from importing numpy for a list of names.
+    """
+
+    def __init__(self, load: Callable[[], Iterable[str]], case_sensitive: bool = True) -> None:
+        self._load = load
+        self._names: tuple[str, ...] | None = None
+        self.case_sensitive = case_sensitive
+
+    @property
+    def choices(self) -> tuple[str, ...]:  # type: ignore[override]
+        if self._names is None:
+            self._names = tuple(self._load())
+        return self._names
+
+    @choices.setter
+    def choices(self, names: Iterable[str]) -> None:
+        self._names = tuple(names)
+
+
+def _measure_names() -> list[str]:
+    from terravolve.measures import measure_names
+
+    return measure_names()
+
+
+measure_option = click.option(
+    "--measure", type=LazyChoice(_measure_names), default="gcf", show_default=True,
+    help="The measure that ranks the pictures (both: mean of the normalised gcf and kolmogorov).")
+
+
+QUALITY_NAMES = ("draft", "final")  # terravolve.render.scene.QUALITIES; kept here so --help stays instant
+BACKEND_NAMES = ("loky", "dask", "serial")  # terravolve.render.backends.BACKENDS (a test checks they agree)
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """``320x240`` → (320, 240)."""
+    width, sep, height = text.lower().partition("x")
+    if not sep or not width.isdigit() or not height.isdigit() or int(width) < 1 or int(height) < 1:
+        raise click.BadParameter(f"{text!r} is not a size like 320x240")
+    return int(width), int(height)
+
+
+def _size(ctx: click.Context, param: click.Parameter, value: str) -> tuple[int, int]:
+    return parse_size(value)
+
+
+_RENDER_OPTIONS = [
+    click.option("--jobs", "-j", type=click.IntRange(min=1), default=None,
+                 help="POV-Rays at once, one thread each (default: one per core, plus one)."),
+    click.option("--size", default="320x240", show_default=True, callback=_size,
+                 help="Picture size, WIDTHxHEIGHT."),
+    click.option("--quality", type=click.Choice(QUALITY_NAMES), default="draft", show_default=True,
+                 help="draft for evolving (fast), final for pictures to keep (anti-aliased)."),
+    click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=None,
+                 help="Seconds one picture may take before POV-Ray is killed (default: no limit)."),
+    click.option("--backend", type=click.Choice(BACKEND_NAMES), default="loky", show_default=True,
+                 help="How the renders run in parallel: loky on this machine, dask on a Dask "
+                      "cluster (a local one of --jobs workers unless --scheduler/--scheduler-file)."),
+    click.option("--scheduler", metavar="tcp://HOST:PORT", default=None,
+                 help="The Dask scheduler to render on (with --backend dask)."),
+    click.option("--scheduler-file", type=click.Path(dir_okay=False, path_type=Path), default=None,
+                 help="The Dask scheduler file (dask scheduler --scheduler-file) to render on."),
+    click.option("--worker-wait", type=click.FloatRange(min=0, min_open=True), default=None,
+                 metavar="SECONDS",
+                 help="Seconds a Dask cluster may have no worker at all (none yet, or the last one "
+                      "gone) before the renders left are given up as failed  [default: 120]."),
+    click.option("-q", "--quiet", is_flag=True, callback=lambda ctx, param, value: value or globally_quiet(),
+                 help="No progress bar and no summary; errors only."),
+]
+
+
+def render_options(command: Callable[..., None]) -> Callable[..., None]:
+    """--jobs, --size, --quality, --timeout, --backend, --scheduler(-file), --worker-wait and -q."""
+    for option in reversed(_RENDER_OPTIONS):
+        command = option(command)
+    return command
+
+
+if TYPE_CHECKING:
+    from terravolve.render.backends import BackendOptions
+
+
+def backend_options(backend: str, scheduler: str | None, scheduler_file: Path | None,
+                    worker_wait: float | None = None) -> BackendOptions:
+    """The backend's options from --scheduler, --scheduler-file and --worker-wait (which need --backend dask)."""
+    from terravolve.render.backends import BackendOptions
+
+    if scheduler is not None and scheduler_file is not None:
+        raise click.UsageError("give --scheduler or --scheduler-file, not both")
+    if (scheduler is not None or scheduler_file is not None) and backend != "dask":
+        raise click.UsageError("--scheduler and --scheduler-file need --backend dask")
+    if worker_wait is not None and backend != "dask":
+        raise click.UsageError("--worker-wait needs --backend dask")
+    options = BackendOptions(scheduler=scheduler,
+                             scheduler_file=scheduler_file.resolve() if scheduler_file else None)
+    return options if worker_wait is None else replace(options, worker_wait=worker_wait)

@@ -1,0 +1,87 @@
+"""Commands that make pictures: scene (genomes → POV-Ray scenes) and render (scenes → PNGs)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import click
+
+from terravolve.cli.options import QUALITY_NAMES, backend_options, render_options, root_option, say
+
+if TYPE_CHECKING:
+    from terravolve.render.shard import Shard
+
+@click.command()
+@click.argument("targets", nargs=-1, type=click.Path(path_type=Path), metavar="[GEN | GENOME.xml...]")
+@click.option("--quality", type=click.Choice(QUALITY_NAMES), default="draft", show_default=True,
+              help="Sampling the scenes are written for.")
+@root_option
+def scene(targets: tuple[Path, ...], quality: str, root: Path) -> None:
+    """Write POV-Ray scenes renders/gen-N/<id>.pov (default: the latest generation)."""
+    from terravolve.genome_xml import read_genome
+    from terravolve.paths import Layout
+    from terravolve.render.scene import write_scenes
+
+    layout = Layout(root)
+    files = [t for t in targets if t.suffix == ".xml"]
+    if files and len(files) != len(targets):
+        raise click.UsageError("give either one generation or genome files, not both")
+    if len(targets) > 1 and not files:
+        raise click.UsageError("give one generation at most")
+    if files:
+        paths = write_scenes(layout, [read_genome(f) for f in files], quality)
+    else:
+        generation = layout.resolve_generation(str(targets[0]) if targets else None)
+        paths = write_scenes(layout, generation, quality)
+    folders = ", ".join(sorted({str(p.parent) for p in paths}))
+    say(f"{len(paths)} scene(s) in {folders}")
+
+
+def _shard(ctx: click.Context, param: click.Parameter, value: str | None) -> Shard | None:
+    from terravolve.render.shard import parse_shard
+
+    if value is None:
+        return None
+    try:
+        return parse_shard(value)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc)) from None
+
+
+@click.command()
+@click.argument("generation", required=False, metavar="[GEN]")
+@render_options
+@click.option("--shard", metavar="K/N|auto", default=None, callback=_shard,
+              help="Render only part K of N (1-based) of the generation, for job arrays; "
+                   "auto: this Slurm array task's part (SLURM_ARRAY_TASK_ID, _MIN, _STEP, _COUNT).")
+@root_option
+def render(generation: str | None, jobs: int | None, size: tuple[int, int], quality: str,
+           timeout: float | None, backend: str, scheduler: str | None, scheduler_file: Path | None,
+           worker_wait: float | None, quiet: bool, shard: Shard | None, root: Path) -> None:
+    """Render every genome of a generation to renders/gen-N/<id>.png (default: the latest).
+
+    Pictures that are up to date are skipped; identical scenes render once. A
+    failed or timed-out render is reported by id after all others are tried
+    (exit code 4); run the command again to render only what is missing. With
+    --shard, many processes (a job array) share a generation's renders, each
+    writing renders/gen-N/shard-KK-of-NN.tsv.
+    """
+    from terravolve.paths import Layout
+    from terravolve.render.generation import render_generation
+
+    options = backend_options(backend, scheduler, scheduler_file, worker_wait)
+    layout = Layout(root)
+    number = layout.resolve_generation(generation)
+    summary = render_generation(layout, number, jobs=jobs, size=size, quality=quality,
+                                timeout=timeout, backend=backend, progress=not quiet,
+                                options=options, shard=shard)
+    if not quiet:
+        part = f" shard {shard}" if shard else ""
+        click.echo(f"generation {number}{part}: {summary.count('done')} rendered, "
+                   f"{summary.count('skipped')} up to date, {len(summary.failed)} failed "
+                   f"({layout.render_dir(number)})")
+    summary.raise_for_failures()
+
+
+COMMANDS = [scene, render]

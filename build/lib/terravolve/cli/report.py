@@ -1,0 +1,96 @@
+"""Commands that look back over a run: report (plot, contact sheets, gallery) and history."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, TypeVar
+
+import click
+
+from terravolve.cli.options import LazyChoice, globally_quiet, verbosity_options
+
+run_option = click.option(
+    "--root", "--run", "root", type=click.Path(file_okay=False, path_type=Path), default=Path("."),
+    show_default=True, help="The run folder (holds genomes/ and renders/); --run is the same.")
+
+
+
+def _raw_measure_names() -> list[str]:
+    from terravolve.measures import MEASURES
+
+    return list(MEASURES)
+
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def with_verbosity(command: F) -> F:
+    """Add the shared -v / -q options."""
+    for option in reversed(verbosity_options):
+        command = option(command)
+    return command
+
+
+@click.command()
+@run_option
+@click.option("--measure", "measures", multiple=True, type=LazyChoice(_raw_measure_names),
+              help="A raw measure to plot (repeatable; default: those the run was scored by).")
+@with_verbosity
+def report(root: Path, measures: tuple[str, ...], verbose: int, quiet: bool) -> None:
+    """Write renders/report/: fitness plot, contact sheets and a gallery page.
+
+    fitness.png plots best, mean and worst of the measure per generation,
+    marking generations ranked by a person; gen-NNNN.png shows a generation's
+    pictures best first, labelled; index.html (open it in a browser) shows
+    every generation, the lineage of the best, and how to rank. Only what
+    changed is redrawn.
+    """
+    from terravolve.paths import Layout
+    from terravolve.report.build import write_report
+
+    layout = Layout(root)
+    paths = write_report(layout, list(measures) or None)
+    if quiet or globally_quiet():
+        return
+    total = len(paths.sheets) + 3
+    click.echo(f"report: {paths.folder} ({len(paths.written)} of {total} files written, "
+               "the rest up to date)")
+    click.echo(f"  gallery        {paths.index}")
+    click.echo(f"  fitness plot   {paths.fitness}")
+    if paths.sheets:
+        latest = max(paths.sheets)
+        click.echo(f"  contact sheet  {paths.sheets[latest]} (generation {latest})")
+    click.echo(f"  history        {paths.history}")
+    if verbose:
+        for number, sheet in sorted(paths.sheets.items()):
+            mark = "written" if sheet in paths.written else "up to date"
+            click.echo(f"    {sheet.name}  {mark}")
+    click.echo(f"open {paths.index.resolve().as_uri()} in a browser")
+
+
+@click.command()
+@run_option
+@click.option("--json", "as_json", is_flag=True, help="Print JSON for scripts.")
+def history(root: Path, as_json: bool) -> None:
+    """Print the run history: per generation, best / mean / worst of each measure,
+    who ranked it, and how many pictures were rendered new.
+
+    "new" is unknown ("?") where rendering left no renders/gen-N/renders.tsv.
+    """
+    from terravolve.errors import LayoutError
+    from terravolve.report.history import format_history_table, run_history
+    from terravolve.paths import Layout
+
+    layout = Layout(root)
+    stats = run_history(layout)
+    if not stats:
+        raise LayoutError("no generation yet (run `terravolve init` first)", layout.genomes_dir)
+    if as_json:
+        click.echo(json.dumps([s.to_dict() for s in stats], indent=2))
+    else:
+        click.echo(format_history_table(stats), nl=False)
+
+
+COMMANDS = [report, history]

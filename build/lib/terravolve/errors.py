@@ -1,0 +1,64 @@
+"""The error hierarchy: every failure a user can cause, with its exit code.
+
+Library code raises these; the CLI's one handler turns them into a one-line
+message and the exit code of DESIGN.md. Nothing here knows about click.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+class TerravolveError(Exception):
+    """Root of every error Terravolve reports to a user (exit code 1)."""
+
+    exit_code = 1
+
+    def __init__(self, message: str, path: Path | str | None = None) -> None:
+        self.message = message
+        self.path = Path(path) if path is not None else None
+        super().__init__(str(self))
+
+    def __str__(self) -> str:
+        return f"{self.path}: {self.message}" if self.path is not None else self.message
+
+
+class InputError(TerravolveError):
+    """Bad input a user handed us: genome, profile, ranking or image (exit 3)."""
+
+    exit_code = 3
+
+
+class GenomeError(InputError):
+    """A genome file or genome value is invalid."""
+
+
+class ProfileError(InputError):
+    """A profile (parameter ranges) is invalid."""
+
+
+class RankingError(InputError):
+    """The user's ranking of a generation is contradictory or names unknown ids."""
+
+
+class ImageError(InputError):
+    """An image cannot be read as a picture."""
+
+
+class LayoutError(TerravolveError):
+    """The run folder is not in the state a command needs (exit 1)."""
+
+
+class RenderError(TerravolveError):
+    """One or more renders failed or timed out (exit 4)."""
+
+    exit_code = 4
+
+
+class MultipleErrors(TerravolveError):
+    """Several independent problems, each reported on its own line."""
+
+    def __init__(self, errors: list[TerravolveError]) -> None:
+        self.errors = errors
+        self.exit_code = max(e.exit_code for e in errors)
+        super().__init__("\n".join(str(e) for e in errors))

@@ -1,0 +1,1 @@
+"""The genetic algorithm: rank-based selection, crossover, mutation, and breeding a generation."""

@@ -1,0 +1,278 @@
+"""Breeding the next generation from a ranked one: elites, roulette, crossover, mutation.
+
+``genomes/gen-N`` and its effective ranking give ``genomes/gen-(N+1)`` of the
+same size: the K best copied unchanged (origin ``elite``), then children of
+parent pairs drawn from the rank-based wheel, each pair crossed and both
+children mutated. One numpy Generator, seeded by the given seed, makes every
+random choice in a fixed order (all pairs, then per pair: crossover, mutation of
+child 1, of child 2), so the same inputs and seed give byte-identical files.
+The default seed derives from the run's seed and the generation number.
+
+Also here: the single-file operators behind ``terravolve crossover`` and
+``terravolve mutate``, and replay_origin, which rebuilds a child from its
+parents and its origin record.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import secrets
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from terravolve import atomic
+from terravolve.ga.crossover import DEFAULT_KIND, DEFAULT_RATE, Codes, apply_swap, bounds_mismatch, cross_genomes, recorded_swap
+from terravolve.errors import TerravolveError, GenomeError, LayoutError, RankingError
+from terravolve.genome import Genome, Operation, Origin
+from terravolve.genome_xml import read_genome, write_genome
+from terravolve.ga.mutation import apply_flips, default_rate, mutate_genome, parse_flips
+from terravolve.paths import GENOME_SUFFIX, MAX_GENERATION, Layout, genome_id, parse_genome_id
+from terravolve.ranking import Ranking, write_decision
+from terravolve.run import read_settings
+from terravolve.ga.selection import DEFAULT_PRESSURE, select_indices
+
+#: Elites per generation when neither the caller nor the run settings say.
+DEFAULT_ELITE = 1
+#: Distinguishes the breeding stream from other uses of the run's seed.
+BREED_STREAM = 5
+
+
+def derive_seed(run_seed: int, generation: int) -> int:
+    """The breeding seed of a generation: a fixed function of the run's seed."""
+    sequence = np.random.SeedSequence(run_seed, spawn_key=(BREED_STREAM, generation))
+    return int(sequence.generate_state(1, dtype=np.uint32)[0])
+
+
+def default_seed(layout: Layout, generation: int) -> int:
+    """The seed breeding from ``generation`` uses unless told otherwise."""
+    return derive_seed(read_settings(layout).seed, generation)
+
+
+def default_elite(layout: Layout) -> int:
+    """The run's elite count (genomes/run.toml, from the profile), else DEFAULT_ELITE."""
+    if layout.settings_file.is_file():
+        elite = read_settings(layout).elite
+        if elite is not None:
+            return int(elite)
+    return DEFAULT_ELITE
+
+
+def pairs_needed(population: int, elite: int) -> int:
+    """Parent pairs for the children of one generation (two children a pair)."""
+    return math.ceil(max(population - elite, 0) / 2)
+
+
+def read_generation(layout: Layout, generation: int) -> list[Genome]:
+    """A generation's genomes, sorted by id, checked to share their gene bounds.
+
+    Raises:
+        GenomeError: a bad file, or bounds differing from the first genome's.
+    """
+    files = layout.genome_files(generation)
+    if not files:
+        raise LayoutError(f"generation {generation} holds no genomes", layout.generation_dir(generation))
+    genomes = [read_genome(path) for path in files]
+    for path, genome in zip(files, genomes):
+        if genome.generation != generation:
+            raise GenomeError(f"genome of generation {genome.generation} in "
+                              f"{layout.generation_dir(generation).name}", path)
+        problem = bounds_mismatch(genomes[0], genome)
+        if problem:
+            raise GenomeError(f"its gene bounds differ from its generation's: {problem}", path)
+    return genomes
+
+
+def _selection_operation(pressure: float, ranks: tuple[int, int]) -> Operation:
+    return Operation("selection", (("method", "linear-rank"), ("pressure", repr(float(pressure))),
+                                   ("ranks", f"{ranks[0]},{ranks[1]}")))
+
+
+def breed_genomes(ranked: Sequence[Genome], generation: int, seed: int, elite: int,
+                  crossover_kind: str = DEFAULT_KIND, crossover_rate: float = DEFAULT_RATE,
+                  mutation_rate: float | None = None,
+                  pressure: float = DEFAULT_PRESSURE) -> list[Genome]:
+    """The next generation from genomes ranked best first (no files; see breed).
+
+    Args:
+        ranked: the parents, best first.
+        generation: the new generation's number.
+        seed: seeds the one generator of every random choice (recorded in origins).
+        elite: how many of the best are copied unchanged.
+        crossover_kind: a key of crossover.CROSSOVERS.
+        crossover_rate: probability a pair is crossed at all.
+        mutation_rate: per-bit flip probability; None: one flip per child on average.
+        pressure: the selection pressure in [1, 2].
+
+    Returns:
+        As many genomes as ``ranked``: elites first, then children, ids in order.
+    """
+    population = len(ranked)
+    if population < 1:
+        raise ValueError("no parents to breed from")
+    if not 0 <= elite <= population:
+        raise TerravolveError(f"elite {elite} must lie between 0 and the population, {population}")
+    rng = np.random.default_rng(seed)
+    pairs = select_indices(population, pairs_needed(population, elite), rng, pressure)
+    offspring = [parent.derive(genome_id(generation, i), parent.codes, Origin("elite", None, (parent.id,)))
+                 for i, parent in enumerate(ranked[:elite])]
+    rate = default_rate(int(ranked[0].evolved_mask().sum())) if mutation_rate is None else mutation_rate
+    for first, second in pairs.tolist():
+        a, b = ranked[first], ranked[second]
+        ids = (genome_id(generation, len(offspring)), genome_id(generation, len(offspring) + 1))
+        selection = _selection_operation(pressure, (first + 1, second + 1))
+        children = cross_genomes(a, b, ids, rng, seed, crossover_kind, crossover_rate, (selection,))
+        offspring += [mutate_genome(child, rng, rate) for child in children]
+    # An odd number of places drops the last pair's second child (its draws still happened).
+    return offspring[:population]
+
+
+def breed(layout: Layout, generation: int, ranking: Ranking, seed: int | None = None,
+          elite: int | None = None, crossover_kind: str = DEFAULT_KIND,
+          crossover_rate: float = DEFAULT_RATE, mutation_rate: float | None = None,
+          pressure: float = DEFAULT_PRESSURE, force: bool = False) -> list[Genome]:
+    """Write ``genomes/gen-(N+1)/`` bred from generation N and its effective ranking.
+
+    Also records the ranking used in ``renders/gen-N/ranking.tsv``.
+
+    Args:
+        layout: the run folder.
+        generation: N, the generation bred from.
+        ranking: N's effective ranking (ranking.effective_ranking).
+        seed: seeds every random choice; None derives it from the run's seed and N.
+        elite: the K best copied unchanged; None takes the run's setting, else 1.
+        crossover_kind: a key of crossover.CROSSOVERS.
+        crossover_rate: probability a pair is crossed at all.
+        mutation_rate: per-bit flip probability; None: one flip per child on average.
+        pressure: the selection pressure in [1, 2].
+        force: replace an existing generation N+1 (never one that was bred from).
+
+    Returns:
+        The new generation's genomes, in id order.
+
+    Raises:
+        LayoutError: N+1 exists (without force) or was bred from.
+        RankingError: the ranking is not a ranking of generation N's genomes.
+        GenomeError: a bad genome file, or gene bounds differing within N.
+    """
+    following = generation + 1
+    if following > MAX_GENERATION:
+        raise LayoutError(f"generation {generation} is the last one a run can have")
+    target = layout.generation_dir(following)
+    if target.exists() and not force:
+        raise LayoutError(f"generation {following} exists already (pass --force to replace it)", target)
+    if force and layout.generation_dir(following + 1).exists():
+        raise LayoutError(f"generation {following + 1} was bred from it; it cannot be replaced", target)
+    parents = {genome.id: genome for genome in read_generation(layout, generation)}
+    if ranking.generation != generation or sorted(ranking.ids) != sorted(parents):
+        raise RankingError(f"the ranking does not rank exactly the {len(parents)} genomes of "
+                           f"generation {generation}", layout.decision_file(generation))
+    if seed is None:
+        seed = default_seed(layout, generation)
+    if elite is None:
+        elite = default_elite(layout)
+    offspring = breed_genomes([parents[gid] for gid in ranking.ids], following, seed, elite,
+                              crossover_kind, crossover_rate, mutation_rate, pressure)
+    write_decision(layout, generation, ranking)
+    with atomic.staged_dir(target, replace=force) as folder:
+        for genome in offspring:
+            write_genome(genome, folder)
+    return offspring
+
+
+def replay_origin(child: Genome, parents: Mapping[str, Genome]) -> Codes:
+    """Rebuild a child's codes from its parents and its origin's record.
+
+    Raises:
+        GenomeError: when a parent is missing or the record cannot be read.
+    """
+    origin = child.origin
+    try:
+        own = parents[origin.parents[0]].code_array()
+        other = parents[origin.parents[1]].code_array() if len(origin.parents) > 1 else own
+    except (KeyError, IndexError):
+        raise GenomeError(f"{child.id}: its parents {', '.join(origin.parents) or '(none)'} "
+                          "are not all at hand") from None
+    codes = own
+    try:
+        for operation in origin.operations:
+            if operation.name == "crossover":
+                codes = apply_swap(codes, other, recorded_swap(operation, child.evolved_mask()))
+            elif operation.name == "mutation":
+                codes = apply_flips(codes, parse_flips(operation.param("bits") or ""))
+    except ValueError as exc:
+        raise GenomeError(f"{child.id}: origin cannot be replayed: {exc}") from None
+    return codes
+
+
+# -- single-file operators (terravolve crossover, terravolve mutate) ---------------------------------
+
+def fresh_seed() -> int:
+    """A seed for a command not given one (recorded, so its result can be redone)."""
+    return secrets.randbits(32)
+
+
+def next_free_ids(folder: Path, generation: int, count: int) -> list[str]:
+    """``count`` ids of a generation after the highest index already in ``folder``."""
+    pattern = re.compile(rf"g{generation:04d}-(?P<index>[0-9]{{2,}})")
+    taken = [int(m["index"]) for p in folder.glob(f"*{GENOME_SUFFIX}")
+             if (m := pattern.fullmatch(p.stem))] if folder.is_dir() else []
+    start = max(taken) + 1 if taken else 0
+    return [genome_id(generation, start + i) for i in range(count)]
+
+
+def _write_new(genomes: Sequence[Genome], folder: Path, inputs: Sequence[Path], force: bool) -> list[Path]:
+    """Write genomes to ``folder``, never over an input, over other files only with force."""
+    targets = [folder / f"{g.id}{GENOME_SUFFIX}" for g in genomes]
+    resolved_inputs = {p.resolve() for p in inputs}
+    for path in targets:
+        if path.resolve() in resolved_inputs:
+            raise LayoutError("would overwrite its own input; write to another folder or give new ids", path)
+        if path.exists() and not force:
+            raise LayoutError("exists already (pass --force to replace it)", path)
+    return [write_genome(g, folder) for g in genomes]
+
+
+def cross_files(first: Path, second: Path, out: Path, seed: int | None = None,
+                kind: str = DEFAULT_KIND, rate: float = DEFAULT_RATE,
+                ids: tuple[str, str] | None = None, force: bool = False) -> list[Path]:
+    """Cross two genome files into two children written to ``out``.
+
+    The children belong to the generation after the later parent's; their ids
+    default to the next free ones of that generation in ``out``.
+
+    Returns:
+        The two children's paths.
+    """
+    a, b = read_genome(first), read_genome(second)
+    problem = bounds_mismatch(a, b)
+    if problem:
+        raise GenomeError(f"cannot cross it with {first.name}: {problem}", second)
+    if ids is None:
+        following = max(a.generation, b.generation) + 1
+        free = next_free_ids(out, following, 2)
+        ids = (free[0], free[1])
+    for gid in ids:
+        parse_genome_id(gid)
+    if ids[0] == ids[1]:
+        raise GenomeError(f"the two children need two ids, not {ids[0]} twice")
+    seed = fresh_seed() if seed is None else seed
+    children = cross_genomes(a, b, ids, np.random.default_rng(seed), seed, kind, rate)
+    return _write_new(children, out, (first, second), force)
+
+
+def mutate_file(source: Path, out: Path, seed: int | None = None, rate: float | None = None,
+                gid: str | None = None, force: bool = False) -> Path:
+    """Mutate one genome file into ``out`` (same id unless ``gid``).
+
+    Returns:
+        The mutated genome's path.
+    """
+    genome = read_genome(source)
+    if gid is not None:
+        parse_genome_id(gid)
+    seed = fresh_seed() if seed is None else seed
+    mutated = mutate_genome(genome, np.random.default_rng(seed), rate, gid, seed)
+    return _write_new([mutated], out, (source,), force)[0]

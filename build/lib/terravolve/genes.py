@@ -1,0 +1,91 @@
+"""The 20 genes of a landscape and the 8-bit encoding of paper eq. 7-9."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+CODE_MIN = 0
+CODE_MAX = 255
+CODE_BITS = 8
+
+#: Scalar genes in canonical order, with the unit a profile gives them in.
+SCALAR_GENES: tuple[tuple[str, str], ...] = (
+    ("sun_elevation", "deg"),
+    ("sun_heading", "deg"),
+    ("terrain_height", "m"),
+    ("terrain_spikes", ""),
+    ("cloud_altitude", "m"),
+    ("cloud_mix", ""),
+    ("cloud_density", ""),
+    ("cloud_depth", "m"),
+    ("water_waves", ""),
+    ("water_roughness", ""),
+    ("water_level", "m"),
+)
+COLOURS: tuple[str, ...] = ("sand", "rock", "grass")
+CHANNELS: tuple[str, ...] = ("r", "g", "b")
+COLOUR_GENES: tuple[str, ...] = tuple(f"{c}_{ch}" for c in COLOURS for ch in CHANNELS)
+
+#: Every gene name, in the order genome files and arrays use.
+GENE_NAMES: tuple[str, ...] = tuple(n for n, _ in SCALAR_GENES) + COLOUR_GENES
+UNITS: dict[str, str] = {**dict(SCALAR_GENES), **{n: "rgb" for n in COLOUR_GENES}}
+
+
+def is_colour(name: str) -> bool:
+    """True for the nine 8-bit colour channels (sand/rock/grass R, G, B)."""
+    return name in COLOUR_GENES
+
+
+@dataclass(frozen=True)
+class GeneSpec:
+    """One gene's bounds: evolved within [minimum, maximum], or static.
+
+    A static gene has ``minimum == maximum`` (its fixed value) and code 0.
+    """
+
+    name: str
+    minimum: float
+    maximum: float
+    static: bool = False
+
+    @property
+    def step(self) -> float:
+        """The value one code step is worth (paper eq. 9, the *ratio*)."""
+        if self.static:
+            return 0.0
+        return (self.maximum - self.minimum) / (CODE_MAX - CODE_MIN)
+
+    @property
+    def unit(self) -> str:
+        return UNITS[self.name]
+
+
+def decode_gene(code: int, spec: GeneSpec) -> float:
+    """The value of an 8-bit code (paper eq. 8)."""
+    if spec.static:
+        return spec.minimum
+    return spec.minimum + code * spec.step
+
+
+def encode_gene(value: float, spec: GeneSpec) -> int:
+    """The nearest 8-bit code of a value (paper eq. 7), clamped to 0..255."""
+    if spec.static:
+        return 0
+    code = math.floor((value - spec.minimum) / spec.step + 0.5)
+    return min(CODE_MAX, max(CODE_MIN, code))
+
+
+def format_value(value: float) -> str:
+    """The text form of a value in files: exact (shortest round-trip), stable."""
+    if value == int(value) and abs(value) < 1e15:
+        return str(int(value))
+    return repr(value)
+
+
+def values_agree(value: float, code: int, spec: GeneSpec) -> bool:
+    """Whether a written value is the decoding of its code (to 1% of a step)."""
+    expected = decode_gene(code, spec)
+    tolerance = 0.01 * spec.step if not spec.static else 0.0
+    tolerance = max(tolerance, 1e-12 * max(1.0, abs(expected)))
+    return abs(value - expected) <= tolerance

@@ -1,0 +1,97 @@
+"""Genomes: immutable sets of 20 8-bit gene codes, with their bounds and origin."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import numpy.typing as npt
+
+from terravolve.errors import GenomeError
+from terravolve.genes import CODE_MAX, GENE_NAMES, GeneSpec, decode_gene
+from terravolve.paths import genome_id, parse_genome_id
+from terravolve.profile import Profile
+
+ORIGIN_KINDS = ("random", "bred", "elite", "manual")
+
+
+@dataclass(frozen=True)
+class Operation:
+    """One operator applied to make a genome, with its parameters as text."""
+
+    name: str
+    params: tuple[tuple[str, str], ...] = ()
+
+    def param(self, key: str) -> str | None:
+        return dict(self.params).get(key)
+
+
+@dataclass(frozen=True)
+class Origin:
+    """Where a genome came from: random, bred from parents, or an elite copy."""
+
+    kind: str
+    seed: int | None = None
+    parents: tuple[str, ...] = ()
+    operations: tuple[Operation, ...] = ()
+
+
+@dataclass(frozen=True)
+class Genome:
+    """One landscape's genes: codes in canonical gene order, bounds per gene."""
+
+    id: str
+    generation: int
+    profile: str
+    specs: tuple[GeneSpec, ...]
+    codes: tuple[int, ...]
+    origin: Origin = field(default_factory=lambda: Origin("manual"))
+
+    def __post_init__(self) -> None:
+        parse_genome_id(self.id)
+        if tuple(s.name for s in self.specs) != GENE_NAMES:
+            raise GenomeError("genes must be the 20 genes in canonical order")
+        if len(self.codes) != len(GENE_NAMES):
+            raise GenomeError(f"{len(self.codes)} codes for {len(GENE_NAMES)} genes")
+        for spec, code in zip(self.specs, self.codes):
+            if not 0 <= code <= CODE_MAX:
+                raise GenomeError(f"gene {spec.name}: code {code} is outside 0..{CODE_MAX}")
+            if spec.static and code != 0:
+                raise GenomeError(f"gene {spec.name} is static: its code must be 0")
+
+    @property
+    def values(self) -> Mapping[str, float]:
+        """Decoded value of every gene, by name."""
+        return {s.name: decode_gene(c, s) for s, c in zip(self.specs, self.codes)}
+
+    def code(self, name: str) -> int:
+        return self.codes[GENE_NAMES.index(name)]
+
+    def code_array(self) -> npt.NDArray[np.uint8]:
+        return np.array(self.codes, dtype=np.uint8)
+
+    def evolved_mask(self) -> npt.NDArray[np.bool_]:
+        """True for genes that evolve, False for static ones."""
+        return np.array([not s.static for s in self.specs])
+
+    def derive(self, gid: str, codes: npt.ArrayLike, origin: Origin) -> Genome:
+        """A new genome with these codes, the same bounds and the given origin."""
+        generation, _ = parse_genome_id(gid)
+        new_codes = tuple(int(c) for c in np.asarray(codes).tolist())
+        return replace(self, id=gid, generation=generation, codes=new_codes, origin=origin)
+
+
+def random_genomes(profile: Profile, generation: int, count: int, seed: int) -> list[Genome]:
+    """``count`` genomes with uniform random codes (static genes hold code 0)."""
+    if count < 1:
+        raise ValueError("a population needs at least one genome")
+    rng = np.random.default_rng(seed)
+    codes = rng.integers(0, CODE_MAX + 1, size=(count, len(GENE_NAMES)))
+    codes[:, [s.static for s in profile.specs]] = 0
+    origin = Origin("random", seed=seed)
+    return [
+        Genome(genome_id(generation, i), generation, profile.name, profile.specs,
+               tuple(int(c) for c in row), origin)
+        for i, row in enumerate(codes)
+    ]

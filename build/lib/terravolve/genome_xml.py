@@ -1,0 +1,192 @@
+"""Genome files: versioned XML, written canonically and read with defusedxml.
+
+Version 1::
+
+    <genome version="1" id="g0000-03" generation="0" profile="experiment1">
+      <origin kind="random" seed="7" />
+      <genes>
+        <gene name="sun_elevation" code="128" value="45.1765" min="0" max="90" />
+        <gene name="sand_r" code="0" value="194" static="true" />
+        ...
+      </genes>
+    </genome>
+
+A bred genome's origin lists its parents and the operators applied::
+
+    <origin kind="bred" seed="123">
+      <parent id="g0000-04" /><parent id="g0000-11" />
+      <operation name="crossover" kind="per-gene" cuts="3,0,7,..." />
+      <operation name="mutation" bits="sun_heading:2" />
+    </origin>
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import defusedxml.ElementTree as SafeET
+from defusedxml import DefusedXmlException
+
+from terravolve import atomic
+from terravolve.errors import GenomeError
+from terravolve.genes import CODE_MAX, GENE_NAMES, GeneSpec, format_value, is_colour, values_agree
+from terravolve.genome import ORIGIN_KINDS, Genome, Operation, Origin
+from terravolve.paths import ID_PATTERN, parse_genome_id
+
+FORMAT_VERSION = 1
+KNOWN_VERSIONS = (1,)
+
+
+def genome_to_xml(genome: Genome) -> bytes:
+    """The canonical bytes of a genome file (same genome, same bytes)."""
+    root = ET.Element("genome", {
+        "version": str(FORMAT_VERSION),
+        "id": genome.id,
+        "generation": str(genome.generation),
+        "profile": genome.profile,
+    })
+    origin_attrs = {"kind": genome.origin.kind}
+    if genome.origin.seed is not None:
+        origin_attrs["seed"] = str(genome.origin.seed)
+    origin = ET.SubElement(root, "origin", origin_attrs)
+    for parent in genome.origin.parents:
+        ET.SubElement(origin, "parent", {"id": parent})
+    for op in genome.origin.operations:
+        ET.SubElement(origin, "operation", {"name": op.name, **dict(op.params)})
+    genes = ET.SubElement(root, "genes")
+    for spec, code in zip(genome.specs, genome.codes):
+        value = format_value(genome.values[spec.name])
+        attrs = {"name": spec.name, "code": str(code), "value": value}
+        if spec.static:
+            attrs["static"] = "true"
+        else:
+            attrs["min"] = format_value(spec.minimum)
+            attrs["max"] = format_value(spec.maximum)
+        ET.SubElement(genes, "gene", attrs)
+    ET.indent(root)
+    return ET.tostring(root, encoding="utf-8", xml_declaration=True) + b"\n"
+
+
+def write_genome(genome: Genome, folder: Path) -> Path:
+    """Write ``<folder>/<id>.xml`` atomically; returns the path."""
+    path = folder / f"{genome.id}.xml"
+    atomic.write_bytes(path, genome_to_xml(genome))
+    return path
+
+
+def _attr(element: ET.Element, name: str, path: Path) -> str:
+    value = element.get(name)
+    if value is None:
+        raise GenomeError(f"<{element.tag}> lacks the {name!r} attribute", path)
+    return value
+
+
+def _int(text: str, what: str, path: Path) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise GenomeError(f"{what} must be an integer, not {text!r}", path) from None
+
+
+def _float(text: str, what: str, path: Path) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise GenomeError(f"{what} must be a number, not {text!r}", path) from None
+
+
+def _parse_gene(element: ET.Element, path: Path) -> tuple[GeneSpec, int]:
+    name = _attr(element, "name", path)
+    if name not in GENE_NAMES:
+        raise GenomeError(f"unknown gene {name!r}", path)
+    code = _int(_attr(element, "code", path), f"gene {name}: code", path)
+    if not 0 <= code <= CODE_MAX:
+        raise GenomeError(f"gene {name}: code {code} is outside 0..{CODE_MAX}", path)
+    value = _float(_attr(element, "value", path), f"gene {name}: value", path)
+    if element.get("static") == "true":
+        if code != 0:
+            raise GenomeError(f"gene {name} is static: its code must be 0, not {code}", path)
+        if is_colour(name) and not (0 <= value <= 255):
+            raise GenomeError(f"static colour {name} must lie in 0..255, not {value:g}", path)
+        return GeneSpec(name, value, value, static=True), code
+    low = _float(_attr(element, "min", path), f"gene {name}: min", path)
+    high = _float(_attr(element, "max", path), f"gene {name}: max", path)
+    if low >= high:
+        raise GenomeError(f"gene {name}: min {low:g} >= max {high:g}", path)
+    spec = GeneSpec(name, low, high)
+    if not values_agree(value, code, spec):
+        raise GenomeError(
+            f"gene {name}: value {value:g} disagrees with code {code} "
+            f"(which decodes to {format_value(spec.minimum + code * spec.step)})", path)
+    return spec, code
+
+
+def _parse_origin(element: ET.Element | None, path: Path) -> Origin:
+    if element is None:
+        return Origin("manual")
+    kind = _attr(element, "kind", path)
+    if kind not in ORIGIN_KINDS:
+        raise GenomeError(f"origin kind {kind!r} is not one of {', '.join(ORIGIN_KINDS)}", path)
+    seed_text = element.get("seed")
+    seed = None if seed_text is None else _int(seed_text, "origin seed", path)
+    parents = tuple(_attr(p, "id", path) for p in element.findall("parent"))
+    for parent in parents:
+        if ID_PATTERN.fullmatch(parent) is None:
+            raise GenomeError(f"parent {parent!r} is not a genome id", path)
+    operations = tuple(
+        Operation(_attr(op, "name", path), tuple((k, v) for k, v in op.attrib.items() if k != "name"))
+        for op in element.findall("operation"))
+    return Origin(kind, seed, parents, operations)
+
+
+def parse_genome(data: bytes, path: Path) -> Genome:
+    """A genome from file bytes; ``path`` names the file and must match its id."""
+    try:
+        root = SafeET.fromstring(data, forbid_dtd=True)
+    except DefusedXmlException as exc:
+        raise GenomeError(f"refused: {type(exc).__name__} (no DTDs, entities or external references)", path) from None
+    except ET.ParseError as exc:
+        raise GenomeError(f"malformed XML: {exc}", path) from None
+    if root.tag != "genome":
+        raise GenomeError(f"root element is <{root.tag}>, not <genome>", path)
+    version_text = _attr(root, "version", path)
+    version = _int(version_text, "version", path)
+    if version not in KNOWN_VERSIONS:
+        newest = max(KNOWN_VERSIONS)
+        hint = "newer than this terravolve reads; upgrade terravolve" if version > newest else "unknown"
+        raise GenomeError(f"genome format version {version} is {hint} (known: {newest})", path)
+    gid = _attr(root, "id", path)
+    if ID_PATTERN.fullmatch(gid) is None:
+        raise GenomeError(f"id {gid!r} does not match g<4 digits>-<2+ digits>", path)
+    if path.stem != gid:
+        raise GenomeError(f"id {gid!r} does not match the file name {path.name!r}", path)
+    generation = _int(_attr(root, "generation", path), "generation", path)
+    if generation != parse_genome_id(gid)[0]:
+        raise GenomeError(f"generation {generation} disagrees with id {gid!r}", path)
+    profile = _attr(root, "profile", path)
+    genes_element = root.find("genes")
+    if genes_element is None:
+        raise GenomeError("missing <genes>", path)
+    parsed: dict[str, tuple[GeneSpec, int]] = {}
+    for element in genes_element.findall("gene"):
+        spec, code = _parse_gene(element, path)
+        if spec.name in parsed:
+            raise GenomeError(f"gene {spec.name!r} appears twice", path)
+        parsed[spec.name] = (spec, code)
+    missing = [g for g in GENE_NAMES if g not in parsed]
+    if missing:
+        raise GenomeError(f"missing gene(s): {', '.join(missing)}", path)
+    origin = _parse_origin(root.find("origin"), path)
+    specs = tuple(parsed[g][0] for g in GENE_NAMES)
+    codes = tuple(parsed[g][1] for g in GENE_NAMES)
+    return Genome(gid, generation, profile, specs, codes, origin)
+
+
+def read_genome(path: Path) -> Genome:
+    """Read and check one genome file."""
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise GenomeError(f"cannot read: {exc.strerror}", path) from None
+    return parse_genome(data, path)

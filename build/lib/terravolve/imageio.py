@@ -1,0 +1,187 @@
+"""The one module that reads and writes images, through OpenImageIO.
+
+Every picture a measure sees goes through :func:`read_grey8`, which turns any
+PNG, JPEG, TIFF or EXR (8 or 16 bit, float or half; grey, RGB or RGBA) into
+the 8-bit grey image of DESIGN.md: channels are first brought to 8 bits, then
+``k = round(0.299 R + 0.587 G + 0.114 B)``. Alpha is ignored.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from terravolve import atomic
+from terravolve.errors import TerravolveError, ImageError
+
+#: Integer luma weights (x1000) so the grey conversion is exact integer arithmetic.
+_LUMA_WEIGHTS = (299, 587, 114)
+_WRITABLE_TYPES = {np.dtype(np.uint8): "uint8", np.dtype(np.uint16): "uint16",
+                   np.dtype(np.float32): "float"}
+
+
+def _first_line(message: str) -> str:
+    lines = [line.strip() for line in message.splitlines() if line.strip()]
+    return lines[0] if lines else "unknown error"
+
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+def _check_png(path: Path) -> None:
+    """ImageError for a PNG cut short (an interrupted copy or render), before libpng sees it.
+
+    libpng reports a truncated file on the process's stderr itself, above the
+    one-line error; walking the chunks (length, type, data, CRC) up to IEND
+    finds the cut without decoding anything.
+    """
+    try:
+        data = path.read_bytes()
+    except OSError:
+        return  # OpenImageIO reports what cannot be read
+    if not data.startswith(PNG_SIGNATURE):
+        return
+    position = len(PNG_SIGNATURE)
+    while position + 8 <= len(data):
+        length = int.from_bytes(data[position:position + 4], "big")
+        kind = data[position + 4:position + 8]
+        end = position + 12 + length
+        if end > len(data):
+            raise ImageError(f"cannot read image: truncated PNG (cut inside its {kind.decode('latin-1')!r} chunk)",
+                             path)
+        if kind == b"IEND":
+            return
+        position = end
+    raise ImageError("cannot read image: truncated PNG (no IEND chunk)", path)
+
+
+def _open(path: Path, whole: bool = True) -> Any:
+    """An open OpenImageIO ImageInput of ``path``; ImageError when it is no image.
+
+    ``whole=False`` is for reading the header only: a PNG is then not checked
+    for truncation (its pixels are never decoded).
+    """
+    import OpenImageIO as oiio
+
+    if whole:
+        _check_png(path)
+
+    # Colours as stored: a PNG's colour under alpha 0 is not premultiplied away.
+    config = oiio.ImageSpec()
+    config.attribute("oiio:UnassociatedAlpha", 1)
+    image = oiio.ImageInput.open(str(path), config)
+    if image is None:
+        raise ImageError(f"cannot read image: {_first_line(oiio.geterror())}", path)
+    spec = image.spec()
+    if spec.width < 1 or spec.height < 1 or spec.nchannels < 1:
+        image.close()
+        raise ImageError("image has no pixels", path)
+    return image
+
+
+def image_size(path: Path | str) -> tuple[int, int]:
+    """(width, height) of an image, from its header only."""
+    image = _open(Path(path), whole=False)
+    spec = image.spec()
+    image.close()
+    return spec.width, spec.height
+
+
+def _read_channels(path: Path) -> npt.NDArray[Any]:
+    """The colour channels (at most three) of subimage 0, as 8-bit values (H, W, C)."""
+    import OpenImageIO as oiio
+
+    image = _open(path)
+    try:
+        spec = image.spec()
+        # One channel is grey, two are grey + alpha, three or more start with R, G, B.
+        channels = 3 if spec.nchannels >= 3 else 1
+        basetype = spec.format.basetype
+        # (Compared through TypeDesc: the BASETYPE enum's aliases do not compare equal.)
+        # 8 and 16 bit are read as integers so the conversion is exact; the rest
+        # (float, half, other integer widths) as float64, where round(x * 255) is exact enough.
+        if basetype == oiio.TypeDesc("uint8").basetype:
+            kind = "uint8"
+        elif basetype == oiio.TypeDesc("uint16").basetype:
+            kind = "uint16"
+        else:
+            kind = "double"
+        pixels = image.read_image(0, 0, 0, channels, kind)
+        # Some readers return data and only record the error (a truncated JPEG).
+        error = image.geterror()
+        if pixels is None or error:
+            raise ImageError(f"cannot read image: {_first_line(error or oiio.geterror())}", path)
+    finally:
+        image.close()
+    pixels = np.asarray(pixels).reshape(spec.height, spec.width, channels)
+    if kind == "uint8":
+        return pixels
+    if kind == "uint16":
+        # round(v * 255 / 65535) exactly; no value sits on a half, so no tie rule is needed.
+        return ((pixels.astype(np.uint32) * 255 + 32767) // 65535).astype(np.uint8)
+    return np.floor(np.clip(pixels, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)  # halves up
+
+
+def grey8(pixels: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint8]:
+    """The 8-bit grey image of 8-bit pixels (H, W), (H, W, 1) or (H, W, 3+; alpha ignored).
+
+    ``k = round(0.299 R + 0.587 G + 0.114 B)``, computed in integers (halves round up).
+    """
+    if pixels.dtype != np.uint8:
+        raise ValueError(f"grey8 wants 8-bit pixels, not {pixels.dtype}")
+    if pixels.ndim == 2:
+        return pixels
+    if pixels.shape[2] < 3:
+        return np.ascontiguousarray(pixels[:, :, 0])
+    r, g, b = (pixels[:, :, i].astype(np.uint32) for i in range(3))
+    wr, wg, wb = _LUMA_WEIGHTS
+    return ((r * wr + g * wg + b * wb + 500) // 1000).astype(np.uint8)
+
+
+def read_grey8(path: Path | str) -> npt.NDArray[np.uint8]:
+    """Read any supported image as the 8-bit grey image (H, W) the measures use.
+
+    Raises:
+        ImageError: the file is missing, empty, truncated or not an image.
+    """
+    return grey8(_read_channels(Path(path)))
+
+
+def write_image(path: Path | str, pixels: npt.ArrayLike) -> None:
+    """Write pixels (H, W) or (H, W, C) atomically; the format follows the suffix.
+
+    uint8 and uint16 keep their depth, float32 is written as float (e.g. EXR).
+    The file appears under its name only once complete.
+    """
+    import OpenImageIO as oiio
+
+    path = Path(path)
+    array = np.ascontiguousarray(pixels)
+    if array.dtype not in _WRITABLE_TYPES:
+        raise ValueError(f"cannot write {array.dtype} pixels (use uint8, uint16 or float32)")
+    if array.ndim == 2:
+        array = array[:, :, np.newaxis]
+    if array.ndim != 3 or 0 in array.shape:
+        raise ValueError(f"pixels must be (H, W) or (H, W, C), not {array.shape}")
+    height, width, channels = array.shape
+    # The temporary name keeps the suffix: OpenImageIO picks the format from it.
+    with atomic.replacing(path, suffix=f".tmp{path.suffix}") as tmp:
+        output = oiio.ImageOutput.create(str(tmp))
+        if output is None:
+            raise TerravolveError(f"cannot write image: {_first_line(oiio.geterror())}", path)
+        spec = oiio.ImageSpec(width, height, channels, _WRITABLE_TYPES[array.dtype])
+        spec.attribute("oiio:UnassociatedAlpha", 1)  # pixels are written as given
+        ok = output.open(str(tmp), spec) and output.write_image(array)
+        error = output.geterror()
+        output.close()
+        if not ok or error:
+            raise ImageError(f"cannot write image: {_first_line(error)}", path)
+
+def write_png(path: Path | str, pixels: npt.ArrayLike) -> None:
+    """Write a grey or RGB(A) PNG atomically (uint8, or uint16 for a 16-bit PNG)."""
+    if Path(path).suffix.lower() != ".png":
+        raise ValueError(f"{path}: write_png writes .png files")
+    write_image(path, pixels)

@@ -1,0 +1,227 @@
+"""Aesthetic measures of 8-bit grey images: GCF, Kolmogorov complexity, and their mean.
+
+Every measure is a function of the 8-bit grey image (see :mod:`terravolve.imageio`)
+returning a float where higher is better. :data:`MEASURES` maps a name to such a
+function; :data:`COMBINATIONS` maps a name to the measures whose population
+min-max normalised scores are averaged (the paper's eq. 10-12). Adding a
+measure is one function and one entry.
+"""
+
+from __future__ import annotations
+
+import zlib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+GreyImage = npt.NDArray[np.uint8]
+FloatImage = npt.NDArray[np.float32] | npt.NDArray[np.float64]
+
+GCF_LEVELS = 9
+GAMMA = 2.2
+#: The normalised score every image gets when a measure is equal over the population.
+TIED_SCORE = 0.5
+#: zlib (deflate) at its highest level: in the standard library, deterministic for a
+#: given zlib, fast on a few hundred thousand bytes, and the compressor of PNG itself.
+ZLIB_LEVEL = 9
+
+# Level-1 luminances by grey value, computed once in float64 and stored as float32.
+_LINEAR = (np.arange(256, dtype=np.float64) / 255.0) ** GAMMA
+_LINEAR_LUT = _LINEAR.astype(np.float32)
+_PERCEPTUAL_LUT = (100.0 * np.sqrt(_LINEAR)).astype(np.float32)
+
+
+def gcf_weights(levels: int = GCF_LEVELS) -> npt.NDArray[np.float64]:
+    """w_i = (-0.406385 i/9 + 0.334573) i/9 + 0.0877526 for i = 1..levels."""
+    x = np.arange(1, levels + 1, dtype=np.float64) / 9.0
+    return (-0.406385 * x + 0.334573) * x + 0.0877526
+
+
+def _neighbour_counts(n: int) -> npt.NDArray[np.int64]:
+    """How many neighbours each index of an axis of length ``n`` has along it (0, 1 or 2)."""
+    counts = np.full(n, 2, dtype=np.int64)
+    counts[0] -= 1
+    counts[-1] -= 1
+    return counts
+
+
+def _weighted_diff_sum(diffs: FloatImage, across: npt.NDArray[np.int64],
+                       along: npt.NDArray[np.int64]) -> float:
+    """Σ diffs[r, c] · (1/n(r, c) + 1/n(r, c+1)), with n = across[r] + along[c].
+
+    ``diffs`` holds |ΔL| between horizontal neighbours (r, c) and (r, c+1); each
+    difference counts towards the local contrast of both pixels, divided by
+    their neighbour counts. The weight depends on the row only through
+    ``across[r]`` (0, 1 or 2), so rows are summed per class first: one pass
+    over the array instead of a full weight matrix.
+    """
+    total = 0.0
+    rows = len(across)
+    classes: list[tuple[slice | list[int], int]] = [(slice(1, rows - 1), 2)] if rows > 2 else []
+    classes.append(([0, rows - 1] if rows > 1 else [0], int(across[0])))
+    for row_set, count in classes:
+        column_sums = diffs[row_set].sum(axis=0, dtype=np.float64)
+        weights = 1.0 / (count + along[:-1]) + 1.0 / (count + along[1:])
+        total += float(column_sums @ weights)
+    return total
+
+
+def mean_local_contrast(perceptual: FloatImage) -> float:
+    """Mean over pixels of the mean |ΔL| to their existing 4-neighbours (0 without any)."""
+    height, width = perceptual.shape
+    if height * width <= 1:
+        return 0.0
+    rows, columns = _neighbour_counts(height), _neighbour_counts(width)
+    total = 0.0
+    if width > 1:
+        horizontal = np.subtract(perceptual[:, 1:], perceptual[:, :-1])
+        np.abs(horizontal, out=horizontal)
+        total += _weighted_diff_sum(horizontal, rows, columns)
+    if height > 1:
+        # Vertical neighbours are horizontal ones of the transposed image (a view).
+        vertical = np.subtract(perceptual[1:, :], perceptual[:-1, :])
+        np.abs(vertical, out=vertical)
+        total += _weighted_diff_sum(vertical.T, columns, rows)
+    return total / (height * width)
+
+
+def _halve(linear: FloatImage) -> npt.NDArray[np.float64]:
+    """2×2 block means of the linear luminance; an odd last row or column is dropped.
+
+    In float64: coarse levels hold few pixels, whose rounding errors would not
+    average out, and they cost a quarter of the work of level 1 together.
+    """
+    h, w = linear.shape[0] // 2, linear.shape[1] // 2
+    pairs = np.add(linear[0:2 * h:2], linear[1:2 * h:2], dtype=np.float64)
+    quads = pairs[:, 0:2 * w:2] + pairs[:, 1:2 * w:2]
+    quads *= 0.25
+    return quads
+
+
+def gcf_levels(grey: GreyImage, levels: int = GCF_LEVELS) -> npt.NDArray[np.float64]:
+    """The mean local contrasts C_1..C_levels of the Global Contrast Factor.
+
+    Level 1 is the image itself, each next level the 2×2 block mean of the
+    linear luminance l = (k/255)^2.2; contrasts are taken on L = 100·√l. A level
+    that has vanished (a side shorter than one pixel) contributes 0.
+    """
+    grey = np.asarray(grey)
+    if grey.ndim != 2 or grey.dtype != np.uint8:
+        raise ValueError(f"want an 8-bit grey image (H, W), not {grey.dtype} {grey.shape}")
+    contrasts = np.zeros(levels, dtype=np.float64)
+    # Level 1, the bulk of the work, in float32 from tables (np.take is twice as fast as
+    # indexing with uint8); its errors are half an ulp per pixel and average out.
+    linear: FloatImage = np.take(_LINEAR_LUT, grey)
+    perceptual: FloatImage = np.take(_PERCEPTUAL_LUT, grey)
+    for i in range(levels):
+        if linear.size == 0:
+            break
+        contrasts[i] = mean_local_contrast(perceptual)
+        if i + 1 < levels:
+            linear = _halve(linear)
+            perceptual = np.sqrt(linear)
+            perceptual *= 100.0
+    return contrasts
+
+
+def gcf(grey: GreyImage) -> float:
+    """Global Contrast Factor (Matkovic et al. 2005) of an 8-bit grey image: Σ w_i·C_i.
+
+    GCF depends on the image size: compare only images of one size.
+    """
+    return float(gcf_levels(grey) @ gcf_weights())
+
+
+def kolmogorov(grey: GreyImage) -> float:
+    """Compression complexity: zlib level-9 size of the raw grey bytes / their number."""
+    grey = np.ascontiguousarray(grey, dtype=np.uint8)
+    if grey.size == 0:
+        raise ValueError("an empty image has no complexity")
+    return len(zlib.compress(grey.tobytes(), ZLIB_LEVEL)) / grey.size
+
+
+@dataclass(frozen=True)
+class Measure:
+    """A per-image measure: higher values are better."""
+
+    name: str
+    function: Callable[[GreyImage], float]
+    description: str
+    #: Changes whenever the measure's values could change, so cached values are dropped.
+    version: str
+
+    def __call__(self, grey: GreyImage) -> float:
+        return self.function(grey)
+
+
+MEASURES: dict[str, Measure] = {
+    "gcf": Measure("gcf", gcf, "Global Contrast Factor (Matkovic et al. 2005)", "1"),
+    "kolmogorov": Measure(
+        "kolmogorov", kolmogorov, f"zlib level-{ZLIB_LEVEL} compressed size / raw size",
+        f"1-zlib{zlib.ZLIB_RUNTIME_VERSION}-{ZLIB_LEVEL}"),
+}
+
+#: Measures made of several: the mean of their population min-max normalised scores.
+COMBINATIONS: dict[str, tuple[str, ...]] = {
+    "both": ("gcf", "kolmogorov"),
+}
+
+
+def measure_names() -> list[str]:
+    """Every name ``--measure`` accepts: the per-image measures, then the combinations."""
+    return [*MEASURES, *COMBINATIONS]
+
+
+def components(measure: str) -> tuple[str, ...]:
+    """The per-image measures a measure name stands for."""
+    if measure in MEASURES:
+        return (measure,)
+    if measure in COMBINATIONS:
+        return COMBINATIONS[measure]
+    raise KeyError(f"unknown measure {measure!r} (known: {', '.join(measure_names())})")
+
+
+def normalise(values: npt.ArrayLike) -> npt.NDArray[np.float64]:
+    """Min-max normalisation over a population to [0, 1] (paper eq. 10-11, as intended).
+
+    When every value is equal, every image gets :data:`TIED_SCORE`, so such a
+    measure does not decide a combination.
+    """
+    array = np.asarray(values, dtype=np.float64)
+    if array.size == 0:
+        return array
+    low, high = array.min(), array.max()
+    if high == low:
+        return np.full_like(array, TIED_SCORE)
+    return (array - low) / (high - low)
+
+
+def combine(raw: Mapping[str, npt.ArrayLike], measure: str) -> npt.NDArray[np.float64]:
+    """The total score of every image of a population under ``measure`` (higher is better).
+
+    A per-image measure's total is its raw value; a combination's total is the
+    mean of its components' normalised scores (paper eq. 12 without its scale
+    factor S_max, which changes no ranking).
+
+    Args:
+        raw: per-image measure name → values, one per image, in population order.
+        measure: a name from :func:`measure_names`.
+    """
+    names = components(measure)
+    missing = [n for n in names if n not in raw]
+    if missing:
+        raise KeyError(f"measure {measure!r} needs raw values of {', '.join(missing)}")
+    if measure in MEASURES:
+        return np.asarray(raw[measure], dtype=np.float64).copy()
+    return np.mean([normalise(raw[n]) for n in names], axis=0)
+
+
+def ranks(totals: npt.ArrayLike, ids: list[str] | tuple[str, ...]) -> npt.NDArray[np.int64]:
+    """Rank of every image (1 = highest total; equal totals ranked by id)."""
+    totals = np.asarray(totals, dtype=np.float64)
+    order = np.lexsort((np.asarray(ids, dtype=object).astype(str), -totals))
+    result = np.empty(len(order), dtype=np.int64)
+    result[order] = np.arange(1, len(order) + 1)
+    return result

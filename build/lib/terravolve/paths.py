@@ -1,0 +1,263 @@
+"""The one owner of the folder layout: generation numbers, ids and file names.
+
+A run folder (``--root``, default the current folder) holds::
+
+    genomes/run.toml              the run's settings (profile, seed, population)
+    genomes/gen-NNNN/<id>.xml     one genome per file
+    renders/gen-NNNN/<id>.png     its picture (and .pov scene, .log, key)
+    renders/gen-NNNN/renders.tsv  what rendering did per picture (shard-K-of-N.tsv per shard)
+    renders/report/               fitness plot, contact sheets, gallery page
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
+
+from terravolve.errors import GenomeError, LayoutError
+
+GALLERY_TEMPLATE = "gallery.html.j2"
+PROFILE_SUFFIX = ".toml"
+
+
+@lru_cache(maxsize=None)
+def _shipped(package: str) -> Path:
+    folder = resources.files(package)
+    if not isinstance(folder, Path):  # pragma: no cover - a zipped install
+        raise LayoutError(f"{package} is not installed as plain files; reinstall Terravolve with pip")
+    return folder
+
+
+def templates_dir() -> Path:
+    """The shipped Jinja2 templates (scene and gallery): ``templates/`` of a checkout."""
+    return _shipped("terravolve.templates")
+
+
+def shipped_profiles_dir() -> Path:
+    """The shipped profiles: ``genomes/profiles/`` of a checkout."""
+    return _shipped("terravolve.profiles")
+
+ID_PATTERN = re.compile(r"g(?P<generation>[0-9]{4})-(?P<index>[0-9]{2,})")
+GENERATION_PATTERN = re.compile(r"gen-(?P<generation>[0-9]{4})")
+GENOME_SUFFIX = ".xml"
+PICTURE_SUFFIX = ".png"
+#: A picture renamed by a user to rank it: ``1-g0003-07.png``, ``2_g0003-01.png``, ``3.g0003-11.png``.
+RANKED_PICTURE = re.compile(r"(?P<rank>[0-9]+)[-_.](?P<id>.+)\.png")
+MAX_GENERATION = 9999
+#: Hidden folder in renders/gen-NNNN/ with POV-Ray's ini and its private HOME.
+POVRAY_SETTINGS_DIR = ".povray"
+
+
+def partial_picture(picture: Path) -> Path:
+    """Where POV-Ray writes a picture until it is complete (hidden, same folder)."""
+    return picture.with_name(f".{picture.stem}.partial{picture.suffix}")
+
+
+def genome_id(generation: int, index: int) -> str:
+    """The id of the ``index``-th genome of a generation, e.g. ``g0003-07``."""
+    if not 0 <= generation <= MAX_GENERATION or index < 0:
+        raise ValueError(f"no id for generation {generation}, index {index}")
+    return f"g{generation:04d}-{index:02d}"
+
+
+def parse_genome_id(text: str) -> tuple[int, int]:
+    """(generation, index) of an id; GenomeError when it is not an id."""
+    match = ID_PATTERN.fullmatch(text)
+    if match is None:
+        raise GenomeError(f"{text!r} is not a genome id (like g0003-07)")
+    return int(match["generation"]), int(match["index"])
+
+
+def is_genome_id(text: str) -> bool:
+    return ID_PATTERN.fullmatch(text) is not None
+
+
+def parse_ranked_picture(name: str) -> tuple[int, str] | None:
+    """(rank, id text) of a rank-prefixed picture name, or None if it has no prefix."""
+    match = RANKED_PICTURE.fullmatch(name)
+    if match is None or is_genome_id(name[:-4]):
+        return None
+    return int(match["rank"]), match["id"]
+
+
+def generation_name(generation: int) -> str:
+    return f"gen-{generation:04d}"
+
+
+def parse_generation(text: str) -> int:
+    """A generation number from ``3``, ``0003`` or ``gen-0003``."""
+    match = GENERATION_PATTERN.fullmatch(text)
+    digits = match["generation"] if match else text
+    if not digits.isdigit() or int(digits) > MAX_GENERATION:
+        raise LayoutError(f"{text!r} is not a generation (a number, or gen-NNNN)")
+    return int(digits)
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Paths of one run folder."""
+
+    root: Path
+
+    @property
+    def genomes_dir(self) -> Path:
+        return self.root / "genomes"
+
+    @property
+    def renders_dir(self) -> Path:
+        return self.root / "renders"
+
+    @property
+    def settings_file(self) -> Path:
+        return self.genomes_dir / "run.toml"
+
+    def generation_dir(self, generation: int) -> Path:
+        return self.genomes_dir / generation_name(generation)
+
+    def render_dir(self, generation: int) -> Path:
+        return self.renders_dir / generation_name(generation)
+
+    def genome_file(self, gid: str) -> Path:
+        generation, _ = parse_genome_id(gid)
+        return self.generation_dir(generation) / f"{gid}{GENOME_SUFFIX}"
+
+    def render_file(self, gid: str, suffix: str) -> Path:
+        """A per-genome render artefact: ``.pov``, ``.png``, ``.log``, ``.key``."""
+        generation, _ = parse_genome_id(gid)
+        return self.render_dir(generation) / f"{gid}{suffix}"
+
+    def povray_dir(self, generation: int) -> Path:
+        """POV-Ray's settings for a generation's renders: its ini and I/O-restriction conf."""
+        return self.render_dir(generation) / POVRAY_SETTINGS_DIR
+
+    def scores_file(self, generation: int) -> Path:
+        return self.render_dir(generation) / "scores.tsv"
+
+    def scores_cache_file(self, generation: int) -> Path:
+        """Raw measure values by picture content hash, so unchanged pictures are not re-measured."""
+        return self.render_dir(generation) / ".scores-cache.json"
+
+    def ranking_file(self, generation: int) -> Path:
+        """The user's plain-text ranking: ids best first."""
+        return self.render_dir(generation) / "ranking.txt"
+
+    def all_pictures(self, generation: int) -> list[Path]:
+        """Every picture in a generation's render folder, renamed or not (none if no folder)."""
+        folder = self.render_dir(generation)
+        if not folder.is_dir():
+            return []
+        return sorted(p for p in folder.glob(f"*{PICTURE_SUFFIX}") if p.is_file())
+
+    def genome_ids(self, generation: int) -> list[str]:
+        """The ids of a generation's genome files, sorted (other .xml names are not genomes)."""
+        return [p.stem for p in self.genome_files(generation) if is_genome_id(p.stem)]
+
+    def decision_file(self, generation: int) -> Path:
+        """The effective ranking a generation was bred from, and who decided it."""
+        return self.render_dir(generation) / "ranking.tsv"
+
+    def render_manifest(self, generation: int) -> Path:
+        """What the render stage did per picture: id, status (rendered/cached/copied/failed), seconds."""
+        return self.render_dir(generation) / "renders.tsv"
+
+    def shard_manifest(self, generation: int, index: int, count: int) -> Path:
+        """What shard ``index`` of ``count`` (1-based) did: id, status, seconds, attempts."""
+        return self.render_dir(generation) / f"shard-{index:02d}-of-{count:02d}.tsv"
+
+    def shard_manifests(self, generation: int, count: int) -> list[Path]:
+        """The manifests the shards of a ``count``-way split have written so far."""
+        folder = self.render_dir(generation)
+        return sorted(folder.glob(f"shard-[0-9][0-9]*-of-{count:02d}.tsv")) if folder.is_dir() else []
+
+    def slurm_script(self, generation: int) -> Path:
+        """The job-array script ``terravolve cluster slurm`` writes for a generation by default."""
+        return self.render_dir(generation) / "render-array.sbatch"
+
+    def slurm_log_pattern(self, generation: int) -> Path:
+        """Where Slurm writes each array task's output (%A job id, %a task id)."""
+        return self.render_dir(generation) / "slurm-%A_%a.out"
+
+    @property
+    def autopilot_file(self) -> Path:
+        """Where the autopilot (``terravolve evolve``) is going, so a rerun resumes it."""
+        return self.renders_dir / "autopilot.toml"
+
+    def autopilot_record(self, generation: int) -> Path:
+        """The settings a generation was ranked and bred with by the autopilot."""
+        return self.render_dir(generation) / "autopilot.toml"
+
+    @property
+    def report_dir(self) -> Path:
+        return self.renders_dir / "report"
+
+    @property
+    def fitness_plot(self) -> Path:
+        """Best, mean and worst of the measures per generation (``terravolve report``)."""
+        return self.report_dir / "fitness.png"
+
+    @property
+    def history_table(self) -> Path:
+        """The run history the fitness plot is drawn from, as TSV."""
+        return self.report_dir / "history.tsv"
+
+    @property
+    def gallery_page(self) -> Path:
+        return self.report_dir / "index.html"
+
+    def contact_sheet(self, generation: int) -> Path:
+        """A generation's pictures on one labelled sheet."""
+        return self.report_dir / f"{generation_name(generation)}{PICTURE_SUFFIX}"
+
+    def generations(self) -> list[int]:
+        """Generation numbers that have a genome folder, ascending."""
+        if not self.genomes_dir.is_dir():
+            return []
+        found = []
+        for child in self.genomes_dir.iterdir():
+            match = GENERATION_PATTERN.fullmatch(child.name)
+            if match and child.is_dir():
+                found.append(int(match["generation"]))
+        return sorted(found)
+
+    def latest_generation(self) -> int:
+        found = self.generations()
+        if not found:
+            raise LayoutError(f"no generation yet (run `terravolve init` first)", self.genomes_dir)
+        return found[-1]
+
+    def resolve_generation(self, text: str | None) -> int:
+        """The generation a command names, or the latest one."""
+        return self.latest_generation() if text is None else parse_generation(text)
+
+    def pictures_by_id(self, generation: int) -> dict[str, Path]:
+        """Genome id → its picture in renders/gen-N/, under ``<id>.png`` or a rank-prefixed name.
+
+        The plain name wins when both exist; two rank-prefixed names of one id
+        are an error (the ranking stage reports the conflict in full).
+        """
+        folder = self.render_dir(generation)
+        plain: dict[str, Path] = {}
+        renamed: dict[str, list[Path]] = {}
+        if folder.is_dir():
+            for child in sorted(folder.glob(f"*{PICTURE_SUFFIX}")):
+                if is_genome_id(child.stem):
+                    plain[child.stem] = child
+                elif (ranked := parse_ranked_picture(child.name)) is not None:
+                    renamed.setdefault(ranked[1], []).append(child)
+        for gid, paths in renamed.items():
+            if gid in plain:
+                continue
+            if len(paths) > 1:
+                raise LayoutError(f"several pictures of {gid}: {', '.join(p.name for p in paths)}",
+                                  folder)
+            plain[gid] = paths[0]
+        return plain
+
+    def genome_files(self, generation: int) -> list[Path]:
+        folder = self.generation_dir(generation)
+        if not folder.is_dir():
+            raise LayoutError(f"generation {generation} does not exist", folder)
+        return sorted(folder.glob(f"*{GENOME_SUFFIX}"))

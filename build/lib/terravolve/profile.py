@@ -1,0 +1,138 @@
+"""Profiles: the [min, max] range or static value of every gene, from TOML files.
+
+A profile file names every gene once, either per channel (``sand_r``) or, for
+the three colours, as a whole (``sand = { static = [194, 178, 128] }``)::
+
+    name = "experiment1"
+    [genes]
+    sun_elevation = { min = 0, max = 90 }
+    sand = { min = 0, max = 255 }
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from terravolve.errors import ProfileError
+from terravolve.genes import CHANNELS, COLOURS, GENE_NAMES, GeneSpec, is_colour
+from terravolve.paths import PROFILE_SUFFIX, shipped_profiles_dir
+
+
+
+@dataclass(frozen=True)
+class Profile:
+    """Named gene bounds, in canonical gene order."""
+
+    name: str
+    specs: tuple[GeneSpec, ...]
+    description: str = ""
+    elite: int | None = None
+    source: Path | None = field(default=None, compare=False)
+
+    def spec(self, name: str) -> GeneSpec:
+        return self.specs[GENE_NAMES.index(name)]
+
+    @property
+    def evolved(self) -> tuple[GeneSpec, ...]:
+        return tuple(s for s in self.specs if not s.static)
+
+
+def _number(value: Any, what: str, path: Path) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ProfileError(f"{what} must be a number, not {value!r}", path)
+    return float(value)
+
+
+def _gene_spec(name: str, entry: Any, path: Path) -> GeneSpec:
+    if not isinstance(entry, dict):
+        raise ProfileError(f"gene {name!r} must be a table like {{ min = 0, max = 1 }}", path)
+    keys = set(entry)
+    if keys == {"static"}:
+        value = _number(entry["static"], f"static value of {name!r}", path)
+        if is_colour(name) and not (0 <= value <= 255 and value == int(value)):
+            raise ProfileError(f"static colour {name!r} must be an integer in 0..255, not {value:g}", path)
+        return GeneSpec(name, value, value, static=True)
+    if keys == {"min", "max"}:
+        low = _number(entry["min"], f"min of {name!r}", path)
+        high = _number(entry["max"], f"max of {name!r}", path)
+        if low >= high:
+            raise ProfileError(f"gene {name!r} has min {low:g} >= max {high:g}", path)
+        if is_colour(name) and not (0 <= low and high <= 255):
+            raise ProfileError(f"colour {name!r} range must lie in 0..255", path)
+        return GeneSpec(name, low, high)
+    raise ProfileError(f"gene {name!r} needs either min and max, or static (got {sorted(keys)})", path)
+
+
+def _expand_colours(genes: dict[str, Any], path: Path) -> dict[str, Any]:
+    """Split ``sand = {...}`` entries into sand_r, sand_g, sand_b."""
+    flat: dict[str, Any] = {}
+    for key, entry in genes.items():
+        if key not in COLOURS:
+            flat[key] = entry
+            continue
+        for i, channel in enumerate(CHANNELS):
+            name = f"{key}_{channel}"
+            if name in genes:
+                raise ProfileError(f"gene {name!r} is given twice (as {key!r} and {name!r})", path)
+            part = entry
+            if isinstance(entry, dict) and isinstance(entry.get("static"), list):
+                if len(entry["static"]) != 3:
+                    raise ProfileError(f"static colour {key!r} needs three channels [R, G, B]", path)
+                part = {"static": entry["static"][i]}
+            flat[name] = part
+    return flat
+
+
+def parse_profile(text: str, path: Path, default_name: str) -> Profile:
+    """Build a profile from TOML text; ``path`` names the file in errors."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ProfileError(f"not valid TOML: {exc}", path) from None
+    unknown_top = set(data) - {"name", "description", "genes", "elite"}
+    if unknown_top:
+        raise ProfileError(f"unknown setting(s): {', '.join(sorted(unknown_top))}", path)
+    genes = data.get("genes")
+    if not isinstance(genes, dict):
+        raise ProfileError("missing [genes] table", path)
+    genes = _expand_colours(genes, path)
+    unknown = [g for g in genes if g not in GENE_NAMES]
+    if unknown:
+        raise ProfileError(f"unknown gene(s): {', '.join(unknown)}", path)
+    missing = [g for g in GENE_NAMES if g not in genes]
+    if missing:
+        raise ProfileError(f"missing gene(s): {', '.join(missing)}", path)
+    name = data.get("name", default_name)
+    if not isinstance(name, str) or not name.strip():
+        raise ProfileError("name must be a non-empty string", path)
+    elite = data.get("elite")
+    if elite is not None and (isinstance(elite, bool) or not isinstance(elite, int) or elite < 0):
+        raise ProfileError(f"elite must be a whole number >= 0, not {elite!r}", path)
+    specs = tuple(_gene_spec(g, genes[g], path) for g in GENE_NAMES)
+    return Profile(name, specs, str(data.get("description", "")), elite, path)
+
+
+def resolve_profile_path(name_or_path: str, root: Path) -> Path:
+    """A profile file from a name (run folder first, then shipped) or a path."""
+    candidate = Path(name_or_path)
+    if candidate.suffix == PROFILE_SUFFIX or "/" in name_or_path:
+        return candidate
+    for folder in (root / "genomes" / "profiles", shipped_profiles_dir()):
+        path = folder / f"{name_or_path}{PROFILE_SUFFIX}"
+        if path.is_file():
+            return path
+    known = sorted(p.stem for p in shipped_profiles_dir().glob(f"*{PROFILE_SUFFIX}"))
+    raise ProfileError(f"no profile named {name_or_path!r} (known: {', '.join(known)})", candidate)
+
+
+def load_profile(name_or_path: str | Path, root: Path = Path(".")) -> Profile:
+    """Read and check a profile given by name or by path."""
+    path = resolve_profile_path(str(name_or_path), root)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ProfileError(f"cannot read profile: {exc.strerror}", path) from None
+    return parse_profile(text, path, path.stem)

@@ -1,0 +1,1 @@
+"""The shipped profiles, installed as the data package terravolve.profiles."""

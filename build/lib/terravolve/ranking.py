@@ -1,0 +1,435 @@
+"""The user's ranking of a generation, read from files, merged with the measure's hint.
+
+In ``renders/gen-N/`` a user ranks pictures by any mix of:
+
+1. renaming a picture with a rank prefix: ``g0003-07.png`` → ``1-g0003-07.png``
+   (``-``, ``_`` or ``.`` after the number);
+2. a freedesktop tag ``rank1``, ``rank2``, … in the ``user.xdg.tags`` extended
+   attribute (a comma-separated tag list, as file managers write it);
+3. a star rating in ``user.baloo.rating`` (0–10, as KDE Dolphin writes it);
+4. ``ranking.txt``: ids best first, one a line, ``#`` starts a comment.
+
+Sources 1, 2 and 4 give *explicit ranks* (line k of ``ranking.txt`` is rank k).
+Ranks may leave gaps (1, 2, 5 is the order 1st, 2nd, 3rd). Ratings give a
+coarser order: rating 0 or no rating means *not rated*; a higher rating is
+better; equal ratings mean "equally good", which is not a contradiction, so
+such ties are ordered by the measure's score, then by id.
+
+Explicitly ranked genomes come first, then rated-only genomes best rating
+first, then everybody else by the measure's score (a hint), or by id where no
+score exists. It is an error (RankingError, exit 3) when:
+
+- one genome gets two different ranks or two different ratings;
+- two genomes get the same rank;
+- a rank or rating names an id that is not in the generation, or a renamed
+  picture's name holds no id of the generation;
+- ratings contradict the ranks: a genome rated higher than an explicitly
+  ranked, rated genome must itself be explicitly ranked, and ranked before it.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import re
+from collections import defaultdict
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import NoReturn
+
+from terravolve import atomic
+from terravolve.errors import TerravolveError, MultipleErrors, RankingError
+from terravolve.paths import Layout, is_genome_id, parse_ranked_picture
+
+TAGS_ATTRIBUTE = "user.xdg.tags"
+RATING_ATTRIBUTE = "user.baloo.rating"
+RATING_MAX = 10
+RANK_TAG = re.compile(r"rank(?P<rank>[0-9]+)", re.IGNORECASE)
+
+#: ``decided_by`` of a place the user chose, and of one no score could order.
+USER = "user"
+BY_ID = "id"
+#: ``decided_by`` for scores whose measure has no name.
+UNNAMED_MEASURE = "measure"
+
+DECISION_COLUMNS = ("rank", "id", "decided_by", "score")
+
+
+@dataclass(frozen=True)
+class RankEntry:
+    """One place of a ranking: who is there, who put them there, their score."""
+
+    rank: int
+    id: str
+    decided_by: str
+    score: float | None = None
+
+
+@dataclass(frozen=True)
+class Ranking:
+    """A generation's effective ranking, best first (rank 1, 2, … without gaps)."""
+
+    generation: int
+    entries: tuple[RankEntry, ...]
+
+    @property
+    def ids(self) -> tuple[str, ...]:
+        return tuple(e.id for e in self.entries)
+
+    @property
+    def user_ranked(self) -> tuple[str, ...]:
+        """The ids the user placed, in their order."""
+        return tuple(e.id for e in self.entries if e.decided_by == USER)
+
+    @property
+    def decided_by(self) -> str:
+        """Who decided, in rank order: ``user``, ``gcf``, ``user+gcf``, ``id`` …"""
+        deciders = dict.fromkeys(e.decided_by for e in self.entries)
+        return "+".join(deciders)
+
+    def entry(self, gid: str) -> RankEntry:
+        for e in self.entries:
+            if e.id == gid:
+                return e
+        raise KeyError(gid)
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One statement of the user's: this id has this rank, or this rating."""
+
+    id: str
+    where: str
+    rank: int | None = None
+    rating: int | None = None
+
+
+# -- reading the sources -------------------------------------------------------------------------
+
+def _read_xattr(path: Path, name: str) -> bytes | None:
+    """An extended attribute's bytes, or None when absent or unsupported here."""
+    getxattr = getattr(os, "getxattr", None)
+    if getxattr is None:  # no xattrs on this platform: nobody can have tagged anything
+        return None
+    try:
+        return bytes(getxattr(path, name))
+    except OSError:
+        # ENODATA (not set), ENOTSUP (filesystem without xattrs): no claim either way
+        return None
+
+
+def _tag_claims(path: Path, gid: str) -> list[Claim]:
+    raw = _read_xattr(path, TAGS_ATTRIBUTE)
+    if raw is None:
+        return []
+    tags = [t.strip() for t in raw.decode("utf-8", errors="replace").split(",")]
+    return [Claim(gid, f"{path.name} (tag {tag})", rank=int(match["rank"]))
+            for tag in tags if (match := RANK_TAG.fullmatch(tag))]
+
+
+def _rating_claims(path: Path, gid: str) -> tuple[list[Claim], list[TerravolveError]]:
+    raw = _read_xattr(path, RATING_ATTRIBUTE)
+    if raw is None:
+        return [], []
+    text = raw.decode("utf-8", errors="replace").strip()
+    if not text:
+        return [], []
+    if not text.isdigit() or int(text) > RATING_MAX:
+        return [], [RankingError(f"{path.name}: rating {text!r} is not a whole number 0..{RATING_MAX}")]
+    rating = int(text)
+    if rating == 0:  # Dolphin's "no stars": not rated
+        return [], []
+    return [Claim(gid, f"{path.name} (rating {rating})", rating=rating)], []
+
+
+def _picture_claims(path: Path) -> tuple[list[Claim], list[TerravolveError]]:
+    """Claims of one picture: its rank prefix, rank tags and rating."""
+    ranked = parse_ranked_picture(path.name)
+    if ranked is None:
+        gid = path.stem
+        claims: list[Claim] = []
+    else:
+        rank, gid = ranked
+        claims = [Claim(gid, path.name, rank=rank)]
+    ratings, errors = _rating_claims(path, gid)
+    return claims + _tag_claims(path, gid) + ratings, errors
+
+
+def parse_ranking_text(text: str, where: str = "ranking.txt") -> tuple[list[Claim], list[TerravolveError]]:
+    """Claims of a ``ranking.txt``: the k-th id listed has rank k."""
+    claims: list[Claim] = []
+    errors: list[TerravolveError] = []
+    for number, line in enumerate(text.splitlines(), start=1):
+        entry = line.split("#", 1)[0].strip()
+        if not entry:
+            continue
+        if not is_genome_id(entry):
+            errors.append(RankingError(f"{where} line {number}: {entry!r} is not a genome id (like g0003-07)"))
+            continue
+        claims.append(Claim(entry, f"{where} line {number}", rank=len(claims) + 1))
+    return claims, errors
+
+
+def read_claims(layout: Layout, generation: int,
+                ranking_text: str | None = None) -> tuple[list[Claim], list[TerravolveError]]:
+    """Every claim of the user's on a generation, and the problems found reading them.
+
+    Args:
+        layout: the run folder.
+        generation: whose pictures to read.
+        ranking_text: the content of ``ranking.txt`` to use instead of the file's
+            (to check a ranking before it is written).
+    """
+    claims: list[Claim] = []
+    errors: list[TerravolveError] = []
+    for picture in layout.all_pictures(generation):
+        found, problems = _picture_claims(picture)
+        claims += found
+        errors += problems
+    ranking_file = layout.ranking_file(generation)
+    where = f"new {ranking_file.name}" if ranking_text is not None else ranking_file.name
+    if ranking_text is None and ranking_file.is_file():
+        try:
+            ranking_text = ranking_file.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise RankingError(f"cannot read: {exc}", ranking_file) from None
+    if ranking_text is not None:
+        found, problems = parse_ranking_text(ranking_text, where)
+        claims += found
+        errors += problems
+    return claims, errors
+
+
+# -- merging them --------------------------------------------------------------------------------
+
+def _fail(errors: list[TerravolveError], folder: Path | None) -> NoReturn:
+    """Raise every problem at once, each located in the generation's render folder."""
+    located = [RankingError(e.message, folder) if isinstance(e, RankingError) and e.path is None
+               else e for e in errors]
+    raise located[0] if len(located) == 1 else MultipleErrors(located)
+
+
+def _check_ids(claims: Iterable[Claim], known: set[str]) -> list[TerravolveError]:
+    errors: list[TerravolveError] = []
+    for claim in claims:
+        if claim.id not in known:
+            what = f"rank {claim.rank}" if claim.rank is not None else f"rating {claim.rating}"
+            if is_genome_id(claim.id):
+                errors.append(RankingError(f"{claim.where}: {what} for {claim.id}, "
+                                           "which is not in this generation"))
+            else:
+                errors.append(RankingError(f"{claim.where}: {what} for {claim.id!r}, "
+                                           "which is not a genome id of this generation"))
+        elif claim.rank is not None and claim.rank < 1:
+            errors.append(RankingError(f"{claim.where}: rank {claim.rank} (ranks start at 1)"))
+    return errors
+
+
+def _agreed(claims: list[Claim], field: str) -> tuple[dict[str, int], list[TerravolveError]]:
+    """One value of ``field`` (rank or rating) per id, or an error where sources disagree."""
+    by_id: dict[str, list[Claim]] = defaultdict(list)
+    for claim in claims:
+        if getattr(claim, field) is not None:
+            by_id[claim.id].append(claim)
+    agreed: dict[str, int] = {}
+    errors: list[TerravolveError] = []
+    for gid, said in by_id.items():
+        values = {getattr(c, field) for c in said}
+        if len(values) > 1:
+            listing = ", ".join(f"{c.where} says {field} {getattr(c, field)}" for c in said)
+            errors.append(RankingError(f"sources disagree on {gid}: {listing}"))
+        else:
+            agreed[gid] = values.pop()
+    return agreed, errors
+
+
+def _rank_collisions(ranks: Mapping[str, int], claims: list[Claim]) -> list[TerravolveError]:
+    by_rank: dict[int, list[str]] = defaultdict(list)
+    for gid, rank in ranks.items():
+        by_rank[rank].append(gid)
+    errors: list[TerravolveError] = []
+    for rank, ids in sorted(by_rank.items()):
+        if len(ids) > 1:
+            wheres = [c.where for c in claims if c.id in ids and c.rank == rank]
+            errors.append(RankingError(f"{len(ids)} genomes have rank {rank} "
+                                       f"({', '.join(sorted(ids))}): {', '.join(wheres)}"))
+    return errors
+
+
+def _rating_conflicts(ranks: Mapping[str, int], ratings: Mapping[str, int],
+                      claims: list[Claim]) -> list[TerravolveError]:
+    """Ratings must not put anybody above an explicitly ranked genome it was not ranked above."""
+    def where(gid: str, field: str) -> str:
+        return next(c.where for c in claims if c.id == gid and getattr(c, field) is not None)
+
+    errors: list[TerravolveError] = []
+    for ranked, rank in sorted(ranks.items(), key=lambda kv: kv[1]):
+        if ranked not in ratings:
+            continue
+        for other, rating in sorted(ratings.items()):
+            if rating <= ratings[ranked]:
+                continue
+            if other not in ranks:
+                errors.append(RankingError(
+                    f"ratings contradict ranks: {where(other, 'rating')} is rated above "
+                    f"{where(ranked, 'rating')}, yet {where(ranked, 'rank')} puts {ranked} at "
+                    f"rank {rank} and {other} has no rank"))
+            elif ranks[other] > rank:
+                errors.append(RankingError(
+                    f"ratings contradict ranks: {where(other, 'rating')} is rated above "
+                    f"{where(ranked, 'rating')}, but {where(other, 'rank')} ranks it below "
+                    f"{where(ranked, 'rank')}"))
+    return errors
+
+
+def _score_key(gid: str, scores: Mapping[str, float]) -> tuple[int, float, str]:
+    """Sort key: scored before unscored, higher score first, then id."""
+    score = scores.get(gid)
+    if score is None or math.isnan(score):
+        return (1, 0.0, gid)
+    return (0, -score, gid)
+
+
+def user_order(claims: list[Claim], ids: Sequence[str], scores: Mapping[str, float],
+               folder: Path | None = None) -> list[str]:
+    """The ids the user placed, best first; raises on any contradiction.
+
+    Args:
+        claims: everything the user said (read_claims).
+        ids: the generation's genome ids.
+        scores: measure scores (higher better), to order equal ratings.
+        folder: named in errors (the generation's render folder).
+    """
+    known = set(ids)
+    errors = _check_ids(claims, known)
+    valid = [c for c in claims if c.id in known and (c.rank is None or c.rank >= 1)]
+    ranks, rank_errors = _agreed(valid, "rank")
+    ratings, rating_errors = _agreed(valid, "rating")
+    errors += rank_errors + rating_errors + _rank_collisions(ranks, valid)
+    errors += _rating_conflicts(ranks, ratings, valid)
+    if errors:
+        _fail(errors, folder)
+    explicit = sorted(ranks, key=lambda gid: ranks[gid])
+    rated = sorted((gid for gid in ratings if gid not in ranks),
+                   key=lambda gid: (-ratings[gid], *_score_key(gid, scores)))
+    return explicit + rated
+
+
+def effective_ranking(layout: Layout, generation: int, scores: Mapping[str, float] | None = None,
+                      measure_name: str | None = None, ranking_text: str | None = None) -> Ranking:
+    """The ranking to breed from: the user's picks first, then the measure's order, then ids.
+
+    Args:
+        layout: the run folder.
+        generation: the generation to rank.
+        scores: id → the measure's total score (higher better); None when nothing is scored.
+        measure_name: who the scores are from (``gcf``, ``both``, …), recorded as decider.
+        ranking_text: a ``ranking.txt`` content to use instead of the file's.
+
+    Raises:
+        RankingError: when the user's sources contradict each other or name unknown ids.
+    """
+    ids = layout.genome_ids(generation)
+    if not ids:
+        raise RankingError("generation holds no genomes", layout.generation_dir(generation))
+    scores = dict(scores or {})
+    claims, errors = read_claims(layout, generation, ranking_text)
+    if errors:
+        _fail(errors, layout.render_dir(generation))
+    chosen = user_order(claims, ids, scores, layout.render_dir(generation))
+    by_user = set(chosen)
+    rest = sorted((gid for gid in ids if gid not in by_user), key=lambda gid: _score_key(gid, scores))
+    measure = measure_name or UNNAMED_MEASURE
+    entries = []
+    for rank, gid in enumerate(chosen + rest, start=1):
+        score = scores.get(gid)
+        if score is not None and math.isnan(score):
+            score = None
+        decided_by = USER if gid in by_user else (measure if score is not None else BY_ID)
+        entries.append(RankEntry(rank, gid, decided_by, score))
+    return Ranking(generation, tuple(entries))
+
+
+# -- the user's ranking.txt, the decision file, scores.tsv ---------------------------------------
+
+def format_ranking_text(generation: int, ids: Sequence[str]) -> str:
+    """The content of a ``ranking.txt`` listing ``ids`` best first."""
+    header = f"# Ranking of generation {generation}, best first; one id a line, '#' starts a comment.\n"
+    return header + "".join(f"{gid}\n" for gid in ids)
+
+
+def write_user_ranking(layout: Layout, generation: int, ids: Sequence[str],
+                       scores: Mapping[str, float] | None = None,
+                       measure_name: str | None = None) -> Ranking:
+    """Write ``ranking.txt`` (ids best first) once it agrees with the user's other sources.
+
+    Returns:
+        The effective ranking with the new file; nothing is written on error.
+    """
+    known = set(layout.genome_ids(generation))
+    errors: list[TerravolveError] = []
+    seen: set[str] = set()
+    for gid in ids:
+        if gid not in known:
+            errors.append(RankingError(f"{gid} is not a genome of generation {generation}",
+                                       layout.generation_dir(generation)))
+        elif gid in seen:
+            errors.append(RankingError(f"{gid} is listed twice", layout.ranking_file(generation)))
+        seen.add(gid)
+    if errors:
+        _fail(errors, None)
+    text = format_ranking_text(generation, ids)
+    ranking = effective_ranking(layout, generation, scores, measure_name, ranking_text=text)
+    atomic.write_if_changed(layout.ranking_file(generation), text.encode("utf-8"))
+    return ranking
+
+
+def _format_score(score: float | None) -> str:
+    return "" if score is None else repr(float(score))
+
+
+def decision_text(ranking: Ranking) -> str:
+    """The TSV form of a ranking: rank, id, decided_by, score (empty when none)."""
+    lines = ["\t".join(DECISION_COLUMNS)]
+    lines += [f"{e.rank}\t{e.id}\t{e.decided_by}\t{_format_score(e.score)}" for e in ranking.entries]
+    return "\n".join(lines) + "\n"
+
+
+def write_decision(layout: Layout, generation: int, ranking: Ranking) -> Path:
+    """Record in ``renders/gen-N/ranking.tsv`` the ranking a generation was bred from."""
+    if ranking.generation != generation:
+        raise ValueError(f"ranking of generation {ranking.generation}, not {generation}")
+    path = layout.decision_file(generation)
+    atomic.write_if_changed(path, decision_text(ranking).encode("utf-8"))
+    return path
+
+
+def _tsv_rows(path: Path) -> tuple[list[str], list[dict[str, str]]]:
+    """Header and rows of a tab-separated file with a header row (``#`` lines skipped)."""
+    try:
+        with path.open(encoding="utf-8", newline="") as handle:
+            lines = [line for line in handle if line.strip() and not line.startswith("#")]
+    except (OSError, UnicodeDecodeError) as exc:
+        raise RankingError(f"cannot read: {exc}", path) from None
+    reader = csv.DictReader(lines, delimiter="\t")
+    rows = [{k: (v or "").strip() for k, v in row.items() if k is not None} for row in reader]
+    return [f.strip() for f in reader.fieldnames or []], rows
+
+
+def read_decision(layout: Layout, generation: int) -> Ranking | None:
+    """The ranking recorded by write_decision, or None when the generation has none."""
+    path = layout.decision_file(generation)
+    if not path.is_file():
+        return None
+    header, rows = _tsv_rows(path)
+    missing = [c for c in DECISION_COLUMNS if c not in header]
+    if missing:
+        raise RankingError(f"missing column(s) {', '.join(missing)}", path)
+    try:
+        entries = tuple(RankEntry(int(r["rank"]), r["id"], r["decided_by"],
+                                  float(r["score"]) if r["score"] else None) for r in rows)
+    except ValueError as exc:
+        raise RankingError(f"bad row: {exc}", path) from None
+    return Ranking(generation, entries)

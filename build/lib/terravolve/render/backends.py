@@ -1,0 +1,203 @@
+"""Parallel maps for rendering: name → ``map(func, jobs, n_jobs, options)`` yielding results as they finish.
+
+The render stage asks this registry for a backend and never imports a
+parallel library itself. Each backend runs ``func`` once per job, in any
+order, and yields each result as soon as it is ready (so a progress bar can
+advance); ``n_jobs`` is how many run at once on one machine. A job the engine
+itself gave up on (a cluster whose workers kept dying under it) comes back as
+a :class:`TaskLost` instead of a result, so one lost render never stops the rest.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Generic, TypeVar
+
+from terravolve.errors import TerravolveError
+
+J = TypeVar("J")
+R = TypeVar("R")
+
+#: Dask resource every terravolve worker may declare (``dask worker --resources povray=1``).
+POVRAY_RESOURCE = "povray"
+#: How often Dask runs a task again after the worker running it died (on top of
+#: ``distributed.scheduler.allowed-failures``, which decides when a task that
+#: kills workers is given up as ``KilledWorker``).
+DASK_TASK_RETRIES = 2
+CLUSTER_EXTRA_HINT = "pip install 'terravolve[cluster]'"
+#: Seconds between looks at the cluster while no render finishes.
+WATCH_INTERVAL = 1.0
+
+
+@dataclass(frozen=True)
+class BackendOptions:
+    """Where a backend runs, beyond how many at once: a Dask scheduler's address or file."""
+
+    scheduler: str | None = None
+    scheduler_file: Path | None = None
+    task_retries: int = DASK_TASK_RETRIES
+    #: Seconds a cluster may go without any worker (before the first one comes,
+    #: or after the last one left) before the render gives up on what is left.
+    worker_wait: float = 120.0
+
+    @property
+    def remote(self) -> bool:
+        """True when an existing cluster is named (else a backend starts its own workers)."""
+        return self.scheduler is not None or self.scheduler_file is not None
+
+
+@dataclass(frozen=True)
+class TaskLost(Generic[J]):
+    """A job the parallel engine could not run to an answer, and why."""
+
+    job: J
+    reason: str
+
+
+Backend = Callable[[Callable[[J], R], Iterable[J], int, BackendOptions], Iterator["R | TaskLost[J]"]]
+
+
+class BackendError(TerravolveError):
+    """The parallel engine is missing or unreachable (exit 1)."""
+
+
+def serial_map(func: Callable[[J], R], jobs: Iterable[J], n_jobs: int = 1,
+               options: BackendOptions = BackendOptions()) -> Iterator[R]:
+    """One job after another in this process (for debugging and tiny runs)."""
+    for job in jobs:
+        yield func(job)
+
+
+def loky_map(func: Callable[[J], R], jobs: Iterable[J], n_jobs: int,
+             options: BackendOptions = BackendOptions()) -> Iterator[R]:
+    """joblib's loky processes, ``n_jobs`` at a time, results in order of completion."""
+    from joblib import Parallel, delayed
+
+    job_list = list(jobs)
+    if not job_list:
+        return iter(())
+    if n_jobs <= 1 or len(job_list) == 1:
+        return serial_map(func, job_list)
+    parallel = Parallel(n_jobs=min(n_jobs, len(job_list)), backend="loky",
+                        return_as="generator_unordered")
+    return iter(parallel(delayed(func)(job) for job in job_list))
+
+
+def _import_distributed():  # type: ignore[no-untyped-def]
+    try:
+        import distributed
+    except ImportError:
+        raise BackendError(f"the dask backend needs Dask's distributed scheduler: {CLUSTER_EXTRA_HINT}") from None
+    return distributed
+
+
+def dask_client(options: BackendOptions, n_jobs: int):  # type: ignore[no-untyped-def]
+    """A ``distributed.Client`` of the named cluster, or of a local one with ``n_jobs`` workers.
+
+    The local cluster has one single-threaded worker process per render (POV-Ray
+    runs one thread) and no dashboard; its workers declare the povray resource.
+    """
+    distributed = _import_distributed()
+    try:
+        if options.scheduler_file is not None:
+            if not Path(options.scheduler_file).is_file():
+                raise BackendError(f"no Dask scheduler file {options.scheduler_file} "
+                                   "(start `dask scheduler --scheduler-file` first)")
+            return _with_workers(distributed.Client(scheduler_file=str(options.scheduler_file),
+                                                    timeout="30s"), options)
+        if options.scheduler is not None:
+            return _with_workers(distributed.Client(options.scheduler, timeout="30s"), options)
+    except (OSError, TimeoutError) as exc:
+        where = options.scheduler or options.scheduler_file
+        raise BackendError(f"cannot reach the Dask scheduler {where}: {exc}") from None
+    cluster = distributed.LocalCluster(n_workers=n_jobs, threads_per_worker=1, processes=True,
+                                       dashboard_address=None, resources={POVRAY_RESOURCE: 1},
+                                       silence_logs=logging.ERROR)
+    client = distributed.Client(cluster)
+    # The client owns the local cluster: closing one closes both.
+    client._terravolve_local_cluster = cluster
+    return client
+
+
+def _with_workers(client, options: BackendOptions):  # type: ignore[no-untyped-def]
+    """The client, once its cluster has a worker; BackendError when none comes in time."""
+    try:
+        client.wait_for_workers(1, timeout=options.worker_wait)
+    except TimeoutError:
+        where = options.scheduler or options.scheduler_file
+        client.close()
+        raise BackendError(f"the Dask scheduler {where} has no worker after {options.worker_wait:g} s "
+                           "(start `dask worker` processes on it)") from None
+    return client
+
+
+def _close(client) -> None:  # type: ignore[no-untyped-def]
+    cluster = getattr(client, "_terravolve_local_cluster", None)
+    client.close()
+    if cluster is not None:
+        cluster.close()
+
+
+def _workers_declare_povray(client) -> bool:  # type: ignore[no-untyped-def]
+    workers = client.scheduler_info().get("workers", {}).values()
+    return any(POVRAY_RESOURCE in (w.get("resources") or {}) for w in workers)
+
+
+def dask_map(func: Callable[[J], R], jobs: Iterable[J], n_jobs: int,
+             options: BackendOptions = BackendOptions()) -> Iterator[R | TaskLost[J]]:
+    """One Dask future per job (``client.submit``), answers as they complete.
+
+    A worker that dies mid-task makes the scheduler run the task again elsewhere
+    (``retries`` and Dask's allowed failures); a task given up on comes back as
+    :class:`TaskLost`. So does every task still waiting once the cluster has
+    had no worker at all for ``options.worker_wait`` seconds: the scheduler
+    would hold them for ever. Tasks ask for the povray resource when the
+    workers declare it.
+    """
+    job_list = list(jobs)
+    if not job_list:
+        return
+    distributed = _import_distributed()
+    client = dask_client(options, max(1, min(n_jobs, len(job_list))))
+    try:
+        resources = {POVRAY_RESOURCE: 1} if _workers_declare_povray(client) else None
+        futures = [client.submit(func, job, pure=False, retries=options.task_retries,
+                                 resources=resources) for job in job_list]
+        job_of = {future.key: job for future, job in zip(futures, job_list)}
+        pending = set(futures)
+        alone_since: float | None = None
+        while pending:
+            try:
+                done, pending = distributed.wait(pending, timeout=WATCH_INTERVAL, return_when="FIRST_COMPLETED")
+            except TimeoutError:
+                if client.scheduler_info().get("workers"):
+                    alone_since = None
+                    continue
+                alone_since = alone_since if alone_since is not None else time.monotonic()
+                if time.monotonic() - alone_since < options.worker_wait:
+                    continue
+                client.cancel(list(pending))
+                for future in pending:
+                    yield TaskLost(job_of[future.key], f"no Dask worker left for {options.worker_wait:g} s")
+                return
+            for future in done:
+                try:
+                    result = future.result()
+                except Exception as exc:  # KilledWorker, a worker's own crash: this job only
+                    yield TaskLost(job_of[future.key], f"{type(exc).__name__}: {exc}")
+                else:
+                    yield result
+    finally:
+        _close(client)
+
+
+#: Backends by name; the CLI's choices come from here.
+BACKENDS: dict[str, Backend] = {
+    "loky": loky_map,
+    "serial": serial_map,
+    "dask": dask_map,
+}

@@ -1,0 +1,263 @@
+"""A generation's renders: plan the jobs, reuse what exists, dispatch the rest, record it."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import sys
+import time
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import replace
+from pathlib import Path
+
+from terravolve import atomic
+from terravolve.render.backends import BACKENDS, BackendOptions, TaskLost
+from terravolve.errors import LayoutError, RenderError
+from terravolve.genome import Genome
+from terravolve.genome_xml import read_genome
+from terravolve.render.manifest import CACHED, COPIED, FAILED, RENDERED, ManifestEntry, read_render_manifest, write_render_manifest
+from terravolve.paths import Layout
+from terravolve.render.scene import QUALITIES, write_scenes
+from terravolve.render.shard import Shard, ShardRow, read_shard_manifests, select, write_shard_manifest
+from terravolve.render.job import DEFAULT_SIZE, RenderJob, RenderRecord, RenderSummary, is_up_to_date, render_one, write_settings
+
+
+def plan_jobs(layout: Layout, genomes: Iterable[Genome], size: tuple[int, int] = DEFAULT_SIZE,
+              quality: str = "draft", timeout: float | None = None, threads: int = 1) -> list[RenderJob]:
+    """Write the scenes and POV-Ray's settings; one job per genome, absolute paths."""
+    if quality not in QUALITIES:
+        raise RenderError(f"unknown quality {quality!r} (known: {', '.join(QUALITIES)})")
+    if size[0] < 1 or size[1] < 1:
+        raise RenderError(f"picture size {size[0]}x{size[1]} is empty")
+    genome_list = list(genomes)
+    scenes = write_scenes(layout, genome_list, quality, only_stale=True)
+    jobs = []
+    for genome, scene in zip(genome_list, scenes):
+        generation = genome.generation
+        settings_dir = layout.povray_dir(generation).resolve()
+        out_dir = layout.render_dir(generation).resolve()
+        write_settings(settings_dir, out_dir, out_dir)
+        jobs.append(RenderJob(
+            id=genome.id, scene=scene.resolve(),
+            output=layout.render_file(genome.id, ".png").resolve(),
+            log=layout.render_file(genome.id, ".log").resolve(),
+            key_file=layout.render_file(genome.id, ".key").resolve(),
+            settings_dir=settings_dir, size=size, quality=quality, timeout=timeout, threads=threads))
+    return jobs
+
+
+def _copy_render(source: RenderJob, target: RenderJob) -> RenderRecord:
+    """Give a duplicate scene the picture of its twin (same key, same bytes)."""
+    start = time.monotonic()
+    key = source.key_file.read_text(encoding="ascii").strip()
+    if is_up_to_date(target, key):
+        return RenderRecord(target.id, "skipped", 0.0, target.log)
+    atomic.write_bytes(target.output, source.output.read_bytes())
+    shutil.copyfile(source.log, target.log)
+    atomic.write_text(target.key_file, key + "\n")
+    return RenderRecord(target.id, "copied", round(time.monotonic() - start, 3), target.log,
+                        f"same scene as {source.id}")
+
+
+def keep_renamed_pictures(layout: Layout, generation: int,
+                          jobs: list[RenderJob]) -> tuple[list[RenderRecord], list[RenderJob]]:
+    """Pictures the user renamed to rank them (``1-<id>.png``) count as up to date.
+
+    Their key file still sits under the plain id; a changed scene renders anew.
+    """
+    pictures = layout.pictures_by_id(generation)
+    kept, rest = [], []
+    for job in jobs:
+        picture = pictures.get(job.id)
+        if picture is not None and picture.resolve() != job.output and is_up_to_date(
+                replace(job, output=picture.resolve())):
+            kept.append(RenderRecord(job.id, "skipped", 0.0, job.log, f"kept as {picture.name}"))
+        else:
+            rest.append(job)
+    return kept, rest
+
+
+def reuse_earlier_renders(layout: Layout, jobs: list[RenderJob]) -> tuple[list[RenderRecord], list[RenderJob]]:
+    """Copy pictures whose scene another generation of the run rendered already.
+
+    An elite, or any child identical to an earlier genome, is never rendered
+    twice in a run. Returns the records of the copies and the jobs still to run.
+    """
+    wanted = {}
+    for job in jobs:
+        if not is_up_to_date(job):
+            try:
+                wanted[job.id] = job.key
+            except OSError:
+                continue  # render_one reports the unreadable scene
+    if not wanted:
+        return [], jobs
+    known: dict[str, Path] = {}
+    own = {job.key_file for job in jobs}
+    for key_file in sorted(layout.renders_dir.glob("gen-*/*.key")):
+        if key_file.resolve() in own or not key_file.with_suffix(".png").is_file():
+            continue
+        try:
+            known.setdefault(key_file.read_text(encoding="ascii").strip(), key_file)
+        except (FileNotFoundError, UnicodeDecodeError):
+            continue  # another shard is re-rendering that picture right now
+    copies, rest = [], []
+    for job in jobs:
+        source = known.get(wanted.get(job.id, ""))
+        try:
+            picture = source.with_suffix(".png").read_bytes() if source is not None else None
+        except FileNotFoundError:
+            picture = None
+        if source is None or picture is None:
+            rest.append(job)
+            continue
+        start = time.monotonic()
+        atomic.write_bytes(job.output, picture)
+        if source.with_suffix(".log").is_file():
+            shutil.copyfile(source.with_suffix(".log"), job.log)
+        atomic.write_text(job.key_file, wanted[job.id] + "\n")
+        copies.append(RenderRecord(job.id, "copied", round(time.monotonic() - start, 3), job.log,
+                                   f"same scene as {source.stem} of {source.parent.name}"))
+    return copies, rest
+
+
+MANIFEST_STATUS = {"done": RENDERED, "copied": COPIED, "skipped": CACHED, "failed": FAILED, "timeout": FAILED}
+
+
+def cores() -> int:
+    """Cores this process may use."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+def default_jobs() -> int:
+    """POV-Rays at once by default: one per core, plus one.
+
+    POV-Ray's console front end idles about 0.6 s per picture (it polls its
+    render thread); the extra worker renders meanwhile. Measured on 2 cores,
+    16 draft pictures: 35.4 s with 2 workers, 31.4 s with 3.
+    """
+    return cores() + 1
+
+
+def lost_record(lost: TaskLost[RenderJob]) -> RenderRecord:
+    """A failed record for a render the parallel engine gave up on (workers kept dying, or none was left)."""
+    return RenderRecord(lost.job.id, "failed", 0.0, lost.job.log, f"lost by the cluster: {lost.reason}")
+
+
+def group_identical(jobs: Iterable[RenderJob]) -> list[list[RenderJob]]:
+    """Jobs whose scenes render alike, together; groups in the order of their first job."""
+    by_key: dict[str, list[RenderJob]] = {}
+    for job in jobs:
+        try:
+            key = job.key
+        except OSError:  # render_one reports the unreadable scene
+            key = f"unreadable {job.id}"
+        by_key.setdefault(key, []).append(job)
+    return list(by_key.values())
+
+
+def run_jobs(jobs: list[RenderJob], n_jobs: int | None = None, backend: str = "loky",
+             progress: bool = True, on_record: Callable[[RenderRecord], None] | None = None,
+             options: BackendOptions = BackendOptions()) -> RenderSummary:
+    """Render every job through a backend; identical scenes render once."""
+    try:
+        parallel_map = BACKENDS[backend]
+    except KeyError:
+        raise RenderError(f"unknown render backend {backend!r} (known: {', '.join(BACKENDS)})") from None
+    groups = group_identical(jobs)
+    firsts = {group[0].id: group for group in groups}
+    unique = [group[0] for group in groups]
+
+    from tqdm import tqdm
+
+    summary = RenderSummary()
+    show = progress and sys.stderr.isatty()
+    with tqdm(total=len(jobs), unit="picture", desc="render", disable=not show,
+              dynamic_ncols=True) as bar:
+        results: Iterator[RenderRecord | TaskLost[RenderJob]] = parallel_map(
+            render_one, unique, n_jobs or default_jobs(), options)
+        for answer in results:
+            result = lost_record(answer) if isinstance(answer, TaskLost) else answer
+            group = firsts[result.id]
+            done = [result]
+            for twin in group[1:]:
+                if result.ok:
+                    done.append(_copy_render(group[0], twin))
+                else:
+                    done.append(replace(result, id=twin.id, log=twin.log))
+            for item in done:
+                summary.records.append(item)
+                if on_record is not None:
+                    on_record(item)
+                bar.update(1)
+    summary.records.sort(key=lambda r: r.id)
+    return summary
+
+
+def generation_genomes(layout: Layout, generation: int) -> list[Genome]:
+    return [read_genome(path) for path in layout.genome_files(generation)]
+
+
+def render_generation(layout: Layout, generation: int, jobs: int | None = None,
+                      size: tuple[int, int] = DEFAULT_SIZE, quality: str = "draft",
+                      timeout: float | None = None, backend: str = "loky",
+                      progress: bool = True, options: BackendOptions = BackendOptions(),
+                      shard: Shard | None = None) -> RenderSummary:
+    """Render every genome of a generation (or one shard of it) to ``renders/gen-N/<id>.png``.
+
+    Failed and timed-out renders are recorded, not raised; the others go on.
+    Call ``raise_for_failures()`` on the result to turn failures into a
+    RenderError (exit 4). A rerun renders only what is missing or stale.
+
+    With ``shard`` only that shard's part is rendered and its manifest written
+    (``shard-KK-of-NN.tsv``); the generation's ``renders.tsv`` is written once
+    the shards' manifests together name every genome.
+    """
+    genomes = generation_genomes(layout, generation)
+    planned = plan_jobs(layout, genomes, size, quality, timeout)
+    if shard is not None:
+        planned = [job for group in select(group_identical(planned), shard) for job in group]
+    kept, planned = keep_renamed_pictures(layout, generation, planned)
+    copies, pending = reuse_earlier_renders(layout, planned)
+    summary = run_jobs(pending, jobs, backend, progress, options=options)
+    summary.records = sorted(kept + copies + summary.records, key=lambda r: r.id)
+    if shard is None:
+        record_manifest(layout, generation, summary)
+    else:
+        write_shard_manifest(layout, generation, shard, [
+            ShardRow(r.id, r.status, r.seconds, r.attempts) for r in summary.records])
+        merge_shard_manifests(layout, generation, shard.count)
+    return summary
+
+
+def merge_shard_manifests(layout: Layout, generation: int, count: int) -> bool:
+    """Write renders.tsv from the ``count`` shards' manifests once they name every genome.
+
+    Every shard calls it after writing its own manifest, so the last one to
+    finish sees them all. Returns whether renders.tsv was written.
+    """
+    rows = read_shard_manifests(layout, generation, count)
+    if not set(layout.genome_ids(generation)) <= set(rows):
+        return False
+    records = [RenderRecord(row.id, row.status, row.seconds, layout.render_file(row.id, ".log"))
+               for row in rows.values() if row.id in set(layout.genome_ids(generation))]
+    record_manifest(layout, generation, RenderSummary(sorted(records, key=lambda r: r.id)))
+    return True
+
+
+def record_manifest(layout: Layout, generation: int, summary: RenderSummary) -> None:
+    """Write renders.tsv; a picture found up to date keeps what made it earlier."""
+    try:
+        earlier = {e.id: e for e in read_render_manifest(layout, generation) or []}
+    except LayoutError:
+        earlier = {}  # a damaged manifest is only history: write it anew
+    entries = []
+    for record in summary.records:
+        entry = ManifestEntry(record.id, MANIFEST_STATUS[record.status], record.seconds)
+        if record.status == "skipped" and record.id in earlier:
+            entry = earlier[record.id]
+        entries.append(entry)
+    write_render_manifest(layout, generation, entries)

@@ -1,0 +1,351 @@
+"""Rendering: POV-Ray turns each generation's scenes into pictures, safely and only once.
+
+A render job is one scene → one 8-bit RGB PNG. POV-Ray runs headless and
+single-threaded in its own process group, under a timeout, writing to a
+hidden partial name that becomes the picture only on success. A key file
+beside the picture (hash of scene text, size, quality and POV-Ray version)
+makes reruns skip what is up to date; identical scenes in one generation
+(elites, duplicates) render once and are copied.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+from terravolve import atomic
+from terravolve.errors import TerravolveError, RenderError
+from terravolve.paths import partial_picture
+from terravolve.render.scene import QUALITIES
+
+POVRAY = "povray"
+POVRAY_INCLUDE_DIR = Path("/usr/share/povray-3.7/include")
+DEFAULT_SIZE = (320, 240)
+LOG_TAIL_LINES = 12
+DEFAULT_RETRIES = 1
+#: Bumped when the way a scene becomes a picture changes (options, PNG cleaning).
+RENDER_FORMAT = 1
+
+#: Scene directives that would make POV-Ray read or write files other than the
+#: scene: the template never writes them, so a scene holding one is refused.
+FORBIDDEN_DIRECTIVE = re.compile(r"#\s*(fopen|fclose|read|write|system|shell)\b")
+INCLUDE_DIRECTIVE = re.compile(r'#\s*include\s+"([^"]*)"')
+ALLOWED_INCLUDES = frozenset({"functions.inc"})
+GRADIENT_WARNING = re.compile(r"The maximum gradient found was [0-9.]+, but max_gradient of\s+the\s+"
+                              r"isosurface was set to [0-9.]+\. The isosurface may contain holes!")
+
+STATUSES = ("done", "copied", "skipped", "failed", "timeout")
+
+
+@dataclass(frozen=True)
+class RenderJob:
+    """One picture to make; every path is absolute."""
+
+    id: str
+    scene: Path
+    output: Path
+    log: Path
+    key_file: Path
+    settings_dir: Path
+    size: tuple[int, int] = DEFAULT_SIZE
+    quality: str = "draft"
+    timeout: float | None = None
+    threads: int = 1
+    #: POV-Ray runs again this many times after a non-zero exit (a timeout is final).
+    retries: int = DEFAULT_RETRIES
+
+    @property
+    def key(self) -> str:
+        return render_key(self.scene.read_text(encoding="utf-8"), self.size, self.quality)
+
+
+@dataclass(frozen=True)
+class RenderRecord:
+    """What became of one job (never the picture itself)."""
+
+    id: str
+    status: str
+    seconds: float
+    log: Path
+    message: str = ""
+    warnings: tuple[str, ...] = ()
+    #: How many times POV-Ray ran for it (0: skipped, copied, or refused before POV-Ray).
+    attempts: int = 0
+
+    @property
+    def ok(self) -> bool:
+        return self.status in ("done", "copied", "skipped")
+
+
+@dataclass
+class RenderSummary:
+    """Every record of a generation's render, and which ids failed."""
+
+    records: list[RenderRecord] = field(default_factory=list)
+
+    @property
+    def failed(self) -> list[str]:
+        return sorted(r.id for r in self.records if not r.ok)
+
+    def count(self, status: str) -> int:
+        return sum(1 for r in self.records if r.status == status)
+
+    def raise_for_failures(self) -> None:
+        """RenderError naming each failed id with the tail of its log (exit 4)."""
+        bad = sorted((r for r in self.records if not r.ok), key=lambda r: r.id)
+        if bad:
+            lines = [f"{len(bad)} of {len(self.records)} render(s) failed:"]
+            for record in bad:
+                lines.append(f"{record.id}: {record.status}: {record.message}")
+            raise RenderError("\n".join(lines))
+
+
+@lru_cache(maxsize=1)
+def povray_version() -> str:
+    """The first line of ``povray --version`` (part of every cache key)."""
+    try:
+        result = subprocess.run([POVRAY, "--version"], capture_output=True, text=True, timeout=30)
+    except FileNotFoundError:
+        raise RenderError("POV-Ray 3.7 is not installed: install it with `apt-get install povray` "
+                          "(Debian, Ubuntu) or your system's package manager", POVRAY) from None
+    for line in (result.stdout + result.stderr).splitlines():
+        if line.startswith("POV-Ray"):
+            return line.strip()
+    raise RenderError("cannot tell POV-Ray's version from `povray --version`", POVRAY)
+
+
+def render_key(text: str, size: tuple[int, int], quality: str) -> str:
+    """The content address of a picture: same inputs, same key, same bytes."""
+    digest = hashlib.sha256()
+    for part in (f"format {RENDER_FORMAT}", povray_version(), f"{size[0]}x{size[1]}", quality, text):
+        digest.update(part.encode("utf-8"))
+        digest.update(b"\0")
+    return digest.hexdigest()
+
+
+def is_up_to_date(job: RenderJob, key: str | None = None) -> bool:
+    """True when the picture exists and its key file names this very render."""
+    try:
+        stored = job.key_file.read_text(encoding="ascii").strip()
+    except (FileNotFoundError, UnicodeDecodeError):
+        return False
+    return job.output.is_file() and stored == (key or job.key)
+
+
+# ---- POV-Ray's settings ------------------------------------------------------
+
+def io_restrictions_conf(scene_dir: Path, output_dir: Path) -> str:
+    """povray.conf: POV-Ray may read its includes and the scenes, write only the pictures.
+
+    POV-Ray reads it as ``$HOME/.povray/3.7/povray.conf``; the renderer runs
+    POV-Ray with HOME set to the settings folder, so no user's own conf applies.
+    """
+    reads = [f"read* = {POVRAY_INCLUDE_DIR}", f"read = {scene_dir}"]
+    return "\n".join([
+        "; Written by terravolve render: POV-Ray's file I/O for this folder's renders.",
+        "[File I/O Security]",
+        "restricted",
+        "[Shellout Security]",
+        "forbidden",
+        "[Permitted Paths]",
+        *reads,
+        f"read+write = {output_dir}",
+        "",
+    ])
+
+
+def render_ini() -> str:
+    """Options every render shares (size, quality and files go on the command line)."""
+    return "\n".join([
+        "; Written by terravolve render.",
+        f"Library_Path={POVRAY_INCLUDE_DIR}",
+        "Output_File_Type=N",
+        "Bits_Per_Color=8",
+        "Output_Alpha=off",
+        "File_Gamma=sRGB",
+        "Display=off",
+        "Pause_When_Done=off",
+        "Verbose=off",
+        "Jitter=off",
+        "",
+    ])
+
+
+def write_settings(settings_dir: Path, scene_dir: Path, output_dir: Path) -> None:
+    """The ini and the I/O-restriction conf (rewritten only when they change)."""
+    atomic.write_if_changed(settings_dir / "render.ini", render_ini().encode("utf-8"))
+    conf = settings_dir / "home" / ".povray" / "3.7" / "povray.conf"
+    atomic.write_if_changed(conf, io_restrictions_conf(scene_dir, output_dir).encode("utf-8"))
+
+
+def check_scene(text: str, path: Path) -> None:
+    """Refuse a scene that would read or write other files.
+
+    POV-Ray 3.7's own restrictions are configured too, but some builds ignore
+    the conf's [File I/O Security] setting, so the scene is checked first.
+    """
+    match = FORBIDDEN_DIRECTIVE.search(text)
+    if match:
+        raise RenderError(f"scene uses #{match[1]}: file and shell access are not allowed", path)
+    for include in INCLUDE_DIRECTIVE.findall(text):
+        if include not in ALLOWED_INCLUDES:
+            raise RenderError(f"scene includes {include!r}: only {', '.join(sorted(ALLOWED_INCLUDES))} "
+                              "may be included", path)
+
+
+def povray_command(job: RenderJob, partial: Path) -> list[str]:
+    quality = QUALITIES[job.quality]
+    width, height = job.size
+    command = [POVRAY, str(job.settings_dir / "render.ini"), "-D", f"+WT{job.threads}",
+               f"+W{width}", f"+H{height}", f"+I{job.scene}", f"+O{partial}", "-GP"]
+    command += [f"Declare={name}={value}" for name, value in quality.declarations().items()]
+    if quality.antialias is None:
+        command.append("-A")
+    else:
+        command += [f"+A{quality.antialias}", f"+R{quality.aa_depth}", "+AM2", "-J"]
+    return command
+
+
+def _povray_env(job: RenderJob) -> dict[str, str]:
+    env = {key: os.environ[key] for key in ("PATH", "LANG", "LC_ALL") if key in os.environ}
+    env["HOME"] = str(job.settings_dir / "home")
+    env["POVINI"] = str(job.settings_dir / "render.ini")
+    return env
+
+
+def _die_with_parent() -> None:  # pragma: no cover - runs in the child before exec
+    """Ask Linux to kill POV-Ray if the worker that started it dies."""
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
+# ---- PNG cleaning ------------------------------------------------------------
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+#: Chunks POV-Ray fills with the render date and platform: dropped, so that the
+#: same render gives the same bytes (POV-Ray 3.7 has no option to leave them out).
+VOLATILE_CHUNKS = frozenset({b"tIME", b"tEXt", b"zTXt", b"iTXt"})
+
+
+def strip_png_metadata(data: bytes) -> bytes:
+    """The PNG without its time and text chunks; pixel data untouched."""
+    if not data.startswith(PNG_SIGNATURE):
+        raise RenderError("POV-Ray's output is not a PNG")
+    out = [PNG_SIGNATURE]
+    pos = len(PNG_SIGNATURE)
+    while pos < len(data):
+        if pos + 8 > len(data):
+            raise RenderError("POV-Ray's PNG is truncated")
+        length = int.from_bytes(data[pos:pos + 4], "big")
+        kind = data[pos + 4:pos + 8]
+        end = pos + 12 + length
+        if end > len(data):
+            raise RenderError("POV-Ray's PNG is truncated")
+        if kind not in VOLATILE_CHUNKS:
+            out.append(data[pos:end])
+        pos = end
+        if kind == b"IEND":
+            break
+    return b"".join(out)
+
+
+# ---- one render --------------------------------------------------------------
+
+def log_tail(log: Path, lines: int = LOG_TAIL_LINES) -> str:
+    try:
+        text = log.read_text(encoding="utf-8", errors="replace")
+    except FileNotFoundError:
+        return "(no log)"
+    kept = [line for line in text.splitlines() if line.strip()]
+    return " | ".join(kept[-lines:])
+
+
+def _kill_group(process: subprocess.Popen[bytes]) -> None:
+    try:
+        os.killpg(process.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+    process.wait()
+
+
+def render_one(job: RenderJob) -> RenderRecord:
+    """Render one job (or skip it when its picture is up to date); never raises for POV-Ray's failures."""
+    start = time.monotonic()
+
+    def record(status: str, message: str = "", warnings: tuple[str, ...] = (), attempts: int = 0
+               ) -> RenderRecord:
+        return RenderRecord(job.id, status, round(time.monotonic() - start, 3), job.log, message,
+                            warnings, attempts)
+
+    try:
+        text = job.scene.read_text(encoding="utf-8")
+        key = render_key(text, job.size, job.quality)
+        if is_up_to_date(job, key):
+            return record("skipped")
+        check_scene(text, job.scene)
+    except OSError as exc:
+        return record("failed", f"cannot read the scene {job.scene}: {exc.strerror}")
+    except TerravolveError as exc:
+        return record("failed", str(exc))
+
+    partial = partial_picture(job.output)
+    # a picture of an older scene must not outlive a failed render of the new one
+    job.key_file.unlink(missing_ok=True)
+    job.output.unlink(missing_ok=True)
+    attempts = 0
+    while True:
+        attempts += 1
+        try:
+            returncode = _run_povray(job, partial)
+        except subprocess.TimeoutExpired:
+            return record("timeout", f"killed after {job.timeout:g} s; log: {log_tail(job.log)}",
+                          attempts=attempts)
+        # A crash (a signal, a full disk) may not recur: try again, a bounded number of times.
+        if (returncode == 0 and partial.is_file()) or attempts > job.retries:
+            break
+    warnings = tuple(" ".join(m.split()) for m in GRADIENT_WARNING.findall(
+        job.log.read_text(encoding="utf-8", errors="replace")))
+    if returncode != 0 or not partial.is_file():
+        partial.unlink(missing_ok=True)
+        return record("failed", f"POV-Ray exit {returncode} ({attempts} attempt(s)); "
+                      f"log: {log_tail(job.log)}", warnings, attempts)
+    try:
+        atomic.write_bytes(job.output, strip_png_metadata(partial.read_bytes()))
+    except TerravolveError as exc:
+        return record("failed", f"{exc}; log: {log_tail(job.log)}", warnings, attempts)
+    finally:
+        partial.unlink(missing_ok=True)
+    atomic.write_text(job.key_file, key + "\n")
+    return record("done", warnings=warnings, attempts=attempts)
+
+
+def _run_povray(job: RenderJob, partial: Path) -> int:
+    """POV-Ray once, in its own process group, into ``partial``; its exit code.
+
+    Raises:
+        subprocess.TimeoutExpired: it ran past the job's timeout (the group is killed).
+    """
+    partial.unlink(missing_ok=True)
+    with open(job.log, "wb") as log:
+        process = subprocess.Popen(povray_command(job, partial), cwd=job.output.parent,
+                                   env=_povray_env(job), stdin=subprocess.DEVNULL, stdout=log,
+                                   stderr=subprocess.STDOUT, start_new_session=True,
+                                   preexec_fn=_die_with_parent if sys.platform == "linux" else None)
+        try:
+            return process.wait(timeout=job.timeout)
+        except BaseException:
+            _kill_group(process)
+            partial.unlink(missing_ok=True)
+            raise

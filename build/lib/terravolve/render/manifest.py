@@ -1,0 +1,113 @@
+"""The render manifest ``renders/gen-N/renders.tsv``: what rendering did for each picture.
+
+The render stage writes one row per genome: its id, a status and the seconds
+it took. The history counts new renders from it::
+
+    id        status    seconds
+    g0003-00  copied    0.0
+    g0003-01  rendered  4.21
+
+Statuses: ``rendered`` (POV-Ray ran), ``cached`` (an identical scene was
+rendered before and its picture reused), ``copied`` (an elite's picture
+carried over), ``failed``.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections import Counter
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from terravolve import atomic
+from terravolve.errors import LayoutError
+from terravolve.paths import Layout, is_genome_id
+
+RENDERED = "rendered"
+CACHED = "cached"
+COPIED = "copied"
+FAILED = "failed"
+STATUSES = (RENDERED, CACHED, COPIED, FAILED)
+MANIFEST_COLUMNS = ("id", "status", "seconds")
+
+
+@dataclass(frozen=True)
+class ManifestEntry:
+    """What the render stage did for one genome."""
+
+    id: str
+    status: str
+    seconds: float = 0.0
+
+
+@dataclass(frozen=True)
+class RenderCounts:
+    """How a generation's pictures came about."""
+
+    rendered: int = 0
+    cached: int = 0
+    copied: int = 0
+    failed: int = 0
+    seconds: float = 0.0
+
+    @property
+    def reused(self) -> int:
+        """Pictures that cost no render: cached or copied."""
+        return self.cached + self.copied
+
+
+def format_render_manifest(records: Iterable[ManifestEntry]) -> str:
+    """The text of a renders.tsv, rows in id order."""
+    lines = ["\t".join(MANIFEST_COLUMNS)]
+    for record in sorted(records, key=lambda r: r.id):
+        if record.status not in STATUSES:
+            raise ValueError(f"unknown render status {record.status!r}")
+        lines.append(f"{record.id}\t{record.status}\t{float(record.seconds)!r}")
+    return "\n".join(lines) + "\n"
+
+
+def write_render_manifest(layout: Layout, generation: int, records: Iterable[ManifestEntry]) -> None:
+    """Write (atomically, only when it changes) a generation's renders.tsv."""
+    text = format_render_manifest(records)
+    atomic.write_if_changed(layout.render_manifest(generation), text.encode("utf-8"))
+
+
+def read_render_manifest(layout: Layout, generation: int) -> list[ManifestEntry] | None:
+    """The rows of a generation's renders.tsv, or None when the render stage wrote none.
+
+    Raises:
+        LayoutError: the file is unreadable or malformed.
+    """
+    path = layout.render_manifest(generation)
+    try:
+        with path.open(encoding="utf-8", newline="") as handle:
+            lines = [line for line in handle if line.strip() and not line.startswith("#")]
+    except FileNotFoundError:
+        return None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise LayoutError(f"cannot read: {exc}", path) from None
+    reader = csv.DictReader(lines, delimiter="\t")
+    missing = [c for c in MANIFEST_COLUMNS if c not in (reader.fieldnames or [])]
+    if missing:
+        raise LayoutError(f"missing column(s) {', '.join(missing)}", path)
+    records = []
+    for number, row in enumerate(reader, start=1):
+        gid, status, seconds = ((row.get(c) or "").strip() for c in MANIFEST_COLUMNS)
+        if not is_genome_id(gid) or status not in STATUSES:
+            raise LayoutError(f"row {number}: want a genome id and one of {', '.join(STATUSES)}, "
+                              f"not {gid!r} {status!r}", path)
+        try:
+            duration = float(seconds) if seconds else 0.0
+        except ValueError:
+            raise LayoutError(f"row {number}: seconds {seconds!r} is not a number", path) from None
+        records.append(ManifestEntry(gid, status, duration if math.isfinite(duration) else 0.0))
+    return records
+
+
+def count_renders(records: Iterable[ManifestEntry]) -> RenderCounts:
+    """Totals per status, and the seconds spent."""
+    listed = list(records)
+    by_status = Counter(r.status for r in listed)
+    return RenderCounts(by_status[RENDERED], by_status[CACHED], by_status[COPIED],
+                        by_status[FAILED], sum(r.seconds for r in listed))

@@ -1,0 +1,428 @@
+"""Scenes: a genome becomes POV-Ray scene text through the Jinja2 landscape template.
+
+The template (``templates/landscape.pov.j2``) documents the gene → scene
+mapping; this module turns decoded gene values into the numbers it needs.
+Only numbers formatted here reach the scene: no text from a genome does.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from terravolve import atomic
+from terravolve.errors import RenderError
+from terravolve.genome import Genome
+from terravolve.paths import Layout, templates_dir
+
+if TYPE_CHECKING:
+    import jinja2
+
+TEMPLATE_NAME = "landscape.pov.j2"
+SCENE_SUFFIX = ".pov"
+
+
+@dataclass(frozen=True)
+class Quality:
+    """A render preset: the scene's sampling and POV-Ray's anti-aliasing."""
+
+    name: str
+    media_samples: int
+    media_aa_level: int
+    trace_level: int
+    antialias: float | None  # POV-Ray's +A threshold; None renders without anti-aliasing
+    aa_depth: int = 2
+
+    def declarations(self) -> dict[str, str]:
+        """The scene identifiers a render at this quality sets (POV-Ray's Declare=)."""
+        return {"TraceLevel": str(self.trace_level), "MediaSamples": str(self.media_samples),
+                "MediaAALevel": str(self.media_aa_level)}
+
+
+#: Presets by name: ``draft`` for evolution, ``final`` for pictures a user keeps.
+QUALITIES: dict[str, Quality] = {
+    "draft": Quality("draft", media_samples=3, media_aa_level=1, trace_level=3, antialias=None),
+    "final": Quality("final", media_samples=12, media_aa_level=3, trace_level=5, antialias=0.2,
+                     aa_depth=3),
+}
+
+# ---- the fixed world: camera and ground plan, in metres --------------------
+CAMERA_ALTITUDE = 1800.0
+LOOK_AT_ALTITUDE = 900.0
+LOOK_AT_DISTANCE = 20000.0
+CAMERA_ANGLE = 62.0
+TERRAIN_SCALE = 24000.0      # horizontal size of the largest terrain features
+TERRAIN_HALF_WIDTH = 110000.0
+TERRAIN_DEPTH = 140000.0     # how far north the terrain reaches
+LOWLAND_BASE = -1000.0       # the lowest lowland, below every profile's water
+LOWLAND_RELIEF = 1600.0      # lowland from LOWLAND_BASE to LOWLAND_BASE + relief
+MOUNTAIN_START = 5000.0      # mountains begin this far north of the camera ...
+MOUNTAIN_RAMP = 25000.0      # ... and reach full height this much further
+RANGE_FLOOR = 0.25           # weakest mountains across the view, as a fraction
+#: Largest value of the ridged multifractal over the terrain, by gain: sampled
+#: with POV-Ray on a 300 x 300 grid of the ground plan, plus 5 %.
+RIDGE_MAXIMA: tuple[tuple[float, float], ...] = ((0.5, 1.40), (1.0, 2.02), (1.5, 2.04))
+RANGES_MAXIMUM = 0.84        # largest value of the noise that varies the ranges
+OCTAVES = 5                  # finer octaves would be smaller than a pixel at 320 x 240
+ACCURACY = 3.0               # metres: coarser leaves shadow acne (dark single pixels)
+#: Where the terrain is cut into slices (metres north of the camera), each with
+#: its own box and max_gradient: the mountains' weight ramps up over them.
+SLICE_EDGES: tuple[float, ...] = (0.0, 5000.0, 10000.0, 17500.0, 30100.0, TERRAIN_DEPTH)
+#: The height field standing in for the terrain in shadows and reflections:
+#: grid cells of about 370 m, lowered by a few metres plus 2 % of the relief
+#: (more than the grid's error in the rounded valleys of the ridged noise).
+STAND_IN_GRID = (600, 400)
+STAND_IN_DROP_METRES = 5.0
+STAND_IN_DROP_RELIEF = 0.02
+SLICE_OVERLAP = 100.0        # metres each slice reaches into its neighbours
+WATER_FLOOR_DEPTH = 2.0      # metres below the water where the terrain's boxes end
+#: Each slice's max_gradient over its slope bound: the steepest slope that
+#: bench/gradients.py found (120 random genomes, 320 x 240 anti-aliased) needed
+#: 0.34, 0.27, 0.38, 0.48 and 1.04 of the bound, near to far; these leave 30 %
+#: (the far slice 20 %) above that. The near slices' bound is loose (the ramp's
+#: slope and the mountains' rarely peak together), the far slice's is not.
+SLICE_MARGINS: tuple[float, ...] = (0.45, 0.35, 0.5, 0.62, 1.25)
+PEAK_MARGIN = 1.02           # the sampled maxima are on a grid: room for peaks between
+CLOUD_HALF_WIDTH = 160000.0
+#: Objects are written in metres and scaled by this into kilometres: POV-Ray
+#: tests an object whose bounding box holds more than about 2e10 cubic units
+#: against every ray, as if it were infinite (measured: a 1.6e10 box is culled
+#: behind a nearer hit, a 3.6e10 one is not), and in metres every slice does.
+WORLD_SCALE = 0.001
+HAZE_DISTANCE = 60000.0      # metres
+HAZE_ALTITUDE = 2500.0       # metres
+CLOUD_BRIGHTNESS = 3.0       # scattering over extinction: stands in for multiple scattering
+CLOUD_DEPTH_UNIT = 20.0      # metres of cloud per unit of cloud_depth
+
+
+def format_number(value: float) -> str:
+    """A float as POV-Ray reads it: positional, 6 significant digits, no exponent."""
+    if not math.isfinite(value):
+        raise RenderError(f"cannot put {value!r} into a scene")
+    text = np.format_float_positional(value, precision=6, unique=False, fractional=False, trim="-")
+    return "0" if text in ("-0", "0.", "-0.") else text.rstrip(".")
+
+
+def format_vector(values: Sequence[float]) -> str:
+    return ", ".join(format_number(v) for v in values)
+
+
+def _clamp(value: float, low: float, high: float) -> float:
+    return min(high, max(low, value))
+
+
+def _mix(a: Sequence[float], b: Sequence[float], t: float) -> tuple[float, ...]:
+    return tuple(x + (y - x) * t for x, y in zip(a, b))
+
+
+def _linear(channel: float) -> float:
+    """An 8-bit sRGB channel as the linear value POV-Ray (assumed_gamma 1) works in."""
+    c = _clamp(channel, 0.0, 255.0) / 255.0
+    return c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4
+
+
+def _colour(values: Mapping[str, float], name: str) -> tuple[float, float, float]:
+    return (_linear(values[f"{name}_r"]), _linear(values[f"{name}_g"]), _linear(values[f"{name}_b"]))
+
+
+def sun_direction(elevation: float, heading: float) -> tuple[float, float, float]:
+    """Unit vector towards the sun; heading 0 = north (+z), 90 = east (+x)."""
+    e, h = math.radians(elevation), math.radians(heading)
+    return (math.cos(e) * math.sin(h), math.sin(e), math.cos(e) * math.cos(h))
+
+
+def ridge_gain(spikes: float) -> float:
+    """The ridged multifractal's gain: how much fine octaves break up the ridges."""
+    return 0.5 + 2.5 * _clamp(spikes, 0.0, 1.0)
+
+
+def peak_sharpness(spikes: float) -> float:
+    """How sharp the peaks are: 1 rounded (the ridge value), 2 sharp (its square)."""
+    return 1.0 + _clamp(spikes, 0.0, 1.0)
+
+
+def ridge_maximum(gain: float) -> float:
+    """The largest ridged-multifractal value at this gain (piecewise linear in the table)."""
+    points = RIDGE_MAXIMA
+    if gain <= points[0][0]:
+        return points[0][1]
+    for (g0, m0), (g1, m1) in zip(points, points[1:]):
+        if gain <= g1:
+            return m0 + (m1 - m0) * (gain - g0) / (g1 - g0)
+    return points[-1][1]
+
+
+def camera_pitch() -> float:
+    """How far the camera looks down, in radians."""
+    return math.atan2(CAMERA_ALTITUDE - LOOK_AT_ALTITUDE, LOOK_AT_DISTANCE)
+
+
+def camera_steepness(width: int, height: int) -> float:
+    """|d_y| of the steepest camera ray (bottom middle) of a width x height picture.
+
+    The template computes the same in POV-Ray (CameraSteepness) from the
+    picture it renders; this is for the benches and tests that check it.
+    """
+    pitch = camera_pitch()
+    half = math.tan(math.radians(CAMERA_ANGLE / 2)) * height / width
+    return (math.sin(pitch) + half * math.cos(pitch)) / math.sqrt(1 + half * half)
+
+
+def mountain_weight(z: float) -> float:
+    """How much of the mountains' height stands at distance z (0 near, 1 far)."""
+    return _clamp((z - MOUNTAIN_START) / MOUNTAIN_RAMP, 0.0, 1.0)
+
+
+def slope_bound(terrain_height: float, spikes: float, z_near: float = TERRAIN_DEPTH,
+                z_far: float = TERRAIN_DEPTH) -> float:
+    """An envelope of the height's slope (metres per metre) between two distances.
+
+    The height grows linearly with terrain_height over TERRAIN_SCALE; the
+    steepness per unit of relief (2.5 + 4 sqrt(spikes)) is an envelope of
+    the steepest slopes POV-Ray found over 120 random genomes of both
+    profiles at 320 x 240, anti-aliased (bench/gradients.py). Where the
+    mountains ramp up, their slope towards the camera adds height / ramp
+    (the far slice starts beyond the ramp and its overlap). Each slice
+    multiplies the envelope by its SLICE_MARGINS entry;
+    test_max_gradient_bounds_the_steepest_slope holds the result.
+
+    The isosurface function is y - height, so along a ray of unit direction d
+    it changes by at most |d_y| + this slope per unit of length. Only camera
+    rays meet the terrain (it casts no shadow and is not reflected), so the
+    template adds the steepest camera ray's |d_y| (which depends on the
+    picture's shape) to make the max_gradient.
+    """
+    s = _clamp(spikes, 0.0, 1.0)
+    relief = max(terrain_height, 0.0)
+    per_relief = 2.5 + 4.0 * math.sqrt(s)  # |grad height| x TERRAIN_SCALE / relief
+    lowland = 2.0 * LOWLAND_RELIEF / TERRAIN_SCALE
+    ramp = relief / MOUNTAIN_RAMP if z_far > MOUNTAIN_START and z_near < MOUNTAIN_START + MOUNTAIN_RAMP else 0.0
+    mountains = mountain_weight(z_far) * relief * per_relief / TERRAIN_SCALE
+    return mountains + ramp + lowland
+
+
+def terrain_gradient(terrain_height: float, spikes: float, z_near: float, z_far: float,
+                     margin: float) -> float:
+    """A slice's slope bound with its margin: the terrain's part of its max_gradient."""
+    return margin * slope_bound(terrain_height, spikes, z_near, z_far)
+
+
+def terrain_slices(terrain_height: float, spikes: float, water_level: float = LOWLAND_BASE
+                   ) -> list[dict[str, str]]:
+    """Box corners and max_gradient of each terrain slice, formatted for the template.
+
+    The boxes stop just under the water: the water is opaque, so rays that
+    hit it need not search the drowned terrain behind it.
+    """
+    relief = max(terrain_height, 0.0)
+    slices = []
+    for (near, far), margin in zip(zip(SLICE_EDGES, SLICE_EDGES[1:]), SLICE_MARGINS, strict=True):
+        # neighbours overlap: a ray that meets the ground right at an edge is
+        # then found by the nearer slice, never as the face of the farther box
+        near = max(SLICE_EDGES[0], near - SLICE_OVERLAP)
+        far = min(SLICE_EDGES[-1], far + SLICE_OVERLAP)
+        top = LOWLAND_BASE + LOWLAND_RELIEF + relief * mountain_weight(far) * PEAK_MARGIN + 1.0
+        bottom = min(max(LOWLAND_BASE - 1.0, water_level - WATER_FLOOR_DEPTH), top - 1.0)
+        slices.append({
+            "min": format_vector(tuple(WORLD_SCALE * v for v in (-TERRAIN_HALF_WIDTH, bottom, near))),
+            "max": format_vector(tuple(WORLD_SCALE * v for v in (TERRAIN_HALF_WIDTH, top, far))),
+            "terrain_gradient": format_number(terrain_gradient(relief, spikes, near, far, margin)),
+        })
+    return slices
+
+
+def scene_values(genome: Genome, quality: str) -> dict[str, object]:
+    """Every number the template needs, formatted, from a genome's decoded values."""
+    try:
+        preset = QUALITIES[quality]
+    except KeyError:
+        raise RenderError(f"unknown quality {quality!r} (known: {', '.join(QUALITIES)})") from None
+    v = genome.values
+    elevation = _clamp(v["sun_elevation"], -5.0, 90.0)
+    low_sun = math.exp(-max(elevation, 0.0) / 12.0)  # 1 at the horizon, ~0 above 40 degrees
+    zenith = _mix((0.08, 0.22, 0.62), (0.05, 0.07, 0.20), low_sun)
+    horizon = _mix((0.60, 0.72, 0.88), (0.95, 0.48, 0.22), low_sun)
+    strength = 0.35 + 1.05 * (1.0 - low_sun) + 0.25 * math.sin(math.radians(max(elevation, 0.0)))
+    sun = tuple(c * strength for c in _mix((1.0, 0.96, 0.88), (1.0, 0.50, 0.20), low_sun))
+    ambient_light = _mix(horizon, zenith, 0.5)
+    to_sun = sun_direction(elevation, v["sun_heading"])
+
+    height = max(v["terrain_height"], 1.0)
+    spikes = v["terrain_spikes"]
+    water = v["water_level"]
+    waves = max(v["water_waves"], 0.0)
+    roughness = _clamp(v["water_roughness"], 0.0, 1.0)
+
+    terrain_bottom = LOWLAND_BASE - 1.0
+    terrain_top = LOWLAND_BASE + LOWLAND_RELIEF + height * PEAK_MARGIN + 1.0
+    stand_in_drop = STAND_IN_DROP_METRES + STAND_IN_DROP_RELIEF * height
+    ground_bottom = terrain_bottom - stand_in_drop - 1.0
+    ground_span = terrain_top - ground_bottom + 1.0
+
+    def ground_stop(altitude: float) -> float:
+        return _clamp((altitude - ground_bottom) / ground_span, 0.0, 1.0)
+
+    sand_top = ground_stop(water + 40.0)
+    vegetation_bottom = max(sand_top, ground_stop(water + 160.0))
+    grass_line = max(vegetation_bottom, ground_stop(LOWLAND_BASE + LOWLAND_RELIEF + 0.15 * height))
+    rock_line = max(grass_line, ground_stop(LOWLAND_BASE + LOWLAND_RELIEF + 0.30 * height))
+
+    thickness = max(v["cloud_depth"], 0.0) * CLOUD_DEPTH_UNIT
+    density = max(v["cloud_density"], 0.0)
+    altitude = v["cloud_altitude"]
+    mix = _clamp(v["cloud_mix"], 0.0, 1.0)
+    clouds = thickness >= 1.0 and density > 0.0
+    cloud_edge = 0.72 - 0.5 * mix
+    f = format_number
+    fv = format_vector
+    return {
+        "trace_level": str(preset.trace_level),
+        "media_samples": str(preset.media_samples),
+        "media_aa_level": str(preset.media_aa_level),
+        "camera_altitude": f(CAMERA_ALTITUDE),
+        "look_at_altitude": f(LOOK_AT_ALTITUDE),
+        "look_at_distance": f(LOOK_AT_DISTANCE),
+        "camera_angle": f(CAMERA_ANGLE),
+        "camera_pitch": f(camera_pitch()),
+        "sun_direction": fv(to_sun),
+        "sun_x": f(to_sun[0]),
+        "sun_y": f(to_sun[1]),
+        "sun_z": f(to_sun[2]),
+        "sun_colour": fv(sun),
+        "zenith_colour": fv(zenith),
+        "horizon_colour": fv(horizon),
+        "sky_blend": f(0.35 - 0.15 * low_sun),
+        "glow_colour": fv(_mix((1.0, 0.95, 0.80), (1.0, 0.62, 0.30), low_sun)),
+        "glow_power": f(6.0 + 30.0 * (1.0 - low_sun)),
+        "ambient_light": fv(ambient_light),
+        "ambient": f(0.25),
+        "world_scale": f(WORLD_SCALE),
+        "metres_per_unit": f(1.0 / WORLD_SCALE),
+        "haze_distance": f(HAZE_DISTANCE * WORLD_SCALE),
+        "haze_offset": f(0.0),
+        "haze_altitude": f(HAZE_ALTITUDE * WORLD_SCALE),
+        "lowland_frequency": f(2.0 / TERRAIN_SCALE),
+        "range_frequency": f(0.6 / TERRAIN_SCALE),
+        "ridge_frequency": f(1.0 / TERRAIN_SCALE),
+        "octaves": str(OCTAVES),
+        "ridge_gain": f(ridge_gain(spikes)),
+        "ridge_maximum": f(ridge_maximum(ridge_gain(spikes))),
+        "ranges_maximum": f(RANGES_MAXIMUM),
+        "profile_linear": f(2.0 - peak_sharpness(spikes)),
+        "profile_square": f(peak_sharpness(spikes) - 1.0),
+        "lowland_base": f(LOWLAND_BASE),
+        "lowland_relief": f(LOWLAND_RELIEF),
+        "mountain_height": f(height),
+        "mountain_start": f(MOUNTAIN_START),
+        "mountain_ramp": f(MOUNTAIN_RAMP),
+        "range_floor": f(RANGE_FLOOR),
+        "terrain_slices": terrain_slices(height, spikes, water),
+        "stand_in_columns": str(STAND_IN_GRID[0]),
+        "stand_in_rows": str(STAND_IN_GRID[1]),
+        "stand_in_west": f(-TERRAIN_HALF_WIDTH),
+        "stand_in_width": f(2.0 * TERRAIN_HALF_WIDTH),
+        "stand_in_depth": f(TERRAIN_DEPTH),
+        "stand_in_bottom": f(terrain_bottom - stand_in_drop),
+        "stand_in_span": f(terrain_top - terrain_bottom + stand_in_drop),
+        "stand_in_drop": f(stand_in_drop),
+        "accuracy": f(ACCURACY * WORLD_SCALE),
+        "sand_colour": fv(_colour(v, "sand")),
+        "grass_colour": fv(_colour(v, "grass")),
+        "rock_colour": fv(_colour(v, "rock")),
+        "rock_slope": f(0.86),
+        "grass_slope": f(0.91),
+        "ground_turbulence": f(0.02),
+        "sand_top": f(sand_top),
+        "vegetation_bottom": f(vegetation_bottom),
+        "grass_line": f(grass_line),
+        "rock_line": f(rock_line),
+        "ground_span": f(ground_span),
+        "ground_bottom": f(ground_bottom),
+        "water_level": f(water),
+        "water_colour": fv((0.01, 0.04, 0.06)),
+        "wave_strength": f(min(0.7, waves / 140.0)),
+        "wave_length": f(200.0 + 8.0 * waves),
+        "wave_length_across": f(0.35 * (200.0 + 8.0 * waves)),
+        "ripple_strength": f(min(0.8, roughness * 2.5)),
+        "ripple_length": f(120.0),
+        "water_diffuse": f(0.05 + roughness),
+        "water_specular": f(0.4),
+        "water_specular_roughness": f(0.002 + 0.05 * roughness),
+        "reflection_min": f(_clamp(0.15 - 0.3 * roughness, 0.03, 0.15)),
+        "reflection_max": f(_clamp(0.85 - 1.8 * roughness, 0.2, 0.85)),
+        "clouds": clouds,
+        "cloud_min": fv((-CLOUD_HALF_WIDTH, altitude, -CLOUD_HALF_WIDTH)),
+        "cloud_max": fv((CLOUD_HALF_WIDTH, altitude + thickness, CLOUD_HALF_WIDTH)),
+        "cloud_altitude": f(altitude),
+        "cloud_thickness": f(max(thickness, 1.0)),
+        # media coefficients are per unit of world space: per kilometre
+        "cloud_scattering": f(density * CLOUD_BRIGHTNESS / WORLD_SCALE),
+        "cloud_extinction": f(1.0 / CLOUD_BRIGHTNESS),
+        "cloud_emission": fv(tuple(density * 0.35 * c / WORLD_SCALE for c in ambient_light)),
+        "cloud_turbulence": f(0.1 + 0.9 * mix),
+        "cloud_edge": f(cloud_edge),
+        "cloud_core": f(cloud_edge + 0.18),
+        "cloud_scale": f(9000.0),
+        "cloud_scale_vertical": f(3000.0),
+    }
+
+
+@lru_cache(maxsize=1)
+def _template() -> jinja2.Template:
+    import jinja2
+
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(templates_dir())),
+        undefined=jinja2.StrictUndefined,
+        autoescape=False,
+        keep_trailing_newline=True,
+    )
+    return env.get_template(TEMPLATE_NAME)
+
+
+def scene_text(genome: Genome, quality: str = "draft") -> str:
+    """The POV-Ray scene of a genome at a quality preset (same inputs, same text)."""
+    return _template().render(**scene_values(genome, quality))
+
+
+def _genomes(layout: Layout, generation: int | Iterable[Genome]) -> list[Genome]:
+    if isinstance(generation, int):
+        from terravolve.genome_xml import read_genome
+
+        return [read_genome(path) for path in layout.genome_files(generation)]
+    return list(generation)
+
+
+def scene_is_current(scene: Path, genome_file: Path | None) -> bool:
+    """Whether a scene file is newer than its genome and the template (make's rule)."""
+    try:
+        written = scene.stat().st_mtime_ns
+    except FileNotFoundError:
+        return False
+    sources = [templates_dir() / TEMPLATE_NAME, Path(__file__)]
+    if genome_file is not None and genome_file.exists():
+        sources.append(genome_file)
+    return all(source.stat().st_mtime_ns <= written for source in sources)
+
+
+def write_scenes(layout: Layout, generation: int | Iterable[Genome], quality: str = "draft",
+                 only_stale: bool = False) -> list[Path]:
+    """Write ``renders/gen-N/<id>.pov`` for a generation (a number) or for given genomes.
+
+    Files whose text would not change are left alone. With ``only_stale`` a
+    scene newer than its genome file and the template is kept as it is (the
+    render stage's rule, so that a scene a user edited is what gets rendered).
+    """
+    paths = []
+    for genome in _genomes(layout, generation):
+        path = layout.render_file(genome.id, SCENE_SUFFIX)
+        if not (only_stale and scene_is_current(path, layout.genome_file(genome.id))):
+            atomic.write_if_changed(path, scene_text(genome, quality).encode("utf-8"))
+        paths.append(path)
+    return paths

@@ -1,0 +1,100 @@
+"""The run report ``renders/report/``: fitness plot, contact sheets, history table, gallery page.
+
+``write_report`` writes, each file atomically:
+
+- ``fitness.png``: best, mean and worst of each measure the run was scored by,
+  per generation (the paper's Fig. 9 and 12); generations ranked by a person
+  are marked apart from those ranked by a measure (matplotlib, Agg);
+- ``history.tsv``: the numbers behind it (terravolve.report.history);
+- ``gen-NNNN.png``: a contact sheet per generation, pictures best first in a
+  4-column grid, each labelled with id, rank and scores (OpenImageIO);
+- ``index.html``: a static gallery to open from ``file://`` (templates/gallery.html.j2).
+
+Only what changed is redrawn: the plot and each sheet carry a digest of their
+inputs in a PNG text chunk, and are skipped when it matches. An unchanged
+output older than the run's newest input is touched, so make sees it up to date.
+
+Rankings shown: a generation bred from shows the ranking it was bred from
+(``ranking.tsv``). The latest, not yet bred from, shows its effective ranking
+as it stands: the user's picks so far (*pending*), the rest in the measure's
+order; a ranking the user got wrong is shown as a problem, not raised.
+
+The best genome of the run is rank 1 of the latest ranked generation (scores
+of different generations need not compare: a person's taste moves, and the
+``both`` measure is normalised per generation).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from terravolve import atomic
+from terravolve.errors import LayoutError
+from terravolve.report.history import format_history
+from terravolve.paths import Layout
+from terravolve.report.gather import gather_generation
+from terravolve.report.stamps import keep_newer, newest_input
+from terravolve.report.sheets import THUMB_WIDTH, write_contact_sheet
+from terravolve.report.plot import write_fitness_plot
+from terravolve.report.gallery import render_gallery
+
+
+@dataclass(frozen=True)
+class ReportPaths:
+    """Where the report is, and which of its files this call wrote."""
+
+    folder: Path
+    index: Path
+    fitness: Path
+    history: Path
+    sheets: Mapping[int, Path]
+    written: tuple[Path, ...] = ()
+
+
+# -- the whole report ----------------------------------------------------------------------------
+
+def write_report(layout: Layout, measures: Sequence[str] | None = None,
+                 thumb_width: int = THUMB_WIDTH) -> ReportPaths:
+    """Write (or bring up to date) ``renders/report/`` for a run.
+
+    Args:
+        layout: the run folder.
+        measures: the raw measures to plot (default: those the run was scored by).
+        thumb_width: width of a picture on the contact sheets, in pixels.
+
+    Returns:
+        The report's paths, and which files were written.
+
+    Raises:
+        LayoutError: the run has no generation, or a damaged scores / render manifest.
+        GenomeError: a genome file cannot be read.
+        RankingError: a damaged ranking.tsv.
+    """
+    numbers = layout.generations()
+    if not numbers:
+        raise LayoutError("no generation yet (run `terravolve init` first)", layout.genomes_dir)
+    generations = [gather_generation(layout, n) for n in numbers]
+    history = [g.stats for g in generations]
+    written: list[Path] = []
+    sheets: dict[int, Path] = {}
+    for g in generations:
+        if not g.ids:
+            continue
+        sheets[g.number] = layout.contact_sheet(g.number)
+        if write_contact_sheet(layout, g, thumb_width):
+            written.append(sheets[g.number])
+    if write_fitness_plot(layout, history, measures):
+        written.append(layout.fitness_plot)
+    if atomic.write_if_changed(layout.history_table, format_history(history).encode("utf-8")):
+        written.append(layout.history_table)
+    page = render_gallery(layout, generations)
+    if atomic.write_if_changed(layout.gallery_page, page.encode("utf-8")):
+        written.append(layout.gallery_page)
+    newest = newest_input(layout, generations)
+    for path in [*sheets.values(), layout.fitness_plot, layout.history_table, layout.gallery_page]:
+        if path not in written:
+            keep_newer(path, newest)
+    return ReportPaths(layout.report_dir, layout.gallery_page, layout.fitness_plot,
+                       layout.history_table, sheets, tuple(written))

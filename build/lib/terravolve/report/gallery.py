@@ -1,0 +1,101 @@
+"""The gallery page: a static index.html to open from file://."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from urllib.parse import quote
+
+from terravolve.paths import GALLERY_TEMPLATE, Layout, templates_dir
+from terravolve.ranking import USER
+from terravolve.report.gather import Generation, PENDING, score_parts, best_lineage, decider_label, format_score, ranking_summary
+from terravolve.report.plot import PLOT_MEASURE, PLOT_PERSON, PLOT_UNDECIDED
+
+
+def _link(target: Path, folder: Path) -> str:
+    """A relative URL from ``folder`` to ``target`` (works from file://)."""
+    return quote(Path(os.path.relpath(target, folder)).as_posix())
+
+
+@dataclass(frozen=True)
+class PictureView:
+    id: str
+    src: str | None
+    file_name: str | None
+    rank: int | None
+    decided_by: str | None
+    by_user: bool
+    scores: list[tuple[str, str]]
+    origin: str
+    parents: tuple[str, ...]
+    in_lineage: bool
+
+
+@dataclass(frozen=True)
+class GenerationView:
+    number: int
+    name: str
+    anchor: str
+    kind: str
+    status: str
+    summary: str
+    spreads: list[tuple[str, str]]
+    sheet: str | None
+    folder: str
+    pictures: list[PictureView]
+    problems: tuple[str, ...]
+    new_renders: int | None
+
+
+def _picture_view(g: Generation, gid: str, folder: Path, lineage: set[str]) -> PictureView:
+    picture = g.pictures.get(gid)
+    entry = g.entry(gid)
+    return PictureView(
+        gid, None if picture is None else _link(picture, folder),
+        None if picture is None else picture.name,
+        None if entry is None else entry.rank,
+        None if entry is None else decider_label(entry.decided_by),
+        entry is not None and entry.decided_by == USER, score_parts(g, gid),
+        g.origins.get(gid, ""), g.parents.get(gid, ()), gid in lineage)
+
+
+def _generation_view(layout: Layout, g: Generation, lineage: set[str]) -> GenerationView:
+    folder = layout.report_dir
+    spreads = [(name, "best {} · mean {} · worst {}".format(
+        format_score(s.best), format_score(s.mean), format_score(s.worst)))
+        for name, s in g.stats.raw.items()]
+    sheet = layout.contact_sheet(g.number)
+    kind = g.ranking.kind
+    if g.ranking.status == PENDING:
+        kind = "pending"
+    return GenerationView(
+        g.number, g.name, g.name, kind, g.ranking.status, ranking_summary(g), spreads,
+        _link(sheet, folder) if g.ids else None,
+        Path(os.path.relpath(layout.render_dir(g.number), layout.root)).as_posix(),
+        [_picture_view(g, gid, folder, lineage) for gid in g.ordered_ids()],
+        g.problems, g.stats.new_renders)
+
+
+def render_gallery(layout: Layout, generations: Sequence[Generation]) -> str:
+    """The HTML text of index.html."""
+    from jinja2 import Environment, FileSystemLoader, StrictUndefined
+
+    found = best_lineage(generations)
+    best, levels = found if found is not None else (None, [])
+    lineage = {gid for _, ids in levels for gid in ids}
+    views = [_generation_view(layout, g, lineage) for g in generations]
+    by_id = {p.id: p for v in views for p in v.pictures}
+    latest = views[-1] if views else None
+    environment = Environment(loader=FileSystemLoader(str(templates_dir())), autoescape=True,
+                              undefined=StrictUndefined, trim_blocks=True, lstrip_blocks=True,
+                              keep_trailing_newline=True)
+    template = environment.get_template(GALLERY_TEMPLATE)
+    return template.render(
+        run_name=layout.root.resolve().name, generations=list(reversed(views)), latest=latest,
+        best=best, lineage=[(number, [by_id[gid] for gid in ids if gid in by_id])
+                            for number, ids in levels],
+        fitness=_link(layout.fitness_plot, layout.report_dir),
+        history=_link(layout.history_table, layout.report_dir),
+        colours={"person": PLOT_PERSON, "measure": PLOT_MEASURE, "undecided": PLOT_UNDECIDED})

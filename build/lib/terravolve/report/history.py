@@ -1,0 +1,219 @@
+"""The run history: per generation, the spread of every measure, who ranked it, what was rendered.
+
+Read from the files the stages leave behind: ``scores.tsv`` (the measures),
+``ranking.tsv`` (the ranking a generation was bred from, and who decided it),
+``renders.tsv`` (the render manifest). A generation not bred from yet is
+*undecided*; one whose render stage wrote no manifest has unknown render counts.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from terravolve.render.manifest import RenderCounts, count_renders, read_render_manifest
+from terravolve.measures import MEASURES, components
+from terravolve.paths import Layout
+from terravolve.ranking import BY_ID, USER, read_decision
+from terravolve.scores import read_scores
+
+#: Kinds of decider, as the report marks them.
+PERSON = "person"
+MEASURE = "measure"
+ID_ORDER = "id"
+UNDECIDED = "undecided"
+
+HISTORY_VERSION = 1
+
+
+@dataclass(frozen=True)
+class Spread:
+    """Best (highest), mean and worst (lowest) of one value over a generation."""
+
+    best: float
+    mean: float
+    worst: float
+
+    @classmethod
+    def of(cls, values: npt.ArrayLike) -> Spread | None:
+        """The spread of the finite values, or None when there are none."""
+        array = np.asarray(values, dtype=np.float64)
+        array = array[np.isfinite(array)]
+        if array.size == 0:
+            return None
+        return cls(float(array.max()), float(array.mean()), float(array.min()))
+
+
+def decider_kind(decided_by: str | None) -> str:
+    """PERSON when the user placed anybody, MEASURE when a measure did the rest, else ID_ORDER.
+
+    Args:
+        decided_by: Ranking.decided_by (``user``, ``gcf``, ``user+gcf``, ``id`` …),
+            or None for a generation not ranked yet (UNDECIDED).
+    """
+    if decided_by is None:
+        return UNDECIDED
+    parts = decided_by.split("+")
+    if USER in parts:
+        return PERSON
+    if any(part != BY_ID for part in parts):
+        return MEASURE
+    return ID_ORDER
+
+
+@dataclass(frozen=True)
+class GenerationStats:
+    """One generation's line of the run history.
+
+    Attributes:
+        generation: its number.
+        population: how many genome files it holds.
+        measure: the measure its scores.tsv was scored with (None: not scored).
+        raw: per registered measure, the spread of its raw values (empty: not scored).
+        total: the spread of the scoring measure's total (None: not scored).
+        decided_by: who decided the ranking it was bred from, as Ranking.decided_by
+            (``user``, ``gcf``, ``user+gcf`` …); None while it is not bred from.
+        user_ranked: how many places of that ranking the user chose.
+        renders: what the render stage did (None: it left no manifest).
+    """
+
+    generation: int
+    population: int
+    measure: str | None = None
+    raw: Mapping[str, Spread] = field(default_factory=dict)
+    total: Spread | None = None
+    decided_by: str | None = None
+    user_ranked: int = 0
+    renders: RenderCounts | None = None
+
+    @property
+    def decider(self) -> str:
+        """PERSON, MEASURE, ID_ORDER or UNDECIDED."""
+        return decider_kind(self.decided_by)
+
+    @property
+    def new_renders(self) -> int | None:
+        """Pictures rendered afresh for this generation (None: unknown)."""
+        return None if self.renders is None else self.renders.rendered
+
+    def to_dict(self) -> dict[str, Any]:
+        """A plain, JSON-ready form."""
+        def spread(s: Spread | None) -> dict[str, float] | None:
+            return None if s is None else {"best": s.best, "mean": s.mean, "worst": s.worst}
+
+        renders = None if self.renders is None else {
+            "rendered": self.renders.rendered, "cached": self.renders.cached,
+            "copied": self.renders.copied, "failed": self.renders.failed,
+            "seconds": self.renders.seconds}
+        return {"generation": self.generation, "population": self.population,
+                "measure": self.measure, "raw": {n: spread(s) for n, s in self.raw.items()},
+                "total": spread(self.total), "decided_by": self.decided_by,
+                "decider": self.decider, "user_ranked": self.user_ranked, "renders": renders}
+
+
+def generation_stats(layout: Layout, generation: int) -> GenerationStats:
+    """The history line of one generation.
+
+    Raises:
+        LayoutError: a damaged scores.tsv or renders.tsv.
+        RankingError: a damaged ranking.tsv.
+    """
+    population = len(layout.genome_ids(generation))
+    table = read_scores(layout, generation)
+    decision = read_decision(layout, generation)
+    records = read_render_manifest(layout, generation)
+    raw: dict[str, Spread] = {}
+    total = None
+    if table is not None:
+        for name in MEASURES:
+            if name in table.raw and (spread := Spread.of(table.raw[name])) is not None:
+                raw[name] = spread
+        total = Spread.of(table.total)
+    return GenerationStats(
+        generation, population,
+        measure=None if table is None else table.measure, raw=raw, total=total,
+        decided_by=None if decision is None else decision.decided_by,
+        user_ranked=0 if decision is None else len(decision.user_ranked),
+        renders=None if records is None else count_renders(records))
+
+
+def run_history(layout: Layout) -> list[GenerationStats]:
+    """Every generation's history line, oldest first (empty before ``init``)."""
+    return [generation_stats(layout, generation) for generation in layout.generations()]
+
+
+def plotted_measures(history: Iterable[GenerationStats]) -> list[str]:
+    """The raw measures the run was scored by (a combination counts as its parts), registry order."""
+    used: set[str] = set()
+    for stats in history:
+        if stats.measure is not None:
+            used.update(components(stats.measure))
+    return [name for name in MEASURES if name in used]
+
+
+# -- as text -------------------------------------------------------------------------------------
+
+def _number(value: float | None, digits: int = 4) -> str:
+    return "" if value is None or not math.isfinite(value) else f"{value:.{digits}f}"
+
+
+def history_columns(names: Sequence[str]) -> list[str]:
+    """Header of history.tsv for the raw measures ``names``."""
+    spreads = [f"{n}_{part}" for n in [*names, "total"] for part in ("best", "mean", "worst")]
+    return ["generation", "population", "measure", "decider", "decided_by", "user_ranked",
+            *spreads, "rendered", "cached", "copied", "failed", "render_seconds"]
+
+
+def format_history(history: Sequence[GenerationStats]) -> str:
+    """The run history as TSV (empty cells where a value is unknown), oldest first."""
+    names = list(MEASURES)
+    lines = [f"# terravolve run history, format {HISTORY_VERSION}: best = highest, worst = lowest; "
+             "decider: person, measure, id or undecided (not bred from yet)",
+             "\t".join(history_columns(names))]
+    for s in history:
+        cells = [str(s.generation), str(s.population), s.measure or "", s.decider,
+                 s.decided_by or "", str(s.user_ranked)]
+        for spread in [*(s.raw.get(n) for n in names), s.total]:
+            cells += ["", "", ""] if spread is None else [
+                repr(spread.best), repr(spread.mean), repr(spread.worst)]
+        r = s.renders
+        cells += ["", "", "", "", ""] if r is None else [
+            str(r.rendered), str(r.cached), str(r.copied), str(r.failed), f"{r.seconds:.3f}"]
+        lines.append("\t".join(cells))
+    return "\n".join(lines) + "\n"
+
+
+def _decided_text(stats: GenerationStats) -> str:
+    if stats.decided_by is None:
+        return "not yet"
+    others = [part for part in stats.decided_by.split("+") if part != USER]
+    if stats.decider != PERSON:
+        return " + ".join(others)
+    rest = f", the rest by {' + '.join(others)}" if others else ""
+    return f"person: top {stats.user_ranked}{rest}"
+
+
+def format_history_table(history: Sequence[GenerationStats]) -> str:
+    """The run history as an aligned table for a terminal."""
+    names = [name for name in MEASURES if any(name in s.raw for s in history)] or list(MEASURES)
+    spread_width = 26
+    header = [f"{'gen':>4}", f"{'pop':>4}", f"{'new':>4}", f"{'measure':<10}",
+              *(f"{n + ' best/mean/worst':<{spread_width}}" for n in names), "decided by"]
+    lines = ["  ".join(header)]
+    for s in history:
+        new = "?" if s.new_renders is None else str(s.new_renders)
+        spreads = []
+        for name in names:
+            spread = s.raw.get(name)
+            text = "" if spread is None else "  ".join(
+                _number(v) for v in (spread.best, spread.mean, spread.worst))
+            spreads.append(f"{text:<{spread_width}}")
+        row = [f"{s.generation:>4}", f"{s.population:>4}", f"{new:>4}", f"{s.measure or '-':<10}",
+               *spreads, _decided_text(s)]
+        lines.append("  ".join(row).rstrip())
+    return "\n".join(lines) + "\n"

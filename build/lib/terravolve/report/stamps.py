@@ -1,0 +1,73 @@
+"""Only redraw what changed: report images carry a digest of their inputs."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from terravolve.paths import Layout
+from terravolve.report.gather import Generation
+
+
+#: Bumped whenever the drawing changes, so existing plots and sheets are redrawn.
+DRAWING_VERSION = "2"
+#: PNG text chunk holding the digest of an image's inputs.
+INPUTS_KEY = "terravolve:inputs"
+
+
+
+def digest(data: Any) -> str:
+    text = json.dumps(data, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def file_stamp(path: Path | None) -> list[Any] | None:
+    if path is None:
+        return None
+    try:
+        stat = path.stat()
+    except OSError:
+        return None
+    return [path.name, stat.st_size, stat.st_mtime_ns]
+
+
+def stored_key(path: Path) -> str | None:
+    """The inputs digest an image written here carries, or None (no file, no key)."""
+    if not path.is_file():
+        return None
+    import OpenImageIO as oiio
+
+    image = oiio.ImageInput.open(str(path))
+    if image is None:
+        oiio.geterror()  # a damaged old output is simply redrawn
+        return None
+    try:
+        value = image.spec().getattribute(INPUTS_KEY)
+    finally:
+        image.close()
+    return value if isinstance(value, str) else None
+
+
+def keep_newer(path: Path, newest_input_ns: int) -> None:
+    """Touch an unchanged output older than an input, so make sees it up to date."""
+    if path.stat().st_mtime_ns < newest_input_ns:
+        os.utime(path)
+
+
+def newest_input(layout: Layout, generations: Sequence[Generation]) -> int:
+    newest = 0
+    for g in generations:
+        candidates = [*g.pictures.values(), layout.scores_file(g.number),
+                      layout.decision_file(g.number), layout.ranking_file(g.number),
+                      layout.render_manifest(g.number), layout.generation_dir(g.number),
+                      layout.render_dir(g.number)]
+        for path in candidates:
+            try:
+                newest = max(newest, path.stat().st_mtime_ns)
+            except OSError:
+                continue
+    return newest

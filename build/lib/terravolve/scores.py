@@ -1,0 +1,338 @@
+"""Scores of a generation's pictures: ``renders/gen-N/scores.tsv`` (``terravolve score``).
+
+Every picture is measured by every registered measure; the chosen measure
+gives the total and the rank. Raw values are cached by the picture's content
+hash (``renders/gen-N/.scores-cache.json``), so a re-run measures only pictures
+that changed and rewrites nothing when nothing changed (an unchanged scores file
+older than a picture is only touched, so make sees it up to date).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+from terravolve import atomic
+from terravolve.errors import TerravolveError, GenomeError, LayoutError, MultipleErrors
+from terravolve.imageio import image_size, read_grey8
+from terravolve.measures import COMBINATIONS, MEASURES, TIED_SCORE, combine, components, normalise, ranks
+from terravolve.paths import PICTURE_SUFFIX, Layout, generation_name, is_genome_id
+
+FORMAT_VERSION = 1
+CACHE_VERSION = 1
+NORMALISED_SUFFIX = "_norm"
+MEASURE_LINE = "# measure:"
+#: Below this many pixels to measure, threads cost more than they save. Measured on 2 cores
+#: (bench/measures.py): break-even near 0.6 Mpx; 4 pictures of 320x240 take 19 ms serial and
+#: 22 in threads, 16 take 74 and 44, 8 of 1024x768 take 363 and 197.
+PARALLEL_MIN_PIXELS = 1_000_000
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True, eq=False)
+class ScoreTable:
+    """The scores of one generation: raw and normalised values, total and rank per id.
+
+    Arrays are aligned with ``ids`` (ascending). ``computed`` names the ids whose
+    pictures were measured by the call that made the table (not taken from the cache).
+    """
+
+    generation: int
+    measure: str
+    ids: tuple[str, ...]
+    raw: Mapping[str, FloatArray]
+    normalised: Mapping[str, FloatArray]
+    total: FloatArray
+    rank: npt.NDArray[np.int64]
+    computed: tuple[str, ...] = ()
+
+    def index(self, gid: str) -> int:
+        try:
+            return self.ids.index(gid)
+        except ValueError:
+            raise KeyError(f"{gid} has no score in generation {self.generation}") from None
+
+    def raw_of(self, gid: str, name: str) -> float:
+        """The raw value of one per-image measure for one genome."""
+        return float(self.raw[name][self.index(gid)])
+
+    def normalised_of(self, gid: str, name: str) -> float:
+        return float(self.normalised[name][self.index(gid)])
+
+    def total_of(self, gid: str) -> float:
+        return float(self.total[self.index(gid)])
+
+    def rank_of(self, gid: str) -> int:
+        return int(self.rank[self.index(gid)])
+
+    def ranked_ids(self) -> list[str]:
+        """Ids best first."""
+        return [self.ids[i] for i in np.argsort(self.rank, kind="stable")]
+
+
+def build_table(generation: int, measure: str, ids: Sequence[str],
+                raw: Mapping[str, npt.ArrayLike], computed: Sequence[str] = ()) -> ScoreTable:
+    """A score table from raw values aligned with ``ids`` (any order; stored ascending)."""
+    components(measure)  # an unknown measure fails here, before anything is computed
+    order = sorted(range(len(ids)), key=lambda i: ids[i])
+    sorted_ids = tuple(ids[i] for i in order)
+    raw_sorted = {name: np.asarray(values, dtype=np.float64)[order] for name, values in raw.items()}
+    normalised = {name: normalise(values) for name, values in raw_sorted.items()}
+    total = combine(raw_sorted, measure)
+    return ScoreTable(generation, measure, sorted_ids, raw_sorted, normalised, total,
+                      ranks(total, sorted_ids), tuple(sorted(computed)))
+
+
+# --- the cache ---------------------------------------------------------------------------
+
+def _versions() -> dict[str, str]:
+    return {name: m.version for name, m in MEASURES.items()}
+
+
+def _load_cache(path: Path) -> dict[str, dict[str, float]]:
+    """Content hash → {measure: value}, keeping only values of current measure versions."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        if data.get("version") != CACHE_VERSION:
+            return {}
+        current = {n for n, v in data["measures"].items() if _versions().get(n) == v}
+        return {digest: {n: float(x) for n, x in values.items() if n in current}
+                for digest, values in data["pictures"].items()}
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return {}  # a missing or damaged cache only costs a re-measure
+
+
+def _cache_bytes(cache: Mapping[str, Mapping[str, float]]) -> bytes:
+    data = {"version": CACHE_VERSION, "measures": _versions(),
+            "pictures": {d: dict(sorted(v.items())) for d, v in sorted(cache.items())}}
+    return (json.dumps(data, indent=1) + "\n").encode("utf-8")
+
+
+def _digest(path: Path) -> str:
+    try:
+        with path.open("rb") as handle:
+            return hashlib.file_digest(handle, "sha256").hexdigest()
+    except OSError as exc:
+        raise LayoutError(f"cannot read picture: {exc.strerror}", path) from None
+
+
+# --- measuring ---------------------------------------------------------------------------
+
+def measure_picture(path: Path, names: Sequence[str]) -> dict[str, float]:
+    """Raw values of the named per-image measures of one picture (read once)."""
+    grey = read_grey8(path)
+    return {name: MEASURES[name](grey) for name in names}
+
+
+def _measure_all(work: list[tuple[Path, tuple[str, ...]]], jobs: int | None,
+                 pixels: int) -> list[dict[str, float]]:
+    """Measure pictures, in threads when there are enough of them to pay.
+
+    Threads, not processes: decoding (OpenImageIO), numpy and zlib release the
+    GIL, and a thread pool starts in a millisecond where worker processes take
+    a few hundred, more than measuring a whole generation of 16 pictures costs.
+    ``pixels`` is the size of one picture.
+    """
+    workers = jobs if jobs is not None else (os.cpu_count() or 1)
+    workers = min(workers, len(work))
+    if workers <= 1 or len(work) * pixels < PARALLEL_MIN_PIXELS:
+        return [measure_picture(path, names) for path, names in work]
+    from joblib import Parallel, delayed
+
+    parallel = Parallel(n_jobs=workers, backend="threading")
+    return list(parallel(delayed(measure_picture)(path, names) for path, names in work))
+
+
+def _raise_all(errors: list[TerravolveError]) -> None:
+    raise errors[0] if len(errors) == 1 else MultipleErrors(errors)
+
+
+def _generation_ids(layout: Layout, generation: int) -> list[str]:
+    files = layout.genome_files(generation)
+    bad = [f for f in files if not is_genome_id(f.stem)]
+    if bad:
+        _raise_all([GenomeError("file name is not a genome id (like g0003-07.xml)", f)
+                    for f in bad])
+    if not files:
+        raise LayoutError("generation holds no genomes", layout.generation_dir(generation))
+    return [f.stem for f in files]
+
+
+def _one_size(pictures: Mapping[str, Path]) -> tuple[int, int]:
+    """The (width, height) of all pictures; a LayoutError if they differ (GCF compares one size)."""
+    sizes: dict[tuple[int, int], list[str]] = {}
+    for gid, path in pictures.items():
+        sizes.setdefault(image_size(path), []).append(gid)
+    if len(sizes) > 1:
+        common = max(sizes, key=lambda size: len(sizes[size]))
+        odd = ", ".join(f"{gid} is {w}x{h}" for (w, h), gids in sizes.items() if (w, h) != common
+                        for gid in gids)
+        folder = next(iter(pictures.values())).parent
+        raise LayoutError(f"pictures differ in size ({odd}; the others {common[0]}x{common[1]}): "
+                          "measures compare only pictures of one size, render them again", folder)
+    return next(iter(sizes))
+
+
+def score_generation(layout: Layout, generation: int, measure: str,
+                     jobs: int | None = None) -> ScoreTable:
+    """Measure every picture of a generation and write ``renders/gen-N/scores.tsv``.
+
+    Only pictures whose content is not in the cache are measured; the files are
+    rewritten only when their content changes.
+
+    Args:
+        layout: the run folder.
+        generation: the generation whose genomes' pictures are scored.
+        measure: the measure that gives the total and rank (see measures.measure_names).
+        jobs: threads to measure with (None: one per core; 1: serial).
+
+    Raises:
+        LayoutError: a genome has no picture (each missing one is named), or the
+            pictures differ in size.
+        ImageError: a picture cannot be read.
+    """
+    components(measure)
+    ids = _generation_ids(layout, generation)
+    pictures = layout.pictures_by_id(generation)
+    missing = [gid for gid in ids if gid not in pictures]
+    if missing:
+        _raise_all([LayoutError("no picture (run `terravolve render` first)",
+                                layout.render_file(gid, PICTURE_SUFFIX)) for gid in missing])
+    width, height = _one_size({gid: pictures[gid] for gid in ids})
+    cache_file = layout.scores_cache_file(generation)
+    cache = _load_cache(cache_file)
+    names = tuple(MEASURES)
+    digests = {gid: _digest(pictures[gid]) for gid in ids}
+    todo: dict[str, tuple[str, ...]] = {}  # digest → measures it lacks (duplicates measured once)
+    owners: dict[str, str] = {}
+    for gid in ids:
+        lacking = tuple(n for n in names if n not in cache.get(digests[gid], {}))
+        if lacking and digests[gid] not in todo:
+            todo[digests[gid]] = lacking
+            owners[digests[gid]] = gid
+    results = _measure_all([(pictures[owners[d]], todo[d]) for d in todo], jobs, width * height)
+    for digest, values in zip(todo, results):
+        cache.setdefault(digest, {}).update(values)
+    kept = {digests[gid]: cache[digests[gid]] for gid in ids}  # forget pictures now gone
+    raw = {name: [kept[digests[gid]][name] for gid in ids] for name in names}
+    table = build_table(generation, measure, ids, raw,
+                        computed=[gid for gid in ids if digests[gid] in todo])
+    # Scores first: a crash in between leaves a cache that is merely incomplete.
+    scores_file = layout.scores_file(generation)
+    if not atomic.write_if_changed(scores_file, format_scores(table).encode("utf-8")):
+        _keep_newer(scores_file, [pictures[gid] for gid in ids])
+    atomic.write_if_changed(cache_file, _cache_bytes(kept))
+    return table
+
+
+def _keep_newer(path: Path, sources: list[Path]) -> None:
+    """Touch an unchanged output that is older than a source (a picture rendered again
+    to the same bytes), so make sees it up to date instead of scoring on every run."""
+    if max(s.stat().st_mtime_ns for s in sources) > path.stat().st_mtime_ns:
+        os.utime(path)
+
+
+# --- the TSV file ------------------------------------------------------------------------
+
+def _total_description(measure: str) -> str:
+    if measure in COMBINATIONS:
+        parts = " and ".join(f"{n}{NORMALISED_SUFFIX}" for n in COMBINATIONS[measure])
+        return f"mean of {parts}"
+    return f"raw {measure}"
+
+
+def format_scores(table: ScoreTable) -> str:
+    """The text of scores.tsv: self-describing comment lines, a header, rows best first."""
+    names = list(table.raw)
+    described = "; ".join(f"{n}: {MEASURES[n].description}" for n in names if n in MEASURES)
+    lines = [
+        f"# terravolve scores, format {FORMAT_VERSION}, generation {generation_name(table.generation)}",
+        f"{MEASURE_LINE} {table.measure} (total = {_total_description(table.measure)}; "
+        "rank 1 = best, equal totals by id)",
+        f"# {described}",
+        f"# *{NORMALISED_SUFFIX}: min-max normalised over this generation to [0, 1] "
+        f"({TIED_SCORE:g} when all are equal)",
+        "\t".join(["id", *names, *(f"{n}{NORMALISED_SUFFIX}" for n in names), "total", "rank"]),
+    ]
+    for gid in table.ranked_ids():
+        i = table.index(gid)
+        values = [table.raw[n][i] for n in names] + [table.normalised[n][i] for n in names]
+        lines.append("\t".join([gid, *(repr(float(v)) for v in values),
+                                repr(float(table.total[i])), str(int(table.rank[i]))]))
+    return "\n".join(lines) + "\n"
+
+
+def parse_scores(text: str, path: Path, generation: int) -> ScoreTable:
+    """A ScoreTable from the text of a scores.tsv (normalised values, total, rank recomputed)."""
+    def bad(message: str) -> LayoutError:
+        return LayoutError(f"{message} (rerun `terravolve score`)", path)
+
+    measure = None
+    header: list[str] | None = None
+    rows: list[list[str]] = []
+    for line in text.splitlines():
+        if line.startswith(MEASURE_LINE):
+            words = line[len(MEASURE_LINE):].split()
+            measure = words[0] if words else None
+        elif line.startswith("#") or not line.strip():
+            continue
+        elif header is None:
+            header = line.split("\t")
+        else:
+            rows.append(line.split("\t"))
+    if measure is None or header is None or header[0] != "id":
+        raise bad("not a scores file: no measure line or header")
+    raw_names = [n for n in header[1:] if n in MEASURES]
+    columns = {name: header.index(name) for name in raw_names}
+    ids: list[str] = []
+    raw: dict[str, list[float]] = {name: [] for name in raw_names}
+    for number, row in enumerate(rows, start=1):
+        if len(row) != len(header) or not is_genome_id(row[0]):
+            raise bad(f"row {number} is malformed")
+        ids.append(row[0])
+        for name, column in columns.items():
+            try:
+                value = float(row[column])
+            except ValueError:
+                raise bad(f"row {number}: {name} is not a number: {row[column]!r}") from None
+            if not math.isfinite(value):
+                raise bad(f"row {number}: {name} is not finite")
+            raw[name].append(value)
+    try:
+        return build_table(generation, measure, ids, raw)
+    except KeyError as exc:
+        raise bad(str(exc.args[0])) from None
+
+
+def read_scores(layout: Layout, generation: int) -> ScoreTable | None:
+    """The scores of a generation as last written by ``score``, or None if never scored."""
+    path = layout.scores_file(generation)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        return None
+    return parse_scores(text, path, generation)
+
+
+def measure_totals(layout: Layout, generation: int,
+                   measure: str | None = None) -> tuple[dict[str, float], str] | None:
+    """id → total of ``measure`` (default: the one scores.tsv was made with), and its name.
+
+    Any registered measure can be asked for: its total is rebuilt from the raw
+    values in scores.tsv. None when the generation was never scored.
+    """
+    table = read_scores(layout, generation)
+    if table is None:
+        return None
+    if measure is not None and measure != table.measure:
+        table = build_table(generation, measure, table.ids, table.raw)
+    return {gid: table.total_of(gid) for gid in table.ids}, table.measure
