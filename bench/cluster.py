@@ -19,6 +19,8 @@ from pathlib import Path
 
 from terravolve.paths import Layout
 from terravolve.render.generation import default_jobs, render_generation
+from terravolve.render.manifest import RenderStatus
+from terravolve.render.settings import RenderSettings
 from terravolve.run import init_run
 
 SIZE = (160, 120)
@@ -35,9 +37,9 @@ def fresh_run(folder: Path, name: str) -> Layout:
 def time_backend(folder: Path, name: str, backend: str, jobs: int) -> float:
     layout = fresh_run(folder, name)
     start = time.perf_counter()
-    summary = render_generation(layout, 0, jobs=jobs, size=SIZE, backend=backend, progress=False)
+    summary = render_generation(layout, 0, RenderSettings(SIZE, jobs=jobs, backend=backend), progress=False)
     seconds = time.perf_counter() - start
-    assert summary.count("done") == POPULATION, summary.failed
+    assert summary.count(RenderStatus.RENDERED) == POPULATION, summary.failed
     return seconds
 
 

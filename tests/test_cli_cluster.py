@@ -37,14 +37,14 @@ def test_the_script_is_a_ready_job_array(run: Path, monkeypatch: pytest.MonkeyPa
                                       "--concurrent", "2", "--partition", "render", "--time", "0:30:00",
                                       "--mem", "1G", "--size", "64x48", "--timeout", "600"])
     assert result.exit_code == 0, result.output
-    script = run / "renders" / "gen-0000" / "render-array.sbatch"
+    script = run / "renders" / "gen-0000" / ".work" / "render-array.sbatch"
     assert "sbatch" in result.output and str(script) in result.output
     text = script.read_text(encoding="utf-8")
     assert text.startswith("#!/bin/bash\n") and script.stat().st_mode & 0o111
     assert subprocess.run(["bash", "-n", str(script)]).returncode == 0
     assert _sbatch_directives(text) == {
         "job-name": "terravolve-gen-0000", "array": "1-3%2", "ntasks": "1", "cpus-per-task": "1",
-        "output": str((run / "renders" / "gen-0000" / "slurm-%A_%a.out").resolve()),
+        "output": str((run / "renders" / "gen-0000" / ".work" / "slurm-%A_%a.out").resolve()),
         "partition": "render", "time": "0:30:00", "mem": "1G"}
     command = shlex.split([line for line in text.splitlines() if line.startswith("exec ")][0])[1:]
     assert Path(command[0]).is_absolute() and Path(command[0]).name == "terravolve"

@@ -12,6 +12,9 @@ import time
 from pathlib import Path
 
 import pytest
+
+from terravolve.render.manifest import RenderStatus
+from terravolve.render.settings import RenderSettings
 from click.testing import CliRunner
 
 from terravolve.render.backends import BackendOptions
@@ -39,9 +42,9 @@ def _pictures(layout: Layout) -> dict[str, bytes]:
 
 def test_a_local_cluster_renders_the_same_bytes_as_loky(tmp_path: Path) -> None:
     loky, dask = _run(tmp_path, "loky"), _run(tmp_path, "dask")
-    render_generation(loky, 0, jobs=2, size=SMALL, backend="loky", progress=False)
-    summary = render_generation(dask, 0, jobs=2, size=SMALL, backend="dask", progress=False)
-    assert summary.failed == [] and summary.count("done") == 4
+    render_generation(loky, 0, RenderSettings(SMALL, jobs=2, backend="loky"), progress=False)
+    summary = render_generation(dask, 0, RenderSettings(SMALL, jobs=2, backend="dask"), progress=False)
+    assert summary.failed == [] and summary.count(RenderStatus.RENDERED) == 4
     assert len(_pictures(dask)) == 4
     assert _pictures(dask) == _pictures(loky)
     assert [e.status for e in read_render_manifest(dask, 0) or []] == ["rendered"] * 4
@@ -140,7 +143,7 @@ def test_when_the_last_worker_leaves_the_render_gives_up_not_hangs(tmp_path: Pat
             _stop(worker)  # the worker and its nanny: no worker is left
             summary = rendering.result(timeout=90)  # a hang fails here
         assert summary.failed, "every render finished before the worker left"
-        assert summary.count("done") + len(summary.failed) == 3
+        assert summary.count(RenderStatus.RENDERED) + len(summary.failed) == 3
         lost = [r for r in summary.records if r.status == "failed"]
         assert all("no Dask worker left for 3 s" in r.message for r in lost), [r.message for r in lost]
         assert not any(job.output.exists() for job in jobs if job.id in summary.failed)
@@ -185,7 +188,7 @@ def test_a_killed_worker_becomes_a_retried_render(tmp_path: Path) -> None:
             pid = client.run(os.getpid, workers=[victim])[victim]
             os.kill(pid, signal.SIGKILL)
             summary = rendering.result(timeout=120)  # a hang fails here
-        assert summary.failed == [] and summary.count("done") == 4
+        assert summary.failed == [] and summary.count(RenderStatus.RENDERED) == 4
         assert all(job.output.is_file() for job in jobs)
         story = client.story(keys[0])
         assert sum(1 for event in story if event[2] == "processing") >= 2, story

@@ -11,7 +11,7 @@ import pytest
 
 from terravolve.errors import LayoutError
 from terravolve.report.history import ID_ORDER, MEASURE, PERSON, UNDECIDED, Spread, decider_kind, format_history, format_history_table, history_columns, plotted_measures, run_history
-from terravolve.render.manifest import CACHED, COPIED, FAILED, RENDERED, ManifestEntry, read_render_manifest, write_render_manifest
+from terravolve.render.manifest import RenderStatus, ManifestEntry, read_render_manifest, write_render_manifest
 from terravolve.measures import MEASURES
 from terravolve.paths import Layout
 from terravolve.run import init_run
@@ -73,8 +73,8 @@ def test_spread_ignores_values_that_are_not_finite() -> None:
 
 def test_new_renders_come_from_the_render_manifest(run: Layout, tmp_path: Path) -> None:
     ids = run.genome_ids(1)
-    statuses = [RENDERED] * 5 + [CACHED, COPIED, FAILED]
-    records = [ManifestEntry(gid, status, 2.5 if status == RENDERED else 0.0)
+    statuses = [RenderStatus.RENDERED] * 5 + [RenderStatus.CACHED, RenderStatus.COPIED, RenderStatus.FAILED]
+    records = [ManifestEntry(gid, status, 2.5 if status == RenderStatus.RENDERED else 0.0)
                for gid, status in zip(ids, statuses)]
     write_render_manifest(run, 1, records)
     try:

@@ -8,6 +8,8 @@ from pathlib import Path
 import OpenImageIO as oiio
 import pytest
 
+from terravolve.render.manifest import RenderStatus
+
 from conftest import TINY, make_genome
 from terravolve.render.backends import BACKENDS
 from terravolve.errors import RenderError
@@ -108,7 +110,7 @@ def test_a_rerender_is_skipped(rendered: tuple[Layout, list]) -> None:
     layout, (jobs, _) = rendered
     stamps = [job.output.stat().st_mtime_ns for job in jobs]
     again = run_jobs(jobs, n_jobs=2, progress=False)
-    assert {r.status for r in again.records} == {"skipped"}
+    assert {r.status for r in again.records} == {RenderStatus.CACHED}
     assert [job.output.stat().st_mtime_ns for job in jobs] == stamps
 
 
@@ -120,7 +122,7 @@ def test_same_render_same_bytes(rendered: tuple[Layout, list]) -> None:
     job.output.unlink()
     job.key_file.unlink()
     record = render_one(job)
-    assert record.status == "done"
+    assert record.status == RenderStatus.RENDERED
     assert job.output.read_bytes() == before
 
 
@@ -180,7 +182,7 @@ def test_a_missing_scene_is_a_failed_record(tmp_path: Path) -> None:
 def test_a_failed_rerender_removes_the_stale_picture(tmp_path: Path, experiment1: Profile) -> None:
     layout = Layout(tmp_path)
     [job] = plan_jobs(layout, [make_genome(experiment1, "g0000-00")], TINY)
-    assert render_one(job).status == "done"
+    assert render_one(job).status == RenderStatus.RENDERED
     job.scene.write_text("#version 3.7;\nnot a scene\n", encoding="utf-8")
     record = render_one(job)
     assert record.status == "failed"

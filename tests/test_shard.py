@@ -10,13 +10,15 @@ import time
 from pathlib import Path
 
 import pytest
+
+from terravolve.render.manifest import RenderStatus
 from click.testing import CliRunner
 from hypothesis import given
 from hypothesis import strategies as st
 
 from terravolve.cli import cli
 from terravolve.render.manifest import read_render_manifest
-from terravolve.paths import PICTURE_SUFFIX, Layout, genome_id, partial_picture
+from terravolve.paths import Layout, genome_id, partial_picture
 from terravolve.run import init_run
 from terravolve.render.shard import Shard, parse_shard, partition, read_shard_manifest, select
 
@@ -87,7 +89,7 @@ def test_concurrent_array_tasks_render_each_picture_once(tmp_path: Path) -> None
     outputs = [task.communicate(timeout=120)[0] for task in tasks]
     assert [task.returncode for task in tasks] == [0, 0, 0], outputs
     rows = [row for k in (1, 2, 3) for row in read_shard_manifest(layout.shard_manifest(0, k, 3))]
-    done = [row.id for row in rows if row.status == "done"]
+    done = [row.id for row in rows if row.status == RenderStatus.RENDERED]
     assert sorted(done) == layout.genome_ids(0)  # each exactly once
     assert sum(row.attempts for row in rows) == 6  # POV-Ray ran six times in all
     assert len(layout.all_pictures(0)) == 6
@@ -115,7 +117,7 @@ def test_a_killed_shard_rerun_renders_only_what_it_missed(tmp_path: Path) -> Non
     output = rerun.communicate(timeout=120)[0]
     assert rerun.returncode == 0, output
     rows = {row.id: row.status for row in read_shard_manifest(layout.shard_manifest(0, 1, 2))}
-    assert rows == {gid: ("skipped" if gid in finished else "done") for gid in mine}
+    assert rows == {gid: (RenderStatus.CACHED if gid in finished else RenderStatus.RENDERED) for gid in mine}
     assert {p.stem for p in layout.all_pictures(0)} == set(mine)  # shard 2's part is not touched
     assert not list(layout.render_dir(0).glob(partial_picture(Path("*.png")).name))
     _complete_pngs(layout)
@@ -133,4 +135,4 @@ def test_a_failing_shard_exits_4_naming_its_id(tmp_path: Path) -> None:
                                  "--shard", "2/2", "--jobs", "1"])
     assert result.exit_code == 4 and f"{bad}: failed" in result.output
     rows = {row.id: row.status for row in read_shard_manifest(layout.shard_manifest(0, 2, 2))}
-    assert rows[bad] == "failed" and list(rows.values()).count("done") == 1
+    assert rows[bad] == "failed" and list(rows.values()).count(RenderStatus.RENDERED) == 1

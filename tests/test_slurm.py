@@ -7,6 +7,8 @@ import subprocess
 from pathlib import Path
 
 import pytest
+
+from terravolve.render.manifest import RenderStatus
 from click.testing import CliRunner
 
 from terravolve.cli import cli
@@ -35,9 +37,9 @@ def test_sbatch_renders_the_generation_and_a_resubmission_renders_nothing(tmp_pa
         done = subprocess.run(["sbatch", "--wait", str(script)], capture_output=True, text=True, timeout=300)
         assert done.returncode == 0, (submission, done.stdout, done.stderr)
         rows = [row for k in (1, 2, 3) for row in read_shard_manifest(layout.shard_manifest(0, k, 3))]
-        want = "done" if submission == "first" else "skipped"
+        want = RenderStatus.RENDERED if submission == "first" else RenderStatus.CACHED
         assert sorted(row.id for row in rows if row.status == want) == layout.genome_ids(0)
     assert len(layout.all_pictures(0)) == 6
     manifest = read_render_manifest(layout, 0)
     assert manifest is not None and [e.status for e in manifest] == ["rendered"] * 6
-    assert len(list(layout.render_dir(0).glob("slurm-*_*.out"))) >= 3
+    assert len(list(layout.work_dir(0).glob("slurm-*_*.out"))) >= 3

@@ -19,30 +19,17 @@ from dataclasses import asdict, dataclass
 import tomli_w
 
 from terravolve import atomic
-from terravolve.render.backends import BackendOptions
 from terravolve.ga.breed import breed
 from terravolve.errors import LayoutError, RankingError
 from terravolve.paths import Layout
 from terravolve.ranking import Ranking, effective_ranking
 from terravolve.render.generation import render_generation
+from terravolve.render.settings import RenderSettings, format_size
 from terravolve.scores import ScoreTable, score_generation
 
 DEFAULT_MEASURE = "gcf"
 
 Echo = Callable[[str], None]
-
-
-@dataclass(frozen=True)
-class RenderSettings:
-    """How the autopilot renders: the same for every generation of an autopilot run."""
-
-    size: tuple[int, int] = (320, 240)
-    quality: str = "draft"
-    jobs: int | None = None
-    timeout: float | None = None
-    backend: str = "loky"
-    #: Where the backend runs (a Dask scheduler); scoring always stays on this machine.
-    options: BackendOptions = BackendOptions()
 
 
 @dataclass(frozen=True)
@@ -90,7 +77,7 @@ def plan_autopilot(layout: Layout, generations: int, measure: str) -> tuple[Auto
 
 def _record_generation(layout: Layout, generation: int, plan: Autopilot, render: RenderSettings) -> None:
     record = {"decided_by": plan.measure, "autopilot_start": plan.start, "autopilot_target": plan.target,
-              "size": f"{render.size[0]}x{render.size[1]}", "quality": render.quality,
+              "size": format_size(render.size), "quality": render.quality,
               "backend": render.backend}
     atomic.write_if_changed(layout.autopilot_record(generation),
                             b"# Settings this generation was ranked and bred with.\n"
@@ -100,9 +87,7 @@ def _record_generation(layout: Layout, generation: int, plan: Autopilot, render:
 def render_and_score(layout: Layout, generation: int, measure: str, render: RenderSettings,
                      progress: bool, echo: Echo) -> ScoreTable:
     """Render what is missing of a generation and score it (both cheap when up to date)."""
-    render_generation(layout, generation, jobs=render.jobs, size=render.size, quality=render.quality,
-                      timeout=render.timeout, backend=render.backend, progress=progress,
-                      options=render.options)
+    render_generation(layout, generation, render, progress)
     table = score_generation(layout, generation, measure)
     best = table.ranked_ids()[0]
     echo(f"generation {generation}: best {best} {measure} {table.total_of(best):.4f}, "

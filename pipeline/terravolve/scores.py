@@ -24,7 +24,7 @@ from terravolve import atomic
 from terravolve.errors import TerravolveError, GenomeError, LayoutError, MultipleErrors
 from terravolve.imageio import image_size, read_grey8
 from terravolve.measures import COMBINATIONS, MEASURES, TIED_SCORE, combine, components, normalise, ranks
-from terravolve.paths import PICTURE_SUFFIX, Layout, generation_name, is_genome_id
+from terravolve.paths import Layout, generation_name, is_genome_id
 
 FORMAT_VERSION = 1
 CACHE_VERSION = 1

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from terravolve.cli.options import QUALITY_NAMES, parse_size, root_option, say
+from terravolve.cli.options import quality_option, root_option, say, size_option, timeout_option
 
 
 @click.group()
@@ -24,13 +24,11 @@ def cluster() -> None:
 @click.option("--time", "time_limit", default=None, metavar="D-HH:MM:SS",
               help="Slurm time limit per task.")
 @click.option("--mem", default=None, metavar="SIZE", help="Slurm memory per task, e.g. 1G.")
-@click.option("--size", default="320x240", show_default=True,
-              callback=lambda ctx, param, value: parse_size(value), help="Picture size, WIDTHxHEIGHT.")
-@click.option("--quality", type=click.Choice(QUALITY_NAMES), default="draft", show_default=True)
-@click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=None,
-              help="Seconds one picture may take before POV-Ray is killed.")
+@size_option
+@quality_option
+@timeout_option
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="Where to write the script (default: renders/gen-N/render-array.sbatch).")
+              help="Where to write the script (default: renders/gen-N/.work/render-array.sbatch).")
 @root_option
 def slurm(generation: str | None, tasks: int | None, concurrent: int | None, partition: str | None,
           time_limit: str | None, mem: str | None, size: tuple[int, int], quality: str,

@@ -3,24 +3,10 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import click
 
-from terravolve.cli.options import LazyChoice, _measure_names, backend_options, render_options, root_option
-
-if TYPE_CHECKING:
-    from terravolve.evolve import RenderSettings
-
-
-def _settings(jobs: int | None, size: tuple[int, int], quality: str, timeout: float | None,
-              backend: str, scheduler: str | None, scheduler_file: Path | None,
-              worker_wait: float | None) -> RenderSettings:
-    from terravolve.evolve import RenderSettings
-
-    return RenderSettings(size, quality, jobs, timeout, backend,
-                          backend_options(backend, scheduler, scheduler_file, worker_wait))
-
+from terravolve.cli.options import LazyChoice, _measure_names, render_options, render_settings, root_option
 
 def _echo(quiet: bool):  # type: ignore[no-untyped-def]
     return (lambda _: None) if quiet else click.echo
@@ -48,7 +34,7 @@ def evolve(generations: int, measure: str, restart: bool, jobs: int | None, size
     from terravolve.paths import Layout
 
     layout = Layout(root)
-    settings = _settings(jobs, size, quality, timeout, backend, scheduler, scheduler_file, worker_wait)
+    settings = render_settings(jobs, size, quality, timeout, backend, scheduler, scheduler_file, worker_wait)
     plan = run_autopilot(layout, generations, measure, settings,
                          restart=restart, progress=not quiet, echo=_echo(quiet))
     if not quiet:
@@ -70,7 +56,7 @@ def next_command(measure: str | None, jobs: int | None, size: tuple[int, int], q
     from terravolve.paths import Layout
 
     layout = Layout(root)
-    settings = _settings(jobs, size, quality, timeout, backend, scheduler, scheduler_file, worker_wait)
+    settings = render_settings(jobs, size, quality, timeout, backend, scheduler, scheduler_file, worker_wait)
     new = next_generation(layout, measure, render=settings,
                           progress=not quiet, echo=_echo(quiet))
     if not quiet:

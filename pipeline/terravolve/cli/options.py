@@ -9,8 +9,10 @@ from typing import TYPE_CHECKING
 
 import click
 
+from terravolve.render.settings import DEFAULT_SIZE, format_size
+
 def _find_run(ctx: click.Context, param: click.Parameter, value: Path | None) -> Path:
-    from ..paths import find_run
+    from terravolve.paths import find_run
 
     if value is not None:
         return value
@@ -94,15 +96,21 @@ def _size(ctx: click.Context, param: click.Parameter, value: str) -> tuple[int, 
     return parse_size(value)
 
 
+size_option = click.option("--size", default=format_size(DEFAULT_SIZE), show_default=True, callback=_size,
+                           help="Picture size, WIDTHxHEIGHT.")
+quality_option = click.option(
+    "--quality", type=click.Choice(QUALITY_NAMES), default="draft", show_default=True,
+    help="draft for evolving (fast), final for pictures to keep (anti-aliased).")
+timeout_option = click.option(
+    "--timeout", type=click.FloatRange(min=0, min_open=True), default=None,
+    help="Seconds one picture may take before POV-Ray is killed (default: no limit).")
+
 _RENDER_OPTIONS = [
     click.option("--jobs", "-j", type=click.IntRange(min=1), default=None,
                  help="POV-Rays at once, one thread each (default: one per core, plus one)."),
-    click.option("--size", default="320x240", show_default=True, callback=_size,
-                 help="Picture size, WIDTHxHEIGHT."),
-    click.option("--quality", type=click.Choice(QUALITY_NAMES), default="draft", show_default=True,
-                 help="draft for evolving (fast), final for pictures to keep (anti-aliased)."),
-    click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=None,
-                 help="Seconds one picture may take before POV-Ray is killed (default: no limit)."),
+    size_option,
+    quality_option,
+    timeout_option,
     click.option("--backend", type=click.Choice(BACKEND_NAMES), default="loky", show_default=True,
                  help="How the renders run in parallel: loky on this machine, dask on a Dask "
                       "cluster (a local one of --jobs workers unless --scheduler/--scheduler-file)."),
@@ -128,6 +136,7 @@ def render_options(command: Callable[..., None]) -> Callable[..., None]:
 
 if TYPE_CHECKING:
     from terravolve.render.backends import BackendOptions
+    from terravolve.render.settings import RenderSettings
 
 
 def backend_options(backend: str, scheduler: str | None, scheduler_file: Path | None,
@@ -144,3 +153,13 @@ def backend_options(backend: str, scheduler: str | None, scheduler_file: Path | 
     options = BackendOptions(scheduler=scheduler,
                              scheduler_file=scheduler_file.resolve() if scheduler_file else None)
     return options if worker_wait is None else replace(options, worker_wait=worker_wait)
+
+
+def render_settings(jobs: int | None, size: tuple[int, int], quality: str, timeout: float | None,
+                    backend: str, scheduler: str | None, scheduler_file: Path | None,
+                    worker_wait: float | None) -> RenderSettings:
+    """The RenderSettings of the render options (render_options' parameters)."""
+    from terravolve.render.settings import RenderSettings
+
+    return RenderSettings(size, quality, jobs, timeout, backend,
+                          backend_options(backend, scheduler, scheduler_file, worker_wait))

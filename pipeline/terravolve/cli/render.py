@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import click
 
-from terravolve.cli.options import QUALITY_NAMES, backend_options, render_options, root_option, say
+from terravolve.cli.options import QUALITY_NAMES, render_options, render_settings, root_option, say
 
 if TYPE_CHECKING:
     from terravolve.render.shard import Shard
@@ -69,17 +69,17 @@ def render(generation: str | None, jobs: int | None, size: tuple[int, int], qual
     """
     from terravolve.paths import Layout
     from terravolve.render.generation import render_generation
+    from terravolve.render.manifest import RenderStatus
 
-    options = backend_options(backend, scheduler, scheduler_file, worker_wait)
+    settings = render_settings(jobs, size, quality, timeout, backend, scheduler, scheduler_file,
+                               worker_wait)
     layout = Layout(root)
     number = layout.resolve_generation(generation)
-    summary = render_generation(layout, number, jobs=jobs, size=size, quality=quality,
-                                timeout=timeout, backend=backend, progress=not quiet,
-                                options=options, shard=shard)
+    summary = render_generation(layout, number, settings, progress=not quiet, shard=shard)
     if not quiet:
         part = f" shard {shard}" if shard else ""
-        click.echo(f"generation {number}{part}: {summary.count('done')} rendered, "
-                   f"{summary.count('skipped')} up to date, {len(summary.failed)} failed "
+        click.echo(f"generation {number}{part}: {summary.count(RenderStatus.RENDERED)} rendered, "
+                   f"{summary.count(RenderStatus.CACHED)} up to date, {len(summary.failed)} failed "
                    f"({layout.render_dir(number)})")
     summary.raise_for_failures()
 

@@ -15,15 +15,17 @@ from terravolve.render.backends import BACKENDS, BackendOptions, TaskLost
 from terravolve.errors import LayoutError, RenderError
 from terravolve.genome import Genome
 from terravolve.genome_xml import read_genome
-from terravolve.render.manifest import CACHED, COPIED, FAILED, RENDERED, ManifestEntry, read_render_manifest, write_render_manifest
+from terravolve.render.manifest import ManifestEntry, RenderStatus, read_render_manifest, write_render_manifest
 from terravolve.paths import Layout
 from terravolve.render.scene import QUALITIES, write_scenes
+from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE, RenderSettings
 from terravolve.render.shard import Shard, ShardRow, read_shard_manifests, select, write_shard_manifest
-from terravolve.render.job import DEFAULT_SIZE, RenderJob, RenderRecord, RenderSummary, is_up_to_date, render_one, write_settings
+from terravolve.render.job import RenderJob, RenderRecord, RenderSummary, is_up_to_date, render_one, write_settings
 
 
 def plan_jobs(layout: Layout, genomes: Iterable[Genome], size: tuple[int, int] = DEFAULT_SIZE,
-              quality: str = "draft", timeout: float | None = None, threads: int = 1) -> list[RenderJob]:
+              quality: str = "draft", timeout: float | None = None, threads: int = 1,
+              retries: int = DEFAULT_RETRIES) -> list[RenderJob]:
     """Write the scenes and POV-Ray's settings; one job per genome, absolute paths."""
     if quality not in QUALITIES:
         raise RenderError(f"unknown quality {quality!r} (known: {', '.join(QUALITIES)})")
@@ -42,7 +44,8 @@ def plan_jobs(layout: Layout, genomes: Iterable[Genome], size: tuple[int, int] =
             output=layout.picture_file(genome.id).resolve(),
             log=layout.log_file(genome.id).resolve(),
             key_file=layout.key_file(genome.id).resolve(),
-            settings_dir=settings_dir, size=size, quality=quality, timeout=timeout, threads=threads))
+            settings_dir=settings_dir, size=size, quality=quality, timeout=timeout, threads=threads,
+            retries=retries))
     return jobs
 
 
@@ -51,11 +54,11 @@ def _copy_render(source: RenderJob, target: RenderJob) -> RenderRecord:
     start = time.monotonic()
     key = source.key_file.read_text(encoding="ascii").strip()
     if is_up_to_date(target, key):
-        return RenderRecord(target.id, "skipped", 0.0, target.log)
+        return RenderRecord(target.id, RenderStatus.CACHED, 0.0, target.log)
     atomic.write_bytes(target.output, source.output.read_bytes())
     shutil.copyfile(source.log, target.log)
     atomic.write_text(target.key_file, key + "\n")
-    return RenderRecord(target.id, "copied", round(time.monotonic() - start, 3), target.log,
+    return RenderRecord(target.id, RenderStatus.COPIED, round(time.monotonic() - start, 3), target.log,
                         f"same scene as {source.id}")
 
 
@@ -71,7 +74,7 @@ def keep_renamed_pictures(layout: Layout, generation: int,
         picture = pictures.get(job.id)
         if picture is not None and picture.resolve() != job.output and is_up_to_date(
                 replace(job, output=picture.resolve())):
-            kept.append(RenderRecord(job.id, "skipped", 0.0, job.log, f"kept as {picture.name}"))
+            kept.append(RenderRecord(job.id, RenderStatus.CACHED, 0.0, job.log, f"kept as {picture.name}"))
         else:
             rest.append(job)
     return kept, rest
@@ -116,12 +119,10 @@ def reuse_earlier_renders(layout: Layout, jobs: list[RenderJob]) -> tuple[list[R
         if layout.log_file(source.stem).is_file():
             shutil.copyfile(layout.log_file(source.stem), job.log)
         atomic.write_text(job.key_file, wanted[job.id] + "\n")
-        copies.append(RenderRecord(job.id, "copied", round(time.monotonic() - start, 3), job.log,
+        copies.append(RenderRecord(job.id, RenderStatus.COPIED, round(time.monotonic() - start, 3), job.log,
                                    f"same scene as {source.stem} of {layout.picture_file(source.stem).parent.name}"))
     return copies, rest
 
-
-MANIFEST_STATUS = {"done": RENDERED, "copied": COPIED, "skipped": CACHED, "failed": FAILED, "timeout": FAILED}
 
 
 def cores() -> int:
@@ -144,7 +145,7 @@ def default_jobs() -> int:
 
 def lost_record(lost: TaskLost[RenderJob]) -> RenderRecord:
     """A failed record for a render the parallel engine gave up on (workers kept dying, or none was left)."""
-    return RenderRecord(lost.job.id, "failed", 0.0, lost.job.log, f"lost by the cluster: {lost.reason}")
+    return RenderRecord(lost.job.id, RenderStatus.FAILED, 0.0, lost.job.log, f"lost by the cluster: {lost.reason}")
 
 
 def group_identical(jobs: Iterable[RenderJob]) -> list[list[RenderJob]]:
@@ -201,11 +202,8 @@ def generation_genomes(layout: Layout, generation: int) -> list[Genome]:
     return [read_genome(path) for path in layout.genome_files(generation)]
 
 
-def render_generation(layout: Layout, generation: int, jobs: int | None = None,
-                      size: tuple[int, int] = DEFAULT_SIZE, quality: str = "draft",
-                      timeout: float | None = None, backend: str = "loky",
-                      progress: bool = True, options: BackendOptions = BackendOptions(),
-                      shard: Shard | None = None) -> RenderSummary:
+def render_generation(layout: Layout, generation: int, settings: RenderSettings = RenderSettings(),
+                      progress: bool = True, shard: Shard | None = None) -> RenderSummary:
     """Render every genome of a generation (or one shard of it) to ``renders/gen-N/<id>.png``.
 
     Failed and timed-out renders are recorded, not raised; the others go on.
@@ -217,12 +215,13 @@ def render_generation(layout: Layout, generation: int, jobs: int | None = None,
     the shards' manifests together name every genome.
     """
     genomes = generation_genomes(layout, generation)
-    planned = plan_jobs(layout, genomes, size, quality, timeout)
+    planned = plan_jobs(layout, genomes, settings.size, settings.quality, settings.timeout,
+                        retries=settings.retries)
     if shard is not None:
         planned = [job for group in select(group_identical(planned), shard) for job in group]
     kept, planned = keep_renamed_pictures(layout, generation, planned)
     copies, pending = reuse_earlier_renders(layout, planned)
-    summary = run_jobs(pending, jobs, backend, progress, options=options)
+    summary = run_jobs(pending, settings.jobs, settings.backend, progress, options=settings.options)
     summary.records = sorted(kept + copies + summary.records, key=lambda r: r.id)
     if shard is None:
         record_manifest(layout, generation, summary)
@@ -256,8 +255,8 @@ def record_manifest(layout: Layout, generation: int, summary: RenderSummary) -> 
         earlier = {}  # a damaged manifest is only history: write it anew
     entries = []
     for record in summary.records:
-        entry = ManifestEntry(record.id, MANIFEST_STATUS[record.status], record.seconds)
-        if record.status == "skipped" and record.id in earlier:
+        entry = ManifestEntry(record.id, record.status.recorded, record.seconds)
+        if record.status == RenderStatus.CACHED and record.id in earlier:
             entry = earlier[record.id]
         entries.append(entry)
     write_render_manifest(layout, generation, entries)

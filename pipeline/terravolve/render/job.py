@@ -24,13 +24,13 @@ from pathlib import Path
 from terravolve import atomic
 from terravolve.errors import TerravolveError, RenderError
 from terravolve.paths import partial_picture
+from terravolve.render.manifest import RenderStatus
 from terravolve.render.scene import QUALITIES
+from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE
 
 POVRAY = "povray"
 POVRAY_INCLUDE_DIR = Path("/usr/share/povray-3.7/include")
-DEFAULT_SIZE = (320, 240)
 LOG_TAIL_LINES = 12
-DEFAULT_RETRIES = 1
 #: Bumped when the way a scene becomes a picture changes (options, PNG cleaning).
 RENDER_FORMAT = 1
 
@@ -41,8 +41,6 @@ INCLUDE_DIRECTIVE = re.compile(r'#\s*include\s+"([^"]*)"')
 ALLOWED_INCLUDES = frozenset({"functions.inc"})
 GRADIENT_WARNING = re.compile(r"The maximum gradient found was [0-9.]+, but max_gradient of\s+the\s+"
                               r"isosurface was set to [0-9.]+\. The isosurface may contain holes!")
-
-STATUSES = ("done", "copied", "skipped", "failed", "timeout")
 
 
 @dataclass(frozen=True)
@@ -72,7 +70,7 @@ class RenderRecord:
     """What became of one job (never the picture itself)."""
 
     id: str
-    status: str
+    status: RenderStatus
     seconds: float
     log: Path
     message: str = ""
@@ -82,7 +80,7 @@ class RenderRecord:
 
     @property
     def ok(self) -> bool:
-        return self.status in ("done", "copied", "skipped")
+        return self.status.ok
 
 
 @dataclass
@@ -95,7 +93,7 @@ class RenderSummary:
     def failed(self) -> list[str]:
         return sorted(r.id for r in self.records if not r.ok)
 
-    def count(self, status: str) -> int:
+    def count(self, status: RenderStatus) -> int:
         return sum(1 for r in self.records if r.status == status)
 
     def raise_for_failures(self) -> None:
@@ -284,7 +282,7 @@ def render_one(job: RenderJob) -> RenderRecord:
     """Render one job (or skip it when its picture is up to date); never raises for POV-Ray's failures."""
     start = time.monotonic()
 
-    def record(status: str, message: str = "", warnings: tuple[str, ...] = (), attempts: int = 0
+    def record(status: RenderStatus, message: str = "", warnings: tuple[str, ...] = (), attempts: int = 0
                ) -> RenderRecord:
         return RenderRecord(job.id, status, round(time.monotonic() - start, 3), job.log, message,
                             warnings, attempts)
@@ -293,12 +291,12 @@ def render_one(job: RenderJob) -> RenderRecord:
         text = job.scene.read_text(encoding="utf-8")
         key = render_key(text, job.size, job.quality)
         if is_up_to_date(job, key):
-            return record("skipped")
+            return record(RenderStatus.CACHED)
         check_scene(text, job.scene)
     except OSError as exc:
-        return record("failed", f"cannot read the scene {job.scene}: {exc.strerror}")
+        return record(RenderStatus.FAILED, f"cannot read the scene {job.scene}: {exc.strerror}")
     except TerravolveError as exc:
-        return record("failed", str(exc))
+        return record(RenderStatus.FAILED, str(exc))
 
     partial = partial_picture(job.output)
     # a picture of an older scene must not outlive a failed render of the new one
@@ -310,7 +308,7 @@ def render_one(job: RenderJob) -> RenderRecord:
         try:
             returncode = _run_povray(job, partial)
         except subprocess.TimeoutExpired:
-            return record("timeout", f"killed after {job.timeout:g} s; log: {log_tail(job.log)}",
+            return record(RenderStatus.TIMEOUT, f"killed after {job.timeout:g} s; log: {log_tail(job.log)}",
                           attempts=attempts)
         # A crash (a signal, a full disk) may not recur: try again, a bounded number of times.
         if (returncode == 0 and partial.is_file()) or attempts > job.retries:
@@ -319,16 +317,16 @@ def render_one(job: RenderJob) -> RenderRecord:
         job.log.read_text(encoding="utf-8", errors="replace")))
     if returncode != 0 or not partial.is_file():
         partial.unlink(missing_ok=True)
-        return record("failed", f"POV-Ray exit {returncode} ({attempts} attempt(s)); "
+        return record(RenderStatus.FAILED, f"POV-Ray exit {returncode} ({attempts} attempt(s)); "
                       f"log: {log_tail(job.log)}", warnings, attempts)
     try:
         atomic.write_bytes(job.output, strip_png_metadata(partial.read_bytes()))
     except TerravolveError as exc:
-        return record("failed", f"{exc}; log: {log_tail(job.log)}", warnings, attempts)
+        return record(RenderStatus.FAILED, f"{exc}; log: {log_tail(job.log)}", warnings, attempts)
     finally:
         partial.unlink(missing_ok=True)
     atomic.write_text(job.key_file, key + "\n")
-    return record("done", warnings=warnings, attempts=attempts)
+    return record(RenderStatus.RENDERED, warnings=warnings, attempts=attempts)
 
 
 def _run_povray(job: RenderJob, partial: Path) -> int:

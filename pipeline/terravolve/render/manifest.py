@@ -7,9 +7,11 @@ it took. The history counts new renders from it::
     g0003-00  copied    0.0
     g0003-01  rendered  4.21
 
-Statuses: ``rendered`` (POV-Ray ran), ``cached`` (an identical scene was
-rendered before and its picture reused), ``copied`` (an elite's picture
-carried over), ``failed``.
+Statuses are :class:`RenderStatus`, the one vocabulary of render records,
+shard manifests and this file: ``rendered`` (POV-Ray ran), ``cached`` (the
+picture was up to date), ``copied`` (an identical scene's picture, of this or
+an earlier generation, was copied), ``failed``; a ``timeout`` is recorded here
+as ``failed``.
 """
 
 from __future__ import annotations
@@ -19,16 +21,36 @@ import math
 from collections import Counter
 from collections.abc import Iterable
 from dataclasses import dataclass
+from enum import StrEnum
 
 from terravolve import atomic
 from terravolve.errors import LayoutError
 from terravolve.paths import Layout, is_genome_id
 
-RENDERED = "rendered"
-CACHED = "cached"
-COPIED = "copied"
-FAILED = "failed"
-STATUSES = (RENDERED, CACHED, COPIED, FAILED)
+
+
+class RenderStatus(StrEnum):
+    """What became of one picture's render."""
+
+    RENDERED = "rendered"  # POV-Ray made it
+    CACHED = "cached"  # it was up to date
+    COPIED = "copied"  # an identical scene's picture was copied
+    FAILED = "failed"
+    TIMEOUT = "timeout"  # POV-Ray was killed after the time allowed
+
+    @property
+    def ok(self) -> bool:
+        """The picture is there and up to date."""
+        return self in (RenderStatus.RENDERED, RenderStatus.CACHED, RenderStatus.COPIED)
+
+    @property
+    def recorded(self) -> RenderStatus:
+        """The status renders.tsv keeps (a timeout is a failure there)."""
+        return RenderStatus.FAILED if self is RenderStatus.TIMEOUT else self
+
+
+#: The statuses renders.tsv holds.
+MANIFEST_STATUSES = tuple(s for s in RenderStatus if s is s.recorded)
 MANIFEST_COLUMNS = ("id", "status", "seconds")
 
 
@@ -37,7 +59,7 @@ class ManifestEntry:
     """What the render stage did for one genome."""
 
     id: str
-    status: str
+    status: RenderStatus
     seconds: float = 0.0
 
 
@@ -61,7 +83,7 @@ def format_render_manifest(records: Iterable[ManifestEntry]) -> str:
     """The text of a renders.tsv, rows in id order."""
     lines = ["\t".join(MANIFEST_COLUMNS)]
     for record in sorted(records, key=lambda r: r.id):
-        if record.status not in STATUSES:
+        if record.status not in MANIFEST_STATUSES:
             raise ValueError(f"unknown render status {record.status!r}")
         lines.append(f"{record.id}\t{record.status}\t{float(record.seconds)!r}")
     return "\n".join(lines) + "\n"
@@ -94,14 +116,14 @@ def read_render_manifest(layout: Layout, generation: int) -> list[ManifestEntry]
     records = []
     for number, row in enumerate(reader, start=1):
         gid, status, seconds = ((row.get(c) or "").strip() for c in MANIFEST_COLUMNS)
-        if not is_genome_id(gid) or status not in STATUSES:
-            raise LayoutError(f"row {number}: want a genome id and one of {', '.join(STATUSES)}, "
-                              f"not {gid!r} {status!r}", path)
+        if not is_genome_id(gid) or status not in MANIFEST_STATUSES:
+            raise LayoutError(f"row {number}: want a genome id and one of "
+                              f"{', '.join(MANIFEST_STATUSES)}, not {gid!r} {status!r}", path)
         try:
             duration = float(seconds) if seconds else 0.0
         except ValueError:
             raise LayoutError(f"row {number}: seconds {seconds!r} is not a number", path) from None
-        records.append(ManifestEntry(gid, status, duration if math.isfinite(duration) else 0.0))
+        records.append(ManifestEntry(gid, RenderStatus(status), duration if math.isfinite(duration) else 0.0))
     return records
 
 
@@ -109,5 +131,5 @@ def count_renders(records: Iterable[ManifestEntry]) -> RenderCounts:
     """Totals per status, and the seconds spent."""
     listed = list(records)
     by_status = Counter(r.status for r in listed)
-    return RenderCounts(by_status[RENDERED], by_status[CACHED], by_status[COPIED],
-                        by_status[FAILED], sum(r.seconds for r in listed))
+    return RenderCounts(by_status[RenderStatus.RENDERED], by_status[RenderStatus.CACHED],
+                        by_status[RenderStatus.COPIED], by_status[RenderStatus.FAILED], sum(r.seconds for r in listed))

@@ -21,6 +21,7 @@ from typing import TypeVar
 from terravolve import atomic
 from terravolve.errors import LayoutError
 from terravolve.paths import Layout, is_genome_id
+from terravolve.render.manifest import RenderStatus
 
 T = TypeVar("T")
 
@@ -29,7 +30,6 @@ SLURM_TASK_MIN = "SLURM_ARRAY_TASK_MIN"
 SLURM_TASK_COUNT = "SLURM_ARRAY_TASK_COUNT"
 SLURM_TASK_STEP = "SLURM_ARRAY_TASK_STEP"
 SHARD_COLUMNS = ("id", "status", "seconds", "attempts")
-SHARD_STATUSES = ("done", "copied", "skipped", "failed", "timeout")
 
 
 @dataclass(frozen=True)
@@ -97,7 +97,7 @@ class ShardRow:
     """One render of a shard: id, status (a RenderRecord's), seconds, POV-Ray attempts."""
 
     id: str
-    status: str
+    status: RenderStatus
     seconds: float
     attempts: int = 1
 
@@ -134,10 +134,10 @@ def read_shard_manifest(path: Path) -> list[ShardRow]:
     rows = []
     for number, row in enumerate(reader, start=1):
         gid, status = row["id"] or "", row["status"] or ""
-        if not is_genome_id(gid) or status not in SHARD_STATUSES:
+        if not is_genome_id(gid) or status not in tuple(RenderStatus):
             raise LayoutError(f"row {number}: want a genome id and a render status", path)
         try:
-            rows.append(ShardRow(gid, status, float(row["seconds"] or 0), int(row["attempts"] or 1)))
+            rows.append(ShardRow(gid, RenderStatus(status), float(row["seconds"] or 0), int(row["attempts"] or 1)))
         except ValueError:
             raise LayoutError(f"row {number}: seconds and attempts must be numbers", path) from None
     return rows

@@ -17,6 +17,7 @@ from pathlib import Path
 from terravolve import atomic
 from terravolve.errors import LayoutError
 from terravolve.paths import Layout
+from terravolve.render.settings import DEFAULT_SIZE
 
 
 @dataclass(frozen=True)
@@ -29,7 +30,7 @@ class SlurmArray:
     partition: str | None = None
     time: str | None = None
     mem: str | None = None
-    size: tuple[int, int] = (320, 240)
+    size: tuple[int, int] = DEFAULT_SIZE
     quality: str = "draft"
     timeout: float | None = None
 
