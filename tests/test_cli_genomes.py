@@ -152,3 +152,21 @@ def test_every_command_takes_q_after_its_name_too(runner: CliRunner, tmp_path: P
     assert result.exit_code == 0 and result.output == ""
     assert runner.invoke(cli, ["validate", "--root", str(root), "-q"]).output == ""
     assert runner.invoke(cli, ["validate", "--root", str(root)]).output == "16 genome(s) valid\n"
+
+
+def test_show_and_validate_speak_json(tmp_path: Path) -> None:
+    import json
+
+    runner = CliRunner()
+    root = tmp_path / "run"
+    assert runner.invoke(cli, ["init", "--root", str(root), "--population", "2", "--seed", "4"]).exit_code == 0
+    genome = root / "genomes" / "gen-0000" / "g0000-01.xml"
+    shown = json.loads(runner.invoke(cli, ["show", str(genome), "--json"]).output)
+    assert shown["id"] == "g0000-01" and shown["origin"]["kind"] == "random"
+    assert [g["name"] for g in shown["genes"]][:2] == ["sun_elevation", "sun_heading"]
+    assert all(0 <= g["code"] <= 255 and g["minimum"] <= g["value"] <= g["maximum"] for g in shown["genes"])
+    (root / "genomes" / "gen-0000" / "g0000-00.xml").write_text("<genome", encoding="utf-8")
+    result = runner.invoke(cli, ["validate", "--root", str(root), "--json"])
+    assert result.exit_code == 3
+    report = json.loads(result.stdout)
+    assert report["valid"] == ["g0000-01"] and report["problems"][0]["path"].endswith("g0000-00.xml")

@@ -163,3 +163,16 @@ def test_gcf_of_a_16_bit_png_equals_its_8_bit_original(tmp_path: Path) -> None:
     values = [line.split("\t")[1] for line in
               invoke("gcf", tmp_path / "8.png", tmp_path / "16.png").output.splitlines()]
     assert values[0] == values[1]
+
+
+def test_score_json_lists_the_pictures_best_first(run: tuple[Layout, list[str]]) -> None:
+    import json
+
+    layout, ids = run
+    result = invoke("score", "--measure", "both", "--json", "--root", layout.root)
+    assert result.exit_code == 0, result.output
+    table = json.loads(result.output)
+    assert table["measure"] == "both" and table["measured"] == 4
+    assert [p["rank"] for p in table["pictures"]] == [1, 2, 3, 4]
+    assert [p["id"] for p in table["pictures"]] == read_scores(layout, 0).ranked_ids()  # type: ignore[union-attr]
+    assert {"gcf", "kolmogorov", "score"} <= set(table["pictures"][0])

@@ -109,3 +109,32 @@ def test_commands_find_the_run_from_a_folder_inside_it(run: Path, monkeypatch: p
     assert shown.exit_code == 0 and shown.output.splitlines()[1].split()[:3] == ["1", "g0000-02", "user"]
     monkeypatch.chdir(run / "genomes")
     assert invoke("validate").output.strip() == "3 genome(s) valid"
+
+
+@pytest.mark.povray
+def test_render_json_counts_every_picture(run: Path) -> None:
+    import json
+
+    result = invoke("render", "--root", str(run), "--size", "32x24", "--json")
+    assert result.exit_code == 0, result.output
+    summary = json.loads(result.output)
+    assert summary["generation"] == 0 and summary["failed"] == []
+    assert summary["counts"]["rendered"] == 3 and summary["counts"]["cached"] == 0
+    assert [p["id"] for p in summary["pictures"]] == ["g0000-00", "g0000-01", "g0000-02"]
+    again = json.loads(invoke("render", "--root", str(run), "--size", "32x24", "--json").output)
+    assert again["counts"]["cached"] == 3 and again["counts"]["rendered"] == 0
+
+
+def test_generation_and_id_arguments_complete_from_the_run(run: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from click.shell_completion import ShellComplete
+
+    from terravolve.cli import cli
+
+    monkeypatch.chdir(run / "genomes")
+    def complete(args: list[str], incomplete: str) -> list[str]:
+        return [c.value for c in ShellComplete(cli, {}, "terravolve", "_TERRAVOLVE_COMPLETE")
+                .get_completions(args, incomplete)]
+
+    assert complete(["render"], "") == ["0"]
+    assert complete(["rank"], "g0000-0") == ["g0000-00", "g0000-01", "g0000-02"]
+    assert complete(["score", "--root", str(run)], "") == ["0"]

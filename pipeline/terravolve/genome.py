@@ -68,6 +68,19 @@ class Genome:
     def code(self, name: str) -> int:
         return self.codes[GENE_NAMES.index(name)]
 
+    def to_dict(self) -> dict[str, object]:
+        """The genome for ``show --json``: identity, origin, and every gene with its range."""
+        values = self.values
+        return {
+            "id": self.id, "generation": self.generation, "profile": self.profile,
+            "origin": {"kind": self.origin.kind, "seed": self.origin.seed,
+                       "parents": list(self.origin.parents),
+                       "operations": [{"name": op.name, **dict(op.params)} for op in self.origin.operations]},
+            "genes": [{"name": s.name, "code": code, "value": values[s.name], "minimum": s.minimum,
+                       "maximum": s.maximum, "static": s.static, "unit": s.unit}
+                      for s, code in zip(self.specs, self.codes)],
+        }
+
     def code_array(self) -> npt.NDArray[np.uint8]:
         return np.array(self.codes, dtype=np.uint8)
 

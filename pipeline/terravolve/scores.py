@@ -78,6 +78,14 @@ class ScoreTable:
         """Ids best first."""
         return [self.ids[i] for i in np.argsort(self.rank, kind="stable")]
 
+    def to_dict(self) -> dict[str, object]:
+        """The table for ``score --json``: per picture, best first, rank, total and raw measures."""
+        return {"generation": self.generation, "measure": self.measure,
+                "measured": len(self.computed), "unchanged": len(self.ids) - len(self.computed),
+                "pictures": [{"id": gid, "rank": self.rank_of(gid), "score": self.total_of(gid),
+                              **{name: self.raw_of(gid, name) for name in self.raw}}
+                             for gid in self.ranked_ids()]}
+
 
 def build_table(generation: int, measure: str, ids: Sequence[str],
                 raw: Mapping[str, npt.ArrayLike], computed: Sequence[str] = ()) -> ScoreTable:

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from terravolve.cli.options import quality_option, root_option, say, size_option, timeout_option
+from terravolve.cli.options import complete_generation, quality_option, root_option, say, size_option, timeout_option
 
 
 @click.group()
@@ -15,7 +15,7 @@ def cluster() -> None:
 
 
 @cluster.command()
-@click.argument("generation", required=False, metavar="[GEN]")
+@click.argument("generation", required=False, metavar="[GEN]", shell_complete=complete_generation)
 @click.option("--tasks", "-n", type=click.IntRange(min=1), default=None,
               help="Array tasks, one shard each (default: one per genome).")
 @click.option("--concurrent", "-p", type=click.IntRange(min=1), default=None,

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import click
 
-from terravolve.cli.options import LazyChoice, _measure_names, root_option, say
+from terravolve.cli.options import LazyChoice, _measure_names, complete_generation, complete_id, root_option, say
 
 if TYPE_CHECKING:
     from terravolve.paths import Layout
@@ -51,7 +51,7 @@ def _format_score(score: float | None) -> str:
 
 
 @click.command()
-@click.argument("args", nargs=-1, metavar="[GEN] [ID...]")
+@click.argument("args", nargs=-1, metavar="[GEN] [ID...]", shell_complete=complete_id)
 @measure_option
 @root_option
 def rank(args: tuple[str, ...], measure: str | None, root: Path) -> None:
@@ -87,7 +87,7 @@ def rank(args: tuple[str, ...], measure: str | None, root: Path) -> None:
 
 
 @click.command()
-@click.argument("generation", required=False, metavar="[GEN]")
+@click.argument("generation", required=False, metavar="[GEN]", shell_complete=complete_generation)
 @click.option("--pairs", type=click.IntRange(min=1), default=None,
               help="How many pairs (default: as many as breed needs).")
 @click.option("--elite", type=click.IntRange(min=0), default=None,
@@ -186,7 +186,7 @@ def mutate(source: Path, out: Path, seed: int | None, rate: float | None, gid: s
 
 
 @click.command()
-@click.argument("generation", required=False, metavar="[GEN]")
+@click.argument("generation", required=False, metavar="[GEN]", shell_complete=complete_generation)
 @click.option("--elite", type=click.IntRange(min=0), default=None,
               help="Copy the K best unchanged (default: the run's setting, else 1).")
 @seed_option

@@ -6,7 +6,9 @@ from pathlib import Path
 
 import click
 
-from terravolve.cli.options import new_root_option, root_option, say
+import json
+
+from terravolve.cli.options import json_option, new_root_option, root_option, say
 
 
 @click.command()
@@ -29,7 +31,8 @@ def init(profile: str, population: int, seed: int | None, force: bool, root: Pat
 
 @click.command()
 @click.argument("genome", type=click.Path(dir_okay=False, path_type=Path))
-def show(genome: Path) -> None:
+@json_option
+def show(genome: Path, as_json: bool) -> None:
     """Print a genome's genes: name, code, value and range."""
     from terravolve.genome_xml import read_genome
 
@@ -37,6 +40,9 @@ def show(genome: Path) -> None:
         return f"{v:.6g}"
 
     g = read_genome(genome)
+    if as_json:
+        click.echo(json.dumps(g.to_dict(), indent=2))
+        return
     click.echo(f"{g.id}  generation {g.generation}  profile {g.profile}  origin {g.origin.kind}"
                + (f" of {' x '.join(g.origin.parents)}" if g.origin.parents else ""))
     click.echo(f"{'gene':<16} {'code':>4} {'value':>10}  range")
@@ -49,8 +55,9 @@ def show(genome: Path) -> None:
 
 @click.command()
 @click.argument("paths", nargs=-1, type=click.Path(path_type=Path))
+@json_option
 @root_option
-def validate(paths: tuple[Path, ...], root: Path) -> None:
+def validate(paths: tuple[Path, ...], as_json: bool, root: Path) -> None:
     """Check genome files or generation folders (default: every generation)."""
     from terravolve.errors import MultipleErrors
     from terravolve.paths import Layout
@@ -60,9 +67,14 @@ def validate(paths: tuple[Path, ...], root: Path) -> None:
     if not targets:
         raise click.UsageError("nothing to validate: give genome files or folders")
     genomes, problems = validate_paths(targets)
+    if as_json:  # then the exit code and the error lines as without --json
+        click.echo(json.dumps({"valid": [g.id for g in genomes],
+                               "problems": [{"path": None if p.path is None else str(p.path),
+                                             "message": p.message} for p in problems]}, indent=2))
     if problems:
         raise MultipleErrors(problems)
-    say(f"{len(genomes)} genome(s) valid")
+    if not as_json:
+        say(f"{len(genomes)} genome(s) valid")
 
 
 COMMANDS = [init, show, validate]

@@ -7,19 +7,20 @@ from pathlib import Path
 
 import click
 
-from terravolve.cli.options import measure_option, root_option, say
+from terravolve.cli.options import complete_generation, json_option, measure_option, root_option, say
 
 #: How many of the best a score summary names (the paper's hint shows three).
 SHOWN_BEST = 3
 
 
 @click.command()
-@click.argument("generation", required=False)
+@click.argument("generation", required=False, shell_complete=complete_generation)
 @measure_option
 @click.option("--jobs", type=click.IntRange(min=1), default=None,
               help="Pictures measured at once (default: one per core; serial for few pictures).")
+@json_option
 @root_option
-def score(generation: str | None, measure: str, jobs: int | None, root: Path) -> None:
+def score(generation: str | None, measure: str, jobs: int | None, as_json: bool, root: Path) -> None:
     """Score a generation's pictures into renders/gen-N/scores.tsv.
 
     GENERATION is a number or gen-NNNN (default: the latest). Only pictures
@@ -31,6 +32,9 @@ def score(generation: str | None, measure: str, jobs: int | None, root: Path) ->
     layout = Layout(root)
     number = layout.resolve_generation(generation)
     table = score_generation(layout, number, measure, jobs)
+    if as_json:
+        click.echo(json.dumps({"file": str(layout.scores_file(number)), **table.to_dict()}, indent=2))
+        return
     reused = len(table.ids) - len(table.computed)
     say(f"scored {len(table.ids)} pictures by {measure} ({len(table.computed)} measured, "
                f"{reused} unchanged): {layout.scores_file(number)}")
@@ -68,7 +72,6 @@ def _measure_images(images: tuple[Path, ...], name: str, levels: bool, as_json: 
 
 images_argument = click.argument(
     "images", nargs=-1, required=True, type=click.Path(dir_okay=False, path_type=Path))
-json_option = click.option("--json", "as_json", is_flag=True, help="Print JSON for scripts.")
 
 
 @click.command()

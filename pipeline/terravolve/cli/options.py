@@ -20,9 +20,43 @@ def _find_run(ctx: click.Context, param: click.Parameter, value: Path | None) ->
     return Path(".") if found == Path.cwd().absolute() else found
 
 
+def _run_root(ctx: click.Context) -> Path:
+    """The run folder a command line names so far (for completion): --root, or the one we are in."""
+    from terravolve.paths import find_run
+
+    given = ctx.params.get("root")
+    return given if isinstance(given, Path) else find_run(Path.cwd())
+
+
+def complete_generation(ctx: click.Context, param: click.Parameter, incomplete: str) -> list[str]:
+    """Shell completion of a GEN argument: the run's generation numbers."""
+    from terravolve.paths import Layout
+
+    numbers = [str(n) for n in Layout(_run_root(ctx)).generations()]
+    return [n for n in numbers if n.startswith(incomplete)]
+
+
+def complete_id(ctx: click.Context, param: click.Parameter, incomplete: str) -> list[str]:
+    """Shell completion of a genome id (or a generation number): ids of the latest generation
+    first, then of the generation the typed prefix names."""
+    from terravolve.paths import Layout, parse_generation
+
+    layout = Layout(_run_root(ctx))
+    numbers = layout.generations()
+    if not numbers:
+        return []
+    wanted = {numbers[-1]}
+    if incomplete.startswith("g") and len(incomplete) >= 5 and incomplete[1:5].isdigit():
+        wanted.add(parse_generation(incomplete[1:5]))
+    ids = [gid for n in sorted(wanted) if n in numbers for gid in layout.genome_ids(n)]
+    return [gid for gid in ids if gid.startswith(incomplete)] + complete_generation(ctx, param, incomplete)
+
+
 root_option = click.option(
-    "--root", type=click.Path(file_okay=False, path_type=Path), default=None, callback=_find_run,
+    "--root", "--run", "root", type=click.Path(file_okay=False, path_type=Path), default=None,
+    callback=_find_run, is_eager=True,
     help="The run folder (holds genomes/ and renders/)  [default: the run the current folder is in].")
+json_option = click.option("--json", "as_json", is_flag=True, help="Print JSON for scripts.")
 #: init's --root: a new run goes where it is asked, by default right here.
 new_root_option = click.option(
     "--root", type=click.Path(file_okay=False, path_type=Path), default=Path("."), show_default=True,

@@ -7,7 +7,9 @@ from typing import TYPE_CHECKING
 
 import click
 
-from terravolve.cli.options import QUALITY_NAMES, render_options, render_settings, root_option, say
+import json
+
+from terravolve.cli.options import QUALITY_NAMES, complete_generation, json_option, render_options, render_settings, root_option, say
 
 if TYPE_CHECKING:
     from terravolve.render.shard import Shard
@@ -50,15 +52,16 @@ def _shard(ctx: click.Context, param: click.Parameter, value: str | None) -> Sha
 
 
 @click.command()
-@click.argument("generation", required=False, metavar="[GEN]")
+@click.argument("generation", required=False, metavar="[GEN]", shell_complete=complete_generation)
 @render_options
 @click.option("--shard", metavar="K/N|auto", default=None, callback=_shard,
               help="Render only part K of N (1-based) of the generation, for job arrays; "
                    "auto: this Slurm array task's part (SLURM_ARRAY_TASK_ID, _MIN, _STEP, _COUNT).")
+@json_option
 @root_option
 def render(generation: str | None, jobs: int | None, size: tuple[int, int], quality: str,
            timeout: float | None, backend: str, scheduler: str | None, scheduler_file: Path | None,
-           worker_wait: float | None, quiet: bool, shard: Shard | None, root: Path) -> None:
+           worker_wait: float | None, quiet: bool, shard: Shard | None, as_json: bool, root: Path) -> None:
     """Render every genome of a generation to renders/gen-N/<id>.png (default: the latest).
 
     Pictures that are up to date are skipped; identical scenes render once. A
@@ -75,8 +78,11 @@ def render(generation: str | None, jobs: int | None, size: tuple[int, int], qual
                                worker_wait)
     layout = Layout(root)
     number = layout.resolve_generation(generation)
-    summary = render_generation(layout, number, settings, progress=not quiet, shard=shard)
-    if not quiet:
+    summary = render_generation(layout, number, settings, progress=not (quiet or as_json), shard=shard)
+    if as_json:
+        click.echo(json.dumps({"generation": number, "shard": None if shard is None else str(shard),
+                               "folder": str(layout.render_dir(number)), **summary.to_dict()}, indent=2))
+    elif not quiet:
         part = f" shard {shard}" if shard else ""
         click.echo(f"generation {number}{part}: {summary.count(RenderStatus.RENDERED)} rendered, "
                    f"{summary.count(RenderStatus.CACHED)} up to date, {len(summary.failed)} failed "

@@ -9,12 +9,7 @@ from typing import Any, TypeVar
 
 import click
 
-from terravolve.cli.options import LazyChoice, globally_quiet, verbosity_options
-
-run_option = click.option(
-    "--root", "--run", "root", type=click.Path(file_okay=False, path_type=Path), default=Path("."),
-    show_default=True, help="The run folder (holds genomes/ and renders/); --run is the same.")
-
+from terravolve.cli.options import LazyChoice, globally_quiet, json_option, root_option, verbosity_options
 
 
 def _raw_measure_names() -> list[str]:
@@ -34,7 +29,7 @@ def with_verbosity(command: F) -> F:
 
 
 @click.command()
-@run_option
+@root_option
 @click.option("--measure", "measures", multiple=True, type=LazyChoice(_raw_measure_names),
               help="A raw measure to plot (repeatable; default: those the run was scored by).")
 @with_verbosity
@@ -71,8 +66,8 @@ def report(root: Path, measures: tuple[str, ...], verbose: int, quiet: bool) -> 
 
 
 @click.command()
-@run_option
-@click.option("--json", "as_json", is_flag=True, help="Print JSON for scripts.")
+@root_option
+@json_option
 def history(root: Path, as_json: bool) -> None:
     """Print the run history: per generation, best / mean / worst of each measure,
     who ranked it, and how many pictures were rendered new.

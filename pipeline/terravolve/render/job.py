@@ -96,6 +96,14 @@ class RenderSummary:
     def count(self, status: RenderStatus) -> int:
         return sum(1 for r in self.records if r.status == status)
 
+    def to_dict(self) -> dict[str, object]:
+        """The summary for ``render --json``: counts per status and every record."""
+        return {"counts": {status.value: self.count(status) for status in RenderStatus},
+                "failed": self.failed,
+                "pictures": [{"id": r.id, "status": r.status.value, "seconds": r.seconds,
+                              "attempts": r.attempts, "message": r.message,
+                              "warnings": list(r.warnings)} for r in self.records]}
+
     def raise_for_failures(self) -> None:
         """RenderError naming each failed id with the tail of its log (exit 4)."""
         bad = sorted((r for r in self.records if not r.ok), key=lambda r: r.id)
