@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from terravolve.errors import ImageError
-from terravolve.imageio import grey8, image_size, read_grey8, write_image, write_png
+from terravolve.imageio import PNG_SIGNATURE, grey8, image_size, png_chunks, read_grey8, write_image, write_png
 from synthetic import noise
 
 
@@ -166,6 +166,26 @@ def test_a_truncated_png_is_one_line_and_nothing_on_stderr(tmp_path: Path, keep:
 def test_a_whole_png_passes_the_chunk_check(tmp_path: Path) -> None:
     write_image(tmp_path / "a.png", noise(3, (9, 7, 3)))
     assert np.array_equal(read_grey8(tmp_path / "a.png"), luma(noise(3, (9, 7, 3))))
+
+
+def test_png_chunks_cover_the_file_from_ihdr_to_iend(tmp_path: Path) -> None:
+    write_image(tmp_path / "a.png", noise(3, (9, 7, 3)))
+    data = tmp_path.joinpath("a.png").read_bytes()
+    chunks = list(png_chunks(data + b"after IEND"))
+    assert chunks[0][0] == b"IHDR" and chunks[-1][0] == b"IEND"
+    assert chunks[0][1] == len(PNG_SIGNATURE) and chunks[-1][2] == len(data)
+    assert all(a[2] == b[1] for a, b in zip(chunks, chunks[1:]))
+
+
+@pytest.mark.parametrize("cut, message", [(-12, "no IEND"), (-13, "cut inside its 'IDAT' chunk"),
+                                          (10, "no IEND")])
+def test_png_chunks_say_where_a_png_is_cut(tmp_path: Path, cut: int, message: str) -> None:
+    write_image(tmp_path / "a.png", noise(3, (9, 7, 3)))
+    data = tmp_path.joinpath("a.png").read_bytes()
+    with pytest.raises(ImageError, match=f"truncated PNG \\({message}"):
+        list(png_chunks(data[:cut]))
+    with pytest.raises(ImageError, match="not a PNG"):
+        list(png_chunks(b"GIF89a...."))
 
 
 @pytest.mark.parametrize("content", [b"", b"not an image at all\n"])

@@ -8,6 +8,7 @@ the 8-bit grey image of DESIGN.md: channels are first brought to 8 bits, then
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -31,12 +32,39 @@ def _first_line(message: str) -> str:
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
+def png_chunks(data: bytes) -> Iterator[tuple[bytes, int, int]]:
+    """(type, start, end) of each chunk of a PNG, up to and including IEND.
+
+    A chunk is ``data[start:end]``: length, type, data, CRC (its data is
+    ``data[start + 8:end - 4]``). Nothing is decoded and CRCs are not checked;
+    anything after IEND is ignored.
+
+    Raises:
+        ImageError: ``data`` has no PNG signature, or is cut short (inside a
+            chunk, or before IEND). It names no file: callers add theirs.
+    """
+    if not data.startswith(PNG_SIGNATURE):
+        raise ImageError("not a PNG (no PNG signature)")
+    position = len(PNG_SIGNATURE)
+    while position + 8 <= len(data):
+        length = int.from_bytes(data[position:position + 4], "big")
+        kind = data[position + 4:position + 8]
+        end = position + 12 + length
+        if end > len(data):
+            raise ImageError(f"truncated PNG (cut inside its {kind.decode('latin-1')!r} chunk)")
+        yield kind, position, end
+        if kind == b"IEND":
+            return
+        position = end
+    raise ImageError("truncated PNG (no IEND chunk)")
+
+
 def _check_png(path: Path) -> None:
     """ImageError for a PNG cut short (an interrupted copy or render), before libpng sees it.
 
     libpng reports a truncated file on the process's stderr itself, above the
-    one-line error; walking the chunks (length, type, data, CRC) up to IEND
-    finds the cut without decoding anything.
+    one-line error; walking the chunks (:func:`png_chunks`) up to IEND finds
+    the cut without decoding anything.
     """
     try:
         data = path.read_bytes()
@@ -44,18 +72,11 @@ def _check_png(path: Path) -> None:
         return  # OpenImageIO reports what cannot be read
     if not data.startswith(PNG_SIGNATURE):
         return
-    position = len(PNG_SIGNATURE)
-    while position + 8 <= len(data):
-        length = int.from_bytes(data[position:position + 4], "big")
-        kind = data[position + 4:position + 8]
-        end = position + 12 + length
-        if end > len(data):
-            raise ImageError(f"cannot read image: truncated PNG (cut inside its {kind.decode('latin-1')!r} chunk)",
-                             path)
-        if kind == b"IEND":
-            return
-        position = end
-    raise ImageError("cannot read image: truncated PNG (no IEND chunk)", path)
+    try:
+        for _ in png_chunks(data):
+            pass
+    except ImageError as exc:
+        raise ImageError(f"cannot read image: {exc.message}", path) from None
 
 
 def _open(path: Path, whole: bool = True) -> Any:

@@ -22,7 +22,8 @@ from functools import lru_cache
 from pathlib import Path
 
 from terravolve import atomic
-from terravolve.errors import TerravolveError, RenderError
+from terravolve.errors import ImageError, TerravolveError, RenderError
+from terravolve.imageio import PNG_SIGNATURE, png_chunks
 from terravolve.paths import partial_picture
 from terravolve.render.scene import QUALITIES
 
@@ -233,7 +234,6 @@ def _die_with_parent() -> None:  # pragma: no cover - runs in the child before e
 
 # ---- PNG cleaning ------------------------------------------------------------
 
-PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 #: Chunks POV-Ray fills with the render date and platform: dropped, so that the
 #: same render gives the same bytes (POV-Ray 3.7 has no option to leave them out).
 VOLATILE_CHUNKS = frozenset({b"tIME", b"tEXt", b"zTXt", b"iTXt"})
@@ -244,20 +244,12 @@ def strip_png_metadata(data: bytes) -> bytes:
     if not data.startswith(PNG_SIGNATURE):
         raise RenderError("POV-Ray's output is not a PNG")
     out = [PNG_SIGNATURE]
-    pos = len(PNG_SIGNATURE)
-    while pos < len(data):
-        if pos + 8 > len(data):
-            raise RenderError("POV-Ray's PNG is truncated")
-        length = int.from_bytes(data[pos:pos + 4], "big")
-        kind = data[pos + 4:pos + 8]
-        end = pos + 12 + length
-        if end > len(data):
-            raise RenderError("POV-Ray's PNG is truncated")
-        if kind not in VOLATILE_CHUNKS:
-            out.append(data[pos:end])
-        pos = end
-        if kind == b"IEND":
-            break
+    try:
+        for kind, start, end in png_chunks(data):
+            if kind not in VOLATILE_CHUNKS:
+                out.append(data[start:end])
+    except ImageError:
+        raise RenderError("POV-Ray's PNG is truncated") from None
     return b"".join(out)
 
 
