@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from terravolve.errors import ImageError
-from terravolve.imageio import PNG_SIGNATURE, grey8, image_size, png_chunks, read_grey8, write_image, write_png
+from terravolve.errors import ImageError, TerravolveError
+from terravolve.imageio import (PNG_SIGNATURE, Canvas, grey8, image_size, png_chunks, read_grey8,
+                                read_text_attribute, write_image, write_png)
 from synthetic import noise
 
 
@@ -225,3 +227,29 @@ def test_image_size_reads_the_header(tmp_path: Path) -> None:
     (tmp_path / "b.png").write_bytes(b"")
     with pytest.raises(ImageError, match="b.png"):
         image_size(tmp_path / "b.png")
+
+
+def test_a_canvas_writes_its_pixels_and_text_attributes(tmp_path: Path) -> None:
+    canvas = Canvas(6, 4, (1.0, 1.0, 1.0))
+    canvas.fill((0.0, 0.0, 0.0), 0, 0, 3, 4)
+    canvas.write(tmp_path / "c.png", {"terravolve:inputs": "abc"})
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.png"]
+    assert np.array_equal(read_grey8(tmp_path / "c.png"), np.repeat([[0, 0, 0, 255, 255, 255]], 4, 0))
+    assert read_text_attribute(tmp_path / "c.png", "terravolve:inputs") == "abc"
+    assert read_text_attribute(tmp_path / "c.png", "other") is None
+    assert read_text_attribute(tmp_path / "missing.png", "terravolve:inputs") is None
+    (tmp_path / "junk.png").write_bytes(b"not an image")
+    assert read_text_attribute(tmp_path / "junk.png", "terravolve:inputs") is None
+
+
+def test_a_canvas_it_cannot_write_is_an_error_naming_the_file(tmp_path: Path) -> None:
+    with pytest.raises(TerravolveError, match="c.nosuchformat: cannot write image"):
+        Canvas(2, 2).write(tmp_path / "c.nosuchformat")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_only_imageio_imports_openimageio() -> None:
+    package = Path(__file__).parents[1] / "pipeline" / "terravolve"
+    importers = sorted(str(p.relative_to(package)) for p in package.rglob("*.py")
+                       if re.search(r"^\s*(import|from)\s+OpenImageIO\b", p.read_text(encoding="utf-8"), re.M))
+    assert importers == ["imageio.py"]

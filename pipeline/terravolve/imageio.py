@@ -1,5 +1,9 @@
 """The one module that reads and writes images, through OpenImageIO.
 
+No other module imports OpenImageIO: the report draws its contact sheets on a
+:class:`Canvas` and reads back the digests its images carry with
+:func:`read_text_attribute`.
+
 Every picture a measure sees goes through :func:`read_grey8`, which turns any
 PNG, JPEG, TIFF or EXR (8 or 16 bit, float or half; grey, RGB or RGBA) into
 the 8-bit grey image of DESIGN.md: channels are first brought to 8 bits, then
@@ -8,7 +12,7 @@ the 8-bit grey image of DESIGN.md: channels are first brought to 8 bits, then
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -206,3 +210,107 @@ def write_png(path: Path | str, pixels: npt.ArrayLike) -> None:
     if Path(path).suffix.lower() != ".png":
         raise ValueError(f"{path}: write_png writes .png files")
     write_image(path, pixels)
+
+
+def read_text_attribute(path: Path | str, key: str) -> str | None:
+    """The text attribute ``key`` of an image (a PNG text chunk), from its header only.
+
+    None when there is no such file, it cannot be read as an image, or it has
+    no text under ``key``: a caller treats all three as "nothing stored".
+    """
+    path = Path(path)
+    if not path.is_file():
+        return None
+    import OpenImageIO as oiio
+
+    image = oiio.ImageInput.open(str(path))
+    if image is None:
+        oiio.geterror()  # clear it: a damaged file simply has no attribute
+        return None
+    try:
+        value = image.spec().getattribute(key)
+    finally:
+        image.close()
+    return value if isinstance(value, str) else None
+
+
+Colour = tuple[float, float, float]
+
+
+class Canvas:
+    """An 8-bit RGB picture to draw on: filled boxes, text and other pictures fitted in boxes.
+
+    Coordinates are pixels from the top-left corner; colours are RGB in 0..1.
+    Fonts are OpenImageIO's font names (e.g. the DroidSans its wheel ships).
+    """
+
+    def __init__(self, width: int, height: int, background: Colour = (0.0, 0.0, 0.0)) -> None:
+        import OpenImageIO as oiio
+
+        self._oiio = oiio
+        self._iba = oiio.ImageBufAlgo
+        self._buf = oiio.ImageBuf(oiio.ImageSpec(width, height, 3, "uint8"))
+        self.fill(background, 0, 0, width, height)
+
+    def fill(self, colour: Colour, x: int, y: int, width: int, height: int) -> None:
+        roi = self._oiio.ROI(x, x + width, y, y + height, 0, 1, 0, 3)
+        self._iba.fill(self._buf, colour, roi)
+
+    def text_width(self, text: str, size: int, font: str) -> int:
+        roi = self._iba.text_size(text, size, font)
+        return int(roi.width) if roi.defined else len(text) * size
+
+    def fitted(self, text: str, width: int, size: int, font: str) -> str:
+        """``text``, shortened with an ellipsis until it fits ``width`` pixels."""
+        if self.text_width(text, size, font) <= width:
+            return text
+        while len(text) > 1 and self.text_width(text + "…", size, font) > width:
+            text = text[:-1]
+        return text.rstrip() + "…"
+
+    def text(self, x: int, baseline: int, text: str, size: int, font: str, colour: Colour) -> int:
+        """Draw text with its baseline at ``baseline``; returns the x after it.
+
+        Raises:
+            TerravolveError: the font cannot be found or drawn with.
+        """
+        if not text:
+            return x
+        if not self._iba.render_text(self._buf, x, baseline, text, size, font, colour):
+            raise TerravolveError(f"cannot draw text with font {font!r}: "
+                                  f"{self._buf.geterror() or self._oiio.geterror()}")
+        return x + self.text_width(text, size, font)
+
+    def picture(self, path: Path | str, x: int, y: int, width: int, height: int,
+                filtername: str = "") -> bool:
+        """Paste a picture fitted (letterboxed) into the box; False when it cannot be read.
+
+        ``filtername`` names OpenImageIO's resize filter ("": its default, lanczos3).
+        """
+        source = self._oiio.ImageBuf(str(path))
+        if source.has_error or source.spec().nchannels < 1:
+            source.geterror()
+            return False
+        channels = source.spec().nchannels
+        rgb = self._iba.channels(source, (0, 1, 2) if channels >= 3 else (0, 0, 0))
+        roi = self._oiio.ROI(0, width, 0, height, 0, 1, 0, 3)
+        fitted = self._iba.fit(rgb, filtername=filtername, roi=roi, fillmode="letterbox")
+        if fitted.has_error or source.has_error:
+            source.geterror()
+            fitted.geterror()
+            return False
+        return bool(self._iba.paste(self._buf, x, y, 0, 0, fitted))
+
+    def write(self, path: Path | str, text: Mapping[str, str] | None = None) -> None:
+        """Write the picture atomically (the format follows the suffix) with ``text`` attributes.
+
+        Raises:
+            TerravolveError: the file cannot be written (the error names ``path``).
+        """
+        path = Path(path)
+        for key, value in (text or {}).items():
+            self._buf.specmod().attribute(key, value)
+        with atomic.replacing(path, suffix=f".tmp{path.suffix}") as tmp:
+            if not self._buf.write(str(tmp)):
+                error = self._buf.geterror() or self._oiio.geterror()
+                raise TerravolveError(f"cannot write image: {_first_line(error)}", path)

@@ -8,9 +8,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from terravolve import atomic
 from terravolve.errors import TerravolveError
-from terravolve.imageio import image_size
+from terravolve.imageio import Canvas, image_size
 from terravolve.paths import Layout
 from terravolve.ranking import USER
 from terravolve.report.gather import Generation, score_parts, format_score, ranking_summary
@@ -127,67 +126,7 @@ def _common_size(pictures: Sequence[Path]) -> tuple[int, int] | None:
     return sizes.most_common(1)[0][0] if sizes else None
 
 
-class _Canvas:
-    """An RGB ImageBuf drawn on with ImageBufAlgo (fill, paste, render_text)."""
-
-    def __init__(self, width: int, height: int) -> None:
-        import OpenImageIO as oiio
-
-        self.oiio = oiio
-        self.iba = oiio.ImageBufAlgo
-        self.buf = oiio.ImageBuf(oiio.ImageSpec(width, height, 3, "uint8"))
-        self.fill(BACKGROUND, 0, 0, width, height)
-
-    def fill(self, colour: tuple[float, float, float], x: int, y: int, width: int, height: int) -> None:
-        roi = self.oiio.ROI(x, x + width, y, y + height, 0, 1, 0, 3)
-        self.iba.fill(self.buf, colour, roi)
-
-    def text_width(self, text: str, size: int, font: str) -> int:
-        roi = self.iba.text_size(text, size, font)
-        return int(roi.width) if roi.defined else len(text) * size
-
-    def fitted(self, text: str, width: int, size: int, font: str) -> str:
-        """``text``, shortened with an ellipsis until it fits ``width`` pixels."""
-        if self.text_width(text, size, font) <= width:
-            return text
-        while len(text) > 1 and self.text_width(text + "…", size, font) > width:
-            text = text[:-1]
-        return text.rstrip() + "…"
-
-    def text(self, x: int, baseline: int, text: str, size: int, font: str,
-             colour: tuple[float, float, float]) -> int:
-        """Draw text with its baseline at ``baseline``; returns the x after it."""
-        if not text:
-            return x
-        if not self.iba.render_text(self.buf, x, baseline, text, size, font, colour):
-            raise TerravolveError(f"cannot draw text with font {font!r}: "
-                                f"{self.buf.geterror() or self.oiio.geterror()}")
-        return x + self.text_width(text, size, font)
-
-    def picture(self, path: Path, x: int, y: int, width: int, height: int) -> bool:
-        """Paste a picture fitted (letterboxed) into the box; False when it cannot be read."""
-        source = self.oiio.ImageBuf(str(path))
-        if source.has_error or source.spec().nchannels < 1:
-            source.geterror()
-            return False
-        channels = source.spec().nchannels
-        rgb = self.iba.channels(source, (0, 1, 2) if channels >= 3 else (0, 0, 0))
-        roi = self.oiio.ROI(0, width, 0, height, 0, 1, 0, 3)
-        fitted = self.iba.fit(rgb, filtername=THUMB_FILTER, roi=roi, fillmode="letterbox")
-        if fitted.has_error or source.has_error:
-            source.geterror()
-            fitted.geterror()
-            return False
-        return bool(self.iba.paste(self.buf, x, y, 0, 0, fitted))
-
-    def write(self, path: Path, key: str) -> None:
-        self.buf.specmod().attribute(INPUTS_KEY, key)
-        with atomic.replacing(path, suffix=".tmp.png") as tmp:
-            if not self.buf.write(str(tmp)):
-                raise TerravolveError(f"cannot write contact sheet: {self.buf.geterror()}", path)
-
-
-def _placeholder(canvas: _Canvas, text: str, x: int, y: int, width: int, height: int) -> None:
+def _placeholder(canvas: Canvas, text: str, x: int, y: int, width: int, height: int) -> None:
     canvas.fill(CELL_BACKGROUND, x, y, width, height)
     shown = canvas.fitted(text, width - 2 * GAP, LABEL_FONT_SIZE, FONT)
     text_x = x + (width - canvas.text_width(shown, LABEL_FONT_SIZE, FONT)) // 2
@@ -199,7 +138,7 @@ def draw_contact_sheet(cells: Sequence[Cell], title: str, path: Path, key: str,
     """Draw a contact sheet of ``cells`` (in order, row-major) into ``path``."""
     geometry = sheet_geometry(len(cells), _common_size([c.picture for c in cells if c.picture]),
                               thumb_width)
-    canvas = _Canvas(geometry.width, geometry.height)
+    canvas = Canvas(geometry.width, geometry.height, BACKGROUND)
     w, h = geometry.thumb_width, geometry.thumb_height
     canvas.text(GAP, TITLE_HEIGHT - GAP, canvas.fitted(title, geometry.width - 2 * GAP,
                                                        TITLE_FONT_SIZE, BOLD_FONT),
@@ -210,7 +149,7 @@ def draw_contact_sheet(cells: Sequence[Cell], title: str, path: Path, key: str,
             canvas.fill(PERSON_COLOUR, x - FRAME, y - FRAME, w + 2 * FRAME, h + 2 * FRAME)
         if cell.picture is None:
             _placeholder(canvas, "no picture yet", x, y, w, h)
-        elif not canvas.picture(cell.picture, x, y, w, h):
+        elif not canvas.picture(cell.picture, x, y, w, h, THUMB_FILTER):
             _placeholder(canvas, f"cannot read {cell.picture.name}", x, y, w, h)
         first = y + h + LABEL_FONT_SIZE + 4
         after_id = canvas.text(x, first, cell.id, LABEL_FONT_SIZE, BOLD_FONT, TEXT)
@@ -221,7 +160,7 @@ def draw_contact_sheet(cells: Sequence[Cell], title: str, path: Path, key: str,
         detail_colour = PROBLEM_COLOUR if cell.picture is None else DIM_TEXT
         canvas.text(x, first + LABEL_FONT_SIZE + 4, canvas.fitted(cell.detail, w, LABEL_FONT_SIZE, FONT),
                     LABEL_FONT_SIZE, FONT, detail_colour)
-    canvas.write(path, key)
+    canvas.write(path, {INPUTS_KEY: key})
     return geometry
 
 

@@ -9,6 +9,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from terravolve.imageio import read_text_attribute
 from terravolve.paths import Layout
 from terravolve.report.gather import Generation
 
@@ -36,20 +37,11 @@ def file_stamp(path: Path | None) -> list[Any] | None:
 
 
 def stored_key(path: Path) -> str | None:
-    """The inputs digest an image written here carries, or None (no file, no key)."""
-    if not path.is_file():
-        return None
-    import OpenImageIO as oiio
+    """The inputs digest an image written here carries, or None (no file, no key).
 
-    image = oiio.ImageInput.open(str(path))
-    if image is None:
-        oiio.geterror()  # a damaged old output is simply redrawn
-        return None
-    try:
-        value = image.spec().getattribute(INPUTS_KEY)
-    finally:
-        image.close()
-    return value if isinstance(value, str) else None
+    A damaged old output has no key either, so it is simply redrawn.
+    """
+    return read_text_attribute(path, INPUTS_KEY)
 
 
 def keep_newer(path: Path, newest_input_ns: int) -> None:
