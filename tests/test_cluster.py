@@ -94,7 +94,8 @@ def test_render_on_command_line_scheduler_and_workers(tmp_path: Path) -> None:
 
 
 def test_a_scheduler_without_workers_is_a_clear_error_not_a_hang(tmp_path: Path) -> None:
-    from terravolve.render.backends import BackendError, dask_map
+    from terravolve.errors import BackendError
+    from terravolve.render.backends import dask_map
 
     scheduler_file = tmp_path / "scheduler.json"
     scheduler = _start("scheduler", "--scheduler-file", str(scheduler_file), "--host", "127.0.0.1",

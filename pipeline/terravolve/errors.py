@@ -55,6 +55,10 @@ class RenderError(TerravolveError):
     exit_code = 4
 
 
+class BackendError(TerravolveError):
+    """The parallel engine is missing or unreachable (exit 1)."""
+
+
 class MultipleErrors(TerravolveError):
     """Several independent problems, each reported on its own line."""
 

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Generic, TypeVar
 
-from terravolve.errors import TerravolveError
+from terravolve.errors import BackendError
 
 J = TypeVar("J")
 R = TypeVar("R")
@@ -59,10 +59,6 @@ class TaskLost(Generic[J]):
 
 
 Backend = Callable[[Callable[[J], R], Iterable[J], int, BackendOptions], Iterator["R | TaskLost[J]"]]
-
-
-class BackendError(TerravolveError):
-    """The parallel engine is missing or unreachable (exit 1)."""
 
 
 def serial_map(func: Callable[[J], R], jobs: Iterable[J], n_jobs: int = 1,
