@@ -35,10 +35,6 @@ class Profile:
     def spec(self, name: str) -> GeneSpec:
         return self.specs[GENE_NAMES.index(name)]
 
-    @property
-    def evolved(self) -> tuple[GeneSpec, ...]:
-        return tuple(s for s in self.specs if not s.static)
-
 
 def _number(value: Any, what: str, path: Path) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):

@@ -65,9 +65,6 @@ class ScoreTable:
         """The raw value of one per-image measure for one genome."""
         return float(self.raw[name][self.index(gid)])
 
-    def normalised_of(self, gid: str, name: str) -> float:
-        return float(self.normalised[name][self.index(gid)])
-
     def total_of(self, gid: str) -> float:
         return float(self.total[self.index(gid)])
 

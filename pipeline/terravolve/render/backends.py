@@ -44,11 +44,6 @@ class BackendOptions:
     #: or after the last one left) before the render gives up on what is left.
     worker_wait: float = 120.0
 
-    @property
-    def remote(self) -> bool:
-        """True when an existing cluster is named (else a backend starts its own workers)."""
-        return self.scheduler is not None or self.scheduler_file is not None
-
 
 @dataclass(frozen=True)
 class TaskLost(Generic[J]):

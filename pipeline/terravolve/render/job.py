@@ -43,8 +43,6 @@ ALLOWED_INCLUDES = frozenset({"functions.inc"})
 GRADIENT_WARNING = re.compile(r"The maximum gradient found was [0-9.]+, but max_gradient of\s+the\s+"
                               r"isosurface was set to [0-9.]+\. The isosurface may contain holes!")
 
-STATUSES = ("done", "copied", "skipped", "failed", "timeout")
-
 
 @dataclass(frozen=True)
 class RenderJob:
