@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Generic, TypeVar
 
-from terravolve.errors import TerravolveError
+from terravolve.errors import BackendError
 
 J = TypeVar("J")
 R = TypeVar("R")
@@ -44,11 +44,6 @@ class BackendOptions:
     #: or after the last one left) before the render gives up on what is left.
     worker_wait: float = 120.0
 
-    @property
-    def remote(self) -> bool:
-        """True when an existing cluster is named (else a backend starts its own workers)."""
-        return self.scheduler is not None or self.scheduler_file is not None
-
 
 @dataclass(frozen=True)
 class TaskLost(Generic[J]):
@@ -59,10 +54,6 @@ class TaskLost(Generic[J]):
 
 
 Backend = Callable[[Callable[[J], R], Iterable[J], int, BackendOptions], Iterator["R | TaskLost[J]"]]
-
-
-class BackendError(TerravolveError):
-    """The parallel engine is missing or unreachable (exit 1)."""
 
 
 def serial_map(func: Callable[[J], R], jobs: Iterable[J], n_jobs: int = 1,
