@@ -73,6 +73,11 @@ def test_the_wheel_and_sdist_carry_templates_profiles_readme_and_licence(dist: P
         assert name in names
 
 
+def clean_env() -> dict[str, str]:
+    """This process's environment without what would point Python at the checkout."""
+    return {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
+
+
 @pytest.fixture(scope="module")
 def venv(dist: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A fresh virtual environment with the wheel installed (not editable)."""
@@ -80,11 +85,11 @@ def venv(dist: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     subprocess.run([sys.executable, "-m", "venv", str(env)], check=True, timeout=300)
     pip = subprocess.run([str(env / "bin" / "python"), "-m", "pip", "install", "-q", "--no-deps",
                           "--no-index", str(one(dist, "terravolve-*.whl"))],
-                         capture_output=True, text=True, timeout=300)
+                         capture_output=True, text=True, timeout=300, env=clean_env())
     assert pip.returncode == 0, pip.stderr
     site = Path(subprocess.run([str(env / "bin" / "python"), "-c",
                                 "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
-                               capture_output=True, text=True, check=True).stdout.strip())
+                               capture_output=True, text=True, check=True, env=clean_env()).stdout.strip())
     (site / "terravolve-test-dependencies.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
     return env
 
@@ -93,7 +98,7 @@ def test_a_tiny_run_from_an_empty_folder_outside_the_tree(venv: Path, tmp_path: 
     command = str(venv / "bin" / "terravolve")
     folder = tmp_path / "elsewhere"
     folder.mkdir()
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
+    env = clean_env()
 
     def run(*args: str) -> str:
         result = subprocess.run([command, *args], cwd=folder, env=env, capture_output=True,
