@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from terravolve.errors import LayoutError
-from terravolve.report.history import ID_ORDER, MEASURE, PERSON, UNDECIDED, Spread, decider_kind, format_history, format_history_table, history_columns, plotted_measures, run_history
+from terravolve.ranking import Decider
+from terravolve.report.history import ID_ORDER, MEASURE, PERSON, UNDECIDED, GenerationStats, Spread, format_history, format_history_table, history_columns, plotted_measures, run_history
 from terravolve.render.manifest import CACHED, COPIED, FAILED, RENDERED, ManifestEntry, read_render_manifest, write_render_manifest
 from terravolve.measures import MEASURES
 from terravolve.paths import Layout
@@ -63,7 +64,9 @@ def test_who_decided_each_generation(run: Layout) -> None:
     (None, UNDECIDED), ("user", PERSON), ("user+gcf", PERSON), ("user+id", PERSON),
     ("gcf", MEASURE), ("both+id", MEASURE), ("measure", MEASURE), ("id", ID_ORDER)])
 def test_decider_kind(decided_by: str | None, kind: str) -> None:
-    assert decider_kind(decided_by) == kind
+    ranked_by = None if decided_by is None else Decider.parse(decided_by)
+    stats = GenerationStats(0, 8, ranked_by=ranked_by)
+    assert stats.decider == kind and stats.decided_by == decided_by
 
 
 def test_spread_ignores_values_that_are_not_finite() -> None:

@@ -8,7 +8,7 @@ import pytest
 
 from evolution_helpers import RATING, TAGS, make_run, place_pictures, rename, set_xattr, write_scores
 from terravolve.errors import InputError, MultipleErrors, RankingError
-from terravolve.ranking import RankEntry, Ranking, decision_text, effective_ranking, read_decision, write_decision, write_user_ranking
+from terravolve.ranking import ID_ORDER, MEASURE, PERSON, Decider, RankEntry, Ranking, decision_text, effective_ranking, read_decision, write_decision, write_user_ranking
 
 
 @pytest.fixture
@@ -317,3 +317,20 @@ def test_scores_file_of_the_score_stage(run):
     scores, name = measure_totals(layout, 0)  # type: ignore[misc]
     assert name == "kolmogorov"
     assert list(effective_ranking(layout, 0, scores, name).ids) == BY_SCORE
+
+
+@pytest.mark.parametrize("text, kind, label", [
+    ("user", PERSON, "you"), ("user+gcf", PERSON, "you + gcf"), ("gcf", MEASURE, "gcf"),
+    ("both+id", MEASURE, "both + id order"), ("id", ID_ORDER, "id order")])
+def test_decider_parts_kind_label_and_text(text, kind, label):
+    decider = Decider.parse(text)
+    assert str(decider) == text and decider.kind == kind and decider.label == label
+    assert decider.by_person == (kind == PERSON) and "user" not in decider.others
+    assert Decider.of(["user", "user", *decider.others, "id"]).parts[0] == "user"
+
+
+def test_ranking_decider_is_its_entries_in_rank_order():
+    ranking = Ranking(0, (RankEntry(1, "g0000-01", "user"), RankEntry(2, "g0000-00", "gcf"),
+                          RankEntry(3, "g0000-02", "user"), RankEntry(4, "g0000-03", "id")))
+    assert ranking.decider == Decider(("user", "gcf", "id")) and ranking.decided_by == "user+gcf+id"
+    assert ranking.entry("g0000-03").decider.kind == ID_ORDER

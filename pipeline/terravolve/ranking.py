@@ -25,6 +25,8 @@ score exists. It is an error (RankingError, exit 3) when:
   picture's name holds no id of the generation;
 - ratings contradict the ranks: a genome rated higher than an explicitly
   ranked, rated genome must itself be explicitly ranked, and ranked before it.
+
+A ranking's Decider says who decided its places: the user, a measure, id order.
 """
 
 from __future__ import annotations
@@ -54,7 +56,64 @@ BY_ID = "id"
 #: ``decided_by`` for scores whose measure has no name.
 UNNAMED_MEASURE = "measure"
 
+#: Kinds of decider (Decider.kind), as the history and the report mark them.
+PERSON = "person"
+MEASURE = "measure"
+ID_ORDER = "id"
+
 DECISION_COLUMNS = ("rank", "id", "decided_by", "score")
+#: Joins the deciders of a ranking in its text form (``user+gcf``).
+DECIDER_SEPARATOR = "+"
+
+
+@dataclass(frozen=True)
+class Decider:
+    """Who decided a ranking's places, in rank order: the user, measures, id order.
+
+    ``parts`` holds ``user`` (USER), measure names and ``id`` (BY_ID), each once.
+    Its text form, as ranking.tsv and ``terravolve rank`` show it, joins them
+    with ``+``: ``user``, ``gcf``, ``user+gcf``, ``gcf+id`` …
+    """
+
+    parts: tuple[str, ...]
+
+    @classmethod
+    def parse(cls, text: str) -> Decider:
+        """The decider of a text form (``user+gcf`` …); the empty text is nobody."""
+        return cls(tuple(text.split(DECIDER_SEPARATOR)) if text else ())
+
+    @classmethod
+    def of(cls, names: Iterable[str]) -> Decider:
+        """The decider of places decided by ``names`` in rank order (repeats dropped)."""
+        return cls(tuple(dict.fromkeys(names)))
+
+    def __str__(self) -> str:
+        return DECIDER_SEPARATOR.join(self.parts)
+
+    @property
+    def by_person(self) -> bool:
+        """True when the user placed anybody."""
+        return USER in self.parts
+
+    @property
+    def others(self) -> tuple[str, ...]:
+        """The parts besides the user: measures and id order, in rank order."""
+        return tuple(part for part in self.parts if part != USER)
+
+    @property
+    def kind(self) -> str:
+        """PERSON when the user placed anybody, MEASURE when a measure did the rest, else ID_ORDER."""
+        if self.by_person:
+            return PERSON
+        if any(part != BY_ID for part in self.parts):
+            return MEASURE
+        return ID_ORDER
+
+    @property
+    def label(self) -> str:
+        """As the report says it: ``you``, ``gcf``, ``you + gcf``, ``id order`` …"""
+        names = {USER: "you", BY_ID: "id order"}
+        return " + ".join(names.get(part, part) for part in self.parts)
 
 
 @dataclass(frozen=True)
@@ -65,6 +124,11 @@ class RankEntry:
     id: str
     decided_by: str
     score: float | None = None
+
+    @property
+    def decider(self) -> Decider:
+        """Who decided this place (one part: USER, a measure or BY_ID)."""
+        return Decider((self.decided_by,))
 
 
 @dataclass(frozen=True)
@@ -84,10 +148,14 @@ class Ranking:
         return tuple(e.id for e in self.entries if e.decided_by == USER)
 
     @property
+    def decider(self) -> Decider:
+        """Who decided, in rank order."""
+        return Decider.of(e.decided_by for e in self.entries)
+
+    @property
     def decided_by(self) -> str:
-        """Who decided, in rank order: ``user``, ``gcf``, ``user+gcf``, ``id`` …"""
-        deciders = dict.fromkeys(e.decided_by for e in self.entries)
-        return "+".join(deciders)
+        """Who decided, as text: ``user``, ``gcf``, ``user+gcf``, ``id`` … (str of decider)."""
+        return str(self.decider)
 
     def entry(self, gid: str) -> RankEntry:
         for e in self.entries:

@@ -9,8 +9,7 @@ from pathlib import Path
 from urllib.parse import quote
 
 from terravolve.paths import GALLERY_TEMPLATE, Layout, templates_dir
-from terravolve.ranking import USER
-from terravolve.report.gather import Generation, PENDING, score_parts, best_lineage, decider_label, format_score, ranking_summary
+from terravolve.report.gather import Generation, PENDING, score_parts, best_lineage, format_score, ranking_summary
 from terravolve.report.plot import PLOT_MEASURE, PLOT_PERSON, PLOT_UNDECIDED
 
 
@@ -56,8 +55,8 @@ def _picture_view(g: Generation, gid: str, folder: Path, lineage: set[str]) -> P
         gid, None if picture is None else _link(picture, folder),
         None if picture is None else picture.name,
         None if entry is None else entry.rank,
-        None if entry is None else decider_label(entry.decided_by),
-        entry is not None and entry.decided_by == USER, score_parts(g, gid),
+        None if entry is None else entry.decider.label,
+        entry is not None and entry.decider.by_person, score_parts(g, gid),
         g.origins.get(gid, ""), g.parents.get(gid, ()), gid in lineage)
 
 

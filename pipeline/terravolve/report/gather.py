@@ -9,9 +9,9 @@ from pathlib import Path
 
 from terravolve.errors import TerravolveError, LayoutError
 from terravolve.genome_xml import read_genome
-from terravolve.report.history import UNDECIDED, GenerationStats, decider_kind, generation_stats
+from terravolve.report.history import UNDECIDED, GenerationStats, generation_stats
 from terravolve.paths import Layout, generation_name, is_genome_id
-from terravolve.ranking import BY_ID, USER, RankEntry, Ranking, effective_ranking, read_decision
+from terravolve.ranking import ID_ORDER, Decider, RankEntry, Ranking, effective_ranking, read_decision
 from terravolve.scores import ScoreTable, read_scores
 
 
@@ -30,7 +30,7 @@ class ShownRanking:
 
     status: str
     entries: Mapping[str, RankEntry] = field(default_factory=dict)
-    decided_by: str | None = None
+    ranked_by: Decider | None = None
     problem: str | None = None
 
     @property
@@ -40,7 +40,14 @@ class ShownRanking:
     @property
     def kind(self) -> str:
         """PERSON, MEASURE or UNDECIDED, for marking (a pending ranking is not decided yet)."""
-        return decider_kind(self.decided_by) if self.status == DECIDED else UNDECIDED
+        if self.status != DECIDED or self.ranked_by is None:
+            return UNDECIDED
+        return self.ranked_by.kind
+
+    @property
+    def label(self) -> str:
+        """Who ranked it, as the report says it (``you + gcf`` …); empty when nobody did."""
+        return "" if self.ranked_by is None else self.ranked_by.label
 
 
 @dataclass(frozen=True)
@@ -70,7 +77,7 @@ class Generation:
 
     def entry(self, gid: str) -> RankEntry | None:
         entry = self.ranking.entries.get(gid)
-        if entry is None or entry.decided_by == BY_ID:
+        if entry is None or entry.decider.kind == ID_ORDER:
             return None
         return entry
 
@@ -86,8 +93,8 @@ def _shown_ranking(layout: Layout, number: int, scores: ScoreTable | None) -> Sh
     except TerravolveError as exc:
         hint = ShownRanking(UNRANKED) if scores is None else ShownRanking(HINT, {
             gid: RankEntry(scores.rank_of(gid), gid, scores.measure, scores.total_of(gid))
-            for gid in scores.ids}, scores.measure)
-        return ShownRanking(hint.status, hint.entries, hint.decided_by, str(exc))
+            for gid in scores.ids}, Decider((scores.measure,)))
+        return ShownRanking(hint.status, hint.entries, hint.ranked_by, str(exc))
     if pending.user_ranked:
         return _from_ranking(PENDING, pending)
     if scores is None:
@@ -96,7 +103,7 @@ def _shown_ranking(layout: Layout, number: int, scores: ScoreTable | None) -> Sh
 
 
 def _from_ranking(status: str, ranking: Ranking) -> ShownRanking:
-    return ShownRanking(status, {e.id: e for e in ranking.entries}, ranking.decided_by)
+    return ShownRanking(status, {e.id: e for e in ranking.entries}, ranking.decider)
 
 
 def _pictures(layout: Layout, number: int) -> tuple[dict[str, Path], list[str]]:
@@ -161,23 +168,15 @@ def format_score(value: float) -> str:
     return f"{value:.4f}" if math.isfinite(value) else "n/a"
 
 
-def decider_label(decided_by: str | None) -> str:
-    """``you``, ``gcf``, ``you + gcf`` … for a Ranking.decided_by value."""
-    if decided_by is None:
-        return "nobody yet"
-    parts = ["you" if p == USER else ("id order" if p == BY_ID else p) for p in decided_by.split("+")]
-    return " + ".join(parts)
-
-
 def ranking_summary(g: Generation) -> str:
     """One phrase: who ranked the generation, and whether it was bred from."""
     ranking = g.ranking
     if ranking.status == DECIDED:
-        return f"ranked by {decider_label(ranking.decided_by)}, bred from"
+        return f"ranked by {ranking.label}, bred from"
     if ranking.status == PENDING:
-        return f"ranked by {decider_label(ranking.decided_by)}, not bred from yet"
+        return f"ranked by {ranking.label}, not bred from yet"
     if ranking.status == HINT:
-        return f"not ranked yet, ordered by {ranking.decided_by}"
+        return f"not ranked yet, ordered by {ranking.ranked_by}"
     return "not scored or ranked yet"
 
 

@@ -19,13 +19,12 @@ import numpy.typing as npt
 from terravolve.render.manifest import RenderCounts, count_renders, read_render_manifest
 from terravolve.measures import MEASURES, components
 from terravolve.paths import Layout
-from terravolve.ranking import BY_ID, USER, read_decision
+# Kinds of decider, as the report marks them: Decider.kind (re-exported here),
+# or UNDECIDED for a generation not bred from yet.
+from terravolve.ranking import ID_ORDER as ID_ORDER, MEASURE as MEASURE, PERSON as PERSON
+from terravolve.ranking import Decider, read_decision
 from terravolve.scores import read_scores
 
-#: Kinds of decider, as the report marks them.
-PERSON = "person"
-MEASURE = "measure"
-ID_ORDER = "id"
 UNDECIDED = "undecided"
 
 HISTORY_VERSION = 1
@@ -49,23 +48,6 @@ class Spread:
         return cls(float(array.max()), float(array.mean()), float(array.min()))
 
 
-def decider_kind(decided_by: str | None) -> str:
-    """PERSON when the user placed anybody, MEASURE when a measure did the rest, else ID_ORDER.
-
-    Args:
-        decided_by: Ranking.decided_by (``user``, ``gcf``, ``user+gcf``, ``id`` …),
-            or None for a generation not ranked yet (UNDECIDED).
-    """
-    if decided_by is None:
-        return UNDECIDED
-    parts = decided_by.split("+")
-    if USER in parts:
-        return PERSON
-    if any(part != BY_ID for part in parts):
-        return MEASURE
-    return ID_ORDER
-
-
 @dataclass(frozen=True)
 class GenerationStats:
     """One generation's line of the run history.
@@ -76,8 +58,7 @@ class GenerationStats:
         measure: the measure its scores.tsv was scored with (None: not scored).
         raw: per registered measure, the spread of its raw values (empty: not scored).
         total: the spread of the scoring measure's total (None: not scored).
-        decided_by: who decided the ranking it was bred from, as Ranking.decided_by
-            (``user``, ``gcf``, ``user+gcf`` …); None while it is not bred from.
+        ranked_by: who decided the ranking it was bred from; None while it is not bred from.
         user_ranked: how many places of that ranking the user chose.
         renders: what the render stage did (None: it left no manifest).
     """
@@ -87,14 +68,19 @@ class GenerationStats:
     measure: str | None = None
     raw: Mapping[str, Spread] = field(default_factory=dict)
     total: Spread | None = None
-    decided_by: str | None = None
+    ranked_by: Decider | None = None
     user_ranked: int = 0
     renders: RenderCounts | None = None
 
     @property
+    def decided_by(self) -> str | None:
+        """ranked_by as ranking.tsv writes it (``user``, ``gcf``, ``user+gcf`` …), or None."""
+        return None if self.ranked_by is None else str(self.ranked_by)
+
+    @property
     def decider(self) -> str:
         """PERSON, MEASURE, ID_ORDER or UNDECIDED."""
-        return decider_kind(self.decided_by)
+        return UNDECIDED if self.ranked_by is None else self.ranked_by.kind
 
     @property
     def new_renders(self) -> int | None:
@@ -137,7 +123,7 @@ def generation_stats(layout: Layout, generation: int) -> GenerationStats:
     return GenerationStats(
         generation, population,
         measure=None if table is None else table.measure, raw=raw, total=total,
-        decided_by=None if decision is None else decision.decided_by,
+        ranked_by=None if decision is None else decision.decider,
         user_ranked=0 if decision is None else len(decision.user_ranked),
         renders=None if records is None else count_renders(records))
 
@@ -189,12 +175,13 @@ def format_history(history: Sequence[GenerationStats]) -> str:
 
 
 def _decided_text(stats: GenerationStats) -> str:
-    if stats.decided_by is None:
+    decider = stats.ranked_by
+    if decider is None:
         return "not yet"
-    others = [part for part in stats.decided_by.split("+") if part != USER]
-    if stats.decider != PERSON:
-        return " + ".join(others)
-    rest = f", the rest by {' + '.join(others)}" if others else ""
+    others = " + ".join(decider.others)
+    if not decider.by_person:
+        return others
+    rest = f", the rest by {others}" if others else ""
     return f"person: top {stats.user_ranked}{rest}"
 
 

@@ -12,7 +12,6 @@ from terravolve import atomic
 from terravolve.errors import TerravolveError
 from terravolve.imageio import image_size
 from terravolve.paths import Layout
-from terravolve.ranking import USER
 from terravolve.report.gather import Generation, score_parts, format_score, ranking_summary
 from terravolve.report.stamps import DRAWING_VERSION, INPUTS_KEY, digest, file_stamp, stored_key
 
@@ -98,13 +97,12 @@ def _sheet_cells(g: Generation) -> list[Cell]:
         if entry is None:
             heading = "unranked"
         else:
-            who = "you" if entry.decided_by == USER else entry.decided_by
-            heading = f"#{entry.rank} {who}"
+            heading = f"#{entry.rank} {entry.decider.label}"
         detail = "   ".join(f"{n} {v}" for n, v in score_parts(g, gid))
         if gid not in g.pictures:
             detail = "no picture yet"
         cells.append(Cell(gid, g.pictures.get(gid), heading, detail,
-                          entry is not None and entry.decided_by == USER))
+                          entry is not None and entry.decider.by_person))
     return cells
 
 
