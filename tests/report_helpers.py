@@ -11,9 +11,9 @@ from terravolve.ga.breed import breed
 from terravolve.genome import Genome
 from terravolve.genome_xml import read_genome
 from terravolve.paths import Layout
-from terravolve.ranking import effective_ranking, write_user_ranking
+from terravolve.ranking import generation_ranking, write_user_ranking
 from terravolve.run import init_run
-from terravolve.scores import measure_totals, score_generation
+from terravolve.scores import score_generation
 
 SIZE = (64, 48)  # width, height: small, so a run of a few generations takes well under a second
 
@@ -54,12 +54,8 @@ def next_generation(layout: Layout, generation: int, measure: str = "gcf",
                     user_ranks: list[str] | None = None, elite: int = 1) -> None:
     """Rank a painted and scored generation (by the user when ``user_ranks``) and breed from it."""
     if user_ranks:
-        found = measure_totals(layout, generation)
-        scores, name = found if found is not None else (None, None)
-        write_user_ranking(layout, generation, user_ranks, scores, name)
-    found = measure_totals(layout, generation)
-    scores, name = found if found is not None else (None, None)
-    breed(layout, generation, effective_ranking(layout, generation, scores, name), elite=elite)
+        write_user_ranking(layout, generation, user_ranks)
+    breed(layout, generation, generation_ranking(layout, generation), elite=elite)
 
 
 def make_report_run(root: Path, population: int = 16, generations: int = 3,

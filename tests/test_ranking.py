@@ -8,7 +8,7 @@ import pytest
 
 from evolution_helpers import RATING, TAGS, make_run, place_pictures, rename, set_xattr, write_scores
 from terravolve.errors import InputError, MultipleErrors, RankingError
-from terravolve.ranking import ID_ORDER, MEASURE, PERSON, Decider, RankEntry, Ranking, decision_text, effective_ranking, read_decision, write_decision, write_user_ranking
+from terravolve.ranking import ID_ORDER, MEASURE, PERSON, Decider, RankEntry, Ranking, decision_text, effective_ranking, generation_ranking, read_decision, write_decision, write_user_ranking
 
 
 @pytest.fixture
@@ -317,6 +317,17 @@ def test_scores_file_of_the_score_stage(run):
     scores, name = measure_totals(layout, 0)  # type: ignore[misc]
     assert name == "kolmogorov"
     assert list(effective_ranking(layout, 0, scores, name).ids) == BY_SCORE
+
+
+def test_generation_ranking_reads_the_scores_file(run):
+    layout, pictures = run
+    assert generation_ranking(layout, 0) == effective_ranking(layout, 0)  # never scored: by id
+    write_scores(layout, 0, SCORES, "gcf", other={gid: -v for gid, v in SCORES.items()})
+    rename(pictures["g0000-02"], "1-")
+    ranking = generation_ranking(layout, 0)
+    assert ranking == effective_ranking(layout, 0, SCORES, "gcf") and ranking.decided_by == "user+gcf"
+    other = generation_ranking(layout, 0, "kolmogorov")
+    assert other.decided_by == "user+kolmogorov" and other.ids[1:] == tuple(reversed(ranking.ids[1:]))
 
 
 @pytest.mark.parametrize("text, kind, label", [

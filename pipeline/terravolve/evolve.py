@@ -23,7 +23,7 @@ from terravolve.render.backends import BackendOptions
 from terravolve.ga.breed import breed
 from terravolve.errors import LayoutError, RankingError
 from terravolve.paths import Layout
-from terravolve.ranking import Ranking, effective_ranking
+from terravolve.ranking import Ranking, generation_ranking
 from terravolve.render.generation import render_generation
 from terravolve.scores import ScoreTable, score_generation
 
@@ -116,8 +116,7 @@ def rank_and_breed(layout: Layout, generation: int, table: ScoreTable, decider: 
     With ``decider`` None the person must have ranked the generation: the scores
     only order the genomes they left unranked (the paper's hints).
     """
-    totals = {gid: table.total_of(gid) for gid in table.ids}
-    ranking = effective_ranking(layout, generation, totals, table.measure)
+    ranking = generation_ranking(layout, generation, table.measure)
     if decider is None and not ranking.user_ranked:
         raise RankingError(
             f"generation {generation} is not ranked: rename its best pictures 1-<id>.png, 2-…, "

@@ -26,7 +26,8 @@ score exists. It is an error (RankingError, exit 3) when:
 - ratings contradict the ranks: a genome rated higher than an explicitly
   ranked, rated genome must itself be explicitly ranked, and ranked before it.
 
-A ranking's Decider says who decided its places: the user, a measure, id order.
+generation_ranking merges the user's sources with ``scores.tsv``; every stage
+ranks a generation through it. A ranking's Decider says who decided its places.
 """
 
 from __future__ import annotations
@@ -44,6 +45,7 @@ from typing import NoReturn
 from terravolve import atomic
 from terravolve.errors import TerravolveError, MultipleErrors, RankingError
 from terravolve.paths import Layout, is_genome_id, parse_ranked_picture
+from terravolve.scores import measure_totals
 
 TAGS_ATTRIBUTE = "user.xdg.tags"
 RATING_ATTRIBUTE = "user.baloo.rating"
@@ -420,6 +422,30 @@ def effective_ranking(layout: Layout, generation: int, scores: Mapping[str, floa
     return Ranking(generation, tuple(entries))
 
 
+def generation_ranking(layout: Layout, generation: int, measure: str | None = None,
+                       ranking_text: str | None = None) -> Ranking:
+    """A generation's effective ranking from its files: the user's picks, then the measure's order.
+
+    The one place that merges the user's sources with ``renders/gen-N/scores.tsv``;
+    ``rank``, ``select``, ``breed``, the autopilot and the report all rank through it.
+
+    Args:
+        layout: the run folder.
+        generation: the generation to rank.
+        measure: whose totals order the genomes the user left unranked (any registered
+            measure, rebuilt from the raw values); None: the one scores.tsv was scored
+            with. A generation never scored is ordered by id.
+        ranking_text: a ``ranking.txt`` content to use instead of the file's.
+
+    Raises:
+        RankingError: when the user's sources contradict each other or name unknown ids.
+        LayoutError: a damaged scores.tsv.
+    """
+    found = measure_totals(layout, generation, measure)
+    scores, name = found if found is not None else (None, None)
+    return effective_ranking(layout, generation, scores, name, ranking_text)
+
+
 # -- the user's ranking.txt, the decision file, scores.tsv ---------------------------------------
 
 def format_ranking_text(generation: int, ids: Sequence[str]) -> str:
@@ -429,9 +455,11 @@ def format_ranking_text(generation: int, ids: Sequence[str]) -> str:
 
 
 def write_user_ranking(layout: Layout, generation: int, ids: Sequence[str],
-                       scores: Mapping[str, float] | None = None,
-                       measure_name: str | None = None) -> Ranking:
+                       measure: str | None = None) -> Ranking:
     """Write ``ranking.txt`` (ids best first) once it agrees with the user's other sources.
+
+    Args:
+        measure: orders the genomes left unranked, as in generation_ranking.
 
     Returns:
         The effective ranking with the new file; nothing is written on error.
@@ -449,7 +477,7 @@ def write_user_ranking(layout: Layout, generation: int, ids: Sequence[str],
     if errors:
         _fail(errors, None)
     text = format_ranking_text(generation, ids)
-    ranking = effective_ranking(layout, generation, scores, measure_name, ranking_text=text)
+    ranking = generation_ranking(layout, generation, measure, ranking_text=text)
     atomic.write_if_changed(layout.ranking_file(generation), text.encode("utf-8"))
     return ranking
 

@@ -3,15 +3,10 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import click
 
 from terravolve.cli.options import LazyChoice, _measure_names, root_option, say
-
-if TYPE_CHECKING:
-    from terravolve.paths import Layout
-    from terravolve.ranking import Ranking
 
 # Kept here so the choices need no import of numpy at start-up; a test checks they
 # match crossover.CROSSOVERS.
@@ -26,15 +21,6 @@ pressure_option = click.option(
     help="Selection pressure of the rank-based wheel, 1 (fair) to 2 (default: 1.8).")
 seed_option = click.option("--seed", type=click.IntRange(min=0), default=None,
                            help="Seed of every random choice (default: derived from the run's seed).")
-
-
-def _effective(layout: Layout, generation: int, measure: str | None) -> Ranking:
-    from terravolve.ranking import effective_ranking
-    from terravolve.scores import measure_totals
-
-    found = measure_totals(layout, generation, measure)
-    scores, name = found if found is not None else (None, None)
-    return effective_ranking(layout, generation, scores, name)
 
 
 def _split_generation(args: tuple[str, ...]) -> tuple[str | None, list[str]]:
@@ -63,8 +49,7 @@ def rank(args: tuple[str, ...], measure: str | None, root: Path) -> None:
     """
     from terravolve.errors import RankingError
     from terravolve.paths import Layout, parse_genome_id
-    from terravolve.ranking import write_user_ranking
-    from terravolve.scores import measure_totals
+    from terravolve.ranking import generation_ranking, write_user_ranking
 
     layout = Layout(root)
     gen_text, ids = _split_generation(args)
@@ -74,13 +59,11 @@ def rank(args: tuple[str, ...], measure: str | None, root: Path) -> None:
         if generations != {generation}:
             raise RankingError(f"ids of generation(s) {', '.join(map(str, sorted(generations)))} "
                                f"cannot rank generation {generation}")
-        found = measure_totals(layout, generation, measure)
-        scores, name = found if found is not None else (None, None)
-        write_user_ranking(layout, generation, ids, scores, name)
+        write_user_ranking(layout, generation, ids, measure)
         say(f"wrote {layout.ranking_file(generation)} ({len(ids)} ranked)")
         return
     generation = layout.resolve_generation(gen_text)
-    ranking = _effective(layout, generation, measure)
+    ranking = generation_ranking(layout, generation, measure)
     click.echo(f"{'rank':>4}  {'id':<10}  {'decided by':<10}  score")
     for entry in ranking.entries:
         click.echo(f"{entry.rank:>4}  {entry.id:<10}  {entry.decided_by:<10}  {_format_score(entry.score)}")
@@ -109,11 +92,12 @@ def select(generation: str | None, pairs: int | None, elite: int | None, seed: i
     from terravolve import atomic
     from terravolve.ga.breed import default_elite, default_seed, pairs_needed
     from terravolve.paths import Layout
+    from terravolve.ranking import generation_ranking
     from terravolve.ga.selection import DEFAULT_PRESSURE, select_pairs
 
     layout = Layout(root)
     number = layout.resolve_generation(generation)
-    ranking = _effective(layout, number, measure)
+    ranking = generation_ranking(layout, number, measure)
     if pairs is None:
         k = default_elite(layout) if elite is None else elite
         pairs = pairs_needed(len(ranking.ids), k)
@@ -210,11 +194,12 @@ def breed(generation: str | None, elite: int | None, seed: int | None, force: bo
     """
     from terravolve.ga.breed import breed as breed_generation, default_elite, default_seed
     from terravolve.paths import Layout
+    from terravolve.ranking import generation_ranking
     from terravolve.ga.selection import DEFAULT_PRESSURE
 
     layout = Layout(root)
     number = layout.resolve_generation(generation)
-    ranking = _effective(layout, number, measure)
+    ranking = generation_ranking(layout, number, measure)
     seed = default_seed(layout, number) if seed is None else seed
     elite = default_elite(layout) if elite is None else elite
     offspring = breed_generation(layout, number, ranking, seed, elite, kind, crossover_rate,

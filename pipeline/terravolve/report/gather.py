@@ -11,7 +11,7 @@ from terravolve.errors import TerravolveError, LayoutError
 from terravolve.genome_xml import read_genome
 from terravolve.report.history import UNDECIDED, GenerationStats, generation_stats
 from terravolve.paths import Layout, generation_name, is_genome_id
-from terravolve.ranking import ID_ORDER, Decider, RankEntry, Ranking, effective_ranking, read_decision
+from terravolve.ranking import ID_ORDER, Decider, RankEntry, Ranking, generation_ranking, read_decision
 from terravolve.scores import ScoreTable, read_scores
 
 
@@ -86,10 +86,8 @@ def _shown_ranking(layout: Layout, number: int, scores: ScoreTable | None) -> Sh
     decision = read_decision(layout, number)
     if decision is not None:
         return _from_ranking(DECIDED, decision)
-    totals = None if scores is None else {gid: scores.total_of(gid) for gid in scores.ids}
-    measure = None if scores is None else scores.measure
     try:
-        pending = effective_ranking(layout, number, totals, measure)
+        pending = generation_ranking(layout, number)
     except TerravolveError as exc:
         hint = ShownRanking(UNRANKED) if scores is None else ShownRanking(HINT, {
             gid: RankEntry(scores.rank_of(gid), gid, scores.measure, scores.total_of(gid))
