@@ -8,7 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from evolution_helpers import make_run, place_pictures, rename
-from terravolve.ga.breed import breed, breed_genomes, default_elite, default_seed, derive_seed, next_free_ids, read_generation, replay_origin
+from terravolve.ga.breed import BreedSettings, breed, breed_genomes, default_elite, default_seed, derive_seed, next_free_ids, read_generation, replay_origin, resolve_breed_settings, select_parents
+from terravolve.ga.selection import DEFAULT_PRESSURE
 from terravolve.ga.crossover import apply_swap, recorded_swap
 from terravolve.errors import TerravolveError, GenomeError, LayoutError, RankingError
 from terravolve.genes import GeneSpec
@@ -144,6 +145,19 @@ def test_records_the_ranking_it_was_bred_from(tmp_path):
     ranking = effective_ranking(layout, 0, {"g0000-02": 5.0}, "gcf")
     breed(layout, 0, ranking, seed=1)
     assert read_decision(layout, 0) == ranking
+
+
+def test_breed_settings_resolve_the_defaults(tmp_path):
+    layout = make_run(tmp_path, population=4, seed=9)
+    assert resolve_breed_settings(layout, 2) == BreedSettings(derive_seed(9, 2), 0, DEFAULT_PRESSURE)
+    assert resolve_breed_settings(layout, 2, 7, 1, 1.5) == BreedSettings(7, 1, 1.5)
+
+
+def test_select_parents_are_the_pairs_breed_draws(tmp_path):
+    layout = make_run(tmp_path, population=7, seed=5)
+    pairs = select_parents(layout, 0, elite=1)
+    offspring = breed(layout, 0, effective_ranking(layout, 0), elite=1)
+    assert len(pairs) == 3 and [c.origin.parents for c in offspring[1::2]] == pairs
 
 
 def test_refuses_to_overwrite_unless_forced(tmp_path):

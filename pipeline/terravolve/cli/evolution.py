@@ -87,23 +87,13 @@ def select(generation: str | None, pairs: int | None, elite: int | None, seed: i
 
     With the default seed and --pairs, these are the pairs `terravolve breed` draws.
     """
-    import numpy as np
-
     from terravolve import atomic
-    from terravolve.ga.breed import default_elite, default_seed, pairs_needed
+    from terravolve.ga.breed import select_parents
     from terravolve.paths import Layout
-    from terravolve.ranking import generation_ranking
-    from terravolve.ga.selection import DEFAULT_PRESSURE, select_pairs
 
     layout = Layout(root)
     number = layout.resolve_generation(generation)
-    ranking = generation_ranking(layout, number, measure)
-    if pairs is None:
-        k = default_elite(layout) if elite is None else elite
-        pairs = pairs_needed(len(ranking.ids), k)
-    seed = default_seed(layout, number) if seed is None else seed
-    chosen = select_pairs(ranking.ids, pairs, np.random.default_rng(seed),
-                          DEFAULT_PRESSURE if pressure is None else pressure)
+    chosen = select_parents(layout, number, pairs, elite, seed, pressure, measure)
     text = "".join(f"{a}\t{b}\n" for a, b in chosen)
     if out is None:
         click.echo(text, nl=False)
@@ -192,23 +182,20 @@ def breed(generation: str | None, elite: int | None, seed: int | None, force: bo
     The user's ranked pictures come first, then the measure's order from
     scores.tsv, then id order. Records the ranking used in renders/gen-N/ranking.tsv.
     """
-    from terravolve.ga.breed import breed as breed_generation, default_elite, default_seed
+    from terravolve.ga.breed import breed as breed_generation, resolve_breed_settings
     from terravolve.paths import Layout
     from terravolve.ranking import generation_ranking
-    from terravolve.ga.selection import DEFAULT_PRESSURE
 
     layout = Layout(root)
     number = layout.resolve_generation(generation)
     ranking = generation_ranking(layout, number, measure)
-    seed = default_seed(layout, number) if seed is None else seed
-    elite = default_elite(layout) if elite is None else elite
-    offspring = breed_generation(layout, number, ranking, seed, elite, kind, crossover_rate,
-                                 mutation_rate, DEFAULT_PRESSURE if pressure is None else pressure,
-                                 force)
+    settings = resolve_breed_settings(layout, number, seed, elite, pressure)
+    offspring = breed_generation(layout, number, ranking, settings.seed, settings.elite, kind,
+                                 crossover_rate, mutation_rate, settings.pressure, force)
     users = len(ranking.user_ranked)
-    say(f"bred {len(offspring)} genomes ({elite} elite) into {layout.generation_dir(number + 1)} "
+    say(f"bred {len(offspring)} genomes ({settings.elite} elite) into {layout.generation_dir(number + 1)} "
                f"from generation {number} ranked by {ranking.decided_by}"
-               f"{f' ({users} by the user)' if users else ''}; seed {seed}")
+               f"{f' ({users} by the user)' if users else ''}; seed {settings.seed}")
 
 
 COMMANDS = [rank, select, crossover, mutate, breed]

@@ -6,7 +6,10 @@ parent pairs drawn from the rank-based wheel, each pair crossed and both
 children mutated. One numpy Generator, seeded by the given seed, makes every
 random choice in a fixed order (all pairs, then per pair: crossover, mutation of
 child 1, of child 2), so the same inputs and seed give byte-identical files.
-The default seed derives from the run's seed and the generation number.
+The default seed derives from the run's seed and the generation number; every
+default (seed, elite, pressure) is resolved by resolve_breed_settings. The first
+draw of that generator picks the parent pairs (draw_parents), so
+``terravolve select`` shows exactly the pairs a breeding draws.
 
 Also here: the single-file operators behind ``terravolve crossover`` and
 ``terravolve mutate``, and replay_origin, which rebuilds a child from its
@@ -19,9 +22,11 @@ import math
 import re
 import secrets
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 
 from terravolve import atomic
 from terravolve.ga.crossover import DEFAULT_KIND, DEFAULT_RATE, Codes, apply_swap, bounds_mismatch, cross_genomes, recorded_swap
@@ -30,7 +35,7 @@ from terravolve.genome import Genome, Operation, Origin
 from terravolve.genome_xml import read_genome, write_genome
 from terravolve.ga.mutation import apply_flips, default_rate, mutate_genome, parse_flips
 from terravolve.paths import GENOME_SUFFIX, MAX_GENERATION, Layout, genome_id, parse_genome_id
-from terravolve.ranking import Ranking, write_decision
+from terravolve.ranking import Ranking, generation_ranking, write_decision
 from terravolve.run import read_settings
 from terravolve.ga.selection import DEFAULT_PRESSURE, select_indices
 
@@ -60,9 +65,69 @@ def default_elite(layout: Layout) -> int:
     return DEFAULT_ELITE
 
 
+@dataclass(frozen=True)
+class BreedSettings:
+    """The seed, elite count and selection pressure of one breeding, defaults resolved."""
+
+    seed: int
+    elite: int
+    pressure: float
+
+
+def resolve_breed_settings(layout: Layout, generation: int, seed: int | None = None,
+                           elite: int | None = None, pressure: float | None = None) -> BreedSettings:
+    """The settings breeding from ``generation`` uses: those given, the defaults for the rest.
+
+    Args:
+        layout: the run folder.
+        generation: N, the generation bred from.
+        seed: None derives it from the run's seed and N (default_seed).
+        elite: None takes the run's setting, else DEFAULT_ELITE (default_elite).
+        pressure: None is selection.DEFAULT_PRESSURE.
+    """
+    return BreedSettings(default_seed(layout, generation) if seed is None else seed,
+                         default_elite(layout) if elite is None else elite,
+                         DEFAULT_PRESSURE if pressure is None else pressure)
+
+
 def pairs_needed(population: int, elite: int) -> int:
     """Parent pairs for the children of one generation (two children a pair)."""
     return math.ceil(max(population - elite, 0) / 2)
+
+
+def draw_parents(population: int, n_pairs: int, seed: int,
+                 pressure: float = DEFAULT_PRESSURE) -> tuple[npt.NDArray[np.intp], np.random.Generator]:
+    """The first random draw of a breeding: ``n_pairs`` parent pairs from the rank-based wheel.
+
+    Returns:
+        The pairs' rank indices (0 = best), shape (n_pairs, 2), and the generator
+        seeded by ``seed``, which the breeding goes on drawing from.
+    """
+    rng = np.random.default_rng(seed)
+    return select_indices(population, n_pairs, rng, pressure), rng
+
+
+def select_parents(layout: Layout, generation: int, pairs: int | None = None,
+                   elite: int | None = None, seed: int | None = None,
+                   pressure: float | None = None, measure: str | None = None) -> list[tuple[str, str]]:
+    """The parent pairs breeding from ``generation`` draws (``terravolve select``).
+
+    Args:
+        layout: the run folder.
+        generation: N, the generation to draw from, by its effective ranking.
+        pairs: how many pairs; None: as many as breeding needs with ``elite`` elites.
+        elite, seed, pressure: as for breed; None takes the defaults (resolve_breed_settings).
+        measure: orders the genomes the user did not rank (ranking.generation_ranking).
+
+    Returns:
+        (first, second) id pairs; with the default seed and pairs, those breed draws.
+    """
+    ranking = generation_ranking(layout, generation, measure)
+    settings = resolve_breed_settings(layout, generation, seed, elite, pressure)
+    population = len(ranking.ids)
+    n_pairs = pairs_needed(population, settings.elite) if pairs is None else pairs
+    chosen, _ = draw_parents(population, n_pairs, settings.seed, settings.pressure)
+    return [(ranking.ids[a], ranking.ids[b]) for a, b in chosen.tolist()]
 
 
 def read_generation(layout: Layout, generation: int) -> list[Genome]:
@@ -114,8 +179,7 @@ def breed_genomes(ranked: Sequence[Genome], generation: int, seed: int, elite: i
         raise ValueError("no parents to breed from")
     if not 0 <= elite <= population:
         raise TerravolveError(f"elite {elite} must lie between 0 and the population, {population}")
-    rng = np.random.default_rng(seed)
-    pairs = select_indices(population, pairs_needed(population, elite), rng, pressure)
+    pairs, rng = draw_parents(population, pairs_needed(population, elite), seed, pressure)
     offspring = [parent.derive(genome_id(generation, i), parent.codes, Origin("elite", None, (parent.id,)))
                  for i, parent in enumerate(ranked[:elite])]
     rate = default_rate(int(ranked[0].evolved_mask().sum())) if mutation_rate is None else mutation_rate
@@ -132,7 +196,7 @@ def breed_genomes(ranked: Sequence[Genome], generation: int, seed: int, elite: i
 def breed(layout: Layout, generation: int, ranking: Ranking, seed: int | None = None,
           elite: int | None = None, crossover_kind: str = DEFAULT_KIND,
           crossover_rate: float = DEFAULT_RATE, mutation_rate: float | None = None,
-          pressure: float = DEFAULT_PRESSURE, force: bool = False) -> list[Genome]:
+          pressure: float | None = None, force: bool = False) -> list[Genome]:
     """Write ``genomes/gen-(N+1)/`` bred from generation N and its effective ranking.
 
     Also records the ranking used in ``renders/gen-N/ranking.tsv``.
@@ -140,13 +204,13 @@ def breed(layout: Layout, generation: int, ranking: Ranking, seed: int | None = 
     Args:
         layout: the run folder.
         generation: N, the generation bred from.
-        ranking: N's effective ranking (ranking.effective_ranking).
+        ranking: N's effective ranking (ranking.generation_ranking).
         seed: seeds every random choice; None derives it from the run's seed and N.
         elite: the K best copied unchanged; None takes the run's setting, else 1.
         crossover_kind: a key of crossover.CROSSOVERS.
         crossover_rate: probability a pair is crossed at all.
         mutation_rate: per-bit flip probability; None: one flip per child on average.
-        pressure: the selection pressure in [1, 2].
+        pressure: the selection pressure in [1, 2]; None: selection.DEFAULT_PRESSURE.
         force: replace an existing generation N+1 (never one that was bred from).
 
     Returns:
@@ -157,6 +221,7 @@ def breed(layout: Layout, generation: int, ranking: Ranking, seed: int | None = 
         RankingError: the ranking is not a ranking of generation N's genomes.
         GenomeError: a bad genome file, or gene bounds differing within N.
     """
+    settings = resolve_breed_settings(layout, generation, seed, elite, pressure)
     following = generation + 1
     if following > MAX_GENERATION:
         raise LayoutError(f"generation {generation} is the last one a run can have")
@@ -169,12 +234,9 @@ def breed(layout: Layout, generation: int, ranking: Ranking, seed: int | None = 
     if ranking.generation != generation or sorted(ranking.ids) != sorted(parents):
         raise RankingError(f"the ranking does not rank exactly the {len(parents)} genomes of "
                            f"generation {generation}", layout.decision_file(generation))
-    if seed is None:
-        seed = default_seed(layout, generation)
-    if elite is None:
-        elite = default_elite(layout)
-    offspring = breed_genomes([parents[gid] for gid in ranking.ids], following, seed, elite,
-                              crossover_kind, crossover_rate, mutation_rate, pressure)
+    offspring = breed_genomes([parents[gid] for gid in ranking.ids], following, settings.seed,
+                              settings.elite, crossover_kind, crossover_rate, mutation_rate,
+                              settings.pressure)
     write_decision(layout, generation, ranking)
     with atomic.staged_dir(target, replace=force) as folder:
         for genome in offspring:
