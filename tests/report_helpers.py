@@ -7,11 +7,11 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from terravolve.ga.breed import breed
+from terravolve.evolve import breed_next
 from terravolve.genome import Genome
 from terravolve.genome_xml import read_genome
 from terravolve.paths import Layout
-from terravolve.ranking import generation_ranking, write_user_ranking
+from terravolve.ranking import write_user_ranking
 from terravolve.run import init_run
 from terravolve.scores import score_generation
 
@@ -55,7 +55,7 @@ def next_generation(layout: Layout, generation: int, measure: str = "gcf",
     """Rank a painted and scored generation (by the user when ``user_ranks``) and breed from it."""
     if user_ranks:
         write_user_ranking(layout, generation, user_ranks)
-    breed(layout, generation, generation_ranking(layout, generation), elite=elite)
+    breed_next(layout, generation, elite=elite)
 
 
 def make_report_run(root: Path, population: int = 16, generations: int = 3,

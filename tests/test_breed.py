@@ -7,7 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from evolution_helpers import make_run, place_pictures, rename
+from evolution_helpers import make_run, place_pictures, rename, write_scores
+from terravolve.evolve import breed_next
 from terravolve.ga.breed import BreedSettings, breed, breed_genomes, default_elite, default_seed, derive_seed, next_free_ids, read_generation, replay_origin, resolve_breed_settings, select_parents
 from terravolve.ga.selection import DEFAULT_PRESSURE
 from terravolve.ga.crossover import apply_swap, recorded_swap
@@ -142,9 +143,17 @@ def test_every_child_is_valid_and_parents_untouched(population, seed, kind, rate
 
 def test_records_the_ranking_it_was_bred_from(tmp_path):
     layout = make_run(tmp_path, population=4)
+    write_scores(layout, 0, {"g0000-02": 5.0})
     ranking = effective_ranking(layout, 0, {"g0000-02": 5.0}, "gcf")
-    breed(layout, 0, ranking, seed=1)
-    assert read_decision(layout, 0) == ranking
+    bred = breed_next(layout, 0, seed=1)
+    assert bred.ranking == ranking and read_decision(layout, 0) == ranking
+    assert [g.id for g in bred.genomes] == [g.id for g in read_generation(layout, 1)]
+
+
+def test_breed_alone_writes_genomes_but_no_decision(tmp_path):
+    layout = make_run(tmp_path, population=4)
+    breed(layout, 0, effective_ranking(layout, 0), seed=1)
+    assert len(layout.genome_files(1)) == 4 and read_decision(layout, 0) is None
 
 
 def test_breed_settings_resolve_the_defaults(tmp_path):

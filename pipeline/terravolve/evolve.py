@@ -20,10 +20,12 @@ import tomli_w
 
 from terravolve import atomic
 from terravolve.render.backends import BackendOptions
-from terravolve.ga.breed import breed
+from terravolve.ga.breed import BreedSettings, plan_breeding, resolve_breed_settings, write_generation
+from terravolve.ga.crossover import DEFAULT_KIND, DEFAULT_RATE
 from terravolve.errors import LayoutError, RankingError
+from terravolve.genome import Genome
 from terravolve.paths import Layout
-from terravolve.ranking import Ranking, generation_ranking
+from terravolve.ranking import Ranking, generation_ranking, write_decision
 from terravolve.render.generation import render_generation
 from terravolve.scores import ScoreTable, score_generation
 
@@ -110,20 +112,51 @@ def render_and_score(layout: Layout, generation: int, measure: str, render: Rend
     return table
 
 
-def rank_and_breed(layout: Layout, generation: int, table: ScoreTable, decider: str | None) -> Ranking:
-    """Breed the next generation from the user's ranks, then ``decider``'s order.
+@dataclass(frozen=True)
+class Bred:
+    """One breeding step: the ranking bred from, the settings used, the new genomes."""
 
-    With ``decider`` None the person must have ranked the generation: the scores
-    only order the genomes they left unranked (the paper's hints).
+    ranking: Ranking
+    settings: BreedSettings
+    genomes: tuple[Genome, ...]
+
+
+def breed_next(layout: Layout, generation: int, measure: str | None = None, seed: int | None = None,
+               elite: int | None = None, crossover_kind: str = DEFAULT_KIND,
+               crossover_rate: float = DEFAULT_RATE, mutation_rate: float | None = None,
+               pressure: float | None = None, force: bool = False,
+               require_user: bool = False) -> Bred:
+    """Rank generation N, record the ranking in ``renders/gen-N/ranking.tsv``, breed N+1.
+
+    The ranking is the user's ranks, then ``measure``'s order from scores.tsv, then
+    id order (ranking.generation_ranking). It is recorded once the new generation
+    is bred and checked, just before its files are written.
+
+    Args:
+        layout: the run folder.
+        generation: N, the generation bred from.
+        measure: orders the genomes the user did not rank; None: the one scores.tsv was scored with.
+        seed, elite, pressure: None takes the defaults (ga.breed.resolve_breed_settings).
+        crossover_kind, crossover_rate, mutation_rate, force: as for ga.breed.breed.
+        require_user: refuse a generation the user has not ranked (the scores then only
+            order the genomes left unranked: the paper's hints).
+
+    Raises:
+        RankingError: contradicting or missing user ranks (with ``require_user``).
+        LayoutError, GenomeError: as ga.breed.plan_breeding.
     """
-    ranking = generation_ranking(layout, generation, table.measure)
-    if decider is None and not ranking.user_ranked:
+    ranking = generation_ranking(layout, generation, measure)
+    if require_user and not ranking.user_ranked:
         raise RankingError(
             f"generation {generation} is not ranked: rename its best pictures 1-<id>.png, 2-…, "
             "tag them rank1…, or list ids in ranking.txt; or let a measure decide (--measure gcf; in make: MEASURE=gcf)",
             layout.render_dir(generation))
-    breed(layout, generation, ranking)
-    return ranking
+    settings = resolve_breed_settings(layout, generation, seed, elite, pressure)
+    offspring = plan_breeding(layout, generation, ranking, settings, crossover_kind,
+                              crossover_rate, mutation_rate, force)
+    write_decision(layout, generation, ranking)
+    write_generation(layout, generation + 1, offspring, force)
+    return Bred(ranking, settings, tuple(offspring))
 
 
 def next_generation(layout: Layout, measure: str | None = None, hint: str = DEFAULT_MEASURE,
@@ -135,7 +168,7 @@ def next_generation(layout: Layout, measure: str | None = None, hint: str = DEFA
     """
     generation = layout.latest_generation()
     table = render_and_score(layout, generation, measure or hint, render, progress, echo)
-    rank_and_breed(layout, generation, table, measure)
+    breed_next(layout, generation, table.measure, require_user=measure is None)
     render_and_score(layout, generation + 1, measure or hint, render, progress, echo)
     return generation + 1
 
@@ -163,7 +196,7 @@ def evolve(layout: Layout, generations: int, measure: str, render: RenderSetting
         if generation >= plan.target:
             break
         _record_generation(layout, generation, plan, render)
-        rank_and_breed(layout, generation, table, measure)
+        breed_next(layout, generation, table.measure)
     done = Autopilot(plan.start, plan.target, plan.measure, finished=True)
     atomic.write_text(layout.autopilot_file, done.to_toml())
     return done

@@ -182,20 +182,17 @@ def breed(generation: str | None, elite: int | None, seed: int | None, force: bo
     The user's ranked pictures come first, then the measure's order from
     scores.tsv, then id order. Records the ranking used in renders/gen-N/ranking.tsv.
     """
-    from terravolve.ga.breed import breed as breed_generation, resolve_breed_settings
+    from terravolve.evolve import breed_next
     from terravolve.paths import Layout
-    from terravolve.ranking import generation_ranking
 
     layout = Layout(root)
     number = layout.resolve_generation(generation)
-    ranking = generation_ranking(layout, number, measure)
-    settings = resolve_breed_settings(layout, number, seed, elite, pressure)
-    offspring = breed_generation(layout, number, ranking, settings.seed, settings.elite, kind,
-                                 crossover_rate, mutation_rate, settings.pressure, force)
-    users = len(ranking.user_ranked)
-    say(f"bred {len(offspring)} genomes ({settings.elite} elite) into {layout.generation_dir(number + 1)} "
-               f"from generation {number} ranked by {ranking.decided_by}"
-               f"{f' ({users} by the user)' if users else ''}; seed {settings.seed}")
+    bred = breed_next(layout, number, measure, seed, elite, kind, crossover_rate, mutation_rate,
+                      pressure, force)
+    users = len(bred.ranking.user_ranked)
+    say(f"bred {len(bred.genomes)} genomes ({bred.settings.elite} elite) into "
+        f"{layout.generation_dir(number + 1)} from generation {number} ranked by "
+        f"{bred.ranking.decider}{f' ({users} by the user)' if users else ''}; seed {bred.settings.seed}")
 
 
 COMMANDS = [rank, select, crossover, mutate, breed]

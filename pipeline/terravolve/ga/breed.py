@@ -11,6 +11,10 @@ default (seed, elite, pressure) is resolved by resolve_breed_settings. The first
 draw of that generator picks the parent pairs (draw_parents), so
 ``terravolve select`` shows exactly the pairs a breeding draws.
 
+Breeding writes genomes only: the ranking stage (evolve.breed_next) records the
+ranking bred from in ``renders/gen-N/ranking.tsv``, between plan_breeding and
+write_generation.
+
 Also here: the single-file operators behind ``terravolve crossover`` and
 ``terravolve mutate``, and replay_origin, which rebuilds a child from its
 parents and its origin record.
@@ -35,7 +39,7 @@ from terravolve.genome import Genome, Operation, Origin
 from terravolve.genome_xml import read_genome, write_genome
 from terravolve.ga.mutation import apply_flips, default_rate, mutate_genome, parse_flips
 from terravolve.paths import GENOME_SUFFIX, MAX_GENERATION, Layout, genome_id, parse_genome_id
-from terravolve.ranking import Ranking, generation_ranking, write_decision
+from terravolve.ranking import Ranking, generation_ranking
 from terravolve.run import read_settings
 from terravolve.ga.selection import DEFAULT_PRESSURE, select_indices
 
@@ -193,13 +197,64 @@ def breed_genomes(ranked: Sequence[Genome], generation: int, seed: int, elite: i
     return offspring[:population]
 
 
+def plan_breeding(layout: Layout, generation: int, ranking: Ranking, settings: BreedSettings,
+                  crossover_kind: str = DEFAULT_KIND, crossover_rate: float = DEFAULT_RATE,
+                  mutation_rate: float | None = None, force: bool = False) -> list[Genome]:
+    """Generation N+1 bred from generation N and its effective ranking, not written yet.
+
+    Checks everything write_generation needs, so that only writing can fail after it.
+
+    Args:
+        layout: the run folder.
+        generation: N, the generation bred from.
+        ranking: N's effective ranking (ranking.generation_ranking).
+        settings: seed, elite and pressure (resolve_breed_settings).
+        crossover_kind: a key of crossover.CROSSOVERS.
+        crossover_rate: probability a pair is crossed at all.
+        mutation_rate: per-bit flip probability; None: one flip per child on average.
+        force: N+1 may be replaced (never one that was bred from).
+
+    Returns:
+        The new generation's genomes, in id order.
+
+    Raises:
+        LayoutError: N+1 exists (without force) or was bred from.
+        RankingError: the ranking is not a ranking of generation N's genomes.
+        GenomeError: a bad genome file, or gene bounds differing within N.
+    """
+    following = generation + 1
+    if following > MAX_GENERATION:
+        raise LayoutError(f"generation {generation} is the last one a run can have")
+    target = layout.generation_dir(following)
+    if target.exists() and not force:
+        raise LayoutError(f"generation {following} exists already (pass --force to replace it)", target)
+    if force and layout.generation_dir(following + 1).exists():
+        raise LayoutError(f"generation {following + 1} was bred from it; it cannot be replaced", target)
+    parents = {genome.id: genome for genome in read_generation(layout, generation)}
+    if ranking.generation != generation or sorted(ranking.ids) != sorted(parents):
+        raise RankingError(f"the ranking does not rank exactly the {len(parents)} genomes of "
+                           f"generation {generation}", layout.decision_file(generation))
+    return breed_genomes([parents[gid] for gid in ranking.ids], following, settings.seed,
+                         settings.elite, crossover_kind, crossover_rate, mutation_rate,
+                         settings.pressure)
+
+
+def write_generation(layout: Layout, generation: int, genomes: Sequence[Genome],
+                     force: bool = False) -> None:
+    """Write ``genomes/gen-N/`` at once (staged, then moved in place; ``force`` replaces it)."""
+    with atomic.staged_dir(layout.generation_dir(generation), replace=force) as folder:
+        for genome in genomes:
+            write_genome(genome, folder)
+
+
 def breed(layout: Layout, generation: int, ranking: Ranking, seed: int | None = None,
           elite: int | None = None, crossover_kind: str = DEFAULT_KIND,
           crossover_rate: float = DEFAULT_RATE, mutation_rate: float | None = None,
           pressure: float | None = None, force: bool = False) -> list[Genome]:
-    """Write ``genomes/gen-(N+1)/`` bred from generation N and its effective ranking.
+    """Write ``genomes/gen-(N+1)/`` bred from generation N and the given ranking.
 
-    Also records the ranking used in ``renders/gen-N/ranking.tsv``.
+    Writes genomes only; evolve.breed_next ranks N from its files, records the
+    ranking in ``renders/gen-N/ranking.tsv`` and breeds.
 
     Args:
         layout: the run folder.
@@ -217,30 +272,12 @@ def breed(layout: Layout, generation: int, ranking: Ranking, seed: int | None = 
         The new generation's genomes, in id order.
 
     Raises:
-        LayoutError: N+1 exists (without force) or was bred from.
-        RankingError: the ranking is not a ranking of generation N's genomes.
-        GenomeError: a bad genome file, or gene bounds differing within N.
+        As plan_breeding.
     """
     settings = resolve_breed_settings(layout, generation, seed, elite, pressure)
-    following = generation + 1
-    if following > MAX_GENERATION:
-        raise LayoutError(f"generation {generation} is the last one a run can have")
-    target = layout.generation_dir(following)
-    if target.exists() and not force:
-        raise LayoutError(f"generation {following} exists already (pass --force to replace it)", target)
-    if force and layout.generation_dir(following + 1).exists():
-        raise LayoutError(f"generation {following + 1} was bred from it; it cannot be replaced", target)
-    parents = {genome.id: genome for genome in read_generation(layout, generation)}
-    if ranking.generation != generation or sorted(ranking.ids) != sorted(parents):
-        raise RankingError(f"the ranking does not rank exactly the {len(parents)} genomes of "
-                           f"generation {generation}", layout.decision_file(generation))
-    offspring = breed_genomes([parents[gid] for gid in ranking.ids], following, settings.seed,
-                              settings.elite, crossover_kind, crossover_rate, mutation_rate,
-                              settings.pressure)
-    write_decision(layout, generation, ranking)
-    with atomic.staged_dir(target, replace=force) as folder:
-        for genome in offspring:
-            write_genome(genome, folder)
+    offspring = plan_breeding(layout, generation, ranking, settings, crossover_kind,
+                              crossover_rate, mutation_rate, force)
+    write_generation(layout, generation + 1, offspring, force)
     return offspring
 
 
