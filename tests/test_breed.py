@@ -192,6 +192,8 @@ def test_refuses_parents_whose_bounds_differ(tmp_path):
     write_genome(odd.__class__(odd.id, 0, odd.profile, specs, odd.codes, odd.origin), layout.generation_dir(0))
     with pytest.raises(GenomeError, match="g0000-01.xml.*terrain_height"):
         breed(layout, 0, effective_ranking(layout, 0), seed=1)
+    with pytest.raises(GenomeError, match="g0000-01.xml.*terrain_height"):
+        breed_next(layout, 0, seed=1)
     assert not layout.generation_dir(1).exists() and not layout.decision_file(0).exists()
 
 
