@@ -25,6 +25,9 @@ score exists. It is an error (RankingError, exit 3) when:
   picture's name holds no id of the generation;
 - ratings contradict the ranks: a genome rated higher than an explicitly
   ranked, rated genome must itself be explicitly ranked, and ranked before it.
+
+generation_ranking merges the user's sources with ``scores.tsv``; every stage
+ranks a generation through it. A ranking's Decider says who decided its places.
 """
 
 from __future__ import annotations
@@ -42,6 +45,7 @@ from typing import NoReturn
 from terravolve import atomic
 from terravolve.errors import TerravolveError, MultipleErrors, RankingError
 from terravolve.paths import Layout, is_genome_id, parse_ranked_picture
+from terravolve.scores import measure_totals
 
 TAGS_ATTRIBUTE = "user.xdg.tags"
 RATING_ATTRIBUTE = "user.baloo.rating"
@@ -54,7 +58,64 @@ BY_ID = "id"
 #: ``decided_by`` for scores whose measure has no name.
 UNNAMED_MEASURE = "measure"
 
+#: Kinds of decider (Decider.kind), as the history and the report mark them.
+PERSON = "person"
+MEASURE = "measure"
+ID_ORDER = "id"
+
 DECISION_COLUMNS = ("rank", "id", "decided_by", "score")
+#: Joins the deciders of a ranking in its text form (``user+gcf``).
+DECIDER_SEPARATOR = "+"
+
+
+@dataclass(frozen=True)
+class Decider:
+    """Who decided a ranking's places, in rank order: the user, measures, id order.
+
+    ``parts`` holds ``user`` (USER), measure names and ``id`` (BY_ID), each once.
+    Its text form, as ranking.tsv and ``terravolve rank`` show it, joins them
+    with ``+``: ``user``, ``gcf``, ``user+gcf``, ``gcf+id`` …
+    """
+
+    parts: tuple[str, ...]
+
+    @classmethod
+    def parse(cls, text: str) -> Decider:
+        """The decider of a text form (``user+gcf`` …); the empty text is nobody."""
+        return cls(tuple(text.split(DECIDER_SEPARATOR)) if text else ())
+
+    @classmethod
+    def of(cls, names: Iterable[str]) -> Decider:
+        """The decider of places decided by ``names`` in rank order (repeats dropped)."""
+        return cls(tuple(dict.fromkeys(names)))
+
+    def __str__(self) -> str:
+        return DECIDER_SEPARATOR.join(self.parts)
+
+    @property
+    def by_person(self) -> bool:
+        """True when the user placed anybody."""
+        return USER in self.parts
+
+    @property
+    def others(self) -> tuple[str, ...]:
+        """The parts besides the user: measures and id order, in rank order."""
+        return tuple(part for part in self.parts if part != USER)
+
+    @property
+    def kind(self) -> str:
+        """PERSON when the user placed anybody, MEASURE when a measure did the rest, else ID_ORDER."""
+        if self.by_person:
+            return PERSON
+        if any(part != BY_ID for part in self.parts):
+            return MEASURE
+        return ID_ORDER
+
+    @property
+    def label(self) -> str:
+        """As the report says it: ``you``, ``gcf``, ``you + gcf``, ``id order`` …"""
+        names = {USER: "you", BY_ID: "id order"}
+        return " + ".join(names.get(part, part) for part in self.parts)
 
 
 @dataclass(frozen=True)
@@ -65,6 +126,11 @@ class RankEntry:
     id: str
     decided_by: str
     score: float | None = None
+
+    @property
+    def decider(self) -> Decider:
+        """Who decided this place (one part: USER, a measure or BY_ID)."""
+        return Decider((self.decided_by,))
 
 
 @dataclass(frozen=True)
@@ -84,10 +150,14 @@ class Ranking:
         return tuple(e.id for e in self.entries if e.decided_by == USER)
 
     @property
+    def decider(self) -> Decider:
+        """Who decided, in rank order."""
+        return Decider.of(e.decided_by for e in self.entries)
+
+    @property
     def decided_by(self) -> str:
-        """Who decided, in rank order: ``user``, ``gcf``, ``user+gcf``, ``id`` …"""
-        deciders = dict.fromkeys(e.decided_by for e in self.entries)
-        return "+".join(deciders)
+        """Who decided, as text: ``user``, ``gcf``, ``user+gcf``, ``id`` … (str of decider)."""
+        return str(self.decider)
 
     def entry(self, gid: str) -> RankEntry:
         for e in self.entries:
@@ -352,6 +422,30 @@ def effective_ranking(layout: Layout, generation: int, scores: Mapping[str, floa
     return Ranking(generation, tuple(entries))
 
 
+def generation_ranking(layout: Layout, generation: int, measure: str | None = None,
+                       ranking_text: str | None = None) -> Ranking:
+    """A generation's effective ranking from its files: the user's picks, then the measure's order.
+
+    The one place that merges the user's sources with ``renders/gen-N/scores.tsv``;
+    ``rank``, ``select``, ``breed``, the autopilot and the report all rank through it.
+
+    Args:
+        layout: the run folder.
+        generation: the generation to rank.
+        measure: whose totals order the genomes the user left unranked (any registered
+            measure, rebuilt from the raw values); None: the one scores.tsv was scored
+            with. A generation never scored is ordered by id.
+        ranking_text: a ``ranking.txt`` content to use instead of the file's.
+
+    Raises:
+        RankingError: when the user's sources contradict each other or name unknown ids.
+        LayoutError: a damaged scores.tsv.
+    """
+    found = measure_totals(layout, generation, measure)
+    scores, name = found if found is not None else (None, None)
+    return effective_ranking(layout, generation, scores, name, ranking_text)
+
+
 # -- the user's ranking.txt, the decision file, scores.tsv ---------------------------------------
 
 def format_ranking_text(generation: int, ids: Sequence[str]) -> str:
@@ -361,9 +455,11 @@ def format_ranking_text(generation: int, ids: Sequence[str]) -> str:
 
 
 def write_user_ranking(layout: Layout, generation: int, ids: Sequence[str],
-                       scores: Mapping[str, float] | None = None,
-                       measure_name: str | None = None) -> Ranking:
+                       measure: str | None = None) -> Ranking:
     """Write ``ranking.txt`` (ids best first) once it agrees with the user's other sources.
+
+    Args:
+        measure: orders the genomes left unranked, as in generation_ranking.
 
     Returns:
         The effective ranking with the new file; nothing is written on error.
@@ -381,7 +477,7 @@ def write_user_ranking(layout: Layout, generation: int, ids: Sequence[str],
     if errors:
         _fail(errors, None)
     text = format_ranking_text(generation, ids)
-    ranking = effective_ranking(layout, generation, scores, measure_name, ranking_text=text)
+    ranking = generation_ranking(layout, generation, measure, ranking_text=text)
     atomic.write_if_changed(layout.ranking_file(generation), text.encode("utf-8"))
     return ranking
 
