@@ -102,11 +102,17 @@ def test_commands_find_the_run_from_a_folder_inside_it(run: Path, monkeypatch: p
     folder = run / "renders" / "gen-0000"
     assert invoke("render", "--root", str(run), "--size", "32x24", "-q").exit_code == 0
     monkeypatch.chdir(folder)
-    ranked = invoke("rank", "g0000-02")
+    ranked = invoke("rank", "1-g0000-02.png", "g0000-00")
     assert ranked.exit_code == 0, ranked.output
-    assert (folder / "ranking.txt").read_text(encoding="utf-8").split("\n")[-2] == "g0000-02"
+    assert (folder / "ranking.txt").read_text(encoding="utf-8").split("\n")[-3:-1] == ["g0000-02", "g0000-00"]
     shown = invoke("rank")
     assert shown.exit_code == 0 and shown.output.splitlines()[1].split()[:3] == ["1", "g0000-02", "user"]
+    import json
+
+    listed = json.loads(invoke("rank", "--json").output)
+    assert [e["id"] for e in listed["ranking"]][:2] == ["g0000-02", "g0000-00"]
+    assert listed["ranking"][0]["decided_by"] == "user" and len(listed["ranking"]) == 3
+    assert invoke("rank", "0", "not-a-picture.png").exit_code == 3
     monkeypatch.chdir(run / "genomes")
     assert invoke("validate").output.strip() == "3 genome(s) valid"
 

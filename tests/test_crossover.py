@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from terravolve.cli.evolution import CROSSOVER_KINDS
+from terravolve.cli.ga import CROSSOVER_KINDS
 from terravolve.ga.crossover import CROSSOVERS, RECORD_READERS, cross_genomes, crossover, recorded_swap
 from terravolve.errors import GenomeError
 from terravolve.genes import GENE_NAMES

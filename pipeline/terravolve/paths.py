@@ -91,6 +91,18 @@ def parse_ranked_picture(name: str) -> tuple[int, str] | None:
     return int(match["rank"]), match["id"]
 
 
+def id_of_picture_name(text: str) -> str | None:
+    """The genome id a command-line argument names: an id, or a picture's file name or path,
+    plain or rank-prefixed (``g0003-07``, ``g0003-07.png``, ``1-g0003-07.png``, ``1-g0003-07``);
+    None when it names none."""
+    name = text.rsplit("/", 1)[-1]
+    stem = name[:-len(PICTURE_SUFFIX)] if name.endswith(PICTURE_SUFFIX) else name
+    if is_genome_id(stem):
+        return stem
+    ranked = parse_ranked_picture(stem + PICTURE_SUFFIX)
+    return ranked[1] if ranked is not None and is_genome_id(ranked[1]) else None
+
+
 def generation_name(generation: int) -> str:
     return f"gen-{generation:04d}"
 

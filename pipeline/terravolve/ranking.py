@@ -159,6 +159,12 @@ class Ranking:
         """Who decided, as text: ``user``, ``gcf``, ``user+gcf``, ``id`` … (str of decider)."""
         return str(self.decider)
 
+    def to_dict(self) -> dict[str, object]:
+        """The ranking for ``rank --json``."""
+        return {"generation": self.generation, "decided_by": self.decided_by,
+                "ranking": [{"rank": e.rank, "id": e.id, "decided_by": e.decided_by, "score": e.score}
+                            for e in self.entries]}
+
     def entry(self, gid: str) -> RankEntry:
         for e in self.entries:
             if e.id == gid:

@@ -47,13 +47,16 @@ def cli(ctx: click.Context, debug: bool, quiet: bool) -> None:
 
 #: Modules of pipeline.cli whose COMMANDS list joins the group (one per stage family).
 COMMAND_MODULES = (
-    "genomes",
+    "run",
+    "genome",
+    "scores",
     "measures",
-    "evolution",
+    "ranking",
+    "ga",
     "report",
     "render",
     "evolve",
-    "cluster",
+    "slurm",
 )
 
 

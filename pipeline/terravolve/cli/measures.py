@@ -1,4 +1,4 @@
-"""Commands of the aesthetic measures: score, gcf, complexity."""
+"""Commands that measure any picture: gcf, complexity."""
 
 from __future__ import annotations
 
@@ -7,39 +7,7 @@ from pathlib import Path
 
 import click
 
-from terravolve.cli.options import complete_generation, json_option, measure_option, root_option, say
-
-#: How many of the best a score summary names (the paper's hint shows three).
-SHOWN_BEST = 3
-
-
-@click.command()
-@click.argument("generation", required=False, shell_complete=complete_generation)
-@measure_option
-@click.option("--jobs", type=click.IntRange(min=1), default=None,
-              help="Pictures measured at once (default: one per core; serial for few pictures).")
-@json_option
-@root_option
-def score(generation: str | None, measure: str, jobs: int | None, as_json: bool, root: Path) -> None:
-    """Score a generation's pictures into renders/gen-N/scores.tsv.
-
-    GENERATION is a number or gen-NNNN (default: the latest). Only pictures
-    that changed since the last score are measured again.
-    """
-    from terravolve.paths import Layout
-    from terravolve.scores import score_generation
-
-    layout = Layout(root)
-    number = layout.resolve_generation(generation)
-    table = score_generation(layout, number, measure, jobs)
-    if as_json:
-        click.echo(json.dumps({"file": str(layout.scores_file(number)), **table.to_dict()}, indent=2))
-        return
-    reused = len(table.ids) - len(table.computed)
-    say(f"scored {len(table.ids)} pictures by {measure} ({len(table.computed)} measured, "
-               f"{reused} unchanged): {layout.scores_file(number)}")
-    for gid in table.ranked_ids()[:SHOWN_BEST]:
-        say(f"  {table.rank_of(gid)}  {gid}  {table.total_of(gid):.6f}")
+from terravolve.cli.options import json_option
 
 
 def _measure_images(images: tuple[Path, ...], name: str, levels: bool, as_json: bool) -> None:
@@ -69,10 +37,8 @@ def _measure_images(images: tuple[Path, ...], name: str, levels: bool, as_json: 
     if problems:
         raise MultipleErrors(problems)
 
-
 images_argument = click.argument(
     "images", nargs=-1, required=True, type=click.Path(dir_okay=False, path_type=Path))
-
 
 @click.command()
 @images_argument
@@ -86,7 +52,6 @@ def gcf(images: tuple[Path, ...], levels: bool, as_json: bool) -> None:
     GCF depends on the image size: compare only images of one size.
     """
     _measure_images(images, "gcf", levels, as_json)
-
 
 @click.command()
 @images_argument
@@ -102,4 +67,4 @@ def complexity(images: tuple[Path, ...], as_json: bool) -> None:
     _measure_images(images, "kolmogorov", False, as_json)
 
 
-COMMANDS = [score, gcf, complexity]
+COMMANDS = [gcf, complexity]

@@ -197,3 +197,11 @@ def render_settings(jobs: int | None, size: tuple[int, int], quality: str, timeo
 
     return RenderSettings(size, quality, jobs, timeout, backend,
                           backend_options(backend, scheduler, scheduler_file, worker_wait))
+
+
+#: The --measure of rank, select and breed: orders what the person left unranked.
+order_measure_option = click.option(
+    "--measure", type=LazyChoice(_measure_names), default=None,
+    help="Order the genomes the user did not rank by this measure "
+         "(default: the one renders/gen-N/scores.tsv was scored with).")
+

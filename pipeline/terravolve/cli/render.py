@@ -20,7 +20,7 @@ if TYPE_CHECKING:
               help="Sampling the scenes are written for.")
 @root_option
 def scene(targets: tuple[Path, ...], quality: str, root: Path) -> None:
-    """Write POV-Ray scenes renders/gen-N/<id>.pov (default: the latest generation)."""
+    """Write POV-Ray scenes renders/gen-N/.work/<id>.pov (default: the latest generation)."""
     from terravolve.genome_xml import read_genome
     from terravolve.paths import Layout
     from terravolve.render.scene import write_scenes

@@ -1,4 +1,4 @@
-"""Commands of the genetic algorithm: rank, select, crossover, mutate, breed."""
+"""Commands of the genetic algorithm: select, crossover, mutate, breed."""
 
 from __future__ import annotations
 
@@ -6,68 +6,19 @@ from pathlib import Path
 
 import click
 
-from terravolve.cli.options import LazyChoice, _measure_names, complete_generation, complete_id, root_option, say
+from terravolve.cli.options import complete_generation, root_option, say, order_measure_option
+
 
 # Kept here so the choices need no import of numpy at start-up; a test checks they
 # match crossover.CROSSOVERS.
 CROSSOVER_KINDS = ("per-gene", "single-point", "uniform")
 
-measure_option = click.option(
-    "--measure", type=LazyChoice(_measure_names), default=None,
-    help="Order the genomes the user did not rank by this measure "
-         "(default: the one renders/gen-N/scores.tsv was scored with).")
 pressure_option = click.option(
     "--pressure", type=click.FloatRange(1.0, 2.0), default=None,
     help="Selection pressure of the rank-based wheel, 1 (fair) to 2 (default: 1.8).")
+
 seed_option = click.option("--seed", type=click.IntRange(min=0), default=None,
                            help="Seed of every random choice (default: derived from the run's seed).")
-
-
-def _split_generation(args: tuple[str, ...]) -> tuple[str | None, list[str]]:
-    """``[GEN] [ID...]``: the first argument is a generation unless it is an id."""
-    from terravolve.paths import is_genome_id
-
-    if args and not is_genome_id(args[0]):
-        return args[0], list(args[1:])
-    return None, list(args)
-
-
-def _format_score(score: float | None) -> str:
-    return "" if score is None else f"{score:.6g}"
-
-
-@click.command()
-@click.argument("args", nargs=-1, metavar="[GEN] [ID...]", shell_complete=complete_id)
-@measure_option
-@root_option
-def rank(args: tuple[str, ...], measure: str | None, root: Path) -> None:
-    """Show a generation's effective ranking, or rank it by listing ids best first.
-
-    With ids, writes renders/gen-N/ranking.txt (the generation defaults to the
-    ids'). Without, prints rank, id, who decided the place (user, a measure or
-    id order) and the measure's score. GEN defaults to the latest generation.
-    """
-    from terravolve.errors import RankingError
-    from terravolve.paths import Layout, parse_genome_id
-    from terravolve.ranking import generation_ranking, write_user_ranking
-
-    layout = Layout(root)
-    gen_text, ids = _split_generation(args)
-    if ids:
-        generations = {parse_genome_id(gid)[0] for gid in ids}
-        generation = layout.resolve_generation(gen_text) if gen_text is not None else min(generations)
-        if generations != {generation}:
-            raise RankingError(f"ids of generation(s) {', '.join(map(str, sorted(generations)))} "
-                               f"cannot rank generation {generation}")
-        write_user_ranking(layout, generation, ids, measure)
-        say(f"wrote {layout.ranking_file(generation)} ({len(ids)} ranked)")
-        return
-    generation = layout.resolve_generation(gen_text)
-    ranking = generation_ranking(layout, generation, measure)
-    click.echo(f"{'rank':>4}  {'id':<10}  {'decided by':<10}  score")
-    for entry in ranking.entries:
-        click.echo(f"{entry.rank:>4}  {entry.id:<10}  {entry.decided_by:<10}  {_format_score(entry.score)}")
-
 
 @click.command()
 @click.argument("generation", required=False, metavar="[GEN]", shell_complete=complete_generation)
@@ -77,7 +28,7 @@ def rank(args: tuple[str, ...], measure: str | None, root: Path) -> None:
               help="Elites breed would keep, for the default --pairs (default: the run's, else 1).")
 @seed_option
 @pressure_option
-@measure_option
+@order_measure_option
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Write the pairs to this file instead of printing them.")
 @root_option
@@ -101,15 +52,14 @@ def select(generation: str | None, pairs: int | None, elite: int | None, seed: i
         atomic.write_text(out, text)
         say(f"wrote {len(chosen)} pairs to {out}")
 
-
 children_ids_option = click.option(
     "--ids", default=None, metavar="ID,ID",
     help="The children's ids (default: the next free ones of their generation in DIR).")
 
 out_option = click.option("--out", required=True, type=click.Path(file_okay=False, path_type=Path),
                           metavar="DIR", help="The folder to write to.")
-force_option = click.option("--force", is_flag=True, help="Replace existing output files.")
 
+force_option = click.option("--force", is_flag=True, help="Replace existing output files.")
 
 @click.command()
 @click.argument("first", type=click.Path(dir_okay=False, path_type=Path), metavar="A.xml")
@@ -140,7 +90,6 @@ def crossover(first: Path, second: Path, out: Path, seed: int | None, kind: str,
     for path in cross_files(first, second, out, seed, kind, rate, pair, force):
         say(f"wrote {path}")
 
-
 @click.command()
 @click.argument("source", type=click.Path(dir_okay=False, path_type=Path), metavar="X.xml")
 @out_option
@@ -158,14 +107,13 @@ def mutate(source: Path, out: Path, seed: int | None, rate: float | None, gid: s
 
     say(f"wrote {mutate_file(source, out, seed, rate, gid, force)}")
 
-
 @click.command()
 @click.argument("generation", required=False, metavar="[GEN]", shell_complete=complete_generation)
 @click.option("--elite", type=click.IntRange(min=0), default=None,
               help="Copy the K best unchanged (default: the run's setting, else 1).")
 @seed_option
 @click.option("--force", is_flag=True, help="Replace an existing next generation.")
-@measure_option
+@order_measure_option
 @click.option("--kind", type=click.Choice(CROSSOVER_KINDS), default="per-gene", show_default=True,
               help="Crossover kind.")
 @click.option("--crossover-rate", type=click.FloatRange(0.0, 1.0), default=1.0, show_default=True,
@@ -195,4 +143,4 @@ def breed(generation: str | None, elite: int | None, seed: int | None, force: bo
         f"{bred.ranking.decider}{f' ({users} by the user)' if users else ''}; seed {bred.settings.seed}")
 
 
-COMMANDS = [rank, select, crossover, mutate, breed]
+COMMANDS = [select, crossover, mutate, breed]

@@ -13,7 +13,6 @@ from terravolve.cli.options import complete_generation, quality_option, root_opt
 def cluster() -> None:
     """Render on a cluster (see the README's "Rendering on a cluster")."""
 
-
 @cluster.command()
 @click.argument("generation", required=False, metavar="[GEN]", shell_complete=complete_generation)
 @click.option("--tasks", "-n", type=click.IntRange(min=1), default=None,

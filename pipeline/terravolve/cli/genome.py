@@ -1,4 +1,4 @@
-"""Commands on genome files: init, show, validate."""
+"""Commands on genome files: show, validate."""
 
 from __future__ import annotations
 
@@ -8,25 +8,7 @@ import click
 
 import json
 
-from terravolve.cli.options import json_option, new_root_option, root_option, say
-
-
-@click.command()
-@click.option("--profile", default="experiment1", show_default=True,
-              help="A profile name (genomes/profiles/NAME.toml) or the path of a profile file.")
-@click.option("--population", type=click.IntRange(min=2), default=16, show_default=True,
-              help="Genomes per generation.")
-@click.option("--seed", type=click.IntRange(min=0), default=None,
-              help="Seed of the random generation (default: a fresh one, recorded in run.toml).")
-@click.option("--force", is_flag=True, help="Replace an existing generation 0.")
-@new_root_option
-def init(profile: str, population: int, seed: int | None, force: bool, root: Path) -> None:
-    """Write a random generation 0 (genomes/gen-0000/) and the run's settings."""
-    from terravolve.run import init_run
-
-    layout, prof, settings = init_run(root, profile, population, seed, force)
-    say(f"wrote {population} genomes of profile {prof.name} (seed {settings.seed}) "
-               f"to {layout.generation_dir(0)}")
+from terravolve.cli.options import json_option, root_option, say
 
 
 @click.command()
@@ -52,7 +34,6 @@ def show(genome: Path, as_json: bool) -> None:
         unit = f" {spec.unit}" if spec.unit not in ("", "rgb") else ""
         click.echo(f"{spec.name:<16} {code:>4} {value:>10}  {span}{unit}")
 
-
 @click.command()
 @click.argument("paths", nargs=-1, type=click.Path(path_type=Path))
 @json_option
@@ -77,4 +58,4 @@ def validate(paths: tuple[Path, ...], as_json: bool, root: Path) -> None:
         say(f"{len(genomes)} genome(s) valid")
 
 
-COMMANDS = [init, show, validate]
+COMMANDS = [show, validate]
