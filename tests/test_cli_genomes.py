@@ -170,3 +170,20 @@ def test_show_and_validate_speak_json(tmp_path: Path) -> None:
     assert result.exit_code == 3
     report = json.loads(result.stdout)
     assert report["valid"] == ["g0000-01"] and report["problems"][0]["path"].endswith("g0000-00.xml")
+
+
+def test_a_read_only_run_folder_is_a_one_line_error(tmp_path: Path) -> None:
+    import os
+
+    if os.geteuid() == 0:  # root writes anywhere: make the folder a file's child instead
+        blocker = tmp_path / "file"
+        blocker.write_text("not a folder", encoding="utf-8")
+        root = blocker / "run"
+    else:
+        (tmp_path / "ro").mkdir(mode=0o500)
+        root = tmp_path / "ro" / "run"
+    result = CliRunner().invoke(cli, ["init", "--root", str(root), "--population", "2"])
+    assert result.exit_code == 1
+    lines = result.output.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("terravolve: error: ") and "cannot write" in lines[0]
+    assert "Traceback" not in result.output

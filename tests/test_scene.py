@@ -70,9 +70,9 @@ def test_scene_is_deterministic_and_depends_on_quality(experiment1: Profile) -> 
 
 
 def test_unknown_quality_is_refused(experiment1: Profile) -> None:
-    from terravolve.errors import RenderError
+    from terravolve.errors import SettingsError
 
-    with pytest.raises(RenderError, match="unknown quality"):
+    with pytest.raises(SettingsError, match="unknown quality"):
         scene_text(golden_genome(experiment1), "ultra")
 
 

@@ -45,6 +45,14 @@ class ImageError(InputError):
     """An image cannot be read as a picture."""
 
 
+class SettingsError(InputError):
+    """A setting a caller handed over is not one we know (a quality, a size, a backend)."""
+
+
+class WriteError(TerravolveError):
+    """A file cannot be written: a full disk, a read-only folder, a missing permission (exit 1)."""
+
+
 class LayoutError(TerravolveError):
     """The run folder is not in the state a command needs (exit 1)."""
 

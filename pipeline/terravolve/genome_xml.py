@@ -32,7 +32,7 @@ from terravolve import atomic
 from terravolve.errors import GenomeError
 from terravolve.genes import CODE_MAX, GENE_NAMES, GeneSpec, format_value, is_colour, values_agree
 from terravolve.genome import ORIGIN_KINDS, Genome, Operation, Origin
-from terravolve.paths import ID_PATTERN, parse_genome_id
+from terravolve.paths import ID_PATTERN, genome_file_in, parse_genome_id
 
 FORMAT_VERSION = 1
 KNOWN_VERSIONS = (1,)
@@ -70,7 +70,7 @@ def genome_to_xml(genome: Genome) -> bytes:
 
 def write_genome(genome: Genome, folder: Path) -> Path:
     """Write ``<folder>/<id>.xml`` atomically; returns the path."""
-    path = folder / f"{genome.id}.xml"
+    path = genome_file_in(folder, genome.id)
     atomic.write_bytes(path, genome_to_xml(genome))
     return path
 

@@ -103,6 +103,45 @@ def id_of_picture_name(text: str) -> str | None:
     return ranked[1] if ranked is not None and is_genome_id(ranked[1]) else None
 
 
+def genome_file_in(folder: Path, gid: str) -> Path:
+    """Where a genome is written in any folder: ``<folder>/<id>.xml``."""
+    return folder / f"{gid}{GENOME_SUFFIX}"
+
+
+def genome_files_in(folder: Path) -> list[Path]:
+    """The genome files of a folder, sorted (none when it is no folder)."""
+    return sorted(folder.glob(f"*{GENOME_SUFFIX}")) if folder.is_dir() else []
+
+
+def profile_file_in(folder: Path, name: str) -> Path:
+    """A profile by name in a folder of profiles."""
+    return folder / f"{name}{PROFILE_SUFFIX}"
+
+
+def profile_files_in(folder: Path) -> list[Path]:
+    return sorted(folder.glob(f"*{PROFILE_SUFFIX}"))
+
+
+@dataclass(frozen=True)
+class PovraySettings:
+    """POV-Ray's files in a settings folder: its ini, and a private HOME holding its conf."""
+
+    folder: Path
+
+    @property
+    def ini(self) -> Path:
+        return self.folder / "render.ini"
+
+    @property
+    def home(self) -> Path:
+        return self.folder / "home"
+
+    @property
+    def conf(self) -> Path:
+        """Where POV-Ray 3.7 reads its I/O-restriction conf: ``$HOME/.povray/3.7/povray.conf``."""
+        return self.home / ".povray" / "3.7" / "povray.conf"
+
+
 def generation_name(generation: int) -> str:
     return f"gen-{generation:04d}"
 
@@ -152,7 +191,12 @@ class Layout:
 
     def genome_file(self, gid: str) -> Path:
         generation, _ = parse_genome_id(gid)
-        return self.generation_dir(generation) / f"{gid}{GENOME_SUFFIX}"
+        return genome_file_in(self.generation_dir(generation), gid)
+
+    @property
+    def profiles_dir(self) -> Path:
+        """The run's own profiles, found before the shipped ones."""
+        return self.genomes_dir / "profiles"
 
     def picture_file(self, gid: str) -> Path:
         """A genome's picture under its plain name (``pictures_by_id`` also finds renamed ones)."""
@@ -314,4 +358,4 @@ class Layout:
         folder = self.generation_dir(generation)
         if not folder.is_dir():
             raise LayoutError(f"generation {generation} does not exist", folder)
-        return sorted(folder.glob(f"*{GENOME_SUFFIX}"))
+        return genome_files_in(folder)

@@ -18,7 +18,7 @@ from typing import Any
 
 from terravolve.errors import ProfileError
 from terravolve.genes import CHANNELS, COLOURS, GENE_NAMES, GeneSpec, is_colour
-from terravolve.paths import PROFILE_SUFFIX, shipped_profiles_dir
+from terravolve.paths import PROFILE_SUFFIX, Layout, profile_file_in, profile_files_in, shipped_profiles_dir
 
 
 
@@ -116,11 +116,11 @@ def resolve_profile_path(name_or_path: str, root: Path) -> Path:
     candidate = Path(name_or_path)
     if candidate.suffix == PROFILE_SUFFIX or "/" in name_or_path:
         return candidate
-    for folder in (root / "genomes" / "profiles", shipped_profiles_dir()):
-        path = folder / f"{name_or_path}{PROFILE_SUFFIX}"
+    for folder in (Layout(root).profiles_dir, shipped_profiles_dir()):
+        path = profile_file_in(folder, name_or_path)
         if path.is_file():
             return path
-    known = sorted(p.stem for p in shipped_profiles_dir().glob(f"*{PROFILE_SUFFIX}"))
+    known = [p.stem for p in profile_files_in(shipped_profiles_dir())]
     raise ProfileError(f"no profile named {name_or_path!r} (known: {', '.join(known)})", candidate)
 
 

@@ -7,12 +7,12 @@ from pathlib import Path
 from terravolve.errors import TerravolveError, GenomeError
 from terravolve.genome import Genome
 from terravolve.genome_xml import read_genome
-from terravolve.paths import GENERATION_PATTERN, GENOME_SUFFIX
+from terravolve.paths import GENERATION_PATTERN, genome_files_in
 
 
 def _genome_files(path: Path) -> list[Path]:
     if path.is_dir():
-        return sorted(path.glob(f"*{GENOME_SUFFIX}"))
+        return genome_files_in(path)
     return [path]
 
 

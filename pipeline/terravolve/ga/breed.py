@@ -38,7 +38,7 @@ from terravolve.errors import TerravolveError, GenomeError, LayoutError, Ranking
 from terravolve.genome import Genome, Operation, Origin
 from terravolve.genome_xml import read_genome, write_genome
 from terravolve.ga.mutation import apply_flips, default_rate, mutate_genome, parse_flips
-from terravolve.paths import GENOME_SUFFIX, MAX_GENERATION, Layout, genome_id, parse_genome_id
+from terravolve.paths import MAX_GENERATION, Layout, genome_file_in, genome_files_in, genome_id, parse_genome_id
 from terravolve.ranking import Ranking, generation_ranking
 from terravolve.run import read_settings
 from terravolve.ga.selection import DEFAULT_PRESSURE, select_indices
@@ -316,15 +316,14 @@ def fresh_seed() -> int:
 def next_free_ids(folder: Path, generation: int, count: int) -> list[str]:
     """``count`` ids of a generation after the highest index already in ``folder``."""
     pattern = re.compile(rf"g{generation:04d}-(?P<index>[0-9]{{2,}})")
-    taken = [int(m["index"]) for p in folder.glob(f"*{GENOME_SUFFIX}")
-             if (m := pattern.fullmatch(p.stem))] if folder.is_dir() else []
+    taken = [int(m["index"]) for p in genome_files_in(folder) if (m := pattern.fullmatch(p.stem))]
     start = max(taken) + 1 if taken else 0
     return [genome_id(generation, start + i) for i in range(count)]
 
 
 def _write_new(genomes: Sequence[Genome], folder: Path, inputs: Sequence[Path], force: bool) -> list[Path]:
     """Write genomes to ``folder``, never over an input, over other files only with force."""
-    targets = [folder / f"{g.id}{GENOME_SUFFIX}" for g in genomes]
+    targets = [genome_file_in(folder, g.id) for g in genomes]
     resolved_inputs = {p.resolve() for p in inputs}
     for path in targets:
         if path.resolve() in resolved_inputs:

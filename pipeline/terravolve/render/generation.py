@@ -12,7 +12,7 @@ from pathlib import Path
 
 from terravolve import atomic
 from terravolve.render.backends import BACKENDS, BackendOptions, TaskLost
-from terravolve.errors import LayoutError, RenderError
+from terravolve.errors import LayoutError, SettingsError
 from terravolve.genome import Genome
 from terravolve.genome_xml import read_genome
 from terravolve.render.manifest import ManifestEntry, RenderStatus, read_render_manifest, write_render_manifest
@@ -28,9 +28,9 @@ def plan_jobs(layout: Layout, genomes: Iterable[Genome], size: tuple[int, int] =
               retries: int = DEFAULT_RETRIES) -> list[RenderJob]:
     """Write the scenes and POV-Ray's settings; one job per genome, absolute paths."""
     if quality not in QUALITIES:
-        raise RenderError(f"unknown quality {quality!r} (known: {', '.join(QUALITIES)})")
+        raise SettingsError(f"unknown quality {quality!r} (known: {', '.join(QUALITIES)})")
     if size[0] < 1 or size[1] < 1:
-        raise RenderError(f"picture size {size[0]}x{size[1]} is empty")
+        raise SettingsError(f"picture size {size[0]}x{size[1]} is empty")
     genome_list = list(genomes)
     scenes = write_scenes(layout, genome_list, quality, only_stale=True)
     jobs = []
@@ -167,7 +167,7 @@ def run_jobs(jobs: list[RenderJob], n_jobs: int | None = None, backend: str = "l
     try:
         parallel_map = BACKENDS[backend]
     except KeyError:
-        raise RenderError(f"unknown render backend {backend!r} (known: {', '.join(BACKENDS)})") from None
+        raise SettingsError(f"unknown render backend {backend!r} (known: {', '.join(BACKENDS)})") from None
     groups = group_identical(jobs)
     firsts = {group[0].id: group for group in groups}
     unique = [group[0] for group in groups]

@@ -24,7 +24,7 @@ from pathlib import Path
 from terravolve import atomic
 from terravolve.errors import ImageError, TerravolveError, RenderError
 from terravolve.imageio import PNG_SIGNATURE, png_chunks
-from terravolve.paths import partial_picture
+from terravolve.paths import PovraySettings, partial_picture
 from terravolve.render.manifest import RenderStatus
 from terravolve.render.scene import QUALITIES
 from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE
@@ -188,9 +188,9 @@ def render_ini() -> str:
 
 def write_settings(settings_dir: Path, scene_dir: Path, output_dir: Path) -> None:
     """The ini and the I/O-restriction conf (rewritten only when they change)."""
-    atomic.write_if_changed(settings_dir / "render.ini", render_ini().encode("utf-8"))
-    conf = settings_dir / "home" / ".povray" / "3.7" / "povray.conf"
-    atomic.write_if_changed(conf, io_restrictions_conf(scene_dir, output_dir).encode("utf-8"))
+    files = PovraySettings(settings_dir)
+    atomic.write_if_changed(files.ini, render_ini().encode("utf-8"))
+    atomic.write_if_changed(files.conf, io_restrictions_conf(scene_dir, output_dir).encode("utf-8"))
 
 
 def check_scene(text: str, path: Path) -> None:
@@ -211,7 +211,7 @@ def check_scene(text: str, path: Path) -> None:
 def povray_command(job: RenderJob, partial: Path) -> list[str]:
     quality = QUALITIES[job.quality]
     width, height = job.size
-    command = [POVRAY, str(job.settings_dir / "render.ini"), "-D", f"+WT{job.threads}",
+    command = [POVRAY, str(PovraySettings(job.settings_dir).ini), "-D", f"+WT{job.threads}",
                f"+W{width}", f"+H{height}", f"+I{job.scene}", f"+O{partial}", "-GP"]
     command += [f"Declare={name}={value}" for name, value in quality.declarations().items()]
     if quality.antialias is None:
@@ -223,8 +223,9 @@ def povray_command(job: RenderJob, partial: Path) -> list[str]:
 
 def _povray_env(job: RenderJob) -> dict[str, str]:
     env = {key: os.environ[key] for key in ("PATH", "LANG", "LC_ALL") if key in os.environ}
-    env["HOME"] = str(job.settings_dir / "home")
-    env["POVINI"] = str(job.settings_dir / "render.ini")
+    files = PovraySettings(job.settings_dir)
+    env["HOME"] = str(files.home)
+    env["POVINI"] = str(files.ini)
     return env
 
 

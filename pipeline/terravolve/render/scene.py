@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from terravolve import atomic
-from terravolve.errors import RenderError
+from terravolve.errors import GenomeError, SettingsError
 from terravolve.genome import Genome
 from terravolve.paths import Layout, templates_dir
 
@@ -103,7 +103,7 @@ CLOUD_DEPTH_UNIT = 20.0      # metres of cloud per unit of cloud_depth
 def format_number(value: float) -> str:
     """A float as POV-Ray reads it: positional, 6 significant digits, no exponent."""
     if not math.isfinite(value):
-        raise RenderError(f"cannot put {value!r} into a scene")
+        raise GenomeError(f"cannot put {value!r} into a scene")
     text = np.format_float_positional(value, precision=6, unique=False, fractional=False, trim="-")
     return "0" if text in ("-0", "0.", "-0.") else text.rstrip(".")
 
@@ -241,7 +241,7 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
     try:
         preset = QUALITIES[quality]
     except KeyError:
-        raise RenderError(f"unknown quality {quality!r} (known: {', '.join(QUALITIES)})") from None
+        raise SettingsError(f"unknown quality {quality!r} (known: {', '.join(QUALITIES)})") from None
     v = genome.values
     elevation = _clamp(v["sun_elevation"], -5.0, 90.0)
     low_sun = math.exp(-max(elevation, 0.0) / 12.0)  # 1 at the horizon, ~0 above 40 degrees
