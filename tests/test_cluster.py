@@ -137,6 +137,12 @@ def test_when_the_last_worker_leaves_the_render_gives_up_not_hangs(tmp_path: Pat
         _wait_for(scheduler_file.is_file, 30, "scheduler file")
         worker = _start("worker", "--scheduler-file", str(scheduler_file), "--host", "127.0.0.1",
                         "--nthreads", "1", "--no-dashboard")
+        # the worker must be there before the render starts: on a loaded machine it may
+        # take longer to join than the 3 s the render allows a cluster without workers
+        from distributed import Client
+
+        with Client(scheduler_file=str(scheduler_file), timeout=60) as client:
+            client.wait_for_workers(1, timeout=60)
         options = BackendOptions(scheduler_file=scheduler_file, worker_wait=3)
         with concurrent.futures.ThreadPoolExecutor(1) as pool:
             rendering = pool.submit(run_jobs, jobs, 1, "dask", False, None, options)
