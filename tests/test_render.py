@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import zlib
 from pathlib import Path
 
 import OpenImageIO as oiio
@@ -15,10 +14,9 @@ from conftest import TINY, make_genome
 from terravolve.render.backends import BACKENDS
 from terravolve.errors import RenderError
 from terravolve.genome import random_genomes
-from terravolve.imageio import PNG_SIGNATURE
 from terravolve.paths import Layout, partial_picture
 from terravolve.profile import Profile
-from terravolve.render.job import RenderJob, check_scene, io_restrictions_conf, render_one, strip_png_metadata
+from terravolve.render.job import RenderJob, check_scene, io_restrictions_conf, render_one
 from terravolve.render.generation import plan_jobs, run_jobs
 
 
@@ -64,25 +62,6 @@ def test_io_restrictions_conf_permits_only_our_folders(tmp_path: Path) -> None:
     writable = [line for line in permitted if line.startswith("read+write")]
     assert writable == [f"read+write = {tmp_path / 'out'}"]
     assert f"read = {tmp_path / 'scenes'}" in permitted
-
-
-def test_strip_png_metadata_refuses_non_png() -> None:
-    with pytest.raises(RenderError):
-        strip_png_metadata(b"GIF89a....")
-
-
-def _chunk(kind: bytes, body: bytes) -> bytes:
-    return len(body).to_bytes(4, "big") + kind + body + zlib.crc32(kind + body).to_bytes(4, "big")
-
-
-def test_strip_png_metadata_drops_time_and_text_and_refuses_a_cut() -> None:
-    ihdr = _chunk(b"IHDR", bytes(13))
-    idat, iend = _chunk(b"IDAT", b"pixels"), _chunk(b"IEND", b"")
-    data = (PNG_SIGNATURE + ihdr + _chunk(b"tIME", bytes(7)) + idat + _chunk(b"tEXt", b"a\0b")
-            + iend)
-    assert strip_png_metadata(data) == PNG_SIGNATURE + ihdr + idat + iend
-    with pytest.raises(RenderError, match="POV-Ray's PNG is truncated"):
-        strip_png_metadata(data[:-3])
 
 
 @pytest.fixture(scope="module")

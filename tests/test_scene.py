@@ -63,10 +63,11 @@ def test_scene_holds_no_genome_text(experiment1: Profile) -> None:
     assert "None" not in text and "nan" not in text.lower()
 
 
-def test_scene_is_deterministic_and_depends_on_quality(experiment1: Profile) -> None:
+def test_scene_is_deterministic_and_the_same_at_every_quality(experiment1: Profile) -> None:
+    """A draft previews its final picture: only POV-Ray's anti-aliasing differs."""
     genome = golden_genome(experiment1)
     assert scene_text(genome, "draft") == scene_text(genome, "draft")
-    assert scene_text(genome, "draft") != scene_text(genome, "final")
+    assert scene_text(genome, "draft") == scene_text(genome, "final")
 
 
 def test_unknown_quality_is_refused(experiment1: Profile) -> None:
@@ -120,11 +121,12 @@ def test_every_gene_is_visible(tmp_path: Path, experiment1: Profile) -> None:
     """Each gene alone at its minimum and maximum gives visibly different pictures.
 
     The base genome sits mid-range with sparse clouds (cloud_mix a quarter)
-    so that the ground colours are in sunlight. The sun's heading is an
+    so that the ground colours are in sunlight, and its water high enough
+    (code 190) that there is water in view for the water genes to show on. The sun's heading is an
     angle, where the minimum 0 and maximum 360 are the same sun, so it is
     compared at 0 and 180 degrees.
     """
-    base = {"cloud_mix": 64}
+    base = {"cloud_mix": 64, "water_level": 190}
     genomes = [make_genome(experiment1, "g0000-00", **base)]
     pairs: dict[str, tuple[str, str]] = {}
     for name in GENE_NAMES:
@@ -198,4 +200,4 @@ def test_quality_presets() -> None:
     assert set(QUALITIES) == {"draft", "final"}
     draft, final = QUALITIES["draft"], QUALITIES["final"]
     assert draft.antialias is None and final.antialias is not None
-    assert final.media_samples > draft.media_samples
+    assert draft.declarations() == final.declarations()

@@ -175,6 +175,39 @@ def read_grey8(path: Path | str) -> npt.NDArray[np.uint8]:
     return grey8(_read_channels(Path(path)))
 
 
+def read_rgb8(path: Path | str) -> npt.NDArray[np.uint8]:
+    """Read any supported image as 8-bit RGB (H, W, 3); a grey image gives three equal channels.
+
+    Raises:
+        ImageError: the file is missing, empty, truncated or not an image.
+    """
+    pixels = _read_channels(Path(path))
+    return pixels if pixels.shape[2] == 3 else np.repeat(pixels, 3, axis=2)
+
+
+def read_linear_rgb(path: Path | str) -> npt.NDArray[np.float32]:
+    """Read a high-dynamic-range image (Radiance HDR, EXR) as linear float RGB (H, W, 3).
+
+    Raises:
+        ImageError: the file is missing, truncated or not an image.
+    """
+    import OpenImageIO as oiio
+
+    path = Path(path)
+    image = _open(path)
+    try:
+        spec = image.spec()
+        channels = 3 if spec.nchannels >= 3 else 1
+        pixels = image.read_image(0, 0, 0, channels, "float")
+        error = image.geterror()
+        if pixels is None or error:
+            raise ImageError(f"cannot read image: {_first_line(error or oiio.geterror())}", path)
+    finally:
+        image.close()
+    array = np.asarray(pixels, dtype=np.float32).reshape(spec.height, spec.width, channels)
+    return array if channels == 3 else np.repeat(array, 3, axis=2)
+
+
 def write_image(path: Path | str, pixels: npt.ArrayLike) -> None:
     """Write pixels (H, W) or (H, W, C) atomically; the format follows the suffix.
 

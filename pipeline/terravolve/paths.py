@@ -59,9 +59,13 @@ KEY_SUFFIX = ".key"
 SETTINGS_FILE = "run.toml"
 
 
+#: What POV-Ray writes: linear, high-dynamic-range light, tone-mapped into the picture.
+RENDER_SUFFIX = ".hdr"
+
+
 def partial_picture(picture: Path) -> Path:
-    """Where POV-Ray writes a picture until it is complete (hidden, same folder)."""
-    return picture.with_name(f".{picture.stem}.partial{picture.suffix}")
+    """Where POV-Ray writes a picture's light until it is complete (hidden, same folder)."""
+    return picture.with_name(f".{picture.stem}.partial{RENDER_SUFFIX}")
 
 
 def genome_id(generation: int, index: int) -> str:

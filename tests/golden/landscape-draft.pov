@@ -2,16 +2,15 @@
 #version 3.7;
 #include "functions.inc"
 
-// Sampling: terravolve render declares these for the quality it renders at;
-// the values here are the ones this scene was written for.
-#ifndef (TraceLevel) #declare TraceLevel = 3; #end
-#ifndef (MediaSamples) #declare MediaSamples = 3; #end
-#ifndef (MediaAALevel) #declare MediaAALevel = 1; #end
-
+// The scene is the same at every quality: a draft differs from its final
+// picture only in anti-aliasing (POV-Ray's options), never in its light,
+// clouds or water. No detail is finer than a pixel resolves at its distance
+// (the water's normals and the clouds fade out with distance), so a picture
+// without anti-aliasing does not sparkle.
 global_settings {
   assumed_gamma 1.0
-  max_trace_level TraceLevel
-  ambient_light rgb <0.455775, 0.3289, 0.359261>
+  max_trace_level 8
+  ambient_light rgb <0.4461, 0.320608, 0.350969>
 }
 
 // ---- camera: fixed for every genome --------------------------------------
@@ -29,18 +28,19 @@ camera {
 #declare CameraPitch = 0.0449697;
 #declare HalfHeight = tan(radians(62/2))*image_height/image_width;
 #declare CameraSteepness = (sin(CameraPitch) + HalfHeight*cos(CameraPitch))/sqrt(1 + HalfHeight*HalfHeight);
+// The angle one pixel spans, and the distance (metres) beyond which a pattern of
+// a given size L on the ground is smaller than a pixel seen at a grazing angle
+// from the camera's height: sqrt(L x altitude / pixel angle).
+#declare PixelAngle = radians(62)/image_width;
+#macro Resolved(L) sqrt((L)*1800/PixelAngle) #end
 
 // ---- sun and sky (sun_elevation, sun_heading) ----------------------------
 #declare SunDirection = <0.923513, 0.067708, 0.377543>;
-// the sun lights the ground with shadows; the clouds get their own copy of it
-// (below) without shadow rays, which would each march through the terrain
-
 light_source {
   SunDirection*100000000
-  rgb <0.657157, 0.412135, 0.254949>
+  rgb <0.62613, 0.392677, 0.242913>
   parallel
   point_at <0, 0, 0>
-  media_interaction off
   scale 0.001
 }
 
@@ -48,17 +48,17 @@ sky_sphere {
   pigment {
     gradient y
     color_map {
-      [0.00 rgb <0.853257, 0.546338, 0.40243>]
-      [0.241461 rgb <0.0582923, 0.111461, 0.316092>]
-      [1.00 rgb <0.0582923, 0.111461, 0.316092>]
+      [0.00 rgb <0.839436, 0.535282, 0.396902>]
+      [0.241461 rgb <0.0527641, 0.105933, 0.305036>]
+      [1.00 rgb <0.0527641, 0.105933, 0.305036>]
     }
   }
   // the glow around the sun: a power of the cosine of the angle to it
   pigment {
     function { pow(max(0, x*0.923513 + y*0.067708 + z*0.377543), 14.2923) }
     color_map {
-      [0 rgbt <1, 0.711215, 0.438205, 1>]
-      [1 rgbt <1, 0.711215, 0.438205, 0>]
+      [0 rgbt <0.85, 0.604533, 0.372474, 1>]
+      [1 rgbt <0.85, 0.604533, 0.372474, 0>]
     }
   }
 }
@@ -67,10 +67,10 @@ sky_sphere {
 // distance and altitude are in kilometres: fog lives in world space)
 fog {
   fog_type 2
-  distance 60
-  color rgb <0.853257, 0.546338, 0.40243>
+  distance 90
+  color rgb <0.642768, 0.427945, 0.373935>
   fog_offset 0
-  fog_alt 2.5
+  fog_alt 3
 }
 
 // ---- terrain (terrain_height, terrain_spikes) ----------------------------
@@ -86,25 +86,34 @@ fog {
 // sharpness; cheaper than pow(r, sharpness) and shaped much like it.
 #declare Profile = function(r) { r*(0.521569 + 0.478431*r) }
 #declare Height = function(x, z) {
-  -1000 + 1600*f_noise3d(x*0.0000833333, 0, z*0.0000833333)
+  -1000 + 1600*f_noise3d((x + 45929.4)*0.0000833333, 0, (z + 27200)*0.0000833333)
   + 8000
     * min(1, max(0, (z - 5000)/25000))
     * (0.25 + (1 - 0.25)
-       * min(1, f_noise3d(x*0.000025 + 17.3, 0, z*0.000025 + 4.1)/0.84))
-    * Profile(f_ridged_mf(x*0.0000416667, 0, z*0.0000416667, 0.9, 2.1, 5, 1.0, 1.69608, 2)
+       * min(1, f_noise3d((x + 45929.4)*0.000025 + 17.3, 0, (z + 27200)*0.000025 + 4.1)/0.84))
+    * Profile(f_ridged_mf((x + 45929.4)*0.0000416667, 0, (z + 27200)*0.0000416667, 0.9, 2.1, 5, 1.0, 1.69608, 2)
               /2.04)
 }
 
+// Each ground colour varies around the gene's colour over patches of a few
+// kilometres (fields, scree), and rock in strata a few hundred metres high: detail
+// a pixel resolves at the distances where it shows, so no draft sparkles.
 #declare Sand = texture {
-  pigment { rgb <0.361307, 0.571125, 0.838799> }
+  pigment { bozo scale 2500 color_map { [0 rgb <0.361307, 0.571125, 0.838799>*0.85] [1 rgb <0.361307, 0.571125, 0.838799>*1.08] } }
   finish { ambient 0.25 diffuse 0.75 }
 }
 #declare Grass = texture {
-  pigment { rgb <0.215861, 0.376262, 0.590619> }
+  pigment {
+    bozo turbulence 0.6 scale 4000
+    color_map { [0 rgb <0.215861, 0.376262, 0.590619>*0.72] [0.5 rgb <0.215861, 0.376262, 0.590619>] [1 rgb <0.215861, 0.376262, 0.590619>*1.12] }
+  }
   finish { ambient 0.25 diffuse 0.7 }
 }
 #declare Rock = texture {
-  pigment { rgb <0.00560539, 0.0368895, 0.104616> }
+  pigment {
+    gradient y turbulence 0.35 scale 900
+    color_map { [0 rgb <0.00560539, 0.0368895, 0.104616>*0.78] [0.45 rgb <0.00560539, 0.0368895, 0.104616>*1.05] [0.7 rgb <0.00560539, 0.0368895, 0.104616>*0.9] [1 rgb <0.00560539, 0.0368895, 0.104616>*0.78] }
+  }
   finish { ambient 0.25 diffuse 0.8 }
 }
 // grass on gentle slopes, rock on steep ones (the slope pattern is 1 on flat
@@ -173,7 +182,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, z*1000)*0.001 }
   contained_by { box { <-110, -0.164745, 9.9>, <110, 4.71364, 17.6> } }
-  max_gradient CameraSteepness + 0.669074
+  max_gradient CameraSteepness + 0.735981
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -187,7 +196,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, z*1000)*0.001 }
   contained_by { box { <-110, -0.164745, 17.4>, <110, 8.761, 30.2> } }
-  max_gradient CameraSteepness + 1.36953
+  max_gradient CameraSteepness + 1.98802
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -201,7 +210,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, z*1000)*0.001 }
   contained_by { box { <-110, -0.164745, 30>, <110, 8.761, 140> } }
-  max_gradient CameraSteepness + 2.36115
+  max_gradient CameraSteepness + 2.55004
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -212,11 +221,15 @@ isosurface {
 }
 
 // Its stand-in for shadows and reflections in the water: the same height
-// function sampled on a 600 x 400 grid (a height field traces several
-// times faster than the isosurface), lowered a little so that it never rises
-// through the terrain it stands for and shades it by mistake.
+// function sampled on a grid (a height field traces several times faster than
+// the isosurface), lowered a little so that it never rises through the terrain
+// it stands for and shades it by mistake. The grid follows the picture (it is
+// built at every parse: 600 x 400 at most, cells of
+// about two pixels' width across the view), so a small picture parses fast.
+#declare StandInColumns = min(600, max(40, int(image_width*1.5)));
+#declare StandInRows = min(400, max(30, int(StandInColumns*400/600)));
 height_field {
-  function 600, 400 {
+  function StandInColumns, StandInRows {
     (Height(-110000 + x*220000, 140000*(1 - y)) - 165 - -1166)
     / 9927
   }
@@ -229,6 +242,12 @@ height_field {
 }
 
 // ---- water (water_level, water_waves, water_roughness) -------------------
+// The swell and the ripples fade out with distance from the camera where a pixel
+// no longer resolves them (1 - distance/R of a spherical pattern; full strength
+// up to 0.6 R), so the far water is smooth, not glittering. Reflection follows
+// Fresnel: weak looking down, mirror-like at grazing angles.
+#declare WaveFade = 1.6*Resolved(126);
+#declare RippleFade = 1.6*Resolved(120);
 plane {
   y, -162.745
   texture {
@@ -236,76 +255,120 @@ plane {
     normal {
       average
       normal_map {
-        [1 bumps 0.142857 scale <360, 360, 126>]
-        [1 bumps 0.258824 scale 120]
+        [1 spherical normal_map {
+             [0.0 bumps 0]
+             [0.4 bumps 0.142857 scale <360, 360, 126>/WaveFade]
+             [1.0 bumps 0.142857 scale <360, 360, 126>/WaveFade]
+           }
+           scale WaveFade]
+        [1 spherical normal_map {
+             [0.0 bumps 0]
+             [0.4 bumps 0.258824 scale 120/RippleFade]
+             [1.0 bumps 0.258824 scale 120/RippleFade]
+           }
+           scale RippleFade]
       }
     }
     finish {
-      ambient 0 diffuse 0.153529
-      specular 0.4 roughness 0.00717647
-      reflection { 0.118941, 0.663647 falloff 3 }
+      ambient 0 diffuse 0.193529
+      specular 0.4 roughness 0.0191765
+      reflection { 0.0496471, 0.612941 fresnel on }
+      conserve_energy
     }
   }
+  interior { ior 1.33 }
   scale 0.001
 }
 
 // ---- clouds (cloud_altitude, cloud_depth, cloud_density, cloud_mix) ------
-light_group {
-light_source {
-  SunDirection*100000000
-  rgb <0.657157, 0.412135, 0.254949>
-  parallel
-  point_at <0, 0, 0>
-  shadowless
-  scale 0.001
-}
-box {
-  <-160000, 14352.9, -160000>, <160000, 14462.7, 160000>
-  hollow
-  texture { pigment { rgbt 1 } }
-  interior {
-    media {
-      method 3
-      intervals 1
-      samples MediaSamples
-      jitter 0
-      aa_level MediaAALevel
-      aa_threshold 0.1
-      // brighter than single scattering alone (clouds scatter light many times)
-      // at the same optical depth, plus the sky's light from all around;
-      // per kilometre of world space, like the haze's distance
-      scattering { 5, rgb 137.059 eccentricity 0.3 extinction 0.333333 }
-      emission rgb <7.28792, 5.25917, 5.74465>
-      // coverage and turbulence from cloud_mix
-      density {
-        bozo
-        turbulence 0.791765
-        octaves 5
-        omega 0.55
-        lambda 2.2
-        color_map {
-          [0.00 rgb 0]
-          [0.335686 rgb 0]
-          [0.515686 rgb 1]
-          [1.00 rgb 1]
-        }
-        scale <9000, 3000, 9000>
-      }
-      // thinning towards the top and bottom of the slab
-      density {
-        gradient y
-        color_map {
-          [0.00 rgb 0]
-          [0.25 rgb 1]
-          [0.60 rgb 1]
-          [1.00 rgb 0]
-        }
-        scale 109.804
-        translate y*14352.9
-      }
-    }
+// Slices through one 3D cloud field, bottom to top, each a plane whose
+// colour and transparency come from the field (no media: the clouds do not
+// depend on a sample count, and cost three plane hits a ray). Each slice
+// fades out far away, where its pattern would be finer than a pixel.
+#declare CloudFade = 10*14371.2;
+#declare CloudField = pigment {
+  bozo
+  turbulence 0.791765
+  octaves 3
+  omega 0.55
+  lambda 2.2
+  color_map {
+    [0.00 rgbt <0.585164, 0.396567, 0.355889, 1>]
+    [0.335686 rgbt <0.585164, 0.396567, 0.355889, 1>]
+    [0.515686 rgbt <0.585164, 0.396567, 0.355889, 0.55696>]
+    [1.00 rgbt <0.399861, 0.270986, 0.24319, 0.187838>]
   }
+  scale <9000, 3000, 9000>/CloudFade
+}
+plane {
+  y, 14371.2
+  texture {
+    pigment {
+      spherical
+      pigment_map { [0.0 rgbt <0.585164, 0.396567, 0.355889, 1>] [0.5 CloudField] [1.0 CloudField] }
+      scale CloudFade
+    }
+    finish { ambient 0 diffuse 0 emission 1 }
+  }
+  hollow
+  no_shadow  // cloud shadows cost a third of the picture's time (measured): none
   scale 0.001
 }
-  global_lights off
+#declare CloudFade = 10*14407.8;
+#declare CloudField = pigment {
+  bozo
+  turbulence 0.791765
+  octaves 3
+  omega 0.55
+  lambda 2.2
+  color_map {
+    [0.00 rgbt <0.670588, 0.45014, 0.38903, 1>]
+    [0.335686 rgbt <0.670588, 0.45014, 0.38903, 1>]
+    [0.515686 rgbt <0.670588, 0.45014, 0.38903, 0.55696>]
+    [1.00 rgbt <0.458234, 0.307595, 0.265836, 0.187838>]
+  }
+  scale <9000, 3000, 9000>/CloudFade
+}
+plane {
+  y, 14407.8
+  texture {
+    pigment {
+      spherical
+      pigment_map { [0.0 rgbt <0.670588, 0.45014, 0.38903, 1>] [0.5 CloudField] [1.0 CloudField] }
+      scale CloudFade
+    }
+    finish { ambient 0 diffuse 0 emission 1 }
+  }
+  hollow
+  no_shadow  // cloud shadows cost a third of the picture's time (measured): none
+  scale 0.001
+}
+#declare CloudFade = 10*14444.4;
+#declare CloudField = pigment {
+  bozo
+  turbulence 0.791765
+  octaves 3
+  omega 0.55
+  lambda 2.2
+  color_map {
+    [0.00 rgbt <0.823963, 0.546328, 0.448533, 1>]
+    [0.335686 rgbt <0.823963, 0.546328, 0.448533, 1>]
+    [0.515686 rgbt <0.823963, 0.546328, 0.448533, 0.55696>]
+    [1.00 rgbt <0.563039, 0.373323, 0.306497, 0.187838>]
+  }
+  scale <9000, 3000, 9000>/CloudFade
+}
+plane {
+  y, 14444.4
+  texture {
+    pigment {
+      spherical
+      pigment_map { [0.0 rgbt <0.823963, 0.546328, 0.448533, 1>] [0.5 CloudField] [1.0 CloudField] }
+      scale CloudFade
+    }
+    finish { ambient 0 diffuse 0 emission 1 }
+  }
+  hollow
+  no_shadow  // cloud shadows cost a third of the picture's time (measured): none
+  scale 0.001
 }

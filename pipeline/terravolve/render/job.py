@@ -1,6 +1,7 @@
-"""Rendering: POV-Ray turns each generation's scenes into pictures, safely and only once.
+"""One render job: POV-Ray turns a scene into a picture, safely and only once.
 
-A render job is one scene → one 8-bit RGB PNG. POV-Ray runs headless and
+A render job is one scene → one 8-bit sRGB PNG: POV-Ray renders linear light to
+Radiance HDR, and render/tone.py's tone curve makes the picture. POV-Ray runs headless and
 single-threaded in its own process group, under a timeout, writing to a
 hidden partial name that becomes the picture only on success. A key file
 beside the picture (hash of scene text, size, quality and POV-Ray version)
@@ -22,9 +23,10 @@ from functools import lru_cache
 from pathlib import Path
 
 from terravolve import atomic
-from terravolve.errors import ImageError, TerravolveError, RenderError
-from terravolve.imageio import PNG_SIGNATURE, png_chunks
+from terravolve.errors import TerravolveError, RenderError
+from terravolve.imageio import read_linear_rgb, write_png
 from terravolve.paths import PovraySettings, partial_picture
+from terravolve.render.tone import tone_map
 from terravolve.render.manifest import RenderStatus
 from terravolve.render.scene import QUALITIES
 from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE
@@ -33,7 +35,7 @@ POVRAY = "povray"
 POVRAY_INCLUDE_DIR = Path("/usr/share/povray-3.7/include")
 LOG_TAIL_LINES = 12
 #: Bumped when the way a scene becomes a picture changes (options, PNG cleaning).
-RENDER_FORMAT = 1
+RENDER_FORMAT = 2
 
 #: Scene directives that would make POV-Ray read or write files other than the
 #: scene: the template never writes them, so a scene holding one is refused.
@@ -174,10 +176,8 @@ def render_ini() -> str:
     return "\n".join([
         "; Written by terravolve render.",
         f"Library_Path={POVRAY_INCLUDE_DIR}",
-        "Output_File_Type=N",
-        "Bits_Per_Color=8",
+        "Output_File_Type=H",  # Radiance HDR: linear and unclipped, for render/tone.py
         "Output_Alpha=off",
-        "File_Gamma=sRGB",
         "Display=off",
         "Pause_When_Done=off",
         "Verbose=off",
@@ -237,27 +237,6 @@ def _die_with_parent() -> None:  # pragma: no cover - runs in the child before e
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
     except (OSError, AttributeError):
         pass
-
-
-# ---- PNG cleaning ------------------------------------------------------------
-
-#: Chunks POV-Ray fills with the render date and platform: dropped, so that the
-#: same render gives the same bytes (POV-Ray 3.7 has no option to leave them out).
-VOLATILE_CHUNKS = frozenset({b"tIME", b"tEXt", b"zTXt", b"iTXt"})
-
-
-def strip_png_metadata(data: bytes) -> bytes:
-    """The PNG without its time and text chunks; pixel data untouched."""
-    if not data.startswith(PNG_SIGNATURE):
-        raise RenderError("POV-Ray's output is not a PNG")
-    out = [PNG_SIGNATURE]
-    try:
-        for kind, start, end in png_chunks(data):
-            if kind not in VOLATILE_CHUNKS:
-                out.append(data[start:end])
-    except ImageError:
-        raise RenderError("POV-Ray's PNG is truncated") from None
-    return b"".join(out)
 
 
 # ---- one render --------------------------------------------------------------
@@ -321,7 +300,7 @@ def render_one(job: RenderJob) -> RenderRecord:
         return record(RenderStatus.FAILED, f"POV-Ray exit {returncode} ({attempts} attempt(s)); "
                       f"log: {log_tail(job.log)}", warnings, attempts)
     try:
-        atomic.write_bytes(job.output, strip_png_metadata(partial.read_bytes()))
+        write_png(job.output, tone_map(read_linear_rgb(partial)))
     except TerravolveError as exc:
         return record(RenderStatus.FAILED, f"{exc}; log: {log_tail(job.log)}", warnings, attempts)
     finally:

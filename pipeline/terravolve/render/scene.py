@@ -29,27 +29,31 @@ TEMPLATE_NAME = "landscape.pov.j2"
 
 @dataclass(frozen=True)
 class Quality:
-    """A render preset: the scene's sampling and POV-Ray's anti-aliasing."""
+    """A render preset: POV-Ray's anti-aliasing.
+
+    The scene is the same at every quality (same clouds, water, light and trace
+    depth), so a draft previews its final picture: the final only adds samples
+    where neighbouring pixels differ.
+    """
 
     name: str
-    media_samples: int
-    media_aa_level: int
-    trace_level: int
     antialias: float | None  # POV-Ray's +A threshold; None renders without anti-aliasing
     aa_depth: int = 2
 
     def declarations(self) -> dict[str, str]:
         """The scene identifiers a render at this quality sets (POV-Ray's Declare=)."""
-        return {"TraceLevel": str(self.trace_level), "MediaSamples": str(self.media_samples),
-                "MediaAALevel": str(self.media_aa_level)}
+        return {}
 
 
 #: Presets by name: ``draft`` for evolution, ``final`` for pictures a user keeps.
 QUALITIES: dict[str, Quality] = {
-    "draft": Quality("draft", media_samples=3, media_aa_level=1, trace_level=3, antialias=None),
-    "final": Quality("final", media_samples=12, media_aa_level=3, trace_level=5, antialias=0.2,
-                     aa_depth=3),
+    "draft": Quality("draft", antialias=None),
+    "final": Quality("final", antialias=0.2, aa_depth=3),
 }
+#: Rays a pixel may spawn through water and cloud layers (the same at every quality).
+TRACE_LEVEL = 8
+#: Cloud layers: slices of one 3D cloud field between the base and the top of the clouds.
+CLOUD_LAYERS = 3
 
 # ---- the fixed world: camera and ground plan, in metres --------------------
 CAMERA_ALTITUDE = 1800.0
@@ -81,12 +85,13 @@ STAND_IN_DROP_METRES = 5.0
 STAND_IN_DROP_RELIEF = 0.02
 SLICE_OVERLAP = 100.0        # metres each slice reaches into its neighbours
 WATER_FLOOR_DEPTH = 2.0      # metres below the water where the terrain's boxes end
-#: Each slice's max_gradient over its slope bound: the steepest slope that
-#: bench/gradients.py found (120 random genomes, 320 x 240 anti-aliased) needed
-#: 0.34, 0.27, 0.38, 0.48 and 1.04 of the bound, near to far; these leave 30 %
-#: (the far slice 20 %) above that. The near slices' bound is loose (the ramp's
-#: slope and the mountains' rarely peak together), the far slice's is not.
-SLICE_MARGINS: tuple[float, ...] = (0.45, 0.35, 0.5, 0.62, 1.25)
+#: Each slice's max_gradient over its slope bound: with the view moving across the
+#: noise field with the terrain genes, the steepest slope bench/gradients.py found
+#: (40 random genomes of both profiles, 200 x 150) needed 0.34, 0.23, 0.41, 0.71 and
+#: 1.08 of the bound, near to far; these leave 25 % or more above that. The near
+#: slices' bound is loose (the ramp's slope and the mountains' rarely peak together),
+#: the far slice's is not.
+SLICE_MARGINS: tuple[float, ...] = (0.45, 0.35, 0.55, 0.9, 1.35)
 PEAK_MARGIN = 1.02           # the sampled maxima are on a grid: room for peaks between
 CLOUD_HALF_WIDTH = 160000.0
 #: Objects are written in metres and scaled by this into kilometres: POV-Ray
@@ -94,10 +99,17 @@ CLOUD_HALF_WIDTH = 160000.0
 #: against every ray, as if it were infinite (measured: a 1.6e10 box is culled
 #: behind a nearer hit, a 3.6e10 one is not), and in metres every slice does.
 WORLD_SCALE = 0.001
-HAZE_DISTANCE = 60000.0      # metres
-HAZE_ALTITUDE = 2500.0       # metres
-CLOUD_BRIGHTNESS = 3.0       # scattering over extinction: stands in for multiple scattering
+HAZE_DISTANCE = 90000.0      # metres: aerial perspective, thickest near the ground
+HAZE_ALTITUDE = 3000.0       # metres
 CLOUD_DEPTH_UNIT = 20.0      # metres of cloud per unit of cloud_depth
+#: Where the terrain's noise field is sampled moves with the terrain genes, so genomes
+#: differ in composition (ranges, valleys, islands), not only in scale; one code step
+#: moves it a few hundred metres, so a small mutation keeps the landscape recognisable.
+FIELD_SHIFT_BY_SPIKES = 96000.0   # metres across the field over spikes 0..1
+FIELD_SHIFT_BY_HEIGHT = 3.4       # metres along it per metre of terrain height
+#: The brightest a cloud may be (linear light) before the picture's tone curve.
+CLOUD_PEAK = 0.9
+
 
 
 def format_number(value: float) -> str:
@@ -236,6 +248,41 @@ def terrain_slices(terrain_height: float, spikes: float, water_level: float = LO
     return slices
 
 
+def cloud_layers(altitude: float, thickness: float, density: float,
+                 sun: Sequence[float], sky: Sequence[float], low_sun: float) -> list[dict[str, str]]:
+    """The cloud layers, bottom first: altitude, colours and opacity, formatted for the template.
+
+    The clouds are CLOUD_LAYERS horizontal slices through one 3D cloud field
+    between the base (cloud_altitude) and the top (base + depth): no media, so a
+    picture's clouds do not depend on how many samples it takes. Each slice holds
+    a share of the optical depth (density x thickness). Seen from below, a thick
+    cloud's base is darker (the light it lets through), its edges lit: the colour
+    falls from the edge to the core with the optical depth, and stays under
+    CLOUD_PEAK in linear light.
+    """
+    depth = density * thickness  # optical depth of the whole slab where the field is dense
+    share = depth / CLOUD_LAYERS
+    layers = []
+    for k in range(CLOUD_LAYERS):
+        height = altitude + thickness * (k + 0.5) / CLOUD_LAYERS
+        above = depth * (CLOUD_LAYERS - k - 0.5) / CLOUD_LAYERS  # optical depth above the slice
+        lit = math.exp(-0.35 * above)
+        def light(scale: float) -> tuple[float, ...]:
+            raw = [scale * (0.75 * sc * (0.25 + 0.75 * lit) + 0.55 * kc) for sc, kc in zip(sun, sky)]
+            peak = max(raw)
+            return tuple(c * min(1.0, CLOUD_PEAK / peak) for c in raw) if peak > 0 else tuple(raw)
+        core_opacity = 1.0 - math.exp(-share)
+        edge_opacity = 1.0 - math.exp(-0.35 * share)
+        layers.append({
+            "altitude": format_number(height),
+            "edge_colour": format_vector(light(1.1 + 0.3 * low_sun)),
+            "core_colour": format_vector(light(0.9)),
+            "edge_transmit": format_number(1.0 - edge_opacity),
+            "core_transmit": format_number(1.0 - core_opacity),
+        })
+    return layers
+
+
 def scene_values(genome: Genome, quality: str) -> dict[str, object]:
     """Every number the template needs, formatted, from a genome's decoded values."""
     try:
@@ -245,10 +292,11 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
     v = genome.values
     elevation = _clamp(v["sun_elevation"], -5.0, 90.0)
     low_sun = math.exp(-max(elevation, 0.0) / 12.0)  # 1 at the horizon, ~0 above 40 degrees
-    zenith = _mix((0.08, 0.22, 0.62), (0.05, 0.07, 0.20), low_sun)
-    horizon = _mix((0.60, 0.72, 0.88), (0.95, 0.48, 0.22), low_sun)
-    strength = 0.35 + 1.05 * (1.0 - low_sun) + 0.25 * math.sin(math.radians(max(elevation, 0.0)))
-    sun = tuple(c * strength for c in _mix((1.0, 0.96, 0.88), (1.0, 0.50, 0.20), low_sun))
+    zenith = _mix((0.06, 0.20, 0.58), (0.05, 0.07, 0.20), low_sun)
+    horizon = _mix((0.55, 0.68, 0.86), (0.95, 0.48, 0.22), low_sun)
+    strength = 0.35 + 0.95 * (1.0 - low_sun) + 0.2 * math.sin(math.radians(max(elevation, 0.0)))
+    sun_hue = _mix((1.0, 0.96, 0.88), (1.0, 0.50, 0.20), low_sun)
+    sun = tuple(c * strength for c in sun_hue)
     ambient_light = _mix(horizon, zenith, 0.5)
     to_sun = sun_direction(elevation, v["sun_heading"])
 
@@ -278,12 +326,13 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
     mix = _clamp(v["cloud_mix"], 0.0, 1.0)
     clouds = thickness >= 1.0 and density > 0.0
     cloud_edge = 0.72 - 0.5 * mix
+    layers = cloud_layers(altitude, thickness, density, sun, ambient_light, low_sun)
+    shift_x = FIELD_SHIFT_BY_SPIKES * _clamp(spikes, 0.0, 1.0)
+    shift_z = FIELD_SHIFT_BY_HEIGHT * height
     f = format_number
     fv = format_vector
     return {
-        "trace_level": str(preset.trace_level),
-        "media_samples": str(preset.media_samples),
-        "media_aa_level": str(preset.media_aa_level),
+        "trace_level": str(TRACE_LEVEL),
         "camera_altitude": f(CAMERA_ALTITUDE),
         "look_at_altitude": f(LOOK_AT_ALTITUDE),
         "look_at_distance": f(LOOK_AT_DISTANCE),
@@ -297,7 +346,7 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "zenith_colour": fv(zenith),
         "horizon_colour": fv(horizon),
         "sky_blend": f(0.35 - 0.15 * low_sun),
-        "glow_colour": fv(_mix((1.0, 0.95, 0.80), (1.0, 0.62, 0.30), low_sun)),
+        "glow_colour": fv(tuple(0.85 * c for c in _mix((1.0, 0.95, 0.80), (1.0, 0.62, 0.30), low_sun))),
         "glow_power": f(6.0 + 30.0 * (1.0 - low_sun)),
         "ambient_light": fv(ambient_light),
         "ambient": f(0.25),
@@ -306,6 +355,9 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "haze_distance": f(HAZE_DISTANCE * WORLD_SCALE),
         "haze_offset": f(0.0),
         "haze_altitude": f(HAZE_ALTITUDE * WORLD_SCALE),
+        "haze_colour": fv(_mix(horizon, zenith, 0.25)),
+        "field_shift_x": f(shift_x),
+        "field_shift_z": f(shift_z),
         "lowland_frequency": f(2.0 / TERRAIN_SCALE),
         "range_frequency": f(0.6 / TERRAIN_SCALE),
         "ridge_frequency": f(1.0 / TERRAIN_SCALE),
@@ -350,20 +402,17 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "wave_length_across": f(0.35 * (200.0 + 8.0 * waves)),
         "ripple_strength": f(min(0.8, roughness * 2.5)),
         "ripple_length": f(120.0),
-        "water_diffuse": f(0.05 + roughness),
+        # Waves and ripples too small for a pixel fade out of the normal (see the
+        # template); what they do to the water's look stays in its finish: a rough,
+        # choppy surface mirrors less, shows more of its own colour and spreads the
+        # sun's glint wider.
+        "water_diffuse": f(0.05 + roughness + 0.002 * waves),
         "water_specular": f(0.4),
-        "water_specular_roughness": f(0.002 + 0.05 * roughness),
-        "reflection_min": f(_clamp(0.15 - 0.3 * roughness, 0.03, 0.15)),
-        "reflection_max": f(_clamp(0.85 - 1.8 * roughness, 0.2, 0.85)),
+        "water_specular_roughness": f(0.002 + 0.05 * roughness + 0.0006 * waves),
+        "reflection_min": f(_clamp(0.06 - 0.1 * roughness, 0.02, 0.06)),
+        "reflection_max": f(_clamp(0.9 - 2.0 * roughness - 0.004 * waves, 0.15, 0.9)),
         "clouds": clouds,
-        "cloud_min": fv((-CLOUD_HALF_WIDTH, altitude, -CLOUD_HALF_WIDTH)),
-        "cloud_max": fv((CLOUD_HALF_WIDTH, altitude + thickness, CLOUD_HALF_WIDTH)),
-        "cloud_altitude": f(altitude),
-        "cloud_thickness": f(max(thickness, 1.0)),
-        # media coefficients are per unit of world space: per kilometre
-        "cloud_scattering": f(density * CLOUD_BRIGHTNESS / WORLD_SCALE),
-        "cloud_extinction": f(1.0 / CLOUD_BRIGHTNESS),
-        "cloud_emission": fv(tuple(density * 0.35 * c / WORLD_SCALE for c in ambient_light)),
+        "cloud_layers": layers,
         "cloud_turbulence": f(0.1 + 0.9 * mix),
         "cloud_edge": f(cloud_edge),
         "cloud_core": f(cloud_edge + 0.18),
