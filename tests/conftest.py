@@ -1,4 +1,4 @@
-"""Shared fixtures: run folders, genomes and the CLI runner."""
+"""Shared fixtures: run folders, genomes, a rendered generation and the CLI runner."""
 
 from __future__ import annotations
 
@@ -8,9 +8,10 @@ import pytest
 from click.testing import CliRunner
 
 from terravolve.genes import GENE_NAMES
-from terravolve.genome import Genome
+from terravolve.genome import Genome, random_genomes
 from terravolve.paths import Layout
 from terravolve.profile import Profile, load_profile
+from terravolve.render.generation import plan_jobs, run_jobs
 from terravolve.run import init_run
 
 TINY = (48, 36)
@@ -42,6 +43,17 @@ def experiment1() -> Profile:
 @pytest.fixture(scope="session")
 def experiment2() -> Profile:
     return load_profile("experiment2")
+
+
+@pytest.fixture(scope="module")
+def rendered(tmp_path_factory: pytest.TempPathFactory, experiment1: Profile) -> tuple[Layout, list]:
+    """Four random genomes and a duplicate of the first, rendered once for the module."""
+    layout = Layout(tmp_path_factory.mktemp("run"))
+    genomes = random_genomes(experiment1, 0, 4, seed=11)
+    twin = genomes[0].derive("g0000-04", genomes[0].codes, genomes[0].origin)
+    jobs = plan_jobs(layout, genomes + [twin], TINY)
+    summary = run_jobs(jobs, n_jobs=2, progress=False)
+    return layout, [jobs, summary]
 
 
 def make_genome(profile: Profile, gid: str, code: int = 128, **codes: int) -> Genome:

@@ -1,4 +1,5 @@
-"""The dask backend with real Dask (loopback only) and the real POV-Ray, at tiny sizes."""
+"""Tests of terravolve.render.backends: every backend maps jobs; the dask backend with real Dask
+(loopback only) and the real POV-Ray, at tiny sizes."""
 
 from __future__ import annotations
 
@@ -17,18 +18,28 @@ from terravolve.render.manifest import RenderStatus
 from terravolve.render.settings import RenderSettings
 from click.testing import CliRunner
 
-from terravolve.render.backends import BackendOptions
+from terravolve.render.backends import BACKENDS, BackendOptions
 from terravolve.cli import cli
 from terravolve.render.manifest import read_render_manifest
 from terravolve.paths import Layout
 from terravolve.render.generation import generation_genomes, plan_jobs, render_generation, run_jobs
 from terravolve.run import init_run
 
-pytestmark = [pytest.mark.cluster, pytest.mark.povray]
-
 SMALL = (32, 24)
 BIN = Path(sys.executable).parent
 
+
+def _square(n: int) -> int:
+    return n * n
+
+
+@pytest.mark.parametrize("name", sorted(BACKENDS))
+def test_every_backend_maps_all_jobs(name: str) -> None:
+    assert sorted(BACKENDS[name](_square, range(6), 2)) == [0, 1, 4, 9, 16, 25]
+    assert list(BACKENDS[name](_square, [], 2)) == []
+
+
+# -- the dask backend on a real Dask cluster (marked cluster) -----------------------------------
 
 def _run(tmp_path: Path, name: str, population: int = 4, seed: int = 5) -> Layout:
     root = tmp_path / name
@@ -40,6 +51,8 @@ def _pictures(layout: Layout) -> dict[str, bytes]:
     return {p.name: p.read_bytes() for p in layout.all_pictures(0)}
 
 
+@pytest.mark.cluster
+@pytest.mark.povray
 def test_a_local_cluster_renders_the_same_bytes_as_loky(tmp_path: Path) -> None:
     loky, dask = _run(tmp_path, "loky"), _run(tmp_path, "dask")
     render_generation(loky, 0, RenderSettings(SMALL, jobs=2, backend="loky"), progress=False)
@@ -73,6 +86,8 @@ def _wait_for(condition, seconds: float, what: str) -> None:  # type: ignore[no-
         time.sleep(0.1)
 
 
+@pytest.mark.cluster
+@pytest.mark.povray
 def test_render_on_command_line_scheduler_and_workers(tmp_path: Path) -> None:
     layout = _run(tmp_path, "run")
     scheduler_file = tmp_path / "scheduler.json"
@@ -96,6 +111,8 @@ def test_render_on_command_line_scheduler_and_workers(tmp_path: Path) -> None:
             _stop(process)
 
 
+@pytest.mark.cluster
+@pytest.mark.povray
 def test_a_scheduler_without_workers_is_a_clear_error_not_a_hang(tmp_path: Path) -> None:
     from terravolve.errors import BackendError
     from terravolve.render.backends import dask_map
@@ -118,6 +135,8 @@ def test_a_scheduler_without_workers_is_a_clear_error_not_a_hang(tmp_path: Path)
         _stop(scheduler)
 
 
+@pytest.mark.cluster
+@pytest.mark.povray
 def test_worker_wait_needs_the_dask_backend(tmp_path: Path) -> None:
     layout = _run(tmp_path, "run")
     for command in (["render"], ["evolve", "-n", "1", "--measure", "gcf"], ["next", "--measure", "gcf"]):
@@ -126,6 +145,8 @@ def test_worker_wait_needs_the_dask_backend(tmp_path: Path) -> None:
         assert "--worker-wait needs --backend dask" in result.output
 
 
+@pytest.mark.cluster
+@pytest.mark.povray
 def test_when_the_last_worker_leaves_the_render_gives_up_not_hangs(tmp_path: Path) -> None:
     layout = _run(tmp_path, "run", population=3, seed=9)
     jobs = plan_jobs(layout, generation_genomes(layout, 0), (320, 240))
@@ -154,6 +175,8 @@ def test_when_the_last_worker_leaves_the_render_gives_up_not_hangs(tmp_path: Pat
                 _stop(process)
 
 
+@pytest.mark.cluster
+@pytest.mark.povray
 def test_a_scheduler_option_needs_the_dask_backend(tmp_path: Path) -> None:
     layout = _run(tmp_path, "run")
     result = CliRunner().invoke(cli, ["render", "--root", str(layout.root), "--scheduler", "tcp://127.0.0.1:1"])
@@ -161,6 +184,8 @@ def test_a_scheduler_option_needs_the_dask_backend(tmp_path: Path) -> None:
     assert "--backend dask" in result.output
 
 
+@pytest.mark.cluster
+@pytest.mark.povray
 def test_a_missing_scheduler_file_is_a_clear_error(tmp_path: Path) -> None:
     layout = _run(tmp_path, "run")
     result = CliRunner().invoke(cli, ["render", "--root", str(layout.root), "--backend", "dask",
@@ -169,6 +194,8 @@ def test_a_missing_scheduler_file_is_a_clear_error(tmp_path: Path) -> None:
     assert "nowhere.json" in result.output
 
 
+@pytest.mark.cluster
+@pytest.mark.povray
 def test_a_killed_worker_becomes_a_retried_render(tmp_path: Path) -> None:
     from distributed import Client, LocalCluster
 
@@ -196,6 +223,8 @@ def test_a_killed_worker_becomes_a_retried_render(tmp_path: Path) -> None:
         assert pid not in client.run(os.getpid).values()
 
 
+@pytest.mark.cluster
+@pytest.mark.povray
 def test_an_always_failing_render_exits_4_the_others_done(tmp_path: Path) -> None:
     layout = _run(tmp_path, "run")
     runner = CliRunner()
@@ -209,6 +238,8 @@ def test_an_always_failing_render_exits_4_the_others_done(tmp_path: Path) -> Non
     assert sorted(_pictures(layout)) == ["g0000-00.png", "g0000-02.png", "g0000-03.png"]
 
 
+@pytest.mark.cluster
+@pytest.mark.povray
 def test_evolve_runs_the_autopilot_on_dask(tmp_path: Path) -> None:
     layout = _run(tmp_path, "run")
     result = CliRunner().invoke(cli, ["evolve", "-n", "1", "--root", str(layout.root), "--size", "32x24",
@@ -218,6 +249,8 @@ def test_evolve_runs_the_autopilot_on_dask(tmp_path: Path) -> None:
     assert 'backend = "dask"' in layout.autopilot_record(0).read_text(encoding="utf-8")
 
 
+@pytest.mark.cluster
+@pytest.mark.povray
 def test_without_dask_the_error_says_how_to_install_it(tmp_path: Path) -> None:
     layout = _run(tmp_path, "run")
     # An interpreter where importing distributed fails, as it does when the extra is not installed.

@@ -1,4 +1,4 @@
-"""Tests of terravolve.render with the real POV-Ray, at tiny sizes."""
+"""Tests of terravolve.render.job: one POV-Ray render, with the real POV-Ray at tiny sizes."""
 
 from __future__ import annotations
 
@@ -6,47 +6,17 @@ import os
 import zlib
 from pathlib import Path
 
-import OpenImageIO as oiio
 import pytest
 
 from terravolve.render.manifest import RenderStatus
 
 from conftest import TINY, make_genome
-from terravolve.render.backends import BACKENDS
 from terravolve.errors import RenderError
-from terravolve.genome import random_genomes
 from terravolve.imageio import PNG_SIGNATURE
 from terravolve.paths import Layout, partial_picture
 from terravolve.profile import Profile
 from terravolve.render.job import RenderJob, check_scene, io_restrictions_conf, render_one, strip_png_metadata
-from terravolve.render.generation import plan_jobs, run_jobs
-
-
-def _chunks(data: bytes) -> list[bytes]:
-    kinds, pos = [], 8
-    while pos < len(data):
-        length = int.from_bytes(data[pos:pos + 4], "big")
-        kinds.append(data[pos + 4:pos + 8])
-        pos += 12 + length
-    return kinds
-
-
-def _square(n: int) -> int:
-    return n * n
-
-
-@pytest.mark.parametrize("name", sorted(BACKENDS))
-def test_every_backend_maps_all_jobs(name: str) -> None:
-    assert sorted(BACKENDS[name](_square, range(6), 2)) == [0, 1, 4, 9, 16, 25]
-    assert list(BACKENDS[name](_square, [], 2)) == []
-
-
-def test_cli_choices_follow_the_registries() -> None:
-    from terravolve.cli.options import BACKEND_NAMES, QUALITY_NAMES
-    from terravolve.render.scene import QUALITIES
-
-    assert set(BACKEND_NAMES) == set(BACKENDS)
-    assert set(QUALITY_NAMES) == set(QUALITIES)
+from terravolve.render.generation import plan_jobs
 
 
 def test_scene_check_refuses_file_access() -> None:
@@ -85,51 +55,6 @@ def test_strip_png_metadata_drops_time_and_text_and_refuses_a_cut() -> None:
         strip_png_metadata(data[:-3])
 
 
-@pytest.fixture(scope="module")
-def rendered(tmp_path_factory: pytest.TempPathFactory, experiment1: Profile) -> tuple[Layout, list]:
-    """Four random genomes and a duplicate of the first, rendered once for the module."""
-    layout = Layout(tmp_path_factory.mktemp("run"))
-    genomes = random_genomes(experiment1, 0, 4, seed=11)
-    twin = genomes[0].derive("g0000-04", genomes[0].codes, genomes[0].origin)
-    jobs = plan_jobs(layout, genomes + [twin], TINY)
-    summary = run_jobs(jobs, n_jobs=2, progress=False)
-    return layout, [jobs, summary]
-
-
-@pytest.mark.povray
-def test_a_generation_renders(rendered: tuple[Layout, list]) -> None:
-    layout, (jobs, summary) = rendered
-    assert summary.failed == []
-    assert [r.id for r in summary.records] == [f"g0000-0{i}" for i in range(5)]
-    for job in jobs:
-        buf = oiio.ImageBuf(str(job.output))
-        spec = buf.spec()
-        assert (spec.width, spec.height, spec.nchannels) == (48, 36, 3)
-        assert spec.format == oiio.UINT8
-        assert job.key_file.read_text().strip() == job.key
-        assert job.log.is_file() and job.log.stat().st_size > 0
-        assert not partial_picture(job.output).exists()
-        data = job.output.read_bytes()
-        assert b"tIME" not in _chunks(data) and b"tEXt" not in _chunks(data)
-
-
-@pytest.mark.povray
-def test_a_duplicate_renders_once(rendered: tuple[Layout, list]) -> None:
-    layout, (jobs, summary) = rendered
-    twin = next(r for r in summary.records if r.id == "g0000-04")
-    assert twin.status == "copied" and twin.message == "same scene as g0000-00"
-    assert jobs[4].output.read_bytes() == jobs[0].output.read_bytes()
-
-
-@pytest.mark.povray
-def test_a_rerender_is_skipped(rendered: tuple[Layout, list]) -> None:
-    layout, (jobs, _) = rendered
-    stamps = [job.output.stat().st_mtime_ns for job in jobs]
-    again = run_jobs(jobs, n_jobs=2, progress=False)
-    assert {r.status for r in again.records} == {RenderStatus.CACHED}
-    assert [job.output.stat().st_mtime_ns for job in jobs] == stamps
-
-
 @pytest.mark.povray
 def test_same_render_same_bytes(rendered: tuple[Layout, list]) -> None:
     layout, (jobs, _) = rendered
@@ -140,22 +65,6 @@ def test_same_render_same_bytes(rendered: tuple[Layout, list]) -> None:
     record = render_one(job)
     assert record.status == RenderStatus.RENDERED
     assert job.output.read_bytes() == before
-
-
-@pytest.mark.povray
-def test_a_corrupt_scene_fails_alone(tmp_path: Path, experiment1: Profile) -> None:
-    layout = Layout(tmp_path)
-    jobs = plan_jobs(layout, random_genomes(experiment1, 0, 3, seed=5), TINY)
-    jobs[1].scene.write_text("#version 3.7;\nsphere { <0, 0, 0> 1 pigment { rgb 1 }\n", encoding="utf-8")
-    summary = run_jobs(jobs, n_jobs=2, progress=False)
-    assert summary.failed == ["g0000-01"]
-    bad = next(r for r in summary.records if r.id == "g0000-01")
-    assert bad.status == "failed" and "Parse Error" in bad.message
-    assert not jobs[1].output.exists() and not jobs[1].key_file.exists()
-    assert not partial_picture(jobs[1].output).exists()
-    assert jobs[0].output.is_file() and jobs[2].output.is_file()
-    with pytest.raises(RenderError, match="g0000-01: failed"):
-        summary.raise_for_failures()
 
 
 def _processes_rendering(scene: Path) -> list[int]:

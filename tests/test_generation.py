@@ -1,0 +1,76 @@
+"""Tests of terravolve.render.generation: a generation's renders, with the real POV-Ray at tiny sizes."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import OpenImageIO as oiio
+import pytest
+
+from terravolve.render.manifest import RenderStatus
+
+from conftest import TINY
+from terravolve.errors import RenderError
+from terravolve.genome import random_genomes
+from terravolve.paths import Layout, partial_picture
+from terravolve.profile import Profile
+from terravolve.render.generation import plan_jobs, run_jobs
+
+
+def _chunks(data: bytes) -> list[bytes]:
+    kinds, pos = [], 8
+    while pos < len(data):
+        length = int.from_bytes(data[pos:pos + 4], "big")
+        kinds.append(data[pos + 4:pos + 8])
+        pos += 12 + length
+    return kinds
+
+
+@pytest.mark.povray
+def test_a_generation_renders(rendered: tuple[Layout, list]) -> None:
+    layout, (jobs, summary) = rendered
+    assert summary.failed == []
+    assert [r.id for r in summary.records] == [f"g0000-0{i}" for i in range(5)]
+    for job in jobs:
+        buf = oiio.ImageBuf(str(job.output))
+        spec = buf.spec()
+        assert (spec.width, spec.height, spec.nchannels) == (48, 36, 3)
+        assert spec.format == oiio.UINT8
+        assert job.key_file.read_text().strip() == job.key
+        assert job.log.is_file() and job.log.stat().st_size > 0
+        assert not partial_picture(job.output).exists()
+        data = job.output.read_bytes()
+        assert b"tIME" not in _chunks(data) and b"tEXt" not in _chunks(data)
+
+
+@pytest.mark.povray
+def test_a_duplicate_renders_once(rendered: tuple[Layout, list]) -> None:
+    layout, (jobs, summary) = rendered
+    twin = next(r for r in summary.records if r.id == "g0000-04")
+    assert twin.status == "copied" and twin.message == "same scene as g0000-00"
+    assert jobs[4].output.read_bytes() == jobs[0].output.read_bytes()
+
+
+@pytest.mark.povray
+def test_a_rerender_is_skipped(rendered: tuple[Layout, list]) -> None:
+    layout, (jobs, _) = rendered
+    stamps = [job.output.stat().st_mtime_ns for job in jobs]
+    again = run_jobs(jobs, n_jobs=2, progress=False)
+    assert {r.status for r in again.records} == {RenderStatus.CACHED}
+    assert [job.output.stat().st_mtime_ns for job in jobs] == stamps
+
+
+@pytest.mark.povray
+def test_a_corrupt_scene_fails_alone(tmp_path: Path, experiment1: Profile) -> None:
+    layout = Layout(tmp_path)
+    jobs = plan_jobs(layout, random_genomes(experiment1, 0, 3, seed=5), TINY)
+    jobs[1].scene.write_text("#version 3.7;\nsphere { <0, 0, 0> 1 pigment { rgb 1 }\n", encoding="utf-8")
+    summary = run_jobs(jobs, n_jobs=2, progress=False)
+    assert summary.failed == ["g0000-01"]
+    bad = next(r for r in summary.records if r.id == "g0000-01")
+    assert bad.status == "failed" and "Parse Error" in bad.message
+    assert not jobs[1].output.exists() and not jobs[1].key_file.exists()
+    assert not partial_picture(jobs[1].output).exists()
+    assert jobs[0].output.is_file() and jobs[2].output.is_file()
+    with pytest.raises(RenderError, match="g0000-01: failed"):
+        summary.raise_for_failures()
