@@ -56,6 +56,18 @@ def rendered(tmp_path_factory: pytest.TempPathFactory, experiment1: Profile) -> 
     return layout, [jobs, summary]
 
 
+@pytest.fixture(scope="session")
+def reported_run(tmp_path_factory: pytest.TempPathFactory) -> Layout:
+    """The report tests' run (report_helpers' ``run``), made and reported once a session."""
+    from report_helpers import make_report_run
+    from terravolve.report.build import write_report
+
+    layout = make_report_run(tmp_path_factory.mktemp("report") / "run", population=16,
+                             generations=3)
+    write_report(layout)
+    return layout
+
+
 def make_genome(profile: Profile, gid: str, code: int = 128, **codes: int) -> Genome:
     """A genome with every evolved gene at ``code`` except the ones named."""
     unknown = set(codes) - set(GENE_NAMES)

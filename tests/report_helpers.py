@@ -1,21 +1,28 @@
-"""Shared set-up of the report tests: small runs with synthetic pictures painted from the genes."""
+"""Shared set-up of the report tests: small runs with synthetic pictures painted from the genes,
+a reported run to look at, and readers of the report's pictures and page."""
 
 from __future__ import annotations
 
+import shutil
+from html.parser import HTMLParser
 from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
+import pytest
 
 from terravolve.evolve import breed_next
 from terravolve.genome import Genome
 from terravolve.genome_xml import read_genome
 from terravolve.paths import Layout
 from terravolve.ranking import write_user_ranking
+from terravolve.report.build import write_report
+from terravolve.report.sheets import THUMB_WIDTH
 from terravolve.run import init_run
 from terravolve.scores import score_generation
 
 SIZE = (64, 48)  # width, height: small, so a run of a few generations takes well under a second
+THUMB_HEIGHT = THUMB_WIDTH * 3 // 4  # the test pictures are 4:3
 
 
 def landscape(genome: Genome, size: tuple[int, int] = SIZE) -> npt.NDArray[np.uint8]:
@@ -75,3 +82,86 @@ def make_report_run(root: Path, population: int = 16, generations: int = 3,
         picks = list(reversed(table.ranked_ids()))[:3] if number in person_ranked else None
         next_generation(layout, number, measure, picks)
     return layout
+
+
+# -- a reported run, and what its pictures and page show ---------------------------------------
+
+@pytest.fixture(scope="module")
+def run(reported_run: Layout) -> Layout:
+    """16 genomes, 3 generations: 0 ranked by gcf, 1 by a person (top three), 2 not bred from.
+
+    One run, reported once, for every module of report tests (conftest's ``reported_run``):
+    they only read it, and change copies of it (``own_run``).
+    """
+    return reported_run
+
+
+@pytest.fixture
+def own_run(run: Layout, tmp_path: Path) -> Layout:
+    """A copy of the module's run, to change."""
+    target = tmp_path / "run"
+    shutil.copytree(run.root, target)
+    layout = Layout(target)
+    write_report(layout)
+    return layout
+
+
+def page_of(layout: Layout) -> Page:
+    return Page(layout.gallery_page.read_text(encoding="utf-8"))
+
+
+def rgb(path: Path) -> npt.NDArray[np.uint8]:
+    import OpenImageIO as oiio
+
+    buf = oiio.ImageBuf(str(path))
+    pixels = buf.get_pixels(oiio.UINT8)
+    assert pixels is not None, buf.geterror()
+    return np.asarray(pixels)[:, :, :3]
+
+
+def colour8(colour: tuple[float, float, float]) -> npt.NDArray[np.int64]:
+    return np.round(np.array(colour) * 255).astype(np.int64)
+
+
+def near(pixels: npt.NDArray[np.uint8], colour: npt.ArrayLike, tolerance: int = 24) -> int:
+    """How many pixels lie within ``tolerance`` of ``colour`` in every channel."""
+    difference = np.abs(pixels.astype(np.int64) - np.asarray(colour, dtype=np.int64))
+    return int(np.all(difference <= tolerance, axis=-1).sum())
+
+
+def hex_colour(text: str) -> list[int]:
+    return [int(text[i:i + 2], 16) for i in (1, 3, 5)]
+
+
+class Page(HTMLParser):
+    """The parts of the gallery the tests look at: elements with ids, links, images, sections."""
+
+    def __init__(self, text: str) -> None:
+        super().__init__()
+        self.ids: dict[str, dict[str, str]] = {}
+        self.links: list[str] = []
+        self.images: list[str] = []
+        self.sections: dict[str, str] = {}
+        self.figures: dict[str, list[str]] = {}  # figure id -> the # links inside it
+        self._figure: str | None = None
+        self.feed(text)
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        values = {k: v or "" for k, v in attrs}
+        if "id" in values:
+            self.ids[values["id"]] = values
+        if tag == "section" and "generation" in values.get("class", "").split():
+            self.sections[values["id"]] = values["class"]
+        if tag == "figure":
+            self._figure = values["id"]
+            self.figures[self._figure] = []
+        if tag == "a" and "href" in values:
+            self.links.append(values["href"])
+            if self._figure and values["href"].startswith("#"):
+                self.figures[self._figure].append(values["href"][1:])
+        if tag == "img":
+            self.images.append(values["src"])
+
+    def handle_endtag(self, tag: str) -> None:
+        if tag == "figure":
+            self._figure = None
