@@ -21,6 +21,17 @@ def make_run(root: Path, population: int = 8, profile: str = "experiment1", seed
     return layout
 
 
+@pytest.fixture
+def layout(tmp_path):
+    """A run of 8 genomes, seed 11, for the command tests (it replaces conftest's ``layout``)."""
+    return make_run(tmp_path / "run", population=8, seed=11)
+
+
+def _root(layout):
+    """The ``--root`` arguments of a command on ``layout``."""
+    return ["--root", layout.root]
+
+
 def place_pictures(layout: Layout, generation: int = 0) -> dict[str, Path]:
     """A placeholder picture per genome (ranking reads only names and xattrs)."""
     folder = layout.render_dir(generation)
