@@ -1,4 +1,4 @@
-"""The score, gcf and complexity commands, through click's CliRunner."""
+"""The gcf and complexity commands, through click's CliRunner."""
 
 from __future__ import annotations
 
@@ -7,28 +7,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 
-from terravolve.cli import cli
+from cli_helpers import invoke_catching as invoke
 from terravolve.imageio import read_grey8, write_png
-from terravolve.measures import gcf, gcf_levels, kolmogorov, measure_names
-from terravolve.paths import Layout
-from terravolve.run import init_run
-from terravolve.scores import read_scores
+from terravolve.measures import gcf, gcf_levels, kolmogorov
 from synthetic import checkerboard, noise, ramp
-
-
-def invoke(*args: str | Path) -> object:
-    return CliRunner().invoke(cli, [str(a) for a in args])
-
-
-@pytest.fixture()
-def run(tmp_path: Path) -> tuple[Layout, list[str]]:
-    layout, _, _ = init_run(tmp_path / "run", "experiment1", 4, seed=9)
-    ids = [p.stem for p in layout.genome_files(0)]
-    for i, gid in enumerate(ids):
-        write_png(layout.picture_file(gid), noise(i, (24, 32, 3)) // (i + 1))
-    return layout, ids
 
 
 @pytest.fixture()
@@ -37,68 +20,6 @@ def images(tmp_path: Path) -> list[Path]:
     write_png(paths[0], checkerboard(2, 40, 60))
     write_png(paths[1], ramp(40, 60))
     return paths
-
-
-@pytest.mark.parametrize("measure", measure_names())
-def test_score_with_every_registered_measure(run: tuple[Layout, list[str]], measure: str) -> None:
-    layout, ids = run
-    result = invoke("score", "--measure", measure, "--root", layout.root)
-    assert result.exit_code == 0, result.output
-    assert f"by {measure}" in result.output
-    table = read_scores(layout, 0)
-    assert table is not None and table.measure == measure and table.ids == tuple(ids)
-    assert f"# measure: {measure} " in layout.scores_file(0).read_text()
-
-
-def test_score_defaults_to_the_latest_generation_and_gcf(run: tuple[Layout, list[str]]) -> None:
-    layout, _ = run
-    result = invoke("score", "--root", layout.root)
-    assert result.exit_code == 0, result.output
-    assert "4 measured, 0 unchanged" in result.output
-    assert read_scores(layout, 0).measure == "gcf"  # type: ignore[union-attr]
-    again = invoke("score", "gen-0000", "--root", layout.root)
-    assert again.exit_code == 0 and "0 measured, 4 unchanged" in again.output
-
-
-def test_score_names_the_best_three(run: tuple[Layout, list[str]]) -> None:
-    layout, _ = run
-    result = invoke("score", "0", "--measure", "both", "--root", layout.root)
-    best = read_scores(layout, 0).ranked_ids()[:3]  # type: ignore[union-attr]
-    listed = [line.split()[1] for line in result.output.splitlines()[1:]]
-    assert listed == best
-
-
-def test_score_refuses_an_unknown_measure(run: tuple[Layout, list[str]]) -> None:
-    result = invoke("score", "--measure", "beauty", "--root", run[0].root)
-    assert result.exit_code == 2
-    assert not run[0].scores_file(0).exists()
-
-
-def test_score_of_a_missing_generation(run: tuple[Layout, list[str]]) -> None:
-    result = invoke("score", "7", "--root", run[0].root)
-    assert result.exit_code == 1
-    assert "generation 7 does not exist" in result.output
-
-
-def test_score_names_a_missing_picture(run: tuple[Layout, list[str]]) -> None:
-    layout, ids = run
-    layout.picture_file(ids[1]).unlink()
-    result = invoke("score", "--root", layout.root)
-    assert result.exit_code == 1
-    assert f"{ids[1]}.png: no picture" in result.output
-    assert not layout.scores_file(0).exists()
-
-
-@pytest.mark.parametrize("cut", [0, 100])
-def test_score_of_an_empty_or_truncated_picture_exits_3(run: tuple[Layout, list[str]],
-                                                        cut: int) -> None:
-    layout, ids = run
-    path = layout.picture_file(ids[2])
-    path.write_bytes(path.read_bytes()[:cut])
-    result = invoke("score", "--root", layout.root)
-    assert result.exit_code == 3
-    assert f"{path}: cannot read image" in result.output
-    assert "Traceback" not in result.output
 
 
 def test_gcf_prints_path_and_value(images: list[Path]) -> None:
@@ -163,16 +84,3 @@ def test_gcf_of_a_16_bit_png_equals_its_8_bit_original(tmp_path: Path) -> None:
     values = [line.split("\t")[1] for line in
               invoke("gcf", tmp_path / "8.png", tmp_path / "16.png").output.splitlines()]
     assert values[0] == values[1]
-
-
-def test_score_json_lists_the_pictures_best_first(run: tuple[Layout, list[str]]) -> None:
-    import json
-
-    layout, ids = run
-    result = invoke("score", "--measure", "both", "--json", "--root", layout.root)
-    assert result.exit_code == 0, result.output
-    table = json.loads(result.output)
-    assert table["measure"] == "both" and table["measured"] == 4
-    assert [p["rank"] for p in table["pictures"]] == [1, 2, 3, 4]
-    assert [p["id"] for p in table["pictures"]] == read_scores(layout, 0).ranked_ids()  # type: ignore[union-attr]
-    assert {"gcf", "kolmogorov", "score"} <= set(table["pictures"][0])
