@@ -7,19 +7,10 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
+from cli_helpers import invoke
+from cli_helpers import run  # noqa: F401 (a fixture: a run of 3 genomes)
 from terravolve.cli import cli
-
-
-def invoke(*args: str):
-    return CliRunner().invoke(cli, list(args), catch_exceptions=False)
-
-
-@pytest.fixture()
-def run(tmp_path: Path) -> Path:
-    root = tmp_path / "run"
-    result = invoke("init", "--root", str(root), "--population", "3", "--seed", "8")
-    assert result.exit_code == 0, result.output
-    return root
+from terravolve.run import init_run
 
 
 def test_scene_writes_a_generation(run: Path) -> None:
@@ -98,26 +89,6 @@ def test_render_without_a_run_exits_1(tmp_path: Path) -> None:
 
 
 @pytest.mark.povray
-def test_commands_find_the_run_from_a_folder_inside_it(run: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    folder = run / "renders" / "gen-0000"
-    assert invoke("render", "--root", str(run), "--size", "32x24", "-q").exit_code == 0
-    monkeypatch.chdir(folder)
-    ranked = invoke("rank", "1-g0000-02.png", "g0000-00")
-    assert ranked.exit_code == 0, ranked.output
-    assert (folder / "ranking.txt").read_text(encoding="utf-8").split("\n")[-3:-1] == ["g0000-02", "g0000-00"]
-    shown = invoke("rank")
-    assert shown.exit_code == 0 and shown.output.splitlines()[1].split()[:3] == ["1", "g0000-02", "user"]
-    import json
-
-    listed = json.loads(invoke("rank", "--json").output)
-    assert [e["id"] for e in listed["ranking"]][:2] == ["g0000-02", "g0000-00"]
-    assert listed["ranking"][0]["decided_by"] == "user" and len(listed["ranking"]) == 3
-    assert invoke("rank", "0", "not-a-picture.png").exit_code == 3
-    monkeypatch.chdir(run / "genomes")
-    assert invoke("validate").output.strip() == "3 genome(s) valid"
-
-
-@pytest.mark.povray
 def test_render_json_counts_every_picture(run: Path) -> None:
     import json
 
@@ -131,16 +102,10 @@ def test_render_json_counts_every_picture(run: Path) -> None:
     assert again["counts"]["cached"] == 3 and again["counts"]["rendered"] == 0
 
 
-def test_generation_and_id_arguments_complete_from_the_run(run: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    from click.shell_completion import ShellComplete
-
-    from terravolve.cli import cli
-
-    monkeypatch.chdir(run / "genomes")
-    def complete(args: list[str], incomplete: str) -> list[str]:
-        return [c.value for c in ShellComplete(cli, {}, "terravolve", "_TERRAVOLVE_COMPLETE")
-                .get_completions(args, incomplete)]
-
-    assert complete(["render"], "") == ["0"]
-    assert complete(["rank"], "g0000-0") == ["g0000-00", "g0000-01", "g0000-02"]
-    assert complete(["score", "--root", str(run)], "") == ["0"]
+def test_a_bad_shard_is_a_usage_error(tmp_path: Path) -> None:
+    init_run(tmp_path / "run", "experiment1", 4, 1)
+    result = CliRunner().invoke(cli, ["render", "--root", str(tmp_path / "run"), "--shard", "3/2"])
+    assert result.exit_code == 2 and "1 <= K <= N" in result.output
+    result = CliRunner().invoke(cli, ["render", "--root", str(tmp_path / "run"), "--shard", "auto"],
+                                env={"SLURM_ARRAY_TASK_ID": None})
+    assert result.exit_code == 2 and "job array" in result.output

@@ -58,15 +58,6 @@ def test_shards_of_pending_renders_are_disjoint_and_cover(count: int, pending_fl
     assert max(sizes) - min(sizes) <= 1
 
 
-def test_a_bad_shard_is_a_usage_error(tmp_path: Path) -> None:
-    init_run(tmp_path / "run", "experiment1", 4, 1)
-    result = CliRunner().invoke(cli, ["render", "--root", str(tmp_path / "run"), "--shard", "3/2"])
-    assert result.exit_code == 2 and "1 <= K <= N" in result.output
-    result = CliRunner().invoke(cli, ["render", "--root", str(tmp_path / "run"), "--shard", "auto"],
-                                env={"SLURM_ARRAY_TASK_ID": None})
-    assert result.exit_code == 2 and "job array" in result.output
-
-
 def _array_task(root: Path, task: int, count: int, size: str = "32x24") -> subprocess.Popen[bytes]:
     env = dict(os.environ, SLURM_ARRAY_TASK_ID=str(task), SLURM_ARRAY_TASK_MIN="1",
                SLURM_ARRAY_TASK_COUNT=str(count))
