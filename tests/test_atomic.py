@@ -1,0 +1,107 @@
+"""Tests of terravolve.atomic: readers see the old file or the new one, never half of one."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from terravolve import atomic
+from terravolve.errors import WriteError
+
+
+def test_write_bytes_replaces_the_file_and_leaves_no_temporary(tmp_path: Path) -> None:
+    path = tmp_path / "new" / "folder" / "table.tsv"
+    atomic.write_bytes(path, b"first\n")
+    atomic.write_text(path, "second \u00e9\n")
+    assert path.read_bytes() == "second \u00e9\n".encode("utf-8")
+    assert [p.name for p in path.parent.iterdir()] == ["table.tsv"]
+    assert path.stat().st_mode & 0o777 == atomic.FILE_MODE  # as a plain open() would, not mkstemp's 0600
+
+
+def test_a_failed_write_keeps_the_old_file_and_names_the_path(tmp_path: Path) -> None:
+    path = tmp_path / "scores.tsv"
+    path.write_bytes(b"old\n")
+    # A file size limit makes the write itself fail, as a full disk does (also when run as root).
+    code = ("import resource, sys\n"
+            "from pathlib import Path\n"
+            "from terravolve import atomic\n"
+            "from terravolve.errors import WriteError\n"
+            "resource.setrlimit(resource.RLIMIT_FSIZE, (4096, resource.getrlimit(resource.RLIMIT_FSIZE)[1]))\n"
+            "try:\n"
+            "    atomic.write_bytes(Path(sys.argv[1]), b'x' * 1_000_000)\n"
+            "except WriteError as exc:\n"
+            "    print(exc.exit_code, exc.path, exc, sep='\\n')\n")
+    result = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True,
+                            timeout=60)
+    assert result.returncode == 0, result.stderr
+    exit_code, named, message = result.stdout.splitlines()
+    assert (exit_code, named) == ("1", str(path))
+    assert message.startswith(f"{path}: cannot write: ") and "File too large" in message
+    assert path.read_bytes() == b"old\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["scores.tsv"]
+
+
+def test_a_write_into_a_file_instead_of_a_folder_is_a_write_error(tmp_path: Path) -> None:
+    blocker = tmp_path / "renders"
+    blocker.write_text("a file where a folder should be", encoding="utf-8")
+    with pytest.raises(WriteError, match="cannot write") as caught:
+        atomic.write_bytes(blocker / "gen-0000" / "scores.tsv", b"data")
+    assert caught.value.path == blocker / "gen-0000" / "scores.tsv"
+    assert str(caught.value).startswith(f"{blocker / 'gen-0000' / 'scores.tsv'}: ")
+    assert blocker.read_text(encoding="utf-8") == "a file where a folder should be"
+
+
+def test_an_interrupted_write_removes_its_temporary(tmp_path: Path) -> None:
+    path = tmp_path / "genome.xml"
+    path.write_bytes(b"old")
+    with pytest.raises(TypeError):
+        atomic.write_bytes(path, "text, not bytes")  # type: ignore[arg-type]
+    assert path.read_bytes() == b"old"
+    assert [p.name for p in tmp_path.iterdir()] == ["genome.xml"]
+
+
+def test_replacing_gives_a_name_that_becomes_the_file_only_on_success(tmp_path: Path) -> None:
+    path = tmp_path / "sheet.png"
+    with atomic.replacing(path, suffix=".png") as tmp:
+        assert tmp.parent == tmp_path and tmp.name.startswith(".sheet.png.") and tmp.suffix == ".png"
+        tmp.write_bytes(b"new picture")
+        assert not path.exists()
+    assert path.read_bytes() == b"new picture"
+    with pytest.raises(RuntimeError, match="drawing failed"):
+        with atomic.replacing(path) as tmp:
+            tmp.write_bytes(b"half a picture")
+            raise RuntimeError("drawing failed")
+    assert path.read_bytes() == b"new picture"
+    assert [p.name for p in tmp_path.iterdir()] == ["sheet.png"]
+
+
+def test_write_if_changed_writes_only_a_difference(tmp_path: Path) -> None:
+    path = tmp_path / "history.tsv"
+    assert atomic.write_if_changed(path, b"a\n") is True
+    before = path.stat().st_mtime_ns
+    os.utime(path, ns=(before - 10**9, before - 10**9))
+    assert atomic.write_if_changed(path, b"a\n") is False
+    assert path.stat().st_mtime_ns == before - 10**9  # untouched: make still sees it as old
+    assert atomic.write_if_changed(path, b"b\n") is True and path.read_bytes() == b"b\n"
+
+
+def test_staged_dir_appears_whole_or_not_at_all(tmp_path: Path) -> None:
+    final = tmp_path / "genomes" / "gen-0000"
+    with atomic.staged_dir(final) as folder:
+        (folder / "g0000-00.xml").write_text("one", encoding="utf-8")
+        assert not final.exists()
+    assert [p.name for p in final.iterdir()] == ["g0000-00.xml"]
+    with pytest.raises(RuntimeError):
+        with atomic.staged_dir(final, replace=True) as folder:
+            (folder / "g0000-01.xml").write_text("half", encoding="utf-8")
+            raise RuntimeError("a genome failed")
+    assert [p.name for p in final.iterdir()] == ["g0000-00.xml"]
+    assert [p.name for p in final.parent.iterdir()] == ["gen-0000"]  # no temporary folder left
+    with atomic.staged_dir(final, replace=True) as folder:
+        (folder / "g0000-07.xml").write_text("new", encoding="utf-8")
+    assert [p.name for p in final.iterdir()] == ["g0000-07.xml"]
+    assert [p.name for p in final.parent.iterdir()] == ["gen-0000"]
