@@ -1,0 +1,95 @@
+"""Tests of terravolve.run: init writes generation 0 and run.toml, and refuses to overwrite."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from conftest import snapshot
+from terravolve.errors import LayoutError, ProfileError
+from terravolve.genome_xml import read_genome
+from terravolve.paths import Layout
+from terravolve.run import RunSettings, init_run, read_settings
+
+
+def test_init_writes_the_first_generation_and_the_settings(tmp_path: Path) -> None:
+    layout, profile, settings = init_run(tmp_path / "run", "experiment2", 5, 42)
+    assert layout == Layout(tmp_path / "run") and profile.name == "experiment2"
+    assert settings == RunSettings("experiment2", str(profile.source.resolve()), 42, 5, 0)  # type: ignore[union-attr]
+    assert read_settings(layout) == settings
+    assert layout.genome_ids(0) == [f"g0000-0{i}" for i in range(5)]
+    genomes = [read_genome(p) for p in layout.genome_files(0)]
+    assert all(g.profile == "experiment2" and g.origin.kind == "random" and g.origin.seed == 42 for g in genomes)
+    assert sorted(p.name for p in layout.genomes_dir.iterdir()) == ["gen-0000", "run.toml"]
+    assert not layout.renders_dir.exists()
+
+
+def test_without_a_seed_a_fresh_one_is_recorded(tmp_path: Path) -> None:
+    layout, _, settings = init_run(tmp_path / "run", "experiment1", 2, None)
+    assert 0 <= settings.seed < 2**32
+    assert read_settings(layout).seed == settings.seed
+    assert read_genome(layout.genome_file("g0000-00")).origin.seed == settings.seed
+
+
+def test_init_refuses_to_overwrite_without_force(tmp_path: Path) -> None:
+    root = tmp_path / "run"
+    layout, _, _ = init_run(root, "experiment1", 4, 1)
+    before = snapshot(root)
+    with pytest.raises(LayoutError, match="generation 0 exists already") as caught:
+        init_run(root, "experiment1", 4, 2)
+    assert caught.value.path == layout.generation_dir(0) and "--force" in str(caught.value)
+    assert snapshot(root) == before
+    init_run(root, "experiment1", 3, 2, force=True)
+    assert layout.genome_ids(0) == ["g0000-00", "g0000-01", "g0000-02"]  # replaced, not added to
+    assert read_settings(layout).seed == 2 and snapshot(root) != before
+
+
+def test_force_is_refused_once_generations_were_bred(tmp_path: Path) -> None:
+    root = tmp_path / "run"
+    layout, _, _ = init_run(root, "experiment1", 4, 1)
+    layout.generation_dir(2).mkdir()
+    before = snapshot(root)
+    with pytest.raises(LayoutError, match="generations up to 2 were bred from it"):
+        init_run(root, "experiment1", 4, 2, force=True)
+    assert snapshot(root) == before
+
+
+def test_bad_arguments_write_nothing(tmp_path: Path) -> None:
+    with pytest.raises(LayoutError, match="at least 2 genomes, not 1"):
+        init_run(tmp_path / "a", "experiment1", 1, 1)
+    with pytest.raises(ProfileError):
+        init_run(tmp_path / "b", "no-such-profile", 4, 1)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_read_settings_names_a_missing_or_damaged_file(tmp_path: Path) -> None:
+    layout = Layout(tmp_path)
+    with pytest.raises(LayoutError, match="terravolve init") as caught:
+        read_settings(layout)
+    assert caught.value.path == layout.settings_file
+    layout.genomes_dir.mkdir()
+    layout.settings_file.write_text("profile = \n", encoding="utf-8")
+    with pytest.raises(LayoutError, match="not valid TOML"):
+        read_settings(layout)
+    layout.settings_file.write_text('profile = "experiment1"\nprofile_file = "x"\npopulation = 4\n',
+                                    encoding="utf-8")
+    with pytest.raises(LayoutError, match="missing setting 'seed'"):
+        read_settings(layout)
+
+
+@pytest.mark.xfail(strict=True, raises=(ValueError, TypeError),
+                   reason="bug: run.read_settings lets int() fail on a hand-edited value (a traceback, "
+                          "not a LayoutError naming run.toml)")
+def test_read_settings_names_a_setting_of_the_wrong_kind(tmp_path: Path) -> None:
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", 2, 1)
+    text = layout.settings_file.read_text(encoding="utf-8")
+    layout.settings_file.write_text(text.replace("seed = 1", 'seed = "one"'), encoding="utf-8")
+    with pytest.raises(LayoutError, match="seed"):
+        read_settings(layout)
+
+
+def test_settings_toml_has_elite_only_when_the_profile_sets_it() -> None:
+    assert "elite" not in RunSettings("p", "p.toml", 1, 4).to_toml()
+    assert "elite = 2" in RunSettings("p", "p.toml", 1, 4, 2).to_toml()
+    assert RunSettings("p", "p.toml", 1, 4).to_toml().startswith("# Terravolve run settings")
