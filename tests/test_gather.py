@@ -2,9 +2,16 @@
 
 from __future__ import annotations
 
+import math
+from pathlib import Path
+
+from evolution_helpers import make_run, place_pictures, rename, write_scores
 from terravolve.paths import Layout
+from terravolve.ranking import generation_ranking, write_decision
 from terravolve.report.build import write_report
-from terravolve.report.gather import best_lineage, gather_generation
+from terravolve.report.gather import (DECIDED, HINT, PENDING, UNRANKED, best_lineage, format_score,
+                                      gather_generation, ranking_summary, score_parts)
+from terravolve.report.history import PERSON, UNDECIDED
 from terravolve.scores import read_scores
 from report_helpers import page_of
 from report_helpers import own_run, run  # noqa: F401 (fixtures: a reported run, and a copy of it to change)
@@ -51,3 +58,65 @@ def test_the_lineage_of_the_best_goes_back_to_generation_zero(run: Layout) -> No
     page = page_of(run)
     assert "lineage" in page.ids
     assert all("in-lineage" in page.ids[gid]["class"] for _, ids in levels for gid in ids)
+
+
+# -- how a generation's shown ranking came about -------------------------------------------------
+
+def test_a_fresh_generation_is_unranked_in_id_order(tmp_path: Path) -> None:
+    layout = make_run(tmp_path / "run", population=4)
+    g = gather_generation(layout, 0)
+    assert (g.number, g.name, g.ids) == (0, "gen-0000", ("g0000-00", "g0000-01", "g0000-02", "g0000-03"))
+    assert g.ranking.status == UNRANKED and g.ranking.kind == UNDECIDED and g.ranking.label == ""
+    assert g.ordered_ids() == list(g.ids) and g.entry("g0000-00") is None
+    assert g.scores is None and g.pictures == {} and g.problems == ()
+    assert g.origins == {gid: "random" for gid in g.ids} and g.parents == {gid: () for gid in g.ids}
+    assert ranking_summary(g) == "not scored or ranked yet"
+    assert best_lineage([g]) is None
+
+
+def test_scores_alone_are_a_hint_best_first(tmp_path: Path) -> None:
+    layout = make_run(tmp_path / "run", population=4)
+    pictures = place_pictures(layout)
+    write_scores(layout, 0, {"g0000-00": 1.0, "g0000-01": 4.0, "g0000-02": 3.0, "g0000-03": 2.0})
+    g = gather_generation(layout, 0)
+    assert g.pictures == pictures
+    assert g.ranking.status == HINT and g.ranking.kind == UNDECIDED  # nobody decided yet
+    assert g.ordered_ids() == ["g0000-01", "g0000-02", "g0000-03", "g0000-00"]
+    entry = g.entry("g0000-01")
+    assert entry is not None and entry.rank == 1 and entry.decided_by == "gcf"
+    assert ranking_summary(g) == "not ranked yet, ordered by gcf"
+    assert score_parts(g, "g0000-01") == [("gcf", "4.0000"), ("kolmogorov", "4.0000")]
+    assert score_parts(g, "g0009-00") == []
+
+
+def test_the_users_ranks_are_pending_until_bred_from_then_decided(tmp_path: Path) -> None:
+    layout = make_run(tmp_path / "run", population=4)
+    pictures = place_pictures(layout)
+    write_scores(layout, 0, {"g0000-00": 1.0, "g0000-01": 4.0, "g0000-02": 3.0, "g0000-03": 2.0})
+    renamed = rename(pictures["g0000-00"], "1-")
+    pending = gather_generation(layout, 0)
+    assert pending.pictures["g0000-00"] == renamed
+    assert pending.ranking.status == PENDING and pending.ranking.kind == UNDECIDED
+    assert pending.ordered_ids()[:2] == ["g0000-00", "g0000-01"]
+    assert ranking_summary(pending) == "ranked by you + gcf, not bred from yet"
+    write_decision(layout, 0, generation_ranking(layout, 0))
+    decided = gather_generation(layout, 0)
+    assert decided.ranking.status == DECIDED and decided.ranking.kind == PERSON
+    assert decided.ranking.ordered_ids == pending.ranking.ordered_ids
+    assert ranking_summary(decided) == "ranked by you + gcf, bred from"
+
+
+def test_conflicting_pictures_and_ranks_are_problems_not_errors(tmp_path: Path) -> None:
+    layout = make_run(tmp_path / "run", population=4)
+    pictures = place_pictures(layout)
+    (layout.render_dir(0) / "2-g0000-01.png").write_bytes(pictures["g0000-01"].read_bytes())
+    rename(pictures["g0000-01"], "1-")  # two ranked names of one id
+    g = gather_generation(layout, 0)
+    assert any("several pictures of g0000-01" in p for p in g.problems)
+    assert g.ranking.status == UNRANKED and g.ranking.problem is not None
+    assert "g0000-01" not in g.pictures and set(g.pictures) == {"g0000-00", "g0000-02", "g0000-03"}
+
+
+def test_format_score() -> None:
+    assert format_score(12.345678) == "12.3457" and format_score(0.0) == "0.0000"
+    assert format_score(math.nan) == "n/a" and format_score(math.inf) == "n/a"

@@ -1,13 +1,15 @@
-"""Tests of terravolve.report.plot: the fitness plot marks who ranked each generation."""
+"""Tests of terravolve.report.plot: the fitness series, who ranked each generation, redrawing only on change."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
+from terravolve.evolve import breed_next
 from terravolve.paths import Layout
 from terravolve.report.build import write_report
 from terravolve.report.history import MEASURE, PERSON, UNDECIDED, run_history
-from terravolve.report.plot import PLOT_PERSON, fitness_series
+from terravolve.report.plot import PLOT_PERSON, fitness_series, write_fitness_plot
 from report_helpers import hex_colour, make_report_run, near, page_of, rgb
 from report_helpers import run  # noqa: F401 (fixtures: a reported run)
 
@@ -41,3 +43,23 @@ def read_decision_user(layout: Layout, generation: int) -> tuple[str, ...]:
     decision = read_decision(layout, generation)
     assert decision is not None
     return decision.user_ranked
+
+
+def test_an_unscored_generation_is_a_gap_in_the_series(tmp_path: Path) -> None:
+    layout = make_report_run(tmp_path / "run", population=4, generations=2, person_ranked=())
+    breed_next(layout, 1)  # generation 2: bred, not painted or scored yet
+    series = fitness_series(run_history(layout), "gcf")
+    assert series.generations == (0, 1, 2) and series.deciders == (MEASURE, MEASURE, UNDECIDED)
+    assert all(math.isfinite(v) for v in (*series.best[:2], *series.mean[:2], *series.worst[:2]))
+    assert math.isnan(series.best[2]) and math.isnan(series.mean[2]) and math.isnan(series.worst[2])
+    assert series.best[0] >= series.mean[0] >= series.worst[0]
+    assert series.generations_decided_by(MEASURE) == (0, 1) and series.generations_decided_by(PERSON) == ()
+
+
+def test_the_plot_is_drawn_again_only_when_its_numbers_change(tmp_path: Path) -> None:
+    layout = make_report_run(tmp_path / "run", population=4, generations=1)
+    history = run_history(layout)
+    assert write_fitness_plot(layout, history) is True
+    assert write_fitness_plot(layout, history) is False
+    assert write_fitness_plot(layout, history, ["gcf", "kolmogorov"]) is True  # a panel more
+    assert write_fitness_plot(layout, history, ["gcf", "kolmogorov"]) is False
