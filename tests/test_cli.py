@@ -88,3 +88,18 @@ def test_a_read_only_run_folder_is_a_one_line_error(tmp_path: Path) -> None:
     lines = result.output.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("terravolve: error: ") and "cannot write" in lines[0]
     assert "Traceback" not in result.output
+
+
+def test_an_error_is_one_line_per_problem_and_debug_shows_the_error_itself(tmp_path: Path) -> None:
+    from terravolve.errors import GenomeError
+
+    missing, broken = tmp_path / "none.xml", tmp_path / "g0000-00.xml"
+    broken.write_text("<genome", encoding="utf-8")
+    result = CliRunner().invoke(cli, ["validate", str(missing), str(broken)])
+    assert result.exit_code == 3
+    assert result.output.splitlines() == [f"terravolve: error: {missing}: no such file or folder",
+                                          f"terravolve: error: {broken}: malformed XML: unclosed token: "
+                                          "line 1, column 0"]
+    debug = CliRunner().invoke(cli, ["--debug", "show", str(missing)])
+    assert isinstance(debug.exception, GenomeError) and debug.exception.path == missing
+    assert "terravolve: error" not in debug.output
