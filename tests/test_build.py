@@ -1,0 +1,63 @@
+"""Tests of terravolve.report.build: the whole report, redrawing only what changed."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from terravolve.errors import LayoutError
+from terravolve.paths import Layout
+from terravolve.report.build import write_report
+from report_helpers import page_of
+from report_helpers import own_run, run  # noqa: F401 (fixtures: a reported run, and a copy of it to change)
+
+
+def test_a_second_report_writes_nothing(own_run: Layout) -> None:
+    before = {p: (p.read_bytes(), p.stat().st_mtime_ns) for p in own_run.report_dir.iterdir()}
+    paths = write_report(own_run)
+    assert paths.written == ()
+    assert {p: (p.read_bytes(), p.stat().st_mtime_ns) for p in own_run.report_dir.iterdir()} == before
+
+
+def test_a_changed_picture_redraws_only_its_sheet(own_run: Layout) -> None:
+    from terravolve.imageio import write_png
+
+    gid = own_run.genome_ids(1)[4]
+    write_png(own_run.picture_file(gid), np.zeros((48, 64, 3), dtype=np.uint8))
+    paths = write_report(own_run)
+    assert paths.written == (own_run.contact_sheet(1),)
+
+
+def test_unchanged_outputs_are_kept_newer_than_their_inputs(own_run: Layout) -> None:
+    scores = own_run.scores_file(0)
+    future = own_run.fitness_plot.stat().st_mtime_ns + 10**9
+    os.utime(scores, ns=(future, future))
+    paths = write_report(own_run)
+    assert own_run.fitness_plot not in paths.written
+    for path in [own_run.fitness_plot, own_run.gallery_page, *paths.sheets.values()]:
+        assert path.stat().st_mtime_ns >= future, path.name
+
+
+def test_no_temporary_files_are_left(run: Layout) -> None:
+    assert sorted(p.name for p in run.report_dir.iterdir()) == [
+        "fitness.png", "gen-0000.png", "gen-0001.png", "gen-0002.png", "history.tsv", "index.html"]
+
+
+def test_a_run_without_generations_has_no_report(tmp_path: Path) -> None:
+    with pytest.raises(LayoutError, match="no generation yet"):
+        write_report(Layout(tmp_path))
+    assert not (tmp_path / "renders").exists()
+
+
+def test_an_unscored_run_still_gets_a_report(tmp_path: Path) -> None:
+    from terravolve.run import init_run
+
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", 5, 2)
+    paths = write_report(layout)
+    assert paths.fitness.is_file() and paths.sheets[0].is_file()
+    page = page_of(layout)
+    assert page.images == ["fitness.png"]  # no pictures rendered yet: no broken images
+    assert "undecided" in page.sections["gen-0000"]

@@ -1,0 +1,93 @@
+"""Tests of terravolve.render.job: one POV-Ray render, with the real POV-Ray at tiny sizes."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from terravolve.render.manifest import RenderStatus
+
+from conftest import TINY, make_genome
+from terravolve.errors import RenderError
+from terravolve.paths import Layout, partial_picture
+from terravolve.profile import Profile
+from terravolve.render.job import RenderJob, check_scene, io_restrictions_conf, render_one
+from terravolve.render.generation import plan_jobs
+
+
+def test_scene_check_refuses_file_access() -> None:
+    check_scene('#include "functions.inc"\nsphere { 0, 1 }\n', Path("ok.pov"))
+    with pytest.raises(RenderError, match="#fopen"):
+        check_scene('#fopen F "/etc/passwd" read\n', Path("bad.pov"))
+    with pytest.raises(RenderError, match="includes"):
+        check_scene('#include "/etc/passwd"\n', Path("bad.pov"))
+
+
+def test_io_restrictions_conf_permits_only_our_folders(tmp_path: Path) -> None:
+    conf = io_restrictions_conf(tmp_path / "scenes", tmp_path / "out")
+    assert "[File I/O Security]\nrestricted" in conf
+    permitted = [line for line in conf.splitlines() if line.startswith("read")]
+    writable = [line for line in permitted if line.startswith("read+write")]
+    assert writable == [f"read+write = {tmp_path / 'out'}"]
+    assert f"read = {tmp_path / 'scenes'}" in permitted
+
+
+@pytest.mark.povray
+def test_same_render_same_bytes(rendered: tuple[Layout, list]) -> None:
+    layout, (jobs, _) = rendered
+    job = jobs[1]
+    before = job.output.read_bytes()
+    job.output.unlink()
+    job.key_file.unlink()
+    record = render_one(job)
+    assert record.status == RenderStatus.RENDERED
+    assert job.output.read_bytes() == before
+
+
+def _processes_rendering(scene: Path) -> list[int]:
+    found = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            cmdline = (entry / "cmdline").read_bytes()
+        except OSError:
+            continue
+        if str(scene).encode() in cmdline and b"povray" in cmdline:
+            found.append(int(entry.name))
+    return found
+
+
+@pytest.mark.povray
+def test_a_timeout_kills_povray_and_leaves_no_picture(tmp_path: Path, experiment1: Profile) -> None:
+    layout = Layout(tmp_path)
+    [job] = plan_jobs(layout, [make_genome(experiment1, "g0000-00")], (640, 480), timeout=1.0)
+    record = render_one(job)
+    assert record.status == "timeout"
+    assert "killed after 1 s" in record.message
+    assert not job.output.exists() and not job.key_file.exists()
+    assert not partial_picture(job.output).exists()
+    assert _processes_rendering(job.scene) == []
+
+
+@pytest.mark.povray
+def test_a_missing_scene_is_a_failed_record(tmp_path: Path) -> None:
+    settings = tmp_path / ".povray"
+    job = RenderJob("g0000-00", tmp_path / "g0000-00.pov", tmp_path / "g0000-00.png",
+                    tmp_path / "g0000-00.log", tmp_path / "g0000-00.key", settings)
+    record = render_one(job)
+    assert record.status == "failed" and "cannot read the scene" in record.message
+    assert not os.path.exists(job.output)
+
+
+@pytest.mark.povray
+def test_a_failed_rerender_removes_the_stale_picture(tmp_path: Path, experiment1: Profile) -> None:
+    layout = Layout(tmp_path)
+    [job] = plan_jobs(layout, [make_genome(experiment1, "g0000-00")], TINY)
+    assert render_one(job).status == RenderStatus.RENDERED
+    job.scene.write_text("#version 3.7;\nnot a scene\n", encoding="utf-8")
+    record = render_one(job)
+    assert record.status == "failed"
+    assert not job.output.exists() and not job.key_file.exists()
