@@ -78,9 +78,6 @@ def test_read_settings_names_a_missing_or_damaged_file(tmp_path: Path) -> None:
         read_settings(layout)
 
 
-@pytest.mark.xfail(strict=True, raises=(ValueError, TypeError),
-                   reason="bug: run.read_settings lets int() fail on a hand-edited value (a traceback, "
-                          "not a LayoutError naming run.toml)")
 def test_read_settings_names_a_setting_of_the_wrong_kind(tmp_path: Path) -> None:
     layout, _, _ = init_run(tmp_path / "run", "experiment1", 2, 1)
     text = layout.settings_file.read_text(encoding="utf-8")

@@ -44,10 +44,17 @@ def read_settings(layout: Layout) -> RunSettings:
     except tomllib.TOMLDecodeError as exc:
         raise LayoutError(f"not valid TOML: {exc}", path) from None
     try:
-        return RunSettings(str(data["profile"]), str(data["profile_file"]), int(data["seed"]),
-                           int(data["population"]), data.get("elite"))
+        values = {name: data[name] for name in ("profile", "profile_file", "seed", "population")}
     except KeyError as exc:
         raise LayoutError(f"missing setting {exc.args[0]!r}", path) from None
+    for name in ("seed", "population"):
+        if isinstance(values[name], bool) or not isinstance(values[name], int):
+            raise LayoutError(f"setting {name!r} must be a whole number, not {values[name]!r}", path)
+    elite = data.get("elite")
+    if elite is not None and (isinstance(elite, bool) or not isinstance(elite, int) or elite < 0):
+        raise LayoutError(f"setting 'elite' must be a whole number >= 0, not {elite!r}", path)
+    return RunSettings(str(values["profile"]), str(values["profile_file"]), values["seed"],
+                       values["population"], elite)
 
 
 def init_run(root: Path, profile_name: str, population: int, seed: int | None,
