@@ -99,7 +99,7 @@ def test_what_a_person_reads_is_in_the_generations_render_folder(tmp_path: Path)
     assert layout.decision_file(3) == folder / "ranking.tsv"
     assert layout.render_manifest(3) == folder / "renders.tsv"
     assert layout.autopilot_record(3) == folder / "autopilot.toml"
-    assert partial_picture(folder / "g0003-07.png") == folder / ".g0003-07.partial.png"
+    assert partial_picture(folder / "g0003-07.png") == folder / ".g0003-07.partial.hdr"
 
 
 def test_genomes_settings_and_report_paths(tmp_path: Path) -> None:
