@@ -1,5 +1,0 @@
-"""``python -m terravolve``: the terravolve command."""
-
-from .cli import main
-
-main()

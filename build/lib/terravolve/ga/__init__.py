@@ -1,1 +1,0 @@
-"""The genetic algorithm: rank-based selection, crossover, mutation, and breeding a generation."""

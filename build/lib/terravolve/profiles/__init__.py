@@ -1,1 +1,0 @@
-"""The shipped profiles, installed as the data package terravolve.profiles."""

@@ -1,1 +1,0 @@
-"""The POV-Ray scene and HTML page templates, installed as the data package terravolve.templates."""
