@@ -93,7 +93,6 @@ WATER_FLOOR_DEPTH = 2.0      # metres below the water where the terrain's boxes 
 #: the far slice's is not.
 SLICE_MARGINS: tuple[float, ...] = (0.45, 0.35, 0.55, 0.9, 1.35)
 PEAK_MARGIN = 1.02           # the sampled maxima are on a grid: room for peaks between
-CLOUD_HALF_WIDTH = 160000.0
 #: Objects are written in metres and scaled by this into kilometres: POV-Ray
 #: tests an object whose bounding box holds more than about 2e10 cubic units
 #: against every ray, as if it were infinite (measured: a 1.6e10 box is culled
