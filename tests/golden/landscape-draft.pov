@@ -225,8 +225,8 @@ isosurface {
 // the isosurface), lowered a little so that it never rises through the terrain
 // it stands for and shades it by mistake. The grid follows the picture (it is
 // built at every parse: 600 x 400 at most, cells of
-// about two pixels' width across the view), so a small picture parses fast.
-#declare StandInColumns = min(600, max(40, int(image_width*1.5)));
+// about a pixel across the view (coarser showed steps in shadows at 160 x 120), so a small picture parses fast.
+#declare StandInColumns = min(600, max(120, int(image_width*3)));
 #declare StandInRows = min(400, max(30, int(StandInColumns*400/600)));
 height_field {
   function StandInColumns, StandInRows {
