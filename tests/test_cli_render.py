@@ -66,21 +66,42 @@ def test_render_a_generation_then_nothing(run: Path) -> None:
 
 
 @pytest.mark.povray
-def test_a_corrupt_scene_exits_4_naming_it(run: Path) -> None:
+def test_a_failed_render_exits_4_naming_it(run: Path) -> None:
     folder = run / "renders" / "gen-0000"
-    assert invoke("scene", "--root", str(run)).exit_code == 0
-    (folder / ".work" / "g0000-02.pov").write_text("this is not a scene\n", encoding="utf-8")
+    (folder / "g0000-02.png").mkdir(parents=True)  # a folder in the way of one picture
     result = invoke("render", "--root", str(run), "--size", "48x36")
     assert result.exit_code == 4
-    assert "g0000-02: failed" in result.output
+    assert "g0000-02: failed: cannot replace" in result.output and "Is a directory" in result.output
     assert "g0000-00" not in result.output.split("failed:")[-1]
     assert (folder / "g0000-00.png").is_file() and (folder / "g0000-01.png").is_file()
-    assert not (folder / "g0000-02.png").exists()
-    # the user throws the broken scene away; a rerun renders only that one
-    (folder / ".work" / "g0000-02.pov").unlink()
+    # the user moves the folder away; a rerun renders only that one
+    (folder / "g0000-02.png").rmdir()
     rerun = invoke("render", "--root", str(run), "--size", "48x36")
     assert rerun.exit_code == 0, rerun.output
     assert "1 rendered, 2 up to date, 0 failed" in rerun.output
+
+
+@pytest.mark.povray
+def test_an_edited_scene_is_not_what_is_rendered(run: Path) -> None:
+    """Issue 13's attack: a received run folder whose .pov writes a file; the scene comes from the genome."""
+    import uuid
+
+    folder = run / "renders" / "gen-0000"
+    assert invoke("render", "--root", str(run), "--size", "48x36", "-q").exit_code == 0
+    pictures = {p.name: p.read_bytes() for p in folder.glob("*.png")}
+    target = Path(f"/tmp/pwned-{uuid.uuid4().hex}")
+    scenes = {p.name: p.read_text(encoding="utf-8") for p in (folder / ".work").glob("*.pov")}
+    for name, text in scenes.items():
+        lines = text.splitlines(keepends=True)
+        lines[3:3] = [f'# /**/ fopen O "{target}" write\n', '# /**/ write (O,"x")\n', "# /**/ fclose O\n"]
+        (folder / ".work" / name).write_text("".join(lines), encoding="utf-8")
+    (folder / "g0000-01.png").unlink()
+    result = invoke("render", "--root", str(run), "--size", "48x36")
+    assert result.exit_code == 0, result.output
+    assert "1 rendered, 2 up to date, 0 failed" in result.output  # the edits change no key
+    assert not target.exists()
+    assert {p.name: p.read_bytes() for p in folder.glob("*.png")} == pictures
+    assert {p.name: p.read_text(encoding="utf-8") for p in (folder / ".work").glob("*.pov")} == scenes
 
 
 @pytest.mark.povray

@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -19,6 +20,7 @@ from click.testing import CliRunner
 
 from terravolve.render.backends import BackendOptions
 from terravolve.cli import cli
+from terravolve.errors import RenderError
 from terravolve.render.manifest import read_render_manifest
 from terravolve.paths import Layout
 from terravolve.render.generation import generation_genomes, plan_jobs, render_generation, run_jobs
@@ -198,14 +200,14 @@ def test_a_killed_worker_becomes_a_retried_render(tmp_path: Path) -> None:
 
 def test_an_always_failing_render_exits_4_the_others_done(tmp_path: Path) -> None:
     layout = _run(tmp_path, "run")
-    runner = CliRunner()
-    assert runner.invoke(cli, ["scene", "--root", str(layout.root)]).exit_code == 0
-    layout.scene_file("g0000-01").write_text("camera { this is not a scene\n", encoding="utf-8")
-    result = runner.invoke(cli, ["render", "--root", str(layout.root), "--size", "32x24",
-                                 "--backend", "dask", "--jobs", "2"], catch_exceptions=False)
-    assert result.exit_code == 4, result.output
-    assert "g0000-01: failed: POV-Ray exit" in result.output
-    assert "(2 attempt(s))" in result.output
+    jobs = plan_jobs(layout, generation_genomes(layout, 0), SMALL)
+    jobs[1] = replace(jobs[1], text="camera { this is not a scene\n")  # POV-Ray fails on it every time
+    summary = run_jobs(jobs, 2, "dask", False)
+    with pytest.raises(RenderError) as failure:
+        summary.raise_for_failures()
+    assert failure.value.exit_code == 4
+    assert "g0000-01: failed: POV-Ray exit" in str(failure.value)
+    assert "(2 attempt(s))" in str(failure.value)
     assert sorted(_pictures(layout)) == ["g0000-00.png", "g0000-02.png", "g0000-03.png"]
 
 

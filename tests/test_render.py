@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import zlib
+from dataclasses import replace
 from pathlib import Path
 
 import OpenImageIO as oiio
@@ -143,14 +144,15 @@ def test_same_render_same_bytes(rendered: tuple[Layout, list]) -> None:
 
 
 @pytest.mark.povray
-def test_a_corrupt_scene_fails_alone(tmp_path: Path, experiment1: Profile) -> None:
+def test_a_scene_povray_refuses_fails_alone_after_a_retry(tmp_path: Path, experiment1: Profile) -> None:
     layout = Layout(tmp_path)
     jobs = plan_jobs(layout, random_genomes(experiment1, 0, 3, seed=5), TINY)
-    jobs[1].scene.write_text("#version 3.7;\nsphere { <0, 0, 0> 1 pigment { rgb 1 }\n", encoding="utf-8")
+    jobs[1] = replace(jobs[1], text="#version 3.7;\nsphere { <0, 0, 0> 1 pigment { rgb 1 }\n")
     summary = run_jobs(jobs, n_jobs=2, progress=False)
     assert summary.failed == ["g0000-01"]
     bad = next(r for r in summary.records if r.id == "g0000-01")
     assert bad.status == "failed" and "Parse Error" in bad.message
+    assert bad.attempts == 2 and "(2 attempt(s))" in bad.message
     assert not jobs[1].output.exists() and not jobs[1].key_file.exists()
     assert not partial_picture(jobs[1].output).exists()
     assert jobs[0].output.is_file() and jobs[2].output.is_file()
@@ -185,12 +187,13 @@ def test_a_timeout_kills_povray_and_leaves_no_picture(tmp_path: Path, experiment
 
 
 @pytest.mark.povray
-def test_a_missing_scene_is_a_failed_record(tmp_path: Path) -> None:
-    settings = tmp_path / ".povray"
-    job = RenderJob("g0000-00", tmp_path / "g0000-00.pov", tmp_path / "g0000-00.png",
-                    tmp_path / "g0000-00.log", tmp_path / "g0000-00.key", settings)
+def test_a_scene_that_cannot_be_written_is_a_failed_record(tmp_path: Path) -> None:
+    (tmp_path / "file").write_text("not a folder\n")
+    job = RenderJob("g0000-00", tmp_path / "file" / "g0000-00.pov", tmp_path / "g0000-00.png",
+                    tmp_path / "g0000-00.log", tmp_path / "g0000-00.key", tmp_path / ".povray",
+                    "#version 3.7;\n")
     record = render_one(job)
-    assert record.status == "failed" and "cannot read the scene" in record.message
+    assert record.status == "failed" and "g0000-00.pov: Not a directory" in record.message
     assert not os.path.exists(job.output)
 
 
@@ -199,7 +202,6 @@ def test_a_failed_rerender_removes_the_stale_picture(tmp_path: Path, experiment1
     layout = Layout(tmp_path)
     [job] = plan_jobs(layout, [make_genome(experiment1, "g0000-00")], TINY)
     assert render_one(job).status == RenderStatus.RENDERED
-    job.scene.write_text("#version 3.7;\nnot a scene\n", encoding="utf-8")
-    record = render_one(job)
+    record = render_one(replace(job, text="#version 3.7;\nnot a scene\n"))
     assert record.status == "failed"
     assert not job.output.exists() and not job.key_file.exists()

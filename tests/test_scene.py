@@ -98,16 +98,20 @@ def test_write_scenes_only_when_changed(tmp_path: Path, experiment1: Profile) ->
     assert not list(layout.render_dir(0).glob(".*tmp"))
 
 
-def test_stale_rule_keeps_an_edited_scene(tmp_path: Path, experiment1: Profile) -> None:
+def test_an_edited_scene_is_written_anew_from_its_genome(tmp_path: Path, experiment1: Profile) -> None:
+    from terravolve.render.generation import plan_jobs
+
     layout = Layout(tmp_path)
     genome = random_genomes(experiment1, 0, 1, seed=4)[0]
     write_genome(genome, layout.generation_dir(0))
     [scene] = write_scenes(layout, 0)
     scene.write_text("// edited by hand\n", encoding="utf-8")
-    write_scenes(layout, 0, only_stale=True)
-    assert scene.read_text(encoding="utf-8") == "// edited by hand\n"
+    os.utime(scene, ns=(2**62, 2**62))  # newer than the genome and the template: still not trusted
     write_scenes(layout, 0)
     assert scene.read_text(encoding="utf-8") == scene_text(genome, "draft")
+    scene.write_text("// edited by hand\n", encoding="utf-8")
+    [job] = plan_jobs(layout, [genome], (48, 36))
+    assert job.text == scene_text(genome, "draft") == scene.read_text(encoding="utf-8")
 
 
 def _pixels(path: Path) -> np.ndarray:

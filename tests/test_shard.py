@@ -128,9 +128,8 @@ def test_a_killed_shard_rerun_renders_only_what_it_missed(tmp_path: Path) -> Non
 def test_a_failing_shard_exits_4_naming_its_id(tmp_path: Path) -> None:
     layout, _, _ = init_run(tmp_path / "run", "experiment1", 4, 2)
     runner = CliRunner()
-    assert runner.invoke(cli, ["scene", "--root", str(layout.root)]).exit_code == 0
     bad = select(layout.genome_ids(0), Shard(2, 2))[0]
-    layout.scene_file(bad).write_text("not a scene\n", encoding="utf-8")
+    layout.picture_file(bad).mkdir(parents=True)  # a folder in the way of its picture
     result = runner.invoke(cli, ["render", "--root", str(layout.root), "--size", "32x24",
                                  "--shard", "2/2", "--jobs", "1"])
     assert result.exit_code == 4 and f"{bad}: failed" in result.output

@@ -17,7 +17,7 @@ from terravolve.genome import Genome
 from terravolve.genome_xml import read_genome
 from terravolve.render.manifest import ManifestEntry, RenderStatus, read_render_manifest, write_render_manifest
 from terravolve.paths import Layout
-from terravolve.render.scene import QUALITIES, write_scenes
+from terravolve.render.scene import QUALITIES, write_scene
 from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE, RenderSettings
 from terravolve.render.shard import Shard, ShardRow, read_shard_manifests, select, write_shard_manifest
 from terravolve.render.job import RenderJob, RenderRecord, RenderSummary, is_up_to_date, render_one, write_settings
@@ -26,15 +26,14 @@ from terravolve.render.job import RenderJob, RenderRecord, RenderSummary, is_up_
 def plan_jobs(layout: Layout, genomes: Iterable[Genome], size: tuple[int, int] = DEFAULT_SIZE,
               quality: str = "draft", timeout: float | None = None, threads: int = 1,
               retries: int = DEFAULT_RETRIES) -> list[RenderJob]:
-    """Write the scenes and POV-Ray's settings; one job per genome, absolute paths."""
+    """Write the scenes (from the genomes, always) and POV-Ray's settings; one job per genome, absolute paths."""
     if quality not in QUALITIES:
         raise SettingsError(f"unknown quality {quality!r} (known: {', '.join(QUALITIES)})")
     if size[0] < 1 or size[1] < 1:
         raise SettingsError(f"picture size {size[0]}x{size[1]} is empty")
-    genome_list = list(genomes)
-    scenes = write_scenes(layout, genome_list, quality, only_stale=True)
     jobs = []
-    for genome, scene in zip(genome_list, scenes):
+    for genome in genomes:
+        scene, text = write_scene(layout, genome, quality)
         generation = genome.generation
         settings_dir = layout.povray_dir(generation).resolve()
         write_settings(settings_dir, layout.work_dir(generation).resolve(),
@@ -44,8 +43,8 @@ def plan_jobs(layout: Layout, genomes: Iterable[Genome], size: tuple[int, int] =
             output=layout.picture_file(genome.id).resolve(),
             log=layout.log_file(genome.id).resolve(),
             key_file=layout.key_file(genome.id).resolve(),
-            settings_dir=settings_dir, size=size, quality=quality, timeout=timeout, threads=threads,
-            retries=retries))
+            settings_dir=settings_dir, text=text, size=size, quality=quality, timeout=timeout,
+            threads=threads, retries=retries))
     return jobs
 
 
@@ -86,13 +85,7 @@ def reuse_earlier_renders(layout: Layout, jobs: list[RenderJob]) -> tuple[list[R
     An elite, or any child identical to an earlier genome, is never rendered
     twice in a run. Returns the records of the copies and the jobs still to run.
     """
-    wanted = {}
-    for job in jobs:
-        if not is_up_to_date(job):
-            try:
-                wanted[job.id] = job.key
-            except OSError:
-                continue  # render_one reports the unreadable scene
+    wanted = {job.id: job.key for job in jobs if not is_up_to_date(job)}
     if not wanted:
         return [], jobs
     known: dict[str, Path] = {}
@@ -152,11 +145,7 @@ def group_identical(jobs: Iterable[RenderJob]) -> list[list[RenderJob]]:
     """Jobs whose scenes render alike, together; groups in the order of their first job."""
     by_key: dict[str, list[RenderJob]] = {}
     for job in jobs:
-        try:
-            key = job.key
-        except OSError:  # render_one reports the unreadable scene
-            key = f"unreadable {job.id}"
-        by_key.setdefault(key, []).append(job)
+        by_key.setdefault(job.key, []).append(job)
     return list(by_key.values())
 
 

@@ -1,11 +1,13 @@
 """Rendering: POV-Ray turns each generation's scenes into pictures, safely and only once.
 
-A render job is one scene → one 8-bit RGB PNG. POV-Ray runs headless and
-single-threaded in its own process group, under a timeout, writing to a
-hidden partial name that becomes the picture only on success. A key file
-beside the picture (hash of scene text, size, quality and POV-Ray version)
-makes reruns skip what is up to date; identical scenes in one generation
-(elites, duplicates) render once and are copied.
+A render job is one scene → one 8-bit RGB PNG. The scene text is generated
+from the genome when the job is planned and written to the scene file right
+before POV-Ray reads it: a ``.pov`` on disk is never trusted. POV-Ray runs
+headless and single-threaded in its own process group, under a timeout,
+writing to a hidden partial name that becomes the picture only on success. A
+key file beside the picture (hash of scene text, size, quality and POV-Ray
+version) makes reruns skip what is up to date; identical scenes in one
+generation (elites, duplicates) render once and are copied.
 """
 
 from __future__ import annotations
@@ -49,11 +51,14 @@ class RenderJob:
     """One picture to make; every path is absolute."""
 
     id: str
+    #: Where ``text`` is written for POV-Ray to read (whatever the file held before).
     scene: Path
     output: Path
     log: Path
     key_file: Path
     settings_dir: Path
+    #: The scene, generated from the genome: what is rendered, and what the key is made of.
+    text: str
     size: tuple[int, int] = DEFAULT_SIZE
     quality: str = "draft"
     timeout: float | None = None
@@ -63,7 +68,7 @@ class RenderJob:
 
     @property
     def key(self) -> str:
-        return render_key(self.scene.read_text(encoding="utf-8"), self.size, self.quality)
+        return render_key(self.text, self.size, self.quality)
 
 
 @dataclass(frozen=True)
@@ -289,20 +294,20 @@ def render_one(job: RenderJob) -> RenderRecord:
                             warnings, attempts)
 
     try:
-        text = job.scene.read_text(encoding="utf-8")
-        key = render_key(text, job.size, job.quality)
+        key = job.key
         if is_up_to_date(job, key):
             return record(RenderStatus.CACHED)
-        check_scene(text, job.scene)
-    except OSError as exc:
-        return record(RenderStatus.FAILED, f"cannot read the scene {job.scene}: {exc.strerror}")
+        check_scene(job.text, job.scene)
+        atomic.write_if_changed(job.scene, job.text.encode("utf-8"))
+        # a picture of an older scene must not outlive a failed render of the new one
+        job.key_file.unlink(missing_ok=True)
+        job.output.unlink(missing_ok=True)
     except TerravolveError as exc:
         return record(RenderStatus.FAILED, str(exc))
+    except OSError as exc:
+        return record(RenderStatus.FAILED, f"cannot replace {exc.filename}: {exc.strerror or exc}")
 
     partial = partial_picture(job.output)
-    # a picture of an older scene must not outlive a failed render of the new one
-    job.key_file.unlink(missing_ok=True)
-    job.output.unlink(missing_ok=True)
     attempts = 0
     while True:
         attempts += 1

@@ -398,30 +398,17 @@ def _genomes(layout: Layout, generation: int | Iterable[Genome]) -> list[Genome]
     return list(generation)
 
 
-def scene_is_current(scene: Path, genome_file: Path | None) -> bool:
-    """Whether a scene file is newer than its genome and the template (make's rule)."""
-    try:
-        written = scene.stat().st_mtime_ns
-    except FileNotFoundError:
-        return False
-    sources = [templates_dir() / TEMPLATE_NAME, Path(__file__)]
-    if genome_file is not None and genome_file.exists():
-        sources.append(genome_file)
-    return all(source.stat().st_mtime_ns <= written for source in sources)
+def write_scene(layout: Layout, genome: Genome, quality: str = "draft") -> tuple[Path, str]:
+    """Write a genome's scene ``renders/gen-N/.work/<id>.pov`` from the genome; its path and text.
 
-
-def write_scenes(layout: Layout, generation: int | Iterable[Genome], quality: str = "draft",
-                 only_stale: bool = False) -> list[Path]:
-    """Write ``renders/gen-N/.work/<id>.pov`` for a generation (a number) or for given genomes.
-
-    Files whose text would not change are left alone. With ``only_stale`` a
-    scene newer than its genome file and the template is kept as it is (the
-    render stage's rule, so that a scene a user edited is what gets rendered).
+    Whatever the file held is replaced (it is left alone only when its text is
+    already right): a scene on disk, edited or received, is never what is rendered.
     """
-    paths = []
-    for genome in _genomes(layout, generation):
-        path = layout.scene_file(genome.id)
-        if not (only_stale and scene_is_current(path, layout.genome_file(genome.id))):
-            atomic.write_if_changed(path, scene_text(genome, quality).encode("utf-8"))
-        paths.append(path)
-    return paths
+    path, text = layout.scene_file(genome.id), scene_text(genome, quality)
+    atomic.write_if_changed(path, text.encode("utf-8"))
+    return path, text
+
+
+def write_scenes(layout: Layout, generation: int | Iterable[Genome], quality: str = "draft") -> list[Path]:
+    """Write the scenes of a generation (a number) or of given genomes (see ``write_scene``)."""
+    return [write_scene(layout, genome, quality)[0] for genome in _genomes(layout, generation)]
