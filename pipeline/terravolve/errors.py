@@ -63,6 +63,10 @@ class RenderError(TerravolveError):
     exit_code = 4
 
 
+class SandboxError(RenderError):
+    """POV-Ray's sandbox (bubblewrap) is missing or cannot run here (exit 4, as a missing POV-Ray)."""
+
+
 class BackendError(TerravolveError):
     """The parallel engine is missing or unreachable (exit 1)."""
 

@@ -64,6 +64,21 @@ def partial_picture(picture: Path) -> Path:
     return picture.with_name(f".{picture.stem}.partial{picture.suffix}")
 
 
+#: POV-Ray writes a picture into a private folder in the scene's folder until it is complete,
+#: named after the process that renders it, so that one left by a killed process can be removed.
+PRIVATE_OUTPUT = re.compile(r"\.(?P<id>[^/]+)\.out-(?P<host>[A-Za-z0-9-]+)-(?P<pid>[0-9]+)-[^/]+")
+
+
+def private_output_prefix(gid: str, host: str, pid: int) -> str:
+    """The start of a private output folder's name (a random part follows): ``.<id>.out-<host>-<pid>-``."""
+    return f".{gid}.out-{host}-{pid}-"
+
+
+def private_outputs(folder: Path, gid: str = "*") -> list[Path]:
+    """The private output folders of a genome (or of all) in a scene folder."""
+    return sorted(p for p in folder.glob(f".{gid}.out-*") if PRIVATE_OUTPUT.fullmatch(p.name))
+
+
 def genome_id(generation: int, index: int) -> str:
     """The id of the ``index``-th genome of a generation, e.g. ``g0003-07``."""
     if not 0 <= generation <= MAX_GENERATION or index < 0:

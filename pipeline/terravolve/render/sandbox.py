@@ -1,0 +1,162 @@
+"""The render sandbox: POV-Ray runs under bubblewrap, seeing only the system, its scene and one private folder.
+
+Debian's POV-Ray 3.7 does not enforce its own ``[File I/O Security]`` settings,
+and a text check of a scene can be fooled (a comment between ``#`` and the
+directive, an ``#include`` of a string variable), so the confinement comes from
+the operating system. Under bubblewrap (Debian package ``bubblewrap``) POV-Ray
+runs in namespaces of its own where
+
+* ``/usr``, the ``/lib*`` folders and ``/etc/povray*`` are read-only, and no other
+  file of the host exists (no ``/etc``, no ``/home``, no ``/proc``);
+* the scene's folder is read-only and one private output folder, made fresh for
+  the render, is the only place it can write;
+* there is no network (only a loopback of its own), a private empty ``/tmp`` (in
+  memory, gone with the sandbox), no capabilities, and the renderer's short
+  list of environment variables (``HOME`` and ``POVINI`` for its settings);
+* it dies with the process that started it.
+
+Whether bubblewrap works here is found out by running a trivial command in the
+same sandbox once per process; a render that cannot be sandboxed stops with a
+:class:`~terravolve.errors.SandboxError` naming the package and the opt-out.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import socket
+import subprocess
+import tempfile
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from functools import lru_cache
+from pathlib import Path
+
+from terravolve.errors import SandboxError, WriteError
+from terravolve.paths import PRIVATE_OUTPUT, private_output_prefix, private_outputs
+
+BWRAP = "bwrap"
+#: Set to 1 to render without the sandbox (as ``--no-sandbox``), e.g. in the Makefile or a cluster script.
+NO_SANDBOX_ENV = "TERRAVOLVE_NO_SANDBOX"
+OPT_OUT = f"or render unconfined with --no-sandbox ({NO_SANDBOX_ENV}=1)"
+#: Read-only in the sandbox: the system's programs and libraries (POV-Ray's includes are in /usr/share).
+SYSTEM_TREE = Path("/usr")
+#: Top-level folders that are a folder of their own or, with a merged /usr, a link into it.
+SYSTEM_FOLDERS = ("/bin", "/sbin", "/lib", "/lib32", "/lib64", "/libx32")
+#: Files of /etc POV-Ray or the dynamic linker read, when they exist: its system conf and ini,
+#: and the linker's cache.
+SYSTEM_ETC = ("/etc/povray", "/etc/povray-3.7", "/etc/ld.so.cache")
+SANDBOX_PATH = "/usr/local/bin:/usr/bin:/bin"
+#: After the binds: the sandbox's own root (where bwrap made the binds' mount points) is read-only too.
+SEAL = ["--remount-ro", "/"]
+
+
+def system_arguments() -> list[str]:
+    """bwrap's options for the confinement every sandboxed program shares."""
+    args = ["--unshare-all", "--die-with-parent", "--cap-drop", "ALL",
+            "--ro-bind", str(SYSTEM_TREE), str(SYSTEM_TREE)]
+    for name in SYSTEM_FOLDERS:
+        folder = Path(name)
+        if folder.is_symlink():
+            args += ["--symlink", os.readlink(folder), name]
+        elif folder.is_dir():
+            args += ["--ro-bind", name, name]
+    args += [arg for name in SYSTEM_ETC if os.path.exists(name) for arg in ("--ro-bind", name, name)]
+    return args + ["--dev", "/dev", "--tmpfs", "/tmp", "--setenv", "PATH", SANDBOX_PATH]
+
+
+def _executable(name: str) -> Path:
+    """A program's real path on the host (links resolved: the sandbox has no /etc/alternatives)."""
+    found = shutil.which(name)
+    if found is None:
+        raise SandboxError(f"{name} is not installed", name)
+    return Path(os.path.realpath(found))
+
+
+def bwrap_command(command: Sequence[str], readable: Sequence[Path], writable: Path) -> list[str]:
+    """The command line that runs ``command`` in the sandbox.
+
+    Args:
+        command: the program and its arguments; every path in them must lie in
+            ``readable``, ``writable`` or the system folders.
+        readable: folders the program may read (bound read-only at the same path).
+        writable: the one folder it may write, and its working folder.
+    """
+    program = _executable(command[0])
+    binds: list[Path] = []
+    if not program.is_relative_to(SYSTEM_TREE):
+        binds.append(program.parent)
+    binds += [Path(os.path.realpath(folder)) for folder in readable]
+    args = [str(_executable(BWRAP)), *system_arguments()]
+    for folder in binds:
+        args += ["--ro-bind", str(folder), str(folder)]
+    out = os.path.realpath(writable)
+    # after the read-only binds: the private folder may lie inside the scene's folder
+    args += ["--bind", out, out, *SEAL, "--chdir", out, "--", str(program), *command[1:]]
+    return args
+
+
+@lru_cache(maxsize=None)
+def _probe(bwrap: Path, true: Path) -> str | None:
+    """Why the sandbox cannot run a trivial program here, or None when it can (run once per process)."""
+    try:
+        result = subprocess.run([str(bwrap), *system_arguments(), *SEAL, "--", str(true)],
+                                stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=60)
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        return str(exc)
+    if result.returncode == 0:
+        return None
+    lines = [line.strip() for line in result.stderr.splitlines() if line.strip()]
+    return (lines[0][:200] if lines else f"exit {result.returncode}")
+
+
+def require_sandbox() -> None:
+    """Raise SandboxError (one line: what is wrong and what to do) unless bubblewrap works here."""
+    try:
+        bwrap = _executable(BWRAP)
+    except SandboxError:
+        raise SandboxError("POV-Ray renders inside a bubblewrap sandbox, but bubblewrap is not installed: "
+                           f"install it with `apt-get install bubblewrap`, {OPT_OUT}", BWRAP) from None
+    problem = _probe(bwrap, _executable("true"))
+    if problem is not None:
+        raise SandboxError(f"bubblewrap cannot run here ({problem}): it needs unprivileged user namespaces "
+                           f"(or a setuid bwrap), {OPT_OUT}", str(bwrap))
+
+
+def host_label() -> str:
+    """This machine's name as private folder names carry it (letters, digits and dashes)."""
+    return re.sub(r"[^A-Za-z0-9-]", "-", socket.gethostname())[:40] or "host"
+
+
+def _remove_abandoned(folder: Path, gid: str) -> None:
+    """Remove private folders of ``gid`` whose render was killed with its process (on this host)."""
+    host = host_label()
+    for path in private_outputs(folder, gid):
+        match = PRIVATE_OUTPUT.fullmatch(path.name)
+        if match is None or match["id"] != gid or match["host"] != host:
+            continue
+        try:
+            os.kill(int(match["pid"]), 0)
+        except ProcessLookupError:
+            shutil.rmtree(path, ignore_errors=True)
+        except PermissionError:
+            pass  # the process lives, under another user
+
+
+@contextmanager
+def private_folder(folder: Path, gid: str) -> Iterator[Path]:
+    """A new folder only this render writes (in ``folder``, removed afterwards, partial files and all).
+
+    Folders left by a render whose process was killed are removed first, so a
+    rerun leaves nothing behind.
+    """
+    _remove_abandoned(folder, gid)
+    try:
+        path = Path(tempfile.mkdtemp(prefix=private_output_prefix(gid, host_label(), os.getpid()), dir=folder))
+    except OSError as exc:
+        raise WriteError(f"cannot make POV-Ray's private folder: {exc.strerror or exc}", folder) from None
+    try:
+        yield path
+    finally:
+        shutil.rmtree(path, ignore_errors=True)
