@@ -7,7 +7,8 @@
 #
 # Variables: RUN (run folder), PROFILE, POPULATION, SEED, JOBS, SIZE, QUALITY,
 # BACKEND, MEASURE, GENERATIONS; for cluster-script GEN (default: the latest), TASKS,
-# CONCURRENT. `make help` lists the targets.
+# CONCURRENT. POV-Ray renders inside a bubblewrap sandbox; TERRAVOLVE_NO_SANDBOX=1 (in the
+# environment or on make's command line) renders without it. `make help` lists the targets.
 
 SHELL := /bin/bash
 PYTHON ?= python3
@@ -35,7 +36,7 @@ GEN = $(lastword $(patsubst $(RUN)/genomes/gen-%,%,$(sort $(wildcard $(RUN)/geno
 GEN_DIR = $(RUN)/genomes/gen-$(GEN)
 REN_DIR = $(RUN)/renders/gen-$(GEN)
 
-.PHONY: help setup povray chromium slurm test demo clean init render score next auto report \
+.PHONY: help setup povray bubblewrap chromium slurm test demo clean init render score next auto report \
         experiment1 experiment2 have-run cluster-script
 
 help:  ## List the targets
@@ -43,7 +44,7 @@ help:  ## List the targets
 
 # ---- setup ---------------------------------------------------------------------------------
 
-setup: povray $(STAMP)  ## Install POV-Ray (if missing) and the Python environment
+setup: povray bubblewrap $(STAMP)  ## Install POV-Ray and bubblewrap (if missing) and the Python environment
 
 # apt_install NAME PROGRAM: install a Debian package when PROGRAM is not on PATH.
 define apt_install
@@ -62,6 +63,9 @@ endef
 
 povray:
 	$(call apt_install,povray,povray)
+
+bubblewrap:  # the sandbox POV-Ray renders in (TERRAVOLVE_NO_SANDBOX=1 renders without it)
+	$(call apt_install,bubblewrap,bwrap)
 
 chromium:  # the gallery's browser test opens the page in headless Chromium
 	$(call apt_install,chromium,chromium)

@@ -58,6 +58,21 @@ def test_the_script_is_a_ready_job_array(run: Path, monkeypatch: pytest.MonkeyPa
     parsed = render.make_context("render", command[2:])
     assert parsed.params["root"] == run.resolve() and parsed.params["shard"] == Shard(2, 3)
     assert parsed.params["size"] == (64, 48) and parsed.params["jobs"] == 1
+    assert parsed.params["no_sandbox"] is False  # POV-Ray runs sandboxed on the nodes
+
+
+@pytest.mark.parametrize("opt_out", [["--no-sandbox"], {"TERRAVOLVE_NO_SANDBOX": "1"}])
+def test_the_sandbox_opt_out_goes_into_the_tasks_command(run: Path, opt_out: list[str] | dict[str, str],
+                                                        monkeypatch: pytest.MonkeyPatch) -> None:
+    for name in ("SLURM_ARRAY_TASK_ID", "SLURM_ARRAY_TASK_MIN", "SLURM_ARRAY_TASK_COUNT"):
+        monkeypatch.setenv(name, "1")  # as in a task of the array, where --shard auto parses
+    flags, env = (opt_out, {}) if isinstance(opt_out, list) else ([], opt_out)
+    result = CliRunner().invoke(cli, ["cluster", "slurm", "0", "--root", str(run), *flags], env=env)
+    assert result.exit_code == 0, result.output
+    text = (run / "renders" / "gen-0000" / ".work" / "render-array.sbatch").read_text(encoding="utf-8")
+    command = shlex.split([line for line in text.splitlines() if line.startswith("exec ")][0])[1:]
+    assert command[-1] == "--no-sandbox"
+    assert cli.commands["render"].make_context("render", command[2:]).params["no_sandbox"] is True
 
 
 def test_the_default_is_one_task_per_genome_and_the_latest_generation(run: Path, tmp_path: Path) -> None:

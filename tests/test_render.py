@@ -17,7 +17,7 @@ from terravolve.render.backends import BACKENDS
 from terravolve.errors import RenderError
 from terravolve.genome import random_genomes
 from terravolve.imageio import PNG_SIGNATURE
-from terravolve.paths import Layout, partial_picture
+from terravolve.paths import Layout, private_outputs
 from terravolve.profile import Profile
 from terravolve.render.job import RenderJob, check_scene, io_restrictions_conf, render_one, strip_png_metadata
 from terravolve.render.generation import plan_jobs, run_jobs
@@ -109,7 +109,7 @@ def test_a_generation_renders(rendered: tuple[Layout, list]) -> None:
         assert spec.format == oiio.UINT8
         assert job.key_file.read_text().strip() == job.key
         assert job.log.is_file() and job.log.stat().st_size > 0
-        assert not partial_picture(job.output).exists()
+        assert not private_outputs(job.scene.parent, job.id)
         data = job.output.read_bytes()
         assert b"tIME" not in _chunks(data) and b"tEXt" not in _chunks(data)
 
@@ -154,7 +154,7 @@ def test_a_scene_povray_refuses_fails_alone_after_a_retry(tmp_path: Path, experi
     assert bad.status == "failed" and "Parse Error" in bad.message
     assert bad.attempts == 2 and "(2 attempt(s))" in bad.message
     assert not jobs[1].output.exists() and not jobs[1].key_file.exists()
-    assert not partial_picture(jobs[1].output).exists()
+    assert not private_outputs(jobs[1].scene.parent)
     assert jobs[0].output.is_file() and jobs[2].output.is_file()
     with pytest.raises(RenderError, match="g0000-01: failed"):
         summary.raise_for_failures()
@@ -182,7 +182,7 @@ def test_a_timeout_kills_povray_and_leaves_no_picture(tmp_path: Path, experiment
     assert record.status == "timeout"
     assert "killed after 1 s" in record.message
     assert not job.output.exists() and not job.key_file.exists()
-    assert not partial_picture(job.output).exists()
+    assert not private_outputs(job.scene.parent)
     assert _processes_rendering(job.scene) == []
 
 

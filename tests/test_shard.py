@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 
 from terravolve.cli import cli
 from terravolve.render.manifest import read_render_manifest
-from terravolve.paths import Layout, genome_id, partial_picture
+from terravolve.paths import Layout, genome_id, private_outputs
 from terravolve.run import init_run
 from terravolve.render.shard import Shard, parse_shard, partition, read_shard_manifest, select
 
@@ -119,7 +119,9 @@ def test_a_killed_shard_rerun_renders_only_what_it_missed(tmp_path: Path) -> Non
     rows = {row.id: row.status for row in read_shard_manifest(layout.shard_manifest(0, 1, 2))}
     assert rows == {gid: (RenderStatus.CACHED if gid in finished else RenderStatus.RENDERED) for gid in mine}
     assert {p.stem for p in layout.all_pictures(0)} == set(mine)  # shard 2's part is not touched
-    assert not list(layout.render_dir(0).glob(partial_picture(Path("*.png")).name))
+    # the private folder of the render the kill cut short is gone with the rerun
+    assert not private_outputs(layout.work_dir(0))
+    assert sorted(p.name for p in layout.render_dir(0).iterdir()) == sorted([".work", *(f"{gid}.png" for gid in mine)])
     _complete_pngs(layout)
     assert read_render_manifest(layout, 0) is None  # shard 2 has not run yet
 

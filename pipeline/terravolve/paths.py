@@ -8,7 +8,8 @@ repository) holds::
     renders/gen-NNNN/<id>.png     its picture: a person ranks by renaming or tagging these
     renders/gen-NNNN/*.tsv        the tables a person reads: renders, scores, ranking
     renders/gen-NNNN/.work/       hidden: scenes (.pov), POV-Ray logs (.log), cache keys (.key),
-                                  POV-Ray's settings, shard manifests and Slurm files
+                                  POV-Ray's settings and private output folders, shard
+                                  manifests and Slurm files
     renders/report/               fitness plot, contact sheets, gallery page
 """
 
@@ -57,11 +58,6 @@ LOG_SUFFIX = ".log"
 KEY_SUFFIX = ".key"
 #: The file that marks a run folder (found from any folder inside it).
 SETTINGS_FILE = "run.toml"
-
-
-def partial_picture(picture: Path) -> Path:
-    """Where POV-Ray writes a picture until it is complete (hidden, same folder)."""
-    return picture.with_name(f".{picture.stem}.partial{picture.suffix}")
 
 
 #: POV-Ray writes a picture into a private folder in the scene's folder until it is complete,

@@ -21,7 +21,7 @@ def _echo(quiet: bool):  # type: ignore[no-untyped-def]
 @render_options
 @root_option
 def evolve(generations: int, measure: str, restart: bool, jobs: int | None, size: tuple[int, int],
-           quality: str, timeout: float | None, backend: str, scheduler: str | None,
+           quality: str, timeout: float | None, no_sandbox: bool, backend: str, scheduler: str | None,
            scheduler_file: Path | None, worker_wait: float | None, quiet: bool, root: Path) -> None:
     """Let a measure rank and breed N generations, then hand back to you.
 
@@ -34,7 +34,7 @@ def evolve(generations: int, measure: str, restart: bool, jobs: int | None, size
     from terravolve.paths import Layout
 
     layout = Layout(root)
-    settings = render_settings(jobs, size, quality, timeout, backend, scheduler, scheduler_file, worker_wait)
+    settings = render_settings(jobs, size, quality, timeout, no_sandbox, backend, scheduler, scheduler_file, worker_wait)
     plan = run_autopilot(layout, generations, measure, settings,
                          restart=restart, progress=not quiet, echo=_echo(quiet))
     if not quiet:
@@ -49,14 +49,14 @@ def evolve(generations: int, measure: str, restart: bool, jobs: int | None, size
 @render_options
 @root_option
 def next_command(measure: str | None, jobs: int | None, size: tuple[int, int], quality: str,
-                 timeout: float | None, backend: str, scheduler: str | None,
+                 timeout: float | None, no_sandbox: bool, backend: str, scheduler: str | None,
                  scheduler_file: Path | None, worker_wait: float | None, quiet: bool, root: Path) -> None:
     """Breed the next generation from your ranking of the latest, render and score it."""
     from terravolve.evolve import next_generation
     from terravolve.paths import Layout
 
     layout = Layout(root)
-    settings = render_settings(jobs, size, quality, timeout, backend, scheduler, scheduler_file, worker_wait)
+    settings = render_settings(jobs, size, quality, timeout, no_sandbox, backend, scheduler, scheduler_file, worker_wait)
     new = next_generation(layout, measure, render=settings,
                           progress=not quiet, echo=_echo(quiet))
     if not quiet:

@@ -138,6 +138,12 @@ quality_option = click.option(
 timeout_option = click.option(
     "--timeout", type=click.FloatRange(min=0, min_open=True), default=None,
     help="Seconds one picture may take before POV-Ray is killed (default: no limit).")
+#: terravolve.render.sandbox.NO_SANDBOX_ENV (a test checks they agree; kept here so --help stays instant)
+NO_SANDBOX_ENV = "TERRAVOLVE_NO_SANDBOX"
+no_sandbox_option = click.option(
+    "--no-sandbox", is_flag=True, envvar=NO_SANDBOX_ENV, show_envvar=True,
+    help="Run POV-Ray unconfined, without the bubblewrap sandbox (only for scenes you trust: "
+         "where bubblewrap is missing or cannot run).")
 
 _RENDER_OPTIONS = [
     click.option("--jobs", "-j", type=click.IntRange(min=1), default=None,
@@ -145,6 +151,7 @@ _RENDER_OPTIONS = [
     size_option,
     quality_option,
     timeout_option,
+    no_sandbox_option,
     click.option("--backend", type=click.Choice(BACKEND_NAMES), default="loky", show_default=True,
                  help="How the renders run in parallel: loky on this machine, dask on a Dask "
                       "cluster (a local one of --jobs workers unless --scheduler/--scheduler-file)."),
@@ -162,7 +169,7 @@ _RENDER_OPTIONS = [
 
 
 def render_options(command: Callable[..., None]) -> Callable[..., None]:
-    """--jobs, --size, --quality, --timeout, --backend, --scheduler(-file), --worker-wait and -q."""
+    """--jobs, --size, --quality, --timeout, --no-sandbox, --backend, --scheduler(-file), --worker-wait and -q."""
     for option in reversed(_RENDER_OPTIONS):
         command = option(command)
     return command
@@ -190,13 +197,14 @@ def backend_options(backend: str, scheduler: str | None, scheduler_file: Path | 
 
 
 def render_settings(jobs: int | None, size: tuple[int, int], quality: str, timeout: float | None,
-                    backend: str, scheduler: str | None, scheduler_file: Path | None,
+                    no_sandbox: bool, backend: str, scheduler: str | None, scheduler_file: Path | None,
                     worker_wait: float | None) -> RenderSettings:
     """The RenderSettings of the render options (render_options' parameters)."""
     from terravolve.render.settings import RenderSettings
 
     return RenderSettings(size, quality, jobs, timeout, backend,
-                          backend_options(backend, scheduler, scheduler_file, worker_wait))
+                          backend_options(backend, scheduler, scheduler_file, worker_wait),
+                          sandbox=not no_sandbox)
 
 
 #: The --measure of rank, select and breed: orders what the person left unranked.

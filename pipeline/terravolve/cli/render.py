@@ -60,8 +60,9 @@ def _shard(ctx: click.Context, param: click.Parameter, value: str | None) -> Sha
 @json_option
 @root_option
 def render(generation: str | None, jobs: int | None, size: tuple[int, int], quality: str,
-           timeout: float | None, backend: str, scheduler: str | None, scheduler_file: Path | None,
-           worker_wait: float | None, quiet: bool, shard: Shard | None, as_json: bool, root: Path) -> None:
+           timeout: float | None, no_sandbox: bool, backend: str, scheduler: str | None,
+           scheduler_file: Path | None, worker_wait: float | None, quiet: bool, shard: Shard | None,
+           as_json: bool, root: Path) -> None:
     """Render every genome of a generation to renders/gen-N/<id>.png (default: the latest).
 
     Pictures that are up to date are skipped; identical scenes render once. A
@@ -74,7 +75,7 @@ def render(generation: str | None, jobs: int | None, size: tuple[int, int], qual
     from terravolve.render.generation import render_generation
     from terravolve.render.manifest import RenderStatus
 
-    settings = render_settings(jobs, size, quality, timeout, backend, scheduler, scheduler_file,
+    settings = render_settings(jobs, size, quality, timeout, no_sandbox, backend, scheduler, scheduler_file,
                                worker_wait)
     layout = Layout(root)
     number = layout.resolve_generation(generation)

@@ -6,7 +6,8 @@ from pathlib import Path
 
 import click
 
-from terravolve.cli.options import complete_generation, quality_option, root_option, say, size_option, timeout_option
+from terravolve.cli.options import (complete_generation, no_sandbox_option, quality_option, root_option, say,
+                                    size_option, timeout_option)
 
 
 @click.group()
@@ -26,17 +27,19 @@ def cluster() -> None:
 @size_option
 @quality_option
 @timeout_option
+@no_sandbox_option
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Where to write the script (default: renders/gen-N/.work/render-array.sbatch).")
 @root_option
 def slurm(generation: str | None, tasks: int | None, concurrent: int | None, partition: str | None,
           time_limit: str | None, mem: str | None, size: tuple[int, int], quality: str,
-          timeout: float | None, out: Path | None, root: Path) -> None:
+          timeout: float | None, no_sandbox: bool, out: Path | None, root: Path) -> None:
     """Write an sbatch job-array script that renders a generation (default: the latest).
 
     Each array task renders its shard (terravolve render --shard auto --jobs 1)
     in the shared run folder; submit it with sbatch, and again to render only
-    what is missing.
+    what is missing. The nodes need bubblewrap for POV-Ray's sandbox, unless
+    --no-sandbox (or TERRAVOLVE_NO_SANDBOX=1 at submission) says otherwise.
     """
     from terravolve.paths import Layout
     from terravolve.render.slurm import SlurmArray, write_sbatch_script
@@ -44,7 +47,7 @@ def slurm(generation: str | None, tasks: int | None, concurrent: int | None, par
     layout = Layout(root)
     number = layout.resolve_generation(generation)
     array = SlurmArray(number, tasks or len(layout.genome_ids(number)) or 1, concurrent, partition,
-                       time_limit, mem, size, quality, timeout)
+                       time_limit, mem, size, quality, timeout, sandbox=not no_sandbox)
     path = write_sbatch_script(layout, array, out)
     say(f"{path}: generation {number} in {array.tasks} array task(s); submit with: sbatch {path}")
 

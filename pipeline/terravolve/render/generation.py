@@ -17,6 +17,7 @@ from terravolve.genome import Genome
 from terravolve.genome_xml import read_genome
 from terravolve.render.manifest import ManifestEntry, RenderStatus, read_render_manifest, write_render_manifest
 from terravolve.paths import Layout
+from terravolve.render.sandbox import require_sandbox
 from terravolve.render.scene import QUALITIES, write_scene
 from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE, RenderSettings
 from terravolve.render.shard import Shard, ShardRow, read_shard_manifests, select, write_shard_manifest
@@ -25,7 +26,7 @@ from terravolve.render.job import RenderJob, RenderRecord, RenderSummary, is_up_
 
 def plan_jobs(layout: Layout, genomes: Iterable[Genome], size: tuple[int, int] = DEFAULT_SIZE,
               quality: str = "draft", timeout: float | None = None, threads: int = 1,
-              retries: int = DEFAULT_RETRIES) -> list[RenderJob]:
+              retries: int = DEFAULT_RETRIES, sandbox: bool = True) -> list[RenderJob]:
     """Write the scenes (from the genomes, always) and POV-Ray's settings; one job per genome, absolute paths."""
     if quality not in QUALITIES:
         raise SettingsError(f"unknown quality {quality!r} (known: {', '.join(QUALITIES)})")
@@ -36,15 +37,16 @@ def plan_jobs(layout: Layout, genomes: Iterable[Genome], size: tuple[int, int] =
         scene, text = write_scene(layout, genome, quality)
         generation = genome.generation
         settings_dir = layout.povray_dir(generation).resolve()
-        write_settings(settings_dir, layout.work_dir(generation).resolve(),
-                       layout.render_dir(generation).resolve())
+        work = layout.work_dir(generation).resolve()
+        # POV-Ray writes into a private folder in the work folder (terravolve.render.sandbox)
+        write_settings(settings_dir, work, work)
         jobs.append(RenderJob(
             id=genome.id, scene=scene.resolve(),
             output=layout.picture_file(genome.id).resolve(),
             log=layout.log_file(genome.id).resolve(),
             key_file=layout.key_file(genome.id).resolve(),
             settings_dir=settings_dir, text=text, size=size, quality=quality, timeout=timeout,
-            threads=threads, retries=retries))
+            threads=threads, retries=retries, sandbox=sandbox))
     return jobs
 
 
@@ -158,6 +160,8 @@ def run_jobs(jobs: list[RenderJob], n_jobs: int | None = None, backend: str = "l
     except KeyError:
         raise SettingsError(f"unknown render backend {backend!r} (known: {', '.join(BACKENDS)})") from None
     groups = group_identical(jobs)
+    if any(group[0].sandbox and not is_up_to_date(group[0]) for group in groups):
+        require_sandbox()  # stop before any render when none can be sandboxed
     firsts = {group[0].id: group for group in groups}
     unique = [group[0] for group in groups]
 
@@ -205,7 +209,7 @@ def render_generation(layout: Layout, generation: int, settings: RenderSettings 
     """
     genomes = generation_genomes(layout, generation)
     planned = plan_jobs(layout, genomes, settings.size, settings.quality, settings.timeout,
-                        retries=settings.retries)
+                        retries=settings.retries, sandbox=settings.sandbox)
     if shard is not None:
         planned = [job for group in select(group_identical(planned), shard) for job in group]
     kept, planned = keep_renamed_pictures(layout, generation, planned)

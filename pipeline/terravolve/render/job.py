@@ -3,11 +3,12 @@
 A render job is one scene → one 8-bit RGB PNG. The scene text is generated
 from the genome when the job is planned and written to the scene file right
 before POV-Ray reads it: a ``.pov`` on disk is never trusted. POV-Ray runs
-headless and single-threaded in its own process group, under a timeout,
-writing to a hidden partial name that becomes the picture only on success. A
-key file beside the picture (hash of scene text, size, quality and POV-Ray
-version) makes reruns skip what is up to date; identical scenes in one
-generation (elites, duplicates) render once and are copied.
+headless and single-threaded in its own process group, under a timeout, inside
+the sandbox of :mod:`terravolve.render.sandbox`, writing into a private folder;
+its picture is moved into place only on success. A key file beside the picture
+(hash of scene text, size, quality and POV-Ray version) makes reruns skip what
+is up to date; identical scenes in one generation (elites, duplicates) render
+once and are copied.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -26,8 +28,9 @@ from pathlib import Path
 from terravolve import atomic
 from terravolve.errors import ImageError, TerravolveError, RenderError
 from terravolve.imageio import PNG_SIGNATURE, png_chunks
-from terravolve.paths import PovraySettings, partial_picture
+from terravolve.paths import PovraySettings
 from terravolve.render.manifest import RenderStatus
+from terravolve.render.sandbox import bwrap_command, private_folder, require_sandbox
 from terravolve.render.scene import QUALITIES
 from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE
 
@@ -65,6 +68,8 @@ class RenderJob:
     threads: int = 1
     #: POV-Ray runs again this many times after a non-zero exit (a timeout is final).
     retries: int = DEFAULT_RETRIES
+    #: POV-Ray runs inside the bubblewrap sandbox (False: unconfined, ``--no-sandbox``).
+    sandbox: bool = True
 
     @property
     def key(self) -> str:
@@ -201,8 +206,10 @@ def write_settings(settings_dir: Path, scene_dir: Path, output_dir: Path) -> Non
 def check_scene(text: str, path: Path) -> None:
     """Refuse a scene that would read or write other files.
 
-    POV-Ray 3.7's own restrictions are configured too, but some builds ignore
-    the conf's [File I/O Security] setting, so the scene is checked first.
+    A first line of defence only: the text check can be fooled (a comment
+    inside a directive, an ``#include`` of a variable) and some POV-Ray builds
+    ignore the conf's [File I/O Security] setting; the sandbox is what confines
+    POV-Ray (terravolve.render.sandbox).
     """
     match = FORBIDDEN_DIRECTIVE.search(text)
     if match:
@@ -298,6 +305,8 @@ def render_one(job: RenderJob) -> RenderRecord:
         if is_up_to_date(job, key):
             return record(RenderStatus.CACHED)
         check_scene(job.text, job.scene)
+        if job.sandbox:
+            require_sandbox()
         atomic.write_if_changed(job.scene, job.text.encode("utf-8"))
         # a picture of an older scene must not outlive a failed render of the new one
         job.key_file.unlink(missing_ok=True)
@@ -306,13 +315,20 @@ def render_one(job: RenderJob) -> RenderRecord:
         return record(RenderStatus.FAILED, str(exc))
     except OSError as exc:
         return record(RenderStatus.FAILED, f"cannot replace {exc.filename}: {exc.strerror or exc}")
+    try:
+        with private_folder(job.scene.parent, job.id) as folder:
+            return _render(job, folder / job.output.name, key, record)
+    except TerravolveError as exc:  # no room for the private folder, the picture or its key
+        return record(RenderStatus.FAILED, str(exc))
 
-    partial = partial_picture(job.output)
+
+def _render(job: RenderJob, partial: Path, key: str, record: Callable[..., RenderRecord]) -> RenderRecord:
+    """POV-Ray into ``partial`` (retried after a crash), then the cleaned picture into place."""
     attempts = 0
     while True:
         attempts += 1
         try:
-            returncode = _run_povray(job, partial)
+            returncode = run_povray(job, partial)
         except subprocess.TimeoutExpired:
             return record(RenderStatus.TIMEOUT, f"killed after {job.timeout:g} s; log: {log_tail(job.log)}",
                           attempts=attempts)
@@ -322,28 +338,31 @@ def render_one(job: RenderJob) -> RenderRecord:
     warnings = tuple(" ".join(m.split()) for m in GRADIENT_WARNING.findall(
         job.log.read_text(encoding="utf-8", errors="replace")))
     if returncode != 0 or not partial.is_file():
-        partial.unlink(missing_ok=True)
         return record(RenderStatus.FAILED, f"POV-Ray exit {returncode} ({attempts} attempt(s)); "
                       f"log: {log_tail(job.log)}", warnings, attempts)
     try:
         atomic.write_bytes(job.output, strip_png_metadata(partial.read_bytes()))
     except TerravolveError as exc:
         return record(RenderStatus.FAILED, f"{exc}; log: {log_tail(job.log)}", warnings, attempts)
-    finally:
-        partial.unlink(missing_ok=True)
     atomic.write_text(job.key_file, key + "\n")
     return record(RenderStatus.RENDERED, warnings=warnings, attempts=attempts)
 
 
-def _run_povray(job: RenderJob, partial: Path) -> int:
-    """POV-Ray once, in its own process group, into ``partial``; its exit code.
+def run_povray(job: RenderJob, partial: Path) -> int:
+    """POV-Ray once on the scene file, in its own process group, into ``partial``; its exit code.
+
+    With ``job.sandbox`` it can read only the system, the scene's folder and its
+    settings, and write only ``partial``'s folder.
 
     Raises:
         subprocess.TimeoutExpired: it ran past the job's timeout (the group is killed).
     """
     partial.unlink(missing_ok=True)
+    command = povray_command(job, partial)
+    if job.sandbox:
+        command = bwrap_command(command, [job.scene.parent, job.settings_dir], partial.parent)
     with open(job.log, "wb") as log:
-        process = subprocess.Popen(povray_command(job, partial), cwd=job.output.parent,
+        process = subprocess.Popen(command, cwd=partial.parent,
                                    env=_povray_env(job), stdin=subprocess.DEVNULL, stdout=log,
                                    stderr=subprocess.STDOUT, start_new_session=True,
                                    preexec_fn=_die_with_parent if sys.platform == "linux" else None)

@@ -38,3 +38,5 @@ class RenderSettings:
     #: Where the backend runs (a Dask scheduler); scoring always stays on this machine.
     options: BackendOptions = BackendOptions()
     retries: int = DEFAULT_RETRIES
+    #: POV-Ray runs inside the bubblewrap sandbox (False: ``--no-sandbox``, unconfined).
+    sandbox: bool = True

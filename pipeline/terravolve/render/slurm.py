@@ -33,6 +33,8 @@ class SlurmArray:
     size: tuple[int, int] = DEFAULT_SIZE
     quality: str = "draft"
     timeout: float | None = None
+    #: POV-Ray runs inside the bubblewrap sandbox on the nodes (False: the tasks render with --no-sandbox).
+    sandbox: bool = True
 
     def __post_init__(self) -> None:
         if self.tasks < 1:
@@ -59,6 +61,8 @@ def render_command(layout: Layout, array: SlurmArray, terravolve: Path) -> list[
                "--quality", array.quality, "--quiet"]
     if array.timeout is not None:
         command += ["--timeout", f"{array.timeout:g}"]
+    if not array.sandbox:
+        command.append("--no-sandbox")
     return command
 
 
