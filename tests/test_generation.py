@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import OpenImageIO as oiio
@@ -12,7 +13,7 @@ from terravolve.render.manifest import RenderStatus
 from conftest import TINY
 from terravolve.errors import RenderError
 from terravolve.genome import random_genomes
-from terravolve.paths import Layout, partial_picture
+from terravolve.paths import Layout, private_outputs
 from terravolve.profile import Profile
 from terravolve.render.generation import plan_jobs, run_jobs
 
@@ -38,7 +39,7 @@ def test_a_generation_renders(rendered: tuple[Layout, list]) -> None:
         assert spec.format == oiio.UINT8
         assert job.key_file.read_text().strip() == job.key
         assert job.log.is_file() and job.log.stat().st_size > 0
-        assert not partial_picture(job.output).exists()
+        assert not private_outputs(job.scene.parent, job.id)
         data = job.output.read_bytes()
         assert b"tIME" not in _chunks(data) and b"tEXt" not in _chunks(data)
 
@@ -61,16 +62,17 @@ def test_a_rerender_is_skipped(rendered: tuple[Layout, list]) -> None:
 
 
 @pytest.mark.povray
-def test_a_corrupt_scene_fails_alone(tmp_path: Path, experiment1: Profile) -> None:
+def test_a_scene_povray_refuses_fails_alone_after_a_retry(tmp_path: Path, experiment1: Profile) -> None:
     layout = Layout(tmp_path)
     jobs = plan_jobs(layout, random_genomes(experiment1, 0, 3, seed=5), TINY)
-    jobs[1].scene.write_text("#version 3.7;\nsphere { <0, 0, 0> 1 pigment { rgb 1 }\n", encoding="utf-8")
+    jobs[1] = replace(jobs[1], text="#version 3.7;\nsphere { <0, 0, 0> 1 pigment { rgb 1 }\n")
     summary = run_jobs(jobs, n_jobs=2, progress=False)
     assert summary.failed == ["g0000-01"]
     bad = next(r for r in summary.records if r.id == "g0000-01")
     assert bad.status == "failed" and "Parse Error" in bad.message
+    assert bad.attempts == 2 and "(2 attempt(s))" in bad.message
     assert not jobs[1].output.exists() and not jobs[1].key_file.exists()
-    assert not partial_picture(jobs[1].output).exists()
+    assert not private_outputs(jobs[1].scene.parent)
     assert jobs[0].output.is_file() and jobs[2].output.is_file()
     with pytest.raises(RenderError, match="g0000-01: failed"):
         summary.raise_for_failures()

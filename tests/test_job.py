@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -11,7 +12,7 @@ from terravolve.render.manifest import RenderStatus
 
 from conftest import TINY, make_genome
 from terravolve.errors import RenderError
-from terravolve.paths import Layout, partial_picture
+from terravolve.paths import Layout, private_outputs
 from terravolve.profile import Profile
 from terravolve.render.job import RenderJob, check_scene, io_restrictions_conf, render_one
 from terravolve.render.generation import plan_jobs
@@ -68,17 +69,18 @@ def test_a_timeout_kills_povray_and_leaves_no_picture(tmp_path: Path, experiment
     assert record.status == "timeout"
     assert "killed after 1 s" in record.message
     assert not job.output.exists() and not job.key_file.exists()
-    assert not partial_picture(job.output).exists()
+    assert not private_outputs(job.scene.parent)
     assert _processes_rendering(job.scene) == []
 
 
 @pytest.mark.povray
-def test_a_missing_scene_is_a_failed_record(tmp_path: Path) -> None:
-    settings = tmp_path / ".povray"
-    job = RenderJob("g0000-00", tmp_path / "g0000-00.pov", tmp_path / "g0000-00.png",
-                    tmp_path / "g0000-00.log", tmp_path / "g0000-00.key", settings)
+def test_a_scene_that_cannot_be_written_is_a_failed_record(tmp_path: Path) -> None:
+    (tmp_path / "file").write_text("not a folder\n")
+    job = RenderJob("g0000-00", tmp_path / "file" / "g0000-00.pov", tmp_path / "g0000-00.png",
+                    tmp_path / "g0000-00.log", tmp_path / "g0000-00.key", tmp_path / ".povray",
+                    "#version 3.7;\n")
     record = render_one(job)
-    assert record.status == "failed" and "cannot read the scene" in record.message
+    assert record.status == "failed" and "g0000-00.pov: Not a directory" in record.message
     assert not os.path.exists(job.output)
 
 
@@ -87,7 +89,6 @@ def test_a_failed_rerender_removes_the_stale_picture(tmp_path: Path, experiment1
     layout = Layout(tmp_path)
     [job] = plan_jobs(layout, [make_genome(experiment1, "g0000-00")], TINY)
     assert render_one(job).status == RenderStatus.RENDERED
-    job.scene.write_text("#version 3.7;\nnot a scene\n", encoding="utf-8")
-    record = render_one(job)
+    record = render_one(replace(job, text="#version 3.7;\nnot a scene\n"))
     assert record.status == "failed"
     assert not job.output.exists() and not job.key_file.exists()

@@ -8,7 +8,7 @@ import pytest
 
 from terravolve.errors import GenomeError, LayoutError
 from terravolve.paths import (Layout, find_run, genome_id, id_of_picture_name, is_genome_id, parse_generation,
-                              parse_genome_id, parse_ranked_picture, partial_picture)
+                              parse_genome_id, parse_ranked_picture, rendered_light)
 from terravolve.run import init_run
 
 
@@ -99,7 +99,8 @@ def test_what_a_person_reads_is_in_the_generations_render_folder(tmp_path: Path)
     assert layout.decision_file(3) == folder / "ranking.tsv"
     assert layout.render_manifest(3) == folder / "renders.tsv"
     assert layout.autopilot_record(3) == folder / "autopilot.toml"
-    assert partial_picture(folder / "g0003-07.png") == folder / ".g0003-07.partial.hdr"
+    private = folder / ".g0003-07.out-host-12-x"
+    assert rendered_light(private, folder / "g0003-07.png") == private / "g0003-07.hdr"
 
 
 def test_genomes_settings_and_report_paths(tmp_path: Path) -> None:

@@ -8,7 +8,8 @@ repository) holds::
     renders/gen-NNNN/<id>.png     its picture: a person ranks by renaming or tagging these
     renders/gen-NNNN/*.tsv        the tables a person reads: renders, scores, ranking
     renders/gen-NNNN/.work/       hidden: scenes (.pov), POV-Ray logs (.log), cache keys (.key),
-                                  POV-Ray's settings, shard manifests and Slurm files
+                                  POV-Ray's settings and private output folders, shard
+                                  manifests and Slurm files
     renders/report/               fitness plot, contact sheets, gallery page
 """
 
@@ -63,9 +64,24 @@ SETTINGS_FILE = "run.toml"
 RENDER_SUFFIX = ".hdr"
 
 
-def partial_picture(picture: Path) -> Path:
-    """Where POV-Ray writes a picture's light until it is complete (hidden, same folder)."""
-    return picture.with_name(f".{picture.stem}.partial{RENDER_SUFFIX}")
+def rendered_light(folder: Path, picture: Path) -> Path:
+    """Where POV-Ray writes a picture's light, in its private output folder, until it is complete."""
+    return folder / f"{picture.stem}{RENDER_SUFFIX}"
+
+
+#: POV-Ray writes a picture into a private folder in the scene's folder until it is complete,
+#: named after the process that renders it, so that one left by a killed process can be removed.
+PRIVATE_OUTPUT = re.compile(r"\.(?P<id>[^/]+)\.out-(?P<host>[A-Za-z0-9-]+)-(?P<pid>[0-9]+)-[^/]+")
+
+
+def private_output_prefix(gid: str, host: str, pid: int) -> str:
+    """The start of a private output folder's name (a random part follows): ``.<id>.out-<host>-<pid>-``."""
+    return f".{gid}.out-{host}-{pid}-"
+
+
+def private_outputs(folder: Path, gid: str = "*") -> list[Path]:
+    """The private output folders of a genome (or of all) in a scene folder."""
+    return sorted(p for p in folder.glob(f".{gid}.out-*") if PRIVATE_OUTPUT.fullmatch(p.name))
 
 
 def genome_id(generation: int, index: int) -> str:

@@ -17,7 +17,8 @@ from terravolve.genome import Genome
 from terravolve.genome_xml import read_genome
 from terravolve.render.manifest import ManifestEntry, RenderStatus, read_render_manifest, write_render_manifest
 from terravolve.paths import Layout
-from terravolve.render.scene import QUALITIES, write_scenes
+from terravolve.render.sandbox import require_sandbox
+from terravolve.render.scene import QUALITIES, write_scene
 from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE, RenderSettings
 from terravolve.render.shard import Shard, ShardRow, read_shard_manifests, select, write_shard_manifest
 from terravolve.render.job import RenderJob, RenderRecord, RenderSummary, is_up_to_date, render_one, write_settings
@@ -25,27 +26,27 @@ from terravolve.render.job import RenderJob, RenderRecord, RenderSummary, is_up_
 
 def plan_jobs(layout: Layout, genomes: Iterable[Genome], size: tuple[int, int] = DEFAULT_SIZE,
               quality: str = "draft", timeout: float | None = None, threads: int = 1,
-              retries: int = DEFAULT_RETRIES) -> list[RenderJob]:
-    """Write the scenes and POV-Ray's settings; one job per genome, absolute paths."""
+              retries: int = DEFAULT_RETRIES, sandbox: bool = True) -> list[RenderJob]:
+    """Write the scenes (from the genomes, always) and POV-Ray's settings; one job per genome, absolute paths."""
     if quality not in QUALITIES:
         raise SettingsError(f"unknown quality {quality!r} (known: {', '.join(QUALITIES)})")
     if size[0] < 1 or size[1] < 1:
         raise SettingsError(f"picture size {size[0]}x{size[1]} is empty")
-    genome_list = list(genomes)
-    scenes = write_scenes(layout, genome_list, quality, only_stale=True)
     jobs = []
-    for genome, scene in zip(genome_list, scenes):
+    for genome in genomes:
+        scene, text = write_scene(layout, genome, quality)
         generation = genome.generation
         settings_dir = layout.povray_dir(generation).resolve()
-        write_settings(settings_dir, layout.work_dir(generation).resolve(),
-                       layout.render_dir(generation).resolve())
+        work = layout.work_dir(generation).resolve()
+        # POV-Ray writes into a private folder in the work folder (terravolve.render.sandbox)
+        write_settings(settings_dir, work, work)
         jobs.append(RenderJob(
             id=genome.id, scene=scene.resolve(),
             output=layout.picture_file(genome.id).resolve(),
             log=layout.log_file(genome.id).resolve(),
             key_file=layout.key_file(genome.id).resolve(),
-            settings_dir=settings_dir, size=size, quality=quality, timeout=timeout, threads=threads,
-            retries=retries))
+            settings_dir=settings_dir, text=text, size=size, quality=quality, timeout=timeout,
+            threads=threads, retries=retries, sandbox=sandbox))
     return jobs
 
 
@@ -86,13 +87,7 @@ def reuse_earlier_renders(layout: Layout, jobs: list[RenderJob]) -> tuple[list[R
     An elite, or any child identical to an earlier genome, is never rendered
     twice in a run. Returns the records of the copies and the jobs still to run.
     """
-    wanted = {}
-    for job in jobs:
-        if not is_up_to_date(job):
-            try:
-                wanted[job.id] = job.key
-            except OSError:
-                continue  # render_one reports the unreadable scene
+    wanted = {job.id: job.key for job in jobs if not is_up_to_date(job)}
     if not wanted:
         return [], jobs
     known: dict[str, Path] = {}
@@ -152,11 +147,7 @@ def group_identical(jobs: Iterable[RenderJob]) -> list[list[RenderJob]]:
     """Jobs whose scenes render alike, together; groups in the order of their first job."""
     by_key: dict[str, list[RenderJob]] = {}
     for job in jobs:
-        try:
-            key = job.key
-        except OSError:  # render_one reports the unreadable scene
-            key = f"unreadable {job.id}"
-        by_key.setdefault(key, []).append(job)
+        by_key.setdefault(job.key, []).append(job)
     return list(by_key.values())
 
 
@@ -169,6 +160,8 @@ def run_jobs(jobs: list[RenderJob], n_jobs: int | None = None, backend: str = "l
     except KeyError:
         raise SettingsError(f"unknown render backend {backend!r} (known: {', '.join(BACKENDS)})") from None
     groups = group_identical(jobs)
+    if any(group[0].sandbox and not is_up_to_date(group[0]) for group in groups):
+        require_sandbox()  # stop before any render when none can be sandboxed
     firsts = {group[0].id: group for group in groups}
     unique = [group[0] for group in groups]
 
@@ -216,7 +209,7 @@ def render_generation(layout: Layout, generation: int, settings: RenderSettings 
     """
     genomes = generation_genomes(layout, generation)
     planned = plan_jobs(layout, genomes, settings.size, settings.quality, settings.timeout,
-                        retries=settings.retries)
+                        retries=settings.retries, sandbox=settings.sandbox)
     if shard is not None:
         planned = [job for group in select(group_identical(planned), shard) for job in group]
     kept, planned = keep_renamed_pictures(layout, generation, planned)
