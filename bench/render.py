@@ -7,7 +7,9 @@ renders three ways, each from a cold cache in a fresh folder:
 * parallel: the default mode, single-threaded POV-Rays, one per core plus one (loky);
 * threaded: one POV-Ray at a time with +WT<cores>.
 
-and prints the median frame time and the throughput ratio parallel/threaded.
+and prints the median frame time and the throughput ratio parallel/threaded;
+then the serial mode again at 48x36, where a frame is mostly fixed cost
+(parsing, and POV-Ray's front end idling: see bench/frames.py).
 
 Usage: python bench/render.py [--count 16] [--size 320x240] [--repeat N] [--skip-serial]
 
@@ -28,6 +30,9 @@ from terravolve.genome import random_genomes
 from terravolve.paths import Layout
 from terravolve.profile import load_profile
 from terravolve.render.generation import cores as count_cores, default_jobs, plan_jobs, run_jobs
+
+
+TINY = (48, 36)
 
 
 def _children_cpu() -> float:
@@ -88,6 +93,10 @@ def main() -> None:
     threaded, _, _ = best_run(args.repeat, genomes, size, n_jobs=1, threads=cores)
     print(f"threaded (1 x +WT{cores}, one at a time): {threaded:6.1f} s, {args.count / threaded:.2f} frames/s")
     print(f"throughput ratio parallel / threaded: {threaded / parallel:.2f}")
+    if not args.skip_serial:
+        _, frames, cpu = best_run(args.repeat, genomes, TINY, n_jobs=1, threads=1)
+        print(f"tiny     ({TINY[0]}x{TINY[1]}, one at a time):   median frame {statistics.median(frames):.2f} s, "
+              f"POV-Ray CPU per frame: median {statistics.median(cpu):.2f} s")
 
 
 if __name__ == "__main__":
