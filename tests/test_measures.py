@@ -12,7 +12,9 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from terravolve.imageio import grey8, read_grey8, write_png
-from terravolve.measures import COMBINATIONS, MEASURES, TIED_SCORE, combine, components, gcf, gcf_levels, gcf_weights, kolmogorov, measure_names, normalise, ranks
+from terravolve.measures import (COMBINATIONS, MEASURES, TIED_SCORE, box_counting_dimension, colourfulness, combine,
+                                 components, fractal, gcf, gcf_levels, gcf_weights, horizon, horizon_row, kolmogorov,
+                                 measure_names, normalise, ranks)
 from synthetic import checkerboard, noise, ramp, reference_gcf_levels, uniform
 
 DESIGN_REFERENCES = [
@@ -166,7 +168,7 @@ def test_registry_every_measure_gives_a_float() -> None:
 
 
 def test_measure_names_are_measures_then_combinations() -> None:
-    assert measure_names() == ["gcf", "kolmogorov", "both"]
+    assert measure_names() == ["gcf", "kolmogorov", "colourfulness", "fractal", "horizon", "both"]
     for name in COMBINATIONS:
         assert all(part in MEASURES for part in components(name))
     with pytest.raises(KeyError, match="unknown measure"):
@@ -208,3 +210,80 @@ def test_a_single_measure_total_is_its_raw_value() -> None:
 def test_ranks_best_first_ties_by_id() -> None:
     ids = ["g0001-02", "g0001-00", "g0001-01", "g0001-03"]
     assert ranks([0.5, 0.9, 0.5, 0.1], ids).tolist() == [3, 1, 2, 4]
+
+
+# --- colourfulness, fractal dimension, horizon ----------------------------------------
+
+def _flat_rgb(colour: tuple[int, int, int], shape: tuple[int, int] = (12, 16)) -> np.ndarray:
+    pixels = np.empty((*shape, 3), dtype=np.uint8)
+    pixels[...] = colour
+    return pixels
+
+
+def test_colourfulness_reference_values() -> None:
+    assert colourfulness(_flat_rgb((128, 128, 128))) == 0.0  # any grey
+    # one colour: no spread, 0.3 of the mean's length: sqrt(255² + 127.5²) x 0.3
+    assert colourfulness(_flat_rgb((255, 0, 0))) == pytest.approx(0.3 * np.hypot(255, 127.5))
+    half = _flat_rgb((255, 0, 0))
+    half[6:] = (0, 255, 0)  # rg = ±255 (σ 255, mean 0), yb = 127.5 everywhere
+    assert colourfulness(half) == pytest.approx(255 + 0.3 * 127.5)
+
+
+def test_colourfulness_grows_with_saturation() -> None:
+    rng = np.random.default_rng(3)
+    vivid = rng.integers(0, 256, (40, 50, 3), dtype=np.uint8)
+    grey = grey8(vivid)
+    dull = ((vivid.astype(np.int32) + grey[:, :, None]) // 2).astype(np.uint8)  # halfway to grey
+    assert 0 < colourfulness(dull) < colourfulness(vivid)
+
+
+def test_colourfulness_of_a_grey_image_through_the_registry_is_zero() -> None:
+    assert MEASURES["colourfulness"](np.full((8, 8), 200, dtype=np.uint8)) == 0.0
+
+
+def test_box_counting_dimension_of_a_line_a_plane_and_nothing() -> None:
+    line = np.zeros((256, 256), dtype=bool)
+    line[100, :] = True
+    assert box_counting_dimension(line) == pytest.approx(1.0)
+    assert box_counting_dimension(np.ones((256, 256), dtype=bool)) == pytest.approx(2.0)
+    assert box_counting_dimension(np.zeros((64, 64), dtype=bool)) == 0.0
+    diagonal = np.eye(256, dtype=bool)
+    assert box_counting_dimension(diagonal) == pytest.approx(1.0)
+
+
+def test_box_counting_dimension_of_a_sierpinski_carpet() -> None:
+    carpet = np.ones((1, 1), dtype=bool)
+    for _ in range(5):  # 243 x 243
+        hole = np.zeros_like(carpet)
+        carpet = np.block([[carpet, carpet, carpet], [carpet, hole, carpet], [carpet, carpet, carpet]])
+    # log 8 / log 3 = 1.893; boxes of powers of two sit across the carpet's thirds, so roughly
+    assert box_counting_dimension(carpet) == pytest.approx(np.log(8) / np.log(3), abs=0.06)
+
+
+def test_fractal_prefers_a_rough_skyline_to_a_straight_one() -> None:
+    rng = np.random.default_rng(5)
+    height, width = 240, 320
+    straight = np.zeros((height, width), dtype=np.uint8)
+    straight[120:] = 200
+    # a random-walk skyline (a Brownian profile, D = 1.5) over the same land
+    walk = 120 + np.cumsum(rng.choice([-2, -1, 0, 1, 2], width))
+    rough = np.zeros((height, width), dtype=np.uint8)
+    for column, top in enumerate(np.clip(walk, 10, 230)):
+        rough[top:, column] = 200
+    assert fractal(straight) == pytest.approx(1 - 0.4, abs=0.02)
+    assert fractal(rough) > fractal(straight)
+    assert fractal(np.zeros((50, 50), dtype=np.uint8)) == 0.0  # no edges
+
+
+@pytest.mark.parametrize(("row", "expected"), [(80, 1.0), (160, 1.0), (120, 0.5), (2, 0.0)])
+def test_horizon_scores_the_rule_of_thirds(row: int, expected: float) -> None:
+    grey = np.full((240, 320), 40, dtype=np.uint8)
+    grey[:row] = 220  # bright sky above the horizon
+    assert horizon_row(grey) == pytest.approx(row / 240, abs=2 / 240)
+    assert horizon(grey) == pytest.approx(expected, abs=0.03)
+
+
+def test_new_measures_are_registered_with_versions() -> None:
+    for name in ("colourfulness", "fractal", "horizon"):
+        assert MEASURES[name].version and MEASURES[name].source == "terravolve"
+    assert MEASURES["colourfulness"].colour and not MEASURES["fractal"].colour

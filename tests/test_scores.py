@@ -47,18 +47,20 @@ def test_scores_file_has_a_row_per_genome(run: tuple[Layout, list[str]]) -> None
     table = score_generation(layout, 0, "gcf")
     text = layout.scores_file(0).read_text()
     lines = [line for line in text.splitlines() if not line.startswith("#")]
-    assert lines[0].split("\t") == ["id", "gcf", "kolmogorov", "gcf_norm", "kolmogorov_norm",
-                                    "total", "rank"]
+    names = list(MEASURES)
+    header = lines[0].split("\t")
+    assert header == ["id", *names, *(f"{n}_norm" for n in names), "total", "rank"]
+    assert names[:2] == ["gcf", "kolmogorov"]
     rows = [line.split("\t") for line in lines[1:]]
     assert sorted(r[0] for r in rows) == ids
-    assert [int(r[6]) for r in rows] == list(range(1, 7))  # written best first
+    assert [int(r[-1]) for r in rows] == list(range(1, 7))  # written best first
     assert "# measure: gcf " in text
     assert table.ids == tuple(ids)
     for gid, row in zip((r[0] for r in rows), rows):
         grey = read_grey8(layout.picture_file(gid))
         assert float(row[1]) == MEASURES["gcf"](grey)
         assert float(row[2]) == MEASURES["kolmogorov"](grey)
-        assert float(row[5]) == float(row[1])  # gcf's total is raw gcf
+        assert float(row[header.index("total")]) == float(row[1])  # gcf's total is raw gcf
 
 
 def test_ranks_follow_the_total(run: tuple[Layout, list[str]]) -> None:
@@ -96,6 +98,9 @@ def test_both_totals_are_means_of_normalised_scores(run: tuple[Layout, list[str]
     table = score_generation(layout, 0, "both")
     for name in MEASURES:
         values = table.raw[name]
+        if values.max() == values.min():  # e.g. colourfulness of grey pictures: a tie
+            assert np.all(table.normalised[name] == 0.5)
+            continue
         expected = (values - values.min()) / (values.max() - values.min())
         assert table.normalised[name] == pytest.approx(expected)
     assert table.total == pytest.approx((table.normalised["gcf"] + table.normalised["kolmogorov"]) / 2)

@@ -182,7 +182,9 @@ def read_rgb8(path: Path | str) -> npt.NDArray[np.uint8]:
         ImageError: the file is missing, empty, truncated or not an image.
     """
     pixels = _read_channels(Path(path))
-    return pixels if pixels.shape[2] == 3 else np.repeat(pixels, 3, axis=2)
+    if pixels.shape[2] >= 3:
+        return np.ascontiguousarray(pixels[:, :, :3]) if pixels.shape[2] > 3 else pixels
+    return np.repeat(pixels[:, :, :1], 3, axis=2)
 
 
 def read_linear_rgb(path: Path | str) -> npt.NDArray[np.float32]:

@@ -1,10 +1,11 @@
-"""Aesthetic measures of 8-bit grey images: GCF, Kolmogorov complexity, and their mean.
+"""Aesthetic measures of pictures: GCF, Kolmogorov complexity, colourfulness, the edges'
+fractal dimension and the horizon's placement; and combinations of them.
 
-Every measure is a function of the 8-bit grey image (see :mod:`terravolve.imageio`)
-returning a float where higher is better. :data:`MEASURES` maps a name to such a
-function; :data:`COMBINATIONS` maps a name to the measures whose population
-min-max normalised scores are averaged (the paper's eq. 10-12). Adding a
-measure is one function and one entry.
+Every measure is a function of the 8-bit grey image (see :mod:`terravolve.imageio`),
+or of the 8-bit RGB picture for a colour measure, returning a float where higher
+is better. :data:`MEASURES` maps a name to such a function; :data:`COMBINATIONS`
+maps a name to the measures whose population min-max normalised scores are
+averaged (the paper's eq. 10-12). Adding a measure is one function and one entry.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 GreyImage = npt.NDArray[np.uint8]
+RGBImage = npt.NDArray[np.uint8]
 FloatImage = npt.NDArray[np.float32] | npt.NDArray[np.float64]
 
 GCF_LEVELS = 9
@@ -142,18 +144,171 @@ def kolmogorov(grey: GreyImage) -> float:
     return len(zlib.compress(grey.tobytes(), ZLIB_LEVEL)) / grey.size
 
 
+# --- colourfulness --------------------------------------------------------------------
+
+def _moments(histogram: npt.NDArray[np.int64], offset: int, n: int) -> tuple[float, float]:
+    """Mean and (population) variance of integer values from their histogram (bin k = value offset + k)."""
+    values = np.arange(offset, offset + len(histogram), dtype=np.int64)
+    total = int(histogram @ values)
+    squares = int(histogram @ (values * values))
+    mean = total / n
+    return mean, max(0.0, squares / n - mean * mean)
+
+
+def colourfulness(rgb: RGBImage) -> float:
+    """Colourfulness M of Hasler & Süsstrunk (2003) of an 8-bit RGB picture.
+
+    With the opponent channels rg = R - G and yb = (R + G)/2 - B (on 0..255),
+    M = sqrt(σ_rg² + σ_yb²) + 0.3 · sqrt(μ_rg² + μ_yb²): 0 for any grey picture,
+    about 15 for a dull one, above 100 for a vivid one (pure red: 85.5; half red,
+    half green: 293.25).
+    """
+    rgb = np.asarray(rgb)
+    if rgb.ndim != 3 or rgb.shape[2] < 3 or rgb.dtype != np.uint8:
+        raise ValueError(f"want an 8-bit RGB image (H, W, 3), not {rgb.dtype} {rgb.shape}")
+    n = rgb.shape[0] * rgb.shape[1]
+    if n == 0:
+        raise ValueError("an empty image has no colourfulness")
+    # Histograms of the opponent values (exact integer moments, and faster than
+    # float sums over the picture): rg + 255 in 0..510, 2 yb + 510 in 0..1020.
+    r, g, b = (rgb[:, :, i].astype(np.int16) for i in range(3))
+    shifted_rg = r + 255
+    shifted_rg -= g
+    shifted_yb2 = r + g
+    shifted_yb2 += 510
+    shifted_yb2 -= b
+    shifted_yb2 -= b
+    mean_rg, var_rg = _moments(np.bincount(shifted_rg.ravel(), minlength=511), -255, n)
+    mean_yb2, var_yb2 = _moments(np.bincount(shifted_yb2.ravel(), minlength=1021), -510, n)
+    mean_yb, var_yb = mean_yb2 / 2, var_yb2 / 4
+    return float(np.sqrt(var_rg + var_yb) + 0.3 * np.hypot(mean_rg, mean_yb))
+
+
+# --- fractal dimension of the edges -----------------------------------------------------
+
+#: A pixel is an edge where its grey value differs from its right or lower
+#: neighbour by at least this much (0..255).
+EDGE_THRESHOLD = 12
+#: The dimension landscape-preference studies find people prefer (D ≈ 1.3-1.5).
+PREFERRED_DIMENSION = 1.4
+#: Box sides for the count, in pixels.
+BOX_SIDES = (2, 4, 8, 16, 32, 64)
+
+
+def edge_map(grey: GreyImage, threshold: int = EDGE_THRESHOLD) -> npt.NDArray[np.bool_]:
+    """Where the grey value steps by ``threshold`` or more to the right or downwards."""
+    grey = np.asarray(grey)
+    edges = np.zeros(grey.shape, dtype=np.bool_)
+    signed = grey.astype(np.int16)
+    edges[:, :-1] |= np.abs(signed[:, 1:] - signed[:, :-1]) >= threshold
+    edges[:-1, :] |= np.abs(signed[1:, :] - signed[:-1, :]) >= threshold
+    return edges
+
+
+def box_counting_dimension(mask: npt.NDArray[np.bool_], sides: tuple[int, ...] = BOX_SIDES) -> float:
+    """Box-counting dimension of the set pixels: the slope of log N(s) against log(1/s).
+
+    N(s) counts the s×s boxes (on a grid from the top left; a partial box at the
+    right or bottom counts) holding at least one set pixel. 0 for an empty mask;
+    about 1 for a line, 2 for a filled picture.
+    """
+    mask = np.asarray(mask, dtype=np.bool_)
+    if not mask.any():
+        return 0.0
+    if any(b != 2 * a for a, b in zip(sides, sides[1:])) or sides[0] < 1:
+        raise ValueError(f"box sides must double from one to the next: {sides}")
+    # pad once to whole boxes of the largest side; each level ORs 2x2 boxes of the one before
+    top = sides[-1]
+    h, w = mask.shape
+    boxes = np.zeros((-(-h // top) * top, -(-w // top) * top), dtype=np.bool_)
+    boxes[:h, :w] = mask
+    side, counts = 1, []
+    for s in sides:
+        while side < s:
+            boxes = boxes.reshape(boxes.shape[0] // 2, 2, boxes.shape[1] // 2, 2).any(axis=(1, 3))
+            side *= 2
+        counts.append(int(np.count_nonzero(boxes)))
+    x = np.log(1.0 / np.asarray(sides, dtype=np.float64))
+    y = np.log(np.asarray(counts, dtype=np.float64))
+    return float(np.polyfit(x, y, 1)[0])
+
+
+def fractal(grey: GreyImage) -> float:
+    """How near the box-counting dimension D of the picture's edges is to the preferred 1.4.
+
+    ``1 - |D - 1.4|``: 1 at D = 1.4, 0.6 for a single straight edge (D = 1) or
+    for edges everywhere (D = 2), 0 for a picture without edges (D = 0, the
+    lowest it gets: -0.4 would need D < 0).
+    """
+    grey = np.asarray(grey)
+    if grey.ndim != 2 or grey.dtype != np.uint8:
+        raise ValueError(f"want an 8-bit grey image (H, W), not {grey.dtype} {grey.shape}")
+    return max(0.0, 1.0 - abs(box_counting_dimension(edge_map(grey)) - PREFERRED_DIMENSION))
+
+
+# --- the horizon's placement ------------------------------------------------------------
+
+def horizon_row(grey: GreyImage) -> float:
+    """Where the horizon is, as a fraction of the height from the top (0..1).
+
+    The row between two rows whose mean grey values differ most, after smoothing
+    the row means over about 2 % of the height: the boundary between sky and
+    land is the strongest horizontal step of a landscape's brightness.
+    """
+    grey = np.asarray(grey)
+    h = grey.shape[0]
+    if h < 2:
+        return 0.5
+    means = grey.mean(axis=1, dtype=np.float64)
+    width = max(1, h // 50)
+    if width > 1:
+        kernel = np.ones(width) / width
+        means = np.convolve(np.pad(means, (width // 2, width - 1 - width // 2), mode="edge"), kernel, "valid")
+    steps = np.abs(np.diff(means))
+    return (int(np.argmax(steps)) + 1) / h
+
+
+def horizon(grey: GreyImage) -> float:
+    """How near the horizon sits to a third of the height (the rule of thirds).
+
+    ``1 - 3·d``, d the distance of :func:`horizon_row` from the nearer of the
+    two thirds: 1 on a third, 0.5 in the middle, 0 at the top or bottom edge.
+    """
+    grey = np.asarray(grey)
+    if grey.ndim != 2 or grey.dtype != np.uint8:
+        raise ValueError(f"want an 8-bit grey image (H, W), not {grey.dtype} {grey.shape}")
+    row = horizon_row(grey)
+    return max(0.0, 1.0 - 3.0 * min(abs(row - 1 / 3), abs(row - 2 / 3)))
+
+
+# --- the registry -----------------------------------------------------------------------
+
 @dataclass(frozen=True)
 class Measure:
     """A per-image measure: higher values are better."""
 
     name: str
-    function: Callable[[GreyImage], float]
+    function: Callable[[npt.NDArray[np.uint8]], float]
     description: str
     #: Changes whenever the measure's values could change, so cached values are dropped.
     version: str
+    #: The function takes the RGB picture (H, W, 3), not the grey image.
+    colour: bool = False
+    #: Where the measure comes from: "terravolve", or the distribution that registered it.
+    source: str = "terravolve"
 
-    def __call__(self, grey: GreyImage) -> float:
-        return self.function(grey)
+    def __call__(self, pixels: npt.NDArray[np.uint8]) -> float:
+        """The measure of a grey image (H, W) or an RGB picture (H, W, 3)."""
+        pixels = np.asarray(pixels)
+        if self.colour and pixels.ndim == 2:
+            pixels = np.repeat(pixels[:, :, None], 3, axis=2)
+        elif not self.colour and pixels.ndim == 3:
+            raise ValueError(f"measure {self.name} wants the grey image, not an RGB picture")
+        return float(self.function(pixels))
+
+    def of(self, grey: GreyImage, rgb: RGBImage) -> float:
+        """The measure of a picture given both as grey and as RGB."""
+        return float(self.function(rgb if self.colour else grey))
 
 
 MEASURES: dict[str, Measure] = {
@@ -161,6 +316,13 @@ MEASURES: dict[str, Measure] = {
     "kolmogorov": Measure(
         "kolmogorov", kolmogorov, f"zlib level-{ZLIB_LEVEL} compressed size / raw size",
         f"1-zlib{zlib.ZLIB_RUNTIME_VERSION}-{ZLIB_LEVEL}"),
+    "colourfulness": Measure(
+        "colourfulness", colourfulness, "colourfulness of the opponent channels (Hasler & Süsstrunk 2003)",
+        "1", colour=True),
+    "fractal": Measure(
+        "fractal", fractal, f"closeness of the edges' box-counting dimension to {PREFERRED_DIMENSION}",
+        f"1-{EDGE_THRESHOLD}-{'.'.join(map(str, BOX_SIDES))}"),
+    "horizon": Measure("horizon", horizon, "closeness of the horizon to a third of the height", "1"),
 }
 
 #: Measures made of several: the mean of their population min-max normalised scores.

@@ -22,7 +22,7 @@ import numpy.typing as npt
 
 from terravolve import atomic
 from terravolve.errors import TerravolveError, GenomeError, LayoutError, MultipleErrors
-from terravolve.imageio import image_size, read_grey8
+from terravolve.imageio import grey8, image_size, read_rgb8
 from terravolve.measures import COMBINATIONS, MEASURES, TIED_SCORE, combine, components, normalise, ranks
 from terravolve.paths import Layout, generation_name, is_genome_id
 
@@ -134,8 +134,9 @@ def _digest(path: Path) -> str:
 
 def measure_picture(path: Path, names: Sequence[str]) -> dict[str, float]:
     """Raw values of the named per-image measures of one picture (read once)."""
-    grey = read_grey8(path)
-    return {name: MEASURES[name](grey) for name in names}
+    rgb = read_rgb8(path)
+    grey = grey8(rgb)
+    return {name: MEASURES[name].of(grey, rgb) for name in names}
 
 
 def _measure_all(work: list[tuple[Path, tuple[str, ...]]], jobs: int | None,
