@@ -225,7 +225,7 @@ def box_counting_dimension(mask: npt.NDArray[np.bool_], sides: tuple[int, ...] =
     side, counts = 1, []
     for s in sides:
         while side < s:
-            boxes = boxes.reshape(boxes.shape[0] // 2, 2, boxes.shape[1] // 2, 2).any(axis=(1, 3))
+            boxes = np.asarray(boxes.reshape(boxes.shape[0] // 2, 2, boxes.shape[1] // 2, 2).any(axis=(1, 3)))
             side *= 2
         counts.append(int(np.count_nonzero(boxes)))
     x = np.log(1.0 / np.asarray(sides, dtype=np.float64))
