@@ -84,3 +84,54 @@ def test_gcf_of_a_16_bit_png_equals_its_8_bit_original(tmp_path: Path) -> None:
     values = [line.split("\t")[1] for line in
               invoke("gcf", tmp_path / "8.png", tmp_path / "16.png").output.splitlines()]
     assert values[0] == values[1]
+
+
+def test_measures_lists_every_measure_with_version_and_source() -> None:
+    from terravolve.measures import COMBINATIONS, MEASURES
+
+    result = invoke("measures")
+    assert result.exit_code == 0, result.output
+    rows = [line.split("\t") for line in result.output.splitlines()]
+    assert [row[0] for row in rows] == [*MEASURES, *COMBINATIONS]
+    assert rows[0][:3] == ["gcf", MEASURES["gcf"].version, "terravolve"]
+    listed = json.loads(invoke("measures", "--json").output)
+    assert {row["name"]: row["input"] for row in listed}["colourfulness"] == "rgb"
+
+
+def test_a_plugin_measure_ranks_through_the_cli(tmp_path: Path) -> None:
+    import os
+    import subprocess
+    import sys
+
+    plugin = tmp_path / "plugin"
+    plugin.mkdir()
+    (plugin / "my_measures.py").write_text(
+        "import numpy as np\ndef brightness(grey):\n    '''Mean grey value.'''\n    return float(np.mean(grey))\n",
+        encoding="utf-8")
+    info = plugin / "my_measures-1.0.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: my-measures\nVersion: 1.0\n", encoding="utf-8")
+    (info / "entry_points.txt").write_text("[terravolve.measures]\nbrightness = my_measures:brightness\n",
+                                           encoding="utf-8")
+    root = tmp_path / "run"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(plugin), *sys.path])}
+
+    def terravolve(*args: str) -> subprocess.CompletedProcess[str]:
+        return subprocess.run([sys.executable, "-m", "terravolve", *args], env=env, capture_output=True,
+                              text=True, timeout=120)
+
+    listed = terravolve("measures")
+    assert "brightness\tmy-measures-1.0\tmy-measures\tMean grey value." in listed.stdout, listed.stderr
+    assert terravolve("init", "--root", str(root), "--population", "3", "--seed", "2").returncode == 0
+    pictures = root / "renders" / "gen-0000"
+    pictures.mkdir(parents=True)
+    for i, value in enumerate((10, 200, 90)):
+        write_png(pictures / f"g0000-0{i}.png", np.full((12, 16), value, dtype=np.uint8))
+    scored = terravolve("score", "--root", str(root), "--measure", "brightness+0.5*gcf")
+    assert scored.returncode == 0, scored.stderr
+    text = (pictures / "scores.tsv").read_text(encoding="utf-8")
+    assert "# measure: brightness+0.5*gcf" in text
+    best = [line.split("\t")[0] for line in text.splitlines() if line.startswith("g0000")]
+    assert best == ["g0000-01", "g0000-02", "g0000-00"]  # flat pictures: gcf ties, brightness decides
+    refused = terravolve("score", "--root", str(root), "--measure", "brightness+lava")
+    assert refused.returncode == 2 and "unknown measure 'lava'" in refused.stderr

@@ -96,10 +96,11 @@ def test_parse_size_refuses(text: str) -> None:
 def test_the_render_options_defaults_are_the_render_settings_defaults() -> None:
     @click.command()
     @render_options
-    def render(jobs: int | None, size: tuple[int, int], quality: str, timeout: float | None, backend: str,
-               scheduler: str | None, scheduler_file: Path | None, worker_wait: float | None,
+    def render(jobs: int | None, size: tuple[int, int], quality: str, timeout: float | None, no_sandbox: bool,
+               backend: str, scheduler: str | None, scheduler_file: Path | None, worker_wait: float | None,
                quiet: bool) -> None:
-        settings = render_settings(jobs, size, quality, timeout, backend, scheduler, scheduler_file, worker_wait)
+        settings = render_settings(jobs, size, quality, timeout, no_sandbox, backend, scheduler, scheduler_file,
+                                   worker_wait)
         click.echo(repr(settings == RenderSettings()))
 
     result = CliRunner().invoke(render, [], catch_exceptions=False)

@@ -14,7 +14,7 @@ from hypothesis.extra.numpy import arrays
 from terravolve.imageio import grey8, read_grey8, write_png
 from terravolve.measures import (COMBINATIONS, MEASURES, TIED_SCORE, box_counting_dimension, colourfulness, combine,
                                  components, fractal, gcf, gcf_levels, gcf_weights, horizon, horizon_row, kolmogorov,
-                                 measure_names, normalise, ranks)
+                                 canonical_measure, load_plugins, measure_names, normalise, ranks, weighted_terms)
 from synthetic import checkerboard, noise, ramp, reference_gcf_levels, uniform
 
 DESIGN_REFERENCES = [
@@ -287,3 +287,54 @@ def test_new_measures_are_registered_with_versions() -> None:
     for name in ("colourfulness", "fractal", "horizon"):
         assert MEASURES[name].version and MEASURES[name].source == "terravolve"
     assert MEASURES["colourfulness"].colour and not MEASURES["fractal"].colour
+
+
+# --- weighted combinations and plugins ----------------------------------------------
+
+def test_a_weighted_combination_weighs_normalised_measures() -> None:
+    raw = {"gcf": [1.0, 2.0, 3.0], "colourfulness": [30.0, 20.0, 10.0]}
+    assert components("gcf+0.5*colourfulness") == ("gcf", "colourfulness")
+    total = combine(raw, "gcf + 0.5*colourfulness")
+    # (1·[0, .5, 1] + 0.5·[1, .5, 0]) / 1.5
+    assert total == pytest.approx([1 / 3, 0.5, 2 / 3])
+    assert canonical_measure("gcf + 0.5*colourfulness") == "gcf+0.5*colourfulness"
+    assert weighted_terms("gcf") is None
+
+
+@pytest.mark.parametrize("bad", ["gcf+lava", "gcf+gcf", "0*gcf+horizon", "gcf+-1*horizon", "gcf+both", "gcf+"])
+def test_a_bad_weighted_combination_is_refused(bad: str) -> None:
+    with pytest.raises(KeyError):
+        components(bad)
+
+
+def _install_plugin(folder: Path, entries: str) -> None:
+    """A distribution on sys.path that registers measures through the entry-point group."""
+    (folder / "my_measures.py").write_text(
+        "import numpy as np\n"
+        "def brightness(grey):\n    '''Mean grey value.'''\n    return float(np.mean(grey))\n"
+        "brightness.version = '7'\n"
+        "def redness(rgb):\n    '''Mean red.'''\n    return float(np.mean(rgb[:, :, 0]))\n"
+        "redness.colour = True\n", encoding="utf-8")
+    info = folder / "my_measures-1.2.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: my-measures\nVersion: 1.2\n", encoding="utf-8")
+    (info / "entry_points.txt").write_text(f"[terravolve.measures]\n{entries}", encoding="utf-8")
+
+
+def test_plugins_register_through_entry_points(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    _install_plugin(tmp_path, "brightness = my_measures:brightness\nredness = my_measures:redness\n"
+                              "gcf = my_measures:brightness\nmissing = my_measures:no_such_function\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    registry = dict(MEASURES)
+    with pytest.warns(UserWarning) as caught:
+        load_plugins(registry)
+    assert registry["gcf"] is MEASURES["gcf"]  # a taken name is left out
+    messages = " ".join(str(w.message) for w in caught)
+    assert "'gcf'" in messages and "'missing'" in messages
+    bright, red = registry["brightness"], registry["redness"]
+    assert (bright.source, bright.version, bright.description) == ("my-measures", "my-measures-7", "Mean grey value.")
+    assert red.colour and red.version == "my-measures-1.2"
+    picture = np.zeros((4, 4, 3), dtype=np.uint8)
+    picture[..., 0] = 200
+    assert red.of(grey8(picture), picture) == 200.0
+    assert bright(grey8(picture)) == pytest.approx(60.0)  # round(0.299 x 200)

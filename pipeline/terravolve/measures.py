@@ -10,9 +10,12 @@ averaged (the paper's eq. 10-12). Adding a measure is one function and one entry
 
 from __future__ import annotations
 
+import re
+import warnings
 import zlib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from importlib import metadata
 
 import numpy as np
 import numpy.typing as npt
@@ -331,8 +334,91 @@ COMBINATIONS: dict[str, tuple[str, ...]] = {
 }
 
 
+#: The entry-point group through which other distributions register measures.
+ENTRY_POINT_GROUP = "terravolve.measures"
+
+
+def _plugin_measure(entry: metadata.EntryPoint) -> Measure:
+    """The measure an entry point names: a :class:`Measure`, or a function of the grey image.
+
+    A plain function is described by its docstring's first line and versioned by
+    its ``version`` attribute, or else by its distribution's version; a
+    ``colour = True`` attribute makes it take the RGB picture.
+    """
+    loaded = entry.load()
+    source = entry.dist.name if entry.dist is not None else entry.value.split(":")[0]
+    if isinstance(loaded, Measure):
+        return Measure(entry.name, loaded.function, loaded.description, loaded.version, loaded.colour, source)
+    if not callable(loaded):
+        raise TypeError(f"{entry.value} is neither a Measure nor a function")
+    version = getattr(loaded, "version", None) or (entry.dist.version if entry.dist is not None else "0")
+    description = ((loaded.__doc__ or "").strip().splitlines() or [entry.value])[0]
+    return Measure(entry.name, loaded, description, f"{source}-{version}", bool(getattr(loaded, "colour", False)),
+                   source)
+
+
+def load_plugins(registry: dict[str, Measure]) -> None:
+    """Add the measures other distributions register (entry points of :data:`ENTRY_POINT_GROUP`).
+
+    A plugin that fails to load, or whose name is taken or not a plain name, is
+    left out with a warning: it never stops the built-in measures from working.
+    """
+    for entry in metadata.entry_points(group=ENTRY_POINT_GROUP):
+        if entry.name in registry or entry.name in COMBINATIONS or not NAME.fullmatch(entry.name):
+            warnings.warn(f"measure plugin {entry.name!r} ({entry.value}) is left out: "
+                          "its name is taken or is not a plain name", stacklevel=2)
+            continue
+        try:
+            registry[entry.name] = _plugin_measure(entry)
+        except Exception as exc:  # noqa: BLE001 - a broken plugin must not break the tool
+            warnings.warn(f"measure plugin {entry.name!r} ({entry.value}) is left out: {exc}", stacklevel=2)
+
+
+#: A measure's name: what a weighted combination's terms are made of.
+NAME = re.compile(r"[a-z][a-z0-9_]*")
+#: One term of a weighted combination: an optional weight and ``*``, then a name.
+TERM = re.compile(r"(?:(?P<weight>[0-9]+(?:\.[0-9]*)?|\.[0-9]+)\*)?(?P<name>[a-z][a-z0-9_]*)")
+
+
+def weighted_terms(measure: str) -> tuple[tuple[str, float], ...] | None:
+    """The (name, weight) terms of a weighted combination such as ``gcf+0.5*colourfulness``.
+
+    None when ``measure`` is not written as one (a plain name is not a
+    combination). Weights are positive decimals; each name must be a per-image
+    measure and appear once.
+
+    Raises:
+        KeyError: a term names no per-image measure, or appears twice, or has weight 0.
+    """
+    text = measure.replace(" ", "")
+    if "+" not in text and "*" not in text:
+        return None
+    terms: list[tuple[str, float]] = []
+    for part in text.split("+"):
+        match = TERM.fullmatch(part)
+        if match is None:
+            raise KeyError(f"cannot read {part!r} in measure {measure!r}: write terms like 0.5*colourfulness "
+                           "joined by +")
+        name, weight = match["name"], float(match["weight"] or 1)
+        if name not in MEASURES:
+            raise KeyError(f"unknown measure {name!r} in {measure!r} (per-image measures: {', '.join(MEASURES)})")
+        if weight <= 0 or any(name == n for n, _ in terms):
+            raise KeyError(f"measure {measure!r}: each measure once, with a weight above 0")
+        terms.append((name, weight))
+    return tuple(terms)
+
+
+def canonical_measure(measure: str) -> str:
+    """The one spelling of a measure (a combination's spaces dropped, its weights as written)."""
+    return measure.replace(" ", "") if weighted_terms(measure) is not None else measure
+
+
 def measure_names() -> list[str]:
-    """Every name ``--measure`` accepts: the per-image measures, then the combinations."""
+    """Every name ``--measure`` accepts: the per-image measures, then the combinations.
+
+    A weighted combination of per-image measures (``gcf+0.5*colourfulness``) is
+    accepted too (see :func:`weighted_terms`).
+    """
     return [*MEASURES, *COMBINATIONS]
 
 
@@ -342,7 +428,19 @@ def components(measure: str) -> tuple[str, ...]:
         return (measure,)
     if measure in COMBINATIONS:
         return COMBINATIONS[measure]
-    raise KeyError(f"unknown measure {measure!r} (known: {', '.join(measure_names())})")
+    terms = weighted_terms(measure)
+    if terms is not None:
+        return tuple(name for name, _ in terms)
+    raise KeyError(f"unknown measure {measure!r} (known: {', '.join(measure_names())}, "
+                   "or a weighted sum like gcf+0.5*colourfulness)")
+
+
+def weights(measure: str) -> dict[str, float]:
+    """Each component's weight in a measure's total (a named combination weighs them equally)."""
+    terms = weighted_terms(measure)
+    if terms is not None:
+        return dict(terms)
+    return {name: 1.0 for name in components(measure)}
 
 
 def normalise(values: npt.ArrayLike) -> npt.NDArray[np.float64]:
@@ -365,7 +463,8 @@ def combine(raw: Mapping[str, npt.ArrayLike], measure: str) -> npt.NDArray[np.fl
 
     A per-image measure's total is its raw value; a combination's total is the
     mean of its components' normalised scores (paper eq. 12 without its scale
-    factor S_max, which changes no ranking).
+    factor S_max, which changes no ranking), weighted for a weighted combination
+    (the weights divided by their sum, so a total stays within 0..1).
 
     Args:
         raw: per-image measure name → values, one per image, in population order.
@@ -377,7 +476,9 @@ def combine(raw: Mapping[str, npt.ArrayLike], measure: str) -> npt.NDArray[np.fl
         raise KeyError(f"measure {measure!r} needs raw values of {', '.join(missing)}")
     if measure in MEASURES:
         return np.asarray(raw[measure], dtype=np.float64).copy()
-    return np.mean([normalise(raw[n]) for n in names], axis=0)
+    weighting = weights(measure)
+    total = sum(weighting.values())
+    return np.sum([normalise(raw[n]) * (weighting[n] / total) for n in names], axis=0)
 
 
 def ranks(totals: npt.ArrayLike, ids: list[str] | tuple[str, ...]) -> npt.NDArray[np.int64]:
@@ -387,3 +488,6 @@ def ranks(totals: npt.ArrayLike, ids: list[str] | tuple[str, ...]) -> npt.NDArra
     result = np.empty(len(order), dtype=np.int64)
     result[order] = np.arange(1, len(order) + 1)
     return result
+
+
+load_plugins(MEASURES)

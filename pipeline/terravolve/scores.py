@@ -23,7 +23,8 @@ import numpy.typing as npt
 from terravolve import atomic
 from terravolve.errors import TerravolveError, GenomeError, LayoutError, MultipleErrors
 from terravolve.imageio import grey8, image_size, read_rgb8
-from terravolve.measures import COMBINATIONS, MEASURES, TIED_SCORE, combine, components, normalise, ranks
+from terravolve.measures import (COMBINATIONS, MEASURES, TIED_SCORE, combine, components, normalise, ranks,
+                                 weighted_terms)
 from terravolve.paths import Layout, generation_name, is_genome_id
 
 FORMAT_VERSION = 1
@@ -253,6 +254,10 @@ def _total_description(measure: str) -> str:
     if measure in COMBINATIONS:
         parts = " and ".join(f"{n}{NORMALISED_SUFFIX}" for n in COMBINATIONS[measure])
         return f"mean of {parts}"
+    terms = weighted_terms(measure)
+    if terms is not None:
+        parts = " + ".join(f"{w:g}*{n}{NORMALISED_SUFFIX}" for n, w in terms)
+        return f"({parts}) / {sum(w for _, w in terms):g}"
     return f"raw {measure}"
 
 

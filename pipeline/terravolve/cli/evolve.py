@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from terravolve.cli.options import LazyChoice, _measure_names, render_options, render_settings, root_option
+from terravolve.cli.options import MeasureChoice, render_options, render_settings, root_option
 
 def _echo(quiet: bool):  # type: ignore[no-untyped-def]
     return (lambda _: None) if quiet else click.echo
@@ -15,7 +15,7 @@ def _echo(quiet: bool):  # type: ignore[no-untyped-def]
 @click.command()
 @click.option("--generations", "-n", type=click.IntRange(min=0), required=True,
               help="How many generations the measure breeds before handing back.")
-@click.option("--measure", type=LazyChoice(_measure_names), default="gcf", show_default=True,
+@click.option("--measure", type=MeasureChoice(), default="gcf", show_default=True,
               help="The measure that ranks each generation.")
 @click.option("--restart", is_flag=True, help="Forget an unfinished autopilot run and plan anew.")
 @render_options
@@ -43,7 +43,7 @@ def evolve(generations: int, measure: str, restart: bool, jobs: int | None, size
 
 
 @click.command("next")
-@click.option("--measure", type=LazyChoice(_measure_names), default=None,
+@click.option("--measure", type=MeasureChoice(), default=None,
               help="Let this measure decide the genomes you did not rank "
                    "(default: you must rank some; gcf orders the rest as a hint).")
 @render_options

@@ -1,4 +1,4 @@
-"""Commands that measure any picture: gcf, complexity."""
+"""Commands that measure any picture (gcf, complexity) and list the measures (measures)."""
 
 from __future__ import annotations
 
@@ -67,4 +67,27 @@ def complexity(images: tuple[Path, ...], as_json: bool) -> None:
     _measure_images(images, "kolmogorov", False, as_json)
 
 
-COMMANDS = [gcf, complexity]
+@click.command("measures")
+@json_option
+def list_measures(as_json: bool) -> None:
+    """List every measure --measure accepts: name, version, source, what it is.
+
+    Measures of other distributions register through the entry-point group
+    terravolve.measures (see the README). --measure also takes a weighted sum
+    of normalised measures, e.g. gcf+0.5*colourfulness.
+    """
+    from terravolve.measures import COMBINATIONS, MEASURES
+
+    rows = [{"name": m.name, "version": m.version, "source": m.source, "input": "rgb" if m.colour else "grey",
+             "description": m.description} for m in MEASURES.values()]
+    rows += [{"name": name, "version": "", "source": "terravolve", "input": "",
+              "description": "mean of the normalised " + " and ".join(parts)}
+             for name, parts in COMBINATIONS.items()]
+    if as_json:
+        click.echo(json.dumps(rows, indent=2))
+        return
+    for row in rows:
+        click.echo("\t".join([row["name"], row["version"] or "-", row["source"], row["description"]]))
+
+
+COMMANDS = [gcf, complexity, list_measures]

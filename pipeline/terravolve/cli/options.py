@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable
 from dataclasses import replace
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import click
 
@@ -109,9 +109,31 @@ def _measure_names() -> list[str]:
     return measure_names()
 
 
+class MeasureChoice(LazyChoice):
+    """A measure's name, or a weighted combination of per-image measures (``gcf+0.5*colourfulness``)."""
+
+    def __init__(self) -> None:
+        super().__init__(_measure_names)
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        if isinstance(value, str) and ("+" in value or "*" in value):
+            from terravolve.measures import canonical_measure, components
+
+            try:
+                components(value)
+            except KeyError as exc:
+                self.fail(str(exc.args[0]), param, ctx)
+            return canonical_measure(value)
+        return super().convert(value, param, ctx)
+
+    def get_metavar(self, param: click.Parameter, ctx: click.Context | None = None) -> str:  # type: ignore[override]
+        return "MEASURE"
+
+
 measure_option = click.option(
-    "--measure", type=LazyChoice(_measure_names), default="gcf", show_default=True,
-    help="The measure that ranks the pictures (both: mean of the normalised gcf and kolmogorov).")
+    "--measure", type=MeasureChoice(), default="gcf", show_default=True,
+    help="The measure that ranks the pictures (both: mean of the normalised gcf and kolmogorov; "
+         "or a weighted sum of normalised measures, e.g. gcf+0.5*colourfulness).")
 
 
 QUALITY_NAMES = ("draft", "final")  # terravolve.render.scene.QUALITIES; kept here so --help stays instant
@@ -209,7 +231,7 @@ def render_settings(jobs: int | None, size: tuple[int, int], quality: str, timeo
 
 #: The --measure of rank, select and breed: orders what the person left unranked.
 order_measure_option = click.option(
-    "--measure", type=LazyChoice(_measure_names), default=None,
+    "--measure", type=MeasureChoice(), default=None,
     help="Order the genomes the user did not rank by this measure "
          "(default: the one renders/gen-N/scores.tsv was scored with).")
 
