@@ -61,3 +61,40 @@ def test_an_unscored_run_still_gets_a_report(tmp_path: Path) -> None:
     page = page_of(layout)
     assert page.images == ["fitness.png"]  # no pictures rendered yet: no broken images
     assert "undecided" in page.sections["gen-0000"]
+
+
+@pytest.mark.parametrize("name", ["sheet", "fitness"])
+def test_a_truncated_output_is_redrawn_not_called_up_to_date(own_run: Layout, name: str) -> None:
+    """A full disk once cut a contact sheet short (no IEND); the next report must redraw it."""
+    from terravolve.imageio import png_chunks
+
+    path = own_run.contact_sheet(0) if name == "sheet" else own_run.fitness_plot
+    whole = path.read_bytes()
+    path.write_bytes(whole[:len(whole) // 2])
+    paths = write_report(own_run)
+    assert path in paths.written
+    assert [kind for kind, _, _ in png_chunks(path.read_bytes())][-1] == b"IEND"
+
+
+def test_a_failed_write_leaves_the_old_output_whole(own_run: Layout, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Every output goes through a temporary file: a write that fails changes nothing in place."""
+    from terravolve.errors import WriteError
+    from terravolve.imageio import Canvas
+
+    sheet = own_run.contact_sheet(0)
+    before = sheet.read_bytes()
+    sheet.write_bytes(before[:100])  # damaged: it must be redrawn
+
+    def full_disk(self: Canvas, path: Path, text: object = None) -> None:
+        import errno
+        from terravolve import atomic
+
+        with atomic.replacing(Path(path), suffix=".tmp.png") as tmp:
+            tmp.write_bytes(b"\x89PNG")
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(tmp))
+
+    monkeypatch.setattr(Canvas, "write", full_disk)
+    with pytest.raises(WriteError, match="No space left on device"):
+        write_report(own_run)
+    assert sheet.read_bytes() == before[:100]
+    assert not [p for p in own_run.report_dir.iterdir() if p.name.startswith(".")]

@@ -63,6 +63,23 @@ def png_chunks(data: bytes) -> Iterator[tuple[bytes, int, int]]:
     raise ImageError("truncated PNG (no IEND chunk)")
 
 
+def png_is_whole(path: Path | str) -> bool:
+    """True when ``path`` is a PNG that runs to its IEND chunk (not cut short by a full disk).
+
+    False for a missing file, one that is no PNG, or one cut inside a chunk or before IEND.
+    """
+    try:
+        data = Path(path).read_bytes()
+    except OSError:
+        return False
+    try:
+        for _ in png_chunks(data):
+            pass
+    except ImageError:
+        return False
+    return True
+
+
 def _check_png(path: Path) -> None:
     """ImageError for a PNG cut short (an interrupted copy or render), before libpng sees it.
 

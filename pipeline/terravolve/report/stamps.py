@@ -9,7 +9,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from terravolve.imageio import read_text_attribute
+from terravolve.imageio import png_is_whole, read_text_attribute
 from terravolve.paths import Layout
 from terravolve.report.gather import Generation
 
@@ -39,8 +39,12 @@ def file_stamp(path: Path | None) -> list[Any] | None:
 def stored_key(path: Path) -> str | None:
     """The inputs digest an image written here carries, or None (no file, no key).
 
-    A damaged old output has no key either, so it is simply redrawn.
+    A damaged old output has no key either, so it is simply redrawn: the key sits in
+    a text chunk near the start, so a PNG cut short (a full disk) still carries it,
+    and only a PNG that runs to its IEND chunk counts.
     """
+    if path.suffix.lower() == ".png" and not png_is_whole(path):
+        return None
     return read_text_attribute(path, INPUTS_KEY)
 
 
