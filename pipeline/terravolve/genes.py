@@ -61,6 +61,23 @@ class GeneSpec:
         return UNITS[self.name]
 
 
+#: No gene needs a value this large (metres, degrees, 0..1 mixes, 8-bit colours): a profile or
+#: genome beyond it is refused, so every value, step and scene number stays finite.
+VALUE_LIMIT = 1e9
+
+
+def spec_problem(spec: GeneSpec) -> str | None:
+    """What is wrong with a gene's bounds (not finite, too large, empty), or None."""
+    for what, value in (("value" if spec.static else "min", spec.minimum), ("max", spec.maximum)):
+        if not math.isfinite(value):
+            return f"{what} {value!r} is not a finite number"
+        if abs(value) > VALUE_LIMIT:
+            return f"{what} {value:g} lies beyond ±{VALUE_LIMIT:g}"
+    if not spec.static and not spec.minimum < spec.maximum:
+        return f"min {spec.minimum:g} >= max {spec.maximum:g}"
+    return None
+
+
 def decode_gene(code: int, spec: GeneSpec) -> float:
     """The value of an 8-bit code (paper eq. 8)."""
     if spec.static:
@@ -78,6 +95,8 @@ def encode_gene(value: float, spec: GeneSpec) -> int:
 
 def format_value(value: float) -> str:
     """The text form of a value in files: exact (shortest round-trip), stable."""
+    if not math.isfinite(value):
+        return repr(value)
     if value == int(value) and abs(value) < 1e15:
         return str(int(value))
     return repr(value)

@@ -22,6 +22,8 @@ A bred genome's origin lists its parents and the operators applied::
 
 from __future__ import annotations
 
+import math
+import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -30,7 +32,8 @@ from defusedxml import DefusedXmlException
 
 from terravolve import atomic
 from terravolve.errors import GenomeError
-from terravolve.genes import CODE_MAX, GENE_NAMES, GeneSpec, format_value, is_colour, values_agree
+from terravolve.genes import (CODE_MAX, GENE_NAMES, GeneSpec, format_value, is_colour, spec_problem,
+                              values_agree)
 from terravolve.genome import ORIGIN_KINDS, Genome, Operation, Origin
 from terravolve.paths import ID_PATTERN, genome_file_in, parse_genome_id
 
@@ -91,9 +94,56 @@ def _int(text: str, what: str, path: Path) -> int:
 
 def _float(text: str, what: str, path: Path) -> float:
     try:
-        return float(text)
+        value = float(text)
     except ValueError:
         raise GenomeError(f"{what} must be a number, not {text!r}", path) from None
+    if not math.isfinite(value):
+        raise GenomeError(f"{what} must be a finite number, not {text!r}", path)
+    return value
+
+
+#: The attributes version 1 defines on each element (``operation`` records an operator's
+#: parameters, so it takes any attribute with a plain name), and the children it allows.
+ATTRIBUTES: dict[str, frozenset[str]] = {
+    "genome": frozenset({"version", "id", "generation", "profile"}),
+    "origin": frozenset({"kind", "seed"}),
+    "parent": frozenset({"id"}),
+    "genes": frozenset(),
+    "gene": frozenset({"name", "code", "value", "min", "max", "static"}),
+}
+CHILDREN: dict[str, frozenset[str]] = {
+    "genome": frozenset({"origin", "genes"}),
+    "origin": frozenset({"parent", "operation"}),
+    "genes": frozenset({"gene"}),
+    "gene": frozenset(), "parent": frozenset(), "operation": frozenset(),
+}
+PARAMETER_NAME = re.compile(r"[a-z][a-z0-9_-]{0,40}")
+#: No genome file needs more (one is about 2.5 KiB); a larger one is refused unread.
+MAX_GENOME_BYTES = 64 * 1024
+
+
+def _check_structure(element: ET.Element, path: Path) -> None:
+    """GenomeError for any element or attribute version 1 does not define."""
+    allowed = CHILDREN[element.tag]
+    for child in element:
+        if not isinstance(child.tag, str) or child.tag not in allowed:
+            where = f"<{element.tag}>"
+            raise GenomeError(f"unknown element <{child.tag}> in {where} (version 1 defines "
+                              f"{', '.join(f'<{t}>' for t in sorted(allowed)) or 'no children'} there)",
+                              path)
+        _check_structure(child, path)
+    if element.tag == "operation":
+        unknown = [k for k in element.attrib if PARAMETER_NAME.fullmatch(k) is None]
+    else:
+        unknown = sorted(set(element.attrib) - ATTRIBUTES[element.tag])
+    if unknown:
+        raise GenomeError(f"unknown attribute {unknown[0]!r} on <{element.tag}>", path)
+    if element.tag == "gene" and element.get("static") not in (None, "true"):
+        raise GenomeError(f"gene {element.get('name')}: static must be \"true\" or absent, "
+                          f"not {element.get('static')!r}", path)
+    if element.tag == "gene" and element.get("static") == "true" and (
+            "min" in element.attrib or "max" in element.attrib):
+        raise GenomeError(f"gene {element.get('name')} is static: it has no min or max", path)
 
 
 def _parse_gene(element: ET.Element, path: Path) -> tuple[GeneSpec, int]:
@@ -109,12 +159,17 @@ def _parse_gene(element: ET.Element, path: Path) -> tuple[GeneSpec, int]:
             raise GenomeError(f"gene {name} is static: its code must be 0, not {code}", path)
         if is_colour(name) and not (0 <= value <= 255):
             raise GenomeError(f"static colour {name} must lie in 0..255, not {value:g}", path)
-        return GeneSpec(name, value, value, static=True), code
+        spec = GeneSpec(name, value, value, static=True)
+        problem = spec_problem(spec)
+        if problem:
+            raise GenomeError(f"gene {name}: {problem}", path)
+        return spec, code
     low = _float(_attr(element, "min", path), f"gene {name}: min", path)
     high = _float(_attr(element, "max", path), f"gene {name}: max", path)
-    if low >= high:
-        raise GenomeError(f"gene {name}: min {low:g} >= max {high:g}", path)
     spec = GeneSpec(name, low, high)
+    problem = spec_problem(spec)
+    if problem:
+        raise GenomeError(f"gene {name}: {problem}", path)
     if not values_agree(value, code, spec):
         raise GenomeError(
             f"gene {name}: value {value:g} disagrees with code {code} "
@@ -156,6 +211,7 @@ def parse_genome(data: bytes, path: Path) -> Genome:
         newest = max(KNOWN_VERSIONS)
         hint = "newer than this terravolve reads; upgrade terravolve" if version > newest else "unknown"
         raise GenomeError(f"genome format version {version} is {hint} (known: {newest})", path)
+    _check_structure(root, path)
     gid = _attr(root, "id", path)
     if ID_PATTERN.fullmatch(gid) is None:
         raise GenomeError(f"id {gid!r} does not match g<4 digits>-<2+ digits>", path)
@@ -186,7 +242,11 @@ def parse_genome(data: bytes, path: Path) -> Genome:
 def read_genome(path: Path) -> Genome:
     """Read and check one genome file."""
     try:
-        data = path.read_bytes()
+        with path.open("rb") as handle:
+            data = handle.read(MAX_GENOME_BYTES + 1)
     except OSError as exc:
         raise GenomeError(f"cannot read: {exc.strerror}", path) from None
+    if len(data) > MAX_GENOME_BYTES:
+        raise GenomeError(f"larger than {MAX_GENOME_BYTES // 1024} KiB, which no genome needs "
+                          "(refused unread)", path)
     return parse_genome(data, path)
