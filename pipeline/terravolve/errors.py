@@ -57,6 +57,14 @@ class LayoutError(TerravolveError):
     """The run folder is not in the state a command needs (exit 1)."""
 
 
+class DamagedFileError(InputError, LayoutError):
+    """A file of the run's own (run.toml, autopilot.toml, scores.tsv) is damaged or was replaced by other bytes (exit 3).
+
+    It is bad input, as a crafted genome is; it is also a LayoutError, since the
+    run folder is not in the state a command needs.
+    """
+
+
 class RenderError(TerravolveError):
     """One or more renders failed or timed out (exit 4)."""
 

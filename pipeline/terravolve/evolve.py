@@ -21,7 +21,7 @@ import tomli_w
 from terravolve import atomic
 from terravolve.ga.breed import BreedSettings, plan_breeding, resolve_breed_settings, write_generation
 from terravolve.ga.crossover import DEFAULT_KIND, DEFAULT_RATE
-from terravolve.errors import LayoutError, RankingError
+from terravolve.errors import DamagedFileError, LayoutError, RankingError
 from terravolve.genome import Genome
 from terravolve.paths import Layout
 from terravolve.ranking import Ranking, generation_ranking, write_decision
@@ -50,14 +50,27 @@ class Autopilot:
 def read_autopilot(layout: Layout) -> Autopilot | None:
     """The last autopilot run of this folder, or None."""
     path = layout.autopilot_file
+    def bad(problem: str) -> DamagedFileError:
+        return DamagedFileError(f"unreadable autopilot state ({problem}); delete it to start afresh", path)
+
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
-        return Autopilot(int(data["start"]), int(data["target"]), str(data["measure"]),
-                         bool(data.get("finished", False)))
     except FileNotFoundError:
         return None
-    except (tomllib.TOMLDecodeError, KeyError, ValueError) as exc:
-        raise LayoutError(f"unreadable autopilot state ({exc}); delete it to start afresh", path) from None
+    except tomllib.TOMLDecodeError as exc:
+        raise bad(f"not valid TOML: {exc}") from None
+    except UnicodeDecodeError:
+        raise bad("not UTF-8 text") from None
+    for key in ("start", "target"):
+        value = data.get(key)
+        if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= 9999:
+            raise bad(f"{key} must be a generation number 0..9999, not {str(value)[:40]!r}")
+    if not isinstance(data.get("measure"), str):
+        raise bad("measure must be the name of a measure")
+    finished = data.get("finished", False)
+    if not isinstance(finished, bool):
+        raise bad("finished must be true or false")
+    return Autopilot(data["start"], data["target"], data["measure"], finished)
 
 
 def plan_autopilot(layout: Layout, generations: int, measure: str) -> tuple[Autopilot, bool]:

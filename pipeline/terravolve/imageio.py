@@ -34,6 +34,9 @@ def _first_line(message: str) -> str:
 
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+#: The most pixels an image may declare (50 megapixels; an 8K UHD picture, 7680x4320, is 33).
+#: The header is read first, so a small file declaring 60000x60000 never allocates gigabytes.
+MAX_PIXELS = 50_000_000
 
 
 def png_chunks(data: bytes) -> Iterator[tuple[bytes, int, int]]:
@@ -121,6 +124,10 @@ def _open(path: Path, whole: bool = True) -> Any:
     if spec.width < 1 or spec.height < 1 or spec.nchannels < 1:
         image.close()
         raise ImageError("image has no pixels", path)
+    if spec.width * spec.height > MAX_PIXELS:
+        image.close()
+        raise ImageError(f"image of {spec.width}x{spec.height} pixels is above the limit of "
+                         f"{MAX_PIXELS // 1_000_000} megapixels (refused before decoding)", path)
     return image
 
 
@@ -337,6 +344,10 @@ class Canvas:
 
         ``filtername`` names OpenImageIO's resize filter ("": its default, lanczos3).
         """
+        try:
+            image_size(path)  # the header: refuses what is above MAX_PIXELS before decoding
+        except TerravolveError:
+            return False
         source = self._oiio.ImageBuf(str(path))
         if source.has_error or source.spec().nchannels < 1:
             source.geterror()

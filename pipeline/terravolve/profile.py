@@ -11,13 +11,14 @@ the three colours, as a whole (``sand = { static = [194, 178, 128] }``)::
 
 from __future__ import annotations
 
+import math
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from terravolve.errors import ProfileError
-from terravolve.genes import CHANNELS, COLOURS, GENE_NAMES, GeneSpec, is_colour
+from terravolve.genes import CHANNELS, COLOURS, GENE_NAMES, GeneSpec, is_colour, spec_problem
 from terravolve.paths import PROFILE_SUFFIX, Layout, profile_file_in, profile_files_in, shipped_profiles_dir
 
 
@@ -42,23 +43,31 @@ def _number(value: Any, what: str, path: Path) -> float:
     return float(value)
 
 
+def _checked(spec: GeneSpec, path: Path) -> GeneSpec:
+    problem = spec_problem(spec)
+    if problem:
+        raise ProfileError(f"gene {spec.name!r}: {problem}", path)
+    return spec
+
+
 def _gene_spec(name: str, entry: Any, path: Path) -> GeneSpec:
     if not isinstance(entry, dict):
         raise ProfileError(f"gene {name!r} must be a table like {{ min = 0, max = 1 }}", path)
     keys = set(entry)
     if keys == {"static"}:
         value = _number(entry["static"], f"static value of {name!r}", path)
+        if not math.isfinite(value):
+            raise ProfileError(f"gene {name!r}: static value {value!r} is not a finite number", path)
         if is_colour(name) and not (0 <= value <= 255 and value == int(value)):
             raise ProfileError(f"static colour {name!r} must be an integer in 0..255, not {value:g}", path)
-        return GeneSpec(name, value, value, static=True)
+        return _checked(GeneSpec(name, value, value, static=True), path)
     if keys == {"min", "max"}:
         low = _number(entry["min"], f"min of {name!r}", path)
         high = _number(entry["max"], f"max of {name!r}", path)
-        if low >= high:
-            raise ProfileError(f"gene {name!r} has min {low:g} >= max {high:g}", path)
+        spec = _checked(GeneSpec(name, low, high), path)
         if is_colour(name) and not (0 <= low and high <= 255):
             raise ProfileError(f"colour {name!r} range must lie in 0..255", path)
-        return GeneSpec(name, low, high)
+        return spec
     raise ProfileError(f"gene {name!r} needs either min and max, or static (got {sorted(keys)})", path)
 
 
@@ -131,4 +140,6 @@ def load_profile(name_or_path: str | Path, root: Path = Path(".")) -> Profile:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise ProfileError(f"cannot read profile: {exc.strerror}", path) from None
+    except UnicodeDecodeError as exc:
+        raise ProfileError(f"not UTF-8 text (byte {exc.start}: {exc.reason})", path) from None
     return parse_profile(text, path, path.stem)

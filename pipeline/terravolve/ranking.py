@@ -51,6 +51,10 @@ TAGS_ATTRIBUTE = "user.xdg.tags"
 RATING_ATTRIBUTE = "user.baloo.rating"
 RATING_MAX = 10
 RANK_TAG = re.compile(r"rank(?P<rank>[0-9]+)", re.IGNORECASE)
+#: A rating as Dolphin writes it: ASCII digits only (str.isdigit takes "²", which int() refuses).
+RATING_TEXT = re.compile(r"[0-9]{1,3}")
+#: More digits than any rank in a generation has (populations stop at run.MAX_POPULATION).
+MAX_RANK_DIGITS = 6
 
 #: ``decided_by`` of a place the user chose, and of one no score could order.
 USER = "user"
@@ -201,8 +205,16 @@ def _tag_claims(path: Path, gid: str) -> list[Claim]:
     if raw is None:
         return []
     tags = [t.strip() for t in raw.decode("utf-8", errors="replace").split(",")]
-    return [Claim(gid, f"{path.name} (tag {tag})", rank=int(match["rank"]))
-            for tag in tags if (match := RANK_TAG.fullmatch(tag))]
+    claims = []
+    for tag in tags:
+        match = RANK_TAG.fullmatch(tag)
+        if match is None:
+            continue
+        if len(match["rank"]) > MAX_RANK_DIGITS:  # int() refuses 4300+ digits; no rank has 7
+            raise RankingError(f"{path.name}: tag {tag[:20]}… holds a rank of "
+                               f"{len(match['rank'])} digits, not a position in the generation")
+        claims.append(Claim(gid, f"{path.name} (tag {tag})", rank=int(match["rank"])))
+    return claims
 
 
 def _rating_claims(path: Path, gid: str) -> tuple[list[Claim], list[TerravolveError]]:
@@ -212,8 +224,9 @@ def _rating_claims(path: Path, gid: str) -> tuple[list[Claim], list[TerravolveEr
     text = raw.decode("utf-8", errors="replace").strip()
     if not text:
         return [], []
-    if not text.isdigit() or int(text) > RATING_MAX:
-        return [], [RankingError(f"{path.name}: rating {text!r} is not a whole number 0..{RATING_MAX}")]
+    if RATING_TEXT.fullmatch(text) is None or int(text) > RATING_MAX:
+        shown = text if len(text) <= 20 else text[:20] + "…"
+        return [], [RankingError(f"{path.name}: rating {shown!r} is not a whole number 0..{RATING_MAX}")]
     rating = int(text)
     if rating == 0:  # Dolphin's "no stars": not rated
         return [], []

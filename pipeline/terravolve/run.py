@@ -10,7 +10,7 @@ from pathlib import Path
 import tomli_w
 
 from terravolve import atomic
-from terravolve.errors import LayoutError
+from terravolve.errors import DamagedFileError, LayoutError, ProfileError, SettingsError
 from terravolve.genome import random_genomes
 from terravolve.genome_xml import write_genome
 from terravolve.paths import Layout
@@ -35,6 +35,17 @@ class RunSettings:
         return "# Terravolve run settings, written by `terravolve init`.\n" + tomli_w.dumps(data)
 
 
+#: No run needs more genomes a generation (the paper's had 16); more would exhaust memory.
+MAX_POPULATION = 10_000
+#: Seeds are what numpy's SeedSequence takes: whole numbers >= 0 (the CLI's are 32-bit).
+MAX_SEED = 2**128 - 1
+
+
+def _short(value: object) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
 def read_settings(layout: Layout) -> RunSettings:
     path = layout.settings_file
     try:
@@ -42,17 +53,26 @@ def read_settings(layout: Layout) -> RunSettings:
     except FileNotFoundError:
         raise LayoutError("no run settings here (run `terravolve init` first)", path) from None
     except tomllib.TOMLDecodeError as exc:
-        raise LayoutError(f"not valid TOML: {exc}", path) from None
+        raise DamagedFileError(f"not valid TOML: {exc}", path) from None
+    except UnicodeDecodeError as exc:
+        raise DamagedFileError(f"not UTF-8 text (byte {exc.start}: {exc.reason})", path) from None
     try:
         values = {name: data[name] for name in ("profile", "profile_file", "seed", "population")}
     except KeyError as exc:
         raise LayoutError(f"missing setting {exc.args[0]!r}", path) from None
-    for name in ("seed", "population"):
-        if isinstance(values[name], bool) or not isinstance(values[name], int):
-            raise LayoutError(f"setting {name!r} must be a whole number, not {values[name]!r}", path)
+    for name, low, high in (("seed", 0, MAX_SEED), ("population", 2, MAX_POPULATION)):
+        value = values[name]
+        if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+            raise DamagedFileError(f"setting {name!r} must be a whole number in {low}..{high}, "
+                                f"not {_short(value)}", path)
+    for name in ("profile", "profile_file"):
+        if not isinstance(values[name], str):
+            raise DamagedFileError(f"setting {name!r} must be text, not {_short(values[name])}", path)
     elite = data.get("elite")
-    if elite is not None and (isinstance(elite, bool) or not isinstance(elite, int) or elite < 0):
-        raise LayoutError(f"setting 'elite' must be a whole number >= 0, not {elite!r}", path)
+    if elite is not None and (isinstance(elite, bool) or not isinstance(elite, int)
+                              or not 0 <= elite <= values["population"]):
+        raise DamagedFileError(f"setting 'elite' must be a whole number in 0..{values['population']} "
+                            f"(the population), not {_short(elite)}", path)
     return RunSettings(str(values["profile"]), str(values["profile_file"]), values["seed"],
                        values["population"], elite)
 
@@ -64,6 +84,12 @@ def init_run(root: Path, profile_name: str, population: int, seed: int | None,
     profile = load_profile(profile_name, root)
     if population < 2:
         raise LayoutError(f"a population needs at least 2 genomes, not {population}")
+    if population > MAX_POPULATION:
+        raise SettingsError(f"a population of {population} genomes is more than the "
+                            f"{MAX_POPULATION} a run can hold")
+    if profile.elite is not None and profile.elite > population:
+        raise ProfileError(f"elite {profile.elite} is more than the population, {population}",
+                           profile.source)
     if seed is None:
         seed = secrets.randbits(32)
     first = layout.generation_dir(0)

@@ -21,7 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from terravolve import atomic
-from terravolve.errors import TerravolveError, GenomeError, LayoutError, MultipleErrors
+from terravolve.errors import TerravolveError, DamagedFileError, GenomeError, LayoutError, MultipleErrors
 from terravolve.imageio import image_size, read_grey8
 from terravolve.measures import COMBINATIONS, MEASURES, TIED_SCORE, combine, components, normalise, ranks
 from terravolve.paths import Layout, generation_name, is_genome_id
@@ -278,8 +278,8 @@ def format_scores(table: ScoreTable) -> str:
 
 def parse_scores(text: str, path: Path, generation: int) -> ScoreTable:
     """A ScoreTable from the text of a scores.tsv (normalised values, total, rank recomputed)."""
-    def bad(message: str) -> LayoutError:
-        return LayoutError(f"{message} (rerun `terravolve score`)", path)
+    def bad(message: str) -> DamagedFileError:
+        return DamagedFileError(f"{message} (rerun `terravolve score`)", path)
 
     measure = None
     header: list[str] | None = None
@@ -308,7 +308,7 @@ def parse_scores(text: str, path: Path, generation: int) -> ScoreTable:
             try:
                 value = float(row[column])
             except ValueError:
-                raise bad(f"row {number}: {name} is not a number: {row[column]!r}") from None
+                raise bad(f"row {number}: {name} is not a number: {row[column][:40]!r}") from None
             if not math.isfinite(value):
                 raise bad(f"row {number}: {name} is not finite")
             raw[name].append(value)
@@ -325,6 +325,8 @@ def read_scores(layout: Layout, generation: int) -> ScoreTable | None:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         return None
+    except UnicodeDecodeError:
+        raise DamagedFileError("damaged: not UTF-8 text (rerun `terravolve score`)", path) from None
     return parse_scores(text, path, generation)
 
 

@@ -34,7 +34,7 @@ import numpy.typing as npt
 
 from terravolve import atomic
 from terravolve.ga.crossover import DEFAULT_KIND, DEFAULT_RATE, Codes, apply_swap, bounds_mismatch, cross_genomes, recorded_swap
-from terravolve.errors import TerravolveError, GenomeError, LayoutError, RankingError
+from terravolve.errors import TerravolveError, GenomeError, LayoutError, RankingError, SettingsError
 from terravolve.genome import Genome, Operation, Origin
 from terravolve.genome_xml import read_genome, write_genome
 from terravolve.ga.mutation import apply_flips, default_rate, mutate_genome, parse_flips
@@ -182,7 +182,7 @@ def breed_genomes(ranked: Sequence[Genome], generation: int, seed: int, elite: i
     if population < 1:
         raise ValueError("no parents to breed from")
     if not 0 <= elite <= population:
-        raise TerravolveError(f"elite {elite} must lie between 0 and the population, {population}")
+        raise SettingsError(f"elite {elite} must lie between 0 and the population, {population}")
     pairs, rng = draw_parents(population, pairs_needed(population, elite), seed, pressure)
     offspring = [parent.derive(genome_id(generation, i), parent.codes, Origin("elite", None, (parent.id,)))
                  for i, parent in enumerate(ranked[:elite])]
