@@ -12,6 +12,8 @@ the 8-bit grey image of DESIGN.md: channels are first brought to 8 bits, then
 
 from __future__ import annotations
 
+import errno
+import os
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
@@ -20,7 +22,7 @@ import numpy as np
 import numpy.typing as npt
 
 from terravolve import atomic
-from terravolve.errors import TerravolveError, ImageError
+from terravolve.errors import TerravolveError, ImageError, WriteError
 
 #: Integer luma weights (x1000) so the grey conversion is exact integer arithmetic.
 _LUMA_WEIGHTS = (299, 587, 114)
@@ -232,6 +234,22 @@ def read_linear_rgb(path: Path | str) -> npt.NDArray[np.float32]:
     return array if channels == 3 else np.repeat(array, 3, axis=2)
 
 
+def _check_written(tmp: Path, path: Path) -> None:
+    """WriteError unless the image written to ``tmp`` is whole, before it becomes ``path``.
+
+    OpenImageIO can report success for a file a full disk cut short (even to 0 bytes);
+    a PNG must run to its IEND chunk, any other format must at least not be empty.
+    """
+    try:
+        whole = png_is_whole(tmp) if tmp.suffix.lower() == ".png" else tmp.stat().st_size > 0
+        full = os.statvfs(tmp.parent).f_bavail == 0
+    except OSError as exc:
+        raise WriteError(f"cannot write: {exc.strerror}", path) from None
+    if not whole:
+        cause = os.strerror(errno.ENOSPC) if full else "the image came out incomplete"
+        raise WriteError(f"cannot write: {cause}", path)
+
+
 def write_image(path: Path | str, pixels: npt.ArrayLike) -> None:
     """Write pixels (H, W) or (H, W, C) atomically; the format follows the suffix.
 
@@ -261,6 +279,7 @@ def write_image(path: Path | str, pixels: npt.ArrayLike) -> None:
         output.close()
         if not ok or error:
             raise ImageError(f"cannot write image: {_first_line(error)}", path)
+        _check_written(tmp, path)
 
 def write_png(path: Path | str, pixels: npt.ArrayLike) -> None:
     """Write a grey or RGB(A) PNG atomically (uint8, or uint16 for a 16-bit PNG)."""
@@ -375,3 +394,4 @@ class Canvas:
             if not self._buf.write(str(tmp)):
                 error = self._buf.geterror() or self._oiio.geterror()
                 raise TerravolveError(f"cannot write image: {_first_line(error)}", path)
+            _check_written(tmp, path)

@@ -11,6 +11,15 @@ from terravolve import __version__
 from terravolve.errors import TerravolveError
 
 
+def os_error_line(exc: OSError) -> str:
+    """``PATH: cannot write: CAUSE`` (or read) for an OSError, short and on one line."""
+    cause = exc.strerror or type(exc).__name__
+    names = [str(n) for n in (exc.filename, exc.filename2) if n is not None]
+    text = f"{' -> '.join(names)}: {cause}" if names else str(exc) or cause
+    text = " ".join(text.split())
+    return text if len(text) <= 300 else text[:297] + "..."
+
+
 class TerravolveGroup(click.Group):
     """Maps the library's errors to DESIGN.md's exit codes and one-line messages."""
 
@@ -26,6 +35,13 @@ class TerravolveGroup(click.Group):
         except KeyboardInterrupt:
             click.echo("terravolve: interrupted", err=True)
             ctx.exit(130)
+        except OSError as exc:
+            # The safety net: a write path without its own WriteError (a full disk, a
+            # read-only folder) still ends on one line naming the file and the cause.
+            if ctx.meta.get("terravolve.debug"):
+                raise
+            click.echo(f"terravolve: error: {os_error_line(exc)}", err=True)
+            ctx.exit(1)
 
 
 @click.group(cls=TerravolveGroup, context_settings={"help_option_names": ["-h", "--help"]})
