@@ -12,6 +12,8 @@ the 8-bit grey image of DESIGN.md: channels are first brought to 8 bits, then
 
 from __future__ import annotations
 
+import errno
+import os
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
@@ -20,7 +22,7 @@ import numpy as np
 import numpy.typing as npt
 
 from terravolve import atomic
-from terravolve.errors import TerravolveError, ImageError
+from terravolve.errors import TerravolveError, ImageError, WriteError
 
 #: Integer luma weights (x1000) so the grey conversion is exact integer arithmetic.
 _LUMA_WEIGHTS = (299, 587, 114)
@@ -34,6 +36,9 @@ def _first_line(message: str) -> str:
 
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+#: The most pixels an image may declare (50 megapixels; an 8K UHD picture, 7680x4320, is 33).
+#: The header is read first, so a small file declaring 60000x60000 never allocates gigabytes.
+MAX_PIXELS = 50_000_000
 
 
 def png_chunks(data: bytes) -> Iterator[tuple[bytes, int, int]]:
@@ -61,6 +66,23 @@ def png_chunks(data: bytes) -> Iterator[tuple[bytes, int, int]]:
             return
         position = end
     raise ImageError("truncated PNG (no IEND chunk)")
+
+
+def png_is_whole(path: Path | str) -> bool:
+    """True when ``path`` is a PNG that runs to its IEND chunk (not cut short by a full disk).
+
+    False for a missing file, one that is no PNG, or one cut inside a chunk or before IEND.
+    """
+    try:
+        data = Path(path).read_bytes()
+    except OSError:
+        return False
+    try:
+        for _ in png_chunks(data):
+            pass
+    except ImageError:
+        return False
+    return True
 
 
 def _check_png(path: Path) -> None:
@@ -104,6 +126,10 @@ def _open(path: Path, whole: bool = True) -> Any:
     if spec.width < 1 or spec.height < 1 or spec.nchannels < 1:
         image.close()
         raise ImageError("image has no pixels", path)
+    if spec.width * spec.height > MAX_PIXELS:
+        image.close()
+        raise ImageError(f"image of {spec.width}x{spec.height} pixels is above the limit of "
+                         f"{MAX_PIXELS // 1_000_000} megapixels (refused before decoding)", path)
     return image
 
 
@@ -210,6 +236,22 @@ def read_linear_rgb(path: Path | str) -> npt.NDArray[np.float32]:
     return array if channels == 3 else np.repeat(array, 3, axis=2)
 
 
+def _check_written(tmp: Path, path: Path) -> None:
+    """WriteError unless the image written to ``tmp`` is whole, before it becomes ``path``.
+
+    OpenImageIO can report success for a file a full disk cut short (even to 0 bytes);
+    a PNG must run to its IEND chunk, any other format must at least not be empty.
+    """
+    try:
+        whole = png_is_whole(tmp) if tmp.suffix.lower() == ".png" else tmp.stat().st_size > 0
+        full = os.statvfs(tmp.parent).f_bavail == 0
+    except OSError as exc:
+        raise WriteError(f"cannot write: {exc.strerror}", path) from None
+    if not whole:
+        cause = os.strerror(errno.ENOSPC) if full else "the image came out incomplete"
+        raise WriteError(f"cannot write: {cause}", path)
+
+
 def write_image(path: Path | str, pixels: npt.ArrayLike) -> None:
     """Write pixels (H, W) or (H, W, C) atomically; the format follows the suffix.
 
@@ -239,6 +281,7 @@ def write_image(path: Path | str, pixels: npt.ArrayLike) -> None:
         output.close()
         if not ok or error:
             raise ImageError(f"cannot write image: {_first_line(error)}", path)
+        _check_written(tmp, path)
 
 def write_png(path: Path | str, pixels: npt.ArrayLike) -> None:
     """Write a grey or RGB(A) PNG atomically (uint8, or uint16 for a 16-bit PNG)."""
@@ -322,6 +365,10 @@ class Canvas:
 
         ``filtername`` names OpenImageIO's resize filter ("": its default, lanczos3).
         """
+        try:
+            image_size(path)  # the header: refuses what is above MAX_PIXELS before decoding
+        except TerravolveError:
+            return False
         source = self._oiio.ImageBuf(str(path))
         if source.has_error or source.spec().nchannels < 1:
             source.geterror()
@@ -349,3 +396,4 @@ class Canvas:
             if not self._buf.write(str(tmp)):
                 error = self._buf.geterror() or self._oiio.geterror()
                 raise TerravolveError(f"cannot write image: {_first_line(error)}", path)
+            _check_written(tmp, path)
