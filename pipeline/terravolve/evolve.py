@@ -26,12 +26,15 @@ from terravolve.genome import Genome
 from terravolve.paths import Layout
 from terravolve.ranking import Ranking, generation_ranking, write_decision
 from terravolve.render.generation import render_generation
+from terravolve.render.job import RenderRecord
 from terravolve.render.settings import RenderSettings, format_size
 from terravolve.scores import ScoreTable, score_generation
 
 DEFAULT_MEASURE = "gcf"
 
 Echo = Callable[[str], None]
+#: Told of every picture of a generation as its render is done: (generation, record).
+RenderWatch = Callable[[int, RenderRecord], None]
 
 
 @dataclass(frozen=True)
@@ -87,9 +90,10 @@ def _record_generation(layout: Layout, generation: int, plan: Autopilot, render:
 
 
 def render_and_score(layout: Layout, generation: int, measure: str, render: RenderSettings,
-                     progress: bool, echo: Echo) -> ScoreTable:
+                     progress: bool, echo: Echo, watch: RenderWatch | None = None) -> ScoreTable:
     """Render what is missing of a generation and score it (both cheap when up to date)."""
-    render_generation(layout, generation, render, progress)
+    on_record = None if watch is None else (lambda record: watch(generation, record))
+    render_generation(layout, generation, render, progress, on_record=on_record)
     table = score_generation(layout, generation, measure)
     best = table.ranked_ids()[0]
     echo(f"generation {generation}: best {best} {measure} {table.total_of(best):.4f}, "
@@ -146,25 +150,31 @@ def breed_next(layout: Layout, generation: int, measure: str | None = None, seed
 
 def next_generation(layout: Layout, measure: str | None = None, hint: str = DEFAULT_MEASURE,
                     render: RenderSettings = RenderSettings(), progress: bool = True,
-                    echo: Echo = lambda _: None) -> int:
+                    echo: Echo = lambda _: None, watch: RenderWatch | None = None) -> int:
     """One step by hand: the latest generation's ranking breeds the next, rendered and scored.
 
+    ``watch`` is told of every picture rendered (for progress shown elsewhere).
     Returns the new generation's number.
     """
     generation = layout.latest_generation()
-    table = render_and_score(layout, generation, measure or hint, render, progress, echo)
+    table = render_and_score(layout, generation, measure or hint, render, progress, echo, watch)
     breed_next(layout, generation, table.measure, require_user=measure is None)
-    render_and_score(layout, generation + 1, measure or hint, render, progress, echo)
+    render_and_score(layout, generation + 1, measure or hint, render, progress, echo, watch)
     return generation + 1
 
 
 def evolve(layout: Layout, generations: int, measure: str, render: RenderSettings = RenderSettings(),
-           restart: bool = False, progress: bool = True, echo: Echo = lambda _: None) -> Autopilot:
-    """Run (or resume) the autopilot; returns its plan, finished.
+           restart: bool = False, progress: bool = True, echo: Echo = lambda _: None,
+           watch: RenderWatch | None = None, should_stop: Callable[[], bool] | None = None) -> Autopilot:
+    """Run (or resume) the autopilot; returns its plan, finished unless stopped.
 
     Each step renders and scores the latest generation, ranks it by the user's
     picks (if any) then ``measure``, and breeds the next; the target generation
     is rendered and scored, then control goes back to the person.
+
+    ``watch`` is told of every picture rendered; ``should_stop`` is asked after each
+    generation is rendered and scored: when it says True the autopilot stops there,
+    unfinished, and the same call resumes it later.
     """
     if generations < 0:
         raise LayoutError(f"cannot evolve {generations} generations")
@@ -177,9 +187,12 @@ def evolve(layout: Layout, generations: int, measure: str, render: RenderSetting
     atomic.write_text(layout.autopilot_file, plan.to_toml())
     while True:
         generation = layout.latest_generation()
-        table = render_and_score(layout, generation, measure, render, progress, echo)
+        table = render_and_score(layout, generation, measure, render, progress, echo, watch)
         if generation >= plan.target:
             break
+        if should_stop is not None and should_stop():
+            echo(f"autopilot stopped at generation {generation}; run it again to resume")
+            return plan
         _record_generation(layout, generation, plan, render)
         breed_next(layout, generation, table.measure)
     done = Autopilot(plan.start, plan.target, plan.measure, finished=True)

@@ -196,7 +196,8 @@ def generation_genomes(layout: Layout, generation: int) -> list[Genome]:
 
 
 def render_generation(layout: Layout, generation: int, settings: RenderSettings = RenderSettings(),
-                      progress: bool = True, shard: Shard | None = None) -> RenderSummary:
+                      progress: bool = True, shard: Shard | None = None,
+                      on_record: Callable[[RenderRecord], None] | None = None) -> RenderSummary:
     """Render every genome of a generation (or one shard of it) to ``renders/gen-N/<id>.png``.
 
     Failed and timed-out renders are recorded, not raised; the others go on.
@@ -206,6 +207,9 @@ def render_generation(layout: Layout, generation: int, settings: RenderSettings 
     With ``shard`` only that shard's part is rendered and its manifest written
     (``shard-KK-of-NN.tsv``); the generation's ``renders.tsv`` is written once
     the shards' manifests together name every genome.
+
+    ``on_record`` is called once per picture as it is done (kept, copied or rendered),
+    for progress shown elsewhere than on the terminal.
     """
     genomes = generation_genomes(layout, generation)
     planned = plan_jobs(layout, genomes, settings.size, settings.quality, settings.timeout,
@@ -214,7 +218,10 @@ def render_generation(layout: Layout, generation: int, settings: RenderSettings 
         planned = [job for group in select(group_identical(planned), shard) for job in group]
     kept, planned = keep_renamed_pictures(layout, generation, planned)
     copies, pending = reuse_earlier_renders(layout, planned)
-    summary = run_jobs(pending, settings.jobs, settings.backend, progress, options=settings.options)
+    if on_record is not None:
+        for record in kept + copies:
+            on_record(record)
+    summary = run_jobs(pending, settings.jobs, settings.backend, progress, on_record, settings.options)
     summary.records = sorted(kept + copies + summary.records, key=lambda r: r.id)
     if shard is None:
         record_manifest(layout, generation, summary)
