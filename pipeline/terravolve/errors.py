@@ -71,6 +71,10 @@ class BackendError(TerravolveError):
     """The parallel engine is missing or unreachable (exit 1)."""
 
 
+class BusyError(TerravolveError):
+    """A step was asked for while another that changes the same run is still going (exit 1)."""
+
+
 class MultipleErrors(TerravolveError):
     """Several independent problems, each reported on its own line."""
 
@@ -78,3 +82,12 @@ class MultipleErrors(TerravolveError):
         self.errors = errors
         self.exit_code = max(e.exit_code for e in errors)
         super().__init__("\n".join(str(e) for e in errors))
+
+
+#: How the command line prefixes each line of an error (the studio shows the same lines).
+MESSAGE_PREFIX = "terravolve: error: "
+
+
+def error_lines(exc: TerravolveError | str) -> list[str]:
+    """The lines an error is reported as, one problem a line, as the command line prints them."""
+    return [f"{MESSAGE_PREFIX}{line}" for line in str(exc).splitlines()]

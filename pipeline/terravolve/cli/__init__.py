@@ -8,7 +8,7 @@ from typing import Any
 import click
 
 from terravolve import __version__
-from terravolve.errors import TerravolveError
+from terravolve.errors import TerravolveError, error_lines
 
 
 class TerravolveGroup(click.Group):
@@ -20,8 +20,8 @@ class TerravolveGroup(click.Group):
         except TerravolveError as exc:
             if ctx.meta.get("terravolve.debug"):
                 raise
-            for line in str(exc).splitlines():
-                click.echo(f"terravolve: error: {line}", err=True)
+            for line in error_lines(exc):
+                click.echo(line, err=True)
             ctx.exit(exc.exit_code)
         except KeyboardInterrupt:
             click.echo("terravolve: interrupted", err=True)
