@@ -57,6 +57,7 @@ COMMAND_MODULES = (
     "render",
     "evolve",
     "slurm",
+    "studio",
 )
 
 

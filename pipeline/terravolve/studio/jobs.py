@@ -1,0 +1,126 @@
+"""The studio's breeding in the background: one step (``next``) or the autopilot at a time.
+
+A Breeder runs the same library calls as ``terravolve next`` and ``terravolve evolve``
+in a thread, counts the pictures the render stage reports done, and keeps the
+error a step ended with as the command line would print it. A second step while
+one runs is refused (BusyError); the autopilot stops cleanly between generations
+when asked, and stays resumable as ``evolve`` is.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field, replace
+
+from terravolve.errors import BusyError, TerravolveError, error_lines
+from terravolve.evolve import evolve, next_generation
+from terravolve.paths import Layout
+from terravolve.render.job import RenderRecord
+from terravolve.render.settings import RenderSettings
+
+NEXT = "next"
+AUTOPILOT = "autopilot"
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class JobState:
+    """What the page shows of the current or last step."""
+
+    kind: str = ""
+    running: bool = False
+    stopping: bool = False
+    #: The generation being rendered, its pictures done and in all.
+    generation: int | None = None
+    done: int = 0
+    total: int = 0
+    #: The latest generation once the step ended well.
+    result: int | None = None
+    #: The step's error, as the command line prints it (one problem a line).
+    error: list[str] = field(default_factory=list)
+    #: Bumped at every start, so a page tells a new step's end from an old one's.
+    serial: int = 0
+
+    def to_dict(self) -> dict[str, object]:
+        return asdict(self)
+
+
+class Breeder:
+    """Runs one breeding step at a time for a run folder, in a background thread."""
+
+    def __init__(self, layout: Layout, render: RenderSettings) -> None:
+        self.layout = layout
+        self.render = render
+        self._lock = threading.Lock()
+        self._state = JobState()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+
+    def state(self) -> JobState:
+        with self._lock:
+            return self._state
+
+    def _update(self, **changes: object) -> None:
+        with self._lock:
+            self._state = replace(self._state, **changes)  # type: ignore[arg-type]
+
+    def _watch(self, generation: int, record: RenderRecord) -> None:
+        with self._lock:
+            state = self._state
+            if state.generation != generation:
+                total = len(self.layout.genome_ids(generation))
+                state = replace(state, generation=generation, done=0, total=total)
+            self._state = replace(state, done=min(state.done + 1, state.total))
+
+    def start_next(self, measure: str | None = None) -> JobState:
+        """Breed the next generation from the user's ranking, render and score it (``terravolve next``)."""
+        return self._start(NEXT, lambda: next_generation(self.layout, measure, render=self.render,
+                                                         progress=False, watch=self._watch))
+
+    def start_autopilot(self, generations: int, measure: str) -> JobState:
+        """Let ``measure`` rank and breed ``generations`` generations (``terravolve evolve``)."""
+        def run() -> int:
+            plan = evolve(self.layout, generations, measure, self.render, progress=False,
+                          watch=self._watch, should_stop=self._stop.is_set)
+            return self.layout.latest_generation() if not plan.finished else plan.target
+        return self._start(AUTOPILOT, run)
+
+    def stop(self) -> JobState:
+        """Ask the autopilot to stop after the generation it is rendering."""
+        with self._lock:
+            if self._state.running:
+                self._stop.set()
+                self._state = replace(self._state, stopping=True)
+            return self._state
+
+    def join(self, timeout: float | None = None) -> None:
+        """Wait for the running step (tests, and the server on its way out)."""
+        thread = self._thread
+        if thread is not None:
+            thread.join(timeout)
+
+    def _start(self, kind: str, work: Callable[[], int]) -> JobState:
+        with self._lock:
+            if self._state.running:
+                raise BusyError(f"a {self._state.kind} step is running; wait for it, or stop it")
+            self._stop.clear()
+            self._state = JobState(kind, running=True, serial=self._state.serial + 1)
+            self._thread = threading.Thread(target=self._run, args=(work,), name=f"studio-{kind}",
+                                            daemon=True)
+            self._thread.start()
+            return self._state
+
+    def _run(self, work: Callable[[], int]) -> None:
+        try:
+            result = work()
+        except TerravolveError as exc:
+            self._update(running=False, stopping=False, error=error_lines(exc))
+        except Exception as exc:  # shown in the page, never swallowed; the traceback goes to the log
+            log.exception("breeding failed")
+            self._update(running=False, stopping=False,
+                         error=error_lines(f"internal error: {type(exc).__name__}: {exc}"))
+        else:
+            self._update(running=False, stopping=False, result=result)

@@ -1,0 +1,68 @@
+"""Serving the studio: a token, the address with it, uvicorn on the loopback unless asked otherwise."""
+
+from __future__ import annotations
+
+import ipaddress
+import secrets
+import webbrowser
+from collections.abc import Callable
+
+from terravolve.paths import Layout
+from terravolve.render.settings import RenderSettings
+
+LOOPBACK = "127.0.0.1"
+DEFAULT_PORT = 8765
+
+
+def new_token() -> str:
+    """A fresh random token for one studio session."""
+    return secrets.token_urlsafe(24)
+
+
+def is_loopback(host: str) -> bool:
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+def studio_url(host: str, port: int, token: str) -> str:
+    shown = f"[{host}]" if ":" in host else host
+    return f"http://{shown}:{port}/?token={token}"
+
+
+def free_port(host: str) -> int:
+    """A port nobody listens on now (for ``--port 0``)."""
+    import socket
+
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    with socket.socket(family, socket.SOCK_STREAM) as probe:
+        probe.bind((host, 0))
+        return int(probe.getsockname()[1])
+
+
+def serve(layout: Layout, host: str = LOOPBACK, port: int = DEFAULT_PORT, open_browser: bool = True,
+          render: RenderSettings = RenderSettings(), echo: Callable[[str], None] = print,
+          quiet: bool = False) -> None:
+    """Run the studio until interrupted; prints (and opens) its address with the token."""
+    import uvicorn
+
+    from terravolve.studio.app import create_app
+
+    layout.latest_generation()  # a folder without a run fails here, with the CLI's message
+    port = port or free_port(host)
+    token = new_token()
+    app = create_app(layout, token, render)
+    config = uvicorn.Config(app, host=host, port=port, log_level="warning" if quiet else "info",
+                            access_log=False)
+    server = uvicorn.Server(config)
+    url = studio_url(host, port, token)
+    echo(f"the studio of {layout.root.resolve()} is at {url}")
+    if open_browser:
+        webbrowser.open(url)
+    try:
+        server.run()
+    finally:
+        app.state.breeder.stop()

@@ -1,0 +1,183 @@
+"""What the studio's pages show: a generation's cards, a genome's genes against its parents."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from terravolve.errors import error_lines
+from terravolve.genes import GeneSpec, format_value
+from terravolve.genome import Genome
+from terravolve.genome_xml import read_genome
+from terravolve.paths import Layout, is_genome_id, parse_genome_id
+from terravolve.report.gather import Generation, gather_generation, ranking_summary, score_parts
+
+
+def picture_url(gid: str, picture: Path | None) -> str | None:
+    """The picture's address: by id, with a version from its file so a browser may cache it for good."""
+    if picture is None:
+        return None
+    try:
+        stat = picture.stat()
+    except OSError:
+        return None
+    return f"/picture/{gid}?v={stat.st_mtime_ns:x}-{stat.st_size:x}"
+
+
+@dataclass(frozen=True)
+class Card:
+    """One picture of a generation's grid."""
+
+    id: str
+    src: str | None
+    file_name: str | None
+    #: The place the user gave it (renamed, tagged, ranking.txt), if any.
+    user_rank: int | None
+    #: Its place in the ranking shown (the user's, then the measure's hint).
+    rank: int | None
+    decided_by: str
+    measure_rank: int | None
+    scores: list[tuple[str, str]]
+    parents: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class GenerationPage:
+    number: int
+    generations: list[int]
+    latest: int
+    #: Not bred from yet: the user can still rank it.
+    editable: bool
+    summary: str
+    measure: str | None
+    problems: list[str]
+    cards: list[Card]
+
+
+def _card(g: Generation, gid: str) -> Card:
+    picture = g.pictures.get(gid)
+    entry = g.ranking.entries.get(gid)
+    by_user = entry is not None and entry.decider.by_person
+    return Card(gid, picture_url(gid, picture), None if picture is None else picture.name,
+                entry.rank if entry is not None and by_user else None,
+                entry.rank if entry is not None else None,
+                "" if entry is None else entry.decider.label,
+                g.scores.rank_of(gid) if g.scores is not None and gid in g.scores.ids else None,
+                score_parts(g, gid), g.parents.get(gid, ()))
+
+
+def generation_page(layout: Layout, number: int) -> GenerationPage:
+    """A generation's grid: in id order while it can be ranked (cards stay put), else best first."""
+    g = gather_generation(layout, number)
+    generations = layout.generations()
+    editable = not layout.decision_file(number).is_file()
+    order = list(g.ids) if editable else g.ordered_ids()
+    problems = [line for problem in g.problems for line in error_lines(problem)]
+    return GenerationPage(number, generations, generations[-1], editable, ranking_summary(g),
+                          None if g.scores is None else g.scores.measure, problems,
+                          [_card(g, gid) for gid in order])
+
+
+@dataclass(frozen=True)
+class ParentGene:
+    id: str
+    code: int | None
+    differs: bool
+
+
+@dataclass(frozen=True)
+class GeneRow:
+    name: str
+    unit: str
+    value: str
+    code: int
+    range: str
+    static: bool
+    parents: list[ParentGene]
+
+    @property
+    def changed(self) -> bool:
+        """Differs from every parent it has: a mutation, not a crossover."""
+        return bool(self.parents) and all(p.differs for p in self.parents)
+
+
+@dataclass(frozen=True)
+class GenomePage:
+    id: str
+    generation: int
+    generations: list[int]
+    latest: int
+    origin: str
+    seed: int | None
+    operations: list[str]
+    src: str | None
+    parents: list[str]
+    children: list[str]
+    genes: list[GeneRow]
+
+
+def _range(spec: GeneSpec) -> str:
+    if spec.static:
+        return f"static {format_value(spec.minimum)}"
+    return f"{format_value(spec.minimum)} … {format_value(spec.maximum)}"
+
+
+def _genome_or_none(layout: Layout, gid: str) -> Genome | None:
+    path = layout.genome_file(gid)
+    return read_genome(path) if path.is_file() else None
+
+
+def gene_rows(genome: Genome, parents: Sequence[tuple[str, Genome | None]]) -> list[GeneRow]:
+    """Each gene's value, code and range, with each parent's code and whether it differs."""
+    rows = []
+    for index, (spec, code) in enumerate(zip(genome.specs, genome.codes)):
+        compared = [ParentGene(pid, None if parent is None else parent.codes[index],
+                               parent is not None and parent.codes[index] != code)
+                    for pid, parent in parents]
+        rows.append(GeneRow(spec.name, spec.unit, format_value(genome.values[spec.name]), code,
+                            _range(spec), spec.static, compared))
+    return rows
+
+
+def _children(layout: Layout, gid: str, generation: int) -> list[str]:
+    if generation + 1 not in layout.generations():
+        return []
+    return sorted(child.id for path in layout.genome_files(generation + 1)
+                  if is_genome_id(path.stem) and gid in (child := read_genome(path)).origin.parents)
+
+
+def genome_page(layout: Layout, gid: str) -> GenomePage:
+    """A genome's genes against its parents, with links to parents and children.
+
+    Raises:
+        LayoutError, GenomeError: no such genome, or an unreadable file.
+    """
+    generation, _ = parse_genome_id(gid)
+    genome = read_genome(layout.genome_file(gid))
+    parent_ids = list(dict.fromkeys(genome.origin.parents))
+    parents = [(pid, _genome_or_none(layout, pid)) for pid in parent_ids]
+    pictures = layout.pictures_by_id(generation)
+    generations = layout.generations()
+    operations = [op.name + (" (" + ", ".join(f"{k}={v}" for k, v in op.params) + ")" if op.params else "")
+                  for op in genome.origin.operations]
+    return GenomePage(gid, generation, generations, generations[-1], genome.origin.kind,
+                      genome.origin.seed, operations, picture_url(gid, pictures.get(gid)), parent_ids,
+                      _children(layout, gid, generation), gene_rows(genome, parents))
+
+
+@dataclass(frozen=True)
+class ComparePage:
+    left: GenomePage
+    right: GenomePage
+    genes: list[GeneRow]
+    generations: list[int]
+    latest: int
+
+
+def compare_page(layout: Layout, left: str, right: str) -> ComparePage:
+    """Two genomes side by side: pictures, and the genes of the left against the right."""
+    a, b = genome_page(layout, left), genome_page(layout, right)
+    rows = gene_rows(read_genome(layout.genome_file(left)),
+                     [(right, read_genome(layout.genome_file(right)))])
+    return ComparePage(a, b, rows, a.generations, a.latest)
