@@ -185,3 +185,76 @@ def test_a_breed_error_is_shown_with_the_cli_message(authed: TestClient, run: La
     assert state["error"] == [f"terravolve: error: {run.render_dir(1)}: generation 1 is not ranked: "
                               "rename its best pictures 1-<id>.png, 2-…, tag them rank1…, or list ids in "
                               "ranking.txt; or let a measure decide (--measure gcf; in make: MEASURE=gcf)"]
+
+
+# -- in a real browser ---------------------------------------------------------------------------
+
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync", "--no-first-run"]
+
+
+def chromium() -> str:
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        found = shutil.which(name)
+        if found:
+            return found
+    reason = "no chromium on the PATH (Debian: apt-get install chromium); the studio was not opened"
+    print(reason)
+    pytest.skip(reason)
+
+
+@pytest.fixture
+def served(run: Layout) -> Iterator[str]:
+    """The studio of ``run`` on a free loopback port, served by uvicorn in a thread; yields its address."""
+    import uvicorn
+
+    from terravolve.studio.server import free_port, studio_url
+
+    port = free_port("127.0.0.1")
+    server = uvicorn.Server(uvicorn.Config(create_app(run, TOKEN), host="127.0.0.1", port=port,
+                                           log_level="warning"))
+    thread = threading.Thread(target=server.run, daemon=True)
+    thread.start()
+    while not server.started:
+        thread.join(0.05)
+        assert thread.is_alive(), "the studio did not start"
+    yield studio_url("127.0.0.1", port, TOKEN)
+    server.should_exit = True
+    thread.join(10)
+
+
+def test_ranking_by_keys_and_clicks_in_a_browser(served: str, run: Layout) -> None:
+    browser_path = chromium()
+    playwright_api = pytest.importorskip("playwright.sync_api")
+    with playwright_api.sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=browser_path, args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page()
+            page.goto(served)
+            page.wait_for_selector("#card-g0001-15 img")
+            loaded = page.eval_on_selector_all(".card img", "imgs => imgs.filter(i => i.complete && i.naturalWidth > 0).length")
+            assert loaded == 16
+            page.keyboard.press("ArrowRight")  # g0001-01
+            page.keyboard.press("1")
+            page.wait_for_selector('#card-g0001-01[data-user-rank="1"]')
+            page.keyboard.press("ArrowRight")
+            page.keyboard.press("ArrowRight")  # g0001-03
+            page.keyboard.press("Enter")
+            assert page.is_visible("#large") and page.inner_text("#large-id") == "g0001-03"
+            page.keyboard.press("2")
+            page.wait_for_selector('#card-g0001-03[data-user-rank="2"]')
+            page.keyboard.press("Escape")
+            assert not page.is_visible("#large")
+            page.click('#card-g0001-08 button[data-place="3"]')
+            page.wait_for_selector('#card-g0001-08[data-user-rank="3"]')
+            assert generation_ranking(run, 1).user_ranked == ("g0001-01", "g0001-03", "g0001-08")
+            page.keyboard.press("u")
+            page.wait_for_selector('#card-g0001-08[data-user-rank=""]')
+            assert generation_ranking(run, 1).user_ranked == ("g0001-01", "g0001-03")
+            picture = run.picture_file("g0001-12")
+            picture.rename(picture.with_name("3-g0001-12.png"))
+            page.reload()
+            page.wait_for_selector('#card-g0001-12[data-user-rank="3"]')
+            assert page.eval_on_selector("#card-g0001-12 img", "i => i.complete && i.naturalWidth > 0")
+        finally:
+            browser.close()
