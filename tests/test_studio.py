@@ -206,21 +206,10 @@ def chromium() -> str:
 @pytest.fixture
 def served(run: Layout) -> Iterator[str]:
     """The studio of ``run`` on a free loopback port, served by uvicorn in a thread; yields its address."""
-    import uvicorn
+    from terravolve.studio.server import serving_in_thread, studio_url
 
-    from terravolve.studio.server import free_port, studio_url
-
-    port = free_port("127.0.0.1")
-    server = uvicorn.Server(uvicorn.Config(create_app(run, TOKEN), host="127.0.0.1", port=port,
-                                           log_level="warning"))
-    thread = threading.Thread(target=server.run, daemon=True)
-    thread.start()
-    while not server.started:
-        thread.join(0.05)
-        assert thread.is_alive(), "the studio did not start"
-    yield studio_url("127.0.0.1", port, TOKEN)
-    server.should_exit = True
-    thread.join(10)
+    with serving_in_thread(create_app(run, TOKEN)) as port:
+        yield studio_url("127.0.0.1", port, TOKEN)
 
 
 def test_ranking_by_keys_and_clicks_in_a_browser(served: str, run: Layout) -> None:

@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import ipaddress
 import secrets
+import threading
 import webbrowser
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from typing import Any
 
 from terravolve.paths import Layout
 from terravolve.render.settings import RenderSettings
@@ -66,3 +69,23 @@ def serve(layout: Layout, host: str = LOOPBACK, port: int = DEFAULT_PORT, open_b
         server.run()
     finally:
         app.state.breeder.stop()
+
+
+@contextmanager
+def serving_in_thread(app: Any, host: str = LOOPBACK) -> Iterator[int]:
+    """Serve ``app`` with uvicorn in a thread on a free port (tests, benchmarks); yields the port."""
+    import uvicorn
+
+    port = free_port(host)
+    server = uvicorn.Server(uvicorn.Config(app, host=host, port=port, log_level="warning"))
+    thread = threading.Thread(target=server.run, name="studio-server", daemon=True)
+    thread.start()
+    while not server.started:
+        thread.join(0.05)
+        if not thread.is_alive():
+            raise RuntimeError(f"the studio did not start on {host}:{port}")
+    try:
+        yield port
+    finally:
+        server.should_exit = True
+        thread.join(10)
