@@ -36,7 +36,7 @@ GEN = $(lastword $(patsubst $(RUN)/genomes/gen-%,%,$(sort $(wildcard $(RUN)/geno
 GEN_DIR = $(RUN)/genomes/gen-$(GEN)
 REN_DIR = $(RUN)/renders/gen-$(GEN)
 
-.PHONY: help setup povray bubblewrap chromium slurm test demo clean init render score next auto report \
+.PHONY: help setup povray bubblewrap chromium slurm test demo clean init render score next auto studio report \
         experiment1 experiment2 have-run cluster-script
 
 help:  ## List the targets
@@ -67,7 +67,7 @@ povray:
 bubblewrap:  # the sandbox POV-Ray renders in (TERRAVOLVE_NO_SANDBOX=1 renders without it)
 	$(call apt_install,bubblewrap,bwrap)
 
-chromium:  # the gallery's browser test opens the page in headless Chromium
+chromium:  # the gallery's and the studio's browser tests open their pages in headless Chromium
 	$(call apt_install,chromium,chromium)
 
 $(STAMP): pyproject.toml
@@ -119,6 +119,9 @@ next: score  ## Breed from your ranking (or MEASURE's), render and score the new
 
 auto: setup have-run  ## The autopilot: MEASURE (default gcf) breeds GENERATIONS generations
 	$(TERRAVOLVE) evolve --root $(RUN) --generations $(GENERATIONS) --measure $(or $(MEASURE),gcf) $(RENDER_FLAGS)
+
+studio: setup have-run  ## Rank, compare and breed in the browser (PORT, default 8765)
+	$(TERRAVOLVE) studio --root $(RUN) $(if $(PORT),--port $(PORT)) $(RENDER_FLAGS)
 
 report: setup have-run  ## Fitness plot, contact sheets and gallery in renders/report/
 	$(TERRAVOLVE) report --root $(RUN)
