@@ -23,6 +23,7 @@ from starlette.responses import FileResponse, HTMLResponse, JSONResponse, PlainT
 from starlette.routing import Route
 
 from terravolve.errors import BusyError, TerravolveError, error_lines
+from terravolve.measures import measure_names
 from terravolve.paths import STUDIO_STATIC, STUDIO_TEMPLATES, Layout, is_genome_id, parse_genome_id, templates_dir
 from terravolve.ranking import Ranking
 from terravolve.render.settings import RenderSettings
@@ -96,7 +97,8 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
 
     def page(kind: str, view: object) -> HTMLResponse:
         html = environment.get_template(STUDIO_TEMPLATES[kind]).render(
-            view=view, token=token, run_name=layout.root.resolve().name, job=breeder.state())
+            view=view, token=token, run_name=layout.root.resolve().name, job=breeder.state(),
+            measures=measure_names())
         return HTMLResponse(html, headers={"Cache-Control": "no-store"})
 
     def genome_id_of(text: str) -> str | None:
