@@ -87,12 +87,12 @@ def test_gcf_of_a_16_bit_png_equals_its_8_bit_original(tmp_path: Path) -> None:
 
 
 def test_measures_lists_every_measure_with_version_and_source() -> None:
-    from terravolve.measures import COMBINATIONS, MEASURES
+    from terravolve.measures import COMBINATIONS, LEARNED, MEASURES
 
     result = invoke("measures")
     assert result.exit_code == 0, result.output
     rows = [line.split("\t") for line in result.output.splitlines()]
-    assert [row[0] for row in rows] == [*MEASURES, *COMBINATIONS]
+    assert [row[0] for row in rows] == [*MEASURES, *LEARNED, *COMBINATIONS]
     assert rows[0][:3] == ["gcf", MEASURES["gcf"].version, "terravolve"]
     listed = json.loads(invoke("measures", "--json").output)
     assert {row["name"]: row["input"] for row in listed}["colourfulness"] == "rgb"

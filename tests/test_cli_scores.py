@@ -8,7 +8,7 @@ import pytest
 
 from cli_helpers import invoke_catching as invoke
 from terravolve.imageio import write_png
-from terravolve.measures import measure_names
+from terravolve.measures import LEARNED, measure_names
 from terravolve.paths import Layout
 from terravolve.run import init_run
 from terravolve.scores import read_scores
@@ -24,7 +24,7 @@ def run(tmp_path: Path) -> tuple[Layout, list[str]]:
     return layout, ids
 
 
-@pytest.mark.parametrize("measure", measure_names())
+@pytest.mark.parametrize("measure", [m for m in measure_names() if m not in LEARNED])  # taste: test_taste.py
 def test_score_with_every_registered_measure(run: tuple[Layout, list[str]], measure: str) -> None:
     layout, ids = run
     result = invoke("score", "--measure", measure, "--root", layout.root)

@@ -168,7 +168,8 @@ def test_registry_every_measure_gives_a_float() -> None:
 
 
 def test_measure_names_are_measures_then_combinations() -> None:
-    assert measure_names() == ["gcf", "kolmogorov", "colourfulness", "fractal", "horizon", "both"]
+    assert measure_names() == ["gcf", "kolmogorov", "colourfulness", "fractal", "horizon", "taste",
+                               "both"]
     for name in COMBINATIONS:
         assert all(part in MEASURES for part in components(name))
     with pytest.raises(KeyError, match="unknown measure"):

@@ -13,7 +13,7 @@ import pytest
 from terravolve import scores
 from terravolve.errors import TerravolveError, ImageError, LayoutError
 from terravolve.imageio import image_size, read_grey8, write_png
-from terravolve.measures import MEASURES, TIED_SCORE, measure_names
+from terravolve.measures import LEARNED, MEASURES, TIED_SCORE, measure_names
 from terravolve.paths import Layout
 from terravolve.run import init_run
 from terravolve.scores import read_scores, score_generation
@@ -74,7 +74,7 @@ def test_ranks_follow_the_total(run: tuple[Layout, list[str]]) -> None:
     assert table.raw_of(ids[0], "gcf") == 0.0
 
 
-@pytest.mark.parametrize("measure", measure_names())
+@pytest.mark.parametrize("measure", [m for m in measure_names() if m not in LEARNED])  # taste: test_taste.py
 def test_read_scores_returns_what_score_wrote(run: tuple[Layout, list[str]], measure: str) -> None:
     layout, ids = run
     written = score_generation(layout, 0, measure)

@@ -334,6 +334,11 @@ COMBINATIONS: dict[str, tuple[str, ...]] = {
 }
 
 
+#: Measures learned from the run rather than computed from a picture: their
+#: values come from :mod:`terravolve.taste` (see :func:`terravolve.scores.score_generation`).
+LEARNED: dict[str, str] = {"taste": "the taste model learned from the generations you ranked"}
+
+
 #: The entry-point group through which other distributions register measures.
 ENTRY_POINT_GROUP = "terravolve.measures"
 
@@ -364,7 +369,8 @@ def load_plugins(registry: dict[str, Measure]) -> None:
     left out with a warning: it never stops the built-in measures from working.
     """
     for entry in metadata.entry_points(group=ENTRY_POINT_GROUP):
-        if entry.name in registry or entry.name in COMBINATIONS or not NAME.fullmatch(entry.name):
+        if (entry.name in registry or entry.name in COMBINATIONS or entry.name in LEARNED
+                or not NAME.fullmatch(entry.name)):
             warnings.warn(f"measure plugin {entry.name!r} ({entry.value}) is left out: "
                           "its name is taken or is not a plain name", stacklevel=2)
             continue
@@ -400,8 +406,9 @@ def weighted_terms(measure: str) -> tuple[tuple[str, float], ...] | None:
             raise KeyError(f"cannot read {part!r} in measure {measure!r}: write terms like 0.5*colourfulness "
                            "joined by +")
         name, weight = match["name"], float(match["weight"] or 1)
-        if name not in MEASURES:
-            raise KeyError(f"unknown measure {name!r} in {measure!r} (per-image measures: {', '.join(MEASURES)})")
+        if name not in MEASURES and name not in LEARNED:
+            raise KeyError(f"unknown measure {name!r} in {measure!r} (per-image measures: "
+                           f"{', '.join([*MEASURES, *LEARNED])})")
         if weight <= 0 or any(name == n for n, _ in terms):
             raise KeyError(f"measure {measure!r}: each measure once, with a weight above 0")
         terms.append((name, weight))
@@ -419,12 +426,12 @@ def measure_names() -> list[str]:
     A weighted combination of per-image measures (``gcf+0.5*colourfulness``) is
     accepted too (see :func:`weighted_terms`).
     """
-    return [*MEASURES, *COMBINATIONS]
+    return [*MEASURES, *LEARNED, *COMBINATIONS]
 
 
 def components(measure: str) -> tuple[str, ...]:
     """The per-image measures a measure name stands for."""
-    if measure in MEASURES:
+    if measure in MEASURES or measure in LEARNED:
         return (measure,)
     if measure in COMBINATIONS:
         return COMBINATIONS[measure]
@@ -474,7 +481,7 @@ def combine(raw: Mapping[str, npt.ArrayLike], measure: str) -> npt.NDArray[np.fl
     missing = [n for n in names if n not in raw]
     if missing:
         raise KeyError(f"measure {measure!r} needs raw values of {', '.join(missing)}")
-    if measure in MEASURES:
+    if measure in MEASURES or measure in LEARNED:
         return np.asarray(raw[measure], dtype=np.float64).copy()
     weighting = weights(measure)
     total = sum(weighting.values())

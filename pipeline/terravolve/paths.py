@@ -303,6 +303,11 @@ class Layout:
         return self.work_dir(generation) / "slurm-%A_%a.out"
 
     @property
+    def taste_file(self) -> Path:
+        """The run's taste model, learned from the generations a person ranked (terravolve.taste)."""
+        return self.renders_dir / "taste.json"
+
+    @property
     def autopilot_file(self) -> Path:
         """Where the autopilot (``terravolve evolve``) is going, so a rerun resumes it."""
         return self.renders_dir / "autopilot.toml"

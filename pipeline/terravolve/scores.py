@@ -23,8 +23,8 @@ import numpy.typing as npt
 from terravolve import atomic
 from terravolve.errors import TerravolveError, DamagedFileError, GenomeError, LayoutError, MultipleErrors
 from terravolve.imageio import grey8, image_size, read_rgb8
-from terravolve.measures import (COMBINATIONS, MEASURES, TIED_SCORE, combine, components, normalise, ranks,
-                                 weighted_terms)
+from terravolve.measures import (COMBINATIONS, LEARNED, MEASURES, TIED_SCORE, combine, components, normalise,
+                                 ranks, weighted_terms)
 from terravolve.paths import Layout, generation_name, is_genome_id
 
 FORMAT_VERSION = 1
@@ -231,6 +231,7 @@ def score_generation(layout: Layout, generation: int, measure: str,
         cache.setdefault(digest, {}).update(values)
     kept = {digests[gid]: cache[digests[gid]] for gid in ids}  # forget pictures now gone
     raw = {name: [kept[digests[gid]][name] for gid in ids] for name in names}
+    raw.update(_learned_values(layout, generation, measure, ids, raw))
     table = build_table(generation, measure, ids, raw,
                         computed=[gid for gid in ids if digests[gid] in todo])
     # Scores first: a crash in between leaves a cache that is merely incomplete.
@@ -239,6 +240,23 @@ def score_generation(layout: Layout, generation: int, measure: str,
         _keep_newer(scores_file, [pictures[gid] for gid in ids])
     atomic.write_if_changed(cache_file, _cache_bytes(kept))
     return table
+
+
+def _learned_values(layout: Layout, generation: int, measure: str, ids: Sequence[str],
+                    raw: Mapping[str, Sequence[float]]) -> dict[str, list[float]]:
+    """The values of the learned measures (taste) ``measure`` needs, from the picture measures in ``raw``.
+
+    Raises:
+        TasteError: the run has too few person-ranked generations for the taste model.
+    """
+    if not any(name in LEARNED for name in components(measure)):
+        return {}
+    from terravolve.taste import taste_values
+
+    measured = build_table(generation, next(iter(MEASURES)), ids,
+                           {name: values for name, values in raw.items() if name in MEASURES})
+    values = dict(zip(measured.ids, taste_values(layout, generation, measured.ids, measured)))
+    return {"taste": [values[gid] for gid in ids]}
 
 
 def _keep_newer(path: Path, sources: list[Path]) -> None:
@@ -264,7 +282,8 @@ def _total_description(measure: str) -> str:
 def format_scores(table: ScoreTable) -> str:
     """The text of scores.tsv: self-describing comment lines, a header, rows best first."""
     names = list(table.raw)
-    described = "; ".join(f"{n}: {MEASURES[n].description}" for n in names if n in MEASURES)
+    described = "; ".join(f"{n}: {MEASURES[n].description if n in MEASURES else LEARNED[n]}"
+                          for n in names if n in MEASURES or n in LEARNED)
     lines = [
         f"# terravolve scores, format {FORMAT_VERSION}, generation {generation_name(table.generation)}",
         f"{MEASURE_LINE} {table.measure} (total = {_total_description(table.measure)}; "
@@ -302,7 +321,7 @@ def parse_scores(text: str, path: Path, generation: int) -> ScoreTable:
             rows.append(line.split("\t"))
     if measure is None or header is None or header[0] != "id":
         raise bad("not a scores file: no measure line or header")
-    raw_names = [n for n in header[1:] if n in MEASURES]
+    raw_names = [n for n in header[1:] if n in MEASURES or n in LEARNED]
     columns = {name: header.index(name) for name in raw_names}
     ids: list[str] = []
     raw: dict[str, list[float]] = {name: [] for name in raw_names}
@@ -347,5 +366,7 @@ def measure_totals(layout: Layout, generation: int,
     if table is None:
         return None
     if measure is not None and measure != table.measure:
-        table = build_table(generation, measure, table.ids, table.raw)
+        raw: dict[str, npt.ArrayLike] = {**table.raw, **_learned_values(
+            layout, generation, measure, table.ids, {n: list(v) for n, v in table.raw.items()})}
+        table = build_table(generation, measure, table.ids, raw)
     return {gid: table.total_of(gid) for gid in table.ids}, table.measure

@@ -76,10 +76,13 @@ def list_measures(as_json: bool) -> None:
     terravolve.measures (see the README). --measure also takes a weighted sum
     of normalised measures, e.g. gcf+0.5*colourfulness.
     """
-    from terravolve.measures import COMBINATIONS, MEASURES
+    from terravolve.measures import COMBINATIONS, LEARNED, MEASURES
+    from terravolve.taste import MODEL_VERSION
 
     rows = [{"name": m.name, "version": m.version, "source": m.source, "input": "rgb" if m.colour else "grey",
              "description": m.description} for m in MEASURES.values()]
+    rows += [{"name": name, "version": str(MODEL_VERSION), "source": "terravolve", "input": "run",
+              "description": description} for name, description in LEARNED.items()]
     rows += [{"name": name, "version": "", "source": "terravolve", "input": "",
               "description": "mean of the normalised " + " and ".join(parts)}
              for name, parts in COMBINATIONS.items()]

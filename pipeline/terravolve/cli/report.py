@@ -73,19 +73,30 @@ def history(root: Path, as_json: bool) -> None:
     who ranked it, and how many pictures were rendered new.
 
     "new" is unknown ("?") where rendering left no renders/gen-N/renders.tsv.
+    Then, for every generation you ranked, how far each measure agrees with
+    your order (Kendall's tau, -1..1), and the taste model learned from your
+    other rankings ("agreement" in --json; null where you ranked nothing).
     """
-    from terravolve.errors import LayoutError
+    from terravolve.errors import LayoutError, TerravolveError
     from terravolve.report.history import format_history_table, run_history
     from terravolve.paths import Layout
+    from terravolve.taste import agreement, format_agreement
 
     layout = Layout(root)
     stats = run_history(layout)
     if not stats:
         raise LayoutError("no generation yet (run `terravolve init` first)", layout.genomes_dir)
+    try:
+        agreed = {a.generation: a for a in agreement(layout)}
+    except TerravolveError:  # e.g. a ranking that contradicts itself: `rank` says what; the table stands
+        agreed = {}
     if as_json:
-        click.echo(json.dumps([s.to_dict() for s in stats], indent=2))
+        click.echo(json.dumps([{**s.to_dict(), "agreement": agreed[s.generation].to_dict()
+                                if s.generation in agreed else None} for s in stats], indent=2))
     else:
         click.echo(format_history_table(stats), nl=False)
+        if agreed:
+            click.echo(format_agreement(list(agreed.values())))
 
 
 COMMANDS = [report, history]

@@ -1,0 +1,301 @@
+"""The taste model: what a person prefers, learned from the generations they ranked.
+
+Every generation a person ranked gives pairwise preferences: each picture they
+ranked over every picture ranked below it and over every picture they left
+unranked. A picture's features are its evolved genes' codes (0..1) and every
+per-image measure normalised over its generation (0..1); the model is a
+Bradley-Terry model on those features, fitted as a logistic regression on the
+feature differences of the pairs (scikit-learn, no intercept, L2 penalty:
+deterministic). A picture's taste value is its utility, ``weights · features``:
+higher is what the person would prefer.
+
+The model is saved in the run (``renders/taste.json``, versioned, with a digest
+of what it was fitted on) and refitted whenever the rankings, genomes or scores
+it learned from change. ``--measure taste`` ranks by it; with fewer than
+:data:`MIN_RANKED_GENERATIONS` person-ranked generations it refuses.
+
+:func:`agreement` says, per person-ranked generation, how far each measure
+agrees with the person (Kendall's τ) and how well the taste model predicts the
+person's order when that generation is left out of its training.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+import numpy.typing as npt
+
+from terravolve import atomic
+from terravolve.errors import InputError, LayoutError
+from terravolve.genome_xml import read_genome
+from terravolve.measures import MEASURES, TIED_SCORE
+from terravolve.paths import Layout
+
+if TYPE_CHECKING:
+    from terravolve.scores import ScoreTable
+
+TASTE = "taste"
+MODEL_VERSION = 1
+#: Person-ranked generations the model needs before it ranks anything.
+MIN_RANKED_GENERATIONS = 2
+#: The logistic regression's inverse L2 penalty: small data, so a firm prior towards no preference.
+REGULARISATION = 1.0
+
+FloatMatrix = npt.NDArray[np.float64]
+
+
+class TasteError(InputError):
+    """The taste model cannot be fitted (too few ranked generations); exit 3."""
+
+
+@dataclass(frozen=True)
+class GenerationFeatures:
+    """The features of one generation's pictures: one row per id (ids ascending)."""
+
+    generation: int
+    ids: tuple[str, ...]
+    names: tuple[str, ...]
+    matrix: FloatMatrix
+
+
+def generation_features(layout: Layout, generation: int, table: ScoreTable | None = None) -> GenerationFeatures:
+    """Gene codes (0..1) and normalised measures of every genome of a generation.
+
+    The measures come from ``table`` (default: the generation's scores.tsv); a
+    generation never scored gets :data:`TIED_SCORE` for every measure (the
+    measures then say nothing about it).
+    """
+    from terravolve.scores import read_scores
+
+    ids = tuple(sorted(layout.genome_ids(generation)))
+    genomes = [read_genome(layout.genome_file(gid)) for gid in ids]
+    genes = [spec.name for spec, evolved in zip(genomes[0].specs, genomes[0].evolved_mask()) if evolved] \
+        if genomes else []
+    if table is None:
+        table = read_scores(layout, generation)
+    measures = list(MEASURES)
+    rows = []
+    for gid, genome in zip(ids, genomes):
+        codes = [genome.code(name) / 255.0 for name in genes]
+        if table is not None and gid in table.ids:
+            index = table.index(gid)
+            values = [float(table.normalised[n][index]) if n in table.normalised else TIED_SCORE
+                      for n in measures]
+        else:
+            values = [TIED_SCORE] * len(measures)
+        rows.append(codes + values)
+    names = tuple([f"gene:{n}" for n in genes] + [f"measure:{n}" for n in measures])
+    matrix = np.asarray(rows, dtype=np.float64).reshape(len(ids), len(names))
+    return GenerationFeatures(generation, ids, names, matrix)
+
+
+def person_order(layout: Layout, generation: int) -> tuple[str, ...]:
+    """The ids a person ranked in a generation, best first (empty when they ranked none)."""
+    from terravolve.ranking import generation_ranking
+
+    return generation_ranking(layout, generation).user_ranked
+
+
+def preference_pairs(ranked: Sequence[str], ids: Sequence[str]) -> list[tuple[str, str]]:
+    """(preferred, other): each ranked id over those ranked below it and over every unranked id."""
+    unranked = [gid for gid in ids if gid not in set(ranked)]
+    pairs = []
+    for place, winner in enumerate(ranked):
+        pairs += [(winner, loser) for loser in [*ranked[place + 1:], *unranked]]
+    return pairs
+
+
+@dataclass(frozen=True)
+class TrainingData:
+    """What the model learns from: per person-ranked generation, its features and the person's order."""
+
+    generations: tuple[GenerationFeatures, ...]
+    orders: tuple[tuple[str, ...], ...]
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return self.generations[0].names if self.generations else ()
+
+    def differences(self, leave_out: int | None = None) -> FloatMatrix:
+        """One row per preference pair: features of the preferred minus the other's."""
+        rows = []
+        for features, order in zip(self.generations, self.orders):
+            if features.generation == leave_out:
+                continue
+            index = {gid: i for i, gid in enumerate(features.ids)}
+            for winner, loser in preference_pairs(order, features.ids):
+                rows.append(features.matrix[index[winner]] - features.matrix[index[loser]])
+        return np.asarray(rows, dtype=np.float64).reshape(len(rows), len(self.names))
+
+    def digest(self) -> str:
+        """What the model depends on: features, orders and the model's settings."""
+        hasher = hashlib.sha256(f"{MODEL_VERSION} {REGULARISATION}".encode())
+        for features, order in zip(self.generations, self.orders):
+            hasher.update(json.dumps([features.generation, features.ids, features.names, order]).encode())
+            hasher.update(np.round(features.matrix, 9).tobytes())
+        return hasher.hexdigest()
+
+
+def training_data(layout: Layout) -> TrainingData:
+    """Every generation of the run a person ranked (at least one picture), with its features."""
+    generations, orders = [], []
+    for generation in layout.generations():
+        order = person_order(layout, generation)
+        if order:
+            generations.append(generation_features(layout, generation))
+            orders.append(order)
+    names = {features.names for features in generations}
+    if len(names) > 1:
+        raise LayoutError("the ranked generations' genomes have different genes: one taste model cannot "
+                          "cover them", layout.renders_dir)
+    return TrainingData(tuple(generations), tuple(orders))
+
+
+def fit_weights(differences: FloatMatrix) -> npt.NDArray[np.float64]:
+    """Bradley-Terry weights: a logistic regression of "the first is preferred" on the differences."""
+    from sklearn.linear_model import LogisticRegression
+
+    if len(differences) == 0:
+        return np.zeros(differences.shape[1])
+    x = np.vstack([differences, -differences])
+    y = np.concatenate([np.ones(len(differences)), np.zeros(len(differences))])
+    model = LogisticRegression(fit_intercept=False, C=REGULARISATION, max_iter=1000)
+    model.fit(x, y)
+    return np.asarray(model.coef_[0], dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class TasteModel:
+    """A fitted taste model: a weight per feature."""
+
+    names: tuple[str, ...]
+    weights: tuple[float, ...]
+    generations: tuple[int, ...]
+    pairs: int
+    digest: str
+
+    def utilities(self, features: GenerationFeatures) -> FloatMatrix:
+        if features.names != self.names:
+            raise LayoutError(f"generation {features.generation}'s genomes have other genes than the ones the "
+                              "taste model learned", None)
+        return features.matrix @ np.asarray(self.weights)
+
+    def to_dict(self) -> dict[str, object]:
+        return {"version": MODEL_VERSION, "generations": list(self.generations), "pairs": self.pairs,
+                "digest": self.digest, "weights": dict(zip(self.names, self.weights))}
+
+
+def _refuse(layout: Layout, found: int) -> TasteError:
+    return TasteError(f"the taste model needs {MIN_RANKED_GENERATIONS} generations you ranked, and this run has "
+                      f"{found}: rank {MIN_RANKED_GENERATIONS - found} more (rename or tag pictures, the studio, "
+                      "or `terravolve rank`) before --measure taste", layout.renders_dir)
+
+
+def _read_model(layout: Layout) -> TasteModel | None:
+    try:
+        data = json.loads(layout.taste_file.read_text(encoding="utf-8"))
+        if data.get("version") != MODEL_VERSION:
+            return None
+        weights = data["weights"]
+        return TasteModel(tuple(weights), tuple(float(w) for w in weights.values()),
+                          tuple(int(g) for g in data["generations"]), int(data["pairs"]), str(data["digest"]))
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return None  # a missing or damaged model is fitted again
+
+
+def taste_model(layout: Layout) -> TasteModel:
+    """The run's taste model: the saved one if it learned from what the run holds now, else fitted and saved.
+
+    Raises:
+        TasteError: fewer than MIN_RANKED_GENERATIONS person-ranked generations.
+    """
+    data = training_data(layout)
+    if len(data.generations) < MIN_RANKED_GENERATIONS:
+        raise _refuse(layout, len(data.generations))
+    digest = data.digest()
+    saved = _read_model(layout)
+    if saved is not None and saved.digest == digest:
+        return saved
+    differences = data.differences()
+    model = TasteModel(data.names, tuple(float(w) for w in fit_weights(differences)),
+                       tuple(f.generation for f in data.generations), len(differences), digest)
+    atomic.write_text(layout.taste_file, json.dumps(model.to_dict(), indent=1) + "\n")
+    return model
+
+
+def taste_values(layout: Layout, generation: int, ids: Sequence[str], table: ScoreTable | None = None
+                 ) -> list[float]:
+    """The taste model's utility of each of ``ids`` (pictures of ``generation``, measured in ``table``)."""
+    model = taste_model(layout)
+    features = generation_features(layout, generation, table)
+    utilities = dict(zip(features.ids, model.utilities(features)))
+    return [float(utilities[gid]) for gid in ids]
+
+
+# --- agreement ------------------------------------------------------------------------------
+
+def kendall_tau(order: Sequence[str], ids: Sequence[str], values: Sequence[float]) -> float | None:
+    """Kendall's τ-b between a person's order (ranked ids first, the rest tied last) and values (higher better)."""
+    from scipy.stats import kendalltau
+
+    place = {gid: i for i, gid in enumerate(order)}
+    person = [place.get(gid, len(order)) for gid in ids]
+    tau = kendalltau(person, [-v for v in values]).statistic
+    return None if tau is None or math.isnan(tau) else float(tau)
+
+
+@dataclass(frozen=True)
+class Agreement:
+    """How far each measure, and the taste model, agree with a person on one generation."""
+
+    generation: int
+    ranked: int
+    measures: dict[str, float | None]
+    #: τ of the model fitted on every other person-ranked generation (None: too few of them).
+    taste: float | None
+
+    def to_dict(self) -> dict[str, object]:
+        return {"generation": self.generation, "ranked": self.ranked, "measures": self.measures,
+                "taste": self.taste}
+
+
+def agreement(layout: Layout) -> list[Agreement]:
+    """Per person-ranked generation: Kendall's τ of each measure and of the taste model (left out)."""
+    from terravolve.scores import read_scores
+
+    data = training_data(layout)
+    results = []
+    for features, order in zip(data.generations, data.orders):
+        table = read_scores(layout, features.generation)
+        measures: dict[str, float | None] = {}
+        if table is not None:
+            for name in MEASURES:
+                if name in table.raw:
+                    values = [table.raw_of(gid, name) for gid in features.ids]
+                    measures[name] = kendall_tau(order, features.ids, values)
+        taste = None
+        if len(data.generations) >= 2:  # the others to learn from
+            weights = fit_weights(data.differences(leave_out=features.generation))
+            if np.any(weights):
+                taste = kendall_tau(order, features.ids, list(features.matrix @ weights))
+        results.append(Agreement(features.generation, len(order), measures, taste))
+    return results
+
+
+def format_agreement(results: Sequence[Agreement]) -> str:
+    """One line per person-ranked generation: ``gen 3 (5 ranked): gcf τ=0.31 … taste τ=0.62``."""
+    def tau(value: float | None) -> str:
+        return "-" if value is None else f"{value:+.2f}"
+
+    lines = []
+    for result in results:
+        parts = [f"{name} {tau(value)}" for name, value in result.measures.items()]
+        parts.append(f"taste {tau(result.taste)}")
+        lines.append(f"generation {result.generation} ({result.ranked} ranked), Kendall's tau: " + ", ".join(parts))
+    return "\n".join(lines)
