@@ -105,3 +105,33 @@ def test_staged_dir_appears_whole_or_not_at_all(tmp_path: Path) -> None:
         (folder / "g0000-07.xml").write_text("new", encoding="utf-8")
     assert [p.name for p in final.iterdir()] == ["g0000-07.xml"]
     assert [p.name for p in final.parent.iterdir()] == ["gen-0000"]
+
+
+def test_a_replacing_write_can_carry_the_old_files_user_attributes(tmp_path: Path) -> None:
+    path = tmp_path / "g0000-01.png"
+    path.write_bytes(b"old")
+    os.setxattr(path, "user.xdg.tags", b"rank1,sea")
+    os.setxattr(path, "user.baloo.rating", b"8")
+    kept = atomic.user_attributes(path)
+    assert kept == {"user.xdg.tags": b"rank1,sea", "user.baloo.rating": b"8"}
+    atomic.write_bytes(path, b"new", kept)
+    assert path.read_bytes() == b"new" and atomic.user_attributes(path) == kept
+    with atomic.replacing(path, attributes={"user.xdg.tags": b"rank2"}) as tmp:
+        tmp.write_bytes(b"newer")
+    assert os.getxattr(path, "user.xdg.tags") == b"rank2"
+    atomic.write_bytes(path, b"plain")  # without attributes: none (a plain replace)
+    assert atomic.user_attributes(path) == {}
+    assert atomic.user_attributes(tmp_path / "missing.png") == {}
+
+
+def test_attributes_are_skipped_where_the_filesystem_has_none(tmp_path: Path,
+                                                               monkeypatch: pytest.MonkeyPatch) -> None:
+    import errno
+
+    def unsupported(*args: object, **kwargs: object) -> None:
+        raise OSError(errno.ENOTSUP, "Operation not supported")
+
+    monkeypatch.setattr(os, "setxattr", unsupported)
+    path = tmp_path / "picture.png"
+    atomic.write_bytes(path, b"new", {"user.xdg.tags": b"rank1"})
+    assert path.read_bytes() == b"new"

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 import os
 import shutil
 import tempfile
@@ -27,8 +28,48 @@ def _file_mode() -> int:
 FILE_MODE = _file_mode()
 
 
-def write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` so readers see the old file or the new, never half."""
+#: Extended attributes a file manager keeps for a person (tags, ratings, comments): the ``user.`` namespace.
+USER_ATTRIBUTE_PREFIX = "user."
+#: errno values that mean "this filesystem or platform has no extended attributes".
+_NO_XATTRS = {errno.ENOTSUP, errno.EOPNOTSUPP, errno.ENOSYS}
+
+
+def user_attributes(path: Path) -> dict[str, bytes]:
+    """The ``user.*`` extended attributes of a file (a person's tags, rating); {} if none or unsupported."""
+    listxattr = getattr(os, "listxattr", None)
+    if listxattr is None:  # pragma: no cover - not Linux
+        return {}
+    try:
+        names = listxattr(path, follow_symlinks=False)
+    except OSError:  # missing file, or no xattrs here
+        return {}
+    found = {}
+    for name in names:
+        if name.startswith(USER_ATTRIBUTE_PREFIX):
+            try:
+                found[name] = os.getxattr(path, name, follow_symlinks=False)
+            except OSError:
+                continue
+    return found
+
+
+def set_user_attributes(path: Path | str, attributes: dict[str, bytes]) -> None:
+    """Give a file extended attributes (those of the file it replaces); ignored where unsupported."""
+    for name, value in attributes.items():
+        try:
+            os.setxattr(path, name, value, follow_symlinks=False)
+        except OSError as exc:
+            if exc.errno in _NO_XATTRS:
+                return
+            raise
+
+
+def write_bytes(path: Path, data: bytes, attributes: dict[str, bytes] | None = None) -> None:
+    """Write ``data`` to ``path`` so readers see the old file or the new, never half.
+
+    ``attributes``: extended attributes the new file has from the start (user_attributes
+    of the file it replaces, so a re-render keeps a person's tags).
+    """
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
@@ -38,6 +79,8 @@ def write_bytes(path: Path, data: bytes) -> None:
         with os.fdopen(fd, "wb") as handle:
             handle.write(data)
         os.chmod(tmp, FILE_MODE)
+        if attributes:
+            set_user_attributes(tmp, attributes)
         os.replace(tmp, path)
     except OSError as exc:
         Path(tmp).unlink(missing_ok=True)
@@ -48,11 +91,13 @@ def write_bytes(path: Path, data: bytes) -> None:
 
 
 @contextmanager
-def replacing(path: Path, suffix: str = ".tmp") -> Iterator[Path]:
+def replacing(path: Path, suffix: str = ".tmp",
+              attributes: dict[str, bytes] | None = None) -> Iterator[Path]:
     """A temporary path beside ``path`` for a writer that wants a name, not bytes.
 
     The file becomes ``path`` when the block succeeds and is removed if it fails.
-    ``suffix`` ends the temporary name (writers that pick a format from it need it).
+    ``suffix`` ends the temporary name (writers that pick a format from it need it);
+    ``attributes`` are set on it before it takes ``path``'s name (as for write_bytes).
     """
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -64,6 +109,8 @@ def replacing(path: Path, suffix: str = ".tmp") -> Iterator[Path]:
     try:
         yield tmp
         os.chmod(tmp, FILE_MODE)
+        if attributes:
+            set_user_attributes(tmp, attributes)
         os.replace(tmp, path)
     except OSError as exc:
         tmp.unlink(missing_ok=True)

@@ -208,11 +208,12 @@ def read_linear_rgb(path: Path | str) -> npt.NDArray[np.float32]:
     return array if channels == 3 else np.repeat(array, 3, axis=2)
 
 
-def write_image(path: Path | str, pixels: npt.ArrayLike) -> None:
+def write_image(path: Path | str, pixels: npt.ArrayLike, attributes: dict[str, bytes] | None = None) -> None:
     """Write pixels (H, W) or (H, W, C) atomically; the format follows the suffix.
 
     uint8 and uint16 keep their depth, float32 is written as float (e.g. EXR).
-    The file appears under its name only once complete.
+    The file appears under its name only once complete, with the extended
+    ``attributes`` given (those of the picture it replaces: atomic.user_attributes).
     """
     import OpenImageIO as oiio
 
@@ -226,7 +227,7 @@ def write_image(path: Path | str, pixels: npt.ArrayLike) -> None:
         raise ValueError(f"pixels must be (H, W) or (H, W, C), not {array.shape}")
     height, width, channels = array.shape
     # The temporary name keeps the suffix: OpenImageIO picks the format from it.
-    with atomic.replacing(path, suffix=f".tmp{path.suffix}") as tmp:
+    with atomic.replacing(path, suffix=f".tmp{path.suffix}", attributes=attributes) as tmp:
         output = oiio.ImageOutput.create(str(tmp))
         if output is None:
             raise TerravolveError(f"cannot write image: {_first_line(oiio.geterror())}", path)
@@ -238,11 +239,11 @@ def write_image(path: Path | str, pixels: npt.ArrayLike) -> None:
         if not ok or error:
             raise ImageError(f"cannot write image: {_first_line(error)}", path)
 
-def write_png(path: Path | str, pixels: npt.ArrayLike) -> None:
-    """Write a grey or RGB(A) PNG atomically (uint8, or uint16 for a 16-bit PNG)."""
+def write_png(path: Path | str, pixels: npt.ArrayLike, attributes: dict[str, bytes] | None = None) -> None:
+    """Write a grey or RGB(A) PNG atomically (uint8, or uint16 for a 16-bit PNG), with ``attributes``."""
     if Path(path).suffix.lower() != ".png":
         raise ValueError(f"{path}: write_png writes .png files")
-    write_image(path, pixels)
+    write_image(path, pixels, attributes)
 
 
 def read_text_attribute(path: Path | str, key: str) -> str | None:

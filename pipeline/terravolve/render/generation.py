@@ -56,7 +56,7 @@ def _copy_render(source: RenderJob, target: RenderJob) -> RenderRecord:
     key = source.key_file.read_text(encoding="ascii").strip()
     if is_up_to_date(target, key):
         return RenderRecord(target.id, RenderStatus.CACHED, 0.0, target.log)
-    atomic.write_bytes(target.output, source.output.read_bytes())
+    atomic.write_bytes(target.output, source.output.read_bytes(), atomic.user_attributes(target.output))
     shutil.copyfile(source.log, target.log)
     atomic.write_text(target.key_file, key + "\n")
     return RenderRecord(target.id, RenderStatus.COPIED, round(time.monotonic() - start, 3), target.log,
@@ -67,15 +67,19 @@ def keep_renamed_pictures(layout: Layout, generation: int,
                           jobs: list[RenderJob]) -> tuple[list[RenderRecord], list[RenderJob]]:
     """Pictures the user renamed to rank them (``1-<id>.png``) count as up to date.
 
-    Their key file still sits under the plain id; a changed scene renders anew.
+    Their key file still sits under the plain id; a changed scene renders anew,
+    into the renamed file (so the picture keeps its name, and its tags).
     """
     pictures = layout.pictures_by_id(generation)
     kept, rest = [], []
     for job in jobs:
         picture = pictures.get(job.id)
-        if picture is not None and picture.resolve() != job.output and is_up_to_date(
-                replace(job, output=picture.resolve())):
-            kept.append(RenderRecord(job.id, RenderStatus.CACHED, 0.0, job.log, f"kept as {picture.name}"))
+        if picture is not None and picture.resolve() != job.output:
+            renamed = replace(job, output=picture.resolve())
+            if is_up_to_date(renamed):
+                kept.append(RenderRecord(job.id, RenderStatus.CACHED, 0.0, job.log, f"kept as {picture.name}"))
+            else:
+                rest.append(renamed)
         else:
             rest.append(job)
     return kept, rest
@@ -110,7 +114,7 @@ def reuse_earlier_renders(layout: Layout, jobs: list[RenderJob]) -> tuple[list[R
             rest.append(job)
             continue
         start = time.monotonic()
-        atomic.write_bytes(job.output, picture)
+        atomic.write_bytes(job.output, picture, atomic.user_attributes(job.output))
         if layout.log_file(source.stem).is_file():
             shutil.copyfile(layout.log_file(source.stem), job.log)
         atomic.write_text(job.key_file, wanted[job.id] + "\n")

@@ -287,6 +287,8 @@ def render_one(job: RenderJob) -> RenderRecord:
         if job.sandbox:
             require_sandbox()
         atomic.write_if_changed(job.scene, job.text.encode("utf-8"))
+        # the new picture keeps what a person gave the old one (tags, rating)
+        attributes = atomic.user_attributes(job.output)
         # a picture of an older scene must not outlive a failed render of the new one
         job.key_file.unlink(missing_ok=True)
         job.output.unlink(missing_ok=True)
@@ -296,13 +298,15 @@ def render_one(job: RenderJob) -> RenderRecord:
         return record(RenderStatus.FAILED, f"cannot replace {exc.filename}: {exc.strerror or exc}")
     try:
         with private_folder(job.scene.parent, job.id) as folder:
-            return _render(job, rendered_light(folder, job.output), key, record)
+            return _render(job, rendered_light(folder, job.output), key, record, attributes)
     except TerravolveError as exc:  # no room for the private folder, the picture or its key
         return record(RenderStatus.FAILED, str(exc))
 
 
-def _render(job: RenderJob, partial: Path, key: str, record: Callable[..., RenderRecord]) -> RenderRecord:
-    """POV-Ray into ``partial`` (retried after a crash), then the cleaned picture into place."""
+def _render(job: RenderJob, partial: Path, key: str, record: Callable[..., RenderRecord],
+            attributes: dict[str, bytes] | None = None) -> RenderRecord:
+    """POV-Ray into ``partial`` (retried after a crash), then the cleaned picture into place,
+    with the extended ``attributes`` of the picture it replaces."""
     attempts = 0
     while True:
         attempts += 1
@@ -320,7 +324,7 @@ def _render(job: RenderJob, partial: Path, key: str, record: Callable[..., Rende
         return record(RenderStatus.FAILED, f"POV-Ray exit {returncode} ({attempts} attempt(s)); "
                       f"log: {log_tail(job.log)}", warnings, attempts)
     try:
-        write_png(job.output, tone_map(read_linear_rgb(partial)))
+        write_png(job.output, tone_map(read_linear_rgb(partial)), attributes)
     except TerravolveError as exc:
         return record(RenderStatus.FAILED, f"{exc}; log: {log_tail(job.log)}", warnings, attempts)
     atomic.write_text(job.key_file, key + "\n")
