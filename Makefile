@@ -22,15 +22,17 @@ PROFILE ?= experiment1
 POPULATION ?= 16
 SEED ?= 1
 JOBS ?=
-SIZE ?= 320x240
-QUALITY ?= draft
+# Empty: the run's own (genomes/run.toml; 320x240 draft for a run's first render).
+SIZE ?=
+QUALITY ?=
 BACKEND ?= loky
 MEASURE ?=
 GENERATIONS ?= 10
 TASKS ?=
 CONCURRENT ?=
 
-RENDER_FLAGS = --size $(SIZE) --quality $(QUALITY) --backend $(BACKEND) $(if $(JOBS),--jobs $(JOBS))
+SIZE_FLAGS = $(if $(SIZE),--size $(SIZE)) $(if $(QUALITY),--quality $(QUALITY))
+RENDER_FLAGS = $(SIZE_FLAGS) --backend $(BACKEND) $(if $(JOBS),--jobs $(JOBS))
 # The latest generation of the run, as its four digits (empty before `make init`).
 GEN = $(lastword $(patsubst $(RUN)/genomes/gen-%,%,$(sort $(wildcard $(RUN)/genomes/gen-[0-9][0-9][0-9][0-9]))))
 GEN_DIR = $(RUN)/genomes/gen-$(GEN)
@@ -124,7 +126,7 @@ report: setup have-run  ## Fitness plot, contact sheets and gallery in renders/r
 	$(TERRAVOLVE) report --root $(RUN)
 
 cluster-script: setup have-run  ## Write a Slurm job-array script rendering generation GEN of RUN
-	$(TERRAVOLVE) cluster slurm $(GEN) --root $(RUN) --size $(SIZE) --quality $(QUALITY) \
+	$(TERRAVOLVE) cluster slurm $(GEN) --root $(RUN) $(SIZE_FLAGS) \
 	  $(if $(TASKS),--tasks $(TASKS)) $(if $(CONCURRENT),--concurrent $(CONCURRENT))
 
 # ---- the paper's experiments and the demo, each in a run folder of its own ----------------------
@@ -137,7 +139,8 @@ define experiment
 	@if [ -f "$(1)/renders/gen-$$(printf %04d $(3))/scores.tsv" ]; then \
 	  echo "$(1): generation $(3) is evolved already"; \
 	else \
-	  $(TERRAVOLVE) evolve --root $(1) --generations $(3) --measure gcf --size $(4) --quality $(QUALITY) \
+	  $(TERRAVOLVE) evolve --root $(1) --generations $(3) --measure gcf $(if $(4),--size $(4)) \
+	    $(if $(QUALITY),--quality $(QUALITY)) \
 	    --backend $(BACKEND) $(if $(JOBS),--jobs $(JOBS)); \
 	fi
 	@$(TERRAVOLVE) report --root $(1)
@@ -155,4 +158,4 @@ demo: setup  ## The main job: experiment1, 3 autopilot generations at 160x120, i
 	@echo "Look at: runs/demo/renders/report/gen-0003.png (the last generation's contact sheet)"
 	@echo "         runs/demo/renders/report/index.html (the gallery: open it in a browser)"
 	@echo "Rank the pictures in runs/demo/renders/gen-0003/ (rename the best to 1-<id>.png, 2-…),"
-	@echo "then: make next RUN=runs/demo SIZE=160x120"
+	@echo "then: make next RUN=runs/demo (it renders at the run's 160x120)"

@@ -42,7 +42,8 @@ def test_evolve_zero_generations_renders_and_scores_the_latest_then_hands_back(r
     assert (run / "renders" / "gen-0000" / "scores.tsv").is_file()
     assert not (run / "genomes" / "gen-0001").exists()
     state = tomllib.loads((run / "renders" / "autopilot.toml").read_text(encoding="utf-8"))
-    assert state == {"start": 0, "target": 0, "measure": "gcf", "finished": True}
+    assert state == {"start": 0, "target": 0, "measure": "gcf", "finished": True, "size": "48x36",
+                     "quality": "draft"}
     quiet = invoke("evolve", "-n", "0", *TINY, "-q", "--root", str(run))
     assert quiet.exit_code == 0 and quiet.output == ""
 

@@ -93,17 +93,34 @@ def test_parse_size_refuses(text: str) -> None:
         parse_size(text)
 
 
-def test_the_render_options_defaults_are_the_render_settings_defaults() -> None:
+def _settings_command() -> click.Command:
     @click.command()
     @render_options
-    def render(jobs: int | None, size: tuple[int, int], quality: str, timeout: float | None, backend: str,
-               scheduler: str | None, scheduler_file: Path | None, worker_wait: float | None,
-               quiet: bool) -> None:
-        settings = render_settings(jobs, size, quality, timeout, backend, scheduler, scheduler_file, worker_wait)
-        click.echo(repr(settings == RenderSettings()))
+    @root_option
+    def render(jobs: int | None, size: tuple[int, int] | None, quality: str | None, timeout: float | None,
+               no_sandbox: bool, backend: str, scheduler: str | None, scheduler_file: Path | None,
+               worker_wait: float | None, quiet: bool, root: Path) -> None:
+        settings = render_settings(root, jobs, size, quality, timeout, no_sandbox, backend, scheduler,
+                                   scheduler_file, worker_wait)
+        click.echo(repr(settings))
 
-    result = CliRunner().invoke(render, [], catch_exceptions=False)
-    assert result.output == "True\n"
+    return render
+
+
+def test_the_render_options_defaults_are_the_render_settings_defaults(tmp_path: Path) -> None:
+    result = CliRunner().invoke(_settings_command(), ["--root", str(tmp_path)], catch_exceptions=False)
+    assert result.output == repr(RenderSettings()) + "\n"
+
+
+def test_size_and_quality_default_to_the_runs(tmp_path: Path) -> None:
+    init_run(tmp_path, "experiment1", 3, 1)
+    with (tmp_path / "genomes" / "run.toml").open("a", encoding="utf-8") as handle:
+        handle.write('size = "80x60"\nquality = "final"\n')
+    command = _settings_command()
+    result = CliRunner().invoke(command, ["--root", str(tmp_path)], catch_exceptions=False)
+    assert result.output == repr(RenderSettings((80, 60), "final")) + "\n"
+    result = CliRunner().invoke(command, ["--root", str(tmp_path), "--size", "48x36"], catch_exceptions=False)
+    assert result.output == repr(RenderSettings((48, 36), "final")) + "\n"
 
 
 def test_backend_options_need_the_dask_backend(tmp_path: Path) -> None:

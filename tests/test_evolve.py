@@ -18,7 +18,8 @@ from terravolve.ga.breed import breed_genomes, read_generation
 from terravolve.cli import cli
 from terravolve.paths import Layout
 from terravolve.ranking import read_decision
-from terravolve.run import init_run
+from terravolve.imageio import image_size
+from terravolve.run import init_run, read_settings
 
 pytestmark = pytest.mark.povray
 TINY = ["--size", "48x36", "-q"]
@@ -112,3 +113,77 @@ def test_an_unfinished_autopilot_of_another_measure_is_not_mixed(tmp_path: Path)
     result = CliRunner().invoke(cli, ["evolve", "-n", "1", "--measure", "gcf", *TINY, "--root", str(root)])
     assert result.exit_code == 1 and "--measure both" in result.output
     assert snapshot(root) == before
+
+
+def _pictures(root: Path) -> dict[str, bytes]:
+    return {k: v for k, v in snapshot(root).items() if k.endswith(".png")}
+
+
+def _attributes(path: Path) -> dict[str, bytes]:
+    return {name: os.getxattr(path, name) for name in os.listxattr(path) if name.startswith("user.")}
+
+
+def _rank_generation_1(layout: Layout) -> None:
+    """A person ranks generation 1 in a file manager: a tag, a rating and a rename."""
+    os.setxattr(layout.picture_file("g0001-02"), "user.xdg.tags", b"rank1")
+    os.setxattr(layout.picture_file("g0001-00"), "user.baloo.rating", b"8")
+    layout.picture_file("g0001-01").rename(layout.render_dir(1) / "2-g0001-01.png")
+
+
+def test_next_after_a_small_autopilot_keeps_the_persons_ranking(tmp_path: Path) -> None:
+    root = tmp_path / "run"
+    init_run(root, "experiment1", 3, 6)
+    layout = Layout(root)
+    terravolve("evolve", "-n", "1", *TINY, "--root", str(root))
+    assert read_settings(layout).size == (48, 36)  # the first command that rendered recorded it
+    _rank_generation_1(layout)
+    ranked = _pictures(root)
+    terravolve("next", "-q", "--root", str(root))  # no --size: the run's
+    assert {k: v for k, v in _pictures(root).items() if "gen-0001" in k} == {
+        k: v for k, v in ranked.items() if "gen-0001" in k}
+    assert _attributes(layout.picture_file("g0001-02")) == {"user.xdg.tags": b"rank1"}
+    assert _attributes(layout.picture_file("g0001-00")) == {"user.baloo.rating": b"8"}
+    decision = read_decision(layout, 1)
+    assert decision is not None and decision.ids[:2] == ("g0001-02", "g0001-01")
+    assert decision.decided_by.startswith("user")
+    assert {image_size(p) for p in layout.all_pictures(2)} == {(48, 36)}
+
+
+def test_next_and_evolve_refuse_to_render_a_ranked_generation_again(tmp_path: Path) -> None:
+    root = tmp_path / "run"
+    init_run(root, "experiment1", 3, 6)
+    layout = Layout(root)
+    terravolve("evolve", "-n", "1", *TINY, "--root", str(root))
+    _rank_generation_1(layout)
+    settings = layout.settings_file.read_text(encoding="utf-8")
+    layout.settings_file.write_text(settings.replace('size = "48x36"', 'size = "64x48"'), encoding="utf-8")
+    before = snapshot(root)
+    for command in (["next"], ["next", "--measure", "gcf"], ["evolve", "-n", "1", "--restart"]):
+        result = CliRunner().invoke(cli, [*command, "-q", "--root", str(root)])
+        assert result.exit_code == 3, result.output
+        assert len(result.output.splitlines()) == 1
+        assert "generation 1 has your ranking" in result.output and "pictures are 48x36, not 64x48" in result.output
+        assert _pictures(root) == {k: v for k, v in before.items() if k.endswith(".png")}
+        assert layout.generations() == [0, 1]
+    # an explicit size other than the run's is refused before anything happens
+    layout.settings_file.write_text(settings, encoding="utf-8")
+    before = snapshot(root)
+    result = CliRunner().invoke(cli, ["next", "--size", "64x48", "--root", str(root)])
+    assert result.exit_code == 3 and "this run renders at size 48x36, not 64x48" in result.output
+    assert snapshot(root) == before
+
+
+def test_an_unfinished_autopilot_at_another_size_or_quality_is_not_mixed(tmp_path: Path) -> None:
+    root = tmp_path / "run"
+    init_run(root, "experiment1", 4, 3)
+    layout = Layout(root)
+    layout.autopilot_file.parent.mkdir(parents=True)
+    for state, message in (('size = "64x48"\nquality = "draft"\n', "--size 64x48 --quality draft"),
+                           ('size = "48x36"\nquality = "final"\n', "--size 48x36 --quality final")):
+        layout.autopilot_file.write_text('start = 0\ntarget = 3\nmeasure = "gcf"\n' + state)
+        before = snapshot(root)
+        result = CliRunner().invoke(cli, ["evolve", "-n", "1", *TINY, "--root", str(root)])
+        assert result.exit_code == 3, result.output
+        assert "an autopilot run rendered at" in result.output and message in result.output
+        assert snapshot(root) == before
+

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from dataclasses import replace
 from pathlib import Path
 
@@ -11,11 +12,15 @@ import pytest
 from terravolve.render.manifest import RenderStatus
 
 from conftest import TINY
-from terravolve.errors import RenderError
+from conftest import snapshot
+from terravolve.errors import RenderError, SettingsError
 from terravolve.genome import random_genomes
+from terravolve.imageio import image_size
 from terravolve.paths import Layout, private_outputs
 from terravolve.profile import Profile
-from terravolve.render.generation import plan_jobs, run_jobs
+from terravolve.render.generation import plan_jobs, render_generation, run_jobs
+from terravolve.render.settings import RenderSettings
+from terravolve.run import init_run, read_settings
 
 
 def _chunks(data: bytes) -> list[bytes]:
@@ -76,3 +81,41 @@ def test_a_scene_povray_refuses_fails_alone_after_a_retry(tmp_path: Path, experi
     assert jobs[0].output.is_file() and jobs[2].output.is_file()
     with pytest.raises(RenderError, match="g0000-01: failed"):
         summary.raise_for_failures()
+
+
+def _attributes(path: Path) -> dict[str, bytes]:
+    return {name: os.getxattr(path, name) for name in os.listxattr(path) if name.startswith("user.")}
+
+
+@pytest.mark.povray
+def test_a_rerender_keeps_a_pictures_name_tags_and_rating(tmp_path: Path) -> None:
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", 3, 4)
+    render_generation(layout, 0, RenderSettings(TINY, jobs=2), progress=False)
+    assert read_settings(layout).size == TINY  # the first render records the run's size
+    tagged, renamed = layout.picture_file("g0000-00"), layout.render_dir(0) / "1-g0000-01.png"
+    layout.picture_file("g0000-01").rename(renamed)
+    os.setxattr(tagged, "user.xdg.tags", b"rank2,sunset")
+    os.setxattr(renamed, "user.baloo.rating", b"10")
+    summary = render_generation(layout, 0, RenderSettings((40, 30), jobs=2), progress=False)
+    assert summary.failed == [] and {r.status for r in summary.records} == {RenderStatus.RENDERED}
+    assert sorted(p.name for p in layout.all_pictures(0)) == ["1-g0000-01.png", "g0000-00.png", "g0000-02.png"]
+    assert image_size(tagged) == image_size(renamed) == (40, 30)
+    assert _attributes(tagged) == {"user.xdg.tags": b"rank2,sunset"}
+    assert _attributes(renamed) == {"user.baloo.rating": b"10"}
+    assert read_settings(layout).size == TINY  # an explicit size renders, it does not change the run's
+
+
+@pytest.mark.povray
+def test_pictures_to_keep_are_never_rendered_again(tmp_path: Path) -> None:
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", 3, 4)
+    render_generation(layout, 0, RenderSettings(TINY, jobs=2), progress=False)
+    layout.picture_file("g0000-02").unlink()
+    before = {k: v for k, v in snapshot(layout.root).items() if k.endswith(".png")}
+    with pytest.raises(SettingsError, match=r"generation 0 has your ranking .* its pictures are 48x36, "
+                                            r"not 40x30 draft") as caught:
+        render_generation(layout, 0, RenderSettings((40, 30), jobs=2), progress=False, keep_pictures=True)
+    assert caught.value.exit_code == 3 and "\n" not in str(caught.value)
+    assert {k: v for k, v in snapshot(layout.root).items() if k.endswith(".png")} == before
+    # at the pictures' own settings only the missing one renders
+    summary = render_generation(layout, 0, RenderSettings(TINY, jobs=2), progress=False, keep_pictures=True)
+    assert [r.id for r in summary.records if r.status == RenderStatus.RENDERED] == ["g0000-02"]

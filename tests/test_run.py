@@ -7,10 +7,14 @@ from pathlib import Path
 import pytest
 
 from conftest import snapshot
-from terravolve.errors import LayoutError, ProfileError
+import numpy as np
+
+from terravolve.errors import LayoutError, ProfileError, SettingsError
 from terravolve.genome_xml import read_genome
+from terravolve.imageio import write_png
 from terravolve.paths import Layout
-from terravolve.run import RunSettings, init_run, read_settings
+from terravolve.run import (RunSettings, init_run, read_settings, record_render_settings, rendered_settings,
+                            run_render_settings)
 
 
 def test_init_writes_the_first_generation_and_the_settings(tmp_path: Path) -> None:
@@ -90,3 +94,39 @@ def test_settings_toml_has_elite_only_when_the_profile_sets_it() -> None:
     assert "elite" not in RunSettings("p", "p.toml", 1, 4).to_toml()
     assert "elite = 2" in RunSettings("p", "p.toml", 1, 4, 2).to_toml()
     assert RunSettings("p", "p.toml", 1, 4).to_toml().startswith("# Terravolve run settings")
+
+
+def test_the_first_render_records_the_runs_size_and_quality_and_later_ones_keep_them(tmp_path: Path) -> None:
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", 4, 1)
+    assert read_settings(layout).size is None and read_settings(layout).quality is None  # as older runs
+    assert run_render_settings(layout, None, None) == ((320, 240), "draft")
+    assert record_render_settings(layout, (80, 60), "draft")
+    assert 'size = "80x60"' in layout.settings_file.read_text(encoding="utf-8")
+    assert not record_render_settings(layout, (64, 48), "final")  # recorded once, never changed
+    settings = read_settings(layout)
+    assert (settings.size, settings.quality, settings.seed) == ((80, 60), "draft", 1)
+    assert run_render_settings(layout, None, None) == ((80, 60), "draft")
+    assert run_render_settings(layout, (64, 48), "final") == ((64, 48), "final")  # render's override
+    assert run_render_settings(layout, (80, 60), None, keep=True) == ((80, 60), "draft")
+    for size, quality, name in (((320, 240), None, "size"), (None, "final", "quality")):
+        with pytest.raises(SettingsError, match=f"this run renders at {name} ") as caught:
+            run_render_settings(layout, size, quality, keep=True)
+        assert caught.value.exit_code == 3 and caught.value.path == layout.settings_file
+
+
+def test_a_run_of_an_older_version_renders_at_the_size_of_its_pictures(tmp_path: Path) -> None:
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", 4, 1)
+    write_png(layout.picture_file("g0000-01"), np.zeros((36, 48, 3), np.uint8))
+    layout.autopilot_record(0).write_text('decided_by = "gcf"\nquality = "final"\n', encoding="utf-8")
+    assert rendered_settings(layout) == ((48, 36), "final")
+    assert run_render_settings(layout, None, None, keep=True) == ((48, 36), "final")
+
+
+@pytest.mark.parametrize("line, message", [('size = "big"', "setting 'size'"), ("size = 320", "setting 'size'"),
+                                           ('quality = "best"', "setting 'quality'")])
+def test_read_settings_refuses_a_bad_size_or_quality(tmp_path: Path, line: str, message: str) -> None:
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", 4, 1)
+    with layout.settings_file.open("a", encoding="utf-8") as handle:
+        handle.write(line + "\n")
+    with pytest.raises(LayoutError, match=message):
+        read_settings(layout)

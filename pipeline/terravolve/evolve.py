@@ -14,17 +14,17 @@ from __future__ import annotations
 
 import tomllib
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import tomli_w
 
 from terravolve import atomic
 from terravolve.ga.breed import BreedSettings, plan_breeding, resolve_breed_settings, write_generation
 from terravolve.ga.crossover import DEFAULT_KIND, DEFAULT_RATE
-from terravolve.errors import LayoutError, RankingError
+from terravolve.errors import LayoutError, RankingError, SettingsError
 from terravolve.genome import Genome
 from terravolve.paths import Layout
-from terravolve.ranking import Ranking, generation_ranking, write_decision
+from terravolve.ranking import Ranking, generation_ranking, read_claims, write_decision
 from terravolve.render.generation import render_generation
 from terravolve.render.settings import RenderSettings, format_size
 from terravolve.scores import ScoreTable, score_generation
@@ -36,15 +36,21 @@ Echo = Callable[[str], None]
 
 @dataclass(frozen=True)
 class Autopilot:
-    """An autopilot run: from ``start`` to ``target``, ranked by ``measure``."""
+    """An autopilot run: from ``start`` to ``target``, ranked by ``measure``, rendered at ``size`` and ``quality``.
+
+    ``size`` and ``quality`` are None in the state files of older versions (not checked).
+    """
 
     start: int
     target: int
     measure: str
     finished: bool = False
+    size: str | None = None
+    quality: str | None = None
 
     def to_toml(self) -> str:
-        return "# Terravolve autopilot, written by `terravolve evolve`.\n" + tomli_w.dumps(asdict(self))
+        data = {name: value for name, value in asdict(self).items() if value is not None}
+        return "# Terravolve autopilot, written by `terravolve evolve`.\n" + tomli_w.dumps(data)
 
 
 def read_autopilot(layout: Layout) -> Autopilot | None:
@@ -52,19 +58,28 @@ def read_autopilot(layout: Layout) -> Autopilot | None:
     path = layout.autopilot_file
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
+        size, quality = data.get("size"), data.get("quality")
         return Autopilot(int(data["start"]), int(data["target"]), str(data["measure"]),
-                         bool(data.get("finished", False)))
+                         bool(data.get("finished", False)),
+                         None if size is None else str(size), None if quality is None else str(quality))
     except FileNotFoundError:
         return None
-    except (tomllib.TOMLDecodeError, KeyError, ValueError) as exc:
+    except (tomllib.TOMLDecodeError, KeyError, ValueError, TypeError) as exc:
         raise LayoutError(f"unreadable autopilot state ({exc}); delete it to start afresh", path) from None
 
 
-def plan_autopilot(layout: Layout, generations: int, measure: str) -> tuple[Autopilot, bool]:
-    """Resume an unfinished autopilot run of the same measure, or plan a new one.
+def plan_autopilot(layout: Layout, generations: int, measure: str,
+                   render: RenderSettings = RenderSettings()) -> tuple[Autopilot, bool]:
+    """Resume an unfinished autopilot run of the same measure, size and quality, or plan a new one.
 
     Returns the plan and whether it resumes an earlier one.
+
+    Raises:
+        LayoutError: an unfinished run of another measure.
+        SettingsError: an unfinished run rendered at another size or quality (exit 3): its
+            pictures would mix sizes, and GCF depends on the size.
     """
+    size = format_size(render.size)
     latest = layout.latest_generation()
     earlier = read_autopilot(layout)
     if earlier is not None and not earlier.finished and earlier.start <= latest <= earlier.target:
@@ -73,8 +88,14 @@ def plan_autopilot(layout: Layout, generations: int, measure: str) -> tuple[Auto
                 f"an autopilot run ranked by {earlier.measure} stopped at generation {latest} "
                 f"before {earlier.target}; rerun with --measure {earlier.measure} to finish it, "
                 "or --restart", layout.autopilot_file)
+        if (earlier.size or size, earlier.quality or render.quality) != (size, render.quality):
+            raise SettingsError(
+                f"an autopilot run rendered at {earlier.size or size} {earlier.quality or render.quality} "
+                f"stopped at generation {latest} before {earlier.target}; rerun with --size "
+                f"{earlier.size or size} --quality {earlier.quality or render.quality} to finish it, "
+                "or --restart", layout.autopilot_file)
         return earlier, True
-    return Autopilot(latest, latest + generations, measure), False
+    return Autopilot(latest, latest + generations, measure, size=size, quality=render.quality), False
 
 
 def _record_generation(layout: Layout, generation: int, plan: Autopilot, render: RenderSettings) -> None:
@@ -86,10 +107,25 @@ def _record_generation(layout: Layout, generation: int, plan: Autopilot, render:
                             + tomli_w.dumps(record).encode())
 
 
+def has_person_ranking(layout: Layout, generation: int) -> bool:
+    """Whether a person has ranked any picture of a generation: ranking.txt, a rank-prefixed
+    name, a rank tag or a rating (a bad one counts too: it is the person's)."""
+    claims, problems = read_claims(layout, generation)
+    return bool(claims or problems)
+
+
 def render_and_score(layout: Layout, generation: int, measure: str, render: RenderSettings,
-                     progress: bool, echo: Echo) -> ScoreTable:
-    """Render what is missing of a generation and score it (both cheap when up to date)."""
-    render_generation(layout, generation, render, progress)
+                     progress: bool, echo: Echo, keep_pictures: bool = False) -> ScoreTable:
+    """Render what is missing of a generation and score it (both cheap when up to date).
+
+    Args:
+        keep_pictures: the generation is a person's to rank: render only missing pictures
+            and refuse to replace one (render.generation.refuse_replacing).
+
+    Raises:
+        SettingsError: with ``keep_pictures``, pictures that would be rendered again (exit 3).
+    """
+    render_generation(layout, generation, render, progress, keep_pictures=keep_pictures)
     table = score_generation(layout, generation, measure)
     best = table.ranked_ids()[0]
     echo(f"generation {generation}: best {best} {measure} {table.total_of(best):.4f}, "
@@ -152,7 +188,9 @@ def next_generation(layout: Layout, measure: str | None = None, hint: str = DEFA
     Returns the new generation's number.
     """
     generation = layout.latest_generation()
-    table = render_and_score(layout, generation, measure or hint, render, progress, echo)
+    ranked_by_person = measure is None or has_person_ranking(layout, generation)
+    table = render_and_score(layout, generation, measure or hint, render, progress, echo,
+                             keep_pictures=ranked_by_person)
     breed_next(layout, generation, table.measure, require_user=measure is None)
     render_and_score(layout, generation + 1, measure or hint, render, progress, echo)
     return generation + 1
@@ -170,18 +208,19 @@ def evolve(layout: Layout, generations: int, measure: str, render: RenderSetting
         raise LayoutError(f"cannot evolve {generations} generations")
     if restart:
         layout.autopilot_file.unlink(missing_ok=True)
-    plan, resumed = plan_autopilot(layout, generations, measure)
+    plan, resumed = plan_autopilot(layout, generations, measure, render)
     if resumed:
         echo(f"resuming the autopilot from generation {layout.latest_generation()} "
              f"to {plan.target} ({plan.measure})")
     atomic.write_text(layout.autopilot_file, plan.to_toml())
     while True:
         generation = layout.latest_generation()
-        table = render_and_score(layout, generation, measure, render, progress, echo)
+        table = render_and_score(layout, generation, measure, render, progress, echo,
+                                 keep_pictures=has_person_ranking(layout, generation))
         if generation >= plan.target:
             break
         _record_generation(layout, generation, plan, render)
         breed_next(layout, generation, table.measure)
-    done = Autopilot(plan.start, plan.target, plan.measure, finished=True)
+    done = replace(plan, finished=True)
     atomic.write_text(layout.autopilot_file, done.to_toml())
     return done

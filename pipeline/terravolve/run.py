@@ -4,35 +4,49 @@ from __future__ import annotations
 
 import secrets
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import tomli_w
 
 from terravolve import atomic
-from terravolve.errors import LayoutError
+from terravolve.errors import LayoutError, SettingsError
 from terravolve.genome import random_genomes
 from terravolve.genome_xml import write_genome
 from terravolve.paths import Layout
 from terravolve.profile import Profile, load_profile
+from terravolve.render.settings import DEFAULT_QUALITY, DEFAULT_SIZE, QUALITY_NAMES, format_size, size_of_text
 
 
 @dataclass(frozen=True)
 class RunSettings:
-    """What ``init`` was asked for; later stages read it from genomes/run.toml."""
+    """What ``init`` was asked for; later stages read it from genomes/run.toml.
+
+    ``size`` and ``quality`` are the run's render settings: the defaults of every
+    later command, recorded by the first command that renders (older files have
+    none until then).
+    """
 
     profile: str
     profile_file: str
     seed: int
     population: int
     elite: int | None = None
+    size: tuple[int, int] | None = None
+    quality: str | None = None
 
     def to_toml(self) -> str:
-        data = {"profile": self.profile, "profile_file": self.profile_file,
-                "seed": self.seed, "population": self.population}
+        data: dict[str, object] = {"profile": self.profile, "profile_file": self.profile_file,
+                                   "seed": self.seed, "population": self.population}
         if self.elite is not None:
             data["elite"] = self.elite
-        return "# Terravolve run settings, written by `terravolve init`.\n" + tomli_w.dumps(data)
+        if self.size is not None:
+            data["size"] = format_size(self.size)
+        if self.quality is not None:
+            data["quality"] = self.quality
+        return ("# Terravolve run settings, written by `terravolve init`; size and quality by the\n"
+                "# first command that renders. Every later command renders with these.\n"
+                + tomli_w.dumps(data))
 
 
 def read_settings(layout: Layout) -> RunSettings:
@@ -53,8 +67,66 @@ def read_settings(layout: Layout) -> RunSettings:
     elite = data.get("elite")
     if elite is not None and (isinstance(elite, bool) or not isinstance(elite, int) or elite < 0):
         raise LayoutError(f"setting 'elite' must be a whole number >= 0, not {elite!r}", path)
+    size = data.get("size")
+    if size is not None and (not isinstance(size, str) or size_of_text(size) is None):
+        raise LayoutError(f"setting 'size' must be a size like \"320x240\", not {size!r}", path)
+    quality = data.get("quality")
+    if quality is not None and quality not in QUALITY_NAMES:
+        raise LayoutError(f"setting 'quality' must be one of {', '.join(QUALITY_NAMES)}, not {quality!r}", path)
     return RunSettings(str(values["profile"]), str(values["profile_file"]), values["seed"],
-                       values["population"], elite)
+                       values["population"], elite, size_of_text(size) if size is not None else None,
+                       quality)
+
+
+def run_render_settings(layout: Layout, size: tuple[int, int] | None, quality: str | None,
+                        keep: bool = False) -> tuple[tuple[int, int], str]:
+    """The size and quality a command renders with.
+
+    A given value wins, else the run's (genomes/run.toml), else the defaults
+    (320x240 draft; in a run of an older version, which recorded none, those its
+    latest pictures were rendered with: rendered_settings). Nothing is written:
+    the render stage records what it rendered with (record_render_settings).
+
+    Args:
+        keep: the command keeps the run's settings (``next``, ``evolve``): a given
+            size or quality other than the recorded one is refused, since it would
+            mix picture sizes in a run (GCF depends on the size).
+
+    Raises:
+        SettingsError: with ``keep``, a size or quality other than the run's (exit 3).
+        LayoutError: unreadable run settings.
+    """
+    if not layout.settings_file.is_file():  # no run here (a folder of genomes only): nothing to keep
+        return size or DEFAULT_SIZE, quality or DEFAULT_QUALITY
+    run = read_settings(layout)
+    if keep:
+        for name, given, recorded in (("size", size, run.size), ("quality", quality, run.quality)):
+            if given is not None and recorded is not None and given != recorded:
+                shown = format_size(recorded) if isinstance(recorded, tuple) else recorded
+                asked = format_size(given) if isinstance(given, tuple) else given
+                raise SettingsError(
+                    f"this run renders at {name} {shown}, not {asked}: next and evolve keep a run's "
+                    f"size and quality (drop --{name}, or change {name} here)", layout.settings_file)
+    rendered_size, rendered_quality = (None, None) if run.size and run.quality else rendered_settings(layout)
+    chosen = (size or run.size or rendered_size or DEFAULT_SIZE,
+              quality or run.quality or rendered_quality or DEFAULT_QUALITY)
+    return chosen
+
+
+def record_render_settings(layout: Layout, size: tuple[int, int], quality: str) -> bool:
+    """Record the size and quality of a render as the run's, in run.toml, when it has none yet.
+
+    The first command that renders sets them; later ones only read them. Returns
+    whether run.toml was written (never when the folder has none).
+    """
+    if not layout.settings_file.is_file():
+        return False
+    run = read_settings(layout)
+    if run.size is not None and run.quality is not None:
+        return False
+    atomic.write_text(layout.settings_file,
+                      replace(run, size=run.size or size, quality=run.quality or quality).to_toml())
+    return True
 
 
 def init_run(root: Path, profile_name: str, population: int, seed: int | None,
@@ -81,3 +153,31 @@ def init_run(root: Path, profile_name: str, population: int, seed: int | None,
             write_genome(genome, folder)
     atomic.write_text(layout.settings_file, settings.to_toml())
     return layout, profile, settings
+
+
+def rendered_settings(layout: Layout) -> tuple[tuple[int, int] | None, str | None]:
+    """The size of the latest pictures of a run and the quality the autopilot last rendered
+    with (renders/gen-N/autopilot.toml); None for what cannot be told."""
+    from terravolve.errors import TerravolveError
+    from terravolve.imageio import image_size
+
+    size: tuple[int, int] | None = None
+    quality: str | None = None
+    for generation in reversed(layout.generations()):
+        if size is None:
+            for picture in layout.all_pictures(generation):
+                try:
+                    size = image_size(picture)
+                    break
+                except TerravolveError:
+                    continue
+        if quality is None:
+            try:
+                found = tomllib.loads(layout.autopilot_record(generation).read_text(encoding="utf-8"))
+            except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+                found = {}
+            if found.get("quality") in QUALITY_NAMES:
+                quality = str(found["quality"])
+        if size is not None and quality is not None:
+            break
+    return size, quality

@@ -20,21 +20,24 @@ def _echo(quiet: bool):  # type: ignore[no-untyped-def]
 @click.option("--restart", is_flag=True, help="Forget an unfinished autopilot run and plan anew.")
 @render_options
 @root_option
-def evolve(generations: int, measure: str, restart: bool, jobs: int | None, size: tuple[int, int],
-           quality: str, timeout: float | None, no_sandbox: bool, backend: str, scheduler: str | None,
+def evolve(generations: int, measure: str, restart: bool, jobs: int | None, size: tuple[int, int] | None,
+           quality: str | None, timeout: float | None, no_sandbox: bool, backend: str, scheduler: str | None,
            scheduler_file: Path | None, worker_wait: float | None, quiet: bool, root: Path) -> None:
     """Let a measure rank and breed N generations, then hand back to you.
 
     From the latest generation: render, score, rank by the measure (your own
     ranks of that generation, if any, come first), breed; N times. Stops with the
     last generation rendered and scored, ready for you to rank. Interrupted, the
-    same command resumes where it stopped, with the same result.
+    same command resumes where it stopped, with the same result. Renders at the
+    run's size and quality (genomes/run.toml); a generation you ranked is never
+    re-rendered.
     """
     from terravolve.evolve import evolve as run_autopilot
     from terravolve.paths import Layout
 
     layout = Layout(root)
-    settings = render_settings(jobs, size, quality, timeout, no_sandbox, backend, scheduler, scheduler_file, worker_wait)
+    settings = render_settings(root, jobs, size, quality, timeout, no_sandbox, backend, scheduler,
+                               scheduler_file, worker_wait, keep=True)
     plan = run_autopilot(layout, generations, measure, settings,
                          restart=restart, progress=not quiet, echo=_echo(quiet))
     if not quiet:
@@ -48,15 +51,20 @@ def evolve(generations: int, measure: str, restart: bool, jobs: int | None, size
                    "(default: you must rank some; gcf orders the rest as a hint).")
 @render_options
 @root_option
-def next_command(measure: str | None, jobs: int | None, size: tuple[int, int], quality: str,
+def next_command(measure: str | None, jobs: int | None, size: tuple[int, int] | None, quality: str | None,
                  timeout: float | None, no_sandbox: bool, backend: str, scheduler: str | None,
                  scheduler_file: Path | None, worker_wait: float | None, quiet: bool, root: Path) -> None:
-    """Breed the next generation from your ranking of the latest, render and score it."""
+    """Breed the next generation from your ranking of the latest, render and score it.
+
+    Renders at the run's size and quality (genomes/run.toml); the generation you
+    ranked is never re-rendered.
+    """
     from terravolve.evolve import next_generation
     from terravolve.paths import Layout
 
     layout = Layout(root)
-    settings = render_settings(jobs, size, quality, timeout, no_sandbox, backend, scheduler, scheduler_file, worker_wait)
+    settings = render_settings(root, jobs, size, quality, timeout, no_sandbox, backend, scheduler,
+                               scheduler_file, worker_wait, keep=True)
     new = next_generation(layout, measure, render=settings,
                           progress=not quiet, echo=_echo(quiet))
     if not quiet:

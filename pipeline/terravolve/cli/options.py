@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 import click
 
-from terravolve.render.settings import DEFAULT_SIZE, format_size
+from terravolve.render.settings import QUALITY_NAMES, size_of_text
 
 def _find_run(ctx: click.Context, param: click.Parameter, value: Path | None) -> Path:
     from terravolve.paths import find_run
@@ -114,27 +114,29 @@ measure_option = click.option(
     help="The measure that ranks the pictures (both: mean of the normalised gcf and kolmogorov).")
 
 
-QUALITY_NAMES = ("draft", "final")  # terravolve.render.scene.QUALITIES; kept here so --help stays instant
 BACKEND_NAMES = ("loky", "dask", "serial")  # terravolve.render.backends.BACKENDS (a test checks they agree)
 
 
 def parse_size(text: str) -> tuple[int, int]:
     """``320x240`` → (320, 240)."""
-    width, sep, height = text.lower().partition("x")
-    if not sep or not width.isdigit() or not height.isdigit() or int(width) < 1 or int(height) < 1:
+    size = size_of_text(text)
+    if size is None:
         raise click.BadParameter(f"{text!r} is not a size like 320x240")
-    return int(width), int(height)
+    return size
 
 
-def _size(ctx: click.Context, param: click.Parameter, value: str) -> tuple[int, int]:
-    return parse_size(value)
+def _size(ctx: click.Context, param: click.Parameter, value: str | None) -> tuple[int, int] | None:
+    return None if value is None else parse_size(value)
 
 
-size_option = click.option("--size", default=format_size(DEFAULT_SIZE), show_default=True, callback=_size,
-                           help="Picture size, WIDTHxHEIGHT.")
+#: Without --size and --quality a command renders with the run's (genomes/run.toml).
+size_option = click.option("--size", default=None, callback=_size,
+                           help="Picture size, WIDTHxHEIGHT  [default: the run's, in genomes/run.toml; "
+                                "320x240 for a run that has none yet].")
 quality_option = click.option(
-    "--quality", type=click.Choice(QUALITY_NAMES), default="draft", show_default=True,
-    help="draft for evolving (fast), final for pictures to keep (anti-aliased).")
+    "--quality", type=click.Choice(QUALITY_NAMES), default=None,
+    help="draft for evolving (fast), final for pictures to keep (anti-aliased)  "
+         "[default: the run's, in genomes/run.toml; draft for a run that has none yet].")
 timeout_option = click.option(
     "--timeout", type=click.FloatRange(min=0, min_open=True), default=None,
     help="Seconds one picture may take before POV-Ray is killed (default: no limit).")
@@ -196,14 +198,22 @@ def backend_options(backend: str, scheduler: str | None, scheduler_file: Path | 
     return options if worker_wait is None else replace(options, worker_wait=worker_wait)
 
 
-def render_settings(jobs: int | None, size: tuple[int, int], quality: str, timeout: float | None,
-                    no_sandbox: bool, backend: str, scheduler: str | None, scheduler_file: Path | None,
-                    worker_wait: float | None) -> RenderSettings:
-    """The RenderSettings of the render options (render_options' parameters)."""
-    from terravolve.render.settings import RenderSettings
+def render_settings(root: Path, jobs: int | None, size: tuple[int, int] | None, quality: str | None,
+                    timeout: float | None, no_sandbox: bool, backend: str, scheduler: str | None,
+                    scheduler_file: Path | None, worker_wait: float | None,
+                    keep: bool = False) -> RenderSettings:
+    """The RenderSettings of the render options (render_options' parameters) in the run at ``root``.
 
-    return RenderSettings(size, quality, jobs, timeout, backend,
-                          backend_options(backend, scheduler, scheduler_file, worker_wait),
+    Size and quality default to the run's (terravolve.run.run_render_settings, which
+    records them when the run has none; ``keep`` refuses others).
+    """
+    from terravolve.paths import Layout
+    from terravolve.render.settings import RenderSettings
+    from terravolve.run import run_render_settings
+
+    options = backend_options(backend, scheduler, scheduler_file, worker_wait)
+    size, quality = run_render_settings(Layout(root), size, quality, keep=keep)
+    return RenderSettings(size, quality, jobs, timeout, backend, options,
                           sandbox=not no_sandbox)
 
 

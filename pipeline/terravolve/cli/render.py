@@ -59,7 +59,7 @@ def _shard(ctx: click.Context, param: click.Parameter, value: str | None) -> Sha
                    "auto: this Slurm array task's part (SLURM_ARRAY_TASK_ID, _MIN, _STEP, _COUNT).")
 @json_option
 @root_option
-def render(generation: str | None, jobs: int | None, size: tuple[int, int], quality: str,
+def render(generation: str | None, jobs: int | None, size: tuple[int, int] | None, quality: str | None,
            timeout: float | None, no_sandbox: bool, backend: str, scheduler: str | None,
            scheduler_file: Path | None, worker_wait: float | None, quiet: bool, shard: Shard | None,
            as_json: bool, root: Path) -> None:
@@ -69,14 +69,16 @@ def render(generation: str | None, jobs: int | None, size: tuple[int, int], qual
     failed or timed-out render is reported by id after all others are tried
     (exit code 4); run the command again to render only what is missing. With
     --shard, many processes (a job array) share a generation's renders, each
-    writing renders/gen-N/shard-KK-of-NN.tsv.
+    writing renders/gen-N/shard-KK-of-NN.tsv. Size and quality default to the
+    run's (genomes/run.toml; the first render records them); a picture rendered
+    anew keeps its name and its tags and rating (extended attributes).
     """
     from terravolve.paths import Layout
     from terravolve.render.generation import render_generation
     from terravolve.render.manifest import RenderStatus
 
-    settings = render_settings(jobs, size, quality, timeout, no_sandbox, backend, scheduler, scheduler_file,
-                               worker_wait)
+    settings = render_settings(root, jobs, size, quality, timeout, no_sandbox, backend, scheduler,
+                               scheduler_file, worker_wait)
     layout = Layout(root)
     number = layout.resolve_generation(generation)
     summary = render_generation(layout, number, settings, progress=not (quiet or as_json), shard=shard)

@@ -32,7 +32,7 @@ def cluster() -> None:
               help="Where to write the script (default: renders/gen-N/.work/render-array.sbatch).")
 @root_option
 def slurm(generation: str | None, tasks: int | None, concurrent: int | None, partition: str | None,
-          time_limit: str | None, mem: str | None, size: tuple[int, int], quality: str,
+          time_limit: str | None, mem: str | None, size: tuple[int, int] | None, quality: str | None,
           timeout: float | None, no_sandbox: bool, out: Path | None, root: Path) -> None:
     """Write an sbatch job-array script that renders a generation (default: the latest).
 
@@ -43,9 +43,11 @@ def slurm(generation: str | None, tasks: int | None, concurrent: int | None, par
     """
     from terravolve.paths import Layout
     from terravolve.render.slurm import SlurmArray, write_sbatch_script
+    from terravolve.run import run_render_settings
 
     layout = Layout(root)
     number = layout.resolve_generation(generation)
+    size, quality = run_render_settings(layout, size, quality)
     array = SlurmArray(number, tasks or len(layout.genome_ids(number)) or 1, concurrent, partition,
                        time_limit, mem, size, quality, timeout, sandbox=not no_sandbox)
     path = write_sbatch_script(layout, array, out)

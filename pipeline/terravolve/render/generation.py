@@ -19,8 +19,9 @@ from terravolve.render.manifest import ManifestEntry, RenderStatus, read_render_
 from terravolve.paths import Layout
 from terravolve.render.sandbox import require_sandbox
 from terravolve.render.scene import QUALITIES, write_scene
-from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE, RenderSettings
+from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE, RenderSettings, format_size
 from terravolve.render.shard import Shard, ShardRow, read_shard_manifests, select, write_shard_manifest
+from terravolve.run import record_render_settings
 from terravolve.render.job import RenderJob, RenderRecord, RenderSummary, is_up_to_date, render_one, write_settings
 
 
@@ -199,8 +200,39 @@ def generation_genomes(layout: Layout, generation: int) -> list[Genome]:
     return [read_genome(path) for path in layout.genome_files(generation)]
 
 
+def _picture_size(path: Path) -> str:
+    from terravolve.imageio import image_size
+    from terravolve.errors import ImageError
+
+    try:
+        return format_size(image_size(path))
+    except ImageError:
+        return "unreadable"
+
+
+def refuse_replacing(layout: Layout, generation: int, jobs: list[RenderJob], settings: RenderSettings) -> None:
+    """Refuse to render over any picture of ``jobs`` that exists (a person ranked or is ranking them).
+
+    Raises:
+        SettingsError: naming the generation, the pictures' size and the settings asked for (exit 3).
+    """
+    stale = [job for job in jobs if job.output.is_file() and not is_up_to_date(job)]
+    if not stale:
+        return
+    sizes = sorted({_picture_size(job.output) for job in stale})
+    wanted = f"{format_size(settings.size)} {settings.quality}"
+    differs = (f"its pictures are {', '.join(sizes)}, not {wanted}" if sizes != [format_size(settings.size)]
+               else f"{len(stale)} of its pictures were not rendered as {wanted} from these genomes")
+    raise SettingsError(
+        f"generation {generation} has your ranking (or waits for it) and {differs}: it is not "
+        f"rendered again, which would change what you ranked; set its size and quality in "
+        f"{layout.settings_file.name} or render it yourself (`terravolve render {generation}`)",
+        layout.render_dir(generation))
+
+
 def render_generation(layout: Layout, generation: int, settings: RenderSettings = RenderSettings(),
-                      progress: bool = True, shard: Shard | None = None) -> RenderSummary:
+                      progress: bool = True, shard: Shard | None = None,
+                      keep_pictures: bool = False) -> RenderSummary:
     """Render every genome of a generation (or one shard of it) to ``renders/gen-N/<id>.png``.
 
     Failed and timed-out renders are recorded, not raised; the others go on.
@@ -210,6 +242,12 @@ def render_generation(layout: Layout, generation: int, settings: RenderSettings 
     With ``shard`` only that shard's part is rendered and its manifest written
     (``shard-KK-of-NN.tsv``); the generation's ``renders.tsv`` is written once
     the shards' manifests together name every genome.
+
+    The first render of a run records its size and quality in run.toml as the
+    run's (terravolve.run.record_render_settings).
+
+    With ``keep_pictures`` (a generation a person ranks) only missing pictures are
+    rendered: one that exists but is stale is refused (refuse_replacing), never replaced.
     """
     genomes = generation_genomes(layout, generation)
     planned = plan_jobs(layout, genomes, settings.size, settings.quality, settings.timeout,
@@ -217,8 +255,11 @@ def render_generation(layout: Layout, generation: int, settings: RenderSettings 
     if shard is not None:
         planned = [job for group in select(group_identical(planned), shard) for job in group]
     kept, planned = keep_renamed_pictures(layout, generation, planned)
+    if keep_pictures:
+        refuse_replacing(layout, generation, planned, settings)
     copies, pending = reuse_earlier_renders(layout, planned)
     summary = run_jobs(pending, settings.jobs, settings.backend, progress, options=settings.options)
+    record_render_settings(layout, settings.size, settings.quality)
     summary.records = sorted(kept + copies + summary.records, key=lambda r: r.id)
     if shard is None:
         record_manifest(layout, generation, summary)

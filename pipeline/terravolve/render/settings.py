@@ -9,6 +9,8 @@ from terravolve.render.backends import BackendOptions
 #: The picture size of evolving: 320x240, as the paper's.
 DEFAULT_SIZE = (320, 240)
 DEFAULT_QUALITY = "draft"
+#: terravolve.render.scene.QUALITIES' names (a test checks they agree; kept here so --help stays instant).
+QUALITY_NAMES = ("draft", "final")
 DEFAULT_BACKEND = "loky"
 #: POV-Ray runs again this many times after a non-zero exit (a timeout is final).
 DEFAULT_RETRIES = 1
@@ -17,6 +19,14 @@ DEFAULT_RETRIES = 1
 def format_size(size: tuple[int, int]) -> str:
     """(320, 240) → ``320x240``."""
     return f"{size[0]}x{size[1]}"
+
+
+def size_of_text(text: str) -> tuple[int, int] | None:
+    """``320x240`` → (320, 240); None when the text is no such size."""
+    width, sep, height = text.lower().partition("x")
+    if not sep or not width.isdigit() or not height.isdigit() or int(width) < 1 or int(height) < 1:
+        return None
+    return int(width), int(height)
 
 
 @dataclass(frozen=True)
