@@ -187,3 +187,15 @@ def test_an_unfinished_autopilot_at_another_size_or_quality_is_not_mixed(tmp_pat
         assert "an autopilot run rendered at" in result.output and message in result.output
         assert snapshot(root) == before
 
+
+@pytest.mark.parametrize("command", [["evolve", "-n", "1"], ["next", "--measure", "gcf"]])
+def test_render_failures_in_evolve_and_next_are_render_errors(tmp_path: Path, command: list[str]) -> None:
+    root = tmp_path / "run"
+    init_run(root, "experiment1", 4, 3)
+    result = CliRunner().invoke(cli, [*command, "--size", "64x48", "--timeout", "0.01", "-q", "--root", str(root)])
+    assert result.exit_code == 4, result.output
+    assert "4 of 4 render(s) failed" in result.output
+    for index in range(4):
+        assert f"g0000-0{index}: timeout" in result.output
+    assert "no picture" not in result.output
+    assert Layout(root).generations() == [0]

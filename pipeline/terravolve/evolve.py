@@ -123,9 +123,10 @@ def render_and_score(layout: Layout, generation: int, measure: str, render: Rend
             and refuse to replace one (render.generation.refuse_replacing).
 
     Raises:
+        RenderError: renders failed or timed out, naming them (exit 4).
         SettingsError: with ``keep_pictures``, pictures that would be rendered again (exit 3).
     """
-    render_generation(layout, generation, render, progress, keep_pictures=keep_pictures)
+    render_generation(layout, generation, render, progress, keep_pictures=keep_pictures).raise_for_failures()
     table = score_generation(layout, generation, measure)
     best = table.ranked_ids()[0]
     echo(f"generation {generation}: best {best} {measure} {table.total_of(best):.4f}, "
