@@ -91,9 +91,9 @@ def plan_autopilot(layout: Layout, generations: int, measure: str,
         if (earlier.size or size, earlier.quality or render.quality) != (size, render.quality):
             raise SettingsError(
                 f"an autopilot run rendered at {earlier.size or size} {earlier.quality or render.quality} "
-                f"stopped at generation {latest} before {earlier.target}; rerun with --size "
-                f"{earlier.size or size} --quality {earlier.quality or render.quality} to finish it, "
-                "or --restart", layout.autopilot_file)
+                f"stopped at generation {latest} before {earlier.target}; finish it at those (--size "
+                f"{earlier.size or size} --quality {earlier.quality or render.quality}, the run's in "
+                f"{layout.settings_file.name}), or --restart", layout.autopilot_file)
         return earlier, True
     return Autopilot(latest, latest + generations, measure, size=size, quality=render.quality), False
 
