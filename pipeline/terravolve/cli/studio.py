@@ -18,8 +18,8 @@ from terravolve.cli.options import render_options, render_settings, root_option
 @click.option("--no-browser", is_flag=True, help="Print the address only; do not open a browser.")
 @render_options
 @root_option
-def studio(port: int, host: str | None, no_browser: bool, jobs: int | None, size: tuple[int, int],
-           quality: str, timeout: float | None, no_sandbox: bool, backend: str, scheduler: str | None,
+def studio(port: int, host: str | None, no_browser: bool, jobs: int | None, size: tuple[int, int] | None,
+           quality: str | None, timeout: float | None, no_sandbox: bool, backend: str, scheduler: str | None,
            scheduler_file: Path | None, worker_wait: float | None, quiet: bool, root: Path) -> None:
     """Open the run in the browser: rank the latest generation, see genes, breed.
 
@@ -33,8 +33,9 @@ def studio(port: int, host: str | None, no_browser: bool, jobs: int | None, size
     if host is not None and not is_loopback(host):
         click.echo(f"terravolve: warning: the studio listens on {host}: anybody who can reach it "
                    "and has the token can rank and breed this run", err=True)
-    settings = render_settings(jobs, size, quality, timeout, no_sandbox, backend, scheduler, scheduler_file,
-                               worker_wait)
+    # the run's size and quality, as for `next`: the studio breeds as `next` does
+    settings = render_settings(root, jobs, size, quality, timeout, no_sandbox, backend, scheduler,
+                               scheduler_file, worker_wait, keep=True)
     serve(Layout(root), host or LOOPBACK, port, open_browser=not no_browser, render=settings,
           echo=click.echo, quiet=quiet)
 

@@ -19,8 +19,9 @@ from terravolve.render.manifest import ManifestEntry, RenderStatus, read_render_
 from terravolve.paths import Layout
 from terravolve.render.sandbox import require_sandbox
 from terravolve.render.scene import QUALITIES, write_scene
-from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE, RenderSettings
+from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE, RenderSettings, format_size
 from terravolve.render.shard import Shard, ShardRow, read_shard_manifests, select, write_shard_manifest
+from terravolve.run import record_render_settings
 from terravolve.render.job import RenderJob, RenderRecord, RenderSummary, is_up_to_date, render_one, write_settings
 
 
@@ -56,7 +57,7 @@ def _copy_render(source: RenderJob, target: RenderJob) -> RenderRecord:
     key = source.key_file.read_text(encoding="ascii").strip()
     if is_up_to_date(target, key):
         return RenderRecord(target.id, RenderStatus.CACHED, 0.0, target.log)
-    atomic.write_bytes(target.output, source.output.read_bytes())
+    atomic.write_bytes(target.output, source.output.read_bytes(), atomic.user_attributes(target.output))
     shutil.copyfile(source.log, target.log)
     atomic.write_text(target.key_file, key + "\n")
     return RenderRecord(target.id, RenderStatus.COPIED, round(time.monotonic() - start, 3), target.log,
@@ -67,15 +68,19 @@ def keep_renamed_pictures(layout: Layout, generation: int,
                           jobs: list[RenderJob]) -> tuple[list[RenderRecord], list[RenderJob]]:
     """Pictures the user renamed to rank them (``1-<id>.png``) count as up to date.
 
-    Their key file still sits under the plain id; a changed scene renders anew.
+    Their key file still sits under the plain id; a changed scene renders anew,
+    into the renamed file (so the picture keeps its name, and its tags).
     """
     pictures = layout.pictures_by_id(generation)
     kept, rest = [], []
     for job in jobs:
         picture = pictures.get(job.id)
-        if picture is not None and picture.resolve() != job.output and is_up_to_date(
-                replace(job, output=picture.resolve())):
-            kept.append(RenderRecord(job.id, RenderStatus.CACHED, 0.0, job.log, f"kept as {picture.name}"))
+        if picture is not None and picture.resolve() != job.output:
+            renamed = replace(job, output=picture.resolve())
+            if is_up_to_date(renamed):
+                kept.append(RenderRecord(job.id, RenderStatus.CACHED, 0.0, job.log, f"kept as {picture.name}"))
+            else:
+                rest.append(renamed)
         else:
             rest.append(job)
     return kept, rest
@@ -110,7 +115,7 @@ def reuse_earlier_renders(layout: Layout, jobs: list[RenderJob]) -> tuple[list[R
             rest.append(job)
             continue
         start = time.monotonic()
-        atomic.write_bytes(job.output, picture)
+        atomic.write_bytes(job.output, picture, atomic.user_attributes(job.output))
         if layout.log_file(source.stem).is_file():
             shutil.copyfile(layout.log_file(source.stem), job.log)
         atomic.write_text(job.key_file, wanted[job.id] + "\n")
@@ -195,9 +200,40 @@ def generation_genomes(layout: Layout, generation: int) -> list[Genome]:
     return [read_genome(path) for path in layout.genome_files(generation)]
 
 
+def _picture_size(path: Path) -> str:
+    from terravolve.imageio import image_size
+    from terravolve.errors import ImageError
+
+    try:
+        return format_size(image_size(path))
+    except ImageError:
+        return "unreadable"
+
+
+def refuse_replacing(layout: Layout, generation: int, jobs: list[RenderJob], settings: RenderSettings) -> None:
+    """Refuse to render over any picture of ``jobs`` that exists (a person ranked or is ranking them).
+
+    Raises:
+        SettingsError: naming the generation, the pictures' size and the settings asked for (exit 3).
+    """
+    stale = [job for job in jobs if job.output.is_file() and not is_up_to_date(job)]
+    if not stale:
+        return
+    sizes = sorted({_picture_size(job.output) for job in stale})
+    wanted = f"{format_size(settings.size)} {settings.quality}"
+    differs = (f"its pictures are {', '.join(sizes)}, not {wanted}" if sizes != [format_size(settings.size)]
+               else f"{len(stale)} of its pictures were not rendered as {wanted} from these genomes")
+    raise SettingsError(
+        f"generation {generation} has your ranking (or waits for it) and {differs}: it is not "
+        f"rendered again, which would change what you ranked; set its size and quality in "
+        f"{layout.settings_file.name} or render it yourself (`terravolve render {generation}`)",
+        layout.render_dir(generation))
+
+
 def render_generation(layout: Layout, generation: int, settings: RenderSettings = RenderSettings(),
                       progress: bool = True, shard: Shard | None = None,
-                      on_record: Callable[[RenderRecord], None] | None = None) -> RenderSummary:
+                      on_record: Callable[[RenderRecord], None] | None = None,
+                      keep_pictures: bool = False) -> RenderSummary:
     """Render every genome of a generation (or one shard of it) to ``renders/gen-N/<id>.png``.
 
     Failed and timed-out renders are recorded, not raised; the others go on.
@@ -210,6 +246,12 @@ def render_generation(layout: Layout, generation: int, settings: RenderSettings 
 
     ``on_record`` is called once per picture as it is done (kept, copied or rendered),
     for progress shown elsewhere than on the terminal.
+
+    The first render of a run records its size and quality in run.toml as the
+    run's (terravolve.run.record_render_settings).
+
+    With ``keep_pictures`` (a generation a person ranks) only missing pictures are
+    rendered: one that exists but is stale is refused (refuse_replacing), never replaced.
     """
     genomes = generation_genomes(layout, generation)
     planned = plan_jobs(layout, genomes, settings.size, settings.quality, settings.timeout,
@@ -217,11 +259,14 @@ def render_generation(layout: Layout, generation: int, settings: RenderSettings 
     if shard is not None:
         planned = [job for group in select(group_identical(planned), shard) for job in group]
     kept, planned = keep_renamed_pictures(layout, generation, planned)
+    if keep_pictures:
+        refuse_replacing(layout, generation, planned, settings)
     copies, pending = reuse_earlier_renders(layout, planned)
     if on_record is not None:
         for record in kept + copies:
             on_record(record)
     summary = run_jobs(pending, settings.jobs, settings.backend, progress, on_record, settings.options)
+    record_render_settings(layout, settings.size, settings.quality)
     summary.records = sorted(kept + copies + summary.records, key=lambda r: r.id)
     if shard is None:
         record_manifest(layout, generation, summary)
