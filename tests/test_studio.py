@@ -177,7 +177,7 @@ def test_a_breed_error_is_shown_with_the_cli_message(authed: TestClient, run: La
 
     # the painted pictures stand for renders: score them, never call POV-Ray
     monkeypatch.setattr("terravolve.evolve.render_and_score",
-                        lambda layout, generation, measure, *args: score_generation(layout, generation, measure))
+                        lambda layout, generation, measure, *args, **kwargs: score_generation(layout, generation, measure))
     assert post(authed, "/breed", {"kind": "next"})["status"] == 202
     authed.app.state.breeder.join(60)  # type: ignore[attr-defined]
     state = authed.get("/breed/state").json()
