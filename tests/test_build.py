@@ -43,7 +43,7 @@ def test_unchanged_outputs_are_kept_newer_than_their_inputs(own_run: Layout) -> 
 
 def test_no_temporary_files_are_left(run: Layout) -> None:
     assert sorted(p.name for p in run.report_dir.iterdir()) == [
-        "fitness.png", "gen-0000.png", "gen-0001.png", "gen-0002.png", "history.tsv", "index.html"]
+        "agreement.png", "fitness.png", "gen-0000.png", "gen-0001.png", "gen-0002.png", "history.tsv", "index.html"]
 
 
 def test_a_run_without_generations_has_no_report(tmp_path: Path) -> None:
@@ -98,3 +98,20 @@ def test_a_failed_write_leaves_the_old_output_whole(own_run: Layout, monkeypatch
         write_report(own_run)
     assert sheet.read_bytes() == before[:100]
     assert not [p for p in own_run.report_dir.iterdir() if p.name.startswith(".")]
+
+
+def test_a_run_ranked_by_a_person_gets_the_agreement_plot(tmp_path: Path) -> None:
+    from report_helpers import make_report_run
+
+    from terravolve.report.build import write_report
+    from terravolve.imageio import image_size
+
+    layout = make_report_run(tmp_path / "ranked", population=8, generations=3, person_ranked=(0, 1))
+    write_report(layout)
+    assert image_size(layout.agreement_plot)[0] > 500
+    page = layout.gallery_page.read_text(encoding="utf-8")
+    assert 'id="agreement"' in page and "agreement.png" in page
+    unranked = make_report_run(tmp_path / "measure", population=8, generations=2, person_ranked=())
+    write_report(unranked)
+    assert not unranked.agreement_plot.exists()
+    assert 'id="agreement"' not in unranked.gallery_page.read_text(encoding="utf-8")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import html
+
 import shutil
 import threading
 from collections.abc import Iterator
@@ -247,3 +249,14 @@ def test_ranking_by_keys_and_clicks_in_a_browser(served: str, run: Layout) -> No
             assert page.eval_on_selector("#card-g0001-12 img", "i => i.complete && i.naturalWidth > 0")
         finally:
             browser.close()
+
+
+def test_the_page_says_how_far_the_measures_agree_with_the_person(authed: TestClient, run: Layout) -> None:
+    from terravolve.ranking import write_user_ranking
+
+    assert "Kendall" not in authed.get("/generation/1").text  # nothing ranked by a person yet
+    for generation in (0, 1):
+        write_user_ranking(run, generation, run.genome_ids(generation)[:3])
+    page = html.unescape(authed.get("/generation/1").text)
+    assert "Over the 2 generations you ranked, the measures agree with you (Kendall's τ" in page
+    assert "gcf τ = " in page and "your taste model, predicting each from the others: τ = " in page

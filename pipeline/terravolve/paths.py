@@ -326,6 +326,11 @@ class Layout:
         return self.report_dir / "fitness.png"
 
     @property
+    def agreement_plot(self) -> Path:
+        """How far each measure and the taste model agree with the person (``terravolve report``)."""
+        return self.report_dir / "agreement.png"
+
+    @property
     def history_table(self) -> Path:
         """The run history the fitness plot is drawn from, as TSV."""
         return self.report_dir / "history.tsv"

@@ -31,13 +31,14 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from terravolve import atomic
-from terravolve.errors import LayoutError
+from terravolve.errors import LayoutError, TerravolveError
 from terravolve.report.history import format_history
 from terravolve.paths import Layout
 from terravolve.report.gather import gather_generation
 from terravolve.report.stamps import keep_newer, newest_input
 from terravolve.report.sheets import THUMB_WIDTH, write_contact_sheet
-from terravolve.report.plot import write_fitness_plot
+from terravolve.report.plot import write_agreement_plot, write_fitness_plot
+from terravolve.taste import agreement
 from terravolve.report.gallery import render_gallery
 
 
@@ -87,13 +88,20 @@ def write_report(layout: Layout, measures: Sequence[str] | None = None,
             written.append(sheets[g.number])
     if write_fitness_plot(layout, history, measures):
         written.append(layout.fitness_plot)
+    try:
+        agreed = agreement(layout)
+    except TerravolveError:  # a ranking that contradicts itself: the gallery shows the problem
+        agreed = []
+    if write_agreement_plot(layout, agreed):
+        written.append(layout.agreement_plot)
     if atomic.write_if_changed(layout.history_table, format_history(history).encode("utf-8")):
         written.append(layout.history_table)
     page = render_gallery(layout, generations)
     if atomic.write_if_changed(layout.gallery_page, page.encode("utf-8")):
         written.append(layout.gallery_page)
     newest = newest_input(layout, generations)
-    for path in [*sheets.values(), layout.fitness_plot, layout.history_table, layout.gallery_page]:
+    plots = [layout.fitness_plot, *([layout.agreement_plot] if agreed else [])]
+    for path in [*sheets.values(), *plots, layout.history_table, layout.gallery_page]:
         if path not in written:
             keep_newer(path, newest)
     return ReportPaths(layout.report_dir, layout.gallery_page, layout.fitness_plot,

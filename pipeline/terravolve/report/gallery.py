@@ -96,5 +96,6 @@ def render_gallery(layout: Layout, generations: Sequence[Generation]) -> str:
         best=best, lineage=[(number, [by_id[gid] for gid in ids if gid in by_id])
                             for number, ids in levels],
         fitness=_link(layout.fitness_plot, layout.report_dir),
+        agreement=_link(layout.agreement_plot, layout.report_dir) if layout.agreement_plot.is_file() else None,
         history=_link(layout.history_table, layout.report_dir),
         colours={"person": PLOT_PERSON, "measure": PLOT_MEASURE, "undecided": PLOT_UNDECIDED})

@@ -1,4 +1,4 @@
-"""The fitness plot: best, mean and worst of each measure per generation."""
+"""The fitness plot (best, mean and worst of each measure per generation) and the agreement plot."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ from terravolve import atomic
 from terravolve.report.history import MEASURE, PERSON, UNDECIDED, GenerationStats, Spread, plotted_measures
 from terravolve.paths import Layout
 from terravolve.report.stamps import DRAWING_VERSION, INPUTS_KEY, digest, stored_key
+from terravolve.taste import Agreement
 
 
 # Fitness plot colours (matplotlib names / hex), shared with the page's CSS.
@@ -103,4 +104,49 @@ def write_fitness_plot(layout: Layout, history: Sequence[GenerationStats],
     if stored_key(layout.fitness_plot) == key:
         return False
     draw_fitness(series, layout.fitness_plot, key)
+    return True
+
+
+def draw_agreement(results: Sequence[Agreement], path: Path, key: str) -> None:
+    """Kendall's τ of each measure, and of the left-out taste model, per person-ranked generation."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator
+
+    figure = Figure(figsize=(9.0, 3.4), dpi=110, layout="constrained")
+    FigureCanvasAgg(figure)
+    ax = figure.subplots()
+    x = [r.generation for r in results]
+    names = list(dict.fromkeys(name for r in results for name in r.measures))
+    for name in names:
+        taus = [r.measures.get(name) for r in results]
+        ax.plot(x, [float("nan") if t is None else t for t in taus],
+                marker="o", linewidth=1.2, markersize=4, alpha=0.8, label=name)
+    taste = [r.taste if r.taste is not None else float("nan") for r in results]
+    ax.plot(x, taste, color="black", marker="*", markersize=10, linewidth=2.2, label="taste (left out)")
+    ax.axhline(0, color=PLOT_UNDECIDED, linewidth=0.8)
+    ax.set_ylim(-1.05, 1.05)
+    ax.set_title("how far each measure agrees with you: Kendall's τ per generation you ranked", loc="left",
+                 fontsize=12)
+    ax.set_xlabel("generation")
+    ax.set_ylabel("τ")
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    if len(x) == 1:
+        ax.set_xlim(x[0] - 1, x[0] + 1)
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False, fontsize=9)
+    data = io.BytesIO()
+    figure.savefig(data, format="png", metadata={"Software": None, INPUTS_KEY: key})
+    atomic.write_bytes(path, data.getvalue())
+
+
+def write_agreement_plot(layout: Layout, results: Sequence[Agreement]) -> bool:
+    """Draw agreement.png (only for a run a person ranked) unless an up-to-date one exists; True when drawn."""
+    if not results:
+        layout.agreement_plot.unlink(missing_ok=True)
+        return False
+    key = digest({"version": DRAWING_VERSION, "agreement": [r.to_dict() for r in results]})
+    if stored_key(layout.agreement_plot) == key:
+        return False
+    draw_agreement(results, layout.agreement_plot, key)
     return True

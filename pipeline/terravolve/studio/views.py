@@ -6,7 +6,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from terravolve.errors import error_lines
+from terravolve.errors import TerravolveError, error_lines
 from terravolve.genes import GeneSpec, format_value
 from terravolve.genome import Genome
 from terravolve.genome_xml import read_genome
@@ -53,6 +53,8 @@ class GenerationPage:
     measure: str | None
     problems: list[str]
     cards: list[Card]
+    #: How far the measures and the taste model agree with the person (None: nothing ranked by a person).
+    agreement: str | None = None
 
 
 def _card(g: Generation, gid: str) -> Card:
@@ -76,7 +78,39 @@ def generation_page(layout: Layout, number: int) -> GenerationPage:
     problems = [line for problem in g.problems for line in error_lines(problem)]
     return GenerationPage(number, generations, generations[-1], editable, ranking_summary(g),
                           None if g.scores is None else g.scores.measure, problems,
-                          [_card(g, gid) for gid in order])
+                          [_card(g, gid) for gid in order], agreement_line(layout))
+
+
+def agreement_line(layout: Layout) -> str | None:
+    """One line on how far each measure, and the taste model, agree with the person's rankings.
+
+    Kendall's τ (-1..1) averaged over the generations the person ranked; the
+    taste model predicts each of them from the others. None when the person
+    ranked nothing (or a ranking cannot be read: the page shows that problem).
+    """
+    from terravolve.taste import agreement
+
+    try:
+        results = agreement(layout)
+    except TerravolveError:
+        return None
+    if not results:
+        return None
+
+    def mean(values: list[float | None]) -> float | None:
+        known = [v for v in values if v is not None]
+        return sum(known) / len(known) if known else None
+
+    names = list(dict.fromkeys(name for r in results for name in r.measures))
+    taus = {name: mean([r.measures.get(name) for r in results]) for name in names}
+    parts = [f"{name} τ = {tau:+.2f}" for name, tau in sorted(
+        ((n, t) for n, t in taus.items() if t is not None), key=lambda item: -item[1])]
+    taste = mean([r.taste for r in results])
+    count = f"the {len(results)} generations you ranked" if len(results) > 1 else "the generation you ranked"
+    line = f"Over {count}, the measures agree with you (Kendall's τ, −1..1): " + ", ".join(parts or ["none scored"])
+    if taste is not None:
+        line += f"; your taste model, predicting each from the others: τ = {taste:+.2f}"
+    return line + "."
 
 
 @dataclass(frozen=True)
