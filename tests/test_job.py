@@ -92,3 +92,15 @@ def test_a_failed_rerender_removes_the_stale_picture(tmp_path: Path, experiment1
     record = render_one(replace(job, text="#version 3.7;\nnot a scene\n"))
     assert record.status == "failed"
     assert not job.output.exists() and not job.key_file.exists()
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("sandbox", [True, False])
+def test_a_run_folder_with_a_space_an_equals_sign_and_a_non_ascii_letter_renders(
+        tmp_path: Path, experiment1: Profile, sandbox: bool) -> None:
+    layout = Layout(tmp_path / "my runs" / "tal=é b")
+    [job] = plan_jobs(layout, [make_genome(experiment1, "g0000-00")], TINY, sandbox=sandbox)
+    record = render_one(job)
+    assert record.status == RenderStatus.RENDERED, record.message
+    assert job.output.is_file() and job.key_file.is_file()
+    assert not private_outputs(job.scene.parent)

@@ -220,11 +220,32 @@ def check_scene(text: str, path: Path) -> None:
                               "may be included", path)
 
 
+#: What POV-Ray's command-line parser takes in a file name: a space, ``=``, a quote or a
+#: non-ASCII letter makes it fail ("Failed to parse command-line option").
+PLAIN_PATH = re.compile(r"[A-Za-z0-9._/+-]+")
+
+
+def relative_to_output(path: Path, partial: Path) -> str:
+    """``path`` as POV-Ray's command line names it: relative to ``partial``'s folder, its working folder.
+
+    The run folder's own path (which may hold spaces, ``=`` or any letter) then never
+    reaches POV-Ray's parser; only file names Terravolve chose do. Both are resolved
+    first, so the sandbox, which binds folders at their real paths, sees the same.
+    """
+    relative = os.path.relpath(os.path.realpath(path), os.path.realpath(partial.parent))
+    if not PLAIN_PATH.fullmatch(relative):
+        raise RenderError(f"POV-Ray cannot be given this file name ({relative!r} from its working folder)", path)
+    return relative
+
+
 def povray_command(job: RenderJob, partial: Path) -> list[str]:
+    """POV-Ray's command line, run from ``partial``'s folder: every file by a relative name."""
     quality = QUALITIES[job.quality]
     width, height = job.size
-    command = [POVRAY, str(PovraySettings(job.settings_dir).ini), "-D", f"+WT{job.threads}",
-               f"+W{width}", f"+H{height}", f"+I{job.scene}", f"+O{partial}", "-GP"]
+    ini, scene, output = (relative_to_output(path, partial)
+                          for path in (PovraySettings(job.settings_dir).ini, job.scene, partial))
+    command = [POVRAY, ini, "-D", f"+WT{job.threads}",
+               f"+W{width}", f"+H{height}", f"+I{scene}", f"+O{output}", "-GP"]
     command += [f"Declare={name}={value}" for name, value in quality.declarations().items()]
     if quality.antialias is None:
         command.append("-A")
