@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from terravolve import atomic
-from terravolve.errors import WriteError
+from terravolve.errors import InputError, WriteError
 
 
 def test_write_bytes_replaces_the_file_and_leaves_no_temporary(tmp_path: Path) -> None:
@@ -29,7 +29,7 @@ def test_a_failed_write_keeps_the_old_file_and_names_the_path(tmp_path: Path) ->
     code = ("import resource, sys\n"
             "from pathlib import Path\n"
             "from terravolve import atomic\n"
-            "from terravolve.errors import WriteError\n"
+            "from terravolve.errors import InputError, WriteError\n"
             "resource.setrlimit(resource.RLIMIT_FSIZE, (4096, resource.getrlimit(resource.RLIMIT_FSIZE)[1]))\n"
             "try:\n"
             "    atomic.write_bytes(Path(sys.argv[1]), b'x' * 1_000_000)\n"
@@ -105,3 +105,35 @@ def test_staged_dir_appears_whole_or_not_at_all(tmp_path: Path) -> None:
         (folder / "g0000-07.xml").write_text("new", encoding="utf-8")
     assert [p.name for p in final.iterdir()] == ["g0000-07.xml"]
     assert [p.name for p in final.parent.iterdir()] == ["gen-0000"]
+
+
+def _create_new(path: Path) -> None:
+    with atomic.create_new(path) as handle:
+        handle.write(b"new\n")
+
+
+def test_writes_replace_a_symlink_and_leave_its_target_alone(tmp_path: Path) -> None:
+    target = tmp_path / "important"
+    for write in (lambda p: atomic.write_bytes(p, b"new\n"),
+                  lambda p: atomic.write_if_changed(p, b"keep me\n"),  # the same bytes as the target
+                  _create_new):
+        target.write_bytes(b"keep me\n")
+        link = tmp_path / "name"
+        link.unlink(missing_ok=True)
+        link.symlink_to(target)
+        write(link)
+        assert target.read_bytes() == b"keep me\n"
+        assert not link.is_symlink() and link.is_file()
+
+
+def test_read_regular_refuses_a_fifo_at_once_naming_it(tmp_path: Path) -> None:
+    fifo = tmp_path / "g0000-00.xml"
+    os.mkfifo(fifo)
+    with pytest.raises(InputError, match=r"g0000-00.xml: is a FIFO, not a regular file"):
+        atomic.read_regular(fifo)
+    with pytest.raises(InputError, match="is a folder"):
+        atomic.read_regular(tmp_path)
+    (tmp_path / "plain").write_bytes(b"x")
+    assert atomic.read_regular(tmp_path / "plain") == b"x"
+    with pytest.raises(FileNotFoundError):
+        atomic.read_regular(tmp_path / "missing")

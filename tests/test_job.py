@@ -104,3 +104,38 @@ def test_a_run_folder_with_a_space_an_equals_sign_and_a_non_ascii_letter_renders
     assert record.status == RenderStatus.RENDERED, record.message
     assert job.output.is_file() and job.key_file.is_file()
     assert not private_outputs(job.scene.parent)
+
+
+@pytest.mark.povray
+def test_a_render_replaces_symlinks_and_leaves_their_targets_alone(tmp_path: Path, experiment1: Profile) -> None:
+    layout = Layout(tmp_path / "run")
+    genome = make_genome(experiment1, "g0000-00")
+    [job] = plan_jobs(layout, [genome], TINY)
+    assert render_one(job).status == RenderStatus.RENDERED
+    job.output.unlink()
+    targets = {}
+    for name, link in (("log", job.log), ("key", job.key_file), ("scene", job.scene)):
+        target = tmp_path / f"important-{name}"
+        # the scene's target holds the very scene text: not even that makes it be kept as a link
+        target.write_text(job.text if name == "scene" else f"keep my {name}\n", encoding="utf-8")
+        link.unlink()
+        link.symlink_to(target)
+        targets[target] = target.read_bytes()
+    [job] = plan_jobs(layout, [genome], TINY)
+    record = render_one(job)
+    assert record.status == RenderStatus.RENDERED, record.message
+    assert {target: target.read_bytes() for target in targets} == targets
+    for path in (job.log, job.key_file, job.scene, job.output):
+        assert path.is_file() and not path.is_symlink(), path
+    assert job.scene.read_text(encoding="utf-8") == job.text
+
+
+@pytest.mark.povray
+def test_a_truncated_picture_is_not_up_to_date(tmp_path: Path, experiment1: Profile) -> None:
+    [job] = plan_jobs(Layout(tmp_path), [make_genome(experiment1, "g0000-00")], TINY)
+    assert render_one(job).status == RenderStatus.RENDERED
+    whole = job.output.read_bytes()
+    assert render_one(job).status == RenderStatus.CACHED
+    job.output.write_bytes(whole[:len(whole) // 2])  # a full disk or a kill cut it short
+    assert render_one(job).status == RenderStatus.RENDERED
+    assert job.output.read_bytes() == whole

@@ -1,15 +1,25 @@
-"""Atomic writes: a temporary name in the same folder, then a rename."""
+"""Atomic writes: a temporary name in the same folder, then a rename.
+
+Every write creates a new file (a temporary name made with O_EXCL, then a
+rename over the old name, or :func:`create_new`): a symbolic link, FIFO or
+other file already at the name is replaced, never written through, so a link
+planted in a run folder cannot make Terravolve overwrite its target.
+:func:`read_regular` is the matching read: it opens only regular files, so a
+FIFO named like an input cannot hang a command.
+"""
 
 from __future__ import annotations
 
 import os
 import shutil
+import stat
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import BinaryIO
 
-from terravolve.errors import WriteError
+from terravolve.errors import InputError, WriteError
 
 
 def _write_error(path: Path, exc: OSError) -> WriteError:
@@ -77,15 +87,83 @@ def write_text(path: Path, text: str) -> None:
     write_bytes(path, text.encode("utf-8"))
 
 
-def write_if_changed(path: Path, data: bytes) -> bool:
-    """Write only when the content differs (keeps make's timestamps meaningful)."""
+def _kind(mode: int) -> str:
+    if stat.S_ISDIR(mode):
+        return "a folder"
+    if stat.S_ISFIFO(mode):
+        return "a FIFO"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "a device"
+    return "a special file"
+
+
+def read_regular(path: Path, follow: bool = True) -> bytes:
+    """The bytes of ``path`` if it is a regular file.
+
+    It is opened without blocking (a FIFO is refused, not waited on) and, with
+    ``follow=False``, not through a symbolic link.
+
+    Raises:
+        InputError: it is a FIFO, a folder, a device or a socket (or, with
+            ``follow=False``, a link): one line naming the file (exit 3).
+        OSError: it cannot be opened (FileNotFoundError when it is missing).
+    """
+    flags = os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC | (0 if follow else os.O_NOFOLLOW)
     try:
-        if path.read_bytes() == data:
+        fd = os.open(path, flags)
+    except OSError:
+        if not follow and os.path.islink(path):
+            raise InputError("is a symbolic link, not a regular file", path) from None
+        raise
+    try:
+        mode = os.fstat(fd).st_mode
+    except OSError:
+        os.close(fd)
+        raise
+    if not stat.S_ISREG(mode):
+        os.close(fd)
+        raise InputError(f"is {_kind(mode)}, not a regular file", path)
+    with os.fdopen(fd, "rb") as handle:
+        return handle.read()
+
+
+def write_if_changed(path: Path, data: bytes) -> bool:
+    """Write only when the content differs (keeps make's timestamps meaningful).
+
+    Only a regular file is compared: a link or anything else at ``path`` is replaced.
+    """
+    try:
+        if read_regular(path, follow=False) == data:
             return False
-    except FileNotFoundError:
+    except (OSError, InputError):
         pass
     write_bytes(path, data)
     return True
+
+
+@contextmanager
+def create_new(path: Path) -> Iterator[BinaryIO]:
+    """A new file at ``path`` open for writing (a live log): whatever was there (a link too) is
+    removed first, and the file is created exclusively, so nothing is written through a link.
+
+    Raises:
+        WriteError: it cannot be created (naming the path and the cause).
+    """
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.unlink(missing_ok=True)
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC, FILE_MODE)
+    except OSError as exc:
+        raise _write_error(path, exc) from None
+    with os.fdopen(fd, "wb") as handle:
+        yield handle
+
+
+def copy_file(source: Path, target: Path) -> None:
+    """Copy a regular file's bytes to ``target`` atomically (a link at ``target`` is replaced)."""
+    write_bytes(target, read_regular(source))
 
 
 @contextmanager

@@ -20,7 +20,7 @@ import numpy as np
 import numpy.typing as npt
 
 from terravolve import atomic
-from terravolve.errors import TerravolveError, ImageError
+from terravolve.errors import TerravolveError, ImageError, InputError
 
 #: Integer luma weights (x1000) so the grey conversion is exact integer arithmetic.
 _LUMA_WEIGHTS = (299, 587, 114)
@@ -61,6 +61,21 @@ def png_chunks(data: bytes) -> Iterator[tuple[bytes, int, int]]:
             return
         position = end
     raise ImageError("truncated PNG (no IEND chunk)")
+
+
+def is_whole_png(path: Path | str) -> bool:
+    """True when ``path`` is a regular file holding a PNG that is not cut short (it reaches IEND).
+
+    What "up to date" asks of a picture: a render or copy interrupted by a full
+    disk or a kill leaves a file that looks like a PNG but is not whole.
+    """
+    try:
+        data = atomic.read_regular(Path(path))
+        for _ in png_chunks(data):
+            pass
+    except (OSError, ImageError, InputError):
+        return False
+    return True
 
 
 def _check_png(path: Path) -> None:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import shutil
 import sys
 import time
 from collections.abc import Callable, Iterable, Iterator
@@ -12,9 +11,10 @@ from pathlib import Path
 
 from terravolve import atomic
 from terravolve.render.backends import BACKENDS, BackendOptions, TaskLost
-from terravolve.errors import LayoutError, SettingsError
+from terravolve.errors import InputError, LayoutError, SettingsError
 from terravolve.genome import Genome
 from terravolve.genome_xml import read_genome
+from terravolve.imageio import is_whole_png
 from terravolve.render.manifest import ManifestEntry, RenderStatus, read_render_manifest, write_render_manifest
 from terravolve.paths import Layout
 from terravolve.render.sandbox import require_sandbox
@@ -22,6 +22,12 @@ from terravolve.render.scene import QUALITIES, write_scene
 from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE, RenderSettings
 from terravolve.render.shard import Shard, ShardRow, read_shard_manifests, select, write_shard_manifest
 from terravolve.render.job import RenderJob, RenderRecord, RenderSummary, is_up_to_date, render_one, write_settings
+
+
+def _file_path(path: Path) -> Path:
+    """``path`` absolute, its folder resolved but not the file itself: a link at the name is
+    replaced by the render, never followed to its target."""
+    return Path(os.path.realpath(path.parent)) / path.name
 
 
 def plan_jobs(layout: Layout, genomes: Iterable[Genome], size: tuple[int, int] = DEFAULT_SIZE,
@@ -41,10 +47,10 @@ def plan_jobs(layout: Layout, genomes: Iterable[Genome], size: tuple[int, int] =
         # POV-Ray writes into a private folder in the work folder (terravolve.render.sandbox)
         write_settings(settings_dir, work, work)
         jobs.append(RenderJob(
-            id=genome.id, scene=scene.resolve(),
-            output=layout.picture_file(genome.id).resolve(),
-            log=layout.log_file(genome.id).resolve(),
-            key_file=layout.key_file(genome.id).resolve(),
+            id=genome.id, scene=_file_path(scene),
+            output=_file_path(layout.picture_file(genome.id)),
+            log=_file_path(layout.log_file(genome.id)),
+            key_file=_file_path(layout.key_file(genome.id)),
             settings_dir=settings_dir, text=text, size=size, quality=quality, timeout=timeout,
             threads=threads, retries=retries, sandbox=sandbox))
     return jobs
@@ -53,11 +59,11 @@ def plan_jobs(layout: Layout, genomes: Iterable[Genome], size: tuple[int, int] =
 def _copy_render(source: RenderJob, target: RenderJob) -> RenderRecord:
     """Give a duplicate scene the picture of its twin (same key, same bytes)."""
     start = time.monotonic()
-    key = source.key_file.read_text(encoding="ascii").strip()
+    key = atomic.read_regular(source.key_file).decode("ascii").strip()
     if is_up_to_date(target, key):
         return RenderRecord(target.id, RenderStatus.CACHED, 0.0, target.log)
-    atomic.write_bytes(target.output, source.output.read_bytes())
-    shutil.copyfile(source.log, target.log)
+    atomic.write_bytes(target.output, atomic.read_regular(source.output))
+    atomic.copy_file(source.log, target.log)
     atomic.write_text(target.key_file, key + "\n")
     return RenderRecord(target.id, RenderStatus.COPIED, round(time.monotonic() - start, 3), target.log,
                         f"same scene as {source.id}")
@@ -73,8 +79,8 @@ def keep_renamed_pictures(layout: Layout, generation: int,
     kept, rest = [], []
     for job in jobs:
         picture = pictures.get(job.id)
-        if picture is not None and picture.resolve() != job.output and is_up_to_date(
-                replace(job, output=picture.resolve())):
+        if picture is not None and _file_path(picture) != job.output and is_up_to_date(
+                replace(job, output=_file_path(picture))):
             kept.append(RenderRecord(job.id, RenderStatus.CACHED, 0.0, job.log, f"kept as {picture.name}"))
         else:
             rest.append(job)
@@ -93,18 +99,18 @@ def reuse_earlier_renders(layout: Layout, jobs: list[RenderJob]) -> tuple[list[R
     known: dict[str, Path] = {}
     own = {job.key_file for job in jobs}
     for key_file in layout.key_files():
-        if key_file.resolve() in own or not layout.picture_file(key_file.stem).is_file():
+        if _file_path(key_file) in own or not is_whole_png(layout.picture_file(key_file.stem)):
             continue
         try:
-            known.setdefault(key_file.read_text(encoding="ascii").strip(), key_file)
-        except (FileNotFoundError, UnicodeDecodeError):
+            known.setdefault(atomic.read_regular(key_file).decode("ascii").strip(), key_file)
+        except (OSError, InputError, UnicodeDecodeError):
             continue  # another shard is re-rendering that picture right now
     copies, rest = [], []
     for job in jobs:
         source = known.get(wanted.get(job.id, ""))
         try:
-            picture = layout.picture_file(source.stem).read_bytes() if source is not None else None
-        except FileNotFoundError:
+            picture = atomic.read_regular(layout.picture_file(source.stem)) if source is not None else None
+        except (OSError, InputError):
             picture = None
         if source is None or picture is None:
             rest.append(job)
@@ -112,7 +118,7 @@ def reuse_earlier_renders(layout: Layout, jobs: list[RenderJob]) -> tuple[list[R
         start = time.monotonic()
         atomic.write_bytes(job.output, picture)
         if layout.log_file(source.stem).is_file():
-            shutil.copyfile(layout.log_file(source.stem), job.log)
+            atomic.copy_file(layout.log_file(source.stem), job.log)
         atomic.write_text(job.key_file, wanted[job.id] + "\n")
         copies.append(RenderRecord(job.id, RenderStatus.COPIED, round(time.monotonic() - start, 3), job.log,
                                    f"same scene as {source.stem} of {layout.picture_file(source.stem).parent.name}"))

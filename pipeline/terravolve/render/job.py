@@ -27,8 +27,8 @@ from functools import lru_cache
 from pathlib import Path
 
 from terravolve import atomic
-from terravolve.errors import TerravolveError, RenderError
-from terravolve.imageio import read_linear_rgb, write_png
+from terravolve.errors import InputError, TerravolveError, RenderError
+from terravolve.imageio import is_whole_png, read_linear_rgb, write_png
 from terravolve.paths import PovraySettings, rendered_light
 from terravolve.render.tone import tone_map
 from terravolve.render.manifest import RenderStatus
@@ -151,12 +151,12 @@ def render_key(text: str, size: tuple[int, int], quality: str) -> str:
 
 
 def is_up_to_date(job: RenderJob, key: str | None = None) -> bool:
-    """True when the picture exists and its key file names this very render."""
+    """True when the picture exists, is a whole PNG (not cut short), and its key file names this very render."""
     try:
-        stored = job.key_file.read_text(encoding="ascii").strip()
-    except (FileNotFoundError, UnicodeDecodeError):
+        stored = atomic.read_regular(job.key_file).decode("ascii").strip()
+    except (OSError, InputError, UnicodeDecodeError):
         return False
-    return job.output.is_file() and stored == (key or job.key)
+    return stored == (key or job.key) and is_whole_png(job.output)
 
 
 # ---- POV-Ray's settings ------------------------------------------------------
@@ -361,7 +361,7 @@ def run_povray(job: RenderJob, partial: Path) -> int:
     command = povray_command(job, partial)
     if job.sandbox:
         command = bwrap_command(command, [job.scene.parent, job.settings_dir], partial.parent)
-    with open(job.log, "wb") as log:
+    with atomic.create_new(job.log) as log:  # a new file: never written through a link
         process = subprocess.Popen(command, cwd=partial.parent,
                                    env=_povray_env(job), stdin=subprocess.DEVNULL, stdout=log,
                                    stderr=subprocess.STDOUT, start_new_session=True,
