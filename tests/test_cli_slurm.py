@@ -20,7 +20,7 @@ def _sbatch_directives(text: str) -> dict[str, str]:
     for line in text.splitlines():
         if line.startswith("#SBATCH "):
             name, _, value = line.removeprefix("#SBATCH --").partition("=")
-            found[name] = value
+            [found[name]] = shlex.split(value)  # sbatch reads shell-like quotes
         elif line.strip() and not line.startswith("#"):
             break  # sbatch stops reading directives at the first command
     return found
@@ -87,3 +87,35 @@ def test_a_missing_generation_exits_1(run: Path) -> None:
     result = CliRunner().invoke(cli, ["cluster", "slurm", "7", "--root", str(run)])
     assert result.exit_code == 1
     assert not (run / "renders" / "gen-0007").exists()
+
+
+def _script_lines(text: str) -> list[str]:
+    """The lines bash runs: neither comments nor blank."""
+    return [line for line in text.splitlines() if line.strip() and not line.lstrip().startswith("#")]
+
+
+def test_values_are_quoted_so_the_script_runs_only_its_command(run: Path, tmp_path: Path) -> None:
+    out = tmp_path / "array.sh"
+    hostile = "render; touch INJECTED $(touch INJECTED2) 'q\"x"
+    result = CliRunner().invoke(cli, ["cluster", "slurm", "0", "--root", str(run), "--out", str(out),
+                                      "--partition", hostile, "--time", "1:00:00 `touch T`", "--mem", "1G'"])
+    assert result.exit_code == 0, result.output
+    text = out.read_text(encoding="utf-8")
+    assert subprocess.run(["bash", "-n", str(out)]).returncode == 0
+    directives = _sbatch_directives(text)
+    assert (directives["partition"], directives["time"], directives["mem"]) == (hostile, "1:00:00 `touch T`", "1G'")
+    assert [line.split()[0] for line in _script_lines(text)] == ["set", "exec"]
+
+
+@pytest.mark.parametrize("where", ["root", "--partition", "--time", "--mem"])
+def test_a_control_character_in_a_directive_is_refused_with_one_line(tmp_path: Path, where: str) -> None:
+    injected = "x\ntouch INJECTED\n#"
+    root = tmp_path / (injected if where == "root" else "run")
+    init_run(root, "experiment1", 2, 2)
+    flags = [] if where == "root" else [where, injected]
+    out = tmp_path / "array.sh"
+    result = CliRunner().invoke(cli, ["cluster", "slurm", "0", "--root", str(root), "--out", str(out), *flags])
+    assert result.exit_code == 3, result.output
+    [line] = result.output.splitlines()
+    assert "control character" in line and "one line" in line
+    assert not out.exists() and not (tmp_path / "INJECTED").exists()

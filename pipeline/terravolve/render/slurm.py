@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from terravolve import atomic
-from terravolve.errors import LayoutError
+from terravolve.errors import LayoutError, SettingsError
 from terravolve.paths import Layout
 from terravolve.render.settings import DEFAULT_SIZE
 
@@ -66,6 +66,25 @@ def render_command(layout: Layout, array: SlurmArray, terravolve: Path) -> list[
     return command
 
 
+#: How much of a refused value an error line shows.
+SHOWN_VALUE = 60
+
+
+def directive_value(name: str, value: str) -> str:
+    """``value`` quoted for an ``#SBATCH --name=value`` line (sbatch reads shell-like quotes).
+
+    Raises:
+        SettingsError: it holds a newline or another control character, which would
+            end the directive and start a line of its own in the script (exit 3).
+    """
+    bad = next((char for char in value if ord(char) < 32 or 127 <= ord(char) < 160), None)
+    if bad is not None:
+        shown = value if len(value) <= SHOWN_VALUE else value[:SHOWN_VALUE] + "…"
+        raise SettingsError(f"the Slurm --{name} {shown!r} holds a control character ({bad!r}): "
+                            "an sbatch directive must be one line")
+    return shlex.quote(value)
+
+
 def sbatch_script(layout: Layout, array: SlurmArray, terravolve: Path | None = None) -> str:
     """The text of a ready-to-submit job-array script for one generation."""
     terravolve = terravolve or terravolve_executable()
@@ -79,12 +98,14 @@ def sbatch_script(layout: Layout, array: SlurmArray, terravolve: Path | None = N
     ]
     directives += [(name, value) for name, value in
                    (("partition", array.partition), ("time", array.time), ("mem", array.mem)) if value]
+    sbatch_lines = [f"#SBATCH --{name}={directive_value(name, value)}" for name, value in directives]
     lines = [
         "#!/bin/bash",
         f"# Written by terravolve cluster slurm: renders generation {array.generation} of",
+        # the run's path is checked as part of the output directive above: no line break in it
         f"# {layout.root.resolve()} as {array.tasks} array task(s), one POV-Ray each.",
         "# Submit with `sbatch <this file>`; submitting it again renders only what is missing.",
-        *(f"#SBATCH --{name}={value}" for name, value in directives),
+        *sbatch_lines,
         "",
         "set -euo pipefail",
         # POV-Ray uses the one CPU Slurm gave this task; the shards split the generation.
