@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -27,3 +29,10 @@ def run(tmp_path: Path) -> Path:
     result = invoke("init", "--root", str(root), "--population", "3", "--seed", "8")
     assert result.exit_code == 0, result.output
     return root
+
+
+def invoke_process(*args: str | Path, timeout: float = 60) -> subprocess.CompletedProcess[str]:
+    """Run ``python -m terravolve ARGS`` in a process of its own, killed after ``timeout`` seconds
+    (subprocess.TimeoutExpired then fails the test): for what could block, such as reading a FIFO."""
+    return subprocess.run([sys.executable, "-m", "terravolve", *map(str, args)], capture_output=True,
+                          text=True, timeout=timeout, stdin=subprocess.DEVNULL)

@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
+
+import pytest
 
 from click.testing import CliRunner
 
+from cli_helpers import invoke_process
 from conftest import snapshot
 from terravolve.cli import cli
 from terravolve.genes import GENE_NAMES
@@ -63,3 +67,15 @@ def test_show_and_validate_speak_json(tmp_path: Path) -> None:
     assert result.exit_code == 3
     report = json.loads(result.stdout)
     assert report["valid"] == ["g0000-01"] and report["problems"][0]["path"].endswith("g0000-00.xml")
+
+
+@pytest.mark.parametrize("command", [["validate", "--root", "{root}"], ["validate", "{genome}"], ["show", "{genome}"],
+                                     ["scene", "--root", "{root}"], ["scene", "--root", "{root}", "{genome}"]])
+def test_a_fifo_named_like_a_genome_is_refused_at_once(run_root: Path, command: list[str]) -> None:
+    genome = run_root / "genomes" / "gen-0000" / "g0000-03.xml"
+    genome.unlink()
+    os.mkfifo(genome)
+    result = invoke_process(*(part.format(genome=genome, root=run_root) for part in command))
+    assert result.returncode == 3, result.stderr
+    [line] = result.stderr.splitlines()
+    assert line == f"terravolve: error: {genome}: is a FIFO, not a regular file"

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
 
 from cli_helpers import invoke_catching as invoke
+from cli_helpers import invoke_process
 from terravolve.imageio import write_png
 from terravolve.measures import measure_names
 from terravolve.paths import Layout
@@ -97,3 +99,15 @@ def test_score_json_lists_the_pictures_best_first(run: tuple[Layout, list[str]])
     assert [p["rank"] for p in table["pictures"]] == [1, 2, 3, 4]
     assert [p["id"] for p in table["pictures"]] == read_scores(layout, 0).ranked_ids()  # type: ignore[union-attr]
     assert {"gcf", "kolmogorov", "score"} <= set(table["pictures"][0])
+
+
+@pytest.mark.parametrize("command", [["score", "--root", "{root}"], ["gcf", "{picture}"]])
+def test_a_fifo_named_like_a_picture_is_refused_at_once(run: tuple[Layout, list[str]], command: list[str]) -> None:
+    layout, ids = run
+    picture = layout.picture_file(ids[1])
+    picture.unlink()
+    os.mkfifo(picture)
+    result = invoke_process(*(part.format(picture=picture, root=layout.root) for part in command))
+    assert result.returncode == 3, result.stderr
+    [line] = result.stderr.splitlines()
+    assert line == f"terravolve: error: {picture}: cannot read image: is a FIFO, not a regular file"

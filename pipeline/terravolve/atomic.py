@@ -10,6 +10,7 @@ FIFO named like an input cannot hang a command.
 
 from __future__ import annotations
 
+import io
 import os
 import shutil
 import stat
@@ -99,17 +100,8 @@ def _kind(mode: int) -> str:
     return "a special file"
 
 
-def read_regular(path: Path, follow: bool = True) -> bytes:
-    """The bytes of ``path`` if it is a regular file.
-
-    It is opened without blocking (a FIFO is refused, not waited on) and, with
-    ``follow=False``, not through a symbolic link.
-
-    Raises:
-        InputError: it is a FIFO, a folder, a device or a socket (or, with
-            ``follow=False``, a link): one line naming the file (exit 3).
-        OSError: it cannot be opened (FileNotFoundError when it is missing).
-    """
+def open_regular(path: Path, follow: bool = True) -> io.BufferedReader:
+    """``path`` open for reading if it is a regular file (see :func:`read_regular`)."""
     flags = os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC | (0 if follow else os.O_NOFOLLOW)
     try:
         fd = os.open(path, flags)
@@ -125,7 +117,21 @@ def read_regular(path: Path, follow: bool = True) -> bytes:
     if not stat.S_ISREG(mode):
         os.close(fd)
         raise InputError(f"is {_kind(mode)}, not a regular file", path)
-    with os.fdopen(fd, "rb") as handle:
+    return os.fdopen(fd, "rb")
+
+
+def read_regular(path: Path, follow: bool = True) -> bytes:
+    """The bytes of ``path`` if it is a regular file.
+
+    It is opened without blocking (a FIFO is refused, not waited on) and, with
+    ``follow=False``, not through a symbolic link.
+
+    Raises:
+        InputError: it is a FIFO, a folder, a device or a socket (or, with
+            ``follow=False``, a link): one line naming the file (exit 3).
+        OSError: it cannot be opened (FileNotFoundError when it is missing).
+    """
+    with open_regular(path, follow) as handle:
         return handle.read()
 
 

@@ -29,7 +29,7 @@ import defusedxml.ElementTree as SafeET
 from defusedxml import DefusedXmlException
 
 from terravolve import atomic
-from terravolve.errors import GenomeError
+from terravolve.errors import GenomeError, InputError
 from terravolve.genes import CODE_MAX, GENE_NAMES, GeneSpec, format_value, is_colour, values_agree
 from terravolve.genome import ORIGIN_KINDS, Genome, Operation, Origin
 from terravolve.paths import ID_PATTERN, genome_file_in, parse_genome_id
@@ -186,7 +186,9 @@ def parse_genome(data: bytes, path: Path) -> Genome:
 def read_genome(path: Path) -> Genome:
     """Read and check one genome file."""
     try:
-        data = path.read_bytes()
+        data = atomic.read_regular(path)  # a FIFO is refused, not waited on
     except OSError as exc:
         raise GenomeError(f"cannot read: {exc.strerror}", path) from None
+    except InputError as exc:
+        raise GenomeError(exc.message, path) from None
     return parse_genome(data, path)

@@ -78,6 +78,17 @@ def is_whole_png(path: Path | str) -> bool:
     return True
 
 
+def _require_regular(path: Path) -> None:
+    """ImageError unless ``path`` is a regular file (or missing: OpenImageIO names that), so a FIFO
+    named like a picture is refused instead of blocking the reader."""
+    try:
+        atomic.open_regular(path).close()
+    except OSError:
+        return
+    except InputError as exc:
+        raise ImageError(f"cannot read image: {exc.message}", path) from None
+
+
 def _check_png(path: Path) -> None:
     """ImageError for a PNG cut short (an interrupted copy or render), before libpng sees it.
 
@@ -86,7 +97,7 @@ def _check_png(path: Path) -> None:
     the cut without decoding anything.
     """
     try:
-        data = path.read_bytes()
+        data = atomic.read_regular(path)
     except OSError:
         return  # OpenImageIO reports what cannot be read
     if not data.startswith(PNG_SIGNATURE):
@@ -106,6 +117,7 @@ def _open(path: Path, whole: bool = True) -> Any:
     """
     import OpenImageIO as oiio
 
+    _require_regular(path)
     if whole:
         _check_png(path)
 

@@ -21,7 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from terravolve import atomic
-from terravolve.errors import TerravolveError, GenomeError, LayoutError, MultipleErrors
+from terravolve.errors import TerravolveError, GenomeError, ImageError, InputError, LayoutError, MultipleErrors
 from terravolve.imageio import image_size, read_grey8
 from terravolve.measures import COMBINATIONS, MEASURES, TIED_SCORE, combine, components, normalise, ranks
 from terravolve.paths import Layout, generation_name, is_genome_id
@@ -124,8 +124,10 @@ def _cache_bytes(cache: Mapping[str, Mapping[str, float]]) -> bytes:
 
 def _digest(path: Path) -> str:
     try:
-        with path.open("rb") as handle:
+        with atomic.open_regular(path) as handle:  # a FIFO is refused, not waited on
             return hashlib.file_digest(handle, "sha256").hexdigest()
+    except InputError as exc:
+        raise ImageError(f"cannot read picture: {exc.message}", path) from None
     except OSError as exc:
         raise LayoutError(f"cannot read picture: {exc.strerror}", path) from None
 
