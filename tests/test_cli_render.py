@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
@@ -130,3 +131,28 @@ def test_a_bad_shard_is_a_usage_error(tmp_path: Path) -> None:
     result = CliRunner().invoke(cli, ["render", "--root", str(tmp_path / "run"), "--shard", "auto"],
                                 env={"SLURM_ARRAY_TASK_ID": None})
     assert result.exit_code == 2 and "job array" in result.output
+
+
+def _loky_children() -> list[int]:
+    """This process's child processes that are loky workers (not loky's resource tracker, which
+    exits with this process)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            ppid = int((entry / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            cmdline = (entry / "cmdline").read_bytes()
+        except (OSError, IndexError, ValueError):
+            continue
+        if ppid == os.getpid() and b"loky" in cmdline and b"resource_tracker" not in cmdline:
+            found.append(int(entry.name))
+    return found
+
+
+@pytest.mark.povray
+def test_the_render_workers_end_with_the_command(run: Path) -> None:
+    result = invoke("render", "--root", str(run), "--size", "32x24", "--jobs", "2", "--backend", "loky")
+    assert result.exit_code == 0, result.output
+    assert "3 rendered" in result.output
+    assert _loky_children() == []

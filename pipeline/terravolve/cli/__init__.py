@@ -26,6 +26,11 @@ class TerravolveGroup(click.Group):
         except KeyboardInterrupt:
             click.echo("terravolve: interrupted", err=True)
             ctx.exit(130)
+        finally:
+            # the render workers (joblib's reusable loky pool) end with the command
+            from terravolve.render.backends import shutdown_local_workers
+
+            shutdown_local_workers()
 
 
 @click.group(cls=TerravolveGroup, context_settings={"help_option_names": ["-h", "--help"]})

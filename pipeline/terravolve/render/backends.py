@@ -11,6 +11,7 @@ a :class:`TaskLost` instead of a result, so one lost render never stops the rest
 from __future__ import annotations
 
 import logging
+import sys
 import time
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
@@ -76,6 +77,20 @@ def loky_map(func: Callable[[J], R], jobs: Iterable[J], n_jobs: int,
     parallel = Parallel(n_jobs=min(n_jobs, len(job_list)), backend="loky",
                         return_as="generator_unordered")
     return iter(parallel(delayed(func)(job) for job in job_list))
+
+
+def shutdown_local_workers() -> None:
+    """Stop loky's worker processes, if this process started any, and wait for them to exit.
+
+    joblib keeps its loky pool alive for reuse (workers idle about five minutes
+    before they quit); a command that rendered calls this when it is done, so
+    no POV-Ray worker outlives it. Nothing is imported or started when loky was
+    never used.
+    """
+    module = sys.modules.get("joblib.externals.loky.reusable_executor")
+    executor = getattr(module, "_executor", None) if module is not None else None
+    if executor is not None:
+        executor.shutdown(wait=True)
 
 
 def _import_distributed():  # type: ignore[no-untyped-def]
