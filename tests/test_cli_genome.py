@@ -79,3 +79,15 @@ def test_a_fifo_named_like_a_genome_is_refused_at_once(run_root: Path, command: 
     assert result.returncode == 3, result.stderr
     [line] = result.stderr.splitlines()
     assert line == f"terravolve: error: {genome}: is a FIFO, not a regular file"
+
+
+def test_a_5000_digit_code_is_not_repeated_whole(run_root: Path) -> None:
+    genome = run_root / "genomes" / "gen-0000" / "g0000-03.xml"
+    text = genome.read_text(encoding="utf-8")
+    start = text.index('code="') + len('code="')
+    genome.write_text(text[:start] + "9" * 5000 + text[text.index('"', start):], encoding="utf-8")
+    for command in (["validate", "--root", str(run_root)], ["show", str(genome)]):
+        result = CliRunner().invoke(cli, command)
+        assert result.exit_code == 3, result.output
+        [line] = result.output.splitlines()
+        assert len(line) < 300 and "must be an integer" in line and "(5000 characters)" in line

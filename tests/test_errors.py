@@ -8,7 +8,7 @@ import pytest
 
 from terravolve.errors import (BackendError, GenomeError, ImageError, InputError, LayoutError, MultipleErrors,
                                ProfileError, RankingError, RenderError, SettingsError, TerravolveError,
-                               WriteError)
+                               WriteError, MAX_ERROR_LINE, shown)
 
 
 @pytest.mark.parametrize("kind, code", [
@@ -39,3 +39,27 @@ def test_multiple_errors_keep_one_line_each_and_the_worst_exit_code() -> None:
     assert combined.exit_code == 4
     assert str(combined).splitlines() == ["a.png: no picture", "g0000-01: failed", "b.png: cannot read image"]
     assert MultipleErrors([LayoutError("x"), GenomeError("y")]).exit_code == 3
+
+
+def test_shown_input_is_cut_to_a_few_dozen_characters() -> None:
+    assert shown("abc") == "'abc'"
+    long = "9" * 5000
+    text = shown(long)
+    assert len(text) < 120 and text.startswith("'999") and text.endswith("… (5000 characters)")
+
+
+def test_the_cli_keeps_every_error_line_short(monkeypatch: pytest.MonkeyPatch) -> None:
+    from click.testing import CliRunner
+
+    from terravolve.cli import cli
+
+    def fail(*_args: object, **_kwargs: object) -> None:
+        raise MultipleErrors([InputError("x" * 5000, "a.xml"), InputError("short", "b.xml")])
+
+    monkeypatch.setattr("terravolve.run.init_run", fail)
+    result = CliRunner().invoke(cli, ["init", "--root", "somewhere"])
+    assert result.exit_code == 3
+    lines = result.output.splitlines()
+    assert len(lines) == 2 and all(len(line) <= MAX_ERROR_LINE for line in lines)
+    assert lines[0].startswith("terravolve: error: a.xml: xxx") and lines[0].endswith("…")
+    assert lines[1] == "terravolve: error: b.xml: short"

@@ -14,7 +14,8 @@ from conftest import TINY, make_genome
 from terravolve.errors import RenderError
 from terravolve.paths import Layout, private_outputs
 from terravolve.profile import Profile
-from terravolve.render.job import RenderJob, check_scene, io_restrictions_conf, render_one
+from terravolve.render.job import (LOG_TAIL_CHARS, RenderJob, check_scene, io_restrictions_conf, log_tail,
+                                   render_one)
 from terravolve.render.generation import plan_jobs
 
 
@@ -80,7 +81,7 @@ def test_a_scene_that_cannot_be_written_is_a_failed_record(tmp_path: Path) -> No
                     tmp_path / "g0000-00.log", tmp_path / "g0000-00.key", tmp_path / ".povray",
                     "#version 3.7;\n")
     record = render_one(job)
-    assert record.status == "failed" and "g0000-00.pov: Not a directory" in record.message
+    assert record.status == "failed" and "g0000-00.pov: cannot write: Not a directory" in record.message
     assert not os.path.exists(job.output)
 
 
@@ -139,3 +140,19 @@ def test_a_truncated_picture_is_not_up_to_date(tmp_path: Path, experiment1: Prof
     job.output.write_bytes(whole[:len(whole) // 2])  # a full disk or a kill cut it short
     assert render_one(job).status == RenderStatus.RENDERED
     assert job.output.read_bytes() == whole
+
+
+def test_the_log_tail_in_a_message_is_short_and_names_the_log(tmp_path: Path) -> None:
+    log = tmp_path / "g0000-00.log"
+    log.write_text("".join(f"line {n} " + "word " * 300 + "\n" for n in range(40)), encoding="utf-8")
+    tail = log_tail(log)
+    assert tail.startswith(f"{log}: …") and len(tail) <= len(str(log)) + 2 + LOG_TAIL_CHARS + 1
+    assert tail.endswith("word")  # the end of the log, where POV-Ray says what went wrong
+
+
+@pytest.mark.povray
+def test_a_failed_render_gives_a_short_message(tmp_path: Path, experiment1: Profile) -> None:
+    [job] = plan_jobs(Layout(tmp_path), [make_genome(experiment1, "g0000-00")], TINY)
+    record = render_one(replace(job, text="#version 3.7;\n" + "#declare A = " + "1 + " * 3000 + "\n"))
+    assert record.status == "failed"
+    assert len(record.message) < 500 + len(str(job.log)) and str(job.log) in record.message

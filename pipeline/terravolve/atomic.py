@@ -143,8 +143,10 @@ def write_if_changed(path: Path, data: bytes) -> bool:
     try:
         if read_regular(path, follow=False) == data:
             return False
-    except (OSError, InputError):
-        pass
+    except (FileNotFoundError, InputError):
+        pass  # nothing there, or a link, FIFO or the like: replaced
+    except OSError as exc:
+        raise _write_error(path, exc) from None
     write_bytes(path, data)
     return True
 

@@ -9,6 +9,26 @@ from __future__ import annotations
 from pathlib import Path
 
 
+#: The most of a user's input (a value, a name) an error message repeats.
+SHOWN_INPUT = 80
+#: The longest line the CLI prints for an error; the rest is cut (a file or log names the whole).
+MAX_ERROR_LINE = 600
+
+
+def shown(value: object, limit: int = SHOWN_INPUT) -> str:
+    """``repr(value)`` for an error message, cut to about ``limit`` characters (a 5000-digit
+    code or a megabyte of text is not repeated whole)."""
+    text = repr(value)
+    if len(text) <= limit:
+        return text
+    return f"{text[:limit]}… ({len(str(value))} characters)"
+
+
+def short_line(line: str, limit: int = MAX_ERROR_LINE) -> str:
+    """One line of an error message, cut to ``limit`` characters."""
+    return line if len(line) <= limit else line[:limit - 1] + "…"
+
+
 class TerravolveError(Exception):
     """Root of every error Terravolve reports to a user (exit code 1)."""
 

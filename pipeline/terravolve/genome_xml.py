@@ -29,7 +29,7 @@ import defusedxml.ElementTree as SafeET
 from defusedxml import DefusedXmlException
 
 from terravolve import atomic
-from terravolve.errors import GenomeError, InputError
+from terravolve.errors import GenomeError, InputError, shown
 from terravolve.genes import CODE_MAX, GENE_NAMES, GeneSpec, format_value, is_colour, values_agree
 from terravolve.genome import ORIGIN_KINDS, Genome, Operation, Origin
 from terravolve.paths import ID_PATTERN, genome_file_in, parse_genome_id
@@ -86,20 +86,20 @@ def _int(text: str, what: str, path: Path) -> int:
     try:
         return int(text)
     except ValueError:
-        raise GenomeError(f"{what} must be an integer, not {text!r}", path) from None
+        raise GenomeError(f"{what} must be an integer, not {shown(text)}", path) from None
 
 
 def _float(text: str, what: str, path: Path) -> float:
     try:
         return float(text)
     except ValueError:
-        raise GenomeError(f"{what} must be a number, not {text!r}", path) from None
+        raise GenomeError(f"{what} must be a number, not {shown(text)}", path) from None
 
 
 def _parse_gene(element: ET.Element, path: Path) -> tuple[GeneSpec, int]:
     name = _attr(element, "name", path)
     if name not in GENE_NAMES:
-        raise GenomeError(f"unknown gene {name!r}", path)
+        raise GenomeError(f"unknown gene {shown(name)}", path)
     code = _int(_attr(element, "code", path), f"gene {name}: code", path)
     if not 0 <= code <= CODE_MAX:
         raise GenomeError(f"gene {name}: code {code} is outside 0..{CODE_MAX}", path)
@@ -127,13 +127,13 @@ def _parse_origin(element: ET.Element | None, path: Path) -> Origin:
         return Origin("manual")
     kind = _attr(element, "kind", path)
     if kind not in ORIGIN_KINDS:
-        raise GenomeError(f"origin kind {kind!r} is not one of {', '.join(ORIGIN_KINDS)}", path)
+        raise GenomeError(f"origin kind {shown(kind)} is not one of {', '.join(ORIGIN_KINDS)}", path)
     seed_text = element.get("seed")
     seed = None if seed_text is None else _int(seed_text, "origin seed", path)
     parents = tuple(_attr(p, "id", path) for p in element.findall("parent"))
     for parent in parents:
         if ID_PATTERN.fullmatch(parent) is None:
-            raise GenomeError(f"parent {parent!r} is not a genome id", path)
+            raise GenomeError(f"parent {shown(parent)} is not a genome id", path)
     operations = tuple(
         Operation(_attr(op, "name", path), tuple((k, v) for k, v in op.attrib.items() if k != "name"))
         for op in element.findall("operation"))
@@ -158,12 +158,12 @@ def parse_genome(data: bytes, path: Path) -> Genome:
         raise GenomeError(f"genome format version {version} is {hint} (known: {newest})", path)
     gid = _attr(root, "id", path)
     if ID_PATTERN.fullmatch(gid) is None:
-        raise GenomeError(f"id {gid!r} does not match g<4 digits>-<2+ digits>", path)
+        raise GenomeError(f"id {shown(gid)} does not match g<4 digits>-<2+ digits>", path)
     if path.stem != gid:
-        raise GenomeError(f"id {gid!r} does not match the file name {path.name!r}", path)
+        raise GenomeError(f"id {shown(gid)} does not match the file name {path.name!r}", path)
     generation = _int(_attr(root, "generation", path), "generation", path)
     if generation != parse_genome_id(gid)[0]:
-        raise GenomeError(f"generation {generation} disagrees with id {gid!r}", path)
+        raise GenomeError(f"generation {generation} disagrees with id {shown(gid)}", path)
     profile = _attr(root, "profile", path)
     genes_element = root.find("genes")
     if genes_element is None:

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from terravolve.errors import ProfileError
+from terravolve.errors import ProfileError, shown
 from terravolve.genes import CHANNELS, COLOURS, GENE_NAMES, GeneSpec, is_colour
 from terravolve.paths import PROFILE_SUFFIX, Layout, profile_file_in, profile_files_in, shipped_profiles_dir
 
@@ -38,7 +38,7 @@ class Profile:
 
 def _number(value: Any, what: str, path: Path) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ProfileError(f"{what} must be a number, not {value!r}", path)
+        raise ProfileError(f"{what} must be a number, not {shown(value)}", path)
     return float(value)
 
 
@@ -106,7 +106,7 @@ def parse_profile(text: str, path: Path, default_name: str) -> Profile:
         raise ProfileError("name must be a non-empty string", path)
     elite = data.get("elite")
     if elite is not None and (isinstance(elite, bool) or not isinstance(elite, int) or elite < 0):
-        raise ProfileError(f"elite must be a whole number >= 0, not {elite!r}", path)
+        raise ProfileError(f"elite must be a whole number >= 0, not {shown(elite)}", path)
     specs = tuple(_gene_spec(g, genes[g], path) for g in GENE_NAMES)
     return Profile(name, specs, str(data.get("description", "")), elite, path)
 

@@ -43,7 +43,7 @@ from pathlib import Path
 from typing import NoReturn
 
 from terravolve import atomic
-from terravolve.errors import TerravolveError, MultipleErrors, RankingError
+from terravolve.errors import TerravolveError, MultipleErrors, RankingError, shown
 from terravolve.paths import Layout, is_genome_id, parse_ranked_picture
 from terravolve.scores import measure_totals
 
@@ -213,7 +213,7 @@ def _rating_claims(path: Path, gid: str) -> tuple[list[Claim], list[TerravolveEr
     if not text:
         return [], []
     if not text.isdigit() or int(text) > RATING_MAX:
-        return [], [RankingError(f"{path.name}: rating {text!r} is not a whole number 0..{RATING_MAX}")]
+        return [], [RankingError(f"{path.name}: rating {shown(text)} is not a whole number 0..{RATING_MAX}")]
     rating = int(text)
     if rating == 0:  # Dolphin's "no stars": not rated
         return [], []
@@ -242,7 +242,7 @@ def parse_ranking_text(text: str, where: str = "ranking.txt") -> tuple[list[Clai
         if not entry:
             continue
         if not is_genome_id(entry):
-            errors.append(RankingError(f"{where} line {number}: {entry!r} is not a genome id (like g0003-07)"))
+            errors.append(RankingError(f"{where} line {number}: {shown(entry)} is not a genome id (like g0003-07)"))
             continue
         claims.append(Claim(entry, f"{where} line {number}", rank=len(claims) + 1))
     return claims, errors
@@ -296,7 +296,7 @@ def _check_ids(claims: Iterable[Claim], known: set[str]) -> list[TerravolveError
                 errors.append(RankingError(f"{claim.where}: {what} for {claim.id}, "
                                            "which is not in this generation"))
             else:
-                errors.append(RankingError(f"{claim.where}: {what} for {claim.id!r}, "
+                errors.append(RankingError(f"{claim.where}: {what} for {shown(claim.id)}, "
                                            "which is not a genome id of this generation"))
         elif claim.rank is not None and claim.rank < 1:
             errors.append(RankingError(f"{claim.where}: rank {claim.rank} (ranks start at 1)"))

@@ -10,7 +10,7 @@ from pathlib import Path
 import tomli_w
 
 from terravolve import atomic
-from terravolve.errors import LayoutError
+from terravolve.errors import LayoutError, shown
 from terravolve.genome import random_genomes
 from terravolve.genome_xml import write_genome
 from terravolve.paths import Layout
@@ -49,10 +49,10 @@ def read_settings(layout: Layout) -> RunSettings:
         raise LayoutError(f"missing setting {exc.args[0]!r}", path) from None
     for name in ("seed", "population"):
         if isinstance(values[name], bool) or not isinstance(values[name], int):
-            raise LayoutError(f"setting {name!r} must be a whole number, not {values[name]!r}", path)
+            raise LayoutError(f"setting {name!r} must be a whole number, not {shown(values[name])}", path)
     elite = data.get("elite")
     if elite is not None and (isinstance(elite, bool) or not isinstance(elite, int) or elite < 0):
-        raise LayoutError(f"setting 'elite' must be a whole number >= 0, not {elite!r}", path)
+        raise LayoutError(f"setting 'elite' must be a whole number >= 0, not {shown(elite)}", path)
     return RunSettings(str(values["profile"]), str(values["profile_file"]), values["seed"],
                        values["population"], elite)
 

@@ -21,7 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from terravolve import atomic
-from terravolve.errors import TerravolveError, GenomeError, ImageError, InputError, LayoutError, MultipleErrors
+from terravolve.errors import TerravolveError, GenomeError, ImageError, InputError, LayoutError, MultipleErrors, shown
 from terravolve.imageio import image_size, read_grey8
 from terravolve.measures import COMBINATIONS, MEASURES, TIED_SCORE, combine, components, normalise, ranks
 from terravolve.paths import Layout, generation_name, is_genome_id
@@ -310,7 +310,7 @@ def parse_scores(text: str, path: Path, generation: int) -> ScoreTable:
             try:
                 value = float(row[column])
             except ValueError:
-                raise bad(f"row {number}: {name} is not a number: {row[column]!r}") from None
+                raise bad(f"row {number}: {name} is not a number: {shown(row[column])}") from None
             if not math.isfinite(value):
                 raise bad(f"row {number}: {name} is not finite")
             raw[name].append(value)

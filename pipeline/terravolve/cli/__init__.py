@@ -8,7 +8,7 @@ from typing import Any
 import click
 
 from terravolve import __version__
-from terravolve.errors import TerravolveError
+from terravolve.errors import TerravolveError, short_line
 
 
 class TerravolveGroup(click.Group):
@@ -21,7 +21,7 @@ class TerravolveGroup(click.Group):
             if ctx.meta.get("terravolve.debug"):
                 raise
             for line in str(exc).splitlines():
-                click.echo(f"terravolve: error: {line}", err=True)
+                click.echo(short_line(f"terravolve: error: {line}"), err=True)
             ctx.exit(exc.exit_code)
         except KeyboardInterrupt:
             click.echo("terravolve: interrupted", err=True)

@@ -39,6 +39,8 @@ from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE
 POVRAY = "povray"
 POVRAY_INCLUDE_DIR = Path("/usr/share/povray-3.7/include")
 LOG_TAIL_LINES = 12
+#: The most of a log's tail an error message carries (the message names the log file).
+LOG_TAIL_CHARS = 300
 #: Bumped when the way a scene becomes a picture changes (options, PNG cleaning).
 RENDER_FORMAT = 2
 
@@ -274,13 +276,18 @@ def _die_with_parent() -> None:  # pragma: no cover - runs in the child before e
 
 # ---- one render --------------------------------------------------------------
 
-def log_tail(log: Path, lines: int = LOG_TAIL_LINES) -> str:
+def log_tail(log: Path, lines: int = LOG_TAIL_LINES, limit: int = LOG_TAIL_CHARS) -> str:
+    """Where POV-Ray's log is, then its last lines on one line: at most about ``limit`` characters
+    of them (where it says what went wrong), so an error line stays short."""
     try:
-        text = log.read_text(encoding="utf-8", errors="replace")
-    except FileNotFoundError:
-        return "(no log)"
-    kept = [line for line in text.splitlines() if line.strip()]
-    return " | ".join(kept[-lines:])
+        text = atomic.read_regular(log).decode("utf-8", errors="replace")
+    except (OSError, InputError):
+        return f"{log} (no log)"
+    kept = [" ".join(line.split()) for line in text.splitlines() if line.strip()]
+    tail = " | ".join(kept[-lines:])
+    if len(tail) > limit:
+        tail = "…" + tail[-limit:]
+    return f"{log}: {tail}"
 
 
 def _kill_group(process: subprocess.Popen[bytes]) -> None:
@@ -335,8 +342,11 @@ def _render(job: RenderJob, partial: Path, key: str, record: Callable[..., Rende
         # A crash (a signal, a full disk) may not recur: try again, a bounded number of times.
         if (returncode == 0 and partial.is_file()) or attempts > job.retries:
             break
-    warnings = tuple(" ".join(m.split()) for m in GRADIENT_WARNING.findall(
-        job.log.read_text(encoding="utf-8", errors="replace")))
+    try:
+        log_text = atomic.read_regular(job.log).decode("utf-8", errors="replace")
+    except (OSError, InputError):
+        log_text = ""
+    warnings = tuple(" ".join(m.split()) for m in GRADIENT_WARNING.findall(log_text))
     if returncode != 0 or not partial.is_file():
         return record(RenderStatus.FAILED, f"POV-Ray exit {returncode} ({attempts} attempt(s)); "
                       f"log: {log_tail(job.log)}", warnings, attempts)
