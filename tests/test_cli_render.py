@@ -156,3 +156,14 @@ def test_the_render_workers_end_with_the_command(run: Path) -> None:
     assert result.exit_code == 0, result.output
     assert "3 rendered" in result.output
     assert _loky_children() == []
+
+
+@pytest.mark.povray
+def test_render_in_a_run_folder_whose_path_has_a_space_an_equals_sign_and_a_non_ascii_letter(
+        tmp_path: Path) -> None:
+    root = tmp_path / "a b=é"
+    assert invoke("init", "--root", str(root), "--population", "2").exit_code == 0
+    result = invoke("render", "--root", str(root), "--size", "32x24")
+    assert result.exit_code == 0, result.output
+    assert "2 rendered" in result.output
+    assert sorted(p.name for p in (root / "renders" / "gen-0000").glob("*.png")) == ["g0000-00.png", "g0000-01.png"]
