@@ -31,7 +31,7 @@ import defusedxml.ElementTree as SafeET
 from defusedxml import DefusedXmlException
 
 from terravolve import atomic
-from terravolve.errors import GenomeError
+from terravolve.errors import GenomeError, InputError, shown
 from terravolve.genes import (CODE_MAX, GENE_NAMES, GeneSpec, format_value, is_colour, spec_problem,
                               values_agree)
 from terravolve.genome import ORIGIN_KINDS, Genome, Operation, Origin
@@ -89,16 +89,16 @@ def _int(text: str, what: str, path: Path) -> int:
     try:
         return int(text)
     except ValueError:
-        raise GenomeError(f"{what} must be an integer, not {text!r}", path) from None
+        raise GenomeError(f"{what} must be an integer, not {shown(text)}", path) from None
 
 
 def _float(text: str, what: str, path: Path) -> float:
     try:
         value = float(text)
     except ValueError:
-        raise GenomeError(f"{what} must be a number, not {text!r}", path) from None
+        raise GenomeError(f"{what} must be a number, not {shown(text)}", path) from None
     if not math.isfinite(value):
-        raise GenomeError(f"{what} must be a finite number, not {text!r}", path)
+        raise GenomeError(f"{what} must be a finite number, not {shown(text)}", path)
     return value
 
 
@@ -149,7 +149,7 @@ def _check_structure(element: ET.Element, path: Path) -> None:
 def _parse_gene(element: ET.Element, path: Path) -> tuple[GeneSpec, int]:
     name = _attr(element, "name", path)
     if name not in GENE_NAMES:
-        raise GenomeError(f"unknown gene {name!r}", path)
+        raise GenomeError(f"unknown gene {shown(name)}", path)
     code = _int(_attr(element, "code", path), f"gene {name}: code", path)
     if not 0 <= code <= CODE_MAX:
         raise GenomeError(f"gene {name}: code {code} is outside 0..{CODE_MAX}", path)
@@ -182,13 +182,13 @@ def _parse_origin(element: ET.Element | None, path: Path) -> Origin:
         return Origin("manual")
     kind = _attr(element, "kind", path)
     if kind not in ORIGIN_KINDS:
-        raise GenomeError(f"origin kind {kind!r} is not one of {', '.join(ORIGIN_KINDS)}", path)
+        raise GenomeError(f"origin kind {shown(kind)} is not one of {', '.join(ORIGIN_KINDS)}", path)
     seed_text = element.get("seed")
     seed = None if seed_text is None else _int(seed_text, "origin seed", path)
     parents = tuple(_attr(p, "id", path) for p in element.findall("parent"))
     for parent in parents:
         if ID_PATTERN.fullmatch(parent) is None:
-            raise GenomeError(f"parent {parent!r} is not a genome id", path)
+            raise GenomeError(f"parent {shown(parent)} is not a genome id", path)
     operations = tuple(
         Operation(_attr(op, "name", path), tuple((k, v) for k, v in op.attrib.items() if k != "name"))
         for op in element.findall("operation"))
@@ -214,12 +214,12 @@ def parse_genome(data: bytes, path: Path) -> Genome:
     _check_structure(root, path)
     gid = _attr(root, "id", path)
     if ID_PATTERN.fullmatch(gid) is None:
-        raise GenomeError(f"id {gid!r} does not match g<4 digits>-<2+ digits>", path)
+        raise GenomeError(f"id {shown(gid)} does not match g<4 digits>-<2+ digits>", path)
     if path.stem != gid:
-        raise GenomeError(f"id {gid!r} does not match the file name {path.name!r}", path)
+        raise GenomeError(f"id {shown(gid)} does not match the file name {path.name!r}", path)
     generation = _int(_attr(root, "generation", path), "generation", path)
     if generation != parse_genome_id(gid)[0]:
-        raise GenomeError(f"generation {generation} disagrees with id {gid!r}", path)
+        raise GenomeError(f"generation {generation} disagrees with id {shown(gid)}", path)
     profile = _attr(root, "profile", path)
     genes_element = root.find("genes")
     if genes_element is None:
@@ -242,10 +242,12 @@ def parse_genome(data: bytes, path: Path) -> Genome:
 def read_genome(path: Path) -> Genome:
     """Read and check one genome file."""
     try:
-        with path.open("rb") as handle:
+        with atomic.open_regular(path) as handle:  # a FIFO is refused, not waited on
             data = handle.read(MAX_GENOME_BYTES + 1)
     except OSError as exc:
         raise GenomeError(f"cannot read: {exc.strerror}", path) from None
+    except InputError as exc:
+        raise GenomeError(exc.message, path) from None
     if len(data) > MAX_GENOME_BYTES:
         raise GenomeError(f"larger than {MAX_GENOME_BYTES // 1024} KiB, which no genome needs "
                           "(refused unread)", path)

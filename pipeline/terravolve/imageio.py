@@ -22,7 +22,7 @@ import numpy as np
 import numpy.typing as npt
 
 from terravolve import atomic
-from terravolve.errors import TerravolveError, ImageError, WriteError
+from terravolve.errors import TerravolveError, ImageError, InputError, WriteError
 
 #: Integer luma weights (x1000) so the grey conversion is exact integer arithmetic.
 _LUMA_WEIGHTS = (299, 587, 114)
@@ -68,21 +68,30 @@ def png_chunks(data: bytes) -> Iterator[tuple[bytes, int, int]]:
     raise ImageError("truncated PNG (no IEND chunk)")
 
 
-def png_is_whole(path: Path | str) -> bool:
-    """True when ``path`` is a PNG that runs to its IEND chunk (not cut short by a full disk).
+def is_whole_png(path: Path | str) -> bool:
+    """True when ``path`` is a regular file holding a PNG that is not cut short (it reaches IEND).
 
-    False for a missing file, one that is no PNG, or one cut inside a chunk or before IEND.
+    What "up to date" asks of a picture: a render or copy interrupted by a full
+    disk or a kill leaves a file that looks like a PNG but is not whole.
     """
     try:
-        data = Path(path).read_bytes()
-    except OSError:
-        return False
-    try:
+        data = atomic.read_regular(Path(path))
         for _ in png_chunks(data):
             pass
-    except ImageError:
+    except (OSError, ImageError, InputError):
         return False
     return True
+
+
+def _require_regular(path: Path) -> None:
+    """ImageError unless ``path`` is a regular file (or missing: OpenImageIO names that), so a FIFO
+    named like a picture is refused instead of blocking the reader."""
+    try:
+        atomic.open_regular(path).close()
+    except OSError:
+        return
+    except InputError as exc:
+        raise ImageError(f"cannot read image: {exc.message}", path) from None
 
 
 def _check_png(path: Path) -> None:
@@ -93,7 +102,7 @@ def _check_png(path: Path) -> None:
     the cut without decoding anything.
     """
     try:
-        data = path.read_bytes()
+        data = atomic.read_regular(path)
     except OSError:
         return  # OpenImageIO reports what cannot be read
     if not data.startswith(PNG_SIGNATURE):
@@ -113,6 +122,7 @@ def _open(path: Path, whole: bool = True) -> Any:
     """
     import OpenImageIO as oiio
 
+    _require_regular(path)
     if whole:
         _check_png(path)
 
@@ -243,7 +253,7 @@ def _check_written(tmp: Path, path: Path) -> None:
     a PNG must run to its IEND chunk, any other format must at least not be empty.
     """
     try:
-        whole = png_is_whole(tmp) if tmp.suffix.lower() == ".png" else tmp.stat().st_size > 0
+        whole = is_whole_png(tmp) if tmp.suffix.lower() == ".png" else tmp.stat().st_size > 0
         full = os.statvfs(tmp.parent).f_bavail == 0
     except OSError as exc:
         raise WriteError(f"cannot write: {exc.strerror}", path) from None

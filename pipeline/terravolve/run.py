@@ -10,7 +10,7 @@ from pathlib import Path
 import tomli_w
 
 from terravolve import atomic
-from terravolve.errors import DamagedFileError, LayoutError, ProfileError, SettingsError
+from terravolve.errors import DamagedFileError, LayoutError, ProfileError, SettingsError, shown
 from terravolve.genome import random_genomes
 from terravolve.genome_xml import write_genome
 from terravolve.paths import Layout

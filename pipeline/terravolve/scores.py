@@ -21,7 +21,8 @@ import numpy as np
 import numpy.typing as npt
 
 from terravolve import atomic
-from terravolve.errors import TerravolveError, DamagedFileError, GenomeError, LayoutError, MultipleErrors
+from terravolve.errors import (TerravolveError, DamagedFileError, GenomeError, ImageError, InputError, LayoutError,
+                               MultipleErrors, shown)
 from terravolve.imageio import grey8, image_size, read_rgb8
 from terravolve.measures import (COMBINATIONS, LEARNED, MEASURES, TIED_SCORE, combine, components, normalise,
                                  ranks, weighted_terms)
@@ -125,8 +126,10 @@ def _cache_bytes(cache: Mapping[str, Mapping[str, float]]) -> bytes:
 
 def _digest(path: Path) -> str:
     try:
-        with path.open("rb") as handle:
+        with atomic.open_regular(path) as handle:  # a FIFO is refused, not waited on
             return hashlib.file_digest(handle, "sha256").hexdigest()
+    except InputError as exc:
+        raise ImageError(f"cannot read picture: {exc.message}", path) from None
     except OSError as exc:
         raise LayoutError(f"cannot read picture: {exc.strerror}", path) from None
 
@@ -333,7 +336,7 @@ def parse_scores(text: str, path: Path, generation: int) -> ScoreTable:
             try:
                 value = float(row[column])
             except ValueError:
-                raise bad(f"row {number}: {name} is not a number: {row[column][:40]!r}") from None
+                raise bad(f"row {number}: {name} is not a number: {shown(row[column])}") from None
             if not math.isfinite(value):
                 raise bad(f"row {number}: {name} is not finite")
             raw[name].append(value)

@@ -8,7 +8,7 @@ from typing import Any
 import click
 
 from terravolve import __version__
-from terravolve.errors import TerravolveError, error_lines
+from terravolve.errors import TerravolveError, error_lines, short_line
 
 
 def os_error_line(exc: OSError) -> str:
@@ -30,7 +30,7 @@ class TerravolveGroup(click.Group):
             if ctx.meta.get("terravolve.debug"):
                 raise
             for line in error_lines(exc):
-                click.echo(line, err=True)
+                click.echo(short_line(line), err=True)
             ctx.exit(exc.exit_code)
         except KeyboardInterrupt:
             click.echo("terravolve: interrupted", err=True)
@@ -42,6 +42,11 @@ class TerravolveGroup(click.Group):
                 raise
             click.echo(f"terravolve: error: {os_error_line(exc)}", err=True)
             ctx.exit(1)
+        finally:
+            # the render workers (joblib's reusable loky pool) end with the command
+            from terravolve.render.backends import shutdown_local_workers
+
+            shutdown_local_workers()
 
 
 @click.group(cls=TerravolveGroup, context_settings={"help_option_names": ["-h", "--help"]})

@@ -27,8 +27,8 @@ from functools import lru_cache
 from pathlib import Path
 
 from terravolve import atomic
-from terravolve.errors import TerravolveError, RenderError
-from terravolve.imageio import read_linear_rgb, write_png
+from terravolve.errors import InputError, TerravolveError, RenderError
+from terravolve.imageio import is_whole_png, read_linear_rgb, write_png
 from terravolve.paths import PovraySettings, rendered_light
 from terravolve.render.tone import tone_map
 from terravolve.render.manifest import RenderStatus
@@ -39,6 +39,8 @@ from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE
 POVRAY = "povray"
 POVRAY_INCLUDE_DIR = Path("/usr/share/povray-3.7/include")
 LOG_TAIL_LINES = 12
+#: The most of a log's tail an error message carries (the message names the log file).
+LOG_TAIL_CHARS = 300
 #: Bumped when the way a scene becomes a picture changes (options, PNG cleaning).
 RENDER_FORMAT = 2
 
@@ -151,12 +153,12 @@ def render_key(text: str, size: tuple[int, int], quality: str) -> str:
 
 
 def is_up_to_date(job: RenderJob, key: str | None = None) -> bool:
-    """True when the picture exists and its key file names this very render."""
+    """True when the picture exists, is a whole PNG (not cut short), and its key file names this very render."""
     try:
-        stored = job.key_file.read_text(encoding="ascii").strip()
-    except (FileNotFoundError, UnicodeDecodeError):
+        stored = atomic.read_regular(job.key_file).decode("ascii").strip()
+    except (OSError, InputError, UnicodeDecodeError):
         return False
-    return job.output.is_file() and stored == (key or job.key)
+    return stored == (key or job.key) and is_whole_png(job.output)
 
 
 # ---- POV-Ray's settings ------------------------------------------------------
@@ -220,11 +222,32 @@ def check_scene(text: str, path: Path) -> None:
                               "may be included", path)
 
 
+#: What POV-Ray's command-line parser takes in a file name: a space, ``=``, a quote or a
+#: non-ASCII letter makes it fail ("Failed to parse command-line option").
+PLAIN_PATH = re.compile(r"[A-Za-z0-9._/+-]+")
+
+
+def relative_to_output(path: Path, partial: Path) -> str:
+    """``path`` as POV-Ray's command line names it: relative to ``partial``'s folder, its working folder.
+
+    The run folder's own path (which may hold spaces, ``=`` or any letter) then never
+    reaches POV-Ray's parser; only file names Terravolve chose do. Both are resolved
+    first, so the sandbox, which binds folders at their real paths, sees the same.
+    """
+    relative = os.path.relpath(os.path.realpath(path), os.path.realpath(partial.parent))
+    if not PLAIN_PATH.fullmatch(relative):
+        raise RenderError(f"POV-Ray cannot be given this file name ({relative!r} from its working folder)", path)
+    return relative
+
+
 def povray_command(job: RenderJob, partial: Path) -> list[str]:
+    """POV-Ray's command line, run from ``partial``'s folder: every file by a relative name."""
     quality = QUALITIES[job.quality]
     width, height = job.size
-    command = [POVRAY, str(PovraySettings(job.settings_dir).ini), "-D", f"+WT{job.threads}",
-               f"+W{width}", f"+H{height}", f"+I{job.scene}", f"+O{partial}", "-GP"]
+    ini, scene, output = (relative_to_output(path, partial)
+                          for path in (PovraySettings(job.settings_dir).ini, job.scene, partial))
+    command = [POVRAY, ini, "-D", f"+WT{job.threads}",
+               f"+W{width}", f"+H{height}", f"+I{scene}", f"+O{output}", "-GP"]
     command += [f"Declare={name}={value}" for name, value in quality.declarations().items()]
     if quality.antialias is None:
         command.append("-A")
@@ -253,13 +276,18 @@ def _die_with_parent() -> None:  # pragma: no cover - runs in the child before e
 
 # ---- one render --------------------------------------------------------------
 
-def log_tail(log: Path, lines: int = LOG_TAIL_LINES) -> str:
+def log_tail(log: Path, lines: int = LOG_TAIL_LINES, limit: int = LOG_TAIL_CHARS) -> str:
+    """Where POV-Ray's log is, then its last lines on one line: at most about ``limit`` characters
+    of them (where it says what went wrong), so an error line stays short."""
     try:
-        text = log.read_text(encoding="utf-8", errors="replace")
-    except FileNotFoundError:
-        return "(no log)"
-    kept = [line for line in text.splitlines() if line.strip()]
-    return " | ".join(kept[-lines:])
+        text = atomic.read_regular(log).decode("utf-8", errors="replace")
+    except (OSError, InputError):
+        return f"{log} (no log)"
+    kept = [" ".join(line.split()) for line in text.splitlines() if line.strip()]
+    tail = " | ".join(kept[-lines:])
+    if len(tail) > limit:
+        tail = "…" + tail[-limit:]
+    return f"{log}: {tail}"
 
 
 def _kill_group(process: subprocess.Popen[bytes]) -> None:
@@ -318,8 +346,11 @@ def _render(job: RenderJob, partial: Path, key: str, record: Callable[..., Rende
         # A crash (a signal, a full disk) may not recur: try again, a bounded number of times.
         if (returncode == 0 and partial.is_file()) or attempts > job.retries:
             break
-    warnings = tuple(" ".join(m.split()) for m in GRADIENT_WARNING.findall(
-        job.log.read_text(encoding="utf-8", errors="replace")))
+    try:
+        log_text = atomic.read_regular(job.log).decode("utf-8", errors="replace")
+    except (OSError, InputError):
+        log_text = ""
+    warnings = tuple(" ".join(m.split()) for m in GRADIENT_WARNING.findall(log_text))
     if returncode != 0 or not partial.is_file():
         return record(RenderStatus.FAILED, f"POV-Ray exit {returncode} ({attempts} attempt(s)); "
                       f"log: {log_tail(job.log)}", warnings, attempts)
@@ -344,7 +375,7 @@ def run_povray(job: RenderJob, partial: Path) -> int:
     command = povray_command(job, partial)
     if job.sandbox:
         command = bwrap_command(command, [job.scene.parent, job.settings_dir], partial.parent)
-    with open(job.log, "wb") as log:
+    with atomic.create_new(job.log) as log:  # a new file: never written through a link
         process = subprocess.Popen(command, cwd=partial.parent,
                                    env=_povray_env(job), stdin=subprocess.DEVNULL, stdout=log,
                                    stderr=subprocess.STDOUT, start_new_session=True,

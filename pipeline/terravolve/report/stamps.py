@@ -9,7 +9,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from terravolve.imageio import png_is_whole, read_text_attribute
+from terravolve.imageio import is_whole_png, read_text_attribute
 from terravolve.paths import Layout
 from terravolve.report.gather import Generation
 
@@ -43,7 +43,7 @@ def stored_key(path: Path) -> str | None:
     a text chunk near the start, so a PNG cut short (a full disk) still carries it,
     and only a PNG that runs to its IEND chunk counts.
     """
-    if path.suffix.lower() == ".png" and not png_is_whole(path):
+    if path.suffix.lower() == ".png" and not is_whole_png(path):
         return None
     return read_text_attribute(path, INPUTS_KEY)
 
