@@ -21,7 +21,7 @@ import tomli_w
 from terravolve import atomic
 from terravolve.ga.breed import BreedSettings, plan_breeding, resolve_breed_settings, write_generation
 from terravolve.ga.crossover import DEFAULT_KIND, DEFAULT_RATE
-from terravolve.errors import DamagedFileError, LayoutError, RankingError, SettingsError
+from terravolve.errors import DamagedFileError, LayoutError, RankingError, SettingsError, shown
 from terravolve.genome import Genome
 from terravolve.paths import Layout
 from terravolve.ranking import Ranking, generation_ranking, read_claims, write_decision
@@ -73,7 +73,7 @@ def read_autopilot(layout: Layout) -> Autopilot | None:
     for key in ("start", "target"):
         value = data.get(key)
         if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= 9999:
-            raise bad(f"{key} must be a generation number 0..9999, not {str(value)[:40]!r}")
+            raise bad(f"{key} must be a generation number 0..9999, not {shown(value)}")
     if not isinstance(data.get("measure"), str):
         raise bad("measure must be the name of a measure")
     finished = data.get("finished", False)
@@ -82,7 +82,7 @@ def read_autopilot(layout: Layout) -> Autopilot | None:
     size, quality = data.get("size"), data.get("quality")
     for key, value in (("size", size), ("quality", quality)):
         if value is not None and not isinstance(value, str):
-            raise bad(f"{key} must be text, not {str(value)[:40]!r}")
+            raise bad(f"{key} must be text, not {shown(value)}")
     return Autopilot(data["start"], data["target"], data["measure"], finished, size, quality)
 
 

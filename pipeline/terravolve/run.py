@@ -55,11 +55,6 @@ MAX_POPULATION = 10_000
 MAX_SEED = 2**128 - 1
 
 
-def _short(value: object) -> str:
-    text = repr(value)
-    return text if len(text) <= 40 else text[:37] + "..."
-
-
 def read_settings(layout: Layout) -> RunSettings:
     path = layout.settings_file
     try:
@@ -78,22 +73,22 @@ def read_settings(layout: Layout) -> RunSettings:
         value = values[name]
         if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
             raise DamagedFileError(f"setting {name!r} must be a whole number in {low}..{high}, "
-                                f"not {_short(value)}", path)
+                                f"not {shown(value)}", path)
     for name in ("profile", "profile_file"):
         if not isinstance(values[name], str):
-            raise DamagedFileError(f"setting {name!r} must be text, not {_short(values[name])}", path)
+            raise DamagedFileError(f"setting {name!r} must be text, not {shown(values[name])}", path)
     elite = data.get("elite")
     if elite is not None and (isinstance(elite, bool) or not isinstance(elite, int)
                               or not 0 <= elite <= values["population"]):
         raise DamagedFileError(f"setting 'elite' must be a whole number in 0..{values['population']} "
-                            f"(the population), not {_short(elite)}", path)
+                            f"(the population), not {shown(elite)}", path)
     size = data.get("size")
     if size is not None and (not isinstance(size, str) or size_of_text(size) is None):
-        raise DamagedFileError(f"setting 'size' must be a size like \"320x240\", not {_short(size)}", path)
+        raise DamagedFileError(f"setting 'size' must be a size like \"320x240\", not {shown(size)}", path)
     quality = data.get("quality")
     if quality is not None and quality not in QUALITY_NAMES:
         raise DamagedFileError(f"setting 'quality' must be one of {', '.join(QUALITY_NAMES)}, "
-                               f"not {_short(quality)}", path)
+                               f"not {shown(quality)}", path)
     return RunSettings(str(values["profile"]), str(values["profile_file"]), values["seed"],
                        values["population"], elite, size_of_text(size) if size is not None else None,
                        quality)
