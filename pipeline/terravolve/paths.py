@@ -11,6 +11,9 @@ repository) holds::
                                   POV-Ray's settings and private output folders, shard
                                   manifests and Slurm files
     renders/report/               fitness plot, contact sheets, gallery page
+    renders/keep.txt              the person's favourites: ids, one a line (``terravolve keep``)
+    exports/<id>-WxH-<quality>.png  chosen genomes rendered large (``terravolve export``)
+    exports/.work/                hidden: their scenes, logs, cache keys and POV-Ray's settings
 """
 
 from __future__ import annotations
@@ -60,6 +63,8 @@ WORK_DIR = ".work"
 SCENE_SUFFIX = ".pov"
 LOG_SUFFIX = ".log"
 KEY_SUFFIX = ".key"
+#: An exported picture: ``g0003-07-1920x1080-final.png`` (id, size, quality).
+EXPORT_PICTURE = re.compile(r"(?P<id>g[0-9]{4}-[0-9]{2,})-(?P<width>[0-9]+)x(?P<height>[0-9]+)-(?P<quality>[a-z]+)\.png")
 #: The file that marks a run folder (found from any folder inside it).
 SETTINGS_FILE = "run.toml"
 
@@ -301,6 +306,64 @@ class Layout:
     def slurm_log_pattern(self, generation: int) -> Path:
         """Where Slurm writes each array task's output (%A job id, %a task id)."""
         return self.work_dir(generation) / "slurm-%A_%a.out"
+
+    @property
+    def keep_file(self) -> Path:
+        """The person's favourites: genome ids, one a line (``terravolve keep``)."""
+        return self.renders_dir / "keep.txt"
+
+    @property
+    def exports_dir(self) -> Path:
+        """Chosen genomes rendered at any size and quality (``terravolve export``)."""
+        return self.root / "exports"
+
+    @property
+    def export_work_dir(self) -> Path:
+        """The hidden folder of the exports' scenes, logs and cache keys."""
+        return self.exports_dir / WORK_DIR
+
+    @property
+    def export_povray_dir(self) -> Path:
+        """POV-Ray's settings for the exports' renders."""
+        return self.export_work_dir / "povray"
+
+    @staticmethod
+    def export_stem(gid: str, size: tuple[int, int], quality: str) -> str:
+        """An export's name without suffix: ``g0003-07-1920x1080-final``."""
+        parse_genome_id(gid)
+        if not quality.isalpha() or not quality.islower():
+            raise ValueError(f"no export name for quality {quality!r}")
+        return f"{gid}-{size[0]}x{size[1]}-{quality}"
+
+    def export_file(self, gid: str, size: tuple[int, int], quality: str) -> Path:
+        """An exported picture: ``exports/g0003-07-1920x1080-final.png``."""
+        return self.exports_dir / f"{self.export_stem(gid, size, quality)}{PICTURE_SUFFIX}"
+
+    def _export_work_file(self, gid: str, size: tuple[int, int], quality: str, suffix: str) -> Path:
+        return self.export_work_dir / f"{self.export_stem(gid, size, quality)}{suffix}"
+
+    def export_scene_file(self, gid: str, size: tuple[int, int], quality: str) -> Path:
+        return self._export_work_file(gid, size, quality, SCENE_SUFFIX)
+
+    def export_log_file(self, gid: str, size: tuple[int, int], quality: str) -> Path:
+        return self._export_work_file(gid, size, quality, LOG_SUFFIX)
+
+    def export_key_file(self, gid: str, size: tuple[int, int], quality: str) -> Path:
+        """The cache key of an export: what it was rendered from."""
+        return self._export_work_file(gid, size, quality, KEY_SUFFIX)
+
+    def export_files(self) -> list[tuple[Path, str, tuple[int, int], str]]:
+        """The exported pictures: (path, id, size, quality), sorted by name (none when no folder)."""
+        folder = self.exports_dir
+        if not folder.is_dir():
+            return []
+        found = []
+        for child in sorted(folder.glob(f"*{PICTURE_SUFFIX}")):
+            match = EXPORT_PICTURE.fullmatch(child.name)
+            if match is not None and child.is_file():
+                found.append((child, match["id"], (int(match["width"]), int(match["height"])),
+                              match["quality"]))
+        return found
 
     @property
     def taste_file(self) -> Path:

@@ -76,6 +76,7 @@ COMMAND_MODULES = (
     "ga",
     "report",
     "render",
+    "export",
     "evolve",
     "slurm",
     "studio",

@@ -199,6 +199,27 @@ def render_options(command: Callable[..., None]) -> Callable[..., None]:
     return command
 
 
+#: export's --size and --quality: terravolve.render.export.EXPORT_SIZE and EXPORT_QUALITY (a test
+#: checks they agree; kept here so --help stays instant), never the run's.
+EXPORT_SIZE_TEXT = "1920x1080"
+EXPORT_QUALITY_NAME = "final"
+_EXPORT_OPTIONS = [
+    click.option("--size", default=EXPORT_SIZE_TEXT, show_default=True, callback=_size,
+                 help="Picture size, WIDTHxHEIGHT.")
+    if option is size_option else
+    click.option("--quality", type=click.Choice(QUALITY_NAMES), default=EXPORT_QUALITY_NAME, show_default=True,
+                 help="final: anti-aliased; draft: as the run's pictures are sampled.")
+    if option is quality_option else option
+    for option in _RENDER_OPTIONS]
+
+
+def export_options(command: Callable[..., None]) -> Callable[..., None]:
+    """The render options with export's own --size and --quality defaults (1920x1080 final)."""
+    for option in reversed(_EXPORT_OPTIONS):
+        command = option(command)
+    return command
+
+
 if TYPE_CHECKING:
     from terravolve.render.backends import BackendOptions
     from terravolve.render.settings import RenderSettings

@@ -164,8 +164,8 @@ def group_identical(jobs: Iterable[RenderJob]) -> list[list[RenderJob]]:
 
 def run_jobs(jobs: list[RenderJob], n_jobs: int | None = None, backend: str = "loky",
              progress: bool = True, on_record: Callable[[RenderRecord], None] | None = None,
-             options: BackendOptions = BackendOptions()) -> RenderSummary:
-    """Render every job through a backend; identical scenes render once."""
+             options: BackendOptions = BackendOptions(), label: str = "render") -> RenderSummary:
+    """Render every job through a backend; identical scenes render once (``label`` names the progress bar)."""
     try:
         parallel_map = BACKENDS[backend]
     except KeyError:
@@ -180,7 +180,7 @@ def run_jobs(jobs: list[RenderJob], n_jobs: int | None = None, backend: str = "l
 
     summary = RenderSummary()
     show = progress and sys.stderr.isatty()
-    with tqdm(total=len(jobs), unit="picture", desc="render", disable=not show,
+    with tqdm(total=len(jobs), unit="picture", desc=label, disable=not show,
               dynamic_ncols=True) as bar:
         results: Iterator[RenderRecord | TaskLost[RenderJob]] = parallel_map(
             render_one, unique, n_jobs or default_jobs(), options)

@@ -1,0 +1,106 @@
+"""Favourites: the genomes a person keeps, in a plain file of the run (``renders/keep.txt``).
+
+The file holds one genome id a line, in the order they were kept; blank lines
+and ``#`` comments are allowed, so it may be edited by hand. ``terravolve keep``
+writes it (atomically); the gallery and the studio mark what it names.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+from terravolve import atomic
+from terravolve.errors import DamagedFileError, GenomeError, InputError
+from terravolve.paths import Layout, id_of_picture_name, is_genome_id, parse_genome_id
+
+HEADER = "# favourites (terravolve keep): one genome id a line\n"
+
+
+def genome_ids_of(layout: Layout, names: Iterable[str]) -> list[str]:
+    """The ids that command-line arguments name (ids, or picture names like ``1-g0003-07.png``),
+    each once, in order; every one must be a genome of the run.
+
+    Raises:
+        GenomeError: an argument is no id, or names no genome of the run: one line naming
+            them (exit 3).
+    """
+    ids: list[str] = []
+    for name in names:
+        gid = id_of_picture_name(name)
+        if gid is None:
+            parse_genome_id(name)  # raises: "… is not a genome id"
+            gid = name
+        if gid not in ids:
+            ids.append(gid)
+    missing = [gid for gid in ids if not layout.genome_file(gid).is_file()]
+    if missing:
+        raise GenomeError(f"no genome {', '.join(missing)} in this run", layout.genomes_dir)
+    return ids
+
+
+def read_keepers(layout: Layout) -> list[str]:
+    """The kept ids, in the file's order (none when there is no file).
+
+    Raises:
+        DamagedFileError: a line is not a genome id, or the file is not a regular file (exit 3).
+    """
+    path = layout.keep_file
+    try:
+        text = atomic.read_regular(path).decode("utf-8")
+    except FileNotFoundError:
+        return []
+    except UnicodeDecodeError:
+        raise DamagedFileError("is not UTF-8 text (one genome id a line)", path) from None
+    except InputError as exc:
+        raise DamagedFileError(exc.message, path) from None
+    ids: list[str] = []
+    for number, line in enumerate(text.splitlines(), 1):
+        entry = line.split("#", 1)[0].strip()
+        if not entry:
+            continue
+        if not is_genome_id(entry):
+            raise DamagedFileError(f"line {number}: {entry[:40]!r} is not a genome id (like g0003-07)", path)
+        if entry not in ids:
+            ids.append(entry)
+    return ids
+
+
+def write_keepers(layout: Layout, ids: Iterable[str]) -> None:
+    """Write the kept ids (atomically: a temporary file, then a rename)."""
+    atomic.write_text(layout.keep_file, HEADER + "".join(f"{gid}\n" for gid in ids))
+
+
+def keep(layout: Layout, names: Iterable[str]) -> tuple[list[str], list[str]]:
+    """Mark genomes as favourites; (newly kept ids, all kept ids)."""
+    wanted = genome_ids_of(layout, names)
+    kept = read_keepers(layout)
+    added = [gid for gid in wanted if gid not in kept]
+    if added:
+        write_keepers(layout, kept + added)
+    return added, kept + added
+
+
+def unkeep(layout: Layout, names: Iterable[str]) -> tuple[list[str], list[str]]:
+    """Take genomes off the favourites (ids that are no genome any more may go too);
+    (removed ids, the kept ids left)."""
+    wanted = []
+    for name in names:
+        gid = id_of_picture_name(name)
+        if gid is None:
+            parse_genome_id(name)
+            gid = name
+        wanted.append(gid)
+    kept = read_keepers(layout)
+    removed = [gid for gid in kept if gid in wanted]
+    left = [gid for gid in kept if gid not in wanted]
+    if removed:
+        write_keepers(layout, left)
+    return removed, left
+
+
+def keepers_or_none(layout: Layout) -> tuple[set[str], str | None]:
+    """The kept ids for a page to mark, and the problem with the file if it cannot be read."""
+    try:
+        return set(read_keepers(layout)), None
+    except DamagedFileError as exc:
+        return set(), str(exc)

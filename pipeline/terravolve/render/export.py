@@ -1,0 +1,89 @@
+"""Exports: chosen genomes of any generation rendered at any size and quality into ``exports/``.
+
+An export is a render like a generation's: a RenderJob (the scene generated from
+the genome, POV-Ray sandboxed, the picture moved into place only when whole) with
+its own cache key, so exporting the same id at the same size and quality again
+renders nothing. Each picture is named by id, size and quality
+(``exports/g0003-07-1920x1080-final.png``); its scene, log and key are in
+``exports/.work/``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from pathlib import Path
+
+from terravolve.errors import SettingsError
+from terravolve.genome_xml import read_genome
+from terravolve.keepers import genome_ids_of
+from terravolve.paths import Layout
+from terravolve.render.generation import _file_path, run_jobs
+from terravolve.render.job import RenderJob, RenderRecord, RenderSummary, write_settings
+from terravolve.render.scene import QUALITIES, scene_text
+from terravolve.render.settings import RenderSettings
+
+#: What an export renders at unless told otherwise.
+EXPORT_SIZE = (1920, 1080)
+EXPORT_QUALITY = "final"
+
+
+@dataclass(frozen=True)
+class Export:
+    """One exported picture."""
+
+    id: str
+    path: Path
+    size: tuple[int, int]
+    quality: str
+
+
+def plan_exports(layout: Layout, ids: Iterable[str], settings: RenderSettings) -> list[RenderJob]:
+    """One job per genome id (each a genome of the run, of any generation): absolute paths,
+    POV-Ray's settings written; the scene is written by the render itself.
+
+    Raises:
+        GenomeError: an id names no genome of the run (exit 3).
+        SettingsError: an unknown quality or an empty size (exit 3).
+    """
+    size, quality = settings.size, settings.quality
+    if quality not in QUALITIES:
+        raise SettingsError(f"unknown quality {quality!r} (known: {', '.join(QUALITIES)})")
+    if size[0] < 1 or size[1] < 1:
+        raise SettingsError(f"picture size {size[0]}x{size[1]} is empty")
+    genomes = [read_genome(layout.genome_file(gid)) for gid in genome_ids_of(layout, ids)]
+    layout.export_work_dir.mkdir(parents=True, exist_ok=True)
+    work = layout.export_work_dir.resolve()
+    settings_dir = layout.export_povray_dir.resolve()
+    # POV-Ray writes into a private folder in the work folder (terravolve.render.sandbox)
+    write_settings(settings_dir, work, work)
+    return [RenderJob(
+        id=genome.id,
+        scene=_file_path(layout.export_scene_file(genome.id, size, quality)),
+        output=_file_path(layout.export_file(genome.id, size, quality)),
+        log=_file_path(layout.export_log_file(genome.id, size, quality)),
+        key_file=_file_path(layout.export_key_file(genome.id, size, quality)),
+        settings_dir=settings_dir, text=scene_text(genome, quality), size=size, quality=quality,
+        timeout=settings.timeout, retries=settings.retries, sandbox=settings.sandbox)
+        for genome in genomes]
+
+
+def export_pictures(layout: Layout, ids: Iterable[str], settings: RenderSettings, progress: bool = True,
+                    on_record: Callable[[RenderRecord], None] | None = None
+                    ) -> tuple[RenderSummary, list[Export]]:
+    """Render the genomes ``ids`` into ``exports/`` at ``settings``' size and quality.
+
+    What is up to date is skipped (status cached); failures are recorded, not
+    raised (``raise_for_failures()`` on the summary makes them exit 4). Returns the
+    summary and the exports, in the order of ``ids``.
+    """
+    jobs = plan_exports(layout, ids, settings)
+    summary = run_jobs(jobs, settings.jobs, settings.backend, progress, on_record, settings.options,
+                       label="export")
+    failed = set(summary.failed)
+    return summary, [Export(job.id, job.output, job.size, job.quality) for job in jobs if job.id not in failed]
+
+
+def list_exports(layout: Layout) -> list[Export]:
+    """The run's exported pictures, sorted by name."""
+    return [Export(gid, path, size, quality) for path, gid, size, quality in layout.export_files()]
