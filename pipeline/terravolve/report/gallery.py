@@ -8,7 +8,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from urllib.parse import quote
 
+from terravolve.keepers import keepers_or_none
 from terravolve.paths import GALLERY_TEMPLATE, Layout, templates_dir
+from terravolve.render.settings import format_size
 from terravolve.report.gather import Generation, PENDING, score_parts, best_lineage, format_score, ranking_summary
 from terravolve.report.plot import PLOT_MEASURE, PLOT_PERSON, PLOT_UNDECIDED
 
@@ -30,6 +32,19 @@ class PictureView:
     origin: str
     parents: tuple[str, ...]
     in_lineage: bool
+    #: A favourite of the person's (renders/keep.txt).
+    kept: bool = False
+
+
+@dataclass(frozen=True)
+class ExportView:
+    """One exported picture (exports/), linked from the gallery."""
+
+    id: str
+    href: str
+    name: str
+    size: str
+    quality: str
 
 
 @dataclass(frozen=True)
@@ -48,7 +63,8 @@ class GenerationView:
     new_renders: int | None
 
 
-def _picture_view(g: Generation, gid: str, folder: Path, lineage: set[str]) -> PictureView:
+def _picture_view(g: Generation, gid: str, folder: Path, lineage: set[str],
+                  kept: frozenset[str] = frozenset()) -> PictureView:
     picture = g.pictures.get(gid)
     entry = g.entry(gid)
     return PictureView(
@@ -57,10 +73,11 @@ def _picture_view(g: Generation, gid: str, folder: Path, lineage: set[str]) -> P
         None if entry is None else entry.rank,
         None if entry is None else entry.decider.label,
         entry is not None and entry.decider.by_person, score_parts(g, gid),
-        g.origins.get(gid, ""), g.parents.get(gid, ()), gid in lineage)
+        g.origins.get(gid, ""), g.parents.get(gid, ()), gid in lineage, gid in kept)
 
 
-def _generation_view(layout: Layout, g: Generation, lineage: set[str]) -> GenerationView:
+def _generation_view(layout: Layout, g: Generation, lineage: set[str],
+                     kept: frozenset[str] = frozenset()) -> GenerationView:
     folder = layout.report_dir
     spreads = [(name, "best {} · mean {} · worst {}".format(
         format_score(s.best), format_score(s.mean), format_score(s.worst)))
@@ -73,7 +90,7 @@ def _generation_view(layout: Layout, g: Generation, lineage: set[str]) -> Genera
         g.number, g.name, g.name, kind, g.ranking.status, ranking_summary(g), spreads,
         _link(sheet, folder) if g.ids else None,
         Path(os.path.relpath(layout.render_dir(g.number), layout.root)).as_posix(),
-        [_picture_view(g, gid, folder, lineage) for gid in g.ordered_ids()],
+        [_picture_view(g, gid, folder, lineage, kept) for gid in g.ordered_ids()],
         g.problems, g.stats.new_renders)
 
 
@@ -84,7 +101,10 @@ def render_gallery(layout: Layout, generations: Sequence[Generation]) -> str:
     found = best_lineage(generations)
     best, levels = found if found is not None else (None, [])
     lineage = {gid for _, ids in levels for gid in ids}
-    views = [_generation_view(layout, g, lineage) for g in generations]
+    kept, keep_problem = keepers_or_none(layout)
+    views = [_generation_view(layout, g, lineage, frozenset(kept)) for g in generations]
+    exports = [ExportView(gid, _link(path, layout.report_dir), path.name, format_size(size), quality)
+               for path, gid, size, quality in layout.export_files()]
     by_id = {p.id: p for v in views for p in v.pictures}
     latest = views[-1] if views else None
     environment = Environment(loader=FileSystemLoader(str(templates_dir())), autoescape=True,
@@ -93,7 +113,7 @@ def render_gallery(layout: Layout, generations: Sequence[Generation]) -> str:
     template = environment.get_template(GALLERY_TEMPLATE)
     return template.render(
         run_name=layout.root.resolve().name, generations=list(reversed(views)), latest=latest,
-        best=best, lineage=[(number, [by_id[gid] for gid in ids if gid in by_id])
+        best=best, kept=sorted(kept), keep_problem=keep_problem, exports=exports, lineage=[(number, [by_id[gid] for gid in ids if gid in by_id])
                             for number, ids in levels],
         fitness=_link(layout.fitness_plot, layout.report_dir),
         agreement=_link(layout.agreement_plot, layout.report_dir) if layout.agreement_plot.is_file() else None,

@@ -66,4 +66,9 @@ def newest_input(layout: Layout, generations: Sequence[Generation]) -> int:
                 newest = max(newest, path.stat().st_mtime_ns)
             except OSError:
                 continue
+    for path in (layout.keep_file, layout.exports_dir):  # the favourites and exports the gallery lists
+        try:
+            newest = max(newest, path.stat().st_mtime_ns)
+        except OSError:
+            continue
     return newest

@@ -10,6 +10,7 @@ from terravolve.errors import TerravolveError, error_lines
 from terravolve.genes import GeneSpec, format_value
 from terravolve.genome import Genome
 from terravolve.genome_xml import read_genome
+from terravolve.keepers import keepers_or_none
 from terravolve.paths import Layout, is_genome_id, parse_genome_id
 from terravolve.report.gather import Generation, gather_generation, ranking_summary, score_parts
 
@@ -40,6 +41,8 @@ class Card:
     measure_rank: int | None
     scores: list[tuple[str, str]]
     parents: tuple[str, ...]
+    #: A favourite of the person's (renders/keep.txt, ``terravolve keep``).
+    kept: bool = False
 
 
 @dataclass(frozen=True)
@@ -57,7 +60,7 @@ class GenerationPage:
     agreement: str | None = None
 
 
-def _card(g: Generation, gid: str) -> Card:
+def _card(g: Generation, gid: str, kept: set[str] | frozenset[str] = frozenset()) -> Card:
     picture = g.pictures.get(gid)
     entry = g.ranking.entries.get(gid)
     by_user = entry is not None and entry.decider.by_person
@@ -66,7 +69,7 @@ def _card(g: Generation, gid: str) -> Card:
                 entry.rank if entry is not None else None,
                 "" if entry is None else entry.decider.label,
                 g.scores.rank_of(gid) if g.scores is not None and gid in g.scores.ids else None,
-                score_parts(g, gid), g.parents.get(gid, ()))
+                score_parts(g, gid), g.parents.get(gid, ()), gid in kept)
 
 
 def generation_page(layout: Layout, number: int) -> GenerationPage:
@@ -76,9 +79,12 @@ def generation_page(layout: Layout, number: int) -> GenerationPage:
     editable = not layout.decision_file(number).is_file()
     order = list(g.ids) if editable else g.ordered_ids()
     problems = [line for problem in g.problems for line in error_lines(problem)]
+    kept, keep_problem = keepers_or_none(layout)
+    if keep_problem is not None:
+        problems += error_lines(keep_problem)
     return GenerationPage(number, generations, generations[-1], editable, ranking_summary(g),
                           None if g.scores is None else g.scores.measure, problems,
-                          [_card(g, gid) for gid in order], agreement_line(layout))
+                          [_card(g, gid, kept) for gid in order], agreement_line(layout))
 
 
 def agreement_line(layout: Layout) -> str | None:
