@@ -1,0 +1,103 @@
+"""Tests of exports (terravolve.render.export), favourites (terravolve.keepers), and how the
+gallery and the studio show them; no POV-Ray (test_cli_export renders a real export)."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+from starlette.testclient import TestClient
+
+from report_helpers import own_run, run  # noqa: F401 (fixtures: a reported run, and a copy of it)
+from terravolve.errors import DamagedFileError, GenomeError
+from terravolve.keepers import keep, read_keepers, unkeep
+from terravolve.paths import Layout
+from terravolve.render.export import list_exports, plan_exports
+from terravolve.render.settings import RenderSettings
+from terravolve.report.build import write_report
+from terravolve.run import init_run
+
+
+@pytest.fixture
+def small(tmp_path: Path) -> Layout:
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", 3, 5)
+    return layout
+
+
+def test_an_export_job_is_named_by_id_size_and_quality_and_keyed_apart(small: Layout) -> None:
+    [job] = plan_exports(small, ["g0000-02"], RenderSettings((1920, 1080), "final"))
+    assert job.output == small.root.resolve() / "exports" / "g0000-02-1920x1080-final.png"
+    assert job.key_file.parent == job.scene.parent == small.root.resolve() / "exports" / ".work"
+    assert (job.size, job.quality, job.sandbox) == ((1920, 1080), "final", True)
+    [draft] = plan_exports(small, ["g0000-02"], RenderSettings((1920, 1080), "draft"))
+    assert draft.key != job.key and draft.key_file != job.key_file
+
+
+def test_an_unknown_id_names_it(small: Layout) -> None:
+    with pytest.raises(GenomeError, match="g0003-01") as caught:
+        plan_exports(small, ["g0000-00", "g0003-01"], RenderSettings((64, 48), "final"))
+    assert caught.value.exit_code == 3
+
+
+def test_keepers_are_written_read_and_removed(small: Layout) -> None:
+    assert read_keepers(small) == []
+    assert keep(small, ["g0000-01", "g0000-00", "g0000-01"]) == (["g0000-01", "g0000-00"],
+                                                                  ["g0000-01", "g0000-00"])
+    assert keep(small, ["g0000-00"]) == ([], ["g0000-01", "g0000-00"])
+    assert read_keepers(small) == ["g0000-01", "g0000-00"]
+    assert unkeep(small, ["g0000-01", "g0000-02"]) == (["g0000-01"], ["g0000-00"])
+    assert small.keep_file.read_text(encoding="utf-8").splitlines()[1:] == ["g0000-00"]
+    assert not list(small.keep_file.parent.glob(".keep.txt.*"))  # written by a rename, nothing left
+    small.keep_file.write_text("# mine\ng0000-02  # the lake\n\ng0000-00\n", encoding="utf-8")
+    assert read_keepers(small) == ["g0000-02", "g0000-00"]
+
+
+def test_a_damaged_keep_file_is_exit_3_naming_the_line(small: Layout) -> None:
+    small.keep_file.parent.mkdir(parents=True, exist_ok=True)
+    small.keep_file.write_text("g0000-00\n../etc\n", encoding="utf-8")
+    with pytest.raises(DamagedFileError, match="line 2") as caught:
+        read_keepers(small)
+    assert caught.value.exit_code == 3
+
+
+def _fake_export(layout: Layout, gid: str) -> Path:
+    """An exported picture without POV-Ray: the genome's own picture under an export's name."""
+    target = layout.export_file(gid, (640, 480), "final")
+    target.parent.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(layout.pictures_by_id(2)[gid], target)
+    return target
+
+
+def test_the_gallery_marks_favourites_and_links_exports(own_run: Layout) -> None:
+    keep(own_run, ["g0002-03"])
+    exported = _fake_export(own_run, "g0002-05")
+    (own_run.exports_dir / "notes.png").write_bytes(b"")  # not an export's name: not listed
+    assert [e.path for e in list_exports(own_run)] == [exported]
+    write_report(own_run)
+    html = own_run.gallery_page.read_text(encoding="utf-8")
+    figure = html.split('id="g0002-03"', 1)[1].split("</figure>", 1)[0]
+    assert "data-kept" in figure and "♥ kept" in figure
+    other = html.split('id="g0002-04"', 1)[1].split("</figure>", 1)[0]
+    assert "data-kept" not in other
+    assert 'href="../../exports/g0002-05-640x480-final.png"' in html
+    assert "notes.png" not in html
+    # the link resolves from the page's folder
+    assert (own_run.report_dir / "../../exports/g0002-05-640x480-final.png").resolve() == exported.resolve()
+
+
+def test_the_gallery_shows_a_damaged_keep_file_as_a_problem(own_run: Layout) -> None:
+    own_run.keep_file.write_text("nonsense\n", encoding="utf-8")
+    write_report(own_run)
+    assert "is not a genome id" in own_run.gallery_page.read_text(encoding="utf-8")
+
+
+def test_the_studio_marks_favourites_on_their_cards(own_run: Layout) -> None:
+    from terravolve.studio.app import create_app
+
+    keep(own_run, ["g0002-07"])
+    with TestClient(create_app(own_run, "t"), base_url="http://127.0.0.1") as client:
+        page = client.get("/generation/2?token=t").text
+    card = page.split('id="card-g0002-07"', 1)[1].split("</li>", 1)[0]
+    assert "data-kept" in card and "♥ kept" in card
+    assert "data-kept" not in page.split('id="card-g0002-08"', 1)[1].split("</li>", 1)[0]
