@@ -101,3 +101,11 @@ def test_the_studio_marks_favourites_on_their_cards(own_run: Layout) -> None:
     card = page.split('id="card-g0002-07"', 1)[1].split("</li>", 1)[0]
     assert "data-kept" in card and "♥ kept" in card
     assert "data-kept" not in page.split('id="card-g0002-08"', 1)[1].split("</li>", 1)[0]
+
+
+def test_fewer_exports_than_cores_share_the_cores_out() -> None:
+    from terravolve.render.export import local_threads
+
+    assert local_threads(RenderSettings((64, 48), "final", jobs=4), 1) == 4
+    assert local_threads(RenderSettings((64, 48), "final", jobs=4), 3) == 1
+    assert local_threads(RenderSettings((64, 48), "final", jobs=4, backend="dask"), 1) == 1

@@ -23,7 +23,8 @@ def export(ids: tuple[str, ...], jobs: int | None, size: tuple[int, int], qualit
 
     Rendered as every picture is: sandboxed, cached (an export that is up to
     date is not rendered again), with a progress bar. The run's own size and
-    quality are left as they are. An id that names no genome of the run is exit 3;
+    quality are left as they are. Fewer pictures than --jobs share the cores out
+    (one export renders on every core). An id that names no genome of the run is exit 3;
     a failed render is reported by id after the others are done (exit 4).
     """
     from terravolve.paths import Layout

@@ -18,7 +18,7 @@ from terravolve.errors import SettingsError
 from terravolve.genome_xml import read_genome
 from terravolve.keepers import genome_ids_of
 from terravolve.paths import Layout
-from terravolve.render.generation import _file_path, run_jobs
+from terravolve.render.generation import _file_path, cores, run_jobs
 from terravolve.render.job import RenderJob, RenderRecord, RenderSummary, write_settings
 from terravolve.render.scene import QUALITIES, scene_text
 from terravolve.render.settings import RenderSettings
@@ -38,9 +38,11 @@ class Export:
     quality: str
 
 
-def plan_exports(layout: Layout, ids: Iterable[str], settings: RenderSettings) -> list[RenderJob]:
+def plan_exports(layout: Layout, ids: Iterable[str], settings: RenderSettings, threads: int = 1
+                 ) -> list[RenderJob]:
     """One job per genome id (each a genome of the run, of any generation): absolute paths,
-    POV-Ray's settings written; the scene is written by the render itself.
+    POV-Ray's settings written, ``threads`` render threads each; the scene is written by the
+    render itself.
 
     Raises:
         GenomeError: an id names no genome of the run (exit 3).
@@ -64,7 +66,7 @@ def plan_exports(layout: Layout, ids: Iterable[str], settings: RenderSettings) -
         log=_file_path(layout.export_log_file(genome.id, size, quality)),
         key_file=_file_path(layout.export_key_file(genome.id, size, quality)),
         settings_dir=settings_dir, text=scene_text(genome, quality), size=size, quality=quality,
-        timeout=settings.timeout, retries=settings.retries, sandbox=settings.sandbox)
+        timeout=settings.timeout, threads=threads, retries=settings.retries, sandbox=settings.sandbox)
         for genome in genomes]
 
 
@@ -77,11 +79,23 @@ def export_pictures(layout: Layout, ids: Iterable[str], settings: RenderSettings
     raised (``raise_for_failures()`` on the summary makes them exit 4). Returns the
     summary and the exports, in the order of ``ids``.
     """
-    jobs = plan_exports(layout, ids, settings)
-    summary = run_jobs(jobs, settings.jobs, settings.backend, progress, on_record, settings.options,
+    ids = list(ids)
+    threads = local_threads(settings, len(ids))
+    jobs = plan_exports(layout, ids, settings, threads)
+    workers = settings.jobs if threads == 1 else max(1, (settings.jobs or cores()) // threads)
+    summary = run_jobs(jobs, workers, settings.backend, progress, on_record, settings.options,
                        label="export")
     failed = set(summary.failed)
     return summary, [Export(job.id, job.output, job.size, job.quality) for job in jobs if job.id not in failed]
+
+
+def local_threads(settings: RenderSettings, count: int) -> int:
+    """POV-Ray's render threads per export: on this machine, fewer pictures than cores share
+    the cores out (one 1920x1080 export uses every core, +WT); on a Dask cluster, one (each
+    worker renders on one core)."""
+    if settings.backend == "dask" or count < 1:
+        return 1
+    return max(1, (settings.jobs or cores()) // count)
 
 
 def list_exports(layout: Layout) -> list[Export]:
