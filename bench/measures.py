@@ -22,8 +22,8 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 import numpy.typing as npt  # noqa: E402
 
-from terravolve.imageio import write_png
-from terravolve.measures import gcf, gcf_weights, kolmogorov
+from terravolve.imageio import grey8, read_rgb8, write_png
+from terravolve.measures import MEASURES, gcf, gcf_weights, kolmogorov
 from terravolve.scores import measure_picture
 
 WIDTH, HEIGHT = 1024, 768
@@ -85,6 +85,21 @@ def main() -> None:
         print(f"  {name:15s} gcf {fast:6.2f} ms   plain float64 {plain:6.2f} ms   "
               f"speed-up {plain / fast:4.1f}x")
         print(f"  {name:15s} kolmogorov (zlib 9) {milliseconds(lambda: kolmogorov(grey)):6.2f} ms")
+    print("every measure as `score` runs it: a 1024x768 PNG read with read_rgb8 before each call, "
+          "CPU ms (process_time: other work on the machine counts less), best of 15:")
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "picture.png"
+        grey = images["landscape-like"]
+        write_png(path, np.dstack([grey, grey // 2, 255 - grey]))
+        for name, measure in MEASURES.items():
+            best = float("inf")
+            for _ in range(15):
+                rgb = read_rgb8(path)
+                grey8_image = grey8(rgb)
+                start = time.process_time()
+                measure.of(grey8_image, rgb)
+                best = min(best, time.process_time() - start)
+            print(f"  {name:14s} {best * 1000:6.1f} ms")
     print("compressors on the landscape-like image (ratio, ms):")
     data = images["landscape-like"].tobytes()
     for label, compress in [("zlib 6", lambda: zlib.compress(data, 6)),
