@@ -24,7 +24,8 @@ def test_pending_user_ranks_show_before_breeding(own_run: Layout) -> None:
     picture = own_run.picture_file(worst)
     picture.rename(picture.with_name(f"1-{picture.name}"))
     paths = write_report(own_run)
-    assert set(paths.written) == {own_run.contact_sheet(2), own_run.gallery_page}
+    # a new person-ranked generation: its agreement with the measures is drawn too
+    assert set(paths.written) == {own_run.contact_sheet(2), own_run.gallery_page, own_run.agreement_plot}
     page = page_of(own_run)
     assert "pending" in page.sections["gen-0002"].split()
     assert "by-user" in page.ids[worst]["class"].split()
