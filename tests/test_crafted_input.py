@@ -255,3 +255,29 @@ def test_crafted_input_is_refused_on_one_line(tmp_path: Path, name: str,
     assert len(lines[0]) < 400, lines[0]
     assert word.lower() in lines[0].lower(), lines[0]
     assert snapshot(tmp_path) == before, "the run folder changed"
+
+
+# --- a FIFO where a settings or table file should be: refused at once, never waited on ----------
+
+@pytest.mark.parametrize(("relative", "command"), [
+    ("genomes/run.toml", ["breed", "0", "--root", "{root}"]),
+    ("renders/autopilot.toml", ["evolve", "--root", "{root}", "-n", "1"]),
+    ("renders/gen-0000/scores.tsv", ["history", "--root", "{root}"]),
+    ("profile.toml", ["init", "--root", "{root}/other", "--profile", "{root}/profile.toml"]),
+])
+def test_a_fifo_where_a_file_should_be_is_refused_at_once(tmp_path: Path, relative: str,
+                                                         command: list[str]) -> None:
+    import os
+
+    from cli_helpers import invoke_process
+
+    root = tmp_path / "run"
+    assert invoke_process("init", "--root", root, "--population", "2", "--seed", "1").returncode == 0
+    fifo = root / relative
+    fifo.parent.mkdir(parents=True, exist_ok=True)
+    fifo.unlink(missing_ok=True)
+    os.mkfifo(fifo)
+    result = invoke_process(*(part.format(root=root) for part in command), timeout=60)
+    assert result.returncode == 3, result.stderr
+    [line] = result.stderr.splitlines()
+    assert line.endswith(f"{fifo}: is a FIFO, not a regular file"), line

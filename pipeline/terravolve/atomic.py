@@ -167,6 +167,16 @@ def open_regular(path: Path, follow: bool = True) -> io.BufferedReader:
     return os.fdopen(fd, "rb")
 
 
+def read_text(path: Path) -> str:
+    """The UTF-8 text of ``path`` if it is a regular file (a FIFO is refused, not waited on).
+
+    Raises:
+        InputError: not a regular file (exit 3). OSError: it cannot be opened.
+        UnicodeDecodeError: it is not UTF-8.
+    """
+    return read_regular(path).decode("utf-8")
+
+
 def read_regular(path: Path, follow: bool = True) -> bytes:
     """The bytes of ``path`` if it is a regular file.
 

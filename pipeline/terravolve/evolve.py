@@ -63,7 +63,7 @@ def read_autopilot(layout: Layout) -> Autopilot | None:
         return DamagedFileError(f"unreadable autopilot state ({problem}); delete it to start afresh", path)
 
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        data = tomllib.loads(atomic.read_text(path))
     except FileNotFoundError:
         return None
     except tomllib.TOMLDecodeError as exc:

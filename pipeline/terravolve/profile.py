@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from terravolve import atomic
 from terravolve.errors import ProfileError, shown
 from terravolve.genes import CHANNELS, COLOURS, GENE_NAMES, GeneSpec, is_colour, spec_problem
 from terravolve.paths import PROFILE_SUFFIX, Layout, profile_file_in, profile_files_in, shipped_profiles_dir
@@ -137,7 +138,7 @@ def load_profile(name_or_path: str | Path, root: Path = Path(".")) -> Profile:
     """Read and check a profile given by name or by path."""
     path = resolve_profile_path(str(name_or_path), root)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = atomic.read_text(path)
     except OSError as exc:
         raise ProfileError(f"cannot read profile: {exc.strerror}", path) from None
     except UnicodeDecodeError as exc:

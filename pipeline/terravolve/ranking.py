@@ -280,7 +280,7 @@ def read_claims(layout: Layout, generation: int,
     where = f"new {ranking_file.name}" if ranking_text is not None else ranking_file.name
     if ranking_text is None and ranking_file.is_file():
         try:
-            ranking_text = ranking_file.read_text(encoding="utf-8")
+            ranking_text = atomic.read_text(ranking_file)
         except (OSError, UnicodeDecodeError) as exc:
             raise RankingError(f"cannot read: {exc}", ranking_file) from None
     if ranking_text is not None:

@@ -58,7 +58,7 @@ MAX_SEED = 2**128 - 1
 def read_settings(layout: Layout) -> RunSettings:
     path = layout.settings_file
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        data = tomllib.loads(atomic.read_text(path))
     except FileNotFoundError:
         raise LayoutError("no run settings here (run `terravolve init` first)", path) from None
     except tomllib.TOMLDecodeError as exc:
@@ -195,7 +195,7 @@ def rendered_settings(layout: Layout) -> tuple[tuple[int, int] | None, str | Non
                     continue
         if quality is None:
             try:
-                found = tomllib.loads(layout.autopilot_record(generation).read_text(encoding="utf-8"))
+                found = tomllib.loads(atomic.read_text(layout.autopilot_record(generation)))
             except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
                 found = {}
             if found.get("quality") in QUALITY_NAMES:

@@ -108,7 +108,7 @@ def _versions() -> dict[str, str]:
 def _load_cache(path: Path) -> dict[str, dict[str, float]]:
     """Content hash → {measure: value}, keeping only values of current measure versions."""
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        data = json.loads(atomic.read_text(path))
         if data.get("version") != CACHE_VERSION:
             return {}
         current = {n for n, v in data["measures"].items() if _versions().get(n) == v}
@@ -350,7 +350,7 @@ def read_scores(layout: Layout, generation: int) -> ScoreTable | None:
     """The scores of a generation as last written by ``score``, or None if never scored."""
     path = layout.scores_file(generation)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = atomic.read_text(path)
     except FileNotFoundError:
         return None
     except UnicodeDecodeError:

@@ -199,7 +199,7 @@ def _refuse(layout: Layout, found: int) -> TasteError:
 
 def _read_model(layout: Layout) -> TasteModel | None:
     try:
-        data = json.loads(layout.taste_file.read_text(encoding="utf-8"))
+        data = json.loads(atomic.read_text(layout.taste_file))
         if data.get("version") != MODEL_VERSION:
             return None
         weights = data["weights"]
