@@ -345,3 +345,11 @@ def test_ranking_decider_is_its_entries_in_rank_order():
                           RankEntry(3, "g0000-02", "user"), RankEntry(4, "g0000-03", "id")))
     assert ranking.decider == Decider(("user", "gcf", "id")) and ranking.decided_by == "user+gcf+id"
     assert ranking.entry("g0000-03").decider.kind == ID_ORDER
+
+
+@pytest.mark.parametrize("prefix", ["1 ", "1  ", "#1-", "1)"])
+def test_a_name_that_looks_ranked_but_cannot_be_read_is_a_problem_not_ignored(run, prefix):
+    layout, pictures = run
+    rename(pictures["g0000-03"], prefix)
+    message = _error(layout, scores=SCORES, measure_name="gcf")
+    assert f"{prefix}g0000-03.png looks like rank 1 but is not a rank name: rename it 1-g0000-03.png" in message

@@ -232,9 +232,23 @@ def _rating_claims(path: Path, gid: str) -> tuple[list[Claim], list[TerravolveEr
     return [Claim(gid, f"{path.name} (rating {rating})", rating=rating)], []
 
 
+#: A picture name that starts like a rank but is not one (``1 g0001-02.png``, ``#2-g0001-02.png``).
+LOOKS_RANKED = re.compile(r"\W*(?P<rank>[0-9]+)\W*(?P<id>g[0-9]{4}-[0-9]{2,})\b.*")
+
+
 def _picture_claims(path: Path) -> tuple[list[Claim], list[TerravolveError]]:
-    """Claims of one picture: its rank prefix, rank tags and rating."""
+    """Claims of one picture: its rank prefix, rank tags and rating.
+
+    A name that looks ranked but cannot be read (a space after the number, say) is
+    a problem, not silently no rank: the person meant something by it.
+    """
     ranked = parse_ranked_picture(path.name)
+    if ranked is None and not is_genome_id(path.stem):
+        looks = LOOKS_RANKED.fullmatch(path.stem)
+        if looks is not None:
+            return [], [RankingError(f"{path.name} looks like rank {int(looks['rank'])} but is not a rank name: "
+                                     f"rename it {int(looks['rank'])}-{looks['id']}.png (a -, _ or . after the "
+                                     "number)", path.parent)]
     if ranked is None:
         gid = path.stem
         claims: list[Claim] = []
