@@ -89,6 +89,10 @@ class Cell:
     chosen: bool  # placed by a person: framed
 
 
+#: Scores under each picture of a contact sheet.
+SHEET_SCORES = 2
+
+
 def _sheet_cells(g: Generation) -> list[Cell]:
     cells = []
     for gid in g.ordered_ids():
@@ -97,7 +101,9 @@ def _sheet_cells(g: Generation) -> list[Cell]:
             heading = "unranked"
         else:
             heading = f"#{entry.rank} {entry.decider.label}"
-        detail = "   ".join(f"{n} {v}" for n, v in score_parts(g, gid))
+        # the ranking measure and the next one: a label holds two at a thumbnail's width
+        # (the gallery and the studio show them all)
+        detail = "   ".join(f"{n} {v}" for n, v in score_parts(g, gid)[:SHEET_SCORES])
         if gid not in g.pictures:
             detail = "no picture yet"
         cells.append(Cell(gid, g.pictures.get(gid), heading, detail,
