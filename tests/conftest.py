@@ -80,3 +80,16 @@ def make_genome(profile: Profile, gid: str, code: int = 128, **codes: int) -> Ge
 def snapshot(folder: Path) -> dict[str, bytes]:
     """Every file under ``folder`` with its bytes, to prove nothing changed."""
     return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def find_chromium(page: str) -> str:
+    """The path of a Chromium to open ``page`` in; skips the test (saying so) when there is none."""
+    import shutil
+
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        found = shutil.which(name)
+        if found:
+            return found
+    reason = f"no chromium on the PATH (Debian: apt-get install chromium); the {page} was not opened"
+    print(reason)
+    pytest.skip(reason)

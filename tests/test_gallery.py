@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import shutil
 import subprocess
 from html.parser import HTMLParser
 from pathlib import Path
@@ -13,6 +12,7 @@ from terravolve.paths import Layout
 from terravolve.report.build import write_report
 from report_helpers import page_of, rgb
 from report_helpers import own_run, run  # noqa: F401 (fixtures: a reported run, and a copy of it to change)
+from conftest import find_chromium
 
 
 def test_every_link_and_picture_of_the_page_resolves(run: Layout) -> None:
@@ -49,13 +49,7 @@ def test_text_from_files_is_escaped(own_run: Layout) -> None:
 
 
 def chromium() -> str:
-    for name in ("chromium", "chromium-browser", "google-chrome"):
-        found = shutil.which(name)
-        if found:
-            return found
-    reason = "no chromium on the PATH (Debian: apt-get install chromium); the gallery was not opened"
-    print(reason)
-    pytest.skip(reason)
+    return find_chromium("gallery")
 
 
 def headless(browser: str, profile: Path, *args: str) -> subprocess.CompletedProcess[str]:

@@ -16,6 +16,7 @@ from terravolve.paths import Layout
 from terravolve.ranking import generation_ranking
 from terravolve.studio.app import TOKEN_HEADER, create_app
 from report_helpers import make_report_run
+from conftest import find_chromium
 
 TOKEN = "test-token"
 LATEST = 1
@@ -196,13 +197,7 @@ CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-backg
 
 
 def chromium() -> str:
-    for name in ("chromium", "chromium-browser", "google-chrome"):
-        found = shutil.which(name)
-        if found:
-            return found
-    reason = "no chromium on the PATH (Debian: apt-get install chromium); the studio was not opened"
-    print(reason)
-    pytest.skip(reason)
+    return find_chromium("studio")
 
 
 @pytest.fixture
