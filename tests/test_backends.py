@@ -268,3 +268,53 @@ def test_without_dask_the_error_says_how_to_install_it(tmp_path: Path) -> None:
     assert result.returncode == 1
     assert "pip install 'terravolve[cluster]'" in result.stderr
     assert not layout.all_pictures(0)
+
+
+_ORPHAN_SCRIPT = """
+import os, sys, time
+from terravolve.render.backends import loky_map
+
+def job(folder):
+    # each worker says it is running, then works far longer than the test waits
+    with open(os.path.join(folder, str(os.getpid())), "w"):
+        pass
+    time.sleep(120)
+    return os.getpid()
+
+list(loky_map(job, [sys.argv[1]] * 2, 2))
+"""
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    # a zombie is dead too: it only waits for its (new) parent to reap it
+    with open(f"/proc/{pid}/stat") as stat:
+        return stat.read().rsplit(")", 1)[1].split()[0] != "Z"
+
+
+def test_loky_workers_die_with_a_killed_command(tmp_path: Path) -> None:
+    """kill -9 of the process that started the loky workers ends them (they do not sit idle,
+    or finish renders nobody waits for, for minutes)."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    main = subprocess.Popen([sys.executable, "-c", _ORPHAN_SCRIPT, str(tmp_path)], env=env)
+    deadline = time.monotonic() + 120
+    while len(list(tmp_path.iterdir())) < 2 and time.monotonic() < deadline and main.poll() is None:
+        time.sleep(0.2)
+    workers = [int(p.name) for p in tmp_path.iterdir()]
+    assert len(workers) == 2 and main.poll() is None
+    assert all(_alive(pid) for pid in workers)
+    main.send_signal(signal.SIGKILL)
+    main.wait()
+    deadline = time.monotonic() + 30
+    while any(_alive(pid) for pid in workers) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not any(_alive(pid) for pid in workers)
+
+
+def test_watching_the_parent_starts_nothing_in_the_parent_itself() -> None:
+    from terravolve.render.backends import watch_parent
+
+    assert watch_parent(os.getpid()) is False

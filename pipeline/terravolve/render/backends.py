@@ -11,7 +11,9 @@ a :class:`TaskLost` instead of a result, so one lost render never stops the rest
 from __future__ import annotations
 
 import logging
+import os
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
@@ -64,17 +66,51 @@ def serial_map(func: Callable[[J], R], jobs: Iterable[J], n_jobs: int = 1,
         yield func(job)
 
 
+#: Seconds between a loky worker's looks at whether the process that started it still lives.
+PARENT_WATCH_INTERVAL = 0.5
+_watching_parent = False
+
+
+def _exit_when_orphaned(parent: int, interval: float) -> None:
+    """Exit this process as soon as ``parent`` is no longer its parent (it died: even by ``kill -9``)."""
+    while os.getppid() == parent:
+        time.sleep(interval)
+    # the render running here, if any, dies with this process (bubblewrap's --die-with-parent)
+    os._exit(1)
+
+
+def watch_parent(parent: int, interval: float = PARENT_WATCH_INTERVAL) -> bool:
+    """In a worker process started by ``parent``: a daemon thread that ends the worker as soon
+    as its parent has died (at once if it died while the worker was starting). Started once per
+    process; False (and nothing started) when called in ``parent`` itself.
+
+    loky's idle workers only notice their parent has gone when they next ask for work, and
+    joblib keeps them for minutes: after a ``kill -9`` of a command they would linger (and
+    finish renders nobody waits for). loky runs this as each worker's initializer.
+    """
+    global _watching_parent
+    if _watching_parent or os.getpid() == parent:
+        return False
+    _watching_parent = True
+    threading.Thread(target=_exit_when_orphaned, args=(parent, interval), daemon=True,
+                     name="terravolve-parent-watch").start()
+    return True
+
+
 def loky_map(func: Callable[[J], R], jobs: Iterable[J], n_jobs: int,
              options: BackendOptions = BackendOptions()) -> Iterator[R]:
-    """joblib's loky processes, ``n_jobs`` at a time, results in order of completion."""
+    """joblib's loky processes, ``n_jobs`` at a time, results in order of completion; each
+    worker exits when this process dies."""
     from joblib import Parallel, delayed
+    from joblib.parallel import LokyBackend
 
     job_list = list(jobs)
     if not job_list:
         return iter(())
     if n_jobs <= 1 or len(job_list) == 1:
         return serial_map(func, job_list)
-    parallel = Parallel(n_jobs=min(n_jobs, len(job_list)), backend="loky",
+    backend = LokyBackend(initializer=watch_parent, initargs=(os.getpid(),))
+    parallel = Parallel(n_jobs=min(n_jobs, len(job_list)), backend=backend,
                         return_as="generator_unordered")
     return iter(parallel(delayed(func)(job) for job in job_list))
 
