@@ -41,6 +41,26 @@ def test_every_child_links_to_its_parents(run: Layout) -> None:
                 assert page.ids[parent]["class"].startswith("genome")
 
 
+def test_renaming_a_picture_after_the_report_breaks_no_link(own_run: Layout) -> None:
+    """The page links each picture by id (report/pictures/): a person who ranks by renaming
+    in the file manager after `report` still sees every picture; the next report follows."""
+    latest = own_run.generations()[-1]
+    picture = own_run.picture_file(own_run.genome_files(latest)[0].stem)
+    before = page_of(own_run)
+    renamed = picture.with_name(f"1-{picture.name}")
+    picture.rename(renamed)
+    for src in before.images:
+        assert (own_run.report_dir / src).is_file(), src
+    assert renamed.stat().st_ino == own_run.report_picture(picture.stem).stat().st_ino
+    # a new picture under the same id (a re-render) is what the next report links
+    renamed.unlink()
+    picture.write_bytes(own_run.contact_sheet(latest).read_bytes())
+    write_report(own_run)
+    assert own_run.report_picture(picture.stem).read_bytes() == picture.read_bytes()
+    for src in page_of(own_run).images:
+        assert (own_run.report_dir / src).is_file(), src
+
+
 def test_text_from_files_is_escaped(own_run: Layout) -> None:
     own_run.ranking_file(2).write_text("<script>alert(1)</script>\n", encoding="utf-8")
     write_report(own_run)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import errno
 import io
 import os
+import secrets
 import shutil
 import stat
 import tempfile
@@ -229,6 +230,34 @@ def create_new(path: Path) -> Iterator[BinaryIO]:
 def copy_file(source: Path, target: Path) -> None:
     """Copy a regular file's bytes to ``target`` atomically (a link at ``target`` is replaced)."""
     write_bytes(target, read_regular(source))
+
+
+def link_file(source: Path, target: Path) -> bool:
+    """Make ``target`` name the same file as the regular file ``source`` (a hard link, or a
+    copy where the filesystem has none), atomically; False when it already does.
+
+    A link at ``target`` (symbolic or hard, to another file) is replaced, never written through.
+    """
+    try:
+        if target.is_file() and not target.is_symlink() and os.path.samefile(source, target):
+            return False
+    except OSError:
+        pass
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        tmp = target.with_name(f".{target.name}.{secrets.token_hex(6)}.tmp")
+        os.link(source, tmp, follow_symlinks=False)
+    except OSError as exc:
+        if exc.errno not in (errno.EXDEV, errno.EPERM, errno.EMLINK, errno.ENOTSUP):
+            raise _write_error(target, exc) from None
+        copy_file(source, target)
+        return True
+    try:
+        os.replace(tmp, target)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        raise _write_error(target, exc) from None
+    return True
 
 
 @contextmanager

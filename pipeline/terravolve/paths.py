@@ -402,6 +402,15 @@ class Layout:
     def gallery_page(self) -> Path:
         return self.report_dir / "index.html"
 
+    @property
+    def report_pictures_dir(self) -> Path:
+        """The gallery's own names for the pictures: one link per genome id, so renaming a
+        picture in a file manager (to rank it) after ``report`` breaks no link of the page."""
+        return self.report_dir / "pictures"
+
+    def report_picture(self, gid: str) -> Path:
+        return self.report_pictures_dir / f"{gid}{PICTURE_SUFFIX}"
+
     def contact_sheet(self, generation: int) -> Path:
         """A generation's pictures on one labelled sheet."""
         return self.report_dir / f"{generation_name(generation)}{PICTURE_SUFFIX}"

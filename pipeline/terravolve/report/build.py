@@ -8,7 +8,10 @@
 - ``history.tsv``: the numbers behind it (terravolve.report.history);
 - ``gen-NNNN.png``: a contact sheet per generation, pictures best first in a
   4-column grid, each labelled with id, rank and scores (OpenImageIO);
-- ``index.html``: a static gallery to open from ``file://`` (templates/gallery.html.j2).
+- ``index.html``: a static gallery to open from ``file://`` (templates/gallery.html.j2);
+- ``pictures/ID.png``: the gallery's links to the pictures, one per genome id (hard links, or
+  copies where the filesystem has none), so a picture renamed to rank it keeps its place in
+  the page until the next ``report``.
 
 Only what changed is redrawn: the plot and each sheet carry a digest of their
 inputs in a PNG text chunk, and are skipped when it matches. An unchanged
@@ -34,7 +37,7 @@ from terravolve import atomic
 from terravolve.errors import LayoutError, TerravolveError
 from terravolve.report.history import format_history
 from terravolve.paths import Layout
-from terravolve.report.gather import gather_generation
+from terravolve.report.gather import Generation, gather_generation
 from terravolve.report.stamps import keep_newer, newest_input
 from terravolve.report.sheets import THUMB_WIDTH, write_contact_sheet
 from terravolve.report.plot import write_agreement_plot, write_fitness_plot
@@ -52,6 +55,26 @@ class ReportPaths:
     history: Path
     sheets: Mapping[int, Path]
     written: tuple[Path, ...] = ()
+
+
+def link_pictures(layout: Layout, generations: Sequence[Generation]) -> bool:
+    """Bring ``report/pictures/`` to one link per picture of the run (by genome id); True when
+    something changed. Links of pictures that are gone are removed."""
+    changed = False
+    wanted: set[str] = set()
+    for g in generations:
+        for gid, picture in g.pictures.items():
+            if not picture.is_file() or picture.is_symlink():
+                continue
+            wanted.add(layout.report_picture(gid).name)
+            changed |= atomic.link_file(picture, layout.report_picture(gid))
+    folder = layout.report_pictures_dir
+    if folder.is_dir() and not folder.is_symlink():
+        for old in folder.iterdir():
+            if old.name not in wanted:
+                old.unlink(missing_ok=True)
+                changed = True
+    return changed
 
 
 # -- the whole report ----------------------------------------------------------------------------
@@ -96,6 +119,8 @@ def write_report(layout: Layout, measures: Sequence[str] | None = None,
         written.append(layout.agreement_plot)
     if atomic.write_if_changed(layout.history_table, format_history(history).encode("utf-8")):
         written.append(layout.history_table)
+    if link_pictures(layout, generations):
+        written.append(layout.report_pictures_dir)
     page = render_gallery(layout, generations)
     if atomic.write_if_changed(layout.gallery_page, page.encode("utf-8")):
         written.append(layout.gallery_page)

@@ -63,12 +63,15 @@ class GenerationView:
     new_renders: int | None
 
 
-def _picture_view(g: Generation, gid: str, folder: Path, lineage: set[str],
+def _picture_view(layout: Layout, g: Generation, gid: str, folder: Path, lineage: set[str],
                   kept: frozenset[str] = frozenset()) -> PictureView:
     picture = g.pictures.get(gid)
     entry = g.entry(gid)
+    # by id (report/pictures/), so that renaming the picture later breaks no link
+    linked = layout.report_picture(gid)
+    src = None if picture is None else _link(linked if linked.is_file() else picture, folder)
     return PictureView(
-        gid, None if picture is None else _link(picture, folder),
+        gid, src,
         None if picture is None else picture.name,
         None if entry is None else entry.rank,
         None if entry is None else entry.decider.label,
@@ -90,7 +93,7 @@ def _generation_view(layout: Layout, g: Generation, lineage: set[str],
         g.number, g.name, g.name, kind, g.ranking.status, ranking_summary(g), spreads,
         _link(sheet, folder) if g.ids else None,
         Path(os.path.relpath(layout.render_dir(g.number), layout.root)).as_posix(),
-        [_picture_view(g, gid, folder, lineage, kept) for gid in g.ordered_ids()],
+        [_picture_view(layout, g, gid, folder, lineage, kept) for gid in g.ordered_ids()],
         g.problems, g.stats.new_renders)
 
 
