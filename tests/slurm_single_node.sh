@@ -1,6 +1,18 @@
 #!/bin/bash
 # A single-node Slurm on this machine (Debian's packages), for tests/test_slurm.py. Run as root.
+#   bash tests/slurm_single_node.sh        install and start munged, slurmctld, slurmd (those not running)
+#   bash tests/slurm_single_node.sh stop   stop the ones the start above started, nothing else
 set -euo pipefail
+started=/run/terravolve-slurm.started
+if [ "${1:-}" = stop ]; then
+  [ -f "$started" ] || exit 0
+  while read -r daemon; do
+    pkill -x "$daemon" 2>/dev/null || true
+    for _ in $(seq 50); do pgrep -x "$daemon" >/dev/null || break; sleep 0.1; done
+  done < <(tac "$started")
+  rm -f "$started"
+  exit 0
+fi
 install() { DEBIAN_FRONTEND=noninteractive apt-get install -y -qq slurmctld slurmd slurm-client munge >/dev/null; }
 install || { apt-get update -qq && install; }
 host=$(hostname -s)
@@ -29,8 +41,10 @@ MpiDefault=none
 NodeName=$host CPUs=$(nproc) State=UNKNOWN
 PartitionName=debug Nodes=ALL Default=YES MaxTime=INFINITE State=UP
 CONF
-pgrep -x munged >/dev/null || runuser -u munge -- /usr/sbin/munged
-pgrep -x slurmctld >/dev/null || /usr/sbin/slurmctld
-pgrep -x slurmd >/dev/null || /usr/sbin/slurmd
+# each daemon that is not running yet is started, and written down for `stop`
+start() { pgrep -x "$1" >/dev/null && return 0; shift_name=$1; shift; "$@"; echo "$shift_name" >> "$started"; }
+start munged runuser -u munge -- /usr/sbin/munged
+start slurmctld /usr/sbin/slurmctld
+start slurmd /usr/sbin/slurmd
 sleep 3
 sinfo
