@@ -68,6 +68,11 @@ READ_ONLY_COMMANDS = {
     "init": ["init", "--force"],
     "cluster": ["cluster", "slurm", "0"],
     "scene": ["scene", "0"],
+    "render": ["render", "0", "--size", "16x12"],
+    "evolve": ["evolve", "-n", "1", "--size", "16x12"],
+    "next": ["next", "--size", "16x12"],
+    "export": ["export", "g0000-01", "--size", "16x12"],
+    "keep": ["keep", "g0000-01"],
 }
 
 
@@ -116,6 +121,34 @@ def test_report_on_a_full_disk_gives_one_line_and_leaves_nothing_half_written(sm
         assert not path.name.startswith("."), f"temporary file left: {path}"
         if path.suffix == ".png":
             assert path.read_bytes().rstrip().endswith(b"IEND\xaeB`\x82"), f"half-written: {path}"
+
+
+def _fill(disk: Path) -> None:
+    with (disk / "filler").open("wb", buffering=0) as handle:  # to its last block
+        try:
+            while True:
+                handle.write(b"\0" * 4096)
+        except OSError as exc:
+            assert exc.errno == errno.ENOSPC
+
+
+FULL_DISK_COMMANDS = {
+    "render": ["render", "0", "--size", "16x12"],
+    "evolve": ["evolve", "-n", "1", "--size", "16x12"],
+    "next": ["next", "--size", "16x12"],
+    "export": ["export", "g0000-01", "--size", "16x12"],
+}
+
+
+@pytest.mark.parametrize("command", sorted(FULL_DISK_COMMANDS))
+def test_rendering_on_a_full_disk_gives_one_line_and_no_picture(small_disk: Path, command: str) -> None:
+    layout, _, _ = init_run(small_disk / "run", "experiment1", 4, 8)
+    _fill(small_disk)
+    line = _one_line_failure([*FULL_DISK_COMMANDS[command], "--root", str(layout.root)])
+    assert "No space left on device" in line and str(layout.root) in line, line
+    for path in layout.root.rglob("*"):
+        assert not (path.is_file() and path.suffix == ".png"), f"a picture from a full disk: {path}"
+        assert not path.name.endswith(".tmp"), f"temporary file left: {path}"
 
 
 def test_the_safety_net_names_the_file_and_the_cause() -> None:
