@@ -17,7 +17,7 @@ def os_error_line(exc: OSError) -> str:
     names = [str(n) for n in (exc.filename, exc.filename2) if n is not None]
     text = f"{' -> '.join(names)}: {cause}" if names else str(exc) or cause
     text = " ".join(text.split())
-    return text if len(text) <= 300 else text[:297] + "..."
+    return short_line(text, 300)
 
 
 class TerravolveGroup(click.Group):

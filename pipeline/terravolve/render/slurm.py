@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from terravolve import atomic
-from terravolve.errors import LayoutError, SettingsError
+from terravolve.errors import LayoutError, SettingsError, shown
 from terravolve.paths import Layout
 from terravolve.render.settings import DEFAULT_SIZE
 
@@ -79,8 +79,7 @@ def directive_value(name: str, value: str) -> str:
     """
     bad = next((char for char in value if ord(char) < 32 or 127 <= ord(char) < 160), None)
     if bad is not None:
-        shown = value if len(value) <= SHOWN_VALUE else value[:SHOWN_VALUE] + "…"
-        raise SettingsError(f"the Slurm --{name} {shown!r} holds a control character ({bad!r}): "
+        raise SettingsError(f"the Slurm --{name} {shown(value, SHOWN_VALUE)} holds a control character ({bad!r}): "
                             "an sbatch directive must be one line")
     return shlex.quote(value)
 
