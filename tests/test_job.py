@@ -96,6 +96,32 @@ def test_a_failed_rerender_removes_the_stale_picture(tmp_path: Path, experiment1
 
 
 @pytest.mark.povray
+@pytest.mark.parametrize("ranked_by", ["name", "tag"])
+def test_a_failed_rerender_keeps_a_picture_the_person_ranked(tmp_path: Path, experiment1: Profile,
+                                                              ranked_by: str) -> None:
+    """A hand-run render at new settings that fails leaves the picture a person renamed or
+    tagged as it was (their rank lives in its name or tags), stale: the next render tries again."""
+    layout = Layout(tmp_path)
+    [job] = plan_jobs(layout, [make_genome(experiment1, "g0000-00")], TINY)
+    assert render_one(job).status == RenderStatus.RENDERED
+    if ranked_by == "name":
+        ranked = job.output.with_name(f"1-{job.output.name}")
+        job.output.rename(ranked)
+        job = replace(job, output=ranked)
+    else:
+        try:
+            os.setxattr(job.output, "user.xdg.tags", b"rank1")
+        except OSError:
+            pytest.skip("no user extended attributes on this filesystem")
+    before = job.output.read_bytes()
+    record = render_one(replace(job, text="#version 3.7;\nnot a scene\n"))
+    assert record.status == "failed"
+    assert job.output.read_bytes() == before and not job.key_file.exists()
+    if ranked_by == "tag":
+        assert os.getxattr(job.output, "user.xdg.tags") == b"rank1"
+
+
+@pytest.mark.povray
 @pytest.mark.parametrize("sandbox", [True, False])
 def test_a_run_folder_with_a_space_an_equals_sign_and_a_non_ascii_letter_renders(
         tmp_path: Path, experiment1: Profile, sandbox: bool) -> None:

@@ -317,9 +317,12 @@ def render_one(job: RenderJob) -> RenderRecord:
         atomic.write_if_changed(job.scene, job.text.encode("utf-8"))
         # the new picture keeps what a person gave the old one (tags, rating)
         attributes = atomic.user_attributes(job.output)
-        # a picture of an older scene must not outlive a failed render of the new one
+        # A picture of an older scene must not outlive a failed render of the new one, unless
+        # it carries a person's ranking (renamed or tagged): that one is only replaced by a
+        # whole new picture, and stays (stale: no key, so rendered again next time) on failure.
         job.key_file.unlink(missing_ok=True)
-        job.output.unlink(missing_ok=True)
+        if not (attributes or job.output.stem != job.id):
+            job.output.unlink(missing_ok=True)
     except TerravolveError as exc:
         return record(RenderStatus.FAILED, str(exc))
     except OSError as exc:
