@@ -73,7 +73,23 @@ def set_user_attributes(path: Path | str, attributes: dict[str, bytes]) -> None:
         except OSError as exc:
             if exc.errno in _NO_XATTRS:
                 return
-            raise
+            raise _write_error(Path(path), exc) from None
+
+
+def make_dir(path: Path) -> None:
+    """``mkdir -p``, a failure (a full disk, a read-only folder, a file in the way) a WriteError."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise _write_error(path, exc) from None
+
+
+def touch(path: Path) -> None:
+    """Set a file's modification time to now (so make sees it up to date); a failure a WriteError."""
+    try:
+        os.utime(path)
+    except OSError as exc:
+        raise _write_error(path, exc) from None
 
 
 def write_bytes(path: Path, data: bytes, attributes: dict[str, bytes] | None = None) -> None:
@@ -282,6 +298,9 @@ def staged_dir(final: Path, replace: bool = False) -> Iterator[Path]:
             shutil.rmtree(old, ignore_errors=True)
         else:
             os.rename(tmp, final)
+    except OSError as exc:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise _write_error(final, exc) from None
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise

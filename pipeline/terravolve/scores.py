@@ -266,7 +266,7 @@ def _keep_newer(path: Path, sources: list[Path]) -> None:
     """Touch an unchanged output that is older than a source (a picture rendered again
     to the same bytes), so make sees it up to date instead of scoring on every run."""
     if max(s.stat().st_mtime_ns for s in sources) > path.stat().st_mtime_ns:
-        os.utime(path)
+        atomic.touch(path)
 
 
 # --- the TSV file ------------------------------------------------------------------------

@@ -14,6 +14,7 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
+from terravolve import atomic
 from terravolve.errors import SettingsError
 from terravolve.genome_xml import read_genome
 from terravolve.keepers import genome_ids_of
@@ -54,7 +55,7 @@ def plan_exports(layout: Layout, ids: Iterable[str], settings: RenderSettings, t
     if size[0] < 1 or size[1] < 1:
         raise SettingsError(f"picture size {size[0]}x{size[1]} is empty")
     genomes = [read_genome(layout.genome_file(gid)) for gid in genome_ids_of(layout, ids)]
-    layout.export_work_dir.mkdir(parents=True, exist_ok=True)
+    atomic.make_dir(layout.export_work_dir)
     work = layout.export_work_dir.resolve()
     settings_dir = layout.export_povray_dir.resolve()
     # POV-Ray writes into a private folder in the work folder (terravolve.render.sandbox)

@@ -118,7 +118,7 @@ def write_sbatch_script(layout: Layout, array: SlurmArray, out: Path | None = No
     """Write the script (atomically, executable) and the folder its logs go to; returns its path."""
     layout.resolve_generation(str(array.generation))  # refuses a generation that does not exist
     path = out if out is not None else layout.slurm_script(array.generation)
-    layout.render_dir(array.generation).mkdir(parents=True, exist_ok=True)
+    atomic.make_dir(layout.render_dir(array.generation))
     atomic.write_text(path, sbatch_script(layout, array))
     path.chmod(path.stat().st_mode | 0o111)
     return path

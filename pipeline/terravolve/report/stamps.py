@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from terravolve import atomic
 from terravolve.imageio import is_whole_png, read_text_attribute
 from terravolve.paths import Layout
 from terravolve.report.gather import Generation
@@ -51,7 +51,7 @@ def stored_key(path: Path) -> str | None:
 def keep_newer(path: Path, newest_input_ns: int) -> None:
     """Touch an unchanged output older than an input, so make sees it up to date."""
     if path.stat().st_mtime_ns < newest_input_ns:
-        os.utime(path)
+        atomic.touch(path)
 
 
 def newest_input(layout: Layout, generations: Sequence[Generation]) -> int:
