@@ -20,7 +20,7 @@ work on the machine only ever slows a run down).
 from __future__ import annotations
 
 import argparse
-import resource
+import os
 import statistics
 import tempfile
 import time
@@ -30,32 +30,26 @@ from terravolve.genome import random_genomes
 from terravolve.paths import Layout
 from terravolve.profile import load_profile
 from terravolve.render.generation import cores as count_cores, default_jobs, plan_jobs, run_jobs
+from terravolve.render.job import RenderRecord
+
+from povray_log import cpu_seconds
 
 
 TINY = (48, 36)
 
 
-def _children_cpu() -> float:
-    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return usage.ru_utime + usage.ru_stime
-
-
 def timed_run(genomes: list, size: tuple[int, int], n_jobs: int, threads: int
               ) -> tuple[float, list[float], list[float]]:
-    """Wall seconds for the whole set, each frame's seconds, and (one at a time) each frame's CPU seconds."""
+    """Wall seconds for the whole set, each frame's seconds, and each frame's POV-Ray CPU-seconds."""
     cpu: list[float] = []
-    last = [_children_cpu()]
 
-    def on_record(_record: object) -> None:
-        # with one job at a time POV-Ray runs as a child of this process
-        now = _children_cpu()
-        cpu.append(now - last[0])
-        last[0] = now
+    def on_record(record: RenderRecord) -> None:
+        cpu.append(cpu_seconds(record.log))
 
     with tempfile.TemporaryDirectory(prefix="terravolve-bench-") as folder:
         jobs = plan_jobs(Layout(Path(folder)), genomes, size, "draft", threads=threads)
         start = time.monotonic()
-        summary = run_jobs(jobs, n_jobs=n_jobs, progress=False, on_record=on_record if n_jobs == 1 else None)
+        summary = run_jobs(jobs, n_jobs=n_jobs, progress=False, on_record=on_record)
         wall = time.monotonic() - start
     if summary.failed:
         raise SystemExit(f"renders failed: {summary.failed}")
@@ -87,9 +81,10 @@ def main() -> None:
         print(f"serial   (+WT1, one at a time):   {wall:6.1f} s, median frame {statistics.median(frames):.2f} s, "
               f"min {min(frames):.2f} s, max {max(frames):.2f} s; "
               f"POV-Ray CPU per frame: median {statistics.median(cpu):.2f} s")
-    parallel, frames, _ = best_run(args.repeat, genomes, size, n_jobs=workers, threads=1)
+    parallel, frames, cpu = best_run(args.repeat, genomes, size, n_jobs=workers, threads=1)
     print(f"parallel ({workers} x +WT1, default):     {parallel:6.1f} s, {args.count / parallel:.2f} frames/s, "
-          f"median frame {statistics.median(frames):.2f} s")
+          f"median frame {statistics.median(frames):.2f} s; "
+          f"POV-Ray CPU in all {sum(cpu):.1f} s ({sum(cpu) / parallel:.2f} cores busy)")
     threaded, _, _ = best_run(args.repeat, genomes, size, n_jobs=1, threads=cores)
     print(f"threaded (1 x +WT{cores}, one at a time): {threaded:6.1f} s, {args.count / threaded:.2f} frames/s")
     print(f"throughput ratio parallel / threaded: {threaded / parallel:.2f}")
@@ -97,6 +92,11 @@ def main() -> None:
         _, frames, cpu = best_run(args.repeat, genomes, TINY, n_jobs=1, threads=1)
         print(f"tiny     ({TINY[0]}x{TINY[1]}, one at a time):   median frame {statistics.median(frames):.2f} s, "
               f"POV-Ray CPU per frame: median {statistics.median(cpu):.2f} s")
+        tiny, _, cpu = best_run(args.repeat, genomes, TINY, n_jobs=workers, threads=1)
+        print(f"tiny     ({TINY[0]}x{TINY[1]}, {workers} at a time):   {tiny:6.1f} s, "
+              f"{cores * tiny / args.count:.2f} core-seconds per frame (the front end's idle waits "
+              f"of one POV-Ray overlap another's work)")
+    print(f"load average {os.getloadavg()[0]:.2f} at the end")
 
 
 if __name__ == "__main__":
