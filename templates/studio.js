@@ -1,4 +1,4 @@
-// The studio's few behaviours: select, view large, rank by keys or clicks, breed and watch it.
+// The studio's few behaviours: select, view large, rank by keys or clicks, keep, breed and watch it.
 "use strict";
 (() => {
   const token = document.querySelector('meta[name="studio-token"]').content;
@@ -41,8 +41,7 @@
 
   function showLarge() {
     const card = cards[selected];
-    const img = card.querySelector("img");
-    document.getElementById("large-picture").src = img ? img.src : "";
+    document.getElementById("large-picture").src = card.dataset.src || "";
     const link = document.getElementById("large-id");
     link.textContent = card.dataset.id;
     link.href = "/genome/" + card.dataset.id;
@@ -79,6 +78,46 @@
     else rank("place", card.dataset.id, n);
   }
 
+  // The place a key gives: 1-9 (0 takes out), Shift+0-9 for 10-19; null for other keys.
+  // By the key's position (event.code), so Shift+1 is 11 whatever the layout prints there.
+  function placeOfKey(event) {
+    const match = /^(?:Digit|Numpad)([0-9])$/.exec(event.code || "");
+    if (!match) return /^[0-9]$/.test(event.key) ? Number(event.key) : null;
+    return (event.shiftKey ? 10 : 0) + Number(match[1]);
+  }
+
+  // -- favourites -------------------------------------------------------------------------------
+  function showKept(holder, kept) {
+    holder.classList.toggle("kept", kept);
+    if (kept) holder.dataset.kept = ""; else delete holder.dataset.kept;
+    holder.querySelectorAll("button.keep").forEach((button) => {
+      button.setAttribute("aria-pressed", String(kept));
+      button.textContent = button.textContent.replace(/[♥♡]/, kept ? "♥" : "♡").replace(/ (keep|kept)$/, kept ? " kept" : " keep");
+    });
+  }
+
+  async function toggleKeep(holder) {
+    const answer = await post("/keep", {id: holder.dataset.id, keep: holder.dataset.kept === undefined});
+    showErrors(answer.error);
+    if (answer.error && answer.error.length) return;
+    showKept(holder, answer.kept);
+  }
+
+  document.querySelectorAll("[data-id] button.keep").forEach((button) => {
+    button.addEventListener("click", (event) => {
+      event.stopPropagation();
+      toggleKeep(button.closest("[data-id]"));
+    });
+  });
+  const keeping = document.querySelector(".keeping");
+  if (keeping) {
+    document.addEventListener("keydown", (event) => {
+      if (event.key !== "k" || event.target.closest("input, select, textarea") || event.ctrlKey || event.altKey || event.metaKey) return;
+      toggleKeep(keeping);
+      event.preventDefault();
+    });
+  }
+
   if (body.dataset.page === "generation") {
     select(0);
     cards.forEach((card, i) => {
@@ -95,6 +134,7 @@
       if (event.target.closest("input, select, textarea") || event.altKey || event.metaKey) return;
       if (event.ctrlKey && event.key !== "z") return;
       const card = cards[selected];
+      const placeKey = placeOfKey(event);
       if (!card) return;
       const step = large.hidden ? columns() : 1;
       if (event.key === "ArrowRight") select(selected + 1);
@@ -103,7 +143,8 @@
       else if (event.key === "ArrowUp") select(selected - step);
       else if (event.key === "Enter") showLarge();
       else if (event.key === "Escape") large.hidden = true;
-      else if (body.dataset.editable !== undefined && /^[0-9]$/.test(event.key)) place(card, Number(event.key));
+      else if (body.dataset.editable !== undefined && placeKey !== null) place(card, placeKey);
+      else if (event.key === "k") toggleKeep(card);
       else if (body.dataset.editable !== undefined && (event.key === "u" || (event.ctrlKey && event.key === "z"))) rank("undo");
       else if (event.key === "g") location.href = "/genome/" + card.dataset.id;
       else if (event.key === "c") {
@@ -125,9 +166,10 @@
 
   function describe(state) {
     if (state.running) {
-      const what = state.kind === "autopilot" ? "autopilot" : "breeding";
+      const what = {autopilot: "autopilot", export: "rendering the final picture"}[state.kind] || "breeding";
       const where = state.generation === null ? "starting" :
-        `generation ${state.generation}: ${state.done} of ${state.total} pictures`;
+        (state.kind === "export" ? `${state.done} of ${state.total}` :
+          `generation ${state.generation}: ${state.done} of ${state.total} pictures`);
       return `${what}${state.stopping ? " (stopping)" : ""}: ${where}`;
     }
     return state.error.length ? "failed" : "";
@@ -142,7 +184,7 @@
     if (state.serial !== serial) {
       serial = state.serial;
       if (state.error.length) showErrors(state.error);
-      else if (state.result !== null) location.href = `/generation/${state.result}`;
+      else if (state.opens) location.href = state.opens;
     }
   }
 
@@ -159,6 +201,8 @@
     generations: Number(document.getElementById("autopilot-generations").value),
     measure: document.getElementById("autopilot-measure").value,
   }));
+  const exportButton = document.querySelector("button.export-final");
+  if (exportButton) exportButton.addEventListener("click", () => start({kind: "export", id: keeping.dataset.id}));
   stopButton.addEventListener("click", async () => { status.textContent = describe(await post("/breed/stop")); });
   if (status.dataset.running !== undefined) watch();
 })();

@@ -88,14 +88,62 @@ def test_pictures_are_served_by_id_only(authed: TestClient, gid: str) -> None:
     assert authed.get(f"/genome/{gid}").status_code == 404
 
 
+def card_sources(page: str, gid: str) -> tuple[str, str]:
+    """The thumbnail and the picture addresses of a card of the page."""
+    card = page.split(f'id="card-{gid}"', 1)[1].split("</li>", 1)[0]
+    picture = card.split('data-src="', 1)[1].split('"', 1)[0]
+    thumb = card.split('<img src="', 1)[1].split('"', 1)[0]
+    return html.unescape(thumb), html.unescape(picture)
+
+
 def test_a_picture_is_served_with_caching_headers(authed: TestClient, run: Layout) -> None:
-    page = authed.get("/generation/1").text
-    src = page.split('<img src="', 1)[1].split('"', 1)[0].replace("&amp;", "&")
+    _, src = card_sources(authed.get("/generation/1").text, "g0001-00")
     assert src.startswith("/picture/g0001-00?v=")
     response = authed.get(src)
     assert response.status_code == 200 and response.headers["content-type"] == "image/png"
-    assert "immutable" in response.headers["cache-control"]
+    assert "immutable" in response.headers["cache-control"] and response.headers["last-modified"]
     assert response.content == run.picture_file("g0001-00").read_bytes()
+    again = authed.get(src, headers={"If-None-Match": response.headers["etag"]})
+    assert again.status_code == 304 and again.content == b""
+    unversioned = authed.get("/picture/g0001-00")
+    assert unversioned.status_code == 200 and "immutable" not in unversioned.headers["cache-control"]
+
+
+def test_thumbnails_are_made_once_and_again_for_a_new_picture(authed: TestClient, run: Layout) -> None:
+    from report_helpers import landscape
+    from terravolve.genome_xml import read_genome
+    from terravolve.imageio import read_rgb8, write_png
+
+    thumb, _ = card_sources(authed.get("/generation/1").text, "g0001-02")
+    response = authed.get(thumb)
+    assert response.status_code == 200 and response.headers["content-type"] == "image/jpeg"
+    assert response.content[:3] == b"\xff\xd8\xff" and "immutable" in response.headers["cache-control"]
+    assert authed.get(thumb, headers={"If-None-Match": response.headers["etag"]}).status_code == 304
+    [made] = run.thumbnail_files("g0001-02")
+    assert made.read_bytes() == response.content
+    written = made.stat().st_mtime_ns
+    assert authed.get(thumb).content == response.content and made.stat().st_mtime_ns == written
+    # the thumbnail looks like the picture: the same size here (64x48), colours close
+    thumb_pixels = read_rgb8(made).astype(int)
+    picture_pixels = read_rgb8(run.picture_file("g0001-02")).astype(int)
+    assert thumb_pixels.shape == picture_pixels.shape
+    assert abs(thumb_pixels.mean(axis=(0, 1)) - picture_pixels.mean(axis=(0, 1))).max() < 6
+    # rendered again (another picture): a new address, a new thumbnail, the old one gone
+    genome = read_genome(run.genome_file("g0001-05"))
+    write_png(run.picture_file("g0001-02"), landscape(genome))
+    new_thumb, _ = card_sources(authed.get("/generation/1").text, "g0001-02")
+    assert new_thumb != thumb
+    assert authed.get(new_thumb).content != response.content
+    assert len(run.thumbnail_files("g0001-02")) == 1 and not made.exists()
+
+
+def test_static_files_carry_their_content_version(authed: TestClient) -> None:
+    page = authed.get("/generation/1").text
+    src = page.split('<script src="', 1)[1].split('"', 1)[0]
+    assert src.startswith("/static/studio.js?v=")
+    response = authed.get(src)
+    assert response.status_code == 200 and "immutable" in response.headers["cache-control"]
+    assert "placeOfKey" in response.text
 
 
 # -- ranking -------------------------------------------------------------------------------------

@@ -9,7 +9,7 @@ repository) holds::
     renders/gen-NNNN/*.tsv        the tables a person reads: renders, scores, ranking
     renders/gen-NNNN/.work/       hidden: scenes (.pov), POV-Ray logs (.log), cache keys (.key),
                                   POV-Ray's settings and private output folders, shard
-                                  manifests and Slurm files
+                                  manifests and Slurm files; the studio's thumbnails (thumbs/)
     renders/report/               fitness plot, contact sheets, gallery page
     renders/keep.txt              the person's favourites: ids, one a line (``terravolve keep``)
     exports/<id>-WxH-<quality>.png  chosen genomes rendered large (``terravolve export``)
@@ -29,7 +29,7 @@ from terravolve.errors import GenomeError, LayoutError
 GALLERY_TEMPLATE = "gallery.html.j2"
 #: The studio's pages (Jinja2) and its two static files, in templates/ beside the gallery.
 STUDIO_TEMPLATES = {"generation": "studio-generation.html.j2", "genome": "studio-genome.html.j2",
-                    "compare": "studio-compare.html.j2"}
+                    "compare": "studio-compare.html.j2", "keepers": "studio-keepers.html.j2"}
 STUDIO_STATIC = {"studio.js": "text/javascript", "studio.css": "text/css"}
 PROFILE_SUFFIX = ".toml"
 
@@ -63,6 +63,10 @@ WORK_DIR = ".work"
 SCENE_SUFFIX = ".pov"
 LOG_SUFFIX = ".log"
 KEY_SUFFIX = ".key"
+#: The studio's small copies of a generation's pictures, named by id and the picture's version.
+THUMBNAIL_DIR = "thumbs"
+THUMBNAIL_SUFFIX = ".jpg"
+PICTURE_VERSION = re.compile(r"[0-9a-f]{1,32}-[0-9a-f]{1,16}")
 #: An exported picture: ``g0003-07-1920x1080-final.png`` (id, size, quality).
 EXPORT_PICTURE = re.compile(r"(?P<id>g[0-9]{4}-[0-9]{2,})-(?P<width>[0-9]+)x(?P<height>[0-9]+)-(?P<quality>[a-z]+)\.png")
 #: The file that marks a run folder (found from any folder inside it).
@@ -259,6 +263,23 @@ class Layout:
     def povray_dir(self, generation: int) -> Path:
         """POV-Ray's settings for a generation's renders: its ini and I/O-restriction conf."""
         return self.work_dir(generation) / "povray"
+
+    def thumbnails_dir(self, generation: int) -> Path:
+        """The studio's thumbnails of a generation's pictures (made once, remade when a picture changes)."""
+        return self.work_dir(generation) / THUMBNAIL_DIR
+
+    def thumbnail_file(self, gid: str, version: str) -> Path:
+        """The thumbnail of version ``version`` (``<mtime>-<size>`` in hex) of a genome's picture."""
+        if not PICTURE_VERSION.fullmatch(version):
+            raise ValueError(f"{version!r} is not a picture version")
+        generation, _ = parse_genome_id(gid)
+        return self.thumbnails_dir(generation) / f"{gid}.{version}{THUMBNAIL_SUFFIX}"
+
+    def thumbnail_files(self, gid: str) -> list[Path]:
+        """Every thumbnail of a genome's picture, of any version."""
+        generation, _ = parse_genome_id(gid)
+        folder = self.thumbnails_dir(generation)
+        return sorted(folder.glob(f"{gid}.*{THUMBNAIL_SUFFIX}")) if folder.is_dir() else []
 
     def scores_file(self, generation: int) -> Path:
         return self.render_dir(generation) / "scores.tsv"

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from terravolve.errors import TerravolveError, LayoutError
+from terravolve.genome import Genome
 from terravolve.genome_xml import read_genome
 from terravolve.report.history import UNDECIDED, GenerationStats, generation_stats
 from terravolve.paths import Layout, generation_name, is_genome_id
@@ -113,8 +114,9 @@ def _pictures(layout: Layout, number: int) -> tuple[dict[str, Path], list[str]]:
         return plain, [str(exc)]
 
 
-def gather_generation(layout: Layout, number: int) -> Generation:
-    """Read one generation's genomes, pictures, scores and ranking for the report.
+def gather_generation(layout: Layout, number: int,
+                      read: Callable[[Path], Genome] = read_genome) -> Generation:
+    """Read one generation's genomes (with ``read``), pictures, scores and ranking for the report.
 
     Raises:
         GenomeError: a genome file cannot be read.
@@ -125,7 +127,7 @@ def gather_generation(layout: Layout, number: int) -> Generation:
     for path in layout.genome_files(number):
         if not is_genome_id(path.stem):
             continue
-        genome = read_genome(path)
+        genome = read(path)
         parents[genome.id] = genome.origin.parents
         origins[genome.id] = genome.origin.kind
     scores = read_scores(layout, number)

@@ -10,65 +10,86 @@ is ever opened.
 from __future__ import annotations
 
 import secrets
-from collections.abc import Awaitable, Callable
+from pathlib import Path
 from typing import Any
 
 from jinja2 import Environment, FileSystemLoader, select_autoescape
 from starlette.applications import Starlette
 from starlette.concurrency import run_in_threadpool
+from starlette.datastructures import MutableHeaders
 from starlette.middleware import Middleware
-from starlette.middleware.base import BaseHTTPMiddleware
 from starlette.requests import Request
-from starlette.responses import FileResponse, HTMLResponse, JSONResponse, PlainTextResponse, RedirectResponse, Response
+from starlette.responses import HTMLResponse, JSONResponse, PlainTextResponse, RedirectResponse, Response
 from starlette.routing import Route
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from terravolve.errors import BusyError, TerravolveError, error_lines
+from terravolve.genome_xml import read_genome
 from terravolve.measures import measure_names
 from terravolve.paths import STUDIO_STATIC, STUDIO_TEMPLATES, Layout, is_genome_id, parse_genome_id, templates_dir
 from terravolve.ranking import Ranking
 from terravolve.render.settings import RenderSettings
+from terravolve.studio.cache import FileMemo, Memo, fingerprint
 from terravolve.studio.jobs import Breeder
+from terravolve.studio.pictures import Thumbnails, bytes_response, content_version, file_response, picture_version
 from terravolve.studio.ranks import RankBook
-from terravolve.studio.views import compare_page, generation_page, genome_page
+from terravolve.studio.views import (agreement_inputs, agreement_line, compare_page, final_page, generation_page,
+                                     genome_page, keepers_page)
 
 COOKIE = "terravolve_studio"
 TOKEN_HEADER = "X-Studio-Token"
-#: Pictures are addressed with a version of their file (``?v=``), so a browser keeps them.
-PICTURE_CACHE = "private, max-age=31536000, immutable"
-STATIC_CACHE = "private, max-age=300"
 SECURITY_HEADERS = {
     "Content-Security-Policy": "default-src 'self'; img-src 'self'; object-src 'none'; frame-ancestors 'none'",
     "Referrer-Policy": "no-referrer",
     "X-Content-Type-Options": "nosniff",
     "X-Frame-Options": "DENY",
 }
+REFUSED = "403: this studio needs its token; open the address `terravolve studio` printed\n"
 
 
-class TokenMiddleware(BaseHTTPMiddleware):
-    """Refuses (403) any request without the token; POSTs need it in a header, not only the cookie."""
+class TokenGuard:
+    """Refuses (403) any request without the token; POSTs need it in a header, not only the cookie.
 
-    def __init__(self, app: Any, token: str) -> None:
-        super().__init__(app)
-        self.token = token
+    A plain ASGI middleware (Starlette's BaseHTTPMiddleware costs every request a
+    task and a stream): it reads the headers, then passes the request on untouched
+    and adds the security headers (and, for a first page, the cookie) to the answer.
+    """
+
+    def __init__(self, app: ASGIApp, token: str) -> None:
+        self.app = app
+        self.token = token.encode()
+        self.cookie = f"{COOKIE}={token}; HttpOnly; Path=/; SameSite=strict"
 
     def _allowed(self, request: Request) -> bool:
         if request.method == "POST":
             given = request.headers.get(TOKEN_HEADER, "")
         else:
             given = request.query_params.get("token") or request.cookies.get(COOKIE, "")
-        return bool(given) and secrets.compare_digest(given.encode(), self.token.encode())
+        return bool(given) and secrets.compare_digest(given.encode(), self.token)
 
-    async def dispatch(self, request: Request,
-                       call_next: Callable[[Request], Awaitable[Response]]) -> Response:
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] == "lifespan":
+            await self.app(scope, receive, send)
+            return
+        if scope["type"] != "http":  # no websockets here
+            await send({"type": "websocket.close", "code": 1008})
+            return
+        request = Request(scope)
         if not self._allowed(request):
-            response: Response = PlainTextResponse(
-                "403: this studio needs its token; open the address `terravolve studio` printed\n", 403)
-        else:
-            response = await call_next(request)
-            if request.query_params.get("token"):
-                response.set_cookie(COOKIE, self.token, httponly=True, samesite="strict")
-        response.headers.update(SECURITY_HEADERS)
-        return response
+            response = PlainTextResponse(REFUSED, 403, headers=SECURITY_HEADERS)
+            await response(scope, receive, send)
+            return
+        set_cookie = "token" in request.query_params
+
+        async def send_with_headers(message: Message) -> None:
+            if message["type"] == "http.response.start":
+                headers = MutableHeaders(scope=message)
+                headers.update(SECURITY_HEADERS)
+                if set_cookie:
+                    headers.append("set-cookie", self.cookie)
+            await send(message)
+
+        await self.app(scope, receive, send_with_headers)
 
 
 def _error(exc: TerravolveError, status: int = 409) -> JSONResponse:
@@ -89,16 +110,27 @@ async def _json_body(request: Request) -> dict[str, Any]:
 
 
 def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettings()) -> Starlette:
-    """The studio for one run folder, guarded by ``token``; breeds with ``render``'s settings."""
+    """The studio for one run folder, guarded by ``token``; breeds and exports with ``render``'s settings."""
     environment = Environment(loader=FileSystemLoader(templates_dir()), autoescape=select_autoescape(["j2"]),
                               trim_blocks=True, lstrip_blocks=True)
     book = RankBook(layout)
     breeder = Breeder(layout, render)
+    genomes = FileMemo(read_genome)
+    thumbnails = Thumbnails(layout)
+    static_files = FileMemo(lambda path: path.read_bytes())
+    agreements: Memo[str | None] = Memo(1)
+
+    def static_url(name: str) -> str:
+        return f"/static/{name}?v={content_version(static_files(templates_dir() / name))}"
+
+    def agreement(layout: Layout) -> str | None:
+        """The agreement line, computed again only when a generation's files change (it fits models)."""
+        return agreements.get("line", fingerprint((), agreement_inputs(layout)), lambda: agreement_line(layout))
 
     def page(kind: str, view: object) -> HTMLResponse:
         html = environment.get_template(STUDIO_TEMPLATES[kind]).render(
             view=view, token=token, run_name=layout.root.resolve().name, job=breeder.state(),
-            measures=measure_names())
+            measures=measure_names(), static_url=static_url)
         return HTMLResponse(html, headers={"Cache-Control": "no-store"})
 
     def genome_id_of(text: str) -> str | None:
@@ -108,6 +140,9 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
         generation, _ = parse_genome_id(text)
         return text if generation in layout.generations() and text in layout.genome_ids(generation) else None
 
+    def picture_of(gid: str | None) -> Path | None:
+        return None if gid is None else layout.pictures_by_id(parse_genome_id(gid)[0]).get(gid)
+
     async def home(request: Request) -> Response:
         return RedirectResponse(f"/generation/{layout.latest_generation()}", 303)
 
@@ -115,35 +150,65 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
         number = request.path_params["number"]
         if number not in layout.generations():
             return PlainTextResponse(f"404: no generation {number}\n", 404)
-        return page("generation", await run_in_threadpool(generation_page, layout, number))
+        return page("generation", await run_in_threadpool(generation_page, layout, number, genomes, agreement))
 
     async def genome(request: Request) -> Response:
         gid = genome_id_of(request.path_params["gid"])
         if gid is None:
             return PlainTextResponse("404: no such genome\n", 404)
-        return page("genome", await run_in_threadpool(genome_page, layout, gid))
+        return page("genome", await run_in_threadpool(genome_page, layout, gid, genomes))
 
     async def compare(request: Request) -> Response:
         left = genome_id_of(request.query_params.get("a", ""))
         right = genome_id_of(request.query_params.get("b", ""))
         if left is None or right is None:
             return PlainTextResponse("404: compare needs two genomes: ?a=ID&b=ID\n", 404)
-        return page("compare", await run_in_threadpool(compare_page, layout, left, right))
+        return page("compare", await run_in_threadpool(compare_page, layout, left, right, genomes))
+
+    async def final(request: Request) -> Response:
+        gid = genome_id_of(request.path_params["gid"])
+        view = None if gid is None else await run_in_threadpool(final_page, layout, gid, genomes)
+        if view is None:
+            return PlainTextResponse("404: no picture and final export of that genome to compare\n", 404)
+        return page("compare", view)
+
+    async def keepers(request: Request) -> Response:
+        return page("keepers", await run_in_threadpool(keepers_page, layout))
 
     async def picture(request: Request) -> Response:
-        gid = genome_id_of(request.path_params["gid"])
-        path = None if gid is None else layout.pictures_by_id(parse_genome_id(gid)[0]).get(gid)
-        if path is None:
+        path = picture_of(genome_id_of(request.path_params["gid"]))
+        version = picture_version(path)
+        if path is None or version is None:
             return PlainTextResponse("404: no picture of that id\n", 404)
-        cache = PICTURE_CACHE if "v" in request.query_params else "private, no-cache"
-        return FileResponse(path, media_type="image/png", headers={"Cache-Control": cache})
+        return file_response(request, path, "image/png", version)
+
+    async def thumbnail(request: Request) -> Response:
+        gid = genome_id_of(request.path_params["gid"])
+        path = picture_of(gid)
+        version = picture_version(path)
+        if gid is None or path is None or version is None:
+            return PlainTextResponse("404: no picture of that id\n", 404)
+        data = await run_in_threadpool(thumbnails.get, gid, path, version)
+        if data is None:  # cannot be made (a damaged picture): the picture itself, as it is
+            return file_response(request, path, "image/png", version)
+        return bytes_response(request, data, "image/jpeg", version, path.stat().st_mtime)
+
+    async def export(request: Request) -> Response:
+        from terravolve.render.export import list_exports
+
+        found = {e.path.name: e.path for e in list_exports(layout)}.get(request.path_params["name"])
+        version = picture_version(found)
+        if found is None or version is None:
+            return PlainTextResponse("404: no export of that name\n", 404)
+        return file_response(request, found, "image/png", version)
 
     async def static(request: Request) -> Response:
         name = request.path_params["name"]
         if name not in STUDIO_STATIC:
             return PlainTextResponse("404\n", 404)
-        return FileResponse(templates_dir() / name, media_type=STUDIO_STATIC[name],
-                            headers={"Cache-Control": STATIC_CACHE})
+        path = templates_dir() / name
+        data = static_files(path)
+        return bytes_response(request, data, STUDIO_STATIC[name], content_version(data), path.stat().st_mtime)
 
     async def rank(request: Request) -> Response:
         number = request.path_params["number"]
@@ -152,14 +217,15 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
         body = await _json_body(request)
         action = body.get("action")
         gid = genome_id_of(str(body.get("id", "")))
+        place = body.get("place")
         try:
             if action == "undo":
                 ranking = await run_in_threadpool(book.undo, number)
             elif gid is None or parse_genome_id(gid)[0] != number:
                 return JSONResponse({"error": error_lines(f"{body.get('id')!r} is not a genome of "
                                                           f"generation {number}")}, 400)
-            elif action == "place" and isinstance(body.get("place"), int):
-                ranking = await run_in_threadpool(book.place, number, gid, body["place"])
+            elif action == "place" and isinstance(place, int) and not isinstance(place, bool):
+                ranking = await run_in_threadpool(book.place, number, gid, place)
             elif action == "remove":
                 ranking = await run_in_threadpool(book.remove, number, gid)
             else:
@@ -167,6 +233,21 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
         except TerravolveError as exc:
             return _error(exc)
         return JSONResponse(_ranking_json(ranking))
+
+    async def keep(request: Request) -> Response:
+        from terravolve.keepers import keep as keep_ids, unkeep
+
+        body = await _json_body(request)
+        gid = genome_id_of(str(body.get("id", "")))
+        wanted = body.get("keep")
+        if gid is None or not isinstance(wanted, bool):
+            return JSONResponse({"error": error_lines(f"keeping needs a genome of this run and keep: "
+                                                      f"true or false, not {body!r}")}, 400)
+        try:
+            _, kept = await run_in_threadpool(keep_ids if wanted else unkeep, layout, [gid])
+        except TerravolveError as exc:
+            return _error(exc)
+        return JSONResponse({"id": gid, "kept": gid in kept, "keepers": kept, "error": []})
 
     async def breed(request: Request) -> Response:
         body = await _json_body(request)
@@ -176,11 +257,15 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
                 if not isinstance(generations, int) or generations < 1 or not isinstance(measure, str):
                     return JSONResponse({"error": error_lines("autopilot needs a number of generations "
                                                               "and a measure")}, 400)
-                from terravolve.measures import measure_names
-
                 if measure not in measure_names():
                     return JSONResponse({"error": error_lines(f"unknown measure {measure!r}")}, 400)
                 state = breeder.start_autopilot(generations, measure)
+            elif body.get("kind") == "export":
+                gid = genome_id_of(str(body.get("id", "")))
+                if gid is None:
+                    return JSONResponse({"error": error_lines(f"{body.get('id')!r} is not a genome of this run")},
+                                        400)
+                state = breeder.start_export(gid)
             else:
                 state = breeder.start_next()
         except BusyError as exc:
@@ -198,14 +283,19 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
         Route("/generation/{number:int}", generation),
         Route("/genome/{gid}", genome),
         Route("/compare", compare),
+        Route("/final/{gid}", final),
+        Route("/keepers", keepers),
         Route("/picture/{gid}", picture),
+        Route("/thumbnail/{gid}", thumbnail),
+        Route("/export/{name}", export),
         Route("/static/{name}", static),
         Route("/generation/{number:int}/rank", rank, methods=["POST"]),
+        Route("/keep", keep, methods=["POST"]),
         Route("/breed", breed, methods=["POST"]),
         Route("/breed/stop", stop, methods=["POST"]),
         Route("/breed/state", job),
     ]
-    app = Starlette(routes=routes, middleware=[Middleware(TokenMiddleware, token=token)])
+    app = Starlette(routes=routes, middleware=[Middleware(TokenGuard, token=token)])
     app.state.breeder = breeder
     app.state.layout = layout
     return app

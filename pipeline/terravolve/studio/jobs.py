@@ -1,7 +1,7 @@
-"""The studio's breeding in the background: one step (``next``) or the autopilot at a time.
+"""The studio's breeding in the background: one step (``next``), the autopilot, or an export at a time.
 
-A Breeder runs the same library calls as ``terravolve next`` and ``terravolve evolve``
-in a thread, counts the pictures the render stage reports done, and keeps the
+A Breeder runs the same library calls as ``terravolve next``, ``terravolve evolve``
+and ``terravolve export`` in a thread, counts the pictures the render stage reports done, and keeps the
 error a step ended with as the command line would print it. A second step while
 one runs is refused (BusyError); the autopilot stops cleanly between generations
 when asked, and stays resumable as ``evolve`` is.
@@ -22,6 +22,7 @@ from terravolve.render.settings import RenderSettings
 
 NEXT = "next"
 AUTOPILOT = "autopilot"
+EXPORT = "export"
 
 log = logging.getLogger(__name__)
 
@@ -39,6 +40,8 @@ class JobState:
     total: int = 0
     #: The latest generation once the step ended well.
     result: int | None = None
+    #: The page to open once the step ended well.
+    opens: str | None = None
     #: The step's error, as the command line prints it (one problem a line).
     error: list[str] = field(default_factory=list)
     #: Bumped at every start, so a page tells a new step's end from an old one's.
@@ -75,10 +78,30 @@ class Breeder:
                 state = replace(state, generation=generation, done=0, total=total)
             self._state = replace(state, done=min(state.done + 1, state.total))
 
+    def _watch_export(self, record: RenderRecord) -> None:
+        with self._lock:
+            self._state = replace(self._state, done=min(self._state.done + 1, self._state.total))
+
     def start_next(self, measure: str | None = None) -> JobState:
         """Breed the next generation from the user's ranking, render and score it (``terravolve next``)."""
         return self._start(NEXT, lambda: next_generation(self.layout, measure, render=self.render,
                                                          progress=False, watch=self._watch))
+
+    def start_export(self, gid: str) -> JobState:
+        """Render a genome at the run's size in final quality into exports/ (``terravolve export``),
+        to set beside its picture; opens that comparison when done."""
+        from terravolve.paths import parse_genome_id
+        from terravolve.render.export import export_pictures
+
+        settings = replace(self.render, quality="final")
+        generation, _ = parse_genome_id(gid)
+
+        def run() -> tuple[int, str]:
+            summary, _ = export_pictures(self.layout, [gid], settings, progress=False,
+                                         on_record=self._watch_export)
+            summary.raise_for_failures()
+            return generation, f"/final/{gid}"
+        return self._start(EXPORT, run, generation=generation, total=1)
 
     def start_autopilot(self, generations: int, measure: str) -> JobState:
         """Let ``measure`` rank and breed ``generations`` generations (``terravolve evolve``)."""
@@ -102,18 +125,20 @@ class Breeder:
         if thread is not None:
             thread.join(timeout)
 
-    def _start(self, kind: str, work: Callable[[], int]) -> JobState:
+    def _start(self, kind: str, work: Callable[[], int | tuple[int, str]], generation: int | None = None,
+               total: int = 0) -> JobState:
         with self._lock:
             if self._state.running:
                 raise BusyError(f"a {self._state.kind} step is running; wait for it, or stop it")
             self._stop.clear()
-            self._state = JobState(kind, running=True, serial=self._state.serial + 1)
+            self._state = JobState(kind, running=True, generation=generation, total=total,
+                                   serial=self._state.serial + 1)
             self._thread = threading.Thread(target=self._run, args=(work,), name=f"studio-{kind}",
                                             daemon=True)
             self._thread.start()
             return self._state
 
-    def _run(self, work: Callable[[], int]) -> None:
+    def _run(self, work: Callable[[], int | tuple[int, str]]) -> None:
         try:
             result = work()
         except TerravolveError as exc:
@@ -123,4 +148,5 @@ class Breeder:
             self._update(running=False, stopping=False,
                          error=error_lines(f"internal error: {type(exc).__name__}: {exc}"))
         else:
-            self._update(running=False, stopping=False, result=result)
+            number, opens = result if isinstance(result, tuple) else (result, f"/generation/{result}")
+            self._update(running=False, stopping=False, result=number, opens=opens)

@@ -1,8 +1,9 @@
-"""What the studio's pages show: a generation's cards, a genome's genes against its parents."""
+"""What the studio's pages show: a generation's cards, a genome's genes against its parents,
+two pictures side by side, the favourites and the exports."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -12,18 +13,28 @@ from terravolve.genome import Genome
 from terravolve.genome_xml import read_genome
 from terravolve.keepers import keepers_or_none
 from terravolve.paths import Layout, is_genome_id, parse_genome_id
+from terravolve.render.export import Export, list_exports
+from terravolve.render.settings import format_size
 from terravolve.report.gather import Generation, gather_generation, ranking_summary, score_parts
+from terravolve.studio.pictures import picture_version, versioned
+
+#: Reads a genome file (the studio passes one that keeps what it read).
+GenomeReader = Callable[[Path], Genome]
 
 
 def picture_url(gid: str, picture: Path | None) -> str | None:
     """The picture's address: by id, with a version from its file so a browser may cache it for good."""
-    if picture is None:
-        return None
-    try:
-        stat = picture.stat()
-    except OSError:
-        return None
-    return f"/picture/{gid}?v={stat.st_mtime_ns:x}-{stat.st_size:x}"
+    return versioned(f"/picture/{gid}", picture_version(picture))
+
+
+def thumbnail_url(gid: str, picture: Path | None) -> str | None:
+    """The address of the picture's thumbnail (the same version as the picture's)."""
+    return versioned(f"/thumbnail/{gid}", picture_version(picture))
+
+
+def export_url(export: Export) -> str | None:
+    """An export's address: by its name in exports/ (looked up there, never opened as a path)."""
+    return versioned(f"/export/{export.path.name}", picture_version(export.path))
 
 
 @dataclass(frozen=True)
@@ -32,6 +43,8 @@ class Card:
 
     id: str
     src: str | None
+    #: The thumbnail the grid shows (``src`` is the picture, for the large view).
+    thumb: str | None
     file_name: str | None
     #: The place the user gave it (renamed, tagged, ranking.txt), if any.
     user_rank: int | None
@@ -64,7 +77,7 @@ def _card(g: Generation, gid: str, kept: set[str] | frozenset[str] = frozenset()
     picture = g.pictures.get(gid)
     entry = g.ranking.entries.get(gid)
     by_user = entry is not None and entry.decider.by_person
-    return Card(gid, picture_url(gid, picture), None if picture is None else picture.name,
+    return Card(gid, picture_url(gid, picture), thumbnail_url(gid, picture), None if picture is None else picture.name,
                 entry.rank if entry is not None and by_user else None,
                 entry.rank if entry is not None else None,
                 "" if entry is None else entry.decider.label,
@@ -72,9 +85,10 @@ def _card(g: Generation, gid: str, kept: set[str] | frozenset[str] = frozenset()
                 score_parts(g, gid), g.parents.get(gid, ()), gid in kept)
 
 
-def generation_page(layout: Layout, number: int) -> GenerationPage:
+def generation_page(layout: Layout, number: int, read: GenomeReader = read_genome,
+                    agreement: Callable[[Layout], str | None] | None = None) -> GenerationPage:
     """A generation's grid: in id order while it can be ranked (cards stay put), else best first."""
-    g = gather_generation(layout, number)
+    g = gather_generation(layout, number, read)
     generations = layout.generations()
     editable = not layout.decision_file(number).is_file()
     order = list(g.ids) if editable else g.ordered_ids()
@@ -84,7 +98,7 @@ def generation_page(layout: Layout, number: int) -> GenerationPage:
         problems += error_lines(keep_problem)
     return GenerationPage(number, generations, generations[-1], editable, ranking_summary(g),
                           None if g.scores is None else g.scores.measure, problems,
-                          [_card(g, gid, kept) for gid in order], agreement_line(layout))
+                          [_card(g, gid, kept) for gid in order], (agreement or agreement_line)(layout))
 
 
 def agreement_line(layout: Layout) -> str | None:
@@ -119,6 +133,13 @@ def agreement_line(layout: Layout) -> str | None:
     return line + "."
 
 
+def agreement_inputs(layout: Layout) -> list[Path]:
+    """The folders the agreement line is read from: every generation's genomes and render folder
+    (pictures renamed or tagged, ranking.txt, ranking.tsv, scores.tsv)."""
+    generations = layout.generations()
+    return [layout.generation_dir(n) for n in generations] + [layout.render_dir(n) for n in generations]
+
+
 @dataclass(frozen=True)
 class ParentGene:
     id: str
@@ -143,6 +164,17 @@ class GeneRow:
 
 
 @dataclass(frozen=True)
+class ExportLink:
+    """One exported picture of a genome, as the pages list it."""
+
+    id: str
+    name: str
+    href: str | None
+    size: str
+    quality: str
+
+
+@dataclass(frozen=True)
 class GenomePage:
     id: str
     generation: int
@@ -155,6 +187,11 @@ class GenomePage:
     parents: list[str]
     children: list[str]
     genes: list[GeneRow]
+    #: A favourite (renders/keep.txt).
+    kept: bool = False
+    #: Its exports (``terravolve export``), and whether one is final to compare the picture with.
+    exports: tuple[ExportLink, ...] = ()
+    has_final: bool = False
 
 
 def _range(spec: GeneSpec) -> str:
@@ -163,61 +200,163 @@ def _range(spec: GeneSpec) -> str:
     return f"{format_value(spec.minimum)} … {format_value(spec.maximum)}"
 
 
-def _genome_or_none(layout: Layout, gid: str) -> Genome | None:
+def _genome_or_none(layout: Layout, gid: str, read: GenomeReader) -> Genome | None:
     path = layout.genome_file(gid)
-    return read_genome(path) if path.is_file() else None
+    return read(path) if path.is_file() else None
 
 
 def gene_rows(genome: Genome, parents: Sequence[tuple[str, Genome | None]]) -> list[GeneRow]:
-    """Each gene's value, code and range, with each parent's code and whether it differs."""
-    rows = []
-    for index, (spec, code) in enumerate(zip(genome.specs, genome.codes)):
-        compared = [ParentGene(pid, None if parent is None else parent.codes[index],
-                               parent is not None and parent.codes[index] != code)
+    """Each of the genome's own genes: value, code and range, with each parent's code of the gene
+    of that name (None when the parent has no such gene) and whether it differs."""
+    parent_codes = [(pid, None if parent is None else dict(zip((s.name for s in parent.specs), parent.codes)))
                     for pid, parent in parents]
+    rows = []
+    for spec, code in zip(genome.specs, genome.codes):
+        compared = []
+        for pid, codes in parent_codes:
+            theirs = None if codes is None else codes.get(spec.name)
+            compared.append(ParentGene(pid, theirs, codes is not None and theirs != code))
         rows.append(GeneRow(spec.name, spec.unit, format_value(genome.values[spec.name]), code,
                             _range(spec), spec.static, compared))
     return rows
 
 
-def _children(layout: Layout, gid: str, generation: int) -> list[str]:
+def _children(layout: Layout, gid: str, generation: int, read: GenomeReader) -> list[str]:
     if generation + 1 not in layout.generations():
         return []
     return sorted(child.id for path in layout.genome_files(generation + 1)
-                  if is_genome_id(path.stem) and gid in (child := read_genome(path)).origin.parents)
+                  if is_genome_id(path.stem) and gid in (child := read(path)).origin.parents)
 
 
-def genome_page(layout: Layout, gid: str) -> GenomePage:
-    """A genome's genes against its parents, with links to parents and children.
+def _export_link(export: Export) -> ExportLink:
+    return ExportLink(export.id, export.path.name, export_url(export), format_size(export.size), export.quality)
+
+
+def genome_page(layout: Layout, gid: str, read: GenomeReader = read_genome) -> GenomePage:
+    """A genome's genes against its parents, with links to parents, children and exports.
 
     Raises:
         LayoutError, GenomeError: no such genome, or an unreadable file.
     """
     generation, _ = parse_genome_id(gid)
-    genome = read_genome(layout.genome_file(gid))
+    genome = read(layout.genome_file(gid))
     parent_ids = list(dict.fromkeys(genome.origin.parents))
-    parents = [(pid, _genome_or_none(layout, pid)) for pid in parent_ids]
+    parents = [(pid, _genome_or_none(layout, pid, read)) for pid in parent_ids]
     pictures = layout.pictures_by_id(generation)
     generations = layout.generations()
     operations = [op.name + (" (" + ", ".join(f"{k}={v}" for k, v in op.params) + ")" if op.params else "")
                   for op in genome.origin.operations]
+    kept, _ = keepers_or_none(layout)
+    exports = [e for e in list_exports(layout) if e.id == gid]
     return GenomePage(gid, generation, generations, generations[-1], genome.origin.kind,
                       genome.origin.seed, operations, picture_url(gid, pictures.get(gid)), parent_ids,
-                      _children(layout, gid, generation), gene_rows(genome, parents))
+                      _children(layout, gid, generation, read), gene_rows(genome, parents),
+                      gid in kept, tuple(_export_link(e) for e in exports),
+                      final_export(exports, pictures.get(gid)) is not None and gid in pictures)
+
+
+@dataclass(frozen=True)
+class Side:
+    """One picture of a side-by-side view."""
+
+    id: str
+    src: str | None
+    label: str
 
 
 @dataclass(frozen=True)
 class ComparePage:
-    left: GenomePage
-    right: GenomePage
+    title: str
+    sides: tuple[Side, Side]
+    #: The left genome's genes against the right's (none when both sides are one genome).
     genes: list[GeneRow]
     generations: list[int]
     latest: int
+    #: The generation the pages belong to (the bar marks it).
+    generation: int
 
 
-def compare_page(layout: Layout, left: str, right: str) -> ComparePage:
+def compare_page(layout: Layout, left: str, right: str, read: GenomeReader = read_genome) -> ComparePage:
     """Two genomes side by side: pictures, and the genes of the left against the right."""
-    a, b = genome_page(layout, left), genome_page(layout, right)
-    rows = gene_rows(read_genome(layout.genome_file(left)),
-                     [(right, read_genome(layout.genome_file(right)))])
-    return ComparePage(a, b, rows, a.generations, a.latest)
+    a, b = genome_page(layout, left, read), genome_page(layout, right, read)
+    rows = gene_rows(read(layout.genome_file(left)), [(right, read(layout.genome_file(right)))])
+    return ComparePage(f"{left} and {right}", (Side(left, a.src, left), Side(right, b.src, right)),
+                       rows, a.generations, a.latest, a.generation)
+
+
+def final_export(exports: Sequence[Export], picture: Path | None) -> Export | None:
+    """The final-quality export to set beside a picture: one at the picture's size if there is,
+    else the smallest; None when the genome has no final export."""
+    from terravolve.imageio import image_size
+
+    finals = [e for e in exports if e.quality == "final"]
+    if not finals:
+        return None
+    try:
+        size = image_size(picture) if picture is not None else None
+    except TerravolveError:
+        size = None
+    return min(finals, key=lambda e: (e.size != size, e.size[0] * e.size[1]))
+
+
+def final_page(layout: Layout, gid: str, read: GenomeReader = read_genome) -> ComparePage | None:
+    """A genome's picture as evolved beside its final export (None: not both exist)."""
+    from terravolve.imageio import image_size
+
+    generation, _ = parse_genome_id(gid)
+    read(layout.genome_file(gid))  # a genome of the run, readable
+    picture = layout.pictures_by_id(generation).get(gid)
+    final = final_export([e for e in list_exports(layout) if e.id == gid], picture)
+    if picture is None or final is None:
+        return None
+    try:
+        evolved = f"as evolved, {format_size(image_size(picture))}"
+    except TerravolveError as exc:
+        evolved = f"as evolved ({exc.message})"
+    generations = layout.generations()
+    return ComparePage(f"{gid}: as evolved and final",
+                       (Side(gid, picture_url(gid, picture), evolved),
+                        Side(gid, export_url(final), f"final export, {format_size(final.size)}")),
+                       [], generations, generations[-1], generation)
+
+
+@dataclass(frozen=True)
+class Keeper:
+    """A favourite as the keepers page shows it."""
+
+    id: str
+    thumb: str | None
+    exports: tuple[ExportLink, ...]
+
+
+@dataclass(frozen=True)
+class KeepersPage:
+    generations: list[int]
+    latest: int
+    keepers: list[Keeper]
+    #: Exports of genomes that are not (or no longer) favourites.
+    others: list[ExportLink]
+    problems: list[str]
+
+
+def keepers_page(layout: Layout) -> KeepersPage:
+    """The favourites (renders/keep.txt) with their thumbnails, and every export of the run."""
+    from terravolve.keepers import read_keepers
+
+    problems: list[str] = []
+    try:
+        kept = read_keepers(layout)
+    except TerravolveError as exc:
+        kept, problems = [], error_lines(exc)
+    exports = [_export_link(e) for e in list_exports(layout)]
+    keepers = []
+    for gid in kept:
+        generation, _ = parse_genome_id(gid)
+        try:
+            picture = layout.pictures_by_id(generation).get(gid) if generation in layout.generations() else None
+        except TerravolveError:
+            picture = None
+        keepers.append(Keeper(gid, thumbnail_url(gid, picture), tuple(e for e in exports if e.id == gid)))
+    generations = layout.generations()
+    return KeepersPage(generations, generations[-1], keepers, [e for e in exports if e.id not in kept],
+                       problems)
