@@ -190,7 +190,7 @@
 
   async function start(data) {
     const answer = await post("/breed", data);
-    if (answer.error) { showErrors(answer.error); return; }
+    if (answer.error && answer.error.length) { showErrors(answer.error); return; }
     showErrors([]);
     watch();
   }

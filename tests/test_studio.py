@@ -10,10 +10,12 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from click.testing import CliRunner
 from starlette.testclient import TestClient
 
 from terravolve.paths import Layout
 from terravolve.ranking import generation_ranking
+from terravolve.render.settings import RenderSettings
 from terravolve.studio.app import TOKEN_HEADER, create_app
 from report_helpers import make_report_run
 from conftest import find_chromium
@@ -303,3 +305,101 @@ def test_the_page_says_how_far_the_measures_agree_with_the_person(authed: TestCl
     page = html.unescape(authed.get("/generation/1").text)
     assert "Over the 2 generations you ranked, the measures agree with you (Kendall's τ" in page
     assert "gcf τ = " in page and "your taste model, predicting each from the others: τ = " in page
+
+
+# -- breeding, stopping, keeping and a final export in a real browser, with real renders ----------
+
+TINY_RENDER = ["--size", "32x24", "--quality", "draft", "--jobs", "2"]
+
+
+def tiny_settings() -> RenderSettings:
+    from terravolve.render.settings import RenderSettings
+
+    return RenderSettings(size=(32, 24), quality="draft", jobs=2)
+
+
+@pytest.fixture
+def fresh(tmp_path: Path) -> Layout:
+    """A run of three random genomes, nothing rendered yet."""
+    from terravolve.run import init_run
+
+    layout, _, _ = init_run(tmp_path / "fresh", "experiment1", 3, 5)
+    return layout
+
+
+@pytest.fixture
+def browser() -> Iterator[object]:
+    browser_path = chromium()
+    playwright_api = pytest.importorskip("playwright.sync_api")
+    with playwright_api.sync_playwright() as playwright:
+        launched = playwright.chromium.launch(executable_path=browser_path, args=CHROMIUM_ARGS)
+        try:
+            yield launched
+        finally:
+            launched.close()
+
+
+#: Reports every text the breed status shows to the test (window.reportStatus), on every page.
+WATCH_STATUS = """document.addEventListener("DOMContentLoaded", () => {
+  const status = document.getElementById("breed-status");
+  new MutationObserver(() => window.reportStatus(status.textContent))
+    .observe(status, {childList: true, characterData: true, subtree: true});
+});"""
+
+
+def watched_page(browser: object, url: str) -> tuple[object, list[str]]:
+    """A page at ``url`` whose breed status texts are collected in the list returned."""
+    statuses: list[str] = []
+    page = browser.new_page()  # type: ignore[attr-defined]
+    page.expose_function("reportStatus", statuses.append)
+    page.add_init_script(WATCH_STATUS)
+    page.goto(url)
+    return page, statuses
+
+
+@pytest.mark.povray
+def test_breed_in_a_browser_shows_progress_then_the_new_generation(fresh: Layout, browser: object) -> None:
+    from terravolve.studio.server import serving_in_thread, studio_url
+
+    with serving_in_thread(create_app(fresh, TOKEN, tiny_settings())) as port:
+        page, statuses = watched_page(browser, studio_url("127.0.0.1", port, TOKEN))
+        page.wait_for_selector("#card-g0000-02")
+        page.keyboard.press("ArrowRight")  # g0000-01
+        page.keyboard.press("1")
+        page.wait_for_selector('#card-g0000-01[data-user-rank="1"]')
+        page.click("#breed-next")
+        page.wait_for_url("**/generation/1", timeout=120_000)
+        page.wait_for_selector("#card-g0001-02 img")
+        page.wait_for_function("() => Array.from(document.querySelectorAll('.card img'))"
+                               ".filter(i => i.complete && i.naturalWidth > 0).length === 3")
+        assert page.inner_text("h1").startswith("Generation 1")
+    assert any(s.startswith("breeding: generation ") and " of 3 pictures" in s for s in statuses), statuses
+    assert fresh.latest_generation() == 1 and len(fresh.pictures_by_id(1)) == 3
+    assert fresh.decision_file(0).is_file() and fresh.scores_file(1).is_file()
+
+
+@pytest.mark.povray
+def test_stop_ends_the_autopilot_between_generations_and_it_resumes(fresh: Layout, browser: object,
+                                                                    runner: CliRunner) -> None:
+    from terravolve.cli import cli
+    from terravolve.studio.server import serving_in_thread, studio_url
+
+    with serving_in_thread(create_app(fresh, TOKEN, tiny_settings())) as port:
+        page, statuses = watched_page(browser, studio_url("127.0.0.1", port, TOKEN))
+        page.fill("#autopilot-generations", "1")
+        page.select_option("#autopilot-measure", "gcf")
+        page.click("#autopilot-start")
+        page.click("#breed-stop")  # shown while it runs: it stops once generation 0 is rendered and scored
+        page.wait_for_function("() => document.getElementById('breed-status').textContent === ''",
+                               timeout=120_000)
+        page.wait_for_url("**/generation/0")
+        assert page.locator(".problem").count() == 0
+    assert any("(stopping)" in s for s in statuses), statuses
+    # stopped cleanly: generation 0 rendered and scored, nothing bred, the plan unfinished
+    assert fresh.generations() == [0] and len(fresh.pictures_by_id(0)) == 3 and fresh.scores_file(0).is_file()
+    assert "finished = false" in fresh.autopilot_file.read_text()
+    result = runner.invoke(cli, ["evolve", "--generations", "1", "--measure", "gcf", *TINY_RENDER, "-q",
+                                 "--root", str(fresh.root)])
+    assert result.exit_code == 0, result.output
+    assert fresh.generations() == [0, 1] and len(fresh.pictures_by_id(1)) == 3
+    assert "finished = true" in fresh.autopilot_file.read_text()
