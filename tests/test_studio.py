@@ -77,7 +77,7 @@ def test_a_post_needs_the_token_in_its_header_not_only_the_cookie(authed: TestCl
     assert authed.post("/breed", json={"kind": "next"}).status_code == 403
 
 
-@pytest.mark.parametrize("url", ["/generation/1/rank", "/breed", "/breed/stop"])
+@pytest.mark.parametrize("url", ["/generation/1/rank", "/breed", "/breed/stop", "/keep"])
 def test_state_changes_refuse_get(authed: TestClient, url: str) -> None:
     assert authed.get(url).status_code == 405
 
@@ -146,6 +146,55 @@ def test_static_files_carry_their_content_version(authed: TestClient) -> None:
     response = authed.get(src)
     assert response.status_code == 200 and "immutable" in response.headers["cache-control"]
     assert "placeOfKey" in response.text
+
+
+def test_keep_and_unkeep_write_keep_txt_through_keepers(authed: TestClient, run: Layout) -> None:
+    from terravolve.keepers import read_keepers
+
+    assert authed.post("/keep", json={"id": "g0001-03", "keep": True}).status_code == 403  # cookie only
+    assert post(authed, "/keep", {"id": "g0001-03", "keep": True})["kept"] is True
+    assert post(authed, "/keep", {"id": "g0000-07", "keep": True})["keepers"] == ["g0001-03", "g0000-07"]
+    assert post(authed, "/keep", {"id": "g0001-03", "keep": False})["kept"] is False
+    assert read_keepers(run) == ["g0000-07"]
+    for bad in ({"id": "../renders/keep.txt", "keep": True}, {"id": "g0009-00", "keep": True},
+                {"id": "g0001-01", "keep": "yes"}):
+        assert post(authed, "/keep", bad)["status"] == 400
+    assert 'id="keeper-g0000-07"' in authed.get("/keepers").text
+
+
+def test_a_damaged_keep_txt_is_shown_and_left_as_it_is(authed: TestClient, run: Layout) -> None:
+    run.keep_file.write_text("g0001-03\nnot an id\n")
+    answer = post(authed, "/keep", {"id": "g0001-04", "keep": True})
+    assert answer["status"] == 409
+    assert answer["error"] == [f"terravolve: error: {run.keep_file}: line 2: 'not an id' is not a genome id "
+                               "(like g0003-07)"]
+    assert run.keep_file.read_text() == "g0001-03\nnot an id\n"
+    assert "line 2: &#39;not an id&#39; is not a genome id" in authed.get("/keepers").text
+
+
+def test_exports_are_served_by_name_from_the_listing_only(authed: TestClient, run: Layout) -> None:
+    from terravolve.imageio import write_png
+    import numpy as np
+
+    assert authed.get("/final/g0001-03").status_code == 404  # no final export yet
+    write_png(run.export_file("g0001-03", (64, 48), "final"), np.zeros((48, 64, 3), np.uint8))
+    page = authed.get("/genome/g0001-03").text
+    assert 'href="/final/g0001-03"' in page and "64x48 final" in page
+    final = authed.get("/final/g0001-03").text
+    src = html.unescape(final.split('<img src="', 2)[2].split('"', 1)[0])
+    assert src.startswith("/export/g0001-03-64x48-final.png?v=")
+    assert authed.get(src).content == run.export_file("g0001-03", (64, 48), "final").read_bytes()
+    for name in ["..%2Fgenomes%2Frun.toml", "g0001-03-64x48-draft.png", ".work", "g0001-03.png"]:
+        assert authed.get(f"/export/{name}").status_code == 404
+
+
+def test_a_rank_above_nine_is_placed_there(authed: TestClient, run: Layout) -> None:
+    from terravolve.ranking import write_user_ranking
+
+    write_user_ranking(run, 1, [f"g0001-{i:02d}" for i in range(12)])
+    answer = post(authed, "/generation/1/rank", {"action": "place", "id": "g0001-15", "place": 11})
+    assert answer["user"]["g0001-15"] == 11 and answer["user"]["g0001-10"] == 12
+    assert post(authed, "/generation/1/rank", {"action": "place", "id": "g0001-15", "place": True})["status"] == 400
 
 
 # -- ranking -------------------------------------------------------------------------------------
@@ -403,3 +452,48 @@ def test_stop_ends_the_autopilot_between_generations_and_it_resumes(fresh: Layou
     assert result.exit_code == 0, result.output
     assert fresh.generations() == [0, 1] and len(fresh.pictures_by_id(1)) == 3
     assert "finished = true" in fresh.autopilot_file.read_text()
+
+
+@pytest.mark.povray
+def test_keep_high_ranks_and_a_final_beside_the_draft_in_a_browser(run: Layout, browser: object) -> None:
+    from terravolve.keepers import read_keepers
+    from terravolve.ranking import write_user_ranking
+    from terravolve.studio.server import serving_in_thread, studio_url
+
+    eleven = [f"g0001-{i:02d}" for i in range(11)]
+    write_user_ranking(run, 1, eleven)
+    with serving_in_thread(create_app(run, TOKEN, tiny_settings())) as port:
+        page, statuses = watched_page(browser, studio_url("127.0.0.1", port, TOKEN))
+        page.wait_for_selector("#card-g0001-15 img")
+        # favourites: k on the selected picture, or its heart; k again takes it off
+        page.keyboard.press("k")
+        page.wait_for_selector("#card-g0001-00[data-kept]")
+        page.click("#card-g0001-12 button.keep")
+        page.wait_for_selector("#card-g0001-12[data-kept]")
+        assert read_keepers(run) == ["g0001-00", "g0001-12"]
+        page.keyboard.press("k")
+        page.wait_for_selector("#card-g0001-00:not([data-kept])")
+        assert read_keepers(run) == ["g0001-12"]
+        # Shift+1 places the selected picture 11th; u undoes it
+        page.click("#card-g0001-15 .caption")
+        page.keyboard.press("Escape")
+        page.keyboard.press("Shift+Digit1")
+        page.wait_for_selector('#card-g0001-15[data-user-rank="11"]')
+        assert generation_ranking(run, 1).user_ranked == (*eleven[:10], "g0001-15", "g0001-10")
+        page.keyboard.press("u")
+        page.wait_for_selector('#card-g0001-15[data-user-rank=""]')
+        # the keepers page lists the favourite; the genome page renders its final and compares
+        page.click("a.keepers-link")
+        page.wait_for_selector("#keeper-g0001-12 img")
+        page.click("#keeper-g0001-12 a.id")
+        page.click("button.export-final")
+        page.wait_for_url("**/final/g0001-12", timeout=120_000)
+        page.wait_for_function("() => Array.from(document.querySelectorAll('.compare img'))"
+                               ".filter(i => i.complete && i.naturalWidth > 0).length === 2")
+        sizes = page.eval_on_selector_all(".compare img", "imgs => imgs.map(i => [i.naturalWidth, i.naturalHeight])")
+        assert sizes == [[64, 48], [32, 24]]
+        assert "final export, 32x24" in page.inner_text(".compare")
+        page.goto(page.url.replace("/final/g0001-12", "/keepers"))
+        assert "g0001-12-32x24-final.png" in page.inner_text("table.exports-table")
+    assert any(s.startswith("rendering the final picture") for s in statuses), statuses
+    assert run.export_file("g0001-12", (32, 24), "final").is_file()
