@@ -497,3 +497,10 @@ def test_keep_high_ranks_and_a_final_beside_the_draft_in_a_browser(run: Layout, 
         assert "g0001-12-32x24-final.png" in page.inner_text("table.exports-table")
     assert any(s.startswith("rendering the final picture") for s in statuses), statuses
     assert run.export_file("g0001-12", (32, 24), "final").is_file()
+
+
+def test_prepare_makes_a_generations_thumbnails(run: Layout) -> None:
+    from terravolve.studio.pictures import Thumbnails
+
+    Thumbnails(run).prepare(1)
+    assert sorted(p.name.split(".")[0] for p in run.thumbnails_dir(1).iterdir()) == run.genome_ids(1)

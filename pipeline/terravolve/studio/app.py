@@ -298,4 +298,5 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
     app = Starlette(routes=routes, middleware=[Middleware(TokenGuard, token=token)])
     app.state.breeder = breeder
     app.state.layout = layout
+    app.state.thumbnails = thumbnails
     return app

@@ -113,6 +113,17 @@ class Thumbnails:
         """The thumbnail of this version of ``picture``; None when it cannot be made (a damaged picture)."""
         return self._memo.get(gid, version, lambda: self._load(gid, picture, version))
 
+    def prepare(self, generation: int) -> None:
+        """Make (or read) the thumbnails of a generation's pictures, so its first view is quick."""
+        try:
+            pictures = self.layout.pictures_by_id(generation)
+        except TerravolveError:
+            return
+        for gid, picture in pictures.items():
+            version = picture_version(picture)
+            if version is not None:
+                self.get(gid, picture, version)
+
     def _load(self, gid: str, picture: Path, version: str) -> bytes | None:
         target = self.layout.thumbnail_file(gid, version)
         try:
