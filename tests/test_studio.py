@@ -10,10 +10,12 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from click.testing import CliRunner
 from starlette.testclient import TestClient
 
 from terravolve.paths import Layout
 from terravolve.ranking import generation_ranking
+from terravolve.render.settings import RenderSettings
 from terravolve.studio.app import TOKEN_HEADER, create_app
 from report_helpers import make_report_run
 from conftest import find_chromium
@@ -75,7 +77,7 @@ def test_a_post_needs_the_token_in_its_header_not_only_the_cookie(authed: TestCl
     assert authed.post("/breed", json={"kind": "next"}).status_code == 403
 
 
-@pytest.mark.parametrize("url", ["/generation/1/rank", "/breed", "/breed/stop"])
+@pytest.mark.parametrize("url", ["/generation/1/rank", "/breed", "/breed/stop", "/keep"])
 def test_state_changes_refuse_get(authed: TestClient, url: str) -> None:
     assert authed.get(url).status_code == 405
 
@@ -88,14 +90,111 @@ def test_pictures_are_served_by_id_only(authed: TestClient, gid: str) -> None:
     assert authed.get(f"/genome/{gid}").status_code == 404
 
 
+def card_sources(page: str, gid: str) -> tuple[str, str]:
+    """The thumbnail and the picture addresses of a card of the page."""
+    card = page.split(f'id="card-{gid}"', 1)[1].split("</li>", 1)[0]
+    picture = card.split('data-src="', 1)[1].split('"', 1)[0]
+    thumb = card.split('<img src="', 1)[1].split('"', 1)[0]
+    return html.unescape(thumb), html.unescape(picture)
+
+
 def test_a_picture_is_served_with_caching_headers(authed: TestClient, run: Layout) -> None:
-    page = authed.get("/generation/1").text
-    src = page.split('<img src="', 1)[1].split('"', 1)[0].replace("&amp;", "&")
+    _, src = card_sources(authed.get("/generation/1").text, "g0001-00")
     assert src.startswith("/picture/g0001-00?v=")
     response = authed.get(src)
     assert response.status_code == 200 and response.headers["content-type"] == "image/png"
-    assert "immutable" in response.headers["cache-control"]
+    assert "immutable" in response.headers["cache-control"] and response.headers["last-modified"]
     assert response.content == run.picture_file("g0001-00").read_bytes()
+    again = authed.get(src, headers={"If-None-Match": response.headers["etag"]})
+    assert again.status_code == 304 and again.content == b""
+    unversioned = authed.get("/picture/g0001-00")
+    assert unversioned.status_code == 200 and "immutable" not in unversioned.headers["cache-control"]
+
+
+def test_thumbnails_are_made_once_and_again_for_a_new_picture(authed: TestClient, run: Layout) -> None:
+    from report_helpers import landscape
+    from terravolve.genome_xml import read_genome
+    from terravolve.imageio import read_rgb8, write_png
+
+    thumb, _ = card_sources(authed.get("/generation/1").text, "g0001-02")
+    response = authed.get(thumb)
+    assert response.status_code == 200 and response.headers["content-type"] == "image/jpeg"
+    assert response.content[:3] == b"\xff\xd8\xff" and "immutable" in response.headers["cache-control"]
+    assert authed.get(thumb, headers={"If-None-Match": response.headers["etag"]}).status_code == 304
+    [made] = run.thumbnail_files("g0001-02")
+    assert made.read_bytes() == response.content
+    written = made.stat().st_mtime_ns
+    assert authed.get(thumb).content == response.content and made.stat().st_mtime_ns == written
+    # the thumbnail looks like the picture: the same size here (64x48), colours close
+    thumb_pixels = read_rgb8(made).astype(int)
+    picture_pixels = read_rgb8(run.picture_file("g0001-02")).astype(int)
+    assert thumb_pixels.shape == picture_pixels.shape
+    assert abs(thumb_pixels.mean(axis=(0, 1)) - picture_pixels.mean(axis=(0, 1))).max() < 6
+    # rendered again (another picture): a new address, a new thumbnail, the old one gone
+    genome = read_genome(run.genome_file("g0001-05"))
+    write_png(run.picture_file("g0001-02"), landscape(genome))
+    new_thumb, _ = card_sources(authed.get("/generation/1").text, "g0001-02")
+    assert new_thumb != thumb
+    assert authed.get(new_thumb).content != response.content
+    assert len(run.thumbnail_files("g0001-02")) == 1 and not made.exists()
+
+
+def test_static_files_carry_their_content_version(authed: TestClient) -> None:
+    page = authed.get("/generation/1").text
+    src = page.split('<script src="', 1)[1].split('"', 1)[0]
+    assert src.startswith("/static/studio.js?v=")
+    response = authed.get(src)
+    assert response.status_code == 200 and "immutable" in response.headers["cache-control"]
+    assert "placeOfKey" in response.text
+
+
+def test_keep_and_unkeep_write_keep_txt_through_keepers(authed: TestClient, run: Layout) -> None:
+    from terravolve.keepers import read_keepers
+
+    assert authed.post("/keep", json={"id": "g0001-03", "keep": True}).status_code == 403  # cookie only
+    assert post(authed, "/keep", {"id": "g0001-03", "keep": True})["kept"] is True
+    assert post(authed, "/keep", {"id": "g0000-07", "keep": True})["keepers"] == ["g0001-03", "g0000-07"]
+    assert post(authed, "/keep", {"id": "g0001-03", "keep": False})["kept"] is False
+    assert read_keepers(run) == ["g0000-07"]
+    for bad in ({"id": "../renders/keep.txt", "keep": True}, {"id": "g0009-00", "keep": True},
+                {"id": "g0001-01", "keep": "yes"}):
+        assert post(authed, "/keep", bad)["status"] == 400
+    assert 'id="keeper-g0000-07"' in authed.get("/keepers").text
+
+
+def test_a_damaged_keep_txt_is_shown_and_left_as_it_is(authed: TestClient, run: Layout) -> None:
+    run.keep_file.write_text("g0001-03\nnot an id\n")
+    answer = post(authed, "/keep", {"id": "g0001-04", "keep": True})
+    assert answer["status"] == 409
+    assert answer["error"] == [f"terravolve: error: {run.keep_file}: line 2: 'not an id' is not a genome id "
+                               "(like g0003-07)"]
+    assert run.keep_file.read_text() == "g0001-03\nnot an id\n"
+    assert "line 2: &#39;not an id&#39; is not a genome id" in authed.get("/keepers").text
+
+
+def test_exports_are_served_by_name_from_the_listing_only(authed: TestClient, run: Layout) -> None:
+    from terravolve.imageio import write_png
+    import numpy as np
+
+    assert authed.get("/final/g0001-03").status_code == 404  # no final export yet
+    write_png(run.export_file("g0001-03", (64, 48), "final"), np.zeros((48, 64, 3), np.uint8))
+    page = authed.get("/genome/g0001-03").text
+    assert 'href="/final/g0001-03"' in page and "64x48 final" in page
+    final = authed.get("/final/g0001-03").text
+    src = html.unescape(final.split('<img src="', 2)[2].split('"', 1)[0])
+    assert src.startswith("/export/g0001-03-64x48-final.png?v=")
+    assert authed.get(src).content == run.export_file("g0001-03", (64, 48), "final").read_bytes()
+    for name in ["..%2Fgenomes%2Frun.toml", "g0001-03-64x48-draft.png", ".work", "g0001-03.png"]:
+        assert authed.get(f"/export/{name}").status_code == 404
+
+
+def test_a_rank_above_nine_is_placed_there(authed: TestClient, run: Layout) -> None:
+    from terravolve.ranking import write_user_ranking
+
+    write_user_ranking(run, 1, [f"g0001-{i:02d}" for i in range(12)])
+    answer = post(authed, "/generation/1/rank", {"action": "place", "id": "g0001-15", "place": 11})
+    assert answer["user"]["g0001-15"] == 11 and answer["user"]["g0001-10"] == 12
+    assert post(authed, "/generation/1/rank", {"action": "place", "id": "g0001-15", "place": True})["status"] == 400
 
 
 # -- ranking -------------------------------------------------------------------------------------
@@ -255,3 +354,153 @@ def test_the_page_says_how_far_the_measures_agree_with_the_person(authed: TestCl
     page = html.unescape(authed.get("/generation/1").text)
     assert "Over the 2 generations you ranked, the measures agree with you (Kendall's τ" in page
     assert "gcf τ = " in page and "your taste model, predicting each from the others: τ = " in page
+
+
+# -- breeding, stopping, keeping and a final export in a real browser, with real renders ----------
+
+TINY_RENDER = ["--size", "32x24", "--quality", "draft", "--jobs", "2"]
+
+
+def tiny_settings() -> RenderSettings:
+    from terravolve.render.settings import RenderSettings
+
+    return RenderSettings(size=(32, 24), quality="draft", jobs=2)
+
+
+@pytest.fixture
+def fresh(tmp_path: Path) -> Layout:
+    """A run of three random genomes, nothing rendered yet."""
+    from terravolve.run import init_run
+
+    layout, _, _ = init_run(tmp_path / "fresh", "experiment1", 3, 5)
+    return layout
+
+
+@pytest.fixture
+def browser() -> Iterator[object]:
+    browser_path = chromium()
+    playwright_api = pytest.importorskip("playwright.sync_api")
+    with playwright_api.sync_playwright() as playwright:
+        launched = playwright.chromium.launch(executable_path=browser_path, args=CHROMIUM_ARGS)
+        try:
+            yield launched
+        finally:
+            launched.close()
+
+
+#: Reports every text the breed status shows to the test (window.reportStatus), on every page.
+WATCH_STATUS = """document.addEventListener("DOMContentLoaded", () => {
+  const status = document.getElementById("breed-status");
+  new MutationObserver(() => window.reportStatus(status.textContent))
+    .observe(status, {childList: true, characterData: true, subtree: true});
+});"""
+
+
+def watched_page(browser: object, url: str) -> tuple[object, list[str]]:
+    """A page at ``url`` whose breed status texts are collected in the list returned."""
+    statuses: list[str] = []
+    page = browser.new_page()  # type: ignore[attr-defined]
+    page.expose_function("reportStatus", statuses.append)
+    page.add_init_script(WATCH_STATUS)
+    page.goto(url)
+    return page, statuses
+
+
+@pytest.mark.povray
+def test_breed_in_a_browser_shows_progress_then_the_new_generation(fresh: Layout, browser: object) -> None:
+    from terravolve.studio.server import serving_in_thread, studio_url
+
+    with serving_in_thread(create_app(fresh, TOKEN, tiny_settings())) as port:
+        page, statuses = watched_page(browser, studio_url("127.0.0.1", port, TOKEN))
+        page.wait_for_selector("#card-g0000-02")
+        page.keyboard.press("ArrowRight")  # g0000-01
+        page.keyboard.press("1")
+        page.wait_for_selector('#card-g0000-01[data-user-rank="1"]')
+        page.click("#breed-next")
+        page.wait_for_url("**/generation/1", timeout=120_000)
+        page.wait_for_selector("#card-g0001-02 img")
+        page.wait_for_function("() => Array.from(document.querySelectorAll('.card img'))"
+                               ".filter(i => i.complete && i.naturalWidth > 0).length === 3")
+        assert page.inner_text("h1").startswith("Generation 1")
+    assert any(s.startswith("breeding: generation ") and " of 3 pictures" in s for s in statuses), statuses
+    assert fresh.latest_generation() == 1 and len(fresh.pictures_by_id(1)) == 3
+    assert fresh.decision_file(0).is_file() and fresh.scores_file(1).is_file()
+
+
+@pytest.mark.povray
+def test_stop_ends_the_autopilot_between_generations_and_it_resumes(fresh: Layout, browser: object,
+                                                                    runner: CliRunner) -> None:
+    from terravolve.cli import cli
+    from terravolve.studio.server import serving_in_thread, studio_url
+
+    with serving_in_thread(create_app(fresh, TOKEN, tiny_settings())) as port:
+        page, statuses = watched_page(browser, studio_url("127.0.0.1", port, TOKEN))
+        page.fill("#autopilot-generations", "1")
+        page.select_option("#autopilot-measure", "gcf")
+        page.click("#autopilot-start")
+        page.click("#breed-stop")  # shown while it runs: it stops once generation 0 is rendered and scored
+        page.wait_for_function("() => document.getElementById('breed-status').textContent === ''",
+                               timeout=120_000)
+        page.wait_for_url("**/generation/0")
+        assert page.locator(".problem").count() == 0
+    assert any("(stopping)" in s for s in statuses), statuses
+    # stopped cleanly: generation 0 rendered and scored, nothing bred, the plan unfinished
+    assert fresh.generations() == [0] and len(fresh.pictures_by_id(0)) == 3 and fresh.scores_file(0).is_file()
+    assert "finished = false" in fresh.autopilot_file.read_text()
+    result = runner.invoke(cli, ["evolve", "--generations", "1", "--measure", "gcf", *TINY_RENDER, "-q",
+                                 "--root", str(fresh.root)])
+    assert result.exit_code == 0, result.output
+    assert fresh.generations() == [0, 1] and len(fresh.pictures_by_id(1)) == 3
+    assert "finished = true" in fresh.autopilot_file.read_text()
+
+
+@pytest.mark.povray
+def test_keep_high_ranks_and_a_final_beside_the_draft_in_a_browser(run: Layout, browser: object) -> None:
+    from terravolve.keepers import read_keepers
+    from terravolve.ranking import write_user_ranking
+    from terravolve.studio.server import serving_in_thread, studio_url
+
+    eleven = [f"g0001-{i:02d}" for i in range(11)]
+    write_user_ranking(run, 1, eleven)
+    with serving_in_thread(create_app(run, TOKEN, tiny_settings())) as port:
+        page, statuses = watched_page(browser, studio_url("127.0.0.1", port, TOKEN))
+        page.wait_for_selector("#card-g0001-15 img")
+        # favourites: k on the selected picture, or its heart; k again takes it off
+        page.keyboard.press("k")
+        page.wait_for_selector("#card-g0001-00[data-kept]")
+        page.click("#card-g0001-12 button.keep")
+        page.wait_for_selector("#card-g0001-12[data-kept]")
+        assert read_keepers(run) == ["g0001-00", "g0001-12"]
+        page.keyboard.press("k")
+        page.wait_for_selector("#card-g0001-00:not([data-kept])")
+        assert read_keepers(run) == ["g0001-12"]
+        # Shift+1 places the selected picture 11th; u undoes it
+        page.click("#card-g0001-15 .caption")
+        page.keyboard.press("Escape")
+        page.keyboard.press("Shift+Digit1")
+        page.wait_for_selector('#card-g0001-15[data-user-rank="11"]')
+        assert generation_ranking(run, 1).user_ranked == (*eleven[:10], "g0001-15", "g0001-10")
+        page.keyboard.press("u")
+        page.wait_for_selector('#card-g0001-15[data-user-rank=""]')
+        # the keepers page lists the favourite; the genome page renders its final and compares
+        page.click("a.keepers-link")
+        page.wait_for_selector("#keeper-g0001-12 img")
+        page.click("#keeper-g0001-12 a.id")
+        page.click("button.export-final")
+        page.wait_for_url("**/final/g0001-12", timeout=120_000)
+        page.wait_for_function("() => Array.from(document.querySelectorAll('.compare img'))"
+                               ".filter(i => i.complete && i.naturalWidth > 0).length === 2")
+        sizes = page.eval_on_selector_all(".compare img", "imgs => imgs.map(i => [i.naturalWidth, i.naturalHeight])")
+        assert sizes == [[64, 48], [32, 24]]
+        assert "final export, 32x24" in page.inner_text(".compare")
+        page.goto(page.url.replace("/final/g0001-12", "/keepers"))
+        assert "g0001-12-32x24-final.png" in page.inner_text("table.exports-table")
+    assert any(s.startswith("rendering the final picture") for s in statuses), statuses
+    assert run.export_file("g0001-12", (32, 24), "final").is_file()
+
+
+def test_prepare_makes_a_generations_thumbnails(run: Layout) -> None:
+    from terravolve.studio.pictures import Thumbnails
+
+    Thumbnails(run).prepare(1)
+    assert sorted(p.name.split(".")[0] for p in run.thumbnails_dir(1).iterdir()) == run.genome_ids(1)
