@@ -223,6 +223,29 @@ def read_rgb8(path: Path | str) -> npt.NDArray[np.uint8]:
     return np.repeat(pixels[:, :, :1], 3, axis=2)
 
 
+def read_grey16(path: Path | str) -> npt.NDArray[np.uint16]:
+    """Read a one-channel 16-bit PNG (a height map) as its 16-bit values (H, W), unconverted.
+
+    Raises:
+        ImageError: the file is missing, truncated, not an image, or not 16-bit grey.
+    """
+    import OpenImageIO as oiio
+
+    path = Path(path)
+    image = _open(path)
+    try:
+        spec = image.spec()
+        if spec.nchannels != 1 or spec.format.basetype != oiio.TypeDesc("uint16").basetype:
+            raise ImageError(f"not a 16-bit grey image ({spec.nchannels} channel(s) of {spec.format})", path)
+        pixels = image.read_image(0, 0, 0, 1, "uint16")
+        error = image.geterror()
+        if pixels is None or error:
+            raise ImageError(f"cannot read image: {_first_line(error or oiio.geterror())}", path)
+    finally:
+        image.close()
+    return np.asarray(pixels).reshape(spec.height, spec.width)
+
+
 def read_linear_rgb(path: Path | str) -> npt.NDArray[np.float32]:
     """Read a high-dynamic-range image (Radiance HDR, EXR) as linear float RGB (H, W, 3).
 

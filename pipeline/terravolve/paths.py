@@ -13,6 +13,8 @@ repository) holds::
     renders/report/               fitness plot, contact sheets, gallery page
     renders/keep.txt              the person's favourites: ids, one a line (``terravolve keep``)
     exports/<id>-WxH-<quality>.png  chosen genomes rendered large (``terravolve export``)
+    exports/<id>-WxH-heightmap.png  a genome's height map (16-bit grey), with its .json sidecar
+    exports/<id>-WxH-<quality>-flyover-Ss-Ffps.mp4  a fly-over, its frames in the folder of that name
     exports/.work/                hidden: their scenes, logs, cache keys and POV-Ray's settings
 """
 
@@ -65,6 +67,12 @@ LOG_SUFFIX = ".log"
 KEY_SUFFIX = ".key"
 #: An exported picture: ``g0003-07-1920x1080-final.png`` (id, size, quality).
 EXPORT_PICTURE = re.compile(r"(?P<id>g[0-9]{4}-[0-9]{2,})-(?P<width>[0-9]+)x(?P<height>[0-9]+)-(?P<quality>[a-z]+)\.png")
+#: A height map is named as an export of this "quality": ``g0003-07-1920x1080-heightmap.png``.
+HEIGHTMAP = "heightmap"
+SIDECAR_SUFFIX = ".json"
+MOVIE_SUFFIX = ".mp4"
+#: What a height probe is named after: ``path``, ``trace``.
+PROBE_NAME = re.compile(r"[a-z0-9]+")
 #: The file that marks a run folder (found from any folder inside it).
 SETTINGS_FILE = "run.toml"
 
@@ -76,6 +84,11 @@ RENDER_SUFFIX = ".hdr"
 def rendered_light(folder: Path, picture: Path) -> Path:
     """Where POV-Ray writes a picture's light, in its private output folder, until it is complete."""
     return folder / f"{picture.stem}{RENDER_SUFFIX}"
+
+
+def rendered_data(folder: Path, output: Path) -> Path:
+    """Where POV-Ray writes a 16-bit PNG of data (a height map), in its private output folder."""
+    return folder / f"{output.stem}{PICTURE_SUFFIX}"
 
 
 #: POV-Ray writes a picture into a private folder in the scene's folder until it is complete,
@@ -351,6 +364,56 @@ class Layout:
     def export_key_file(self, gid: str, size: tuple[int, int], quality: str) -> Path:
         """The cache key of an export: what it was rendered from."""
         return self._export_work_file(gid, size, quality, KEY_SUFFIX)
+
+    def heightmap_file(self, gid: str, size: tuple[int, int]) -> Path:
+        """A height map: ``exports/g0003-07-1920x1080-heightmap.png`` (16-bit grey)."""
+        return self.export_file(gid, size, HEIGHTMAP)
+
+    def heightmap_sidecar(self, gid: str, size: tuple[int, int]) -> Path:
+        """What a height map's grey means: ``exports/g0003-07-1920x1080-heightmap.json``."""
+        return self.exports_dir / f"{self.export_stem(gid, size, HEIGHTMAP)}{SIDECAR_SUFFIX}"
+
+    def heightmap_work_file(self, gid: str, size: tuple[int, int], suffix: str) -> Path:
+        """A height map's scene, log or key (``suffix``) in ``exports/.work/``."""
+        return self._export_work_file(gid, size, HEIGHTMAP, suffix)
+
+    def probe_work_file(self, gid: str, name: str, suffix: str) -> Path:
+        """A height probe's scene, log, key or 1-pixel picture: ``exports/.work/<id>-probe-<name><suffix>``."""
+        parse_genome_id(gid)
+        if not PROBE_NAME.fullmatch(name):
+            raise ValueError(f"no probe file for {name!r}")
+        return self.export_work_dir / f"{gid}-probe-{name}{suffix}"
+
+    @staticmethod
+    def flyover_stem(gid: str, size: tuple[int, int], quality: str, seconds: float, fps: float) -> str:
+        """A fly-over's name without suffix: ``g0003-07-480x270-final-flyover-4s-24fps``."""
+        if not (seconds > 0 and fps > 0):
+            raise ValueError(f"no fly-over name for {seconds!r} s at {fps!r} fps")
+        return f"{Layout.export_stem(gid, size, quality)}-flyover-{seconds:g}s-{fps:g}fps"
+
+    def flyover_file(self, gid: str, size: tuple[int, int], quality: str, seconds: float, fps: float) -> Path:
+        """A fly-over: ``exports/g0003-07-480x270-final-flyover-4s-24fps.mp4``."""
+        return self.exports_dir / f"{self.flyover_stem(gid, size, quality, seconds, fps)}{MOVIE_SUFFIX}"
+
+    def flyover_frames_dir(self, gid: str, size: tuple[int, int], quality: str, seconds: float,
+                           fps: float) -> Path:
+        """A fly-over's frames: ``exports/g0003-07-480x270-final-flyover-4s-24fps/``."""
+        return self.exports_dir / self.flyover_stem(gid, size, quality, seconds, fps)
+
+    def flyover_frame(self, gid: str, size: tuple[int, int], quality: str, seconds: float, fps: float,
+                      index: int) -> Path:
+        """One frame of a fly-over: ``…-flyover-4s-24fps/frame-0000.png``."""
+        return self.flyover_frames_dir(gid, size, quality, seconds, fps) / f"frame-{index:04d}{PICTURE_SUFFIX}"
+
+    def flyover_key_file(self, gid: str, size: tuple[int, int], quality: str, seconds: float, fps: float) -> Path:
+        """What a fly-over's MP4 was encoded from (its frames' keys): ``exports/.work/…-flyover-4s-24fps.key``."""
+        return self.export_work_dir / f"{self.flyover_stem(gid, size, quality, seconds, fps)}{KEY_SUFFIX}"
+
+    def flyover_work_file(self, gid: str, size: tuple[int, int], quality: str, seconds: float, fps: float,
+                          index: int, suffix: str) -> Path:
+        """A frame's scene, log or key in ``exports/.work/``: ``…-flyover-4s-24fps-0000.pov``."""
+        stem = self.flyover_stem(gid, size, quality, seconds, fps)
+        return self.export_work_dir / f"{stem}-{index:04d}{suffix}"
 
     def export_files(self) -> list[tuple[Path, str, tuple[int, int], str]]:
         """The exported pictures: (path, id, size, quality), sorted by name (none when no folder)."""

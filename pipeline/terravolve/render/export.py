@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from terravolve.errors import SettingsError
+from terravolve.genome import Genome
 from terravolve.genome_xml import read_genome
 from terravolve.keepers import genome_ids_of
 from terravolve.paths import Layout
@@ -48,17 +49,10 @@ def plan_exports(layout: Layout, ids: Iterable[str], settings: RenderSettings, t
         GenomeError: an id names no genome of the run (exit 3).
         SettingsError: an unknown quality or an empty size (exit 3).
     """
+    check_export_settings(settings)
     size, quality = settings.size, settings.quality
-    if quality not in QUALITIES:
-        raise SettingsError(f"unknown quality {quality!r} (known: {', '.join(QUALITIES)})")
-    if size[0] < 1 or size[1] < 1:
-        raise SettingsError(f"picture size {size[0]}x{size[1]} is empty")
-    genomes = [read_genome(layout.genome_file(gid)) for gid in genome_ids_of(layout, ids)]
-    layout.export_work_dir.mkdir(parents=True, exist_ok=True)
-    work = layout.export_work_dir.resolve()
-    settings_dir = layout.export_povray_dir.resolve()
-    # POV-Ray writes into a private folder in the work folder (terravolve.render.sandbox)
-    write_settings(settings_dir, work, work)
+    genomes = export_genomes(layout, ids)
+    settings_dir = export_settings(layout)
     return [RenderJob(
         id=genome.id,
         scene=_file_path(layout.export_scene_file(genome.id, size, quality)),
@@ -68,6 +62,30 @@ def plan_exports(layout: Layout, ids: Iterable[str], settings: RenderSettings, t
         settings_dir=settings_dir, text=scene_text(genome, quality), size=size, quality=quality,
         timeout=settings.timeout, threads=threads, retries=settings.retries, sandbox=settings.sandbox)
         for genome in genomes]
+
+
+def check_export_settings(settings: RenderSettings) -> None:
+    """SettingsError (exit 3) for an unknown quality or an empty size."""
+    size, quality = settings.size, settings.quality
+    if quality not in QUALITIES:
+        raise SettingsError(f"unknown quality {quality!r} (known: {', '.join(QUALITIES)})")
+    if size[0] < 1 or size[1] < 1:
+        raise SettingsError(f"picture size {size[0]}x{size[1]} is empty")
+
+
+def export_genomes(layout: Layout, ids: Iterable[str]) -> list[Genome]:
+    """The genomes of the run named by ``ids`` (any generation; GenomeError, exit 3, for one it lacks)."""
+    return [read_genome(layout.genome_file(gid)) for gid in genome_ids_of(layout, ids)]
+
+
+def export_settings(layout: Layout) -> Path:
+    """POV-Ray's settings for renders into ``exports/`` (written when they change): their folder."""
+    layout.export_work_dir.mkdir(parents=True, exist_ok=True)
+    work = layout.export_work_dir.resolve()
+    settings_dir = layout.export_povray_dir.resolve()
+    # POV-Ray writes into a private folder in the work folder (terravolve.render.sandbox)
+    write_settings(settings_dir, work, work)
+    return settings_dir
 
 
 def export_pictures(layout: Layout, ids: Iterable[str], settings: RenderSettings, progress: bool = True,

@@ -29,7 +29,7 @@ from pathlib import Path
 from terravolve import atomic
 from terravolve.errors import InputError, TerravolveError, RenderError
 from terravolve.imageio import is_whole_png, read_linear_rgb, write_png
-from terravolve.paths import PovraySettings, rendered_light
+from terravolve.paths import PovraySettings, rendered_data, rendered_light
 from terravolve.render.tone import tone_map
 from terravolve.render.manifest import RenderStatus
 from terravolve.render.sandbox import bwrap_command, private_folder, require_sandbox
@@ -49,6 +49,11 @@ RENDER_FORMAT = 2
 FORBIDDEN_DIRECTIVE = re.compile(r"#\s*(fopen|fclose|read|write|system|shell)\b")
 INCLUDE_DIRECTIVE = re.compile(r'#\s*include\s+"([^"]*)"')
 ALLOWED_INCLUDES = frozenset({"functions.inc"})
+#: What POV-Ray's output becomes: a picture (linear light, tone-mapped into an 8-bit sRGB
+#: PNG), or data (a 16-bit grey PNG at gamma 1, kept as POV-Ray wrote it: a height map).
+PICTURE = "picture"
+GREY16 = "grey16"
+OUTPUT_KINDS = (PICTURE, GREY16)
 GRADIENT_WARNING = re.compile(r"The maximum gradient found was [0-9.]+, but max_gradient of\s+the\s+"
                               r"isosurface was set to [0-9.]+\. The isosurface may contain holes!")
 
@@ -74,10 +79,18 @@ class RenderJob:
     retries: int = DEFAULT_RETRIES
     #: POV-Ray runs inside the bubblewrap sandbox (False: unconfined, ``--no-sandbox``).
     sandbox: bool = True
+    #: What the output is: PICTURE (tone-mapped light) or GREY16 (data, as POV-Ray writes it).
+    output_kind: str = PICTURE
 
     @property
     def key(self) -> str:
-        return render_key(self.text, self.size, self.quality)
+        return render_key(self.text, self.size, self.quality, self.output_kind)
+
+    def partial(self, folder: Path) -> Path:
+        """Where POV-Ray writes this job's output in its private ``folder`` until it is complete."""
+        if self.output_kind == GREY16:
+            return rendered_data(folder, self.output)
+        return rendered_light(folder, self.output)
 
 
 @dataclass(frozen=True)
@@ -143,10 +156,12 @@ def povray_version() -> str:
     raise RenderError("cannot tell POV-Ray's version from `povray --version`", POVRAY)
 
 
-def render_key(text: str, size: tuple[int, int], quality: str) -> str:
+def render_key(text: str, size: tuple[int, int], quality: str, output_kind: str = PICTURE) -> str:
     """The content address of a picture: same inputs, same key, same bytes."""
     digest = hashlib.sha256()
-    for part in (f"format {RENDER_FORMAT}", povray_version(), f"{size[0]}x{size[1]}", quality, text):
+    # a picture's key is what it always was; another kind of output adds its name
+    kind = () if output_kind == PICTURE else (output_kind,)
+    for part in (f"format {RENDER_FORMAT}", povray_version(), f"{size[0]}x{size[1]}", quality, *kind, text):
         digest.update(part.encode("utf-8"))
         digest.update(b"\0")
     return digest.hexdigest()
@@ -249,6 +264,9 @@ def povray_command(job: RenderJob, partial: Path) -> list[str]:
     command = [POVRAY, ini, "-D", f"+WT{job.threads}",
                f"+W{width}", f"+H{height}", f"+I{scene}", f"+O{output}", "-GP"]
     command += [f"Declare={name}={value}" for name, value in quality.declarations().items()]
+    if job.output_kind == GREY16:
+        # over the ini's Radiance HDR: a 16-bit grey PNG of the values themselves (gamma 1)
+        command += ["+FN16", "File_Gamma=1.0", "Grayscale_Output=on"]
     if quality.antialias is None:
         command.append("-A")
     else:
@@ -326,7 +344,7 @@ def render_one(job: RenderJob) -> RenderRecord:
         return record(RenderStatus.FAILED, f"cannot replace {exc.filename}: {exc.strerror or exc}")
     try:
         with private_folder(job.scene.parent, job.id) as folder:
-            return _render(job, rendered_light(folder, job.output), key, record, attributes)
+            return _render(job, job.partial(folder), key, record, attributes)
     except TerravolveError as exc:  # no room for the private folder, the picture or its key
         return record(RenderStatus.FAILED, str(exc))
 
@@ -355,7 +373,12 @@ def _render(job: RenderJob, partial: Path, key: str, record: Callable[..., Rende
         return record(RenderStatus.FAILED, f"POV-Ray exit {returncode} ({attempts} attempt(s)); "
                       f"log: {log_tail(job.log)}", warnings, attempts)
     try:
-        write_png(job.output, tone_map(read_linear_rgb(partial)), attributes)
+        if job.output_kind == GREY16:
+            if not is_whole_png(partial):
+                raise RenderError("POV-Ray wrote no whole PNG", partial)
+            atomic.write_bytes(job.output, atomic.read_regular(partial), attributes)
+        else:
+            write_png(job.output, tone_map(read_linear_rgb(partial)), attributes)
     except TerravolveError as exc:
         return record(RenderStatus.FAILED, f"{exc}; log: {log_tail(job.log)}", warnings, attempts)
     atomic.write_text(job.key_file, key + "\n")

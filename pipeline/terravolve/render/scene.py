@@ -282,6 +282,15 @@ def cloud_layers(altitude: float, thickness: float, density: float,
     return layers
 
 
+def terrain_bounds(terrain_height: float) -> tuple[float, float]:
+    """The lowest and highest the terrain's height can be, in metres (its boxes' bottom and top).
+
+    The height map (render/heightmap.py) maps this range to its grey levels.
+    """
+    relief = max(terrain_height, 1.0)
+    return LOWLAND_BASE - 1.0, LOWLAND_BASE + LOWLAND_RELIEF + relief * PEAK_MARGIN + 1.0
+
+
 def scene_values(genome: Genome, quality: str) -> dict[str, object]:
     """Every number the template needs, formatted, from a genome's decoded values."""
     try:
@@ -305,8 +314,7 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
     waves = max(v["water_waves"], 0.0)
     roughness = _clamp(v["water_roughness"], 0.0, 1.0)
 
-    terrain_bottom = LOWLAND_BASE - 1.0
-    terrain_top = LOWLAND_BASE + LOWLAND_RELIEF + height * PEAK_MARGIN + 1.0
+    terrain_bottom, terrain_top = terrain_bounds(height)
     stand_in_drop = STAND_IN_DROP_METRES + STAND_IN_DROP_RELIEF * height
     ground_bottom = terrain_bottom - stand_in_drop - 1.0
     ground_span = terrain_top - ground_bottom + 1.0
@@ -332,6 +340,9 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
     fv = format_vector
     return {
         "trace_level": str(TRACE_LEVEL),
+        "camera_x": f(0.0),
+        "camera_z": f(0.0),
+        "fade_origin": "",
         "camera_altitude": f(CAMERA_ALTITUDE),
         "look_at_altitude": f(LOOK_AT_ALTITUDE),
         "look_at_distance": f(LOOK_AT_DISTANCE),
@@ -421,16 +432,24 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
 
 
 @lru_cache(maxsize=1)
-def _template() -> jinja2.Template:
+def _environment() -> jinja2.Environment:
     import jinja2
 
-    env = jinja2.Environment(
+    return jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(templates_dir())),
         undefined=jinja2.StrictUndefined,
         autoescape=False,
         keep_trailing_newline=True,
     )
-    return env.get_template(TEMPLATE_NAME)
+
+
+def _template(name: str = TEMPLATE_NAME) -> jinja2.Template:
+    return _environment().get_template(name)
+
+
+def render_template(name: str, values: Mapping[str, object]) -> str:
+    """A scene template of templates/ (the landscape, the height map, a probe) filled with ``values``."""
+    return _template(name).render(**values)
 
 
 def scene_text(genome: Genome, quality: str = "draft") -> str:
