@@ -1,0 +1,257 @@
+"""Fly-overs: an animation over a genome's landscape, frames rendered like pictures, encoded to MP4.
+
+The camera starts where the picture's stands (x = 0, z = 0, looking north at the
+picture's pitch) and flies north at FLIGHT_SPEED. Its altitude keeps it clear of the
+terrain: POV-Ray evaluates the landscape's own Height function along the flight path
+and beside it (render/probe.py); the camera flies CLEARANCE above the highest ground
+within CLIMB_WINDOW ahead of or behind it, averaged over the same window so it climbs
+smoothly, never lower than the picture's camera. (A running average of a running maximum
+over windows of the same width never falls below the ground it was taken over, so the
+camera stays CLEARANCE above every ground sample within half a path step of its track.)
+
+Each frame is a RenderJob of the landscape scene with the camera moved (and the
+patterns that fade with distance from the camera moved with it): sandboxed, cached,
+rendered in parallel on the render backends. imageio-ffmpeg's own ffmpeg encodes the
+frames to H.264 (yuv420p) in an MP4, written by a rename; a key of the frames' keys and
+the frame rate makes an up-to-date fly-over cost nothing.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+from terravolve import atomic
+from terravolve.errors import InputError, RenderError, SettingsError
+from terravolve.genome import Genome
+from terravolve.paths import KEY_SUFFIX, LOG_SUFFIX, SCENE_SUFFIX, Layout
+from terravolve.render.export import check_export_settings, export_genomes, export_settings
+from terravolve.render.generation import _file_path, run_jobs
+from terravolve.render.job import RenderJob, RenderRecord, RenderSummary
+from terravolve.render.probe import probe_heights
+from terravolve.render.scene import (CAMERA_ALTITUDE, LOOK_AT_ALTITUDE, LOOK_AT_DISTANCE, format_number,
+                                     format_vector, render_template, scene_values, TEMPLATE_NAME)
+from terravolve.render.settings import RenderSettings
+
+DEFAULT_FPS = 24.0
+#: Metres per second the camera flies north (the mountains' features are kilometres across).
+FLIGHT_SPEED = 1000.0
+#: Metres the camera keeps above the highest ground near its track.
+CLEARANCE = 400.0
+#: Metres ahead and behind over which the ground's maximum is taken, then averaged.
+CLIMB_WINDOW = 2000.0
+#: Metres between the heights probed along the track, and the offsets across it probed too.
+PATH_STEP = 50.0
+TRACK_OFFSETS = (-500.0, -250.0, 0.0, 250.0, 500.0)
+#: The most frames one fly-over may have (a typo such as --flyover 6000 is refused).
+MAX_FRAMES = 20000
+
+
+@dataclass(frozen=True)
+class CameraPose:
+    """Where one frame's camera is (metres) and the point it looks at (north of it, a little lower)."""
+
+    x: float
+    z: float
+    altitude: float
+
+    @property
+    def look_at(self) -> tuple[float, float, float]:
+        drop = CAMERA_ALTITUDE - LOOK_AT_ALTITUDE  # the picture's pitch, so its max_gradient holds
+        return self.x, self.altitude - drop, self.z + LOOK_AT_DISTANCE
+
+
+@dataclass(frozen=True)
+class Flyover:
+    """One fly-over: its MP4, its frames' folder and how many frames it has."""
+
+    id: str
+    path: Path
+    frames_dir: Path
+    frames: int
+
+
+def frame_count(seconds: float, fps: float) -> int:
+    """Frames of a ``seconds`` fly-over at ``fps`` (at least one).
+
+    Raises:
+        SettingsError: seconds or fps not positive, or too many frames (exit 3).
+    """
+    if not (math.isfinite(seconds) and seconds > 0 and math.isfinite(fps) and fps > 0):
+        raise SettingsError(f"a fly-over needs positive seconds and frames per second, not {seconds:g} s "
+                            f"at {fps:g} fps")
+    count = max(1, round(seconds * fps))
+    if count > MAX_FRAMES:
+        raise SettingsError(f"a fly-over of {seconds:g} s at {fps:g} fps is {count} frames, above "
+                            f"the limit of {MAX_FRAMES}")
+    return count
+
+
+def track(count: int, fps: float) -> npt.NDArray[np.float64]:
+    """How far north (metres) the camera is at each of ``count`` frames."""
+    return np.asarray(FLIGHT_SPEED * np.arange(count) / fps, dtype=np.float64)
+
+
+def probe_points(track_z: npt.NDArray[np.float64]) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """The distances along the track to probe (every PATH_STEP, a window beyond each end) and the
+    (x, z) points: each distance at every TRACK_OFFSETS across."""
+    start = track_z[0] - CLIMB_WINDOW
+    stop = track_z[-1] + CLIMB_WINDOW
+    along = np.arange(start, stop + PATH_STEP, PATH_STEP)
+    offsets = np.asarray(TRACK_OFFSETS)
+    points = np.stack([np.repeat(offsets[None, :], len(along), axis=0).ravel(),
+                       np.repeat(along, len(offsets))], axis=1)
+    return along, points
+
+
+def camera_altitudes(along: npt.NDArray[np.float64], ground: npt.NDArray[np.float64],
+                     track_z: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """The camera's altitude at each ``track_z``, from the highest ``ground`` (metres) at each
+    distance ``along`` the track: CLEARANCE over the window's maximum, averaged over the window,
+    at least the picture's camera altitude."""
+    half = max(1, int(round(CLIMB_WINDOW / PATH_STEP)))
+    padded = np.pad(ground, half, mode="edge")
+    windows = np.lib.stride_tricks.sliding_window_view(padded, 2 * half + 1)
+    highest = np.maximum(windows.max(axis=1) + CLEARANCE, CAMERA_ALTITUDE)
+    smooth = np.pad(highest, half, mode="edge")
+    averaged = np.lib.stride_tricks.sliding_window_view(smooth, 2 * half + 1).mean(axis=1)
+    # the average is taken over the maxima of windows as wide as itself: never below the ground
+    return np.interp(track_z, along, np.maximum(averaged, CAMERA_ALTITUDE))
+
+
+def flight_path(layout: Layout, genome: Genome, count: int, fps: float, sandbox: bool = True,
+                timeout: float | None = None) -> list[CameraPose]:
+    """The camera of each frame, clear of the terrain (its heights probed by POV-Ray)."""
+    z = track(count, fps)
+    along, points = probe_points(z)
+    heights = probe_heights(layout, genome, points, "flight", sandbox=sandbox, timeout=timeout)
+    if np.isnan(heights).any():
+        raise RenderError("the height probe of the flight path found no height somewhere",
+                          layout.probe_work_file(genome.id, "flight", LOG_SUFFIX))
+    ground = heights.reshape(len(along), len(TRACK_OFFSETS)).max(axis=1)
+    return [CameraPose(0.0, float(zi), float(a)) for zi, a in zip(z, camera_altitudes(along, ground, z))]
+
+
+def frame_text(genome: Genome, quality: str, pose: CameraPose) -> str:
+    """The landscape scene with the camera at ``pose`` (the fading patterns centred on it)."""
+    values = scene_values(genome, quality)
+    look_x, look_y, look_z = pose.look_at
+    values.update({
+        "camera_x": format_number(pose.x),
+        "camera_z": format_number(pose.z),
+        "camera_altitude": format_number(pose.altitude),
+        "look_at_altitude": format_number(look_y),
+        "look_at_distance": format_number(look_z),
+        "fade_origin": f" translate <{format_vector((pose.x, 0.0, pose.z))}>",
+    })
+    return render_template(TEMPLATE_NAME, values)
+
+
+def plan_flyovers(layout: Layout, ids: Iterable[str], settings: RenderSettings, seconds: float,
+                  fps: float = DEFAULT_FPS) -> tuple[list[RenderJob], dict[str, list[RenderJob]]]:
+    """Every frame's job of the fly-overs of ``ids`` (one single-threaded POV-Ray each), and the
+    jobs of each id in frame order. Probes each flight path (a small POV-Ray run per id).
+
+    Raises:
+        GenomeError: an id names no genome of the run (exit 3).
+        SettingsError: an odd or empty size (H.264 in yuv420p needs even sides), or bad
+            seconds or fps (exit 3).
+        RenderError: a height probe failed (exit 4).
+    """
+    check_export_settings(settings)
+    size, quality = settings.size, settings.quality
+    if size[0] % 2 or size[1] % 2:
+        raise SettingsError(f"a fly-over's size must be even in both sides (H.264 in yuv420p), "
+                            f"not {size[0]}x{size[1]}")
+    count = frame_count(seconds, fps)
+    genomes = export_genomes(layout, ids)
+    settings_dir = export_settings(layout)
+    jobs: list[RenderJob] = []
+    by_id: dict[str, list[RenderJob]] = {}
+    for genome in genomes:
+        poses = flight_path(layout, genome, count, fps, settings.sandbox, settings.timeout)
+        layout.flyover_frames_dir(genome.id, size, quality, seconds, fps).mkdir(parents=True, exist_ok=True)
+
+        def work(index: int, suffix: str) -> Path:
+            return _file_path(layout.flyover_work_file(genome.id, size, quality, seconds, fps, index, suffix))
+
+        frames = [RenderJob(
+            id=f"{genome.id}-frame-{index:04d}", scene=work(index, SCENE_SUFFIX),
+            output=_file_path(layout.flyover_frame(genome.id, size, quality, seconds, fps, index)),
+            log=work(index, LOG_SUFFIX), key_file=work(index, KEY_SUFFIX), settings_dir=settings_dir,
+            text=frame_text(genome, quality, pose), size=size, quality=quality, timeout=settings.timeout,
+            retries=settings.retries, sandbox=settings.sandbox)
+            for index, pose in enumerate(poses)]
+        by_id[genome.id] = frames
+        jobs += frames
+    return jobs, by_id
+
+
+def movie_key(frames: list[RenderJob], fps: float) -> str:
+    """What an MP4 is made of: its frames' keys, in order, and the frame rate."""
+    digest = hashlib.sha256(f"flyover 1 {fps!r}".encode())
+    for job in frames:
+        digest.update(job.key.encode("ascii"))
+    return digest.hexdigest()
+
+
+def encode_mp4(frames: list[Path], path: Path, fps: float) -> None:
+    """Encode PNG frames (all one size) into an H.264 (yuv420p) MP4 at ``path``, by a rename."""
+    import imageio_ffmpeg
+
+    from terravolve.imageio import read_rgb8
+
+    first = read_rgb8(frames[0])
+    height, width = first.shape[:2]
+    with atomic.replacing(path, suffix=path.suffix) as tmp:
+        writer = imageio_ffmpeg.write_frames(str(tmp), (width, height), fps=fps, codec="libx264",
+                                             pix_fmt_in="rgb24", pix_fmt_out="yuv420p",
+                                             macro_block_size=2, output_params=["-movflags", "+faststart"])
+        writer.send(None)  # start ffmpeg
+        try:
+            for index, frame in enumerate(frames):
+                pixels = first if index == 0 else read_rgb8(frame)
+                if pixels.shape[:2] != (height, width):
+                    raise RenderError(f"frame is {pixels.shape[1]}x{pixels.shape[0]}, not {width}x{height}", frame)
+                writer.send(np.ascontiguousarray(pixels))
+        finally:
+            writer.close()
+
+
+def export_flyovers(layout: Layout, ids: Iterable[str], settings: RenderSettings, seconds: float,
+                    fps: float = DEFAULT_FPS, progress: bool = True,
+                    on_record: Callable[[RenderRecord], None] | None = None
+                    ) -> tuple[RenderSummary, list[Flyover]]:
+    """Render the fly-overs of ``ids`` (frames in parallel, on ``settings``' backend) and encode each
+    whose frames all rendered. Failed frames are recorded, not raised (``raise_for_failures()``)."""
+    jobs, by_id = plan_flyovers(layout, ids, settings, seconds, fps)
+    summary = run_jobs(jobs, settings.jobs, settings.backend, progress, on_record, settings.options,
+                       label="fly-over")
+    failed = set(summary.failed)
+    size, quality = settings.size, settings.quality
+    done = []
+    for gid, frames in by_id.items():
+        if any(job.id in failed for job in frames):
+            continue
+        path = layout.flyover_file(gid, size, quality, seconds, fps)
+        key_file = layout.flyover_key_file(gid, size, quality, seconds, fps)
+        key = movie_key(frames, fps)
+        if not (_stored_key(key_file) == key and path.is_file()):
+            key_file.unlink(missing_ok=True)
+            encode_mp4([job.output for job in frames], path, fps)
+            atomic.write_text(key_file, key + "\n")
+        done.append(Flyover(gid, path, layout.flyover_frames_dir(gid, size, quality, seconds, fps), len(frames)))
+    return summary, done
+
+
+def _stored_key(key_file: Path) -> str | None:
+    try:
+        return atomic.read_regular(key_file).decode("ascii").strip()
+    except (OSError, InputError, UnicodeDecodeError):
+        return None
