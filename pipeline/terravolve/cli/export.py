@@ -12,10 +12,19 @@ from terravolve.cli.options import backend_options, complete_id, export_options,
 
 @click.command()
 @click.argument("ids", nargs=-1, required=True, metavar="ID...", shell_complete=complete_id)
+@click.option("--heightmap", is_flag=True,
+              help="Export each genome's height map instead: exports/<id>-WxH-heightmap.png (16-bit "
+                   "grey, top-down) and its .json sidecar (metres per pixel, area, height range).")
+@click.option("--flyover", type=click.FloatRange(min=0, min_open=True), default=None, metavar="SECONDS",
+              help="Export a fly-over of SECONDS instead: frames rendered in parallel, encoded to "
+                   "exports/<id>-WxH-QUALITY-flyover-Ss-Ffps.mp4 (H.264).")
+@click.option("--fps", type=click.FloatRange(min=0, min_open=True), default=None, metavar="N",
+              help="Frames per second of a fly-over  [default: 24].")
 @export_options
 @json_option
 @root_option
-def export(ids: tuple[str, ...], jobs: int | None, size: tuple[int, int], quality: str,
+def export(ids: tuple[str, ...], heightmap: bool, flyover: float | None, fps: float | None,
+           jobs: int | None, size: tuple[int, int], quality: str,
            timeout: float | None, no_sandbox: bool, backend: str, scheduler: str | None,
            scheduler_file: Path | None, worker_wait: float | None, quiet: bool, as_json: bool,
            root: Path) -> None:
@@ -24,25 +33,51 @@ def export(ids: tuple[str, ...], jobs: int | None, size: tuple[int, int], qualit
     Rendered as every picture is: sandboxed, cached (an export that is up to
     date is not rendered again), with a progress bar. The run's own size and
     quality are left as they are. Fewer pictures than --jobs share the cores out
-    (one export renders on every core). An id that names no genome of the run is exit 3;
+    (one export renders on every core). --heightmap and --flyover export those instead
+    of the picture (both may be given). An id that names no genome of the run is exit 3;
     a failed render is reported by id after the others are done (exit 4).
     """
     from terravolve.paths import Layout
     from terravolve.render.export import export_pictures
+    from terravolve.render.job import RenderSummary
     from terravolve.render.manifest import RenderStatus
     from terravolve.render.settings import RenderSettings
 
+    if fps is not None and flyover is None:
+        raise click.UsageError("--fps needs --flyover SECONDS")
     settings = RenderSettings(size, quality, jobs, timeout, backend,
                               backend_options(backend, scheduler, scheduler_file, worker_wait),
                               sandbox=not no_sandbox)
     layout = Layout(root)
-    summary, exports = export_pictures(layout, ids, settings, progress=not (quiet or as_json))
+    progress = not (quiet or as_json)
+    summary = RenderSummary()
+    #: what was made, by kind (JSON's "files" are the pictures, as before), then by id
+    files: dict[str, dict[str, str]] = {}
+
+    def add(kind: str, part: RenderSummary, made: dict[str, Path]) -> None:
+        summary.records.extend(part.records)
+        files[kind] = {gid: str(path) for gid, path in made.items()}
+
+    if heightmap:
+        from terravolve.render.heightmap import export_heightmaps
+
+        part, maps = export_heightmaps(layout, ids, settings, progress)
+        add("heightmaps", part, {m.id: m.path for m in maps})
+        add("sidecars", RenderSummary(), {m.id: m.sidecar for m in maps})
+    if flyover is not None:
+        from terravolve.render.flyover import DEFAULT_FPS, export_flyovers
+
+        part, movies = export_flyovers(layout, ids, settings, flyover, fps or DEFAULT_FPS, progress)
+        add("flyovers", part, {m.id: m.path for m in movies})
+    if not heightmap and flyover is None:
+        part, exports = export_pictures(layout, ids, settings, progress)
+        add("files", part, {e.id: e.path for e in exports})
     if as_json:
-        click.echo(json.dumps({"folder": str(layout.exports_dir), **summary.to_dict(),
-                               "files": {e.id: str(e.path) for e in exports}}, indent=2))
+        click.echo(json.dumps({"folder": str(layout.exports_dir), **summary.to_dict(), **files}, indent=2))
     elif not quiet:
-        for item in exports:
-            click.echo(str(item.path))
+        for made in files.values():  # the pictures, height maps, sidecars, fly-overs
+            for path in made.values():
+                click.echo(path)
         click.echo(f"{summary.count(RenderStatus.RENDERED)} rendered, {summary.count(RenderStatus.CACHED)} "
                    f"up to date, {len(summary.failed)} failed ({layout.exports_dir})", err=True)
     summary.raise_for_failures()
