@@ -109,3 +109,51 @@ def test_fewer_exports_than_cores_share_the_cores_out() -> None:
     assert local_threads(RenderSettings((64, 48), "final", jobs=4), 1) == 4
     assert local_threads(RenderSettings((64, 48), "final", jobs=4), 3) == 1
     assert local_threads(RenderSettings((64, 48), "final", jobs=4, backend="dask"), 1) == 1
+
+
+def test_a_picture_is_cut_into_bands_only_when_cores_would_be_shared() -> None:
+    from terravolve.render.export import band_count
+
+    assert band_count(RenderSettings((64, 64), "final", jobs=2), 1, 64) == 2
+    assert band_count(RenderSettings((64, 64), "final", jobs=4), 1, 64) == 2  # 32 rows a band at least
+    assert band_count(RenderSettings((64, 48), "final", jobs=2), 1, 48) == 1
+    assert band_count(RenderSettings((64, 64), "final", jobs=2), 2, 64) == 1
+    assert band_count(RenderSettings((64, 64), "final", jobs=2, backend="dask"), 1, 64) == 1
+
+
+def test_band_jobs_cover_every_row_once_and_are_keyed_apart(small: Layout) -> None:
+    from terravolve.render.export import band_jobs
+
+    [job] = plan_exports(small, ["g0000-02"], RenderSettings((64, 100), "draft"))
+    bands = band_jobs(small, job, 3)
+    assert [b.rows for b in bands] == [(1, 33), (34, 67), (68, 100)]
+    assert len({b.key for b in bands} | {job.key}) == 4
+    assert len({b.output for b in bands}) == 3 and all(b.output.parent == job.key_file.parent for b in bands)
+
+
+@pytest.mark.povray
+def test_an_export_in_bands_is_the_picture_one_povray_renders(small: Layout) -> None:
+    """Two bands of rows, rendered at once and joined, make the same picture as one POV-Ray
+    (draft: no anti-aliasing, so every pixel is traced alike); the bands' light is removed."""
+    import numpy as np
+
+    from terravolve.imageio import read_rgb8
+    from terravolve.render.export import export_pictures
+    from terravolve.render.generation import run_jobs
+
+    settings = RenderSettings((48, 64), "draft", jobs=2)
+    records: list[object] = []
+    summary, [export] = export_pictures(small, ["g0000-01"], settings, progress=False,
+                                        on_record=records.append)
+    assert summary.failed == [] and [r.id for r in records] == ["g0000-01"]  # type: ignore[attr-defined]
+    assert records[0].status == "rendered" and records[0].attempts == 2  # type: ignore[attr-defined]
+    assert not list(small.export_work_dir.glob("*.band-*.hdr"))
+    banded = read_rgb8(export.path)
+    [whole] = plan_exports(small, ["g0000-01"], RenderSettings((48, 64), "draft"))
+    alone = whole.output.with_name("alone.png")
+    from dataclasses import replace
+    assert run_jobs([replace(whole, output=alone, key_file=alone.with_suffix(".key"))], 1,
+                    progress=False).failed == []
+    assert np.array_equal(banded, read_rgb8(alone))
+    again, _ = export_pictures(small, ["g0000-01"], settings, progress=False)
+    assert [r.status for r in again.records] == ["cached"]

@@ -386,6 +386,19 @@ class Layout:
         """The cache key of an export: what it was rendered from."""
         return self._export_work_file(gid, size, quality, KEY_SUFFIX)
 
+    def export_band_stem(self, gid: str, size: tuple[int, int], quality: str, index: int, count: int) -> str:
+        """One band of rows of an export rendered in parts: ``g0003-07-1920x1080-final.band-1-of-2``."""
+        if not 1 <= index <= count:
+            raise ValueError(f"no band {index} of {count}")
+        return f"{self.export_stem(gid, size, quality)}.band-{index}-of-{count}"
+
+    def export_band_files(self, gid: str, size: tuple[int, int], quality: str, index: int, count: int
+                          ) -> tuple[Path, Path, Path]:
+        """A band's light (POV-Ray's HDR), log and cache key, in ``exports/.work/``."""
+        stem = self.export_band_stem(gid, size, quality, index, count)
+        return tuple(self.export_work_dir / f"{stem}{suffix}"  # type: ignore[return-value]
+                     for suffix in (RENDER_SUFFIX, LOG_SUFFIX, KEY_SUFFIX))
+
     def heightmap_file(self, gid: str, size: tuple[int, int]) -> Path:
         """A height map: ``exports/g0003-07-1920x1080-heightmap.png`` (16-bit grey)."""
         return self.export_file(gid, size, HEIGHTMAP)

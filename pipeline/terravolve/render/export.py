@@ -10,18 +10,25 @@ renders nothing. Each picture is named by id, size and quality
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
+import numpy as np
+
 from terravolve import atomic
-from terravolve.errors import SettingsError
+from terravolve.errors import RenderError, SettingsError, TerravolveError
 from terravolve.genome import Genome
 from terravolve.genome_xml import read_genome
 from terravolve.keepers import genome_ids_of
 from terravolve.paths import Layout
 from terravolve.render.generation import _file_path, cores, run_jobs
-from terravolve.render.job import RenderJob, RenderRecord, RenderSummary, write_settings
+from terravolve.imageio import read_linear_rgb, write_png
+from terravolve.render.job import (LIGHT, RenderJob, RenderRecord, RenderSummary, is_up_to_date,
+                                   write_settings)
+from terravolve.render.manifest import RenderStatus
+from terravolve.render.tone import tone_map
 from terravolve.render.scene import QUALITIES, scene_text
 from terravolve.render.settings import RenderSettings
 
@@ -97,15 +104,112 @@ def export_pictures(layout: Layout, ids: Iterable[str], settings: RenderSettings
     What is up to date is skipped (status cached); failures are recorded, not
     raised (``raise_for_failures()`` on the summary makes them exit 4). Returns the
     summary and the exports, in the order of ``ids``.
+
+    On this machine, fewer pictures than cores are each cut into bands of rows
+    (band_count), one single-threaded POV-Ray per band, and joined: measured faster
+    than one POV-Ray on every core (+WT), see bench/export.py and the README.
+    ``on_record`` hears of each whole picture, not of its bands.
     """
     ids = list(ids)
-    threads = local_threads(settings, len(ids))
-    jobs = plan_exports(layout, ids, settings, threads)
-    workers = settings.jobs if threads == 1 else max(1, (settings.jobs or cores()) // threads)
-    summary = run_jobs(jobs, workers, settings.backend, progress, on_record, settings.options,
-                       label="export")
+    jobs = plan_exports(layout, ids, settings)
+    bands = band_count(settings, len(jobs), settings.size[1])
+    if bands == 1:
+        threads = local_threads(settings, len(ids))
+        if threads > 1:
+            jobs = [replace(job, threads=threads) for job in jobs]
+        workers = settings.jobs if threads == 1 else max(1, (settings.jobs or cores()) // threads)
+        summary = run_jobs(jobs, workers, settings.backend, progress, on_record, settings.options,
+                           label="export")
+    else:
+        summary = render_in_bands(layout, jobs, bands, settings, progress, on_record)
     failed = set(summary.failed)
     return summary, [Export(job.id, job.output, job.size, job.quality) for job in jobs if job.id not in failed]
+
+
+#: A band is at least this many rows: below it, parsing the scene once more per band costs
+#: more than the band saves.
+MIN_BAND_ROWS = 32
+
+
+def band_count(settings: RenderSettings, pictures: int, height: int) -> int:
+    """Into how many bands of rows each of ``pictures`` exports is cut: the cores each would
+    otherwise share with +WT (local_threads), while a band keeps MIN_BAND_ROWS rows; 1 on a
+    Dask cluster, whose workers each render one picture."""
+    return max(1, min(local_threads(settings, pictures), height // MIN_BAND_ROWS))
+
+
+def band_jobs(layout: Layout, job: RenderJob, count: int) -> list[RenderJob]:
+    """``job``'s picture as ``count`` jobs of consecutive rows, each POV-Ray's light (HDR) of
+    the whole frame with only its rows rendered, single-threaded, cached by its own key."""
+    height = job.size[1]
+    edges = [round(height * k / count) for k in range(count + 1)]
+    bands = []
+    for index in range(1, count + 1):
+        light, log, key = layout.export_band_files(job.id, job.size, job.quality, index, count)
+        bands.append(replace(job, id=light.stem, output=_file_path(light), log=_file_path(log),
+                             key_file=_file_path(key), threads=1, output_kind=LIGHT,
+                             rows=(edges[index - 1] + 1, edges[index])))
+    return bands
+
+
+def render_in_bands(layout: Layout, jobs: list[RenderJob], count: int, settings: RenderSettings,
+                    progress: bool, on_record: Callable[[RenderRecord], None] | None) -> RenderSummary:
+    """Every picture of ``jobs`` not up to date rendered as ``count`` bands in parallel, then
+    joined (join_bands); a picture with a failed band fails with that band's message."""
+    records: list[RenderRecord] = []
+    pending: dict[str, list[RenderJob]] = {}
+    for job in jobs:
+        if is_up_to_date(job):
+            records.append(RenderRecord(job.id, RenderStatus.CACHED, 0.0, job.log))
+            if on_record is not None:
+                on_record(records[-1])
+        else:
+            pending[job.id] = band_jobs(layout, job, count)
+    start = time.monotonic()
+    bands = run_jobs([band for group in pending.values() for band in group], settings.jobs,
+                     settings.backend, progress, options=settings.options, label="export (bands)")
+    by_id = {record.id: record for record in bands.records}
+    for job in jobs:
+        if job.id not in pending:
+            continue
+        done = [by_id[band.id] for band in pending[job.id]]
+        bad = next((record for record in done if not record.ok), None)
+        if bad is not None:
+            record = RenderRecord(job.id, bad.status, round(time.monotonic() - start, 3), bad.log,
+                                  f"band {bad.id}: {bad.message}", bad.warnings, bad.attempts)
+        else:
+            record = join_bands(job, pending[job.id], time.monotonic() - start,
+                                tuple(w for r in done for w in r.warnings))
+        records.append(record)
+        if on_record is not None:
+            on_record(record)
+    return RenderSummary(sorted(records, key=lambda r: r.id))
+
+
+def join_bands(job: RenderJob, bands: list[RenderJob], seconds: float, warnings: tuple[str, ...] = ()
+               ) -> RenderRecord:
+    """The bands' rows, in order, tone-mapped into ``job``'s picture (atomically, with the
+    extended attributes of the picture it replaces) and its key; the bands' light removed."""
+    try:
+        rows = []
+        for band in bands:
+            assert band.rows is not None
+            light = read_linear_rgb(band.output)
+            if light.shape[:2] != (job.size[1], job.size[0]):
+                raise RenderError(f"POV-Ray wrote {light.shape[1]}x{light.shape[0]}, not the frame's "
+                                  f"{job.size[0]}x{job.size[1]}", band.output)
+            rows.append(light[band.rows[0] - 1:band.rows[1]])
+        write_png(job.output, tone_map(np.concatenate(rows)), atomic.user_attributes(job.output))
+        atomic.write_text(job.key_file, job.key + "\n")
+    except TerravolveError as exc:
+        for band in bands:  # a damaged band is rendered again next time
+            band.key_file.unlink(missing_ok=True)
+        return RenderRecord(job.id, RenderStatus.FAILED, round(seconds, 3), job.log, str(exc), warnings)
+    for band in bands:
+        band.output.unlink(missing_ok=True)
+        band.key_file.unlink(missing_ok=True)
+    return RenderRecord(job.id, RenderStatus.RENDERED, round(seconds, 3), bands[0].log, "", warnings,
+                        max(1, len(bands)))
 
 
 def local_threads(settings: RenderSettings, count: int) -> int:

@@ -50,10 +50,12 @@ FORBIDDEN_DIRECTIVE = re.compile(r"#\s*(fopen|fclose|read|write|system|shell)\b"
 INCLUDE_DIRECTIVE = re.compile(r'#\s*include\s+"([^"]*)"')
 ALLOWED_INCLUDES = frozenset({"functions.inc"})
 #: What POV-Ray's output becomes: a picture (linear light, tone-mapped into an 8-bit sRGB
-#: PNG), or data (a 16-bit grey PNG at gamma 1, kept as POV-Ray wrote it: a height map).
+#: PNG), data (a 16-bit grey PNG at gamma 1, kept as POV-Ray wrote it: a height map), or
+#: light (POV-Ray's Radiance HDR as it wrote it: a band of rows of a picture, joined later).
 PICTURE = "picture"
 GREY16 = "grey16"
-OUTPUT_KINDS = (PICTURE, GREY16)
+LIGHT = "light"
+OUTPUT_KINDS = (PICTURE, GREY16, LIGHT)
 GRADIENT_WARNING = re.compile(r"The maximum gradient found was [0-9.]+, but max_gradient of\s+the\s+"
                               r"isosurface was set to [0-9.]+\. The isosurface may contain holes!")
 
@@ -79,12 +81,16 @@ class RenderJob:
     retries: int = DEFAULT_RETRIES
     #: POV-Ray runs inside the bubblewrap sandbox (False: unconfined, ``--no-sandbox``).
     sandbox: bool = True
-    #: What the output is: PICTURE (tone-mapped light) or GREY16 (data, as POV-Ray writes it).
+    #: What the output is: PICTURE (tone-mapped light), GREY16 (data, as POV-Ray writes it)
+    #: or LIGHT (POV-Ray's HDR, as it writes it).
     output_kind: str = PICTURE
+    #: Only these rows of the picture (first and last, from 1, as POV-Ray's +SR/+ER); the
+    #: others stay black: one band of a picture rendered in parts.
+    rows: tuple[int, int] | None = None
 
     @property
     def key(self) -> str:
-        return render_key(self.text, self.size, self.quality, self.output_kind)
+        return render_key(self.text, self.size, self.quality, self.output_kind, self.rows)
 
     def partial(self, folder: Path) -> Path:
         """Where POV-Ray writes this job's output in its private ``folder`` until it is complete."""
@@ -156,11 +162,14 @@ def povray_version() -> str:
     raise RenderError("cannot tell POV-Ray's version from `povray --version`", POVRAY)
 
 
-def render_key(text: str, size: tuple[int, int], quality: str, output_kind: str = PICTURE) -> str:
+def render_key(text: str, size: tuple[int, int], quality: str, output_kind: str = PICTURE,
+               rows: tuple[int, int] | None = None) -> str:
     """The content address of a picture: same inputs, same key, same bytes."""
     digest = hashlib.sha256()
-    # a picture's key is what it always was; another kind of output adds its name
-    kind = () if output_kind == PICTURE else (output_kind,)
+    # a picture's key is what it always was; another kind of output adds its name, a band its rows
+    kind: tuple[str, ...] = () if output_kind == PICTURE else (output_kind,)
+    if rows is not None:
+        kind += (f"rows {rows[0]}-{rows[1]}",)
     for part in (f"format {RENDER_FORMAT}", povray_version(), f"{size[0]}x{size[1]}", quality, *kind, text):
         digest.update(part.encode("utf-8"))
         digest.update(b"\0")
@@ -173,7 +182,11 @@ def is_up_to_date(job: RenderJob, key: str | None = None) -> bool:
         stored = atomic.read_regular(job.key_file).decode("ascii").strip()
     except (OSError, InputError, UnicodeDecodeError):
         return False
-    return stored == (key or job.key) and is_whole_png(job.output)
+    if stored != (key or job.key):
+        return False
+    if job.output_kind == LIGHT:  # an HDR, read whole when the bands are joined
+        return job.output.is_file() and not job.output.is_symlink() and job.output.stat().st_size > 0
+    return is_whole_png(job.output)
 
 
 # ---- POV-Ray's settings ------------------------------------------------------
@@ -267,6 +280,8 @@ def povray_command(job: RenderJob, partial: Path) -> list[str]:
     if job.output_kind == GREY16:
         # over the ini's Radiance HDR: a 16-bit grey PNG of the values themselves (gamma 1)
         command += ["+FN16", "File_Gamma=1.0", "Grayscale_Output=on"]
+    if job.rows is not None:
+        command += [f"+SR{job.rows[0]}", f"+ER{job.rows[1]}"]
     if quality.antialias is None:
         command.append("-A")
     else:
@@ -380,6 +395,9 @@ def _render(job: RenderJob, partial: Path, key: str, record: Callable[..., Rende
             if not is_whole_png(partial):
                 raise RenderError("POV-Ray wrote no whole PNG", partial)
             atomic.write_bytes(job.output, atomic.read_regular(partial), attributes)
+        elif job.output_kind == LIGHT:
+            read_linear_rgb(partial)  # whole, or it fails here
+            atomic.write_bytes(job.output, atomic.read_regular(partial))
         else:
             write_png(job.output, tone_map(read_linear_rgb(partial)), attributes)
     except TerravolveError as exc:
