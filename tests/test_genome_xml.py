@@ -21,11 +21,14 @@ def genomes(draw: st.DrawFn) -> Genome:
     generation = draw(st.integers(0, 9999))
     index = draw(st.integers(0, 999))
     codes = tuple(0 if s.static else draw(st.integers(0, 255)) for s in profile.specs)
-    kind = draw(st.sampled_from(["random", "bred", "elite"]))
+    kind = draw(st.sampled_from(["random", "bred", "elite", "branch"]))
     parents = tuple(f"g{max(generation - 1, 0):04d}-{draw(st.integers(0, 99)):02d}"
-                    for _ in range(2 if kind == "bred" else 0))
+                    for _ in range({"bred": 2, "branch": 1}.get(kind, 0)))
     ops = (Operation("crossover", (("kind", "per-gene"), ("cuts", "1,2,3"))),) if kind == "bred" else ()
-    origin = Origin(kind, draw(st.none() | st.integers(0, 2**32)), parents, ops)
+    source = "/" + draw(st.text(st.characters(min_codepoint=32, max_codepoint=0xD7FF, exclude_characters="\x7f"), max_size=30))
+    run, file = (source, None) if draw(st.booleans()) else (None, source)
+    origin = Origin(kind, draw(st.none() | st.integers(0, 2**32)), parents, ops,
+                    *((run, file) if kind == "branch" else (None, None)))
     return Genome(f"g{generation:04d}-{index:02d}", generation, profile.name, profile.specs, codes, origin)
 
 
@@ -96,3 +99,36 @@ def test_billion_laughs_is_refused(tmp_path: Path) -> None:
                     '<!ENTITY lol2 "&lol;&lol;&lol;">]><genome>&lol2;</genome>')
     with pytest.raises(GenomeError, match="refused"):
         read_genome(path)
+
+
+BRANCH = '<origin kind="branch" run="/runs/first">\n    <parent id="g0003-07" />\n  </origin>'
+
+
+def test_a_branch_origin_names_its_parent_and_the_run_or_file_it_is_in(run_root: Path, tmp_path: Path) -> None:
+    text = good_file(run_root).read_text()
+    path = tmp_path / "g0000-03.xml"
+    path.write_text(text.replace('<origin kind="random" seed="7" />', BRANCH))
+    origin = read_genome(path).origin
+    assert (origin.kind, origin.parents, origin.source_run, origin.source_file) == (
+        "branch", ("g0003-07",), "/runs/first", None)
+    assert origin.branched_from() == "g0003-07 of run /runs/first"
+    path.write_text(text.replace('<origin kind="random" seed="7" />', BRANCH.replace("run=", "file=")))
+    assert read_genome(path).origin.branched_from() == "g0003-07 of file /runs/first"
+
+
+@pytest.mark.parametrize("origin, message", [
+    ('<origin kind="random" seed="7" run="/runs/first" />', "origin kind 'random' takes no 'run'"),
+    ('<origin kind="bred" file="/x.xml"><parent id="g0000-01" /></origin>', "takes no 'file'"),
+    ('<origin kind="branch"><parent id="g0003-07" /></origin>', "names one parent and either its run or its file"),
+    ('<origin kind="branch" run="/a" file="/b"><parent id="g0003-07" /></origin>', "either its run or its file"),
+    ('<origin kind="branch" run="/a"><parent id="g0003-07" /><parent id="g0003-08" /></origin>', "one parent"),
+    ('<origin kind="branch" run="runs/first"><parent id="g0003-07" /></origin>', "is not an absolute path"),
+    ('<origin kind="branch" run="/a&#10;b"><parent id="g0003-07" /></origin>', "is not an absolute path"),
+    ('<origin kind="branch" run="/a" place="/b"><parent id="g0003-07" /></origin>', "unknown attribute 'place'"),
+])
+def test_a_bad_branch_origin_is_refused(run_root: Path, tmp_path: Path, origin: str, message: str) -> None:
+    path = tmp_path / "g0000-03.xml"
+    path.write_text(good_file(run_root).read_text().replace('<origin kind="random" seed="7" />', origin))
+    with pytest.raises(GenomeError) as info:
+        read_genome(path)
+    assert message in str(info.value) and "\n" not in str(info.value)

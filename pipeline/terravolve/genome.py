@@ -13,7 +13,8 @@ from terravolve.genes import CODE_MAX, GENE_NAMES, GeneSpec, decode_gene
 from terravolve.paths import genome_id, parse_genome_id
 from terravolve.profile import Profile
 
-ORIGIN_KINDS = ("random", "bred", "elite", "manual")
+#: ``branch``: a copy of a genome from outside the run (``terravolve branch``, ``init --from``).
+ORIGIN_KINDS = ("random", "bred", "elite", "manual", "branch")
 
 
 @dataclass(frozen=True)
@@ -29,12 +30,27 @@ class Operation:
 
 @dataclass(frozen=True)
 class Origin:
-    """Where a genome came from: random, bred from parents, or an elite copy."""
+    """Where a genome came from: random, bred from parents, an elite copy, or a branch.
+
+    A ``branch`` copies one genome from outside the run: its one parent is that
+    genome's id in ``source_run`` (a run folder's absolute path), or, for a genome
+    file outside any run, ``source_file`` (the file's absolute path) names it.
+    """
 
     kind: str
     seed: int | None = None
     parents: tuple[str, ...] = ()
     operations: tuple[Operation, ...] = ()
+    source_run: str | None = None
+    source_file: str | None = None
+
+    def branched_from(self) -> str | None:
+        """``g0003-07 of run /runs/a`` (or ``g0003-07 of file /x/mine.xml``) for a branch, else None."""
+        if self.kind != "branch" or not self.parents:
+            return None
+        if self.source_run is not None:
+            return f"{self.parents[0]} of run {self.source_run}"
+        return f"{self.parents[0]} of file {self.source_file}"
 
 
 @dataclass(frozen=True)
@@ -71,11 +87,14 @@ class Genome:
     def to_dict(self) -> dict[str, object]:
         """The genome for ``show --json``: identity, origin, and every gene with its range."""
         values = self.values
+        origin: dict[str, object] = {
+            "kind": self.origin.kind, "seed": self.origin.seed, "parents": list(self.origin.parents),
+            "operations": [{"name": op.name, **dict(op.params)} for op in self.origin.operations]}
+        for key, source in (("run", self.origin.source_run), ("file", self.origin.source_file)):
+            if source is not None:  # a branch's source
+                origin[key] = source
         return {
-            "id": self.id, "generation": self.generation, "profile": self.profile,
-            "origin": {"kind": self.origin.kind, "seed": self.origin.seed,
-                       "parents": list(self.origin.parents),
-                       "operations": [{"name": op.name, **dict(op.params)} for op in self.origin.operations]},
+            "id": self.id, "generation": self.generation, "profile": self.profile, "origin": origin,
             "genes": [{"name": s.name, "code": code, "value": values[s.name], "minimum": s.minimum,
                        "maximum": s.maximum, "static": s.static, "unit": s.unit}
                       for s, code in zip(self.specs, self.codes)],

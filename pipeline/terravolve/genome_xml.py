@@ -18,6 +18,19 @@ A bred genome's origin lists its parents and the operators applied::
       <operation name="crossover" kind="per-gene" cuts="3,0,7,..." />
       <operation name="mutation" bits="sun_heading:2" />
     </origin>
+
+A branch (``terravolve branch``, ``init --from``) copies a genome from outside the
+run; its origin names that genome's id and the run folder it is in (or, for a
+genome file outside any run, the file), by absolute path::
+
+    <origin kind="branch" run="/home/me/runs/first">
+      <parent id="g0003-07" />
+    </origin>
+
+The ``run`` and ``file`` attributes belong to kind ``branch`` only. Files of
+terravolve versions before branching never hold them and read as before; a
+terravolve that predates branching refuses a branch's file, naming the unknown
+attribute (version 1 refuses what it does not define, never ignores it).
 """
 
 from __future__ import annotations
@@ -52,6 +65,10 @@ def genome_to_xml(genome: Genome) -> bytes:
     origin_attrs = {"kind": genome.origin.kind}
     if genome.origin.seed is not None:
         origin_attrs["seed"] = str(genome.origin.seed)
+    if genome.origin.source_run is not None:
+        origin_attrs["run"] = genome.origin.source_run
+    if genome.origin.source_file is not None:
+        origin_attrs["file"] = genome.origin.source_file
     origin = ET.SubElement(root, "origin", origin_attrs)
     for parent in genome.origin.parents:
         ET.SubElement(origin, "parent", {"id": parent})
@@ -106,7 +123,7 @@ def _float(text: str, what: str, path: Path) -> float:
 #: parameters, so it takes any attribute with a plain name), and the children it allows.
 ATTRIBUTES: dict[str, frozenset[str]] = {
     "genome": frozenset({"version", "id", "generation", "profile"}),
-    "origin": frozenset({"kind", "seed"}),
+    "origin": frozenset({"kind", "seed", "run", "file"}),
     "parent": frozenset({"id"}),
     "genes": frozenset(),
     "gene": frozenset({"name", "code", "value", "min", "max", "static"}),
@@ -192,7 +209,25 @@ def _parse_origin(element: ET.Element | None, path: Path) -> Origin:
     operations = tuple(
         Operation(_attr(op, "name", path), tuple((k, v) for k, v in op.attrib.items() if k != "name"))
         for op in element.findall("operation"))
-    return Origin(kind, seed, parents, operations)
+    source_run, source_file = element.get("run"), element.get("file")
+    _check_branch(kind, parents, source_run, source_file, path)
+    return Origin(kind, seed, parents, operations, source_run, source_file)
+
+
+def _check_branch(kind: str, parents: tuple[str, ...], source_run: str | None,
+                  source_file: str | None, path: Path) -> None:
+    """GenomeError unless a branch names one parent and one source, and only a branch a source."""
+    sources = [name for name, value in (("run", source_run), ("file", source_file)) if value is not None]
+    if kind != "branch":
+        if sources:
+            raise GenomeError(f"origin kind {kind!r} takes no {sources[0]!r} (only a branch does)", path)
+        return
+    if len(sources) != 1 or len(parents) != 1:
+        raise GenomeError("a branch's origin names one parent and either its run or its file", path)
+    source = source_run if source_run is not None else source_file
+    assert source is not None
+    if not source.startswith("/") or any(ord(c) < 32 or ord(c) == 127 for c in source):
+        raise GenomeError(f"origin {sources[0]} {shown(source)} is not an absolute path", path)
 
 
 def parse_genome(data: bytes, path: Path) -> Genome:
@@ -239,10 +274,10 @@ def parse_genome(data: bytes, path: Path) -> Genome:
     return Genome(gid, generation, profile, specs, codes, origin)
 
 
-def read_genome(path: Path) -> Genome:
-    """Read and check one genome file."""
+def read_genome(path: Path, follow: bool = True) -> Genome:
+    """Read and check one genome file (with ``follow=False``, not through a symbolic link)."""
     try:
-        with atomic.open_regular(path) as handle:  # a FIFO is refused, not waited on
+        with atomic.open_regular(path, follow) as handle:  # a FIFO is refused, not waited on
             data = handle.read(MAX_GENOME_BYTES + 1)
     except OSError as exc:
         raise GenomeError(f"cannot read: {exc.strerror}", path) from None

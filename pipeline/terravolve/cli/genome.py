@@ -25,8 +25,10 @@ def show(genome: Path, as_json: bool) -> None:
     if as_json:
         click.echo(json.dumps(g.to_dict(), indent=2))
         return
+    branched = g.origin.branched_from()
     click.echo(f"{g.id}  generation {g.generation}  profile {g.profile}  origin {g.origin.kind}"
-               + (f" of {' x '.join(g.origin.parents)}" if g.origin.parents else ""))
+               + (f" from {branched}" if branched else
+                  f" of {' x '.join(g.origin.parents)}" if g.origin.parents else ""))
     click.echo(f"{'gene':<16} {'code':>4} {'value':>10}  range")
     for spec, code in zip(g.specs, g.codes):
         value = format_value(g.values[spec.name])
