@@ -49,9 +49,10 @@ DEFAULT_ELITE = 1
 BREED_STREAM = 5
 
 
-def derive_seed(run_seed: int, generation: int) -> int:
-    """The breeding seed of a generation: a fixed function of the run's seed."""
-    sequence = np.random.SeedSequence(run_seed, spawn_key=(BREED_STREAM, generation))
+def derive_seed(run_seed: int, generation: int, stream: int = BREED_STREAM) -> int:
+    """The breeding seed of a generation: a fixed function of the run's seed (and of the
+    ``stream``, so that other uses of the run's seed draw other numbers)."""
+    sequence = np.random.SeedSequence(run_seed, spawn_key=(stream, generation))
     return int(sequence.generate_state(1, dtype=np.uint32)[0])
 
 
@@ -183,18 +184,38 @@ def breed_genomes(ranked: Sequence[Genome], generation: int, seed: int, elite: i
         raise ValueError("no parents to breed from")
     if not 0 <= elite <= population:
         raise SettingsError(f"elite {elite} must lie between 0 and the population, {population}")
-    pairs, rng = draw_parents(population, pairs_needed(population, elite), seed, pressure)
-    offspring = [parent.derive(genome_id(generation, i), parent.codes, Origin("elite", None, (parent.id,)))
-                 for i, parent in enumerate(ranked[:elite])]
+    elites = [parent.derive(genome_id(generation, i), parent.codes, Origin("elite", None, (parent.id,)))
+              for i, parent in enumerate(ranked[:elite])]
+    return elites + bred_children(ranked, generation, elite, population - elite, seed,
+                                  crossover_kind, crossover_rate, mutation_rate, pressure)
+
+
+def bred_children(ranked: Sequence[Genome], generation: int, first_index: int, count: int,
+                  seed: int, crossover_kind: str = DEFAULT_KIND,
+                  crossover_rate: float = DEFAULT_RATE, mutation_rate: float | None = None,
+                  pressure: float = DEFAULT_PRESSURE) -> list[Genome]:
+    """``count`` children of genomes ranked best first: parent pairs from the rank-based wheel,
+    each pair crossed and both children mutated (breed_genomes' children; no files).
+
+    Args:
+        ranked: the parents, best first (any number from one).
+        generation: the children's generation.
+        first_index: the index of the first child's id (ids follow in order).
+        count: how many children.
+        seed, crossover_kind, crossover_rate, mutation_rate, pressure: as for breed_genomes.
+    """
+    pairs, rng = draw_parents(len(ranked), pairs_needed(count, 0), seed, pressure)
     rate = default_rate(int(ranked[0].evolved_mask().sum())) if mutation_rate is None else mutation_rate
+    children: list[Genome] = []
     for first, second in pairs.tolist():
         a, b = ranked[first], ranked[second]
-        ids = (genome_id(generation, len(offspring)), genome_id(generation, len(offspring) + 1))
+        index = first_index + len(children)
+        ids = (genome_id(generation, index), genome_id(generation, index + 1))
         selection = _selection_operation(pressure, (first + 1, second + 1))
-        children = cross_genomes(a, b, ids, rng, seed, crossover_kind, crossover_rate, (selection,))
-        offspring += [mutate_genome(child, rng, rate) for child in children]
+        crossed = cross_genomes(a, b, ids, rng, seed, crossover_kind, crossover_rate, (selection,))
+        children += [mutate_genome(child, rng, rate) for child in crossed]
     # An odd number of places drops the last pair's second child (its draws still happened).
-    return offspring[:population]
+    return children[:count]
 
 
 def plan_breeding(layout: Layout, generation: int, ranking: Ranking, settings: BreedSettings,

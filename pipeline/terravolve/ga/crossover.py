@@ -18,7 +18,7 @@ Static genes are never touched.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -203,16 +203,25 @@ def crossover(a_codes: npt.ArrayLike, b_codes: npt.ArrayLike, rng: np.random.Gen
     return apply_swap(a, b, swap), apply_swap(b, a, swap), info
 
 
+def bounds_text(spec: GeneSpec) -> str:
+    """A gene's bounds for a message: ``0..90``, or ``static 194``."""
+    return f"static {format_value(spec.minimum)}" if spec.static else \
+        f"{format_value(spec.minimum)}..{format_value(spec.maximum)}"
+
+
+def specs_mismatch(specs: Sequence[GeneSpec], others: Sequence[GeneSpec], name: str,
+                   other_name: str) -> str | None:
+    """The first gene whose bounds differ between two sets of specs, for a message, or None."""
+    for spec, other in zip(specs, others):
+        if spec != other:
+            return (f"gene {spec.name} has bounds {bounds_text(other)} in {other_name} "
+                    f"but {bounds_text(spec)} in {name}")
+    return None
+
+
 def bounds_mismatch(a: Genome, b: Genome) -> str | None:
     """Why two genomes cannot be crossed (their gene bounds differ), or None."""
-    for spec_a, spec_b in zip(a.specs, b.specs):
-        if spec_a != spec_b:
-            def span(s: GeneSpec) -> str:
-                return f"static {format_value(s.minimum)}" if s.static else \
-                    f"{format_value(s.minimum)}..{format_value(s.maximum)}"
-            return (f"gene {spec_a.name} has bounds {span(spec_b)} in {b.id} "
-                    f"but {span(spec_a)} in {a.id}")
-    return None
+    return specs_mismatch(a.specs, b.specs, a.id, b.id)
 
 
 def cross_genomes(a: Genome, b: Genome, ids: tuple[str, str], rng: np.random.Generator,
