@@ -11,7 +11,7 @@ import tomli_w
 
 from terravolve import atomic
 from terravolve.errors import DamagedFileError, LayoutError, ProfileError, SettingsError, shown
-from terravolve.genome import random_genomes
+from terravolve.genome import Genome, random_genomes
 from terravolve.genome_xml import write_genome
 from terravolve.paths import Layout
 from terravolve.profile import Profile, load_profile
@@ -24,7 +24,8 @@ class RunSettings:
 
     ``size`` and ``quality`` are the run's render settings: the defaults of every
     later command, recorded by the first command that renders (older files have
-    none until then).
+    none until then). ``branched_from`` names the genome files generation 0 was
+    started from (``terravolve branch``, ``init --from``), by absolute path.
     """
 
     profile: str
@@ -34,6 +35,7 @@ class RunSettings:
     elite: int | None = None
     size: tuple[int, int] | None = None
     quality: str | None = None
+    branched_from: tuple[str, ...] = ()
 
     def to_toml(self) -> str:
         data: dict[str, object] = {"profile": self.profile, "profile_file": self.profile_file,
@@ -44,7 +46,9 @@ class RunSettings:
             data["size"] = format_size(self.size)
         if self.quality is not None:
             data["quality"] = self.quality
-        return ("# Terravolve run settings, written by `terravolve init`; size and quality by the\n"
+        if self.branched_from:
+            data["branched_from"] = list(self.branched_from)
+        return ("# Terravolve run settings, written by `terravolve init` (or `branch`); size and quality by the\n"
                 "# first command that renders. Every later command renders with these.\n"
                 + tomli_w.dumps(data))
 
@@ -89,9 +93,13 @@ def read_settings(layout: Layout) -> RunSettings:
     if quality is not None and quality not in QUALITY_NAMES:
         raise DamagedFileError(f"setting 'quality' must be one of {', '.join(QUALITY_NAMES)}, "
                                f"not {shown(quality)}", path)
+    branched_from = data.get("branched_from", [])
+    if not isinstance(branched_from, list) or not all(isinstance(f, str) for f in branched_from):
+        raise DamagedFileError(f"setting 'branched_from' must be a list of genome files, "
+                               f"not {shown(branched_from)}", path)
     return RunSettings(str(values["profile"]), str(values["profile_file"]), values["seed"],
                        values["population"], elite, size_of_text(size) if size is not None else None,
-                       quality)
+                       quality, tuple(branched_from))
 
 
 def run_render_settings(layout: Layout, size: tuple[int, int] | None, quality: str | None,
@@ -145,21 +153,20 @@ def record_render_settings(layout: Layout, size: tuple[int, int], quality: str) 
     return True
 
 
-def init_run(root: Path, profile_name: str, population: int, seed: int | None,
-             force: bool = False) -> tuple[Layout, Profile, RunSettings]:
-    """Write generation 0 and the settings file; nothing is written on error."""
-    layout = Layout(root)
-    profile = load_profile(profile_name, root)
+def check_population(population: int, elite: int | None, elite_source: Path | None) -> None:
+    """LayoutError, SettingsError or ProfileError when a run cannot have this population."""
     if population < 2:
         raise LayoutError(f"a population needs at least 2 genomes, not {population}")
     if population > MAX_POPULATION:
         raise SettingsError(f"a population of {population} genomes is more than the "
                             f"{MAX_POPULATION} a run can hold")
-    if profile.elite is not None and profile.elite > population:
-        raise ProfileError(f"elite {profile.elite} is more than the population, {population}",
-                           profile.source)
-    if seed is None:
-        seed = secrets.randbits(32)
+    if elite is not None and elite > population:
+        raise ProfileError(f"elite {elite} is more than the population, {population}", elite_source)
+
+
+def check_first_generation(layout: Layout, force: bool) -> None:
+    """LayoutError when generation 0 may not be written: it exists (without ``force``), or
+    later generations were bred from it."""
     first = layout.generation_dir(0)
     if first.exists() and not force:
         raise LayoutError("generation 0 exists already (pass --force to replace it)", first)
@@ -167,13 +174,34 @@ def init_run(root: Path, profile_name: str, population: int, seed: int | None,
     if later and force:
         raise LayoutError(f"generations up to {later[-1]} were bred from it; start a new --root instead",
                           first)
-    source = str(profile.source.resolve()) if profile.source else profile_name
-    settings = RunSettings(profile.name, source, seed, population, profile.elite)
-    genomes = random_genomes(profile, 0, population, seed)
-    with atomic.staged_dir(first, replace=force) as folder:
+
+
+def profile_file_setting(profile: Profile, name: str) -> str:
+    """What run.toml records as the profile's file: its absolute path, else the name given."""
+    return str(profile.source.resolve()) if profile.source else name
+
+
+def write_first_generation(layout: Layout, settings: RunSettings, genomes: list[Genome],
+                           force: bool = False) -> None:
+    """Write generation 0 (staged, then moved in place), then the settings file."""
+    with atomic.staged_dir(layout.generation_dir(0), replace=force) as folder:
         for genome in genomes:
             write_genome(genome, folder)
     atomic.write_text(layout.settings_file, settings.to_toml())
+
+
+def init_run(root: Path, profile_name: str, population: int, seed: int | None,
+             force: bool = False) -> tuple[Layout, Profile, RunSettings]:
+    """Write generation 0 and the settings file; nothing is written on error."""
+    layout = Layout(root)
+    profile = load_profile(profile_name, root)
+    check_population(population, profile.elite, profile.source)
+    if seed is None:
+        seed = secrets.randbits(32)
+    check_first_generation(layout, force)
+    settings = RunSettings(profile.name, profile_file_setting(profile, profile_name), seed,
+                           population, profile.elite)
+    write_first_generation(layout, settings, random_genomes(profile, 0, population, seed), force)
     return layout, profile, settings
 
 
