@@ -1,4 +1,4 @@
-"""Commands on a run: init."""
+"""Commands on a run: init, branch."""
 
 from __future__ import annotations
 
@@ -7,25 +7,78 @@ from pathlib import Path
 import click
 
 
-from terravolve.cli.options import new_root_option, say
+from terravolve.cli.options import complete_id, new_root_option, root_option, say
+
+mutation_rate_option = click.option(
+    "--mutation-rate", type=click.FloatRange(0.0, 1.0), default=None,
+    help="Per-bit flip probability of the children bred from the chosen genomes "
+         "(default: one flip per child on average).")
 
 
 @click.command()
-@click.option("--profile", default="experiment1", show_default=True,
-              help="A profile name (genomes/profiles/NAME.toml) or the path of a profile file.")
-@click.option("--population", type=click.IntRange(min=2), default=16, show_default=True,
-              help="Genomes per generation.")
+@click.option("--profile", default=None,
+              help="A profile name (genomes/profiles/NAME.toml) or the path of a profile file  "
+                   "[default: experiment1; with --from, the one the genomes name].")
+@click.option("--population", type=click.IntRange(min=2), default=None,
+              help="Genomes per generation  [default: 16, or as many as --from names if more].")
 @click.option("--seed", type=click.IntRange(min=0), default=None,
               help="Seed of the random generation (default: a fresh one, recorded in run.toml).")
+@click.option("--from", "sources", multiple=True, metavar="GENOME.xml",
+              type=click.Path(dir_okay=True, path_type=Path),
+              help="Start from this genome file (of any run, or written by hand; repeat it, best first): "
+                   "generation 0 holds copies of them and children bred from them.")
+@mutation_rate_option
 @click.option("--force", is_flag=True, help="Replace an existing generation 0.")
 @new_root_option
-def init(profile: str, population: int, seed: int | None, force: bool, root: Path) -> None:
-    """Write a random generation 0 (genomes/gen-0000/) and the run's settings."""
-    from terravolve.run import init_run
+def init(profile: str | None, population: int | None, seed: int | None, sources: tuple[Path, ...],
+         mutation_rate: float | None, force: bool, root: Path) -> None:
+    """Write generation 0 (genomes/gen-0000/) and the run's settings: random, or from
+    genome files (--from)."""
+    if not sources:
+        from terravolve.run import init_run
 
-    layout, prof, settings = init_run(root, profile, population, seed, force)
-    say(f"wrote {population} genomes of profile {prof.name} (seed {settings.seed}) "
-               f"to {layout.generation_dir(0)}")
+        if mutation_rate is not None:
+            raise click.UsageError("--mutation-rate needs --from (a random generation has no parents)")
+        count = 16 if population is None else population
+        layout, prof, settings = init_run(root, profile or "experiment1", count, seed, force)
+        say(f"wrote {count} genomes of profile {prof.name} (seed {settings.seed}) "
+            f"to {layout.generation_dir(0)}")
+        return
+    from terravolve.branch import init_from
+
+    made = init_from(root, sources, profile, population, seed, mutation_rate, force)
+    say(f"wrote {len(made.genomes)} genomes of profile {made.settings.profile} to "
+        f"{made.layout.generation_dir(0)}: {made.chosen} from the given files, "
+        f"{len(made.genomes) - made.chosen} bred from them (seed {made.settings.seed})")
 
 
-COMMANDS = [init]
+@click.command()
+@click.argument("names", nargs=-1, required=True, metavar="ID...", shell_complete=complete_id)
+@click.option("--to", "target", required=True, metavar="NEW_RUN",
+              type=click.Path(file_okay=True, path_type=Path),
+              help="The new run's folder (missing or empty, outside this run).")
+@click.option("--population", type=click.IntRange(min=2), default=None,
+              help="Genomes per generation of the new run  [default: this run's].")
+@click.option("--seed", type=click.IntRange(min=0), default=None,
+              help="Seed of the new run (default: a fresh one, recorded in its run.toml).")
+@mutation_rate_option
+@root_option
+def branch(names: tuple[str, ...], target: Path, population: int | None, seed: int | None,
+           mutation_rate: float | None, root: Path) -> None:
+    """Start a new run from genomes of any generation of this one (ids, or picture names
+    like 1-g0003-07.png; best first).
+
+    Its generation 0 holds copies of them (each naming the genome and run it
+    came from) and children bred from them as `breed` breeds; render, rank and
+    `next` it as any run. Its render size and quality are this run's.
+    """
+    from terravolve.branch import branch_run
+    from terravolve.paths import Layout
+
+    made = branch_run(Layout(root), names, target, population, seed, mutation_rate)
+    say(f"branched {len(made.genomes)} genomes into {made.layout.generation_dir(0)}: "
+        f"{made.chosen} chosen, {len(made.genomes) - made.chosen} bred from them "
+        f"(seed {made.settings.seed})")
+
+
+COMMANDS = [init, branch]
