@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from urllib.parse import quote
 
+from terravolve.genome import Origin
 from terravolve.keepers import keepers_or_none
 from terravolve.paths import GALLERY_TEMPLATE, Layout, templates_dir
 from terravolve.render.settings import format_size
@@ -34,6 +35,30 @@ class PictureView:
     in_lineage: bool
     #: A favourite of the person's (renders/keep.txt).
     kept: bool = False
+    #: Where a genome copied from outside the run came from (``terravolve branch``).
+    branched: BranchView | None = None
+
+
+@dataclass(frozen=True)
+class BranchView:
+    """The genome a branch copied: its id, the run (or file) it is in, and a link to it."""
+
+    id: str
+    where: str
+    name: str
+    path: str
+    href: str | None
+
+
+def _branch_view(origin: Origin, folder: Path) -> BranchView:
+    """A branch's source; the link goes to the gallery of its run, at the genome."""
+    gid = origin.parents[0]
+    if origin.source_run is not None:
+        source = Layout(Path(origin.source_run))
+        return BranchView(gid, "run", source.root.name, origin.source_run,
+                          f"{_link(source.gallery_page, folder)}#{gid}")
+    path = Path(origin.source_file or "")
+    return BranchView(gid, "file", path.name, str(path), _link(path, folder))
 
 
 @dataclass(frozen=True)
@@ -76,7 +101,8 @@ def _picture_view(layout: Layout, g: Generation, gid: str, folder: Path, lineage
         None if entry is None else entry.rank,
         None if entry is None else entry.decider.label,
         entry is not None and entry.decider.by_person, score_parts(g, gid),
-        g.origins.get(gid, ""), g.parents.get(gid, ()), gid in lineage, gid in kept)
+        g.origins.get(gid, ""), g.parents.get(gid, ()), gid in lineage, gid in kept,
+        _branch_view(g.branches[gid], folder) if gid in g.branches else None)
 
 
 def _generation_view(layout: Layout, g: Generation, lineage: set[str],

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from terravolve.errors import TerravolveError, LayoutError
-from terravolve.genome import Genome
+from terravolve.genome import Genome, Origin
 from terravolve.genome_xml import read_genome
 from terravolve.report.history import UNDECIDED, GenerationStats, generation_stats
 from terravolve.paths import Layout, generation_name, is_genome_id
@@ -61,9 +61,12 @@ class Generation:
     pictures: Mapping[str, Path]
     scores: ScoreTable | None
     ranking: ShownRanking
+    #: Each genome's parents in this run (a branch's parent is in another: see ``branches``).
     parents: Mapping[str, tuple[str, ...]]
     origins: Mapping[str, str]
     problems: tuple[str, ...] = ()
+    #: The origins of the genomes copied from outside the run (``terravolve branch``, ``init --from``).
+    branches: Mapping[str, Origin] = field(default_factory=dict)
 
     @property
     def name(self) -> str:
@@ -124,19 +127,24 @@ def gather_generation(layout: Layout, number: int,
     """
     parents: dict[str, tuple[str, ...]] = {}
     origins: dict[str, str] = {}
+    branches: dict[str, Origin] = {}
     for path in layout.genome_files(number):
         if not is_genome_id(path.stem):
             continue
         genome = read(path)
-        parents[genome.id] = genome.origin.parents
         origins[genome.id] = genome.origin.kind
+        if genome.origin.kind == "branch":
+            branches[genome.id] = genome.origin
+            parents[genome.id] = ()
+        else:
+            parents[genome.id] = genome.origin.parents
     scores = read_scores(layout, number)
     pictures, problems = _pictures(layout, number)
     ranking = _shown_ranking(layout, number, scores)
     if ranking.problem:
         problems.append(ranking.problem)
     return Generation(number, generation_stats(layout, number), tuple(sorted(parents)),
-                      pictures, scores, ranking, parents, origins, tuple(problems))
+                      pictures, scores, ranking, parents, origins, tuple(problems), branches)
 
 
 def best_lineage(generations: Sequence[Generation]) -> tuple[str, list[tuple[int, list[str]]]] | None:

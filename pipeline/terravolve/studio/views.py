@@ -192,6 +192,8 @@ class GenomePage:
     #: Its exports (``terravolve export``), and whether one is final to compare the picture with.
     exports: tuple[ExportLink, ...] = ()
     has_final: bool = False
+    #: ``g0003-07 of run /runs/a`` for a genome copied from outside the run (a branch).
+    branched: str | None = None
 
 
 def _range(spec: GeneSpec) -> str:
@@ -221,11 +223,14 @@ def gene_rows(genome: Genome, parents: Sequence[tuple[str, Genome | None]]) -> l
     return rows
 
 
-def _children(layout: Layout, gid: str, generation: int, read: GenomeReader) -> list[str]:
-    if generation + 1 not in layout.generations():
-        return []
-    return sorted(child.id for path in layout.genome_files(generation + 1)
-                  if is_genome_id(path.stem) and gid in (child := read(path)).origin.parents)
+def _children(layout: Layout, gid: str, generation: int, read: GenomeReader,
+              branch: bool = False) -> list[str]:
+    """The genomes bred from ``gid``: in the next generation, and beside a branch's copy in its own."""
+    found = [generation + 1] + ([generation] if branch else [])
+    return sorted(child.id for number in found if number in layout.generations()
+                  for path in layout.genome_files(number)
+                  if is_genome_id(path.stem) and gid in (child := read(path)).origin.parents
+                  and child.origin.kind != "branch")  # a branch's parent is in another run
 
 
 def _export_link(export: Export) -> ExportLink:
@@ -240,7 +245,8 @@ def genome_page(layout: Layout, gid: str, read: GenomeReader = read_genome) -> G
     """
     generation, _ = parse_genome_id(gid)
     genome = read(layout.genome_file(gid))
-    parent_ids = list(dict.fromkeys(genome.origin.parents))
+    branched = genome.origin.branched_from()  # its parent is in another run
+    parent_ids = [] if branched else list(dict.fromkeys(genome.origin.parents))
     parents = [(pid, _genome_or_none(layout, pid, read)) for pid in parent_ids]
     pictures = layout.pictures_by_id(generation)
     generations = layout.generations()
@@ -250,9 +256,10 @@ def genome_page(layout: Layout, gid: str, read: GenomeReader = read_genome) -> G
     exports = [e for e in list_exports(layout) if e.id == gid]
     return GenomePage(gid, generation, generations, generations[-1], genome.origin.kind,
                       genome.origin.seed, operations, picture_url(gid, pictures.get(gid)), parent_ids,
-                      _children(layout, gid, generation, read), gene_rows(genome, parents),
+                      _children(layout, gid, generation, read, branched is not None),
+                      gene_rows(genome, parents),
                       gid in kept, tuple(_export_link(e) for e in exports),
-                      final_export(exports, pictures.get(gid)) is not None and gid in pictures)
+                      final_export(exports, pictures.get(gid)) is not None and gid in pictures, branched)
 
 
 @dataclass(frozen=True)
