@@ -78,7 +78,7 @@ def test_a_branch_evolves_with_next_and_shows_where_it_came_from(source: Layout,
     from terravolve.studio.views import genome_page
 
     target = tmp_path / "branch"
-    assert invoke("branch", "g0001-04", "g0001-01", "--to", str(target), "--population", "3",
+    assert invoke("branch", "g0001-04", "g0000-00", "--to", str(target), "--population", "3",
                   "--seed", "2", "-q", "--root", str(source.root)).exit_code == 0
     result = invoke("next", "--measure", "gcf", "--size", "48x36", "-q", "--root", str(target))
     assert result.exit_code == 0, result.output
@@ -94,7 +94,11 @@ def test_a_branch_evolves_with_next_and_shows_where_it_came_from(source: Layout,
     view = genome_page(new, "g0000-00")
     assert view.branched == f"g0001-04 of run {source.root.resolve()}"
     assert view.parents == []  # its parent is in the other run, never looked up in this one
-    assert view.children and all(c.startswith("g0000-") or c.startswith("g0001-") for c in view.children)
+    bred = [g.id for n in (0, 1) for g in read_generation(new, n)
+            if g.origin.kind != "branch" and "g0000-00" in g.origin.parents]
+    assert view.children == sorted(bred) and bred
+    # g0000-01 copies the other run's g0000-00: it is no child of this run's g0000-00
+    assert "g0000-01" not in view.children
 
 
 def test_branch_refuses_bad_input_and_writes_nothing(source: Layout, tmp_path: Path) -> None:
