@@ -70,7 +70,7 @@ def reported_run(tmp_path_factory: pytest.TempPathFactory) -> Layout:
 
 def make_genome(profile: Profile, gid: str, code: int = 128, **codes: int) -> Genome:
     """A genome with every evolved gene at ``code`` except the ones named."""
-    unknown = set(codes) - set(GENE_NAMES)
+    unknown = set(codes) - set(profile.gene_names)
     assert not unknown, unknown
     values = tuple(0 if spec.static else codes.get(spec.name, code) for spec in profile.specs)
     generation = int(gid[1:5])

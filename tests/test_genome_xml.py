@@ -12,7 +12,7 @@ from terravolve.genome import Genome, Operation, Origin
 from terravolve.genome_xml import genome_to_xml, parse_genome, read_genome
 from terravolve.profile import load_profile
 
-PROFILES = {name: load_profile(name) for name in ("experiment1", "experiment2")}
+PROFILES = {name: load_profile(name) for name in ("experiment1", "experiment2", "explorer")}
 
 
 @st.composite
@@ -64,7 +64,7 @@ GENE = 'name="sun_elevation" code="68" value="24" min="0" max="90"'
     (lambda t: t.replace("</genome>", ""), "malformed XML"),
     (lambda t: t.replace("<genome ", '<!DOCTYPE genome [<!ENTITY x "y">]>\n<genome '), "refused"),
     (lambda t: t.replace("<genome ", '<!DOCTYPE genome SYSTEM "file:///etc/passwd">\n<genome '), "refused"),
-    (lambda t: t.replace('version="1"', 'version="2"'), "version 2 is newer"),
+    (lambda t: t.replace('version="1"', 'version="3"'), "version 3 is newer"),
     (lambda t: t.replace('version="1"', 'version="0"'), "version 0 is unknown"),
     (lambda t: t.replace('version="1"', 'version="one"'), "version must be an integer"),
     (lambda t: t.replace(f"<gene {GENE} />", ""), "missing gene(s): sun_elevation"),
@@ -96,3 +96,67 @@ def test_billion_laughs_is_refused(tmp_path: Path) -> None:
                     '<!ENTITY lol2 "&lol;&lol;&lol;">]><genome>&lol2;</genome>')
     with pytest.raises(GenomeError, match="refused"):
         read_genome(path)
+
+
+# -- version 2: a profile's extra genes ---------------------------------------------------------
+
+def explorer_file(tmp_path: Path) -> Path:
+    from terravolve.genome import random_genomes
+    from terravolve.genome_xml import write_genome
+
+    return write_genome(random_genomes(PROFILES["explorer"], 0, 1, seed=5)[0], tmp_path)
+
+
+def test_a_genome_with_extra_genes_is_version_2_and_reads_back(tmp_path: Path) -> None:
+    path = explorer_file(tmp_path)
+    text = path.read_text()
+    assert '<genome version="2"' in text
+    genome = read_genome(path)
+    assert genome.extra_genes == ("terrain_seed", "terrain_octaves", "terrain_roughness", "ridge_sharpness",
+                                  "camera_heading", "camera_height")
+    assert genome.gene_names == PROFILES["explorer"].gene_names and len(genome.codes) == 26
+    assert genome_to_xml(genome) == path.read_bytes()
+
+
+def test_a_genome_of_the_paper_s_genes_is_still_version_1(run_root: Path) -> None:
+    genome = read_genome(good_file(run_root))
+    assert genome.extra_genes == ()
+    assert genome_to_xml(genome).startswith(b"<?xml version='1.0' encoding='utf-8'?>\n<genome version=\"1\"")
+
+
+def test_a_version_2_file_may_hold_only_the_paper_s_genes(run_root: Path, tmp_path: Path) -> None:
+    path = tmp_path / "g0000-03.xml"
+    path.write_text(good_file(run_root).read_text().replace('version="1"', 'version="2"'))
+    assert read_genome(path) == read_genome(good_file(run_root))
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda t: t.replace('version="2"', 'version="1"'), "gene terrain_seed is an extra gene: it needs genome "
+                                                          "format version 2, and this file is version 1"),
+    (lambda t: t.replace('version="2"', 'version="3"'), "version 3 is newer than this terravolve reads"),
+    (lambda t: t.replace('name="terrain_seed"', 'name="terrain_colour"'), "unknown gene 'terrain_colour'"),
+    (lambda t: t.replace('name="camera_height"', 'name="terrain_seed"'), "'terrain_seed' appears twice"),
+])
+def test_bad_version_2_genome_is_refused(tmp_path: Path, edit, message: str) -> None:  # type: ignore[no-untyped-def]
+    path = explorer_file(tmp_path)
+    text = path.read_text()
+    bad = edit(text)
+    assert bad != text
+    path.write_text(bad)
+    with pytest.raises(GenomeError) as info:
+        read_genome(path)
+    assert message in str(info.value)
+    assert str(info.value).startswith(str(path)) and "\n" not in str(info.value)
+
+
+def test_validate_refuses_an_unknown_gene_with_exit_3(tmp_path: Path) -> None:
+    from click.testing import CliRunner
+
+    from terravolve.cli import cli
+
+    path = explorer_file(tmp_path)
+    path.write_text(path.read_text().replace('name="ridge_sharpness"', 'name="ridge_colour"'))
+    result = CliRunner().invoke(cli, ["validate", str(path)])
+    assert result.exit_code == 3
+    [line] = result.output.strip().splitlines()
+    assert str(path) in line and "unknown gene 'ridge_colour'" in line

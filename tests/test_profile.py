@@ -64,3 +64,25 @@ def test_bad_profile_is_a_clear_error(tmp_path: Path, edit, message: str) -> Non
 def test_unknown_profile_name() -> None:
     with pytest.raises(ProfileError, match="no profile named 'nope'"):
         load_profile("nope")
+
+
+def test_explorer_adds_the_extra_genes_after_the_paper_s_20() -> None:
+    from terravolve.genes import EXTRA_GENE_NAMES
+
+    p = load_profile("explorer")
+    assert p.gene_names == GENE_NAMES + EXTRA_GENE_NAMES
+    assert not any(s.static for s in p.specs)
+    assert p.spec("camera_height").unit == "m" and p.spec("camera_heading").maximum == 360
+
+
+def test_a_profile_names_the_extra_genes_it_has(tmp_path: Path) -> None:
+    text = (SHIPPED / "experiment2.toml").read_text()
+    path = tmp_path / "mine.toml"
+    path.write_text(text.replace("[genes]", "[genes]\ncamera_height = { min = 900, max = 3000 }"
+                                            "\nterrain_seed = { static = 42 }"))
+    p = load_profile(path)
+    assert p.gene_names == GENE_NAMES + ("terrain_seed", "camera_height")
+    assert p.spec("terrain_seed").static and p.spec("terrain_seed").minimum == 42
+    path.write_text(text.replace("[genes]", "[genes]\ncamera_zoom = { min = 1, max = 2 }"))
+    with pytest.raises(ProfileError, match="unknown gene\\(s\\): camera_zoom"):
+        load_profile(path)

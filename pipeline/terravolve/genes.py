@@ -1,8 +1,10 @@
-"""The 20 genes of a landscape and the 8-bit encoding of paper eq. 7-9."""
+"""The genes of a landscape (the paper's 20, and the extra terrain and camera genes a
+profile may add) and the 8-bit encoding of paper eq. 7-9."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 CODE_MIN = 0
@@ -27,9 +29,30 @@ COLOURS: tuple[str, ...] = ("sand", "rock", "grass")
 CHANNELS: tuple[str, ...] = ("r", "g", "b")
 COLOUR_GENES: tuple[str, ...] = tuple(f"{c}_{ch}" for c in COLOURS for ch in CHANNELS)
 
-#: Every gene name, in the order genome files and arrays use.
+#: The paper's 20 genes, in the order genome files and arrays use: every profile has them.
 GENE_NAMES: tuple[str, ...] = tuple(n for n, _ in SCALAR_GENES) + COLOUR_GENES
-UNITS: dict[str, str] = {**dict(SCALAR_GENES), **{n: "rgb" for n in COLOUR_GENES}}
+#: Genes beyond the paper's (its future work: "more fractal terrain parameters"), in canonical
+#: order after the 20. A profile may add any of them; a genome that has one is written as
+#: genome format version 2. Without one, the scene uses the value it always used
+#: (templates/landscape.pov.j2 documents each).
+EXTRA_GENES: tuple[tuple[str, str], ...] = (
+    ("terrain_seed", ""),          # which part of the fractal field: a shift of the noise field
+    ("terrain_octaves", ""),       # octaves of the ridged multifractal (rounded to a whole number)
+    ("terrain_roughness", ""),     # 1 - H of the ridged multifractal: how strong the fine octaves are
+    ("ridge_sharpness", ""),       # mountain profile: 0 domes, 1 the ridge value, 2 sharp peaks
+    ("camera_heading", "deg"),     # compass direction the camera looks in, 0 = north
+    ("camera_height", "m"),        # camera altitude
+)
+EXTRA_GENE_NAMES: tuple[str, ...] = tuple(n for n, _ in EXTRA_GENES)
+#: Every gene a profile or genome may name, in canonical order.
+KNOWN_GENES: tuple[str, ...] = GENE_NAMES + EXTRA_GENE_NAMES
+UNITS: dict[str, str] = {**dict(SCALAR_GENES), **{n: "rgb" for n in COLOUR_GENES}, **dict(EXTRA_GENES)}
+
+
+def canonical_names(names: Iterable[str]) -> tuple[str, ...]:
+    """Known gene names in canonical order (the paper's 20 first, then the extra ones)."""
+    wanted = set(names)
+    return tuple(n for n in KNOWN_GENES if n in wanted)
 
 
 def is_colour(name: str) -> bool:

@@ -1,4 +1,5 @@
-"""Genomes: immutable sets of 20 8-bit gene codes, with their bounds and origin."""
+"""Genomes: immutable sets of 8-bit gene codes (the paper's 20, and a profile's extra
+genes), with their bounds and origin."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ import numpy as np
 import numpy.typing as npt
 
 from terravolve.errors import GenomeError
-from terravolve.genes import CODE_MAX, GENE_NAMES, GeneSpec, decode_gene
+from terravolve.genes import CODE_MAX, GENE_NAMES, GeneSpec, canonical_names, decode_gene
 from terravolve.paths import genome_id, parse_genome_id
 from terravolve.profile import Profile
 
@@ -39,7 +40,11 @@ class Origin:
 
 @dataclass(frozen=True)
 class Genome:
-    """One landscape's genes: codes in canonical gene order, bounds per gene."""
+    """One landscape's genes: codes in canonical gene order, bounds per gene.
+
+    The genes are the paper's 20 and any of the extra genes (genes.EXTRA_GENES) its
+    profile adds: a genome's genes are its profile's.
+    """
 
     id: str
     generation: int
@@ -50,10 +55,11 @@ class Genome:
 
     def __post_init__(self) -> None:
         parse_genome_id(self.id)
-        if tuple(s.name for s in self.specs) != GENE_NAMES:
-            raise GenomeError("genes must be the 20 genes in canonical order")
-        if len(self.codes) != len(GENE_NAMES):
-            raise GenomeError(f"{len(self.codes)} codes for {len(GENE_NAMES)} genes")
+        names = self.gene_names
+        if names[:len(GENE_NAMES)] != GENE_NAMES or canonical_names(names) != names:
+            raise GenomeError("genes must be the paper's 20 genes, then known extra genes, in canonical order")
+        if len(self.codes) != len(names):
+            raise GenomeError(f"{len(self.codes)} codes for {len(names)} genes")
         for spec, code in zip(self.specs, self.codes):
             if not 0 <= code <= CODE_MAX:
                 raise GenomeError(f"gene {spec.name}: code {code} is outside 0..{CODE_MAX}")
@@ -61,12 +67,22 @@ class Genome:
                 raise GenomeError(f"gene {spec.name} is static: its code must be 0")
 
     @property
+    def gene_names(self) -> tuple[str, ...]:
+        """The genome's genes, in canonical order."""
+        return tuple(s.name for s in self.specs)
+
+    @property
+    def extra_genes(self) -> tuple[str, ...]:
+        """The genes beyond the paper's 20 (empty for a genome of experiment1 or 2)."""
+        return self.gene_names[len(GENE_NAMES):]
+
+    @property
     def values(self) -> Mapping[str, float]:
         """Decoded value of every gene, by name."""
         return {s.name: decode_gene(c, s) for s, c in zip(self.specs, self.codes)}
 
     def code(self, name: str) -> int:
-        return self.codes[GENE_NAMES.index(name)]
+        return self.codes[self.gene_names.index(name)]
 
     def to_dict(self) -> dict[str, object]:
         """The genome for ``show --json``: identity, origin, and every gene with its range."""
@@ -100,7 +116,7 @@ def random_genomes(profile: Profile, generation: int, count: int, seed: int) -> 
     if count < 1:
         raise ValueError("a population needs at least one genome")
     rng = np.random.default_rng(seed)
-    codes = rng.integers(0, CODE_MAX + 1, size=(count, len(GENE_NAMES)))
+    codes = rng.integers(0, CODE_MAX + 1, size=(count, len(profile.specs)))
     codes[:, [s.static for s in profile.specs]] = 0
     origin = Origin("random", seed=seed)
     return [

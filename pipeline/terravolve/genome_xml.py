@@ -18,6 +18,27 @@ A bred genome's origin lists its parents and the operators applied::
       <operation name="crossover" kind="per-gene" cuts="3,0,7,..." />
       <operation name="mutation" bits="sun_heading:2" />
     </origin>
+
+Version 2 is version 1 with more genes: a profile may add genes beyond the paper's 20
+(genes.EXTRA_GENES: terrain_seed, terrain_octaves, terrain_roughness, ridge_sharpness,
+camera_heading, camera_height), and its genomes carry them as more ``<gene>`` elements of
+the same form, after the 20, in canonical order::
+
+    <genome version="2" id="g0000-03" generation="0" profile="explorer">
+      <origin kind="random" seed="7" />
+      <genes>
+        <gene name="sun_elevation" code="128" value="45.1765" min="0" max="90" />
+        ...
+        <gene name="grass_b" code="12" value="12" min="0" max="255" />
+        <gene name="terrain_seed" code="200" value="200" min="0" max="255" />
+        <gene name="camera_height" code="40" value="1305.88" min="800" max="4000" />
+      </genes>
+    </genome>
+
+A genome is written as version 2 only when it has an extra gene, so a genome of the paper's
+20 genes (experiment1, experiment2) is a version 1 file, byte for byte as before. Version 1
+files are read as always; an extra gene in a version 1 file, a gene no version defines, or a
+version above 2 is refused, naming the file.
 """
 
 from __future__ import annotations
@@ -32,19 +53,26 @@ from defusedxml import DefusedXmlException
 
 from terravolve import atomic
 from terravolve.errors import GenomeError, InputError, shown
-from terravolve.genes import (CODE_MAX, GENE_NAMES, GeneSpec, format_value, is_colour, spec_problem,
-                              values_agree)
+from terravolve.genes import (CODE_MAX, EXTRA_GENE_NAMES, GENE_NAMES, KNOWN_GENES, GeneSpec, canonical_names,
+                              format_value, is_colour, spec_problem, values_agree)
 from terravolve.genome import ORIGIN_KINDS, Genome, Operation, Origin
 from terravolve.paths import ID_PATTERN, genome_file_in, parse_genome_id
 
+#: The version of a genome of the paper's 20 genes, and of one with extra genes.
 FORMAT_VERSION = 1
-KNOWN_VERSIONS = (1,)
+EXTRA_GENES_VERSION = 2
+KNOWN_VERSIONS = (1, 2)
+
+
+def format_version(genome: Genome) -> int:
+    """The version a genome is written in: 2 only when it has genes beyond the paper's 20."""
+    return EXTRA_GENES_VERSION if genome.extra_genes else FORMAT_VERSION
 
 
 def genome_to_xml(genome: Genome) -> bytes:
     """The canonical bytes of a genome file (same genome, same bytes)."""
     root = ET.Element("genome", {
-        "version": str(FORMAT_VERSION),
+        "version": str(format_version(genome)),
         "id": genome.id,
         "generation": str(genome.generation),
         "profile": genome.profile,
@@ -123,12 +151,12 @@ MAX_GENOME_BYTES = 64 * 1024
 
 
 def _check_structure(element: ET.Element, path: Path) -> None:
-    """GenomeError for any element or attribute version 1 does not define."""
+    """GenomeError for any element or attribute the format does not define (the same in versions 1 and 2)."""
     allowed = CHILDREN[element.tag]
     for child in element:
         if not isinstance(child.tag, str) or child.tag not in allowed:
             where = f"<{element.tag}>"
-            raise GenomeError(f"unknown element <{child.tag}> in {where} (version 1 defines "
+            raise GenomeError(f"unknown element <{child.tag}> in {where} (the format defines "
                               f"{', '.join(f'<{t}>' for t in sorted(allowed)) or 'no children'} there)",
                               path)
         _check_structure(child, path)
@@ -146,10 +174,13 @@ def _check_structure(element: ET.Element, path: Path) -> None:
         raise GenomeError(f"gene {element.get('name')} is static: it has no min or max", path)
 
 
-def _parse_gene(element: ET.Element, path: Path) -> tuple[GeneSpec, int]:
+def _parse_gene(element: ET.Element, version: int, path: Path) -> tuple[GeneSpec, int]:
     name = _attr(element, "name", path)
-    if name not in GENE_NAMES:
+    if name not in KNOWN_GENES:
         raise GenomeError(f"unknown gene {shown(name)}", path)
+    if name in EXTRA_GENE_NAMES and version < EXTRA_GENES_VERSION:
+        raise GenomeError(f"gene {name} is an extra gene: it needs genome format version "
+                          f"{EXTRA_GENES_VERSION}, and this file is version {version}", path)
     code = _int(_attr(element, "code", path), f"gene {name}: code", path)
     if not 0 <= code <= CODE_MAX:
         raise GenomeError(f"gene {name}: code {code} is outside 0..{CODE_MAX}", path)
@@ -208,9 +239,9 @@ def parse_genome(data: bytes, path: Path) -> Genome:
     version_text = _attr(root, "version", path)
     version = _int(version_text, "version", path)
     if version not in KNOWN_VERSIONS:
-        newest = max(KNOWN_VERSIONS)
-        hint = "newer than this terravolve reads; upgrade terravolve" if version > newest else "unknown"
-        raise GenomeError(f"genome format version {version} is {hint} (known: {newest})", path)
+        known = ", ".join(str(v) for v in KNOWN_VERSIONS)
+        hint = "newer than this terravolve reads; upgrade terravolve" if version > max(KNOWN_VERSIONS) else "unknown"
+        raise GenomeError(f"genome format version {version} is {hint} (known: {known})", path)
     _check_structure(root, path)
     gid = _attr(root, "id", path)
     if ID_PATTERN.fullmatch(gid) is None:
@@ -226,7 +257,7 @@ def parse_genome(data: bytes, path: Path) -> Genome:
         raise GenomeError("missing <genes>", path)
     parsed: dict[str, tuple[GeneSpec, int]] = {}
     for element in genes_element.findall("gene"):
-        spec, code = _parse_gene(element, path)
+        spec, code = _parse_gene(element, version, path)
         if spec.name in parsed:
             raise GenomeError(f"gene {spec.name!r} appears twice", path)
         parsed[spec.name] = (spec, code)
@@ -234,8 +265,9 @@ def parse_genome(data: bytes, path: Path) -> Genome:
     if missing:
         raise GenomeError(f"missing gene(s): {', '.join(missing)}", path)
     origin = _parse_origin(root.find("origin"), path)
-    specs = tuple(parsed[g][0] for g in GENE_NAMES)
-    codes = tuple(parsed[g][1] for g in GENE_NAMES)
+    names = canonical_names(parsed)
+    specs = tuple(parsed[g][0] for g in names)
+    codes = tuple(parsed[g][1] for g in names)
     return Genome(gid, generation, profile, specs, codes, origin)
 
 

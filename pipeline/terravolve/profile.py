@@ -7,6 +7,10 @@ the three colours, as a whole (``sand = { static = [194, 178, 128] }``)::
     [genes]
     sun_elevation = { min = 0, max = 90 }
     sand = { min = 0, max = 255 }
+
+Every one of the paper's 20 genes is required; the extra genes (genes.EXTRA_GENES:
+terrain seed, octaves, roughness, ridge sharpness, camera heading and height) are
+optional, and the ones a profile names are the extra genes its genomes have.
 """
 
 from __future__ import annotations
@@ -19,14 +23,14 @@ from typing import Any
 
 from terravolve import atomic
 from terravolve.errors import ProfileError, shown
-from terravolve.genes import CHANNELS, COLOURS, GENE_NAMES, GeneSpec, is_colour, spec_problem
+from terravolve.genes import CHANNELS, COLOURS, GENE_NAMES, KNOWN_GENES, GeneSpec, canonical_names, is_colour, spec_problem
 from terravolve.paths import PROFILE_SUFFIX, Layout, profile_file_in, profile_files_in, shipped_profiles_dir
 
 
 
 @dataclass(frozen=True)
 class Profile:
-    """Named gene bounds, in canonical gene order."""
+    """Named gene bounds, in canonical gene order: the paper's 20, then any extra genes."""
 
     name: str
     specs: tuple[GeneSpec, ...]
@@ -34,8 +38,13 @@ class Profile:
     elite: int | None = None
     source: Path | None = field(default=None, compare=False)
 
+    @property
+    def gene_names(self) -> tuple[str, ...]:
+        """The profile's genes, in canonical order."""
+        return tuple(s.name for s in self.specs)
+
     def spec(self, name: str) -> GeneSpec:
-        return self.specs[GENE_NAMES.index(name)]
+        return self.specs[self.gene_names.index(name)]
 
 
 def _number(value: Any, what: str, path: Path) -> float:
@@ -105,7 +114,7 @@ def parse_profile(text: str, path: Path, default_name: str) -> Profile:
     if not isinstance(genes, dict):
         raise ProfileError("missing [genes] table", path)
     genes = _expand_colours(genes, path)
-    unknown = [g for g in genes if g not in GENE_NAMES]
+    unknown = [g for g in genes if g not in KNOWN_GENES]
     if unknown:
         raise ProfileError(f"unknown gene(s): {', '.join(unknown)}", path)
     missing = [g for g in GENE_NAMES if g not in genes]
@@ -117,7 +126,7 @@ def parse_profile(text: str, path: Path, default_name: str) -> Profile:
     elite = data.get("elite")
     if elite is not None and (isinstance(elite, bool) or not isinstance(elite, int) or elite < 0):
         raise ProfileError(f"elite must be a whole number >= 0, not {shown(elite)}", path)
-    specs = tuple(_gene_spec(g, genes[g], path) for g in GENE_NAMES)
+    specs = tuple(_gene_spec(g, genes[g], path) for g in canonical_names(genes))
     return Profile(name, specs, str(data.get("description", "")), elite, path)
 
 
