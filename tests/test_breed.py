@@ -124,7 +124,7 @@ def test_static_genes_and_bounds_survive(tmp_path):
 
 @settings(max_examples=40, deadline=None)
 @given(st.integers(1, 12), st.integers(0, 2**32 - 1), st.sampled_from(["per-gene", "single-point", "uniform"]),
-       st.floats(0, 1), st.sampled_from(["experiment1", "experiment2"]), st.data())
+       st.floats(0, 1), st.sampled_from(["experiment1", "experiment2", "explorer"]), st.data())
 def test_every_child_is_valid_and_parents_untouched(population, seed, kind, rate, profile_name, data):
     profile = load_profile(profile_name)
     ranked = random_genomes(profile, 2, population, seed=seed % 1000)

@@ -159,3 +159,10 @@ def test_cross_genomes_origin_and_bounds():
     with pytest.raises(GenomeError, match="cloud_density has bounds 0..0.05 in g0003-05 but 0..0.01"):
         cross_genomes(a, stranger.derive("g0003-05", stranger.codes, stranger.origin),
                       ("g0004-00", "g0004-01"), np.random.default_rng(0), 0)
+
+
+def test_genomes_with_other_genes_are_not_crossed():
+    a = random_genomes(load_profile("explorer"), 3, 1, seed=4)[0]
+    b = random_genomes(load_profile("experiment1"), 3, 2, seed=4)[1]
+    with pytest.raises(GenomeError, match="only g0003-00 has the gene\\(s\\) terrain_seed, terrain_octaves"):
+        cross_genomes(a, b, ("g0004-00", "g0004-01"), np.random.default_rng(0), 0)

@@ -108,3 +108,15 @@ def test_mutate_genome_extends_the_origin():
     assert renamed.origin.kind == "bred" and renamed.origin.parents == (genome.id,)
     assert renamed.origin.seed == 8 and renamed.codes == genome.codes and renamed.generation == 3
     assert renamed.origin.operations[0].param("bits") == "" and renamed.origin.operations[0].param("seed") is None
+
+
+def test_the_extra_genes_mutate_and_are_recorded_by_name():
+    profile = load_profile("explorer")
+    genome = random_genomes(profile, 2, 1, seed=5)[0]
+    every = mutate_genome(genome, np.random.default_rng(1), 1.0)
+    bits = every.origin.operations[-1].param("bits")
+    assert "terrain_seed:0" in bits and bits.endswith("camera_height:7")
+    assert parse_flips(bits, genome.gene_names) == [(g, b) for g in range(26) for b in range(8)]
+    assert every.code("camera_height") == 255 - genome.code("camera_height")
+    with pytest.raises(ValueError):
+        parse_flips(bits)  # the paper's 20 genes have no camera_height

@@ -255,3 +255,18 @@ def test_the_page_says_how_far_the_measures_agree_with_the_person(authed: TestCl
     page = html.unescape(authed.get("/generation/1").text)
     assert "Over the 2 generations you ranked, the measures agree with you (Kendall's τ" in page
     assert "gcf τ = " in page and "your taste model, predicting each from the others: τ = " in page
+
+
+def test_the_gene_rows_hold_a_profile_s_extra_genes_compared_by_name() -> None:
+    from terravolve.genome import random_genomes
+    from terravolve.profile import load_profile
+    from terravolve.studio.views import gene_rows
+
+    child, parent = random_genomes(load_profile("explorer"), 1, 2, seed=3)
+    paper = random_genomes(load_profile("experiment1"), 0, 1, seed=3)[0]
+    rows = gene_rows(child, [(parent.id, parent), (paper.id, paper)])
+    assert [r.name for r in rows] == list(child.gene_names)
+    height = rows[-1]
+    assert height.name == "camera_height" and height.unit == "m" and height.code == child.code("camera_height")
+    assert height.parents[0].code == parent.code("camera_height")
+    assert height.parents[1].code is None and not height.parents[1].differs  # experiment1 has no such gene

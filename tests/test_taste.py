@@ -130,3 +130,13 @@ def test_history_shows_the_agreement(layout: Layout) -> None:
     assert [g["agreement"]["generation"] if g["agreement"] else None for g in data] == [0, 1, 2, None]
     text = invoke("history", "--root", str(layout.root)).output
     assert "Kendall's tau" in text and "taste +" in text
+
+
+def test_the_features_are_the_genomes_genes_with_a_profile_s_extra_genes(tmp_path: Path) -> None:
+    layout, profile, _ = init_run(tmp_path / "run", "explorer", 4, 7)
+    features = generation_features(layout, 0)
+    genes = [n.removeprefix("gene:") for n in features.names if n.startswith("gene:")]
+    assert genes == list(profile.gene_names) and "camera_height" in genes
+    column = features.names.index("gene:terrain_seed")
+    seeds = [random_genomes(profile, 0, 4, seed=7)[i].code("terrain_seed") / 255.0 for i in range(4)]
+    assert features.matrix[:, column].tolist() == pytest.approx(seeds)

@@ -27,12 +27,13 @@ def show(genome: Path, as_json: bool) -> None:
         return
     click.echo(f"{g.id}  generation {g.generation}  profile {g.profile}  origin {g.origin.kind}"
                + (f" of {' x '.join(g.origin.parents)}" if g.origin.parents else ""))
-    click.echo(f"{'gene':<16} {'code':>4} {'value':>10}  range")
+    width = max(len(name) for name in ("gene", *g.gene_names))
+    click.echo(f"{'gene':<{width}} {'code':>4} {'value':>10}  range")
     for spec, code in zip(g.specs, g.codes):
         value = format_value(g.values[spec.name])
         span = "static" if spec.static else f"{format_value(spec.minimum)} .. {format_value(spec.maximum)}"
         unit = f" {spec.unit}" if spec.unit not in ("", "rgb") else ""
-        click.echo(f"{spec.name:<16} {code:>4} {value:>10}  {span}{unit}")
+        click.echo(f"{spec.name:<{width}} {code:>4} {value:>10}  {span}{unit}")
 
 @click.command()
 @click.argument("paths", nargs=-1, type=click.Path(path_type=Path))

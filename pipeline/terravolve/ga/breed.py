@@ -300,7 +300,7 @@ def replay_origin(child: Genome, parents: Mapping[str, Genome]) -> Codes:
             if operation.name == "crossover":
                 codes = apply_swap(codes, other, recorded_swap(operation, child.evolved_mask()))
             elif operation.name == "mutation":
-                codes = apply_flips(codes, parse_flips(operation.param("bits") or ""))
+                codes = apply_flips(codes, parse_flips(operation.param("bits") or "", child.gene_names))
     except ValueError as exc:
         raise GenomeError(f"{child.id}: origin cannot be replayed: {exc}") from None
     return codes

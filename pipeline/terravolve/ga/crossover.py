@@ -10,6 +10,7 @@ code most significant bit first, "the bits after a cut" are the low ones.
 - ``single-point``: the evolved genes' codes read as one chromosome, genes in
   canonical order, most significant bit first (160 bits when nothing is static);
   one cut at position p in 1..L-1 and every bit from p on is swapped (``cut``).
+  A profile's extra genes (genes.EXTRA_GENES) are part of the chromosome, after the 20.
 - ``uniform``: every evolved bit swapped with probability 1/2 (``mask``: the
   swap mask of each gene in hex).
 
@@ -204,7 +205,12 @@ def crossover(a_codes: npt.ArrayLike, b_codes: npt.ArrayLike, rng: np.random.Gen
 
 
 def bounds_mismatch(a: Genome, b: Genome) -> str | None:
-    """Why two genomes cannot be crossed (their gene bounds differ), or None."""
+    """Why two genomes cannot be crossed (their genes or gene bounds differ), or None."""
+    if a.gene_names != b.gene_names:
+        only_a = [n for n in a.gene_names if n not in b.gene_names]
+        only_b = [n for n in b.gene_names if n not in a.gene_names]
+        side, names = (a.id, only_a) if only_a else (b.id, only_b)
+        return f"only {side} has the gene(s) {', '.join(names)}"
     for spec_a, spec_b in zip(a.specs, b.specs):
         if spec_a != spec_b:
             def span(s: GeneSpec) -> str:

@@ -3,12 +3,14 @@
 Each bit of each evolved gene flips independently with a probability, the
 *rate*. By default the rate is 1 / (8 × number of evolved genes), so a child
 has on average one flipped bit over its evolved genes (0.00625 when all 20
-genes evolve), like the paper's single flip "at a random selection point",
+of the paper's genes evolve), like the paper's single flip "at a random selection point",
 while leaving the number of flips random. Bit b is the one worth 2**b.
 Static genes are never touched.
 """
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -17,7 +19,7 @@ from terravolve.ga.crossover import Codes, as_codes, evolved_genes
 from terravolve.genes import CODE_BITS, GENE_NAMES
 from terravolve.genome import Genome, Operation, Origin
 
-#: A flipped bit: (gene index in canonical order, bit number, 0 = least significant).
+#: A flipped bit: (index of the gene in the genome's canonical order, bit number, 0 = least significant).
 Flip = tuple[int, int]
 
 
@@ -61,13 +63,16 @@ def apply_flips(codes: npt.ArrayLike, flips: list[Flip]) -> Codes:
     return result
 
 
-def format_flips(flips: list[Flip]) -> str:
-    """The origin's text of flipped bits: ``sun_heading:2,water_level:7``."""
-    return ",".join(f"{GENE_NAMES[gene]}:{bit}" for gene, bit in flips)
+def format_flips(flips: list[Flip], names: Sequence[str] = GENE_NAMES) -> str:
+    """The origin's text of flipped bits: ``sun_heading:2,water_level:7``.
+
+    ``names`` are the genome's genes, in the order the flips' indexes count.
+    """
+    return ",".join(f"{names[gene]}:{bit}" for gene, bit in flips)
 
 
-def parse_flips(text: str) -> list[Flip]:
-    """The flipped bits of an origin's text (format_flips's inverse).
+def parse_flips(text: str, names: Sequence[str] = GENE_NAMES) -> list[Flip]:
+    """The flipped bits of an origin's text (format_flips's inverse, over the genome's ``names``).
 
     Raises:
         ValueError: when the text names an unknown gene or a bit outside 0..7.
@@ -75,15 +80,16 @@ def parse_flips(text: str) -> list[Flip]:
     flips: list[Flip] = []
     for item in filter(None, (part.strip() for part in text.split(","))):
         name, _, bit_text = item.partition(":")
-        if name not in GENE_NAMES or not bit_text.isdigit() or int(bit_text) >= CODE_BITS:
+        if name not in names or not bit_text.isdigit() or int(bit_text) >= CODE_BITS:
             raise ValueError(f"{item!r} is not gene:bit")
-        flips.append((GENE_NAMES.index(name), int(bit_text)))
+        flips.append((list(names).index(name), int(bit_text)))
     return flips
 
 
-def mutation_operation(flips: list[Flip], rate: float, seed: int | None = None) -> Operation:
-    """The origin record of one mutation: its rate, the flipped bits, its own seed if any."""
-    params: tuple[tuple[str, str], ...] = (("rate", repr(float(rate))), ("bits", format_flips(flips)))
+def mutation_operation(flips: list[Flip], rate: float, seed: int | None = None,
+                       names: Sequence[str] = GENE_NAMES) -> Operation:
+    """The origin record of one mutation: its rate, the flipped bits (of genes ``names``), its own seed if any."""
+    params: tuple[tuple[str, str], ...] = (("rate", repr(float(rate))), ("bits", format_flips(flips, names)))
     if seed is not None:
         params += (("seed", str(seed)),)
     return Operation("mutation", params)
@@ -115,9 +121,9 @@ def mutate_genome(genome: Genome, rng: np.random.Generator, rate: float | None =
             origin_seed, own_seed = seed, None
         else:
             origin_seed, own_seed = old.seed, (None if seed == old.seed else seed)
-        operation = mutation_operation(flips, resolved, own_seed)
+        operation = mutation_operation(flips, resolved, own_seed, genome.gene_names)
         origin = Origin("bred" if old.kind == "elite" else old.kind, origin_seed, old.parents,
                         (*old.operations, operation))
         return genome.derive(genome.id, codes, origin)
     return genome.derive(gid, codes, Origin("bred", seed, (genome.id,),
-                                            (mutation_operation(flips, resolved),)))
+                                            (mutation_operation(flips, resolved, names=genome.gene_names),)))

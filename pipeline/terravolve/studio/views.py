@@ -171,10 +171,12 @@ def _genome_or_none(layout: Layout, gid: str) -> Genome | None:
 def gene_rows(genome: Genome, parents: Sequence[tuple[str, Genome | None]]) -> list[GeneRow]:
     """Each gene's value, code and range, with each parent's code and whether it differs."""
     rows = []
-    for index, (spec, code) in enumerate(zip(genome.specs, genome.codes)):
-        compared = [ParentGene(pid, None if parent is None else parent.codes[index],
-                               parent is not None and parent.codes[index] != code)
-                    for pid, parent in parents]
+    for spec, code in zip(genome.specs, genome.codes):
+        # by name: a parent of another profile may lack a gene (no code to compare)
+        codes = [None if parent is None or spec.name not in parent.gene_names else parent.code(spec.name)
+                 for _, parent in parents]
+        compared = [ParentGene(pid, parent_code, parent_code is not None and parent_code != code)
+                    for (pid, _), parent_code in zip(parents, codes)]
         rows.append(GeneRow(spec.name, spec.unit, format_value(genome.values[spec.name]), code,
                             _range(spec), spec.static, compared))
     return rows
