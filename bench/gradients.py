@@ -9,6 +9,7 @@ genome whose terrain is steeper than its max_gradient allows (holes are
 possible).
 
 Usage: python bench/gradients.py [--count 20] [--seed 7] [--size 320x240] [--final]
+                                [--profiles experiment1,experiment2,explorer]
 """
 
 from __future__ import annotations
@@ -34,12 +35,12 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=7)
     parser.add_argument("--size", default="320x240")
     parser.add_argument("--final", action="store_true", help="anti-aliased, as the final preset")
+    parser.add_argument("--profiles", default="experiment1,experiment2", help="comma-separated profile names")
     args = parser.parse_args()
     width, height = (int(v) for v in args.size.split("x"))
-    steepness = scene.camera_steepness(width, height)
     real = scene.terrain_gradient
     edges = scene.SLICE_EDGES
-    genomes = [(name, g) for i, name in enumerate(("experiment1", "experiment2"))
+    genomes = [(name, g) for i, name in enumerate(args.profiles.split(","))
                for g in random_genomes(load_profile(name), 0, args.count, seed=args.seed + i)]
 
     def measure(folder: Path, name: str, genome) -> list[tuple[float, str]]:
@@ -53,11 +54,13 @@ def main() -> None:
                              cwd=folder, capture_output=True, text=True).stderr
         found = {int(line): float(slope) for line, slope in REPORT.findall(log)}
         v = genome.values
+        steepness = scene.camera_steepness(width, height, scene.camera_view(v))
+        detail = scene.terrain_shape(v).detail
         needed = []
         for k, line in enumerate(lines):
             near = max(edges[0], edges[k] - scene.SLICE_OVERLAP)
             far = min(edges[-1], edges[k + 1] + scene.SLICE_OVERLAP)
-            bound = scene.slope_bound(max(v["terrain_height"], 1.0), v["terrain_spikes"], near, far)
+            bound = scene.slope_bound(max(v["terrain_height"], 1.0), v["terrain_spikes"], near, far, detail)
             needed.append(((found.get(line, 0.0) - steepness) / bound, stem))
         return needed
 
@@ -65,8 +68,8 @@ def main() -> None:
         with ThreadPoolExecutor(cores()) as pool:
             results = list(pool.map(lambda job: measure(Path(folder), *job), genomes))
     scene.terrain_gradient = real  # type: ignore[assignment]
-    print(f"{len(genomes)} genomes, {width}x{height} {'final' if args.final else 'draft'}, "
-          f"camera steepness {steepness:.4f}")
+    print(f"{len(genomes)} genomes of {args.profiles}, {width}x{height} {'final' if args.final else 'draft'}, "
+          f"load average {Path('/proc/loadavg').read_text().split()[0]}")
     for k in range(len(edges) - 1):
         column = sorted((r[k] for r in results), reverse=True)
         mean = sum(m for m, _ in column) / len(column)

@@ -15,7 +15,7 @@ from terravolve.genes import CODE_MAX, GENE_NAMES
 from terravolve.genome import random_genomes
 from terravolve.genome_xml import write_genome
 from terravolve.paths import Layout, templates_dir
-from terravolve.profile import Profile
+from terravolve.profile import Profile, load_profile
 from terravolve.render import scene
 from terravolve.render.generation import plan_jobs, run_jobs
 from terravolve.render.scene import QUALITIES, TEMPLATE_NAME, format_number, scene_text, scene_values, write_scenes
@@ -119,26 +119,35 @@ def _pixels(path: Path) -> np.ndarray:
     return oiio.ImageBuf(str(path)).get_pixels(oiio.UINT8).astype(np.float64)
 
 
+#: Angles, whose minimum and maximum are the same direction: compared at 0 and 180 degrees.
+ANGLES = ("sun_heading", "camera_heading")
+
+
 @pytest.mark.povray
 @pytest.mark.slow
-def test_every_gene_is_visible(tmp_path: Path, experiment1: Profile) -> None:
+@pytest.mark.parametrize("profile_name", ["experiment1", "explorer"])
+def test_every_gene_is_visible(tmp_path: Path, profile_name: str) -> None:
     """Each gene alone at its minimum and maximum gives visibly different pictures.
 
     The base genome sits mid-range with sparse clouds (cloud_mix a quarter)
     so that the ground colours are in sunlight, and its water high enough
-    (code 190) that there is water in view for the water genes to show on. The sun's heading is an
-    angle, where the minimum 0 and maximum 360 are the same sun, so it is
-    compared at 0 and 180 degrees.
+    (code 190) that there is water in view for the water genes to show on. The
+    headings are angles, where the minimum 0 and maximum 360 are the same
+    direction, so they are compared at 0 and 180 degrees. experiment1 covers the
+    paper's 20 genes; explorer its extra genes (the 20 are the same there).
     """
+    profile = load_profile(profile_name)
     base = {"cloud_mix": 64, "water_level": 190}
-    genomes = [make_genome(experiment1, "g0000-00", **base)]
+    genomes = [make_genome(profile, "g0000-00", **base)]
     pairs: dict[str, tuple[str, str]] = {}
-    for name in GENE_NAMES:
-        high = 128 if name == "sun_heading" else CODE_MAX
+    names = GENE_NAMES if profile_name == "experiment1" else profile.gene_names[len(GENE_NAMES):]
+    assert names
+    for name in names:
+        high = 128 if name in ANGLES else CODE_MAX
         ids = []
         for code in (0, high):
             gid = f"g0000-{len(genomes):02d}"
-            genomes.append(make_genome(experiment1, gid, **{**base, name: code}))
+            genomes.append(make_genome(profile, gid, **{**base, name: code}))
             ids.append(gid)
         pairs[name] = (ids[0], ids[1])
     layout = Layout(tmp_path)
@@ -147,6 +156,7 @@ def test_every_gene_is_visible(tmp_path: Path, experiment1: Profile) -> None:
     differences = {
         name: float(np.abs(_pixels(layout.picture_file(a)) - _pixels(layout.picture_file(b))).mean())
         for name, (a, b) in pairs.items()}
+    print({name: round(d, 2) for name, d in differences.items()})
     invisible = {name: round(d, 2) for name, d in differences.items() if d <= VISIBLE}
     assert invisible == {}, f"genes without a visible effect: {invisible}"
 
@@ -169,12 +179,21 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
     (the terrain genes are the same in both profiles) plus the extremes, at
     200 x 150. With scene.SLICE_MARGINS the steepest reaches 0.88 of its
     max_gradient (a near slice, where the camera's term dominates); with every
-    margin 15 % smaller it reaches 0.99 and this test fails.
+    margin 15 % smaller it reaches 0.99 and this test fails. Explorer genomes
+    (random, and the roughest and steepest terrain under the highest camera)
+    check the bounds of the extra genes.
     """
     genomes = random_genomes(experiment1, 0, 16, seed=31)
     genomes.append(make_genome(experiment1, "g0000-16", terrain_height=CODE_MAX, terrain_spikes=CODE_MAX,
                                sun_elevation=3))
     genomes.append(make_genome(experiment1, "g0000-17", terrain_height=CODE_MAX, terrain_spikes=0))
+    explorer = load_profile("explorer")
+    genomes += [g.derive(f"g0000-{18 + i}", g.codes, g.origin)
+                for i, g in enumerate(random_genomes(explorer, 0, 6, seed=32))]
+    rough = {"terrain_height": CODE_MAX, "terrain_octaves": CODE_MAX, "terrain_roughness": CODE_MAX,
+             "camera_height": CODE_MAX}
+    genomes.append(make_genome(explorer, "g0000-24", terrain_spikes=CODE_MAX, ridge_sharpness=CODE_MAX, **rough))
+    genomes.append(make_genome(explorer, "g0000-25", terrain_spikes=0, ridge_sharpness=0, **rough))
     size = (200, 150)
     bounds = {}
     for genome in genomes:
@@ -185,9 +204,9 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
     layout = Layout(tmp_path)
     summary = run_jobs(plan_jobs(layout, genomes, size), progress=False)
     assert summary.failed == []
-    steepness = scene.camera_steepness(*size)
     ratios = {}
     for genome in genomes:
+        steepness = scene.camera_steepness(*size, scene.camera_view(genome.values))
         text = layout.scene_file(genome.id).read_text(encoding="utf-8")
         lines = [n for n, line in enumerate(text.splitlines(), 1) if line.lstrip().startswith("function { y - Height")]
         found = {int(line): float(slope) for line, slope in GRADIENT_REPORT.findall(
@@ -205,3 +224,73 @@ def test_quality_presets() -> None:
     draft, final = QUALITIES["draft"], QUALITIES["final"]
     assert draft.antialias is None and final.antialias is not None
     assert draft.declarations() == final.declarations()
+
+
+# -- the extra genes (explorer) -------------------------------------------------------------------
+
+def test_without_extra_genes_the_scene_is_the_paper_s(experiment1: Profile) -> None:
+    values = golden_genome(experiment1).values
+    assert scene.terrain_shape(values) == scene.TerrainShape(
+        scene.ridge_gain(values["terrain_spikes"]), 0.9, 5, scene.peak_sharpness(values["terrain_spikes"]),
+        scene.ridge_maximum(scene.ridge_gain(values["terrain_spikes"])))
+    assert scene.camera_view(values) == scene.CameraView(1800.0, 900.0, None)
+
+
+def test_the_ridge_bound_is_near_the_sampled_maxima() -> None:
+    """The analytic bound (explorer's normalisation) against POV-Ray's samples less their 5 %."""
+    for gain, sampled in scene.RIDGE_MAXIMA:
+        bound = scene.ridge_bound(gain, scene.RIDGE_H, scene.OCTAVES)
+        assert sampled / 1.05 <= bound * 1.01 and bound <= 1.05 * sampled / 1.05
+
+
+def test_the_extra_terrain_genes_reach_the_ridged_multifractal() -> None:
+    explorer = load_profile("explorer")
+    genome = make_genome(explorer, "g0000-01", terrain_octaves=CODE_MAX, terrain_roughness=CODE_MAX,
+                         ridge_sharpness=0, terrain_seed=10)
+    values = scene_values(genome, "draft")
+    assert values["octaves"] == "8" and values["ridge_h"] == "0.5"
+    assert values["profile_linear"] == "2" and values["profile_square"] == "-1"
+    shape = scene.terrain_shape(genome.values)
+    assert values["ridge_maximum"] == format_number(scene.ridge_bound(shape.gain, 0.5, 8))
+    assert shape.detail > 2 and shape.fine > 2  # steeper, finer: wider bounds, a lower stand-in
+    text = scene_text(genome)
+    assert f"{values['field_x']}*{values['ridge_frequency']}, 0, {values['field_z']}*" in text
+    assert ", 0.5, 2.1, 8, 1.0, " in text
+
+
+def test_the_camera_heading_turns_the_field_and_the_sun() -> None:
+    explorer = load_profile("explorer")
+    north = make_genome(explorer, "g0000-01", camera_heading=0, sun_heading=64)
+    east = make_genome(explorer, "g0000-02", camera_heading=64, sun_heading=64)  # both 90.35 degrees
+    assert scene_values(north, "draft")["field_x"] == "(1*x + 0*z + 22192200)"  # seed 128 x 173 km east
+    values = scene_values(east, "draft")
+    # looking east, the scene's z (ahead) is the field's east, its x (right) the field's south
+    assert values["field_x"] == "(- 0.00615995*x + 0.999981*z + 22192200)"
+    assert values["field_z"] == "(- 0.999981*x - 0.00615995*z + 16805500)"
+    # the sun the camera faces: straight ahead (+z in the scene)
+    sun = [float(c) for c in values["sun_direction"].split(", ")]  # type: ignore[union-attr]
+    assert abs(sun[0]) < 1e-6 and sun[2] > 0
+
+
+@pytest.mark.parametrize("height, water, clouds, expected", [
+    (0, 128, 128, 700.0),      # never under the lowland near the camera (600 m) + 100 m
+    (0, 255, 128, 1600.0),     # nor under the water (1500 m here) + 100 m
+    (20, 128, 128, 1431.37),   # within those, the gene's value
+    (255, 128, 0, 4700.0),     # and 300 m under the lowest clouds (5000 m)
+])
+def test_the_camera_stays_above_the_ground_and_under_the_clouds(height: int, water: int, clouds: int,
+                                                                 expected: float) -> None:
+    from dataclasses import replace
+
+    from terravolve.genes import GeneSpec
+
+    explorer = load_profile("explorer")
+    specs = {s.name: s for s in explorer.specs}
+    specs.update(camera_height=GeneSpec("camera_height", -1000, 30000), water_level=GeneSpec("water_level", -800, 1500))
+    wide = replace(explorer, specs=tuple(specs.values()))
+    genome = make_genome(wide, "g0000-01", camera_height=height, water_level=water, cloud_altitude=clouds)
+    camera = scene.camera_view(genome.values)
+    assert camera.altitude == pytest.approx(expected, abs=0.01)
+    assert camera.look_at_altitude <= camera.altitude and scene.camera_pitch(camera) >= 0
+    values = scene_values(genome, "draft")
+    assert float(values["camera_altitude"]) == pytest.approx(camera.altitude, rel=1e-5)

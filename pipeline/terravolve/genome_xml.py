@@ -31,7 +31,7 @@ the same form, after the 20, in canonical order::
         ...
         <gene name="grass_b" code="12" value="12" min="0" max="255" />
         <gene name="terrain_seed" code="200" value="200" min="0" max="255" />
-        <gene name="camera_height" code="40" value="1305.88" min="800" max="4000" />
+        <gene name="camera_height" code="40" value="1301.96" min="800" max="4000" />
       </genes>
     </genome>
 

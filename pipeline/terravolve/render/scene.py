@@ -109,6 +109,31 @@ FIELD_SHIFT_BY_HEIGHT = 3.4       # metres along it per metre of terrain height
 #: The brightest a cloud may be (linear light) before the picture's tone curve.
 CLOUD_PEAK = 0.9
 
+# ---- the extra genes (genes.EXTRA_GENES), when a profile has them ----------
+#: The ridged multifractal's H and lacunarity without the terrain_roughness gene.
+RIDGE_H = 0.9
+RIDGE_LACUNARITY = 2.1
+#: terrain_seed: one unit moves the field this far (metres east, north), more than the
+#: view spans, so each seed is another landscape; the noise lattice repeats only after
+#: 4096 units (98,000 km at the ridges' scale), far beyond 255 seeds.
+SEED_STEP = (173000.0, 131000.0)
+OCTAVES_RANGE = (1, 10)      # terrain_octaves is rounded and kept within these
+#: The fine octaves are those whose features a stand-in grid cell (about 370 m) cannot
+#: follow: the stand-in drops by their share of the relief beyond the paper's terrain.
+FINE_OCTAVE = 3
+#: camera_height: the camera stays this far above the highest ground near it (the
+#: lowland; mountains start MOUNTAIN_START away) and above the water, and under the clouds.
+CAMERA_CLEARANCE = 100.0
+#: The extra terrain genes' slope envelope (TerrainShape.detail) leaves out that each
+#: octave's weight follows the octave before (its slope adds to the slope): over 16
+#: random explorer genomes bench/gradients.py needed up to 1.2 of it; this leaves room.
+DETAIL_MARGIN = 1.25
+#: Metres: with extra terrain genes, finer octaves and creases left dark single pixels
+#: at ACCURACY (an explorer draft at 320 x 240: 20 of them, none at 0.5 m), at no
+#: measurable cost (12.3 s of CPU either way).
+EXTRA_ACCURACY = 0.5
+CLOUD_CLEARANCE = 300.0
+
 
 
 def format_number(value: float) -> str:
@@ -158,7 +183,10 @@ def peak_sharpness(spikes: float) -> float:
 
 
 def ridge_maximum(gain: float) -> float:
-    """The largest ridged-multifractal value at this gain (piecewise linear in the table)."""
+    """The largest ridged-multifractal value at this gain (piecewise linear in the table).
+
+    For the paper's terrain: H = RIDGE_H, RIDGE_LACUNARITY and OCTAVES.
+    """
     points = RIDGE_MAXIMA
     if gain <= points[0][0]:
         return points[0][1]
@@ -168,18 +196,128 @@ def ridge_maximum(gain: float) -> float:
     return points[-1][1]
 
 
-def camera_pitch() -> float:
-    """How far the camera looks down, in radians."""
-    return math.atan2(CAMERA_ALTITUDE - LOOK_AT_ALTITUDE, LOOK_AT_DISTANCE)
+def ridge_weights(gain: float, h: float, octaves: int) -> list[tuple[float, float]]:
+    """Per octave of f_ridged_mf: (its amplitude lacunarity^-iH, the bound of its weighted signal).
+
+    POV-Ray's f_ridged_mf: each octave's signal (offset 1 - |noise|)^2 is at most 1,
+    times a weight clamp(gain x the previous signal, 0, 1); so octave i's signal is at
+    most min(1, gain x the bound of octave i - 1).
+    """
+    weights, bound = [], 1.0
+    for i in range(octaves):
+        if i:
+            bound = min(1.0, gain * bound)
+        weights.append((RIDGE_LACUNARITY ** (-h * i), bound))
+    return weights
 
 
-def camera_steepness(width: int, height: int) -> float:
+def ridge_bound(gain: float, h: float, octaves: int) -> float:
+    """An upper bound of f_ridged_mf (offset 1): the sum of each octave's amplitude x signal bound.
+
+    Within 1-3 % of the maxima POV-Ray samples for the paper's terrain (RIDGE_MAXIMA
+    less its 5 %): for extra terrain genes it normalises the ridge value instead.
+    """
+    return sum(a * b for a, b in ridge_weights(gain, h, octaves))
+
+
+def ridge_detail(gain: float, h: float, octaves: int) -> float:
+    """An envelope of the ridged multifractal's gradient over its bound (per unit frequency).
+
+    Octave i's slope is its amplitude x lacunarity^i x its signal bound.
+    """
+    slope = sum(a * b * RIDGE_LACUNARITY ** i for i, (a, b) in enumerate(ridge_weights(gain, h, octaves)))
+    return slope / ridge_bound(gain, h, octaves)
+
+
+def fine_share(gain: float, h: float, octaves: int) -> float:
+    """The share of the ridge bound in octaves FINE_OCTAVE and finer."""
+    weights = ridge_weights(gain, h, octaves)
+    return sum(a * b for a, b in weights[FINE_OCTAVE:]) / ridge_bound(gain, h, octaves)
+
+
+def profile_slope(sharpness: float) -> float:
+    """The steepest slope of the mountain profile r(2 - p + (p - 1)r) over r in 0..1: max(2 - p, p)."""
+    return max(2.0 - sharpness, sharpness)
+
+
+@dataclass(frozen=True)
+class TerrainShape:
+    """The ridged multifractal of one genome, and what its extra genes do to the bounds.
+
+    Without the extra terrain genes (terrain_octaves, terrain_roughness,
+    ridge_sharpness) it is the paper's terrain: ``detail`` and ``fine`` are 1 and
+    the maximum is the sampled table's.
+    """
+
+    gain: float
+    h: float
+    octaves: int
+    sharpness: float
+    maximum: float
+    detail: float = 1.0   # the slope envelope's factor over the paper's terrain at this gain
+    fine: float = 1.0     # the stand-in's drop factor over the paper's terrain at this gain
+    accuracy: float = ACCURACY  # metres: the isosurface's root search
+
+
+def terrain_shape(values: Mapping[str, float]) -> TerrainShape:
+    """The terrain's ridged multifractal from a genome's decoded values (see the template)."""
+    spikes = values["terrain_spikes"]
+    gain = ridge_gain(spikes)
+    paper = TerrainShape(gain, RIDGE_H, OCTAVES, peak_sharpness(spikes), ridge_maximum(gain))
+    extra = {"terrain_octaves", "terrain_roughness", "ridge_sharpness"} & set(values)
+    if not extra:
+        return paper
+    octaves = int(_clamp(round(values.get("terrain_octaves", OCTAVES)), *OCTAVES_RANGE))
+    h = RIDGE_H if "terrain_roughness" not in values else 1.0 - _clamp(values["terrain_roughness"], 0.0, 1.0)
+    sharpness = _clamp(values.get("ridge_sharpness", paper.sharpness), 0.0, 2.0)
+    maximum = ridge_bound(gain, h, octaves) if {"terrain_octaves", "terrain_roughness"} & extra else paper.maximum
+    # the paper's envelope holds for its ridge gradient over its maximum and its profile;
+    # scale it by how much steeper this ridge and profile can be (never below 1)
+    slope = ridge_detail(gain, h, octaves) * ridge_bound(gain, h, octaves) / maximum
+    paper_slope = ridge_detail(gain, RIDGE_H, OCTAVES) * ridge_bound(gain, RIDGE_H, OCTAVES) / paper.maximum
+    steeper = slope / paper_slope * profile_slope(sharpness) / profile_slope(paper.sharpness)
+    fine = fine_share(gain, h, octaves) / fine_share(gain, RIDGE_H, OCTAVES)
+    return TerrainShape(gain, h, octaves, sharpness, maximum, DETAIL_MARGIN * max(1.0, steeper), max(1.0, fine),
+                        EXTRA_ACCURACY)
+
+
+@dataclass(frozen=True)
+class CameraView:
+    """Where the camera stands and looks: altitude, look-at altitude, compass heading."""
+
+    altitude: float = CAMERA_ALTITUDE
+    look_at_altitude: float = LOOK_AT_ALTITUDE
+    heading: float | None = None  # None: no camera_heading gene (the paper's fixed view north)
+
+
+def camera_view(values: Mapping[str, float]) -> CameraView:
+    """The camera of a genome: the paper's fixed camera, moved by camera_height and camera_heading.
+
+    The camera stays CAMERA_CLEARANCE above the lowland near it and above the water,
+    and CLOUD_CLEARANCE under the cloud base; it looks at the same point ahead as the
+    fixed camera, never upwards (a camera below it looks level).
+    """
+    heading = values.get("camera_heading")
+    if "camera_height" not in values:
+        return CameraView(heading=heading)
+    floor = max(LOWLAND_BASE + LOWLAND_RELIEF, values["water_level"]) + CAMERA_CLEARANCE
+    ceiling = max(floor, values["cloud_altitude"] - CLOUD_CLEARANCE)
+    altitude = _clamp(values["camera_height"], floor, ceiling)
+    return CameraView(altitude, min(LOOK_AT_ALTITUDE, altitude), heading)
+
+
+def camera_pitch(camera: CameraView = CameraView()) -> float:
+    """How far the camera looks down, in radians (never negative)."""
+    return math.atan2(camera.altitude - camera.look_at_altitude, LOOK_AT_DISTANCE)
+
+
+def camera_steepness(width: int, height: int, camera: CameraView = CameraView()) -> float:
     """|d_y| of the steepest camera ray (bottom middle) of a width x height picture.
 
     The template computes the same in POV-Ray (CameraSteepness) from the
     picture it renders; this is for the benches and tests that check it.
     """
-    pitch = camera_pitch()
+    pitch = camera_pitch(camera)
     half = math.tan(math.radians(CAMERA_ANGLE / 2)) * height / width
     return (math.sin(pitch) + half * math.cos(pitch)) / math.sqrt(1 + half * half)
 
@@ -190,7 +328,7 @@ def mountain_weight(z: float) -> float:
 
 
 def slope_bound(terrain_height: float, spikes: float, z_near: float = TERRAIN_DEPTH,
-                z_far: float = TERRAIN_DEPTH) -> float:
+                z_far: float = TERRAIN_DEPTH, detail: float = 1.0) -> float:
     """An envelope of the height's slope (metres per metre) between two distances.
 
     The height grows linearly with terrain_height over TERRAIN_SCALE; the
@@ -198,8 +336,9 @@ def slope_bound(terrain_height: float, spikes: float, z_near: float = TERRAIN_DE
     the steepest slopes POV-Ray found over 120 random genomes of both
     profiles at 320 x 240, anti-aliased (bench/gradients.py). Where the
     mountains ramp up, their slope towards the camera adds height / ramp
-    (the far slice starts beyond the ramp and its overlap). Each slice
-    multiplies the envelope by its SLICE_MARGINS entry;
+    (the far slice starts beyond the ramp and its overlap). The extra terrain
+    genes multiply the mountains' envelope by ``detail`` (TerrainShape). Each
+    slice multiplies the envelope by its SLICE_MARGINS entry;
     test_max_gradient_bounds_the_steepest_slope holds the result.
 
     The isosurface function is y - height, so along a ray of unit direction d
@@ -213,18 +352,18 @@ def slope_bound(terrain_height: float, spikes: float, z_near: float = TERRAIN_DE
     per_relief = 2.5 + 4.0 * math.sqrt(s)  # |grad height| x TERRAIN_SCALE / relief
     lowland = 2.0 * LOWLAND_RELIEF / TERRAIN_SCALE
     ramp = relief / MOUNTAIN_RAMP if z_far > MOUNTAIN_START and z_near < MOUNTAIN_START + MOUNTAIN_RAMP else 0.0
-    mountains = mountain_weight(z_far) * relief * per_relief / TERRAIN_SCALE
+    mountains = mountain_weight(z_far) * relief * per_relief * detail / TERRAIN_SCALE
     return mountains + ramp + lowland
 
 
 def terrain_gradient(terrain_height: float, spikes: float, z_near: float, z_far: float,
-                     margin: float) -> float:
+                     margin: float, detail: float = 1.0) -> float:
     """A slice's slope bound with its margin: the terrain's part of its max_gradient."""
-    return margin * slope_bound(terrain_height, spikes, z_near, z_far)
+    return margin * slope_bound(terrain_height, spikes, z_near, z_far, detail)
 
 
-def terrain_slices(terrain_height: float, spikes: float, water_level: float = LOWLAND_BASE
-                   ) -> list[dict[str, str]]:
+def terrain_slices(terrain_height: float, spikes: float, water_level: float = LOWLAND_BASE,
+                   detail: float = 1.0) -> list[dict[str, str]]:
     """Box corners and max_gradient of each terrain slice, formatted for the template.
 
     The boxes stop just under the water: the water is opaque, so rays that
@@ -242,9 +381,27 @@ def terrain_slices(terrain_height: float, spikes: float, water_level: float = LO
         slices.append({
             "min": format_vector(tuple(WORLD_SCALE * v for v in (-TERRAIN_HALF_WIDTH, bottom, near))),
             "max": format_vector(tuple(WORLD_SCALE * v for v in (TERRAIN_HALF_WIDTH, top, far))),
-            "terrain_gradient": format_number(terrain_gradient(relief, spikes, near, far, margin)),
+            "terrain_gradient": format_number(terrain_gradient(relief, spikes, near, far, margin, detail)),
         })
     return slices
+
+
+def field_coordinate(shift: float, heading: float | None, axis: str) -> str:
+    """The noise field's coordinate along ``axis`` at the scene's (x, z), as POV-Ray text.
+
+    The field is shifted by ``shift`` metres; with a camera heading h (degrees, clockwise)
+    the scene's x and z turn by h first: the camera looks along the scene's z, which is
+    compass heading h in the field. Without the camera_heading gene: ``(x + shift)``.
+    """
+    if heading is None:
+        return f"({axis} + {format_number(shift)})"
+    c, s = math.cos(math.radians(heading)), math.sin(math.radians(heading))
+    # east = x cos h + z sin h, north = -x sin h + z cos h
+    a, b = (c, s) if axis == "x" else (-s, c)
+
+    terms = " ".join(f"{'-' if value < 0 else '+'} {format_number(abs(value))}{what}"
+                     for value, what in ((a, "*x"), (b, "*z"), (shift, "")))
+    return f"({terms.removeprefix('+ ')})"
 
 
 def cloud_layers(altitude: float, thickness: float, density: float,
@@ -297,17 +454,21 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
     sun_hue = _mix((1.0, 0.96, 0.88), (1.0, 0.50, 0.20), low_sun)
     sun = tuple(c * strength for c in sun_hue)
     ambient_light = _mix(horizon, zenith, 0.5)
-    to_sun = sun_direction(elevation, v["sun_heading"])
+    camera = camera_view(v)
+    # the view turns with camera_heading: in the scene the camera looks north, so the sun
+    # and the terrain's noise field turn the other way around it
+    to_sun = sun_direction(elevation, v["sun_heading"] - (camera.heading or 0.0))
 
     height = max(v["terrain_height"], 1.0)
     spikes = v["terrain_spikes"]
+    shape = terrain_shape(v)
     water = v["water_level"]
     waves = max(v["water_waves"], 0.0)
     roughness = _clamp(v["water_roughness"], 0.0, 1.0)
 
     terrain_bottom = LOWLAND_BASE - 1.0
     terrain_top = LOWLAND_BASE + LOWLAND_RELIEF + height * PEAK_MARGIN + 1.0
-    stand_in_drop = STAND_IN_DROP_METRES + STAND_IN_DROP_RELIEF * height
+    stand_in_drop = STAND_IN_DROP_METRES + STAND_IN_DROP_RELIEF * shape.fine * height
     ground_bottom = terrain_bottom - stand_in_drop - 1.0
     ground_span = terrain_top - ground_bottom + 1.0
 
@@ -326,17 +487,18 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
     clouds = thickness >= 1.0 and density > 0.0
     cloud_edge = 0.72 - 0.5 * mix
     layers = cloud_layers(altitude, thickness, density, sun, ambient_light, low_sun)
-    shift_x = FIELD_SHIFT_BY_SPIKES * _clamp(spikes, 0.0, 1.0)
-    shift_z = FIELD_SHIFT_BY_HEIGHT * height
+    seed = v.get("terrain_seed", 0.0)
+    shift_x = FIELD_SHIFT_BY_SPIKES * _clamp(spikes, 0.0, 1.0) + SEED_STEP[0] * seed
+    shift_z = FIELD_SHIFT_BY_HEIGHT * height + SEED_STEP[1] * seed
     f = format_number
     fv = format_vector
     return {
         "trace_level": str(TRACE_LEVEL),
-        "camera_altitude": f(CAMERA_ALTITUDE),
-        "look_at_altitude": f(LOOK_AT_ALTITUDE),
+        "camera_altitude": f(camera.altitude),
+        "look_at_altitude": f(camera.look_at_altitude),
         "look_at_distance": f(LOOK_AT_DISTANCE),
         "camera_angle": f(CAMERA_ANGLE),
-        "camera_pitch": f(camera_pitch()),
+        "camera_pitch": f(camera_pitch(camera)),
         "sun_direction": fv(to_sun),
         "sun_x": f(to_sun[0]),
         "sun_y": f(to_sun[1]),
@@ -355,24 +517,26 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "haze_offset": f(0.0),
         "haze_altitude": f(HAZE_ALTITUDE * WORLD_SCALE),
         "haze_colour": fv(_mix(horizon, zenith, 0.25)),
-        "field_shift_x": f(shift_x),
-        "field_shift_z": f(shift_z),
+        "field_x": field_coordinate(shift_x, camera.heading, "x"),
+        "field_z": field_coordinate(shift_z, camera.heading, "z"),
         "lowland_frequency": f(2.0 / TERRAIN_SCALE),
         "range_frequency": f(0.6 / TERRAIN_SCALE),
         "ridge_frequency": f(1.0 / TERRAIN_SCALE),
-        "octaves": str(OCTAVES),
-        "ridge_gain": f(ridge_gain(spikes)),
-        "ridge_maximum": f(ridge_maximum(ridge_gain(spikes))),
+        "ridge_h": f(shape.h),
+        "ridge_lacunarity": f(RIDGE_LACUNARITY),
+        "octaves": str(shape.octaves),
+        "ridge_gain": f(shape.gain),
+        "ridge_maximum": f(shape.maximum),
         "ranges_maximum": f(RANGES_MAXIMUM),
-        "profile_linear": f(2.0 - peak_sharpness(spikes)),
-        "profile_square": f(peak_sharpness(spikes) - 1.0),
+        "profile_linear": f(2.0 - shape.sharpness),
+        "profile_square": f(shape.sharpness - 1.0),
         "lowland_base": f(LOWLAND_BASE),
         "lowland_relief": f(LOWLAND_RELIEF),
         "mountain_height": f(height),
         "mountain_start": f(MOUNTAIN_START),
         "mountain_ramp": f(MOUNTAIN_RAMP),
         "range_floor": f(RANGE_FLOOR),
-        "terrain_slices": terrain_slices(height, spikes, water),
+        "terrain_slices": terrain_slices(height, spikes, water, shape.detail),
         "stand_in_columns": str(STAND_IN_GRID[0]),
         "stand_in_rows": str(STAND_IN_GRID[1]),
         "stand_in_west": f(-TERRAIN_HALF_WIDTH),
@@ -381,7 +545,7 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "stand_in_bottom": f(terrain_bottom - stand_in_drop),
         "stand_in_span": f(terrain_top - terrain_bottom + stand_in_drop),
         "stand_in_drop": f(stand_in_drop),
-        "accuracy": f(ACCURACY * WORLD_SCALE),
+        "accuracy": f(shape.accuracy * WORLD_SCALE),
         "sand_colour": fv(_colour(v, "sand")),
         "grass_colour": fv(_colour(v, "grass")),
         "rock_colour": fv(_colour(v, "rock")),
