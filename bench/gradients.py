@@ -74,7 +74,8 @@ def main() -> None:
         column = sorted((r[k] for r in results), reverse=True)
         mean = sum(m for m, _ in column) / len(column)
         print(f"slice {k} ({edges[k] / 1000:g}-{edges[k + 1] / 1000:g} km): margin needed max {column[0][0]:.3f} "
-              f"({column[0][1]}), mean {mean:.3f}; scene.py's margin {scene.SLICE_MARGINS[k]}")
+              f"({column[0][1]}), mean {mean:.3f}; scene.py's margin {scene.SLICE_MARGINS[k]} "
+              f"({scene.EXTRA_SLICE_MARGINS[k]} with extra genes)")
 
 
 if __name__ == "__main__":

@@ -92,6 +92,10 @@ WATER_FLOOR_DEPTH = 2.0      # metres below the water where the terrain's boxes 
 #: slices' bound is loose (the ramp's slope and the mountains' rarely peak together),
 #: the far slice's is not.
 SLICE_MARGINS: tuple[float, ...] = (0.45, 0.35, 0.55, 0.9, 1.35)
+#: With extra genes the near slices' bound is not loose: a camera looking down from 4 km
+#: at another part of the field meets the mountains' ramp and slopes together (explorer
+#: genomes reached 0.9 of the envelope up to 17.5 km); these keep the whole envelope there.
+EXTRA_SLICE_MARGINS: tuple[float, ...] = (1.0, 1.0, 1.0, 0.9, 1.35)
 PEAK_MARGIN = 1.02           # the sampled maxima are on a grid: room for peaks between
 #: Objects are written in metres and scaled by this into kilometres: POV-Ray
 #: tests an object whose bounding box holds more than about 2e10 cubic units
@@ -363,7 +367,7 @@ def terrain_gradient(terrain_height: float, spikes: float, z_near: float, z_far:
 
 
 def terrain_slices(terrain_height: float, spikes: float, water_level: float = LOWLAND_BASE,
-                   detail: float = 1.0) -> list[dict[str, str]]:
+                   detail: float = 1.0, margins: tuple[float, ...] = SLICE_MARGINS) -> list[dict[str, str]]:
     """Box corners and max_gradient of each terrain slice, formatted for the template.
 
     The boxes stop just under the water: the water is opaque, so rays that
@@ -371,7 +375,7 @@ def terrain_slices(terrain_height: float, spikes: float, water_level: float = LO
     """
     relief = max(terrain_height, 0.0)
     slices = []
-    for (near, far), margin in zip(zip(SLICE_EDGES, SLICE_EDGES[1:]), SLICE_MARGINS, strict=True):
+    for (near, far), margin in zip(zip(SLICE_EDGES, SLICE_EDGES[1:]), margins, strict=True):
         # neighbours overlap: a ray that meets the ground right at an edge is
         # then found by the nearer slice, never as the face of the farther box
         near = max(SLICE_EDGES[0], near - SLICE_OVERLAP)
@@ -536,7 +540,8 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "mountain_start": f(MOUNTAIN_START),
         "mountain_ramp": f(MOUNTAIN_RAMP),
         "range_floor": f(RANGE_FLOOR),
-        "terrain_slices": terrain_slices(height, spikes, water, shape.detail),
+        "terrain_slices": terrain_slices(height, spikes, water, shape.detail,
+                                         EXTRA_SLICE_MARGINS if genome.extra_genes else SLICE_MARGINS),
         "stand_in_columns": str(STAND_IN_GRID[0]),
         "stand_in_rows": str(STAND_IN_GRID[1]),
         "stand_in_west": f(-TERRAIN_HALF_WIDTH),
