@@ -504,3 +504,18 @@ def test_prepare_makes_a_generations_thumbnails(run: Layout) -> None:
 
     Thumbnails(run).prepare(1)
     assert sorted(p.name.split(".")[0] for p in run.thumbnails_dir(1).iterdir()) == run.genome_ids(1)
+
+
+def test_the_gene_rows_hold_a_profile_s_extra_genes_compared_by_name() -> None:
+    from terravolve.genome import random_genomes
+    from terravolve.profile import load_profile
+    from terravolve.studio.views import gene_rows
+
+    child, parent = random_genomes(load_profile("explorer"), 1, 2, seed=3)
+    paper = random_genomes(load_profile("experiment1"), 0, 1, seed=3)[0]
+    rows = gene_rows(child, [(parent.id, parent), (paper.id, paper)])
+    assert [r.name for r in rows] == list(child.gene_names)
+    height = rows[-1]
+    assert height.name == "camera_height" and height.unit == "m" and height.code == child.code("camera_height")
+    assert height.parents[0].code == parent.code("camera_height")
+    assert height.parents[1].code is None and not height.parents[1].differs  # experiment1 has no such gene

@@ -208,16 +208,14 @@ def _genome_or_none(layout: Layout, gid: str, read: GenomeReader) -> Genome | No
 
 
 def gene_rows(genome: Genome, parents: Sequence[tuple[str, Genome | None]]) -> list[GeneRow]:
-    """Each of the genome's own genes: value, code and range, with each parent's code of the gene
-    of that name (None when the parent has no such gene) and whether it differs."""
-    parent_codes = [(pid, None if parent is None else dict(zip((s.name for s in parent.specs), parent.codes)))
-                    for pid, parent in parents]
+    """Each gene's value, code and range, with each parent's code and whether it differs."""
     rows = []
     for spec, code in zip(genome.specs, genome.codes):
-        compared = []
-        for pid, codes in parent_codes:
-            theirs = None if codes is None else codes.get(spec.name)
-            compared.append(ParentGene(pid, theirs, codes is not None and theirs != code))
+        # by name: a parent of another profile may lack a gene (no code to compare)
+        codes = [None if parent is None or spec.name not in parent.gene_names else parent.code(spec.name)
+                 for _, parent in parents]
+        compared = [ParentGene(pid, parent_code, parent_code is not None and parent_code != code)
+                    for (pid, _), parent_code in zip(parents, codes)]
         rows.append(GeneRow(spec.name, spec.unit, format_value(genome.values[spec.name]), code,
                             _range(spec), spec.static, compared))
     return rows
