@@ -30,7 +30,9 @@ def test_pending_user_ranks_show_before_breeding(own_run: Layout) -> None:
     assert "pending" in page.sections["gen-0002"].split()
     assert "by-user" in page.ids[worst]["class"].split()
     assert page.ids[worst]["data-rank"] == "1"
-    assert f"../gen-0002/1-{worst}.png" in page.images
+    # the page links the picture by id (report/pictures/), the very file renamed to rank it
+    assert f"pictures/{worst}.png" in page.images
+    assert own_run.report_picture(worst).samefile(picture.with_name(f"1-{picture.name}"))
 
 
 def test_a_contradictory_ranking_is_shown_not_raised(own_run: Layout) -> None:
