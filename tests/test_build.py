@@ -16,10 +16,14 @@ from report_helpers import own_run, run  # noqa: F401 (fixtures: a reported run,
 
 
 def test_a_second_report_writes_nothing(own_run: Layout) -> None:
-    before = {p: (p.read_bytes(), p.stat().st_mtime_ns) for p in own_run.report_dir.iterdir()}
+    def files() -> dict[Path, tuple[bytes, int, int]]:
+        return {p: (p.read_bytes(), p.stat().st_mtime_ns, p.stat().st_ino)
+                for p in own_run.report_dir.rglob("*") if p.is_file()}
+
+    before = files()
     paths = write_report(own_run)
     assert paths.written == ()
-    assert {p: (p.read_bytes(), p.stat().st_mtime_ns) for p in own_run.report_dir.iterdir()} == before
+    assert files() == before
 
 
 def test_a_changed_picture_redraws_only_its_sheet(own_run: Layout) -> None:
@@ -43,7 +47,8 @@ def test_unchanged_outputs_are_kept_newer_than_their_inputs(own_run: Layout) -> 
 
 def test_no_temporary_files_are_left(run: Layout) -> None:
     assert sorted(p.name for p in run.report_dir.iterdir()) == [
-        "agreement.png", "fitness.png", "gen-0000.png", "gen-0001.png", "gen-0002.png", "history.tsv", "index.html"]
+        "agreement.png", "fitness.png", "gen-0000.png", "gen-0001.png", "gen-0002.png", "history.tsv", "index.html",
+        "pictures"]
 
 
 def test_a_run_without_generations_has_no_report(tmp_path: Path) -> None:

@@ -119,8 +119,7 @@ def write_report(layout: Layout, measures: Sequence[str] | None = None,
         written.append(layout.agreement_plot)
     if atomic.write_if_changed(layout.history_table, format_history(history).encode("utf-8")):
         written.append(layout.history_table)
-    if link_pictures(layout, generations):
-        written.append(layout.report_pictures_dir)
+    link_pictures(layout, generations)  # links, not drawn: not among what was written
     page = render_gallery(layout, generations)
     if atomic.write_if_changed(layout.gallery_page, page.encode("utf-8")):
         written.append(layout.gallery_page)
