@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import tempfile
 from pathlib import Path
 
@@ -11,11 +12,34 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from terravolve.imageio import grey8, read_grey8, write_png
-from terravolve.measures import (COMBINATIONS, MEASURES, TIED_SCORE, box_counting_dimension, colourfulness, combine,
-                                 components, fractal, gcf, gcf_levels, gcf_weights, horizon, horizon_row, kolmogorov,
-                                 canonical_measure, load_plugins, measure_names, normalise, ranks, weighted_terms)
+from terravolve.imageio import grey8, read_grey8, read_rgb8, write_png
+from terravolve.measures import (BLOCK_PIXELS, COMBINATIONS, MEASURES, TIED_SCORE, box_counting_dimension,
+                                 colourfulness, combine, components, fractal, gcf, gcf_levels, gcf_weights, horizon,
+                                 horizon_row, kolmogorov, canonical_measure, load_plugins, measure_names, normalise,
+                                 ranks, weighted_terms)
 from synthetic import checkerboard, noise, ramp, reference_gcf_levels, uniform
+
+DOCS = Path(__file__).resolve().parents[1] / "docs"
+
+
+@functools.cache
+def rendered_pictures() -> tuple[np.ndarray, ...]:
+    """The 32 real renders (320x240, 16 drafts and their 16 finals) of the contact sheets in docs/."""
+    pictures = []
+    for sheet in ("draft", "final"):
+        rgb = read_rgb8(DOCS / f"contact-sheet-{sheet}.png")  # 4x4 cells of 320x240, 4-pixel gutters
+        pictures += [np.ascontiguousarray(rgb[row * 244:row * 244 + 240, column * 324:column * 324 + 320])
+                     for row in range(4) for column in range(4)]
+    return tuple(pictures)
+
+
+def landscape_like(seed: int, shape: tuple[int, int], grain: float) -> np.ndarray:
+    """Smooth waves with noise of ``grain`` grey levels: closer to a render than pure noise."""
+    rng = np.random.default_rng(seed)
+    y, x = np.mgrid[:shape[0], :shape[1]]
+    period = 13.0 + 30.0 * seed
+    waves = 120 + 50 * np.sin(x / period) + 40 * np.cos(y / (0.7 * period))
+    return (waves + rng.normal(0, grain, shape)).clip(0, 255).astype(np.uint8)
 
 DESIGN_REFERENCES = [
     (lambda: uniform(128), 0.0),
@@ -51,6 +75,26 @@ def test_levels_sum_to_gcf_and_match_the_plain_float64_definition() -> None:
     assert levels.shape == (9,)
     assert levels == pytest.approx(reference_gcf_levels(grey), rel=0, abs=1e-6)
     assert gcf(grey) == pytest.approx(float(levels @ gcf_weights()), rel=1e-12)
+
+
+# Levels of BLOCK_PIXELS or more are taken in float32 blocks. L <= 100 is rounded to half an
+# ulp of float32 (3.8e-6), so one |ΔL| is off by at most 7.6e-6 plus its own rounding; a mean
+# of such errors is no larger, and 1e-5 bounds it. (They mostly cancel: 1024x768 noise is within 1e-6.)
+BLOCKED_SHAPES = [(768, 1024), (383, 511), (181, 183), (200, 333), (3, 40000), (40000, 3), (2, 20000),
+                  (1, 40000), (257, 129), (64, 1024)]
+
+
+@pytest.mark.parametrize("shape", BLOCKED_SHAPES, ids=[f"{h}x{w}" for h, w in BLOCKED_SHAPES])
+def test_blocked_levels_match_the_plain_float64_definition(shape: tuple[int, int]) -> None:
+    assert shape[0] * shape[1] >= BLOCK_PIXELS
+    for grey in (noise(shape[0] + shape[1], shape), landscape_like(1, shape, 5.0)):
+        assert gcf_levels(grey) == pytest.approx(reference_gcf_levels(grey), rel=0, abs=1e-5)
+
+
+def test_real_renders_match_the_plain_float64_definition() -> None:
+    for rgb in rendered_pictures()[::5]:
+        grey = grey8(rgb)
+        assert gcf_levels(grey) == pytest.approx(reference_gcf_levels(grey), rel=0, abs=1e-5)
 
 
 def test_one_pixel_checkerboard_has_contrast_only_at_level_one() -> None:

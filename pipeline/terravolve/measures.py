@@ -16,6 +16,7 @@ import zlib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from importlib import metadata
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -32,10 +33,21 @@ TIED_SCORE = 0.5
 #: given zlib, fast on a few hundred thousand bytes, and the compressor of PNG itself.
 ZLIB_LEVEL = 9
 
-# Level-1 luminances by grey value, computed once in float64 and stored as float32.
-_LINEAR = (np.arange(256, dtype=np.float64) / 255.0) ** GAMMA
-_LINEAR_LUT = _LINEAR.astype(np.float32)
-_PERCEPTUAL_LUT = (100.0 * np.sqrt(_LINEAR)).astype(np.float32)
+# Level-1 perceptual luminances L = 100·√l by grey value, computed in float64.
+_PERCEPTUAL = 100.0 * np.sqrt((np.arange(256, dtype=np.float64) / 255.0) ** GAMMA)
+_PERCEPTUAL_LUT = _PERCEPTUAL.astype(np.float32)
+# L of both pixels of every byte pair: the pair a uint16 view of a grey row reads, in
+# memory order, maps to their two float32 values as one 8-byte word. One gather per
+# two pixels (512 KiB, built at import in about a millisecond): a gather from the
+# 256-entry table costs 2.5 times as much per picture.
+_PAIR_LUT = _PERCEPTUAL_LUT[np.arange(65536, dtype=np.uint16).view(np.uint8).reshape(65536, 2)].view(np.uint64)[:, 0]
+#: Pixels per block of rows a level is worked in: its buffers (five of about 128 KiB in
+#: float32) stay in the cache and are reused, where whole-picture temporaries would cost
+#: a page fault per 4 KiB. A level of fewer pixels is taken whole, in float64.
+BLOCK_PIXELS = 32768
+
+#: Fills ``out`` with L of rows of a level's source (the grey image, or L² above level 1).
+Perceptual = Callable[[npt.NDArray[Any], FloatImage], object]
 
 
 def gcf_weights(levels: int = GCF_LEVELS) -> npt.NDArray[np.float64]:
@@ -52,57 +64,136 @@ def _neighbour_counts(n: int) -> npt.NDArray[np.int64]:
     return counts
 
 
-def _weighted_diff_sum(diffs: FloatImage, across: npt.NDArray[np.int64],
-                       along: npt.NDArray[np.int64]) -> float:
-    """Σ diffs[r, c] · (1/n(r, c) + 1/n(r, c+1)), with n = across[r] + along[c].
+class _PairWeights:
+    """Each neighbour pair's weight in Σ_p s_p/n_p: 1/n of both its pixels.
 
-    ``diffs`` holds |ΔL| between horizontal neighbours (r, c) and (r, c+1); each
-    difference counts towards the local contrast of both pixels, divided by
-    their neighbour counts. The weight depends on the row only through
-    ``across[r]`` (0, 1 or 2), so rows are summed per class first: one pass
-    over the array instead of a full weight matrix.
+    A pixel's neighbour count n(r, c) = across[r] + along[c]; a pair's weights
+    depend on the row only through those counts (0, 1 or 2), so there are a few
+    weight vectors over the columns (in float32, like the blocks they weigh).
     """
+
+    def __init__(self, height: int, width: int) -> None:
+        self.across, self.along = _neighbour_counts(height), _neighbour_counts(width)
+        self._cache: dict[tuple[str, int, int], npt.NDArray[np.float32]] = {}
+
+    def horizontal(self, row: int) -> npt.NDArray[np.float32]:
+        """Weights of pairs (row, c)-(row, c+1) by c, and 0 for the last column (it has no pair)."""
+        key = ("h", int(self.across[row]), 0)
+        if key not in self._cache:
+            n = self.across[row] + self.along
+            weights = np.zeros(len(n))
+            weights[:-1] = 1.0 / n[:-1] + 1.0 / n[1:]
+            self._cache[key] = weights.astype(np.float32)
+        return self._cache[key]
+
+    def vertical(self, row: int) -> npt.NDArray[np.float32]:
+        """Weights of pairs (row, c)-(row+1, c) by c."""
+        key = ("v", int(self.across[row]), int(self.across[row + 1]))
+        if key not in self._cache:
+            weights = 1.0 / (self.across[row] + self.along) + 1.0 / (self.across[row + 1] + self.along)
+            self._cache[key] = weights.astype(np.float32)
+        return self._cache[key]
+
+
+def _weighted_sum(steps: npt.NDArray[np.float32], first: int, weights: Callable[[int], npt.NDArray[np.float32]],
+                  inner: int, special: tuple[int, ...]) -> float:
+    """Σ |steps[i, c]|·weights(first + i)[c]: |·| in place, row sums by BLAS, added in float64.
+
+    Every row takes the weights of row ``inner`` except the rows in ``special``.
+    """
+    np.abs(steps, out=steps)
+    sums = steps @ weights(inner)
+    for row in special:
+        if first <= row < first + len(steps):
+            sums[row - first] = steps[row - first] @ weights(row)
+    return float(sums.sum(dtype=np.float64))
+
+
+def _level(perceptual_of: Perceptual, source: npt.NDArray[Any],
+           halve: bool) -> tuple[float, FloatImage | None]:
+    """One level of the GCF: its mean local contrast, and the next level's L² (or None).
+
+    ``perceptual_of`` turns rows of ``source`` into L (the grey image through the
+    table at level 1, √ of L² above). The next level's L² is the 2×2 block mean
+    of L² = 10⁴·l, the linear luminance's block mean (an odd last row or column
+    dropped), in the level's precision.
+
+    Σ_p s_p/n_p (s_p the sum of |ΔL| to the n_p neighbours of p) is a weighted sum
+    over neighbour pairs, taken in float32 blocks of rows of :data:`BLOCK_PIXELS`
+    (rounding errors of half an ulp per pixel, that average out); a level of fewer
+    pixels is taken whole, in float64.
+    """
+    height, width = source.shape
+    half_h, half_w = height // 2, width // 2
+    if height * width < BLOCK_PIXELS:
+        perceptual = np.empty(source.shape, dtype=np.float64)
+        perceptual_of(source, perceptual)
+        return _small_level(perceptual, halve)
+    rows = max(2, BLOCK_PIXELS // width // 2 * 2)  # even: blocks hold whole row pairs
+    block = np.empty((rows + 1) * width, dtype=np.float32)  # L of the block's rows and the one below
+    diffs = np.empty_like(block)
+    squares = np.empty((rows, 2 * half_w), dtype=np.float32)
+    pairs = np.empty((rows // 2, 2 * half_w), dtype=np.float32)
+    quarters = np.full(2, 0.25, dtype=np.float32)
+    following = np.empty((half_h, half_w), dtype=np.float32) if halve else None
+    weights = _PairWeights(height, width)
     total = 0.0
-    rows = len(across)
-    classes: list[tuple[slice | list[int], int]] = [(slice(1, rows - 1), 2)] if rows > 2 else []
-    classes.append(([0, rows - 1] if rows > 1 else [0], int(across[0])))
-    for row_set, count in classes:
-        column_sums = diffs[row_set].sum(axis=0, dtype=np.float64)
-        weights = 1.0 / (count + along[:-1]) + 1.0 / (count + along[1:])
-        total += float(column_sums @ weights)
-    return total
+    for top in range(0, height, rows):
+        count = min(rows, height - top)
+        below = min(count + 1, height - top)  # the next block's first row, for vertical pairs
+        values = block[:below * width].reshape(below, width)
+        perceptual_of(source[top:top + below], values)
+        # Horizontal pairs along the flattened rows: each row's last step wraps to the next
+        # row, and weighs 0.
+        flat = block[:count * width]
+        np.subtract(flat[1:], flat[:-1], out=diffs[:count * width - 1])
+        diffs[count * width - 1] = 0.0
+        total += _weighted_sum(diffs[:count * width].reshape(count, width), top, weights.horizontal,
+                               min(1, height - 1), (0, height - 1))
+        if below > 1:
+            steps = diffs[:(below - 1) * width].reshape(below - 1, width)
+            np.subtract(values[1:], values[:-1], out=steps)
+            total += _weighted_sum(steps, top, weights.vertical, min(1, height - 2), (0, height - 2))
+        if following is not None and top // 2 < half_h:
+            # L², its row pairs' sums, then their column pairs' by BLAS: a product with (¼, ¼).
+            n = min(count // 2, half_h - top // 2)
+            square = squares[:2 * n]
+            np.multiply(values[:2 * n, :2 * half_w], values[:2 * n, :2 * half_w], out=square)
+            row_pairs = pairs[:n]
+            np.add(square[0::2], square[1::2], out=row_pairs)
+            np.matmul(row_pairs.reshape(-1, 2), quarters, out=following[top // 2:top // 2 + n].reshape(-1))
+    return total / (height * width), following
 
 
-def mean_local_contrast(perceptual: FloatImage) -> float:
-    """Mean over pixels of the mean |ΔL| to their existing 4-neighbours (0 without any)."""
+def _small_level(perceptual: npt.NDArray[np.float64], halve: bool) -> tuple[float, npt.NDArray[np.float64] | None]:
+    """:func:`_level` of a level of fewer than :data:`BLOCK_PIXELS` pixels, whole, in float64."""
     height, width = perceptual.shape
-    if height * width <= 1:
-        return 0.0
-    rows, columns = _neighbour_counts(height), _neighbour_counts(width)
+    inverse = 1.0 / np.add.outer(_neighbour_counts(height), _neighbour_counts(width))
     total = 0.0
+    # einsum, not a BLAS dot: OpenBLAS wakes a second thread for dots of over 10 000
+    # values, whose spinning costs more CPU time than the whole level.
     if width > 1:
-        horizontal = np.subtract(perceptual[:, 1:], perceptual[:, :-1])
-        np.abs(horizontal, out=horizontal)
-        total += _weighted_diff_sum(horizontal, rows, columns)
+        total += float(np.einsum("ij,ij->", np.abs(np.diff(perceptual, axis=1)), inverse[:, :-1] + inverse[:, 1:]))
     if height > 1:
-        # Vertical neighbours are horizontal ones of the transposed image (a view).
-        vertical = np.subtract(perceptual[1:, :], perceptual[:-1, :])
-        np.abs(vertical, out=vertical)
-        total += _weighted_diff_sum(vertical.T, columns, rows)
-    return total / (height * width)
+        total += float(np.einsum("ij,ij->", np.abs(np.diff(perceptual, axis=0)), inverse[:-1] + inverse[1:]))
+    if not halve:
+        return total / perceptual.size, None
+    half_h, half_w = height // 2, width // 2
+    square = np.square(perceptual[:2 * half_h, :2 * half_w])
+    return total / perceptual.size, square.reshape(half_h, 2, half_w, 2).mean(axis=(1, 3))
 
 
-def _halve(linear: FloatImage) -> npt.NDArray[np.float64]:
-    """2×2 block means of the linear luminance; an odd last row or column is dropped.
+def _grey_perceptual(grey: npt.NDArray[Any], out: FloatImage) -> None:
+    """L of grey pixels into ``out``: by pairs through :data:`_PAIR_LUT` where that can be done."""
+    if out.dtype == np.float32 and grey.shape[-1] % 2 == 0 and grey.flags.c_contiguous:
+        np.take(_PAIR_LUT, grey.view(np.uint16), out=out.view(np.uint64), mode="clip")
+    else:
+        np.take(_PERCEPTUAL_LUT if out.dtype == np.float32 else _PERCEPTUAL, grey, out=out, mode="clip")
 
-    In float64: coarse levels hold few pixels, whose rounding errors would not
-    average out, and they cost a quarter of the work of level 1 together.
-    """
-    h, w = linear.shape[0] // 2, linear.shape[1] // 2
-    pairs = np.add(linear[0:2 * h:2], linear[1:2 * h:2], dtype=np.float64)
-    quads = pairs[:, 0:2 * w:2] + pairs[:, 1:2 * w:2]
-    quads *= 0.25
-    return quads
+
+def _root(square: npt.NDArray[Any], out: FloatImage) -> None:
+    """L of a level above the first into ``out``, from its L²."""
+    np.sqrt(square, out=out)
 
 
 def gcf_levels(grey: GreyImage, levels: int = GCF_LEVELS) -> npt.NDArray[np.float64]:
@@ -116,18 +207,16 @@ def gcf_levels(grey: GreyImage, levels: int = GCF_LEVELS) -> npt.NDArray[np.floa
     if grey.ndim != 2 or grey.dtype != np.uint8:
         raise ValueError(f"want an 8-bit grey image (H, W), not {grey.dtype} {grey.shape}")
     contrasts = np.zeros(levels, dtype=np.float64)
-    # Level 1, the bulk of the work, in float32 from tables (np.take is twice as fast as
-    # indexing with uint8); its errors are half an ulp per pixel and average out.
-    linear: FloatImage = np.take(_LINEAR_LUT, grey)
-    perceptual: FloatImage = np.take(_PERCEPTUAL_LUT, grey)
+    source: npt.NDArray[Any] | None = np.ascontiguousarray(grey)
+    perceptual_of: Perceptual = _grey_perceptual
     for i in range(levels):
-        if linear.size == 0:
+        if source is None or source.size == 0:
             break
-        contrasts[i] = mean_local_contrast(perceptual)
-        if i + 1 < levels:
-            linear = _halve(linear)
-            perceptual = np.sqrt(linear)
-            perceptual *= 100.0
+        if source.size > 1:
+            contrasts[i], source = _level(perceptual_of, source, halve=i + 1 < levels)
+        else:
+            source = None  # one pixel has no neighbours, and no next level
+        perceptual_of = _root
     return contrasts
 
 
