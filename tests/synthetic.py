@@ -48,3 +48,16 @@ def reference_gcf_levels(grey: npt.NDArray[np.uint8], levels: int = 9) -> npt.ND
         h, w = height // 2, width // 2
         linear = linear[:2 * h, :2 * w].reshape(h, 2, w, 2).mean(axis=(1, 3))
     return contrasts
+
+
+def reference_colourfulness(rgb: npt.NDArray[np.uint8]) -> float:
+    """Hasler & Süsstrunk's colourfulness from exact integer moments (int64), for comparison."""
+    r, g, b = (rgb[:, :, i].astype(np.int64).ravel() for i in range(3))
+    n = r.size
+    moments = []
+    for values, scale in ((r - g, 1), (r + g - 2 * b, 2)):  # rg, and yb = (R + G - 2B) / 2
+        total, squares = int(values.sum()), int((values * values).sum())
+        mean = total / n
+        moments.append((mean / scale, max(0.0, squares / n - mean * mean) / scale ** 2))
+    (mean_rg, var_rg), (mean_yb, var_yb) = moments
+    return float(np.sqrt(var_rg + var_yb) + 0.3 * np.hypot(mean_rg, mean_yb))

@@ -13,11 +13,11 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from terravolve.imageio import grey8, read_grey8, read_rgb8, write_png
-from terravolve.measures import (BLOCK_PIXELS, COMBINATIONS, MEASURES, TIED_SCORE, box_counting_dimension,
+from terravolve.measures import (BLOCK_PIXELS, COLOUR_BLOCK, COMBINATIONS, MEASURES, TIED_SCORE, box_counting_dimension,
                                  colourfulness, combine, components, fractal, gcf, gcf_levels, gcf_weights, horizon,
                                  horizon_row, kolmogorov, canonical_measure, load_plugins, measure_names, normalise,
                                  ranks, weighted_terms)
-from synthetic import checkerboard, noise, ramp, reference_gcf_levels, uniform
+from synthetic import checkerboard, noise, ramp, reference_colourfulness, reference_gcf_levels, uniform
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 
@@ -187,6 +187,18 @@ def test_kolmogorov_of_a_constant_is_below_noise(value: int, height: int, width:
 def test_kolmogorov_orders_structure() -> None:
     assert kolmogorov(uniform(7)) < kolmogorov(checkerboard(8)) < kolmogorov(noise(16, (768, 1024)))
     assert kolmogorov(noise(16, (768, 1024))) == pytest.approx(1.0, abs=0.01)
+
+
+def test_colourfulness_is_the_exact_integer_definition() -> None:
+    rng = np.random.default_rng(21)
+    pictures = [rng.integers(0, 256, shape, dtype=np.uint8)
+                for shape in [(1, 1, 3), (1, 65, 3), (13, 7, 3), (7, 3 * COLOUR_BLOCK // 7 + 5, 3), (100, 33, 4)]]
+    extreme = np.zeros((300, 400, 3), dtype=np.uint8)
+    extreme[::2, :, :2] = 255  # 2·yb = ±510 in alternate rows: the largest squares the sums hold
+    extreme[1::2, :, 2] = 255
+    pictures += [extreme, *rendered_pictures()[:4]]
+    for rgb in pictures:
+        assert colourfulness(rgb) == reference_colourfulness(rgb)  # exactly: the sums are exact
 
 
 def test_measures_are_deterministic() -> None:

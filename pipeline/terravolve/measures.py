@@ -238,11 +238,17 @@ def kolmogorov(grey: GreyImage) -> float:
 
 # --- colourfulness --------------------------------------------------------------------
 
-def _moments(histogram: npt.NDArray[np.int64], offset: int, n: int) -> tuple[float, float]:
-    """Mean and (population) variance of integer values from their histogram (bin k = value offset + k)."""
-    values = np.arange(offset, offset + len(histogram), dtype=np.int64)
-    total = int(histogram @ values)
-    squares = int(histogram @ (values * values))
+#: The opponent channels rg = R - G and 2·yb = R + G - 2B as columns over (R, G, B).
+_OPPONENTS = np.array([[1, 1], [-1, 1], [0, -2]], dtype=np.float32)
+#: Pixels per block of the colourfulness sums (a few buffers of 64-192 KiB, reused).
+COLOUR_BLOCK = 16384
+#: Values summed in float32 at a time: 64 squares of 2·yb (each at most 510²) add up to
+#: at most 16 646 400 < 2²⁴, so every float32 sum is of integers and exact.
+_EXACT_RUN = 64
+
+
+def _moments(total: float, squares: float, n: int) -> tuple[float, float]:
+    """Mean and (population) variance of n integer values from their sum and sum of squares."""
     mean = total / n
     return mean, max(0.0, squares / n - mean * mean)
 
@@ -261,17 +267,28 @@ def colourfulness(rgb: RGBImage) -> float:
     n = rgb.shape[0] * rgb.shape[1]
     if n == 0:
         raise ValueError("an empty image has no colourfulness")
-    # Histograms of the opponent values (exact integer moments, and faster than
-    # float sums over the picture): rg + 255 in 0..510, 2 yb + 510 in 0..1020.
-    r, g, b = (rgb[:, :, i].astype(np.int16) for i in range(3))
-    shifted_rg = r + 255
-    shifted_rg -= g
-    shifted_yb2 = r + g
-    shifted_yb2 += 510
-    shifted_yb2 -= b
-    shifted_yb2 -= b
-    mean_rg, var_rg = _moments(np.bincount(shifted_rg.ravel(), minlength=511), -255, n)
-    mean_yb2, var_yb2 = _moments(np.bincount(shifted_yb2.ravel(), minlength=1021), -510, n)
+    # Exact integer sums of rg, 2·yb and their squares, in float32 blocks: runs of 64
+    # values summed by BLAS (exact, see _EXACT_RUN), the runs' sums added in float64
+    # (integers below 2⁵³, exact too), so M is what integer arithmetic gives.
+    pixels = rgb.reshape(n, rgb.shape[2])[:, :3]
+    block = np.zeros((COLOUR_BLOCK, 3), dtype=np.float32)
+    opponent = np.empty(COLOUR_BLOCK, dtype=np.float32)
+    square = np.empty(COLOUR_BLOCK, dtype=np.float32)
+    ones = np.ones(_EXACT_RUN, dtype=np.float32)
+    sums = np.zeros(4)  # Σ rg, Σ rg², Σ 2yb, Σ (2yb)²
+    for start in range(0, n, COLOUR_BLOCK):
+        count = min(COLOUR_BLOCK, n - start)
+        padded = -(-count // _EXACT_RUN) * _EXACT_RUN  # zero pixels pad the last run
+        np.copyto(block[:count], pixels[start:start + count])
+        block[count:padded] = 0.0
+        for k in range(2):
+            values = opponent[:padded]
+            np.matmul(block[:padded], _OPPONENTS[:, k], out=values)
+            np.multiply(values, values, out=square[:padded])
+            sums[2 * k] += (values.reshape(-1, _EXACT_RUN) @ ones).sum(dtype=np.float64)
+            sums[2 * k + 1] += (square[:padded].reshape(-1, _EXACT_RUN) @ ones).sum(dtype=np.float64)
+    mean_rg, var_rg = _moments(float(sums[0]), float(sums[1]), n)
+    mean_yb2, var_yb2 = _moments(float(sums[2]), float(sums[3]), n)
     mean_yb, var_yb = mean_yb2 / 2, var_yb2 / 4
     return float(np.sqrt(var_rg + var_yb) + 0.3 * np.hypot(mean_rg, mean_yb))
 
