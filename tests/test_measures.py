@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import tempfile
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +12,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
+
+from scipy.stats import spearmanr
 
 from terravolve.imageio import grey8, read_grey8, read_rgb8, write_png
 from terravolve.measures import (BLOCK_PIXELS, COLOUR_BLOCK, COMBINATIONS, MEASURES, TIED_SCORE, box_counting_dimension,
@@ -187,6 +190,27 @@ def test_kolmogorov_of_a_constant_is_below_noise(value: int, height: int, width:
 def test_kolmogorov_orders_structure() -> None:
     assert kolmogorov(uniform(7)) < kolmogorov(checkerboard(8)) < kolmogorov(noise(16, (768, 1024)))
     assert kolmogorov(noise(16, (768, 1024))) == pytest.approx(1.0, abs=0.01)
+
+
+def _zlib_9(grey: np.ndarray) -> float:
+    """Version 1 of kolmogorov: the zlib level-9 size of the grey bytes over their number."""
+    return len(zlib.compress(grey.tobytes(), 9)) / grey.size
+
+
+def test_kolmogorov_orders_pictures_as_its_zlib_version_did() -> None:
+    # Version 2 compresses with zstd level 1 (35x faster than zlib level 9): other values,
+    # the same order of complexity on real renders and on varied synthetic images.
+    renders = [grey8(rgb) for rgb in rendered_pictures()[:16]]  # the drafts, as the measures see them
+    shape = (240, 320)
+    synthetic = [landscape_like(seed, shape, grain) for seed in range(3) for grain in (0.0, 2.0, 8.0, 30.0)]
+    synthetic += [checkerboard(block, *shape) for block in (1, 8)] + [ramp(*shape), uniform(90, *shape)]
+    synthetic += [(noise(levels, shape) % levels * (255 // (levels - 1))).astype(np.uint8) for levels in (2, 4, 16)]
+    pictures = renders + synthetic
+    old, new = np.array([_zlib_9(p) for p in pictures]), np.array([kolmogorov(p) for p in pictures])
+    # Measured: 0.988 on the renders, 0.99 on all (a Spearman of 0.97 is one swap of neighbours in 16).
+    assert spearmanr(old[:16], new[:16]).statistic >= 0.97
+    assert spearmanr(old, new).statistic >= 0.97
+    assert MEASURES["kolmogorov"].version.startswith("2-zstd")
 
 
 def test_colourfulness_is_the_exact_integer_definition() -> None:

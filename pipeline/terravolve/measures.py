@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import re
 import warnings
-import zlib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from importlib import metadata
@@ -20,6 +19,7 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
+import zstandard
 
 GreyImage = npt.NDArray[np.uint8]
 RGBImage = npt.NDArray[np.uint8]
@@ -29,9 +29,13 @@ GCF_LEVELS = 9
 GAMMA = 2.2
 #: The normalised score every image gets when a measure is equal over the population.
 TIED_SCORE = 0.5
-#: zlib (deflate) at its highest level: in the standard library, deterministic for a
-#: given zlib, fast on a few hundred thousand bytes, and the compressor of PNG itself.
-ZLIB_LEVEL = 9
+#: Zstandard at level 1: deterministic for a given zstd version and level, and about
+#: 4 ms per 1024x768 grey image where zlib takes 15 ms at level 1 and 140 at level 9
+#: (the compressor of version 1). It orders pictures by complexity as zlib level 9
+#: does (Spearman 0.985 over renders and synthetic images: bench/measures.py).
+ZSTD_LEVEL = 1
+#: The zstd library's version, part of the measure's version (another library may compress differently).
+ZSTD_VERSION = ".".join(map(str, zstandard.ZSTD_VERSION))
 
 # Level-1 perceptual luminances L = 100·√l by grey value, computed in float64.
 _PERCEPTUAL = 100.0 * np.sqrt((np.arange(256, dtype=np.float64) / 255.0) ** GAMMA)
@@ -229,11 +233,16 @@ def gcf(grey: GreyImage) -> float:
 
 
 def kolmogorov(grey: GreyImage) -> float:
-    """Compression complexity: zlib level-9 size of the raw grey bytes / their number."""
+    """Compression complexity: the zstd level-1 frame of the raw grey bytes, its size / their number.
+
+    Near 0 for a flat image, about 1 for noise (which zstd stores raw, so a few
+    header bytes above 1).
+    """
     grey = np.ascontiguousarray(grey, dtype=np.uint8)
     if grey.size == 0:
         raise ValueError("an empty image has no complexity")
-    return len(zlib.compress(grey.tobytes(), ZLIB_LEVEL)) / grey.size
+    # A compressor per call: a zstd context must not be shared between threads.
+    return len(zstandard.ZstdCompressor(level=ZSTD_LEVEL).compress(grey.data)) / grey.size
 
 
 # --- colourfulness --------------------------------------------------------------------
@@ -426,8 +435,8 @@ class Measure:
 MEASURES: dict[str, Measure] = {
     "gcf": Measure("gcf", gcf, "Global Contrast Factor (Matkovic et al. 2005)", "1"),
     "kolmogorov": Measure(
-        "kolmogorov", kolmogorov, f"zlib level-{ZLIB_LEVEL} compressed size / raw size",
-        f"1-zlib{zlib.ZLIB_RUNTIME_VERSION}-{ZLIB_LEVEL}"),
+        "kolmogorov", kolmogorov, f"zstd level-{ZSTD_LEVEL} compressed size / raw size",
+        f"2-zstd{ZSTD_VERSION}-{ZSTD_LEVEL}"),
     "colourfulness": Measure(
         "colourfulness", colourfulness, "colourfulness of the opponent channels (Hasler & Süsstrunk 2003)",
         "1", colour=True),

@@ -147,7 +147,7 @@ def _measure_all(work: list[tuple[Path, tuple[str, ...]]], jobs: int | None,
                  pixels: int) -> list[dict[str, float]]:
     """Measure pictures, in threads when there are enough of them to pay.
 
-    Threads, not processes: decoding (OpenImageIO), numpy and zlib release the
+    Threads, not processes: decoding (OpenImageIO), numpy and zstd release the
     GIL, and a thread pool starts in a millisecond where worker processes take
     a few hundred, more than measuring a whole generation of 16 pictures costs.
     ``pixels`` is the size of one picture.

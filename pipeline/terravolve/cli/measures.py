@@ -61,7 +61,7 @@ def complexity(images: tuple[Path, ...], as_json: bool) -> None:
 
     One line per image: path, then value.
 
-    The value is the zlib level-9 compressed size of the 8-bit grey image over
+    The value is the zstd level-1 compressed size of the 8-bit grey image over
     its raw size: near 0 for flat images, about 1 for noise.
     """
     _measure_images(images, "kolmogorov", False, as_json)
