@@ -207,7 +207,7 @@ def test_kolmogorov_orders_pictures_as_its_zlib_version_did() -> None:
     synthetic += [(noise(levels, shape) % levels * (255 // (levels - 1))).astype(np.uint8) for levels in (2, 4, 16)]
     pictures = renders + synthetic
     old, new = np.array([_zlib_9(p) for p in pictures]), np.array([kolmogorov(p) for p in pictures])
-    # Measured: 0.988 on the renders, 0.99 on all (a Spearman of 0.97 is one swap of neighbours in 16).
+    # Measured: 0.988 on the drafts, 0.99 on all (0.97 over 16 allows a few swaps of near neighbours).
     assert spearmanr(old[:16], new[:16]).statistic >= 0.97
     assert spearmanr(old, new).statistic >= 0.97
     assert MEASURES["kolmogorov"].version.startswith("2-zstd")

@@ -32,7 +32,7 @@ TIED_SCORE = 0.5
 #: Zstandard at level 1: deterministic for a given zstd version and level, and about
 #: 4 ms per 1024x768 grey image where zlib takes 15 ms at level 1 and 140 at level 9
 #: (the compressor of version 1). It orders pictures by complexity as zlib level 9
-#: does (Spearman 0.985 over renders and synthetic images: bench/measures.py).
+#: does (Spearman 0.985 over the 32 renders of docs/, 0.99 with synthetic images added).
 ZSTD_LEVEL = 1
 #: The zstd library's version, part of the measure's version (another library may compress differently).
 ZSTD_VERSION = ".".join(map(str, zstandard.ZSTD_VERSION))
@@ -68,48 +68,43 @@ def _neighbour_counts(n: int) -> npt.NDArray[np.int64]:
     return counts
 
 
-class _PairWeights:
-    """Each neighbour pair's weight in Σ_p s_p/n_p: 1/n of both its pixels.
+PairWeights = dict[int, npt.NDArray[np.float32]]
 
-    A pixel's neighbour count n(r, c) = across[r] + along[c]; a pair's weights
-    depend on the row only through those counts (0, 1 or 2), so there are a few
-    weight vectors over the columns (in float32, like the blocks they weigh).
+
+def _pair_weights(height: int, width: int) -> tuple[PairWeights, PairWeights]:
+    """Each neighbour pair's weight in Σ_p s_p/n_p, 1/n of both its pixels, by the pair's row.
+
+    A pixel's neighbour count n(r, c) = across[r] + along[c], so a row's pairs take
+    one of a few weight vectors over the columns (in float32, like the blocks they
+    weigh). Returned for the horizontal pairs of rows 0, 1 and height-1 (the last
+    column, without a pair, weighs 0) and the vertical pairs of rows 0, 1 and
+    height-2 with the row below; row 1 stands for every inner row.
     """
-
-    def __init__(self, height: int, width: int) -> None:
-        self.across, self.along = _neighbour_counts(height), _neighbour_counts(width)
-        self._cache: dict[tuple[str, int, int], npt.NDArray[np.float32]] = {}
-
-    def horizontal(self, row: int) -> npt.NDArray[np.float32]:
-        """Weights of pairs (row, c)-(row, c+1) by c, and 0 for the last column (it has no pair)."""
-        key = ("h", int(self.across[row]), 0)
-        if key not in self._cache:
-            n = self.across[row] + self.along
-            weights = np.zeros(len(n))
-            weights[:-1] = 1.0 / n[:-1] + 1.0 / n[1:]
-            self._cache[key] = weights.astype(np.float32)
-        return self._cache[key]
-
-    def vertical(self, row: int) -> npt.NDArray[np.float32]:
-        """Weights of pairs (row, c)-(row+1, c) by c."""
-        key = ("v", int(self.across[row]), int(self.across[row + 1]))
-        if key not in self._cache:
-            weights = 1.0 / (self.across[row] + self.along) + 1.0 / (self.across[row + 1] + self.along)
-            self._cache[key] = weights.astype(np.float32)
-        return self._cache[key]
+    across, along = _neighbour_counts(height), _neighbour_counts(width)
+    horizontal: PairWeights = {}
+    for row in {0, min(1, height - 1), height - 1}:
+        n = across[row] + along
+        weights = np.zeros(width)
+        weights[:-1] = 1.0 / n[:-1] + 1.0 / n[1:]
+        horizontal[row] = weights.astype(np.float32)
+    vertical: PairWeights = {}
+    for row in {0, min(1, height - 2), height - 2} if height > 1 else ():
+        vertical[row] = (1.0 / (across[row] + along) + 1.0 / (across[row + 1] + along)).astype(np.float32)
+    return horizontal, vertical
 
 
-def _weighted_sum(steps: npt.NDArray[np.float32], first: int, weights: Callable[[int], npt.NDArray[np.float32]],
-                  inner: int, special: tuple[int, ...]) -> float:
-    """Σ |steps[i, c]|·weights(first + i)[c]: |·| in place, row sums by BLAS, added in float64.
+def _weighted_sum(steps: npt.NDArray[np.float32], first: int, weights: PairWeights) -> float:
+    """Σ |steps[i, c]|·w(first + i)[c]: |·| in place, row sums by BLAS, added in float64.
 
-    Every row takes the weights of row ``inner`` except the rows in ``special``.
+    ``weights`` as :func:`_pair_weights` gives them: rows not in it are inner rows,
+    weighted as row 1.
     """
     np.abs(steps, out=steps)
-    sums = steps @ weights(inner)
-    for row in special:
-        if first <= row < first + len(steps):
-            sums[row - first] = steps[row - first] @ weights(row)
+    inner = min(1, max(weights))
+    sums = steps @ weights[inner]
+    for row, vector in weights.items():
+        if row != inner and first <= row < first + len(steps):
+            sums[row - first] = steps[row - first] @ vector
     return float(sums.sum(dtype=np.float64))
 
 
@@ -140,7 +135,7 @@ def _level(perceptual_of: Perceptual, source: npt.NDArray[Any],
     pairs = np.empty((rows // 2, 2 * half_w), dtype=np.float32)
     quarters = np.full(2, 0.25, dtype=np.float32)
     following = np.empty((half_h, half_w), dtype=np.float32) if halve else None
-    weights = _PairWeights(height, width)
+    horizontal, vertical = _pair_weights(height, width)
     total = 0.0
     for top in range(0, height, rows):
         count = min(rows, height - top)
@@ -152,12 +147,11 @@ def _level(perceptual_of: Perceptual, source: npt.NDArray[Any],
         flat = block[:count * width]
         np.subtract(flat[1:], flat[:-1], out=diffs[:count * width - 1])
         diffs[count * width - 1] = 0.0
-        total += _weighted_sum(diffs[:count * width].reshape(count, width), top, weights.horizontal,
-                               min(1, height - 1), (0, height - 1))
+        total += _weighted_sum(diffs[:count * width].reshape(count, width), top, horizontal)
         if below > 1:
             steps = diffs[:(below - 1) * width].reshape(below - 1, width)
             np.subtract(values[1:], values[:-1], out=steps)
-            total += _weighted_sum(steps, top, weights.vertical, min(1, height - 2), (0, height - 2))
+            total += _weighted_sum(steps, top, vertical)
         if following is not None and top // 2 < half_h:
             # L², its row pairs' sums, then their column pairs' by BLAS: a product with (¼, ¼).
             n = min(count // 2, half_h - top // 2)
@@ -182,9 +176,12 @@ def _small_level(perceptual: npt.NDArray[np.float64], halve: bool) -> tuple[floa
         total += float(np.einsum("ij,ij->", np.abs(np.diff(perceptual, axis=0)), inverse[:-1] + inverse[1:]))
     if not halve:
         return total / perceptual.size, None
-    half_h, half_w = height // 2, width // 2
-    square = np.square(perceptual[:2 * half_h, :2 * half_w])
-    return total / perceptual.size, square.reshape(half_h, 2, half_w, 2).mean(axis=(1, 3))
+    square = np.square(perceptual)
+    following = square[0:-1:2, 0:-1:2] + square[1::2, 0:-1:2]  # an odd last row or column drops out
+    following += square[0:-1:2, 1::2]
+    following += square[1::2, 1::2]
+    following *= 0.25
+    return total / perceptual.size, following
 
 
 def _grey_perceptual(grey: npt.NDArray[Any], out: FloatImage) -> None:
