@@ -1,32 +1,42 @@
-"""Benchmark of the measures: ms per 1024×768 image, against a plain float64 GCF.
+"""Benchmark of the measures as `terravolve score` runs them: CPU ms per 1024×768 picture.
 
-Run: ``.venv/bin/python bench/measures.py``. Prints figures, asserts nothing.
-One thread (BLAS threads are pinned to 1 before numpy loads).
+Run: ``.venv/bin/python bench/measures.py [--repeat N]``. Prints figures, asserts nothing.
+
+Every repeat of every measure is a fresh process (``--one``) that reads the picture with
+the project's reader (read_rgb8, then grey8, as scores.measure_picture does) and times one
+call of the measure with process_time: no heap warmed by earlier calls, the page faults
+of its temporaries included, as a real ``score`` pays them. The processes get the
+environment `terravolve` gets (BLAS threads not pinned), and process_time counts every
+thread, so a measure that woke OpenBLAS's second thread would pay for it here; the time
+of the other threads is printed too. Figures are the best and the median of the repeats,
+with the minor page faults of the call; the baseline is the plain float64 GCF (below),
+measured the same way in the same run. The load average is printed before and after,
+since other work on the machine slows even CPU time (caches, memory bandwidth).
 """
 
 from __future__ import annotations
 
+import argparse
 import os
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+import zlib
+from collections.abc import Callable
+from pathlib import Path
 
-for variable in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(variable, "1")
-
-import bz2  # noqa: E402
-import lzma  # noqa: E402
-import tempfile  # noqa: E402
-import time  # noqa: E402
-import zlib  # noqa: E402
-from collections.abc import Callable  # noqa: E402
-from pathlib import Path  # noqa: E402
-
-import numpy as np  # noqa: E402
-import numpy.typing as npt  # noqa: E402
+import numpy as np
+import numpy.typing as npt
 
 from terravolve.imageio import grey8, read_rgb8, write_png
 from terravolve.measures import MEASURES, gcf, gcf_weights, kolmogorov
 from terravolve.scores import measure_picture
 
 WIDTH, HEIGHT = 1024, 768
+DOCS = Path(__file__).resolve().parents[1] / "docs"
 
 
 def plain_gcf(grey: npt.NDArray[np.uint8]) -> float:
@@ -57,14 +67,41 @@ def plain_gcf(grey: npt.NDArray[np.uint8]) -> float:
     return float(total)
 
 
-def milliseconds(function: Callable[[], object], repeat: int = 7) -> float:
-    """Best of ``repeat`` timings, in ms (the best is the least disturbed by other load)."""
-    best = float("inf")
+def zlib_9(grey: npt.NDArray[np.uint8]) -> float:
+    """Version 1 of kolmogorov: zlib level-9 size of the grey bytes over their number."""
+    return len(zlib.compress(grey.tobytes(), 9)) / grey.size
+
+
+#: What ``--one`` can time besides the registered measures (the baselines).
+BASELINES: dict[str, Callable[[npt.NDArray[np.uint8]], float]] = {"plain-gcf": plain_gcf, "zlib-9": zlib_9}
+
+
+def one(name: str, path: Path) -> None:
+    """Read ``path`` as `score` does, time one call of measure ``name``.
+
+    Prints the CPU ms of the process, the page faults, and the CPU ms of threads other than this one.
+    """
+    rgb = read_rgb8(path)
+    grey = grey8(rgb)
+    names = list(MEASURES) if name == "all" else [name]
+    before, start, own = resource.getrusage(resource.RUSAGE_SELF), time.process_time(), time.thread_time()
+    for each in names:
+        BASELINES[each](grey) if each in BASELINES else MEASURES[each].of(grey, rgb)
+    elapsed, own = time.process_time() - start, time.thread_time() - own
+    after = resource.getrusage(resource.RUSAGE_SELF)
+    print(f"{elapsed * 1000:.3f} {after.ru_minflt - before.ru_minflt} {max(0.0, elapsed - own) * 1000:.3f}")
+
+
+def fresh(name: str, path: Path, repeat: int) -> tuple[list[float], list[int], list[float]]:
+    """CPU ms, page faults and other threads' CPU ms of ``repeat`` fresh processes each timing one call."""
+    times, faults, others = [], [], []
     for _ in range(repeat):
-        start = time.perf_counter()
-        function()
-        best = min(best, time.perf_counter() - start)
-    return best * 1000.0
+        output = subprocess.run([sys.executable, __file__, "--one", name, str(path)], check=True,
+                                capture_output=True, text=True, env=os.environ).stdout.split()
+        times.append(float(output[0]))
+        faults.append(int(output[1]))
+        others.append(float(output[2]))
+    return times, faults, others
 
 
 def landscape_like(seed: int, height: int = HEIGHT, width: int = WIDTH) -> npt.NDArray[np.uint8]:
@@ -75,39 +112,81 @@ def landscape_like(seed: int, height: int = HEIGHT, width: int = WIDTH) -> npt.N
     return picture.clip(0, 255).astype(np.uint8)
 
 
-def main() -> None:
-    images = {"noise": np.random.default_rng(1).integers(0, 256, (HEIGHT, WIDTH), dtype=np.uint8),
-              "landscape-like": landscape_like(2)}
-    print(f"per {WIDTH}x{HEIGHT} image, one thread, best of 7:")
-    for name, grey in images.items():
-        fast, plain = milliseconds(lambda: gcf(grey)), milliseconds(lambda: plain_gcf(grey))
-        assert abs(gcf(grey) - plain_gcf(grey)) < 1e-4
-        print(f"  {name:15s} gcf {fast:6.2f} ms   plain float64 {plain:6.2f} ms   "
-              f"speed-up {plain / fast:4.1f}x")
-        print(f"  {name:15s} kolmogorov (zlib 9) {milliseconds(lambda: kolmogorov(grey)):6.2f} ms")
-    print("every measure as `score` runs it: a 1024x768 PNG read with read_rgb8 before each call, "
-          "CPU ms (process_time: other work on the machine counts less), best of 15:")
+def rendered_cells() -> list[npt.NDArray[np.uint8]]:
+    """The grey images of the 32 renders (320x240) of the contact sheets in docs/."""
+    cells = []
+    for sheet in ("draft", "final"):
+        grey = grey8(read_rgb8(DOCS / f"contact-sheet-{sheet}.png"))
+        cells += [np.ascontiguousarray(grey[r * 244:r * 244 + 240, c * 324:c * 324 + 320])
+                  for r in range(4) for c in range(4)]
+    return cells
+
+
+def spearman(a: list[float], b: list[float]) -> float:
+    """Spearman's rank correlation (no ties expected)."""
+    first, second = (np.argsort(np.argsort(x)).astype(np.float64) for x in (a, b))
+    return float(np.corrcoef(first, second)[0, 1])
+
+
+def milliseconds(function: Callable[[], object], repeat: int = 7) -> float:
+    """Best of ``repeat`` wall timings, in ms."""
+    best = float("inf")
+    for _ in range(repeat):
+        start = time.perf_counter()
+        function()
+        best = min(best, time.perf_counter() - start)
+    return best * 1000.0
+
+
+def load_average() -> str:
+    """The machine's 1, 5 and 15 minute load averages."""
+    return " ".join(Path("/proc/loadavg").read_text().split()[:3])
+
+
+def main(repeat: int) -> None:
+    print(f"load average {load_average()}")
     with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / "picture.png"
-        grey = images["landscape-like"]
-        write_png(path, np.dstack([grey, grey // 2, 255 - grey]))
-        for name, measure in MEASURES.items():
-            best = float("inf")
-            for _ in range(15):
-                rgb = read_rgb8(path)
-                grey8_image = grey8(rgb)
-                start = time.process_time()
-                measure.of(grey8_image, rgb)
-                best = min(best, time.process_time() - start)
-            print(f"  {name:14s} {best * 1000:6.1f} ms")
-    print("compressors on the landscape-like image (ratio, ms):")
-    data = images["landscape-like"].tobytes()
-    for label, compress in [("zlib 6", lambda: zlib.compress(data, 6)),
-                            ("zlib 9", lambda: zlib.compress(data, 9)),
-                            ("bz2 9", lambda: bz2.compress(data, 9)),
-                            ("lzma 6", lambda: lzma.compress(data, preset=6))]:
-        print(f"  {label:7s} {len(compress()) / len(data):.4f}  {milliseconds(compress, 3):7.1f} ms")
-    print("scoring pictures (read + gcf + kolmogorov), serial vs 2 joblib threads, best of 5:")
+        render = Path(folder) / "render.png"
+        final = read_rgb8(DOCS / "final-1280x960.png")  # a real render, cut to 1024x768
+        write_png(render, final[96:96 + HEIGHT, 128:128 + WIDTH])
+        synthetic = Path(folder) / "landscape-like.png"
+        grey = landscape_like(2)
+        write_png(synthetic, np.dstack([grey, grey // 2, 255 - grey]))
+        grey = grey8(read_rgb8(render))
+        assert abs(gcf(grey) - plain_gcf(grey)) < 1e-4
+        print(f"per {WIDTH}x{HEIGHT} picture, as `score` measures it: a fresh process per call, the picture "
+              f"read with read_rgb8 and grey8 first; CPU ms (process_time), best / median of {repeat}, "
+              "the call's minor page faults and other threads' CPU ms (medians)")
+        for path in (render, synthetic):
+            print(f"  {path.stem}:")
+            results = {}
+            for name in [*MEASURES, "all", *BASELINES]:
+                times, faults, others = fresh(name, path, repeat)
+                results[name] = min(times)
+                label = {"all": "every measure", "plain-gcf": "plain float64 GCF", "zlib-9": "zlib 9 (v1)"}.get(name, name)
+                print(f"    {label:18s} {min(times):7.2f} / {statistics.median(times):7.2f} ms   "
+                      f"{statistics.median(faults):6.0f} faults   {statistics.median(others):5.2f} ms other threads")
+            print(f"    gcf speed-up over the plain float64 GCF: {results['plain-gcf'] / results['gcf']:.1f}x")
+    print(f"load average {load_average()}")
+
+    cells = rendered_cells()
+    print("kolmogorov (zstd 1) against version 1 (zlib 9): Spearman over the 32 renders of docs/ "
+          f"{spearman([zlib_9(c) for c in cells], [kolmogorov(c) for c in cells]):.3f}")
+    data = grey.tobytes()
+    import zstandard
+
+    print("compressors on the 1024x768 render's grey bytes (ratio, best CPU ms of 5):")
+    for label, compress in [("zlib 1", lambda: zlib.compress(data, 1)), ("zlib 9", lambda: zlib.compress(data, 9)),
+                            ("zstd 1", lambda: zstandard.ZstdCompressor(level=1).compress(data)),
+                            ("zstd 3", lambda: zstandard.ZstdCompressor(level=3).compress(data))]:
+        best = float("inf")
+        for _ in range(5):
+            start = time.process_time()
+            size = len(compress())
+            best = min(best, time.process_time() - start)
+        print(f"  {label:7s} {size / len(data):.4f}  {best * 1000:7.1f} ms")
+
+    print("scoring pictures (read + gcf + kolmogorov), serial vs 2 joblib threads, best wall ms of 5:")
     with tempfile.TemporaryDirectory() as folder:
         for (height, width), counts in [((240, 320), (2, 4, 8, 16, 32)), ((768, 1024), (1, 2, 4, 8))]:
             paths = []
@@ -123,6 +202,7 @@ def main() -> None:
                 threads = milliseconds(lambda: _threads(work), 5)
                 print(f"  {count:3d} x {width}x{height} ({count * width * height / 1e6:5.2f} Mpx): "
                       f"serial {serial:7.1f} ms   threads {threads:7.1f} ms")
+    print(f"load average {load_average()}")
 
 
 def _threads(work: list[tuple[Path, tuple[str, ...]]]) -> None:
@@ -132,4 +212,11 @@ def _threads(work: list[tuple[Path, tuple[str, ...]]]) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=9, help="fresh processes per measure and picture")
+    parser.add_argument("--one", nargs=2, metavar=("MEASURE", "PICTURE"), help=argparse.SUPPRESS)
+    arguments = parser.parse_args()
+    if arguments.one:
+        one(arguments.one[0], Path(arguments.one[1]))
+    else:
+        main(arguments.repeat)
