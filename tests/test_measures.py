@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import functools
 import tempfile
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -11,11 +13,36 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from terravolve.imageio import grey8, read_grey8, write_png
-from terravolve.measures import (COMBINATIONS, MEASURES, TIED_SCORE, box_counting_dimension, colourfulness, combine,
-                                 components, fractal, gcf, gcf_levels, gcf_weights, horizon, horizon_row, kolmogorov,
-                                 canonical_measure, load_plugins, measure_names, normalise, ranks, weighted_terms)
-from synthetic import checkerboard, noise, ramp, reference_gcf_levels, uniform
+from scipy.stats import spearmanr
+
+from terravolve.imageio import grey8, read_grey8, read_rgb8, write_png
+from terravolve.measures import (BLOCK_PIXELS, COLOUR_BLOCK, COMBINATIONS, MEASURES, TIED_SCORE, box_counting_dimension,
+                                 colourfulness, combine, components, fractal, gcf, gcf_levels, gcf_weights, horizon,
+                                 horizon_row, kolmogorov, canonical_measure, load_plugins, measure_names, normalise,
+                                 ranks, weighted_terms)
+from synthetic import checkerboard, noise, ramp, reference_colourfulness, reference_gcf_levels, uniform
+
+DOCS = Path(__file__).resolve().parents[1] / "docs"
+
+
+@functools.cache
+def rendered_pictures() -> tuple[np.ndarray, ...]:
+    """The 32 real renders (320x240, 16 drafts and their 16 finals) of the contact sheets in docs/."""
+    pictures = []
+    for sheet in ("draft", "final"):
+        rgb = read_rgb8(DOCS / f"contact-sheet-{sheet}.png")  # 4x4 cells of 320x240, 4-pixel gutters
+        pictures += [np.ascontiguousarray(rgb[row * 244:row * 244 + 240, column * 324:column * 324 + 320])
+                     for row in range(4) for column in range(4)]
+    return tuple(pictures)
+
+
+def landscape_like(seed: int, shape: tuple[int, int], grain: float) -> np.ndarray:
+    """Smooth waves with noise of ``grain`` grey levels: closer to a render than pure noise."""
+    rng = np.random.default_rng(seed)
+    y, x = np.mgrid[:shape[0], :shape[1]]
+    period = 13.0 + 30.0 * seed
+    waves = 120 + 50 * np.sin(x / period) + 40 * np.cos(y / (0.7 * period))
+    return (waves + rng.normal(0, grain, shape)).clip(0, 255).astype(np.uint8)
 
 DESIGN_REFERENCES = [
     (lambda: uniform(128), 0.0),
@@ -51,6 +78,26 @@ def test_levels_sum_to_gcf_and_match_the_plain_float64_definition() -> None:
     assert levels.shape == (9,)
     assert levels == pytest.approx(reference_gcf_levels(grey), rel=0, abs=1e-6)
     assert gcf(grey) == pytest.approx(float(levels @ gcf_weights()), rel=1e-12)
+
+
+# Levels of BLOCK_PIXELS or more are taken in float32 blocks. L <= 100 is rounded to half an
+# ulp of float32 (3.8e-6), so one |ΔL| is off by at most 7.6e-6 plus its own rounding; a mean
+# of such errors is no larger, and 1e-5 bounds it. (They mostly cancel: 1024x768 noise is within 1e-6.)
+BLOCKED_SHAPES = [(768, 1024), (383, 511), (181, 183), (200, 333), (3, 40000), (40000, 3), (2, 20000),
+                  (1, 40000), (257, 129), (64, 1024)]
+
+
+@pytest.mark.parametrize("shape", BLOCKED_SHAPES, ids=[f"{h}x{w}" for h, w in BLOCKED_SHAPES])
+def test_blocked_levels_match_the_plain_float64_definition(shape: tuple[int, int]) -> None:
+    assert shape[0] * shape[1] >= BLOCK_PIXELS
+    for grey in (noise(shape[0] + shape[1], shape), landscape_like(1, shape, 5.0)):
+        assert gcf_levels(grey) == pytest.approx(reference_gcf_levels(grey), rel=0, abs=1e-5)
+
+
+def test_real_renders_match_the_plain_float64_definition() -> None:
+    for rgb in rendered_pictures()[::5]:
+        grey = grey8(rgb)
+        assert gcf_levels(grey) == pytest.approx(reference_gcf_levels(grey), rel=0, abs=1e-5)
 
 
 def test_one_pixel_checkerboard_has_contrast_only_at_level_one() -> None:
@@ -143,6 +190,39 @@ def test_kolmogorov_of_a_constant_is_below_noise(value: int, height: int, width:
 def test_kolmogorov_orders_structure() -> None:
     assert kolmogorov(uniform(7)) < kolmogorov(checkerboard(8)) < kolmogorov(noise(16, (768, 1024)))
     assert kolmogorov(noise(16, (768, 1024))) == pytest.approx(1.0, abs=0.01)
+
+
+def _zlib_9(grey: np.ndarray) -> float:
+    """Version 1 of kolmogorov: the zlib level-9 size of the grey bytes over their number."""
+    return len(zlib.compress(grey.tobytes(), 9)) / grey.size
+
+
+def test_kolmogorov_orders_pictures_as_its_zlib_version_did() -> None:
+    # Version 2 compresses with zstd level 1 (35x faster than zlib level 9): other values,
+    # the same order of complexity on real renders and on varied synthetic images.
+    renders = [grey8(rgb) for rgb in rendered_pictures()[:16]]  # the drafts, as the measures see them
+    shape = (240, 320)
+    synthetic = [landscape_like(seed, shape, grain) for seed in range(3) for grain in (0.0, 2.0, 8.0, 30.0)]
+    synthetic += [checkerboard(block, *shape) for block in (1, 8)] + [ramp(*shape), uniform(90, *shape)]
+    synthetic += [(noise(levels, shape) % levels * (255 // (levels - 1))).astype(np.uint8) for levels in (2, 4, 16)]
+    pictures = renders + synthetic
+    old, new = np.array([_zlib_9(p) for p in pictures]), np.array([kolmogorov(p) for p in pictures])
+    # Measured: 0.988 on the drafts, 0.99 on all (0.97 over 16 allows a few swaps of near neighbours).
+    assert spearmanr(old[:16], new[:16]).statistic >= 0.97
+    assert spearmanr(old, new).statistic >= 0.97
+    assert MEASURES["kolmogorov"].version.startswith("2-zstd")
+
+
+def test_colourfulness_is_the_exact_integer_definition() -> None:
+    rng = np.random.default_rng(21)
+    pictures = [rng.integers(0, 256, shape, dtype=np.uint8)
+                for shape in [(1, 1, 3), (1, 65, 3), (13, 7, 3), (7, 3 * COLOUR_BLOCK // 7 + 5, 3), (100, 33, 4)]]
+    extreme = np.zeros((300, 400, 3), dtype=np.uint8)
+    extreme[::2, :, :2] = 255  # 2·yb = ±510 in alternate rows: the largest squares the sums hold
+    extreme[1::2, :, 2] = 255
+    pictures += [extreme, *rendered_pictures()[:4]]
+    for rgb in pictures:
+        assert colourfulness(rgb) == reference_colourfulness(rgb)  # exactly: the sums are exact
 
 
 def test_measures_are_deterministic() -> None:
