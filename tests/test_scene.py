@@ -183,13 +183,14 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
     (random, and the roughest and steepest terrain under the highest camera)
     check the bounds of the extra genes.
     """
-    genomes = random_genomes(experiment1, 0, 16, seed=31)
+    genomes = random_genomes(experiment1, 0, 8, seed=31)
     genomes.append(make_genome(experiment1, "g0000-16", terrain_height=CODE_MAX, terrain_spikes=CODE_MAX,
                                sun_elevation=3))
     genomes.append(make_genome(experiment1, "g0000-17", terrain_height=CODE_MAX, terrain_spikes=0))
+    # (bench/gradients.py samples many more genomes; the suite keeps to a few, with the extremes)
     explorer = load_profile("explorer")
     genomes += [g.derive(f"g0000-{18 + i}", g.codes, g.origin)
-                for i, g in enumerate(random_genomes(explorer, 0, 6, seed=32))]
+                for i, g in enumerate(random_genomes(explorer, 0, 4, seed=32))]
     rough = {"terrain_height": CODE_MAX, "terrain_octaves": CODE_MAX, "terrain_roughness": CODE_MAX,
              "camera_height": CODE_MAX}
     genomes.append(make_genome(explorer, "g0000-24", terrain_spikes=CODE_MAX, ridge_sharpness=CODE_MAX, **rough))
