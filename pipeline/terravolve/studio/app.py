@@ -188,7 +188,10 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
         version = picture_version(path)
         if gid is None or path is None or version is None:
             return PlainTextResponse("404: no picture of that id\n", 404)
-        data = await run_in_threadpool(thumbnails.get, gid, path, version)
+        # in memory: answered at once; else read or made in a worker thread
+        found, data = thumbnails.kept(gid, version)
+        if not found:
+            data = await run_in_threadpool(thumbnails.get, gid, path, version)
         if data is None:  # cannot be made (a damaged picture): the picture itself, as it is
             return file_response(request, path, "image/png", version)
         return bytes_response(request, data, "image/jpeg", version, path.stat().st_mtime)

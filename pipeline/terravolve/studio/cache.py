@@ -57,6 +57,15 @@ class Memo(Generic[T]):
         self._values: OrderedDict[Hashable, tuple[Hashable, T]] = OrderedDict()
         self._lock = threading.Lock()
 
+    def kept(self, name: Hashable, version: Hashable) -> tuple[bool, T | None]:
+        """``(True, value)`` when ``name`` is kept at ``version``, else ``(False, None)``: no load."""
+        with self._lock:
+            kept = self._values.get(name)
+            if kept is not None and kept[0] == version:
+                self._values.move_to_end(name)
+                return True, kept[1]
+        return False, None
+
     def get(self, name: Hashable, version: Hashable, load: Callable[[], T]) -> T:
         """The value of ``name`` at ``version``: kept, or ``load()``-ed (and kept) when out of date.
 

@@ -113,6 +113,10 @@ class Thumbnails:
         """The thumbnail of this version of ``picture``; None when it cannot be made (a damaged picture)."""
         return self._memo.get(gid, version, lambda: self._load(gid, picture, version))
 
+    def kept(self, gid: str, version: str) -> tuple[bool, bytes | None]:
+        """``(True, thumbnail)`` when it is in memory already (no file is touched), else ``(False, None)``."""
+        return self._memo.kept(gid, version)
+
     def prepare(self, generation: int) -> None:
         """Make (or read) the thumbnails of a generation's pictures, so its first view is quick."""
         try:
