@@ -88,7 +88,7 @@ slurm:  # a single-node Slurm from Debian's packages, for tests/test_slurm.py
 test: setup chromium $(if $(SLURM),slurm)  ## Type-check and run the whole test suite (SLURM=1: with Slurm)
 	$(BIN)/mypy --no-error-summary
 	@# the Slurm daemons the slurm target started are stopped again, whatever the tests did
-	status=0; $(BIN)/python -m pytest -q || status=$$?; \
+	status=0; $(BIN)/python -m pytest -q --durations=15 || status=$$?; \
 	$(if $(SLURM),[ "$$(id -u)" != 0 ] || bash tests/slurm_single_node.sh stop;) exit $$status
 
 clean:  ## Remove what runs produce (keeps the environment)
