@@ -177,7 +177,7 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
     search then samples densely and POV-Ray reports each slice's steepest
     slope), and the reports are held against the real bounds. Random genomes
     (the terrain genes are the same in both profiles) plus the extremes, at
-    200 x 150. With scene.SLICE_MARGINS the steepest reaches 0.88 of its
+    200 x 150 (explorer's at 120 x 90). With scene.SLICE_MARGINS the steepest reaches 0.88 of its
     max_gradient (a near slice, where the camera's term dominates); with every
     margin 15 % smaller it reaches 0.99 and this test fails. Explorer genomes
     (random, and the roughest and steepest terrain under the highest camera)
@@ -195,7 +195,9 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
              "camera_height": CODE_MAX}
     genomes.append(make_genome(explorer, "g0000-24", terrain_spikes=CODE_MAX, ridge_sharpness=CODE_MAX, **rough))
     genomes.append(make_genome(explorer, "g0000-25", terrain_spikes=0, ridge_sharpness=0, **rough))
-    size = (200, 150)
+    # explorer's rough genomes (8 octaves, 0.5 m accuracy) cost several times a paper genome:
+    # they render smaller, at the same shape (the camera's steepness depends on the shape only)
+    sizes = {g.id: (120, 90) if g.extra_genes else (200, 150) for g in genomes}
     bounds = {}
     for genome in genomes:
         values = scene_values(genome, "draft")
@@ -203,11 +205,13 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
     real = scene.terrain_gradient
     monkeypatch.setattr(scene, "terrain_gradient", lambda *args: 3.0 * real(*args) + 1.0)
     layout = Layout(tmp_path)
-    summary = run_jobs(plan_jobs(layout, genomes, size), progress=False)
+    jobs = [job for size in sorted(set(sizes.values()))
+            for job in plan_jobs(layout, [g for g in genomes if sizes[g.id] == size], size)]
+    summary = run_jobs(jobs, progress=False)
     assert summary.failed == []
     ratios = {}
     for genome in genomes:
-        steepness = scene.camera_steepness(*size, scene.camera_view(genome.values))
+        steepness = scene.camera_steepness(*sizes[genome.id], scene.camera_view(genome.values))
         text = layout.scene_file(genome.id).read_text(encoding="utf-8")
         lines = [n for n, line in enumerate(text.splitlines(), 1) if line.lstrip().startswith("function { y - Height")]
         found = {int(line): float(slope) for line, slope in GRADIENT_REPORT.findall(
