@@ -63,6 +63,17 @@ def test_hand_edited_genome_whose_code_and_value_agree(run_root: Path, tmp_path:
 GENE = 'name="sun_elevation" code="68" value="24" min="0" max="90"'
 
 
+def assert_refused_edit(text: str, edit, path: Path, message: str) -> None:  # type: ignore[no-untyped-def]
+    """``edit(text)`` written to ``path`` is refused on one line that names the file and ``message``."""
+    bad = edit(text)
+    assert bad != text
+    path.write_text(bad)
+    with pytest.raises(GenomeError) as info:
+        read_genome(path)
+    assert message in str(info.value)
+    assert str(info.value).startswith(str(path)) and "\n" not in str(info.value)
+
+
 @pytest.mark.parametrize("edit, message", [
     (lambda t: t.replace("</genome>", ""), "malformed XML"),
     (lambda t: t.replace("<genome ", '<!DOCTYPE genome [<!ENTITY x "y">]>\n<genome '), "refused"),
@@ -82,15 +93,7 @@ GENE = 'name="sun_elevation" code="68" value="24" min="0" max="90"'
     (lambda t: t.replace('generation="0"', 'generation="5"'), "disagrees with id"),
 ])
 def test_bad_genome_is_refused(run_root: Path, tmp_path: Path, edit, message: str) -> None:  # type: ignore[no-untyped-def]
-    text = good_file(run_root).read_text()
-    bad = edit(text)
-    assert bad != text
-    path = tmp_path / "g0000-03.xml"
-    path.write_text(bad)
-    with pytest.raises(GenomeError) as info:
-        read_genome(path)
-    assert message in str(info.value)
-    assert str(info.value).startswith(str(path)) and "\n" not in str(info.value)
+    assert_refused_edit(good_file(run_root).read_text(), edit, tmp_path / "g0000-03.xml", message)
 
 
 def test_billion_laughs_is_refused(tmp_path: Path) -> None:
@@ -175,14 +178,7 @@ def test_a_version_2_file_may_hold_only_the_paper_s_genes(run_root: Path, tmp_pa
 ])
 def test_bad_version_2_genome_is_refused(tmp_path: Path, edit, message: str) -> None:  # type: ignore[no-untyped-def]
     path = explorer_file(tmp_path)
-    text = path.read_text()
-    bad = edit(text)
-    assert bad != text
-    path.write_text(bad)
-    with pytest.raises(GenomeError) as info:
-        read_genome(path)
-    assert message in str(info.value)
-    assert str(info.value).startswith(str(path)) and "\n" not in str(info.value)
+    assert_refused_edit(path.read_text(), edit, path, message)
 
 
 def test_validate_refuses_an_unknown_gene_with_exit_3(tmp_path: Path) -> None:
