@@ -91,11 +91,19 @@ def test_pictures_are_served_by_id_only(authed: TestClient, gid: str) -> None:
 
 
 def card_sources(page: str, gid: str) -> tuple[str, str]:
-    """The thumbnail and the picture addresses of a card of the page."""
+    """The sheet of thumbnails and the picture addresses of a card of the page."""
     card = page.split(f'id="card-{gid}"', 1)[1].split("</li>", 1)[0]
     picture = card.split('data-src="', 1)[1].split('"', 1)[0]
-    thumb = card.split('<img src="', 1)[1].split('"', 1)[0]
-    return html.unescape(thumb), html.unescape(picture)
+    sheet = card.split('<img src="', 1)[1].split('"', 1)[0]
+    return html.unescape(sheet), html.unescape(picture)
+
+
+def card_cell(page: str, gid: str) -> tuple[int, int]:
+    """The column and row of the sheet a card shows."""
+    card = page.split(f'id="card-{gid}"', 1)[1].split("</li>", 1)[0]
+    classes = card.split('<span class="thumb ', 1)[1].split('"', 1)[0].split()
+    return (int(next(c for c in classes if c.startswith("cell-c"))[6:]),
+            int(next(c for c in classes if c.startswith("cell-r"))[6:]))
 
 
 def test_a_picture_is_served_with_caching_headers(authed: TestClient, run: Layout) -> None:
@@ -111,12 +119,53 @@ def test_a_picture_is_served_with_caching_headers(authed: TestClient, run: Layou
     assert unversioned.status_code == 200 and "immutable" not in unversioned.headers["cache-control"]
 
 
-def test_thumbnails_are_made_once_and_again_for_a_new_picture(authed: TestClient, run: Layout) -> None:
+def test_a_generation_s_thumbnails_come_in_one_sheet_made_once(authed: TestClient, run: Layout) -> None:
     from report_helpers import landscape
     from terravolve.genome_xml import read_genome
     from terravolve.imageio import read_rgb8, write_png
 
-    thumb, _ = card_sources(authed.get("/generation/1").text, "g0001-02")
+    page = authed.get("/generation/1").text
+    sheets = {card_sources(page, gid)[0] for gid in run.genome_ids(1)}
+    assert len(sheets) == 1 and next(iter(sheets)).startswith("/sheet/1/0?v=")  # 16 pictures: one request
+    sheet = sheets.pop()
+    response = authed.get(sheet)
+    assert response.status_code == 200 and response.headers["content-type"] == "image/jpeg"
+    assert "immutable" in response.headers["cache-control"]
+    assert authed.get(sheet, headers={"If-None-Match": response.headers["etag"]}).status_code == 304
+    [made] = run.sheet_files(1, 0)
+    assert made.read_bytes() == response.content
+    written = made.stat().st_mtime_ns
+    assert authed.get(sheet).content == response.content and made.stat().st_mtime_ns == written
+    # each card's cell holds its own picture (64x48 here: cells of 64x48), colours close; the cells differ
+    pixels = read_rgb8(made).astype(int)
+    assert pixels.shape == (4 * 48, 4 * 64, 3)
+    means = {gid: read_rgb8(run.picture_file(gid)).astype(int).mean(axis=(0, 1)) for gid in run.genome_ids(1)}
+    for gid in run.genome_ids(1):
+        column, row = card_cell(page, gid)
+        assert (column, row) == (int(gid[-2:]) % 4, int(gid[-2:]) // 4)
+        cell = pixels[row * 48:(row + 1) * 48, column * 64:(column + 1) * 64].mean(axis=(0, 1))
+        nearest = min(means, key=lambda other: abs(means[other] - cell).max())
+        assert nearest == gid and abs(means[gid] - cell).max() < 10, gid
+    # a picture rendered again: a new address, a new sheet, the old one gone
+    genome = read_genome(run.genome_file("g0001-05"))
+    write_png(run.picture_file("g0001-02"), landscape(genome))
+    new_sheet, _ = card_sources(authed.get("/generation/1").text, "g0001-02")
+    assert new_sheet != sheet
+    assert authed.get(new_sheet).content != response.content
+    assert run.sheet_files(1, 0) != [made] and not made.exists()
+    # no generation, no sheet there, or not a number: 404
+    assert authed.get("/sheet/7/0").status_code == 404 and authed.get("/sheet/1/1").status_code == 404
+    assert authed.get("/sheet/1/..%2F..").status_code == 404
+
+
+def test_thumbnails_are_made_once_and_again_for_a_new_picture(authed: TestClient, run: Layout) -> None:
+    from report_helpers import landscape
+    from terravolve.genome_xml import read_genome
+    from terravolve.imageio import read_rgb8, write_png
+    from terravolve.studio.views import thumbnail_url
+
+    thumb = thumbnail_url("g0001-02", run.picture_file("g0001-02"))
+    assert thumb is not None
     response = authed.get(thumb)
     assert response.status_code == 200 and response.headers["content-type"] == "image/jpeg"
     assert response.content[:3] == b"\xff\xd8\xff" and "immutable" in response.headers["cache-control"]
@@ -133,7 +182,7 @@ def test_thumbnails_are_made_once_and_again_for_a_new_picture(authed: TestClient
     # rendered again (another picture): a new address, a new thumbnail, the old one gone
     genome = read_genome(run.genome_file("g0001-05"))
     write_png(run.picture_file("g0001-02"), landscape(genome))
-    new_thumb, _ = card_sources(authed.get("/generation/1").text, "g0001-02")
+    new_thumb = thumbnail_url("g0001-02", run.picture_file("g0001-02"))
     assert new_thumb != thumb
     assert authed.get(new_thumb).content != response.content
     assert len(run.thumbnail_files("g0001-02")) == 1 and not made.exists()
@@ -271,6 +320,24 @@ def test_a_second_breed_is_refused_while_one_runs(authed: TestClient, monkeypatc
     authed.app.state.breeder.join(10)  # type: ignore[attr-defined]
     state = authed.get("/breed/state").json()
     assert state["running"] is False and state["result"] == 2 and state["error"] == []
+
+
+def test_a_finished_breed_has_made_the_new_generation_s_sheet(authed: TestClient, run: Layout,
+                                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    states = []
+
+    def bred(*args: object, **kwargs: object) -> int:
+        assert not run.sheet_files(1, 0)
+        return 1  # stands for the generation a breed made
+
+    monkeypatch.setattr("terravolve.studio.jobs.next_generation", bred)
+    breeder = authed.app.state.breeder  # type: ignore[attr-defined]
+    original = breeder.finished
+    breeder.finished = lambda number: (original(number), states.append(breeder.state().running))
+    assert post(authed, "/breed", {"kind": "next"})["status"] == 202
+    breeder.join(30)
+    assert states == [True]  # made while the step still ran: the page it opens finds it made
+    assert len(run.sheet_files(1, 0)) == 1 and authed.get("/breed/state").json()["opens"] == "/generation/1"
 
 
 def test_a_breed_error_is_shown_with_the_cli_message(authed: TestClient, run: Layout,
@@ -499,11 +566,11 @@ def test_keep_high_ranks_and_a_final_beside_the_draft_in_a_browser(run: Layout, 
     assert run.export_file("g0001-12", (32, 24), "final").is_file()
 
 
-def test_prepare_makes_a_generations_thumbnails(run: Layout) -> None:
-    from terravolve.studio.pictures import Thumbnails
+def test_prepare_makes_a_generations_sheets(run: Layout) -> None:
+    from terravolve.studio.pictures import Sheets
 
-    Thumbnails(run).prepare(1)
-    assert sorted(p.name.split(".")[0] for p in run.thumbnails_dir(1).iterdir()) == run.genome_ids(1)
+    Sheets(run).prepare(1)
+    assert [p.name.split(".")[0] for p in run.thumbnails_dir(1).iterdir()] == ["sheet-0"]
 
 
 def test_the_gene_rows_hold_a_profile_s_extra_genes_compared_by_name() -> None:

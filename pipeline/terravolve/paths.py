@@ -69,6 +69,8 @@ KEY_SUFFIX = ".key"
 THUMBNAIL_DIR = "thumbs"
 THUMBNAIL_SUFFIX = ".jpg"
 PICTURE_VERSION = re.compile(r"[0-9a-f]{1,32}-[0-9a-f]{1,16}")
+#: The studio's contact sheet of 16 of a generation's pictures: ``sheet-<block>.<version>.jpg``.
+SHEET_VERSION = re.compile(r"[0-9a-f]{16}")
 #: An exported picture: ``g0003-07-1920x1080-final.png`` (id, size, quality).
 EXPORT_PICTURE = re.compile(r"(?P<id>g[0-9]{4}-[0-9]{2,})-(?P<width>[0-9]+)x(?P<height>[0-9]+)-(?P<quality>[a-z]+)\.png")
 #: A height map is named as an export of this "quality": ``g0003-07-1920x1080-heightmap.png``.
@@ -293,6 +295,17 @@ class Layout:
         generation, _ = parse_genome_id(gid)
         folder = self.thumbnails_dir(generation)
         return sorted(folder.glob(f"{gid}.*{THUMBNAIL_SUFFIX}")) if folder.is_dir() else []
+
+    def sheet_file(self, generation: int, block: int, version: str) -> Path:
+        """The studio's sheet of thumbnails ``block`` (pictures 16*block ...) of a generation, at ``version``."""
+        if not SHEET_VERSION.fullmatch(version) or block < 0:
+            raise ValueError(f"{block!r}, {version!r} do not name a sheet")
+        return self.thumbnails_dir(generation) / f"sheet-{block}.{version}{THUMBNAIL_SUFFIX}"
+
+    def sheet_files(self, generation: int, block: int) -> list[Path]:
+        """Every version of a generation's sheet ``block``."""
+        folder = self.thumbnails_dir(generation)
+        return sorted(folder.glob(f"sheet-{block}.*{THUMBNAIL_SUFFIX}")) if folder.is_dir() else []
 
     def scores_file(self, generation: int) -> Path:
         return self.render_dir(generation) / "scores.tsv"

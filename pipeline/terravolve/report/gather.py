@@ -108,7 +108,7 @@ def _from_ranking(status: str, ranking: Ranking) -> ShownRanking:
     return ShownRanking(status, {e.id: e for e in ranking.entries}, ranking.decider)
 
 
-def _pictures(layout: Layout, number: int) -> tuple[dict[str, Path], list[str]]:
+def generation_pictures(layout: Layout, number: int) -> tuple[dict[str, Path], list[str]]:
     """Id → picture, tolerating a conflict of renamed pictures (shown as a problem)."""
     try:
         return layout.pictures_by_id(number), []
@@ -139,7 +139,7 @@ def gather_generation(layout: Layout, number: int,
         else:
             parents[genome.id] = genome.origin.parents
     scores = read_scores(layout, number)
-    pictures, problems = _pictures(layout, number)
+    pictures, problems = generation_pictures(layout, number)
     ranking = _shown_ranking(layout, number, scores)
     if ranking.problem:
         problems.append(ranking.problem)

@@ -31,7 +31,8 @@ from terravolve.ranking import Ranking
 from terravolve.render.settings import RenderSettings
 from terravolve.studio.cache import FileMemo, Memo, fingerprint
 from terravolve.studio.jobs import Breeder
-from terravolve.studio.pictures import Thumbnails, bytes_response, content_version, file_response, picture_version
+from terravolve.studio.pictures import (Sheets, Thumbnails, bytes_response, content_version, file_response,
+                                        picture_version, sheet_version)
 from terravolve.studio.ranks import RankBook
 from terravolve.studio.views import (agreement_inputs, agreement_line, compare_page, final_page, generation_page,
                                      genome_page, keepers_page)
@@ -114,9 +115,10 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
     environment = Environment(loader=FileSystemLoader(templates_dir()), autoescape=select_autoescape(["j2"]),
                               trim_blocks=True, lstrip_blocks=True)
     book = RankBook(layout)
-    breeder = Breeder(layout, render)
     genomes = FileMemo(read_genome)
     thumbnails = Thumbnails(layout)
+    sheets = Sheets(layout)
+    breeder = Breeder(layout, render, finished=sheets.prepare)
     static_files = FileMemo(lambda path: path.read_bytes())
     agreements: Memo[str | None] = Memo(1)
 
@@ -195,6 +197,22 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
         if data is None:  # cannot be made (a damaged picture): the picture itself, as it is
             return file_response(request, path, "image/png", version)
         return bytes_response(request, data, "image/jpeg", version, path.stat().st_mtime)
+
+    async def sheet(request: Request) -> Response:
+        number, block = request.path_params["number"], request.path_params["block"]
+        if number not in layout.generations():
+            return PlainTextResponse(f"404: no generation {number}\n", 404)
+        cells = await run_in_threadpool(sheets.cells, number, block)
+        version = sheet_version(cells)
+        if version is None:
+            return PlainTextResponse("404: no pictures there\n", 404)
+        found, data = sheets.kept(number, block, version)
+        if not found:
+            data = await run_in_threadpool(sheets.get, number, block, cells, version)
+        if data is None:
+            return PlainTextResponse("503: the sheet of thumbnails cannot be written (see the studio's log)\n", 503)
+        modified = max(p.stat().st_mtime for _, p in cells if p is not None and picture_version(p) is not None)
+        return bytes_response(request, data, "image/jpeg", version, modified)
 
     async def export(request: Request) -> Response:
         from terravolve.render.export import list_exports
@@ -290,6 +308,7 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
         Route("/keepers", keepers),
         Route("/picture/{gid}", picture),
         Route("/thumbnail/{gid}", thumbnail),
+        Route("/sheet/{number:int}/{block:int}", sheet),
         Route("/export/{name}", export),
         Route("/static/{name}", static),
         Route("/generation/{number:int}/rank", rank, methods=["POST"]),
@@ -302,4 +321,5 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
     app.state.breeder = breeder
     app.state.layout = layout
     app.state.thumbnails = thumbnails
+    app.state.sheets = sheets
     return app

@@ -54,9 +54,13 @@ class JobState:
 class Breeder:
     """Runs one breeding step at a time for a run folder, in a background thread."""
 
-    def __init__(self, layout: Layout, render: RenderSettings) -> None:
+    def __init__(self, layout: Layout, render: RenderSettings,
+                 finished: Callable[[int], None] | None = None) -> None:
         self.layout = layout
         self.render = render
+        #: Called with the generation a step ends on, before the step says it is done (the studio
+        #: makes that generation's thumbnails then, so the page it opens comes at once).
+        self.finished = finished
         self._lock = threading.Lock()
         self._state = JobState()
         self._stop = threading.Event()
@@ -149,4 +153,9 @@ class Breeder:
                          error=error_lines(f"internal error: {type(exc).__name__}: {exc}"))
         else:
             number, opens = result if isinstance(result, tuple) else (result, f"/generation/{result}")
+            if self.finished is not None:
+                try:
+                    self.finished(number)
+                except Exception:  # thumbnails are made on demand too: the step still succeeded
+                    log.exception("preparing generation %d's thumbnails failed", number)
             self._update(running=False, stopping=False, result=number, opens=opens)

@@ -7,12 +7,21 @@ grid shows thumbnails (JPEG, at most THUMB_WIDTH wide), made from the picture
 the first time they are asked for, kept in ``renders/gen-N/.work/thumbs/`` under
 the picture's version (so they survive a restart and are remade when the picture
 changes) and in memory.
+
+A generation's grid asks for one picture per 16 cards: a sheet (a contact sheet
+of 4 x 4 thumbnails, in id order, each fitted into a 4:3 cell) that every card
+shows a cell of (studio.css's ``.cell-cN``/``.cell-rN``). Sixteen thumbnails
+fetched one by one cost a first view about 150 ms more on this machine (measured
+against one sheet: bench/studio.py); the browser fetches a sheet once for its 16
+``<img>``. A sheet's version is a hash of its pictures' versions.
 """
 
 from __future__ import annotations
 
 import hashlib
 import logging
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from email.utils import formatdate
 from pathlib import Path
 
@@ -28,6 +37,10 @@ from terravolve.studio.cache import Memo
 THUMB_WIDTH = 480
 THUMB_QUALITY = 85
 THUMB_FILTER = "blackman-harris"
+#: A sheet holds SHEET_COLUMNS x SHEET_ROWS cells (studio.css places a cell by these counts).
+SHEET_COLUMNS = 4
+SHEET_ROWS = 4
+SHEET_CELLS = SHEET_COLUMNS * SHEET_ROWS
 #: For addresses that carry a version: the content behind them never changes.
 FOREVER = "private, max-age=31536000, immutable"
 #: For addresses without one: ask every time (answered 304 when unchanged).
@@ -117,17 +130,6 @@ class Thumbnails:
         """``(True, thumbnail)`` when it is in memory already (no file is touched), else ``(False, None)``."""
         return self._memo.kept(gid, version)
 
-    def prepare(self, generation: int) -> None:
-        """Make (or read) the thumbnails of a generation's pictures, so its first view is quick."""
-        try:
-            pictures = self.layout.pictures_by_id(generation)
-        except TerravolveError:
-            return
-        for gid, picture in pictures.items():
-            version = picture_version(picture)
-            if version is not None:
-                self.get(gid, picture, version)
-
     def _load(self, gid: str, picture: Path, version: str) -> bytes | None:
         target = self.layout.thumbnail_file(gid, version)
         try:
@@ -150,3 +152,123 @@ class Thumbnails:
 def content_version(data: bytes) -> str:
     """A short hash of a file's bytes, for the address of a static file."""
     return hashlib.sha256(data).hexdigest()[:16]
+
+
+@dataclass(frozen=True)
+class Cell:
+    """Where a card's thumbnail is: sheet ``block`` of its generation, at ``column``, ``row``."""
+
+    block: int
+    column: int
+    row: int
+
+
+def sheet_cell(index: int) -> Cell:
+    """The cell of the ``index``-th genome (in id order) of a generation."""
+    block, place = divmod(index, SHEET_CELLS)
+    row, column = divmod(place, SHEET_COLUMNS)
+    return Cell(block, column, row)
+
+
+def sheet_pictures(ids: Sequence[str], pictures: Mapping[str, Path], block: int) -> list[tuple[str, Path | None]]:
+    """The genome ids of sheet ``block`` of a generation (ids in id order) and their pictures (None: none)."""
+    return [(gid, pictures.get(gid)) for gid in ids[block * SHEET_CELLS:(block + 1) * SHEET_CELLS]]
+
+
+def sheet_version(cells: Sequence[tuple[str, Path | None]]) -> str | None:
+    """A hash of the sheet's ids and their pictures' versions; None when it has no picture at all."""
+    versions = [(gid, picture_version(picture)) for gid, picture in cells]
+    if all(version is None for _, version in versions):
+        return None
+    return hashlib.sha256(repr(versions).encode()).hexdigest()[:16]
+
+
+def cell_size(cells: Sequence[tuple[str, Path | None]], width: int = THUMB_WIDTH) -> tuple[int, int]:
+    """A 4:3 cell as wide as the widest picture of the sheet, up to ``width`` (at least 4 x 3)."""
+    from terravolve.imageio import image_size
+
+    widest = 4
+    for _, picture in cells:
+        if picture is None:
+            continue
+        try:
+            widest = max(widest, image_size(picture)[0])
+        except TerravolveError:
+            continue
+    cell_width = min(width, widest) // 4 * 4
+    return cell_width, cell_width * 3 // 4
+
+
+def make_sheet(cells: Sequence[tuple[str, Path | None]], target: Path) -> None:
+    """Write a JPEG of the sheet's pictures, each fitted (letterboxed) into its 4:3 cell, atomically.
+
+    A picture that cannot be read leaves its cell dark (its card's large view shows the problem).
+
+    Raises:
+        TerravolveError: the sheet cannot be written.
+    """
+    from terravolve.imageio import Canvas
+
+    width, height = cell_size(cells)
+    canvas = Canvas(width * SHEET_COLUMNS, height * SHEET_ROWS)
+    for index, (_, picture) in enumerate(cells):
+        if picture is not None:
+            cell = sheet_cell(index)
+            canvas.picture(picture, cell.column * width, cell.row * height, width, height, THUMB_FILTER)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    canvas.write(target, {"Compression": f"jpeg:{THUMB_QUALITY}"})
+
+
+class Sheets:
+    """A run's sheets of thumbnails: on disk once made, in memory once read."""
+
+    def __init__(self, layout: Layout, size: int = 64) -> None:
+        self.layout = layout
+        self._memo: Memo[bytes | None] = Memo(size)
+
+    def cells(self, generation: int, block: int) -> list[tuple[str, Path | None]]:
+        from terravolve.report.gather import generation_pictures
+
+        pictures, _ = generation_pictures(self.layout, generation)
+        return sheet_pictures(self.layout.genome_ids(generation), pictures, block)
+
+    def kept(self, generation: int, block: int, version: str) -> tuple[bool, bytes | None]:
+        """``(True, sheet)`` when it is in memory already (no file is touched), else ``(False, None)``."""
+        return self._memo.kept((generation, block), version)
+
+    def get(self, generation: int, block: int, cells: Sequence[tuple[str, Path | None]],
+            version: str) -> bytes | None:
+        """The sheet of these cells at this version; None when it cannot be made."""
+        return self._memo.get((generation, block), version,
+                              lambda: self._load(generation, block, cells, version))
+
+    def prepare(self, generation: int) -> None:
+        """Make (or read) a generation's sheets, so its first view is quick."""
+        try:
+            count = len(self.layout.genome_ids(generation))
+        except (TerravolveError, OSError):
+            return
+        for block in range((count + SHEET_CELLS - 1) // SHEET_CELLS):
+            cells = self.cells(generation, block)
+            version = sheet_version(cells)
+            if version is not None:
+                self.get(generation, block, cells, version)
+
+    def _load(self, generation: int, block: int, cells: Sequence[tuple[str, Path | None]],
+              version: str) -> bytes | None:
+        target = self.layout.sheet_file(generation, block, version)
+        try:
+            return atomic.read_regular(target)
+        except FileNotFoundError:
+            pass
+        except TerravolveError:  # not a regular file: make it anew below
+            pass
+        try:
+            make_sheet(cells, target)
+            for old in self.layout.sheet_files(generation, block):
+                if old != target:
+                    old.unlink(missing_ok=True)
+            return atomic.read_regular(target)
+        except (TerravolveError, OSError) as exc:
+            log.warning("no sheet %d of generation %d: %s", block, generation, exc)
+            return None

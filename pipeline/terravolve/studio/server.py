@@ -58,8 +58,8 @@ def serve(layout: Layout, host: str = LOOPBACK, port: int = DEFAULT_PORT, open_b
     port = port or free_port(host)
     token = new_token()
     app = create_app(layout, token, render)
-    # the latest generation's thumbnails, made while the browser starts
-    threading.Thread(target=app.state.thumbnails.prepare, args=(layout.latest_generation(),),
+    # the latest generation's sheets of thumbnails, made while the browser starts
+    threading.Thread(target=app.state.sheets.prepare, args=(layout.latest_generation(),),
                      name="studio-thumbnails", daemon=True).start()
     config = uvicorn.Config(app, host=host, port=port, log_level="warning" if quiet else "info",
                             access_log=False)

@@ -16,7 +16,8 @@ from terravolve.paths import Layout, is_genome_id, parse_genome_id
 from terravolve.render.export import Export, list_exports
 from terravolve.render.settings import format_size
 from terravolve.report.gather import Generation, gather_generation, ranking_summary, score_parts
-from terravolve.studio.pictures import picture_version, versioned
+from terravolve.studio.pictures import (Cell, picture_version, sheet_cell, sheet_pictures, sheet_version,
+                                        versioned)
 
 #: Reads a genome file (the studio passes one that keeps what it read).
 GenomeReader = Callable[[Path], Genome]
@@ -56,6 +57,9 @@ class Card:
     parents: tuple[str, ...]
     #: A favourite of the person's (renders/keep.txt, ``terravolve keep``).
     kept: bool = False
+    #: The grid shows the thumbnail as this cell of the sheet at ``sheet`` (None: no picture).
+    cell: Cell | None = None
+    sheet: str | None = None
 
 
 @dataclass(frozen=True)
@@ -73,16 +77,38 @@ class GenerationPage:
     agreement: str | None = None
 
 
-def _card(g: Generation, gid: str, kept: set[str] | frozenset[str] = frozenset()) -> Card:
+def sheet_url(generation: int, block: int, version: str | None) -> str | None:
+    """The address of a generation's sheet of thumbnails ``block``, with its version."""
+    return versioned(f"/sheet/{generation}/{block}", version)
+
+
+def sheets_of(g: Generation) -> dict[str, tuple[Cell, str]]:
+    """Genome id → its cell and the address of its sheet, for the ids that have a picture."""
+    found: dict[str, tuple[Cell, str]] = {}
+    urls: dict[int, str | None] = {}
+    for index, gid in enumerate(g.ids):
+        cell = sheet_cell(index)
+        if cell.block not in urls:
+            urls[cell.block] = sheet_url(g.number, cell.block,
+                                         sheet_version(sheet_pictures(g.ids, g.pictures, cell.block)))
+        url = urls[cell.block]
+        if url is not None and picture_version(g.pictures.get(gid)) is not None:
+            found[gid] = (cell, url)
+    return found
+
+
+def _card(g: Generation, gid: str, kept: set[str] | frozenset[str] = frozenset(),
+          sheets: dict[str, tuple[Cell, str]] | None = None) -> Card:
     picture = g.pictures.get(gid)
     entry = g.ranking.entries.get(gid)
     by_user = entry is not None and entry.decider.by_person
+    cell, sheet = (sheets or {}).get(gid, (None, None))
     return Card(gid, picture_url(gid, picture), thumbnail_url(gid, picture), None if picture is None else picture.name,
                 entry.rank if entry is not None and by_user else None,
                 entry.rank if entry is not None else None,
                 "" if entry is None else entry.decider.label,
                 g.scores.rank_of(gid) if g.scores is not None and gid in g.scores.ids else None,
-                score_parts(g, gid), g.parents.get(gid, ()), gid in kept)
+                score_parts(g, gid), g.parents.get(gid, ()), gid in kept, cell, sheet)
 
 
 def generation_page(layout: Layout, number: int, read: GenomeReader = read_genome,
@@ -96,9 +122,10 @@ def generation_page(layout: Layout, number: int, read: GenomeReader = read_genom
     kept, keep_problem = keepers_or_none(layout)
     if keep_problem is not None:
         problems += error_lines(keep_problem)
+    sheets = sheets_of(g)
     return GenerationPage(number, generations, generations[-1], editable, ranking_summary(g),
                           None if g.scores is None else g.scores.measure, problems,
-                          [_card(g, gid, kept) for gid in order], (agreement or agreement_line)(layout))
+                          [_card(g, gid, kept, sheets) for gid in order], (agreement or agreement_line)(layout))
 
 
 def agreement_line(layout: Layout) -> str | None:
