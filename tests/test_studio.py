@@ -586,3 +586,20 @@ def test_the_gene_rows_hold_a_profile_s_extra_genes_compared_by_name() -> None:
     assert height.name == "camera_height" and height.unit == "m" and height.code == child.code("camera_height")
     assert height.parents[0].code == parent.code("camera_height")
     assert height.parents[1].code is None and not height.parents[1].differs  # experiment1 has no such gene
+
+
+def test_the_quality_a_picture_was_rendered_in_is_told_by_its_key(run: Layout) -> None:
+    from terravolve import atomic
+    from terravolve.genome_xml import read_genome
+    from terravolve.render.job import render_key
+    from terravolve.render.scene import scene_text
+    from terravolve.studio.views import rendered_quality
+
+    genome = read_genome(run.genome_file("g0001-03"))
+    assert rendered_quality(run, genome, (64, 48)) is None  # painted: no key
+    for quality in ("draft", "final"):
+        atomic.write_bytes(run.key_file(genome.id), render_key(scene_text(genome, quality), (64, 48), quality).encode())
+        assert rendered_quality(run, genome, (64, 48)) == quality
+        assert rendered_quality(run, genome, (32, 24)) is None  # a key of another size
+    atomic.write_bytes(run.key_file(genome.id), b"\xff not a key")
+    assert rendered_quality(run, genome, (64, 48)) is None
