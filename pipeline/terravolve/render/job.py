@@ -25,6 +25,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
+from typing import BinaryIO
 
 from terravolve import atomic
 from terravolve.errors import InputError, TerravolveError, RenderError
@@ -323,7 +324,8 @@ def log_tail(log: Path, lines: int = LOG_TAIL_LINES, limit: int = LOG_TAIL_CHARS
     return f"{log}: {tail}"
 
 
-def _kill_group(process: subprocess.Popen[bytes]) -> None:
+def kill_group(process: subprocess.Popen[bytes]) -> None:
+    """Kill POV-Ray's process group (the sandbox and POV-Ray in it) and reap it."""
     try:
         os.killpg(process.pid, signal.SIGKILL)
     except ProcessLookupError:
@@ -331,15 +333,33 @@ def _kill_group(process: subprocess.Popen[bytes]) -> None:
     process.wait()
 
 
-def render_one(job: RenderJob) -> RenderRecord:
-    """Render one job (or skip it when its picture is up to date); never raises for POV-Ray's failures."""
-    start = time.monotonic()
+#: Makes a job's record: status, message, warnings and attempts (the seconds are its own).
+RecordMaker = Callable[..., RenderRecord]
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """A job ready for POV-Ray: its key, and the extended attributes its new picture keeps."""
+
+    key: str
+    attributes: dict[str, bytes]
+
+
+def record_maker(job: RenderJob, start: float | None = None) -> RecordMaker:
+    """``record(status, message, warnings, attempts)``: a job's record, timed from ``start`` (now)."""
+    begun = time.monotonic() if start is None else start
 
     def record(status: RenderStatus, message: str = "", warnings: tuple[str, ...] = (), attempts: int = 0
                ) -> RenderRecord:
-        return RenderRecord(job.id, status, round(time.monotonic() - start, 3), job.log, message,
+        return RenderRecord(job.id, status, round(time.monotonic() - begun, 3), job.log, message,
                             warnings, attempts)
+    return record
 
+
+def prepare_render(job: RenderJob, record: RecordMaker) -> Prepared | RenderRecord:
+    """Everything before POV-Ray runs: a cached record when the picture is up to date, a failed
+    one when the scene is refused or cannot be written, else the scene written and the stale
+    picture and key out of the way."""
     try:
         key = job.key
         if is_up_to_date(job, key):
@@ -360,49 +380,72 @@ def render_one(job: RenderJob) -> RenderRecord:
         return record(RenderStatus.FAILED, str(exc))
     except OSError as exc:
         return record(RenderStatus.FAILED, f"cannot replace {exc.filename}: {exc.strerror or exc}")
+    return Prepared(key, attributes)
+
+
+def render_one(job: RenderJob) -> RenderRecord:
+    """Render one job (or skip it when its picture is up to date); never raises for POV-Ray's failures."""
+    record = record_maker(job)
+    prepared = prepare_render(job, record)
+    if isinstance(prepared, RenderRecord):
+        return prepared
     try:
         with private_folder(job.scene.parent, job.id) as folder:
-            return _render(job, job.partial(folder), key, record, attributes)
+            return _render(job, job.partial(folder), prepared, record)
     except TerravolveError as exc:  # no room for the private folder, the picture or its key
         return record(RenderStatus.FAILED, str(exc))
 
 
-def _render(job: RenderJob, partial: Path, key: str, record: Callable[..., RenderRecord],
-            attributes: dict[str, bytes] | None = None) -> RenderRecord:
-    """POV-Ray into ``partial`` (retried after a crash), then the cleaned picture into place,
-    with the extended ``attributes`` of the picture it replaces."""
+def _render(job: RenderJob, partial: Path, prepared: Prepared, record: RecordMaker) -> RenderRecord:
+    """POV-Ray into ``partial`` (retried after a crash), then the picture into place."""
     attempts = 0
     while True:
         attempts += 1
         try:
             returncode = run_povray(job, partial)
         except subprocess.TimeoutExpired:
-            return record(RenderStatus.TIMEOUT, f"killed after {job.timeout:g} s; log: {log_tail(job.log)}",
-                          attempts=attempts)
+            return record(RenderStatus.TIMEOUT, timeout_message(job), attempts=attempts)
         # A crash (a signal, a full disk) may not recur: try again, a bounded number of times.
         if (returncode == 0 and partial.is_file()) or attempts > job.retries:
             break
-    try:
-        log_text = atomic.read_regular(job.log).decode("utf-8", errors="replace")
-    except (OSError, InputError):
-        log_text = ""
-    warnings = tuple(" ".join(m.split()) for m in GRADIENT_WARNING.findall(log_text))
     if returncode != 0 or not partial.is_file():
         return record(RenderStatus.FAILED, f"POV-Ray exit {returncode} ({attempts} attempt(s)); "
-                      f"log: {log_tail(job.log)}", warnings, attempts)
+                      f"log: {log_tail(job.log)}", log_warnings(job.log), attempts)
+    return deliver(job, partial, prepared, record, attempts)
+
+
+def timeout_message(job: RenderJob) -> str:
+    """What a record of a render killed after the job's timeout says (the tail of its log)."""
+    return f"killed after {job.timeout:g} s; log: {log_tail(job.log)}"
+
+
+def log_warnings(log: Path) -> tuple[str, ...]:
+    """The warnings of POV-Ray's log a person should see (an isosurface's too small max_gradient)."""
+    try:
+        text = atomic.read_regular(log).decode("utf-8", errors="replace")
+    except (OSError, InputError):
+        text = ""
+    return tuple(" ".join(m.split()) for m in GRADIENT_WARNING.findall(text))
+
+
+def deliver(job: RenderJob, partial: Path, prepared: Prepared, record: RecordMaker,
+            attempts: int = 1) -> RenderRecord:
+    """POV-Ray's whole output in ``partial`` becomes the job's file (a picture keeps the extended
+    attributes of the one it replaces), then its key; its record, with the log's warnings."""
+    warnings = log_warnings(job.log)
     try:
         if job.output_kind == GREY16:
             if not is_whole_png(partial):
                 raise RenderError("POV-Ray wrote no whole PNG", partial)
-            atomic.write_bytes(job.output, atomic.read_regular(partial), attributes)
+            atomic.write_bytes(job.output, atomic.read_regular(partial), prepared.attributes)
         elif job.output_kind == LIGHT:
             read_linear_rgb(partial)  # whole, or it fails here
             atomic.write_bytes(job.output, atomic.read_regular(partial))
         else:
-            write_png(job.output, tone_map(read_linear_rgb(partial)), attributes)
+            write_png(job.output, tone_map(read_linear_rgb(partial)), prepared.attributes)
     except TerravolveError as exc:
         return record(RenderStatus.FAILED, f"{exc}; log: {log_tail(job.log)}", warnings, attempts)
-    atomic.write_text(job.key_file, key + "\n")
+    atomic.write_text(job.key_file, prepared.key + "\n")
     return record(RenderStatus.RENDERED, warnings=warnings, attempts=attempts)
 
 
@@ -416,17 +459,23 @@ def run_povray(job: RenderJob, partial: Path) -> int:
         subprocess.TimeoutExpired: it ran past the job's timeout (the group is killed).
     """
     partial.unlink(missing_ok=True)
-    command = povray_command(job, partial)
-    if job.sandbox:
-        command = bwrap_command(command, [job.scene.parent, job.settings_dir], partial.parent)
     with atomic.create_new(job.log) as log:  # a new file: never written through a link
-        process = subprocess.Popen(command, cwd=partial.parent,
-                                   env=_povray_env(job), stdin=subprocess.DEVNULL, stdout=log,
-                                   stderr=subprocess.STDOUT, start_new_session=True,
-                                   preexec_fn=_die_with_parent if sys.platform == "linux" else None)
+        process = start_povray(job, povray_command(job, partial), partial.parent, log)
         try:
             return process.wait(timeout=job.timeout)
         except BaseException:
-            _kill_group(process)
+            kill_group(process)
             partial.unlink(missing_ok=True)
             raise
+
+
+def start_povray(job: RenderJob, command: list[str], folder: Path, log: BinaryIO) -> subprocess.Popen[bytes]:
+    """Start POV-Ray's ``command`` in ``folder`` (its private output folder), in a process group
+    of its own, its output into ``log``; with ``job.sandbox`` inside the sandbox, where it can
+    read only the system, the scene's folder and its settings, and write only ``folder``. It
+    dies with the process that started it."""
+    if job.sandbox:
+        command = bwrap_command(command, [job.scene.parent, job.settings_dir], folder)
+    return subprocess.Popen(command, cwd=folder, env=_povray_env(job), stdin=subprocess.DEVNULL, stdout=log,
+                            stderr=subprocess.STDOUT, start_new_session=True,
+                            preexec_fn=_die_with_parent if sys.platform == "linux" else None)
