@@ -110,6 +110,37 @@ def private_outputs(folder: Path, gid: str = "*") -> list[Path]:
     return sorted(p for p in folder.glob(f".{gid}.out-*") if PRIVATE_OUTPUT.fullmatch(p.name))
 
 
+#: What a batch's private output folder is named after, in place of a genome id: one POV-Ray
+#: renders several pictures there as the frames of one animation (terravolve.render.batch).
+BATCH_LABEL = "batch"
+
+
+@dataclass(frozen=True)
+class BatchFiles:
+    """A batch's files in its private output folder: the animation's scene, POV-Ray's log, and
+    the frames POV-Ray writes (``frame.hdr`` asked for, ``frame1.hdr``, … written)."""
+
+    folder: Path
+
+    @property
+    def scene(self) -> Path:
+        return self.folder / "batch.pov"
+
+    @property
+    def log(self) -> Path:
+        return self.folder / "batch.log"
+
+    @property
+    def output(self) -> Path:
+        """The output file POV-Ray is given; it numbers each frame's file after it."""
+        return self.folder / f"frame{RENDER_SUFFIX}"
+
+    def frame(self, number: int, frames: int) -> Path:
+        """Where POV-Ray writes frame ``number`` (from 1) of ``frames``: the number padded to the
+        width of the last one (``frame07.hdr`` of 12)."""
+        return self.folder / f"frame{number:0{len(str(frames))}d}{RENDER_SUFFIX}"
+
+
 def genome_id(generation: int, index: int) -> str:
     """The id of the ``index``-th genome of a generation, e.g. ``g0003-07``."""
     if not 0 <= generation <= MAX_GENERATION or index < 0:

@@ -237,6 +237,14 @@ def dask_map(func: Callable[[J], R], jobs: Iterable[J], n_jobs: int,
         _close(client)
 
 
+def local_workers(backend: str, n_jobs: int) -> int | None:
+    """How many jobs ``backend`` runs at once, all on this machine (where the render stage
+    renders small pictures in batches, one unit of work per batch); None for Dask, which
+    keeps one picture per task: a task lost with its worker then costs one picture, and
+    how many workers a cluster has is not known in advance."""
+    return {"serial": 1, "loky": max(1, n_jobs)}.get(backend)
+
+
 #: Backends by name; the CLI's choices come from here.
 BACKENDS: dict[str, Backend] = {
     "loky": loky_map,

@@ -10,7 +10,8 @@ from dataclasses import replace
 from pathlib import Path
 
 from terravolve import atomic
-from terravolve.render.backends import BACKENDS, BackendOptions, TaskLost
+from terravolve.render.backends import BACKENDS, BackendOptions, TaskLost, local_workers
+from terravolve.render.batch import BATCH_MAX_PIXELS, RenderUnit, jobs_of, plan_units, render_unit
 from terravolve.errors import InputError, LayoutError, SettingsError
 from terravolve.genome import Genome
 from terravolve.genome_xml import read_genome
@@ -149,9 +150,10 @@ def default_jobs() -> int:
     return cores() + 1
 
 
-def lost_record(lost: TaskLost[RenderJob]) -> RenderRecord:
-    """A failed record for a render the parallel engine gave up on (workers kept dying, or none was left)."""
-    return RenderRecord(lost.job.id, RenderStatus.FAILED, 0.0, lost.job.log, f"lost by the cluster: {lost.reason}")
+def lost_records(lost: TaskLost[RenderUnit]) -> list[RenderRecord]:
+    """Failed records for a unit of work the parallel engine gave up on (workers kept dying, or none was left)."""
+    return [RenderRecord(job.id, RenderStatus.FAILED, 0.0, job.log, f"lost by the cluster: {lost.reason}")
+            for job in jobs_of(lost.job)]
 
 
 def group_identical(jobs: Iterable[RenderJob]) -> list[list[RenderJob]]:
@@ -164,8 +166,15 @@ def group_identical(jobs: Iterable[RenderJob]) -> list[list[RenderJob]]:
 
 def run_jobs(jobs: list[RenderJob], n_jobs: int | None = None, backend: str = "loky",
              progress: bool = True, on_record: Callable[[RenderRecord], None] | None = None,
-             options: BackendOptions = BackendOptions(), label: str = "render") -> RenderSummary:
-    """Render every job through a backend; identical scenes render once (``label`` names the progress bar)."""
+             options: BackendOptions = BackendOptions(), label: str = "render",
+             batch_pixels: int = BATCH_MAX_PIXELS) -> RenderSummary:
+    """Render every job through a backend; identical scenes render once (``label`` names the progress bar).
+
+    On a backend that renders on this machine, small pictures (at most ``batch_pixels``;
+    0: none) that are not up to date render in batches, one POV-Ray per batch and about
+    one batch per worker (terravolve.render.batch); the progress bar advances by a
+    batch's pictures when it ends.
+    """
     try:
         parallel_map = BACKENDS[backend]
     except KeyError:
@@ -175,6 +184,9 @@ def run_jobs(jobs: list[RenderJob], n_jobs: int | None = None, backend: str = "l
         require_sandbox()  # stop before any render when none can be sandboxed
     firsts = {group[0].id: group for group in groups}
     unique = [group[0] for group in groups]
+    workers = n_jobs or default_jobs()
+    local = local_workers(backend, workers)
+    units: list[RenderUnit] = plan_units(unique, local, batch_pixels) if local is not None else list(unique)
 
     from tqdm import tqdm
 
@@ -182,22 +194,22 @@ def run_jobs(jobs: list[RenderJob], n_jobs: int | None = None, backend: str = "l
     show = progress and sys.stderr.isatty()
     with tqdm(total=len(jobs), unit="picture", desc=label, disable=not show,
               dynamic_ncols=True) as bar:
-        results: Iterator[RenderRecord | TaskLost[RenderJob]] = parallel_map(
-            render_one, unique, n_jobs or default_jobs(), options)
+        results: Iterator[list[RenderRecord] | TaskLost[RenderUnit]] = parallel_map(
+            render_unit, units, workers, options)
         for answer in results:
-            result = lost_record(answer) if isinstance(answer, TaskLost) else answer
-            group = firsts[result.id]
-            done = [result]
-            for twin in group[1:]:
-                if result.ok:
-                    done.append(_copy_render(group[0], twin))
-                else:
-                    done.append(replace(result, id=twin.id, log=twin.log))
-            for item in done:
-                summary.records.append(item)
-                if on_record is not None:
-                    on_record(item)
-                bar.update(1)
+            for result in lost_records(answer) if isinstance(answer, TaskLost) else answer:
+                group = firsts[result.id]
+                done = [result]
+                for twin in group[1:]:
+                    if result.ok:
+                        done.append(_copy_render(group[0], twin))
+                    else:
+                        done.append(replace(result, id=twin.id, log=twin.log))
+                for item in done:
+                    summary.records.append(item)
+                    if on_record is not None:
+                        on_record(item)
+                    bar.update(1)
     summary.records.sort(key=lambda r: r.id)
     return summary
 

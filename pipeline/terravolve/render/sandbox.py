@@ -34,7 +34,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from terravolve.errors import SandboxError, WriteError
-from terravolve.paths import PRIVATE_OUTPUT, private_output_prefix, private_outputs
+from terravolve.paths import BATCH_LABEL, PRIVATE_OUTPUT, private_output_prefix, private_outputs
 
 BWRAP = "bwrap"
 #: Set to 1 to render without the sandbox (as ``--no-sandbox``), e.g. in the Makefile or a cluster script.
@@ -148,10 +148,12 @@ def _remove_abandoned(folder: Path, gid: str) -> None:
 def private_folder(folder: Path, gid: str) -> Iterator[Path]:
     """A new folder only this render writes (in ``folder``, removed afterwards, partial files and all).
 
-    Folders left by a render whose process was killed are removed first, so a
-    rerun leaves nothing behind.
+    Folders left by a render of ``gid`` whose process was killed are removed first, and
+    those of a killed batch (terravolve.render.batch), so a rerun leaves nothing behind
+    whether it renders the pictures one by one or in batches.
     """
-    _remove_abandoned(folder, gid)
+    for label in dict.fromkeys((gid, BATCH_LABEL)):
+        _remove_abandoned(folder, label)
     try:
         path = Path(tempfile.mkdtemp(prefix=private_output_prefix(gid, host_label(), os.getpid()), dir=folder))
     except OSError as exc:
