@@ -35,7 +35,7 @@ import subprocess
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from pathlib import Path
+from typing import TypeVar
 
 from terravolve import atomic
 from terravolve.errors import TerravolveError
@@ -45,6 +45,8 @@ from terravolve.render.job import (PICTURE, Prepared, RenderJob, RenderRecord, d
                                    start_povray, timeout_message)
 from terravolve.render.manifest import RenderStatus
 from terravolve.render.sandbox import private_folder
+
+T = TypeVar("T")
 
 #: Pictures of at most this many pixels render in batches. Measured with bench/frames.py and
 #: bench/render.py on 2 cores (16 experiment1 draft scenes, 3 POV-Rays at a time): batches
@@ -92,10 +94,11 @@ def _run_settings(job: RenderJob) -> tuple[object, ...]:
             job.timeout, job.retries)
 
 
-def split_evenly(items: Sequence[RenderJob], parts: int) -> list[tuple[RenderJob, ...]]:
+def split_evenly(items: Sequence[T], parts: int) -> list[tuple[T, ...]]:
     """``items`` in ``parts`` runs of consecutive items whose lengths differ by at most one."""
     size, extra = divmod(len(items), parts)
-    runs, start = [], 0
+    runs: list[tuple[T, ...]] = []
+    start = 0
     for index in range(parts):
         end = start + size + (1 if index < extra else 0)
         runs.append(tuple(items[start:end]))
@@ -111,23 +114,19 @@ def plan_units(jobs: Sequence[RenderJob], workers: int, max_pixels: int = BATCH_
     few pictures); every other job stays a unit of its own. Units come in the order
     of their first job.
     """
-    groups: dict[tuple[object, ...], list[RenderJob]] = {}
-    for job in jobs:
+    groups: dict[tuple[object, ...], list[int]] = {}
+    for index, job in enumerate(jobs):
         if batchable(job, max_pixels) and not is_up_to_date(job):
-            groups.setdefault(_run_settings(job), []).append(job)
-    batched: dict[str, RenderBatch] = {}
+            groups.setdefault(_run_settings(job), []).append(index)
+    batch_at: dict[int, RenderBatch] = {}  # a batch, at the place of its first job
+    batched: set[int] = set()
     for group in groups.values():
         count = min(max(1, workers), len(group) // MIN_BATCH_FRAMES)
         for run in (split_evenly(group, count) if count else []):
-            batched[run[0].id] = RenderBatch(run)
-    members = {job.id for batch in batched.values() for job in batch.jobs}
-    units: list[RenderUnit] = []
-    for job in jobs:
-        if job.id in batched:
-            units.append(batched[job.id])
-        elif job.id not in members:
-            units.append(job)
-    return units
+            batch_at[run[0]] = RenderBatch(tuple(jobs[index] for index in run))
+            batched.update(run)
+    return [batch_at[index] if index in batch_at else job
+            for index, job in enumerate(jobs) if index in batch_at or index not in batched]
 
 
 # ---- one batch ----------------------------------------------------------------

@@ -23,7 +23,7 @@ from terravolve.render.scene import QUALITIES, write_scene
 from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE, RenderSettings, format_size
 from terravolve.render.shard import Shard, ShardRow, read_shard_manifests, select, write_shard_manifest
 from terravolve.run import record_render_settings
-from terravolve.render.job import RenderJob, RenderRecord, RenderSummary, is_up_to_date, render_one, write_settings
+from terravolve.render.job import RenderJob, RenderRecord, RenderSummary, is_up_to_date, write_settings
 
 
 def _file_path(path: Path) -> Path:
