@@ -7,10 +7,14 @@ one core, no sandbox (it measures POV-Ray alone):
 
 * separate:  one POV-Ray process per picture, one after the other (what `render` does);
 * animation: one POV-Ray process for all of them, a scene whose frame number
-  (+KFI1 +KFF<N>) selects the genome (``#switch (frame_number)``);
+  (+KFI1 +KFF<N>) selects the genome (``#switch (frame_number)``), every genome's
+  scene text inlined in it;
+* included:  the same, each ``#case`` including the genome's own scene file (what
+  the render stage's batches do: terravolve.render.batch);
 
 and, with --parallel, the same split over the cores: separate processes, cores+1
-at a time, against one animation per core. Prints wall seconds per frame and
+at a time, against one animation per core and against cores+1 included batches
+(the render stage's split). Prints wall seconds per frame and
 CPU seconds per frame, the best of --repeat runs of each.
 
 Usage: python bench/frames.py [--count 16] [--size 48x36] [--repeat 3] [--parallel]
@@ -29,6 +33,7 @@ from pathlib import Path
 from terravolve.genome import random_genomes
 from terravolve.paths import Layout
 from terravolve.profile import load_profile
+from terravolve.render.batch import batch_scene_text
 from terravolve.render.generation import cores as count_cores, plan_jobs
 
 HEADER = '#version 3.7;\n#include "functions.inc"\n'
@@ -73,6 +78,17 @@ def animations(folder: Path, texts: list[str], size: tuple[int, int], workers: i
         list(pool.map(lambda item: povray(item[0], item[0].with_suffix(".hdr"), size, item[1]), files))
 
 
+def included(folder: Path, scenes: list[Path], size: tuple[int, int], workers: int) -> None:
+    shares = [scenes[k::workers] for k in range(workers)]
+    files = []
+    for k, share in enumerate(shares):
+        scene = folder / f"included-{k}.pov"
+        scene.write_text(batch_scene_text([s.name for s in share]), encoding="utf-8")
+        files.append((scene, len(share)))
+    with ThreadPoolExecutor(workers) as pool:
+        list(pool.map(lambda item: povray(item[0], item[0].with_suffix(".hdr"), size, item[1]), files))
+
+
 def best(repeat: int, run: object, *args: object) -> tuple[float, float]:
     """The fastest wall time of ``repeat`` runs, with that run's CPU time."""
     results = []
@@ -109,12 +125,17 @@ def main() -> None:
         wall_a, cpu_a = best(args.repeat, animations, folder, texts, size, 1)
         print(f"animation, one core:  {wall_a / n:.2f} s per frame (CPU {cpu_a / n:.2f} s); "
               f"{wall / wall_a:.2f}x faster")
+        wall_i, cpu_i = best(args.repeat, included, folder, scenes, size, 1)
+        print(f"included,  one core:  {wall_i / n:.2f} s per frame (CPU {cpu_i / n:.2f} s); "
+              f"{wall / wall_i:.2f}x faster")
         if args.parallel:
             cores = count_cores()
             wall, _ = best(args.repeat, separate, folder, scenes, size, cores + 1)
             wall_a, _ = best(args.repeat, animations, folder, texts, size, cores)
-            print(f"separate,  {cores + 1} at a time: {wall:.2f} s; one animation per core: {wall_a:.2f} s; "
-                  f"{wall / wall_a:.2f}x")
+            wall_i, _ = best(args.repeat, included, folder, scenes, size, cores + 1)
+            print(f"separate,  {cores + 1} at a time: {wall:.2f} s; one animation per core: {wall_a:.2f} s "
+                  f"({wall / wall_a:.2f}x); {cores + 1} included batches at a time: {wall_i:.2f} s "
+                  f"({wall / wall_i:.2f}x)")
 
 
 if __name__ == "__main__":

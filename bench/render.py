@@ -8,10 +8,18 @@ renders three ways, each from a cold cache in a fresh folder:
 * threaded: one POV-Ray at a time with +WT<cores>.
 
 and prints the median frame time and the throughput ratio parallel/threaded;
-then the serial mode again at 48x36, where a frame is mostly fixed cost
-(parsing, and POV-Ray's front end idling: see bench/frames.py).
+then 48x36 frames, where a frame is mostly fixed cost (parsing, and POV-Ray's
+front end idling: see bench/frames.py), one at a time and in parallel, each
+two ways: the render stage's route (pictures this small render in batches, one
+POV-Ray per batch: terravolve.render.batch) and, as the baseline measured in
+the same run, one POV-Ray per picture. A frame's seconds are the set's wall
+seconds over its frames; its CPU-seconds are what POV-Ray's log says.
+
+With --sizes W1xH1,W2xH2,... only the two routes are compared, at each size
+(how terravolve.render.batch's threshold was chosen).
 
 Usage: python bench/render.py [--count 16] [--size 320x240] [--repeat N] [--skip-serial]
+                              [--sizes 48x36,80x60,160x120,320x240]
 
 With --repeat N each mode runs N times and the fastest run counts (other
 work on the machine only ever slows a run down).
@@ -29,6 +37,7 @@ from pathlib import Path
 from terravolve.genome import random_genomes
 from terravolve.paths import Layout
 from terravolve.profile import load_profile
+from terravolve.render.batch import BATCH_MAX_PIXELS
 from terravolve.render.generation import cores as count_cores, default_jobs, plan_jobs, run_jobs
 from terravolve.render.job import RenderRecord
 
@@ -38,8 +47,8 @@ from povray_log import cpu_seconds
 TINY = (48, 36)
 
 
-def timed_run(genomes: list, size: tuple[int, int], n_jobs: int, threads: int
-              ) -> tuple[float, list[float], list[float]]:
+def timed_run(genomes: list, size: tuple[int, int], n_jobs: int, threads: int,
+              batch_pixels: int = BATCH_MAX_PIXELS) -> tuple[float, list[float], list[float]]:
     """Wall seconds for the whole set, each frame's seconds, and each frame's POV-Ray CPU-seconds."""
     cpu: list[float] = []
 
@@ -49,17 +58,30 @@ def timed_run(genomes: list, size: tuple[int, int], n_jobs: int, threads: int
     with tempfile.TemporaryDirectory(prefix="terravolve-bench-") as folder:
         jobs = plan_jobs(Layout(Path(folder)), genomes, size, "draft", threads=threads)
         start = time.monotonic()
-        summary = run_jobs(jobs, n_jobs=n_jobs, progress=False, on_record=on_record)
+        summary = run_jobs(jobs, n_jobs=n_jobs, progress=False, on_record=on_record, batch_pixels=batch_pixels)
         wall = time.monotonic() - start
     if summary.failed:
         raise SystemExit(f"renders failed: {summary.failed}")
     return wall, [r.seconds for r in summary.records], cpu
 
 
-def best_run(repeat: int, genomes: list, size: tuple[int, int], n_jobs: int, threads: int
-             ) -> tuple[float, list[float], list[float]]:
-    return min((timed_run(genomes, size, n_jobs, threads) for _ in range(max(1, repeat))),
+def best_run(repeat: int, genomes: list, size: tuple[int, int], n_jobs: int, threads: int,
+             batch_pixels: int = BATCH_MAX_PIXELS) -> tuple[float, list[float], list[float]]:
+    return min((timed_run(genomes, size, n_jobs, threads, batch_pixels) for _ in range(max(1, repeat))),
                key=lambda run: run[0])
+
+
+def compare_routes(repeat: int, genomes: list, size: tuple[int, int], n_jobs: int) -> None:
+    """One line: a frame's wall and CPU seconds in batches and with one POV-Ray per picture,
+    whichever the render stage takes at this size (the first line of the pair is its route)."""
+    count = len(genomes)
+    pixels = size[0] * size[1]
+    wall, _, cpu = best_run(repeat, genomes, size, n_jobs, 1, batch_pixels=pixels)
+    alone, _, alone_cpu = best_run(repeat, genomes, size, n_jobs, 1, batch_pixels=0)
+    route = "batches" if pixels <= BATCH_MAX_PIXELS else "one per picture"
+    print(f"{size[0]}x{size[1]}, {n_jobs} at a time (render stage: {route}): batches {wall / count:.2f} s "
+          f"per frame (CPU {statistics.median(cpu):.2f} s); one POV-Ray per picture {alone / count:.2f} s "
+          f"per frame (CPU {statistics.median(alone_cpu):.2f} s); batches {alone / wall:.2f}x faster")
 
 
 def main() -> None:
@@ -68,12 +90,23 @@ def main() -> None:
     parser.add_argument("--size", default="320x240")
     parser.add_argument("--repeat", type=int, default=1, help="runs per mode; the fastest counts")
     parser.add_argument("--skip-serial", action="store_true", help="skip the one-core frame timing")
+    parser.add_argument("--sizes", help="only compare batched and per-picture renders at these sizes")
     args = parser.parse_args()
     width, height = (int(v) for v in args.size.split("x"))
     size = (width, height)
     genomes = random_genomes(load_profile("experiment1"), 0, args.count, seed=1)
     cores = count_cores()
     workers = default_jobs()
+    print(f"load average {os.getloadavg()[0]:.2f} at the start")
+    if args.sizes:
+        print(f"{args.count} experiment1 genomes (seed 1), draft, {cores} cores, best of {args.repeat}; "
+              f"pictures of at most {BATCH_MAX_PIXELS} pixels render in batches")
+        for text in args.sizes.split(","):
+            w, h = (int(v) for v in text.split("x"))
+            for n_jobs in (1, workers):
+                compare_routes(args.repeat, genomes, (w, h), n_jobs)
+        print(f"load average {os.getloadavg()[0]:.2f} at the end")
+        return
     print(f"{args.count} experiment1 genomes (seed 1), {width}x{height} draft, {cores} cores")
 
     if not args.skip_serial:
@@ -89,13 +122,9 @@ def main() -> None:
     print(f"threaded (1 x +WT{cores}, one at a time): {threaded:6.1f} s, {args.count / threaded:.2f} frames/s")
     print(f"throughput ratio parallel / threaded: {threaded / parallel:.2f}")
     if not args.skip_serial:
-        _, frames, cpu = best_run(args.repeat, genomes, TINY, n_jobs=1, threads=1)
-        print(f"tiny     ({TINY[0]}x{TINY[1]}, one at a time):   median frame {statistics.median(frames):.2f} s, "
-              f"POV-Ray CPU per frame: median {statistics.median(cpu):.2f} s")
-        tiny, _, cpu = best_run(args.repeat, genomes, TINY, n_jobs=workers, threads=1)
-        print(f"tiny     ({TINY[0]}x{TINY[1]}, {workers} at a time):   {tiny:6.1f} s, "
-              f"{cores * tiny / args.count:.2f} core-seconds per frame (the front end's idle waits "
-              f"of one POV-Ray overlap another's work)")
+        # a 48x36 frame: what the render stage does (batches), beside one POV-Ray per picture
+        compare_routes(args.repeat, genomes, TINY, 1)
+        compare_routes(args.repeat, genomes, TINY, workers)
     print(f"load average {os.getloadavg()[0]:.2f} at the end")
 
 
