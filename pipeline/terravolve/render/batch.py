@@ -235,11 +235,13 @@ def _render_frames(ready: list[tuple[RenderJob, Prepared]], files: BatchFiles, s
                 if first.timeout is not None and now - begun[current] > first.timeout:
                     kill_group(process)
                     log += reader.read()
-                    finish(current - 1)
-                    job = jobs[current - 1]
-                    atomic.write_bytes(job.log, frame_log(log, frame_starts(log, frames), current))
-                    records[job.id] = record_maker(job, begun[current])(
-                        RenderStatus.TIMEOUT, timeout_message(job), attempts=1)
+                    starts = frame_starts(log, frames)
+                    finish(max(starts, default=1) - 1)
+                    if done < current:  # it had not finished when it was killed
+                        job = jobs[current - 1]
+                        atomic.write_bytes(job.log, frame_log(log, starts, current))
+                        records[job.id] = record_maker(job, begun[current])(
+                            RenderStatus.TIMEOUT, timeout_message(job), attempts=1)
                     return
         except BaseException:
             kill_group(process)
