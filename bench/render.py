@@ -19,7 +19,7 @@ With --sizes W1xH1,W2xH2,... only the two routes are compared, at each size
 (how terravolve.render.batch's threshold was chosen).
 
 Usage: python bench/render.py [--count 16] [--size 320x240] [--repeat N] [--skip-serial]
-                              [--sizes 48x36,80x60,160x120,320x240]
+                              [--sizes 48x36,80x60,160x120,320x240 [--jobs 1,3]]
 
 With --repeat N each mode runs N times and the fastest run counts (other
 work on the machine only ever slows a run down).
@@ -76,8 +76,11 @@ def compare_routes(repeat: int, genomes: list, size: tuple[int, int], n_jobs: in
     whichever the render stage takes at this size (the first line of the pair is its route)."""
     count = len(genomes)
     pixels = size[0] * size[1]
-    wall, _, cpu = best_run(repeat, genomes, size, n_jobs, 1, batch_pixels=pixels)
-    alone, _, alone_cpu = best_run(repeat, genomes, size, n_jobs, 1, batch_pixels=0)
+    # the two alternate, so that a change in the machine's load falls on both
+    runs = [(timed_run(genomes, size, n_jobs, 1, batch_pixels=pixels), timed_run(genomes, size, n_jobs, 1, 0))
+            for _ in range(max(1, repeat))]
+    wall, _, cpu = min((batched for batched, _ in runs), key=lambda run: run[0])
+    alone, _, alone_cpu = min((separate for _, separate in runs), key=lambda run: run[0])
     route = "batches" if pixels <= BATCH_MAX_PIXELS else "one per picture"
     print(f"{size[0]}x{size[1]}, {n_jobs} at a time (render stage: {route}): batches {wall / count:.2f} s "
           f"per frame (CPU {statistics.median(cpu):.2f} s); one POV-Ray per picture {alone / count:.2f} s "
@@ -91,6 +94,7 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=1, help="runs per mode; the fastest counts")
     parser.add_argument("--skip-serial", action="store_true", help="skip the one-core frame timing")
     parser.add_argument("--sizes", help="only compare batched and per-picture renders at these sizes")
+    parser.add_argument("--jobs", help="with --sizes: POV-Rays at once, e.g. 1,3 (default: 1 and cores+1)")
     args = parser.parse_args()
     width, height = (int(v) for v in args.size.split("x"))
     size = (width, height)
@@ -103,7 +107,7 @@ def main() -> None:
               f"pictures of at most {BATCH_MAX_PIXELS} pixels render in batches")
         for text in args.sizes.split(","):
             w, h = (int(v) for v in text.split("x"))
-            for n_jobs in (1, workers):
+            for n_jobs in ([int(v) for v in args.jobs.split(",")] if args.jobs else (1, workers)):
                 compare_routes(args.repeat, genomes, (w, h), n_jobs)
         print(f"load average {os.getloadavg()[0]:.2f} at the end")
         return

@@ -48,10 +48,14 @@ from terravolve.render.sandbox import private_folder
 
 T = TypeVar("T")
 
-#: Pictures of at most this many pixels render in batches. Measured with bench/frames.py and
-#: bench/render.py on 2 cores (16 experiment1 draft scenes, 3 POV-Rays at a time): batches
-#: were faster up to 160x120 and no faster at 320x240, where a frame's own work hides the
-#: front end's idle time (see bench/render.py --sizes).
+#: Pictures of at most this many pixels render in batches. Measured with bench/render.py --sizes
+#: on a shared 2-core machine (16 experiment1 draft pictures; batches and one POV-Ray per
+#: picture alternating, best of 2-5, load average 2-7): one at a time, batches were 2.04x
+#: faster at 48x36, 1.90x at 80x60, 1.41x at 120x90, 1.44x at 160x120 and 1.13x at 320x240;
+#: three at a time (the default on 2 cores, where one POV-Ray's idle waits already overlap
+#: another's work) 1.52x, 1.00-1.23x, 1.03-1.18x, 1.04-1.09x and 0.83x. At 320x240 the
+#: frames' own work hides the idle time, and a batch that ends late (its frames happen to
+#: cost more) leaves a core idle where single pictures would have been shared out.
 BATCH_MAX_PIXELS = 160 * 120
 #: The fewest pictures a batch holds (one alone is a plain render).
 MIN_BATCH_FRAMES = 2
