@@ -7,7 +7,10 @@ frames are checked without POV-Ray.
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
+import sys
+import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -36,13 +39,16 @@ def _jobs(root: Path, profile: Profile, count: int, size: tuple[int, int] = TINY
 
 
 def _processes_rendering(folder: Path) -> list[int]:
+    """POV-Rays (and their sandboxes) that name ``folder`` or work in it (POV-Ray itself is
+    given relative names, from its private folder in ``folder``)."""
     found = []
     for entry in Path("/proc").iterdir():
         try:
             cmdline = (entry / "cmdline").read_bytes() if entry.name.isdigit() else b""
+            cwd = os.readlink(entry / "cwd") if b"povray" in cmdline else ""
         except OSError:
             continue
-        if str(folder).encode() in cmdline and b"povray" in cmdline:
+        if b"povray" in cmdline and (str(folder).encode() in cmdline or cwd.startswith(str(folder))):
             found.append(int(entry.name))
     return found
 
@@ -184,3 +190,33 @@ def test_a_frame_past_the_timeout_times_out_and_kills_povray(tmp_path: Path, exp
     assert not private_outputs(jobs[0].scene.parent)
     assert _processes_rendering(jobs[0].scene.parent) == []
     assert os.listdir(jobs[0].output.parent) == [".work"]
+
+
+@pytest.mark.povray
+def test_a_killed_command_leaves_no_povray_and_no_half_picture(tmp_path: Path) -> None:
+    """kill -9 of `terravolve render` while its batches render: their POV-Rays die with the
+    workers (which die with the command), every picture there is whole, and a rerun renders
+    the rest and leaves no private folder behind."""
+    from terravolve.run import init_run
+
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", 8, 5)
+    command = [sys.executable, "-m", "terravolve", "render", "--root", str(layout.root), "--size", "48x36",
+               "--jobs", "2", "-q"]
+    main = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 60
+    while not layout.all_pictures(0) and time.monotonic() < deadline:
+        time.sleep(0.02)
+    main.send_signal(signal.SIGKILL)
+    main.wait()
+    work = layout.work_dir(0)
+    deadline = time.monotonic() + 20
+    while _processes_rendering(work) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert _processes_rendering(work) == []
+    finished = layout.all_pictures(0)
+    assert 1 <= len(finished) < 8
+    assert all(is_whole_png(picture) for picture in finished)
+    rerun = subprocess.run(command, capture_output=True, text=True, timeout=120)
+    assert rerun.returncode == 0, rerun.stderr
+    assert len(layout.all_pictures(0)) == 8 and all(is_whole_png(p) for p in layout.all_pictures(0))
+    assert not private_outputs(work)
