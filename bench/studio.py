@@ -8,8 +8,8 @@ loopback. Then measures, each the median (and best) of the repeats:
 - the page's HTML alone (a keep-alive HTTP client; wall and CPU time of this
   process, which runs the server too);
 - the whole page in Debian's Chromium through Playwright, from navigation start to
-  the load event (every thumbnail fetched and decoded): the first view of a new
-  studio (no thumbnails made yet), with the browser's cache empty (the thumbnails
+  the load event (every thumbnail's sheet fetched and decoded): the first view of a new
+  studio (no sheets made yet), with the browser's cache empty (the sheets
   made), and warm (the browser has them);
 - for scale, the same browser loading the smallest answer the studio gives (a 404
   page), the floor this machine sets at its present load.
