@@ -116,29 +116,25 @@ fog {
   }
   finish { ambient 0.25 diffuse 0.8 }
 }
+#declare GroundBand = function(f) { 0.25 + 0.25*min(1, max(0, (f - 0.105172)/(0.117258 - 0.105172))) + 0.25*min(1, max(0, (f - 0.298822)/(0.41968 - 0.298822))) }
 // grass on gentle slopes, rock on steep ones (the slope pattern is 1 on flat
 // ground and 0.5 on a vertical wall)
 #declare Vegetation = texture {
   slope { y }
-  turbulence 0.05
   texture_map {
-    [0.00 Rock]
     [0.86 Rock]
     [0.91 Grass]
-    [1.00 Grass]
   }
 }
-// by altitude: sand along the shore, then vegetation, then bare rock
+// by altitude (0..1 over the ground's span): sand along the shore, then
+// vegetation, then bare rock
 #declare Ground = texture {
-  gradient y
+  function { GroundBand(y - floor(y)) }
   turbulence 0.02
   texture_map {
-    [0.00 Sand]
-    [0.105172 Sand]
-    [0.117258 Vegetation]
-    [0.298822 Vegetation]
-    [0.41968 Rock]
-    [1.00 Rock]
+    [0.25 Sand]
+    [0.5 Vegetation]
+    [0.75 Rock]
   }
   scale 9929
   translate y*-1167
