@@ -240,8 +240,9 @@ height_field {
 // ---- water (water_level, water_waves, water_roughness) -------------------
 // The swell and the ripples fade out with distance from the camera where a pixel
 // no longer resolves them (1 - distance/R of a spherical pattern; full strength
-// up to 0.6 R), so the far water is smooth, not glittering. Reflection follows
-// Fresnel: weak looking down, mirror-like at grazing angles.
+// up to 0.6 R, where the map's last entry stands alone), so the far water is
+// smooth, not glittering. Reflection follows Fresnel: weak looking down,
+// mirror-like at grazing angles.
 #declare WaveFade = 1.6*Resolved(126);
 #declare RippleFade = 1.6*Resolved(120);
 plane {
@@ -254,13 +255,11 @@ plane {
         [1 spherical normal_map {
              [0.0 bumps 0]
              [0.4 bumps 0.142857 scale <360, 360, 126>/WaveFade]
-             [1.0 bumps 0.142857 scale <360, 360, 126>/WaveFade]
            }
            scale WaveFade]
         [1 spherical normal_map {
              [0.0 bumps 0]
              [0.4 bumps 0.258824 scale 120/RippleFade]
-             [1.0 bumps 0.258824 scale 120/RippleFade]
            }
            scale RippleFade]
       }
@@ -301,7 +300,7 @@ plane {
   texture {
     pigment {
       spherical
-      pigment_map { [0.0 rgbt <0.585164, 0.396567, 0.355889, 1>] [0.5 CloudField] [1.0 CloudField] }
+      pigment_map { [0.0 rgbt <0.585164, 0.396567, 0.355889, 1>] [0.5 CloudField] }
       scale CloudFade
     }
     finish { ambient 0 diffuse 0 emission 1 }
@@ -330,7 +329,7 @@ plane {
   texture {
     pigment {
       spherical
-      pigment_map { [0.0 rgbt <0.670588, 0.45014, 0.38903, 1>] [0.5 CloudField] [1.0 CloudField] }
+      pigment_map { [0.0 rgbt <0.670588, 0.45014, 0.38903, 1>] [0.5 CloudField] }
       scale CloudFade
     }
     finish { ambient 0 diffuse 0 emission 1 }
@@ -359,7 +358,7 @@ plane {
   texture {
     pigment {
       spherical
-      pigment_map { [0.0 rgbt <0.823963, 0.546328, 0.448533, 1>] [0.5 CloudField] [1.0 CloudField] }
+      pigment_map { [0.0 rgbt <0.823963, 0.546328, 0.448533, 1>] [0.5 CloudField] }
       scale CloudFade
     }
     finish { ambient 0 diffuse 0 emission 1 }
