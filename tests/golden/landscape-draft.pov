@@ -73,6 +73,84 @@ fog {
   fog_alt 3
 }
 
+// ---- clouds (cloud_altitude, cloud_depth, cloud_density, cloud_mix) ------
+// Slices through one 3D cloud field, bottom to top (no media: the clouds do not
+// depend on a sample count); each fades out far away, where its pattern would be
+// finer than a pixel. They are not three planes every camera ray passes: a ray
+// traced on through a transparent surface searches the terrain's slices again
+// (a fifth of a picture's time, measured). Seen from a centre c, slice k lies at
+// c + (p - c)(h_k - c_y)/(p_y - c_y) on the way to a point p beyond it, so one
+// surface beyond the slices shows all three, layered nearest on top, as the
+// planes would (only the haze between them differs). The camera sees them on a
+// sphere around it far beyond the terrain, and on the terrain that rises above
+// the cloud base (the slices in front of it); reflections see them on one plane
+// at the lowest slice, from the camera's mirror image in the water (exact on calm
+// water; a wave tilts a reflected ray by far less than a cloud's size over the
+// slices' spacing). A camera at or above the lowest slice (a fly-over's frame can
+// be) sees them as three planes.
+// In metres, in the clouds' frame: fade_origin is the camera's ground point (empty
+// when it stands over the origin), so the camera stands at <0, CloudCamera, 0> here.
+#declare CloudCamera = 1800;
+#declare CloudMirror = 2*-162.745 - CloudCamera;
+#declare CloudValue = function {
+  pattern {
+    bozo
+    turbulence 0.791765
+    octaves 3
+    omega 0.55
+    lambda 2.2
+    scale <9000, 3000, 9000>
+  }
+}
+#declare CloudSeen1 = texture {
+  pigment {
+    function { select(y - 14371.2, 0, 0, max(0, 1 - sqrt((x*x + z*z)*pow((14371.2 - CloudCamera)/(y - CloudCamera), 2) + 14371.2*14371.2)/(10*14371.2))) }
+    pigment_map {
+      [0.0 rgbt <0.585164, 0.396567, 0.355889, 1>]
+      [0.5 function { CloudValue(x*(14371.2 - CloudCamera)/(y - CloudCamera), 14371.2, z*(14371.2 - CloudCamera)/(y - CloudCamera)) }
+           color_map {
+             [0.00 rgbt <0.585164, 0.396567, 0.355889, 1>]
+             [0.335686 rgbt <0.585164, 0.396567, 0.355889, 1>]
+             [0.515686 rgbt <0.585164, 0.396567, 0.355889, 0.55696>]
+             [1.00 rgbt <0.399861, 0.270986, 0.24319, 0.187838>]
+           }]
+    }
+  }
+  finish { ambient 0 diffuse 0 emission 1 }
+}
+#declare CloudSeen2 = texture {
+  pigment {
+    function { select(y - 14407.8, 0, 0, max(0, 1 - sqrt((x*x + z*z)*pow((14407.8 - CloudCamera)/(y - CloudCamera), 2) + 14407.8*14407.8)/(10*14407.8))) }
+    pigment_map {
+      [0.0 rgbt <0.670588, 0.45014, 0.38903, 1>]
+      [0.5 function { CloudValue(x*(14407.8 - CloudCamera)/(y - CloudCamera), 14407.8, z*(14407.8 - CloudCamera)/(y - CloudCamera)) }
+           color_map {
+             [0.00 rgbt <0.670588, 0.45014, 0.38903, 1>]
+             [0.335686 rgbt <0.670588, 0.45014, 0.38903, 1>]
+             [0.515686 rgbt <0.670588, 0.45014, 0.38903, 0.55696>]
+             [1.00 rgbt <0.458234, 0.307595, 0.265836, 0.187838>]
+           }]
+    }
+  }
+  finish { ambient 0 diffuse 0 emission 1 }
+}
+#declare CloudSeen3 = texture {
+  pigment {
+    function { select(y - 14444.4, 0, 0, max(0, 1 - sqrt((x*x + z*z)*pow((14444.4 - CloudCamera)/(y - CloudCamera), 2) + 14444.4*14444.4)/(10*14444.4))) }
+    pigment_map {
+      [0.0 rgbt <0.823963, 0.546328, 0.448533, 1>]
+      [0.5 function { CloudValue(x*(14444.4 - CloudCamera)/(y - CloudCamera), 14444.4, z*(14444.4 - CloudCamera)/(y - CloudCamera)) }
+           color_map {
+             [0.00 rgbt <0.823963, 0.546328, 0.448533, 1>]
+             [0.335686 rgbt <0.823963, 0.546328, 0.448533, 1>]
+             [0.515686 rgbt <0.823963, 0.546328, 0.448533, 0.55696>]
+             [1.00 rgbt <0.563039, 0.373323, 0.306497, 0.187838>]
+           }]
+    }
+  }
+  finish { ambient 0 diffuse 0 emission 1 }
+}
+
 // ---- terrain (terrain_height, terrain_spikes) ----------------------------
 // Height in metres over the ground plan: a rolling lowland between about
 // -1000 m and +600 m, and a ridged multifractal of the given height whose
@@ -135,6 +213,43 @@ fog {
     [0.25 Sand]
     [0.5 Vegetation]
     [0.75 Rock]
+  }
+  scale 9929
+  translate y*-1167
+}
+// Where the terrain rises above the cloud base: the slices in front of it, layered
+// over each ground texture (a texture map cannot be layered over), the ground's
+// scale and translation undone for them.
+#declare GroundAltitude = function { pattern { gradient y turbulence 0.02 } }
+#declare SandUnderClouds = texture { Sand }
+  texture { CloudSeen3 translate -y*-1167 scale 1/9929 }
+  texture { CloudSeen2 translate -y*-1167 scale 1/9929 }
+  texture { CloudSeen1 translate -y*-1167 scale 1/9929 }
+#declare GrassUnderClouds = texture { Grass }
+  texture { CloudSeen3 translate -y*-1167 scale 1/9929 }
+  texture { CloudSeen2 translate -y*-1167 scale 1/9929 }
+  texture { CloudSeen1 translate -y*-1167 scale 1/9929 }
+#declare RockUnderClouds = texture { Rock }
+  texture { CloudSeen3 translate -y*-1167 scale 1/9929 }
+  texture { CloudSeen2 translate -y*-1167 scale 1/9929 }
+  texture { CloudSeen1 translate -y*-1167 scale 1/9929 }
+// grass on gentle slopes, rock on steep ones (the slope pattern is 1 on flat
+// ground and 0.5 on a vertical wall)
+#declare VegetationUnderClouds = texture {
+  slope { y }
+  texture_map {
+    [0.86 RockUnderClouds]
+    [0.91 GrassUnderClouds]
+  }
+}
+// by altitude (0..1 over the ground's span): sand along the shore, then
+// vegetation, then bare rock
+#declare GroundUnderClouds = texture {
+  function { GroundBand(GroundAltitude(x, y, z)) }
+  texture_map {
+    [0.25 SandUnderClouds]
+    [0.5 VegetationUnderClouds]
+    [0.75 RockUnderClouds]
   }
   scale 9929
   translate y*-1167
@@ -275,95 +390,71 @@ plane {
   scale 0.001
 }
 
-// ---- clouds (cloud_altitude, cloud_depth, cloud_density, cloud_mix) ------
-// Slices through one 3D cloud field, bottom to top, each a plane whose
-// colour and transparency come from the field (no media: the clouds do not
-// depend on a sample count, and cost three plane hits a ray). Each slice
-// fades out far away, where its pattern would be finer than a pixel.
-#declare CloudFade = 10*14371.2;
-#declare CloudField = pigment {
-  bozo
-  turbulence 0.791765
-  octaves 3
-  omega 0.55
-  lambda 2.2
-  color_map {
-    [0.00 rgbt <0.585164, 0.396567, 0.355889, 1>]
-    [0.335686 rgbt <0.585164, 0.396567, 0.355889, 1>]
-    [0.515686 rgbt <0.585164, 0.396567, 0.355889, 0.55696>]
-    [1.00 rgbt <0.399861, 0.270986, 0.24319, 0.187838>]
-  }
-  scale <9000, 3000, 9000>/CloudFade
+// ---- the clouds' surfaces (see the clouds above) ---------------------------
+// for the camera only (no reflection sees it)
+sphere {
+  <0, 1800, 0>, 1000000000
+  texture { CloudSeen3 }
+  texture { CloudSeen2 }
+  texture { CloudSeen1 }
+  hollow
+  no_shadow
+  no_reflection
+  scale 0.001
 }
+// for the reflections only (no camera ray sees it)
 plane {
   y, 14371.2
   texture {
     pigment {
-      spherical
-      pigment_map { [0.0 rgbt <0.585164, 0.396567, 0.355889, 1>] [0.5 CloudField] }
-      scale CloudFade
+      function { max(0, 1 - sqrt((x*x + z*z)*pow((14444.4 - CloudMirror)/(y - CloudMirror), 2) + 14444.4*14444.4)/(10*14444.4)) }
+      pigment_map {
+        [0.0 rgbt <0.823963, 0.546328, 0.448533, 1>]
+        [0.5 function { CloudValue(x*(14444.4 - CloudMirror)/(y - CloudMirror), 14444.4, z*(14444.4 - CloudMirror)/(y - CloudMirror)) }
+             color_map {
+               [0.00 rgbt <0.823963, 0.546328, 0.448533, 1>]
+               [0.335686 rgbt <0.823963, 0.546328, 0.448533, 1>]
+               [0.515686 rgbt <0.823963, 0.546328, 0.448533, 0.55696>]
+               [1.00 rgbt <0.563039, 0.373323, 0.306497, 0.187838>]
+             }]
+      }
     }
     finish { ambient 0 diffuse 0 emission 1 }
   }
-  hollow
-  no_shadow  // cloud shadows cost a third of the picture's time (measured): none
-  scale 0.001
-}
-#declare CloudFade = 10*14407.8;
-#declare CloudField = pigment {
-  bozo
-  turbulence 0.791765
-  octaves 3
-  omega 0.55
-  lambda 2.2
-  color_map {
-    [0.00 rgbt <0.670588, 0.45014, 0.38903, 1>]
-    [0.335686 rgbt <0.670588, 0.45014, 0.38903, 1>]
-    [0.515686 rgbt <0.670588, 0.45014, 0.38903, 0.55696>]
-    [1.00 rgbt <0.458234, 0.307595, 0.265836, 0.187838>]
-  }
-  scale <9000, 3000, 9000>/CloudFade
-}
-plane {
-  y, 14407.8
   texture {
     pigment {
-      spherical
-      pigment_map { [0.0 rgbt <0.670588, 0.45014, 0.38903, 1>] [0.5 CloudField] }
-      scale CloudFade
+      function { max(0, 1 - sqrt((x*x + z*z)*pow((14407.8 - CloudMirror)/(y - CloudMirror), 2) + 14407.8*14407.8)/(10*14407.8)) }
+      pigment_map {
+        [0.0 rgbt <0.670588, 0.45014, 0.38903, 1>]
+        [0.5 function { CloudValue(x*(14407.8 - CloudMirror)/(y - CloudMirror), 14407.8, z*(14407.8 - CloudMirror)/(y - CloudMirror)) }
+             color_map {
+               [0.00 rgbt <0.670588, 0.45014, 0.38903, 1>]
+               [0.335686 rgbt <0.670588, 0.45014, 0.38903, 1>]
+               [0.515686 rgbt <0.670588, 0.45014, 0.38903, 0.55696>]
+               [1.00 rgbt <0.458234, 0.307595, 0.265836, 0.187838>]
+             }]
+      }
     }
     finish { ambient 0 diffuse 0 emission 1 }
   }
-  hollow
-  no_shadow  // cloud shadows cost a third of the picture's time (measured): none
-  scale 0.001
-}
-#declare CloudFade = 10*14444.4;
-#declare CloudField = pigment {
-  bozo
-  turbulence 0.791765
-  octaves 3
-  omega 0.55
-  lambda 2.2
-  color_map {
-    [0.00 rgbt <0.823963, 0.546328, 0.448533, 1>]
-    [0.335686 rgbt <0.823963, 0.546328, 0.448533, 1>]
-    [0.515686 rgbt <0.823963, 0.546328, 0.448533, 0.55696>]
-    [1.00 rgbt <0.563039, 0.373323, 0.306497, 0.187838>]
-  }
-  scale <9000, 3000, 9000>/CloudFade
-}
-plane {
-  y, 14444.4
   texture {
     pigment {
-      spherical
-      pigment_map { [0.0 rgbt <0.823963, 0.546328, 0.448533, 1>] [0.5 CloudField] }
-      scale CloudFade
+      function { max(0, 1 - sqrt((x*x + z*z)*pow((14371.2 - CloudMirror)/(y - CloudMirror), 2) + 14371.2*14371.2)/(10*14371.2)) }
+      pigment_map {
+        [0.0 rgbt <0.585164, 0.396567, 0.355889, 1>]
+        [0.5 function { CloudValue(x*(14371.2 - CloudMirror)/(y - CloudMirror), 14371.2, z*(14371.2 - CloudMirror)/(y - CloudMirror)) }
+             color_map {
+               [0.00 rgbt <0.585164, 0.396567, 0.355889, 1>]
+               [0.335686 rgbt <0.585164, 0.396567, 0.355889, 1>]
+               [0.515686 rgbt <0.585164, 0.396567, 0.355889, 0.55696>]
+               [1.00 rgbt <0.399861, 0.270986, 0.24319, 0.187838>]
+             }]
+      }
     }
     finish { ambient 0 diffuse 0 emission 1 }
   }
   hollow
   no_shadow  // cloud shadows cost a third of the picture's time (measured): none
+  no_image
   scale 0.001
 }

@@ -368,7 +368,7 @@ def terrain_gradient(terrain_height: float, spikes: float, z_near: float, z_far:
 
 def terrain_slices(terrain_height: float, spikes: float, water_level: float = LOWLAND_BASE,
                    detail: float = 1.0, margins: tuple[float, ...] = SLICE_MARGINS) -> list[dict[str, str]]:
-    """Box corners and max_gradient of each terrain slice, formatted for the template.
+    """Box corners, max_gradient and top (metres) of each terrain slice, formatted for the template.
 
     The boxes stop just under the water: the water is opaque, so rays that
     hit it need not search the drowned terrain behind it.
@@ -386,6 +386,7 @@ def terrain_slices(terrain_height: float, spikes: float, water_level: float = LO
             "min": format_vector(tuple(WORLD_SCALE * v for v in (-TERRAIN_HALF_WIDTH, bottom, near))),
             "max": format_vector(tuple(WORLD_SCALE * v for v in (TERRAIN_HALF_WIDTH, top, far))),
             "terrain_gradient": format_number(terrain_gradient(relief, spikes, near, far, margin, detail)),
+            "top": format_number(top),
         })
     return slices
 
