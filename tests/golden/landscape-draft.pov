@@ -255,6 +255,51 @@ fog {
   translate y*-1167
 }
 
+// The terrain's stand-in for shadows and reflections in the water: the same height
+// function sampled on a grid (a height field traces several times faster than
+// the isosurface), lowered a little so that it never rises through the terrain
+// it stands for and shades it by mistake. The grid follows the picture (it is
+// built at every parse: 600 x 400 at most, cells of
+// about a pixel across the view (coarser showed steps in shadows at 160 x 120), so a small picture parses fast.
+// It is one height field per terrain slice, cut at the grid row nearest the slice's
+// edge (neighbours share that row), so that each slice knows the highest ground in
+// its part: the slice's box stops just above it (TerrainTop), and a ray that passes
+// above the mountains leaves the box sooner and is searched over less of its way.
+#declare StandInColumns = min(600, max(120, int(image_width*3)));
+#declare StandInRows = min(400, max(30, int(StandInColumns*400/600)));
+#declare StandInRowStep = 140000/(StandInRows - 1);
+#declare StandInColumnStep = 220000/(StandInColumns - 1);
+#macro StandInRow(Z) min(StandInRows - 1, int((Z)/StandInRowStep + 0.5)) #end
+// the grid's rows First to Last (0 nearest the camera)
+#macro StandInPart(First, Last)
+  height_field {
+    function StandInColumns, Last - First + 1 {
+      (Height(-110000 + x*220000, StandInRowStep*(Last - y*(Last - First))) - 165 - -1166)
+      / 9927
+    }
+    smooth
+    texture { Ground }
+    no_image
+    scale <220000, 9927, StandInRowStep*(Last - First)>
+    translate <-110000, -1166, StandInRowStep*First>
+    scale 0.001
+  }
+#end
+// How far a point of a slice's box (which reaches 100 m into its neighbours)
+// can lie from the nearest sample of its part: the ground rises at most this times
+// its steepest slope above the highest sample.
+#declare StandInReach = sqrt(pow(StandInColumnStep/2, 2) + pow(StandInRowStep/2 + 100, 2));
+#declare StandIn1 = StandInPart(0, StandInRow(5000))
+#declare TerrainTop1 = min(633.64, max_extent(StandIn1).y*1000 + 165 + 0.460356*StandInReach + 1);
+#declare StandIn2 = StandInPart(StandInRow(5000), StandInRow(10000))
+#declare TerrainTop2 = min(2265.64, max_extent(StandIn2).y*1000 + 165 + 0.811472*StandInReach + 1);
+#declare StandIn3 = StandInPart(StandInRow(10000), StandInRow(17500))
+#declare TerrainTop3 = min(4713.64, max_extent(StandIn3).y*1000 + 165 + 1.33815*StandInReach + 1);
+#declare StandIn4 = StandInPart(StandInRow(17500), StandInRow(30100))
+#declare TerrainTop4 = min(8761, max_extent(StandIn4).y*1000 + 165 + 2.20892*StandInReach + 1);
+#declare StandIn5 = StandInPart(StandInRow(30100), StandInRows - 1)
+#declare TerrainTop5 = min(8761, max_extent(StandIn5).y*1000 + 165 + 2.55004*StandInReach + 1);
+
 // The terrain the camera sees, in slices from near to far: one function, but
 // each slice has its own tight box and max_gradient (the mountains, and so the
 // steepness, grow with distance), so rays through the gentle foreground march
@@ -264,13 +309,17 @@ isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, z*1000)*0.001 }
-  contained_by { box { <-110, -0.164745, 0>, <110, 0.63364, 5.1> } }
+  contained_by { box { <-110, -0.164745, 0>, <110, TerrainTop1*0.001, 5.1> } }
   max_gradient CameraSteepness + 0.20716
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open
+  #if (TerrainTop1 > 14371.2)
+  texture { GroundUnderClouds scale 0.001 }
+  #else
   texture { Ground scale 0.001 }
+  #end
   no_shadow
   no_reflection
 }
@@ -278,13 +327,17 @@ isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, z*1000)*0.001 }
-  contained_by { box { <-110, -0.164745, 4.9>, <110, 2.26564, 10.1> } }
+  contained_by { box { <-110, -0.164745, 4.9>, <110, TerrainTop2*0.001, 10.1> } }
   max_gradient CameraSteepness + 0.284015
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open
+  #if (TerrainTop2 > 14371.2)
+  texture { GroundUnderClouds scale 0.001 }
+  #else
   texture { Ground scale 0.001 }
+  #end
   no_shadow
   no_reflection
 }
@@ -292,13 +345,17 @@ isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, z*1000)*0.001 }
-  contained_by { box { <-110, -0.164745, 9.9>, <110, 4.71364, 17.6> } }
+  contained_by { box { <-110, -0.164745, 9.9>, <110, TerrainTop3*0.001, 17.6> } }
   max_gradient CameraSteepness + 0.735981
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open
+  #if (TerrainTop3 > 14371.2)
+  texture { GroundUnderClouds scale 0.001 }
+  #else
   texture { Ground scale 0.001 }
+  #end
   no_shadow
   no_reflection
 }
@@ -306,13 +363,17 @@ isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, z*1000)*0.001 }
-  contained_by { box { <-110, -0.164745, 17.4>, <110, 8.761, 30.2> } }
+  contained_by { box { <-110, -0.164745, 17.4>, <110, TerrainTop4*0.001, 30.2> } }
   max_gradient CameraSteepness + 1.98802
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open
+  #if (TerrainTop4 > 14371.2)
+  texture { GroundUnderClouds scale 0.001 }
+  #else
   texture { Ground scale 0.001 }
+  #end
   no_shadow
   no_reflection
 }
@@ -320,37 +381,25 @@ isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, z*1000)*0.001 }
-  contained_by { box { <-110, -0.164745, 30>, <110, 8.761, 140> } }
+  contained_by { box { <-110, -0.164745, 30>, <110, TerrainTop5*0.001, 140> } }
   max_gradient CameraSteepness + 2.55004
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open
+  #if (TerrainTop5 > 14371.2)
+  texture { GroundUnderClouds scale 0.001 }
+  #else
   texture { Ground scale 0.001 }
+  #end
   no_shadow
   no_reflection
 }
-
-// Its stand-in for shadows and reflections in the water: the same height
-// function sampled on a grid (a height field traces several times faster than
-// the isosurface), lowered a little so that it never rises through the terrain
-// it stands for and shades it by mistake. The grid follows the picture (it is
-// built at every parse: 600 x 400 at most, cells of
-// about a pixel across the view (coarser showed steps in shadows at 160 x 120), so a small picture parses fast.
-#declare StandInColumns = min(600, max(120, int(image_width*3)));
-#declare StandInRows = min(400, max(30, int(StandInColumns*400/600)));
-height_field {
-  function StandInColumns, StandInRows {
-    (Height(-110000 + x*220000, 140000*(1 - y)) - 165 - -1166)
-    / 9927
-  }
-  smooth
-  texture { Ground }
-  no_image
-  scale <220000, 9927, 140000>
-  translate <-110000, -1166, 0>
-  scale 0.001
-}
+object { StandIn1 }
+object { StandIn2 }
+object { StandIn3 }
+object { StandIn4 }
+object { StandIn5 }
 
 // ---- water (water_level, water_waves, water_roughness) -------------------
 // The swell and the ripples fade out with distance from the camera where a pixel

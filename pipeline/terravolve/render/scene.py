@@ -368,25 +368,33 @@ def terrain_gradient(terrain_height: float, spikes: float, z_near: float, z_far:
 
 def terrain_slices(terrain_height: float, spikes: float, water_level: float = LOWLAND_BASE,
                    detail: float = 1.0, margins: tuple[float, ...] = SLICE_MARGINS) -> list[dict[str, str]]:
-    """Box corners, max_gradient and top (metres) of each terrain slice, formatted for the template.
+    """Box corners, max_gradient and top's bounds of each terrain slice, formatted for the template.
 
     The boxes stop just under the water: the water is opaque, so rays that
-    hit it need not search the drowned terrain behind it.
+    hit it need not search the drowned terrain behind it. ``top`` is the
+    highest the terrain can be in a slice (metres); the template lowers a box
+    to the highest the stand-in found there plus how much higher the ground can
+    rise between its samples: ``top_slope`` (the slope envelope, or the
+    max_gradient's bound where that is steeper) times their distance.
     """
     relief = max(terrain_height, 0.0)
     slices = []
-    for (near, far), margin in zip(zip(SLICE_EDGES, SLICE_EDGES[1:]), margins, strict=True):
+    for (edge, next_edge), margin in zip(zip(SLICE_EDGES, SLICE_EDGES[1:]), margins, strict=True):
         # neighbours overlap: a ray that meets the ground right at an edge is
         # then found by the nearer slice, never as the face of the farther box
-        near = max(SLICE_EDGES[0], near - SLICE_OVERLAP)
-        far = min(SLICE_EDGES[-1], far + SLICE_OVERLAP)
+        near = max(SLICE_EDGES[0], edge - SLICE_OVERLAP)
+        far = min(SLICE_EDGES[-1], next_edge + SLICE_OVERLAP)
         top = LOWLAND_BASE + LOWLAND_RELIEF + relief * mountain_weight(far) * PEAK_MARGIN + 1.0
         bottom = min(max(LOWLAND_BASE - 1.0, water_level - WATER_FLOOR_DEPTH), top - 1.0)
+        envelope = slope_bound(relief, spikes, near, far, detail)
         slices.append({
             "min": format_vector(tuple(WORLD_SCALE * v for v in (-TERRAIN_HALF_WIDTH, bottom, near))),
-            "max": format_vector(tuple(WORLD_SCALE * v for v in (TERRAIN_HALF_WIDTH, top, far))),
+            "east": format_number(WORLD_SCALE * TERRAIN_HALF_WIDTH),
+            "far": format_number(WORLD_SCALE * far),
+            "edge": format_number(edge),
             "terrain_gradient": format_number(terrain_gradient(relief, spikes, near, far, margin, detail)),
             "top": format_number(top),
+            "top_slope": format_number(max(1.0, margin) * envelope),
         })
     return slices
 
@@ -562,6 +570,7 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "stand_in_bottom": f(terrain_bottom - stand_in_drop),
         "stand_in_span": f(terrain_top - terrain_bottom + stand_in_drop),
         "stand_in_drop": f(stand_in_drop),
+        "slice_overlap": f(SLICE_OVERLAP),
         "accuracy": f(shape.accuracy * WORLD_SCALE),
         "sand_colour": fv(_colour(v, "sand")),
         "grass_colour": fv(_colour(v, "grass")),
