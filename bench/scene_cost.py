@@ -1,8 +1,10 @@
 """Scene cost: POV-Ray's CPU-seconds (or callgrind's instruction count) for the same genomes in several checkouts.
 
-Each ``--tree LABEL=PATH`` is a checkout of Terravolve (say a worktree at an
-older commit, one at main and this one); its own library writes the scenes of
-the same seeded random genomes, with its own render options for the quality.
+Each ``--tree LABEL=PATH[@QUALITY]`` is a checkout of Terravolve (say a worktree
+at an older commit, one at main and this one); its own library writes the scenes
+of the same seeded random genomes, with its own render options for the quality
+(``--quality``, or the tree's own: the same checkout twice, at draft and at final,
+gives the final's cost over the draft's).
 Then every genome is rendered once per tree and round, the trees alternating (their
 order reversed every other time, so a load that drifts favours none), one
 single-threaded POV-Ray at a time, no sandbox (it measures POV-Ray alone). A
@@ -66,11 +68,13 @@ print(json.dumps({"ids": ids, "options": options}))
 _INSTRUCTIONS = re.compile(r"^summary:\s+(\d+)", re.MULTILINE)
 
 
-def write_scenes(tree: Path, folder: Path, args: argparse.Namespace) -> dict[str, list[str]]:
+def write_scenes(tree: str, folder: Path, args: argparse.Namespace) -> dict[str, list[str]]:
+    """Have the checkout ``PATH[@QUALITY]`` write its scenes into ``folder``: the ids and POV-Ray options."""
+    path, _, quality = tree.partition("@")
     folder.mkdir(parents=True)
-    env = dict(os.environ, PYTHONPATH=str(tree / "pipeline"))
+    env = dict(os.environ, PYTHONPATH=str(Path(path).resolve() / "pipeline"))
     out = subprocess.run([sys.executable, "-c", WRITE_SCENES, args.profile, str(args.count), str(args.seed),
-                          args.quality, str(folder)], env=env, check=True, capture_output=True, text=True)
+                          quality or args.quality, str(folder)], env=env, check=True, capture_output=True, text=True)
     result: dict[str, list[str]] = json.loads(out.stdout)
     return result
 
@@ -115,7 +119,7 @@ def compare(base: Path, trees: list[str], reference: str, ids: list[str]) -> Non
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--tree", action="append", required=True, metavar="LABEL=PATH")
+    parser.add_argument("--tree", action="append", required=True, metavar="LABEL=PATH[@QUALITY]")
     parser.add_argument("--profile", default="experiment1")
     parser.add_argument("--count", type=int, default=8)
     parser.add_argument("--seed", type=int, default=1)
@@ -134,7 +138,7 @@ def main() -> None:
           f"load average {os.getloadavg()[0]:.2f} at the start")
     with tempfile.TemporaryDirectory(prefix="terravolve-cost-") as tmp:
         base = args.keep if args.keep is not None else Path(tmp)
-        plans = {label: write_scenes(Path(path).resolve(), base / label, args) for label, path in trees.items()}
+        plans = {label: write_scenes(tree, base / label, args) for label, tree in trees.items()}
         ids = next(iter(plans.values()))["ids"]
         if any(plan["ids"] != ids for plan in plans.values()):
             raise SystemExit("the trees made different genomes")
