@@ -177,9 +177,9 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
     search then samples densely and POV-Ray reports each slice's steepest
     slope), and the reports are held against the real bounds. Random genomes
     (the terrain genes are the same in both profiles) plus the extremes, at
-    200 x 150 (explorer's at 120 x 90). With scene.SLICE_MARGINS the steepest reaches 0.88 of its
-    max_gradient (a near slice, where the camera's term dominates); with every
-    margin 15 % smaller it reaches 0.99 and this test fails. Explorer genomes
+    160 x 120 (explorer's at 96 x 72). With scene.SLICE_MARGINS the steepest reaches 0.91 of its
+    max_gradient (a near slice, where the camera's term dominates; 0.92 at 200 x 150); with every
+    margin 15 % smaller it reaches 1.05 and this test fails. Explorer genomes
     (random, and the roughest and steepest terrain under the highest camera)
     check the bounds of the extra genes.
     """
@@ -197,7 +197,7 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
     genomes.append(make_genome(explorer, "g0000-25", terrain_spikes=0, ridge_sharpness=0, **rough))
     # explorer's rough genomes (8 octaves, 0.5 m accuracy) cost several times a paper genome:
     # they render smaller, at the same shape (the camera's steepness depends on the shape only)
-    sizes = {g.id: (120, 90) if g.extra_genes else (200, 150) for g in genomes}
+    sizes = {g.id: (96, 72) if g.extra_genes else (160, 120) for g in genomes}
     bounds = {}
     for genome in genomes:
         values = scene_values(genome, "draft")
