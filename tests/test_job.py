@@ -176,6 +176,18 @@ def test_the_log_tail_in_a_message_is_short_and_names_the_log(tmp_path: Path) ->
     assert tail.endswith("word")  # the end of the log, where POV-Ray says what went wrong
 
 
+def test_the_log_tail_leaves_out_povray_s_progress_banners(tmp_path: Path) -> None:
+    """Their place among POV-Ray's words varies from run to run; the message must not."""
+    error = "File 'g.pov' line 2: Parse Error: Expected 'object or directive'"
+    logs = []
+    for name, lines in (("before", ["==== [Parsing...] " + "=" * 58, error, "Fatal error in parser"]),
+                        ("after", [error, "==== [Parsing...] " + "=" * 58, "Fatal error in parser"])):
+        log = tmp_path / f"{name}.log"
+        log.write_text("\n".join(lines) + "\n", encoding="utf-8")
+        logs.append(log_tail(log).split(": ", 1)[1])
+    assert logs[0] == logs[1] == f"{error} | Fatal error in parser"
+
+
 @pytest.mark.povray
 def test_a_failed_render_gives_a_short_message(tmp_path: Path, experiment1: Profile) -> None:
     [job] = plan_jobs(Layout(tmp_path), [make_genome(experiment1, "g0000-00")], TINY)

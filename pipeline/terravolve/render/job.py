@@ -42,6 +42,8 @@ POVRAY_INCLUDE_DIR = Path("/usr/share/povray-3.7/include")
 LOG_TAIL_LINES = 12
 #: The most of a log's tail an error message carries (the message names the log file).
 LOG_TAIL_CHARS = 300
+#: One of POV-Ray's progress banners in its log.
+_BANNER = re.compile(r"=+ \[[^\]]*\] =+")
 #: Bumped when the way a scene becomes a picture changes (options, PNG cleaning).
 RENDER_FORMAT = 2
 
@@ -317,7 +319,10 @@ def log_tail(log: Path, lines: int = LOG_TAIL_LINES, limit: int = LOG_TAIL_CHARS
         text = atomic.read_regular(log).decode("utf-8", errors="replace")
     except (OSError, InputError):
         return f"{log} (no log)"
-    kept = [" ".join(line.split()) for line in text.splitlines() if line.strip()]
+    # without POV-Ray's progress banners ("==== [Parsing...] ===="): they say nothing of
+    # what went wrong, and come before or after its words as its threads happen to run
+    kept = [" ".join(line.split()) for line in text.splitlines()
+            if line.strip() and not _BANNER.fullmatch(line.strip())]
     tail = " | ".join(kept[-lines:])
     if len(tail) > limit:
         tail = "…" + tail[-limit:]
