@@ -5,8 +5,9 @@ from __future__ import annotations
 
 import json
 import re
-import subprocess
+from dataclasses import replace
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 import numpy.typing as npt
@@ -18,16 +19,17 @@ from conftest import make_genome
 from terravolve.errors import SettingsError
 from terravolve.genes import CODE_MAX
 from terravolve.genome_xml import read_genome
-from terravolve.imageio import read_linear_rgb
+from terravolve.genome import Genome
+from terravolve.imageio import read_rgb8
 from terravolve.paths import Layout
 from terravolve.profile import Profile
 from terravolve.render.flyover import (CLEARANCE, FLIGHT_SPEED, PATH_STEP, CameraPose, camera_altitudes,
                                        frame_count, frame_text, plan_flyovers, probe_points, track)
-from terravolve.render.job import render_ini
+from terravolve.render.generation import plan_jobs
+from terravolve.render.job import RenderStatus, render_one
 from terravolve.render.probe import probe_heights
-from terravolve.render.scene import CAMERA_ALTITUDE, QUALITIES, scene_values
+from terravolve.render.scene import CAMERA_ALTITUDE, scene_values
 from terravolve.render.settings import RenderSettings
-from terravolve.render.tone import tone_map
 from terravolve.run import init_run
 
 
@@ -123,14 +125,12 @@ def test_fps_without_flyover_is_a_usage_error(tmp_path: Path) -> None:
     assert result.exit_code == 2 and "--fps needs --flyover" in result.output
 
 
-def _render_frame(folder: Path, name: str, text: str) -> npt.NDArray[np.float32]:
-    """One 64x48 draft frame of ``text`` by POV-Ray (no sandbox: the scene is ours): linear RGB."""
-    (folder / f"{name}.pov").write_text(text, encoding="utf-8")
-    (folder / "render.ini").write_text(render_ini(), encoding="utf-8")
-    declarations = [f"Declare={k}={v}" for k, v in QUALITIES["draft"].declarations().items()]
-    subprocess.run(["povray", "render.ini", "-D", "+WT1", "+W64", "+H48", "-A", f"+I{name}.pov",
-                    f"+O{name}.hdr", *declarations], cwd=folder, check=True, capture_output=True, timeout=120)
-    return read_linear_rgb(folder / f"{name}.hdr")
+def _render_frame(layout: Layout, genome: Genome, pose: CameraPose) -> npt.NDArray[np.uint8]:
+    """One 64x48 draft frame of ``genome`` seen from ``pose``, rendered as the render stage does."""
+    [job] = plan_jobs(layout, [genome], (64, 48))
+    record = render_one(replace(job, text=frame_text(genome, "draft", pose)))
+    assert record.status == RenderStatus.RENDERED, record.message
+    return read_rgb8(job.output)
 
 
 @pytest.mark.povray
@@ -139,17 +139,15 @@ def test_a_frame_above_the_cloud_base_sees_the_clouds_as_planes(tmp_path: Path, 
     camera at or above their base sees them as three planes, and they show from above."""
     cloudy = make_genome(experiment1, "g0000-00", cloud_altitude=0, cloud_depth=CODE_MAX, cloud_density=CODE_MAX)
     clear = make_genome(experiment1, "g0000-01", cloud_altitude=0, cloud_depth=CODE_MAX, cloud_density=0)
-    layers = scene_values(cloudy, "draft")["cloud_layers"]
-    base = float(layers[0]["altitude"])  # type: ignore[index]
-    below = frame_text(cloudy, "draft", CameraPose(0.0, 0.0, base - 500.0))
-    above = frame_text(cloudy, "draft", CameraPose(0.0, 0.0, base + 1500.0))
-    planes = [line for line in above.splitlines() if re.fullmatch(r"\s*y, [-0-9.]+", line)]
-    def spheres(text: str) -> int:
-        return sum(line.startswith("sphere {") for line in text.splitlines())
-
-    assert spheres(below) == 1 and spheres(above) == 0
+    layers = cast(list[dict[str, str]], scene_values(cloudy, "draft")["cloud_layers"])
+    base = float(layers[0]["altitude"])
+    high = CameraPose(0.0, 0.0, base + 1500.0)
+    below = frame_text(cloudy, "draft", CameraPose(0.0, 0.0, base - 500.0)).splitlines()
+    above = frame_text(cloudy, "draft", high).splitlines()
+    assert sum(line.startswith("sphere {") for line in below) == 1
+    assert not any(line.startswith("sphere {") for line in above)
+    planes = [line for line in above if re.fullmatch(r"\s*y, [-0-9.]+", line)]
     assert len(planes) == 1 + len(layers)  # the water and each slice
-    seen = _render_frame(tmp_path, "above", above)
-    none = _render_frame(tmp_path, "clear", frame_text(clear, "draft", CameraPose(0.0, 0.0, base + 1500.0)))
-    assert np.isfinite(seen).all() and seen.shape == none.shape == (48, 64, 3)
-    assert float(np.abs(tone_map(seen).astype(int) - tone_map(none).astype(int)).mean()) > 10
+    seen, none = _render_frame(Layout(tmp_path), cloudy, high), _render_frame(Layout(tmp_path), clear, high)
+    assert seen.shape == none.shape == (48, 64, 3)
+    assert float(np.abs(seen.astype(int) - none.astype(int)).mean()) > 10
