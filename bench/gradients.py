@@ -4,9 +4,9 @@ For random genomes of both profiles it renders every scene with the terrain
 bounds inflated (so POV-Ray's root search samples densely and reports each
 slice's steepest slope), then prints, per slice, the margin the bound in
 pipeline/terravolve/render/scene.py would need: (steepest slope - camera steepness) /
-scene.slope_bound. A value above the slice's scene.SLICE_MARGINS means a
-genome whose terrain is steeper than its max_gradient allows (holes are
-possible).
+scene.slope_bound, and that over the genome's own margin (scene.slice_margins).
+A share above 1 means a genome whose terrain is steeper than its max_gradient
+allows (holes are possible).
 
 Usage: python bench/gradients.py [--count 20] [--seed 7] [--size 320x240] [--final]
                                 [--profiles experiment1,experiment2,explorer]
@@ -56,12 +56,14 @@ def main() -> None:
         v = genome.values
         steepness = scene.camera_steepness(width, height, scene.camera_view(v))
         detail = scene.terrain_shape(v).detail
+        margins = scene.slice_margins(max(v["terrain_height"], 1.0), bool(genome.extra_genes))
         needed = []
         for k, line in enumerate(lines):
             near = max(edges[0], edges[k] - scene.SLICE_OVERLAP)
             far = min(edges[-1], edges[k + 1] + scene.SLICE_OVERLAP)
             bound = scene.slope_bound(max(v["terrain_height"], 1.0), v["terrain_spikes"], near, far, detail)
-            needed.append(((found.get(line, 0.0) - steepness) / bound, stem))
+            need = (found.get(line, 0.0) - steepness) / bound
+            needed.append((need, need / margins[k], stem))
         return needed
 
     with tempfile.TemporaryDirectory(prefix="terravolve-gradients-") as folder:
@@ -72,10 +74,10 @@ def main() -> None:
           f"load average {Path('/proc/loadavg').read_text().split()[0]}")
     for k in range(len(edges) - 1):
         column = sorted((r[k] for r in results), reverse=True)
-        mean = sum(m for m, _ in column) / len(column)
+        mean = sum(m for m, _, _ in column) / len(column)
+        share = max(column, key=lambda r: r[1])
         print(f"slice {k} ({edges[k] / 1000:g}-{edges[k + 1] / 1000:g} km): margin needed max {column[0][0]:.3f} "
-              f"({column[0][1]}), mean {mean:.3f}; scene.py's margin {scene.SLICE_MARGINS[k]} "
-              f"({scene.EXTRA_SLICE_MARGINS[k]} with extra genes)")
+              f"({column[0][2]}), mean {mean:.3f}; of the genome's own margin max {share[1]:.3f} ({share[2]})")
 
 
 if __name__ == "__main__":

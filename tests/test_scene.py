@@ -177,9 +177,9 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
     search then samples densely and POV-Ray reports each slice's steepest
     slope), and the reports are held against the real bounds. Random genomes
     (the terrain genes are the same in both profiles) plus the extremes, at
-    160 x 120 (explorer's at 96 x 72). With scene.SLICE_MARGINS the steepest reaches 0.91 of its
-    max_gradient (a near slice, where the camera's term dominates; 0.92 at 200 x 150); with every
-    margin 15 % smaller it reaches 1.05 and this test fails. Explorer genomes
+    160 x 120 (explorer's at 96 x 72). With scene.slice_margins the steepest reaches 0.90 of its
+    max_gradient (the high mountains' third slice; with the margins before they grew with the relief,
+    1.27); with every margin 15 % smaller it reaches 1.03 and this test fails. Explorer genomes
     (random, and the roughest and steepest terrain under the highest camera)
     check the bounds of the extra genes.
     """
@@ -187,6 +187,9 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
     genomes.append(make_genome(experiment1, "g0000-16", terrain_height=CODE_MAX, terrain_spikes=CODE_MAX,
                                sun_elevation=3))
     genomes.append(make_genome(experiment1, "g0000-17", terrain_height=CODE_MAX, terrain_spikes=0))
+    # high mountains whose flanks face the camera where they ramp up: bench/gradients.py found this
+    # terrain 1.27 x steeper than the third slice's bound when its margin did not grow with the relief
+    genomes.append(make_genome(experiment1, "g0000-26", terrain_height=250, terrain_spikes=122, water_level=76))
     # (bench/gradients.py samples many more genomes; the suite keeps to a few, with the extremes)
     explorer = load_profile("explorer")
     genomes += [g.derive(f"g0000-{18 + i}", g.codes, g.origin)

@@ -310,7 +310,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, z*1000)*0.001 }
   contained_by { box { <-110, -0.164745, 0>, <110, TerrainTop1*0.001, 5.1> } }
-  max_gradient CameraSteepness + 0.20716
+  max_gradient CameraSteepness + 0.239385
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -364,7 +364,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, z*1000)*0.001 }
   contained_by { box { <-110, -0.164745, 17.4>, <110, TerrainTop4*0.001, 30.2> } }
-  max_gradient CameraSteepness + 1.98802
+  max_gradient CameraSteepness + 1.59042
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box

@@ -85,16 +85,20 @@ STAND_IN_DROP_METRES = 5.0
 STAND_IN_DROP_RELIEF = 0.02
 SLICE_OVERLAP = 100.0        # metres each slice reaches into its neighbours
 WATER_FLOOR_DEPTH = 2.0      # metres below the water where the terrain's boxes end
-#: Each slice's max_gradient over its slope bound: with the view moving across the
-#: noise field with the terrain genes, the steepest slope bench/gradients.py found
-#: (40 random genomes of both profiles, 200 x 150) needed 0.34, 0.23, 0.41, 0.71 and
-#: 1.08 of the bound, near to far; these leave 25 % or more above that. The near
-#: slices' bound is loose (the ramp's slope and the mountains' rarely peak together),
-#: the far slice's is not.
-SLICE_MARGINS: tuple[float, ...] = (0.45, 0.35, 0.55, 0.9, 1.35)
+#: Each slice's max_gradient over its slope bound, as base + per_relief x the terrain's
+#: relief over MARGIN_RELIEF: bench/gradients.py (160 random genomes of both profiles, at
+#: 200 x 150 and 320 x 240) found the steepest slope along the camera's rays, with 5 % to
+#: spare, needing up to 0.47, 0.29 and 1.19 of the bound in the near two slices and the far
+#: one whatever the relief, and in the two slices between, where the mountains ramp up and
+#: their flanks face the camera, a share that grows with the relief: 0.15, 0.47, 0.41 and
+#: 0.78 (third slice) and 0.44, 0.55, 0.62 and 0.96 (fourth) for reliefs of 0-5, 5-10, 10-15
+#: and 15-20 km. These leave 9 % or more above every one of them.
+SLICE_MARGINS: tuple[tuple[float, float], ...] = ((0.52, 0.0), (0.35, 0.0), (0.35, 0.5), (0.5, 0.55), (1.35, 0.0))
+MARGIN_RELIEF = 20000.0      # metres: the highest terrain_height of the profiles
 #: With extra genes the near slices' bound is not loose: a camera looking down from 4 km
 #: at another part of the field meets the mountains' ramp and slopes together (explorer
-#: genomes reached 0.9 of the envelope up to 17.5 km); these keep the whole envelope there.
+#: genomes reached 0.9 of the envelope up to 17.5 km); these keep the whole envelope there
+#: (or the margin above, where that is larger).
 EXTRA_SLICE_MARGINS: tuple[float, ...] = (1.0, 1.0, 1.0, 0.9, 1.35)
 PEAK_MARGIN = 1.02           # the sampled maxima are on a grid: room for peaks between
 #: Objects are written in metres and scaled by this into kilometres: POV-Ray
@@ -342,7 +346,7 @@ def slope_bound(terrain_height: float, spikes: float, z_near: float = TERRAIN_DE
     mountains ramp up, their slope towards the camera adds height / ramp
     (the far slice starts beyond the ramp and its overlap). The extra terrain
     genes multiply the mountains' envelope by ``detail`` (TerrainShape). Each
-    slice multiplies the envelope by its SLICE_MARGINS entry;
+    slice multiplies the envelope by its margin (slice_margins);
     test_max_gradient_bounds_the_steepest_slope holds the result.
 
     The isosurface function is y - height, so along a ray of unit direction d
@@ -366,8 +370,17 @@ def terrain_gradient(terrain_height: float, spikes: float, z_near: float, z_far:
     return margin * slope_bound(terrain_height, spikes, z_near, z_far, detail)
 
 
+def slice_margins(terrain_height: float, extra_genes: bool = False) -> tuple[float, ...]:
+    """Each terrain slice's max_gradient over its slope bound, near to far (see SLICE_MARGINS)."""
+    share = _clamp(terrain_height / MARGIN_RELIEF, 0.0, 1.0)
+    margins = tuple(base + per_relief * share for base, per_relief in SLICE_MARGINS)
+    if extra_genes:
+        return tuple(max(m, e) for m, e in zip(margins, EXTRA_SLICE_MARGINS, strict=True))
+    return margins
+
+
 def terrain_slices(terrain_height: float, spikes: float, water_level: float = LOWLAND_BASE,
-                   detail: float = 1.0, margins: tuple[float, ...] = SLICE_MARGINS) -> list[dict[str, str]]:
+                   detail: float = 1.0, margins: tuple[float, ...] | None = None) -> list[dict[str, str]]:
     """Box corners, max_gradient and top's bounds of each terrain slice, formatted for the template.
 
     The boxes stop just under the water: the water is opaque, so rays that
@@ -378,6 +391,8 @@ def terrain_slices(terrain_height: float, spikes: float, water_level: float = LO
     max_gradient's bound where that is steeper) times their distance.
     """
     relief = max(terrain_height, 0.0)
+    if margins is None:
+        margins = slice_margins(relief)
     slices = []
     for (edge, next_edge), margin in zip(zip(SLICE_EDGES, SLICE_EDGES[1:]), margins, strict=True):
         # neighbours overlap: a ray that meets the ground right at an edge is
@@ -561,7 +576,7 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "mountain_ramp": f(MOUNTAIN_RAMP),
         "range_floor": f(RANGE_FLOOR),
         "terrain_slices": terrain_slices(height, spikes, water, shape.detail,
-                                         EXTRA_SLICE_MARGINS if genome.extra_genes else SLICE_MARGINS),
+                                         slice_margins(height, bool(genome.extra_genes))),
         "stand_in_columns": str(STAND_IN_GRID[0]),
         "stand_in_rows": str(STAND_IN_GRID[1]),
         "stand_in_west": f(-TERRAIN_HALF_WIDTH),
