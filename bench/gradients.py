@@ -43,7 +43,7 @@ def main() -> None:
     genomes = [(name, g) for i, name in enumerate(args.profiles.split(","))
                for g in random_genomes(load_profile(name), 0, args.count, seed=args.seed + i)]
 
-    def measure(folder: Path, name: str, genome) -> list[tuple[float, str]]:
+    def measure(folder: Path, name: str, genome) -> list[tuple[float, float, str]]:
         scene.terrain_gradient = lambda *a: 3.0 * real(*a) + 1.0  # type: ignore[assignment]
         text = scene.scene_text(genome)
         stem = f"{name}-{genome.id}"
