@@ -177,9 +177,9 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
     search then samples densely and POV-Ray reports each slice's steepest
     slope), and the reports are held against the real bounds. Random genomes
     (the terrain genes are the same in both profiles) plus the extremes, at
-    160 x 120 (explorer's at 96 x 72). With scene.slice_margins the steepest reaches 0.90 of its
+    160 x 120 (explorer's at 96 x 72). With scene.slice_margins the steepest reaches 0.86 of its
     max_gradient (the high mountains' third slice; with the margins before they grew with the relief,
-    1.27); with every margin 15 % smaller it reaches 1.03 and this test fails. Explorer genomes
+    1.27); with every margin 15 % smaller it reaches 0.98 and this test fails. Explorer genomes
     (random, and the roughest and steepest terrain under the highest camera)
     check the bounds of the extra genes.
     """

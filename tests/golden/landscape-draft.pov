@@ -346,7 +346,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, z*1000)*0.001 }
   contained_by { box { <-110, -0.164745, 9.9>, <110, TerrainTop3*0.001, 17.6> } }
-  max_gradient CameraSteepness + 0.735981
+  max_gradient CameraSteepness + 0.762744
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -364,7 +364,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, z*1000)*0.001 }
   contained_by { box { <-110, -0.164745, 17.4>, <110, TerrainTop4*0.001, 30.2> } }
-  max_gradient CameraSteepness + 1.59042
+  max_gradient CameraSteepness + 1.72295
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box

@@ -93,7 +93,7 @@ WATER_FLOOR_DEPTH = 2.0      # metres below the water where the terrain's boxes 
 #: their flanks face the camera, a share that grows with the relief: 0.15, 0.47, 0.41 and
 #: 0.78 (third slice) and 0.44, 0.55, 0.62 and 0.96 (fourth) for reliefs of 0-5, 5-10, 10-15
 #: and 15-20 km. These leave 9 % or more above every one of them.
-SLICE_MARGINS: tuple[tuple[float, float], ...] = ((0.52, 0.0), (0.35, 0.0), (0.35, 0.5), (0.5, 0.55), (1.35, 0.0))
+SLICE_MARGINS: tuple[tuple[float, float], ...] = ((0.52, 0.0), (0.35, 0.0), (0.35, 0.55), (0.5, 0.7), (1.35, 0.0))
 MARGIN_RELIEF = 20000.0      # metres: the highest terrain_height of the profiles
 #: With extra genes the near slices' bound is not loose: a camera looking down from 4 km
 #: at another part of the field meets the mountains' ramp and slopes together (explorer
