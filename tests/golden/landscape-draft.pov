@@ -159,18 +159,23 @@ fog {
 // lacunarity stay fixed here and ruggedness goes through the gain instead.
 // The noises are called directly (not through declared functions): each
 // function call costs, and this one runs for every step of every ray.
+// Short of where the mountains begin the height is the lowland's alone: select()
+// evaluates only the branch it takes, so the foreground's rays skip the mountains'
+// noises (the same values: their weight there is 0).
 // The mountain profile of a normalised ridge value r in 0..1: r itself
 // (rounded) blended towards r*r (broad valleys, sharp peaks) by the
 // sharpness; cheaper than pow(r, sharpness) and shaped much like it.
 #declare Profile = function(r) { r*(0.521569 + 0.478431*r) }
 #declare Height = function(x, z) {
+  select(z - 5000,
+  -1000 + 1600*f_noise3d((x + 45929.4)*0.0000833333, 0, (z + 27200)*0.0000833333),
   -1000 + 1600*f_noise3d((x + 45929.4)*0.0000833333, 0, (z + 27200)*0.0000833333)
   + 8000
-    * min(1, max(0, (z - 5000)/25000))
+    * min(1, (z - 5000)/25000)
     * (0.25 + (1 - 0.25)
        * min(1, f_noise3d((x + 45929.4)*0.000025 + 17.3, 0, (z + 27200)*0.000025 + 4.1)/0.84))
     * Profile(f_ridged_mf((x + 45929.4)*0.0000416667, 0, (z + 27200)*0.0000416667, 0.9, 2.1, 5, 1.0, 1.69608, 2)
-              /2.04)
+              /2.04))
 }
 
 // Each ground colour varies around the gene's colour over patches of a few
