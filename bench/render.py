@@ -4,7 +4,7 @@ For a fixed set of 16 experiment1 genomes (seed 1) at 320x240 draft, it
 renders three ways, each from a cold cache in a fresh folder:
 
 * serial:   one POV-Ray at a time, one thread (+WT1): seconds per frame;
-* parallel: the default mode, single-threaded POV-Rays, one per core plus one (loky);
+* parallel: the default mode, single-threaded POV-Rays, one per core plus two (loky);
 * threaded: one POV-Ray at a time with +WT<cores>.
 
 and prints the median frame time and the throughput ratio parallel/threaded;
@@ -19,10 +19,11 @@ With --sizes W1xH1,W2xH2,... only the two routes are compared, at each size
 (how terravolve.render.batch's threshold was chosen).
 
 Usage: python bench/render.py [--count 16] [--size 320x240] [--repeat N] [--skip-serial]
-                              [--sizes 48x36,80x60,160x120,320x240 [--jobs 1,3]]
+                              [--sizes 48x36,80x60,160x120,320x240 [--jobs 1,4]]
 
 With --repeat N each mode runs N times and the fastest run counts (other
-work on the machine only ever slows a run down).
+work on the machine only ever slows a run down); parallel and threaded
+alternate, round by round, and the median of the rounds' ratios is printed too.
 """
 
 from __future__ import annotations
@@ -94,7 +95,7 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=1, help="runs per mode; the fastest counts")
     parser.add_argument("--skip-serial", action="store_true", help="skip the one-core frame timing")
     parser.add_argument("--sizes", help="only compare batched and per-picture renders at these sizes")
-    parser.add_argument("--jobs", help="with --sizes: POV-Rays at once, e.g. 1,3 (default: 1 and cores+1)")
+    parser.add_argument("--jobs", help="with --sizes: POV-Rays at once, e.g. 1,4 (default: 1 and the render stage's default)")
     args = parser.parse_args()
     width, height = (int(v) for v in args.size.split("x"))
     size = (width, height)
@@ -118,13 +119,21 @@ def main() -> None:
         print(f"serial   (+WT1, one at a time):   {wall:6.1f} s, median frame {statistics.median(frames):.2f} s, "
               f"min {min(frames):.2f} s, max {max(frames):.2f} s; "
               f"POV-Ray CPU per frame: median {statistics.median(cpu):.2f} s")
-    parallel, frames, cpu = best_run(args.repeat, genomes, size, n_jobs=workers, threads=1)
+    # parallel and threaded alternate (their order swapped every round), so that a drift in
+    # the machine's speed falls on both; each round's ratio is also kept
+    rounds = []
+    for index in range(max(1, args.repeat)):
+        modes = [(workers, 1), (1, cores)] if index % 2 == 0 else [(1, cores), (workers, 1)]
+        runs = {mode: timed_run(genomes, size, n_jobs=mode[0], threads=mode[1]) for mode in modes}
+        rounds.append((runs[(workers, 1)], runs[(1, cores)]))
+    parallel, frames, cpu = min((p for p, _ in rounds), key=lambda run: run[0])
+    threaded = min(t[0] for _, t in rounds)
     print(f"parallel ({workers} x +WT1, default):     {parallel:6.1f} s, {args.count / parallel:.2f} frames/s, "
           f"median frame {statistics.median(frames):.2f} s; "
           f"POV-Ray CPU in all {sum(cpu):.1f} s ({sum(cpu) / parallel:.2f} cores busy)")
-    threaded, _, _ = best_run(args.repeat, genomes, size, n_jobs=1, threads=cores)
     print(f"threaded (1 x +WT{cores}, one at a time): {threaded:6.1f} s, {args.count / threaded:.2f} frames/s")
-    print(f"throughput ratio parallel / threaded: {threaded / parallel:.2f}")
+    print(f"throughput ratio parallel / threaded: {threaded / parallel:.2f} (best against best; "
+          f"median of the rounds' ratios {statistics.median(t[0] / p[0] for p, t in rounds):.2f})")
     if not args.skip_serial:
         # a 48x36 frame: what the render stage does (batches), beside one POV-Ray per picture
         compare_routes(args.repeat, genomes, TINY, 1)

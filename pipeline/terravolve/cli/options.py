@@ -171,7 +171,7 @@ no_sandbox_option = click.option(
 
 _RENDER_OPTIONS = [
     click.option("--jobs", "-j", type=click.IntRange(min=1), default=None,
-                 help="POV-Rays at once, one thread each (default: one per core, plus one)."),
+                 help="POV-Rays at once, one thread each (default: one per core, plus two)."),
     size_option,
     quality_option,
     timeout_option,

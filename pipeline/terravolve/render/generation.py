@@ -141,13 +141,18 @@ def cores() -> int:
 
 
 def default_jobs() -> int:
-    """POV-Rays at once by default: one per core, plus one.
+    """POV-Rays at once by default: one per core, plus two.
 
-    POV-Ray's console front end idles about 0.6 s per picture (it polls its
-    render thread); the extra worker renders meanwhile. Measured on 2 cores,
-    16 draft pictures: 35.4 s with 2 workers, 31.4 s with 3.
+    POV-Ray's console front end idles about 0.7 s per process (it polls its
+    render thread), a quarter of a 320x240 draft's wall time; the extra workers
+    render meanwhile. Measured on 2 cores, 16 experiment1 drafts, the counts
+    alternating, best (median) of 4-5 rounds, load 3-4 with the runs themselves:
+    at 320x240 21.7 s (24.7) with 3 workers, 20.2 s (22.9) with 4; at 160x120
+    (batches) 7.98 (8.38) and 6.86 (7.93); at 48x36 2.15 (2.30) and 1.76 (2.03).
+    Five measured no better than four (320x240 18.8 s against 18.5 s, 160x120
+    6.87 against 6.34). An earlier measurement: 35.4 s with 2 workers, 31.4 s with 3.
     """
-    return cores() + 1
+    return cores() + 2
 
 
 def lost_records(lost: TaskLost[RenderUnit]) -> list[RenderRecord]:

@@ -40,7 +40,7 @@ class RenderSettings:
 
     size: tuple[int, int] = DEFAULT_SIZE
     quality: str = DEFAULT_QUALITY
-    #: POV-Rays at once (None: one per core, plus one).
+    #: POV-Rays at once (None: one per core, plus two).
     jobs: int | None = None
     #: Seconds one picture may take before POV-Ray is killed (None: no limit).
     timeout: float | None = None
