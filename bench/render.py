@@ -95,7 +95,8 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=1, help="runs per mode; the fastest counts")
     parser.add_argument("--skip-serial", action="store_true", help="skip the one-core frame timing")
     parser.add_argument("--sizes", help="only compare batched and per-picture renders at these sizes")
-    parser.add_argument("--jobs", help="with --sizes: POV-Rays at once, e.g. 1,4 (default: 1 and the render stage's default)")
+    parser.add_argument("--jobs", help="with --sizes: POV-Rays at once, e.g. 1,4 "
+                                       "(default: 1 and the render stage's default)")
     args = parser.parse_args()
     width, height = (int(v) for v in args.size.split("x"))
     size = (width, height)

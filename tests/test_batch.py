@@ -21,7 +21,7 @@ from conftest import TINY
 from terravolve.errors import RenderError
 from terravolve.genome import random_genomes
 from terravolve.imageio import is_whole_png, read_rgb8, write_png
-from terravolve.paths import BATCH_LABEL, BatchFiles, Layout, private_output_prefix, private_outputs
+from terravolve.paths import BATCH_LABEL, PRIVATE_OUTPUT, BatchFiles, Layout, private_output_prefix, private_outputs
 from terravolve.profile import Profile
 from terravolve.render import sandbox
 from terravolve.render.batch import (BATCH_MAX_PIXELS, RenderBatch, batch_scene_text, frame_log, frame_starts,
@@ -51,6 +51,16 @@ def _processes_rendering(folder: Path) -> list[int]:
         if b"povray" in cmdline and (str(folder).encode() in cmdline or cwd.startswith(str(folder))):
             found.append(int(entry.name))
     return found
+
+
+def _owners_alive(folder: Path) -> list[int]:
+    """The processes (render workers) that made the private folders in ``folder`` and still live."""
+    alive = []
+    for path in private_outputs(folder):
+        match = PRIVATE_OUTPUT.fullmatch(path.name)
+        if match is not None and Path("/proc", match["pid"]).exists():
+            alive.append(int(match["pid"]))
+    return alive
 
 
 # ---- planning ------------------------------------------------------------------
@@ -210,9 +220,11 @@ def test_a_killed_command_leaves_no_povray_and_no_half_picture(tmp_path: Path) -
     main.wait()
     work = layout.work_dir(0)
     deadline = time.monotonic() + 20
-    while _processes_rendering(work) and time.monotonic() < deadline:
+    while (_processes_rendering(work) or _owners_alive(work)) and time.monotonic() < deadline:
         time.sleep(0.2)
     assert _processes_rendering(work) == []
+    # the workers die too (a rerun leaves the folders of live processes alone: they may be rendering)
+    assert _owners_alive(work) == []
     finished = layout.all_pictures(0)
     assert 1 <= len(finished) < 8
     assert all(is_whole_png(picture) for picture in finished)
