@@ -130,6 +130,26 @@ def test_a_folder_left_by_a_killed_batch_is_removed_by_the_next_render(tmp_path:
     assert not private_outputs(tmp_path)
 
 
+@pytest.mark.povray
+def test_a_render_ends_by_removing_the_folders_of_dead_renders(tmp_path: Path, experiment1: Profile) -> None:
+    """Even of pictures it did not render (up to date): a worker still dying when the next render
+    started kept its folder then; one of a living process stays (it may be rendering)."""
+    jobs = _jobs(tmp_path, experiment1, 2)
+    assert not run_jobs(jobs, n_jobs=1, progress=False).failed
+    gone = subprocess.Popen(["true"])
+    gone.wait()
+    folder = jobs[0].scene.parent
+    host = sandbox.host_label()
+    dead = [folder / f"{private_output_prefix(label, host, gone.pid)}x" for label in (BATCH_LABEL, "g0000-07")]
+    live = folder / f"{private_output_prefix(BATCH_LABEL, host, os.getpid())}x"
+    for path in (*dead, live):
+        path.mkdir()
+        (path / "frame1.hdr").write_bytes(b"half")
+    summary = run_jobs(jobs, n_jobs=1, progress=False)
+    assert [record.status for record in summary.records] == [RenderStatus.CACHED] * 2
+    assert private_outputs(folder) == [live]
+
+
 # ---- real renders ----------------------------------------------------------------
 
 @pytest.mark.povray

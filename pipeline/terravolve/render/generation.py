@@ -18,7 +18,7 @@ from terravolve.genome_xml import read_genome
 from terravolve.imageio import is_whole_png
 from terravolve.render.manifest import ManifestEntry, RenderStatus, read_render_manifest, write_render_manifest
 from terravolve.paths import Layout
-from terravolve.render.sandbox import require_sandbox
+from terravolve.render.sandbox import remove_abandoned, require_sandbox
 from terravolve.render.scene import QUALITIES, write_scene
 from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE, RenderSettings, format_size
 from terravolve.render.shard import Shard, ShardRow, read_shard_manifests, select, write_shard_manifest
@@ -215,6 +215,10 @@ def run_jobs(jobs: list[RenderJob], n_jobs: int | None = None, backend: str = "l
                     if on_record is not None:
                         on_record(item)
                     bar.update(1)
+    # a render killed with its command leaves its private folder; the next render of the same
+    # picture removes it, but a worker still dying then keeps it: by now it is gone
+    for folder in sorted({job.scene.parent for job in unique}):
+        remove_abandoned(folder)
     summary.records.sort(key=lambda r: r.id)
     return summary
 

@@ -129,12 +129,13 @@ def host_label() -> str:
     return re.sub(r"[^A-Za-z0-9-]", "-", socket.gethostname())[:40] or "host"
 
 
-def _remove_abandoned(folder: Path, gid: str) -> None:
-    """Remove private folders of ``gid`` whose render was killed with its process (on this host)."""
+def remove_abandoned(folder: Path, gid: str = "*") -> None:
+    """Remove private folders of ``gid`` (or of every render) whose render was killed with its
+    process (on this host); those of a living process are left alone: it may be rendering."""
     host = host_label()
     for path in private_outputs(folder, gid):
         match = PRIVATE_OUTPUT.fullmatch(path.name)
-        if match is None or match["id"] != gid or match["host"] != host:
+        if match is None or (gid != "*" and match["id"] != gid) or match["host"] != host:
             continue
         try:
             os.kill(int(match["pid"]), 0)
@@ -153,7 +154,7 @@ def private_folder(folder: Path, gid: str) -> Iterator[Path]:
     whether it renders the pictures one by one or in batches.
     """
     for label in dict.fromkeys((gid, BATCH_LABEL)):
-        _remove_abandoned(folder, label)
+        remove_abandoned(folder, label)
     try:
         path = Path(tempfile.mkdtemp(prefix=private_output_prefix(gid, host_label(), os.getpid()), dir=folder))
     except OSError as exc:
