@@ -310,95 +310,107 @@ fog {
 // steepness, grow with distance), so rays through the gentle foreground march
 // quickly; and a ray that has met the ground is not tested against the slices
 // behind it (POV-Ray's bounding boxes skip them: see World scale above).
+// Each slice is written mirrored north-south (z -> -z: its function, box and texture)
+// and mirrored back: POV-Ray's isosurface normal is a forward difference (the function
+// one accuracy step further along +x, +y and +z), so at a crest the ray just grazes, the
+// step went over the crest to its far side, and the crest lines (skylines and every ridge
+// in front of farther ground) were dotted with single pixels shaded like the slopes facing
+// away; mirrored, the step goes towards the camera (a third to two thirds fewer dots,
+// measured; 0.7 % more instructions).
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - Height(x*1000, z*1000)*0.001 }
-  contained_by { box { <-110, -0.164745, 0>, <110, TerrainTop1*0.001, 5.1> } }
+  function { y - Height(x*1000, -z*1000)*0.001 }
+  contained_by { box { <-110, -0.164745, -5.1>, <110, TerrainTop1*0.001, 0> } }
   max_gradient CameraSteepness + 0.239385
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open
   #if (TerrainTop1 > 14371.2)
-  texture { GroundUnderClouds scale 0.001 }
+  texture { GroundUnderClouds scale 0.001 scale <1, 1, -1> }
   #else
-  texture { Ground scale 0.001 }
+  texture { Ground scale 0.001 scale <1, 1, -1> }
   #end
   no_shadow
   no_reflection
+  scale <1, 1, -1>
 }
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - Height(x*1000, z*1000)*0.001 }
-  contained_by { box { <-110, -0.164745, 4.9>, <110, TerrainTop2*0.001, 10.1> } }
+  function { y - Height(x*1000, -z*1000)*0.001 }
+  contained_by { box { <-110, -0.164745, -10.1>, <110, TerrainTop2*0.001, -4.9> } }
   max_gradient CameraSteepness + 0.284015
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open
   #if (TerrainTop2 > 14371.2)
-  texture { GroundUnderClouds scale 0.001 }
+  texture { GroundUnderClouds scale 0.001 scale <1, 1, -1> }
   #else
-  texture { Ground scale 0.001 }
+  texture { Ground scale 0.001 scale <1, 1, -1> }
   #end
   no_shadow
   no_reflection
+  scale <1, 1, -1>
 }
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - Height(x*1000, z*1000)*0.001 }
-  contained_by { box { <-110, -0.164745, 9.9>, <110, TerrainTop3*0.001, 17.6> } }
+  function { y - Height(x*1000, -z*1000)*0.001 }
+  contained_by { box { <-110, -0.164745, -17.6>, <110, TerrainTop3*0.001, -9.9> } }
   max_gradient CameraSteepness + 0.762744
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open
   #if (TerrainTop3 > 14371.2)
-  texture { GroundUnderClouds scale 0.001 }
+  texture { GroundUnderClouds scale 0.001 scale <1, 1, -1> }
   #else
-  texture { Ground scale 0.001 }
+  texture { Ground scale 0.001 scale <1, 1, -1> }
   #end
   no_shadow
   no_reflection
+  scale <1, 1, -1>
 }
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - Height(x*1000, z*1000)*0.001 }
-  contained_by { box { <-110, -0.164745, 17.4>, <110, TerrainTop4*0.001, 30.2> } }
+  function { y - Height(x*1000, -z*1000)*0.001 }
+  contained_by { box { <-110, -0.164745, -30.2>, <110, TerrainTop4*0.001, -17.4> } }
   max_gradient CameraSteepness + 1.72295
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open
   #if (TerrainTop4 > 14371.2)
-  texture { GroundUnderClouds scale 0.001 }
+  texture { GroundUnderClouds scale 0.001 scale <1, 1, -1> }
   #else
-  texture { Ground scale 0.001 }
+  texture { Ground scale 0.001 scale <1, 1, -1> }
   #end
   no_shadow
   no_reflection
+  scale <1, 1, -1>
 }
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - Height(x*1000, z*1000)*0.001 }
-  contained_by { box { <-110, -0.164745, 30>, <110, TerrainTop5*0.001, 140> } }
+  function { y - Height(x*1000, -z*1000)*0.001 }
+  contained_by { box { <-110, -0.164745, -140>, <110, TerrainTop5*0.001, -30> } }
   max_gradient CameraSteepness + 2.55004
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open
   #if (TerrainTop5 > 14371.2)
-  texture { GroundUnderClouds scale 0.001 }
+  texture { GroundUnderClouds scale 0.001 scale <1, 1, -1> }
   #else
-  texture { Ground scale 0.001 }
+  texture { Ground scale 0.001 scale <1, 1, -1> }
   #end
   no_shadow
   no_reflection
+  scale <1, 1, -1>
 }
 object { StandIn1 }
 object { StandIn2 }

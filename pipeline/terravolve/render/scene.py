@@ -403,9 +403,10 @@ def terrain_slices(terrain_height: float, spikes: float, water_level: float = LO
         bottom = min(max(LOWLAND_BASE - 1.0, water_level - WATER_FLOOR_DEPTH), top - 1.0)
         envelope = slope_bound(relief, spikes, near, far, detail)
         slices.append({
-            "min": format_vector(tuple(WORLD_SCALE * v for v in (-TERRAIN_HALF_WIDTH, bottom, near))),
+            # the box in the slice's own space, mirrored north-south (see the template)
+            "min": format_vector(tuple(WORLD_SCALE * v for v in (-TERRAIN_HALF_WIDTH, bottom, -far))),
             "east": format_number(WORLD_SCALE * TERRAIN_HALF_WIDTH),
-            "far": format_number(WORLD_SCALE * far),
+            "near": format_number(-WORLD_SCALE * near),
             "edge": format_number(edge),
             "terrain_gradient": format_number(terrain_gradient(relief, spikes, near, far, margin, detail)),
             "top": format_number(top),
