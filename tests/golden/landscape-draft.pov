@@ -283,10 +283,13 @@ fog {
       / 9927
     }
     smooth
-    texture { Ground }
     no_image
     scale <220000, 9927, StandInRowStep*(Last - First)>
     translate <-110000, -1166, StandInRowStep*First>
+    // in metres, like the terrain's (given before the scale and translation above it would
+    // see the grid's unit square: one band of colour in every reflection), and raised by
+    // the drop, so each point of the stand-in has the colour of the ground it stands for
+    texture { Ground translate y*165 }
     scale 0.001
   }
 #end
