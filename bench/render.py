@@ -24,13 +24,25 @@ Usage: python bench/render.py [--count 16] [--size 320x240] [--repeat N] [--skip
 With --repeat N each mode runs N times and the fastest run counts (other
 work on the machine only ever slows a run down); parallel and threaded
 alternate, round by round, and the median of the rounds' ratios is printed too.
+
+With --tree LABEL=PATH (twice or more) only parallel and threaded are timed,
+for each checkout of Terravolve with its own library, scene and default number
+of workers (say a worktree at the commit before a change, and this one), all
+alternating round by round: the ratio depends on the machine (how well POV-Ray's
+threads share its cores), so a ratio is compared with another measured in the
+same run, never with one from another day.
+
+Usage: python bench/render.py --tree old=/work/wt-old --tree main=. [--count 16] [--size 320x240] [--repeat N]
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import json
 import statistics
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -46,6 +58,63 @@ from povray_log import cpu_seconds
 
 
 TINY = (48, 36)
+
+#: Run inside a checkout (its own package first on PYTHONPATH, this folder after it):
+#: one set of renders with that checkout's own library, printed as JSON.
+TREE_RUN = """
+import json, sys, tempfile, time
+from pathlib import Path
+from terravolve.genome import random_genomes
+from terravolve.paths import Layout
+from terravolve.profile import load_profile
+from terravolve.render.generation import default_jobs, plan_jobs, run_jobs
+from povray_log import cpu_seconds
+count, width, height, parallel = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3]), sys.argv[4] == "parallel"
+genomes = random_genomes(load_profile("experiment1"), 0, count, seed=1)
+n_jobs, threads = (default_jobs(), 1) if parallel else (1, len(__import__("os").sched_getaffinity(0)))
+cpu = []
+with tempfile.TemporaryDirectory(prefix="terravolve-bench-") as folder:
+    jobs = plan_jobs(Layout(Path(folder)), genomes, (width, height), "draft", threads=threads)
+    start = time.monotonic()
+    summary = run_jobs(jobs, n_jobs=n_jobs, progress=False, on_record=lambda r: cpu.append(cpu_seconds(r.log)))
+    wall = time.monotonic() - start
+failed = [r.id for r in summary.records if not r.ok]
+print(json.dumps({"wall": wall, "cpu": sum(cpu), "workers": n_jobs, "failed": failed}))
+"""
+
+
+def tree_run(tree: str, count: int, size: tuple[int, int], mode: str) -> dict:
+    """One set of renders (``mode``: parallel or threaded) by the checkout at ``tree``."""
+    here = Path(__file__).resolve().parent
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(Path(tree).resolve() / "pipeline"), str(here)]))
+    done = subprocess.run([sys.executable, "-c", TREE_RUN, str(count), str(size[0]), str(size[1]), mode],
+                          env=env, capture_output=True, text=True, check=False)
+    if done.returncode != 0:
+        raise SystemExit(f"{tree}: {done.stderr.strip().splitlines()[-1] if done.stderr.strip() else done.returncode}")
+    result: dict = json.loads(done.stdout.strip().splitlines()[-1])
+    if result["failed"]:
+        raise SystemExit(f"{tree}: renders failed: {result['failed']}")
+    return result
+
+
+def compare_trees(trees: dict[str, str], count: int, size: tuple[int, int], repeat: int) -> None:
+    """Parallel and threaded for each checkout, all alternating; per checkout the best of
+    each, the cores busy, and the ratio (best against best, and the median of the rounds')."""
+    runs: dict[tuple[str, str], list[dict]] = {(label, mode): [] for label in trees
+                                              for mode in ("parallel", "threaded")}
+    order = list(runs)
+    for index in range(max(1, repeat)):
+        for key in order if index % 2 == 0 else list(reversed(order)):
+            runs[key].append(tree_run(trees[key[0]], count, size, key[1]))
+            print(f"  round {index + 1}: {key[0]} {key[1]} {runs[key][-1]['wall']:.1f} s", flush=True)
+    for label in trees:
+        parallel, threaded = runs[(label, "parallel")], runs[(label, "threaded")]
+        best = min(parallel, key=lambda run: run["wall"])
+        ratios = [t["wall"] / p["wall"] for p, t in zip(parallel, threaded)]
+        print(f"{label}: parallel ({best['workers']} x +WT1) {best['wall']:.1f} s "
+              f"({best['cpu'] / best['wall']:.2f} cores busy), threaded {min(t['wall'] for t in threaded):.1f} s; "
+              f"ratio {min(t['wall'] for t in threaded) / best['wall']:.2f} (best against best; "
+              f"median of the rounds' {statistics.median(ratios):.2f})")
 
 
 def timed_run(genomes: list, size: tuple[int, int], n_jobs: int, threads: int,
@@ -97,6 +166,8 @@ def main() -> None:
     parser.add_argument("--sizes", help="only compare batched and per-picture renders at these sizes")
     parser.add_argument("--jobs", help="with --sizes: POV-Rays at once, e.g. 1,4 "
                                        "(default: 1 and the render stage's default)")
+    parser.add_argument("--tree", action="append", metavar="LABEL=PATH",
+                        help="only parallel against threaded, for each of these checkouts, alternating")
     args = parser.parse_args()
     width, height = (int(v) for v in args.size.split("x"))
     size = (width, height)
@@ -104,6 +175,12 @@ def main() -> None:
     cores = count_cores()
     workers = default_jobs()
     print(f"load average {os.getloadavg()[0]:.2f} at the start")
+    if args.tree:
+        print(f"{args.count} experiment1 genomes (seed 1), {width}x{height} draft, {cores} cores, "
+              f"{args.repeat} rounds")
+        compare_trees(dict(item.split("=", 1) for item in args.tree), args.count, size, args.repeat)
+        print(f"load average {os.getloadavg()[0]:.2f} at the end")
+        return
     if args.sizes:
         print(f"{args.count} experiment1 genomes (seed 1), draft, {cores} cores, best of {args.repeat}; "
               f"pictures of at most {BATCH_MAX_PIXELS} pixels render in batches")
