@@ -1,18 +1,20 @@
 """Export benchmark: one large picture by one POV-Ray on every core (+WT), or split into bands.
 
-For one genome (g0010-02 of an experiment1 run given with --run, or the first random
-experiment1 genome of seed 1), it renders the same final scene
+For one genome (--id of the run given with --run, by default the best of its last
+generation, or the first random experiment1 genome of seed 1), it renders the same final scene
 
-* threaded: one POV-Ray with +WT<cores> (what ``terravolve export`` does);
+* threaded: one POV-Ray with +WT<cores> (what ``terravolve export`` did before it cut bands);
 * bands:    the picture cut into N horizontal bands (+SR/+ER), one single-threaded
-            POV-Ray per band, <cores> at a time, the bands' rows then joined;
+            POV-Ray per band, --workers at a time (default: the render stage's default,
+            one per core plus two, as ``terravolve export`` runs them), the bands' rows
+            then joined;
 
 each --repeat times, alternating, and prints the best and the median wall seconds of
 each, the children's CPU seconds (the bands parse the scene once per band), and the
 load average before and after. POV-Ray runs unsandboxed here (the sandbox costs
 10-20 ms a render: bench/sandbox.py).
 
-Usage: python bench/export.py [--run DIR] [--size 480x270] [--repeat 3] [--bands 2,4,8]
+Usage: python bench/export.py [--run DIR [--id ID]] [--size 480x270] [--repeat 3] [--bands 2,4,8] [--workers N]
 """
 
 from __future__ import annotations
@@ -33,9 +35,10 @@ from terravolve.genome import random_genomes
 from terravolve.genome_xml import read_genome
 from terravolve.paths import Layout
 from terravolve.profile import load_profile
-from terravolve.render.generation import cores as count_cores
+from terravolve.render.generation import cores as count_cores, default_jobs
 from terravolve.render.job import RenderJob, povray_command, write_settings
 from terravolve.render.scene import scene_text
+from terravolve.scores import read_scores
 
 
 def _children_cpu() -> float:
@@ -92,17 +95,25 @@ def banded(job: RenderJob, folder: Path, bands: int, workers: int) -> float:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--run", type=Path, default=None, help="an experiment1 run holding g0010-02")
+    parser.add_argument("--run", type=Path, default=None, help="a run folder")
+    parser.add_argument("--id", help="a genome of the run (default: the best of its last generation)")
     parser.add_argument("--size", default="480x270")
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--bands", default="2,4,8")
+    parser.add_argument("--workers", type=int, default=None, help="bands at a time (default: the render stage's)")
     args = parser.parse_args()
     size = tuple(int(v) for v in args.size.split("x"))
     if args.run is not None:
-        genome = read_genome(Layout(args.run).genome_file("g0010-02"))
+        run = Layout(args.run)
+        table = read_scores(run, run.latest_generation())
+        gid = args.id or (table.ranked_ids()[0] if table is not None else None)
+        if gid is None:
+            raise SystemExit(f"{args.run}: its last generation has no scores: give --id")
+        genome = read_genome(run.genome_file(gid))
     else:
         genome = random_genomes(load_profile("experiment1"), 0, 1, 1)[0]
     cores = count_cores()
+    workers = args.workers or default_jobs()
     bands = [int(b) for b in args.bands.split(",")]
     print(f"{genome.id} at {args.size} final, {cores} cores, {args.repeat} repeats; load before: {_load()}")
     times: dict[str, list[float]] = {}
@@ -118,10 +129,10 @@ def main() -> None:
                         size=size, quality="final")  # type: ignore[arg-type]
         for _ in range(args.repeat):
             modes: list[tuple[str, int]] = [(f"threaded +WT{cores}", 0)]
-            modes += [(f"{n} bands, {cores} at a time", n) for n in bands]
+            modes += [(f"{n} bands, {workers} at a time", n) for n in bands]
             for label, count in modes:
                 before = _children_cpu()
-                seconds = banded(job, folder, count, cores) if count else threaded(job, folder, cores)
+                seconds = banded(job, folder, count, workers) if count else threaded(job, folder, cores)
                 times.setdefault(label, []).append(seconds)
                 cpu.setdefault(label, []).append(_children_cpu() - before)
     base = min(times[f"threaded +WT{cores}"])

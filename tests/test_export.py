@@ -114,8 +114,13 @@ def test_fewer_exports_than_cores_share_the_cores_out() -> None:
 def test_a_picture_is_cut_into_bands_only_when_cores_would_be_shared() -> None:
     from terravolve.render.export import band_count
 
-    assert band_count(RenderSettings((64, 64), "final", jobs=2), 1, 64) == 2
-    assert band_count(RenderSettings((64, 64), "final", jobs=4), 1, 64) == 2  # 32 rows a band at least
+    # four bands for each core the picture would share, so that rows that cost more than
+    # others (mountains against sky and water) do not leave a core waiting
+    assert band_count(RenderSettings((1920, 1080), "final", jobs=2), 1, 1080) == 8
+    assert band_count(RenderSettings((1920, 1080), "final", jobs=4), 1, 1080) == 16
+    assert band_count(RenderSettings((1920, 1080), "final", jobs=4), 2, 1080) == 8
+    assert band_count(RenderSettings((64, 64), "final", jobs=2), 1, 64) == 2  # 32 rows a band at least
+    assert band_count(RenderSettings((64, 64), "final", jobs=4), 1, 64) == 2
     assert band_count(RenderSettings((64, 48), "final", jobs=2), 1, 48) == 1
     assert band_count(RenderSettings((64, 64), "final", jobs=2), 2, 64) == 1
     assert band_count(RenderSettings((64, 64), "final", jobs=2, backend="dask"), 1, 64) == 1

@@ -130,12 +130,24 @@ def export_pictures(layout: Layout, ids: Iterable[str], settings: RenderSettings
 #: more than the band saves.
 MIN_BAND_ROWS = 32
 
+#: Bands per core a picture would share. A picture's rows cost unevenly (the sky and the
+#: water little, the mountains most: the top half of a 1920x1080 final took 3.8 times the
+#: CPU of the bottom half), so with one band per core one core waits for the other; with
+#: more, the workers take the next band as they finish. Measured (bench/export.py, an
+#: experiment1 best, final, 2 cores, quiet): 1920x1080 one POV-Ray +WT2 76 s, 2 bands
+#: 114 s, 4 bands 65 s, 8 bands 64 s, 16 bands 65 s; 960x540 22.4 s, 29.7, -, 22.4, 26.0.
+BANDS_PER_CORE = 4
+
 
 def band_count(settings: RenderSettings, pictures: int, height: int) -> int:
-    """Into how many bands of rows each of ``pictures`` exports is cut: the cores each would
-    otherwise share with +WT (local_threads), while a band keeps MIN_BAND_ROWS rows; 1 on a
-    Dask cluster, whose workers each render one picture."""
-    return max(1, min(local_threads(settings, pictures), height // MIN_BAND_ROWS))
+    """Into how many bands of rows each of ``pictures`` exports is cut: BANDS_PER_CORE for
+    each core it would otherwise share with +WT (local_threads), while a band keeps
+    MIN_BAND_ROWS rows; 1 where it would share none, and on a Dask cluster, whose workers
+    each render one picture."""
+    shared = local_threads(settings, pictures)
+    if shared == 1:
+        return 1
+    return max(1, min(shared * BANDS_PER_CORE, height // MIN_BAND_ROWS))
 
 
 def band_jobs(layout: Layout, job: RenderJob, count: int) -> list[RenderJob]:
