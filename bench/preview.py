@@ -14,7 +14,8 @@ difference median <= 4, worst <= 10; clipped white median <= 1 %, worst <= 5 %; 
 <= 2.0 s a frame; final <= 2.5x draft.
 
 Usage: python bench/preview.py [--count 16] [--seed 11] [--size 320x240] [--profile NAME ...]
-       [--keep DIR]   (keep the pictures: DIR/<profile>/<quality>/<id>.png)
+       [--keep DIR]   (keep the pictures, in a new or empty DIR:
+                       DIR/<profile>/<quality>/renders/gen-0000/<id>.png)
 """
 
 from __future__ import annotations
@@ -101,6 +102,9 @@ def main() -> None:
     parser.add_argument("--profile", nargs="+", default=["experiment1", "experiment2"])
     parser.add_argument("--keep", type=Path, default=None)
     args = parser.parse_args()
+    if args.keep is not None and args.keep.exists() and any(args.keep.iterdir()):
+        # pictures there would be found up to date, and not timed
+        parser.error(f"--keep {args.keep}: not empty (every picture must be rendered anew)")
     width, height = (int(v) for v in args.size.split("x"))
     load = os.getloadavg()[0]
     print(f"{cores()} cores; load average {load:.2f} at start")
