@@ -33,6 +33,9 @@ camera {
 // from the camera's height: sqrt(L x altitude / pixel angle).
 #declare PixelAngle = radians(62)/image_width;
 #macro Resolved(L) sqrt((L)*1800/PixelAngle) #end
+// The distance within which a pattern of size L on a slope facing the camera
+// spans two pixels or more.
+#macro Facing(L) ((L)/(2*PixelAngle)) #end
 
 // ---- sun and sky (sun_elevation, sun_heading) ----------------------------
 #declare SunDirection = <0.923513, 0.067708, 0.377543>;
@@ -180,22 +183,41 @@ fog {
 
 // Each ground colour varies around the gene's colour over patches of a few
 // kilometres (fields, scree), and rock in strata a few hundred metres high: detail
-// a pixel resolves at the distances where it shows, so no draft sparkles.
+// a pixel resolves at the distances where it shows, so no draft sparkles. These
+// textures are used inside Ground, which is scaled to the ground's span (its map's
+// pattern is the altitude in 0..1), and a map's transformations reach its textures:
+// GroundMetres undoes them, so their patterns are in metres as written.
+#declare GroundMetres = transform { translate -y*-1167 scale 1/9929 }
 #declare Sand = texture {
-  pigment { bozo scale 2500 color_map { [0 rgb <0.361307, 0.571125, 0.838799>*0.85] [1 rgb <0.361307, 0.571125, 0.838799>*1.08] } }
+  pigment { bozo scale 2500 color_map { [0 rgb <0.361307, 0.571125, 0.838799>*0.85] [1 rgb <0.361307, 0.571125, 0.838799>*1.08] } transform { GroundMetres } }
   finish { ambient 0.25 diffuse 0.75 }
 }
 #declare Grass = texture {
   pigment {
     bozo turbulence 0.6 scale 4000
     color_map { [0 rgb <0.215861, 0.376262, 0.590619>*0.72] [0.5 rgb <0.215861, 0.376262, 0.590619>] [1 rgb <0.215861, 0.376262, 0.590619>*1.12] }
+    transform { GroundMetres }
   }
   finish { ambient 0.25 diffuse 0.7 }
 }
+// Rock is rough: bumps of 300, 80 and 25 m, each fading out with distance where
+// a pixel no longer resolves it (as the water's waves), so a larger picture shows
+// finer rock where a draft shows the same slopes smooth.
+#declare RockRoughness = normal {
+  average
+  normal_map {
+    [1 spherical normal_map { [0 bumps 0] [0.4 bumps 0.9 scale 300/(1.6*Facing(300))] } scale 1.6*Facing(300)]
+    [1 spherical normal_map { [0 bumps 0] [0.4 bumps 0.6 scale 80/(1.6*Facing(80))] } scale 1.6*Facing(80)]
+    [1 spherical normal_map { [0 wrinkles 0] [0.4 wrinkles 0.45 scale 25/(1.6*Facing(25))] } scale 1.6*Facing(25)]
+  }
+  transform { GroundMetres }
+}
 #declare Rock = texture {
+  normal { RockRoughness }
   pigment {
     gradient y turbulence 0.35 scale 900
     color_map { [0 rgb <0.00560539, 0.0368895, 0.104616>*0.78] [0.45 rgb <0.00560539, 0.0368895, 0.104616>*1.05] [0.7 rgb <0.00560539, 0.0368895, 0.104616>*0.9] [1 rgb <0.00560539, 0.0368895, 0.104616>*0.78] }
+    transform { GroundMetres }
   }
   finish { ambient 0.25 diffuse 0.8 }
 }
