@@ -145,7 +145,9 @@ def test_pictures_by_id_finds_renamed_pictures(tmp_path: Path) -> None:
     assert layout.pictures_by_id(0) == {} and layout.all_pictures(0) == []
     folder = layout.render_dir(0)
     folder.mkdir(parents=True)
-    for name in ("g0000-00.png", "1-g0000-01.png", "2-g0000-00.png", "cover.png", "g0000-02.txt"):
+    # a hidden name is a picture being written (or left half-written by a killed process)
+    for name in ("g0000-00.png", "1-g0000-01.png", "2-g0000-00.png", "cover.png", "g0000-02.txt",
+                 ".g0000-02.png.x1y2.tmp.png"):
         (folder / name).write_bytes(b"")
     assert layout.pictures_by_id(0) == {"g0000-00": folder / "g0000-00.png",  # the plain name wins
                                         "g0000-01": folder / "1-g0000-01.png"}

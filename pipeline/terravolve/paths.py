@@ -350,11 +350,15 @@ class Layout:
         return self.render_dir(generation) / "ranking.txt"
 
     def all_pictures(self, generation: int) -> list[Path]:
-        """Every picture in a generation's render folder, renamed or not (none if no folder)."""
+        """Every picture in a generation's render folder, renamed or not (none if no folder).
+
+        Hidden names are not pictures: they are files being written (atomic.replacing's
+        temporary ``.g0003-07.png.….tmp.png``), or left by a process killed while writing.
+        """
         folder = self.render_dir(generation)
         if not folder.is_dir():
             return []
-        return sorted(p for p in folder.glob(f"*{PICTURE_SUFFIX}") if p.is_file())
+        return sorted(p for p in folder.glob(f"*{PICTURE_SUFFIX}") if not p.name.startswith(".") and p.is_file())
 
     def genome_ids(self, generation: int) -> list[str]:
         """The ids of a generation's genome files, sorted (other .xml names are not genomes)."""
