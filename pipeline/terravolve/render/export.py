@@ -133,9 +133,11 @@ MIN_BAND_ROWS = 32
 #: Bands per core a picture would share. A picture's rows cost unevenly (the sky and the
 #: water little, the mountains most: the top half of a 1920x1080 final took 3.8 times the
 #: CPU of the bottom half), so with one band per core one core waits for the other; with
-#: more, the workers take the next band as they finish. Measured (bench/export.py, an
-#: experiment1 best, final, 2 cores, quiet): 1920x1080 one POV-Ray +WT2 76 s, 2 bands
-#: 114 s, 4 bands 65 s, 8 bands 64 s, 16 bands 65 s; 960x540 22.4 s, 29.7, -, 22.4, 26.0.
+#: more, the workers take the next band as they finish. Measured on 2 cores, quiet, an
+#: experiment1 best at final: `terravolve export` at 1920x1080 in 2 bands 114 s, in 8 bands
+#: 77 s; bench/export.py at 1920x1080, one POV-Ray +WT2 76 s, 4 bands 65 s, 8 bands 64 s,
+#: 16 bands 65 s; at 960x540, four bands at a time, +WT2 23.1 s, 2 bands 28.9 s, 8 bands
+#: 21.9 s, 16 bands 23.0 s.
 BANDS_PER_CORE = 4
 
 
