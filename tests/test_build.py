@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import time
 from pathlib import Path
 
 import numpy as np
@@ -36,8 +37,10 @@ def test_a_changed_picture_redraws_only_its_sheet(own_run: Layout) -> None:
 
 
 def test_unchanged_outputs_are_kept_newer_than_their_inputs(own_run: Layout) -> None:
+    """Even when an input is stamped later than now (another machine's clock, or within the
+    clock's resolution): touched to now, make would redraw the report on every run."""
     scores = own_run.scores_file(0)
-    future = own_run.fitness_plot.stat().st_mtime_ns + 10**9
+    future = time.time_ns() + 60 * 10**9
     os.utime(scores, ns=(future, future))
     paths = write_report(own_run)
     assert own_run.fitness_plot not in paths.written

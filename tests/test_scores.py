@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import os
 import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -135,10 +136,11 @@ def test_an_unchanged_scores_file_is_kept_newer_than_its_pictures(
     scores_file = layout.scores_file(0)
     text = scores_file.read_text()
     os.utime(scores_file, ns=(1_000_000_000, 1_000_000_000))  # as if scored long ago
+    future = time.time_ns() + 60 * 10**9  # a picture from a machine whose clock is ahead
+    os.utime(layout.picture_file(ids[0]), ns=(future, future))
     assert score_generation(layout, 0, "gcf").computed == ()
     assert scores_file.read_text() == text
-    newest = max(layout.picture_file(gid).stat().st_mtime_ns for gid in ids)
-    assert scores_file.stat().st_mtime_ns >= newest
+    assert scores_file.stat().st_mtime_ns >= future
 
 
 def test_only_changed_pictures_are_measured(run: tuple[Layout, list[str]]) -> None:

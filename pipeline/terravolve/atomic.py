@@ -17,6 +17,7 @@ import secrets
 import shutil
 import stat
 import tempfile
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -84,10 +85,13 @@ def make_dir(path: Path) -> None:
         raise _write_error(path, exc) from None
 
 
-def touch(path: Path) -> None:
-    """Set a file's modification time to now (so make sees it up to date); a failure a WriteError."""
+def touch(path: Path, not_before_ns: int = 0) -> None:
+    """Set a file's modification time to now, or to ``not_before_ns`` if that is later (an
+    input stamped in the future, by another machine's clock or within the clock's
+    resolution), so make sees it up to date; a failure a WriteError."""
+    stamp = max(time.time_ns(), not_before_ns)
     try:
-        os.utime(path)
+        os.utime(path, ns=(stamp, stamp))
     except OSError as exc:
         raise _write_error(path, exc) from None
 

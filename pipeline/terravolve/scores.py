@@ -265,8 +265,9 @@ def _learned_values(layout: Layout, generation: int, measure: str, ids: Sequence
 def _keep_newer(path: Path, sources: list[Path]) -> None:
     """Touch an unchanged output that is older than a source (a picture rendered again
     to the same bytes), so make sees it up to date instead of scoring on every run."""
-    if max(s.stat().st_mtime_ns for s in sources) > path.stat().st_mtime_ns:
-        atomic.touch(path)
+    newest = max(s.stat().st_mtime_ns for s in sources)
+    if newest > path.stat().st_mtime_ns:
+        atomic.touch(path, newest)
 
 
 # --- the TSV file ------------------------------------------------------------------------

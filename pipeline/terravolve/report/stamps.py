@@ -51,7 +51,7 @@ def stored_key(path: Path) -> str | None:
 def keep_newer(path: Path, newest_input_ns: int) -> None:
     """Touch an unchanged output older than an input, so make sees it up to date."""
     if path.stat().st_mtime_ns < newest_input_ns:
-        atomic.touch(path)
+        atomic.touch(path, newest_input_ns)
 
 
 def newest_input(layout: Layout, generations: Sequence[Generation]) -> int:
