@@ -447,10 +447,15 @@ object { StandIn5 }
 // The swell and the ripples fade out with distance from the camera where a pixel
 // no longer resolves them (1 - distance/R of a spherical pattern; full strength
 // up to 0.6 R, where the map's last entry stands alone), so the far water is
-// smooth, not glittering. Reflection follows Fresnel: weak looking down,
-// mirror-like at grazing angles.
+// smooth, not glittering. Within that, their tilt stays under a share of the
+// angle the camera's rays meet the water at: WaveReach(S) is the distance where
+// a strength S reaches it, and beyond it the strength falls as 1/distance (the
+// inner map: S/2 at twice the distance, ..., S/16 from 16 times on; the
+// slopes a real swell would hide behind its crests from a grazing view). Reflection
+// follows Fresnel: weak looking down, mirror-like at grazing angles.
 #declare WaveFade = 1.6*Resolved(126);
 #declare RippleFade = 1.6*Resolved(120);
+#macro WaveReach(S) (0.5*max(1, 1800 - -162.745)/max(S, 0.001)) #end
 plane {
   y, -162.745
   texture {
@@ -460,12 +465,26 @@ plane {
       normal_map {
         [1 spherical normal_map {
              [0.0 bumps 0]
-             [0.4 bumps 0.142857 scale <360, 360, 126>/WaveFade]
+             [0.4 spherical normal_map {
+                    [0.0 bumps 0.142857/16 scale <360, 360, 126>/(16*WaveReach(0.142857))]
+                    [0.5 bumps 0.142857/8 scale <360, 360, 126>/(16*WaveReach(0.142857))]
+                    [0.75 bumps 0.142857/4 scale <360, 360, 126>/(16*WaveReach(0.142857))]
+                    [0.875 bumps 0.142857/2 scale <360, 360, 126>/(16*WaveReach(0.142857))]
+                    [0.9375 bumps 0.142857/1 scale <360, 360, 126>/(16*WaveReach(0.142857))]
+                  }
+                  scale 16*WaveReach(0.142857)/WaveFade]
            }
            scale WaveFade]
         [1 spherical normal_map {
              [0.0 bumps 0]
-             [0.4 bumps 0.258824 scale 120/RippleFade]
+             [0.4 spherical normal_map {
+                    [0.0 bumps 0.258824/16 scale 120/(16*WaveReach(0.258824))]
+                    [0.5 bumps 0.258824/8 scale 120/(16*WaveReach(0.258824))]
+                    [0.75 bumps 0.258824/4 scale 120/(16*WaveReach(0.258824))]
+                    [0.875 bumps 0.258824/2 scale 120/(16*WaveReach(0.258824))]
+                    [0.9375 bumps 0.258824/1 scale 120/(16*WaveReach(0.258824))]
+                  }
+                  scale 16*WaveReach(0.258824)/RippleFade]
            }
            scale RippleFade]
       }

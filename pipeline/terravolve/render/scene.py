@@ -85,6 +85,13 @@ STAND_IN_DROP_METRES = 5.0
 STAND_IN_DROP_RELIEF = 0.02
 SLICE_OVERLAP = 100.0        # metres each slice reaches into its neighbours
 WATER_FLOOR_DEPTH = 2.0      # metres below the water where the terrain's boxes end
+#: How far a wave may tilt the water, as a share of the angle the camera's ray meets it at
+#: (bumps of strength S tilt the normal by up to about S radians). A slope tilted away from
+#: the camera by more than that angle is hidden behind the crest in front of it, and beyond
+#: half of it its reflection points into the water: untilted, the far swell of a rough
+#: genome mirrored the shore in hard-rimmed blots all over the lake. So a wave's strength
+#: stays S up to the distance where the cap reaches it and falls as 1/distance beyond.
+WAVE_TILT_SHARE = 0.5
 #: Each slice's max_gradient over its slope bound, as base + per_relief x the terrain's
 #: relief over MARGIN_RELIEF: bench/gradients.py (160 random genomes of both profiles, at
 #: 200 x 150 and 320 x 240) found the steepest slope along the camera's rays, with 5 % to
@@ -603,6 +610,7 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "water_level": f(water),
         "water_colour": fv((0.01, 0.04, 0.06)),
         "wave_strength": f(min(0.7, waves / 140.0)),
+        "wave_tilt_share": f(WAVE_TILT_SHARE),
         "wave_length": f(200.0 + 8.0 * waves),
         "wave_length_across": f(0.35 * (200.0 + 8.0 * waves)),
         "ripple_strength": f(min(0.8, roughness * 2.5)),
