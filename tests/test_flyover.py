@@ -23,7 +23,7 @@ from terravolve.genome import Genome
 from terravolve.imageio import read_rgb8
 from terravolve.paths import Layout
 from terravolve.profile import Profile
-from terravolve.render.flyover import (CLEARANCE, FLIGHT_SPEED, PATH_STEP, CameraPose, camera_altitudes,
+from terravolve.render.flyover import (CLEARANCE, FLIGHT_SPEED, LOOK_AHEAD, PATH_STEP, CameraPose, camera_altitudes,
                                        frame_count, frame_text, plan_flyovers, probe_points, track)
 from terravolve.render.generation import plan_jobs
 from terravolve.render.job import RenderStatus, render_one
@@ -36,9 +36,12 @@ from terravolve.run import init_run
 @settings(max_examples=50, deadline=None)
 @given(st.lists(st.floats(-1000, 20000), min_size=2, max_size=300), st.integers(1, 40))
 def test_the_camera_flies_clear_of_every_ground_sample(ground: list[float], frames: int) -> None:
+    """Clear of the ground under it and of all the ground up to LOOK_AHEAD ahead."""
     along = np.arange(len(ground)) * PATH_STEP
     altitude = camera_altitudes(along, np.asarray(ground), along)
-    assert (altitude >= np.asarray(ground) + CLEARANCE - 1e-6).all()
+    steps = int(round(LOOK_AHEAD / PATH_STEP))
+    ahead = np.array([max(ground[i:i + steps + 1]) for i in range(len(ground))])
+    assert (altitude >= ahead + CLEARANCE - 1e-6).all()
     assert (altitude >= CAMERA_ALTITUDE - 1e-6).all()
 
 

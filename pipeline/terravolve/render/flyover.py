@@ -4,10 +4,12 @@ The camera starts where the picture's stands (x = 0, z = 0, looking north at the
 picture's pitch) and flies north at FLIGHT_SPEED. Its altitude keeps it clear of the
 terrain: POV-Ray evaluates the landscape's own Height function along the flight path
 and beside it (render/probe.py); the camera flies CLEARANCE above the highest ground
-within CLIMB_WINDOW ahead of or behind it, averaged over the same window so it climbs
-smoothly, never lower than the picture's camera. (A running average of a running maximum
-over windows of the same width never falls below the ground it was taken over, so the
-camera stays CLEARANCE above every ground sample within half a path step of its track.)
+from CLIMB_WINDOW behind it to CLIMB_WINDOW + LOOK_AHEAD ahead, averaged over
+CLIMB_WINDOW either side so it climbs smoothly, never lower than the picture's camera.
+(A running average over +-w of running maxima over [-w, w + a] never falls below the
+ground within [0, a] of where it is taken, so the camera stays CLEARANCE above every
+ground sample from under it to LOOK_AHEAD ahead: it climbs before a mountain rather
+than flying at its face, which filled whole frames.)
 
 Each frame is a RenderJob of the landscape scene with the camera moved (and the
 patterns that fade with distance from the camera moved with it): sandboxed, cached,
@@ -46,6 +48,9 @@ FLIGHT_SPEED = 1000.0
 CLEARANCE = 400.0
 #: Metres ahead and behind over which the ground's maximum is taken, then averaged.
 CLIMB_WINDOW = 2000.0
+#: Metres ahead of the camera that it stays CLEARANCE above (the view looks this far and
+#: more: with the ground clear only under the camera, a slope 2-5 km ahead filled frames).
+LOOK_AHEAD = 8000.0
 #: Metres between the heights probed along the track, and the offsets across it probed too.
 PATH_STEP = 50.0
 TRACK_OFFSETS = (-500.0, -250.0, 0.0, 250.0, 500.0)
@@ -102,7 +107,7 @@ def probe_points(track_z: npt.NDArray[np.float64]) -> tuple[npt.NDArray[np.float
     """The distances along the track to probe (every PATH_STEP, a window beyond each end) and the
     (x, z) points: each distance at every TRACK_OFFSETS across."""
     start = track_z[0] - CLIMB_WINDOW
-    stop = track_z[-1] + CLIMB_WINDOW
+    stop = track_z[-1] + CLIMB_WINDOW + LOOK_AHEAD
     along = np.arange(start, stop + PATH_STEP, PATH_STEP)
     offsets = np.asarray(TRACK_OFFSETS)
     points = np.stack([np.repeat(offsets[None, :], len(along), axis=0).ravel(),
@@ -113,15 +118,17 @@ def probe_points(track_z: npt.NDArray[np.float64]) -> tuple[npt.NDArray[np.float
 def camera_altitudes(along: npt.NDArray[np.float64], ground: npt.NDArray[np.float64],
                      track_z: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     """The camera's altitude at each ``track_z``, from the highest ``ground`` (metres) at each
-    distance ``along`` the track: CLEARANCE over the window's maximum, averaged over the window,
-    at least the picture's camera altitude."""
+    distance ``along`` the track: CLEARANCE over the maximum from CLIMB_WINDOW behind to
+    CLIMB_WINDOW + LOOK_AHEAD ahead, averaged over CLIMB_WINDOW either side, at least the
+    picture's camera altitude."""
     half = max(1, int(round(CLIMB_WINDOW / PATH_STEP)))
-    padded = np.pad(ground, half, mode="edge")
-    windows = np.lib.stride_tricks.sliding_window_view(padded, 2 * half + 1)
+    ahead = half + int(round(LOOK_AHEAD / PATH_STEP))
+    padded = np.pad(ground, (half, ahead), mode="edge")
+    windows = np.lib.stride_tricks.sliding_window_view(padded, half + ahead + 1)
     highest = np.maximum(windows.max(axis=1) + CLEARANCE, CAMERA_ALTITUDE)
     smooth = np.pad(highest, half, mode="edge")
     averaged = np.lib.stride_tricks.sliding_window_view(smooth, 2 * half + 1).mean(axis=1)
-    # the average is taken over the maxima of windows as wide as itself: never below the ground
+    # every maximum averaged at a point covers the ground from it to LOOK_AHEAD ahead
     return np.interp(track_z, along, np.maximum(averaged, CAMERA_ALTITUDE))
 
 
