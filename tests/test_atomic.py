@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -167,3 +168,32 @@ def test_read_regular_refuses_a_fifo_at_once_naming_it(tmp_path: Path) -> None:
     assert atomic.read_regular(tmp_path / "plain") == b"x"
     with pytest.raises(FileNotFoundError):
         atomic.read_regular(tmp_path / "missing")
+
+
+def test_stale_temporaries_are_swept_and_nothing_else(tmp_path: Path) -> None:
+    outside = tmp_path / "outside.png"
+    outside.write_bytes(b"not the sweep's")
+    folder = tmp_path / "renders"
+    folder.mkdir()
+    with atomic.replacing(folder / "g0000-00.png", suffix=".png") as tmp:
+        killed = tmp.name  # the name a writer uses: left behind, as if it had been killed
+    (folder / killed).write_bytes(b"half")
+    (folder / "g0000-00.png").unlink()
+    staged = folder / ".gen-0001.tmp-abcd1234.tmp"
+    staged.mkdir()
+    (staged / "g0001-00.xml").write_text("half a generation")
+    link = folder / ".g0000-03.png.tmp-l1nk0000.png"
+    link.symlink_to(outside)
+    fresh = folder / ".g0000-04.png.tmp-fresh000.png"
+    fresh.write_bytes(b"being written")
+    for name in ("g0000-05.png", ".hidden", ".g0000-06.png.old"):
+        (folder / name).write_bytes(b"")
+    long_ago = time.time() - 2 * atomic.STALE_AFTER
+    for path in (folder / killed, staged, link, *(folder / n for n in ("g0000-05.png", ".hidden", ".g0000-06.png.old"))):
+        os.utime(path, (long_ago, long_ago), follow_symlinks=False)
+    assert atomic.is_temporary(killed)
+    assert atomic.remove_stale_temporaries(folder) == sorted([killed, staged.name, link.name])
+    assert sorted(p.name for p in folder.iterdir()) == sorted([fresh.name, "g0000-05.png", ".hidden",
+                                                               ".g0000-06.png.old"])
+    assert outside.read_bytes() == b"not the sweep's"  # a link is removed, never followed
+    assert atomic.remove_stale_temporaries(tmp_path / "no such folder") == []

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -13,6 +14,7 @@ from terravolve.render.manifest import RenderStatus
 
 from conftest import TINY
 from conftest import snapshot
+from terravolve import atomic
 from terravolve.errors import RenderError, SettingsError
 from terravolve.genome import random_genomes
 from terravolve.imageio import image_size
@@ -64,6 +66,22 @@ def test_a_rerender_is_skipped(rendered: tuple[Layout, list]) -> None:
     again = run_jobs(jobs, n_jobs=2, progress=False)
     assert {r.status for r in again.records} == {RenderStatus.CACHED}
     assert [job.output.stat().st_mtime_ns for job in jobs] == stamps
+
+
+@pytest.mark.povray
+def test_a_render_sweeps_the_temporaries_killed_writers_left(rendered: tuple[Layout, list]) -> None:
+    """An old hidden temporary beside the pictures goes; a fresh one (a writer at work) stays."""
+    layout, (jobs, _) = rendered
+    folder = jobs[0].output.parent
+    old = folder / ".g0000-01.png.tmp-k1ll3d00.png"
+    fresh = folder / ".g0000-02.png.tmp-wr1t1ng0.png"
+    for path in (old, fresh):
+        path.write_bytes(b"half a picture")
+    long_ago = time.time() - 2 * atomic.STALE_AFTER
+    os.utime(old, (long_ago, long_ago))
+    run_jobs(jobs, n_jobs=2, progress=False)
+    assert not old.exists() and fresh.exists()
+    fresh.unlink()
 
 
 @pytest.mark.povray

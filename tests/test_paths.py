@@ -147,7 +147,7 @@ def test_pictures_by_id_finds_renamed_pictures(tmp_path: Path) -> None:
     folder.mkdir(parents=True)
     # a hidden name is a picture being written (or left half-written by a killed process)
     for name in ("g0000-00.png", "1-g0000-01.png", "2-g0000-00.png", "cover.png", "g0000-02.txt",
-                 ".g0000-02.png.x1y2.tmp.png"):
+                 ".g0000-02.png.tmp-x1y2.png"):
         (folder / name).write_bytes(b"")
     assert layout.pictures_by_id(0) == {"g0000-00": folder / "g0000-00.png",  # the plain name wins
                                         "g0000-01": folder / "1-g0000-01.png"}

@@ -13,6 +13,7 @@ import pytest
 from click.testing import CliRunner
 
 from conftest import snapshot
+from terravolve import atomic
 from terravolve.cli import cli, os_error_line
 from terravolve.imageio import write_png
 from terravolve.paths import Layout
@@ -148,7 +149,7 @@ def test_rendering_on_a_full_disk_gives_one_line_and_no_picture(small_disk: Path
     assert "No space left on device" in line and str(layout.root) in line, line
     for path in layout.root.rglob("*"):
         assert not (path.is_file() and path.suffix == ".png"), f"a picture from a full disk: {path}"
-        assert not path.name.endswith(".tmp"), f"temporary file left: {path}"
+        assert not atomic.is_temporary(path.name), f"temporary file left: {path}"
 
 
 def test_the_safety_net_names_the_file_and_the_cause() -> None:

@@ -85,6 +85,53 @@ def make_dir(path: Path) -> None:
         raise _write_error(path, exc) from None
 
 
+#: Every temporary this module makes beside a file is named ``.<name>.tmp-<random><suffix>``:
+#: hidden (no reader takes it for the file) and recognisable, so one a killed process left
+#: can be swept (remove_stale_temporaries).
+TEMPORARY_MARK = ".tmp-"
+#: A temporary this much older than now (seconds) is no longer being written: writers hold
+#: one for the time it takes to write a file.
+STALE_AFTER = 3600.0
+
+
+def temporary_prefix(path: Path) -> str:
+    return f".{path.name}{TEMPORARY_MARK}"
+
+
+def is_temporary(name: str) -> bool:
+    """Whether a file name is one of this module's temporaries."""
+    return name.startswith(".") and TEMPORARY_MARK in name
+
+
+def remove_stale_temporaries(folder: Path, older_than: float = STALE_AFTER) -> list[str]:
+    """Remove the temporaries in ``folder`` (files or staged folders, never followed through a
+    link) that were last written over ``older_than`` seconds ago: left by a process killed
+    while it wrote. Newer ones may be another process's, being written: left alone. Returns
+    the names removed; a folder that cannot be read or an entry that cannot be removed is
+    skipped (a sweep never fails the command that makes it)."""
+    limit = time.time() - older_than
+    removed: list[str] = []
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return removed
+    for entry in entries:
+        if not is_temporary(entry.name):
+            continue
+        try:
+            info = entry.stat(follow_symlinks=False)
+            if info.st_mtime >= limit:
+                continue
+            if entry.is_dir(follow_symlinks=False):
+                shutil.rmtree(entry.path)
+            else:
+                os.unlink(entry.path)
+        except OSError:
+            continue
+        removed.append(entry.name)
+    return sorted(removed)
+
+
 def touch(path: Path, not_before_ns: int = 0) -> None:
     """Set a file's modification time to now, or to ``not_before_ns`` if that is later (an
     input stamped in the future, by another machine's clock or within the clock's
@@ -104,7 +151,7 @@ def write_bytes(path: Path, data: bytes, attributes: dict[str, bytes] | None = N
     """
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        fd, tmp = tempfile.mkstemp(prefix=temporary_prefix(path), suffix=".tmp", dir=path.parent)
     except OSError as exc:
         raise _write_error(path, exc) from None
     try:
@@ -133,7 +180,7 @@ def replacing(path: Path, suffix: str = ".tmp",
     """
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
+        fd, name = tempfile.mkstemp(prefix=temporary_prefix(path), suffix=suffix, dir=path.parent)
     except OSError as exc:
         raise _write_error(path, exc) from None
     os.close(fd)
@@ -265,7 +312,7 @@ def link_file(source: Path, target: Path) -> bool:
         pass
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
-        tmp = target.with_name(f".{target.name}.{secrets.token_hex(6)}.tmp")
+        tmp = target.with_name(f"{temporary_prefix(target)}{secrets.token_hex(6)}.tmp")
         os.link(source, tmp, follow_symlinks=False)
     except OSError as exc:
         if exc.errno not in (errno.EXDEV, errno.EPERM, errno.EMLINK, errno.ENOTSUP):
@@ -289,7 +336,7 @@ def staged_dir(final: Path, replace: bool = False) -> Iterator[Path]:
     """
     try:
         final.parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.", suffix=".tmp", dir=final.parent))
+        tmp = Path(tempfile.mkdtemp(prefix=temporary_prefix(final), suffix=".tmp", dir=final.parent))
     except OSError as exc:
         raise _write_error(final, exc) from None
     try:

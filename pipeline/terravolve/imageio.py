@@ -304,7 +304,7 @@ def write_image(path: Path | str, pixels: npt.ArrayLike, attributes: dict[str, b
         raise ValueError(f"pixels must be (H, W) or (H, W, C), not {array.shape}")
     height, width, channels = array.shape
     # The temporary name keeps the suffix: OpenImageIO picks the format from it.
-    with atomic.replacing(path, suffix=f".tmp{path.suffix}", attributes=attributes) as tmp:
+    with atomic.replacing(path, suffix=path.suffix, attributes=attributes) as tmp:
         output = oiio.ImageOutput.create(str(tmp))
         if output is None:
             raise TerravolveError(f"cannot write image: {_first_line(oiio.geterror())}", path)
@@ -426,7 +426,7 @@ class Canvas:
         path = Path(path)
         for key, value in (text or {}).items():
             self._buf.specmod().attribute(key, value)
-        with atomic.replacing(path, suffix=f".tmp{path.suffix}") as tmp:
+        with atomic.replacing(path, suffix=path.suffix) as tmp:
             if not self._buf.write(str(tmp)):
                 error = self._buf.geterror() or self._oiio.geterror()
                 raise TerravolveError(f"cannot write image: {_first_line(error)}", path)

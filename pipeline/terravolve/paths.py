@@ -353,7 +353,7 @@ class Layout:
         """Every picture in a generation's render folder, renamed or not (none if no folder).
 
         Hidden names are not pictures: they are files being written (atomic.replacing's
-        temporary ``.g0003-07.png.….tmp.png``), or left by a process killed while writing.
+        temporary ``.g0003-07.png.tmp-….png``), or left by a process killed while writing.
         """
         folder = self.render_dir(generation)
         if not folder.is_dir():

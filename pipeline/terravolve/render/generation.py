@@ -216,9 +216,12 @@ def run_jobs(jobs: list[RenderJob], n_jobs: int | None = None, backend: str = "l
                         on_record(item)
                     bar.update(1)
     # a render killed with its command leaves its private folder; the next render of the same
-    # picture removes it, but a worker still dying then keeps it: by now it is gone
+    # picture removes it, but a worker still dying then keeps it: by now it is gone. A picture
+    # whose writer was killed mid-write leaves a hidden temporary beside it: old ones go too.
     for folder in sorted({job.scene.parent for job in unique}):
         remove_abandoned(folder)
+    for folder in sorted({job.output.parent for job in unique}):
+        atomic.remove_stale_temporaries(folder)
     summary.records.sort(key=lambda r: r.id)
     return summary
 
