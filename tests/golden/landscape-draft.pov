@@ -188,8 +188,17 @@ fog {
 // pattern is the altitude in 0..1), and a map's transformations reach its textures:
 // GroundMetres undoes them, so their patterns are in metres as written.
 #declare GroundMetres = transform { translate -y*-1167 scale 1/9929 }
+// Sand and grass are uneven: bumps of 150 m (dunes, clumps of vegetation) that fade out
+// where a pixel no longer resolves them on ground seen at a grazing angle (as the
+// water's waves), so the plains in front are not one flat colour.
+#declare LowlandRoughness = normal {
+  spherical normal_map { [0 bumps 0] [0.4 bumps 0.35 scale 150/(1.6*Resolved(150))] }
+  scale 1.6*Resolved(150)
+  transform { GroundMetres }
+}
 #declare Sand = texture {
   pigment { bozo scale 2500 color_map { [0 rgb <0.361307, 0.571125, 0.838799>*0.85] [1 rgb <0.361307, 0.571125, 0.838799>*1.08] } transform { GroundMetres } }
+  normal { LowlandRoughness }
   finish { ambient 0.25 diffuse 0.75 }
 }
 #declare Grass = texture {
@@ -198,6 +207,7 @@ fog {
     color_map { [0 rgb <0.215861, 0.376262, 0.590619>*0.72] [0.5 rgb <0.215861, 0.376262, 0.590619>] [1 rgb <0.215861, 0.376262, 0.590619>*1.12] }
     transform { GroundMetres }
   }
+  normal { LowlandRoughness }
   finish { ambient 0.25 diffuse 0.7 }
 }
 // Rock is rough: bumps of 300, 80 and 25 m, each fading out with distance where
