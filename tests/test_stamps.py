@@ -9,7 +9,8 @@ from pathlib import Path
 from evolution_helpers import make_run, place_pictures, write_scores
 from terravolve.imageio import Canvas
 from terravolve.report.gather import gather_generation
-from terravolve.report.stamps import INPUTS_KEY, digest, file_stamp, keep_newer, newest_input, stored_key
+from terravolve.atomic import keep_newer
+from terravolve.report.stamps import INPUTS_KEY, digest, file_stamp, newest_input, stored_key
 
 
 def test_digest_is_of_the_data_not_its_order() -> None:

@@ -132,11 +132,13 @@ def remove_stale_temporaries(folder: Path, older_than: float = STALE_AFTER) -> l
     return sorted(removed)
 
 
-def touch(path: Path, not_before_ns: int = 0) -> None:
-    """Set a file's modification time to now, or to ``not_before_ns`` if that is later (an
-    input stamped in the future, by another machine's clock or within the clock's
-    resolution), so make sees it up to date; a failure a WriteError."""
-    stamp = max(time.time_ns(), not_before_ns)
+def keep_newer(path: Path, newest_input_ns: int) -> None:
+    """Touch an unchanged output older than its newest input, so make sees it up to date: to
+    now, or to the input's time if that is later (an input stamped in the future, by another
+    machine's clock or within the clock's resolution); a failure a WriteError."""
+    if path.stat().st_mtime_ns >= newest_input_ns:
+        return
+    stamp = max(time.time_ns(), newest_input_ns)
     try:
         os.utime(path, ns=(stamp, stamp))
     except OSError as exc:

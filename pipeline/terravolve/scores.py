@@ -240,7 +240,8 @@ def score_generation(layout: Layout, generation: int, measure: str,
     # Scores first: a crash in between leaves a cache that is merely incomplete.
     scores_file = layout.scores_file(generation)
     if not atomic.write_if_changed(scores_file, format_scores(table).encode("utf-8")):
-        _keep_newer(scores_file, [pictures[gid] for gid in ids])
+        # a picture rendered again to the same bytes leaves the scores unchanged but older
+        atomic.keep_newer(scores_file, max(pictures[gid].stat().st_mtime_ns for gid in ids))
     atomic.write_if_changed(cache_file, _cache_bytes(kept))
     return table
 
@@ -260,14 +261,6 @@ def _learned_values(layout: Layout, generation: int, measure: str, ids: Sequence
                            {name: values for name, values in raw.items() if name in MEASURES})
     values = dict(zip(measured.ids, taste_values(layout, generation, measured.ids, measured)))
     return {"taste": [values[gid] for gid in ids]}
-
-
-def _keep_newer(path: Path, sources: list[Path]) -> None:
-    """Touch an unchanged output that is older than a source (a picture rendered again
-    to the same bytes), so make sees it up to date instead of scoring on every run."""
-    newest = max(s.stat().st_mtime_ns for s in sources)
-    if newest > path.stat().st_mtime_ns:
-        atomic.touch(path, newest)
 
 
 # --- the TSV file ------------------------------------------------------------------------

@@ -38,7 +38,7 @@ from terravolve.errors import LayoutError, TerravolveError
 from terravolve.report.history import format_history
 from terravolve.paths import Layout
 from terravolve.report.gather import Generation, gather_generation
-from terravolve.report.stamps import keep_newer, newest_input
+from terravolve.report.stamps import newest_input
 from terravolve.report.sheets import THUMB_WIDTH, write_contact_sheet
 from terravolve.report.plot import write_agreement_plot, write_fitness_plot
 from terravolve.taste import agreement
@@ -127,6 +127,6 @@ def write_report(layout: Layout, measures: Sequence[str] | None = None,
     plots = [layout.fitness_plot, *([layout.agreement_plot] if agreed else [])]
     for path in [*sheets.values(), *plots, layout.history_table, layout.gallery_page]:
         if path not in written:
-            keep_newer(path, newest)
+            atomic.keep_newer(path, newest)
     return ReportPaths(layout.report_dir, layout.gallery_page, layout.fitness_plot,
                        layout.history_table, sheets, tuple(written))

@@ -8,7 +8,6 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from terravolve import atomic
 from terravolve.imageio import is_whole_png, read_text_attribute
 from terravolve.paths import Layout
 from terravolve.report.gather import Generation
@@ -46,12 +45,6 @@ def stored_key(path: Path) -> str | None:
     if path.suffix.lower() == ".png" and not is_whole_png(path):
         return None
     return read_text_attribute(path, INPUTS_KEY)
-
-
-def keep_newer(path: Path, newest_input_ns: int) -> None:
-    """Touch an unchanged output older than an input, so make sees it up to date."""
-    if path.stat().st_mtime_ns < newest_input_ns:
-        atomic.touch(path, newest_input_ns)
 
 
 def newest_input(layout: Layout, generations: Sequence[Generation]) -> int:
