@@ -192,8 +192,7 @@ fog {
 // where a pixel no longer resolves them on ground seen at a grazing angle (as the
 // water's waves), so the plains in front are not one flat colour.
 #declare LowlandRoughness = normal {
-  spherical normal_map { [0 bumps 0] [0.4 bumps 0.35 scale 150/(1.6*Resolved(150))] }
-  scale 1.6*Resolved(150)
+  spherical normal_map { [0 bumps 0] [0.4 bumps 0.35 scale 150/(1.6*Resolved(150))] } scale 1.6*Resolved(150)
   transform { GroundMetres }
 }
 #declare Sand = texture {
