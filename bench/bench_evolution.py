@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 
 from terravolve.ga.breed import breed, breed_genomes
-from terravolve.genome import random_genomes
+from terravolve.model.genome import random_genomes
 from terravolve.ga.mutation import mutate
-from terravolve.profile import load_profile
-from terravolve.ranking import effective_ranking
-from terravolve.run import init_run
+from terravolve.model.profile import load_profile
+from terravolve.rank.ranking import effective_ranking
+from terravolve.run.settings import init_run
 from terravolve.ga.selection import select_indices, selection_probabilities
 
 

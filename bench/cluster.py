@@ -17,11 +17,11 @@ import tempfile
 import time
 from pathlib import Path
 
-from terravolve.paths import Layout
+from terravolve.core.paths import Layout
 from terravolve.render.generation import default_jobs, render_generation
 from terravolve.render.manifest import RenderStatus
 from terravolve.render.settings import RenderSettings
-from terravolve.run import init_run
+from terravolve.run.settings import init_run
 
 SIZE = (160, 120)
 POPULATION = 16

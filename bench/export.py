@@ -31,14 +31,14 @@ from pathlib import Path
 
 import numpy as np
 
-from terravolve.genome import random_genomes
-from terravolve.genome_xml import read_genome
-from terravolve.paths import Layout
-from terravolve.profile import load_profile
+from terravolve.model.genome import random_genomes
+from terravolve.model.genome_xml import read_genome
+from terravolve.core.paths import Layout
+from terravolve.model.profile import load_profile
 from terravolve.render.generation import cores as count_cores, default_jobs
 from terravolve.render.job import RenderJob, povray_command, write_settings
 from terravolve.render.scene import scene_text
-from terravolve.scores import read_scores
+from terravolve.score.scores import read_scores
 
 
 def _children_cpu() -> float:
@@ -68,7 +68,7 @@ def threaded(job: RenderJob, folder: Path, threads: int) -> float:
 
 def banded(job: RenderJob, folder: Path, bands: int, workers: int) -> float:
     """The picture in ``bands`` bands of rows, ``workers`` POV-Rays at a time, then joined."""
-    from terravolve.imageio import read_linear_rgb
+    from terravolve.core.images import read_linear_rgb
 
     height = job.size[1]
     edges = np.linspace(0, height, bands + 1).round().astype(int)

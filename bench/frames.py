@@ -30,9 +30,9 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from terravolve.genome import random_genomes
-from terravolve.paths import Layout
-from terravolve.profile import load_profile
+from terravolve.model.genome import random_genomes
+from terravolve.core.paths import Layout
+from terravolve.model.profile import load_profile
 from terravolve.render.batch import batch_scene_text
 from terravolve.render.generation import cores as count_cores, plan_jobs
 

@@ -31,9 +31,9 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from terravolve.imageio import grey8, read_rgb8, write_png
-from terravolve.measures import MEASURES, gcf, gcf_weights, kolmogorov
-from terravolve.scores import measure_picture
+from terravolve.core.images import grey8, read_rgb8, write_png
+from terravolve.score.measures import MEASURES, gcf, gcf_weights, kolmogorov
+from terravolve.score.scores import measure_picture
 
 WIDTH, HEIGHT = 1024, 768
 DOCS = Path(__file__).resolve().parents[1] / "docs"

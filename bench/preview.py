@@ -29,11 +29,11 @@ from pathlib import Path
 
 import numpy as np
 
-from terravolve.genome import Genome, random_genomes
-from terravolve.imageio import read_grey8, read_rgb8
-from terravolve.measures import gcf
-from terravolve.paths import Layout
-from terravolve.profile import load_profile
+from terravolve.model.genome import Genome, random_genomes
+from terravolve.core.images import read_grey8, read_rgb8
+from terravolve.score.measures import gcf
+from terravolve.core.paths import Layout
+from terravolve.model.profile import load_profile
 from terravolve.render.generation import cores, plan_jobs, run_jobs
 
 WHITE = 250

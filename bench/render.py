@@ -47,9 +47,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from terravolve.genome import random_genomes
-from terravolve.paths import Layout
-from terravolve.profile import load_profile
+from terravolve.model.genome import random_genomes
+from terravolve.core.paths import Layout
+from terravolve.model.profile import load_profile
 from terravolve.render.batch import BATCH_MAX_PIXELS
 from terravolve.render.generation import cores as count_cores, default_jobs, plan_jobs, run_jobs
 from terravolve.render.job import RenderRecord
@@ -64,9 +64,9 @@ TINY = (48, 36)
 TREE_RUN = """
 import json, sys, tempfile, time
 from pathlib import Path
-from terravolve.genome import random_genomes
-from terravolve.paths import Layout
-from terravolve.profile import load_profile
+from terravolve.model.genome import random_genomes
+from terravolve.core.paths import Layout
+from terravolve.model.profile import load_profile
 from terravolve.render.generation import default_jobs, plan_jobs, run_jobs
 from povray_log import cpu_seconds
 count, width, height, parallel = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3]), sys.argv[4] == "parallel"

@@ -21,9 +21,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from terravolve.genome import random_genomes
-from terravolve.paths import Layout
-from terravolve.profile import load_profile
+from terravolve.model.genome import random_genomes
+from terravolve.core.paths import Layout
+from terravolve.model.profile import load_profile
 from terravolve.render import sandbox
 from terravolve.render.generation import plan_jobs, run_jobs
 

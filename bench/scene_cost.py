@@ -42,7 +42,7 @@ import numpy as np
 import numpy.typing as npt
 
 from povray_log import cpu_seconds
-from terravolve.imageio import read_linear_rgb, read_rgb8
+from terravolve.core.images import read_linear_rgb, read_rgb8
 from terravolve.render.tone import tone_map
 
 #: Run inside each tree (its own package on PYTHONPATH): write the scenes and the ini,
@@ -50,8 +50,8 @@ from terravolve.render.tone import tone_map
 WRITE_SCENES = """
 import json, sys
 from pathlib import Path
-from terravolve.genome import random_genomes
-from terravolve.profile import load_profile
+from terravolve.model.genome import random_genomes
+from terravolve.model.profile import load_profile
 from terravolve.render import job, scene
 profile, count, seed, quality, folder = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4], Path(sys.argv[5])
 preset = scene.QUALITIES[quality]

@@ -44,13 +44,13 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from terravolve.genome import random_genomes
-from terravolve.imageio import read_grey16, read_rgb8, write_png
-from terravolve.paths import Layout
-from terravolve.profile import load_profile
+from terravolve.model.genome import random_genomes
+from terravolve.core.images import read_grey16, read_rgb8, write_png
+from terravolve.core.paths import Layout
+from terravolve.model.profile import load_profile
 from terravolve.render.generation import cores, plan_jobs, run_jobs
-from terravolve.render.heightmap import visible_ground
-from terravolve.scores import read_scores
+from terravolve.export.heightmap import visible_ground
+from terravolve.score.scores import read_scores
 
 DOCS = Path(__file__).resolve().parent
 ROOT = DOCS.parent

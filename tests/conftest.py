@@ -7,12 +7,12 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from terravolve.genes import GENE_NAMES
-from terravolve.genome import Genome, random_genomes
-from terravolve.paths import Layout
-from terravolve.profile import Profile, load_profile
+from terravolve.model.genes import GENE_NAMES
+from terravolve.model.genome import Genome, random_genomes
+from terravolve.core.paths import Layout
+from terravolve.model.profile import Profile, load_profile
 from terravolve.render.generation import plan_jobs, run_jobs
-from terravolve.run import init_run
+from terravolve.run.settings import init_run
 
 TINY = (48, 36)
 

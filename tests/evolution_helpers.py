@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from terravolve.paths import Layout
-from terravolve.run import init_run
+from terravolve.core.paths import Layout
+from terravolve.run.settings import init_run
 
 TAGS = "user.xdg.tags"
 RATING = "user.baloo.rating"
@@ -68,7 +68,7 @@ def set_xattr(path: Path, name: str, value: str) -> None:
 def write_scores(layout: Layout, generation: int, scores: dict[str, float], measure: str = "gcf",
                  other: dict[str, float] | None = None) -> Path:
     """A real scores.tsv whose ``measure`` column holds ``scores`` (the other measure: ``other``)."""
-    from terravolve.scores import build_table, format_scores
+    from terravolve.score.scores import build_table, format_scores
 
     ids = list(scores)
     second = "kolmogorov" if measure == "gcf" else "gcf"

@@ -11,15 +11,15 @@ import numpy as np
 import numpy.typing as npt
 import pytest
 
-from terravolve.evolve import breed_next
-from terravolve.genome import Genome
-from terravolve.genome_xml import read_genome
-from terravolve.paths import Layout
-from terravolve.ranking import write_user_ranking
+from terravolve.run.autopilot import breed_next
+from terravolve.model.genome import Genome
+from terravolve.model.genome_xml import read_genome
+from terravolve.core.paths import Layout
+from terravolve.rank.ranking import write_user_ranking
 from terravolve.report.build import write_report
 from terravolve.report.sheets import THUMB_WIDTH
-from terravolve.run import init_run
-from terravolve.scores import score_generation
+from terravolve.run.settings import init_run
+from terravolve.score.scores import score_generation
 
 SIZE = (64, 48)  # width, height: small, so a run of a few generations takes well under a second
 THUMB_HEIGHT = THUMB_WIDTH * 3 // 4  # the test pictures are 4:3
@@ -47,7 +47,7 @@ def landscape(genome: Genome, size: tuple[int, int] = SIZE) -> npt.NDArray[np.ui
 
 def paint_generation(layout: Layout, generation: int, size: tuple[int, int] = SIZE) -> list[Path]:
     """Write ``renders/gen-N/<id>.png`` for every genome of a generation."""
-    from terravolve.imageio import write_png
+    from terravolve.core.images import write_png
 
     written = []
     for path in layout.genome_files(generation):

@@ -1,4 +1,4 @@
-"""Tests of terravolve.atomic: readers see the old file or the new one, never half of one."""
+"""Tests of terravolve.core.atomic: readers see the old file or the new one, never half of one."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from terravolve import atomic
-from terravolve.errors import InputError, WriteError
+from terravolve.core import atomic
+from terravolve.core.errors import InputError, WriteError
 
 
 def test_write_bytes_replaces_the_file_and_leaves_no_temporary(tmp_path: Path) -> None:
@@ -29,8 +29,8 @@ def test_a_failed_write_keeps_the_old_file_and_names_the_path(tmp_path: Path) ->
     # A file size limit makes the write itself fail, as a full disk does (also when run as root).
     code = ("import resource, sys\n"
             "from pathlib import Path\n"
-            "from terravolve import atomic\n"
-            "from terravolve.errors import InputError, WriteError\n"
+            "from terravolve.core import atomic\n"
+            "from terravolve.core.errors import InputError, WriteError\n"
             "resource.setrlimit(resource.RLIMIT_FSIZE, (4096, resource.getrlimit(resource.RLIMIT_FSIZE)[1]))\n"
             "try:\n"
             "    atomic.write_bytes(Path(sys.argv[1]), b'x' * 1_000_000)\n"

@@ -21,11 +21,11 @@ from click.testing import CliRunner
 
 from terravolve.render.backends import BACKENDS, BackendOptions
 from terravolve.cli import cli
-from terravolve.errors import RenderError
+from terravolve.core.errors import RenderError
 from terravolve.render.manifest import read_render_manifest
-from terravolve.paths import Layout
+from terravolve.core.paths import Layout
 from terravolve.render.generation import generation_genomes, plan_jobs, render_generation, run_jobs
-from terravolve.run import init_run
+from terravolve.run.settings import init_run
 
 SMALL = (32, 24)
 BIN = Path(sys.executable).parent
@@ -116,7 +116,7 @@ def test_render_on_command_line_scheduler_and_workers(tmp_path: Path) -> None:
 @pytest.mark.cluster
 @pytest.mark.povray
 def test_a_scheduler_without_workers_is_a_clear_error_not_a_hang(tmp_path: Path) -> None:
-    from terravolve.errors import BackendError
+    from terravolve.core.errors import BackendError
     from terravolve.render.backends import dask_map
 
     scheduler_file = tmp_path / "scheduler.json"

@@ -18,11 +18,11 @@ import numpy as np
 import pytest
 
 from conftest import TINY
-from terravolve.errors import RenderError
-from terravolve.genome import random_genomes
-from terravolve.imageio import is_whole_png, read_rgb8, write_png
-from terravolve.paths import BATCH_LABEL, PRIVATE_OUTPUT, BatchFiles, Layout, private_output_prefix, private_outputs
-from terravolve.profile import Profile
+from terravolve.core.errors import RenderError
+from terravolve.model.genome import random_genomes
+from terravolve.core.images import is_whole_png, read_rgb8, write_png
+from terravolve.core.paths import BATCH_LABEL, PRIVATE_OUTPUT, BatchFiles, Layout, private_output_prefix, private_outputs
+from terravolve.model.profile import Profile
 from terravolve.render import sandbox
 from terravolve.render.batch import (BATCH_MAX_PIXELS, RenderBatch, batch_scene_text, frame_log, frame_starts,
                                      plan_units, render_batch)
@@ -227,7 +227,7 @@ def test_a_killed_command_leaves_no_povray_and_no_half_picture(tmp_path: Path) -
     """kill -9 of `terravolve render` while its batches render: their POV-Rays die with the
     workers (which die with the command), every picture there is whole, and a rerun renders
     the rest and leaves no private folder behind."""
-    from terravolve.run import init_run
+    from terravolve.run.settings import init_run
 
     layout, _, _ = init_run(tmp_path / "run", "experiment1", 8, 5)
     command = [sys.executable, "-m", "terravolve", "render", "--root", str(layout.root), "--size", "48x36",

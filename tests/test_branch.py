@@ -10,11 +10,11 @@ import pytest
 
 from cli_helpers import invoke, invoke_process
 from conftest import snapshot
-from terravolve.branch import BRANCH_STREAM, branch_run, init_from
+from terravolve.run.branch import BRANCH_STREAM, branch_run, init_from
 from terravolve.ga.breed import derive_seed, read_generation, replay_origin
-from terravolve.genome_xml import read_genome
-from terravolve.paths import Layout
-from terravolve.run import init_run, read_settings
+from terravolve.model.genome_xml import read_genome
+from terravolve.core.paths import Layout
+from terravolve.run.settings import init_run, read_settings
 
 POPULATION = 6
 

@@ -8,18 +8,18 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from evolution_helpers import make_run, place_pictures, rename, write_scores
-from terravolve.evolve import breed_next
+from terravolve.run.autopilot import breed_next
 from terravolve.ga.breed import BreedSettings, breed, breed_genomes, default_elite, default_seed, derive_seed, next_free_ids, read_generation, replay_origin, resolve_breed_settings, select_parents
 from terravolve.ga.selection import DEFAULT_PRESSURE
 from terravolve.ga.crossover import apply_swap, recorded_swap
-from terravolve.errors import TerravolveError, GenomeError, LayoutError, RankingError
-from terravolve.genes import GeneSpec
-from terravolve.genome import random_genomes
-from terravolve.genome_xml import read_genome, write_genome
+from terravolve.core.errors import TerravolveError, GenomeError, LayoutError, RankingError
+from terravolve.model.genes import GeneSpec
+from terravolve.model.genome import random_genomes
+from terravolve.model.genome_xml import read_genome, write_genome
 from terravolve.ga.mutation import parse_flips
-from terravolve.profile import load_profile
-from terravolve.ranking import effective_ranking, read_decision
-from terravolve.run import init_run
+from terravolve.model.profile import load_profile
+from terravolve.rank.ranking import effective_ranking, read_decision
+from terravolve.run.settings import init_run
 
 
 def _files(layout, generation):

@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from terravolve.errors import LayoutError
-from terravolve.paths import Layout
+from terravolve.core.errors import LayoutError
+from terravolve.core.paths import Layout
 from terravolve.report.build import write_report
 from report_helpers import page_of
 from report_helpers import own_run, run  # noqa: F401 (fixtures: a reported run, and a copy of it to change)
@@ -28,7 +28,7 @@ def test_a_second_report_writes_nothing(own_run: Layout) -> None:
 
 
 def test_a_changed_picture_redraws_only_its_sheet(own_run: Layout) -> None:
-    from terravolve.imageio import write_png
+    from terravolve.core.images import write_png
 
     gid = own_run.genome_ids(1)[4]
     write_png(own_run.picture_file(gid), np.zeros((48, 64, 3), dtype=np.uint8))
@@ -61,7 +61,7 @@ def test_a_run_without_generations_has_no_report(tmp_path: Path) -> None:
 
 
 def test_an_unscored_run_still_gets_a_report(tmp_path: Path) -> None:
-    from terravolve.run import init_run
+    from terravolve.run.settings import init_run
 
     layout, _, _ = init_run(tmp_path / "run", "experiment1", 5, 2)
     paths = write_report(layout)
@@ -74,7 +74,7 @@ def test_an_unscored_run_still_gets_a_report(tmp_path: Path) -> None:
 @pytest.mark.parametrize("name", ["sheet", "fitness"])
 def test_a_truncated_output_is_redrawn_not_called_up_to_date(own_run: Layout, name: str) -> None:
     """A full disk once cut a contact sheet short (no IEND); the next report must redraw it."""
-    from terravolve.imageio import png_chunks
+    from terravolve.core.images import png_chunks
 
     path = own_run.contact_sheet(0) if name == "sheet" else own_run.fitness_plot
     whole = path.read_bytes()
@@ -86,8 +86,8 @@ def test_a_truncated_output_is_redrawn_not_called_up_to_date(own_run: Layout, na
 
 def test_a_failed_write_leaves_the_old_output_whole(own_run: Layout, monkeypatch: pytest.MonkeyPatch) -> None:
     """Every output goes through a temporary file: a write that fails changes nothing in place."""
-    from terravolve.errors import WriteError
-    from terravolve.imageio import Canvas
+    from terravolve.core.errors import WriteError
+    from terravolve.core.images import Canvas
 
     sheet = own_run.contact_sheet(0)
     before = sheet.read_bytes()
@@ -95,7 +95,7 @@ def test_a_failed_write_leaves_the_old_output_whole(own_run: Layout, monkeypatch
 
     def full_disk(self: Canvas, path: Path, text: object = None) -> None:
         import errno
-        from terravolve import atomic
+        from terravolve.core import atomic
 
         with atomic.replacing(Path(path), suffix=".tmp.png") as tmp:
             tmp.write_bytes(b"\x89PNG")
@@ -112,7 +112,7 @@ def test_a_run_ranked_by_a_person_gets_the_agreement_plot(tmp_path: Path) -> Non
     from report_helpers import make_report_run
 
     from terravolve.report.build import write_report
-    from terravolve.imageio import image_size
+    from terravolve.core.images import image_size
 
     layout = make_report_run(tmp_path / "ranked", population=8, generations=3, person_ranked=(0, 1))
     write_report(layout)

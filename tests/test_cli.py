@@ -91,7 +91,7 @@ def test_a_read_only_run_folder_is_a_one_line_error(tmp_path: Path) -> None:
 
 
 def test_an_error_is_one_line_per_problem_and_debug_shows_the_error_itself(tmp_path: Path) -> None:
-    from terravolve.errors import GenomeError
+    from terravolve.core.errors import GenomeError
 
     missing, broken = tmp_path / "none.xml", tmp_path / "g0000-00.xml"
     broken.write_text("<genome", encoding="utf-8")

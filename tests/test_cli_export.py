@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 
 from cli_helpers import invoke
-from terravolve.imageio import image_size
-from terravolve.paths import Layout
-from terravolve.run import init_run
+from terravolve.core.images import image_size
+from terravolve.core.paths import Layout
+from terravolve.run.settings import init_run
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +35,7 @@ def test_export_renders_a_final_picture_named_by_id_size_and_quality(
     assert (root / "exports" / ".work" / "g0000-01-64x48-final.key").is_file()
     # the run's own pictures and settings are left alone
     assert not Layout(root).picture_file("g0000-01").exists()
-    from terravolve.run import read_settings
+    from terravolve.run.settings import read_settings
 
     assert read_settings(Layout(root)).size is None
 
@@ -70,7 +70,7 @@ def test_export_refuses_what_is_no_id(exported: tuple[Path, dict[str, object]]) 
 def test_export_defaults_to_1920x1080_final() -> None:
     from terravolve.cli.export import export
     from terravolve.cli.options import EXPORT_QUALITY_NAME, EXPORT_SIZE_TEXT
-    from terravolve.render.export import EXPORT_QUALITY, EXPORT_SIZE
+    from terravolve.export.picture import EXPORT_QUALITY, EXPORT_SIZE
 
     assert EXPORT_SIZE_TEXT == "1920x1080" and EXPORT_SIZE == (1920, 1080)
     assert EXPORT_QUALITY_NAME == EXPORT_QUALITY == "final"

@@ -8,8 +8,8 @@ from cli_helpers import invoke
 from evolution_helpers import _root, make_run, place_pictures, rename, write_scores
 from evolution_helpers import layout  # noqa: F401 (a fixture: a run of 8 genomes)
 from terravolve.ga.breed import replay_origin
-from terravolve.genome_xml import read_genome
-from terravolve.ranking import read_decision
+from terravolve.model.genome_xml import read_genome
+from terravolve.rank.ranking import read_decision
 
 
 def test_select_prints_the_pairs_breed_draws(layout):

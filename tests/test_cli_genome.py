@@ -12,7 +12,7 @@ from click.testing import CliRunner
 from cli_helpers import invoke_process
 from conftest import snapshot
 from terravolve.cli import cli
-from terravolve.genes import GENE_NAMES
+from terravolve.model.genes import GENE_NAMES
 
 
 def test_show_prints_every_gene(runner: CliRunner, run_root: Path) -> None:

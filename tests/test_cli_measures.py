@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from cli_helpers import invoke_catching as invoke
-from terravolve.imageio import read_grey8, write_png
-from terravolve.measures import gcf, gcf_levels, kolmogorov
+from terravolve.core.images import read_grey8, write_png
+from terravolve.score.measures import gcf, gcf_levels, kolmogorov
 from synthetic import checkerboard, noise, ramp
 
 
@@ -87,7 +87,7 @@ def test_gcf_of_a_16_bit_png_equals_its_8_bit_original(tmp_path: Path) -> None:
 
 
 def test_measures_lists_every_measure_with_version_and_source() -> None:
-    from terravolve.measures import COMBINATIONS, LEARNED, MEASURES
+    from terravolve.score.measures import COMBINATIONS, LEARNED, MEASURES
 
     result = invoke("measures")
     assert result.exit_code == 0, result.output
@@ -111,7 +111,7 @@ def test_a_plugin_measure_ranks_through_the_cli(tmp_path: Path) -> None:
     info = plugin / "my_measures-1.0.dist-info"
     info.mkdir()
     (info / "METADATA").write_text("Metadata-Version: 2.1\nName: my-measures\nVersion: 1.0\n", encoding="utf-8")
-    (info / "entry_points.txt").write_text("[terravolve.measures]\nbrightness = my_measures:brightness\n",
+    (info / "entry_points.txt").write_text("[terravolve.score.measures]\nbrightness = my_measures:brightness\n",
                                            encoding="utf-8")
     root = tmp_path / "run"
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(plugin), *sys.path])}

@@ -14,7 +14,7 @@ from terravolve.cli.options import (LazyChoice, backend_options, globally_quiet,
                                     render_settings, root_option, say)
 from terravolve.render.backends import BACKENDS, BackendOptions
 from terravolve.render.settings import RenderSettings
-from terravolve.run import init_run
+from terravolve.run.settings import init_run
 
 
 def test_cli_choices_follow_the_registries() -> None:

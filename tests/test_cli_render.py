@@ -11,7 +11,7 @@ from click.testing import CliRunner
 from cli_helpers import invoke
 from cli_helpers import run  # noqa: F401 (a fixture: a run of 3 genomes)
 from terravolve.cli import cli
-from terravolve.run import init_run
+from terravolve.run.settings import init_run
 
 
 def test_scene_writes_a_generation(run: Path) -> None:

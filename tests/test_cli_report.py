@@ -9,7 +9,7 @@ import pytest
 from click.testing import CliRunner
 
 from terravolve.cli import COMMAND_MODULES, cli
-from terravolve.paths import Layout
+from terravolve.core.paths import Layout
 from report_helpers import make_report_run
 
 
@@ -63,7 +63,7 @@ def test_report_refuses_an_unknown_measure(runner: CliRunner, run: Layout) -> No
 
 
 def test_report_plots_the_measures_asked_for(runner: CliRunner, tmp_path: Path) -> None:
-    from terravolve.imageio import image_size
+    from terravolve.core.images import image_size
 
     layout = make_report_run(tmp_path / "run", population=4, generations=1)
     runner.invoke(cli, ["report", "--run", str(layout.root)])

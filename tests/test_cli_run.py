@@ -8,8 +8,8 @@ from click.testing import CliRunner
 
 from conftest import snapshot
 from terravolve.cli import cli
-from terravolve.genome_xml import read_genome
-from terravolve.profile import load_profile
+from terravolve.model.genome_xml import read_genome
+from terravolve.model.profile import load_profile
 
 
 def test_init_same_seed_gives_identical_files(runner: CliRunner, tmp_path: Path) -> None:

@@ -9,11 +9,11 @@ import pytest
 
 from cli_helpers import invoke_catching as invoke
 from cli_helpers import invoke_process
-from terravolve.imageio import write_png
-from terravolve.measures import LEARNED, measure_names
-from terravolve.paths import Layout
-from terravolve.run import init_run
-from terravolve.scores import read_scores
+from terravolve.core.images import write_png
+from terravolve.score.measures import LEARNED, measure_names
+from terravolve.core.paths import Layout
+from terravolve.run.settings import init_run
+from terravolve.score.scores import read_scores
 from synthetic import noise
 
 

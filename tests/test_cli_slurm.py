@@ -10,7 +10,7 @@ import pytest
 from click.testing import CliRunner
 
 from terravolve.cli import cli
-from terravolve.run import init_run
+from terravolve.run.settings import init_run
 from terravolve.render.shard import Shard
 
 

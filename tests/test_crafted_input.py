@@ -18,9 +18,9 @@ from click.testing import CliRunner
 
 from conftest import snapshot
 from terravolve.cli import cli
-from terravolve.imageio import write_png
-from terravolve.paths import Layout
-from terravolve.run import init_run
+from terravolve.core.images import write_png
+from terravolve.core.paths import Layout
+from terravolve.run.settings import init_run
 
 Setup = Callable[[Layout], list[str]]
 

@@ -10,10 +10,10 @@ from hypothesis.extra import numpy as hnp
 
 from terravolve.cli.ga import CROSSOVER_KINDS
 from terravolve.ga.crossover import CROSSOVERS, RECORD_READERS, cross_genomes, crossover, recorded_swap
-from terravolve.errors import GenomeError
-from terravolve.genes import GENE_NAMES
-from terravolve.genome import random_genomes
-from terravolve.profile import load_profile
+from terravolve.core.errors import GenomeError
+from terravolve.model.genes import GENE_NAMES
+from terravolve.model.genome import random_genomes
+from terravolve.model.profile import load_profile
 
 N = len(GENE_NAMES)
 codes_strategy = hnp.arrays(np.uint8, N, elements=st.integers(0, 255))

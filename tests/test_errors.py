@@ -1,4 +1,4 @@
-"""Tests of terravolve.errors: every error's exit code, and its one-line message with the path."""
+"""Tests of terravolve.core.errors: every error's exit code, and its one-line message with the path."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from terravolve.errors import (BackendError, GenomeError, ImageError, InputError, LayoutError, MultipleErrors,
+from terravolve.core.errors import (BackendError, GenomeError, ImageError, InputError, LayoutError, MultipleErrors,
                                ProfileError, RankingError, RenderError, SettingsError, TerravolveError,
                                WriteError, MAX_ERROR_LINE, shown)
 
@@ -56,7 +56,7 @@ def test_the_cli_keeps_every_error_line_short(monkeypatch: pytest.MonkeyPatch) -
     def fail(*_args: object, **_kwargs: object) -> None:
         raise MultipleErrors([InputError("x" * 5000, "a.xml"), InputError("short", "b.xml")])
 
-    monkeypatch.setattr("terravolve.run.init_run", fail)
+    monkeypatch.setattr("terravolve.run.settings.init_run", fail)
     result = CliRunner().invoke(cli, ["init", "--root", "somewhere"])
     assert result.exit_code == 3
     lines = result.output.splitlines()

@@ -16,10 +16,10 @@ from click.testing import CliRunner
 from conftest import snapshot
 from terravolve.ga.breed import breed_genomes, read_generation
 from terravolve.cli import cli
-from terravolve.paths import Layout
-from terravolve.ranking import read_decision
-from terravolve.imageio import image_size
-from terravolve.run import init_run, read_settings
+from terravolve.core.paths import Layout
+from terravolve.rank.ranking import read_decision
+from terravolve.core.images import image_size
+from terravolve.run.settings import init_run, read_settings
 
 pytestmark = pytest.mark.povray
 TINY = ["--size", "48x36", "-q"]

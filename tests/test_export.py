@@ -1,4 +1,4 @@
-"""Tests of exports (terravolve.render.export), favourites (terravolve.keepers), and how the
+"""Tests of exports (terravolve.export.picture), favourites (terravolve.rank.favourites), and how the
 gallery and the studio show them; no POV-Ray (test_cli_export renders a real export)."""
 
 from __future__ import annotations
@@ -10,13 +10,13 @@ import pytest
 from starlette.testclient import TestClient
 
 from report_helpers import own_run, run  # noqa: F401 (fixtures: a reported run, and a copy of it)
-from terravolve.errors import DamagedFileError, GenomeError
-from terravolve.keepers import keep, read_keepers, unkeep
-from terravolve.paths import Layout
-from terravolve.render.export import list_exports, plan_exports
+from terravolve.core.errors import DamagedFileError, GenomeError
+from terravolve.rank.favourites import keep, read_keepers, unkeep
+from terravolve.core.paths import Layout
+from terravolve.export.picture import list_exports, plan_exports
 from terravolve.render.settings import RenderSettings
 from terravolve.report.build import write_report
-from terravolve.run import init_run
+from terravolve.run.settings import init_run
 
 
 @pytest.fixture
@@ -104,7 +104,7 @@ def test_the_studio_marks_favourites_on_their_cards(own_run: Layout) -> None:
 
 
 def test_fewer_exports_than_cores_share_the_cores_out() -> None:
-    from terravolve.render.export import local_threads
+    from terravolve.export.picture import local_threads
 
     assert local_threads(RenderSettings((64, 48), "final", jobs=4), 1) == 4
     assert local_threads(RenderSettings((64, 48), "final", jobs=4), 3) == 1
@@ -112,7 +112,7 @@ def test_fewer_exports_than_cores_share_the_cores_out() -> None:
 
 
 def test_a_picture_is_cut_into_bands_only_when_cores_would_be_shared() -> None:
-    from terravolve.render.export import band_count
+    from terravolve.export.picture import band_count
 
     # four bands for each core the picture would share, so that rows that cost more than
     # others (mountains against sky and water) do not leave a core waiting
@@ -127,7 +127,7 @@ def test_a_picture_is_cut_into_bands_only_when_cores_would_be_shared() -> None:
 
 
 def test_band_jobs_cover_every_row_once_and_are_keyed_apart(small: Layout) -> None:
-    from terravolve.render.export import band_jobs
+    from terravolve.export.picture import band_jobs
 
     [job] = plan_exports(small, ["g0000-02"], RenderSettings((64, 100), "draft"))
     bands = band_jobs(small, job, 3)
@@ -142,8 +142,8 @@ def test_an_export_in_bands_is_the_picture_one_povray_renders(small: Layout) -> 
     (draft: no anti-aliasing, so every pixel is traced alike); the bands' light is removed."""
     import numpy as np
 
-    from terravolve.imageio import read_rgb8
-    from terravolve.render.export import export_pictures
+    from terravolve.core.images import read_rgb8
+    from terravolve.export.picture import export_pictures
     from terravolve.render.generation import run_jobs
 
     settings = RenderSettings((48, 64), "draft", jobs=2)

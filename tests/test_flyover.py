@@ -1,4 +1,4 @@
-"""Tests of fly-overs (terravolve.render.flyover): the camera's path stays clear of the ground, and
+"""Tests of fly-overs (terravolve.export.flyover): the camera's path stays clear of the ground, and
 a real 4-frame fly-over at 64x48 is rendered, encoded to an MP4 of 4 frames, and cached."""
 
 from __future__ import annotations
@@ -16,21 +16,21 @@ from hypothesis import given, settings, strategies as st
 
 from cli_helpers import invoke
 from conftest import make_genome
-from terravolve.errors import SettingsError
-from terravolve.genes import CODE_MAX
-from terravolve.genome_xml import read_genome
-from terravolve.genome import Genome
-from terravolve.imageio import read_rgb8
-from terravolve.paths import Layout
-from terravolve.profile import Profile
-from terravolve.render.flyover import (CLEARANCE, FLIGHT_SPEED, LOOK_AHEAD, PATH_STEP, CameraPose, camera_altitudes,
+from terravolve.core.errors import SettingsError
+from terravolve.model.genes import CODE_MAX
+from terravolve.model.genome_xml import read_genome
+from terravolve.model.genome import Genome
+from terravolve.core.images import read_rgb8
+from terravolve.core.paths import Layout
+from terravolve.model.profile import Profile
+from terravolve.export.flyover import (CLEARANCE, FLIGHT_SPEED, LOOK_AHEAD, PATH_STEP, CameraPose, camera_altitudes,
                                        frame_count, frame_text, plan_flyovers, probe_points, track)
 from terravolve.render.generation import plan_jobs
 from terravolve.render.job import RenderStatus, render_one
-from terravolve.render.probe import probe_heights
+from terravolve.export.probe import probe_heights
 from terravolve.render.scene import CAMERA_ALTITUDE, scene_values
 from terravolve.render.settings import RenderSettings
-from terravolve.run import init_run
+from terravolve.run.settings import init_run
 
 
 @settings(max_examples=50, deadline=None)

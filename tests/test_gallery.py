@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from terravolve.paths import Layout
+from terravolve.core.paths import Layout
 from terravolve.report.build import write_report
 from report_helpers import page_of, rgb
 from report_helpers import own_run, run  # noqa: F401 (fixtures: a reported run, and a copy of it to change)
@@ -29,7 +29,7 @@ def test_every_link_and_picture_of_the_page_resolves(run: Layout) -> None:
 
 
 def test_every_child_links_to_its_parents(run: Layout) -> None:
-    from terravolve.genome_xml import read_genome
+    from terravolve.model.genome_xml import read_genome
 
     page = page_of(run)
     for generation in (1, 2):

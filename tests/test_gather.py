@@ -6,13 +6,13 @@ import math
 from pathlib import Path
 
 from evolution_helpers import make_run, place_pictures, rename, write_scores
-from terravolve.paths import Layout
-from terravolve.ranking import generation_ranking, write_decision
+from terravolve.core.paths import Layout
+from terravolve.rank.ranking import generation_ranking, write_decision
 from terravolve.report.build import write_report
 from terravolve.report.gather import (DECIDED, HINT, PENDING, UNRANKED, best_lineage, format_score,
                                       gather_generation, ranking_summary, score_parts)
 from terravolve.report.history import PERSON, UNDECIDED
-from terravolve.scores import read_scores
+from terravolve.score.scores import read_scores
 from report_helpers import page_of
 from report_helpers import own_run, run  # noqa: F401 (fixtures: a reported run, and a copy of it to change)
 
@@ -46,7 +46,7 @@ def test_a_contradictory_ranking_is_shown_not_raised(own_run: Layout) -> None:
 
 
 def test_the_lineage_of_the_best_goes_back_to_generation_zero(run: Layout) -> None:
-    from terravolve.genome_xml import read_genome
+    from terravolve.model.genome_xml import read_genome
 
     generations = [gather_generation(run, n) for n in run.generations()]
     found = best_lineage(generations)

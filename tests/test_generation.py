@@ -14,15 +14,15 @@ from terravolve.render.manifest import RenderStatus
 
 from conftest import TINY
 from conftest import snapshot
-from terravolve import atomic
-from terravolve.errors import RenderError, SettingsError
-from terravolve.genome import random_genomes
-from terravolve.imageio import image_size
-from terravolve.paths import Layout, private_outputs
-from terravolve.profile import Profile
+from terravolve.core import atomic
+from terravolve.core.errors import RenderError, SettingsError
+from terravolve.model.genome import random_genomes
+from terravolve.core.images import image_size
+from terravolve.core.paths import Layout, private_outputs
+from terravolve.model.profile import Profile
 from terravolve.render.generation import plan_jobs, render_generation, run_jobs
 from terravolve.render.settings import RenderSettings
-from terravolve.run import init_run, read_settings
+from terravolve.run.settings import init_run, read_settings
 
 
 def _chunks(data: bytes) -> list[bytes]:

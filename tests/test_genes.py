@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from hypothesis import given, strategies as st
 
-from terravolve.genes import GENE_NAMES, GeneSpec, decode_gene, encode_gene, format_value, values_agree
+from terravolve.model.genes import GENE_NAMES, GeneSpec, decode_gene, encode_gene, format_value, values_agree
 
 
 def test_twenty_genes() -> None:

@@ -1,4 +1,4 @@
-"""Tests of terravolve.genome: a genome's checks, its decoded values, its JSON form, derived genomes."""
+"""Tests of terravolve.model.genome: a genome's checks, its decoded values, its JSON form, derived genomes."""
 
 from __future__ import annotations
 
@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from conftest import make_genome
-from terravolve.errors import GenomeError
-from terravolve.genes import GENE_NAMES, decode_gene
-from terravolve.genome import Genome, Operation, Origin, random_genomes
-from terravolve.profile import Profile
+from terravolve.core.errors import GenomeError
+from terravolve.model.genes import GENE_NAMES, decode_gene
+from terravolve.model.genome import Genome, Operation, Origin, random_genomes
+from terravolve.model.profile import Profile
 
 
 def test_to_dict_is_identity_origin_and_every_gene(experiment1: Profile) -> None:

@@ -7,10 +7,10 @@ from pathlib import Path
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from terravolve.errors import GenomeError
-from terravolve.genome import Genome, Operation, Origin
-from terravolve.genome_xml import genome_to_xml, parse_genome, read_genome
-from terravolve.profile import load_profile
+from terravolve.core.errors import GenomeError
+from terravolve.model.genome import Genome, Operation, Origin
+from terravolve.model.genome_xml import genome_to_xml, parse_genome, read_genome
+from terravolve.model.profile import load_profile
 
 PROFILES = {name: load_profile(name) for name in ("experiment1", "experiment2", "explorer")}
 
@@ -140,8 +140,8 @@ def test_a_bad_branch_origin_is_refused(run_root: Path, tmp_path: Path, origin: 
 # -- version 2: a profile's extra genes ---------------------------------------------------------
 
 def explorer_file(tmp_path: Path) -> Path:
-    from terravolve.genome import random_genomes
-    from terravolve.genome_xml import write_genome
+    from terravolve.model.genome import random_genomes
+    from terravolve.model.genome_xml import write_genome
 
     return write_genome(random_genomes(PROFILES["explorer"], 0, 1, seed=5)[0], tmp_path)
 

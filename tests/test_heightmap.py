@@ -1,4 +1,4 @@
-"""Tests of height maps (terravolve.render.heightmap) and height probes (terravolve.render.probe):
+"""Tests of height maps (terravolve.export.heightmap) and height probes (terravolve.export.probe):
 the map's geometry, and a real 64x48 map that agrees with the terrain POV-Ray traces."""
 
 from __future__ import annotations
@@ -11,13 +11,13 @@ import numpy as np
 import pytest
 
 from cli_helpers import invoke
-from terravolve.genome_xml import read_genome
-from terravolve.imageio import read_grey16
-from terravolve.paths import Layout
-from terravolve.render.heightmap import GREY_LEVELS, map_area, read_heightmap, visible_ground
-from terravolve.render.probe import parse_probe_log, probe_heights
+from terravolve.model.genome_xml import read_genome
+from terravolve.core.images import read_grey16
+from terravolve.core.paths import Layout
+from terravolve.export.heightmap import GREY_LEVELS, map_area, read_heightmap, visible_ground
+from terravolve.export.probe import parse_probe_log, probe_heights
 from terravolve.render.scene import ACCURACY, CAMERA_ANGLE, TERRAIN_DEPTH, terrain_bounds
-from terravolve.run import init_run
+from terravolve.run.settings import init_run
 
 
 @pytest.mark.parametrize("size", [(1920, 1080), (64, 48), (100, 400), (1, 1)])

@@ -9,14 +9,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from terravolve.errors import LayoutError
-from terravolve.ranking import Decider
+from terravolve.core.errors import LayoutError
+from terravolve.rank.ranking import Decider
 from terravolve.report.history import ID_ORDER, MEASURE, PERSON, UNDECIDED, GenerationStats, Spread, format_history, format_history_table, history_columns, plotted_measures, run_history
 from terravolve.render.manifest import RenderStatus, ManifestEntry, read_render_manifest, write_render_manifest
-from terravolve.measures import MEASURES
-from terravolve.paths import Layout
-from terravolve.run import init_run
-from terravolve.scores import read_scores
+from terravolve.score.measures import MEASURES
+from terravolve.core.paths import Layout
+from terravolve.run.settings import init_run
+from terravolve.score.scores import read_scores
 from report_helpers import make_report_run
 
 

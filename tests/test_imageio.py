@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from terravolve.errors import ImageError, TerravolveError
-from terravolve.imageio import (PNG_SIGNATURE, Canvas, grey8, image_size, png_chunks, read_grey8,
+from terravolve.core.errors import ImageError, TerravolveError
+from terravolve.core.images import (PNG_SIGNATURE, Canvas, grey8, image_size, png_chunks, read_grey8,
                                 read_text_attribute, write_image, write_png)
 from synthetic import noise
 
@@ -252,4 +252,4 @@ def test_only_imageio_imports_openimageio() -> None:
     package = Path(__file__).parents[1] / "pipeline" / "terravolve"
     importers = sorted(str(p.relative_to(package)) for p in package.rglob("*.py")
                        if re.search(r"^\s*(import|from)\s+OpenImageIO\b", p.read_text(encoding="utf-8"), re.M))
-    assert importers == ["imageio.py"]
+    assert importers == ["core/images.py"]

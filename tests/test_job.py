@@ -11,9 +11,9 @@ import pytest
 from terravolve.render.manifest import RenderStatus
 
 from conftest import TINY, make_genome
-from terravolve.errors import RenderError
-from terravolve.paths import Layout, private_outputs
-from terravolve.profile import Profile
+from terravolve.core.errors import RenderError
+from terravolve.core.paths import Layout, private_outputs
+from terravolve.model.profile import Profile
 from terravolve.render.job import (LOG_TAIL_CHARS, RenderJob, check_scene, io_restrictions_conf, log_tail,
                                    render_one)
 from terravolve.render.generation import plan_jobs

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from terravolve.genome_xml import read_genome, write_genome
-from terravolve.paths import Layout
+from terravolve.model.genome_xml import read_genome, write_genome
+from terravolve.core.paths import Layout
 
 pytestmark = pytest.mark.povray
 PROJECT = Path(__file__).resolve().parent.parent

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from terravolve.errors import LayoutError
-from terravolve.paths import Layout
+from terravolve.core.errors import LayoutError
+from terravolve.core.paths import Layout
 from terravolve.render.manifest import (MANIFEST_STATUSES, ManifestEntry, RenderCounts, RenderStatus, count_renders,
                                         format_render_manifest, read_render_manifest, write_render_manifest)
 

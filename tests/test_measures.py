@@ -15,8 +15,8 @@ from hypothesis.extra.numpy import arrays
 
 from scipy.stats import spearmanr
 
-from terravolve.imageio import grey8, read_grey8, read_rgb8, write_png
-from terravolve.measures import (BLOCK_PIXELS, COLOUR_BLOCK, COMBINATIONS, MEASURES, TIED_SCORE, box_counting_dimension,
+from terravolve.core.images import grey8, read_grey8, read_rgb8, write_png
+from terravolve.score.measures import (BLOCK_PIXELS, COLOUR_BLOCK, COMBINATIONS, MEASURES, TIED_SCORE, box_counting_dimension,
                                  colourfulness, combine, components, fractal, gcf, gcf_levels, gcf_weights, horizon,
                                  horizon_row, kolmogorov, canonical_measure, load_plugins, measure_names, normalise,
                                  ranks, weighted_terms)
@@ -399,7 +399,7 @@ def _install_plugin(folder: Path, entries: str) -> None:
     info = folder / "my_measures-1.2.dist-info"
     info.mkdir()
     (info / "METADATA").write_text("Metadata-Version: 2.1\nName: my-measures\nVersion: 1.2\n", encoding="utf-8")
-    (info / "entry_points.txt").write_text(f"[terravolve.measures]\n{entries}", encoding="utf-8")
+    (info / "entry_points.txt").write_text(f"[terravolve.score.measures]\n{entries}", encoding="utf-8")
 
 
 def test_plugins_register_through_entry_points(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -8,10 +8,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from terravolve.genes import GENE_NAMES
-from terravolve.genome import random_genomes
+from terravolve.model.genes import GENE_NAMES
+from terravolve.model.genome import random_genomes
 from terravolve.ga.mutation import apply_flips, default_rate, format_flips, mutate, mutate_genome, parse_flips
-from terravolve.profile import load_profile
+from terravolve.model.profile import load_profile
 
 N = len(GENE_NAMES)
 codes_strategy = hnp.arrays(np.uint8, N, elements=st.integers(0, 255))

@@ -1,4 +1,4 @@
-"""Tests of terravolve.paths: ids, generation names, finding the run, and where every file goes."""
+"""Tests of terravolve.core.paths: ids, generation names, finding the run, and where every file goes."""
 
 from __future__ import annotations
 
@@ -6,10 +6,10 @@ from pathlib import Path
 
 import pytest
 
-from terravolve.errors import GenomeError, LayoutError
-from terravolve.paths import (Layout, find_run, genome_id, id_of_picture_name, is_genome_id, parse_generation,
+from terravolve.core.errors import GenomeError, LayoutError
+from terravolve.core.paths import (Layout, find_run, genome_id, id_of_picture_name, is_genome_id, parse_generation,
                               parse_genome_id, parse_ranked_picture, rendered_light)
-from terravolve.run import init_run
+from terravolve.run.settings import init_run
 
 
 def test_genome_ids_round_trip_and_refuse_nonsense() -> None:

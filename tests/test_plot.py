@@ -5,8 +5,8 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from terravolve.evolve import breed_next
-from terravolve.paths import Layout
+from terravolve.run.autopilot import breed_next
+from terravolve.core.paths import Layout
 from terravolve.report.build import write_report
 from terravolve.report.history import MEASURE, PERSON, UNDECIDED, run_history
 from terravolve.report.plot import PLOT_PERSON, fitness_series, write_fitness_plot
@@ -38,7 +38,7 @@ def test_a_person_ranked_generation_is_marked_apart(run: Layout, tmp_path: Path)
 
 
 def read_decision_user(layout: Layout, generation: int) -> tuple[str, ...]:
-    from terravolve.ranking import read_decision
+    from terravolve.rank.ranking import read_decision
 
     decision = read_decision(layout, generation)
     assert decision is not None

@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from terravolve.errors import ProfileError
-from terravolve.genes import GENE_NAMES
-from terravolve.profile import load_profile
+from terravolve.core.errors import ProfileError
+from terravolve.model.genes import GENE_NAMES
+from terravolve.model.profile import load_profile
 
 SHIPPED = Path(__file__).resolve().parent.parent / "genomes" / "profiles"
 
@@ -67,7 +67,7 @@ def test_unknown_profile_name() -> None:
 
 
 def test_explorer_adds_the_extra_genes_after_the_paper_s_20() -> None:
-    from terravolve.genes import EXTRA_GENE_NAMES
+    from terravolve.model.genes import EXTRA_GENE_NAMES
 
     p = load_profile("explorer")
     assert p.gene_names == GENE_NAMES + EXTRA_GENE_NAMES

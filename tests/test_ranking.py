@@ -7,8 +7,8 @@ import math
 import pytest
 
 from evolution_helpers import RATING, TAGS, make_run, place_pictures, rename, set_xattr, write_scores
-from terravolve.errors import InputError, MultipleErrors, RankingError
-from terravolve.ranking import ID_ORDER, MEASURE, PERSON, Decider, RankEntry, Ranking, decision_text, effective_ranking, generation_ranking, read_decision, write_decision, write_user_ranking
+from terravolve.core.errors import InputError, MultipleErrors, RankingError
+from terravolve.rank.ranking import ID_ORDER, MEASURE, PERSON, Decider, RankEntry, Ranking, decision_text, effective_ranking, generation_ranking, read_decision, write_decision, write_user_ranking
 
 
 @pytest.fixture
@@ -312,7 +312,7 @@ def test_decision_of_unscored_ranking_has_empty_scores():
 def test_scores_file_of_the_score_stage(run):
     layout, _ = run
     write_scores(layout, 0, SCORES, "kolmogorov")
-    from terravolve.scores import measure_totals
+    from terravolve.score.scores import measure_totals
 
     scores, name = measure_totals(layout, 0)  # type: ignore[misc]
     assert name == "kolmogorov"

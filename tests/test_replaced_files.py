@@ -15,9 +15,9 @@ import pytest
 from click.testing import CliRunner
 
 from terravolve.cli import cli
-from terravolve.imageio import write_png
-from terravolve.paths import Layout
-from terravolve.run import init_run
+from terravolve.core.images import write_png
+from terravolve.core.paths import Layout
+from terravolve.run.settings import init_run
 
 KINDS = ("fifo", "link to a folder", "random bytes")  # (by hand: dangling links, folders, empty files too)
 COMMANDS = (["report"], ["breed", "0"])

@@ -1,4 +1,4 @@
-"""Tests of terravolve.run: init writes generation 0 and run.toml, and refuses to overwrite."""
+"""Tests of terravolve.run.settings: init writes generation 0 and run.toml, and refuses to overwrite."""
 
 from __future__ import annotations
 
@@ -9,11 +9,11 @@ import pytest
 from conftest import snapshot
 import numpy as np
 
-from terravolve.errors import LayoutError, ProfileError, SettingsError
-from terravolve.genome_xml import read_genome
-from terravolve.imageio import write_png
-from terravolve.paths import Layout
-from terravolve.run import (RunSettings, init_run, read_settings, record_render_settings, rendered_settings,
+from terravolve.core.errors import LayoutError, ProfileError, SettingsError
+from terravolve.model.genome_xml import read_genome
+from terravolve.core.images import write_png
+from terravolve.core.paths import Layout
+from terravolve.run.settings import (RunSettings, init_run, read_settings, record_render_settings, rendered_settings,
                             run_render_settings)
 
 

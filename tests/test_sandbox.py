@@ -17,15 +17,15 @@ from click.testing import CliRunner
 
 from conftest import TINY, make_genome
 from terravolve.cli import cli
-from terravolve.errors import SandboxError
-from terravolve.imageio import PNG_SIGNATURE
-from terravolve.paths import Layout, private_output_prefix, private_outputs
-from terravolve.profile import Profile
+from terravolve.core.errors import SandboxError
+from terravolve.core.images import PNG_SIGNATURE
+from terravolve.core.paths import Layout, private_output_prefix, private_outputs
+from terravolve.model.profile import Profile
 from terravolve.render import sandbox
 from terravolve.render.generation import plan_jobs
 from terravolve.render.job import RenderJob, render_one, run_povray
 from terravolve.render.manifest import RenderStatus
-from terravolve.run import init_run
+from terravolve.run.settings import init_run
 
 
 @pytest.fixture

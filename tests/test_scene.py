@@ -11,11 +11,11 @@ import OpenImageIO as oiio
 import pytest
 
 from conftest import TINY, make_genome
-from terravolve.genes import CODE_MAX, GENE_NAMES
-from terravolve.genome import random_genomes
-from terravolve.genome_xml import write_genome
-from terravolve.paths import Layout, templates_dir
-from terravolve.profile import Profile, load_profile
+from terravolve.model.genes import CODE_MAX, GENE_NAMES
+from terravolve.model.genome import random_genomes
+from terravolve.model.genome_xml import write_genome
+from terravolve.core.paths import Layout, templates_dir
+from terravolve.model.profile import Profile, load_profile
 from terravolve.render import scene
 from terravolve.render.generation import plan_jobs, run_jobs
 from terravolve.render.scene import QUALITIES, TEMPLATE_NAME, format_number, scene_text, scene_values, write_scenes
@@ -71,7 +71,7 @@ def test_scene_is_deterministic_and_the_same_at_every_quality(experiment1: Profi
 
 
 def test_unknown_quality_is_refused(experiment1: Profile) -> None:
-    from terravolve.errors import SettingsError
+    from terravolve.core.errors import SettingsError
 
     with pytest.raises(SettingsError, match="unknown quality"):
         scene_text(golden_genome(experiment1), "ultra")
@@ -290,7 +290,7 @@ def test_the_camera_stays_above_the_ground_and_under_the_clouds(height: int, wat
                                                                  expected: float) -> None:
     from dataclasses import replace
 
-    from terravolve.genes import GeneSpec
+    from terravolve.model.genes import GeneSpec
 
     explorer = load_profile("explorer")
     specs = {s.name: s for s in explorer.specs}

@@ -11,13 +11,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from terravolve import scores
-from terravolve.errors import TerravolveError, ImageError, LayoutError
-from terravolve.imageio import image_size, read_grey8, write_png
-from terravolve.measures import LEARNED, MEASURES, TIED_SCORE, measure_names
-from terravolve.paths import Layout
-from terravolve.run import init_run
-from terravolve.scores import read_scores, score_generation
+from terravolve.score import scores
+from terravolve.core.errors import TerravolveError, ImageError, LayoutError
+from terravolve.core.images import image_size, read_grey8, write_png
+from terravolve.score.measures import LEARNED, MEASURES, TIED_SCORE, measure_names
+from terravolve.core.paths import Layout
+from terravolve.run.settings import init_run
+from terravolve.score.scores import read_scores, score_generation
 from synthetic import checkerboard, noise, ramp, uniform
 
 

@@ -18,8 +18,8 @@ from hypothesis import strategies as st
 
 from terravolve.cli import cli
 from terravolve.render.manifest import read_render_manifest
-from terravolve.paths import Layout, genome_id, private_outputs
-from terravolve.run import init_run
+from terravolve.core.paths import Layout, genome_id, private_outputs
+from terravolve.run.settings import init_run
 from terravolve.render.shard import Shard, parse_shard, partition, read_shard_manifest, select
 
 TERRAVOLVE = str(Path(sys.executable).parent / "terravolve")

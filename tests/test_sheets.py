@@ -7,11 +7,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from terravolve.paths import Layout
+from terravolve.core.paths import Layout
 from terravolve.report import sheets
 from terravolve.report.build import write_report
 from terravolve.report.sheets import BACKGROUND, GAP, LABEL_HEIGHT, PERSON_COLOUR, THUMB_WIDTH, TITLE_HEIGHT
-from terravolve.scores import read_scores
+from terravolve.score.scores import read_scores
 from report_helpers import THUMB_HEIGHT, colour8, make_report_run, near, page_of, rgb
 from report_helpers import own_run, run  # noqa: F401 (fixtures: a reported run, and a copy of it to change)
 

@@ -13,7 +13,7 @@ from click.testing import CliRunner
 
 from terravolve.cli import cli
 from terravolve.render.manifest import read_render_manifest
-from terravolve.run import init_run
+from terravolve.run.settings import init_run
 from terravolve.render.shard import read_shard_manifest
 
 

@@ -7,9 +7,9 @@ import time
 from pathlib import Path
 
 from evolution_helpers import make_run, place_pictures, write_scores
-from terravolve.imageio import Canvas
+from terravolve.core.images import Canvas
 from terravolve.report.gather import gather_generation
-from terravolve.atomic import keep_newer
+from terravolve.core.atomic import keep_newer
 from terravolve.report.stamps import INPUTS_KEY, digest, file_stamp, newest_input, stored_key
 
 

@@ -13,8 +13,8 @@ import pytest
 from click.testing import CliRunner
 from starlette.testclient import TestClient
 
-from terravolve.paths import Layout
-from terravolve.ranking import generation_ranking
+from terravolve.core.paths import Layout
+from terravolve.rank.ranking import generation_ranking
 from terravolve.render.settings import RenderSettings
 from terravolve.studio.app import TOKEN_HEADER, create_app
 from report_helpers import make_report_run
@@ -121,8 +121,8 @@ def test_a_picture_is_served_with_caching_headers(authed: TestClient, run: Layou
 
 def test_a_generation_s_thumbnails_come_in_one_sheet_made_once(authed: TestClient, run: Layout) -> None:
     from report_helpers import landscape
-    from terravolve.genome_xml import read_genome
-    from terravolve.imageio import read_rgb8, write_png
+    from terravolve.model.genome_xml import read_genome
+    from terravolve.core.images import read_rgb8, write_png
 
     page = authed.get("/generation/1").text
     sheets = {card_sources(page, gid)[0] for gid in run.genome_ids(1)}
@@ -160,8 +160,8 @@ def test_a_generation_s_thumbnails_come_in_one_sheet_made_once(authed: TestClien
 
 def test_thumbnails_are_made_once_and_again_for_a_new_picture(authed: TestClient, run: Layout) -> None:
     from report_helpers import landscape
-    from terravolve.genome_xml import read_genome
-    from terravolve.imageio import read_rgb8, write_png
+    from terravolve.model.genome_xml import read_genome
+    from terravolve.core.images import read_rgb8, write_png
     from terravolve.studio.views import thumbnail_url
 
     thumb = thumbnail_url("g0001-02", run.picture_file("g0001-02"))
@@ -198,7 +198,7 @@ def test_static_files_carry_their_content_version(authed: TestClient) -> None:
 
 
 def test_keep_and_unkeep_write_keep_txt_through_keepers(authed: TestClient, run: Layout) -> None:
-    from terravolve.keepers import read_keepers
+    from terravolve.rank.favourites import read_keepers
 
     assert authed.post("/keep", json={"id": "g0001-03", "keep": True}).status_code == 403  # cookie only
     assert post(authed, "/keep", {"id": "g0001-03", "keep": True})["kept"] is True
@@ -222,7 +222,7 @@ def test_a_damaged_keep_txt_is_shown_and_left_as_it_is(authed: TestClient, run: 
 
 
 def test_exports_are_served_by_name_from_the_listing_only(authed: TestClient, run: Layout) -> None:
-    from terravolve.imageio import write_png
+    from terravolve.core.images import write_png
     import numpy as np
 
     assert authed.get("/final/g0001-03").status_code == 404  # no final export yet
@@ -238,7 +238,7 @@ def test_exports_are_served_by_name_from_the_listing_only(authed: TestClient, ru
 
 
 def test_a_rank_above_nine_is_placed_there(authed: TestClient, run: Layout) -> None:
-    from terravolve.ranking import write_user_ranking
+    from terravolve.rank.ranking import write_user_ranking
 
     write_user_ranking(run, 1, [f"g0001-{i:02d}" for i in range(12)])
     answer = post(authed, "/generation/1/rank", {"action": "place", "id": "g0001-15", "place": 11})
@@ -290,7 +290,7 @@ def test_a_generation_bred_from_cannot_be_ranked_again(authed: TestClient, run: 
 
 
 def test_the_genes_page_marks_differences_from_the_parents(authed: TestClient, run: Layout) -> None:
-    from terravolve.genome_xml import read_genome
+    from terravolve.model.genome_xml import read_genome
 
     child = next(read_genome(p) for p in run.genome_files(1) if read_genome(p).origin.kind == "bred")
     page = authed.get(f"/genome/{child.id}").text
@@ -342,10 +342,10 @@ def test_a_finished_breed_has_made_the_new_generation_s_sheet(authed: TestClient
 
 def test_a_breed_error_is_shown_with_the_cli_message(authed: TestClient, run: Layout,
                                                      monkeypatch: pytest.MonkeyPatch) -> None:
-    from terravolve.scores import score_generation
+    from terravolve.score.scores import score_generation
 
     # the painted pictures stand for renders: score them, never call POV-Ray
-    monkeypatch.setattr("terravolve.evolve.render_and_score",
+    monkeypatch.setattr("terravolve.run.autopilot.render_and_score",
                         lambda layout, generation, measure, *args, **kwargs: score_generation(layout, generation, measure))
     assert post(authed, "/breed", {"kind": "next"})["status"] == 202
     authed.app.state.breeder.join(60)  # type: ignore[attr-defined]
@@ -413,7 +413,7 @@ def test_ranking_by_keys_and_clicks_in_a_browser(served: str, run: Layout) -> No
 
 
 def test_the_page_says_how_far_the_measures_agree_with_the_person(authed: TestClient, run: Layout) -> None:
-    from terravolve.ranking import write_user_ranking
+    from terravolve.rank.ranking import write_user_ranking
 
     assert "Kendall" not in authed.get("/generation/1").text  # nothing ranked by a person yet
     for generation in (0, 1):
@@ -437,7 +437,7 @@ def tiny_settings() -> RenderSettings:
 @pytest.fixture
 def fresh(tmp_path: Path) -> Layout:
     """A run of three random genomes, nothing rendered yet."""
-    from terravolve.run import init_run
+    from terravolve.run.settings import init_run
 
     layout, _, _ = init_run(tmp_path / "fresh", "experiment1", 3, 5)
     return layout
@@ -523,8 +523,8 @@ def test_stop_ends_the_autopilot_between_generations_and_it_resumes(fresh: Layou
 
 @pytest.mark.povray
 def test_keep_high_ranks_and_a_final_beside_the_draft_in_a_browser(run: Layout, browser: object) -> None:
-    from terravolve.keepers import read_keepers
-    from terravolve.ranking import write_user_ranking
+    from terravolve.rank.favourites import read_keepers
+    from terravolve.rank.ranking import write_user_ranking
     from terravolve.studio.server import serving_in_thread, studio_url
 
     eleven = [f"g0001-{i:02d}" for i in range(11)]
@@ -574,8 +574,8 @@ def test_prepare_makes_a_generations_sheets(run: Layout) -> None:
 
 
 def test_the_gene_rows_hold_a_profile_s_extra_genes_compared_by_name() -> None:
-    from terravolve.genome import random_genomes
-    from terravolve.profile import load_profile
+    from terravolve.model.genome import random_genomes
+    from terravolve.model.profile import load_profile
     from terravolve.studio.views import gene_rows
 
     child, parent = random_genomes(load_profile("explorer"), 1, 2, seed=3)
@@ -589,8 +589,8 @@ def test_the_gene_rows_hold_a_profile_s_extra_genes_compared_by_name() -> None:
 
 
 def test_the_quality_a_picture_was_rendered_in_is_told_by_its_key(run: Layout) -> None:
-    from terravolve import atomic
-    from terravolve.genome_xml import read_genome
+    from terravolve.core import atomic
+    from terravolve.model.genome_xml import read_genome
     from terravolve.render.job import render_key
     from terravolve.render.scene import scene_text
     from terravolve.studio.views import rendered_quality

@@ -9,15 +9,15 @@ import numpy as np
 import pytest
 
 from cli_helpers import invoke_catching as invoke
-from terravolve.genome import random_genomes
-from terravolve.genome_xml import write_genome
-from terravolve.imageio import write_png
-from terravolve.paths import Layout
-from terravolve.profile import load_profile
-from terravolve.ranking import write_user_ranking
-from terravolve.run import init_run
-from terravolve.scores import read_scores, score_generation
-from terravolve.taste import (MIN_RANKED_GENERATIONS, TasteError, agreement, generation_features,
+from terravolve.model.genome import random_genomes
+from terravolve.model.genome_xml import write_genome
+from terravolve.core.images import write_png
+from terravolve.core.paths import Layout
+from terravolve.model.profile import load_profile
+from terravolve.rank.ranking import write_user_ranking
+from terravolve.run.settings import init_run
+from terravolve.score.scores import read_scores, score_generation
+from terravolve.rank.taste import (MIN_RANKED_GENERATIONS, TasteError, agreement, generation_features,
                               preference_pairs, taste_model, training_data)
 
 POPULATION = 10

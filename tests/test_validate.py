@@ -1,13 +1,13 @@
-"""Tests of terravolve.validate: every problem of genome files and generation folders, all at once."""
+"""Tests of terravolve.model.validate: every problem of genome files and generation folders, all at once."""
 
 from __future__ import annotations
 
 import shutil
 from pathlib import Path
 
-from terravolve.errors import GenomeError
-from terravolve.paths import Layout
-from terravolve.validate import validate_paths
+from terravolve.core.errors import GenomeError
+from terravolve.core.paths import Layout
+from terravolve.model.validate import validate_paths
 
 
 def test_a_generation_folder_is_valid(layout: Layout) -> None:

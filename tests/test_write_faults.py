@@ -13,11 +13,11 @@ import pytest
 from click.testing import CliRunner
 
 from conftest import snapshot
-from terravolve import atomic
+from terravolve.core import atomic
 from terravolve.cli import cli, os_error_line
-from terravolve.imageio import write_png
-from terravolve.paths import Layout
-from terravolve.run import init_run
+from terravolve.core.images import write_png
+from terravolve.core.paths import Layout
+from terravolve.run.settings import init_run
 
 
 def _mount(*args: str) -> bool:

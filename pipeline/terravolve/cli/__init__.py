@@ -8,7 +8,7 @@ from typing import Any
 import click
 
 from terravolve import __version__
-from terravolve.errors import TerravolveError, error_lines, short_line
+from terravolve.core.errors import TerravolveError, error_lines, short_line
 
 
 def os_error_line(exc: OSError) -> str:

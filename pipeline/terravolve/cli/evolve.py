@@ -32,8 +32,8 @@ def evolve(generations: int, measure: str, restart: bool, jobs: int | None, size
     run's size and quality (genomes/run.toml); a generation you ranked is never
     re-rendered.
     """
-    from terravolve.evolve import evolve as run_autopilot
-    from terravolve.paths import Layout
+    from terravolve.run.autopilot import evolve as run_autopilot
+    from terravolve.core.paths import Layout
 
     layout = Layout(root)
     settings = render_settings(root, jobs, size, quality, timeout, no_sandbox, backend, scheduler,
@@ -59,8 +59,8 @@ def next_command(measure: str | None, jobs: int | None, size: tuple[int, int] | 
     Renders at the run's size and quality (genomes/run.toml); the generation you
     ranked is never re-rendered.
     """
-    from terravolve.evolve import next_generation
-    from terravolve.paths import Layout
+    from terravolve.run.autopilot import next_generation
+    from terravolve.core.paths import Layout
 
     layout = Layout(root)
     settings = render_settings(root, jobs, size, quality, timeout, no_sandbox, backend, scheduler,

@@ -37,8 +37,8 @@ def export(ids: tuple[str, ...], heightmap: bool, flyover: float | None, fps: fl
     of the picture (both may be given). An id that names no genome of the run is exit 3;
     a failed render is reported by id after the others are done (exit 4).
     """
-    from terravolve.paths import Layout
-    from terravolve.render.export import export_pictures
+    from terravolve.core.paths import Layout
+    from terravolve.export.picture import export_pictures
     from terravolve.render.job import RenderSummary
     from terravolve.render.manifest import RenderStatus
     from terravolve.render.settings import RenderSettings
@@ -59,13 +59,13 @@ def export(ids: tuple[str, ...], heightmap: bool, flyover: float | None, fps: fl
         files[kind] = {gid: str(path) for gid, path in made.items()}
 
     if heightmap:
-        from terravolve.render.heightmap import export_heightmaps
+        from terravolve.export.heightmap import export_heightmaps
 
         part, maps = export_heightmaps(layout, ids, settings, progress)
         add("heightmaps", part, {m.id: m.path for m in maps})
         add("sidecars", RenderSummary(), {m.id: m.sidecar for m in maps})
     if flyover is not None:
-        from terravolve.render.flyover import DEFAULT_FPS, export_flyovers
+        from terravolve.export.flyover import DEFAULT_FPS, export_flyovers
 
         part, movies = export_flyovers(layout, ids, settings, flyover, fps or DEFAULT_FPS, progress)
         add("flyovers", part, {m.id: m.path for m in movies})
@@ -93,8 +93,8 @@ def keep(ids: tuple[str, ...], remove: bool, as_json: bool, root: Path) -> None:
 
     The gallery (terravolve report) and the studio mark the favourites.
     """
-    from terravolve.keepers import keep as keep_ids, read_keepers, unkeep
-    from terravolve.paths import Layout
+    from terravolve.rank.favourites import keep as keep_ids, read_keepers, unkeep
+    from terravolve.core.paths import Layout
 
     layout = Layout(root)
     if not ids:

@@ -38,9 +38,9 @@ def select(generation: str | None, pairs: int | None, elite: int | None, seed: i
 
     With the default seed and --pairs, these are the pairs `terravolve breed` draws.
     """
-    from terravolve import atomic
+    from terravolve.core import atomic
     from terravolve.ga.breed import select_parents
-    from terravolve.paths import Layout
+    from terravolve.core.paths import Layout
 
     layout = Layout(root)
     number = layout.resolve_generation(generation)
@@ -130,8 +130,8 @@ def breed(generation: str | None, elite: int | None, seed: int | None, force: bo
     The user's ranked pictures come first, then the measure's order from
     scores.tsv, then id order. Records the ranking used in renders/gen-N/ranking.tsv.
     """
-    from terravolve.evolve import breed_next
-    from terravolve.paths import Layout
+    from terravolve.run.autopilot import breed_next
+    from terravolve.core.paths import Layout
 
     layout = Layout(root)
     number = layout.resolve_generation(generation)

@@ -16,7 +16,7 @@ from terravolve.cli.options import json_option, root_option, say
 @json_option
 def show(genome: Path, as_json: bool) -> None:
     """Print a genome's genes: name, code, value and range."""
-    from terravolve.genome_xml import read_genome
+    from terravolve.model.genome_xml import read_genome
 
     def format_value(v: float) -> str:
         return f"{v:.6g}"
@@ -43,9 +43,9 @@ def show(genome: Path, as_json: bool) -> None:
 @root_option
 def validate(paths: tuple[Path, ...], as_json: bool, root: Path) -> None:
     """Check genome files or generation folders (default: every generation)."""
-    from terravolve.errors import MultipleErrors
-    from terravolve.paths import Layout
-    from terravolve.validate import validate_paths
+    from terravolve.core.errors import MultipleErrors
+    from terravolve.core.paths import Layout
+    from terravolve.model.validate import validate_paths
 
     targets = list(paths) or [Layout(root).generation_dir(g) for g in Layout(root).generations()]
     if not targets:

@@ -12,9 +12,9 @@ from terravolve.cli.options import json_option
 
 def _measure_images(images: tuple[Path, ...], name: str, levels: bool, as_json: bool) -> None:
     """Print one line (or JSON object) per image; report unreadable ones after the rest."""
-    from terravolve.errors import TerravolveError, MultipleErrors
-    from terravolve.imageio import read_grey8
-    from terravolve.measures import MEASURES, gcf_levels
+    from terravolve.core.errors import TerravolveError, MultipleErrors
+    from terravolve.core.images import read_grey8
+    from terravolve.score.measures import MEASURES, gcf_levels
 
     results: list[dict[str, object]] = []
     problems: list[TerravolveError] = []
@@ -73,11 +73,11 @@ def list_measures(as_json: bool) -> None:
     """List every measure --measure accepts: name, version, source, what it is.
 
     Measures of other distributions register through the entry-point group
-    terravolve.measures (see the README). --measure also takes a weighted sum
+    terravolve.score.measures (see the README). --measure also takes a weighted sum
     of normalised measures, e.g. gcf+0.5*colourfulness.
     """
-    from terravolve.measures import COMBINATIONS, LEARNED, MEASURES
-    from terravolve.taste import MODEL_VERSION
+    from terravolve.score.measures import COMBINATIONS, LEARNED, MEASURES
+    from terravolve.rank.taste import MODEL_VERSION
 
     rows = [{"name": m.name, "version": m.version, "source": m.source, "input": "rgb" if m.colour else "grey",
              "description": m.description} for m in MEASURES.values()]

@@ -12,7 +12,7 @@ import click
 from terravolve.render.settings import QUALITY_NAMES, size_of_text
 
 def _find_run(ctx: click.Context, param: click.Parameter, value: Path | None) -> Path:
-    from terravolve.paths import find_run
+    from terravolve.core.paths import find_run
 
     if value is not None:
         return value
@@ -22,7 +22,7 @@ def _find_run(ctx: click.Context, param: click.Parameter, value: Path | None) ->
 
 def _run_root(ctx: click.Context) -> Path:
     """The run folder a command line names so far (for completion): --root, or the one we are in."""
-    from terravolve.paths import find_run
+    from terravolve.core.paths import find_run
 
     given = ctx.params.get("root")
     return given if isinstance(given, Path) else find_run(Path.cwd())
@@ -30,7 +30,7 @@ def _run_root(ctx: click.Context) -> Path:
 
 def complete_generation(ctx: click.Context, param: click.Parameter, incomplete: str) -> list[str]:
     """Shell completion of a GEN argument: the run's generation numbers."""
-    from terravolve.paths import Layout
+    from terravolve.core.paths import Layout
 
     numbers = [str(n) for n in Layout(_run_root(ctx)).generations()]
     return [n for n in numbers if n.startswith(incomplete)]
@@ -39,7 +39,7 @@ def complete_generation(ctx: click.Context, param: click.Parameter, incomplete: 
 def complete_id(ctx: click.Context, param: click.Parameter, incomplete: str) -> list[str]:
     """Shell completion of a genome id (or a generation number): ids of the latest generation
     first, then of the generation the typed prefix names."""
-    from terravolve.paths import Layout, parse_generation
+    from terravolve.core.paths import Layout, parse_generation
 
     layout = Layout(_run_root(ctx))
     numbers = layout.generations()
@@ -104,7 +104,7 @@ class LazyChoice(click.Choice):  # type: ignore[type-arg]
 
 
 def _measure_names() -> list[str]:
-    from terravolve.measures import measure_names
+    from terravolve.score.measures import measure_names
 
     return measure_names()
 
@@ -117,7 +117,7 @@ class MeasureChoice(LazyChoice):
 
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
         if isinstance(value, str) and ("+" in value or "*" in value):
-            from terravolve.measures import canonical_measure, components
+            from terravolve.score.measures import canonical_measure, components
 
             try:
                 components(value)
@@ -199,7 +199,7 @@ def render_options(command: Callable[..., None]) -> Callable[..., None]:
     return command
 
 
-#: export's --size and --quality: terravolve.render.export.EXPORT_SIZE and EXPORT_QUALITY (a test
+#: export's --size and --quality: terravolve.export.picture.EXPORT_SIZE and EXPORT_QUALITY (a test
 #: checks they agree; kept here so --help stays instant), never the run's.
 EXPORT_SIZE_TEXT = "1920x1080"
 EXPORT_QUALITY_NAME = "final"
@@ -247,12 +247,12 @@ def render_settings(root: Path, jobs: int | None, size: tuple[int, int] | None, 
                     keep: bool = False) -> RenderSettings:
     """The RenderSettings of the render options (render_options' parameters) in the run at ``root``.
 
-    Size and quality default to the run's (terravolve.run.run_render_settings, which
+    Size and quality default to the run's (terravolve.run.settings.run_render_settings, which
     records them when the run has none; ``keep`` refuses others).
     """
-    from terravolve.paths import Layout
+    from terravolve.core.paths import Layout
     from terravolve.render.settings import RenderSettings
-    from terravolve.run import run_render_settings
+    from terravolve.run.settings import run_render_settings
 
     options = backend_options(backend, scheduler, scheduler_file, worker_wait)
     size, quality = run_render_settings(Layout(root), size, quality, keep=keep)

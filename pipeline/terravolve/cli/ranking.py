@@ -13,8 +13,8 @@ from terravolve.cli.options import complete_id, json_option, order_measure_optio
 def _split_generation(args: tuple[str, ...]) -> tuple[str | None, list[str]]:
     """``[GEN] [ID...]``: the first argument is a generation unless it names a genome; ids may
     be given as picture names (``1-g0003-07.png``, as a file manager completes them)."""
-    from terravolve.errors import RankingError
-    from terravolve.paths import id_of_picture_name
+    from terravolve.core.errors import RankingError
+    from terravolve.core.paths import id_of_picture_name
 
     gen_text = None
     if args and id_of_picture_name(args[0]) is None:
@@ -42,9 +42,9 @@ def rank(args: tuple[str, ...], measure: str | None, as_json: bool, root: Path) 
     (the generation defaults to the ids'). Without, prints rank, id, who decided the place (user, a measure or
     id order) and the measure's score. GEN defaults to the latest generation.
     """
-    from terravolve.errors import RankingError
-    from terravolve.paths import Layout, parse_genome_id
-    from terravolve.ranking import generation_ranking, write_user_ranking
+    from terravolve.core.errors import RankingError
+    from terravolve.core.paths import Layout, parse_genome_id
+    from terravolve.rank.ranking import generation_ranking, write_user_ranking
 
     layout = Layout(root)
     gen_text, ids = _split_generation(args)

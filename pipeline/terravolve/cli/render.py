@@ -21,8 +21,8 @@ if TYPE_CHECKING:
 @root_option
 def scene(targets: tuple[Path, ...], quality: str, root: Path) -> None:
     """Write POV-Ray scenes renders/gen-N/.work/<id>.pov (default: the latest generation)."""
-    from terravolve.genome_xml import read_genome
-    from terravolve.paths import Layout
+    from terravolve.model.genome_xml import read_genome
+    from terravolve.core.paths import Layout
     from terravolve.render.scene import write_scenes
 
     layout = Layout(root)
@@ -73,7 +73,7 @@ def render(generation: str | None, jobs: int | None, size: tuple[int, int] | Non
     run's (genomes/run.toml; the first render records them); a picture rendered
     anew keeps its name and its tags and rating (extended attributes).
     """
-    from terravolve.paths import Layout
+    from terravolve.core.paths import Layout
     from terravolve.render.generation import render_generation
     from terravolve.render.manifest import RenderStatus
 

@@ -13,7 +13,7 @@ from terravolve.cli.options import LazyChoice, globally_quiet, json_option, root
 
 
 def _raw_measure_names() -> list[str]:
-    from terravolve.measures import MEASURES
+    from terravolve.score.measures import MEASURES
 
     return list(MEASURES)
 
@@ -42,7 +42,7 @@ def report(root: Path, measures: tuple[str, ...], verbose: int, quiet: bool) -> 
     every generation, the lineage of the best, and how to rank. Only what
     changed is redrawn.
     """
-    from terravolve.paths import Layout
+    from terravolve.core.paths import Layout
     from terravolve.report.build import write_report
 
     layout = Layout(root)
@@ -77,10 +77,10 @@ def history(root: Path, as_json: bool) -> None:
     your order (Kendall's tau, -1..1), and the taste model learned from your
     other rankings ("agreement" in --json; null where you ranked nothing).
     """
-    from terravolve.errors import LayoutError, TerravolveError
+    from terravolve.core.errors import LayoutError, TerravolveError
     from terravolve.report.history import format_history_table, run_history
-    from terravolve.paths import Layout
-    from terravolve.taste import agreement, format_agreement
+    from terravolve.core.paths import Layout
+    from terravolve.rank.taste import agreement, format_agreement
 
     layout = Layout(root)
     stats = run_history(layout)

@@ -35,7 +35,7 @@ def init(profile: str | None, population: int | None, seed: int | None, sources:
     """Write generation 0 (genomes/gen-0000/) and the run's settings: random, or from
     genome files (--from)."""
     if not sources:
-        from terravolve.run import init_run
+        from terravolve.run.settings import init_run
 
         if mutation_rate is not None:
             raise click.UsageError("--mutation-rate needs --from (a random generation has no parents)")
@@ -44,7 +44,7 @@ def init(profile: str | None, population: int | None, seed: int | None, sources:
         say(f"wrote {count} genomes of profile {prof.name} (seed {settings.seed}) "
             f"to {layout.generation_dir(0)}")
         return
-    from terravolve.branch import init_from
+    from terravolve.run.branch import init_from
 
     made = init_from(root, sources, profile, population, seed, mutation_rate, force)
     say(f"wrote {len(made.genomes)} genomes of profile {made.settings.profile} to "
@@ -72,8 +72,8 @@ def branch(names: tuple[str, ...], target: Path, population: int | None, seed: i
     came from) and children bred from them as `breed` breeds; render, rank and
     `next` it as any run. Its render size and quality are this run's.
     """
-    from terravolve.branch import branch_run
-    from terravolve.paths import Layout
+    from terravolve.run.branch import branch_run
+    from terravolve.core.paths import Layout
 
     made = branch_run(Layout(root), names, target, population, seed, mutation_rate)
     say(f"branched {len(made.genomes)} genomes into {made.layout.generation_dir(0)}: "

@@ -26,8 +26,8 @@ def score(generation: str | None, measure: str, jobs: int | None, as_json: bool,
     GENERATION is a number or gen-NNNN (default: the latest). Only pictures
     that changed since the last score are measured again.
     """
-    from terravolve.paths import Layout
-    from terravolve.scores import score_generation
+    from terravolve.core.paths import Layout
+    from terravolve.score.scores import score_generation
 
     layout = Layout(root)
     number = layout.resolve_generation(generation)

@@ -41,9 +41,9 @@ def slurm(generation: str | None, tasks: int | None, concurrent: int | None, par
     what is missing. The nodes need bubblewrap for POV-Ray's sandbox, unless
     --no-sandbox (or TERRAVOLVE_NO_SANDBOX=1 at submission) says otherwise.
     """
-    from terravolve.paths import Layout
+    from terravolve.core.paths import Layout
     from terravolve.render.slurm import SlurmArray, write_sbatch_script
-    from terravolve.run import run_render_settings
+    from terravolve.run.settings import run_render_settings
 
     layout = Layout(root)
     number = layout.resolve_generation(generation)

@@ -27,7 +27,7 @@ def studio(port: int, host: str | None, no_browser: bool, jobs: int | None, size
     prints (and opens, unless --no-browser). The render options are those of
     `terravolve next`, used when the studio breeds. Ctrl+C stops it.
     """
-    from terravolve.paths import Layout
+    from terravolve.core.paths import Layout
     from terravolve.studio.server import LOOPBACK, is_loopback, serve
 
     if host is not None and not is_loopback(host):

@@ -32,15 +32,15 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from terravolve import atomic
+from terravolve.core import atomic
 from terravolve.ga.crossover import DEFAULT_KIND, DEFAULT_RATE, Codes, apply_swap, bounds_mismatch, cross_genomes, recorded_swap
-from terravolve.errors import TerravolveError, GenomeError, LayoutError, RankingError, SettingsError
-from terravolve.genome import Genome, Operation, Origin
-from terravolve.genome_xml import read_genome, write_genome
+from terravolve.core.errors import TerravolveError, GenomeError, LayoutError, RankingError, SettingsError
+from terravolve.model.genome import Genome, Operation, Origin
+from terravolve.model.genome_xml import read_genome, write_genome
 from terravolve.ga.mutation import apply_flips, default_rate, mutate_genome, parse_flips
-from terravolve.paths import MAX_GENERATION, Layout, genome_file_in, genome_files_in, genome_id, parse_genome_id
-from terravolve.ranking import Ranking, generation_ranking
-from terravolve.run import read_settings
+from terravolve.core.paths import MAX_GENERATION, Layout, genome_file_in, genome_files_in, genome_id, parse_genome_id
+from terravolve.rank.ranking import Ranking, generation_ranking
+from terravolve.run.settings import read_settings
 from terravolve.ga.selection import DEFAULT_PRESSURE, select_indices
 
 #: Elites per generation when neither the caller nor the run settings say.

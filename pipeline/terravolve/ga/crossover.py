@@ -25,9 +25,9 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from terravolve.errors import GenomeError
-from terravolve.genes import CODE_BITS, CODE_MAX, GeneSpec, format_value
-from terravolve.genome import Genome, Operation, Origin
+from terravolve.core.errors import GenomeError
+from terravolve.model.genes import CODE_BITS, CODE_MAX, GeneSpec, format_value
+from terravolve.model.genome import Genome, Operation, Origin
 
 Codes = npt.NDArray[np.uint8]
 Mask = npt.NDArray[np.bool_]

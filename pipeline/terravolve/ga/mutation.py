@@ -16,8 +16,8 @@ import numpy as np
 import numpy.typing as npt
 
 from terravolve.ga.crossover import Codes, as_codes, evolved_genes
-from terravolve.genes import CODE_BITS, GENE_NAMES
-from terravolve.genome import Genome, Operation, Origin
+from terravolve.model.genes import CODE_BITS, GENE_NAMES
+from terravolve.model.genome import Genome, Operation, Origin
 
 #: A flipped bit: (index of the gene in the genome's canonical order, bit number, 0 = least significant).
 Flip = tuple[int, int]

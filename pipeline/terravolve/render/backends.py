@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Generic, TypeVar
 
-from terravolve.errors import BackendError
+from terravolve.core.errors import BackendError
 
 J = TypeVar("J")
 R = TypeVar("R")

@@ -37,9 +37,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import TypeVar
 
-from terravolve import atomic
-from terravolve.errors import TerravolveError
-from terravolve.paths import BATCH_LABEL, BatchFiles
+from terravolve.core import atomic
+from terravolve.core.errors import TerravolveError
+from terravolve.core.paths import BATCH_LABEL, BatchFiles
 from terravolve.render.job import (PICTURE, Prepared, RenderJob, RenderRecord, deliver, is_up_to_date, kill_group,
                                    povray_command, prepare_render, record_maker, relative_to_output, render_one,
                                    start_povray, timeout_message)

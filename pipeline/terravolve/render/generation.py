@@ -9,20 +9,20 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import replace
 from pathlib import Path
 
-from terravolve import atomic
+from terravolve.core import atomic
 from terravolve.render.backends import BACKENDS, BackendOptions, TaskLost, local_workers
 from terravolve.render.batch import BATCH_MAX_PIXELS, RenderUnit, jobs_of, plan_units, render_unit
-from terravolve.errors import InputError, LayoutError, SettingsError
-from terravolve.genome import Genome
-from terravolve.genome_xml import read_genome
-from terravolve.imageio import is_whole_png
+from terravolve.core.errors import InputError, LayoutError, SettingsError
+from terravolve.model.genome import Genome
+from terravolve.model.genome_xml import read_genome
+from terravolve.core.images import is_whole_png
 from terravolve.render.manifest import ManifestEntry, RenderStatus, read_render_manifest, write_render_manifest
-from terravolve.paths import Layout
+from terravolve.core.paths import Layout
 from terravolve.render.sandbox import remove_abandoned, require_sandbox
 from terravolve.render.scene import QUALITIES, write_scene
 from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE, RenderSettings, format_size
 from terravolve.render.shard import Shard, ShardRow, read_shard_manifests, select, write_shard_manifest
-from terravolve.run import record_render_settings
+from terravolve.run.settings import record_render_settings
 from terravolve.render.job import RenderJob, RenderRecord, RenderSummary, is_up_to_date, write_settings
 
 
@@ -231,8 +231,8 @@ def generation_genomes(layout: Layout, generation: int) -> list[Genome]:
 
 
 def _picture_size(path: Path) -> str:
-    from terravolve.imageio import image_size
-    from terravolve.errors import ImageError
+    from terravolve.core.images import image_size
+    from terravolve.core.errors import ImageError
 
     try:
         return format_size(image_size(path))
@@ -278,7 +278,7 @@ def render_generation(layout: Layout, generation: int, settings: RenderSettings 
     for progress shown elsewhere than on the terminal.
 
     The first render of a run records its size and quality in run.toml as the
-    run's (terravolve.run.record_render_settings).
+    run's (terravolve.run.settings.record_render_settings).
 
     With ``keep_pictures`` (a generation a person ranks) only missing pictures are
     rendered: one that exists but is stale is refused (refuse_replacing), never replaced.

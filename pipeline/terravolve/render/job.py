@@ -27,10 +27,10 @@ from functools import lru_cache
 from pathlib import Path
 from typing import BinaryIO
 
-from terravolve import atomic
-from terravolve.errors import InputError, TerravolveError, RenderError
-from terravolve.imageio import is_whole_png, read_linear_rgb, write_png
-from terravolve.paths import PovraySettings, rendered_data, rendered_light
+from terravolve.core import atomic
+from terravolve.core.errors import InputError, TerravolveError, RenderError
+from terravolve.core.images import is_whole_png, read_linear_rgb, write_png
+from terravolve.core.paths import PovraySettings, rendered_data, rendered_light
 from terravolve.render.tone import tone_map
 from terravolve.render.manifest import RenderStatus
 from terravolve.render.sandbox import bwrap_command, private_folder, require_sandbox

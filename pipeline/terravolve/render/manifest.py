@@ -23,9 +23,9 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from enum import StrEnum
 
-from terravolve import atomic
-from terravolve.errors import LayoutError
-from terravolve.paths import Layout, is_genome_id
+from terravolve.core import atomic
+from terravolve.core.errors import LayoutError
+from terravolve.core.paths import Layout, is_genome_id
 
 
 

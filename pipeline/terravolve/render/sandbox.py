@@ -17,7 +17,7 @@ runs in namespaces of its own where
 
 Whether bubblewrap works here is found out by running a trivial command in the
 same sandbox once per process; a render that cannot be sandboxed stops with a
-:class:`~terravolve.errors.SandboxError` naming the package and the opt-out.
+:class:`~terravolve.core.errors.SandboxError` naming the package and the opt-out.
 """
 
 from __future__ import annotations
@@ -33,8 +33,8 @@ from contextlib import contextmanager
 from functools import lru_cache
 from pathlib import Path
 
-from terravolve.errors import SandboxError, WriteError
-from terravolve.paths import BATCH_LABEL, PRIVATE_OUTPUT, private_output_prefix, private_outputs
+from terravolve.core.errors import SandboxError, WriteError
+from terravolve.core.paths import BATCH_LABEL, PRIVATE_OUTPUT, private_output_prefix, private_outputs
 
 BWRAP = "bwrap"
 #: Set to 1 to render without the sandbox (as ``--no-sandbox``), e.g. in the Makefile or a cluster script.

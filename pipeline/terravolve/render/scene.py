@@ -16,10 +16,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from terravolve import atomic
-from terravolve.errors import GenomeError, SettingsError
-from terravolve.genome import Genome
-from terravolve.paths import Layout, templates_dir
+from terravolve.core import atomic
+from terravolve.core.errors import GenomeError, SettingsError
+from terravolve.model.genome import Genome
+from terravolve.core.paths import Layout, templates_dir
 
 if TYPE_CHECKING:
     import jinja2
@@ -662,7 +662,7 @@ def scene_text(genome: Genome, quality: str = "draft") -> str:
 
 def _genomes(layout: Layout, generation: int | Iterable[Genome]) -> list[Genome]:
     if isinstance(generation, int):
-        from terravolve.genome_xml import read_genome
+        from terravolve.model.genome_xml import read_genome
 
         return [read_genome(path) for path in layout.genome_files(generation)]
     return list(generation)

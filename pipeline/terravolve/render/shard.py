@@ -18,9 +18,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TypeVar
 
-from terravolve import atomic
-from terravolve.errors import LayoutError
-from terravolve.paths import Layout, is_genome_id
+from terravolve.core import atomic
+from terravolve.core.errors import LayoutError
+from terravolve.core.paths import Layout, is_genome_id
 from terravolve.render.manifest import RenderStatus
 
 T = TypeVar("T")

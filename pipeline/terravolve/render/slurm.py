@@ -14,9 +14,9 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from terravolve import atomic
-from terravolve.errors import LayoutError, SettingsError, shown
-from terravolve.paths import Layout
+from terravolve.core import atomic
+from terravolve.core.errors import LayoutError, SettingsError, shown
+from terravolve.core.paths import Layout
 from terravolve.render.settings import DEFAULT_SIZE
 
 

@@ -33,15 +33,15 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from terravolve import atomic
-from terravolve.errors import LayoutError, TerravolveError
+from terravolve.core import atomic
+from terravolve.core.errors import LayoutError, TerravolveError
 from terravolve.report.history import format_history
-from terravolve.paths import Layout
+from terravolve.core.paths import Layout
 from terravolve.report.gather import Generation, gather_generation
 from terravolve.report.stamps import newest_input
 from terravolve.report.sheets import THUMB_WIDTH, write_contact_sheet
 from terravolve.report.plot import write_agreement_plot, write_fitness_plot
-from terravolve.taste import agreement
+from terravolve.rank.taste import agreement
 from terravolve.report.gallery import render_gallery
 
 

@@ -8,9 +8,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from urllib.parse import quote
 
-from terravolve.genome import Origin
-from terravolve.keepers import keepers_or_none
-from terravolve.paths import GALLERY_TEMPLATE, Layout, templates_dir
+from terravolve.model.genome import Origin
+from terravolve.rank.favourites import keepers_or_none
+from terravolve.core.paths import GALLERY_TEMPLATE, Layout, templates_dir
 from terravolve.render.settings import format_size
 from terravolve.report.gather import Generation, PENDING, score_parts, best_lineage, format_score, ranking_summary
 from terravolve.report.plot import PLOT_MEASURE, PLOT_PERSON, PLOT_UNDECIDED

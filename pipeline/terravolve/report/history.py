@@ -17,13 +17,13 @@ import numpy as np
 import numpy.typing as npt
 
 from terravolve.render.manifest import RenderCounts, count_renders, read_render_manifest
-from terravolve.measures import MEASURES, components
-from terravolve.paths import Layout
+from terravolve.score.measures import MEASURES, components
+from terravolve.core.paths import Layout
 # Kinds of decider, as the report marks them: Decider.kind (re-exported here),
 # or UNDECIDED for a generation not bred from yet.
-from terravolve.ranking import ID_ORDER as ID_ORDER, MEASURE as MEASURE, PERSON as PERSON
-from terravolve.ranking import Decider, read_decision
-from terravolve.scores import read_scores
+from terravolve.rank.ranking import ID_ORDER as ID_ORDER, MEASURE as MEASURE, PERSON as PERSON
+from terravolve.rank.ranking import Decider, read_decision
+from terravolve.score.scores import read_scores
 
 UNDECIDED = "undecided"
 

@@ -8,11 +8,11 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from terravolve import atomic
+from terravolve.core import atomic
 from terravolve.report.history import MEASURE, PERSON, UNDECIDED, GenerationStats, Spread, plotted_measures
-from terravolve.paths import Layout
+from terravolve.core.paths import Layout
 from terravolve.report.stamps import DRAWING_VERSION, INPUTS_KEY, digest, stored_key
-from terravolve.taste import Agreement
+from terravolve.rank.taste import Agreement
 
 
 # Fitness plot colours (matplotlib names / hex), shared with the page's CSS.

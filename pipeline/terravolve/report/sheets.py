@@ -8,9 +8,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from terravolve.errors import TerravolveError
-from terravolve.imageio import Canvas, image_size
-from terravolve.paths import Layout
+from terravolve.core.errors import TerravolveError
+from terravolve.core.images import Canvas, image_size
+from terravolve.core.paths import Layout
 from terravolve.report.gather import Generation, score_parts, format_score, ranking_summary
 from terravolve.report.stamps import DRAWING_VERSION, INPUTS_KEY, digest, file_stamp, stored_key
 

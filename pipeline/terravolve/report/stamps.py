@@ -8,8 +8,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from terravolve.imageio import is_whole_png, read_text_attribute
-from terravolve.paths import Layout
+from terravolve.core.images import is_whole_png, read_text_attribute
+from terravolve.core.paths import Layout
 from terravolve.report.gather import Generation
 
 

@@ -23,11 +23,11 @@ from starlette.responses import HTMLResponse, JSONResponse, PlainTextResponse, R
 from starlette.routing import Route
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from terravolve.errors import BusyError, TerravolveError, error_lines
-from terravolve.genome_xml import read_genome
-from terravolve.measures import measure_names
-from terravolve.paths import STUDIO_STATIC, STUDIO_TEMPLATES, Layout, is_genome_id, parse_genome_id, templates_dir
-from terravolve.ranking import Ranking
+from terravolve.core.errors import BusyError, TerravolveError, error_lines
+from terravolve.model.genome_xml import read_genome
+from terravolve.score.measures import measure_names
+from terravolve.core.paths import STUDIO_STATIC, STUDIO_TEMPLATES, Layout, is_genome_id, parse_genome_id, templates_dir
+from terravolve.rank.ranking import Ranking
 from terravolve.render.settings import RenderSettings
 from terravolve.studio.cache import FileMemo, Memo, fingerprint
 from terravolve.studio.jobs import Breeder
@@ -215,7 +215,7 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
         return bytes_response(request, data, "image/jpeg", version, modified)
 
     async def export(request: Request) -> Response:
-        from terravolve.render.export import list_exports
+        from terravolve.export.picture import list_exports
 
         found = {e.path.name: e.path for e in list_exports(layout)}.get(request.path_params["name"])
         version = picture_version(found)
@@ -256,7 +256,7 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
         return JSONResponse(_ranking_json(ranking))
 
     async def keep(request: Request) -> Response:
-        from terravolve.keepers import keep as keep_ids, unkeep
+        from terravolve.rank.favourites import keep as keep_ids, unkeep
 
         body = await _json_body(request)
         gid = genome_id_of(str(body.get("id", "")))

@@ -14,9 +14,9 @@ import threading
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
 
-from terravolve.errors import BusyError, TerravolveError, error_lines
-from terravolve.evolve import evolve, next_generation
-from terravolve.paths import Layout
+from terravolve.core.errors import BusyError, TerravolveError, error_lines
+from terravolve.run.autopilot import evolve, next_generation
+from terravolve.core.paths import Layout
 from terravolve.render.job import RenderRecord
 from terravolve.render.settings import RenderSettings
 
@@ -94,8 +94,8 @@ class Breeder:
     def start_export(self, gid: str) -> JobState:
         """Render a genome at the run's size in final quality into exports/ (``terravolve export``),
         to set beside its picture; opens that comparison when done."""
-        from terravolve.paths import parse_genome_id
-        from terravolve.render.export import export_pictures
+        from terravolve.core.paths import parse_genome_id
+        from terravolve.export.picture import export_pictures
 
         settings = replace(self.render, quality="final")
         generation, _ = parse_genome_id(gid)

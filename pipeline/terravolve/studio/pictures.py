@@ -28,9 +28,9 @@ from pathlib import Path
 from starlette.requests import Request
 from starlette.responses import FileResponse, Response
 
-from terravolve import atomic
-from terravolve.errors import TerravolveError
-from terravolve.paths import Layout
+from terravolve.core import atomic
+from terravolve.core.errors import TerravolveError
+from terravolve.core.paths import Layout
 from terravolve.studio.cache import Memo
 
 #: Thumbnails are this wide at most (the grid shows them 240-400 CSS pixels wide).
@@ -103,7 +103,7 @@ def make_thumbnail(picture: Path, target: Path, width: int = THUMB_WIDTH) -> Non
     Raises:
         TerravolveError: the picture cannot be read, or the thumbnail written.
     """
-    from terravolve.imageio import Canvas, image_size
+    from terravolve.core.images import Canvas, image_size
 
     source_width, source_height = image_size(picture)
     thumb_width = min(width, source_width)
@@ -185,7 +185,7 @@ def sheet_version(cells: Sequence[tuple[str, Path | None]]) -> str | None:
 
 def cell_size(cells: Sequence[tuple[str, Path | None]], width: int = THUMB_WIDTH) -> tuple[int, int]:
     """A 4:3 cell as wide as the widest picture of the sheet, up to ``width`` (at least 4 x 3)."""
-    from terravolve.imageio import image_size
+    from terravolve.core.images import image_size
 
     widest = 4
     for _, picture in cells:
@@ -207,7 +207,7 @@ def make_sheet(cells: Sequence[tuple[str, Path | None]], target: Path) -> None:
     Raises:
         TerravolveError: the sheet cannot be written.
     """
-    from terravolve.imageio import Canvas
+    from terravolve.core.images import Canvas
 
     width, height = cell_size(cells)
     canvas = Canvas(width * SHEET_COLUMNS, height * SHEET_ROWS)

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import threading
 
-from terravolve.errors import LayoutError, RankingError, TerravolveError
-from terravolve.paths import Layout
-from terravolve.ranking import Ranking, generation_ranking, parse_ranking_text, write_user_ranking
+from terravolve.core.errors import LayoutError, RankingError, TerravolveError
+from terravolve.core.paths import Layout
+from terravolve.rank.ranking import Ranking, generation_ranking, parse_ranking_text, write_user_ranking
 
 
 def current_order(layout: Layout, generation: int) -> list[str]:

@@ -10,7 +10,7 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any
 
-from terravolve.paths import Layout
+from terravolve.core.paths import Layout
 from terravolve.render.settings import RenderSettings
 
 LOOPBACK = "127.0.0.1"

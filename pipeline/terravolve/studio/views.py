@@ -7,13 +7,13 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from terravolve.errors import TerravolveError, error_lines
-from terravolve.genes import GeneSpec, format_value
-from terravolve.genome import Genome
-from terravolve.genome_xml import read_genome
-from terravolve.keepers import keepers_or_none
-from terravolve.paths import Layout, is_genome_id, parse_genome_id
-from terravolve.render.export import Export, list_exports
+from terravolve.core.errors import TerravolveError, error_lines
+from terravolve.model.genes import GeneSpec, format_value
+from terravolve.model.genome import Genome
+from terravolve.model.genome_xml import read_genome
+from terravolve.rank.favourites import keepers_or_none
+from terravolve.core.paths import Layout, is_genome_id, parse_genome_id
+from terravolve.export.picture import Export, list_exports
 from terravolve.render.settings import format_size
 from terravolve.report.gather import Generation, gather_generation, ranking_summary, score_parts
 from terravolve.studio.pictures import (Cell, picture_version, sheet_cell, sheet_pictures, sheet_version,
@@ -135,7 +135,7 @@ def agreement_line(layout: Layout) -> str | None:
     taste model predicts each of them from the others. None when the person
     ranked nothing (or a ranking cannot be read: the page shows that problem).
     """
-    from terravolve.taste import agreement
+    from terravolve.rank.taste import agreement
 
     try:
         results = agreement(layout)
@@ -319,7 +319,7 @@ def compare_page(layout: Layout, left: str, right: str, read: GenomeReader = rea
 def final_export(exports: Sequence[Export], picture: Path | None) -> Export | None:
     """The final-quality export to set beside a picture: one at the picture's size if there is,
     else the smallest; None when the genome has no final export."""
-    from terravolve.imageio import image_size
+    from terravolve.core.images import image_size
 
     finals = [e for e in exports if e.quality == "final"]
     if not finals:
@@ -334,7 +334,7 @@ def final_export(exports: Sequence[Export], picture: Path | None) -> Export | No
 def rendered_quality(layout: Layout, genome: Genome, size: tuple[int, int]) -> str | None:
     """The quality the genome's picture was rendered in, told by its render key; None when the key
     names neither (no key, a picture from elsewhere, or a scene of another version)."""
-    from terravolve import atomic
+    from terravolve.core import atomic
     from terravolve.render.job import render_key
     from terravolve.render.scene import scene_text
     from terravolve.render.settings import QUALITY_NAMES
@@ -352,7 +352,7 @@ def rendered_quality(layout: Layout, genome: Genome, size: tuple[int, int]) -> s
 
 def final_page(layout: Layout, gid: str, read: GenomeReader = read_genome) -> ComparePage | None:
     """A genome's picture as evolved beside its final export (None: not both exist)."""
-    from terravolve.imageio import image_size
+    from terravolve.core.images import image_size
 
     generation, _ = parse_genome_id(gid)
     genome = read(layout.genome_file(gid))  # a genome of the run, readable
@@ -394,7 +394,7 @@ class KeepersPage:
 
 def keepers_page(layout: Layout) -> KeepersPage:
     """The favourites (renders/keep.txt) with their thumbnails, and every export of the run."""
-    from terravolve.keepers import read_keepers
+    from terravolve.rank.favourites import read_keepers
 
     problems: list[str] = []
     try:

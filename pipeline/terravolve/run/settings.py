@@ -9,12 +9,12 @@ from pathlib import Path
 
 import tomli_w
 
-from terravolve import atomic
-from terravolve.errors import DamagedFileError, LayoutError, ProfileError, SettingsError, shown
-from terravolve.genome import Genome, random_genomes
-from terravolve.genome_xml import write_genome
-from terravolve.paths import Layout
-from terravolve.profile import Profile, load_profile
+from terravolve.core import atomic
+from terravolve.core.errors import DamagedFileError, LayoutError, ProfileError, SettingsError, shown
+from terravolve.model.genome import Genome, random_genomes
+from terravolve.model.genome_xml import write_genome
+from terravolve.core.paths import Layout
+from terravolve.model.profile import Profile, load_profile
 from terravolve.render.settings import DEFAULT_QUALITY, DEFAULT_SIZE, QUALITY_NAMES, format_size, size_of_text
 
 
@@ -208,8 +208,8 @@ def init_run(root: Path, profile_name: str, population: int, seed: int | None,
 def rendered_settings(layout: Layout) -> tuple[tuple[int, int] | None, str | None]:
     """The size of the latest pictures of a run and the quality the autopilot last rendered
     with (renders/gen-N/autopilot.toml); None for what cannot be told."""
-    from terravolve.errors import TerravolveError
-    from terravolve.imageio import image_size
+    from terravolve.core.errors import TerravolveError
+    from terravolve.core.images import image_size
 
     size: tuple[int, int] | None = None
     quality: str | None = None

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-from terravolve import atomic
-from terravolve.errors import DamagedFileError, GenomeError, InputError
-from terravolve.paths import Layout, id_of_picture_name, is_genome_id, parse_genome_id
+from terravolve.core import atomic
+from terravolve.core.errors import DamagedFileError, GenomeError, InputError
+from terravolve.core.paths import Layout, id_of_picture_name, is_genome_id, parse_genome_id
 
 HEADER = "# favourites (terravolve keep): one genome id a line\n"
 

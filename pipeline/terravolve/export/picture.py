@@ -17,14 +17,14 @@ from pathlib import Path
 
 import numpy as np
 
-from terravolve import atomic
-from terravolve.errors import RenderError, SettingsError, TerravolveError
-from terravolve.genome import Genome
-from terravolve.genome_xml import read_genome
-from terravolve.keepers import genome_ids_of
-from terravolve.paths import Layout
+from terravolve.core import atomic
+from terravolve.core.errors import RenderError, SettingsError, TerravolveError
+from terravolve.model.genome import Genome
+from terravolve.model.genome_xml import read_genome
+from terravolve.rank.favourites import genome_ids_of
+from terravolve.core.paths import Layout
 from terravolve.render.generation import _file_path, cores, run_jobs
-from terravolve.imageio import read_linear_rgb, write_png
+from terravolve.core.images import read_linear_rgb, write_png
 from terravolve.render.job import (LIGHT, RenderJob, RenderRecord, RenderSummary, is_up_to_date,
                                    write_settings)
 from terravolve.render.manifest import RenderStatus

@@ -20,13 +20,13 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from terravolve import atomic
-from terravolve.errors import (TerravolveError, DamagedFileError, GenomeError, ImageError, InputError, LayoutError,
+from terravolve.core import atomic
+from terravolve.core.errors import (TerravolveError, DamagedFileError, GenomeError, ImageError, InputError, LayoutError,
                                MultipleErrors, shown)
-from terravolve.imageio import grey8, image_size, read_rgb8
-from terravolve.measures import (COMBINATIONS, LEARNED, MEASURES, TIED_SCORE, combine, components, normalise,
+from terravolve.core.images import grey8, image_size, read_rgb8
+from terravolve.score.measures import (COMBINATIONS, LEARNED, MEASURES, TIED_SCORE, combine, components, normalise,
                                  ranks, weighted_terms)
-from terravolve.paths import Layout, generation_name, is_genome_id
+from terravolve.core.paths import Layout, generation_name, is_genome_id
 
 FORMAT_VERSION = 1
 CACHE_VERSION = 1
@@ -255,7 +255,7 @@ def _learned_values(layout: Layout, generation: int, measure: str, ids: Sequence
     """
     if not any(name in LEARNED for name in components(measure)):
         return {}
-    from terravolve.taste import taste_values
+    from terravolve.rank.taste import taste_values
 
     measured = build_table(generation, next(iter(MEASURES)), ids,
                            {name: values for name, values in raw.items() if name in MEASURES})

@@ -31,14 +31,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 import numpy.typing as npt
 
-from terravolve import atomic
-from terravolve.errors import InputError, LayoutError
-from terravolve.genome_xml import read_genome
-from terravolve.measures import MEASURES, TIED_SCORE
-from terravolve.paths import Layout
+from terravolve.core import atomic
+from terravolve.core.errors import InputError, LayoutError
+from terravolve.model.genome_xml import read_genome
+from terravolve.score.measures import MEASURES, TIED_SCORE
+from terravolve.core.paths import Layout
 
 if TYPE_CHECKING:
-    from terravolve.scores import ScoreTable
+    from terravolve.score.scores import ScoreTable
 
 TASTE = "taste"
 MODEL_VERSION = 1
@@ -71,7 +71,7 @@ def generation_features(layout: Layout, generation: int, table: ScoreTable | Non
     generation never scored gets :data:`TIED_SCORE` for every measure (the
     measures then say nothing about it).
     """
-    from terravolve.scores import read_scores
+    from terravolve.score.scores import read_scores
 
     ids = tuple(sorted(layout.genome_ids(generation)))
     genomes = [read_genome(layout.genome_file(gid)) for gid in ids]
@@ -97,7 +97,7 @@ def generation_features(layout: Layout, generation: int, table: ScoreTable | Non
 
 def person_order(layout: Layout, generation: int) -> tuple[str, ...]:
     """The ids a person ranked in a generation, best first (empty when they ranked none)."""
-    from terravolve.ranking import generation_ranking
+    from terravolve.rank.ranking import generation_ranking
 
     return generation_ranking(layout, generation).user_ranked
 
@@ -267,7 +267,7 @@ class Agreement:
 
 def agreement(layout: Layout) -> list[Agreement]:
     """Per person-ranked generation: Kendall's τ of each measure and of the taste model (left out)."""
-    from terravolve.scores import read_scores
+    from terravolve.score.scores import read_scores
 
     data = training_data(layout)
     results = []

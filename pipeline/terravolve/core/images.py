@@ -21,8 +21,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from terravolve import atomic
-from terravolve.errors import TerravolveError, ImageError, InputError, WriteError
+from terravolve.core import atomic
+from terravolve.core.errors import TerravolveError, ImageError, InputError, WriteError
 
 #: Integer luma weights (x1000) so the grey conversion is exact integer arithmetic.
 _LUMA_WEIGHTS = (299, 587, 114)

@@ -16,11 +16,11 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from terravolve import atomic
-from terravolve.errors import InputError, RenderError
-from terravolve.genome import Genome
-from terravolve.paths import KEY_SUFFIX, LOG_SUFFIX, PICTURE_SUFFIX, SCENE_SUFFIX, Layout
-from terravolve.render.export import export_settings
+from terravolve.core import atomic
+from terravolve.core.errors import InputError, RenderError
+from terravolve.model.genome import Genome
+from terravolve.core.paths import KEY_SUFFIX, LOG_SUFFIX, PICTURE_SUFFIX, SCENE_SUFFIX, Layout
+from terravolve.export.picture import export_settings
 from terravolve.render.generation import _file_path
 from terravolve.render.job import RenderJob, render_one
 from terravolve.render.scene import (WORLD_SCALE, format_number, render_template, scene_values,

@@ -26,7 +26,7 @@ from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 
-from terravolve.errors import GenomeError, LayoutError
+from terravolve.core.errors import GenomeError, LayoutError
 
 GALLERY_TEMPLATE = "gallery.html.j2"
 #: The studio's pages (Jinja2) and its two static files, in templates/ beside the gallery.
@@ -512,7 +512,7 @@ class Layout:
 
     @property
     def taste_file(self) -> Path:
-        """The run's taste model, learned from the generations a person ranked (terravolve.taste)."""
+        """The run's taste model, learned from the generations a person ranked (terravolve.rank.taste)."""
         return self.renders_dir / "taste.json"
 
     @property

@@ -27,16 +27,16 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from terravolve import atomic
-from terravolve.errors import GenomeError, LayoutError, ProfileError, SettingsError
+from terravolve.core import atomic
+from terravolve.core.errors import GenomeError, LayoutError, ProfileError, SettingsError
 from terravolve.ga.breed import bred_children, derive_seed
 from terravolve.ga.crossover import bounds_mismatch, specs_mismatch
-from terravolve.genome import Genome, Origin
-from terravolve.genome_xml import read_genome
-from terravolve.keepers import genome_ids_of
-from terravolve.paths import Layout, find_run, genome_id
-from terravolve.profile import Profile, load_profile
-from terravolve.run import (RunSettings, check_first_generation, check_population, profile_file_setting,
+from terravolve.model.genome import Genome, Origin
+from terravolve.model.genome_xml import read_genome
+from terravolve.rank.favourites import genome_ids_of
+from terravolve.core.paths import Layout, find_run, genome_id
+from terravolve.model.profile import Profile, load_profile
+from terravolve.run.settings import (RunSettings, check_first_generation, check_population, profile_file_setting,
                             read_settings, write_first_generation)
 
 #: Distinguishes the seed of a branch's children from the run's other uses of its seed.

@@ -23,7 +23,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import BinaryIO
 
-from terravolve.errors import InputError, WriteError
+from terravolve.core.errors import InputError, WriteError
 
 
 def _write_error(path: Path, exc: OSError) -> WriteError:

@@ -29,14 +29,14 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from terravolve import atomic
-from terravolve.errors import InputError, RenderError, SettingsError
-from terravolve.genome import Genome
-from terravolve.paths import KEY_SUFFIX, LOG_SUFFIX, SCENE_SUFFIX, Layout
-from terravolve.render.export import check_export_settings, export_genomes, export_settings
+from terravolve.core import atomic
+from terravolve.core.errors import InputError, RenderError, SettingsError
+from terravolve.model.genome import Genome
+from terravolve.core.paths import KEY_SUFFIX, LOG_SUFFIX, SCENE_SUFFIX, Layout
+from terravolve.export.picture import check_export_settings, export_genomes, export_settings
 from terravolve.render.generation import _file_path, run_jobs
 from terravolve.render.job import RenderJob, RenderRecord, RenderSummary
-from terravolve.render.probe import probe_heights
+from terravolve.export.probe import probe_heights
 from terravolve.render.scene import (CAMERA_ALTITUDE, LOOK_AT_ALTITUDE, LOOK_AT_DISTANCE, format_number,
                                      format_vector, render_template, scene_values, TEMPLATE_NAME)
 from terravolve.render.settings import RenderSettings
@@ -212,7 +212,7 @@ def encode_mp4(frames: list[Path], path: Path, fps: float) -> None:
     """Encode PNG frames (all one size) into an H.264 (yuv420p) MP4 at ``path``, by a rename."""
     import imageio_ffmpeg
 
-    from terravolve.imageio import read_rgb8
+    from terravolve.core.images import read_rgb8
 
     first = read_rgb8(frames[0])
     height, width = first.shape[:2]

@@ -24,11 +24,11 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from terravolve import atomic
-from terravolve.errors import DamagedFileError, InputError
-from terravolve.genome import Genome
-from terravolve.paths import KEY_SUFFIX, LOG_SUFFIX, SCENE_SUFFIX, Layout
-from terravolve.render.export import check_export_settings, export_genomes, export_settings, local_threads
+from terravolve.core import atomic
+from terravolve.core.errors import DamagedFileError, InputError
+from terravolve.model.genome import Genome
+from terravolve.core.paths import KEY_SUFFIX, LOG_SUFFIX, SCENE_SUFFIX, Layout
+from terravolve.export.picture import check_export_settings, export_genomes, export_settings, local_threads
 from terravolve.render.generation import _file_path, cores, run_jobs
 from terravolve.render.job import GREY16, RenderJob, RenderRecord, RenderSummary
 from terravolve.render.scene import (CAMERA_ALTITUDE, CAMERA_ANGLE, TERRAIN_DEPTH, TERRAIN_HALF_WIDTH,
@@ -188,7 +188,7 @@ def read_heightmap(path: Path, sidecar_path: Path) -> tuple[npt.NDArray[np.float
         DamagedFileError: the sidecar is no JSON of a height map (exit 3).
         ImageError: the map is no whole 16-bit PNG.
     """
-    from terravolve.imageio import read_grey16
+    from terravolve.core.images import read_grey16
 
     try:
         info = json.loads(atomic.read_regular(sidecar_path).decode("utf-8"))

@@ -42,10 +42,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import NoReturn
 
-from terravolve import atomic
-from terravolve.errors import TerravolveError, MultipleErrors, RankingError, shown
-from terravolve.paths import Layout, is_genome_id, parse_ranked_picture
-from terravolve.scores import measure_totals
+from terravolve.core import atomic
+from terravolve.core.errors import TerravolveError, MultipleErrors, RankingError, shown
+from terravolve.core.paths import Layout, is_genome_id, parse_ranked_picture
+from terravolve.score.scores import measure_totals
 
 TAGS_ATTRIBUTE = "user.xdg.tags"
 RATING_ATTRIBUTE = "user.baloo.rating"

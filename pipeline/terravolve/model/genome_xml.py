@@ -64,12 +64,12 @@ from pathlib import Path
 import defusedxml.ElementTree as SafeET
 from defusedxml import DefusedXmlException
 
-from terravolve import atomic
-from terravolve.errors import GenomeError, InputError, shown
-from terravolve.genes import (CODE_MAX, EXTRA_GENE_NAMES, GENE_NAMES, KNOWN_GENES, GeneSpec, canonical_names,
+from terravolve.core import atomic
+from terravolve.core.errors import GenomeError, InputError, shown
+from terravolve.model.genes import (CODE_MAX, EXTRA_GENE_NAMES, GENE_NAMES, KNOWN_GENES, GeneSpec, canonical_names,
                               format_value, is_colour, spec_problem, values_agree)
-from terravolve.genome import ORIGIN_KINDS, Genome, Operation, Origin
-from terravolve.paths import ID_PATTERN, genome_file_in, parse_genome_id
+from terravolve.model.genome import ORIGIN_KINDS, Genome, Operation, Origin
+from terravolve.core.paths import ID_PATTERN, genome_file_in, parse_genome_id
 
 #: The version of a genome of the paper's 20 genes, and of one with extra genes.
 FORMAT_VERSION = 1

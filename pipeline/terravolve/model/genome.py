@@ -9,10 +9,10 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import numpy.typing as npt
 
-from terravolve.errors import GenomeError
-from terravolve.genes import CODE_MAX, GENE_NAMES, GeneSpec, canonical_names, decode_gene
-from terravolve.paths import genome_id, parse_genome_id
-from terravolve.profile import Profile
+from terravolve.core.errors import GenomeError
+from terravolve.model.genes import CODE_MAX, GENE_NAMES, GeneSpec, canonical_names, decode_gene
+from terravolve.core.paths import genome_id, parse_genome_id
+from terravolve.model.profile import Profile
 
 #: ``branch``: a copy of a genome from outside the run (``terravolve branch``, ``init --from``).
 ORIGIN_KINDS = ("random", "bred", "elite", "manual", "branch")

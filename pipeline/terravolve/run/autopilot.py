@@ -18,17 +18,17 @@ from dataclasses import asdict, dataclass, replace
 
 import tomli_w
 
-from terravolve import atomic
+from terravolve.core import atomic
 from terravolve.ga.breed import BreedSettings, plan_breeding, resolve_breed_settings, write_generation
 from terravolve.ga.crossover import DEFAULT_KIND, DEFAULT_RATE
-from terravolve.errors import DamagedFileError, LayoutError, RankingError, SettingsError, shown
-from terravolve.genome import Genome
-from terravolve.paths import Layout
-from terravolve.ranking import Ranking, generation_ranking, read_claims, write_decision
+from terravolve.core.errors import DamagedFileError, LayoutError, RankingError, SettingsError, shown
+from terravolve.model.genome import Genome
+from terravolve.core.paths import Layout
+from terravolve.rank.ranking import Ranking, generation_ranking, read_claims, write_decision
 from terravolve.render.generation import render_generation
 from terravolve.render.job import RenderRecord
 from terravolve.render.settings import RenderSettings, format_size
-from terravolve.scores import ScoreTable, score_generation
+from terravolve.score.scores import ScoreTable, score_generation
 
 DEFAULT_MEASURE = "gcf"
 

@@ -1,7 +1,7 @@
 """Aesthetic measures of pictures: GCF, Kolmogorov complexity, colourfulness, the edges'
 fractal dimension and the horizon's placement; and combinations of them.
 
-Every measure is a function of the 8-bit grey image (see :mod:`terravolve.imageio`),
+Every measure is a function of the 8-bit grey image (see :mod:`terravolve.core.images`),
 or of the 8-bit RGB picture for a colour measure, returning a float where higher
 is better. :data:`MEASURES` maps a name to such a function; :data:`COMBINATIONS`
 maps a name to the measures whose population min-max normalised scores are
@@ -450,12 +450,12 @@ COMBINATIONS: dict[str, tuple[str, ...]] = {
 
 
 #: Measures learned from the run rather than computed from a picture: their
-#: values come from :mod:`terravolve.taste` (see :func:`terravolve.scores.score_generation`).
+#: values come from :mod:`terravolve.rank.taste` (see :func:`terravolve.score.scores.score_generation`).
 LEARNED: dict[str, str] = {"taste": "the taste model learned from the generations you ranked"}
 
 
 #: The entry-point group through which other distributions register measures.
-ENTRY_POINT_GROUP = "terravolve.measures"
+ENTRY_POINT_GROUP = "terravolve.score.measures"
 
 
 def _plugin_measure(entry: metadata.EntryPoint) -> Measure:
