@@ -8,7 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from terravolve.ga.breed import breed, breed_genomes
+from terravolve.ga.breed import BreedSettings, breed_genomes
+from terravolve.run.breeding import breed, resolve_breed_settings
 from terravolve.model.genome import random_genomes
 from terravolve.ga.mutation import mutate
 from terravolve.model.profile import load_profile
@@ -22,12 +23,12 @@ def main() -> None:
     for population in (16, 256, 4096):
         ranked = random_genomes(profile, 0, population, seed=1)
         start = time.perf_counter()
-        breed_genomes(ranked, 1, seed=2, elite=1)
+        breed_genomes(ranked, 1, BreedSettings(seed=2, elite=1))
         print(f"breed_genomes, population {population:>5}: {time.perf_counter() - start:8.4f} s")
     with tempfile.TemporaryDirectory() as folder:
         layout, _, _ = init_run(Path(folder), "experiment1", 16, 3)
         start = time.perf_counter()
-        breed(layout, 0, effective_ranking(layout, 0), seed=4)
+        breed(layout, 0, effective_ranking(layout, 0), resolve_breed_settings(layout, 0, seed=4))
         print(f"breed with files, population 16: {time.perf_counter() - start:8.4f} s")
     n, draws = 16, 100_000
     chosen = select_indices(n, draws, np.random.default_rng(5))

@@ -12,6 +12,7 @@ import numpy.typing as npt
 import pytest
 
 from terravolve.run.autopilot import breed_next
+from terravolve.run.breeding import resolve_breed_settings
 from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome
 from terravolve.core.paths import Layout
@@ -62,7 +63,7 @@ def next_generation(layout: Layout, generation: int, measure: str = "gcf",
     """Rank a painted and scored generation (by the user when ``user_ranks``) and breed from it."""
     if user_ranks:
         write_user_ranking(layout, generation, user_ranks)
-    breed_next(layout, generation, elite=elite)
+    breed_next(layout, generation, settings=resolve_breed_settings(layout, generation, elite=elite))
 
 
 def make_report_run(root: Path, population: int = 16, generations: int = 3,

@@ -11,7 +11,8 @@ import pytest
 from cli_helpers import invoke, invoke_process
 from conftest import snapshot
 from terravolve.run.branch import BRANCH_STREAM, branch_run, init_from
-from terravolve.ga.breed import derive_seed, read_generation, replay_origin
+from terravolve.ga.breed import derive_seed, replay_origin
+from terravolve.run.breeding import read_generation
 from terravolve.model.genome_xml import read_genome
 from terravolve.core.paths import Layout
 from terravolve.run.settings import init_run, read_settings

@@ -14,7 +14,8 @@ import pytest
 from click.testing import CliRunner
 
 from conftest import snapshot
-from terravolve.ga.breed import breed_genomes, read_generation
+from terravolve.ga.breed import BreedSettings, breed_genomes
+from terravolve.run.breeding import read_generation
 from terravolve.cli import cli
 from terravolve.core.paths import Layout
 from terravolve.rank.ranking import read_decision
@@ -54,7 +55,7 @@ def test_autopilot_then_the_person_ranks(tmp_path: Path) -> None:
     slots = [p for child in children for p in child.origin.parents]
     # Over many seeds of the same ranking the top three are drawn far more often than chance.
     ranked = [g for gid in decision.ids for g in read_generation(layout, 2) if g.id == gid]
-    draws = [p for seed in range(300) for child in breed_genomes(ranked, 3, seed, 0)
+    draws = [p for seed in range(300) for child in breed_genomes(ranked, 3, BreedSettings(seed, 0))
              for p in child.origin.parents]
     share = np.mean([p in picks for p in draws])
     assert share > 0.28 > 3 / 16 + 0.05, share

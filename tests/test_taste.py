@@ -17,7 +17,7 @@ from terravolve.model.profile import load_profile
 from terravolve.rank.ranking import write_user_ranking
 from terravolve.run.settings import init_run
 from terravolve.score.scores import read_scores, score_generation
-from terravolve.rank.taste import (MIN_RANKED_GENERATIONS, TasteError, agreement, generation_features,
+from terravolve.rank.taste import (MIN_RANKED_GENERATIONS, taste_learner, TasteError, agreement, generation_features,
                               preference_pairs, taste_model, training_data)
 
 POPULATION = 10
@@ -80,7 +80,7 @@ def test_the_model_learns_the_liked_gene(layout: Layout) -> None:
 
 
 def test_taste_ranks_an_unranked_generation_as_the_person_would(layout: Layout) -> None:
-    table = score_generation(layout, 3, "taste", jobs=1)
+    table = score_generation(layout, 3, "taste", jobs=1, learner=taste_learner(layout, 3))
     features = generation_features(layout, 3)
     liked = dict(zip(features.ids, features.matrix[:, features.names.index(f"gene:{LIKED}")]))
     best = table.ranked_ids()

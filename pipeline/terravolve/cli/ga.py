@@ -39,12 +39,13 @@ def select(generation: str | None, pairs: int | None, elite: int | None, seed: i
     With the default seed and --pairs, these are the pairs `terravolve breed` draws.
     """
     from terravolve.core import atomic
-    from terravolve.ga.breed import select_parents
+    from terravolve.run.breeding import select_parents
     from terravolve.core.paths import Layout
 
     layout = Layout(root)
     number = layout.resolve_generation(generation)
-    chosen = select_parents(layout, number, pairs, elite, seed, pressure, measure)
+    chosen = select_parents(layout, number, pairs=pairs, elite=elite, seed=seed, pressure=pressure,
+                            measure=measure)
     text = "".join(f"{a}\t{b}\n" for a, b in chosen)
     if out is None:
         click.echo(text, nl=False)
@@ -79,7 +80,7 @@ def crossover(first: Path, second: Path, out: Path, seed: int | None, kind: str,
 
     The children belong to the generation after the later parent's.
     """
-    from terravolve.ga.breed import cross_files
+    from terravolve.run.breeding import cross_files
 
     pair = None
     if ids is not None:
@@ -87,7 +88,7 @@ def crossover(first: Path, second: Path, out: Path, seed: int | None, kind: str,
         if len(parts) != 2:
             raise click.BadParameter("give two ids separated by a comma", param_hint="--ids")
         pair = (parts[0], parts[1])
-    for path in cross_files(first, second, out, seed, kind, rate, pair, force):
+    for path in cross_files(first, second, out, seed=seed, kind=kind, rate=rate, ids=pair, force=force):
         say(f"wrote {path}")
 
 @click.command()
@@ -103,9 +104,9 @@ def crossover(first: Path, second: Path, out: Path, seed: int | None, kind: str,
 def mutate(source: Path, out: Path, seed: int | None, rate: float | None, gid: str | None,
            force: bool) -> None:
     """Flip random bits of a genome file's evolved genes; write it to DIR."""
-    from terravolve.ga.breed import mutate_file
+    from terravolve.run.breeding import mutate_file
 
-    say(f"wrote {mutate_file(source, out, seed, rate, gid, force)}")
+    say(f"wrote {mutate_file(source, out, seed=seed, rate=rate, gid=gid, force=force)}")
 
 @click.command()
 @click.argument("generation", required=False, metavar="[GEN]", shell_complete=complete_generation)
@@ -130,13 +131,16 @@ def breed(generation: str | None, elite: int | None, seed: int | None, force: bo
     The user's ranked pictures come first, then the measure's order from
     scores.tsv, then id order. Records the ranking used in renders/gen-N/ranking.tsv.
     """
-    from terravolve.run.autopilot import breed_next
     from terravolve.core.paths import Layout
+    from terravolve.run.autopilot import breed_next
+    from terravolve.run.breeding import resolve_breed_settings
 
     layout = Layout(root)
     number = layout.resolve_generation(generation)
-    bred = breed_next(layout, number, measure, seed, elite, kind, crossover_rate, mutation_rate,
-                      pressure, force)
+    settings = resolve_breed_settings(layout, number, seed=seed, elite=elite, pressure=pressure,
+                                      crossover_kind=kind, crossover_rate=crossover_rate,
+                                      mutation_rate=mutation_rate)
+    bred = breed_next(layout, number, measure=measure, settings=settings, force=force)
     users = len(bred.ranking.user_ranked)
     say(f"bred {len(bred.genomes)} genomes ({bred.settings.elite} elite) into "
         f"{layout.generation_dir(number + 1)} from generation {number} ranked by "

@@ -45,6 +45,7 @@ def rank(args: tuple[str, ...], measure: str | None, as_json: bool, root: Path) 
     from terravolve.core.errors import RankingError
     from terravolve.core.paths import Layout, parse_genome_id
     from terravolve.rank.ranking import generation_ranking, write_user_ranking
+    from terravolve.rank.taste import taste_learner
 
     layout = Layout(root)
     gen_text, ids = _split_generation(args)
@@ -54,7 +55,7 @@ def rank(args: tuple[str, ...], measure: str | None, as_json: bool, root: Path) 
         if generations != {generation}:
             raise RankingError(f"ids of generation(s) {', '.join(map(str, sorted(generations)))} "
                                f"cannot rank generation {generation}")
-        write_user_ranking(layout, generation, ids, measure)
+        write_user_ranking(layout, generation, ids, measure, learner=taste_learner(layout, generation))
         if as_json:
             click.echo(json.dumps({"generation": generation, "file": str(layout.ranking_file(generation)),
                                    "ranked": ids}, indent=2))
@@ -62,7 +63,7 @@ def rank(args: tuple[str, ...], measure: str | None, as_json: bool, root: Path) 
             say(f"wrote {layout.ranking_file(generation)} ({len(ids)} ranked)")
         return
     generation = layout.resolve_generation(gen_text)
-    ranking = generation_ranking(layout, generation, measure)
+    ranking = generation_ranking(layout, generation, measure, learner=taste_learner(layout, generation))
     if as_json:
         click.echo(json.dumps(ranking.to_dict(), indent=2))
         return

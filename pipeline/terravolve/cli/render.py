@@ -76,12 +76,14 @@ def render(generation: str | None, jobs: int | None, size: tuple[int, int] | Non
     from terravolve.core.paths import Layout
     from terravolve.render.generation import render_generation
     from terravolve.render.manifest import RenderStatus
+    from terravolve.run.settings import record_render_settings
 
     settings = render_settings(root, jobs, size, quality, timeout, no_sandbox, backend, scheduler,
                                scheduler_file, worker_wait)
     layout = Layout(root)
     number = layout.resolve_generation(generation)
     summary = render_generation(layout, number, settings, progress=not (quiet or as_json), shard=shard)
+    record_render_settings(layout, settings.size, settings.quality)
     if as_json:
         click.echo(json.dumps({"generation": number, "shard": None if shard is None else str(shard),
                                "folder": str(layout.render_dir(number)), **summary.to_dict()}, indent=2))

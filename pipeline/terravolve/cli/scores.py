@@ -27,11 +27,12 @@ def score(generation: str | None, measure: str, jobs: int | None, as_json: bool,
     that changed since the last score are measured again.
     """
     from terravolve.core.paths import Layout
+    from terravolve.rank.taste import taste_learner
     from terravolve.score.scores import score_generation
 
     layout = Layout(root)
     number = layout.resolve_generation(generation)
-    table = score_generation(layout, number, measure, jobs)
+    table = score_generation(layout, number, measure, jobs=jobs, learner=taste_learner(layout, number))
     if as_json:
         click.echo(json.dumps({"file": str(layout.scores_file(number)), **table.to_dict()}, indent=2))
         return

@@ -20,6 +20,7 @@ repository) holds::
 
 from __future__ import annotations
 
+import os
 import re
 from dataclasses import dataclass
 from functools import lru_cache
@@ -115,6 +116,13 @@ def private_outputs(folder: Path, gid: str = "*") -> list[Path]:
 #: What a batch's private output folder is named after, in place of a genome id: one POV-Ray
 #: renders several pictures there as the frames of one animation (terravolve.render.batch).
 BATCH_LABEL = "batch"
+
+
+
+def output_path(path: Path) -> Path:
+    """``path`` absolute, its folder resolved but not the file itself: a link at the name is
+    replaced by what is written there, never followed to its target."""
+    return Path(os.path.realpath(path.parent)) / path.name
 
 
 @dataclass(frozen=True)

@@ -32,9 +32,9 @@ import numpy.typing as npt
 from terravolve.core import atomic
 from terravolve.core.errors import InputError, RenderError, SettingsError
 from terravolve.model.genome import Genome
-from terravolve.core.paths import KEY_SUFFIX, LOG_SUFFIX, SCENE_SUFFIX, Layout
+from terravolve.core.paths import KEY_SUFFIX, LOG_SUFFIX, SCENE_SUFFIX, Layout, output_path
 from terravolve.export.picture import check_export_settings, export_genomes, export_settings
-from terravolve.render.generation import _file_path, run_jobs
+from terravolve.render.generation import run_jobs
 from terravolve.render.job import RenderJob, RenderRecord, RenderSummary
 from terravolve.export.probe import probe_heights
 from terravolve.render.scene import (CAMERA_ALTITUDE, LOOK_AT_ALTITUDE, LOOK_AT_DISTANCE, format_number,
@@ -186,11 +186,11 @@ def plan_flyovers(layout: Layout, ids: Iterable[str], settings: RenderSettings, 
         atomic.make_dir(layout.flyover_frames_dir(genome.id, size, quality, seconds, fps))
 
         def work(index: int, suffix: str) -> Path:
-            return _file_path(layout.flyover_work_file(genome.id, size, quality, seconds, fps, index, suffix))
+            return output_path(layout.flyover_work_file(genome.id, size, quality, seconds, fps, index, suffix))
 
         frames = [RenderJob(
             id=f"{genome.id}-frame-{index:04d}", scene=work(index, SCENE_SUFFIX),
-            output=_file_path(layout.flyover_frame(genome.id, size, quality, seconds, fps, index)),
+            output=output_path(layout.flyover_frame(genome.id, size, quality, seconds, fps, index)),
             log=work(index, LOG_SUFFIX), key_file=work(index, KEY_SUFFIX), settings_dir=settings_dir,
             text=frame_text(genome, quality, pose), size=size, quality=quality, timeout=settings.timeout,
             retries=settings.retries, sandbox=settings.sandbox)

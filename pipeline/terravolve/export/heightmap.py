@@ -27,9 +27,9 @@ import numpy.typing as npt
 from terravolve.core import atomic
 from terravolve.core.errors import DamagedFileError, InputError
 from terravolve.model.genome import Genome
-from terravolve.core.paths import KEY_SUFFIX, LOG_SUFFIX, SCENE_SUFFIX, Layout
+from terravolve.core.paths import KEY_SUFFIX, LOG_SUFFIX, SCENE_SUFFIX, Layout, output_path
 from terravolve.export.picture import check_export_settings, export_genomes, export_settings, local_threads
-from terravolve.render.generation import _file_path, cores, run_jobs
+from terravolve.render.generation import cores, run_jobs
 from terravolve.render.job import GREY16, RenderJob, RenderRecord, RenderSummary
 from terravolve.render.scene import (CAMERA_ALTITUDE, CAMERA_ANGLE, TERRAIN_DEPTH, TERRAIN_HALF_WIDTH,
                                      format_number, render_template, scene_values, terrain_bounds)
@@ -145,11 +145,11 @@ def plan_heightmaps(layout: Layout, ids: Iterable[str], settings: RenderSettings
     threads = local_threads(settings, len(genomes))  # one map renders on every core
     jobs, sidecars = [], {}
     for genome in genomes:
-        output = _file_path(layout.heightmap_file(genome.id, size))
+        output = output_path(layout.heightmap_file(genome.id, size))
         jobs.append(RenderJob(
-            id=genome.id, scene=_file_path(layout.heightmap_work_file(genome.id, size, SCENE_SUFFIX)),
-            output=output, log=_file_path(layout.heightmap_work_file(genome.id, size, LOG_SUFFIX)),
-            key_file=_file_path(layout.heightmap_work_file(genome.id, size, KEY_SUFFIX)),
+            id=genome.id, scene=output_path(layout.heightmap_work_file(genome.id, size, SCENE_SUFFIX)),
+            output=output, log=output_path(layout.heightmap_work_file(genome.id, size, LOG_SUFFIX)),
+            key_file=output_path(layout.heightmap_work_file(genome.id, size, KEY_SUFFIX)),
             settings_dir=settings_dir, text=heightmap_text(genome, area), size=size, quality="draft",
             timeout=settings.timeout, threads=threads, retries=settings.retries, sandbox=settings.sandbox,
             output_kind=GREY16))

@@ -22,8 +22,8 @@ from terravolve.core.errors import RenderError, SettingsError, TerravolveError
 from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome
 from terravolve.rank.favourites import genome_ids_of
-from terravolve.core.paths import Layout
-from terravolve.render.generation import _file_path, cores, run_jobs
+from terravolve.core.paths import Layout, output_path
+from terravolve.render.generation import cores, run_jobs
 from terravolve.core.images import read_linear_rgb, write_png
 from terravolve.render.job import (LIGHT, RenderJob, RenderRecord, RenderSummary, is_up_to_date,
                                    write_settings)
@@ -63,10 +63,10 @@ def plan_exports(layout: Layout, ids: Iterable[str], settings: RenderSettings, t
     settings_dir = export_settings(layout)
     return [RenderJob(
         id=genome.id,
-        scene=_file_path(layout.export_scene_file(genome.id, size, quality)),
-        output=_file_path(layout.export_file(genome.id, size, quality)),
-        log=_file_path(layout.export_log_file(genome.id, size, quality)),
-        key_file=_file_path(layout.export_key_file(genome.id, size, quality)),
+        scene=output_path(layout.export_scene_file(genome.id, size, quality)),
+        output=output_path(layout.export_file(genome.id, size, quality)),
+        log=output_path(layout.export_log_file(genome.id, size, quality)),
+        key_file=output_path(layout.export_key_file(genome.id, size, quality)),
         settings_dir=settings_dir, text=scene_text(genome, quality), size=size, quality=quality,
         timeout=settings.timeout, threads=threads, retries=settings.retries, sandbox=settings.sandbox)
         for genome in genomes]
@@ -160,8 +160,8 @@ def band_jobs(layout: Layout, job: RenderJob, count: int) -> list[RenderJob]:
     bands = []
     for index in range(1, count + 1):
         light, log, key = layout.export_band_files(job.id, job.size, job.quality, index, count)
-        bands.append(replace(job, id=light.stem, output=_file_path(light), log=_file_path(log),
-                             key_file=_file_path(key), threads=1, output_kind=LIGHT,
+        bands.append(replace(job, id=light.stem, output=output_path(light), log=output_path(log),
+                             key_file=output_path(key), threads=1, output_kind=LIGHT,
                              rows=(edges[index - 1] + 1, edges[index])))
     return bands
 

@@ -19,9 +19,8 @@ import numpy.typing as npt
 from terravolve.core import atomic
 from terravolve.core.errors import InputError, RenderError
 from terravolve.model.genome import Genome
-from terravolve.core.paths import KEY_SUFFIX, LOG_SUFFIX, PICTURE_SUFFIX, SCENE_SUFFIX, Layout
+from terravolve.core.paths import KEY_SUFFIX, LOG_SUFFIX, PICTURE_SUFFIX, SCENE_SUFFIX, Layout, output_path
 from terravolve.export.picture import export_settings
-from terravolve.render.generation import _file_path
 from terravolve.render.job import RenderJob, render_one
 from terravolve.render.scene import (WORLD_SCALE, format_number, render_template, scene_values,
                                      terrain_bounds)
@@ -78,10 +77,10 @@ def probe_heights(layout: Layout, genome: Genome, points: npt.ArrayLike, name: s
     xz = np.asarray(points, dtype=float).reshape(-1, 2)
     job = RenderJob(
         id=genome.id,
-        scene=_file_path(layout.probe_work_file(genome.id, name, SCENE_SUFFIX)),
-        output=_file_path(layout.probe_work_file(genome.id, name, PICTURE_SUFFIX)),
-        log=_file_path(layout.probe_work_file(genome.id, name, LOG_SUFFIX)),
-        key_file=_file_path(layout.probe_work_file(genome.id, name, KEY_SUFFIX)),
+        scene=output_path(layout.probe_work_file(genome.id, name, SCENE_SUFFIX)),
+        output=output_path(layout.probe_work_file(genome.id, name, PICTURE_SUFFIX)),
+        log=output_path(layout.probe_work_file(genome.id, name, LOG_SUFFIX)),
+        key_file=output_path(layout.probe_work_file(genome.id, name, KEY_SUFFIX)),
         settings_dir=export_settings(layout), text=probe_text(genome, xz, traced), size=(1, 1),
         quality="draft", timeout=timeout, sandbox=sandbox)
     for attempt in range(2):

@@ -45,7 +45,7 @@ from typing import NoReturn
 from terravolve.core import atomic
 from terravolve.core.errors import TerravolveError, MultipleErrors, RankingError, shown
 from terravolve.core.paths import Layout, is_genome_id, parse_ranked_picture
-from terravolve.score.scores import measure_totals
+from terravolve.score.scores import Learner, measure_totals
 
 TAGS_ATTRIBUTE = "user.xdg.tags"
 RATING_ATTRIBUTE = "user.baloo.rating"
@@ -454,8 +454,8 @@ def effective_ranking(layout: Layout, generation: int, scores: Mapping[str, floa
     return Ranking(generation, tuple(entries))
 
 
-def generation_ranking(layout: Layout, generation: int, measure: str | None = None,
-                       ranking_text: str | None = None) -> Ranking:
+def generation_ranking(layout: Layout, generation: int, measure: str | None = None, *,
+                       ranking_text: str | None = None, learner: Learner | None = None) -> Ranking:
     """A generation's effective ranking from its files: the user's picks, then the measure's order.
 
     The one place that merges the user's sources with ``renders/gen-N/scores.tsv``;
@@ -468,12 +468,14 @@ def generation_ranking(layout: Layout, generation: int, measure: str | None = No
             measure, rebuilt from the raw values); None: the one scores.tsv was scored
             with. A generation never scored is ordered by id.
         ranking_text: a ``ranking.txt`` content to use instead of the file's.
+        learner: the taste values, needed when ``measure`` is a learned one other than the
+            one scores.tsv was scored with (terravolve.rank.taste.taste_learner).
 
     Raises:
         RankingError: when the user's sources contradict each other or name unknown ids.
         LayoutError: a damaged scores.tsv.
     """
-    found = measure_totals(layout, generation, measure)
+    found = measure_totals(layout, generation, measure, learner=learner)
     scores, name = found if found is not None else (None, None)
     return effective_ranking(layout, generation, scores, name, ranking_text)
 
@@ -487,7 +489,7 @@ def format_ranking_text(generation: int, ids: Sequence[str]) -> str:
 
 
 def write_user_ranking(layout: Layout, generation: int, ids: Sequence[str],
-                       measure: str | None = None) -> Ranking:
+                       measure: str | None = None, *, learner: Learner | None = None) -> Ranking:
     """Write ``ranking.txt`` (ids best first) once it agrees with the user's other sources.
 
     Args:
@@ -509,7 +511,7 @@ def write_user_ranking(layout: Layout, generation: int, ids: Sequence[str],
     if errors:
         _fail(errors, None)
     text = format_ranking_text(generation, ids)
-    ranking = generation_ranking(layout, generation, measure, ranking_text=text)
+    ranking = generation_ranking(layout, generation, measure, ranking_text=text, learner=learner)
     atomic.write_if_changed(layout.ranking_file(generation), text.encode("utf-8"))
     return ranking
 

@@ -38,9 +38,8 @@ from terravolve.score.measures import MEASURES, TIED_SCORE
 from terravolve.core.paths import Layout
 
 if TYPE_CHECKING:
-    from terravolve.score.scores import ScoreTable
+    from terravolve.score.scores import Learner, ScoreTable
 
-TASTE = "taste"
 MODEL_VERSION = 1
 #: Person-ranked generations the model needs before it ranks anything.
 MIN_RANKED_GENERATIONS = 2
@@ -236,6 +235,13 @@ def taste_values(layout: Layout, generation: int, ids: Sequence[str], table: Sco
     features = generation_features(layout, generation, table)
     utilities = dict(zip(features.ids, model.utilities(features)))
     return [float(utilities[gid]) for gid in ids]
+
+
+def taste_learner(layout: Layout, generation: int) -> Learner:
+    """What scoring calls for the taste values of ``generation``'s pictures (score_generation's learner)."""
+    def learn(table: ScoreTable) -> list[float]:
+        return taste_values(layout, generation, table.ids, table)
+    return learn
 
 
 # --- agreement ------------------------------------------------------------------------------

@@ -17,19 +17,12 @@ from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome
 from terravolve.core.images import is_whole_png
 from terravolve.render.manifest import ManifestEntry, RenderStatus, read_render_manifest, write_render_manifest
-from terravolve.core.paths import Layout
+from terravolve.core.paths import Layout, output_path
 from terravolve.render.sandbox import remove_abandoned, require_sandbox
 from terravolve.render.scene import QUALITIES, write_scene
 from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE, RenderSettings, format_size
 from terravolve.render.shard import Shard, ShardRow, read_shard_manifests, select, write_shard_manifest
-from terravolve.run.settings import record_render_settings
 from terravolve.render.job import RenderJob, RenderRecord, RenderSummary, is_up_to_date, write_settings
-
-
-def _file_path(path: Path) -> Path:
-    """``path`` absolute, its folder resolved but not the file itself: a link at the name is
-    replaced by the render, never followed to its target."""
-    return Path(os.path.realpath(path.parent)) / path.name
 
 
 def plan_jobs(layout: Layout, genomes: Iterable[Genome], size: tuple[int, int] = DEFAULT_SIZE,
@@ -49,10 +42,10 @@ def plan_jobs(layout: Layout, genomes: Iterable[Genome], size: tuple[int, int] =
         # POV-Ray writes into a private folder in the work folder (terravolve.render.sandbox)
         write_settings(settings_dir, work, work)
         jobs.append(RenderJob(
-            id=genome.id, scene=_file_path(scene),
-            output=_file_path(layout.picture_file(genome.id)),
-            log=_file_path(layout.log_file(genome.id)),
-            key_file=_file_path(layout.key_file(genome.id)),
+            id=genome.id, scene=output_path(scene),
+            output=output_path(layout.picture_file(genome.id)),
+            log=output_path(layout.log_file(genome.id)),
+            key_file=output_path(layout.key_file(genome.id)),
             settings_dir=settings_dir, text=text, size=size, quality=quality, timeout=timeout,
             threads=threads, retries=retries, sandbox=sandbox))
     return jobs
@@ -82,8 +75,8 @@ def keep_renamed_pictures(layout: Layout, generation: int,
     kept, rest = [], []
     for job in jobs:
         picture = pictures.get(job.id)
-        if picture is not None and _file_path(picture) != job.output:
-            renamed = replace(job, output=_file_path(picture))
+        if picture is not None and output_path(picture) != job.output:
+            renamed = replace(job, output=output_path(picture))
             if is_up_to_date(renamed):
                 kept.append(RenderRecord(job.id, RenderStatus.CACHED, 0.0, job.log, f"kept as {picture.name}"))
             else:
@@ -105,7 +98,7 @@ def reuse_earlier_renders(layout: Layout, jobs: list[RenderJob]) -> tuple[list[R
     known: dict[str, Path] = {}
     own = {job.key_file for job in jobs}
     for key_file in layout.key_files():
-        if _file_path(key_file) in own or not is_whole_png(layout.picture_file(key_file.stem)):
+        if output_path(key_file) in own or not is_whole_png(layout.picture_file(key_file.stem)):
             continue
         try:
             known.setdefault(atomic.read_regular(key_file).decode("ascii").strip(), key_file)
@@ -277,8 +270,8 @@ def render_generation(layout: Layout, generation: int, settings: RenderSettings 
     ``on_record`` is called once per picture as it is done (kept, copied or rendered),
     for progress shown elsewhere than on the terminal.
 
-    The first render of a run records its size and quality in run.toml as the
-    run's (terravolve.run.settings.record_render_settings).
+    The caller records the settings as the run's (terravolve.run.settings.record_render_settings):
+    rendering writes only pictures and manifests.
 
     With ``keep_pictures`` (a generation a person ranks) only missing pictures are
     rendered: one that exists but is stale is refused (refuse_replacing), never replaced.
@@ -296,7 +289,6 @@ def render_generation(layout: Layout, generation: int, settings: RenderSettings 
         for record in kept + copies:
             on_record(record)
     summary = run_jobs(pending, settings.jobs, settings.backend, progress, on_record, settings.options)
-    record_render_settings(layout, settings.size, settings.quality)
     summary.records = sorted(kept + copies + summary.records, key=lambda r: r.id)
     if shard is None:
         record_manifest(layout, generation, summary)

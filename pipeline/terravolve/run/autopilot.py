@@ -19,15 +19,17 @@ from dataclasses import asdict, dataclass, replace
 import tomli_w
 
 from terravolve.core import atomic
-from terravolve.ga.breed import BreedSettings, plan_breeding, resolve_breed_settings, write_generation
-from terravolve.ga.crossover import DEFAULT_KIND, DEFAULT_RATE
+from terravolve.ga.breed import BreedSettings
 from terravolve.core.errors import DamagedFileError, LayoutError, RankingError, SettingsError, shown
 from terravolve.model.genome import Genome
 from terravolve.core.paths import Layout
-from terravolve.rank.ranking import Ranking, generation_ranking, read_claims, write_decision
+from terravolve.rank.ranking import Ranking, generation_ranking, read_claims
+from terravolve.rank.taste import taste_learner
 from terravolve.render.generation import render_generation
 from terravolve.render.job import RenderRecord
 from terravolve.render.settings import RenderSettings, format_size
+from terravolve.run.breeding import breed, resolve_breed_settings
+from terravolve.run.settings import record_render_settings
 from terravolve.score.scores import ScoreTable, score_generation
 
 DEFAULT_MEASURE = "gcf"
@@ -147,9 +149,11 @@ def render_and_score(layout: Layout, generation: int, measure: str, render: Rend
         SettingsError: with ``keep_pictures``, pictures that would be rendered again (exit 3).
     """
     on_record = None if watch is None else (lambda record: watch(generation, record))
-    render_generation(layout, generation, render, progress, on_record=on_record,
-                      keep_pictures=keep_pictures).raise_for_failures()
-    table = score_generation(layout, generation, measure)
+    summary = render_generation(layout, generation, render, progress, on_record=on_record,
+                                keep_pictures=keep_pictures)
+    record_render_settings(layout, render.size, render.quality)
+    summary.raise_for_failures()
+    table = score_generation(layout, generation, measure, learner=taste_learner(layout, generation))
     best = table.ranked_ids()[0]
     echo(f"generation {generation}: best {best} {measure} {table.total_of(best):.4f}, "
          f"mean {float(table.total.mean()):.4f}")
@@ -165,42 +169,37 @@ class Bred:
     genomes: tuple[Genome, ...]
 
 
-def breed_next(layout: Layout, generation: int, measure: str | None = None, seed: int | None = None,
-               elite: int | None = None, crossover_kind: str = DEFAULT_KIND,
-               crossover_rate: float = DEFAULT_RATE, mutation_rate: float | None = None,
-               pressure: float | None = None, force: bool = False,
-               require_user: bool = False) -> Bred:
+def breed_next(layout: Layout, generation: int, *, measure: str | None = None,
+               settings: BreedSettings | None = None, force: bool = False,
+               require_person: bool = False) -> Bred:
     """Rank generation N, record the ranking in ``renders/gen-N/ranking.tsv``, breed N+1.
 
-    The ranking is the user's ranks, then ``measure``'s order from scores.tsv, then
+    The ranking is the person's ranks, then ``measure``'s order from scores.tsv, then
     id order (ranking.generation_ranking). It is recorded once the new generation
-    is bred and checked, just before its files are written.
+    is bred and checked, just before its files are written (run.breeding.breed).
 
     Args:
         layout: the run folder.
         generation: N, the generation bred from.
-        measure: orders the genomes the user did not rank; None: the one scores.tsv was scored with.
-        seed, elite, pressure: None takes the defaults (ga.breed.resolve_breed_settings).
-        crossover_kind, crossover_rate, mutation_rate, force: as for ga.breed.breed.
-        require_user: refuse a generation the user has not ranked (the scores then only
+        measure: orders the genomes the person did not rank; None: the one scores.tsv was scored with.
+        settings: None takes the run's defaults (run.breeding.resolve_breed_settings).
+        force: replace an existing generation N+1 (never one that was bred from).
+        require_person: refuse a generation the person has not ranked (the scores then only
             order the genomes left unranked: the paper's hints).
 
     Raises:
-        RankingError: contradicting or missing user ranks (with ``require_user``).
-        LayoutError, GenomeError: as ga.breed.plan_breeding.
+        RankingError: contradicting or missing ranks by the person (with ``require_person``).
+        LayoutError, GenomeError: as run.breeding.plan_breeding.
     """
-    ranking = generation_ranking(layout, generation, measure)
-    if require_user and not ranking.user_ranked:
+    ranking = generation_ranking(layout, generation, measure, learner=taste_learner(layout, generation))
+    if require_person and not ranking.user_ranked:
         raise RankingError(
             f"generation {generation} is not ranked: rename its best pictures 1-<id>.png, 2-…, "
             "tag them rank1…, or list ids in ranking.txt; or let a measure decide (--measure gcf; in make: MEASURE=gcf)",
             layout.render_dir(generation))
-    settings = resolve_breed_settings(layout, generation, seed, elite, pressure)
-    offspring = plan_breeding(layout, generation, ranking, settings, crossover_kind,
-                              crossover_rate, mutation_rate, force)
-    write_decision(layout, generation, ranking)
-    write_generation(layout, generation + 1, offspring, force)
-    return Bred(ranking, settings, tuple(offspring))
+    chosen = resolve_breed_settings(layout, generation) if settings is None else settings
+    offspring = breed(layout, generation, ranking, chosen, force=force, record=True)
+    return Bred(ranking, chosen, tuple(offspring))
 
 
 def next_generation(layout: Layout, measure: str | None = None, hint: str = DEFAULT_MEASURE,
@@ -215,7 +214,7 @@ def next_generation(layout: Layout, measure: str | None = None, hint: str = DEFA
     ranked_by_person = measure is None or has_person_ranking(layout, generation)
     table = render_and_score(layout, generation, measure or hint, render, progress, echo, watch,
                              keep_pictures=ranked_by_person)
-    breed_next(layout, generation, table.measure, require_user=measure is None)
+    breed_next(layout, generation, measure=table.measure, require_person=measure is None)
     render_and_score(layout, generation + 1, measure or hint, render, progress, echo, watch)
     return generation + 1
 
@@ -252,7 +251,7 @@ def evolve(layout: Layout, generations: int, measure: str, render: RenderSetting
             echo(f"autopilot stopped at generation {generation}; run it again to resume")
             return plan
         _record_generation(layout, generation, plan, render)
-        breed_next(layout, generation, table.measure)
+        breed_next(layout, generation, measure=table.measure)
     done = replace(plan, finished=True)
     atomic.write_text(layout.autopilot_file, done.to_toml())
     return done

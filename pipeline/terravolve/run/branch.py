@@ -29,7 +29,7 @@ from pathlib import Path
 
 from terravolve.core import atomic
 from terravolve.core.errors import GenomeError, LayoutError, ProfileError, SettingsError
-from terravolve.ga.breed import bred_children, derive_seed
+from terravolve.ga.breed import BreedSettings, bred_children, derive_seed
 from terravolve.ga.crossover import bounds_mismatch, specs_mismatch
 from terravolve.model.genome import Genome, Origin
 from terravolve.model.genome_xml import read_genome
@@ -99,8 +99,8 @@ def first_generation(chosen: Sequence[Chosen], population: int, seed: int,
         file = None if item.run is not None else _plain_path(item.file.resolve(), "the genome file's")
         origin = Origin("branch", None, (item.genome.id,), (), run, file)
         copies.append(item.genome.derive(genome_id(0, index), item.genome.codes, origin))
-    children = bred_children(copies, 0, len(copies), population - len(copies),
-                             derive_seed(seed, 0, BRANCH_STREAM), mutation_rate=mutation_rate)
+    settings = BreedSettings(derive_seed(seed, 0, BRANCH_STREAM), 0, mutation_rate=mutation_rate)
+    children = bred_children(copies, 0, len(copies), population - len(copies), settings)
     return copies + children
 
 

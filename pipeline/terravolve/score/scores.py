@@ -13,7 +13,7 @@ import hashlib
 import json
 import math
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -38,6 +38,11 @@ MEASURE_LINE = "# measure:"
 PARALLEL_MIN_PIXELS = 1_000_000
 
 FloatArray = npt.NDArray[np.float64]
+
+#: Learns a generation's values of the learned measure (taste) from its pictures' measured
+#: table, in the table's id order: made by the rank stage (terravolve.rank.taste.taste_learner)
+#: and passed in, so scoring needs nothing above it.
+Learner = Callable[["ScoreTable"], Sequence[float]]
 
 
 @dataclass(frozen=True, eq=False)
@@ -192,8 +197,8 @@ def _one_size(pictures: Mapping[str, Path]) -> tuple[int, int]:
     return next(iter(sizes))
 
 
-def score_generation(layout: Layout, generation: int, measure: str,
-                     jobs: int | None = None) -> ScoreTable:
+def score_generation(layout: Layout, generation: int, measure: str, *,
+                     jobs: int | None = None, learner: Learner | None = None) -> ScoreTable:
     """Measure every picture of a generation and write ``renders/gen-N/scores.tsv``.
 
     Only pictures whose content is not in the cache are measured; the files are
@@ -204,6 +209,7 @@ def score_generation(layout: Layout, generation: int, measure: str,
         generation: the generation whose genomes' pictures are scored.
         measure: the measure that gives the total and rank (see measures.measure_names).
         jobs: threads to measure with (None: one per core; 1: serial).
+        learner: the values of the learned measure, needed when ``measure`` uses taste.
 
     Raises:
         LayoutError: a genome has no picture (each missing one is named), or the
@@ -234,7 +240,7 @@ def score_generation(layout: Layout, generation: int, measure: str,
         cache.setdefault(digest, {}).update(values)
     kept = {digests[gid]: cache[digests[gid]] for gid in ids}  # forget pictures now gone
     raw = {name: [kept[digests[gid]][name] for gid in ids] for name in names}
-    raw.update(_learned_values(layout, generation, measure, ids, raw))
+    raw.update(_learned_values(generation, measure, ids, raw, learner))
     table = build_table(generation, measure, ids, raw,
                         computed=[gid for gid in ids if digests[gid] in todo])
     # Scores first: a crash in between leaves a cache that is merely incomplete.
@@ -246,20 +252,20 @@ def score_generation(layout: Layout, generation: int, measure: str,
     return table
 
 
-def _learned_values(layout: Layout, generation: int, measure: str, ids: Sequence[str],
-                    raw: Mapping[str, Sequence[float]]) -> dict[str, list[float]]:
+def _learned_values(generation: int, measure: str, ids: Sequence[str],
+                    raw: Mapping[str, Sequence[float]], learner: Learner | None) -> dict[str, list[float]]:
     """The values of the learned measures (taste) ``measure`` needs, from the picture measures in ``raw``.
 
     Raises:
-        TasteError: the run has too few person-ranked generations for the taste model.
+        TasteError: (from ``learner``) the run has too few person-ranked generations for the taste model.
     """
     if not any(name in LEARNED for name in components(measure)):
         return {}
-    from terravolve.rank.taste import taste_values
-
+    if learner is None:
+        raise ValueError(f"measure {measure!r} needs a learner for its learned values")
     measured = build_table(generation, next(iter(MEASURES)), ids,
                            {name: values for name, values in raw.items() if name in MEASURES})
-    values = dict(zip(measured.ids, taste_values(layout, generation, measured.ids, measured)))
+    values = dict(zip(measured.ids, learner(measured), strict=True))
     return {"taste": [values[gid] for gid in ids]}
 
 
@@ -352,18 +358,19 @@ def read_scores(layout: Layout, generation: int) -> ScoreTable | None:
     return parse_scores(text, path, generation)
 
 
-def measure_totals(layout: Layout, generation: int,
-                   measure: str | None = None) -> tuple[dict[str, float], str] | None:
+def measure_totals(layout: Layout, generation: int, measure: str | None = None, *,
+                   learner: Learner | None = None) -> tuple[dict[str, float], str] | None:
     """id → total of ``measure`` (default: the one scores.tsv was made with), and its name.
 
     Any registered measure can be asked for: its total is rebuilt from the raw
-    values in scores.tsv. None when the generation was never scored.
+    values in scores.tsv (a learned one's by ``learner``). None when the generation
+    was never scored.
     """
     table = read_scores(layout, generation)
     if table is None:
         return None
     if measure is not None and measure != table.measure:
         raw: dict[str, npt.ArrayLike] = {**table.raw, **_learned_values(
-            layout, generation, measure, table.ids, {n: list(v) for n, v in table.raw.items()})}
+            generation, measure, table.ids, {n: list(v) for n, v in table.raw.items()}, learner)}
         table = build_table(generation, measure, table.ids, raw)
     return {gid: table.total_of(gid) for gid in table.ids}, table.measure
