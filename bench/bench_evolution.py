@@ -9,13 +9,13 @@ from pathlib import Path
 import numpy as np
 
 from terravolve.ga.breed import BreedSettings, breed_genomes
-from terravolve.run.breeding import breed, resolve_breed_settings
-from terravolve.model.genome import random_genomes
 from terravolve.ga.mutation import mutate
+from terravolve.ga.selection import select_indices, selection_probabilities
+from terravolve.model.genome import random_genomes
 from terravolve.model.profile import load_profile
 from terravolve.rank.ranking import effective_ranking
+from terravolve.run.breeding import breed, resolve_breed_settings
 from terravolve.run.settings import init_run
-from terravolve.ga.selection import select_indices, selection_probabilities
 
 
 def main() -> None:

@@ -31,11 +31,12 @@ from pathlib import Path
 
 import numpy as np
 
+from terravolve.core.paths import Layout
 from terravolve.model.genome import random_genomes
 from terravolve.model.genome_xml import read_genome
-from terravolve.core.paths import Layout
 from terravolve.model.profile import load_profile
-from terravolve.render.generation import cores as count_cores, default_jobs
+from terravolve.render.generation import cores as count_cores
+from terravolve.render.generation import default_jobs
 from terravolve.render.job import RenderJob, povray_command, write_settings
 from terravolve.render.scene import scene_text
 from terravolve.score.scores import read_scores

@@ -30,11 +30,12 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from terravolve.model.genome import random_genomes
 from terravolve.core.paths import Layout
+from terravolve.model.genome import random_genomes
 from terravolve.model.profile import load_profile
 from terravolve.render.batch import batch_scene_text
-from terravolve.render.generation import cores as count_cores, plan_jobs
+from terravolve.render.generation import cores as count_cores
+from terravolve.render.generation import plan_jobs
 
 HEADER = '#version 3.7;\n#include "functions.inc"\n'
 

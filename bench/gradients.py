@@ -21,9 +21,9 @@ import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from terravolve.render import scene
 from terravolve.model.genome import random_genomes
 from terravolve.model.profile import load_profile
+from terravolve.render import scene
 from terravolve.render.generation import cores
 
 REPORT = re.compile(r"Line: (\d+)\s+Shutdown Warning: The maximum gradient found was ([0-9]+\.[0-9]+)")

@@ -17,6 +17,7 @@ since other work on the machine slows even CPU time (caches, memory bandwidth).
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import resource
 import statistics
@@ -198,11 +199,16 @@ def main(repeat: int) -> None:
             names: tuple[str, ...] = ("gcf", "kolmogorov")
             for count in counts:
                 work = [(p, names) for p in paths[:count]]
-                serial = milliseconds(lambda: [measure_picture(p, n) for p, n in work], 5)
-                threads = milliseconds(lambda: _threads(work), 5)
+                serial = milliseconds(functools.partial(_serial, work), 5)
+                threads = milliseconds(functools.partial(_threads, work), 5)
                 print(f"  {count:3d} x {width}x{height} ({count * width * height / 1e6:5.2f} Mpx): "
                       f"serial {serial:7.1f} ms   threads {threads:7.1f} ms")
     print(f"load average {load_average()}")
+
+
+def _serial(work: list[tuple[Path, tuple[str, ...]]]) -> None:
+    for path, names in work:
+        measure_picture(path, names)
 
 
 def _threads(work: list[tuple[Path, tuple[str, ...]]]) -> None:

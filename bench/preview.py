@@ -29,12 +29,12 @@ from pathlib import Path
 
 import numpy as np
 
-from terravolve.model.genome import Genome, random_genomes
 from terravolve.core.images import read_grey8, read_rgb8
-from terravolve.score.measures import gcf
 from terravolve.core.paths import Layout
+from terravolve.model.genome import Genome, random_genomes
 from terravolve.model.profile import load_profile
 from terravolve.render.generation import cores, plan_jobs, run_jobs
+from terravolve.score.measures import gcf
 
 WHITE = 250
 
@@ -80,12 +80,12 @@ def bench_profile(name: str, count: int, seed: int, size: tuple[int, int], keep:
         rgb = {q: {i: read_rgb8(pictures[q][i]).astype(np.int16) for i in ids} for q in pictures}
     diff = [float(np.abs(rgb["draft"][i] - rgb["final"][i]).mean()) for i in ids]
     white = {q: [clipped(rgb[q][i]) for i in ids] for q in rgb}
-    deviation = [abs(d / f - 1) if f else float("inf") for d, f in zip(g_draft, g_final)]
+    deviation = [abs(d / f - 1) if f else float("inf") for d, f in zip(g_draft, g_final, strict=True)]
     frame = {q: statistics.median(seconds[q].values()) for q in seconds}
     print(f"{name}: {count} genomes (seed {seed}), {size[0]}x{size[1]}")
     print(f"  GCF draft vs final   Spearman {spearman(g_draft, g_final):.3f}   "
           f"median |draft/final - 1| {100 * statistics.median(deviation):.1f} %   "
-          f"median ratio {statistics.median(d / f for d, f in zip(g_draft, g_final)):.2f}")
+          f"median ratio {statistics.median(d / f for d, f in zip(g_draft, g_final, strict=True)):.2f}")
     print(f"  mean |sRGB diff|     median {statistics.median(diff):.1f}   worst {max(diff):.1f}   (0..255)")
     for q in ("draft", "final"):
         print(f"  clipped white {q:<6} median {100 * statistics.median(white[q]):.2f} %   "

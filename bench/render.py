@@ -38,8 +38,8 @@ Usage: python bench/render.py --tree old=/work/wt-old --tree main=. [--count 16]
 from __future__ import annotations
 
 import argparse
-import os
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -47,15 +47,14 @@ import tempfile
 import time
 from pathlib import Path
 
-from terravolve.model.genome import random_genomes
+from povray_log import cpu_seconds
 from terravolve.core.paths import Layout
+from terravolve.model.genome import random_genomes
 from terravolve.model.profile import load_profile
 from terravolve.render.batch import BATCH_MAX_PIXELS
-from terravolve.render.generation import cores as count_cores, default_jobs, plan_jobs, run_jobs
+from terravolve.render.generation import cores as count_cores
+from terravolve.render.generation import default_jobs, plan_jobs, run_jobs
 from terravolve.render.job import RenderRecord
-
-from povray_log import cpu_seconds
-
 
 TINY = (48, 36)
 
@@ -110,7 +109,7 @@ def compare_trees(trees: dict[str, str], count: int, size: tuple[int, int], repe
     for label in trees:
         parallel, threaded = runs[(label, "parallel")], runs[(label, "threaded")]
         best = min(parallel, key=lambda run: run["wall"])
-        ratios = [t["wall"] / p["wall"] for p, t in zip(parallel, threaded)]
+        ratios = [t["wall"] / p["wall"] for p, t in zip(parallel, threaded, strict=True)]
         print(f"{label}: parallel ({best['workers']} x +WT1) {best['wall']:.1f} s "
               f"({best['cpu'] / best['wall']:.2f} cores busy), threaded {min(t['wall'] for t in threaded):.1f} s; "
               f"ratio {min(t['wall'] for t in threaded) / best['wall']:.2f} (best against best; "

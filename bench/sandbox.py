@@ -21,8 +21,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from terravolve.model.genome import random_genomes
 from terravolve.core.paths import Layout
+from terravolve.model.genome import random_genomes
 from terravolve.model.profile import load_profile
 from terravolve.render import sandbox
 from terravolve.render.generation import plan_jobs, run_jobs

@@ -44,12 +44,12 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from terravolve.model.genome import random_genomes
 from terravolve.core.images import read_grey16, read_rgb8, write_png
 from terravolve.core.paths import Layout
+from terravolve.export.heightmap import visible_ground
+from terravolve.model.genome import random_genomes
 from terravolve.model.profile import load_profile
 from terravolve.render.generation import cores, plan_jobs, run_jobs
-from terravolve.export.heightmap import visible_ground
 from terravolve.score.scores import read_scores
 
 DOCS = Path(__file__).resolve().parent

@@ -19,10 +19,10 @@ from terravolve.run.settings import init_run
 
 def test_cli_choices_follow_the_registries() -> None:
     from terravolve.cli.options import BACKEND_NAMES, QUALITY_NAMES
-    from terravolve.render.scene import QUALITIES
+    from terravolve.render.scene import PRESETS
 
     assert set(BACKEND_NAMES) == set(BACKENDS)
-    assert set(QUALITY_NAMES) == set(QUALITIES)
+    assert set(QUALITY_NAMES) == set(PRESETS)
 
 
 @pytest.mark.povray

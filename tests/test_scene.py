@@ -18,7 +18,7 @@ from terravolve.core.paths import Layout, templates_dir
 from terravolve.model.profile import Profile, load_profile
 from terravolve.render import scene
 from terravolve.render.generation import plan_jobs, run_jobs
-from terravolve.render.scene import QUALITIES, TEMPLATE_NAME, format_number, scene_text, scene_values, write_scenes
+from terravolve.render.scene import PRESETS, TEMPLATE_NAME, format_number, scene_text, scene_values, write_scenes
 
 GOLDEN = Path(__file__).parent / "golden" / "landscape-draft.pov"
 #: Mean absolute difference (0..255 per channel) two pictures must exceed to
@@ -228,10 +228,10 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
 
 
 def test_quality_presets() -> None:
-    assert set(QUALITIES) == {"draft", "final"}
-    draft, final = QUALITIES["draft"], QUALITIES["final"]
+    assert set(PRESETS) == {"draft", "final"}
+    draft, final = PRESETS["draft"], PRESETS["final"]
     assert draft.antialias is None and final.antialias is not None
-    assert draft.declarations() == final.declarations()
+    assert final.aa_depth >= draft.aa_depth and final.antialias > 0
 
 
 # -- the extra genes (explorer) -------------------------------------------------------------------

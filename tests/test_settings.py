@@ -7,7 +7,7 @@ import dataclasses
 import pytest
 
 from terravolve.render.backends import BACKENDS, BackendOptions
-from terravolve.render.scene import QUALITIES
+from terravolve.render.scene import PRESETS
 from terravolve.render.settings import (DEFAULT_BACKEND, DEFAULT_QUALITY, DEFAULT_RETRIES, DEFAULT_SIZE,
                                         RenderSettings, format_size)
 
@@ -23,7 +23,7 @@ def test_defaults_are_the_papers_size_draft_quality_on_this_machine() -> None:
 
 
 def test_the_defaults_name_a_known_quality_and_backend() -> None:
-    assert DEFAULT_QUALITY in QUALITIES and DEFAULT_BACKEND in BACKENDS
+    assert DEFAULT_QUALITY in PRESETS and DEFAULT_BACKEND in BACKENDS
 
 
 def test_settings_are_frozen_and_compare_by_value() -> None:

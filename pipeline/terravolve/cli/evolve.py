@@ -8,6 +8,7 @@ import click
 
 from terravolve.cli.options import MeasureChoice, render_options, render_settings, root_option
 
+
 def _echo(quiet: bool):  # type: ignore[no-untyped-def]
     return (lambda _: None) if quiet else click.echo
 
@@ -32,8 +33,8 @@ def evolve(generations: int, measure: str, restart: bool, jobs: int | None, size
     run's size and quality (genomes/run.toml); a generation you ranked is never
     re-rendered.
     """
-    from terravolve.run.autopilot import evolve as run_autopilot
     from terravolve.core.paths import Layout
+    from terravolve.run.autopilot import evolve as run_autopilot
 
     layout = Layout(root)
     settings = render_settings(root, jobs, size, quality, timeout, no_sandbox, backend, scheduler,
@@ -59,8 +60,8 @@ def next_command(measure: str | None, jobs: int | None, size: tuple[int, int] | 
     Renders at the run's size and quality (genomes/run.toml); the generation you
     ranked is never re-rendered.
     """
-    from terravolve.run.autopilot import next_generation
     from terravolve.core.paths import Layout
+    from terravolve.run.autopilot import next_generation
 
     layout = Layout(root)
     settings = render_settings(root, jobs, size, quality, timeout, no_sandbox, backend, scheduler,

@@ -93,8 +93,9 @@ def keep(ids: tuple[str, ...], remove: bool, as_json: bool, root: Path) -> None:
 
     The gallery (terravolve report) and the studio mark the favourites.
     """
-    from terravolve.rank.favourites import keep as keep_ids, read_keepers, unkeep
     from terravolve.core.paths import Layout
+    from terravolve.rank.favourites import keep as keep_ids
+    from terravolve.rank.favourites import read_keepers, unkeep
 
     layout = Layout(root)
     if not ids:

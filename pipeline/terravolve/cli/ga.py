@@ -6,8 +6,7 @@ from pathlib import Path
 
 import click
 
-from terravolve.cli.options import complete_generation, root_option, say, order_measure_option
-
+from terravolve.cli.options import complete_generation, order_measure_option, root_option, say
 
 # Kept here so the choices need no import of numpy at start-up; a test checks they
 # match crossover.CROSSOVERS.
@@ -39,8 +38,8 @@ def select(generation: str | None, pairs: int | None, elite: int | None, seed: i
     With the default seed and --pairs, these are the pairs `terravolve breed` draws.
     """
     from terravolve.core import atomic
-    from terravolve.run.breeding import select_parents
     from terravolve.core.paths import Layout
+    from terravolve.run.breeding import select_parents
 
     layout = Layout(root)
     number = layout.resolve_generation(generation)

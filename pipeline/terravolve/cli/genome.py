@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import click
-
-import json
 
 from terravolve.cli.options import json_option, root_option, say
 
@@ -31,7 +30,7 @@ def show(genome: Path, as_json: bool) -> None:
                   f" of {' x '.join(g.origin.parents)}" if g.origin.parents else ""))
     width = max(len(name) for name in ("gene", *g.gene_names))
     click.echo(f"{'gene':<{width}} {'code':>4} {'value':>10}  range")
-    for spec, code in zip(g.specs, g.codes):
+    for spec, code in zip(g.specs, g.codes, strict=True):
         value = format_value(g.values[spec.name])
         span = "static" if spec.static else f"{format_value(spec.minimum)} .. {format_value(spec.maximum)}"
         unit = f" {spec.unit}" if spec.unit not in ("", "rgb") else ""

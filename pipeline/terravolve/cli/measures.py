@@ -12,7 +12,7 @@ from terravolve.cli.options import json_option
 
 def _measure_images(images: tuple[Path, ...], name: str, levels: bool, as_json: bool) -> None:
     """Print one line (or JSON object) per image; report unreadable ones after the rest."""
-    from terravolve.core.errors import TerravolveError, MultipleErrors
+    from terravolve.core.errors import MultipleErrors, TerravolveError
     from terravolve.core.images import read_grey8
     from terravolve.score.measures import MEASURES, gcf_levels
 
@@ -76,8 +76,8 @@ def list_measures(as_json: bool) -> None:
     terravolve.score.measures (see the README). --measure also takes a weighted sum
     of normalised measures, e.g. gcf+0.5*colourfulness.
     """
-    from terravolve.score.measures import COMBINATIONS, LEARNED, MEASURES
     from terravolve.rank.taste import MODEL_VERSION
+    from terravolve.score.measures import COMBINATIONS, LEARNED, MEASURES
 
     rows = [{"name": m.name, "version": m.version, "source": m.source, "input": "rgb" if m.colour else "grey",
              "description": m.description} for m in MEASURES.values()]

@@ -11,6 +11,7 @@ import click
 
 from terravolve.render.settings import QUALITY_NAMES, size_of_text
 
+
 def _find_run(ctx: click.Context, param: click.Parameter, value: Path | None) -> Path:
     from terravolve.core.paths import find_run
 

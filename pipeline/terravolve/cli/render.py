@@ -2,14 +2,21 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import click
 
-import json
-
-from terravolve.cli.options import QUALITY_NAMES, complete_generation, json_option, render_options, render_settings, root_option, say
+from terravolve.cli.options import (
+    QUALITY_NAMES,
+    complete_generation,
+    json_option,
+    render_options,
+    render_settings,
+    root_option,
+    say,
+)
 
 if TYPE_CHECKING:
     from terravolve.render.shard import Shard
@@ -21,8 +28,8 @@ if TYPE_CHECKING:
 @root_option
 def scene(targets: tuple[Path, ...], quality: str, root: Path) -> None:
     """Write POV-Ray scenes renders/gen-N/.work/<id>.pov (default: the latest generation)."""
-    from terravolve.model.genome_xml import read_genome
     from terravolve.core.paths import Layout
+    from terravolve.model.genome_xml import read_genome
     from terravolve.render.scene import write_scenes
 
     layout = Layout(root)

@@ -59,7 +59,7 @@ def report(root: Path, measures: tuple[str, ...], verbose: int, quiet: bool) -> 
         click.echo(f"  contact sheet  {paths.sheets[latest]} (generation {latest})")
     click.echo(f"  history        {paths.history}")
     if verbose:
-        for number, sheet in sorted(paths.sheets.items()):
+        for _, sheet in sorted(paths.sheets.items()):
             mark = "written" if sheet in paths.written else "up to date"
             click.echo(f"    {sheet.name}  {mark}")
     click.echo(f"open {paths.index.resolve().as_uri()} in a browser")
@@ -78,9 +78,9 @@ def history(root: Path, as_json: bool) -> None:
     other rankings ("agreement" in --json; null where you ranked nothing).
     """
     from terravolve.core.errors import LayoutError, TerravolveError
-    from terravolve.report.history import format_history_table, run_history
     from terravolve.core.paths import Layout
     from terravolve.rank.taste import agreement, format_agreement
+    from terravolve.report.history import format_history_table, run_history
 
     layout = Layout(root)
     stats = run_history(layout)

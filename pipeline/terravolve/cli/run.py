@@ -6,7 +6,6 @@ from pathlib import Path
 
 import click
 
-
 from terravolve.cli.options import complete_id, new_root_option, root_option, say
 
 mutation_rate_option = click.option(
@@ -72,8 +71,8 @@ def branch(names: tuple[str, ...], target: Path, population: int | None, seed: i
     came from) and children bred from them as `breed` breeds; render, rank and
     `next` it as any run. Its render size and quality are this run's.
     """
-    from terravolve.run.branch import branch_run
     from terravolve.core.paths import Layout
+    from terravolve.run.branch import branch_run
 
     made = branch_run(Layout(root), names, target, population, seed, mutation_rate)
     say(f"branched {len(made.genomes)} genomes into {made.layout.generation_dir(0)}: "

@@ -9,7 +9,6 @@ import click
 
 from terravolve.cli.options import complete_generation, json_option, measure_option, root_option, say
 
-
 #: How many of the best a score summary names (the paper's hint shows three).
 SHOWN_BEST = 3
 

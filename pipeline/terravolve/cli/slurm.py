@@ -6,8 +6,15 @@ from pathlib import Path
 
 import click
 
-from terravolve.cli.options import (complete_generation, no_sandbox_option, quality_option, root_option, say,
-                                    size_option, timeout_option)
+from terravolve.cli.options import (
+    complete_generation,
+    no_sandbox_option,
+    quality_option,
+    root_option,
+    say,
+    size_option,
+    timeout_option,
+)
 
 
 @click.group()

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-
 #: The most of a user's input (a value, a name) an error message repeats.
 SHOWN_INPUT = 80
 #: The longest line the CLI prints for an error; the rest is cut (a file or log names the whole).

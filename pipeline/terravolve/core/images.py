@@ -22,7 +22,7 @@ import numpy as np
 import numpy.typing as npt
 
 from terravolve.core import atomic
-from terravolve.core.errors import TerravolveError, ImageError, InputError, WriteError
+from terravolve.core.errors import ImageError, InputError, TerravolveError, WriteError
 
 #: Integer luma weights (x1000) so the grey conversion is exact integer arithmetic.
 _LUMA_WEIGHTS = (299, 587, 114)

@@ -23,7 +23,7 @@ from __future__ import annotations
 import os
 import re
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from importlib import resources
 from pathlib import Path
 
@@ -37,7 +37,7 @@ STUDIO_STATIC = {"studio.js": "text/javascript", "studio.css": "text/css"}
 PROFILE_SUFFIX = ".toml"
 
 
-@lru_cache(maxsize=None)
+@cache
 def _shipped(package: str) -> Path:
     folder = resources.files(package)
     if not isinstance(folder, Path):  # pragma: no cover - a zipped install
@@ -582,7 +582,7 @@ class Layout:
     def latest_generation(self) -> int:
         found = self.generations()
         if not found:
-            raise LayoutError(f"no generation yet (run `terravolve init` first)", self.genomes_dir)
+            raise LayoutError("no generation yet (run `terravolve init` first)", self.genomes_dir)
         return found[-1]
 
     def resolve_generation(self, text: str | None) -> int:

@@ -31,14 +31,22 @@ import numpy.typing as npt
 
 from terravolve.core import atomic
 from terravolve.core.errors import InputError, RenderError, SettingsError
-from terravolve.model.genome import Genome
 from terravolve.core.paths import KEY_SUFFIX, LOG_SUFFIX, SCENE_SUFFIX, Layout, output_path
 from terravolve.export.picture import check_export_settings, export_genomes, export_settings
+from terravolve.export.probe import probe_heights
+from terravolve.model.genome import Genome
 from terravolve.render.generation import run_jobs
 from terravolve.render.job import RenderJob, RenderRecord, RenderSummary
-from terravolve.export.probe import probe_heights
-from terravolve.render.scene import (CAMERA_ALTITUDE, LOOK_AT_ALTITUDE, LOOK_AT_DISTANCE, format_number,
-                                     format_vector, render_template, scene_values, TEMPLATE_NAME)
+from terravolve.render.scene import (
+    CAMERA_ALTITUDE,
+    LOOK_AT_ALTITUDE,
+    LOOK_AT_DISTANCE,
+    TEMPLATE_NAME,
+    format_number,
+    format_vector,
+    render_template,
+    scene_values,
+)
 from terravolve.render.settings import RenderSettings
 
 DEFAULT_FPS = 24.0
@@ -142,7 +150,7 @@ def flight_path(layout: Layout, genome: Genome, count: int, fps: float, sandbox:
         raise RenderError("the height probe of the flight path found no height somewhere",
                           layout.probe_work_file(genome.id, "flight", LOG_SUFFIX))
     ground = heights.reshape(len(along), len(TRACK_OFFSETS)).max(axis=1)
-    return [CameraPose(0.0, float(zi), float(a)) for zi, a in zip(z, camera_altitudes(along, ground, z))]
+    return [CameraPose(0.0, float(zi), float(a)) for zi, a in zip(z, camera_altitudes(along, ground, z), strict=True)]
 
 
 def frame_text(genome: Genome, quality: str, pose: CameraPose) -> str:
@@ -185,8 +193,8 @@ def plan_flyovers(layout: Layout, ids: Iterable[str], settings: RenderSettings, 
         poses = flight_path(layout, genome, count, fps, settings.sandbox, settings.timeout)
         atomic.make_dir(layout.flyover_frames_dir(genome.id, size, quality, seconds, fps))
 
-        def work(index: int, suffix: str) -> Path:
-            return output_path(layout.flyover_work_file(genome.id, size, quality, seconds, fps, index, suffix))
+        def work(index: int, suffix: str, gid: str = genome.id) -> Path:
+            return output_path(layout.flyover_work_file(gid, size, quality, seconds, fps, index, suffix))
 
         frames = [RenderJob(
             id=f"{genome.id}-frame-{index:04d}", scene=work(index, SCENE_SUFFIX),

@@ -26,13 +26,21 @@ import numpy.typing as npt
 
 from terravolve.core import atomic
 from terravolve.core.errors import DamagedFileError, InputError
-from terravolve.model.genome import Genome
 from terravolve.core.paths import KEY_SUFFIX, LOG_SUFFIX, SCENE_SUFFIX, Layout, output_path
 from terravolve.export.picture import check_export_settings, export_genomes, export_settings, local_threads
+from terravolve.model.genome import Genome
 from terravolve.render.generation import cores, run_jobs
 from terravolve.render.job import GREY16, RenderJob, RenderRecord, RenderSummary
-from terravolve.render.scene import (CAMERA_ALTITUDE, CAMERA_ANGLE, TERRAIN_DEPTH, TERRAIN_HALF_WIDTH,
-                                     format_number, render_template, scene_values, terrain_bounds)
+from terravolve.render.scene import (
+    CAMERA_ALTITUDE,
+    CAMERA_ANGLE,
+    TERRAIN_DEPTH,
+    TERRAIN_HALF_WIDTH,
+    format_number,
+    render_template,
+    scene_values,
+    terrain_bounds,
+)
 from terravolve.render.settings import RenderSettings
 
 HEIGHTMAP_TEMPLATE = "heightmap.pov.j2"

@@ -19,18 +19,17 @@ import numpy as np
 
 from terravolve.core import atomic
 from terravolve.core.errors import RenderError, SettingsError, TerravolveError
+from terravolve.core.images import read_linear_rgb, write_png
+from terravolve.core.paths import Layout, output_path
 from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome
 from terravolve.rank.favourites import genome_ids_of
-from terravolve.core.paths import Layout, output_path
 from terravolve.render.generation import cores, run_jobs
-from terravolve.core.images import read_linear_rgb, write_png
-from terravolve.render.job import (LIGHT, RenderJob, RenderRecord, RenderSummary, is_up_to_date,
-                                   write_settings)
+from terravolve.render.job import LIGHT, RenderJob, RenderRecord, RenderSummary, is_up_to_date, write_settings
 from terravolve.render.manifest import RenderStatus
+from terravolve.render.scene import scene_text
+from terravolve.render.settings import RenderSettings, quality_of
 from terravolve.render.tone import tone_map
-from terravolve.render.scene import QUALITIES, scene_text
-from terravolve.render.settings import RenderSettings
 
 #: What an export renders at unless told otherwise.
 EXPORT_SIZE = (1920, 1080)
@@ -75,8 +74,7 @@ def plan_exports(layout: Layout, ids: Iterable[str], settings: RenderSettings, t
 def check_export_settings(settings: RenderSettings) -> None:
     """SettingsError (exit 3) for an unknown quality or an empty size."""
     size, quality = settings.size, settings.quality
-    if quality not in QUALITIES:
-        raise SettingsError(f"unknown quality {quality!r} (known: {', '.join(QUALITIES)})")
+    quality_of(quality)
     if size[0] < 1 or size[1] < 1:
         raise SettingsError(f"picture size {size[0]}x{size[1]} is empty")
 

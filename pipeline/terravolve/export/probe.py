@@ -18,12 +18,11 @@ import numpy.typing as npt
 
 from terravolve.core import atomic
 from terravolve.core.errors import InputError, RenderError
-from terravolve.model.genome import Genome
 from terravolve.core.paths import KEY_SUFFIX, LOG_SUFFIX, PICTURE_SUFFIX, SCENE_SUFFIX, Layout, output_path
 from terravolve.export.picture import export_settings
+from terravolve.model.genome import Genome
 from terravolve.render.job import RenderJob, render_one
-from terravolve.render.scene import (WORLD_SCALE, format_number, render_template, scene_values,
-                                     terrain_bounds)
+from terravolve.render.scene import WORLD_SCALE, format_number, render_template, scene_values, terrain_bounds
 
 PROBE_TEMPLATE = "probe.pov.j2"
 PROBE_LINE = re.compile(r"^probe (?P<index>[0-9]+) (?P<height>none|-?[0-9]+(?:\.[0-9]*)?)\s*$", re.MULTILINE)
@@ -83,7 +82,7 @@ def probe_heights(layout: Layout, genome: Genome, points: npt.ArrayLike, name: s
         key_file=output_path(layout.probe_work_file(genome.id, name, KEY_SUFFIX)),
         settings_dir=export_settings(layout), text=probe_text(genome, xz, traced), size=(1, 1),
         quality="draft", timeout=timeout, sandbox=sandbox)
-    for attempt in range(2):
+    for _ in range(2):
         record = render_one(job)
         if not record.ok:
             raise RenderError(f"height probe failed: {record.message}", job.scene)

@@ -64,7 +64,7 @@ def per_gene(rng: np.random.Generator, evolved: Mask) -> tuple[Codes, Params]:
     """One cut c in 1..7 per gene: the low c bits of every evolved gene are swapped."""
     cuts = rng.integers(1, CODE_BITS, size=len(evolved))
     swap = np.where(evolved, (1 << cuts) - 1, 0).astype(np.uint8)
-    text = ",".join(str(c) if e else STATIC_MARK for c, e in zip(cuts.tolist(), evolved.tolist()))
+    text = ",".join(str(c) if e else STATIC_MARK for c, e in zip(cuts.tolist(), evolved.tolist(), strict=True))
     return swap, (("cuts", text),)
 
 
@@ -213,7 +213,7 @@ def bounds_text(spec: GeneSpec) -> str:
 def specs_mismatch(specs: Sequence[GeneSpec], others: Sequence[GeneSpec], name: str,
                    other_name: str) -> str | None:
     """The first gene whose bounds differ between two sets of specs, for a message, or None."""
-    for spec, other in zip(specs, others):
+    for spec, other in zip(specs, others, strict=True):
         if spec != other:
             return (f"gene {spec.name} has bounds {bounds_text(other)} in {other_name} "
                     f"but {bounds_text(spec)} in {name}")

@@ -51,7 +51,7 @@ def mutate(codes: npt.ArrayLike, rng: np.random.Generator, rate: float | None = 
     # Column j of the draw is bit j (value 2**j).
     flips = (rng.random((original.size, CODE_BITS)) < rate) & evolved[:, None]
     genes, bits = np.nonzero(flips)
-    flipped = list(zip(genes.tolist(), bits.tolist()))
+    flipped = list(zip(genes.tolist(), bits.tolist(), strict=True))
     return apply_flips(original, flipped), flipped
 
 

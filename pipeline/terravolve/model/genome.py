@@ -10,8 +10,8 @@ import numpy as np
 import numpy.typing as npt
 
 from terravolve.core.errors import GenomeError
-from terravolve.model.genes import CODE_MAX, GENE_NAMES, GeneSpec, canonical_names, decode_gene
 from terravolve.core.paths import genome_id, parse_genome_id
+from terravolve.model.genes import CODE_MAX, GENE_NAMES, GeneSpec, canonical_names, decode_gene
 from terravolve.model.profile import Profile
 
 #: ``branch``: a copy of a genome from outside the run (``terravolve branch``, ``init --from``).
@@ -76,7 +76,7 @@ class Genome:
             raise GenomeError("genes must be the paper's 20 genes, then known extra genes, in canonical order")
         if len(self.codes) != len(names):
             raise GenomeError(f"{len(self.codes)} codes for {len(names)} genes")
-        for spec, code in zip(self.specs, self.codes):
+        for spec, code in zip(self.specs, self.codes, strict=True):
             if not 0 <= code <= CODE_MAX:
                 raise GenomeError(f"gene {spec.name}: code {code} is outside 0..{CODE_MAX}")
             if spec.static and code != 0:
@@ -95,7 +95,7 @@ class Genome:
     @property
     def values(self) -> Mapping[str, float]:
         """Decoded value of every gene, by name."""
-        return {s.name: decode_gene(c, s) for s, c in zip(self.specs, self.codes)}
+        return {s.name: decode_gene(c, s) for s, c in zip(self.specs, self.codes, strict=True)}
 
     def code(self, name: str) -> int:
         return self.codes[self.gene_names.index(name)]
@@ -113,7 +113,7 @@ class Genome:
             "id": self.id, "generation": self.generation, "profile": self.profile, "origin": origin,
             "genes": [{"name": s.name, "code": code, "value": values[s.name], "minimum": s.minimum,
                        "maximum": s.maximum, "static": s.static, "unit": s.unit}
-                      for s, code in zip(self.specs, self.codes)],
+                      for s, code in zip(self.specs, self.codes, strict=True)],
         }
 
     def code_array(self) -> npt.NDArray[np.uint8]:

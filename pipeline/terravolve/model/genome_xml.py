@@ -66,10 +66,20 @@ from defusedxml import DefusedXmlException
 
 from terravolve.core import atomic
 from terravolve.core.errors import GenomeError, InputError, shown
-from terravolve.model.genes import (CODE_MAX, EXTRA_GENE_NAMES, GENE_NAMES, KNOWN_GENES, GeneSpec, canonical_names,
-                              format_value, is_colour, spec_problem, values_agree)
-from terravolve.model.genome import ORIGIN_KINDS, Genome, Operation, Origin
 from terravolve.core.paths import ID_PATTERN, genome_file_in, parse_genome_id
+from terravolve.model.genes import (
+    CODE_MAX,
+    EXTRA_GENE_NAMES,
+    GENE_NAMES,
+    KNOWN_GENES,
+    GeneSpec,
+    canonical_names,
+    format_value,
+    is_colour,
+    spec_problem,
+    values_agree,
+)
+from terravolve.model.genome import ORIGIN_KINDS, Genome, Operation, Origin
 
 #: The version of a genome of the paper's 20 genes, and of one with extra genes.
 FORMAT_VERSION = 1
@@ -103,7 +113,7 @@ def genome_to_xml(genome: Genome) -> bytes:
     for op in genome.origin.operations:
         ET.SubElement(origin, "operation", {"name": op.name, **dict(op.params)})
     genes = ET.SubElement(root, "genes")
-    for spec, code in zip(genome.specs, genome.codes):
+    for spec, code in zip(genome.specs, genome.codes, strict=True):
         value = format_value(genome.values[spec.name])
         attrs = {"name": spec.name, "code": str(code), "value": value}
         if spec.static:

@@ -23,9 +23,17 @@ from typing import Any
 
 from terravolve.core import atomic
 from terravolve.core.errors import ProfileError, shown
-from terravolve.model.genes import CHANNELS, COLOURS, GENE_NAMES, KNOWN_GENES, GeneSpec, canonical_names, is_colour, spec_problem
 from terravolve.core.paths import PROFILE_SUFFIX, Layout, profile_file_in, profile_files_in, shipped_profiles_dir
-
+from terravolve.model.genes import (
+    CHANNELS,
+    COLOURS,
+    GENE_NAMES,
+    KNOWN_GENES,
+    GeneSpec,
+    canonical_names,
+    is_colour,
+    spec_problem,
+)
 
 
 @dataclass(frozen=True)

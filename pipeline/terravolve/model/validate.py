@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from terravolve.core.errors import TerravolveError, GenomeError
+from terravolve.core.errors import GenomeError, TerravolveError
+from terravolve.core.paths import GENERATION_PATTERN, genome_files_in
 from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome
-from terravolve.core.paths import GENERATION_PATTERN, genome_files_in
 
 
 def _genome_files(path: Path) -> list[Path]:

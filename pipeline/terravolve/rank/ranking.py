@@ -43,7 +43,7 @@ from pathlib import Path
 from typing import NoReturn
 
 from terravolve.core import atomic
-from terravolve.core.errors import TerravolveError, MultipleErrors, RankingError, shown
+from terravolve.core.errors import MultipleErrors, RankingError, TerravolveError, shown
 from terravolve.core.paths import Layout, is_genome_id, parse_ranked_picture
 from terravolve.score.scores import Learner, measure_totals
 

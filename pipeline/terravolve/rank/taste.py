@@ -33,9 +33,9 @@ import numpy.typing as npt
 
 from terravolve.core import atomic
 from terravolve.core.errors import InputError, LayoutError
+from terravolve.core.paths import Layout
 from terravolve.model.genome_xml import read_genome
 from terravolve.score.measures import MEASURES, TIED_SCORE
-from terravolve.core.paths import Layout
 
 if TYPE_CHECKING:
     from terravolve.score.scores import Learner, ScoreTable
@@ -74,13 +74,13 @@ def generation_features(layout: Layout, generation: int, table: ScoreTable | Non
 
     ids = tuple(sorted(layout.genome_ids(generation)))
     genomes = [read_genome(layout.genome_file(gid)) for gid in ids]
-    genes = [spec.name for spec, evolved in zip(genomes[0].specs, genomes[0].evolved_mask()) if evolved] \
+    genes = [spec.name for spec, evolved in zip(genomes[0].specs, genomes[0].evolved_mask(), strict=True) if evolved] \
         if genomes else []
     if table is None:
         table = read_scores(layout, generation)
     measures = list(MEASURES)
     rows = []
-    for gid, genome in zip(ids, genomes):
+    for gid, genome in zip(ids, genomes, strict=True):
         codes = [genome.code(name) / 255.0 for name in genes]
         if table is not None and gid in table.ids:
             index = table.index(gid)
@@ -124,7 +124,7 @@ class TrainingData:
     def differences(self, leave_out: int | None = None) -> FloatMatrix:
         """One row per preference pair: features of the preferred minus the other's."""
         rows = []
-        for features, order in zip(self.generations, self.orders):
+        for features, order in zip(self.generations, self.orders, strict=True):
             if features.generation == leave_out:
                 continue
             index = {gid: i for i, gid in enumerate(features.ids)}
@@ -135,7 +135,7 @@ class TrainingData:
     def digest(self) -> str:
         """What the model depends on: features, orders and the model's settings."""
         hasher = hashlib.sha256(f"{MODEL_VERSION} {REGULARISATION}".encode())
-        for features, order in zip(self.generations, self.orders):
+        for features, order in zip(self.generations, self.orders, strict=True):
             hasher.update(json.dumps([features.generation, features.ids, features.names, order]).encode())
             hasher.update(np.round(features.matrix, 9).tobytes())
         return hasher.hexdigest()
@@ -187,7 +187,7 @@ class TasteModel:
 
     def to_dict(self) -> dict[str, object]:
         return {"version": MODEL_VERSION, "generations": list(self.generations), "pairs": self.pairs,
-                "digest": self.digest, "weights": dict(zip(self.names, self.weights))}
+                "digest": self.digest, "weights": dict(zip(self.names, self.weights, strict=True))}
 
 
 def _refuse(layout: Layout, found: int) -> TasteError:
@@ -233,7 +233,7 @@ def taste_values(layout: Layout, generation: int, ids: Sequence[str], table: Sco
     """The taste model's utility of each of ``ids`` (pictures of ``generation``, measured in ``table``)."""
     model = taste_model(layout)
     features = generation_features(layout, generation, table)
-    utilities = dict(zip(features.ids, model.utilities(features)))
+    utilities = dict(zip(features.ids, model.utilities(features), strict=True))
     return [float(utilities[gid]) for gid in ids]
 
 
@@ -277,7 +277,7 @@ def agreement(layout: Layout) -> list[Agreement]:
 
     data = training_data(layout)
     results = []
-    for features, order in zip(data.generations, data.orders):
+    for features, order in zip(data.generations, data.orders, strict=True):
         table = read_scores(layout, features.generation)
         measures: dict[str, float | None] = {}
         if table is not None:

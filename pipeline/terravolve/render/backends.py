@@ -209,7 +209,7 @@ def dask_map(func: Callable[[J], R], jobs: Iterable[J], n_jobs: int,
         resources = {POVRAY_RESOURCE: 1} if _workers_declare_povray(client) else None
         futures = [client.submit(func, job, pure=False, retries=options.task_retries,
                                  resources=resources) for job in job_list]
-        job_of = {future.key: job for future, job in zip(futures, job_list)}
+        job_of = {future.key: job for future, job in zip(futures, job_list, strict=True)}
         pending = set(futures)
         alone_since: float | None = None
         while pending:

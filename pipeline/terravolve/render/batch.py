@@ -40,9 +40,22 @@ from typing import TypeVar
 from terravolve.core import atomic
 from terravolve.core.errors import TerravolveError
 from terravolve.core.paths import BATCH_LABEL, BatchFiles
-from terravolve.render.job import (PICTURE, Prepared, RenderJob, RenderRecord, deliver, is_up_to_date, kill_group,
-                                   povray_command, prepare_render, record_maker, relative_to_output, render_one,
-                                   start_povray, timeout_message)
+from terravolve.render.job import (
+    PICTURE,
+    Prepared,
+    RenderJob,
+    RenderRecord,
+    deliver,
+    is_up_to_date,
+    kill_group,
+    povray_command,
+    prepare_render,
+    record_maker,
+    relative_to_output,
+    render_one,
+    start_povray,
+    timeout_message,
+)
 from terravolve.render.manifest import RenderStatus
 from terravolve.render.sandbox import private_folder
 

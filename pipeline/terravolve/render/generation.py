@@ -10,27 +10,26 @@ from dataclasses import replace
 from pathlib import Path
 
 from terravolve.core import atomic
-from terravolve.render.backends import BACKENDS, BackendOptions, TaskLost, local_workers
-from terravolve.render.batch import BATCH_MAX_PIXELS, RenderUnit, jobs_of, plan_units, render_unit
 from terravolve.core.errors import InputError, LayoutError, SettingsError
+from terravolve.core.images import is_whole_png
+from terravolve.core.paths import Layout, output_path
 from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome
-from terravolve.core.images import is_whole_png
-from terravolve.render.manifest import ManifestEntry, RenderStatus, read_render_manifest, write_render_manifest
-from terravolve.core.paths import Layout, output_path
-from terravolve.render.sandbox import remove_abandoned, require_sandbox
-from terravolve.render.scene import QUALITIES, write_scene
-from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE, RenderSettings, format_size
-from terravolve.render.shard import Shard, ShardRow, read_shard_manifests, select, write_shard_manifest
+from terravolve.render.backends import BACKENDS, BackendOptions, TaskLost, local_workers
+from terravolve.render.batch import BATCH_MAX_PIXELS, RenderUnit, jobs_of, plan_units, render_unit
 from terravolve.render.job import RenderJob, RenderRecord, RenderSummary, is_up_to_date, write_settings
+from terravolve.render.manifest import ManifestEntry, RenderStatus, read_render_manifest, write_render_manifest
+from terravolve.render.sandbox import remove_abandoned, require_sandbox
+from terravolve.render.scene import write_scene
+from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE, Quality, RenderSettings, format_size, quality_of
+from terravolve.render.shard import Shard, ShardRow, read_shard_manifests, select, write_shard_manifest
 
 
 def plan_jobs(layout: Layout, genomes: Iterable[Genome], size: tuple[int, int] = DEFAULT_SIZE,
-              quality: str = "draft", timeout: float | None = None, threads: int = 1,
+              quality: str = Quality.DRAFT, timeout: float | None = None, threads: int = 1,
               retries: int = DEFAULT_RETRIES, sandbox: bool = True) -> list[RenderJob]:
     """Write the scenes (from the genomes, always) and POV-Ray's settings; one job per genome, absolute paths."""
-    if quality not in QUALITIES:
-        raise SettingsError(f"unknown quality {quality!r} (known: {', '.join(QUALITIES)})")
+    quality_of(quality)
     if size[0] < 1 or size[1] < 1:
         raise SettingsError(f"picture size {size[0]}x{size[1]} is empty")
     jobs = []
@@ -224,8 +223,8 @@ def generation_genomes(layout: Layout, generation: int) -> list[Genome]:
 
 
 def _picture_size(path: Path) -> str:
-    from terravolve.core.images import image_size
     from terravolve.core.errors import ImageError
+    from terravolve.core.images import image_size
 
     try:
         return format_size(image_size(path))

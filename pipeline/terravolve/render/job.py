@@ -28,14 +28,14 @@ from pathlib import Path
 from typing import BinaryIO
 
 from terravolve.core import atomic
-from terravolve.core.errors import InputError, TerravolveError, RenderError
+from terravolve.core.errors import InputError, RenderError, TerravolveError
 from terravolve.core.images import is_whole_png, read_linear_rgb, write_png
 from terravolve.core.paths import PovraySettings, rendered_data, rendered_light
-from terravolve.render.tone import tone_map
 from terravolve.render.manifest import RenderStatus
 from terravolve.render.sandbox import bwrap_command, private_folder, require_sandbox
-from terravolve.render.scene import QUALITIES
-from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE
+from terravolve.render.scene import PRESETS
+from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE, Quality, quality_of
+from terravolve.render.tone import tone_map
 
 POVRAY = "povray"
 POVRAY_INCLUDE_DIR = Path("/usr/share/povray-3.7/include")
@@ -77,7 +77,7 @@ class RenderJob:
     #: The scene, generated from the genome: what is rendered, and what the key is made of.
     text: str
     size: tuple[int, int] = DEFAULT_SIZE
-    quality: str = "draft"
+    quality: str = Quality.DRAFT
     timeout: float | None = None
     threads: int = 1
     #: POV-Ray runs again this many times after a non-zero exit (a timeout is final).
@@ -273,13 +273,12 @@ def relative_to_output(path: Path, partial: Path) -> str:
 
 def povray_command(job: RenderJob, partial: Path) -> list[str]:
     """POV-Ray's command line, run from ``partial``'s folder: every file by a relative name."""
-    quality = QUALITIES[job.quality]
+    quality = PRESETS[quality_of(job.quality)]
     width, height = job.size
     ini, scene, output = (relative_to_output(path, partial)
                           for path in (PovraySettings(job.settings_dir).ini, job.scene, partial))
     command = [POVRAY, ini, "-D", f"+WT{job.threads}",
                f"+W{width}", f"+H{height}", f"+I{scene}", f"+O{output}", "-GP"]
-    command += [f"Declare={name}={value}" for name, value in quality.declarations().items()]
     if job.output_kind == GREY16:
         # over the ini's Radiance HDR: a 16-bit grey PNG of the values themselves (gamma 1)
         command += ["+FN16", "File_Gamma=1.0", "Grayscale_Output=on"]

@@ -28,7 +28,6 @@ from terravolve.core.errors import LayoutError
 from terravolve.core.paths import Layout, is_genome_id
 
 
-
 class RenderStatus(StrEnum):
     """What became of one picture's render."""
 

@@ -30,7 +30,7 @@ import subprocess
 import tempfile
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 from terravolve.core.errors import SandboxError, WriteError
@@ -97,7 +97,7 @@ def bwrap_command(command: Sequence[str], readable: Sequence[Path], writable: Pa
     return args
 
 
-@lru_cache(maxsize=None)
+@cache
 def _probe(bwrap: Path, true: Path) -> str | None:
     """Why the sandbox cannot run a trivial program here, or None when it can (run once per process)."""
     try:

@@ -11,15 +11,17 @@ import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
+from itertools import pairwise
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from terravolve.core import atomic
-from terravolve.core.errors import GenomeError, SettingsError
-from terravolve.model.genome import Genome
+from terravolve.core.errors import GenomeError
 from terravolve.core.paths import Layout, templates_dir
+from terravolve.model.genome import Genome
+from terravolve.render.settings import Quality, quality_of
 
 if TYPE_CHECKING:
     import jinja2
@@ -28,8 +30,8 @@ TEMPLATE_NAME = "landscape.pov.j2"
 
 
 @dataclass(frozen=True)
-class Quality:
-    """A render preset: POV-Ray's anti-aliasing.
+class Preset:
+    """A quality's render preset: POV-Ray's anti-aliasing.
 
     The scene is the same at every quality (same clouds, water, light and trace
     depth), so a draft previews its final picture: the final only adds samples
@@ -40,15 +42,11 @@ class Quality:
     antialias: float | None  # POV-Ray's +A threshold; None renders without anti-aliasing
     aa_depth: int = 2
 
-    def declarations(self) -> dict[str, str]:
-        """The scene identifiers a render at this quality sets (POV-Ray's Declare=)."""
-        return {}
 
-
-#: Presets by name: ``draft`` for evolution, ``final`` for pictures a user keeps.
-QUALITIES: dict[str, Quality] = {
-    "draft": Quality("draft", antialias=None),
-    "final": Quality("final", antialias=0.2, aa_depth=3),
+#: Every quality's preset: ``draft`` for evolution, ``final`` for pictures a person keeps.
+PRESETS: dict[Quality, Preset] = {
+    Quality.DRAFT: Preset("draft", antialias=None),
+    Quality.FINAL: Preset("final", antialias=0.2, aa_depth=3),
 }
 #: Rays a pixel may spawn through water and cloud layers (the same at every quality).
 TRACE_LEVEL = 8
@@ -168,7 +166,7 @@ def _clamp(value: float, low: float, high: float) -> float:
 
 
 def _mix(a: Sequence[float], b: Sequence[float], t: float) -> tuple[float, ...]:
-    return tuple(x + (y - x) * t for x, y in zip(a, b))
+    return tuple(x + (y - x) * t for x, y in zip(a, b, strict=True))
 
 
 def _linear(channel: float) -> float:
@@ -205,7 +203,7 @@ def ridge_maximum(gain: float) -> float:
     points = RIDGE_MAXIMA
     if gain <= points[0][0]:
         return points[0][1]
-    for (g0, m0), (g1, m1) in zip(points, points[1:]):
+    for (g0, m0), (g1, m1) in pairwise(points):
         if gain <= g1:
             return m0 + (m1 - m0) * (gain - g0) / (g1 - g0)
     return points[-1][1]
@@ -401,7 +399,7 @@ def terrain_slices(terrain_height: float, spikes: float, water_level: float = LO
     if margins is None:
         margins = slice_margins(relief)
     slices = []
-    for (edge, next_edge), margin in zip(zip(SLICE_EDGES, SLICE_EDGES[1:]), margins, strict=True):
+    for (edge, next_edge), margin in zip(pairwise(SLICE_EDGES), margins, strict=True):
         # neighbours overlap: a ray that meets the ground right at an edge is
         # then found by the nearer slice, never as the face of the farther box
         near = max(SLICE_EDGES[0], edge - SLICE_OVERLAP)
@@ -459,8 +457,8 @@ def cloud_layers(altitude: float, thickness: float, density: float,
         height = altitude + thickness * (k + 0.5) / CLOUD_LAYERS
         above = depth * (CLOUD_LAYERS - k - 0.5) / CLOUD_LAYERS  # optical depth above the slice
         lit = math.exp(-0.35 * above)
-        def light(scale: float) -> tuple[float, ...]:
-            raw = [scale * (0.75 * sc * (0.25 + 0.75 * lit) + 0.55 * kc) for sc, kc in zip(sun, sky)]
+        def light(scale: float, lit: float = lit) -> tuple[float, ...]:
+            raw = [scale * (0.75 * sc * (0.25 + 0.75 * lit) + 0.55 * kc) for sc, kc in zip(sun, sky, strict=True)]
             peak = max(raw)
             return tuple(c * min(1.0, CLOUD_PEAK / peak) for c in raw) if peak > 0 else tuple(raw)
         core_opacity = 1.0 - math.exp(-share)
@@ -486,10 +484,7 @@ def terrain_bounds(terrain_height: float) -> tuple[float, float]:
 
 def scene_values(genome: Genome, quality: str) -> dict[str, object]:
     """Every number the template needs, formatted, from a genome's decoded values."""
-    try:
-        preset = QUALITIES[quality]
-    except KeyError:
-        raise SettingsError(f"unknown quality {quality!r} (known: {', '.join(QUALITIES)})") from None
+    quality_of(quality)  # the scene is the same at every quality; a wrong name is still an error
     v = genome.values
     elevation = _clamp(v["sun_elevation"], -5.0, 90.0)
     low_sun = math.exp(-max(elevation, 0.0) / 12.0)  # 1 at the horizon, ~0 above 40 degrees

@@ -3,17 +3,41 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import StrEnum
 
+from terravolve.core.errors import SettingsError
 from terravolve.render.backends import BackendOptions
+
+
+class Quality(StrEnum):
+    """How a picture is sampled: ``draft`` for evolving, ``final`` (anti-aliased) for pictures a
+    person keeps. The scene is the same at both (terravolve.render.scene.PRESETS), so a draft
+    previews its final."""
+
+    DRAFT = "draft"
+    FINAL = "final"
+
 
 #: The picture size of evolving: 320x240, as the paper's.
 DEFAULT_SIZE = (320, 240)
-DEFAULT_QUALITY = "draft"
-#: terravolve.render.scene.QUALITIES' names (a test checks they agree; kept here so --help stays instant).
-QUALITY_NAMES = ("draft", "final")
+DEFAULT_QUALITY = Quality.DRAFT
+#: The qualities' names, for the command line's choices.
+QUALITY_NAMES = tuple(quality.value for quality in Quality)
 DEFAULT_BACKEND = "loky"
 #: POV-Ray runs again this many times after a non-zero exit (a timeout is final).
 DEFAULT_RETRIES = 1
+
+
+def quality_of(name: str) -> Quality:
+    """The quality called ``name``: the one place a quality's name is checked.
+
+    Raises:
+        SettingsError: no quality has that name (exit 3).
+    """
+    try:
+        return Quality(name)
+    except ValueError:
+        raise SettingsError(f"unknown quality {name!r} (known: {', '.join(QUALITY_NAMES)})") from None
 
 
 def format_size(size: tuple[int, int]) -> str:
@@ -39,6 +63,7 @@ class RenderSettings:
     """
 
     size: tuple[int, int] = DEFAULT_SIZE
+    #: A Quality (a name given is checked and turned into one).
     quality: str = DEFAULT_QUALITY
     #: POV-Rays at once (None: one per core, plus two).
     jobs: int | None = None
@@ -50,3 +75,15 @@ class RenderSettings:
     retries: int = DEFAULT_RETRIES
     #: POV-Ray runs inside the bubblewrap sandbox (False: ``--no-sandbox``, unconfined).
     sandbox: bool = True
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "quality", quality_of(self.quality))
+        width, height = self.size
+        if width < 1 or height < 1:
+            raise SettingsError(f"picture size {width}x{height} is empty")
+        if self.jobs is not None and self.jobs < 1:
+            raise SettingsError(f"renders at once must be at least 1, not {self.jobs}")
+        if self.timeout is not None and not self.timeout > 0:
+            raise SettingsError(f"a render's time limit must be positive, not {self.timeout}")
+        if self.retries < 0:
+            raise SettingsError(f"retries cannot be negative, not {self.retries}")

@@ -35,14 +35,14 @@ from pathlib import Path
 
 from terravolve.core import atomic
 from terravolve.core.errors import LayoutError, TerravolveError
-from terravolve.report.history import format_history
 from terravolve.core.paths import Layout
-from terravolve.report.gather import Generation, gather_generation
-from terravolve.report.stamps import newest_input
-from terravolve.report.sheets import THUMB_WIDTH, write_contact_sheet
-from terravolve.report.plot import write_agreement_plot, write_fitness_plot
 from terravolve.rank.taste import agreement
 from terravolve.report.gallery import render_gallery
+from terravolve.report.gather import Generation, gather_generation
+from terravolve.report.history import format_history
+from terravolve.report.plot import write_agreement_plot, write_fitness_plot
+from terravolve.report.sheets import THUMB_WIDTH, write_contact_sheet
+from terravolve.report.stamps import newest_input
 
 
 @dataclass(frozen=True)

@@ -8,11 +8,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from urllib.parse import quote
 
+from terravolve.core.paths import GALLERY_TEMPLATE, Layout, templates_dir
 from terravolve.model.genome import Origin
 from terravolve.rank.favourites import keepers_or_none
-from terravolve.core.paths import GALLERY_TEMPLATE, Layout, templates_dir
 from terravolve.render.settings import format_size
-from terravolve.report.gather import Generation, PENDING, score_parts, best_lineage, format_score, ranking_summary
+from terravolve.report.gather import PENDING, Generation, best_lineage, format_score, ranking_summary, score_parts
 from terravolve.report.plot import PLOT_MEASURE, PLOT_PERSON, PLOT_UNDECIDED
 
 
@@ -108,8 +108,7 @@ def _picture_view(layout: Layout, g: Generation, gid: str, folder: Path, lineage
 def _generation_view(layout: Layout, g: Generation, lineage: set[str],
                      kept: frozenset[str] = frozenset()) -> GenerationView:
     folder = layout.report_dir
-    spreads = [(name, "best {} · mean {} · worst {}".format(
-        format_score(s.best), format_score(s.mean), format_score(s.worst)))
+    spreads = [(name, f"best {format_score(s.best)} · mean {format_score(s.mean)} · worst {format_score(s.worst)}")
         for name, s in g.stats.raw.items()]
     sheet = layout.contact_sheet(g.number)
     kind = g.ranking.kind

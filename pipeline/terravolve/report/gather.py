@@ -7,14 +7,13 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from terravolve.core.errors import TerravolveError, LayoutError
+from terravolve.core.errors import LayoutError, TerravolveError
+from terravolve.core.paths import Layout, generation_name, is_genome_id
 from terravolve.model.genome import Genome, Origin
 from terravolve.model.genome_xml import read_genome
-from terravolve.report.history import UNDECIDED, GenerationStats, generation_stats
-from terravolve.core.paths import Layout, generation_name, is_genome_id
 from terravolve.rank.ranking import ID_ORDER, Decider, RankEntry, Ranking, generation_ranking, read_decision
+from terravolve.report.history import UNDECIDED, GenerationStats, generation_stats
 from terravolve.score.scores import ScoreTable, read_scores
-
 
 # How a generation's shown ranking came about.
 DECIDED = "decided"  # bred from: renders/gen-N/ranking.tsv

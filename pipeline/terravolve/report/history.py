@@ -16,13 +16,16 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from terravolve.render.manifest import RenderCounts, count_renders, read_render_manifest
-from terravolve.score.measures import MEASURES, components
 from terravolve.core.paths import Layout
+
 # Kinds of decider, as the report marks them: Decider.kind (re-exported here),
 # or UNDECIDED for a generation not bred from yet.
-from terravolve.rank.ranking import ID_ORDER as ID_ORDER, MEASURE as MEASURE, PERSON as PERSON
+from terravolve.rank.ranking import ID_ORDER as ID_ORDER
+from terravolve.rank.ranking import MEASURE as MEASURE
+from terravolve.rank.ranking import PERSON as PERSON
 from terravolve.rank.ranking import Decider, read_decision
+from terravolve.render.manifest import RenderCounts, count_renders, read_render_manifest
+from terravolve.score.measures import MEASURES, components
 from terravolve.score.scores import read_scores
 
 UNDECIDED = "undecided"

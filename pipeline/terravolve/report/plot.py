@@ -9,11 +9,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from terravolve.core import atomic
-from terravolve.report.history import MEASURE, PERSON, UNDECIDED, GenerationStats, Spread, plotted_measures
 from terravolve.core.paths import Layout
-from terravolve.report.stamps import DRAWING_VERSION, INPUTS_KEY, digest, stored_key
 from terravolve.rank.taste import Agreement
-
+from terravolve.report.history import MEASURE, PERSON, UNDECIDED, GenerationStats, Spread, plotted_measures
+from terravolve.report.stamps import DRAWING_VERSION, INPUTS_KEY, digest, stored_key
 
 # Fitness plot colours (matplotlib names / hex), shared with the page's CSS.
 PLOT_PERSON = "#f59e0b"
@@ -34,7 +33,7 @@ class FitnessSeries:
     deciders: tuple[str, ...]
 
     def generations_decided_by(self, kind: str) -> tuple[int, ...]:
-        return tuple(g for g, d in zip(self.generations, self.deciders) if d == kind)
+        return tuple(g for g, d in zip(self.generations, self.deciders, strict=True) if d == kind)
 
 
 def fitness_series(history: Sequence[GenerationStats], measure: str) -> FitnessSeries:
@@ -68,7 +67,7 @@ def draw_fitness(series: Sequence[FitnessSeries], path: Path, key: str) -> None:
         axes[0].text(0.5, 0.5, "no generation scored yet", ha="center", va="center",
                      transform=axes[0].transAxes, fontsize=14, color=PLOT_UNDECIDED)
         axes[0].set_axis_off()
-    for number, (ax, s) in enumerate(zip(axes, series)):
+    for number, (ax, s) in enumerate(zip(axes, series, strict=False)):
         x = list(s.generations)
         for g in s.generations_decided_by(PERSON):  # a band behind every person-ranked generation
             ax.axvspan(g - 0.4, g + 0.4, color=PLOT_PERSON, alpha=0.15, linewidth=0)
@@ -77,7 +76,7 @@ def draw_fitness(series: Sequence[FitnessSeries], path: Path, key: str) -> None:
         ax.plot(x, s.mean, color=PLOT_MEASURE, linewidth=2.2, label="mean")
         ax.plot(x, s.worst, color="#b91c1c", linewidth=1.6, label="worst")
         for kind, style in MARKERS.items():
-            points = [(g, m) for g, m, d in zip(s.generations, s.mean, s.deciders) if d == kind]
+            points = [(g, m) for g, m, d in zip(s.generations, s.mean, s.deciders, strict=True) if d == kind]
             if points:
                 ax.plot([p[0] for p in points], [p[1] for p in points], linestyle="none",
                         zorder=3, **style)  # type: ignore[arg-type]

@@ -11,9 +11,8 @@ from pathlib import Path
 from terravolve.core.errors import TerravolveError
 from terravolve.core.images import Canvas, image_size
 from terravolve.core.paths import Layout
-from terravolve.report.gather import Generation, score_parts, format_score, ranking_summary
+from terravolve.report.gather import Generation, format_score, ranking_summary, score_parts
 from terravolve.report.stamps import DRAWING_VERSION, INPUTS_KEY, digest, file_stamp, stored_key
-
 
 # Contact sheet geometry (pixels) and look.
 COLUMNS = 4

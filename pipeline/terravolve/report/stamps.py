@@ -12,7 +12,6 @@ from terravolve.core.images import is_whole_png, read_text_attribute
 from terravolve.core.paths import Layout
 from terravolve.report.gather import Generation
 
-
 #: Bumped whenever the drawing changes, so existing plots and sheets are redrawn.
 DRAWING_VERSION = "2"
 #: PNG text chunk holding the digest of an image's inputs.

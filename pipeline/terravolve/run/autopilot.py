@@ -19,10 +19,10 @@ from dataclasses import asdict, dataclass, replace
 import tomli_w
 
 from terravolve.core import atomic
-from terravolve.ga.breed import BreedSettings
 from terravolve.core.errors import DamagedFileError, LayoutError, RankingError, SettingsError, shown
-from terravolve.model.genome import Genome
 from terravolve.core.paths import Layout
+from terravolve.ga.breed import BreedSettings
+from terravolve.model.genome import Genome
 from terravolve.rank.ranking import Ranking, generation_ranking, read_claims
 from terravolve.rank.taste import taste_learner
 from terravolve.render.generation import render_generation

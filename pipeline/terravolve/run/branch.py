@@ -29,15 +29,21 @@ from pathlib import Path
 
 from terravolve.core import atomic
 from terravolve.core.errors import GenomeError, LayoutError, ProfileError, SettingsError
+from terravolve.core.paths import Layout, find_run, genome_id
 from terravolve.ga.breed import BreedSettings, bred_children, derive_seed
 from terravolve.ga.crossover import bounds_mismatch, specs_mismatch
 from terravolve.model.genome import Genome, Origin
 from terravolve.model.genome_xml import read_genome
-from terravolve.rank.favourites import genome_ids_of
-from terravolve.core.paths import Layout, find_run, genome_id
 from terravolve.model.profile import Profile, load_profile
-from terravolve.run.settings import (RunSettings, check_first_generation, check_population, profile_file_setting,
-                            read_settings, write_first_generation)
+from terravolve.rank.favourites import genome_ids_of
+from terravolve.run.settings import (
+    RunSettings,
+    check_first_generation,
+    check_population,
+    profile_file_setting,
+    read_settings,
+    write_first_generation,
+)
 
 #: Distinguishes the seed of a branch's children from the run's other uses of its seed.
 BRANCH_STREAM = 7

@@ -19,7 +19,15 @@ import numpy as np
 from terravolve.core import atomic
 from terravolve.core.errors import GenomeError, LayoutError, RankingError
 from terravolve.core.paths import MAX_GENERATION, Layout, genome_file_in, genome_files_in, genome_id, parse_genome_id
-from terravolve.ga.breed import DEFAULT_ELITE, BreedSettings, breed_genomes, derive_seed, draw_parents, fresh_seed, pairs_needed
+from terravolve.ga.breed import (
+    DEFAULT_ELITE,
+    BreedSettings,
+    breed_genomes,
+    derive_seed,
+    draw_parents,
+    fresh_seed,
+    pairs_needed,
+)
 from terravolve.ga.crossover import DEFAULT_KIND, DEFAULT_RATE, bounds_mismatch, cross_genomes
 from terravolve.ga.mutation import mutate_genome
 from terravolve.ga.selection import DEFAULT_PRESSURE
@@ -97,7 +105,7 @@ def read_generation(layout: Layout, generation: int) -> list[Genome]:
     if not files:
         raise LayoutError(f"generation {generation} holds no genomes", layout.generation_dir(generation))
     genomes = [read_genome(path) for path in files]
-    for path, genome in zip(files, genomes):
+    for path, genome in zip(files, genomes, strict=True):
         if genome.generation != generation:
             raise GenomeError(f"genome of generation {genome.generation} in "
                               f"{layout.generation_dir(generation).name}", path)

@@ -11,9 +11,9 @@ import tomli_w
 
 from terravolve.core import atomic
 from terravolve.core.errors import DamagedFileError, LayoutError, ProfileError, SettingsError, shown
+from terravolve.core.paths import Layout
 from terravolve.model.genome import Genome, random_genomes
 from terravolve.model.genome_xml import write_genome
-from terravolve.core.paths import Layout
 from terravolve.model.profile import Profile, load_profile
 from terravolve.render.settings import DEFAULT_QUALITY, DEFAULT_SIZE, QUALITY_NAMES, format_size, size_of_text
 

@@ -15,6 +15,7 @@ import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from importlib import metadata
+from itertools import pairwise
 from typing import Any
 
 import numpy as np
@@ -333,7 +334,7 @@ def box_counting_dimension(mask: npt.NDArray[np.bool_], sides: tuple[int, ...] =
     mask = np.asarray(mask, dtype=np.bool_)
     if not mask.any():
         return 0.0
-    if any(b != 2 * a for a, b in zip(sides, sides[1:])) or sides[0] < 1:
+    if any(b != 2 * a for a, b in pairwise(sides)) or sides[0] < 1:
         raise ValueError(f"box sides must double from one to the next: {sides}")
     # pad once to whole boxes of the largest side; each level ORs 2x2 boxes of the one before
     top = sides[-1]

@@ -21,12 +21,29 @@ import numpy as np
 import numpy.typing as npt
 
 from terravolve.core import atomic
-from terravolve.core.errors import (TerravolveError, DamagedFileError, GenomeError, ImageError, InputError, LayoutError,
-                               MultipleErrors, shown)
+from terravolve.core.errors import (
+    DamagedFileError,
+    GenomeError,
+    ImageError,
+    InputError,
+    LayoutError,
+    MultipleErrors,
+    TerravolveError,
+    shown,
+)
 from terravolve.core.images import grey8, image_size, read_rgb8
-from terravolve.score.measures import (COMBINATIONS, LEARNED, MEASURES, TIED_SCORE, combine, components, normalise,
-                                 ranks, weighted_terms)
 from terravolve.core.paths import Layout, generation_name, is_genome_id
+from terravolve.score.measures import (
+    COMBINATIONS,
+    LEARNED,
+    MEASURES,
+    TIED_SCORE,
+    combine,
+    components,
+    normalise,
+    ranks,
+    weighted_terms,
+)
 
 FORMAT_VERSION = 1
 CACHE_VERSION = 1
@@ -236,7 +253,7 @@ def score_generation(layout: Layout, generation: int, measure: str, *,
             todo[digests[gid]] = lacking
             owners[digests[gid]] = gid
     results = _measure_all([(pictures[owners[d]], todo[d]) for d in todo], jobs, width * height)
-    for digest, values in zip(todo, results):
+    for digest, values in zip(todo, results, strict=True):
         cache.setdefault(digest, {}).update(values)
     kept = {digests[gid]: cache[digests[gid]] for gid in ids}  # forget pictures now gone
     raw = {name: [kept[digests[gid]][name] for gid in ids] for name in names}

@@ -24,18 +24,32 @@ from starlette.routing import Route
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from terravolve.core.errors import BusyError, TerravolveError, error_lines
-from terravolve.model.genome_xml import read_genome
-from terravolve.score.measures import measure_names
 from terravolve.core.paths import STUDIO_STATIC, STUDIO_TEMPLATES, Layout, is_genome_id, parse_genome_id, templates_dir
+from terravolve.model.genome_xml import read_genome
 from terravolve.rank.ranking import Ranking
 from terravolve.render.settings import RenderSettings
+from terravolve.score.measures import measure_names
 from terravolve.studio.cache import FileMemo, Memo, fingerprint
 from terravolve.studio.jobs import Breeder
-from terravolve.studio.pictures import (Sheets, Thumbnails, bytes_response, content_version, file_response,
-                                        picture_version, sheet_version)
+from terravolve.studio.pictures import (
+    Sheets,
+    Thumbnails,
+    bytes_response,
+    content_version,
+    file_response,
+    picture_version,
+    sheet_version,
+)
 from terravolve.studio.ranks import RankBook
-from terravolve.studio.views import (agreement_inputs, agreement_line, compare_page, final_page, generation_page,
-                                     genome_page, keepers_page)
+from terravolve.studio.views import (
+    agreement_inputs,
+    agreement_line,
+    compare_page,
+    final_page,
+    generation_page,
+    genome_page,
+    keepers_page,
+)
 
 COOKIE = "terravolve_studio"
 TOKEN_HEADER = "X-Studio-Token"
@@ -256,7 +270,8 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
         return JSONResponse(_ranking_json(ranking))
 
     async def keep(request: Request) -> Response:
-        from terravolve.rank.favourites import keep as keep_ids, unkeep
+        from terravolve.rank.favourites import keep as keep_ids
+        from terravolve.rank.favourites import unkeep
 
         body = await _json_body(request)
         gid = genome_id_of(str(body.get("id", "")))

@@ -15,10 +15,10 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
 
 from terravolve.core.errors import BusyError, TerravolveError, error_lines
-from terravolve.run.autopilot import evolve, next_generation
 from terravolve.core.paths import Layout
 from terravolve.render.job import RenderRecord
 from terravolve.render.settings import RenderSettings
+from terravolve.run.autopilot import evolve, next_generation
 
 NEXT = "next"
 AUTOPILOT = "autopilot"

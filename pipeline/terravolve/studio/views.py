@@ -8,16 +8,15 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from terravolve.core.errors import TerravolveError, error_lines
+from terravolve.core.paths import Layout, is_genome_id, parse_genome_id
+from terravolve.export.picture import Export, list_exports
 from terravolve.model.genes import GeneSpec, format_value
 from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome
 from terravolve.rank.favourites import keepers_or_none
-from terravolve.core.paths import Layout, is_genome_id, parse_genome_id
-from terravolve.export.picture import Export, list_exports
 from terravolve.render.settings import format_size
 from terravolve.report.gather import Generation, gather_generation, ranking_summary, score_parts
-from terravolve.studio.pictures import (Cell, picture_version, sheet_cell, sheet_pictures, sheet_version,
-                                        versioned)
+from terravolve.studio.pictures import Cell, picture_version, sheet_cell, sheet_pictures, sheet_version, versioned
 
 #: Reads a genome file (the studio passes one that keeps what it read).
 GenomeReader = Callable[[Path], Genome]
@@ -237,12 +236,12 @@ def _genome_or_none(layout: Layout, gid: str, read: GenomeReader) -> Genome | No
 def gene_rows(genome: Genome, parents: Sequence[tuple[str, Genome | None]]) -> list[GeneRow]:
     """Each gene's value, code and range, with each parent's code and whether it differs."""
     rows = []
-    for spec, code in zip(genome.specs, genome.codes):
+    for spec, code in zip(genome.specs, genome.codes, strict=True):
         # by name: a parent of another profile may lack a gene (no code to compare)
         codes = [None if parent is None or spec.name not in parent.gene_names else parent.code(spec.name)
                  for _, parent in parents]
         compared = [ParentGene(pid, parent_code, parent_code is not None and parent_code != code)
-                    for (pid, _), parent_code in zip(parents, codes)]
+                    for (pid, _), parent_code in zip(parents, codes, strict=True)]
         rows.append(GeneRow(spec.name, spec.unit, format_value(genome.values[spec.name]), code,
                             _range(spec), spec.static, compared))
     return rows
