@@ -1,7 +1,8 @@
 # Terravolve: setup, tests, the demo, and the generation steps of a run.
 #
 #   make demo                      the main job: a small real evolution, with its report
-#   make test                      type-check and run the whole test suite
+#   make test                      lint, type-check and run the whole test suite
+#   make check                     the fast loop: lint, types, contracts, tests needing no POV-Ray or browser
 #   make init PROFILE=experiment2  start a run (in RUN, default this folder)
 #   make render / score / next / auto / report     the generation steps
 #
@@ -38,7 +39,7 @@ GEN = $(lastword $(patsubst $(RUN)/genomes/gen-%,%,$(sort $(wildcard $(RUN)/geno
 GEN_DIR = $(RUN)/genomes/gen-$(GEN)
 REN_DIR = $(RUN)/renders/gen-$(GEN)
 
-.PHONY: help setup povray bubblewrap chromium slurm test demo clean init render score next auto studio report \
+.PHONY: help setup povray bubblewrap chromium slurm test check lint demo clean init render score next auto studio report \
         experiment1 experiment2 have-run cluster-script
 
 help:  ## List the targets
@@ -85,8 +86,20 @@ slurm:  # a single-node Slurm from Debian's packages, for tests/test_slurm.py
 	elif ! bash tests/slurm_single_node.sh >/dev/null 2>&1; then \
 	  echo "could not start a single-node Slurm; the Slurm test will be skipped" >&2; fi
 
-test: setup chromium $(if $(SLURM),slurm)  ## Type-check and run the whole test suite (SLURM=1: with Slurm)
+# Lint (ruff), strict types (mypy, package and tests) and the layer contracts (import-linter).
+lint: $(STAMP)
+	$(BIN)/ruff check --quiet
 	$(BIN)/mypy --no-error-summary
+	$(BIN)/lint-imports --no-cache --no-logo
+
+# The tests that need no POV-Ray, browser or cluster.
+FAST_TESTS = not povray and not browser and not slow and not cluster and not slurm
+
+check: lint  ## The fast loop: lint, types, contracts, and the tests needing no POV-Ray or browser
+	$(BIN)/python -m pytest -q -m "$(FAST_TESTS)"
+
+test: setup chromium $(if $(SLURM),slurm)  ## Lint, type-check and run the whole test suite (SLURM=1: with Slurm)
+	@$(MAKE) -s --no-print-directory lint
 	@# the Slurm daemons the slurm target started are stopped again, whatever the tests did
 	status=0; $(BIN)/python -m pytest -q --durations=15 || status=$$?; \
 	$(if $(SLURM),[ "$$(id -u)" != 0 ] || bash tests/slurm_single_node.sh stop;) exit $$status

@@ -21,7 +21,7 @@ import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from terravolve.model.genome import random_genomes
+from terravolve.model.genome import Genome, random_genomes
 from terravolve.model.profile import load_profile
 from terravolve.render import scene
 from terravolve.render.generation import cores
@@ -43,8 +43,8 @@ def main() -> None:
     genomes = [(name, g) for i, name in enumerate(args.profiles.split(","))
                for g in random_genomes(load_profile(name), 0, args.count, seed=args.seed + i)]
 
-    def measure(folder: Path, name: str, genome) -> list[tuple[float, float, str]]:
-        scene.terrain_gradient = lambda *a: 3.0 * real(*a) + 1.0  # type: ignore[assignment]
+    def measure(folder: Path, name: str, genome: Genome) -> list[tuple[float, float, str]]:
+        scene.terrain_gradient = lambda *a: 3.0 * real(*a) + 1.0
         text = scene.scene_text(genome)
         stem = f"{name}-{genome.id}"
         (folder / f"{stem}.pov").write_text(text, encoding="utf-8")
@@ -69,7 +69,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="terravolve-gradients-") as folder:
         with ThreadPoolExecutor(cores()) as pool:
             results = list(pool.map(lambda job: measure(Path(folder), *job), genomes))
-    scene.terrain_gradient = real  # type: ignore[assignment]
+    scene.terrain_gradient = real
     print(f"{len(genomes)} genomes of {args.profiles}, {width}x{height} {'final' if args.final else 'draft'}, "
           f"load average {Path('/proc/loadavg').read_text().split()[0]}")
     for k in range(len(edges) - 1):

@@ -110,7 +110,7 @@ def landscape_like(seed: int, height: int = HEIGHT, width: int = WIDTH) -> npt.N
     rng = np.random.default_rng(seed)
     y, x = np.mgrid[:height, :width]
     picture = 120 + 50 * np.sin(x / 37.0 + seed) + 40 * np.cos(y / 23.0) + rng.normal(0, 12, (height, width))
-    return picture.clip(0, 255).astype(np.uint8)
+    return np.asarray(picture.clip(0, 255), dtype=np.uint8)
 
 
 def rendered_cells() -> list[npt.NDArray[np.uint8]]:
@@ -177,9 +177,11 @@ def main(repeat: int) -> None:
     import zstandard
 
     print("compressors on the 1024x768 render's grey bytes (ratio, best CPU ms of 5):")
-    for label, compress in [("zlib 1", lambda: zlib.compress(data, 1)), ("zlib 9", lambda: zlib.compress(data, 9)),
-                            ("zstd 1", lambda: zstandard.ZstdCompressor(level=1).compress(data)),
-                            ("zstd 3", lambda: zstandard.ZstdCompressor(level=3).compress(data))]:
+    compressors: list[tuple[str, Callable[[], bytes]]] = [
+        ("zlib 1", lambda: zlib.compress(data, 1)), ("zlib 9", lambda: zlib.compress(data, 9)),
+        ("zstd 1", lambda: zstandard.ZstdCompressor(level=1).compress(data)),
+        ("zstd 3", lambda: zstandard.ZstdCompressor(level=3).compress(data))]
+    for label, compress in compressors:
         best = float("inf")
         for _ in range(5):
             start = time.process_time()

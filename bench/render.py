@@ -46,10 +46,11 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 from povray_log import cpu_seconds
 from terravolve.core.paths import Layout
-from terravolve.model.genome import random_genomes
+from terravolve.model.genome import Genome, random_genomes
 from terravolve.model.profile import load_profile
 from terravolve.render.batch import BATCH_MAX_PIXELS
 from terravolve.render.generation import cores as count_cores
@@ -63,7 +64,7 @@ TINY = (48, 36)
 TREE_RUN = """
 import json, sys, tempfile, time
 from pathlib import Path
-from terravolve.model.genome import random_genomes
+from terravolve.model.genome import Genome, random_genomes
 from terravolve.core.paths import Layout
 from terravolve.model.profile import load_profile
 from terravolve.render.generation import default_jobs, plan_jobs, run_jobs
@@ -82,7 +83,7 @@ print(json.dumps({"wall": wall, "cpu": sum(cpu), "workers": n_jobs, "failed": fa
 """
 
 
-def tree_run(tree: str, count: int, size: tuple[int, int], mode: str) -> dict:
+def tree_run(tree: str, count: int, size: tuple[int, int], mode: str) -> dict[str, Any]:
     """One set of renders (``mode``: parallel or threaded) by the checkout at ``tree``."""
     here = Path(__file__).resolve().parent
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(Path(tree).resolve() / "pipeline"), str(here)]))
@@ -90,7 +91,7 @@ def tree_run(tree: str, count: int, size: tuple[int, int], mode: str) -> dict:
                           env=env, capture_output=True, text=True, check=False)
     if done.returncode != 0:
         raise SystemExit(f"{tree}: {done.stderr.strip().splitlines()[-1] if done.stderr.strip() else done.returncode}")
-    result: dict = json.loads(done.stdout.strip().splitlines()[-1])
+    result: dict[str, Any] = json.loads(done.stdout.strip().splitlines()[-1])
     if result["failed"]:
         raise SystemExit(f"{tree}: renders failed: {result['failed']}")
     return result
@@ -99,7 +100,7 @@ def tree_run(tree: str, count: int, size: tuple[int, int], mode: str) -> dict:
 def compare_trees(trees: dict[str, str], count: int, size: tuple[int, int], repeat: int) -> None:
     """Parallel and threaded for each checkout, all alternating; per checkout the best of
     each, the cores busy, and the ratio (best against best, and the median of the rounds')."""
-    runs: dict[tuple[str, str], list[dict]] = {(label, mode): [] for label in trees
+    runs: dict[tuple[str, str], list[dict[str, Any]]] = {(label, mode): [] for label in trees
                                               for mode in ("parallel", "threaded")}
     order = list(runs)
     for index in range(max(1, repeat)):
@@ -116,7 +117,7 @@ def compare_trees(trees: dict[str, str], count: int, size: tuple[int, int], repe
               f"median of the rounds' {statistics.median(ratios):.2f})")
 
 
-def timed_run(genomes: list, size: tuple[int, int], n_jobs: int, threads: int,
+def timed_run(genomes: list[Genome], size: tuple[int, int], n_jobs: int, threads: int,
               batch_pixels: int = BATCH_MAX_PIXELS) -> tuple[float, list[float], list[float]]:
     """Wall seconds for the whole set, each frame's seconds, and each frame's POV-Ray CPU-seconds."""
     cpu: list[float] = []
@@ -134,13 +135,13 @@ def timed_run(genomes: list, size: tuple[int, int], n_jobs: int, threads: int,
     return wall, [r.seconds for r in summary.records], cpu
 
 
-def best_run(repeat: int, genomes: list, size: tuple[int, int], n_jobs: int, threads: int,
+def best_run(repeat: int, genomes: list[Genome], size: tuple[int, int], n_jobs: int, threads: int,
              batch_pixels: int = BATCH_MAX_PIXELS) -> tuple[float, list[float], list[float]]:
     return min((timed_run(genomes, size, n_jobs, threads, batch_pixels) for _ in range(max(1, repeat))),
                key=lambda run: run[0])
 
 
-def compare_routes(repeat: int, genomes: list, size: tuple[int, int], n_jobs: int) -> None:
+def compare_routes(repeat: int, genomes: list[Genome], size: tuple[int, int], n_jobs: int) -> None:
     """One line: a frame's wall and CPU seconds in batches and with one POV-Ray per picture,
     whichever the render stage takes at this size (the first line of the pair is its route)."""
     count = len(genomes)

@@ -22,13 +22,13 @@ import time
 from pathlib import Path
 
 from terravolve.core.paths import Layout
-from terravolve.model.genome import random_genomes
+from terravolve.model.genome import Genome, random_genomes
 from terravolve.model.profile import load_profile
 from terravolve.render import sandbox
 from terravolve.render.generation import plan_jobs, run_jobs
 
 
-def timed_run(genomes: list, size: tuple[int, int], confined: bool) -> float:
+def timed_run(genomes: list[Genome], size: tuple[int, int], confined: bool) -> float:
     """Wall seconds to render every genome, one POV-Ray at a time."""
     with tempfile.TemporaryDirectory(prefix="terravolve-bench-") as folder:
         jobs = plan_jobs(Layout(Path(folder)), genomes, size, "draft", sandbox=confined)

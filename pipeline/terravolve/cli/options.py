@@ -94,7 +94,7 @@ class LazyChoice(click.Choice):  # type: ignore[type-arg]
         self.case_sensitive = case_sensitive
 
     @property
-    def choices(self) -> tuple[str, ...]:  # type: ignore[override]
+    def choices(self) -> tuple[str, ...]:
         if self._names is None:
             self._names = tuple(self._load())
         return self._names
@@ -127,7 +127,7 @@ class MeasureChoice(LazyChoice):
             return canonical_measure(value)
         return super().convert(value, param, ctx)
 
-    def get_metavar(self, param: click.Parameter, ctx: click.Context | None = None) -> str:  # type: ignore[override]
+    def get_metavar(self, param: click.Parameter, ctx: click.Context | None = None) -> str:
         return "MEASURE"
 
 

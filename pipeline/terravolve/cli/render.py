@@ -9,7 +9,6 @@ from typing import TYPE_CHECKING
 import click
 
 from terravolve.cli.options import (
-    QUALITY_NAMES,
     complete_generation,
     json_option,
     render_options,
@@ -17,6 +16,7 @@ from terravolve.cli.options import (
     root_option,
     say,
 )
+from terravolve.render.settings import QUALITY_NAMES
 
 if TYPE_CHECKING:
     from terravolve.render.shard import Shard

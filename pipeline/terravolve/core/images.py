@@ -183,7 +183,7 @@ def _read_channels(path: Path) -> npt.NDArray[Any]:
     if kind == "uint16":
         # round(v * 255 / 65535) exactly; no value sits on a half, so no tie rule is needed.
         return ((pixels.astype(np.uint32) * 255 + 32767) // 65535).astype(np.uint8)
-    return np.floor(np.clip(pixels, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)  # halves up
+    return np.asarray(np.floor(np.clip(pixels, 0.0, 1.0) * 255.0 + 0.5), dtype=np.uint8)  # halves up
 
 
 def grey8(pixels: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint8]:
@@ -199,7 +199,7 @@ def grey8(pixels: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint8]:
         return np.ascontiguousarray(pixels[:, :, 0])
     r, g, b = (pixels[:, :, i].astype(np.uint32) for i in range(3))
     wr, wg, wb = _LUMA_WEIGHTS
-    return ((r * wr + g * wg + b * wb + 500) // 1000).astype(np.uint8)
+    return np.asarray((r * wr + g * wg + b * wb + 500) // 1000, dtype=np.uint8)
 
 
 def read_grey8(path: Path | str) -> npt.NDArray[np.uint8]:

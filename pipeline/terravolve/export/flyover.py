@@ -137,7 +137,7 @@ def camera_altitudes(along: npt.NDArray[np.float64], ground: npt.NDArray[np.floa
     smooth = np.pad(highest, half, mode="edge")
     averaged = np.lib.stride_tricks.sliding_window_view(smooth, 2 * half + 1).mean(axis=1)
     # every maximum averaged at a point covers the ground from it to LOOK_AHEAD ahead
-    return np.interp(track_z, along, np.maximum(averaged, CAMERA_ALTITUDE))
+    return np.asarray(np.interp(track_z, along, np.maximum(averaged, CAMERA_ALTITUDE)), dtype=np.float64)
 
 
 def flight_path(layout: Layout, genome: Genome, count: int, fps: float, sandbox: bool = True,

@@ -212,4 +212,4 @@ def heightmap_preview(heights: npt.NDArray[np.float64]) -> npt.NDArray[np.uint8]
     the 99.5th percentile (a map's range is the terrain's bound, so its greys are otherwise dim)."""
     low, high = np.percentile(heights, [0.5, 99.5])
     scaled = np.clip((heights - low) / max(high - low, 1e-9), 0.0, 1.0)
-    return np.round(scaled * 255).astype(np.uint8)
+    return np.asarray(np.round(scaled * 255), dtype=np.uint8)

@@ -123,7 +123,8 @@ def genome_to_xml(genome: Genome) -> bytes:
             attrs["max"] = format_value(spec.maximum)
         ET.SubElement(genes, "gene", attrs)
     ET.indent(root)
-    return ET.tostring(root, encoding="utf-8", xml_declaration=True) + b"\n"
+    text: bytes = ET.tostring(root, encoding="utf-8", xml_declaration=True)
+    return text + b"\n"
 
 
 def write_genome(genome: Genome, folder: Path) -> Path:

@@ -183,7 +183,8 @@ class TasteModel:
         if features.names != self.names:
             raise LayoutError(f"generation {features.generation}'s genomes have other genes than the ones the "
                               "taste model learned", None)
-        return features.matrix @ np.asarray(self.weights)
+        utilities: FloatMatrix = features.matrix @ np.asarray(self.weights)
+        return utilities
 
     def to_dict(self) -> dict[str, object]:
         return {"version": MODEL_VERSION, "generations": list(self.generations), "pairs": self.pairs,

@@ -18,7 +18,7 @@ import time
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Generic, TypeVar
+from typing import Any, Generic, TypeVar
 
 from terravolve.core.errors import BackendError
 
@@ -112,7 +112,8 @@ def loky_map(func: Callable[[J], R], jobs: Iterable[J], n_jobs: int,
     backend = LokyBackend(initializer=watch_parent, initargs=(os.getpid(),))
     parallel = Parallel(n_jobs=min(n_jobs, len(job_list)), backend=backend,
                         return_as="generator_unordered")
-    return iter(parallel(delayed(func)(job) for job in job_list))
+    results: Iterator[R] = iter(parallel(delayed(func)(job) for job in job_list))
+    return results
 
 
 def shutdown_local_workers() -> None:
@@ -129,7 +130,7 @@ def shutdown_local_workers() -> None:
         executor.shutdown(wait=True)
 
 
-def _import_distributed():  # type: ignore[no-untyped-def]
+def _import_distributed() -> Any:
     try:
         import distributed
     except ImportError:
@@ -137,7 +138,7 @@ def _import_distributed():  # type: ignore[no-untyped-def]
     return distributed
 
 
-def dask_client(options: BackendOptions, n_jobs: int):  # type: ignore[no-untyped-def]
+def dask_client(options: BackendOptions, n_jobs: int) -> Any:
     """A ``distributed.Client`` of the named cluster, or of a local one with ``n_jobs`` workers.
 
     The local cluster has one single-threaded worker process per render (POV-Ray
@@ -246,7 +247,7 @@ def local_workers(backend: str, n_jobs: int) -> int | None:
 
 
 #: Backends by name; the CLI's choices come from here.
-BACKENDS: dict[str, Backend] = {
+BACKENDS: dict[str, Backend[Any, Any]] = {
     "loky": loky_map,
     "serial": serial_map,
     "dask": dask_map,

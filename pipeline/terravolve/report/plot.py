@@ -79,7 +79,7 @@ def draw_fitness(series: Sequence[FitnessSeries], path: Path, key: str) -> None:
             points = [(g, m) for g, m, d in zip(s.generations, s.mean, s.deciders, strict=True) if d == kind]
             if points:
                 ax.plot([p[0] for p in points], [p[1] for p in points], linestyle="none",
-                        zorder=3, **style)  # type: ignore[arg-type]
+                        zorder=3, **style)
         ax.set_title(f"{s.measure}: best, mean and worst per generation", loc="left", fontsize=12)
         ax.set_xlabel("generation")
         ax.set_ylabel(s.measure)

@@ -384,7 +384,7 @@ def horizon_row(grey: GreyImage) -> float:
         kernel = np.ones(width) / width
         means = np.convolve(np.pad(means, (width // 2, width - 1 - width // 2), mode="edge"), kernel, "valid")
     steps = np.abs(np.diff(means))
-    return (int(np.argmax(steps)) + 1) / h
+    return float(int(np.argmax(steps)) + 1) / float(h)
 
 
 def horizon(grey: GreyImage) -> float:
@@ -578,7 +578,8 @@ def normalise(values: npt.ArrayLike) -> npt.NDArray[np.float64]:
     low, high = array.min(), array.max()
     if high == low:
         return np.full_like(array, TIED_SCORE)
-    return (array - low) / (high - low)
+    normalised: npt.NDArray[np.float64] = (array - low) / (high - low)
+    return normalised
 
 
 def combine(raw: Mapping[str, npt.ArrayLike], measure: str) -> npt.NDArray[np.float64]:
@@ -601,7 +602,8 @@ def combine(raw: Mapping[str, npt.ArrayLike], measure: str) -> npt.NDArray[np.fl
         return np.asarray(raw[measure], dtype=np.float64).copy()
     weighting = weights(measure)
     total = sum(weighting.values())
-    return np.sum([normalise(raw[n]) * (weighting[n] / total) for n in names], axis=0)
+    total_values: npt.NDArray[np.float64] = np.sum([normalise(raw[n]) * (weighting[n] / total) for n in names], axis=0)
+    return total_values
 
 
 def ranks(totals: npt.ArrayLike, ids: list[str] | tuple[str, ...]) -> npt.NDArray[np.int64]:
