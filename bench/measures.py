@@ -41,7 +41,7 @@ DOCS = Path(__file__).resolve().parents[1] / "docs"
 
 
 def plain_gcf(grey: npt.NDArray[np.uint8]) -> float:
-    """DESIGN.md's GCF written the straightforward way: float64, pow, full-size arrays."""
+    """The paper's GCF written the straightforward way: float64, pow, full-size arrays."""
     linear = (grey / 255.0) ** 2.2
     total = 0.0
     for weight in gcf_weights():

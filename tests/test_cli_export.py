@@ -70,7 +70,7 @@ def test_export_refuses_what_is_no_id(exported: tuple[Path, dict[str, object]]) 
 def test_export_defaults_to_1920x1080_final() -> None:
     from terravolve.cli.export import export
     from terravolve.cli.options import EXPORT_QUALITY_NAME, EXPORT_SIZE_TEXT
-    from terravolve.export.picture import EXPORT_QUALITY, EXPORT_SIZE
+    from terravolve.render.settings import EXPORT_QUALITY, EXPORT_SIZE
 
     assert EXPORT_SIZE_TEXT == "1920x1080" and EXPORT_SIZE == (1920, 1080)
     assert EXPORT_QUALITY_NAME == EXPORT_QUALITY == "final"

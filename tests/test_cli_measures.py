@@ -111,7 +111,7 @@ def test_a_plugin_measure_ranks_through_the_cli(tmp_path: Path) -> None:
     info = plugin / "my_measures-1.0.dist-info"
     info.mkdir()
     (info / "METADATA").write_text("Metadata-Version: 2.1\nName: my-measures\nVersion: 1.0\n", encoding="utf-8")
-    (info / "entry_points.txt").write_text("[terravolve.score.measures]\nbrightness = my_measures:brightness\n",
+    (info / "entry_points.txt").write_text("[terravolve.measures]\nbrightness = my_measures:brightness\n",
                                            encoding="utf-8")
     root = tmp_path / "run"
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(plugin), *sys.path])}

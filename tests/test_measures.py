@@ -399,7 +399,7 @@ def _install_plugin(folder: Path, entries: str) -> None:
     info = folder / "my_measures-1.2.dist-info"
     info.mkdir()
     (info / "METADATA").write_text("Metadata-Version: 2.1\nName: my-measures\nVersion: 1.2\n", encoding="utf-8")
-    (info / "entry_points.txt").write_text(f"[terravolve.score.measures]\n{entries}", encoding="utf-8")
+    (info / "entry_points.txt").write_text(f"[terravolve.measures]\n{entries}", encoding="utf-8")
 
 
 def test_plugins_register_through_entry_points(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

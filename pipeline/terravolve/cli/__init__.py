@@ -21,7 +21,7 @@ def os_error_line(exc: OSError) -> str:
 
 
 class TerravolveGroup(click.Group):
-    """Maps the library's errors to DESIGN.md's exit codes and one-line messages."""
+    """Maps the library's errors to the exit codes of docs/architecture.md and one-line messages."""
 
     def invoke(self, ctx: click.Context) -> Any:
         try:
@@ -66,7 +66,7 @@ def cli(ctx: click.Context, debug: bool, quiet: bool) -> None:
     ctx.meta["terravolve.quiet"] = quiet
 
 
-#: Modules of pipeline.cli whose COMMANDS list joins the group (one per stage family).
+#: Modules of terravolve.cli whose COMMANDS list joins the group (one per stage family).
 COMMAND_MODULES = (
     "run",
     "genome",

@@ -7,6 +7,7 @@ from pathlib import Path
 import click
 
 from terravolve.cli.options import MeasureChoice, render_options, render_settings, root_option
+from terravolve.score import DEFAULT_MEASURE
 
 
 def _echo(quiet: bool):  # type: ignore[no-untyped-def]
@@ -16,7 +17,7 @@ def _echo(quiet: bool):  # type: ignore[no-untyped-def]
 @click.command()
 @click.option("--generations", "-n", type=click.IntRange(min=0), required=True,
               help="How many generations the measure breeds before handing back.")
-@click.option("--measure", type=MeasureChoice(), default="gcf", show_default=True,
+@click.option("--measure", type=MeasureChoice(), default=DEFAULT_MEASURE, show_default=True,
               help="The measure that ranks each generation.")
 @click.option("--restart", is_flag=True, help="Forget an unfinished autopilot run and plan anew.")
 @render_options

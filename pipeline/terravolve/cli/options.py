@@ -9,7 +9,8 @@ from typing import TYPE_CHECKING, Any
 
 import click
 
-from terravolve.render.settings import QUALITY_NAMES, size_of_text
+from terravolve.render.settings import EXPORT_QUALITY, EXPORT_SIZE, QUALITY_NAMES, format_size, size_of_text
+from terravolve.score import DEFAULT_MEASURE
 
 
 def _find_run(ctx: click.Context, param: click.Parameter, value: Path | None) -> Path:
@@ -132,7 +133,7 @@ class MeasureChoice(LazyChoice):
 
 
 measure_option = click.option(
-    "--measure", type=MeasureChoice(), default="gcf", show_default=True,
+    "--measure", type=MeasureChoice(), default=DEFAULT_MEASURE, show_default=True,
     help="The measure that ranks the pictures (both: mean of the normalised gcf and kolmogorov; "
          "or a weighted sum of normalised measures, e.g. gcf+0.5*colourfulness).")
 
@@ -200,10 +201,9 @@ def render_options(command: Callable[..., None]) -> Callable[..., None]:
     return command
 
 
-#: export's --size and --quality: terravolve.export.picture.EXPORT_SIZE and EXPORT_QUALITY (a test
-#: checks they agree; kept here so --help stays instant), never the run's.
-EXPORT_SIZE_TEXT = "1920x1080"
-EXPORT_QUALITY_NAME = "final"
+#: export's --size and --quality (never the run's).
+EXPORT_SIZE_TEXT = format_size(EXPORT_SIZE)
+EXPORT_QUALITY_NAME = EXPORT_QUALITY.value
 _EXPORT_OPTIONS = [
     click.option("--size", default=EXPORT_SIZE_TEXT, show_default=True, callback=_size,
                  help="Picture size, WIDTHxHEIGHT.")

@@ -16,15 +16,16 @@ from terravolve.cli.options import (
     root_option,
     say,
 )
-from terravolve.render.settings import QUALITY_NAMES
+from terravolve.render.settings import DEFAULT_QUALITY, QUALITY_NAMES
 
 if TYPE_CHECKING:
     from terravolve.render.shard import Shard
 
 @click.command()
 @click.argument("targets", nargs=-1, type=click.Path(path_type=Path), metavar="[GEN | GENOME.xml...]")
-@click.option("--quality", type=click.Choice(QUALITY_NAMES), default="draft", show_default=True,
-              help="Sampling the scenes are written for.")
+@click.option("--quality", type=click.Choice(QUALITY_NAMES), default=DEFAULT_QUALITY.value, show_default=True,
+              help="The quality the scenes are for (a scene is the same at every quality: only the "
+         "anti-aliasing of its render differs).")
 @root_option
 def scene(targets: tuple[Path, ...], quality: str, root: Path) -> None:
     """Write POV-Ray scenes renders/gen-N/.work/<id>.pov (default: the latest generation)."""
@@ -76,7 +77,7 @@ def render(generation: str | None, jobs: int | None, size: tuple[int, int] | Non
     failed or timed-out render is reported by id after all others are tried
     (exit code 4); run the command again to render only what is missing. With
     --shard, many processes (a job array) share a generation's renders, each
-    writing renders/gen-N/shard-KK-of-NN.tsv. Size and quality default to the
+    writing renders/gen-N/.work/shard-KK-of-NN.tsv. Size and quality default to the
     run's (genomes/run.toml; the first render records them); a picture rendered
     anew keeps its name and its tags and rating (extended attributes).
     """

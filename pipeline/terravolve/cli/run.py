@@ -34,11 +34,11 @@ def init(profile: str | None, population: int | None, seed: int | None, sources:
     """Write generation 0 (genomes/gen-0000/) and the run's settings: random, or from
     genome files (--from)."""
     if not sources:
-        from terravolve.run.settings import init_run
+        from terravolve.run.settings import DEFAULT_POPULATION, init_run
 
         if mutation_rate is not None:
             raise click.UsageError("--mutation-rate needs --from (a random generation has no parents)")
-        count = 16 if population is None else population
+        count = DEFAULT_POPULATION if population is None else population
         layout, prof, settings = init_run(root, profile or "experiment1", count, seed, force)
         say(f"wrote {count} genomes of profile {prof.name} (seed {settings.seed}) "
             f"to {layout.generation_dir(0)}")

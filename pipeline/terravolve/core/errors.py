@@ -1,7 +1,7 @@
 """The error hierarchy: every failure a user can cause, with its exit code.
 
 Library code raises these; the CLI's one handler turns them into a one-line
-message and the exit code of DESIGN.md. Nothing here knows about click.
+message and the exit code of docs/architecture.md. Nothing here knows about click.
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ No other module imports OpenImageIO: the report draws its contact sheets on a
 
 Every picture a measure sees goes through :func:`read_grey8`, which turns any
 PNG, JPEG, TIFF or EXR (8 or 16 bit, float or half; grey, RGB or RGBA) into
-the 8-bit grey image of DESIGN.md: channels are first brought to 8 bits, then
+the 8-bit grey image of docs/architecture.md: channels are first brought to 8 bits, then
 ``k = round(0.299 R + 0.587 G + 0.114 B)``. Alpha is ignored.
 """
 

@@ -3,7 +3,7 @@
 The camera starts where the picture's stands (x = 0, z = 0, looking north at the
 picture's pitch) and flies north at FLIGHT_SPEED. Its altitude keeps it clear of the
 terrain: POV-Ray evaluates the landscape's own Height function along the flight path
-and beside it (render/probe.py); the camera flies CLEARANCE above the highest ground
+and beside it (export/probe.py); the camera flies CLEARANCE above the highest ground
 from CLIMB_WINDOW behind it to CLIMB_WINDOW + LOOK_AHEAD ahead, averaged over
 CLIMB_WINDOW either side so it climbs smoothly, never lower than the picture's camera.
 (A running average over +-w of running maxima over [-w, w + a] never falls below the

@@ -41,7 +41,7 @@ from terravolve.render.scene import (
     scene_values,
     terrain_bounds,
 )
-from terravolve.render.settings import RenderSettings
+from terravolve.render.settings import Quality, RenderSettings
 
 HEIGHTMAP_TEMPLATE = "heightmap.pov.j2"
 #: The largest grey level of a 16-bit map.
@@ -95,7 +95,7 @@ def map_area(size: tuple[int, int]) -> MapArea:
 def heightmap_text(genome: Genome, area: MapArea) -> str:
     """The height map scene of a genome over ``area``."""
     low, high = terrain_bounds(genome.values["terrain_height"])
-    values = scene_values(genome, "draft")
+    values = scene_values(genome, Quality.DRAFT)
     f = format_number
     values.update({
         "map_centre_x": f((area.west + area.east) / 2),
@@ -158,7 +158,7 @@ def plan_heightmaps(layout: Layout, ids: Iterable[str], settings: RenderSettings
             id=genome.id, scene=output_path(layout.heightmap_work_file(genome.id, size, SCENE_SUFFIX)),
             output=output, log=output_path(layout.heightmap_work_file(genome.id, size, LOG_SUFFIX)),
             key_file=output_path(layout.heightmap_work_file(genome.id, size, KEY_SUFFIX)),
-            settings_dir=settings_dir, text=heightmap_text(genome, area), size=size, quality="draft",
+            settings_dir=settings_dir, text=heightmap_text(genome, area), size=size, quality=Quality.DRAFT,
             timeout=settings.timeout, threads=threads, retries=settings.retries, sandbox=settings.sandbox,
             output_kind=GREY16))
         sidecars[genome.id] = sidecar(genome, area, output)
@@ -206,10 +206,3 @@ def read_heightmap(path: Path, sidecar_path: Path) -> tuple[npt.NDArray[np.float
     grey = read_grey16(path)
     return low + grey.astype(np.float64) / GREY_LEVELS * (high - low), info
 
-
-def heightmap_preview(heights: npt.NDArray[np.float64]) -> npt.NDArray[np.uint8]:
-    """An 8-bit picture of heights for a person to look at: contrast-stretched from the 0.5th to
-    the 99.5th percentile (a map's range is the terrain's bound, so its greys are otherwise dim)."""
-    low, high = np.percentile(heights, [0.5, 99.5])
-    scaled = np.clip((heights - low) / max(high - low, 1e-9), 0.0, 1.0)
-    return np.asarray(np.round(scaled * 255), dtype=np.uint8)

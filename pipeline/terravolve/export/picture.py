@@ -32,8 +32,6 @@ from terravolve.render.settings import RenderSettings, quality_of
 from terravolve.render.tone import tone_map
 
 #: What an export renders at unless told otherwise.
-EXPORT_SIZE = (1920, 1080)
-EXPORT_QUALITY = "final"
 
 
 @dataclass(frozen=True)

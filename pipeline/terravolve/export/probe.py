@@ -23,6 +23,7 @@ from terravolve.export.picture import export_settings
 from terravolve.model.genome import Genome
 from terravolve.render.job import RenderJob, render_one
 from terravolve.render.scene import WORLD_SCALE, format_number, render_template, scene_values, terrain_bounds
+from terravolve.render.settings import Quality
 
 PROBE_TEMPLATE = "probe.pov.j2"
 PROBE_LINE = re.compile(r"^probe (?P<index>[0-9]+) (?P<height>none|-?[0-9]+(?:\.[0-9]*)?)\s*$", re.MULTILINE)
@@ -33,7 +34,7 @@ def probe_text(genome: Genome, points: npt.ArrayLike, traced: bool = False) -> s
     xz = np.asarray(points, dtype=float).reshape(-1, 2)
     if len(xz) == 0:
         raise ValueError("a height probe needs at least one point")
-    values = scene_values(genome, "draft")
+    values = scene_values(genome, Quality.DRAFT)
     low, high = terrain_bounds(genome.values["terrain_height"])
     margin = 1000.0  # metres: the box holds every point with room around it
     box_min = (xz[:, 0].min() - margin, low - 1.0, xz[:, 1].min() - margin)
@@ -81,7 +82,7 @@ def probe_heights(layout: Layout, genome: Genome, points: npt.ArrayLike, name: s
         log=output_path(layout.probe_work_file(genome.id, name, LOG_SUFFIX)),
         key_file=output_path(layout.probe_work_file(genome.id, name, KEY_SUFFIX)),
         settings_dir=export_settings(layout), text=probe_text(genome, xz, traced), size=(1, 1),
-        quality="draft", timeout=timeout, sandbox=sandbox)
+        quality=Quality.DRAFT, timeout=timeout, sandbox=sandbox)
     for _ in range(2):
         record = render_one(job)
         if not record.ok:

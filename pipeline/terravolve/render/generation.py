@@ -263,7 +263,7 @@ def render_generation(layout: Layout, generation: int, settings: RenderSettings 
     RenderError (exit 4). A rerun renders only what is missing or stale.
 
     With ``shard`` only that shard's part is rendered and its manifest written
-    (``shard-KK-of-NN.tsv``); the generation's ``renders.tsv`` is written once
+    (``.work/shard-KK-of-NN.tsv``); the generation's ``renders.tsv`` is written once
     the shards' manifests together name every genome.
 
     ``on_record`` is called once per picture as it is done (kept, copied or rendered),

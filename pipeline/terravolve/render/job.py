@@ -58,7 +58,6 @@ ALLOWED_INCLUDES = frozenset({"functions.inc"})
 PICTURE = "picture"
 GREY16 = "grey16"
 LIGHT = "light"
-OUTPUT_KINDS = (PICTURE, GREY16, LIGHT)
 GRADIENT_WARNING = re.compile(r"The maximum gradient found was [0-9.]+, but max_gradient of\s+the\s+"
                               r"isosurface was set to [0-9.]+\. The isosurface may contain holes!")
 

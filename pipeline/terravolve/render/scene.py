@@ -650,7 +650,7 @@ def render_template(name: str, values: Mapping[str, object]) -> str:
     return _template(name).render(**values)
 
 
-def scene_text(genome: Genome, quality: str = "draft") -> str:
+def scene_text(genome: Genome, quality: str = Quality.DRAFT) -> str:
     """The POV-Ray scene of a genome at a quality preset (same inputs, same text)."""
     return _template().render(**scene_values(genome, quality))
 
@@ -663,7 +663,7 @@ def _genomes(layout: Layout, generation: int | Iterable[Genome]) -> list[Genome]
     return list(generation)
 
 
-def write_scene(layout: Layout, genome: Genome, quality: str = "draft") -> tuple[Path, str]:
+def write_scene(layout: Layout, genome: Genome, quality: str = Quality.DRAFT) -> tuple[Path, str]:
     """Write a genome's scene ``renders/gen-N/.work/<id>.pov`` from the genome; its path and text.
 
     Whatever the file held is replaced (it is left alone only when its text is
@@ -674,6 +674,6 @@ def write_scene(layout: Layout, genome: Genome, quality: str = "draft") -> tuple
     return path, text
 
 
-def write_scenes(layout: Layout, generation: int | Iterable[Genome], quality: str = "draft") -> list[Path]:
+def write_scenes(layout: Layout, generation: int | Iterable[Genome], quality: str = Quality.DRAFT) -> list[Path]:
     """Write the scenes of a generation (a number) or of given genomes (see ``write_scene``)."""
     return [write_scene(layout, genome, quality)[0] for genome in _genomes(layout, generation)]

@@ -24,6 +24,9 @@ DEFAULT_QUALITY = Quality.DRAFT
 #: The qualities' names, for the command line's choices.
 QUALITY_NAMES = tuple(quality.value for quality in Quality)
 DEFAULT_BACKEND = "loky"
+#: An export's size and quality unless told otherwise (never the run's).
+EXPORT_SIZE = (1920, 1080)
+EXPORT_QUALITY = Quality.FINAL
 #: POV-Ray runs again this many times after a non-zero exit (a timeout is final).
 DEFAULT_RETRIES = 1
 

@@ -5,7 +5,7 @@ scenes that render alike counted once, so the split never depends on what is
 already rendered: shards started at different times, or a resubmitted array,
 agree on who renders what, and each skips what is done. ``--shard auto`` reads
 Slurm's job-array variables. Each shard writes its own manifest
-(``renders/gen-N/shard-KK-of-NN.tsv``); once every id is in one of them, the
+(``renders/gen-N/.work/shard-KK-of-NN.tsv``); once every id is in one of them, the
 generation's ``renders.tsv`` is written from them.
 """
 

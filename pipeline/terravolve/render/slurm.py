@@ -17,7 +17,7 @@ from pathlib import Path
 from terravolve.core import atomic
 from terravolve.core.errors import LayoutError, SettingsError, shown
 from terravolve.core.paths import Layout
-from terravolve.render.settings import DEFAULT_SIZE
+from terravolve.render.settings import DEFAULT_QUALITY, DEFAULT_SIZE
 
 
 @dataclass(frozen=True)
@@ -31,7 +31,7 @@ class SlurmArray:
     time: str | None = None
     mem: str | None = None
     size: tuple[int, int] = DEFAULT_SIZE
-    quality: str = "draft"
+    quality: str = DEFAULT_QUALITY
     timeout: float | None = None
     #: POV-Ray runs inside the bubblewrap sandbox on the nodes (False: the tasks render with --no-sandbox).
     sandbox: bool = True

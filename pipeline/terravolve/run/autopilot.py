@@ -30,9 +30,8 @@ from terravolve.render.job import RenderRecord
 from terravolve.render.settings import RenderSettings, format_size
 from terravolve.run.breeding import breed, resolve_breed_settings
 from terravolve.run.settings import record_render_settings
+from terravolve.score import DEFAULT_MEASURE
 from terravolve.score.scores import ScoreTable, score_generation
-
-DEFAULT_MEASURE = "gcf"
 
 Echo = Callable[[str], None]
 #: Told of every picture of a generation as its render is done: (generation, record).

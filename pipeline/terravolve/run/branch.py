@@ -37,6 +37,7 @@ from terravolve.model.genome_xml import read_genome
 from terravolve.model.profile import Profile, load_profile
 from terravolve.rank.favourites import genome_ids_of
 from terravolve.run.settings import (
+    DEFAULT_POPULATION,
     RunSettings,
     check_first_generation,
     check_population,
@@ -48,7 +49,6 @@ from terravolve.run.settings import (
 #: Distinguishes the seed of a branch's children from the run's other uses of its seed.
 BRANCH_STREAM = 7
 #: Population of a run started from fewer genomes when no --population is given.
-DEFAULT_POPULATION = 16
 
 
 @dataclass(frozen=True)

@@ -53,6 +53,8 @@ class RunSettings:
                 + tomli_w.dumps(data))
 
 
+#: Genomes a generation when none is asked for: the paper's 16.
+DEFAULT_POPULATION = 16
 #: No run needs more genomes a generation (the paper's had 16); more would exhaust memory.
 MAX_POPULATION = 10_000
 #: Seeds are what numpy's SeedSequence takes: whole numbers >= 0 (the CLI's are 32-bit).

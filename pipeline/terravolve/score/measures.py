@@ -456,7 +456,7 @@ LEARNED: dict[str, str] = {"taste": "the taste model learned from the generation
 
 
 #: The entry-point group through which other distributions register measures.
-ENTRY_POINT_GROUP = "terravolve.score.measures"
+ENTRY_POINT_GROUP = "terravolve.measures"
 
 
 def _plugin_measure(entry: metadata.EntryPoint) -> Measure:

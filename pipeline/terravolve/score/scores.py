@@ -2,7 +2,7 @@
 
 Every picture is measured by every registered measure; the chosen measure
 gives the total and the rank. Raw values are cached by the picture's content
-hash (``renders/gen-N/.scores-cache.json``), so a re-run measures only pictures
+hash (``renders/gen-N/.work/scores-cache.json``), so a re-run measures only pictures
 that changed and rewrites nothing when nothing changed (an unchanged scores file
 older than a picture is only touched, so make sees it up to date).
 """
