@@ -10,7 +10,7 @@ from click.testing import CliRunner
 
 from cli_helpers import invoke
 from cli_helpers import run  # noqa: F401 (a fixture: a run of 3 genomes)
-from terravolve.cli.options import (LazyChoice, backend_options, globally_quiet, parse_size, render_options,
+from terravolve.cli.options import (LazyChoice, RenderRequest, backend_options, globally_quiet, parse_size, render_options,
                                     render_settings, root_option, say)
 from terravolve.render.backends import BACKENDS, BackendOptions
 from terravolve.render.settings import RenderSettings
@@ -97,11 +97,8 @@ def _settings_command() -> click.Command:
     @click.command()
     @render_options
     @root_option
-    def render(jobs: int | None, size: tuple[int, int] | None, quality: str | None, timeout: float | None,
-               no_sandbox: bool, backend: str, scheduler: str | None, scheduler_file: Path | None,
-               worker_wait: float | None, quiet: bool, root: Path) -> None:
-        settings = render_settings(root, jobs, size, quality, timeout, no_sandbox, backend, scheduler,
-                                   scheduler_file, worker_wait)
+    def render(render: RenderRequest, quiet: bool, root: Path) -> None:
+        settings = render_settings(root, render)
         click.echo(repr(settings))
 
     return render

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from terravolve.cli.options import MeasureChoice, render_options, render_settings, root_option
+from terravolve.cli.options import MeasureChoice, RenderRequest, render_options, render_settings, root_option
 from terravolve.score import DEFAULT_MEASURE
 
 
@@ -22,9 +22,7 @@ def _echo(quiet: bool):  # type: ignore[no-untyped-def]
 @click.option("--restart", is_flag=True, help="Forget an unfinished autopilot run and plan anew.")
 @render_options
 @root_option
-def evolve(generations: int, measure: str, restart: bool, jobs: int | None, size: tuple[int, int] | None,
-           quality: str | None, timeout: float | None, no_sandbox: bool, backend: str, scheduler: str | None,
-           scheduler_file: Path | None, worker_wait: float | None, quiet: bool, root: Path) -> None:
+def evolve(generations: int, measure: str, restart: bool, render: RenderRequest, quiet: bool, root: Path) -> None:
     """Let a measure rank and breed N generations, then hand back to you.
 
     From the latest generation: render, score, rank by the measure (your own
@@ -38,8 +36,7 @@ def evolve(generations: int, measure: str, restart: bool, jobs: int | None, size
     from terravolve.run.autopilot import evolve as run_autopilot
 
     layout = Layout(root)
-    settings = render_settings(root, jobs, size, quality, timeout, no_sandbox, backend, scheduler,
-                               scheduler_file, worker_wait, keep=True)
+    settings = render_settings(root, render, keep=True)
     plan = run_autopilot(layout, generations, measure, settings,
                          restart=restart, progress=not quiet, echo=_echo(quiet))
     if not quiet:
@@ -53,9 +50,7 @@ def evolve(generations: int, measure: str, restart: bool, jobs: int | None, size
                    "(default: you must rank some; gcf orders the rest as a hint).")
 @render_options
 @root_option
-def next_command(measure: str | None, jobs: int | None, size: tuple[int, int] | None, quality: str | None,
-                 timeout: float | None, no_sandbox: bool, backend: str, scheduler: str | None,
-                 scheduler_file: Path | None, worker_wait: float | None, quiet: bool, root: Path) -> None:
+def next_command(measure: str | None, render: RenderRequest, quiet: bool, root: Path) -> None:
     """Breed the next generation from your ranking of the latest, render and score it.
 
     Renders at the run's size and quality (genomes/run.toml); the generation you
@@ -65,8 +60,7 @@ def next_command(measure: str | None, jobs: int | None, size: tuple[int, int] | 
     from terravolve.run.autopilot import next_generation
 
     layout = Layout(root)
-    settings = render_settings(root, jobs, size, quality, timeout, no_sandbox, backend, scheduler,
-                               scheduler_file, worker_wait, keep=True)
+    settings = render_settings(root, render, keep=True)
     new = next_generation(layout, measure, render=settings,
                           progress=not quiet, echo=_echo(quiet))
     if not quiet:

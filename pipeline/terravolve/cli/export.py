@@ -7,7 +7,15 @@ from pathlib import Path
 
 import click
 
-from terravolve.cli.options import backend_options, complete_id, export_options, json_option, root_option, say
+from terravolve.cli.options import (
+    RenderRequest,
+    complete_id,
+    export_options,
+    export_settings,
+    json_option,
+    root_option,
+    say,
+)
 
 
 @click.command()
@@ -24,10 +32,7 @@ from terravolve.cli.options import backend_options, complete_id, export_options,
 @json_option
 @root_option
 def export(ids: tuple[str, ...], heightmap: bool, flyover: float | None, fps: float | None,
-           jobs: int | None, size: tuple[int, int], quality: str,
-           timeout: float | None, no_sandbox: bool, backend: str, scheduler: str | None,
-           scheduler_file: Path | None, worker_wait: float | None, quiet: bool, as_json: bool,
-           root: Path) -> None:
+           render: RenderRequest, quiet: bool, as_json: bool, root: Path) -> None:
     """Render chosen genomes (ids of any generation) into exports/<id>-WxH-QUALITY.png.
 
     Rendered as every picture is: sandboxed, cached (an export that is up to
@@ -41,13 +46,10 @@ def export(ids: tuple[str, ...], heightmap: bool, flyover: float | None, fps: fl
     from terravolve.export.picture import export_pictures
     from terravolve.render.job import RenderSummary
     from terravolve.render.manifest import RenderStatus
-    from terravolve.render.settings import RenderSettings
 
     if fps is not None and flyover is None:
         raise click.UsageError("--fps needs --flyover SECONDS")
-    settings = RenderSettings(size, quality, jobs, timeout, backend,
-                              backend_options(backend, scheduler, scheduler_file, worker_wait),
-                              sandbox=not no_sandbox)
+    settings = export_settings(render)
     layout = Layout(root)
     progress = not (quiet or as_json)
     summary = RenderSummary()

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Iterable
-from dataclasses import replace
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -194,8 +195,38 @@ _RENDER_OPTIONS = [
 ]
 
 
+@dataclass(frozen=True)
+class RenderRequest:
+    """The render options as given on the command line, gathered into one value (the command's
+    ``render`` parameter); render_settings (or export_settings) turns it into RenderSettings."""
+
+    jobs: int | None
+    size: tuple[int, int] | None
+    quality: str | None
+    timeout: float | None
+    no_sandbox: bool
+    backend: str
+    scheduler: str | None
+    scheduler_file: Path | None
+    worker_wait: float | None
+
+
+_REQUEST_FIELDS = tuple(field.name for field in fields(RenderRequest))
+
+
+def _gathered(command: Callable[..., None]) -> Callable[..., None]:
+    """``command`` called with its render options gathered into one ``render`` RenderRequest."""
+    @functools.wraps(command)
+    def gather(*args: Any, **kwargs: Any) -> None:
+        request = RenderRequest(**{name: kwargs.pop(name) for name in _REQUEST_FIELDS})
+        command(*args, render=request, **kwargs)
+    return gather
+
+
 def render_options(command: Callable[..., None]) -> Callable[..., None]:
-    """--jobs, --size, --quality, --timeout, --no-sandbox, --backend, --scheduler(-file), --worker-wait and -q."""
+    """--jobs, --size, --quality, --timeout, --no-sandbox, --backend, --scheduler(-file) and
+    --worker-wait, passed to the command as one ``render`` RenderRequest; and -q (``quiet``)."""
+    command = _gathered(command)
     for option in reversed(_RENDER_OPTIONS):
         command = option(command)
     return command
@@ -216,6 +247,7 @@ _EXPORT_OPTIONS = [
 
 def export_options(command: Callable[..., None]) -> Callable[..., None]:
     """The render options with export's own --size and --quality defaults (1920x1080 final)."""
+    command = _gathered(command)
     for option in reversed(_EXPORT_OPTIONS):
         command = option(command)
     return command
@@ -242,23 +274,27 @@ def backend_options(backend: str, scheduler: str | None, scheduler_file: Path | 
     return options if worker_wait is None else replace(options, worker_wait=worker_wait)
 
 
-def render_settings(root: Path, jobs: int | None, size: tuple[int, int] | None, quality: str | None,
-                    timeout: float | None, no_sandbox: bool, backend: str, scheduler: str | None,
-                    scheduler_file: Path | None, worker_wait: float | None,
-                    keep: bool = False) -> RenderSettings:
-    """The RenderSettings of the render options (render_options' parameters) in the run at ``root``.
+def render_settings(root: Path, request: RenderRequest, *, keep: bool = False) -> RenderSettings:
+    """The RenderSettings of the render options in the run at ``root``: built once, here.
 
-    Size and quality default to the run's (terravolve.run.settings.run_render_settings, which
-    records them when the run has none; ``keep`` refuses others).
+    Size and quality default to the run's (terravolve.run.settings.run_render_settings;
+    ``keep`` refuses others).
     """
     from terravolve.core.paths import Layout
-    from terravolve.render.settings import RenderSettings
     from terravolve.run.settings import run_render_settings
 
-    options = backend_options(backend, scheduler, scheduler_file, worker_wait)
-    size, quality = run_render_settings(Layout(root), size, quality, keep=keep)
-    return RenderSettings(size, quality, jobs, timeout, backend, options,
-                          sandbox=not no_sandbox)
+    size, quality = run_render_settings(Layout(root), request.size, request.quality, keep=keep)
+    return export_settings(replace(request, size=size, quality=quality))
+
+
+def export_settings(request: RenderRequest) -> RenderSettings:
+    """The RenderSettings of the render options as given (export's: never the run's)."""
+    from terravolve.render.settings import RenderSettings
+
+    assert request.size is not None and request.quality is not None, "export's options have defaults"
+    options = backend_options(request.backend, request.scheduler, request.scheduler_file, request.worker_wait)
+    return RenderSettings(request.size, request.quality, request.jobs, request.timeout, request.backend,
+                          options, sandbox=not request.no_sandbox)
 
 
 #: The --measure of rank, select and breed: orders what the person left unranked.

@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 import click
 
 from terravolve.cli.options import (
+    RenderRequest,
     complete_generation,
     json_option,
     render_options,
@@ -67,9 +68,7 @@ def _shard(ctx: click.Context, param: click.Parameter, value: str | None) -> Sha
                    "auto: this Slurm array task's part (SLURM_ARRAY_TASK_ID, _MIN, _STEP, _COUNT).")
 @json_option
 @root_option
-def render(generation: str | None, jobs: int | None, size: tuple[int, int] | None, quality: str | None,
-           timeout: float | None, no_sandbox: bool, backend: str, scheduler: str | None,
-           scheduler_file: Path | None, worker_wait: float | None, quiet: bool, shard: Shard | None,
+def render(generation: str | None, render: RenderRequest, quiet: bool, shard: Shard | None,
            as_json: bool, root: Path) -> None:
     """Render every genome of a generation to renders/gen-N/<id>.png (default: the latest).
 
@@ -86,8 +85,7 @@ def render(generation: str | None, jobs: int | None, size: tuple[int, int] | Non
     from terravolve.render.manifest import RenderStatus
     from terravolve.run.settings import record_render_settings
 
-    settings = render_settings(root, jobs, size, quality, timeout, no_sandbox, backend, scheduler,
-                               scheduler_file, worker_wait)
+    settings = render_settings(root, render)
     layout = Layout(root)
     number = layout.resolve_generation(generation)
     summary = render_generation(layout, number, settings, progress=not (quiet or as_json), shard=shard)

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from terravolve.cli.options import render_options, render_settings, root_option
+from terravolve.cli.options import RenderRequest, render_options, render_settings, root_option
 
 
 @click.command()
@@ -18,9 +18,7 @@ from terravolve.cli.options import render_options, render_settings, root_option
 @click.option("--no-browser", is_flag=True, help="Print the address only; do not open a browser.")
 @render_options
 @root_option
-def studio(port: int, host: str | None, no_browser: bool, jobs: int | None, size: tuple[int, int] | None,
-           quality: str | None, timeout: float | None, no_sandbox: bool, backend: str, scheduler: str | None,
-           scheduler_file: Path | None, worker_wait: float | None, quiet: bool, root: Path) -> None:
+def studio(port: int, host: str | None, no_browser: bool, render: RenderRequest, quiet: bool, root: Path) -> None:
     """Open the run in the browser: rank the latest generation, see genes, breed.
 
     Serves the run folder on 127.0.0.1 with a random token in the address it
@@ -34,8 +32,7 @@ def studio(port: int, host: str | None, no_browser: bool, jobs: int | None, size
         click.echo(f"terravolve: warning: the studio listens on {host}: anybody who can reach it "
                    "and has the token can rank and breed this run", err=True)
     # the run's size and quality, as for `next`: the studio breeds as `next` does
-    settings = render_settings(root, jobs, size, quality, timeout, no_sandbox, backend, scheduler,
-                               scheduler_file, worker_wait, keep=True)
+    settings = render_settings(root, render, keep=True)
     serve(Layout(root), host or LOOPBACK, port, open_browser=not no_browser, render=settings,
           echo=click.echo, quiet=quiet)
 

@@ -476,7 +476,7 @@ def cloud_layers(altitude: float, thickness: float, density: float,
 def terrain_bounds(terrain_height: float) -> tuple[float, float]:
     """The lowest and highest the terrain's height can be, in metres (its boxes' bottom and top).
 
-    The height map (render/heightmap.py) maps this range to its grey levels.
+    The height map (export/heightmap.py) maps this range to its grey levels.
     """
     relief = max(terrain_height, 1.0)
     return LOWLAND_BASE - 1.0, LOWLAND_BASE + LOWLAND_RELIEF + relief * PEAK_MARGIN + 1.0
