@@ -32,7 +32,6 @@ ranks a generation through it. A ranking's Decider says who decided its places.
 
 from __future__ import annotations
 
-import csv
 import math
 import os
 import re
@@ -42,7 +41,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import NoReturn
 
-from terravolve.core import atomic
+from terravolve.core import atomic, tables
 from terravolve.core.errors import TerravolveError, MultipleErrors, RankingError, shown
 from terravolve.core.paths import Layout, is_genome_id, parse_ranked_picture
 from terravolve.score.scores import measure_totals
@@ -520,9 +519,8 @@ def _format_score(score: float | None) -> str:
 
 def decision_text(ranking: Ranking) -> str:
     """The TSV form of a ranking: rank, id, decided_by, score (empty when none)."""
-    lines = ["\t".join(DECISION_COLUMNS)]
-    lines += [f"{e.rank}\t{e.id}\t{e.decided_by}\t{_format_score(e.score)}" for e in ranking.entries]
-    return "\n".join(lines) + "\n"
+    return tables.format_table(DECISION_COLUMNS, [(str(e.rank), e.id, e.decided_by, _format_score(e.score))
+                                                  for e in ranking.entries])
 
 
 def write_decision(layout: Layout, generation: int, ranking: Ranking) -> Path:
@@ -530,34 +528,27 @@ def write_decision(layout: Layout, generation: int, ranking: Ranking) -> Path:
     if ranking.generation != generation:
         raise ValueError(f"ranking of generation {ranking.generation}, not {generation}")
     path = layout.decision_file(generation)
-    atomic.write_if_changed(path, decision_text(ranking).encode("utf-8"))
+    tables.write_table(path, decision_text(ranking))
     return path
 
 
-def _tsv_rows(path: Path) -> tuple[list[str], list[dict[str, str]]]:
-    """Header and rows of a tab-separated file with a header row (``#`` lines skipped)."""
-    try:
-        with path.open(encoding="utf-8", newline="") as handle:
-            lines = [line for line in handle if line.strip() and not line.startswith("#")]
-    except (OSError, UnicodeDecodeError) as exc:
-        raise RankingError(f"cannot read: {exc}", path) from None
-    reader = csv.DictReader(lines, delimiter="\t")
-    rows = [{k: (v or "").strip() for k, v in row.items() if k is not None} for row in reader]
-    return [f.strip() for f in reader.fieldnames or []], rows
-
-
 def read_decision(layout: Layout, generation: int) -> Ranking | None:
-    """The ranking recorded by write_decision, or None when the generation has none."""
+    """The ranking recorded by write_decision, or None when the generation has none.
+
+    Raises:
+        RankingError: the file is unreadable or malformed.
+        InputError: it is not a regular file (a FIFO, a folder).
+    """
     path = layout.decision_file(generation)
-    if not path.is_file():
+    table = tables.read_table(path, tables.cannot_read(RankingError))
+    if table is None:
         return None
-    header, rows = _tsv_rows(path)
-    missing = [c for c in DECISION_COLUMNS if c not in header]
+    missing = table.missing(DECISION_COLUMNS)
     if missing:
         raise RankingError(f"missing column(s) {', '.join(missing)}", path)
     try:
         entries = tuple(RankEntry(int(r["rank"]), r["id"], r["decided_by"],
-                                  float(r["score"]) if r["score"] else None) for r in rows)
+                                  float(r["score"]) if r["score"] else None) for r in table.records())
     except ValueError as exc:
         raise RankingError(f"bad row: {exc}", path) from None
     return Ranking(generation, entries)

@@ -16,17 +16,15 @@ as ``failed``.
 
 from __future__ import annotations
 
-import csv
 import math
 from collections import Counter
 from collections.abc import Iterable
 from dataclasses import dataclass
 from enum import StrEnum
 
-from terravolve.core import atomic
+from terravolve.core import tables
 from terravolve.core.errors import LayoutError
 from terravolve.core.paths import Layout, is_genome_id
-
 
 
 class RenderStatus(StrEnum):
@@ -81,18 +79,17 @@ class RenderCounts:
 
 def format_render_manifest(records: Iterable[ManifestEntry]) -> str:
     """The text of a renders.tsv, rows in id order."""
-    lines = ["\t".join(MANIFEST_COLUMNS)]
+    rows = []
     for record in sorted(records, key=lambda r: r.id):
         if record.status not in MANIFEST_STATUSES:
             raise ValueError(f"unknown render status {record.status!r}")
-        lines.append(f"{record.id}\t{record.status}\t{float(record.seconds)!r}")
-    return "\n".join(lines) + "\n"
+        rows.append((record.id, record.status, repr(float(record.seconds))))
+    return tables.format_table(MANIFEST_COLUMNS, rows)
 
 
 def write_render_manifest(layout: Layout, generation: int, records: Iterable[ManifestEntry]) -> None:
     """Write (atomically, only when it changes) a generation's renders.tsv."""
-    text = format_render_manifest(records)
-    atomic.write_if_changed(layout.render_manifest(generation), text.encode("utf-8"))
+    tables.write_table(layout.render_manifest(generation), format_render_manifest(records))
 
 
 def read_render_manifest(layout: Layout, generation: int) -> list[ManifestEntry] | None:
@@ -100,22 +97,18 @@ def read_render_manifest(layout: Layout, generation: int) -> list[ManifestEntry]
 
     Raises:
         LayoutError: the file is unreadable or malformed.
+        InputError: it is not a regular file (a FIFO, a folder).
     """
     path = layout.render_manifest(generation)
-    try:
-        with path.open(encoding="utf-8", newline="") as handle:
-            lines = [line for line in handle if line.strip() and not line.startswith("#")]
-    except FileNotFoundError:
+    table = tables.read_table(path, tables.cannot_read(LayoutError))
+    if table is None:
         return None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise LayoutError(f"cannot read: {exc}", path) from None
-    reader = csv.DictReader(lines, delimiter="\t")
-    missing = [c for c in MANIFEST_COLUMNS if c not in (reader.fieldnames or [])]
+    missing = table.missing(MANIFEST_COLUMNS)
     if missing:
         raise LayoutError(f"missing column(s) {', '.join(missing)}", path)
     records = []
-    for number, row in enumerate(reader, start=1):
-        gid, status, seconds = ((row.get(c) or "").strip() for c in MANIFEST_COLUMNS)
+    for number, row in enumerate(table.records(), start=1):
+        gid, status, seconds = (row[c] for c in MANIFEST_COLUMNS)
         if not is_genome_id(gid) or status not in MANIFEST_STATUSES:
             raise LayoutError(f"row {number}: want a genome id and one of "
                               f"{', '.join(MANIFEST_STATUSES)}, not {gid!r} {status!r}", path)

@@ -11,15 +11,14 @@ generation's ``renders.tsv`` is written from them.
 
 from __future__ import annotations
 
-import csv
 import os
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TypeVar
 
-from terravolve.core import atomic
-from terravolve.core.errors import LayoutError
+from terravolve.core import tables
+from terravolve.core.errors import InputError, LayoutError
 from terravolve.core.paths import Layout, is_genome_id
 from terravolve.render.manifest import RenderStatus
 
@@ -103,17 +102,16 @@ class ShardRow:
 
 
 def format_shard_manifest(shard: Shard, generation: int, rows: Iterable[ShardRow]) -> str:
-    lines = [f"# shard {shard} of generation {generation}, written by terravolve render",
-             "\t".join(SHARD_COLUMNS)]
-    for row in sorted(rows, key=lambda r: r.id):
-        lines.append(f"{row.id}\t{row.status}\t{float(row.seconds)!r}\t{row.attempts}")
-    return "\n".join(lines) + "\n"
+    return tables.format_table(
+        SHARD_COLUMNS, [(row.id, row.status, repr(float(row.seconds)), str(row.attempts))
+                        for row in sorted(rows, key=lambda r: r.id)],
+        [f"# shard {shard} of generation {generation}, written by terravolve render"])
 
 
 def write_shard_manifest(layout: Layout, generation: int, shard: Shard, rows: Iterable[ShardRow]) -> Path:
     """Write (atomically) what this shard did; other shards write files of their own."""
     path = layout.shard_manifest(generation, shard.index, shard.count)
-    atomic.write_text(path, format_shard_manifest(shard, generation, rows))
+    tables.write_table(path, format_shard_manifest(shard, generation, rows), always=True)
     return path
 
 
@@ -121,19 +119,15 @@ def read_shard_manifest(path: Path) -> list[ShardRow]:
     """The rows of one shard manifest.
 
     Raises:
-        LayoutError: unreadable or malformed.
+        LayoutError: unreadable (missing too) or malformed.
+        InputError: it is not a regular file (a FIFO, a folder).
     """
-    try:
-        lines = [line for line in path.read_text(encoding="utf-8").splitlines()
-                 if line.strip() and not line.startswith("#")]
-    except (OSError, UnicodeDecodeError) as exc:
-        raise LayoutError(f"cannot read: {exc}", path) from None
-    reader = csv.DictReader(lines, delimiter="\t")
-    if list(reader.fieldnames or []) != list(SHARD_COLUMNS):
+    table = tables.read_table(path, tables.cannot_read(LayoutError), required=True)
+    if table is None or table.header != SHARD_COLUMNS:
         raise LayoutError(f"want columns {', '.join(SHARD_COLUMNS)}", path)
     rows = []
-    for number, row in enumerate(reader, start=1):
-        gid, status = row["id"] or "", row["status"] or ""
+    for number, row in enumerate(table.records(), start=1):
+        gid, status = row["id"], row["status"]
         if not is_genome_id(gid) or status not in tuple(RenderStatus):
             raise LayoutError(f"row {number}: want a genome id and a render status", path)
         try:
@@ -150,6 +144,6 @@ def read_shard_manifests(layout: Layout, generation: int, count: int) -> dict[st
         try:
             for row in read_shard_manifest(path):
                 rows[row.id] = row
-        except LayoutError:
+        except (LayoutError, InputError):
             continue
     return rows

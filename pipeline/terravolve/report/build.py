@@ -33,7 +33,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from terravolve.core import atomic
+from terravolve.core import atomic, tables
 from terravolve.core.errors import LayoutError, TerravolveError
 from terravolve.report.history import format_history
 from terravolve.core.paths import Layout
@@ -117,7 +117,7 @@ def write_report(layout: Layout, measures: Sequence[str] | None = None,
         agreed = []
     if write_agreement_plot(layout, agreed):
         written.append(layout.agreement_plot)
-    if atomic.write_if_changed(layout.history_table, format_history(history).encode("utf-8")):
+    if tables.write_table(layout.history_table, format_history(history)):
         written.append(layout.history_table)
     link_pictures(layout, generations)  # links, not drawn: not among what was written
     page = render_gallery(layout, generations)

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from terravolve.core import tables
 from terravolve.render.manifest import RenderCounts, count_renders, read_render_manifest
 from terravolve.score.measures import MEASURES, components
 from terravolve.core.paths import Layout
@@ -158,9 +159,9 @@ def history_columns(names: Sequence[str]) -> list[str]:
 def format_history(history: Sequence[GenerationStats]) -> str:
     """The run history as TSV (empty cells where a value is unknown), oldest first."""
     names = list(MEASURES)
-    lines = [f"# terravolve run history, format {HISTORY_VERSION}: best = highest, worst = lowest; "
-             "decider: person, measure, id or undecided (not bred from yet)",
-             "\t".join(history_columns(names))]
+    comment = (f"# terravolve run history, format {HISTORY_VERSION}: best = highest, worst = lowest; "
+               "decider: person, measure, id or undecided (not bred from yet)")
+    rows = []
     for s in history:
         cells = [str(s.generation), str(s.population), s.measure or "", s.decider,
                  s.decided_by or "", str(s.user_ranked)]
@@ -170,8 +171,8 @@ def format_history(history: Sequence[GenerationStats]) -> str:
         r = s.renders
         cells += ["", "", "", "", ""] if r is None else [
             str(r.rendered), str(r.cached), str(r.copied), str(r.failed), f"{r.seconds:.3f}"]
-        lines.append("\t".join(cells))
-    return "\n".join(lines) + "\n"
+        rows.append(cells)
+    return tables.format_table(history_columns(names), rows, [comment])
 
 
 def _decided_text(stats: GenerationStats) -> str:

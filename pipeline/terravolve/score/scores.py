@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from terravolve.core import atomic
+from terravolve.core import atomic, tables
 from terravolve.core.errors import (TerravolveError, DamagedFileError, GenomeError, ImageError, InputError, LayoutError,
                                MultipleErrors, shown)
 from terravolve.core.images import grey8, image_size, read_rgb8
@@ -239,7 +239,7 @@ def score_generation(layout: Layout, generation: int, measure: str,
                         computed=[gid for gid in ids if digests[gid] in todo])
     # Scores first: a crash in between leaves a cache that is merely incomplete.
     scores_file = layout.scores_file(generation)
-    if not atomic.write_if_changed(scores_file, format_scores(table).encode("utf-8")):
+    if not tables.write_table(scores_file, format_scores(table)):
         # a picture rendered again to the same bytes leaves the scores unchanged but older
         atomic.keep_newer(scores_file, max(pictures[gid].stat().st_mtime_ns for gid in ids))
     atomic.write_if_changed(cache_file, _cache_bytes(kept))
@@ -281,21 +281,21 @@ def format_scores(table: ScoreTable) -> str:
     names = list(table.raw)
     described = "; ".join(f"{n}: {MEASURES[n].description if n in MEASURES else LEARNED[n]}"
                           for n in names if n in MEASURES or n in LEARNED)
-    lines = [
+    comments = [
         f"# terravolve scores, format {FORMAT_VERSION}, generation {generation_name(table.generation)}",
         f"{MEASURE_LINE} {table.measure} (total = {_total_description(table.measure)}; "
         "rank 1 = best, equal totals by id)",
         f"# {described}",
         f"# *{NORMALISED_SUFFIX}: min-max normalised over this generation to [0, 1] "
         f"({TIED_SCORE:g} when all are equal)",
-        "\t".join(["id", *names, *(f"{n}{NORMALISED_SUFFIX}" for n in names), "total", "rank"]),
     ]
+    header = ["id", *names, *(f"{n}{NORMALISED_SUFFIX}" for n in names), "total", "rank"]
+    rows = []
     for gid in table.ranked_ids():
         i = table.index(gid)
         values = [table.raw[n][i] for n in names] + [table.normalised[n][i] for n in names]
-        lines.append("\t".join([gid, *(repr(float(v)) for v in values),
-                                repr(float(table.total[i])), str(int(table.rank[i]))]))
-    return "\n".join(lines) + "\n"
+        rows.append([gid, *(repr(float(v)) for v in values), repr(float(table.total[i])), str(int(table.rank[i]))])
+    return tables.format_table(header, rows, comments)
 
 
 def parse_scores(text: str, path: Path, generation: int) -> ScoreTable:
@@ -303,26 +303,20 @@ def parse_scores(text: str, path: Path, generation: int) -> ScoreTable:
     def bad(message: str) -> DamagedFileError:
         return DamagedFileError(f"{message} (rerun `terravolve score`)", path)
 
+    parsed = tables.parse_table(text)
     measure = None
-    header: list[str] | None = None
-    rows: list[list[str]] = []
-    for line in text.splitlines():
+    for line in parsed.comments:
         if line.startswith(MEASURE_LINE):
             words = line[len(MEASURE_LINE):].split()
             measure = words[0] if words else None
-        elif line.startswith("#") or not line.strip():
-            continue
-        elif header is None:
-            header = line.split("\t")
-        else:
-            rows.append(line.split("\t"))
+    header = parsed.header
     if measure is None or header is None or header[0] != "id":
         raise bad("not a scores file: no measure line or header")
     raw_names = [n for n in header[1:] if n in MEASURES or n in LEARNED]
     columns = {name: header.index(name) for name in raw_names}
     ids: list[str] = []
     raw: dict[str, list[float]] = {name: [] for name in raw_names}
-    for number, row in enumerate(rows, start=1):
+    for number, row in enumerate(parsed.rows, start=1):
         if len(row) != len(header) or not is_genome_id(row[0]):
             raise bad(f"row {number} is malformed")
         ids.append(row[0])
@@ -340,16 +334,18 @@ def parse_scores(text: str, path: Path, generation: int) -> ScoreTable:
         raise bad(str(exc.args[0])) from None
 
 
+def _unreadable(exc: tables.Unreadable, path: Path) -> Exception:
+    """A scores.tsv that is not UTF-8 is damaged; one that cannot be opened fails as the OSError."""
+    if isinstance(exc, UnicodeDecodeError):
+        return DamagedFileError("damaged: not UTF-8 text (rerun `terravolve score`)", path)
+    return exc
+
+
 def read_scores(layout: Layout, generation: int) -> ScoreTable | None:
     """The scores of a generation as last written by ``score``, or None if never scored."""
     path = layout.scores_file(generation)
-    try:
-        text = atomic.read_text(path)
-    except FileNotFoundError:
-        return None
-    except UnicodeDecodeError:
-        raise DamagedFileError("damaged: not UTF-8 text (rerun `terravolve score`)", path) from None
-    return parse_scores(text, path, generation)
+    text = tables.read_table_text(path, _unreadable)
+    return None if text is None else parse_scores(text, path, generation)
 
 
 def measure_totals(layout: Layout, generation: int,
