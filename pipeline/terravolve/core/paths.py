@@ -21,6 +21,7 @@ repository) holds::
 from __future__ import annotations
 
 import re
+from collections.abc import Iterable
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
@@ -53,7 +54,10 @@ def shipped_profiles_dir() -> Path:
     """The shipped profiles: ``genomes/profiles/`` of a checkout."""
     return _shipped("terravolve.profiles")
 
-ID_PATTERN = re.compile(r"g(?P<generation>[0-9]{4})-(?P<index>[0-9]{2,})")
+#: A genome id, ``g0003-07``: the generation (4 digits) and the index in it (2 or more). The one
+#: pattern of an id; others that find an id inside a longer name are built from it.
+ID_TEXT = r"g(?P<generation>[0-9]{4})-(?P<index>[0-9]{2,})"
+ID_PATTERN = re.compile(ID_TEXT)
 GENERATION_PATTERN = re.compile(r"gen-(?P<generation>[0-9]{4})")
 GENOME_SUFFIX = ".xml"
 PICTURE_SUFFIX = ".png"
@@ -72,7 +76,7 @@ PICTURE_VERSION = re.compile(r"[0-9a-f]{1,32}-[0-9a-f]{1,16}")
 #: The studio's contact sheet of 16 of a generation's pictures: ``sheet-<block>.<version>.jpg``.
 SHEET_VERSION = re.compile(r"[0-9a-f]{16}")
 #: An exported picture: ``g0003-07-1920x1080-final.png`` (id, size, quality).
-EXPORT_PICTURE = re.compile(r"(?P<id>g[0-9]{4}-[0-9]{2,})-(?P<width>[0-9]+)x(?P<height>[0-9]+)-(?P<quality>[a-z]+)\.png")
+EXPORT_PICTURE = re.compile(rf"(?P<id>{ID_TEXT})-(?P<width>[0-9]+)x(?P<height>[0-9]+)-(?P<quality>[a-z]+)\.png")
 #: A height map is named as an export of this "quality": ``g0003-07-1920x1080-heightmap.png``.
 HEIGHTMAP = "heightmap"
 SIDECAR_SUFFIX = ".json"
@@ -150,11 +154,15 @@ def genome_id(generation: int, index: int) -> str:
     return f"g{generation:04d}-{index:02d}"
 
 
+def _not_an_id(text: str) -> GenomeError:
+    return GenomeError(f"{text!r} is not a genome id (like g0003-07)")
+
+
 def parse_genome_id(text: str) -> tuple[int, int]:
     """(generation, index) of an id; GenomeError when it is not an id."""
     match = ID_PATTERN.fullmatch(text)
     if match is None:
-        raise GenomeError(f"{text!r} is not a genome id (like g0003-07)")
+        raise _not_an_id(text)
     return int(match["generation"]), int(match["index"])
 
 
@@ -180,6 +188,36 @@ def id_of_picture_name(text: str) -> str | None:
         return stem
     ranked = parse_ranked_picture(stem + PICTURE_SUFFIX)
     return ranked[1] if ranked is not None and is_genome_id(ranked[1]) else None
+
+
+def genome_id_of(text: str) -> str:
+    """The genome id a command-line argument names, as id_of_picture_name reads it.
+
+    Raises:
+        GenomeError: it names none (``'x' is not a genome id (like g0003-07)``, exit 3).
+    """
+    gid = id_of_picture_name(text)
+    if gid is None:
+        raise _not_an_id(text)
+    return gid
+
+
+def id_lines(text: str) -> tuple[list[tuple[int, str]], list[tuple[int, str]]]:
+    """The entries of an id list (``keep.txt``, ``ranking.txt``): one genome id a line, ``#``
+    starts a comment, blank lines skipped. Returns (line number, id) of every id in order, and
+    (line number, text) of every entry that is not an id."""
+    ids: list[tuple[int, str]] = []
+    bad: list[tuple[int, str]] = []
+    for number, line in enumerate(text.splitlines(), start=1):
+        entry = line.split("#", 1)[0].strip()
+        if entry:
+            (ids if is_genome_id(entry) else bad).append((number, entry))
+    return ids, bad
+
+
+def format_id_lines(header: str, ids: Iterable[str]) -> str:
+    """The text of an id list: ``header`` (comment lines, each ending in a newline), one id a line."""
+    return header + "".join(f"{gid}\n" for gid in ids)
 
 
 def genome_file_in(folder: Path, gid: str) -> Path:

@@ -23,7 +23,6 @@ parents and its origin record.
 from __future__ import annotations
 
 import math
-import re
 import secrets
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -38,7 +37,8 @@ from terravolve.core.errors import TerravolveError, GenomeError, LayoutError, Ra
 from terravolve.model.genome import Genome, Operation, Origin
 from terravolve.model.genome_xml import read_genome, write_genome
 from terravolve.ga.mutation import apply_flips, default_rate, mutate_genome, parse_flips
-from terravolve.core.paths import MAX_GENERATION, Layout, genome_file_in, genome_files_in, genome_id, parse_genome_id
+from terravolve.core.paths import (MAX_GENERATION, Layout, genome_file_in, genome_files_in, genome_id, is_genome_id,
+                                   parse_genome_id)
 from terravolve.rank.ranking import Ranking, generation_ranking
 from terravolve.run.settings import read_settings
 from terravolve.ga.selection import DEFAULT_PRESSURE, select_indices
@@ -336,8 +336,8 @@ def fresh_seed() -> int:
 
 def next_free_ids(folder: Path, generation: int, count: int) -> list[str]:
     """``count`` ids of a generation after the highest index already in ``folder``."""
-    pattern = re.compile(rf"g{generation:04d}-(?P<index>[0-9]{{2,}})")
-    taken = [int(m["index"]) for p in genome_files_in(folder) if (m := pattern.fullmatch(p.stem))]
+    ids = [parse_genome_id(p.stem) for p in genome_files_in(folder) if is_genome_id(p.stem)]
+    taken = [index for number, index in ids if number == generation]
     start = max(taken) + 1 if taken else 0
     return [genome_id(generation, start + i) for i in range(count)]
 

@@ -11,7 +11,7 @@ from collections.abc import Iterable
 
 from terravolve.core import atomic
 from terravolve.core.errors import DamagedFileError, GenomeError, InputError
-from terravolve.core.paths import Layout, id_of_picture_name, is_genome_id, parse_genome_id
+from terravolve.core.paths import Layout, format_id_lines, genome_id_of, id_lines
 
 HEADER = "# favourites (terravolve keep): one genome id a line\n"
 
@@ -24,14 +24,7 @@ def genome_ids_of(layout: Layout, names: Iterable[str]) -> list[str]:
         GenomeError: an argument is no id, or names no genome of the run: one line naming
             them (exit 3).
     """
-    ids: list[str] = []
-    for name in names:
-        gid = id_of_picture_name(name)
-        if gid is None:
-            parse_genome_id(name)  # raises: "… is not a genome id"
-            gid = name
-        if gid not in ids:
-            ids.append(gid)
+    ids = list(dict.fromkeys(genome_id_of(name) for name in names))
     missing = [gid for gid in ids if not layout.genome_file(gid).is_file()]
     if missing:
         raise GenomeError(f"no genome {', '.join(missing)} in this run", layout.genomes_dir)
@@ -53,21 +46,16 @@ def read_keepers(layout: Layout) -> list[str]:
         raise DamagedFileError("is not UTF-8 text (one genome id a line)", path) from None
     except InputError as exc:
         raise DamagedFileError(exc.message, path) from None
-    ids: list[str] = []
-    for number, line in enumerate(text.splitlines(), 1):
-        entry = line.split("#", 1)[0].strip()
-        if not entry:
-            continue
-        if not is_genome_id(entry):
-            raise DamagedFileError(f"line {number}: {entry[:40]!r} is not a genome id (like g0003-07)", path)
-        if entry not in ids:
-            ids.append(entry)
-    return ids
+    listed, bad = id_lines(text)
+    if bad:
+        number, entry = bad[0]
+        raise DamagedFileError(f"line {number}: {entry[:40]!r} is not a genome id (like g0003-07)", path)
+    return list(dict.fromkeys(gid for _, gid in listed))
 
 
 def write_keepers(layout: Layout, ids: Iterable[str]) -> None:
     """Write the kept ids (atomically: a temporary file, then a rename)."""
-    atomic.write_text(layout.keep_file, HEADER + "".join(f"{gid}\n" for gid in ids))
+    atomic.write_text(layout.keep_file, format_id_lines(HEADER, ids))
 
 
 def keep(layout: Layout, names: Iterable[str]) -> tuple[list[str], list[str]]:
@@ -83,13 +71,7 @@ def keep(layout: Layout, names: Iterable[str]) -> tuple[list[str], list[str]]:
 def unkeep(layout: Layout, names: Iterable[str]) -> tuple[list[str], list[str]]:
     """Take genomes off the favourites (ids that are no genome any more may go too);
     (removed ids, the kept ids left)."""
-    wanted = []
-    for name in names:
-        gid = id_of_picture_name(name)
-        if gid is None:
-            parse_genome_id(name)
-            gid = name
-        wanted.append(gid)
+    wanted = [genome_id_of(name) for name in names]
     kept = read_keepers(layout)
     removed = [gid for gid in kept if gid in wanted]
     left = [gid for gid in kept if gid not in wanted]

@@ -43,7 +43,7 @@ from typing import NoReturn
 
 from terravolve.core import atomic, tables
 from terravolve.core.errors import TerravolveError, MultipleErrors, RankingError, shown
-from terravolve.core.paths import Layout, is_genome_id, parse_ranked_picture
+from terravolve.core.paths import ID_TEXT, Layout, format_id_lines, id_lines, is_genome_id, parse_ranked_picture
 from terravolve.score.scores import measure_totals
 
 TAGS_ATTRIBUTE = "user.xdg.tags"
@@ -260,16 +260,11 @@ def _picture_claims(path: Path) -> tuple[list[Claim], list[TerravolveError]]:
 
 def parse_ranking_text(text: str, where: str = "ranking.txt") -> tuple[list[Claim], list[TerravolveError]]:
     """Claims of a ``ranking.txt``: the k-th id listed has rank k."""
-    claims: list[Claim] = []
-    errors: list[TerravolveError] = []
-    for number, line in enumerate(text.splitlines(), start=1):
-        entry = line.split("#", 1)[0].strip()
-        if not entry:
-            continue
-        if not is_genome_id(entry):
-            errors.append(RankingError(f"{where} line {number}: {shown(entry)} is not a genome id (like g0003-07)"))
-            continue
-        claims.append(Claim(entry, f"{where} line {number}", rank=len(claims) + 1))
+    listed, bad = id_lines(text)
+    claims = [Claim(gid, f"{where} line {number}", rank=rank) for rank, (number, gid) in enumerate(listed, start=1)]
+    errors: list[TerravolveError] = [
+        RankingError(f"{where} line {number}: {shown(entry)} is not a genome id (like g0003-07)")
+        for number, entry in bad]
     return claims, errors
 
 
@@ -482,7 +477,7 @@ def generation_ranking(layout: Layout, generation: int, measure: str | None = No
 def format_ranking_text(generation: int, ids: Sequence[str]) -> str:
     """The content of a ``ranking.txt`` listing ``ids`` best first."""
     header = f"# Ranking of generation {generation}, best first; one id a line, '#' starts a comment.\n"
-    return header + "".join(f"{gid}\n" for gid in ids)
+    return format_id_lines(header, ids)
 
 
 def write_user_ranking(layout: Layout, generation: int, ids: Sequence[str],
