@@ -47,6 +47,18 @@ USER_ATTRIBUTE_PREFIX = "user."
 _NO_XATTRS = {errno.ENOTSUP, errno.EOPNOTSUPP, errno.ENOSYS}
 
 
+def user_attribute(path: Path, name: str) -> bytes | None:
+    """One extended attribute of a file, read from the file itself (never through a symbolic
+    link); None when it is not set, the file is missing or the platform has none."""
+    getxattr = getattr(os, "getxattr", None)
+    if getxattr is None:  # pragma: no cover - not Linux
+        return None
+    try:
+        return bytes(getxattr(path, name, follow_symlinks=False))
+    except OSError:  # ENODATA (not set), ENOTSUP (a filesystem without xattrs), a missing file
+        return None
+
+
 def user_attributes(path: Path) -> dict[str, bytes]:
     """The ``user.*`` extended attributes of a file (a person's tags, rating); {} if none or unsupported."""
     listxattr = getattr(os, "listxattr", None)
@@ -58,11 +70,8 @@ def user_attributes(path: Path) -> dict[str, bytes]:
         return {}
     found = {}
     for name in names:
-        if name.startswith(USER_ATTRIBUTE_PREFIX):
-            try:
-                found[name] = os.getxattr(path, name, follow_symlinks=False)
-            except OSError:
-                continue
+        if name.startswith(USER_ATTRIBUTE_PREFIX) and (value := user_attribute(path, name)) is not None:
+            found[name] = value
     return found
 
 

@@ -33,7 +33,6 @@ ranks a generation through it. A ranking's Decider says who decided its places.
 from __future__ import annotations
 
 import math
-import os
 import re
 from collections import defaultdict
 from collections.abc import Iterable, Mapping, Sequence
@@ -187,20 +186,8 @@ class Claim:
 
 # -- reading the sources -------------------------------------------------------------------------
 
-def _read_xattr(path: Path, name: str) -> bytes | None:
-    """An extended attribute's bytes, or None when absent or unsupported here."""
-    getxattr = getattr(os, "getxattr", None)
-    if getxattr is None:  # no xattrs on this platform: nobody can have tagged anything
-        return None
-    try:
-        return bytes(getxattr(path, name))
-    except OSError:
-        # ENODATA (not set), ENOTSUP (filesystem without xattrs): no claim either way
-        return None
-
-
 def _tag_claims(path: Path, gid: str) -> list[Claim]:
-    raw = _read_xattr(path, TAGS_ATTRIBUTE)
+    raw = atomic.user_attribute(path, TAGS_ATTRIBUTE)
     if raw is None:
         return []
     tags = [t.strip() for t in raw.decode("utf-8", errors="replace").split(",")]
@@ -217,7 +204,7 @@ def _tag_claims(path: Path, gid: str) -> list[Claim]:
 
 
 def _rating_claims(path: Path, gid: str) -> tuple[list[Claim], list[TerravolveError]]:
-    raw = _read_xattr(path, RATING_ATTRIBUTE)
+    raw = atomic.user_attribute(path, RATING_ATTRIBUTE)
     if raw is None:
         return [], []
     text = raw.decode("utf-8", errors="replace").strip()
@@ -232,7 +219,7 @@ def _rating_claims(path: Path, gid: str) -> tuple[list[Claim], list[TerravolveEr
 
 
 #: A picture name that starts like a rank but is not one (``1 g0001-02.png``, ``#2-g0001-02.png``).
-LOOKS_RANKED = re.compile(r"\W*(?P<rank>[0-9]+)\W*(?P<id>g[0-9]{4}-[0-9]{2,})\b.*")
+LOOKS_RANKED = re.compile(rf"\W*(?P<rank>[0-9]+)\W*(?P<id>{ID_TEXT})\b.*")
 
 
 def _picture_claims(path: Path) -> tuple[list[Claim], list[TerravolveError]]:
