@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -19,7 +18,8 @@ import numpy as np
 from terravolve.core import atomic
 from terravolve.core.errors import GenomeError, SettingsError
 from terravolve.model.genome import Genome
-from terravolve.core.paths import Layout, templates_dir
+from terravolve.core.paths import Layout
+from terravolve.core.templates import template_environment
 
 if TYPE_CHECKING:
     import jinja2
@@ -634,20 +634,8 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
     }
 
 
-@lru_cache(maxsize=1)
-def _environment() -> jinja2.Environment:
-    import jinja2
-
-    return jinja2.Environment(
-        loader=jinja2.FileSystemLoader(str(templates_dir())),
-        undefined=jinja2.StrictUndefined,
-        autoescape=False,
-        keep_trailing_newline=True,
-    )
-
-
 def _template(name: str = TEMPLATE_NAME) -> jinja2.Template:
-    return _environment().get_template(name)
+    return template_environment(html=False).get_template(name)
 
 
 def render_template(name: str, values: Mapping[str, object]) -> str:

@@ -10,7 +10,8 @@ from urllib.parse import quote
 
 from terravolve.model.genome import Origin
 from terravolve.rank.favourites import keepers_or_none
-from terravolve.core.paths import GALLERY_TEMPLATE, Layout, templates_dir
+from terravolve.core.paths import GALLERY_TEMPLATE, Layout
+from terravolve.core.templates import template_environment
 from terravolve.render.settings import format_size
 from terravolve.report.gather import Generation, PENDING, score_parts, best_lineage, format_score, ranking_summary
 from terravolve.report.plot import PLOT_MEASURE, PLOT_PERSON, PLOT_UNDECIDED
@@ -125,8 +126,6 @@ def _generation_view(layout: Layout, g: Generation, lineage: set[str],
 
 def render_gallery(layout: Layout, generations: Sequence[Generation]) -> str:
     """The HTML text of index.html."""
-    from jinja2 import Environment, FileSystemLoader, StrictUndefined
-
     found = best_lineage(generations)
     best, levels = found if found is not None else (None, [])
     lineage = {gid for _, ids in levels for gid in ids}
@@ -136,10 +135,7 @@ def render_gallery(layout: Layout, generations: Sequence[Generation]) -> str:
                for path, gid, size, quality in layout.export_files()]
     by_id = {p.id: p for v in views for p in v.pictures}
     latest = views[-1] if views else None
-    environment = Environment(loader=FileSystemLoader(str(templates_dir())), autoescape=True,
-                              undefined=StrictUndefined, trim_blocks=True, lstrip_blocks=True,
-                              keep_trailing_newline=True)
-    template = environment.get_template(GALLERY_TEMPLATE)
+    template = template_environment(html=True).get_template(GALLERY_TEMPLATE)
     return template.render(
         run_name=layout.root.resolve().name, generations=list(reversed(views)), latest=latest,
         best=best, kept=sorted(kept), keep_problem=keep_problem, exports=exports, lineage=[(number, [by_id[gid] for gid in ids if gid in by_id])

@@ -13,7 +13,6 @@ import secrets
 from pathlib import Path
 from typing import Any
 
-from jinja2 import Environment, FileSystemLoader, select_autoescape
 from starlette.applications import Starlette
 from starlette.concurrency import run_in_threadpool
 from starlette.datastructures import MutableHeaders
@@ -27,6 +26,7 @@ from terravolve.core.errors import BusyError, TerravolveError, error_lines
 from terravolve.model.genome_xml import read_genome
 from terravolve.score.measures import measure_names
 from terravolve.core.paths import STUDIO_STATIC, STUDIO_TEMPLATES, Layout, is_genome_id, parse_genome_id, templates_dir
+from terravolve.core.templates import template_environment
 from terravolve.rank.ranking import Ranking
 from terravolve.render.settings import RenderSettings
 from terravolve.studio.cache import FileMemo, Memo, fingerprint
@@ -112,8 +112,7 @@ async def _json_body(request: Request) -> dict[str, Any]:
 
 def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettings()) -> Starlette:
     """The studio for one run folder, guarded by ``token``; breeds and exports with ``render``'s settings."""
-    environment = Environment(loader=FileSystemLoader(templates_dir()), autoescape=select_autoescape(["j2"]),
-                              trim_blocks=True, lstrip_blocks=True)
+    environment = template_environment(html=True, keep_trailing_newline=False)
     book = RankBook(layout)
     genomes = FileMemo(read_genome)
     thumbnails = Thumbnails(layout)
