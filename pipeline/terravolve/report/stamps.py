@@ -8,6 +8,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from terravolve.core.filestat import file_version
 from terravolve.core.images import is_whole_png, read_text_attribute
 from terravolve.core.paths import Layout
 from terravolve.report.gather import Generation
@@ -26,13 +27,8 @@ def digest(data: Any) -> str:
 
 
 def file_stamp(path: Path | None) -> list[Any] | None:
-    if path is None:
-        return None
-    try:
-        stat = path.stat()
-    except OSError:
-        return None
-    return [path.name, stat.st_size, stat.st_mtime_ns]
+    version = None if path is None else file_version(path)
+    return None if path is None or version is None else [path.name, version.size, version.mtime_ns]
 
 
 def stored_key(path: Path) -> str | None:
@@ -48,20 +44,12 @@ def stored_key(path: Path) -> str | None:
 
 
 def newest_input(layout: Layout, generations: Sequence[Generation]) -> int:
-    newest = 0
+    inputs: list[Path] = []
     for g in generations:
-        candidates = [*g.pictures.values(), layout.scores_file(g.number),
-                      layout.decision_file(g.number), layout.ranking_file(g.number),
-                      layout.render_manifest(g.number), layout.generation_dir(g.number),
-                      layout.render_dir(g.number)]
-        for path in candidates:
-            try:
-                newest = max(newest, path.stat().st_mtime_ns)
-            except OSError:
-                continue
-    for path in (layout.keep_file, layout.exports_dir):  # the favourites and exports the gallery lists
-        try:
-            newest = max(newest, path.stat().st_mtime_ns)
-        except OSError:
-            continue
-    return newest
+        inputs += [*g.pictures.values(), layout.scores_file(g.number),
+                   layout.decision_file(g.number), layout.ranking_file(g.number),
+                   layout.render_manifest(g.number), layout.generation_dir(g.number),
+                   layout.render_dir(g.number)]
+    inputs += [layout.keep_file, layout.exports_dir]  # the favourites and exports the gallery lists
+    versions = [version for path in inputs if (version := file_version(path)) is not None]
+    return max([0, *(version.mtime_ns for version in versions)])

@@ -18,19 +18,17 @@ from collections.abc import Callable, Hashable, Iterable
 from pathlib import Path
 from typing import Generic, TypeVar
 
+from terravolve.core.filestat import FileVersion, file_version
+
 T = TypeVar("T")
 
-#: A file's identity and version: (inode, size, mtime, ctime) in nanoseconds; None when absent.
-StatKey = tuple[int, int, int, int] | None
+#: A file's identity and version (terravolve.core.filestat); None when absent.
+StatKey = FileVersion | None
 
 
 def stat_key(path: Path | str) -> StatKey:
     """What changes when a file is written, replaced, renamed or tagged (ctime); None if absent."""
-    try:
-        stat = os.stat(path)
-    except OSError:
-        return None
-    return (stat.st_ino, stat.st_size, stat.st_mtime_ns, stat.st_ctime_ns)
+    return file_version(path)
 
 
 def folder_key(folder: Path) -> tuple[tuple[str, StatKey], ...]:
@@ -40,10 +38,9 @@ def folder_key(folder: Path) -> tuple[tuple[str, StatKey], ...]:
             found = []
             for entry in entries:
                 try:
-                    stat = entry.stat(follow_symlinks=False)
+                    found.append((entry.name, FileVersion.of(entry.stat(follow_symlinks=False))))
                 except OSError:
                     continue
-                found.append((entry.name, (stat.st_ino, stat.st_size, stat.st_mtime_ns, stat.st_ctime_ns)))
     except OSError:
         return ()
     return tuple(sorted(found))

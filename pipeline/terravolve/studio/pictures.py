@@ -30,6 +30,7 @@ from starlette.responses import FileResponse, Response
 
 from terravolve.core import atomic
 from terravolve.core.errors import TerravolveError
+from terravolve.core.filestat import file_version
 from terravolve.core.paths import Layout
 from terravolve.studio.cache import Memo
 
@@ -51,13 +52,8 @@ log = logging.getLogger(__name__)
 
 def picture_version(picture: Path | None) -> str | None:
     """``<mtime ns>-<size>`` in hex: changes whenever the picture is rendered again; None if absent."""
-    if picture is None:
-        return None
-    try:
-        stat = picture.stat()
-    except OSError:
-        return None
-    return f"{stat.st_mtime_ns:x}-{stat.st_size:x}"
+    version = None if picture is None else file_version(picture)
+    return None if version is None else f"{version.mtime_ns:x}-{version.size:x}"
 
 
 def versioned(url: str, version: str | None) -> str | None:
