@@ -37,6 +37,7 @@ import re
 from collections import defaultdict
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from enum import StrEnum
 from pathlib import Path
 from typing import NoReturn
 
@@ -60,10 +61,18 @@ BY_ID = "id"
 #: ``decided_by`` for scores whose measure has no name.
 UNNAMED_MEASURE = "measure"
 
-#: Kinds of decider (Decider.kind), as the history and the report mark them.
-PERSON = "person"
-MEASURE = "measure"
-ID_ORDER = "id"
+
+
+class DeciderKind(StrEnum):
+    """Kinds of decider (Decider.kind), as the history and the report mark them."""
+
+    PERSON = "person"  # the user placed anybody
+    MEASURE = "measure"  # a measure placed the rest
+    ID_ORDER = "id"  # nobody: id order
+    UNDECIDED = "undecided"  # no decider yet: a generation not bred from (the history's, the report's)
+
+
+PERSON, MEASURE, ID_ORDER = DeciderKind.PERSON, DeciderKind.MEASURE, DeciderKind.ID_ORDER
 
 DECISION_COLUMNS = ("rank", "id", "decided_by", "score")
 #: Joins the deciders of a ranking in its text form (``user+gcf``).
@@ -105,7 +114,7 @@ class Decider:
         return tuple(part for part in self.parts if part != USER)
 
     @property
-    def kind(self) -> str:
+    def kind(self) -> DeciderKind:
         """PERSON when the user placed anybody, MEASURE when a measure did the rest, else ID_ORDER."""
         if self.by_person:
             return PERSON

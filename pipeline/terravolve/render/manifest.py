@@ -76,6 +76,10 @@ class RenderCounts:
         """Pictures that cost no render: cached or copied."""
         return self.cached + self.copied
 
+    def by_status(self) -> dict[str, int]:
+        """Status → its count, for each status renders.tsv holds, in MANIFEST_STATUSES order."""
+        return {status.value: getattr(self, status.value) for status in MANIFEST_STATUSES}
+
 
 def format_render_manifest(records: Iterable[ManifestEntry]) -> str:
     """The text of a renders.tsv, rows in id order."""
@@ -124,5 +128,5 @@ def count_renders(records: Iterable[ManifestEntry]) -> RenderCounts:
     """Totals per status, and the seconds spent."""
     listed = list(records)
     by_status = Counter(r.status for r in listed)
-    return RenderCounts(by_status[RenderStatus.RENDERED], by_status[RenderStatus.CACHED],
-                        by_status[RenderStatus.COPIED], by_status[RenderStatus.FAILED], sum(r.seconds for r in listed))
+    return RenderCounts(**{status.value: by_status[status] for status in MANIFEST_STATUSES},
+                        seconds=sum(r.seconds for r in listed))

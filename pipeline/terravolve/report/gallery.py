@@ -14,6 +14,7 @@ from terravolve.core.paths import GALLERY_TEMPLATE, Layout
 from terravolve.core.templates import template_environment
 from terravolve.render.settings import format_size
 from terravolve.report.gather import Generation, PENDING, score_parts, best_lineage, format_score, ranking_summary
+from terravolve.report.history import MEASURE, PERSON, UNDECIDED
 from terravolve.report.plot import PLOT_MEASURE, PLOT_PERSON, PLOT_UNDECIDED
 
 
@@ -113,9 +114,9 @@ def _generation_view(layout: Layout, g: Generation, lineage: set[str],
         format_score(s.best), format_score(s.mean), format_score(s.worst)))
         for name, s in g.stats.raw.items()]
     sheet = layout.contact_sheet(g.number)
-    kind = g.ranking.kind
+    kind: str = g.ranking.kind
     if g.ranking.status == PENDING:
-        kind = "pending"
+        kind = PENDING
     return GenerationView(
         g.number, g.name, g.name, kind, g.ranking.status, ranking_summary(g), spreads,
         _link(sheet, folder) if g.ids else None,
@@ -143,4 +144,4 @@ def render_gallery(layout: Layout, generations: Sequence[Generation]) -> str:
         fitness=_link(layout.fitness_plot, layout.report_dir),
         agreement=_link(layout.agreement_plot, layout.report_dir) if layout.agreement_plot.is_file() else None,
         history=_link(layout.history_table, layout.report_dir),
-        colours={"person": PLOT_PERSON, "measure": PLOT_MEASURE, "undecided": PLOT_UNDECIDED})
+        colours={PERSON: PLOT_PERSON, MEASURE: PLOT_MEASURE, UNDECIDED: PLOT_UNDECIDED})

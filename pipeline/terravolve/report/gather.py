@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from enum import StrEnum
 from pathlib import Path
 
 from terravolve.core.errors import TerravolveError, LayoutError
@@ -12,24 +13,28 @@ from terravolve.model.genome import Genome, Origin
 from terravolve.model.genome_xml import read_genome
 from terravolve.report.history import UNDECIDED, GenerationStats, generation_stats
 from terravolve.core.paths import Layout, generation_name, is_genome_id
-from terravolve.rank.ranking import ID_ORDER, Decider, RankEntry, Ranking, generation_ranking, read_decision
+from terravolve.rank.ranking import ID_ORDER, Decider, DeciderKind, RankEntry, Ranking, generation_ranking, read_decision
 from terravolve.score.scores import ScoreTable, read_scores
 
 
-# How a generation's shown ranking came about.
-DECIDED = "decided"  # bred from: renders/gen-N/ranking.tsv
-PENDING = "pending"  # the user has ranked, not bred from yet
-HINT = "hint"  # only the measure's order so far
-UNRANKED = "unranked"  # neither scores nor user ranks
+class RankingStatus(StrEnum):
+    """How a generation's shown ranking came about."""
+
+    DECIDED = "decided"  # bred from: renders/gen-N/ranking.tsv
+    PENDING = "pending"  # the user has ranked, not bred from yet
+    HINT = "hint"  # only the measure's order so far
+    UNRANKED = "unranked"  # neither scores nor user ranks
 
 
+DECIDED, PENDING, HINT = RankingStatus.DECIDED, RankingStatus.PENDING, RankingStatus.HINT
+UNRANKED = RankingStatus.UNRANKED
 
 
 @dataclass(frozen=True)
 class ShownRanking:
     """The ranking a generation is shown with, and how it came about."""
 
-    status: str
+    status: RankingStatus
     entries: Mapping[str, RankEntry] = field(default_factory=dict)
     ranked_by: Decider | None = None
     problem: str | None = None
@@ -39,7 +44,7 @@ class ShownRanking:
         return sorted(self.entries, key=lambda gid: self.entries[gid].rank)
 
     @property
-    def kind(self) -> str:
+    def kind(self) -> DeciderKind:
         """PERSON, MEASURE or UNDECIDED, for marking (a pending ranking is not decided yet)."""
         if self.status != DECIDED or self.ranked_by is None:
             return UNDECIDED
@@ -104,7 +109,7 @@ def _shown_ranking(layout: Layout, number: int, scores: ScoreTable | None) -> Sh
     return _from_ranking(HINT, pending)
 
 
-def _from_ranking(status: str, ranking: Ranking) -> ShownRanking:
+def _from_ranking(status: RankingStatus, ranking: Ranking) -> ShownRanking:
     return ShownRanking(status, {e.id: e for e in ranking.entries}, ranking.decider)
 
 

@@ -17,16 +17,16 @@ import numpy as np
 import numpy.typing as npt
 
 from terravolve.core import tables
-from terravolve.render.manifest import RenderCounts, count_renders, read_render_manifest
+from terravolve.render.manifest import MANIFEST_STATUSES, RenderCounts, count_renders, read_render_manifest
 from terravolve.score.measures import MEASURES, components
 from terravolve.core.paths import Layout
 # Kinds of decider, as the report marks them: Decider.kind (re-exported here),
 # or UNDECIDED for a generation not bred from yet.
 from terravolve.rank.ranking import ID_ORDER as ID_ORDER, MEASURE as MEASURE, PERSON as PERSON
-from terravolve.rank.ranking import Decider, read_decision
+from terravolve.rank.ranking import Decider, DeciderKind, read_decision
 from terravolve.score.scores import read_scores
 
-UNDECIDED = "undecided"
+UNDECIDED = DeciderKind.UNDECIDED
 
 HISTORY_VERSION = 1
 
@@ -79,7 +79,7 @@ class GenerationStats:
         return None if self.ranked_by is None else str(self.ranked_by)
 
     @property
-    def decider(self) -> str:
+    def decider(self) -> DeciderKind:
         """PERSON, MEASURE, ID_ORDER or UNDECIDED."""
         return UNDECIDED if self.ranked_by is None else self.ranked_by.kind
 
@@ -93,10 +93,8 @@ class GenerationStats:
         def spread(s: Spread | None) -> dict[str, float] | None:
             return None if s is None else {"best": s.best, "mean": s.mean, "worst": s.worst}
 
-        renders = None if self.renders is None else {
-            "rendered": self.renders.rendered, "cached": self.renders.cached,
-            "copied": self.renders.copied, "failed": self.renders.failed,
-            "seconds": self.renders.seconds}
+        renders: dict[str, float] | None = None if self.renders is None else {
+            **self.renders.by_status(), "seconds": self.renders.seconds}
         return {"generation": self.generation, "population": self.population,
                 "measure": self.measure, "raw": {n: spread(s) for n, s in self.raw.items()},
                 "total": spread(self.total), "decided_by": self.decided_by,
@@ -153,7 +151,7 @@ def history_columns(names: Sequence[str]) -> list[str]:
     """Header of history.tsv for the raw measures ``names``."""
     spreads = [f"{n}_{part}" for n in [*names, "total"] for part in ("best", "mean", "worst")]
     return ["generation", "population", "measure", "decider", "decided_by", "user_ranked",
-            *spreads, "rendered", "cached", "copied", "failed", "render_seconds"]
+            *spreads, *MANIFEST_STATUSES, "render_seconds"]
 
 
 def format_history(history: Sequence[GenerationStats]) -> str:
@@ -169,8 +167,8 @@ def format_history(history: Sequence[GenerationStats]) -> str:
             cells += ["", "", ""] if spread is None else [
                 repr(spread.best), repr(spread.mean), repr(spread.worst)]
         r = s.renders
-        cells += ["", "", "", "", ""] if r is None else [
-            str(r.rendered), str(r.cached), str(r.copied), str(r.failed), f"{r.seconds:.3f}"]
+        cells += [""] * (len(MANIFEST_STATUSES) + 1) if r is None else [
+            *(str(count) for count in r.by_status().values()), f"{r.seconds:.3f}"]
         rows.append(cells)
     return tables.format_table(history_columns(names), rows, [comment])
 

@@ -13,6 +13,7 @@ import logging
 import threading
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
+from enum import StrEnum
 
 from terravolve.core.errors import BusyError, TerravolveError, error_lines
 from terravolve.run.autopilot import evolve, next_generation
@@ -20,9 +21,16 @@ from terravolve.core.paths import Layout
 from terravolve.render.job import RenderRecord
 from terravolve.render.settings import RenderSettings
 
-NEXT = "next"
-AUTOPILOT = "autopilot"
-EXPORT = "export"
+
+class StepKind(StrEnum):
+    """The steps the studio runs in the background, as the page names them."""
+
+    NEXT = "next"  # breed, render and score the next generation
+    AUTOPILOT = "autopilot"  # several generations, measure-ranked
+    EXPORT = "export"  # one genome in final quality
+
+
+NEXT, AUTOPILOT, EXPORT = StepKind.NEXT, StepKind.AUTOPILOT, StepKind.EXPORT
 
 log = logging.getLogger(__name__)
 
@@ -31,6 +39,7 @@ log = logging.getLogger(__name__)
 class JobState:
     """What the page shows of the current or last step."""
 
+    #: The step (a StepKind); empty before the first.
     kind: str = ""
     running: bool = False
     stopping: bool = False
@@ -129,7 +138,7 @@ class Breeder:
         if thread is not None:
             thread.join(timeout)
 
-    def _start(self, kind: str, work: Callable[[], int | tuple[int, str]], generation: int | None = None,
+    def _start(self, kind: StepKind, work: Callable[[], int | tuple[int, str]], generation: int | None = None,
                total: int = 0) -> JobState:
         with self._lock:
             if self._state.running:
