@@ -44,6 +44,7 @@ from typing import NoReturn
 from terravolve.core import atomic, tables
 from terravolve.core.errors import TerravolveError, MultipleErrors, RankingError, shown
 from terravolve.core.paths import ID_TEXT, Layout, format_id_lines, id_lines, is_genome_id, parse_ranked_picture
+from terravolve.score.measures import best_first, best_first_key
 from terravolve.score.scores import measure_totals
 
 TAGS_ATTRIBUTE = "user.xdg.tags"
@@ -376,14 +377,6 @@ def _rating_conflicts(ranks: Mapping[str, int], ratings: Mapping[str, int],
     return errors
 
 
-def _score_key(gid: str, scores: Mapping[str, float]) -> tuple[int, float, str]:
-    """Sort key: scored before unscored, higher score first, then id."""
-    score = scores.get(gid)
-    if score is None or math.isnan(score):
-        return (1, 0.0, gid)
-    return (0, -score, gid)
-
-
 def user_order(claims: list[Claim], ids: Sequence[str], scores: Mapping[str, float],
                folder: Path | None = None) -> list[str]:
     """The ids the user placed, best first; raises on any contradiction.
@@ -405,7 +398,7 @@ def user_order(claims: list[Claim], ids: Sequence[str], scores: Mapping[str, flo
         _fail(errors, folder)
     explicit = sorted(ranks, key=lambda gid: ranks[gid])
     rated = sorted((gid for gid in ratings if gid not in ranks),
-                   key=lambda gid: (-ratings[gid], *_score_key(gid, scores)))
+                   key=lambda gid: (-ratings[gid], *best_first_key(gid, scores.get(gid))))
     return explicit + rated
 
 
@@ -432,7 +425,7 @@ def effective_ranking(layout: Layout, generation: int, scores: Mapping[str, floa
         _fail(errors, layout.render_dir(generation))
     chosen = user_order(claims, ids, scores, layout.render_dir(generation))
     by_user = set(chosen)
-    rest = sorted((gid for gid in ids if gid not in by_user), key=lambda gid: _score_key(gid, scores))
+    rest = best_first((gid for gid in ids if gid not in by_user), scores)
     measure = measure_name or UNNAMED_MEASURE
     entries = []
     for rank, gid in enumerate(chosen + rest, start=1):

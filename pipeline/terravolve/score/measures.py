@@ -10,9 +10,10 @@ averaged (the paper's eq. 10-12). Adding a measure is one function and one entry
 
 from __future__ import annotations
 
+import math
 import re
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from importlib import metadata
 from typing import Any
@@ -603,10 +604,23 @@ def combine(raw: Mapping[str, npt.ArrayLike], measure: str) -> npt.NDArray[np.fl
     return np.sum([normalise(raw[n]) * (weighting[n] / total) for n in names], axis=0)
 
 
+def best_first_key(gid: str, score: float | None) -> tuple[int, float, str]:
+    """The one order by score, as a sort key: scored before unscored (None or NaN), a higher score
+    first, equal scores by id."""
+    if score is None or math.isnan(score):
+        return (1, 0.0, gid)
+    return (0, -score, gid)
+
+
+def best_first(ids: Iterable[str], scores: Mapping[str, float]) -> list[str]:
+    """``ids`` best first by their ``scores`` (an id without one last), in best_first_key's order."""
+    return sorted(ids, key=lambda gid: best_first_key(gid, scores.get(gid)))
+
+
 def ranks(totals: npt.ArrayLike, ids: list[str] | tuple[str, ...]) -> npt.NDArray[np.int64]:
-    """Rank of every image (1 = highest total; equal totals ranked by id)."""
+    """Rank of every image (1 = highest total; equal totals ranked by id; NaN last)."""
     totals = np.asarray(totals, dtype=np.float64)
-    order = np.lexsort((np.asarray(ids, dtype=object).astype(str), -totals))
+    order = sorted(range(len(ids)), key=lambda i: best_first_key(str(ids[i]), float(totals[i])))
     result = np.empty(len(order), dtype=np.int64)
     result[order] = np.arange(1, len(order) + 1)
     return result
