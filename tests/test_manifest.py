@@ -35,8 +35,9 @@ def test_write_then_read_gives_the_rows_in_id_order(tmp_path: Path) -> None:
             ManifestEntry("g0000-01", RenderStatus.FAILED, 0.5)]
     write_render_manifest(layout, 0, rows)
     path = layout.render_manifest(0)
-    assert path.read_text(encoding="utf-8") == ("id\tstatus\tseconds\ng0000-00\trendered\t4.25\n"
-                                                "g0000-01\tfailed\t0.5\ng0000-02\tcopied\t0.0\n")
+    assert path.read_text(encoding="utf-8") == ("# terravolve renders, format 2\n"
+                                                "id\tstatus\tseconds\tquality\ng0000-00\trendered\t4.25\t\n"
+                                                "g0000-01\tfailed\t0.5\t\ng0000-02\tcopied\t0.0\t\n")
     assert read_render_manifest(layout, 0) == sorted(rows, key=lambda r: r.id)
     old = path.stat().st_mtime_ns - 10**9
     os.utime(path, ns=(old, old))
@@ -48,7 +49,7 @@ def test_a_timeout_must_be_recorded_as_a_failure() -> None:
     with pytest.raises(ValueError, match="timeout"):
         format_render_manifest([ManifestEntry("g0000-00", RenderStatus.TIMEOUT)])
     text = format_render_manifest([ManifestEntry("g0000-00", RenderStatus.TIMEOUT.recorded, 1.0)])
-    assert text.splitlines()[1] == "g0000-00\tfailed\t1.0"
+    assert text.splitlines()[2] == "g0000-00\tfailed\t1.0\t"
 
 
 def test_comments_blank_lines_and_missing_or_odd_seconds_are_read(tmp_path: Path) -> None:

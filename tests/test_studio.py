@@ -588,18 +588,18 @@ def test_the_gene_rows_hold_a_profile_s_extra_genes_compared_by_name() -> None:
     assert height.parents[1].code is None and not height.parents[1].differs  # experiment1 has no such gene
 
 
-def test_the_quality_a_picture_was_rendered_in_is_told_by_its_key(run: Layout) -> None:
-    from terravolve.core import atomic
-    from terravolve.model.genome_xml import read_genome
-    from terravolve.render.job import render_key
-    from terravolve.render.scene import scene_text
+def test_the_quality_a_picture_was_rendered_in_is_told_by_the_render_manifest(run: Layout) -> None:
+    from terravolve.render.manifest import ManifestEntry, RenderStatus, write_render_manifest
     from terravolve.studio.views import rendered_quality
 
-    genome = read_genome(run.genome_file("g0001-03"))
-    assert rendered_quality(run, genome, (64, 48)) is None  # painted: no key
+    assert rendered_quality(run, "g0001-03") is None  # painted: no manifest
     for quality in ("draft", "final"):
-        atomic.write_bytes(run.key_file(genome.id), render_key(scene_text(genome, quality), (64, 48), quality).encode())
-        assert rendered_quality(run, genome, (64, 48)) == quality
-        assert rendered_quality(run, genome, (32, 24)) is None  # a key of another size
-    atomic.write_bytes(run.key_file(genome.id), b"\xff not a key")
-    assert rendered_quality(run, genome, (64, 48)) is None
+        write_render_manifest(run, 1, [ManifestEntry("g0001-03", RenderStatus.RENDERED, 1.0, quality),
+                                       ManifestEntry("g0001-02", RenderStatus.FAILED, 1.0)])
+        assert rendered_quality(run, "g0001-03") == quality
+        assert rendered_quality(run, "g0001-02") is None  # no picture made
+        assert rendered_quality(run, "g0001-01") is None  # not in the manifest
+    run.render_manifest(1).write_text("id\tstatus\tseconds\ng0001-03\trendered\t1.0\n", encoding="utf-8")
+    assert rendered_quality(run, "g0001-03") is None  # format 1 records no quality
+    run.render_manifest(1).write_bytes(b"\xff not a manifest")
+    assert rendered_quality(run, "g0001-03") is None

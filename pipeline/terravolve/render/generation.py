@@ -299,39 +299,45 @@ def render_generation(layout: Layout, generation: int, settings: RenderSettings 
     record_render_settings(layout, settings.size, settings.quality)
     summary.records = sorted(kept + copies + summary.records, key=lambda r: r.id)
     if shard is None:
-        record_manifest(layout, generation, summary)
+        record_manifest(layout, generation, summary, quality=settings.quality)
     else:
         write_shard_manifest(layout, generation, shard, [
             ShardRow(r.id, r.status, r.seconds, r.attempts) for r in summary.records])
-        merge_shard_manifests(layout, generation, shard.count)
+        merge_shard_manifests(layout, generation, shard.count, quality=settings.quality)
     return summary
 
 
-def merge_shard_manifests(layout: Layout, generation: int, count: int) -> bool:
+def merge_shard_manifests(layout: Layout, generation: int, count: int, *, quality: str | None = None) -> bool:
     """Write renders.tsv from the ``count`` shards' manifests once they name every genome.
 
     Every shard calls it after writing its own manifest, so the last one to
-    finish sees them all. Returns whether renders.tsv was written.
+    finish sees them all; ``quality`` is the shards' (they render with the run's
+    settings). Returns whether renders.tsv was written.
     """
     rows = read_shard_manifests(layout, generation, count)
     if not set(layout.genome_ids(generation)) <= set(rows):
         return False
     records = [RenderRecord(row.id, row.status, row.seconds, layout.log_file(row.id))
                for row in rows.values() if row.id in set(layout.genome_ids(generation))]
-    record_manifest(layout, generation, RenderSummary(sorted(records, key=lambda r: r.id)))
+    record_manifest(layout, generation, RenderSummary(sorted(records, key=lambda r: r.id)), quality=quality)
     return True
 
 
-def record_manifest(layout: Layout, generation: int, summary: RenderSummary) -> None:
-    """Write renders.tsv; a picture found up to date keeps what made it earlier."""
+def record_manifest(layout: Layout, generation: int, summary: RenderSummary, *, quality: str | None = None) -> None:
+    """Write renders.tsv; a picture found up to date keeps what made it earlier.
+
+    ``quality`` is the one the pictures were rendered in (a picture up to date has it too: its
+    render key holds the quality); it is recorded for every picture there is, not for failures.
+    """
     try:
         earlier = {e.id: e for e in read_render_manifest(layout, generation) or []}
-    except LayoutError:
+    except (LayoutError, InputError):
         earlier = {}  # a damaged manifest is only history: write it anew
     entries = []
     for record in summary.records:
-        entry = ManifestEntry(record.id, record.status.recorded, record.seconds)
+        made = quality if record.ok else None
+        entry = ManifestEntry(record.id, record.status.recorded, record.seconds, made)
         if record.status == RenderStatus.CACHED and record.id in earlier:
-            entry = earlier[record.id]
+            entry = replace(earlier[record.id], quality=made)
         entries.append(entry)
     write_render_manifest(layout, generation, entries)

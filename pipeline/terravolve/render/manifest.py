@@ -1,17 +1,23 @@
 """The render manifest ``renders/gen-N/renders.tsv``: what rendering did for each picture.
 
-The render stage writes one row per genome: its id, a status and the seconds
-it took. The history counts new renders from it::
+The render stage writes one row per genome: its id, a status, the seconds it
+took and the quality its picture was rendered in. The history counts new
+renders from it; the studio tells from it the quality a picture has::
 
-    id        status    seconds
-    g0003-00  copied    0.0
-    g0003-01  rendered  4.21
+    # terravolve renders, format 2
+    id        status    seconds  quality
+    g0003-00  copied    0.0      draft
+    g0003-01  rendered  4.21     draft
+    g0003-02  failed    0.5
 
 Statuses are :class:`RenderStatus`, the one vocabulary of render records,
 shard manifests and this file: ``rendered`` (POV-Ray ran), ``cached`` (the
 picture was up to date), ``copied`` (an identical scene's picture, of this or
 an earlier generation, was copied), ``failed``; a ``timeout`` is recorded here
-as ``failed``.
+as ``failed``. The quality is empty where no picture was made (a failure).
+
+Format 1 had no version line and no quality column; it is still read (every
+quality unknown), and written over as format 2 at the next render.
 """
 
 from __future__ import annotations
@@ -23,8 +29,9 @@ from dataclasses import dataclass
 from enum import StrEnum
 
 from terravolve.core import tables
-from terravolve.core.errors import LayoutError
+from terravolve.core.errors import LayoutError, shown
 from terravolve.core.paths import Layout, is_genome_id
+from terravolve.render.settings import QUALITY_NAMES
 
 
 class RenderStatus(StrEnum):
@@ -49,7 +56,11 @@ class RenderStatus(StrEnum):
 
 #: The statuses renders.tsv holds.
 MANIFEST_STATUSES = tuple(s for s in RenderStatus if s is s.recorded)
+#: The version of renders.tsv written (format 1: no version line, no quality column).
+MANIFEST_VERSION = 2
+#: The columns every version has; format 2 adds QUALITY_COLUMN.
 MANIFEST_COLUMNS = ("id", "status", "seconds")
+QUALITY_COLUMN = "quality"
 
 
 @dataclass(frozen=True)
@@ -59,6 +70,8 @@ class ManifestEntry:
     id: str
     status: RenderStatus
     seconds: float = 0.0
+    #: The quality its picture was rendered in (None: unknown, or no picture made).
+    quality: str | None = None
 
 
 @dataclass(frozen=True)
@@ -87,8 +100,9 @@ def format_render_manifest(records: Iterable[ManifestEntry]) -> str:
     for record in sorted(records, key=lambda r: r.id):
         if record.status not in MANIFEST_STATUSES:
             raise ValueError(f"unknown render status {record.status!r}")
-        rows.append((record.id, record.status, repr(float(record.seconds))))
-    return tables.format_table(MANIFEST_COLUMNS, rows)
+        rows.append((record.id, record.status, repr(float(record.seconds)), record.quality or ""))
+    return tables.format_table((*MANIFEST_COLUMNS, QUALITY_COLUMN), rows,
+                               [f"# terravolve renders, format {MANIFEST_VERSION}"])
 
 
 def write_render_manifest(layout: Layout, generation: int, records: Iterable[ManifestEntry]) -> None:
@@ -113,14 +127,18 @@ def read_render_manifest(layout: Layout, generation: int) -> list[ManifestEntry]
     records = []
     for number, row in enumerate(table.records(), start=1):
         gid, status, seconds = (row[c] for c in MANIFEST_COLUMNS)
+        quality = row.get(QUALITY_COLUMN) or None  # format 1 has no such column
         if not is_genome_id(gid) or status not in MANIFEST_STATUSES:
             raise LayoutError(f"row {number}: want a genome id and one of "
                               f"{', '.join(MANIFEST_STATUSES)}, not {gid!r} {status!r}", path)
+        if quality is not None and quality not in QUALITY_NAMES:
+            raise LayoutError(f"row {number}: quality {shown(quality)} is none of {', '.join(QUALITY_NAMES)}", path)
         try:
             duration = float(seconds) if seconds else 0.0
         except ValueError:
             raise LayoutError(f"row {number}: seconds {seconds!r} is not a number", path) from None
-        records.append(ManifestEntry(gid, RenderStatus(status), duration if math.isfinite(duration) else 0.0))
+        records.append(ManifestEntry(gid, RenderStatus(status), duration if math.isfinite(duration) else 0.0,
+                                     quality))
     return records
 
 

@@ -331,23 +331,17 @@ def final_export(exports: Sequence[Export], picture: Path | None) -> Export | No
     return min(finals, key=lambda e: (e.size != size, e.size[0] * e.size[1]))
 
 
-def rendered_quality(layout: Layout, genome: Genome, size: tuple[int, int]) -> str | None:
-    """The quality the genome's picture was rendered in, told by its render key; None when the key
-    names neither (no key, a picture from elsewhere, or a scene of another version)."""
-    from terravolve.core import atomic
-    from terravolve.render.job import render_key
-    from terravolve.render.scene import scene_text
-    from terravolve.render.settings import QUALITY_NAMES
+def rendered_quality(layout: Layout, gid: str) -> str | None:
+    """The quality the genome's picture was rendered in, as the render manifest records it; None when
+    it records none (no manifest, one of format 1, a failed render, or a damaged manifest)."""
+    from terravolve.render.manifest import read_render_manifest
 
+    generation, _ = parse_genome_id(gid)
     try:
-        stored = atomic.read_regular(layout.key_file(genome.id)).decode("ascii").strip()
-    except (OSError, TerravolveError, UnicodeDecodeError):
+        entries = read_render_manifest(layout, generation) or []
+    except TerravolveError:
         return None
-    try:
-        return next((quality for quality in QUALITY_NAMES
-                     if render_key(scene_text(genome, quality), size, quality) == stored), None)
-    except TerravolveError:  # POV-Ray's version cannot be told: neither can the key
-        return None
+    return next((entry.quality for entry in entries if entry.id == gid), None)
 
 
 def final_page(layout: Layout, gid: str, read: GenomeReader = read_genome) -> ComparePage | None:
@@ -355,14 +349,14 @@ def final_page(layout: Layout, gid: str, read: GenomeReader = read_genome) -> Co
     from terravolve.core.images import image_size
 
     generation, _ = parse_genome_id(gid)
-    genome = read(layout.genome_file(gid))  # a genome of the run, readable
+    read(layout.genome_file(gid))  # a genome of the run, readable
     picture = layout.pictures_by_id(generation).get(gid)
     final = final_export([e for e in list_exports(layout) if e.id == gid], picture)
     if picture is None or final is None:
         return None
     try:
         size = image_size(picture)
-        quality = rendered_quality(layout, genome, size)
+        quality = rendered_quality(layout, gid)
         evolved = f"as evolved{'' if quality is None else f' ({quality})'}, {format_size(size)}"
     except TerravolveError as exc:
         evolved = f"as evolved ({exc.message})"
