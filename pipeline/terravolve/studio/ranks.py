@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import threading
 
+from terravolve.core import atomic
 from terravolve.core.errors import LayoutError, RankingError, TerravolveError
 from terravolve.core.paths import Layout
 from terravolve.rank.ranking import Ranking, generation_ranking, parse_ranking_text, write_user_ranking
@@ -24,7 +25,7 @@ def current_order(layout: Layout, generation: int) -> list[str]:
         path = layout.ranking_file(generation)
         if not path.is_file():
             return []
-        claims, _ = parse_ranking_text(path.read_text(encoding="utf-8", errors="replace"))
+        claims, _ = parse_ranking_text(atomic.read_regular(path).decode("utf-8", errors="replace"))
         return [claim.id for claim in claims]
 
 
