@@ -63,7 +63,6 @@ BY_ID = "id"
 UNNAMED_MEASURE = "measure"
 
 
-
 class DeciderKind(StrEnum):
     """Kinds of decider (Decider.kind), as the history and the report mark them."""
 

@@ -27,8 +27,9 @@ def digest(data: Any) -> str:
 
 
 def file_stamp(path: Path | None) -> list[Any] | None:
-    version = None if path is None else file_version(path)
-    return None if path is None or version is None else [path.name, version.size, version.mtime_ns]
+    if path is None or (version := file_version(path)) is None:
+        return None
+    return [path.name, version.size, version.mtime_ns]
 
 
 def stored_key(path: Path) -> str | None:

@@ -52,8 +52,9 @@ log = logging.getLogger(__name__)
 
 def picture_version(picture: Path | None) -> str | None:
     """``<mtime ns>-<size>`` in hex: changes whenever the picture is rendered again; None if absent."""
-    version = None if picture is None else file_version(picture)
-    return None if version is None else f"{version.mtime_ns:x}-{version.size:x}"
+    if picture is None or (version := file_version(picture)) is None:
+        return None
+    return f"{version.mtime_ns:x}-{version.size:x}"
 
 
 def versioned(url: str, version: str | None) -> str | None:
