@@ -82,3 +82,17 @@ def test_write_table_writes_only_when_the_text_changes_unless_always(tmp_path: P
     assert tables.write_table(path, "id\n") is False
     assert tables.write_table(path, "id\n", always=True) is True
     assert path.read_text(encoding="utf-8") == "id\n"
+
+
+@pytest.mark.parametrize("relative", ["renders/gen-0000/renders.tsv", "renders/gen-0000/ranking.tsv"])
+def test_history_with_a_fifo_for_a_table_ends_on_one_line_at_once(tmp_path: Path, relative: str) -> None:
+    from cli_helpers import invoke_process
+
+    root = tmp_path / "run"
+    assert invoke_process("init", "--root", root, "--population", "2", "--seed", "1").returncode == 0
+    fifo = root / relative
+    fifo.parent.mkdir(parents=True, exist_ok=True)
+    os.mkfifo(fifo)
+    result = invoke_process("history", "--root", root, timeout=60)
+    assert result.returncode == 3, result.stderr
+    assert result.stderr.splitlines() == [f"terravolve: error: {fifo}: is a FIFO, not a regular file"]
