@@ -10,8 +10,15 @@ import pytest
 
 from terravolve.core import atomic
 from terravolve.core.errors import GenomeError
-from terravolve.core.paths import (EXPORT_PICTURE, ID_PATTERN, ID_TEXT, format_id_lines, genome_id_of, id_lines,
-                                   parse_genome_id)
+from terravolve.core.paths import (
+    EXPORT_PICTURE,
+    ID_PATTERN,
+    ID_TEXT,
+    format_id_lines,
+    genome_id_of,
+    id_lines,
+    parse_genome_id,
+)
 
 
 @pytest.mark.parametrize("argument", ["g0003-07", "g0003-07.png", "1-g0003-07.png", "1-g0003-07",

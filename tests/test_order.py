@@ -22,7 +22,7 @@ def test_ranks_follow_the_same_order() -> None:
     ids = ("g0000-00", "g0000-01", "g0000-02", "g0000-03", "g0000-04")
     totals = [0.5, math.nan, 0.5, 1.0, -math.inf]
     assert ranks(totals, ids).tolist() == [2, 5, 3, 1, 4]
-    order = best_first(ids, dict(zip(ids, totals)))
+    order = best_first(ids, dict(zip(ids, totals, strict=True)))
     assert [ids.index(gid) for gid in order] == np.argsort(ranks(totals, ids)).tolist()
 
 

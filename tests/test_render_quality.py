@@ -10,8 +10,13 @@ from terravolve.core.errors import LayoutError
 from terravolve.core.paths import Layout
 from terravolve.render.generation import merge_shard_manifests, record_manifest
 from terravolve.render.job import RenderRecord, RenderSummary
-from terravolve.render.manifest import (MANIFEST_VERSION, ManifestEntry, RenderStatus, read_render_manifest,
-                                        write_render_manifest)
+from terravolve.render.manifest import (
+    MANIFEST_VERSION,
+    ManifestEntry,
+    RenderStatus,
+    read_render_manifest,
+    write_render_manifest,
+)
 from terravolve.render.shard import Shard, ShardRow, write_shard_manifest
 from terravolve.run.settings import init_run
 

@@ -9,7 +9,7 @@ are text as written.
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 from typing import TYPE_CHECKING
 
 from terravolve.core.paths import templates_dir
@@ -18,7 +18,7 @@ if TYPE_CHECKING:
     import jinja2
 
 
-@lru_cache(maxsize=None)
+@cache
 def template_environment(*, html: bool, keep_trailing_newline: bool = True) -> jinja2.Environment:
     """The environment of templates/ for HTML pages (``html``: escaped, block tags trimmed) or for
     POV-Ray scenes; ``keep_trailing_newline`` as Jinja2's. One per kind, shared: the loader sees
