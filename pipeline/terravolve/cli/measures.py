@@ -76,16 +76,15 @@ def list_measures(as_json: bool) -> None:
     terravolve.score.measures (see the README). --measure also takes a weighted sum
     of normalised measures, e.g. gcf+0.5*colourfulness.
     """
-    from terravolve.score.measures import COMBINATIONS, LEARNED, MEASURES
+    from terravolve.score.measures import COMBINATIONS, LEARNED, MEASURES, measure_description
     from terravolve.rank.taste import MODEL_VERSION
 
     rows = [{"name": m.name, "version": m.version, "source": m.source, "input": "rgb" if m.colour else "grey",
-             "description": m.description} for m in MEASURES.values()]
+             "description": measure_description(m.name)} for m in MEASURES.values()]
     rows += [{"name": name, "version": str(MODEL_VERSION), "source": "terravolve", "input": "run",
-              "description": description} for name, description in LEARNED.items()]
+              "description": measure_description(name)} for name in LEARNED]
     rows += [{"name": name, "version": "", "source": "terravolve", "input": "",
-              "description": "mean of the normalised " + " and ".join(parts)}
-             for name, parts in COMBINATIONS.items()]
+              "description": measure_description(name)} for name in COMBINATIONS]
     if as_json:
         click.echo(json.dumps(rows, indent=2))
         return

@@ -536,6 +536,20 @@ def canonical_measure(measure: str) -> str:
     return measure.replace(" ", "") if weighted_terms(measure) is not None else measure
 
 
+def measure_description(name: str) -> str:
+    """What a named measure is, in words: a per-image measure's own description, a learned
+    measure's, or a combination's (``mean of the normalised gcf and kolmogorov``).
+
+    Raises:
+        KeyError: no measure has that name.
+    """
+    if name in MEASURES:
+        return MEASURES[name].description
+    if name in LEARNED:
+        return LEARNED[name]
+    return "mean of the normalised " + " and ".join(COMBINATIONS[name])
+
+
 def measure_names() -> list[str]:
     """Every name ``--measure`` accepts: the per-image measures, then the combinations.
 

@@ -24,8 +24,8 @@ from terravolve.core import atomic, tables
 from terravolve.core.errors import (TerravolveError, DamagedFileError, GenomeError, ImageError, InputError, LayoutError,
                                MultipleErrors, shown)
 from terravolve.core.images import grey8, image_size, read_rgb8
-from terravolve.score.measures import (COMBINATIONS, LEARNED, MEASURES, TIED_SCORE, combine, components, normalise,
-                                 ranks, weighted_terms)
+from terravolve.score.measures import (COMBINATIONS, LEARNED, MEASURES, TIED_SCORE, combine, components,
+                                 measure_description, normalise, ranks, weighted_terms)
 from terravolve.core.paths import Layout, generation_name, is_genome_id
 
 FORMAT_VERSION = 1
@@ -279,8 +279,7 @@ def _total_description(measure: str) -> str:
 def format_scores(table: ScoreTable) -> str:
     """The text of scores.tsv: self-describing comment lines, a header, rows best first."""
     names = list(table.raw)
-    described = "; ".join(f"{n}: {MEASURES[n].description if n in MEASURES else LEARNED[n]}"
-                          for n in names if n in MEASURES or n in LEARNED)
+    described = "; ".join(f"{n}: {measure_description(n)}" for n in names if n in MEASURES or n in LEARNED)
     comments = [
         f"# terravolve scores, format {FORMAT_VERSION}, generation {generation_name(table.generation)}",
         f"{MEASURE_LINE} {table.measure} (total = {_total_description(table.measure)}; "
