@@ -28,6 +28,7 @@ from terravolve.rank.ranking import Ranking, generation_ranking, read_claims, wr
 from terravolve.render.generation import render_generation
 from terravolve.render.job import RenderRecord
 from terravolve.render.settings import RenderSettings, format_size
+from terravolve.run.records import write_generation_record
 from terravolve.score.scores import ScoreTable, score_generation
 
 DEFAULT_MEASURE = "gcf"
@@ -117,12 +118,8 @@ def plan_autopilot(layout: Layout, generations: int, measure: str,
 
 
 def _record_generation(layout: Layout, generation: int, plan: Autopilot, render: RenderSettings) -> None:
-    record = {"decided_by": plan.measure, "autopilot_start": plan.start, "autopilot_target": plan.target,
-              "size": format_size(render.size), "quality": render.quality,
-              "backend": render.backend}
-    atomic.write_if_changed(layout.autopilot_record(generation),
-                            b"# Settings this generation was ranked and bred with.\n"
-                            + tomli_w.dumps(record).encode())
+    write_generation_record(layout, generation, decided_by=plan.measure, start=plan.start, target=plan.target,
+                            size=format_size(render.size), quality=render.quality, backend=render.backend)
 
 
 def has_person_ranking(layout: Layout, generation: int) -> bool:

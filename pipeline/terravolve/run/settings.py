@@ -16,6 +16,7 @@ from terravolve.model.genome_xml import write_genome
 from terravolve.core.paths import Layout
 from terravolve.model.profile import Profile, load_profile
 from terravolve.render.settings import DEFAULT_QUALITY, DEFAULT_SIZE, QUALITY_NAMES, format_size, size_of_text
+from terravolve.run.records import recorded_quality
 
 
 @dataclass(frozen=True)
@@ -222,12 +223,7 @@ def rendered_settings(layout: Layout) -> tuple[tuple[int, int] | None, str | Non
                 except TerravolveError:
                     continue
         if quality is None:
-            try:
-                found = tomllib.loads(atomic.read_text(layout.autopilot_record(generation)))
-            except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
-                found = {}
-            if found.get("quality") in QUALITY_NAMES:
-                quality = str(found["quality"])
+            quality = recorded_quality(layout, generation)
         if size is not None and quality is not None:
             break
     return size, quality
