@@ -32,19 +32,19 @@ ranks a generation through it. A ranking's Decider says who decided its places.
 
 from __future__ import annotations
 
-import csv
 import math
-import os
 import re
 from collections import defaultdict
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from enum import StrEnum
 from pathlib import Path
 from typing import NoReturn
 
-from terravolve.core import atomic
+from terravolve.core import atomic, tables
 from terravolve.core.errors import MultipleErrors, RankingError, TerravolveError, shown
-from terravolve.core.paths import Layout, is_genome_id, parse_ranked_picture
+from terravolve.core.paths import ID_TEXT, Layout, format_id_lines, id_lines, is_genome_id, parse_ranked_picture
+from terravolve.score.measures import best_first, best_first_key
 from terravolve.score.scores import Learner, measure_totals
 
 TAGS_ATTRIBUTE = "user.xdg.tags"
@@ -62,10 +62,17 @@ BY_ID = "id"
 #: ``decided_by`` for scores whose measure has no name.
 UNNAMED_MEASURE = "measure"
 
-#: Kinds of decider (Decider.kind), as the history and the report mark them.
-PERSON = "person"
-MEASURE = "measure"
-ID_ORDER = "id"
+
+class DeciderKind(StrEnum):
+    """Kinds of decider (Decider.kind), as the history and the report mark them."""
+
+    PERSON = "person"  # the user placed anybody
+    MEASURE = "measure"  # a measure placed the rest
+    ID_ORDER = "id"  # nobody: id order
+    UNDECIDED = "undecided"  # no decider yet: a generation not bred from (the history's, the report's)
+
+
+PERSON, MEASURE, ID_ORDER = DeciderKind.PERSON, DeciderKind.MEASURE, DeciderKind.ID_ORDER
 
 DECISION_COLUMNS = ("rank", "id", "decided_by", "score")
 #: Joins the deciders of a ranking in its text form (``user+gcf``).
@@ -107,7 +114,7 @@ class Decider:
         return tuple(part for part in self.parts if part != USER)
 
     @property
-    def kind(self) -> str:
+    def kind(self) -> DeciderKind:
         """PERSON when the user placed anybody, MEASURE when a measure did the rest, else ID_ORDER."""
         if self.by_person:
             return PERSON
@@ -188,20 +195,8 @@ class Claim:
 
 # -- reading the sources -------------------------------------------------------------------------
 
-def _read_xattr(path: Path, name: str) -> bytes | None:
-    """An extended attribute's bytes, or None when absent or unsupported here."""
-    getxattr = getattr(os, "getxattr", None)
-    if getxattr is None:  # no xattrs on this platform: nobody can have tagged anything
-        return None
-    try:
-        return bytes(getxattr(path, name))
-    except OSError:
-        # ENODATA (not set), ENOTSUP (filesystem without xattrs): no claim either way
-        return None
-
-
 def _tag_claims(path: Path, gid: str) -> list[Claim]:
-    raw = _read_xattr(path, TAGS_ATTRIBUTE)
+    raw = atomic.user_attribute(path, TAGS_ATTRIBUTE)
     if raw is None:
         return []
     tags = [t.strip() for t in raw.decode("utf-8", errors="replace").split(",")]
@@ -218,7 +213,7 @@ def _tag_claims(path: Path, gid: str) -> list[Claim]:
 
 
 def _rating_claims(path: Path, gid: str) -> tuple[list[Claim], list[TerravolveError]]:
-    raw = _read_xattr(path, RATING_ATTRIBUTE)
+    raw = atomic.user_attribute(path, RATING_ATTRIBUTE)
     if raw is None:
         return [], []
     text = raw.decode("utf-8", errors="replace").strip()
@@ -233,7 +228,7 @@ def _rating_claims(path: Path, gid: str) -> tuple[list[Claim], list[TerravolveEr
 
 
 #: A picture name that starts like a rank but is not one (``1 g0001-02.png``, ``#2-g0001-02.png``).
-LOOKS_RANKED = re.compile(r"\W*(?P<rank>[0-9]+)\W*(?P<id>g[0-9]{4}-[0-9]{2,})\b.*")
+LOOKS_RANKED = re.compile(rf"\W*(?P<rank>[0-9]+)\W*(?P<id>{ID_TEXT})\b.*")
 
 
 def _picture_claims(path: Path) -> tuple[list[Claim], list[TerravolveError]]:
@@ -261,16 +256,11 @@ def _picture_claims(path: Path) -> tuple[list[Claim], list[TerravolveError]]:
 
 def parse_ranking_text(text: str, where: str = "ranking.txt") -> tuple[list[Claim], list[TerravolveError]]:
     """Claims of a ``ranking.txt``: the k-th id listed has rank k."""
-    claims: list[Claim] = []
-    errors: list[TerravolveError] = []
-    for number, line in enumerate(text.splitlines(), start=1):
-        entry = line.split("#", 1)[0].strip()
-        if not entry:
-            continue
-        if not is_genome_id(entry):
-            errors.append(RankingError(f"{where} line {number}: {shown(entry)} is not a genome id (like g0003-07)"))
-            continue
-        claims.append(Claim(entry, f"{where} line {number}", rank=len(claims) + 1))
+    listed, bad = id_lines(text)
+    claims = [Claim(gid, f"{where} line {number}", rank=rank) for rank, (number, gid) in enumerate(listed, start=1)]
+    errors: list[TerravolveError] = [
+        RankingError(f"{where} line {number}: {shown(entry)} is not a genome id (like g0003-07)")
+        for number, entry in bad]
     return claims, errors
 
 
@@ -386,14 +376,6 @@ def _rating_conflicts(ranks: Mapping[str, int], ratings: Mapping[str, int],
     return errors
 
 
-def _score_key(gid: str, scores: Mapping[str, float]) -> tuple[int, float, str]:
-    """Sort key: scored before unscored, higher score first, then id."""
-    score = scores.get(gid)
-    if score is None or math.isnan(score):
-        return (1, 0.0, gid)
-    return (0, -score, gid)
-
-
 def user_order(claims: list[Claim], ids: Sequence[str], scores: Mapping[str, float],
                folder: Path | None = None) -> list[str]:
     """The ids the user placed, best first; raises on any contradiction.
@@ -415,7 +397,7 @@ def user_order(claims: list[Claim], ids: Sequence[str], scores: Mapping[str, flo
         _fail(errors, folder)
     explicit = sorted(ranks, key=lambda gid: ranks[gid])
     rated = sorted((gid for gid in ratings if gid not in ranks),
-                   key=lambda gid: (-ratings[gid], *_score_key(gid, scores)))
+                   key=lambda gid: (-ratings[gid], *best_first_key(gid, scores.get(gid))))
     return explicit + rated
 
 
@@ -442,7 +424,7 @@ def effective_ranking(layout: Layout, generation: int, scores: Mapping[str, floa
         _fail(errors, layout.render_dir(generation))
     chosen = user_order(claims, ids, scores, layout.render_dir(generation))
     by_user = set(chosen)
-    rest = sorted((gid for gid in ids if gid not in by_user), key=lambda gid: _score_key(gid, scores))
+    rest = best_first((gid for gid in ids if gid not in by_user), scores)
     measure = measure_name or UNNAMED_MEASURE
     entries = []
     for rank, gid in enumerate(chosen + rest, start=1):
@@ -485,7 +467,7 @@ def generation_ranking(layout: Layout, generation: int, measure: str | None = No
 def format_ranking_text(generation: int, ids: Sequence[str]) -> str:
     """The content of a ``ranking.txt`` listing ``ids`` best first."""
     header = f"# Ranking of generation {generation}, best first; one id a line, '#' starts a comment.\n"
-    return header + "".join(f"{gid}\n" for gid in ids)
+    return format_id_lines(header, ids)
 
 
 def write_user_ranking(layout: Layout, generation: int, ids: Sequence[str],
@@ -522,9 +504,8 @@ def _format_score(score: float | None) -> str:
 
 def decision_text(ranking: Ranking) -> str:
     """The TSV form of a ranking: rank, id, decided_by, score (empty when none)."""
-    lines = ["\t".join(DECISION_COLUMNS)]
-    lines += [f"{e.rank}\t{e.id}\t{e.decided_by}\t{_format_score(e.score)}" for e in ranking.entries]
-    return "\n".join(lines) + "\n"
+    return tables.format_table(DECISION_COLUMNS, [(str(e.rank), e.id, e.decided_by, _format_score(e.score))
+                                                  for e in ranking.entries])
 
 
 def write_decision(layout: Layout, generation: int, ranking: Ranking) -> Path:
@@ -532,34 +513,27 @@ def write_decision(layout: Layout, generation: int, ranking: Ranking) -> Path:
     if ranking.generation != generation:
         raise ValueError(f"ranking of generation {ranking.generation}, not {generation}")
     path = layout.decision_file(generation)
-    atomic.write_if_changed(path, decision_text(ranking).encode("utf-8"))
+    tables.write_table(path, decision_text(ranking))
     return path
 
 
-def _tsv_rows(path: Path) -> tuple[list[str], list[dict[str, str]]]:
-    """Header and rows of a tab-separated file with a header row (``#`` lines skipped)."""
-    try:
-        with path.open(encoding="utf-8", newline="") as handle:
-            lines = [line for line in handle if line.strip() and not line.startswith("#")]
-    except (OSError, UnicodeDecodeError) as exc:
-        raise RankingError(f"cannot read: {exc}", path) from None
-    reader = csv.DictReader(lines, delimiter="\t")
-    rows = [{k: (v or "").strip() for k, v in row.items() if k is not None} for row in reader]
-    return [f.strip() for f in reader.fieldnames or []], rows
-
-
 def read_decision(layout: Layout, generation: int) -> Ranking | None:
-    """The ranking recorded by write_decision, or None when the generation has none."""
+    """The ranking recorded by write_decision, or None when the generation has none.
+
+    Raises:
+        RankingError: the file is unreadable or malformed.
+        InputError: it is not a regular file (a FIFO, a folder).
+    """
     path = layout.decision_file(generation)
-    if not path.is_file():
+    table = tables.read_table(path, tables.cannot_read(RankingError))
+    if table is None:
         return None
-    header, rows = _tsv_rows(path)
-    missing = [c for c in DECISION_COLUMNS if c not in header]
+    missing = table.missing(DECISION_COLUMNS)
     if missing:
         raise RankingError(f"missing column(s) {', '.join(missing)}", path)
     try:
         entries = tuple(RankEntry(int(r["rank"]), r["id"], r["decided_by"],
-                                  float(r["score"]) if r["score"] else None) for r in rows)
+                                  float(r["score"]) if r["score"] else None) for r in table.records())
     except ValueError as exc:
         raise RankingError(f"bad row: {exc}", path) from None
     return Ranking(generation, entries)

@@ -1,31 +1,37 @@
 """The render manifest ``renders/gen-N/renders.tsv``: what rendering did for each picture.
 
-The render stage writes one row per genome: its id, a status and the seconds
-it took. The history counts new renders from it::
+The render stage writes one row per genome: its id, a status, the seconds it
+took and the quality its picture was rendered in. The history counts new
+renders from it; the studio tells from it the quality a picture has::
 
-    id        status    seconds
-    g0003-00  copied    0.0
-    g0003-01  rendered  4.21
+    # terravolve renders, format 2
+    id        status    seconds  quality
+    g0003-00  copied    0.0      draft
+    g0003-01  rendered  4.21     draft
+    g0003-02  failed    0.5
 
 Statuses are :class:`RenderStatus`, the one vocabulary of render records,
 shard manifests and this file: ``rendered`` (POV-Ray ran), ``cached`` (the
 picture was up to date), ``copied`` (an identical scene's picture, of this or
 an earlier generation, was copied), ``failed``; a ``timeout`` is recorded here
-as ``failed``.
+as ``failed``. The quality is empty where no picture was made (a failure).
+
+Format 1 had no version line and no quality column; it is still read (every
+quality unknown), and written over as format 2 at the next render.
 """
 
 from __future__ import annotations
 
-import csv
 import math
 from collections import Counter
 from collections.abc import Iterable
 from dataclasses import dataclass
 from enum import StrEnum
 
-from terravolve.core import atomic
-from terravolve.core.errors import LayoutError
+from terravolve.core import tables
+from terravolve.core.errors import LayoutError, shown
 from terravolve.core.paths import Layout, is_genome_id
+from terravolve.render.settings import QUALITY_NAMES
 
 
 class RenderStatus(StrEnum):
@@ -50,7 +56,11 @@ class RenderStatus(StrEnum):
 
 #: The statuses renders.tsv holds.
 MANIFEST_STATUSES = tuple(s for s in RenderStatus if s is s.recorded)
+#: The version of renders.tsv written (format 1: no version line, no quality column).
+MANIFEST_VERSION = 2
+#: The columns every version has; format 2 adds QUALITY_COLUMN.
 MANIFEST_COLUMNS = ("id", "status", "seconds")
+QUALITY_COLUMN = "quality"
 
 
 @dataclass(frozen=True)
@@ -60,6 +70,8 @@ class ManifestEntry:
     id: str
     status: RenderStatus
     seconds: float = 0.0
+    #: The quality its picture was rendered in (None: unknown, or no picture made).
+    quality: str | None = None
 
 
 @dataclass(frozen=True)
@@ -77,21 +89,25 @@ class RenderCounts:
         """Pictures that cost no render: cached or copied."""
         return self.cached + self.copied
 
+    def by_status(self) -> dict[str, int]:
+        """Status → its count, for each status renders.tsv holds, in MANIFEST_STATUSES order."""
+        return {status.value: getattr(self, status.value) for status in MANIFEST_STATUSES}
+
 
 def format_render_manifest(records: Iterable[ManifestEntry]) -> str:
     """The text of a renders.tsv, rows in id order."""
-    lines = ["\t".join(MANIFEST_COLUMNS)]
+    rows = []
     for record in sorted(records, key=lambda r: r.id):
         if record.status not in MANIFEST_STATUSES:
             raise ValueError(f"unknown render status {record.status!r}")
-        lines.append(f"{record.id}\t{record.status}\t{float(record.seconds)!r}")
-    return "\n".join(lines) + "\n"
+        rows.append((record.id, record.status, repr(float(record.seconds)), record.quality or ""))
+    return tables.format_table((*MANIFEST_COLUMNS, QUALITY_COLUMN), rows,
+                               [f"# terravolve renders, format {MANIFEST_VERSION}"])
 
 
 def write_render_manifest(layout: Layout, generation: int, records: Iterable[ManifestEntry]) -> None:
     """Write (atomically, only when it changes) a generation's renders.tsv."""
-    text = format_render_manifest(records)
-    atomic.write_if_changed(layout.render_manifest(generation), text.encode("utf-8"))
+    tables.write_table(layout.render_manifest(generation), format_render_manifest(records))
 
 
 def read_render_manifest(layout: Layout, generation: int) -> list[ManifestEntry] | None:
@@ -99,30 +115,30 @@ def read_render_manifest(layout: Layout, generation: int) -> list[ManifestEntry]
 
     Raises:
         LayoutError: the file is unreadable or malformed.
+        InputError: it is not a regular file (a FIFO, a folder).
     """
     path = layout.render_manifest(generation)
-    try:
-        with path.open(encoding="utf-8", newline="") as handle:
-            lines = [line for line in handle if line.strip() and not line.startswith("#")]
-    except FileNotFoundError:
+    table = tables.read_table(path, tables.cannot_read(LayoutError))
+    if table is None:
         return None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise LayoutError(f"cannot read: {exc}", path) from None
-    reader = csv.DictReader(lines, delimiter="\t")
-    missing = [c for c in MANIFEST_COLUMNS if c not in (reader.fieldnames or [])]
+    missing = table.missing(MANIFEST_COLUMNS)
     if missing:
         raise LayoutError(f"missing column(s) {', '.join(missing)}", path)
     records = []
-    for number, row in enumerate(reader, start=1):
-        gid, status, seconds = ((row.get(c) or "").strip() for c in MANIFEST_COLUMNS)
+    for number, row in enumerate(table.records(), start=1):
+        gid, status, seconds = (row[c] for c in MANIFEST_COLUMNS)
+        quality = row.get(QUALITY_COLUMN) or None  # format 1 has no such column
         if not is_genome_id(gid) or status not in MANIFEST_STATUSES:
             raise LayoutError(f"row {number}: want a genome id and one of "
                               f"{', '.join(MANIFEST_STATUSES)}, not {gid!r} {status!r}", path)
+        if quality is not None and quality not in QUALITY_NAMES:
+            raise LayoutError(f"row {number}: quality {shown(quality)} is none of {', '.join(QUALITY_NAMES)}", path)
         try:
             duration = float(seconds) if seconds else 0.0
         except ValueError:
             raise LayoutError(f"row {number}: seconds {seconds!r} is not a number", path) from None
-        records.append(ManifestEntry(gid, RenderStatus(status), duration if math.isfinite(duration) else 0.0))
+        records.append(ManifestEntry(gid, RenderStatus(status), duration if math.isfinite(duration) else 0.0,
+                                     quality))
     return records
 
 
@@ -130,5 +146,5 @@ def count_renders(records: Iterable[ManifestEntry]) -> RenderCounts:
     """Totals per status, and the seconds spent."""
     listed = list(records)
     by_status = Counter(r.status for r in listed)
-    return RenderCounts(by_status[RenderStatus.RENDERED], by_status[RenderStatus.CACHED],
-                        by_status[RenderStatus.COPIED], by_status[RenderStatus.FAILED], sum(r.seconds for r in listed))
+    return RenderCounts(**{status.value: by_status[status] for status in MANIFEST_STATUSES},
+                        seconds=sum(r.seconds for r in listed))

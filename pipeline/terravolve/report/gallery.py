@@ -8,11 +8,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from urllib.parse import quote
 
-from terravolve.core.paths import GALLERY_TEMPLATE, Layout, templates_dir
+from terravolve.core.paths import GALLERY_TEMPLATE, Layout
+from terravolve.core.templates import template_environment
 from terravolve.model.genome import Origin
 from terravolve.rank.favourites import keepers_or_none
 from terravolve.render.settings import format_size
 from terravolve.report.gather import PENDING, Generation, best_lineage, format_score, ranking_summary, score_parts
+from terravolve.report.history import MEASURE, PERSON, UNDECIDED
 from terravolve.report.plot import PLOT_MEASURE, PLOT_PERSON, PLOT_UNDECIDED
 
 
@@ -111,9 +113,9 @@ def _generation_view(layout: Layout, g: Generation, lineage: set[str],
     spreads = [(name, f"best {format_score(s.best)} · mean {format_score(s.mean)} · worst {format_score(s.worst)}")
         for name, s in g.stats.raw.items()]
     sheet = layout.contact_sheet(g.number)
-    kind = g.ranking.kind
+    kind: str = g.ranking.kind
     if g.ranking.status == PENDING:
-        kind = "pending"
+        kind = PENDING
     return GenerationView(
         g.number, g.name, g.name, kind, g.ranking.status, ranking_summary(g), spreads,
         _link(sheet, folder) if g.ids else None,
@@ -124,8 +126,6 @@ def _generation_view(layout: Layout, g: Generation, lineage: set[str],
 
 def render_gallery(layout: Layout, generations: Sequence[Generation]) -> str:
     """The HTML text of index.html."""
-    from jinja2 import Environment, FileSystemLoader, StrictUndefined
-
     found = best_lineage(generations)
     best, levels = found if found is not None else (None, [])
     lineage = {gid for _, ids in levels for gid in ids}
@@ -135,10 +135,7 @@ def render_gallery(layout: Layout, generations: Sequence[Generation]) -> str:
                for path, gid, size, quality in layout.export_files()]
     by_id = {p.id: p for v in views for p in v.pictures}
     latest = views[-1] if views else None
-    environment = Environment(loader=FileSystemLoader(str(templates_dir())), autoescape=True,
-                              undefined=StrictUndefined, trim_blocks=True, lstrip_blocks=True,
-                              keep_trailing_newline=True)
-    template = environment.get_template(GALLERY_TEMPLATE)
+    template = template_environment(html=True).get_template(GALLERY_TEMPLATE)
     return template.render(
         run_name=layout.root.resolve().name, generations=list(reversed(views)), latest=latest,
         best=best, kept=sorted(kept), keep_problem=keep_problem, exports=exports, lineage=[(number, [by_id[gid] for gid in ids if gid in by_id])
@@ -146,4 +143,4 @@ def render_gallery(layout: Layout, generations: Sequence[Generation]) -> str:
         fitness=_link(layout.fitness_plot, layout.report_dir),
         agreement=_link(layout.agreement_plot, layout.report_dir) if layout.agreement_plot.is_file() else None,
         history=_link(layout.history_table, layout.report_dir),
-        colours={"person": PLOT_PERSON, "measure": PLOT_MEASURE, "undecided": PLOT_UNDECIDED})
+        colours={PERSON: PLOT_PERSON, MEASURE: PLOT_MEASURE, UNDECIDED: PLOT_UNDECIDED})

@@ -10,7 +10,6 @@ Also here: the single-file operators behind ``terravolve crossover`` and ``terra
 
 from __future__ import annotations
 
-import re
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -18,7 +17,15 @@ import numpy as np
 
 from terravolve.core import atomic
 from terravolve.core.errors import GenomeError, LayoutError, RankingError
-from terravolve.core.paths import MAX_GENERATION, Layout, genome_file_in, genome_files_in, genome_id, parse_genome_id
+from terravolve.core.paths import (
+    MAX_GENERATION,
+    Layout,
+    genome_file_in,
+    genome_files_in,
+    genome_id,
+    is_genome_id,
+    parse_genome_id,
+)
 from terravolve.ga.breed import (
     DEFAULT_ELITE,
     BreedSettings,
@@ -189,8 +196,8 @@ def breed(layout: Layout, generation: int, ranking: Ranking, settings: BreedSett
 
 def next_free_ids(folder: Path, generation: int, count: int) -> list[str]:
     """``count`` ids of a generation after the highest index already in ``folder``."""
-    pattern = re.compile(rf"g{generation:04d}-(?P<index>[0-9]{{2,}})")
-    taken = [int(m["index"]) for p in genome_files_in(folder) if (m := pattern.fullmatch(p.stem))]
+    ids = [parse_genome_id(p.stem) for p in genome_files_in(folder) if is_genome_id(p.stem)]
+    taken = [index for number, index in ids if number == generation]
     start = max(taken) + 1 if taken else 0
     return [genome_id(generation, start + i) for i in range(count)]
 
