@@ -15,6 +15,7 @@ import re
 import warnings
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
+from functools import lru_cache
 from importlib import metadata
 from itertools import pairwise
 from typing import Any
@@ -532,9 +533,56 @@ def weighted_terms(measure: str) -> tuple[tuple[str, float], ...] | None:
     return tuple(terms)
 
 
+@dataclass(frozen=True)
+class MeasureSpec:
+    """A measure's name read once: the per-image measures it stands for and their weights.
+
+    ``gcf`` is one term of weight 1; ``both`` is its combination's terms, weighted equally;
+    ``gcf+0.5*colourfulness`` is written terms. parse_measure makes one.
+    """
+
+    #: The one spelling (a weighted sum's spaces dropped, its weights as written).
+    name: str
+    #: (per-image or learned measure, weight), in the order written.
+    terms: tuple[tuple[str, float], ...]
+    #: The total is one measure's raw value (not a mean of normalised ones).
+    single: bool
+
+    @property
+    def components(self) -> tuple[str, ...]:
+        return tuple(name for name, _ in self.terms)
+
+    @property
+    def learned(self) -> bool:
+        """Some component is learned (taste): its values need a learner."""
+        return any(name in LEARNED for name in self.components)
+
+
+def parse_measure(measure: str) -> MeasureSpec:
+    """The spec of a measure's name (read once per name and registry of measures).
+
+    Raises:
+        KeyError: no measure, combination or weighted sum of measures has that name.
+    """
+    return _parse_measure(measure, (*MEASURES, *LEARNED, *COMBINATIONS))
+
+
+@lru_cache(maxsize=256)
+def _parse_measure(measure: str, known: tuple[str, ...]) -> MeasureSpec:
+    if measure in MEASURES or measure in LEARNED:
+        return MeasureSpec(measure, ((measure, 1.0),), single=True)
+    if measure in COMBINATIONS:
+        return MeasureSpec(measure, tuple((name, 1.0) for name in COMBINATIONS[measure]), single=False)
+    terms = weighted_terms(measure)
+    if terms is not None:
+        return MeasureSpec(measure.replace(" ", ""), terms, single=False)
+    raise KeyError(f"unknown measure {measure!r} (known: {', '.join(measure_names())}, "
+                   "or a weighted sum like gcf+0.5*colourfulness)")
+
+
 def canonical_measure(measure: str) -> str:
     """The one spelling of a measure (a combination's spaces dropped, its weights as written)."""
-    return measure.replace(" ", "") if weighted_terms(measure) is not None else measure
+    return parse_measure(measure).name
 
 
 def measure_description(name: str) -> str:
@@ -562,23 +610,12 @@ def measure_names() -> list[str]:
 
 def components(measure: str) -> tuple[str, ...]:
     """The per-image measures a measure name stands for."""
-    if measure in MEASURES or measure in LEARNED:
-        return (measure,)
-    if measure in COMBINATIONS:
-        return COMBINATIONS[measure]
-    terms = weighted_terms(measure)
-    if terms is not None:
-        return tuple(name for name, _ in terms)
-    raise KeyError(f"unknown measure {measure!r} (known: {', '.join(measure_names())}, "
-                   "or a weighted sum like gcf+0.5*colourfulness)")
+    return parse_measure(measure).components
 
 
 def weights(measure: str) -> dict[str, float]:
     """Each component's weight in a measure's total (a named combination weighs them equally)."""
-    terms = weighted_terms(measure)
-    if terms is not None:
-        return dict(terms)
-    return {name: 1.0 for name in components(measure)}
+    return dict(parse_measure(measure).terms)
 
 
 def normalise(values: npt.ArrayLike) -> npt.NDArray[np.float64]:
@@ -609,13 +646,14 @@ def combine(raw: Mapping[str, npt.ArrayLike], measure: str) -> npt.NDArray[np.fl
         raw: per-image measure name → values, one per image, in population order.
         measure: a name from :func:`measure_names`.
     """
-    names = components(measure)
+    spec = parse_measure(measure)
+    names = spec.components
     missing = [n for n in names if n not in raw]
     if missing:
         raise KeyError(f"measure {measure!r} needs raw values of {', '.join(missing)}")
-    if measure in MEASURES or measure in LEARNED:
+    if spec.single:
         return np.asarray(raw[measure], dtype=np.float64).copy()
-    weighting = weights(measure)
+    weighting = dict(spec.terms)
     total = sum(weighting.values())
     total_values: npt.NDArray[np.float64] = np.sum([normalise(raw[n]) * (weighting[n] / total) for n in names], axis=0)
     return total_values

@@ -42,8 +42,8 @@ from terravolve.score.measures import (
     components,
     measure_description,
     normalise,
+    parse_measure,
     ranks,
-    weighted_terms,
 )
 
 FORMAT_VERSION = 1
@@ -277,7 +277,7 @@ def _learned_values(generation: int, measure: str, ids: Sequence[str],
     Raises:
         TasteError: (from ``learner``) the run has too few person-ranked generations for the taste model.
     """
-    if not any(name in LEARNED for name in components(measure)):
+    if not parse_measure(measure).learned:
         return {}
     if learner is None:
         raise ValueError(f"measure {measure!r} needs a learner for its learned values")
@@ -290,14 +290,14 @@ def _learned_values(generation: int, measure: str, ids: Sequence[str],
 # --- the TSV file ------------------------------------------------------------------------
 
 def _total_description(measure: str) -> str:
+    spec = parse_measure(measure)
+    if spec.single:
+        return f"raw {measure}"
     if measure in COMBINATIONS:
-        parts = " and ".join(f"{n}{NORMALISED_SUFFIX}" for n in COMBINATIONS[measure])
+        parts = " and ".join(f"{n}{NORMALISED_SUFFIX}" for n in spec.components)
         return f"mean of {parts}"
-    terms = weighted_terms(measure)
-    if terms is not None:
-        parts = " + ".join(f"{w:g}*{n}{NORMALISED_SUFFIX}" for n, w in terms)
-        return f"({parts}) / {sum(w for _, w in terms):g}"
-    return f"raw {measure}"
+    parts = " + ".join(f"{w:g}*{n}{NORMALISED_SUFFIX}" for n, w in spec.terms)
+    return f"({parts}) / {sum(w for _, w in spec.terms):g}"
 
 
 def format_scores(table: ScoreTable) -> str:
