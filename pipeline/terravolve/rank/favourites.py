@@ -53,7 +53,7 @@ def read_keepers(layout: Layout) -> list[str]:
     return list(dict.fromkeys(gid for _, gid in listed))
 
 
-def write_keepers(layout: Layout, ids: Iterable[str]) -> None:
+def write_favourites(layout: Layout, ids: Iterable[str]) -> None:
     """Write the kept ids (atomically: a temporary file, then a rename)."""
     atomic.write_text(layout.keep_file, format_id_lines(HEADER, ids))
 
@@ -64,7 +64,7 @@ def keep(layout: Layout, names: Iterable[str]) -> tuple[list[str], list[str]]:
     kept = read_keepers(layout)
     added = [gid for gid in wanted if gid not in kept]
     if added:
-        write_keepers(layout, kept + added)
+        write_favourites(layout, kept + added)
     return added, kept + added
 
 
@@ -76,11 +76,11 @@ def unkeep(layout: Layout, names: Iterable[str]) -> tuple[list[str], list[str]]:
     removed = [gid for gid in kept if gid in wanted]
     left = [gid for gid in kept if gid not in wanted]
     if removed:
-        write_keepers(layout, left)
+        write_favourites(layout, left)
     return removed, left
 
 
-def keepers_or_none(layout: Layout) -> tuple[set[str], str | None]:
+def favourites_or_none(layout: Layout) -> tuple[set[str], str | None]:
     """The kept ids for a page to mark, and the problem with the file if it cannot be read."""
     try:
         return set(read_keepers(layout)), None

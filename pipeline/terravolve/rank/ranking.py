@@ -376,7 +376,7 @@ def _rating_conflicts(ranks: Mapping[str, int], ratings: Mapping[str, int],
     return errors
 
 
-def user_order(claims: list[Claim], ids: Sequence[str], scores: Mapping[str, float],
+def claimed_order(claims: list[Claim], ids: Sequence[str], scores: Mapping[str, float],
                folder: Path | None = None) -> list[str]:
     """The ids the user placed, best first; raises on any contradiction.
 
@@ -422,7 +422,7 @@ def effective_ranking(layout: Layout, generation: int, scores: Mapping[str, floa
     claims, errors = read_claims(layout, generation, ranking_text)
     if errors:
         _fail(errors, layout.render_dir(generation))
-    chosen = user_order(claims, ids, scores, layout.render_dir(generation))
+    chosen = claimed_order(claims, ids, scores, layout.render_dir(generation))
     by_user = set(chosen)
     rest = best_first((gid for gid in ids if gid not in by_user), scores)
     measure = measure_name or UNNAMED_MEASURE

@@ -63,7 +63,7 @@ def _copy_render(source: RenderJob, target: RenderJob) -> RenderRecord:
                         f"same scene as {source.id}")
 
 
-def keep_renamed_pictures(layout: Layout, generation: int,
+def adopt_renamed_pictures(layout: Layout, generation: int,
                           jobs: list[RenderJob]) -> tuple[list[RenderRecord], list[RenderJob]]:
     """Pictures the user renamed to rank them (``1-<id>.png``) count as up to date.
 
@@ -280,7 +280,7 @@ def render_generation(layout: Layout, generation: int, settings: RenderSettings 
                         retries=settings.retries, sandbox=settings.sandbox)
     if shard is not None:
         planned = [job for group in select(group_identical(planned), shard) for job in group]
-    kept, planned = keep_renamed_pictures(layout, generation, planned)
+    kept, planned = adopt_renamed_pictures(layout, generation, planned)
     if keep_pictures:
         refuse_replacing(layout, generation, planned, settings)
     copies, pending = reuse_earlier_renders(layout, planned)

@@ -11,7 +11,7 @@ from urllib.parse import quote
 from terravolve.core.paths import GALLERY_TEMPLATE, Layout
 from terravolve.core.templates import template_environment
 from terravolve.model.genome import Origin
-from terravolve.rank.favourites import keepers_or_none
+from terravolve.rank.favourites import favourites_or_none
 from terravolve.render.settings import format_size
 from terravolve.report.gather import PENDING, Generation, best_lineage, format_score, ranking_summary, score_parts
 from terravolve.report.history import MEASURE, PERSON, UNDECIDED
@@ -129,7 +129,7 @@ def render_gallery(layout: Layout, generations: Sequence[Generation]) -> str:
     found = best_lineage(generations)
     best, levels = found if found is not None else (None, [])
     lineage = {gid for _, ids in levels for gid in ids}
-    kept, keep_problem = keepers_or_none(layout)
+    kept, keep_problem = favourites_or_none(layout)
     views = [_generation_view(layout, g, lineage, frozenset(kept)) for g in generations]
     exports = [ExportView(gid, _link(path, layout.report_dir), path.name, format_size(size), quality)
                for path, gid, size, quality in layout.export_files()]

@@ -13,7 +13,7 @@ from terravolve.export.picture import Export, list_exports
 from terravolve.model.genes import GeneSpec, format_value
 from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome
-from terravolve.rank.favourites import keepers_or_none
+from terravolve.rank.favourites import favourites_or_none
 from terravolve.render.settings import format_size
 from terravolve.report.gather import Generation, gather_generation, ranking_summary, score_parts
 from terravolve.studio.pictures import Cell, picture_version, sheet_cell, sheet_pictures, sheet_version, versioned
@@ -118,7 +118,7 @@ def generation_page(layout: Layout, number: int, read: GenomeReader = read_genom
     editable = not layout.decision_file(number).is_file()
     order = list(g.ids) if editable else g.ordered_ids()
     problems = [line for problem in g.problems for line in error_lines(problem)]
-    kept, keep_problem = keepers_or_none(layout)
+    kept, keep_problem = favourites_or_none(layout)
     if keep_problem is not None:
         problems += error_lines(keep_problem)
     sheets = sheets_of(g)
@@ -276,7 +276,7 @@ def genome_page(layout: Layout, gid: str, read: GenomeReader = read_genome) -> G
     generations = layout.generations()
     operations = [op.name + (" (" + ", ".join(f"{k}={v}" for k, v in op.params) + ")" if op.params else "")
                   for op in genome.origin.operations]
-    kept, _ = keepers_or_none(layout)
+    kept, _ = favourites_or_none(layout)
     exports = [e for e in list_exports(layout) if e.id == gid]
     return GenomePage(gid, generation, generations, generations[-1], genome.origin.kind,
                       genome.origin.seed, operations, picture_url(gid, pictures.get(gid)), parent_ids,
