@@ -7,14 +7,13 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from terravolve.model.genes import GENE_NAMES
-from terravolve.model.genome import Genome, random_genomes
+from terravolve.model.genome import random_genomes
 from terravolve.core.paths import Layout
 from terravolve.model.profile import Profile, load_profile
 from terravolve.render.generation import plan_jobs, run_jobs
 from terravolve.run.settings import init_run
+from tests.helpers.runs import TINY
 
-TINY = (48, 36)
 
 
 @pytest.fixture
@@ -59,37 +58,10 @@ def rendered(tmp_path_factory: pytest.TempPathFactory, experiment1: Profile) -> 
 @pytest.fixture(scope="session")
 def reported_run(tmp_path_factory: pytest.TempPathFactory) -> Layout:
     """The report tests' run (report_helpers' ``run``), made and reported once a session."""
-    from report_helpers import make_report_run
+    from tests.helpers.report import make_report_run
     from terravolve.report.build import write_report
 
     layout = make_report_run(tmp_path_factory.mktemp("report") / "run", population=16,
                              generations=3)
     write_report(layout)
     return layout
-
-
-def make_genome(profile: Profile, gid: str, code: int = 128, **codes: int) -> Genome:
-    """A genome with every evolved gene at ``code`` except the ones named."""
-    unknown = set(codes) - set(profile.gene_names)
-    assert not unknown, unknown
-    values = tuple(0 if spec.static else codes.get(spec.name, code) for spec in profile.specs)
-    generation = int(gid[1:5])
-    return Genome(gid, generation, profile.name, profile.specs, values)
-
-
-def snapshot(folder: Path) -> dict[str, bytes]:
-    """Every file under ``folder`` with its bytes, to prove nothing changed."""
-    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
-
-
-def find_chromium(page: str) -> str:
-    """The path of a Chromium to open ``page`` in; skips the test (saying so) when there is none."""
-    import shutil
-
-    for name in ("chromium", "chromium-browser", "google-chrome"):
-        found = shutil.which(name)
-        if found:
-            return found
-    reason = f"no chromium on the PATH (Debian: apt-get install chromium); the {page} was not opened"
-    print(reason)
-    pytest.skip(reason)

@@ -1,0 +1,113 @@
+"""The score command, through click's CliRunner."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from tests.helpers.cli import invoke_catching as invoke
+from tests.helpers.cli import invoke_process
+from terravolve.core.images import write_png
+from terravolve.score.measures import LEARNED, measure_names
+from terravolve.core.paths import Layout
+from terravolve.run.settings import init_run
+from terravolve.score.scores import read_scores
+from tests.helpers.pictures import noise
+
+
+@pytest.fixture()
+def run(tmp_path: Path) -> tuple[Layout, list[str]]:
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", 4, seed=9)
+    ids = [p.stem for p in layout.genome_files(0)]
+    for i, gid in enumerate(ids):
+        write_png(layout.picture_file(gid), noise(i, (24, 32, 3)) // (i + 1))
+    return layout, ids
+
+
+@pytest.mark.parametrize("measure", [m for m in measure_names() if m not in LEARNED])  # taste: tests/rank/test_taste.py
+def test_score_with_every_registered_measure(run: tuple[Layout, list[str]], measure: str) -> None:
+    layout, ids = run
+    result = invoke("score", "--measure", measure, "--root", layout.root)
+    assert result.exit_code == 0, result.output
+    assert f"by {measure}" in result.output
+    table = read_scores(layout, 0)
+    assert table is not None and table.measure == measure and table.ids == tuple(ids)
+    assert f"# measure: {measure} " in layout.scores_file(0).read_text()
+
+
+def test_score_defaults_to_the_latest_generation_and_gcf(run: tuple[Layout, list[str]]) -> None:
+    layout, _ = run
+    result = invoke("score", "--root", layout.root)
+    assert result.exit_code == 0, result.output
+    assert "4 measured, 0 unchanged" in result.output
+    assert read_scores(layout, 0).measure == "gcf"  # type: ignore[union-attr]
+    again = invoke("score", "gen-0000", "--root", layout.root)
+    assert again.exit_code == 0 and "0 measured, 4 unchanged" in again.output
+
+
+def test_score_names_the_best_three(run: tuple[Layout, list[str]]) -> None:
+    layout, _ = run
+    result = invoke("score", "0", "--measure", "both", "--root", layout.root)
+    best = read_scores(layout, 0).ranked_ids()[:3]  # type: ignore[union-attr]
+    listed = [line.split()[1] for line in result.output.splitlines()[1:]]
+    assert listed == best
+
+
+def test_score_refuses_an_unknown_measure(run: tuple[Layout, list[str]]) -> None:
+    result = invoke("score", "--measure", "beauty", "--root", run[0].root)
+    assert result.exit_code == 2
+    assert not run[0].scores_file(0).exists()
+
+
+def test_score_of_a_missing_generation(run: tuple[Layout, list[str]]) -> None:
+    result = invoke("score", "7", "--root", run[0].root)
+    assert result.exit_code == 1
+    assert "generation 7 does not exist" in result.output
+
+
+def test_score_names_a_missing_picture(run: tuple[Layout, list[str]]) -> None:
+    layout, ids = run
+    layout.picture_file(ids[1]).unlink()
+    result = invoke("score", "--root", layout.root)
+    assert result.exit_code == 1
+    assert f"{ids[1]}.png: no picture" in result.output
+    assert not layout.scores_file(0).exists()
+
+
+@pytest.mark.parametrize("cut", [0, 100])
+def test_score_of_an_empty_or_truncated_picture_exits_3(run: tuple[Layout, list[str]],
+                                                        cut: int) -> None:
+    layout, ids = run
+    path = layout.picture_file(ids[2])
+    path.write_bytes(path.read_bytes()[:cut])
+    result = invoke("score", "--root", layout.root)
+    assert result.exit_code == 3
+    assert f"{path}: cannot read image" in result.output
+    assert "Traceback" not in result.output
+
+
+def test_score_json_lists_the_pictures_best_first(run: tuple[Layout, list[str]]) -> None:
+    import json
+
+    layout, ids = run
+    result = invoke("score", "--measure", "both", "--json", "--root", layout.root)
+    assert result.exit_code == 0, result.output
+    table = json.loads(result.output)
+    assert table["measure"] == "both" and table["measured"] == 4
+    assert [p["rank"] for p in table["pictures"]] == [1, 2, 3, 4]
+    assert [p["id"] for p in table["pictures"]] == read_scores(layout, 0).ranked_ids()  # type: ignore[union-attr]
+    assert {"gcf", "kolmogorov", "score"} <= set(table["pictures"][0])
+
+
+@pytest.mark.parametrize("command", [["score", "--root", "{root}"], ["gcf", "{picture}"]])
+def test_a_fifo_named_like_a_picture_is_refused_at_once(run: tuple[Layout, list[str]], command: list[str]) -> None:
+    layout, ids = run
+    picture = layout.picture_file(ids[1])
+    picture.unlink()
+    os.mkfifo(picture)
+    result = invoke_process(*(part.format(picture=picture, root=layout.root) for part in command))
+    assert result.returncode == 3, result.stderr
+    [line] = result.stderr.splitlines()
+    assert line == f"terravolve: error: {picture}: cannot read image: is a FIFO, not a regular file"

@@ -1,0 +1,156 @@
+"""Tests of fly-overs (terravolve.export.flyover): the camera's path stays clear of the ground, and
+a real 4-frame fly-over at 64x48 is rendered, encoded to an MP4 of 4 frames, and cached."""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import replace
+from pathlib import Path
+from typing import cast
+
+import numpy as np
+import numpy.typing as npt
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from tests.helpers.cli import invoke
+from tests.helpers.runs import make_genome
+from terravolve.core.errors import SettingsError
+from terravolve.model.genes import CODE_MAX
+from terravolve.model.genome_xml import read_genome
+from terravolve.model.genome import Genome
+from terravolve.core.images import read_rgb8
+from terravolve.core.paths import Layout
+from terravolve.model.profile import Profile
+from terravolve.export.flyover import (CLEARANCE, FLIGHT_SPEED, LOOK_AHEAD, PATH_STEP, CameraPose, camera_altitudes,
+                                       frame_count, frame_text, plan_flyovers, probe_points, track)
+from terravolve.render.generation import plan_jobs
+from terravolve.render.job import RenderStatus, render_one
+from terravolve.export.probe import probe_heights
+from terravolve.render.scene import CAMERA_ALTITUDE, scene_values
+from terravolve.render.settings import RenderSettings
+from terravolve.run.settings import init_run
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.lists(st.floats(-1000, 20000), min_size=2, max_size=300), st.integers(1, 40))
+def test_the_camera_flies_clear_of_every_ground_sample(ground: list[float], frames: int) -> None:
+    """Clear of the ground under it and of all the ground up to LOOK_AHEAD ahead."""
+    along = np.arange(len(ground)) * PATH_STEP
+    altitude = camera_altitudes(along, np.asarray(ground), along)
+    steps = int(round(LOOK_AHEAD / PATH_STEP))
+    ahead = np.array([max(ground[i:i + steps + 1]) for i in range(len(ground))])
+    assert (altitude >= ahead + CLEARANCE - 1e-6).all()
+    assert (altitude >= CAMERA_ALTITUDE - 1e-6).all()
+
+
+def test_the_track_flies_north_from_the_picture_s_camera() -> None:
+    z = track(frame_count(1, 4), 4)
+    assert list(z) == [0.0, FLIGHT_SPEED / 4, FLIGHT_SPEED / 2, 3 * FLIGHT_SPEED / 4]
+    along, points = probe_points(z)
+    assert along[0] < z[0] and along[-1] > z[-1] and len(points) == 5 * len(along)
+
+
+@pytest.mark.parametrize("seconds, fps", [(0.0, 24.0), (1.0, float("nan")), (10000.0, 24.0)])
+def test_bad_seconds_or_rates_are_settings_errors(seconds: float, fps: float) -> None:
+    with pytest.raises(SettingsError) as caught:
+        frame_count(seconds, fps)
+    assert caught.value.exit_code == 3
+
+
+def test_an_odd_size_is_refused_before_any_render(tmp_path: Path) -> None:
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", 2, 5)
+    with pytest.raises(SettingsError, match="even"):
+        plan_flyovers(layout, ["g0000-00"], RenderSettings((65, 48), "draft"), 1.0)
+    assert not layout.exports_dir.exists() or not list(layout.exports_dir.glob("*.mp4"))
+
+
+@pytest.fixture(scope="module")
+def flown(tmp_path_factory: pytest.TempPathFactory) -> tuple[Layout, dict[str, object]]:
+    """A run of 3 genomes; a 1 s fly-over of g0000-01 at 4 fps, 64x48 draft, made by the CLI."""
+    root = tmp_path_factory.mktemp("flyover") / "run"
+    layout, _, _ = init_run(root, "experiment1", 3, 5)
+    result = invoke("export", "g0000-01", "--flyover", "1", "--fps", "4", "--root", root,
+                    "--size", "64x48", "--quality", "draft", "--jobs", "2", "--json")
+    assert result.exit_code == 0, result.output
+    return layout, json.loads(result.output)
+
+
+@pytest.mark.povray
+def test_a_flyover_of_4_frames_is_an_mp4_of_4_frames(flown: tuple[Layout, dict[str, object]]) -> None:
+    import imageio_ffmpeg
+
+    layout, answer = flown
+    movie = layout.exports_dir / "g0000-01-64x48-draft-flyover-1s-4fps.mp4"
+    assert answer["flyovers"] == {"g0000-01": str(movie)}
+    assert [p["status"] for p in answer["pictures"]] == ["rendered"] * 4  # type: ignore[index]
+    frames, seconds = imageio_ffmpeg.count_frames_and_secs(str(movie))
+    assert (frames, seconds) == (4, 1.0)
+    pixels = list(imageio_ffmpeg.read_frames(str(movie)))
+    meta, decoded = pixels[0], pixels[1:]
+    assert meta["size"] == (64, 48) and len(decoded) == 4  # type: ignore[index]
+    folder = layout.exports_dir / "g0000-01-64x48-draft-flyover-1s-4fps"
+    assert sorted(p.name for p in folder.iterdir()) == [f"frame-{i:04d}.png" for i in range(4)]
+    # the camera moves, so the frames differ
+    assert len({bytes(frame) for frame in decoded}) == 4
+
+
+@pytest.mark.povray
+def test_every_frame_s_camera_is_above_the_ground_under_it(flown: tuple[Layout, dict[str, object]]) -> None:
+    layout, _ = flown
+    cameras = []
+    for scene in sorted(layout.export_work_dir.glob("g0000-01-64x48-draft-flyover-1s-4fps-*.pov")):
+        match = re.search(r"location <([-0-9.]+), ([-0-9.]+), ([-0-9.]+)>", scene.read_text(encoding="utf-8"))
+        assert match is not None
+        cameras.append(tuple(float(v) for v in match.groups()))
+    assert [c[2] for c in cameras] == list(track(4, 4))
+    ground = probe_heights(layout, read_genome(layout.genome_file("g0000-01")),
+                           [(x, z) for x, _, z in cameras], "under")
+    assert (np.array([y for _, y, _ in cameras]) >= ground + CLEARANCE).all()
+
+
+@pytest.mark.povray
+def test_a_second_flyover_renders_nothing_and_keeps_the_mp4(flown: tuple[Layout, dict[str, object]]) -> None:
+    layout, _ = flown
+    movie = layout.exports_dir / "g0000-01-64x48-draft-flyover-1s-4fps.mp4"
+    before = movie.stat().st_mtime_ns
+    result = invoke("export", "g0000-01", "--flyover", "1", "--fps", "4", "--root", layout.root,
+                    "--size", "64x48", "--quality", "draft", "--json")
+    assert result.exit_code == 0, result.output
+    assert [p["status"] for p in json.loads(result.output)["pictures"]] == ["cached"] * 4
+    assert movie.stat().st_mtime_ns == before
+
+
+def test_fps_without_flyover_is_a_usage_error(tmp_path: Path) -> None:
+    init_run(tmp_path / "run", "experiment1", 2, 5)
+    result = invoke("export", "g0000-00", "--fps", "12", "--root", tmp_path / "run")
+    assert result.exit_code == 2 and "--fps needs --flyover" in result.output
+
+
+def _render_frame(layout: Layout, genome: Genome, pose: CameraPose) -> npt.NDArray[np.uint8]:
+    """One 64x48 draft frame of ``genome`` seen from ``pose``, rendered as the render stage does."""
+    [job] = plan_jobs(layout, [genome], (64, 48))
+    record = render_one(replace(job, text=frame_text(genome, "draft", pose)))
+    assert record.status == RenderStatus.RENDERED, record.message
+    return read_rgb8(job.output)
+
+
+@pytest.mark.povray
+def test_a_frame_above_the_cloud_base_sees_the_clouds_as_planes(tmp_path: Path, experiment1: Profile) -> None:
+    """Under the clouds the camera sees them on one sphere beyond the terrain; a fly-over's
+    camera at or above their base sees them as three planes, and they show from above."""
+    cloudy = make_genome(experiment1, "g0000-00", cloud_altitude=0, cloud_depth=CODE_MAX, cloud_density=CODE_MAX)
+    clear = make_genome(experiment1, "g0000-01", cloud_altitude=0, cloud_depth=CODE_MAX, cloud_density=0)
+    layers = cast(list[dict[str, str]], scene_values(cloudy, "draft")["cloud_layers"])
+    base = float(layers[0]["altitude"])
+    high = CameraPose(0.0, 0.0, base + 1500.0)
+    below = frame_text(cloudy, "draft", CameraPose(0.0, 0.0, base - 500.0)).splitlines()
+    above = frame_text(cloudy, "draft", high).splitlines()
+    assert sum(line.startswith("sphere {") for line in below) == 1
+    assert not any(line.startswith("sphere {") for line in above)
+    planes = [line for line in above if re.fullmatch(r"\s*y, [-0-9.]+", line)]
+    assert len(planes) == 1 + len(layers)  # the water and each slice
+    seen, none = _render_frame(Layout(tmp_path), cloudy, high), _render_frame(Layout(tmp_path), clear, high)
+    assert seen.shape == none.shape == (48, 64, 3)
+    assert float(np.abs(seen.astype(int) - none.astype(int)).mean()) > 10

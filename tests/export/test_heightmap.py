@@ -1,0 +1,111 @@
+"""Tests of height maps (terravolve.export.heightmap) and height probes (terravolve.export.probe):
+the map's geometry, and a real 64x48 map that agrees with the terrain POV-Ray traces."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tests.helpers.cli import invoke
+from terravolve.model.genome_xml import read_genome
+from terravolve.core.images import read_grey16
+from terravolve.core.paths import Layout
+from terravolve.export.heightmap import GREY_LEVELS, map_area, read_heightmap, visible_ground
+from terravolve.export.probe import parse_probe_log, probe_heights
+from terravolve.render.scene import ACCURACY, CAMERA_ANGLE, TERRAIN_DEPTH, terrain_bounds
+from terravolve.run.settings import init_run
+
+
+@pytest.mark.parametrize("size", [(1920, 1080), (64, 48), (100, 400), (1, 1)])
+def test_a_map_covers_the_visible_ground_with_square_pixels(size: tuple[int, int]) -> None:
+    area = map_area(size)
+    half, south, north = visible_ground()
+    assert math.isclose(half, TERRAIN_DEPTH * math.tan(math.radians(CAMERA_ANGLE / 2)))
+    assert area.west <= -half and area.east >= half and area.south <= south and area.north >= north
+    assert math.isclose((area.east - area.west) / size[0], (area.north - area.south) / size[1])
+    # one side is the visible ground's own: the map is no larger than it must be
+    assert math.isclose(area.east - area.west, 2 * half) or math.isclose(area.north - area.south, north - south)
+    assert area.pixel_centre(0, 0) == (area.west + area.metres_per_pixel / 2, area.north - area.metres_per_pixel / 2)
+
+
+def test_a_probe_log_needs_every_height() -> None:
+    text = "noise\nprobe 0 12.5\nprobe 2 none\nprobe 1 -3\n"
+    heights = parse_probe_log(text, 3)
+    assert heights is not None and heights[0] == 12.5 and heights[1] == -3 and np.isnan(heights[2])
+    assert parse_probe_log(text, 4) is None
+
+
+@pytest.fixture(scope="module")
+def mapped(tmp_path_factory: pytest.TempPathFactory) -> tuple[Layout, dict[str, object]]:
+    """A run of 3 genomes; g0000-02's height map at 64x48, made by the CLI, with its JSON."""
+    root = tmp_path_factory.mktemp("heightmap") / "run"
+    layout, _, _ = init_run(root, "experiment1", 3, 5)
+    result = invoke("export", "g0000-02", "--heightmap", "--root", root, "--size", "64x48", "--json")
+    assert result.exit_code == 0, result.output
+    return layout, json.loads(result.output)
+
+
+@pytest.mark.povray
+def test_the_heightmap_is_16_bit_grey_named_by_id_and_size_with_its_sidecar(
+        mapped: tuple[Layout, dict[str, object]]) -> None:
+    layout, answer = mapped
+    path = layout.exports_dir / "g0000-02-64x48-heightmap.png"
+    sidecar = layout.exports_dir / "g0000-02-64x48-heightmap.json"
+    assert answer["heightmaps"] == {"g0000-02": str(path)} and answer["sidecars"] == {"g0000-02": str(sidecar)}
+    assert "files" not in answer  # no picture was rendered
+    grey = read_grey16(path)
+    assert grey.shape == (48, 64) and grey.dtype == np.uint16
+    info = json.loads(sidecar.read_text(encoding="utf-8"))
+    area = map_area((64, 48))
+    assert info["metres_per_pixel"] == area.metres_per_pixel
+    assert info["area"] == {"west": area.west, "east": area.east, "south": area.south, "north": area.north}
+    low, high = terrain_bounds(read_genome(layout.genome_file("g0000-02")).values["terrain_height"])
+    assert info["height_range"] == {"low": low, "high": high}
+    # the terrain is not flat, and never leaves the range the greys span
+    assert 0 < grey.min() < grey.max() < GREY_LEVELS
+    again = invoke("export", "g0000-02", "--heightmap", "--root", layout.root, "--size", "64x48", "--json")
+    assert [p["status"] for p in json.loads(again.output)["pictures"]] == ["cached"]
+
+
+@pytest.mark.povray
+def test_the_heightmap_agrees_with_the_terrain_pov_ray_traces(mapped: tuple[Layout, dict[str, object]]) -> None:
+    """Grey values at pixel centres, turned into metres with the sidecar, against trace() straight
+    down onto the terrain's isosurface at the same points.
+
+    The tolerance: the isosurface is found to within its accuracy (ACCURACY metres along the
+    ray, and the ray is vertical), plus half a grey level of rounding and the 4 decimals the
+    probe prints. A map flipped, shifted by a pixel or scaled wrong is off by tens to hundreds
+    of metres (neighbouring pixels here differ by that much; checked below).
+    """
+    layout, _ = mapped
+    genome = read_genome(layout.genome_file("g0000-02"))
+    heights, info = read_heightmap(layout.exports_dir / "g0000-02-64x48-heightmap.png",
+                                   layout.exports_dir / "g0000-02-64x48-heightmap.json")
+    area = map_area((64, 48))
+    rng = np.random.default_rng(16)
+    pixels = np.stack([rng.integers(0, 64, 24), rng.integers(0, 48, 24)], axis=1)
+    points = np.array([area.pixel_centre(c, r) for c, r in pixels])
+    traced = probe_heights(layout, genome, points, "trace", traced=True)
+    mapped_heights = heights[pixels[:, 1], pixels[:, 0]]
+    low, high = info["height_range"]["low"], info["height_range"]["high"]  # type: ignore[index]
+    tolerance = ACCURACY + 0.5 * (high - low) / GREY_LEVELS + 1e-3
+    assert not np.isnan(traced).any()
+    assert np.abs(mapped_heights - traced).max() <= tolerance
+    # a map one pixel off would not pass: neighbours differ by far more than the tolerance
+    shifted = heights[pixels[:, 1], np.clip(pixels[:, 0] + 1, 0, 63)]
+    assert np.abs(shifted - traced).max() > 10 * tolerance
+
+
+@pytest.mark.povray
+def test_the_evaluated_height_agrees_with_the_traced_one(mapped: tuple[Layout, dict[str, object]]) -> None:
+    layout, _ = mapped
+    genome = read_genome(layout.genome_file("g0000-02"))
+    points = [(0.0, 0.0), (-20000.0, 35000.0), (40000.0, 90000.0)]
+    evaluated = probe_heights(layout, genome, points, "direct")
+    traced = probe_heights(layout, genome, points, "trace3", traced=True)
+    assert np.abs(evaluated - traced).max() <= ACCURACY + 1e-3
+    assert len(set(np.round(evaluated))) == 3

@@ -1,0 +1,1 @@
+"""Helpers the test packages share: plain functions and constants (the fixtures live in the conftest.py files)."""

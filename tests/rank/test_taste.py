@@ -1,0 +1,142 @@
+"""The taste model: pairs from a person's rankings, a Bradley-Terry fit, --measure taste, agreement."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tests.helpers.cli import invoke_catching as invoke
+from terravolve.model.genome import random_genomes
+from terravolve.model.genome_xml import write_genome
+from terravolve.core.images import write_png
+from terravolve.core.paths import Layout
+from terravolve.model.profile import load_profile
+from terravolve.rank.ranking import write_user_ranking
+from terravolve.run.settings import init_run
+from terravolve.score.scores import read_scores, score_generation
+from terravolve.rank.taste import (MIN_RANKED_GENERATIONS, TasteError, agreement, generation_features,
+                              preference_pairs, taste_model, training_data)
+
+POPULATION = 10
+#: The gene the simulated person likes high.
+LIKED = "water_level"
+
+
+def _generation(layout: Layout, generation: int) -> list[str]:
+    """Genomes of one generation, and a picture each whose texture does not follow the liked gene."""
+    profile = load_profile("experiment1")
+    genomes = random_genomes(profile, generation, POPULATION, seed=100 + generation)
+    folder = layout.render_dir(generation)
+    folder.mkdir(parents=True, exist_ok=True)
+    layout.generation_dir(generation).mkdir(parents=True, exist_ok=True)
+    rng = np.random.default_rng(generation)
+    for genome in genomes:
+        write_genome(genome, layout.generation_dir(generation))
+        write_png(layout.picture_file(genome.id), rng.integers(0, 256, (12, 16), dtype=np.uint8))
+    score_generation(layout, generation, "gcf", jobs=1)
+    return [g.id for g in genomes]
+
+
+def _person_ranks(layout: Layout, generation: int, top: int = 4) -> list[str]:
+    """Rank the pictures whose liked gene is highest, best first (what the simulated person does)."""
+    features = generation_features(layout, generation)
+    column = features.names.index(f"gene:{LIKED}")
+    order = [features.ids[i] for i in np.argsort(-features.matrix[:, column], kind="stable")][:top]
+    write_user_ranking(layout, generation, order)
+    return order
+
+
+@pytest.fixture()
+def layout(tmp_path: Path) -> Layout:
+    """A run of four generations (no renders: noise pictures); the person ranked 0, 1 and 2."""
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", POPULATION, 1)
+    for path in layout.genome_files(0):
+        path.unlink()
+    for generation in range(4):
+        _generation(layout, generation)
+    for generation in range(3):
+        _person_ranks(layout, generation)
+    return layout
+
+
+def test_preference_pairs_put_each_ranked_over_those_below_and_the_unranked() -> None:
+    pairs = preference_pairs(["b", "d"], ["a", "b", "c", "d"])
+    assert pairs == [("b", "d"), ("b", "a"), ("b", "c"), ("d", "a"), ("d", "c")]
+    assert preference_pairs([], ["a", "b"]) == []
+
+
+def test_the_model_learns_the_liked_gene(layout: Layout) -> None:
+    model = taste_model(layout)
+    weights = dict(zip(model.names, model.weights))
+    assert max(weights, key=lambda name: weights[name]) == f"gene:{LIKED}"
+    assert model.generations == (0, 1, 2)
+    # 3 generations x (4 ranked: 3 + 2 + 1 among them, and 4 x 6 over the unranked)
+    assert model.pairs == 3 * (6 + 4 * (POPULATION - 4))
+    saved = json.loads(layout.taste_file.read_text())
+    assert saved["version"] == 1 and saved["digest"] == model.digest
+
+
+def test_taste_ranks_an_unranked_generation_as_the_person_would(layout: Layout) -> None:
+    table = score_generation(layout, 3, "taste", jobs=1)
+    features = generation_features(layout, 3)
+    liked = dict(zip(features.ids, features.matrix[:, features.names.index(f"gene:{LIKED}")]))
+    best = table.ranked_ids()
+    assert liked[best[0]] == max(liked.values())
+    assert read_scores(layout, 3).measure == "taste"  # type: ignore[union-attr]
+    assert "taste" in read_scores(layout, 3).raw  # type: ignore[union-attr]
+
+
+def test_the_model_is_refitted_when_a_ranking_changes(layout: Layout) -> None:
+    first = taste_model(layout)
+    assert taste_model(layout).digest == first.digest  # nothing changed: the saved one
+    ids = layout.genome_ids(3)
+    write_user_ranking(layout, 3, ids[:2])
+    again = taste_model(layout)
+    assert again.digest != first.digest and again.generations == (0, 1, 2, 3)
+
+
+def test_too_few_ranked_generations_are_refused_with_exit_3(tmp_path: Path) -> None:
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", POPULATION, 1)
+    for path in layout.genome_files(0):
+        path.unlink()
+    _generation(layout, 0)
+    _person_ranks(layout, 0)
+    with pytest.raises(TasteError, match=f"needs {MIN_RANKED_GENERATIONS} generations you ranked"):
+        taste_model(layout)
+    result = invoke("score", "--root", str(layout.root), "--measure", "taste")
+    assert result.exit_code == 3, result.output
+    assert "needs 2 generations you ranked, and this run has 1" in result.output
+    assert len(result.output.strip().splitlines()) == 1
+
+
+def test_agreement_gives_a_tau_per_measure_and_a_left_out_taste(layout: Layout) -> None:
+    results = agreement(layout)
+    assert [r.generation for r in results] == [0, 1, 2]
+    for result in results:
+        assert set(result.measures) >= {"gcf", "kolmogorov", "colourfulness"}
+        assert all(v is None or -1 <= v <= 1 for v in result.measures.values())
+        # learned from the other two ranked generations, it predicts this one's order well
+        assert result.taste is not None and result.taste > 0.4
+    assert len(training_data(layout).generations) == 3
+
+
+def test_history_shows_the_agreement(layout: Layout) -> None:
+    result = invoke("history", "--root", str(layout.root), "--json")
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    assert [g["agreement"]["generation"] if g["agreement"] else None for g in data] == [0, 1, 2, None]
+    text = invoke("history", "--root", str(layout.root)).output
+    assert "Kendall's tau" in text and "taste +" in text
+
+
+def test_the_features_are_the_genomes_genes_with_a_profile_s_extra_genes(tmp_path: Path) -> None:
+    layout, profile, _ = init_run(tmp_path / "run", "explorer", 4, 7)
+    features = generation_features(layout, 0)
+    genes = [n.removeprefix("gene:") for n in features.names if n.startswith("gene:")]
+    assert genes == list(profile.gene_names) and "camera_height" in genes
+    column = features.names.index("gene:terrain_seed")
+    seeds = [random_genomes(profile, 0, 4, seed=7)[i].code("terrain_seed") / 255.0 for i in range(4)]
+    assert features.matrix[:, column].tolist() == pytest.approx(seeds)

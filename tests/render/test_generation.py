@@ -1,0 +1,139 @@
+"""Tests of terravolve.render.generation: a generation's renders, with the real POV-Ray at tiny sizes."""
+
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import OpenImageIO as oiio
+import pytest
+
+from terravolve.render.manifest import RenderStatus
+
+from tests.helpers.runs import TINY
+from tests.helpers.runs import snapshot
+from terravolve.core import atomic
+from terravolve.core.errors import RenderError, SettingsError
+from terravolve.model.genome import random_genomes
+from terravolve.core.images import image_size
+from terravolve.core.paths import Layout, private_outputs
+from terravolve.model.profile import Profile
+from terravolve.render.generation import plan_jobs, render_generation, run_jobs
+from terravolve.render.settings import RenderSettings
+from terravolve.run.settings import init_run, read_settings
+
+
+def _chunks(data: bytes) -> list[bytes]:
+    kinds, pos = [], 8
+    while pos < len(data):
+        length = int.from_bytes(data[pos:pos + 4], "big")
+        kinds.append(data[pos + 4:pos + 8])
+        pos += 12 + length
+    return kinds
+
+
+@pytest.mark.povray
+def test_a_generation_renders(rendered: tuple[Layout, list]) -> None:
+    layout, (jobs, summary) = rendered
+    assert summary.failed == []
+    assert [r.id for r in summary.records] == [f"g0000-0{i}" for i in range(5)]
+    for job in jobs:
+        buf = oiio.ImageBuf(str(job.output))
+        spec = buf.spec()
+        assert (spec.width, spec.height, spec.nchannels) == (48, 36, 3)
+        assert spec.format == oiio.UINT8
+        assert job.key_file.read_text().strip() == job.key
+        assert job.log.is_file() and job.log.stat().st_size > 0
+        assert not private_outputs(job.scene.parent, job.id)
+        data = job.output.read_bytes()
+        assert b"tIME" not in _chunks(data) and b"tEXt" not in _chunks(data)
+
+
+@pytest.mark.povray
+def test_a_duplicate_renders_once(rendered: tuple[Layout, list]) -> None:
+    layout, (jobs, summary) = rendered
+    twin = next(r for r in summary.records if r.id == "g0000-04")
+    assert twin.status == "copied" and twin.message == "same scene as g0000-00"
+    assert jobs[4].output.read_bytes() == jobs[0].output.read_bytes()
+
+
+@pytest.mark.povray
+def test_a_rerender_is_skipped(rendered: tuple[Layout, list]) -> None:
+    layout, (jobs, _) = rendered
+    stamps = [job.output.stat().st_mtime_ns for job in jobs]
+    again = run_jobs(jobs, n_jobs=2, progress=False)
+    assert {r.status for r in again.records} == {RenderStatus.CACHED}
+    assert [job.output.stat().st_mtime_ns for job in jobs] == stamps
+
+
+@pytest.mark.povray
+def test_a_render_sweeps_the_temporaries_killed_writers_left(rendered: tuple[Layout, list]) -> None:
+    """An old hidden temporary beside the pictures goes; a fresh one (a writer at work) stays."""
+    layout, (jobs, _) = rendered
+    folder = jobs[0].output.parent
+    old = folder / ".g0000-01.png.tmp-k1ll3d00.png"
+    fresh = folder / ".g0000-02.png.tmp-wr1t1ng0.png"
+    for path in (old, fresh):
+        path.write_bytes(b"half a picture")
+    long_ago = time.time() - 2 * atomic.STALE_AFTER
+    os.utime(old, (long_ago, long_ago))
+    run_jobs(jobs, n_jobs=2, progress=False)
+    assert not old.exists() and fresh.exists()
+    fresh.unlink()
+
+
+@pytest.mark.povray
+def test_a_scene_povray_refuses_fails_alone_after_a_retry(tmp_path: Path, experiment1: Profile) -> None:
+    layout = Layout(tmp_path)
+    jobs = plan_jobs(layout, random_genomes(experiment1, 0, 3, seed=5), TINY)
+    jobs[1] = replace(jobs[1], text="#version 3.7;\nsphere { <0, 0, 0> 1 pigment { rgb 1 }\n")
+    summary = run_jobs(jobs, n_jobs=2, progress=False)
+    assert summary.failed == ["g0000-01"]
+    bad = next(r for r in summary.records if r.id == "g0000-01")
+    assert bad.status == "failed" and "Parse Error" in bad.message
+    assert bad.attempts == 2 and "(2 attempt(s))" in bad.message
+    assert not jobs[1].output.exists() and not jobs[1].key_file.exists()
+    assert not private_outputs(jobs[1].scene.parent)
+    assert jobs[0].output.is_file() and jobs[2].output.is_file()
+    with pytest.raises(RenderError, match="g0000-01: failed"):
+        summary.raise_for_failures()
+
+
+def _attributes(path: Path) -> dict[str, bytes]:
+    return {name: os.getxattr(path, name) for name in os.listxattr(path) if name.startswith("user.")}
+
+
+@pytest.mark.povray
+def test_a_rerender_keeps_a_pictures_name_tags_and_rating(tmp_path: Path) -> None:
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", 3, 4)
+    render_generation(layout, 0, RenderSettings(TINY, jobs=2), progress=False)
+    assert read_settings(layout).size == TINY  # the first render records the run's size
+    tagged, renamed = layout.picture_file("g0000-00"), layout.render_dir(0) / "1-g0000-01.png"
+    layout.picture_file("g0000-01").rename(renamed)
+    os.setxattr(tagged, "user.xdg.tags", b"rank2,sunset")
+    os.setxattr(renamed, "user.baloo.rating", b"10")
+    summary = render_generation(layout, 0, RenderSettings((40, 30), jobs=2), progress=False)
+    assert summary.failed == [] and {r.status for r in summary.records} == {RenderStatus.RENDERED}
+    assert sorted(p.name for p in layout.all_pictures(0)) == ["1-g0000-01.png", "g0000-00.png", "g0000-02.png"]
+    assert image_size(tagged) == image_size(renamed) == (40, 30)
+    assert _attributes(tagged) == {"user.xdg.tags": b"rank2,sunset"}
+    assert _attributes(renamed) == {"user.baloo.rating": b"10"}
+    assert read_settings(layout).size == TINY  # an explicit size renders, it does not change the run's
+
+
+@pytest.mark.povray
+def test_pictures_to_keep_are_never_rendered_again(tmp_path: Path) -> None:
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", 3, 4)
+    render_generation(layout, 0, RenderSettings(TINY, jobs=2), progress=False)
+    layout.picture_file("g0000-02").unlink()
+    before = {k: v for k, v in snapshot(layout.root).items() if k.endswith(".png")}
+    with pytest.raises(SettingsError, match=r"generation 0 has your ranking .* its pictures are 48x36, "
+                                            r"not 40x30 draft") as caught:
+        render_generation(layout, 0, RenderSettings((40, 30), jobs=2), progress=False, keep_pictures=True)
+    assert caught.value.exit_code == 3 and "\n" not in str(caught.value)
+    assert {k: v for k, v in snapshot(layout.root).items() if k.endswith(".png")} == before
+    # at the pictures' own settings only the missing one renders
+    summary = render_generation(layout, 0, RenderSettings(TINY, jobs=2), progress=False, keep_pictures=True)
+    assert [r.id for r in summary.records if r.status == RenderStatus.RENDERED] == ["g0000-02"]

@@ -1,0 +1,304 @@
+"""Tests of terravolve.render.scene: genome → POV-Ray scene text, and what POV-Ray makes of it."""
+
+from __future__ import annotations
+
+import os
+import re
+from pathlib import Path
+
+import numpy as np
+import OpenImageIO as oiio
+import pytest
+
+from tests.helpers.runs import TINY, make_genome
+from terravolve.model.genes import CODE_MAX, GENE_NAMES
+from terravolve.model.genome import random_genomes
+from terravolve.model.genome_xml import write_genome
+from terravolve.core.paths import Layout, templates_dir
+from terravolve.model.profile import Profile, load_profile
+from terravolve.render import scene
+from terravolve.render.generation import plan_jobs, run_jobs
+from terravolve.render.scene import QUALITIES, TEMPLATE_NAME, format_number, scene_text, scene_values, write_scenes
+
+GOLDEN = Path(__file__).resolve().parents[1] / "golden" / "landscape-draft.pov"
+#: Mean absolute difference (0..255 per channel) two pictures must exceed to
+#: count as visibly different. Renders are deterministic, so the noise floor is
+#: exactly 0; 2.0 is, for instance, a tenth of the picture changing by 20 levels,
+#: which the eye sees at once. The weakest single-gene effects measure about 4.5.
+VISIBLE = 2.0
+
+
+def golden_genome(profile: Profile):
+    """A fixed genome with every gene set to a different code."""
+    codes = {name: (37 * i + 11) % (CODE_MAX + 1) for i, name in enumerate(GENE_NAMES)}
+    return make_genome(profile, "g0003-07", **codes)
+
+
+def test_golden_scene(experiment1: Profile) -> None:
+    text = scene_text(golden_genome(experiment1), "draft")
+    if os.environ.get("TERRAVOLVE_UPDATE_GOLDEN"):
+        GOLDEN.write_text(text, encoding="utf-8")
+    assert text == GOLDEN.read_text(encoding="utf-8"), \
+        "scene text changed: check the pictures, then rerun with TERRAVOLVE_UPDATE_GOLDEN=1"
+
+
+def test_template_gets_every_variable(experiment1: Profile) -> None:
+    import jinja2
+    from jinja2 import meta
+
+    env = jinja2.Environment()
+    source = (templates_dir() / TEMPLATE_NAME).read_text(encoding="utf-8")
+    wanted = meta.find_undeclared_variables(env.parse(source)) - {"slice"}
+    given = set(scene_values(golden_genome(experiment1), "draft"))
+    assert wanted <= given
+    assert given - wanted == set(), "values the template never uses"
+
+
+def test_scene_holds_no_genome_text(experiment1: Profile) -> None:
+    genome = golden_genome(experiment1)
+    text = scene_text(genome, "draft")
+    assert genome.id not in text and genome.profile not in text
+    # every value is code-formatted: no exponents, no Python reprs
+    assert not re.search(r"\d[eE][+-]?\d", text)
+    assert "None" not in text and "nan" not in text.lower()
+
+
+def test_scene_is_deterministic_and_the_same_at_every_quality(experiment1: Profile) -> None:
+    """A draft previews its final picture: only POV-Ray's anti-aliasing differs."""
+    genome = golden_genome(experiment1)
+    assert scene_text(genome, "draft") == scene_text(genome, "draft")
+    assert scene_text(genome, "draft") == scene_text(genome, "final")
+
+
+def test_unknown_quality_is_refused(experiment1: Profile) -> None:
+    from terravolve.core.errors import SettingsError
+
+    with pytest.raises(SettingsError, match="unknown quality"):
+        scene_text(golden_genome(experiment1), "ultra")
+
+
+@pytest.mark.parametrize("value, text", [(0.0, "0"), (-0.0, "0"), (1e-7, "0.0000001"), (1e8, "100000000"),
+                                         (12.5, "12.5"), (-3.0, "-3"), (2 / 3, "0.666667")])
+def test_format_number(value: float, text: str) -> None:
+    assert format_number(value) == text
+
+
+def test_write_scenes_only_when_changed(tmp_path: Path, experiment1: Profile) -> None:
+    layout = Layout(tmp_path)
+    genomes = random_genomes(experiment1, 0, 3, seed=4)
+    for genome in genomes:
+        write_genome(genome, layout.generation_dir(0))
+    first = write_scenes(layout, 0)
+    assert [p.name for p in first] == ["g0000-00.pov", "g0000-01.pov", "g0000-02.pov"]
+    stamps = [p.stat().st_mtime_ns for p in first]
+    os.utime(first[0], ns=(1, 1))  # an old file with the right text is not rewritten either
+    again = write_scenes(layout, genomes)
+    assert again == first
+    assert [p.stat().st_mtime_ns for p in again][1:] == stamps[1:]
+    assert first[0].stat().st_mtime_ns == 1
+    assert not list(layout.render_dir(0).glob(".*tmp"))
+
+
+def test_an_edited_scene_is_written_anew_from_its_genome(tmp_path: Path, experiment1: Profile) -> None:
+    from terravolve.render.generation import plan_jobs
+
+    layout = Layout(tmp_path)
+    genome = random_genomes(experiment1, 0, 1, seed=4)[0]
+    write_genome(genome, layout.generation_dir(0))
+    [scene] = write_scenes(layout, 0)
+    scene.write_text("// edited by hand\n", encoding="utf-8")
+    os.utime(scene, ns=(2**62, 2**62))  # newer than the genome and the template: still not trusted
+    write_scenes(layout, 0)
+    assert scene.read_text(encoding="utf-8") == scene_text(genome, "draft")
+    scene.write_text("// edited by hand\n", encoding="utf-8")
+    [job] = plan_jobs(layout, [genome], (48, 36))
+    assert job.text == scene_text(genome, "draft") == scene.read_text(encoding="utf-8")
+
+
+def _pixels(path: Path) -> np.ndarray:
+    return oiio.ImageBuf(str(path)).get_pixels(oiio.UINT8).astype(np.float64)
+
+
+#: Angles, whose minimum and maximum are the same direction: compared at 0 and 180 degrees.
+ANGLES = ("sun_heading", "camera_heading")
+
+
+@pytest.mark.povray
+@pytest.mark.slow
+@pytest.mark.parametrize("profile_name", ["experiment1", "explorer"])
+def test_every_gene_is_visible(tmp_path: Path, profile_name: str) -> None:
+    """Each gene alone at its minimum and maximum gives visibly different pictures.
+
+    The base genome sits mid-range with sparse clouds (cloud_mix a quarter)
+    so that the ground colours are in sunlight, and its water high enough
+    (code 190) that there is water in view for the water genes to show on. The
+    headings are angles, where the minimum 0 and maximum 360 are the same
+    direction, so they are compared at 0 and 180 degrees. experiment1 covers the
+    paper's 20 genes; explorer its extra genes (the 20 are the same there).
+    """
+    profile = load_profile(profile_name)
+    base = {"cloud_mix": 64, "water_level": 190}
+    genomes = [make_genome(profile, "g0000-00", **base)]
+    pairs: dict[str, tuple[str, str]] = {}
+    names = GENE_NAMES if profile_name == "experiment1" else profile.gene_names[len(GENE_NAMES):]
+    assert names
+    for name in names:
+        high = 128 if name in ANGLES else CODE_MAX
+        ids = []
+        for code in (0, high):
+            gid = f"g0000-{len(genomes):02d}"
+            genomes.append(make_genome(profile, gid, **{**base, name: code}))
+            ids.append(gid)
+        pairs[name] = (ids[0], ids[1])
+    layout = Layout(tmp_path)
+    summary = run_jobs(plan_jobs(layout, genomes, TINY), progress=False)
+    assert summary.failed == []
+    differences = {
+        name: float(np.abs(_pixels(layout.picture_file(a)) - _pixels(layout.picture_file(b))).mean())
+        for name, (a, b) in pairs.items()}
+    print({name: round(d, 2) for name, d in differences.items()})
+    invisible = {name: round(d, 2) for name, d in differences.items() if d <= VISIBLE}
+    assert invisible == {}, f"genes without a visible effect: {invisible}"
+
+
+#: POV-Ray's report of a slice's steepest slope against its max_gradient.
+GRADIENT_REPORT = re.compile(r"Line: (\d+)\s+Shutdown Warning: The maximum gradient found was ([0-9]+\.[0-9]+)")
+
+
+@pytest.mark.povray
+@pytest.mark.slow
+def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Profile,
+                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+    """Every slice's max_gradient stays 5 % above the steepest slope POV-Ray finds.
+
+    POV-Ray's own "holes" warning is no proof: it compares against the slopes
+    its search met, and a search held back by a low max_gradient meets gentle
+    ones. So these scenes are rendered with every terrain bound inflated (the
+    search then samples densely and POV-Ray reports each slice's steepest
+    slope), and the reports are held against the real bounds. Random genomes
+    (the terrain genes are the same in both profiles) plus the extremes, at
+    160 x 120 (explorer's at 96 x 72). With scene.slice_margins the steepest reaches 0.86 of its
+    max_gradient (the high mountains' third slice; with the margins before they grew with the relief,
+    1.27); with every margin 15 % smaller it reaches 0.98 and this test fails. Explorer genomes
+    (random, and the roughest and steepest terrain under the highest camera)
+    check the bounds of the extra genes.
+    """
+    genomes = random_genomes(experiment1, 0, 8, seed=31)
+    genomes.append(make_genome(experiment1, "g0000-16", terrain_height=CODE_MAX, terrain_spikes=CODE_MAX,
+                               sun_elevation=3))
+    genomes.append(make_genome(experiment1, "g0000-17", terrain_height=CODE_MAX, terrain_spikes=0))
+    # high mountains whose flanks face the camera where they ramp up: bench/gradients.py found this
+    # terrain 1.27 x steeper than the third slice's bound when its margin did not grow with the relief
+    genomes.append(make_genome(experiment1, "g0000-26", terrain_height=250, terrain_spikes=122, water_level=76))
+    # (bench/gradients.py samples many more genomes; the suite keeps to a few, with the extremes)
+    explorer = load_profile("explorer")
+    genomes += [g.derive(f"g0000-{18 + i}", g.codes, g.origin)
+                for i, g in enumerate(random_genomes(explorer, 0, 4, seed=32))]
+    rough = {"terrain_height": CODE_MAX, "terrain_octaves": CODE_MAX, "terrain_roughness": CODE_MAX,
+             "camera_height": CODE_MAX}
+    genomes.append(make_genome(explorer, "g0000-24", terrain_spikes=CODE_MAX, ridge_sharpness=CODE_MAX, **rough))
+    genomes.append(make_genome(explorer, "g0000-25", terrain_spikes=0, ridge_sharpness=0, **rough))
+    # explorer's rough genomes (8 octaves, 0.5 m accuracy) cost several times a paper genome:
+    # they render smaller, at the same shape (the camera's steepness depends on the shape only)
+    sizes = {g.id: (96, 72) if g.extra_genes else (160, 120) for g in genomes}
+    bounds = {}
+    for genome in genomes:
+        values = scene_values(genome, "draft")
+        bounds[genome.id] = [float(s["terrain_gradient"]) for s in values["terrain_slices"]]  # type: ignore[attr-defined]
+    real = scene.terrain_gradient
+    monkeypatch.setattr(scene, "terrain_gradient", lambda *args: 3.0 * real(*args) + 1.0)
+    layout = Layout(tmp_path)
+    jobs = [job for size in sorted(set(sizes.values()))
+            for job in plan_jobs(layout, [g for g in genomes if sizes[g.id] == size], size)]
+    summary = run_jobs(jobs, progress=False)
+    assert summary.failed == []
+    ratios = {}
+    for genome in genomes:
+        steepness = scene.camera_steepness(*sizes[genome.id], scene.camera_view(genome.values))
+        text = layout.scene_file(genome.id).read_text(encoding="utf-8")
+        lines = [n for n, line in enumerate(text.splitlines(), 1) if line.lstrip().startswith("function { y - Height")]
+        found = {int(line): float(slope) for line, slope in GRADIENT_REPORT.findall(
+            layout.log_file(genome.id).read_text(encoding="utf-8"))}
+        assert set(found) <= set(lines)
+        ratios[genome.id] = [found[line] / (steepness + bound)
+                             for line, bound in zip(lines, bounds[genome.id]) if line in found]
+    assert sum(len(r) for r in ratios.values()) >= 3 * len(genomes), "POV-Ray reported too few slopes"
+    steep = {gid: [round(r, 3) for r in rs] for gid, rs in ratios.items() if max(rs) > 0.95}
+    assert steep == {}
+
+
+def test_quality_presets() -> None:
+    assert set(QUALITIES) == {"draft", "final"}
+    draft, final = QUALITIES["draft"], QUALITIES["final"]
+    assert draft.antialias is None and final.antialias is not None
+    assert draft.declarations() == final.declarations()
+
+
+# -- the extra genes (explorer) -------------------------------------------------------------------
+
+def test_without_extra_genes_the_scene_is_the_paper_s(experiment1: Profile) -> None:
+    values = golden_genome(experiment1).values
+    assert scene.terrain_shape(values) == scene.TerrainShape(
+        scene.ridge_gain(values["terrain_spikes"]), 0.9, 5, scene.peak_sharpness(values["terrain_spikes"]),
+        scene.ridge_maximum(scene.ridge_gain(values["terrain_spikes"])))
+    assert scene.camera_view(values) == scene.CameraView(1800.0, 900.0, None)
+
+
+def test_the_ridge_bound_is_near_the_sampled_maxima() -> None:
+    """The analytic bound (explorer's normalisation) against POV-Ray's samples less their 5 %."""
+    for gain, sampled in scene.RIDGE_MAXIMA:
+        bound = scene.ridge_bound(gain, scene.RIDGE_H, scene.OCTAVES)
+        assert sampled / 1.05 <= bound * 1.01 and bound <= 1.05 * sampled / 1.05
+
+
+def test_the_extra_terrain_genes_reach_the_ridged_multifractal() -> None:
+    explorer = load_profile("explorer")
+    genome = make_genome(explorer, "g0000-01", terrain_octaves=CODE_MAX, terrain_roughness=CODE_MAX,
+                         ridge_sharpness=0, terrain_seed=10)
+    values = scene_values(genome, "draft")
+    assert values["octaves"] == "8" and values["ridge_h"] == "0.5"
+    assert values["profile_linear"] == "2" and values["profile_square"] == "-1"
+    shape = scene.terrain_shape(genome.values)
+    assert values["ridge_maximum"] == format_number(scene.ridge_bound(shape.gain, 0.5, 8))
+    assert shape.detail > 2 and shape.fine > 2  # steeper, finer: wider bounds, a lower stand-in
+    text = scene_text(genome)
+    assert f"{values['field_x']}*{values['ridge_frequency']}, 0, {values['field_z']}*" in text
+    assert ", 0.5, 2.1, 8, 1.0, " in text
+
+
+def test_the_camera_heading_turns_the_field_and_the_sun() -> None:
+    explorer = load_profile("explorer")
+    north = make_genome(explorer, "g0000-01", camera_heading=0, sun_heading=64)
+    east = make_genome(explorer, "g0000-02", camera_heading=64, sun_heading=64)  # both 90.35 degrees
+    assert scene_values(north, "draft")["field_x"] == "(1*x + 0*z + 22192200)"  # seed 128 x 173 km east
+    values = scene_values(east, "draft")
+    # looking east, the scene's z (ahead) is the field's east, its x (right) the field's south
+    assert values["field_x"] == "(- 0.00615995*x + 0.999981*z + 22192200)"
+    assert values["field_z"] == "(- 0.999981*x - 0.00615995*z + 16805500)"
+    # the sun the camera faces: straight ahead (+z in the scene)
+    sun = [float(c) for c in values["sun_direction"].split(", ")]  # type: ignore[union-attr]
+    assert abs(sun[0]) < 1e-6 and sun[2] > 0
+
+
+@pytest.mark.parametrize("height, water, clouds, expected", [
+    (0, 128, 128, 700.0),      # never under the lowland near the camera (600 m) + 100 m
+    (0, 255, 128, 1600.0),     # nor under the water (1500 m here) + 100 m
+    (20, 128, 128, 1431.37),   # within those, the gene's value
+    (255, 128, 0, 4700.0),     # and 300 m under the lowest clouds (5000 m)
+])
+def test_the_camera_stays_above_the_ground_and_under_the_clouds(height: int, water: int, clouds: int,
+                                                                 expected: float) -> None:
+    from dataclasses import replace
+
+    from terravolve.model.genes import GeneSpec
+
+    explorer = load_profile("explorer")
+    specs = {s.name: s for s in explorer.specs}
+    specs.update(camera_height=GeneSpec("camera_height", -1000, 30000), water_level=GeneSpec("water_level", -800, 1500))
+    wide = replace(explorer, specs=tuple(specs.values()))
+    genome = make_genome(wide, "g0000-01", camera_height=height, water_level=water, cloud_altitude=clouds)
+    camera = scene.camera_view(genome.values)
+    assert camera.altitude == pytest.approx(expected, abs=0.01)
+    assert camera.look_at_altitude <= camera.altitude and scene.camera_pitch(camera) >= 0
+    values = scene_values(genome, "draft")
+    assert float(values["camera_altitude"]) == pytest.approx(camera.altitude, rel=1e-5)

@@ -1,0 +1,605 @@
+"""Tests of terravolve.studio: the token, pictures by id, ranking through ranking.txt, breeding, a browser."""
+
+from __future__ import annotations
+
+import html
+
+import shutil
+import threading
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+from starlette.testclient import TestClient
+
+from terravolve.core.paths import Layout
+from terravolve.rank.ranking import generation_ranking
+from terravolve.render.settings import RenderSettings
+from terravolve.studio.app import TOKEN_HEADER, create_app
+from tests.helpers.report import make_report_run
+from tests.helpers.browser import find_chromium
+
+TOKEN = "test-token"
+LATEST = 1
+
+
+@pytest.fixture(scope="module")
+def painted(tmp_path_factory: pytest.TempPathFactory) -> Layout:
+    """Two generations of 16 painted, scored pictures (no POV-Ray); generation 1 is not bred from."""
+    return make_report_run(tmp_path_factory.mktemp("studio") / "run", population=16, generations=2)
+
+
+@pytest.fixture
+def run(painted: Layout, tmp_path: Path) -> Layout:
+    target = tmp_path / "run"
+    shutil.copytree(painted.root, target)
+    return Layout(target)
+
+
+@pytest.fixture
+def client(run: Layout) -> Iterator[TestClient]:
+    with TestClient(create_app(run, TOKEN), base_url="http://127.0.0.1") as client:
+        yield client
+
+
+@pytest.fixture
+def authed(client: TestClient) -> TestClient:
+    assert client.get(f"/?token={TOKEN}").status_code == 200  # follows to the latest generation, sets the cookie
+    return client
+
+
+def post(client: TestClient, url: str, data: dict[str, object]) -> dict[str, object]:
+    response = client.post(url, json=data, headers={TOKEN_HEADER: TOKEN})
+    return {"status": response.status_code, **response.json()}
+
+
+# -- the token and what is served ----------------------------------------------------------------
+
+@pytest.mark.parametrize("url", ["/", "/generation/1", "/genome/g0001-00", "/picture/g0001-00",
+                                 "/static/studio.js", "/breed/state"])
+def test_every_page_needs_the_token(client: TestClient, url: str) -> None:
+    assert client.get(url).status_code == 403
+    assert client.get(url, params={"token": "wrong"}).status_code == 403
+    assert client.get(url, params={"token": TOKEN}, follow_redirects=False).status_code in (200, 303)
+
+
+def test_the_token_sets_a_cookie_that_serves_later_pages(authed: TestClient) -> None:
+    page = authed.get("/generation/1")
+    assert page.status_code == 200 and page.headers["cache-control"] == "no-store"
+    assert page.text.count('class="card') == 16
+    assert "frame-ancestors 'none'" in page.headers["content-security-policy"]
+
+
+def test_a_post_needs_the_token_in_its_header_not_only_the_cookie(authed: TestClient, run: Layout) -> None:
+    assert authed.post("/generation/1/rank", json={"action": "place", "id": "g0001-03", "place": 1}).status_code == 403
+    assert not run.ranking_file(1).exists()
+    assert authed.post("/breed", json={"kind": "next"}).status_code == 403
+
+
+@pytest.mark.parametrize("url", ["/generation/1/rank", "/breed", "/breed/stop", "/keep"])
+def test_state_changes_refuse_get(authed: TestClient, url: str) -> None:
+    assert authed.get(url).status_code == 405
+
+
+@pytest.mark.parametrize("gid", ["..%2F..%2Fgenomes%2Frun.toml", "%2E%2E%2Fgenomes", "g0001-00.png", "%2Fetc%2Fpasswd",
+                                 "g0009-00", "g0001-99", "1-g0001-00"])
+def test_pictures_are_served_by_id_only(authed: TestClient, gid: str) -> None:
+    response = authed.get(f"/picture/{gid}")
+    assert response.status_code == 404
+    assert authed.get(f"/genome/{gid}").status_code == 404
+
+
+def card_sources(page: str, gid: str) -> tuple[str, str]:
+    """The sheet of thumbnails and the picture addresses of a card of the page."""
+    card = page.split(f'id="card-{gid}"', 1)[1].split("</li>", 1)[0]
+    picture = card.split('data-src="', 1)[1].split('"', 1)[0]
+    sheet = card.split('<img src="', 1)[1].split('"', 1)[0]
+    return html.unescape(sheet), html.unescape(picture)
+
+
+def card_cell(page: str, gid: str) -> tuple[int, int]:
+    """The column and row of the sheet a card shows."""
+    card = page.split(f'id="card-{gid}"', 1)[1].split("</li>", 1)[0]
+    classes = card.split('<span class="thumb ', 1)[1].split('"', 1)[0].split()
+    return (int(next(c for c in classes if c.startswith("cell-c"))[6:]),
+            int(next(c for c in classes if c.startswith("cell-r"))[6:]))
+
+
+def test_a_picture_is_served_with_caching_headers(authed: TestClient, run: Layout) -> None:
+    _, src = card_sources(authed.get("/generation/1").text, "g0001-00")
+    assert src.startswith("/picture/g0001-00?v=")
+    response = authed.get(src)
+    assert response.status_code == 200 and response.headers["content-type"] == "image/png"
+    assert "immutable" in response.headers["cache-control"] and response.headers["last-modified"]
+    assert response.content == run.picture_file("g0001-00").read_bytes()
+    again = authed.get(src, headers={"If-None-Match": response.headers["etag"]})
+    assert again.status_code == 304 and again.content == b""
+    unversioned = authed.get("/picture/g0001-00")
+    assert unversioned.status_code == 200 and "immutable" not in unversioned.headers["cache-control"]
+
+
+def test_a_generation_s_thumbnails_come_in_one_sheet_made_once(authed: TestClient, run: Layout) -> None:
+    from tests.helpers.report import landscape
+    from terravolve.model.genome_xml import read_genome
+    from terravolve.core.images import read_rgb8, write_png
+
+    page = authed.get("/generation/1").text
+    sheets = {card_sources(page, gid)[0] for gid in run.genome_ids(1)}
+    assert len(sheets) == 1 and next(iter(sheets)).startswith("/sheet/1/0?v=")  # 16 pictures: one request
+    sheet = sheets.pop()
+    response = authed.get(sheet)
+    assert response.status_code == 200 and response.headers["content-type"] == "image/jpeg"
+    assert "immutable" in response.headers["cache-control"]
+    assert authed.get(sheet, headers={"If-None-Match": response.headers["etag"]}).status_code == 304
+    [made] = run.sheet_files(1, 0)
+    assert made.read_bytes() == response.content
+    written = made.stat().st_mtime_ns
+    assert authed.get(sheet).content == response.content and made.stat().st_mtime_ns == written
+    # each card's cell holds its own picture (64x48 here: cells of 64x48), colours close; the cells differ
+    pixels = read_rgb8(made).astype(int)
+    assert pixels.shape == (4 * 48, 4 * 64, 3)
+    means = {gid: read_rgb8(run.picture_file(gid)).astype(int).mean(axis=(0, 1)) for gid in run.genome_ids(1)}
+    for gid in run.genome_ids(1):
+        column, row = card_cell(page, gid)
+        assert (column, row) == (int(gid[-2:]) % 4, int(gid[-2:]) // 4)
+        cell = pixels[row * 48:(row + 1) * 48, column * 64:(column + 1) * 64].mean(axis=(0, 1))
+        nearest = min(means, key=lambda other: abs(means[other] - cell).max())
+        assert nearest == gid and abs(means[gid] - cell).max() < 10, gid
+    # a picture rendered again: a new address, a new sheet, the old one gone
+    genome = read_genome(run.genome_file("g0001-05"))
+    write_png(run.picture_file("g0001-02"), landscape(genome))
+    new_sheet, _ = card_sources(authed.get("/generation/1").text, "g0001-02")
+    assert new_sheet != sheet
+    assert authed.get(new_sheet).content != response.content
+    assert run.sheet_files(1, 0) != [made] and not made.exists()
+    # no generation, no sheet there, or not a number: 404
+    assert authed.get("/sheet/7/0").status_code == 404 and authed.get("/sheet/1/1").status_code == 404
+    assert authed.get("/sheet/1/..%2F..").status_code == 404
+
+
+def test_thumbnails_are_made_once_and_again_for_a_new_picture(authed: TestClient, run: Layout) -> None:
+    from tests.helpers.report import landscape
+    from terravolve.model.genome_xml import read_genome
+    from terravolve.core.images import read_rgb8, write_png
+    from terravolve.studio.views import thumbnail_url
+
+    thumb = thumbnail_url("g0001-02", run.picture_file("g0001-02"))
+    assert thumb is not None
+    response = authed.get(thumb)
+    assert response.status_code == 200 and response.headers["content-type"] == "image/jpeg"
+    assert response.content[:3] == b"\xff\xd8\xff" and "immutable" in response.headers["cache-control"]
+    assert authed.get(thumb, headers={"If-None-Match": response.headers["etag"]}).status_code == 304
+    [made] = run.thumbnail_files("g0001-02")
+    assert made.read_bytes() == response.content
+    written = made.stat().st_mtime_ns
+    assert authed.get(thumb).content == response.content and made.stat().st_mtime_ns == written
+    # the thumbnail looks like the picture: the same size here (64x48), colours close
+    thumb_pixels = read_rgb8(made).astype(int)
+    picture_pixels = read_rgb8(run.picture_file("g0001-02")).astype(int)
+    assert thumb_pixels.shape == picture_pixels.shape
+    assert abs(thumb_pixels.mean(axis=(0, 1)) - picture_pixels.mean(axis=(0, 1))).max() < 6
+    # rendered again (another picture): a new address, a new thumbnail, the old one gone
+    genome = read_genome(run.genome_file("g0001-05"))
+    write_png(run.picture_file("g0001-02"), landscape(genome))
+    new_thumb = thumbnail_url("g0001-02", run.picture_file("g0001-02"))
+    assert new_thumb != thumb
+    assert authed.get(new_thumb).content != response.content
+    assert len(run.thumbnail_files("g0001-02")) == 1 and not made.exists()
+
+
+def test_static_files_carry_their_content_version(authed: TestClient) -> None:
+    page = authed.get("/generation/1").text
+    src = page.split('<script src="', 1)[1].split('"', 1)[0]
+    assert src.startswith("/static/studio.js?v=")
+    response = authed.get(src)
+    assert response.status_code == 200 and "immutable" in response.headers["cache-control"]
+    assert "placeOfKey" in response.text
+
+
+def test_keep_and_unkeep_write_keep_txt_through_keepers(authed: TestClient, run: Layout) -> None:
+    from terravolve.rank.favourites import read_keepers
+
+    assert authed.post("/keep", json={"id": "g0001-03", "keep": True}).status_code == 403  # cookie only
+    assert post(authed, "/keep", {"id": "g0001-03", "keep": True})["kept"] is True
+    assert post(authed, "/keep", {"id": "g0000-07", "keep": True})["keepers"] == ["g0001-03", "g0000-07"]
+    assert post(authed, "/keep", {"id": "g0001-03", "keep": False})["kept"] is False
+    assert read_keepers(run) == ["g0000-07"]
+    for bad in ({"id": "../renders/keep.txt", "keep": True}, {"id": "g0009-00", "keep": True},
+                {"id": "g0001-01", "keep": "yes"}):
+        assert post(authed, "/keep", bad)["status"] == 400
+    assert 'id="keeper-g0000-07"' in authed.get("/keepers").text
+
+
+def test_a_damaged_keep_txt_is_shown_and_left_as_it_is(authed: TestClient, run: Layout) -> None:
+    run.keep_file.write_text("g0001-03\nnot an id\n")
+    answer = post(authed, "/keep", {"id": "g0001-04", "keep": True})
+    assert answer["status"] == 409
+    assert answer["error"] == [f"terravolve: error: {run.keep_file}: line 2: 'not an id' is not a genome id "
+                               "(like g0003-07)"]
+    assert run.keep_file.read_text() == "g0001-03\nnot an id\n"
+    assert "line 2: &#39;not an id&#39; is not a genome id" in authed.get("/keepers").text
+
+
+def test_exports_are_served_by_name_from_the_listing_only(authed: TestClient, run: Layout) -> None:
+    from terravolve.core.images import write_png
+    import numpy as np
+
+    assert authed.get("/final/g0001-03").status_code == 404  # no final export yet
+    write_png(run.export_file("g0001-03", (64, 48), "final"), np.zeros((48, 64, 3), np.uint8))
+    page = authed.get("/genome/g0001-03").text
+    assert 'href="/final/g0001-03"' in page and "64x48 final" in page
+    final = authed.get("/final/g0001-03").text
+    src = html.unescape(final.split('<img src="', 2)[2].split('"', 1)[0])
+    assert src.startswith("/export/g0001-03-64x48-final.png?v=")
+    assert authed.get(src).content == run.export_file("g0001-03", (64, 48), "final").read_bytes()
+    for name in ["..%2Fgenomes%2Frun.toml", "g0001-03-64x48-draft.png", ".work", "g0001-03.png"]:
+        assert authed.get(f"/export/{name}").status_code == 404
+
+
+def test_a_rank_above_nine_is_placed_there(authed: TestClient, run: Layout) -> None:
+    from terravolve.rank.ranking import write_user_ranking
+
+    write_user_ranking(run, 1, [f"g0001-{i:02d}" for i in range(12)])
+    answer = post(authed, "/generation/1/rank", {"action": "place", "id": "g0001-15", "place": 11})
+    assert answer["user"]["g0001-15"] == 11 and answer["user"]["g0001-10"] == 12
+    assert post(authed, "/generation/1/rank", {"action": "place", "id": "g0001-15", "place": True})["status"] == 400
+
+
+# -- ranking -------------------------------------------------------------------------------------
+
+def test_ranking_writes_ranking_txt_as_terravolve_rank_does(authed: TestClient, run: Layout) -> None:
+    for gid, place in (("g0001-05", 1), ("g0001-02", 2), ("g0001-09", 3), ("g0001-02", 1)):
+        answer = post(authed, "/generation/1/rank", {"action": "place", "id": gid, "place": place})
+        assert answer["status"] == 200, answer
+    assert generation_ranking(run, 1).user_ranked == ("g0001-02", "g0001-05", "g0001-09")
+    assert answer["user"] == {"g0001-02": 1, "g0001-05": 2, "g0001-09": 3}
+    answer = post(authed, "/generation/1/rank", {"action": "remove", "id": "g0001-05"})
+    assert generation_ranking(run, 1).user_ranked == ("g0001-02", "g0001-09")
+    post(authed, "/generation/1/rank", {"action": "undo"})
+    post(authed, "/generation/1/rank", {"action": "undo"})
+    assert generation_ranking(run, 1).user_ranked == ("g0001-05", "g0001-02", "g0001-09")
+
+
+def test_a_rename_in_the_file_manager_shows_on_reload(authed: TestClient, run: Layout) -> None:
+    post(authed, "/generation/1/rank", {"action": "place", "id": "g0001-04", "place": 1})
+    picture = run.picture_file("g0001-11")
+    picture.rename(picture.with_name("2-g0001-11.png"))
+    page = authed.get("/generation/1").text
+    card = page.split('id="card-g0001-11"', 1)[1].split("</li>", 1)[0]
+    assert 'data-user-rank="2"' in card and "/picture/g0001-11?v=" in card
+    answer = post(authed, "/generation/1/rank", {"action": "place", "id": "g0001-07", "place": 3})
+    assert answer["user"] == {"g0001-04": 1, "g0001-11": 2, "g0001-07": 3}
+
+
+def test_conflicts_are_shown_as_the_command_line_reports_them(authed: TestClient, run: Layout) -> None:
+    post(authed, "/generation/1/rank", {"action": "place", "id": "g0001-04", "place": 1})
+    picture = run.picture_file("g0001-11")
+    picture.rename(picture.with_name("1-g0001-11.png"))
+    page = authed.get("/generation/1").text
+    assert "terravolve: error: " in page and "2 genomes have rank 1 (g0001-04, g0001-11)" in page
+    before = run.ranking_file(1).read_bytes()
+    answer = post(authed, "/generation/1/rank", {"action": "place", "id": "g0001-06", "place": 2})
+    assert answer["status"] == 409 and str(answer["error"][0]).startswith("terravolve: error: ")
+    assert run.ranking_file(1).read_bytes() == before
+
+
+def test_a_generation_bred_from_cannot_be_ranked_again(authed: TestClient, run: Layout) -> None:
+    answer = post(authed, "/generation/0/rank", {"action": "place", "id": "g0000-01", "place": 1})
+    assert answer["status"] == 409 and "bred from already" in str(answer["error"])
+
+
+def test_the_genes_page_marks_differences_from_the_parents(authed: TestClient, run: Layout) -> None:
+    from terravolve.model.genome_xml import read_genome
+
+    child = next(read_genome(p) for p in run.genome_files(1) if read_genome(p).origin.kind == "bred")
+    page = authed.get(f"/genome/{child.id}").text
+    for parent in child.origin.parents:
+        assert f'href="/genome/{parent}"' in page
+        parent_page = authed.get(f"/genome/{parent}").text
+        assert f'href="/genome/{child.id}"' in parent_page  # a child link back
+    assert page.count("<tr") == 21 and ('class="differs"' in page)
+    assert authed.get(f"/compare?a={child.id}&b={child.origin.parents[0]}").status_code == 200
+
+
+# -- breeding ------------------------------------------------------------------------------------
+
+def test_a_second_breed_is_refused_while_one_runs(authed: TestClient, monkeypatch: pytest.MonkeyPatch) -> None:
+    release = threading.Event()
+
+    def slow_next(*args: object, **kwargs: object) -> int:
+        release.wait(10)
+        return 2
+
+    monkeypatch.setattr("terravolve.studio.jobs.next_generation", slow_next)
+    assert post(authed, "/breed", {"kind": "next"})["status"] == 202
+    refused = post(authed, "/breed", {"kind": "autopilot", "generations": 2, "measure": "gcf"})
+    assert refused["status"] == 409 and "is running" in str(refused["error"])
+    assert authed.get("/breed/state").json()["running"] is True
+    release.set()
+    authed.app.state.breeder.join(10)  # type: ignore[attr-defined]
+    state = authed.get("/breed/state").json()
+    assert state["running"] is False and state["result"] == 2 and state["error"] == []
+
+
+def test_a_finished_breed_has_made_the_new_generation_s_sheet(authed: TestClient, run: Layout,
+                                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    states = []
+
+    def bred(*args: object, **kwargs: object) -> int:
+        assert not run.sheet_files(1, 0)
+        return 1  # stands for the generation a breed made
+
+    monkeypatch.setattr("terravolve.studio.jobs.next_generation", bred)
+    breeder = authed.app.state.breeder  # type: ignore[attr-defined]
+    original = breeder.finished
+    breeder.finished = lambda number: (original(number), states.append(breeder.state().running))
+    assert post(authed, "/breed", {"kind": "next"})["status"] == 202
+    breeder.join(30)
+    assert states == [True]  # made while the step still ran: the page it opens finds it made
+    assert len(run.sheet_files(1, 0)) == 1 and authed.get("/breed/state").json()["opens"] == "/generation/1"
+
+
+def test_a_breed_error_is_shown_with_the_cli_message(authed: TestClient, run: Layout,
+                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    from terravolve.score.scores import score_generation
+
+    # the painted pictures stand for renders: score them, never call POV-Ray
+    monkeypatch.setattr("terravolve.run.autopilot.render_and_score",
+                        lambda layout, generation, measure, *args, **kwargs: score_generation(layout, generation, measure))
+    assert post(authed, "/breed", {"kind": "next"})["status"] == 202
+    authed.app.state.breeder.join(60)  # type: ignore[attr-defined]
+    state = authed.get("/breed/state").json()
+    assert state["running"] is False and state["result"] is None
+    assert state["error"] == [f"terravolve: error: {run.render_dir(1)}: generation 1 is not ranked: "
+                              "rename its best pictures 1-<id>.png, 2-…, tag them rank1…, or list ids in "
+                              "ranking.txt; or let a measure decide (--measure gcf; in make: MEASURE=gcf)"]
+
+
+# -- in a real browser ---------------------------------------------------------------------------
+
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync", "--no-first-run"]
+
+
+def chromium() -> str:
+    return find_chromium("studio")
+
+
+@pytest.fixture
+def served(run: Layout) -> Iterator[str]:
+    """The studio of ``run`` on a free loopback port, served by uvicorn in a thread; yields its address."""
+    from terravolve.studio.server import serving_in_thread, studio_url
+
+    with serving_in_thread(create_app(run, TOKEN)) as port:
+        yield studio_url("127.0.0.1", port, TOKEN)
+
+
+def test_ranking_by_keys_and_clicks_in_a_browser(served: str, run: Layout) -> None:
+    browser_path = chromium()
+    playwright_api = pytest.importorskip("playwright.sync_api")
+    with playwright_api.sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=browser_path, args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page()
+            page.goto(served)
+            page.wait_for_selector("#card-g0001-15 img")
+            loaded = page.eval_on_selector_all(".card img", "imgs => imgs.filter(i => i.complete && i.naturalWidth > 0).length")
+            assert loaded == 16
+            page.keyboard.press("ArrowRight")  # g0001-01
+            page.keyboard.press("1")
+            page.wait_for_selector('#card-g0001-01[data-user-rank="1"]')
+            page.keyboard.press("ArrowRight")
+            page.keyboard.press("ArrowRight")  # g0001-03
+            page.keyboard.press("Enter")
+            assert page.is_visible("#large") and page.inner_text("#large-id") == "g0001-03"
+            page.keyboard.press("2")
+            page.wait_for_selector('#card-g0001-03[data-user-rank="2"]')
+            page.keyboard.press("Escape")
+            assert not page.is_visible("#large")
+            page.click('#card-g0001-08 button[data-place="3"]')
+            page.wait_for_selector('#card-g0001-08[data-user-rank="3"]')
+            assert generation_ranking(run, 1).user_ranked == ("g0001-01", "g0001-03", "g0001-08")
+            page.keyboard.press("u")
+            page.wait_for_selector('#card-g0001-08[data-user-rank=""]')
+            assert generation_ranking(run, 1).user_ranked == ("g0001-01", "g0001-03")
+            picture = run.picture_file("g0001-12")
+            picture.rename(picture.with_name("3-g0001-12.png"))
+            page.reload()
+            page.wait_for_selector('#card-g0001-12[data-user-rank="3"]')
+            assert page.eval_on_selector("#card-g0001-12 img", "i => i.complete && i.naturalWidth > 0")
+        finally:
+            browser.close()
+
+
+def test_the_page_says_how_far_the_measures_agree_with_the_person(authed: TestClient, run: Layout) -> None:
+    from terravolve.rank.ranking import write_user_ranking
+
+    assert "Kendall" not in authed.get("/generation/1").text  # nothing ranked by a person yet
+    for generation in (0, 1):
+        write_user_ranking(run, generation, run.genome_ids(generation)[:3])
+    page = html.unescape(authed.get("/generation/1").text)
+    assert "Over the 2 generations you ranked, the measures agree with you (Kendall's τ" in page
+    assert "gcf τ = " in page and "your taste model, predicting each from the others: τ = " in page
+
+
+# -- breeding, stopping, keeping and a final export in a real browser, with real renders ----------
+
+TINY_RENDER = ["--size", "32x24", "--quality", "draft", "--jobs", "2"]
+
+
+def tiny_settings() -> RenderSettings:
+    from terravolve.render.settings import RenderSettings
+
+    return RenderSettings(size=(32, 24), quality="draft", jobs=2)
+
+
+@pytest.fixture
+def fresh(tmp_path: Path) -> Layout:
+    """A run of three random genomes, nothing rendered yet."""
+    from terravolve.run.settings import init_run
+
+    layout, _, _ = init_run(tmp_path / "fresh", "experiment1", 3, 5)
+    return layout
+
+
+@pytest.fixture
+def browser() -> Iterator[object]:
+    browser_path = chromium()
+    playwright_api = pytest.importorskip("playwright.sync_api")
+    with playwright_api.sync_playwright() as playwright:
+        launched = playwright.chromium.launch(executable_path=browser_path, args=CHROMIUM_ARGS)
+        try:
+            yield launched
+        finally:
+            launched.close()
+
+
+#: Reports every text the breed status shows to the test (window.reportStatus), on every page.
+WATCH_STATUS = """document.addEventListener("DOMContentLoaded", () => {
+  const status = document.getElementById("breed-status");
+  new MutationObserver(() => window.reportStatus(status.textContent))
+    .observe(status, {childList: true, characterData: true, subtree: true});
+});"""
+
+
+def watched_page(browser: object, url: str) -> tuple[object, list[str]]:
+    """A page at ``url`` whose breed status texts are collected in the list returned."""
+    statuses: list[str] = []
+    page = browser.new_page()  # type: ignore[attr-defined]
+    page.expose_function("reportStatus", statuses.append)
+    page.add_init_script(WATCH_STATUS)
+    page.goto(url)
+    return page, statuses
+
+
+@pytest.mark.povray
+def test_breed_in_a_browser_shows_progress_then_the_new_generation(fresh: Layout, browser: object) -> None:
+    from terravolve.studio.server import serving_in_thread, studio_url
+
+    with serving_in_thread(create_app(fresh, TOKEN, tiny_settings())) as port:
+        page, statuses = watched_page(browser, studio_url("127.0.0.1", port, TOKEN))
+        page.wait_for_selector("#card-g0000-02")
+        page.keyboard.press("ArrowRight")  # g0000-01
+        page.keyboard.press("1")
+        page.wait_for_selector('#card-g0000-01[data-user-rank="1"]')
+        page.click("#breed-next")
+        page.wait_for_url("**/generation/1", timeout=120_000)
+        page.wait_for_selector("#card-g0001-02 img")
+        page.wait_for_function("() => Array.from(document.querySelectorAll('.card img'))"
+                               ".filter(i => i.complete && i.naturalWidth > 0).length === 3")
+        assert page.inner_text("h1").startswith("Generation 1")
+    assert any(s.startswith("breeding: generation ") and " of 3 pictures" in s for s in statuses), statuses
+    assert fresh.latest_generation() == 1 and len(fresh.pictures_by_id(1)) == 3
+    assert fresh.decision_file(0).is_file() and fresh.scores_file(1).is_file()
+
+
+@pytest.mark.povray
+def test_stop_ends_the_autopilot_between_generations_and_it_resumes(fresh: Layout, browser: object,
+                                                                    runner: CliRunner) -> None:
+    from terravolve.cli import cli
+    from terravolve.studio.server import serving_in_thread, studio_url
+
+    with serving_in_thread(create_app(fresh, TOKEN, tiny_settings())) as port:
+        page, statuses = watched_page(browser, studio_url("127.0.0.1", port, TOKEN))
+        page.fill("#autopilot-generations", "1")
+        page.select_option("#autopilot-measure", "gcf")
+        page.click("#autopilot-start")
+        page.click("#breed-stop")  # shown while it runs: it stops once generation 0 is rendered and scored
+        page.wait_for_function("() => document.getElementById('breed-status').textContent === ''",
+                               timeout=120_000)
+        page.wait_for_url("**/generation/0")
+        assert page.locator(".problem").count() == 0
+    assert any("(stopping)" in s for s in statuses), statuses
+    # stopped cleanly: generation 0 rendered and scored, nothing bred, the plan unfinished
+    assert fresh.generations() == [0] and len(fresh.pictures_by_id(0)) == 3 and fresh.scores_file(0).is_file()
+    assert "finished = false" in fresh.autopilot_file.read_text()
+    result = runner.invoke(cli, ["evolve", "--generations", "1", "--measure", "gcf", *TINY_RENDER, "-q",
+                                 "--root", str(fresh.root)])
+    assert result.exit_code == 0, result.output
+    assert fresh.generations() == [0, 1] and len(fresh.pictures_by_id(1)) == 3
+    assert "finished = true" in fresh.autopilot_file.read_text()
+
+
+@pytest.mark.povray
+def test_keep_high_ranks_and_a_final_beside_the_draft_in_a_browser(run: Layout, browser: object) -> None:
+    from terravolve.rank.favourites import read_keepers
+    from terravolve.rank.ranking import write_user_ranking
+    from terravolve.studio.server import serving_in_thread, studio_url
+
+    eleven = [f"g0001-{i:02d}" for i in range(11)]
+    write_user_ranking(run, 1, eleven)
+    with serving_in_thread(create_app(run, TOKEN, tiny_settings())) as port:
+        page, statuses = watched_page(browser, studio_url("127.0.0.1", port, TOKEN))
+        page.wait_for_selector("#card-g0001-15 img")
+        # favourites: k on the selected picture, or its heart; k again takes it off
+        page.keyboard.press("k")
+        page.wait_for_selector("#card-g0001-00[data-kept]")
+        page.click("#card-g0001-12 button.keep")
+        page.wait_for_selector("#card-g0001-12[data-kept]")
+        assert read_keepers(run) == ["g0001-00", "g0001-12"]
+        page.keyboard.press("k")
+        page.wait_for_selector("#card-g0001-00:not([data-kept])")
+        assert read_keepers(run) == ["g0001-12"]
+        # Shift+1 places the selected picture 11th; u undoes it
+        page.click("#card-g0001-15 .caption")
+        page.keyboard.press("Escape")
+        page.keyboard.press("Shift+Digit1")
+        page.wait_for_selector('#card-g0001-15[data-user-rank="11"]')
+        assert generation_ranking(run, 1).user_ranked == (*eleven[:10], "g0001-15", "g0001-10")
+        page.keyboard.press("u")
+        page.wait_for_selector('#card-g0001-15[data-user-rank=""]')
+        # the keepers page lists the favourite; the genome page renders its final and compares
+        page.click("a.keepers-link")
+        page.wait_for_selector("#keeper-g0001-12 img")
+        page.click("#keeper-g0001-12 a.id")
+        page.click("button.export-final")
+        page.wait_for_url("**/final/g0001-12", timeout=120_000)
+        page.wait_for_function("() => Array.from(document.querySelectorAll('.compare img'))"
+                               ".filter(i => i.complete && i.naturalWidth > 0).length === 2")
+        sizes = page.eval_on_selector_all(".compare img", "imgs => imgs.map(i => [i.naturalWidth, i.naturalHeight])")
+        assert sizes == [[64, 48], [32, 24]]
+        assert "final export, 32x24" in page.inner_text(".compare")
+        page.goto(page.url.replace("/final/g0001-12", "/keepers"))
+        assert "g0001-12-32x24-final.png" in page.inner_text("table.exports-table")
+    assert any(s.startswith("rendering the final picture") for s in statuses), statuses
+    assert run.export_file("g0001-12", (32, 24), "final").is_file()
+
+
+def test_prepare_makes_a_generations_sheets(run: Layout) -> None:
+    from terravolve.studio.pictures import Sheets
+
+    Sheets(run).prepare(1)
+    assert [p.name.split(".")[0] for p in run.thumbnails_dir(1).iterdir()] == ["sheet-0"]
+
+
+def test_the_gene_rows_hold_a_profile_s_extra_genes_compared_by_name() -> None:
+    from terravolve.model.genome import random_genomes
+    from terravolve.model.profile import load_profile
+    from terravolve.studio.views import gene_rows
+
+    child, parent = random_genomes(load_profile("explorer"), 1, 2, seed=3)
+    paper = random_genomes(load_profile("experiment1"), 0, 1, seed=3)[0]
+    rows = gene_rows(child, [(parent.id, parent), (paper.id, paper)])
+    assert [r.name for r in rows] == list(child.gene_names)
+    height = rows[-1]
+    assert height.name == "camera_height" and height.unit == "m" and height.code == child.code("camera_height")
+    assert height.parents[0].code == parent.code("camera_height")
+    assert height.parents[1].code is None and not height.parents[1].differs  # experiment1 has no such gene
+
+
+def test_the_quality_a_picture_was_rendered_in_is_told_by_its_key(run: Layout) -> None:
+    from terravolve.core import atomic
+    from terravolve.model.genome_xml import read_genome
+    from terravolve.render.job import render_key
+    from terravolve.render.scene import scene_text
+    from terravolve.studio.views import rendered_quality
+
+    genome = read_genome(run.genome_file("g0001-03"))
+    assert rendered_quality(run, genome, (64, 48)) is None  # painted: no key
+    for quality in ("draft", "final"):
+        atomic.write_bytes(run.key_file(genome.id), render_key(scene_text(genome, quality), (64, 48), quality).encode())
+        assert rendered_quality(run, genome, (64, 48)) == quality
+        assert rendered_quality(run, genome, (32, 24)) is None  # a key of another size
+    atomic.write_bytes(run.key_file(genome.id), b"\xff not a key")
+    assert rendered_quality(run, genome, (64, 48)) is None
