@@ -1,19 +1,19 @@
-"""Shared fixtures: run folders, genomes, a rendered generation and the CLI runner."""
+"""Fixtures several test packages share: the CLI runner, a run folder, the shipped profiles, and a
+reported run (each package's own fixtures: its conftest.py)."""
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
 
-from terravolve.model.genome import random_genomes
 from terravolve.core.paths import Layout
 from terravolve.model.profile import Profile, load_profile
-from terravolve.render.generation import plan_jobs, run_jobs
+from terravolve.report.build import write_report
 from terravolve.run.settings import init_run
-from tests.helpers.runs import TINY
-
+from tests.helpers.report import make_report_run
 
 
 @pytest.fixture
@@ -29,11 +29,6 @@ def run_root(tmp_path: Path) -> Path:
     return root
 
 
-@pytest.fixture
-def layout(run_root: Path) -> Layout:
-    return Layout(run_root)
-
-
 @pytest.fixture(scope="session")
 def experiment1() -> Profile:
     return load_profile("experiment1")
@@ -44,24 +39,24 @@ def experiment2() -> Profile:
     return load_profile("experiment2")
 
 
-@pytest.fixture(scope="module")
-def rendered(tmp_path_factory: pytest.TempPathFactory, experiment1: Profile) -> tuple[Layout, list]:
-    """Four random genomes and a duplicate of the first, rendered once for the module."""
-    layout = Layout(tmp_path_factory.mktemp("run"))
-    genomes = random_genomes(experiment1, 0, 4, seed=11)
-    twin = genomes[0].derive("g0000-04", genomes[0].codes, genomes[0].origin)
-    jobs = plan_jobs(layout, genomes + [twin], TINY)
-    summary = run_jobs(jobs, n_jobs=2, progress=False)
-    return layout, [jobs, summary]
-
-
 @pytest.fixture(scope="session")
 def reported_run(tmp_path_factory: pytest.TempPathFactory) -> Layout:
-    """The report tests' run (report_helpers' ``run``), made and reported once a session."""
-    from tests.helpers.report import make_report_run
-    from terravolve.report.build import write_report
+    """16 genomes, 3 generations: 0 ranked by gcf, 1 by a person (top three), 2 not bred from.
 
+    Made and reported once a session for every module of report and export tests: they only
+    read it, and change copies of it (``own_run``).
+    """
     layout = make_report_run(tmp_path_factory.mktemp("report") / "run", population=16,
                              generations=3)
+    write_report(layout)
+    return layout
+
+
+@pytest.fixture
+def own_run(reported_run: Layout, tmp_path: Path) -> Layout:
+    """A copy of ``reported_run``, reported again, to change."""
+    target = tmp_path / "run"
+    shutil.copytree(reported_run.root, target)
+    layout = Layout(target)
     write_report(layout)
     return layout

@@ -8,7 +8,6 @@ from pathlib import Path
 import pytest
 
 from tests.helpers.cli import invoke
-from tests.helpers.cli import run  # noqa: F401 (a fixture: a run of 3 genomes)
 from tests.helpers.runs import snapshot
 
 TINY = ["--size", "48x36"]
@@ -21,50 +20,50 @@ TINY = ["--size", "48x36"]
     (["next", "--measure", "beauty"], "'beauty' is not one of"),
     (["next", "--size", "48"], "is not a size like 320x240"),
 ])
-def test_bad_options_are_usage_errors_that_write_nothing(run: Path, args: list[str], message: str) -> None:
-    before = snapshot(run)
-    result = invoke(*args, "--root", str(run))
+def test_bad_options_are_usage_errors_that_write_nothing(init_root: Path, args: list[str], message: str) -> None:
+    before = snapshot(init_root)
+    result = invoke(*args, "--root", str(init_root))
     assert result.exit_code == 2
     assert message in result.output
-    assert snapshot(run) == before
+    assert snapshot(init_root) == before
 
 
 @pytest.mark.povray
-def test_evolve_zero_generations_renders_and_scores_the_latest_then_hands_back(run: Path) -> None:
-    result = invoke("evolve", "-n", "0", *TINY, "--root", str(run))
+def test_evolve_zero_generations_renders_and_scores_the_latest_then_hands_back(init_root: Path) -> None:
+    result = invoke("evolve", "-n", "0", *TINY, "--root", str(init_root))
     assert result.exit_code == 0, result.output
     lines = result.output.splitlines()
     assert lines[-2].startswith("generation 0: best g0000-0") and " gcf " in lines[-2]
-    assert lines[-1] == (f"autopilot done: generation 0 is rendered and scored in {run / 'renders' / 'gen-0000'}; "
+    assert lines[-1] == (f"autopilot done: generation 0 is rendered and scored in {init_root / 'renders' / 'gen-0000'}; "
                          "rank it, or evolve further")
-    assert sorted(p.name for p in (run / "renders" / "gen-0000").glob("*.png")) == [
+    assert sorted(p.name for p in (init_root / "renders" / "gen-0000").glob("*.png")) == [
         "g0000-00.png", "g0000-01.png", "g0000-02.png"]
-    assert (run / "renders" / "gen-0000" / "scores.tsv").is_file()
-    assert not (run / "genomes" / "gen-0001").exists()
-    state = tomllib.loads((run / "renders" / "autopilot.toml").read_text(encoding="utf-8"))
+    assert (init_root / "renders" / "gen-0000" / "scores.tsv").is_file()
+    assert not (init_root / "genomes" / "gen-0001").exists()
+    state = tomllib.loads((init_root / "renders" / "autopilot.toml").read_text(encoding="utf-8"))
     assert state == {"start": 0, "target": 0, "measure": "gcf", "finished": True, "size": "48x36",
                      "quality": "draft"}
-    quiet = invoke("evolve", "-n", "0", *TINY, "-q", "--root", str(run))
+    quiet = invoke("evolve", "-n", "0", *TINY, "-q", "--root", str(init_root))
     assert quiet.exit_code == 0 and quiet.output == ""
 
 
 @pytest.mark.povray
-def test_restart_forgets_an_unfinished_autopilot_of_another_measure(run: Path) -> None:
-    state = run / "renders" / "autopilot.toml"
+def test_restart_forgets_an_unfinished_autopilot_of_another_measure(init_root: Path) -> None:
+    state = init_root / "renders" / "autopilot.toml"
     state.parent.mkdir(parents=True)
     state.write_text('start = 0\ntarget = 3\nmeasure = "both"\n', encoding="utf-8")
-    result = invoke("evolve", "-n", "0", "--measure", "kolmogorov", "--restart", *TINY, "-q", "--root", str(run))
+    result = invoke("evolve", "-n", "0", "--measure", "kolmogorov", "--restart", *TINY, "-q", "--root", str(init_root))
     assert result.exit_code == 0, result.output
     assert tomllib.loads(state.read_text(encoding="utf-8"))["measure"] == "kolmogorov"
-    assert "# measure: kolmogorov" in (run / "renders" / "gen-0000" / "scores.tsv").read_text(encoding="utf-8")
+    assert "# measure: kolmogorov" in (init_root / "renders" / "gen-0000" / "scores.tsv").read_text(encoding="utf-8")
 
 
 @pytest.mark.povray
-def test_next_says_where_the_new_generation_is(run: Path) -> None:
-    result = invoke("next", "--measure", "gcf", *TINY, "--root", str(run))
+def test_next_says_where_the_new_generation_is(init_root: Path) -> None:
+    result = invoke("next", "--measure", "gcf", *TINY, "--root", str(init_root))
     assert result.exit_code == 0, result.output
-    assert result.output.splitlines()[-1] == f"generation 1 is ready in {run / 'renders' / 'gen-0001'}"
-    assert len(list((run / "renders" / "gen-0001").glob("*.png"))) == 3
-    quiet = invoke("next", "--measure", "gcf", *TINY, "-q", "--root", str(run))
+    assert result.output.splitlines()[-1] == f"generation 1 is ready in {init_root / 'renders' / 'gen-0001'}"
+    assert len(list((init_root / "renders" / "gen-0001").glob("*.png"))) == 3
+    quiet = invoke("next", "--measure", "gcf", *TINY, "-q", "--root", str(init_root))
     assert quiet.exit_code == 0 and quiet.output == ""
-    assert (run / "genomes" / "gen-0002").is_dir()
+    assert (init_root / "genomes" / "gen-0002").is_dir()

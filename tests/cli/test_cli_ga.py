@@ -5,35 +5,34 @@ from __future__ import annotations
 import numpy as np
 
 from tests.helpers.cli import invoke
-from tests.helpers.runs import _root, make_run, place_pictures, rename, write_scores
-from tests.helpers.runs import layout  # noqa: F401 (a fixture: a run of 8 genomes)
+from tests.helpers.runs import root_args, make_run, place_pictures, rename, write_scores
 from terravolve.ga.breed import replay_origin
 from terravolve.model.genome_xml import read_genome
 from terravolve.rank.ranking import read_decision
 
 
-def test_select_prints_the_pairs_breed_draws(layout):
-    result = invoke("select", *_root(layout))
+def test_select_prints_the_pairs_breed_draws(run_of_eight):
+    result = invoke("select", *root_args(run_of_eight))
     assert result.exit_code == 0, result.output
     pairs = [tuple(line.split("\t")) for line in result.output.splitlines()]
     assert len(pairs) == 4  # experiment1: no elite, 8 children
-    assert invoke("breed", *_root(layout)).exit_code == 0
-    children = [read_genome(p) for p in layout.genome_files(1)]
+    assert invoke("breed", *root_args(run_of_eight)).exit_code == 0
+    children = [read_genome(p) for p in run_of_eight.genome_files(1)]
     assert [c.origin.parents for c in children[::2]] == pairs
 
 
-def test_select_pairs_seed_and_out(layout, tmp_path):
+def test_select_pairs_seed_and_out(run_of_eight, tmp_path):
     out = tmp_path / "pairs.tsv"
-    result = invoke("select", "0", "--pairs", "20", "--seed", "3", "--out", out, *_root(layout))
+    result = invoke("select", "0", "--pairs", "20", "--seed", "3", "--out", out, *root_args(run_of_eight))
     assert result.exit_code == 0 and "20 pairs" in result.output
     lines = out.read_text().splitlines()
     assert len(lines) == 20 and all(a != b for a, b in (line.split("\t") for line in lines))
-    again = invoke("select", "0", "--pairs", "20", "--seed", "3", *_root(layout))
+    again = invoke("select", "0", "--pairs", "20", "--seed", "3", *root_args(run_of_eight))
     assert again.output.splitlines() == lines
 
 
-def test_crossover_of_two_files(layout, tmp_path):
-    a, b = layout.genome_file("g0000-01"), layout.genome_file("g0000-04")
+def test_crossover_of_two_files(run_of_eight, tmp_path):
+    a, b = run_of_eight.genome_file("g0000-01"), run_of_eight.genome_file("g0000-04")
     out = tmp_path / "kids"
     result = invoke("crossover", a, b, "--out", out, "--seed", "5", "--kind", "uniform")
     assert result.exit_code == 0, result.output
@@ -50,8 +49,8 @@ def test_crossover_of_two_files(layout, tmp_path):
     assert not (out / "g0001-09.xml").exists()
 
 
-def test_crossover_is_reproducible_and_checks_its_input(layout, tmp_path):
-    a, b = layout.genome_file("g0000-01"), layout.genome_file("g0000-04")
+def test_crossover_is_reproducible_and_checks_its_input(run_of_eight, tmp_path):
+    a, b = run_of_eight.genome_file("g0000-01"), run_of_eight.genome_file("g0000-04")
     for name in ("x", "y"):
         invoke("crossover", a, b, "--out", tmp_path / name, "--seed", "8")
     assert (tmp_path / "x" / "g0001-00.xml").read_bytes() == (tmp_path / "y" / "g0001-00.xml").read_bytes()
@@ -66,8 +65,8 @@ def test_crossover_is_reproducible_and_checks_its_input(layout, tmp_path):
     assert not (tmp_path / "z").exists()
 
 
-def test_crossover_then_mutate_is_a_breeding_step(layout, tmp_path):
-    a, b = layout.genome_file("g0000-02"), layout.genome_file("g0000-07")
+def test_crossover_then_mutate_is_a_breeding_step(run_of_eight, tmp_path):
+    a, b = run_of_eight.genome_file("g0000-02"), run_of_eight.genome_file("g0000-07")
     scratch, final = tmp_path / "scratch", tmp_path / "gen"
     invoke("crossover", a, b, "--out", scratch, "--seed", "1")
     result = invoke("mutate", scratch / "g0001-00.xml", "--out", final, "--seed", "2", "--rate", "0.1")
@@ -79,9 +78,9 @@ def test_crossover_then_mutate_is_a_breeding_step(layout, tmp_path):
     assert (replay_origin(child, parents) == child.code_array()).all()
 
 
-def test_mutate_refuses_its_input_and_keeps_rate_zero_codes(layout, tmp_path):
-    source = layout.genome_file("g0000-03")
-    result = invoke("mutate", source, "--out", layout.generation_dir(0))
+def test_mutate_refuses_its_input_and_keeps_rate_zero_codes(run_of_eight, tmp_path):
+    source = run_of_eight.genome_file("g0000-03")
+    result = invoke("mutate", source, "--out", run_of_eight.generation_dir(0))
     assert result.exit_code == 1 and "own input" in result.output
     result = invoke("mutate", source, "--out", tmp_path, "--rate", "0", "--id", "g0001-30")
     assert result.exit_code == 0
@@ -90,38 +89,38 @@ def test_mutate_refuses_its_input_and_keeps_rate_zero_codes(layout, tmp_path):
     assert invoke("mutate", source, "--out", tmp_path, "--id", "nonsense").exit_code == 3
 
 
-def test_breed_writes_the_next_generation_and_refuses_to_overwrite(layout):
-    pictures = place_pictures(layout)
+def test_breed_writes_the_next_generation_and_refuses_to_overwrite(run_of_eight):
+    pictures = place_pictures(run_of_eight)
     rename(pictures["g0000-05"], "1-")
-    write_scores(layout, 0, {f"g0000-{i:02d}": float(i) for i in range(8)})
-    result = invoke("breed", "--elite", "1", "--seed", "4", *_root(layout))
+    write_scores(run_of_eight, 0, {f"g0000-{i:02d}": float(i) for i in range(8)})
+    result = invoke("breed", "--elite", "1", "--seed", "4", *root_args(run_of_eight))
     assert result.exit_code == 0, result.output
     assert "user+gcf" in result.output and "seed 4" in result.output
-    children = [read_genome(p) for p in layout.genome_files(1)]
+    children = [read_genome(p) for p in run_of_eight.genome_files(1)]
     assert len(children) == 8 and children[0].origin == children[0].origin.__class__("elite", None, ("g0000-05",))
-    assert read_decision(layout, 0).ids[:2] == ("g0000-05", "g0000-07")
-    before = {p.name: p.read_bytes() for p in layout.genome_files(1)}
-    refused = invoke("breed", "0", *_root(layout))
+    assert read_decision(run_of_eight, 0).ids[:2] == ("g0000-05", "g0000-07")
+    before = {p.name: p.read_bytes() for p in run_of_eight.genome_files(1)}
+    refused = invoke("breed", "0", *root_args(run_of_eight))
     assert refused.exit_code == 1 and "--force" in refused.output
-    assert invoke("breed", "0", "--force", "--seed", "4", "--elite", "1", *_root(layout)).exit_code == 0
-    assert {p.name: p.read_bytes() for p in layout.genome_files(1)} == before
+    assert invoke("breed", "0", "--force", "--seed", "4", "--elite", "1", *root_args(run_of_eight)).exit_code == 0
+    assert {p.name: p.read_bytes() for p in run_of_eight.genome_files(1)} == before
 
 
-def test_breed_options_reach_the_origins(layout):
+def test_breed_options_reach_the_origins(run_of_eight):
     result = invoke("breed", "--kind", "single-point", "--mutation-rate", "0", "--pressure", "1.2",
-                    "--crossover-rate", "1", *_root(layout))
+                    "--crossover-rate", "1", *root_args(run_of_eight))
     assert result.exit_code == 0, result.output
-    child = read_genome(layout.genome_files(1)[0])
+    child = read_genome(run_of_eight.genome_files(1)[0])
     selection, crossing, mutation = child.origin.operations
     assert selection.param("pressure") == "1.2" and crossing.param("kind") == "single-point"
     assert mutation.param("bits") == "" and mutation.param("rate") == "0.0"
 
 
-def test_breed_measure_picks_the_scores_column(layout):
+def test_breed_measure_picks_the_scores_column(run_of_eight):
     ids = [f"g0000-{i:02d}" for i in range(8)]
-    write_scores(layout, 0, {g: float(i) for i, g in enumerate(ids)}, "gcf",
+    write_scores(run_of_eight, 0, {g: float(i) for i, g in enumerate(ids)}, "gcf",
                  other={g: float(7 - i) for i, g in enumerate(ids)})
-    assert invoke("breed", "--measure", "kolmogorov", *_root(layout)).exit_code == 0
-    decision = read_decision(layout, 0)
+    assert invoke("breed", "--measure", "kolmogorov", *root_args(run_of_eight)).exit_code == 0
+    decision = read_decision(run_of_eight, 0)
     assert decision.ids[0] == "g0000-00" and decision.entries[0].decided_by == "kolmogorov"
     assert np.isclose(decision.entries[0].score, 7.0)

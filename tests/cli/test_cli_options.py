@@ -9,7 +9,6 @@ import pytest
 from click.testing import CliRunner
 
 from tests.helpers.cli import invoke
-from tests.helpers.cli import run  # noqa: F401 (a fixture: a run of 3 genomes)
 from terravolve.cli.options import (LazyChoice, backend_options, globally_quiet, parse_size, render_options,
                                     render_settings, root_option, say)
 from terravolve.render.backends import BACKENDS, BackendOptions
@@ -26,9 +25,9 @@ def test_cli_choices_follow_the_registries() -> None:
 
 
 @pytest.mark.povray
-def test_commands_find_the_run_from_a_folder_inside_it(run: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    folder = run / "renders" / "gen-0000"
-    assert invoke("render", "--root", str(run), "--size", "32x24", "-q").exit_code == 0
+def test_commands_find_the_run_from_a_folder_inside_it(init_root: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    folder = init_root / "renders" / "gen-0000"
+    assert invoke("render", "--root", str(init_root), "--size", "32x24", "-q").exit_code == 0
     monkeypatch.chdir(folder)
     ranked = invoke("rank", "1-g0000-02.png", "g0000-00")
     assert ranked.exit_code == 0, ranked.output
@@ -41,23 +40,23 @@ def test_commands_find_the_run_from_a_folder_inside_it(run: Path, monkeypatch: p
     assert [e["id"] for e in listed["ranking"]][:2] == ["g0000-02", "g0000-00"]
     assert listed["ranking"][0]["decided_by"] == "user" and len(listed["ranking"]) == 3
     assert invoke("rank", "0", "not-a-picture.png").exit_code == 3
-    monkeypatch.chdir(run / "genomes")
+    monkeypatch.chdir(init_root / "genomes")
     assert invoke("validate").output.strip() == "3 genome(s) valid"
 
 
-def test_generation_and_id_arguments_complete_from_the_run(run: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_generation_and_id_arguments_complete_from_the_run(init_root: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     from click.shell_completion import ShellComplete
 
     from terravolve.cli import cli
 
-    monkeypatch.chdir(run / "genomes")
+    monkeypatch.chdir(init_root / "genomes")
     def complete(args: list[str], incomplete: str) -> list[str]:
         return [c.value for c in ShellComplete(cli, {}, "terravolve", "_TERRAVOLVE_COMPLETE")
                 .get_completions(args, incomplete)]
 
     assert complete(["render"], "") == ["0"]
     assert complete(["rank"], "g0000-0") == ["g0000-00", "g0000-01", "g0000-02"]
-    assert complete(["score", "--root", str(run)], "") == ["0"]
+    assert complete(["score", "--root", str(init_root)], "") == ["0"]
 
 
 def test_root_option_finds_the_run_or_stays_here(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -171,13 +170,13 @@ def test_say_prints_unless_globally_quiet(capsys: pytest.CaptureFixture[str]) ->
     assert CliRunner().invoke(group, ["-q", "talk"]).output == ""
 
 
-def test_ids_of_an_older_generation_complete_from_their_prefix(run: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_ids_of_an_older_generation_complete_from_their_prefix(init_root: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     from click.shell_completion import ShellComplete
 
     from terravolve.cli import cli
 
-    assert invoke("breed", "--root", str(run), "-q").exit_code == 0
-    monkeypatch.chdir(run)
+    assert invoke("breed", "--root", str(init_root), "-q").exit_code == 0
+    monkeypatch.chdir(init_root)
 
     def complete(args: list[str], incomplete: str) -> list[str]:
         return [c.value for c in ShellComplete(cli, {}, "terravolve", "_TERRAVOLVE_COMPLETE")

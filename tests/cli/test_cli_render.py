@@ -9,77 +9,76 @@ import pytest
 from click.testing import CliRunner
 
 from tests.helpers.cli import invoke
-from tests.helpers.cli import run  # noqa: F401 (a fixture: a run of 3 genomes)
 from terravolve.cli import cli
 from terravolve.run.settings import init_run
 
 
-def test_scene_writes_a_generation(run: Path) -> None:
-    result = invoke("scene", "--root", str(run))
+def test_scene_writes_a_generation(init_root: Path) -> None:
+    result = invoke("scene", "--root", str(init_root))
     assert result.exit_code == 0, result.output
-    assert sorted(p.name for p in (run / "renders" / "gen-0000" / ".work").glob("*.pov")) == [
+    assert sorted(p.name for p in (init_root / "renders" / "gen-0000" / ".work").glob("*.pov")) == [
         "g0000-00.pov", "g0000-01.pov", "g0000-02.pov"]
 
 
-def test_scene_of_genome_files(run: Path) -> None:
-    genome = run / "genomes" / "gen-0000" / "g0000-01.xml"
-    result = invoke("scene", "--root", str(run), str(genome))
+def test_scene_of_genome_files(init_root: Path) -> None:
+    genome = init_root / "genomes" / "gen-0000" / "g0000-01.xml"
+    result = invoke("scene", "--root", str(init_root), str(genome))
     assert result.exit_code == 0, result.output
-    assert [p.name for p in (run / "renders" / "gen-0000" / ".work").glob("*.pov")] == ["g0000-01.pov"]
+    assert [p.name for p in (init_root / "renders" / "gen-0000" / ".work").glob("*.pov")] == ["g0000-01.pov"]
 
 
-def test_scene_of_a_bad_genome_exits_3(run: Path) -> None:
-    bad = run / "genomes" / "gen-0000" / "g0000-01.xml"
+def test_scene_of_a_bad_genome_exits_3(init_root: Path) -> None:
+    bad = init_root / "genomes" / "gen-0000" / "g0000-01.xml"
     bad.write_text("<genome", encoding="utf-8")
-    result = invoke("scene", "--root", str(run), str(bad))
+    result = invoke("scene", "--root", str(init_root), str(bad))
     assert result.exit_code == 3
     assert "g0000-01.xml" in result.output
 
 
 @pytest.mark.parametrize("size", ["48", "0x36", "axb", "48x"])
-def test_render_refuses_a_bad_size(run: Path, size: str) -> None:
-    result = invoke("render", "--root", str(run), "--size", size)
+def test_render_refuses_a_bad_size(init_root: Path, size: str) -> None:
+    result = invoke("render", "--root", str(init_root), "--size", size)
     assert result.exit_code == 2
     assert "size" in result.output
 
 
 @pytest.mark.povray
-def test_render_a_generation_then_nothing(run: Path) -> None:
-    folder = run / "renders" / "gen-0000"
-    result = invoke("render", "--root", str(run), "--size", "48x36", "--jobs", "2")
+def test_render_a_generation_then_nothing(init_root: Path) -> None:
+    folder = init_root / "renders" / "gen-0000"
+    result = invoke("render", "--root", str(init_root), "--size", "48x36", "--jobs", "2")
     assert result.exit_code == 0, result.output
     assert "3 rendered, 0 up to date, 0 failed" in result.output
     assert sorted(p.name for p in folder.glob("*.png")) == ["g0000-00.png", "g0000-01.png", "g0000-02.png"]
     # a person sees the pictures and the tables; scenes, logs and keys are hidden
     assert sorted(p.name for p in folder.iterdir() if not p.name.startswith(".")) == [
         "g0000-00.png", "g0000-01.png", "g0000-02.png", "renders.tsv"]
-    again = invoke("render", "--root", str(run), "--size", "48x36", "-q")
+    again = invoke("render", "--root", str(init_root), "--size", "48x36", "-q")
     assert again.exit_code == 0 and again.output == ""
 
 
 @pytest.mark.povray
-def test_a_failed_render_exits_4_naming_it(run: Path) -> None:
-    folder = run / "renders" / "gen-0000"
+def test_a_failed_render_exits_4_naming_it(init_root: Path) -> None:
+    folder = init_root / "renders" / "gen-0000"
     (folder / "g0000-02.png").mkdir(parents=True)  # a folder in the way of one picture
-    result = invoke("render", "--root", str(run), "--size", "48x36")
+    result = invoke("render", "--root", str(init_root), "--size", "48x36")
     assert result.exit_code == 4
     assert "g0000-02: failed: cannot replace" in result.output and "Is a directory" in result.output
     assert "g0000-00" not in result.output.split("failed:")[-1]
     assert (folder / "g0000-00.png").is_file() and (folder / "g0000-01.png").is_file()
     # the user moves the folder away; a rerun renders only that one
     (folder / "g0000-02.png").rmdir()
-    rerun = invoke("render", "--root", str(run), "--size", "48x36")
+    rerun = invoke("render", "--root", str(init_root), "--size", "48x36")
     assert rerun.exit_code == 0, rerun.output
     assert "1 rendered, 2 up to date, 0 failed" in rerun.output
 
 
 @pytest.mark.povray
-def test_an_edited_scene_is_not_what_is_rendered(run: Path) -> None:
+def test_an_edited_scene_is_not_what_is_rendered(init_root: Path) -> None:
     """Issue 13's attack: a received run folder whose .pov writes a file; the scene comes from the genome."""
     import uuid
 
-    folder = run / "renders" / "gen-0000"
-    assert invoke("render", "--root", str(run), "--size", "48x36", "-q").exit_code == 0
+    folder = init_root / "renders" / "gen-0000"
+    assert invoke("render", "--root", str(init_root), "--size", "48x36", "-q").exit_code == 0
     pictures = {p.name: p.read_bytes() for p in folder.glob("*.png")}
     target = Path(f"/tmp/pwned-{uuid.uuid4().hex}")
     scenes = {p.name: p.read_text(encoding="utf-8") for p in (folder / ".work").glob("*.pov")}
@@ -88,7 +87,7 @@ def test_an_edited_scene_is_not_what_is_rendered(run: Path) -> None:
         lines[3:3] = [f'# /**/ fopen O "{target}" write\n', '# /**/ write (O,"x")\n', "# /**/ fclose O\n"]
         (folder / ".work" / name).write_text("".join(lines), encoding="utf-8")
     (folder / "g0000-01.png").unlink()
-    result = invoke("render", "--root", str(run), "--size", "48x36")
+    result = invoke("render", "--root", str(init_root), "--size", "48x36")
     assert result.exit_code == 0, result.output
     assert "1 rendered, 2 up to date, 0 failed" in result.output  # the edits change no key
     assert not target.exists()
@@ -97,11 +96,11 @@ def test_an_edited_scene_is_not_what_is_rendered(run: Path) -> None:
 
 
 @pytest.mark.povray
-def test_a_timeout_exits_4(run: Path) -> None:
-    result = invoke("render", "--root", str(run), "--size", "640x480", "--timeout", "0.5", "-q")
+def test_a_timeout_exits_4(init_root: Path) -> None:
+    result = invoke("render", "--root", str(init_root), "--size", "640x480", "--timeout", "0.5", "-q")
     assert result.exit_code == 4
     assert "g0000-00: timeout: killed after 0.5 s" in result.output
-    assert not list((run / "renders" / "gen-0000").glob("*.png"))
+    assert not list((init_root / "renders" / "gen-0000").glob("*.png"))
 
 
 def test_render_without_a_run_exits_1(tmp_path: Path) -> None:
@@ -111,16 +110,16 @@ def test_render_without_a_run_exits_1(tmp_path: Path) -> None:
 
 
 @pytest.mark.povray
-def test_render_json_counts_every_picture(run: Path) -> None:
+def test_render_json_counts_every_picture(init_root: Path) -> None:
     import json
 
-    result = invoke("render", "--root", str(run), "--size", "32x24", "--json")
+    result = invoke("render", "--root", str(init_root), "--size", "32x24", "--json")
     assert result.exit_code == 0, result.output
     summary = json.loads(result.output)
     assert summary["generation"] == 0 and summary["failed"] == []
     assert summary["counts"]["rendered"] == 3 and summary["counts"]["cached"] == 0
     assert [p["id"] for p in summary["pictures"]] == ["g0000-00", "g0000-01", "g0000-02"]
-    again = json.loads(invoke("render", "--root", str(run), "--size", "32x24", "--json").output)
+    again = json.loads(invoke("render", "--root", str(init_root), "--size", "32x24", "--json").output)
     assert again["counts"]["cached"] == 3 and again["counts"]["rendered"] == 0
 
 
@@ -151,8 +150,8 @@ def _loky_children() -> list[int]:
 
 
 @pytest.mark.povray
-def test_the_render_workers_end_with_the_command(run: Path) -> None:
-    result = invoke("render", "--root", str(run), "--size", "32x24", "--jobs", "2", "--backend", "loky")
+def test_the_render_workers_end_with_the_command(init_root: Path) -> None:
+    result = invoke("render", "--root", str(init_root), "--size", "32x24", "--jobs", "2", "--backend", "loky")
     assert result.exit_code == 0, result.output
     assert "3 rendered" in result.output
     assert _loky_children() == []

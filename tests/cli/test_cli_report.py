@@ -14,7 +14,7 @@ from tests.helpers.report import make_report_run
 
 
 @pytest.fixture(scope="module")
-def run(tmp_path_factory: pytest.TempPathFactory) -> Layout:
+def small_report_run(tmp_path_factory: pytest.TempPathFactory) -> Layout:
     return make_report_run(tmp_path_factory.mktemp("cli-report") / "run", population=6,
                            generations=2)
 
@@ -27,25 +27,25 @@ def test_the_commands_are_registered(runner: CliRunner) -> None:
 
 
 @pytest.mark.parametrize("option", ["--run", "--root"])
-def test_report_writes_the_files_it_names(runner: CliRunner, run: Layout, option: str) -> None:
-    result = runner.invoke(cli, ["report", option, str(run.root)])
+def test_report_writes_the_files_it_names(runner: CliRunner, small_report_run: Layout, option: str) -> None:
+    result = runner.invoke(cli, ["report", option, str(small_report_run.root)])
     assert result.exit_code == 0, result.output
-    for path in (run.gallery_page, run.fitness_plot, run.history_table, run.contact_sheet(1)):
+    for path in (small_report_run.gallery_page, small_report_run.fitness_plot, small_report_run.history_table, small_report_run.contact_sheet(1)):
         assert path.is_file()
         assert str(path) in result.output
-    assert run.gallery_page.resolve().as_uri() in result.output
+    assert small_report_run.gallery_page.resolve().as_uri() in result.output
 
 
-def test_a_second_report_says_nothing_was_written(runner: CliRunner, run: Layout) -> None:
-    runner.invoke(cli, ["report", "--run", str(run.root)])
-    result = runner.invoke(cli, ["report", "--run", str(run.root), "-v"])
+def test_a_second_report_says_nothing_was_written(runner: CliRunner, small_report_run: Layout) -> None:
+    runner.invoke(cli, ["report", "--run", str(small_report_run.root)])
+    result = runner.invoke(cli, ["report", "--run", str(small_report_run.root), "-v"])
     assert result.exit_code == 0
     assert "(0 of 5 files written" in result.output
     assert "gen-0000.png  up to date" in result.output
 
 
-def test_report_quiet_prints_nothing(runner: CliRunner, run: Layout) -> None:
-    result = runner.invoke(cli, ["report", "--run", str(run.root), "-q"])
+def test_report_quiet_prints_nothing(runner: CliRunner, small_report_run: Layout) -> None:
+    result = runner.invoke(cli, ["report", "--run", str(small_report_run.root), "-q"])
     assert result.exit_code == 0 and result.output == ""
 
 
@@ -56,8 +56,8 @@ def test_report_of_a_folder_without_a_run_fails(runner: CliRunner, tmp_path: Pat
     assert not (tmp_path / "renders").exists()
 
 
-def test_report_refuses_an_unknown_measure(runner: CliRunner, run: Layout) -> None:
-    result = runner.invoke(cli, ["report", "--run", str(run.root), "--measure", "beauty"])
+def test_report_refuses_an_unknown_measure(runner: CliRunner, small_report_run: Layout) -> None:
+    result = runner.invoke(cli, ["report", "--run", str(small_report_run.root), "--measure", "beauty"])
     assert result.exit_code == 2
     assert "beauty" in result.output
 
@@ -75,8 +75,8 @@ def test_report_plots_the_measures_asked_for(runner: CliRunner, tmp_path: Path) 
     assert two > 1.6 * one  # a panel per measure
 
 
-def test_history_prints_a_line_per_generation(runner: CliRunner, run: Layout) -> None:
-    result = runner.invoke(cli, ["history", "--root", str(run.root)])
+def test_history_prints_a_line_per_generation(runner: CliRunner, small_report_run: Layout) -> None:
+    result = runner.invoke(cli, ["history", "--root", str(small_report_run.root)])
     assert result.exit_code == 0, result.output
     lines = result.output.splitlines()
     assert "gcf best/mean/worst" in lines[0] and "kolmogorov best/mean/worst" in lines[0]
@@ -84,8 +84,8 @@ def test_history_prints_a_line_per_generation(runner: CliRunner, run: Layout) ->
     assert lines[1].endswith("gcf") and lines[2].endswith("not yet")
 
 
-def test_history_json(runner: CliRunner, run: Layout) -> None:
-    result = runner.invoke(cli, ["history", "--run", str(run.root), "--json"])
+def test_history_json(runner: CliRunner, small_report_run: Layout) -> None:
+    result = runner.invoke(cli, ["history", "--run", str(small_report_run.root), "--json"])
     assert result.exit_code == 0
     data = json.loads(result.output)
     assert [d["decider"] for d in data] == ["measure", "undecided"]

@@ -18,7 +18,7 @@ from tests.helpers.pictures import noise
 
 
 @pytest.fixture()
-def run(tmp_path: Path) -> tuple[Layout, list[str]]:
+def noise_run(tmp_path: Path) -> tuple[Layout, list[str]]:
     layout, _, _ = init_run(tmp_path / "run", "experiment1", 4, seed=9)
     ids = [p.stem for p in layout.genome_files(0)]
     for i, gid in enumerate(ids):
@@ -27,8 +27,8 @@ def run(tmp_path: Path) -> tuple[Layout, list[str]]:
 
 
 @pytest.mark.parametrize("measure", [m for m in measure_names() if m not in LEARNED])  # taste: tests/rank/test_taste.py
-def test_score_with_every_registered_measure(run: tuple[Layout, list[str]], measure: str) -> None:
-    layout, ids = run
+def test_score_with_every_registered_measure(noise_run: tuple[Layout, list[str]], measure: str) -> None:
+    layout, ids = noise_run
     result = invoke("score", "--measure", measure, "--root", layout.root)
     assert result.exit_code == 0, result.output
     assert f"by {measure}" in result.output
@@ -37,8 +37,8 @@ def test_score_with_every_registered_measure(run: tuple[Layout, list[str]], meas
     assert f"# measure: {measure} " in layout.scores_file(0).read_text()
 
 
-def test_score_defaults_to_the_latest_generation_and_gcf(run: tuple[Layout, list[str]]) -> None:
-    layout, _ = run
+def test_score_defaults_to_the_latest_generation_and_gcf(noise_run: tuple[Layout, list[str]]) -> None:
+    layout, _ = noise_run
     result = invoke("score", "--root", layout.root)
     assert result.exit_code == 0, result.output
     assert "4 measured, 0 unchanged" in result.output
@@ -47,28 +47,28 @@ def test_score_defaults_to_the_latest_generation_and_gcf(run: tuple[Layout, list
     assert again.exit_code == 0 and "0 measured, 4 unchanged" in again.output
 
 
-def test_score_names_the_best_three(run: tuple[Layout, list[str]]) -> None:
-    layout, _ = run
+def test_score_names_the_best_three(noise_run: tuple[Layout, list[str]]) -> None:
+    layout, _ = noise_run
     result = invoke("score", "0", "--measure", "both", "--root", layout.root)
     best = read_scores(layout, 0).ranked_ids()[:3]  # type: ignore[union-attr]
     listed = [line.split()[1] for line in result.output.splitlines()[1:]]
     assert listed == best
 
 
-def test_score_refuses_an_unknown_measure(run: tuple[Layout, list[str]]) -> None:
-    result = invoke("score", "--measure", "beauty", "--root", run[0].root)
+def test_score_refuses_an_unknown_measure(noise_run: tuple[Layout, list[str]]) -> None:
+    result = invoke("score", "--measure", "beauty", "--root", noise_run[0].root)
     assert result.exit_code == 2
-    assert not run[0].scores_file(0).exists()
+    assert not noise_run[0].scores_file(0).exists()
 
 
-def test_score_of_a_missing_generation(run: tuple[Layout, list[str]]) -> None:
-    result = invoke("score", "7", "--root", run[0].root)
+def test_score_of_a_missing_generation(noise_run: tuple[Layout, list[str]]) -> None:
+    result = invoke("score", "7", "--root", noise_run[0].root)
     assert result.exit_code == 1
     assert "generation 7 does not exist" in result.output
 
 
-def test_score_names_a_missing_picture(run: tuple[Layout, list[str]]) -> None:
-    layout, ids = run
+def test_score_names_a_missing_picture(noise_run: tuple[Layout, list[str]]) -> None:
+    layout, ids = noise_run
     layout.picture_file(ids[1]).unlink()
     result = invoke("score", "--root", layout.root)
     assert result.exit_code == 1
@@ -77,9 +77,9 @@ def test_score_names_a_missing_picture(run: tuple[Layout, list[str]]) -> None:
 
 
 @pytest.mark.parametrize("cut", [0, 100])
-def test_score_of_an_empty_or_truncated_picture_exits_3(run: tuple[Layout, list[str]],
+def test_score_of_an_empty_or_truncated_picture_exits_3(noise_run: tuple[Layout, list[str]],
                                                         cut: int) -> None:
-    layout, ids = run
+    layout, ids = noise_run
     path = layout.picture_file(ids[2])
     path.write_bytes(path.read_bytes()[:cut])
     result = invoke("score", "--root", layout.root)
@@ -88,10 +88,10 @@ def test_score_of_an_empty_or_truncated_picture_exits_3(run: tuple[Layout, list[
     assert "Traceback" not in result.output
 
 
-def test_score_json_lists_the_pictures_best_first(run: tuple[Layout, list[str]]) -> None:
+def test_score_json_lists_the_pictures_best_first(noise_run: tuple[Layout, list[str]]) -> None:
     import json
 
-    layout, ids = run
+    layout, ids = noise_run
     result = invoke("score", "--measure", "both", "--json", "--root", layout.root)
     assert result.exit_code == 0, result.output
     table = json.loads(result.output)
@@ -102,8 +102,8 @@ def test_score_json_lists_the_pictures_best_first(run: tuple[Layout, list[str]])
 
 
 @pytest.mark.parametrize("command", [["score", "--root", "{root}"], ["gcf", "{picture}"]])
-def test_a_fifo_named_like_a_picture_is_refused_at_once(run: tuple[Layout, list[str]], command: list[str]) -> None:
-    layout, ids = run
+def test_a_fifo_named_like_a_picture_is_refused_at_once(noise_run: tuple[Layout, list[str]], command: list[str]) -> None:
+    layout, ids = noise_run
     picture = layout.picture_file(ids[1])
     picture.unlink()
     os.mkfifo(picture)

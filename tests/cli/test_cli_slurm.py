@@ -27,28 +27,28 @@ def _sbatch_directives(text: str) -> dict[str, str]:
 
 
 @pytest.fixture()
-def run(tmp_path: Path) -> Path:
+def spaced_root(tmp_path: Path) -> Path:
     init_run(tmp_path / "my run", "experiment1", 5, 2)
     return tmp_path / "my run"
 
 
-def test_the_script_is_a_ready_job_array(run: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    result = CliRunner().invoke(cli, ["cluster", "slurm", "0", "--root", str(run), "--tasks", "3",
+def test_the_script_is_a_ready_job_array(spaced_root: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    result = CliRunner().invoke(cli, ["cluster", "slurm", "0", "--root", str(spaced_root), "--tasks", "3",
                                       "--concurrent", "2", "--partition", "render", "--time", "0:30:00",
                                       "--mem", "1G", "--size", "64x48", "--timeout", "600"])
     assert result.exit_code == 0, result.output
-    script = run / "renders" / "gen-0000" / ".work" / "render-array.sbatch"
+    script = spaced_root / "renders" / "gen-0000" / ".work" / "render-array.sbatch"
     assert "sbatch" in result.output and str(script) in result.output
     text = script.read_text(encoding="utf-8")
     assert text.startswith("#!/bin/bash\n") and script.stat().st_mode & 0o111
     assert subprocess.run(["bash", "-n", str(script)]).returncode == 0
     assert _sbatch_directives(text) == {
         "job-name": "terravolve-gen-0000", "array": "1-3%2", "ntasks": "1", "cpus-per-task": "1",
-        "output": str((run / "renders" / "gen-0000" / ".work" / "slurm-%A_%a.out").resolve()),
+        "output": str((spaced_root / "renders" / "gen-0000" / ".work" / "slurm-%A_%a.out").resolve()),
         "partition": "render", "time": "0:30:00", "mem": "1G"}
     command = shlex.split([line for line in text.splitlines() if line.startswith("exec ")][0])[1:]
     assert Path(command[0]).is_absolute() and Path(command[0]).name == "terravolve"
-    assert command[1:] == ["render", "0", "--root", str(run.resolve()), "--shard", "auto", "--jobs", "1",
+    assert command[1:] == ["render", "0", "--root", str(spaced_root.resolve()), "--shard", "auto", "--jobs", "1",
                            "--size", "64x48", "--quality", "draft", "--quiet", "--timeout", "600"]
     # the task's command is one terravolve itself accepts, and in task 2 of 3 it renders shard 2/3
     for name, value in (("SLURM_ARRAY_TASK_ID", "2"), ("SLURM_ARRAY_TASK_MIN", "1"),
@@ -56,37 +56,37 @@ def test_the_script_is_a_ready_job_array(run: Path, monkeypatch: pytest.MonkeyPa
         monkeypatch.setenv(name, value)
     render = cli.commands["render"]
     parsed = render.make_context("render", command[2:])
-    assert parsed.params["root"] == run.resolve() and parsed.params["shard"] == Shard(2, 3)
+    assert parsed.params["root"] == spaced_root.resolve() and parsed.params["shard"] == Shard(2, 3)
     assert parsed.params["size"] == (64, 48) and parsed.params["jobs"] == 1
     assert parsed.params["no_sandbox"] is False  # POV-Ray runs sandboxed on the nodes
 
 
 @pytest.mark.parametrize("opt_out", [["--no-sandbox"], {"TERRAVOLVE_NO_SANDBOX": "1"}])
-def test_the_sandbox_opt_out_goes_into_the_tasks_command(run: Path, opt_out: list[str] | dict[str, str],
+def test_the_sandbox_opt_out_goes_into_the_tasks_command(spaced_root: Path, opt_out: list[str] | dict[str, str],
                                                         monkeypatch: pytest.MonkeyPatch) -> None:
     for name in ("SLURM_ARRAY_TASK_ID", "SLURM_ARRAY_TASK_MIN", "SLURM_ARRAY_TASK_COUNT"):
         monkeypatch.setenv(name, "1")  # as in a task of the array, where --shard auto parses
     flags, env = (opt_out, {}) if isinstance(opt_out, list) else ([], opt_out)
-    result = CliRunner().invoke(cli, ["cluster", "slurm", "0", "--root", str(run), *flags], env=env)
+    result = CliRunner().invoke(cli, ["cluster", "slurm", "0", "--root", str(spaced_root), *flags], env=env)
     assert result.exit_code == 0, result.output
-    text = (run / "renders" / "gen-0000" / ".work" / "render-array.sbatch").read_text(encoding="utf-8")
+    text = (spaced_root / "renders" / "gen-0000" / ".work" / "render-array.sbatch").read_text(encoding="utf-8")
     command = shlex.split([line for line in text.splitlines() if line.startswith("exec ")][0])[1:]
     assert command[-1] == "--no-sandbox"
     assert cli.commands["render"].make_context("render", command[2:]).params["no_sandbox"] is True
 
 
-def test_the_default_is_one_task_per_genome_and_the_latest_generation(run: Path, tmp_path: Path) -> None:
+def test_the_default_is_one_task_per_genome_and_the_latest_generation(spaced_root: Path, tmp_path: Path) -> None:
     out = tmp_path / "array.sh"
-    result = CliRunner().invoke(cli, ["cluster", "slurm", "--root", str(run), "--out", str(out)])
+    result = CliRunner().invoke(cli, ["cluster", "slurm", "--root", str(spaced_root), "--out", str(out)])
     assert result.exit_code == 0, result.output
     directives = _sbatch_directives(out.read_text(encoding="utf-8"))
     assert directives["array"] == "1-5" and "partition" not in directives
 
 
-def test_a_missing_generation_exits_1(run: Path) -> None:
-    result = CliRunner().invoke(cli, ["cluster", "slurm", "7", "--root", str(run)])
+def test_a_missing_generation_exits_1(spaced_root: Path) -> None:
+    result = CliRunner().invoke(cli, ["cluster", "slurm", "7", "--root", str(spaced_root)])
     assert result.exit_code == 1
-    assert not (run / "renders" / "gen-0007").exists()
+    assert not (spaced_root / "renders" / "gen-0007").exists()
 
 
 def _script_lines(text: str) -> list[str]:
@@ -94,10 +94,10 @@ def _script_lines(text: str) -> list[str]:
     return [line for line in text.splitlines() if line.strip() and not line.lstrip().startswith("#")]
 
 
-def test_values_are_quoted_so_the_script_runs_only_its_command(run: Path, tmp_path: Path) -> None:
+def test_values_are_quoted_so_the_script_runs_only_its_command(spaced_root: Path, tmp_path: Path) -> None:
     out = tmp_path / "array.sh"
     hostile = "render; touch INJECTED $(touch INJECTED2) 'q\"x"
-    result = CliRunner().invoke(cli, ["cluster", "slurm", "0", "--root", str(run), "--out", str(out),
+    result = CliRunner().invoke(cli, ["cluster", "slurm", "0", "--root", str(spaced_root), "--out", str(out),
                                       "--partition", hostile, "--time", "1:00:00 `touch T`", "--mem", "1G'"])
     assert result.exit_code == 0, result.output
     text = out.read_text(encoding="utf-8")

@@ -9,7 +9,6 @@ from pathlib import Path
 import pytest
 from starlette.testclient import TestClient
 
-from tests.helpers.report import own_run, run  # noqa: F401 (fixtures: a reported run, and a copy of it)
 from terravolve.core.errors import DamagedFileError, GenomeError
 from terravolve.rank.favourites import keep, read_keepers, unkeep
 from terravolve.core.paths import Layout

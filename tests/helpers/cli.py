@@ -1,4 +1,4 @@
-"""Shared set-up of the command-line tests: the CLI run in-process, and a small run made by init."""
+"""Helpers of the command-line tests: the CLI run in-process, or in a process of its own."""
 
 from __future__ import annotations
 
@@ -6,7 +6,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
 from click.testing import CliRunner, Result
 
 from terravolve.cli import cli
@@ -20,15 +19,6 @@ def invoke(*args: str | Path) -> Result:
 def invoke_catching(*args: str | Path) -> Result:
     """Run ``terravolve ARGS``; an unexpected exception ends up in the result, as click does by default."""
     return CliRunner().invoke(cli, [str(a) for a in args])
-
-
-@pytest.fixture()
-def run(tmp_path: Path) -> Path:
-    """A run folder of 3 genomes, seed 8, made by ``terravolve init``."""
-    root = tmp_path / "run"
-    result = invoke("init", "--root", str(root), "--population", "3", "--seed", "8")
-    assert result.exit_code == 0, result.output
-    return root
 
 
 def invoke_process(*args: str | Path, timeout: float = 60) -> subprocess.CompletedProcess[str]:

@@ -1,22 +1,19 @@
-"""Shared set-up of the report tests: small runs with synthetic pictures painted from the genes,
-a reported run to look at, and readers of the report's pictures and page."""
+"""Helpers of the report tests: small runs with synthetic pictures painted from the genes, and
+readers of the report's pictures and page (the reported run itself: conftest's ``reported_run``)."""
 
 from __future__ import annotations
 
-import shutil
 from html.parser import HTMLParser
 from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
-import pytest
 
 from terravolve.run.autopilot import breed_next
 from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome
 from terravolve.core.paths import Layout
 from terravolve.rank.ranking import write_user_ranking
-from terravolve.report.build import write_report
 from terravolve.report.sheets import THUMB_WIDTH
 from terravolve.run.settings import init_run
 from terravolve.score.scores import score_generation
@@ -84,27 +81,7 @@ def make_report_run(root: Path, population: int = 16, generations: int = 3,
     return layout
 
 
-# -- a reported run, and what its pictures and page show ---------------------------------------
-
-@pytest.fixture(scope="module")
-def run(reported_run: Layout) -> Layout:
-    """16 genomes, 3 generations: 0 ranked by gcf, 1 by a person (top three), 2 not bred from.
-
-    One run, reported once, for every module of report tests (conftest's ``reported_run``):
-    they only read it, and change copies of it (``own_run``).
-    """
-    return reported_run
-
-
-@pytest.fixture
-def own_run(run: Layout, tmp_path: Path) -> Layout:
-    """A copy of the module's run, to change."""
-    target = tmp_path / "run"
-    shutil.copytree(run.root, target)
-    layout = Layout(target)
-    write_report(layout)
-    return layout
-
+# -- what a reported run's pictures and page show ----------------------------------------------
 
 def page_of(layout: Layout) -> Page:
     return Page(layout.gallery_page.read_text(encoding="utf-8"))

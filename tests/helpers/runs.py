@@ -1,4 +1,5 @@
-"""Shared set-up of the evolution tests: small runs and placeholder pictures in tmp_path."""
+"""Helpers of the tests that need a run: small runs, genomes, placeholder pictures, rankings by
+renaming, tagging and rating, and scores tables."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ import errno
 import os
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from terravolve.core.paths import Layout
@@ -24,25 +26,26 @@ def make_run(root: Path, population: int = 8, profile: str = "experiment1", seed
     return layout
 
 
-@pytest.fixture
-def layout(tmp_path):
-    """A run of 8 genomes, seed 11, for the command tests (it replaces conftest's ``layout``)."""
-    return make_run(tmp_path / "run", population=8, seed=11)
-
-
-def _root(layout):
+def root_args(layout: Layout) -> list[str | Path]:
     """The ``--root`` arguments of a command on ``layout``."""
     return ["--root", layout.root]
 
 
-def place_pictures(layout: Layout, generation: int = 0) -> dict[str, Path]:
-    """A placeholder picture per genome (ranking reads only names and xattrs)."""
+def place_pictures(layout: Layout, generation: int = 0, *, grey_step: int | None = None) -> dict[str, Path]:
+    """A picture per genome, by id in the order of the ids: placeholder bytes (for what reads
+    only names and xattrs), or with ``grey_step`` a real 48x36 PNG, flat at grey
+    ``grey_step`` times the genome's index (for what reads pixels)."""
+    from terravolve.core.images import write_png
+
     folder = layout.render_dir(generation)
     folder.mkdir(parents=True, exist_ok=True)
     pictures = {}
-    for gid in layout.genome_ids(generation):
+    for number, gid in enumerate(layout.genome_ids(generation)):
         path = folder / f"{gid}.png"
-        path.write_bytes(b"\x89PNG placeholder")
+        if grey_step is None:
+            path.write_bytes(b"\x89PNG placeholder")
+        else:
+            write_png(path, np.full((36, 48, 3), grey_step * number, dtype=np.uint8))
         pictures[gid] = path
     return pictures
 

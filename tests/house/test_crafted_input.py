@@ -16,9 +16,8 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from tests.helpers.runs import snapshot
+from tests.helpers.runs import place_pictures, snapshot
 from terravolve.cli import cli
-from terravolve.core.images import write_png
 from terravolve.core.paths import Layout
 from terravolve.run.settings import init_run
 
@@ -39,12 +38,7 @@ def _edit_gene(layout: Layout, gene: str, replacement: str) -> Path:
 
 
 def _paint(layout: Layout) -> list[Path]:
-    pictures = []
-    for number, gid in enumerate(layout.genome_ids(0)):
-        picture = layout.picture_file(gid)
-        write_png(picture, np.full((36, 48, 3), 40 * number, dtype=np.uint8))
-        pictures.append(picture)
-    return pictures
+    return list(place_pictures(layout, grey_step=40).values())
 
 
 def _ranked(layout: Layout) -> None:

@@ -8,14 +8,12 @@ import subprocess
 from collections.abc import Iterator
 from pathlib import Path
 
-import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from tests.helpers.runs import snapshot
+from tests.helpers.runs import make_run, place_pictures, snapshot
 from terravolve.core import atomic
 from terravolve.cli import cli, os_error_line
-from terravolve.core.images import write_png
 from terravolve.core.paths import Layout
 from terravolve.run.settings import init_run
 
@@ -32,9 +30,8 @@ def _umount(path: Path) -> None:
 
 
 def _painted_run(root: Path) -> Layout:
-    layout, _, _ = init_run(root, "experiment1", 4, 8)
-    for number, gid in enumerate(layout.genome_ids(0)):
-        write_png(layout.picture_file(gid), np.full((36, 48, 3), 50 * number, dtype=np.uint8))
+    layout = make_run(root, population=4, seed=8)
+    place_pictures(layout, grey_step=50)
     layout.ranking_file(0).write_text("\n".join(layout.genome_ids(0)) + "\n", encoding="utf-8")
     return layout
 

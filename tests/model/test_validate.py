@@ -10,16 +10,16 @@ from terravolve.core.paths import Layout
 from terravolve.model.validate import validate_paths
 
 
-def test_a_generation_folder_is_valid(layout: Layout) -> None:
-    genomes, problems = validate_paths([layout.generation_dir(0)])
+def test_a_generation_folder_is_valid(run_root_layout: Layout) -> None:
+    genomes, problems = validate_paths([run_root_layout.generation_dir(0)])
     assert problems == []
-    assert [g.id for g in genomes] == layout.genome_ids(0)
+    assert [g.id for g in genomes] == run_root_layout.genome_ids(0)
 
 
-def test_a_genome_in_a_folder_of_another_generation_is_reported(layout: Layout) -> None:
-    wrong = layout.generation_dir(1)
+def test_a_genome_in_a_folder_of_another_generation_is_reported(run_root_layout: Layout) -> None:
+    wrong = run_root_layout.generation_dir(1)
     wrong.mkdir()
-    shutil.copy(layout.genome_file("g0000-03"), wrong / "g0000-03.xml")
+    shutil.copy(run_root_layout.genome_file("g0000-03"), wrong / "g0000-03.xml")
     genomes, problems = validate_paths([wrong])
     assert genomes == []
     [problem] = problems
@@ -29,8 +29,8 @@ def test_a_genome_in_a_folder_of_another_generation_is_reported(layout: Layout) 
     assert validate_paths([wrong / "g0000-03.xml"])[1] == []
 
 
-def test_every_problem_is_collected_and_the_good_genomes_kept(layout: Layout, tmp_path: Path) -> None:
-    folder = layout.generation_dir(0)
+def test_every_problem_is_collected_and_the_good_genomes_kept(run_root_layout: Layout, tmp_path: Path) -> None:
+    folder = run_root_layout.generation_dir(0)
     (folder / "g0000-01.xml").write_text("not xml", encoding="utf-8")
     (folder / "g0000-02.xml").write_text("<genome", encoding="utf-8")
     empty = tmp_path / "empty"

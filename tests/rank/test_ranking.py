@@ -12,7 +12,7 @@ from terravolve.rank.ranking import ID_ORDER, MEASURE, PERSON, Decider, RankEntr
 
 
 @pytest.fixture
-def run(tmp_path):
+def run_and_placeholders(tmp_path):
     layout = make_run(tmp_path / "run", population=8)
     return layout, place_pictures(layout)
 
@@ -30,8 +30,8 @@ def _error(layout, **kwargs) -> str:
     return str(caught.value)
 
 
-def test_nobody_ranked_no_scores_orders_by_id(run):
-    layout, _ = run
+def test_nobody_ranked_no_scores_orders_by_id(run_and_placeholders):
+    layout, _ = run_and_placeholders
     ranking = effective_ranking(layout, 0)
     assert ranking.ids == tuple(IDS)
     assert {e.decided_by for e in ranking.entries} == {"id"}
@@ -39,16 +39,16 @@ def test_nobody_ranked_no_scores_orders_by_id(run):
     assert all(e.score is None for e in ranking.entries)
 
 
-def test_scores_order_the_rest_and_name_the_measure(run):
-    layout, _ = run
+def test_scores_order_the_rest_and_name_the_measure(run_and_placeholders):
+    layout, _ = run_and_placeholders
     ranking = effective_ranking(layout, 0, scores=SCORES, measure_name="gcf")
     assert list(ranking.ids) == BY_SCORE
     assert ranking.decided_by == "gcf"
     assert ranking.entries[0] == RankEntry(1, "g0000-01", "gcf", 9.0)
 
 
-def test_unscored_and_nan_follow_by_id(run):
-    layout, _ = run
+def test_unscored_and_nan_follow_by_id(run_and_placeholders):
+    layout, _ = run_and_placeholders
     scores = {"g0000-04": 1.0, "g0000-06": 2.0, "g0000-01": math.nan}
     ranking = effective_ranking(layout, 0, scores=scores)
     assert list(ranking.ids[:2]) == ["g0000-06", "g0000-04"]
@@ -57,8 +57,8 @@ def test_unscored_and_nan_follow_by_id(run):
     assert ranking.entry("g0000-01").decided_by == "id" and ranking.entry("g0000-01").score is None
 
 
-def test_renamed_pictures_come_first_then_the_measure(run):
-    layout, pictures = run
+def test_renamed_pictures_come_first_then_the_measure(run_and_placeholders):
+    layout, pictures = run_and_placeholders
     rename(pictures["g0000-06"], "1-")
     rename(pictures["g0000-02"], "2_")
     rename(pictures["g0000-00"], "3.")
@@ -70,8 +70,8 @@ def test_renamed_pictures_come_first_then_the_measure(run):
     assert ranking.entries[0] == RankEntry(1, "g0000-06", "user", 2.0)
 
 
-def test_rank_gaps_are_an_order(run):
-    layout, pictures = run
+def test_rank_gaps_are_an_order(run_and_placeholders):
+    layout, pictures = run_and_placeholders
     rename(pictures["g0000-04"], "5-")
     rename(pictures["g0000-03"], "2-")
     ranking = effective_ranking(layout, 0)
@@ -79,8 +79,8 @@ def test_rank_gaps_are_an_order(run):
     assert [e.rank for e in ranking.entries[:2]] == [1, 2]
 
 
-def test_freedesktop_rank_tags(run):
-    layout, pictures = run
+def test_freedesktop_rank_tags(run_and_placeholders):
+    layout, pictures = run_and_placeholders
     set_xattr(pictures["g0000-05"], TAGS, "holiday, rank2,favourite")
     set_xattr(pictures["g0000-07"], TAGS, "Rank1")
     set_xattr(pictures["g0000-01"], TAGS, "holiday")
@@ -88,15 +88,15 @@ def test_freedesktop_rank_tags(run):
     assert ranking.user_ranked == ("g0000-07", "g0000-05")
 
 
-def test_tag_on_a_renamed_picture_that_agrees(run):
-    layout, pictures = run
+def test_tag_on_a_renamed_picture_that_agrees(run_and_placeholders):
+    layout, pictures = run_and_placeholders
     renamed = rename(pictures["g0000-05"], "1-")
     set_xattr(renamed, TAGS, "rank1")
     assert effective_ranking(layout, 0).user_ranked == ("g0000-05",)
 
 
-def test_star_ratings_higher_first_ties_by_score_zero_is_unrated(run):
-    layout, pictures = run
+def test_star_ratings_higher_first_ties_by_score_zero_is_unrated(run_and_placeholders):
+    layout, pictures = run_and_placeholders
     set_xattr(pictures["g0000-02"], RATING, "6")
     set_xattr(pictures["g0000-00"], RATING, "6")   # tie with g0000-02: the score decides
     set_xattr(pictures["g0000-04"], RATING, "10")
@@ -106,8 +106,8 @@ def test_star_ratings_higher_first_ties_by_score_zero_is_unrated(run):
     assert ranking.entry("g0000-01").decided_by == "measure"
 
 
-def test_ratings_agreeing_with_ranks(run):
-    layout, pictures = run
+def test_ratings_agreeing_with_ranks(run_and_placeholders):
+    layout, pictures = run_and_placeholders
     first = rename(pictures["g0000-03"], "1-")
     set_xattr(first, RATING, "8")
     set_xattr(pictures["g0000-06"], RATING, "8")   # equal to the rank 1: no contradiction
@@ -116,8 +116,8 @@ def test_ratings_agreeing_with_ranks(run):
     assert ranking.user_ranked == ("g0000-03", "g0000-06", "g0000-07")
 
 
-def test_ranking_txt_with_comments_and_blank_lines(run):
-    layout, _ = run
+def test_ranking_txt_with_comments_and_blank_lines(run_and_placeholders):
+    layout, _ = run_and_placeholders
     layout.ranking_file(0).write_text(
         "# my favourites\n\ng0000-07   # the lake\n  g0000-01\n\n# later\ng0000-04\n", encoding="utf-8")
     ranking = effective_ranking(layout, 0, scores=SCORES)
@@ -131,8 +131,8 @@ def test_ranking_txt_without_pictures(tmp_path):
     assert effective_ranking(layout, 0).ids[0] == "g0000-02"
 
 
-def test_sources_that_agree_combine(run):
-    layout, pictures = run
+def test_sources_that_agree_combine(run_and_placeholders):
+    layout, pictures = run_and_placeholders
     rename(pictures["g0000-05"], "1-")
     layout.ranking_file(0).write_text("g0000-05\ng0000-02\n", encoding="utf-8")
     set_xattr(pictures["g0000-06"], TAGS, "rank3")
@@ -142,8 +142,8 @@ def test_sources_that_agree_combine(run):
 
 # -- conflicts: exit code 3, the files named ---------------------------------------------------
 
-def test_rename_and_ranking_txt_disagree(run):
-    layout, pictures = run
+def test_rename_and_ranking_txt_disagree(run_and_placeholders):
+    layout, pictures = run_and_placeholders
     rename(pictures["g0000-05"], "1-")
     layout.ranking_file(0).write_text("g0000-02\ng0000-05\n", encoding="utf-8")
     message = _error(layout)
@@ -151,8 +151,8 @@ def test_rename_and_ranking_txt_disagree(run):
     assert "g0000-05" in message and str(layout.render_dir(0)) in message
 
 
-def test_tag_and_rename_disagree(run):
-    layout, pictures = run
+def test_tag_and_rename_disagree(run_and_placeholders):
+    layout, pictures = run_and_placeholders
     renamed = rename(pictures["g0000-05"], "1-")
     set_xattr(renamed, TAGS, "rank2")
     message = _error(layout)
@@ -164,73 +164,73 @@ def test_tag_and_rename_disagree(run):
     (RATING, "eleven", "g0000-03.png: rating 'eleven'"),  # not a rating
     (RATING, "11", "g0000-03.png: rating '11'"),
 ])
-def test_one_picture_saying_nonsense(run, attribute, value, named):
-    layout, pictures = run
+def test_one_picture_saying_nonsense(run_and_placeholders, attribute, value, named):
+    layout, pictures = run_and_placeholders
     set_xattr(pictures["g0000-03"], attribute, value)
     assert named in _error(layout)
 
 
-def test_two_genomes_with_one_rank(run):
-    layout, pictures = run
+def test_two_genomes_with_one_rank(run_and_placeholders):
+    layout, pictures = run_and_placeholders
     rename(pictures["g0000-01"], "1-")
     rename(pictures["g0000-04"], "1_")
     message = _error(layout)
     assert "rank 1" in message and "1-g0000-01.png" in message and "1_g0000-04.png" in message
 
 
-def test_one_rank_from_two_sources(run):
-    layout, pictures = run
+def test_one_rank_from_two_sources(run_and_placeholders):
+    layout, pictures = run_and_placeholders
     rename(pictures["g0000-01"], "2-")
     set_xattr(pictures["g0000-04"], TAGS, "rank2")
     message = _error(layout)
     assert "2-g0000-01.png" in message and "g0000-04.png (tag rank2)" in message
 
 
-def test_ranking_txt_names_an_id_not_in_the_generation(run):
-    layout, _ = run
+def test_ranking_txt_names_an_id_not_in_the_generation(run_and_placeholders):
+    layout, _ = run_and_placeholders
     layout.ranking_file(0).write_text("g0000-01\ng0000-99\ng0003-01\n", encoding="utf-8")
     message = _error(layout)
     assert "ranking.txt line 2" in message and "g0000-99" in message
     assert "ranking.txt line 3" in message and "g0003-01" in message
 
 
-def test_ranking_txt_line_that_is_no_id(run):
-    layout, _ = run
+def test_ranking_txt_line_that_is_no_id(run_and_placeholders):
+    layout, _ = run_and_placeholders
     layout.ranking_file(0).write_text("g0000-01\nthe lake one\n", encoding="utf-8")
     assert "ranking.txt line 2" in _error(layout)
 
 
-def test_ranking_txt_lists_an_id_twice(run):
-    layout, _ = run
+def test_ranking_txt_lists_an_id_twice(run_and_placeholders):
+    layout, _ = run_and_placeholders
     layout.ranking_file(0).write_text("g0000-01\ng0000-02\ng0000-01\n", encoding="utf-8")
     message = _error(layout)
     assert "ranking.txt line 1" in message and "ranking.txt line 3" in message
 
 
-def test_renamed_picture_with_unknown_id(run):
-    layout, pictures = run
+def test_renamed_picture_with_unknown_id(run_and_placeholders):
+    layout, pictures = run_and_placeholders
     (layout.render_dir(0) / "1-holiday.png").write_bytes(b"x")
     (layout.render_dir(0) / "2-g0000-42.png").write_bytes(b"x")
     message = _error(layout)
     assert "1-holiday.png" in message and "2-g0000-42.png" in message
 
 
-def test_rank_zero(run):
-    layout, pictures = run
+def test_rank_zero(run_and_placeholders):
+    layout, pictures = run_and_placeholders
     rename(pictures["g0000-01"], "0-")
     assert "0-g0000-01.png" in _error(layout)
 
 
-def test_tag_on_a_picture_of_another_generation(run):
-    layout, _ = run
+def test_tag_on_a_picture_of_another_generation(run_and_placeholders):
+    layout, _ = run_and_placeholders
     stray = layout.render_dir(0) / "g0001-03.png"
     stray.write_bytes(b"x")
     set_xattr(stray, TAGS, "rank1")
     assert "g0001-03.png (tag rank1)" in _error(layout)
 
 
-def test_ratings_contradict_ranks(run):
-    layout, pictures = run
+def test_ratings_contradict_ranks(run_and_placeholders):
+    layout, pictures = run_and_placeholders
     first = rename(pictures["g0000-01"], "1-")
     second = rename(pictures["g0000-02"], "2-")
     set_xattr(first, RATING, "4")
@@ -239,8 +239,8 @@ def test_ratings_contradict_ranks(run):
     assert "1-g0000-01.png (rating 4)" in message and "2-g0000-02.png (rating 8)" in message
 
 
-def test_rated_above_the_first_but_not_ranked(run):
-    layout, pictures = run
+def test_rated_above_the_first_but_not_ranked(run_and_placeholders):
+    layout, pictures = run_and_placeholders
     first = rename(pictures["g0000-01"], "1-")
     set_xattr(first, RATING, "4")
     set_xattr(pictures["g0000-06"], RATING, "6")
@@ -248,8 +248,8 @@ def test_rated_above_the_first_but_not_ranked(run):
     assert "g0000-06.png (rating 6)" in message and "1-g0000-01.png" in message
 
 
-def test_several_problems_are_all_reported(run):
-    layout, pictures = run
+def test_several_problems_are_all_reported(run_and_placeholders):
+    layout, pictures = run_and_placeholders
     rename(pictures["g0000-01"], "1-")
     rename(pictures["g0000-02"], "1-")
     layout.ranking_file(0).write_text("g0000-77\n", encoding="utf-8")
@@ -258,8 +258,8 @@ def test_several_problems_are_all_reported(run):
     assert caught.value.exit_code == 3 and len(caught.value.errors) == 2
 
 
-def test_reading_writes_nothing(run):
-    layout, pictures = run
+def test_reading_writes_nothing(run_and_placeholders):
+    layout, pictures = run_and_placeholders
     rename(pictures["g0000-01"], "1-")
     before = sorted(p.name for p in layout.root.rglob("*"))
     effective_ranking(layout, 0)
@@ -268,8 +268,8 @@ def test_reading_writes_nothing(run):
 
 # -- ranking.txt written, the decision file, scores.tsv ----------------------------------------
 
-def test_write_user_ranking(run):
-    layout, _ = run
+def test_write_user_ranking(run_and_placeholders):
+    layout, _ = run_and_placeholders
     ranking = write_user_ranking(layout, 0, ["g0000-03", "g0000-00"])
     assert ranking.user_ranked == ("g0000-03", "g0000-00")
     assert effective_ranking(layout, 0).user_ranked == ("g0000-03", "g0000-00")
@@ -278,23 +278,23 @@ def test_write_user_ranking(run):
 
 
 @pytest.mark.parametrize("ids", [["g0000-03", "g0000-03"], ["g0000-03", "g0000-99"]])
-def test_write_user_ranking_refuses_bad_ids(run, ids):
-    layout, _ = run
+def test_write_user_ranking_refuses_bad_ids(run_and_placeholders, ids):
+    layout, _ = run_and_placeholders
     with pytest.raises(InputError):
         write_user_ranking(layout, 0, ids)
     assert not layout.ranking_file(0).exists()
 
 
-def test_write_user_ranking_refuses_to_contradict_a_rename(run):
-    layout, pictures = run
+def test_write_user_ranking_refuses_to_contradict_a_rename(run_and_placeholders):
+    layout, pictures = run_and_placeholders
     rename(pictures["g0000-05"], "1-")
     with pytest.raises(RankingError, match="1-g0000-05.png"):
         write_user_ranking(layout, 0, ["g0000-02", "g0000-05"])
     assert not layout.ranking_file(0).exists()
 
 
-def test_decision_round_trip(run):
-    layout, pictures = run
+def test_decision_round_trip(run_and_placeholders):
+    layout, pictures = run_and_placeholders
     rename(pictures["g0000-06"], "1-")
     ranking = effective_ranking(layout, 0, scores={**SCORES, "g0000-02": 1 / 3}, measure_name="gcf")
     path = write_decision(layout, 0, ranking)
@@ -309,8 +309,8 @@ def test_decision_of_unscored_ranking_has_empty_scores():
     assert decision_text(ranking) == "rank\tid\tdecided_by\tscore\n1\tg0003-01\tid\t\n"
 
 
-def test_scores_file_of_the_score_stage(run):
-    layout, _ = run
+def test_scores_file_of_the_score_stage(run_and_placeholders):
+    layout, _ = run_and_placeholders
     write_scores(layout, 0, SCORES, "kolmogorov")
     from terravolve.score.scores import measure_totals
 
@@ -319,8 +319,8 @@ def test_scores_file_of_the_score_stage(run):
     assert list(effective_ranking(layout, 0, scores, name).ids) == BY_SCORE
 
 
-def test_generation_ranking_reads_the_scores_file(run):
-    layout, pictures = run
+def test_generation_ranking_reads_the_scores_file(run_and_placeholders):
+    layout, pictures = run_and_placeholders
     assert generation_ranking(layout, 0) == effective_ranking(layout, 0)  # never scored: by id
     write_scores(layout, 0, SCORES, "gcf", other={gid: -v for gid, v in SCORES.items()})
     rename(pictures["g0000-02"], "1-")
@@ -348,8 +348,8 @@ def test_ranking_decider_is_its_entries_in_rank_order():
 
 
 @pytest.mark.parametrize("prefix", ["1 ", "1  ", "#1-", "1)"])
-def test_a_name_that_looks_ranked_but_cannot_be_read_is_a_problem_not_ignored(run, prefix):
-    layout, pictures = run
+def test_a_name_that_looks_ranked_but_cannot_be_read_is_a_problem_not_ignored(run_and_placeholders, prefix):
+    layout, pictures = run_and_placeholders
     rename(pictures["g0000-03"], prefix)
     message = _error(layout, scores=SCORES, measure_name="gcf")
     assert f"{prefix}g0000-03.png looks like rank 1 but is not a rank name: rename it 1-g0000-03.png" in message

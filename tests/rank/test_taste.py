@@ -25,32 +25,32 @@ POPULATION = 10
 LIKED = "water_level"
 
 
-def _generation(layout: Layout, generation: int) -> list[str]:
+def _generation(person_ranked_run: Layout, generation: int) -> list[str]:
     """Genomes of one generation, and a picture each whose texture does not follow the liked gene."""
     profile = load_profile("experiment1")
     genomes = random_genomes(profile, generation, POPULATION, seed=100 + generation)
-    folder = layout.render_dir(generation)
+    folder = person_ranked_run.render_dir(generation)
     folder.mkdir(parents=True, exist_ok=True)
-    layout.generation_dir(generation).mkdir(parents=True, exist_ok=True)
+    person_ranked_run.generation_dir(generation).mkdir(parents=True, exist_ok=True)
     rng = np.random.default_rng(generation)
     for genome in genomes:
-        write_genome(genome, layout.generation_dir(generation))
-        write_png(layout.picture_file(genome.id), rng.integers(0, 256, (12, 16), dtype=np.uint8))
-    score_generation(layout, generation, "gcf", jobs=1)
+        write_genome(genome, person_ranked_run.generation_dir(generation))
+        write_png(person_ranked_run.picture_file(genome.id), rng.integers(0, 256, (12, 16), dtype=np.uint8))
+    score_generation(person_ranked_run, generation, "gcf", jobs=1)
     return [g.id for g in genomes]
 
 
-def _person_ranks(layout: Layout, generation: int, top: int = 4) -> list[str]:
+def _person_ranks(person_ranked_run: Layout, generation: int, top: int = 4) -> list[str]:
     """Rank the pictures whose liked gene is highest, best first (what the simulated person does)."""
-    features = generation_features(layout, generation)
+    features = generation_features(person_ranked_run, generation)
     column = features.names.index(f"gene:{LIKED}")
     order = [features.ids[i] for i in np.argsort(-features.matrix[:, column], kind="stable")][:top]
-    write_user_ranking(layout, generation, order)
+    write_user_ranking(person_ranked_run, generation, order)
     return order
 
 
 @pytest.fixture()
-def layout(tmp_path: Path) -> Layout:
+def person_ranked_run(tmp_path: Path) -> Layout:
     """A run of four generations (no renders: noise pictures); the person ranked 0, 1 and 2."""
     layout, _, _ = init_run(tmp_path / "run", "experiment1", POPULATION, 1)
     for path in layout.genome_files(0):
@@ -68,33 +68,33 @@ def test_preference_pairs_put_each_ranked_over_those_below_and_the_unranked() ->
     assert preference_pairs([], ["a", "b"]) == []
 
 
-def test_the_model_learns_the_liked_gene(layout: Layout) -> None:
-    model = taste_model(layout)
+def test_the_model_learns_the_liked_gene(person_ranked_run: Layout) -> None:
+    model = taste_model(person_ranked_run)
     weights = dict(zip(model.names, model.weights))
     assert max(weights, key=lambda name: weights[name]) == f"gene:{LIKED}"
     assert model.generations == (0, 1, 2)
     # 3 generations x (4 ranked: 3 + 2 + 1 among them, and 4 x 6 over the unranked)
     assert model.pairs == 3 * (6 + 4 * (POPULATION - 4))
-    saved = json.loads(layout.taste_file.read_text())
+    saved = json.loads(person_ranked_run.taste_file.read_text())
     assert saved["version"] == 1 and saved["digest"] == model.digest
 
 
-def test_taste_ranks_an_unranked_generation_as_the_person_would(layout: Layout) -> None:
-    table = score_generation(layout, 3, "taste", jobs=1)
-    features = generation_features(layout, 3)
+def test_taste_ranks_an_unranked_generation_as_the_person_would(person_ranked_run: Layout) -> None:
+    table = score_generation(person_ranked_run, 3, "taste", jobs=1)
+    features = generation_features(person_ranked_run, 3)
     liked = dict(zip(features.ids, features.matrix[:, features.names.index(f"gene:{LIKED}")]))
     best = table.ranked_ids()
     assert liked[best[0]] == max(liked.values())
-    assert read_scores(layout, 3).measure == "taste"  # type: ignore[union-attr]
-    assert "taste" in read_scores(layout, 3).raw  # type: ignore[union-attr]
+    assert read_scores(person_ranked_run, 3).measure == "taste"  # type: ignore[union-attr]
+    assert "taste" in read_scores(person_ranked_run, 3).raw  # type: ignore[union-attr]
 
 
-def test_the_model_is_refitted_when_a_ranking_changes(layout: Layout) -> None:
-    first = taste_model(layout)
-    assert taste_model(layout).digest == first.digest  # nothing changed: the saved one
-    ids = layout.genome_ids(3)
-    write_user_ranking(layout, 3, ids[:2])
-    again = taste_model(layout)
+def test_the_model_is_refitted_when_a_ranking_changes(person_ranked_run: Layout) -> None:
+    first = taste_model(person_ranked_run)
+    assert taste_model(person_ranked_run).digest == first.digest  # nothing changed: the saved one
+    ids = person_ranked_run.genome_ids(3)
+    write_user_ranking(person_ranked_run, 3, ids[:2])
+    again = taste_model(person_ranked_run)
     assert again.digest != first.digest and again.generations == (0, 1, 2, 3)
 
 
@@ -112,23 +112,23 @@ def test_too_few_ranked_generations_are_refused_with_exit_3(tmp_path: Path) -> N
     assert len(result.output.strip().splitlines()) == 1
 
 
-def test_agreement_gives_a_tau_per_measure_and_a_left_out_taste(layout: Layout) -> None:
-    results = agreement(layout)
+def test_agreement_gives_a_tau_per_measure_and_a_left_out_taste(person_ranked_run: Layout) -> None:
+    results = agreement(person_ranked_run)
     assert [r.generation for r in results] == [0, 1, 2]
     for result in results:
         assert set(result.measures) >= {"gcf", "kolmogorov", "colourfulness"}
         assert all(v is None or -1 <= v <= 1 for v in result.measures.values())
         # learned from the other two ranked generations, it predicts this one's order well
         assert result.taste is not None and result.taste > 0.4
-    assert len(training_data(layout).generations) == 3
+    assert len(training_data(person_ranked_run).generations) == 3
 
 
-def test_history_shows_the_agreement(layout: Layout) -> None:
-    result = invoke("history", "--root", str(layout.root), "--json")
+def test_history_shows_the_agreement(person_ranked_run: Layout) -> None:
+    result = invoke("history", "--root", str(person_ranked_run.root), "--json")
     assert result.exit_code == 0, result.output
     data = json.loads(result.output)
     assert [g["agreement"]["generation"] if g["agreement"] else None for g in data] == [0, 1, 2, None]
-    text = invoke("history", "--root", str(layout.root)).output
+    text = invoke("history", "--root", str(person_ranked_run.root)).output
     assert "Kendall's tau" in text and "taste +" in text
 
 

@@ -25,7 +25,7 @@ from terravolve.core.errors import RenderError
 from terravolve.render.manifest import read_render_manifest
 from terravolve.core.paths import Layout
 from terravolve.render.generation import generation_genomes, plan_jobs, render_generation, run_jobs
-from terravolve.run.settings import init_run
+from tests.helpers.runs import make_run
 
 SMALL = (32, 24)
 BIN = Path(sys.executable).parent
@@ -43,12 +43,6 @@ def test_every_backend_maps_all_jobs(name: str) -> None:
 
 # -- the dask backend on a real Dask cluster (marked cluster) -----------------------------------
 
-def _run(tmp_path: Path, name: str, population: int = 4, seed: int = 5) -> Layout:
-    root = tmp_path / name
-    init_run(root, "experiment1", population, seed)
-    return Layout(root)
-
-
 def _pictures(layout: Layout) -> dict[str, bytes]:
     return {p.name: p.read_bytes() for p in layout.all_pictures(0)}
 
@@ -56,7 +50,7 @@ def _pictures(layout: Layout) -> dict[str, bytes]:
 @pytest.mark.cluster
 @pytest.mark.povray
 def test_a_local_cluster_renders_the_same_bytes_as_loky(tmp_path: Path) -> None:
-    loky, dask = _run(tmp_path, "loky"), _run(tmp_path, "dask")
+    loky, dask = make_run(tmp_path / "loky", population=4, seed=5), make_run(tmp_path / "dask", population=4, seed=5)
     render_generation(loky, 0, RenderSettings(SMALL, jobs=2, backend="loky"), progress=False)
     summary = render_generation(dask, 0, RenderSettings(SMALL, jobs=2, backend="dask"), progress=False)
     assert summary.failed == [] and summary.count(RenderStatus.RENDERED) == 4
@@ -91,7 +85,7 @@ def _wait_for(condition, seconds: float, what: str) -> None:  # type: ignore[no-
 @pytest.mark.cluster
 @pytest.mark.povray
 def test_render_on_command_line_scheduler_and_workers(tmp_path: Path) -> None:
-    layout = _run(tmp_path, "run")
+    layout = make_run(tmp_path / "run", population=4, seed=5)
     scheduler_file = tmp_path / "scheduler.json"
     scheduler = _start("scheduler", "--scheduler-file", str(scheduler_file), "--host", "127.0.0.1",
                        "--port", "0", "--no-dashboard")
@@ -127,7 +121,7 @@ def test_a_scheduler_without_workers_is_a_clear_error_not_a_hang(tmp_path: Path)
         options = BackendOptions(scheduler_file=scheduler_file, worker_wait=2)
         with pytest.raises(BackendError, match="has no worker after 2 s"):
             list(dask_map(abs, [-1, -2], 2, options))
-        layout = _run(tmp_path, "run")
+        layout = make_run(tmp_path / "run", population=4, seed=5)
         result = CliRunner().invoke(cli, ["render", "--root", str(layout.root), "--backend", "dask",
                                           "--scheduler-file", str(scheduler_file), "--worker-wait", "1.5"])
         assert result.exit_code == 1, result.output
@@ -140,7 +134,7 @@ def test_a_scheduler_without_workers_is_a_clear_error_not_a_hang(tmp_path: Path)
 @pytest.mark.cluster
 @pytest.mark.povray
 def test_worker_wait_needs_the_dask_backend(tmp_path: Path) -> None:
-    layout = _run(tmp_path, "run")
+    layout = make_run(tmp_path / "run", population=4, seed=5)
     for command in (["render"], ["evolve", "-n", "1", "--measure", "gcf"], ["next", "--measure", "gcf"]):
         result = CliRunner().invoke(cli, [*command, "--root", str(layout.root), "--worker-wait", "5"])
         assert result.exit_code == 2, (command, result.output)
@@ -150,7 +144,7 @@ def test_worker_wait_needs_the_dask_backend(tmp_path: Path) -> None:
 @pytest.mark.cluster
 @pytest.mark.povray
 def test_when_the_last_worker_leaves_the_render_gives_up_not_hangs(tmp_path: Path) -> None:
-    layout = _run(tmp_path, "run", population=3, seed=9)
+    layout = make_run(tmp_path / "run", population=3, seed=9)
     jobs = plan_jobs(layout, generation_genomes(layout, 0), (320, 240))
     scheduler_file = tmp_path / "scheduler.json"
     scheduler = _start("scheduler", "--scheduler-file", str(scheduler_file), "--host", "127.0.0.1",
@@ -186,7 +180,7 @@ def test_when_the_last_worker_leaves_the_render_gives_up_not_hangs(tmp_path: Pat
 @pytest.mark.cluster
 @pytest.mark.povray
 def test_a_scheduler_option_needs_the_dask_backend(tmp_path: Path) -> None:
-    layout = _run(tmp_path, "run")
+    layout = make_run(tmp_path / "run", population=4, seed=5)
     result = CliRunner().invoke(cli, ["render", "--root", str(layout.root), "--scheduler", "tcp://127.0.0.1:1"])
     assert result.exit_code == 2
     assert "--backend dask" in result.output
@@ -195,7 +189,7 @@ def test_a_scheduler_option_needs_the_dask_backend(tmp_path: Path) -> None:
 @pytest.mark.cluster
 @pytest.mark.povray
 def test_a_missing_scheduler_file_is_a_clear_error(tmp_path: Path) -> None:
-    layout = _run(tmp_path, "run")
+    layout = make_run(tmp_path / "run", population=4, seed=5)
     result = CliRunner().invoke(cli, ["render", "--root", str(layout.root), "--backend", "dask",
                                       "--scheduler-file", str(tmp_path / "nowhere.json")])
     assert result.exit_code == 1
@@ -207,7 +201,7 @@ def test_a_missing_scheduler_file_is_a_clear_error(tmp_path: Path) -> None:
 def test_a_killed_worker_becomes_a_retried_render(tmp_path: Path) -> None:
     from distributed import Client, LocalCluster
 
-    layout = _run(tmp_path, "run", population=4, seed=9)
+    layout = make_run(tmp_path / "run", population=4, seed=9)
     jobs = plan_jobs(layout, generation_genomes(layout, 0), (160, 120))
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
                       resources={"povray": 1}) as cluster, Client(cluster) as client:
@@ -234,7 +228,7 @@ def test_a_killed_worker_becomes_a_retried_render(tmp_path: Path) -> None:
 @pytest.mark.cluster
 @pytest.mark.povray
 def test_an_always_failing_render_exits_4_the_others_done(tmp_path: Path) -> None:
-    layout = _run(tmp_path, "run")
+    layout = make_run(tmp_path / "run", population=4, seed=5)
     jobs = plan_jobs(layout, generation_genomes(layout, 0), SMALL)
     jobs[1] = replace(jobs[1], text="camera { this is not a scene\n")  # POV-Ray fails on it every time
     summary = run_jobs(jobs, 2, "dask", False)
@@ -249,7 +243,7 @@ def test_an_always_failing_render_exits_4_the_others_done(tmp_path: Path) -> Non
 @pytest.mark.cluster
 @pytest.mark.povray
 def test_evolve_runs_the_autopilot_on_dask(tmp_path: Path) -> None:
-    layout = _run(tmp_path, "run")
+    layout = make_run(tmp_path / "run", population=4, seed=5)
     result = CliRunner().invoke(cli, ["evolve", "-n", "1", "--root", str(layout.root), "--size", "32x24",
                                       "--backend", "dask", "--jobs", "2", "-q"], catch_exceptions=False)
     assert result.exit_code == 0, result.output
@@ -260,7 +254,7 @@ def test_evolve_runs_the_autopilot_on_dask(tmp_path: Path) -> None:
 @pytest.mark.cluster
 @pytest.mark.povray
 def test_without_dask_the_error_says_how_to_install_it(tmp_path: Path) -> None:
-    layout = _run(tmp_path, "run")
+    layout = make_run(tmp_path / "run", population=4, seed=5)
     # An interpreter where importing distributed fails, as it does when the extra is not installed.
     code = ("import sys; sys.modules['distributed'] = None; from terravolve.cli import main; "
             f"sys.argv = ['terravolve', 'render', '--root', {str(layout.root)!r}, '--backend', 'dask']; main()")

@@ -13,7 +13,6 @@ from terravolve.core.errors import LayoutError
 from terravolve.core.paths import Layout
 from terravolve.report.build import write_report
 from tests.helpers.report import page_of
-from tests.helpers.report import own_run, run  # noqa: F401 (fixtures: a reported run, and a copy of it to change)
 
 
 def test_a_second_report_writes_nothing(own_run: Layout) -> None:
@@ -48,8 +47,8 @@ def test_unchanged_outputs_are_kept_newer_than_their_inputs(own_run: Layout) -> 
         assert path.stat().st_mtime_ns >= future, path.name
 
 
-def test_no_temporary_files_are_left(run: Layout) -> None:
-    assert sorted(p.name for p in run.report_dir.iterdir()) == [
+def test_no_temporary_files_are_left(reported_run: Layout) -> None:
+    assert sorted(p.name for p in reported_run.report_dir.iterdir()) == [
         "agreement.png", "fitness.png", "gen-0000.png", "gen-0001.png", "gen-0002.png", "history.tsv", "index.html",
         "pictures"]
 

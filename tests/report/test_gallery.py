@@ -11,29 +11,28 @@ import pytest
 from terravolve.core.paths import Layout
 from terravolve.report.build import write_report
 from tests.helpers.report import page_of, rgb
-from tests.helpers.report import own_run, run  # noqa: F401 (fixtures: a reported run, and a copy of it to change)
 from tests.helpers.browser import find_chromium
 
 
-def test_every_link_and_picture_of_the_page_resolves(run: Layout) -> None:
-    page = page_of(run)
+def test_every_link_and_picture_of_the_page_resolves(reported_run: Layout) -> None:
+    page = page_of(reported_run)
     for href in page.links:
         if href.startswith("#"):
             assert href[1:] in page.ids, href
         else:
-            assert (run.report_dir / href).is_file(), href
+            assert (reported_run.report_dir / href).is_file(), href
     assert len(page.images) > 48
     for src in page.images:
-        assert (run.report_dir / src).is_file(), src
+        assert (reported_run.report_dir / src).is_file(), src
     assert not any(src.startswith(("http:", "https:", "/")) for src in page.images + page.links)
 
 
-def test_every_child_links_to_its_parents(run: Layout) -> None:
+def test_every_child_links_to_its_parents(reported_run: Layout) -> None:
     from terravolve.model.genome_xml import read_genome
 
-    page = page_of(run)
+    page = page_of(reported_run)
     for generation in (1, 2):
-        for path in run.genome_files(generation):
+        for path in reported_run.genome_files(generation):
             parents = read_genome(path).origin.parents
             assert parents, path
             assert set(parents) <= set(page.figures[path.stem]), path.stem
@@ -79,9 +78,9 @@ def headless(browser: str, profile: Path, *args: str) -> subprocess.CompletedPro
     return subprocess.run(command, capture_output=True, text=True, timeout=120, check=False)
 
 
-def test_the_gallery_opens_in_a_browser_with_every_picture_loaded(run: Layout, tmp_path: Path) -> None:
+def test_the_gallery_opens_in_a_browser_with_every_picture_loaded(reported_run: Layout, tmp_path: Path) -> None:
     browser = chromium()
-    url = run.gallery_page.resolve().as_uri()
+    url = reported_run.gallery_page.resolve().as_uri()
     result = headless(browser, tmp_path / "profile", "--virtual-time-budget=10000", "--dump-dom", url)
     assert result.returncode == 0, result.stderr[-2000:]
 
@@ -97,7 +96,7 @@ def test_the_gallery_opens_in_a_browser_with_every_picture_loaded(run: Layout, t
                 Body.loaded.append(values.get("data-loaded", "unchecked"))
 
     Body().feed(result.stdout)
-    expected = len(page_of(run).images)
+    expected = len(page_of(reported_run).images)
     assert Body.attrs.get("data-images") == str(expected), "the page's load check did not run"
     assert Body.attrs.get("data-broken") == "0"
     assert Body.loaded == ["yes"] * expected

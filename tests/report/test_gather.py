@@ -14,7 +14,6 @@ from terravolve.report.gather import (DECIDED, HINT, PENDING, UNRANKED, best_lin
 from terravolve.report.history import PERSON, UNDECIDED
 from terravolve.score.scores import read_scores
 from tests.helpers.report import page_of
-from tests.helpers.report import own_run, run  # noqa: F401 (fixtures: a reported run, and a copy of it to change)
 
 
 def test_pending_user_ranks_show_before_breeding(own_run: Layout) -> None:
@@ -45,20 +44,20 @@ def test_a_contradictory_ranking_is_shown_not_raised(own_run: Layout) -> None:
     assert 'class="problem"' in text and "2 genomes have rank 1" in text
 
 
-def test_the_lineage_of_the_best_goes_back_to_generation_zero(run: Layout) -> None:
+def test_the_lineage_of_the_best_goes_back_to_generation_zero(reported_run: Layout) -> None:
     from terravolve.model.genome_xml import read_genome
 
-    generations = [gather_generation(run, n) for n in run.generations()]
+    generations = [gather_generation(reported_run, n) for n in reported_run.generations()]
     found = best_lineage(generations)
     assert found is not None
     best, levels = found
-    table = read_scores(run, 2)
+    table = read_scores(reported_run, 2)
     assert table is not None and best == table.ranked_ids()[0]  # generation 2 is ranked by gcf
     assert [number for number, _ in levels] == [2, 1, 0]
     for (_, children), (_, parents) in zip(levels, levels[1:]):
-        expected = {p for gid in children for p in read_genome(run.genome_file(gid)).origin.parents}
+        expected = {p for gid in children for p in read_genome(reported_run.genome_file(gid)).origin.parents}
         assert set(parents) == expected
-    page = page_of(run)
+    page = page_of(reported_run)
     assert "lineage" in page.ids
     assert all("in-lineage" in page.ids[gid]["class"] for _, ids in levels for gid in ids)
 

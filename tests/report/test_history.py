@@ -21,7 +21,7 @@ from tests.helpers.report import make_report_run
 
 
 @pytest.fixture(scope="module")
-def run(tmp_path_factory: pytest.TempPathFactory) -> Layout:
+def history_run(tmp_path_factory: pytest.TempPathFactory) -> Layout:
     """Three generations: 0 ranked by gcf, 1 by a person (top three), 2 not bred from."""
     return make_report_run(tmp_path_factory.mktemp("history") / "run", population=8, generations=3)
 
@@ -39,11 +39,11 @@ def test_a_folder_without_generations_has_no_history(tmp_path: Path) -> None:
     assert run_history(Layout(tmp_path)) == []
 
 
-def test_spreads_are_best_mean_worst_of_the_scores(run: Layout) -> None:
-    history = run_history(run)
+def test_spreads_are_best_mean_worst_of_the_scores(history_run: Layout) -> None:
+    history = run_history(history_run)
     assert [s.generation for s in history] == [0, 1, 2]
     for stats in history:
-        table = read_scores(run, stats.generation)
+        table = read_scores(history_run, stats.generation)
         assert table is not None and stats.measure == "gcf" == table.measure
         assert stats.population == 8
         for name in MEASURES:
@@ -53,8 +53,8 @@ def test_spreads_are_best_mean_worst_of_the_scores(run: Layout) -> None:
         assert stats.total == stats.raw["gcf"]  # a raw measure's total is its value
 
 
-def test_who_decided_each_generation(run: Layout) -> None:
-    first, second, last = run_history(run)
+def test_who_decided_each_generation(history_run: Layout) -> None:
+    first, second, last = run_history(history_run)
     assert (first.decider, first.decided_by, first.user_ranked) == (MEASURE, "gcf", 0)
     assert (second.decider, second.decided_by, second.user_ranked) == (PERSON, "user+gcf", 3)
     assert (last.decider, last.decided_by) == (UNDECIDED, None)
@@ -74,15 +74,15 @@ def test_spread_ignores_values_that_are_not_finite() -> None:
     assert Spread.of([]) is None and Spread.of([math.inf]) is None
 
 
-def test_new_renders_come_from_the_render_manifest(run: Layout, tmp_path: Path) -> None:
-    ids = run.genome_ids(1)
+def test_new_renders_come_from_the_render_manifest(history_run: Layout, tmp_path: Path) -> None:
+    ids = history_run.genome_ids(1)
     statuses = [RenderStatus.RENDERED] * 5 + [RenderStatus.CACHED, RenderStatus.COPIED, RenderStatus.FAILED]
     records = [ManifestEntry(gid, status, 2.5 if status == RenderStatus.RENDERED else 0.0)
                for gid, status in zip(ids, statuses)]
-    write_render_manifest(run, 1, records)
+    write_render_manifest(history_run, 1, records)
     try:
-        assert read_render_manifest(run, 1) == sorted(records, key=lambda r: r.id)
-        history = run_history(run)
+        assert read_render_manifest(history_run, 1) == sorted(records, key=lambda r: r.id)
+        history = run_history(history_run)
         counts = history[1].renders
         assert counts is not None and history[1].new_renders == 5
         assert (counts.cached, counts.copied, counts.failed, counts.reused) == (1, 1, 1, 2)
@@ -91,7 +91,7 @@ def test_new_renders_come_from_the_render_manifest(run: Layout, tmp_path: Path) 
         table = format_history_table(history)
         assert [line.split()[2] for line in table.splitlines()[1:]] == ["?", "5", "?"]
     finally:
-        run.render_manifest(1).unlink()
+        history_run.render_manifest(1).unlink()
 
 
 def test_a_damaged_manifest_is_an_error_naming_it(tmp_path: Path) -> None:
@@ -107,8 +107,8 @@ def test_a_damaged_manifest_is_an_error_naming_it(tmp_path: Path) -> None:
         read_render_manifest(layout, 0)
 
 
-def test_history_tsv_has_a_row_per_generation(run: Layout) -> None:
-    history = run_history(run)
+def test_history_tsv_has_a_row_per_generation(history_run: Layout) -> None:
+    history = run_history(history_run)
     lines = [line for line in format_history(history).splitlines() if not line.startswith("#")]
     header = lines[0].split("\t")
     assert header == history_columns(list(MEASURES))
@@ -118,8 +118,8 @@ def test_history_tsv_has_a_row_per_generation(run: Layout) -> None:
     assert rows[2]["rendered"] == ""
 
 
-def test_json_form_round_trips(run: Layout) -> None:
-    data = json.loads(json.dumps([s.to_dict() for s in run_history(run)]))
+def test_json_form_round_trips(history_run: Layout) -> None:
+    data = json.loads(json.dumps([s.to_dict() for s in run_history(history_run)]))
     assert data[1]["decider"] == PERSON and data[1]["user_ranked"] == 3
     assert data[0]["raw"]["kolmogorov"]["best"] >= data[0]["raw"]["kolmogorov"]["worst"]
 

@@ -13,7 +13,6 @@ from terravolve.report.build import write_report
 from terravolve.report.sheets import BACKGROUND, GAP, LABEL_HEIGHT, PERSON_COLOUR, THUMB_WIDTH, TITLE_HEIGHT
 from terravolve.score.scores import read_scores
 from tests.helpers.report import THUMB_HEIGHT, colour8, make_report_run, near, page_of, rgb
-from tests.helpers.report import own_run, run  # noqa: F401 (fixtures: a reported run, and a copy of it to change)
 
 
 @pytest.mark.parametrize("population, rows", [(16, 4), (7, 2)])
@@ -47,8 +46,8 @@ def test_a_small_population_gets_a_narrower_sheet(tmp_path: Path) -> None:
     assert sheet.shape[1] == 3 * THUMB_WIDTH + 4 * GAP
 
 
-def test_the_persons_picks_are_framed_on_the_sheet(run: Layout) -> None:
-    sheet = rgb(run.contact_sheet(1))
+def test_the_persons_picks_are_framed_on_the_sheet(reported_run: Layout) -> None:
+    sheet = rgb(reported_run.contact_sheet(1))
     frame = colour8(PERSON_COLOUR)
     for index in range(4):  # the user's three first, then the measure's best
         x = GAP + index * (THUMB_WIDTH + GAP)

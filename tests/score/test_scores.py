@@ -16,14 +16,9 @@ from terravolve.core.errors import TerravolveError, ImageError, LayoutError
 from terravolve.core.images import image_size, read_grey8, write_png
 from terravolve.score.measures import LEARNED, MEASURES, TIED_SCORE, measure_names
 from terravolve.core.paths import Layout
-from terravolve.run.settings import init_run
+from tests.helpers.runs import make_run
 from terravolve.score.scores import read_scores, score_generation
 from tests.helpers.pictures import checkerboard, noise, ramp, uniform
-
-
-def make_run(root: Path, population: int) -> tuple[Layout, list[str]]:
-    layout, _, _ = init_run(root, "experiment1", population, seed=5)
-    return layout, [p.stem for p in layout.genome_files(0)]
 
 
 def picture(index: int, shape: tuple[int, int] = (36, 48)) -> np.ndarray:
@@ -36,15 +31,16 @@ def picture(index: int, shape: tuple[int, int] = (36, 48)) -> np.ndarray:
 
 
 @pytest.fixture()
-def run(tmp_path: Path) -> tuple[Layout, list[str]]:
-    layout, ids = make_run(tmp_path, 6)
+def synthetic_run(tmp_path: Path) -> tuple[Layout, list[str]]:
+    layout = make_run(tmp_path, population=6, seed=5)
+    ids = layout.genome_ids(0)
     for i, gid in enumerate(ids):
         write_png(layout.picture_file(gid), picture(i))
     return layout, ids
 
 
-def test_scores_file_has_a_row_per_genome(run: tuple[Layout, list[str]]) -> None:
-    layout, ids = run
+def test_scores_file_has_a_row_per_genome(synthetic_run: tuple[Layout, list[str]]) -> None:
+    layout, ids = synthetic_run
     table = score_generation(layout, 0, "gcf")
     text = layout.scores_file(0).read_text()
     lines = [line for line in text.splitlines() if not line.startswith("#")]
@@ -64,8 +60,8 @@ def test_scores_file_has_a_row_per_genome(run: tuple[Layout, list[str]]) -> None
         assert float(row[header.index("total")]) == float(row[1])  # gcf's total is raw gcf
 
 
-def test_ranks_follow_the_total(run: tuple[Layout, list[str]]) -> None:
-    layout, ids = run
+def test_ranks_follow_the_total(synthetic_run: tuple[Layout, list[str]]) -> None:
+    layout, ids = synthetic_run
     table = score_generation(layout, 0, "gcf")
     best = table.ranked_ids()
     totals = [table.total_of(gid) for gid in best]
@@ -76,8 +72,8 @@ def test_ranks_follow_the_total(run: tuple[Layout, list[str]]) -> None:
 
 
 @pytest.mark.parametrize("measure", [m for m in measure_names() if m not in LEARNED])  # taste: tests/rank/test_taste.py
-def test_read_scores_returns_what_score_wrote(run: tuple[Layout, list[str]], measure: str) -> None:
-    layout, ids = run
+def test_read_scores_returns_what_score_wrote(synthetic_run: tuple[Layout, list[str]], measure: str) -> None:
+    layout, ids = synthetic_run
     written = score_generation(layout, 0, measure)
     read = read_scores(layout, 0)
     assert read is not None and read.measure == measure and read.generation == 0
@@ -90,12 +86,12 @@ def test_read_scores_returns_what_score_wrote(run: tuple[Layout, list[str]], mea
     assert read.computed == ()
 
 
-def test_read_scores_of_an_unscored_generation_is_none(run: tuple[Layout, list[str]]) -> None:
-    assert read_scores(run[0], 0) is None
+def test_read_scores_of_an_unscored_generation_is_none(synthetic_run: tuple[Layout, list[str]]) -> None:
+    assert read_scores(synthetic_run[0], 0) is None
 
 
-def test_both_totals_are_means_of_normalised_scores(run: tuple[Layout, list[str]]) -> None:
-    layout, ids = run
+def test_both_totals_are_means_of_normalised_scores(synthetic_run: tuple[Layout, list[str]]) -> None:
+    layout, ids = synthetic_run
     table = score_generation(layout, 0, "both")
     for name in MEASURES:
         values = table.raw[name]
@@ -108,7 +104,8 @@ def test_both_totals_are_means_of_normalised_scores(run: tuple[Layout, list[str]
 
 
 def test_identical_pictures_tie_and_rank_by_id(tmp_path: Path) -> None:
-    layout, ids = make_run(tmp_path, 3)
+    layout = make_run(tmp_path, population=3, seed=5)
+    ids = layout.genome_ids(0)
     for gid in ids:
         write_png(layout.picture_file(gid), checkerboard(2, 20, 20))
     table = score_generation(layout, 0, "both")
@@ -117,8 +114,8 @@ def test_identical_pictures_tie_and_rank_by_id(tmp_path: Path) -> None:
     assert table.computed == tuple(ids)
 
 
-def test_second_run_measures_nothing_and_rewrites_nothing(run: tuple[Layout, list[str]]) -> None:
-    layout, ids = run
+def test_second_run_measures_nothing_and_rewrites_nothing(synthetic_run: tuple[Layout, list[str]]) -> None:
+    layout, ids = synthetic_run
     first = score_generation(layout, 0, "both")
     assert first.computed == tuple(ids)
     files = [layout.scores_file(0), layout.scores_cache_file(0)]
@@ -130,8 +127,8 @@ def test_second_run_measures_nothing_and_rewrites_nothing(run: tuple[Layout, lis
 
 
 def test_an_unchanged_scores_file_is_kept_newer_than_its_pictures(
-        run: tuple[Layout, list[str]]) -> None:
-    layout, ids = run
+        synthetic_run: tuple[Layout, list[str]]) -> None:
+    layout, ids = synthetic_run
     score_generation(layout, 0, "gcf")
     scores_file = layout.scores_file(0)
     text = scores_file.read_text()
@@ -143,8 +140,8 @@ def test_an_unchanged_scores_file_is_kept_newer_than_its_pictures(
     assert scores_file.stat().st_mtime_ns >= future
 
 
-def test_only_changed_pictures_are_measured(run: tuple[Layout, list[str]]) -> None:
-    layout, ids = run
+def test_only_changed_pictures_are_measured(synthetic_run: tuple[Layout, list[str]]) -> None:
+    layout, ids = synthetic_run
     score_generation(layout, 0, "gcf")
     write_png(layout.picture_file(ids[2]), noise(99, (36, 48)))
     table = score_generation(layout, 0, "gcf")
@@ -154,17 +151,17 @@ def test_only_changed_pictures_are_measured(run: tuple[Layout, list[str]]) -> No
     assert len(cache["pictures"]) == len(ids)  # the old picture's entry is gone
 
 
-def test_changing_the_measure_reuses_every_value(run: tuple[Layout, list[str]]) -> None:
-    layout, _ = run
+def test_changing_the_measure_reuses_every_value(synthetic_run: tuple[Layout, list[str]]) -> None:
+    layout, _ = synthetic_run
     score_generation(layout, 0, "gcf")
     table = score_generation(layout, 0, "kolmogorov")
     assert table.computed == ()
     assert read_scores(layout, 0).measure == "kolmogorov"  # type: ignore[union-attr]
 
 
-def test_a_measure_of_a_new_version_is_measured_again(run: tuple[Layout, list[str]],
+def test_a_measure_of_a_new_version_is_measured_again(synthetic_run: tuple[Layout, list[str]],
                                                       monkeypatch: pytest.MonkeyPatch) -> None:
-    layout, ids = run
+    layout, ids = synthetic_run
     score_generation(layout, 0, "gcf")
     from dataclasses import replace
 
@@ -172,8 +169,8 @@ def test_a_measure_of_a_new_version_is_measured_again(run: tuple[Layout, list[st
     assert score_generation(layout, 0, "gcf").computed == tuple(ids)
 
 
-def test_a_damaged_cache_costs_only_a_re_measure(run: tuple[Layout, list[str]]) -> None:
-    layout, ids = run
+def test_a_damaged_cache_costs_only_a_re_measure(synthetic_run: tuple[Layout, list[str]]) -> None:
+    layout, ids = synthetic_run
     first = score_generation(layout, 0, "both")
     layout.scores_cache_file(0).write_text("{ not json")
     again = score_generation(layout, 0, "both")
@@ -182,7 +179,8 @@ def test_a_damaged_cache_costs_only_a_re_measure(run: tuple[Layout, list[str]]) 
 
 
 def test_threads_and_serial_agree(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    layout, ids = make_run(tmp_path, 8)
+    layout = make_run(tmp_path, population=8, seed=5)
+    ids = layout.genome_ids(0)
     for i, gid in enumerate(ids):
         write_png(layout.picture_file(gid), picture(i, (48, 64)))
     threads: set[str] = set()
@@ -205,26 +203,26 @@ def test_threads_and_serial_agree(tmp_path: Path, monkeypatch: pytest.MonkeyPatc
         assert np.array_equal(parallel.raw[name], serial.raw[name])
 
 
-def test_few_pixels_are_measured_serially(run: tuple[Layout, list[str]],
+def test_few_pixels_are_measured_serially(synthetic_run: tuple[Layout, list[str]],
                                           monkeypatch: pytest.MonkeyPatch) -> None:
     threads: set[str] = set()
     measure = scores.measure_picture
     monkeypatch.setattr(scores, "measure_picture",
                         lambda p, n: threads.add(threading.current_thread().name) or measure(p, n))
-    score_generation(run[0], 0, "gcf", jobs=2)  # 6 pictures of 48x36
+    score_generation(synthetic_run[0], 0, "gcf", jobs=2)  # 6 pictures of 48x36
     assert threads == {threading.current_thread().name}
 
 
-def test_a_renamed_picture_is_still_scored(run: tuple[Layout, list[str]]) -> None:
-    layout, ids = run
+def test_a_renamed_picture_is_still_scored(synthetic_run: tuple[Layout, list[str]]) -> None:
+    layout, ids = synthetic_run
     plain = layout.picture_file(ids[3])
     plain.rename(plain.with_name(f"1-{plain.name}"))
     table = score_generation(layout, 0, "gcf")
     assert table.ids == tuple(ids)
 
 
-def test_missing_pictures_are_named(run: tuple[Layout, list[str]]) -> None:
-    layout, ids = run
+def test_missing_pictures_are_named(synthetic_run: tuple[Layout, list[str]]) -> None:
+    layout, ids = synthetic_run
     for gid in ids[1:3]:
         layout.picture_file(gid).unlink()
     with pytest.raises(TerravolveError) as info:
@@ -235,8 +233,8 @@ def test_missing_pictures_are_named(run: tuple[Layout, list[str]]) -> None:
     assert not layout.scores_file(0).exists()
 
 
-def test_an_unreadable_picture_writes_nothing(run: tuple[Layout, list[str]]) -> None:
-    layout, ids = run
+def test_an_unreadable_picture_writes_nothing(synthetic_run: tuple[Layout, list[str]]) -> None:
+    layout, ids = synthetic_run
     path = layout.picture_file(ids[4])
     path.write_bytes(path.read_bytes()[:60])
     with pytest.raises(ImageError, match=ids[4]):
@@ -245,20 +243,20 @@ def test_an_unreadable_picture_writes_nothing(run: tuple[Layout, list[str]]) -> 
     assert not layout.scores_cache_file(0).exists()
 
 
-def test_one_missing_picture_is_a_layout_error(run: tuple[Layout, list[str]]) -> None:
-    layout, ids = run
+def test_one_missing_picture_is_a_layout_error(synthetic_run: tuple[Layout, list[str]]) -> None:
+    layout, ids = synthetic_run
     layout.picture_file(ids[0]).unlink()
     with pytest.raises(LayoutError, match=f"{ids[0]}.png: no picture"):
         score_generation(layout, 0, "gcf")
 
 
-def test_unknown_measure_is_refused_before_anything_is_read(run: tuple[Layout, list[str]]) -> None:
+def test_unknown_measure_is_refused_before_anything_is_read(synthetic_run: tuple[Layout, list[str]]) -> None:
     with pytest.raises(KeyError, match="unknown measure"):
-        score_generation(run[0], 0, "beauty")
+        score_generation(synthetic_run[0], 0, "beauty")
 
 
-def test_a_malformed_scores_file_is_reported(run: tuple[Layout, list[str]]) -> None:
-    layout, _ = run
+def test_a_malformed_scores_file_is_reported(synthetic_run: tuple[Layout, list[str]]) -> None:
+    layout, _ = synthetic_run
     score_generation(layout, 0, "gcf")
     path = layout.scores_file(0)
     path.write_text(path.read_text().replace("\t", " ", 3))
@@ -268,7 +266,8 @@ def test_a_malformed_scores_file_is_reported(run: tuple[Layout, list[str]]) -> N
 
 def test_an_unreadable_picture_is_reported_from_threads_too(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    layout, ids = make_run(tmp_path, 8)
+    layout = make_run(tmp_path, population=8, seed=5)
+    ids = layout.genome_ids(0)
     for i, gid in enumerate(ids):
         write_png(layout.picture_file(gid), picture(i))
     monkeypatch.setattr(scores, "PARALLEL_MIN_PIXELS", 1)
@@ -280,8 +279,8 @@ def test_an_unreadable_picture_is_reported_from_threads_too(
         score_generation(layout, 0, "gcf", jobs=2)
 
 
-def test_pictures_of_different_sizes_are_refused(run: tuple[Layout, list[str]]) -> None:
-    layout, ids = run
+def test_pictures_of_different_sizes_are_refused(synthetic_run: tuple[Layout, list[str]]) -> None:
+    layout, ids = synthetic_run
     write_png(layout.picture_file(ids[1]), noise(1, (72, 96)))
     with pytest.raises(LayoutError, match=f"{ids[1]} is 96x72; the others 48x36"):
         score_generation(layout, 0, "gcf")

@@ -31,15 +31,15 @@ def painted(tmp_path_factory: pytest.TempPathFactory) -> Layout:
 
 
 @pytest.fixture
-def run(painted: Layout, tmp_path: Path) -> Layout:
+def studio_run(painted: Layout, tmp_path: Path) -> Layout:
     target = tmp_path / "run"
     shutil.copytree(painted.root, target)
     return Layout(target)
 
 
 @pytest.fixture
-def client(run: Layout) -> Iterator[TestClient]:
-    with TestClient(create_app(run, TOKEN), base_url="http://127.0.0.1") as client:
+def client(studio_run: Layout) -> Iterator[TestClient]:
+    with TestClient(create_app(studio_run, TOKEN), base_url="http://127.0.0.1") as client:
         yield client
 
 
@@ -71,9 +71,9 @@ def test_the_token_sets_a_cookie_that_serves_later_pages(authed: TestClient) -> 
     assert "frame-ancestors 'none'" in page.headers["content-security-policy"]
 
 
-def test_a_post_needs_the_token_in_its_header_not_only_the_cookie(authed: TestClient, run: Layout) -> None:
+def test_a_post_needs_the_token_in_its_header_not_only_the_cookie(authed: TestClient, studio_run: Layout) -> None:
     assert authed.post("/generation/1/rank", json={"action": "place", "id": "g0001-03", "place": 1}).status_code == 403
-    assert not run.ranking_file(1).exists()
+    assert not studio_run.ranking_file(1).exists()
     assert authed.post("/breed", json={"kind": "next"}).status_code == 403
 
 
@@ -106,86 +106,86 @@ def card_cell(page: str, gid: str) -> tuple[int, int]:
             int(next(c for c in classes if c.startswith("cell-r"))[6:]))
 
 
-def test_a_picture_is_served_with_caching_headers(authed: TestClient, run: Layout) -> None:
+def test_a_picture_is_served_with_caching_headers(authed: TestClient, studio_run: Layout) -> None:
     _, src = card_sources(authed.get("/generation/1").text, "g0001-00")
     assert src.startswith("/picture/g0001-00?v=")
     response = authed.get(src)
     assert response.status_code == 200 and response.headers["content-type"] == "image/png"
     assert "immutable" in response.headers["cache-control"] and response.headers["last-modified"]
-    assert response.content == run.picture_file("g0001-00").read_bytes()
+    assert response.content == studio_run.picture_file("g0001-00").read_bytes()
     again = authed.get(src, headers={"If-None-Match": response.headers["etag"]})
     assert again.status_code == 304 and again.content == b""
     unversioned = authed.get("/picture/g0001-00")
     assert unversioned.status_code == 200 and "immutable" not in unversioned.headers["cache-control"]
 
 
-def test_a_generation_s_thumbnails_come_in_one_sheet_made_once(authed: TestClient, run: Layout) -> None:
+def test_a_generation_s_thumbnails_come_in_one_sheet_made_once(authed: TestClient, studio_run: Layout) -> None:
     from tests.helpers.report import landscape
     from terravolve.model.genome_xml import read_genome
     from terravolve.core.images import read_rgb8, write_png
 
     page = authed.get("/generation/1").text
-    sheets = {card_sources(page, gid)[0] for gid in run.genome_ids(1)}
+    sheets = {card_sources(page, gid)[0] for gid in studio_run.genome_ids(1)}
     assert len(sheets) == 1 and next(iter(sheets)).startswith("/sheet/1/0?v=")  # 16 pictures: one request
     sheet = sheets.pop()
     response = authed.get(sheet)
     assert response.status_code == 200 and response.headers["content-type"] == "image/jpeg"
     assert "immutable" in response.headers["cache-control"]
     assert authed.get(sheet, headers={"If-None-Match": response.headers["etag"]}).status_code == 304
-    [made] = run.sheet_files(1, 0)
+    [made] = studio_run.sheet_files(1, 0)
     assert made.read_bytes() == response.content
     written = made.stat().st_mtime_ns
     assert authed.get(sheet).content == response.content and made.stat().st_mtime_ns == written
     # each card's cell holds its own picture (64x48 here: cells of 64x48), colours close; the cells differ
     pixels = read_rgb8(made).astype(int)
     assert pixels.shape == (4 * 48, 4 * 64, 3)
-    means = {gid: read_rgb8(run.picture_file(gid)).astype(int).mean(axis=(0, 1)) for gid in run.genome_ids(1)}
-    for gid in run.genome_ids(1):
+    means = {gid: read_rgb8(studio_run.picture_file(gid)).astype(int).mean(axis=(0, 1)) for gid in studio_run.genome_ids(1)}
+    for gid in studio_run.genome_ids(1):
         column, row = card_cell(page, gid)
         assert (column, row) == (int(gid[-2:]) % 4, int(gid[-2:]) // 4)
         cell = pixels[row * 48:(row + 1) * 48, column * 64:(column + 1) * 64].mean(axis=(0, 1))
         nearest = min(means, key=lambda other: abs(means[other] - cell).max())
         assert nearest == gid and abs(means[gid] - cell).max() < 10, gid
     # a picture rendered again: a new address, a new sheet, the old one gone
-    genome = read_genome(run.genome_file("g0001-05"))
-    write_png(run.picture_file("g0001-02"), landscape(genome))
+    genome = read_genome(studio_run.genome_file("g0001-05"))
+    write_png(studio_run.picture_file("g0001-02"), landscape(genome))
     new_sheet, _ = card_sources(authed.get("/generation/1").text, "g0001-02")
     assert new_sheet != sheet
     assert authed.get(new_sheet).content != response.content
-    assert run.sheet_files(1, 0) != [made] and not made.exists()
+    assert studio_run.sheet_files(1, 0) != [made] and not made.exists()
     # no generation, no sheet there, or not a number: 404
     assert authed.get("/sheet/7/0").status_code == 404 and authed.get("/sheet/1/1").status_code == 404
     assert authed.get("/sheet/1/..%2F..").status_code == 404
 
 
-def test_thumbnails_are_made_once_and_again_for_a_new_picture(authed: TestClient, run: Layout) -> None:
+def test_thumbnails_are_made_once_and_again_for_a_new_picture(authed: TestClient, studio_run: Layout) -> None:
     from tests.helpers.report import landscape
     from terravolve.model.genome_xml import read_genome
     from terravolve.core.images import read_rgb8, write_png
     from terravolve.studio.views import thumbnail_url
 
-    thumb = thumbnail_url("g0001-02", run.picture_file("g0001-02"))
+    thumb = thumbnail_url("g0001-02", studio_run.picture_file("g0001-02"))
     assert thumb is not None
     response = authed.get(thumb)
     assert response.status_code == 200 and response.headers["content-type"] == "image/jpeg"
     assert response.content[:3] == b"\xff\xd8\xff" and "immutable" in response.headers["cache-control"]
     assert authed.get(thumb, headers={"If-None-Match": response.headers["etag"]}).status_code == 304
-    [made] = run.thumbnail_files("g0001-02")
+    [made] = studio_run.thumbnail_files("g0001-02")
     assert made.read_bytes() == response.content
     written = made.stat().st_mtime_ns
     assert authed.get(thumb).content == response.content and made.stat().st_mtime_ns == written
     # the thumbnail looks like the picture: the same size here (64x48), colours close
     thumb_pixels = read_rgb8(made).astype(int)
-    picture_pixels = read_rgb8(run.picture_file("g0001-02")).astype(int)
+    picture_pixels = read_rgb8(studio_run.picture_file("g0001-02")).astype(int)
     assert thumb_pixels.shape == picture_pixels.shape
     assert abs(thumb_pixels.mean(axis=(0, 1)) - picture_pixels.mean(axis=(0, 1))).max() < 6
     # rendered again (another picture): a new address, a new thumbnail, the old one gone
-    genome = read_genome(run.genome_file("g0001-05"))
-    write_png(run.picture_file("g0001-02"), landscape(genome))
-    new_thumb = thumbnail_url("g0001-02", run.picture_file("g0001-02"))
+    genome = read_genome(studio_run.genome_file("g0001-05"))
+    write_png(studio_run.picture_file("g0001-02"), landscape(genome))
+    new_thumb = thumbnail_url("g0001-02", studio_run.picture_file("g0001-02"))
     assert new_thumb != thumb
     assert authed.get(new_thumb).content != response.content
-    assert len(run.thumbnail_files("g0001-02")) == 1 and not made.exists()
+    assert len(studio_run.thumbnail_files("g0001-02")) == 1 and not made.exists()
 
 
 def test_static_files_carry_their_content_version(authed: TestClient) -> None:
@@ -197,50 +197,50 @@ def test_static_files_carry_their_content_version(authed: TestClient) -> None:
     assert "placeOfKey" in response.text
 
 
-def test_keep_and_unkeep_write_keep_txt_through_keepers(authed: TestClient, run: Layout) -> None:
+def test_keep_and_unkeep_write_keep_txt_through_keepers(authed: TestClient, studio_run: Layout) -> None:
     from terravolve.rank.favourites import read_keepers
 
     assert authed.post("/keep", json={"id": "g0001-03", "keep": True}).status_code == 403  # cookie only
     assert post(authed, "/keep", {"id": "g0001-03", "keep": True})["kept"] is True
     assert post(authed, "/keep", {"id": "g0000-07", "keep": True})["keepers"] == ["g0001-03", "g0000-07"]
     assert post(authed, "/keep", {"id": "g0001-03", "keep": False})["kept"] is False
-    assert read_keepers(run) == ["g0000-07"]
+    assert read_keepers(studio_run) == ["g0000-07"]
     for bad in ({"id": "../renders/keep.txt", "keep": True}, {"id": "g0009-00", "keep": True},
                 {"id": "g0001-01", "keep": "yes"}):
         assert post(authed, "/keep", bad)["status"] == 400
     assert 'id="keeper-g0000-07"' in authed.get("/keepers").text
 
 
-def test_a_damaged_keep_txt_is_shown_and_left_as_it_is(authed: TestClient, run: Layout) -> None:
-    run.keep_file.write_text("g0001-03\nnot an id\n")
+def test_a_damaged_keep_txt_is_shown_and_left_as_it_is(authed: TestClient, studio_run: Layout) -> None:
+    studio_run.keep_file.write_text("g0001-03\nnot an id\n")
     answer = post(authed, "/keep", {"id": "g0001-04", "keep": True})
     assert answer["status"] == 409
-    assert answer["error"] == [f"terravolve: error: {run.keep_file}: line 2: 'not an id' is not a genome id "
+    assert answer["error"] == [f"terravolve: error: {studio_run.keep_file}: line 2: 'not an id' is not a genome id "
                                "(like g0003-07)"]
-    assert run.keep_file.read_text() == "g0001-03\nnot an id\n"
+    assert studio_run.keep_file.read_text() == "g0001-03\nnot an id\n"
     assert "line 2: &#39;not an id&#39; is not a genome id" in authed.get("/keepers").text
 
 
-def test_exports_are_served_by_name_from_the_listing_only(authed: TestClient, run: Layout) -> None:
+def test_exports_are_served_by_name_from_the_listing_only(authed: TestClient, studio_run: Layout) -> None:
     from terravolve.core.images import write_png
     import numpy as np
 
     assert authed.get("/final/g0001-03").status_code == 404  # no final export yet
-    write_png(run.export_file("g0001-03", (64, 48), "final"), np.zeros((48, 64, 3), np.uint8))
+    write_png(studio_run.export_file("g0001-03", (64, 48), "final"), np.zeros((48, 64, 3), np.uint8))
     page = authed.get("/genome/g0001-03").text
     assert 'href="/final/g0001-03"' in page and "64x48 final" in page
     final = authed.get("/final/g0001-03").text
     src = html.unescape(final.split('<img src="', 2)[2].split('"', 1)[0])
     assert src.startswith("/export/g0001-03-64x48-final.png?v=")
-    assert authed.get(src).content == run.export_file("g0001-03", (64, 48), "final").read_bytes()
+    assert authed.get(src).content == studio_run.export_file("g0001-03", (64, 48), "final").read_bytes()
     for name in ["..%2Fgenomes%2Frun.toml", "g0001-03-64x48-draft.png", ".work", "g0001-03.png"]:
         assert authed.get(f"/export/{name}").status_code == 404
 
 
-def test_a_rank_above_nine_is_placed_there(authed: TestClient, run: Layout) -> None:
+def test_a_rank_above_nine_is_placed_there(authed: TestClient, studio_run: Layout) -> None:
     from terravolve.rank.ranking import write_user_ranking
 
-    write_user_ranking(run, 1, [f"g0001-{i:02d}" for i in range(12)])
+    write_user_ranking(studio_run, 1, [f"g0001-{i:02d}" for i in range(12)])
     answer = post(authed, "/generation/1/rank", {"action": "place", "id": "g0001-15", "place": 11})
     assert answer["user"]["g0001-15"] == 11 and answer["user"]["g0001-10"] == 12
     assert post(authed, "/generation/1/rank", {"action": "place", "id": "g0001-15", "place": True})["status"] == 400
@@ -248,22 +248,22 @@ def test_a_rank_above_nine_is_placed_there(authed: TestClient, run: Layout) -> N
 
 # -- ranking -------------------------------------------------------------------------------------
 
-def test_ranking_writes_ranking_txt_as_terravolve_rank_does(authed: TestClient, run: Layout) -> None:
+def test_ranking_writes_ranking_txt_as_terravolve_rank_does(authed: TestClient, studio_run: Layout) -> None:
     for gid, place in (("g0001-05", 1), ("g0001-02", 2), ("g0001-09", 3), ("g0001-02", 1)):
         answer = post(authed, "/generation/1/rank", {"action": "place", "id": gid, "place": place})
         assert answer["status"] == 200, answer
-    assert generation_ranking(run, 1).user_ranked == ("g0001-02", "g0001-05", "g0001-09")
+    assert generation_ranking(studio_run, 1).user_ranked == ("g0001-02", "g0001-05", "g0001-09")
     assert answer["user"] == {"g0001-02": 1, "g0001-05": 2, "g0001-09": 3}
     answer = post(authed, "/generation/1/rank", {"action": "remove", "id": "g0001-05"})
-    assert generation_ranking(run, 1).user_ranked == ("g0001-02", "g0001-09")
+    assert generation_ranking(studio_run, 1).user_ranked == ("g0001-02", "g0001-09")
     post(authed, "/generation/1/rank", {"action": "undo"})
     post(authed, "/generation/1/rank", {"action": "undo"})
-    assert generation_ranking(run, 1).user_ranked == ("g0001-05", "g0001-02", "g0001-09")
+    assert generation_ranking(studio_run, 1).user_ranked == ("g0001-05", "g0001-02", "g0001-09")
 
 
-def test_a_rename_in_the_file_manager_shows_on_reload(authed: TestClient, run: Layout) -> None:
+def test_a_rename_in_the_file_manager_shows_on_reload(authed: TestClient, studio_run: Layout) -> None:
     post(authed, "/generation/1/rank", {"action": "place", "id": "g0001-04", "place": 1})
-    picture = run.picture_file("g0001-11")
+    picture = studio_run.picture_file("g0001-11")
     picture.rename(picture.with_name("2-g0001-11.png"))
     page = authed.get("/generation/1").text
     card = page.split('id="card-g0001-11"', 1)[1].split("</li>", 1)[0]
@@ -272,27 +272,27 @@ def test_a_rename_in_the_file_manager_shows_on_reload(authed: TestClient, run: L
     assert answer["user"] == {"g0001-04": 1, "g0001-11": 2, "g0001-07": 3}
 
 
-def test_conflicts_are_shown_as_the_command_line_reports_them(authed: TestClient, run: Layout) -> None:
+def test_conflicts_are_shown_as_the_command_line_reports_them(authed: TestClient, studio_run: Layout) -> None:
     post(authed, "/generation/1/rank", {"action": "place", "id": "g0001-04", "place": 1})
-    picture = run.picture_file("g0001-11")
+    picture = studio_run.picture_file("g0001-11")
     picture.rename(picture.with_name("1-g0001-11.png"))
     page = authed.get("/generation/1").text
     assert "terravolve: error: " in page and "2 genomes have rank 1 (g0001-04, g0001-11)" in page
-    before = run.ranking_file(1).read_bytes()
+    before = studio_run.ranking_file(1).read_bytes()
     answer = post(authed, "/generation/1/rank", {"action": "place", "id": "g0001-06", "place": 2})
     assert answer["status"] == 409 and str(answer["error"][0]).startswith("terravolve: error: ")
-    assert run.ranking_file(1).read_bytes() == before
+    assert studio_run.ranking_file(1).read_bytes() == before
 
 
-def test_a_generation_bred_from_cannot_be_ranked_again(authed: TestClient, run: Layout) -> None:
+def test_a_generation_bred_from_cannot_be_ranked_again(authed: TestClient, studio_run: Layout) -> None:
     answer = post(authed, "/generation/0/rank", {"action": "place", "id": "g0000-01", "place": 1})
     assert answer["status"] == 409 and "bred from already" in str(answer["error"])
 
 
-def test_the_genes_page_marks_differences_from_the_parents(authed: TestClient, run: Layout) -> None:
+def test_the_genes_page_marks_differences_from_the_parents(authed: TestClient, studio_run: Layout) -> None:
     from terravolve.model.genome_xml import read_genome
 
-    child = next(read_genome(p) for p in run.genome_files(1) if read_genome(p).origin.kind == "bred")
+    child = next(read_genome(p) for p in studio_run.genome_files(1) if read_genome(p).origin.kind == "bred")
     page = authed.get(f"/genome/{child.id}").text
     for parent in child.origin.parents:
         assert f'href="/genome/{parent}"' in page
@@ -322,12 +322,12 @@ def test_a_second_breed_is_refused_while_one_runs(authed: TestClient, monkeypatc
     assert state["running"] is False and state["result"] == 2 and state["error"] == []
 
 
-def test_a_finished_breed_has_made_the_new_generation_s_sheet(authed: TestClient, run: Layout,
+def test_a_finished_breed_has_made_the_new_generation_s_sheet(authed: TestClient, studio_run: Layout,
                                                               monkeypatch: pytest.MonkeyPatch) -> None:
     states = []
 
     def bred(*args: object, **kwargs: object) -> int:
-        assert not run.sheet_files(1, 0)
+        assert not studio_run.sheet_files(1, 0)
         return 1  # stands for the generation a breed made
 
     monkeypatch.setattr("terravolve.studio.jobs.next_generation", bred)
@@ -337,10 +337,10 @@ def test_a_finished_breed_has_made_the_new_generation_s_sheet(authed: TestClient
     assert post(authed, "/breed", {"kind": "next"})["status"] == 202
     breeder.join(30)
     assert states == [True]  # made while the step still ran: the page it opens finds it made
-    assert len(run.sheet_files(1, 0)) == 1 and authed.get("/breed/state").json()["opens"] == "/generation/1"
+    assert len(studio_run.sheet_files(1, 0)) == 1 and authed.get("/breed/state").json()["opens"] == "/generation/1"
 
 
-def test_a_breed_error_is_shown_with_the_cli_message(authed: TestClient, run: Layout,
+def test_a_breed_error_is_shown_with_the_cli_message(authed: TestClient, studio_run: Layout,
                                                      monkeypatch: pytest.MonkeyPatch) -> None:
     from terravolve.score.scores import score_generation
 
@@ -351,7 +351,7 @@ def test_a_breed_error_is_shown_with_the_cli_message(authed: TestClient, run: La
     authed.app.state.breeder.join(60)  # type: ignore[attr-defined]
     state = authed.get("/breed/state").json()
     assert state["running"] is False and state["result"] is None
-    assert state["error"] == [f"terravolve: error: {run.render_dir(1)}: generation 1 is not ranked: "
+    assert state["error"] == [f"terravolve: error: {studio_run.render_dir(1)}: generation 1 is not ranked: "
                               "rename its best pictures 1-<id>.png, 2-…, tag them rank1…, or list ids in "
                               "ranking.txt; or let a measure decide (--measure gcf; in make: MEASURE=gcf)"]
 
@@ -367,15 +367,15 @@ def chromium() -> str:
 
 
 @pytest.fixture
-def served(run: Layout) -> Iterator[str]:
+def served(studio_run: Layout) -> Iterator[str]:
     """The studio of ``run`` on a free loopback port, served by uvicorn in a thread; yields its address."""
     from terravolve.studio.server import serving_in_thread, studio_url
 
-    with serving_in_thread(create_app(run, TOKEN)) as port:
+    with serving_in_thread(create_app(studio_run, TOKEN)) as port:
         yield studio_url("127.0.0.1", port, TOKEN)
 
 
-def test_ranking_by_keys_and_clicks_in_a_browser(served: str, run: Layout) -> None:
+def test_ranking_by_keys_and_clicks_in_a_browser(served: str, studio_run: Layout) -> None:
     browser_path = chromium()
     playwright_api = pytest.importorskip("playwright.sync_api")
     with playwright_api.sync_playwright() as playwright:
@@ -399,11 +399,11 @@ def test_ranking_by_keys_and_clicks_in_a_browser(served: str, run: Layout) -> No
             assert not page.is_visible("#large")
             page.click('#card-g0001-08 button[data-place="3"]')
             page.wait_for_selector('#card-g0001-08[data-user-rank="3"]')
-            assert generation_ranking(run, 1).user_ranked == ("g0001-01", "g0001-03", "g0001-08")
+            assert generation_ranking(studio_run, 1).user_ranked == ("g0001-01", "g0001-03", "g0001-08")
             page.keyboard.press("u")
             page.wait_for_selector('#card-g0001-08[data-user-rank=""]')
-            assert generation_ranking(run, 1).user_ranked == ("g0001-01", "g0001-03")
-            picture = run.picture_file("g0001-12")
+            assert generation_ranking(studio_run, 1).user_ranked == ("g0001-01", "g0001-03")
+            picture = studio_run.picture_file("g0001-12")
             picture.rename(picture.with_name("3-g0001-12.png"))
             page.reload()
             page.wait_for_selector('#card-g0001-12[data-user-rank="3"]')
@@ -412,12 +412,12 @@ def test_ranking_by_keys_and_clicks_in_a_browser(served: str, run: Layout) -> No
             browser.close()
 
 
-def test_the_page_says_how_far_the_measures_agree_with_the_person(authed: TestClient, run: Layout) -> None:
+def test_the_page_says_how_far_the_measures_agree_with_the_person(authed: TestClient, studio_run: Layout) -> None:
     from terravolve.rank.ranking import write_user_ranking
 
     assert "Kendall" not in authed.get("/generation/1").text  # nothing ranked by a person yet
     for generation in (0, 1):
-        write_user_ranking(run, generation, run.genome_ids(generation)[:3])
+        write_user_ranking(studio_run, generation, studio_run.genome_ids(generation)[:3])
     page = html.unescape(authed.get("/generation/1").text)
     assert "Over the 2 generations you ranked, the measures agree with you (Kendall's τ" in page
     assert "gcf τ = " in page and "your taste model, predicting each from the others: τ = " in page
@@ -522,14 +522,14 @@ def test_stop_ends_the_autopilot_between_generations_and_it_resumes(fresh: Layou
 
 
 @pytest.mark.povray
-def test_keep_high_ranks_and_a_final_beside_the_draft_in_a_browser(run: Layout, browser: object) -> None:
+def test_keep_high_ranks_and_a_final_beside_the_draft_in_a_browser(studio_run: Layout, browser: object) -> None:
     from terravolve.rank.favourites import read_keepers
     from terravolve.rank.ranking import write_user_ranking
     from terravolve.studio.server import serving_in_thread, studio_url
 
     eleven = [f"g0001-{i:02d}" for i in range(11)]
-    write_user_ranking(run, 1, eleven)
-    with serving_in_thread(create_app(run, TOKEN, tiny_settings())) as port:
+    write_user_ranking(studio_run, 1, eleven)
+    with serving_in_thread(create_app(studio_run, TOKEN, tiny_settings())) as port:
         page, statuses = watched_page(browser, studio_url("127.0.0.1", port, TOKEN))
         page.wait_for_selector("#card-g0001-15 img")
         # favourites: k on the selected picture, or its heart; k again takes it off
@@ -537,16 +537,16 @@ def test_keep_high_ranks_and_a_final_beside_the_draft_in_a_browser(run: Layout, 
         page.wait_for_selector("#card-g0001-00[data-kept]")
         page.click("#card-g0001-12 button.keep")
         page.wait_for_selector("#card-g0001-12[data-kept]")
-        assert read_keepers(run) == ["g0001-00", "g0001-12"]
+        assert read_keepers(studio_run) == ["g0001-00", "g0001-12"]
         page.keyboard.press("k")
         page.wait_for_selector("#card-g0001-00:not([data-kept])")
-        assert read_keepers(run) == ["g0001-12"]
+        assert read_keepers(studio_run) == ["g0001-12"]
         # Shift+1 places the selected picture 11th; u undoes it
         page.click("#card-g0001-15 .caption")
         page.keyboard.press("Escape")
         page.keyboard.press("Shift+Digit1")
         page.wait_for_selector('#card-g0001-15[data-user-rank="11"]')
-        assert generation_ranking(run, 1).user_ranked == (*eleven[:10], "g0001-15", "g0001-10")
+        assert generation_ranking(studio_run, 1).user_ranked == (*eleven[:10], "g0001-15", "g0001-10")
         page.keyboard.press("u")
         page.wait_for_selector('#card-g0001-15[data-user-rank=""]')
         # the keepers page lists the favourite; the genome page renders its final and compares
@@ -563,14 +563,14 @@ def test_keep_high_ranks_and_a_final_beside_the_draft_in_a_browser(run: Layout, 
         page.goto(page.url.replace("/final/g0001-12", "/keepers"))
         assert "g0001-12-32x24-final.png" in page.inner_text("table.exports-table")
     assert any(s.startswith("rendering the final picture") for s in statuses), statuses
-    assert run.export_file("g0001-12", (32, 24), "final").is_file()
+    assert studio_run.export_file("g0001-12", (32, 24), "final").is_file()
 
 
-def test_prepare_makes_a_generations_sheets(run: Layout) -> None:
+def test_prepare_makes_a_generations_sheets(studio_run: Layout) -> None:
     from terravolve.studio.pictures import Sheets
 
-    Sheets(run).prepare(1)
-    assert [p.name.split(".")[0] for p in run.thumbnails_dir(1).iterdir()] == ["sheet-0"]
+    Sheets(studio_run).prepare(1)
+    assert [p.name.split(".")[0] for p in studio_run.thumbnails_dir(1).iterdir()] == ["sheet-0"]
 
 
 def test_the_gene_rows_hold_a_profile_s_extra_genes_compared_by_name() -> None:
@@ -588,18 +588,18 @@ def test_the_gene_rows_hold_a_profile_s_extra_genes_compared_by_name() -> None:
     assert height.parents[1].code is None and not height.parents[1].differs  # experiment1 has no such gene
 
 
-def test_the_quality_a_picture_was_rendered_in_is_told_by_its_key(run: Layout) -> None:
+def test_the_quality_a_picture_was_rendered_in_is_told_by_its_key(studio_run: Layout) -> None:
     from terravolve.core import atomic
     from terravolve.model.genome_xml import read_genome
     from terravolve.render.job import render_key
     from terravolve.render.scene import scene_text
     from terravolve.studio.views import rendered_quality
 
-    genome = read_genome(run.genome_file("g0001-03"))
-    assert rendered_quality(run, genome, (64, 48)) is None  # painted: no key
+    genome = read_genome(studio_run.genome_file("g0001-03"))
+    assert rendered_quality(studio_run, genome, (64, 48)) is None  # painted: no key
     for quality in ("draft", "final"):
-        atomic.write_bytes(run.key_file(genome.id), render_key(scene_text(genome, quality), (64, 48), quality).encode())
-        assert rendered_quality(run, genome, (64, 48)) == quality
-        assert rendered_quality(run, genome, (32, 24)) is None  # a key of another size
-    atomic.write_bytes(run.key_file(genome.id), b"\xff not a key")
-    assert rendered_quality(run, genome, (64, 48)) is None
+        atomic.write_bytes(studio_run.key_file(genome.id), render_key(scene_text(genome, quality), (64, 48), quality).encode())
+        assert rendered_quality(studio_run, genome, (64, 48)) == quality
+        assert rendered_quality(studio_run, genome, (32, 24)) is None  # a key of another size
+    atomic.write_bytes(studio_run.key_file(genome.id), b"\xff not a key")
+    assert rendered_quality(studio_run, genome, (64, 48)) is None
