@@ -1,4 +1,4 @@
-"""GCF and Kolmogorov complexity against DESIGN.md's definition and reference values."""
+"""GCF and Kolmogorov complexity against the definition in docs/architecture.md and reference values."""
 
 from __future__ import annotations
 
@@ -22,15 +22,17 @@ from terravolve.score.measures import (BLOCK_PIXELS, COLOUR_BLOCK, COMBINATIONS,
                                  ranks, weighted_terms)
 from tests.helpers.pictures import checkerboard, noise, ramp, reference_colourfulness, reference_gcf_levels, uniform
 
-DOCS = Path(__file__).resolve().parents[2] / "docs"
+# Copies of docs/contact-sheet-{draft,final}.png as they were on 2026-12-20: fixed test data, so
+# re-making the docs pictures (docs/pictures.py) changes no test.
+GOLDEN = Path(__file__).resolve().parents[1] / "golden"
 
 
 @functools.cache
 def rendered_pictures() -> tuple[np.ndarray, ...]:
-    """The 32 real renders (320x240, 16 drafts and their 16 finals) of the contact sheets in docs/."""
+    """The 32 real renders (320x240, 16 drafts and their 16 finals) of the contact sheets in tests/golden/."""
     pictures = []
     for sheet in ("draft", "final"):
-        rgb = read_rgb8(DOCS / f"contact-sheet-{sheet}.png")  # 4x4 cells of 320x240, 4-pixel gutters
+        rgb = read_rgb8(GOLDEN / f"contact-sheet-{sheet}.png")  # 4x4 cells of 320x240, 4-pixel gutters
         pictures += [np.ascontiguousarray(rgb[row * 244:row * 244 + 240, column * 324:column * 324 + 320])
                      for row in range(4) for column in range(4)]
     return tuple(pictures)
