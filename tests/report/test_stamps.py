@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import time
 from pathlib import Path
 
@@ -18,7 +19,7 @@ def test_digest_is_of_the_data_not_its_order() -> None:
     assert digest({"a": 1, "b": [1, 2]}) != digest({"a": 1, "b": [2, 1]})
     assert digest({"path": Path("x.png")}) == digest({"path": "x.png"})  # paths by their text
     key = digest([])
-    assert len(key) == 64 and int(key, 16) >= 0
+    assert len(key) == 64 and re.fullmatch(r"[0-9a-f]{64}", key)  # a SHA-256 hex digest
 
 
 def test_file_stamp_changes_with_the_file(tmp_path: Path) -> None:
