@@ -37,11 +37,19 @@ def test_rank_with_ids_writes_ranking_txt(run_of_eight):
     assert invoke("rank", "0", "g0000-02", *root_args(run_of_eight)).exit_code == 0
 
 
-@pytest.mark.parametrize("ids", [["g0000-06", "g0000-66"], ["g0000-06", "g0000-06"], ["g0001-01"]])
+# README's exit codes: 3 for a bad ranking. An id of a generation that does not exist ends with
+# exit 1 instead ("generation 1 does not exist", a LayoutError): marked, so that it shows.
+ID_OF_NO_GENERATION = pytest.mark.xfail(
+    strict=True, reason="rank g0001-01 on a run of one generation exits 1 (LayoutError), README promises 3")
+
+
+@pytest.mark.parametrize("ids", [["g0000-06", "g0000-66"], ["g0000-06", "g0000-06"],
+                                 pytest.param(["g0001-01"], marks=ID_OF_NO_GENERATION)])
 def test_rank_refuses_bad_ids(run_of_eight, ids):
     result = invoke("rank", *ids, *root_args(run_of_eight))
-    assert result.exit_code in (1, 3) and "error" in result.output
+    assert "error" in result.output
     assert not run_of_eight.ranking_file(0).exists()
+    assert result.exit_code == 3, result.output
 
 
 def test_rank_conflict_exits_3_naming_the_files_and_writes_nothing(run_of_eight):
