@@ -1,4 +1,4 @@
-"""Reading any picture as the 8-bit grey image of DESIGN.md; atomic PNG writes."""
+"""Reading any picture as the 8-bit grey image of docs/architecture.md; atomic PNG writes."""
 
 from __future__ import annotations
 

@@ -29,7 +29,7 @@ def noise(seed: int, shape: tuple[int, ...]) -> npt.NDArray[np.uint8]:
 
 
 def reference_gcf_levels(grey: npt.NDArray[np.uint8], levels: int = 9) -> npt.NDArray[np.float64]:
-    """DESIGN.md's GCF levels written the plain way, in float64, for comparison."""
+    """The GCF levels of docs/architecture.md written the plain way, in float64, for comparison."""
     linear = (grey.astype(np.float64) / 255.0) ** 2.2
     contrasts = np.zeros(levels)
     for i in range(levels):

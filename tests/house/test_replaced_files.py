@@ -1,5 +1,5 @@
 """Every file of a run replaced by something a file should not be (a FIFO, a symbolic link to a
-folder, random bytes): the commands that read it end on one line with an exit code of DESIGN.md,
+folder, random bytes): the commands that read it end on one line with an exit code of docs/architecture.md,
 never a traceback or a hang (issue 13's battery, in small: by hand it also ran dangling links,
 folders and empty files through seven commands, 630 runs)."""
 
