@@ -25,7 +25,7 @@ def test_every_command_has_help(runner: CliRunner) -> None:
         assert command.help, name
 
 
-def test_help_lists_the_commands():
+def test_help_lists_the_commands() -> None:
     result = invoke("--help")
     for name in ("rank", "select", "crossover", "mutate", "breed"):
         assert f"  {name} " in result.output

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from typing import Any
 from pathlib import Path
 
 import pytest
@@ -14,7 +15,7 @@ from terravolve.run.settings import init_run
 
 
 @pytest.fixture(scope="module")
-def exported(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, object]]:
+def exported(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any]]:
     """A run of 3 genomes in generation 0 and an empty generation 1; g0000-01 exported at 64x48
     final (the module's one render, one POV-Ray on two threads), with the JSON printed."""
     root = tmp_path_factory.mktemp("export") / "run"
@@ -26,11 +27,11 @@ def exported(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, 
 
 
 def test_export_renders_a_final_picture_named_by_id_size_and_quality(
-        exported: tuple[Path, dict[str, object]]) -> None:
+        exported: tuple[Path, dict[str, Any]]) -> None:
     root, answer = exported
     picture = root / "exports" / "g0000-01-64x48-final.png"
     assert answer["files"] == {"g0000-01": str(Layout(root).export_file("g0000-01", (64, 48), "final"))}
-    assert answer["counts"]["rendered"] == 1  # type: ignore[index]
+    assert answer["counts"]["rendered"] == 1
     assert image_size(picture) == (64, 48)
     assert (root / "exports" / ".work" / "g0000-01-64x48-final.key").is_file()
     # the run's own pictures and settings are left alone
@@ -40,7 +41,7 @@ def test_export_renders_a_final_picture_named_by_id_size_and_quality(
     assert read_settings(Layout(root)).size is None
 
 
-def test_a_second_export_is_cached(exported: tuple[Path, dict[str, object]]) -> None:
+def test_a_second_export_is_cached(exported: tuple[Path, dict[str, Any]]) -> None:
     root, _ = exported
     picture = root / "exports" / "g0000-01-64x48-final.png"
     before = picture.stat().st_mtime_ns
@@ -52,7 +53,7 @@ def test_a_second_export_is_cached(exported: tuple[Path, dict[str, object]]) -> 
 
 
 @pytest.mark.parametrize("ids", [["g0007-01"], ["g0000-01", "g0000-09"]])
-def test_an_unknown_id_is_exit_3_on_one_line_naming_it(exported: tuple[Path, dict[str, object]],
+def test_an_unknown_id_is_exit_3_on_one_line_naming_it(exported: tuple[Path, dict[str, Any]],
                                                        ids: list[str]) -> None:
     root, _ = exported
     result = invoke("export", *ids, "--root", root, "--size", "64x48")
@@ -61,7 +62,7 @@ def test_an_unknown_id_is_exit_3_on_one_line_naming_it(exported: tuple[Path, dic
     assert len(lines) == 1 and ids[-1] in lines[0] and lines[0].startswith("terravolve: error:")
 
 
-def test_export_refuses_what_is_no_id(exported: tuple[Path, dict[str, object]]) -> None:
+def test_export_refuses_what_is_no_id(exported: tuple[Path, dict[str, Any]]) -> None:
     root, _ = exported
     result = invoke("export", "../etc/passwd", "--root", root)
     assert result.exit_code == 3 and "not a genome id" in result.output

@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from tests.helpers.cli import invoke
 from tests.helpers.runs import root_args, make_run, place_pictures, rename, write_scores
+from terravolve.core.paths import Layout
 from terravolve.ga.breed import replay_origin
 from terravolve.model.genome_xml import read_genome
 from terravolve.rank.ranking import read_decision
 
 
-def test_select_prints_the_pairs_breed_draws(run_of_eight):
+def test_select_prints_the_pairs_breed_draws(run_of_eight: Layout) -> None:
     result = invoke("select", *root_args(run_of_eight))
     assert result.exit_code == 0, result.output
     pairs = [tuple(line.split("\t")) for line in result.output.splitlines()]
@@ -21,7 +24,7 @@ def test_select_prints_the_pairs_breed_draws(run_of_eight):
     assert [c.origin.parents for c in children[::2]] == pairs
 
 
-def test_select_pairs_seed_and_out(run_of_eight, tmp_path):
+def test_select_pairs_seed_and_out(run_of_eight: Layout, tmp_path: Path) -> None:
     out = tmp_path / "pairs.tsv"
     result = invoke("select", "0", "--pairs", "20", "--seed", "3", "--out", out, *root_args(run_of_eight))
     assert result.exit_code == 0 and "20 pairs" in result.output
@@ -31,7 +34,7 @@ def test_select_pairs_seed_and_out(run_of_eight, tmp_path):
     assert again.output.splitlines() == lines
 
 
-def test_crossover_of_two_files(run_of_eight, tmp_path):
+def test_crossover_of_two_files(run_of_eight: Layout, tmp_path: Path) -> None:
     a, b = run_of_eight.genome_file("g0000-01"), run_of_eight.genome_file("g0000-04")
     out = tmp_path / "kids"
     result = invoke("crossover", a, b, "--out", out, "--seed", "5", "--kind", "uniform")
@@ -49,7 +52,7 @@ def test_crossover_of_two_files(run_of_eight, tmp_path):
     assert not (out / "g0001-09.xml").exists()
 
 
-def test_crossover_is_reproducible_and_checks_its_input(run_of_eight, tmp_path):
+def test_crossover_is_reproducible_and_checks_its_input(run_of_eight: Layout, tmp_path: Path) -> None:
     a, b = run_of_eight.genome_file("g0000-01"), run_of_eight.genome_file("g0000-04")
     for name in ("x", "y"):
         invoke("crossover", a, b, "--out", tmp_path / name, "--seed", "8")
@@ -65,7 +68,7 @@ def test_crossover_is_reproducible_and_checks_its_input(run_of_eight, tmp_path):
     assert not (tmp_path / "z").exists()
 
 
-def test_crossover_then_mutate_is_a_breeding_step(run_of_eight, tmp_path):
+def test_crossover_then_mutate_is_a_breeding_step(run_of_eight: Layout, tmp_path: Path) -> None:
     a, b = run_of_eight.genome_file("g0000-02"), run_of_eight.genome_file("g0000-07")
     scratch, final = tmp_path / "scratch", tmp_path / "gen"
     invoke("crossover", a, b, "--out", scratch, "--seed", "1")
@@ -78,7 +81,7 @@ def test_crossover_then_mutate_is_a_breeding_step(run_of_eight, tmp_path):
     assert (replay_origin(child, parents) == child.code_array()).all()
 
 
-def test_mutate_refuses_its_input_and_keeps_rate_zero_codes(run_of_eight, tmp_path):
+def test_mutate_refuses_its_input_and_keeps_rate_zero_codes(run_of_eight: Layout, tmp_path: Path) -> None:
     source = run_of_eight.genome_file("g0000-03")
     result = invoke("mutate", source, "--out", run_of_eight.generation_dir(0))
     assert result.exit_code == 1 and "own input" in result.output
@@ -89,7 +92,7 @@ def test_mutate_refuses_its_input_and_keeps_rate_zero_codes(run_of_eight, tmp_pa
     assert invoke("mutate", source, "--out", tmp_path, "--id", "nonsense").exit_code == 3
 
 
-def test_breed_writes_the_next_generation_and_refuses_to_overwrite(run_of_eight):
+def test_breed_writes_the_next_generation_and_refuses_to_overwrite(run_of_eight: Layout) -> None:
     pictures = place_pictures(run_of_eight)
     rename(pictures["g0000-05"], "1-")
     write_scores(run_of_eight, 0, {f"g0000-{i:02d}": float(i) for i in range(8)})
@@ -98,7 +101,9 @@ def test_breed_writes_the_next_generation_and_refuses_to_overwrite(run_of_eight)
     assert "user+gcf" in result.output and "seed 4" in result.output
     children = [read_genome(p) for p in run_of_eight.genome_files(1)]
     assert len(children) == 8 and children[0].origin == children[0].origin.__class__("elite", None, ("g0000-05",))
-    assert read_decision(run_of_eight, 0).ids[:2] == ("g0000-05", "g0000-07")
+    decision = read_decision(run_of_eight, 0)
+    assert decision is not None
+    assert decision.ids[:2] == ("g0000-05", "g0000-07")
     before = {p.name: p.read_bytes() for p in run_of_eight.genome_files(1)}
     refused = invoke("breed", "0", *root_args(run_of_eight))
     assert refused.exit_code == 1 and "--force" in refused.output
@@ -106,7 +111,7 @@ def test_breed_writes_the_next_generation_and_refuses_to_overwrite(run_of_eight)
     assert {p.name: p.read_bytes() for p in run_of_eight.genome_files(1)} == before
 
 
-def test_breed_options_reach_the_origins(run_of_eight):
+def test_breed_options_reach_the_origins(run_of_eight: Layout) -> None:
     result = invoke("breed", "--kind", "single-point", "--mutation-rate", "0", "--pressure", "1.2",
                     "--crossover-rate", "1", *root_args(run_of_eight))
     assert result.exit_code == 0, result.output
@@ -116,11 +121,12 @@ def test_breed_options_reach_the_origins(run_of_eight):
     assert mutation.param("bits") == "" and mutation.param("rate") == "0.0"
 
 
-def test_breed_measure_picks_the_scores_column(run_of_eight):
+def test_breed_measure_picks_the_scores_column(run_of_eight: Layout) -> None:
     ids = [f"g0000-{i:02d}" for i in range(8)]
     write_scores(run_of_eight, 0, {g: float(i) for i, g in enumerate(ids)}, "gcf",
                  other={g: float(7 - i) for i, g in enumerate(ids)})
     assert invoke("breed", "--measure", "kolmogorov", *root_args(run_of_eight)).exit_code == 0
     decision = read_decision(run_of_eight, 0)
+    assert decision is not None
     assert decision.ids[0] == "g0000-00" and decision.entries[0].decided_by == "kolmogorov"
-    assert np.isclose(decision.entries[0].score, 7.0)
+    assert decision.entries[0].score is not None and np.isclose(decision.entries[0].score, 7.0)

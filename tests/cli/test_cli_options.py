@@ -17,7 +17,8 @@ from terravolve.run.settings import init_run
 
 
 def test_cli_choices_follow_the_registries() -> None:
-    from terravolve.cli.options import BACKEND_NAMES, QUALITY_NAMES
+    from terravolve.cli.options import BACKEND_NAMES
+    from terravolve.render.settings import QUALITY_NAMES  # the --quality choices of cli.options
     from terravolve.render.scene import QUALITIES
 
     assert set(BACKEND_NAMES) == set(BACKENDS)

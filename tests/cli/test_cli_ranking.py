@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import pytest
 
+from terravolve.core.paths import Layout
 from tests.helpers.cli import invoke
 from tests.helpers.runs import TAGS, root_args, place_pictures, rename, set_xattr, write_scores
 
 
-def test_rank_prints_the_effective_ranking_with_scores(run_of_eight):
+def test_rank_prints_the_effective_ranking_with_scores(run_of_eight: Layout) -> None:
     pictures = place_pictures(run_of_eight)
     rename(pictures["g0000-03"], "1-")
     write_scores(run_of_eight, 0, {f"g0000-{i:02d}": float(i) for i in range(8)})
@@ -21,13 +22,13 @@ def test_rank_prints_the_effective_ranking_with_scores(run_of_eight):
     assert len(lines) == 9
 
 
-def test_rank_of_a_named_generation_without_scores(run_of_eight):
+def test_rank_of_a_named_generation_without_scores(run_of_eight: Layout) -> None:
     result = invoke("rank", "0", *root_args(run_of_eight))
     assert result.exit_code == 0
     assert result.output.splitlines()[1].split() == ["1", "g0000-00", "id"]
 
 
-def test_rank_with_ids_writes_ranking_txt(run_of_eight):
+def test_rank_with_ids_writes_ranking_txt(run_of_eight: Layout) -> None:
     result = invoke("rank", "g0000-06", "g0000-01", *root_args(run_of_eight))
     assert result.exit_code == 0, result.output
     text = run_of_eight.ranking_file(0).read_text()
@@ -45,14 +46,14 @@ ID_OF_NO_GENERATION = pytest.mark.xfail(
 
 @pytest.mark.parametrize("ids", [["g0000-06", "g0000-66"], ["g0000-06", "g0000-06"],
                                  pytest.param(["g0001-01"], marks=ID_OF_NO_GENERATION)])
-def test_rank_refuses_bad_ids(run_of_eight, ids):
+def test_rank_refuses_bad_ids(run_of_eight: Layout, ids: list[str]) -> None:
     result = invoke("rank", *ids, *root_args(run_of_eight))
     assert "error" in result.output
     assert not run_of_eight.ranking_file(0).exists()
     assert result.exit_code == 3, result.output
 
 
-def test_rank_conflict_exits_3_naming_the_files_and_writes_nothing(run_of_eight):
+def test_rank_conflict_exits_3_naming_the_files_and_writes_nothing(run_of_eight: Layout) -> None:
     pictures = place_pictures(run_of_eight)
     renamed = rename(pictures["g0000-02"], "1-")
     set_xattr(pictures["g0000-05"], TAGS, "rank1")

@@ -42,7 +42,8 @@ def test_score_defaults_to_the_latest_generation_and_gcf(noise_run: tuple[Layout
     result = invoke("score", "--root", layout.root)
     assert result.exit_code == 0, result.output
     assert "4 measured, 0 unchanged" in result.output
-    assert read_scores(layout, 0).measure == "gcf"  # type: ignore[union-attr]
+    scored = read_scores(layout, 0)
+    assert scored is not None and scored.measure == "gcf"
     again = invoke("score", "gen-0000", "--root", layout.root)
     assert again.exit_code == 0 and "0 measured, 4 unchanged" in again.output
 
@@ -50,7 +51,9 @@ def test_score_defaults_to_the_latest_generation_and_gcf(noise_run: tuple[Layout
 def test_score_names_the_best_three(noise_run: tuple[Layout, list[str]]) -> None:
     layout, _ = noise_run
     result = invoke("score", "0", "--measure", "both", "--root", layout.root)
-    best = read_scores(layout, 0).ranked_ids()[:3]  # type: ignore[union-attr]
+    scored = read_scores(layout, 0)
+    assert scored is not None
+    best = scored.ranked_ids()[:3]
     listed = [line.split()[1] for line in result.output.splitlines()[1:]]
     assert listed == best
 
@@ -97,7 +100,9 @@ def test_score_json_lists_the_pictures_best_first(noise_run: tuple[Layout, list[
     table = json.loads(result.output)
     assert table["measure"] == "both" and table["measured"] == 4
     assert [p["rank"] for p in table["pictures"]] == [1, 2, 3, 4]
-    assert [p["id"] for p in table["pictures"]] == read_scores(layout, 0).ranked_ids()  # type: ignore[union-attr]
+    scored = read_scores(layout, 0)
+    assert scored is not None
+    assert [p["id"] for p in table["pictures"]] == scored.ranked_ids()
     assert {"gcf", "kolmogorov", "score"} <= set(table["pictures"][0])
 
 

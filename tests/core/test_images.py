@@ -17,7 +17,8 @@ from tests.helpers.pictures import noise
 def luma(rgb: np.ndarray) -> np.ndarray:
     """round(0.299 R + 0.587 G + 0.114 B) with halves up, in exact integers."""
     r, g, b = (rgb[..., i].astype(np.int64) for i in range(3))
-    return ((299 * r + 587 * g + 114 * b + 500) // 1000).astype(np.uint8)
+    grey: np.ndarray = ((299 * r + 587 * g + 114 * b + 500) // 1000).astype(np.uint8)
+    return grey
 
 
 def smooth_rgb(height: int = 36, width: int = 48) -> np.ndarray:
@@ -113,6 +114,7 @@ def test_half_float_exr(tmp_path: Path) -> None:
     rgb = noise(7, (13, 21, 3))
     path = tmp_path / "half.exr"
     output = oiio.ImageOutput.create(str(path))
+    assert output is not None
     assert output.open(str(path), oiio.ImageSpec(21, 13, 3, "half"))
     assert output.write_image(rgb.astype(np.float32) / 255)
     output.close()

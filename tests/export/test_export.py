@@ -144,13 +144,14 @@ def test_an_export_in_bands_is_the_picture_one_povray_renders(small: Layout) -> 
     from terravolve.core.images import read_rgb8
     from terravolve.export.picture import export_pictures
     from terravolve.render.generation import run_jobs
+    from terravolve.render.job import RenderRecord
 
     settings = RenderSettings((48, 64), "draft", jobs=2)
-    records: list[object] = []
+    records: list[RenderRecord] = []
     summary, [export] = export_pictures(small, ["g0000-01"], settings, progress=False,
                                         on_record=records.append)
-    assert summary.failed == [] and [r.id for r in records] == ["g0000-01"]  # type: ignore[attr-defined]
-    assert records[0].status == "rendered" and records[0].attempts == 2  # type: ignore[attr-defined]
+    assert summary.failed == [] and [r.id for r in records] == ["g0000-01"]
+    assert records[0].status == "rendered" and records[0].attempts == 2
     assert not list(small.export_work_dir.glob("*.band-*.hdr"))
     banded = read_rgb8(export.path)
     [whole] = plan_exports(small, ["g0000-01"], RenderSettings((48, 64), "draft"))

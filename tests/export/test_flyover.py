@@ -7,7 +7,7 @@ import json
 import re
 from dataclasses import replace
 from pathlib import Path
-from typing import cast
+from typing import Any, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -26,7 +26,8 @@ from terravolve.model.profile import Profile
 from terravolve.export.flyover import (CLEARANCE, FLIGHT_SPEED, LOOK_AHEAD, PATH_STEP, CameraPose, camera_altitudes,
                                        frame_count, frame_text, plan_flyovers, probe_points, track)
 from terravolve.render.generation import plan_jobs
-from terravolve.render.job import RenderStatus, render_one
+from terravolve.render.job import render_one
+from terravolve.render.manifest import RenderStatus
 from terravolve.export.probe import probe_heights
 from terravolve.render.scene import CAMERA_ALTITUDE, scene_values
 from terravolve.render.settings import RenderSettings
@@ -37,8 +38,8 @@ from terravolve.run.settings import init_run
 @given(st.lists(st.floats(-1000, 20000), min_size=2, max_size=300), st.integers(1, 40))
 def test_the_camera_flies_clear_of_every_ground_sample(ground: list[float], frames: int) -> None:
     """Clear of the ground under it and of all the ground up to LOOK_AHEAD ahead."""
-    along = np.arange(len(ground)) * PATH_STEP
-    altitude = camera_altitudes(along, np.asarray(ground), along)
+    along = np.arange(len(ground), dtype=np.float64) * PATH_STEP
+    altitude = camera_altitudes(along, np.asarray(ground, dtype=np.float64), along)
     steps = int(round(LOOK_AHEAD / PATH_STEP))
     ahead = np.array([max(ground[i:i + steps + 1]) for i in range(len(ground))])
     assert (altitude >= ahead + CLEARANCE - 1e-6).all()
@@ -67,7 +68,7 @@ def test_an_odd_size_is_refused_before_any_render(tmp_path: Path) -> None:
 
 
 @pytest.fixture(scope="module")
-def flown(tmp_path_factory: pytest.TempPathFactory) -> tuple[Layout, dict[str, object]]:
+def flown(tmp_path_factory: pytest.TempPathFactory) -> tuple[Layout, dict[str, Any]]:
     """A run of 3 genomes; a 1 s fly-over of g0000-01 at 4 fps, 64x48 draft, made by the CLI."""
     root = tmp_path_factory.mktemp("flyover") / "run"
     layout, _, _ = init_run(root, "experiment1", 3, 5)
@@ -78,18 +79,18 @@ def flown(tmp_path_factory: pytest.TempPathFactory) -> tuple[Layout, dict[str, o
 
 
 @pytest.mark.povray
-def test_a_flyover_of_4_frames_is_an_mp4_of_4_frames(flown: tuple[Layout, dict[str, object]]) -> None:
+def test_a_flyover_of_4_frames_is_an_mp4_of_4_frames(flown: tuple[Layout, dict[str, Any]]) -> None:
     import imageio_ffmpeg
 
     layout, answer = flown
     movie = layout.exports_dir / "g0000-01-64x48-draft-flyover-1s-4fps.mp4"
     assert answer["flyovers"] == {"g0000-01": str(movie)}
-    assert [p["status"] for p in answer["pictures"]] == ["rendered"] * 4  # type: ignore[index]
+    assert [p["status"] for p in answer["pictures"]] == ["rendered"] * 4
     frames, seconds = imageio_ffmpeg.count_frames_and_secs(str(movie))
     assert (frames, seconds) == (4, 1.0)
     pixels = list(imageio_ffmpeg.read_frames(str(movie)))
     meta, decoded = pixels[0], pixels[1:]
-    assert meta["size"] == (64, 48) and len(decoded) == 4  # type: ignore[index]
+    assert meta["size"] == (64, 48) and len(decoded) == 4
     folder = layout.exports_dir / "g0000-01-64x48-draft-flyover-1s-4fps"
     assert sorted(p.name for p in folder.iterdir()) == [f"frame-{i:04d}.png" for i in range(4)]
     # the camera moves, so the frames differ
@@ -97,7 +98,7 @@ def test_a_flyover_of_4_frames_is_an_mp4_of_4_frames(flown: tuple[Layout, dict[s
 
 
 @pytest.mark.povray
-def test_every_frame_s_camera_is_above_the_ground_under_it(flown: tuple[Layout, dict[str, object]]) -> None:
+def test_every_frame_s_camera_is_above_the_ground_under_it(flown: tuple[Layout, dict[str, Any]]) -> None:
     layout, _ = flown
     cameras = []
     for scene in sorted(layout.export_work_dir.glob("g0000-01-64x48-draft-flyover-1s-4fps-*.pov")):
@@ -111,7 +112,7 @@ def test_every_frame_s_camera_is_above_the_ground_under_it(flown: tuple[Layout, 
 
 
 @pytest.mark.povray
-def test_a_second_flyover_renders_nothing_and_keeps_the_mp4(flown: tuple[Layout, dict[str, object]]) -> None:
+def test_a_second_flyover_renders_nothing_and_keeps_the_mp4(flown: tuple[Layout, dict[str, Any]]) -> None:
     layout, _ = flown
     movie = layout.exports_dir / "g0000-01-64x48-draft-flyover-1s-4fps.mp4"
     before = movie.stat().st_mtime_ns

@@ -4,6 +4,7 @@ the map's geometry, and a real 64x48 map that agrees with the terrain POV-Ray tr
 from __future__ import annotations
 
 import json
+from typing import Any
 import math
 from pathlib import Path
 
@@ -40,7 +41,7 @@ def test_a_probe_log_needs_every_height() -> None:
 
 
 @pytest.fixture(scope="module")
-def mapped(tmp_path_factory: pytest.TempPathFactory) -> tuple[Layout, dict[str, object]]:
+def mapped(tmp_path_factory: pytest.TempPathFactory) -> tuple[Layout, dict[str, Any]]:
     """A run of 3 genomes; g0000-02's height map at 64x48, made by the CLI, with its JSON."""
     root = tmp_path_factory.mktemp("heightmap") / "run"
     layout, _, _ = init_run(root, "experiment1", 3, 5)
@@ -51,7 +52,7 @@ def mapped(tmp_path_factory: pytest.TempPathFactory) -> tuple[Layout, dict[str, 
 
 @pytest.mark.povray
 def test_the_heightmap_is_16_bit_grey_named_by_id_and_size_with_its_sidecar(
-        mapped: tuple[Layout, dict[str, object]]) -> None:
+        mapped: tuple[Layout, dict[str, Any]]) -> None:
     layout, answer = mapped
     path = layout.exports_dir / "g0000-02-64x48-heightmap.png"
     sidecar = layout.exports_dir / "g0000-02-64x48-heightmap.json"
@@ -72,7 +73,7 @@ def test_the_heightmap_is_16_bit_grey_named_by_id_and_size_with_its_sidecar(
 
 
 @pytest.mark.povray
-def test_the_heightmap_agrees_with_the_terrain_pov_ray_traces(mapped: tuple[Layout, dict[str, object]]) -> None:
+def test_the_heightmap_agrees_with_the_terrain_pov_ray_traces(mapped: tuple[Layout, dict[str, Any]]) -> None:
     """Grey values at pixel centres, turned into metres with the sidecar, against trace() straight
     down onto the terrain's isosurface at the same points.
 
@@ -91,7 +92,9 @@ def test_the_heightmap_agrees_with_the_terrain_pov_ray_traces(mapped: tuple[Layo
     points = np.array([area.pixel_centre(c, r) for c, r in pixels])
     traced = probe_heights(layout, genome, points, "trace", traced=True)
     mapped_heights = heights[pixels[:, 1], pixels[:, 0]]
-    low, high = info["height_range"]["low"], info["height_range"]["high"]  # type: ignore[index]
+    height_range = info["height_range"]
+    assert isinstance(height_range, dict)
+    low, high = height_range["low"], height_range["high"]
     tolerance = ACCURACY + 0.5 * (high - low) / GREY_LEVELS + 1e-3
     assert not np.isnan(traced).any()
     assert np.abs(mapped_heights - traced).max() <= tolerance
@@ -101,7 +104,7 @@ def test_the_heightmap_agrees_with_the_terrain_pov_ray_traces(mapped: tuple[Layo
 
 
 @pytest.mark.povray
-def test_the_evaluated_height_agrees_with_the_traced_one(mapped: tuple[Layout, dict[str, object]]) -> None:
+def test_the_evaluated_height_agrees_with_the_traced_one(mapped: tuple[Layout, dict[str, Any]]) -> None:
     layout, _ = mapped
     genome = read_genome(layout.genome_file("g0000-02"))
     points = [(0.0, 0.0), (-20000.0, 35000.0), (40000.0, 90000.0)]

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from tests.helpers.runs import make_run, place_pictures, rename, write_scores
+from terravolve.core.paths import Layout
 from terravolve.run.autopilot import breed_next
 from terravolve.ga.breed import BreedSettings, breed, breed_genomes, default_elite, default_seed, derive_seed, next_free_ids, read_generation, replay_origin, resolve_breed_settings, select_parents
 from terravolve.ga.selection import DEFAULT_PRESSURE
@@ -22,11 +25,11 @@ from terravolve.rank.ranking import effective_ranking, read_decision
 from terravolve.run.settings import init_run
 
 
-def _files(layout, generation):
+def _files(layout: Layout, generation: int) -> dict[str, bytes]:
     return {p.name: p.read_bytes() for p in layout.genome_files(generation)}
 
 
-def test_same_inputs_and_seed_give_byte_identical_files(tmp_path):
+def test_same_inputs_and_seed_give_byte_identical_files(tmp_path: Path) -> None:
     layouts = [make_run(tmp_path / name, population=10, seed=4) for name in ("a", "b")]
     for layout in layouts:
         breed(layout, 0, effective_ranking(layout, 0), seed=1234, elite=1)
@@ -37,7 +40,7 @@ def test_same_inputs_and_seed_give_byte_identical_files(tmp_path):
     assert _files(other, 1) != _files(layouts[0], 1)
 
 
-def test_default_seed_is_derived_from_the_run(tmp_path):
+def test_default_seed_is_derived_from_the_run(tmp_path: Path) -> None:
     layouts = [make_run(tmp_path / name, population=6, seed=9) for name in ("a", "b")]
     for layout in layouts:
         breed(layout, 0, effective_ranking(layout, 0))
@@ -47,7 +50,7 @@ def test_default_seed_is_derived_from_the_run(tmp_path):
     assert child.origin.seed == derive_seed(9, 0)
 
 
-def test_children_name_real_parents_and_the_bits_that_changed(tmp_path):
+def test_children_name_real_parents_and_the_bits_that_changed(tmp_path: Path) -> None:
     layout = make_run(tmp_path, population=16, seed=2)
     parents = {g.id: g for g in read_generation(layout, 0)}
     offspring = breed(layout, 0, effective_ranking(layout, 0), seed=5, elite=2, mutation_rate=0.05)
@@ -66,13 +69,15 @@ def test_children_name_real_parents_and_the_bits_that_changed(tmp_path):
         crossed = apply_swap(own.code_array(), other.code_array(),
                              recorded_swap(child.origin.operations[1], child.evolved_mask()))
         changed = np.unpackbits((crossed ^ child.code_array())[:, None], axis=1, bitorder="little")
-        flips = parse_flips(child.origin.operations[2].param("bits"))
+        bits = child.origin.operations[2].param("bits")
+        assert bits is not None
+        flips = parse_flips(bits)
         assert sorted(zip(*np.nonzero(changed))) == flips
         flipped_total += len(flips)
     assert flipped_total > 0
 
 
-def test_elites_are_the_best_copied_unchanged(tmp_path):
+def test_elites_are_the_best_copied_unchanged(tmp_path: Path) -> None:
     layout = make_run(tmp_path, population=8, seed=3)
     pictures = place_pictures(layout)
     rename(pictures["g0000-05"], "1-")
@@ -86,20 +91,22 @@ def test_elites_are_the_best_copied_unchanged(tmp_path):
     assert all(g.origin.kind == "bred" for g in offspring[2:])
 
 
-def test_default_elite_comes_from_the_run_settings(tmp_path):
+def test_default_elite_comes_from_the_run_settings(tmp_path: Path) -> None:
     experiment = make_run(tmp_path / "exp", population=6)
     assert default_elite(experiment) == 0  # the paper's experiments keep no elite
     offspring = breed(experiment, 0, effective_ranking(experiment, 0))
     assert all(g.origin.kind == "bred" for g in offspring)
     profile = tmp_path / "mine.toml"
-    text = (load_profile("experiment1").source.read_text())
+    source = load_profile("experiment1").source
+    assert source is not None
+    text = (source.read_text())
     profile.write_text(text.replace("elite = 0", ""))
     layout, _, _ = init_run(tmp_path / "mine", str(profile), 6, 1)
     assert default_elite(layout) == 1
     assert [g.origin.kind for g in breed(layout, 0, effective_ranking(layout, 0))].count("elite") == 1
 
 
-def test_user_ranked_parents_are_drawn_most(tmp_path):
+def test_user_ranked_parents_are_drawn_most(tmp_path: Path) -> None:
     layout = make_run(tmp_path, population=16, seed=6)
     layout.ranking_file(0).parent.mkdir(parents=True)
     layout.ranking_file(0).write_text("g0000-09\ng0000-13\ng0000-04\n")
@@ -112,7 +119,7 @@ def test_user_ranked_parents_are_drawn_most(tmp_path):
     assert sum(p in top for p in drawn) / len(drawn) > 1.5 * 3 / 16
 
 
-def test_static_genes_and_bounds_survive(tmp_path):
+def test_static_genes_and_bounds_survive(tmp_path: Path) -> None:
     layout = make_run(tmp_path, population=6, profile="experiment2")
     offspring = breed(layout, 0, effective_ranking(layout, 0), seed=3, mutation_rate=1.0)
     profile = load_profile("experiment2")
@@ -125,7 +132,8 @@ def test_static_genes_and_bounds_survive(tmp_path):
 @settings(max_examples=40, deadline=None)
 @given(st.integers(1, 12), st.integers(0, 2**32 - 1), st.sampled_from(["per-gene", "single-point", "uniform"]),
        st.floats(0, 1), st.sampled_from(["experiment1", "experiment2", "explorer"]), st.data())
-def test_every_child_is_valid_and_parents_untouched(population, seed, kind, rate, profile_name, data):
+def test_every_child_is_valid_and_parents_untouched(population: int, seed: int, kind: str, rate: float,
+                                                    profile_name: str, data: st.DataObject) -> None:
     profile = load_profile(profile_name)
     ranked = random_genomes(profile, 2, population, seed=seed % 1000)
     before = [g.codes for g in ranked]
@@ -141,7 +149,7 @@ def test_every_child_is_valid_and_parents_untouched(population, seed, kind, rate
         assert (replay_origin(child, {g.id: g for g in ranked}) == child.code_array()).all()
 
 
-def test_records_the_ranking_it_was_bred_from(tmp_path):
+def test_records_the_ranking_it_was_bred_from(tmp_path: Path) -> None:
     layout = make_run(tmp_path, population=4)
     write_scores(layout, 0, {"g0000-02": 5.0})
     ranking = effective_ranking(layout, 0, {"g0000-02": 5.0}, "gcf")
@@ -150,26 +158,26 @@ def test_records_the_ranking_it_was_bred_from(tmp_path):
     assert [g.id for g in bred.genomes] == [g.id for g in read_generation(layout, 1)]
 
 
-def test_breed_alone_writes_genomes_but_no_decision(tmp_path):
+def test_breed_alone_writes_genomes_but_no_decision(tmp_path: Path) -> None:
     layout = make_run(tmp_path, population=4)
     breed(layout, 0, effective_ranking(layout, 0), seed=1)
     assert len(layout.genome_files(1)) == 4 and read_decision(layout, 0) is None
 
 
-def test_breed_settings_resolve_the_defaults(tmp_path):
+def test_breed_settings_resolve_the_defaults(tmp_path: Path) -> None:
     layout = make_run(tmp_path, population=4, seed=9)
     assert resolve_breed_settings(layout, 2) == BreedSettings(derive_seed(9, 2), 0, DEFAULT_PRESSURE)
     assert resolve_breed_settings(layout, 2, 7, 1, 1.5) == BreedSettings(7, 1, 1.5)
 
 
-def test_select_parents_are_the_pairs_breed_draws(tmp_path):
+def test_select_parents_are_the_pairs_breed_draws(tmp_path: Path) -> None:
     layout = make_run(tmp_path, population=7, seed=5)
     pairs = select_parents(layout, 0, elite=1)
     offspring = breed(layout, 0, effective_ranking(layout, 0), elite=1)
     assert len(pairs) == 3 and [c.origin.parents for c in offspring[1::2]] == pairs
 
 
-def test_refuses_to_overwrite_unless_forced(tmp_path):
+def test_refuses_to_overwrite_unless_forced(tmp_path: Path) -> None:
     layout = make_run(tmp_path, population=4)
     ranking = effective_ranking(layout, 0)
     breed(layout, 0, ranking, seed=1)
@@ -184,7 +192,7 @@ def test_refuses_to_overwrite_unless_forced(tmp_path):
         breed(layout, 0, ranking, seed=3, force=True)
 
 
-def test_refuses_parents_whose_bounds_differ(tmp_path):
+def test_refuses_parents_whose_bounds_differ(tmp_path: Path) -> None:
     layout = make_run(tmp_path, population=4)
     odd = read_genome(layout.genome_file("g0000-01"))
     specs = tuple(GeneSpec(s.name, s.minimum, s.maximum + 1) if s.name == "terrain_height" else s
@@ -197,7 +205,7 @@ def test_refuses_parents_whose_bounds_differ(tmp_path):
     assert not layout.generation_dir(1).exists() and not layout.decision_file(0).exists()
 
 
-def test_refuses_a_ranking_of_other_genomes(tmp_path):
+def test_refuses_a_ranking_of_other_genomes(tmp_path: Path) -> None:
     layout = make_run(tmp_path, population=4)
     ranking = effective_ranking(layout, 0)
     layout.genome_file("g0000-03").unlink()
@@ -206,7 +214,7 @@ def test_refuses_a_ranking_of_other_genomes(tmp_path):
     assert not layout.generation_dir(1).exists()
 
 
-def test_odd_population_and_elite_bounds(tmp_path):
+def test_odd_population_and_elite_bounds(tmp_path: Path) -> None:
     layout = make_run(tmp_path, population=5)
     ranking = effective_ranking(layout, 0)
     assert len(breed(layout, 0, ranking, seed=1, elite=0)) == 5
@@ -215,7 +223,7 @@ def test_odd_population_and_elite_bounds(tmp_path):
     assert [g.origin.kind for g in breed(layout, 0, ranking, seed=1, elite=5, force=True)] == ["elite"] * 5
 
 
-def test_next_free_ids(tmp_path):
+def test_next_free_ids(tmp_path: Path) -> None:
     assert next_free_ids(tmp_path / "none", 4, 2) == ["g0004-00", "g0004-01"]
     (tmp_path / "g0004-07.xml").write_text("")
     (tmp_path / "g0003-20.xml").write_text("")

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+import numpy.typing as npt
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -25,12 +28,12 @@ def _bits(codes: np.ndarray) -> np.ndarray:
     return np.unpackbits(np.asarray(codes, dtype=np.uint8)[:, None], axis=1)
 
 
-def test_registry_is_the_cli_choices():
+def test_registry_is_the_cli_choices() -> None:
     assert tuple(CROSSOVERS) == CROSSOVER_KINDS
     assert set(RECORD_READERS) == set(CROSSOVERS)
 
 
-def test_per_gene_swaps_the_bits_after_each_cut():
+def test_per_gene_swaps_the_bits_after_each_cut() -> None:
     rng = np.random.default_rng(5)
     for _ in range(200):
         a, b = rng.integers(0, 256, N, dtype=np.uint8), rng.integers(0, 256, N, dtype=np.uint8)
@@ -44,7 +47,7 @@ def test_per_gene_swaps_the_bits_after_each_cut():
             assert x2 & low == xa & low and x2 & high == xb & high
 
 
-def test_per_gene_cuts_cover_one_to_seven():
+def test_per_gene_cuts_cover_one_to_seven() -> None:
     rng = np.random.default_rng(1)
     seen = set()
     for _ in range(50):
@@ -53,7 +56,7 @@ def test_per_gene_cuts_cover_one_to_seven():
     assert seen == set(range(1, 8))
 
 
-def test_single_point_swaps_the_tail_of_the_chromosome():
+def test_single_point_swaps_the_tail_of_the_chromosome() -> None:
     rng = np.random.default_rng(6)
     for _ in range(200):
         a, b = rng.integers(0, 256, N, dtype=np.uint8), rng.integers(0, 256, N, dtype=np.uint8)
@@ -66,7 +69,7 @@ def test_single_point_swaps_the_tail_of_the_chromosome():
         assert (_bits(c2).ravel()[cut:] == _bits(a).ravel()[cut:]).all()
 
 
-def test_single_point_cuts_over_the_evolved_genes_only():
+def test_single_point_cuts_over_the_evolved_genes_only() -> None:
     static = np.zeros(N, dtype=bool)
     static[11:] = True  # experiment2's static colours
     rng = np.random.default_rng(2)
@@ -80,7 +83,7 @@ def test_single_point_cuts_over_the_evolved_genes_only():
         assert int(np.unpackbits(c1[:11]).sum()) == 88 - cut
 
 
-def test_uniform_takes_each_bit_per_its_mask():
+def test_uniform_takes_each_bit_per_its_mask() -> None:
     rng = np.random.default_rng(8)
     a, b = np.zeros(N, dtype=np.uint8), np.full(N, 255, dtype=np.uint8)
     swapped = 0
@@ -93,7 +96,7 @@ def test_uniform_takes_each_bit_per_its_mask():
 
 
 @pytest.mark.parametrize("kind", CROSSOVERS)
-def test_origin_record_gives_back_the_swap(kind):
+def test_origin_record_gives_back_the_swap(kind: str) -> None:
     rng = np.random.default_rng(11)
     static = np.zeros(N, dtype=bool)
     static[[2, 9, 19]] = True
@@ -103,7 +106,7 @@ def test_origin_record_gives_back_the_swap(kind):
         assert (info.swap[static] == 0).all()
 
 
-def test_crossover_rate_is_the_share_of_crossed_pairs():
+def test_crossover_rate_is_the_share_of_crossed_pairs() -> None:
     rng = np.random.default_rng(12)
     a, b = np.zeros(N, dtype=np.uint8), np.full(N, 255, dtype=np.uint8)
     applied = 0
@@ -117,7 +120,7 @@ def test_crossover_rate_is_the_share_of_crossed_pairs():
     assert applied / 4000 == pytest.approx(0.7, abs=0.025)
 
 
-def test_rate_zero_copies():
+def test_rate_zero_copies() -> None:
     rng = np.random.default_rng(0)
     a, b = np.arange(N), np.arange(N)[::-1]
     c1, c2, info = crossover(a, b, rng, "uniform", rate=0.0)
@@ -125,7 +128,7 @@ def test_rate_zero_copies():
 
 
 @pytest.mark.parametrize("bad", [dict(kind="two-point"), dict(rate=1.5)])
-def test_refuses_unknown_kind_and_rate(bad):
+def test_refuses_unknown_kind_and_rate(bad: dict[str, Any]) -> None:
     with pytest.raises(ValueError):
         crossover(np.zeros(N, dtype=int), np.zeros(N, dtype=int), np.random.default_rng(0), **bad)
 
@@ -133,7 +136,9 @@ def test_refuses_unknown_kind_and_rate(bad):
 @settings(max_examples=80, deadline=None)
 @given(codes_strategy, codes_strategy, static_strategy, st.sampled_from(list(CROSSOVERS)),
        st.integers(0, 2**32 - 1))
-def test_every_bit_comes_from_a_parent_and_static_genes_stay(a, b, static, kind, seed):
+def test_every_bit_comes_from_a_parent_and_static_genes_stay(a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8],
+                                                             static: npt.NDArray[np.bool_], kind: str,
+                                                             seed: int) -> None:
     a[static], b[static] = 0, 0
     a_before, b_before = a.copy(), b.copy()
     c1, c2, info = crossover(a, b, np.random.default_rng(seed), kind, static)
@@ -145,7 +150,7 @@ def test_every_bit_comes_from_a_parent_and_static_genes_stay(a, b, static, kind,
     assert (c1[static] == 0).all() and (c2[static] == 0).all()
 
 
-def test_cross_genomes_origin_and_bounds():
+def test_cross_genomes_origin_and_bounds() -> None:
     profile = load_profile("experiment2")
     a, b = random_genomes(profile, 3, 2, seed=4)
     c1, c2 = cross_genomes(a, b, ("g0004-00", "g0004-01"), np.random.default_rng(9), 9)
@@ -161,7 +166,7 @@ def test_cross_genomes_origin_and_bounds():
                       ("g0004-00", "g0004-01"), np.random.default_rng(0), 0)
 
 
-def test_genomes_with_other_genes_are_not_crossed():
+def test_genomes_with_other_genes_are_not_crossed() -> None:
     a = random_genomes(load_profile("explorer"), 3, 1, seed=4)[0]
     b = random_genomes(load_profile("experiment1"), 3, 2, seed=4)[1]
     with pytest.raises(GenomeError, match="only g0003-00 has the gene\\(s\\) terrain_seed, terrain_octaves"):

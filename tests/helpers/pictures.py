@@ -15,7 +15,8 @@ def uniform(value: int = 128, height: int = HEIGHT, width: int = WIDTH) -> npt.N
 def checkerboard(block: int, height: int = HEIGHT, width: int = WIDTH) -> npt.NDArray[np.uint8]:
     """0/255 squares of ``block`` pixels, the top-left one black."""
     y, x = np.mgrid[:height, :width]
-    return (((y // block) + (x // block)) % 2 * 255).astype(np.uint8)
+    board: npt.NDArray[np.uint8] = (((y // block) + (x // block)) % 2 * 255).astype(np.uint8)
+    return board
 
 
 def ramp(height: int = HEIGHT, width: int = WIDTH) -> npt.NDArray[np.uint8]:

@@ -39,7 +39,8 @@ def landscape(genome: Genome, size: tuple[int, int] = SIZE) -> npt.NDArray[np.ui
     picture = np.where(rows < horizon, sky * (1.0 - 0.4 * rows), ground * np.ones((1, width, 3)))
     roughness = code["terrain_spikes"] / 255 * 0.5
     texture = rng.normal(0.0, roughness, size=(height, width, 1)) * (rows >= horizon)
-    return np.clip((picture + texture) * 255 + 0.5, 0, 255).astype(np.uint8)
+    painted: npt.NDArray[np.uint8] = np.clip((picture + texture) * 255 + 0.5, 0, 255).astype(np.uint8)
+    return painted
 
 
 def paint_generation(layout: Layout, generation: int, size: tuple[int, int] = SIZE) -> list[Path]:
@@ -97,7 +98,8 @@ def rgb(path: Path) -> npt.NDArray[np.uint8]:
 
 
 def colour8(colour: tuple[float, float, float]) -> npt.NDArray[np.int64]:
-    return np.round(np.array(colour) * 255).astype(np.int64)
+    levels: npt.NDArray[np.int64] = np.round(np.array(colour) * 255).astype(np.int64)
+    return levels
 
 
 def near(pixels: npt.NDArray[np.uint8], colour: npt.ArrayLike, tolerance: int = 24) -> int:

@@ -13,11 +13,14 @@ import pytest
 from terravolve.core.paths import Layout
 from terravolve.model.genome import Genome
 from terravolve.model.profile import Profile
+from terravolve.render.job import RenderJob, RenderSummary
 from terravolve.run.settings import init_run
 
 TAGS = "user.xdg.tags"
 RATING = "user.baloo.rating"
 TINY = (48, 36)  # width, height of the renders of the POV-Ray tests
+#: A rendered generation: its run, the jobs planned and what rendering them did.
+Rendered = tuple[Layout, tuple[list[RenderJob], RenderSummary]]
 
 
 def make_run(root: Path, population: int = 8, profile: str = "experiment1", seed: int = 1) -> Layout:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -63,7 +64,7 @@ def test_hand_edited_genome_whose_code_and_value_agree(run_root: Path, tmp_path:
 GENE = 'name="sun_elevation" code="68" value="24" min="0" max="90"'
 
 
-def assert_refused_edit(text: str, edit, path: Path, message: str) -> None:  # type: ignore[no-untyped-def]
+def assert_refused_edit(text: str, edit: Callable[[str], str], path: Path, message: str) -> None:
     """``edit(text)`` written to ``path`` is refused on one line that names the file and ``message``."""
     bad = edit(text)
     assert bad != text
@@ -92,7 +93,7 @@ def assert_refused_edit(text: str, edit, path: Path, message: str) -> None:  # t
     (lambda t: t.replace('id="g0000-03"', 'id="../etc"'), "does not match g<4 digits>"),
     (lambda t: t.replace('generation="0"', 'generation="5"'), "disagrees with id"),
 ])
-def test_bad_genome_is_refused(run_root: Path, tmp_path: Path, edit, message: str) -> None:  # type: ignore[no-untyped-def]
+def test_bad_genome_is_refused(run_root: Path, tmp_path: Path, edit: Callable[[str], str], message: str) -> None:
     assert_refused_edit(good_file(run_root).read_text(), edit, tmp_path / "g0000-03.xml", message)
 
 
@@ -176,7 +177,7 @@ def test_a_version_2_file_may_hold_only_the_paper_s_genes(run_root: Path, tmp_pa
     (lambda t: t.replace('name="terrain_seed"', 'name="terrain_colour"'), "unknown gene 'terrain_colour'"),
     (lambda t: t.replace('name="camera_height"', 'name="terrain_seed"'), "'terrain_seed' appears twice"),
 ])
-def test_bad_version_2_genome_is_refused(tmp_path: Path, edit, message: str) -> None:  # type: ignore[no-untyped-def]
+def test_bad_version_2_genome_is_refused(tmp_path: Path, edit: Callable[[str], str], message: str) -> None:
     path = explorer_file(tmp_path)
     assert_refused_edit(path.read_text(), edit, path, message)
 

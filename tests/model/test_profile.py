@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -52,7 +53,7 @@ BASE = (SHIPPED / "experiment1.toml").read_text()
     (lambda t: t.replace("[genes]", "[genes"), "not valid TOML"),
     (lambda t: t.replace("{ min = 0,    max = 90 }", '{ min = "a", max = 90 }'), "must be a number"),
 ])
-def test_bad_profile_is_a_clear_error(tmp_path: Path, edit, message: str) -> None:  # type: ignore[no-untyped-def]
+def test_bad_profile_is_a_clear_error(tmp_path: Path, edit: Callable[[str], str], message: str) -> None:
     path = tmp_path / "bad.toml"
     path.write_text(edit(BASE))
     with pytest.raises(ProfileError) as info:

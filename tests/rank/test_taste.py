@@ -85,8 +85,10 @@ def test_taste_ranks_an_unranked_generation_as_the_person_would(person_ranked_ru
     liked = dict(zip(features.ids, features.matrix[:, features.names.index(f"gene:{LIKED}")]))
     best = table.ranked_ids()
     assert liked[best[0]] == max(liked.values())
-    assert read_scores(person_ranked_run, 3).measure == "taste"  # type: ignore[union-attr]
-    assert "taste" in read_scores(person_ranked_run, 3).raw  # type: ignore[union-attr]
+    scored = read_scores(person_ranked_run, 3)
+    assert scored is not None
+    assert scored.measure == "taste"
+    assert "taste" in scored.raw
 
 
 def test_the_model_is_refitted_when_a_ranking_changes(person_ranked_run: Layout) -> None:

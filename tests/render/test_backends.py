@@ -10,6 +10,7 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
@@ -37,8 +38,10 @@ def _square(n: int) -> int:
 
 @pytest.mark.parametrize("name", sorted(BACKENDS))
 def test_every_backend_maps_all_jobs(name: str) -> None:
-    assert sorted(BACKENDS[name](_square, range(6), 2)) == [0, 1, 4, 9, 16, 25]
-    assert list(BACKENDS[name](_square, [], 2)) == []
+    results = list(BACKENDS[name](_square, range(6), 2, BackendOptions()))
+    squares = [r for r in results if isinstance(r, int)]
+    assert len(squares) == len(results) and sorted(squares) == [0, 1, 4, 9, 16, 25]
+    assert list(BACKENDS[name](_square, [], 2, BackendOptions())) == []
 
 
 # -- the dask backend on a real Dask cluster (marked cluster) -----------------------------------
@@ -74,7 +77,8 @@ def _stop(process: subprocess.Popen[bytes]) -> None:
             process.wait()
 
 
-def _wait_for(condition, seconds: float, what: str) -> None:  # type: ignore[no-untyped-def]
+def _wait_for(condition: Callable[[], object], seconds: float, what: str) -> None:
+    """Wait until ``condition()`` is true (truthy), failing the test after ``seconds``."""
     deadline = time.monotonic() + seconds
     while not condition():
         if time.monotonic() > deadline:
@@ -158,7 +162,7 @@ def test_when_the_last_worker_leaves_the_render_gives_up_not_hangs(tmp_path: Pat
         # take longer to join than the 3 s the render allows a cluster without workers
         from distributed import Client
 
-        with Client(scheduler_file=str(scheduler_file), timeout=60) as client:
+        with Client(scheduler_file=str(scheduler_file), timeout=60) as client:  # type: ignore[no-untyped-call]
             client.wait_for_workers(1, timeout=60)
         options = BackendOptions(scheduler_file=scheduler_file, worker_wait=3)
         with concurrent.futures.ThreadPoolExecutor(1) as pool:
@@ -203,8 +207,9 @@ def test_a_killed_worker_becomes_a_retried_render(tmp_path: Path) -> None:
 
     layout = make_run(tmp_path / "run", population=4, seed=9)
     jobs = plan_jobs(layout, generation_genomes(layout, 0), (160, 120))
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                      resources={"povray": 1}) as cluster, Client(cluster) as client:
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,  # type: ignore[no-untyped-call]
+                      dashboard_address=None, resources={"povray": 1}) as cluster, \
+            Client(cluster) as client:  # type: ignore[no-untyped-call]
         options = BackendOptions(scheduler=cluster.scheduler_address)
         with concurrent.futures.ThreadPoolExecutor(1) as pool:
             rendering = pool.submit(run_jobs, jobs, 2, "dask", False, None, options)

@@ -34,8 +34,8 @@ BROKEN = "#version 3.7;\nnot a scene\n"
 
 
 def _jobs(root: Path, profile: Profile, count: int, size: tuple[int, int] = TINY, seed: int = 21,
-          **options: object) -> list[RenderJob]:
-    return plan_jobs(Layout(root), random_genomes(profile, 0, count, seed=seed), size, **options)  # type: ignore[arg-type]
+          timeout: float | None = None) -> list[RenderJob]:
+    return plan_jobs(Layout(root), random_genomes(profile, 0, count, seed=seed), size, timeout=timeout)
 
 
 def _processes_rendering(folder: Path) -> list[int]:
@@ -69,7 +69,9 @@ def test_small_pictures_split_into_about_one_batch_per_worker(tmp_path: Path, ex
     jobs = _jobs(tmp_path, experiment1, 16)
     units = plan_units(jobs, 3)
     assert [len(unit.jobs) for unit in units if isinstance(unit, RenderBatch)] == [6, 5, 5]
-    assert [job.id for unit in units for job in unit.jobs] == [job.id for job in jobs]  # type: ignore[union-attr]
+    batches = [unit for unit in units if isinstance(unit, RenderBatch)]
+    assert len(batches) == len(units)
+    assert [job.id for unit in batches for job in unit.jobs] == [job.id for job in jobs]
     # each batch holds at least two pictures: three pictures for three workers are one batch
     [batch] = plan_units(jobs[:3], 3)
     assert isinstance(batch, RenderBatch) and len(batch.jobs) == 3

@@ -23,6 +23,7 @@ from terravolve.model.profile import Profile
 from terravolve.render.generation import plan_jobs, render_generation, run_jobs
 from terravolve.render.settings import RenderSettings
 from terravolve.run.settings import init_run, read_settings
+from tests.helpers.runs import Rendered
 
 
 def _chunks(data: bytes) -> list[bytes]:
@@ -35,7 +36,7 @@ def _chunks(data: bytes) -> list[bytes]:
 
 
 @pytest.mark.povray
-def test_a_generation_renders(rendered: tuple[Layout, list]) -> None:
+def test_a_generation_renders(rendered: Rendered) -> None:
     layout, (jobs, summary) = rendered
     assert summary.failed == []
     assert [r.id for r in summary.records] == [f"g0000-0{i}" for i in range(5)]
@@ -52,7 +53,7 @@ def test_a_generation_renders(rendered: tuple[Layout, list]) -> None:
 
 
 @pytest.mark.povray
-def test_a_duplicate_renders_once(rendered: tuple[Layout, list]) -> None:
+def test_a_duplicate_renders_once(rendered: Rendered) -> None:
     layout, (jobs, summary) = rendered
     twin = next(r for r in summary.records if r.id == "g0000-04")
     assert twin.status == "copied" and twin.message == "same scene as g0000-00"
@@ -60,7 +61,7 @@ def test_a_duplicate_renders_once(rendered: tuple[Layout, list]) -> None:
 
 
 @pytest.mark.povray
-def test_a_rerender_is_skipped(rendered: tuple[Layout, list]) -> None:
+def test_a_rerender_is_skipped(rendered: Rendered) -> None:
     layout, (jobs, _) = rendered
     stamps = [job.output.stat().st_mtime_ns for job in jobs]
     again = run_jobs(jobs, n_jobs=2, progress=False)
@@ -69,7 +70,7 @@ def test_a_rerender_is_skipped(rendered: tuple[Layout, list]) -> None:
 
 
 @pytest.mark.povray
-def test_a_render_sweeps_the_temporaries_killed_writers_left(rendered: tuple[Layout, list]) -> None:
+def test_a_render_sweeps_the_temporaries_killed_writers_left(rendered: Rendered) -> None:
     """An old hidden temporary beside the pictures goes; a fresh one (a writer at work) stays."""
     layout, (jobs, _) = rendered
     folder = jobs[0].output.parent

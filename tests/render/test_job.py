@@ -17,6 +17,7 @@ from terravolve.model.profile import Profile
 from terravolve.render.job import (LOG_TAIL_CHARS, RenderJob, check_scene, io_restrictions_conf, log_tail,
                                    render_one)
 from terravolve.render.generation import plan_jobs
+from tests.helpers.runs import Rendered
 
 
 def test_scene_check_refuses_file_access() -> None:
@@ -37,7 +38,7 @@ def test_io_restrictions_conf_permits_only_our_folders(tmp_path: Path) -> None:
 
 
 @pytest.mark.povray
-def test_same_render_same_bytes(rendered: tuple[Layout, list]) -> None:
+def test_same_render_same_bytes(rendered: Rendered) -> None:
     layout, (jobs, _) = rendered
     job = jobs[1]
     before = job.output.read_bytes()

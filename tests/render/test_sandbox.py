@@ -69,8 +69,8 @@ def test_a_scene_reads_only_its_own_folder(job: RenderJob) -> None:
     inside = job.scene.parent / "inside.inc"
     for path in (beside, inside):
         path.write_text("#declare Included = 1;\n", encoding="utf-8")
-    for path in ("/etc/hostname", beside):
-        code, log, _ = _povray_alone(job, f'#version 3.7;\n#declare F="{path}";\n#include F\n')
+    for included in ("/etc/hostname", beside):
+        code, log, _ = _povray_alone(job, f'#version 3.7;\n#declare F="{included}";\n#include F\n')
         assert code != 0 and "Cannot open include file" in log, log
         assert f"file{path}." in "".join(log.split())  # POV-Ray wraps its lines, even inside a path
     code, log, _ = _povray_alone(job, f'#version 3.7;\n#declare F="{inside}";\n#include F\n'

@@ -12,7 +12,7 @@ import pytest
 
 from tests.helpers.runs import TINY, make_genome
 from terravolve.model.genes import CODE_MAX, GENE_NAMES
-from terravolve.model.genome import random_genomes
+from terravolve.model.genome import Genome, random_genomes
 from terravolve.model.genome_xml import write_genome
 from terravolve.core.paths import Layout, templates_dir
 from terravolve.model.profile import Profile, load_profile
@@ -28,7 +28,7 @@ GOLDEN = Path(__file__).resolve().parents[1] / "golden" / "landscape-draft.pov"
 VISIBLE = 2.0
 
 
-def golden_genome(profile: Profile):
+def golden_genome(profile: Profile) -> Genome:
     """A fixed genome with every gene set to a different code."""
     codes = {name: (37 * i + 11) % (CODE_MAX + 1) for i, name in enumerate(GENE_NAMES)}
     return make_genome(profile, "g0003-07", **codes)
@@ -116,7 +116,9 @@ def test_an_edited_scene_is_written_anew_from_its_genome(tmp_path: Path, experim
 
 
 def _pixels(path: Path) -> np.ndarray:
-    return oiio.ImageBuf(str(path)).get_pixels(oiio.UINT8).astype(np.float64)
+    pixels = oiio.ImageBuf(str(path)).get_pixels(oiio.UINT8)
+    assert pixels is not None
+    return pixels.astype(np.float64)
 
 
 #: Angles, whose minimum and maximum are the same direction: compared at 0 and 180 degrees.
@@ -204,7 +206,9 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
     bounds = {}
     for genome in genomes:
         values = scene_values(genome, "draft")
-        bounds[genome.id] = [float(s["terrain_gradient"]) for s in values["terrain_slices"]]  # type: ignore[attr-defined]
+        slices = values["terrain_slices"]
+        assert isinstance(slices, list)
+        bounds[genome.id] = [float(s["terrain_gradient"]) for s in slices]
     real = scene.terrain_gradient
     monkeypatch.setattr(scene, "terrain_gradient", lambda *args: 3.0 * real(*args) + 1.0)
     layout = Layout(tmp_path)
@@ -276,7 +280,9 @@ def test_the_camera_heading_turns_the_field_and_the_sun() -> None:
     assert values["field_x"] == "(- 0.00615995*x + 0.999981*z + 22192200)"
     assert values["field_z"] == "(- 0.999981*x - 0.00615995*z + 16805500)"
     # the sun the camera faces: straight ahead (+z in the scene)
-    sun = [float(c) for c in values["sun_direction"].split(", ")]  # type: ignore[union-attr]
+    direction = values["sun_direction"]
+    assert isinstance(direction, str)
+    sun = [float(c) for c in direction.split(", ")]
     assert abs(sun[0]) < 1e-6 and sun[2] > 0
 
 
@@ -301,4 +307,6 @@ def test_the_camera_stays_above_the_ground_and_under_the_clouds(height: int, wat
     assert camera.altitude == pytest.approx(expected, abs=0.01)
     assert camera.look_at_altitude <= camera.altitude and scene.camera_pitch(camera) >= 0
     values = scene_values(genome, "draft")
-    assert float(values["camera_altitude"]) == pytest.approx(camera.altitude, rel=1e-5)
+    altitude = values["camera_altitude"]
+    assert isinstance(altitude, str)
+    assert float(altitude) == pytest.approx(camera.altitude, rel=1e-5)

@@ -130,4 +130,6 @@ def test_a_combined_measure_plots_its_parts(tmp_path: Path) -> None:
     assert history[0].measure == "both"
     assert plotted_measures(history) == ["gcf", "kolmogorov"]
     assert history[0].total is not None and history[0].total.best <= 1.0  # normalised
-    assert np.isclose(history[0].raw["gcf"].best, read_scores(layout, 0).raw["gcf"].max())
+    table = read_scores(layout, 0)
+    assert table is not None
+    assert np.isclose(history[0].raw["gcf"].best, table.raw["gcf"].max())

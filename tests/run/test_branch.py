@@ -159,7 +159,7 @@ def test_init_from_refuses_other_profiles_and_links_and_writes_nothing(source: L
     (tmp_path / "g0000-03.xml").symlink_to(source.genome_file("g0000-03"))
     root = tmp_path / "new"
     root.mkdir()
-    cases = [
+    cases: list[tuple[list[str | Path], int, str]] = [
         (["--from", ours, "--from", theirs], 3, f"{theirs}: is of profile 'experiment2', not 'experiment1'"),
         (["--profile", "experiment1", "--from", theirs], 3, f"{theirs}: is of profile 'experiment2'"),
         (["--from", tmp_path / "g0000-03.xml"], 3, "g0000-03.xml: is a symbolic link"),

@@ -98,9 +98,11 @@ def test_next_needs_a_ranking_or_a_measure(tmp_path: Path) -> None:
     layout.ranking_file(0).write_text("g0000-02\n")
     terravolve("next", *TINY, "--root", str(root))
     assert layout.generations() == [0, 1] and len(layout.pictures_by_id(1)) == 4
-    assert read_decision(layout, 0).decided_by == "user+gcf"  # type: ignore[union-attr]
+    decision = read_decision(layout, 0)
+    assert decision is not None and decision.decided_by == "user+gcf"
     terravolve("next", "--measure", "kolmogorov", *TINY, "--root", str(root))
-    assert read_decision(layout, 1).decided_by == "kolmogorov"  # type: ignore[union-attr]
+    decision = read_decision(layout, 1)
+    assert decision is not None and decision.decided_by == "kolmogorov"
 
 
 def test_an_unfinished_autopilot_of_another_measure_is_not_mixed(tmp_path: Path) -> None:

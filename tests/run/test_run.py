@@ -20,7 +20,8 @@ from terravolve.run.settings import (RunSettings, init_run, read_settings, recor
 def test_init_writes_the_first_generation_and_the_settings(tmp_path: Path) -> None:
     layout, profile, settings = init_run(tmp_path / "run", "experiment2", 5, 42)
     assert layout == Layout(tmp_path / "run") and profile.name == "experiment2"
-    assert settings == RunSettings("experiment2", str(profile.source.resolve()), 42, 5, 0)  # type: ignore[union-attr]
+    assert profile.source is not None
+    assert settings == RunSettings("experiment2", str(profile.source.resolve()), 42, 5, 0)
     assert read_settings(layout) == settings
     assert layout.genome_ids(0) == [f"g0000-0{i}" for i in range(5)]
     genomes = [read_genome(p) for p in layout.genome_files(0)]

@@ -5,9 +5,11 @@ from __future__ import annotations
 import functools
 import tempfile
 import zlib
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -44,7 +46,8 @@ def landscape_like(seed: int, shape: tuple[int, int], grain: float) -> np.ndarra
     y, x = np.mgrid[:shape[0], :shape[1]]
     period = 13.0 + 30.0 * seed
     waves = 120 + 50 * np.sin(x / period) + 40 * np.cos(y / (0.7 * period))
-    return (waves + rng.normal(0, grain, shape)).clip(0, 255).astype(np.uint8)
+    grey: np.ndarray = (waves + rng.normal(0, grain, shape)).clip(0, 255).astype(np.uint8)
+    return grey
 
 DESIGN_REFERENCES = [
     (lambda: uniform(128), 0.0),
@@ -56,7 +59,7 @@ DESIGN_REFERENCES = [
 
 @pytest.mark.parametrize(("image", "expected"), DESIGN_REFERENCES,
                          ids=["uniform", "checkerboard-8", "checkerboard-1", "ramp"])
-def test_design_reference_values(image, expected: float) -> None:
+def test_design_reference_values(image: Callable[[], npt.NDArray[np.uint8]], expected: float) -> None:
     grey = image()
     assert grey.shape == (768, 1024)
     assert round(gcf(grey), 4) == expected
@@ -235,7 +238,7 @@ def test_measures_are_deterministic() -> None:
 
 def test_measures_refuse_what_is_not_an_8_bit_grey_image() -> None:
     with pytest.raises(ValueError):
-        gcf(np.zeros((4, 4), dtype=np.float32))  # type: ignore[arg-type]
+        gcf(np.zeros((4, 4), dtype=np.float32))
     with pytest.raises(ValueError):
         gcf(np.zeros((4, 4, 3), dtype=np.uint8))
 

@@ -6,6 +6,7 @@ import json
 import os
 import threading
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -156,7 +157,8 @@ def test_changing_the_measure_reuses_every_value(synthetic_run: tuple[Layout, li
     score_generation(layout, 0, "gcf")
     table = score_generation(layout, 0, "kolmogorov")
     assert table.computed == ()
-    assert read_scores(layout, 0).measure == "kolmogorov"  # type: ignore[union-attr]
+    scored = read_scores(layout, 0)
+    assert scored is not None and scored.measure == "kolmogorov"
 
 
 def test_a_measure_of_a_new_version_is_measured_again(synthetic_run: tuple[Layout, list[str]],
@@ -165,7 +167,7 @@ def test_a_measure_of_a_new_version_is_measured_again(synthetic_run: tuple[Layou
     score_generation(layout, 0, "gcf")
     from dataclasses import replace
 
-    monkeypatch.setitem(scores.MEASURES, "gcf", replace(MEASURES["gcf"], version="test-2"))
+    monkeypatch.setitem(MEASURES, "gcf", replace(MEASURES["gcf"], version="test-2"))  # the registry scores reads
     assert score_generation(layout, 0, "gcf").computed == tuple(ids)
 
 
@@ -207,8 +209,12 @@ def test_few_pixels_are_measured_serially(synthetic_run: tuple[Layout, list[str]
                                           monkeypatch: pytest.MonkeyPatch) -> None:
     threads: set[str] = set()
     measure = scores.measure_picture
-    monkeypatch.setattr(scores, "measure_picture",
-                        lambda p, n: threads.add(threading.current_thread().name) or measure(p, n))
+
+    def measured_in_thread(path: Path, names: Sequence[str]) -> dict[str, float]:
+        threads.add(threading.current_thread().name)
+        return measure(path, names)
+
+    monkeypatch.setattr(scores, "measure_picture", measured_in_thread)
     score_generation(synthetic_run[0], 0, "gcf", jobs=2)  # 6 pictures of 48x36
     assert threads == {threading.current_thread().name}
 

@@ -6,8 +6,9 @@ import html
 
 import shutil
 import threading
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import pytest
 from click.testing import CliRunner
@@ -19,6 +20,9 @@ from terravolve.render.settings import RenderSettings
 from terravolve.studio.app import TOKEN_HEADER, create_app
 from tests.helpers.report import make_report_run
 from tests.helpers.browser import find_chromium
+
+if TYPE_CHECKING:
+    from playwright.sync_api import Browser, Page
 
 TOKEN = "test-token"
 LATEST = 1
@@ -49,7 +53,8 @@ def authed(client: TestClient) -> TestClient:
     return client
 
 
-def post(client: TestClient, url: str, data: dict[str, object]) -> dict[str, object]:
+def post(client: TestClient, url: str, data: Mapping[str, object]) -> dict[str, Any]:
+    """The JSON answer of a POST with the token, and its status code under "status"."""
     response = client.post(url, json=data, headers={TOKEN_HEADER: TOKEN})
     return {"status": response.status_code, **response.json()}
 
@@ -183,7 +188,7 @@ def test_thumbnails_are_made_once_and_again_for_a_new_picture(authed: TestClient
     genome = read_genome(studio_run.genome_file("g0001-05"))
     write_png(studio_run.picture_file("g0001-02"), landscape(genome))
     new_thumb = thumbnail_url("g0001-02", studio_run.picture_file("g0001-02"))
-    assert new_thumb != thumb
+    assert new_thumb is not None and new_thumb != thumb
     assert authed.get(new_thumb).content != response.content
     assert len(studio_run.thumbnail_files("g0001-02")) == 1 and not made.exists()
 
@@ -324,7 +329,7 @@ def test_a_second_breed_is_refused_while_one_runs(authed: TestClient, monkeypatc
 
 def test_a_finished_breed_has_made_the_new_generation_s_sheet(authed: TestClient, studio_run: Layout,
                                                               monkeypatch: pytest.MonkeyPatch) -> None:
-    states = []
+    states: list[bool] = []
 
     def bred(*args: object, **kwargs: object) -> int:
         assert not studio_run.sheet_files(1, 0)
@@ -333,7 +338,12 @@ def test_a_finished_breed_has_made_the_new_generation_s_sheet(authed: TestClient
     monkeypatch.setattr("terravolve.studio.jobs.next_generation", bred)
     breeder = authed.app.state.breeder  # type: ignore[attr-defined]
     original = breeder.finished
-    breeder.finished = lambda number: (original(number), states.append(breeder.state().running))
+
+    def finished(number: int) -> None:
+        original(number)
+        states.append(breeder.state().running)
+
+    breeder.finished = finished
     assert post(authed, "/breed", {"kind": "next"})["status"] == 202
     breeder.join(30)
     assert states == [True]  # made while the step still ran: the page it opens finds it made
@@ -444,7 +454,7 @@ def fresh(tmp_path: Path) -> Layout:
 
 
 @pytest.fixture
-def browser() -> Iterator[object]:
+def browser() -> Iterator[Browser]:
     browser_path = chromium()
     playwright_api = pytest.importorskip("playwright.sync_api")
     with playwright_api.sync_playwright() as playwright:
@@ -463,10 +473,10 @@ WATCH_STATUS = """document.addEventListener("DOMContentLoaded", () => {
 });"""
 
 
-def watched_page(browser: object, url: str) -> tuple[object, list[str]]:
+def watched_page(browser: Browser, url: str) -> tuple[Page, list[str]]:
     """A page at ``url`` whose breed status texts are collected in the list returned."""
     statuses: list[str] = []
-    page = browser.new_page()  # type: ignore[attr-defined]
+    page = browser.new_page()
     page.expose_function("reportStatus", statuses.append)
     page.add_init_script(WATCH_STATUS)
     page.goto(url)
@@ -474,7 +484,7 @@ def watched_page(browser: object, url: str) -> tuple[object, list[str]]:
 
 
 @pytest.mark.povray
-def test_breed_in_a_browser_shows_progress_then_the_new_generation(fresh: Layout, browser: object) -> None:
+def test_breed_in_a_browser_shows_progress_then_the_new_generation(fresh: Layout, browser: Browser) -> None:
     from terravolve.studio.server import serving_in_thread, studio_url
 
     with serving_in_thread(create_app(fresh, TOKEN, tiny_settings())) as port:
@@ -495,7 +505,7 @@ def test_breed_in_a_browser_shows_progress_then_the_new_generation(fresh: Layout
 
 
 @pytest.mark.povray
-def test_stop_ends_the_autopilot_between_generations_and_it_resumes(fresh: Layout, browser: object,
+def test_stop_ends_the_autopilot_between_generations_and_it_resumes(fresh: Layout, browser: Browser,
                                                                     runner: CliRunner) -> None:
     from terravolve.cli import cli
     from terravolve.studio.server import serving_in_thread, studio_url
@@ -522,7 +532,7 @@ def test_stop_ends_the_autopilot_between_generations_and_it_resumes(fresh: Layou
 
 
 @pytest.mark.povray
-def test_keep_high_ranks_and_a_final_beside_the_draft_in_a_browser(studio_run: Layout, browser: object) -> None:
+def test_keep_high_ranks_and_a_final_beside_the_draft_in_a_browser(studio_run: Layout, browser: Browser) -> None:
     from terravolve.rank.favourites import read_keepers
     from terravolve.rank.ranking import write_user_ranking
     from terravolve.studio.server import serving_in_thread, studio_url
