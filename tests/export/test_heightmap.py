@@ -6,7 +6,6 @@ from __future__ import annotations
 import json
 from typing import Any
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest

@@ -6,7 +6,6 @@ import subprocess
 from html.parser import HTMLParser
 from pathlib import Path
 
-import pytest
 
 from terravolve.core.paths import Layout
 from terravolve.report.build import write_report
