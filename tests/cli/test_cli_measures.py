@@ -27,7 +27,7 @@ def test_gcf_prints_path_and_value(images: list[Path]) -> None:
     assert result.exit_code == 0, result.output
     lines = [line.split("\t") for line in result.output.splitlines()]
     assert [line[0] for line in lines] == [str(p) for p in images]
-    for path, line in zip(images, lines):
+    for path, line in zip(images, lines, strict=True):
         assert len(line) == 2
         assert float(line[1]) == pytest.approx(gcf(read_grey8(path)), abs=1e-6)
 
@@ -51,7 +51,7 @@ def test_gcf_json(images: list[Path]) -> None:
 def test_complexity_prints_path_and_value(images: list[Path]) -> None:
     result = invoke("complexity", *images)
     assert result.exit_code == 0, result.output
-    for path, line in zip(images, result.output.splitlines()):
+    for path, line in zip(images, result.output.splitlines(), strict=True):
         name, value = line.split("\t")
         assert name == str(path)
         assert float(value) == pytest.approx(kolmogorov(read_grey8(path)), abs=1e-6)

@@ -178,7 +178,7 @@ def test_png_chunks_cover_the_file_from_ihdr_to_iend(tmp_path: Path) -> None:
     chunks = list(png_chunks(data + b"after IEND"))
     assert chunks[0][0] == b"IHDR" and chunks[-1][0] == b"IEND"
     assert chunks[0][1] == len(PNG_SIGNATURE) and chunks[-1][2] == len(data)
-    assert all(a[2] == b[1] for a, b in zip(chunks, chunks[1:]))
+    assert all(a[2] == b[1] for a, b in zip(chunks, chunks[1:], strict=False))
 
 
 @pytest.mark.parametrize("cut, message", [(-12, "no IEND"), (-13, "cut inside its 'IDAT' chunk"),

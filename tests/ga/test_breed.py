@@ -72,7 +72,7 @@ def test_children_name_real_parents_and_the_bits_that_changed(tmp_path: Path) ->
         bits = child.origin.operations[2].param("bits")
         assert bits is not None
         flips = parse_flips(bits)
-        assert sorted(zip(*np.nonzero(changed))) == flips
+        assert sorted(zip(*np.nonzero(changed), strict=True)) == flips
         flipped_total += len(flips)
     assert flipped_total > 0
 
@@ -83,7 +83,7 @@ def test_elites_are_the_best_copied_unchanged(tmp_path: Path) -> None:
     rename(pictures["g0000-05"], "1-")
     rename(pictures["g0000-02"], "2-")
     offspring = breed(layout, 0, effective_ranking(layout, 0), seed=1, elite=2)
-    for elite, original in zip(offspring[:2], ("g0000-05", "g0000-02")):
+    for elite, original in zip(offspring[:2], ("g0000-05", "g0000-02"), strict=True):
         source = read_genome(layout.genome_file(original))
         assert elite.origin.kind == "elite" and elite.origin.parents == (original,)
         assert elite.codes == source.codes and elite.specs == source.specs
@@ -126,7 +126,7 @@ def test_static_genes_and_bounds_survive(tmp_path: Path) -> None:
     for child in offspring:
         assert child.specs == read_genome(layout.genome_file("g0000-00")).specs
         assert all(child.code(s.name) == 0 for s in profile.specs if s.static)
-        assert all(s.minimum <= v <= s.maximum for s, v in zip(child.specs, child.values.values()))
+        assert all(s.minimum <= v <= s.maximum for s, v in zip(child.specs, child.values.values(), strict=True))
 
 
 @settings(max_examples=40, deadline=None)

@@ -50,7 +50,7 @@ def test_the_record_is_exactly_the_changed_bits() -> None:
         codes = rng.integers(0, 256, N, dtype=np.uint8)
         mutated, flips = mutate(codes, rng, 0.05)
         changed = np.unpackbits((codes ^ mutated)[:, None], axis=1, bitorder="little")
-        assert sorted(zip(*np.nonzero(changed))) == flips
+        assert sorted(zip(*np.nonzero(changed), strict=True)) == flips
         assert (apply_flips(codes, flips) == mutated).all()
 
 

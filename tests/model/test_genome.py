@@ -28,7 +28,7 @@ def test_to_dict_is_identity_origin_and_every_gene(experiment1: Profile) -> None
                                              {"name": "mutation", "rate": "0.05", "bits": "3:7"}]}
     genes = data["genes"]
     assert isinstance(genes, list) and [g["name"] for g in genes] == list(GENE_NAMES)
-    for gene, spec in zip(genes, experiment1.specs):
+    for gene, spec in zip(genes, experiment1.specs, strict=True):
         assert (gene["minimum"], gene["maximum"], gene["static"], gene["unit"]) == (
             spec.minimum, spec.maximum, spec.static, spec.unit)
         assert gene["code"] == (0 if spec.static else 0 if spec.name == "sun_elevation" else 200)

@@ -25,7 +25,7 @@ def run_and_placeholders(tmp_path: Path) -> PlacedRun:
 
 
 IDS = [f"g0000-{i:02d}" for i in range(8)]
-SCORES = {gid: float(s) for gid, s in zip(IDS, [3, 9, 1, 7, 5, 8, 2, 6])}
+SCORES = {gid: float(s) for gid, s in zip(IDS, [3, 9, 1, 7, 5, 8, 2, 6], strict=True)}
 BY_SCORE = ["g0000-01", "g0000-05", "g0000-03", "g0000-07", "g0000-04", "g0000-00", "g0000-06",
             "g0000-02"]
 

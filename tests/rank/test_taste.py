@@ -70,7 +70,7 @@ def test_preference_pairs_put_each_ranked_over_those_below_and_the_unranked() ->
 
 def test_the_model_learns_the_liked_gene(person_ranked_run: Layout) -> None:
     model = taste_model(person_ranked_run)
-    weights = dict(zip(model.names, model.weights))
+    weights = dict(zip(model.names, model.weights, strict=True))
     assert max(weights, key=lambda name: weights[name]) == f"gene:{LIKED}"
     assert model.generations == (0, 1, 2)
     # 3 generations x (4 ranked: 3 + 2 + 1 among them, and 4 x 6 over the unranked)
@@ -82,7 +82,7 @@ def test_the_model_learns_the_liked_gene(person_ranked_run: Layout) -> None:
 def test_taste_ranks_an_unranked_generation_as_the_person_would(person_ranked_run: Layout) -> None:
     table = score_generation(person_ranked_run, 3, "taste", jobs=1)
     features = generation_features(person_ranked_run, 3)
-    liked = dict(zip(features.ids, features.matrix[:, features.names.index(f"gene:{LIKED}")]))
+    liked = dict(zip(features.ids, features.matrix[:, features.names.index(f"gene:{LIKED}")], strict=True))
     best = table.ranked_ids()
     assert liked[best[0]] == max(liked.values())
     scored = read_scores(person_ranked_run, 3)

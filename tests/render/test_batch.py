@@ -162,7 +162,7 @@ def test_a_batch_makes_the_pictures_separate_renders_make(tmp_path: Path, experi
     assert [r.status for r in records] == [RenderStatus.RENDERED] * 3, [r.message for r in records]
     assert [r.attempts for r in records] == [1, 1, 1]
     assert [render_one(job).status for job in alone] == [RenderStatus.RENDERED] * 3
-    for number, (mine, theirs) in enumerate(zip(batched, alone), start=1):
+    for number, (mine, theirs) in enumerate(zip(batched, alone, strict=True), start=1):
         assert np.array_equal(read_rgb8(mine.output), read_rgb8(theirs.output))
         assert mine.output.read_bytes() == theirs.output.read_bytes()
         assert mine.key_file.read_text() == theirs.key_file.read_text() == mine.key + "\n"

@@ -116,7 +116,7 @@ def test_the_command_line_binds_read_only_but_for_the_private_folder(tmp_path: P
     assert Path(command[0]).name == "bwrap" and command[-2:] == ["/usr/bin/povray", "+Ia.pov"]
     for flag in ("--unshare-all", "--die-with-parent"):
         assert flag in command
-    pairs = list(zip(command, command[1:], command[2:]))
+    pairs = list(zip(command, command[1:], command[2:], strict=False))
     assert ("--cap-drop", "ALL", "--ro-bind") in pairs and ("--tmpfs", "/tmp", "--setenv") in pairs
     assert [(a, b) for flag, a, b in pairs if flag == "--bind"] == [(str(tmp_path / "out"),) * 2]
     read_only = {a for flag, a, b in pairs if flag == "--ro-bind"}

@@ -225,7 +225,7 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
             layout.log_file(genome.id).read_text(encoding="utf-8"))}
         assert set(found) <= set(lines)
         ratios[genome.id] = [found[line] / (steepness + bound)
-                             for line, bound in zip(lines, bounds[genome.id]) if line in found]
+                             for line, bound in zip(lines, bounds[genome.id], strict=True) if line in found]
     assert sum(len(r) for r in ratios.values()) >= 3 * len(genomes), "POV-Ray reported too few slopes"
     steep = {gid: [round(r, 3) for r in rs] for gid, rs in ratios.items() if max(rs) > 0.95}
     assert steep == {}

@@ -50,7 +50,7 @@ def test_shard_auto_in_an_array_with_a_step() -> None:
 @given(st.integers(1, 20), st.lists(st.booleans(), min_size=0, max_size=60))
 def test_shards_of_pending_renders_are_disjoint_and_cover(count: int, pending_flags: list[bool]) -> None:
     ids = [genome_id(3, i) for i in range(len(pending_flags))]
-    pending = {gid for gid, flag in zip(ids, pending_flags) if flag}
+    pending = {gid for gid, flag in zip(ids, pending_flags, strict=True) if flag}
     picks = [set(select(ids, Shard(k, count))) & pending for k in range(1, count + 1)]
     assert set().union(*picks) == pending
     assert sum(len(p) for p in picks) == len(pending)

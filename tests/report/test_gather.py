@@ -54,7 +54,7 @@ def test_the_lineage_of_the_best_goes_back_to_generation_zero(reported_run: Layo
     table = read_scores(reported_run, 2)
     assert table is not None and best == table.ranked_ids()[0]  # generation 2 is ranked by gcf
     assert [number for number, _ in levels] == [2, 1, 0]
-    for (_, children), (_, parents) in zip(levels, levels[1:]):
+    for (_, children), (_, parents) in zip(levels, levels[1:], strict=False):
         expected = {p for gid in children for p in read_genome(reported_run.genome_file(gid)).origin.parents}
         assert set(parents) == expected
     page = page_of(reported_run)

@@ -78,7 +78,7 @@ def test_new_renders_come_from_the_render_manifest(history_run: Layout, tmp_path
     ids = history_run.genome_ids(1)
     statuses = [RenderStatus.RENDERED] * 5 + [RenderStatus.CACHED, RenderStatus.COPIED, RenderStatus.FAILED]
     records = [ManifestEntry(gid, status, 2.5 if status == RenderStatus.RENDERED else 0.0)
-               for gid, status in zip(ids, statuses)]
+               for gid, status in zip(ids, statuses, strict=True)]
     write_render_manifest(history_run, 1, records)
     try:
         assert read_render_manifest(history_run, 1) == sorted(records, key=lambda r: r.id)
@@ -112,7 +112,7 @@ def test_history_tsv_has_a_row_per_generation(history_run: Layout) -> None:
     lines = [line for line in format_history(history).splitlines() if not line.startswith("#")]
     header = lines[0].split("\t")
     assert header == history_columns(list(MEASURES))
-    rows = [dict(zip(header, line.split("\t"))) for line in lines[1:]]
+    rows = [dict(zip(header, line.split("\t"), strict=True)) for line in lines[1:]]
     assert [r["decider"] for r in rows] == [MEASURE, PERSON, UNDECIDED]
     assert float(rows[1]["gcf_mean"]) == history[1].raw["gcf"].mean
     assert rows[2]["rendered"] == ""

@@ -38,7 +38,7 @@ def test_branch_copies_the_chosen_and_breeds_the_rest_from_them(source: Layout, 
     genomes = read_generation(new, 0)
     assert [g.id for g in genomes] == [f"g0000-{i:02d}" for i in range(POPULATION)]
     run = str(source.root.resolve())
-    for copy, gid in zip(genomes[:2], ("g0001-03", "g0000-05")):
+    for copy, gid in zip(genomes[:2], ("g0001-03", "g0000-05"), strict=True):
         original = read_genome(source.genome_file(gid))
         assert copy.origin.kind == "branch" and copy.origin.parents == (gid,)
         assert copy.origin.source_run == run and copy.origin.source_file is None

@@ -54,7 +54,7 @@ def test_scores_file_has_a_row_per_genome(synthetic_run: tuple[Layout, list[str]
     assert [int(r[-1]) for r in rows] == list(range(1, 7))  # written best first
     assert "# measure: gcf " in text
     assert table.ids == tuple(ids)
-    for gid, row in zip((r[0] for r in rows), rows):
+    for gid, row in zip((r[0] for r in rows), rows, strict=True):
         grey = read_grey8(layout.picture_file(gid))
         assert float(row[1]) == MEASURES["gcf"](grey)
         assert float(row[2]) == MEASURES["kolmogorov"](grey)
