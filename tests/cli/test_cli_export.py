@@ -14,18 +14,6 @@ from terravolve.core.paths import Layout
 from terravolve.run.settings import init_run
 
 
-@pytest.fixture(scope="module")
-def exported(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any]]:
-    """A run of 3 genomes in generation 0 and an empty generation 1; g0000-01 exported at 64x48
-    final (the module's one render, one POV-Ray on two threads), with the JSON printed."""
-    root = tmp_path_factory.mktemp("export") / "run"
-    layout, _, _ = init_run(root, "experiment1", 3, 5)
-    layout.generation_dir(1).mkdir()  # the export takes a genome of any generation, not the latest's
-    result = invoke("export", "g0000-01", "--root", root, "--size", "64x48", "--jobs", "2", "--json")
-    assert result.exit_code == 0, result.output
-    return root, json.loads(result.output)
-
-
 def test_export_renders_a_final_picture_named_by_id_size_and_quality(
         exported: tuple[Path, dict[str, Any]]) -> None:
     root, answer = exported

@@ -11,15 +11,7 @@ import pytest
 from tests.helpers.cli import invoke_catching as invoke
 from terravolve.core.images import read_grey8, write_png
 from terravolve.score.measures import gcf, gcf_levels, kolmogorov
-from tests.helpers.pictures import checkerboard, noise, ramp
-
-
-@pytest.fixture()
-def images(tmp_path: Path) -> list[Path]:
-    paths = [tmp_path / "board.png", tmp_path / "ramp.png"]
-    write_png(paths[0], checkerboard(2, 40, 60))
-    write_png(paths[1], ramp(40, 60))
-    return paths
+from tests.helpers.pictures import noise
 
 
 def test_gcf_prints_path_and_value(images: list[Path]) -> None:

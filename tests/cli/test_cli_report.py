@@ -13,12 +13,6 @@ from terravolve.core.paths import Layout
 from tests.helpers.report import make_report_run
 
 
-@pytest.fixture(scope="module")
-def small_report_run(tmp_path_factory: pytest.TempPathFactory) -> Layout:
-    return make_report_run(tmp_path_factory.mktemp("cli-report") / "run", population=6,
-                           generations=2)
-
-
 def test_the_commands_are_registered(runner: CliRunner) -> None:
     assert "report" in COMMAND_MODULES
     result = runner.invoke(cli, ["--help"])

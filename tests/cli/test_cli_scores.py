@@ -3,27 +3,14 @@
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
 import pytest
 
 from tests.helpers.cli import invoke_catching as invoke
 from tests.helpers.cli import invoke_process
-from terravolve.core.images import write_png
 from terravolve.score.measures import LEARNED, measure_names
 from terravolve.core.paths import Layout
-from terravolve.run.settings import init_run
 from terravolve.score.scores import read_scores
-from tests.helpers.pictures import noise
-
-
-@pytest.fixture()
-def noise_run(tmp_path: Path) -> tuple[Layout, list[str]]:
-    layout, _, _ = init_run(tmp_path / "run", "experiment1", 4, seed=9)
-    ids = [p.stem for p in layout.genome_files(0)]
-    for i, gid in enumerate(ids):
-        write_png(layout.picture_file(gid), noise(i, (24, 32, 3)) // (i + 1))
-    return layout, ids
 
 
 @pytest.mark.parametrize("measure", [m for m in measure_names() if m not in LEARNED])  # taste: tests/rank/test_taste.py

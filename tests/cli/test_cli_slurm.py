@@ -26,12 +26,6 @@ def _sbatch_directives(text: str) -> dict[str, str]:
     return found
 
 
-@pytest.fixture()
-def spaced_root(tmp_path: Path) -> Path:
-    init_run(tmp_path / "my run", "experiment1", 5, 2)
-    return tmp_path / "my run"
-
-
 def test_the_script_is_a_ready_job_array(spaced_root: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     result = CliRunner().invoke(cli, ["cluster", "slurm", "0", "--root", str(spaced_root), "--tasks", "3",
                                       "--concurrent", "2", "--partition", "render", "--time", "0:30:00",

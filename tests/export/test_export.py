@@ -15,13 +15,6 @@ from terravolve.core.paths import Layout
 from terravolve.export.picture import list_exports, plan_exports
 from terravolve.render.settings import RenderSettings
 from terravolve.report.build import write_report
-from terravolve.run.settings import init_run
-
-
-@pytest.fixture
-def small(tmp_path: Path) -> Layout:
-    layout, _, _ = init_run(tmp_path / "run", "experiment1", 3, 5)
-    return layout
 
 
 def test_an_export_job_is_named_by_id_size_and_quality_and_keyed_apart(small: Layout) -> None:

@@ -67,17 +67,6 @@ def test_an_odd_size_is_refused_before_any_render(tmp_path: Path) -> None:
     assert not layout.exports_dir.exists() or not list(layout.exports_dir.glob("*.mp4"))
 
 
-@pytest.fixture(scope="module")
-def flown(tmp_path_factory: pytest.TempPathFactory) -> tuple[Layout, dict[str, Any]]:
-    """A run of 3 genomes; a 1 s fly-over of g0000-01 at 4 fps, 64x48 draft, made by the CLI."""
-    root = tmp_path_factory.mktemp("flyover") / "run"
-    layout, _, _ = init_run(root, "experiment1", 3, 5)
-    result = invoke("export", "g0000-01", "--flyover", "1", "--fps", "4", "--root", root,
-                    "--size", "64x48", "--quality", "draft", "--jobs", "2", "--json")
-    assert result.exit_code == 0, result.output
-    return layout, json.loads(result.output)
-
-
 @pytest.mark.povray
 def test_a_flyover_of_4_frames_is_an_mp4_of_4_frames(flown: tuple[Layout, dict[str, Any]]) -> None:
     import imageio_ffmpeg

@@ -17,7 +17,6 @@ from terravolve.core.paths import Layout
 from terravolve.export.heightmap import GREY_LEVELS, map_area, read_heightmap, visible_ground
 from terravolve.export.probe import parse_probe_log, probe_heights
 from terravolve.render.scene import ACCURACY, CAMERA_ANGLE, TERRAIN_DEPTH, terrain_bounds
-from terravolve.run.settings import init_run
 
 
 @pytest.mark.parametrize("size", [(1920, 1080), (64, 48), (100, 400), (1, 1)])
@@ -37,16 +36,6 @@ def test_a_probe_log_needs_every_height() -> None:
     heights = parse_probe_log(text, 3)
     assert heights is not None and heights[0] == 12.5 and heights[1] == -3 and np.isnan(heights[2])
     assert parse_probe_log(text, 4) is None
-
-
-@pytest.fixture(scope="module")
-def mapped(tmp_path_factory: pytest.TempPathFactory) -> tuple[Layout, dict[str, Any]]:
-    """A run of 3 genomes; g0000-02's height map at 64x48, made by the CLI, with its JSON."""
-    root = tmp_path_factory.mktemp("heightmap") / "run"
-    layout, _, _ = init_run(root, "experiment1", 3, 5)
-    result = invoke("export", "g0000-02", "--heightmap", "--root", root, "--size", "64x48", "--json")
-    assert result.exit_code == 0, result.output
-    return layout, json.loads(result.output)
 
 
 @pytest.mark.povray

@@ -29,6 +29,15 @@ def noise(seed: int, shape: tuple[int, ...]) -> npt.NDArray[np.uint8]:
     return np.random.default_rng(seed).integers(0, 256, size=shape, dtype=np.uint8)
 
 
+def distinct_picture(index: int, shape: tuple[int, int] = (36, 48)) -> npt.NDArray[np.uint8]:
+    """Distinct pictures with distinct measures: flat, ramps, boards, noise."""
+    kinds = [lambda: uniform(90, *shape), lambda: ramp(*shape), lambda: checkerboard(4, *shape),
+             lambda: checkerboard(1, *shape)]
+    if index < len(kinds):
+        return kinds[index]()
+    return noise(index, shape) // (index % 5 + 1)
+
+
 def reference_gcf_levels(grey: npt.NDArray[np.uint8], levels: int = 9) -> npt.NDArray[np.float64]:
     """The GCF levels of docs/architecture.md written the plain way, in float64, for comparison."""
     linear = (grey.astype(np.float64) / 255.0) ** 2.2

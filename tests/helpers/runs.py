@@ -18,7 +18,11 @@ from terravolve.run.settings import init_run
 
 TAGS = "user.xdg.tags"
 RATING = "user.baloo.rating"
+#: The population of the run the branch tests branch from.
+BRANCH_POPULATION = 6
 TINY = (48, 36)  # width, height of the renders of the POV-Ray tests
+#: A run and its placeholder pictures by id.
+PlacedRun = tuple[Layout, dict[str, Path]]
 #: A rendered generation: its run, the jobs planned and what rendering them did.
 Rendered = tuple[Layout, tuple[list[RenderJob], RenderSummary]]
 

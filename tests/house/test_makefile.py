@@ -10,9 +10,9 @@ import pytest
 
 from terravolve.model.genome_xml import read_genome, write_genome
 from terravolve.core.paths import Layout
+from tests.helpers.house import PROJECT
 
 pytestmark = pytest.mark.povray
-PROJECT = Path(__file__).resolve().parents[2]
 
 
 def make(*args: str, check: bool = True) -> subprocess.CompletedProcess[str]:

@@ -10,29 +10,13 @@ import random
 import shutil
 from pathlib import Path
 
-import numpy as np
-import pytest
 from click.testing import CliRunner
 
 from terravolve.cli import cli
-from terravolve.core.images import write_png
 from terravolve.core.paths import Layout
-from terravolve.run.settings import init_run
 
 KINDS = ("fifo", "link to a folder", "random bytes")  # (by hand: dangling links, folders, empty files too)
 COMMANDS = (["report"], ["breed", "0"])
-
-
-@pytest.fixture(scope="module")
-def scored_run(tmp_path_factory: pytest.TempPathFactory) -> Layout:
-    """Four painted genomes, scored, one kept, reported: every kind of file a run holds."""
-    layout, _, _ = init_run(tmp_path_factory.mktemp("battery") / "run", "experiment1", 4, 8)
-    for n, gid in enumerate(layout.genome_ids(0)):
-        write_png(layout.picture_file(gid), np.random.default_rng(n).integers(0, 255, (36, 48, 3), dtype=np.uint8))
-    runner = CliRunner()
-    for args in (["score", "0"], ["keep", "g0000-01"], ["rank", "0", "g0000-02", "g0000-01"], ["report"]):
-        assert runner.invoke(cli, [*args, "--root", str(layout.root)]).exit_code == 0, args
-    return layout
 
 
 def _targets(layout: Layout) -> list[Path]:

@@ -4,48 +4,17 @@ with nothing half-written (issue 13, item 8). Needs root for mount; skipped wher
 from __future__ import annotations
 
 import errno
-import subprocess
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
 
-from tests.helpers.runs import make_run, place_pictures, snapshot
+from tests.helpers.house import painted_run
+from tests.helpers.runs import snapshot
 from terravolve.core import atomic
 from terravolve.cli import cli, os_error_line
 from terravolve.core.paths import Layout
 from terravolve.run.settings import init_run
-
-
-def _mount(*args: str) -> bool:
-    try:
-        return subprocess.run(["mount", *args], capture_output=True, timeout=30).returncode == 0
-    except (OSError, subprocess.TimeoutExpired):
-        return False
-
-
-def _umount(path: Path) -> None:
-    subprocess.run(["umount", str(path)], capture_output=True, timeout=30)
-
-
-def _painted_run(root: Path) -> Layout:
-    layout = make_run(root, population=4, seed=8)
-    place_pictures(layout, grey_step=50)
-    layout.ranking_file(0).write_text("\n".join(layout.genome_ids(0)) + "\n", encoding="utf-8")
-    return layout
-
-
-@pytest.fixture
-def read_only_run(tmp_path: Path) -> Iterator[Layout]:
-    """A run of 4 painted genomes, then bound read-only onto itself."""
-    layout = _painted_run(tmp_path / "run")
-    folder = str(layout.root)
-    if not (_mount("--bind", folder, folder) and _mount("-o", "remount,ro,bind", folder)):
-        _umount(layout.root)
-        pytest.skip("cannot bind-mount read-only here (needs root)")
-    yield layout
-    _umount(layout.root)
 
 
 def _one_line_failure(args: list[str]) -> str:
@@ -84,17 +53,6 @@ def test_a_read_only_run_folder_gives_one_line(read_only_run: Layout, command: s
     assert snapshot(read_only_run.root) == before
 
 
-@pytest.fixture
-def small_disk(tmp_path: Path) -> Iterator[Path]:
-    """A 64 KiB tmpfs: room for a few genomes, not for a generation of 40."""
-    folder = tmp_path / "disk"
-    folder.mkdir()
-    if not _mount("-t", "tmpfs", "-o", "size=64k", "tmpfs", str(folder)):
-        pytest.skip("cannot mount a tmpfs here (needs root)")
-    yield folder
-    _umount(folder)
-
-
 def test_init_on_a_full_disk_gives_one_line_and_leaves_nothing(small_disk: Path) -> None:
     root = small_disk / "run"
     line = _one_line_failure(["init", "--root", str(root), "--population", "60", "--seed", "1"])
@@ -104,7 +62,7 @@ def test_init_on_a_full_disk_gives_one_line_and_leaves_nothing(small_disk: Path)
 
 
 def test_report_on_a_full_disk_gives_one_line_and_leaves_nothing_half_written(small_disk: Path) -> None:
-    layout = _painted_run(small_disk / "run")
+    layout = painted_run(small_disk / "run")
     filler = small_disk / "filler"
     with filler.open("wb", buffering=0) as handle:  # fill the disk to its last block
         try:

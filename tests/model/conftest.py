@@ -1,4 +1,4 @@
-"""Fixtures of the model tests."""
+"""Fixtures of the model tests: the Layout of the shared ``run_root``."""
 
 from __future__ import annotations
 

@@ -9,20 +9,10 @@ from typing import Any
 
 import pytest
 
-from tests.helpers.runs import RATING, TAGS, make_run, place_pictures, rename, set_xattr, write_scores
+from tests.helpers.runs import RATING, TAGS, PlacedRun, make_run, rename, set_xattr, write_scores
 from terravolve.core.paths import Layout
 from terravolve.core.errors import InputError, MultipleErrors, RankingError
 from terravolve.rank.ranking import ID_ORDER, MEASURE, PERSON, Decider, RankEntry, Ranking, decision_text, effective_ranking, generation_ranking, read_decision, write_decision, write_user_ranking
-
-#: A run of 8 genomes and its placeholder pictures by id.
-PlacedRun = tuple[Layout, dict[str, Path]]
-
-
-@pytest.fixture
-def run_and_placeholders(tmp_path: Path) -> PlacedRun:
-    layout = make_run(tmp_path / "run", population=8)
-    return layout, place_pictures(layout)
-
 
 IDS = [f"g0000-{i:02d}" for i in range(8)]
 SCORES = {gid: float(s) for gid, s in zip(IDS, [3, 9, 1, 7, 5, 8, 2, 6], strict=True)}

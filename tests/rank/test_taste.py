@@ -5,62 +5,17 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from tests.helpers.cli import invoke_catching as invoke
+from tests.helpers.taste import LIKED, POPULATION, noise_generation, person_ranks
 from terravolve.model.genome import random_genomes
-from terravolve.model.genome_xml import write_genome
-from terravolve.core.images import write_png
 from terravolve.core.paths import Layout
-from terravolve.model.profile import load_profile
 from terravolve.rank.ranking import write_user_ranking
 from terravolve.run.settings import init_run
 from terravolve.score.scores import read_scores, score_generation
 from terravolve.rank.taste import (MIN_RANKED_GENERATIONS, TasteError, agreement, generation_features,
                               preference_pairs, taste_model, training_data)
-
-POPULATION = 10
-#: The gene the simulated person likes high.
-LIKED = "water_level"
-
-
-def _generation(person_ranked_run: Layout, generation: int) -> list[str]:
-    """Genomes of one generation, and a picture each whose texture does not follow the liked gene."""
-    profile = load_profile("experiment1")
-    genomes = random_genomes(profile, generation, POPULATION, seed=100 + generation)
-    folder = person_ranked_run.render_dir(generation)
-    folder.mkdir(parents=True, exist_ok=True)
-    person_ranked_run.generation_dir(generation).mkdir(parents=True, exist_ok=True)
-    rng = np.random.default_rng(generation)
-    for genome in genomes:
-        write_genome(genome, person_ranked_run.generation_dir(generation))
-        write_png(person_ranked_run.picture_file(genome.id), rng.integers(0, 256, (12, 16), dtype=np.uint8))
-    score_generation(person_ranked_run, generation, "gcf", jobs=1)
-    return [g.id for g in genomes]
-
-
-def _person_ranks(person_ranked_run: Layout, generation: int, top: int = 4) -> list[str]:
-    """Rank the pictures whose liked gene is highest, best first (what the simulated person does)."""
-    features = generation_features(person_ranked_run, generation)
-    column = features.names.index(f"gene:{LIKED}")
-    order = [features.ids[i] for i in np.argsort(-features.matrix[:, column], kind="stable")][:top]
-    write_user_ranking(person_ranked_run, generation, order)
-    return order
-
-
-@pytest.fixture()
-def person_ranked_run(tmp_path: Path) -> Layout:
-    """A run of four generations (no renders: noise pictures); the person ranked 0, 1 and 2."""
-    layout, _, _ = init_run(tmp_path / "run", "experiment1", POPULATION, 1)
-    for path in layout.genome_files(0):
-        path.unlink()
-    for generation in range(4):
-        _generation(layout, generation)
-    for generation in range(3):
-        _person_ranks(layout, generation)
-    return layout
-
 
 def test_preference_pairs_put_each_ranked_over_those_below_and_the_unranked() -> None:
     pairs = preference_pairs(["b", "d"], ["a", "b", "c", "d"])
@@ -104,8 +59,8 @@ def test_too_few_ranked_generations_are_refused_with_exit_3(tmp_path: Path) -> N
     layout, _, _ = init_run(tmp_path / "run", "experiment1", POPULATION, 1)
     for path in layout.genome_files(0):
         path.unlink()
-    _generation(layout, 0)
-    _person_ranks(layout, 0)
+    noise_generation(layout, 0)
+    person_ranks(layout, 0)
     with pytest.raises(TasteError, match=f"needs {MIN_RANKED_GENERATIONS} generations you ranked"):
         taste_model(layout)
     result = invoke("score", "--root", str(layout.root), "--measure", "taste")

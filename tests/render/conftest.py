@@ -1,6 +1,9 @@
-"""Fixtures of the render tests: a generation rendered once for a module."""
+"""Fixtures of the render tests: a generation rendered once for a module, a planned job and a
+small run."""
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import pytest
 
@@ -8,7 +11,9 @@ from terravolve.core.paths import Layout
 from terravolve.model.genome import random_genomes
 from terravolve.model.profile import Profile
 from terravolve.render.generation import plan_jobs, run_jobs
-from tests.helpers.runs import TINY, Rendered
+from terravolve.render.job import RenderJob
+from terravolve.run.settings import init_run
+from tests.helpers.runs import Rendered, TINY, make_genome
 
 
 @pytest.fixture(scope="module")
@@ -20,3 +25,16 @@ def rendered(tmp_path_factory: pytest.TempPathFactory, experiment1: Profile) -> 
     jobs = plan_jobs(layout, genomes + [twin], TINY)
     summary = run_jobs(jobs, n_jobs=2, progress=False)
     return layout, (jobs, summary)
+
+
+@pytest.fixture
+def job(tmp_path: Path, experiment1: Profile) -> RenderJob:
+    """A planned job in a run folder; the tests put their own scene into its scene file."""
+    [planned] = plan_jobs(Layout(tmp_path / "run"), [make_genome(experiment1, "g0000-00")], TINY)
+    return planned
+
+
+@pytest.fixture
+def small_run(tmp_path: Path) -> Path:
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", 2, 3)
+    return layout.root

@@ -15,24 +15,13 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from tests.helpers.runs import TINY, make_genome
 from terravolve.cli import cli
 from terravolve.core.errors import SandboxError
 from terravolve.core.images import PNG_SIGNATURE
 from terravolve.core.paths import Layout, private_output_prefix, private_outputs
-from terravolve.model.profile import Profile
 from terravolve.render import sandbox
-from terravolve.render.generation import plan_jobs
 from terravolve.render.job import RenderJob, render_one, run_povray
 from terravolve.render.manifest import RenderStatus
-from terravolve.run.settings import init_run
-
-
-@pytest.fixture
-def job(tmp_path: Path, experiment1: Profile) -> RenderJob:
-    """A planned job in a run folder; the tests put their own scene into its scene file."""
-    [planned] = plan_jobs(Layout(tmp_path / "run"), [make_genome(experiment1, "g0000-00")], TINY)
-    return planned
 
 
 def _povray_alone(job: RenderJob, text: str) -> tuple[int, str, set[str]]:
@@ -140,12 +129,6 @@ def test_a_private_folder_left_by_a_killed_render_is_removed(tmp_path: Path) -> 
         assert mine in private_outputs(tmp_path, "g0000-00") and not any(mine.iterdir())
     assert not abandoned.exists() and not mine.exists()
     assert live.exists() and other.exists()
-
-
-@pytest.fixture
-def small_run(tmp_path: Path) -> Path:
-    layout, _, _ = init_run(tmp_path / "run", "experiment1", 2, 3)
-    return layout.root
 
 
 def _no_bubblewrap(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:

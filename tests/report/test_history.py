@@ -20,12 +20,6 @@ from terravolve.score.scores import read_scores
 from tests.helpers.report import make_report_run
 
 
-@pytest.fixture(scope="module")
-def history_run(tmp_path_factory: pytest.TempPathFactory) -> Layout:
-    """Three generations: 0 ranked by gcf, 1 by a person (top three), 2 not bred from."""
-    return make_report_run(tmp_path_factory.mktemp("history") / "run", population=8, generations=3)
-
-
 def test_a_fresh_run_has_one_undecided_unscored_generation(tmp_path: Path) -> None:
     layout, _, _ = init_run(tmp_path / "run", "experiment1", 6, 1)
     [stats] = run_history(layout)

@@ -15,18 +15,7 @@ from terravolve.ga.breed import derive_seed, read_generation, replay_origin
 from terravolve.model.genome_xml import read_genome
 from terravolve.core.paths import Layout
 from terravolve.run.settings import init_run, read_settings
-
-POPULATION = 6
-
-
-@pytest.fixture
-def source(tmp_path: Path) -> Layout:
-    """A run of 6 genomes with two generations (generation 1 bred in id order; nothing rendered)."""
-    root = tmp_path / "first run"  # a space in the path: recorded and linked as it is
-    init_run(root, "experiment1", POPULATION, 21)
-    assert invoke("breed", "--root", str(root), "-q").exit_code == 0
-    return Layout(root)
-
+from tests.helpers.runs import BRANCH_POPULATION
 
 def test_branch_copies_the_chosen_and_breeds_the_rest_from_them(source: Layout, tmp_path: Path) -> None:
     target = tmp_path / "second"
@@ -36,7 +25,7 @@ def test_branch_copies_the_chosen_and_breeds_the_rest_from_them(source: Layout, 
     assert "2 chosen, 4 bred from them (seed 4)" in result.output
     new = Layout(target)
     genomes = read_generation(new, 0)
-    assert [g.id for g in genomes] == [f"g0000-{i:02d}" for i in range(POPULATION)]
+    assert [g.id for g in genomes] == [f"g0000-{i:02d}" for i in range(BRANCH_POPULATION)]
     run = str(source.root.resolve())
     for copy, gid in zip(genomes[:2], ("g0001-03", "g0000-05"), strict=True):
         original = read_genome(source.genome_file(gid))
@@ -50,7 +39,7 @@ def test_branch_copies_the_chosen_and_breeds_the_rest_from_them(source: Layout, 
         assert child.origin.seed == derive_seed(4, 0, BRANCH_STREAM)
         assert tuple(replay_origin(child, copies).tolist()) == child.codes
     settings = read_settings(new)
-    assert (settings.seed, settings.population, settings.profile) == (4, POPULATION, "experiment1")
+    assert (settings.seed, settings.population, settings.profile) == (4, BRANCH_POPULATION, "experiment1")
     assert settings.branched_from == (str(source.genome_file("g0001-03").resolve()),
                                       str(source.genome_file("g0000-05").resolve()))
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no staging folder left
@@ -65,7 +54,7 @@ def test_branch_takes_picture_names_the_run_population_and_its_render_settings(s
     settings = source.settings_file
     settings.write_text(settings.read_text() + 'size = "48x36"\nquality = "draft"\n')
     made = branch_run(source, ["1-g0001-02.png", "g0001-02"], tmp_path / "new")
-    assert made.chosen == 1 and len(made.genomes) == POPULATION
+    assert made.chosen == 1 and len(made.genomes) == BRANCH_POPULATION
     new = read_settings(made.layout)
     assert (new.size, new.quality) == ((48, 36), "draft")
     assert made.genomes[0].origin.parents == ("g0001-02",)

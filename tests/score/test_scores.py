@@ -19,25 +19,7 @@ from terravolve.score.measures import LEARNED, MEASURES, TIED_SCORE, measure_nam
 from terravolve.core.paths import Layout
 from tests.helpers.runs import make_run
 from terravolve.score.scores import read_scores, score_generation
-from tests.helpers.pictures import checkerboard, noise, ramp, uniform
-
-
-def picture(index: int, shape: tuple[int, int] = (36, 48)) -> np.ndarray:
-    """Distinct pictures with distinct measures: flat, ramps, boards, noise."""
-    kinds = [lambda: uniform(90, *shape), lambda: ramp(*shape), lambda: checkerboard(4, *shape),
-             lambda: checkerboard(1, *shape)]
-    if index < len(kinds):
-        return kinds[index]()
-    return noise(index, shape) // (index % 5 + 1)
-
-
-@pytest.fixture()
-def synthetic_run(tmp_path: Path) -> tuple[Layout, list[str]]:
-    layout = make_run(tmp_path, population=6, seed=5)
-    ids = layout.genome_ids(0)
-    for i, gid in enumerate(ids):
-        write_png(layout.picture_file(gid), picture(i))
-    return layout, ids
+from tests.helpers.pictures import checkerboard, distinct_picture, noise
 
 
 def test_scores_file_has_a_row_per_genome(synthetic_run: tuple[Layout, list[str]]) -> None:
@@ -184,7 +166,7 @@ def test_threads_and_serial_agree(tmp_path: Path, monkeypatch: pytest.MonkeyPatc
     layout = make_run(tmp_path, population=8, seed=5)
     ids = layout.genome_ids(0)
     for i, gid in enumerate(ids):
-        write_png(layout.picture_file(gid), picture(i, (48, 64)))
+        write_png(layout.picture_file(gid), distinct_picture(i, (48, 64)))
     threads: set[str] = set()
     measure = scores.measure_picture
 
@@ -275,7 +257,7 @@ def test_an_unreadable_picture_is_reported_from_threads_too(
     layout = make_run(tmp_path, population=8, seed=5)
     ids = layout.genome_ids(0)
     for i, gid in enumerate(ids):
-        write_png(layout.picture_file(gid), picture(i))
+        write_png(layout.picture_file(gid), distinct_picture(i))
     monkeypatch.setattr(scores, "PARALLEL_MIN_PIXELS", 1)
     # The size check reads headers first; damage the pixels only, past the header.
     path = layout.picture_file(ids[-1])
