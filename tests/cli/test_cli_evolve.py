@@ -34,8 +34,8 @@ def test_evolve_zero_generations_renders_and_scores_the_latest_then_hands_back(i
     assert result.exit_code == 0, result.output
     lines = result.output.splitlines()
     assert lines[-2].startswith("generation 0: best g0000-0") and " gcf " in lines[-2]
-    assert lines[-1] == (f"autopilot done: generation 0 is rendered and scored in {init_root / 'renders' / 'gen-0000'}; "
-                         "rank it, or evolve further")
+    assert lines[-1] == ("autopilot done: generation 0 is rendered and scored in "
+                         f"{init_root / 'renders' / 'gen-0000'}; rank it, or evolve further")
     assert sorted(p.name for p in (init_root / "renders" / "gen-0000").glob("*.png")) == [
         "g0000-00.png", "g0000-01.png", "g0000-02.png"]
     assert (init_root / "renders" / "gen-0000" / "scores.tsv").is_file()

@@ -171,7 +171,8 @@ def test_say_prints_unless_globally_quiet(capsys: pytest.CaptureFixture[str]) ->
     assert CliRunner().invoke(group, ["-q", "talk"]).output == ""
 
 
-def test_ids_of_an_older_generation_complete_from_their_prefix(init_root: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_ids_of_an_older_generation_complete_from_their_prefix(init_root: Path,
+                                                               monkeypatch: pytest.MonkeyPatch) -> None:
     from click.shell_completion import ShellComplete
 
     from terravolve.cli import cli

@@ -24,7 +24,8 @@ def test_the_commands_are_registered(runner: CliRunner) -> None:
 def test_report_writes_the_files_it_names(runner: CliRunner, small_report_run: Layout, option: str) -> None:
     result = runner.invoke(cli, ["report", option, str(small_report_run.root)])
     assert result.exit_code == 0, result.output
-    for path in (small_report_run.gallery_page, small_report_run.fitness_plot, small_report_run.history_table, small_report_run.contact_sheet(1)):
+    for path in (small_report_run.gallery_page, small_report_run.fitness_plot, small_report_run.history_table,
+                 small_report_run.contact_sheet(1)):
         assert path.is_file()
         assert str(path) in result.output
     assert small_report_run.gallery_page.resolve().as_uri() in result.output

@@ -94,7 +94,8 @@ def test_score_json_lists_the_pictures_best_first(noise_run: tuple[Layout, list[
 
 
 @pytest.mark.parametrize("command", [["score", "--root", "{root}"], ["gcf", "{picture}"]])
-def test_a_fifo_named_like_a_picture_is_refused_at_once(noise_run: tuple[Layout, list[str]], command: list[str]) -> None:
+def test_a_fifo_named_like_a_picture_is_refused_at_once(noise_run: tuple[Layout, list[str]],
+                                                        command: list[str]) -> None:
     layout, ids = noise_run
     picture = layout.picture_file(ids[1])
     picture.unlink()

@@ -25,7 +25,8 @@ def test_status_ok_and_recorded(status: RenderStatus, ok: bool, recorded: Render
 
 def test_the_manifest_holds_every_status_but_timeout() -> None:
     assert MANIFEST_STATUSES == ("rendered", "cached", "copied", "failed")
-    assert RenderStatus("cached") is RenderStatus.CACHED and RenderStatus.CACHED == "cached"  # type: ignore[comparison-overlap]  # a StrEnum equals its text
+    # a StrEnum equals its text (which mypy, seeing an enum and a str, calls a comparison that cannot be true)
+    assert RenderStatus("cached") is RenderStatus.CACHED and RenderStatus.CACHED == "cached"  # type: ignore[comparison-overlap]
 
 
 def test_write_then_read_gives_the_rows_in_id_order(tmp_path: Path) -> None:

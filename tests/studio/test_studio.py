@@ -115,7 +115,8 @@ def test_a_generation_s_thumbnails_come_in_one_sheet_made_once(authed: TestClien
     # each card's cell holds its own picture (64x48 here: cells of 64x48), colours close; the cells differ
     pixels = read_rgb8(made).astype(int)
     assert pixels.shape == (4 * 48, 4 * 64, 3)
-    means = {gid: read_rgb8(studio_run.picture_file(gid)).astype(int).mean(axis=(0, 1)) for gid in studio_run.genome_ids(1)}
+    means = {gid: read_rgb8(studio_run.picture_file(gid)).astype(int).mean(axis=(0, 1))
+             for gid in studio_run.genome_ids(1)}
     for gid in studio_run.genome_ids(1):
         column, row = card_cell(page, gid)
         assert (column, row) == (int(gid[-2:]) % 4, int(gid[-2:]) // 4)
@@ -541,7 +542,8 @@ def test_the_quality_a_picture_was_rendered_in_is_told_by_its_key(studio_run: La
     genome = read_genome(studio_run.genome_file("g0001-03"))
     assert rendered_quality(studio_run, genome, (64, 48)) is None  # painted: no key
     for quality in ("draft", "final"):
-        atomic.write_bytes(studio_run.key_file(genome.id), render_key(scene_text(genome, quality), (64, 48), quality).encode())
+        atomic.write_bytes(studio_run.key_file(genome.id),
+                           render_key(scene_text(genome, quality), (64, 48), quality).encode())
         assert rendered_quality(studio_run, genome, (64, 48)) == quality
         assert rendered_quality(studio_run, genome, (32, 24)) is None  # a key of another size
     atomic.write_bytes(studio_run.key_file(genome.id), b"\xff not a key")
