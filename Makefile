@@ -80,7 +80,7 @@ $(STAMP): pyproject.toml
 # SLURM=1: also start a single-node Slurm (root only) so the sbatch test runs instead of skipping.
 SLURM ?=
 
-slurm:  # a single-node Slurm from Debian's packages, for tests/test_slurm.py
+slurm:  # a single-node Slurm from Debian's packages, for tests/render/test_slurm.py
 	@if [ "$$(id -u)" != 0 ]; then echo "SLURM=1 needs root; the Slurm test will be skipped" >&2; \
 	elif ! bash tests/slurm_single_node.sh >/dev/null 2>&1; then \
 	  echo "could not start a single-node Slurm; the Slurm test will be skipped" >&2; fi

@@ -1,5 +1,5 @@
 #!/bin/bash
-# A single-node Slurm on this machine (Debian's packages), for tests/test_slurm.py. Run as root.
+# A single-node Slurm on this machine (Debian's packages), for tests/render/test_slurm.py. Run as root.
 #   bash tests/slurm_single_node.sh        install and start munged, slurmctld, slurmd (those not running)
 #   bash tests/slurm_single_node.sh stop   stop the ones the start above started, nothing else
 set -euo pipefail
