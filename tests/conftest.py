@@ -35,11 +35,6 @@ def experiment1() -> Profile:
 
 
 @pytest.fixture(scope="session")
-def experiment2() -> Profile:
-    return load_profile("experiment2")
-
-
-@pytest.fixture(scope="session")
 def reported_run(tmp_path_factory: pytest.TempPathFactory) -> Layout:
     """16 genomes, 3 generations: 0 ranked by gcf, 1 by a person (top three), 2 not bred from.
 
