@@ -49,7 +49,8 @@ def landscape_like(seed: int, shape: tuple[int, int], grain: float) -> np.ndarra
     grey: np.ndarray = (waves + rng.normal(0, grain, shape)).clip(0, 255).astype(np.uint8)
     return grey
 
-DESIGN_REFERENCES = [
+#: GCF reference values of 1024x768 pictures, as docs/architecture.md gives them.
+REFERENCE_VALUES = [
     (lambda: uniform(128), 0.0),
     (lambda: checkerboard(8), 28.2871),
     (lambda: checkerboard(1), 11.9910),
@@ -57,7 +58,7 @@ DESIGN_REFERENCES = [
 ]
 
 
-@pytest.mark.parametrize(("image", "expected"), DESIGN_REFERENCES,
+@pytest.mark.parametrize(("image", "expected"), REFERENCE_VALUES,
                          ids=["uniform", "checkerboard-8", "checkerboard-1", "ramp"])
 def test_design_reference_values(image: Callable[[], npt.NDArray[np.uint8]], expected: float) -> None:
     grey = image()
