@@ -1,20 +1,19 @@
-"""Shared fixtures: run folders, genomes, a rendered generation and the CLI runner."""
+"""Fixtures several test packages share: the CLI runner, a run folder, the shipped profiles, and a
+reported run (each package's own fixtures: its conftest.py)."""
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
 
-from terravolve.model.genes import GENE_NAMES
-from terravolve.model.genome import Genome, random_genomes
 from terravolve.core.paths import Layout
 from terravolve.model.profile import Profile, load_profile
-from terravolve.render.generation import plan_jobs, run_jobs
+from terravolve.report.build import write_report
 from terravolve.run.settings import init_run
-
-TINY = (48, 36)
+from tests.helpers.report import make_report_run
 
 
 @pytest.fixture
@@ -30,66 +29,29 @@ def run_root(tmp_path: Path) -> Path:
     return root
 
 
-@pytest.fixture
-def layout(run_root: Path) -> Layout:
-    return Layout(run_root)
-
-
 @pytest.fixture(scope="session")
 def experiment1() -> Profile:
     return load_profile("experiment1")
 
 
 @pytest.fixture(scope="session")
-def experiment2() -> Profile:
-    return load_profile("experiment2")
-
-
-@pytest.fixture(scope="module")
-def rendered(tmp_path_factory: pytest.TempPathFactory, experiment1: Profile) -> tuple[Layout, list]:
-    """Four random genomes and a duplicate of the first, rendered once for the module."""
-    layout = Layout(tmp_path_factory.mktemp("run"))
-    genomes = random_genomes(experiment1, 0, 4, seed=11)
-    twin = genomes[0].derive("g0000-04", genomes[0].codes, genomes[0].origin)
-    jobs = plan_jobs(layout, genomes + [twin], TINY)
-    summary = run_jobs(jobs, n_jobs=2, progress=False)
-    return layout, [jobs, summary]
-
-
-@pytest.fixture(scope="session")
 def reported_run(tmp_path_factory: pytest.TempPathFactory) -> Layout:
-    """The report tests' run (report_helpers' ``run``), made and reported once a session."""
-    from report_helpers import make_report_run
-    from terravolve.report.build import write_report
+    """16 genomes, 3 generations: 0 ranked by gcf, 1 by a person (top three), 2 not bred from.
 
+    Made and reported once a session for every module of report and export tests: they only
+    read it, and change copies of it (``own_run``).
+    """
     layout = make_report_run(tmp_path_factory.mktemp("report") / "run", population=16,
                              generations=3)
     write_report(layout)
     return layout
 
 
-def make_genome(profile: Profile, gid: str, code: int = 128, **codes: int) -> Genome:
-    """A genome with every evolved gene at ``code`` except the ones named."""
-    unknown = set(codes) - set(profile.gene_names)
-    assert not unknown, unknown
-    values = tuple(0 if spec.static else codes.get(spec.name, code) for spec in profile.specs)
-    generation = int(gid[1:5])
-    return Genome(gid, generation, profile.name, profile.specs, values)
-
-
-def snapshot(folder: Path) -> dict[str, bytes]:
-    """Every file under ``folder`` with its bytes, to prove nothing changed."""
-    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
-
-
-def find_chromium(page: str) -> str:
-    """The path of a Chromium to open ``page`` in; skips the test (saying so) when there is none."""
-    import shutil
-
-    for name in ("chromium", "chromium-browser", "google-chrome"):
-        found = shutil.which(name)
-        if found:
-            return found
-    reason = f"no chromium on the PATH (Debian: apt-get install chromium); the {page} was not opened"
-    print(reason)
-    pytest.skip(reason)
+@pytest.fixture
+def own_run(reported_run: Layout, tmp_path: Path) -> Layout:
+    """A copy of ``reported_run``, reported again, to change."""
+    target = tmp_path / "run"
+    shutil.copytree(reported_run.root, target)
+    layout = Layout(target)
+    write_report(layout)
+    return layout

@@ -55,6 +55,9 @@ def rank(args: tuple[str, ...], measure: str | None, as_json: bool, root: Path) 
         if generations != {generation}:
             raise RankingError(f"ids of generation(s) {', '.join(map(str, sorted(generations)))} "
                                f"cannot rank generation {generation}")
+        if generation not in layout.generations():
+            raise RankingError(f"{ids[0]} names generation {generation}, which this run does not have",
+                               layout.genomes_dir)
         write_user_ranking(layout, generation, ids, measure, learner=taste_learner(layout, generation))
         if as_json:
             click.echo(json.dumps({"generation": generation, "file": str(layout.ranking_file(generation)),

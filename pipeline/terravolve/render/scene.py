@@ -44,7 +44,7 @@ class Preset:
 
 
 #: Every quality's preset: ``draft`` for evolution, ``final`` for pictures a person keeps.
-PRESETS: dict[Quality, Preset] = {
+PRESETS: dict[str, Preset] = {
     Quality.DRAFT: Preset("draft", antialias=None),
     Quality.FINAL: Preset("final", antialias=0.2, aa_depth=3),
 }

@@ -1,0 +1,108 @@
+"""The taste model: pairs from a person's rankings, a Bradley-Terry fit, --measure taste, agreement."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from terravolve.core.paths import Layout
+from terravolve.model.genome import random_genomes
+from terravolve.rank.ranking import write_user_ranking
+from terravolve.rank.taste import (
+    MIN_RANKED_GENERATIONS,
+    TasteError,
+    agreement,
+    generation_features,
+    preference_pairs,
+    taste_learner,
+    taste_model,
+    training_data,
+)
+from terravolve.run.settings import init_run
+from terravolve.score.scores import read_scores, score_generation
+from tests.helpers.cli import invoke_catching as invoke
+from tests.helpers.taste import LIKED, POPULATION, noise_generation, person_ranks
+
+
+def test_preference_pairs_put_each_ranked_over_those_below_and_the_unranked() -> None:
+    pairs = preference_pairs(["b", "d"], ["a", "b", "c", "d"])
+    assert pairs == [("b", "d"), ("b", "a"), ("b", "c"), ("d", "a"), ("d", "c")]
+    assert preference_pairs([], ["a", "b"]) == []
+
+
+def test_the_model_learns_the_liked_gene(person_ranked_run: Layout) -> None:
+    model = taste_model(person_ranked_run)
+    weights = dict(zip(model.names, model.weights, strict=True))
+    assert max(weights, key=lambda name: weights[name]) == f"gene:{LIKED}"
+    assert model.generations == (0, 1, 2)
+    # 3 generations x (4 ranked: 3 + 2 + 1 among them, and 4 x 6 over the unranked)
+    assert model.pairs == 3 * (6 + 4 * (POPULATION - 4))
+    saved = json.loads(person_ranked_run.taste_file.read_text())
+    assert saved["version"] == 1 and saved["digest"] == model.digest
+
+
+def test_taste_ranks_an_unranked_generation_as_the_person_would(person_ranked_run: Layout) -> None:
+    table = score_generation(person_ranked_run, 3, "taste", jobs=1, learner=taste_learner(person_ranked_run, 3))
+    features = generation_features(person_ranked_run, 3)
+    liked = dict(zip(features.ids, features.matrix[:, features.names.index(f"gene:{LIKED}")], strict=True))
+    best = table.ranked_ids()
+    assert liked[best[0]] == max(liked.values())
+    scored = read_scores(person_ranked_run, 3)
+    assert scored is not None
+    assert scored.measure == "taste"
+    assert "taste" in scored.raw
+
+
+def test_the_model_is_refitted_when_a_ranking_changes(person_ranked_run: Layout) -> None:
+    first = taste_model(person_ranked_run)
+    assert taste_model(person_ranked_run).digest == first.digest  # nothing changed: the saved one
+    ids = person_ranked_run.genome_ids(3)
+    write_user_ranking(person_ranked_run, 3, ids[:2])
+    again = taste_model(person_ranked_run)
+    assert again.digest != first.digest and again.generations == (0, 1, 2, 3)
+
+
+def test_too_few_ranked_generations_are_refused_with_exit_3(tmp_path: Path) -> None:
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", POPULATION, 1)
+    for path in layout.genome_files(0):
+        path.unlink()
+    noise_generation(layout, 0)
+    person_ranks(layout, 0)
+    with pytest.raises(TasteError, match=f"needs {MIN_RANKED_GENERATIONS} generations you ranked"):
+        taste_model(layout)
+    result = invoke("score", "--root", str(layout.root), "--measure", "taste")
+    assert result.exit_code == 3, result.output
+    assert "needs 2 generations you ranked, and this run has 1" in result.output
+    assert len(result.output.strip().splitlines()) == 1
+
+
+def test_agreement_gives_a_tau_per_measure_and_a_left_out_taste(person_ranked_run: Layout) -> None:
+    results = agreement(person_ranked_run)
+    assert [r.generation for r in results] == [0, 1, 2]
+    for result in results:
+        assert set(result.measures) >= {"gcf", "kolmogorov", "colourfulness"}
+        assert all(v is None or -1 <= v <= 1 for v in result.measures.values())
+        # learned from the other two ranked generations, it predicts this one's order well
+        assert result.taste is not None and result.taste > 0.4
+    assert len(training_data(person_ranked_run).generations) == 3
+
+
+def test_history_shows_the_agreement(person_ranked_run: Layout) -> None:
+    result = invoke("history", "--root", str(person_ranked_run.root), "--json")
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    assert [g["agreement"]["generation"] if g["agreement"] else None for g in data] == [0, 1, 2, None]
+    text = invoke("history", "--root", str(person_ranked_run.root)).output
+    assert "Kendall's tau" in text and "taste +" in text
+
+
+def test_the_features_are_the_genomes_genes_with_a_profile_s_extra_genes(tmp_path: Path) -> None:
+    layout, profile, _ = init_run(tmp_path / "run", "explorer", 4, 7)
+    features = generation_features(layout, 0)
+    genes = [n.removeprefix("gene:") for n in features.names if n.startswith("gene:")]
+    assert genes == list(profile.gene_names) and "camera_height" in genes
+    column = features.names.index("gene:terrain_seed")
+    seeds = [random_genomes(profile, 0, 4, seed=7)[i].code("terrain_seed") / 255.0 for i in range(4)]
+    assert features.matrix[:, column].tolist() == pytest.approx(seeds)
