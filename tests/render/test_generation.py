@@ -18,8 +18,9 @@ from terravolve.model.genome import random_genomes
 from terravolve.model.profile import Profile
 from terravolve.render.generation import plan_jobs, render_generation, run_jobs
 from terravolve.render.manifest import RenderStatus
-from terravolve.render.settings import RenderSettings
+from terravolve.render.settings import RenderSettings, format_size
 from terravolve.run.settings import init_run, read_settings
+from tests.helpers.cli import invoke
 from tests.helpers.runs import TINY, Rendered, snapshot
 
 
@@ -106,7 +107,9 @@ def _attributes(path: Path) -> dict[str, bytes]:
 @pytest.mark.povray
 def test_a_rerender_keeps_a_pictures_name_tags_and_rating(tmp_path: Path) -> None:
     layout, _, _ = init_run(tmp_path / "run", "experiment1", 3, 4)
-    render_generation(layout, 0, RenderSettings(TINY, jobs=2), progress=False)
+    # the command that renders records the run's size (the render stage writes only pictures)
+    result = invoke("render", "0", "--root", str(layout.root), "--size", format_size(TINY), "--jobs", "2", "-q")
+    assert result.exit_code == 0, result.output
     assert read_settings(layout).size == TINY  # the first render records the run's size
     tagged, renamed = layout.picture_file("g0000-00"), layout.render_dir(0) / "1-g0000-01.png"
     layout.picture_file("g0000-01").rename(renamed)

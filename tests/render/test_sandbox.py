@@ -61,7 +61,7 @@ def test_a_scene_reads_only_its_own_folder(job: RenderJob) -> None:
     for included in ("/etc/hostname", beside):
         code, log, _ = _povray_alone(job, f'#version 3.7;\n#declare F="{included}";\n#include F\n')
         assert code != 0 and "Cannot open include file" in log, log
-        assert f"file{path}." in "".join(log.split())  # POV-Ray wraps its lines, even inside a path
+        assert f"file{included}." in "".join(log.split())  # POV-Ray wraps its lines, even inside a path
     code, log, _ = _povray_alone(job, f'#version 3.7;\n#declare F="{inside}";\n#include F\n'
                                       '#if (Included != 1) #error "not read" #end\n')
     assert code == 0, log
