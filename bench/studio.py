@@ -82,8 +82,8 @@ def main() -> None:
 
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
     from playwright.sync_api import sync_playwright
-
     from report_helpers import make_report_run
+
     from terravolve.studio.app import create_app
     from terravolve.studio.server import new_token, serving_in_thread
 

@@ -9,7 +9,7 @@ import numpy as np
 from terravolve.core.paths import Layout
 from terravolve.ga.breed import replay_origin
 from terravolve.model.genome_xml import read_genome
-from terravolve.rank.ranking import read_decision
+from terravolve.rank.ranking import read_bred_ranking
 from tests.helpers.cli import invoke
 from tests.helpers.runs import make_run, place_pictures, rename, root_args, write_scores
 
@@ -101,7 +101,7 @@ def test_breed_writes_the_next_generation_and_refuses_to_overwrite(run_of_eight:
     assert "user+gcf" in result.output and "seed 4" in result.output
     children = [read_genome(p) for p in run_of_eight.genome_files(1)]
     assert len(children) == 8 and children[0].origin == children[0].origin.__class__("elite", None, ("g0000-05",))
-    decision = read_decision(run_of_eight, 0)
+    decision = read_bred_ranking(run_of_eight, 0)
     assert decision is not None
     assert decision.ids[:2] == ("g0000-05", "g0000-07")
     before = {p.name: p.read_bytes() for p in run_of_eight.genome_files(1)}
@@ -126,7 +126,7 @@ def test_breed_measure_picks_the_scores_column(run_of_eight: Layout) -> None:
     write_scores(run_of_eight, 0, {g: float(i) for i, g in enumerate(ids)}, "gcf",
                  other={g: float(7 - i) for i, g in enumerate(ids)})
     assert invoke("breed", "--measure", "kolmogorov", *root_args(run_of_eight)).exit_code == 0
-    decision = read_decision(run_of_eight, 0)
+    decision = read_bred_ranking(run_of_eight, 0)
     assert decision is not None
     assert decision.ids[0] == "g0000-00" and decision.entries[0].decided_by == "kolmogorov"
     assert decision.entries[0].score is not None and np.isclose(decision.entries[0].score, 7.0)

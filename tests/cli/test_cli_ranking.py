@@ -31,7 +31,7 @@ def test_rank_of_a_named_generation_without_scores(run_of_eight: Layout) -> None
 def test_rank_with_ids_writes_ranking_txt(run_of_eight: Layout) -> None:
     result = invoke("rank", "g0000-06", "g0000-01", *root_args(run_of_eight))
     assert result.exit_code == 0, result.output
-    text = run_of_eight.ranking_file(0).read_text()
+    text = run_of_eight.person_ranking_file(0).read_text()
     assert [line for line in text.splitlines() if not line.startswith("#")] == ["g0000-06", "g0000-01"]
     shown = invoke("rank", *root_args(run_of_eight)).output.splitlines()
     assert shown[1].split()[1:3] == ["g0000-06", "user"] and shown[2].split()[1:3] == ["g0000-01", "user"]
@@ -44,7 +44,7 @@ def test_rank_with_ids_writes_ranking_txt(run_of_eight: Layout) -> None:
 def test_rank_refuses_bad_ids(run_of_eight: Layout, ids: list[str]) -> None:
     result = invoke("rank", *ids, *root_args(run_of_eight))
     assert "error" in result.output
-    assert not run_of_eight.ranking_file(0).exists()
+    assert not run_of_eight.person_ranking_file(0).exists()
     assert result.exit_code == 3, result.output
 
 
@@ -56,7 +56,7 @@ def test_rank_conflict_exits_3_naming_the_files_and_writes_nothing(run_of_eight:
     assert result.exit_code == 3
     assert "1-g0000-02.png" in result.output and "g0000-05.png (tag rank1)" in result.output
     result = invoke("rank", "g0000-04", *root_args(run_of_eight))
-    assert result.exit_code == 3 and not run_of_eight.ranking_file(0).exists()
+    assert result.exit_code == 3 and not run_of_eight.person_ranking_file(0).exists()
     result = invoke("breed", *root_args(run_of_eight))
     assert result.exit_code == 3 and renamed.name in result.output
-    assert not run_of_eight.generation_dir(1).exists() and not run_of_eight.decision_file(0).exists()
+    assert not run_of_eight.generation_dir(1).exists() and not run_of_eight.bred_ranking_file(0).exists()

@@ -104,8 +104,8 @@ def test_what_a_person_reads_is_in_the_generations_render_folder(tmp_path: Path)
     assert layout.render_dir(3) == folder
     assert layout.picture_file("g0003-07") == folder / "g0003-07.png"
     assert layout.scores_file(3) == folder / "scores.tsv"
-    assert layout.ranking_file(3) == folder / "ranking.txt"
-    assert layout.decision_file(3) == folder / "ranking.tsv"
+    assert layout.person_ranking_file(3) == folder / "ranking.txt"
+    assert layout.bred_ranking_file(3) == folder / "ranking.tsv"
     assert layout.render_manifest(3) == folder / "renders.tsv"
     assert layout.autopilot_record(3) == folder / "autopilot.toml"
     private = folder / ".g0003-07.out-host-12-x"

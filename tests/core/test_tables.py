@@ -10,7 +10,7 @@ import pytest
 from terravolve.core import tables
 from terravolve.core.errors import InputError, LayoutError, RankingError
 from terravolve.core.paths import Layout
-from terravolve.rank.ranking import read_decision
+from terravolve.rank.ranking import read_bred_ranking
 from terravolve.render.manifest import read_render_manifest
 from terravolve.render.shard import read_shard_manifest
 
@@ -66,11 +66,11 @@ def test_a_fifo_or_folder_where_a_table_should_be_is_refused_at_once(tmp_path: P
 @pytest.mark.parametrize("kind", ["fifo", "folder"])
 def test_every_run_table_refuses_a_fifo_or_folder(tmp_path: Path, kind: str) -> None:
     layout = Layout(tmp_path)
-    paths = [layout.render_manifest(0), layout.decision_file(0), layout.shard_manifest(0, 1, 2)]
+    paths = [layout.render_manifest(0), layout.bred_ranking_file(0), layout.shard_manifest(0, 1, 2)]
     for path in paths:
         path.parent.mkdir(parents=True, exist_ok=True)
         os.mkfifo(path) if kind == "fifo" else path.mkdir()
-    for read in (lambda: read_render_manifest(layout, 0), lambda: read_decision(layout, 0),
+    for read in (lambda: read_render_manifest(layout, 0), lambda: read_bred_ranking(layout, 0),
                  lambda: read_shard_manifest(paths[2])):
         with pytest.raises(InputError, match="not a regular file"):
             read()

@@ -12,7 +12,7 @@ from starlette.testclient import TestClient
 from terravolve.core.errors import DamagedFileError, GenomeError
 from terravolve.core.paths import Layout
 from terravolve.export.picture import list_exports, plan_exports
-from terravolve.rank.favourites import keep, read_keepers, unkeep
+from terravolve.rank.favourites import keep, read_favourites, unkeep
 from terravolve.render.settings import RenderSettings
 from terravolve.report.build import write_report
 
@@ -33,23 +33,23 @@ def test_an_unknown_id_names_it(small: Layout) -> None:
 
 
 def test_keepers_are_written_read_and_removed(small: Layout) -> None:
-    assert read_keepers(small) == []
+    assert read_favourites(small) == []
     assert keep(small, ["g0000-01", "g0000-00", "g0000-01"]) == (["g0000-01", "g0000-00"],
                                                                   ["g0000-01", "g0000-00"])
     assert keep(small, ["g0000-00"]) == ([], ["g0000-01", "g0000-00"])
-    assert read_keepers(small) == ["g0000-01", "g0000-00"]
+    assert read_favourites(small) == ["g0000-01", "g0000-00"]
     assert unkeep(small, ["g0000-01", "g0000-02"]) == (["g0000-01"], ["g0000-00"])
     assert small.keep_file.read_text(encoding="utf-8").splitlines()[1:] == ["g0000-00"]
     assert not list(small.keep_file.parent.glob(".keep.txt.*"))  # written by a rename, nothing left
     small.keep_file.write_text("# mine\ng0000-02  # the lake\n\ng0000-00\n", encoding="utf-8")
-    assert read_keepers(small) == ["g0000-02", "g0000-00"]
+    assert read_favourites(small) == ["g0000-02", "g0000-00"]
 
 
 def test_a_damaged_keep_file_is_exit_3_naming_the_line(small: Layout) -> None:
     small.keep_file.parent.mkdir(parents=True, exist_ok=True)
     small.keep_file.write_text("g0000-00\n../etc\n", encoding="utf-8")
     with pytest.raises(DamagedFileError, match="line 2") as caught:
-        read_keepers(small)
+        read_favourites(small)
     assert caught.value.exit_code == 3
 
 

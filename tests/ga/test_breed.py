@@ -19,7 +19,7 @@ from terravolve.model.genes import GeneSpec
 from terravolve.model.genome import random_genomes
 from terravolve.model.genome_xml import read_genome, write_genome
 from terravolve.model.profile import load_profile
-from terravolve.rank.ranking import effective_ranking, read_decision
+from terravolve.rank.ranking import effective_ranking, read_bred_ranking
 from terravolve.run.autopilot import breed_next
 from terravolve.run.breeding import (
     breed,
@@ -117,8 +117,8 @@ def test_default_elite_comes_from_the_run_settings(tmp_path: Path) -> None:
 
 def test_user_ranked_parents_are_drawn_most(tmp_path: Path) -> None:
     layout = make_run(tmp_path, population=16, seed=6)
-    layout.ranking_file(0).parent.mkdir(parents=True)
-    layout.ranking_file(0).write_text("g0000-09\ng0000-13\ng0000-04\n")
+    layout.person_ranking_file(0).parent.mkdir(parents=True)
+    layout.person_ranking_file(0).write_text("g0000-09\ng0000-13\ng0000-04\n")
     ranking = effective_ranking(layout, 0)
     genomes = read_generation(layout, 0)
     ranked = [next(g for g in genomes if g.id == gid) for gid in ranking.ids]
@@ -163,14 +163,14 @@ def test_records_the_ranking_it_was_bred_from(tmp_path: Path) -> None:
     write_scores(layout, 0, {"g0000-02": 5.0})
     ranking = effective_ranking(layout, 0, {"g0000-02": 5.0}, "gcf")
     bred = breed_next(layout, 0, settings=resolve_breed_settings(layout, 0, seed=1))
-    assert bred.ranking == ranking and read_decision(layout, 0) == ranking
+    assert bred.ranking == ranking and read_bred_ranking(layout, 0) == ranking
     assert [g.id for g in bred.genomes] == [g.id for g in read_generation(layout, 1)]
 
 
 def test_breed_alone_writes_genomes_but_no_decision(tmp_path: Path) -> None:
     layout = make_run(tmp_path, population=4)
     breed(layout, 0, effective_ranking(layout, 0), resolve_breed_settings(layout, 0, seed=1))
-    assert len(layout.genome_files(1)) == 4 and read_decision(layout, 0) is None
+    assert len(layout.genome_files(1)) == 4 and read_bred_ranking(layout, 0) is None
 
 
 def test_breed_settings_resolve_the_defaults(tmp_path: Path) -> None:
@@ -211,7 +211,7 @@ def test_refuses_parents_whose_bounds_differ(tmp_path: Path) -> None:
         breed(layout, 0, effective_ranking(layout, 0), resolve_breed_settings(layout, 0, seed=1))
     with pytest.raises(GenomeError, match="g0000-01.xml.*terrain_height"):
         breed_next(layout, 0, settings=resolve_breed_settings(layout, 0, seed=1))
-    assert not layout.generation_dir(1).exists() and not layout.decision_file(0).exists()
+    assert not layout.generation_dir(1).exists() and not layout.bred_ranking_file(0).exists()
 
 
 def test_refuses_a_ranking_of_other_genomes(tmp_path: Path) -> None:

@@ -29,5 +29,5 @@ def painted_run(root: Path) -> Layout:
     """A run of 4 genomes with flat pictures, ranked in id order."""
     layout = make_run(root, population=4, seed=8)
     place_pictures(layout, grey_step=50)
-    layout.ranking_file(0).write_text("\n".join(layout.genome_ids(0)) + "\n", encoding="utf-8")
+    layout.person_ranking_file(0).write_text("\n".join(layout.genome_ids(0)) + "\n", encoding="utf-8")
     return layout

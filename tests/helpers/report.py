@@ -12,7 +12,7 @@ import numpy.typing as npt
 from terravolve.core.paths import Layout
 from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome
-from terravolve.rank.ranking import write_user_ranking
+from terravolve.rank.ranking import write_person_ranking
 from terravolve.report.sheets import THUMB_WIDTH
 from terravolve.run.autopilot import breed_next
 from terravolve.run.breeding import resolve_breed_settings
@@ -57,10 +57,10 @@ def paint_generation(layout: Layout, generation: int, size: tuple[int, int] = SI
 
 
 def next_generation(layout: Layout, generation: int, measure: str = "gcf",
-                    user_ranks: list[str] | None = None, elite: int = 1) -> None:
-    """Rank a painted and scored generation (by the user when ``user_ranks``) and breed from it."""
-    if user_ranks:
-        write_user_ranking(layout, generation, user_ranks)
+                    person_ranks: list[str] | None = None, elite: int = 1) -> None:
+    """Rank a painted and scored generation (by the user when ``person_ranks``) and breed from it."""
+    if person_ranks:
+        write_person_ranking(layout, generation, person_ranks)
     breed_next(layout, generation, settings=resolve_breed_settings(layout, generation, elite=elite))
 
 

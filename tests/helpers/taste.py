@@ -10,7 +10,7 @@ from terravolve.core.paths import Layout
 from terravolve.model.genome import random_genomes
 from terravolve.model.genome_xml import write_genome
 from terravolve.model.profile import load_profile
-from terravolve.rank.ranking import write_user_ranking
+from terravolve.rank.ranking import write_person_ranking
 from terravolve.rank.taste import generation_features
 from terravolve.score.scores import score_generation
 
@@ -40,5 +40,5 @@ def person_ranks(layout: Layout, generation: int, top: int = 4) -> list[str]:
     features = generation_features(layout, generation)
     column = features.names.index(f"gene:{LIKED}")
     order = [features.ids[i] for i in np.argsort(-features.matrix[:, column], kind="stable")][:top]
-    write_user_ranking(layout, generation, order)
+    write_person_ranking(layout, generation, order)
     return order

@@ -42,8 +42,8 @@ def _paint(layout: Layout) -> list[Path]:
 
 
 def _ranked(layout: Layout) -> None:
-    layout.ranking_file(0).parent.mkdir(parents=True, exist_ok=True)
-    layout.ranking_file(0).write_text("\n".join(layout.genome_ids(0)) + "\n", encoding="utf-8")
+    layout.person_ranking_file(0).parent.mkdir(parents=True, exist_ok=True)
+    layout.person_ranking_file(0).write_text("\n".join(layout.genome_ids(0)) + "\n", encoding="utf-8")
 
 
 def png_header_only(width: int, height: int, padding: int = 2_000_000) -> bytes:

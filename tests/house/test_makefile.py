@@ -52,7 +52,7 @@ def test_make_redoes_only_what_is_out_of_date(tmp_path: Path) -> None:
     assert picture_times(layout, 0) == now
 
     # make next breeds from the person's ranking; right after, it has nothing to do.
-    layout.ranking_file(0).write_text("g0000-03\ng0000-00\n")
+    layout.person_ranking_file(0).write_text("g0000-03\ng0000-00\n")
     make("next", *run)
     assert layout.generations() == [0, 1] and layout.scores_file(1).is_file()
     bred = picture_times(layout, 1)

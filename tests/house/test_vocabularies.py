@@ -9,7 +9,7 @@ from terravolve.rank.ranking import ID_ORDER, MEASURE, PERSON, Decider, DeciderK
 from terravolve.render.manifest import MANIFEST_STATUSES, RenderCounts
 from terravolve.report.gather import DECIDED, HINT, PENDING, UNRANKED, RankingStatus
 from terravolve.report.history import UNDECIDED, GenerationStats, history_columns
-from terravolve.studio.jobs import AUTOPILOT, EXPORT, NEXT, JobState, StepKind
+from terravolve.studio.steps import AUTOPILOT, EXPORT, NEXT, JobState, StepKind
 
 
 def test_each_vocabulary_is_one_enum_and_its_names_are_its_members() -> None:

@@ -17,12 +17,12 @@ from terravolve.rank.ranking import (
     Decider,
     RankEntry,
     Ranking,
-    decision_text,
+    bred_ranking_text,
     effective_ranking,
     generation_ranking,
-    read_decision,
-    write_decision,
-    write_user_ranking,
+    read_bred_ranking,
+    write_bred_ranking,
+    write_person_ranking,
 )
 from tests.helpers.runs import RATING, TAGS, PlacedRun, make_run, rename, set_xattr, write_scores
 
@@ -73,8 +73,8 @@ def test_renamed_pictures_come_first_then_the_measure(run_and_placeholders: Plac
     rename(pictures["g0000-00"], "3.")
     ranking = effective_ranking(layout, 0, scores=SCORES, measure_name="gcf")
     assert list(ranking.ids[:3]) == ["g0000-06", "g0000-02", "g0000-00"]
-    assert ranking.user_ranked == ("g0000-06", "g0000-02", "g0000-00")
-    assert list(ranking.ids[3:]) == [g for g in BY_SCORE if g not in ranking.user_ranked]
+    assert ranking.person_ranked == ("g0000-06", "g0000-02", "g0000-00")
+    assert list(ranking.ids[3:]) == [g for g in BY_SCORE if g not in ranking.person_ranked]
     assert ranking.decided_by == "user+gcf"
     assert ranking.entries[0] == RankEntry(1, "g0000-06", "user", 2.0)
 
@@ -94,14 +94,14 @@ def test_freedesktop_rank_tags(run_and_placeholders: PlacedRun) -> None:
     set_xattr(pictures["g0000-07"], TAGS, "Rank1")
     set_xattr(pictures["g0000-01"], TAGS, "holiday")
     ranking = effective_ranking(layout, 0, scores=SCORES)
-    assert ranking.user_ranked == ("g0000-07", "g0000-05")
+    assert ranking.person_ranked == ("g0000-07", "g0000-05")
 
 
 def test_tag_on_a_renamed_picture_that_agrees(run_and_placeholders: PlacedRun) -> None:
     layout, pictures = run_and_placeholders
     renamed = rename(pictures["g0000-05"], "1-")
     set_xattr(renamed, TAGS, "rank1")
-    assert effective_ranking(layout, 0).user_ranked == ("g0000-05",)
+    assert effective_ranking(layout, 0).person_ranked == ("g0000-05",)
 
 
 def test_star_ratings_higher_first_ties_by_score_zero_is_unrated(run_and_placeholders: PlacedRun) -> None:
@@ -111,7 +111,7 @@ def test_star_ratings_higher_first_ties_by_score_zero_is_unrated(run_and_placeho
     set_xattr(pictures["g0000-04"], RATING, "10")
     set_xattr(pictures["g0000-01"], RATING, "0")   # no stars
     ranking = effective_ranking(layout, 0, scores=SCORES)
-    assert ranking.user_ranked == ("g0000-04", "g0000-00", "g0000-02")
+    assert ranking.person_ranked == ("g0000-04", "g0000-00", "g0000-02")
     assert ranking.entry("g0000-01").decided_by == "measure"
 
 
@@ -122,31 +122,31 @@ def test_ratings_agreeing_with_ranks(run_and_placeholders: PlacedRun) -> None:
     set_xattr(pictures["g0000-06"], RATING, "8")   # equal to the rank 1: no contradiction
     set_xattr(pictures["g0000-07"], RATING, "4")
     ranking = effective_ranking(layout, 0, scores=SCORES)
-    assert ranking.user_ranked == ("g0000-03", "g0000-06", "g0000-07")
+    assert ranking.person_ranked == ("g0000-03", "g0000-06", "g0000-07")
 
 
 def test_ranking_txt_with_comments_and_blank_lines(run_and_placeholders: PlacedRun) -> None:
     layout, _ = run_and_placeholders
-    layout.ranking_file(0).write_text(
+    layout.person_ranking_file(0).write_text(
         "# my favourites\n\ng0000-07   # the lake\n  g0000-01\n\n# later\ng0000-04\n", encoding="utf-8")
     ranking = effective_ranking(layout, 0, scores=SCORES)
-    assert ranking.user_ranked == ("g0000-07", "g0000-01", "g0000-04")
+    assert ranking.person_ranked == ("g0000-07", "g0000-01", "g0000-04")
 
 
 def test_ranking_txt_without_pictures(tmp_path: Path) -> None:
     layout = make_run(tmp_path, population=4)
-    layout.ranking_file(0).parent.mkdir(parents=True)
-    layout.ranking_file(0).write_text("g0000-02\n", encoding="utf-8")
+    layout.person_ranking_file(0).parent.mkdir(parents=True)
+    layout.person_ranking_file(0).write_text("g0000-02\n", encoding="utf-8")
     assert effective_ranking(layout, 0).ids[0] == "g0000-02"
 
 
 def test_sources_that_agree_combine(run_and_placeholders: PlacedRun) -> None:
     layout, pictures = run_and_placeholders
     rename(pictures["g0000-05"], "1-")
-    layout.ranking_file(0).write_text("g0000-05\ng0000-02\n", encoding="utf-8")
+    layout.person_ranking_file(0).write_text("g0000-05\ng0000-02\n", encoding="utf-8")
     set_xattr(pictures["g0000-06"], TAGS, "rank3")
     ranking = effective_ranking(layout, 0)
-    assert ranking.user_ranked == ("g0000-05", "g0000-02", "g0000-06")
+    assert ranking.person_ranked == ("g0000-05", "g0000-02", "g0000-06")
 
 
 # -- conflicts: exit code 3, the files named ---------------------------------------------------
@@ -154,7 +154,7 @@ def test_sources_that_agree_combine(run_and_placeholders: PlacedRun) -> None:
 def test_rename_and_ranking_txt_disagree(run_and_placeholders: PlacedRun) -> None:
     layout, pictures = run_and_placeholders
     rename(pictures["g0000-05"], "1-")
-    layout.ranking_file(0).write_text("g0000-02\ng0000-05\n", encoding="utf-8")
+    layout.person_ranking_file(0).write_text("g0000-02\ng0000-05\n", encoding="utf-8")
     message = _error(layout)
     assert "1-g0000-05.png" in message and "ranking.txt line 2" in message
     assert "g0000-05" in message and str(layout.render_dir(0)) in message
@@ -197,7 +197,7 @@ def test_one_rank_from_two_sources(run_and_placeholders: PlacedRun) -> None:
 
 def test_ranking_txt_names_an_id_not_in_the_generation(run_and_placeholders: PlacedRun) -> None:
     layout, _ = run_and_placeholders
-    layout.ranking_file(0).write_text("g0000-01\ng0000-99\ng0003-01\n", encoding="utf-8")
+    layout.person_ranking_file(0).write_text("g0000-01\ng0000-99\ng0003-01\n", encoding="utf-8")
     message = _error(layout)
     assert "ranking.txt line 2" in message and "g0000-99" in message
     assert "ranking.txt line 3" in message and "g0003-01" in message
@@ -205,13 +205,13 @@ def test_ranking_txt_names_an_id_not_in_the_generation(run_and_placeholders: Pla
 
 def test_ranking_txt_line_that_is_no_id(run_and_placeholders: PlacedRun) -> None:
     layout, _ = run_and_placeholders
-    layout.ranking_file(0).write_text("g0000-01\nthe lake one\n", encoding="utf-8")
+    layout.person_ranking_file(0).write_text("g0000-01\nthe lake one\n", encoding="utf-8")
     assert "ranking.txt line 2" in _error(layout)
 
 
 def test_ranking_txt_lists_an_id_twice(run_and_placeholders: PlacedRun) -> None:
     layout, _ = run_and_placeholders
-    layout.ranking_file(0).write_text("g0000-01\ng0000-02\ng0000-01\n", encoding="utf-8")
+    layout.person_ranking_file(0).write_text("g0000-01\ng0000-02\ng0000-01\n", encoding="utf-8")
     message = _error(layout)
     assert "ranking.txt line 1" in message and "ranking.txt line 3" in message
 
@@ -261,7 +261,7 @@ def test_several_problems_are_all_reported(run_and_placeholders: PlacedRun) -> N
     layout, pictures = run_and_placeholders
     rename(pictures["g0000-01"], "1-")
     rename(pictures["g0000-02"], "1-")
-    layout.ranking_file(0).write_text("g0000-77\n", encoding="utf-8")
+    layout.person_ranking_file(0).write_text("g0000-77\n", encoding="utf-8")
     with pytest.raises(MultipleErrors) as caught:
         effective_ranking(layout, 0)
     assert caught.value.exit_code == 3 and len(caught.value.errors) == 2
@@ -279,10 +279,10 @@ def test_reading_writes_nothing(run_and_placeholders: PlacedRun) -> None:
 
 def test_write_user_ranking(run_and_placeholders: PlacedRun) -> None:
     layout, _ = run_and_placeholders
-    ranking = write_user_ranking(layout, 0, ["g0000-03", "g0000-00"])
-    assert ranking.user_ranked == ("g0000-03", "g0000-00")
-    assert effective_ranking(layout, 0).user_ranked == ("g0000-03", "g0000-00")
-    lines = [line for line in layout.ranking_file(0).read_text().splitlines() if not line.startswith("#")]
+    ranking = write_person_ranking(layout, 0, ["g0000-03", "g0000-00"])
+    assert ranking.person_ranked == ("g0000-03", "g0000-00")
+    assert effective_ranking(layout, 0).person_ranked == ("g0000-03", "g0000-00")
+    lines = [line for line in layout.person_ranking_file(0).read_text().splitlines() if not line.startswith("#")]
     assert lines == ["g0000-03", "g0000-00"]
 
 
@@ -290,32 +290,32 @@ def test_write_user_ranking(run_and_placeholders: PlacedRun) -> None:
 def test_write_user_ranking_refuses_bad_ids(run_and_placeholders: PlacedRun, ids: list[str]) -> None:
     layout, _ = run_and_placeholders
     with pytest.raises(InputError):
-        write_user_ranking(layout, 0, ids)
-    assert not layout.ranking_file(0).exists()
+        write_person_ranking(layout, 0, ids)
+    assert not layout.person_ranking_file(0).exists()
 
 
 def test_write_user_ranking_refuses_to_contradict_a_rename(run_and_placeholders: PlacedRun) -> None:
     layout, pictures = run_and_placeholders
     rename(pictures["g0000-05"], "1-")
     with pytest.raises(RankingError, match="1-g0000-05.png"):
-        write_user_ranking(layout, 0, ["g0000-02", "g0000-05"])
-    assert not layout.ranking_file(0).exists()
+        write_person_ranking(layout, 0, ["g0000-02", "g0000-05"])
+    assert not layout.person_ranking_file(0).exists()
 
 
 def test_decision_round_trip(run_and_placeholders: PlacedRun) -> None:
     layout, pictures = run_and_placeholders
     rename(pictures["g0000-06"], "1-")
     ranking = effective_ranking(layout, 0, scores={**SCORES, "g0000-02": 1 / 3}, measure_name="gcf")
-    path = write_decision(layout, 0, ranking)
-    assert path == layout.decision_file(0)
+    path = write_bred_ranking(layout, 0, ranking)
+    assert path == layout.bred_ranking_file(0)
     assert path.read_text().splitlines()[:2] == ["rank\tid\tdecided_by\tscore", "1\tg0000-06\tuser\t2.0"]
-    assert read_decision(layout, 0) == ranking
-    assert read_decision(layout, 1) is None
+    assert read_bred_ranking(layout, 0) == ranking
+    assert read_bred_ranking(layout, 1) is None
 
 
 def test_decision_of_unscored_ranking_has_empty_scores() -> None:
     ranking = Ranking(3, (RankEntry(1, "g0003-01", "id"),))
-    assert decision_text(ranking) == "rank\tid\tdecided_by\tscore\n1\tg0003-01\tid\t\n"
+    assert bred_ranking_text(ranking) == "rank\tid\tdecided_by\tscore\n1\tg0003-01\tid\t\n"
 
 
 def test_scores_file_of_the_score_stage(run_and_placeholders: PlacedRun) -> None:

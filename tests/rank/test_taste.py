@@ -9,7 +9,7 @@ import pytest
 
 from terravolve.core.paths import Layout
 from terravolve.model.genome import random_genomes
-from terravolve.rank.ranking import write_user_ranking
+from terravolve.rank.ranking import write_person_ranking
 from terravolve.rank.taste import (
     MIN_RANKED_GENERATIONS,
     TasteError,
@@ -59,7 +59,7 @@ def test_the_model_is_refitted_when_a_ranking_changes(person_ranked_run: Layout)
     first = taste_model(person_ranked_run)
     assert taste_model(person_ranked_run).digest == first.digest  # nothing changed: the saved one
     ids = person_ranked_run.genome_ids(3)
-    write_user_ranking(person_ranked_run, 3, ids[:2])
+    write_person_ranking(person_ranked_run, 3, ids[:2])
     again = taste_model(person_ranked_run)
     assert again.digest != first.digest and again.generations == (0, 1, 2, 3)
 

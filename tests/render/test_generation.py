@@ -129,9 +129,9 @@ def test_pictures_to_keep_are_never_rendered_again(tmp_path: Path) -> None:
     before = {k: v for k, v in snapshot(layout.root).items() if k.endswith(".png")}
     with pytest.raises(SettingsError, match=r"generation 0 has your ranking .* its pictures are 48x36, "
                                             r"not 40x30 draft") as caught:
-        render_generation(layout, 0, RenderSettings((40, 30), jobs=2), progress=False, keep_pictures=True)
+        render_generation(layout, 0, RenderSettings((40, 30), jobs=2), progress=False, never_replace=True)
     assert caught.value.exit_code == 3 and "\n" not in str(caught.value)
     assert {k: v for k, v in snapshot(layout.root).items() if k.endswith(".png")} == before
     # at the pictures' own settings only the missing one renders
-    summary = render_generation(layout, 0, RenderSettings(TINY, jobs=2), progress=False, keep_pictures=True)
+    summary = render_generation(layout, 0, RenderSettings(TINY, jobs=2), progress=False, never_replace=True)
     assert [r.id for r in summary.records if r.status == RenderStatus.RENDERED] == ["g0000-02"]

@@ -59,7 +59,7 @@ def test_renaming_a_picture_after_the_report_breaks_no_link(own_run: Layout) -> 
 
 
 def test_text_from_files_is_escaped(own_run: Layout) -> None:
-    own_run.ranking_file(2).write_text("<script>alert(1)</script>\n", encoding="utf-8")
+    own_run.person_ranking_file(2).write_text("<script>alert(1)</script>\n", encoding="utf-8")
     write_report(own_run)
     text = own_run.gallery_page.read_text(encoding="utf-8")
     assert "<script>alert" not in text and "&lt;script&gt;alert(1)&lt;/script&gt;" in text

@@ -6,7 +6,7 @@ import math
 from pathlib import Path
 
 from terravolve.core.paths import Layout
-from terravolve.rank.ranking import generation_ranking, write_decision
+from terravolve.rank.ranking import generation_ranking, write_bred_ranking
 from terravolve.report.build import write_report
 from terravolve.report.gather import (
     DECIDED,
@@ -47,7 +47,7 @@ def test_a_contradictory_ranking_is_shown_not_raised(own_run: Layout) -> None:
     ids = own_run.genome_ids(2)
     picture = own_run.picture_file(ids[0])
     picture.rename(picture.with_name(f"1-{picture.name}"))
-    own_run.ranking_file(2).write_text(f"{ids[1]}\n", encoding="utf-8")
+    own_run.person_ranking_file(2).write_text(f"{ids[1]}\n", encoding="utf-8")
     write_report(own_run)
     text = own_run.gallery_page.read_text(encoding="utf-8")
     assert 'class="problem"' in text and "2 genomes have rank 1" in text
@@ -110,7 +110,7 @@ def test_the_users_ranks_are_pending_until_bred_from_then_decided(tmp_path: Path
     assert pending.ranking.status == PENDING and pending.ranking.kind == UNDECIDED
     assert pending.ordered_ids()[:2] == ["g0000-00", "g0000-01"]
     assert ranking_summary(pending) == "ranked by you + gcf, not bred from yet"
-    write_decision(layout, 0, generation_ranking(layout, 0))
+    write_bred_ranking(layout, 0, generation_ranking(layout, 0))
     decided = gather_generation(layout, 0)
     assert decided.ranking.status == DECIDED and decided.ranking.kind == PERSON
     assert decided.ranking.ordered_ids == pending.ranking.ordered_ids

@@ -61,8 +61,8 @@ def test_spreads_are_best_mean_worst_of_the_scores(history_run: Layout) -> None:
 
 def test_who_decided_each_generation(history_run: Layout) -> None:
     first, second, last = run_history(history_run)
-    assert (first.decider, first.decided_by, first.user_ranked) == (MEASURE, "gcf", 0)
-    assert (second.decider, second.decided_by, second.user_ranked) == (PERSON, "user+gcf", 3)
+    assert (first.decider, first.decided_by, first.person_ranked) == (MEASURE, "gcf", 0)
+    assert (second.decider, second.decided_by, second.person_ranked) == (PERSON, "user+gcf", 3)
     assert (last.decider, last.decided_by) == (UNDECIDED, None)
 
 
@@ -126,7 +126,7 @@ def test_history_tsv_has_a_row_per_generation(history_run: Layout) -> None:
 
 def test_json_form_round_trips(history_run: Layout) -> None:
     data = json.loads(json.dumps([s.to_dict() for s in run_history(history_run)]))
-    assert data[1]["decider"] == PERSON and data[1]["user_ranked"] == 3
+    assert data[1]["decider"] == PERSON and data[1]["person_ranked"] == 3
     assert data[0]["raw"]["kolmogorov"]["best"] >= data[0]["raw"]["kolmogorov"]["worst"]
 
 

@@ -37,11 +37,11 @@ def test_a_person_ranked_generation_is_marked_apart(reported_run: Layout, tmp_pa
 
 
 def read_decision_user(layout: Layout, generation: int) -> tuple[str, ...]:
-    from terravolve.rank.ranking import read_decision
+    from terravolve.rank.ranking import read_bred_ranking
 
-    decision = read_decision(layout, generation)
+    decision = read_bred_ranking(layout, generation)
     assert decision is not None
-    return decision.user_ranked
+    return decision.person_ranked
 
 
 def test_an_unscored_generation_is_a_gap_in_the_series(tmp_path: Path) -> None:

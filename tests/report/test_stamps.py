@@ -7,7 +7,7 @@ import re
 import time
 from pathlib import Path
 
-from terravolve.core.atomic import keep_newer
+from terravolve.core.atomic import stamp_not_older
 from terravolve.core.images import Canvas
 from terravolve.report.gather import gather_generation
 from terravolve.report.stamps import INPUTS_KEY, digest, file_stamp, newest_input, stored_key
@@ -49,10 +49,10 @@ def test_keep_newer_touches_only_an_output_older_than_the_inputs(tmp_path: Path)
     output = tmp_path / "gen-0000.png"
     output.write_bytes(b"sheet")
     os.utime(output, ns=(10**18, 10**18))
-    keep_newer(output, 10**18 - 1)
+    stamp_not_older(output, 10**18 - 1)
     assert output.stat().st_mtime_ns == 10**18
     os.utime(output, ns=(10**9, 10**9))
-    keep_newer(output, 2 * 10**9)
+    stamp_not_older(output, 2 * 10**9)
     assert output.stat().st_mtime_ns > 2 * 10**9
 
 
@@ -60,16 +60,16 @@ def test_newest_input_is_the_newest_picture_table_or_folder(tmp_path: Path) -> N
     layout = make_run(tmp_path / "run", population=4)
     pictures = place_pictures(layout)
     scores = write_scores(layout, 0, {gid: float(i) for i, gid in enumerate(pictures)})
-    layout.ranking_file(0).write_text("g0000-01\n", encoding="utf-8")
+    layout.person_ranking_file(0).write_text("g0000-01\n", encoding="utf-8")
     base = time.time_ns() + 10**12  # later than anything the run's files got
-    inputs = [*pictures.values(), scores, layout.ranking_file(0), layout.generation_dir(0), layout.render_dir(0)]
+    inputs = [*pictures.values(), scores, layout.person_ranking_file(0), layout.generation_dir(0), layout.render_dir(0)]
     for path in inputs:
         os.utime(path, ns=(base, base))
     generations = [gather_generation(layout, 0)]
     assert newest_input(layout, generations) == base
     os.utime(pictures["g0000-02"], ns=(base + 5, base + 5))
     assert newest_input(layout, generations) == base + 5
-    os.utime(layout.ranking_file(0), ns=(base + 9, base + 9))
+    os.utime(layout.person_ranking_file(0), ns=(base + 9, base + 9))
     assert newest_input(layout, generations) == base + 9
     unrelated = layout.render_dir(0) / ".work" / "g0000-00.log"  # POV-Ray's log is no input
     unrelated.parent.mkdir()

@@ -17,7 +17,7 @@ from terravolve.cli import cli
 from terravolve.core.images import image_size
 from terravolve.core.paths import Layout
 from terravolve.ga.breed import BreedSettings, breed_genomes
-from terravolve.rank.ranking import read_decision
+from terravolve.rank.ranking import read_bred_ranking
 from terravolve.run.breeding import read_generation
 from terravolve.run.settings import init_run, read_settings
 from tests.helpers.runs import snapshot
@@ -39,16 +39,16 @@ def test_autopilot_then_the_person_ranks(tmp_path: Path) -> None:
     assert layout.generations() == [0, 1, 2]
     assert (layout.scores_file(2)).is_file() and len(layout.pictures_by_id(2)) == 16
     for generation in (0, 1):
-        decision = read_decision(layout, generation)
+        decision = read_bred_ranking(layout, generation)
         assert decision is not None and decision.decided_by == "gcf"
-    assert read_decision(layout, 2) is None  # handed back: the person decides generation 2
+    assert read_bred_ranking(layout, 2) is None  # handed back: the person decides generation 2
     # The person picks three pictures, not the measure's favourites, by renaming them.
     picks = ["g0002-13", "g0002-04", "g0002-09"]
     for rank, gid in enumerate(picks, start=1):
         picture = layout.picture_file(gid)
         picture.rename(picture.with_name(f"{rank}-{picture.name}"))
     terravolve("breed", "--root", str(root))
-    decision = read_decision(layout, 2)
+    decision = read_bred_ranking(layout, 2)
     assert decision is not None and decision.ids[:3] == tuple(picks)
     assert decision.decided_by == "user+gcf"
     children = read_generation(layout, 3)
@@ -96,13 +96,13 @@ def test_next_needs_a_ranking_or_a_measure(tmp_path: Path) -> None:
     assert result.exit_code == 3
     assert "generation 0 is not ranked" in result.output and "--measure" in result.output
     assert layout.generations() == [0]
-    layout.ranking_file(0).write_text("g0000-02\n")
+    layout.person_ranking_file(0).write_text("g0000-02\n")
     terravolve("next", *TINY, "--root", str(root))
     assert layout.generations() == [0, 1] and len(layout.pictures_by_id(1)) == 4
-    decision = read_decision(layout, 0)
+    decision = read_bred_ranking(layout, 0)
     assert decision is not None and decision.decided_by == "user+gcf"
     terravolve("next", "--measure", "kolmogorov", *TINY, "--root", str(root))
-    decision = read_decision(layout, 1)
+    decision = read_bred_ranking(layout, 1)
     assert decision is not None and decision.decided_by == "kolmogorov"
 
 
@@ -146,7 +146,7 @@ def test_next_after_a_small_autopilot_keeps_the_persons_ranking(tmp_path: Path) 
         k: v for k, v in ranked.items() if "gen-0001" in k}
     assert _attributes(layout.picture_file("g0001-02")) == {"user.xdg.tags": b"rank1"}
     assert _attributes(layout.picture_file("g0001-00")) == {"user.baloo.rating": b"8"}
-    decision = read_decision(layout, 1)
+    decision = read_bred_ranking(layout, 1)
     assert decision is not None and decision.ids[:2] == ("g0001-02", "g0001-01")
     assert decision.decided_by.startswith("user")
     assert {image_size(p) for p in layout.all_pictures(2)} == {(48, 36)}

@@ -113,10 +113,10 @@ def test_the_first_render_records_the_runs_size_and_quality_and_later_ones_keep_
     assert (settings.size, settings.quality, settings.seed) == ((80, 60), "draft", 1)
     assert run_render_settings(layout, None, None) == ((80, 60), "draft")
     assert run_render_settings(layout, (64, 48), "final") == ((64, 48), "final")  # render's override
-    assert run_render_settings(layout, (80, 60), None, keep=True) == ((80, 60), "draft")
+    assert run_render_settings(layout, (80, 60), None, same_as_run=True) == ((80, 60), "draft")
     for size, quality, name in (((320, 240), None, "size"), (None, "final", "quality")):
         with pytest.raises(SettingsError, match=f"this run renders at {name} ") as caught:
-            run_render_settings(layout, size, quality, keep=True)
+            run_render_settings(layout, size, quality, same_as_run=True)
         assert caught.value.exit_code == 3 and caught.value.path == layout.settings_file
 
 
@@ -125,7 +125,7 @@ def test_a_run_of_an_older_version_renders_at_the_size_of_its_pictures(tmp_path:
     write_png(layout.picture_file("g0000-01"), np.zeros((36, 48, 3), np.uint8))
     layout.autopilot_record(0).write_text('decided_by = "gcf"\nquality = "final"\n', encoding="utf-8")
     assert rendered_settings(layout) == ((48, 36), "final")
-    assert run_render_settings(layout, None, None, keep=True) == ((48, 36), "final")
+    assert run_render_settings(layout, None, None, same_as_run=True) == ((48, 36), "final")
 
 
 @pytest.mark.parametrize("line, message", [('size = "big"', "setting 'size'"), ("size = 320", "setting 'size'"),

@@ -48,7 +48,7 @@ def test_the_token_sets_a_cookie_that_serves_later_pages(authed: TestClient) -> 
 
 def test_a_post_needs_the_token_in_its_header_not_only_the_cookie(authed: TestClient, studio_run: Layout) -> None:
     assert authed.post("/generation/1/rank", json={"action": "place", "id": "g0001-03", "place": 1}).status_code == 403
-    assert not studio_run.ranking_file(1).exists()
+    assert not studio_run.person_ranking_file(1).exists()
     assert authed.post("/breed", json={"kind": "next"}).status_code == 403
 
 
@@ -174,13 +174,13 @@ def test_static_files_carry_their_content_version(authed: TestClient) -> None:
 
 
 def test_keep_and_unkeep_write_keep_txt_through_keepers(authed: TestClient, studio_run: Layout) -> None:
-    from terravolve.rank.favourites import read_keepers
+    from terravolve.rank.favourites import read_favourites
 
     assert authed.post("/keep", json={"id": "g0001-03", "keep": True}).status_code == 403  # cookie only
     assert post(authed, "/keep", {"id": "g0001-03", "keep": True})["kept"] is True
     assert post(authed, "/keep", {"id": "g0000-07", "keep": True})["keepers"] == ["g0001-03", "g0000-07"]
     assert post(authed, "/keep", {"id": "g0001-03", "keep": False})["kept"] is False
-    assert read_keepers(studio_run) == ["g0000-07"]
+    assert read_favourites(studio_run) == ["g0000-07"]
     for bad in ({"id": "../renders/keep.txt", "keep": True}, {"id": "g0009-00", "keep": True},
                 {"id": "g0001-01", "keep": "yes"}):
         assert post(authed, "/keep", bad)["status"] == 400
@@ -215,9 +215,9 @@ def test_exports_are_served_by_name_from_the_listing_only(authed: TestClient, st
 
 
 def test_a_rank_above_nine_is_placed_there(authed: TestClient, studio_run: Layout) -> None:
-    from terravolve.rank.ranking import write_user_ranking
+    from terravolve.rank.ranking import write_person_ranking
 
-    write_user_ranking(studio_run, 1, [f"g0001-{i:02d}" for i in range(12)])
+    write_person_ranking(studio_run, 1, [f"g0001-{i:02d}" for i in range(12)])
     answer = post(authed, "/generation/1/rank", {"action": "place", "id": "g0001-15", "place": 11})
     assert answer["user"]["g0001-15"] == 11 and answer["user"]["g0001-10"] == 12
     assert post(authed, "/generation/1/rank", {"action": "place", "id": "g0001-15", "place": True})["status"] == 400
@@ -229,13 +229,13 @@ def test_ranking_writes_ranking_txt_as_terravolve_rank_does(authed: TestClient, 
     for gid, place in (("g0001-05", 1), ("g0001-02", 2), ("g0001-09", 3), ("g0001-02", 1)):
         answer = post(authed, "/generation/1/rank", {"action": "place", "id": gid, "place": place})
         assert answer["status"] == 200, answer
-    assert generation_ranking(studio_run, 1).user_ranked == ("g0001-02", "g0001-05", "g0001-09")
+    assert generation_ranking(studio_run, 1).person_ranked == ("g0001-02", "g0001-05", "g0001-09")
     assert answer["user"] == {"g0001-02": 1, "g0001-05": 2, "g0001-09": 3}
     answer = post(authed, "/generation/1/rank", {"action": "remove", "id": "g0001-05"})
-    assert generation_ranking(studio_run, 1).user_ranked == ("g0001-02", "g0001-09")
+    assert generation_ranking(studio_run, 1).person_ranked == ("g0001-02", "g0001-09")
     post(authed, "/generation/1/rank", {"action": "undo"})
     post(authed, "/generation/1/rank", {"action": "undo"})
-    assert generation_ranking(studio_run, 1).user_ranked == ("g0001-05", "g0001-02", "g0001-09")
+    assert generation_ranking(studio_run, 1).person_ranked == ("g0001-05", "g0001-02", "g0001-09")
 
 
 def test_a_rename_in_the_file_manager_shows_on_reload(authed: TestClient, studio_run: Layout) -> None:
@@ -255,10 +255,10 @@ def test_conflicts_are_shown_as_the_command_line_reports_them(authed: TestClient
     picture.rename(picture.with_name("1-g0001-11.png"))
     page = authed.get("/generation/1").text
     assert "terravolve: error: " in page and "2 genomes have rank 1 (g0001-04, g0001-11)" in page
-    before = studio_run.ranking_file(1).read_bytes()
+    before = studio_run.person_ranking_file(1).read_bytes()
     answer = post(authed, "/generation/1/rank", {"action": "place", "id": "g0001-06", "place": 2})
     assert answer["status"] == 409 and str(answer["error"][0]).startswith("terravolve: error: ")
-    assert studio_run.ranking_file(1).read_bytes() == before
+    assert studio_run.person_ranking_file(1).read_bytes() == before
 
 
 def test_a_generation_bred_from_cannot_be_ranked_again(authed: TestClient, studio_run: Layout) -> None:
@@ -288,7 +288,7 @@ def test_a_second_breed_is_refused_while_one_runs(authed: TestClient, monkeypatc
         release.wait(10)
         return 2
 
-    monkeypatch.setattr("terravolve.studio.jobs.next_generation", slow_next)
+    monkeypatch.setattr("terravolve.studio.steps.next_generation", slow_next)
     assert post(authed, "/breed", {"kind": "next"})["status"] == 202
     refused = post(authed, "/breed", {"kind": "autopilot", "generations": 2, "measure": "gcf"})
     assert refused["status"] == 409 and "is running" in str(refused["error"])
@@ -307,7 +307,7 @@ def test_a_finished_breed_has_made_the_new_generation_s_sheet(authed: TestClient
         assert not studio_run.sheet_files(1, 0)
         return 1  # stands for the generation a breed made
 
-    monkeypatch.setattr("terravolve.studio.jobs.next_generation", bred)
+    monkeypatch.setattr("terravolve.studio.steps.next_generation", bred)
     breeder = authed.app.state.breeder  # type: ignore[attr-defined]
     original = breeder.finished
 
@@ -364,10 +364,10 @@ def test_ranking_by_keys_and_clicks_in_a_browser(served: str, studio_run: Layout
             assert not page.is_visible("#large")
             page.click('#card-g0001-08 button[data-place="3"]')
             page.wait_for_selector('#card-g0001-08[data-user-rank="3"]')
-            assert generation_ranking(studio_run, 1).user_ranked == ("g0001-01", "g0001-03", "g0001-08")
+            assert generation_ranking(studio_run, 1).person_ranked == ("g0001-01", "g0001-03", "g0001-08")
             page.keyboard.press("u")
             page.wait_for_selector('#card-g0001-08[data-user-rank=""]')
-            assert generation_ranking(studio_run, 1).user_ranked == ("g0001-01", "g0001-03")
+            assert generation_ranking(studio_run, 1).person_ranked == ("g0001-01", "g0001-03")
             picture = studio_run.picture_file("g0001-12")
             picture.rename(picture.with_name("3-g0001-12.png"))
             page.reload()
@@ -378,11 +378,11 @@ def test_ranking_by_keys_and_clicks_in_a_browser(served: str, studio_run: Layout
 
 
 def test_the_page_says_how_far_the_measures_agree_with_the_person(authed: TestClient, studio_run: Layout) -> None:
-    from terravolve.rank.ranking import write_user_ranking
+    from terravolve.rank.ranking import write_person_ranking
 
     assert "Kendall" not in authed.get("/generation/1").text  # nothing ranked by a person yet
     for generation in (0, 1):
-        write_user_ranking(studio_run, generation, studio_run.genome_ids(generation)[:3])
+        write_person_ranking(studio_run, generation, studio_run.genome_ids(generation)[:3])
     page = html.unescape(authed.get("/generation/1").text)
     assert "Over the 2 generations you ranked, the measures agree with you (Kendall's τ" in page
     assert "gcf τ = " in page and "your taste model, predicting each from the others: τ = " in page
@@ -435,7 +435,7 @@ def test_breed_in_a_browser_shows_progress_then_the_new_generation(fresh: Layout
         assert page.inner_text("h1").startswith("Generation 1")
     assert any(s.startswith("breeding: generation ") and " of 3 pictures" in s for s in statuses), statuses
     assert fresh.latest_generation() == 1 and len(fresh.pictures_by_id(1)) == 3
-    assert fresh.decision_file(0).is_file() and fresh.scores_file(1).is_file()
+    assert fresh.bred_ranking_file(0).is_file() and fresh.scores_file(1).is_file()
 
 
 @pytest.mark.povray
@@ -467,12 +467,12 @@ def test_stop_ends_the_autopilot_between_generations_and_it_resumes(fresh: Layou
 
 @pytest.mark.povray
 def test_keep_high_ranks_and_a_final_beside_the_draft_in_a_browser(studio_run: Layout, browser: Browser) -> None:
-    from terravolve.rank.favourites import read_keepers
-    from terravolve.rank.ranking import write_user_ranking
+    from terravolve.rank.favourites import read_favourites
+    from terravolve.rank.ranking import write_person_ranking
     from terravolve.studio.server import serving_in_thread, studio_url
 
     eleven = [f"g0001-{i:02d}" for i in range(11)]
-    write_user_ranking(studio_run, 1, eleven)
+    write_person_ranking(studio_run, 1, eleven)
     with serving_in_thread(create_app(studio_run, TOKEN, tiny_settings())) as port:
         page, statuses = watched_page(browser, studio_url("127.0.0.1", port, TOKEN))
         page.wait_for_selector("#card-g0001-15 img")
@@ -481,16 +481,16 @@ def test_keep_high_ranks_and_a_final_beside_the_draft_in_a_browser(studio_run: L
         page.wait_for_selector("#card-g0001-00[data-kept]")
         page.click("#card-g0001-12 button.keep")
         page.wait_for_selector("#card-g0001-12[data-kept]")
-        assert read_keepers(studio_run) == ["g0001-00", "g0001-12"]
+        assert read_favourites(studio_run) == ["g0001-00", "g0001-12"]
         page.keyboard.press("k")
         page.wait_for_selector("#card-g0001-00:not([data-kept])")
-        assert read_keepers(studio_run) == ["g0001-12"]
+        assert read_favourites(studio_run) == ["g0001-12"]
         # Shift+1 places the selected picture 11th; u undoes it
         page.click("#card-g0001-15 .caption")
         page.keyboard.press("Escape")
         page.keyboard.press("Shift+Digit1")
         page.wait_for_selector('#card-g0001-15[data-user-rank="11"]')
-        assert generation_ranking(studio_run, 1).user_ranked == (*eleven[:10], "g0001-15", "g0001-10")
+        assert generation_ranking(studio_run, 1).person_ranked == (*eleven[:10], "g0001-15", "g0001-10")
         page.keyboard.press("u")
         page.wait_for_selector('#card-g0001-15[data-user-rank=""]')
         # the keepers page lists the favourite; the genome page renders its final and compares

@@ -36,7 +36,7 @@ def evolve(generations: int, measure: str, restart: bool, render: RenderRequest,
     from terravolve.run.autopilot import evolve as run_autopilot
 
     layout = Layout(root)
-    settings = render_settings(root, render, keep=True)
+    settings = render_settings(root, render, same_as_run=True)
     plan = run_autopilot(layout, generations, measure, settings,
                          restart=restart, progress=not quiet, echo=_echo(quiet))
     if not quiet:
@@ -60,7 +60,7 @@ def next_command(measure: str | None, render: RenderRequest, quiet: bool, root: 
     from terravolve.run.autopilot import next_generation
 
     layout = Layout(root)
-    settings = render_settings(root, render, keep=True)
+    settings = render_settings(root, render, same_as_run=True)
     new = next_generation(layout, measure, render=settings,
                           progress=not quiet, echo=_echo(quiet))
     if not quiet:

@@ -97,13 +97,13 @@ def keep(ids: tuple[str, ...], remove: bool, as_json: bool, root: Path) -> None:
     """
     from terravolve.core.paths import Layout
     from terravolve.rank.favourites import keep as keep_ids
-    from terravolve.rank.favourites import read_keepers, unkeep
+    from terravolve.rank.favourites import read_favourites, unkeep
 
     layout = Layout(root)
     if not ids:
         if remove:
             raise click.UsageError("--remove needs the ids to take off")
-        kept = read_keepers(layout)
+        kept = read_favourites(layout)
         if as_json:
             click.echo(json.dumps({"file": str(layout.keep_file), "kept": kept}, indent=2))
         else:

@@ -127,7 +127,7 @@ def breed(generation: str | None, elite: int | None, seed: int | None, force: bo
           pressure: float | None, root: Path) -> None:
     """Breed generation GEN+1 from GEN's effective ranking (GEN: the latest).
 
-    The user's ranked pictures come first, then the measure's order from
+    The person's ranked pictures come first, then the measure's order from
     scores.tsv, then id order. Records the ranking used in renders/gen-N/ranking.tsv.
     """
     from terravolve.core.paths import Layout
@@ -140,10 +140,10 @@ def breed(generation: str | None, elite: int | None, seed: int | None, force: bo
                                       crossover_kind=kind, crossover_rate=crossover_rate,
                                       mutation_rate=mutation_rate)
     bred = breed_next(layout, number, measure=measure, settings=settings, force=force)
-    users = len(bred.ranking.user_ranked)
+    users = len(bred.ranking.person_ranked)
     say(f"bred {len(bred.genomes)} genomes ({bred.settings.elite} elite) into "
         f"{layout.generation_dir(number + 1)} from generation {number} ranked by "
-        f"{bred.ranking.decider}{f' ({users} by the user)' if users else ''}; seed {bred.settings.seed}")
+        f"{bred.ranking.decider}{f' ({users} by the person)' if users else ''}; seed {bred.settings.seed}")
 
 
 COMMANDS = [select, crossover, mutate, breed]

@@ -274,16 +274,16 @@ def backend_options(backend: str, scheduler: str | None, scheduler_file: Path | 
     return options if worker_wait is None else replace(options, worker_wait=worker_wait)
 
 
-def render_settings(root: Path, request: RenderRequest, *, keep: bool = False) -> RenderSettings:
+def render_settings(root: Path, request: RenderRequest, *, same_as_run: bool = False) -> RenderSettings:
     """The RenderSettings of the render options in the run at ``root``: built once, here.
 
     Size and quality default to the run's (terravolve.run.settings.run_render_settings;
-    ``keep`` refuses others).
+    ``same_as_run`` refuses others).
     """
     from terravolve.core.paths import Layout
     from terravolve.run.settings import run_render_settings
 
-    size, quality = run_render_settings(Layout(root), request.size, request.quality, keep=keep)
+    size, quality = run_render_settings(Layout(root), request.size, request.quality, same_as_run=same_as_run)
     return export_settings(replace(request, size=size, quality=quality))
 
 
@@ -300,6 +300,6 @@ def export_settings(request: RenderRequest) -> RenderSettings:
 #: The --measure of rank, select and breed: orders what the person left unranked.
 order_measure_option = click.option(
     "--measure", type=MeasureChoice(), default=None,
-    help="Order the genomes the user did not rank by this measure "
+    help="Order the genomes the person did not rank by this measure "
          "(default: the one renders/gen-N/scores.tsv was scored with).")
 

@@ -44,7 +44,7 @@ def rank(args: tuple[str, ...], measure: str | None, as_json: bool, root: Path) 
     """
     from terravolve.core.errors import RankingError
     from terravolve.core.paths import Layout, parse_genome_id
-    from terravolve.rank.ranking import generation_ranking, write_user_ranking
+    from terravolve.rank.ranking import generation_ranking, write_person_ranking
     from terravolve.rank.taste import taste_learner
 
     layout = Layout(root)
@@ -58,12 +58,12 @@ def rank(args: tuple[str, ...], measure: str | None, as_json: bool, root: Path) 
         if generation not in layout.generations():
             raise RankingError(f"{ids[0]} names generation {generation}, which this run does not have",
                                layout.genomes_dir)
-        write_user_ranking(layout, generation, ids, measure, learner=taste_learner(layout, generation))
+        write_person_ranking(layout, generation, ids, measure, learner=taste_learner(layout, generation))
         if as_json:
-            click.echo(json.dumps({"generation": generation, "file": str(layout.ranking_file(generation)),
+            click.echo(json.dumps({"generation": generation, "file": str(layout.person_ranking_file(generation)),
                                    "ranked": ids}, indent=2))
         else:
-            say(f"wrote {layout.ranking_file(generation)} ({len(ids)} ranked)")
+            say(f"wrote {layout.person_ranking_file(generation)} ({len(ids)} ranked)")
         return
     generation = layout.resolve_generation(gen_text)
     ranking = generation_ranking(layout, generation, measure, learner=taste_learner(layout, generation))

@@ -32,7 +32,7 @@ def studio(port: int, host: str | None, no_browser: bool, render: RenderRequest,
         click.echo(f"terravolve: warning: the studio listens on {host}: anybody who can reach it "
                    "and has the token can rank and breed this run", err=True)
     # the run's size and quality, as for `next`: the studio breeds as `next` does
-    settings = render_settings(root, render, keep=True)
+    settings = render_settings(root, render, same_as_run=True)
     serve(Layout(root), host or LOOPBACK, port, open_browser=not no_browser, render=settings,
           echo=click.echo, quiet=quiet)
 

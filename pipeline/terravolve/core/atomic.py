@@ -141,7 +141,7 @@ def remove_stale_temporaries(folder: Path, older_than: float = STALE_AFTER) -> l
     return sorted(removed)
 
 
-def keep_newer(path: Path, newest_input_ns: int) -> None:
+def stamp_not_older(path: Path, newest_input_ns: int) -> None:
     """Touch an unchanged output older than its newest input, so make sees it up to date: to
     now, or to the input's time if that is later (an input stamped in the future, by another
     machine's clock or within the clock's resolution); a failure a WriteError."""

@@ -1,4 +1,4 @@
-"""The error hierarchy: every failure a user can cause, with its exit code.
+"""The error hierarchy: every failure a person can cause, with its exit code.
 
 Library code raises these; the CLI's one handler turns them into a one-line
 message and the exit code of docs/architecture.md. Nothing here knows about click.
@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-#: The most of a user's input (a value, a name) an error message repeats.
+#: The most of a person's input (a value, a name) an error message repeats.
 SHOWN_INPUT = 80
 #: The longest line the CLI prints for an error; the rest is cut (a file or log names the whole).
 MAX_ERROR_LINE = 600
@@ -29,7 +29,7 @@ def short_line(line: str, limit: int = MAX_ERROR_LINE) -> str:
 
 
 class TerravolveError(Exception):
-    """Root of every error Terravolve reports to a user (exit code 1)."""
+    """Root of every error Terravolve reports to a person (exit code 1)."""
 
     exit_code = 1
 
@@ -43,7 +43,7 @@ class TerravolveError(Exception):
 
 
 class InputError(TerravolveError):
-    """Bad input a user handed us: genome, profile, ranking or image (exit 3)."""
+    """Bad input a person handed us: genome, profile, ranking or image (exit 3)."""
 
     exit_code = 3
 
@@ -57,7 +57,7 @@ class ProfileError(InputError):
 
 
 class RankingError(InputError):
-    """The user's ranking of a generation is contradictory or names unknown ids."""
+    """The person's ranking of a generation is contradictory or names unknown ids."""
 
 
 class ImageError(InputError):

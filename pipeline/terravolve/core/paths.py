@@ -62,7 +62,7 @@ ID_PATTERN = re.compile(ID_TEXT)
 GENERATION_PATTERN = re.compile(r"gen-(?P<generation>[0-9]{4})")
 GENOME_SUFFIX = ".xml"
 PICTURE_SUFFIX = ".png"
-#: A picture renamed by a user to rank it: ``1-g0003-07.png``, ``2_g0003-01.png``, ``3.g0003-11.png``.
+#: A picture renamed by a person to rank it: ``1-g0003-07.png``, ``2_g0003-01.png``, ``3.g0003-11.png``.
 RANKED_PICTURE = re.compile(r"(?P<rank>[0-9]+)[-_.](?P<id>.+)\.png")
 MAX_GENERATION = 9999
 #: Hidden folder in renders/gen-NNNN/ with what a person does not read: scenes, logs, keys.
@@ -391,8 +391,8 @@ class Layout:
         """Raw measure values by picture content hash, so unchanged pictures are not re-measured."""
         return self.work_dir(generation) / "scores-cache.json"
 
-    def ranking_file(self, generation: int) -> Path:
-        """The user's plain-text ranking: ids best first."""
+    def person_ranking_file(self, generation: int) -> Path:
+        """The person's plain-text ranking: ids best first."""
         return self.render_dir(generation) / "ranking.txt"
 
     def all_pictures(self, generation: int) -> list[Path]:
@@ -410,7 +410,7 @@ class Layout:
         """The ids of a generation's genome files, sorted (other .xml names are not genomes)."""
         return [p.stem for p in self.genome_files(generation) if is_genome_id(p.stem)]
 
-    def decision_file(self, generation: int) -> Path:
+    def bred_ranking_file(self, generation: int) -> Path:
         """The effective ranking a generation was bred from, and who decided it."""
         return self.render_dir(generation) / "ranking.tsv"
 

@@ -31,7 +31,7 @@ def genome_ids_of(layout: Layout, names: Iterable[str]) -> list[str]:
     return ids
 
 
-def read_keepers(layout: Layout) -> list[str]:
+def read_favourites(layout: Layout) -> list[str]:
     """The kept ids, in the file's order (none when there is no file).
 
     Raises:
@@ -61,7 +61,7 @@ def write_favourites(layout: Layout, ids: Iterable[str]) -> None:
 def keep(layout: Layout, names: Iterable[str]) -> tuple[list[str], list[str]]:
     """Mark genomes as favourites; (newly kept ids, all kept ids)."""
     wanted = genome_ids_of(layout, names)
-    kept = read_keepers(layout)
+    kept = read_favourites(layout)
     added = [gid for gid in wanted if gid not in kept]
     if added:
         write_favourites(layout, kept + added)
@@ -72,7 +72,7 @@ def unkeep(layout: Layout, names: Iterable[str]) -> tuple[list[str], list[str]]:
     """Take genomes off the favourites (ids that are no genome any more may go too);
     (removed ids, the kept ids left)."""
     wanted = [genome_id_of(name) for name in names]
-    kept = read_keepers(layout)
+    kept = read_favourites(layout)
     removed = [gid for gid in kept if gid in wanted]
     left = [gid for gid in kept if gid not in wanted]
     if removed:
@@ -83,6 +83,6 @@ def unkeep(layout: Layout, names: Iterable[str]) -> tuple[list[str], list[str]]:
 def favourites_or_none(layout: Layout) -> tuple[set[str], str | None]:
     """The kept ids for a page to mark, and the problem with the file if it cannot be read."""
     try:
-        return set(read_keepers(layout)), None
+        return set(read_favourites(layout)), None
     except DamagedFileError as exc:
         return set(), str(exc)

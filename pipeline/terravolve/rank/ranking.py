@@ -1,6 +1,6 @@
-"""The user's ranking of a generation, read from files, merged with the measure's hint.
+"""The person's ranking of a generation, read from files, merged with the measure's hint.
 
-In ``renders/gen-N/`` a user ranks pictures by any mix of:
+In ``renders/gen-N/`` a person ranks pictures by any mix of:
 
 1. renaming a picture with a rank prefix: ``g0003-07.png`` → ``1-g0003-07.png``
    (``-``, ``_`` or ``.`` after the number);
@@ -26,7 +26,7 @@ score exists. It is an error (RankingError, exit 3) when:
 - ratings contradict the ranks: a genome rated higher than an explicitly
   ranked, rated genome must itself be explicitly ranked, and ranked before it.
 
-generation_ranking merges the user's sources with ``scores.tsv``; every stage
+generation_ranking merges the person's sources with ``scores.tsv``; every stage
 ranks a generation through it. A ranking's Decider says who decided its places.
 """
 
@@ -56,8 +56,9 @@ RATING_TEXT = re.compile(r"[0-9]{1,3}")
 #: More digits than any rank in a generation has (populations stop at run.MAX_POPULATION).
 MAX_RANK_DIGITS = 6
 
-#: ``decided_by`` of a place the user chose, and of one no score could order.
-USER = "user"
+#: ``decided_by`` of a place the person chose, and of one no score could order.
+#: A place decided by the person: written ``user`` in ranking.tsv (format 1) and in deciders.
+BY_PERSON = "user"
 BY_ID = "id"
 #: ``decided_by`` for scores whose measure has no name.
 UNNAMED_MEASURE = "measure"
@@ -66,7 +67,7 @@ UNNAMED_MEASURE = "measure"
 class DeciderKind(StrEnum):
     """Kinds of decider (Decider.kind), as the history and the report mark them."""
 
-    PERSON = "person"  # the user placed anybody
+    PERSON = "person"  # the person placed anybody
     MEASURE = "measure"  # a measure placed the rest
     ID_ORDER = "id"  # nobody: id order
     UNDECIDED = "undecided"  # no decider yet: a generation not bred from (the history's, the report's)
@@ -81,9 +82,9 @@ DECIDER_SEPARATOR = "+"
 
 @dataclass(frozen=True)
 class Decider:
-    """Who decided a ranking's places, in rank order: the user, measures, id order.
+    """Who decided a ranking's places, in rank order: the person, measures, id order.
 
-    ``parts`` holds ``user`` (USER), measure names and ``id`` (BY_ID), each once.
+    ``parts`` holds ``user`` (BY_PERSON), measure names and ``id`` (BY_ID), each once.
     Its text form, as ranking.tsv and ``terravolve rank`` show it, joins them
     with ``+``: ``user``, ``gcf``, ``user+gcf``, ``gcf+id`` …
     """
@@ -105,17 +106,17 @@ class Decider:
 
     @property
     def by_person(self) -> bool:
-        """True when the user placed anybody."""
-        return USER in self.parts
+        """True when the person placed anybody."""
+        return BY_PERSON in self.parts
 
     @property
     def others(self) -> tuple[str, ...]:
-        """The parts besides the user: measures and id order, in rank order."""
-        return tuple(part for part in self.parts if part != USER)
+        """The parts besides the person: measures and id order, in rank order."""
+        return tuple(part for part in self.parts if part != BY_PERSON)
 
     @property
     def kind(self) -> DeciderKind:
-        """PERSON when the user placed anybody, MEASURE when a measure did the rest, else ID_ORDER."""
+        """PERSON when the person placed anybody, MEASURE when a measure did the rest, else ID_ORDER."""
         if self.by_person:
             return PERSON
         if any(part != BY_ID for part in self.parts):
@@ -125,7 +126,7 @@ class Decider:
     @property
     def label(self) -> str:
         """As the report says it: ``you``, ``gcf``, ``you + gcf``, ``id order`` …"""
-        names = {USER: "you", BY_ID: "id order"}
+        names = {BY_PERSON: "you", BY_ID: "id order"}
         return " + ".join(names.get(part, part) for part in self.parts)
 
 
@@ -140,7 +141,7 @@ class RankEntry:
 
     @property
     def decider(self) -> Decider:
-        """Who decided this place (one part: USER, a measure or BY_ID)."""
+        """Who decided this place (one part: BY_PERSON, a measure or BY_ID)."""
         return Decider((self.decided_by,))
 
 
@@ -156,9 +157,9 @@ class Ranking:
         return tuple(e.id for e in self.entries)
 
     @property
-    def user_ranked(self) -> tuple[str, ...]:
-        """The ids the user placed, in their order."""
-        return tuple(e.id for e in self.entries if e.decided_by == USER)
+    def person_ranked(self) -> tuple[str, ...]:
+        """The ids the person placed, in their order."""
+        return tuple(e.id for e in self.entries if e.decided_by == BY_PERSON)
 
     @property
     def decider(self) -> Decider:
@@ -185,7 +186,7 @@ class Ranking:
 
 @dataclass(frozen=True)
 class Claim:
-    """One statement of the user's: this id has this rank, or this rating."""
+    """One statement of the person's: this id has this rank, or this rating."""
 
     id: str
     where: str
@@ -266,7 +267,7 @@ def parse_ranking_text(text: str, where: str = "ranking.txt") -> tuple[list[Clai
 
 def read_claims(layout: Layout, generation: int,
                 ranking_text: str | None = None) -> tuple[list[Claim], list[TerravolveError]]:
-    """Every claim of the user's on a generation, and the problems found reading them.
+    """Every claim of the person's on a generation, and the problems found reading them.
 
     Args:
         layout: the run folder.
@@ -280,13 +281,13 @@ def read_claims(layout: Layout, generation: int,
         found, problems = _picture_claims(picture)
         claims += found
         errors += problems
-    ranking_file = layout.ranking_file(generation)
-    where = f"new {ranking_file.name}" if ranking_text is not None else ranking_file.name
-    if ranking_text is None and ranking_file.is_file():
+    person_ranking_file = layout.person_ranking_file(generation)
+    where = f"new {person_ranking_file.name}" if ranking_text is not None else person_ranking_file.name
+    if ranking_text is None and person_ranking_file.is_file():
         try:
-            ranking_text = atomic.read_text(ranking_file)
+            ranking_text = atomic.read_text(person_ranking_file)
         except (OSError, UnicodeDecodeError) as exc:
-            raise RankingError(f"cannot read: {exc}", ranking_file) from None
+            raise RankingError(f"cannot read: {exc}", person_ranking_file) from None
     if ranking_text is not None:
         found, problems = parse_ranking_text(ranking_text, where)
         claims += found
@@ -378,10 +379,10 @@ def _rating_conflicts(ranks: Mapping[str, int], ratings: Mapping[str, int],
 
 def claimed_order(claims: list[Claim], ids: Sequence[str], scores: Mapping[str, float],
                folder: Path | None = None) -> list[str]:
-    """The ids the user placed, best first; raises on any contradiction.
+    """The ids the person placed, best first; raises on any contradiction.
 
     Args:
-        claims: everything the user said (read_claims).
+        claims: everything the person said (read_claims).
         ids: the generation's genome ids.
         scores: measure scores (higher better), to order equal ratings.
         folder: named in errors (the generation's render folder).
@@ -403,7 +404,7 @@ def claimed_order(claims: list[Claim], ids: Sequence[str], scores: Mapping[str, 
 
 def effective_ranking(layout: Layout, generation: int, scores: Mapping[str, float] | None = None,
                       measure_name: str | None = None, ranking_text: str | None = None) -> Ranking:
-    """The ranking to breed from: the user's picks first, then the measure's order, then ids.
+    """The ranking to breed from: the person's picks first, then the measure's order, then ids.
 
     Args:
         layout: the run folder.
@@ -413,7 +414,7 @@ def effective_ranking(layout: Layout, generation: int, scores: Mapping[str, floa
         ranking_text: a ``ranking.txt`` content to use instead of the file's.
 
     Raises:
-        RankingError: when the user's sources contradict each other or name unknown ids.
+        RankingError: when the person's sources contradict each other or name unknown ids.
     """
     ids = layout.genome_ids(generation)
     if not ids:
@@ -423,30 +424,30 @@ def effective_ranking(layout: Layout, generation: int, scores: Mapping[str, floa
     if errors:
         _fail(errors, layout.render_dir(generation))
     chosen = claimed_order(claims, ids, scores, layout.render_dir(generation))
-    by_user = set(chosen)
-    rest = best_first((gid for gid in ids if gid not in by_user), scores)
+    by_person = set(chosen)
+    rest = best_first((gid for gid in ids if gid not in by_person), scores)
     measure = measure_name or UNNAMED_MEASURE
     entries = []
     for rank, gid in enumerate(chosen + rest, start=1):
         score = scores.get(gid)
         if score is not None and math.isnan(score):
             score = None
-        decided_by = USER if gid in by_user else (measure if score is not None else BY_ID)
+        decided_by = BY_PERSON if gid in by_person else (measure if score is not None else BY_ID)
         entries.append(RankEntry(rank, gid, decided_by, score))
     return Ranking(generation, tuple(entries))
 
 
 def generation_ranking(layout: Layout, generation: int, measure: str | None = None, *,
                        ranking_text: str | None = None, learner: Learner | None = None) -> Ranking:
-    """A generation's effective ranking from its files: the user's picks, then the measure's order.
+    """A generation's effective ranking from its files: the person's picks, then the measure's order.
 
-    The one place that merges the user's sources with ``renders/gen-N/scores.tsv``;
+    The one place that merges the person's sources with ``renders/gen-N/scores.tsv``;
     ``rank``, ``select``, ``breed``, the autopilot and the report all rank through it.
 
     Args:
         layout: the run folder.
         generation: the generation to rank.
-        measure: whose totals order the genomes the user left unranked (any registered
+        measure: whose totals order the genomes the person left unranked (any registered
             measure, rebuilt from the raw values); None: the one scores.tsv was scored
             with. A generation never scored is ordered by id.
         ranking_text: a ``ranking.txt`` content to use instead of the file's.
@@ -454,7 +455,7 @@ def generation_ranking(layout: Layout, generation: int, measure: str | None = No
             one scores.tsv was scored with (terravolve.rank.taste.taste_learner).
 
     Raises:
-        RankingError: when the user's sources contradict each other or name unknown ids.
+        RankingError: when the person's sources contradict each other or name unknown ids.
         LayoutError: a damaged scores.tsv.
     """
     found = measure_totals(layout, generation, measure, learner=learner)
@@ -462,7 +463,7 @@ def generation_ranking(layout: Layout, generation: int, measure: str | None = No
     return effective_ranking(layout, generation, scores, name, ranking_text)
 
 
-# -- the user's ranking.txt, the decision file, scores.tsv ---------------------------------------
+# -- the person's ranking.txt, the decision file, scores.tsv ---------------------------------------
 
 def format_ranking_text(generation: int, ids: Sequence[str]) -> str:
     """The content of a ``ranking.txt`` listing ``ids`` best first."""
@@ -470,9 +471,9 @@ def format_ranking_text(generation: int, ids: Sequence[str]) -> str:
     return format_id_lines(header, ids)
 
 
-def write_user_ranking(layout: Layout, generation: int, ids: Sequence[str],
+def write_person_ranking(layout: Layout, generation: int, ids: Sequence[str],
                        measure: str | None = None, *, learner: Learner | None = None) -> Ranking:
-    """Write ``ranking.txt`` (ids best first) once it agrees with the user's other sources.
+    """Write ``ranking.txt`` (ids best first) once it agrees with the person's other sources.
 
     Args:
         measure: orders the genomes left unranked, as in generation_ranking.
@@ -488,13 +489,13 @@ def write_user_ranking(layout: Layout, generation: int, ids: Sequence[str],
             errors.append(RankingError(f"{gid} is not a genome of generation {generation}",
                                        layout.generation_dir(generation)))
         elif gid in seen:
-            errors.append(RankingError(f"{gid} is listed twice", layout.ranking_file(generation)))
+            errors.append(RankingError(f"{gid} is listed twice", layout.person_ranking_file(generation)))
         seen.add(gid)
     if errors:
         _fail(errors, None)
     text = format_ranking_text(generation, ids)
     ranking = generation_ranking(layout, generation, measure, ranking_text=text, learner=learner)
-    atomic.write_if_changed(layout.ranking_file(generation), text.encode("utf-8"))
+    atomic.write_if_changed(layout.person_ranking_file(generation), text.encode("utf-8"))
     return ranking
 
 
@@ -502,29 +503,29 @@ def _format_score(score: float | None) -> str:
     return "" if score is None else repr(float(score))
 
 
-def decision_text(ranking: Ranking) -> str:
+def bred_ranking_text(ranking: Ranking) -> str:
     """The TSV form of a ranking: rank, id, decided_by, score (empty when none)."""
     return tables.format_table(DECISION_COLUMNS, [(str(e.rank), e.id, e.decided_by, _format_score(e.score))
                                                   for e in ranking.entries])
 
 
-def write_decision(layout: Layout, generation: int, ranking: Ranking) -> Path:
+def write_bred_ranking(layout: Layout, generation: int, ranking: Ranking) -> Path:
     """Record in ``renders/gen-N/ranking.tsv`` the ranking a generation was bred from."""
     if ranking.generation != generation:
         raise ValueError(f"ranking of generation {ranking.generation}, not {generation}")
-    path = layout.decision_file(generation)
-    tables.write_table(path, decision_text(ranking))
+    path = layout.bred_ranking_file(generation)
+    tables.write_table(path, bred_ranking_text(ranking))
     return path
 
 
-def read_decision(layout: Layout, generation: int) -> Ranking | None:
-    """The ranking recorded by write_decision, or None when the generation has none.
+def read_bred_ranking(layout: Layout, generation: int) -> Ranking | None:
+    """The ranking recorded by write_bred_ranking, or None when the generation has none.
 
     Raises:
         RankingError: the file is unreadable or malformed.
         InputError: it is not a regular file (a FIFO, a folder).
     """
-    path = layout.decision_file(generation)
+    path = layout.bred_ranking_file(generation)
     table = tables.read_table(path, tables.cannot_read(RankingError))
     if table is None:
         return None

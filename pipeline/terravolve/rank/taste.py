@@ -98,7 +98,7 @@ def person_order(layout: Layout, generation: int) -> tuple[str, ...]:
     """The ids a person ranked in a generation, best first (empty when they ranked none)."""
     from terravolve.rank.ranking import generation_ranking
 
-    return generation_ranking(layout, generation).user_ranked
+    return generation_ranking(layout, generation).person_ranked
 
 
 def preference_pairs(ranked: Sequence[str], ids: Sequence[str]) -> list[tuple[str, str]]:

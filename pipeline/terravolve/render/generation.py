@@ -65,7 +65,7 @@ def _copy_render(source: RenderJob, target: RenderJob) -> RenderRecord:
 
 def adopt_renamed_pictures(layout: Layout, generation: int,
                           jobs: list[RenderJob]) -> tuple[list[RenderRecord], list[RenderJob]]:
-    """Pictures the user renamed to rank them (``1-<id>.png``) count as up to date.
+    """Pictures the person renamed to rank them (``1-<id>.png``) count as up to date.
 
     Their key file still sits under the plain id; a changed scene renders anew,
     into the renamed file (so the picture keeps its name, and its tags).
@@ -255,7 +255,7 @@ def refuse_replacing(layout: Layout, generation: int, jobs: list[RenderJob], set
 def render_generation(layout: Layout, generation: int, settings: RenderSettings = RenderSettings(),
                       progress: bool = True, shard: Shard | None = None,
                       on_record: Callable[[RenderRecord], None] | None = None,
-                      keep_pictures: bool = False) -> RenderSummary:
+                      never_replace: bool = False) -> RenderSummary:
     """Render every genome of a generation (or one shard of it) to ``renders/gen-N/<id>.png``.
 
     Failed and timed-out renders are recorded, not raised; the others go on.
@@ -272,7 +272,7 @@ def render_generation(layout: Layout, generation: int, settings: RenderSettings 
     The caller records the settings as the run's (terravolve.run.settings.record_render_settings):
     rendering writes only pictures and manifests.
 
-    With ``keep_pictures`` (a generation a person ranks) only missing pictures are
+    With ``never_replace`` (a generation a person ranks) only missing pictures are
     rendered: one that exists but is stale is refused (refuse_replacing), never replaced.
     """
     genomes = generation_genomes(layout, generation)
@@ -281,7 +281,7 @@ def render_generation(layout: Layout, generation: int, settings: RenderSettings 
     if shard is not None:
         planned = [job for group in select(group_identical(planned), shard) for job in group]
     kept, planned = adopt_renamed_pictures(layout, generation, planned)
-    if keep_pictures:
+    if never_replace:
         refuse_replacing(layout, generation, planned, settings)
     copies, pending = reuse_earlier_renders(layout, planned)
     if on_record is not None:

@@ -19,8 +19,8 @@ output older than the run's newest input is touched, so make sees it up to date.
 
 Rankings shown: a generation bred from shows the ranking it was bred from
 (``ranking.tsv``). The latest, not yet bred from, shows its effective ranking
-as it stands: the user's picks so far (*pending*), the rest in the measure's
-order; a ranking the user got wrong is shown as a problem, not raised.
+as it stands: the person's picks so far (*pending*), the rest in the measure's
+order; a ranking the person got wrong is shown as a problem, not raised.
 
 The best genome of the run is rank 1 of the latest ranked generation (scores
 of different generations need not compare: a person's taste moves, and the
@@ -127,6 +127,6 @@ def write_report(layout: Layout, measures: Sequence[str] | None = None,
     plots = [layout.fitness_plot, *([layout.agreement_plot] if agreed else [])]
     for path in [*sheets.values(), *plots, layout.history_table, layout.gallery_page]:
         if path not in written:
-            atomic.keep_newer(path, newest)
+            atomic.stamp_not_older(path, newest)
     return ReportPaths(layout.report_dir, layout.gallery_page, layout.fitness_plot,
                        layout.history_table, sheets, tuple(written))

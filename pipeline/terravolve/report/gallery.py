@@ -30,7 +30,7 @@ class PictureView:
     file_name: str | None
     rank: int | None
     decided_by: str | None
-    by_user: bool
+    by_person: bool
     scores: list[tuple[str, str]]
     origin: str
     parents: tuple[str, ...]

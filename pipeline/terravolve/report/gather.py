@@ -19,7 +19,7 @@ from terravolve.rank.ranking import (
     RankEntry,
     Ranking,
     generation_ranking,
-    read_decision,
+    read_bred_ranking,
 )
 from terravolve.report.history import UNDECIDED, GenerationStats, generation_stats
 from terravolve.score.scores import ScoreTable, read_scores
@@ -29,9 +29,9 @@ class RankingStatus(StrEnum):
     """How a generation's shown ranking came about."""
 
     DECIDED = "decided"  # bred from: renders/gen-N/ranking.tsv
-    PENDING = "pending"  # the user has ranked, not bred from yet
+    PENDING = "pending"  # the person has ranked, not bred from yet
     HINT = "hint"  # only the measure's order so far
-    UNRANKED = "unranked"  # neither scores nor user ranks
+    UNRANKED = "unranked"  # neither scores nor the person's ranks
 
 
 DECIDED, PENDING, HINT = RankingStatus.DECIDED, RankingStatus.PENDING, RankingStatus.HINT
@@ -100,7 +100,7 @@ class Generation:
 
 
 def _shown_ranking(layout: Layout, number: int, scores: ScoreTable | None) -> ShownRanking:
-    decision = read_decision(layout, number)
+    decision = read_bred_ranking(layout, number)
     if decision is not None:
         return _from_ranking(DECIDED, decision)
     try:
@@ -110,7 +110,7 @@ def _shown_ranking(layout: Layout, number: int, scores: ScoreTable | None) -> Sh
             gid: RankEntry(scores.rank_of(gid), gid, scores.measure, scores.total_of(gid))
             for gid in scores.ids}, Decider((scores.measure,)))
         return ShownRanking(hint.status, hint.entries, hint.ranked_by, str(exc))
-    if pending.user_ranked:
+    if pending.person_ranked:
         return _from_ranking(PENDING, pending)
     if scores is None:
         return ShownRanking(UNRANKED)

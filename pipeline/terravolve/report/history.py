@@ -24,7 +24,7 @@ from terravolve.core.paths import Layout
 from terravolve.rank.ranking import ID_ORDER as ID_ORDER
 from terravolve.rank.ranking import MEASURE as MEASURE
 from terravolve.rank.ranking import PERSON as PERSON
-from terravolve.rank.ranking import Decider, DeciderKind, read_decision
+from terravolve.rank.ranking import Decider, DeciderKind, read_bred_ranking
 from terravolve.render.manifest import MANIFEST_STATUSES, RenderCounts, count_renders, read_render_manifest
 from terravolve.score.measures import MEASURES, components
 from terravolve.score.scores import read_scores
@@ -63,7 +63,7 @@ class GenerationStats:
         raw: per registered measure, the spread of its raw values (empty: not scored).
         total: the spread of the scoring measure's total (None: not scored).
         ranked_by: who decided the ranking it was bred from; None while it is not bred from.
-        user_ranked: how many places of that ranking the user chose.
+        person_ranked: how many places of that ranking the person chose.
         renders: what the render stage did (None: it left no manifest).
     """
 
@@ -73,7 +73,7 @@ class GenerationStats:
     raw: Mapping[str, Spread] = field(default_factory=dict)
     total: Spread | None = None
     ranked_by: Decider | None = None
-    user_ranked: int = 0
+    person_ranked: int = 0
     renders: RenderCounts | None = None
 
     @property
@@ -101,7 +101,7 @@ class GenerationStats:
         return {"generation": self.generation, "population": self.population,
                 "measure": self.measure, "raw": {n: spread(s) for n, s in self.raw.items()},
                 "total": spread(self.total), "decided_by": self.decided_by,
-                "decider": self.decider, "user_ranked": self.user_ranked, "renders": renders}
+                "decider": self.decider, "person_ranked": self.person_ranked, "renders": renders}
 
 
 def generation_stats(layout: Layout, generation: int) -> GenerationStats:
@@ -113,7 +113,7 @@ def generation_stats(layout: Layout, generation: int) -> GenerationStats:
     """
     population = len(layout.genome_ids(generation))
     table = read_scores(layout, generation)
-    decision = read_decision(layout, generation)
+    decision = read_bred_ranking(layout, generation)
     records = read_render_manifest(layout, generation)
     raw: dict[str, Spread] = {}
     total = None
@@ -126,7 +126,7 @@ def generation_stats(layout: Layout, generation: int) -> GenerationStats:
         generation, population,
         measure=None if table is None else table.measure, raw=raw, total=total,
         ranked_by=None if decision is None else decision.decider,
-        user_ranked=0 if decision is None else len(decision.user_ranked),
+        person_ranked=0 if decision is None else len(decision.person_ranked),
         renders=None if records is None else count_renders(records))
 
 
@@ -153,7 +153,7 @@ def _number(value: float | None, digits: int = 4) -> str:
 def history_columns(names: Sequence[str]) -> list[str]:
     """Header of history.tsv for the raw measures ``names``."""
     spreads = [f"{n}_{part}" for n in [*names, "total"] for part in ("best", "mean", "worst")]
-    return ["generation", "population", "measure", "decider", "decided_by", "user_ranked",
+    return ["generation", "population", "measure", "decider", "decided_by", "person_ranked",
             *spreads, *MANIFEST_STATUSES, "render_seconds"]
 
 
@@ -165,7 +165,7 @@ def format_history(history: Sequence[GenerationStats]) -> str:
     rows = []
     for s in history:
         cells = [str(s.generation), str(s.population), s.measure or "", s.decider,
-                 s.decided_by or "", str(s.user_ranked)]
+                 s.decided_by or "", str(s.person_ranked)]
         for spread in [*(s.raw.get(n) for n in names), s.total]:
             cells += ["", "", ""] if spread is None else [
                 repr(spread.best), repr(spread.mean), repr(spread.worst)]
@@ -184,7 +184,7 @@ def _decided_text(stats: GenerationStats) -> str:
     if not decider.by_person:
         return others
     rest = f", the rest by {others}" if others else ""
-    return f"person: top {stats.user_ranked}{rest}"
+    return f"person: top {stats.person_ranked}{rest}"
 
 
 def format_history_table(history: Sequence[GenerationStats]) -> str:

@@ -47,7 +47,7 @@ def newest_input(layout: Layout, generations: Sequence[Generation]) -> int:
     inputs: list[Path] = []
     for g in generations:
         inputs += [*g.pictures.values(), layout.scores_file(g.number),
-                   layout.decision_file(g.number), layout.ranking_file(g.number),
+                   layout.bred_ranking_file(g.number), layout.person_ranking_file(g.number),
                    layout.render_manifest(g.number), layout.generation_dir(g.number),
                    layout.render_dir(g.number)]
     inputs += [layout.keep_file, layout.exports_dir]  # the favourites and exports the gallery lists

@@ -132,21 +132,21 @@ def has_person_ranking(layout: Layout, generation: int) -> bool:
 
 def render_and_score(layout: Layout, generation: int, measure: str, render: RenderSettings,
                      progress: bool, echo: Echo, watch: RenderWatch | None = None,
-                     keep_pictures: bool = False) -> ScoreTable:
+                     never_replace: bool = False) -> ScoreTable:
     """Render what is missing of a generation and score it (both cheap when up to date).
 
     Args:
         watch: called once per picture as it is done.
-        keep_pictures: the generation is a person's to rank: render only missing pictures
+        never_replace: the generation is a person's to rank: render only missing pictures
             and refuse to replace one (render.generation.refuse_replacing).
 
     Raises:
         RenderError: renders failed or timed out, naming them (exit 4).
-        SettingsError: with ``keep_pictures``, pictures that would be rendered again (exit 3).
+        SettingsError: with ``never_replace``, pictures that would be rendered again (exit 3).
     """
     on_record = None if watch is None else (lambda record: watch(generation, record))
     summary = render_generation(layout, generation, render, progress, on_record=on_record,
-                                keep_pictures=keep_pictures)
+                                never_replace=never_replace)
     record_render_settings(layout, render.size, render.quality)
     summary.raise_for_failures()
     table = score_generation(layout, generation, measure, learner=taste_learner(layout, generation))
@@ -188,7 +188,7 @@ def breed_next(layout: Layout, generation: int, *, measure: str | None = None,
         LayoutError, GenomeError: as run.breeding.plan_breeding.
     """
     ranking = generation_ranking(layout, generation, measure, learner=taste_learner(layout, generation))
-    if require_person and not ranking.user_ranked:
+    if require_person and not ranking.person_ranked:
         raise RankingError(
             f"generation {generation} is not ranked: rename its best pictures 1-<id>.png, 2-…, "
             "tag them rank1…, or list ids in ranking.txt; or let a measure decide (--measure gcf; in make: MEASURE=gcf)",
@@ -209,7 +209,7 @@ def next_generation(layout: Layout, measure: str | None = None, hint: str = DEFA
     generation = layout.latest_generation()
     ranked_by_person = measure is None or has_person_ranking(layout, generation)
     table = render_and_score(layout, generation, measure or hint, render, progress, echo, watch,
-                             keep_pictures=ranked_by_person)
+                             never_replace=ranked_by_person)
     breed_next(layout, generation, measure=table.measure, require_person=measure is None)
     render_and_score(layout, generation + 1, measure or hint, render, progress, echo, watch)
     return generation + 1
@@ -220,7 +220,7 @@ def evolve(layout: Layout, generations: int, measure: str, render: RenderSetting
            watch: RenderWatch | None = None, should_stop: Callable[[], bool] | None = None) -> Autopilot:
     """Run (or resume) the autopilot; returns its plan, finished unless stopped.
 
-    Each step renders and scores the latest generation, ranks it by the user's
+    Each step renders and scores the latest generation, ranks it by the person's
     picks (if any) then ``measure``, and breeds the next; the target generation
     is rendered and scored, then control goes back to the person.
 
@@ -240,7 +240,7 @@ def evolve(layout: Layout, generations: int, measure: str, render: RenderSetting
     while True:
         generation = layout.latest_generation()
         table = render_and_score(layout, generation, measure, render, progress, echo, watch,
-                                 keep_pictures=has_person_ranking(layout, generation))
+                                 never_replace=has_person_ranking(layout, generation))
         if generation >= plan.target:
             break
         if should_stop is not None and should_stop():

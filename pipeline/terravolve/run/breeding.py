@@ -40,7 +40,7 @@ from terravolve.ga.mutation import mutate_genome
 from terravolve.ga.selection import DEFAULT_PRESSURE
 from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome, write_genome
-from terravolve.rank.ranking import Ranking, generation_ranking, write_decision
+from terravolve.rank.ranking import Ranking, generation_ranking, write_bred_ranking
 from terravolve.rank.taste import taste_learner
 from terravolve.run.settings import read_settings
 
@@ -154,7 +154,7 @@ def plan_breeding(layout: Layout, generation: int, ranking: Ranking, settings: B
     parents = {genome.id: genome for genome in read_generation(layout, generation)}
     if ranking.generation != generation or sorted(ranking.ids) != sorted(parents):
         raise RankingError(f"the ranking does not rank exactly the {len(parents)} genomes of "
-                           f"generation {generation}", layout.decision_file(generation))
+                           f"generation {generation}", layout.bred_ranking_file(generation))
     return breed_genomes([parents[gid] for gid in ranking.ids], following, settings)
 
 
@@ -187,7 +187,7 @@ def breed(layout: Layout, generation: int, ranking: Ranking, settings: BreedSett
     """
     offspring = plan_breeding(layout, generation, ranking, settings, force=force)
     if record:
-        write_decision(layout, generation, ranking)
+        write_bred_ranking(layout, generation, ranking)
     write_generation(layout, generation + 1, offspring, force=force)
     return offspring
 

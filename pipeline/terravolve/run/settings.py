@@ -106,7 +106,7 @@ def read_settings(layout: Layout) -> RunSettings:
 
 
 def run_render_settings(layout: Layout, size: tuple[int, int] | None, quality: str | None,
-                        keep: bool = False) -> tuple[tuple[int, int], str]:
+                        same_as_run: bool = False) -> tuple[tuple[int, int], str]:
     """The size and quality a command renders with.
 
     A given value wins, else the run's (genomes/run.toml), else the defaults
@@ -115,18 +115,18 @@ def run_render_settings(layout: Layout, size: tuple[int, int] | None, quality: s
     the render stage records what it rendered with (record_render_settings).
 
     Args:
-        keep: the command keeps the run's settings (``next``, ``evolve``): a given
+        same_as_run: the command keeps the run's settings (``next``, ``evolve``): a given
             size or quality other than the recorded one is refused, since it would
             mix picture sizes in a run (GCF depends on the size).
 
     Raises:
-        SettingsError: with ``keep``, a size or quality other than the run's (exit 3).
+        SettingsError: with ``same_as_run``, a size or quality other than the run's (exit 3).
         LayoutError: unreadable run settings.
     """
     if not layout.settings_file.is_file():  # no run here (a folder of genomes only): nothing to keep
         return size or DEFAULT_SIZE, quality or DEFAULT_QUALITY
     run = read_settings(layout)
-    if keep:
+    if same_as_run:
         for name, given, recorded in (("size", size, run.size), ("quality", quality, run.quality)):
             if given is not None and recorded is not None and given != recorded:
                 shown = format_size(recorded) if isinstance(recorded, tuple) else recorded

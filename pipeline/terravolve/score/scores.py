@@ -265,7 +265,7 @@ def score_generation(layout: Layout, generation: int, measure: str, *,
     scores_file = layout.scores_file(generation)
     if not tables.write_table(scores_file, format_scores(table)):
         # a picture rendered again to the same bytes leaves the scores unchanged but older
-        atomic.keep_newer(scores_file, max(pictures[gid].stat().st_mtime_ns for gid in ids))
+        atomic.stamp_not_older(scores_file, max(pictures[gid].stat().st_mtime_ns for gid in ids))
     atomic.write_if_changed(cache_file, _cache_bytes(kept))
     return table
 

@@ -30,7 +30,6 @@ from terravolve.rank.ranking import Ranking
 from terravolve.render.settings import RenderSettings
 from terravolve.score.measures import measure_names
 from terravolve.studio.cache import FileMemo, Memo, fingerprint
-from terravolve.studio.jobs import Breeder
 from terravolve.studio.pictures import (
     Sheets,
     Thumbnails,
@@ -41,6 +40,7 @@ from terravolve.studio.pictures import (
     sheet_version,
 )
 from terravolve.studio.ranks import RankBook
+from terravolve.studio.steps import Breeder
 from terravolve.studio.views import (
     agreement_inputs,
     agreement_line,
@@ -112,7 +112,7 @@ def _error(exc: TerravolveError, status: int = 409) -> JSONResponse:
 
 
 def _ranking_json(ranking: Ranking) -> dict[str, object]:
-    return {"user": {gid: ranking.entry(gid).rank for gid in ranking.user_ranked},
+    return {"user": {gid: ranking.entry(gid).rank for gid in ranking.person_ranked},
             "ranks": {e.id: e.rank for e in ranking.entries}, "error": []}
 
 

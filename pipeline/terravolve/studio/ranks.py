@@ -2,8 +2,8 @@
 
 The studio keeps no ranking of its own. Every edit starts from the generation's
 effective ranking as the files say it now (renamed and tagged pictures and
-``ranking.txt``), changes the user's order, and writes it back to ``ranking.txt``
-through ranking.write_user_ranking, which refuses (and writes nothing) when the
+``ranking.txt``), changes the person's order, and writes it back to ``ranking.txt``
+through ranking.write_person_ranking, which refuses (and writes nothing) when the
 new file would contradict the file manager's renames or tags.
 """
 
@@ -14,15 +14,15 @@ import threading
 from terravolve.core import atomic
 from terravolve.core.errors import LayoutError, RankingError, TerravolveError
 from terravolve.core.paths import Layout
-from terravolve.rank.ranking import Ranking, generation_ranking, parse_ranking_text, write_user_ranking
+from terravolve.rank.ranking import Ranking, generation_ranking, parse_ranking_text, write_person_ranking
 
 
 def current_order(layout: Layout, generation: int) -> list[str]:
-    """The ids the user has placed, best first; only ``ranking.txt``'s when the sources conflict."""
+    """The ids the person has placed, best first; only ``ranking.txt``'s when the sources conflict."""
     try:
-        return list(generation_ranking(layout, generation).user_ranked)
+        return list(generation_ranking(layout, generation).person_ranked)
     except TerravolveError:
-        path = layout.ranking_file(generation)
+        path = layout.person_ranking_file(generation)
         if not path.is_file():
             return []
         claims, _ = parse_ranking_text(atomic.read_regular(path).decode("utf-8", errors="replace"))
@@ -39,7 +39,7 @@ def placed(order: list[str], gid: str, place: int) -> list[str]:
 
 
 class RankBook:
-    """Edits of the user's rankings, with an undo history per generation (lost when the studio stops)."""
+    """Edits of the person's rankings, with an undo history per generation (lost when the studio stops)."""
 
     def __init__(self, layout: Layout) -> None:
         self.layout = layout
@@ -47,18 +47,18 @@ class RankBook:
         self._lock = threading.Lock()
 
     def _check_open(self, generation: int) -> None:
-        if self.layout.decision_file(generation).is_file():
+        if self.layout.bred_ranking_file(generation).is_file():
             raise LayoutError(f"generation {generation} was bred from already; its ranking is kept "
-                              "as it was", self.layout.decision_file(generation))
+                              "as it was", self.layout.bred_ranking_file(generation))
 
     def _write(self, generation: int, before: list[str], after: list[str]) -> Ranking:
-        ranking = write_user_ranking(self.layout, generation, after)
+        ranking = write_person_ranking(self.layout, generation, after)
         if after != before:
             self._history.setdefault(generation, []).append(before)
         return ranking
 
     def place(self, generation: int, gid: str, place: int) -> Ranking:
-        """Put ``gid`` at ``place`` of the user's ranking (the others keep their order)."""
+        """Put ``gid`` at ``place`` of the person's ranking (the others keep their order)."""
         with self._lock:
             self._check_open(generation)
             before = current_order(self.layout, generation)
@@ -78,6 +78,6 @@ class RankBook:
             history = self._history.get(generation)
             if not history:
                 raise RankingError(f"nothing to undo in generation {generation}")
-            ranking = write_user_ranking(self.layout, generation, history[-1])
+            ranking = write_person_ranking(self.layout, generation, history[-1])
             history.pop()
             return ranking

@@ -46,9 +46,9 @@ class Card:
     #: The thumbnail the grid shows (``src`` is the picture, for the large view).
     thumb: str | None
     file_name: str | None
-    #: The place the user gave it (renamed, tagged, ranking.txt), if any.
+    #: The place the person gave it (renamed, tagged, ranking.txt), if any.
     user_rank: int | None
-    #: Its place in the ranking shown (the user's, then the measure's hint).
+    #: Its place in the ranking shown (the person's, then the measure's hint).
     rank: int | None
     decided_by: str
     measure_rank: int | None
@@ -66,7 +66,7 @@ class GenerationPage:
     number: int
     generations: list[int]
     latest: int
-    #: Not bred from yet: the user can still rank it.
+    #: Not bred from yet: the person can still rank it.
     editable: bool
     summary: str
     measure: str | None
@@ -100,10 +100,10 @@ def _card(g: Generation, gid: str, kept: set[str] | frozenset[str] = frozenset()
           sheets: dict[str, tuple[Cell, str]] | None = None) -> Card:
     picture = g.pictures.get(gid)
     entry = g.ranking.entries.get(gid)
-    by_user = entry is not None and entry.decider.by_person
+    by_person = entry is not None and entry.decider.by_person
     cell, sheet = (sheets or {}).get(gid, (None, None))
     return Card(gid, picture_url(gid, picture), thumbnail_url(gid, picture), None if picture is None else picture.name,
-                entry.rank if entry is not None and by_user else None,
+                entry.rank if entry is not None and by_person else None,
                 entry.rank if entry is not None else None,
                 "" if entry is None else entry.decider.label,
                 g.scores.rank_of(gid) if g.scores is not None and gid in g.scores.ids else None,
@@ -115,7 +115,7 @@ def generation_page(layout: Layout, number: int, read: GenomeReader = read_genom
     """A generation's grid: in id order while it can be ranked (cards stay put), else best first."""
     g = gather_generation(layout, number, read)
     generations = layout.generations()
-    editable = not layout.decision_file(number).is_file()
+    editable = not layout.bred_ranking_file(number).is_file()
     order = list(g.ids) if editable else g.ordered_ids()
     problems = [line for problem in g.problems for line in error_lines(problem)]
     kept, keep_problem = favourites_or_none(layout)
@@ -387,11 +387,11 @@ class KeepersPage:
 
 def keepers_page(layout: Layout) -> KeepersPage:
     """The favourites (renders/keep.txt) with their thumbnails, and every export of the run."""
-    from terravolve.rank.favourites import read_keepers
+    from terravolve.rank.favourites import read_favourites
 
     problems: list[str] = []
     try:
-        kept = read_keepers(layout)
+        kept = read_favourites(layout)
     except TerravolveError as exc:
         kept, problems = [], error_lines(exc)
     exports = [_export_link(e) for e in list_exports(layout)]

@@ -96,7 +96,7 @@ class Breeder:
             self._state = replace(self._state, done=min(self._state.done + 1, self._state.total))
 
     def start_next(self, measure: str | None = None) -> JobState:
-        """Breed the next generation from the user's ranking, render and score it (``terravolve next``)."""
+        """Breed the next generation from the person's ranking, render and score it (``terravolve next``)."""
         return self._start(NEXT, lambda: next_generation(self.layout, measure, render=self.render,
                                                          progress=False, watch=self._watch))
 
