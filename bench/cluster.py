@@ -37,7 +37,7 @@ def fresh_run(folder: Path, name: str) -> Layout:
 def time_backend(folder: Path, name: str, backend: str, jobs: int) -> float:
     layout = fresh_run(folder, name)
     start = time.perf_counter()
-    summary = render_generation(layout, 0, RenderSettings(SIZE, jobs=jobs, backend=backend), progress=False)
+    summary = render_generation(layout, 0, settings=RenderSettings(SIZE, jobs=jobs, backend=backend), progress=False)
     seconds = time.perf_counter() - start
     assert summary.count(RenderStatus.RENDERED) == POPULATION, summary.failed
     return seconds

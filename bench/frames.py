@@ -112,7 +112,7 @@ def main() -> None:
     genomes = random_genomes(load_profile("experiment1"), 0, args.count, seed=1)
     with tempfile.TemporaryDirectory(prefix="terravolve-frames-") as name:
         folder = Path(name)
-        jobs = plan_jobs(Layout(folder), genomes, size, "draft", sandbox=False)
+        jobs = plan_jobs(Layout(folder), genomes, size=size, quality="draft", sandbox=False)
         scenes = []
         for job in jobs:
             scene = folder / f"{job.id}.pov"

@@ -56,7 +56,7 @@ def spearman(a: list[float], b: list[float]) -> float:
 def render(genomes: list[Genome], quality: str, size: tuple[int, int], folder: Path
            ) -> tuple[dict[str, Path], dict[str, float]]:
     """Pictures and per-frame seconds of ``genomes`` at ``quality``, one POV-Ray per core."""
-    jobs = plan_jobs(Layout(folder), genomes, size, quality)
+    jobs = plan_jobs(Layout(folder), genomes, size=size, quality=quality)
     summary = run_jobs(jobs, n_jobs=cores(), progress=False)
     if summary.failed:
         raise SystemExit(f"renders failed: {summary.failed}")

@@ -126,7 +126,7 @@ def timed_run(genomes: list[Genome], size: tuple[int, int], n_jobs: int, threads
         cpu.append(cpu_seconds(record.log))
 
     with tempfile.TemporaryDirectory(prefix="terravolve-bench-") as folder:
-        jobs = plan_jobs(Layout(Path(folder)), genomes, size, "draft", threads=threads)
+        jobs = plan_jobs(Layout(Path(folder)), genomes, size=size, quality="draft", threads=threads)
         start = time.monotonic()
         summary = run_jobs(jobs, n_jobs=n_jobs, progress=False, on_record=on_record, batch_pixels=batch_pixels)
         wall = time.monotonic() - start

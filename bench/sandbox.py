@@ -31,7 +31,7 @@ from terravolve.render.generation import plan_jobs, run_jobs
 def timed_run(genomes: list[Genome], size: tuple[int, int], confined: bool) -> float:
     """Wall seconds to render every genome, one POV-Ray at a time."""
     with tempfile.TemporaryDirectory(prefix="terravolve-bench-") as folder:
-        jobs = plan_jobs(Layout(Path(folder)), genomes, size, "draft", sandbox=confined)
+        jobs = plan_jobs(Layout(Path(folder)), genomes, size=size, quality="draft", sandbox=confined)
         start = time.monotonic()
         summary = run_jobs(jobs, n_jobs=1, progress=False)
         wall = time.monotonic() - start

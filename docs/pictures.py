@@ -99,7 +99,7 @@ def sheets(run: Layout, work: Path) -> None:
         contact_sheet(pictures, work / f"sheet-{quality}.png")
         put(work / f"sheet-{quality}.png", f"contact-sheet-{quality}.png")
     genome = random_genomes(load_profile("experiment1"), 0, 16, seed=11)[14]
-    jobs = plan_jobs(Layout(work / "large"), [genome], (1280, 960), "final")
+    jobs = plan_jobs(Layout(work / "large"), [genome], size=(1280, 960), quality="final")
     summary = run_jobs(jobs, n_jobs=cores(), progress=False)
     if summary.failed:
         raise SystemExit(f"the 1280x960 final of {genome.id} failed: see {jobs[0].log}")

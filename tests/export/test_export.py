@@ -150,7 +150,7 @@ def test_an_export_in_bands_is_the_picture_one_povray_renders(small: Layout) -> 
     [whole] = plan_exports(small, ["g0000-01"], RenderSettings((48, 64), "draft"))
     alone = whole.output.with_name("alone.png")
     from dataclasses import replace
-    assert run_jobs([replace(whole, output=alone, key_file=alone.with_suffix(".key"))], 1,
+    assert run_jobs([replace(whole, output=alone, key_file=alone.with_suffix(".key"))], n_jobs=1,
                     progress=False).failed == []
     assert np.array_equal(banded, read_rgb8(alone))
     again, _ = export_pictures(small, ["g0000-01"], settings, progress=False)

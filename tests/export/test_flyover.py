@@ -132,7 +132,7 @@ def test_fps_without_flyover_is_a_usage_error(tmp_path: Path) -> None:
 
 def _render_frame(layout: Layout, genome: Genome, pose: CameraPose) -> npt.NDArray[np.uint8]:
     """One 64x48 draft frame of ``genome`` seen from ``pose``, rendered as the render stage does."""
-    [job] = plan_jobs(layout, [genome], (64, 48))
+    [job] = plan_jobs(layout, [genome], size=(64, 48))
     record = render_one(replace(job, text=frame_text(genome, "draft", pose)))
     assert record.status == RenderStatus.RENDERED, record.message
     return read_rgb8(job.output)

@@ -161,7 +161,7 @@ def test_every_child_is_valid_and_parents_untouched(population: int, seed: int, 
 def test_records_the_ranking_it_was_bred_from(tmp_path: Path) -> None:
     layout = make_run(tmp_path, population=4)
     write_scores(layout, 0, {"g0000-02": 5.0})
-    ranking = effective_ranking(layout, 0, {"g0000-02": 5.0}, "gcf")
+    ranking = effective_ranking(layout, 0, scores={"g0000-02": 5.0}, measure_name="gcf")
     bred = breed_next(layout, 0, settings=resolve_breed_settings(layout, 0, seed=1))
     assert bred.ranking == ranking and read_bred_ranking(layout, 0) == ranking
     assert [g.id for g in bred.genomes] == [g.id for g in read_generation(layout, 1)]

@@ -102,7 +102,7 @@ def test_flip_text_round_trip_and_errors() -> None:
 def test_mutate_genome_extends_the_origin() -> None:
     profile = load_profile("experiment2")
     genome = random_genomes(profile, 2, 1, seed=5)[0]
-    same = mutate_genome(genome, np.random.default_rng(1), 1.0, seed=77)
+    same = mutate_genome(genome, np.random.default_rng(1), rate=1.0, seed=77)
     assert same.id == genome.id and same.origin.kind == "random" and same.origin.seed == 5
     operation = same.origin.operations[-1]
     assert operation.name == "mutation" and operation.param("seed") == "77"
@@ -110,7 +110,7 @@ def test_mutate_genome_extends_the_origin() -> None:
     assert recorded is not None
     assert parse_flips(recorded) == [(g, b) for g in range(11) for b in range(8)]
     assert all(same.code(s.name) == 0 for s in profile.specs if s.static)
-    renamed = mutate_genome(genome, np.random.default_rng(1), 0.0, gid="g0003-04", seed=8)
+    renamed = mutate_genome(genome, np.random.default_rng(1), rate=0.0, gid="g0003-04", seed=8)
     assert renamed.origin.kind == "bred" and renamed.origin.parents == (genome.id,)
     assert renamed.origin.seed == 8 and renamed.codes == genome.codes and renamed.generation == 3
     assert renamed.origin.operations[0].param("bits") == "" and renamed.origin.operations[0].param("seed") is None
@@ -119,7 +119,7 @@ def test_mutate_genome_extends_the_origin() -> None:
 def test_the_extra_genes_mutate_and_are_recorded_by_name() -> None:
     profile = load_profile("explorer")
     genome = random_genomes(profile, 2, 1, seed=5)[0]
-    every = mutate_genome(genome, np.random.default_rng(1), 1.0)
+    every = mutate_genome(genome, np.random.default_rng(1), rate=1.0)
     bits = every.origin.operations[-1].param("bits")
     assert bits is not None
     assert "terrain_seed:0" in bits and bits.endswith("camera_height:7")

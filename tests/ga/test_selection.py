@@ -60,7 +60,7 @@ def test_slices_are_a_falling_distribution(n: int, pressure: float) -> None:
 
 def test_first_parents_follow_the_wheel() -> None:
     n, draws = 16, 40_000
-    chosen = select_indices(n, draws, np.random.default_rng(20240607), DEFAULT_PRESSURE)
+    chosen = select_indices(n, draws, np.random.default_rng(20240607), pressure=DEFAULT_PRESSURE)
     counts = np.bincount(chosen[:, 0], minlength=n)
     p = selection_probabilities(n)
     assert _chi_square(counts, p) < CHI2_15_999
@@ -71,7 +71,7 @@ def test_first_parents_follow_the_wheel() -> None:
 def test_second_parents_follow_the_wheel_without_the_first() -> None:
     n, draws = 16, 40_000
     p = selection_probabilities(n)
-    chosen = select_indices(n, draws, np.random.default_rng(7), DEFAULT_PRESSURE)
+    chosen = select_indices(n, draws, np.random.default_rng(7), pressure=DEFAULT_PRESSURE)
     assert (chosen[:, 0] != chosen[:, 1]).all()
     # P(second = j) = sum over i != j of p_i p_j / (1 - p_i)
     expected = np.array([sum(p[i] * p[j] / (1 - p[i]) for i in range(n) if i != j) for j in range(n)])
@@ -80,14 +80,14 @@ def test_second_parents_follow_the_wheel_without_the_first() -> None:
 
 
 def test_two_genomes_at_full_pressure_still_pair_up() -> None:
-    pairs = select_pairs(["a", "b"], 50, np.random.default_rng(1), 2.0)
+    pairs = select_pairs(["a", "b"], 50, np.random.default_rng(1), pressure=2.0)
     assert set(pairs) == {("a", "b")}
 
 
 @settings(max_examples=40, deadline=None)
 @given(st.integers(2, 30), st.floats(1.0, 2.0), st.integers(0, 2**32 - 1))
 def test_parents_of_a_pair_differ(n: int, pressure: float, seed: int) -> None:
-    chosen = select_indices(n, 50, np.random.default_rng(seed), pressure)
+    chosen = select_indices(n, 50, np.random.default_rng(seed), pressure=pressure)
     assert (chosen[:, 0] != chosen[:, 1]).all()
     assert chosen.min() >= 0 and chosen.max() < n
 

@@ -327,7 +327,7 @@ def test_scores_file_of_the_score_stage(run_and_placeholders: PlacedRun) -> None
     assert totals is not None
     scores, name = totals
     assert name == "kolmogorov"
-    assert list(effective_ranking(layout, 0, scores, name).ids) == BY_SCORE
+    assert list(effective_ranking(layout, 0, scores=scores, measure_name=name).ids) == BY_SCORE
 
 
 def test_generation_ranking_reads_the_scores_file(run_and_placeholders: PlacedRun) -> None:
@@ -336,7 +336,7 @@ def test_generation_ranking_reads_the_scores_file(run_and_placeholders: PlacedRu
     write_scores(layout, 0, SCORES, "gcf", other={gid: -v for gid, v in SCORES.items()})
     rename(pictures["g0000-02"], "1-")
     ranking = generation_ranking(layout, 0)
-    assert ranking == effective_ranking(layout, 0, SCORES, "gcf") and ranking.decided_by == "user+gcf"
+    assert ranking == effective_ranking(layout, 0, scores=SCORES, measure_name="gcf") and ranking.decided_by == "user+gcf"
     other = generation_ranking(layout, 0, "kolmogorov")
     assert other.decided_by == "user+kolmogorov" and other.ids[1:] == tuple(reversed(ranking.ids[1:]))
 

@@ -22,7 +22,7 @@ def rendered(tmp_path_factory: pytest.TempPathFactory, experiment1: Profile) -> 
     layout = Layout(tmp_path_factory.mktemp("run"))
     genomes = random_genomes(experiment1, 0, 4, seed=11)
     twin = genomes[0].derive("g0000-04", genomes[0].codes, genomes[0].origin)
-    jobs = plan_jobs(layout, genomes + [twin], TINY)
+    jobs = plan_jobs(layout, genomes + [twin], size=TINY)
     summary = run_jobs(jobs, n_jobs=2, progress=False)
     return layout, (jobs, summary)
 
@@ -30,7 +30,7 @@ def rendered(tmp_path_factory: pytest.TempPathFactory, experiment1: Profile) -> 
 @pytest.fixture
 def job(tmp_path: Path, experiment1: Profile) -> RenderJob:
     """A planned job in a run folder; the tests put their own scene into its scene file."""
-    [planned] = plan_jobs(Layout(tmp_path / "run"), [make_genome(experiment1, "g0000-00")], TINY)
+    [planned] = plan_jobs(Layout(tmp_path / "run"), [make_genome(experiment1, "g0000-00")], size=TINY)
     return planned
 
 

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import concurrent.futures
+import functools
 import json
 import os
 import signal
@@ -52,8 +53,8 @@ def _pictures(layout: Layout) -> dict[str, bytes]:
 @pytest.mark.povray
 def test_a_local_cluster_renders_the_same_bytes_as_loky(tmp_path: Path) -> None:
     loky, dask = make_run(tmp_path / "loky", population=4, seed=5), make_run(tmp_path / "dask", population=4, seed=5)
-    render_generation(loky, 0, RenderSettings(SMALL, jobs=2, backend="loky"), progress=False)
-    summary = render_generation(dask, 0, RenderSettings(SMALL, jobs=2, backend="dask"), progress=False)
+    render_generation(loky, 0, settings=RenderSettings(SMALL, jobs=2, backend="loky"), progress=False)
+    summary = render_generation(dask, 0, settings=RenderSettings(SMALL, jobs=2, backend="dask"), progress=False)
     assert summary.failed == [] and summary.count(RenderStatus.RENDERED) == 4
     assert len(_pictures(dask)) == 4
     assert _pictures(dask) == _pictures(loky)
@@ -147,7 +148,7 @@ def test_worker_wait_needs_the_dask_backend(tmp_path: Path) -> None:
 @pytest.mark.povray
 def test_when_the_last_worker_leaves_the_render_gives_up_not_hangs(tmp_path: Path) -> None:
     layout = make_run(tmp_path / "run", population=3, seed=9)
-    jobs = plan_jobs(layout, generation_genomes(layout, 0), (320, 240))
+    jobs = plan_jobs(layout, generation_genomes(layout, 0), size=(320, 240))
     scheduler_file = tmp_path / "scheduler.json"
     scheduler = _start("scheduler", "--scheduler-file", str(scheduler_file), "--host", "127.0.0.1",
                        "--port", "0", "--no-dashboard")
@@ -164,7 +165,8 @@ def test_when_the_last_worker_leaves_the_render_gives_up_not_hangs(tmp_path: Pat
             client.wait_for_workers(1, timeout=60)
         options = BackendOptions(scheduler_file=scheduler_file, worker_wait=3)
         with concurrent.futures.ThreadPoolExecutor(1) as pool:
-            rendering = pool.submit(run_jobs, jobs, 1, "dask", False, None, options)
+            rendering = pool.submit(functools.partial(run_jobs, jobs, n_jobs=1, backend="dask", progress=False,
+                                                        options=options))
             _wait_for(lambda: any(job.log.exists() for job in jobs), 60, "running render")
             _stop(worker)  # the worker and its nanny: no worker is left
             summary = rendering.result(timeout=90)  # a hang fails here
@@ -204,13 +206,14 @@ def test_a_killed_worker_becomes_a_retried_render(tmp_path: Path) -> None:
     from distributed import Client, LocalCluster
 
     layout = make_run(tmp_path / "run", population=4, seed=9)
-    jobs = plan_jobs(layout, generation_genomes(layout, 0), (160, 120))
+    jobs = plan_jobs(layout, generation_genomes(layout, 0), size=(160, 120))
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,  # type: ignore[no-untyped-call]
                       dashboard_address=None, resources={"povray": 1}) as cluster, \
             Client(cluster) as client:  # type: ignore[no-untyped-call]
         options = BackendOptions(scheduler=cluster.scheduler_address)
         with concurrent.futures.ThreadPoolExecutor(1) as pool:
-            rendering = pool.submit(run_jobs, jobs, 2, "dask", False, None, options)
+            rendering = pool.submit(functools.partial(run_jobs, jobs, n_jobs=2, backend="dask", progress=False,
+                                                        options=options))
 
             def busy() -> dict[str, list[str]]:
                 return {w: list(keys) for w, keys in client.processing().items() if keys}
@@ -232,9 +235,9 @@ def test_a_killed_worker_becomes_a_retried_render(tmp_path: Path) -> None:
 @pytest.mark.povray
 def test_an_always_failing_render_exits_4_the_others_done(tmp_path: Path) -> None:
     layout = make_run(tmp_path / "run", population=4, seed=5)
-    jobs = plan_jobs(layout, generation_genomes(layout, 0), SMALL)
+    jobs = plan_jobs(layout, generation_genomes(layout, 0), size=SMALL)
     jobs[1] = replace(jobs[1], text="camera { this is not a scene\n")  # POV-Ray fails on it every time
-    summary = run_jobs(jobs, 2, "dask", False)
+    summary = run_jobs(jobs, n_jobs=2, backend="dask", progress=False)
     with pytest.raises(RenderError) as failure:
         summary.raise_for_failures()
     assert failure.value.exit_code == 4

@@ -49,7 +49,7 @@ BROKEN = "#version 3.7;\nnot a scene\n"
 
 def _jobs(root: Path, profile: Profile, count: int, size: tuple[int, int] = TINY, seed: int = 21,
           timeout: float | None = None) -> list[RenderJob]:
-    return plan_jobs(Layout(root), random_genomes(profile, 0, count, seed=seed), size, timeout=timeout)
+    return plan_jobs(Layout(root), random_genomes(profile, 0, count, seed=seed), size=size, timeout=timeout)
 
 
 def _processes_rendering(folder: Path) -> list[int]:
@@ -190,12 +190,12 @@ def test_a_batch_makes_the_pictures_separate_renders_make(tmp_path: Path, experi
 def test_batches_and_separate_renders_find_each_others_pictures_up_to_date(tmp_path: Path,
                                                                            experiment1: Profile) -> None:
     jobs = _jobs(tmp_path, experiment1, 3)
-    assert {r.status for r in run_jobs(jobs, 1, "serial", progress=False).records} == {RenderStatus.RENDERED}
+    assert {r.status for r in run_jobs(jobs, n_jobs=1, backend="serial", progress=False).records} == {RenderStatus.RENDERED}
     stamps = [job.output.stat().st_mtime_ns for job in jobs]
-    separate = run_jobs(jobs, 1, "serial", progress=False, batch_pixels=0)
+    separate = run_jobs(jobs, n_jobs=1, backend="serial", progress=False, batch_pixels=0)
     assert {r.status for r in separate.records} == {RenderStatus.CACHED}
     jobs[1].output.unlink()
-    again = run_jobs(jobs, 1, "serial", progress=False, batch_pixels=0)
+    again = run_jobs(jobs, n_jobs=1, backend="serial", progress=False, batch_pixels=0)
     assert [r.status for r in again.records] == [RenderStatus.CACHED, RenderStatus.RENDERED, RenderStatus.CACHED]
     # pictures rendered one by one are up to date for a batch (POV-Ray does not run)
     records = render_batch(RenderBatch(tuple(jobs)))
@@ -209,7 +209,7 @@ def test_a_broken_scene_in_a_batch_fails_alone_with_the_usual_message(tmp_path: 
     jobs = _jobs(tmp_path, experiment1, 4)
     jobs[1] = replace(jobs[1], text=BROKEN)
     seen: list[str] = []
-    summary = run_jobs(jobs, 1, "serial", progress=False, on_record=lambda r: seen.append(r.id))
+    summary = run_jobs(jobs, n_jobs=1, backend="serial", progress=False, on_record=lambda r: seen.append(r.id))
     assert sorted(seen) == [job.id for job in jobs]  # progress: once per picture
     assert summary.failed == ["g0000-01"]
     bad = next(r for r in summary.records if r.id == "g0000-01")

@@ -85,7 +85,7 @@ def test_a_render_sweeps_the_temporaries_killed_writers_left(rendered: Rendered)
 @pytest.mark.povray
 def test_a_scene_povray_refuses_fails_alone_after_a_retry(tmp_path: Path, experiment1: Profile) -> None:
     layout = Layout(tmp_path)
-    jobs = plan_jobs(layout, random_genomes(experiment1, 0, 3, seed=5), TINY)
+    jobs = plan_jobs(layout, random_genomes(experiment1, 0, 3, seed=5), size=TINY)
     jobs[1] = replace(jobs[1], text="#version 3.7;\nsphere { <0, 0, 0> 1 pigment { rgb 1 }\n")
     summary = run_jobs(jobs, n_jobs=2, progress=False)
     assert summary.failed == ["g0000-01"]
@@ -106,13 +106,13 @@ def _attributes(path: Path) -> dict[str, bytes]:
 @pytest.mark.povray
 def test_a_rerender_keeps_a_pictures_name_tags_and_rating(tmp_path: Path) -> None:
     layout, _, _ = init_run(tmp_path / "run", "experiment1", 3, 4)
-    render_generation(layout, 0, RenderSettings(TINY, jobs=2), progress=False)
+    render_generation(layout, 0, settings=RenderSettings(TINY, jobs=2), progress=False)
     assert read_settings(layout).size == TINY  # the first render records the run's size
     tagged, renamed = layout.picture_file("g0000-00"), layout.render_dir(0) / "1-g0000-01.png"
     layout.picture_file("g0000-01").rename(renamed)
     os.setxattr(tagged, "user.xdg.tags", b"rank2,sunset")
     os.setxattr(renamed, "user.baloo.rating", b"10")
-    summary = render_generation(layout, 0, RenderSettings((40, 30), jobs=2), progress=False)
+    summary = render_generation(layout, 0, settings=RenderSettings((40, 30), jobs=2), progress=False)
     assert summary.failed == [] and {r.status for r in summary.records} == {RenderStatus.RENDERED}
     assert sorted(p.name for p in layout.all_pictures(0)) == ["1-g0000-01.png", "g0000-00.png", "g0000-02.png"]
     assert image_size(tagged) == image_size(renamed) == (40, 30)
@@ -124,14 +124,14 @@ def test_a_rerender_keeps_a_pictures_name_tags_and_rating(tmp_path: Path) -> Non
 @pytest.mark.povray
 def test_pictures_to_keep_are_never_rendered_again(tmp_path: Path) -> None:
     layout, _, _ = init_run(tmp_path / "run", "experiment1", 3, 4)
-    render_generation(layout, 0, RenderSettings(TINY, jobs=2), progress=False)
+    render_generation(layout, 0, settings=RenderSettings(TINY, jobs=2), progress=False)
     layout.picture_file("g0000-02").unlink()
     before = {k: v for k, v in snapshot(layout.root).items() if k.endswith(".png")}
     with pytest.raises(SettingsError, match=r"generation 0 has your ranking .* its pictures are 48x36, "
                                             r"not 40x30 draft") as caught:
-        render_generation(layout, 0, RenderSettings((40, 30), jobs=2), progress=False, never_replace=True)
+        render_generation(layout, 0, settings=RenderSettings((40, 30), jobs=2), progress=False, never_replace=True)
     assert caught.value.exit_code == 3 and "\n" not in str(caught.value)
     assert {k: v for k, v in snapshot(layout.root).items() if k.endswith(".png")} == before
     # at the pictures' own settings only the missing one renders
-    summary = render_generation(layout, 0, RenderSettings(TINY, jobs=2), progress=False, never_replace=True)
+    summary = render_generation(layout, 0, settings=RenderSettings(TINY, jobs=2), progress=False, never_replace=True)
     assert [r.id for r in summary.records if r.status == RenderStatus.RENDERED] == ["g0000-02"]

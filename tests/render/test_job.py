@@ -63,7 +63,7 @@ def _processes_rendering(scene: Path) -> list[int]:
 @pytest.mark.povray
 def test_a_timeout_kills_povray_and_leaves_no_picture(tmp_path: Path, experiment1: Profile) -> None:
     layout = Layout(tmp_path)
-    [job] = plan_jobs(layout, [make_genome(experiment1, "g0000-00")], (640, 480), timeout=1.0)
+    [job] = plan_jobs(layout, [make_genome(experiment1, "g0000-00")], size=(640, 480), timeout=1.0)
     record = render_one(job)
     assert record.status == "timeout"
     assert "killed after 1 s" in record.message
@@ -86,7 +86,7 @@ def test_a_scene_that_cannot_be_written_is_a_failed_record(tmp_path: Path) -> No
 @pytest.mark.povray
 def test_a_failed_rerender_removes_the_stale_picture(tmp_path: Path, experiment1: Profile) -> None:
     layout = Layout(tmp_path)
-    [job] = plan_jobs(layout, [make_genome(experiment1, "g0000-00")], TINY)
+    [job] = plan_jobs(layout, [make_genome(experiment1, "g0000-00")], size=TINY)
     assert render_one(job).status == RenderStatus.RENDERED
     record = render_one(replace(job, text="#version 3.7;\nnot a scene\n"))
     assert record.status == "failed"
@@ -100,7 +100,7 @@ def test_a_failed_rerender_keeps_a_picture_the_person_ranked(tmp_path: Path, exp
     """A hand-run render at new settings that fails leaves the picture a person renamed or
     tagged as it was (their rank lives in its name or tags), stale: the next render tries again."""
     layout = Layout(tmp_path)
-    [job] = plan_jobs(layout, [make_genome(experiment1, "g0000-00")], TINY)
+    [job] = plan_jobs(layout, [make_genome(experiment1, "g0000-00")], size=TINY)
     assert render_one(job).status == RenderStatus.RENDERED
     if ranked_by == "name":
         ranked = job.output.with_name(f"1-{job.output.name}")
@@ -124,7 +124,7 @@ def test_a_failed_rerender_keeps_a_picture_the_person_ranked(tmp_path: Path, exp
 def test_a_run_folder_with_a_space_an_equals_sign_and_a_non_ascii_letter_renders(
         tmp_path: Path, experiment1: Profile, sandbox: bool) -> None:
     layout = Layout(tmp_path / "my runs" / "tal=é b")
-    [job] = plan_jobs(layout, [make_genome(experiment1, "g0000-00")], TINY, sandbox=sandbox)
+    [job] = plan_jobs(layout, [make_genome(experiment1, "g0000-00")], size=TINY, sandbox=sandbox)
     record = render_one(job)
     assert record.status == RenderStatus.RENDERED, record.message
     assert job.output.is_file() and job.key_file.is_file()
@@ -135,7 +135,7 @@ def test_a_run_folder_with_a_space_an_equals_sign_and_a_non_ascii_letter_renders
 def test_a_render_replaces_symlinks_and_leaves_their_targets_alone(tmp_path: Path, experiment1: Profile) -> None:
     layout = Layout(tmp_path / "run")
     genome = make_genome(experiment1, "g0000-00")
-    [job] = plan_jobs(layout, [genome], TINY)
+    [job] = plan_jobs(layout, [genome], size=TINY)
     assert render_one(job).status == RenderStatus.RENDERED
     job.output.unlink()
     targets = {}
@@ -146,7 +146,7 @@ def test_a_render_replaces_symlinks_and_leaves_their_targets_alone(tmp_path: Pat
         link.unlink()
         link.symlink_to(target)
         targets[target] = target.read_bytes()
-    [job] = plan_jobs(layout, [genome], TINY)
+    [job] = plan_jobs(layout, [genome], size=TINY)
     record = render_one(job)
     assert record.status == RenderStatus.RENDERED, record.message
     assert {target: target.read_bytes() for target in targets} == targets
@@ -157,7 +157,7 @@ def test_a_render_replaces_symlinks_and_leaves_their_targets_alone(tmp_path: Pat
 
 @pytest.mark.povray
 def test_a_truncated_picture_is_not_up_to_date(tmp_path: Path, experiment1: Profile) -> None:
-    [job] = plan_jobs(Layout(tmp_path), [make_genome(experiment1, "g0000-00")], TINY)
+    [job] = plan_jobs(Layout(tmp_path), [make_genome(experiment1, "g0000-00")], size=TINY)
     assert render_one(job).status == RenderStatus.RENDERED
     whole = job.output.read_bytes()
     assert render_one(job).status == RenderStatus.CACHED
@@ -188,7 +188,7 @@ def test_the_log_tail_leaves_out_povray_s_progress_banners(tmp_path: Path) -> No
 
 @pytest.mark.povray
 def test_a_failed_render_gives_a_short_message(tmp_path: Path, experiment1: Profile) -> None:
-    [job] = plan_jobs(Layout(tmp_path), [make_genome(experiment1, "g0000-00")], TINY)
+    [job] = plan_jobs(Layout(tmp_path), [make_genome(experiment1, "g0000-00")], size=TINY)
     record = render_one(replace(job, text="#version 3.7;\n" + "#declare A = " + "1 + " * 3000 + "\n"))
     assert record.status == "failed"
     assert len(record.message) < 500 + len(str(job.log)) and str(job.log) in record.message

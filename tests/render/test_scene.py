@@ -111,7 +111,7 @@ def test_an_edited_scene_is_written_anew_from_its_genome(tmp_path: Path, experim
     write_scenes(layout, 0)
     assert scene.read_text(encoding="utf-8") == scene_text(genome, "draft")
     scene.write_text("// edited by hand\n", encoding="utf-8")
-    [job] = plan_jobs(layout, [genome], (48, 36))
+    [job] = plan_jobs(layout, [genome], size=(48, 36))
     assert job.text == scene_text(genome, "draft") == scene.read_text(encoding="utf-8")
 
 
@@ -153,7 +153,7 @@ def test_every_gene_is_visible(tmp_path: Path, profile_name: str) -> None:
             ids.append(gid)
         pairs[name] = (ids[0], ids[1])
     layout = Layout(tmp_path)
-    summary = run_jobs(plan_jobs(layout, genomes, TINY), progress=False)
+    summary = run_jobs(plan_jobs(layout, genomes, size=TINY), progress=False)
     assert summary.failed == []
     differences = {
         name: float(np.abs(_pixels(layout.picture_file(a)) - _pixels(layout.picture_file(b))).mean())
@@ -213,7 +213,7 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
     monkeypatch.setattr(scene, "terrain_gradient", lambda *args: 3.0 * real(*args) + 1.0)
     layout = Layout(tmp_path)
     jobs = [job for size in sorted(set(sizes.values()))
-            for job in plan_jobs(layout, [g for g in genomes if sizes[g.id] == size], size)]
+            for job in plan_jobs(layout, [g for g in genomes if sizes[g.id] == size], size=size)]
     summary = run_jobs(jobs, progress=False)
     assert summary.failed == []
     ratios = {}

@@ -61,7 +61,7 @@ def next_command(measure: str | None, render: RenderRequest, quiet: bool, root: 
 
     layout = Layout(root)
     settings = render_settings(root, render, same_as_run=True)
-    new = next_generation(layout, measure, render=settings,
+    new = next_generation(layout, measure=measure, render=settings,
                           progress=not quiet, echo=_echo(quiet))
     if not quiet:
         click.echo(f"generation {new} is ready in {layout.render_dir(new)}")

@@ -63,16 +63,16 @@ def export(ids: tuple[str, ...], heightmap: bool, flyover: float | None, fps: fl
     if heightmap:
         from terravolve.export.heightmap import export_heightmaps
 
-        part, maps = export_heightmaps(layout, ids, settings, progress)
+        part, maps = export_heightmaps(layout, ids, settings, progress=progress)
         add("heightmaps", part, {m.id: m.path for m in maps})
         add("sidecars", RenderSummary(), {m.id: m.sidecar for m in maps})
     if flyover is not None:
         from terravolve.export.flyover import DEFAULT_FPS, export_flyovers
 
-        part, movies = export_flyovers(layout, ids, settings, flyover, fps or DEFAULT_FPS, progress)
+        part, movies = export_flyovers(layout, ids, settings, flyover, fps=fps or DEFAULT_FPS, progress=progress)
         add("flyovers", part, {m.id: m.path for m in movies})
     if not heightmap and flyover is None:
-        part, exports = export_pictures(layout, ids, settings, progress)
+        part, exports = export_pictures(layout, ids, settings, progress=progress)
         add("files", part, {e.id: e.path for e in exports})
     if as_json:
         click.echo(json.dumps({"folder": str(layout.exports_dir), **summary.to_dict(), **files}, indent=2))

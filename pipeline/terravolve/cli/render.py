@@ -88,7 +88,7 @@ def render(generation: str | None, render: RenderRequest, quiet: bool, shard: Sh
     settings = render_settings(root, render)
     layout = Layout(root)
     number = layout.resolve_generation(generation)
-    summary = render_generation(layout, number, settings, progress=not (quiet or as_json), shard=shard)
+    summary = render_generation(layout, number, settings=settings, progress=not (quiet or as_json), shard=shard)
     record_render_settings(layout, settings.size, settings.quality)
     if as_json:
         click.echo(json.dumps({"generation": number, "shard": None if shard is None else str(shard),

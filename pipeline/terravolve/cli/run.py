@@ -39,13 +39,13 @@ def init(profile: str | None, population: int | None, seed: int | None, sources:
         if mutation_rate is not None:
             raise click.UsageError("--mutation-rate needs --from (a random generation has no parents)")
         count = DEFAULT_POPULATION if population is None else population
-        layout, prof, settings = init_run(root, profile or "experiment1", count, seed, force)
+        layout, prof, settings = init_run(root, profile or "experiment1", count, seed, force=force)
         say(f"wrote {count} genomes of profile {prof.name} (seed {settings.seed}) "
             f"to {layout.generation_dir(0)}")
         return
     from terravolve.run.branch import init_from
 
-    made = init_from(root, sources, profile, population, seed, mutation_rate, force)
+    made = init_from(root, sources, profile_name=profile, population=population, seed=seed, mutation_rate=mutation_rate, force=force)
     say(f"wrote {len(made.genomes)} genomes of profile {made.settings.profile} to "
         f"{made.layout.generation_dir(0)}: {made.chosen} from the given files, "
         f"{len(made.genomes) - made.chosen} bred from them (seed {made.settings.seed})")
@@ -74,7 +74,7 @@ def branch(names: tuple[str, ...], target: Path, population: int | None, seed: i
     from terravolve.core.paths import Layout
     from terravolve.run.branch import branch_run
 
-    made = branch_run(Layout(root), names, target, population, seed, mutation_rate)
+    made = branch_run(Layout(root), names, target, population=population, seed=seed, mutation_rate=mutation_rate)
     say(f"branched {len(made.genomes)} genomes into {made.layout.generation_dir(0)}: "
         f"{made.chosen} chosen, {len(made.genomes) - made.chosen} bred from them "
         f"(seed {made.settings.seed})")

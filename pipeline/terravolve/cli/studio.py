@@ -33,7 +33,7 @@ def studio(port: int, host: str | None, no_browser: bool, render: RenderRequest,
                    "and has the token can rank and breed this run", err=True)
     # the run's size and quality, as for `next`: the studio breeds as `next` does
     settings = render_settings(root, render, same_as_run=True)
-    serve(Layout(root), host or LOOPBACK, port, open_browser=not no_browser, render=settings,
+    serve(Layout(root), host=host or LOOPBACK, port=port, open_browser=not no_browser, render=settings,
           echo=click.echo, quiet=quiet)
 
 

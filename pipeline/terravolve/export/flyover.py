@@ -140,7 +140,7 @@ def camera_altitudes(along: npt.NDArray[np.float64], ground: npt.NDArray[np.floa
     return np.asarray(np.interp(track_z, along, np.maximum(averaged, CAMERA_ALTITUDE)), dtype=np.float64)
 
 
-def flight_path(layout: Layout, genome: Genome, count: int, fps: float, sandbox: bool = True,
+def flight_path(layout: Layout, genome: Genome, count: int, fps: float, *, sandbox: bool = True,
                 timeout: float | None = None) -> list[CameraPose]:
     """The camera of each frame, clear of the terrain (its heights probed by POV-Ray)."""
     z = track(count, fps)
@@ -169,7 +169,7 @@ def frame_text(genome: Genome, quality: str, pose: CameraPose) -> str:
 
 
 def plan_flyovers(layout: Layout, ids: Iterable[str], settings: RenderSettings, seconds: float,
-                  fps: float = DEFAULT_FPS) -> tuple[list[RenderJob], dict[str, list[RenderJob]]]:
+                  *, fps: float = DEFAULT_FPS) -> tuple[list[RenderJob], dict[str, list[RenderJob]]]:
     """Every frame's job of the fly-overs of ``ids`` (one single-threaded POV-Ray each), and the
     jobs of each id in frame order. Probes each flight path (a small POV-Ray run per id).
 
@@ -190,7 +190,7 @@ def plan_flyovers(layout: Layout, ids: Iterable[str], settings: RenderSettings, 
     jobs: list[RenderJob] = []
     by_id: dict[str, list[RenderJob]] = {}
     for genome in genomes:
-        poses = flight_path(layout, genome, count, fps, settings.sandbox, settings.timeout)
+        poses = flight_path(layout, genome, count, fps, sandbox=settings.sandbox, timeout=settings.timeout)
         atomic.make_dir(layout.flyover_frames_dir(genome.id, size, quality, seconds, fps))
 
         def work(index: int, suffix: str, gid: str = genome.id) -> Path:
@@ -240,13 +240,13 @@ def encode_mp4(frames: list[Path], path: Path, fps: float) -> None:
 
 
 def export_flyovers(layout: Layout, ids: Iterable[str], settings: RenderSettings, seconds: float,
-                    fps: float = DEFAULT_FPS, progress: bool = True,
+                    *, fps: float = DEFAULT_FPS, progress: bool = True,
                     on_record: Callable[[RenderRecord], None] | None = None
                     ) -> tuple[RenderSummary, list[Flyover]]:
     """Render the fly-overs of ``ids`` (frames in parallel, on ``settings``' backend) and encode each
     whose frames all rendered. Failed frames are recorded, not raised (``raise_for_failures()``)."""
-    jobs, by_id = plan_flyovers(layout, ids, settings, seconds, fps)
-    summary = run_jobs(jobs, settings.jobs, settings.backend, progress, on_record, settings.options,
+    jobs, by_id = plan_flyovers(layout, ids, settings, seconds, fps=fps)
+    summary = run_jobs(jobs, n_jobs=settings.jobs, backend=settings.backend, progress=progress, on_record=on_record, options=settings.options,
                        label="fly-over")
     failed = set(summary.failed)
     size, quality = settings.size, settings.quality

@@ -165,7 +165,7 @@ def plan_heightmaps(layout: Layout, ids: Iterable[str], settings: RenderSettings
     return jobs, sidecars
 
 
-def export_heightmaps(layout: Layout, ids: Iterable[str], settings: RenderSettings, progress: bool = True,
+def export_heightmaps(layout: Layout, ids: Iterable[str], settings: RenderSettings, *, progress: bool = True,
                       on_record: Callable[[RenderRecord], None] | None = None
                       ) -> tuple[RenderSummary, list[HeightMap]]:
     """Render the height maps of ``ids`` into ``exports/``, each with its sidecar.
@@ -176,7 +176,7 @@ def export_heightmaps(layout: Layout, ids: Iterable[str], settings: RenderSettin
     jobs, sidecars = plan_heightmaps(layout, ids, settings)
     threads = jobs[0].threads if jobs else 1
     workers = settings.jobs if threads == 1 else max(1, (settings.jobs or cores()) // threads)
-    summary = run_jobs(jobs, workers, settings.backend, progress, on_record, settings.options,
+    summary = run_jobs(jobs, n_jobs=workers, backend=settings.backend, progress=progress, on_record=on_record, options=settings.options,
                        label="height map")
     failed = set(summary.failed)
     maps = []

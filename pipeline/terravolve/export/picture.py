@@ -44,7 +44,7 @@ class Export:
     quality: str
 
 
-def plan_exports(layout: Layout, ids: Iterable[str], settings: RenderSettings, threads: int = 1
+def plan_exports(layout: Layout, ids: Iterable[str], settings: RenderSettings, *, threads: int = 1
                  ) -> list[RenderJob]:
     """One job per genome id (each a genome of the run, of any generation): absolute paths,
     POV-Ray's settings written, ``threads`` render threads each; the scene is written by the
@@ -92,7 +92,7 @@ def export_settings(layout: Layout) -> Path:
     return settings_dir
 
 
-def export_pictures(layout: Layout, ids: Iterable[str], settings: RenderSettings, progress: bool = True,
+def export_pictures(layout: Layout, ids: Iterable[str], settings: RenderSettings, *, progress: bool = True,
                     on_record: Callable[[RenderRecord], None] | None = None
                     ) -> tuple[RenderSummary, list[Export]]:
     """Render the genomes ``ids`` into ``exports/`` at ``settings``' size and quality.
@@ -114,7 +114,7 @@ def export_pictures(layout: Layout, ids: Iterable[str], settings: RenderSettings
         if threads > 1:
             jobs = [replace(job, threads=threads) for job in jobs]
         workers = settings.jobs if threads == 1 else max(1, (settings.jobs or cores()) // threads)
-        summary = run_jobs(jobs, workers, settings.backend, progress, on_record, settings.options,
+        summary = run_jobs(jobs, n_jobs=workers, backend=settings.backend, progress=progress, on_record=on_record, options=settings.options,
                            label="export")
     else:
         summary = render_in_bands(layout, jobs, bands, settings, progress, on_record)
@@ -176,8 +176,8 @@ def render_in_bands(layout: Layout, jobs: list[RenderJob], count: int, settings:
         else:
             pending[job.id] = band_jobs(layout, job, count)
     start = time.monotonic()
-    bands = run_jobs([band for group in pending.values() for band in group], settings.jobs,
-                     settings.backend, progress, options=settings.options, label="export (bands)")
+    bands = run_jobs([band for group in pending.values() for band in group], n_jobs=settings.jobs,
+                     backend=settings.backend, progress=progress, options=settings.options, label="export (bands)")
     by_id = {record.id: record for record in bands.records}
     for job in jobs:
         if job.id not in pending:
@@ -189,14 +189,14 @@ def render_in_bands(layout: Layout, jobs: list[RenderJob], count: int, settings:
                                   f"band {bad.id}: {bad.message}", bad.warnings, bad.attempts)
         else:
             record = join_bands(job, pending[job.id], time.monotonic() - start,
-                                tuple(w for r in done for w in r.warnings))
+                                warnings=tuple(w for r in done for w in r.warnings))
         records.append(record)
         if on_record is not None:
             on_record(record)
     return RenderSummary(sorted(records, key=lambda r: r.id))
 
 
-def join_bands(job: RenderJob, bands: list[RenderJob], seconds: float, warnings: tuple[str, ...] = ()
+def join_bands(job: RenderJob, bands: list[RenderJob], seconds: float, *, warnings: tuple[str, ...] = ()
                ) -> RenderRecord:
     """The bands' rows, in order, tone-mapped into ``job``'s picture (atomically, with the
     extended attributes of the picture it replaces) and its key; the bands' light removed."""

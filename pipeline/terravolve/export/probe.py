@@ -64,7 +64,7 @@ def parse_probe_log(text: str, count: int) -> npt.NDArray[np.float64] | None:
     return heights if len(seen) == count else None
 
 
-def probe_heights(layout: Layout, genome: Genome, points: npt.ArrayLike, name: str, traced: bool = False,
+def probe_heights(layout: Layout, genome: Genome, points: npt.ArrayLike, name: str, *, traced: bool = False,
                   sandbox: bool = True, timeout: float | None = None) -> npt.NDArray[np.float64]:
     """The terrain's height (metres) at ``points`` (rows of x, z in metres), by POV-Ray.
 

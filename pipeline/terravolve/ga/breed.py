@@ -69,7 +69,7 @@ def pairs_needed(population: int, elite: int) -> int:
 
 
 def draw_parents(population: int, n_pairs: int, seed: int,
-                 pressure: float = DEFAULT_PRESSURE) -> tuple[npt.NDArray[np.intp], np.random.Generator]:
+                 *, pressure: float = DEFAULT_PRESSURE) -> tuple[npt.NDArray[np.intp], np.random.Generator]:
     """The first random draw of a breeding: ``n_pairs`` parent pairs from the rank-based wheel.
 
     Returns:
@@ -77,7 +77,7 @@ def draw_parents(population: int, n_pairs: int, seed: int,
         seeded by ``seed``, which the breeding goes on drawing from.
     """
     rng = np.random.default_rng(seed)
-    return select_indices(population, n_pairs, rng, pressure), rng
+    return select_indices(population, n_pairs, rng, pressure=pressure), rng
 
 
 def _selection_operation(pressure: float, ranks: tuple[int, int]) -> Operation:
@@ -120,7 +120,7 @@ def bred_children(ranked: Sequence[Genome], generation: int, first_index: int, c
         settings: as for breed_genomes (its elite is not used here).
     """
     seed, pressure = settings.seed, settings.pressure
-    pairs, rng = draw_parents(len(ranked), pairs_needed(count, 0), seed, pressure)
+    pairs, rng = draw_parents(len(ranked), pairs_needed(count, 0), seed, pressure=pressure)
     rate = (default_rate(int(ranked[0].evolved_mask().sum())) if settings.mutation_rate is None
             else settings.mutation_rate)
     children: list[Genome] = []
@@ -129,9 +129,9 @@ def bred_children(ranked: Sequence[Genome], generation: int, first_index: int, c
         index = first_index + len(children)
         ids = (genome_id(generation, index), genome_id(generation, index + 1))
         selection = _selection_operation(pressure, (first + 1, second + 1))
-        crossed = cross_genomes(a, b, ids, rng, seed, settings.crossover_kind, settings.crossover_rate,
-                                (selection,))
-        children += [mutate_genome(child, rng, rate) for child in crossed]
+        crossed = cross_genomes(a, b, ids, rng, seed, kind=settings.crossover_kind, rate=settings.crossover_rate,
+                                before=(selection,))
+        children += [mutate_genome(child, rng, rate=rate) for child in crossed]
     # An odd number of places drops the last pair's second child (its draws still happened).
     return children[:count]
 

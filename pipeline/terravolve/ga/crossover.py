@@ -231,7 +231,7 @@ def bounds_mismatch(a: Genome, b: Genome) -> str | None:
 
 
 def cross_genomes(a: Genome, b: Genome, ids: tuple[str, str], rng: np.random.Generator,
-                  seed: int | None, kind: str = DEFAULT_KIND, rate: float = DEFAULT_RATE,
+                  seed: int | None, *, kind: str = DEFAULT_KIND, rate: float = DEFAULT_RATE,
                   before: tuple[Operation, ...] = ()) -> tuple[Genome, Genome]:
     """Two children of two genomes, their origins naming both parents (own parent first).
 

@@ -86,7 +86,7 @@ def parse_flips(text: str, names: Sequence[str] = GENE_NAMES) -> list[Flip]:
     return flips
 
 
-def mutation_operation(flips: list[Flip], rate: float, seed: int | None = None,
+def mutation_operation(flips: list[Flip], rate: float, *, seed: int | None = None,
                        names: Sequence[str] = GENE_NAMES) -> Operation:
     """The origin record of one mutation: its rate, the flipped bits (of genes ``names``), its own seed if any."""
     params: tuple[tuple[str, str], ...] = (("rate", repr(float(rate))), ("bits", format_flips(flips, names)))
@@ -95,7 +95,7 @@ def mutation_operation(flips: list[Flip], rate: float, seed: int | None = None,
     return Operation("mutation", params)
 
 
-def mutate_genome(genome: Genome, rng: np.random.Generator, rate: float | None = None,
+def mutate_genome(genome: Genome, rng: np.random.Generator, *, rate: float | None = None,
                   gid: str | None = None, seed: int | None = None) -> Genome:
     """A mutated copy of a genome, its origin extended by the mutation.
 
@@ -121,7 +121,7 @@ def mutate_genome(genome: Genome, rng: np.random.Generator, rate: float | None =
             origin_seed, own_seed = seed, None
         else:
             origin_seed, own_seed = old.seed, (None if seed == old.seed else seed)
-        operation = mutation_operation(flips, resolved, own_seed, genome.gene_names)
+        operation = mutation_operation(flips, resolved, seed=own_seed, names=genome.gene_names)
         origin = Origin("bred" if old.kind == "elite" else old.kind, origin_seed, old.parents,
                         (*old.operations, operation))
         return genome.derive(genome.id, codes, origin)

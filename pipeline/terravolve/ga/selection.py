@@ -57,7 +57,7 @@ def _spin(cumulative: npt.NDArray[np.float64], positions: npt.NDArray[np.float64
 
 
 def select_indices(n: int, n_pairs: int, rng: np.random.Generator,
-                   pressure: float = DEFAULT_PRESSURE) -> npt.NDArray[np.intp]:
+                   *, pressure: float = DEFAULT_PRESSURE) -> npt.NDArray[np.intp]:
     """Rank indices (0 = best) of ``n_pairs`` parent pairs, shape (n_pairs, 2).
 
     The first parent is a spin of the whole wheel; the second a spin of the
@@ -87,7 +87,7 @@ def select_indices(n: int, n_pairs: int, rng: np.random.Generator,
 
 
 def select_pairs(ranking_ids: Sequence[str], n_pairs: int, rng: np.random.Generator,
-                 pressure: float = DEFAULT_PRESSURE) -> list[tuple[str, str]]:
+                 *, pressure: float = DEFAULT_PRESSURE) -> list[tuple[str, str]]:
     """Draw ``n_pairs`` parent pairs from ids ranked best first.
 
     Args:
@@ -100,5 +100,5 @@ def select_pairs(ranking_ids: Sequence[str], n_pairs: int, rng: np.random.Genera
         (first, second) id pairs; the two differ whenever there are two ids or more.
     """
     ids = list(ranking_ids)
-    chosen = select_indices(len(ids), n_pairs, rng, pressure)
+    chosen = select_indices(len(ids), n_pairs, rng, pressure=pressure)
     return [(ids[a], ids[b]) for a, b in chosen.tolist()]

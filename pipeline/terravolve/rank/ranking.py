@@ -378,7 +378,7 @@ def _rating_conflicts(ranks: Mapping[str, int], ratings: Mapping[str, int],
 
 
 def claimed_order(claims: list[Claim], ids: Sequence[str], scores: Mapping[str, float],
-               folder: Path | None = None) -> list[str]:
+               *, folder: Path | None = None) -> list[str]:
     """The ids the person placed, best first; raises on any contradiction.
 
     Args:
@@ -402,7 +402,7 @@ def claimed_order(claims: list[Claim], ids: Sequence[str], scores: Mapping[str, 
     return explicit + rated
 
 
-def effective_ranking(layout: Layout, generation: int, scores: Mapping[str, float] | None = None,
+def effective_ranking(layout: Layout, generation: int, *, scores: Mapping[str, float] | None = None,
                       measure_name: str | None = None, ranking_text: str | None = None) -> Ranking:
     """The ranking to breed from: the person's picks first, then the measure's order, then ids.
 
@@ -423,7 +423,7 @@ def effective_ranking(layout: Layout, generation: int, scores: Mapping[str, floa
     claims, errors = read_claims(layout, generation, ranking_text)
     if errors:
         _fail(errors, layout.render_dir(generation))
-    chosen = claimed_order(claims, ids, scores, layout.render_dir(generation))
+    chosen = claimed_order(claims, ids, scores, folder=layout.render_dir(generation))
     by_person = set(chosen)
     rest = best_first((gid for gid in ids if gid not in by_person), scores)
     measure = measure_name or UNNAMED_MEASURE
@@ -460,7 +460,7 @@ def generation_ranking(layout: Layout, generation: int, measure: str | None = No
     """
     found = measure_totals(layout, generation, measure, learner=learner)
     scores, name = found if found is not None else (None, None)
-    return effective_ranking(layout, generation, scores, name, ranking_text)
+    return effective_ranking(layout, generation, scores=scores, measure_name=name, ranking_text=ranking_text)
 
 
 # -- the person's ranking.txt, the decision file, scores.tsv ---------------------------------------

@@ -229,7 +229,7 @@ def taste_model(layout: Layout) -> TasteModel:
     return model
 
 
-def taste_values(layout: Layout, generation: int, ids: Sequence[str], table: ScoreTable | None = None
+def taste_values(layout: Layout, generation: int, ids: Sequence[str], *, table: ScoreTable | None = None
                  ) -> list[float]:
     """The taste model's utility of each of ``ids`` (pictures of ``generation``, measured in ``table``)."""
     model = taste_model(layout)
@@ -241,7 +241,7 @@ def taste_values(layout: Layout, generation: int, ids: Sequence[str], table: Sco
 def taste_learner(layout: Layout, generation: int) -> Learner:
     """What scoring calls for the taste values of ``generation``'s pictures (score_generation's learner)."""
     def learn(table: ScoreTable) -> list[float]:
-        return taste_values(layout, generation, table.ids, table)
+        return taste_values(layout, generation, table.ids, table=table)
     return learn
 
 

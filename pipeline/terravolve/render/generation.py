@@ -25,7 +25,7 @@ from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE, Quality, R
 from terravolve.render.shard import Shard, ShardRow, read_shard_manifests, select, write_shard_manifest
 
 
-def plan_jobs(layout: Layout, genomes: Iterable[Genome], size: tuple[int, int] = DEFAULT_SIZE,
+def plan_jobs(layout: Layout, genomes: Iterable[Genome], *, size: tuple[int, int] = DEFAULT_SIZE,
               quality: str = Quality.DRAFT, timeout: float | None = None, threads: int = 1,
               retries: int = DEFAULT_RETRIES, sandbox: bool = True) -> list[RenderJob]:
     """Write the scenes (from the genomes, always) and POV-Ray's settings; one job per genome, absolute paths."""
@@ -161,7 +161,7 @@ def group_identical(jobs: Iterable[RenderJob]) -> list[list[RenderJob]]:
     return list(by_key.values())
 
 
-def run_jobs(jobs: list[RenderJob], n_jobs: int | None = None, backend: str = "loky",
+def run_jobs(jobs: list[RenderJob], *, n_jobs: int | None = None, backend: str = "loky",
              progress: bool = True, on_record: Callable[[RenderRecord], None] | None = None,
              options: BackendOptions = BackendOptions(), label: str = "render",
              batch_pixels: int = BATCH_MAX_PIXELS) -> RenderSummary:
@@ -252,7 +252,7 @@ def refuse_replacing(layout: Layout, generation: int, jobs: list[RenderJob], set
         layout.render_dir(generation))
 
 
-def render_generation(layout: Layout, generation: int, settings: RenderSettings = RenderSettings(),
+def render_generation(layout: Layout, generation: int, *, settings: RenderSettings = RenderSettings(),
                       progress: bool = True, shard: Shard | None = None,
                       on_record: Callable[[RenderRecord], None] | None = None,
                       never_replace: bool = False) -> RenderSummary:
@@ -276,7 +276,7 @@ def render_generation(layout: Layout, generation: int, settings: RenderSettings 
     rendered: one that exists but is stale is refused (refuse_replacing), never replaced.
     """
     genomes = generation_genomes(layout, generation)
-    planned = plan_jobs(layout, genomes, settings.size, settings.quality, settings.timeout,
+    planned = plan_jobs(layout, genomes, size=settings.size, quality=settings.quality, timeout=settings.timeout,
                         retries=settings.retries, sandbox=settings.sandbox)
     if shard is not None:
         planned = [job for group in select(group_identical(planned), shard) for job in group]
@@ -287,7 +287,7 @@ def render_generation(layout: Layout, generation: int, settings: RenderSettings 
     if on_record is not None:
         for record in kept + copies:
             on_record(record)
-    summary = run_jobs(pending, settings.jobs, settings.backend, progress, on_record, settings.options)
+    summary = run_jobs(pending, n_jobs=settings.jobs, backend=settings.backend, progress=progress, on_record=on_record, options=settings.options)
     summary.records = sorted(kept + copies + summary.records, key=lambda r: r.id)
     if shard is None:
         record_manifest(layout, generation, summary, quality=settings.quality)

@@ -92,7 +92,7 @@ class RenderJob:
 
     @property
     def key(self) -> str:
-        return render_key(self.text, self.size, self.quality, self.output_kind, self.rows)
+        return render_key(self.text, self.size, self.quality, output_kind=self.output_kind, rows=self.rows)
 
     def partial(self, folder: Path) -> Path:
         """Where POV-Ray writes this job's output in its private ``folder`` until it is complete."""
@@ -164,7 +164,7 @@ def povray_version() -> str:
     raise RenderError("cannot tell POV-Ray's version from `povray --version`", POVRAY)
 
 
-def render_key(text: str, size: tuple[int, int], quality: str, output_kind: str = PICTURE,
+def render_key(text: str, size: tuple[int, int], quality: str, *, output_kind: str = PICTURE,
                rows: tuple[int, int] | None = None) -> str:
     """The content address of a picture: same inputs, same key, same bytes."""
     digest = hashlib.sha256()

@@ -340,7 +340,7 @@ def mountain_weight(z: float) -> float:
     return _clamp((z - MOUNTAIN_START) / MOUNTAIN_RAMP, 0.0, 1.0)
 
 
-def slope_bound(terrain_height: float, spikes: float, z_near: float = TERRAIN_DEPTH,
+def slope_bound(terrain_height: float, spikes: float, *, z_near: float = TERRAIN_DEPTH,
                 z_far: float = TERRAIN_DEPTH, detail: float = 1.0) -> float:
     """An envelope of the height's slope (metres per metre) between two distances.
 
@@ -370,9 +370,9 @@ def slope_bound(terrain_height: float, spikes: float, z_near: float = TERRAIN_DE
 
 
 def terrain_gradient(terrain_height: float, spikes: float, z_near: float, z_far: float,
-                     margin: float, detail: float = 1.0) -> float:
+                     margin: float, *, detail: float = 1.0) -> float:
     """A slice's slope bound with its margin: the terrain's part of its max_gradient."""
-    return margin * slope_bound(terrain_height, spikes, z_near, z_far, detail)
+    return margin * slope_bound(terrain_height, spikes, z_near=z_near, z_far=z_far, detail=detail)
 
 
 def slice_margins(terrain_height: float, extra_genes: bool = False) -> tuple[float, ...]:
@@ -384,7 +384,7 @@ def slice_margins(terrain_height: float, extra_genes: bool = False) -> tuple[flo
     return margins
 
 
-def terrain_slices(terrain_height: float, spikes: float, water_level: float = LOWLAND_BASE,
+def terrain_slices(terrain_height: float, spikes: float, *, water_level: float = LOWLAND_BASE,
                    detail: float = 1.0, margins: tuple[float, ...] | None = None) -> list[dict[str, str]]:
     """Box corners, max_gradient and top's bounds of each terrain slice, formatted for the template.
 
@@ -406,14 +406,14 @@ def terrain_slices(terrain_height: float, spikes: float, water_level: float = LO
         far = min(SLICE_EDGES[-1], next_edge + SLICE_OVERLAP)
         top = LOWLAND_BASE + LOWLAND_RELIEF + relief * mountain_weight(far) * PEAK_MARGIN + 1.0
         bottom = min(max(LOWLAND_BASE - 1.0, water_level - WATER_FLOOR_DEPTH), top - 1.0)
-        envelope = slope_bound(relief, spikes, near, far, detail)
+        envelope = slope_bound(relief, spikes, z_near=near, z_far=far, detail=detail)
         slices.append({
             # the box in the slice's own space, mirrored north-south (see the template)
             "min": format_vector(tuple(WORLD_SCALE * v for v in (-TERRAIN_HALF_WIDTH, bottom, -far))),
             "east": format_number(WORLD_SCALE * TERRAIN_HALF_WIDTH),
             "near": format_number(-WORLD_SCALE * near),
             "edge": format_number(edge),
-            "terrain_gradient": format_number(terrain_gradient(relief, spikes, near, far, margin, detail)),
+            "terrain_gradient": format_number(terrain_gradient(relief, spikes, near, far, margin, detail=detail)),
             "top": format_number(top),
             "top_slope": format_number(max(1.0, margin) * envelope),
         })
@@ -578,8 +578,8 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "mountain_start": f(MOUNTAIN_START),
         "mountain_ramp": f(MOUNTAIN_RAMP),
         "range_floor": f(RANGE_FLOOR),
-        "terrain_slices": terrain_slices(height, spikes, water, shape.detail,
-                                         slice_margins(height, bool(genome.extra_genes))),
+        "terrain_slices": terrain_slices(height, spikes, water_level=water, detail=shape.detail,
+                                         margins=slice_margins(height, bool(genome.extra_genes))),
         "stand_in_columns": str(STAND_IN_GRID[0]),
         "stand_in_rows": str(STAND_IN_GRID[1]),
         "stand_in_west": f(-TERRAIN_HALF_WIDTH),

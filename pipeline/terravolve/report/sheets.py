@@ -137,7 +137,7 @@ def _placeholder(canvas: Canvas, text: str, x: int, y: int, width: int, height: 
 
 
 def draw_contact_sheet(cells: Sequence[Cell], title: str, path: Path, key: str,
-                       thumb_width: int = THUMB_WIDTH) -> SheetGeometry:
+                       *, thumb_width: int = THUMB_WIDTH) -> SheetGeometry:
     """Draw a contact sheet of ``cells`` (in order, row-major) into ``path``."""
     geometry = sheet_geometry(len(cells), _common_size([c.picture for c in cells if c.picture]),
                               thumb_width)
@@ -177,5 +177,5 @@ def write_contact_sheet(layout: Layout, g: Generation, thumb_width: int = THUMB_
     path = layout.contact_sheet(g.number)
     if stored_key(path) == key:
         return False
-    draw_contact_sheet(cells, title, path, key, thumb_width)
+    draw_contact_sheet(cells, title, path, key, thumb_width=thumb_width)
     return True

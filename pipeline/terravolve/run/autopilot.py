@@ -89,7 +89,7 @@ def read_autopilot(layout: Layout) -> Autopilot | None:
 
 
 def plan_autopilot(layout: Layout, generations: int, measure: str,
-                   render: RenderSettings = RenderSettings()) -> tuple[Autopilot, bool]:
+                   *, render: RenderSettings = RenderSettings()) -> tuple[Autopilot, bool]:
     """Resume an unfinished autopilot run of the same measure, size and quality, or plan a new one.
 
     Returns the plan and whether it resumes an earlier one.
@@ -131,7 +131,7 @@ def has_person_ranking(layout: Layout, generation: int) -> bool:
 
 
 def render_and_score(layout: Layout, generation: int, measure: str, render: RenderSettings,
-                     progress: bool, echo: Echo, watch: RenderWatch | None = None,
+                     progress: bool, echo: Echo, *, watch: RenderWatch | None = None,
                      never_replace: bool = False) -> ScoreTable:
     """Render what is missing of a generation and score it (both cheap when up to date).
 
@@ -145,7 +145,7 @@ def render_and_score(layout: Layout, generation: int, measure: str, render: Rend
         SettingsError: with ``never_replace``, pictures that would be rendered again (exit 3).
     """
     on_record = None if watch is None else (lambda record: watch(generation, record))
-    summary = render_generation(layout, generation, render, progress, on_record=on_record,
+    summary = render_generation(layout, generation, settings=render, progress=progress, on_record=on_record,
                                 never_replace=never_replace)
     record_render_settings(layout, render.size, render.quality)
     summary.raise_for_failures()
@@ -198,7 +198,7 @@ def breed_next(layout: Layout, generation: int, *, measure: str | None = None,
     return Bred(ranking, chosen, tuple(offspring))
 
 
-def next_generation(layout: Layout, measure: str | None = None, hint: str = DEFAULT_MEASURE,
+def next_generation(layout: Layout, *, measure: str | None = None, hint: str = DEFAULT_MEASURE,
                     render: RenderSettings = RenderSettings(), progress: bool = True,
                     echo: Echo = lambda _: None, watch: RenderWatch | None = None) -> int:
     """One step by hand: the latest generation's ranking breeds the next, rendered and scored.
@@ -208,10 +208,10 @@ def next_generation(layout: Layout, measure: str | None = None, hint: str = DEFA
     """
     generation = layout.latest_generation()
     ranked_by_person = measure is None or has_person_ranking(layout, generation)
-    table = render_and_score(layout, generation, measure or hint, render, progress, echo, watch,
+    table = render_and_score(layout, generation, measure or hint, render, progress, echo, watch=watch,
                              never_replace=ranked_by_person)
     breed_next(layout, generation, measure=table.measure, require_person=measure is None)
-    render_and_score(layout, generation + 1, measure or hint, render, progress, echo, watch)
+    render_and_score(layout, generation + 1, measure or hint, render, progress, echo, watch=watch)
     return generation + 1
 
 
@@ -232,14 +232,14 @@ def evolve(layout: Layout, generations: int, measure: str, render: RenderSetting
         raise LayoutError(f"cannot evolve {generations} generations")
     if restart:
         layout.autopilot_file.unlink(missing_ok=True)
-    plan, resumed = plan_autopilot(layout, generations, measure, render)
+    plan, resumed = plan_autopilot(layout, generations, measure, render=render)
     if resumed:
         echo(f"resuming the autopilot from generation {layout.latest_generation()} "
              f"to {plan.target} ({plan.measure})")
     atomic.write_text(layout.autopilot_file, plan.to_toml())
     while True:
         generation = layout.latest_generation()
-        table = render_and_score(layout, generation, measure, render, progress, echo, watch,
+        table = render_and_score(layout, generation, measure, render, progress, echo, watch=watch,
                                  never_replace=has_person_ranking(layout, generation))
         if generation >= plan.target:
             break

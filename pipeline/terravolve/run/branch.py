@@ -81,7 +81,7 @@ def _plain_path(path: Path, what: str) -> str:
 
 
 def first_generation(chosen: Sequence[Chosen], population: int, seed: int,
-                     mutation_rate: float | None = None) -> list[Genome]:
+                     *, mutation_rate: float | None = None) -> list[Genome]:
     """Generation 0 from chosen genomes, best first: their copies, then their children.
 
     Args:
@@ -135,7 +135,7 @@ def check_new_run_folder(target: Path, source: Layout) -> None:
                           target)
 
 
-def branch_run(layout: Layout, names: Sequence[str], target: Path, population: int | None = None,
+def branch_run(layout: Layout, names: Sequence[str], target: Path, *, population: int | None = None,
                seed: int | None = None, mutation_rate: float | None = None) -> Branch:
     """Start a new run in ``target`` from genomes of any generation of this run.
 
@@ -161,7 +161,7 @@ def branch_run(layout: Layout, names: Sequence[str], target: Path, population: i
     size = _population(population, settings.population, len(chosen))
     check_population(size, settings.elite, layout.settings_file)
     new_seed = secrets.randbits(32) if seed is None else seed
-    genomes = first_generation(chosen, size, new_seed, mutation_rate)
+    genomes = first_generation(chosen, size, new_seed, mutation_rate=mutation_rate)
     new = replace(settings, seed=new_seed, population=size,
                   branched_from=tuple(_plain_path(layout.genome_file(gid).resolve(), "the genome's")
                                       for gid in ids))
@@ -202,7 +202,7 @@ def _profile_of(chosen: Sequence[Chosen], profile_name: str | None, root: Path) 
     return profile
 
 
-def init_from(root: Path, files: Sequence[Path], profile_name: str | None = None,
+def init_from(root: Path, files: Sequence[Path], *, profile_name: str | None = None,
               population: int | None = None, seed: int | None = None,
               mutation_rate: float | None = None, force: bool = False) -> Branch:
     """Generation 0 of the run in ``root`` from genome files of any run, or hand-written ones.
@@ -234,10 +234,10 @@ def init_from(root: Path, files: Sequence[Path], profile_name: str | None = None
     layout = Layout(root)
     check_first_generation(layout, force)
     new_seed = secrets.randbits(32) if seed is None else seed
-    genomes = first_generation(chosen, size, new_seed, mutation_rate)
+    genomes = first_generation(chosen, size, new_seed, mutation_rate=mutation_rate)
     settings = RunSettings(profile.name, profile_file_setting(profile, profile.name), new_seed, size,
                            profile.elite,
                            branched_from=tuple(_plain_path(c.file.resolve(), "the genome file's")
                                                  for c in chosen))
-    write_first_generation(layout, settings, genomes, force)
+    write_first_generation(layout, settings, genomes, force=force)
     return Branch(layout, settings, genomes, len(chosen))

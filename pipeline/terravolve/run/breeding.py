@@ -98,7 +98,7 @@ def select_parents(layout: Layout, generation: int, *, pairs: int | None = None,
     settings = resolve_breed_settings(layout, generation, seed=seed, elite=elite, pressure=pressure)
     population = len(ranking.ids)
     n_pairs = pairs_needed(population, settings.elite) if pairs is None else pairs
-    chosen, _ = draw_parents(population, n_pairs, settings.seed, settings.pressure)
+    chosen, _ = draw_parents(population, n_pairs, settings.seed, pressure=settings.pressure)
     return [(ranking.ids[a], ranking.ids[b]) for a, b in chosen.tolist()]
 
 
@@ -238,7 +238,7 @@ def cross_files(first: Path, second: Path, out: Path, *, seed: int | None = None
     if ids[0] == ids[1]:
         raise GenomeError(f"the two children need two ids, not {ids[0]} twice")
     seed = fresh_seed() if seed is None else seed
-    children = cross_genomes(a, b, ids, np.random.default_rng(seed), seed, kind, rate)
+    children = cross_genomes(a, b, ids, np.random.default_rng(seed), seed, kind=kind, rate=rate)
     return _write_new(children, out, (first, second), force)
 
 
@@ -253,5 +253,5 @@ def mutate_file(source: Path, out: Path, *, seed: int | None = None, rate: float
     if gid is not None:
         parse_genome_id(gid)
     seed = fresh_seed() if seed is None else seed
-    mutated = mutate_genome(genome, np.random.default_rng(seed), rate, gid, seed)
+    mutated = mutate_genome(genome, np.random.default_rng(seed), rate=rate, gid=gid, seed=seed)
     return _write_new([mutated], out, (source,), force)[0]

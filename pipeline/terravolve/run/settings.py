@@ -106,7 +106,7 @@ def read_settings(layout: Layout) -> RunSettings:
 
 
 def run_render_settings(layout: Layout, size: tuple[int, int] | None, quality: str | None,
-                        same_as_run: bool = False) -> tuple[tuple[int, int], str]:
+                        *, same_as_run: bool = False) -> tuple[tuple[int, int], str]:
     """The size and quality a command renders with.
 
     A given value wins, else the run's (genomes/run.toml), else the defaults
@@ -185,7 +185,7 @@ def profile_file_setting(profile: Profile, name: str) -> str:
 
 
 def write_first_generation(layout: Layout, settings: RunSettings, genomes: list[Genome],
-                           force: bool = False) -> None:
+                           *, force: bool = False) -> None:
     """Write generation 0 (staged, then moved in place), then the settings file."""
     with atomic.staged_dir(layout.generation_dir(0), replace=force) as folder:
         for genome in genomes:
@@ -194,7 +194,7 @@ def write_first_generation(layout: Layout, settings: RunSettings, genomes: list[
 
 
 def init_run(root: Path, profile_name: str, population: int, seed: int | None,
-             force: bool = False) -> tuple[Layout, Profile, RunSettings]:
+             *, force: bool = False) -> tuple[Layout, Profile, RunSettings]:
     """Write generation 0 and the settings file; nothing is written on error."""
     layout = Layout(root)
     profile = load_profile(profile_name, root)
@@ -204,7 +204,7 @@ def init_run(root: Path, profile_name: str, population: int, seed: int | None,
     check_first_generation(layout, force)
     settings = RunSettings(profile.name, profile_file_setting(profile, profile_name), seed,
                            population, profile.elite)
-    write_first_generation(layout, settings, random_genomes(profile, 0, population, seed), force)
+    write_first_generation(layout, settings, random_genomes(profile, 0, population, seed), force=force)
     return layout, profile, settings
 
 

@@ -110,7 +110,7 @@ class ScoreTable:
 
 
 def build_table(generation: int, measure: str, ids: Sequence[str],
-                raw: Mapping[str, npt.ArrayLike], computed: Sequence[str] = ()) -> ScoreTable:
+                raw: Mapping[str, npt.ArrayLike], *, computed: Sequence[str] = ()) -> ScoreTable:
     """A score table from raw values aligned with ``ids`` (any order; stored ascending)."""
     components(measure)  # an unknown measure fails here, before anything is computed
     order = sorted(range(len(ids)), key=lambda i: ids[i])

@@ -9,6 +9,7 @@ is ever opened.
 
 from __future__ import annotations
 
+import functools
 import secrets
 from pathlib import Path
 from typing import Any
@@ -165,7 +166,8 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
         number = request.path_params["number"]
         if number not in layout.generations():
             return PlainTextResponse(f"404: no generation {number}\n", 404)
-        return page("generation", await run_in_threadpool(generation_page, layout, number, genomes, agreement))
+        return page("generation", await run_in_threadpool(functools.partial(generation_page, layout, number, read=genomes,
+                                                                                 agreement=agreement)))
 
     async def genome(request: Request) -> Response:
         gid = genome_id_of(request.path_params["gid"])
@@ -178,7 +180,8 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
         right = genome_id_of(request.query_params.get("b", ""))
         if left is None or right is None:
             return PlainTextResponse("404: compare needs two genomes: ?a=ID&b=ID\n", 404)
-        return page("compare", await run_in_threadpool(compare_page, layout, left, right, genomes))
+        return page("compare", await run_in_threadpool(functools.partial(compare_page, layout, left, right,
+                                                                              read=genomes)))
 
     async def final(request: Request) -> Response:
         gid = genome_id_of(request.path_params["gid"])

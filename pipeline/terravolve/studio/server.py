@@ -46,7 +46,7 @@ def free_port(host: str) -> int:
         return int(probe.getsockname()[1])
 
 
-def serve(layout: Layout, host: str = LOOPBACK, port: int = DEFAULT_PORT, open_browser: bool = True,
+def serve(layout: Layout, *, host: str = LOOPBACK, port: int = DEFAULT_PORT, open_browser: bool = True,
           render: RenderSettings = RenderSettings(), echo: Callable[[str], None] = print,
           quiet: bool = False) -> None:
     """Run the studio until interrupted; prints (and opens) its address with the token."""

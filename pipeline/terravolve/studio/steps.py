@@ -97,7 +97,7 @@ class Breeder:
 
     def start_next(self, measure: str | None = None) -> JobState:
         """Breed the next generation from the person's ranking, render and score it (``terravolve next``)."""
-        return self._start(NEXT, lambda: next_generation(self.layout, measure, render=self.render,
+        return self._start(NEXT, lambda: next_generation(self.layout, measure=measure, render=self.render,
                                                          progress=False, watch=self._watch))
 
     def start_export(self, gid: str) -> JobState:

@@ -110,7 +110,7 @@ def _card(g: Generation, gid: str, kept: set[str] | frozenset[str] = frozenset()
                 score_parts(g, gid), g.parents.get(gid, ()), gid in kept, cell, sheet)
 
 
-def generation_page(layout: Layout, number: int, read: GenomeReader = read_genome,
+def generation_page(layout: Layout, number: int, *, read: GenomeReader = read_genome,
                     agreement: Callable[[Layout], str | None] | None = None) -> GenerationPage:
     """A generation's grid: in id order while it can be ranked (cards stay put), else best first."""
     g = gather_generation(layout, number, read)
@@ -307,7 +307,7 @@ class ComparePage:
     generation: int
 
 
-def compare_page(layout: Layout, left: str, right: str, read: GenomeReader = read_genome) -> ComparePage:
+def compare_page(layout: Layout, left: str, right: str, *, read: GenomeReader = read_genome) -> ComparePage:
     """Two genomes side by side: pictures, and the genes of the left against the right."""
     a, b = genome_page(layout, left, read), genome_page(layout, right, read)
     rows = gene_rows(read(layout.genome_file(left)), [(right, read(layout.genome_file(right)))])
