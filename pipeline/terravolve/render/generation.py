@@ -25,7 +25,7 @@ from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE, Quality, R
 from terravolve.render.shard import Shard, ShardRow, read_shard_manifests, select, write_shard_manifest
 
 
-def plan_jobs(layout: Layout, genomes: Iterable[Genome], size: tuple[int, int] = DEFAULT_SIZE,
+def plan_jobs(layout: Layout, genomes: Iterable[Genome], *, size: tuple[int, int] = DEFAULT_SIZE,
               quality: str = Quality.DRAFT, timeout: float | None = None, threads: int = 1,
               retries: int = DEFAULT_RETRIES, sandbox: bool = True) -> list[RenderJob]:
     """Write the scenes (from the genomes, always) and POV-Ray's settings; one job per genome, absolute paths."""
@@ -65,7 +65,7 @@ def _copy_render(source: RenderJob, target: RenderJob) -> RenderRecord:
 
 def adopt_renamed_pictures(layout: Layout, generation: int,
                           jobs: list[RenderJob]) -> tuple[list[RenderRecord], list[RenderJob]]:
-    """Pictures the user renamed to rank them (``1-<id>.png``) count as up to date.
+    """Pictures the person renamed to rank them (``1-<id>.png``) count as up to date.
 
     Their key file still sits under the plain id; a changed scene renders anew,
     into the renamed file (so the picture keeps its name, and its tags).
@@ -161,7 +161,7 @@ def group_identical(jobs: Iterable[RenderJob]) -> list[list[RenderJob]]:
     return list(by_key.values())
 
 
-def run_jobs(jobs: list[RenderJob], n_jobs: int | None = None, backend: str = "loky",
+def run_jobs(jobs: list[RenderJob], *, n_jobs: int | None = None, backend: str = "loky",
              progress: bool = True, on_record: Callable[[RenderRecord], None] | None = None,
              options: BackendOptions = BackendOptions(), label: str = "render",
              batch_pixels: int = BATCH_MAX_PIXELS) -> RenderSummary:
@@ -252,10 +252,10 @@ def refuse_replacing(layout: Layout, generation: int, jobs: list[RenderJob], set
         layout.render_dir(generation))
 
 
-def render_generation(layout: Layout, generation: int, settings: RenderSettings = RenderSettings(),
+def render_generation(layout: Layout, generation: int, *, settings: RenderSettings = RenderSettings(),
                       progress: bool = True, shard: Shard | None = None,
                       on_record: Callable[[RenderRecord], None] | None = None,
-                      keep_pictures: bool = False) -> RenderSummary:
+                      never_replace: bool = False) -> RenderSummary:
     """Render every genome of a generation (or one shard of it) to ``renders/gen-N/<id>.png``.
 
     Failed and timed-out renders are recorded, not raised; the others go on.
@@ -272,22 +272,22 @@ def render_generation(layout: Layout, generation: int, settings: RenderSettings 
     The caller records the settings as the run's (terravolve.run.settings.record_render_settings):
     rendering writes only pictures and manifests.
 
-    With ``keep_pictures`` (a generation a person ranks) only missing pictures are
+    With ``never_replace`` (a generation a person ranks) only missing pictures are
     rendered: one that exists but is stale is refused (refuse_replacing), never replaced.
     """
     genomes = generation_genomes(layout, generation)
-    planned = plan_jobs(layout, genomes, settings.size, settings.quality, settings.timeout,
+    planned = plan_jobs(layout, genomes, size=settings.size, quality=settings.quality, timeout=settings.timeout,
                         retries=settings.retries, sandbox=settings.sandbox)
     if shard is not None:
         planned = [job for group in select(group_identical(planned), shard) for job in group]
     kept, planned = adopt_renamed_pictures(layout, generation, planned)
-    if keep_pictures:
+    if never_replace:
         refuse_replacing(layout, generation, planned, settings)
     copies, pending = reuse_earlier_renders(layout, planned)
     if on_record is not None:
         for record in kept + copies:
             on_record(record)
-    summary = run_jobs(pending, settings.jobs, settings.backend, progress, on_record, settings.options)
+    summary = run_jobs(pending, n_jobs=settings.jobs, backend=settings.backend, progress=progress, on_record=on_record, options=settings.options)
     summary.records = sorted(kept + copies + summary.records, key=lambda r: r.id)
     if shard is None:
         record_manifest(layout, generation, summary, quality=settings.quality)

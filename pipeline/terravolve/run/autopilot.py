@@ -89,7 +89,7 @@ def read_autopilot(layout: Layout) -> Autopilot | None:
 
 
 def plan_autopilot(layout: Layout, generations: int, measure: str,
-                   render: RenderSettings = RenderSettings()) -> tuple[Autopilot, bool]:
+                   *, render: RenderSettings = RenderSettings()) -> tuple[Autopilot, bool]:
     """Resume an unfinished autopilot run of the same measure, size and quality, or plan a new one.
 
     Returns the plan and whether it resumes an earlier one.
@@ -131,22 +131,22 @@ def has_person_ranking(layout: Layout, generation: int) -> bool:
 
 
 def render_and_score(layout: Layout, generation: int, measure: str, render: RenderSettings,
-                     progress: bool, echo: Echo, watch: RenderWatch | None = None,
-                     keep_pictures: bool = False) -> ScoreTable:
+                     progress: bool, echo: Echo, *, watch: RenderWatch | None = None,
+                     never_replace: bool = False) -> ScoreTable:
     """Render what is missing of a generation and score it (both cheap when up to date).
 
     Args:
         watch: called once per picture as it is done.
-        keep_pictures: the generation is a person's to rank: render only missing pictures
+        never_replace: the generation is a person's to rank: render only missing pictures
             and refuse to replace one (render.generation.refuse_replacing).
 
     Raises:
         RenderError: renders failed or timed out, naming them (exit 4).
-        SettingsError: with ``keep_pictures``, pictures that would be rendered again (exit 3).
+        SettingsError: with ``never_replace``, pictures that would be rendered again (exit 3).
     """
     on_record = None if watch is None else (lambda record: watch(generation, record))
-    summary = render_generation(layout, generation, render, progress, on_record=on_record,
-                                keep_pictures=keep_pictures)
+    summary = render_generation(layout, generation, settings=render, progress=progress, on_record=on_record,
+                                never_replace=never_replace)
     record_render_settings(layout, render.size, render.quality)
     summary.raise_for_failures()
     table = score_generation(layout, generation, measure, learner=taste_learner(layout, generation))
@@ -188,7 +188,7 @@ def breed_next(layout: Layout, generation: int, *, measure: str | None = None,
         LayoutError, GenomeError: as run.breeding.plan_breeding.
     """
     ranking = generation_ranking(layout, generation, measure, learner=taste_learner(layout, generation))
-    if require_person and not ranking.user_ranked:
+    if require_person and not ranking.person_ranked:
         raise RankingError(
             f"generation {generation} is not ranked: rename its best pictures 1-<id>.png, 2-…, "
             "tag them rank1…, or list ids in ranking.txt; or let a measure decide (--measure gcf; in make: MEASURE=gcf)",
@@ -198,7 +198,7 @@ def breed_next(layout: Layout, generation: int, *, measure: str | None = None,
     return Bred(ranking, chosen, tuple(offspring))
 
 
-def next_generation(layout: Layout, measure: str | None = None, hint: str = DEFAULT_MEASURE,
+def next_generation(layout: Layout, *, measure: str | None = None, hint: str = DEFAULT_MEASURE,
                     render: RenderSettings = RenderSettings(), progress: bool = True,
                     echo: Echo = lambda _: None, watch: RenderWatch | None = None) -> int:
     """One step by hand: the latest generation's ranking breeds the next, rendered and scored.
@@ -208,10 +208,10 @@ def next_generation(layout: Layout, measure: str | None = None, hint: str = DEFA
     """
     generation = layout.latest_generation()
     ranked_by_person = measure is None or has_person_ranking(layout, generation)
-    table = render_and_score(layout, generation, measure or hint, render, progress, echo, watch,
-                             keep_pictures=ranked_by_person)
+    table = render_and_score(layout, generation, measure or hint, render, progress, echo, watch=watch,
+                             never_replace=ranked_by_person)
     breed_next(layout, generation, measure=table.measure, require_person=measure is None)
-    render_and_score(layout, generation + 1, measure or hint, render, progress, echo, watch)
+    render_and_score(layout, generation + 1, measure or hint, render, progress, echo, watch=watch)
     return generation + 1
 
 
@@ -220,7 +220,7 @@ def evolve(layout: Layout, generations: int, measure: str, render: RenderSetting
            watch: RenderWatch | None = None, should_stop: Callable[[], bool] | None = None) -> Autopilot:
     """Run (or resume) the autopilot; returns its plan, finished unless stopped.
 
-    Each step renders and scores the latest generation, ranks it by the user's
+    Each step renders and scores the latest generation, ranks it by the person's
     picks (if any) then ``measure``, and breeds the next; the target generation
     is rendered and scored, then control goes back to the person.
 
@@ -232,15 +232,15 @@ def evolve(layout: Layout, generations: int, measure: str, render: RenderSetting
         raise LayoutError(f"cannot evolve {generations} generations")
     if restart:
         layout.autopilot_file.unlink(missing_ok=True)
-    plan, resumed = plan_autopilot(layout, generations, measure, render)
+    plan, resumed = plan_autopilot(layout, generations, measure, render=render)
     if resumed:
         echo(f"resuming the autopilot from generation {layout.latest_generation()} "
              f"to {plan.target} ({plan.measure})")
     atomic.write_text(layout.autopilot_file, plan.to_toml())
     while True:
         generation = layout.latest_generation()
-        table = render_and_score(layout, generation, measure, render, progress, echo, watch,
-                                 keep_pictures=has_person_ranking(layout, generation))
+        table = render_and_score(layout, generation, measure, render, progress, echo, watch=watch,
+                                 never_replace=has_person_ranking(layout, generation))
         if generation >= plan.target:
             break
         if should_stop is not None and should_stop():

@@ -40,7 +40,7 @@ from terravolve.ga.mutation import mutate_genome
 from terravolve.ga.selection import DEFAULT_PRESSURE
 from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome, write_genome
-from terravolve.rank.ranking import Ranking, generation_ranking, write_decision
+from terravolve.rank.ranking import Ranking, generation_ranking, write_bred_ranking
 from terravolve.rank.taste import taste_learner
 from terravolve.run.settings import read_settings
 
@@ -98,7 +98,7 @@ def select_parents(layout: Layout, generation: int, *, pairs: int | None = None,
     settings = resolve_breed_settings(layout, generation, seed=seed, elite=elite, pressure=pressure)
     population = len(ranking.ids)
     n_pairs = pairs_needed(population, settings.elite) if pairs is None else pairs
-    chosen, _ = draw_parents(population, n_pairs, settings.seed, settings.pressure)
+    chosen, _ = draw_parents(population, n_pairs, settings.seed, pressure=settings.pressure)
     return [(ranking.ids[a], ranking.ids[b]) for a, b in chosen.tolist()]
 
 
@@ -154,7 +154,7 @@ def plan_breeding(layout: Layout, generation: int, ranking: Ranking, settings: B
     parents = {genome.id: genome for genome in read_generation(layout, generation)}
     if ranking.generation != generation or sorted(ranking.ids) != sorted(parents):
         raise RankingError(f"the ranking does not rank exactly the {len(parents)} genomes of "
-                           f"generation {generation}", layout.decision_file(generation))
+                           f"generation {generation}", layout.bred_ranking_file(generation))
     return breed_genomes([parents[gid] for gid in ranking.ids], following, settings)
 
 
@@ -187,7 +187,7 @@ def breed(layout: Layout, generation: int, ranking: Ranking, settings: BreedSett
     """
     offspring = plan_breeding(layout, generation, ranking, settings, force=force)
     if record:
-        write_decision(layout, generation, ranking)
+        write_bred_ranking(layout, generation, ranking)
     write_generation(layout, generation + 1, offspring, force=force)
     return offspring
 
@@ -238,7 +238,7 @@ def cross_files(first: Path, second: Path, out: Path, *, seed: int | None = None
     if ids[0] == ids[1]:
         raise GenomeError(f"the two children need two ids, not {ids[0]} twice")
     seed = fresh_seed() if seed is None else seed
-    children = cross_genomes(a, b, ids, np.random.default_rng(seed), seed, kind, rate)
+    children = cross_genomes(a, b, ids, np.random.default_rng(seed), seed, kind=kind, rate=rate)
     return _write_new(children, out, (first, second), force)
 
 
@@ -253,5 +253,5 @@ def mutate_file(source: Path, out: Path, *, seed: int | None = None, rate: float
     if gid is not None:
         parse_genome_id(gid)
     seed = fresh_seed() if seed is None else seed
-    mutated = mutate_genome(genome, np.random.default_rng(seed), rate, gid, seed)
+    mutated = mutate_genome(genome, np.random.default_rng(seed), rate=rate, gid=gid, seed=seed)
     return _write_new([mutated], out, (source,), force)[0]
