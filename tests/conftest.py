@@ -55,3 +55,11 @@ def own_run(reported_run: Layout, tmp_path: Path) -> Layout:
     layout = Layout(target)
     write_report(layout)
     return layout
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """A test given a browser (the studio's ``browser`` fixture) opens pages in Chromium: marked
+    ``browser``, so that ``make check`` can leave it out."""
+    for item in items:
+        if "browser" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.browser)

@@ -6,6 +6,8 @@ import subprocess
 from html.parser import HTMLParser
 from pathlib import Path
 
+import pytest
+
 from terravolve.core.paths import Layout
 from terravolve.report.build import write_report
 from tests.helpers.browser import find_chromium
@@ -76,6 +78,7 @@ def headless(browser: str, profile: Path, *args: str) -> subprocess.CompletedPro
     return subprocess.run(command, capture_output=True, text=True, timeout=120, check=False)
 
 
+@pytest.mark.browser
 def test_the_gallery_opens_in_a_browser_with_every_picture_loaded(reported_run: Layout, tmp_path: Path) -> None:
     browser = chromium()
     url = reported_run.gallery_page.resolve().as_uri()

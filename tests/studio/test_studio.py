@@ -340,6 +340,7 @@ def test_a_breed_error_is_shown_with_the_cli_message(authed: TestClient, studio_
 
 # -- in a real browser ---------------------------------------------------------------------------
 
+@pytest.mark.browser
 def test_ranking_by_keys_and_clicks_in_a_browser(served: str, studio_run: Layout) -> None:
     browser_path = chromium()
     playwright_api = pytest.importorskip("playwright.sync_api")
