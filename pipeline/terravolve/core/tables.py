@@ -60,6 +60,12 @@ class Table:
         names = {name.strip() for name in self.header or ()}
         return [column for column in columns if column not in names]
 
+    def require(self, columns: Iterable[str], kind: type[TerravolveError], path: Path) -> None:
+        """A ``kind`` error naming ``path`` and the ``columns`` its header lacks, if any."""
+        missing = self.missing(columns)
+        if missing:
+            raise kind(f"missing column(s) {', '.join(missing)}", path)
+
     def records(self) -> list[dict[str, str]]:
         """Every row as header name → cell, names and cells stripped of spaces; a short row's
         missing cells are empty, a long row's extra cells are dropped."""

@@ -529,9 +529,7 @@ def read_bred_ranking(layout: Layout, generation: int) -> Ranking | None:
     table = tables.read_table(path, tables.cannot_read(RankingError))
     if table is None:
         return None
-    missing = table.missing(DECISION_COLUMNS)
-    if missing:
-        raise RankingError(f"missing column(s) {', '.join(missing)}", path)
+    table.require(DECISION_COLUMNS, RankingError, path)
     try:
         entries = tuple(RankEntry(int(r["rank"]), r["id"], r["decided_by"],
                                   float(r["score"]) if r["score"] else None) for r in table.records())

@@ -121,9 +121,7 @@ def read_render_manifest(layout: Layout, generation: int) -> list[ManifestEntry]
     table = tables.read_table(path, tables.cannot_read(LayoutError))
     if table is None:
         return None
-    missing = table.missing(MANIFEST_COLUMNS)
-    if missing:
-        raise LayoutError(f"missing column(s) {', '.join(missing)}", path)
+    table.require(MANIFEST_COLUMNS, LayoutError, path)
     records = []
     for number, row in enumerate(table.records(), start=1):
         gid, status, seconds = (row[c] for c in MANIFEST_COLUMNS)
