@@ -44,7 +44,7 @@ def main() -> None:
                for g in random_genomes(load_profile(name), 0, args.count, seed=args.seed + i)]
 
     def measure(folder: Path, name: str, genome: Genome) -> list[tuple[float, float, str]]:
-        scene.terrain_gradient = lambda *a: 3.0 * real(*a) + 1.0
+        scene.terrain_gradient = lambda *a, **k: 3.0 * real(*a, **k) + 1.0
         text = scene.scene_text(genome)
         stem = f"{name}-{genome.id}"
         (folder / f"{stem}.pov").write_text(text, encoding="utf-8")

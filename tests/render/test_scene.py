@@ -210,7 +210,7 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
         assert isinstance(slices, list)
         bounds[genome.id] = [float(s["terrain_gradient"]) for s in slices]
     real = scene.terrain_gradient
-    monkeypatch.setattr(scene, "terrain_gradient", lambda *args: 3.0 * real(*args) + 1.0)
+    monkeypatch.setattr(scene, "terrain_gradient", lambda *args, **kwargs: 3.0 * real(*args, **kwargs) + 1.0)
     layout = Layout(tmp_path)
     jobs = [job for size in sorted(set(sizes.values()))
             for job in plan_jobs(layout, [g for g in genomes if sizes[g.id] == size], size=size)]
