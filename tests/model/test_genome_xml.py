@@ -80,7 +80,7 @@ def assert_refused_edit(text: str, edit: Callable[[str], str], path: Path, messa
     (lambda t: t.replace("</genome>", ""), "malformed XML"),
     (lambda t: t.replace("<genome ", '<!DOCTYPE genome [<!ENTITY x "y">]>\n<genome '), "refused"),
     (lambda t: t.replace("<genome ", '<!DOCTYPE genome SYSTEM "file:///etc/passwd">\n<genome '), "refused"),
-    (lambda t: t.replace('version="1"', 'version="3"'), "version 3 is newer"),
+    (lambda t: t.replace('version="1"', 'version="4"'), "version 4 is newer"),
     (lambda t: t.replace('version="1"', 'version="0"'), "version 0 is unknown"),
     (lambda t: t.replace('version="1"', 'version="one"'), "version must be an integer"),
     (lambda t: t.replace(f"<gene {GENE} />", ""), "missing gene(s): sun_elevation"),
@@ -174,7 +174,7 @@ def test_a_version_2_file_may_hold_only_the_paper_s_genes(run_root: Path, tmp_pa
 @pytest.mark.parametrize("edit, message", [
     (lambda t: t.replace('version="2"', 'version="1"'), "gene terrain_seed is an extra gene: it needs genome "
                                                           "format version 2, and this file is version 1"),
-    (lambda t: t.replace('version="2"', 'version="3"'), "version 3 is newer than this terravolve reads"),
+    (lambda t: t.replace('version="2"', 'version="4"'), "version 4 is newer than this terravolve reads"),
     (lambda t: t.replace('name="terrain_seed"', 'name="terrain_colour"'), "unknown gene 'terrain_colour'"),
     (lambda t: t.replace('name="camera_height"', 'name="terrain_seed"'), "'terrain_seed' appears twice"),
 ])

@@ -11,7 +11,18 @@ import numpy.typing as npt
 
 from terravolve.core.errors import GenomeError
 from terravolve.core.paths import genome_id, parse_genome_id
-from terravolve.model.genes import CODE_MAX, GENE_NAMES, GeneSpec, canonical_names, decode_gene
+from terravolve.model.genes import (
+    CODE_MAX,
+    COLOURS,
+    GENE_NAMES,
+    HSL,
+    GeneSpec,
+    base_gene_names,
+    canonical_names,
+    colour_space,
+    decode_gene,
+    material_rgb,
+)
 from terravolve.model.profile import Profile
 
 #: ``branch``: a copy of a genome from outside the run (``terravolve branch``, ``init --from``).
@@ -58,8 +69,9 @@ class Origin:
 class Genome:
     """One landscape's genes: codes in canonical gene order, bounds per gene.
 
-    The genes are the paper's 20 and any of the extra genes (genes.EXTRA_GENES) its
-    profile adds: a genome's genes are its profile's.
+    The genes are the paper's 20 (each material's colour as R, G, B or, in a profile that
+    says so, as hue, saturation, lightness) and any of the extra genes (genes.EXTRA_GENES)
+    its profile adds: a genome's genes are its profile's.
     """
 
     id: str
@@ -72,8 +84,10 @@ class Genome:
     def __post_init__(self) -> None:
         parse_genome_id(self.id)
         names = self.gene_names
-        if names[:len(GENE_NAMES)] != GENE_NAMES or canonical_names(names) != names:
-            raise GenomeError("genes must be the paper's 20 genes, then known extra genes, in canonical order")
+        base = base_gene_names(names)
+        if base is None or names[:len(base)] != base or canonical_names(names) != names:
+            raise GenomeError("genes must be the paper's 20 genes (each colour's three in one space), "
+                              "then known extra genes, in canonical order")
         if len(self.codes) != len(names):
             raise GenomeError(f"{len(self.codes)} codes for {len(names)} genes")
         for spec, code in zip(self.specs, self.codes, strict=True):
@@ -99,6 +113,15 @@ class Genome:
 
     def code(self, name: str) -> int:
         return self.codes[self.gene_names.index(name)]
+
+    @property
+    def hsl_colours(self) -> tuple[str, ...]:
+        """The materials whose colour genes are hue, saturation and lightness (empty for the paper's)."""
+        return tuple(m for m in COLOURS if colour_space(self.gene_names, m) == HSL)
+
+    def colour(self, material: str) -> tuple[float, float, float]:
+        """A material's colour (sand, rock, grass) as sRGB in 0..255, decoded from its three genes."""
+        return material_rgb(self.values, material)
 
     def to_dict(self) -> dict[str, object]:
         """The genome for ``show --json``: identity, origin, and every gene with its range."""

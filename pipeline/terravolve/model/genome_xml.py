@@ -48,10 +48,25 @@ the same form, after the 20, in canonical order::
       </genes>
     </genome>
 
-A genome is written as version 2 only when it has an extra gene, so a genome of the paper's
-20 genes (experiment1, experiment2) is a version 1 file, byte for byte as before. Version 1
-files are read as always; an extra gene in a version 1 file, a gene no version defines, or a
-version above 2 is refused, naming the file.
+Version 3 is version 2 with colours in HSL: a profile may give a material's colour as hue,
+saturation and lightness (genes.COLOUR_SPACES; the landscape profile does), and its genomes
+carry those three genes in place of the material's R, G and B, still bounded 8-bit codes of
+the same form; the colour is what they decode to (genes.hsl_to_rgb)::
+
+    <genome version="3" id="g0000-03" generation="0" profile="landscape">
+      ...
+        <gene name="grass_hue" code="40" value="49.1176" min="35" max="125" />
+        <gene name="grass_saturation" code="255" value="0.5" min="0.2" max="0.5" />
+        <gene name="grass_lightness" code="0" value="0.12" min="0.12" max="0.4" />
+      ...
+    </genome>
+
+A genome is written in the lowest version that holds it: 3 when a colour is in HSL, else 2
+when it has an extra gene, else 1, so a genome of the paper's 20 genes (experiment1,
+experiment2) is a version 1 file, byte for byte as before, and an explorer genome a version 2
+one. Files of versions 1 and 2 are read as always; an extra gene in a version 1 file, an HSL
+gene in a file before version 3, a material whose genes are part RGB and part HSL, a gene no
+version defines, or a version above 3 is refused, naming the file.
 """
 
 from __future__ import annotations
@@ -60,6 +75,7 @@ import math
 import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
+from typing import NoReturn
 
 import defusedxml.ElementTree as SafeET
 from defusedxml import DefusedXmlException
@@ -69,26 +85,36 @@ from terravolve.core.errors import GenomeError, InputError, shown
 from terravolve.core.paths import ID_PATTERN, genome_file_in, parse_genome_id
 from terravolve.model.genes import (
     CODE_MAX,
+    COLOURS,
     EXTRA_GENE_NAMES,
-    GENE_NAMES,
     KNOWN_GENES,
+    SCALAR_NAMES,
     GeneSpec,
+    base_gene_names,
     canonical_names,
+    colour_genes,
+    colour_range_problem,
+    colour_space,
     format_value,
     is_colour,
+    is_hsl,
     spec_problem,
     values_agree,
 )
 from terravolve.model.genome import ORIGIN_KINDS, Genome, Operation, Origin
 
-#: The version of a genome of the paper's 20 genes, and of one with extra genes.
+#: The version of a genome of the paper's 20 genes, of one with extra genes, and of one
+#: with a colour in HSL (with or without extra genes).
 FORMAT_VERSION = 1
 EXTRA_GENES_VERSION = 2
-KNOWN_VERSIONS = (1, 2)
+HSL_COLOURS_VERSION = 3
+KNOWN_VERSIONS = (1, 2, 3)
 
 
 def format_version(genome: Genome) -> int:
-    """The version a genome is written in: 2 only when it has genes beyond the paper's 20."""
+    """The lowest version that holds a genome: 3 with an HSL colour, 2 with extra genes, else 1."""
+    if genome.hsl_colours:
+        return HSL_COLOURS_VERSION
     return EXTRA_GENES_VERSION if genome.extra_genes else FORMAT_VERSION
 
 
@@ -209,6 +235,9 @@ def _parse_gene(element: ET.Element, version: int, path: Path) -> tuple[GeneSpec
     if name in EXTRA_GENE_NAMES and version < EXTRA_GENES_VERSION:
         raise GenomeError(f"gene {name} is an extra gene: it needs genome format version "
                           f"{EXTRA_GENES_VERSION}, and this file is version {version}", path)
+    if is_hsl(name) and version < HSL_COLOURS_VERSION:
+        raise GenomeError(f"gene {name} is an HSL colour gene: it needs genome format version "
+                          f"{HSL_COLOURS_VERSION}, and this file is version {version}", path)
     code = _int(_attr(element, "code", path), f"gene {name}: code", path)
     if not 0 <= code <= CODE_MAX:
         raise GenomeError(f"gene {name}: code {code} is outside 0..{CODE_MAX}", path)
@@ -219,14 +248,14 @@ def _parse_gene(element: ET.Element, version: int, path: Path) -> tuple[GeneSpec
         if is_colour(name) and not (0 <= value <= 255):
             raise GenomeError(f"static colour {name} must lie in 0..255, not {value:g}", path)
         spec = GeneSpec(name, value, value, static=True)
-        problem = spec_problem(spec)
+        problem = spec_problem(spec) or colour_range_problem(spec)
         if problem:
             raise GenomeError(f"gene {name}: {problem}", path)
         return spec, code
     low = _float(_attr(element, "min", path), f"gene {name}: min", path)
     high = _float(_attr(element, "max", path), f"gene {name}: max", path)
     spec = GeneSpec(name, low, high)
-    problem = spec_problem(spec)
+    problem = spec_problem(spec) or (colour_range_problem(spec) if is_hsl(name) else None)
     if problem:
         raise GenomeError(f"gene {name}: {problem}", path)
     if not values_agree(value, code, spec):
@@ -272,6 +301,20 @@ def _check_branch(kind: str, parents: tuple[str, ...], source_run: str | None,
         raise GenomeError(f"origin {sources[0]} {shown(source)} is not an absolute path", path)
 
 
+def _missing_base_genes(parsed: dict[str, tuple[GeneSpec, int]], path: Path) -> NoReturn:
+    """GenomeError naming what the paper's 20 genes lack, or a colour given part RGB, part HSL."""
+    missing = [g for g in SCALAR_NAMES if g not in parsed]
+    for material in COLOURS:
+        if colour_space(parsed, material) is not None:
+            continue
+        rgb, hsl = (colour_genes(material, space) for space in ("rgb", "hsl"))
+        if any(g in parsed for g in rgb) and any(g in parsed for g in hsl):
+            raise GenomeError(f"colour {material} mixes RGB and HSL genes", path)
+        channels = hsl if any(g in parsed for g in hsl) else rgb
+        missing += [g for g in channels if g not in parsed]
+    raise GenomeError(f"missing gene(s): {', '.join(missing)}", path)
+
+
 def parse_genome(data: bytes, path: Path) -> Genome:
     """A genome from file bytes; ``path`` names the file and must match its id."""
     try:
@@ -307,9 +350,8 @@ def parse_genome(data: bytes, path: Path) -> Genome:
         if spec.name in parsed:
             raise GenomeError(f"gene {spec.name!r} appears twice", path)
         parsed[spec.name] = (spec, code)
-    missing = [g for g in GENE_NAMES if g not in parsed]
-    if missing:
-        raise GenomeError(f"missing gene(s): {', '.join(missing)}", path)
+    if base_gene_names(parsed) is None:
+        _missing_base_genes(parsed, path)
     origin = _parse_origin(root.find("origin"), path)
     names = canonical_names(parsed)
     specs = tuple(parsed[g][0] for g in names)

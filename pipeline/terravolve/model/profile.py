@@ -8,9 +8,21 @@ the three colours, as a whole (``sand = { static = [194, 178, 128] }``)::
     sun_elevation = { min = 0, max = 90 }
     sand = { min = 0, max = 255 }
 
-Every one of the paper's 20 genes is required; the extra genes (genes.EXTRA_GENES:
-terrain seed, octaves, roughness, ridge sharpness, camera heading and height) are
-optional, and the ones a profile names are the extra genes its genomes have.
+A colour may instead name its space and give each of its three channels a range
+``[min, max]`` or a fixed value; in ``hsl`` its genes are hue (degrees, taken modulo 360, so
+``[-20, 40]`` wraps through red), saturation and lightness (0..1), each still one 8-bit
+gene of eq. 7-9, and the scene takes the colour they decode to::
+
+    grass = { space = "hsl", hue = [35, 125], saturation = [0.2, 0.5], lightness = [0.12, 0.4] }
+    rock  = { space = "rgb", r = [60, 200], g = [50, 190], b = 80 }
+
+The genes of such a colour are ``grass_hue``, ``grass_saturation``, ``grass_lightness``
+(genes.COLOUR_SPACES), which may also be given one by one as ``grass_hue = { min = 35, max = 125 }``;
+a material's colour is in one space, never part RGB and part HSL.
+
+Every one of the paper's 20 genes is required (each colour in one space); the extra genes
+(genes.EXTRA_GENES: terrain seed, octaves, roughness, ridge sharpness, camera heading and
+height) are optional, and the ones a profile names are the extra genes its genomes have.
 """
 
 from __future__ import annotations
@@ -26,11 +38,16 @@ from terravolve.core.errors import ProfileError, shown
 from terravolve.core.paths import PROFILE_SUFFIX, Layout, profile_file_in, profile_files_in, shipped_profiles_dir
 from terravolve.model.genes import (
     CHANNELS,
+    COLOUR_SPACES,
     COLOURS,
-    GENE_NAMES,
     KNOWN_GENES,
+    SCALAR_NAMES,
     GeneSpec,
+    base_gene_names,
     canonical_names,
+    colour_genes,
+    colour_range_problem,
+    colour_space,
     is_colour,
     spec_problem,
 )
@@ -62,7 +79,7 @@ def _number(value: Any, what: str, path: Path) -> float:
 
 
 def _checked(spec: GeneSpec, path: Path) -> GeneSpec:
-    problem = spec_problem(spec)
+    problem = spec_problem(spec) or colour_range_problem(spec)
     if problem:
         raise ProfileError(f"gene {spec.name!r}: {problem}", path)
     return spec
@@ -89,12 +106,43 @@ def _gene_spec(name: str, entry: Any, path: Path) -> GeneSpec:
     raise ProfileError(f"gene {name!r} needs either min and max, or static (got {sorted(keys)})", path)
 
 
+def _spaced_colour(key: str, entry: dict[str, Any], path: Path) -> dict[str, Any]:
+    """``grass = { space = "hsl", hue = [35, 125], … }`` as its three genes' tables."""
+    space = entry["space"]
+    if space not in COLOUR_SPACES:
+        raise ProfileError(f"colour {key!r}: space {shown(space)} is not one of {', '.join(COLOUR_SPACES)}", path)
+    channels = COLOUR_SPACES[space]
+    given = set(entry) - {"space"}
+    if given != set(channels):
+        extra, lacking = sorted(given - set(channels)), [c for c in channels if c not in given]
+        detail = "; ".join(part for part in (
+            f"unknown {', '.join(extra)}" if extra else "", f"missing {', '.join(lacking)}" if lacking else "") if part)
+        raise ProfileError(f"colour {key!r} in {space} needs {', '.join(channels)} ({detail})", path)
+    tables: dict[str, Any] = {}
+    for channel, name in zip(channels, colour_genes(key, space), strict=True):
+        value = entry[channel]
+        if isinstance(value, list):
+            if len(value) != 2:
+                raise ProfileError(f"colour {key!r}: {channel} needs [min, max] or one value, "
+                                   f"not {len(value)} numbers", path)
+            tables[name] = {"min": value[0], "max": value[1]}
+        else:
+            tables[name] = {"static": value}
+    return tables
+
+
 def _expand_colours(genes: dict[str, Any], path: Path) -> dict[str, Any]:
-    """Split ``sand = {...}`` entries into sand_r, sand_g, sand_b."""
+    """Split ``sand = {...}`` entries into sand_r, sand_g, sand_b (or sand_hue, … for a space)."""
     flat: dict[str, Any] = {}
     for key, entry in genes.items():
         if key not in COLOURS:
             flat[key] = entry
+            continue
+        if isinstance(entry, dict) and "space" in entry:
+            for name, table in _spaced_colour(key, entry, path).items():
+                if name in genes:
+                    raise ProfileError(f"gene {name!r} is given twice (as {key!r} and {name!r})", path)
+                flat[name] = table
             continue
         for i, channel in enumerate(CHANNELS):
             name = f"{key}_{channel}"
@@ -107,6 +155,15 @@ def _expand_colours(genes: dict[str, Any], path: Path) -> dict[str, Any]:
                 part = {"static": entry["static"][i]}
             flat[name] = part
     return flat
+
+
+def _expected_base(genes: dict[str, Any]) -> list[str]:
+    """The 20 base genes a profile should have, each colour in the space it names genes of (else RGB)."""
+    expected = list(SCALAR_NAMES)
+    for material in COLOURS:
+        named = [space for space in COLOUR_SPACES if any(n in genes for n in colour_genes(material, space))]
+        expected += colour_genes(material, colour_space(genes, material) or (named[0] if named else "rgb"))
+    return expected
 
 
 def parse_profile(text: str, path: Path, default_name: str) -> Profile:
@@ -125,8 +182,13 @@ def parse_profile(text: str, path: Path, default_name: str) -> Profile:
     unknown = [g for g in genes if g not in KNOWN_GENES]
     if unknown:
         raise ProfileError(f"unknown gene(s): {', '.join(unknown)}", path)
-    missing = [g for g in GENE_NAMES if g not in genes]
-    if missing:
+    for material in COLOURS:
+        spaces = [space for space in COLOUR_SPACES if any(n in genes for n in colour_genes(material, space))]
+        if len(spaces) > 1:
+            raise ProfileError(f"colour {material!r} mixes {' and '.join(spaces)} genes: "
+                               f"give its three genes in one space", path)
+    if base_gene_names(genes) is None:
+        missing = [g for g in _expected_base(genes) if g not in genes]
         raise ProfileError(f"missing gene(s): {', '.join(missing)}", path)
     name = data.get("name", default_name)
     if not isinstance(name, str) or not name.strip():

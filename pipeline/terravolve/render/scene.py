@@ -20,6 +20,7 @@ from terravolve.core import atomic
 from terravolve.core.errors import GenomeError
 from terravolve.core.paths import Layout
 from terravolve.core.templates import template_environment
+from terravolve.model.genes import material_rgb
 from terravolve.model.genome import Genome
 from terravolve.render.settings import Quality, quality_of
 
@@ -176,7 +177,9 @@ def _linear(channel: float) -> float:
 
 
 def _colour(values: Mapping[str, float], name: str) -> tuple[float, float, float]:
-    return (_linear(values[f"{name}_r"]), _linear(values[f"{name}_g"]), _linear(values[f"{name}_b"]))
+    """A material's colour in linear light, from its genes (R, G, B, or hue, saturation, lightness)."""
+    r, g, b = material_rgb(values, name)
+    return (_linear(r), _linear(g), _linear(b))
 
 
 def sun_direction(elevation: float, heading: float) -> tuple[float, float, float]:
