@@ -19,7 +19,7 @@ TERRAVOLVE := $(BIN)/terravolve
 STAMP := $(VENV)/.terravolve-installed
 
 RUN ?= .
-PROFILE ?= experiment1
+PROFILE ?= landscape
 POPULATION ?= 16
 SEED ?= 1
 JOBS ?=
@@ -170,8 +170,8 @@ experiment1: setup  ## The paper's Experiment 1 (Table 1, GCF autopilot) in runs
 experiment2: setup  ## The paper's Experiment 2 (Table 2, GCF autopilot) in runs/experiment2
 	$(call experiment,runs/experiment2,experiment2,$(GENERATIONS),$(SIZE))
 
-demo: setup  ## The main job: experiment1, 3 autopilot generations at 160x120, in runs/demo
-	$(call experiment,runs/demo,experiment1,3,160x120)
+demo: setup  ## The main job: the landscape profile, 3 autopilot generations at 160x120, in runs/demo
+	$(call experiment,runs/demo,landscape,3,160x120)
 	@echo
 	@echo "Look at: runs/demo/renders/report/gen-0003.png (the last generation's contact sheet)"
 	@echo "         runs/demo/renders/report/index.html (the gallery: open it in a browser)"

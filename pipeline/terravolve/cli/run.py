@@ -17,7 +17,7 @@ mutation_rate_option = click.option(
 @click.command()
 @click.option("--profile", default=None,
               help="A profile name (genomes/profiles/NAME.toml) or the path of a profile file  "
-                   "[default: experiment1; with --from, the one the genomes name].")
+                   "[default: landscape; with --from, the one the genomes name].")
 @click.option("--population", type=click.IntRange(min=2), default=None,
               help="Genomes per generation  [default: 16, or as many as --from names if more].")
 @click.option("--seed", type=click.IntRange(min=0), default=None,
@@ -34,12 +34,12 @@ def init(profile: str | None, population: int | None, seed: int | None, sources:
     """Write generation 0 (genomes/gen-0000/) and the run's settings: random, or from
     genome files (--from)."""
     if not sources:
-        from terravolve.run.settings import DEFAULT_POPULATION, init_run
+        from terravolve.run.settings import DEFAULT_POPULATION, DEFAULT_PROFILE, init_run
 
         if mutation_rate is not None:
             raise click.UsageError("--mutation-rate needs --from (a random generation has no parents)")
         count = DEFAULT_POPULATION if population is None else population
-        layout, prof, settings = init_run(root, profile or "experiment1", count, seed, force=force)
+        layout, prof, settings = init_run(root, profile or DEFAULT_PROFILE, count, seed, force=force)
         say(f"wrote {count} genomes of profile {prof.name} (seed {settings.seed}) "
             f"to {layout.generation_dir(0)}")
         return

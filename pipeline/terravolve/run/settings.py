@@ -56,6 +56,9 @@ class RunSettings:
 
 #: Genomes a generation when none is asked for: the paper's 16.
 DEFAULT_POPULATION = 16
+#: The profile of a new run when none is asked for: natural ranges (genomes/profiles/landscape.toml);
+#: the paper's own are experiment1 and experiment2. A run's profile is recorded in run.toml.
+DEFAULT_PROFILE = "landscape"
 #: No run needs more genomes a generation (the paper's had 16); more would exhaust memory.
 MAX_POPULATION = 10_000
 #: Seeds are what numpy's SeedSequence takes: whole numbers >= 0 (the CLI's are 32-bit).
