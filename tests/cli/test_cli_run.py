@@ -58,3 +58,26 @@ def test_init_with_bad_profile_writes_nothing(runner: CliRunner, tmp_path: Path)
     assert result.exit_code == 3
     assert result.output.count("\n") == 1 and str(profile) in result.output
     assert not (tmp_path / "run").exists()
+
+
+def test_an_experiment1_run_stays_experiment1_under_the_landscape_default(tmp_path: Path) -> None:
+    """The default profile is landscape now; a run of experiment1 keeps the profile it recorded:
+    its next generation is bred with experiment1's genes, in version 1 files as before."""
+    from terravolve.model.genes import GENE_NAMES
+    from tests.helpers.cli import invoke
+    from tests.helpers.runs import make_run, root_args, write_scores
+
+    layout = make_run(tmp_path / "old", population=8, profile="experiment1", seed=11)
+    before = {p.name: p.read_bytes() for p in layout.genome_files(0)}
+    write_scores(layout, 0, {f"g0000-{i:02d}": float(i) for i in range(8)})
+    result = invoke("breed", "--seed", "4", *root_args(layout))
+    assert result.exit_code == 0, result.output
+    assert {p.name: p.read_bytes() for p in layout.genome_files(0)} == before
+    children = layout.genome_files(1)
+    assert len(children) == 8
+    for path in children:
+        genome = read_genome(path)
+        assert genome.profile == "experiment1" and genome.gene_names == GENE_NAMES
+        assert genome.specs == load_profile("experiment1").specs
+        assert path.read_bytes().startswith(b"<?xml version='1.0' encoding='utf-8'?>\n<genome version=\"1\"")
+    assert 'profile = "experiment1"' in (layout.root / "genomes" / "run.toml").read_text()

@@ -14,7 +14,7 @@ from terravolve.model.genome import Genome, Operation, Origin
 from terravolve.model.genome_xml import genome_to_xml, parse_genome, read_genome
 from terravolve.model.profile import load_profile
 
-PROFILES = {name: load_profile(name) for name in ("experiment1", "experiment2", "explorer")}
+PROFILES = {name: load_profile(name) for name in ("experiment1", "experiment2", "explorer", "landscape")}
 
 
 @st.composite

@@ -26,6 +26,9 @@ GOLDEN = Path(__file__).resolve().parents[1] / "golden" / "landscape-draft.pov"
 #: exactly 0; 2.0 is, for instance, a tenth of the picture changing by 20 levels,
 #: which the eye sees at once. The weakest single-gene effects measure about 4.5.
 VISIBLE = 2.0
+#: Or: this share of the pixels changes by NOTICEABLE levels or more in some channel.
+VISIBLE_SHARE = 0.1
+NOTICEABLE = 6.0
 
 
 def golden_genome(profile: Profile) -> Genome:
@@ -127,7 +130,7 @@ ANGLES = ("sun_heading", "camera_heading")
 
 @pytest.mark.povray
 @pytest.mark.slow
-@pytest.mark.parametrize("profile_name", ["experiment1", "explorer"])
+@pytest.mark.parametrize("profile_name", ["experiment1", "explorer", "landscape"])
 def test_every_gene_is_visible(tmp_path: Path, profile_name: str) -> None:
     """Each gene alone at its minimum and maximum gives visibly different pictures.
 
@@ -135,32 +138,50 @@ def test_every_gene_is_visible(tmp_path: Path, profile_name: str) -> None:
     so that the ground colours are in sunlight, and its water high enough
     (code 190) that there is water in view for the water genes to show on. The
     headings are angles, where the minimum 0 and maximum 360 are the same
-    direction, so they are compared at 0 and 180 degrees. experiment1 covers the
-    paper's 20 genes; explorer its extra genes (the 20 are the same there).
+    direction, so they are compared at 0 and 180 degrees (landscape's sun_heading, over
+    220 degrees, at its ends). experiment1 covers the paper's 20 genes; explorer its extra
+    genes (the 20 are the same there); landscape its 20 in their narrower ranges, the
+    colours as hue, saturation and lightness: a hue at its colour's highest saturation. A
+    gene is visible when the pictures differ by VISIBLE on average, or when VISIBLE_SHARE
+    of the pixels change by NOTICEABLE levels (a natural colour changes one material's
+    part of the picture, not the whole).
     """
     profile = load_profile(profile_name)
     base = {"cloud_mix": 64, "water_level": 190}
+    own_base: dict[str, dict[str, int]] = {}
+    if profile_name == "landscape":
+        # its mid-range sun is straight ahead, which leaves the slopes in view in shadow: light
+        # from the side instead, over high mountains (rock) and a wide shore (sand); its water
+        # genes are compared on a lake in front of lower mountains, its highest water level
+        base = {"cloud_mix": 64, "water_level": 230, "sun_heading": 220, "terrain_height": CODE_MAX}
+        lake = {"cloud_mix": 64, "water_level": CODE_MAX, "sun_heading": 220}
+        own_base = {"water_waves": lake, "water_roughness": lake}
     genomes = [make_genome(profile, "g0000-00", **base)]
     pairs: dict[str, tuple[str, str]] = {}
-    names = GENE_NAMES if profile_name == "experiment1" else profile.gene_names[len(GENE_NAMES):]
+    names = profile.gene_names[len(GENE_NAMES):] if profile_name == "explorer" else profile.gene_names
     assert names
     for name in names:
-        high = 128 if name in ANGLES else CODE_MAX
+        high = 128 if name in ANGLES and profile.spec(name).maximum - profile.spec(name).minimum == 360 else CODE_MAX
         ids = []
+        # at low saturation every hue is a grey: a hue is compared at its colour's most saturated
+        saturated = {name.replace("_hue", "_saturation"): CODE_MAX} if name.endswith("_hue") else {}
         for code in (0, high):
             gid = f"g0000-{len(genomes):02d}"
-            genomes.append(make_genome(profile, gid, **{**base, name: code}))
+            genomes.append(make_genome(profile, gid, **{**own_base.get(name, base), **saturated, name: code}))
             ids.append(gid)
         pairs[name] = (ids[0], ids[1])
     layout = Layout(tmp_path)
     summary = run_jobs(plan_jobs(layout, genomes, size=TINY), progress=False)
     assert summary.failed == []
-    differences = {
-        name: float(np.abs(_pixels(layout.picture_file(a)) - _pixels(layout.picture_file(b))).mean())
-        for name, (a, b) in pairs.items()}
-    print({name: round(d, 2) for name, d in differences.items()})
-    invisible = {name: round(d, 2) for name, d in differences.items() if d <= VISIBLE}
-    assert invisible == {}, f"genes without a visible effect: {invisible}"
+    changes = {name: np.abs(_pixels(layout.picture_file(a)) - _pixels(layout.picture_file(b)))
+               for name, (a, b) in pairs.items()}
+    differences = {name: float(change.mean()) for name, change in changes.items()}
+    # a change to a part of the picture (a material's colour, the water) is visible too
+    changed = {name: float((change.max(axis=-1) >= NOTICEABLE).mean()) for name, change in changes.items()}
+    print({name: (round(d, 2), round(changed[name], 3)) for name, d in differences.items()})
+    invisible = {name: (round(d, 2), round(changed[name], 3)) for name, d in differences.items()
+                 if d <= VISIBLE and changed[name] < VISIBLE_SHARE}
+    assert invisible == {}, f"genes without a visible effect (mean difference, share changed): {invisible}"
 
 
 #: POV-Ray's report of a slice's steepest slope against its max_gradient.
