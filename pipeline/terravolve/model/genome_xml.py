@@ -55,9 +55,9 @@ the same form; the colour is what they decode to (genes.hsl_to_rgb)::
 
     <genome version="3" id="g0000-03" generation="0" profile="landscape">
       ...
-        <gene name="grass_hue" code="40" value="49.1176" min="35" max="125" />
+        <gene name="grass_hue" code="40" value="41.6471" min="28" max="115" />
         <gene name="grass_saturation" code="255" value="0.5" min="0.2" max="0.5" />
-        <gene name="grass_lightness" code="0" value="0.12" min="0.12" max="0.4" />
+        <gene name="grass_lightness" code="0" value="0.18" min="0.18" max="0.42" />
       ...
     </genome>
 

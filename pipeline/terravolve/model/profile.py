@@ -13,7 +13,7 @@ A colour may instead name its space and give each of its three channels a range
 ``[-20, 40]`` wraps through red), saturation and lightness (0..1), each still one 8-bit
 gene of eq. 7-9, and the scene takes the colour they decode to::
 
-    grass = { space = "hsl", hue = [35, 125], saturation = [0.2, 0.5], lightness = [0.12, 0.4] }
+    grass = { space = "hsl", hue = [28, 115], saturation = [0.2, 0.5], lightness = [0.18, 0.42] }
     rock  = { space = "rgb", r = [60, 200], g = [50, 190], b = 80 }
 
 The genes of such a colour are ``grass_hue``, ``grass_saturation``, ``grass_lightness``
@@ -107,7 +107,7 @@ def _gene_spec(name: str, entry: Any, path: Path) -> GeneSpec:
 
 
 def _spaced_colour(key: str, entry: dict[str, Any], path: Path) -> dict[str, Any]:
-    """``grass = { space = "hsl", hue = [35, 125], … }`` as its three genes' tables."""
+    """``grass = { space = "hsl", hue = [28, 115], … }`` as its three genes' tables."""
     space = entry["space"]
     if space not in COLOUR_SPACES:
         raise ProfileError(f"colour {key!r}: space {shown(space)} is not one of {', '.join(COLOUR_SPACES)}", path)
