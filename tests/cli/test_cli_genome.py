@@ -22,6 +22,21 @@ def test_show_prints_every_gene(runner: CliRunner, run_root: Path) -> None:
     assert "0 .. 90 deg" in result.output and "-800 .. 500 m" in result.output
 
 
+def test_show_of_a_landscape_genome_gives_the_colours_its_hsl_genes_decode_to(runner: CliRunner,
+                                                                               tmp_path: Path) -> None:
+    from terravolve.model.genome import random_genomes
+    from terravolve.model.genome_xml import write_genome
+    from terravolve.model.profile import load_profile
+
+    genome = random_genomes(load_profile("landscape"), 0, 1, seed=6)[0]
+    result = runner.invoke(cli, ["show", str(write_genome(genome, tmp_path))])
+    assert result.exit_code == 0, result.output
+    assert "\ngrass_hue " in result.output and "28 .. 115 deg" in result.output
+    expected = "  ".join("{} #{:02x}{:02x}{:02x}".format(m, *(round(c) for c in genome.colour(m)))
+                         for m in ("sand", "rock", "grass"))
+    assert result.output.endswith(f"colours  {expected}\n")
+
+
 def test_show_of_a_bad_genome(runner: CliRunner, tmp_path: Path) -> None:
     path = tmp_path / "g0000-00.xml"
     path.write_text("<genome")

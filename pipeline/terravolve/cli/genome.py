@@ -35,6 +35,10 @@ def show(genome: Path, as_json: bool) -> None:
         span = "static" if spec.static else f"{format_value(spec.minimum)} .. {format_value(spec.maximum)}"
         unit = f" {spec.unit}" if spec.unit not in ("", "rgb") else ""
         click.echo(f"{spec.name:<{width}} {code:>4} {value:>10}  {span}{unit}")
+    if g.hsl_colours:  # the sRGB colours the HSL genes decode to (what the scene uses)
+        shown = "  ".join("{} #{:02x}{:02x}{:02x}".format(m, *(round(c) for c in g.colour(m)))
+                          for m in g.hsl_colours)
+        click.echo(f"colours  {shown}")
 
 @click.command()
 @click.argument("paths", nargs=-1, type=click.Path(path_type=Path))
