@@ -76,9 +76,9 @@ class NaturalRange:
         """Why an 8-bit sRGB colour is not natural for the material, or None."""
         hue, saturation, value = hsv(rgb)
         if not self.value[0] <= value <= self.value[1]:
-            return f"value {value:.2f} outside {self.value[0]}..{self.value[1]}"
+            return f"value {value:.3f} outside {self.value[0]}..{self.value[1]}"
         if saturation < self.min_saturation:
-            return f"saturation {saturation:.2f} below {self.min_saturation}"
+            return f"saturation {saturation:.3f} below {self.min_saturation}"
         if saturation < self.grey or any(b.holds(hue, saturation) for b in self.bands):
             return None
         return f"hue {hue:.0f} at saturation {saturation:.2f}"
