@@ -136,3 +136,27 @@ def test_read_settings_refuses_a_bad_size_or_quality(tmp_path: Path, line: str, 
         handle.write(line + "\n")
     with pytest.raises(LayoutError, match=message):
         read_settings(layout)
+
+
+@pytest.mark.parametrize("kind", ["fifo", "folder", "deep", "huge"])
+def test_run_settings_that_cannot_be_read_stop_a_render_with_one_line(tmp_path: Path, kind: str) -> None:
+    import os
+    import subprocess
+    import sys
+
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", 2, 1)
+    settings = layout.settings_file
+    settings.unlink()
+    if kind == "fifo":
+        os.mkfifo(settings)
+    elif kind == "folder":
+        settings.mkdir()
+    elif kind == "deep":
+        settings.write_text("a = " + "[" * 3000 + "]" * 3000 + "\n", encoding="utf-8")
+    else:
+        settings.write_text("seed = " + "9" * 5000 + "\n", encoding="utf-8")
+    done = subprocess.run([sys.executable, "-m", "terravolve", "render", "--root", str(layout.root), "-q"],
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 3, done.stderr
+    assert done.stderr.count("\n") == 1 and "run.toml" in done.stderr and "Traceback" not in done.stderr
+    assert not layout.all_pictures(0)  # nothing rendered with made-up settings

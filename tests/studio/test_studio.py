@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import html
+import os
+import shutil
 import threading
 from collections.abc import Mapping
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import pytest
@@ -548,3 +551,49 @@ def test_the_quality_a_picture_was_rendered_in_is_told_by_the_render_manifest(st
     assert rendered_quality(studio_run, "g0001-03") is None  # format 1 records no quality
     studio_run.render_manifest(1).write_bytes(b"\xff not a manifest")
     assert rendered_quality(studio_run, "g0001-03") is None
+
+
+# -- what the studio serves, and to whom -----------------------------------------------------------
+
+def test_a_link_in_the_run_is_never_served_for_a_picture_thumbnail_or_export(authed: TestClient,
+                                                                            studio_run: Layout,
+                                                                            tmp_path: Path) -> None:
+    import numpy as np
+
+    from terravolve.core.images import write_png
+
+    secret = tmp_path / "secret.png"
+    write_png(secret, np.full((48, 64, 3), 200, np.uint8))
+    picture = studio_run.picture_file("g0001-01")
+    picture.unlink()
+    picture.symlink_to(secret)
+    export = studio_run.export_file("g0001-02", (64, 48), "final")
+    export.parent.mkdir(parents=True, exist_ok=True)
+    export.symlink_to(secret)
+    hard = studio_run.picture_file("g0001-04")
+    hard.unlink()
+    os.link(secret, hard)  # a second name of a file outside the run
+    for url in ["/picture/g0001-01", "/thumbnail/g0001-01", f"/export/{export.name}",
+                "/picture/g0001-04", "/thumbnail/g0001-04"]:
+        response = authed.get(url)
+        assert response.status_code == 404, url
+        assert response.content != secret.read_bytes()
+    assert authed.get("/picture/g0001-03").status_code == 200  # a picture of the run still is
+
+
+def test_two_pictures_naming_one_id_are_told_as_the_command_line_tells_them(authed: TestClient,
+                                                                          studio_run: Layout) -> None:
+    picture = studio_run.picture_file("g0001-05")
+    shutil.copy(picture, studio_run.render_dir(1) / "2-g0001-05.png")
+    picture.rename(studio_run.render_dir(1) / "1-g0001-05.png")
+    for url in ["/picture/g0001-05", "/thumbnail/g0001-05", "/genome/g0001-05"]:
+        response = authed.get(url)
+        assert response.status_code == 409, url
+        assert "g0001-05" in response.text and "terravolve: error:" in response.text
+
+
+def test_a_request_for_another_host_name_is_refused_even_with_the_token(client: TestClient) -> None:
+    assert client.get(f"/?token={TOKEN}", headers={"host": "evil.example"}).status_code == 403
+    assert client.get(f"/?token={TOKEN}", headers={"host": "evil.example:8765"}).status_code == 403
+    for host in ["127.0.0.1:8765", "localhost:8765", "[::1]:8765"]:
+        assert client.get(f"/?token={TOKEN}", headers={"host": host}, follow_redirects=False).status_code != 403

@@ -42,7 +42,7 @@ from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome, write_genome
 from terravolve.rank.ranking import Ranking, generation_ranking, write_bred_ranking
 from terravolve.rank.taste import taste_learner
-from terravolve.run.settings import read_settings
+from terravolve.run.settings import has_settings, read_settings
 
 
 def default_seed(layout: Layout, generation: int) -> int:
@@ -52,7 +52,7 @@ def default_seed(layout: Layout, generation: int) -> int:
 
 def default_elite(layout: Layout) -> int:
     """The run's elite count (genomes/run.toml, from the profile), else DEFAULT_ELITE."""
-    if layout.settings_file.is_file():
+    if has_settings(layout):
         elite = read_settings(layout).elite
         if elite is not None:
             return int(elite)

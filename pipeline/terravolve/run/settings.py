@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import secrets
 import tomllib
 from dataclasses import dataclass, replace
@@ -62,6 +63,12 @@ MAX_POPULATION = 10_000
 MAX_SEED = 2**128 - 1
 
 
+def has_settings(layout: Layout) -> bool:
+    """Whether the folder has run settings: anything at genomes/run.toml counts, so that a FIFO,
+    a folder or a link there is read (and refused, exit 3), never taken for "no settings"."""
+    return os.path.lexists(layout.settings_file)
+
+
 def read_settings(layout: Layout) -> RunSettings:
     path = layout.settings_file
     try:
@@ -72,6 +79,8 @@ def read_settings(layout: Layout) -> RunSettings:
         raise DamagedFileError(f"not valid TOML: {exc}", path) from None
     except UnicodeDecodeError as exc:
         raise DamagedFileError(f"not UTF-8 text (byte {exc.start}: {exc.reason})", path) from None
+    except (RecursionError, ValueError) as exc:  # nested too deep, a number of thousands of digits
+        raise DamagedFileError(f"cannot be read as run settings ({type(exc).__name__})", path) from None
     try:
         values = {name: data[name] for name in ("profile", "profile_file", "seed", "population")}
     except KeyError as exc:
@@ -123,7 +132,7 @@ def run_render_settings(layout: Layout, size: tuple[int, int] | None, quality: s
         SettingsError: with ``same_as_run``, a size or quality other than the run's (exit 3).
         LayoutError: unreadable run settings.
     """
-    if not layout.settings_file.is_file():  # no run here (a folder of genomes only): nothing to keep
+    if not has_settings(layout):  # no run here (a folder of genomes only): nothing to keep
         return size or DEFAULT_SIZE, quality or DEFAULT_QUALITY
     run = read_settings(layout)
     if same_as_run:
@@ -146,7 +155,7 @@ def record_render_settings(layout: Layout, size: tuple[int, int], quality: str) 
     The first command that renders sets them; later ones only read them. Returns
     whether run.toml was written (never when the folder has none).
     """
-    if not layout.settings_file.is_file():
+    if not has_settings(layout):
         return False
     run = read_settings(layout)
     if run.size is not None and run.quality is not None:

@@ -38,6 +38,7 @@ from terravolve.studio.pictures import (
     content_version,
     file_response,
     picture_version,
+    servable,
     sheet_version,
 )
 from terravolve.studio.ranks import RankBook
@@ -63,6 +64,20 @@ SECURITY_HEADERS = {
 REFUSED = "403: this studio needs its token; open the address `terravolve studio` printed\n"
 
 
+#: The names a browser on this machine reaches the studio by; a studio bound to another
+#: address (--host) also answers to that address.
+LOOPBACK_NAMES = frozenset({"127.0.0.1", "localhost", "::1"})
+ANY_ADDRESS = frozenset({"0.0.0.0", "::"})
+
+
+def host_name(header: str) -> str:
+    """The name in a Host header, without its port (``[::1]:8765`` → ``::1``), in lower case."""
+    text = header.strip().lower()
+    if text.startswith("["):
+        return text[1:text.find("]")] if "]" in text else text
+    return text.rsplit(":", 1)[0] if text.count(":") == 1 else text
+
+
 class TokenGuard:
     """Refuses (403) any request without the token; POSTs need it in a header, not only the cookie.
 
@@ -71,12 +86,15 @@ class TokenGuard:
     and adds the security headers (and, for a first page, the cookie) to the answer.
     """
 
-    def __init__(self, app: ASGIApp, token: str) -> None:
+    def __init__(self, app: ASGIApp, token: str, hosts: frozenset[str] | None = LOOPBACK_NAMES) -> None:
         self.app = app
         self.token = token.encode()
+        self.hosts = hosts
         self.cookie = f"{COOKIE}={token}; HttpOnly; Path=/; SameSite=strict"
 
     def _allowed(self, request: Request) -> bool:
+        if self.hosts is not None and host_name(request.headers.get("host", "")) not in self.hosts:
+            return False  # another name for this address (DNS rebinding): refused, token or not
         if request.method == "POST":
             given = request.headers.get(TOKEN_HEADER, "")
         else:
@@ -112,6 +130,13 @@ def _error(exc: TerravolveError, status: int = 409) -> JSONResponse:
     return JSONResponse({"error": error_lines(exc)}, status)
 
 
+async def _run_problem(request: Request, exc: Exception) -> Response:
+    """A run file's problem (two pictures naming one id, a damaged file) as the command line
+    tells it, one line a problem, with 409: the run is in a state the studio cannot serve."""
+    assert isinstance(exc, TerravolveError)
+    return PlainTextResponse("409: " + "\n".join(error_lines(exc)) + "\n", 409)
+
+
 def _ranking_json(ranking: Ranking) -> dict[str, object]:
     return {"user": {gid: ranking.entry(gid).rank for gid in ranking.person_ranked},
             "ranks": {e.id: e.rank for e in ranking.entries}, "error": []}
@@ -125,8 +150,10 @@ async def _json_body(request: Request) -> dict[str, Any]:
     return body if isinstance(body, dict) else {}
 
 
-def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettings()) -> Starlette:
-    """The studio for one run folder, guarded by ``token``; breeds and exports with ``render``'s settings."""
+def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettings(), *,
+               host: str | None = None) -> Starlette:
+    """The studio for one run folder, guarded by ``token``; breeds and exports with ``render``'s
+    settings. It answers to the loopback names, and to ``host`` when it is bound there."""
     environment = template_environment(html=True, keep_trailing_newline=False)
     book = RankBook(layout)
     genomes = FileMemo(read_genome)
@@ -157,7 +184,7 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
         return text if generation in layout.generations() and text in layout.genome_ids(generation) else None
 
     def picture_of(gid: str | None) -> Path | None:
-        return None if gid is None else layout.pictures_by_id(parse_genome_id(gid)[0]).get(gid)
+        return None if gid is None else servable(layout, layout.pictures_by_id(parse_genome_id(gid)[0]).get(gid))
 
     async def home(request: Request) -> Response:
         return RedirectResponse(f"/generation/{layout.latest_generation()}", 303)
@@ -233,7 +260,7 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
     async def export(request: Request) -> Response:
         from terravolve.export.picture import list_exports
 
-        found = {e.path.name: e.path for e in list_exports(layout)}.get(request.path_params["name"])
+        found = servable(layout, {e.path.name: e.path for e in list_exports(layout)}.get(request.path_params["name"]))
         version = picture_version(found)
         if found is None or version is None:
             return PlainTextResponse("404: no export of that name\n", 404)
@@ -334,7 +361,10 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
         Route("/breed/stop", stop, methods=["POST"]),
         Route("/breed/state", job),
     ]
-    app = Starlette(routes=routes, middleware=[Middleware(TokenGuard, token=token)])
+    # bound to every address (0.0.0.0, ::), it answers to whatever name reaches it
+    hosts = None if host in ANY_ADDRESS else LOOPBACK_NAMES | ({host_name(host)} if host else set())
+    app = Starlette(routes=routes, middleware=[Middleware(TokenGuard, token=token, hosts=hosts)],
+                    exception_handlers={TerravolveError: _run_problem})
     app.state.breeder = breeder
     app.state.layout = layout
     app.state.thumbnails = thumbnails

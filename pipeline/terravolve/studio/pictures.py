@@ -20,13 +20,15 @@ from __future__ import annotations
 
 import hashlib
 import logging
+import os
+import stat
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from email.utils import formatdate
 from pathlib import Path
 
 from starlette.requests import Request
-from starlette.responses import FileResponse, Response
+from starlette.responses import Response
 
 from terravolve.core import atomic
 from terravolve.core.errors import TerravolveError
@@ -48,6 +50,23 @@ FOREVER = "private, max-age=31536000, immutable"
 REVALIDATE = "private, no-cache"
 
 log = logging.getLogger(__name__)
+
+
+def servable(layout: Layout, path: Path | None) -> Path | None:
+    """``path`` if the studio may send it: a regular file itself (not a link, not hard-linked
+    elsewhere), in a folder inside the run; else None. A picture of the run is written by a
+    rename, so it is never linked: a link, or a second name of a file outside, is someone
+    else's file and is not served."""
+    if path is None:
+        return None
+    try:
+        found = path.lstat()
+        root = os.path.realpath(layout.root)
+        folder = os.path.realpath(path.parent)
+    except OSError:
+        return None
+    inside = folder == root or folder.startswith(root + os.sep)
+    return path if stat.S_ISREG(found.st_mode) and found.st_nlink == 1 and inside else None
 
 
 def picture_version(picture: Path | None) -> str | None:
@@ -77,12 +96,18 @@ def caching_headers(request: Request, etag: str, modified: float) -> dict[str, s
 
 
 def file_response(request: Request, path: Path, media_type: str, version: str) -> Response:
-    """The file with caching headers, or 304 when the browser has this version already."""
+    """The file with caching headers, or 304 when the browser has this version already; 404 when
+    it is no regular file by the time it is read (it is opened without following a link)."""
     etag = f'"{version}"'
-    headers = caching_headers(request, etag, path.stat().st_mtime)
-    if _not_modified(request, etag):
-        return Response(status_code=304, headers=headers)
-    return FileResponse(path, media_type=media_type, headers=headers)
+    try:
+        modified = path.lstat().st_mtime
+        headers = caching_headers(request, etag, modified)
+        if _not_modified(request, etag):
+            return Response(status_code=304, headers=headers)
+        data = atomic.read_regular(path, follow=False)
+    except (OSError, TerravolveError):
+        return Response("404: no such file\n", status_code=404, media_type="text/plain")
+    return Response(data, media_type=media_type, headers=headers)
 
 
 def bytes_response(request: Request, data: bytes, media_type: str, version: str, modified: float) -> Response:
@@ -130,7 +155,7 @@ class Thumbnails:
     def _load(self, gid: str, picture: Path, version: str) -> bytes | None:
         target = self.layout.thumbnail_file(gid, version)
         try:
-            return atomic.read_regular(target)
+            return atomic.read_regular(target, follow=False)
         except FileNotFoundError:
             pass
         except TerravolveError:  # not a regular file: make it anew below
@@ -140,7 +165,7 @@ class Thumbnails:
             for old in self.layout.thumbnail_files(gid):
                 if old != target:
                     old.unlink(missing_ok=True)
-            return atomic.read_regular(target)
+            return atomic.read_regular(target, follow=False)
         except (TerravolveError, OSError) as exc:
             log.warning("no thumbnail of %s: %s", picture, exc)
             return None
@@ -226,7 +251,8 @@ class Sheets:
     def cells(self, generation: int, block: int) -> list[tuple[str, Path | None]]:
         from terravolve.report.gather import generation_pictures
 
-        pictures, _ = generation_pictures(self.layout, generation)
+        found, _ = generation_pictures(self.layout, generation)
+        pictures = {gid: path for gid, path in found.items() if servable(self.layout, path) is not None}
         return sheet_pictures(self.layout.genome_ids(generation), pictures, block)
 
     def kept(self, generation: int, block: int, version: str) -> tuple[bool, bytes | None]:
@@ -255,7 +281,7 @@ class Sheets:
               version: str) -> bytes | None:
         target = self.layout.sheet_file(generation, block, version)
         try:
-            return atomic.read_regular(target)
+            return atomic.read_regular(target, follow=False)
         except FileNotFoundError:
             pass
         except TerravolveError:  # not a regular file: make it anew below
@@ -265,7 +291,7 @@ class Sheets:
             for old in self.layout.sheet_files(generation, block):
                 if old != target:
                     old.unlink(missing_ok=True)
-            return atomic.read_regular(target)
+            return atomic.read_regular(target, follow=False)
         except (TerravolveError, OSError) as exc:
             log.warning("no sheet %d of generation %d: %s", block, generation, exc)
             return None

@@ -57,7 +57,7 @@ def serve(layout: Layout, *, host: str = LOOPBACK, port: int = DEFAULT_PORT, ope
     layout.latest_generation()  # a folder without a run fails here, with the CLI's message
     port = port or free_port(host)
     token = new_token()
-    app = create_app(layout, token, render)
+    app = create_app(layout, token, render, host=host)
     # the latest generation's sheets of thumbnails, made while the browser starts
     threading.Thread(target=app.state.sheets.prepare, args=(layout.latest_generation(),),
                      name="studio-thumbnails", daemon=True).start()
