@@ -15,7 +15,7 @@ TINY = ["--size", "48x36"]
 
 @pytest.mark.parametrize("args, message", [
     (["evolve"], "Missing option '--generations'"),
-    (["evolve", "-n", "-1"], "-1 is not in the range x>=0"),
+    (["evolve", "-n", "-1"], "-1 is not in the range 0<=x<=9999"),
     (["evolve", "-n", "1", "--measure", "beauty"], "'beauty' is not one of"),
     (["next", "--measure", "beauty"], "'beauty' is not one of"),
     (["next", "--size", "48"], "is not a size like 320x240"),

@@ -7,6 +7,7 @@ from pathlib import Path
 import click
 
 from terravolve.cli.options import MeasureChoice, RenderRequest, render_options, render_settings, root_option
+from terravolve.core.paths import MAX_GENERATION
 from terravolve.score import DEFAULT_MEASURE
 
 
@@ -15,7 +16,7 @@ def _echo(quiet: bool):  # type: ignore[no-untyped-def]
 
 
 @click.command()
-@click.option("--generations", "-n", type=click.IntRange(min=0), required=True,
+@click.option("--generations", "-n", type=click.IntRange(0, MAX_GENERATION), required=True,
               help="How many generations the measure breeds before handing back.")
 @click.option("--measure", type=MeasureChoice(), default=DEFAULT_MEASURE, show_default=True,
               help="The measure that ranks each generation.")

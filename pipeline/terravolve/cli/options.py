@@ -10,7 +10,14 @@ from typing import TYPE_CHECKING, Any
 
 import click
 
-from terravolve.render.settings import EXPORT_QUALITY, EXPORT_SIZE, QUALITY_NAMES, format_size, size_of_text
+from terravolve.render.settings import (
+    EXPORT_QUALITY,
+    EXPORT_SIZE,
+    MAX_PICTURE_PIXELS,
+    QUALITY_NAMES,
+    format_size,
+    size_of_text,
+)
 from terravolve.score import DEFAULT_MEASURE
 
 
@@ -146,7 +153,8 @@ def parse_size(text: str) -> tuple[int, int]:
     """``320x240`` → (320, 240)."""
     size = size_of_text(text)
     if size is None:
-        raise click.BadParameter(f"{text!r} is not a size like 320x240")
+        raise click.BadParameter(f"{text!r} is not a size like 320x240 of at most "
+                                 f"{MAX_PICTURE_PIXELS // 1_000_000} megapixels")
     return size
 
 

@@ -7,6 +7,7 @@ from pathlib import Path
 import click
 
 from terravolve.cli.options import complete_id, new_root_option, root_option, say
+from terravolve.run import MAX_SEED
 
 mutation_rate_option = click.option(
     "--mutation-rate", type=click.FloatRange(0.0, 1.0), default=None,
@@ -20,7 +21,7 @@ mutation_rate_option = click.option(
                    "[default: experiment1; with --from, the one the genomes name].")
 @click.option("--population", type=click.IntRange(min=2), default=None,
               help="Genomes per generation  [default: 16, or as many as --from names if more].")
-@click.option("--seed", type=click.IntRange(min=0), default=None,
+@click.option("--seed", type=click.IntRange(0, MAX_SEED), default=None,
               help="Seed of the random generation (default: a fresh one, recorded in run.toml).")
 @click.option("--from", "sources", multiple=True, metavar="GENOME.xml",
               type=click.Path(dir_okay=True, path_type=Path),
@@ -58,7 +59,7 @@ def init(profile: str | None, population: int | None, seed: int | None, sources:
               help="The new run's folder (missing or empty, outside this run).")
 @click.option("--population", type=click.IntRange(min=2), default=None,
               help="Genomes per generation of the new run  [default: this run's].")
-@click.option("--seed", type=click.IntRange(min=0), default=None,
+@click.option("--seed", type=click.IntRange(0, MAX_SEED), default=None,
               help="Seed of the new run (default: a fresh one, recorded in its run.toml).")
 @mutation_rate_option
 @root_option

@@ -64,6 +64,8 @@ PATH_STEP = 50.0
 TRACK_OFFSETS = (-500.0, -250.0, 0.0, 250.0, 500.0)
 #: The most frames one fly-over may have (a typo such as --flyover 6000 is refused).
 MAX_FRAMES = 20000
+#: Frames per second a fly-over may play at (fewer than one makes a video no player shows).
+MIN_FPS, MAX_FPS = 1.0, 120.0
 
 
 @dataclass(frozen=True)
@@ -99,6 +101,8 @@ def frame_count(seconds: float, fps: float) -> int:
     if not (math.isfinite(seconds) and seconds > 0 and math.isfinite(fps) and fps > 0):
         raise SettingsError(f"a fly-over needs positive seconds and frames per second, not {seconds:g} s "
                             f"at {fps:g} fps")
+    if not MIN_FPS <= fps <= MAX_FPS:
+        raise SettingsError(f"a fly-over plays at {MIN_FPS:g} to {MAX_FPS:g} frames per second, not {fps:g}")
     count = max(1, round(seconds * fps))
     if count > MAX_FRAMES:
         raise SettingsError(f"a fly-over of {seconds:g} s at {fps:g} fps is {count} frames, above "

@@ -28,7 +28,7 @@ from terravolve.render.generation import cores, run_jobs
 from terravolve.render.job import LIGHT, RenderJob, RenderRecord, RenderSummary, is_up_to_date, write_settings
 from terravolve.render.manifest import RenderStatus
 from terravolve.render.scene import scene_text
-from terravolve.render.settings import RenderSettings, quality_of
+from terravolve.render.settings import RenderSettings, quality_of, size_problem
 from terravolve.render.tone import tone_map
 
 #: What an export renders at unless told otherwise.
@@ -70,11 +70,12 @@ def plan_exports(layout: Layout, ids: Iterable[str], settings: RenderSettings, *
 
 
 def check_export_settings(settings: RenderSettings) -> None:
-    """SettingsError (exit 3) for an unknown quality or an empty size."""
-    size, quality = settings.size, settings.quality
-    quality_of(quality)
-    if size[0] < 1 or size[1] < 1:
-        raise SettingsError(f"picture size {size[0]}x{size[1]} is empty")
+    """SettingsError (exit 3) for an unknown quality or a size no render makes (RenderSettings
+    checks both; settings made otherwise are checked again here)."""
+    quality_of(settings.quality)
+    problem = size_problem(settings.size)
+    if problem is not None:
+        raise SettingsError(problem)
 
 
 def export_genomes(layout: Layout, ids: Iterable[str]) -> list[Genome]:

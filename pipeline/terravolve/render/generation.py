@@ -21,7 +21,15 @@ from terravolve.render.job import RenderJob, RenderRecord, RenderSummary, is_up_
 from terravolve.render.manifest import ManifestEntry, RenderStatus, read_render_manifest, write_render_manifest
 from terravolve.render.sandbox import remove_abandoned, require_sandbox
 from terravolve.render.scene import write_scene
-from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE, Quality, RenderSettings, format_size, quality_of
+from terravolve.render.settings import (
+    DEFAULT_RETRIES,
+    DEFAULT_SIZE,
+    Quality,
+    RenderSettings,
+    format_size,
+    quality_of,
+    size_problem,
+)
 from terravolve.render.shard import Shard, ShardRow, read_shard_manifests, select, write_shard_manifest
 
 
@@ -30,8 +38,9 @@ def plan_jobs(layout: Layout, genomes: Iterable[Genome], *, size: tuple[int, int
               retries: int = DEFAULT_RETRIES, sandbox: bool = True) -> list[RenderJob]:
     """Write the scenes (from the genomes, always) and POV-Ray's settings; one job per genome, absolute paths."""
     quality_of(quality)
-    if size[0] < 1 or size[1] < 1:
-        raise SettingsError(f"picture size {size[0]}x{size[1]} is empty")
+    problem = size_problem(size)
+    if problem is not None:
+        raise SettingsError(problem)
     jobs = []
     for genome in genomes:
         scene, text = write_scene(layout, genome, quality)

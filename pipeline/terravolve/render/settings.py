@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from enum import StrEnum
 
@@ -48,12 +49,33 @@ def format_size(size: tuple[int, int]) -> str:
     return f"{size[0]}x{size[1]}"
 
 
+#: The largest picture a render makes: 50 megapixels (an 8K UHD picture, 7680x4320, is 33),
+#: and no side over 32768 pixels. Checked before anything is rendered.
+MAX_PICTURE_PIXELS = 50_000_000
+MAX_PICTURE_SIDE = 32768
+#: A size as written: ASCII digits, ``x``, ASCII digits.
+SIZE_TEXT = re.compile(r"([0-9]{1,6})x([0-9]{1,6})")
+
+
 def size_of_text(text: str) -> tuple[int, int] | None:
-    """``320x240`` → (320, 240); None when the text is no such size."""
-    width, sep, height = text.lower().partition("x")
-    if not sep or not width.isdigit() or not height.isdigit() or int(width) < 1 or int(height) < 1:
+    """``320x240`` → (320, 240); None when the text is no such size (or too large a picture)."""
+    match = SIZE_TEXT.fullmatch(text.lower())
+    if match is None:
         return None
-    return int(width), int(height)
+    width, height = int(match[1]), int(match[2])
+    return (width, height) if size_problem((width, height)) is None else None
+
+
+def size_problem(size: tuple[int, int]) -> str | None:
+    """What is wrong with a picture size, or None: empty, a side over MAX_PICTURE_SIDE, or more
+    than MAX_PICTURE_PIXELS pixels."""
+    width, height = size
+    if width < 1 or height < 1:
+        return f"picture size {width}x{height} is empty"
+    if max(width, height) > MAX_PICTURE_SIDE or width * height > MAX_PICTURE_PIXELS:
+        return (f"picture size {width}x{height} is too large (at most {MAX_PICTURE_PIXELS // 1_000_000} "
+                f"megapixels, {MAX_PICTURE_SIDE} pixels a side)")
+    return None
 
 
 @dataclass(frozen=True)
@@ -81,9 +103,9 @@ class RenderSettings:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "quality", quality_of(self.quality))
-        width, height = self.size
-        if width < 1 or height < 1:
-            raise SettingsError(f"picture size {width}x{height} is empty")
+        problem = size_problem(self.size)
+        if problem is not None:
+            raise SettingsError(problem)
         if self.jobs is not None and self.jobs < 1:
             raise SettingsError(f"renders at once must be at least 1, not {self.jobs}")
         if self.timeout is not None and not self.timeout > 0:

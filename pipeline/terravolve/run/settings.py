@@ -17,6 +17,7 @@ from terravolve.model.genome import Genome, random_genomes
 from terravolve.model.genome_xml import write_genome
 from terravolve.model.profile import Profile, load_profile
 from terravolve.render.settings import DEFAULT_QUALITY, DEFAULT_SIZE, QUALITY_NAMES, format_size, size_of_text
+from terravolve.run import MAX_POPULATION, MAX_SEED
 from terravolve.run.records import recorded_quality
 
 
@@ -57,10 +58,6 @@ class RunSettings:
 
 #: Genomes a generation when none is asked for: the paper's 16.
 DEFAULT_POPULATION = 16
-#: No run needs more genomes a generation (the paper's had 16); more would exhaust memory.
-MAX_POPULATION = 10_000
-#: Seeds are what numpy's SeedSequence takes: whole numbers >= 0 (the CLI's are 32-bit).
-MAX_SEED = 2**128 - 1
 
 
 def has_settings(layout: Layout) -> bool:

@@ -498,6 +498,8 @@ def load_plugins(registry: dict[str, Measure]) -> None:
             warnings.warn(f"measure plugin {entry.name!r} ({entry.value}) is left out: {exc}", stacklevel=2)
 
 
+#: The largest weight of a term in a weighted combination.
+MAX_WEIGHT = 1e6
 #: A measure's name: what a weighted combination's terms are made of.
 NAME = re.compile(r"[a-z][a-z0-9_]*")
 #: One term of a weighted combination: an optional weight and ``*``, then a name.
@@ -524,6 +526,8 @@ def weighted_terms(measure: str) -> tuple[tuple[str, float], ...] | None:
             raise KeyError(f"cannot read {part!r} in measure {measure!r}: write terms like 0.5*colourfulness "
                            "joined by +")
         name, weight = match["name"], float(match["weight"] or 1)
+        if not weight <= MAX_WEIGHT:  # inf from 400 nines, or a weight that swamps every other
+            raise KeyError(f"measure {measure!r}: a weight is at most {MAX_WEIGHT:g}")
         if name not in MEASURES and name not in LEARNED:
             raise KeyError(f"unknown measure {name!r} in {measure!r} (per-image measures: "
                            f"{', '.join([*MEASURES, *LEARNED])})")

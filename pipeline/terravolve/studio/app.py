@@ -24,7 +24,15 @@ from starlette.routing import Route
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from terravolve.core.errors import BusyError, TerravolveError, error_lines
-from terravolve.core.paths import STUDIO_STATIC, STUDIO_TEMPLATES, Layout, is_genome_id, parse_genome_id, templates_dir
+from terravolve.core.paths import (
+    MAX_GENERATION,
+    STUDIO_STATIC,
+    STUDIO_TEMPLATES,
+    Layout,
+    is_genome_id,
+    parse_genome_id,
+    templates_dir,
+)
 from terravolve.core.templates import template_environment
 from terravolve.model.genome_xml import read_genome
 from terravolve.rank.ranking import Ranking
@@ -319,7 +327,8 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
         try:
             if body.get("kind") == "autopilot":
                 generations, measure = body.get("generations"), body.get("measure", "gcf")
-                if not isinstance(generations, int) or generations < 1 or not isinstance(measure, str):
+                if (not isinstance(generations, int) or isinstance(generations, bool)
+                        or not 1 <= generations <= MAX_GENERATION or not isinstance(measure, str)):
                     return JSONResponse({"error": error_lines("autopilot needs a number of generations "
                                                               "and a measure")}, 400)
                 if measure not in measure_names():
