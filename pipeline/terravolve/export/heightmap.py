@@ -201,7 +201,7 @@ def read_heightmap(path: Path, sidecar_path: Path) -> tuple[npt.NDArray[np.float
     try:
         info = json.loads(atomic.read_regular(sidecar_path).decode("utf-8"))
         low, high = float(info["height_range"]["low"]), float(info["height_range"]["high"])
-    except (OSError, InputError, UnicodeDecodeError, ValueError, KeyError, TypeError) as exc:
+    except (OSError, InputError, UnicodeDecodeError, ValueError, KeyError, TypeError, RecursionError) as exc:
         raise DamagedFileError(f"not a height map's sidecar ({exc})", sidecar_path) from None
     grey = read_grey16(path)
     return low + grey.astype(np.float64) / GREY_LEVELS * (high - low), info

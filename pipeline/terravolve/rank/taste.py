@@ -205,7 +205,7 @@ def _read_model(layout: Layout) -> TasteModel | None:
         weights = data["weights"]
         return TasteModel(tuple(weights), tuple(float(w) for w in weights.values()),
                           tuple(int(g) for g in data["generations"]), int(data["pairs"]), str(data["digest"]))
-    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+    except (OSError, ValueError, KeyError, TypeError, AttributeError, RecursionError):
         return None  # a missing or damaged model is fitted again
 
 

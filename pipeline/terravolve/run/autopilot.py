@@ -72,6 +72,8 @@ def read_autopilot(layout: Layout) -> Autopilot | None:
         raise bad(f"not valid TOML: {exc}") from None
     except UnicodeDecodeError:
         raise bad("not UTF-8 text") from None
+    except (RecursionError, ValueError) as exc:  # nested too deep, a number of thousands of digits
+        raise bad(type(exc).__name__) from None
     for key in ("start", "target"):
         value = data.get(key)
         if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= 9999:

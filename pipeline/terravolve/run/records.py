@@ -36,6 +36,6 @@ def recorded_quality(layout: Layout, generation: int) -> str | None:
     """
     try:
         found = tomllib.loads(atomic.read_text(layout.autopilot_record(generation)))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+    except (OSError, ValueError, RecursionError):  # ValueError: not UTF-8, not TOML, a huge number
         return None
     return str(found["quality"]) if found.get("quality") in QUALITY_NAMES else None

@@ -137,7 +137,7 @@ def _load_cache(path: Path) -> dict[str, dict[str, float]]:
         current = {n for n, v in data["measures"].items() if _versions().get(n) == v}
         return {digest: {n: float(x) for n, x in values.items() if n in current}
                 for digest, values in data["pictures"].items()}
-    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+    except (OSError, ValueError, KeyError, TypeError, AttributeError, RecursionError):
         return {}  # a missing or damaged cache only costs a re-measure
 
 
