@@ -17,6 +17,7 @@ import pytest
 from click.testing import CliRunner
 
 from terravolve.cli import cli
+from terravolve.core.errors import DamagedFileError
 from terravolve.core.paths import Layout
 from terravolve.run.settings import init_run
 from tests.helpers.runs import place_pictures, snapshot
@@ -279,3 +280,46 @@ def test_a_fifo_where_a_file_should_be_is_refused_at_once(tmp_path: Path, relati
     assert result.returncode == 3, result.stderr
     [line] = result.stderr.splitlines()
     assert line.endswith(f"{fifo}: is a FIFO, not a regular file"), line
+
+
+def test_a_scores_file_listing_an_id_twice_or_one_of_no_genome_is_damaged(tmp_path: Path) -> None:
+    from terravolve.score.scores import read_scores
+
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", 4, 8)
+    _paint(layout)
+    assert CliRunner().invoke(cli, ["score", "0", "--root", str(layout.root)]).exit_code == 0
+    text = layout.scores_file(0).read_text(encoding="utf-8")
+    rows = [line for line in text.splitlines() if line.startswith("g0000-")]
+    for changed in (text + rows[0] + "\n", text.replace("g0000-03", "g0000-09"),
+                    text.replace("g0000-03", "g0001-03")):
+        layout.scores_file(0).write_text(changed, encoding="utf-8")
+        result = CliRunner().invoke(cli, ["rank", "0", "--root", str(layout.root)])
+        assert result.exit_code == 3, result.output
+        assert "scores.tsv" in result.output and "Traceback" not in result.output
+        with pytest.raises(DamagedFileError):
+            read_scores(layout, 0)
+
+
+@pytest.mark.parametrize("kind", ["fifo", "folder"])
+def test_a_ranking_txt_that_is_no_file_is_refused_not_ignored(tmp_path: Path, kind: str) -> None:
+    import os
+
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", 4, 8)
+    path = layout.person_ranking_file(0)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    os.mkfifo(path) if kind == "fifo" else path.mkdir()
+    result = CliRunner().invoke(cli, ["rank", "0", "--root", str(layout.root)])
+    assert result.exit_code == 3, result.output
+    assert "ranking.txt" in result.output and "not a regular file" in result.output
+
+
+def test_a_taste_model_with_nan_weights_is_fitted_again(tmp_path: Path) -> None:
+    import json
+
+    from terravolve.rank.taste import _read_model
+
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", 4, 8)
+    layout.taste_file.parent.mkdir(parents=True, exist_ok=True)
+    layout.taste_file.write_text(json.dumps({"version": 1, "weights": {"gcf": float("nan")}, "generations": [0],
+                                             "pairs": 1, "digest": "x"}), encoding="utf-8")
+    assert _read_model(layout) is None

@@ -33,6 +33,7 @@ ranks a generation through it. A ranking's Decider says who decided its places.
 from __future__ import annotations
 
 import math
+import os
 import re
 from collections import defaultdict
 from collections.abc import Iterable, Mapping, Sequence
@@ -283,7 +284,7 @@ def read_claims(layout: Layout, generation: int,
         errors += problems
     person_ranking_file = layout.person_ranking_file(generation)
     where = f"new {person_ranking_file.name}" if ranking_text is not None else person_ranking_file.name
-    if ranking_text is None and person_ranking_file.is_file():
+    if ranking_text is None and os.path.lexists(person_ranking_file):  # a FIFO or folder is refused
         try:
             ranking_text = atomic.read_text(person_ranking_file)
         except (OSError, UnicodeDecodeError) as exc:

@@ -203,6 +203,8 @@ def _read_model(layout: Layout) -> TasteModel | None:
         if data.get("version") != MODEL_VERSION:
             return None
         weights = data["weights"]
+        if not all(math.isfinite(float(w)) for w in weights.values()):
+            return None  # NaN or infinite weights would score NaN: fitted again
         return TasteModel(tuple(weights), tuple(float(w) for w in weights.values()),
                           tuple(int(g) for g in data["generations"]), int(data["pairs"]), str(data["digest"]))
     except (OSError, ValueError, KeyError, TypeError, AttributeError, RecursionError):

@@ -32,7 +32,7 @@ from terravolve.core.errors import (
     shown,
 )
 from terravolve.core.images import grey8, image_size, read_rgb8
-from terravolve.core.paths import Layout, generation_name, is_genome_id
+from terravolve.core.paths import Layout, generation_name, is_genome_id, parse_genome_id
 from terravolve.score.measures import (
     COMBINATIONS,
     LEARNED,
@@ -342,6 +342,10 @@ def parse_scores(text: str, path: Path, generation: int) -> ScoreTable:
     for number, row in enumerate(parsed.rows, start=1):
         if len(row) != len(header) or not is_genome_id(row[0]):
             raise bad(f"row {number} is malformed")
+        if row[0] in ids:
+            raise bad(f"row {number}: {row[0]} is listed twice")
+        if parse_genome_id(row[0])[0] != generation:
+            raise bad(f"row {number}: {row[0]} is no genome of generation {generation}")
         ids.append(row[0])
         for name, column in columns.items():
             try:
@@ -368,7 +372,14 @@ def read_scores(layout: Layout, generation: int) -> ScoreTable | None:
     """The scores of a generation as last written by ``score``, or None if never scored."""
     path = layout.scores_file(generation)
     text = tables.read_table_text(path, _unreadable)
-    return None if text is None else parse_scores(text, path, generation)
+    if text is None:
+        return None
+    table = parse_scores(text, path, generation)
+    unknown = sorted(set(table.ids) - set(layout.genome_ids(generation)))
+    if unknown:
+        raise DamagedFileError(f"scores {', '.join(unknown[:3])}{' …' if len(unknown) > 3 else ''}, which "
+                               f"generation {generation} does not hold (rerun `terravolve score`)", path)
+    return table
 
 
 def measure_totals(layout: Layout, generation: int, measure: str | None = None, *,
