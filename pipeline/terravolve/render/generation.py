@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import os
 import sys
 import time
@@ -17,7 +18,7 @@ from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome
 from terravolve.render.backends import BACKENDS, BackendOptions, TaskLost, local_workers
 from terravolve.render.batch import BATCH_MAX_PIXELS, RenderUnit, jobs_of, plan_units, render_unit
-from terravolve.render.job import RenderJob, RenderRecord, RenderSummary, is_up_to_date, write_settings
+from terravolve.render.job import RenderJob, RenderRecord, RenderSummary, is_up_to_date, record_maker, write_settings
 from terravolve.render.manifest import ManifestEntry, RenderStatus, read_render_manifest, write_render_manifest
 from terravolve.render.sandbox import remove_abandoned, require_sandbox
 from terravolve.render.scene import write_scene
@@ -186,13 +187,19 @@ def run_jobs(jobs: list[RenderJob], *, n_jobs: int | None = None, backend: str =
     except KeyError:
         raise SettingsError(f"unknown render backend {backend!r} (known: {', '.join(BACKENDS)})") from None
     groups = group_identical(jobs)
-    if any(group[0].sandbox and not is_up_to_date(group[0]) for group in groups):
-        require_sandbox()  # stop before any render when none can be sandboxed
     firsts = {group[0].id: group for group in groups}
     unique = [group[0] for group in groups]
+    # what is up to date is told here, in this process: no worker is started for it
+    fresh = [job for job in unique if is_up_to_date(job)]
+    fresh_ids = {job.id for job in fresh}
+    pending = [job for job in unique if job.id not in fresh_ids]
+    if any(job.sandbox for job in pending):
+        require_sandbox()  # stop before any render when none can be sandboxed
     workers = n_jobs or default_jobs()
     local = local_workers(backend, workers)
-    units: list[RenderUnit] = plan_units(unique, local, batch_pixels) if local is not None else list(unique)
+    units: list[RenderUnit] = plan_units(pending, local, batch_pixels) if local is not None else list(pending)
+    cached: list[list[RenderRecord] | TaskLost[RenderUnit]] = [
+        [record_maker(job)(RenderStatus.CACHED)] for job in fresh]
 
     from tqdm import tqdm
 
@@ -200,8 +207,8 @@ def run_jobs(jobs: list[RenderJob], *, n_jobs: int | None = None, backend: str =
     show = progress and sys.stderr.isatty()
     with tqdm(total=len(jobs), unit="picture", desc=label, disable=not show,
               dynamic_ncols=True) as bar:
-        results: Iterator[list[RenderRecord] | TaskLost[RenderUnit]] = parallel_map(
-            render_unit, units, workers, options)
+        results: Iterator[list[RenderRecord] | TaskLost[RenderUnit]] = itertools.chain(
+            cached, parallel_map(render_unit, units, workers, options) if units else ())
         for answer in results:
             for result in lost_records(answer) if isinstance(answer, TaskLost) else answer:
                 group = firsts[result.id]
