@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import importlib
+import os
+import sys
 from typing import Any
 
 import click
@@ -35,6 +37,12 @@ class TerravolveGroup(click.Group):
         except KeyboardInterrupt:
             click.echo("terravolve: interrupted", err=True)
             ctx.exit(130)
+        except BrokenPipeError:
+            # the reader went away (`terravolve rank | head -1`): stop quietly, as git and ls do;
+            # what is still buffered goes nowhere, so that leaving does not raise again
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            ctx.exit(0)
         except OSError as exc:
             # The safety net: a write path without its own WriteError (a full disk, a
             # read-only folder) still ends on one line naming the file and the cause.
@@ -80,6 +88,7 @@ COMMAND_MODULES = (
     "evolve",
     "slurm",
     "studio",
+    "doctor",
 )
 
 
