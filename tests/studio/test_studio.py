@@ -597,3 +597,19 @@ def test_a_request_for_another_host_name_is_refused_even_with_the_token(client: 
     assert client.get(f"/?token={TOKEN}", headers={"host": "evil.example:8765"}).status_code == 403
     for host in ["127.0.0.1:8765", "localhost:8765", "[::1]:8765"]:
         assert client.get(f"/?token={TOKEN}", headers={"host": host}, follow_redirects=False).status_code != 403
+
+
+def test_a_busy_port_fails_on_one_line_before_any_address_is_shown(studio_run: Layout) -> None:
+    import socket
+
+    from terravolve.core.errors import BusyError
+    from terravolve.studio.server import serve
+
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen(1)
+        port = taken.getsockname()[1]
+        shown: list[str] = []
+        with pytest.raises(BusyError, match=f"port {port} on 127.0.0.1 is in use"):
+            serve(studio_run, port=port, open_browser=False, echo=shown.append)
+        assert shown == []  # no address with a token that would lead to the other studio

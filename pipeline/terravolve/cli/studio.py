@@ -34,7 +34,7 @@ def studio(port: int, host: str | None, no_browser: bool, render: RenderRequest,
     # the run's size and quality, as for `next`: the studio breeds as `next` does
     settings = render_settings(root, render, same_as_run=True)
     serve(Layout(root), host=host or LOOPBACK, port=port, open_browser=not no_browser, render=settings,
-          echo=click.echo, quiet=quiet)
+          echo=(lambda _: None) if quiet else click.echo)
 
 
 COMMANDS = [studio]

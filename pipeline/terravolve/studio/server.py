@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import errno
 import ipaddress
 import secrets
+import socket
 import threading
 import webbrowser
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any
 
+from terravolve.core.errors import BusyError
 from terravolve.core.paths import Layout
 from terravolve.render.settings import RenderSettings
 
@@ -36,6 +39,29 @@ def studio_url(host: str, port: int, token: str) -> str:
     return f"http://{shown}:{port}/?token={token}"
 
 
+def listening_socket(host: str, port: int) -> socket.socket:
+    """A socket bound to ``host``:``port`` (0: any free port) and listening, made before the address
+    is printed or opened, so a busy port fails first, on one line, and no browser is sent to
+    another studio.
+
+    Raises:
+        BusyError: the port is taken (another studio, say), or the address is not this machine's.
+    """
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    sock = socket.socket(family, socket.SOCK_STREAM)
+    try:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        sock.bind((host, port))
+        sock.listen(128)
+    except OSError as exc:
+        sock.close()
+        if exc.errno == errno.EADDRINUSE:
+            raise BusyError(f"port {port} on {host} is in use (another studio?): give another with "
+                            "--port, or --port 0 for any free one") from None
+        raise BusyError(f"cannot listen on {host}:{port}: {exc.strerror or exc}") from None
+    return sock
+
+
 def free_port(host: str) -> int:
     """A port nobody listens on now (for ``--port 0``)."""
     import socket
@@ -47,30 +73,31 @@ def free_port(host: str) -> int:
 
 
 def serve(layout: Layout, *, host: str = LOOPBACK, port: int = DEFAULT_PORT, open_browser: bool = True,
-          render: RenderSettings = RenderSettings(), echo: Callable[[str], None] = print,
-          quiet: bool = False) -> None:
+          render: RenderSettings = RenderSettings(), echo: Callable[[str], None] = print) -> None:
     """Run the studio until interrupted; prints (and opens) its address with the token."""
     import uvicorn
 
     from terravolve.studio.app import create_app
 
     layout.latest_generation()  # a folder without a run fails here, with the CLI's message
-    port = port or free_port(host)
+    sock = listening_socket(host, port)  # a busy port fails here, before any address is shown
+    port = int(sock.getsockname()[1])
     token = new_token()
     app = create_app(layout, token, render, host=host)
     # the latest generation's sheets of thumbnails, made while the browser starts
     threading.Thread(target=app.state.sheets.prepare, args=(layout.latest_generation(),),
                      name="studio-thumbnails", daemon=True).start()
-    config = uvicorn.Config(app, host=host, port=port, log_level="warning" if quiet else "info",
-                            access_log=False)
+    # uvicorn's own lines would show the address without its token: only its warnings are shown
+    config = uvicorn.Config(app, host=host, port=port, log_level="warning", access_log=False)
     server = uvicorn.Server(config)
     url = studio_url(host, port, token)
     echo(f"the studio of {layout.root.resolve()} is at {url}")
     if open_browser:
         webbrowser.open(url)
     try:
-        server.run()
+        server.run(sockets=[sock])
     finally:
+        sock.close()
         app.state.breeder.stop()
 
 
