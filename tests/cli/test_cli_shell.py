@@ -21,3 +21,24 @@ def test_a_closed_pipe_ends_a_command_quietly(tmp_path: Path) -> None:
         os.close(write)
     assert done.returncode == 0, done.stderr
     assert done.stderr == ""
+
+
+def test_every_option_may_come_from_the_environment(tmp_path: Path) -> None:
+    env = {**os.environ, "TERRAVOLVE_INIT_POPULATION": "3", "TERRAVOLVE_INIT_SEED": "7"}
+    done = subprocess.run([sys.executable, "-m", "terravolve", "init", "--root", str(tmp_path / "run")],
+                          env=env, capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert len(list((tmp_path / "run" / "genomes" / "gen-0000").glob("*.xml"))) == 3
+    assert "seed = 7" in (tmp_path / "run" / "genomes" / "run.toml").read_text(encoding="utf-8")
+
+
+def test_completion_prints_code_that_completes_profiles(tmp_path: Path) -> None:
+    for shell in ("bash", "zsh", "fish"):
+        done = subprocess.run([sys.executable, "-m", "terravolve", "completion", shell],
+                              capture_output=True, text=True, timeout=60)
+        assert done.returncode == 0 and "_TERRAVOLVE_COMPLETE" in done.stdout, done.stderr
+    env = {**os.environ, "COMP_WORDS": "terravolve init --profile experi", "COMP_CWORD": "3",
+           "_TERRAVOLVE_COMPLETE": "bash_complete"}
+    done = subprocess.run([sys.executable, "-m", "terravolve"], env=env, capture_output=True, text=True,
+                          timeout=60, cwd=tmp_path)
+    assert done.stdout.split() == ["plain,experiment1", "plain,experiment2"], done.stdout

@@ -89,6 +89,7 @@ COMMAND_MODULES = (
     "slurm",
     "studio",
     "doctor",
+    "shell",
 )
 
 
@@ -118,8 +119,13 @@ def _register() -> None:
 _register()
 
 
+#: Every option may be given in the environment: TERRAVOLVE_<COMMAND>_<OPTION>, say
+#: TERRAVOLVE_RENDER_JOBS=4 or TERRAVOLVE_EXPORT_SIZE=3840x2160 (the command line wins).
+ENV_PREFIX = "TERRAVOLVE"
+
+
 def main() -> None:
-    cli(prog_name="terravolve")
+    cli(prog_name="terravolve", auto_envvar_prefix=ENV_PREFIX)
 
 
 if __name__ == "__main__":  # pragma: no cover

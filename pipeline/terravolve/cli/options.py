@@ -30,6 +30,15 @@ def _find_run(ctx: click.Context, param: click.Parameter, value: Path | None) ->
     return Path(".") if found == Path.cwd().absolute() else found
 
 
+def complete_profile(ctx: click.Context, param: click.Parameter, incomplete: str) -> list[str]:
+    """The shipped profiles' names, and the run's own (genomes/profiles/), for --profile."""
+    from terravolve.core.paths import Layout, shipped_profiles_dir
+
+    folders = [shipped_profiles_dir(), Layout(_run_root(ctx)).profiles_dir]
+    names = sorted({p.stem for folder in folders if folder.is_dir() for p in folder.glob("*.toml")})
+    return [name for name in names if name.startswith(incomplete)]
+
+
 def _run_root(ctx: click.Context) -> Path:
     """The run folder a command line names so far (for completion): --root, or the one we are in."""
     from terravolve.core.paths import find_run

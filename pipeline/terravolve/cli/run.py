@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from terravolve.cli.options import complete_id, new_root_option, root_option, say
+from terravolve.cli.options import complete_id, complete_profile, new_root_option, root_option, say
 from terravolve.run import MAX_SEED
 
 mutation_rate_option = click.option(
@@ -16,7 +16,7 @@ mutation_rate_option = click.option(
 
 
 @click.command()
-@click.option("--profile", default=None,
+@click.option("--profile", default=None, shell_complete=complete_profile,
               help="A profile name (genomes/profiles/NAME.toml) or the path of a profile file  "
                    "[default: experiment1; with --from, the one the genomes name].")
 @click.option("--population", type=click.IntRange(min=2), default=None,
