@@ -613,3 +613,19 @@ def test_a_busy_port_fails_on_one_line_before_any_address_is_shown(studio_run: L
         with pytest.raises(BusyError, match=f"port {port} on 127.0.0.1 is in use"):
             serve(studio_run, port=port, open_browser=False, echo=shown.append)
         assert shown == []  # no address with a token that would lead to the other studio
+
+
+def test_the_browser_finds_an_icon(authed: TestClient) -> None:
+    icon = authed.get("/favicon.ico")
+    assert icon.status_code == 200 and icon.headers["content-type"].startswith("image/svg+xml")
+    assert icon.content.startswith(b"<svg")
+
+
+def test_gene_values_are_shown_to_four_digits(authed: TestClient, studio_run: Layout) -> None:
+    import re
+
+    page = authed.get("/genome/g0001-03").text
+    values = re.findall(r'<th scope="row">[a-z_]+</th><td>([-0-9.e+]+) ', page)
+    assert values and all("e" not in v and len(v.replace("-", "").replace(".", "").lstrip("0")) <= 5
+                          for v in values), values
+    assert any("." in v for v in values)  # fractions are shown, cut to four digits

@@ -15,10 +15,8 @@ from terravolve.cli.options import json_option, root_option, say
 @json_option
 def show(genome: Path, as_json: bool) -> None:
     """Print a genome's genes: name, code, value and range."""
+    from terravolve.model.genes import display_value as format_value
     from terravolve.model.genome_xml import read_genome
-
-    def format_value(v: float) -> str:
-        return f"{v:.6g}"
 
     g = read_genome(genome)
     if as_json:

@@ -125,6 +125,12 @@ def format_value(value: float) -> str:
     return repr(value)
 
 
+def display_value(value: float) -> str:
+    """A value for a person to read: four significant digits (``21.18``, not ``21.176470588235297``),
+    whole numbers from 1000 on (``13440``, not ``1.344e+04``)."""
+    return f"{value:.0f}" if abs(value) >= 1000 else f"{value:.4g}"
+
+
 def values_agree(value: float, code: int, spec: GeneSpec) -> bool:
     """Whether a written value is the decoding of its code (to 1% of a step)."""
     expected = decode_gene(code, spec)

@@ -145,6 +145,12 @@ async def _run_problem(request: Request, exc: Exception) -> Response:
     return PlainTextResponse("409: " + "\n".join(error_lines(exc)) + "\n", 409)
 
 
+#: The studio's icon: a ridge under a sun (the browser asks for it on every page).
+FAVICON = (b'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 16 16"><rect width="16" height="16" '
+           b'fill="#8fb6d9"/><circle cx="11.5" cy="4.5" r="2" fill="#fff3c4"/><path d="M0 16 5 7l3 4 2-3 6 '
+           b'8z" fill="#5b6b4e"/></svg>')
+
+
 def _ranking_json(ranking: Ranking) -> dict[str, object]:
     return {"user": {gid: ranking.entry(gid).rank for gid in ranking.person_ranked},
             "ranks": {e.id: e.rank for e in ranking.entries}, "error": []}
@@ -274,6 +280,9 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
             return PlainTextResponse("404: no export of that name\n", 404)
         return file_response(request, found, "image/png", version)
 
+    async def favicon(request: Request) -> Response:
+        return Response(FAVICON, media_type="image/svg+xml", headers={"Cache-Control": "private, max-age=86400"})
+
     async def static(request: Request) -> Response:
         name = request.path_params["name"]
         if name not in STUDIO_STATIC:
@@ -364,6 +373,7 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
         Route("/sheet/{number:int}/{block:int}", sheet),
         Route("/export/{name}", export),
         Route("/static/{name}", static),
+        Route("/favicon.ico", favicon),
         Route("/generation/{number:int}/rank", rank, methods=["POST"]),
         Route("/keep", keep, methods=["POST"]),
         Route("/breed", breed, methods=["POST"]),

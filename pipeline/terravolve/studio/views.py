@@ -10,7 +10,7 @@ from pathlib import Path
 from terravolve.core.errors import TerravolveError, error_lines
 from terravolve.core.paths import Layout, is_genome_id, parse_genome_id
 from terravolve.export.picture import Export, list_exports
-from terravolve.model.genes import GeneSpec, format_value
+from terravolve.model.genes import GeneSpec, display_value
 from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome
 from terravolve.rank.favourites import favourites_or_none
@@ -224,8 +224,8 @@ class GenomePage:
 
 def _range(spec: GeneSpec) -> str:
     if spec.static:
-        return f"static {format_value(spec.minimum)}"
-    return f"{format_value(spec.minimum)} … {format_value(spec.maximum)}"
+        return f"static {display_value(spec.minimum)}"
+    return f"{display_value(spec.minimum)} … {display_value(spec.maximum)}"
 
 
 def _genome_or_none(layout: Layout, gid: str, read: GenomeReader) -> Genome | None:
@@ -242,7 +242,7 @@ def gene_rows(genome: Genome, parents: Sequence[tuple[str, Genome | None]]) -> l
                  for _, parent in parents]
         compared = [ParentGene(pid, parent_code, parent_code is not None and parent_code != code)
                     for (pid, _), parent_code in zip(parents, codes, strict=True)]
-        rows.append(GeneRow(spec.name, spec.unit, format_value(genome.values[spec.name]), code,
+        rows.append(GeneRow(spec.name, spec.unit, display_value(genome.values[spec.name]), code,
                             _range(spec), spec.static, compared))
     return rows
 
