@@ -118,6 +118,21 @@ def test_an_unfinished_autopilot_of_another_measure_is_not_mixed(tmp_path: Path)
     assert snapshot(root) == before
 
 
+def test_an_autopilot_the_person_stopped_makes_way_for_another_measure(tmp_path: Path) -> None:
+    from terravolve.render.settings import RenderSettings
+    from terravolve.run.autopilot import plan_autopilot
+
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", 4, 3)
+    layout.autopilot_file.parent.mkdir(parents=True)
+    layout.autopilot_file.write_text('start = 0\ntarget = 3\nmeasure = "both"\nstopped = true\n'
+                                     'size = "48x36"\nquality = "draft"\n')
+    settings = RenderSettings((48, 36))
+    plan, resumed = plan_autopilot(layout, 1, "gcf", render=settings)
+    assert not resumed and (plan.measure, plan.target, plan.stopped) == ("gcf", 1, False)
+    plan, resumed = plan_autopilot(layout, 1, "both", render=settings)
+    assert resumed and plan.target == 3  # asked for again as it was: it resumes
+
+
 def _pictures(root: Path) -> dict[str, bytes]:
     return {k: v for k, v in snapshot(root).items() if k.endswith(".png")}
 

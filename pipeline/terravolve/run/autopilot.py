@@ -44,6 +44,8 @@ class Autopilot:
     """An autopilot run: from ``start`` to ``target``, ranked by ``measure``, rendered at ``size`` and ``quality``.
 
     ``size`` and ``quality`` are None in the state files of older versions (not checked).
+    ``stopped``: the person stopped it (the studio's Stop) and took the run back: the same call
+    resumes it, but it does not hold the run to its measure.
     """
 
     start: int
@@ -52,6 +54,7 @@ class Autopilot:
     finished: bool = False
     size: str | None = None
     quality: str | None = None
+    stopped: bool = False
 
     def to_toml(self) -> str:
         data = {name: value for name, value in asdict(self).items() if value is not None}
@@ -80,14 +83,14 @@ def read_autopilot(layout: Layout) -> Autopilot | None:
             raise bad(f"{key} must be a generation number 0..9999, not {shown(value)}")
     if not isinstance(data.get("measure"), str):
         raise bad("measure must be the name of a measure")
-    finished = data.get("finished", False)
-    if not isinstance(finished, bool):
-        raise bad("finished must be true or false")
+    finished, stopped = data.get("finished", False), data.get("stopped", False)
+    if not isinstance(finished, bool) or not isinstance(stopped, bool):
+        raise bad("finished and stopped must be true or false")
     size, quality = data.get("size"), data.get("quality")
     for key, value in (("size", size), ("quality", quality)):
         if value is not None and not isinstance(value, str):
             raise bad(f"{key} must be text, not {shown(value)}")
-    return Autopilot(data["start"], data["target"], data["measure"], finished, size, quality)
+    return Autopilot(data["start"], data["target"], data["measure"], finished, size, quality, stopped)
 
 
 def plan_autopilot(layout: Layout, generations: int, measure: str,
@@ -96,14 +99,22 @@ def plan_autopilot(layout: Layout, generations: int, measure: str,
 
     Returns the plan and whether it resumes an earlier one.
 
+    A run the person stopped (``stopped``) resumes only when asked for with its own measure,
+    size and quality; asked for with others, a new one is planned.
+
     Raises:
-        LayoutError: an unfinished run of another measure.
+        LayoutError: an unfinished run of another measure (not stopped by the person).
         SettingsError: an unfinished run rendered at another size or quality (exit 3): its
             pictures would mix sizes, and GCF depends on the size.
     """
     size = format_size(render.size)
     latest = layout.latest_generation()
     earlier = read_autopilot(layout)
+    if earlier is not None and earlier.stopped and not earlier.finished:
+        same = (earlier.measure, earlier.size or size, earlier.quality or render.quality) == (
+            measure, size, render.quality)
+        if not same:
+            earlier = None  # stopped by the person, who now asks for another autopilot: a new plan
     if earlier is not None and not earlier.finished and earlier.start <= latest <= earlier.target:
         if earlier.measure != measure:
             raise LayoutError(
@@ -247,7 +258,9 @@ def evolve(layout: Layout, generations: int, measure: str, render: RenderSetting
             break
         if should_stop is not None and should_stop():
             echo(f"autopilot stopped at generation {generation}; run it again to resume")
-            return plan
+            stopped = replace(plan, stopped=True)
+            atomic.write_text(layout.autopilot_file, stopped.to_toml())
+            return stopped
         _record_generation(layout, generation, plan, render)
         breed_next(layout, generation, measure=table.measure)
     done = replace(plan, finished=True)
