@@ -10,7 +10,14 @@ from typing import TYPE_CHECKING, Any
 
 import click
 
-from terravolve.render.settings import EXPORT_QUALITY, EXPORT_SIZE, QUALITY_NAMES, format_size, size_of_text
+from terravolve.render.settings import (
+    EXPORT_QUALITY,
+    EXPORT_SIZE,
+    MAX_PICTURE_PIXELS,
+    QUALITY_NAMES,
+    format_size,
+    size_of_text,
+)
 from terravolve.score import DEFAULT_MEASURE
 
 
@@ -21,6 +28,15 @@ def _find_run(ctx: click.Context, param: click.Parameter, value: Path | None) ->
         return value
     found = find_run(Path.cwd())
     return Path(".") if found == Path.cwd().absolute() else found
+
+
+def complete_profile(ctx: click.Context, param: click.Parameter, incomplete: str) -> list[str]:
+    """The shipped profiles' names, and the run's own (genomes/profiles/), for --profile."""
+    from terravolve.core.paths import Layout, shipped_profiles_dir
+
+    folders = [shipped_profiles_dir(), Layout(_run_root(ctx)).profiles_dir]
+    names = sorted({p.stem for folder in folders if folder.is_dir() for p in folder.glob("*.toml")})
+    return [name for name in names if name.startswith(incomplete)]
 
 
 def _run_root(ctx: click.Context) -> Path:
@@ -146,7 +162,8 @@ def parse_size(text: str) -> tuple[int, int]:
     """``320x240`` → (320, 240)."""
     size = size_of_text(text)
     if size is None:
-        raise click.BadParameter(f"{text!r} is not a size like 320x240")
+        raise click.BadParameter(f"{text!r} is not a size like 320x240 of at most "
+                                 f"{MAX_PICTURE_PIXELS // 1_000_000} megapixels")
     return size
 
 
