@@ -17,7 +17,10 @@ Each part prints the seconds it took and the load average, for the README's figu
   best two kept as favourites (studio.png);
 * ``gallery``: the run's gallery page in Chromium (gallery.png);
 * ``explorer``: 16 random explorer genomes (seed 11) as 320x240 drafts, the report's contact
-  sheet (explorer-generation0.png).
+  sheet (explorer-generation0.png);
+* ``landscape``: 16 random landscape genomes (seed 11) as 320x240 draft and final contact sheets
+  (landscape-sheet-draft.png, landscape-sheet-final.png), and its three best by GCF at 1920x1080
+  final (landscape-<id>-1920x1080-final.png).
 
 The run is an experiment1 run (``make experiment1``: runs/experiment1); its exports and its
 keepers (``studio`` keeps the best two) are written into it, as a user's would be. Pictures of
@@ -230,6 +233,29 @@ def studio(run: Layout, work: Path) -> None:
     put(work / "studio.png", "studio.png")
 
 
+def landscape(run: Layout, work: Path) -> None:
+    """16 random genomes of the landscape profile (seed 11) as 320x240 draft and final contact
+    sheets, and its three best by GCF at 1920x1080 final."""
+    folder = work / "landscape"
+    if folder.exists():
+        shutil.rmtree(folder)
+    terravolve("init", "--profile", "landscape", "--seed", "11", "--root", folder)
+    layout = Layout(folder)
+    for quality in ("final", "draft"):  # the draft last: it is the run's, and what is scored
+        terravolve("render", "--root", folder, "--size", "320x240", "--quality", quality)
+        pictures = sorted(layout.render_dir(0).glob("g0000-*.png"))
+        contact_sheet(pictures, work / f"landscape-{quality}.png")
+        put(work / f"landscape-{quality}.png", f"landscape-sheet-{quality}.png")
+    terravolve("score", "0", "--root", folder)
+    table = read_scores(layout, 0)
+    assert table is not None
+    for old in DOCS.glob("landscape-g0000-*-1920x1080-final.png"):
+        old.unlink()
+    for gid in table.ranked_ids()[:3]:
+        terravolve("export", gid, "--root", folder)
+        put(layout.export_file(gid, (1920, 1080), "final"), f"landscape-{gid}-1920x1080-final.png")
+
+
 def explorer(run: Layout, work: Path) -> None:
     folder = work / "explorer"
     if folder.exists():
@@ -242,7 +268,7 @@ def explorer(run: Layout, work: Path) -> None:
 
 PARTS: dict[str, Callable[[Layout, Path], None]] = {
     "sheets": sheets, "experiment": experiment, "export": export, "heightmap": heightmap,
-    "flyover": flyover, "studio": studio, "gallery": gallery, "explorer": explorer}
+    "flyover": flyover, "studio": studio, "gallery": gallery, "explorer": explorer, "landscape": landscape}
 
 
 def main() -> None:
