@@ -55,8 +55,7 @@ from terravolve.model.profile import load_profile
 from terravolve.render import job, scene
 profile, count, seed, quality, folder = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4], Path(sys.argv[5])
 preset = scene.PRESETS[quality]
-options = [f"Declare={name}={value}" for name, value in preset.declarations().items()]
-options += ["-A"] if preset.antialias is None else [f"+A{preset.antialias}", f"+R{preset.aa_depth}", "+AM2", "-J"]
+options = ["-A"] if preset.antialias is None else [f"+A{preset.antialias}", f"+R{preset.aa_depth}", "+AM2", "-J"]
 ids = []
 for genome in random_genomes(load_profile(profile), 0, count, seed=seed):
     (folder / f"{genome.id}.pov").write_text(scene.scene_text(genome, quality), encoding="utf-8")
