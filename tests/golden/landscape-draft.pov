@@ -164,7 +164,8 @@ fog {
 // function call costs, and this one runs for every step of every ray.
 // Short of where the mountains begin the height is the lowland's alone: select()
 // evaluates only the branch it takes, so the foreground's rays skip the mountains'
-// noises (the same values: their weight there is 0).
+// noises (the same values: their weight there is 0). The mountains' weight is a
+// smoothstep r^2 (3 - 2r) of the ramp's share r: it starts flat, with no seam.
 // The mountain profile of a normalised ridge value r in 0..1: r itself
 // (rounded) blended towards r*r (broad valleys, sharp peaks) by the
 // sharpness; cheaper than pow(r, sharpness) and shaped much like it.
@@ -174,7 +175,7 @@ fog {
   -1000 + 1600*f_noise3d((x + 45929.4)*0.0000833333, 0, (z + 27200)*0.0000833333),
   -1000 + 1600*f_noise3d((x + 45929.4)*0.0000833333, 0, (z + 27200)*0.0000833333)
   + 8000
-    * min(1, (z - 5000)/25000)
+    * pow(min(1, (z - 5000)/25000), 2)*(3 - 2*min(1, (z - 5000)/25000))
     * (0.25 + (1 - 0.25)
        * min(1, f_noise3d((x + 45929.4)*0.000025 + 17.3, 0, (z + 27200)*0.000025 + 4.1)/0.84))
     * Profile(f_ridged_mf((x + 45929.4)*0.0000416667, 0, (z + 27200)*0.0000416667, 0.9, 2.1, 5, 1.0, 1.69608, 2)
@@ -329,13 +330,13 @@ fog {
 // its steepest slope above the highest sample.
 #declare StandInReach = sqrt(pow(StandInColumnStep/2, 2) + pow(StandInRowStep/2 + 100, 2));
 #declare StandIn1 = StandInPart(0, StandInRow(5000))
-#declare TerrainTop1 = min(633.64, max_extent(StandIn1).y*1000 + 165 + 0.460356*StandInReach + 1);
+#declare TerrainTop1 = min(601.391, max_extent(StandIn1).y*1000 + 165 + 0.141074*StandInReach + 1);
 #declare StandIn2 = StandInPart(StandInRow(5000), StandInRow(10000))
-#declare TerrainTop2 = min(2265.64, max_extent(StandIn2).y*1000 + 165 + 0.811472*StandInReach + 1);
+#declare TerrainTop2 = min(1481.21, max_extent(StandIn2).y*1000 + 165 + 0.634984*StandInReach + 1);
 #declare StandIn3 = StandInPart(StandInRow(10000), StandInRow(17500))
-#declare TerrainTop3 = min(4713.64, max_extent(StandIn3).y*1000 + 165 + 1.33815*StandInReach + 1);
+#declare TerrainTop3 = min(4729.96, max_extent(StandIn3).y*1000 + 165 + 1.503*StandInReach + 1);
 #declare StandIn4 = StandInPart(StandInRow(17500), StandInRow(30100))
-#declare TerrainTop4 = min(8761, max_extent(StandIn4).y*1000 + 165 + 2.20892*StandInReach + 1);
+#declare TerrainTop4 = min(8761, max_extent(StandIn4).y*1000 + 165 + 2.02896*StandInReach + 1);
 #declare StandIn5 = StandInPart(StandInRow(30100), StandInRows - 1)
 #declare TerrainTop5 = min(8761, max_extent(StandIn5).y*1000 + 165 + 2.55004*StandInReach + 1);
 
@@ -356,7 +357,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, -z*1000)*0.001 }
   contained_by { box { <-110, -0.164745, -5.1>, <110, TerrainTop1*0.001, 0> } }
-  max_gradient CameraSteepness + 0.239385
+  max_gradient CameraSteepness + 0.0846446
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -375,7 +376,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, -z*1000)*0.001 }
   contained_by { box { <-110, -0.164745, -10.1>, <110, TerrainTop2*0.001, -4.9> } }
-  max_gradient CameraSteepness + 0.284015
+  max_gradient CameraSteepness + 0.222244
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -394,7 +395,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, -z*1000)*0.001 }
   contained_by { box { <-110, -0.164745, -17.6>, <110, TerrainTop3*0.001, -9.9> } }
-  max_gradient CameraSteepness + 0.762744
+  max_gradient CameraSteepness + 0.856708
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -413,7 +414,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, -z*1000)*0.001 }
   contained_by { box { <-110, -0.164745, -30.2>, <110, TerrainTop4*0.001, -17.4> } }
-  max_gradient CameraSteepness + 1.72295
+  max_gradient CameraSteepness + 1.58259
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box

@@ -97,8 +97,11 @@ WAVE_TILT_SHARE = 0.5
 #: one whatever the relief, and in the two slices between, where the mountains ramp up and
 #: their flanks face the camera, a share that grows with the relief: 0.15, 0.47, 0.41 and
 #: 0.78 (third slice) and 0.44, 0.55, 0.62 and 0.96 (fourth) for reliefs of 0-5, 5-10, 10-15
-#: and 15-20 km. These leave 9 % or more above every one of them.
-SLICE_MARGINS: tuple[tuple[float, float], ...] = ((0.52, 0.0), (0.35, 0.0), (0.35, 0.55), (0.5, 0.7), (1.35, 0.0))
+#: and 15-20 km. These leave 9 % or more above every one of them. The near slice's base was
+#: 0.52 while its bound held the linear ramp's slope (its box reaches 100 m past where the
+#: mountains began); the smoothstep ramp starts flat, so its bound lost that part, and its
+#: lowland reached 0.92 of 0.52 x the envelope (test_max_gradient_bounds_the_steepest_slope).
+SLICE_MARGINS: tuple[tuple[float, float], ...] = ((0.6, 0.0), (0.35, 0.0), (0.35, 0.55), (0.5, 0.7), (1.35, 0.0))
 MARGIN_RELIEF = 20000.0      # metres: the highest terrain_height of the profiles
 #: With extra genes the near slices' bound is not loose: a camera looking down from 4 km
 #: at another part of the field meets the mountains' ramp and slopes together (explorer
@@ -336,8 +339,25 @@ def camera_steepness(width: int, height: int, camera: CameraView = CameraView())
 
 
 def mountain_weight(z: float) -> float:
-    """How much of the mountains' height stands at distance z (0 near, 1 far)."""
-    return _clamp((z - MOUNTAIN_START) / MOUNTAIN_RAMP, 0.0, 1.0)
+    """How much of the mountains' height stands at distance z (0 near, 1 far).
+
+    A smoothstep r^2 (3 - 2r) of the ramp's share r: a linear ramp kinked where the
+    mountains begin (a straight seam across the view, and a wedge of rock-coloured
+    slope, at MOUNTAIN_START); this one starts and ends flat.
+    """
+    r = _clamp((z - MOUNTAIN_START) / MOUNTAIN_RAMP, 0.0, 1.0)
+    return r * r * (3.0 - 2.0 * r)
+
+
+def ramp_slope(z: float) -> float:
+    """How fast the mountains' weight rises at distance z, per metre: 6r(1 - r)/MOUNTAIN_RAMP."""
+    r = _clamp((z - MOUNTAIN_START) / MOUNTAIN_RAMP, 0.0, 1.0)
+    return 6.0 * r * (1.0 - r) / MOUNTAIN_RAMP
+
+
+#: Points along a slice where its mountains' slope is bounded (ramp_slope and
+#: mountain_weight are smooth: the maximum between two points is within 0.1 % of theirs).
+RAMP_SAMPLES = 200
 
 
 def slope_bound(terrain_height: float, spikes: float, *, z_near: float = TERRAIN_DEPTH,
@@ -347,9 +367,11 @@ def slope_bound(terrain_height: float, spikes: float, *, z_near: float = TERRAIN
     The height grows linearly with terrain_height over TERRAIN_SCALE; the
     steepness per unit of relief (2.5 + 4 sqrt(spikes)) is an envelope of
     the steepest slopes POV-Ray found over 120 random genomes of both
-    profiles at 320 x 240, anti-aliased (bench/gradients.py). Where the
-    mountains ramp up, their slope towards the camera adds height / ramp
-    (the far slice starts beyond the ramp and its overlap). The extra terrain
+    profiles at 320 x 240, anti-aliased (bench/gradients.py). The mountains
+    are relief x W(z) x M(x, z) with M at most 1, so their slope is at most
+    relief x W'(z) (the ramp, towards the camera) + W(z) x M's slope: the
+    largest sum over the slice's distances (the far slice starts beyond the
+    ramp and its overlap). The extra terrain
     genes multiply the mountains' envelope by ``detail`` (TerrainShape). Each
     slice multiplies the envelope by its margin (slice_margins);
     test_max_gradient_bounds_the_steepest_slope holds the result.
@@ -364,9 +386,13 @@ def slope_bound(terrain_height: float, spikes: float, *, z_near: float = TERRAIN
     relief = max(terrain_height, 0.0)
     per_relief = 2.5 + 4.0 * math.sqrt(s)  # |grad height| x TERRAIN_SCALE / relief
     lowland = 2.0 * LOWLAND_RELIEF / TERRAIN_SCALE
-    ramp = relief / MOUNTAIN_RAMP if z_far > MOUNTAIN_START and z_near < MOUNTAIN_START + MOUNTAIN_RAMP else 0.0
-    mountains = mountain_weight(z_far) * relief * per_relief * detail / TERRAIN_SCALE
-    return mountains + ramp + lowland
+    steepest = relief * per_relief * detail / TERRAIN_SCALE
+    if z_far <= MOUNTAIN_START or z_near >= MOUNTAIN_START + MOUNTAIN_RAMP:
+        mountains = mountain_weight(z_far) * steepest
+    else:
+        zs = (z_near + (z_far - z_near) * k / RAMP_SAMPLES for k in range(RAMP_SAMPLES + 1))
+        mountains = max(relief * ramp_slope(z) + mountain_weight(z) * steepest for z in zs) * 1.001
+    return mountains + lowland
 
 
 def terrain_gradient(terrain_height: float, spikes: float, z_near: float, z_far: float,
