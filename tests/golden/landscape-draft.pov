@@ -201,6 +201,11 @@ fog {
   normal { LowlandRoughness }
   finish { ambient 0.25 diffuse 0.75 }
 }
+// Wet sand: the band the water reaches, darker and a little glossy.
+#declare WetSand = texture {
+  pigment { bozo scale 2500 color_map { [0 rgb <0.361307, 0.571125, 0.838799>*0.55*0.9] [1 rgb <0.361307, 0.571125, 0.838799>*0.55] } transform { GroundMetres } }
+  finish { ambient 0.25 diffuse 0.7 specular 0.2 roughness 0.02 }
+}
 #declare Grass = texture {
   pigment {
     bozo turbulence 0.6 scale 4000
@@ -222,16 +227,38 @@ fog {
   }
   transform { GroundMetres }
 }
+// The rock's strata are tilted (a dip of about 28 degrees) and folded (a warp over
+// kilometres), so they cross the contour lines instead of ringing the mountains.
 #declare Rock = texture {
   normal { RockRoughness }
   pigment {
-    gradient y turbulence 0.35 scale 900
+    gradient y
+    warp { turbulence <0.25, 0.1, 0.25> octaves 3 lambda 2.2 omega 0.5 }
+    scale <6, 1, 6>
+    turbulence 0.3
+    scale 900
+    rotate <24, 0, -14>
     color_map { [0 rgb <0.00560539, 0.0368895, 0.104616>*0.78] [0.45 rgb <0.00560539, 0.0368895, 0.104616>*1.05] [0.7 rgb <0.00560539, 0.0368895, 0.104616>*0.9] [1 rgb <0.00560539, 0.0368895, 0.104616>*0.78] }
     transform { GroundMetres }
   }
   finish { ambient 0.25 diffuse 0.8 }
 }
-#declare GroundBand = function(f) { 0.25 + 0.25*min(1, max(0, (f - 0.105172)/(0.117258 - 0.105172))) + 0.25*min(1, max(0, (f - 0.298822)/(0.41968 - 0.298822))) }
+// Snow, a little blue in its shadows, with drifts (the lowland's bumps).
+#declare Snow = texture {
+  pigment { bozo scale 3000 color_map { [0 rgb <0.8, 0.83, 0.88>*0.9] [1 rgb <0.8, 0.83, 0.88>] } transform { GroundMetres } }
+  normal { LowlandRoughness }
+  finish { ambient 0.25 diffuse 0.75 }
+}
+// The altitude's noise, about -0.4..0.4 over bands some 1300 m and 430 m across (in
+// the map's units: the ground's span).
+#declare GroundJitter = function(x, y, z) {
+  f_noise3d(x*7.63769, y*7.63769, z*7.63769)
+  + 0.5*f_noise3d(x*23.0907, y*23.0907, z*23.0907) - 0.75
+}
+#declare GroundBand = function(f, n) {
+  0.2*(min(1, max(0, (f + 0.000302145*n - 0.101295)/(0.101607 - 0.101295))) + min(1, max(0, (f + 0.0120858*n - 0.113229)/(0.133372 - 0.113229)))
+       + min(1, max(0, (f + 0.0805721*n - 0.298822)/(0.41968 - 0.298822))) + min(1, max(0, (f + 0.0966865*n - 0.530466)/(0.58586 - 0.530466))))
+}
 // grass on gentle slopes, rock on steep ones (the slope pattern is 1 on flat
 // ground and 0.5 on a vertical wall)
 #declare Vegetation = texture {
@@ -241,15 +268,24 @@ fog {
     [0.91 Grass]
   }
 }
-// by altitude (0..1 over the ground's span): sand along the shore, then
-// vegetation, then bare rock
-#declare Ground = texture {
-  function { GroundBand(y - floor(y)) }
-  turbulence 0.02
+// above the snow line snow lies where the slope holds it, rock shows on the cliffs
+#declare SnowCover = texture {
+  slope { y }
   texture_map {
-    [0.25 Sand]
-    [0.5 Vegetation]
-    [0.75 Rock]
+    [0.66 Rock]
+    [0.74 Snow]
+  }
+}
+// by altitude (0..1 over the ground's span): wet sand at the water, sand along the
+// shore, then vegetation, then bare rock, then snow
+#declare Ground = texture {
+  function { GroundBand(y - floor(y), GroundJitter(x, y, z)) }
+  texture_map {
+    [0 WetSand]
+    [0.2 Sand]
+    [0.4 Vegetation]
+    [0.6 Rock]
+    [0.8 SnowCover]
   }
   scale 9929
   translate y*-1167
@@ -257,7 +293,10 @@ fog {
 // Where the terrain rises above the cloud base: the slices in front of it, layered
 // over each ground texture (a texture map cannot be layered over), the ground's
 // scale and translation undone for them.
-#declare GroundAltitude = function { pattern { gradient y turbulence 0.02 } }
+#declare WetSandUnderClouds = texture { WetSand }
+  texture { CloudSeen3 translate -y*-1167 scale 1/9929 }
+  texture { CloudSeen2 translate -y*-1167 scale 1/9929 }
+  texture { CloudSeen1 translate -y*-1167 scale 1/9929 }
 #declare SandUnderClouds = texture { Sand }
   texture { CloudSeen3 translate -y*-1167 scale 1/9929 }
   texture { CloudSeen2 translate -y*-1167 scale 1/9929 }
@@ -270,6 +309,10 @@ fog {
   texture { CloudSeen3 translate -y*-1167 scale 1/9929 }
   texture { CloudSeen2 translate -y*-1167 scale 1/9929 }
   texture { CloudSeen1 translate -y*-1167 scale 1/9929 }
+#declare SnowUnderClouds = texture { Snow }
+  texture { CloudSeen3 translate -y*-1167 scale 1/9929 }
+  texture { CloudSeen2 translate -y*-1167 scale 1/9929 }
+  texture { CloudSeen1 translate -y*-1167 scale 1/9929 }
 // grass on gentle slopes, rock on steep ones (the slope pattern is 1 on flat
 // ground and 0.5 on a vertical wall)
 #declare VegetationUnderClouds = texture {
@@ -279,14 +322,24 @@ fog {
     [0.91 GrassUnderClouds]
   }
 }
-// by altitude (0..1 over the ground's span): sand along the shore, then
-// vegetation, then bare rock
-#declare GroundUnderClouds = texture {
-  function { GroundBand(GroundAltitude(x, y, z)) }
+// above the snow line snow lies where the slope holds it, rock shows on the cliffs
+#declare SnowCoverUnderClouds = texture {
+  slope { y }
   texture_map {
-    [0.25 SandUnderClouds]
-    [0.5 VegetationUnderClouds]
-    [0.75 RockUnderClouds]
+    [0.66 RockUnderClouds]
+    [0.74 SnowUnderClouds]
+  }
+}
+// by altitude (0..1 over the ground's span): wet sand at the water, sand along the
+// shore, then vegetation, then bare rock, then snow
+#declare GroundUnderClouds = texture {
+  function { GroundBand(y - floor(y), GroundJitter(x, y, z)) }
+  texture_map {
+    [0 WetSandUnderClouds]
+    [0.2 SandUnderClouds]
+    [0.4 VegetationUnderClouds]
+    [0.6 RockUnderClouds]
+    [0.8 SnowCoverUnderClouds]
   }
   scale 9929
   translate y*-1167
@@ -454,53 +507,87 @@ object { StandIn4 }
 object { StandIn5 }
 
 // ---- water (water_level, water_waves, water_roughness) -------------------
-// The swell and the ripples fade out with distance from the camera where a pixel
-// no longer resolves them (1 - distance/R of a spherical pattern; full strength
-// up to 0.6 R, where the map's last entry stands alone), so the far water is
-// smooth, not glittering. Within that, their tilt stays under a share of the
-// angle the camera's rays meet the water at: WaveReach(S) is the distance where
-// a strength S reaches it, and beyond it the strength falls as 1/distance (the
-// inner map: S/2 at twice the distance, ..., S/16 from 16 times on; the
-// slopes a real swell would hide behind its crests from a grazing view). Reflection
-// follows Fresnel: weak looking down, mirror-like at grazing angles.
-#declare WaveFade = 1.6*Resolved(126);
-#declare RippleFade = 1.6*Resolved(120);
+// Calm water: a few small octaves of bumps (the swell, two finer wave trains, the
+// ripples), each tilting the surface by at most 0.1 (about 6 degrees), so that no
+// reflected ray points into the water and the stand-in's shores are not mirrored as
+// blots. Each octave fades out with distance from the camera where a pixel no longer
+// resolves it (1 - distance/R of a spherical pattern; full strength up to 0.6 R, where
+// the map's last entry stands alone), so the far water is smooth, not glittering.
+// Within that, its tilt stays under a share of the angle the camera's rays meet the
+// water at: WaveReach(S) is the distance where a strength S reaches it, and beyond it
+// the strength falls as 1/distance (the inner map: S/2 at twice the distance, ...,
+// S/16 from 16 times on; the slopes a real swell would hide behind its crests from a
+// grazing view). Reflection follows Fresnel: weak looking down, mirror-like at grazing
+// angles. The water's colour is its depth's (the water level less the terrain's
+// height): the sand's colour, darkened and tinted, at the shore, the deep water's
+// beyond a few tens of metres.
 #macro WaveReach(S) (0.5*max(1, 1800 - -162.745)/max(S, 0.001)) #end
 plane {
   y, -162.745
   texture {
-    pigment { rgb <0.01, 0.04, 0.06> }
+    pigment {
+      function { min(1, max(0, (-162.745 - Height(x, z))/30)) }
+      color_map {
+        [0 rgb <0.168911, 0.298413, 0.438272>]
+        [0.3 rgb <0.0468961, 0.139447, 0.218112>]
+        [1 rgb <0.00322549, 0.012902, 0.0193529>]
+      }
+    }
     normal {
       average
       normal_map {
         [1 spherical normal_map {
              [0.0 bumps 0]
              [0.4 spherical normal_map {
-                    [0.0 bumps 0.142857/16 scale <360, 360, 126>/(16*WaveReach(0.142857))]
-                    [0.5 bumps 0.142857/8 scale <360, 360, 126>/(16*WaveReach(0.142857))]
-                    [0.75 bumps 0.142857/4 scale <360, 360, 126>/(16*WaveReach(0.142857))]
-                    [0.875 bumps 0.142857/2 scale <360, 360, 126>/(16*WaveReach(0.142857))]
-                    [0.9375 bumps 0.142857/1 scale <360, 360, 126>/(16*WaveReach(0.142857))]
+                    [0.0 bumps 0.036/16 scale <168, 168, 84>/(16*WaveReach(0.036))]
+                    [0.5 bumps 0.036/8 scale <168, 168, 84>/(16*WaveReach(0.036))]
+                    [0.75 bumps 0.036/4 scale <168, 168, 84>/(16*WaveReach(0.036))]
+                    [0.875 bumps 0.036/2 scale <168, 168, 84>/(16*WaveReach(0.036))]
+                    [0.9375 bumps 0.036/1 scale <168, 168, 84>/(16*WaveReach(0.036))]
                   }
-                  scale 16*WaveReach(0.142857)/WaveFade]
+                  scale 16*WaveReach(0.036)/1.6*Resolved(84)]
            }
-           scale WaveFade]
+           scale 1.6*Resolved(84)]
         [1 spherical normal_map {
              [0.0 bumps 0]
              [0.4 spherical normal_map {
-                    [0.0 bumps 0.258824/16 scale 120/(16*WaveReach(0.258824))]
-                    [0.5 bumps 0.258824/8 scale 120/(16*WaveReach(0.258824))]
-                    [0.75 bumps 0.258824/4 scale 120/(16*WaveReach(0.258824))]
-                    [0.875 bumps 0.258824/2 scale 120/(16*WaveReach(0.258824))]
-                    [0.9375 bumps 0.258824/1 scale 120/(16*WaveReach(0.258824))]
+                    [0.0 bumps 0.0306/16 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
+                    [0.5 bumps 0.0306/8 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
+                    [0.75 bumps 0.0306/4 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
+                    [0.875 bumps 0.0306/2 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
+                    [0.9375 bumps 0.0306/1 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
                   }
-                  scale 16*WaveReach(0.258824)/RippleFade]
+                  scale 16*WaveReach(0.0306)/1.6*Resolved(36.5217)]
            }
-           scale RippleFade]
+           scale 1.6*Resolved(36.5217)]
+        [1 spherical normal_map {
+             [0.0 bumps 0]
+             [0.4 spherical normal_map {
+                    [0.0 bumps 0.0252/16 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
+                    [0.5 bumps 0.0252/8 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
+                    [0.75 bumps 0.0252/4 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
+                    [0.875 bumps 0.0252/2 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
+                    [0.9375 bumps 0.0252/1 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
+                  }
+                  scale 16*WaveReach(0.0252)/1.6*Resolved(16.4706)]
+           }
+           scale 1.6*Resolved(16.4706)]
+        [1 spherical normal_map {
+             [0.0 bumps 0]
+             [0.4 spherical normal_map {
+                    [0.0 bumps 0.0479529/16 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
+                    [0.5 bumps 0.0479529/8 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
+                    [0.75 bumps 0.0479529/4 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
+                    [0.875 bumps 0.0479529/2 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
+                    [0.9375 bumps 0.0479529/1 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
+                  }
+                  scale 16*WaveReach(0.0479529)/1.6*Resolved(15)]
+           }
+           scale 1.6*Resolved(15)]
       }
     }
     finish {
-      ambient 0 diffuse 0.193529
+      ambient 0 diffuse 0.6
       specular 0.4 roughness 0.0191765
       reflection { 0.0496471, 0.612941 fresnel on }
       conserve_energy

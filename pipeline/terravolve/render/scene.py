@@ -90,6 +90,24 @@ WATER_FLOOR_DEPTH = 2.0      # metres below the water where the terrain's boxes 
 #: genome mirrored the shore in hard-rimmed blots all over the lake. So a wave's strength
 #: stays S up to the distance where the cap reaches it and falls as 1/distance beyond.
 WAVE_TILT_SHARE = 0.5
+#: The most any octave of the water's normal tilts it (bumps of strength S tilt it by up to
+#: about S radians): calm water, whose reflections stay where the shore stands.
+WAVE_TILT_MAX = 0.1
+#: The water's octaves: each one's length over the swell's, and strength over the swell's.
+WAVE_OCTAVES: tuple[tuple[float, float], ...] = ((1.0, 1.0), (1 / 2.3, 0.85), (1 / 5.1, 0.7))
+RIPPLE_LENGTH = 30.0         # metres: the ripples (water_roughness)
+SHALLOW_DEPTH = 30.0         # metres of water beyond which the bottom no longer shows
+#: The ground's bands: snow lies above LOWLAND top + SNOW_LINE_BASE + SNOW_LINE_SHARE x relief
+#: (so low relief stays bare and high relief is white above a few kilometres), fully
+#: white SNOW_BLEND_SHARE x relief + 150 m higher. Each band's edge wanders up and down
+#: by a noise of these amplitudes (metres, or shares of the relief).
+SNOW_LINE_BASE = 1500.0
+SNOW_LINE_SHARE = 0.25
+SNOW_BLEND_SHARE = 0.05
+BAND_JITTER = {"wet": 3.0, "sand": 120.0}
+ROCK_JITTER_SHARE = 0.1
+SNOW_JITTER_SHARE = 0.12
+JITTER_LENGTHS = (1300.0, 430.0)   # metres: the band noise's two octaves
 #: Each slice's max_gradient over its slope bound, as base + per_relief x the terrain's
 #: relief over MARGIN_RELIEF: bench/gradients.py (160 random genomes of both profiles, at
 #: 200 x 150 and 320 x 240) found the steepest slope along the camera's rays, with 5 % to
@@ -149,6 +167,10 @@ DETAIL_MARGIN = 1.25
 #: measurable cost (12.3 s of CPU either way).
 EXTRA_ACCURACY = 0.5
 CLOUD_CLEARANCE = 300.0
+#: Wet sand's colour over the sand's.
+WET_SAND = 0.55
+#: The rock's strata: rotated so (degrees about x and z) they dip across the slopes.
+STRATA_TILT = (24.0, 0.0, -14.0)
 
 
 
@@ -540,10 +562,28 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
     def ground_stop(altitude: float) -> float:
         return _clamp((altitude - ground_bottom) / ground_span, 0.0, 1.0)
 
-    sand_top = ground_stop(water + 40.0)
-    vegetation_bottom = max(sand_top, ground_stop(water + 160.0))
+    wet_top = ground_stop(water + 1.5)
+    sand_bottom = max(wet_top, ground_stop(water + 3.0 + 0.08 * waves))
+    sand_top = max(sand_bottom, ground_stop(water + 120.0))
+    vegetation_bottom = max(sand_top, ground_stop(water + 320.0))
     grass_line = max(vegetation_bottom, ground_stop(LOWLAND_BASE + LOWLAND_RELIEF + 0.15 * height))
     rock_line = max(grass_line, ground_stop(LOWLAND_BASE + LOWLAND_RELIEF + 0.30 * height))
+    snow_altitude = LOWLAND_BASE + LOWLAND_RELIEF + SNOW_LINE_BASE + SNOW_LINE_SHARE * height
+    snow_line = max(rock_line, (snow_altitude - ground_bottom) / ground_span)
+    snow_full = snow_line + (SNOW_BLEND_SHARE * height + 150.0) / ground_span
+    snow_jitter = SNOW_JITTER_SHARE * height / ground_span if snow_line < 1.0 else 0.0
+    wave = _clamp(waves / 100.0, 0.0, 1.0)
+    swell = 120.0 + 240.0 * wave
+    octaves = [(swell * length, (0.02 + 0.08 * wave) * strength) for length, strength in WAVE_OCTAVES]
+    octaves.append((RIPPLE_LENGTH, 0.02 + 0.27 * roughness))
+    water_diffuse = 0.05 + roughness + 0.002 * waves
+    # the pigment carries what the diffuse did: the deep water looks as before, the
+    # shallows show the bottom (the sand's colour, darkened and tinted by the water)
+    diffuse = max(0.6, water_diffuse)
+    deep = tuple(c * water_diffuse / diffuse for c in (0.01, 0.04, 0.06))
+    sand = _colour(v, "sand")
+    shore = tuple(c * WET_SAND * t for c, t in zip(sand, (0.85, 0.95, 0.95), strict=True))
+    shallow = _mix(tuple(c * t for c, t in zip(shore, (0.45, 0.75, 0.8), strict=True)), deep, 0.4)
 
     thickness = max(v["cloud_depth"], 0.0) * CLOUD_DEPTH_UNIT
     density = max(v["cloud_density"], 0.0)
@@ -619,28 +659,42 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "sand_colour": fv(_colour(v, "sand")),
         "grass_colour": fv(_colour(v, "grass")),
         "rock_colour": fv(_colour(v, "rock")),
+        "snow_colour": fv((0.80, 0.83, 0.88)),
+        "wet_sand_darkening": f(WET_SAND),
+        "strata_tilt": fv(STRATA_TILT),
         "rock_slope": f(0.86),
         "grass_slope": f(0.91),
-        "ground_turbulence": f(0.02),
+        "snow_rock_slope": f(0.66),
+        "snow_slope": f(0.74),
+        "jitter_frequency": f(ground_span / JITTER_LENGTHS[0]),
+        "jitter_frequency_fine": f(ground_span / JITTER_LENGTHS[1]),
+        "wet_jitter": f(BAND_JITTER["wet"] / ground_span),
+        "sand_jitter": f(BAND_JITTER["sand"] / ground_span),
+        "rock_jitter": f(ROCK_JITTER_SHARE * height / ground_span),
+        "snow_jitter": f(snow_jitter),
+        "wet_top": f(wet_top),
+        "sand_bottom": f(sand_bottom),
         "sand_top": f(sand_top),
         "vegetation_bottom": f(vegetation_bottom),
         "grass_line": f(grass_line),
         "rock_line": f(rock_line),
+        "snow_line": f(snow_line),
+        "snow_full": f(snow_full),
         "ground_span": f(ground_span),
         "ground_bottom": f(ground_bottom),
         "water_level": f(water),
-        "water_colour": fv((0.01, 0.04, 0.06)),
-        "wave_strength": f(min(0.7, waves / 140.0)),
+        "water_colour": fv(deep),
+        "shallow_water_colour": fv(shallow),
+        "shore_water_colour": fv(shore),
+        "shallow_depth": f(SHALLOW_DEPTH),
         "wave_tilt_share": f(WAVE_TILT_SHARE),
-        "wave_length": f(200.0 + 8.0 * waves),
-        "wave_length_across": f(0.35 * (200.0 + 8.0 * waves)),
-        "ripple_strength": f(min(0.8, roughness * 2.5)),
-        "ripple_length": f(120.0),
+        "water_octaves": [{"strength": f(min(WAVE_TILT_MAX, strength)), "length": f(length),
+                           "across": f(0.5 * length)} for length, strength in octaves],
         # Waves and ripples too small for a pixel fade out of the normal (see the
         # template); what they do to the water's look stays in its finish: a rough,
         # choppy surface mirrors less, shows more of its own colour and spreads the
         # sun's glint wider.
-        "water_diffuse": f(0.05 + roughness + 0.002 * waves),
+        "water_diffuse": f(diffuse),
         "water_specular": f(0.4),
         "water_specular_roughness": f(0.002 + 0.05 * roughness + 0.0006 * waves),
         "reflection_min": f(_clamp(0.06 - 0.1 * roughness, 0.02, 0.06)),
