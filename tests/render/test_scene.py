@@ -155,7 +155,10 @@ def test_every_gene_is_visible(tmp_path: Path, profile_name: str) -> None:
         # genes are compared on a lake in front of lower mountains, its highest water level
         base = {"cloud_mix": 64, "water_level": 230, "sun_heading": 220, "terrain_height": CODE_MAX}
         lake = {"cloud_mix": 64, "water_level": CODE_MAX, "sun_heading": 220}
-        own_base = {"water_waves": lake, "water_roughness": lake}
+        # and its grass genes on a wide lowland with no lake (grass grows below the mountains)
+        meadow = {"cloud_mix": 64, "water_level": 0, "sun_heading": 220, "terrain_height": 64}
+        own_base = {"water_waves": lake, "water_roughness": lake,
+                    **{f"grass_{channel}": meadow for channel in ("hue", "saturation", "lightness")}}
     genomes = [make_genome(profile, "g0000-00", **base)]
     pairs: dict[str, tuple[str, str]] = {}
     names = profile.gene_names[len(GENE_NAMES):] if profile_name == "explorer" else profile.gene_names
