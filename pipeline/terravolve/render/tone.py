@@ -10,7 +10,12 @@ of clipping to a white blotch. The curve has slope 1 at the knee (no visible kin
     t(x) = k + (x - k) / (1 + (x - k)/(1 - k))   for x > k
 
 Applied per channel, so very bright light also desaturates, as film does. Then the
-sRGB transfer function and rounding to 8 bits (halves up). Same input, same bytes.
+sRGB transfer function and rounding to 8 bits, dithered: before rounding, each channel
+of each pixel is moved by up to half a level (uniform in -0.5..0.5), so a sky's or a
+shadow's slow gradient does not break into contour bands of one level each (it did at
+1280 x 960). The dither is a hash of the pixel's row, column and channel, not a random
+draw: the same light gives the same bytes, and a picture rendered in bands and joined
+is dithered as the whole. Black stays 0 and white 255 (their half-level margins hold it).
 """
 
 from __future__ import annotations
@@ -36,6 +41,33 @@ def srgb8(linear: npt.NDArray[np.float32]) -> npt.NDArray[np.uint8]:
     return np.floor(encoded * 255.0 + 0.5).astype(np.uint8)
 
 
+def dither(shape: tuple[int, ...]) -> npt.NDArray[np.float64]:
+    """An offset in -0.5..0.5 for each element of an (H, W, C) picture: a hash of its position.
+
+    A 32-bit integer hash (multiply, xor-shift) of row, column and channel: white noise
+    with no pattern the eye can find, the same at every call.
+    """
+    rows, columns, channels = (np.arange(n, dtype=np.uint32) for n in shape)
+    with np.errstate(over="ignore"):
+        h = (rows[:, None, None] * np.uint32(0x8DA6B343) ^ columns[None, :, None] * np.uint32(0xD8163841)
+             ^ channels[None, None, :] * np.uint32(0xCB1AB31F))
+        for _ in range(2):
+            h ^= h >> np.uint32(16)
+            h *= np.uint32(0x7FEB352D)
+            h ^= h >> np.uint32(15)
+            h *= np.uint32(0x846CA68B)
+        h ^= h >> np.uint32(16)
+    return (h.astype(np.float64) + 0.5) / 2.0**32 - 0.5
+
+
+def srgb8_dithered(linear: npt.NDArray[np.float32]) -> npt.NDArray[np.uint8]:
+    """Linear light (H, W, C) in 0..1 to 8-bit sRGB, rounded with ``dither`` (see the module)."""
+    x = np.clip(linear, 0.0, 1.0).astype(np.float64)
+    encoded = np.where(x <= 0.0031308, 12.92 * x, 1.055 * np.power(x, 1 / 2.4) - 0.055)
+    levels = np.floor(encoded * 255.0 + 0.5 + dither(x.shape))
+    return np.clip(levels, 0, 255).astype(np.uint8)
+
+
 def tone_map(linear: npt.NDArray[np.float32], knee: float = KNEE) -> npt.NDArray[np.uint8]:
-    """POV-Ray's linear RGB (H, W, 3) to the 8-bit sRGB picture."""
-    return srgb8(tone_curve(linear, knee))
+    """POV-Ray's linear RGB (H, W, 3) to the 8-bit sRGB picture, dithered."""
+    return srgb8_dithered(tone_curve(linear, knee))
