@@ -234,8 +234,9 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
 def test_quality_presets() -> None:
     assert set(PRESETS) == {"draft", "final"}
     draft, final = PRESETS["draft"], PRESETS["final"]
-    assert draft.antialias is None and final.antialias is not None
-    assert final.aa_depth >= draft.aa_depth and final.antialias > 0
+    # both anti-alias (no stair steps in a draft either); the final samples deeper and finer
+    assert draft.antialias is not None and final.antialias is not None
+    assert final.aa_depth > draft.aa_depth and 0 < final.antialias <= draft.antialias
 
 
 # -- the extra genes (explorer) -------------------------------------------------------------------
