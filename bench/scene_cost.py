@@ -55,10 +55,12 @@ from terravolve.model.profile import load_profile
 from terravolve.render import job, scene
 profile, count, seed, quality, folder = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4], Path(sys.argv[5])
 preset = scene.PRESETS[quality]
-options = [f"Declare={name}={value}" for name, value in preset.declarations().items()]
-options += ["-A"] if preset.antialias is None else [f"+A{preset.antialias}", f"+R{preset.aa_depth}", "+AM2", "-J"]
+options = ["-A"] if preset.antialias is None else [f"+A{preset.antialias}", f"+R{preset.aa_depth}", "+AM2", "-J"]
 ids = []
-for genome in random_genomes(load_profile(profile), 0, count, seed=seed):
+genomes = random_genomes(load_profile(profile), 0, count if len(sys.argv) < 7 else 20 * count, seed=seed)
+if len(sys.argv) >= 7:  # only genomes whose sun is below this elevation (degrees), the first count of them
+    genomes = [g for g in genomes if g.values["sun_elevation"] < float(sys.argv[6])][:count]
+for genome in genomes:
     (folder / f"{genome.id}.pov").write_text(scene.scene_text(genome, quality), encoding="utf-8")
     ids.append(genome.id)
 (folder / "render.ini").write_text(job.render_ini(), encoding="utf-8")
@@ -68,13 +70,19 @@ print(json.dumps({"ids": ids, "options": options}))
 _INSTRUCTIONS = re.compile(r"^summary:\s+(\d+)", re.MULTILINE)
 
 
-def write_scenes(tree: str, folder: Path, args: argparse.Namespace) -> dict[str, list[str]]:
-    """Have the checkout ``PATH[@QUALITY]`` write its scenes into ``folder``: the ids and POV-Ray options."""
+def write_scenes(tree: str, folder: Path, args: argparse.Namespace,
+                 sun_below: float | None = None) -> dict[str, list[str]]:
+    """Have the checkout ``PATH[@QUALITY]`` write its scenes into ``folder``: the ids and POV-Ray options.
+
+    With ``sun_below``, the first ``args.count`` genomes of the seed whose sun is lower than that.
+    """
     path, _, quality = tree.partition("@")
     folder.mkdir(parents=True)
     env = dict(os.environ, PYTHONPATH=str(Path(path).resolve() / "pipeline"))
+    extra = [] if sun_below is None else [str(sun_below)]
     out = subprocess.run([sys.executable, "-c", WRITE_SCENES, args.profile, str(args.count), str(args.seed),
-                          quality or args.quality, str(folder)], env=env, check=True, capture_output=True, text=True)
+                          quality or args.quality, str(folder), *extra],
+                         env=env, check=True, capture_output=True, text=True)
     result: dict[str, list[str]] = json.loads(out.stdout)
     return result
 
