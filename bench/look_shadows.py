@@ -1,0 +1,90 @@
+"""Does the terrain shade itself? POV-Ray's shadow-ray statistics for low suns, in several checkouts.
+
+Held-out genomes: the first ``--count`` random genomes of ``--seed`` (default: 24
+experiment1 genomes of seed 2000) whose sun stands lower than ``--sun-below`` degrees
+(35), each checkout writing their scenes with its own library and render options, as
+bench/scene_cost.py does; rendered at ``--size`` (320x240), one single-threaded POV-Ray
+at a time, the checkouts alternating.
+
+The figure: POV-Ray's log ends with "Shadow Ray Tests: N  Succeeded: M", the rays cast
+from every lit point towards the sun and how many of them met something on the way. Only
+the terrain (its isosurface, or the height field standing in for it) casts shadows in
+the scene (the clouds and the water are no_shadow or cannot be between a point and the
+sun), so M / N is the share of the points the camera sees whose sun the terrain hides. A
+picture counts as *the terrain shading itself* when that share is at least
+``--threshold`` (1 %: at 320x240 a few hundred shaded samples, a shadow one can see).
+Prints per genome each checkout's share and CPU-seconds, then per checkout the share of
+pictures over the threshold (target: at least 90 %), the median share and the median
+CPU-seconds; the load average at the start and the end.
+
+Usage: python bench/look_shadows.py --tree main=/work/main --tree new=. [--count 24] [--seed 2000]
+       [--sun-below 35] [--size 320x240] [--threshold 0.01] [--keep DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import statistics
+import tempfile
+from pathlib import Path
+
+from scene_cost import render, write_scenes
+
+_SHADOWS = re.compile(r"Shadow Ray Tests:\s+(\d+)\s+Succeeded:\s+(\d+)")
+
+
+def shadow_share(log: Path) -> float:
+    """Succeeded over tested shadow rays in a POV-Ray log (0 when it cast none)."""
+    found = _SHADOWS.findall(log.read_text(encoding="utf-8", errors="replace"))
+    tests = sum(int(t) for t, _ in found)
+    return sum(int(s) for _, s in found) / tests if tests else 0.0
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--tree", action="append", required=True, metavar="LABEL=PATH[@QUALITY]")
+    parser.add_argument("--profile", default="experiment1")
+    parser.add_argument("--count", type=int, default=24)
+    parser.add_argument("--seed", type=int, default=2000)
+    parser.add_argument("--sun-below", type=float, default=35.0)
+    parser.add_argument("--size", default="320x240")
+    parser.add_argument("--quality", default="draft")
+    parser.add_argument("--threshold", type=float, default=0.01)
+    parser.add_argument("--keep", type=Path, default=None)
+    args = parser.parse_args()
+    width, height = (int(v) for v in args.size.split("x"))
+    size = (width, height)
+    trees = dict(item.split("=", 1) for item in args.tree)
+    print(f"{args.profile} genomes of seed {args.seed} with the sun below {args.sun_below:g} degrees, "
+          f"{size[0]}x{size[1]} {args.quality}; load average {os.getloadavg()[0]:.2f} at the start")
+    share: dict[str, dict[str, float]] = {label: {} for label in trees}
+    cpu: dict[str, dict[str, float]] = {label: {} for label in trees}
+    with tempfile.TemporaryDirectory(prefix="terravolve-shadows-") as tmp:
+        base = args.keep if args.keep is not None else Path(tmp)
+        plans = {label: write_scenes(tree, base / label, args, sun_below=args.sun_below)
+                 for label, tree in trees.items()}
+        ids = next(iter(plans.values()))["ids"]
+        if any(plan["ids"] != ids for plan in plans.values()):
+            raise SystemExit("the trees made different genomes")
+        for n, genome_id in enumerate(ids):
+            for label in (list(trees) if n % 2 == 0 else list(reversed(trees))):
+                cpu[label][genome_id] = render(base / label, genome_id, plans[label]["options"], size, False)
+                share[label][genome_id] = shadow_share(base / label / f"{genome_id}.log")
+            print(f"  {genome_id}  " + "  ".join(
+                f"{label} {100 * share[label][genome_id]:6.2f} % {cpu[label][genome_id]:5.2f} s" for label in trees),
+                flush=True)
+    for label in trees:
+        shares = list(share[label].values())
+        over = sum(s >= args.threshold for s in shares)
+        print(f"{label:>8}: pictures with any shadow ray blocked {sum(s > 0 for s in shares)}, >= 0.1 % "
+              f"{sum(s >= 0.001 for s in shares)}, >= 1 % {sum(s >= 0.01 for s in shares)} of {len(shares)}")
+        print(f"{label:>8}: terrain shading itself (>= {100 * args.threshold:g} % of shadow rays blocked) in "
+              f"{over} of {len(shares)} pictures ({100 * over / len(shares):.0f} %); median share "
+              f"{100 * statistics.median(shares):.2f} %; median {statistics.median(cpu[label].values()):.3g} CPU-s")
+    print(f"load average {os.getloadavg()[0]:.2f} at the end")
+
+
+if __name__ == "__main__":
+    main()
