@@ -57,7 +57,8 @@ def dither(shape: tuple[int, ...]) -> npt.NDArray[np.float64]:
             h ^= h >> np.uint32(15)
             h *= np.uint32(0x846CA68B)
         h ^= h >> np.uint32(16)
-    return (h.astype(np.float64) + 0.5) / 2.0**32 - 0.5
+    offsets: npt.NDArray[np.float64] = (h.astype(np.float64) + 0.5) / 2.0**32 - 0.5
+    return offsets
 
 
 def srgb8_dithered(linear: npt.NDArray[np.float32]) -> npt.NDArray[np.uint8]:
