@@ -38,14 +38,42 @@ camera {
 #macro Facing(L) ((L)/(2*PixelAngle)) #end
 
 // ---- sun and sky (sun_elevation, sun_heading) ----------------------------
+// The sun casts shadows (the terrain's own: see the terrain below); the sky lights what
+// it leaves in shadow, as Terragen's classic renderer does: shadowless parallel lights
+// from above (the sky's dome, bluish) and from low opposite the sun (light bounced
+// off the sunlit ground and the sky's far side, warm), so slopes turned from the sun
+// keep their form instead of one flat ambient tone; the constant ambient is small.
 #declare SunDirection = <0.923513, 0.067708, 0.377543>;
+#macro Sun(Shadows)
 light_source {
   SunDirection*100000000
   rgb <0.62613, 0.392677, 0.242913>
   parallel
   point_at <0, 0, 0>
+  #if (!Shadows) shadowless #end
   scale 0.001
 }
+#end
+#macro SkyLights()
+light_source {
+  <0.305159, 0.944095, 0.124753>*100000000
+  rgb <0.124927, 0.0944087, 0.116206>
+  parallel
+  point_at <0, 0, 0>
+  shadowless
+  scale 0.001
+}
+light_source {
+  <-0.886355, 0.288228, -0.362352>*100000000
+  rgb <0.100181, 0.057802, 0.0303155>
+  parallel
+  point_at <0, 0, 0>
+  shadowless
+  scale 0.001
+}
+#end
+Sun(true)
+SkyLights()
 
 sky_sphere {
   pigment {
@@ -66,14 +94,41 @@ sky_sphere {
   }
 }
 
-// haze thickening towards the ground, coloured like the horizon (its
-// distance and altitude are in kilometres: fog lives in world space)
+// Aerial perspective, three layers of air (distances and altitudes in kilometres: fog
+// lives in world space). Each is a ground fog, thinning with height, so a ray into the
+// sky meets a finite amount of it and the sky stays the sky.
+// 1. The air itself: a filtering fog, so it both takes light away, red and green more
+//    than blue (the far ground turns blue and darker, not grey), and adds the sky's blue.
 fog {
   fog_type 2
-  distance 90
-  color rgb <0.642768, 0.427945, 0.373935>
+  distance 100
+  color rgbf <0.564101, 0.38501, 0.364749, 0.45>
   fog_offset 0
-  fog_alt 3
+  fog_alt 4
+}
+// 2. A whitish haze in the low air (dust and water), thinner, lying over the lowland
+//    and in the valleys, so near ridges stand out against the valleys behind them.
+fog {
+  fog_type 2
+  distance 70
+  color rgb <0.817746, 0.680877, 0.618606>
+  fog_offset -0.2
+  fog_alt 0.7
+}
+// 3. The light the air scatters forwards towards the camera: warm, strongest looking
+//    towards the sun and nothing at right angles to it (a rainbow is a fog whose colour
+//    depends on the angle between the ray and a direction).
+rainbow {
+  direction <0.923513, 0.067708, 0.377543>
+  angle 50
+  width 100
+  distance 110
+  jitter 0
+  color_map {
+    [0.0 rgbt <0.500904, 0.314141, 0.19433, 0.7>]
+    [0.6 rgbt <0.500904, 0.314141, 0.19433, 0.93>]
+    [1.0 rgbt <0.500904, 0.314141, 0.19433, 1>]
+  }
 }
 
 // ---- clouds (cloud_altitude, cloud_depth, cloud_density, cloud_mix) ------
@@ -105,17 +160,35 @@ fog {
     scale <9000, 3000, 9000>
   }
 }
+// How much cloud lies between a point of a slice and the sun: the field sampled a
+// distance towards the sun (up through the layer above it, as far as the sun's slant
+// takes it), 0 in clear air to 1 in a cloud's core. The slice is drawn with its lit
+// colours where that is 0 and its shaded ones where it is 1: edges that face the sun
+// are bright, the sides and bases turned from it dark, a cloud's body has volume.
+#declare CloudShade = function(x, y, z, d) {
+  min(1, max(0, (CloudValue(x + d*0.923513, y + d*0.067708, z + d*0.377543) - 0.335686)/(0.515686 - 0.335686)))
+}
 #declare CloudSeen1 = texture {
   pigment {
     function { select(y - 14371.2, 0, 0, max(0, 1 - sqrt((x*x + z*z)*pow((14371.2 - CloudCamera)/(y - CloudCamera), 2) + 14371.2*14371.2)/(10*14371.2))) }
     pigment_map {
       [0.0 rgbt <0.585164, 0.396567, 0.355889, 1>]
-      [0.5 function { CloudValue(x*(14371.2 - CloudCamera)/(y - CloudCamera), 14371.2, z*(14371.2 - CloudCamera)/(y - CloudCamera)) }
-           color_map {
-             [0.00 rgbt <0.585164, 0.396567, 0.355889, 1>]
-             [0.335686 rgbt <0.585164, 0.396567, 0.355889, 1>]
-             [0.515686 rgbt <0.585164, 0.396567, 0.355889, 0.55696>]
-             [1.00 rgbt <0.399861, 0.270986, 0.24319, 0.187838>]
+      [0.5 function { CloudShade(x*(14371.2 - CloudCamera)/(y - CloudCamera), 14371.2, z*(14371.2 - CloudCamera)/(y - CloudCamera), 1149.02) }
+           pigment_map {
+             [0 function { CloudValue(x*(14371.2 - CloudCamera)/(y - CloudCamera), 14371.2, z*(14371.2 - CloudCamera)/(y - CloudCamera)) }
+                color_map {
+                  [0.00 rgbt <0.585164, 0.396567, 0.355889, 1>]
+                  [0.335686 rgbt <0.585164, 0.396567, 0.355889, 1>]
+                  [0.515686 rgbt <0.585164, 0.396567, 0.355889, 0.55696>]
+                  [1.00 rgbt <0.399861, 0.270986, 0.24319, 0.187838>]
+                }]
+             [1 function { CloudValue(x*(14371.2 - CloudCamera)/(y - CloudCamera), 14371.2, z*(14371.2 - CloudCamera)/(y - CloudCamera)) }
+                color_map {
+                  [0.00 rgbt <0.375554, 0.26511, 0.274569, 1>]
+                  [0.335686 rgbt <0.375554, 0.26511, 0.274569, 1>]
+                  [0.515686 rgbt <0.375554, 0.26511, 0.274569, 0.55696>]
+                  [1.00 rgbt <0.256628, 0.181158, 0.187622, 0.187838>]
+                }]
            }]
     }
   }
@@ -126,12 +199,22 @@ fog {
     function { select(y - 14407.8, 0, 0, max(0, 1 - sqrt((x*x + z*z)*pow((14407.8 - CloudCamera)/(y - CloudCamera), 2) + 14407.8*14407.8)/(10*14407.8))) }
     pigment_map {
       [0.0 rgbt <0.670588, 0.45014, 0.38903, 1>]
-      [0.5 function { CloudValue(x*(14407.8 - CloudCamera)/(y - CloudCamera), 14407.8, z*(14407.8 - CloudCamera)/(y - CloudCamera)) }
-           color_map {
-             [0.00 rgbt <0.670588, 0.45014, 0.38903, 1>]
-             [0.335686 rgbt <0.670588, 0.45014, 0.38903, 1>]
-             [0.515686 rgbt <0.670588, 0.45014, 0.38903, 0.55696>]
-             [1.00 rgbt <0.458234, 0.307595, 0.265836, 0.187838>]
+      [0.5 function { CloudShade(x*(14407.8 - CloudCamera)/(y - CloudCamera), 14407.8, z*(14407.8 - CloudCamera)/(y - CloudCamera), 966.013) }
+           pigment_map {
+             [0 function { CloudValue(x*(14407.8 - CloudCamera)/(y - CloudCamera), 14407.8, z*(14407.8 - CloudCamera)/(y - CloudCamera)) }
+                color_map {
+                  [0.00 rgbt <0.670588, 0.45014, 0.38903, 1>]
+                  [0.335686 rgbt <0.670588, 0.45014, 0.38903, 1>]
+                  [0.515686 rgbt <0.670588, 0.45014, 0.38903, 0.55696>]
+                  [1.00 rgbt <0.458234, 0.307595, 0.265836, 0.187838>]
+                }]
+             [1 function { CloudValue(x*(14407.8 - CloudCamera)/(y - CloudCamera), 14407.8, z*(14407.8 - CloudCamera)/(y - CloudCamera)) }
+                color_map {
+                  [0.00 rgbt <0.392639, 0.275825, 0.281197, 1>]
+                  [0.335686 rgbt <0.392639, 0.275825, 0.281197, 1>]
+                  [0.515686 rgbt <0.392639, 0.275825, 0.281197, 0.55696>]
+                  [1.00 rgbt <0.268302, 0.18848, 0.192151, 0.187838>]
+                }]
            }]
     }
   }
@@ -142,12 +225,22 @@ fog {
     function { select(y - 14444.4, 0, 0, max(0, 1 - sqrt((x*x + z*z)*pow((14444.4 - CloudCamera)/(y - CloudCamera), 2) + 14444.4*14444.4)/(10*14444.4))) }
     pigment_map {
       [0.0 rgbt <0.823963, 0.546328, 0.448533, 1>]
-      [0.5 function { CloudValue(x*(14444.4 - CloudCamera)/(y - CloudCamera), 14444.4, z*(14444.4 - CloudCamera)/(y - CloudCamera)) }
-           color_map {
-             [0.00 rgbt <0.823963, 0.546328, 0.448533, 1>]
-             [0.335686 rgbt <0.823963, 0.546328, 0.448533, 1>]
-             [0.515686 rgbt <0.823963, 0.546328, 0.448533, 0.55696>]
-             [1.00 rgbt <0.563039, 0.373323, 0.306497, 0.187838>]
+      [0.5 function { CloudShade(x*(14444.4 - CloudCamera)/(y - CloudCamera), 14444.4, z*(14444.4 - CloudCamera)/(y - CloudCamera), 783.007) }
+           pigment_map {
+             [0 function { CloudValue(x*(14444.4 - CloudCamera)/(y - CloudCamera), 14444.4, z*(14444.4 - CloudCamera)/(y - CloudCamera)) }
+                color_map {
+                  [0.00 rgbt <0.823963, 0.546328, 0.448533, 1>]
+                  [0.335686 rgbt <0.823963, 0.546328, 0.448533, 1>]
+                  [0.515686 rgbt <0.823963, 0.546328, 0.448533, 0.55696>]
+                  [1.00 rgbt <0.563039, 0.373323, 0.306497, 0.187838>]
+                }]
+             [1 function { CloudValue(x*(14444.4 - CloudCamera)/(y - CloudCamera), 14444.4, z*(14444.4 - CloudCamera)/(y - CloudCamera)) }
+                color_map {
+                  [0.00 rgbt <0.423314, 0.295062, 0.293098, 1>]
+                  [0.335686 rgbt <0.423314, 0.295062, 0.293098, 1>]
+                  [0.515686 rgbt <0.423314, 0.295062, 0.293098, 0.55696>]
+                  [1.00 rgbt <0.289264, 0.201625, 0.200283, 0.187838>]
+                }]
            }]
     }
   }
@@ -198,7 +291,7 @@ fog {
 #declare Sand = texture {
   pigment { bozo scale 2500 color_map { [0 rgb <0.361307, 0.571125, 0.838799>*0.85] [1 rgb <0.361307, 0.571125, 0.838799>*1.08] } transform { GroundMetres } }
   normal { LowlandRoughness }
-  finish { ambient 0.25 diffuse 0.75 }
+  finish { ambient 0.07 diffuse 0.75 }
 }
 #declare Grass = texture {
   pigment {
@@ -207,7 +300,7 @@ fog {
     transform { GroundMetres }
   }
   normal { LowlandRoughness }
-  finish { ambient 0.25 diffuse 0.7 }
+  finish { ambient 0.07 diffuse 0.7 }
 }
 // Rock is rough: bumps of 300, 80 and 25 m, each fading out with distance where
 // a pixel no longer resolves it (as the water's waves), so a larger picture shows
@@ -228,7 +321,7 @@ fog {
     color_map { [0 rgb <0.00560539, 0.0368895, 0.104616>*0.78] [0.45 rgb <0.00560539, 0.0368895, 0.104616>*1.05] [0.7 rgb <0.00560539, 0.0368895, 0.104616>*0.9] [1 rgb <0.00560539, 0.0368895, 0.104616>*0.78] }
     transform { GroundMetres }
   }
-  finish { ambient 0.25 diffuse 0.8 }
+  finish { ambient 0.07 diffuse 0.8 }
 }
 #declare GroundBand = function(f) { 0.25 + 0.25*min(1, max(0, (f - 0.105172)/(0.117258 - 0.105172))) + 0.25*min(1, max(0, (f - 0.298822)/(0.41968 - 0.298822))) }
 // grass on gentle slopes, rock on steep ones (the slope pattern is 1 on flat
@@ -446,11 +539,104 @@ isosurface {
   no_reflection
   scale <1, 1, -1>
 }
-object { StandIn1 }
-object { StandIn2 }
-object { StandIn3 }
-object { StandIn4 }
-object { StandIn5 }
+// The stand-in lies under the terrain's shadow copy (below), which would shade all of
+// it: it is lit by lights of its own, the same but casting no shadow (so a reflected
+// slope is lit as if nothing stood between it and the sun). It still casts the sun's
+// shadows on the terrain, as it did alone before the copy (it never rises through it).
+light_group {
+  object { StandIn1 }
+  object { StandIn2 }
+  object { StandIn3 }
+  object { StandIn4 }
+  object { StandIn5 }
+  Sun(false)
+  SkyLights()
+  global_lights off
+}
+// The terrain's shadows: the same slices once more, seen by shadow rays only (no_image,
+// no_reflection), so a ridge shades the valley behind it. Its height has the coarse
+// octaves of the ridges only: each octave adds height (never takes any away), so it
+// lies under the terrain everywhere, and its gentler slopes and shorter function
+// make a shadow ray's search a fraction of the terrain's; the ridges and valleys that
+// cast shadows a picture shows are coarser than the octaves it leaves out. Lowered a
+// little more, so the terrain the camera sees (found within its accuracy) stands clear
+// of its own shadow's surface (no acne); its root need not be exact (a coarser accuracy).
+#undef Profile
+#declare Profile = function(r) { r*(0.521569 + 0.478431*r) }
+#declare ShadowHeight = function(x, z) {
+  select(z - 5000,
+  -1000 + 1600*f_noise3d((x + 45929.4)*0.0000833333, 0, (z + 27200)*0.0000833333),
+  -1000 + 1600*f_noise3d((x + 45929.4)*0.0000833333, 0, (z + 27200)*0.0000833333)
+  + 8000
+    * min(1, (z - 5000)/25000)
+    * (0.25 + (1 - 0.25)
+       * min(1, f_noise3d((x + 45929.4)*0.000025 + 17.3, 0, (z + 27200)*0.000025 + 4.1)/0.84))
+    * Profile(f_ridged_mf((x + 45929.4)*0.0000416667, 0, (z + 27200)*0.0000416667, 0.9, 2.1, 3, 1.0, 1.69608, 2)
+              /2.04))
+}
+// Only for a sun below 45 degrees: higher, the terrain's own shadows are short
+// (the stand-in's do), and a shadow ray for every lit point would cost a fifth more.
+#declare ShadowDrop = 25;
+isosurface {
+  function { y + ShadowDrop*0.001 - ShadowHeight(x*1000, -z*1000)*0.001 }
+  contained_by { box { <-110, -0.164745, -5.1>, <110, (TerrainTop1 - ShadowDrop)*0.001, 0> } }
+  // along the sun's direction (a parallel light's shadow rays all share it) the function
+  // changes by at most its rise plus the ground's slope times its horizontal run
+  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*0.23776
+  accuracy 0.01
+  open
+  no_image
+  no_reflection
+  scale <1, 1, -1>
+}
+isosurface {
+  function { y + ShadowDrop*0.001 - ShadowHeight(x*1000, -z*1000)*0.001 }
+  contained_by { box { <-110, -0.164745, -10.1>, <110, (TerrainTop2 - ShadowDrop)*0.001, -4.9> } }
+  // along the sun's direction (a parallel light's shadow rays all share it) the function
+  // changes by at most its rise plus the ground's slope times its horizontal run
+  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*0.228242
+  accuracy 0.01
+  open
+  no_image
+  no_reflection
+  scale <1, 1, -1>
+}
+isosurface {
+  function { y + ShadowDrop*0.001 - ShadowHeight(x*1000, -z*1000)*0.001 }
+  contained_by { box { <-110, -0.164745, -17.6>, <110, (TerrainTop3 - ShadowDrop)*0.001, -9.9> } }
+  // along the sun's direction (a parallel light's shadow rays all share it) the function
+  // changes by at most its rise plus the ground's slope times its horizontal run
+  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*0.53834
+  accuracy 0.01
+  open
+  no_image
+  no_reflection
+  scale <1, 1, -1>
+}
+isosurface {
+  function { y + ShadowDrop*0.001 - ShadowHeight(x*1000, -z*1000)*0.001 }
+  contained_by { box { <-110, -0.164745, -30.2>, <110, (TerrainTop4 - ShadowDrop)*0.001, -17.4> } }
+  // along the sun's direction (a parallel light's shadow rays all share it) the function
+  // changes by at most its rise plus the ground's slope times its horizontal run
+  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*1.11367
+  accuracy 0.01
+  open
+  no_image
+  no_reflection
+  scale <1, 1, -1>
+}
+isosurface {
+  function { y + ShadowDrop*0.001 - ShadowHeight(x*1000, -z*1000)*0.001 }
+  contained_by { box { <-110, -0.164745, -140>, <110, (TerrainTop5 - ShadowDrop)*0.001, -30> } }
+  // along the sun's direction (a parallel light's shadow rays all share it) the function
+  // changes by at most its rise plus the ground's slope times its horizontal run
+  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*1.49551
+  accuracy 0.01
+  open
+  no_image
+  no_reflection
+  scale <1, 1, -1>
+}
 
 // ---- water (water_level, water_waves, water_roughness) -------------------
 // The swell and the ripples fade out with distance from the camera where a pixel
@@ -529,12 +715,22 @@ plane {
       function { max(0, 1 - sqrt((x*x + z*z)*pow((14444.4 - CloudMirror)/(y - CloudMirror), 2) + 14444.4*14444.4)/(10*14444.4)) }
       pigment_map {
         [0.0 rgbt <0.823963, 0.546328, 0.448533, 1>]
-        [0.5 function { CloudValue(x*(14444.4 - CloudMirror)/(y - CloudMirror), 14444.4, z*(14444.4 - CloudMirror)/(y - CloudMirror)) }
-             color_map {
-               [0.00 rgbt <0.823963, 0.546328, 0.448533, 1>]
-               [0.335686 rgbt <0.823963, 0.546328, 0.448533, 1>]
-               [0.515686 rgbt <0.823963, 0.546328, 0.448533, 0.55696>]
-               [1.00 rgbt <0.563039, 0.373323, 0.306497, 0.187838>]
+        [0.5 function { CloudShade(x*(14444.4 - CloudMirror)/(y - CloudMirror), 14444.4, z*(14444.4 - CloudMirror)/(y - CloudMirror), 783.007) }
+             pigment_map {
+               [0 function { CloudValue(x*(14444.4 - CloudMirror)/(y - CloudMirror), 14444.4, z*(14444.4 - CloudMirror)/(y - CloudMirror)) }
+                  color_map {
+                    [0.00 rgbt <0.823963, 0.546328, 0.448533, 1>]
+                    [0.335686 rgbt <0.823963, 0.546328, 0.448533, 1>]
+                    [0.515686 rgbt <0.823963, 0.546328, 0.448533, 0.55696>]
+                    [1.00 rgbt <0.563039, 0.373323, 0.306497, 0.187838>]
+                  }]
+               [1 function { CloudValue(x*(14444.4 - CloudMirror)/(y - CloudMirror), 14444.4, z*(14444.4 - CloudMirror)/(y - CloudMirror)) }
+                  color_map {
+                    [0.00 rgbt <0.423314, 0.295062, 0.293098, 1>]
+                    [0.335686 rgbt <0.423314, 0.295062, 0.293098, 1>]
+                    [0.515686 rgbt <0.423314, 0.295062, 0.293098, 0.55696>]
+                    [1.00 rgbt <0.289264, 0.201625, 0.200283, 0.187838>]
+                  }]
              }]
       }
     }
@@ -545,12 +741,22 @@ plane {
       function { max(0, 1 - sqrt((x*x + z*z)*pow((14407.8 - CloudMirror)/(y - CloudMirror), 2) + 14407.8*14407.8)/(10*14407.8)) }
       pigment_map {
         [0.0 rgbt <0.670588, 0.45014, 0.38903, 1>]
-        [0.5 function { CloudValue(x*(14407.8 - CloudMirror)/(y - CloudMirror), 14407.8, z*(14407.8 - CloudMirror)/(y - CloudMirror)) }
-             color_map {
-               [0.00 rgbt <0.670588, 0.45014, 0.38903, 1>]
-               [0.335686 rgbt <0.670588, 0.45014, 0.38903, 1>]
-               [0.515686 rgbt <0.670588, 0.45014, 0.38903, 0.55696>]
-               [1.00 rgbt <0.458234, 0.307595, 0.265836, 0.187838>]
+        [0.5 function { CloudShade(x*(14407.8 - CloudMirror)/(y - CloudMirror), 14407.8, z*(14407.8 - CloudMirror)/(y - CloudMirror), 966.013) }
+             pigment_map {
+               [0 function { CloudValue(x*(14407.8 - CloudMirror)/(y - CloudMirror), 14407.8, z*(14407.8 - CloudMirror)/(y - CloudMirror)) }
+                  color_map {
+                    [0.00 rgbt <0.670588, 0.45014, 0.38903, 1>]
+                    [0.335686 rgbt <0.670588, 0.45014, 0.38903, 1>]
+                    [0.515686 rgbt <0.670588, 0.45014, 0.38903, 0.55696>]
+                    [1.00 rgbt <0.458234, 0.307595, 0.265836, 0.187838>]
+                  }]
+               [1 function { CloudValue(x*(14407.8 - CloudMirror)/(y - CloudMirror), 14407.8, z*(14407.8 - CloudMirror)/(y - CloudMirror)) }
+                  color_map {
+                    [0.00 rgbt <0.392639, 0.275825, 0.281197, 1>]
+                    [0.335686 rgbt <0.392639, 0.275825, 0.281197, 1>]
+                    [0.515686 rgbt <0.392639, 0.275825, 0.281197, 0.55696>]
+                    [1.00 rgbt <0.268302, 0.18848, 0.192151, 0.187838>]
+                  }]
              }]
       }
     }
@@ -561,12 +767,22 @@ plane {
       function { max(0, 1 - sqrt((x*x + z*z)*pow((14371.2 - CloudMirror)/(y - CloudMirror), 2) + 14371.2*14371.2)/(10*14371.2)) }
       pigment_map {
         [0.0 rgbt <0.585164, 0.396567, 0.355889, 1>]
-        [0.5 function { CloudValue(x*(14371.2 - CloudMirror)/(y - CloudMirror), 14371.2, z*(14371.2 - CloudMirror)/(y - CloudMirror)) }
-             color_map {
-               [0.00 rgbt <0.585164, 0.396567, 0.355889, 1>]
-               [0.335686 rgbt <0.585164, 0.396567, 0.355889, 1>]
-               [0.515686 rgbt <0.585164, 0.396567, 0.355889, 0.55696>]
-               [1.00 rgbt <0.399861, 0.270986, 0.24319, 0.187838>]
+        [0.5 function { CloudShade(x*(14371.2 - CloudMirror)/(y - CloudMirror), 14371.2, z*(14371.2 - CloudMirror)/(y - CloudMirror), 1149.02) }
+             pigment_map {
+               [0 function { CloudValue(x*(14371.2 - CloudMirror)/(y - CloudMirror), 14371.2, z*(14371.2 - CloudMirror)/(y - CloudMirror)) }
+                  color_map {
+                    [0.00 rgbt <0.585164, 0.396567, 0.355889, 1>]
+                    [0.335686 rgbt <0.585164, 0.396567, 0.355889, 1>]
+                    [0.515686 rgbt <0.585164, 0.396567, 0.355889, 0.55696>]
+                    [1.00 rgbt <0.399861, 0.270986, 0.24319, 0.187838>]
+                  }]
+               [1 function { CloudValue(x*(14371.2 - CloudMirror)/(y - CloudMirror), 14371.2, z*(14371.2 - CloudMirror)/(y - CloudMirror)) }
+                  color_map {
+                    [0.00 rgbt <0.375554, 0.26511, 0.274569, 1>]
+                    [0.335686 rgbt <0.375554, 0.26511, 0.274569, 1>]
+                    [0.515686 rgbt <0.375554, 0.26511, 0.274569, 0.55696>]
+                    [1.00 rgbt <0.256628, 0.181158, 0.187622, 0.187838>]
+                  }]
              }]
       }
     }

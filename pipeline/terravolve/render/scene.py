@@ -113,8 +113,6 @@ PEAK_MARGIN = 1.02           # the sampled maxima are on a grid: room for peaks 
 #: against every ray, as if it were infinite (measured: a 1.6e10 box is culled
 #: behind a nearer hit, a 3.6e10 one is not), and in metres every slice does.
 WORLD_SCALE = 0.001
-HAZE_DISTANCE = 90000.0      # metres: aerial perspective, thickest near the ground
-HAZE_ALTITUDE = 3000.0       # metres
 CLOUD_DEPTH_UNIT = 20.0      # metres of cloud per unit of cloud_depth
 #: Where the terrain's noise field is sampled moves with the terrain genes, so genomes
 #: differ in composition (ranges, valleys, islands), not only in scale; one code step
@@ -123,6 +121,41 @@ FIELD_SHIFT_BY_SPIKES = 96000.0   # metres across the field over spikes 0..1
 FIELD_SHIFT_BY_HEIGHT = 3.4       # metres along it per metre of terrain height
 #: The brightest a cloud may be (linear light) before the picture's tone curve.
 CLOUD_PEAK = 0.9
+#: Cloud self-shadowing: the sun's share of a slice's light where the field towards the sun
+#: is dense, and how far towards it the field is sampled (metres: a step, plus the layer
+#: above the slice along the sun's slant, at most the reach).
+CLOUD_SHADE = 0.2
+CLOUD_SHADE_STEP = 600.0
+CLOUD_SHADE_REACH = 4000.0
+#: The light of the sky and the ground (see the template): the constant ambient of every
+#: surface (it was 0.25 of the sky's colour), the sky's dome as a shadowless light from
+#: above (tilted this much towards the sun, where the sky is brightest) and its strength
+#: over the sky's colour, and the bounce light from low (this elevation, sin) opposite the
+#: sun, its strength over the sun's light.
+AMBIENT = 0.07
+#: Metres: how far the terrain's shadow copy lies under it, and its root search (its
+#: shadows' edges need no more; the terrain the camera sees is found within ACCURACY).
+SHADOW_DROP = 25.0
+SHADOW_ACCURACY = 10.0
+#: The octaves of the terrain's shadow copy: the ridges' coarse ones (see the template).
+SHADOW_OCTAVES = 3
+#: Degrees: the sun's elevation below which the terrain's shadow copy is in the scene.
+SHADOW_COPY_BELOW = 45.0
+SKY_LIGHT = 0.34
+SKY_LIGHT_TILT = 0.35
+BOUNCE_LIGHT = 0.16
+BOUNCE_ELEVATION = 0.3
+#: Aerial perspective (metres; see the template): the air (a filtering fog, this share of
+#: it filtering), the low whitish haze over the lowland, and the warm light scattered
+#: forwards towards the sun (a rainbow fog over this many degrees from the sun).
+AIR_DISTANCE = 100000.0
+AIR_ALTITUDE = 4000.0
+AIR_FILTER = 0.45
+LOW_HAZE_DISTANCE = 70000.0
+LOW_HAZE_OFFSET = -200.0
+LOW_HAZE_ALTITUDE = 700.0
+GLOW_DISTANCE = 110000.0
+GLOW_WIDTH = 100.0
 
 # ---- the extra genes (genes.EXTRA_GENES), when a profile has them ----------
 #: The ridged multifractal's H and lacunarity without the terrain_roughness gene.
@@ -169,6 +202,11 @@ def _clamp(value: float, low: float, high: float) -> float:
 
 def _mix(a: Sequence[float], b: Sequence[float], t: float) -> tuple[float, ...]:
     return tuple(x + (y - x) * t for x, y in zip(a, b, strict=True))
+
+
+def _unit(v: Sequence[float]) -> tuple[float, ...]:
+    length = math.sqrt(sum(c * c for c in v))
+    return tuple(c / length for c in v)
 
 
 def _linear(channel: float) -> float:
@@ -441,7 +479,8 @@ def field_coordinate(shift: float, heading: float | None, axis: str) -> str:
 
 
 def cloud_layers(altitude: float, thickness: float, density: float,
-                 sun: Sequence[float], sky: Sequence[float], low_sun: float) -> list[dict[str, str]]:
+                 sun: Sequence[float], sky: Sequence[float], low_sun: float,
+                 to_sun: Sequence[float] = (0.0, 1.0, 0.0)) -> list[dict[str, str]]:
     """The cloud layers, bottom first: altitude, colours and opacity, formatted for the template.
 
     The clouds are CLOUD_LAYERS horizontal slices through one 3D cloud field
@@ -450,7 +489,10 @@ def cloud_layers(altitude: float, thickness: float, density: float,
     a share of the optical depth (density x thickness). Seen from below, a thick
     cloud's base is darker (the light it lets through), its edges lit: the colour
     falls from the edge to the core with the optical depth, and stays under
-    CLOUD_PEAK in linear light.
+    CLOUD_PEAK in linear light. Each slice also has shaded colours, where the cloud
+    field towards the sun (``sunward`` metres along ``to_sun``, the unit vector to it:
+    through the layer above the slice, farther for a low sun) is dense: the sun's
+    share of its light falls to a fifth there, the sky's stays.
     """
     depth = density * thickness  # optical depth of the whole slab where the field is dense
     share = depth / CLOUD_LAYERS
@@ -459,20 +501,45 @@ def cloud_layers(altitude: float, thickness: float, density: float,
         height = altitude + thickness * (k + 0.5) / CLOUD_LAYERS
         above = depth * (CLOUD_LAYERS - k - 0.5) / CLOUD_LAYERS  # optical depth above the slice
         lit = math.exp(-0.35 * above)
-        def light(scale: float, lit: float = lit) -> tuple[float, ...]:
-            raw = [scale * (0.75 * sc * (0.25 + 0.75 * lit) + 0.55 * kc) for sc, kc in zip(sun, sky, strict=True)]
+        def light(scale: float, lit: float = lit, shade: float = 1.0) -> tuple[float, ...]:
+            raw = [scale * (0.75 * sc * shade * (0.25 + 0.75 * lit) + 0.55 * kc) for sc, kc in zip(sun, sky, strict=True)]
             peak = max(raw)
             return tuple(c * min(1.0, CLOUD_PEAK / peak) for c in raw) if peak > 0 else tuple(raw)
+        above_metres = thickness * (CLOUD_LAYERS - k) / CLOUD_LAYERS
+        sunward = min(CLOUD_SHADE_REACH, CLOUD_SHADE_STEP + above_metres / max(to_sun[1], 0.2))
         core_opacity = 1.0 - math.exp(-share)
         edge_opacity = 1.0 - math.exp(-0.35 * share)
         layers.append({
             "altitude": format_number(height),
             "edge_colour": format_vector(light(1.1 + 0.3 * low_sun)),
             "core_colour": format_vector(light(0.9)),
+            "shaded_edge_colour": format_vector(light(1.1 + 0.3 * low_sun, shade=CLOUD_SHADE)),
+            "shaded_core_colour": format_vector(light(0.9, shade=CLOUD_SHADE)),
+            "sunward": format_number(sunward),
             "edge_transmit": format_number(1.0 - edge_opacity),
             "core_transmit": format_number(1.0 - core_opacity),
         })
     return layers
+
+
+def shadow_gradients(terrain_height: float, spikes: float, shape: TerrainShape,
+                     extra_genes: bool = False) -> list[str]:
+    """Each terrain slice's slope bound for the shadow copy (its SHADOW_OCTAVES coarse octaves).
+
+    The terrain's bound with the mountains' part scaled by the share of the ridged
+    multifractal's slope envelope in those octaves (each octave's amplitude x its signal
+    bound x its frequency; the normalisation by the maximum is the terrain's own).
+    """
+    weights = ridge_weights(shape.gain, shape.h, shape.octaves)
+    slope = [a * b * RIDGE_LACUNARITY ** i for i, (a, b) in enumerate(weights)]
+    share = sum(slope[:SHADOW_OCTAVES]) / sum(slope)
+    relief = max(terrain_height, 0.0)
+    gradients = []
+    for (edge, next_edge), margin in zip(pairwise(SLICE_EDGES), slice_margins(relief, extra_genes), strict=True):
+        near = max(SLICE_EDGES[0], edge - SLICE_OVERLAP)
+        far = min(SLICE_EDGES[-1], next_edge + SLICE_OVERLAP)
+        gradients.append(format_number(terrain_gradient(relief, spikes, near, far, margin, detail=shape.detail * share)))
+    return gradients
 
 
 def terrain_bounds(terrain_height: float) -> tuple[float, float]:
@@ -500,6 +567,8 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
     # the view turns with camera_heading: in the scene the camera looks north, so the sun
     # and the terrain's noise field turn the other way around it
     to_sun = sun_direction(elevation, v["sun_heading"] - (camera.heading or 0.0))
+    sky_light_direction = _unit((SKY_LIGHT_TILT * to_sun[0], 1.0, SKY_LIGHT_TILT * to_sun[2]))
+    bounce_direction = _unit((-to_sun[0], BOUNCE_ELEVATION * math.hypot(to_sun[0], to_sun[2]) + 1e-3, -to_sun[2]))
 
     height = max(v["terrain_height"], 1.0)
     spikes = v["terrain_spikes"]
@@ -527,7 +596,7 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
     mix = _clamp(v["cloud_mix"], 0.0, 1.0)
     clouds = thickness >= 1.0 and density > 0.0
     cloud_edge = 0.72 - 0.5 * mix
-    layers = cloud_layers(altitude, thickness, density, sun, ambient_light, low_sun)
+    layers = cloud_layers(altitude, thickness, density, sun, ambient_light, low_sun, to_sun)
     seed = v.get("terrain_seed", 0.0)
     shift_x = FIELD_SHIFT_BY_SPIKES * _clamp(spikes, 0.0, 1.0) + SEED_STEP[0] * seed
     shift_z = FIELD_SHIFT_BY_HEIGHT * height + SEED_STEP[1] * seed
@@ -554,13 +623,29 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "glow_colour": fv(tuple(0.85 * c for c in _mix((1.0, 0.95, 0.80), (1.0, 0.62, 0.30), low_sun))),
         "glow_power": f(6.0 + 30.0 * (1.0 - low_sun)),
         "ambient_light": fv(ambient_light),
-        "ambient": f(0.25),
+        "ambient": f(AMBIENT),
+        "sky_light_direction": fv(sky_light_direction),
+        "sky_light_colour": fv(tuple(SKY_LIGHT * c for c in _mix(horizon, zenith, 0.6))),
+        "bounce_direction": fv(bounce_direction),
+        "bounce_colour": fv(tuple(BOUNCE_LIGHT * c * w for c, w in zip(sun, (1.0, 0.92, 0.78), strict=True))),
         "world_scale": f(WORLD_SCALE),
         "metres_per_unit": f(1.0 / WORLD_SCALE),
-        "haze_distance": f(HAZE_DISTANCE * WORLD_SCALE),
-        "haze_offset": f(0.0),
-        "haze_altitude": f(HAZE_ALTITUDE * WORLD_SCALE),
-        "haze_colour": fv(_mix(horizon, zenith, 0.25)),
+        "air_distance": f(AIR_DISTANCE * WORLD_SCALE),
+        "air_offset": f(0.0),
+        "air_altitude": f(AIR_ALTITUDE * WORLD_SCALE),
+        "air_colour": fv(_mix(horizon, zenith, 0.35)),
+        "air_filter": f(AIR_FILTER),
+        "haze_distance": f(LOW_HAZE_DISTANCE * WORLD_SCALE),
+        "haze_offset": f(LOW_HAZE_OFFSET * WORLD_SCALE),
+        "haze_altitude": f(LOW_HAZE_ALTITUDE * WORLD_SCALE),
+        "haze_colour": fv(_mix(horizon, (0.8, 0.8, 0.8), 0.55)),
+        "glow_direction": fv(to_sun),
+        "glow_angle": f(GLOW_WIDTH / 2),
+        "glow_width": f(GLOW_WIDTH),
+        "glow_distance": f(GLOW_DISTANCE * WORLD_SCALE),
+        "glow_air_colour": fv(tuple(min(1.0, 0.8 * c) for c in sun)),
+        "glow_transmit": f(0.7),
+        "glow_transmit_mid": f(0.93),
         "field_x": field_coordinate(shift_x, camera.heading, "x"),
         "field_z": field_coordinate(shift_z, camera.heading, "z"),
         "lowland_frequency": f(2.0 / TERRAIN_SCALE),
@@ -591,6 +676,12 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "stand_in_span": f(terrain_top - terrain_bottom + stand_in_drop),
         "stand_in_drop": f(stand_in_drop),
         "slice_overlap": f(SLICE_OVERLAP),
+        "shadow_copy": elevation < SHADOW_COPY_BELOW,
+        "shadow_copy_below": f(SHADOW_COPY_BELOW),
+        "shadow_drop": f(SHADOW_DROP),
+        "shadow_octaves": str(min(SHADOW_OCTAVES, shape.octaves)),
+        "shadow_gradients": shadow_gradients(height, spikes, shape, bool(genome.extra_genes)),
+        "shadow_accuracy": f(SHADOW_ACCURACY * WORLD_SCALE),
         "accuracy": f(shape.accuracy * WORLD_SCALE),
         "sand_colour": fv(_colour(v, "sand")),
         "grass_colour": fv(_colour(v, "grass")),
