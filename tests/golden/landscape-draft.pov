@@ -94,7 +94,7 @@ sky_sphere {
   }
 }
 
-// Aerial perspective, three layers of air (distances and altitudes in kilometres: fog
+// Aerial perspective, two layers of air (distances and altitudes in kilometres: fog
 // lives in world space). Each is a ground fog, thinning with height, so a ray into the
 // sky meets a finite amount of it and the sky stays the sky.
 // 1. The air itself: a filtering fog, so it both takes light away, red and green more
@@ -107,28 +107,14 @@ fog {
   fog_alt 4
 }
 // 2. A whitish haze in the low air (dust and water), thinner, lying over the lowland
-//    and in the valleys, so near ridges stand out against the valleys behind them.
+//    and in the valleys, so near ridges stand out against the valleys behind them;
+//    warmer the more the camera looks towards a low sun (the light it scatters forwards).
 fog {
   fog_type 2
   distance 70
-  color rgb <0.817746, 0.680877, 0.618606>
+  color rgb <0.773138, 0.629243, 0.558871>
   fog_offset -0.2
   fog_alt 0.7
-}
-// 3. The light the air scatters forwards towards the camera: warm, strongest looking
-//    towards the sun and nothing at right angles to it (a rainbow is a fog whose colour
-//    depends on the angle between the ray and a direction).
-rainbow {
-  direction <0.923513, 0.067708, 0.377543>
-  angle 50
-  width 100
-  distance 110
-  jitter 0
-  color_map {
-    [0.0 rgbt <0.500904, 0.314141, 0.19433, 0.7>]
-    [0.6 rgbt <0.500904, 0.314141, 0.19433, 0.93>]
-    [1.0 rgbt <0.500904, 0.314141, 0.19433, 1>]
-  }
 }
 
 // ---- clouds (cloud_altitude, cloud_depth, cloud_density, cloud_mix) ------

@@ -146,16 +146,16 @@ SKY_LIGHT_TILT = 0.35
 BOUNCE_LIGHT = 0.16
 BOUNCE_ELEVATION = 0.3
 #: Aerial perspective (metres; see the template): the air (a filtering fog, this share of
-#: it filtering), the low whitish haze over the lowland, and the warm light scattered
-#: forwards towards the sun (a rainbow fog over this many degrees from the sun).
+#: it filtering) and the low whitish haze over the lowland.
 AIR_DISTANCE = 100000.0
 AIR_ALTITUDE = 4000.0
 AIR_FILTER = 0.45
 LOW_HAZE_DISTANCE = 70000.0
 LOW_HAZE_OFFSET = -200.0
 LOW_HAZE_ALTITUDE = 700.0
-GLOW_DISTANCE = 110000.0
-GLOW_WIDTH = 100.0
+#: How far the haze's colour turns to the sun's when the camera looks straight at a sun on
+#: the horizon (less as the sun climbs or stands to the side; none behind the camera).
+HAZE_FORWARD = 0.4
 
 # ---- the extra genes (genes.EXTRA_GENES), when a profile has them ----------
 #: The ridged multifractal's H and lacunarity without the terrain_roughness gene.
@@ -638,14 +638,8 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "haze_distance": f(LOW_HAZE_DISTANCE * WORLD_SCALE),
         "haze_offset": f(LOW_HAZE_OFFSET * WORLD_SCALE),
         "haze_altitude": f(LOW_HAZE_ALTITUDE * WORLD_SCALE),
-        "haze_colour": fv(_mix(horizon, (0.8, 0.8, 0.8), 0.55)),
-        "glow_direction": fv(to_sun),
-        "glow_angle": f(GLOW_WIDTH / 2),
-        "glow_width": f(GLOW_WIDTH),
-        "glow_distance": f(GLOW_DISTANCE * WORLD_SCALE),
-        "glow_air_colour": fv(tuple(min(1.0, 0.8 * c) for c in sun)),
-        "glow_transmit": f(0.7),
-        "glow_transmit_mid": f(0.93),
+        "haze_colour": fv(_mix(_mix(horizon, (0.8, 0.8, 0.8), 0.55), tuple(min(1.0, 0.8 * c) for c in sun),
+                               HAZE_FORWARD * max(0.0, to_sun[2]) * (1.0 - to_sun[1]))),
         "field_x": field_coordinate(shift_x, camera.heading, "x"),
         "field_z": field_coordinate(shift_z, camera.heading, "z"),
         "lowland_frequency": f(2.0 / TERRAIN_SCALE),
