@@ -568,7 +568,7 @@ isosurface {
   contained_by { box { <-110, -0.164745, -5.1>, <110, (TerrainTop1 - ShadowDrop)*0.001, 0> } }
   // along the sun's direction (a parallel light's shadow rays all share it) the function
   // changes by at most its rise plus the ground's slope times its horizontal run
-  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*0.23776
+  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*0.239385
   accuracy 0.01
   open
   no_image
@@ -580,7 +580,7 @@ isosurface {
   contained_by { box { <-110, -0.164745, -10.1>, <110, (TerrainTop2 - ShadowDrop)*0.001, -4.9> } }
   // along the sun's direction (a parallel light's shadow rays all share it) the function
   // changes by at most its rise plus the ground's slope times its horizontal run
-  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*0.228242
+  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*0.284015
   accuracy 0.01
   open
   no_image
@@ -592,7 +592,7 @@ isosurface {
   contained_by { box { <-110, -0.164745, -17.6>, <110, (TerrainTop3 - ShadowDrop)*0.001, -9.9> } }
   // along the sun's direction (a parallel light's shadow rays all share it) the function
   // changes by at most its rise plus the ground's slope times its horizontal run
-  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*0.53834
+  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*0.762744
   accuracy 0.01
   open
   no_image
@@ -604,7 +604,7 @@ isosurface {
   contained_by { box { <-110, -0.164745, -30.2>, <110, (TerrainTop4 - ShadowDrop)*0.001, -17.4> } }
   // along the sun's direction (a parallel light's shadow rays all share it) the function
   // changes by at most its rise plus the ground's slope times its horizontal run
-  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*1.11367
+  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*1.72295
   accuracy 0.01
   open
   no_image
@@ -616,7 +616,7 @@ isosurface {
   contained_by { box { <-110, -0.164745, -140>, <110, (TerrainTop5 - ShadowDrop)*0.001, -30> } }
   // along the sun's direction (a parallel light's shadow rays all share it) the function
   // changes by at most its rise plus the ground's slope times its horizontal run
-  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*1.49551
+  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*2.55004
   accuracy 0.01
   open
   no_image

@@ -526,13 +526,13 @@ def shadow_gradients(terrain_height: float, spikes: float, shape: TerrainShape,
                      extra_genes: bool = False) -> list[str]:
     """Each terrain slice's slope bound for the shadow copy (its SHADOW_OCTAVES coarse octaves).
 
-    The terrain's bound with the mountains' part scaled by the share of the ridged
-    multifractal's slope envelope in those octaves (each octave's amplitude x its signal
-    bound x its frequency; the normalisation by the maximum is the terrain's own).
+    The terrain's own bound: scaled by the share of the ridged multifractal's slope
+    envelope in those octaves (each octave's amplitude x its signal bound x its
+    frequency), the copy's steepest slope reached 0.95 of it in one random genome's
+    slice (test_max_gradient_bounds_the_steepest_slope), so the envelope is the
+    terrain's whole one until the coarse octaves have an envelope of their own.
     """
-    weights = ridge_weights(shape.gain, shape.h, shape.octaves)
-    slope = [a * b * RIDGE_LACUNARITY ** i for i, (a, b) in enumerate(weights)]
-    share = sum(slope[:SHADOW_OCTAVES]) / sum(slope)
+    share = 1.0
     relief = max(terrain_height, 0.0)
     gradients = []
     for (edge, next_edge), margin in zip(pairwise(SLICE_EDGES), slice_margins(relief, extra_genes), strict=True):
