@@ -101,8 +101,8 @@ sky_sphere {
 //    than blue (the far ground turns blue and darker, not grey), and adds the sky's blue.
 fog {
   fog_type 2
-  distance 100
-  color rgbf <0.564101, 0.38501, 0.364749, 0.45>
+  distance 150
+  color rgbf <0.564101, 0.38501, 0.364749, 0.15>
   fog_offset 0
   fog_alt 4
 }
@@ -111,7 +111,7 @@ fog {
 //    warmer the more the camera looks towards a low sun (the light it scatters forwards).
 fog {
   fog_type 2
-  distance 70
+  distance 120
   color rgb <0.773138, 0.629243, 0.558871>
   fog_offset -0.2
   fog_alt 0.7

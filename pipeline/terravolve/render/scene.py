@@ -147,10 +147,10 @@ BOUNCE_LIGHT = 0.16
 BOUNCE_ELEVATION = 0.3
 #: Aerial perspective (metres; see the template): the air (a filtering fog, this share of
 #: it filtering) and the low whitish haze over the lowland.
-AIR_DISTANCE = 100000.0
+AIR_DISTANCE = 150000.0
 AIR_ALTITUDE = 4000.0
-AIR_FILTER = 0.45
-LOW_HAZE_DISTANCE = 70000.0
+AIR_FILTER = 0.15
+LOW_HAZE_DISTANCE = 120000.0
 LOW_HAZE_OFFSET = -200.0
 LOW_HAZE_ALTITUDE = 700.0
 #: How far the haze's colour turns to the sun's when the camera looks straight at a sun on
