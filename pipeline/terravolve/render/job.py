@@ -283,7 +283,8 @@ def povray_command(job: RenderJob, partial: Path) -> list[str]:
         command += ["+FN16", "File_Gamma=1.0", "Grayscale_Output=on"]
     if job.rows is not None:
         command += [f"+SR{job.rows[0]}", f"+ER{job.rows[1]}"]
-    if quality.antialias is None:
+    if quality.antialias is None or job.output_kind == GREY16:
+        # a height map is one exact sample at each pixel's centre, never a blend of several
         command.append("-A")
     else:
         command += [f"+A{quality.antialias}", f"+R{quality.aa_depth}", "+AM2", "-J"]
