@@ -283,7 +283,7 @@ fog {
 // Wet sand: the band the water reaches, darker and a little glossy.
 #declare WetSand = texture {
   pigment { bozo scale 2500 color_map { [0 rgb <0.361307, 0.571125, 0.838799>*0.55*0.9] [1 rgb <0.361307, 0.571125, 0.838799>*0.55] } transform { GroundMetres } }
-  finish { ambient 0.25 diffuse 0.7 specular 0.2 roughness 0.02 }
+  finish { ambient 0.07 diffuse 0.7 specular 0.2 roughness 0.02 }
 }
 #declare Grass = texture {
   pigment {
@@ -326,7 +326,7 @@ fog {
 #declare Snow = texture {
   pigment { bozo scale 3000 color_map { [0 rgb <0.8, 0.83, 0.88>*0.9] [1 rgb <0.8, 0.83, 0.88>] } transform { GroundMetres } }
   normal { LowlandRoughness }
-  finish { ambient 0.25 diffuse 0.75 }
+  finish { ambient 0.07 diffuse 0.75 }
 }
 // The altitude's noise, about -0.4..0.4 over bands some 1300 m and 430 m across (in
 // the map's units: the ground's span).
@@ -608,7 +608,7 @@ light_group {
   -1000 + 1600*f_noise3d((x + 45929.4)*0.0000833333, 0, (z + 27200)*0.0000833333),
   -1000 + 1600*f_noise3d((x + 45929.4)*0.0000833333, 0, (z + 27200)*0.0000833333)
   + 8000
-    * min(1, (z - 5000)/25000)
+    * pow(min(1, (z - 5000)/25000), 2)*(3 - 2*min(1, (z - 5000)/25000))
     * (0.25 + (1 - 0.25)
        * min(1, f_noise3d((x + 45929.4)*0.000025 + 17.3, 0, (z + 27200)*0.000025 + 4.1)/0.84))
     * Profile(f_ridged_mf((x + 45929.4)*0.0000416667, 0, (z + 27200)*0.0000416667, 0.9, 2.1, 3, 1.0, 1.69608, 2)
@@ -622,7 +622,7 @@ isosurface {
   contained_by { box { <-110, -0.164745, -5.1>, <110, (TerrainTop1 - ShadowDrop)*0.001, 0> } }
   // along the sun's direction (a parallel light's shadow rays all share it) the function
   // changes by at most its rise plus the ground's slope times its horizontal run
-  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*0.239385
+  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*0.266693
   accuracy 0.01
   open
   no_image
@@ -634,7 +634,7 @@ isosurface {
   contained_by { box { <-110, -0.164745, -10.1>, <110, (TerrainTop2 - ShadowDrop)*0.001, -4.9> } }
   // along the sun's direction (a parallel light's shadow rays all share it) the function
   // changes by at most its rise plus the ground's slope times its horizontal run
-  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*0.284015
+  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*1.02805
   accuracy 0.01
   open
   no_image
@@ -646,7 +646,7 @@ isosurface {
   contained_by { box { <-110, -0.164745, -17.6>, <110, (TerrainTop3 - ShadowDrop)*0.001, -9.9> } }
   // along the sun's direction (a parallel light's shadow rays all share it) the function
   // changes by at most its rise plus the ground's slope times its horizontal run
-  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*0.762744
+  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*1.8991
   accuracy 0.01
   open
   no_image
@@ -658,7 +658,7 @@ isosurface {
   contained_by { box { <-110, -0.164745, -30.2>, <110, (TerrainTop4 - ShadowDrop)*0.001, -17.4> } }
   // along the sun's direction (a parallel light's shadow rays all share it) the function
   // changes by at most its rise plus the ground's slope times its horizontal run
-  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*1.72295
+  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*3.06004
   accuracy 0.01
   open
   no_image
@@ -670,7 +670,7 @@ isosurface {
   contained_by { box { <-110, -0.164745, -140>, <110, (TerrainTop5 - ShadowDrop)*0.001, -30> } }
   // along the sun's direction (a parallel light's shadow rays all share it) the function
   // changes by at most its rise plus the ground's slope times its horizontal run
-  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*2.55004
+  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*3.06004
   accuracy 0.01
   open
   no_image

@@ -573,6 +573,12 @@ def cloud_layers(altitude: float, thickness: float, density: float,
     return layers
 
 
+#: The shadow copy's bounds over the terrain's: its slices are searched along the sun, and with
+#: the smoothstep ramp the near slice's copy reached 0.999 of the terrain's bound (one random
+#: genome of test_max_gradient_bounds_the_steepest_slope); 1.2 keeps it under 0.85.
+SHADOW_MARGIN = 1.2
+
+
 def shadow_gradients(terrain_height: float, spikes: float, shape: TerrainShape,
                      extra_genes: bool = False) -> list[str]:
     """Each terrain slice's slope bound for the shadow copy (its SHADOW_OCTAVES coarse octaves).
@@ -589,8 +595,9 @@ def shadow_gradients(terrain_height: float, spikes: float, shape: TerrainShape,
     for (edge, next_edge), margin in zip(pairwise(SLICE_EDGES), slice_margins(relief, extra_genes), strict=True):
         near = max(SLICE_EDGES[0], edge - SLICE_OVERLAP)
         far = min(SLICE_EDGES[-1], next_edge + SLICE_OVERLAP)
-        gradients.append(format_number(terrain_gradient(relief, spikes, near, far, margin, detail=shape.detail * share)))
-    return gradients
+        gradients.append(terrain_gradient(relief, spikes, near, far, margin, detail=shape.detail * share))
+    # a shadow ray crosses a slice towards the sun and meets the next slice's slopes there
+    return [format_number(SHADOW_MARGIN * max(gradients[i:i + 2])) for i in range(len(gradients))]
 
 
 def terrain_bounds(terrain_height: float) -> tuple[float, float]:
