@@ -57,7 +57,9 @@ class Autopilot:
     stopped: bool = False
 
     def to_toml(self) -> str:
-        data = {name: value for name, value in asdict(self).items() if value is not None}
+        # ``stopped`` only when true: a file written by an older version reads the same
+        data = {name: value for name, value in asdict(self).items()
+                if value is not None and not (name == "stopped" and not value)}
         return "# Terravolve autopilot, written by `terravolve evolve`.\n" + tomli_w.dumps(data)
 
 
