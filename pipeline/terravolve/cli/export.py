@@ -26,7 +26,7 @@ from terravolve.cli.options import (
 @click.option("--flyover", type=click.FloatRange(min=0, min_open=True), default=None, metavar="SECONDS",
               help="Export a fly-over of SECONDS instead: frames rendered in parallel, encoded to "
                    "exports/<id>-WxH-QUALITY-flyover-Ss-Ffps.mp4 (H.264).")
-@click.option("--fps", type=click.FloatRange(1, 120), default=None, metavar="N",
+@click.option("--fps", type=click.FloatRange(0.1, 120), default=None, metavar="N",
               help="Frames per second of a fly-over  [default: 24].")
 @export_options
 @json_option

@@ -64,8 +64,8 @@ PATH_STEP = 50.0
 TRACK_OFFSETS = (-500.0, -250.0, 0.0, 250.0, 500.0)
 #: The most frames one fly-over may have (a typo such as --flyover 6000 is refused).
 MAX_FRAMES = 20000
-#: Frames per second a fly-over may play at (fewer than one makes a video no player shows).
-MIN_FPS, MAX_FPS = 1.0, 120.0
+#: Frames per second a fly-over may play at (docs/pictures.py takes stills at 0.1; far fewer made an empty video).
+MIN_FPS, MAX_FPS = 0.1, 120.0
 
 
 @dataclass(frozen=True)
