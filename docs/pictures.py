@@ -225,7 +225,8 @@ def studio(run: Layout, work: Path) -> None:
             page = browser.new_page(viewport={"width": 1400, "height": 1000})
             page.goto(studio_url("127.0.0.1", port, token))
             page.wait_for_selector(".card img")
-            page.wait_for_function("[...document.querySelectorAll('.card img')]"
+            # a function, not an expression: the studio's Content-Security-Policy forbids eval
+            page.wait_for_function("() => [...document.querySelectorAll('.card img')]"
                                    ".every(i => i.complete && i.naturalWidth > 0)")
             page.screenshot(path=str(work / "studio.png"))
         finally:
