@@ -113,6 +113,15 @@ def read_table(path: Path, problem: Problem, *, required: bool = False) -> Table
     return None if text is None else parse_table(text)
 
 
+def read_run_table(path: Path, kind: type[TerravolveError], columns: Iterable[str]) -> Table | None:
+    """A run's table with at least ``columns``, or None when there is none; every problem is a
+    ``kind`` error naming the file (``cannot read: …``, ``missing column(s) …``)."""
+    table = read_table(path, cannot_read(kind))
+    if table is not None:
+        table.require(columns, kind, path)
+    return table
+
+
 def format_table(header: Sequence[str], rows: Iterable[Sequence[str]], comments: Iterable[str] = ()) -> str:
     """A table's text: the comment lines (each starting ``#``), the header, the rows, in that order."""
     lines = [*comments, SEPARATOR.join(header), *(SEPARATOR.join(row) for row in rows)]

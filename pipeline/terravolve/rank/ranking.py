@@ -527,10 +527,9 @@ def read_bred_ranking(layout: Layout, generation: int) -> Ranking | None:
         InputError: it is not a regular file (a FIFO, a folder).
     """
     path = layout.bred_ranking_file(generation)
-    table = tables.read_table(path, tables.cannot_read(RankingError))
+    table = tables.read_run_table(path, RankingError, DECISION_COLUMNS)
     if table is None:
         return None
-    table.require(DECISION_COLUMNS, RankingError, path)
     try:
         entries = tuple(RankEntry(int(r["rank"]), r["id"], r["decided_by"],
                                   float(r["score"]) if r["score"] else None) for r in table.records())

@@ -118,10 +118,9 @@ def read_render_manifest(layout: Layout, generation: int) -> list[ManifestEntry]
         InputError: it is not a regular file (a FIFO, a folder).
     """
     path = layout.render_manifest(generation)
-    table = tables.read_table(path, tables.cannot_read(LayoutError))
+    table = tables.read_run_table(path, LayoutError, MANIFEST_COLUMNS)
     if table is None:
         return None
-    table.require(MANIFEST_COLUMNS, LayoutError, path)
     records = []
     for number, row in enumerate(table.records(), start=1):
         gid, status, seconds = (row[c] for c in MANIFEST_COLUMNS)
