@@ -579,10 +579,14 @@ isosurface {
   no_reflection
   scale <1, 1, -1>
 }
-// The stand-in lies under the terrain's shadow copy (below), which would shade all of
-// it: it is lit by lights of its own, the same but casting no shadow (so a reflected
-// slope is lit as if nothing stood between it and the sun). It still casts the sun's
-// shadows on the terrain, as it did alone before the copy (it never rises through it).
+// The terrain's shadows: the stand-in casts them (the isosurface is no_shadow: a shadow
+// ray for every lit point searching it would cost a third more). Lowered under the terrain,
+// it never shades a slope facing the sun, and a ridge shades the valley behind it. It is lit
+// by lights of its own, the same but casting no shadow, so a reflected slope is lit as if
+// nothing stood between it and the sun. (Until this version a shadow-only copy of the
+// terrain's coarse octaves, 25 m lower, was searched along the sun as well: it lay under the
+// stand-in where ridges cast their shadows, so it shaded nothing the stand-in did not, and
+// cost up to half a low-sun picture's CPU.)
 light_group {
   object { StandIn1 }
   object { StandIn2 }
@@ -592,90 +596,6 @@ light_group {
   Sun(false)
   SkyLights()
   global_lights off
-}
-// The terrain's shadows: the same slices once more, seen by shadow rays only (no_image,
-// no_reflection), so a ridge shades the valley behind it. Its height has the coarse
-// octaves of the ridges only: each octave adds height (never takes any away), so it
-// lies under the terrain everywhere, and its gentler slopes and shorter function
-// make a shadow ray's search a fraction of the terrain's; the ridges and valleys that
-// cast shadows a picture shows are coarser than the octaves it leaves out. Lowered a
-// little more, so the terrain the camera sees (found within its accuracy) stands clear
-// of its own shadow's surface (no acne); its root need not be exact (a coarser accuracy).
-#undef Profile
-#declare Profile = function(r) { r*(0.521569 + 0.478431*r) }
-#declare ShadowHeight = function(x, z) {
-  select(z - 5000,
-  -1000 + 1600*f_noise3d((x + 45929.4)*0.0000833333, 0, (z + 27200)*0.0000833333),
-  -1000 + 1600*f_noise3d((x + 45929.4)*0.0000833333, 0, (z + 27200)*0.0000833333)
-  + 8000
-    * pow(min(1, (z - 5000)/25000), 2)*(3 - 2*min(1, (z - 5000)/25000))
-    * (0.25 + (1 - 0.25)
-       * min(1, f_noise3d((x + 45929.4)*0.000025 + 17.3, 0, (z + 27200)*0.000025 + 4.1)/0.84))
-    * Profile(f_ridged_mf((x + 45929.4)*0.0000416667, 0, (z + 27200)*0.0000416667, 0.9, 2.1, 3, 1.0, 1.69608, 2)
-              /2.04))
-}
-// Only for a sun below 45 degrees: higher, the terrain's own shadows are short
-// (the stand-in's do), and a shadow ray for every lit point would cost a fifth more.
-#declare ShadowDrop = 25;
-isosurface {
-  function { y + ShadowDrop*0.001 - ShadowHeight(x*1000, -z*1000)*0.001 }
-  contained_by { box { <-110, -0.164745, -5.1>, <110, (TerrainTop1 - ShadowDrop)*0.001, 0> } }
-  // along the sun's direction (a parallel light's shadow rays all share it) the function
-  // changes by at most its rise plus the ground's slope times its horizontal run
-  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*0.266693
-  accuracy 0.01
-  open
-  no_image
-  no_reflection
-  scale <1, 1, -1>
-}
-isosurface {
-  function { y + ShadowDrop*0.001 - ShadowHeight(x*1000, -z*1000)*0.001 }
-  contained_by { box { <-110, -0.164745, -10.1>, <110, (TerrainTop2 - ShadowDrop)*0.001, -4.9> } }
-  // along the sun's direction (a parallel light's shadow rays all share it) the function
-  // changes by at most its rise plus the ground's slope times its horizontal run
-  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*1.02805
-  accuracy 0.01
-  open
-  no_image
-  no_reflection
-  scale <1, 1, -1>
-}
-isosurface {
-  function { y + ShadowDrop*0.001 - ShadowHeight(x*1000, -z*1000)*0.001 }
-  contained_by { box { <-110, -0.164745, -17.6>, <110, (TerrainTop3 - ShadowDrop)*0.001, -9.9> } }
-  // along the sun's direction (a parallel light's shadow rays all share it) the function
-  // changes by at most its rise plus the ground's slope times its horizontal run
-  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*1.8991
-  accuracy 0.01
-  open
-  no_image
-  no_reflection
-  scale <1, 1, -1>
-}
-isosurface {
-  function { y + ShadowDrop*0.001 - ShadowHeight(x*1000, -z*1000)*0.001 }
-  contained_by { box { <-110, -0.164745, -30.2>, <110, (TerrainTop4 - ShadowDrop)*0.001, -17.4> } }
-  // along the sun's direction (a parallel light's shadow rays all share it) the function
-  // changes by at most its rise plus the ground's slope times its horizontal run
-  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*3.06004
-  accuracy 0.01
-  open
-  no_image
-  no_reflection
-  scale <1, 1, -1>
-}
-isosurface {
-  function { y + ShadowDrop*0.001 - ShadowHeight(x*1000, -z*1000)*0.001 }
-  contained_by { box { <-110, -0.164745, -140>, <110, (TerrainTop5 - ShadowDrop)*0.001, -30> } }
-  // along the sun's direction (a parallel light's shadow rays all share it) the function
-  // changes by at most its rise plus the ground's slope times its horizontal run
-  max_gradient abs(SunDirection.y) + sqrt(1 - SunDirection.y*SunDirection.y)*3.06004
-  accuracy 0.01
-  open
-  no_image
-  no_reflection
-  scale <1, 1, -1>
 }
 
 // ---- water (water_level, water_waves, water_roughness) -------------------

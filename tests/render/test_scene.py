@@ -227,13 +227,12 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
     # explorer's rough genomes (8 octaves, 0.5 m accuracy) cost several times a paper genome:
     # they render smaller, at the same shape (the camera's steepness depends on the shape only)
     sizes = {g.id: (96, 72) if g.extra_genes else (160, 120) for g in genomes}
-    bounds, shadow_bounds = {}, {}
+    bounds = {}
     for genome in genomes:
         values = scene_values(genome, "draft")
         slices = values["terrain_slices"]
         assert isinstance(slices, list)
         bounds[genome.id] = [float(s["terrain_gradient"]) for s in slices]
-        shadow_bounds[genome.id] = [float(g) for g in values["shadow_gradients"]]  # type: ignore[attr-defined]
     real = scene.terrain_gradient
     monkeypatch.setattr(scene, "terrain_gradient", lambda *args, **kwargs: 3.0 * real(*args, **kwargs) + 1.0)
     layout = Layout(tmp_path)
@@ -244,21 +243,13 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
     ratios = {}
     for genome in genomes:
         steepness = scene.camera_steepness(*sizes[genome.id], scene.camera_view(genome.values))
-        # the terrain's shadow copy: the same slopes, met by shadow rays at the sun's |d_y|
-        sun_steepness = abs(float(str(scene_values(genome, "draft")["sun_y"])))
         text = layout.scene_file(genome.id).read_text(encoding="utf-8").splitlines()
         lines = [n for n, line in enumerate(text, 1) if line.lstrip().startswith("function { y - Height")]
-        shadow_lines = [n for n, line in enumerate(text, 1) if line.lstrip().startswith("function { y + ShadowDrop")]
         found = {int(line): float(slope) for line, slope in GRADIENT_REPORT.findall(
             layout.log_file(genome.id).read_text(encoding="utf-8"))}
-        assert set(found) <= set(lines) | set(shadow_lines)
+        assert set(found) <= set(lines)
         ratios[genome.id] = [found[line] / (steepness + bound)
                              for line, bound in zip(lines, bounds[genome.id], strict=True) if line in found]
-        assert len(shadow_lines) in (0, len(lines))  # the shadow copy is there for a low sun only
-        run = (1 - sun_steepness * sun_steepness) ** 0.5
-        ratios[genome.id] += [found[line] / (sun_steepness + run * bound)
-                              for line, bound in zip(shadow_lines, shadow_bounds[genome.id], strict=False)
-                              if line in found]
     assert sum(len(r) for r in ratios.values()) >= 3 * len(genomes), "POV-Ray reported too few slopes"
     steep = {gid: [round(r, 3) for r in rs] for gid, rs in ratios.items() if max(rs) > 0.95}
     assert steep == {}

@@ -155,14 +155,6 @@ CLOUD_SHADE_REACH = 4000.0
 #: over the sky's colour, and the bounce light from low (this elevation, sin) opposite the
 #: sun, its strength over the sun's light.
 AMBIENT = 0.07
-#: Metres: how far the terrain's shadow copy lies under it, and its root search (its
-#: shadows' edges need no more; the terrain the camera sees is found within ACCURACY).
-SHADOW_DROP = 25.0
-SHADOW_ACCURACY = 10.0
-#: The octaves of the terrain's shadow copy: the ridges' coarse ones (see the template).
-SHADOW_OCTAVES = 3
-#: Degrees: the sun's elevation below which the terrain's shadow copy is in the scene.
-SHADOW_COPY_BELOW = 45.0
 SKY_LIGHT = 0.34
 SKY_LIGHT_TILT = 0.35
 BOUNCE_LIGHT = 0.16
@@ -573,33 +565,6 @@ def cloud_layers(altitude: float, thickness: float, density: float,
     return layers
 
 
-#: The shadow copy's bounds over the terrain's: its slices are searched along the sun, and with
-#: the smoothstep ramp the near slice's copy reached 0.999 of the terrain's bound (one random
-#: genome of test_max_gradient_bounds_the_steepest_slope); 1.2 keeps it under 0.85.
-SHADOW_MARGIN = 1.2
-
-
-def shadow_gradients(terrain_height: float, spikes: float, shape: TerrainShape,
-                     extra_genes: bool = False) -> list[str]:
-    """Each terrain slice's slope bound for the shadow copy (its SHADOW_OCTAVES coarse octaves).
-
-    The terrain's own bound: scaled by the share of the ridged multifractal's slope
-    envelope in those octaves (each octave's amplitude x its signal bound x its
-    frequency), the copy's steepest slope reached 0.95 of it in one random genome's
-    slice (test_max_gradient_bounds_the_steepest_slope), so the envelope is the
-    terrain's whole one until the coarse octaves have an envelope of their own.
-    """
-    share = 1.0
-    relief = max(terrain_height, 0.0)
-    gradients = []
-    for (edge, next_edge), margin in zip(pairwise(SLICE_EDGES), slice_margins(relief, extra_genes), strict=True):
-        near = max(SLICE_EDGES[0], edge - SLICE_OVERLAP)
-        far = min(SLICE_EDGES[-1], next_edge + SLICE_OVERLAP)
-        gradients.append(terrain_gradient(relief, spikes, near, far, margin, detail=shape.detail * share))
-    # a shadow ray crosses a slice towards the sun and meets the next slice's slopes there
-    return [format_number(SHADOW_MARGIN * max(gradients[i:i + 2])) for i in range(len(gradients))]
-
-
 def terrain_bounds(terrain_height: float) -> tuple[float, float]:
     """The lowest and highest the terrain's height can be, in metres (its boxes' bottom and top).
 
@@ -746,12 +711,6 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "stand_in_span": f(terrain_top - terrain_bottom + stand_in_drop),
         "stand_in_drop": f(stand_in_drop),
         "slice_overlap": f(SLICE_OVERLAP),
-        "shadow_copy": elevation < SHADOW_COPY_BELOW,
-        "shadow_copy_below": f(SHADOW_COPY_BELOW),
-        "shadow_drop": f(SHADOW_DROP),
-        "shadow_octaves": str(min(SHADOW_OCTAVES, shape.octaves)),
-        "shadow_gradients": shadow_gradients(height, spikes, shape, bool(genome.extra_genes)),
-        "shadow_accuracy": f(SHADOW_ACCURACY * WORLD_SCALE),
         "accuracy": f(shape.accuracy * WORLD_SCALE),
         "sand_colour": fv(_colour(v, "sand")),
         "grass_colour": fv(_colour(v, "grass")),
