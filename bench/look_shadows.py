@@ -1,8 +1,8 @@
 """Does the terrain shade itself? POV-Ray's shadow-ray statistics for low suns, in several checkouts.
 
-Held-out genomes: the first ``--count`` random genomes of ``--seed`` (default: 24
-experiment1 genomes of seed 2000) whose sun stands lower than ``--sun-below`` degrees
-(35), each checkout writing their scenes with its own library and render options, as
+Held-out genomes: for each of ``--profile`` (comma-separated; default landscape, the
+default profile, and experiment1) the first ``--count`` random genomes of ``--seed``
+(default: 24 of seed 2000) whose sun stands lower than ``--sun-below`` degrees (35), each checkout writing their scenes with its own library and render options, as
 bench/scene_cost.py does; rendered at ``--size`` (320x240), one single-threaded POV-Ray
 at a time, the checkouts alternating.
 
@@ -13,11 +13,18 @@ the scene (the clouds and the water are no_shadow or cannot be between a point a
 sun), so M / N is the share of the points the camera sees whose sun the terrain hides. A
 picture counts as *the terrain shading itself* when that share is at least
 ``--threshold`` (1 %: at 320x240 a few hundred shaded samples, a shadow one can see).
-Prints per genome each checkout's share and CPU-seconds, then per checkout the share of
-pictures over the threshold (target: at least 90 %), the median share and the median
-CPU-seconds; the load average at the start and the end.
+Prints the figure's definition, per genome each checkout's share and CPU-seconds, then
+per profile and checkout the share of pictures over the threshold (target: at least
+90 %), the median share and the median CPU-seconds; the load average at the start and
+the end. (Only the stand-in casts the sun's shadows since the shadow-only copy of the
+terrain left the scene: it lay under the stand-in where ridges cast shadows and shaded
+nothing more, measured with this bench and bench/scene_cost.py --compare. Pictures
+under the threshold are those whose sun lights the slopes in view from behind the
+camera or above their steepness: the terrain itself, made to cast shadows, shades
+under 0.2 % of their shadow rays too.)
 
-Usage: python bench/look_shadows.py --tree main=/work/main --tree new=. [--count 24] [--seed 2000]
+Usage: python bench/look_shadows.py --tree main=/work/main --tree new=. [--profile landscape,experiment1]
+       [--count 24] [--seed 2000]
        [--sun-below 35] [--size 320x240] [--threshold 0.01] [--keep DIR]
 """
 
@@ -45,7 +52,7 @@ def shadow_share(log: Path) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tree", action="append", required=True, metavar="LABEL=PATH[@QUALITY]")
-    parser.add_argument("--profile", default="experiment1")
+    parser.add_argument("--profile", default="landscape,experiment1", help="comma-separated profile names")
     parser.add_argument("--count", type=int, default=24)
     parser.add_argument("--seed", type=int, default=2000)
     parser.add_argument("--sun-below", type=float, default=35.0)
@@ -57,12 +64,27 @@ def main() -> None:
     width, height = (int(v) for v in args.size.split("x"))
     size = (width, height)
     trees = dict(item.split("=", 1) for item in args.tree)
+    print(f"The figure: a picture shows the terrain shading itself when at least {100 * args.threshold:g} % of "
+          "its shadow rays (POV-Ray's \"Shadow Ray Tests\", cast from every lit point the camera sees "
+          "towards the sun) met the terrain (\"Succeeded\"); target: at least 90 % of the pictures")
+    print(f"load average {os.getloadavg()[0]:.2f} at the start")
+    summary = []
+    for profile in args.profile.split(","):
+        args.profile = profile
+        summary += shadows_of_profile(args, trees, size)
+    for line in summary:
+        print(line)
+    print(f"load average {os.getloadavg()[0]:.2f} at the end")
+
+
+def shadows_of_profile(args: argparse.Namespace, trees: dict[str, str], size: tuple[int, int]) -> list[str]:
+    """Render one profile's held-out genomes in every checkout; the summary lines."""
     print(f"{args.profile} genomes of seed {args.seed} with the sun below {args.sun_below:g} degrees, "
-          f"{size[0]}x{size[1]} {args.quality}; load average {os.getloadavg()[0]:.2f} at the start")
+          f"{size[0]}x{size[1]} {args.quality}")
     share: dict[str, dict[str, float]] = {label: {} for label in trees}
     cpu: dict[str, dict[str, float]] = {label: {} for label in trees}
     with tempfile.TemporaryDirectory(prefix="terravolve-shadows-") as tmp:
-        base = args.keep if args.keep is not None else Path(tmp)
+        base = (args.keep / args.profile) if args.keep is not None else Path(tmp)
         plans = {label: write_scenes(tree, base / label, args, sun_below=args.sun_below)
                  for label, tree in trees.items()}
         ids = next(iter(plans.values()))["ids"]
@@ -75,15 +97,18 @@ def main() -> None:
             print(f"  {genome_id}  " + "  ".join(
                 f"{label} {100 * share[label][genome_id]:6.2f} % {cpu[label][genome_id]:5.2f} s" for label in trees),
                 flush=True)
+    lines = []
     for label in trees:
         shares = list(share[label].values())
         over = sum(s >= args.threshold for s in shares)
-        print(f"{label:>8}: pictures with any shadow ray blocked {sum(s > 0 for s in shares)}, >= 0.1 % "
-              f"{sum(s >= 0.001 for s in shares)}, >= 1 % {sum(s >= 0.01 for s in shares)} of {len(shares)}")
-        print(f"{label:>8}: terrain shading itself (>= {100 * args.threshold:g} % of shadow rays blocked) in "
-              f"{over} of {len(shares)} pictures ({100 * over / len(shares):.0f} %); median share "
-              f"{100 * statistics.median(shares):.2f} %; median {statistics.median(cpu[label].values()):.3g} CPU-s")
-    print(f"load average {os.getloadavg()[0]:.2f} at the end")
+        lines.append(f"{args.profile} {label}: pictures with any shadow ray blocked {sum(s > 0 for s in shares)}, "
+                     f">= 0.1 % {sum(s >= 0.001 for s in shares)}, >= 1 % {sum(s >= 0.01 for s in shares)} "
+                     f"of {len(shares)}")
+        lines.append(f"{args.profile} {label}: terrain shading itself (>= {100 * args.threshold:g} % of shadow rays "
+                     f"blocked) in {over} of {len(shares)} pictures ({100 * over / len(shares):.0f} %); median share "
+                     f"{100 * statistics.median(shares):.2f} %; median {statistics.median(cpu[label].values()):.3g} "
+                     "CPU-s")
+    return lines
 
 
 if __name__ == "__main__":

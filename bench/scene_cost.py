@@ -4,7 +4,9 @@ Each ``--tree LABEL=PATH[@QUALITY]`` is a checkout of Terravolve (say a worktree
 at an older commit, one at main and this one); its own library writes the scenes
 of the same seeded random genomes, with its own render options for the quality
 (``--quality``, or the tree's own: the same checkout twice, at draft and at final,
-gives the final's cost over the draft's).
+gives the final's cost over the draft's). ``--tree-profile LABEL=PROFILE`` has one tree
+write another profile's genomes (a landscape draft against an experiment1 draft of an
+older checkout, in one run): the trees' medians and totals then compare, not genome by genome.
 Then every genome is rendered once per tree and round, the trees alternating (their
 order reversed every other time, so a load that drifts favours none), one
 single-threaded POV-Ray at a time, no sandbox (it measures POV-Ray alone). A
@@ -23,7 +25,7 @@ absolute sRGB difference per pixel (0..255), median and worst over the genomes
 
 Usage: python bench/scene_cost.py --tree old=/work/wt-old --tree new=. [--profile experiment1]
        [--count 8] [--seed 1] [--size 320x240] [--quality draft] [--repeat N] [--callgrind]
-       [--compare LABEL] [--keep DIR]
+       [--compare LABEL] [--keep DIR] [--tree-profile LABEL=PROFILE]
 """
 
 from __future__ import annotations
@@ -71,7 +73,7 @@ _INSTRUCTIONS = re.compile(r"^summary:\s+(\d+)", re.MULTILINE)
 
 
 def write_scenes(tree: str, folder: Path, args: argparse.Namespace,
-                 sun_below: float | None = None) -> dict[str, list[str]]:
+                 sun_below: float | None = None, profile: str | None = None) -> dict[str, list[str]]:
     """Have the checkout ``PATH[@QUALITY]`` write its scenes into ``folder``: the ids and POV-Ray options.
 
     With ``sun_below``, the first ``args.count`` genomes of the seed whose sun is lower than that.
@@ -80,7 +82,7 @@ def write_scenes(tree: str, folder: Path, args: argparse.Namespace,
     folder.mkdir(parents=True)
     env = dict(os.environ, PYTHONPATH=str(Path(path).resolve() / "pipeline"))
     extra = [] if sun_below is None else [str(sun_below)]
-    out = subprocess.run([sys.executable, "-c", WRITE_SCENES, args.profile, str(args.count), str(args.seed),
+    out = subprocess.run([sys.executable, "-c", WRITE_SCENES, profile or args.profile, str(args.count), str(args.seed),
                           quality or args.quality, str(folder), *extra],
                          env=env, check=True, capture_output=True, text=True)
     result: dict[str, list[str]] = json.loads(out.stdout)
@@ -137,16 +139,20 @@ def main() -> None:
     parser.add_argument("--callgrind", action="store_true", help="count instructions with valgrind instead")
     parser.add_argument("--compare", metavar="LABEL", help="compare every tree's pictures with this tree's")
     parser.add_argument("--keep", type=Path, default=None, help="keep the scenes, logs and pictures here")
+    parser.add_argument("--tree-profile", action="append", default=[], metavar="LABEL=PROFILE",
+                        help="this tree writes this profile's genomes instead of --profile's")
     args = parser.parse_args()
     width, height = (int(v) for v in args.size.split("x"))
     size = (width, height)
     trees = dict(item.split("=", 1) for item in args.tree)
+    profiles = {label: args.profile for label in trees} | dict(item.split("=", 1) for item in args.tree_profile)
+    same_genomes = len(set(profiles.values())) == 1
     unit = "instructions" if args.callgrind else "CPU-s"
-    print(f"{args.count} {args.profile} genomes (seed {args.seed}), {size[0]}x{size[1]} {args.quality}, {unit}; "
+    print(f"{args.count} {'/'.join(dict.fromkeys(profiles.values()))} genomes (seed {args.seed}), {size[0]}x{size[1]} {args.quality}, {unit}; "
           f"load average {os.getloadavg()[0]:.2f} at the start")
     with tempfile.TemporaryDirectory(prefix="terravolve-cost-") as tmp:
         base = args.keep if args.keep is not None else Path(tmp)
-        plans = {label: write_scenes(tree, base / label, args) for label, tree in trees.items()}
+        plans = {label: write_scenes(tree, base / label, args, profile=profiles[label]) for label, tree in trees.items()}
         ids = next(iter(plans.values()))["ids"]
         if any(plan["ids"] != ids for plan in plans.values()):
             raise SystemExit("the trees made different genomes")
@@ -160,13 +166,16 @@ def main() -> None:
                     cost[label][genome_id] = min(value, cost[label].get(genome_id, value))
             print(f"  {genome_id}  " + "  ".join(f"{label} {cost[label][genome_id]:.4g}" for label in trees),
                   flush=True)
-        if args.compare:
+        if args.compare and same_genomes:
             compare(base, list(trees), args.compare, ids)
     first = next(iter(trees))
     for label in trees:
         values = [cost[label][i] for i in ids]
         line = f"{label:>8}: median {statistics.median(values):.4g}, total {sum(values):.4g}"
-        if label != first:
+        if label != first and not same_genomes:
+            line += (f"; /{first}: ratio of the medians {statistics.median(values) / statistics.median(cost[first].values()):.3f}, "
+                     f"total ratio {sum(values) / sum(cost[first].values()):.3f}")
+        elif label != first:
             ratios = [cost[label][i] / cost[first][i] for i in ids]
             line += (f"; /{first}: median ratio {statistics.median(ratios):.3f}, "
                      f"total ratio {sum(values) / sum(cost[first].values()):.3f}")
