@@ -132,7 +132,10 @@ $(RUN)/renders/gen-%/scores.tsv: $(RUN)/renders/gen-%/renders.tsv
 	@touch $@
 
 next: score  ## Breed from your ranking (or MEASURE's), render and score the new generation
-	$(TERRAVOLVE) next --root $(RUN) $(if $(MEASURE),--measure $(MEASURE)) $(RENDER_FLAGS)
+	@echo $(TERRAVOLVE) next --root $(RUN) $(if $(MEASURE),--measure $(MEASURE)) $(RENDER_FLAGS)
+	@$(TERRAVOLVE) next --root $(RUN) $(if $(MEASURE),--measure $(MEASURE)) $(RENDER_FLAGS) || { status=$$?; \
+	  if [ $$status -eq 3 ] && [ -z "$(MEASURE)" ]; then echo "in make: make next MEASURE=gcf lets a measure rank it" >&2; fi; \
+	  exit $$status; }
 
 auto: setup have-run  ## The autopilot: MEASURE (default gcf) breeds GENERATIONS generations
 	$(TERRAVOLVE) evolve --root $(RUN) --generations $(GENERATIONS) --measure $(or $(MEASURE),gcf) $(RENDER_FLAGS)

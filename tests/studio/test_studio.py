@@ -338,7 +338,7 @@ def test_a_breed_error_is_shown_with_the_cli_message(authed: TestClient, studio_
     assert state["running"] is False and state["result"] is None
     assert state["error"] == [f"terravolve: error: {studio_run.render_dir(1)}: generation 1 is not ranked: "
                               "rename its best pictures 1-<id>.png, 2-…, tag them rank1…, or list ids in "
-                              "ranking.txt; or let a measure decide (--measure gcf; in make: MEASURE=gcf)"]
+                              "ranking.txt; or let a measure decide (terravolve next --measure gcf)"]
 
 
 # -- in a real browser ---------------------------------------------------------------------------

@@ -73,7 +73,7 @@ def list_measures(as_json: bool) -> None:
     """List every measure --measure accepts: name, version, source, what it is.
 
     Measures of other distributions register through the entry-point group
-    terravolve.score.measures (see the README). --measure also takes a weighted sum
+    terravolve.measures (a terravolve.score.measures.Measure, or a function of the grey image). --measure also takes a weighted sum
     of normalised measures, e.g. gcf+0.5*colourfulness.
     """
     from terravolve.rank.taste import MODEL_VERSION

@@ -19,7 +19,13 @@ from terravolve.cli.options import (
 
 @click.group()
 def cluster() -> None:
-    """Render on a cluster (see the README's "Rendering on a cluster")."""
+    """Render on a cluster whose nodes share the run folder.
+
+    `terravolve cluster slurm GEN` writes a Slurm job-array script to submit with sbatch. For
+    Dask (pip install 'terravolve[cluster]'), start a scheduler and workers (dask worker
+    --nthreads 1 --resources povray=1) and give render, next or evolve --backend dask
+    --scheduler-file FILE (or --scheduler ADDRESS).
+    """
 
 @cluster.command()
 @click.argument("generation", required=False, metavar="[GEN]", shell_complete=complete_generation)

@@ -104,7 +104,7 @@ def export_pictures(layout: Layout, ids: Iterable[str], settings: RenderSettings
 
     On this machine, fewer pictures than cores are each cut into bands of rows
     (band_count), one single-threaded POV-Ray per band, and joined: measured faster
-    than one POV-Ray on every core (+WT), see bench/export.py and the README.
+    than one POV-Ray on every core (+WT), see bench/export.py and docs/benchmarks.md.
     ``on_record`` hears of each whole picture, not of its bands.
     """
     ids = list(ids)

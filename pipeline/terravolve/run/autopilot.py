@@ -206,7 +206,7 @@ def breed_next(layout: Layout, generation: int, *, measure: str | None = None,
     if require_person and not ranking.person_ranked:
         raise RankingError(
             f"generation {generation} is not ranked: rename its best pictures 1-<id>.png, 2-…, "
-            "tag them rank1…, or list ids in ranking.txt; or let a measure decide (--measure gcf; in make: MEASURE=gcf)",
+            "tag them rank1…, or list ids in ranking.txt; or let a measure decide (terravolve next --measure gcf)",
             layout.render_dir(generation))
     chosen = resolve_breed_settings(layout, generation) if settings is None else settings
     offspring = breed(layout, generation, ranking, chosen, force=force, record=True)
