@@ -52,6 +52,8 @@ BASE = (SHIPPED / "experiment1.toml").read_text()
     (lambda t: t.replace("{ min = 0,    max = 90 }", "{ min = 0 }"), "needs either min and max"),
     (lambda t: t.replace("[genes]", "[genes"), "not valid TOML"),
     (lambda t: t.replace("{ min = 0,    max = 90 }", '{ min = "a", max = 90 }'), "must be a number"),
+    (lambda t: t + "deep = " + "[" * 3000 + "]" * 3000 + "\n", "nested too deep"),
+    (lambda t: t.replace("{ min = 0,    max = 90 }", "{ min = 0, max = " + "9" * 5000 + " }"), "number too long"),
 ])
 def test_bad_profile_is_a_clear_error(tmp_path: Path, edit: Callable[[str], str], message: str) -> None:
     path = tmp_path / "bad.toml"

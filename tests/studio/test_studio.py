@@ -252,6 +252,23 @@ def test_a_rename_in_the_file_manager_shows_on_reload(authed: TestClient, studio
     assert answer["user"] == {"g0001-04": 1, "g0001-11": 2, "g0001-07": 3}
 
 
+def test_a_gapped_file_manager_rank_keeps_its_place_while_the_studio_ranks(authed: TestClient,
+                                                                          studio_run: Layout) -> None:
+    picture = studio_run.picture_file("g0001-05")
+    picture.rename(picture.with_name("3-g0001-05.png"))
+    for gid, place in (("g0001-02", 1), ("g0001-07", 2), ("g0001-09", 3)):
+        answer = post(authed, "/generation/1/rank", {"action": "place", "id": gid, "place": place})
+        assert answer["status"] == 200, answer
+    assert answer["user"] == {"g0001-02": 1, "g0001-07": 2, "g0001-05": 3, "g0001-09": 4}
+    assert generation_ranking(studio_run, 1).person_ranked == ("g0001-02", "g0001-07", "g0001-05", "g0001-09")
+    answer = post(authed, "/generation/1/rank", {"action": "remove", "id": "g0001-07"})
+    assert answer["status"] == 200 and answer["user"] == {"g0001-02": 1, "g0001-09": 2, "g0001-05": 3}
+    moved = post(authed, "/generation/1/rank", {"action": "place", "id": "g0001-05", "place": 1})
+    assert moved["status"] == 409 and "rank 3 from its picture's name" in str(moved["error"])
+    assert post(authed, "/generation/1/rank", {"action": "undo"})["user"] == answer["user"] | {"g0001-07": 2,
+                                                                                                "g0001-09": 4}
+
+
 def test_conflicts_are_shown_as_the_command_line_reports_them(authed: TestClient, studio_run: Layout) -> None:
     post(authed, "/generation/1/rank", {"action": "place", "id": "g0001-04", "place": 1})
     picture = studio_run.picture_file("g0001-11")

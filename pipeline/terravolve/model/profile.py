@@ -172,6 +172,9 @@ def parse_profile(text: str, path: Path, default_name: str) -> Profile:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ProfileError(f"not valid TOML: {exc}", path) from None
+    except (RecursionError, ValueError) as exc:  # nested too deep, a number of thousands of digits
+        raise ProfileError(f"cannot be read as a profile ({type(exc).__name__}: nested too deep or a "
+                           "number too long)", path) from None
     unknown_top = set(data) - {"name", "description", "genes", "elite"}
     if unknown_top:
         raise ProfileError(f"unknown setting(s): {', '.join(sorted(unknown_top))}", path)
