@@ -319,6 +319,11 @@ class Layout:
         return genome_file_in(self.generation_dir(generation), gid)
 
     @property
+    def locks_file(self) -> Path:
+        """The genes the person locked (``terravolve lock``): copied unchanged by every breeding."""
+        return self.genomes_dir / "locks.toml"
+
+    @property
     def profiles_dir(self) -> Path:
         """The run's own profiles, found before the shipped ones."""
         return self.genomes_dir / "profiles"

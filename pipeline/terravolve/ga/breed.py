@@ -25,7 +25,7 @@ import numpy.typing as npt
 from terravolve.core.errors import GenomeError, SettingsError
 from terravolve.core.paths import genome_id
 from terravolve.ga.crossover import DEFAULT_KIND, DEFAULT_RATE, Codes, apply_swap, cross_genomes, recorded_swap
-from terravolve.ga.mutation import apply_flips, default_rate, mutate_genome, parse_flips
+from terravolve.ga.mutation import apply_flips, default_rate, locked_mask, mutate_genome, parse_flips
 from terravolve.ga.selection import DEFAULT_PRESSURE, select_indices
 from terravolve.model.genome import Genome, Operation, Origin
 
@@ -52,7 +52,10 @@ class BreedSettings:
         pressure: the selection pressure in [1, 2].
         crossover_kind: a key of crossover.CROSSOVERS.
         crossover_rate: probability a pair is crossed at all.
-        mutation_rate: per-bit flip probability; None: one flip per child on average.
+        mutation_rate: per-bit flip probability; None: one flip per child on average
+            (over the genes not locked).
+        locked: genes the person locked (run.locks): copied unchanged by crossover and
+            mutation, recorded in each child's origin (ga.steering.locks_operation).
     """
 
     seed: int
@@ -61,6 +64,7 @@ class BreedSettings:
     crossover_kind: str = DEFAULT_KIND
     crossover_rate: float = DEFAULT_RATE
     mutation_rate: float | None = None
+    locked: tuple[str, ...] = ()
 
 
 def pairs_needed(population: int, elite: int) -> int:
@@ -78,6 +82,22 @@ def draw_parents(population: int, n_pairs: int, seed: int,
     """
     rng = np.random.default_rng(seed)
     return select_indices(population, n_pairs, rng, pressure=pressure), rng
+
+
+#: The operation an origin records the person's locks with: ``genes`` the locked genes, comma-separated.
+LOCKS_OPERATION = "locks"
+
+
+def locks_record(genome: Genome, locked: Sequence[str]) -> tuple[Operation, ...]:
+    """The origin's record of the locks that held while a genome was made (none: no operation)."""
+    names = [name for name in genome.gene_names if name in locked]
+    return (Operation(LOCKS_OPERATION, (("genes", ",".join(names)),)),) if names else ()
+
+
+def recorded_locks(origin: Origin) -> tuple[str, ...]:
+    """The genes an origin records as locked when it was made."""
+    return tuple(name for op in origin.operations if op.name == LOCKS_OPERATION
+                 for name in (op.param("genes") or "").split(",") if name)
 
 
 def _selection_operation(pressure: float, ranks: tuple[int, int]) -> Operation:
@@ -121,8 +141,10 @@ def bred_children(ranked: Sequence[Genome], generation: int, first_index: int, c
     """
     seed, pressure = settings.seed, settings.pressure
     pairs, rng = draw_parents(len(ranked), pairs_needed(count, 0), seed, pressure=pressure)
-    rate = (default_rate(int(ranked[0].evolved_mask().sum())) if settings.mutation_rate is None
-            else settings.mutation_rate)
+    locked = settings.locked
+    free = ranked[0].evolved_mask() & ~locked_mask(ranked[0], locked)
+    rate = default_rate(int(free.sum())) if settings.mutation_rate is None else settings.mutation_rate
+    locks = locks_record(ranked[0], locked)
     children: list[Genome] = []
     for first, second in pairs.tolist():
         a, b = ranked[first], ranked[second]
@@ -130,8 +152,8 @@ def bred_children(ranked: Sequence[Genome], generation: int, first_index: int, c
         ids = (genome_id(generation, index), genome_id(generation, index + 1))
         selection = _selection_operation(pressure, (first + 1, second + 1))
         crossed = cross_genomes(a, b, ids, rng, seed, kind=settings.crossover_kind, rate=settings.crossover_rate,
-                                before=(selection,))
-        children += [mutate_genome(child, rng, rate=rate) for child in crossed]
+                                before=(selection, *locks), locked=locked)
+        children += [mutate_genome(child, rng, rate=rate, locked=locked) for child in crossed]
     # An odd number of places drops the last pair's second child (its draws still happened).
     return children[:count]
 
@@ -150,10 +172,11 @@ def replay_origin(child: Genome, parents: Mapping[str, Genome]) -> Codes:
         raise GenomeError(f"{child.id}: its parents {', '.join(origin.parents) or '(none)'} "
                           "are not all at hand") from None
     codes = own
+    evolved = child.evolved_mask() & ~locked_mask(child, recorded_locks(origin))
     try:
         for operation in origin.operations:
             if operation.name == "crossover":
-                codes = apply_swap(codes, other, recorded_swap(operation, child.evolved_mask()))
+                codes = apply_swap(codes, other, recorded_swap(operation, evolved))
             elif operation.name == "mutation":
                 codes = apply_flips(codes, parse_flips(operation.param("bits") or "", child.gene_names))
     except ValueError as exc:

@@ -19,7 +19,7 @@ Static genes are never touched.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Collection, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -121,6 +121,9 @@ RECORD_READERS: dict[str, Callable[[dict[str, str], Mask], Codes]] = {
     "per-gene": _recorded_per_gene,
     "single-point": _recorded_single_point,
     "uniform": _recorded_uniform,
+    # a chosen pair's crossover (ga.steering.cross_pair): whole genes, each from B with
+    # probability ``mix``; its mask is recorded as uniform's
+    "mix": _recorded_uniform,
 }
 
 
@@ -232,7 +235,7 @@ def bounds_mismatch(a: Genome, b: Genome) -> str | None:
 
 def cross_genomes(a: Genome, b: Genome, ids: tuple[str, str], rng: np.random.Generator,
                   seed: int | None, *, kind: str = DEFAULT_KIND, rate: float = DEFAULT_RATE,
-                  before: tuple[Operation, ...] = ()) -> tuple[Genome, Genome]:
+                  before: tuple[Operation, ...] = (), locked: Collection[str] = ()) -> tuple[Genome, Genome]:
     """Two children of two genomes, their origins naming both parents (own parent first).
 
     Args:
@@ -244,6 +247,7 @@ def cross_genomes(a: Genome, b: Genome, ids: tuple[str, str], rng: np.random.Gen
         kind: a key of CROSSOVERS.
         rate: probability the pair is crossed at all.
         before: operations recorded ahead of the crossover (e.g. the selection).
+        locked: genes the person locked: each child keeps its own parent's, as for static genes.
 
     Raises:
         GenomeError: when the parents' gene bounds differ.
@@ -251,8 +255,8 @@ def cross_genomes(a: Genome, b: Genome, ids: tuple[str, str], rng: np.random.Gen
     problem = bounds_mismatch(a, b)
     if problem:
         raise GenomeError(f"cannot cross {a.id} with {b.id}: {problem}")
-    child_a, child_b, info = crossover(a.code_array(), b.code_array(), rng, kind,
-                                       ~a.evolved_mask(), rate)
+    fixed = ~a.evolved_mask() | np.array([name in locked for name in a.gene_names], dtype=bool)
+    child_a, child_b, info = crossover(a.code_array(), b.code_array(), rng, kind, fixed, rate)
     operations = (*before, info.operation())
     return (a.derive(ids[0], child_a, Origin("bred", seed, (a.id, b.id), operations)),
             b.derive(ids[1], child_b, Origin("bred", seed, (b.id, a.id), operations)))

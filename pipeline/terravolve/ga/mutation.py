@@ -10,7 +10,7 @@ Static genes are never touched.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -18,6 +18,12 @@ import numpy.typing as npt
 from terravolve.ga.crossover import Codes, as_codes, evolved_genes
 from terravolve.model.genes import CODE_BITS, GENE_NAMES
 from terravolve.model.genome import Genome, Operation, Origin
+
+
+def locked_mask(genome: Genome, locked: Collection[str]) -> npt.NDArray[np.bool_]:
+    """True for the genome's genes named in ``locked`` (names it lacks are ignored)."""
+    return np.array([name in locked for name in genome.gene_names], dtype=bool)
+
 
 #: A flipped bit: (index of the gene in the genome's canonical order, bit number, 0 = least significant).
 Flip = tuple[int, int]
@@ -96,7 +102,7 @@ def mutation_operation(flips: list[Flip], rate: float, *, seed: int | None = Non
 
 
 def mutate_genome(genome: Genome, rng: np.random.Generator, *, rate: float | None = None,
-                  gid: str | None = None, seed: int | None = None) -> Genome:
+                  gid: str | None = None, seed: int | None = None, locked: Collection[str] = ()) -> Genome:
     """A mutated copy of a genome, its origin extended by the mutation.
 
     Args:
@@ -106,12 +112,14 @@ def mutate_genome(genome: Genome, rng: np.random.Generator, *, rate: float | Non
         gid: the new genome's id; None keeps the id (the usual step after a
             crossover, whose children are not yet mutated).
         seed: the seed of ``rng`` when it is not the origin's own (recorded).
+        locked: genes the person locked (genomes/locks.toml): never flipped, as static ones;
+            the default rate counts only the genes left to evolve.
 
     Returns:
         With the same id: the origin with the mutation appended (an elite copy
         becomes ``bred``). With a new id: a ``bred`` genome whose parent is ``genome``.
     """
-    evolved = genome.evolved_mask()
+    evolved = genome.evolved_mask() & ~locked_mask(genome, locked)
     resolved = default_rate(int(evolved.sum())) if rate is None else rate
     codes, flips = mutate(genome.code_array(), rng, resolved, ~evolved)
     old = genome.origin

@@ -42,6 +42,7 @@ from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome, write_genome
 from terravolve.rank.ranking import Ranking, generation_ranking, write_bred_ranking
 from terravolve.rank.taste import taste_learner
+from terravolve.run.locks import read_locks
 from terravolve.run.settings import has_settings, read_settings
 
 
@@ -72,11 +73,13 @@ def resolve_breed_settings(layout: Layout, generation: int, *, seed: int | None 
         elite: None takes the run's setting, else DEFAULT_ELITE (default_elite).
         pressure: None is selection.DEFAULT_PRESSURE.
         crossover_kind, crossover_rate, mutation_rate: as ga.breed.BreedSettings.
+
+    The genes locked in ``genomes/locks.toml`` (run.locks) are copied unchanged.
     """
     return BreedSettings(default_seed(layout, generation) if seed is None else seed,
                          default_elite(layout) if elite is None else elite,
                          DEFAULT_PRESSURE if pressure is None else pressure,
-                         crossover_kind, crossover_rate, mutation_rate)
+                         crossover_kind, crossover_rate, mutation_rate, read_locks(layout))
 
 
 def select_parents(layout: Layout, generation: int, *, pairs: int | None = None,
