@@ -30,7 +30,7 @@ def _bits(codes: np.ndarray) -> np.ndarray:
 
 def test_registry_is_the_cli_choices() -> None:
     assert tuple(CROSSOVERS) == CROSSOVER_KINDS
-    assert set(RECORD_READERS) == set(CROSSOVERS)
+    assert set(RECORD_READERS) == set(CROSSOVERS) | {"mix"}  # mix: a chosen pair's (ga.steering), not breed's
 
 
 def test_per_gene_swaps_the_bits_after_each_cut() -> None:

@@ -82,6 +82,7 @@ COMMAND_MODULES = (
     "measures",
     "ranking",
     "ga",
+    "steering",
     "report",
     "render",
     "export",

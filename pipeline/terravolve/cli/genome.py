@@ -17,10 +17,12 @@ def show(genome: Path, as_json: bool) -> None:
     """Print a genome's genes: name, code, value and range."""
     from terravolve.model.genes import display_value as format_value
     from terravolve.model.genome_xml import read_genome
+    from terravolve.model.sharecode import share_code_or_none
 
     g = read_genome(genome)
+    shared = share_code_or_none(g)
     if as_json:
-        click.echo(json.dumps(g.to_dict(), indent=2))
+        click.echo(json.dumps({**g.to_dict(), "share_code": shared}, indent=2))
         return
     branched = g.origin.branched_from()
     click.echo(f"{g.id}  generation {g.generation}  profile {g.profile}  origin {g.origin.kind}"
@@ -37,6 +39,7 @@ def show(genome: Path, as_json: bool) -> None:
         shown = "  ".join("{} #{:02x}{:02x}{:02x}".format(m, *(round(c) for c in g.colour(m)))
                           for m in g.hsl_colours)
         click.echo(f"colours  {shown}")
+    click.echo(f"code  {shared}" if shared else f"code  none (profile {g.profile} is not a shipped one)")
 
 @click.command()
 @click.argument("paths", nargs=-1, type=click.Path(path_type=Path))

@@ -27,14 +27,17 @@ mutation_rate_option = click.option(
               type=click.Path(dir_okay=True, path_type=Path),
               help="Start from this genome file (of any run, or written by hand; repeat it, best first): "
                    "generation 0 holds copies of them and children bred from them.")
+@click.option("--from-code", "codes", multiple=True, metavar="CODE",
+              help="Start from the genome of this share code (`terravolve show` prints one: tv-…; repeat it), "
+                   "as from a file.")
 @mutation_rate_option
 @click.option("--force", is_flag=True, help="Replace an existing generation 0.")
 @new_root_option
 def init(profile: str | None, population: int | None, seed: int | None, sources: tuple[Path, ...],
-         mutation_rate: float | None, force: bool, root: Path) -> None:
+         codes: tuple[str, ...], mutation_rate: float | None, force: bool, root: Path) -> None:
     """Write generation 0 (genomes/gen-0000/) and the run's settings: random, or from
-    genome files (--from)."""
-    if not sources:
+    genome files (--from) or share codes (--from-code)."""
+    if not sources and not codes:
         from terravolve.run.settings import DEFAULT_POPULATION, DEFAULT_PROFILE, init_run
 
         if mutation_rate is not None:
@@ -46,14 +49,15 @@ def init(profile: str | None, population: int | None, seed: int | None, sources:
         return
     from terravolve.run.branch import init_from
 
-    made = init_from(root, sources, profile_name=profile, population=population, seed=seed, mutation_rate=mutation_rate, force=force)
+    made = init_from(root, sources, profile_name=profile, population=population, seed=seed,
+                     mutation_rate=mutation_rate, force=force, codes=codes)
     say(f"wrote {len(made.genomes)} genomes of profile {made.settings.profile} to "
-        f"{made.layout.generation_dir(0)}: {made.chosen} from the given files, "
+        f"{made.layout.generation_dir(0)}: {made.chosen} from the given {'codes' if not sources else 'files'}, "
         f"{len(made.genomes) - made.chosen} bred from them (seed {made.settings.seed})")
 
 
 @click.command()
-@click.argument("names", nargs=-1, required=True, metavar="ID...", shell_complete=complete_id)
+@click.argument("names", nargs=-1, metavar="ID...", shell_complete=complete_id)
 @click.option("--to", "target", required=True, metavar="NEW_RUN",
               type=click.Path(file_okay=True, path_type=Path),
               help="The new run's folder (missing or empty, outside this run).")
@@ -61,10 +65,12 @@ def init(profile: str | None, population: int | None, seed: int | None, sources:
               help="Genomes per generation of the new run  [default: this run's].")
 @click.option("--seed", type=click.IntRange(0, MAX_SEED), default=None,
               help="Seed of the new run (default: a fresh one, recorded in its run.toml).")
+@click.option("--code", "codes", multiple=True, metavar="CODE",
+              help="Start from the genome of this share code too (of this run's profile; repeat it).")
 @mutation_rate_option
 @root_option
 def branch(names: tuple[str, ...], target: Path, population: int | None, seed: int | None,
-           mutation_rate: float | None, root: Path) -> None:
+           codes: tuple[str, ...], mutation_rate: float | None, root: Path) -> None:
     """Start a new run from genomes of any generation of this one (ids, or picture names
     like 1-g0003-07.png; best first).
 
@@ -75,7 +81,10 @@ def branch(names: tuple[str, ...], target: Path, population: int | None, seed: i
     from terravolve.core.paths import Layout
     from terravolve.run.branch import branch_run
 
-    made = branch_run(Layout(root), names, target, population=population, seed=seed, mutation_rate=mutation_rate)
+    if not names and not codes:
+        raise click.UsageError("name at least one genome (ID...) or share code (--code)")
+    made = branch_run(Layout(root), names, target, population=population, seed=seed, mutation_rate=mutation_rate,
+                      codes=codes)
     say(f"branched {len(made.genomes)} genomes into {made.layout.generation_dir(0)}: "
         f"{made.chosen} chosen, {len(made.genomes) - made.chosen} bred from them "
         f"(seed {made.settings.seed})")

@@ -97,7 +97,7 @@ def read_share_code(text: str) -> SharedGenome:
     data = base64.b32decode(body + "=" * (-len(body) % 8))
     if _text(data).replace("-", "")[len(PREFIX):] != body or data[-2:] != _checksum(data[:-2]):
         raise GenomeError(f"genome code {shown!r} does not check (its checksum does not match): "
-                          "a character is mistyped")
+                          "a character is mistyped, missing or one too many")
     version, number = data[0] >> 4, data[0] & 0x0F
     if version != FORMAT_VERSION:
         raise GenomeError(f"genome code {shown!r} is of code version {version}; this Terravolve reads "

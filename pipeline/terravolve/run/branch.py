@@ -35,6 +35,7 @@ from terravolve.ga.crossover import bounds_mismatch, specs_mismatch
 from terravolve.model.genome import Genome, Origin
 from terravolve.model.genome_xml import read_genome
 from terravolve.model.profile import Profile, load_profile
+from terravolve.model.sharecode import genome_from_share_code, share_code
 from terravolve.rank.favourites import genome_ids_of
 from terravolve.run.settings import (
     DEFAULT_POPULATION,
@@ -54,11 +55,26 @@ BRANCH_STREAM = 7
 @dataclass(frozen=True)
 class Chosen:
     """A genome a branch starts from, its file (as given), and the run folder it is a genome of
-    (absolute), else None."""
+    (absolute), else None; or, for a genome given by its share code, that code (``file`` is then
+    the folder it was opened in, for messages)."""
 
     genome: Genome
     file: Path
     run: Path | None
+    code: str | None = None
+
+
+def chosen_codes(codes: Sequence[str], root: Path) -> list[Chosen]:
+    """The genomes share codes hold (model.sharecode), as chosen genomes.
+
+    Raises:
+        GenomeError: a code that does not check (a character mistyped), of an unknown profile (exit 3).
+    """
+    chosen = []
+    for text in codes:
+        genome = genome_from_share_code(text, genome_id(0, 0), root)
+        chosen.append(Chosen(genome, root, None, share_code(genome)))
+    return chosen
 
 
 @dataclass(frozen=True)
@@ -101,6 +117,9 @@ def first_generation(chosen: Sequence[Chosen], population: int, seed: int,
             raise GenomeError(f"cannot breed it with {first.file}: {problem}", other.file)
     copies = []
     for index, item in enumerate(chosen):
+        if item.code is not None:  # opened from a share code: the origin its reading recorded
+            copies.append(item.genome.derive(genome_id(0, index), item.genome.codes, item.genome.origin))
+            continue
         run = None if item.run is None else _plain_path(item.run, "the run's")
         file = None if item.run is not None else _plain_path(item.file.resolve(), "the genome file's")
         origin = Origin("branch", None, (item.genome.id,), (), run, file)
@@ -136,7 +155,7 @@ def check_new_run_folder(target: Path, source: Layout) -> None:
 
 
 def branch_run(layout: Layout, names: Sequence[str], target: Path, *, population: int | None = None,
-               seed: int | None = None, mutation_rate: float | None = None) -> Branch:
+               seed: int | None = None, mutation_rate: float | None = None, codes: Sequence[str] = ()) -> Branch:
     """Start a new run in ``target`` from genomes of any generation of this run.
 
     Args:
@@ -146,18 +165,26 @@ def branch_run(layout: Layout, names: Sequence[str], target: Path, *, population
         population: the new run's population; None: this run's (or the number chosen, if more).
         seed: the new run's seed; None: a fresh one.
         mutation_rate: as for first_generation.
+        codes: share codes of genomes to start from too, after ``names`` (``branch --code``).
 
     Raises:
-        GenomeError: an argument names no genome of the run, or a bad genome file (exit 3).
+        GenomeError: an argument names no genome of the run, a bad genome file, a share code
+            that does not check or holds a genome of another profile than the run's (exit 3).
         LayoutError: ``target`` cannot be the new run (exit 1).
     """
     ids = genome_ids_of(layout, names)
-    if not ids:
-        raise LayoutError("name at least one genome to branch from")
+    if not ids and not codes:
+        raise LayoutError("name at least one genome (or share code) to branch from")
     settings = read_settings(layout)
     check_new_run_folder(target, layout)
     run = layout.root.resolve()
     chosen = [Chosen(read_genome(layout.genome_file(gid)), layout.genome_file(gid), run) for gid in ids]
+    for item in chosen_codes(codes, layout.root):
+        if item.genome.profile != settings.profile:
+            raise GenomeError(f"the code {item.code} holds a genome of profile {item.genome.profile}, not of "
+                              f"this run's {settings.profile}: start a run of it with "
+                              "`terravolve init --from-code CODE`")
+        chosen.append(item)
     size = _population(population, settings.population, len(chosen))
     check_population(size, settings.elite, layout.settings_file)
     new_seed = secrets.randbits(32) if seed is None else seed
@@ -204,7 +231,7 @@ def _profile_of(chosen: Sequence[Chosen], profile_name: str | None, root: Path) 
 
 def init_from(root: Path, files: Sequence[Path], *, profile_name: str | None = None,
               population: int | None = None, seed: int | None = None,
-              mutation_rate: float | None = None, force: bool = False) -> Branch:
+              mutation_rate: float | None = None, force: bool = False, codes: Sequence[str] = ()) -> Branch:
     """Generation 0 of the run in ``root`` from genome files of any run, or hand-written ones.
 
     Args:
@@ -214,15 +241,17 @@ def init_from(root: Path, files: Sequence[Path], *, profile_name: str | None = N
         population: None: 16, or the number of files if more.
         seed, mutation_rate: as for branch_run.
         force: replace an existing generation 0 (never one that was bred from).
+        codes: share codes of genomes to start from too, after the files (``init --from-code``).
 
     Raises:
-        GenomeError: a file is no genome file (a FIFO, a link, bad XML…; exit 3).
+        GenomeError: a file is no genome file (a FIFO, a link, bad XML…), a share code that
+            does not check (exit 3).
         ProfileError: a genome is of another profile than the one given or named (exit 3).
     """
-    if not files:
-        raise LayoutError("name at least one genome file to start from")
+    if not files and not codes:
+        raise LayoutError("name at least one genome file (or share code) to start from")
     unique = list(dict.fromkeys(files))
-    chosen = [_chosen_file(path) for path in unique]
+    chosen = [_chosen_file(path) for path in unique] + chosen_codes(list(dict.fromkeys(codes)), root)
     here = root.resolve()
     for item in chosen:
         if item.run == here:
@@ -238,6 +267,6 @@ def init_from(root: Path, files: Sequence[Path], *, profile_name: str | None = N
     settings = RunSettings(profile.name, profile_file_setting(profile, profile.name), new_seed, size,
                            profile.elite,
                            branched_from=tuple(_plain_path(c.file.resolve(), "the genome file's")
-                                                 for c in chosen))
+                                                 for c in chosen if c.code is None))
     write_first_generation(layout, settings, genomes, force=force)
     return Branch(layout, settings, genomes, len(chosen))
