@@ -26,13 +26,14 @@ def test_a_second_report_writes_nothing(own_run: Layout) -> None:
     assert files() == before
 
 
-def test_a_changed_picture_redraws_only_its_sheet(own_run: Layout) -> None:
+def test_a_changed_picture_redraws_its_sheet_and_what_shows_its_diversity(own_run: Layout) -> None:
     from terravolve.core.images import write_png
 
     gid = own_run.genome_ids(1)[4]
     write_png(own_run.picture_file(gid), np.zeros((48, 64, 3), dtype=np.uint8))
     paths = write_report(own_run)
-    assert paths.written == (own_run.contact_sheet(1),)
+    # and the history and the gallery, whose picture diversity of generation 1 it changes; no plot
+    assert sorted(paths.written) == sorted((own_run.contact_sheet(1), own_run.history_table, own_run.gallery_page))
 
 
 def test_unchanged_outputs_are_kept_newer_than_their_inputs(own_run: Layout) -> None:

@@ -6,7 +6,14 @@ from pathlib import Path
 
 import click
 
-from terravolve.cli.options import MeasureChoice, RenderRequest, render_options, render_settings, root_option
+from terravolve.cli.options import (
+    MeasureChoice,
+    RenderRequest,
+    guard_option,
+    render_options,
+    render_settings,
+    root_option,
+)
 from terravolve.core.paths import MAX_GENERATION
 from terravolve.score import DEFAULT_MEASURE
 
@@ -21,9 +28,11 @@ def _echo(quiet: bool):  # type: ignore[no-untyped-def]
 @click.option("--measure", type=MeasureChoice(), default=DEFAULT_MEASURE, show_default=True,
               help="The measure that ranks each generation.")
 @click.option("--restart", is_flag=True, help="Forget an unfinished autopilot run and plan anew.")
+@guard_option
 @render_options
 @root_option
-def evolve(generations: int, measure: str, restart: bool, render: RenderRequest, quiet: bool, root: Path) -> None:
+def evolve(generations: int, measure: str, restart: bool, guard: bool | None, render: RenderRequest, quiet: bool,
+           root: Path) -> None:
     """Let a measure rank and breed N generations, then hand back to you.
 
     From the latest generation: render, score, rank by the measure (your own
@@ -31,7 +40,8 @@ def evolve(generations: int, measure: str, restart: bool, render: RenderRequest,
     last generation rendered and scored, ready for you to rank. Interrupted, the
     same command resumes where it stopped, with the same result. Renders at the
     run's size and quality (genomes/run.toml); a generation you ranked is never
-    re-rendered.
+    re-rendered. The diversity guard is on unless --no-diversity-guard (or the run's
+    diversity_guard = false) says otherwise.
     """
     from terravolve.core.paths import Layout
     from terravolve.run.autopilot import evolve as run_autopilot
@@ -39,7 +49,7 @@ def evolve(generations: int, measure: str, restart: bool, render: RenderRequest,
     layout = Layout(root)
     settings = render_settings(root, render, same_as_run=True)
     plan = run_autopilot(layout, generations, measure, settings,
-                         restart=restart, progress=not quiet, echo=_echo(quiet))
+                         restart=restart, progress=not quiet, echo=_echo(quiet), guard=guard)
     if not quiet:
         click.echo(f"autopilot done: generation {plan.target} is rendered and scored in "
                    f"{layout.render_dir(plan.target)}; rank it, or evolve further")
@@ -49,9 +59,10 @@ def evolve(generations: int, measure: str, restart: bool, render: RenderRequest,
 @click.option("--measure", type=MeasureChoice(), default=None,
               help="Let this measure decide the genomes you did not rank "
                    "(default: you must rank some; gcf orders the rest as a hint).")
+@guard_option
 @render_options
 @root_option
-def next_command(measure: str | None, render: RenderRequest, quiet: bool, root: Path) -> None:
+def next_command(measure: str | None, guard: bool | None, render: RenderRequest, quiet: bool, root: Path) -> None:
     """Breed the next generation from your ranking of the latest, render and score it.
 
     Renders at the run's size and quality (genomes/run.toml); the generation you
@@ -62,7 +73,7 @@ def next_command(measure: str | None, render: RenderRequest, quiet: bool, root: 
 
     layout = Layout(root)
     settings = render_settings(root, render, same_as_run=True)
-    new = next_generation(layout, measure=measure, render=settings,
+    new = next_generation(layout, measure=measure, render=settings, guard=guard,
                           progress=not quiet, echo=_echo(quiet))
     if not quiet:
         click.echo(f"generation {new} is ready in {layout.render_dir(new)}")

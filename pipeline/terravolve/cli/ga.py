@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from terravolve.cli.options import complete_generation, order_measure_option, root_option, say
+from terravolve.cli.options import complete_generation, guard_option, order_measure_option, root_option, say
 
 # Kept here so the choices need no import of numpy at start-up; a test checks they
 # match crossover.CROSSOVERS.
@@ -121,16 +121,18 @@ def mutate(source: Path, out: Path, seed: int | None, rate: float | None, gid: s
 @click.option("--mutation-rate", type=click.FloatRange(0.0, 1.0), default=None,
               help="Per-bit flip probability (default: one flip per child on average).")
 @pressure_option
+@guard_option
 @root_option
 def breed(generation: str | None, elite: int | None, seed: int | None, force: bool,
           measure: str | None, kind: str, crossover_rate: float, mutation_rate: float | None,
-          pressure: float | None, root: Path) -> None:
+          pressure: float | None, guard: bool | None, root: Path) -> None:
     """Breed generation GEN+1 from GEN's effective ranking (GEN: the latest).
 
     The person's ranked pictures come first, then the measure's order from
     scores.tsv, then id order. Records the ranking used in renders/gen-N/ranking.tsv.
     """
     from terravolve.core.paths import Layout
+    from terravolve.ga.diversity import is_immigrant
     from terravolve.run.autopilot import breed_next
     from terravolve.run.breeding import resolve_breed_settings
 
@@ -138,12 +140,16 @@ def breed(generation: str | None, elite: int | None, seed: int | None, force: bo
     number = layout.resolve_generation(generation)
     settings = resolve_breed_settings(layout, number, seed=seed, elite=elite, pressure=pressure,
                                       crossover_kind=kind, crossover_rate=crossover_rate,
-                                      mutation_rate=mutation_rate)
+                                      mutation_rate=mutation_rate, guard=guard)
     bred = breed_next(layout, number, measure=measure, settings=settings, force=force)
     users = len(bred.ranking.person_ranked)
     say(f"bred {len(bred.genomes)} genomes ({bred.settings.elite} elite) into "
         f"{layout.generation_dir(number + 1)} from generation {number} ranked by "
         f"{bred.ranking.decider}{f' ({users} by the person)' if users else ''}; seed {bred.settings.seed}")
+    immigrants = [g.id for g in bred.genomes if is_immigrant(g)]
+    if immigrants:
+        say(f"diversity guard: {len(immigrants)} near-duplicates replaced by random immigrants "
+            f"({', '.join(immigrants)})")
 
 
 COMMANDS = [select, crossover, mutate, breed]

@@ -320,3 +320,9 @@ order_measure_option = click.option(
     help="Order the genomes the person did not rank by this measure "
          "(default: the one renders/gen-N/scores.tsv was scored with).")
 
+
+guard_option = click.option(
+    "--diversity-guard/--no-diversity-guard", "guard", default=None,
+    help="Replace the nearest duplicates by random immigrants when the bred generation's gene "
+         "diversity falls below the threshold (default: the run's diversity_guard setting, else on "
+         "for evolve, off for breed and next).")

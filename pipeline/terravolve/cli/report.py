@@ -9,7 +9,14 @@ from typing import Any, TypeVar
 
 import click
 
-from terravolve.cli.options import LazyChoice, globally_quiet, json_option, root_option, verbosity_options
+from terravolve.cli.options import (
+    LazyChoice,
+    complete_id,
+    globally_quiet,
+    json_option,
+    root_option,
+    verbosity_options,
+)
 
 
 def _raw_measure_names() -> list[str]:
@@ -99,4 +106,47 @@ def history(root: Path, as_json: bool) -> None:
             click.echo(format_agreement(list(agreed.values())))
 
 
-COMMANDS = [report, history]
+@click.command()
+@click.argument("gid", metavar="ID", shell_complete=complete_id)
+@click.option("--descendants", is_flag=True, help="The genome's descendants instead of its ancestors.")
+@click.option("--svg", "svg", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Also draw the tree as an SVG file (each node the picture's thumbnail, linked to it).")
+@root_option
+@json_option
+def lineage(gid: str, descendants: bool, svg: Path | None, root: Path, as_json: bool) -> None:
+    """Print the family tree of genome ID: its ancestors (parents, the crossover's cut, the genes
+    mutated, back to generation 0), or with --descendants every genome bred from it.
+
+    Read from the genomes' recorded origins. In an ancestry the first parent is A (the genome
+    keeps its bits outside the crossover's cut), the second B.
+    """
+    import os
+
+    from terravolve.core import atomic
+    from terravolve.core.paths import Layout, parse_genome_id
+    from terravolve.report.lineage import ancestry, family_dict, format_tree, lineage_svg
+    from terravolve.report.lineage import descendants as descent
+
+    layout = Layout(root)
+    family = descent(layout, gid) if descendants else ancestry(layout, gid)
+    if svg is not None:
+        folder = svg.resolve().parent
+        pictures: dict[str, Path] = {}
+        for number in {parse_genome_id(g)[0] for g in family.steps}:
+            pictures.update(layout.pictures_by_id(number))
+
+        def address(g: str) -> str:
+            found = pictures.get(g)
+            return "" if found is None else os.path.relpath(found.resolve(), folder)
+
+        atomic.write_text(svg, lineage_svg(family, link=address, image=lambda g: address(g) or None,
+                                           has_picture=lambda g: g in pictures))
+    if as_json:
+        click.echo(json.dumps(family_dict(family), indent=2))
+    else:
+        click.echo(format_tree(family), nl=False)
+    if svg is not None and not (as_json or globally_quiet()):
+        click.echo(f"wrote {svg}", err=True)
+
+
+COMMANDS = [report, history, lineage]

@@ -25,6 +25,7 @@ import numpy.typing as npt
 from terravolve.core.errors import GenomeError, SettingsError
 from terravolve.core.paths import genome_id
 from terravolve.ga.crossover import DEFAULT_KIND, DEFAULT_RATE, Codes, apply_swap, cross_genomes, recorded_swap
+from terravolve.ga.diversity import GUARD_STREAM, guard_diversity
 from terravolve.ga.mutation import apply_flips, default_rate, mutate_genome, parse_flips
 from terravolve.ga.selection import DEFAULT_PRESSURE, select_indices
 from terravolve.model.genome import Genome, Operation, Origin
@@ -53,6 +54,7 @@ class BreedSettings:
         crossover_kind: a key of crossover.CROSSOVERS.
         crossover_rate: probability a pair is crossed at all.
         mutation_rate: per-bit flip probability; None: one flip per child on average.
+        diversity_threshold: the diversity guard's threshold (ga.diversity); None: no guard.
     """
 
     seed: int
@@ -61,6 +63,14 @@ class BreedSettings:
     crossover_kind: str = DEFAULT_KIND
     crossover_rate: float = DEFAULT_RATE
     mutation_rate: float | None = None
+    diversity_threshold: float | None = None
+
+
+def guard_seed(seed: int) -> int:
+    """The diversity guard's seed for a breeding of ``seed`` (its own stream, so that the
+    guard never changes what the breeding itself draws)."""
+    sequence = np.random.SeedSequence(seed, spawn_key=(GUARD_STREAM,))
+    return int(sequence.generate_state(1, dtype=np.uint32)[0])
 
 
 def pairs_needed(population: int, elite: int) -> int:
@@ -94,7 +104,9 @@ def breed_genomes(ranked: Sequence[Genome], generation: int, settings: BreedSett
         settings: seed, elite, pressure, crossover and mutation.
 
     Returns:
-        As many genomes as ``ranked``: elites first, then children, ids in order.
+        As many genomes as ``ranked``: elites first, then children, ids in order; with a
+        diversity threshold, the nearest duplicates among the children replaced by
+        immigrants while the generation is less diverse than that (ga.diversity).
     """
     population = len(ranked)
     if population < 1:
@@ -104,7 +116,13 @@ def breed_genomes(ranked: Sequence[Genome], generation: int, settings: BreedSett
         raise SettingsError(f"elite {elite} must lie between 0 and the population, {population}")
     elites = [parent.derive(genome_id(generation, i), parent.codes, Origin("elite", None, (parent.id,)))
               for i, parent in enumerate(ranked[:elite])]
-    return elites + bred_children(ranked, generation, elite, population - elite, settings)
+    bred = elites + bred_children(ranked, generation, elite, population - elite, settings)
+    if settings.diversity_threshold is None:
+        return bred
+    seed = guard_seed(settings.seed)
+    guarded = guard_diversity(bred, np.random.default_rng(seed), seed,
+                              threshold=settings.diversity_threshold, protected=elite)
+    return list(guarded.genomes)
 
 
 def bred_children(ranked: Sequence[Genome], generation: int, first_index: int, count: int,

@@ -8,13 +8,17 @@ from dataclasses import dataclass
 from pathlib import Path
 from urllib.parse import quote
 
+from markupsafe import Markup
+
+from terravolve.core.errors import TerravolveError
 from terravolve.core.paths import GALLERY_TEMPLATE, Layout
 from terravolve.core.templates import template_environment
 from terravolve.model.genome import Origin
 from terravolve.rank.favourites import favourites_or_none
 from terravolve.render.settings import format_size
 from terravolve.report.gather import PENDING, Generation, best_lineage, format_score, ranking_summary, score_parts
-from terravolve.report.history import MEASURE, PERSON, UNDECIDED
+from terravolve.report.history import MEASURE, PERSON, UNDECIDED, diversity_text
+from terravolve.report.lineage import ancestry, lineage_svg
 from terravolve.report.plot import PLOT_MEASURE, PLOT_PERSON, PLOT_UNDECIDED
 
 
@@ -88,6 +92,8 @@ class GenerationView:
     pictures: list[PictureView]
     problems: tuple[str, ...]
     new_renders: int | None
+    #: Its gene and picture diversity, one line (None: not measured).
+    diversity: str | None = None
 
 
 def _picture_view(layout: Layout, g: Generation, gid: str, folder: Path, lineage: set[str],
@@ -121,7 +127,24 @@ def _generation_view(layout: Layout, g: Generation, lineage: set[str],
         _link(sheet, folder) if g.ids else None,
         Path(os.path.relpath(layout.render_dir(g.number), layout.root)).as_posix(),
         [_picture_view(layout, g, gid, folder, lineage, kept) for gid in g.ordered_ids()],
-        g.problems, g.stats.new_renders)
+        g.problems, g.stats.new_renders, diversity_text(g.stats))
+
+
+def _tree_svg(layout: Layout, best: str | None, by_id: dict[str, PictureView]) -> Markup | None:
+    """The family tree of the best, each node its picture, linked to it (None: no best, or its
+    genome cannot be read: the generation's own problems say why)."""
+    if best is None:
+        return None
+    try:
+        family = ancestry(layout, best)
+    except TerravolveError:
+        return None
+
+    def src(gid: str) -> str | None:
+        view = by_id.get(gid)
+        return None if view is None else view.src
+    return Markup(lineage_svg(family, link=lambda g: src(g) or f"#{g}", image=src,
+                              has_picture=lambda g: src(g) is not None))
 
 
 def render_gallery(layout: Layout, generations: Sequence[Generation]) -> str:
@@ -138,7 +161,7 @@ def render_gallery(layout: Layout, generations: Sequence[Generation]) -> str:
     template = template_environment(html=True).get_template(GALLERY_TEMPLATE)
     return template.render(
         run_name=layout.root.resolve().name, generations=list(reversed(views)), latest=latest,
-        best=best, kept=sorted(kept), keep_problem=keep_problem, exports=exports, lineage=[(number, [by_id[gid] for gid in ids if gid in by_id])
+        best=best, tree=_tree_svg(layout, best, by_id), kept=sorted(kept), keep_problem=keep_problem, exports=exports, lineage=[(number, [by_id[gid] for gid in ids if gid in by_id])
                             for number, ids in levels],
         fitness=_link(layout.fitness_plot, layout.report_dir),
         agreement=_link(layout.agreement_plot, layout.report_dir) if layout.agreement_plot.is_file() else None,

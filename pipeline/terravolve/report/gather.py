@@ -131,8 +131,9 @@ def generation_pictures(layout: Layout, number: int) -> tuple[dict[str, Path], l
 
 
 def gather_generation(layout: Layout, number: int,
-                      read: Callable[[Path], Genome] = read_genome) -> Generation:
-    """Read one generation's genomes (with ``read``), pictures, scores and ranking for the report.
+                      read: Callable[[Path], Genome] = read_genome, *, diversity: bool = True) -> Generation:
+    """Read one generation's genomes (with ``read``), pictures, scores and ranking for the report
+    (and its diversity, unless not ``diversity``: report.history.generation_stats).
 
     Raises:
         GenomeError: a genome file cannot be read.
@@ -156,7 +157,7 @@ def gather_generation(layout: Layout, number: int,
     ranking = _shown_ranking(layout, number, scores)
     if ranking.problem:
         problems.append(ranking.problem)
-    return Generation(number, generation_stats(layout, number), tuple(sorted(parents)),
+    return Generation(number, generation_stats(layout, number, diversity=diversity), tuple(sorted(parents)),
                       pictures, scores, ranking, parents, origins, tuple(problems), branches)
 
 

@@ -2,8 +2,11 @@
 
 Read from the files the stages leave behind: ``scores.tsv`` (the measures),
 ``ranking.tsv`` (the ranking a generation was bred from, and who decided it),
-``renders.tsv`` (the render manifest). A generation not bred from yet is
-*undecided*; one whose render stage wrote no manifest has unknown render counts.
+``renders.tsv`` (the render manifest), the genome files and pictures (its diversity: the
+mean pairwise gene distance, ga.diversity, and picture distance, score.diversity). A
+generation not bred from yet is *undecided*; one whose render stage wrote no manifest has
+unknown render counts; one without two readable genomes (pictures) has no gene (picture)
+diversity.
 """
 
 from __future__ import annotations
@@ -17,7 +20,10 @@ import numpy as np
 import numpy.typing as npt
 
 from terravolve.core import tables
+from terravolve.core.errors import TerravolveError
 from terravolve.core.paths import Layout
+from terravolve.ga.diversity import gene_diversity, is_immigrant
+from terravolve.model.genome_xml import read_genome
 
 # Kinds of decider, as the report marks them: Decider.kind (re-exported here),
 # or UNDECIDED for a generation not bred from yet.
@@ -26,12 +32,14 @@ from terravolve.rank.ranking import MEASURE as MEASURE
 from terravolve.rank.ranking import PERSON as PERSON
 from terravolve.rank.ranking import Decider, DeciderKind, read_bred_ranking
 from terravolve.render.manifest import MANIFEST_STATUSES, RenderCounts, count_renders, read_render_manifest
+from terravolve.score.diversity import picture_diversity
 from terravolve.score.measures import MEASURES, components
 from terravolve.score.scores import read_scores
 
 UNDECIDED = DeciderKind.UNDECIDED
 
-HISTORY_VERSION = 1
+#: 2: with the gene and picture diversity columns.
+HISTORY_VERSION = 2
 
 
 @dataclass(frozen=True)
@@ -65,6 +73,10 @@ class GenerationStats:
         ranked_by: who decided the ranking it was bred from; None while it is not bred from.
         person_ranked: how many places of that ranking the person chose.
         renders: what the render stage did (None: it left no manifest).
+        gene_diversity: the mean pairwise gene distance of its genomes, 0..1 (ga.diversity).
+        picture_diversity: the mean pairwise distance of its pictures' thumbnails, 0..1
+            (score.diversity); None while it has fewer than two pictures.
+        immigrants: how many of its genomes the diversity guard put in.
     """
 
     generation: int
@@ -75,6 +87,9 @@ class GenerationStats:
     ranked_by: Decider | None = None
     person_ranked: int = 0
     renders: RenderCounts | None = None
+    gene_diversity: float | None = None
+    picture_diversity: float | None = None
+    immigrants: int = 0
 
     @property
     def decided_by(self) -> str | None:
@@ -101,11 +116,14 @@ class GenerationStats:
         return {"generation": self.generation, "population": self.population,
                 "measure": self.measure, "raw": {n: spread(s) for n, s in self.raw.items()},
                 "total": spread(self.total), "decided_by": self.decided_by,
-                "decider": self.decider, "person_ranked": self.person_ranked, "renders": renders}
+                "decider": self.decider, "person_ranked": self.person_ranked, "renders": renders,
+                "diversity": {"genes": self.gene_diversity, "pictures": self.picture_diversity,
+                              "immigrants": self.immigrants}}
 
 
-def generation_stats(layout: Layout, generation: int) -> GenerationStats:
-    """The history line of one generation.
+def generation_stats(layout: Layout, generation: int, *, diversity: bool = True) -> GenerationStats:
+    """The history line of one generation (without its diversity unless ``diversity``: that reads
+    every genome and picture).
 
     Raises:
         LayoutError: a damaged scores.tsv or renders.tsv.
@@ -122,12 +140,51 @@ def generation_stats(layout: Layout, generation: int) -> GenerationStats:
             if name in table.raw and (spread := Spread.of(table.raw[name])) is not None:
                 raw[name] = spread
         total = Spread.of(table.total)
+    genes, immigrants = _gene_diversity(layout, generation) if diversity else (None, 0)
     return GenerationStats(
         generation, population,
         measure=None if table is None else table.measure, raw=raw, total=total,
         ranked_by=None if decision is None else decision.decider,
         person_ranked=0 if decision is None else len(decision.person_ranked),
-        renders=None if records is None else count_renders(records))
+        renders=None if records is None else count_renders(records),
+        gene_diversity=genes, immigrants=immigrants,
+        picture_diversity=_picture_diversity(layout, generation) if diversity else None)
+
+
+def diversity_text(stats: GenerationStats) -> str | None:
+    """One line on a generation's diversity, for the report and the studio (None: not measured)."""
+    if stats.gene_diversity is None and stats.picture_diversity is None:
+        return None
+    parts = []
+    if stats.gene_diversity is not None:
+        parts.append(f"genes {stats.gene_diversity:.3f} (a random generation: about 0.33)")
+    if stats.picture_diversity is not None:
+        parts.append(f"pictures {stats.picture_diversity:.3f}")
+    text = "diversity: " + ", ".join(parts)
+    if stats.immigrants:
+        text += f"; {stats.immigrants} random immigrant{'s' if stats.immigrants > 1 else ''} of the diversity guard"
+    return text
+
+
+def _gene_diversity(layout: Layout, generation: int) -> tuple[float | None, int]:
+    """The generation's gene diversity and its immigrants (None, 0 when a genome cannot be read:
+    ``validate`` says why)."""
+    try:
+        genomes = [read_genome(path) for path in layout.genome_files(generation)]
+        diversity = gene_diversity(genomes)
+    except (TerravolveError, ValueError):  # a bad file, genes differing within the generation
+        return None, 0
+    return diversity, sum(1 for g in genomes if is_immigrant(g))
+
+
+def _picture_diversity(layout: Layout, generation: int) -> float | None:
+    """The generation's picture diversity (None below two pictures, or when one cannot be read)."""
+    try:
+        pictures = layout.pictures_by_id(generation)
+        ids = set(layout.genome_ids(generation))
+        return picture_diversity([path for gid, path in sorted(pictures.items()) if gid in ids])
+    except TerravolveError:
+        return None
 
 
 def run_history(layout: Layout) -> list[GenerationStats]:
@@ -154,7 +211,7 @@ def history_columns(names: Sequence[str]) -> list[str]:
     """Header of history.tsv for the raw measures ``names``."""
     spreads = [f"{n}_{part}" for n in [*names, "total"] for part in ("best", "mean", "worst")]
     return ["generation", "population", "measure", "decider", "decided_by", "person_ranked",
-            *spreads, *MANIFEST_STATUSES, "render_seconds"]
+            *spreads, "gene_diversity", "picture_diversity", "immigrants", *MANIFEST_STATUSES, "render_seconds"]
 
 
 def format_history(history: Sequence[GenerationStats]) -> str:
@@ -169,6 +226,7 @@ def format_history(history: Sequence[GenerationStats]) -> str:
         for spread in [*(s.raw.get(n) for n in names), s.total]:
             cells += ["", "", ""] if spread is None else [
                 repr(spread.best), repr(spread.mean), repr(spread.worst)]
+        cells += [_number(s.gene_diversity), _number(s.picture_diversity), str(s.immigrants)]
         r = s.renders
         cells += [""] * (len(MANIFEST_STATUSES) + 1) if r is None else [
             *(str(count) for count in r.by_status().values()), f"{r.seconds:.3f}"]
@@ -192,7 +250,8 @@ def format_history_table(history: Sequence[GenerationStats]) -> str:
     names = [name for name in MEASURES if any(name in s.raw for s in history)] or list(MEASURES)
     spread_width = 26
     header = [f"{'gen':>4}", f"{'pop':>4}", f"{'new':>4}", f"{'measure':<10}",
-              *(f"{n + ' best/mean/worst':<{spread_width}}" for n in names), "decided by"]
+              *(f"{n + ' best/mean/worst':<{spread_width}}" for n in names), f"{'diversity g/p':<13}",
+              "decided by"]
     lines = ["  ".join(header)]
     for s in history:
         new = "?" if s.new_renders is None else str(s.new_renders)
@@ -202,7 +261,10 @@ def format_history_table(history: Sequence[GenerationStats]) -> str:
             text = "" if spread is None else "  ".join(
                 _number(v) for v in (spread.best, spread.mean, spread.worst))
             spreads.append(f"{text:<{spread_width}}")
+        diversity = f"{_number(s.gene_diversity, 3) or '?'}/{_number(s.picture_diversity, 3) or '?'}"
+        if s.immigrants:
+            diversity += f" +{s.immigrants}"
         row = [f"{s.generation:>4}", f"{s.population:>4}", f"{new:>4}", f"{s.measure or '-':<10}",
-               *spreads, _decided_text(s)]
+               *spreads, f"{diversity:<13}", _decided_text(s)]
         lines.append("  ".join(row).rstrip())
     return "\n".join(lines) + "\n"

@@ -215,24 +215,28 @@ def breed_next(layout: Layout, generation: int, *, measure: str | None = None,
 
 def next_generation(layout: Layout, *, measure: str | None = None, hint: str = DEFAULT_MEASURE,
                     render: RenderSettings = RenderSettings(), progress: bool = True,
-                    echo: Echo = lambda _: None, watch: RenderWatch | None = None) -> int:
+                    echo: Echo = lambda _: None, watch: RenderWatch | None = None,
+                    guard: bool | None = None) -> int:
     """One step by hand: the latest generation's ranking breeds the next, rendered and scored.
 
-    ``watch`` is told of every picture rendered (for progress shown elsewhere).
+    ``watch`` is told of every picture rendered (for progress shown elsewhere); ``guard``
+    switches the diversity guard on or off (None: the run's setting, else off).
     Returns the new generation's number.
     """
     generation = layout.latest_generation()
     ranked_by_person = measure is None or has_person_ranking(layout, generation)
     table = render_and_score(layout, generation, measure or hint, render, progress, echo, watch=watch,
                              never_replace=ranked_by_person)
-    breed_next(layout, generation, measure=table.measure, require_person=measure is None)
+    breed_next(layout, generation, measure=table.measure, require_person=measure is None,
+               settings=resolve_breed_settings(layout, generation, guard=guard))
     render_and_score(layout, generation + 1, measure or hint, render, progress, echo, watch=watch)
     return generation + 1
 
 
 def evolve(layout: Layout, generations: int, measure: str, render: RenderSettings = RenderSettings(),
            restart: bool = False, progress: bool = True, echo: Echo = lambda _: None,
-           watch: RenderWatch | None = None, should_stop: Callable[[], bool] | None = None) -> Autopilot:
+           watch: RenderWatch | None = None, should_stop: Callable[[], bool] | None = None,
+           guard: bool | None = None) -> Autopilot:
     """Run (or resume) the autopilot; returns its plan, finished unless stopped.
 
     Each step renders and scores the latest generation, ranks it by the person's
@@ -241,7 +245,8 @@ def evolve(layout: Layout, generations: int, measure: str, render: RenderSetting
 
     ``watch`` is told of every picture rendered; ``should_stop`` is asked after each
     generation is rendered and scored: when it says True the autopilot stops there,
-    unfinished, and the same call resumes it later.
+    unfinished, and the same call resumes it later. ``guard`` switches the diversity guard
+    on or off (None: the run's setting, else on: run.breeding.diversity_threshold).
     """
     if generations < 0:
         raise LayoutError(f"cannot evolve {generations} generations")
@@ -264,7 +269,8 @@ def evolve(layout: Layout, generations: int, measure: str, render: RenderSetting
             atomic.write_text(layout.autopilot_file, stopped.to_toml())
             return stopped
         _record_generation(layout, generation, plan, render)
-        breed_next(layout, generation, measure=table.measure)
+        breed_next(layout, generation, measure=table.measure,
+                   settings=resolve_breed_settings(layout, generation, guard=guard, autopilot=True))
     done = replace(plan, finished=True)
     atomic.write_text(layout.autopilot_file, done.to_toml())
     return done

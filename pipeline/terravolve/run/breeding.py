@@ -36,6 +36,7 @@ from terravolve.ga.breed import (
     pairs_needed,
 )
 from terravolve.ga.crossover import DEFAULT_KIND, DEFAULT_RATE, bounds_mismatch, cross_genomes
+from terravolve.ga.diversity import DEFAULT_THRESHOLD
 from terravolve.ga.mutation import mutate_genome
 from terravolve.ga.selection import DEFAULT_PRESSURE
 from terravolve.model.genome import Genome
@@ -59,10 +60,30 @@ def default_elite(layout: Layout) -> int:
     return DEFAULT_ELITE
 
 
+def diversity_threshold(layout: Layout, *, guard: bool | None = None, autopilot: bool = False) -> float | None:
+    """The diversity guard's threshold for a breeding, None when the guard is off.
+
+    ``guard`` (a command's --diversity-guard / --no-diversity-guard) decides when given; else
+    the run's ``diversity_guard`` setting; else the guard is on for the autopilot and off
+    for the person's breeding. The threshold is the run's ``diversity_threshold``, else
+    ga.diversity.DEFAULT_THRESHOLD.
+    """
+    settings = read_settings(layout) if has_settings(layout) else None
+    if guard is None:
+        guard = settings.diversity_guard if settings is not None and settings.diversity_guard is not None \
+            else autopilot
+    if not guard:
+        return None
+    if settings is not None and settings.diversity_threshold is not None:
+        return settings.diversity_threshold
+    return DEFAULT_THRESHOLD
+
+
 def resolve_breed_settings(layout: Layout, generation: int, *, seed: int | None = None,
                            elite: int | None = None, pressure: float | None = None,
                            crossover_kind: str = DEFAULT_KIND, crossover_rate: float = DEFAULT_RATE,
-                           mutation_rate: float | None = None) -> BreedSettings:
+                           mutation_rate: float | None = None, guard: bool | None = None,
+                           autopilot: bool = False) -> BreedSettings:
     """The settings breeding from ``generation`` uses: those given, the run's defaults for the rest.
 
     Args:
@@ -72,11 +93,13 @@ def resolve_breed_settings(layout: Layout, generation: int, *, seed: int | None 
         elite: None takes the run's setting, else DEFAULT_ELITE (default_elite).
         pressure: None is selection.DEFAULT_PRESSURE.
         crossover_kind, crossover_rate, mutation_rate: as ga.breed.BreedSettings.
+        guard, autopilot: whether the diversity guard is on (diversity_threshold).
     """
     return BreedSettings(default_seed(layout, generation) if seed is None else seed,
                          default_elite(layout) if elite is None else elite,
                          DEFAULT_PRESSURE if pressure is None else pressure,
-                         crossover_kind, crossover_rate, mutation_rate)
+                         crossover_kind, crossover_rate, mutation_rate,
+                         diversity_threshold(layout, guard=guard, autopilot=autopilot))
 
 
 def select_parents(layout: Layout, generation: int, *, pairs: int | None = None,

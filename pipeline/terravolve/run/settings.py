@@ -29,6 +29,8 @@ class RunSettings:
     later command, recorded by the first command that renders (older files have
     none until then). ``branched_from`` names the genome files generation 0 was
     started from (``terravolve branch``, ``init --from``), by absolute path.
+    ``diversity_guard`` switches the diversity guard on or off for every breeding (None: on
+    for the autopilot, off for the person's), ``diversity_threshold`` sets its threshold.
     """
 
     profile: str
@@ -39,6 +41,8 @@ class RunSettings:
     size: tuple[int, int] | None = None
     quality: str | None = None
     branched_from: tuple[str, ...] = ()
+    diversity_guard: bool | None = None
+    diversity_threshold: float | None = None
 
     def to_toml(self) -> str:
         data: dict[str, object] = {"profile": self.profile, "profile_file": self.profile_file,
@@ -51,6 +55,10 @@ class RunSettings:
             data["quality"] = self.quality
         if self.branched_from:
             data["branched_from"] = list(self.branched_from)
+        if self.diversity_guard is not None:
+            data["diversity_guard"] = self.diversity_guard
+        if self.diversity_threshold is not None:
+            data["diversity_threshold"] = self.diversity_threshold
         return ("# Terravolve run settings, written by `terravolve init` (or `branch`); size and quality by the\n"
                 "# first command that renders. Every later command renders with these.\n"
                 + tomli_w.dumps(data))
@@ -109,9 +117,18 @@ def read_settings(layout: Layout) -> RunSettings:
     if not isinstance(branched_from, list) or not all(isinstance(f, str) for f in branched_from):
         raise DamagedFileError(f"setting 'branched_from' must be a list of genome files, "
                                f"not {shown(branched_from)}", path)
+    guard = data.get("diversity_guard")
+    if guard is not None and not isinstance(guard, bool):
+        raise DamagedFileError(f"setting 'diversity_guard' must be true or false, not {shown(guard)}", path)
+    threshold = data.get("diversity_threshold")
+    if threshold is not None and (isinstance(threshold, bool) or not isinstance(threshold, int | float)
+                                  or not 0.0 <= threshold <= 1.0):
+        raise DamagedFileError(f"setting 'diversity_threshold' must be a number in 0..1, not {shown(threshold)}",
+                               path)
     return RunSettings(str(values["profile"]), str(values["profile_file"]), values["seed"],
                        values["population"], elite, size_of_text(size) if size is not None else None,
-                       quality, tuple(branched_from))
+                       quality, tuple(branched_from), guard,
+                       None if threshold is None else float(threshold))
 
 
 def run_render_settings(layout: Layout, size: tuple[int, int] | None, quality: str | None,

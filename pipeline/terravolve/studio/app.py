@@ -55,10 +55,13 @@ from terravolve.studio.views import (
     agreement_inputs,
     agreement_line,
     compare_page,
+    diversity_inputs,
+    diversity_line,
     final_page,
     generation_page,
     genome_page,
     keepers_page,
+    lineage_page,
 )
 
 COOKIE = "terravolve_studio"
@@ -176,6 +179,7 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
     breeder = Breeder(layout, render, finished=sheets.prepare)
     static_files = FileMemo(lambda path: path.read_bytes())
     agreements: Memo[str | None] = Memo(1)
+    diversities: Memo[str | None] = Memo(64)
 
     def static_url(name: str) -> str:
         return f"/static/{name}?v={content_version(static_files(templates_dir() / name))}"
@@ -183,6 +187,11 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
     def agreement(layout: Layout) -> str | None:
         """The agreement line, computed again only when a generation's files change (it fits models)."""
         return agreements.get("line", fingerprint((), agreement_inputs(layout)), lambda: agreement_line(layout))
+
+    def diversity(layout: Layout, number: int) -> str | None:
+        """A generation's diversity line, measured again only when its genomes or pictures change."""
+        return diversities.get(number, fingerprint((), diversity_inputs(layout, number)),
+                               lambda: diversity_line(layout, number))
 
     def page(kind: str, view: object) -> HTMLResponse:
         html = environment.get_template(STUDIO_TEMPLATES[kind]).render(
@@ -208,13 +217,21 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
         if number not in layout.generations():
             return PlainTextResponse(f"404: no generation {number}\n", 404)
         return page("generation", await run_in_threadpool(functools.partial(generation_page, layout, number, read=genomes,
-                                                                                 agreement=agreement)))
+                                                                                 agreement=agreement,
+                                                                                 diversity=diversity)))
 
     async def genome(request: Request) -> Response:
         gid = genome_id_of(request.path_params["gid"])
         if gid is None:
             return PlainTextResponse("404: no such genome\n", 404)
         return page("genome", await run_in_threadpool(genome_page, layout, gid, genomes))
+
+    async def lineage(request: Request) -> Response:
+        gid = genome_id_of(request.path_params["gid"])
+        if gid is None:
+            return PlainTextResponse("404: no such genome\n", 404)
+        down = request.query_params.get("descendants") == "1"
+        return page("lineage", await run_in_threadpool(functools.partial(lineage_page, layout, gid, down=down)))
 
     async def compare(request: Request) -> Response:
         left = genome_id_of(request.query_params.get("a", ""))
@@ -365,6 +382,7 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
         Route("/", home),
         Route("/generation/{number:int}", generation),
         Route("/genome/{gid}", genome),
+        Route("/lineage/{gid}", lineage),
         Route("/compare", compare),
         Route("/final/{gid}", final),
         Route("/keepers", keepers),

@@ -7,6 +7,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from markupsafe import Markup
+
 from terravolve.core.errors import TerravolveError, error_lines
 from terravolve.core.paths import Layout, is_genome_id, parse_genome_id
 from terravolve.export.picture import Export, list_exports
@@ -16,6 +18,8 @@ from terravolve.model.genome_xml import read_genome
 from terravolve.rank.favourites import favourites_or_none
 from terravolve.render.settings import format_size
 from terravolve.report.gather import Generation, gather_generation, ranking_summary, score_parts
+from terravolve.report.history import diversity_text, generation_stats
+from terravolve.report.lineage import ancestry, descendants, lineage_svg
 from terravolve.studio.pictures import Cell, picture_version, sheet_cell, sheet_pictures, sheet_version, versioned
 
 #: Reads a genome file (the studio passes one that keeps what it read).
@@ -74,6 +78,8 @@ class GenerationPage:
     cards: list[Card]
     #: How far the measures and the taste model agree with the person (None: nothing ranked by a person).
     agreement: str | None = None
+    #: The generation's gene and picture diversity, as a line (None: not measured).
+    diversity: str | None = None
 
 
 def sheet_url(generation: int, block: int, version: str | None) -> str | None:
@@ -111,9 +117,13 @@ def _card(g: Generation, gid: str, kept: set[str] | frozenset[str] = frozenset()
 
 
 def generation_page(layout: Layout, number: int, *, read: GenomeReader = read_genome,
-                    agreement: Callable[[Layout], str | None] | None = None) -> GenerationPage:
-    """A generation's grid: in id order while it can be ranked (cards stay put), else best first."""
-    g = gather_generation(layout, number, read)
+                    agreement: Callable[[Layout], str | None] | None = None,
+                    diversity: Callable[[Layout, int], str | None] | None = None) -> GenerationPage:
+    """A generation's grid: in id order while it can be ranked (cards stay put), else best first.
+
+    ``agreement`` and ``diversity`` make those lines (the studio passes ones that keep them).
+    """
+    g = gather_generation(layout, number, read, diversity=False)
     generations = layout.generations()
     editable = not layout.bred_ranking_file(number).is_file()
     order = list(g.ids) if editable else g.ordered_ids()
@@ -124,7 +134,62 @@ def generation_page(layout: Layout, number: int, *, read: GenomeReader = read_ge
     sheets = sheets_of(g)
     return GenerationPage(number, generations, generations[-1], editable, ranking_summary(g),
                           None if g.scores is None else g.scores.measure, problems,
-                          [_card(g, gid, kept, sheets) for gid in order], (agreement or agreement_line)(layout))
+                          [_card(g, gid, kept, sheets) for gid in order], (agreement or agreement_line)(layout),
+                          (diversity or diversity_line)(layout, number))
+
+
+def diversity_line(layout: Layout, number: int) -> str | None:
+    """The generation's diversity as the history measures it, one line (None: not measured)."""
+    return diversity_text(generation_stats(layout, number))
+
+
+def diversity_inputs(layout: Layout, number: int) -> list[Path]:
+    """The folders a generation's diversity is read from: its genomes and its pictures."""
+    return [layout.generation_dir(number), layout.render_dir(number)]
+
+
+@dataclass(frozen=True)
+class LineageNode:
+    """One genome of a family tree, as the page lists it under the drawing."""
+
+    id: str
+    generation: int
+    summary: str
+    href: str
+
+
+@dataclass(frozen=True)
+class LineagePage:
+    id: str
+    generation: int
+    generations: list[int]
+    latest: int
+    #: ANCESTRY or DESCENDANTS.
+    direction: str
+    svg: Markup
+    nodes: list[LineageNode]
+    missing: list[str]
+
+
+def lineage_page(layout: Layout, gid: str, *, down: bool = False) -> LineagePage:
+    """A genome's ancestry (or, ``down``, its descendants) drawn as a tree of thumbnails.
+
+    Raises:
+        LayoutError, GenomeError: no such genome, or an unreadable file on the way.
+    """
+    family = descendants(layout, gid) if down else ancestry(layout, gid)
+    pictures: dict[str, Path] = {}
+    for number in sorted({s.generation for s in family.steps.values()}):
+        pictures.update(layout.pictures_by_id(number))
+    svg = lineage_svg(family, link=lambda g: f"/genome/{g}",
+                      image=lambda g: thumbnail_url(g, pictures.get(g)),
+                      has_picture=lambda g: picture_version(pictures.get(g)) is not None)
+    generation, _ = parse_genome_id(gid)
+    generations = layout.generations()
+    nodes = [LineageNode(step.id, step.generation, step.summary, f"/genome/{step.id}")
+             for _, ids in family.rows() for step in (family.steps[i] for i in ids)]
+    return LineagePage(gid, generation, generations, generations[-1], family.direction,
+                       Markup(svg), nodes, list(family.missing))
 
 
 def agreement_line(layout: Layout) -> str | None:
