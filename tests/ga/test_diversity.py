@@ -107,3 +107,21 @@ def test_breeding_with_the_guard_off_is_untouched_and_on_replaces_duplicates() -
 def test_the_guard_refuses_a_threshold_outside_0_1() -> None:
     with pytest.raises(ValueError, match="threshold"):
         guard_diversity(_collapsed(), np.random.default_rng(1), 1, threshold=1.5)
+
+
+def test_immigrants_keep_the_locked_genes_and_the_distance_leaves_them_out() -> None:
+    generation = _collapsed(spread=0)
+    names = generation[0].gene_names
+    locked = tuple(names[:3])
+    settings = BreedSettings(seed=99, elite=1, locked=locked, diversity_threshold=DEFAULT_THRESHOLD)
+    bred = breed_genomes(generation, 5, settings)
+    immigrants = [g for g in bred if is_immigrant(g)]
+    assert immigrants
+    for genome in bred:  # every genome, immigrants too, holds the locked codes
+        assert genome.codes[:3] == generation[0].codes[:3]
+    assert all(op.name != IMMIGRANT for op in immigrants[0].origin.operations[:-1])
+    assert immigrants[0].origin.operations[-1].name == IMMIGRANT
+    # genes held equal on purpose do not count as a collapse
+    first, second = random_genomes(load_profile("landscape"), 0, 2, 4)
+    same_sun = second.derive(second.id, list(first.codes[:3]) + list(second.codes[3:]), second.origin)
+    assert distance_matrix([first, same_sun], locked)[0, 1] > distance_matrix([first, same_sun])[0, 1]

@@ -141,7 +141,8 @@ def breed_genomes(ranked: Sequence[Genome], generation: int, settings: BreedSett
         return bred
     seed = guard_seed(settings.seed)
     guarded = guard_diversity(bred, np.random.default_rng(seed), seed,
-                              threshold=settings.diversity_threshold, protected=elite)
+                              threshold=settings.diversity_threshold, protected=elite,
+                              locked=settings.locked, before_operations=locks_record(ranked[0], settings.locked))
     return list(guarded.genomes)
 
 

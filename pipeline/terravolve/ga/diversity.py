@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from terravolve.ga.mutation import locked_mask
 from terravolve.model.genes import CODE_MAX
 from terravolve.model.genome import Genome, Operation, Origin
 
@@ -46,18 +47,19 @@ IMMIGRANT = "immigrant"
 Distances = npt.NDArray[np.float64]
 
 
-def _normalised(genomes: Sequence[Genome]) -> npt.NDArray[np.float64]:
-    """The evolved genes' codes as shares of 0..255, one row per genome."""
+def _normalised(genomes: Sequence[Genome], locked: Sequence[str] = ()) -> npt.NDArray[np.float64]:
+    """The evolved genes' codes as shares of 0..255, one row per genome (locked genes left out)."""
     if not genomes:
         return np.zeros((0, 0))
-    evolved = genomes[0].evolved_mask()
+    evolved = genomes[0].evolved_mask() & ~locked_mask(genomes[0], locked)
     codes = np.array([g.codes for g in genomes], dtype=np.float64)
     return codes[:, evolved] / CODE_MAX
 
 
-def distance_matrix(genomes: Sequence[Genome]) -> Distances:
-    """Every pair's gene distance (mean normalised difference over evolved genes), n x n."""
-    values = _normalised(genomes)
+def distance_matrix(genomes: Sequence[Genome], locked: Sequence[str] = ()) -> Distances:
+    """Every pair's gene distance (mean normalised difference over evolved genes, leaving out
+    the genes in ``locked``, which a person holds equal on purpose), n x n."""
+    values = _normalised(genomes, locked)
     if values.shape[1] == 0:
         return np.zeros((len(genomes), len(genomes)))
     distances: Distances = np.abs(values[:, None, :] - values[None, :, :]).mean(axis=2)
@@ -106,7 +108,8 @@ def immigrant_operation(twin: str, distance: float, diversity: float, threshold:
 
 def guard_diversity(genomes: Sequence[Genome], rng: np.random.Generator, seed: int | None, *,
                     threshold: float = DEFAULT_THRESHOLD, protected: int = 0,
-                    max_share: float = DEFAULT_MAX_SHARE) -> GuardResult:
+                    max_share: float = DEFAULT_MAX_SHARE, locked: Sequence[str] = (),
+                    before_operations: Sequence[Operation] = ()) -> GuardResult:
     """Replace the nearest duplicates by random immigrants while the diversity is below ``threshold``.
 
     Args:
@@ -116,6 +119,10 @@ def guard_diversity(genomes: Sequence[Genome], rng: np.random.Generator, seed: i
         threshold: the diversity (mean pairwise gene distance) to keep the generation at.
         protected: the first ``protected`` genomes (elites) are never replaced.
         max_share: at most this share of the population (rounded down, at least one) is replaced.
+        locked: genes the person locked: immigrants keep the replaced genome's codes for them,
+            and the distances leave them out.
+        before_operations: recorded in each immigrant's origin before its immigrant operation
+            (the breeding's lock record).
 
     Returns:
         The generation (same ids, in order), its diversity before and after, the ids replaced.
@@ -125,11 +132,12 @@ def guard_diversity(genomes: Sequence[Genome], rng: np.random.Generator, seed: i
     if not 0.0 < max_share <= 1.0:
         raise ValueError(f"immigrant share must lie in (0, 1], not {max_share:g}")
     result = list(genomes)
-    distances = distance_matrix(result)
+    distances = distance_matrix(result, locked)
     before = mean_pairwise(distances)
     if before is None or before >= threshold:
         return GuardResult(tuple(result), before, before, ())
     evolved = result[0].evolved_mask()
+    held = locked_mask(result[0], locked)
     quota = max(1, int(len(result) * max_share))
     replaced: list[str] = []
     current: float | None = before
@@ -147,10 +155,12 @@ def guard_diversity(genomes: Sequence[Genome], rng: np.random.Generator, seed: i
         codes = rng.integers(0, CODE_MAX + 1, size=len(evolved))
         codes[~evolved] = 0
         old = result[victim]
-        origin = Origin("random", seed, (), (immigrant_operation(result[twin].id, float(distances[twin, victim]),
-                                                                  before, threshold),))
+        codes[held] = np.asarray(old.codes)[held]
+        origin = Origin("random", seed, (), (*before_operations,
+                                             immigrant_operation(result[twin].id, float(distances[twin, victim]),
+                                                                 before, threshold)))
         result[victim] = old.derive(old.id, codes, origin)
         replaced.append(old.id)
-        distances = distance_matrix(result)
+        distances = distance_matrix(result, locked)
         current = mean_pairwise(distances)
     return GuardResult(tuple(result), before, current, tuple(replaced))
