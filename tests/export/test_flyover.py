@@ -124,6 +124,19 @@ def test_a_second_flyover_renders_nothing_and_keeps_the_mp4(flown: tuple[Layout,
     assert movie.stat().st_mtime_ns == before
 
 
+@pytest.mark.povray
+def test_an_mp4_of_zero_bytes_is_never_up_to_date(flown: tuple[Layout, dict[str, Any]]) -> None:
+    layout, _ = flown
+    movie = layout.exports_dir / "g0000-01-64x48-draft-flyover-1s-4fps.mp4"
+    whole = movie.read_bytes()
+    movie.write_bytes(b"")
+    result = invoke("export", "g0000-01", "--flyover", "1", "--fps", "4", "--root", layout.root,
+                    "--size", "64x48", "--quality", "draft", "--json")
+    assert result.exit_code == 0, result.output
+    assert [p["status"] for p in json.loads(result.output)["pictures"]] == ["cached"] * 4  # only encoded again
+    assert movie.stat().st_size == len(whole)
+
+
 def test_fps_without_flyover_is_a_usage_error(tmp_path: Path) -> None:
     init_run(tmp_path / "run", "experiment1", 2, 5)
     result = invoke("export", "g0000-00", "--fps", "12", "--root", tmp_path / "run")

@@ -12,7 +12,16 @@ from terravolve.core.errors import RenderError
 from terravolve.core.paths import Layout, private_outputs
 from terravolve.model.profile import Profile
 from terravolve.render.generation import plan_jobs
-from terravolve.render.job import LOG_TAIL_CHARS, RenderJob, check_scene, io_restrictions_conf, log_tail, render_one
+from terravolve.render.job import (
+    LIGHT,
+    LOG_TAIL_CHARS,
+    RenderJob,
+    check_scene,
+    io_restrictions_conf,
+    is_up_to_date,
+    log_tail,
+    render_one,
+)
 from terravolve.render.manifest import RenderStatus
 from tests.helpers.runs import TINY, Rendered, make_genome
 
@@ -164,6 +173,20 @@ def test_a_truncated_picture_is_not_up_to_date(tmp_path: Path, experiment1: Prof
     job.output.write_bytes(whole[:len(whole) // 2])  # a full disk or a kill cut it short
     assert render_one(job).status == RenderStatus.RENDERED
     assert job.output.read_bytes() == whole
+
+
+@pytest.mark.parametrize("kind", ["picture", LIGHT])
+def test_an_output_of_zero_bytes_is_never_up_to_date(tmp_path: Path, experiment1: Profile, kind: str) -> None:
+    [job] = plan_jobs(Layout(tmp_path), [make_genome(experiment1, "g0000-00")], size=TINY)
+    if kind == LIGHT:
+        job = replace(job, output_kind=LIGHT)
+    job.key_file.parent.mkdir(parents=True, exist_ok=True)
+    job.key_file.write_text(job.key + "\n")
+    job.output.parent.mkdir(parents=True, exist_ok=True)
+    job.output.write_bytes(b"")
+    assert not is_up_to_date(job)
+    job.output.write_bytes(b"x")
+    assert is_up_to_date(job) == (kind == LIGHT)  # a picture must also be a whole PNG
 
 
 def test_the_log_tail_in_a_message_is_short_and_names_the_log(tmp_path: Path) -> None:

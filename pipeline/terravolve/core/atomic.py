@@ -246,6 +246,16 @@ def open_regular(path: Path, follow: bool = True) -> io.BufferedReader:
     return os.fdopen(fd, "rb")
 
 
+def has_content(path: Path) -> bool:
+    """True when ``path`` is a regular file (not a link) of at least one byte: what an output
+    needs before it can count as up to date (a file of zero bytes never does)."""
+    try:
+        found = os.lstat(path)
+    except OSError:
+        return False
+    return stat.S_ISREG(found.st_mode) and found.st_size > 0
+
+
 def read_text(path: Path) -> str:
     """The UTF-8 text of ``path`` if it is a regular file (a FIFO is refused, not waited on).
 

@@ -261,7 +261,7 @@ def export_flyovers(layout: Layout, ids: Iterable[str], settings: RenderSettings
         path = layout.flyover_file(gid, size, quality, seconds, fps)
         key_file = layout.flyover_key_file(gid, size, quality, seconds, fps)
         key = movie_key(frames, fps)
-        if not (_stored_key(key_file) == key and path.is_file()):
+        if not (_stored_key(key_file) == key and atomic.has_content(path)):  # 0 bytes: never up to date
             key_file.unlink(missing_ok=True)
             encode_mp4([job.output for job in frames], path, fps)
             atomic.write_text(key_file, key + "\n")
