@@ -14,8 +14,10 @@ from terravolve.core.images import (
     Canvas,
     grey8,
     image_size,
+    is_whole_png,
     png_chunks,
     read_grey8,
+    read_reduced_rgb,
     read_text_attribute,
     write_image,
     write_png,
@@ -264,3 +266,49 @@ def test_only_imageio_imports_openimageio() -> None:
     importers = sorted(str(p.relative_to(package)) for p in package.rglob("*.py")
                        if re.search(r"^\s*(import|from)\s+OpenImageIO\b", p.read_text(encoding="utf-8"), re.M))
     assert importers == ["core/images.py"]
+
+
+def test_a_jpeg_named_png_is_refused_on_one_line(tmp_path: Path) -> None:
+    write_image(tmp_path / "a.jpg", smooth_rgb())
+    renamed = tmp_path / "g0000-01.png"
+    (tmp_path / "a.jpg").rename(renamed)
+    for read in (read_grey8, image_size):
+        with pytest.raises(ImageError, match=r"named \.png but is not a PNG \(a JPEG\)") as info:
+            read(renamed)
+        assert str(renamed) in str(info.value) and "\n" not in str(info.value)
+    assert not is_whole_png(renamed)
+    renamed.rename(renamed.with_suffix(".jpg"))
+    assert read_grey8(renamed.with_suffix(".jpg")).shape == (36, 48)  # as a .jpg the same file reads
+
+
+def test_a_huge_sparse_png_is_refused_from_its_size_before_it_is_read(tmp_path: Path) -> None:
+    path = tmp_path / "g0000-01.png"
+    write_png(path, smooth_rgb())
+    with path.open("r+b") as handle:
+        handle.truncate(2 * 1024 ** 3)  # 2 GiB, nearly all of it a hole: nothing is stored
+    for read in (read_grey8, image_size):
+        with pytest.raises(ImageError, match="above the limit of 512 MiB"):
+            read(path)
+    assert not is_whole_png(path)
+    assert not Canvas(8, 8).picture(path, 0, 0, 8, 8)
+
+
+def test_a_png_declaring_too_many_pixels_is_refused_from_its_header(tmp_path: Path) -> None:
+    path = tmp_path / "big.png"
+    write_png(path, smooth_rgb())
+    data = bytearray(path.read_bytes())
+    data[16:24] = (60000).to_bytes(4, "big") * 2  # IHDR's width and height (its CRC now wrong)
+    path.write_bytes(bytes(data))
+    with pytest.raises(ImageError, match="60000x60000 pixels is above the limit"):
+        image_size(path)
+    assert not is_whole_png(path)
+
+
+def test_a_large_picture_is_read_reduced_band_by_band(tmp_path: Path) -> None:
+    pixels = noise(3, (600, 800, 3))
+    path = tmp_path / "large.png"
+    write_png(path, pixels)
+    reduced = read_reduced_rgb(path, (100, 60))
+    assert reduced.shape == (75, 100, 3)  # a factor of 8: the largest keeping it at least 100 x 60
+    expected = pixels.reshape(75, 8, 100, 8, 3).mean(axis=(1, 3)) / 255.0
+    assert np.abs(reduced - expected).max() < 1e-5

@@ -68,19 +68,75 @@ def png_chunks(data: bytes) -> Iterator[tuple[bytes, int, int]]:
     raise ImageError("truncated PNG (no IEND chunk)")
 
 
+#: The most bytes an image file may hold (a PNG of 50 megapixels of 16-bit RGBA stored without
+#: compression is 400 MB): checked from the file's size before anything is read, so a huge or
+#: sparse file is refused at once.
+MAX_IMAGE_BYTES = 512 * 1024 * 1024
+
+#: What a file that is not a PNG starts with, to say what it is.
+_MAGIC = ((b"\xff\xd8\xff", "a JPEG"), (b"GIF8", "a GIF"), (b"II*\x00", "a TIFF"), (b"MM\x00*", "a TIFF"),
+          (b"v/1\x01", "an OpenEXR image"), (b"#?RADIANCE", "a Radiance HDR"), (b"#?RGBE", "a Radiance HDR"),
+          (b"BM", "a BMP"), (b"RIFF", "a RIFF (WebP) file"))
+
+
+def _what_it_is(head: bytes) -> str:
+    for magic, name in _MAGIC:
+        if head.startswith(magic):
+            return name
+    return "empty" if not head else "no image format known here"
+
+
+def _png_file_problem(path: Path, whole: bool) -> str | None:
+    """What is wrong with the PNG at ``path``, from its size, signature and header (and, when
+    ``whole``, its chunks up to IEND, walked by seeking: no chunk's data is read); None when
+    nothing is. Memory stays small however large the file claims or is.
+
+    Raises:
+        InputError: it is not a regular file. OSError: it cannot be opened.
+    """
+    with atomic.open_regular(path) as handle:
+        size = os.fstat(handle.fileno()).st_size
+        if size > MAX_IMAGE_BYTES:
+            return (f"file of {size} bytes is above the limit of {MAX_IMAGE_BYTES // (1024 * 1024)} MiB "
+                    "for an image (refused before reading)")
+        head = handle.read(len(PNG_SIGNATURE) + 16)  # signature, then IHDR's length, type, width, height
+        if not head.startswith(PNG_SIGNATURE):
+            return f"named .png but is not a PNG ({_what_it_is(head)})"
+        if len(head) < len(PNG_SIGNATURE) + 16 or head[12:16] != b"IHDR":
+            return "truncated PNG (no IHDR chunk first)"
+        width, height = int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
+        if width * height > MAX_PIXELS:
+            return (f"image of {width}x{height} pixels is above the limit of "
+                    f"{MAX_PIXELS // 1_000_000} megapixels (refused before decoding)")
+        if not whole:
+            return None
+        position = len(PNG_SIGNATURE)
+        while position + 8 <= size:
+            handle.seek(position)
+            header = handle.read(8)
+            if len(header) < 8:
+                break
+            length, kind = int.from_bytes(header[:4], "big"), header[4:8]
+            end = position + 12 + length
+            if end > size:
+                return f"truncated PNG (cut inside its {kind.decode('latin-1')!r} chunk)"
+            if kind == b"IEND":
+                return None
+            position = end
+        return "truncated PNG (no IEND chunk)"
+
+
 def is_whole_png(path: Path | str) -> bool:
-    """True when ``path`` is a regular file holding a PNG that is not cut short (it reaches IEND).
+    """True when ``path`` is a regular file holding a PNG that is not cut short (it reaches IEND),
+    within the size and pixel limits.
 
     What "up to date" asks of a picture: a render or copy interrupted by a full
     disk or a kill leaves a file that looks like a PNG but is not whole.
     """
     try:
-        data = atomic.read_regular(Path(path))
-        for _ in png_chunks(data):
-            pass
-    except (OSError, ImageError, InputError):
+        return _png_file_problem(Path(path), whole=True) is None
+    except (OSError, InputError):
         return False
-    return True
 
 
 def _require_regular(path: Path) -> None:
@@ -94,24 +150,31 @@ def _require_regular(path: Path) -> None:
         raise ImageError(f"cannot read image: {exc.message}", path) from None
 
 
-def _check_png(path: Path) -> None:
-    """ImageError for a PNG cut short (an interrupted copy or render), before libpng sees it.
+def _check_png(path: Path, whole: bool = True) -> None:
+    """ImageError for a file named .png that is no PNG (a JPEG renamed), is too large, declares
+    too many pixels, or (``whole``) is cut short, before libpng or OpenImageIO see it.
 
     libpng reports a truncated file on the process's stderr itself, above the
-    one-line error; walking the chunks (:func:`png_chunks`) up to IEND finds
-    the cut without decoding anything.
+    one-line error; walking the chunks up to IEND finds the cut without decoding
+    anything (or reading more than their headers).
     """
     try:
-        data = atomic.read_regular(path)
+        problem = _png_file_problem(path, whole)
     except OSError:
         return  # OpenImageIO reports what cannot be read
-    if not data.startswith(PNG_SIGNATURE):
-        return
+    if problem is not None:
+        raise ImageError(f"cannot read image: {problem}", path)
+
+
+def _check_size(path: Path) -> None:
+    """ImageError for an image file above MAX_IMAGE_BYTES, from its size alone."""
     try:
-        for _ in png_chunks(data):
-            pass
-    except ImageError as exc:
-        raise ImageError(f"cannot read image: {exc.message}", path) from None
+        size = path.stat().st_size
+    except OSError:
+        return
+    if size > MAX_IMAGE_BYTES:
+        raise ImageError(f"cannot read image: file of {size} bytes is above the limit of "
+                         f"{MAX_IMAGE_BYTES // (1024 * 1024)} MiB for an image (refused before reading)", path)
 
 
 def _open(path: Path, whole: bool = True) -> Any:
@@ -123,8 +186,10 @@ def _open(path: Path, whole: bool = True) -> Any:
     import OpenImageIO as oiio
 
     _require_regular(path)
-    if whole:
-        _check_png(path)
+    if path.suffix.lower() == ".png":
+        _check_png(path, whole)
+    else:
+        _check_size(path)
 
     # Colours as stored: a PNG's colour under alpha 0 is not premultiplied away.
     config = oiio.ImageSpec()
@@ -269,6 +334,40 @@ def read_linear_rgb(path: Path | str) -> npt.NDArray[np.float32]:
     return array if channels == 3 else np.repeat(array, 3, axis=2)
 
 
+#: Above this many pixels a picture drawn on a Canvas is read reduced (read_reduced_rgb), never whole.
+REDUCE_ABOVE_PIXELS = 4_000_000
+
+
+def read_reduced_rgb(path: Path | str, at_least: tuple[int, int]) -> npt.NDArray[np.float32]:
+    """An image as linear float RGB (H, W, 3) in 0..1 of its stored values, reduced by the
+    largest whole factor that keeps it at least ``at_least`` (width, height): each output pixel
+    the mean of a factor x factor block (an odd last row or column of blocks dropped). It is
+    read one band of rows at a time, so memory is the reduced image's and one band's.
+
+    Raises:
+        ImageError: the file is missing, truncated, too large or not an image.
+    """
+    path = Path(path)
+    image = _open(path)
+    try:
+        spec = image.spec()
+        factor = max(1, min(spec.width // max(1, at_least[0]), spec.height // max(1, at_least[1])))
+        channels = 3 if spec.nchannels >= 3 else 1
+        out_w, out_h = spec.width // factor, spec.height // factor
+        reduced = np.empty((out_h, out_w, channels), dtype=np.float32)
+        for row in range(out_h):
+            band = image.read_scanlines(0, 0, row * factor, (row + 1) * factor, 0, 0, channels, "float")
+            error = image.geterror()
+            if band is None or error:
+                raise ImageError(f"cannot read image: {_first_line(error or 'no pixels')}", path)
+            band = np.asarray(band, dtype=np.float32).reshape(factor, spec.width, channels)
+            blocks = band[:, :out_w * factor].reshape(factor, out_w, factor, channels)
+            reduced[row] = blocks.mean(axis=(0, 2))
+    finally:
+        image.close()
+    return reduced if channels == 3 else np.repeat(reduced, 3, axis=2)
+
+
 def _check_written(tmp: Path, path: Path) -> None:
     """WriteError unless the image written to ``tmp`` is whole, before it becomes ``path``.
 
@@ -400,10 +499,16 @@ class Canvas:
         ``filtername`` names OpenImageIO's resize filter ("": its default, lanczos3).
         """
         try:
-            image_size(path)  # the header: refuses what is above MAX_PIXELS before decoding
+            source_size = image_size(path)  # the header: refuses what is above MAX_PIXELS before decoding
         except TerravolveError:
             return False
-        source = self._oiio.ImageBuf(str(path))
+        if source_size[0] * source_size[1] > REDUCE_ABOVE_PIXELS:
+            try:
+                source = self._reduced(Path(path), width, height)
+            except TerravolveError:
+                return False
+        else:
+            source = self._oiio.ImageBuf(str(path))
         if source.has_error or source.spec().nchannels < 1:
             source.geterror()
             return False
@@ -416,6 +521,15 @@ class Canvas:
             fitted.geterror()
             return False
         return bool(self._iba.paste(self._buf, x, y, 0, 0, fitted))
+
+    def _reduced(self, path: Path, width: int, height: int) -> Any:
+        """The picture at ``path`` read a few rows at a time and box-averaged down to about twice
+        the box (``width`` x ``height``), as an ImageBuf of its (at most three) colour channels:
+        a large picture is never held whole, so drawing it costs memory for its reduction only."""
+        pixels = read_reduced_rgb(path, (2 * width, 2 * height))
+        reduced = self._oiio.ImageBuf(self._oiio.ImageSpec(pixels.shape[1], pixels.shape[0], 3, "float"))
+        reduced.set_pixels(self._oiio.ROI(0, pixels.shape[1], 0, pixels.shape[0], 0, 1, 0, 3), pixels)
+        return reduced
 
     def write(self, path: Path | str, text: Mapping[str, str] | None = None) -> None:
         """Write the picture atomically (the format follows the suffix) with ``text`` attributes.
