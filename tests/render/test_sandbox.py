@@ -20,7 +20,7 @@ from terravolve.core.errors import SandboxError
 from terravolve.core.images import PNG_SIGNATURE
 from terravolve.core.paths import Layout, private_output_prefix, private_outputs
 from terravolve.render import sandbox
-from terravolve.render.job import RenderJob, render_one, run_povray
+from terravolve.render.job import Prepared, RenderJob, _render, job_limits, record_maker, render_one, run_povray
 from terravolve.render.manifest import RenderStatus
 
 
@@ -177,3 +177,64 @@ def test_the_cli_names_the_opt_out_variable_of_the_sandbox() -> None:
     from terravolve.cli.options import NO_SANDBOX_ENV
 
     assert NO_SANDBOX_ENV == sandbox.NO_SANDBOX_ENV
+
+
+# -- limits: what POV-Ray may use, in the sandbox or not ---------------------------------------
+
+def _loop(body: str, times: int) -> str:
+    """A scene that runs ``body`` ``times`` times (its directives hidden from the text check)."""
+    return (f"#version 3.7;\n#declare I = 0;\n#while (I < {times})\n{body}\n#declare I = I + 1;\n#end\n")
+
+
+LINE = "x" * 200
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("sandboxed", [True, False])
+def test_a_scene_that_writes_a_file_too_large_is_stopped_with_a_clear_error(job: RenderJob, sandboxed: bool) -> None:
+    limits = job_limits(job)
+    lines = limits.file_size // (5 * len(LINE)) * 2  # twice the limit, were it let through
+    text = ('#version 3.7;\n# /**/ fopen O "{out}/big.txt" write\n'
+            + _loop(f'#declare S = "{LINE}";\n# /**/ write (O, S, S, S, S, S)', lines) + "# /**/ fclose O\n")
+    with sandbox.private_folder(job.scene.parent, job.id) as folder:
+        job.scene.write_text(text.replace("{out}", str(folder)), encoding="utf-8")
+        limited = replace(job, sandbox=sandboxed)
+        record = _render(limited, folder / "picture.hdr", Prepared(job.key, {}), record_maker(limited))
+        written = (folder / "big.txt").stat().st_size
+    assert record.status == RenderStatus.FAILED
+    assert record.message.startswith("POV-Ray was stopped by its file-size limit (")
+    assert f"files of {limits.file_size // sandbox.MIB} MiB" in record.message and str(job.log) in record.message
+    assert written <= limits.file_size
+    assert record.attempts == 1  # a limit is final: not tried again
+
+
+@pytest.mark.povray
+def test_a_scene_that_writes_too_many_files_is_stopped(job: RenderJob) -> None:
+    limits = job_limits(job)
+    text = _loop('#declare F = concat("{out}/f", str(I, 0, 0), ".txt");\n'
+                 "# /**/ fopen O F write\n# /**/ write (O, \"x\")\n# /**/ fclose O", limits.folder_files * 20)
+    with sandbox.private_folder(job.scene.parent, job.id) as folder:
+        job.scene.write_text(text.replace("{out}", str(folder)), encoding="utf-8")
+        record = _render(job, folder / "picture.hdr", Prepared(job.key, {}), record_maker(job))
+    assert record.status == RenderStatus.FAILED
+    assert record.message.startswith("POV-Ray was stopped: its private folder held more than "
+                                     f"{limits.folder_files} files (its limits: "), record.message
+    assert not private_outputs(job.scene.parent)
+
+
+def test_the_limits_fit_the_picture_asked_for() -> None:
+    small, full = sandbox.povray_limits((64, 48), 1, None), sandbox.povray_limits((1920, 1080), 2, 600)
+    assert small.cpu_seconds is None and full.cpu_seconds == 600 * 2 + 60
+    assert small.address_space < full.address_space < 2 * 1024 ** 3  # 1920x1080 final: 560 MiB measured
+    assert small.file_size < full.file_size < 128 * 1024 ** 2  # its HDR: 8 MiB at most
+    assert sandbox.povray_limits((1920, 1080), 8, 600, frames=3).cpu_seconds == 600 * 8 * 3 + 60
+
+
+def test_the_sandbox_s_tmp_and_shm_are_bounded_and_dev_is_read_only(tmp_path: Path) -> None:
+    sandbox.require_sandbox()
+    script = ("dd if=/dev/zero of=/tmp/fill bs=1M count=100 2>/dev/null; stat -c %s /tmp/fill; "
+              "dd if=/dev/zero of=/dev/shm/fill bs=1M count=100 2>/dev/null; stat -c %s /dev/shm/fill; "
+              "touch /dev/new 2>/dev/null || echo read-only")
+    result = subprocess.run(sandbox.bwrap_command(["sh", "-c", script], [], tmp_path), capture_output=True,
+                            text=True, timeout=60)
+    assert result.stdout.split() == [str(sandbox.TMP_BYTES), str(sandbox.SHM_BYTES), "read-only"], result.stderr

@@ -44,3 +44,12 @@ def test_settings_are_frozen_and_compare_by_value() -> None:
 def test_format_size() -> None:
     assert format_size((320, 240)) == "320x240"
     assert format_size(DEFAULT_SIZE) == "320x240" and format_size((48, 36)) == "48x36"
+
+
+def test_an_export_s_default_time_limit_grows_with_its_size_and_quality() -> None:
+    from terravolve.render.settings import EXPORT_TIMEOUT_MIN, default_export_timeout
+
+    assert default_export_timeout((64, 48), "final") == EXPORT_TIMEOUT_MIN
+    hd_draft, hd_final = default_export_timeout((1920, 1080), "draft"), default_export_timeout((1920, 1080), "final")
+    assert EXPORT_TIMEOUT_MIN < hd_draft < hd_final == round(1920 * 1080 / 1e6 * 6000)
+    assert default_export_timeout((7680, 4320), "final") > 4 * hd_final

@@ -50,6 +50,12 @@ def export(ids: tuple[str, ...], heightmap: bool, flyover: float | None, fps: fl
     if fps is not None and flyover is None:
         raise click.UsageError("--fps needs --flyover SECONDS")
     settings = export_settings(render)
+    if settings.timeout is None:  # an export is large: a runaway render stops, some hours on
+        from dataclasses import replace
+
+        from terravolve.render.settings import default_export_timeout
+
+        settings = replace(settings, timeout=default_export_timeout(settings.size, settings.quality))
     layout = Layout(root)
     progress = not (quiet or as_json)
     summary = RenderSummary()

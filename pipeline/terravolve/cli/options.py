@@ -181,7 +181,8 @@ quality_option = click.option(
          "[default: the run's, in genomes/run.toml; draft for a run that has none yet].")
 timeout_option = click.option(
     "--timeout", type=click.FloatRange(min=0, min_open=True), default=None,
-    help="Seconds one picture may take before POV-Ray is killed (default: no limit).")
+    help="Seconds one picture may take before POV-Ray is killed (default: no limit; for export, "
+         "1800 s a megapixel in draft and 6000 in final, at least 600).")
 #: terravolve.render.sandbox.NO_SANDBOX_ENV (a test checks they agree; kept here so --help stays instant)
 NO_SANDBOX_ENV = "TERRAVOLVE_NO_SANDBOX"
 no_sandbox_option = click.option(

@@ -47,6 +47,7 @@ from terravolve.render.job import (
     RenderRecord,
     deliver,
     is_up_to_date,
+    job_limits,
     kill_group,
     povray_command,
     prepare_render,
@@ -57,7 +58,7 @@ from terravolve.render.job import (
     timeout_message,
 )
 from terravolve.render.manifest import RenderStatus
-from terravolve.render.sandbox import private_folder
+from terravolve.render.sandbox import folder_overflow, private_folder
 
 T = TypeVar("T")
 
@@ -232,7 +233,8 @@ def _render_frames(ready: list[tuple[RenderJob, Prepared]], files: BatchFiles, s
             done = number
 
     with atomic.create_new(files.log) as writer, open(files.log, "rb") as reader:
-        process = start_povray(first, command, files.folder, writer)
+        process = start_povray(first, command, files.folder, writer, frames)
+        limits = job_limits(first, frames)
         try:
             while True:
                 try:
@@ -249,6 +251,9 @@ def _render_frames(ready: list[tuple[RenderJob, Prepared]], files: BatchFiles, s
                     finish(frames if returncode == 0 else current - 1)
                     return
                 finish(current - 1)
+                if folder_overflow(files.folder, limits) is not None:
+                    kill_group(process)  # the pictures it did not make are rendered alone, and each says so
+                    return
                 if first.timeout is not None and now - begun[current] > first.timeout:
                     kill_group(process)
                     log += reader.read()

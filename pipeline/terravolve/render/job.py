@@ -32,7 +32,15 @@ from terravolve.core.errors import InputError, RenderError, TerravolveError
 from terravolve.core.images import is_whole_png, read_linear_rgb, write_png
 from terravolve.core.paths import PovraySettings, rendered_data, rendered_light
 from terravolve.render.manifest import RenderStatus
-from terravolve.render.sandbox import bwrap_command, private_folder, require_sandbox
+from terravolve.render.sandbox import (
+    PovrayLimits,
+    apply_limits,
+    bwrap_command,
+    folder_overflow,
+    povray_limits,
+    private_folder,
+    require_sandbox,
+)
 from terravolve.render.scene import PRESETS
 from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE, Quality, quality_of
 from terravolve.render.tone import tone_map
@@ -187,7 +195,7 @@ def is_up_to_date(job: RenderJob, key: str | None = None) -> bool:
     if stored != (key or job.key):
         return False
     if job.output_kind == LIGHT:  # an HDR, read whole when the bands are joined
-        return job.output.is_file() and not job.output.is_symlink() and job.output.stat().st_size > 0
+        return atomic.has_content(job.output)
     return is_whole_png(job.output)
 
 
@@ -299,14 +307,46 @@ def _povray_env(job: RenderJob) -> dict[str, str]:
     return env
 
 
-def _die_with_parent() -> None:  # pragma: no cover - runs in the child before exec
-    """Ask Linux to kill POV-Ray if the worker that started it dies."""
+def die_with_parent() -> None:  # pragma: no cover - runs in the child before exec
+    """Ask Linux to kill this process (POV-Ray, a worker) when the one that started it dies."""
     try:
         import ctypes
 
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
     except (OSError, AttributeError):
         pass
+
+
+def job_limits(job: RenderJob, frames: int = 1) -> PovrayLimits:
+    """The limits POV-Ray renders ``job`` (and ``frames`` - 1 more of its size, a batch) under."""
+    return povray_limits(job.size, job.threads, job.timeout, frames)
+
+
+def _child_setup(limits: PovrayLimits) -> Callable[[], None]:
+    def setup() -> None:  # pragma: no cover - runs in the child before exec
+        die_with_parent()
+        apply_limits(limits)
+    return setup
+
+
+class OverLimit(RenderError):
+    """POV-Ray wrote more into its private folder than its limits allow, and was stopped."""
+
+
+#: How often a running POV-Ray's private folder is looked at (seconds).
+FOLDER_POLL = 0.5
+
+#: What POV-Ray's exit status says when a limit ended it (negative: a signal; bubblewrap
+#: passes a signal on as 128 + its number).
+LIMIT_SIGNALS = {signal.SIGXFSZ: "its file-size limit", signal.SIGXCPU: "its CPU-time limit"}
+
+
+def limit_message(returncode: int, limits: PovrayLimits) -> str:
+    """The words for a POV-Ray a limit stopped, or "" for another exit."""
+    for number, what in LIMIT_SIGNALS.items():
+        if returncode in (-number, 128 + number):
+            return f"POV-Ray was stopped by {what} ({limits.describe()})"
+    return ""
 
 
 # ---- one render --------------------------------------------------------------
@@ -409,6 +449,11 @@ def _render(job: RenderJob, partial: Path, prepared: Prepared, record: RecordMak
             returncode = run_povray(job, partial)
         except subprocess.TimeoutExpired:
             return record(RenderStatus.TIMEOUT, timeout_message(job), attempts=attempts)
+        except OverLimit as exc:  # it would do so again: final
+            return record(RenderStatus.FAILED, f"{exc.message}; log: {log_tail(job.log)}", attempts=attempts)
+        limited = limit_message(returncode, job_limits(job))
+        if limited:  # it would be again: final
+            return record(RenderStatus.FAILED, f"{limited}; log: {log_tail(job.log)}", attempts=attempts)
         # A crash (a signal, a full disk) may not recur: try again, a bounded number of times.
         if (returncode == 0 and partial.is_file()) or attempts > job.retries:
             break
@@ -463,23 +508,49 @@ def run_povray(job: RenderJob, partial: Path) -> int:
         subprocess.TimeoutExpired: it ran past the job's timeout (the group is killed).
     """
     partial.unlink(missing_ok=True)
+    limits = job_limits(job)
     with atomic.create_new(job.log) as log:  # a new file: never written through a link
         process = start_povray(job, povray_command(job, partial), partial.parent, log)
         try:
-            return process.wait(timeout=job.timeout)
+            return watch(process, partial.parent, limits, job.timeout)
         except BaseException:
             kill_group(process)
             partial.unlink(missing_ok=True)
             raise
 
 
-def start_povray(job: RenderJob, command: list[str], folder: Path, log: BinaryIO) -> subprocess.Popen[bytes]:
+def watch(process: subprocess.Popen[bytes], folder: Path, limits: PovrayLimits, timeout: float | None) -> int:
+    """Wait for POV-Ray, looking at its private folder every FOLDER_POLL seconds; its exit code.
+
+    Raises:
+        OverLimit: the folder holds more than ``limits`` allow (the caller kills the group).
+        subprocess.TimeoutExpired: it ran past ``timeout``.
+    """
+    deadline = None if timeout is None else time.monotonic() + timeout
+    returncode: int | None = None
+    while returncode is None:
+        wait = FOLDER_POLL if deadline is None else min(FOLDER_POLL, max(0.0, deadline - time.monotonic()))
+        try:
+            returncode = process.wait(timeout=wait)
+        except subprocess.TimeoutExpired:
+            if deadline is not None and time.monotonic() >= deadline:
+                raise subprocess.TimeoutExpired(process.args, timeout or 0.0) from None
+        overflow = folder_overflow(folder, limits)  # also once it is done: what it left counts
+        if overflow is not None:
+            raise OverLimit(f"POV-Ray was stopped: its private folder held {overflow} "
+                            f"(its limits: {limits.describe()})", folder)
+    return returncode
+
+
+def start_povray(job: RenderJob, command: list[str], folder: Path, log: BinaryIO, frames: int = 1
+                 ) -> subprocess.Popen[bytes]:
     """Start POV-Ray's ``command`` in ``folder`` (its private output folder), in a process group
     of its own, its output into ``log``; with ``job.sandbox`` inside the sandbox, where it can
     read only the system, the scene's folder and its settings, and write only ``folder``. It
-    dies with the process that started it."""
+    dies with the process that started it, and runs under the limits of ``frames`` pictures of
+    the job's size (job_limits)."""
     if job.sandbox:
         command = bwrap_command(command, [job.scene.parent, job.settings_dir], folder)
+    setup = _child_setup(job_limits(job, frames)) if sys.platform == "linux" else None
     return subprocess.Popen(command, cwd=folder, env=_povray_env(job), stdin=subprocess.DEVNULL, stdout=log,
-                            stderr=subprocess.STDOUT, start_new_session=True,
-                            preexec_fn=_die_with_parent if sys.platform == "linux" else None)
+                            stderr=subprocess.STDOUT, start_new_session=True, preexec_fn=setup)

@@ -10,10 +10,16 @@ runs in namespaces of its own where
   file of the host exists (no ``/etc``, no ``/home``, no ``/proc``);
 * the scene's folder is read-only and one private output folder, made fresh for
   the render, is the only place it can write;
-* there is no network (only a loopback of its own), a private empty ``/tmp`` (in
-  memory, gone with the sandbox), no capabilities, and the renderer's short
+* there is no network (only a loopback of its own), a private empty ``/tmp`` and
+  ``/dev/shm`` (in memory, gone with the sandbox, of 64 MiB and 16 MiB: not half the
+  machine's memory), a read-only ``/dev``, no capabilities, and the renderer's short
   list of environment variables (``HOME`` and ``POVINI`` for its settings);
 * it dies with the process that started it.
+
+Inside or outside the sandbox, POV-Ray runs under limits that fit the picture asked
+for (:func:`povray_limits`): its address space, the size of any file it writes, its
+CPU time when the render has a time limit, and what its private folder may hold
+(watched while it runs: past it, POV-Ray is stopped).
 
 Whether bubblewrap works here is found out by running a trivial command in the
 same sandbox once per process; a render that cannot be sandboxed stops with a
@@ -30,6 +36,7 @@ import subprocess
 import tempfile
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
+from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
@@ -50,6 +57,78 @@ SYSTEM_ETC = ("/etc/povray", "/etc/povray-3.7", "/etc/ld.so.cache")
 SANDBOX_PATH = "/usr/local/bin:/usr/bin:/bin"
 #: After the binds: the sandbox's own root (where bwrap made the binds' mount points) is read-only too.
 SEAL = ["--remount-ro", "/"]
+#: The sizes of the sandbox's in-memory /tmp and /dev/shm (bubblewrap's --size, from 0.8).
+TMP_BYTES = 64 * 1024 * 1024
+SHM_BYTES = 16 * 1024 * 1024
+
+MIB = 1024 * 1024
+
+
+@dataclass(frozen=True)
+class PovrayLimits:
+    """What one POV-Ray process may use (set as rlimits before it starts, the folder watched)."""
+
+    address_space: int  # bytes of virtual memory (RLIMIT_AS)
+    file_size: int  # bytes of any one file it writes (RLIMIT_FSIZE)
+    cpu_seconds: int | None  # of all its threads together (RLIMIT_CPU); None: no limit
+    folder_bytes: int  # what its private output folder may hold, all files together
+    folder_files: int  # how many entries that folder may hold
+
+    def describe(self) -> str:
+        cpu = "no" if self.cpu_seconds is None else f"{self.cpu_seconds} s of"
+        return (f"{self.address_space // MIB} MiB of memory, files of {self.file_size // MIB} MiB, "
+                f"{cpu} CPU time, {self.folder_bytes // MIB} MiB in {self.folder_files} files of its folder")
+
+
+def povray_limits(size: tuple[int, int], threads: int, timeout: float | None, frames: int = 1) -> PovrayLimits:
+    """The limits of a POV-Ray rendering ``frames`` pictures of ``size`` with ``threads`` threads.
+
+    Measured (POV-Ray 3.7, final quality): a 1920x1080 picture peaks at about 65 MiB resident
+    and 560 MiB of address space with 2 threads (each thread reserves some 64 MiB of malloc
+    arena and its stack: 430 MiB with one, 970 MiB with 8); its resident set grows by about
+    21 bytes a pixel. The limits leave more than twice that: 1 GiB, 128 MiB a thread and 64
+    bytes a pixel of address space; files of 64 MiB and 16 bytes a pixel (its Radiance HDR
+    is at most 4, a 16-bit grey PNG 2); the folder twice that; CPU time of the time limit on
+    every thread, plus a minute.
+    """
+    pixels = size[0] * size[1]
+    file_size = 64 * MIB + 16 * pixels
+    cpu = None if timeout is None else int(timeout * max(1, threads) * max(1, frames)) + 60
+    return PovrayLimits(address_space=1024 * MIB + 128 * MIB * max(1, threads) + 64 * pixels,
+                        file_size=file_size, cpu_seconds=cpu, folder_bytes=2 * file_size,
+                        folder_files=2 * max(1, frames) + 16)
+
+
+def apply_limits(limits: PovrayLimits) -> None:  # pragma: no cover - runs in the child before exec
+    """Set ``limits`` as this process's rlimits (soft and hard: POV-Ray cannot raise them)."""
+    import resource
+
+    resource.setrlimit(resource.RLIMIT_AS, (limits.address_space, limits.address_space))
+    resource.setrlimit(resource.RLIMIT_FSIZE, (limits.file_size, limits.file_size))
+    resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
+    if limits.cpu_seconds is not None:
+        # soft: SIGXCPU, which ends POV-Ray; hard, a little later: SIGKILL
+        resource.setrlimit(resource.RLIMIT_CPU, (limits.cpu_seconds, limits.cpu_seconds + 5))
+
+
+def folder_overflow(folder: Path, limits: PovrayLimits) -> str | None:
+    """What ``folder`` holds beyond ``limits`` (its bytes on disk, its entries), or None."""
+    used = files = 0
+    try:
+        with os.scandir(folder) as entries:
+            for entry in entries:
+                files += 1
+                if files > limits.folder_files:
+                    return f"more than {limits.folder_files} files"
+                try:
+                    used += entry.stat(follow_symlinks=False).st_blocks * 512
+                except OSError:
+                    continue
+    except OSError:
+        return None
+    if used > limits.folder_bytes:
+        return f"{used // MIB} MiB, more than its {limits.folder_bytes // MIB} MiB"
+    return None
 
 
 def system_arguments() -> list[str]:
@@ -63,7 +142,8 @@ def system_arguments() -> list[str]:
         elif folder.is_dir():
             args += ["--ro-bind", name, name]
     args += [arg for name in SYSTEM_ETC if os.path.exists(name) for arg in ("--ro-bind", name, name)]
-    return args + ["--dev", "/dev", "--tmpfs", "/tmp", "--setenv", "PATH", SANDBOX_PATH]
+    return args + ["--dev", "/dev", "--size", str(SHM_BYTES), "--tmpfs", "/dev/shm", "--remount-ro", "/dev",
+                   "--size", str(TMP_BYTES), "--tmpfs", "/tmp", "--setenv", "PATH", SANDBOX_PATH]
 
 
 def _executable(name: str) -> Path:

@@ -57,6 +57,20 @@ MAX_PICTURE_SIDE = 32768
 SIZE_TEXT = re.compile(r"([0-9]{1,6})x([0-9]{1,6})")
 
 
+#: An export's time limit when none is asked for: seconds a megapixel, by quality, and at least
+#: EXPORT_TIMEOUT_MIN. Measured on 2 shared cores at load 11: a draft took about 400 s a
+#: megapixel on two threads; a final costs about three times a draft. The limit leaves four
+#: times that (a 1920x1080 final: 3.5 hours), so only a runaway render reaches it.
+EXPORT_SECONDS_PER_MEGAPIXEL = {Quality.DRAFT: 1800.0, Quality.FINAL: 6000.0}
+EXPORT_TIMEOUT_MIN = 600.0
+
+
+def default_export_timeout(size: tuple[int, int], quality: str) -> float:
+    """The time limit of an export of ``size`` in ``quality`` when none is given (seconds)."""
+    megapixels = size[0] * size[1] / 1_000_000
+    return max(EXPORT_TIMEOUT_MIN, round(megapixels * EXPORT_SECONDS_PER_MEGAPIXEL[quality_of(quality)]))
+
+
 def size_of_text(text: str) -> tuple[int, int] | None:
     """``320x240`` → (320, 240); None when the text is no such size (or too large a picture)."""
     match = SIZE_TEXT.fullmatch(text.lower())
