@@ -197,3 +197,35 @@ def test_stale_temporaries_are_swept_and_nothing_else(tmp_path: Path) -> None:
                                                                ".g0000-06.png.old"])
     assert outside.read_bytes() == b"not the sweep's"  # a link is removed, never followed
     assert atomic.remove_stale_temporaries(tmp_path / "no such folder") == []
+
+
+KILLED_STAGER = """
+import os, signal, sys
+from pathlib import Path
+from terravolve.core import atomic
+with atomic.staged_dir(Path(sys.argv[1])) as folder:
+    (folder / "g0001-00.xml").write_text("half a generation")
+    os.kill(os.getpid(), signal.SIGKILL)
+"""
+
+
+def test_a_killed_stager_s_folder_is_swept_at_once_and_a_living_writer_s_kept(tmp_path: Path) -> None:
+    genomes = tmp_path / "genomes"
+    genomes.mkdir()
+    killed = subprocess.run([sys.executable, "-c", KILLED_STAGER, str(genomes / "gen-0001")], check=False)
+    assert killed.returncode == -9
+    [left] = [p.name for p in genomes.iterdir()]
+    assert left.startswith(f".gen-0001.tmp-{atomic.host_label()}-") and atomic.writer_is_gone(left)
+    living = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        alive = genomes / f".gen-0002.tmp-{atomic.host_label()}-{living.pid}-abcd.tmp"
+        alive.mkdir()
+        mine = genomes / f"{atomic.temporary_prefix(genomes / 'gen-0003')}abcd.tmp"
+        mine.mkdir()
+        with atomic.staged_dir(genomes / "gen-0004") as folder:  # the next stager sweeps first
+            (folder / "g0004-00.xml").write_text("whole")
+        assert sorted(p.name for p in genomes.iterdir()) == sorted([alive.name, mine.name, "gen-0004"])
+    finally:
+        living.kill()
+        living.wait()
+    assert atomic.remove_stale_temporaries(genomes) == [alive.name]  # its writer is gone now

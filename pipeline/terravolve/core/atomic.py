@@ -13,8 +13,10 @@ from __future__ import annotations
 import errno
 import io
 import os
+import re
 import secrets
 import shutil
+import socket
 import stat
 import tempfile
 import time
@@ -94,17 +96,44 @@ def make_dir(path: Path) -> None:
         raise _write_error(path, exc) from None
 
 
-#: Every temporary this module makes beside a file is named ``.<name>.tmp-<random><suffix>``:
-#: hidden (no reader takes it for the file) and recognisable, so one a killed process left
-#: can be swept (remove_stale_temporaries).
+#: Every temporary this module makes beside a file is named
+#: ``.<name>.tmp-<host>-<pid>-<random><suffix>``: hidden (no reader takes it for the file) and
+#: recognisable, with its writer's host and process, so one a killed process left is swept at
+#: once by the next command on that host (remove_stale_temporaries).
 TEMPORARY_MARK = ".tmp-"
-#: A temporary this much older than now (seconds) is no longer being written: writers hold
-#: one for the time it takes to write a file.
+#: The writer a temporary's name carries: the host label and the process id.
+TEMPORARY_OWNER = re.compile(r"\.tmp-(?P<host>[A-Za-z0-9-]+)-(?P<pid>[0-9]+)-")
+#: A temporary this much older than now (seconds), of a writer that cannot be asked (another
+#: host's, or named before names carried their writer), is no longer being written: writers
+#: hold one for the time it takes to write a file.
 STALE_AFTER = 3600.0
 
 
+def host_label() -> str:
+    """This machine's name as temporaries and private folders carry it (letters, digits, dashes)."""
+    return re.sub(r"[^A-Za-z0-9-]", "-", socket.gethostname())[:40] or "host"
+
+
 def temporary_prefix(path: Path) -> str:
-    return f".{path.name}{TEMPORARY_MARK}"
+    return f".{path.name}{TEMPORARY_MARK}{host_label()}-{os.getpid()}-"
+
+
+def writer_is_gone(name: str) -> bool:
+    """Whether the process a temporary's (or private folder's) name says wrote it is dead, on
+    this host; False when the name says no writer, another host's, or one that lives."""
+    match = TEMPORARY_OWNER.search(name)
+    if match is None or match["host"] != host_label():
+        return False
+    pid = int(match["pid"])
+    if pid == os.getpid():
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    except (PermissionError, OverflowError):
+        return False
+    return False
 
 
 def is_temporary(name: str) -> bool:
@@ -114,8 +143,9 @@ def is_temporary(name: str) -> bool:
 
 def remove_stale_temporaries(folder: Path, older_than: float = STALE_AFTER) -> list[str]:
     """Remove the temporaries in ``folder`` (files or staged folders, never followed through a
-    link) that were last written over ``older_than`` seconds ago: left by a process killed
-    while it wrote. Newer ones may be another process's, being written: left alone. Returns
+    link) left by a process killed while it wrote: those whose writer (named in them) is dead on
+    this host, and any last written over ``older_than`` seconds ago. The rest may be another
+    process's, being written: left alone. Returns
     the names removed; a folder that cannot be read or an entry that cannot be removed is
     skipped (a sweep never fails the command that makes it)."""
     limit = time.time() - older_than
@@ -129,7 +159,7 @@ def remove_stale_temporaries(folder: Path, older_than: float = STALE_AFTER) -> l
             continue
         try:
             info = entry.stat(follow_symlinks=False)
-            if info.st_mtime >= limit:
+            if info.st_mtime >= limit and not writer_is_gone(entry.name):
                 continue
             if entry.is_dir(follow_symlinks=False):
                 shutil.rmtree(entry.path)
@@ -357,6 +387,7 @@ def staged_dir(final: Path, replace: bool = False) -> Iterator[Path]:
     """
     try:
         final.parent.mkdir(parents=True, exist_ok=True)
+        remove_stale_temporaries(final.parent)  # what a killed stager left beside it
         tmp = Path(tempfile.mkdtemp(prefix=temporary_prefix(final), suffix=".tmp", dir=final.parent))
     except OSError as exc:
         raise _write_error(final, exc) from None

@@ -291,6 +291,7 @@ def render_generation(layout: Layout, generation: int, *, settings: RenderSettin
     With ``never_replace`` (a generation a person ranks) only missing pictures are
     rendered: one that exists but is stale is refused (refuse_replacing), never replaced.
     """
+    atomic.remove_stale_temporaries(layout.genomes_dir)  # a killed breed's staged generation
     genomes = generation_genomes(layout, generation)
     planned = plan_jobs(layout, genomes, size=settings.size, quality=settings.quality, timeout=settings.timeout,
                         retries=settings.retries, sandbox=settings.sandbox)

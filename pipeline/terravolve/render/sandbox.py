@@ -29,9 +29,7 @@ same sandbox once per process; a render that cannot be sandboxed stops with a
 from __future__ import annotations
 
 import os
-import re
 import shutil
-import socket
 import subprocess
 import tempfile
 from collections.abc import Iterator, Sequence
@@ -40,6 +38,7 @@ from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
+from terravolve.core import atomic
 from terravolve.core.errors import SandboxError, WriteError
 from terravolve.core.paths import BATCH_LABEL, PRIVATE_OUTPUT, private_output_prefix, private_outputs
 
@@ -204,9 +203,7 @@ def require_sandbox() -> None:
                            f"(or a setuid bwrap), {OPT_OUT}", str(bwrap))
 
 
-def host_label() -> str:
-    """This machine's name as private folder names carry it (letters, digits and dashes)."""
-    return re.sub(r"[^A-Za-z0-9-]", "-", socket.gethostname())[:40] or "host"
+host_label = atomic.host_label  # one label: private folders and temporaries carry the same
 
 
 def remove_abandoned(folder: Path, gid: str = "*") -> None:
