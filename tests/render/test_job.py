@@ -189,6 +189,26 @@ def test_an_output_of_zero_bytes_is_never_up_to_date(tmp_path: Path, experiment1
     assert is_up_to_date(job) == (kind == LIGHT)  # a picture must also be a whole PNG
 
 
+@pytest.mark.povray
+def test_a_rename_while_the_picture_renders_anew_wins_and_carries_over(tmp_path: Path,
+                                                                       experiment1: Profile) -> None:
+    from terravolve.core import atomic
+    from terravolve.core.images import image_size
+
+    layout = Layout(tmp_path)
+    genome = make_genome(experiment1, "g0000-00")
+    [old] = plan_jobs(layout, [genome], size=TINY)
+    assert render_one(old).status == RenderStatus.RENDERED
+    [new] = plan_jobs(layout, [genome], size=(TINY[0] * 2, TINY[1] * 2))  # planned under the plain name
+    renamed = new.output.with_name("3-g0000-00.png")
+    new.output.rename(renamed)  # the person ranks it while the new size renders
+    atomic.set_user_attributes(renamed, {"user.xdg.tags": b"rank3"})
+    assert render_one(new).status == RenderStatus.RENDERED
+    assert sorted(p.name for p in new.output.parent.glob("*.png")) == ["3-g0000-00.png"]
+    assert image_size(renamed) == (TINY[0] * 2, TINY[1] * 2)  # the new render, under the person's name
+    assert atomic.user_attributes(renamed) == {"user.xdg.tags": b"rank3"}
+
+
 def test_the_log_tail_in_a_message_is_short_and_names_the_log(tmp_path: Path) -> None:
     log = tmp_path / "g0000-00.log"
     log.write_text("".join(f"line {n} " + "word " * 300 + "\n" for n in range(40)), encoding="utf-8")

@@ -30,7 +30,7 @@ from typing import BinaryIO
 from terravolve.core import atomic
 from terravolve.core.errors import InputError, RenderError, TerravolveError
 from terravolve.core.images import is_whole_png, read_linear_rgb, write_png
-from terravolve.core.paths import PovraySettings, rendered_data, rendered_light
+from terravolve.core.paths import PovraySettings, parse_ranked_picture, rendered_data, rendered_light
 from terravolve.render.manifest import RenderStatus
 from terravolve.render.sandbox import (
     PovrayLimits,
@@ -492,10 +492,33 @@ def deliver(job: RenderJob, partial: Path, prepared: Prepared, record: RecordMak
             atomic.write_bytes(job.output, atomic.read_regular(partial))
         else:
             write_png(job.output, tone_map(read_linear_rgb(partial)), prepared.attributes)
+            follow_rename(job)
     except TerravolveError as exc:
         return record(RenderStatus.FAILED, f"{exc}; log: {log_tail(job.log)}", warnings, attempts)
+    except OSError as exc:
+        return record(RenderStatus.FAILED, f"cannot move the picture to its new name: {exc.strerror or exc}",
+                      warnings, attempts)
     atomic.write_text(job.key_file, prepared.key + "\n")
     return record(RenderStatus.RENDERED, warnings=warnings, attempts=attempts)
+
+
+def follow_rename(job: RenderJob) -> None:
+    """When the person renamed a generation's picture while it was rendered anew (``g0003-07.png``
+    to ``2-g0003-07.png``, or one rank name to another), the rename wins: the new picture takes
+    the name the old one has now, with its tags and rating, and replaces it. Several other names
+    of the id are a conflict the ranking reports: left as they are."""
+    if not (job.output.stem == job.id or parse_ranked_picture(job.output.name) is not None):
+        return  # an export, not a generation's picture
+    others = [path for path in job.output.parent.glob(f"*{job.id}{job.output.suffix}")
+              if path != job.output and not path.name.startswith(".")
+              and (path.stem == job.id or (parse_ranked_picture(path.name) or (0, ""))[1] == job.id)]
+    if len(others) != 1:
+        return
+    [renamed] = others
+    attributes = atomic.user_attributes(renamed)
+    if attributes:
+        atomic.set_user_attributes(job.output, attributes)
+    os.replace(job.output, renamed)
 
 
 def run_povray(job: RenderJob, partial: Path) -> int:
