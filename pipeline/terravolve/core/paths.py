@@ -33,7 +33,8 @@ from terravolve.core.errors import GenomeError, LayoutError
 GALLERY_TEMPLATE = "gallery.html.j2"
 #: The studio's pages (Jinja2) and its two static files, in templates/ beside the gallery.
 STUDIO_TEMPLATES = {"generation": "studio-generation.html.j2", "genome": "studio-genome.html.j2",
-                    "compare": "studio-compare.html.j2", "keepers": "studio-keepers.html.j2"}
+                    "compare": "studio-compare.html.j2", "keepers": "studio-keepers.html.j2",
+                    "lineage": "studio-lineage.html.j2"}
 STUDIO_STATIC = {"studio.js": "text/javascript", "studio.css": "text/css"}
 PROFILE_SUFFIX = ".toml"
 
@@ -317,6 +318,11 @@ class Layout:
     def genome_file(self, gid: str) -> Path:
         generation, _ = parse_genome_id(gid)
         return genome_file_in(self.generation_dir(generation), gid)
+
+    @property
+    def locks_file(self) -> Path:
+        """The genes the person locked (``terravolve lock``): copied unchanged by every breeding."""
+        return self.genomes_dir / "locks.toml"
 
     @property
     def profiles_dir(self) -> Path:
