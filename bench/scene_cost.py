@@ -1,12 +1,13 @@
 """Scene cost: POV-Ray's CPU-seconds (or callgrind's instruction count) for the same genomes in several checkouts.
 
 Each ``--tree LABEL=PATH[@QUALITY]`` is a checkout of Terravolve (say a worktree
-at an older commit, one at main and this one); its own library writes the scenes
+at an older commit, one at main and this one); its own library and templates write the scenes
 of the same seeded random genomes, with its own render options for the quality
 (``--quality``, or the tree's own: the same checkout twice, at draft and at final,
 gives the final's cost over the draft's). ``--tree-profile LABEL=PROFILE`` has one tree
 write another profile's genomes (a landscape draft against an experiment1 draft of an
-older checkout, in one run): the trees' medians and totals then compare, not genome by genome.
+older checkout, in one run): its median and total then compare with the first tree's, not genome
+by genome, and ``--compare`` compares the pictures of the trees of one profile.
 Then every genome is rendered once per tree and round, the trees alternating (their
 order reversed every other time, so a load that drifts favours none), one
 single-threaded POV-Ray at a time, no sandbox (it measures POV-Ray alone). A
@@ -50,8 +51,13 @@ from terravolve.render.tone import tone_map
 #: Run inside each tree (its own package on PYTHONPATH): write the scenes and the ini,
 #: print the genome ids and the quality's POV-Ray options.
 WRITE_SCENES = """
-import json, sys
+import json, os, sys
 from pathlib import Path
+import terravolve.core.paths as paths
+# the tree's own templates and profiles (an editable install maps them to its own checkout's)
+own = {"terravolve.templates": "templates", "terravolve.profiles": "genomes/profiles"}
+tree, shipped = Path(os.environ["TERRAVOLVE_BENCH_TREE"]), paths._shipped
+paths._shipped = lambda package: tree / own[package] if package in own else shipped(package)
 from terravolve.model.genome import random_genomes
 from terravolve.model.profile import load_profile
 from terravolve.render import job, scene
@@ -80,7 +86,7 @@ def write_scenes(tree: str, folder: Path, args: argparse.Namespace,
     """
     path, _, quality = tree.partition("@")
     folder.mkdir(parents=True)
-    env = dict(os.environ, PYTHONPATH=str(Path(path).resolve() / "pipeline"))
+    env = dict(os.environ, PYTHONPATH=str(Path(path).resolve() / "pipeline"), TERRAVOLVE_BENCH_TREE=str(Path(path).resolve()))
     extra = [] if sun_below is None else [str(sun_below)]
     out = subprocess.run([sys.executable, "-c", WRITE_SCENES, profile or args.profile, str(args.count), str(args.seed),
                           quality or args.quality, str(folder), *extra],
@@ -146,7 +152,6 @@ def main() -> None:
     size = (width, height)
     trees = dict(item.split("=", 1) for item in args.tree)
     profiles = {label: args.profile for label in trees} | dict(item.split("=", 1) for item in args.tree_profile)
-    same_genomes = len(set(profiles.values())) == 1
     unit = "instructions" if args.callgrind else "CPU-s"
     print(f"{args.count} {'/'.join(dict.fromkeys(profiles.values()))} genomes (seed {args.seed}), {size[0]}x{size[1]} {args.quality}, {unit}; "
           f"load average {os.getloadavg()[0]:.2f} at the start")
@@ -166,13 +171,13 @@ def main() -> None:
                     cost[label][genome_id] = min(value, cost[label].get(genome_id, value))
             print(f"  {genome_id}  " + "  ".join(f"{label} {cost[label][genome_id]:.4g}" for label in trees),
                   flush=True)
-        if args.compare and same_genomes:
-            compare(base, list(trees), args.compare, ids)
+        if args.compare:
+            compare(base, [label for label in trees if profiles[label] == profiles[args.compare]], args.compare, ids)
     first = next(iter(trees))
     for label in trees:
         values = [cost[label][i] for i in ids]
         line = f"{label:>8}: median {statistics.median(values):.4g}, total {sum(values):.4g}"
-        if label != first and not same_genomes:
+        if label != first and profiles[label] != profiles[first]:
             line += (f"; /{first}: ratio of the medians {statistics.median(values) / statistics.median(cost[first].values()):.3f}, "
                      f"total ratio {sum(values) / sum(cost[first].values()):.3f}")
         elif label != first:
