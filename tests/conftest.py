@@ -3,7 +3,9 @@ reported run (each package's own fixtures: its conftest.py)."""
 
 from __future__ import annotations
 
+import os
 import shutil
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -14,6 +16,20 @@ from terravolve.model.profile import Profile, load_profile
 from terravolve.report.build import write_report
 from terravolve.run.settings import init_run
 from tests.helpers.report import make_report_run
+
+
+@pytest.fixture(scope="session", autouse=True)
+def user_cache(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
+    """The user's cache (POV-Ray's version, compiled templates: core.paths.user_cache_dir) is the
+    session's own, for the tests' commands and the commands they start."""
+    folder = tmp_path_factory.mktemp("user-cache")
+    before = os.environ.get("XDG_CACHE_HOME")
+    os.environ["XDG_CACHE_HOME"] = str(folder)
+    yield folder
+    if before is None:
+        os.environ.pop("XDG_CACHE_HOME", None)
+    else:
+        os.environ["XDG_CACHE_HOME"] = before
 
 
 @pytest.fixture

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -9,7 +10,7 @@ from pathlib import Path
 from click.testing import CliRunner
 
 from terravolve import __version__
-from terravolve.cli import cli
+from terravolve.cli import COMMAND_HOMES, COMMAND_MODULES, all_commands, cli
 from tests.helpers.cli import invoke
 
 
@@ -19,10 +20,18 @@ def test_version() -> None:
 
 
 def test_every_command_has_help(runner: CliRunner) -> None:
-    for name, command in cli.commands.items():
+    for name, command in all_commands().items():
         result = runner.invoke(cli, [name, "--help"])
         assert result.exit_code == 0 and "Usage:" in result.output, name
         assert command.help, name
+
+
+def test_every_command_is_found_in_its_home_module() -> None:
+    import importlib
+
+    homes = {command.name: module for module in COMMAND_MODULES
+             for command in importlib.import_module(f"terravolve.cli.{module}").COMMANDS}
+    assert homes == COMMAND_HOMES
 
 
 def test_help_lists_the_commands() -> None:
@@ -60,7 +69,8 @@ def test_every_command_takes_q_after_its_name_too(runner: CliRunner, tmp_path: P
 
     def leaves(group: click.Group, path: tuple[str, ...] = ()) -> list[tuple[str, ...]]:
         found = []
-        for name, command in group.commands.items():
+        commands = all_commands() if group is cli else group.commands
+        for name, command in commands.items():
             found += leaves(command, path + (name,)) if isinstance(command, click.Group) else [path + (name,)]
         return found
 
@@ -103,3 +113,30 @@ def test_an_error_is_one_line_per_problem_and_debug_shows_the_error_itself(tmp_p
     debug = CliRunner().invoke(cli, ["--debug", "show", str(missing)])
     assert isinstance(debug.exception, GenomeError) and debug.exception.path == missing
     assert "terravolve: error" not in debug.output
+
+
+#: What the fast commands must not import: pictures, plots, models, pools, clusters, templates.
+HEAVY = ("OpenImageIO", "matplotlib", "sklearn", "scipy", "dask", "distributed", "joblib", "loky", "jinja2",
+         "tqdm", "starlette", "uvicorn", "imageio_ffmpeg")
+
+
+def _imported(args: list[str]) -> tuple[int, list[str]]:
+    """Exit code and the HEAVY modules (and numpy) a ``terravolve ARGS`` process imported."""
+    code = ("import json, sys\nfrom terravolve.__main__ import main\n"
+            f"sys.argv = ['terravolve', *{args!r}]\n"
+            "try:\n    main()\n    status = 0\nexcept SystemExit as exc:\n    status = exc.code or 0\n"
+            f"print(json.dumps([status, [m for m in {(*HEAVY, 'numpy')!r} if m in sys.modules]]))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    status, heavy = json.loads(out.strip().splitlines()[-1])
+    return int(status), list(heavy)
+
+
+def test_the_fast_commands_import_nothing_heavy(run_root: Path) -> None:
+    genome = next((run_root / "genomes" / "gen-0000").glob("*.xml"))
+    root = ["--root", str(run_root)]
+    for args, also_not in ((["--version"], ("numpy",)), (["show", str(genome)], ("numpy",)),
+                           (["keep", *root], ("numpy",)), (["validate", *root], ("numpy",)),
+                           (["rank", *root], ()), (["history", *root], ())):
+        status, heavy = _imported(args)
+        assert status == 0, args
+        assert [m for m in heavy if m in HEAVY or m in also_not] == [], args

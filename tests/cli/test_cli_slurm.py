@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from terravolve.cli import cli
+from terravolve.cli import all_commands, cli
 from terravolve.render.shard import Shard
 from terravolve.run.settings import init_run
 
@@ -48,7 +48,7 @@ def test_the_script_is_a_ready_job_array(spaced_root: Path, monkeypatch: pytest.
     for name, value in (("SLURM_ARRAY_TASK_ID", "2"), ("SLURM_ARRAY_TASK_MIN", "1"),
                         ("SLURM_ARRAY_TASK_COUNT", "3")):
         monkeypatch.setenv(name, value)
-    render = cli.commands["render"]
+    render = all_commands()["render"]
     parsed = render.make_context("render", command[2:])
     assert parsed.params["root"] == spaced_root.resolve() and parsed.params["shard"] == Shard(2, 3)
     assert parsed.params["size"] == (64, 48) and parsed.params["jobs"] == 1
@@ -66,7 +66,7 @@ def test_the_sandbox_opt_out_goes_into_the_tasks_command(spaced_root: Path, opt_
     text = (spaced_root / "renders" / "gen-0000" / ".work" / "render-array.sbatch").read_text(encoding="utf-8")
     command = shlex.split([line for line in text.splitlines() if line.startswith("exec ")][0])[1:]
     assert command[-1] == "--no-sandbox"
-    assert cli.commands["render"].make_context("render", command[2:]).params["no_sandbox"] is True
+    assert all_commands()["render"].make_context("render", command[2:]).params["no_sandbox"] is True
 
 
 def test_the_default_is_one_task_per_genome_and_the_latest_generation(spaced_root: Path, tmp_path: Path) -> None:

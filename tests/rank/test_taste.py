@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from terravolve.core.paths import Layout
 from terravolve.model.genome import random_genomes
@@ -15,6 +18,7 @@ from terravolve.rank.taste import (
     TasteError,
     agreement,
     generation_features,
+    kendall_tau,
     preference_pairs,
     taste_learner,
     taste_model,
@@ -106,3 +110,22 @@ def test_the_features_are_the_genomes_genes_with_a_profile_s_extra_genes(tmp_pat
     column = features.names.index("gene:terrain_seed")
     seeds = [random_genomes(profile, 0, 4, seed=7)[i].code("terrain_seed") / 255.0 for i in range(4)]
     assert features.matrix[:, column].tolist() == pytest.approx(seeds)
+
+
+@settings(max_examples=200)
+@given(st.lists(st.tuples(st.integers(0, 5), st.sampled_from([0.0, 0.5, 1.0, 2.5]) | st.floats(-10, 10)),
+                min_size=2, max_size=20), st.integers(0, 20))
+def test_kendall_tau_is_scipy_s_tau_b(pairs: list[tuple[int, float]], ranked: int) -> None:
+    """The person's order against a measure's values, ties on either side: scipy's τ-b."""
+    stats = pytest.importorskip("scipy.stats")
+    ids = [f"g0000-{i:02d}" for i in range(len(pairs))]
+    # the person ranked ``ranked`` of the pictures, in an order the pairs' first numbers shuffle
+    order = [gid for _, gid in sorted(zip((p for p, _ in pairs), ids, strict=True))][:ranked]
+    values = [v for _, v in pairs]
+    place = {gid: i for i, gid in enumerate(order)}
+    expected = stats.kendalltau([place.get(gid, len(order)) for gid in ids], [-v for v in values]).statistic
+    tau = kendall_tau(order, ids, values)
+    if math.isnan(expected):
+        assert tau is None
+    else:
+        assert tau == pytest.approx(expected, abs=1e-12)

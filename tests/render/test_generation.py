@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -138,3 +140,25 @@ def test_pictures_to_keep_are_never_rendered_again(tmp_path: Path) -> None:
     # at the pictures' own settings only the missing one renders
     summary = render_generation(layout, 0, settings=RenderSettings(TINY, jobs=2), progress=False, never_replace=True)
     assert [r.id for r in summary.records if r.status == RenderStatus.RENDERED] == ["g0000-02"]
+
+
+@pytest.mark.povray
+def test_an_up_to_date_render_starts_no_process_and_none_outlives_a_render(tmp_path: Path) -> None:
+    """A render that renders starts its workers and ends them with itself; one with nothing to
+    render is told in the parent (no worker, no POV-Ray, not even to ask its version) and imports
+    no picture or pool library."""
+    from tests.helpers.processes import watch_command
+
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", 4, 5)
+    first = watch_command("render", "--root", layout.root, "--size", "32x24", "--jobs", "2", "-q")
+    assert first.code == 0
+    assert any("povray" in line for line in first.started)  # the watcher does see what is started
+    assert first.left == []
+    again = watch_command("render", "--root", layout.root, "-q")
+    assert again.code == 0
+    assert again.started == [] and again.left == []
+    code = ("import sys\nfrom terravolve.cli import main\nsys.argv = ['terravolve', 'render', '--root', "
+            f"{str(layout.root)!r}, '-q']\ntry:\n    main()\nexcept SystemExit:\n    pass\n"
+            "print([m for m in ('numpy', 'OpenImageIO', 'joblib', 'loky', 'tqdm', 'dask') if m in sys.modules])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip().splitlines()[-1] == "[]"

@@ -9,6 +9,8 @@ from pathlib import Path
 import numpy as np
 import OpenImageIO as oiio
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from terravolve.core.paths import Layout, templates_dir
 from terravolve.model.genes import CODE_MAX, GENE_NAMES
@@ -84,6 +86,15 @@ def test_unknown_quality_is_refused(experiment1: Profile) -> None:
                                          (12.5, "12.5"), (-3.0, "-3"), (2 / 3, "0.666667")])
 def test_format_number(value: float, text: str) -> None:
     assert format_number(value) == text
+
+
+@given(st.floats(allow_nan=False, allow_infinity=False)
+       | st.integers(-10**9, 10**9).map(lambda n: n + 0.5)  # ties at the 6th digit and beyond
+       | st.integers(-10**12, 10**12).map(float))
+def test_format_number_writes_what_numpy_wrote(value: float) -> None:
+    """Scenes (and so render keys) are what they were when numpy formatted their numbers."""
+    text = np.format_float_positional(value, precision=6, unique=False, fractional=False, trim="-")
+    assert format_number(value) == ("0" if text in ("-0", "0.", "-0.") else text.rstrip("."))
 
 
 def test_write_scenes_only_when_changed(tmp_path: Path, experiment1: Profile) -> None:

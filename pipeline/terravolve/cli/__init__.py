@@ -23,7 +23,19 @@ def os_error_line(exc: OSError) -> str:
 
 
 class TerravolveGroup(click.Group):
-    """Maps the library's errors to the exit codes of docs/architecture.md and one-line messages."""
+    """Maps the library's errors to the exit codes of docs/architecture.md and one-line messages.
+
+    A command's module is imported when the command is asked for (COMMAND_HOMES), so a
+    command pays only for its own imports; ``--help`` and completion list them all.
+    """
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return sorted(set(self.commands) | set(COMMAND_HOMES))
+
+    def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        if cmd_name not in self.commands and cmd_name in COMMAND_HOMES:
+            _register(COMMAND_HOMES[cmd_name])
+        return self.commands.get(cmd_name)
 
     def invoke(self, ctx: click.Context) -> Any:
         try:
@@ -51,10 +63,11 @@ class TerravolveGroup(click.Group):
             click.echo(f"terravolve: error: {os_error_line(exc)}", err=True)
             ctx.exit(1)
         finally:
-            # the render workers (joblib's reusable loky pool) end with the command
-            from terravolve.render.backends import shutdown_local_workers
-
-            shutdown_local_workers()
+            # the render workers (joblib's reusable loky pool) end with the command; a command
+            # that never loaded the backends started none
+            backends = sys.modules.get("terravolve.render.backends")
+            if backends is not None:
+                backends.shutdown_local_workers()
 
 
 @click.group(cls=TerravolveGroup, context_settings={"help_option_names": ["-h", "--help"]})
@@ -74,23 +87,26 @@ def cli(ctx: click.Context, debug: bool, quiet: bool) -> None:
     ctx.meta["terravolve.quiet"] = quiet
 
 
+#: Each command's name and the module of terravolve.cli whose COMMANDS list holds it
+#: (test_cli checks the two agree): a command imports its own module only.
+COMMAND_HOMES = {
+    "init": "run", "branch": "run",
+    "show": "genome", "validate": "genome",
+    "score": "scores",
+    "gcf": "measures", "complexity": "measures", "measures": "measures",
+    "rank": "ranking",
+    "select": "ga", "crossover": "ga", "mutate": "ga", "breed": "ga",
+    "report": "report", "history": "report",
+    "scene": "render", "render": "render",
+    "export": "export", "keep": "export",
+    "evolve": "evolve", "next": "evolve",
+    "cluster": "slurm",
+    "studio": "studio",
+    "doctor": "doctor",
+    "completion": "shell",
+}
 #: Modules of terravolve.cli whose COMMANDS list joins the group (one per stage family).
-COMMAND_MODULES = (
-    "run",
-    "genome",
-    "scores",
-    "measures",
-    "ranking",
-    "ga",
-    "report",
-    "render",
-    "export",
-    "evolve",
-    "slurm",
-    "studio",
-    "doctor",
-    "shell",
-)
+COMMAND_MODULES = tuple(dict.fromkeys(COMMAND_HOMES.values()))
 
 
 def _set_quiet(ctx: click.Context, _param: click.Parameter, value: bool) -> None:
@@ -108,15 +124,25 @@ def _accept_quiet(command: click.Command) -> None:
                                            callback=_set_quiet, help="No summary lines (as terravolve -q)."))
 
 
-def _register() -> None:
+_registered: set[str] = set()
+
+
+def _register(name: str) -> None:
+    """Add the commands of the module ``terravolve.cli.<name>`` to the group (once)."""
+    if name in _registered:
+        return
+    _registered.add(name)
+    module = importlib.import_module(f"{__name__}.{name}")
+    for command in module.COMMANDS:
+        _accept_quiet(command)
+        cli.add_command(command)
+
+
+def all_commands() -> dict[str, click.Command]:
+    """Every command of the group by name (importing every command module)."""
     for name in COMMAND_MODULES:
-        module = importlib.import_module(f"{__name__}.{name}")
-        for command in module.COMMANDS:
-            _accept_quiet(command)
-            cli.add_command(command)
-
-
-_register()
+        _register(name)
+    return dict(cli.commands)
 
 
 #: Every option may be given in the environment: TERRAVOLVE_<COMMAND>_<OPTION>, say

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import errno
 import os
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +23,9 @@ import numpy.typing as npt
 
 from terravolve.core import atomic
 from terravolve.core.errors import ImageError, InputError, TerravolveError, WriteError
+from terravolve.core.png import PNG_SIGNATURE as PNG_SIGNATURE
+from terravolve.core.png import is_whole_png as is_whole_png
+from terravolve.core.png import png_chunks as png_chunks
 
 #: Integer luma weights (x1000) so the grey conversion is exact integer arithmetic.
 _LUMA_WEIGHTS = (299, 587, 114)
@@ -35,52 +38,9 @@ def _first_line(message: str) -> str:
     return lines[0] if lines else "unknown error"
 
 
-PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 #: The most pixels an image may declare (50 megapixels; an 8K UHD picture, 7680x4320, is 33).
 #: The header is read first, so a small file declaring 60000x60000 never allocates gigabytes.
 MAX_PIXELS = 50_000_000
-
-
-def png_chunks(data: bytes) -> Iterator[tuple[bytes, int, int]]:
-    """(type, start, end) of each chunk of a PNG, up to and including IEND.
-
-    A chunk is ``data[start:end]``: length, type, data, CRC (its data is
-    ``data[start + 8:end - 4]``). Nothing is decoded and CRCs are not checked;
-    anything after IEND is ignored.
-
-    Raises:
-        ImageError: ``data`` has no PNG signature, or is cut short (inside a
-            chunk, or before IEND). It names no file: callers add theirs.
-    """
-    if not data.startswith(PNG_SIGNATURE):
-        raise ImageError("not a PNG (no PNG signature)")
-    position = len(PNG_SIGNATURE)
-    while position + 8 <= len(data):
-        length = int.from_bytes(data[position:position + 4], "big")
-        kind = data[position + 4:position + 8]
-        end = position + 12 + length
-        if end > len(data):
-            raise ImageError(f"truncated PNG (cut inside its {kind.decode('latin-1')!r} chunk)")
-        yield kind, position, end
-        if kind == b"IEND":
-            return
-        position = end
-    raise ImageError("truncated PNG (no IEND chunk)")
-
-
-def is_whole_png(path: Path | str) -> bool:
-    """True when ``path`` is a regular file holding a PNG that is not cut short (it reaches IEND).
-
-    What "up to date" asks of a picture: a render or copy interrupted by a full
-    disk or a kill leaves a file that looks like a PNG but is not whole.
-    """
-    try:
-        data = atomic.read_regular(Path(path))
-        for _ in png_chunks(data):
-            pass
-    except (OSError, ImageError, InputError):
-        return False
-    return True
 
 
 def _require_regular(path: Path) -> None:

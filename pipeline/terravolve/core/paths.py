@@ -51,6 +51,24 @@ def templates_dir() -> Path:
     return _shipped("terravolve.templates")
 
 
+def user_cache_dir() -> Path:
+    """What Terravolve remembers about this machine between commands (POV-Ray's version, by its
+    binary's stat): ``$XDG_CACHE_HOME/terravolve``, else ``~/.cache/terravolve``."""
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "terravolve"
+
+
+def povray_version_file() -> Path:
+    """POV-Ray's version line as last asked, with the stat of the binary that said it (JSON)."""
+    return user_cache_dir() / "povray-version.json"
+
+
+def template_cache_dir() -> Path:
+    """The shipped templates compiled, so a command does not compile them again (Jinja2's
+    bytecode cache: it checks each template's source)."""
+    return user_cache_dir() / "templates"
+
+
 def shipped_profiles_dir() -> Path:
     """The shipped profiles: ``genomes/profiles/`` of a checkout."""
     return _shipped("terravolve.profiles")

@@ -4,7 +4,9 @@ POV-Ray scenes (render.scene) and HTML pages (the gallery, the studio's pages)
 are filled by environments made here, each with StrictUndefined: a name a
 template uses that its caller did not give is an error, never an empty string
 in a scene or a page. Pages are escaped and their block tags trimmed; scenes
-are text as written.
+are text as written. A template is compiled once per machine, not once per command: the
+compiled code is kept in core.paths.template_cache_dir (Jinja2 checks it against the
+template's source), and without it, once per process.
 """
 
 from __future__ import annotations
@@ -12,10 +14,29 @@ from __future__ import annotations
 from functools import cache
 from typing import TYPE_CHECKING
 
-from terravolve.core.paths import templates_dir
+from terravolve.core.paths import template_cache_dir, templates_dir
 
 if TYPE_CHECKING:
     import jinja2
+
+
+def _bytecode_cache() -> jinja2.BytecodeCache | None:
+    """The compiled templates' folder, or None where it cannot be made (a read-only home)."""
+    import jinja2
+
+    class KeptBytecode(jinja2.FileSystemBytecodeCache):
+        def dump_bytecode(self, bucket: jinja2.bccache.Bucket) -> None:
+            try:
+                super().dump_bytecode(bucket)
+            except OSError:
+                pass  # not kept: compiled again by the next command
+
+    folder = template_cache_dir()
+    try:
+        folder.mkdir(parents=True, exist_ok=True, mode=0o700)
+    except OSError:
+        return None
+    return KeptBytecode(str(folder))
 
 
 @cache
@@ -32,4 +53,5 @@ def template_environment(*, html: bool, keep_trailing_newline: bool = True) -> j
         trim_blocks=html,
         lstrip_blocks=html,
         keep_trailing_newline=keep_trailing_newline,
+        bytecode_cache=_bytecode_cache(),
     )

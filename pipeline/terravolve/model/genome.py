@@ -5,9 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-
-import numpy as np
-import numpy.typing as npt
+from typing import TYPE_CHECKING
 
 from terravolve.core.errors import GenomeError
 from terravolve.core.paths import genome_id, parse_genome_id
@@ -24,6 +22,10 @@ from terravolve.model.genes import (
     material_rgb,
 )
 from terravolve.model.profile import Profile
+
+if TYPE_CHECKING:  # numpy is imported where arrays are made: reading a genome needs none
+    import numpy as np
+    import numpy.typing as npt
 
 #: ``branch``: a copy of a genome from outside the run (``terravolve branch``, ``init --from``).
 ORIGIN_KINDS = ("random", "bred", "elite", "manual", "branch")
@@ -140,14 +142,20 @@ class Genome:
         }
 
     def code_array(self) -> npt.NDArray[np.uint8]:
+        import numpy as np
+
         return np.array(self.codes, dtype=np.uint8)
 
     def evolved_mask(self) -> npt.NDArray[np.bool_]:
         """True for genes that evolve, False for static ones."""
+        import numpy as np
+
         return np.array([not s.static for s in self.specs])
 
     def derive(self, gid: str, codes: npt.ArrayLike, origin: Origin) -> Genome:
         """A new genome with these codes, the same bounds and the given origin."""
+        import numpy as np
+
         generation, _ = parse_genome_id(gid)
         new_codes = tuple(int(c) for c in np.asarray(codes).tolist())
         return replace(self, id=gid, generation=generation, codes=new_codes, origin=origin)
@@ -157,6 +165,8 @@ def random_genomes(profile: Profile, generation: int, count: int, seed: int) -> 
     """``count`` genomes with uniform random codes (static genes hold code 0)."""
     if count < 1:
         raise ValueError("a population needs at least one genome")
+    import numpy as np
+
     rng = np.random.default_rng(seed)
     codes = rng.integers(0, CODE_MAX + 1, size=(count, len(profile.specs)))
     codes[:, [s.static for s in profile.specs]] = 0

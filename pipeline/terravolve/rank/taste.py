@@ -250,13 +250,39 @@ def taste_learner(layout: Layout, generation: int) -> Learner:
 # --- agreement ------------------------------------------------------------------------------
 
 def kendall_tau(order: Sequence[str], ids: Sequence[str], values: Sequence[float]) -> float | None:
-    """Kendall's τ-b between a person's order (ranked ids first, the rest tied last) and values (higher better)."""
-    from scipy.stats import kendalltau
+    """Kendall's τ-b between a person's order (ranked ids first, the rest tied last) and values (higher better).
 
+    None when either side ties everything (or a value is NaN). Worked out pair by pair, as
+    scipy.stats.kendalltau's τ-b does (a generation is tens of pictures, not thousands).
+    """
     place = {gid: i for i, gid in enumerate(order)}
     person = [place.get(gid, len(order)) for gid in ids]
-    tau = kendalltau(person, [-v for v in values]).statistic
-    return None if tau is None or math.isnan(tau) else float(tau)
+    measure = [-float(v) for v in values]
+    if any(math.isnan(v) for v in measure):
+        return None
+    n = len(person)
+    concordant = discordant = 0
+    for i in range(n):
+        for j in range(i + 1, n):
+            a = (person[i] > person[j]) - (person[i] < person[j])
+            b = (measure[i] > measure[j]) - (measure[i] < measure[j])
+            concordant += a * b > 0
+            discordant += a * b < 0
+    total = n * (n - 1) // 2
+    person_ties = _tied_pairs(person)
+    measure_ties = _tied_pairs(measure)
+    if person_ties == total or measure_ties == total:
+        return None
+    tau = (concordant - discordant) / math.sqrt(total - person_ties) / math.sqrt(total - measure_ties)
+    return min(1.0, max(-1.0, tau))
+
+
+def _tied_pairs(values: Sequence[float]) -> int:
+    """Pairs of equal values."""
+    counts: dict[float, int] = {}
+    for value in values:
+        counts[value] = counts.get(value, 0) + 1
+    return sum(c * (c - 1) // 2 for c in counts.values())
 
 
 @dataclass(frozen=True)

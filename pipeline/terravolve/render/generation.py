@@ -7,13 +7,14 @@ import os
 import sys
 import time
 from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 
 from terravolve.core import atomic
 from terravolve.core.errors import InputError, LayoutError, SettingsError
-from terravolve.core.images import is_whole_png
 from terravolve.core.paths import Layout, output_path
+from terravolve.core.png import is_whole_png
 from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome
 from terravolve.render.backends import BACKENDS, BackendOptions, TaskLost, local_workers
@@ -171,6 +172,24 @@ def group_identical(jobs: Iterable[RenderJob]) -> list[list[RenderJob]]:
     return list(by_key.values())
 
 
+class _NoBar:
+    """What run_jobs updates when no progress bar is shown (tqdm is not even imported)."""
+
+    def update(self, n: int = 1) -> None:
+        pass
+
+
+@contextmanager
+def _progress_bar(total: int, label: str, show: bool) -> Iterator[_NoBar]:
+    if not show:
+        yield _NoBar()
+        return
+    from tqdm import tqdm
+
+    with tqdm(total=total, unit="picture", desc=label, dynamic_ncols=True) as bar:
+        yield bar
+
+
 def run_jobs(jobs: list[RenderJob], *, n_jobs: int | None = None, backend: str = "loky",
              progress: bool = True, on_record: Callable[[RenderRecord], None] | None = None,
              options: BackendOptions = BackendOptions(), label: str = "render",
@@ -201,12 +220,9 @@ def run_jobs(jobs: list[RenderJob], *, n_jobs: int | None = None, backend: str =
     cached: list[list[RenderRecord] | TaskLost[RenderUnit]] = [
         [record_maker(job)(RenderStatus.CACHED)] for job in fresh]
 
-    from tqdm import tqdm
-
     summary = RenderSummary()
     show = progress and sys.stderr.isatty()
-    with tqdm(total=len(jobs), unit="picture", desc=label, disable=not show,
-              dynamic_ncols=True) as bar:
+    with _progress_bar(len(jobs), label, show) as bar:
         results: Iterator[list[RenderRecord] | TaskLost[RenderUnit]] = itertools.chain(
             cached, parallel_map(render_unit, units, workers, options) if units else ())
         for answer in results:

@@ -15,8 +15,10 @@ are copied.
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -29,13 +31,13 @@ from typing import BinaryIO
 
 from terravolve.core import atomic
 from terravolve.core.errors import InputError, RenderError, TerravolveError
-from terravolve.core.images import is_whole_png, read_linear_rgb, write_png
-from terravolve.core.paths import PovraySettings, rendered_data, rendered_light
+from terravolve.core.filestat import file_version
+from terravolve.core.paths import PovraySettings, povray_version_file, rendered_data, rendered_light
+from terravolve.core.png import is_whole_png
 from terravolve.render.manifest import RenderStatus
 from terravolve.render.sandbox import bwrap_command, private_folder, require_sandbox
 from terravolve.render.scene import PRESETS
 from terravolve.render.settings import DEFAULT_RETRIES, DEFAULT_SIZE, Quality, quality_of
-from terravolve.render.tone import tone_map
 
 POVRAY = "povray"
 POVRAY_INCLUDE_DIR = Path("/usr/share/povray-3.7/include")
@@ -150,18 +152,44 @@ class RenderSummary:
             raise RenderError("\n".join(lines))
 
 
-@lru_cache(maxsize=1)
-def povray_version() -> str:
-    """The first line of ``povray --version`` (part of every cache key)."""
-    try:
-        result = subprocess.run([POVRAY, "--version"], capture_output=True, text=True, timeout=30)
-    except FileNotFoundError:
-        raise RenderError("POV-Ray 3.7 is not installed: install it with `apt-get install povray` "
-                          "(Debian, Ubuntu) or your system's package manager", POVRAY) from None
+def _ask_povray_version(binary: str) -> str:
+    result = subprocess.run([binary, "--version"], capture_output=True, text=True, timeout=30)
     for line in (result.stdout + result.stderr).splitlines():
         if line.startswith("POV-Ray"):
             return line.strip()
     raise RenderError("cannot tell POV-Ray's version from `povray --version`", POVRAY)
+
+
+@lru_cache(maxsize=1)
+def povray_version() -> str:
+    """The first line of ``povray --version`` (part of every cache key).
+
+    Asked once per POV-Ray binary, not per command: the line is kept in
+    core.paths.povray_version_file with the binary's path and stat (inode, size, times), and
+    asked again when any of them changes (POV-Ray upgraded or replaced). A cache that cannot
+    be read or written is only asked around.
+    """
+    found = shutil.which(POVRAY)
+    if found is None:
+        raise RenderError("POV-Ray 3.7 is not installed: install it with `apt-get install povray` "
+                          "(Debian, Ubuntu) or your system's package manager", POVRAY)
+    binary = os.path.realpath(found)
+    version = file_version(binary)
+    stamp = [binary, *version] if version is not None else None
+    cache = povray_version_file()
+    try:
+        saved = json.loads(atomic.read_text(cache))
+        if stamp is not None and saved["binary"] == stamp and isinstance(saved["version"], str):
+            return saved["version"]
+    except (OSError, InputError, ValueError, KeyError, TypeError):
+        pass  # never asked, or a damaged cache: ask POV-Ray
+    line = _ask_povray_version(binary)
+    if stamp is not None:
+        try:
+            atomic.write_text(cache, json.dumps({"binary": stamp, "version": line}) + "\n")
+        except TerravolveError:
+            pass  # a read-only home: asked again next time
+    return line
 
 
 def render_key(text: str, size: tuple[int, int], quality: str, *, output_kind: str = PICTURE,
@@ -436,6 +464,9 @@ def deliver(job: RenderJob, partial: Path, prepared: Prepared, record: RecordMak
             attempts: int = 1) -> RenderRecord:
     """POV-Ray's whole output in ``partial`` becomes the job's file (a picture keeps the extended
     attributes of the one it replaces), then its key; its record, with the log's warnings."""
+    from terravolve.core.images import read_linear_rgb, write_png  # only a render decodes pictures
+    from terravolve.render.tone import tone_map
+
     warnings = log_warnings(job.log)
     try:
         if job.output_kind == GREY16:

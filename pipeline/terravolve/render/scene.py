@@ -10,11 +10,11 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from decimal import ROUND_HALF_EVEN, Decimal
+from functools import cache
 from itertools import pairwise
 from pathlib import Path
 from typing import TYPE_CHECKING
-
-import numpy as np
 
 from terravolve.core import atomic
 from terravolve.core.errors import GenomeError
@@ -214,8 +214,19 @@ def format_number(value: float) -> str:
     """A float as POV-Ray reads it: positional, 6 significant digits, no exponent."""
     if not math.isfinite(value):
         raise GenomeError(f"cannot put {value!r} into a scene")
-    text = np.format_float_positional(value, precision=6, unique=False, fractional=False, trim="-")
-    return "0" if text in ("-0", "0.", "-0.") else text.rstrip(".")
+    # the binary value's exact decimal, rounded half to even at its 6th digit: what numpy's
+    # format_float_positional(precision=6, unique=False, fractional=False) writes (1.5 million
+    # values compared, ties included), without numpy, which a scene's key would import
+    exact = Decimal(value)
+    if not exact:
+        return "0"
+    rounded = exact.quantize(Decimal(1).scaleb(exact.adjusted() - 5), rounding=ROUND_HALF_EVEN)
+    if rounded.adjusted() > exact.adjusted():  # 999999.5 rounds to 1000000: 6 digits of that
+        rounded = exact.quantize(Decimal(1).scaleb(exact.adjusted() - 4), rounding=ROUND_HALF_EVEN)
+    text = f"{rounded:f}"
+    if "." in text:
+        text = text.rstrip("0").rstrip(".")
+    return "0" if text == "-0" else text
 
 
 def format_vector(values: Sequence[float]) -> str:
@@ -425,6 +436,14 @@ def ramp_slope(z: float) -> float:
 RAMP_SAMPLES = 200
 
 
+@cache
+def _ramp_samples(z_near: float, z_far: float) -> tuple[tuple[float, float], ...]:
+    """(ramp_slope, mountain_weight) at RAMP_SAMPLES + 1 points from z_near to z_far: the same for
+    every genome, so worked out once per slice and process."""
+    zs = (z_near + (z_far - z_near) * k / RAMP_SAMPLES for k in range(RAMP_SAMPLES + 1))
+    return tuple((ramp_slope(z), mountain_weight(z)) for z in zs)
+
+
 def slope_bound(terrain_height: float, spikes: float, *, z_near: float = TERRAIN_DEPTH,
                 z_far: float = TERRAIN_DEPTH, detail: float = 1.0) -> float:
     """An envelope of the height's slope (metres per metre) between two distances.
@@ -455,8 +474,8 @@ def slope_bound(terrain_height: float, spikes: float, *, z_near: float = TERRAIN
     if z_far <= MOUNTAIN_START or z_near >= MOUNTAIN_START + MOUNTAIN_RAMP:
         mountains = mountain_weight(z_far) * steepest
     else:
-        zs = (z_near + (z_far - z_near) * k / RAMP_SAMPLES for k in range(RAMP_SAMPLES + 1))
-        mountains = max(relief * ramp_slope(z) + mountain_weight(z) * steepest for z in zs) * 1.001
+        mountains = max(relief * slope + weight * steepest
+                        for slope, weight in _ramp_samples(z_near, z_far)) * 1.001
     return mountains + lowland
 
 
