@@ -10,6 +10,12 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from hypothesis import settings
+
+# No test asserts how long an example takes: the machine is shared, and at a load of 20 an
+# example of a few milliseconds took 580 ms (hypothesis's deadline, 200 ms, failed the test).
+settings.register_profile("terravolve", deadline=None)
+settings.load_profile("terravolve")
 
 from terravolve.core.paths import Layout
 from terravolve.model.profile import Profile, load_profile

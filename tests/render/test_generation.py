@@ -17,6 +17,7 @@ from terravolve.core.errors import RenderError, SettingsError
 from terravolve.core.images import image_size
 from terravolve.core.paths import Layout, private_outputs
 from terravolve.model.genome import random_genomes
+from terravolve.model.genome_xml import write_genome
 from terravolve.model.profile import Profile
 from terravolve.render.generation import plan_jobs, render_generation, run_jobs
 from terravolve.render.manifest import RenderStatus
@@ -162,3 +163,43 @@ def test_an_up_to_date_render_starts_no_process_and_none_outlives_a_render(tmp_p
             "print([m for m in ('numpy', 'OpenImageIO', 'joblib', 'loky', 'tqdm', 'dask') if m in sys.modules])")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip().splitlines()[-1] == "[]"
+
+
+def test_previews_are_planned_for_missing_pictures_larger_than_a_batch_s(tmp_path: Path, experiment1: Profile
+                                                                        ) -> None:
+    from terravolve.render.generation import preview_jobs
+
+    layout = Layout(tmp_path)
+    genomes = random_genomes(experiment1, 0, 3, seed=4)
+    jobs = plan_jobs(layout, genomes, size=(320, 240))
+    atomic.write_bytes(jobs[1].output, b"a picture a person may be ranking")
+    previews = preview_jobs(layout, jobs)
+    assert [p.id for p in previews] == [jobs[0].id, jobs[2].id]
+    assert all(p.size == (64, 48) and p.output == layout.preview_file(p.id) for p in previews)
+    assert {p.key_file.parent for p in previews} == {layout.work_dir(0) / "preview"}
+    assert all(p.scene == j.scene and p.text == j.text for p, j in zip(previews, jobs[::2], strict=True))
+    assert preview_jobs(layout, plan_jobs(layout, genomes, size=(160, 120))) == []
+
+
+@pytest.mark.povray
+def test_previews_come_first_and_leave_the_pictures_unchanged(tmp_path: Path, experiment1: Profile) -> None:
+    genomes = random_genomes(experiment1, 0, 3, seed=4)
+    settings = RenderSettings(size=(200, 150), jobs=2)
+    plain, previewed = Layout(tmp_path / "plain"), Layout(tmp_path / "previewed")
+    for layout in (plain, previewed):
+        for genome in genomes:
+            write_genome(genome, layout.generation_dir(0))
+    render_generation(plain, 0, settings=settings, progress=False).raise_for_failures()
+    shown: list[tuple[str, tuple[int, int], bool]] = []
+
+    def seen(path: Path) -> None:
+        gid = path.name.removesuffix(".preview.png")
+        shown.append((gid, image_size(path), previewed.picture_file(gid).exists()))
+
+    render_generation(previewed, 0, settings=settings, progress=False, preview=True,
+                      on_preview=seen).raise_for_failures()
+    assert sorted(shown) == [(g.id, (40, 30), False) for g in genomes]  # each before its picture
+    assert previewed.preview_files(0) == []
+    for genome in genomes:
+        assert (atomic.read_regular(previewed.picture_file(genome.id))
+                == atomic.read_regular(plain.picture_file(genome.id)))

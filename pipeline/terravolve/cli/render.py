@@ -78,7 +78,9 @@ def render(generation: str | None, render: RenderRequest, quiet: bool, shard: Sh
     --shard, many processes (a job array) share a generation's renders, each
     writing renders/gen-N/.work/shard-KK-of-NN.tsv. Size and quality default to the
     run's (genomes/run.toml; the first render records them); a picture rendered
-    anew keeps its name and its tags and rating (extended attributes).
+    anew keeps its name and its tags and rating (extended attributes). Pictures larger
+    than 160x120 that do not exist yet first show as renders/gen-N/<id>.preview.png, a
+    fifth-size draft, each removed when its picture is written.
     """
     from terravolve.core.paths import Layout
     from terravolve.render.generation import render_generation
@@ -88,7 +90,8 @@ def render(generation: str | None, render: RenderRequest, quiet: bool, shard: Sh
     settings = render_settings(root, render)
     layout = Layout(root)
     number = layout.resolve_generation(generation)
-    summary = render_generation(layout, number, settings=settings, progress=not (quiet or as_json), shard=shard)
+    summary = render_generation(layout, number, settings=settings, progress=not (quiet or as_json), shard=shard,
+                                preview=True)
     record_render_settings(layout, settings.size, settings.quality)
     if as_json:
         click.echo(json.dumps({"generation": number, "shard": None if shard is None else str(shard),

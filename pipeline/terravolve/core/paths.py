@@ -88,6 +88,9 @@ WORK_DIR = ".work"
 SCENE_SUFFIX = ".pov"
 LOG_SUFFIX = ".log"
 KEY_SUFFIX = ".key"
+#: A picture's stand-in while it renders (renders/gen-N/<id>.preview.png), and its work folder.
+PREVIEW_SUFFIX = ".preview.png"
+PREVIEW_DIR = "preview"
 #: The studio's small copies of a generation's pictures, named by id and the picture's version.
 THUMBNAIL_DIR = "thumbs"
 THUMBNAIL_SUFFIX = ".jpg"
@@ -365,6 +368,20 @@ class Layout:
     def key_file(self, gid: str) -> Path:
         """The cache key of a genome's picture: what it was rendered from."""
         return self._work_file(gid, KEY_SUFFIX)
+
+    def preview_file(self, gid: str) -> Path:
+        """A genome's preview while its picture renders: ``<id>.preview.png``, a fifth-size draft."""
+        generation, _ = parse_genome_id(gid)
+        return self.render_dir(generation) / f"{gid}{PREVIEW_SUFFIX}"
+
+    def preview_files(self, generation: int) -> list[Path]:
+        """The previews left in a generation's folder."""
+        return sorted(self.render_dir(generation).glob(f"g*{PREVIEW_SUFFIX}"))
+
+    def preview_work_file(self, gid: str, suffix: str) -> Path:
+        """A preview's log or cache key: in ``.work/preview/``, apart from the pictures' own."""
+        generation, _ = parse_genome_id(gid)
+        return self.work_dir(generation) / PREVIEW_DIR / f"{gid}{suffix}"
 
     def key_files(self) -> list[Path]:
         """Every cache key of the run, so a picture rendered once is copied, not rendered again."""

@@ -13,13 +13,21 @@ from pathlib import Path
 
 from terravolve.core import atomic
 from terravolve.core.errors import InputError, LayoutError, SettingsError
-from terravolve.core.paths import Layout, output_path
+from terravolve.core.paths import KEY_SUFFIX, LOG_SUFFIX, Layout, output_path
 from terravolve.core.png import is_whole_png
 from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome
 from terravolve.render.backends import BACKENDS, BackendOptions, TaskLost, local_workers
 from terravolve.render.batch import BATCH_MAX_PIXELS, RenderUnit, jobs_of, plan_units, render_unit
-from terravolve.render.job import RenderJob, RenderRecord, RenderSummary, is_up_to_date, record_maker, write_settings
+from terravolve.render.job import (
+    PICTURE,
+    RenderJob,
+    RenderRecord,
+    RenderSummary,
+    is_up_to_date,
+    record_maker,
+    write_settings,
+)
 from terravolve.render.manifest import ManifestEntry, RenderStatus, read_render_manifest, write_render_manifest
 from terravolve.render.sandbox import remove_abandoned, require_sandbox
 from terravolve.render.scene import write_scene
@@ -250,6 +258,56 @@ def run_jobs(jobs: list[RenderJob], *, n_jobs: int | None = None, backend: str =
     return summary
 
 
+#: A preview is this fraction of its picture's width and height: 320x240 previews at 64x48,
+#: rendered in batches (terravolve.render.batch) before the pictures themselves.
+PREVIEW_SCALE = 5
+
+
+def preview_jobs(layout: Layout, jobs: Iterable[RenderJob]) -> list[RenderJob]:
+    """Fifth-size drafts (renders/gen-N/<id>.preview.png) of the pictures of ``jobs`` that do
+    not exist yet, so a person sees every scene within seconds, long before its picture.
+
+    None for a picture small enough to render in a batch itself (it comes as soon), or one that
+    exists (a stale picture stays what the person sees until it is replaced). The preview is
+    the picture's own scene, at a fifth of its size: what the measures score is the picture,
+    never the preview.
+    """
+    previews = []
+    for job in jobs:
+        width, height = job.size
+        if job.output_kind != PICTURE or width * height <= BATCH_MAX_PIXELS or job.output.exists():
+            continue
+        previews.append(replace(
+            job, output=output_path(layout.preview_file(job.id)),
+            log=output_path(layout.preview_work_file(job.id, LOG_SUFFIX)),
+            key_file=output_path(layout.preview_work_file(job.id, KEY_SUFFIX)),
+            size=(max(1, width // PREVIEW_SCALE), max(1, height // PREVIEW_SCALE)), quality=Quality.DRAFT,
+            retries=0))
+    return previews
+
+
+def remove_previews(layout: Layout, generation: int, ids: Iterable[str] | None = None) -> None:
+    """Remove the previews of ``ids`` (None: every preview of the generation)."""
+    paths = layout.preview_files(generation) if ids is None else [layout.preview_file(gid) for gid in ids]
+    for path in paths:
+        path.unlink(missing_ok=True)
+
+
+def render_previews(layout: Layout, jobs: list[RenderJob], settings: RenderSettings,
+                    on_preview: Callable[[Path], None] | None = None) -> None:
+    """Render the previews of ``jobs`` (preview_jobs) on this machine; a failed one is only missing."""
+    previews = preview_jobs(layout, jobs)
+    if len(previews) < 2 or local_workers(settings.backend, settings.jobs or default_jobs()) is None:
+        return  # one picture is its own first picture; a cluster's renders come back whole
+
+    def shown(record: RenderRecord) -> None:
+        if record.ok and on_preview is not None:
+            on_preview(layout.preview_file(record.id))
+
+    run_jobs(previews, n_jobs=settings.jobs, backend=settings.backend, progress=False, on_record=shown,
+             options=settings.options, label="preview")
+
+
 def generation_genomes(layout: Layout, generation: int) -> list[Genome]:
     return [read_genome(path) for path in layout.genome_files(generation)]
 
@@ -287,7 +345,8 @@ def refuse_replacing(layout: Layout, generation: int, jobs: list[RenderJob], set
 def render_generation(layout: Layout, generation: int, *, settings: RenderSettings = RenderSettings(),
                       progress: bool = True, shard: Shard | None = None,
                       on_record: Callable[[RenderRecord], None] | None = None,
-                      never_replace: bool = False) -> RenderSummary:
+                      never_replace: bool = False, preview: bool = False,
+                      on_preview: Callable[[Path], None] | None = None) -> RenderSummary:
     """Render every genome of a generation (or one shard of it) to ``renders/gen-N/<id>.png``.
 
     Failed and timed-out renders are recorded, not raised; the others go on.
@@ -306,6 +365,10 @@ def render_generation(layout: Layout, generation: int, *, settings: RenderSettin
 
     With ``never_replace`` (a generation a person ranks) only missing pictures are
     rendered: one that exists but is stale is refused (refuse_replacing), never replaced.
+
+    With ``preview`` (a person waits for the pictures) the missing pictures larger than a
+    batch's are first rendered as previews (preview_jobs), each ``renders/gen-N/<id>.preview.png``
+    until its picture is written (``on_preview`` is told of each); a shard renders none.
     """
     genomes = generation_genomes(layout, generation)
     planned = plan_jobs(layout, genomes, size=settings.size, quality=settings.quality, timeout=settings.timeout,
@@ -319,7 +382,21 @@ def render_generation(layout: Layout, generation: int, *, settings: RenderSettin
     if on_record is not None:
         for record in kept + copies:
             on_record(record)
-    summary = run_jobs(pending, n_jobs=settings.jobs, backend=settings.backend, progress=progress, on_record=on_record, options=settings.options)
+    if preview and shard is None:
+        render_previews(layout, pending, settings, on_preview)
+
+    def done(record: RenderRecord) -> None:
+        if preview:
+            remove_previews(layout, generation, [record.id])  # the picture (or its failure) is there
+        if on_record is not None:
+            on_record(record)
+
+    try:
+        summary = run_jobs(pending, n_jobs=settings.jobs, backend=settings.backend, progress=progress,
+                           on_record=done, options=settings.options)
+    finally:
+        if preview:
+            remove_previews(layout, generation)
     summary.records = sorted(kept + copies + summary.records, key=lambda r: r.id)
     if shard is None:
         record_manifest(layout, generation, summary, quality=settings.quality)

@@ -147,13 +147,15 @@ def has_person_ranking(layout: Layout, generation: int) -> bool:
 
 def render_and_score(layout: Layout, generation: int, measure: str, render: RenderSettings,
                      progress: bool, echo: Echo, *, watch: RenderWatch | None = None,
-                     never_replace: bool = False) -> ScoreTable:
+                     never_replace: bool = False, preview: bool = False) -> ScoreTable:
     """Render what is missing of a generation and score it (both cheap when up to date).
 
     Args:
         watch: called once per picture as it is done.
         never_replace: the generation is a person's to rank: render only missing pictures
             and refuse to replace one (render.generation.refuse_replacing).
+        preview: a person waits: every missing picture first shows as a fifth-size preview
+            (render.generation.preview_jobs).
 
     Raises:
         RenderError: renders failed or timed out, naming them (exit 4).
@@ -161,7 +163,7 @@ def render_and_score(layout: Layout, generation: int, measure: str, render: Rend
     """
     on_record = None if watch is None else (lambda record: watch(generation, record))
     summary = render_generation(layout, generation, settings=render, progress=progress, on_record=on_record,
-                                never_replace=never_replace)
+                                never_replace=never_replace, preview=preview)
     record_render_settings(layout, render.size, render.quality)
     summary.raise_for_failures()
     table = score_generation(layout, generation, measure, learner=taste_learner(layout, generation))
@@ -216,7 +218,8 @@ def breed_next(layout: Layout, generation: int, *, measure: str | None = None,
 def next_generation(layout: Layout, *, measure: str | None = None, hint: str = DEFAULT_MEASURE,
                     render: RenderSettings = RenderSettings(), progress: bool = True,
                     echo: Echo = lambda _: None, watch: RenderWatch | None = None) -> int:
-    """One step by hand: the latest generation's ranking breeds the next, rendered and scored.
+    """One step by hand: the latest generation's ranking breeds the next, rendered and scored
+    (previews first: the person waits for its pictures).
 
     ``watch`` is told of every picture rendered (for progress shown elsewhere).
     Returns the new generation's number.
@@ -224,9 +227,9 @@ def next_generation(layout: Layout, *, measure: str | None = None, hint: str = D
     generation = layout.latest_generation()
     ranked_by_person = measure is None or has_person_ranking(layout, generation)
     table = render_and_score(layout, generation, measure or hint, render, progress, echo, watch=watch,
-                             never_replace=ranked_by_person)
+                             never_replace=ranked_by_person, preview=True)
     breed_next(layout, generation, measure=table.measure, require_person=measure is None)
-    render_and_score(layout, generation + 1, measure or hint, render, progress, echo, watch=watch)
+    render_and_score(layout, generation + 1, measure or hint, render, progress, echo, watch=watch, preview=True)
     return generation + 1
 
 

@@ -1,0 +1,127 @@
+"""How soon a person sees a new generation: `terravolve next` as the command line runs it, timed
+from its start to the first picture file in the new generation's folder (a preview,
+``<id>.preview.png``, or a picture), to the first picture itself, and to its end (the whole
+generation rendered and scored); and how busy the cores were meanwhile.
+
+The run: the landscape profile, 16 genomes (seed 1), generation 0 rendered at --size and ranked
+by a person (three ids). Each round copies it and runs ``next`` once per checkout given with
+--tree (its own library on PYTHONPATH), the checkouts alternating round by round, so each figure
+has its baseline measured in the same run: say a worktree of main and this one. Both breed the
+same generation 1 (breeding is seeded by the run).
+
+"busy" is the machine's: the share of all cores' time not idle during the command (from
+/proc/stat, so other work on the machine counts too); "own" is the command's: its CPU seconds
+and its children's (POV-Ray's) over its wall seconds times the cores. Medians of the rounds;
+the load is printed beside them.
+
+Usage: python bench/first_picture.py --tree main=/tmp/main --tree new=. [--rounds 3] [--size 320x240]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+
+def environment(tree: Path) -> dict[str, str]:
+    env = {**os.environ, "PYTHONPATH": str(tree.resolve() / "pipeline")}
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    return env
+
+
+def cpu_times() -> tuple[int, int]:
+    """All cores' (busy, total) jiffies since boot, from /proc/stat."""
+    fields = [int(v) for v in Path("/proc/stat").read_text().splitlines()[0].split()[1:]]
+    idle = fields[3] + fields[4]  # idle and iowait
+    total = sum(fields[:8])
+    return total - idle, total
+
+
+@dataclass(frozen=True)
+class Round:
+    first_file: float
+    first_picture: float
+    wall: float
+    busy: float
+    own: float
+
+
+def one_next(tree: Path, run: Path) -> Round:
+    folder = run / "renders" / "gen-0001"
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    busy0, total0 = cpu_times()
+    start = time.perf_counter()
+    process = subprocess.Popen([sys.executable, "-m", "terravolve", "next", "--root", str(run), "-q"],
+                               env=environment(tree), stdout=subprocess.DEVNULL)
+    first_file = first_picture = None
+    while process.poll() is None:
+        if folder.is_dir():
+            names = [p.name for p in folder.glob("g*.png")]
+            now = time.perf_counter() - start
+            if names and first_file is None:
+                first_file = now
+            if first_picture is None and any(not n.endswith(".preview.png") for n in names):
+                first_picture = now
+        time.sleep(0.02)
+    wall = time.perf_counter() - start
+    busy1, total1 = cpu_times()
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if process.returncode != 0:
+        raise SystemExit(f"next failed with {tree}: exit {process.returncode}")
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    cores = os.cpu_count() or 1
+    return Round(first_file or wall, first_picture or wall, wall, (busy1 - busy0) / max(1, total1 - total0),
+                 cpu / (wall * cores))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--tree", action="append", required=True, metavar="LABEL=PATH")
+    parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--size", default="320x240")
+    args = parser.parse_args()
+    trees = {label: Path(path) for label, path in (t.split("=", 1) for t in args.tree)}
+    first = next(iter(trees.values()))
+    results: dict[str, list[Round]] = {label: [] for label in trees}
+    loads = []
+    with tempfile.TemporaryDirectory() as folder:
+        base = Path(folder) / "base"
+
+        def run(*command: str) -> None:
+            subprocess.run([sys.executable, "-m", "terravolve", *command, "--root", str(base)],
+                           env=environment(first), check=True, stdout=subprocess.DEVNULL)
+
+        run("init", "--profile", "landscape", "--population", "16", "--seed", "1")
+        run("render", "--size", args.size, "-q")
+        run("rank", "0", "g0000-03", "g0000-07", "g0000-01")
+        for round_ in range(args.rounds):
+            for label, tree in trees.items():
+                copy = Path(folder) / f"{label}-{round_}"
+                shutil.copytree(base, copy, symlinks=True)
+                loads.append(os.getloadavg()[0])
+                results[label].append(one_next(tree, copy))
+                shutil.rmtree(copy)
+    print(f"`terravolve next` of a 16-picture landscape generation at {args.size}, median of {args.rounds} rounds:")
+    print(f"  {'':>8}  {'first file':>10}  {'first picture':>13}  {'whole':>8}  {'busy':>5}  {'own':>5}")
+    for label, rounds in results.items():
+        def med(values: list[float]) -> float:
+            return statistics.median(values)
+        print(f"  {label:>8}  {med([r.first_file for r in rounds]):9.2f}s  {med([r.first_picture for r in rounds]):12.2f}s"
+              f"  {med([r.wall for r in rounds]):7.2f}s  {med([r.busy for r in rounds]):5.0%}  "
+              f"{med([r.own for r in rounds]):5.0%}")
+        print(f"  {'':>8}  rounds: " + ", ".join(f"{r.first_file:.1f}/{r.first_picture:.1f}/{r.wall:.1f}s"
+                                                  for r in rounds))
+    print(f"load average {min(loads):.2f}-{max(loads):.2f} at the rounds' starts, {os.cpu_count()} cores")
+
+
+if __name__ == "__main__":
+    main()
