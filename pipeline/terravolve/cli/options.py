@@ -181,7 +181,8 @@ quality_option = click.option(
          "[default: the run's, in genomes/run.toml; draft for a run that has none yet].")
 timeout_option = click.option(
     "--timeout", type=click.FloatRange(min=0, min_open=True), default=None,
-    help="Seconds one picture may take before POV-Ray is killed (default: no limit).")
+    help="Seconds one picture may take before POV-Ray is killed (default: no limit; for export, "
+         "1800 s a megapixel in draft and 6000 in final, at least 600).")
 #: terravolve.render.sandbox.NO_SANDBOX_ENV (a test checks they agree; kept here so --help stays instant)
 NO_SANDBOX_ENV = "TERRAVOLVE_NO_SANDBOX"
 no_sandbox_option = click.option(
@@ -320,3 +321,9 @@ order_measure_option = click.option(
     help="Order the genomes the person did not rank by this measure "
          "(default: the one renders/gen-N/scores.tsv was scored with).")
 
+
+guard_option = click.option(
+    "--diversity-guard/--no-diversity-guard", "guard", default=None,
+    help="Replace the nearest duplicates by random immigrants when the bred generation's gene "
+         "diversity falls below the threshold (default: the run's diversity_guard setting, else on "
+         "for evolve, off for breed and next).")

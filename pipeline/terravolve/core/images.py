@@ -23,9 +23,12 @@ import numpy.typing as npt
 
 from terravolve.core import atomic
 from terravolve.core.errors import ImageError, InputError, TerravolveError, WriteError
+from terravolve.core.png import MAX_IMAGE_BYTES as MAX_IMAGE_BYTES
+from terravolve.core.png import MAX_PIXELS as MAX_PIXELS
 from terravolve.core.png import PNG_SIGNATURE as PNG_SIGNATURE
 from terravolve.core.png import is_whole_png as is_whole_png
 from terravolve.core.png import png_chunks as png_chunks
+from terravolve.core.png import png_file_problem as _png_file_problem
 
 #: Integer luma weights (x1000) so the grey conversion is exact integer arithmetic.
 _LUMA_WEIGHTS = (299, 587, 114)
@@ -36,11 +39,6 @@ _WRITABLE_TYPES = {np.dtype(np.uint8): "uint8", np.dtype(np.uint16): "uint16",
 def _first_line(message: str) -> str:
     lines = [line.strip() for line in message.splitlines() if line.strip()]
     return lines[0] if lines else "unknown error"
-
-
-#: The most pixels an image may declare (50 megapixels; an 8K UHD picture, 7680x4320, is 33).
-#: The header is read first, so a small file declaring 60000x60000 never allocates gigabytes.
-MAX_PIXELS = 50_000_000
 
 
 def _require_regular(path: Path) -> None:
@@ -54,24 +52,31 @@ def _require_regular(path: Path) -> None:
         raise ImageError(f"cannot read image: {exc.message}", path) from None
 
 
-def _check_png(path: Path) -> None:
-    """ImageError for a PNG cut short (an interrupted copy or render), before libpng sees it.
+def _check_png(path: Path, whole: bool = True) -> None:
+    """ImageError for a file named .png that is no PNG (a JPEG renamed), is too large, declares
+    too many pixels, or (``whole``) is cut short, before libpng or OpenImageIO see it.
 
     libpng reports a truncated file on the process's stderr itself, above the
-    one-line error; walking the chunks (:func:`png_chunks`) up to IEND finds
-    the cut without decoding anything.
+    one-line error; walking the chunks up to IEND finds the cut without decoding
+    anything (or reading more than their headers).
     """
     try:
-        data = atomic.read_regular(path)
+        problem = _png_file_problem(path, whole)
     except OSError:
         return  # OpenImageIO reports what cannot be read
-    if not data.startswith(PNG_SIGNATURE):
-        return
+    if problem is not None:
+        raise ImageError(f"cannot read image: {problem}", path)
+
+
+def _check_size(path: Path) -> None:
+    """ImageError for an image file above MAX_IMAGE_BYTES, from its size alone."""
     try:
-        for _ in png_chunks(data):
-            pass
-    except ImageError as exc:
-        raise ImageError(f"cannot read image: {exc.message}", path) from None
+        size = path.stat().st_size
+    except OSError:
+        return
+    if size > MAX_IMAGE_BYTES:
+        raise ImageError(f"cannot read image: file of {size} bytes is above the limit of "
+                         f"{MAX_IMAGE_BYTES // (1024 * 1024)} MiB for an image (refused before reading)", path)
 
 
 def _open(path: Path, whole: bool = True) -> Any:
@@ -83,8 +88,10 @@ def _open(path: Path, whole: bool = True) -> Any:
     import OpenImageIO as oiio
 
     _require_regular(path)
-    if whole:
-        _check_png(path)
+    if path.suffix.lower() == ".png":
+        _check_png(path, whole)
+    else:
+        _check_size(path)
 
     # Colours as stored: a PNG's colour under alpha 0 is not premultiplied away.
     config = oiio.ImageSpec()
@@ -229,6 +236,40 @@ def read_linear_rgb(path: Path | str) -> npt.NDArray[np.float32]:
     return array if channels == 3 else np.repeat(array, 3, axis=2)
 
 
+#: Above this many pixels a picture drawn on a Canvas is read reduced (read_reduced_rgb), never whole.
+REDUCE_ABOVE_PIXELS = 4_000_000
+
+
+def read_reduced_rgb(path: Path | str, at_least: tuple[int, int]) -> npt.NDArray[np.float32]:
+    """An image as linear float RGB (H, W, 3) in 0..1 of its stored values, reduced by the
+    largest whole factor that keeps it at least ``at_least`` (width, height): each output pixel
+    the mean of a factor x factor block (an odd last row or column of blocks dropped). It is
+    read one band of rows at a time, so memory is the reduced image's and one band's.
+
+    Raises:
+        ImageError: the file is missing, truncated, too large or not an image.
+    """
+    path = Path(path)
+    image = _open(path)
+    try:
+        spec = image.spec()
+        factor = max(1, min(spec.width // max(1, at_least[0]), spec.height // max(1, at_least[1])))
+        channels = 3 if spec.nchannels >= 3 else 1
+        out_w, out_h = spec.width // factor, spec.height // factor
+        reduced = np.empty((out_h, out_w, channels), dtype=np.float32)
+        for row in range(out_h):
+            band = image.read_scanlines(0, 0, row * factor, (row + 1) * factor, 0, 0, channels, "float")
+            error = image.geterror()
+            if band is None or error:
+                raise ImageError(f"cannot read image: {_first_line(error or 'no pixels')}", path)
+            band = np.asarray(band, dtype=np.float32).reshape(factor, spec.width, channels)
+            blocks = band[:, :out_w * factor].reshape(factor, out_w, factor, channels)
+            reduced[row] = blocks.mean(axis=(0, 2))
+    finally:
+        image.close()
+    return reduced if channels == 3 else np.repeat(reduced, 3, axis=2)
+
+
 def _check_written(tmp: Path, path: Path) -> None:
     """WriteError unless the image written to ``tmp`` is whole, before it becomes ``path``.
 
@@ -360,10 +401,16 @@ class Canvas:
         ``filtername`` names OpenImageIO's resize filter ("": its default, lanczos3).
         """
         try:
-            image_size(path)  # the header: refuses what is above MAX_PIXELS before decoding
+            source_size = image_size(path)  # the header: refuses what is above MAX_PIXELS before decoding
         except TerravolveError:
             return False
-        source = self._oiio.ImageBuf(str(path))
+        if source_size[0] * source_size[1] > REDUCE_ABOVE_PIXELS:
+            try:
+                source = self._reduced(Path(path), width, height)
+            except TerravolveError:
+                return False
+        else:
+            source = self._oiio.ImageBuf(str(path))
         if source.has_error or source.spec().nchannels < 1:
             source.geterror()
             return False
@@ -376,6 +423,15 @@ class Canvas:
             fitted.geterror()
             return False
         return bool(self._iba.paste(self._buf, x, y, 0, 0, fitted))
+
+    def _reduced(self, path: Path, width: int, height: int) -> Any:
+        """The picture at ``path`` read a few rows at a time and box-averaged down to about twice
+        the box (``width`` x ``height``), as an ImageBuf of its (at most three) colour channels:
+        a large picture is never held whole, so drawing it costs memory for its reduction only."""
+        pixels = read_reduced_rgb(path, (2 * width, 2 * height))
+        reduced = self._oiio.ImageBuf(self._oiio.ImageSpec(pixels.shape[1], pixels.shape[0], 3, "float"))
+        reduced.set_pixels(self._oiio.ROI(0, pixels.shape[1], 0, pixels.shape[0], 0, 1, 0, 3), pixels)
+        return reduced
 
     def write(self, path: Path | str, text: Mapping[str, str] | None = None) -> None:
         """Write the picture atomically (the format follows the suffix) with ``text`` attributes.

@@ -370,6 +370,7 @@ def render_generation(layout: Layout, generation: int, *, settings: RenderSettin
     batch's are first rendered as previews (preview_jobs), each ``renders/gen-N/<id>.preview.png``
     until its picture is written (``on_preview`` is told of each); a shard renders none.
     """
+    atomic.remove_stale_temporaries(layout.genomes_dir)  # a killed breed's staged generation
     genomes = generation_genomes(layout, generation)
     planned = plan_jobs(layout, genomes, size=settings.size, quality=settings.quality, timeout=settings.timeout,
                         retries=settings.retries, sandbox=settings.sandbox)
