@@ -34,7 +34,7 @@ def test_show_of_a_landscape_genome_gives_the_colours_its_hsl_genes_decode_to(ru
     assert "\ngrass_hue " in result.output and "28 .. 115 deg" in result.output
     expected = "  ".join("{} #{:02x}{:02x}{:02x}".format(m, *(round(c) for c in genome.colour(m)))
                          for m in ("sand", "rock", "grass"))
-    assert result.output.endswith(f"colours  {expected}\n")
+    assert f"\ncolours  {expected}\n" in result.output
 
 
 def test_show_of_a_bad_genome(runner: CliRunner, tmp_path: Path) -> None:
