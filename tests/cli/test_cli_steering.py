@@ -53,6 +53,17 @@ def test_sweep_writes_one_row_of_codes(run_of_eight: Layout) -> None:
     assert unknown.exit_code == 3 and "no gene 'sea_level'" in unknown.output
 
 
+def test_pick_keeps_the_pick_in_the_next_generation(run_of_eight: Layout) -> None:
+    assert invoke("sweep", "g0000-02", "water_level", "--steps", "4", *root_args(run_of_eight)).exit_code == 0
+    result = invoke("pick", "g0001-02", *root_args(run_of_eight))
+    assert result.exit_code == 0, result.output
+    following = read_generation(run_of_eight, 2)
+    assert following[0].origin.kind == "elite" and following[0].origin.parents == ("g0001-02",)
+    assert run_of_eight.bred_ranking_file(1).is_file()
+    again = invoke("pick", "g0001-03", *root_args(run_of_eight))
+    assert again.exit_code == 1 and "bred from" in again.output
+
+
 def test_locks_are_stored_listed_and_honoured(run_of_eight: Layout) -> None:
     assert invoke("lock", "sun_heading", "water_level", *root_args(run_of_eight)).exit_code == 0
     assert "sun_heading" in run_of_eight.locks_file.read_text()
@@ -87,7 +98,7 @@ def test_lock_errors(run_of_eight: Layout) -> None:
 def test_a_share_code_opens_the_same_landscape(run_of_eight: Layout, tmp_path: Path) -> None:
     genome = read_genome(run_of_eight.genome_file("g0000-05"))
     shown = invoke("show", run_of_eight.genome_file("g0000-05"))
-    code = shown.output.strip().splitlines()[-1].split()[-1]
+    code = next(line for line in shown.output.splitlines() if line.startswith("code  ")).split()[-1]
     assert code == share_code(genome)
     result = invoke("init", "--from-code", code, "--population", "4", "--seed", "2", "--root", tmp_path / "new")
     assert result.exit_code == 0, result.output

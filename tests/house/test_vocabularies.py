@@ -9,13 +9,13 @@ from terravolve.rank.ranking import ID_ORDER, MEASURE, PERSON, Decider, DeciderK
 from terravolve.render.manifest import MANIFEST_STATUSES, RenderCounts
 from terravolve.report.gather import DECIDED, HINT, PENDING, UNRANKED, RankingStatus
 from terravolve.report.history import UNDECIDED, GenerationStats, history_columns
-from terravolve.studio.steps import AUTOPILOT, EXPORT, NEXT, JobState, StepKind
+from terravolve.studio.steps import AUTOPILOT, EXPORT, NEXT, STEER, JobState, StepKind
 
 
 def test_each_vocabulary_is_one_enum_and_its_names_are_its_members() -> None:
     assert [PERSON, MEASURE, ID_ORDER, UNDECIDED] == list(DeciderKind) == ["person", "measure", "id", "undecided"]
     assert [DECIDED, PENDING, HINT, UNRANKED] == list(RankingStatus) == ["decided", "pending", "hint", "unranked"]
-    assert [NEXT, AUTOPILOT, EXPORT] == list(StepKind) == ["next", "autopilot", "export"]
+    assert [NEXT, AUTOPILOT, EXPORT, STEER] == list(StepKind) == ["next", "autopilot", "export", "steer"]
 
 
 def test_deciders_say_their_kind_as_a_member() -> None:

@@ -28,6 +28,7 @@ def show(genome: Path, as_json: bool) -> None:
     click.echo(f"{g.id}  generation {g.generation}  profile {g.profile}  origin {g.origin.kind}"
                + (f" from {branched}" if branched else
                   f" of {' x '.join(g.origin.parents)}" if g.origin.parents else ""))
+    click.echo(f"code  {shared}" if shared else f"code  none (profile {g.profile} is not a shipped one)")
     width = max(len(name) for name in ("gene", *g.gene_names))
     click.echo(f"{'gene':<{width}} {'code':>4} {'value':>10}  range")
     for spec, code in zip(g.specs, g.codes, strict=True):
@@ -39,7 +40,6 @@ def show(genome: Path, as_json: bool) -> None:
         shown = "  ".join("{} #{:02x}{:02x}{:02x}".format(m, *(round(c) for c in g.colour(m)))
                           for m in g.hsl_colours)
         click.echo(f"colours  {shown}")
-    click.echo(f"code  {shared}" if shared else f"code  none (profile {g.profile} is not a shipped one)")
 
 @click.command()
 @click.argument("paths", nargs=-1, type=click.Path(path_type=Path))

@@ -87,6 +87,19 @@ def sweep(name: str, gene: str, steps: int, root: Path) -> None:
              f"{made.genomes[0].origin.parents[0]} swept along {gene}")
 
 
+@click.command()
+@click.argument("name", metavar="ID", shell_complete=complete_id)
+@root_option
+def pick(name: str, root: Path) -> None:
+    """Pick one genome of a generation (a sweep's row, say): rank it first there and breed the
+    next generation keeping it (one elite at least); the rest are bred as `breed` breeds."""
+    from terravolve.core.paths import Layout
+    from terravolve.run.steering import pick as pick_genome
+
+    made = pick_genome(Layout(root), name)
+    _written(root, made.generation, len(made.genomes), f"{made.genomes[0].origin.parents[0]} kept, seed {made.seed}")
+
+
 def _say_locks(locked: tuple[str, ...]) -> None:
     say("locked: " + (" ".join(locked) if locked else "none"))
 
@@ -120,4 +133,4 @@ def unlock(genes: tuple[str, ...], root: Path) -> None:
     _say_locks(unlock_genes(Layout(root), genes))
 
 
-COMMANDS = [children, cross, sweep, lock, unlock]
+COMMANDS = [children, cross, sweep, pick, lock, unlock]

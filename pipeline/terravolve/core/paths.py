@@ -33,8 +33,9 @@ from terravolve.core.errors import GenomeError, LayoutError
 GALLERY_TEMPLATE = "gallery.html.j2"
 #: The studio's pages (Jinja2) and its two static files, in templates/ beside the gallery.
 STUDIO_TEMPLATES = {"generation": "studio-generation.html.j2", "genome": "studio-genome.html.j2",
-                    "compare": "studio-compare.html.j2", "keepers": "studio-keepers.html.j2"}
-STUDIO_STATIC = {"studio.js": "text/javascript", "studio.css": "text/css"}
+                    "compare": "studio-compare.html.j2", "keepers": "studio-keepers.html.j2",
+                    "sweep": "studio-sweep.html.j2"}
+STUDIO_STATIC = {"studio.js": "text/javascript", "studio.css": "text/css", "steering.js": "text/javascript"}
 PROFILE_SUFFIX = ".toml"
 
 

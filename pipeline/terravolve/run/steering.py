@@ -3,8 +3,9 @@
 Each lever writes a generation of its own after the latest one (``genomes/gen-(L+1)/``), made
 of its results only: N children, N children of the pair, or the N codes of a sweep in code
 order (one row). The generation it came from is left as it was (not bred from: no
-ranking.tsv), and the new one is rendered, ranked and bred on as any other; a sweep's pick is
-ranked first there, so breeding on keeps it (the elite) and varies the rest. The genomes may
+ranking.tsv), and the new one is rendered, ranked and bred on as any other. A pick (``pick``; a
+sweep's row, say) is ranked first in its generation and the next one is bred from it with one
+elite at least, so the pick is a genome of the next generation and the rest vary around it. The genomes may
 come from any generation of the run; the results' origins name them. The seeds derive from the
 run's seed and the new generation's number (STEER_STREAM), unless given, and are recorded.
 """
@@ -31,7 +32,7 @@ from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome
 from terravolve.rank.favourites import genome_ids_of
 from terravolve.run.breeding import write_generation
-from terravolve.run.locks import read_locks
+from terravolve.run.locks import read_locks, run_genome
 from terravolve.run.settings import read_settings
 
 #: Distinguishes the levers' seeds from the run's other uses of its seed.
@@ -143,3 +144,47 @@ def swept_gene(genome: Genome) -> str | None:
         if operation.name == "mutation" and operation.param("kind") == "sweep":
             return operation.param("gene")
     return None
+
+
+def open_share_code(layout: Layout, code: str) -> Steered:
+    """Write the next generation: the one genome a share code holds (the studio's paste box).
+
+    Raises:
+        GenomeError: a code that does not check, or of another profile than the run's (exit 3).
+    """
+    from terravolve.core.paths import genome_id
+    from terravolve.model.sharecode import genome_from_share_code
+
+    number = next_number(layout)
+    genome = genome_from_share_code(code, genome_id(number, 0), layout.root)
+    profile = read_settings(layout).profile
+    if genome.profile != profile or genome.gene_names != run_genome(layout).gene_names:
+        raise GenomeError(f"the code holds a genome of profile {genome.profile}, not of this run's {profile}: "
+                          "start a run of it with `terravolve init --from-code CODE`")
+    write_generation(layout, number, [genome])
+    return Steered(number, (genome,), None)
+
+
+def pick(layout: Layout, name: str) -> Steered:
+    """Pick one genome of a generation (a sweep's, say): rank it first there (``ranking.txt``) and
+    breed the next generation from it, keeping it: the run's elites, one at least, so the pick
+    is a genome of the next generation (``g(N+1)-00``) whatever the run's elite setting.
+
+    Raises:
+        GenomeError: no such genome (exit 3).
+        LayoutError: the next generation exists already (the generation was bred from).
+    """
+    from terravolve.core.paths import parse_genome_id
+    from terravolve.rank.ranking import write_person_ranking
+    from terravolve.run.autopilot import breed_next
+    from terravolve.run.breeding import default_elite, resolve_breed_settings
+
+    gid = genome_ids_of(layout, [name])[0]
+    generation, _ = parse_genome_id(gid)
+    if layout.generation_dir(generation + 1).exists():
+        raise LayoutError(f"generation {generation + 1} exists already: generation {generation} was bred from",
+                          layout.generation_dir(generation + 1))
+    write_person_ranking(layout, generation, [gid])
+    settings = resolve_breed_settings(layout, generation, elite=max(1, default_elite(layout)))
+    bred = breed_next(layout, generation, settings=settings)
+    return Steered(generation + 1, bred.genomes, settings.seed)

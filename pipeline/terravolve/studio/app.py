@@ -52,6 +52,7 @@ from terravolve.studio.pictures import (
 from terravolve.studio.ranks import RankBook
 from terravolve.studio.steps import Breeder
 from terravolve.studio.views import (
+    MARK_LABELS,
     agreement_inputs,
     agreement_line,
     compare_page,
@@ -59,6 +60,7 @@ from terravolve.studio.views import (
     generation_page,
     genome_page,
     keepers_page,
+    sweep_page,
 )
 
 COOKIE = "terravolve_studio"
@@ -187,7 +189,7 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
     def page(kind: str, view: object) -> HTMLResponse:
         html = environment.get_template(STUDIO_TEMPLATES[kind]).render(
             view=view, token=token, run_name=layout.root.resolve().name, job=breeder.state(),
-            measures=measure_names(), static_url=static_url)
+            measures=measure_names(), static_url=static_url, mark_labels=MARK_LABELS)
         return HTMLResponse(html, headers={"Cache-Control": "no-store"})
 
     def genome_id_of(text: str) -> str | None:
@@ -355,6 +357,91 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
             return _error(exc)
         return JSONResponse(state.to_dict(), 202)
 
+    async def sweep_view(request: Request) -> Response:
+        number = request.path_params["number"]
+        if number not in layout.generations():
+            return PlainTextResponse(f"404: no generation {number}\n", 404)
+        return page("sweep", await run_in_threadpool(functools.partial(sweep_page, layout, number, read=genomes)))
+
+    def _number(value: object, low: float, high: float, *, whole: bool = False) -> float | None:
+        """A number of the body within [low, high] (a whole one if asked), else None."""
+        if isinstance(value, bool) or not isinstance(value, int | float) or (whole and not isinstance(value, int)):
+            return None
+        return float(value) if low <= value <= high else None
+
+    async def steer(request: Request) -> Response:
+        """A lever: children of a genome, a chosen pair's children, a sweep of one gene, or a share
+        code's genome; each a generation of its own, rendered and scored in the background."""
+        from terravolve.run import steering
+
+        body = await _json_body(request)
+        kind = body.get("kind")
+        count = _number(body.get("count", 8), 1, steering.MAX_COUNT, whole=True)
+        if count is None:
+            return JSONResponse({"error": error_lines(f"a count of 1 to {steering.MAX_COUNT}, not "
+                                                      f"{body.get('count')!r}")}, 400)
+        ids = [genome_id_of(str(body.get(key, ""))) for key in ("id", "a", "b")]
+        lever: Any
+        try:
+            if kind == "children":
+                strength = _number(body.get("strength", 0.1), 1e-6, 1.0)
+                if ids[0] is None or strength is None:
+                    return JSONResponse({"error": error_lines("children need a genome of this run (id) and a "
+                                                              "strength in (0, 1]")}, 400)
+                gid = ids[0]
+                lever = functools.partial(steering.more_like, layout, gid, count=int(count), strength=strength)
+                state = breeder.start_steer(lever, lambda made: f"/generation/{made.generation}")
+            elif kind == "cross":
+                mix = _number(body.get("mix", 0.5), 0.0, 1.0)
+                if ids[1] is None or ids[2] is None or mix is None:
+                    return JSONResponse({"error": error_lines("a pair needs two genomes of this run (a, b) and "
+                                                              "a mix in [0, 1]")}, 400)
+                lever = functools.partial(steering.cross_chosen, layout, ids[1], ids[2], count=int(count), mix=mix)
+                state = breeder.start_steer(lever, lambda made: f"/generation/{made.generation}")
+            elif kind == "sweep":
+                steps = _number(body.get("steps", 8), 2, 256, whole=True)
+                gene = body.get("gene")
+                if ids[0] is None or steps is None or not isinstance(gene, str):
+                    return JSONResponse({"error": error_lines("a sweep needs a genome of this run (id), a gene "
+                                                              "and 2 to 256 steps")}, 400)
+                lever = functools.partial(steering.sweep_gene, layout, ids[0], gene, steps=int(steps))
+                state = breeder.start_steer(lever, lambda made: f"/sweep/{made.generation}")
+            elif kind == "pick":
+                if ids[0] is None:
+                    return JSONResponse({"error": error_lines("a pick needs a genome of this run (id)")}, 400)
+                lever = functools.partial(steering.pick, layout, ids[0])
+                state = breeder.start_steer(lever, lambda made: f"/generation/{made.generation}")
+            elif kind == "code":
+                code = body.get("code")
+                if not isinstance(code, str) or len(code) > 200:
+                    return JSONResponse({"error": error_lines("paste a genome code (tv-…)")}, 400)
+                from terravolve.model.sharecode import read_share_code
+
+                try:
+                    read_share_code(code)  # a mistyped code is told at once, not after a step
+                except TerravolveError as exc:
+                    return JSONResponse({"error": error_lines(exc)}, 400)
+                lever = functools.partial(steering.open_share_code, layout, code)
+                state = breeder.start_steer(lever, lambda made: f"/genome/{made.genomes[0].id}")
+            else:
+                return JSONResponse({"error": error_lines(f"unknown lever {kind!r}")}, 400)
+        except BusyError as exc:
+            return _error(exc)
+        return JSONResponse(state.to_dict(), 202)
+
+    async def locks(request: Request) -> Response:
+        from terravolve.run.locks import lock, unlock
+
+        body = await _json_body(request)
+        gene, locked = body.get("gene"), body.get("locked")
+        if not isinstance(gene, str) or not isinstance(locked, bool):
+            return JSONResponse({"error": error_lines("a lock needs a gene and locked: true or false")}, 400)
+        try:
+            now = await run_in_threadpool(lock if locked else unlock, layout, [gene])
+        except TerravolveError as exc:
+            return _error(exc)
+        return JSONResponse({"locked": list(now), "error": []})
+
     async def stop(request: Request) -> Response:
         return JSONResponse(breeder.stop().to_dict())
 
@@ -379,6 +466,9 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
         Route("/breed", breed, methods=["POST"]),
         Route("/breed/stop", stop, methods=["POST"]),
         Route("/breed/state", job),
+        Route("/sweep/{number:int}", sweep_view),
+        Route("/steer", steer, methods=["POST"]),
+        Route("/locks", locks, methods=["POST"]),
     ]
     # bound to every address (0.0.0.0, ::), it answers to whatever name reaches it
     hosts = None if host in ANY_ADDRESS else LOOPBACK_NAMES | ({host_name(host)} if host else set())

@@ -20,6 +20,7 @@ from terravolve.core.paths import Layout
 from terravolve.render.job import RenderRecord
 from terravolve.render.settings import RenderSettings
 from terravolve.run.autopilot import evolve, next_generation
+from terravolve.run.steering import Steered
 
 
 class StepKind(StrEnum):
@@ -28,9 +29,10 @@ class StepKind(StrEnum):
     NEXT = "next"  # breed, render and score the next generation
     AUTOPILOT = "autopilot"  # several generations, measure-ranked
     EXPORT = "export"  # one genome in final quality
+    STEER = "steer"  # a lever's generation (children, a pair, a sweep, a share code), rendered and scored
 
 
-NEXT, AUTOPILOT, EXPORT = StepKind.NEXT, StepKind.AUTOPILOT, StepKind.EXPORT
+NEXT, AUTOPILOT, EXPORT, STEER = StepKind.NEXT, StepKind.AUTOPILOT, StepKind.EXPORT, StepKind.STEER
 
 log = logging.getLogger(__name__)
 
@@ -115,6 +117,19 @@ class Breeder:
             summary.raise_for_failures()
             return generation, f"/final/{gid}"
         return self._start(EXPORT, run, generation=generation, total=1)
+
+    def start_steer(self, lever: Callable[[], Steered], opens: Callable[[Steered], str]) -> JobState:
+        """Write a lever's generation (run.steering), then render and score it as ``next`` renders
+        a new generation; opens the page ``opens`` names for it when done."""
+        from terravolve.run.autopilot import render_and_score
+        from terravolve.score import DEFAULT_MEASURE
+
+        def run() -> tuple[int, str]:
+            made = lever()
+            render_and_score(self.layout, made.generation, DEFAULT_MEASURE, self.render, False,
+                             lambda _: None, watch=self._watch)
+            return made.generation, opens(made)
+        return self._start(STEER, run)
 
     def start_autopilot(self, generations: int, measure: str) -> JobState:
         """Let ``measure`` rank and breed ``generations`` generations (``terravolve evolve``)."""

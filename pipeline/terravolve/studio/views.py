@@ -13,6 +13,7 @@ from terravolve.export.picture import Export, list_exports
 from terravolve.model.genes import GeneSpec, display_value
 from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome
+from terravolve.model.sharecode import share_code_or_none
 from terravolve.rank.favourites import favourites_or_none
 from terravolve.render.settings import format_size
 from terravolve.report.gather import Generation, gather_generation, ranking_summary, score_parts
@@ -173,6 +174,11 @@ class ParentGene:
     differs: bool
 
 
+#: What a genes table marks on a gene, from the genome's recorded origin, and how it says it.
+MARK_LABELS = {"crossed": "from the other parent", "mutated": "mutated", "swept": "swept",
+               "locked": "locked"}
+
+
 @dataclass(frozen=True)
 class GeneRow:
     name: str
@@ -182,11 +188,49 @@ class GeneRow:
     range: str
     static: bool
     parents: list[ParentGene]
+    #: What the genome's origin records of this gene (keys of MARK_LABELS), on a genome's page.
+    marks: tuple[str, ...] = ()
+    #: Locked now, for every later breeding (genomes/locks.toml).
+    locked: bool = False
 
     @property
     def changed(self) -> bool:
-        """Differs from every parent it has: a mutation, not a crossover."""
+        """Differs from every parent it has (a comparison of values; the marks read the origin)."""
         return bool(self.parents) and all(p.differs for p in self.parents)
+
+
+def origin_marks(genome: Genome, parents: Sequence[Genome | None]) -> dict[str, tuple[str, ...]]:
+    """Each gene's marks from the genome's recorded origin: ``crossed`` (a crossover took bits of
+    it from the second parent that differ from the first's), ``mutated`` (a mutation changed a
+    bit of it; ``swept`` for a sweep's gene), ``locked`` (locked when it was made)."""
+    from terravolve.ga.breed import recorded_locks
+    from terravolve.ga.crossover import recorded_swap
+    from terravolve.ga.mutation import locked_mask, parse_flips
+
+    marks: dict[str, list[str]] = {name: [] for name in genome.gene_names}
+    locked = recorded_locks(genome.origin)
+    evolved = genome.evolved_mask() & ~locked_mask(genome, locked)
+    own = parents[0] if parents else None
+    other = parents[1] if len(parents) > 1 else None
+    for operation in genome.origin.operations:
+        try:
+            if operation.name == "crossover":
+                swap = recorded_swap(operation, evolved).tolist()
+                for index, name in enumerate(genome.gene_names):
+                    differs = (own is None or other is None or name not in other.gene_names
+                               or (own.code(name) ^ other.code(name)) & swap[index])
+                    if swap[index] and differs:
+                        marks[name].append("crossed")
+            elif operation.name == "mutation":
+                kind = "swept" if operation.param("kind") == "sweep" else "mutated"
+                for index, _ in parse_flips(operation.param("bits") or "", genome.gene_names):
+                    if kind not in marks[genome.gene_names[index]]:
+                        marks[genome.gene_names[index]].append(kind)
+        except ValueError:
+            continue  # a record this version cannot read marks nothing
+    for name in locked:
+        marks[name].append("locked")
+    return {name: tuple(found) for name, found in marks.items()}
 
 
 @dataclass(frozen=True)
@@ -220,6 +264,10 @@ class GenomePage:
     has_final: bool = False
     #: ``g0003-07 of run /runs/a`` for a genome copied from outside the run (a branch).
     branched: str | None = None
+    #: Its share code (model.sharecode; None for a profile without one).
+    share_code: str | None = None
+    #: The locks file's problem, if it cannot be read (the genes table then shows no locks).
+    locks_problem: str | None = None
 
 
 def _range(spec: GeneSpec) -> str:
@@ -233,8 +281,10 @@ def _genome_or_none(layout: Layout, gid: str, read: GenomeReader) -> Genome | No
     return read(path) if path.is_file() else None
 
 
-def gene_rows(genome: Genome, parents: Sequence[tuple[str, Genome | None]]) -> list[GeneRow]:
-    """Each gene's value, code and range, with each parent's code and whether it differs."""
+def gene_rows(genome: Genome, parents: Sequence[tuple[str, Genome | None]], *,
+              marks: dict[str, tuple[str, ...]] | None = None, locks: Sequence[str] = ()) -> list[GeneRow]:
+    """Each gene's value, code and range, with each parent's code and whether it differs, the
+    origin's ``marks`` (origin_marks) and whether it is locked now."""
     rows = []
     for spec, code in zip(genome.specs, genome.codes, strict=True):
         # by name: a parent of another profile may lack a gene (no code to compare)
@@ -243,7 +293,8 @@ def gene_rows(genome: Genome, parents: Sequence[tuple[str, Genome | None]]) -> l
         compared = [ParentGene(pid, parent_code, parent_code is not None and parent_code != code)
                     for (pid, _), parent_code in zip(parents, codes, strict=True)]
         rows.append(GeneRow(spec.name, spec.unit, display_value(genome.values[spec.name]), code,
-                            _range(spec), spec.static, compared))
+                            _range(spec), spec.static, compared, (marks or {}).get(spec.name, ()),
+                            spec.name in locks))
     return rows
 
 
@@ -278,12 +329,23 @@ def genome_page(layout: Layout, gid: str, read: GenomeReader = read_genome) -> G
                   for op in genome.origin.operations]
     kept, _ = favourites_or_none(layout)
     exports = [e for e in list_exports(layout) if e.id == gid]
+    locks, locks_problem = _locks_or_problem(layout)
     return GenomePage(gid, generation, generations, generations[-1], genome.origin.kind,
                       genome.origin.seed, operations, picture_url(gid, pictures.get(gid)), parent_ids,
                       _children(layout, gid, generation, read, branched is not None),
-                      gene_rows(genome, parents),
+                      gene_rows(genome, parents, marks=origin_marks(genome, [p for _, p in parents]), locks=locks),
                       gid in kept, tuple(_export_link(e) for e in exports),
-                      final_export(exports, pictures.get(gid)) is not None and gid in pictures, branched)
+                      final_export(exports, pictures.get(gid)) is not None and gid in pictures, branched,
+                      share_code_or_none(genome), locks_problem)
+
+
+def _locks_or_problem(layout: Layout) -> tuple[tuple[str, ...], str | None]:
+    from terravolve.run.locks import read_locks
+
+    try:
+        return read_locks(layout), None
+    except TerravolveError as exc:
+        return (), " ".join(error_lines(exc))
 
 
 @dataclass(frozen=True)
@@ -406,3 +468,53 @@ def keepers_page(layout: Layout) -> KeepersPage:
     generations = layout.generations()
     return KeepersPage(generations, generations[-1], keepers, [e for e in exports if e.id not in kept],
                        problems)
+
+
+@dataclass(frozen=True)
+class SweepCell:
+    """One picture of a sweep's row: the genome, its thumbnail and the swept gene's value."""
+
+    id: str
+    src: str | None
+    code: int
+    value: str
+    user_rank: int | None
+
+
+@dataclass(frozen=True)
+class SweepPage:
+    number: int
+    generations: list[int]
+    latest: int
+    #: The genome swept and its gene (None: the generation is no sweep's).
+    source: str | None
+    gene: str | None
+    unit: str
+    cells: list[SweepCell]
+    #: Not bred from yet: a pick can still be made.
+    editable: bool
+    #: Every picture rendered (a pick breeds on at once).
+    rendered: bool
+
+
+def sweep_page(layout: Layout, number: int, *, read: GenomeReader = read_genome) -> SweepPage:
+    """A sweep's generation as one row, by the swept gene's code, each picture with its value."""
+    from terravolve.run.steering import swept_gene
+
+    g = gather_generation(layout, number, read)
+    genomes = [read(layout.genome_file(gid)) for gid in g.ids]
+    gene = next((found for genome in genomes if (found := swept_gene(genome)) is not None), None)
+    source = genomes[0].origin.parents[0] if gene is not None and genomes[0].origin.parents else None
+    unit = genomes[0].specs[genomes[0].gene_names.index(gene)].unit if gene is not None else ""
+    cells = []
+    for genome in sorted(genomes, key=lambda x: (x.code(gene) if gene is not None else 0, x.id)):
+        entry = g.ranking.entries.get(genome.id)
+        by_person = entry is not None and entry.decider.by_person
+        cells.append(SweepCell(genome.id, thumbnail_url(genome.id, g.pictures.get(genome.id)),
+                               genome.code(gene) if gene is not None else 0,
+                               display_value(genome.values[gene]) if gene is not None else "",
+                               entry.rank if entry is not None and by_person else None))
+    generations = layout.generations()
+    return SweepPage(number, generations, generations[-1], source, gene, unit, cells,
+                     not layout.bred_ranking_file(number).is_file(),
+                     all(cell.src is not None for cell in cells))
