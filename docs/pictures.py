@@ -16,6 +16,8 @@ Each part prints the seconds it took and the load average, for the README's figu
 * ``studio``: the studio on the run's last generation in Chromium, through Playwright, with the
   best two kept as favourites (studio.png);
 * ``gallery``: the run's gallery page in Chromium (gallery.png);
+* ``lineage``: the studio's family tree of generation 4's best (by the run's scores), in
+  Chromium (studio-lineage.png);
 * ``explorer``: 16 random explorer genomes (seed 11) as 320x240 drafts, the report's contact
   sheet (explorer-generation0.png);
 * ``landscape``: 16 random landscape genomes (seed 11) as 320x240 draft and final contact sheets
@@ -234,6 +236,30 @@ def studio(run: Layout, work: Path) -> None:
     put(work / "studio.png", "studio.png")
 
 
+def lineage(run: Layout, work: Path) -> None:
+    from playwright.sync_api import sync_playwright
+
+    from terravolve.studio.app import create_app
+    from terravolve.studio.server import serving_in_thread, studio_url
+
+    table = read_scores(run, min(4, run.latest_generation()))
+    assert table is not None, "generation 4 of the run is not scored"
+    token = "docs"
+    with serving_in_thread(create_app(run, token)) as port, sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=chromium(), args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page(viewport={"width": 1400, "height": 1000})
+            page.goto(studio_url("127.0.0.1", port, token))
+            page.goto(f"http://127.0.0.1:{port}/lineage/{table.ranked_ids()[0]}")
+            page.wait_for_selector(".lineage-view g.node")
+            page.wait_for_function("() => [...document.querySelectorAll('.lineage-view image')].length > 0")
+            page.wait_for_timeout(1500)  # the thumbnails: an SVG image has no "complete" to wait on
+            page.screenshot(path=str(work / "studio-lineage.png"))
+        finally:
+            browser.close()
+    put(work / "studio-lineage.png", "studio-lineage.png")
+
+
 def landscape(run: Layout, work: Path) -> None:
     """16 random genomes of the landscape profile (seed 11) as 320x240 draft and final contact
     sheets, and its three best by GCF at 1920x1080 final."""
@@ -269,7 +295,8 @@ def explorer(run: Layout, work: Path) -> None:
 
 PARTS: dict[str, Callable[[Layout, Path], None]] = {
     "sheets": sheets, "experiment": experiment, "export": export, "heightmap": heightmap,
-    "flyover": flyover, "studio": studio, "gallery": gallery, "explorer": explorer, "landscape": landscape}
+    "flyover": flyover, "studio": studio, "gallery": gallery, "explorer": explorer, "landscape": landscape,
+    "lineage": lineage}
 
 
 def main() -> None:

@@ -66,13 +66,15 @@ def test_the_tree_opens_from_a_picture_and_a_node_opens_its_picture(served: str,
     gid = _bred(studio_run)
     parent = read_genome(studio_run.genome_file(gid)).origin.parents[1]
     page = browser.new_page()
+    thumbnails: dict[str, int] = {}
+    page.on("response", lambda r: thumbnails.__setitem__(r.url, r.status) if "/thumbnail/" in r.url else None)
     page.goto(served)
     page.goto(served.split("?")[0].rsplit("/", 1)[0] + f"/genome/{gid}")
     page.click("#lineage-link")
     page.wait_for_selector(f'.lineage-view g.node[data-id="{parent}"]')
     assert page.locator(".lineage-view g.node").count() == 3
-    loaded = page.evaluate("() => Array.from(document.querySelectorAll('.lineage-view image')).length")
-    assert loaded == 3
+    page.wait_for_load_state("networkidle")
+    assert len(thumbnails) == 3 and set(thumbnails.values()) == {200}, thumbnails  # every node's picture shows
     page.click(f'.lineage-view g.node[data-id="{parent}"] a')
     page.wait_for_url(re.compile(rf"/genome/{parent}$"))
     page.wait_for_selector("img.picture")
