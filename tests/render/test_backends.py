@@ -318,3 +318,82 @@ def test_watching_the_parent_starts_nothing_in_the_parent_itself() -> None:
     from terravolve.render.backends import watch_parent
 
     assert watch_parent(os.getpid()) is False
+
+
+_KILLED_WITH_A_POOL = """
+import time
+from terravolve.render.backends import loky_map
+
+list(loky_map(abs, [-1, -2, -3, -4], 2))  # the pool stays, for reuse, with its semaphores
+print("ready", flush=True)
+time.sleep(120)
+"""
+
+
+def _left_in_shared_memory(pid: int) -> list[str]:
+    return sorted(name for name in os.listdir("/dev/shm")
+                  if name.startswith((f"sem.loky-{pid}-", f"joblib_memmapping_folder_{pid}_")))
+
+
+def test_what_a_killed_command_leaves_in_dev_shm_is_swept_by_the_next(tmp_path: Path) -> None:
+    """kill -9 of a command's whole process group (as a terminal's kill does) takes loky's resource
+    tracker with it, which would have removed them: the next parallel map sweeps them instead."""
+    from terravolve.render.backends import loky_map
+
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    killed = subprocess.Popen([sys.executable, "-c", _KILLED_WITH_A_POOL], env=env, stdout=subprocess.PIPE,
+                              text=True, start_new_session=True)
+    assert killed.stdout is not None and killed.stdout.readline() == "ready\n"
+    os.killpg(killed.pid, signal.SIGKILL)
+    killed.wait()
+    time.sleep(0.5)  # its workers see it gone
+    assert _left_in_shared_memory(killed.pid)  # its semaphores, and its memmapping folder
+    assert sorted(loky_map(abs, [-1, -2], 2)) == [1, 2]
+    assert _left_in_shared_memory(killed.pid) == []
+
+
+_ORPHANED_WORKER = """
+import os, sys, time
+from terravolve.render import backends
+
+parent = os.getppid()
+backends.watch_parent(parent, interval=3600)  # its thread would end this process much later
+said = [backends.orphaned()]
+print("ready", flush=True)
+while os.getppid() == parent:
+    time.sleep(0.01)
+said.append(backends.orphaned())
+open(sys.argv[1], "w").write(repr(said))
+"""
+
+_MIDDLE = """
+import subprocess, sys
+child = subprocess.Popen([sys.executable, "-c", sys.argv[1], sys.argv[2]], stdout=subprocess.PIPE, text=True)
+child.stdout.readline()
+print(child.pid, flush=True)
+"""
+
+
+def test_a_worker_knows_at_once_when_its_command_has_died(tmp_path: Path) -> None:
+    said = tmp_path / "said"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    middle = subprocess.run([sys.executable, "-c", _MIDDLE, _ORPHANED_WORKER, str(said)], env=env,
+                            capture_output=True, text=True, timeout=120, check=True)  # it exits: the worker's orphaned
+    worker = int(middle.stdout.split()[0])
+    deadline = time.monotonic() + 60
+    while not said.exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert said.read_text() == "[False, True]", worker
+
+
+@pytest.mark.povray
+def test_an_orphaned_worker_delivers_no_picture(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from terravolve.render import backends
+    from terravolve.render.job import render_one
+
+    layout = make_run(tmp_path, population=2)
+    [job, _] = plan_jobs(layout, generation_genomes(layout, 0), size=(32, 24))
+    monkeypatch.setattr(backends, "_parent", os.getppid() + 1)  # as in a worker whose command died
+    record = render_one(job)
+    assert record.status == RenderStatus.FAILED and "the command that asked for it is gone" in record.message
+    assert not job.output.exists() and not job.key_file.exists()

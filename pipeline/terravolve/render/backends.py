@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import logging
 import os
+import re
+import shutil
 import sys
 import threading
 import time
@@ -67,8 +69,55 @@ def serial_map(func: Callable[[J], R], jobs: Iterable[J], n_jobs: int = 1,
 
 
 #: Seconds between a loky worker's looks at whether the process that started it still lives.
-PARENT_WATCH_INTERVAL = 0.5
+PARENT_WATCH_INTERVAL = 0.05
 _watching_parent = False
+#: The process that started this worker (watch_parent), or None in a process that is no worker.
+_parent: int | None = None
+
+
+def orphaned() -> bool:
+    """True in a loky worker whose command has died (its parent is gone): what it would deliver
+    now nobody waits for, so it delivers nothing (the watch thread ends it a moment later)."""
+    return _parent is not None and os.getppid() != _parent
+
+
+#: What joblib and loky leave in /dev/shm when the process that made them is killed: its
+#: memmapping folders and its semaphores, each named with that process's id.
+SHARED_MEMORY = Path("/dev/shm")
+_LEFTOVER = re.compile(r"(?:joblib_memmapping_folder_|sem\.loky-)(?P<pid>[0-9]+)[-_]")
+
+
+def sweep_shared_memory(folder: Path = SHARED_MEMORY) -> list[str]:
+    """Remove joblib's memmapping folders and loky's semaphores in ``folder`` that a killed process
+    of this user left (its id in their names, that process gone); the names removed. Those of
+    living processes are left alone, and a sweep never fails the command that makes it."""
+    removed: list[str] = []
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return removed
+    for entry in entries:
+        match = _LEFTOVER.match(entry.name)
+        if match is None:
+            continue
+        try:
+            if entry.stat(follow_symlinks=False).st_uid != os.getuid():
+                continue
+            os.kill(int(match["pid"]), 0)
+            continue  # it lives
+        except ProcessLookupError:
+            pass
+        except (OSError, OverflowError):
+            continue
+        try:
+            if entry.is_dir(follow_symlinks=False):
+                shutil.rmtree(entry.path)
+            else:
+                os.unlink(entry.path)
+        except OSError:
+            continue
+        removed.append(entry.name)
+    return sorted(removed)
 
 
 def _exit_when_orphaned(parent: int, interval: float) -> None:
@@ -88,10 +137,11 @@ def watch_parent(parent: int, interval: float = PARENT_WATCH_INTERVAL) -> bool:
     joblib keeps them for minutes: after a ``kill -9`` of a command they would linger (and
     finish renders nobody waits for). loky runs this as each worker's initializer.
     """
-    global _watching_parent
+    global _watching_parent, _parent
     if _watching_parent or os.getpid() == parent:
         return False
     _watching_parent = True
+    _parent = parent
     threading.Thread(target=_exit_when_orphaned, args=(parent, interval), daemon=True,
                      name="terravolve-parent-watch").start()
     return True
@@ -109,6 +159,7 @@ def loky_map(func: Callable[[J], R], jobs: Iterable[J], n_jobs: int,
         return iter(())
     if n_jobs <= 1 or len(job_list) == 1:
         return serial_map(func, job_list)
+    sweep_shared_memory()  # what an earlier command killed with kill -9 left there
     backend = LokyBackend(initializer=watch_parent, initargs=(os.getpid(),))
     parallel = Parallel(n_jobs=min(n_jobs, len(job_list)), backend=backend,
                         return_as="generator_unordered")

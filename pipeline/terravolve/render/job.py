@@ -31,6 +31,7 @@ from terravolve.core import atomic
 from terravolve.core.errors import InputError, RenderError, TerravolveError
 from terravolve.core.images import is_whole_png, read_linear_rgb, write_png
 from terravolve.core.paths import PovraySettings, parse_ranked_picture, rendered_data, rendered_light
+from terravolve.render.backends import orphaned
 from terravolve.render.manifest import RenderStatus
 from terravolve.render.sandbox import (
     PovrayLimits,
@@ -482,6 +483,9 @@ def deliver(job: RenderJob, partial: Path, prepared: Prepared, record: RecordMak
     """POV-Ray's whole output in ``partial`` becomes the job's file (a picture keeps the extended
     attributes of the one it replaces), then its key; its record, with the log's warnings."""
     warnings = log_warnings(job.log)
+    if orphaned():  # the command that asked for it was killed: nothing is written after it
+        return record(RenderStatus.FAILED, "not delivered: the command that asked for it is gone",
+                      warnings, attempts)
     try:
         if job.output_kind == GREY16:
             if not is_whole_png(partial):
