@@ -39,6 +39,8 @@ def read_locks(layout: Layout) -> tuple[str, ...]:
         raise DamagedFileError(f"not valid TOML: {exc}", path) from None
     except UnicodeDecodeError:
         raise DamagedFileError("is not UTF-8 text", path) from None
+    except (RecursionError, ValueError) as exc:  # nested too deep, a number of thousands of digits
+        raise DamagedFileError(f"cannot be read as locks ({type(exc).__name__})", path) from None
     genes = data.get("genes", [])
     if not isinstance(genes, list) or not all(isinstance(g, str) for g in genes) or set(data) - {"genes"}:
         raise DamagedFileError('must hold one key, genes = ["gene", …]', path)
