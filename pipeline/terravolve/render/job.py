@@ -40,6 +40,7 @@ from terravolve.core.paths import (
     rendered_light,
 )
 from terravolve.core.png import is_whole_png
+from terravolve.render.backends import orphaned
 from terravolve.render.manifest import RenderStatus
 from terravolve.render.sandbox import (
     PovrayLimits,
@@ -519,6 +520,9 @@ def deliver(job: RenderJob, partial: Path, prepared: Prepared, record: RecordMak
     from terravolve.render.tone import tone_map
 
     warnings = log_warnings(job.log)
+    if orphaned():  # the command that asked for it was killed: nothing is written after it
+        return record(RenderStatus.FAILED, "not delivered: the command that asked for it is gone",
+                      warnings, attempts)
     try:
         if job.output_kind == GREY16:
             if not is_whole_png(partial):
