@@ -95,8 +95,11 @@ lint: $(STAMP)
 # The tests that need no POV-Ray, browser or cluster.
 FAST_TESTS = not povray and not browser and not slow and not cluster and not slurm
 
+# Two pytest workers (pytest-xdist): each test has its own folders, so they share nothing.
+CHECK_WORKERS ?= 2
+
 check: lint  ## The fast loop: lint, types, contracts, and the tests needing no POV-Ray or browser
-	$(BIN)/python -m pytest -q -m "$(FAST_TESTS)"
+	$(BIN)/python -m pytest -q -n $(CHECK_WORKERS) -m "$(FAST_TESTS)"
 
 test: setup chromium $(if $(SLURM),slurm)  ## Lint, type-check and run the whole test suite (SLURM=1: with Slurm)
 	@$(MAKE) -s --no-print-directory lint

@@ -30,11 +30,14 @@ class TerravolveGroup(click.Group):
     """
 
     def list_commands(self, ctx: click.Context) -> list[str]:
-        return sorted(set(self.commands) | set(COMMAND_HOMES))
+        return sorted(all_commands())
 
     def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
-        if cmd_name not in self.commands and cmd_name in COMMAND_HOMES:
-            _register(COMMAND_HOMES[cmd_name])
+        if cmd_name not in self.commands:
+            if cmd_name in COMMAND_HOMES:
+                _register(COMMAND_HOMES[cmd_name])
+            else:
+                all_commands()  # a command missing from COMMAND_HOMES is slower, never lost
         return self.commands.get(cmd_name)
 
     def invoke(self, ctx: click.Context) -> Any:
@@ -97,6 +100,7 @@ COMMAND_HOMES = {
     "rank": "ranking",
     "select": "ga", "crossover": "ga", "mutate": "ga", "breed": "ga",
     "children": "steering", "cross": "steering", "sweep": "steering", "lock": "steering", "unlock": "steering",
+    "pick": "steering",
     "report": "report", "history": "report", "lineage": "report",
     "scene": "render", "render": "render",
     "export": "export", "keep": "export",
