@@ -45,7 +45,7 @@ def test_round_trip(item: tuple[str, tuple[int, ...]]) -> None:
 def test_any_single_character_wrong_is_refused(item: tuple[str, tuple[int, ...]], data: st.DataObject) -> None:
     text = encode_share_code(*item)
     position = data.draw(st.sampled_from([i for i, c in enumerate(text) if c != "-"]))
-    wrong = data.draw(st.sampled_from(sorted((ALPHABET | set("0189o")) - {text[position].upper()})))
+    wrong = data.draw(st.sampled_from(sorted((ALPHABET | set("0189o")) - {text[position].upper(), text[position].lower()})))
     mistyped = text[:position] + wrong + text[position + 1:]
     with pytest.raises(GenomeError):
         read_share_code(mistyped)
