@@ -87,3 +87,16 @@ def test_history_of_a_generation_without_pictures_has_no_picture_diversity(colla
     assert rows[0]["diversity"]["genes"] == 0.0 and rows[0]["diversity"]["pictures"] is None
     assert rows[1]["diversity"]["immigrants"] == len(_immigrants(collapsed)) > 0
     assert rows[1]["diversity"]["genes"] > rows[0]["diversity"]["genes"]
+
+
+def test_the_guard_is_on_for_the_autopilot_unless_the_run_says_off(collapsed: Layout) -> None:
+    from terravolve.ga.diversity import DEFAULT_THRESHOLD
+    from terravolve.run.breeding import resolve_breed_settings
+
+    assert resolve_breed_settings(collapsed, 0, autopilot=True).diversity_threshold == DEFAULT_THRESHOLD
+    assert resolve_breed_settings(collapsed, 0).diversity_threshold is None
+    assert resolve_breed_settings(collapsed, 0, autopilot=True, guard=False).diversity_threshold is None
+    with collapsed.settings_file.open("a", encoding="utf-8") as handle:
+        handle.write("diversity_guard = false\n")
+    assert resolve_breed_settings(collapsed, 0, autopilot=True).diversity_threshold is None
+    assert resolve_breed_settings(collapsed, 0, guard=True).diversity_threshold == DEFAULT_THRESHOLD

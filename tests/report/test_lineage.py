@@ -144,3 +144,22 @@ def test_the_command_refuses_an_id_of_no_genome(bred_run: Layout) -> None:
     assert result.exit_code == 1 and "no genome g0042-00" in result.output
     bad = invoke("lineage", "nonsense", "--root", bred_run.root)
     assert bad.exit_code == 3 and "not a genome id" in bad.output
+
+
+def test_the_levers_origins_read_in_the_tree(tmp_path: Path) -> None:
+    from terravolve.ga.steering import children_of, cross_pair, sweep
+
+    layout = make_run(tmp_path / "run", population=2, seed=3)
+    a, b = (read_genome(p) for p in layout.genome_files(0))
+    rng = np.random.default_rng(4)
+    made = [*children_of(a, 1, 1, rng), *cross_pair(a, b, 1, 1, rng, first_index=1),
+            *sweep(a, "water_level", 1, 3, first_index=2)]
+    layout.generation_dir(1).mkdir()
+    for genome in made:
+        write_genome(genome, layout.generation_dir(1))
+    child, crossed, swept = (describe(read_genome(layout.genome_file(g.id))) for g in made[:3])
+    assert child.parents == (a.id,) and child.others[0].startswith("more like this (strength 0.1")
+    assert crossed.parents == (a.id, b.id) and crossed.crossover == "mix 0.5 from B"
+    assert swept.mutated in ((), ("water_level",)) and swept.others == ("sweep of water_level (code 0)",)
+    family = descendants(layout, a.id)
+    assert set(family.steps) == {a.id, *(g.id for g in made)}

@@ -75,6 +75,8 @@ def _crossover_text(operation: Operation) -> str:
     kind = params.get("kind", "?")
     if params.get("applied") == "false":
         return f"{kind} (not applied)"
+    if "mix" in params:  # a chosen pair's: each gene whole from B with this probability
+        return f"mix {params['mix']} from B"
     for key in ("cuts", "cut", "mask"):
         if key in params:
             return f"{kind} {key} {params[key]}"
@@ -103,6 +105,10 @@ def describe(genome: Genome) -> Step:
             except ValueError:
                 flipped = set()
             mutated += [n for n in names if n in flipped and n not in mutated]
+            if operation.param("kind") == "sweep":
+                others.append(f"sweep of {operation.param('gene')} (code {operation.param('code')})")
+            elif operation.param("kind") == "step":
+                others.append(f"more like this (strength {operation.param('strength')})")
         elif operation.name == "selection":
             continue
         elif operation.name == IMMIGRANT:
