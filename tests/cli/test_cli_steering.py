@@ -90,6 +90,11 @@ def test_lock_errors(run_of_eight: Layout) -> None:
     everything = invoke("lock", *genes, *root_args(run_of_eight))
     assert everything.exit_code == 3 and "every gene that evolves" in everything.output
     assert not run_of_eight.locks_file.exists()
+    run_of_eight.locks_file.write_text("genes = [" + ", ".join(f'"{g}"' for g in genes) + "]\n")  # by hand
+    for args in (("children", "g0000-01"), ("cross", "g0000-01", "g0000-02")):
+        locked = invoke(*args, *root_args(run_of_eight))
+        assert locked.exit_code == 3 and "every gene that evolves is locked" in locked.output
+    assert run_of_eight.generations() == [0]
     run_of_eight.locks_file.write_text('genes = ["sea_level"]\n')
     damaged = invoke("breed", *root_args(run_of_eight))
     assert damaged.exit_code == 3 and "locks.toml" in damaged.output and "sea_level" in damaged.output

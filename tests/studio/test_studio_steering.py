@@ -72,6 +72,7 @@ def test_a_sweep_page_shows_one_row_by_code(authed: TestClient, studio_run: Layo
     assert "g0001-02 swept along water_level" in page
     assert page.count('class="pick"') == 3 and page.index("code 0<") < page.index("code 128<") < page.index("code 255<")
     assert authed.get("/sweep/7").status_code == 404
+    assert 'href="/sweep/2">a sweep of water_level' in authed.get("/genome/g0002-01").text
 
 
 # -- in a real browser, with real renders ----------------------------------------------------------
@@ -147,3 +148,24 @@ def test_the_levers_in_the_studio_alone(fresh: Layout, browser: Browser) -> None
         page.wait_for_url("**/genome/g0005-00", timeout=180_000)
         assert read_genome(fresh.genome_file("g0005-00")).codes == read_genome(fresh.genome_file("g0004-01")).codes
         assert len(fresh.pictures_by_id(5)) == 1
+
+
+@pytest.mark.povray
+@pytest.mark.browser
+def test_breed_these_two_on_the_compare_page(fresh: Layout, browser: Browser) -> None:
+    from terravolve.render.settings import RenderSettings
+    from terravolve.studio.server import serving_in_thread, studio_url
+
+    settings = RenderSettings(size=(32, 24), quality="draft", jobs=2)
+    with serving_in_thread(create_app(fresh, TOKEN, settings)) as port:
+        page = _open(browser, studio_url("127.0.0.1", port, TOKEN))
+        page.goto(f"http://127.0.0.1:{port}/compare?a=g0000-00&b=g0000-02")
+        page.fill("#cross-count", "2")
+        page.locator("#cross-mix").fill("1")
+        assert page.inner_text("#cross-mix-shown") == "1.00"
+        page.click("#cross-pair")
+        page.wait_for_url("**/generation/1", timeout=180_000)
+    children = read_generation(fresh, 1)
+    assert [c.origin.parents for c in children] == [("g0000-00", "g0000-02")] * 2
+    assert {op.param("mix") for c in children for op in c.origin.operations if op.name == "crossover"} == {"1.0"}
+    assert len(fresh.pictures_by_id(1)) == 2 and fresh.scores_file(1).is_file()

@@ -333,6 +333,8 @@ class GenomePage:
     share_code: str | None = None
     #: The locks file's problem, if it cannot be read (the genes table then shows no locks).
     locks_problem: str | None = None
+    #: The gene a sweep varied to make it (its generation is then a sweep's row), else None.
+    swept: str | None = None
 
 
 def _range(spec: GeneSpec) -> str:
@@ -401,7 +403,13 @@ def genome_page(layout: Layout, gid: str, read: GenomeReader = read_genome) -> G
                       gene_rows(genome, parents, marks=origin_marks(genome, [p for _, p in parents]), locks=locks),
                       gid in kept, tuple(_export_link(e) for e in exports),
                       final_export(exports, pictures.get(gid)) is not None and gid in pictures, branched,
-                      share_code_or_none(genome), locks_problem)
+                      share_code_or_none(genome), locks_problem, swept_gene(genome))
+
+
+def swept_gene(genome: Genome) -> str | None:
+    from terravolve.run.steering import swept_gene as swept
+
+    return swept(genome)
 
 
 def _locks_or_problem(layout: Layout) -> tuple[tuple[str, ...], str | None]:
