@@ -63,11 +63,10 @@ def utilities(layout: Layout, generation: int) -> dict[str, float]:
     values = {}
     for gid in layout.genome_ids(generation):
         genome = read_genome(layout.genome_file(gid))
-        def gene(name: str) -> float:
-            return genome.code(name) / 255.0
+        gene = {name: genome.code(name) / 255.0 for name in ("water_level", "sun_elevation", "grass_saturation")}
         colour = min(table.raw_of(gid, "colourfulness") / 60.0, 1.0)
-        values[gid] = (0.3 * gene("water_level") + 0.3 * (1 - gene("sun_elevation"))
-                       + 0.2 * gene("grass_saturation") + 0.2 * colour)
+        values[gid] = (0.3 * gene["water_level"] + 0.3 * (1 - gene["sun_elevation"])
+                       + 0.2 * gene["grass_saturation"] + 0.2 * colour)
     return values
 
 
