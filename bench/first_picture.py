@@ -10,9 +10,10 @@ has its baseline measured in the same run: say a worktree of main and this one. 
 same generation 1 (breeding is seeded by the run).
 
 "busy" is the machine's: the share of all cores' time not idle during the command (from
-/proc/stat, so other work on the machine counts too); "own" is the command's: its CPU seconds
-and its children's (POV-Ray's) over its wall seconds times the cores. Medians of the rounds;
-the load is printed beside them.
+/proc/stat, so other work on the machine counts too); "own" is the command's: the CPU seconds
+of its whole process tree (itself, its workers, their POV-Rays: each process's last reading,
+polled with psutil) over its wall seconds times the cores. Medians of the rounds; the load is
+printed beside them.
 
 Usage: python bench/first_picture.py --tree main=/tmp/main --tree new=. [--rounds 3] [--size 320x240]
 """
@@ -21,7 +22,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import resource
 import shutil
 import statistics
 import subprocess
@@ -57,13 +57,25 @@ class Round:
 
 def one_next(tree: Path, run: Path) -> Round:
     folder = run / "renders" / "gen-0001"
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    import psutil
+
     busy0, total0 = cpu_times()
     start = time.perf_counter()
     process = subprocess.Popen([sys.executable, "-m", "terravolve", "next", "--root", str(run), "-q"],
                                env=environment(tree), stdout=subprocess.DEVNULL)
     first_file = first_picture = None
+    used: dict[int, float] = {}  # CPU seconds of every process of the tree, as last read
+    root = psutil.Process(process.pid)
     while process.poll() is None:
+        try:
+            for member in [root, *root.children(recursive=True)]:
+                try:
+                    times = member.cpu_times()
+                    used[member.pid] = times.user + times.system
+                except psutil.Error:
+                    pass
+        except psutil.Error:
+            pass
         if folder.is_dir():
             names = [p.name for p in folder.glob("g*.png")]
             now = time.perf_counter() - start
@@ -74,10 +86,9 @@ def one_next(tree: Path, run: Path) -> Round:
         time.sleep(0.02)
     wall = time.perf_counter() - start
     busy1, total1 = cpu_times()
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if process.returncode != 0:
         raise SystemExit(f"next failed with {tree}: exit {process.returncode}")
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    cpu = sum(used.values())
     cores = os.cpu_count() or 1
     return Round(first_file or wall, first_picture or wall, wall, (busy1 - busy0) / max(1, total1 - total0),
                  cpu / (wall * cores))
