@@ -123,3 +123,23 @@ def test_a_run_ranked_by_a_person_gets_the_agreement_plot(tmp_path: Path) -> Non
     write_report(unranked)
     assert not unranked.agreement_plot.exists()
     assert 'id="agreement"' not in unranked.gallery_page.read_text(encoding="utf-8")
+
+
+def test_the_picture_diversity_is_read_from_its_cache_until_a_picture_changes(own_run: Layout) -> None:
+    import json
+
+    from terravolve.core.images import write_png
+    from terravolve.report.history import generation_stats
+
+    measured = generation_stats(own_run, 1).picture_diversity
+    cache = own_run.diversity_cache_file(1)
+    data = json.loads(cache.read_text())
+    assert measured is not None and data["diversity"] == pytest.approx(measured)
+    cache.write_text(json.dumps({**data, "diversity": 0.5}))  # a figure only the cache can give
+    assert generation_stats(own_run, 1).picture_diversity == 0.5
+    gid = own_run.genome_ids(1)[4]
+    write_png(own_run.picture_file(gid), np.zeros((48, 64, 3), dtype=np.uint8))
+    again = generation_stats(own_run, 1).picture_diversity
+    assert again is not None and again != 0.5 and again != pytest.approx(measured)
+    cache.write_text("{" * 5000)  # damaged: measured again, no error
+    assert generation_stats(own_run, 1).picture_diversity == pytest.approx(again)

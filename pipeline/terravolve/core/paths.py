@@ -432,6 +432,11 @@ class Layout:
         """Raw measure values by picture content hash, so unchanged pictures are not re-measured."""
         return self.work_dir(generation) / "scores-cache.json"
 
+    def diversity_cache_file(self, generation: int) -> Path:
+        """The generation's picture diversity with the pictures' versions it was measured on, so
+        ``history`` and the report read no picture that has not changed."""
+        return self.work_dir(generation) / "diversity.json"
+
     def person_ranking_file(self, generation: int) -> Path:
         """The person's plain-text ranking: ids best first."""
         return self.render_dir(generation) / "ranking.txt"

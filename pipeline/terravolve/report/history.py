@@ -11,16 +11,19 @@ diversity.
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from terravolve.core import tables
+from terravolve.core import atomic, tables
 from terravolve.core.errors import TerravolveError
+from terravolve.core.filestat import file_version
 from terravolve.core.paths import Layout
 from terravolve.ga.diversity import gene_diversity, is_immigrant
 from terravolve.model.genome_xml import read_genome
@@ -32,7 +35,6 @@ from terravolve.rank.ranking import MEASURE as MEASURE
 from terravolve.rank.ranking import PERSON as PERSON
 from terravolve.rank.ranking import Decider, DeciderKind, read_bred_ranking
 from terravolve.render.manifest import MANIFEST_STATUSES, RenderCounts, count_renders, read_render_manifest
-from terravolve.score.diversity import picture_diversity
 from terravolve.score.measures import MEASURES, components
 from terravolve.score.scores import read_scores
 
@@ -177,14 +179,52 @@ def _gene_diversity(layout: Layout, generation: int) -> tuple[float | None, int]
     return diversity, sum(1 for g in genomes if is_immigrant(g))
 
 
+#: Bumped when the picture distance changes, so older cached figures are measured again.
+DIVERSITY_CACHE_VERSION = 1
+
+
 def _picture_diversity(layout: Layout, generation: int) -> float | None:
-    """The generation's picture diversity (None below two pictures, or when one cannot be read)."""
+    """The generation's picture diversity (None below two pictures, or when one cannot be read),
+    from the generation's cache while its pictures are unchanged (inode, size, modification time;
+    a rename or a tag keeps it)."""
     try:
         pictures = layout.pictures_by_id(generation)
         ids = set(layout.genome_ids(generation))
-        return picture_diversity([path for gid, path in sorted(pictures.items()) if gid in ids])
+        paths = [path for gid, path in sorted(pictures.items()) if gid in ids]
+        key = [[path.name, *_version(path)] for path in paths]
+        cache_file = layout.diversity_cache_file(generation)
+        cached = _cached_diversity(cache_file, key)
+        if cached is not None:
+            return cached[0]
+        from terravolve.score.diversity import picture_diversity  # reads pictures: only when needed
+
+        value = picture_diversity(paths)
     except TerravolveError:
         return None
+    if cache_file.parent.is_dir():
+        data = {"version": DIVERSITY_CACHE_VERSION, "pictures": key, "diversity": value}
+        try:
+            atomic.write_if_changed(cache_file, (json.dumps(data) + "\n").encode("utf-8"))
+        except TerravolveError:  # a read-only run: the figure is measured again next time
+            pass
+    return value
+
+
+def _version(path: Path) -> tuple[int, int, int]:
+    version = file_version(path)
+    return (0, 0, 0) if version is None else (version.inode, version.size, version.mtime_ns)
+
+
+def _cached_diversity(path: Path, key: list[list[object]]) -> tuple[float | None] | None:
+    """The cached figure as a 1-tuple when it was measured on exactly these pictures, else None."""
+    try:
+        data = json.loads(atomic.read_text(path))
+        if data.get("version") != DIVERSITY_CACHE_VERSION or data.get("pictures") != key:
+            return None
+        value = data["diversity"]
+        return (None if value is None else float(value),)
+    except (OSError, TerravolveError, ValueError, KeyError, TypeError, AttributeError, RecursionError):
+        return None  # missing or damaged: measured again
 
 
 def run_history(layout: Layout) -> list[GenerationStats]:
