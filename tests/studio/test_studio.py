@@ -76,6 +76,20 @@ def card_sources(page: str, gid: str) -> tuple[str, str]:
     return html.unescape(sheet), html.unescape(picture)
 
 
+def page_with_sheets(client: TestClient, url: str, layout: Layout, generation: int) -> str:
+    """The page once its sheets are made: the first view of a sheet not made yet shows the
+    pictures themselves (never waiting for it) and has it made in the background."""
+    import time
+
+    first = client.get(url).text
+    deadline = time.monotonic() + 60
+    while "/sheet/" not in (page := client.get(url).text):
+        assert time.monotonic() < deadline, "the sheet was never made"
+        time.sleep(0.1)
+    assert "/sheet/" not in first or first == page
+    return page
+
+
 def card_cell(page: str, gid: str) -> tuple[int, int]:
     """The column and row of the sheet a card shows."""
     card = page.split(f'id="card-{gid}"', 1)[1].split("</li>", 1)[0]
@@ -102,7 +116,10 @@ def test_a_generation_s_thumbnails_come_in_one_sheet_made_once(authed: TestClien
     from terravolve.model.genome_xml import read_genome
     from tests.helpers.report import landscape
 
-    page = authed.get("/generation/1").text
+    first = authed.get("/generation/1").text  # no sheet made yet: each card shows its picture
+    assert {card_sources(first, gid)[0] for gid in studio_run.genome_ids(1)} == {
+        card_sources(first, gid)[1] for gid in studio_run.genome_ids(1)}
+    page = page_with_sheets(authed, "/generation/1", studio_run, 1)
     sheets = {card_sources(page, gid)[0] for gid in studio_run.genome_ids(1)}
     assert len(sheets) == 1 and next(iter(sheets)).startswith("/sheet/1/0?v=")  # 16 pictures: one request
     sheet = sheets.pop()
@@ -128,7 +145,7 @@ def test_a_generation_s_thumbnails_come_in_one_sheet_made_once(authed: TestClien
     # a picture rendered again: a new address, a new sheet, the old one gone
     genome = read_genome(studio_run.genome_file("g0001-05"))
     write_png(studio_run.picture_file("g0001-02"), landscape(genome))
-    new_sheet, _ = card_sources(authed.get("/generation/1").text, "g0001-02")
+    new_sheet, _ = card_sources(page_with_sheets(authed, "/generation/1", studio_run, 1), "g0001-02")
     assert new_sheet != sheet
     assert authed.get(new_sheet).content != response.content
     assert studio_run.sheet_files(1, 0) != [made] and not made.exists()
@@ -278,7 +295,8 @@ def test_the_genes_page_marks_differences_from_the_parents(authed: TestClient, s
         assert f'href="/genome/{parent}"' in page
         parent_page = authed.get(f"/genome/{parent}").text
         assert f'href="/genome/{child.id}"' in parent_page  # a child link back
-    assert page.count("<tr") == 21 and ('class="differs"' in page)
+    genes = page.split('<table class="genes">', 1)[1].split("</table>", 1)[0]
+    assert genes.count("<tr") == 21 and ('class="differs"' in genes)
     assert authed.get(f"/compare?a={child.id}&b={child.origin.parents[0]}").status_code == 200
 
 
@@ -384,12 +402,15 @@ def test_ranking_by_keys_and_clicks_in_a_browser(served: str, studio_run: Layout
 def test_the_page_says_how_far_the_measures_agree_with_the_person(authed: TestClient, studio_run: Layout) -> None:
     from terravolve.rank.ranking import write_person_ranking
 
-    assert "Kendall" not in authed.get("/generation/1").text  # nothing ranked by a person yet
+    assert authed.get("/generation/1/agreement").json() == {"line": None}  # nothing ranked by a person yet
     for generation in (0, 1):
         write_person_ranking(studio_run, generation, studio_run.genome_ids(generation)[:3])
-    page = html.unescape(authed.get("/generation/1").text)
-    assert "Over the 2 generations you ranked, the measures agree with you (Kendall's τ" in page
-    assert "gcf τ = " in page and "your taste model, predicting each from the others: τ = " in page
+    page = authed.get("/generation/1").text
+    assert "Kendall" not in page and 'data-src="/generation/1/agreement"' in page  # fetched once it is shown
+    line = authed.get("/generation/1/agreement").json()["line"]
+    assert line.startswith("Over the 2 generations you ranked, the measures agree with you (Kendall's τ")
+    assert "gcf τ = " in line and "your taste model, predicting each from the others: τ = " in line
+    assert authed.get("/generation/9/agreement").status_code == 404
 
 
 # -- breeding, stopping, keeping and a final export in a real browser, with real renders ----------

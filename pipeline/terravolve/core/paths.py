@@ -82,6 +82,9 @@ EXPORT_PICTURE = re.compile(rf"(?P<id>{ID_TEXT})-(?P<width>[0-9]+)x(?P<height>[0
 HEIGHTMAP = "heightmap"
 SIDECAR_SUFFIX = ".json"
 MOVIE_SUFFIX = ".mp4"
+#: A fly-over's name (Layout.flyover_stem): ``g0003-07-480x270-final-flyover-4s-24fps.mp4``.
+FLYOVER_MOVIE = re.compile(rf"(?P<id>{ID_TEXT})-(?P<width>[0-9]+)x(?P<height>[0-9]+)-(?P<quality>[a-z]+)"
+                           r"-flyover-(?P<seconds>[0-9.e+-]+)s-(?P<fps>[0-9.e+-]+)fps\.mp4")
 #: What a height probe is named after: ``path``, ``trace``.
 PROBE_NAME = re.compile(r"[a-z0-9]+")
 #: The file that marks a run folder (found from any folder inside it).
@@ -551,6 +554,19 @@ class Layout:
         found = []
         for child in sorted(folder.glob(f"*{PICTURE_SUFFIX}")):
             match = EXPORT_PICTURE.fullmatch(child.name)
+            if match is not None and child.is_file():
+                found.append((child, match["id"], (int(match["width"]), int(match["height"])),
+                              match["quality"]))
+        return found
+
+    def flyover_files(self) -> list[tuple[Path, str, tuple[int, int], str]]:
+        """The fly-overs' videos: (path, id, size, quality), sorted by name (none when no folder)."""
+        folder = self.exports_dir
+        if not folder.is_dir():
+            return []
+        found = []
+        for child in sorted(folder.glob(f"*{MOVIE_SUFFIX}")):
+            match = FLYOVER_MOVIE.fullmatch(child.name)
             if match is not None and child.is_file():
                 found.append((child, match["id"], (int(match["width"]), int(match["height"])),
                               match["quality"]))

@@ -235,3 +235,8 @@ def local_threads(settings: RenderSettings, count: int) -> int:
 def list_exports(layout: Layout) -> list[Export]:
     """The run's exported pictures, sorted by name."""
     return [Export(gid, path, size, quality) for path, gid, size, quality in layout.export_files()]
+
+
+def list_flyovers(layout: Layout) -> list[Export]:
+    """The run's fly-over videos (``export --flyover``), sorted by name."""
+    return [Export(gid, path, size, quality) for path, gid, size, quality in layout.flyover_files()]

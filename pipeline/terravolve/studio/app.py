@@ -26,6 +26,7 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 from terravolve.core.errors import BusyError, TerravolveError, error_lines
 from terravolve.core.paths import (
     MAX_GENERATION,
+    MOVIE_SUFFIX,
     STUDIO_STATIC,
     STUDIO_TEMPLATES,
     Layout,
@@ -50,7 +51,7 @@ from terravolve.studio.pictures import (
     sheet_version,
 )
 from terravolve.studio.ranks import RankBook
-from terravolve.studio.steps import Breeder
+from terravolve.studio.steps import EXPORT, Breeder, JobState
 from terravolve.studio.views import (
     agreement_inputs,
     agreement_line,
@@ -59,6 +60,7 @@ from terravolve.studio.views import (
     generation_page,
     genome_page,
     keepers_page,
+    picture_url,
 )
 
 COOKIE = "terravolve_studio"
@@ -173,7 +175,7 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
     genomes = FileMemo(read_genome)
     thumbnails = Thumbnails(layout)
     sheets = Sheets(layout)
-    breeder = Breeder(layout, render, finished=sheets.prepare)
+    breeder = Breeder(layout, render, finished=sheets.prepare, freeze=book.freeze)
     static_files = FileMemo(lambda path: path.read_bytes())
     agreements: Memo[str | None] = Memo(1)
 
@@ -207,8 +209,19 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
         number = request.path_params["number"]
         if number not in layout.generations():
             return PlainTextResponse(f"404: no generation {number}\n", 404)
-        return page("generation", await run_in_threadpool(functools.partial(generation_page, layout, number, read=genomes,
-                                                                                 agreement=agreement)))
+        view = await run_in_threadpool(functools.partial(
+            generation_page, layout, number, read=genomes, ready=sheets.ready, frozen=book.frozen))
+        if any(card.cell is None and card.src is not None for card in view.cards):
+            sheets.prepare_soon(number)  # the pictures themselves this time; the sheets from the next
+        return page("generation", view)
+
+    async def agreement_of(request: Request) -> Response:
+        """The agreement line, asked for by the page once it is shown (it fits taste models: never
+        on the page's own way)."""
+        if request.path_params["number"] not in layout.generations():
+            return PlainTextResponse("404: no such generation\n", 404)
+        line = await run_in_threadpool(agreement, layout)
+        return JSONResponse({"line": line}, headers={"Cache-Control": "no-store"})
 
     async def genome(request: Request) -> Response:
         gid = genome_id_of(request.path_params["gid"])
@@ -272,13 +285,15 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
         return bytes_response(request, data, "image/jpeg", version, modified)
 
     async def export(request: Request) -> Response:
-        from terravolve.export.picture import list_exports
+        from terravolve.export.picture import list_exports, list_flyovers
 
-        found = servable(layout, {e.path.name: e.path for e in list_exports(layout)}.get(request.path_params["name"]))
+        name = request.path_params["name"]
+        listed = {e.path.name: e.path for e in [*list_exports(layout), *list_flyovers(layout)]}
+        found = servable(layout, listed.get(name))
         version = picture_version(found)
         if found is None or version is None:
             return PlainTextResponse("404: no export of that name\n", 404)
-        return file_response(request, found, "image/png", version)
+        return file_response(request, found, "video/mp4" if name.endswith(MOVIE_SUFFIX) else "image/png", version)
 
     async def favicon(request: Request) -> Response:
         return Response(FAVICON, media_type="image/svg+xml", headers={"Cache-Control": "private, max-age=86400"})
@@ -358,12 +373,36 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
     async def stop(request: Request) -> Response:
         return JSONResponse(breeder.stop().to_dict())
 
+    def rendered_so_far(state: JobState) -> list[dict[str, str]]:
+        """The pictures of the generation a running breed makes, as they are in its folder now (each
+        as soon as it is there, in whatever order the render stage writes them)."""
+        if not state.running or state.kind == EXPORT or state.frozen is None:
+            return []
+        generation = layout.latest_generation()
+        if generation <= state.frozen:  # not bred yet: the generation bred from is being scored
+            return []
+        try:
+            pictures = layout.pictures_by_id(generation)
+        except TerravolveError:  # two files naming one id, half-way through a rename: next time
+            return []
+        found = []
+        for gid in sorted(pictures):
+            src = picture_url(gid, servable(layout, pictures[gid]))
+            if src is not None:
+                found.append({"id": gid, "src": src})
+        return found
+
     async def job(request: Request) -> Response:
-        return JSONResponse(breeder.state().to_dict(), headers={"Cache-Control": "no-store"})
+        state = breeder.state()
+        answer = state.to_dict()
+        answer["pictures"] = await run_in_threadpool(rendered_so_far, state)
+        answer["latest"] = layout.latest_generation()
+        return JSONResponse(answer, headers={"Cache-Control": "no-store"})
 
     routes = [
         Route("/", home),
         Route("/generation/{number:int}", generation),
+        Route("/generation/{number:int}/agreement", agreement_of),
         Route("/genome/{gid}", genome),
         Route("/compare", compare),
         Route("/final/{gid}", final),
@@ -388,4 +427,5 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
     app.state.layout = layout
     app.state.thumbnails = thumbnails
     app.state.sheets = sheets
+    app.state.book = book
     return app

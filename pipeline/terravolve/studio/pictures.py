@@ -22,6 +22,7 @@ import hashlib
 import logging
 import os
 import stat
+import threading
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from email.utils import formatdate
@@ -107,7 +108,33 @@ def file_response(request: Request, path: Path, media_type: str, version: str) -
         data = atomic.read_regular(path, follow=False)
     except (OSError, TerravolveError):
         return Response("404: no such file\n", status_code=404, media_type="text/plain")
+    headers["Accept-Ranges"] = "bytes"
+    wanted = byte_range(request.headers.get("range", ""), len(data))
+    if wanted is not None:  # a video player asks for parts (to seek)
+        start, end = wanted
+        if start >= len(data):
+            return Response(status_code=416, headers={**headers, "Content-Range": f"bytes */{len(data)}"})
+        headers["Content-Range"] = f"bytes {start}-{end}/{len(data)}"
+        return Response(data[start:end + 1], status_code=206, media_type=media_type, headers=headers)
     return Response(data, media_type=media_type, headers=headers)
+
+
+def byte_range(header: str, size: int) -> tuple[int, int] | None:
+    """The first and last byte of a Range header's single range (``bytes=0-``, ``bytes=100-199``,
+    ``bytes=-500``), the last cut to the file; None for no header, or one this does not answer
+    with a part (several ranges: the whole file is sent)."""
+    unit, _, spec = header.strip().partition("=")
+    if unit.strip().lower() != "bytes" or "," in spec or "-" not in spec:
+        return None
+    first, _, last = (part.strip() for part in spec.partition("-"))
+    if not (first.isdigit() or last.isdigit()) or (first and not first.isdigit()) or (last and not last.isdigit()):
+        return None
+    if not first:  # the last N bytes
+        count = int(last)
+        return (max(0, size - count), size - 1) if count else None
+    start = int(first)
+    end = min(int(last), size - 1) if last else size - 1
+    return (start, end) if end >= start or start >= size else None
 
 
 def bytes_response(request: Request, data: bytes, media_type: str, version: str, modified: float) -> Response:
@@ -247,6 +274,26 @@ class Sheets:
     def __init__(self, layout: Layout, size: int = 64) -> None:
         self.layout = layout
         self._memo: Memo[bytes | None] = Memo(size)
+        self._making: set[int] = set()
+        self._making_lock = threading.Lock()
+
+    def prepare_soon(self, generation: int) -> threading.Thread | None:
+        """Make a generation's sheets in a background thread (one at a time per generation: None when
+        one is at it already); a page that showed its pictures instead shows the sheets next time."""
+        with self._making_lock:
+            if generation in self._making:
+                return None
+            self._making.add(generation)
+
+        def make() -> None:
+            try:
+                self.prepare(generation)
+            finally:
+                with self._making_lock:
+                    self._making.discard(generation)
+        thread = threading.Thread(target=make, name=f"studio-sheets-{generation}", daemon=True)
+        thread.start()
+        return thread
 
     def cells(self, generation: int, block: int) -> list[tuple[str, Path | None]]:
         from terravolve.report.gather import generation_pictures
@@ -258,6 +305,14 @@ class Sheets:
     def kept(self, generation: int, block: int, version: str) -> tuple[bool, bytes | None]:
         """``(True, sheet)`` when it is in memory already (no file is touched), else ``(False, None)``."""
         return self._memo.kept((generation, block), version)
+
+    def ready(self, generation: int, block: int, version: str) -> bool:
+        """Whether the sheet is made at this version (in memory, or its file on disk): a page shows
+        its cells only then, and the pictures themselves until it is."""
+        found, data = self.kept(generation, block, version)
+        if found:
+            return data is not None
+        return self.layout.sheet_file(generation, block, version).is_file()
 
     def get(self, generation: int, block: int, cells: Sequence[tuple[str, Path | None]],
             version: str) -> bytes | None:

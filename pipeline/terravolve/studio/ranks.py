@@ -12,7 +12,7 @@ from __future__ import annotations
 import threading
 
 from terravolve.core import atomic
-from terravolve.core.errors import LayoutError, RankingError, TerravolveError
+from terravolve.core.errors import BusyError, LayoutError, RankingError, TerravolveError
 from terravolve.core.paths import Layout
 from terravolve.rank.ranking import Ranking, generation_ranking, parse_ranking_text, write_person_ranking
 
@@ -45,8 +45,24 @@ class RankBook:
         self.layout = layout
         self._history: dict[int, list[list[str]]] = {}
         self._lock = threading.Lock()
+        self._frozen: int | None = None
+
+    def freeze(self, generation: int | None) -> None:
+        """Refuse edits of ``generation`` and every later one (a breed runs from it), or, given None,
+        take them again. Waits for an edit being written, so a breed that starts after this
+        reads the ranking as it will stay."""
+        with self._lock:
+            self._frozen = generation
+
+    @property
+    def frozen(self) -> int | None:
+        """The generation whose ranks are frozen (and every later one's), if any."""
+        return self._frozen
 
     def _check_open(self, generation: int) -> None:
+        if self._frozen is not None and generation >= self._frozen:
+            raise BusyError(f"generation {generation}'s ranks are frozen while a breed runs from "
+                            f"generation {self._frozen}; rank again when it is done")
         if self.layout.bred_ranking_file(generation).is_file():
             raise LayoutError(f"generation {generation} was bred from already; its ranking is kept "
                               "as it was", self.layout.bred_ranking_file(generation))

@@ -62,10 +62,33 @@ def listening_socket(host: str, port: int) -> socket.socket:
     return sock
 
 
+#: How many ports after a busy default one a studio tries before it takes any free one.
+NEXT_PORTS = 10
+
+
+def first_free_socket(host: str, port: int) -> tuple[socket.socket, bool]:
+    """A socket listening on ``port``, or, when that one is busy, on one of the next NEXT_PORTS,
+    else on any free port; with whether it is on ``port`` itself.
+
+    Raises:
+        BusyError: the address is not this machine's (no port of it can be listened on).
+    """
+    try:
+        return listening_socket(host, port), True
+    except BusyError:
+        if not 0 < port:
+            raise
+    for other in [*range(port + 1, min(port + NEXT_PORTS, 65535) + 1), 0]:
+        try:
+            return listening_socket(host, other), False
+        except BusyError:
+            if other == 0:
+                raise
+    raise AssertionError("unreachable")  # pragma: no cover - the loop ends on port 0
+
+
 def free_port(host: str) -> int:
     """A port nobody listens on now (for ``--port 0``)."""
-    import socket
-
     family = socket.AF_INET6 if ":" in host else socket.AF_INET
     with socket.socket(family, socket.SOCK_STREAM) as probe:
         probe.bind((host, 0))
@@ -73,14 +96,23 @@ def free_port(host: str) -> int:
 
 
 def serve(layout: Layout, *, host: str = LOOPBACK, port: int = DEFAULT_PORT, open_browser: bool = True,
-          render: RenderSettings = RenderSettings(), echo: Callable[[str], None] = print) -> None:
-    """Run the studio until interrupted; prints (and opens) its address with the token."""
+          render: RenderSettings = RenderSettings(), echo: Callable[[str], None] = print,
+          any_port: bool = False, warn: Callable[[str], None] = print) -> None:
+    """Run the studio until interrupted; prints (and opens) its address with the token.
+
+    A busy ``port`` is an error (BusyError, before anything is printed), unless ``any_port``
+    (the port was not asked for: another studio has the default one): then the next free
+    port is taken, and ``warn`` says so."""
     import uvicorn
 
     from terravolve.studio.app import create_app
 
     layout.latest_generation()  # a folder without a run fails here, with the CLI's message
-    sock = listening_socket(host, port)  # a busy port fails here, before any address is shown
+    # a busy port fails here (or another is taken), before any address is shown
+    sock, asked = first_free_socket(host, port) if any_port else (listening_socket(host, port), True)
+    if not asked:
+        warn(f"terravolve: warning: port {port} is in use (another studio?); this one listens on "
+             f"{sock.getsockname()[1]} (--port chooses)")
     port = int(sock.getsockname()[1])
     token = new_token()
     app = create_app(layout, token, render, host=host)
@@ -99,6 +131,15 @@ def serve(layout: Layout, *, host: str = LOOPBACK, port: int = DEFAULT_PORT, ope
     finally:
         sock.close()
         app.state.breeder.stop()
+        end_render_workers()
+
+
+def end_render_workers() -> None:
+    """End the render workers a breed of this process started (joblib keeps its loky pool for
+    reuse), so none outlives the studio and no semaphore of theirs is left behind."""
+    from terravolve.render.backends import shutdown_local_workers
+
+    shutdown_local_workers()
 
 
 @contextmanager
@@ -119,3 +160,4 @@ def serving_in_thread(app: Any, host: str = LOOPBACK) -> Iterator[int]:
     finally:
         server.should_exit = True
         thread.join(10)
+        end_render_workers()

@@ -55,6 +55,8 @@ class JobState:
     error: list[str] = field(default_factory=list)
     #: Bumped at every start, so a page tells a new step's end from an old one's.
     serial: int = 0
+    #: The generation a breed runs from: its ranks (and every later one's) are frozen until it ends.
+    frozen: int | None = None
 
     def to_dict(self) -> dict[str, object]:
         return asdict(self)
@@ -64,9 +66,13 @@ class Breeder:
     """Runs one breeding step at a time for a run folder, in a background thread."""
 
     def __init__(self, layout: Layout, render: RenderSettings,
-                 finished: Callable[[int], None] | None = None) -> None:
+                 finished: Callable[[int], None] | None = None,
+                 freeze: Callable[[int | None], None] | None = None) -> None:
         self.layout = layout
         self.render = render
+        #: Called with the generation a breed runs from before it starts, and with None when it
+        #: ends (the studio's RankBook.freeze: no rank changes under a breed).
+        self.freeze = freeze
         #: Called with the generation a step ends on, before the step says it is done (the studio
         #: makes that generation's thumbnails then, so the page it opens comes at once).
         self.finished = finished
@@ -98,7 +104,8 @@ class Breeder:
     def start_next(self, measure: str | None = None) -> JobState:
         """Breed the next generation from the person's ranking, render and score it (``terravolve next``)."""
         return self._start(NEXT, lambda: next_generation(self.layout, measure=measure, render=self.render,
-                                                         progress=False, watch=self._watch))
+                                                         progress=False, watch=self._watch),
+                           frozen=self.layout.latest_generation())
 
     def start_export(self, gid: str) -> JobState:
         """Render a genome at the run's size in final quality into exports/ (``terravolve export``),
@@ -122,7 +129,7 @@ class Breeder:
             plan = evolve(self.layout, generations, measure, self.render, progress=False,
                           watch=self._watch, should_stop=self._stop.is_set)
             return self.layout.latest_generation() if not plan.finished else plan.target
-        return self._start(AUTOPILOT, run)
+        return self._start(AUTOPILOT, run, frozen=self.layout.latest_generation())
 
     def stop(self) -> JobState:
         """Ask the autopilot to stop after the generation it is rendering."""
@@ -139,13 +146,15 @@ class Breeder:
             thread.join(timeout)
 
     def _start(self, kind: StepKind, work: Callable[[], int | tuple[int, str]], generation: int | None = None,
-               total: int = 0) -> JobState:
+               total: int = 0, frozen: int | None = None) -> JobState:
         with self._lock:
             if self._state.running:
                 raise BusyError(f"a {self._state.kind} step is running; wait for it, or stop it")
+            if frozen is not None and self.freeze is not None:
+                self.freeze(frozen)  # before the step reads the ranking: a rank from now on is refused
             self._stop.clear()
             self._state = JobState(kind, running=True, generation=generation, total=total,
-                                   serial=self._state.serial + 1)
+                                   serial=self._state.serial + 1, frozen=frozen)
             self._thread = threading.Thread(target=self._run, args=(work,), name=f"studio-{kind}",
                                             daemon=True)
             self._thread.start()
@@ -153,18 +162,25 @@ class Breeder:
 
     def _run(self, work: Callable[[], int | tuple[int, str]]) -> None:
         try:
+            changes = self._work(work)
+        finally:
+            if self._state.frozen is not None and self.freeze is not None:
+                self.freeze(None)  # the ranks are free again before the page hears the step ended
+        self._update(running=False, stopping=False, frozen=None, **changes)
+
+    def _work(self, work: Callable[[], int | tuple[int, str]]) -> dict[str, object]:
+        """Runs the step; what its end changes in the state (its result, or its error)."""
+        try:
             result = work()
         except TerravolveError as exc:
-            self._update(running=False, stopping=False, error=error_lines(exc))
+            return {"error": error_lines(exc)}
         except Exception as exc:  # shown in the page, never swallowed; the traceback goes to the log
             log.exception("breeding failed")
-            self._update(running=False, stopping=False,
-                         error=error_lines(f"internal error: {type(exc).__name__}: {exc}"))
-        else:
-            number, opens = result if isinstance(result, tuple) else (result, f"/generation/{result}")
-            if self.finished is not None:
-                try:
-                    self.finished(number)
-                except Exception:  # thumbnails are made on demand too: the step still succeeded
-                    log.exception("preparing generation %d's thumbnails failed", number)
-            self._update(running=False, stopping=False, result=number, opens=opens)
+            return {"error": error_lines(f"internal error: {type(exc).__name__}: {exc}")}
+        number, opens = result if isinstance(result, tuple) else (result, f"/generation/{result}")
+        if self.finished is not None:
+            try:
+                self.finished(number)
+            except Exception:  # thumbnails are made on demand too: the step still succeeded
+                log.exception("preparing generation %d's thumbnails failed", number)
+        return {"result": number, "opens": opens}

@@ -4,12 +4,12 @@ two pictures side by side, the favourites and the exports."""
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from terravolve.core.errors import TerravolveError, error_lines
 from terravolve.core.paths import Layout, is_genome_id, parse_genome_id
-from terravolve.export.picture import Export, list_exports
+from terravolve.export.picture import Export, list_exports, list_flyovers
 from terravolve.model.genes import GeneSpec, display_value
 from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome
@@ -59,6 +59,8 @@ class Card:
     #: The grid shows the thumbnail as this cell of the sheet at ``sheet`` (None: no picture).
     cell: Cell | None = None
     sheet: str | None = None
+    #: The quality it was rendered in (renders.tsv), so the large view scales a draft's pixels crisply.
+    quality: str | None = None
 
 
 @dataclass(frozen=True)
@@ -72,8 +74,8 @@ class GenerationPage:
     measure: str | None
     problems: list[str]
     cards: list[Card]
-    #: How far the measures and the taste model agree with the person (None: nothing ranked by a person).
-    agreement: str | None = None
+    #: The generation whose ranks are frozen while a breed runs from it (and those after it).
+    frozen: bool = False
 
 
 def sheet_url(generation: int, block: int, version: str | None) -> str | None:
@@ -81,15 +83,22 @@ def sheet_url(generation: int, block: int, version: str | None) -> str | None:
     return versioned(f"/sheet/{generation}/{block}", version)
 
 
-def sheets_of(g: Generation) -> dict[str, tuple[Cell, str]]:
-    """Genome id → its cell and the address of its sheet, for the ids that have a picture."""
+#: Whether sheet ``block`` of a generation is made at a version (studio.pictures.Sheets.ready).
+SheetReady = Callable[[int, int, str], bool]
+
+
+def sheets_of(g: Generation, ready: SheetReady | None = None) -> dict[str, tuple[Cell, str]]:
+    """Genome id → its cell and the address of its sheet, for the ids that have a picture (and, given
+    ``ready``, whose sheet is made: a card of a sheet not made yet shows its picture itself, so a
+    page never waits for a sheet to be made)."""
     found: dict[str, tuple[Cell, str]] = {}
     urls: dict[int, str | None] = {}
     for index, gid in enumerate(g.ids):
         cell = sheet_cell(index)
         if cell.block not in urls:
-            urls[cell.block] = sheet_url(g.number, cell.block,
-                                         sheet_version(sheet_pictures(g.ids, g.pictures, cell.block)))
+            version = sheet_version(sheet_pictures(g.ids, g.pictures, cell.block))
+            made = version is not None and (ready is None or ready(g.number, cell.block, version))
+            urls[cell.block] = sheet_url(g.number, cell.block, version) if made else None
         url = urls[cell.block]
         if url is not None and picture_version(g.pictures.get(gid)) is not None:
             found[gid] = (cell, url)
@@ -97,7 +106,7 @@ def sheets_of(g: Generation) -> dict[str, tuple[Cell, str]]:
 
 
 def _card(g: Generation, gid: str, kept: set[str] | frozenset[str] = frozenset(),
-          sheets: dict[str, tuple[Cell, str]] | None = None) -> Card:
+          sheets: dict[str, tuple[Cell, str]] | None = None, qualities: dict[str, str] | None = None) -> Card:
     picture = g.pictures.get(gid)
     entry = g.ranking.entries.get(gid)
     by_person = entry is not None and entry.decider.by_person
@@ -107,12 +116,29 @@ def _card(g: Generation, gid: str, kept: set[str] | frozenset[str] = frozenset()
                 entry.rank if entry is not None else None,
                 "" if entry is None else entry.decider.label,
                 g.scores.rank_of(gid) if g.scores is not None and gid in g.scores.ids else None,
-                score_parts(g, gid), g.parents.get(gid, ()), gid in kept, cell, sheet)
+                score_parts(g, gid), g.parents.get(gid, ()), gid in kept, cell, sheet,
+                (qualities or {}).get(gid))
+
+
+def rendered_qualities(layout: Layout, generation: int) -> dict[str, str]:
+    """Genome id → the quality its picture was rendered in, as the render manifest records it (none
+    when it records none: no manifest, one of format 1, a damaged one)."""
+    from terravolve.render.manifest import read_render_manifest
+
+    try:
+        entries = read_render_manifest(layout, generation) or []
+    except TerravolveError:
+        return {}
+    return {entry.id: entry.quality for entry in entries if entry.quality}
 
 
 def generation_page(layout: Layout, number: int, *, read: GenomeReader = read_genome,
-                    agreement: Callable[[Layout], str | None] | None = None) -> GenerationPage:
-    """A generation's grid: in id order while it can be ranked (cards stay put), else best first."""
+                    ready: SheetReady | None = None, frozen: int | None = None) -> GenerationPage:
+    """A generation's grid: in id order while it can be ranked (cards stay put), else best first.
+
+    The agreement line is not on it (it fits taste models: the page fetches it afterwards,
+    agreement_line); ``frozen`` is the generation a breed runs from, whose ranks (and those of
+    every later one) cannot change until it ends."""
     g = gather_generation(layout, number, read)
     generations = layout.generations()
     editable = not layout.bred_ranking_file(number).is_file()
@@ -121,10 +147,12 @@ def generation_page(layout: Layout, number: int, *, read: GenomeReader = read_ge
     kept, keep_problem = favourites_or_none(layout)
     if keep_problem is not None:
         problems += error_lines(keep_problem)
-    sheets = sheets_of(g)
+    sheets = sheets_of(g, ready)
+    qualities = rendered_qualities(layout, number)
     return GenerationPage(number, generations, generations[-1], editable, ranking_summary(g),
                           None if g.scores is None else g.scores.measure, problems,
-                          [_card(g, gid, kept, sheets) for gid in order], (agreement or agreement_line)(layout))
+                          [_card(g, gid, kept, sheets, qualities) for gid in order],
+                          editable and frozen is not None and number >= frozen)
 
 
 def agreement_line(layout: Layout) -> str | None:
@@ -220,6 +248,8 @@ class GenomePage:
     has_final: bool = False
     #: ``g0003-07 of run /runs/a`` for a genome copied from outside the run (a branch).
     branched: str | None = None
+    #: The quality its picture was rendered in (None: unknown).
+    quality: str | None = None
 
 
 def _range(spec: GeneSpec) -> str:
@@ -283,7 +313,8 @@ def genome_page(layout: Layout, gid: str, read: GenomeReader = read_genome) -> G
                       _children(layout, gid, generation, read, branched is not None),
                       gene_rows(genome, parents),
                       gid in kept, tuple(_export_link(e) for e in exports),
-                      final_export(exports, pictures.get(gid)) is not None and gid in pictures, branched)
+                      final_export(exports, pictures.get(gid)) is not None and gid in pictures, branched,
+                      rendered_quality(layout, gid))
 
 
 @dataclass(frozen=True)
@@ -293,6 +324,8 @@ class Side:
     id: str
     src: str | None
     label: str
+    #: The quality of the picture (None: unknown), for the large view's scaling.
+    quality: str | None = None
 
 
 @dataclass(frozen=True)
@@ -311,7 +344,7 @@ def compare_page(layout: Layout, left: str, right: str, *, read: GenomeReader = 
     """Two genomes side by side: pictures, and the genes of the left against the right."""
     a, b = genome_page(layout, left, read), genome_page(layout, right, read)
     rows = gene_rows(read(layout.genome_file(left)), [(right, read(layout.genome_file(right)))])
-    return ComparePage(f"{left} and {right}", (Side(left, a.src, left), Side(right, b.src, right)),
+    return ComparePage(f"{left} and {right}", (Side(left, a.src, left, a.quality), Side(right, b.src, right, b.quality)),
                        rows, a.generations, a.latest, a.generation)
 
 
@@ -333,14 +366,7 @@ def final_export(exports: Sequence[Export], picture: Path | None) -> Export | No
 def rendered_quality(layout: Layout, gid: str) -> str | None:
     """The quality the genome's picture was rendered in, as the render manifest records it; None when
     it records none (no manifest, one of format 1, a failed render, or a damaged manifest)."""
-    from terravolve.render.manifest import read_render_manifest
-
-    generation, _ = parse_genome_id(gid)
-    try:
-        entries = read_render_manifest(layout, generation) or []
-    except TerravolveError:
-        return None
-    return next((entry.quality for entry in entries if entry.id == gid), None)
+    return rendered_qualities(layout, parse_genome_id(gid)[0]).get(gid)
 
 
 def final_page(layout: Layout, gid: str, read: GenomeReader = read_genome) -> ComparePage | None:
@@ -353,16 +379,16 @@ def final_page(layout: Layout, gid: str, read: GenomeReader = read_genome) -> Co
     final = final_export([e for e in list_exports(layout) if e.id == gid], picture)
     if picture is None or final is None:
         return None
+    quality = rendered_quality(layout, gid)
     try:
         size = image_size(picture)
-        quality = rendered_quality(layout, gid)
         evolved = f"as evolved{'' if quality is None else f' ({quality})'}, {format_size(size)}"
     except TerravolveError as exc:
         evolved = f"as evolved ({exc.message})"
     generations = layout.generations()
     return ComparePage(f"{gid}: as evolved and final",
-                       (Side(gid, picture_url(gid, picture), evolved),
-                        Side(gid, export_url(final), f"final export, {format_size(final.size)}")),
+                       (Side(gid, picture_url(gid, picture), evolved, quality),
+                        Side(gid, export_url(final), f"final export, {format_size(final.size)}", final.quality)),
                        [], generations, generations[-1], generation)
 
 
@@ -373,6 +399,8 @@ class Keeper:
     id: str
     thumb: str | None
     exports: tuple[ExportLink, ...]
+    #: Its fly-over videos (``export --flyover``).
+    flyovers: tuple[ExportLink, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -383,6 +411,8 @@ class KeepersPage:
     #: Exports of genomes that are not (or no longer) favourites.
     others: list[ExportLink]
     problems: list[str]
+    #: Every fly-over video of the run, favourite or not.
+    flyovers: list[ExportLink] = field(default_factory=list)
 
 
 def keepers_page(layout: Layout) -> KeepersPage:
@@ -395,6 +425,7 @@ def keepers_page(layout: Layout) -> KeepersPage:
     except TerravolveError as exc:
         kept, problems = [], error_lines(exc)
     exports = [_export_link(e) for e in list_exports(layout)]
+    flyovers = [_export_link(e) for e in list_flyovers(layout)]
     keepers = []
     for gid in kept:
         generation, _ = parse_genome_id(gid)
@@ -402,7 +433,8 @@ def keepers_page(layout: Layout) -> KeepersPage:
             picture = layout.pictures_by_id(generation).get(gid) if generation in layout.generations() else None
         except TerravolveError:
             picture = None
-        keepers.append(Keeper(gid, thumbnail_url(gid, picture), tuple(e for e in exports if e.id == gid)))
+        keepers.append(Keeper(gid, thumbnail_url(gid, picture), tuple(e for e in exports if e.id == gid),
+                              tuple(f for f in flyovers if f.id == gid)))
     generations = layout.generations()
     return KeepersPage(generations, generations[-1], keepers, [e for e in exports if e.id not in kept],
-                       problems)
+                       problems, flyovers)
