@@ -14,7 +14,7 @@ Each part prints the seconds it took and the load average, for the README's figu
 * ``flyover``: four frames of its fly-over, 0, 10, 20 and 30 km, 480x270 final
   (flyover-<id>-480x270-<n>.png);
 * ``studio``: the studio on the run's last generation in Chromium, through Playwright, with the
-  best two kept as favourites (studio.png);
+  best two kept as favourites (studio.png), and the large view of its best (studio-large.png);
 * ``gallery``: the run's gallery page in Chromium (gallery.png);
 * ``explorer``: 16 random explorer genomes (seed 11) as 320x240 drafts, the report's contact
   sheet (explorer-generation0.png);
@@ -209,6 +209,15 @@ def gallery(run: Layout, work: Path) -> None:
     put(shot, "gallery.png")
 
 
+def poll(page: object, function: str, timeout: float = 60.0) -> None:
+    """Wait until ``function`` (JavaScript) is true in the page, asking it with evaluate()."""
+    deadline = time.monotonic() + timeout
+    while not page.evaluate(function):  # type: ignore[attr-defined]
+        if time.monotonic() > deadline:
+            raise SystemExit(f"the studio page never satisfied {function}")
+        time.sleep(0.1)
+
+
 def studio(run: Layout, work: Path) -> None:
     from playwright.sync_api import sync_playwright
 
@@ -225,10 +234,18 @@ def studio(run: Layout, work: Path) -> None:
             page = browser.new_page(viewport={"width": 1400, "height": 1000})
             page.goto(studio_url("127.0.0.1", port, token))
             page.wait_for_selector(".card img")
-            # a function, not an expression: the studio's Content-Security-Policy forbids eval
-            page.wait_for_function("() => [...document.querySelectorAll('.card img')]"
-                                   ".every(i => i.complete && i.naturalWidth > 0)")
+            # polled with evaluate: Playwright's wait_for_function evals its text in the page, which
+            # the studio's Content-Security-Policy (no 'unsafe-eval') forbids, so it never returned
+            poll(page, "() => [...document.querySelectorAll('.card img')].every(i => i.complete && i.naturalWidth > 0)")
             page.screenshot(path=str(work / "studio.png"))
+            # the large view of the measure's best, filling the window
+            best = table.ranked_ids()[0] if table is not None else None
+            if best is not None:
+                page.click(f"#card-{best} .thumb")
+                poll(page, "() => { const i = document.getElementById('large-picture'); "
+                           "return i.complete && i.naturalWidth > 0; }")
+                page.screenshot(path=str(work / "studio-large.png"))
+                put(work / "studio-large.png", "studio-large.png")
         finally:
             browser.close()
     put(work / "studio.png", "studio.png")

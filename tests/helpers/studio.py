@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import time
+from typing import Any
+
 from tests.helpers.browser import find_chromium
 
 TOKEN = "test-token"
@@ -12,3 +15,17 @@ CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-backg
 def chromium() -> str:
     """The Chromium the studio's browser tests open it in (skips the test when there is none)."""
     return find_chromium("studio")
+
+
+def wait_until(page: Any, function: str, timeout: float = 30.0, arg: object = None) -> Any:
+    """Poll ``function`` (JavaScript, a function) in the page until it returns something truthy, and
+    return that. Not Playwright's wait_for_function: that evals its text inside the page, which
+    the studio's Content-Security-Policy (no 'unsafe-eval') forbids; evaluate() is not eval."""
+    deadline = time.monotonic() + timeout
+    while True:
+        found = page.evaluate(function, arg)
+        if found:
+            return found
+        if time.monotonic() > deadline:
+            raise AssertionError(f"the page never satisfied {function}")
+        time.sleep(0.05)

@@ -18,7 +18,7 @@ from terravolve.core.paths import Layout
 from terravolve.rank.ranking import generation_ranking
 from terravolve.render.settings import RenderSettings
 from terravolve.studio.app import TOKEN_HEADER, create_app
-from tests.helpers.studio import CHROMIUM_ARGS, TOKEN, chromium
+from tests.helpers.studio import CHROMIUM_ARGS, TOKEN, chromium, wait_until
 
 if TYPE_CHECKING:
     from playwright.sync_api import Browser, Page
@@ -472,8 +472,8 @@ def test_breed_in_a_browser_shows_progress_then_the_new_generation(fresh: Layout
         page.click("#breed-next")
         page.wait_for_url("**/generation/1", timeout=120_000)
         page.wait_for_selector("#card-g0001-02 img")
-        page.wait_for_function("() => Array.from(document.querySelectorAll('.card img'))"
-                               ".filter(i => i.complete && i.naturalWidth > 0).length === 3")
+        wait_until(page, "() => Array.from(document.querySelectorAll('.card img'))"
+                         ".filter(i => i.complete && i.naturalWidth > 0).length === 3")
         assert page.inner_text("h1").startswith("Generation 1")
     assert any(s.startswith("breeding: generation ") and " of 3 pictures" in s for s in statuses), statuses
     assert fresh.latest_generation() == 1 and len(fresh.pictures_by_id(1)) == 3
@@ -492,15 +492,15 @@ def test_stop_ends_the_autopilot_between_generations_and_it_resumes(fresh: Layou
         page.select_option("#autopilot-measure", "gcf")
         page.click("#autopilot-start")
         page.click("#breed-stop")  # shown while it runs: it stops once generation 0 is rendered and scored
-        page.wait_for_function("() => document.getElementById('breed-status').textContent === ''",
-                               timeout=120_000)
+        wait_until(page, "() => document.getElementById('breed-status').textContent === ''", timeout=120)
         page.wait_for_url("**/generation/0")
         assert page.locator(".problem").count() == 0
     assert any("(stopping)" in s for s in statuses), statuses
     # stopped cleanly: generation 0 rendered and scored, nothing bred, the plan unfinished
     assert fresh.generations() == [0] and len(fresh.pictures_by_id(0)) == 3 and fresh.scores_file(0).is_file()
     assert "finished = false" in fresh.autopilot_file.read_text()
-    result = runner.invoke(cli, ["evolve", "--generations", "1", "--measure", "gcf", *TINY_RENDER, "-q",
+    # stopped by the person: the run is theirs again, and another measure needs no --restart
+    result = runner.invoke(cli, ["evolve", "--generations", "1", "--measure", "kolmogorov", *TINY_RENDER, "-q",
                                  "--root", str(fresh.root)])
     assert result.exit_code == 0, result.output
     assert fresh.generations() == [0, 1] and len(fresh.pictures_by_id(1)) == 3
@@ -541,8 +541,8 @@ def test_keep_high_ranks_and_a_final_beside_the_draft_in_a_browser(studio_run: L
         page.click("#keeper-g0001-12 a.id")
         page.click("button.export-final")
         page.wait_for_url("**/final/g0001-12", timeout=120_000)
-        page.wait_for_function("() => Array.from(document.querySelectorAll('.compare img'))"
-                               ".filter(i => i.complete && i.naturalWidth > 0).length === 2")
+        wait_until(page, "() => Array.from(document.querySelectorAll('.compare img'))"
+                         ".filter(i => i.complete && i.naturalWidth > 0).length === 2")
         sizes = page.eval_on_selector_all(".compare img", "imgs => imgs.map(i => [i.naturalWidth, i.naturalHeight])")
         assert sizes == [[64, 48], [32, 24]]
         assert "final export, 32x24" in page.inner_text(".compare")
