@@ -1,134 +1,175 @@
-"""How long the studio's page of a 16-picture generation takes: its HTML, and the whole page in Chromium.
+"""How long the studio's first page takes right after `terravolve studio` starts, and warm loads.
 
 Paints a run of four 16-picture generations at 320x240 (the default size; synthetic
-pictures, no POV-Ray), three of them ranked by a person (so the page's agreement
-line fits taste models, as in a real run), and serves it with uvicorn on the
-loopback. Then measures, each the median (and best) of the repeats:
+pictures, no POV-Ray), three of them ranked by a person (so the agreement line fits
+taste models, as in a real run). Then, for each checkout given with --tree (default: this
+one), alternating them round by round so the machine's load falls on each alike:
 
-- the page's HTML alone (a keep-alive HTTP client; wall and CPU time of this
-  process, which runs the server too);
-- the whole page in Debian's Chromium through Playwright, from navigation start to
-  the load event (every thumbnail's sheet fetched and decoded): the first view of a new
-  studio (no sheets made yet), with the browser's cache empty (the sheets
-  made), and warm (the browser has them);
-- for scale, the same browser loading the smallest answer the studio gives (a 404
-  page), the floor this machine sets at its present load.
+- starts `terravolve studio --no-browser --port 0` of that checkout (its own library and
+  templates) as a person does, and as soon as it prints its address opens it in a new
+  Chromium context (an empty cache): the first page after start, from navigation to the load
+  event (every picture fetched and decoded), with no sheet of thumbnails on disk (a run the
+  studio never showed) and again after a restart (its sheets made by the first);
+- in the same studio, warm: new contexts (the browser's cache empty) and one with it filled;
+- where the agreement line is fetched after the page (not in its HTML), when it showed.
 
-    PYTHONPATH=pipeline:tests python bench/studio.py [--repeats 15]
+Medians (and best) of the rounds, and the load average before and after.
+
+    python bench/studio.py [--tree main=/tmp/main-tree --tree this=.] [--rounds 5]
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import re
 import shutil
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+HERE = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(HERE))
 ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
         "--disable-component-update", "--disable-sync", "--no-first-run"]
 LOAD_TIME = "() => { const t = performance.getEntriesByType('navigation')[0]; return t.loadEventEnd - t.startTime; }"
 PAGE = 3  # the latest generation: not bred from, so it can be ranked
+WARM = 4
+
+#: Runs a checkout's command line with its own templates and profiles (an installed Terravolve
+#: would find those of the editable install it came with: this one's).
+LAUNCHER = """
+import importlib.util, sys
+tree = sys.argv[1]
+for name, folder in (("terravolve.templates", "templates"), ("terravolve.profiles", "genomes/profiles")):
+    spec = importlib.util.spec_from_file_location(name, f"{tree}/{folder}/__init__.py",
+                                                  submodule_search_locations=[f"{tree}/{folder}"])
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+sys.argv = ["terravolve", *sys.argv[2:]]
+from terravolve.cli import main
+main()
+"""
 
 
-def figures(name: str, values: list[float]) -> str:
-    return f"{name}: median {statistics.median(values):.0f} ms (best {min(values):.0f}, worst {max(values):.0f})"
+def figures(values: list[float]) -> str:
+    return f"median {statistics.median(values):.0f} ms (best {min(values):.0f}, worst {max(values):.0f})"
 
 
-def html_times(base: str, token: str, repeats: int) -> tuple[list[float], list[float]]:
-    """Wall and CPU milliseconds of GET /generation/PAGE, after one request to warm up."""
-    import httpx
-
-    from terravolve.studio.app import COOKIE
-
-    wall: list[float] = []
-    cpu: list[float] = []
-    with httpx.Client(base_url=base, cookies={COOKIE: token}) as client:
-        client.get(f"/generation/{PAGE}").raise_for_status()
-        for _ in range(repeats):
-            started, used = time.perf_counter(), time.process_time()
-            client.get(f"/generation/{PAGE}").raise_for_status()
-            wall.append((time.perf_counter() - started) * 1000)
-            cpu.append((time.process_time() - used) * 1000)
-    return wall, cpu
+def loadavg() -> str:
+    return " ".join(Path("/proc/loadavg").read_text().split()[:3])
 
 
-def load(browser: Any, base: str, token: str, url: str, times: int) -> list[float]:
-    """Load times of ``url`` in one fresh browser context (an empty cache), ``times`` times in a row."""
-    from terravolve.studio.app import COOKIE
+def start(tree: Path, root: Path) -> tuple[subprocess.Popen[str], str, float]:
+    """The studio of ``root`` started with ``tree``'s code: its process, address, and the
+    milliseconds until it printed the address."""
+    started = time.perf_counter()
+    env = {**os.environ, "PYTHONPATH": str(tree / "pipeline"), "PYTHONUNBUFFERED": "1"}
+    process = subprocess.Popen([sys.executable, "-c", LAUNCHER, str(tree), "studio", "--no-browser", "--port", "0",
+                                "--root", str(root)], stdout=subprocess.PIPE,
+                               stderr=subprocess.DEVNULL, text=True, env=env)
+    assert process.stdout is not None
+    line = process.stdout.readline()
+    found = re.search(r"http://\S+", line)
+    if found is None:
+        process.kill()
+        raise SystemExit(f"{tree}: the studio printed no address: {line!r}")
+    return process, found[0], (time.perf_counter() - started) * 1000
 
+
+def load(browser: Any, url: str, times: int = 1, agreement: bool = False) -> tuple[list[float], float | None]:
+    """Load times of ``url`` in one new context (an empty cache), ``times`` in a row; with the
+    milliseconds from the first navigation until the agreement line showed, if asked."""
     context = browser.new_context()
-    context.add_cookies([{"name": COOKIE, "value": token, "url": base}])
     page = context.new_page()
     found = []
-    for _ in range(times):
-        page.goto(base + url, wait_until="load")
+    shown = None
+    for n in range(times):
+        started = time.perf_counter()
+        page.goto(url, wait_until="load", timeout=180_000)
         found.append(page.evaluate(LOAD_TIME))
+        if agreement and n == 0:
+            deadline = time.monotonic() + 60
+            while time.monotonic() < deadline:
+                if page.evaluate("() => { const a = document.querySelector('.agreement');"
+                                 " return a !== null && !a.hidden && a.textContent.length > 0; }"):
+                    shown = (time.perf_counter() - started) * 1000
+                    break
+                time.sleep(0.02)
     loaded = page.eval_on_selector_all(".card img", "imgs => imgs.filter(i => i.complete && i.naturalWidth > 0).length")
     context.close()
-    if url == f"/generation/{PAGE}" and loaded != 16:
-        raise SystemExit(f"only {loaded} of 16 thumbnails loaded")
-    return found
+    if loaded != 16:
+        raise SystemExit(f"only {loaded} of 16 pictures loaded")
+    return found, shown
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=15)
-    repeats = parser.parse_args().repeats
+    parser.add_argument("--tree", action="append", metavar="LABEL=PATH",
+                        help="a checkout to measure (again for more; default: this one)")
+    parser.add_argument("--rounds", type=int, default=5)
+    args = parser.parse_args()
+    trees = {label: Path(path).resolve() for label, path in
+             (t.split("=", 1) for t in (args.tree or [f"this={HERE}"]))}
 
-    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
     from playwright.sync_api import sync_playwright
-    from report_helpers import make_report_run
-
-    from terravolve.studio.app import create_app
-    from terravolve.studio.server import new_token, serving_in_thread
+    from tests.helpers.report import make_report_run
 
     browser_path = shutil.which("chromium") or shutil.which("chromium-browser")
     if browser_path is None:
         sys.exit("no chromium on the PATH (Debian: apt-get install chromium)")
-    page_url = f"/generation/{PAGE}"
-    first: list[float] = []
-    cold: list[float] = []
-    warm: list[float] = []
-    floor: list[float] = []
+    first: dict[str, list[float]] = {label: [] for label in trees}
+    again: dict[str, list[float]] = {label: [] for label in trees}
+    cold: dict[str, list[float]] = {label: [] for label in trees}
+    warm: dict[str, list[float]] = {label: [] for label in trees}
+    agreement: dict[str, list[float]] = {label: [] for label in trees}
+    address: dict[str, list[float]] = {label: [] for label in trees}
     with tempfile.TemporaryDirectory() as folder:
         layout = make_report_run(Path(folder) / "run", population=16, generations=PAGE + 1,
                                  person_ranked=(0, 1, 2), size=(320, 240))
-        token = new_token()
-        print(f"load average before: {Path('/proc/loadavg').read_text().strip()}")
+        before = loadavg()
         with sync_playwright() as playwright:
             browser = playwright.chromium.launch(executable_path=browser_path, args=ARGS)
-
-            def serve(measure: Callable[[str], None]) -> None:
-                with serving_in_thread(create_app(layout, token)) as port:
-                    measure(f"http://127.0.0.1:{port}")
-
-            for _ in range(max(3, repeats // 5)):  # a new studio each time, its thumbnails not made yet
-                shutil.rmtree(layout.thumbnails_dir(PAGE), ignore_errors=True)
-                serve(lambda base: first.extend(load(browser, base, token, page_url, 1)))
-
-            def steady(base: str) -> None:
-                load(browser, base, token, page_url, 1)  # the server warmed up: thumbnails made
-                html_wall, html_cpu = html_times(base, token, repeats)
-                print(figures("page HTML, wall", html_wall) + "; " + figures("CPU", html_cpu))
-                for _ in range(repeats):
-                    empty_then_cached = load(browser, base, token, page_url, 2)
-                    cold.append(empty_then_cached[0])
-                    warm.append(empty_then_cached[1])
-                    floor.append(load(browser, base, token, "/generation/9999", 1)[0])
-
-            serve(steady)
+            for _ in range(args.rounds):
+                for label, tree in trees.items():
+                    for made in (False, True):
+                        if not made:  # a run the studio never showed: no sheet on disk, no taste model
+                            shutil.rmtree(layout.thumbnails_dir(PAGE), ignore_errors=True)
+                            layout.taste_file.unlink(missing_ok=True)
+                        process, url, printed = start(tree, layout.root)
+                        address[label].append(printed)
+                        try:
+                            times, shown = load(browser, url, agreement=True)
+                            (again if made else first)[label].extend(times)
+                            if shown is not None and not made:
+                                agreement[label].append(shown)
+                            if made:
+                                for _ in range(WARM):
+                                    empty, _ = load(browser, url)
+                                    cold[label].extend(empty)
+                                cached, _ = load(browser, url, 2)
+                                warm[label].append(cached[1])
+                        finally:
+                            process.terminate()
+                            process.wait(30)
             browser.close()
-        print(f"load average after: {Path('/proc/loadavg').read_text().strip()}")
-    print(f"studio page of 16 pictures of 320x240 in headless Chromium, navigation to load event, {repeats} repeats:")
-    print("  " + figures("first view of a new studio (thumbnails made)", first))
-    print("  " + figures("browser cache empty", cold))
-    print("  " + figures("thumbnails in the browser's cache", warm))
-    print("  " + figures("floor: a 404 page of the same server", floor))
+        after = loadavg()
+    print(f"studio page of 16 pictures of 320x240 in headless Chromium, navigation to load event, "
+          f"{args.rounds} rounds; load average before {before}, after {after}")
+    for label, tree in trees.items():
+        print(f"{label} ({tree}):")
+        print(f"  from the command to its address printed: {figures(address[label])}")
+        print(f"  first page right after start, no sheet on disk: {figures(first[label])}")
+        print(f"  first page right after a restart (sheets made): {figures(again[label])}")
+        print(f"  warm, the browser's cache empty: {figures(cold[label])}")
+        print(f"  warm, the browser's cache filled: {figures(warm[label])}")
+        if agreement[label]:
+            print(f"  the agreement line shown (fetched after the page), from navigation: {figures(agreement[label])}")
 
 
 if __name__ == "__main__":

@@ -20,10 +20,16 @@ def chromium() -> str:
 def wait_until(page: Any, function: str, timeout: float = 30.0, arg: object = None) -> Any:
     """Poll ``function`` (JavaScript, a function) in the page until it returns something truthy, and
     return that. Not Playwright's wait_for_function: that evals its text inside the page, which
-    the studio's Content-Security-Policy (no 'unsafe-eval') forbids; evaluate() is not eval."""
+    the studio's Content-Security-Policy (no 'unsafe-eval') forbids; evaluate() is not eval. A page
+    that navigates meanwhile is asked again once the next one is there."""
     deadline = time.monotonic() + timeout
     while True:
-        found = page.evaluate(function, arg)
+        try:
+            found = page.evaluate(function, arg)
+        except Exception as exc:  # the page navigated away under the call: ask the next one
+            if "context was destroyed" not in str(exc) and "navigat" not in str(exc):
+                raise
+            found = None
         if found:
             return found
         if time.monotonic() > deadline:

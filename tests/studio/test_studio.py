@@ -667,3 +667,14 @@ def test_gene_values_are_shown_to_four_digits(authed: TestClient, studio_run: La
     assert values and all("e" not in v and len(v.replace("-", "").replace(".", "").lstrip("0")) <= 5
                           for v in values), values
     assert any("." in v for v in values)  # fractions are shown, cut to four digits
+
+
+def test_a_picture_the_gallery_links_to_is_still_served(authed: TestClient, studio_run: Layout,
+                                                        tmp_path: Path) -> None:
+    picture = studio_run.picture_file("g0001-06")
+    gallery = studio_run.report_picture("g0001-06")
+    gallery.parent.mkdir(parents=True, exist_ok=True)
+    os.link(picture, gallery)  # what terravolve report makes: one name per id in report/pictures/
+    assert authed.get("/picture/g0001-06").content == picture.read_bytes()
+    os.link(picture, tmp_path / "elsewhere.png")  # a third name, outside the run: not served
+    assert authed.get("/picture/g0001-06").status_code == 404

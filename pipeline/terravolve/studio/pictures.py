@@ -34,7 +34,7 @@ from starlette.responses import Response
 from terravolve.core import atomic
 from terravolve.core.errors import TerravolveError
 from terravolve.core.filestat import file_version
-from terravolve.core.paths import Layout
+from terravolve.core.paths import Layout, id_of_picture_name
 from terravolve.studio.cache import Memo
 
 #: Thumbnails are this wide at most (the grid shows them 240-400 CSS pixels wide).
@@ -67,7 +67,19 @@ def servable(layout: Layout, path: Path | None) -> Path | None:
     except OSError:
         return None
     inside = folder == root or folder.startswith(root + os.sep)
-    return path if stat.S_ISREG(found.st_mode) and found.st_nlink == 1 and inside else None
+    return path if stat.S_ISREG(found.st_mode) and found.st_nlink == 1 + _gallery_names(layout, path, found) and inside else None
+
+
+def _gallery_names(layout: Layout, path: Path, found: os.stat_result) -> int:
+    """1 when the run's gallery (``terravolve report``) holds its own name of this picture (its
+    report/pictures/<id>.png is a hard link of it, by design), else 0."""
+    if found.st_nlink < 2 or (gid := id_of_picture_name(path.name)) is None:
+        return 0
+    try:
+        linked = layout.report_picture(gid).lstat()
+    except OSError:
+        return 0
+    return int((linked.st_dev, linked.st_ino) == (found.st_dev, found.st_ino))
 
 
 def picture_version(picture: Path | None) -> str | None:
