@@ -116,9 +116,6 @@ def test_a_generation_s_thumbnails_come_in_one_sheet_made_once(authed: TestClien
     from terravolve.model.genome_xml import read_genome
     from tests.helpers.report import landscape
 
-    first = authed.get("/generation/1").text  # no sheet made yet: each card shows its picture
-    assert {card_sources(first, gid)[0] for gid in studio_run.genome_ids(1)} == {
-        card_sources(first, gid)[1] for gid in studio_run.genome_ids(1)}
     page = page_with_sheets(authed, "/generation/1", studio_run, 1)
     sheets = {card_sources(page, gid)[0] for gid in studio_run.genome_ids(1)}
     assert len(sheets) == 1 and next(iter(sheets)).startswith("/sheet/1/0?v=")  # 16 pictures: one request
@@ -152,6 +149,16 @@ def test_a_generation_s_thumbnails_come_in_one_sheet_made_once(authed: TestClien
     # no generation, no sheet there, or not a number: 404
     assert authed.get("/sheet/7/0").status_code == 404 and authed.get("/sheet/1/1").status_code == 404
     assert authed.get("/sheet/1/..%2F..").status_code == 404
+
+
+def test_a_page_never_waits_for_a_sheet_cards_show_their_pictures_until_it_is_made(client: TestClient,
+                                                                                 studio_run: Layout) -> None:
+    first = client.get(f"/generation/1?token={TOKEN}").text  # the studio's first request: no sheet yet
+    assert not studio_run.sheet_files(1, 0) or "/sheet/" not in first
+    shown = {card_sources(first, gid)[0] for gid in studio_run.genome_ids(1)}
+    assert shown == {card_sources(first, gid)[1] for gid in studio_run.genome_ids(1)}  # each its picture
+    page = page_with_sheets(client, "/generation/1", studio_run, 1)  # made in the background meanwhile
+    assert len({card_sources(page, gid)[0] for gid in studio_run.genome_ids(1)}) == 1
 
 
 def test_thumbnails_are_made_once_and_again_for_a_new_picture(authed: TestClient, studio_run: Layout) -> None:
@@ -312,7 +319,7 @@ def test_the_genes_page_marks_differences_from_the_parents(authed: TestClient, s
         assert f'href="/genome/{parent}"' in page
         parent_page = authed.get(f"/genome/{parent}").text
         assert f'href="/genome/{child.id}"' in parent_page  # a child link back
-    genes = page.split('<table class="genes">', 1)[1].split("</table>", 1)[0]
+    genes = page.split('<table class="genes"', 1)[1].split("</table>", 1)[0]
     assert genes.count("<tr") == 21 and ('class="differs"' in genes)
     assert authed.get(f"/compare?a={child.id}&b={child.origin.parents[0]}").status_code == 200
 
