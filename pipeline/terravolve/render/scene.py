@@ -10,11 +10,11 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from decimal import ROUND_HALF_EVEN, Decimal
+from functools import cache
 from itertools import pairwise
 from pathlib import Path
 from typing import TYPE_CHECKING
-
-import numpy as np
 
 from terravolve.core import atomic
 from terravolve.core.errors import GenomeError
@@ -155,14 +155,6 @@ CLOUD_SHADE_REACH = 4000.0
 #: over the sky's colour, and the bounce light from low (this elevation, sin) opposite the
 #: sun, its strength over the sun's light.
 AMBIENT = 0.07
-#: Metres: how far the terrain's shadow copy lies under it, and its root search (its
-#: shadows' edges need no more; the terrain the camera sees is found within ACCURACY).
-SHADOW_DROP = 25.0
-SHADOW_ACCURACY = 10.0
-#: The octaves of the terrain's shadow copy: the ridges' coarse ones (see the template).
-SHADOW_OCTAVES = 3
-#: Degrees: the sun's elevation below which the terrain's shadow copy is in the scene.
-SHADOW_COPY_BELOW = 45.0
 SKY_LIGHT = 0.34
 SKY_LIGHT_TILT = 0.35
 BOUNCE_LIGHT = 0.16
@@ -214,8 +206,19 @@ def format_number(value: float) -> str:
     """A float as POV-Ray reads it: positional, 6 significant digits, no exponent."""
     if not math.isfinite(value):
         raise GenomeError(f"cannot put {value!r} into a scene")
-    text = np.format_float_positional(value, precision=6, unique=False, fractional=False, trim="-")
-    return "0" if text in ("-0", "0.", "-0.") else text.rstrip(".")
+    # the binary value's exact decimal, rounded half to even at its 6th digit: what numpy's
+    # format_float_positional(precision=6, unique=False, fractional=False) writes (1.5 million
+    # values compared, ties included), without numpy, which a scene's key would import
+    exact = Decimal(value)
+    if not exact:
+        return "0"
+    rounded = exact.quantize(Decimal(1).scaleb(exact.adjusted() - 5), rounding=ROUND_HALF_EVEN)
+    if rounded.adjusted() > exact.adjusted():  # 999999.5 rounds to 1000000: 6 digits of that
+        rounded = exact.quantize(Decimal(1).scaleb(exact.adjusted() - 4), rounding=ROUND_HALF_EVEN)
+    text = f"{rounded:f}"
+    if "." in text:
+        text = text.rstrip("0").rstrip(".")
+    return "0" if text == "-0" else text
 
 
 def format_vector(values: Sequence[float]) -> str:
@@ -425,6 +428,14 @@ def ramp_slope(z: float) -> float:
 RAMP_SAMPLES = 200
 
 
+@cache
+def _ramp_samples(z_near: float, z_far: float) -> tuple[tuple[float, float], ...]:
+    """(ramp_slope, mountain_weight) at RAMP_SAMPLES + 1 points from z_near to z_far: the same for
+    every genome, so worked out once per slice and process."""
+    zs = (z_near + (z_far - z_near) * k / RAMP_SAMPLES for k in range(RAMP_SAMPLES + 1))
+    return tuple((ramp_slope(z), mountain_weight(z)) for z in zs)
+
+
 def slope_bound(terrain_height: float, spikes: float, *, z_near: float = TERRAIN_DEPTH,
                 z_far: float = TERRAIN_DEPTH, detail: float = 1.0) -> float:
     """An envelope of the height's slope (metres per metre) between two distances.
@@ -455,8 +466,8 @@ def slope_bound(terrain_height: float, spikes: float, *, z_near: float = TERRAIN
     if z_far <= MOUNTAIN_START or z_near >= MOUNTAIN_START + MOUNTAIN_RAMP:
         mountains = mountain_weight(z_far) * steepest
     else:
-        zs = (z_near + (z_far - z_near) * k / RAMP_SAMPLES for k in range(RAMP_SAMPLES + 1))
-        mountains = max(relief * ramp_slope(z) + mountain_weight(z) * steepest for z in zs) * 1.001
+        mountains = max(relief * slope + weight * steepest
+                        for slope, weight in _ramp_samples(z_near, z_far)) * 1.001
     return mountains + lowland
 
 
@@ -571,33 +582,6 @@ def cloud_layers(altitude: float, thickness: float, density: float,
             "core_transmit": format_number(1.0 - core_opacity),
         })
     return layers
-
-
-#: The shadow copy's bounds over the terrain's: its slices are searched along the sun, and with
-#: the smoothstep ramp the near slice's copy reached 0.999 of the terrain's bound (one random
-#: genome of test_max_gradient_bounds_the_steepest_slope); 1.2 keeps it under 0.85.
-SHADOW_MARGIN = 1.2
-
-
-def shadow_gradients(terrain_height: float, spikes: float, shape: TerrainShape,
-                     extra_genes: bool = False) -> list[str]:
-    """Each terrain slice's slope bound for the shadow copy (its SHADOW_OCTAVES coarse octaves).
-
-    The terrain's own bound: scaled by the share of the ridged multifractal's slope
-    envelope in those octaves (each octave's amplitude x its signal bound x its
-    frequency), the copy's steepest slope reached 0.95 of it in one random genome's
-    slice (test_max_gradient_bounds_the_steepest_slope), so the envelope is the
-    terrain's whole one until the coarse octaves have an envelope of their own.
-    """
-    share = 1.0
-    relief = max(terrain_height, 0.0)
-    gradients = []
-    for (edge, next_edge), margin in zip(pairwise(SLICE_EDGES), slice_margins(relief, extra_genes), strict=True):
-        near = max(SLICE_EDGES[0], edge - SLICE_OVERLAP)
-        far = min(SLICE_EDGES[-1], next_edge + SLICE_OVERLAP)
-        gradients.append(terrain_gradient(relief, spikes, near, far, margin, detail=shape.detail * share))
-    # a shadow ray crosses a slice towards the sun and meets the next slice's slopes there
-    return [format_number(SHADOW_MARGIN * max(gradients[i:i + 2])) for i in range(len(gradients))]
 
 
 def terrain_bounds(terrain_height: float) -> tuple[float, float]:
@@ -746,12 +730,6 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "stand_in_span": f(terrain_top - terrain_bottom + stand_in_drop),
         "stand_in_drop": f(stand_in_drop),
         "slice_overlap": f(SLICE_OVERLAP),
-        "shadow_copy": elevation < SHADOW_COPY_BELOW,
-        "shadow_copy_below": f(SHADOW_COPY_BELOW),
-        "shadow_drop": f(SHADOW_DROP),
-        "shadow_octaves": str(min(SHADOW_OCTAVES, shape.octaves)),
-        "shadow_gradients": shadow_gradients(height, spikes, shape, bool(genome.extra_genes)),
-        "shadow_accuracy": f(SHADOW_ACCURACY * WORLD_SCALE),
         "accuracy": f(shape.accuracy * WORLD_SCALE),
         "sand_colour": fv(_colour(v, "sand")),
         "grass_colour": fv(_colour(v, "grass")),
