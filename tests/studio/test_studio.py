@@ -344,8 +344,9 @@ def test_a_second_breed_is_refused_while_one_runs(authed: TestClient, monkeypatc
     assert state["running"] is False and state["result"] == 2 and state["error"] == []
 
 
-def test_a_finished_breed_has_made_the_new_generation_s_sheet(authed: TestClient, studio_run: Layout,
+def test_a_finished_breed_has_made_the_new_generation_s_sheet(client: TestClient, studio_run: Layout,
                                                               monkeypatch: pytest.MonkeyPatch) -> None:
+    # no page is opened first (the first view of a generation would have its sheets made)
     states: list[bool] = []
 
     def bred(*args: object, **kwargs: object) -> int:
@@ -353,7 +354,7 @@ def test_a_finished_breed_has_made_the_new_generation_s_sheet(authed: TestClient
         return 1  # stands for the generation a breed made
 
     monkeypatch.setattr("terravolve.studio.steps.next_generation", bred)
-    breeder = authed.app.state.breeder  # type: ignore[attr-defined]
+    breeder = client.app.state.breeder  # type: ignore[attr-defined]
     original = breeder.finished
 
     def finished(number: int) -> None:
@@ -361,10 +362,10 @@ def test_a_finished_breed_has_made_the_new_generation_s_sheet(authed: TestClient
         states.append(breeder.state().running)
 
     breeder.finished = finished
-    assert post(authed, "/breed", {"kind": "next"})["status"] == 202
+    assert post(client, "/breed", {"kind": "next"})["status"] == 202
     breeder.join(30)
     assert states == [True]  # made while the step still ran: the page it opens finds it made
-    assert len(studio_run.sheet_files(1, 0)) == 1 and authed.get("/breed/state").json()["opens"] == "/generation/1"
+    assert len(studio_run.sheet_files(1, 0)) == 1 and client.get(f"/breed/state?token={TOKEN}").json()["opens"] == "/generation/1"
 
 
 def test_a_breed_error_is_shown_with_the_cli_message(authed: TestClient, studio_run: Layout,

@@ -12,7 +12,7 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any
 
-from terravolve.core.errors import BusyError
+from terravolve.core.errors import BusyError, TerravolveError
 from terravolve.core.paths import Layout
 from terravolve.render.settings import RenderSettings
 
@@ -119,6 +119,10 @@ def serve(layout: Layout, *, host: str = LOOPBACK, port: int = DEFAULT_PORT, ope
     # the latest generation's sheets of thumbnails, made while the browser starts
     threading.Thread(target=app.state.sheets.prepare, args=(layout.latest_generation(),),
                      name="studio-thumbnails", daemon=True).start()
+    try:  # the first page's work done before its address is shown, so it comes at once
+        app.state.warm_up()
+    except TerravolveError:  # a run file's problem: the page itself tells it
+        pass
     # uvicorn's own lines would show the address without its token: only its warnings are shown
     config = uvicorn.Config(app, host=host, port=port, log_level="warning", access_log=False)
     server = uvicorn.Server(config)
