@@ -18,7 +18,7 @@ from terravolve.core.paths import Layout
 from terravolve.rank.ranking import generation_ranking
 from terravolve.render.settings import RenderSettings
 from terravolve.studio.app import TOKEN_HEADER, create_app
-from tests.helpers.studio import CHROMIUM_ARGS, TOKEN, chromium
+from tests.helpers.studio import CHROMIUM_ARGS, TOKEN, chromium, wait_until
 
 if TYPE_CHECKING:
     from playwright.sync_api import Browser, Page
@@ -76,6 +76,20 @@ def card_sources(page: str, gid: str) -> tuple[str, str]:
     return html.unescape(sheet), html.unescape(picture)
 
 
+def page_with_sheets(client: TestClient, url: str, layout: Layout, generation: int) -> str:
+    """The page once its sheets are made: the first view of a sheet not made yet shows the
+    pictures themselves (never waiting for it) and has it made in the background."""
+    import time
+
+    first = client.get(url).text
+    deadline = time.monotonic() + 60
+    while "/sheet/" not in (page := client.get(url).text):
+        assert time.monotonic() < deadline, "the sheet was never made"
+        time.sleep(0.1)
+    assert "/sheet/" not in first or first == page
+    return page
+
+
 def card_cell(page: str, gid: str) -> tuple[int, int]:
     """The column and row of the sheet a card shows."""
     card = page.split(f'id="card-{gid}"', 1)[1].split("</li>", 1)[0]
@@ -102,7 +116,7 @@ def test_a_generation_s_thumbnails_come_in_one_sheet_made_once(authed: TestClien
     from terravolve.model.genome_xml import read_genome
     from tests.helpers.report import landscape
 
-    page = authed.get("/generation/1").text
+    page = page_with_sheets(authed, "/generation/1", studio_run, 1)
     sheets = {card_sources(page, gid)[0] for gid in studio_run.genome_ids(1)}
     assert len(sheets) == 1 and next(iter(sheets)).startswith("/sheet/1/0?v=")  # 16 pictures: one request
     sheet = sheets.pop()
@@ -128,13 +142,23 @@ def test_a_generation_s_thumbnails_come_in_one_sheet_made_once(authed: TestClien
     # a picture rendered again: a new address, a new sheet, the old one gone
     genome = read_genome(studio_run.genome_file("g0001-05"))
     write_png(studio_run.picture_file("g0001-02"), landscape(genome))
-    new_sheet, _ = card_sources(authed.get("/generation/1").text, "g0001-02")
+    new_sheet, _ = card_sources(page_with_sheets(authed, "/generation/1", studio_run, 1), "g0001-02")
     assert new_sheet != sheet
     assert authed.get(new_sheet).content != response.content
     assert studio_run.sheet_files(1, 0) != [made] and not made.exists()
     # no generation, no sheet there, or not a number: 404
     assert authed.get("/sheet/7/0").status_code == 404 and authed.get("/sheet/1/1").status_code == 404
     assert authed.get("/sheet/1/..%2F..").status_code == 404
+
+
+def test_a_page_never_waits_for_a_sheet_cards_show_their_pictures_until_it_is_made(client: TestClient,
+                                                                                 studio_run: Layout) -> None:
+    first = client.get(f"/generation/1?token={TOKEN}").text  # the studio's first request: no sheet yet
+    assert not studio_run.sheet_files(1, 0) or "/sheet/" not in first
+    shown = {card_sources(first, gid)[0] for gid in studio_run.genome_ids(1)}
+    assert shown == {card_sources(first, gid)[1] for gid in studio_run.genome_ids(1)}  # each its picture
+    page = page_with_sheets(client, "/generation/1", studio_run, 1)  # made in the background meanwhile
+    assert len({card_sources(page, gid)[0] for gid in studio_run.genome_ids(1)}) == 1
 
 
 def test_thumbnails_are_made_once_and_again_for_a_new_picture(authed: TestClient, studio_run: Layout) -> None:
@@ -295,7 +319,8 @@ def test_the_genes_page_marks_differences_from_the_parents(authed: TestClient, s
         assert f'href="/genome/{parent}"' in page
         parent_page = authed.get(f"/genome/{parent}").text
         assert f'href="/genome/{child.id}"' in parent_page  # a child link back
-    assert page.count("<tr") == 21 and ('class="differs"' in page)
+    genes = page.split('<table class="genes"', 1)[1].split("</table>", 1)[0]
+    assert genes.count("<tr") == 21 and ('class="differs"' in genes)
     assert authed.get(f"/compare?a={child.id}&b={child.origin.parents[0]}").status_code == 200
 
 
@@ -319,8 +344,9 @@ def test_a_second_breed_is_refused_while_one_runs(authed: TestClient, monkeypatc
     assert state["running"] is False and state["result"] == 2 and state["error"] == []
 
 
-def test_a_finished_breed_has_made_the_new_generation_s_sheet(authed: TestClient, studio_run: Layout,
+def test_a_finished_breed_has_made_the_new_generation_s_sheet(client: TestClient, studio_run: Layout,
                                                               monkeypatch: pytest.MonkeyPatch) -> None:
+    # no page is opened first (the first view of a generation would have its sheets made)
     states: list[bool] = []
 
     def bred(*args: object, **kwargs: object) -> int:
@@ -328,7 +354,7 @@ def test_a_finished_breed_has_made_the_new_generation_s_sheet(authed: TestClient
         return 1  # stands for the generation a breed made
 
     monkeypatch.setattr("terravolve.studio.steps.next_generation", bred)
-    breeder = authed.app.state.breeder  # type: ignore[attr-defined]
+    breeder = client.app.state.breeder  # type: ignore[attr-defined]
     original = breeder.finished
 
     def finished(number: int) -> None:
@@ -336,10 +362,10 @@ def test_a_finished_breed_has_made_the_new_generation_s_sheet(authed: TestClient
         states.append(breeder.state().running)
 
     breeder.finished = finished
-    assert post(authed, "/breed", {"kind": "next"})["status"] == 202
+    assert post(client, "/breed", {"kind": "next"})["status"] == 202
     breeder.join(30)
     assert states == [True]  # made while the step still ran: the page it opens finds it made
-    assert len(studio_run.sheet_files(1, 0)) == 1 and authed.get("/breed/state").json()["opens"] == "/generation/1"
+    assert len(studio_run.sheet_files(1, 0)) == 1 and client.get(f"/breed/state?token={TOKEN}").json()["opens"] == "/generation/1"
 
 
 def test_a_breed_error_is_shown_with_the_cli_message(authed: TestClient, studio_run: Layout,
@@ -401,12 +427,15 @@ def test_ranking_by_keys_and_clicks_in_a_browser(served: str, studio_run: Layout
 def test_the_page_says_how_far_the_measures_agree_with_the_person(authed: TestClient, studio_run: Layout) -> None:
     from terravolve.rank.ranking import write_person_ranking
 
-    assert "Kendall" not in authed.get("/generation/1").text  # nothing ranked by a person yet
+    assert authed.get("/generation/1/agreement").json() == {"line": None}  # nothing ranked by a person yet
     for generation in (0, 1):
         write_person_ranking(studio_run, generation, studio_run.genome_ids(generation)[:3])
-    page = html.unescape(authed.get("/generation/1").text)
-    assert "Over the 2 generations you ranked, the measures agree with you (Kendall's τ" in page
-    assert "gcf τ = " in page and "your taste model, predicting each from the others: τ = " in page
+    page = authed.get("/generation/1").text
+    assert "Kendall" not in page and 'data-src="/generation/1/agreement"' in page  # fetched once it is shown
+    line = authed.get("/generation/1/agreement").json()["line"]
+    assert line.startswith("Over the 2 generations you ranked, the measures agree with you (Kendall's τ")
+    assert "gcf τ = " in line and "your taste model, predicting each from the others: τ = " in line
+    assert authed.get("/generation/9/agreement").status_code == 404
 
 
 # -- breeding, stopping, keeping and a final export in a real browser, with real renders ----------
@@ -451,8 +480,8 @@ def test_breed_in_a_browser_shows_progress_then_the_new_generation(fresh: Layout
         page.click("#breed-next")
         page.wait_for_url("**/generation/1", timeout=120_000)
         page.wait_for_selector("#card-g0001-02 img")
-        page.wait_for_function("() => Array.from(document.querySelectorAll('.card img'))"
-                               ".filter(i => i.complete && i.naturalWidth > 0).length === 3")
+        wait_until(page, "() => Array.from(document.querySelectorAll('.card img'))"
+                         ".filter(i => i.complete && i.naturalWidth > 0).length === 3")
         assert page.inner_text("h1").startswith("Generation 1")
     assert any(s.startswith("breeding: generation ") and " of 3 pictures" in s for s in statuses), statuses
     assert fresh.latest_generation() == 1 and len(fresh.pictures_by_id(1)) == 3
@@ -471,15 +500,15 @@ def test_stop_ends_the_autopilot_between_generations_and_it_resumes(fresh: Layou
         page.select_option("#autopilot-measure", "gcf")
         page.click("#autopilot-start")
         page.click("#breed-stop")  # shown while it runs: it stops once generation 0 is rendered and scored
-        page.wait_for_function("() => document.getElementById('breed-status').textContent === ''",
-                               timeout=120_000)
+        wait_until(page, "() => document.getElementById('breed-status').textContent === ''", timeout=120)
         page.wait_for_url("**/generation/0")
         assert page.locator(".problem").count() == 0
     assert any("(stopping)" in s for s in statuses), statuses
     # stopped cleanly: generation 0 rendered and scored, nothing bred, the plan unfinished
     assert fresh.generations() == [0] and len(fresh.pictures_by_id(0)) == 3 and fresh.scores_file(0).is_file()
     assert "finished = false" in fresh.autopilot_file.read_text()
-    result = runner.invoke(cli, ["evolve", "--generations", "1", "--measure", "gcf", *TINY_RENDER, "-q",
+    # stopped by the person: the run is theirs again, and another measure needs no --restart
+    result = runner.invoke(cli, ["evolve", "--generations", "1", "--measure", "kolmogorov", *TINY_RENDER, "-q",
                                  "--root", str(fresh.root)])
     assert result.exit_code == 0, result.output
     assert fresh.generations() == [0, 1] and len(fresh.pictures_by_id(1)) == 3
@@ -520,8 +549,8 @@ def test_keep_high_ranks_and_a_final_beside_the_draft_in_a_browser(studio_run: L
         page.click("#keeper-g0001-12 a.id")
         page.click("button.export-final")
         page.wait_for_url("**/final/g0001-12", timeout=120_000)
-        page.wait_for_function("() => Array.from(document.querySelectorAll('.compare img'))"
-                               ".filter(i => i.complete && i.naturalWidth > 0).length === 2")
+        wait_until(page, "() => Array.from(document.querySelectorAll('.compare img'))"
+                         ".filter(i => i.complete && i.naturalWidth > 0).length === 2")
         sizes = page.eval_on_selector_all(".compare img", "imgs => imgs.map(i => [i.naturalWidth, i.naturalHeight])")
         assert sizes == [[64, 48], [32, 24]]
         assert "final export, 32x24" in page.inner_text(".compare")
@@ -646,3 +675,14 @@ def test_gene_values_are_shown_to_four_digits(authed: TestClient, studio_run: La
     assert values and all("e" not in v and len(v.replace("-", "").replace(".", "").lstrip("0")) <= 5
                           for v in values), values
     assert any("." in v for v in values)  # fractions are shown, cut to four digits
+
+
+def test_a_picture_the_gallery_links_to_is_still_served(authed: TestClient, studio_run: Layout,
+                                                        tmp_path: Path) -> None:
+    picture = studio_run.picture_file("g0001-06")
+    gallery = studio_run.report_picture("g0001-06")
+    gallery.parent.mkdir(parents=True, exist_ok=True)
+    os.link(picture, gallery)  # what terravolve report makes: one name per id in report/pictures/
+    assert authed.get("/picture/g0001-06").content == picture.read_bytes()
+    os.link(picture, tmp_path / "elsewhere.png")  # a third name, outside the run: not served
+    assert authed.get("/picture/g0001-06").status_code == 404
