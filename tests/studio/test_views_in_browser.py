@@ -278,3 +278,12 @@ def test_ranks_are_frozen_while_a_breed_runs_and_its_pictures_show_as_they_come(
     shown = [count for count in counts if count]
     assert shown and shown[0] < 6 and max(shown) >= shown[0], counts  # the first ones before the last
     assert layout.bred_ranking_file(0).is_file() and len(layout.pictures_by_id(1)) == 6
+
+
+def test_a_quiet_studio_prints_its_address_alone(fresh: Layout) -> None:
+    process, line = start_studio(fresh.root, fresh.root.parent / "studio-quiet.log", "-q", "--port", "0")
+    try:
+        assert re.fullmatch(r"http://127\.0\.0\.1:\d+/\?token=\S+\n", line), line
+    finally:
+        process.terminate()
+        process.wait(60)

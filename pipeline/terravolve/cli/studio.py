@@ -37,8 +37,7 @@ def studio(ctx: click.Context, port: int, host: str | None, no_browser: bool, re
     settings = render_settings(root, render, same_as_run=True)
     asked = ctx.get_parameter_source("port") not in (None, click.core.ParameterSource.DEFAULT)
     serve(Layout(root), host=host or LOOPBACK, port=port, open_browser=not no_browser, render=settings,
-          echo=(lambda _: None) if quiet else click.echo, any_port=not asked,
-          warn=lambda line: click.echo(line, err=True))
+          echo=click.echo, quiet=quiet, any_port=not asked, warn=lambda line: click.echo(line, err=True))
 
 
 COMMANDS = [studio]

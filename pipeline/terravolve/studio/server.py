@@ -97,8 +97,9 @@ def free_port(host: str) -> int:
 
 def serve(layout: Layout, *, host: str = LOOPBACK, port: int = DEFAULT_PORT, open_browser: bool = True,
           render: RenderSettings = RenderSettings(), echo: Callable[[str], None] = print,
-          any_port: bool = False, warn: Callable[[str], None] = print) -> None:
-    """Run the studio until interrupted; prints (and opens) its address with the token.
+          any_port: bool = False, warn: Callable[[str], None] = print, quiet: bool = False) -> None:
+    """Run the studio until interrupted; prints (and opens) its address with the token
+    (``quiet``: the address alone, the command's own output, as a script reads it).
 
     A busy ``port`` is an error (BusyError, before anything is printed), unless ``any_port``
     (the port was not asked for: another studio has the default one): then the next free
@@ -127,7 +128,7 @@ def serve(layout: Layout, *, host: str = LOOPBACK, port: int = DEFAULT_PORT, ope
     config = uvicorn.Config(app, host=host, port=port, log_level="warning", access_log=False)
     server = uvicorn.Server(config)
     url = studio_url(host, port, token)
-    echo(f"the studio of {layout.root.resolve()} is at {url}")
+    echo(url if quiet else f"the studio of {layout.root.resolve()} is at {url}")
     if open_browser:
         webbrowser.open(url)
     try:
