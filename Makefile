@@ -39,7 +39,7 @@ GEN = $(lastword $(patsubst $(RUN)/genomes/gen-%,%,$(sort $(wildcard $(RUN)/geno
 GEN_DIR = $(RUN)/genomes/gen-$(GEN)
 REN_DIR = $(RUN)/renders/gen-$(GEN)
 
-.PHONY: help setup povray bubblewrap chromium slurm test check lint demo clean init render score next auto studio report \
+.PHONY: help setup povray bubblewrap chromium ffmpeg slurm test check lint demo clean init render score next auto studio report \
         experiment1 experiment2 have-run cluster-script
 
 help:  ## List the targets
@@ -73,6 +73,9 @@ bubblewrap:  # the sandbox POV-Ray renders in (TERRAVOLVE_NO_SANDBOX=1 renders w
 chromium:  # the gallery's and the studio's browser tests open their pages in headless Chromium
 	$(call apt_install,chromium,chromium)
 
+ffmpeg:  # ffprobe checks the fly-overs' colour tags (the video extra's ffmpeg has no ffprobe)
+	$(call apt_install,ffmpeg,ffprobe)
+
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install -q -e '.[test]'
@@ -98,7 +101,7 @@ FAST_TESTS = not povray and not browser and not slow and not cluster and not slu
 check: lint  ## The fast loop: lint, types, contracts, and the tests needing no POV-Ray or browser
 	$(BIN)/python -m pytest -q -m "$(FAST_TESTS)"
 
-test: setup chromium $(if $(SLURM),slurm)  ## Lint, type-check and run the whole test suite (SLURM=1: with Slurm)
+test: setup chromium ffmpeg $(if $(SLURM),slurm)  ## Lint, type-check and run the whole test suite (SLURM=1: with Slurm)
 	@$(MAKE) -s --no-print-directory lint
 	@# the Slurm daemons the slurm target started are stopped again, whatever the tests did
 	status=0; $(BIN)/python -m pytest -q --durations=15 || status=$$?; \

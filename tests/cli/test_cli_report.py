@@ -74,8 +74,9 @@ def test_history_prints_a_line_per_generation(runner: CliRunner, small_report_ru
     result = runner.invoke(cli, ["history", "--root", str(small_report_run.root)])
     assert result.exit_code == 0, result.output
     lines = result.output.splitlines()
-    assert "gcf best/mean/worst" in lines[0] and "kolmogorov best/mean/worst" in lines[0]
+    assert lines[0].split() == ["gen", "pop", "new", "measure", "best", "mean", "worst", "decided", "by"]
     assert [line.split()[0] for line in lines[1:]] == ["0", "1"]
+    assert lines[1].split()[3] == "gcf" and max(map(len, lines)) <= 100
     assert lines[1].endswith("gcf") and lines[2].endswith("not yet")
 
 

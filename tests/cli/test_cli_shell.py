@@ -42,3 +42,21 @@ def test_completion_prints_code_that_completes_profiles(tmp_path: Path) -> None:
     done = subprocess.run([sys.executable, "-m", "terravolve"], env=env, capture_output=True, text=True,
                           timeout=60, cwd=tmp_path)
     assert done.stdout.split() == ["plain,experiment1", "plain,experiment2"], done.stdout
+
+
+def test_completion_completes_measures_generations_and_ids(tmp_path: Path) -> None:
+    from terravolve.run.settings import init_run
+
+    layout, _, _ = init_run(tmp_path / "run", "experiment1", 3, 1)
+
+    def complete(words: str) -> list[str]:
+        env = {**os.environ, "COMP_WORDS": words, "COMP_CWORD": str(len(words.split()) - 1),
+               "_TERRAVOLVE_COMPLETE": "bash_complete"}
+        done = subprocess.run([sys.executable, "-m", "terravolve"], env=env, capture_output=True, text=True,
+                              timeout=60, cwd=layout.root)
+        return [line.split(",", 1)[1] for line in done.stdout.split()]
+
+    assert complete("terravolve evolve --measure colour") == ["colourfulness"]
+    assert "kolmogorov" in complete("terravolve next --measure k")
+    assert complete("terravolve render 0") == ["0"]
+    assert complete("terravolve export g0000-0") == ["g0000-00", "g0000-01", "g0000-02"]

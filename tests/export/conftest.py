@@ -32,9 +32,10 @@ def flown(tmp_path_factory: pytest.TempPathFactory) -> tuple[Layout, dict[str, A
 
 @pytest.fixture(scope="module")
 def mapped(tmp_path_factory: pytest.TempPathFactory) -> tuple[Layout, dict[str, Any]]:
-    """A run of 3 genomes; g0000-02's height map at 64x48, made by the CLI, with its JSON."""
+    """A run of 3 genomes; g0000-02's height map at 64x48 (with its GeoTIFF and .r16), made by the CLI, with its JSON."""
     root = tmp_path_factory.mktemp("heightmap") / "run"
     layout, _, _ = init_run(root, "experiment1", 3, 5)
-    result = invoke("export", "g0000-02", "--heightmap", "--root", root, "--size", "64x48", "--json")
+    result = invoke("export", "g0000-02", "--heightmap", "--geotiff", "--r16", "--root", root, "--size", "64x48",
+                    "--json")
     assert result.exit_code == 0, result.output
     return layout, json.loads(result.output)

@@ -99,6 +99,70 @@ def test_a_flyover_of_4_frames_is_an_mp4_of_4_frames(flown: tuple[Layout, dict[s
 
 
 @pytest.mark.povray
+def test_the_mp4_is_tagged_bt709_and_starts_with_its_index(flown: tuple[Layout, dict[str, Any]]) -> None:
+    """ffprobe reads the stream's colour tags, so players need not guess (BT.601 is their usual guess)."""
+    import shutil
+    import subprocess
+
+    ffprobe = shutil.which("ffprobe")
+    assert ffprobe is not None, "the test needs ffprobe (apt-get install ffmpeg; make test installs it)"
+    layout, _ = flown
+    movie = layout.exports_dir / "g0000-01-64x48-draft-flyover-1s-4fps.mp4"
+    probe = subprocess.run([ffprobe, "-v", "error", "-select_streams", "v:0", "-show_entries",
+                            "stream=codec_name,pix_fmt,color_primaries,color_transfer,color_space,color_range",
+                            "-of", "json", str(movie)], capture_output=True, text=True, check=True, timeout=60)
+    stream = json.loads(probe.stdout)["streams"][0]
+    assert stream == {"codec_name": "h264", "pix_fmt": "yuv420p", "color_range": "tv", "color_space": "bt709",
+                      "color_transfer": "bt709", "color_primaries": "bt709"}
+    head = movie.read_bytes()[:4096]
+    assert head.find(b"moov") != -1 and (head.find(b"mdat") == -1 or head.find(b"moov") < head.find(b"mdat"))
+
+
+@pytest.mark.povray
+@pytest.mark.browser
+def test_the_gallery_plays_the_flyover(flown: tuple[Layout, dict[str, Any]]) -> None:
+    """The gallery lists the fly-over with a player, and Chromium decodes it: 4 frames, 1 s, 64x48."""
+    from tests.helpers.studio import CHROMIUM_ARGS, chromium
+
+    layout, _ = flown
+    assert invoke("report", "--root", layout.root, "-q").exit_code == 0
+    page_text = layout.gallery_page.read_text(encoding="utf-8")
+    assert '<video controls preload="metadata"' in page_text and "g0000-01-64x48-draft-flyover-1s-4fps.mp4" in page_text
+    playwright_api = pytest.importorskip("playwright.sync_api")
+    with playwright_api.sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=chromium(), args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page()
+            page.goto(layout.gallery_page.resolve().as_uri())
+            page.wait_for_function("() => document.querySelector('video').readyState >= 1", timeout=30000)
+            seen = page.evaluate("() => { const v = document.querySelector('video'); "
+                                 "return [v.duration, v.videoWidth, v.videoHeight, v.error && v.error.code]; }")
+        finally:
+            browser.close()
+    duration, width, height, error = seen
+    assert error is None and (width, height) == (64, 48) and duration == pytest.approx(1.0, abs=0.05)
+
+
+def test_without_ffmpeg_a_flyover_names_the_extra_before_rendering(small: Layout, tmp_path: Path,
+                                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_imageio_ffmpeg(name: str, *args: Any, **kwargs: Any) -> Any:
+        if name == "imageio_ffmpeg":
+            raise ImportError("No module named 'imageio_ffmpeg'")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_imageio_ffmpeg)
+    monkeypatch.setenv("PATH", str(tmp_path))  # no system ffmpeg either
+    result = invoke("export", "g0000-01", "--flyover", "1", "--fps", "4", "--root", small.root, "--size", "64x48")
+    assert result.exit_code == 1
+    assert "fly-over videos need ffmpeg: pip install 'terravolve[video]' (or apt-get install ffmpeg)" in result.output
+    assert not small.exports_dir.exists() or not any(small.exports_dir.rglob("*.png"))
+
+
+@pytest.mark.povray
 def test_every_frame_s_camera_is_above_the_ground_under_it(flown: tuple[Layout, dict[str, Any]]) -> None:
     layout, _ = flown
     cameras = []

@@ -100,3 +100,54 @@ def test_the_evaluated_height_agrees_with_the_traced_one(mapped: tuple[Layout, d
     traced = probe_heights(layout, genome, points, "trace3", traced=True)
     assert np.abs(evaluated - traced).max() <= ACCURACY + 1e-3
     assert len(set(np.round(evaluated))) == 3
+
+
+@pytest.mark.povray
+def test_gdal_places_the_png_by_its_world_file_and_reads_the_geotiff_s_heights(
+        mapped: tuple[Layout, dict[str, Any]]) -> None:
+    """GDAL (through rasterio) finds the map's transform in the .pgw and the GeoTIFF: the scene's metres."""
+    import rasterio
+    from rasterio.transform import Affine
+
+    layout, answer = mapped
+    stem = layout.exports_dir / "g0000-02-64x48-heightmap"
+    assert answer["world_files"] == {"g0000-02": f"{stem}.pgw"}
+    assert answer["geotiffs"] == {"g0000-02": f"{stem}.tif"} and answer["raw16"] == {"g0000-02": f"{stem}.r16"}
+    area = map_area((64, 48))
+    metres = area.metres_per_pixel
+    expected = Affine(metres, 0.0, area.west, 0.0, -metres, area.north)
+    heights, sidecar = read_heightmap(stem.with_suffix(".png"), stem.with_suffix(".json"))
+    info: dict[str, Any] = dict(sidecar)
+    with rasterio.open(stem.with_suffix(".png")) as png:
+        assert png.transform.almost_equals(expected, precision=1e-9), png.transform
+        assert (png.width, png.height, png.dtypes[0]) == (64, 48, "uint16")
+    with rasterio.open(stem.with_suffix(".tif")) as tif:
+        assert tif.transform.almost_equals(expected, precision=1e-9), tif.transform
+        assert tif.dtypes[0] == "float32" and tif.crs is not None
+        wkt = tif.crs.to_wkt()  # a local frame in metres, east and north: nowhere on Earth
+        assert wkt.startswith("LOCAL_CS") and 'UNIT["metre"' in wkt and "EAST" in wkt and "NORTH" in wkt, wkt
+        band = tif.read(1)
+    # a ground point's height, looked up in GDAL's frame, is the PNG's (to float32's precision)
+    x, z = area.pixel_centre(10, 7)
+    row, column = tif.index(x, z)
+    assert (row, column) == (7, 10)
+    assert np.allclose(band, heights, rtol=0, atol=0.01)
+    assert np.array_equal(np.frombuffer(stem.with_suffix(".r16").read_bytes(), "<u2").reshape(48, 64),
+                          read_grey16(stem.with_suffix(".png")))
+    assert info["version"] == 2 and info["heights"]["min"] == pytest.approx(float(heights.min()))
+    assert info["heights"]["max"] == pytest.approx(float(heights.max()))
+    assert info["heights"]["min"] > info["height_range"]["low"] and info["heights"]["max"] < info["height_range"]["high"]
+    genome = read_genome(layout.genome_file("g0000-02"))
+    assert info["water_level"] == pytest.approx(genome.values["water_level"])
+    span = info["height_range"]["high"] - info["height_range"]["low"]
+    unreal = info["import"]["unreal"]
+    assert unreal["xy_scale_cm"] == pytest.approx(metres * 100)
+    # Unreal: a Z scale of 100 spans 512 m over the 16-bit range
+    assert unreal["z_scale_percent"] / 100 * 512 == pytest.approx(span, rel=1e-4)
+    assert info["import"]["blender"]["displace_strength_m"] == pytest.approx(span)
+    assert info["import"]["gaea"]["terrain_height_m"] == pytest.approx(span)
+
+
+def test_geotiff_without_heightmap_is_a_usage_error(small: Layout) -> None:
+    result = invoke("export", "g0000-00", "--geotiff", "--root", small.root)
+    assert result.exit_code == 2 and "--geotiff needs --heightmap" in result.output

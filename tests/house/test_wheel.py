@@ -67,3 +67,30 @@ def test_a_tiny_run_from_an_empty_folder_outside_the_tree(venv: Path, tmp_path: 
     assert len(pictures) == 4
     out = run("gcf", str(pictures[0]))
     assert float(out.split("\t")[1]) > 0
+
+
+def quick_start() -> str:
+    """The shell block of the README's "Quick start", as written there."""
+    text = (PROJECT / "README.md").read_text(encoding="utf-8")
+    section = text.split("\n## Quick start\n", 1)[1].split("\n## ", 1)[0]
+    return section.split("```sh\n", 1)[1].split("```", 1)[0]
+
+
+def test_the_readme_s_quick_start_runs_verbatim_from_an_empty_folder(venv: Path, tmp_path: Path) -> None:
+    """The README's pip quick start, line by line in bash, with the installed wheel's terravolve.
+
+    Only the render size comes from the environment (TERRAVOLVE_RENDER_SIZE, which the
+    README documents): the run then renders at 48x36 throughout, so the test stays quick.
+    """
+    script = quick_start()
+    assert script.startswith("mkdir ") and "terravolve init" in script and "terravolve next" in script
+    env = {**clean_env(), "PATH": f"{venv / 'bin'}:{clean_env()['PATH']}", "TERRAVOLVE_RENDER_SIZE": "48x36"}
+    done = subprocess.run(["bash", "-e", "-o", "pipefail", "-c", script], cwd=tmp_path, env=env,
+                          capture_output=True, text=True, timeout=1200)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-3000:]
+    run = tmp_path / "my-landscapes"
+    assert (run / "renders" / "report" / "index.html").is_file()
+    assert sorted(p.name for p in (run / "genomes").iterdir() if p.is_dir()) == [f"gen-000{g}" for g in range(4)]
+    assert len(list((run / "renders" / "gen-0003").glob("g0003-*.png"))) == 16
+    assert 'size = "48x36"' in (run / "genomes" / "run.toml").read_text(encoding="utf-8")
+    assert "ranked by you, first g0000-07" in done.stdout

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from terravolve.core.paths import Layout
@@ -106,3 +107,39 @@ def test_the_features_are_the_genomes_genes_with_a_profile_s_extra_genes(tmp_pat
     column = features.names.index("gene:terrain_seed")
     seeds = [random_genomes(profile, 0, 4, seed=7)[i].code("terrain_seed") / 255.0 for i in range(4)]
     assert features.matrix[:, column].tolist() == pytest.approx(seeds)
+
+
+def test_the_numpy_fit_finds_scikit_learns_weights() -> None:
+    """The taste model needs no scikit-learn: its Newton fit lands on the same regularised optimum."""
+    from sklearn.linear_model import LogisticRegression
+
+    from terravolve.rank.taste import REGULARISATION, fit_weights
+
+    rng = np.random.default_rng(5)
+    for pairs, features in ((3, 4), (40, 26), (150, 30)):
+        truth = rng.normal(0, 2, features)
+        differences = rng.uniform(-1, 1, (pairs, features))
+        flip = differences @ truth + rng.logistic(0, 1, pairs) < 0
+        differences[flip] *= -1  # each row: the preferred picture's features minus the other's
+        ours = fit_weights(differences)
+        x = np.vstack([differences, -differences])
+        y = np.concatenate([np.ones(pairs), np.zeros(pairs)])
+        theirs = LogisticRegression(fit_intercept=False, C=REGULARISATION, max_iter=10000, tol=1e-12).fit(x, y)
+        assert np.allclose(ours, theirs.coef_[0], atol=1e-5), (pairs, ours, theirs.coef_[0])
+        assert float(np.corrcoef(ours, truth)[0, 1]) > (0.5 if pairs > 100 else -1)
+
+
+def test_kendall_tau_is_scipys_tau_b() -> None:
+    from scipy.stats import kendalltau
+
+    from terravolve.rank.taste import kendall_tau
+
+    rng = np.random.default_rng(8)
+    ids = [f"g0001-{i:02d}" for i in range(16)]
+    for ranked in (1, 3, 16):
+        order = list(rng.permutation(ids)[:ranked])
+        values = list(rng.integers(0, 5, 16).astype(float))  # ties on both sides
+        place = {gid: i for i, gid in enumerate(order)}
+        expected = kendalltau([place.get(g, ranked) for g in ids], [-v for v in values]).statistic
+        assert kendall_tau(order, ids, values) == pytest.approx(expected, abs=1e-12)
+    assert kendall_tau(ids[:1], ids, [1.0] * 16) is None  # one side all ties

@@ -101,11 +101,11 @@ def test_branch_refuses_bad_input_and_writes_nothing(source: Layout, tmp_path: P
     cases = [
         (["g0007-01"], tmp_path / "new", 3, "no genome g0007-01 in this run"),
         (["not-an-id"], tmp_path / "new", 3, "is not a genome id"),
-        (["g0001-01"], full, 1, "exists and is not empty"),
-        (["g0001-01"], source.root / "renders" / "branch", 1, "is inside the run it branches from"),
-        (["g0001-01"], source.root, 1, "exists and is not empty"),
-        (["g0001-01"], tmp_path / "link", 1, "is a symbolic link"),
-        (["g0001-01"], tmp_path / "a file", 1, "exists and is not a folder"),
+        (["g0001-01"], full, 2, "exists and is not empty"),
+        (["g0001-01"], source.root / "renders" / "branch", 2, "is inside the run it branches from"),
+        (["g0001-01"], source.root, 2, "exists and is not empty"),
+        (["g0001-01"], tmp_path / "link", 2, "is a symbolic link"),
+        (["g0001-01"], tmp_path / "a file", 2, "exists and is not a folder"),
         (["g0001-01", "g0001-02", "g0001-03"], tmp_path / "new", 3, "a population of 2 is fewer than the 3"),
     ]
     for names, target, code, message in cases:

@@ -6,7 +6,16 @@ from pathlib import Path
 
 import click
 
-from terravolve.cli.options import MeasureChoice, RenderRequest, render_options, render_settings, root_option
+from terravolve.cli.options import (
+    MeasureChoice,
+    RenderRequest,
+    echo_json,
+    generation_files,
+    json_option,
+    render_options,
+    render_settings,
+    root_option,
+)
 from terravolve.core.paths import MAX_GENERATION
 from terravolve.score import DEFAULT_MEASURE
 
@@ -22,8 +31,10 @@ def _echo(quiet: bool):  # type: ignore[no-untyped-def]
               help="The measure that ranks each generation.")
 @click.option("--restart", is_flag=True, help="Forget an unfinished autopilot run and plan anew.")
 @render_options
+@json_option
 @root_option
-def evolve(generations: int, measure: str, restart: bool, render: RenderRequest, quiet: bool, root: Path) -> None:
+def evolve(generations: int, measure: str, restart: bool, render: RenderRequest, quiet: bool, as_json: bool,
+           root: Path) -> None:
     """Let a measure rank and breed N generations, then hand back to you.
 
     From the latest generation: render, score, rank by the measure (your own
@@ -38,9 +49,13 @@ def evolve(generations: int, measure: str, restart: bool, render: RenderRequest,
 
     layout = Layout(root)
     settings = render_settings(root, render, same_as_run=True)
+    before = set(layout.generations())
     plan = run_autopilot(layout, generations, measure, settings,
-                         restart=restart, progress=not quiet, echo=_echo(quiet))
-    if not quiet:
+                         restart=restart, progress=not (quiet or as_json), echo=_echo(quiet or as_json))
+    if as_json:
+        made = [generation_files(layout, g) for g in layout.generations() if g not in before or g == plan.target]
+        echo_json({"measure": measure, "target": plan.target, "generations": made})
+    elif not quiet:
         click.echo(f"autopilot done: generation {plan.target} is rendered and scored in "
                    f"{layout.render_dir(plan.target)}; rank it, or evolve further")
 
@@ -50,8 +65,9 @@ def evolve(generations: int, measure: str, restart: bool, render: RenderRequest,
               help="Let this measure decide the genomes you did not rank "
                    "(default: you must rank some; gcf orders the rest as a hint).")
 @render_options
+@json_option
 @root_option
-def next_command(measure: str | None, render: RenderRequest, quiet: bool, root: Path) -> None:
+def next_command(measure: str | None, render: RenderRequest, quiet: bool, as_json: bool, root: Path) -> None:
     """Breed the next generation from your ranking of the latest, render and score it.
 
     Renders at the run's size and quality (genomes/run.toml); the generation you
@@ -63,8 +79,10 @@ def next_command(measure: str | None, render: RenderRequest, quiet: bool, root: 
     layout = Layout(root)
     settings = render_settings(root, render, same_as_run=True)
     new = next_generation(layout, measure=measure, render=settings,
-                          progress=not quiet, echo=_echo(quiet))
-    if not quiet:
+                          progress=not (quiet or as_json), echo=_echo(quiet or as_json))
+    if as_json:
+        echo_json(generation_files(layout, new))
+    elif not quiet:
         click.echo(f"generation {new} is ready in {layout.render_dir(new)}")
 
 

@@ -22,7 +22,10 @@ from terravolve.cli.options import (
 @click.argument("ids", nargs=-1, required=True, metavar="ID...", shell_complete=complete_id)
 @click.option("--heightmap", is_flag=True,
               help="Export each genome's height map instead: exports/<id>-WxH-heightmap.png (16-bit "
-                   "grey, top-down) and its .json sidecar (metres per pixel, area, height range).")
+                   "grey, top-down), its .pgw world file and its .json sidecar (metres per pixel, area, "
+                   "heights, water level, Unreal/Blender/Gaea/World Machine import scales).")
+@click.option("--geotiff", is_flag=True, help="With --heightmap: also the heights in metres as a float32 GeoTIFF (.tif).")
+@click.option("--r16", is_flag=True, help="With --heightmap: also the greys as raw 16-bit little-endian (.r16).")
 @click.option("--flyover", type=click.FloatRange(min=0, min_open=True), default=None, metavar="SECONDS",
               help="Export a fly-over of SECONDS instead: frames rendered in parallel, encoded to "
                    "exports/<id>-WxH-QUALITY-flyover-Ss-Ffps.mp4 (H.264).")
@@ -31,7 +34,7 @@ from terravolve.cli.options import (
 @export_options
 @json_option
 @root_option
-def export(ids: tuple[str, ...], heightmap: bool, flyover: float | None, fps: float | None,
+def export(ids: tuple[str, ...], heightmap: bool, geotiff: bool, r16: bool, flyover: float | None, fps: float | None,
            render: RenderRequest, quiet: bool, as_json: bool, root: Path) -> None:
     """Render chosen genomes (ids of any generation) into exports/<id>-WxH-QUALITY.png.
 
@@ -49,6 +52,8 @@ def export(ids: tuple[str, ...], heightmap: bool, flyover: float | None, fps: fl
 
     if fps is not None and flyover is None:
         raise click.UsageError("--fps needs --flyover SECONDS")
+    if (geotiff or r16) and not heightmap:
+        raise click.UsageError(f"--{'geotiff' if geotiff else 'r16'} needs --heightmap")
     settings = export_settings(render)
     layout = Layout(root)
     progress = not (quiet or as_json)
@@ -63,9 +68,13 @@ def export(ids: tuple[str, ...], heightmap: bool, flyover: float | None, fps: fl
     if heightmap:
         from terravolve.export.heightmap import export_heightmaps
 
-        part, maps = export_heightmaps(layout, ids, settings, progress=progress)
+        extra = [name for name, asked in (("geotiff", geotiff), ("r16", r16)) if asked]
+        part, maps = export_heightmaps(layout, ids, settings, progress=progress, extra=extra)
         add("heightmaps", part, {m.id: m.path for m in maps})
         add("sidecars", RenderSummary(), {m.id: m.sidecar for m in maps})
+        add("world_files", RenderSummary(), {m.id: m.world_file for m in maps if m.world_file is not None})
+        for index, name in enumerate(extra):
+            add({"geotiff": "geotiffs", "r16": "raw16"}[name], RenderSummary(), {m.id: m.extras[index] for m in maps})
     if flyover is not None:
         from terravolve.export.flyover import DEFAULT_FPS, export_flyovers
 

@@ -6,7 +6,15 @@ from pathlib import Path
 
 import click
 
-from terravolve.cli.options import complete_generation, order_measure_option, root_option, say
+from terravolve.cli.options import (
+    complete_generation,
+    echo_json,
+    generation_files,
+    json_option,
+    order_measure_option,
+    root_option,
+    say,
+)
 
 # Kept here so the choices need no import of numpy at start-up; a test checks they
 # match crossover.CROSSOVERS.
@@ -121,10 +129,11 @@ def mutate(source: Path, out: Path, seed: int | None, rate: float | None, gid: s
 @click.option("--mutation-rate", type=click.FloatRange(0.0, 1.0), default=None,
               help="Per-bit flip probability (default: one flip per child on average).")
 @pressure_option
+@json_option
 @root_option
 def breed(generation: str | None, elite: int | None, seed: int | None, force: bool,
           measure: str | None, kind: str, crossover_rate: float, mutation_rate: float | None,
-          pressure: float | None, root: Path) -> None:
+          pressure: float | None, as_json: bool, root: Path) -> None:
     """Breed generation GEN+1 from GEN's effective ranking (GEN: the latest).
 
     The person's ranked pictures come first, then the measure's order from
@@ -141,6 +150,10 @@ def breed(generation: str | None, elite: int | None, seed: int | None, force: bo
                                       mutation_rate=mutation_rate)
     bred = breed_next(layout, number, measure=measure, settings=settings, force=force)
     users = len(bred.ranking.person_ranked)
+    if as_json:
+        echo_json({"from": number, "decided_by": str(bred.ranking.decider), "seed": bred.settings.seed,
+                   **generation_files(layout, number + 1)})
+        return
     say(f"bred {len(bred.genomes)} genomes ({bred.settings.elite} elite) into "
         f"{layout.generation_dir(number + 1)} from generation {number} ranked by "
         f"{bred.ranking.decider}{f' ({users} by the person)' if users else ''}; seed {bred.settings.seed}")

@@ -81,6 +81,29 @@ new_root_option = click.option(
     "--root", type=click.Path(file_okay=False, path_type=Path), default=Path("."), show_default=True,
     help="The folder of the new run (holds genomes/ and renders/).")
 
+def generation_files(layout: Layout, generation: int) -> dict[str, object]:
+    """What a step wrote for a generation, for --json: its genome files, and those of its
+    pictures, scores, render table and the ranking it was bred from that exist."""
+    files: dict[str, object] = {"generation": generation,
+                                "genomes": [str(layout.genome_file(gid)) for gid in layout.genome_ids(generation)]}
+    pictures = layout.all_pictures(generation)
+    if pictures:
+        files["pictures"] = [str(p) for p in pictures]
+    for key, path in (("scores", layout.scores_file(generation)), ("renders", layout.render_manifest(generation))):
+        if path.is_file():
+            files[key] = str(path)
+    if generation > 0 and layout.bred_ranking_file(generation - 1).is_file():
+        files["bred_from"] = str(layout.bred_ranking_file(generation - 1))
+    return files
+
+
+def echo_json(data: object) -> None:
+    """Print ``data`` as the command's JSON (--json)."""
+    import json
+
+    click.echo(json.dumps(data, indent=2))
+
+
 def say(message: str) -> None:
     """Print a command's summary line, unless ``terravolve -q`` asked for errors only."""
     ctx = click.get_current_context(silent=True)
@@ -271,6 +294,7 @@ def export_options(command: Callable[..., None]) -> Callable[..., None]:
 
 
 if TYPE_CHECKING:
+    from terravolve.core.paths import Layout
     from terravolve.render.backends import BackendOptions
     from terravolve.render.settings import RenderSettings
 

@@ -32,8 +32,9 @@ def with_verbosity(command: F) -> F:
 @root_option
 @click.option("--measure", "measures", multiple=True, type=LazyChoice(_raw_measure_names),
               help="A raw measure to plot (repeatable; default: those the run was scored by).")
+@json_option
 @with_verbosity
-def report(root: Path, measures: tuple[str, ...], verbose: int, quiet: bool) -> None:
+def report(root: Path, measures: tuple[str, ...], as_json: bool, verbose: int, quiet: bool) -> None:
     """Write renders/report/: fitness plot, contact sheets and a gallery page.
 
     fitness.png plots best, mean and worst of the measure per generation,
@@ -47,10 +48,14 @@ def report(root: Path, measures: tuple[str, ...], verbose: int, quiet: bool) -> 
 
     layout = Layout(root)
     paths = write_report(layout, list(measures) or None)
+    if as_json:
+        click.echo(json.dumps({"folder": str(paths.folder), "gallery": str(paths.index),
+                               "written": [str(p) for p in paths.written],
+                               "up_to_date": [str(p) for p in paths.files if p not in paths.written]}, indent=2))
+        return
     if quiet or globally_quiet():
         return
-    total = len(paths.sheets) + 3
-    click.echo(f"report: {paths.folder} ({len(paths.written)} of {total} files written, "
+    click.echo(f"report: {paths.folder} ({len(paths.written)} of {len(paths.files)} files written, "
                "the rest up to date)")
     click.echo(f"  gallery        {paths.index}")
     click.echo(f"  fitness plot   {paths.fitness}")
@@ -69,8 +74,9 @@ def report(root: Path, measures: tuple[str, ...], verbose: int, quiet: bool) -> 
 @root_option
 @json_option
 def history(root: Path, as_json: bool) -> None:
-    """Print the run history: per generation, best / mean / worst of each measure,
-    who ranked it, and how many pictures were rendered new.
+    """Print the run history: per generation, best / mean / worst of the measure it was
+    scored by, who ranked it, and how many pictures were rendered new (--json, and
+    renders/report/history.tsv after `terravolve report`, hold every measure's).
 
     "new" is unknown ("?") where rendering left no renders/gen-N/renders.tsv.
     Then, for every generation you ranked, how far each measure agrees with

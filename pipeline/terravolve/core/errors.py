@@ -42,6 +42,13 @@ class TerravolveError(Exception):
         return f"{self.path}: {self.message}" if self.path is not None else self.message
 
 
+class UsageError(TerravolveError):
+    """The command line asks for what cannot be, as click's usage errors (exit 2): say, a
+    ``branch --to`` folder that is not empty."""
+
+    exit_code = 2
+
+
 class InputError(TerravolveError):
     """Bad input a person handed us: genome, profile, ranking or image (exit 3)."""
 
@@ -118,3 +125,7 @@ MESSAGE_PREFIX = "terravolve: error: "
 def error_lines(exc: TerravolveError | str) -> list[str]:
     """The lines an error is reported as, one problem a line, as the command line prints them."""
     return [short_line(f"{MESSAGE_PREFIX}{line}") for line in str(exc).splitlines()]
+
+
+class MissingExtraError(TerravolveError):
+    """A part that needs an optional extra or a program this install lacks, named with its fix (exit 1)."""

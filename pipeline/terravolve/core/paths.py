@@ -13,7 +13,8 @@ repository) holds::
     renders/report/               fitness plot, contact sheets, gallery page
     renders/keep.txt              the person's favourites: ids, one a line (``terravolve keep``)
     exports/<id>-WxH-<quality>.png  chosen genomes rendered large (``terravolve export``)
-    exports/<id>-WxH-heightmap.png  a genome's height map (16-bit grey), with its .json sidecar
+    exports/<id>-WxH-heightmap.png  a genome's height map (16-bit grey), with its .json sidecar,
+                                    .pgw world file and, when asked, .tif (float32) and .r16 copies
     exports/<id>-WxH-<quality>-flyover-Ss-Ffps.mp4  a fly-over, its frames in the folder of that name
     exports/.work/                hidden: their scenes, logs, cache keys and POV-Ray's settings
 """
@@ -78,9 +79,16 @@ PICTURE_VERSION = re.compile(r"[0-9a-f]{1,32}-[0-9a-f]{1,16}")
 SHEET_VERSION = re.compile(r"[0-9a-f]{16}")
 #: An exported picture: ``g0003-07-1920x1080-final.png`` (id, size, quality).
 EXPORT_PICTURE = re.compile(rf"(?P<id>{ID_TEXT})-(?P<width>[0-9]+)x(?P<height>[0-9]+)-(?P<quality>[a-z]+)\.png")
+#: A fly-over: ``g0003-07-480x270-final-flyover-10s-24fps.mp4`` (id, size, quality, seconds, fps).
+FLYOVER_MOVIE = re.compile(rf"(?P<id>{ID_TEXT})-(?P<width>[0-9]+)x(?P<height>[0-9]+)-(?P<quality>[a-z]+)"
+                           r"-flyover-(?P<seconds>[0-9.e+-]+)s-(?P<fps>[0-9.e+-]+)fps\.mp4")
 #: A height map is named as an export of this "quality": ``g0003-07-1920x1080-heightmap.png``.
 HEIGHTMAP = "heightmap"
 SIDECAR_SUFFIX = ".json"
+#: A height map's world file (GDAL and QGIS read it beside a PNG), GeoTIFF and raw 16-bit copies.
+WORLD_FILE_SUFFIX = ".pgw"
+GEOTIFF_SUFFIX = ".tif"
+RAW16_SUFFIX = ".r16"
 MOVIE_SUFFIX = ".mp4"
 #: What a height probe is named after: ``path``, ``trace``.
 PROBE_NAME = re.compile(r"[a-z0-9]+")
@@ -501,6 +509,18 @@ class Layout:
         """What a height map's grey means: ``exports/g0003-07-1920x1080-heightmap.json``."""
         return self.exports_dir / f"{self.export_stem(gid, size, HEIGHTMAP)}{SIDECAR_SUFFIX}"
 
+    def heightmap_world_file(self, gid: str, size: tuple[int, int]) -> Path:
+        """Where the height map lies, for GIS tools: ``exports/g0003-07-1920x1080-heightmap.pgw``."""
+        return self.exports_dir / f"{self.export_stem(gid, size, HEIGHTMAP)}{WORLD_FILE_SUFFIX}"
+
+    def heightmap_geotiff(self, gid: str, size: tuple[int, int]) -> Path:
+        """The heights in metres, float32: ``exports/g0003-07-1920x1080-heightmap.tif`` (a GeoTIFF)."""
+        return self.exports_dir / f"{self.export_stem(gid, size, HEIGHTMAP)}{GEOTIFF_SUFFIX}"
+
+    def heightmap_raw(self, gid: str, size: tuple[int, int]) -> Path:
+        """The PNG's greys as raw 16-bit little-endian: ``exports/g0003-07-1920x1080-heightmap.r16``."""
+        return self.exports_dir / f"{self.export_stem(gid, size, HEIGHTMAP)}{RAW16_SUFFIX}"
+
     def heightmap_work_file(self, gid: str, size: tuple[int, int], suffix: str) -> Path:
         """A height map's scene, log or key (``suffix``) in ``exports/.work/``."""
         return self._export_work_file(gid, size, HEIGHTMAP, suffix)
@@ -554,6 +574,19 @@ class Layout:
             if match is not None and child.is_file():
                 found.append((child, match["id"], (int(match["width"]), int(match["height"])),
                               match["quality"]))
+        return found
+
+    def flyover_files(self) -> list[tuple[Path, str, tuple[int, int], str, str, str]]:
+        """The fly-overs in exports/: (path, id, size, quality, seconds, fps as named), sorted by name."""
+        folder = self.exports_dir
+        if not folder.is_dir():
+            return []
+        found = []
+        for child in sorted(folder.glob(f"*{MOVIE_SUFFIX}")):
+            match = FLYOVER_MOVIE.fullmatch(child.name)
+            if match is not None and child.is_file() and not child.is_symlink():
+                found.append((child, match["id"], (int(match["width"]), int(match["height"])),
+                              match["quality"], match["seconds"], match["fps"]))
         return found
 
     @property

@@ -13,9 +13,11 @@ than flying at its face, which filled whole frames.)
 
 Each frame is a RenderJob of the landscape scene with the camera moved (and the
 patterns that fade with distance from the camera moved with it): sandboxed, cached,
-rendered in parallel on the render backends. imageio-ffmpeg's own ffmpeg encodes the
-frames to H.264 (yuv420p) in an MP4, written by a rename; a key of the frames' keys and
-the frame rate makes an up-to-date fly-over cost nothing.
+rendered in parallel on the render backends. ffmpeg (the ``video`` extra's, or the
+system's: core.tools) encodes the frames to H.264 (yuv420p, converted with and tagged as
+BT.709: primaries, transfer and matrix, limited range, so players show the colours the
+frames have) in an MP4 with its index first (faststart), written by a rename; a key of the
+frames' keys and the frame rate makes an up-to-date fly-over cost nothing.
 """
 
 from __future__ import annotations
@@ -214,33 +216,64 @@ def plan_flyovers(layout: Layout, ids: Iterable[str], settings: RenderSettings, 
 
 def movie_key(frames: list[RenderJob], fps: float) -> str:
     """What an MP4 is made of: its frames' keys, in order, and the frame rate."""
-    digest = hashlib.sha256(f"flyover 1 {fps!r}".encode())
+    digest = hashlib.sha256(f"flyover {MP4_VERSION} {fps!r}".encode())
     for job in frames:
         digest.update(job.key.encode("ascii"))
     return digest.hexdigest()
 
 
+#: ffmpeg's options for the MP4: H.264 in yuv420p, the RGB converted by BT.709's matrix into
+#: limited range and every colour tag set to BT.709 (an untagged file is guessed at: BT.601
+#: by many players at these sizes), the index at the front so it plays while it loads.
+MP4_OPTIONS = ("-c:v", "libx264", "-preset", "medium", "-crf", "18",
+               "-vf", "scale=out_color_matrix=bt709:out_range=tv,format=yuv420p,"
+                      "setparams=color_primaries=bt709:color_trc=bt709:colorspace=bt709:range=tv",
+               "-color_primaries", "bt709", "-color_trc", "bt709", "-colorspace", "bt709",
+               "-color_range", "tv", "-movflags", "+faststart")
+#: Bumped when MP4_OPTIONS change what an encoded file holds (an older movie is encoded again).
+MP4_VERSION = 2
+
+
 def encode_mp4(frames: list[Path], path: Path, fps: float) -> None:
-    """Encode PNG frames (all one size) into an H.264 (yuv420p) MP4 at ``path``, by a rename."""
-    import imageio_ffmpeg
+    """Encode PNG frames (all one size) into an H.264 (yuv420p, BT.709) MP4 at ``path``, by a rename.
+
+    Raises:
+        MissingExtraError: no ffmpeg (exit 1).
+        RenderError: a frame of another size, or ffmpeg failed (exit 4).
+    """
+    import subprocess
 
     from terravolve.core.images import read_rgb8
+    from terravolve.core.tools import ffmpeg_path
 
+    ffmpeg = ffmpeg_path()
     first = read_rgb8(frames[0])
     height, width = first.shape[:2]
     with atomic.replacing(path, suffix=path.suffix) as tmp:
-        writer = imageio_ffmpeg.write_frames(str(tmp), (width, height), fps=fps, codec="libx264",
-                                             pix_fmt_in="rgb24", pix_fmt_out="yuv420p",
-                                             macro_block_size=2, output_params=["-movflags", "+faststart"])
-        writer.send(None)  # start ffmpeg
+        command = [ffmpeg, "-nostdin", "-hide_banner", "-loglevel", "error", "-y",
+                   "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{width}x{height}", "-r", repr(fps),
+                   "-i", "pipe:0", *MP4_OPTIONS, "-f", "mp4", str(tmp)]
+        encoder = subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
+                                   stderr=subprocess.PIPE)
+        assert encoder.stdin is not None and encoder.stderr is not None
         try:
             for index, frame in enumerate(frames):
                 pixels = first if index == 0 else read_rgb8(frame)
                 if pixels.shape[:2] != (height, width):
                     raise RenderError(f"frame is {pixels.shape[1]}x{pixels.shape[0]}, not {width}x{height}", frame)
-                writer.send(np.ascontiguousarray(pixels))
+                encoder.stdin.write(np.ascontiguousarray(pixels).tobytes())
+            encoder.stdin.close()
+            errors = encoder.stderr.read().decode("utf-8", "replace")
+            if encoder.wait() != 0:
+                raise RenderError(f"ffmpeg could not encode the fly-over: {' '.join(errors.split())[-300:]}", path)
+        except BrokenPipeError:
+            encoder.wait()
+            errors = encoder.stderr.read().decode("utf-8", "replace")
+            raise RenderError(f"ffmpeg stopped: {' '.join(errors.split())[-300:]}", path) from None
         finally:
-            writer.close()
+            if encoder.poll() is None:
+                encoder.kill()
+                encoder.wait()
 
 
 def export_flyovers(layout: Layout, ids: Iterable[str], settings: RenderSettings, seconds: float,
@@ -249,9 +282,12 @@ def export_flyovers(layout: Layout, ids: Iterable[str], settings: RenderSettings
                     ) -> tuple[RenderSummary, list[Flyover]]:
     """Render the fly-overs of ``ids`` (frames in parallel, on ``settings``' backend) and encode each
     whose frames all rendered. Failed frames are recorded, not raised (``raise_for_failures()``)."""
+    from terravolve.core.tools import ffmpeg_path
+
+    ffmpeg_path()  # no ffmpeg: said before any frame is rendered
     jobs, by_id = plan_flyovers(layout, ids, settings, seconds, fps=fps)
     summary = run_jobs(jobs, n_jobs=settings.jobs, backend=settings.backend, progress=progress, on_record=on_record, options=settings.options,
-                       label="fly-over")
+                       label="fly-over", unit="frame")
     failed = set(summary.failed)
     size, quality = settings.size, settings.quality
     done = []

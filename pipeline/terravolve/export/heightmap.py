@@ -9,8 +9,15 @@ centre). It is a RenderJob like every picture: sandboxed, cached, with progress.
 The map covers the ground the picture's camera sees (from under the camera north to where
 the terrain ends, as wide as the camera's view is there), grown across or along to the
 map's shape so its pixels are square. The sidecar (``…-heightmap.json``, written by a
-rename) says where that is, how many metres a pixel is, and which heights grey 0 and
-65535 stand for.
+rename) says where that is, how many metres a pixel is, which heights grey 0 and 65535
+stand for, the map's actual lowest and highest ground, the water level, and the import
+settings of Unreal, Blender, Gaea and World Machine that give the map its true size.
+Beside the PNG a world file (``.pgw``, six lines) places it for GDAL and QGIS in the
+scene's own frame (metres, x east, z north, the camera at 0, 0: no geographic CRS, since
+the landscape lies nowhere on Earth); on request a float32 GeoTIFF of the heights in
+metres (``.tif``, written with tifffile, its transform in ModelPixelScale and
+ModelTiepoint tags) and the PNG's greys as raw 16-bit little-endian (``.r16``, what Unreal,
+World Machine and Gaea import).
 """
 
 from __future__ import annotations
@@ -47,7 +54,11 @@ HEIGHTMAP_TEMPLATE = "heightmap.pov.j2"
 #: The largest grey level of a 16-bit map.
 GREY_LEVELS = 65535
 #: Bumped when the sidecar's fields change.
-SIDECAR_VERSION = 1
+SIDECAR_VERSION = 2
+#: Centimetres of height Unreal's landscape spans per unit of its Z scale (100 %: about 512 m).
+UNREAL_CM_PER_Z_SCALE = GREY_LEVELS / 128
+#: The formats ``extra`` may ask for beside the PNG, its sidecar and world file.
+EXTRA_FORMATS = ("geotiff", "r16")
 
 
 @dataclass(frozen=True)
@@ -111,30 +122,85 @@ def heightmap_text(genome: Genome, area: MapArea) -> str:
 
 @dataclass(frozen=True)
 class HeightMap:
-    """One exported height map and its sidecar."""
+    """One exported height map, its sidecar, its world file and the extra formats asked for."""
 
     id: str
     path: Path
     sidecar: Path
     size: tuple[int, int]
+    world_file: Path | None = None
+    extras: tuple[Path, ...] = ()
 
 
 def sidecar(genome: Genome, area: MapArea, picture: Path) -> dict[str, object]:
-    """What a height map's pixels mean (the sidecar's contents)."""
+    """What a height map's pixels mean (the sidecar's contents, before its actual heights are known)."""
     low, high = terrain_bounds(genome.values["terrain_height"])
+    span = high - low
+    width, depth, metres = area.east - area.west, area.north - area.south, area.metres_per_pixel
     return {
         "version": SIDECAR_VERSION,
         "id": genome.id,
         "heightmap": picture.name,
         "size": list(area.size),
-        "metres_per_pixel": area.metres_per_pixel,
+        "metres_per_pixel": metres,
         "area": {"west": area.west, "east": area.east, "south": area.south, "north": area.north},
         "height_range": {"low": low, "high": high},
         "grey": f"height = low + grey / {GREY_LEVELS} x (high - low), metres, at each pixel's centre",
+        "water_level": float(genome.values["water_level"]),
         "axes": "metres: x east (columns, west to east), z north (rows, north at the top); "
                 "the picture's camera stands at x = 0, z = 0",
+        "crs": "none: the scene's own frame in metres (x east, z north), not a place on Earth; "
+               "the .pgw world file (and the GeoTIFF) give GDAL and QGIS this frame",
         "camera": [0.0, CAMERA_ALTITUDE, 0.0],
+        "import": {
+            "unreal": {"xy_scale_cm": metres * 100, "z_scale_percent": span * 100 / UNREAL_CM_PER_Z_SCALE,
+                       "location_z_cm": (low + span * 32768 / GREY_LEVELS) * 100,
+                       "note": "Landscape > Import from file (the .png or .r16); Scale X and Y = xy_scale_cm, "
+                               "Z = z_scale_percent, Location Z = location_z_cm"},
+            "blender": {"plane_size_m": [width, depth], "displace_strength_m": span, "midlevel": 0.0,
+                        "location_z_m": low,
+                        "note": "a plane of plane_size_m, subdivided; Displace modifier with the .png as an "
+                                "image texture (Non-Color, UV), Strength = displace_strength_m, Midlevel 0; "
+                                "move the plane to location_z_m"},
+            "gaea": {"terrain_size_m": [width, depth], "terrain_height_m": span, "base_m": low,
+                     "note": "File node with the .png or .r16; Terrain Definition: Scale = terrain_size_m's "
+                             "first value, Height = terrain_height_m"},
+            "world_machine": {"extent_m": [width, depth], "elevation_range_m": [low, high],
+                              "note": "File Input of the .r16 or .png; Extents = extent_m, elevation range "
+                                      "elevation_range_m"},
+        },
     }
+
+
+def world_file(area: MapArea) -> str:
+    """The six lines of an ESRI world file: pixel size, rotations, the top-left pixel's centre."""
+    metres = area.metres_per_pixel
+    x, z = area.pixel_centre(0, 0)
+    return "".join(f"{value!r}\n" for value in (metres, 0.0, 0.0, -metres, x, z))
+
+
+def geotiff_bytes(heights: npt.NDArray[np.float64], area: MapArea) -> bytes:
+    """A float32 GeoTIFF of ``heights`` (rows north to south), placed by ModelPixelScale and ModelTiepoint.
+
+    Its GeoKeys say: a projected, user-defined frame in metres (no EPSG code), pixels as areas.
+    """
+    import io
+
+    import tifffile
+
+    metres = area.metres_per_pixel
+    geokeys = (1, 1, 0, 4,      # GeoKeyDirectory 1.1.0, four keys
+               1024, 0, 1, 1,    # GTModelType: projected
+               1025, 0, 1, 1,    # GTRasterType: pixel is area
+               3072, 0, 1, 32767,  # ProjectedCSType: user-defined
+               3076, 0, 1, 9001)   # ProjLinearUnits: metre
+    tags = [(33550, "d", 3, (metres, metres, 0.0), True),
+            (33922, "d", 6, (0.0, 0.0, 0.0, area.west, area.north, 0.0), True),
+            (34735, "H", len(geokeys), geokeys, True)]
+    out = io.BytesIO()
+    tifffile.imwrite(out, heights.astype(np.float32), photometric="minisblack", extratags=tags,
+                     software="terravolve")
+    return out.getvalue()
 
 
 def plan_heightmaps(layout: Layout, ids: Iterable[str], settings: RenderSettings
@@ -166,26 +232,53 @@ def plan_heightmaps(layout: Layout, ids: Iterable[str], settings: RenderSettings
 
 
 def export_heightmaps(layout: Layout, ids: Iterable[str], settings: RenderSettings, *, progress: bool = True,
-                      on_record: Callable[[RenderRecord], None] | None = None
+                      on_record: Callable[[RenderRecord], None] | None = None, extra: Iterable[str] = ()
                       ) -> tuple[RenderSummary, list[HeightMap]]:
-    """Render the height maps of ``ids`` into ``exports/``, each with its sidecar.
+    """Render the height maps of ``ids`` into ``exports/``, each with its sidecar and world file,
+    and the ``extra`` formats asked for (``geotiff``, ``r16``).
 
-    A sidecar is written (by a rename) once its map is whole; failures are recorded,
-    not raised (``raise_for_failures()`` makes them exit 4).
+    Every file is written (by a rename) once its map is whole; failures are recorded, not
+    raised (``raise_for_failures()`` makes them exit 4).
     """
+    from terravolve.core.images import read_grey16
+
+    formats = tuple(extra)
+    unknown = sorted(set(formats) - set(EXTRA_FORMATS))
+    if unknown:
+        raise InputError(f"unknown height map format(s) {', '.join(unknown)} (known: {', '.join(EXTRA_FORMATS)})")
     jobs, sidecars = plan_heightmaps(layout, ids, settings)
     threads = jobs[0].threads if jobs else 1
     workers = settings.jobs if threads == 1 else max(1, (settings.jobs or cores()) // threads)
     summary = run_jobs(jobs, n_jobs=workers, backend=settings.backend, progress=progress, on_record=on_record, options=settings.options,
-                       label="height map")
+                       label="height map", unit="map")
     failed = set(summary.failed)
     maps = []
     for job in jobs:
         if job.id in failed:
             continue
+        info = sidecars[job.id]
+        grey = read_grey16(job.output)
+        bounds = info["height_range"]
+        assert isinstance(bounds, dict)
+        low, high = float(bounds["low"]), float(bounds["high"])
+        heights = low + grey.astype(np.float64) / GREY_LEVELS * (high - low)
+        info["heights"] = {"min": float(heights.min()), "max": float(heights.max()),
+                           "note": "the map's actual lowest and highest ground, metres"}
+        area = map_area(job.size)
+        world = layout.heightmap_world_file(job.id, job.size)
+        atomic.write_if_changed(world, world_file(area).encode("ascii"))
+        made = []
+        if "geotiff" in formats:
+            tif = layout.heightmap_geotiff(job.id, job.size)
+            atomic.write_if_changed(tif, geotiff_bytes(heights, area))
+            made.append(tif)
+        if "r16" in formats:
+            raw = layout.heightmap_raw(job.id, job.size)
+            atomic.write_if_changed(raw, grey.astype("<u2").tobytes())
+            made.append(raw)
         path = layout.heightmap_sidecar(job.id, job.size)
-        atomic.write_if_changed(path, (json.dumps(sidecars[job.id], indent=2) + "\n").encode("utf-8"))
-        maps.append(HeightMap(job.id, job.output, path, job.size))
+        atomic.write_if_changed(path, (json.dumps(info, indent=2) + "\n").encode("utf-8"))
+        maps.append(HeightMap(job.id, job.output, path, job.size, world, tuple(made)))
     return summary, maps
 
 

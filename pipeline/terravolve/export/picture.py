@@ -178,7 +178,7 @@ def render_in_bands(layout: Layout, jobs: list[RenderJob], count: int, settings:
             pending[job.id] = band_jobs(layout, job, count)
     start = time.monotonic()
     bands = run_jobs([band for group in pending.values() for band in group], n_jobs=settings.jobs,
-                     backend=settings.backend, progress=progress, options=settings.options, label="export (bands)")
+                     backend=settings.backend, progress=progress, options=settings.options, label="export", unit="band")
     by_id = {record.id: record for record in bands.records}
     for job in jobs:
         if job.id not in pending:

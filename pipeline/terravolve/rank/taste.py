@@ -5,8 +5,9 @@ ranked over every picture ranked below it and over every picture they left
 unranked. A picture's features are its evolved genes' codes (0..1) and every
 per-image measure normalised over its generation (0..1); the model is a
 Bradley-Terry model on those features, fitted as a logistic regression on the
-feature differences of the pairs (scikit-learn, no intercept, L2 penalty:
-deterministic). A picture's taste value is its utility, ``weights · features``:
+feature differences of the pairs (no intercept, L2 penalty), solved exactly by
+Newton's method on numpy alone: deterministic, and the same weights as scikit-learn's
+``LogisticRegression(fit_intercept=False, C=REGULARISATION)`` (a test compares). A picture's taste value is its utility, ``weights · features``:
 higher is what the person would prefer.
 
 The model is saved in the run (``renders/taste.json``, versioned, with a digest
@@ -24,6 +25,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import textwrap
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -157,16 +159,37 @@ def training_data(layout: Layout) -> TrainingData:
 
 
 def fit_weights(differences: FloatMatrix) -> npt.NDArray[np.float64]:
-    """Bradley-Terry weights: a logistic regression of "the first is preferred" on the differences."""
-    from sklearn.linear_model import LogisticRegression
+    """Bradley-Terry weights: a logistic regression of "the first is preferred" on the differences.
 
+    Minimises ``|w|² / 2 + C Σ log(1 + exp(-d·w))`` over every pair's difference ``d`` (each pair
+    seen both ways, as a logistic regression of labels 1 and 0 on ``d`` and ``-d`` without an
+    intercept): strictly convex, so Newton's method with a halving step finds its one minimum.
+    """
     if len(differences) == 0:
         return np.zeros(differences.shape[1])
     x = np.vstack([differences, -differences])
     y = np.concatenate([np.ones(len(differences)), np.zeros(len(differences))])
-    model = LogisticRegression(fit_intercept=False, C=REGULARISATION, max_iter=1000)
-    model.fit(x, y)
-    return np.asarray(model.coef_[0], dtype=np.float64)
+    c = REGULARISATION
+
+    def loss(w: FloatMatrix) -> float:
+        return float(w @ w / 2 + c * np.logaddexp(0.0, -(2 * y - 1) * (x @ w)).sum())
+
+    w = np.zeros(x.shape[1])
+    current = loss(w)
+    for _ in range(100):
+        p = np.exp(-np.logaddexp(0.0, -(x @ w)))  # the logistic function, without overflow
+        gradient = w + c * x.T @ (p - y)
+        hessian = np.eye(len(w)) + c * (x * (p * (1 - p))[:, None]).T @ x
+        step = np.linalg.solve(hessian, gradient)
+        scale = 1.0
+        while scale > 1e-10 and loss(w - scale * step) > current:
+            scale /= 2
+        w = w - scale * step
+        current = loss(w)
+        if float(np.max(np.abs(scale * step))) < 1e-12 * max(1.0, float(np.max(np.abs(w)))):
+            break
+    weights: npt.NDArray[np.float64] = w
+    return weights
 
 
 @dataclass(frozen=True)
@@ -250,13 +273,19 @@ def taste_learner(layout: Layout, generation: int) -> Learner:
 # --- agreement ------------------------------------------------------------------------------
 
 def kendall_tau(order: Sequence[str], ids: Sequence[str], values: Sequence[float]) -> float | None:
-    """Kendall's τ-b between a person's order (ranked ids first, the rest tied last) and values (higher better)."""
-    from scipy.stats import kendalltau
+    """Kendall's τ-b between a person's order (ranked ids first, the rest tied last) and values (higher better).
 
+    None when either side is all ties (τ-b is undefined there), or a value is not a number.
+    """
     place = {gid: i for i, gid in enumerate(order)}
-    person = [place.get(gid, len(order)) for gid in ids]
-    tau = kendalltau(person, [-v for v in values]).statistic
-    return None if tau is None or math.isnan(tau) else float(tau)
+    person = np.asarray([place.get(gid, len(order)) for gid in ids], dtype=np.float64)
+    other = -np.asarray(values, dtype=np.float64)
+    if len(person) < 2 or not np.all(np.isfinite(other)):
+        return None
+    a = np.sign(person[:, None] - person[None, :])
+    b = np.sign(other[:, None] - other[None, :])
+    denominator = math.sqrt(float(np.abs(a).sum()) * float(np.abs(b).sum()))
+    return None if denominator == 0 else float((a * b).sum() / denominator)
 
 
 @dataclass(frozen=True)
@@ -306,5 +335,6 @@ def format_agreement(results: Sequence[Agreement]) -> str:
     for result in results:
         parts = [f"{name} {tau(value)}" for name, value in result.measures.items()]
         parts.append(f"taste {tau(result.taste)}")
-        lines.append(f"generation {result.generation} ({result.ranked} ranked), Kendall's tau: " + ", ".join(parts))
+        lines.extend(textwrap.wrap(f"generation {result.generation} ({result.ranked} ranked), Kendall's tau: "
+                                   + ", ".join(parts), width=90, subsequent_indent="    "))
     return "\n".join(lines)

@@ -2,7 +2,7 @@
 project uses, found or not, its version, a one-line verdict and, when it is missing, the fix.
 
 POV-Ray 3.7 and a bubblewrap that can confine a process here are what a render needs (or
-POV-Ray alone with TERRAVOLVE_NO_SANDBOX=1); ffmpeg (through imageio-ffmpeg) makes fly-overs,
+POV-Ray alone with TERRAVOLVE_NO_SANDBOX=1); ffmpeg (the video extra's or the system's) makes fly-overs,
 Dask renders on a cluster, Chromium runs the browser tests. Every check runs a real program or
 import, never guesses from a file's presence alone.
 """
@@ -77,14 +77,14 @@ def _sandbox() -> Check:
 
 
 def _ffmpeg() -> Check:
-    try:
-        import imageio_ffmpeg
+    from terravolve.core.tools import FFMPEG_FIX, ffmpeg_path
 
-        exe = imageio_ffmpeg.get_ffmpeg_exe()
-    except (ImportError, RuntimeError) as exc:
-        return Check("ffmpeg", False, str(exc)[:160], "encodes fly-over videos", False,
-                     "pip install imageio-ffmpeg (a dependency of terravolve)")
-    return Check("ffmpeg", True, _first_line([exe, "-version"]), "encodes fly-over videos", False)
+    try:
+        exe = ffmpeg_path()
+    except TerravolveError:
+        return Check("ffmpeg", False, "not found (neither the video extra's nor the system's)",
+                     "encodes fly-over videos", False, FFMPEG_FIX)
+    return Check("ffmpeg", True, f"{_first_line([exe, '-version'])} ({exe})", "encodes fly-over videos", False)
 
 
 def _dask() -> Check:

@@ -174,8 +174,9 @@ def group_identical(jobs: Iterable[RenderJob]) -> list[list[RenderJob]]:
 def run_jobs(jobs: list[RenderJob], *, n_jobs: int | None = None, backend: str = "loky",
              progress: bool = True, on_record: Callable[[RenderRecord], None] | None = None,
              options: BackendOptions = BackendOptions(), label: str = "render",
-             batch_pixels: int = BATCH_MAX_PIXELS) -> RenderSummary:
-    """Render every job through a backend; identical scenes render once (``label`` names the progress bar).
+             batch_pixels: int = BATCH_MAX_PIXELS, unit: str = "picture") -> RenderSummary:
+    """Render every job through a backend; identical scenes render once (``label`` names the progress
+    bar, ``unit`` what it counts: pictures, an export's bands, a fly-over's frames).
 
     On a backend that renders on this machine, small pictures (at most ``batch_pixels``;
     0: none) that are not up to date render in batches, one POV-Ray per batch and about
@@ -205,7 +206,7 @@ def run_jobs(jobs: list[RenderJob], *, n_jobs: int | None = None, backend: str =
 
     summary = RenderSummary()
     show = progress and sys.stderr.isatty()
-    with tqdm(total=len(jobs), unit="picture", desc=label, disable=not show,
+    with tqdm(total=len(jobs), unit=unit, desc=label, disable=not show,
               dynamic_ncols=True) as bar:
         results: Iterator[list[RenderRecord] | TaskLost[RenderUnit]] = itertools.chain(
             cached, parallel_map(render_unit, units, workers, options) if units else ())
@@ -263,8 +264,8 @@ def refuse_replacing(layout: Layout, generation: int, jobs: list[RenderJob], set
                else f"{len(stale)} of its pictures were not rendered as {wanted} from these genomes")
     raise SettingsError(
         f"generation {generation} has your ranking (or waits for it) and {differs}: it is not "
-        f"rendered again, which would change what you ranked; set its size and quality in "
-        f"{layout.settings_file.name} or render it yourself (`terravolve render {generation}`)",
+        f"rendered again, which would change what you ranked; set the run's to its pictures' "
+        f"(`terravolve settings --size WxH --quality Q`) or render it yourself (`terravolve render {generation}`)",
         layout.render_dir(generation))
 
 

@@ -55,6 +55,8 @@ class ReportPaths:
     history: Path
     sheets: Mapping[int, Path]
     written: tuple[Path, ...] = ()
+    #: Every file the report is made of (what was written and what was up to date).
+    files: tuple[Path, ...] = ()
 
 
 def link_pictures(layout: Layout, generations: Sequence[Generation]) -> bool:
@@ -125,8 +127,9 @@ def write_report(layout: Layout, measures: Sequence[str] | None = None,
         written.append(layout.gallery_page)
     newest = newest_input(layout, generations)
     plots = [layout.fitness_plot, *([layout.agreement_plot] if agreed else [])]
-    for path in [*sheets.values(), *plots, layout.history_table, layout.gallery_page]:
+    files = [*sheets.values(), *plots, layout.history_table, layout.gallery_page]
+    for path in files:
         if path not in written:
             atomic.stamp_not_older(path, newest)
     return ReportPaths(layout.report_dir, layout.gallery_page, layout.fitness_plot,
-                       layout.history_table, sheets, tuple(written))
+                       layout.history_table, sheets, tuple(written), tuple(files))

@@ -75,6 +75,19 @@ class ExportView:
 
 
 @dataclass(frozen=True)
+class FlyoverView:
+    """One fly-over video (exports/), played in the gallery."""
+
+    id: str
+    href: str
+    name: str
+    size: tuple[int, int]
+    quality: str
+    seconds: str
+    fps: str
+
+
+@dataclass(frozen=True)
 class GenerationView:
     number: int
     name: str
@@ -133,12 +146,14 @@ def render_gallery(layout: Layout, generations: Sequence[Generation]) -> str:
     views = [_generation_view(layout, g, lineage, frozenset(kept)) for g in generations]
     exports = [ExportView(gid, _link(path, layout.report_dir), path.name, format_size(size), quality)
                for path, gid, size, quality in layout.export_files()]
+    flyovers = [FlyoverView(gid, _link(path, layout.report_dir), path.name, size, quality, seconds, fps)
+                for path, gid, size, quality, seconds, fps in layout.flyover_files()]
     by_id = {p.id: p for v in views for p in v.pictures}
     latest = views[-1] if views else None
     template = template_environment(html=True).get_template(GALLERY_TEMPLATE)
     return template.render(
         run_name=layout.root.resolve().name, generations=list(reversed(views)), latest=latest,
-        best=best, kept=sorted(kept), keep_problem=keep_problem, exports=exports, lineage=[(number, [by_id[gid] for gid in ids if gid in by_id])
+        best=best, kept=sorted(kept), keep_problem=keep_problem, exports=exports, flyovers=flyovers, lineage=[(number, [by_id[gid] for gid in ids if gid in by_id])
                             for number, ids in levels],
         fitness=_link(layout.fitness_plot, layout.report_dir),
         agreement=_link(layout.agreement_plot, layout.report_dir) if layout.agreement_plot.is_file() else None,

@@ -188,21 +188,19 @@ def _decided_text(stats: GenerationStats) -> str:
 
 
 def format_history_table(history: Sequence[GenerationStats]) -> str:
-    """The run history as an aligned table for a terminal."""
-    names = [name for name in MEASURES if any(name in s.raw for s in history)] or list(MEASURES)
-    spread_width = 26
-    header = [f"{'gen':>4}", f"{'pop':>4}", f"{'new':>4}", f"{'measure':<10}",
-              *(f"{n + ' best/mean/worst':<{spread_width}}" for n in names), "decided by"]
+    """The run history as an aligned table for a terminal, a line of at most about 90 characters
+    per generation: the best, mean and worst of the measure it was scored by, and who ranked it
+    (every measure's figures are in ``--json`` and ``renders/report/history.tsv``)."""
+    spread_width = 24
+    header = [f"{'gen':>4}", f"{'pop':>4}", f"{'new':>4}", f"{'measure':<13}",
+              f"{'best    mean    worst':<{spread_width}}", "decided by"]
     lines = ["  ".join(header)]
     for s in history:
         new = "?" if s.new_renders is None else str(s.new_renders)
-        spreads = []
-        for name in names:
-            spread = s.raw.get(name)
-            text = "" if spread is None else "  ".join(
-                _number(v) for v in (spread.best, spread.mean, spread.worst))
-            spreads.append(f"{text:<{spread_width}}")
-        row = [f"{s.generation:>4}", f"{s.population:>4}", f"{new:>4}", f"{s.measure or '-':<10}",
-               *spreads, _decided_text(s)]
+        name = s.measure if s.measure in s.raw else next(iter(s.raw), None)
+        spread = s.raw.get(name) if name is not None else None
+        text = "" if spread is None else "  ".join(f"{_number(v):<6}" for v in (spread.best, spread.mean, spread.worst))
+        row = [f"{s.generation:>4}", f"{s.population:>4}", f"{new:>4}", f"{name or '-':<13}",
+               f"{text:<{spread_width}}", _decided_text(s)]
         lines.append("  ".join(row).rstrip())
     return "\n".join(lines) + "\n"

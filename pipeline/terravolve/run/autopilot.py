@@ -145,6 +145,45 @@ def has_person_ranking(layout: Layout, generation: int) -> bool:
     return bool(claims or problems)
 
 
+def change_render_settings(layout: Layout, size: tuple[int, int] | None, quality: str | None) -> bool:
+    """Set the run's render size and quality (genomes/run.toml) that every later render uses.
+
+    Refused while the latest generation has the person's ranking and a picture of it would
+    be rendered again at the new settings (``next`` never re-renders what a person ranked,
+    as render.generation.refuse_replacing says): breed it first. Returns whether run.toml
+    changed.
+
+    Raises:
+        SettingsError: the change would re-render a ranked generation (exit 3).
+        LayoutError: no run here, or an unreadable run.toml.
+    """
+    from terravolve.render.generation import adopt_renamed_pictures, generation_genomes, plan_jobs
+    from terravolve.render.job import is_up_to_date
+    from terravolve.run.settings import has_settings, read_settings, run_render_settings
+
+    if not has_settings(layout):
+        raise LayoutError(f"no {layout.settings_file.name} here: not a run (terravolve init starts one)",
+                          layout.settings_file)
+    run = read_settings(layout)
+    current = run_render_settings(layout, None, None)
+    wanted = (size or current[0], quality or current[1])
+    if (run.size, run.quality) == wanted:
+        return False
+    generations = layout.generations()
+    if generations and has_person_ranking(layout, generations[-1]):
+        latest = generations[-1]
+        planned = plan_jobs(layout, generation_genomes(layout, latest), size=wanted[0], quality=wanted[1])
+        _, planned = adopt_renamed_pictures(layout, latest, planned)
+        stale = [job for job in planned if job.output.is_file() and not is_up_to_date(job)]
+        if stale:
+            raise SettingsError(
+                f"generation {latest} has your ranking and {len(stale)} of its pictures are not "
+                f"{format_size(wanted[0])} {wanted[1]}: the run's next render would redo what you ranked; "
+                f"breed it first (terravolve next), then change the settings", layout.settings_file)
+    atomic.write_text(layout.settings_file, replace(run, size=wanted[0], quality=wanted[1]).to_toml())
+    return True
+
+
 def render_and_score(layout: Layout, generation: int, measure: str, render: RenderSettings,
                      progress: bool, echo: Echo, *, watch: RenderWatch | None = None,
                      never_replace: bool = False) -> ScoreTable:
@@ -166,8 +205,15 @@ def render_and_score(layout: Layout, generation: int, measure: str, render: Rend
     summary.raise_for_failures()
     table = score_generation(layout, generation, measure, learner=taste_learner(layout, generation))
     best = table.ranked_ids()[0]
-    echo(f"generation {generation}: best {best} {measure} {table.total_of(best):.4f}, "
-         f"mean {float(table.total.mean()):.4f}")
+    mean = f"mean {float(table.total.mean()):.4f}"
+    chosen = (generation_ranking(layout, generation, measure, learner=taste_learner(layout, generation))
+              if has_person_ranking(layout, generation) else None)
+    if chosen is not None and chosen.person_ranked:
+        # the person's first, not the measure's, is what the next generation is bred from
+        echo(f"generation {generation}: ranked by you, first {chosen.person_ranked[0]} "
+             f"({measure}'s best {best} {table.total_of(best):.4f}, {mean})")
+    else:
+        echo(f"generation {generation}: best {best} {measure} {table.total_of(best):.4f}, {mean}")
     return table
 
 
