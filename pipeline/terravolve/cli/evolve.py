@@ -11,6 +11,7 @@ from terravolve.cli.options import (
     RenderRequest,
     echo_json,
     generation_files,
+    guard_option,
     json_option,
     render_options,
     render_settings,
@@ -30,10 +31,12 @@ def _echo(quiet: bool):  # type: ignore[no-untyped-def]
 @click.option("--measure", type=MeasureChoice(), default=DEFAULT_MEASURE, show_default=True,
               help="The measure that ranks each generation.")
 @click.option("--restart", is_flag=True, help="Forget an unfinished autopilot run and plan anew.")
+@guard_option
 @render_options
 @json_option
 @root_option
-def evolve(generations: int, measure: str, restart: bool, render: RenderRequest, quiet: bool, as_json: bool,
+def evolve(generations: int, measure: str, restart: bool, guard: bool | None, render: RenderRequest, quiet: bool,
+           as_json: bool,
            root: Path) -> None:
     """Let a measure rank and breed N generations, then hand back to you.
 
@@ -42,7 +45,8 @@ def evolve(generations: int, measure: str, restart: bool, render: RenderRequest,
     last generation rendered and scored, ready for you to rank. Interrupted, the
     same command resumes where it stopped, with the same result. Renders at the
     run's size and quality (genomes/run.toml); a generation you ranked is never
-    re-rendered.
+    re-rendered. The diversity guard is on unless --no-diversity-guard (or the run's
+    diversity_guard = false) says otherwise.
     """
     from terravolve.core.paths import Layout
     from terravolve.run.autopilot import evolve as run_autopilot
@@ -51,7 +55,7 @@ def evolve(generations: int, measure: str, restart: bool, render: RenderRequest,
     settings = render_settings(root, render, same_as_run=True)
     before = set(layout.generations())
     plan = run_autopilot(layout, generations, measure, settings,
-                         restart=restart, progress=not (quiet or as_json), echo=_echo(quiet or as_json))
+                         restart=restart, progress=not (quiet or as_json), echo=_echo(quiet or as_json), guard=guard)
     if as_json:
         made = [generation_files(layout, g) for g in layout.generations() if g not in before or g == plan.target]
         echo_json({"measure": measure, "target": plan.target, "generations": made})
@@ -64,10 +68,12 @@ def evolve(generations: int, measure: str, restart: bool, render: RenderRequest,
 @click.option("--measure", type=MeasureChoice(), default=None,
               help="Let this measure decide the genomes you did not rank "
                    "(default: you must rank some; gcf orders the rest as a hint).")
+@guard_option
 @render_options
 @json_option
 @root_option
-def next_command(measure: str | None, render: RenderRequest, quiet: bool, as_json: bool, root: Path) -> None:
+def next_command(measure: str | None, guard: bool | None, render: RenderRequest, quiet: bool, as_json: bool,
+                 root: Path) -> None:
     """Breed the next generation from your ranking of the latest, render and score it.
 
     Renders at the run's size and quality (genomes/run.toml); the generation you
@@ -78,7 +84,7 @@ def next_command(measure: str | None, render: RenderRequest, quiet: bool, as_jso
 
     layout = Layout(root)
     settings = render_settings(root, render, same_as_run=True)
-    new = next_generation(layout, measure=measure, render=settings,
+    new = next_generation(layout, measure=measure, render=settings, guard=guard,
                           progress=not (quiet or as_json), echo=_echo(quiet or as_json))
     if as_json:
         echo_json(generation_files(layout, new))

@@ -55,6 +55,12 @@ def export(ids: tuple[str, ...], heightmap: bool, geotiff: bool, r16: bool, flyo
     if (geotiff or r16) and not heightmap:
         raise click.UsageError(f"--{'geotiff' if geotiff else 'r16'} needs --heightmap")
     settings = export_settings(render)
+    if settings.timeout is None:  # an export is large: a runaway render stops, some hours on
+        from dataclasses import replace
+
+        from terravolve.render.settings import default_export_timeout
+
+        settings = replace(settings, timeout=default_export_timeout(settings.size, settings.quality))
     layout = Layout(root)
     progress = not (quiet or as_json)
     summary = RenderSummary()

@@ -10,6 +10,7 @@ from terravolve.cli.options import (
     complete_generation,
     echo_json,
     generation_files,
+    guard_option,
     json_option,
     order_measure_option,
     root_option,
@@ -129,17 +130,19 @@ def mutate(source: Path, out: Path, seed: int | None, rate: float | None, gid: s
 @click.option("--mutation-rate", type=click.FloatRange(0.0, 1.0), default=None,
               help="Per-bit flip probability (default: one flip per child on average).")
 @pressure_option
+@guard_option
 @json_option
 @root_option
 def breed(generation: str | None, elite: int | None, seed: int | None, force: bool,
           measure: str | None, kind: str, crossover_rate: float, mutation_rate: float | None,
-          pressure: float | None, as_json: bool, root: Path) -> None:
+          pressure: float | None, guard: bool | None, as_json: bool, root: Path) -> None:
     """Breed generation GEN+1 from GEN's effective ranking (GEN: the latest).
 
     The person's ranked pictures come first, then the measure's order from
     scores.tsv, then id order. Records the ranking used in renders/gen-N/ranking.tsv.
     """
     from terravolve.core.paths import Layout
+    from terravolve.ga.diversity import is_immigrant
     from terravolve.run.autopilot import breed_next
     from terravolve.run.breeding import resolve_breed_settings
 
@@ -147,7 +150,7 @@ def breed(generation: str | None, elite: int | None, seed: int | None, force: bo
     number = layout.resolve_generation(generation)
     settings = resolve_breed_settings(layout, number, seed=seed, elite=elite, pressure=pressure,
                                       crossover_kind=kind, crossover_rate=crossover_rate,
-                                      mutation_rate=mutation_rate)
+                                      mutation_rate=mutation_rate, guard=guard)
     bred = breed_next(layout, number, measure=measure, settings=settings, force=force)
     users = len(bred.ranking.person_ranked)
     if as_json:
@@ -157,6 +160,10 @@ def breed(generation: str | None, elite: int | None, seed: int | None, force: bo
     say(f"bred {len(bred.genomes)} genomes ({bred.settings.elite} elite) into "
         f"{layout.generation_dir(number + 1)} from generation {number} ranked by "
         f"{bred.ranking.decider}{f' ({users} by the person)' if users else ''}; seed {bred.settings.seed}")
+    immigrants = [g.id for g in bred.genomes if is_immigrant(g)]
+    if immigrants:
+        say(f"diversity guard: {len(immigrants)} near-duplicates replaced by random immigrants "
+            f"({', '.join(immigrants)})")
 
 
 COMMANDS = [select, crossover, mutate, breed]

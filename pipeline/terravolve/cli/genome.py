@@ -17,15 +17,18 @@ def show(genome: Path, as_json: bool) -> None:
     """Print a genome's genes: name, code, value and range."""
     from terravolve.model.genes import display_value as format_value
     from terravolve.model.genome_xml import read_genome
+    from terravolve.model.sharecode import share_code_or_none
 
     g = read_genome(genome)
+    shared = share_code_or_none(g)
     if as_json:
-        click.echo(json.dumps(g.to_dict(), indent=2))
+        click.echo(json.dumps({**g.to_dict(), "share_code": shared}, indent=2))
         return
     branched = g.origin.branched_from()
     click.echo(f"{g.id}  generation {g.generation}  profile {g.profile}  origin {g.origin.kind}"
                + (f" from {branched}" if branched else
                   f" of {' x '.join(g.origin.parents)}" if g.origin.parents else ""))
+    click.echo(f"code  {shared}" if shared else f"code  none (profile {g.profile} is not a shipped one)")
     width = max(len(name) for name in ("gene", *g.gene_names))
     click.echo(f"{'gene':<{width}} {'code':>4} {'value':>10}  range")
     for spec, code in zip(g.specs, g.codes, strict=True):
