@@ -91,3 +91,16 @@ def test_report_counts_the_files_it_is_made_of_and_lists_them_in_json(tmp_path: 
     assert again.endswith(f"(0 of {len(files)} files written, the rest up to date)"), again
     history = invoke("history", "--root", layout.root).output.splitlines()
     assert history and max(len(line) for line in history) <= 100, history
+
+
+def test_scene_crossover_mutate_and_cluster_slurm_list_what_they_wrote(tmp_path: Path) -> None:
+    layout = make_run(tmp_path / "run", population=3)
+    scenes = json.loads(invoke("scene", "--json", "--root", layout.root).output)["written"]
+    assert len(scenes) == 3 and all(Path(p).is_file() and p.endswith(".pov") for p in scenes)
+    a, b = (layout.genome_file(g) for g in ("g0000-00", "g0000-01"))
+    children = json.loads(invoke("crossover", a, b, "--out", tmp_path / "kids", "--seed", "1", "--json").output)
+    assert len(children["written"]) == 2 and all(Path(p).is_file() for p in children["written"])
+    mutant = json.loads(invoke("mutate", a, "--out", tmp_path / "mutant", "--seed", "2", "--json").output)
+    assert [Path(p).parent for p in mutant["written"]] == [tmp_path / "mutant"]
+    script = json.loads(invoke("cluster", "slurm", "--json", "--root", layout.root).output)
+    assert script["tasks"] == 3 and Path(script["written"][0]).read_text(encoding="utf-8").startswith("#!")

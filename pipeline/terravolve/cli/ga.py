@@ -82,8 +82,9 @@ force_option = click.option("--force", is_flag=True, help="Replace existing outp
               help="Probability of crossing at all (else the children are copies).")
 @children_ids_option
 @force_option
+@json_option
 def crossover(first: Path, second: Path, out: Path, seed: int | None, kind: str, rate: float,
-              ids: str | None, force: bool) -> None:
+              ids: str | None, force: bool, as_json: bool) -> None:
     """Cross two genome files into two children written to DIR.
 
     The children belong to the generation after the later parent's.
@@ -96,7 +97,11 @@ def crossover(first: Path, second: Path, out: Path, seed: int | None, kind: str,
         if len(parts) != 2:
             raise click.BadParameter("give two ids separated by a comma", param_hint="--ids")
         pair = (parts[0], parts[1])
-    for path in cross_files(first, second, out, seed=seed, kind=kind, rate=rate, ids=pair, force=force):
+    written = cross_files(first, second, out, seed=seed, kind=kind, rate=rate, ids=pair, force=force)
+    if as_json:
+        echo_json({"written": [str(path) for path in written]})
+        return
+    for path in written:
         say(f"wrote {path}")
 
 @click.command()
@@ -109,12 +114,17 @@ def crossover(first: Path, second: Path, out: Path, seed: int | None, kind: str,
 @click.option("--id", "gid", default=None, metavar="ID",
               help="The mutated genome's id (default: the input's).")
 @force_option
+@json_option
 def mutate(source: Path, out: Path, seed: int | None, rate: float | None, gid: str | None,
-           force: bool) -> None:
+           force: bool, as_json: bool) -> None:
     """Flip random bits of a genome file's evolved genes; write it to DIR."""
     from terravolve.run.breeding import mutate_file
 
-    say(f"wrote {mutate_file(source, out, seed=seed, rate=rate, gid=gid, force=force)}")
+    written = mutate_file(source, out, seed=seed, rate=rate, gid=gid, force=force)
+    if as_json:
+        echo_json({"written": [str(written)]})
+        return
+    say(f"wrote {written}")
 
 @click.command()
 @click.argument("generation", required=False, metavar="[GEN]", shell_complete=complete_generation)

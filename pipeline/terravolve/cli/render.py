@@ -27,8 +27,9 @@ if TYPE_CHECKING:
 @click.option("--quality", type=click.Choice(QUALITY_NAMES), default=DEFAULT_QUALITY.value, show_default=True,
               help="The quality the scenes are for (a scene is the same at every quality: only the "
          "anti-aliasing of its render differs).")
+@json_option
 @root_option
-def scene(targets: tuple[Path, ...], quality: str, root: Path) -> None:
+def scene(targets: tuple[Path, ...], quality: str, as_json: bool, root: Path) -> None:
     """Write POV-Ray scenes renders/gen-N/.work/<id>.pov (default: the latest generation)."""
     from terravolve.core.paths import Layout
     from terravolve.model.genome_xml import read_genome
@@ -45,6 +46,9 @@ def scene(targets: tuple[Path, ...], quality: str, root: Path) -> None:
     else:
         generation = layout.resolve_generation(str(targets[0]) if targets else None)
         paths = write_scenes(layout, generation, quality)
+    if as_json:
+        click.echo(json.dumps({"written": [str(p) for p in paths]}, indent=2))
+        return
     folders = ", ".join(sorted({str(p.parent) for p in paths}))
     say(f"{len(paths)} scene(s) in {folders}")
 

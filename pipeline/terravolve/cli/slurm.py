@@ -8,6 +8,8 @@ import click
 
 from terravolve.cli.options import (
     complete_generation,
+    echo_json,
+    json_option,
     no_sandbox_option,
     quality_option,
     root_option,
@@ -43,10 +45,11 @@ def cluster() -> None:
 @no_sandbox_option
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Where to write the script (default: renders/gen-N/.work/render-array.sbatch).")
+@json_option
 @root_option
 def slurm(generation: str | None, tasks: int | None, concurrent: int | None, partition: str | None,
           time_limit: str | None, mem: str | None, size: tuple[int, int] | None, quality: str | None,
-          timeout: float | None, no_sandbox: bool, out: Path | None, root: Path) -> None:
+          timeout: float | None, no_sandbox: bool, out: Path | None, as_json: bool, root: Path) -> None:
     """Write an sbatch job-array script that renders a generation (default: the latest).
 
     Each array task renders its shard (terravolve render --shard auto --jobs 1)
@@ -64,6 +67,9 @@ def slurm(generation: str | None, tasks: int | None, concurrent: int | None, par
     array = SlurmArray(number, tasks or len(layout.genome_ids(number)) or 1, concurrent, partition,
                        time_limit, mem, size, quality, timeout, sandbox=not no_sandbox)
     path = write_sbatch_script(layout, array, out)
+    if as_json:
+        echo_json({"generation": number, "tasks": array.tasks, "written": [str(path)]})
+        return
     say(f"{path}: generation {number} in {array.tasks} array task(s); submit with: sbatch {path}")
 
 
