@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from terravolve.core.paths import Layout
 from terravolve.model.genome import random_genomes
@@ -16,6 +19,7 @@ from terravolve.rank.taste import (
     TasteError,
     agreement,
     generation_features,
+    kendall_tau,
     preference_pairs,
     taste_learner,
     taste_model,
@@ -129,17 +133,20 @@ def test_the_numpy_fit_finds_scikit_learns_weights() -> None:
         assert float(np.corrcoef(ours, truth)[0, 1]) > (0.5 if pairs > 100 else -1)
 
 
-def test_kendall_tau_is_scipys_tau_b() -> None:
-    from scipy.stats import kendalltau
-
-    from terravolve.rank.taste import kendall_tau
-
-    rng = np.random.default_rng(8)
-    ids = [f"g0001-{i:02d}" for i in range(16)]
-    for ranked in (1, 3, 16):
-        order = list(rng.permutation(ids)[:ranked])
-        values = list(rng.integers(0, 5, 16).astype(float))  # ties on both sides
-        place = {gid: i for i, gid in enumerate(order)}
-        expected = kendalltau([place.get(g, ranked) for g in ids], [-v for v in values]).statistic
-        assert kendall_tau(order, ids, values) == pytest.approx(expected, abs=1e-12)
-    assert kendall_tau(ids[:1], ids, [1.0] * 16) is None  # one side all ties
+@settings(max_examples=200)
+@given(st.lists(st.tuples(st.integers(0, 5), st.sampled_from([0.0, 0.5, 1.0, 2.5]) | st.floats(-10, 10)),
+                min_size=2, max_size=20), st.integers(0, 20))
+def test_kendall_tau_is_scipy_s_tau_b(pairs: list[tuple[int, float]], ranked: int) -> None:
+    """The person's order against a measure's values, ties on either side: scipy's τ-b."""
+    stats = pytest.importorskip("scipy.stats")
+    ids = [f"g0000-{i:02d}" for i in range(len(pairs))]
+    # the person ranked ``ranked`` of the pictures, in an order the pairs' first numbers shuffle
+    order = [gid for _, gid in sorted(zip((p for p, _ in pairs), ids, strict=True))][:ranked]
+    values = [v for _, v in pairs]
+    place = {gid: i for i, gid in enumerate(order)}
+    expected = stats.kendalltau([place.get(gid, len(order)) for gid in ids], [-v for v in values]).statistic
+    tau = kendall_tau(order, ids, values)
+    if math.isnan(expected):
+        assert tau is None
+    else:
+        assert tau == pytest.approx(expected, abs=1e-12)

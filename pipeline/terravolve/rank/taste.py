@@ -275,17 +275,37 @@ def taste_learner(layout: Layout, generation: int) -> Learner:
 def kendall_tau(order: Sequence[str], ids: Sequence[str], values: Sequence[float]) -> float | None:
     """Kendall's τ-b between a person's order (ranked ids first, the rest tied last) and values (higher better).
 
-    None when either side is all ties (τ-b is undefined there), or a value is not a number.
+    None when either side ties everything (or a value is NaN). Worked out pair by pair, as
+    scipy.stats.kendalltau's τ-b does (a generation is tens of pictures, not thousands).
     """
     place = {gid: i for i, gid in enumerate(order)}
-    person = np.asarray([place.get(gid, len(order)) for gid in ids], dtype=np.float64)
-    other = -np.asarray(values, dtype=np.float64)
-    if len(person) < 2 or not np.all(np.isfinite(other)):
+    person = [place.get(gid, len(order)) for gid in ids]
+    measure = [-float(v) for v in values]
+    if any(math.isnan(v) for v in measure):
         return None
-    a = np.sign(person[:, None] - person[None, :])
-    b = np.sign(other[:, None] - other[None, :])
-    denominator = math.sqrt(float(np.abs(a).sum()) * float(np.abs(b).sum()))
-    return None if denominator == 0 else float((a * b).sum() / denominator)
+    n = len(person)
+    concordant = discordant = 0
+    for i in range(n):
+        for j in range(i + 1, n):
+            a = (person[i] > person[j]) - (person[i] < person[j])
+            b = (measure[i] > measure[j]) - (measure[i] < measure[j])
+            concordant += a * b > 0
+            discordant += a * b < 0
+    total = n * (n - 1) // 2
+    person_ties = _tied_pairs(person)
+    measure_ties = _tied_pairs(measure)
+    if person_ties == total or measure_ties == total:
+        return None
+    tau = (concordant - discordant) / math.sqrt(total - person_ties) / math.sqrt(total - measure_ties)
+    return min(1.0, max(-1.0, tau))
+
+
+def _tied_pairs(values: Sequence[float]) -> int:
+    """Pairs of equal values."""
+    counts: dict[float, int] = {}
+    for value in values:
+        counts[value] = counts.get(value, 0) + 1
+    return sum(c * (c - 1) // 2 for c in counts.values())
 
 
 @dataclass(frozen=True)
