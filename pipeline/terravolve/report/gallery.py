@@ -11,7 +11,7 @@ from urllib.parse import quote
 from markupsafe import Markup
 
 from terravolve.core.errors import TerravolveError
-from terravolve.core.paths import GALLERY_TEMPLATE, Layout
+from terravolve.core.paths import FLYOVER_MOVIE, GALLERY_TEMPLATE, Layout
 from terravolve.core.templates import template_environment
 from terravolve.model.genome import Origin
 from terravolve.rank.favourites import favourites_or_none
@@ -89,6 +89,12 @@ class FlyoverView:
     quality: str
     seconds: str
     fps: str
+
+
+def _flyover_timing(path: Path) -> tuple[str, str]:
+    """A fly-over's seconds and frame rate, as its name gives them."""
+    match = FLYOVER_MOVIE.fullmatch(path.name)
+    return (match["seconds"], match["fps"]) if match is not None else ("?", "?")
 
 
 @dataclass(frozen=True)
@@ -169,8 +175,8 @@ def render_gallery(layout: Layout, generations: Sequence[Generation]) -> str:
     views = [_generation_view(layout, g, lineage, frozenset(kept)) for g in generations]
     exports = [ExportView(gid, _link(path, layout.report_dir), path.name, format_size(size), quality)
                for path, gid, size, quality in layout.export_files()]
-    flyovers = [FlyoverView(gid, _link(path, layout.report_dir), path.name, size, quality, seconds, fps)
-                for path, gid, size, quality, seconds, fps in layout.flyover_files()]
+    flyovers = [FlyoverView(gid, _link(path, layout.report_dir), path.name, size, quality, *_flyover_timing(path))
+                for path, gid, size, quality in layout.flyover_files()]
     by_id = {p.id: p for v in views for p in v.pictures}
     latest = views[-1] if views else None
     template = template_environment(html=True).get_template(GALLERY_TEMPLATE)

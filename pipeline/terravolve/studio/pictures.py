@@ -22,6 +22,7 @@ import hashlib
 import logging
 import os
 import stat
+import threading
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from email.utils import formatdate
@@ -33,7 +34,7 @@ from starlette.responses import Response
 from terravolve.core import atomic
 from terravolve.core.errors import TerravolveError
 from terravolve.core.filestat import file_version
-from terravolve.core.paths import Layout
+from terravolve.core.paths import Layout, id_of_picture_name
 from terravolve.studio.cache import Memo
 
 #: Thumbnails are this wide at most (the grid shows them 240-400 CSS pixels wide).
@@ -66,7 +67,19 @@ def servable(layout: Layout, path: Path | None) -> Path | None:
     except OSError:
         return None
     inside = folder == root or folder.startswith(root + os.sep)
-    return path if stat.S_ISREG(found.st_mode) and found.st_nlink == 1 and inside else None
+    return path if stat.S_ISREG(found.st_mode) and found.st_nlink == 1 + _gallery_names(layout, path, found) and inside else None
+
+
+def _gallery_names(layout: Layout, path: Path, found: os.stat_result) -> int:
+    """1 when the run's gallery (``terravolve report``) holds its own name of this picture (its
+    report/pictures/<id>.png is a hard link of it, by design), else 0."""
+    if found.st_nlink < 2 or (gid := id_of_picture_name(path.name)) is None:
+        return 0
+    try:
+        linked = layout.report_picture(gid).lstat()
+    except OSError:
+        return 0
+    return int((linked.st_dev, linked.st_ino) == (found.st_dev, found.st_ino))
 
 
 def picture_version(picture: Path | None) -> str | None:
@@ -107,7 +120,33 @@ def file_response(request: Request, path: Path, media_type: str, version: str) -
         data = atomic.read_regular(path, follow=False)
     except (OSError, TerravolveError):
         return Response("404: no such file\n", status_code=404, media_type="text/plain")
+    headers["Accept-Ranges"] = "bytes"
+    wanted = byte_range(request.headers.get("range", ""), len(data))
+    if wanted is not None:  # a video player asks for parts (to seek)
+        start, end = wanted
+        if start >= len(data):
+            return Response(status_code=416, headers={**headers, "Content-Range": f"bytes */{len(data)}"})
+        headers["Content-Range"] = f"bytes {start}-{end}/{len(data)}"
+        return Response(data[start:end + 1], status_code=206, media_type=media_type, headers=headers)
     return Response(data, media_type=media_type, headers=headers)
+
+
+def byte_range(header: str, size: int) -> tuple[int, int] | None:
+    """The first and last byte of a Range header's single range (``bytes=0-``, ``bytes=100-199``,
+    ``bytes=-500``), the last cut to the file; None for no header, or one this does not answer
+    with a part (several ranges: the whole file is sent)."""
+    unit, _, spec = header.strip().partition("=")
+    if unit.strip().lower() != "bytes" or "," in spec or "-" not in spec:
+        return None
+    first, _, last = (part.strip() for part in spec.partition("-"))
+    if not (first.isdigit() or last.isdigit()) or (first and not first.isdigit()) or (last and not last.isdigit()):
+        return None
+    if not first:  # the last N bytes
+        count = int(last)
+        return (max(0, size - count), size - 1) if count else None
+    start = int(first)
+    end = min(int(last), size - 1) if last else size - 1
+    return (start, end) if end >= start or start >= size else None
 
 
 def bytes_response(request: Request, data: bytes, media_type: str, version: str, modified: float) -> Response:
@@ -247,6 +286,26 @@ class Sheets:
     def __init__(self, layout: Layout, size: int = 64) -> None:
         self.layout = layout
         self._memo: Memo[bytes | None] = Memo(size)
+        self._making: set[int] = set()
+        self._making_lock = threading.Lock()
+
+    def prepare_soon(self, generation: int) -> threading.Thread | None:
+        """Make a generation's sheets in a background thread (one at a time per generation: None when
+        one is at it already); a page that showed its pictures instead shows the sheets next time."""
+        with self._making_lock:
+            if generation in self._making:
+                return None
+            self._making.add(generation)
+
+        def make() -> None:
+            try:
+                self.prepare(generation)
+            finally:
+                with self._making_lock:
+                    self._making.discard(generation)
+        thread = threading.Thread(target=make, name=f"studio-sheets-{generation}", daemon=True)
+        thread.start()
+        return thread
 
     def cells(self, generation: int, block: int) -> list[tuple[str, Path | None]]:
         from terravolve.report.gather import generation_pictures
@@ -258,6 +317,14 @@ class Sheets:
     def kept(self, generation: int, block: int, version: str) -> tuple[bool, bytes | None]:
         """``(True, sheet)`` when it is in memory already (no file is touched), else ``(False, None)``."""
         return self._memo.kept((generation, block), version)
+
+    def ready(self, generation: int, block: int, version: str) -> bool:
+        """Whether the sheet is made at this version (in memory, or its file on disk): a page shows
+        its cells only then, and the pictures themselves until it is."""
+        found, data = self.kept(generation, block, version)
+        if found:
+            return data is not None
+        return self.layout.sheet_file(generation, block, version).is_file()
 
     def get(self, generation: int, block: int, cells: Sequence[tuple[str, Path | None]],
             version: str) -> bytes | None:
