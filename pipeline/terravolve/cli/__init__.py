@@ -93,7 +93,7 @@ def cli(ctx: click.Context, debug: bool, quiet: bool) -> None:
 #: Each command's name and the module of terravolve.cli whose COMMANDS list holds it
 #: (test_cli checks the two agree): a command imports its own module only.
 COMMAND_HOMES = {
-    "init": "run", "branch": "run",
+    "init": "run", "branch": "run", "settings": "run",
     "show": "genome", "validate": "genome",
     "score": "scores",
     "gcf": "measures", "complexity": "measures", "measures": "measures",

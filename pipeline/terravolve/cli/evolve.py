@@ -9,7 +9,10 @@ import click
 from terravolve.cli.options import (
     MeasureChoice,
     RenderRequest,
+    echo_json,
+    generation_files,
     guard_option,
+    json_option,
     render_options,
     render_settings,
     root_option,
@@ -30,8 +33,10 @@ def _echo(quiet: bool):  # type: ignore[no-untyped-def]
 @click.option("--restart", is_flag=True, help="Forget an unfinished autopilot run and plan anew.")
 @guard_option
 @render_options
+@json_option
 @root_option
 def evolve(generations: int, measure: str, restart: bool, guard: bool | None, render: RenderRequest, quiet: bool,
+           as_json: bool,
            root: Path) -> None:
     """Let a measure rank and breed N generations, then hand back to you.
 
@@ -48,9 +53,13 @@ def evolve(generations: int, measure: str, restart: bool, guard: bool | None, re
 
     layout = Layout(root)
     settings = render_settings(root, render, same_as_run=True)
+    before = set(layout.generations())
     plan = run_autopilot(layout, generations, measure, settings,
-                         restart=restart, progress=not quiet, echo=_echo(quiet), guard=guard)
-    if not quiet:
+                         restart=restart, progress=not (quiet or as_json), echo=_echo(quiet or as_json), guard=guard)
+    if as_json:
+        made = [generation_files(layout, g) for g in layout.generations() if g not in before or g == plan.target]
+        echo_json({"measure": measure, "target": plan.target, "generations": made})
+    elif not quiet:
         click.echo(f"autopilot done: generation {plan.target} is rendered and scored in "
                    f"{layout.render_dir(plan.target)}; rank it, or evolve further")
 
@@ -61,8 +70,10 @@ def evolve(generations: int, measure: str, restart: bool, guard: bool | None, re
                    "(default: you must rank some; gcf orders the rest as a hint).")
 @guard_option
 @render_options
+@json_option
 @root_option
-def next_command(measure: str | None, guard: bool | None, render: RenderRequest, quiet: bool, root: Path) -> None:
+def next_command(measure: str | None, guard: bool | None, render: RenderRequest, quiet: bool, as_json: bool,
+                 root: Path) -> None:
     """Breed the next generation from your ranking of the latest, render and score it.
 
     Renders at the run's size and quality (genomes/run.toml); the generation you
@@ -74,8 +85,10 @@ def next_command(measure: str | None, guard: bool | None, render: RenderRequest,
     layout = Layout(root)
     settings = render_settings(root, render, same_as_run=True)
     new = next_generation(layout, measure=measure, render=settings, guard=guard,
-                          progress=not quiet, echo=_echo(quiet))
-    if not quiet:
+                          progress=not (quiet or as_json), echo=_echo(quiet or as_json))
+    if as_json:
+        echo_json(generation_files(layout, new))
+    elif not quiet:
         click.echo(f"generation {new} is ready in {layout.render_dir(new)}")
 
 

@@ -6,7 +6,16 @@ from pathlib import Path
 
 import click
 
-from terravolve.cli.options import complete_generation, guard_option, order_measure_option, root_option, say
+from terravolve.cli.options import (
+    complete_generation,
+    echo_json,
+    generation_files,
+    guard_option,
+    json_option,
+    order_measure_option,
+    root_option,
+    say,
+)
 
 # Kept here so the choices need no import of numpy at start-up; a test checks they
 # match crossover.CROSSOVERS.
@@ -73,8 +82,9 @@ force_option = click.option("--force", is_flag=True, help="Replace existing outp
               help="Probability of crossing at all (else the children are copies).")
 @children_ids_option
 @force_option
+@json_option
 def crossover(first: Path, second: Path, out: Path, seed: int | None, kind: str, rate: float,
-              ids: str | None, force: bool) -> None:
+              ids: str | None, force: bool, as_json: bool) -> None:
     """Cross two genome files into two children written to DIR.
 
     The children belong to the generation after the later parent's.
@@ -87,7 +97,11 @@ def crossover(first: Path, second: Path, out: Path, seed: int | None, kind: str,
         if len(parts) != 2:
             raise click.BadParameter("give two ids separated by a comma", param_hint="--ids")
         pair = (parts[0], parts[1])
-    for path in cross_files(first, second, out, seed=seed, kind=kind, rate=rate, ids=pair, force=force):
+    written = cross_files(first, second, out, seed=seed, kind=kind, rate=rate, ids=pair, force=force)
+    if as_json:
+        echo_json({"written": [str(path) for path in written]})
+        return
+    for path in written:
         say(f"wrote {path}")
 
 @click.command()
@@ -100,12 +114,17 @@ def crossover(first: Path, second: Path, out: Path, seed: int | None, kind: str,
 @click.option("--id", "gid", default=None, metavar="ID",
               help="The mutated genome's id (default: the input's).")
 @force_option
+@json_option
 def mutate(source: Path, out: Path, seed: int | None, rate: float | None, gid: str | None,
-           force: bool) -> None:
+           force: bool, as_json: bool) -> None:
     """Flip random bits of a genome file's evolved genes; write it to DIR."""
     from terravolve.run.breeding import mutate_file
 
-    say(f"wrote {mutate_file(source, out, seed=seed, rate=rate, gid=gid, force=force)}")
+    written = mutate_file(source, out, seed=seed, rate=rate, gid=gid, force=force)
+    if as_json:
+        echo_json({"written": [str(written)]})
+        return
+    say(f"wrote {written}")
 
 @click.command()
 @click.argument("generation", required=False, metavar="[GEN]", shell_complete=complete_generation)
@@ -122,10 +141,11 @@ def mutate(source: Path, out: Path, seed: int | None, rate: float | None, gid: s
               help="Per-bit flip probability (default: one flip per child on average).")
 @pressure_option
 @guard_option
+@json_option
 @root_option
 def breed(generation: str | None, elite: int | None, seed: int | None, force: bool,
           measure: str | None, kind: str, crossover_rate: float, mutation_rate: float | None,
-          pressure: float | None, guard: bool | None, root: Path) -> None:
+          pressure: float | None, guard: bool | None, as_json: bool, root: Path) -> None:
     """Breed generation GEN+1 from GEN's effective ranking (GEN: the latest).
 
     The person's ranked pictures come first, then the measure's order from
@@ -143,6 +163,10 @@ def breed(generation: str | None, elite: int | None, seed: int | None, force: bo
                                       mutation_rate=mutation_rate, guard=guard)
     bred = breed_next(layout, number, measure=measure, settings=settings, force=force)
     users = len(bred.ranking.person_ranked)
+    if as_json:
+        echo_json({"from": number, "decided_by": str(bred.ranking.decider), "seed": bred.settings.seed,
+                   **generation_files(layout, number + 1)})
+        return
     say(f"bred {len(bred.genomes)} genomes ({bred.settings.elite} elite) into "
         f"{layout.generation_dir(number + 1)} from generation {number} ranked by "
         f"{bred.ranking.decider}{f' ({users} by the person)' if users else ''}; seed {bred.settings.seed}")

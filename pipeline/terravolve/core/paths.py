@@ -13,7 +13,8 @@ repository) holds::
     renders/report/               fitness plot, contact sheets, gallery page
     renders/keep.txt              the person's favourites: ids, one a line (``terravolve keep``)
     exports/<id>-WxH-<quality>.png  chosen genomes rendered large (``terravolve export``)
-    exports/<id>-WxH-heightmap.png  a genome's height map (16-bit grey), with its .json sidecar
+    exports/<id>-WxH-heightmap.png  a genome's height map (16-bit grey), with its .json sidecar,
+                                    .pgw world file and, when asked, .tif (float32) and .r16 copies
     exports/<id>-WxH-<quality>-flyover-Ss-Ffps.mp4  a fly-over, its frames in the folder of that name
     exports/.work/                hidden: their scenes, logs, cache keys and POV-Ray's settings
 """
@@ -103,6 +104,10 @@ EXPORT_PICTURE = re.compile(rf"(?P<id>{ID_TEXT})-(?P<width>[0-9]+)x(?P<height>[0
 #: A height map is named as an export of this "quality": ``g0003-07-1920x1080-heightmap.png``.
 HEIGHTMAP = "heightmap"
 SIDECAR_SUFFIX = ".json"
+#: A height map's world file (GDAL and QGIS read it beside a PNG), GeoTIFF and raw 16-bit copies.
+WORLD_FILE_SUFFIX = ".pgw"
+GEOTIFF_SUFFIX = ".tif"
+RAW16_SUFFIX = ".r16"
 MOVIE_SUFFIX = ".mp4"
 #: A fly-over's name (Layout.flyover_stem): ``g0003-07-480x270-final-flyover-4s-24fps.mp4``.
 FLYOVER_MOVIE = re.compile(rf"(?P<id>{ID_TEXT})-(?P<width>[0-9]+)x(?P<height>[0-9]+)-(?P<quality>[a-z]+)"
@@ -549,6 +554,18 @@ class Layout:
     def heightmap_sidecar(self, gid: str, size: tuple[int, int]) -> Path:
         """What a height map's grey means: ``exports/g0003-07-1920x1080-heightmap.json``."""
         return self.exports_dir / f"{self.export_stem(gid, size, HEIGHTMAP)}{SIDECAR_SUFFIX}"
+
+    def heightmap_world_file(self, gid: str, size: tuple[int, int]) -> Path:
+        """Where the height map lies, for GIS tools: ``exports/g0003-07-1920x1080-heightmap.pgw``."""
+        return self.exports_dir / f"{self.export_stem(gid, size, HEIGHTMAP)}{WORLD_FILE_SUFFIX}"
+
+    def heightmap_geotiff(self, gid: str, size: tuple[int, int]) -> Path:
+        """The heights in metres, float32: ``exports/g0003-07-1920x1080-heightmap.tif`` (a GeoTIFF)."""
+        return self.exports_dir / f"{self.export_stem(gid, size, HEIGHTMAP)}{GEOTIFF_SUFFIX}"
+
+    def heightmap_raw(self, gid: str, size: tuple[int, int]) -> Path:
+        """The PNG's greys as raw 16-bit little-endian: ``exports/g0003-07-1920x1080-heightmap.r16``."""
+        return self.exports_dir / f"{self.export_stem(gid, size, HEIGHTMAP)}{RAW16_SUFFIX}"
 
     def heightmap_work_file(self, gid: str, size: tuple[int, int], suffix: str) -> Path:
         """A height map's scene, log or key (``suffix``) in ``exports/.work/``."""

@@ -11,7 +11,7 @@ from urllib.parse import quote
 from markupsafe import Markup
 
 from terravolve.core.errors import TerravolveError
-from terravolve.core.paths import GALLERY_TEMPLATE, Layout
+from terravolve.core.paths import FLYOVER_MOVIE, GALLERY_TEMPLATE, Layout
 from terravolve.core.templates import template_environment
 from terravolve.model.genome import Origin
 from terravolve.rank.favourites import favourites_or_none
@@ -76,6 +76,25 @@ class ExportView:
     name: str
     size: str
     quality: str
+
+
+@dataclass(frozen=True)
+class FlyoverView:
+    """One fly-over video (exports/), played in the gallery."""
+
+    id: str
+    href: str
+    name: str
+    size: tuple[int, int]
+    quality: str
+    seconds: str
+    fps: str
+
+
+def _flyover_timing(path: Path) -> tuple[str, str]:
+    """A fly-over's seconds and frame rate, as its name gives them."""
+    match = FLYOVER_MOVIE.fullmatch(path.name)
+    return (match["seconds"], match["fps"]) if match is not None else ("?", "?")
 
 
 @dataclass(frozen=True)
@@ -156,12 +175,15 @@ def render_gallery(layout: Layout, generations: Sequence[Generation]) -> str:
     views = [_generation_view(layout, g, lineage, frozenset(kept)) for g in generations]
     exports = [ExportView(gid, _link(path, layout.report_dir), path.name, format_size(size), quality)
                for path, gid, size, quality in layout.export_files()]
+    flyovers = [FlyoverView(gid, _link(path, layout.report_dir), path.name, size, quality, *_flyover_timing(path))
+                for path, gid, size, quality in layout.flyover_files()]
     by_id = {p.id: p for v in views for p in v.pictures}
     latest = views[-1] if views else None
     template = template_environment(html=True).get_template(GALLERY_TEMPLATE)
     return template.render(
         run_name=layout.root.resolve().name, generations=list(reversed(views)), latest=latest,
-        best=best, tree=_tree_svg(layout, best, by_id), kept=sorted(kept), keep_problem=keep_problem, exports=exports, lineage=[(number, [by_id[gid] for gid in ids if gid in by_id])
+        best=best, tree=_tree_svg(layout, best, by_id), kept=sorted(kept), keep_problem=keep_problem, exports=exports,
+        flyovers=flyovers, lineage=[(number, [by_id[gid] for gid in ids if gid in by_id])
                             for number, ids in levels],
         fitness=_link(layout.fitness_plot, layout.report_dir),
         agreement=_link(layout.agreement_plot, layout.report_dir) if layout.agreement_plot.is_file() else None,

@@ -286,25 +286,22 @@ def _decided_text(stats: GenerationStats) -> str:
 
 
 def format_history_table(history: Sequence[GenerationStats]) -> str:
-    """The run history as an aligned table for a terminal."""
-    names = [name for name in MEASURES if any(name in s.raw for s in history)] or list(MEASURES)
-    spread_width = 26
-    header = [f"{'gen':>4}", f"{'pop':>4}", f"{'new':>4}", f"{'measure':<10}",
-              *(f"{n + ' best/mean/worst':<{spread_width}}" for n in names), f"{'diversity g/p':<13}",
-              "decided by"]
+    """The run history as an aligned table for a terminal, a line of about 100 characters at most
+    per generation: the best, mean and worst of the measure it was scored by, the diversity, and
+    who ranked it (every measure's figures are in ``--json`` and ``renders/report/history.tsv``)."""
+    spread_width = 22
+    header = [f"{'gen':>4}", f"{'pop':>4}", f"{'new':>4}", f"{'measure':<11}",
+              f"{'best    mean    worst':<{spread_width}}", f"{'diversity g/p':<13}", "decided by"]
     lines = ["  ".join(header)]
     for s in history:
         new = "?" if s.new_renders is None else str(s.new_renders)
-        spreads = []
-        for name in names:
-            spread = s.raw.get(name)
-            text = "" if spread is None else "  ".join(
-                _number(v) for v in (spread.best, spread.mean, spread.worst))
-            spreads.append(f"{text:<{spread_width}}")
+        name = s.measure if s.measure in s.raw else next(iter(s.raw), None)
+        spread = s.raw.get(name) if name is not None else None
+        text = "" if spread is None else "  ".join(f"{_number(v):<6}" for v in (spread.best, spread.mean, spread.worst))
         diversity = f"{_number(s.gene_diversity, 3) or '?'}/{_number(s.picture_diversity, 3) or '?'}"
         if s.immigrants:
             diversity += f" +{s.immigrants}"
-        row = [f"{s.generation:>4}", f"{s.population:>4}", f"{new:>4}", f"{s.measure or '-':<10}",
-               *spreads, f"{diversity:<13}", _decided_text(s)]
+        row = [f"{s.generation:>4}", f"{s.population:>4}", f"{new:>4}", f"{name or '-':<11}",
+               f"{text:<{spread_width}}", f"{diversity:<13}", _decided_text(s)]
         lines.append("  ".join(row).rstrip())
     return "\n".join(lines) + "\n"
