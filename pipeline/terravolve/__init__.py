@@ -1,3 +1,3 @@
 """Terravolve: evolve POV-Ray fractal landscapes with a genetic algorithm."""
 
-__version__ = "0.2.0"
+__version__ = "0.3.0"
