@@ -133,3 +133,21 @@ def test_cli_defaults_match_the_library() -> None:
     assert (cli_steering.DEFAULT_COUNT, cli_steering.DEFAULT_STRENGTH, cli_steering.DEFAULT_MIX,
             cli_steering.DEFAULT_STEPS) == (steering.DEFAULT_COUNT, steering.DEFAULT_STRENGTH,
                                             steering.DEFAULT_MIX, steering.DEFAULT_STEPS)
+
+
+def test_json_lists_what_each_lever_wrote(run_of_eight: Layout) -> None:
+    import json
+
+    made = invoke("children", "g0000-03", "--count", "3", "--seed", "4", "--json", *root_args(run_of_eight))
+    assert made.exit_code == 0, made.output
+    data = json.loads(made.output)
+    assert data["generation"] == 1 and data["seed"] == 4
+    assert data["written"] == [str(run_of_eight.genome_file(f"g0001-0{i}")) for i in range(3)]
+    assert all(Path(p).is_file() for p in data["written"])
+    swept = json.loads(invoke("sweep", "g0000-01", "water_level", "--steps", "4", "--json",
+                              *root_args(run_of_eight)).output)
+    assert swept["generation"] == 2 and len(swept["written"]) == 4
+    locked = json.loads(invoke("lock", "sun_heading", "--json", *root_args(run_of_eight)).output)
+    assert locked == {"locked": ["sun_heading"], "written": [str(run_of_eight.locks_file)]}
+    assert json.loads(invoke("lock", "--json", *root_args(run_of_eight)).output) == {"locked": ["sun_heading"]}
+    assert json.loads(invoke("unlock", "sun_heading", "--json", *root_args(run_of_eight)).output)["locked"] == []
