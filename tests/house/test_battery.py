@@ -55,8 +55,10 @@ WRITES: dict[str, tuple[str, ...]] = {
     "score": ("renders/gen-0001/scores.tsv", "renders/gen-0001/.work/*"),
     "breed": ("genomes/gen-0002*", "renders/gen-0001/ranking.tsv"),
     "evolve": ("genomes/gen-000[2-9]*", "renders/gen-000[1-9]*", "renders/autopilot.toml", "genomes/run.toml"),
-    "report": ("renders/report*",),
-    "rank": (), "history": (), "lock": (), "show": (), "validate": (),
+    # the picture diversity's cache (report.history) is kept with each generation's hidden files
+    "report": ("renders/report*", "renders/gen-000[0-9]/.work/diversity.json"),
+    "history": ("renders/gen-000[0-9]/.work/diversity.json",),
+    "rank": (), "lock": (), "show": (), "validate": (),
 }
 
 

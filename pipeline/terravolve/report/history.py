@@ -180,13 +180,13 @@ def _gene_diversity(layout: Layout, generation: int) -> tuple[float | None, int]
 
 
 #: Bumped when the picture distance changes, so older cached figures are measured again.
-DIVERSITY_CACHE_VERSION = 1
+DIVERSITY_CACHE_VERSION = 2
 
 
 def _picture_diversity(layout: Layout, generation: int) -> float | None:
     """The generation's picture diversity (None below two pictures, or when one cannot be read),
-    from the generation's cache while its pictures are unchanged (inode, size, modification time;
-    a rename or a tag keeps it)."""
+    from the generation's cache while its pictures are unchanged (name, size, modification time:
+    a tag keeps it, and so does a copy that keeps the times)."""
     try:
         pictures = layout.pictures_by_id(generation)
         ids = set(layout.genome_ids(generation))
@@ -210,9 +210,9 @@ def _picture_diversity(layout: Layout, generation: int) -> float | None:
     return value
 
 
-def _version(path: Path) -> tuple[int, int, int]:
+def _version(path: Path) -> tuple[int, int]:
     version = file_version(path)
-    return (0, 0, 0) if version is None else (version.inode, version.size, version.mtime_ns)
+    return (0, 0) if version is None else (version.size, version.mtime_ns)
 
 
 def _cached_diversity(path: Path, key: list[list[object]]) -> tuple[float | None] | None:
