@@ -161,14 +161,24 @@ def remove_stale_temporaries(folder: Path, older_than: float = STALE_AFTER) -> l
             info = entry.stat(follow_symlinks=False)
             if info.st_mtime >= limit and not writer_is_gone(entry.name):
                 continue
-            if entry.is_dir(follow_symlinks=False):
-                shutil.rmtree(entry.path)
-            else:
-                os.unlink(entry.path)
         except OSError:
             continue
-        removed.append(entry.name)
+        if remove_entry(entry):
+            removed.append(entry.name)
     return sorted(removed)
+
+
+def remove_entry(entry: os.DirEntry[str]) -> bool:
+    """Remove a folder's entry (a folder with all it holds, never through a link); False when it
+    cannot be removed (a sweep goes on)."""
+    try:
+        if entry.is_dir(follow_symlinks=False):
+            shutil.rmtree(entry.path)
+        else:
+            os.unlink(entry.path)
+    except OSError:
+        return False
+    return True
 
 
 def stamp_not_older(path: Path, newest_input_ns: int) -> None:

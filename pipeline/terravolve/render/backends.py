@@ -13,7 +13,6 @@ from __future__ import annotations
 import logging
 import os
 import re
-import shutil
 import sys
 import threading
 import time
@@ -22,6 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Generic, TypeVar
 
+from terravolve.core.atomic import remove_entry
 from terravolve.core.errors import BackendError
 
 J = TypeVar("J")
@@ -109,14 +109,8 @@ def sweep_shared_memory(folder: Path = SHARED_MEMORY) -> list[str]:
             pass
         except (OSError, OverflowError):
             continue
-        try:
-            if entry.is_dir(follow_symlinks=False):
-                shutil.rmtree(entry.path)
-            else:
-                os.unlink(entry.path)
-        except OSError:
-            continue
-        removed.append(entry.name)
+        if remove_entry(entry):
+            removed.append(entry.name)
     return sorted(removed)
 
 
