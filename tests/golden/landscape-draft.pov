@@ -307,26 +307,55 @@ fog {
   transform { GroundMetres }
 }
 // The rock's strata are tilted (a dip of about 28 degrees) and folded (a warp over
-// kilometres), so they cross the contour lines instead of ringing the mountains.
+// kilometres), so they cross the contour lines instead of ringing the mountains; they
+// show only where the rock is bare and steep (POV-Ray's slope of the surface itself):
+// gentler rock is weathered, its colour in patches.
 #declare Rock = texture {
   normal { RockRoughness }
   pigment {
-    gradient y
-    warp { turbulence <0.25, 0.1, 0.25> octaves 3 lambda 2.2 omega 0.5 }
-    scale <6, 1, 6>
-    turbulence 0.3
-    scale 900
-    rotate <24, 0, -14>
-    color_map { [0 rgb <0.00560539, 0.0368895, 0.104616>*0.78] [0.45 rgb <0.00560539, 0.0368895, 0.104616>*1.05] [0.7 rgb <0.00560539, 0.0368895, 0.104616>*0.9] [1 rgb <0.00560539, 0.0368895, 0.104616>*0.78] }
-    transform { GroundMetres }
+    slope { y }
+    pigment_map {
+      [0.744444 gradient y
+        warp { turbulence <0.25, 0.1, 0.25> octaves 3 lambda 2.2 omega 0.5 }
+        scale <6, 1, 6>
+        turbulence 0.3
+        scale 900
+        rotate <24, 0, -14>
+        color_map { [0 rgb <0.00560539, 0.0368895, 0.104616>*0.78] [0.45 rgb <0.00560539, 0.0368895, 0.104616>*1.05] [0.7 rgb <0.00560539, 0.0368895, 0.104616>*0.9] [1 rgb <0.00560539, 0.0368895, 0.104616>*0.78] }
+        transform { GroundMetres }]
+      [0.811111 bozo turbulence 0.5 scale 1200
+        color_map { [0 rgb <0.00560539, 0.0368895, 0.104616>*0.8] [1 rgb <0.00560539, 0.0368895, 0.104616>*1.02] }
+        transform { GroundMetres }]
+    }
   }
   finish { ambient 0.07 diffuse 0.8 }
+}
+// Scree at the foot of the rock: its fallen stones, lighter, with the vegetation between.
+#declare Scree = texture {
+  normal { LowlandRoughness }
+  pigment {
+    bozo turbulence 0.4 scale 500
+    color_map { [0 rgb <0.00560539, 0.0368895, 0.104616>*1.05] [0.6 rgb (<0.00560539, 0.0368895, 0.104616>*0.7 + <0.215861, 0.376262, 0.590619>*0.3)] [1 rgb <0.215861, 0.376262, 0.590619>*0.9] }
+    transform { GroundMetres }
+  }
+  finish { ambient 0.07 diffuse 0.75 }
 }
 // Snow, a little blue in its shadows, with drifts (the lowland's bumps).
 #declare Snow = texture {
   pigment { bozo scale 3000 color_map { [0 rgb <0.8, 0.83, 0.88>*0.9] [1 rgb <0.8, 0.83, 0.88>] } transform { GroundMetres } }
   normal { LowlandRoughness }
   finish { ambient 0.07 diffuse 0.75 }
+}
+// The ground's steepness in degrees over 90 (0 flat, 1 a wall): the height's gradient
+// over 30 m (the relief, not the rock's bumps), plus a noise of about
+// +-9 degrees over patches of some hundred metres, so grass, scree and rock
+// meet along wandering edges that run across the slopes rather than along them.
+// (A pattern's value wraps around 1: it is kept within 0..0.999.)
+#declare GroundSteepness = function(x, z) {
+  min(0.999, max(0, degrees(atan(sqrt(pow(Height(x + 30, z) - Height(x - 30, z), 2)
+                     + pow(Height(x, z + 30) - Height(x, z - 30), 2))/(2*30)))
+   + 9*2*(f_noise3d(x*0.00142857, 0, z*0.00142857)
+                          + 0.5*f_noise3d(x*0.00555556, 0, z*0.00555556) - 0.75))/90)
 }
 // The altitude's noise, about -0.4..0.4 over bands some 1300 m and 430 m across (in
 // the map's units: the ground's span).
@@ -335,24 +364,25 @@ fog {
   + 0.5*f_noise3d(x*23.0907, y*23.0907, z*23.0907) - 0.75
 }
 #declare GroundBand = function(f, n) {
-  0.2*(min(1, max(0, (f + 0.000302145*n - 0.101295)/(0.101607 - 0.101295))) + min(1, max(0, (f + 0.0120858*n - 0.113229)/(0.133372 - 0.113229)))
+  0.2*(min(1, max(0, (f + 0.0000805721*n - 0.101285)/(0.101385 - 0.101285))) + min(1, max(0, (f + 0.00060429*n - 0.102292)/(0.1035 - 0.102292)))
        + min(1, max(0, (f + 0.0805721*n - 0.298822)/(0.41968 - 0.298822))) + min(1, max(0, (f + 0.0966865*n - 0.530466)/(0.58586 - 0.530466))))
 }
-// grass on gentle slopes, rock on steep ones (the slope pattern is 1 on flat
-// ground and 0.5 on a vertical wall)
+// grass on gentle slopes, scree at the foot of the rock, rock on steep slopes (by
+// GroundSteepness: degrees, with a noise, in the ground's map units)
 #declare Vegetation = texture {
-  slope { y }
+  function { GroundSteepness(x*9929, z*9929) }
   texture_map {
-    [0.86 Rock]
-    [0.91 Grass]
+    [24/90 Grass]
+    [31/90 Scree]
+    [38/90 Rock]
   }
 }
 // above the snow line snow lies where the slope holds it, rock shows on the cliffs
 #declare SnowCover = texture {
-  slope { y }
+  function { GroundSteepness(x*9929, z*9929) }
   texture_map {
-    [0.66 Rock]
-    [0.74 Snow]
+    [38/90 Snow]
+    [50/90 Rock]
   }
 }
 // by altitude (0..1 over the ground's span): wet sand at the water, sand along the
@@ -384,6 +414,10 @@ fog {
   texture { CloudSeen3 translate -y*-1167 scale 1/9929 }
   texture { CloudSeen2 translate -y*-1167 scale 1/9929 }
   texture { CloudSeen1 translate -y*-1167 scale 1/9929 }
+#declare ScreeUnderClouds = texture { Scree }
+  texture { CloudSeen3 translate -y*-1167 scale 1/9929 }
+  texture { CloudSeen2 translate -y*-1167 scale 1/9929 }
+  texture { CloudSeen1 translate -y*-1167 scale 1/9929 }
 #declare RockUnderClouds = texture { Rock }
   texture { CloudSeen3 translate -y*-1167 scale 1/9929 }
   texture { CloudSeen2 translate -y*-1167 scale 1/9929 }
@@ -392,21 +426,22 @@ fog {
   texture { CloudSeen3 translate -y*-1167 scale 1/9929 }
   texture { CloudSeen2 translate -y*-1167 scale 1/9929 }
   texture { CloudSeen1 translate -y*-1167 scale 1/9929 }
-// grass on gentle slopes, rock on steep ones (the slope pattern is 1 on flat
-// ground and 0.5 on a vertical wall)
+// grass on gentle slopes, scree at the foot of the rock, rock on steep slopes (by
+// GroundSteepness: degrees, with a noise, in the ground's map units)
 #declare VegetationUnderClouds = texture {
-  slope { y }
+  function { GroundSteepness(x*9929, z*9929) }
   texture_map {
-    [0.86 RockUnderClouds]
-    [0.91 GrassUnderClouds]
+    [24/90 GrassUnderClouds]
+    [31/90 ScreeUnderClouds]
+    [38/90 RockUnderClouds]
   }
 }
 // above the snow line snow lies where the slope holds it, rock shows on the cliffs
 #declare SnowCoverUnderClouds = texture {
-  slope { y }
+  function { GroundSteepness(x*9929, z*9929) }
   texture_map {
-    [0.66 RockUnderClouds]
-    [0.74 SnowUnderClouds]
+    [38/90 SnowUnderClouds]
+    [50/90 RockUnderClouds]
   }
 }
 // by altitude (0..1 over the ground's span): wet sand at the water, sand along the
@@ -614,14 +649,19 @@ light_group {
 // height): the sand's colour, darkened and tinted, at the shore, the deep water's
 // beyond a few tens of metres.
 #macro WaveReach(S) (0.5*max(1, 1800 - -162.745)/max(S, 0.001)) #end
+// The shore is soft: over the first 3.3 m of depth the water mirrors less
+// (a film over the wet sand), so the waterline is no hard rim of reflected sky; beyond
+// it the water's own texture stands alone (the map computes both only in between).
 plane {
   y, -162.745
   texture {
-    pigment {
+    function { min(1, max(0, (-162.745 - Height(x, z))/3.3)) }
+    texture_map {
+      [0 pigment {
       function { min(1, max(0, (-162.745 - Height(x, z))/30)) }
       color_map {
         [0 rgb <0.168911, 0.298413, 0.438272>]
-        [0.3 rgb <0.0468961, 0.139447, 0.218112>]
+        [0.15 rgb <0.0468961, 0.139447, 0.218112>]
         [1 rgb <0.00322549, 0.012902, 0.0193529>]
       }
     }
@@ -676,13 +716,105 @@ plane {
                   scale 16*WaveReach(0.0479529)/1.6*Resolved(15)]
            }
            scale 1.6*Resolved(15)]
+        [1 spherical normal_map {
+             [0.0 bumps 0]
+             [0.4 spherical normal_map {
+                    [0.0 bumps 0.0357059/16 scale <11.1111, 11.1111, 5.55556>/(16*WaveReach(0.0357059))]
+                    [0.5 bumps 0.0357059/8 scale <11.1111, 11.1111, 5.55556>/(16*WaveReach(0.0357059))]
+                    [0.75 bumps 0.0357059/4 scale <11.1111, 11.1111, 5.55556>/(16*WaveReach(0.0357059))]
+                    [0.875 bumps 0.0357059/2 scale <11.1111, 11.1111, 5.55556>/(16*WaveReach(0.0357059))]
+                    [0.9375 bumps 0.0357059/1 scale <11.1111, 11.1111, 5.55556>/(16*WaveReach(0.0357059))]
+                  }
+                  scale 16*WaveReach(0.0357059)/1.6*Resolved(5.55556)]
+           }
+           scale 1.6*Resolved(5.55556)]
       }
     }
     finish {
       ambient 0 diffuse 0.6
-      specular 0.4 roughness 0.0191765
-      reflection { 0.0496471, 0.612941 fresnel on }
+      specular 0.152047 roughness 0.00503529
+      reflection { 0.0496471*0.25, 0.612941*0.25 fresnel on }
       conserve_energy
+    }]
+      [1 pigment {
+      function { min(1, max(0, (-162.745 - Height(x, z))/30)) }
+      color_map {
+        [0 rgb <0.168911, 0.298413, 0.438272>]
+        [0.15 rgb <0.0468961, 0.139447, 0.218112>]
+        [1 rgb <0.00322549, 0.012902, 0.0193529>]
+      }
+    }
+    normal {
+      average
+      normal_map {
+        [1 spherical normal_map {
+             [0.0 bumps 0]
+             [0.4 spherical normal_map {
+                    [0.0 bumps 0.036/16 scale <168, 168, 84>/(16*WaveReach(0.036))]
+                    [0.5 bumps 0.036/8 scale <168, 168, 84>/(16*WaveReach(0.036))]
+                    [0.75 bumps 0.036/4 scale <168, 168, 84>/(16*WaveReach(0.036))]
+                    [0.875 bumps 0.036/2 scale <168, 168, 84>/(16*WaveReach(0.036))]
+                    [0.9375 bumps 0.036/1 scale <168, 168, 84>/(16*WaveReach(0.036))]
+                  }
+                  scale 16*WaveReach(0.036)/1.6*Resolved(84)]
+           }
+           scale 1.6*Resolved(84)]
+        [1 spherical normal_map {
+             [0.0 bumps 0]
+             [0.4 spherical normal_map {
+                    [0.0 bumps 0.0306/16 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
+                    [0.5 bumps 0.0306/8 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
+                    [0.75 bumps 0.0306/4 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
+                    [0.875 bumps 0.0306/2 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
+                    [0.9375 bumps 0.0306/1 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
+                  }
+                  scale 16*WaveReach(0.0306)/1.6*Resolved(36.5217)]
+           }
+           scale 1.6*Resolved(36.5217)]
+        [1 spherical normal_map {
+             [0.0 bumps 0]
+             [0.4 spherical normal_map {
+                    [0.0 bumps 0.0252/16 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
+                    [0.5 bumps 0.0252/8 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
+                    [0.75 bumps 0.0252/4 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
+                    [0.875 bumps 0.0252/2 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
+                    [0.9375 bumps 0.0252/1 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
+                  }
+                  scale 16*WaveReach(0.0252)/1.6*Resolved(16.4706)]
+           }
+           scale 1.6*Resolved(16.4706)]
+        [1 spherical normal_map {
+             [0.0 bumps 0]
+             [0.4 spherical normal_map {
+                    [0.0 bumps 0.0479529/16 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
+                    [0.5 bumps 0.0479529/8 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
+                    [0.75 bumps 0.0479529/4 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
+                    [0.875 bumps 0.0479529/2 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
+                    [0.9375 bumps 0.0479529/1 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
+                  }
+                  scale 16*WaveReach(0.0479529)/1.6*Resolved(15)]
+           }
+           scale 1.6*Resolved(15)]
+        [1 spherical normal_map {
+             [0.0 bumps 0]
+             [0.4 spherical normal_map {
+                    [0.0 bumps 0.0357059/16 scale <11.1111, 11.1111, 5.55556>/(16*WaveReach(0.0357059))]
+                    [0.5 bumps 0.0357059/8 scale <11.1111, 11.1111, 5.55556>/(16*WaveReach(0.0357059))]
+                    [0.75 bumps 0.0357059/4 scale <11.1111, 11.1111, 5.55556>/(16*WaveReach(0.0357059))]
+                    [0.875 bumps 0.0357059/2 scale <11.1111, 11.1111, 5.55556>/(16*WaveReach(0.0357059))]
+                    [0.9375 bumps 0.0357059/1 scale <11.1111, 11.1111, 5.55556>/(16*WaveReach(0.0357059))]
+                  }
+                  scale 16*WaveReach(0.0357059)/1.6*Resolved(5.55556)]
+           }
+           scale 1.6*Resolved(5.55556)]
+      }
+    }
+    finish {
+      ambient 0 diffuse 0.6
+      specular 0.152047 roughness 0.00503529
+      reflection { 0.0496471*1, 0.612941*1 fresnel on }
+      conserve_energy
+    }]
     }
   }
   interior { ior 1.33 }

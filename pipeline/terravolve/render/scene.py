@@ -7,6 +7,7 @@ Only numbers formatted here reach the scene: no text from a genome does.
 
 from __future__ import annotations
 
+import colorsys
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -100,6 +101,13 @@ WAVE_TILT_MAX = 0.1
 WAVE_OCTAVES: tuple[tuple[float, float], ...] = ((1.0, 1.0), (1 / 2.3, 0.85), (1 / 5.1, 0.7))
 RIPPLE_LENGTH = 30.0         # metres: the ripples (water_roughness)
 SHALLOW_DEPTH = 30.0         # metres of water beyond which the bottom no longer shows
+SHALLOW_SHARE = 0.15         # of SHALLOW_DEPTH: where the shallows' colour stands (the bottom fades fast)
+FINE_RIPPLE_RATIO = 2.7      # the fine ripples' length: the ripples' over this
+WATER_SPECULAR = 0.18        # the sun's glint on calm water (less on rippled water)
+#: The shore's first metres of water (SHORE_DEPTH + 4 cm per metre of waves) mirror
+#: SHORE_REFLECTION of what deeper water does: a soft waterline.
+SHORE_DEPTH = 2.5
+SHORE_REFLECTION = 0.25
 #: The ground's bands: snow lies above LOWLAND top + SNOW_LINE_BASE + SNOW_LINE_SHARE x relief
 #: (so low relief stays bare and high relief is white above a few kilometres), fully
 #: white SNOW_BLEND_SHARE x relief + 150 m higher. Each band's edge wanders up and down
@@ -107,7 +115,37 @@ SHALLOW_DEPTH = 30.0         # metres of water beyond which the bottom no longer
 SNOW_LINE_BASE = 1500.0
 SNOW_LINE_SHARE = 0.25
 SNOW_BLEND_SHARE = 0.05
-BAND_JITTER = {"wet": 3.0, "sand": 120.0}
+BAND_JITTER = {"wet": 0.8}
+#: The shore (metres above the water): wet sand as high as the waves run up (WET_RUN_UP +
+#: WET_RUN_UP_PER_WAVE x water_waves), a beach BEACH + BEACH_PER_WAVE x water_waves high
+#: above it, blending into the vegetation over BEACH_BLEND; its edge wanders by
+#: BEACH_JITTER of its height. Dry sand lies further inland only where the vegetation's
+#: colour is a desert's (desert_share): up to DESERT_SAND higher, over DESERT_BLEND more.
+WET_RUN_UP = 0.6
+WET_RUN_UP_PER_WAVE = 0.04
+BEACH = 5.0
+BEACH_PER_WAVE = 0.25
+BEACH_BLEND = 12.0
+BEACH_JITTER = 0.6
+DESERT_SAND = 160.0
+DESERT_BLEND = 140.0
+DESERT_JITTER = 90.0
+#: The ground's slope bands, in degrees of the height's gradient over SLOPE_STEP metres
+#: (the relief a pixel resolves, not the rock's bumps) plus a noise of SLOPE_JITTER degrees
+#: over patches SLOPE_JITTER_LENGTHS across, so the edges wander across the slopes: grass
+#: up to GRASS_ANGLE, scree at the foot of the rock (SCREE_ANGLE), bare rock from
+#: ROCK_ANGLE; above the snow line snow holds up to SNOW_ANGLE, rock shows from
+#: SNOW_ROCK_ANGLE. Strata show only on rock steeper than STRATA_ANGLES (blended over
+#: the two: POV-Ray's slope pattern of the surface itself).
+SLOPE_STEP = 30.0
+SLOPE_JITTER = 9.0
+SLOPE_JITTER_LENGTHS = (700.0, 180.0)
+GRASS_ANGLE = 24.0
+SCREE_ANGLE = 31.0
+ROCK_ANGLE = 38.0
+SNOW_ANGLE = 38.0
+SNOW_ROCK_ANGLE = 50.0
+STRATA_ANGLES = (34.0, 46.0)
 ROCK_JITTER_SHARE = 0.1
 SNOW_JITTER_SHARE = 0.12
 JITTER_LENGTHS = (1300.0, 430.0)   # metres: the band noise's two octaves
@@ -195,6 +233,9 @@ DETAIL_MARGIN = 1.25
 #: measurable cost (12.3 s of CPU either way).
 EXTRA_ACCURACY = 0.5
 CLOUD_CLEARANCE = 300.0
+#: Vegetation hues (degrees) that say desert (desert_share).
+DESERT_HUES = (32.0, 52.0)
+RED_HUES = (8.0, 20.0)
 #: Wet sand's colour over the sand's.
 WET_SAND = 0.55
 #: The rock's strata: rotated so (degrees about x and z) they dip across the slopes.
@@ -248,6 +289,22 @@ def _colour(values: Mapping[str, float], name: str) -> tuple[float, float, float
     """A material's colour in linear light, from its genes (R, G, B, or hue, saturation, lightness)."""
     r, g, b = material_rgb(values, name)
     return (_linear(r), _linear(g), _linear(b))
+
+
+def desert_share(grass: Sequence[float]) -> float:
+    """How much a vegetation colour (8-bit sRGB) says desert, 0..1: dry yellow to brown grass.
+
+    1 for hues from RED_HUES[1] to DESERT_HUES[0] degrees (browns, oranges), falling to 0 at
+    DESERT_HUES[1] (yellow-green: dry grass is not yet a desert) and at RED_HUES[0] (a red is
+    no desert's colour), none for greens and beyond or for a grey.
+    """
+    hue, saturation, _ = colorsys.rgb_to_hsv(*(_clamp(c, 0.0, 255.0) / 255.0 for c in grass))
+    degrees = hue * 360.0
+    if degrees > 180.0:   # blues, purples, magentas: no desert
+        return 0.0
+    share = min(_clamp((degrees - RED_HUES[0]) / (RED_HUES[1] - RED_HUES[0]), 0.0, 1.0),
+                _clamp((DESERT_HUES[1] - degrees) / (DESERT_HUES[1] - DESERT_HUES[0]), 0.0, 1.0))
+    return share * _clamp(saturation / 0.15, 0.0, 1.0)
 
 
 def sun_direction(elevation: float, heading: float) -> tuple[float, float, float]:
@@ -627,10 +684,15 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
     def ground_stop(altitude: float) -> float:
         return _clamp((altitude - ground_bottom) / ground_span, 0.0, 1.0)
 
-    wet_top = ground_stop(water + 1.5)
-    sand_bottom = max(wet_top, ground_stop(water + 3.0 + 0.08 * waves))
-    sand_top = max(sand_bottom, ground_stop(water + 120.0))
-    vegetation_bottom = max(sand_top, ground_stop(water + 320.0))
+    desert = desert_share(material_rgb(v, "grass"))
+    run_up = WET_RUN_UP + WET_RUN_UP_PER_WAVE * waves
+    beach = BEACH + BEACH_PER_WAVE * waves
+    wet_top = ground_stop(water + run_up)
+    sand_bottom = max(wet_top, ground_stop(water + run_up + 1.0))
+    sand_top = max(sand_bottom, ground_stop(water + run_up + beach + DESERT_SAND * desert))
+    vegetation_bottom = max(sand_top, ground_stop(water + run_up + beach + BEACH_BLEND
+                                                  + (DESERT_SAND + DESERT_BLEND) * desert))
+    sand_jitter = BEACH_JITTER * beach + DESERT_JITTER * desert
     grass_line = max(vegetation_bottom, ground_stop(LOWLAND_BASE + LOWLAND_RELIEF + 0.15 * height))
     rock_line = max(grass_line, ground_stop(LOWLAND_BASE + LOWLAND_RELIEF + 0.30 * height))
     snow_altitude = LOWLAND_BASE + LOWLAND_RELIEF + SNOW_LINE_BASE + SNOW_LINE_SHARE * height
@@ -641,6 +703,7 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
     swell = 120.0 + 240.0 * wave
     octaves = [(swell * length, (0.02 + 0.08 * wave) * strength) for length, strength in WAVE_OCTAVES]
     octaves.append((RIPPLE_LENGTH, 0.02 + 0.27 * roughness))
+    octaves.append((RIPPLE_LENGTH / FINE_RIPPLE_RATIO, 0.015 + 0.2 * roughness))
     water_diffuse = 0.05 + roughness + 0.002 * waves
     # the pigment carries what the diffuse did: the deep water looks as before, the
     # shallows show the bottom (the sand's colour, darkened and tinted by the water)
@@ -737,14 +800,21 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "snow_colour": fv((0.80, 0.83, 0.88)),
         "wet_sand_darkening": f(WET_SAND),
         "strata_tilt": fv(STRATA_TILT),
-        "rock_slope": f(0.86),
-        "grass_slope": f(0.91),
-        "snow_rock_slope": f(0.66),
-        "snow_slope": f(0.74),
+        "slope_step": f(SLOPE_STEP),
+        "slope_jitter": f(SLOPE_JITTER),
+        "slope_jitter_frequency": f(1.0 / SLOPE_JITTER_LENGTHS[0]),
+        "slope_jitter_frequency_fine": f(1.0 / SLOPE_JITTER_LENGTHS[1]),
+        "grass_angle": f(GRASS_ANGLE),
+        "scree_angle": f(SCREE_ANGLE),
+        "rock_angle": f(ROCK_ANGLE),
+        "snow_angle": f(SNOW_ANGLE),
+        "snow_rock_angle": f(SNOW_ROCK_ANGLE),
+        # POV-Ray's slope pattern: 1 - the angle/180 degrees
+        "strata_slopes": [f(1.0 - a / 180.0) for a in reversed(STRATA_ANGLES)],
         "jitter_frequency": f(ground_span / JITTER_LENGTHS[0]),
         "jitter_frequency_fine": f(ground_span / JITTER_LENGTHS[1]),
         "wet_jitter": f(BAND_JITTER["wet"] / ground_span),
-        "sand_jitter": f(BAND_JITTER["sand"] / ground_span),
+        "sand_jitter": f(sand_jitter / ground_span),
         "rock_jitter": f(ROCK_JITTER_SHARE * height / ground_span),
         "snow_jitter": f(snow_jitter),
         "wet_top": f(wet_top),
@@ -770,8 +840,12 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         # choppy surface mirrors less, shows more of its own colour and spreads the
         # sun's glint wider.
         "water_diffuse": f(diffuse),
-        "water_specular": f(0.4),
-        "water_specular_roughness": f(0.002 + 0.05 * roughness + 0.0006 * waves),
+        # the sun's glint: a narrow path, never a white sheen over the water
+        "water_specular": f(WATER_SPECULAR * (1.0 - 1.5 * roughness)),
+        "water_specular_roughness": f(0.002 + 0.01 * roughness + 0.0001 * waves),
+        "shallow_share": f(SHALLOW_SHARE),
+        "shore_depth": f(SHORE_DEPTH + 0.04 * waves),
+        "shore_reflection": f(SHORE_REFLECTION),
         "reflection_min": f(_clamp(0.06 - 0.1 * roughness, 0.02, 0.06)),
         "reflection_max": f(_clamp(0.9 - 2.0 * roughness - 0.004 * waves, 0.15, 0.9)),
         "clouds": clouds,
