@@ -8,7 +8,12 @@ scene.slope_bound, and that over the genome's own margin (scene.slice_margins).
 A share above 1 means a genome whose terrain is steeper than its max_gradient
 allows (holes are possible).
 
-Usage: python bench/gradients.py [--count 20] [--seed 7] [--size 320x240] [--final]
+With ``--slopes`` it measures each genome's own slope map first (render/slopes.py) and prints
+instead, per slice, the margin the per-genome bound needs at this size: (steepest slope -
+the slice's ray steepness) / the slope the map measured, against scene.SLOPE_MARGIN, and the
+steepest slope over the genome's real max_gradient (the envelope's or its own, the lower).
+
+Usage: python bench/gradients.py [--count 20] [--seed 7] [--size 320x240] [--final] [--slopes]
                                 [--profiles experiment1,experiment2,explorer]
 """
 
@@ -23,7 +28,7 @@ from pathlib import Path
 
 from terravolve.model.genome import Genome, random_genomes
 from terravolve.model.profile import load_profile
-from terravolve.render import scene
+from terravolve.render import scene, slopes
 from terravolve.render.generation import cores
 
 REPORT = re.compile(r"Line: (\d+)\s+Shutdown Warning: The maximum gradient found was ([0-9]+\.[0-9]+)")
@@ -36,6 +41,7 @@ def main() -> None:
     parser.add_argument("--size", default="320x240")
     parser.add_argument("--final", action="store_true", help="anti-aliased, as the final preset")
     parser.add_argument("--profiles", default="experiment1,experiment2", help="comma-separated profile names")
+    parser.add_argument("--slopes", action="store_true", help="the margin the per-genome bound needs")
     args = parser.parse_args()
     width, height = (int(v) for v in args.size.split("x"))
     real = scene.terrain_gradient
@@ -43,10 +49,20 @@ def main() -> None:
     genomes = [(name, g) for i, name in enumerate(args.profiles.split(","))
                for g in random_genomes(load_profile(name), 0, args.count, seed=args.seed + i)]
 
+    def slope_map(folder: Path, stem: str, genome: Genome) -> tuple[float, ...] | None:
+        (folder / f"{stem}-slopes.pov").write_text(slopes.slopes_text(scene.scene_values(genome, "draft")),
+                                                   encoding="utf-8")
+        subprocess.run(["povray", "-D", "+WT1", f"+W{slopes.MAP_SIZE[0]}", f"+H{slopes.MAP_SIZE[1]}", "-A", "+FN16",
+                        "File_Gamma=1.0", "Grayscale_Output=on", f"+I{stem}-slopes.pov", f"+O{stem}-slopes.png"],
+                       cwd=folder, capture_output=True, check=True)
+        return slopes.measure_map(folder / f"{stem}-slopes.png")
+
     def measure(folder: Path, name: str, genome: Genome) -> list[tuple[float, float, str]]:
+        stem = f"{name}-{genome.id}"
+        measured = slope_map(folder, stem, genome) if args.slopes and slopes.measured(genome) else None
+        bounded = scene.genome_slices(genome, measured) if measured is not None else []
         scene.terrain_gradient = lambda *a, **k: 3.0 * real(*a, **k) + 1.0
         text = scene.scene_text(genome)
-        stem = f"{name}-{genome.id}"
         (folder / f"{stem}.pov").write_text(text, encoding="utf-8")
         lines = [n for n, line in enumerate(text.splitlines(), 1) if line.lstrip().startswith("function { y - Height")]
         log = subprocess.run(["povray", "-D", "+WT1", f"+W{width}", f"+H{height}",
@@ -58,6 +74,15 @@ def main() -> None:
         detail = scene.terrain_shape(v).detail
         margins = scene.slice_margins(max(v["terrain_height"], 1.0), bool(genome.extra_genes))
         needed = []
+        if args.slopes:
+            for k, line in enumerate(lines):
+                if measured is None or not bounded:
+                    continue
+                ray = min(steepness, float(bounded[k]["ray_steepness"]))
+                bound = min(steepness + float(bounded[k]["terrain_gradient"]), ray + scene.SLOPE_MARGIN * measured[k])
+                need = (found.get(line, 0.0) - ray) / max(measured[k], 1e-6)
+                needed.append((need, found.get(line, 0.0) / bound, stem))
+            return needed
         for k, line in enumerate(lines):
             near = max(edges[0], edges[k] - scene.SLICE_OVERLAP)
             far = min(edges[-1], edges[k + 1] + scene.SLICE_OVERLAP)
@@ -72,6 +97,17 @@ def main() -> None:
     scene.terrain_gradient = real
     print(f"{len(genomes)} genomes of {args.profiles}, {width}x{height} {'final' if args.final else 'draft'}, "
           f"load average {Path('/proc/loadavg').read_text().split()[0]}")
+    if args.slopes:
+        print(f"the per-genome bound: SLOPE_MARGIN {scene.SLOPE_MARGIN} over slope maps of {slopes.MAP_SIZE[0]}x"
+              f"{slopes.MAP_SIZE[1]} (explorer genomes keep the envelope: left out)")
+        results = [r for r in results if r]
+        for k in range(len(edges) - 1):
+            column = sorted((r[k] for r in results), reverse=True)
+            share = max(column, key=lambda r: r[1])
+            print(f"slice {k} ({edges[k] / 1000:g}-{edges[k + 1] / 1000:g} km): margin needed max {column[0][0]:.3f} "
+                  f"({column[0][2]}), mean {sum(m for m, _, _ in column) / len(column):.3f}; steepest over the "
+                  f"real max_gradient {share[1]:.3f} ({share[2]})")
+        return
     for k in range(len(edges) - 1):
         column = sorted((r[k] for r in results), reverse=True)
         mean = sum(m for m, _, _ in column) / len(column)

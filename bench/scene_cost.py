@@ -40,6 +40,7 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -68,18 +69,34 @@ ids = []
 genomes = random_genomes(load_profile(profile), 0, count if len(sys.argv) < 7 else 20 * count, seed=seed)
 if len(sys.argv) >= 7:  # only genomes whose sun is below this elevation (degrees), the first count of them
     genomes = [g for g in genomes if g.values["sun_elevation"] < float(sys.argv[6])][:count]
-for genome in genomes:
-    (folder / f"{genome.id}.pov").write_text(scene.scene_text(genome, quality), encoding="utf-8")
-    ids.append(genome.id)
+extra = {}
 (folder / "render.ini").write_text(job.render_ini(), encoding="utf-8")
-print(json.dumps({"ids": ids, "options": options}))
+for genome in genomes:
+    measured = None
+    if os.environ.get("TERRAVOLVE_BENCH_SLOPES"):  # the tree's own slope maps, as its render measures them
+        import re, subprocess
+        from terravolve.render import slopes
+        if slopes.measured(genome):
+            stem = f"{genome.id}-slopes"
+            (folder / f"{stem}.pov").write_text(slopes.slopes_text(scene.scene_values(genome, quality)), encoding="utf-8")
+            with (folder / f"{stem}.log").open("wb") as log:
+                subprocess.run(["povray", "render.ini", "-D", "+WT1", f"+W{slopes.MAP_SIZE[0]}", f"+H{slopes.MAP_SIZE[1]}",
+                                "-A", "+FN16", "File_Gamma=1.0", "Grayscale_Output=on", f"+I{stem}.pov", f"+O{stem}.png"],
+                               cwd=folder, stdout=log, stderr=subprocess.STDOUT, check=True)
+            text = (folder / f"{stem}.log").read_text(encoding="utf-8", errors="replace")
+            extra[genome.id] = sum(float(v) for v in re.findall(r"with\s+([0-9.]+)\s+CPU-seconds total", text))
+            measured = slopes.measure_map(folder / f"{stem}.png")
+    text = scene.scene_text(genome, quality) if measured is None else scene.scene_text(genome, quality, measured)
+    (folder / f"{genome.id}.pov").write_text(text, encoding="utf-8")
+    ids.append(genome.id)
+print(json.dumps({"ids": ids, "options": options, "extra": extra}))
 """
 
 _INSTRUCTIONS = re.compile(r"^summary:\s+(\d+)", re.MULTILINE)
 
 
-def write_scenes(tree: str, folder: Path, args: argparse.Namespace,
-                 sun_below: float | None = None, profile: str | None = None) -> dict[str, list[str]]:
+def write_scenes(tree: str, folder: Path, args: argparse.Namespace, sun_below: float | None = None,
+                 profile: str | None = None, slopes: bool = False) -> dict[str, Any]:
     """Have the checkout ``PATH[@QUALITY]`` write its scenes into ``folder``: the ids and POV-Ray options.
 
     With ``sun_below``, the first ``args.count`` genomes of the seed whose sun is lower than that.
@@ -87,11 +104,13 @@ def write_scenes(tree: str, folder: Path, args: argparse.Namespace,
     path, _, quality = tree.partition("@")
     folder.mkdir(parents=True)
     env = dict(os.environ, PYTHONPATH=str(Path(path).resolve() / "pipeline"), TERRAVOLVE_BENCH_TREE=str(Path(path).resolve()))
+    if slopes:
+        env["TERRAVOLVE_BENCH_SLOPES"] = "1"
     extra = [] if sun_below is None else [str(sun_below)]
     out = subprocess.run([sys.executable, "-c", WRITE_SCENES, profile or args.profile, str(args.count), str(args.seed),
                           quality or args.quality, str(folder), *extra],
                          env=env, check=True, capture_output=True, text=True)
-    result: dict[str, list[str]] = json.loads(out.stdout)
+    result: dict[str, Any] = json.loads(out.stdout)
     return result
 
 
@@ -147,6 +166,9 @@ def main() -> None:
     parser.add_argument("--keep", type=Path, default=None, help="keep the scenes, logs and pictures here")
     parser.add_argument("--tree-profile", action="append", default=[], metavar="LABEL=PROFILE",
                         help="this tree writes this profile's genomes instead of --profile's")
+    parser.add_argument("--slopes", action="append", default=[], metavar="LABEL",
+                        help="this tree measures each genome's slope map first (render/slopes.py) and bounds "
+                             "its scene by it; the map's CPU-seconds count in each frame's cost")
     args = parser.parse_args()
     width, height = (int(v) for v in args.size.split("x"))
     size = (width, height)
@@ -157,7 +179,13 @@ def main() -> None:
           f"load average {os.getloadavg()[0]:.2f} at the start")
     with tempfile.TemporaryDirectory(prefix="terravolve-cost-") as tmp:
         base = args.keep if args.keep is not None else Path(tmp)
-        plans = {label: write_scenes(tree, base / label, args, profile=profiles[label]) for label, tree in trees.items()}
+        plans = {label: write_scenes(tree, base / label, args, profile=profiles[label], slopes=label in args.slopes)
+                 for label, tree in trees.items()}
+        for label in args.slopes:
+            maps = plans[label]["extra"].values()
+            if maps:
+                print(f"{label:>8}: slope maps, CPU-s each: median {statistics.median(maps):.3f}, "
+                      f"max {max(maps):.3f} ({len(maps)} maps; counted in its frames)")
         ids = next(iter(plans.values()))["ids"]
         if any(plan["ids"] != ids for plan in plans.values()):
             raise SystemExit("the trees made different genomes")
@@ -168,6 +196,8 @@ def main() -> None:
                 order = list(trees) if (n + r) % 2 == 0 else list(reversed(trees))
                 for label in order:
                     value = render(base / label, genome_id, plans[label]["options"], size, args.callgrind)
+                    if not args.callgrind:
+                        value += plans[label].get("extra", {}).get(genome_id, 0.0)
                     cost[label][genome_id] = min(value, cost[label].get(genome_id, value))
             print(f"  {genome_id}  " + "  ".join(f"{label} {cost[label][genome_id]:.4g}" for label in trees),
                   flush=True)

@@ -93,6 +93,8 @@ KEY_SUFFIX = ".key"
 #: A picture's stand-in while it renders (renders/gen-N/<id>.preview.png), and its work folder.
 PREVIEW_SUFFIX = ".preview.png"
 PREVIEW_DIR = "preview"
+#: Where a generation's slope maps (the per-genome bounds of the terrain's search) live in .work/.
+SLOPES_DIR = "slopes"
 #: The studio's small copies of a generation's pictures, named by id and the picture's version.
 THUMBNAIL_DIR = "thumbs"
 THUMBNAIL_SUFFIX = ".jpg"
@@ -396,6 +398,18 @@ class Layout:
         """A preview's log or cache key: in ``.work/preview/``, apart from the pictures' own."""
         generation, _ = parse_genome_id(gid)
         return self.work_dir(generation) / PREVIEW_DIR / f"{gid}{suffix}"
+
+    def slopes_file(self, key: str) -> Path:
+        """A terrain's measured slopes by their key (render/slopes.py): ``renders/.slopes/<key>.json``,
+        one per terrain of the run, so an elite or a twin reads its genome's, whatever its id."""
+        if not re.fullmatch(r"[0-9a-f]{64}", key):
+            raise ValueError(f"no slopes file for the key {key!r}")
+        return self.renders_dir / f".{SLOPES_DIR}" / f"{key}{SIDECAR_SUFFIX}"
+
+    def slopes_work_file(self, gid: str, suffix: str) -> Path:
+        """A slope map's scene, log, key, map or measured slopes: in ``.work/slopes/``, apart from the pictures' own."""
+        generation, _ = parse_genome_id(gid)
+        return self.work_dir(generation) / SLOPES_DIR / f"{gid}{suffix}"
 
     def key_files(self) -> list[Path]:
         """Every cache key of the run, so a picture rendered once is copied, not rendered again."""

@@ -30,7 +30,7 @@ from terravolve.render.job import (
 )
 from terravolve.render.manifest import ManifestEntry, RenderStatus, read_render_manifest, write_render_manifest
 from terravolve.render.sandbox import remove_abandoned, require_sandbox
-from terravolve.render.scene import write_scene
+from terravolve.render.scene import scene_values, with_slopes, write_scene
 from terravolve.render.settings import (
     DEFAULT_RETRIES,
     DEFAULT_SIZE,
@@ -41,19 +41,25 @@ from terravolve.render.settings import (
     size_problem,
 )
 from terravolve.render.shard import Shard, ShardRow, read_shard_manifests, select, write_shard_manifest
+from terravolve.render.slopes import SlopeMap, bound_slopes, cached_slopes, keep_slopes, measured, slope_map
 
 
 def plan_jobs(layout: Layout, genomes: Iterable[Genome], *, size: tuple[int, int] = DEFAULT_SIZE,
               quality: str = Quality.DRAFT, timeout: float | None = None, threads: int = 1,
               retries: int = DEFAULT_RETRIES, sandbox: bool = True) -> list[RenderJob]:
-    """Write the scenes (from the genomes, always) and POV-Ray's settings; one job per genome, absolute paths."""
+    """Write the scenes (from the genomes, always) and POV-Ray's settings; one job per genome, absolute paths.
+
+    A genome whose terrain's slopes were measured (measure_slopes) is bounded by them.
+    """
     quality_of(quality)
     problem = size_problem(size)
     if problem is not None:
         raise SettingsError(problem)
     jobs = []
     for genome in genomes:
-        scene, text = write_scene(layout, genome, quality)
+        values = scene_values(genome, quality)
+        slopes = bound_slopes(layout, genome, values)
+        scene, text = write_scene(layout, genome, quality, with_slopes(genome, values, slopes))
         generation = genome.generation
         settings_dir = layout.povray_dir(generation).resolve()
         work = layout.work_dir(generation).resolve()
@@ -309,6 +315,32 @@ def render_previews(layout: Layout, jobs: list[RenderJob], settings: RenderSetti
              options=settings.options, label="preview")
 
 
+def measure_slopes(layout: Layout, genomes: Iterable[Genome], settings: RenderSettings) -> int:
+    """Measure the slopes of the genomes' terrains that have no picture yet and none measured
+    (render/slopes.py), their slope maps rendered on the backend; how many were measured.
+
+    A map that fails measures nothing: its genome keeps the envelope's bound.
+    """
+    maps: list[SlopeMap] = []
+    keys = set()
+    for genome in genomes:
+        if not measured(genome) or layout.pictures_by_id(genome.generation).get(genome.id) is not None:
+            continue
+        values = scene_values(genome, Quality.DRAFT)
+        if cached_slopes(layout, values) is not None:
+            continue
+        found = slope_map(layout, genome, values, sandbox=settings.sandbox, timeout=settings.timeout)
+        if found.key not in keys:  # twins: one map
+            keys.add(found.key)
+            maps.append(found)
+    if not maps:
+        return 0
+    by_id = {m.job.id: m for m in maps}
+    summary = run_jobs([m.job for m in maps], n_jobs=settings.jobs, backend=settings.backend, progress=False,
+                       options=settings.options, label="slopes", batch_pixels=0)
+    return sum(1 for record in summary.records if record.ok and keep_slopes(layout, by_id[record.id]) is not None)
+
+
 def generation_genomes(layout: Layout, generation: int) -> list[Genome]:
     return [read_genome(path) for path in layout.genome_files(generation)]
 
@@ -373,10 +405,19 @@ def render_generation(layout: Layout, generation: int, *, settings: RenderSettin
     """
     atomic.remove_stale_temporaries(layout.genomes_dir)  # a killed breed's staged generation
     genomes = generation_genomes(layout, generation)
-    planned = plan_jobs(layout, genomes, size=settings.size, quality=settings.quality, timeout=settings.timeout,
-                        retries=settings.retries, sandbox=settings.sandbox)
+
+    def plan(chosen: list[Genome]) -> list[RenderJob]:
+        return plan_jobs(layout, chosen, size=settings.size, quality=settings.quality, timeout=settings.timeout,
+                         retries=settings.retries, sandbox=settings.sandbox)
+
+    planned = plan(genomes)
     if shard is not None:
         planned = [job for group in select(group_identical(planned), shard) for job in group]
+    # the new pictures' terrains measured first, so they render with their own bound
+    ids = {job.id for job in planned}
+    chosen = [genome for genome in genomes if genome.id in ids]
+    if measure_slopes(layout, chosen, settings):
+        planned = plan(chosen)
     kept, planned = adopt_renamed_pictures(layout, generation, planned)
     if never_replace:
         refuse_replacing(layout, generation, planned, settings)

@@ -130,6 +130,14 @@ MARGIN_RELIEF = 20000.0      # metres: the highest terrain_height of the profile
 #: (or the margin above, where that is larger).
 EXTRA_SLICE_MARGINS: tuple[float, ...] = (1.0, 1.0, 1.0, 0.9, 1.35)
 PEAK_MARGIN = 1.02           # the sampled maxima are on a grid: room for peaks between
+#: The per-genome bound (render/slopes.py): a slice's max_gradient from the genome's own
+#: terrain, the steepest camera ray that can enter the slice's box (ray_steepness) plus this
+#: times the steepest radial slope (towards or away from the camera: the only direction a
+#: camera ray crosses a point of the ground in) that the genome's slope map sampled in the
+#: slice. The map's samples are SLOPE_SPACING apart; between them the ground can be steeper:
+#: bench/gradients.py --slopes found the steepest slope along the rays needing up to 0.0 of
+#: it (the proof: test_slope_bound_holds_the_steepest_slope).
+SLOPE_MARGIN = 1.35
 #: Objects are written in metres and scaled by this into kilometres: POV-Ray
 #: tests an object whose bounding box holds more than about 2e10 cubic units
 #: against every ray, as if it were infinite (measured: a 1.6e10 box is culled
@@ -486,9 +494,28 @@ def slice_margins(terrain_height: float, extra_genes: bool = False) -> tuple[flo
     return margins
 
 
+def ray_steepness(camera_altitude: float, bottom: float, top: float, near: float) -> float:
+    """The steepest |d_y| (of a unit direction) of a camera ray that can enter a slice's box.
+
+    The camera stands at <0, camera_altitude, 0>; the box lies ``near`` metres or more ahead,
+    between ``bottom`` and ``top``: a ray that reaches it climbs or falls at most
+    (the larger height difference) over ``near`` per metre it goes across.
+    """
+    if near <= 0.0:
+        return 1.0
+    slope = max(camera_altitude - bottom, top - camera_altitude, 0.0) / near
+    return slope / math.sqrt(1.0 + slope * slope)
+
+
 def terrain_slices(terrain_height: float, spikes: float, *, water_level: float = LOWLAND_BASE,
-                   detail: float = 1.0, margins: tuple[float, ...] | None = None) -> list[dict[str, str]]:
+                   detail: float = 1.0, margins: tuple[float, ...] | None = None,
+                   slopes: Sequence[float] | None = None,
+                   camera_altitude: float = CAMERA_ALTITUDE) -> list[dict[str, str]]:
     """Box corners, max_gradient and top's bounds of each terrain slice, formatted for the template.
+
+    With ``slopes`` (a genome's steepest radial slope in each slice, render/slopes.py) each
+    slice's max_gradient is also held under the per-genome bound, ray_steepness (at most the
+    picture's CameraSteepness) + SLOPE_MARGIN x its slope, when that is the lower one.
 
     The boxes stop just under the water: the water is opaque, so rays that
     hit it need not search the drowned terrain behind it. ``top`` is the
@@ -500,8 +527,10 @@ def terrain_slices(terrain_height: float, spikes: float, *, water_level: float =
     relief = max(terrain_height, 0.0)
     if margins is None:
         margins = slice_margins(relief)
+    if slopes is not None and len(slopes) != len(SLICE_EDGES) - 1:
+        raise ValueError(f"{len(slopes)} slopes for {len(SLICE_EDGES) - 1} terrain slices")
     slices = []
-    for (edge, next_edge), margin in zip(pairwise(SLICE_EDGES), margins, strict=True):
+    for k, ((edge, next_edge), margin) in enumerate(zip(pairwise(SLICE_EDGES), margins, strict=True)):
         # neighbours overlap: a ray that meets the ground right at an edge is
         # then found by the nearer slice, never as the face of the farther box
         near = max(SLICE_EDGES[0], edge - SLICE_OVERLAP)
@@ -518,6 +547,9 @@ def terrain_slices(terrain_height: float, spikes: float, *, water_level: float =
             "terrain_gradient": format_number(terrain_gradient(relief, spikes, near, far, margin, detail=detail)),
             "top": format_number(top),
             "top_slope": format_number(max(1.0, margin) * envelope),
+            # the per-genome bound's parts ("": none, the envelope's bound alone)
+            "ray_steepness": "" if slopes is None else format_number(ray_steepness(camera_altitude, bottom, top, near)),
+            "slope_gradient": "" if slopes is None else format_number(SLOPE_MARGIN * slopes[k]),
         })
     return slices
 
@@ -593,8 +625,26 @@ def terrain_bounds(terrain_height: float) -> tuple[float, float]:
     return LOWLAND_BASE - 1.0, LOWLAND_BASE + LOWLAND_RELIEF + relief * PEAK_MARGIN + 1.0
 
 
-def scene_values(genome: Genome, quality: str) -> dict[str, object]:
-    """Every number the template needs, formatted, from a genome's decoded values."""
+def genome_slices(genome: Genome, slopes: Sequence[float] | None = None) -> list[dict[str, str]]:
+    """A genome's terrain slices (terrain_slices), bounded by its measured ``slopes`` if any."""
+    v = genome.values
+    height = max(v["terrain_height"], 1.0)
+    return terrain_slices(height, v["terrain_spikes"], water_level=v["water_level"],
+                          detail=terrain_shape(v).detail, margins=slice_margins(height, bool(genome.extra_genes)),
+                          slopes=slopes, camera_altitude=camera_view(v).altitude)
+
+
+def with_slopes(genome: Genome, values: Mapping[str, object], slopes: Sequence[float] | None) -> dict[str, object]:
+    """``scene_values(genome, quality)`` made ``scene_values(genome, quality, slopes)``, the rest not worked out again."""
+    return dict(values) if slopes is None else {**values, "terrain_slices": genome_slices(genome, slopes)}
+
+
+def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = None) -> dict[str, object]:
+    """Every number the template needs, formatted, from a genome's decoded values.
+
+    ``slopes``: the genome's measured slopes (render/slopes.py), which bound each terrain
+    slice's search tighter (terrain_slices); None, the envelope's bound alone.
+    """
     quality_of(quality)  # the scene is the same at every quality; a wrong name is still an error
     v = genome.values
     elevation = _clamp(v["sun_elevation"], -5.0, 90.0)
@@ -719,8 +769,7 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "mountain_start": f(MOUNTAIN_START),
         "mountain_ramp": f(MOUNTAIN_RAMP),
         "range_floor": f(RANGE_FLOOR),
-        "terrain_slices": terrain_slices(height, spikes, water_level=water, detail=shape.detail,
-                                         margins=slice_margins(height, bool(genome.extra_genes))),
+        "terrain_slices": genome_slices(genome, slopes),
         "stand_in_columns": str(STAND_IN_GRID[0]),
         "stand_in_rows": str(STAND_IN_GRID[1]),
         "stand_in_west": f(-TERRAIN_HALF_WIDTH),
@@ -793,9 +842,10 @@ def render_template(name: str, values: Mapping[str, object]) -> str:
     return _template(name).render(**values)
 
 
-def scene_text(genome: Genome, quality: str = Quality.DRAFT) -> str:
-    """The POV-Ray scene of a genome at a quality preset (same inputs, same text)."""
-    return _template().render(**scene_values(genome, quality))
+def scene_text(genome: Genome, quality: str = Quality.DRAFT, slopes: Sequence[float] | None = None) -> str:
+    """The POV-Ray scene of a genome at a quality preset (same inputs, same text); ``slopes``
+    as scene_values takes them."""
+    return _template().render(**scene_values(genome, quality, slopes))
 
 
 def _genomes(layout: Layout, generation: int | Iterable[Genome]) -> list[Genome]:
@@ -806,13 +856,16 @@ def _genomes(layout: Layout, generation: int | Iterable[Genome]) -> list[Genome]
     return list(generation)
 
 
-def write_scene(layout: Layout, genome: Genome, quality: str = Quality.DRAFT) -> tuple[Path, str]:
-    """Write a genome's scene ``renders/gen-N/.work/<id>.pov`` from the genome; its path and text.
+def write_scene(layout: Layout, genome: Genome, quality: str = Quality.DRAFT,
+                values: Mapping[str, object] | None = None) -> tuple[Path, str]:
+    """Write a genome's scene ``renders/gen-N/.work/<id>.pov`` from the genome (or from its
+    ``values``, scene_values' or with_slopes'); its path and text.
 
     Whatever the file held is replaced (it is left alone only when its text is
     already right): a scene on disk, edited or received, is never what is rendered.
     """
-    path, text = layout.scene_file(genome.id), scene_text(genome, quality)
+    text = scene_text(genome, quality) if values is None else _template().render(**values)
+    path = layout.scene_file(genome.id)
     atomic.write_if_changed(path, text.encode("utf-8"))
     return path, text
 
