@@ -39,7 +39,7 @@ def main() -> None:
     parser.add_argument("--count", type=int, default=20, help="genomes per profile")
     parser.add_argument("--seed", type=int, default=7)
     parser.add_argument("--size", default="320x240")
-    parser.add_argument("--final", action="store_true", help="anti-aliased, as the final preset")
+    parser.add_argument("--final", action="store_true", help="anti-aliased as the final preset (else as the draft's)")
     parser.add_argument("--profiles", default="experiment1,experiment2", help="comma-separated profile names")
     parser.add_argument("--slopes", action="store_true", help="the margin the per-genome bound needs")
     args = parser.parse_args()
@@ -60,13 +60,17 @@ def main() -> None:
     def measure(folder: Path, name: str, genome: Genome) -> list[tuple[float, float, str]]:
         stem = f"{name}-{genome.id}"
         measured = slope_map(folder, stem, genome) if args.slopes and slopes.measured(genome) else None
-        bounded = scene.genome_slices(genome, measured) if measured is not None else []
+        quality = "final" if args.final else "draft"
+        bounded = scene.genome_slices(genome, measured, quality) if measured is not None else []
+        margin = scene.slope_margin(width, scene.PRESETS[quality].aa_depth)
         scene.terrain_gradient = lambda *a, **k: 3.0 * real(*a, **k) + 1.0
         text = scene.scene_text(genome)
         (folder / f"{stem}.pov").write_text(text, encoding="utf-8")
         lines = [n for n, line in enumerate(text.splitlines(), 1) if line.lstrip().startswith("function { y - Height")]
-        log = subprocess.run(["povray", "-D", "+WT1", f"+W{width}", f"+H{height}",
-                              "+A0.2" if args.final else "-A", f"+I{stem}.pov", f"+O{stem}.png"],
+        preset = scene.PRESETS["final" if args.final else "draft"]
+        options = ["-A"] if preset.antialias is None else [f"+A{preset.antialias}", f"+R{preset.aa_depth}", "+AM2", "-J"]
+        log = subprocess.run(["povray", "-D", "+WT1", f"+W{width}", f"+H{height}", *options,
+                              f"+I{stem}.pov", f"+O{stem}.png"],
                              cwd=folder, capture_output=True, text=True).stderr
         found = {int(line): float(slope) for line, slope in REPORT.findall(log)}
         v = genome.values
@@ -79,7 +83,7 @@ def main() -> None:
                 if measured is None or not bounded:
                     continue
                 ray = min(steepness, float(bounded[k]["ray_steepness"]))
-                bound = min(steepness + float(bounded[k]["terrain_gradient"]), ray + scene.SLOPE_MARGIN * measured[k])
+                bound = min(steepness + float(bounded[k]["terrain_gradient"]), ray + margin * measured[k])
                 need = (found.get(line, 0.0) - ray) / max(measured[k], 1e-6)
                 needed.append((need, found.get(line, 0.0) / bound, stem))
             return needed
@@ -98,7 +102,8 @@ def main() -> None:
     print(f"{len(genomes)} genomes of {args.profiles}, {width}x{height} {'final' if args.final else 'draft'}, "
           f"load average {Path('/proc/loadavg').read_text().split()[0]}")
     if args.slopes:
-        print(f"the per-genome bound: SLOPE_MARGIN {scene.SLOPE_MARGIN} over slope maps of {slopes.MAP_SIZE[0]}x"
+        margin = scene.slope_margin(width, scene.PRESETS["final" if args.final else "draft"].aa_depth)
+        print(f"the per-genome bound: margin {margin:.3f} at this size over slope maps of {slopes.MAP_SIZE[0]}x"
               f"{slopes.MAP_SIZE[1]} (explorer genomes keep the envelope: left out)")
         results = [r for r in results if r]
         for k in range(len(edges) - 1):

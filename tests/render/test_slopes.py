@@ -47,7 +47,7 @@ def test_without_slopes_the_scene_is_the_envelope_s() -> None:
     bounded = scene.scene_text(genome, "draft", (0.1, 0.2, 0.3, 0.4, 0.5))
     assert scene.scene_text(genome, "draft") != bounded
     assert bounded.count("min(CameraSteepness, ") == len(scene.SLICE_EDGES) - 1
-    assert "min(CameraSteepness, 1) + " + scene.format_number(scene.SLOPE_MARGIN * 0.1) in bounded
+    assert "min(CameraSteepness, 1) + 0.1*min(" in bounded
     with pytest.raises(ValueError, match="slopes for"):
         scene.scene_text(genome, "draft", (0.1, 0.2))
 
@@ -66,10 +66,10 @@ def proof_genomes() -> list[Genome]:
 
 
 def slice_bounds(genome: Genome, measured: tuple[float, ...], size: tuple[int, int], margin: float) -> list[float]:
-    """Each slice's max_gradient in a picture of ``size``, as the template works it out, with ``margin``."""
+    """Each slice's max_gradient in a draft of ``size``, as the template works it out, with ``margin``."""
     steepness = scene.camera_steepness(*size, scene.camera_view(genome.values))
     bounds = []
-    for s, slope in zip(scene.genome_slices(genome, measured), measured, strict=True):
+    for s, slope in zip(scene.genome_slices(genome, measured, "draft"), measured, strict=True):
         envelope = steepness + float(s["terrain_gradient"])
         bounds.append(min(envelope, min(steepness, float(s["ray_steepness"])) + margin * slope))
     return bounds
@@ -122,8 +122,9 @@ def test_slope_bound_holds_the_steepest_slope(tmp_path: Path, monkeypatch: pytes
                   for gid, g in ((g.id, g) for g in genomes)}
         return {gid: [round(r, 3) for r in rs] for gid, rs in ratios.items() if max(rs) > 0.95}
 
-    assert steep(scene.SLOPE_MARGIN) == {}
-    assert steep(CUT * scene.SLOPE_MARGIN) != {}, "the proof holds with the margin cut: it proves nothing"
+    margin = scene.slope_margin(PROOF_SIZE[0], scene.PRESETS["draft"].aa_depth)
+    assert steep(margin) == {}
+    assert steep(CUT * margin) != {}, "the proof holds with the margin cut: it proves nothing"
 
 
 def test_kept_slopes_are_read_by_their_key(tmp_path: Path) -> None:

@@ -59,7 +59,7 @@ def plan_jobs(layout: Layout, genomes: Iterable[Genome], *, size: tuple[int, int
     for genome in genomes:
         values = scene_values(genome, quality)
         slopes = bound_slopes(layout, genome, values)
-        scene, text = write_scene(layout, genome, quality, with_slopes(genome, values, slopes))
+        scene, text = write_scene(layout, genome, quality, with_slopes(genome, values, slopes, quality))
         generation = genome.generation
         settings_dir = layout.povray_dir(generation).resolve()
         work = layout.work_dir(generation).resolve()
@@ -323,8 +323,11 @@ def measure_slopes(layout: Layout, genomes: Iterable[Genome], settings: RenderSe
     """
     maps: list[SlopeMap] = []
     keys = set()
+    pictures: dict[int, dict[str, Path]] = {}
     for genome in genomes:
-        if not measured(genome) or layout.pictures_by_id(genome.generation).get(genome.id) is not None:
+        if genome.generation not in pictures:
+            pictures[genome.generation] = layout.pictures_by_id(genome.generation)
+        if not measured(genome) or genome.id in pictures[genome.generation]:
             continue
         values = scene_values(genome, Quality.DRAFT)
         if cached_slopes(layout, values) is not None:

@@ -131,13 +131,21 @@ MARGIN_RELIEF = 20000.0      # metres: the highest terrain_height of the profile
 EXTRA_SLICE_MARGINS: tuple[float, ...] = (1.0, 1.0, 1.0, 0.9, 1.35)
 PEAK_MARGIN = 1.02           # the sampled maxima are on a grid: room for peaks between
 #: The per-genome bound (render/slopes.py): a slice's max_gradient from the genome's own
-#: terrain, the steepest camera ray that can enter the slice's box (ray_steepness) plus this
-#: times the steepest radial slope (towards or away from the camera: the only direction a
-#: camera ray crosses a point of the ground in) that the genome's slope map sampled in the
-#: slice. The map's samples are SLOPE_SPACING apart; between them the ground can be steeper:
-#: bench/gradients.py --slopes found the steepest slope along the rays needing up to 0.0 of
-#: it (the proof: test_slope_bound_holds_the_steepest_slope).
+#: terrain, the steepest camera ray that can enter the slice's box (ray_steepness) plus a
+#: margin times the steepest radial slope (towards or away from the camera: the only direction
+#: a camera ray crosses a point of the ground in) that the genome's slope map sampled in the
+#: slice. The rays of a picture meet only some of the ground's slopes, the more of the
+#: steepest the finer they are: the margin grows by SLOPE_MARGIN_PER_DOUBLING per doubling of
+#: the rays across the view (image_width x 2^aa_depth: the anti-aliasing's rays are where
+#: pixels differ, at the ridges) from SLOPE_MARGIN_BASE at SLOPE_MARGIN_RAYS, up to
+#: SLOPE_MARGIN, which holds the ground's steepest slope wherever it is (the map's samples are
+#: about 530 m apart; maps of 130 m found up to 1.21 times their slopes). bench/gradients.py
+#: --slopes measures the margin each size needs; test_slope_bound_holds_the_steepest_slope
+#: proves it.
 SLOPE_MARGIN = 1.35
+SLOPE_MARGIN_BASE = 1.35
+SLOPE_MARGIN_PER_DOUBLING = 0.0
+SLOPE_MARGIN_RAYS = 320
 #: Objects are written in metres and scaled by this into kilometres: POV-Ray
 #: tests an object whose bounding box holds more than about 2e10 cubic units
 #: against every ray, as if it were infinite (measured: a 1.6e10 box is culled
@@ -507,15 +515,30 @@ def ray_steepness(camera_altitude: float, bottom: float, top: float, near: float
     return slope / math.sqrt(1.0 + slope * slope)
 
 
+def slope_margin(width: int, aa_depth: int) -> float:
+    """The per-genome bound's margin over the measured slope in a picture ``width`` pixels wide,
+    anti-aliased ``aa_depth`` deep (0: not at all): what the template works out (slope_margin_text)."""
+    rays = width * 2 ** aa_depth / SLOPE_MARGIN_RAYS
+    return min(SLOPE_MARGIN, SLOPE_MARGIN_BASE + SLOPE_MARGIN_PER_DOUBLING * max(0.0, math.log2(rays)))
+
+
+def slope_margin_text(aa_depth: int) -> str:
+    """slope_margin as POV-Ray works it out from the picture's width (image_width)."""
+    f = format_number
+    return (f"min({f(SLOPE_MARGIN)}, {f(SLOPE_MARGIN_BASE)} + {f(SLOPE_MARGIN_PER_DOUBLING)}"
+            f"*max(0, log(image_width*{2 ** aa_depth}/{SLOPE_MARGIN_RAYS})/log(2)))")
+
+
 def terrain_slices(terrain_height: float, spikes: float, *, water_level: float = LOWLAND_BASE,
                    detail: float = 1.0, margins: tuple[float, ...] | None = None,
-                   slopes: Sequence[float] | None = None,
-                   camera_altitude: float = CAMERA_ALTITUDE) -> list[dict[str, str]]:
+                   slopes: Sequence[float] | None = None, camera_altitude: float = CAMERA_ALTITUDE,
+                   aa_depth: int = 3) -> list[dict[str, str]]:
     """Box corners, max_gradient and top's bounds of each terrain slice, formatted for the template.
 
     With ``slopes`` (a genome's steepest radial slope in each slice, render/slopes.py) each
     slice's max_gradient is also held under the per-genome bound, ray_steepness (at most the
-    picture's CameraSteepness) + SLOPE_MARGIN x its slope, when that is the lower one.
+    picture's CameraSteepness) + slope_margin x its slope (for pictures anti-aliased
+    ``aa_depth`` deep), when that is the lower one.
 
     The boxes stop just under the water: the water is opaque, so rays that
     hit it need not search the drowned terrain behind it. ``top`` is the
@@ -549,7 +572,7 @@ def terrain_slices(terrain_height: float, spikes: float, *, water_level: float =
             "top_slope": format_number(max(1.0, margin) * envelope),
             # the per-genome bound's parts ("": none, the envelope's bound alone)
             "ray_steepness": "" if slopes is None else format_number(ray_steepness(camera_altitude, bottom, top, near)),
-            "slope_gradient": "" if slopes is None else format_number(SLOPE_MARGIN * slopes[k]),
+            "slope_gradient": "" if slopes is None else f"{format_number(slopes[k])}*{slope_margin_text(aa_depth)}",
         })
     return slices
 
@@ -625,18 +648,22 @@ def terrain_bounds(terrain_height: float) -> tuple[float, float]:
     return LOWLAND_BASE - 1.0, LOWLAND_BASE + LOWLAND_RELIEF + relief * PEAK_MARGIN + 1.0
 
 
-def genome_slices(genome: Genome, slopes: Sequence[float] | None = None) -> list[dict[str, str]]:
-    """A genome's terrain slices (terrain_slices), bounded by its measured ``slopes`` if any."""
+def genome_slices(genome: Genome, slopes: Sequence[float] | None = None,
+                  quality: str = Quality.FINAL) -> list[dict[str, str]]:
+    """A genome's terrain slices (terrain_slices), bounded by its measured ``slopes`` if any (with
+    the margin of the quality's anti-aliasing)."""
     v = genome.values
     height = max(v["terrain_height"], 1.0)
     return terrain_slices(height, v["terrain_spikes"], water_level=v["water_level"],
                           detail=terrain_shape(v).detail, margins=slice_margins(height, bool(genome.extra_genes)),
-                          slopes=slopes, camera_altitude=camera_view(v).altitude)
+                          slopes=slopes, camera_altitude=camera_view(v).altitude,
+                          aa_depth=PRESETS[quality_of(quality)].aa_depth)
 
 
-def with_slopes(genome: Genome, values: Mapping[str, object], slopes: Sequence[float] | None) -> dict[str, object]:
+def with_slopes(genome: Genome, values: Mapping[str, object], slopes: Sequence[float] | None,
+                quality: str) -> dict[str, object]:
     """``scene_values(genome, quality)`` made ``scene_values(genome, quality, slopes)``, the rest not worked out again."""
-    return dict(values) if slopes is None else {**values, "terrain_slices": genome_slices(genome, slopes)}
+    return dict(values) if slopes is None else {**values, "terrain_slices": genome_slices(genome, slopes, quality)}
 
 
 def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = None) -> dict[str, object]:
@@ -769,7 +796,7 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
         "mountain_start": f(MOUNTAIN_START),
         "mountain_ramp": f(MOUNTAIN_RAMP),
         "range_floor": f(RANGE_FLOOR),
-        "terrain_slices": genome_slices(genome, slopes),
+        "terrain_slices": genome_slices(genome, slopes, quality),
         "stand_in_columns": str(STAND_IN_GRID[0]),
         "stand_in_rows": str(STAND_IN_GRID[1]),
         "stand_in_west": f(-TERRAIN_HALF_WIDTH),
