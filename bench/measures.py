@@ -33,7 +33,8 @@ import numpy as np
 import numpy.typing as npt
 
 from terravolve.core.images import grey8, read_rgb8, write_png
-from terravolve.score.measures import MEASURES, gcf, gcf_weights, kolmogorov
+from terravolve.score.measures import MEASURES
+from terravolve.score.pixels import gcf, gcf_weights, kolmogorov
 from terravolve.score.scores import measure_picture
 
 WIDTH, HEIGHT = 1024, 768

@@ -34,7 +34,7 @@ from terravolve.core.paths import Layout
 from terravolve.model.genome import Genome, random_genomes
 from terravolve.model.profile import load_profile
 from terravolve.render.generation import cores, plan_jobs, run_jobs
-from terravolve.score.measures import gcf
+from terravolve.score.pixels import gcf
 
 WHITE = 250
 

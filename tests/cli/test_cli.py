@@ -120,12 +120,12 @@ HEAVY = ("OpenImageIO", "matplotlib", "sklearn", "scipy", "dask", "distributed",
          "tqdm", "starlette", "uvicorn", "imageio_ffmpeg")
 
 
-def _imported(args: list[str]) -> tuple[int, list[str]]:
-    """Exit code and the HEAVY modules (and numpy) a ``terravolve ARGS`` process imported."""
+def _imported(args: list[str], also: tuple[str, ...] = ()) -> tuple[int, list[str]]:
+    """Exit code and the HEAVY modules (and numpy, and ``also``) a ``terravolve ARGS`` process imported."""
     code = ("import json, sys\nfrom terravolve.__main__ import main\n"
             f"sys.argv = ['terravolve', *{args!r}]\n"
             "try:\n    main()\n    status = 0\nexcept SystemExit as exc:\n    status = exc.code or 0\n"
-            f"print(json.dumps([status, [m for m in {(*HEAVY, 'numpy')!r} if m in sys.modules]]))")
+            f"print(json.dumps([status, [m for m in {(*HEAVY, 'numpy', *also)!r} if m in sys.modules]]))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     status, heavy = json.loads(out.strip().splitlines()[-1])
     return int(status), list(heavy)
@@ -140,3 +140,24 @@ def test_the_fast_commands_import_nothing_heavy(run_root: Path) -> None:
         status, heavy = _imported(args)
         assert status == 0, args
         assert [m for m in heavy if m in HEAVY or m in also_not] == [], args
+
+
+def test_rank_and_history_of_a_scored_ranked_run_import_no_numpy(tmp_path: Path) -> None:
+    """What a person runs between renders: the scores table is read, the diversity taken from its
+    cache, the measures' names known without numpy, zstd's compressor or importlib.metadata."""
+    from terravolve.rank.ranking import write_person_ranking
+    from terravolve.score.scores import score_generation
+    from tests.helpers.runs import make_run, place_pictures
+
+    layout = make_run(tmp_path / "run", population=6)
+    place_pictures(layout, grey_step=30)
+    score_generation(layout, 0, "both")
+    ids = layout.genome_ids(0)
+    write_person_ranking(layout, 0, [ids[3], ids[1]])
+    root = ["--root", str(layout.root)]
+    assert _imported(["history", *root])[0] == 0  # measures the diversity once, into its cache
+    light = ("numpy", "importlib.metadata", "defusedxml")
+    for args in (["rank", *root], ["rank", "0", *root], ["history", *root], ["history", "--json", *root]):
+        status, heavy = _imported(args, also=light)
+        assert status == 0, args
+        assert heavy == [], args

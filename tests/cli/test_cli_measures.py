@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from terravolve.core.images import read_grey8, write_png
-from terravolve.score.measures import gcf, gcf_levels, kolmogorov
+from terravolve.score.pixels import gcf, gcf_levels, kolmogorov
 from tests.helpers.cli import invoke_catching as invoke
 from tests.helpers.pictures import noise
 

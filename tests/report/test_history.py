@@ -6,7 +6,6 @@ import json
 import math
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from terravolve.core.errors import LayoutError
@@ -54,7 +53,7 @@ def test_spreads_are_best_mean_worst_of_the_scores(history_run: Layout) -> None:
         assert stats.population == 8
         for name in MEASURES:
             values = table.raw[name]
-            assert stats.raw[name] == Spread(values.max(), values.mean(), values.min())
+            assert stats.raw[name] == Spread(max(values), math.fsum(values) / len(values), min(values))
             assert stats.raw[name].worst < stats.raw[name].mean < stats.raw[name].best
         assert stats.total == stats.raw["gcf"]  # a raw measure's total is its value
 
@@ -138,4 +137,4 @@ def test_a_combined_measure_plots_its_parts(tmp_path: Path) -> None:
     assert history[0].total is not None and history[0].total.best <= 1.0  # normalised
     table = read_scores(layout, 0)
     assert table is not None
-    assert np.isclose(history[0].raw["gcf"].best, table.raw["gcf"].max())
+    assert history[0].raw["gcf"].best == max(table.raw["gcf"])

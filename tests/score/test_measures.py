@@ -18,16 +18,23 @@ from scipy.stats import spearmanr
 
 from terravolve.core.images import grey8, read_grey8, read_rgb8, write_png
 from terravolve.score.measures import (
-    BLOCK_PIXELS,
-    COLOUR_BLOCK,
     COMBINATIONS,
     MEASURES,
     TIED_SCORE,
-    box_counting_dimension,
     canonical_measure,
-    colourfulness,
     combine,
     components,
+    load_plugins,
+    measure_names,
+    normalise,
+    ranks,
+    weighted_terms,
+)
+from terravolve.score.pixels import (
+    BLOCK_PIXELS,
+    COLOUR_BLOCK,
+    box_counting_dimension,
+    colourfulness,
     fractal,
     gcf,
     gcf_levels,
@@ -35,11 +42,6 @@ from terravolve.score.measures import (
     horizon,
     horizon_row,
     kolmogorov,
-    load_plugins,
-    measure_names,
-    normalise,
-    ranks,
-    weighted_terms,
 )
 from tests.helpers.pictures import checkerboard, noise, ramp, reference_colourfulness, reference_gcf_levels, uniform
 
@@ -282,40 +284,40 @@ def test_measure_names_are_measures_then_combinations() -> None:
 
 
 def test_normalise_is_min_max_to_0_1() -> None:
-    assert normalise([2.0, 4.0, 3.0]).tolist() == [0.0, 1.0, 0.5]
-    assert normalise([-1.0, 9.0]).tolist() == [0.0, 1.0]
+    assert list(normalise([2.0, 4.0, 3.0])) == [0.0, 1.0, 0.5]
+    assert list(normalise([-1.0, 9.0])) == [0.0, 1.0]
 
 
 def test_normalise_when_all_are_equal() -> None:
-    assert normalise([3.5, 3.5, 3.5]).tolist() == [TIED_SCORE] * 3
-    assert normalise([1.0]).tolist() == [TIED_SCORE]
+    assert list(normalise([3.5, 3.5, 3.5])) == [TIED_SCORE] * 3
+    assert list(normalise([1.0])) == [TIED_SCORE]
     assert TIED_SCORE == 0.5
 
 
 def test_both_is_the_mean_of_normalised_measures() -> None:
     raw = {"gcf": np.array([10.0, 20.0, 15.0]), "kolmogorov": np.array([0.3, 0.1, 0.5])}
     # gcf -> 0, 1, 0.5; kolmogorov -> 0.5, 0, 1
-    assert combine(raw, "both").tolist() == pytest.approx([0.25, 0.5, 0.75])
+    assert list(combine(raw, "both")) == pytest.approx([0.25, 0.5, 0.75])
 
 
 def test_both_with_one_measure_all_equal_lets_the_other_decide() -> None:
     raw = {"gcf": np.array([5.0, 5.0, 5.0]), "kolmogorov": np.array([0.2, 0.9, 0.4])}
     total = combine(raw, "both")
-    assert np.argsort(-total).tolist() == np.argsort(-raw["kolmogorov"]).tolist()
-    assert total.tolist() == pytest.approx([0.25, 0.75, (0.5 + 2 / 7) / 2])
+    assert np.argsort(-np.asarray(total)).tolist() == np.argsort(-raw["kolmogorov"]).tolist()
+    assert list(total) == pytest.approx([0.25, 0.75, (0.5 + 2 / 7) / 2])
 
 
 def test_a_single_measure_total_is_its_raw_value() -> None:
     raw = {"gcf": np.array([1.5, 0.5]), "kolmogorov": np.array([0.2, 0.9])}
-    assert combine(raw, "gcf").tolist() == [1.5, 0.5]
-    assert combine(raw, "kolmogorov").tolist() == [0.2, 0.9]
+    assert list(combine(raw, "gcf")) == [1.5, 0.5]
+    assert list(combine(raw, "kolmogorov")) == [0.2, 0.9]
     with pytest.raises(KeyError):
         combine({"gcf": np.array([1.0])}, "both")
 
 
 def test_ranks_best_first_ties_by_id() -> None:
     ids = ["g0001-02", "g0001-00", "g0001-01", "g0001-03"]
-    assert ranks([0.5, 0.9, 0.5, 0.1], ids).tolist() == [3, 1, 2, 4]
+    assert list(ranks([0.5, 0.9, 0.5, 0.1], ids)) == [3, 1, 2, 4]
 
 
 # --- colourfulness, fractal dimension, horizon ----------------------------------------

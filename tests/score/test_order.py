@@ -21,7 +21,7 @@ def test_higher_first_then_id_and_the_unscored_last() -> None:
 def test_ranks_follow_the_same_order() -> None:
     ids = ("g0000-00", "g0000-01", "g0000-02", "g0000-03", "g0000-04")
     totals = [0.5, math.nan, 0.5, 1.0, -math.inf]
-    assert ranks(totals, ids).tolist() == [2, 5, 3, 1, 4]
+    assert list(ranks(totals, ids)) == [2, 5, 3, 1, 4]
     order = best_first(ids, dict(zip(ids, totals, strict=True)))
     assert [ids.index(gid) for gid in order] == np.argsort(ranks(totals, ids)).tolist()
 
@@ -32,4 +32,4 @@ def test_ranks_agree_with_a_lexical_sort_of_many_totals() -> None:
     totals = rng.choice([0.0, -0.0, 0.25, 0.5, math.nan, 1.0], size=60)
     expected = np.empty(60, dtype=np.int64)
     expected[np.lexsort((np.asarray(ids), -totals))] = np.arange(1, 61)
-    assert ranks(totals, ids).tolist() == expected.tolist()
+    assert list(ranks(totals, ids)) == expected.tolist()

@@ -77,13 +77,13 @@ def test_both_totals_are_means_of_normalised_scores(synthetic_run: tuple[Layout,
     layout, ids = synthetic_run
     table = score_generation(layout, 0, "both")
     for name in MEASURES:
-        values = table.raw[name]
+        values = np.asarray(table.raw[name])
         if values.max() == values.min():  # e.g. colourfulness of grey pictures: a tie
-            assert np.all(table.normalised[name] == 0.5)
+            assert table.normalised[name] == (0.5,) * len(values)
             continue
         expected = (values - values.min()) / (values.max() - values.min())
         assert table.normalised[name] == pytest.approx(expected)
-    assert table.total == pytest.approx((table.normalised["gcf"] + table.normalised["kolmogorov"]) / 2)
+    assert table.total == pytest.approx((np.asarray(table.normalised["gcf"]) + table.normalised["kolmogorov"]) / 2)
 
 
 def test_identical_pictures_tie_and_rank_by_id(tmp_path: Path) -> None:
@@ -92,7 +92,7 @@ def test_identical_pictures_tie_and_rank_by_id(tmp_path: Path) -> None:
     for gid in ids:
         write_png(layout.picture_file(gid), checkerboard(2, 20, 20))
     table = score_generation(layout, 0, "both")
-    assert table.total.tolist() == [TIED_SCORE] * 3
+    assert table.total == (TIED_SCORE,) * 3
     assert table.ranked_ids() == ids
     assert table.computed == tuple(ids)
 

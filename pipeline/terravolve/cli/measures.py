@@ -14,7 +14,8 @@ def _measure_images(images: tuple[Path, ...], name: str, levels: bool, as_json: 
     """Print one line (or JSON object) per image; report unreadable ones after the rest."""
     from terravolve.core.errors import MultipleErrors, TerravolveError
     from terravolve.core.images import read_grey8
-    from terravolve.score.measures import MEASURES, gcf_levels
+    from terravolve.score.measures import MEASURES
+    from terravolve.score.pixels import gcf_levels
 
     results: list[dict[str, object]] = []
     problems: list[TerravolveError] = []

@@ -14,11 +14,7 @@ import errno
 import io
 import os
 import re
-import secrets
-import shutil
-import socket
 import stat
-import tempfile
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -111,6 +107,8 @@ STALE_AFTER = 3600.0
 
 def host_label() -> str:
     """This machine's name as temporaries and private folders carry it (letters, digits, dashes)."""
+    import socket
+
     return re.sub(r"[^A-Za-z0-9-]", "-", socket.gethostname())[:40] or "host"
 
 
@@ -171,6 +169,8 @@ def remove_stale_temporaries(folder: Path, older_than: float = STALE_AFTER) -> l
 def remove_entry(entry: os.DirEntry[str]) -> bool:
     """Remove a folder's entry (a folder with all it holds, never through a link); False when it
     cannot be removed (a sweep goes on)."""
+    import shutil
+
     try:
         if entry.is_dir(follow_symlinks=False):
             shutil.rmtree(entry.path)
@@ -200,6 +200,8 @@ def write_bytes(path: Path, data: bytes, attributes: dict[str, bytes] | None = N
     ``attributes``: extended attributes the new file has from the start (user_attributes
     of the file it replaces, so a re-render keeps a person's tags).
     """
+    import tempfile
+
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=temporary_prefix(path), suffix=".tmp", dir=path.parent)
@@ -229,6 +231,8 @@ def replacing(path: Path, suffix: str = ".tmp",
     ``suffix`` ends the temporary name (writers that pick a format from it need it);
     ``attributes`` are set on it before it takes ``path``'s name (as for write_bytes).
     """
+    import tempfile
+
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, name = tempfile.mkstemp(prefix=temporary_prefix(path), suffix=suffix, dir=path.parent)
@@ -366,6 +370,8 @@ def link_file(source: Path, target: Path) -> bool:
 
     A link at ``target`` (symbolic or hard, to another file) is replaced, never written through.
     """
+    import secrets
+
     try:
         if target.is_file() and not target.is_symlink() and os.path.samefile(source, target):
             return False
@@ -395,6 +401,9 @@ def staged_dir(final: Path, replace: bool = False) -> Iterator[Path]:
     With ``replace`` an existing ``final`` is swapped out only once the new
     folder is complete; on error nothing at ``final`` changes.
     """
+    import shutil
+    import tempfile
+
     try:
         final.parent.mkdir(parents=True, exist_ok=True)
         remove_stale_temporaries(final.parent)  # what a killed stager left beside it

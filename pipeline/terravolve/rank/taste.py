@@ -30,17 +30,18 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-import numpy as np
-import numpy.typing as npt
-
 from terravolve.core import atomic
 from terravolve.core.errors import InputError, LayoutError
 from terravolve.core.paths import Layout
-from terravolve.model.genome_xml import read_genome
 from terravolve.score.measures import MEASURES, TIED_SCORE
 
 if TYPE_CHECKING:
+    import numpy as np
+    import numpy.typing as npt
+
     from terravolve.score.scores import Learner, ScoreTable
+
+    FloatMatrix = npt.NDArray[np.float64]
 
 MODEL_VERSION = 1
 #: Person-ranked generations the model needs before it ranks anything.
@@ -48,7 +49,6 @@ MIN_RANKED_GENERATIONS = 2
 #: The logistic regression's inverse L2 penalty: small data, so a firm prior towards no preference.
 REGULARISATION = 1.0
 
-FloatMatrix = npt.NDArray[np.float64]
 
 
 class TasteError(InputError):
@@ -72,6 +72,9 @@ def generation_features(layout: Layout, generation: int, table: ScoreTable | Non
     generation never scored gets :data:`TIED_SCORE` for every measure (the
     measures then say nothing about it).
     """
+    import numpy as np
+
+    from terravolve.model.genome_xml import read_genome
     from terravolve.score.scores import read_scores
 
     ids = tuple(sorted(layout.genome_ids(generation)))
@@ -125,6 +128,8 @@ class TrainingData:
 
     def differences(self, leave_out: int | None = None) -> FloatMatrix:
         """One row per preference pair: features of the preferred minus the other's."""
+        import numpy as np
+
         rows = []
         for features, order in zip(self.generations, self.orders, strict=True):
             if features.generation == leave_out:
@@ -136,6 +141,8 @@ class TrainingData:
 
     def digest(self) -> str:
         """What the model depends on: features, orders and the model's settings."""
+        import numpy as np
+
         hasher = hashlib.sha256(f"{MODEL_VERSION} {REGULARISATION}".encode())
         for features, order in zip(self.generations, self.orders, strict=True):
             hasher.update(json.dumps([features.generation, features.ids, features.names, order]).encode())
@@ -165,6 +172,8 @@ def fit_weights(differences: FloatMatrix) -> npt.NDArray[np.float64]:
     seen both ways, as a logistic regression of labels 1 and 0 on ``d`` and ``-d`` without an
     intercept): strictly convex, so Newton's method with a halving step finds its one minimum.
     """
+    import numpy as np
+
     if len(differences) == 0:
         return np.zeros(differences.shape[1])
     x = np.vstack([differences, -differences])
@@ -203,6 +212,8 @@ class TasteModel:
     digest: str
 
     def utilities(self, features: GenerationFeatures) -> FloatMatrix:
+        import numpy as np
+
         if features.names != self.names:
             raise LayoutError(f"generation {features.generation}'s genomes have other genes than the ones the "
                               "taste model learned", None)
@@ -324,25 +335,35 @@ class Agreement:
 
 
 def agreement(layout: Layout) -> list[Agreement]:
-    """Per person-ranked generation: Kendall's τ of each measure and of the taste model (left out)."""
+    """Per person-ranked generation: Kendall's τ of each measure and of the taste model (left out).
+
+    The taste model's features (every ranked genome read, numpy) are gathered only when there
+    are at least two ranked generations, one to leave out and another to learn from.
+    """
     from terravolve.score.scores import read_scores
 
-    data = training_data(layout)
+    ranked = [(generation, order) for generation in layout.generations()
+              if (order := person_order(layout, generation))]
+    data = training_data(layout) if len(ranked) >= 2 else None
     results = []
-    for features, order in zip(data.generations, data.orders, strict=True):
-        table = read_scores(layout, features.generation)
+    for place, (generation, order) in enumerate(ranked):
+        ids = tuple(sorted(layout.genome_ids(generation)))
+        table = read_scores(layout, generation)
         measures: dict[str, float | None] = {}
         if table is not None:
             for name in MEASURES:
                 if name in table.raw:
-                    values = [table.raw_of(gid, name) for gid in features.ids]
-                    measures[name] = kendall_tau(order, features.ids, values)
+                    values = [table.raw_of(gid, name) for gid in ids]
+                    measures[name] = kendall_tau(order, ids, values)
         taste = None
-        if len(data.generations) >= 2:  # the others to learn from
-            weights = fit_weights(data.differences(leave_out=features.generation))
+        if data is not None:
+            import numpy as np
+
+            features = data.generations[place]
+            weights = fit_weights(data.differences(leave_out=generation))
             if np.any(weights):
                 taste = kendall_tau(order, features.ids, list(features.matrix @ weights))
-        results.append(Agreement(features.generation, len(order), measures, taste))
+        results.append(Agreement(generation, len(order), measures, taste))
     return results
 
 

@@ -10,7 +10,6 @@ a :class:`TaskLost` instead of a result, so one lost render never stops the rest
 
 from __future__ import annotations
 
-import logging
 import os
 import re
 import sys
@@ -189,6 +188,8 @@ def dask_client(options: BackendOptions, n_jobs: int) -> Any:
     The local cluster has one single-threaded worker process per render (POV-Ray
     runs one thread) and no dashboard; its workers declare the povray resource.
     """
+    import logging
+
     distributed = _import_distributed()
     try:
         if options.scheduler_file is not None:

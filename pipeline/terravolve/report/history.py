@@ -18,15 +18,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-import numpy.typing as npt
-
 from terravolve.core import atomic, tables
 from terravolve.core.errors import TerravolveError
 from terravolve.core.filestat import file_version
 from terravolve.core.paths import Layout
-from terravolve.ga.diversity import gene_diversity, is_immigrant
-from terravolve.model.genome_xml import read_genome
 
 # Kinds of decider, as the report marks them: Decider.kind (re-exported here),
 # or UNDECIDED for a generation not bred from yet.
@@ -53,13 +48,13 @@ class Spread:
     worst: float
 
     @classmethod
-    def of(cls, values: npt.ArrayLike) -> Spread | None:
-        """The spread of the finite values, or None when there are none."""
-        array = np.asarray(values, dtype=np.float64)
-        array = array[np.isfinite(array)]
-        if array.size == 0:
+    def of(cls, values: Iterable[float]) -> Spread | None:
+        """The spread of the finite values (the mean rounded once, math.fsum's), or None when
+        there are none."""
+        finite = [float(v) for v in values if math.isfinite(v)]
+        if not finite:
             return None
-        return cls(float(array.max()), float(array.mean()), float(array.min()))
+        return cls(max(finite), math.fsum(finite) / len(finite), min(finite))
 
 
 @dataclass(frozen=True)
@@ -142,15 +137,14 @@ def generation_stats(layout: Layout, generation: int, *, diversity: bool = True)
             if name in table.raw and (spread := Spread.of(table.raw[name])) is not None:
                 raw[name] = spread
         total = Spread.of(table.total)
-    genes, immigrants = _gene_diversity(layout, generation) if diversity else (None, 0)
+    genes, immigrants, pictures = _diversity(layout, generation) if diversity else (None, 0, None)
     return GenerationStats(
         generation, population,
         measure=None if table is None else table.measure, raw=raw, total=total,
         ranked_by=None if decision is None else decision.decider,
         person_ranked=0 if decision is None else len(decision.person_ranked),
         renders=None if records is None else count_renders(records),
-        gene_diversity=genes, immigrants=immigrants,
-        picture_diversity=_picture_diversity(layout, generation) if diversity else None)
+        gene_diversity=genes, immigrants=immigrants, picture_diversity=pictures)
 
 
 def diversity_text(stats: GenerationStats) -> str | None:
@@ -168,9 +162,54 @@ def diversity_text(stats: GenerationStats) -> str | None:
     return text
 
 
+#: Bumped when the picture distance changes, so older cached figures are measured again.
+DIVERSITY_CACHE_VERSION = 2
+
+#: A cache key: each file's name, size and modification time, in id order.
+FileKey = list[list[object]]
+
+
+def _diversity(layout: Layout, generation: int) -> tuple[float | None, int, float | None]:
+    """The generation's gene diversity, its immigrants and its picture diversity, from the
+    generation's cache while the files each was measured on are unchanged (name, size,
+    modification time: a tag keeps it, and so does a copy that keeps the times). A figure
+    measured afresh is written back when the generation has a work folder."""
+    cache_file = layout.diversity_cache_file(generation)
+    cache = _read_cache(cache_file)
+    fresh = dict(cache)
+    genome_key = _key(layout.genome_files(generation))
+    if cache.get("genomes") == genome_key and _is_gene_part(cache):
+        genes, immigrants = cache["genes"], cache["immigrants"]
+    else:
+        genes, immigrants = _gene_diversity(layout, generation)
+        fresh.update(genomes=genome_key, genes=genes, immigrants=immigrants)
+    try:
+        pictures = layout.pictures_by_id(generation)
+        ids = set(layout.genome_ids(generation))
+        paths = [path for gid, path in sorted(pictures.items()) if gid in ids]
+        picture_key = _key(paths)
+    except TerravolveError:
+        return genes, immigrants, None
+    if cache.get("pictures") == picture_key and _is_number(cache.get("diversity")):
+        picture_diversity = cache["diversity"]
+    else:
+        picture_diversity = _picture_diversity(paths)
+        fresh.update(pictures=picture_key, diversity=picture_diversity)
+    if fresh != cache and cache_file.parent.is_dir():
+        try:
+            atomic.write_if_changed(cache_file, (json.dumps({**fresh, "version": DIVERSITY_CACHE_VERSION}) + "\n")
+                                    .encode("utf-8"))
+        except TerravolveError:  # a read-only run: the figures are measured again next time
+            pass
+    return genes, immigrants, picture_diversity
+
+
 def _gene_diversity(layout: Layout, generation: int) -> tuple[float | None, int]:
     """The generation's gene diversity and its immigrants (None, 0 when a genome cannot be read:
     ``validate`` says why)."""
+    from terravolve.ga.diversity import gene_diversity, is_immigrant  # numpy: only when measured
+    from terravolve.model.genome_xml import read_genome
+
     try:
         genomes = [read_genome(path) for path in layout.genome_files(generation)]
         diversity = gene_diversity(genomes)
@@ -179,35 +218,18 @@ def _gene_diversity(layout: Layout, generation: int) -> tuple[float | None, int]
     return diversity, sum(1 for g in genomes if is_immigrant(g))
 
 
-#: Bumped when the picture distance changes, so older cached figures are measured again.
-DIVERSITY_CACHE_VERSION = 2
+def _picture_diversity(paths: Sequence[Path]) -> float | None:
+    """The pictures' diversity (None below two pictures, or when one cannot be read)."""
+    from terravolve.score.diversity import picture_diversity  # reads pictures: only when needed
 
-
-def _picture_diversity(layout: Layout, generation: int) -> float | None:
-    """The generation's picture diversity (None below two pictures, or when one cannot be read),
-    from the generation's cache while its pictures are unchanged (name, size, modification time:
-    a tag keeps it, and so does a copy that keeps the times)."""
     try:
-        pictures = layout.pictures_by_id(generation)
-        ids = set(layout.genome_ids(generation))
-        paths = [path for gid, path in sorted(pictures.items()) if gid in ids]
-        key = [[path.name, *_version(path)] for path in paths]
-        cache_file = layout.diversity_cache_file(generation)
-        cached = _cached_diversity(cache_file, key)
-        if cached is not None:
-            return cached[0]
-        from terravolve.score.diversity import picture_diversity  # reads pictures: only when needed
-
-        value = picture_diversity(paths)
+        return picture_diversity(paths)
     except TerravolveError:
         return None
-    if cache_file.parent.is_dir():
-        data = {"version": DIVERSITY_CACHE_VERSION, "pictures": key, "diversity": value}
-        try:
-            atomic.write_if_changed(cache_file, (json.dumps(data) + "\n").encode("utf-8"))
-        except TerravolveError:  # a read-only run: the figure is measured again next time
-            pass
-    return value
+
+
+def _key(paths: Iterable[Path]) -> FileKey:
+    return [[path.name, *_version(path)] for path in paths]
 
 
 def _version(path: Path) -> tuple[int, int]:
@@ -215,16 +237,28 @@ def _version(path: Path) -> tuple[int, int]:
     return (0, 0) if version is None else (version.size, version.mtime_ns)
 
 
-def _cached_diversity(path: Path, key: list[list[object]]) -> tuple[float | None] | None:
-    """The cached figure as a 1-tuple when it was measured on exactly these pictures, else None."""
+def _is_number(value: object) -> bool:
+    """A figure as the cache holds it: a finite float, or None (not measurable)."""
+    return value is None or (isinstance(value, float | int) and not isinstance(value, bool)
+                             and math.isfinite(value))
+
+
+def _is_gene_part(cache: Mapping[str, Any]) -> bool:
+    immigrants = cache.get("immigrants")
+    return (_is_number(cache.get("genes")) and isinstance(immigrants, int) and not isinstance(immigrants, bool)
+            and immigrants >= 0)
+
+
+def _read_cache(path: Path) -> dict[str, Any]:
+    """The cache's figures and keys, or {} when it is missing, damaged or of another version."""
     try:
         data = json.loads(atomic.read_text(path))
-        if data.get("version") != DIVERSITY_CACHE_VERSION or data.get("pictures") != key:
-            return None
-        value = data["diversity"]
-        return (None if value is None else float(value),)
-    except (OSError, TerravolveError, ValueError, KeyError, TypeError, AttributeError, RecursionError):
-        return None  # missing or damaged: measured again
+    except (OSError, TerravolveError, ValueError, RecursionError):
+        return {}  # missing or damaged: measured again
+    if not isinstance(data, dict) or data.get("version") != DIVERSITY_CACHE_VERSION:
+        return {}
+    data.pop("version")
+    return data
 
 
 def run_history(layout: Layout) -> list[GenerationStats]:

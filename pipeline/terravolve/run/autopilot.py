@@ -12,6 +12,7 @@ exactly where an uninterrupted one would.
 
 from __future__ import annotations
 
+import math
 import tomllib
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
@@ -207,7 +208,7 @@ def render_and_score(layout: Layout, generation: int, measure: str, render: Rend
     summary.raise_for_failures()
     table = score_generation(layout, generation, measure, learner=taste_learner(layout, generation))
     best = table.ranked_ids()[0]
-    mean = f"mean {float(table.total.mean()):.4f}"
+    mean = f"mean {math.fsum(table.total) / len(table.total):.4f}"
     chosen = (generation_ranking(layout, generation, measure, learner=taste_learner(layout, generation))
               if has_person_ranking(layout, generation) else None)
     if chosen is not None and chosen.person_ranked:

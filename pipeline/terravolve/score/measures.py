@@ -1,11 +1,15 @@
-"""Aesthetic measures of pictures: GCF, Kolmogorov complexity, colourfulness, the edges'
-fractal dimension and the horizon's placement; and combinations of them.
+"""The aesthetic measures by name: GCF, Kolmogorov complexity, colourfulness, the edges'
+fractal dimension and the horizon's placement; combinations of them; the order by score.
 
-Every measure is a function of the 8-bit grey image (see :mod:`terravolve.core.images`),
-or of the 8-bit RGB picture for a colour measure, returning a float where higher
-is better. :data:`MEASURES` maps a name to such a function; :data:`COMBINATIONS`
-maps a name to the measures whose population min-max normalised scores are
-averaged (the paper's eq. 10-12). Adding a measure is one function and one entry.
+:data:`MEASURES` maps a name to a :class:`Measure`, a function of the 8-bit grey image (see
+:mod:`terravolve.core.images`), or of the 8-bit RGB picture for a colour measure, returning a
+float where higher is better; :data:`COMBINATIONS` maps a name to the measures whose
+population min-max normalised scores are averaged (the paper's eq. 10-12). Adding a measure
+is one function (in :mod:`terravolve.score.pixels`) and one entry.
+
+This module imports no numpy: the built-in measures' functions are in
+:mod:`terravolve.score.pixels`, imported when a picture is first measured, so the commands
+that only read names and scores (``rank``, ``history``) stay light.
 """
 
 from __future__ import annotations
@@ -13,393 +17,27 @@ from __future__ import annotations
 import math
 import re
 import warnings
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
-from importlib import metadata
-from itertools import pairwise
-from typing import Any
+from typing import TYPE_CHECKING
 
-import numpy as np
-import numpy.typing as npt
-import zstandard
+from terravolve.score.parameters import BOX_SIDES as BOX_SIDES
+from terravolve.score.parameters import EDGE_THRESHOLD as EDGE_THRESHOLD
+from terravolve.score.parameters import PREFERRED_DIMENSION as PREFERRED_DIMENSION
+from terravolve.score.parameters import ZSTD_LEVEL as ZSTD_LEVEL
+from terravolve.score.parameters import ZSTD_VERSION as ZSTD_VERSION
 
-GreyImage = npt.NDArray[np.uint8]
-RGBImage = npt.NDArray[np.uint8]
-FloatImage = npt.NDArray[np.float32] | npt.NDArray[np.float64]
+if TYPE_CHECKING:
+    from importlib import metadata
 
-GCF_LEVELS = 9
-GAMMA = 2.2
+    import numpy as np
+    import numpy.typing as npt
+
+    Pixels = npt.NDArray[np.uint8]
+
 #: The normalised score every image gets when a measure is equal over the population.
 TIED_SCORE = 0.5
-#: Zstandard at level 1: deterministic for a given zstd version and level, and about
-#: 4 ms per 1024x768 grey image where zlib takes 15 ms at level 1 and 140 at level 9
-#: (the compressor of version 1). It orders pictures by complexity as zlib level 9
-#: does (Spearman 0.985 over the 32 renders of docs/, 0.99 with synthetic images added).
-ZSTD_LEVEL = 1
-#: The zstd library's version, part of the measure's version (another library may compress differently).
-ZSTD_VERSION = ".".join(map(str, zstandard.ZSTD_VERSION))
-
-# Level-1 perceptual luminances L = 100·√l by grey value, computed in float64.
-_PERCEPTUAL = 100.0 * np.sqrt((np.arange(256, dtype=np.float64) / 255.0) ** GAMMA)
-_PERCEPTUAL_LUT = _PERCEPTUAL.astype(np.float32)
-# L of both pixels of every byte pair: the pair a uint16 view of a grey row reads, in
-# memory order, maps to their two float32 values as one 8-byte word. One gather per
-# two pixels (512 KiB, built at import in about a millisecond): a gather from the
-# 256-entry table costs 2.5 times as much per picture.
-_PAIR_LUT = _PERCEPTUAL_LUT[np.arange(65536, dtype=np.uint16).view(np.uint8).reshape(65536, 2)].view(np.uint64)[:, 0]
-#: Pixels per block of rows a level is worked in: its buffers (five of about 128 KiB in
-#: float32) stay in the cache and are reused, where whole-picture temporaries would cost
-#: a page fault per 4 KiB. A level of fewer pixels is taken whole, in float64.
-BLOCK_PIXELS = 32768
-
-#: Fills ``out`` with L of rows of a level's source (the grey image, or L² above level 1).
-Perceptual = Callable[[npt.NDArray[Any], FloatImage], object]
-
-
-def gcf_weights(levels: int = GCF_LEVELS) -> npt.NDArray[np.float64]:
-    """w_i = (-0.406385 i/9 + 0.334573) i/9 + 0.0877526 for i = 1..levels."""
-    x = np.arange(1, levels + 1, dtype=np.float64) / 9.0
-    return (-0.406385 * x + 0.334573) * x + 0.0877526
-
-
-def _neighbour_counts(n: int) -> npt.NDArray[np.int64]:
-    """How many neighbours each index of an axis of length ``n`` has along it (0, 1 or 2)."""
-    counts = np.full(n, 2, dtype=np.int64)
-    counts[0] -= 1
-    counts[-1] -= 1
-    return counts
-
-
-PairWeights = dict[int, npt.NDArray[np.float32]]
-
-
-def _pair_weights(height: int, width: int) -> tuple[PairWeights, PairWeights]:
-    """Each neighbour pair's weight in Σ_p s_p/n_p, 1/n of both its pixels, by the pair's row.
-
-    A pixel's neighbour count n(r, c) = across[r] + along[c], so a row's pairs take
-    one of a few weight vectors over the columns (in float32, like the blocks they
-    weigh). Returned for the horizontal pairs of rows 0, 1 and height-1 (the last
-    column, without a pair, weighs 0) and the vertical pairs of rows 0, 1 and
-    height-2 with the row below; row 1 stands for every inner row.
-    """
-    across, along = _neighbour_counts(height), _neighbour_counts(width)
-    horizontal: PairWeights = {}
-    for row in {0, min(1, height - 1), height - 1}:
-        n = across[row] + along
-        weights = np.zeros(width)
-        weights[:-1] = 1.0 / n[:-1] + 1.0 / n[1:]
-        horizontal[row] = weights.astype(np.float32)
-    vertical: PairWeights = {}
-    for row in {0, min(1, height - 2), height - 2} if height > 1 else ():
-        vertical[row] = (1.0 / (across[row] + along) + 1.0 / (across[row + 1] + along)).astype(np.float32)
-    return horizontal, vertical
-
-
-def _weighted_sum(steps: npt.NDArray[np.float32], first: int, weights: PairWeights) -> float:
-    """Σ |steps[i, c]|·w(first + i)[c]: |·| in place, row sums by BLAS, added in float64.
-
-    ``weights`` as :func:`_pair_weights` gives them: rows not in it are inner rows,
-    weighted as row 1.
-    """
-    np.abs(steps, out=steps)
-    inner = min(1, max(weights))
-    sums = steps @ weights[inner]
-    for row, vector in weights.items():
-        if row != inner and first <= row < first + len(steps):
-            sums[row - first] = steps[row - first] @ vector
-    return float(sums.sum(dtype=np.float64))
-
-
-def _level(perceptual_of: Perceptual, source: npt.NDArray[Any],
-           halve: bool) -> tuple[float, FloatImage | None]:
-    """One level of the GCF: its mean local contrast, and the next level's L² (or None).
-
-    ``perceptual_of`` turns rows of ``source`` into L (the grey image through the
-    table at level 1, √ of L² above). The next level's L² is the 2×2 block mean
-    of L² = 10⁴·l, the linear luminance's block mean (an odd last row or column
-    dropped), in the level's precision.
-
-    Σ_p s_p/n_p (s_p the sum of |ΔL| to the n_p neighbours of p) is a weighted sum
-    over neighbour pairs, taken in float32 blocks of rows of :data:`BLOCK_PIXELS`
-    (rounding errors of half an ulp per pixel, that average out); a level of fewer
-    pixels is taken whole, in float64.
-    """
-    height, width = source.shape
-    half_h, half_w = height // 2, width // 2
-    if height * width < BLOCK_PIXELS:
-        perceptual = np.empty(source.shape, dtype=np.float64)
-        perceptual_of(source, perceptual)
-        return _small_level(perceptual, halve)
-    rows = max(2, BLOCK_PIXELS // width // 2 * 2)  # even: blocks hold whole row pairs
-    block = np.empty((rows + 1) * width, dtype=np.float32)  # L of the block's rows and the one below
-    diffs = np.empty_like(block)
-    squares = np.empty((rows, 2 * half_w), dtype=np.float32)
-    pairs = np.empty((rows // 2, 2 * half_w), dtype=np.float32)
-    quarters = np.full(2, 0.25, dtype=np.float32)
-    following = np.empty((half_h, half_w), dtype=np.float32) if halve else None
-    horizontal, vertical = _pair_weights(height, width)
-    total = 0.0
-    for top in range(0, height, rows):
-        count = min(rows, height - top)
-        below = min(count + 1, height - top)  # the next block's first row, for vertical pairs
-        values = block[:below * width].reshape(below, width)
-        perceptual_of(source[top:top + below], values)
-        # Horizontal pairs along the flattened rows: each row's last step wraps to the next
-        # row, and weighs 0.
-        flat = block[:count * width]
-        np.subtract(flat[1:], flat[:-1], out=diffs[:count * width - 1])
-        diffs[count * width - 1] = 0.0
-        total += _weighted_sum(diffs[:count * width].reshape(count, width), top, horizontal)
-        if below > 1:
-            steps = diffs[:(below - 1) * width].reshape(below - 1, width)
-            np.subtract(values[1:], values[:-1], out=steps)
-            total += _weighted_sum(steps, top, vertical)
-        if following is not None and top // 2 < half_h:
-            # L², its row pairs' sums, then their column pairs' by BLAS: a product with (¼, ¼).
-            n = min(count // 2, half_h - top // 2)
-            square = squares[:2 * n]
-            np.multiply(values[:2 * n, :2 * half_w], values[:2 * n, :2 * half_w], out=square)
-            row_pairs = pairs[:n]
-            np.add(square[0::2], square[1::2], out=row_pairs)
-            np.matmul(row_pairs.reshape(-1, 2), quarters, out=following[top // 2:top // 2 + n].reshape(-1))
-    return total / (height * width), following
-
-
-def _small_level(perceptual: npt.NDArray[np.float64], halve: bool) -> tuple[float, npt.NDArray[np.float64] | None]:
-    """:func:`_level` of a level of fewer than :data:`BLOCK_PIXELS` pixels, whole, in float64."""
-    height, width = perceptual.shape
-    inverse = 1.0 / np.add.outer(_neighbour_counts(height), _neighbour_counts(width))
-    total = 0.0
-    # einsum, not a BLAS dot: OpenBLAS wakes a second thread for dots of over 10 000
-    # values, whose spinning costs more CPU time than the whole level.
-    if width > 1:
-        total += float(np.einsum("ij,ij->", np.abs(np.diff(perceptual, axis=1)), inverse[:, :-1] + inverse[:, 1:]))
-    if height > 1:
-        total += float(np.einsum("ij,ij->", np.abs(np.diff(perceptual, axis=0)), inverse[:-1] + inverse[1:]))
-    if not halve:
-        return total / perceptual.size, None
-    square = np.square(perceptual)
-    following = square[0:-1:2, 0:-1:2] + square[1::2, 0:-1:2]  # an odd last row or column drops out
-    following += square[0:-1:2, 1::2]
-    following += square[1::2, 1::2]
-    following *= 0.25
-    return total / perceptual.size, following
-
-
-def _grey_perceptual(grey: npt.NDArray[Any], out: FloatImage) -> None:
-    """L of grey pixels into ``out``: by pairs through :data:`_PAIR_LUT` where that can be done."""
-    if out.dtype == np.float32 and grey.shape[-1] % 2 == 0 and grey.flags.c_contiguous:
-        np.take(_PAIR_LUT, grey.view(np.uint16), out=out.view(np.uint64), mode="clip")
-    else:
-        np.take(_PERCEPTUAL_LUT if out.dtype == np.float32 else _PERCEPTUAL, grey, out=out, mode="clip")
-
-
-def _root(square: npt.NDArray[Any], out: FloatImage) -> None:
-    """L of a level above the first into ``out``, from its L²."""
-    np.sqrt(square, out=out)
-
-
-def gcf_levels(grey: GreyImage, levels: int = GCF_LEVELS) -> npt.NDArray[np.float64]:
-    """The mean local contrasts C_1..C_levels of the Global Contrast Factor.
-
-    Level 1 is the image itself, each next level the 2×2 block mean of the
-    linear luminance l = (k/255)^2.2; contrasts are taken on L = 100·√l. A level
-    that has vanished (a side shorter than one pixel) contributes 0.
-    """
-    grey = np.asarray(grey)
-    if grey.ndim != 2 or grey.dtype != np.uint8:
-        raise ValueError(f"want an 8-bit grey image (H, W), not {grey.dtype} {grey.shape}")
-    contrasts = np.zeros(levels, dtype=np.float64)
-    source: npt.NDArray[Any] | None = np.ascontiguousarray(grey)
-    perceptual_of: Perceptual = _grey_perceptual
-    for i in range(levels):
-        if source is None or source.size == 0:
-            break
-        if source.size > 1:
-            contrasts[i], source = _level(perceptual_of, source, halve=i + 1 < levels)
-        else:
-            source = None  # one pixel has no neighbours, and no next level
-        perceptual_of = _root
-    return contrasts
-
-
-def gcf(grey: GreyImage) -> float:
-    """Global Contrast Factor (Matkovic et al. 2005) of an 8-bit grey image: Σ w_i·C_i.
-
-    GCF depends on the image size: compare only images of one size.
-    """
-    return float(gcf_levels(grey) @ gcf_weights())
-
-
-def kolmogorov(grey: GreyImage) -> float:
-    """Compression complexity: the zstd level-1 frame of the raw grey bytes, its size / their number.
-
-    Near 0 for a flat image, about 1 for noise (which zstd stores raw, so a few
-    header bytes above 1).
-    """
-    grey = np.ascontiguousarray(grey, dtype=np.uint8)
-    if grey.size == 0:
-        raise ValueError("an empty image has no complexity")
-    # A compressor per call: a zstd context must not be shared between threads.
-    return len(zstandard.ZstdCompressor(level=ZSTD_LEVEL).compress(grey.data)) / grey.size
-
-
-# --- colourfulness --------------------------------------------------------------------
-
-#: The opponent channels rg = R - G and 2·yb = R + G - 2B as columns over (R, G, B).
-_OPPONENTS = np.array([[1, 1], [-1, 1], [0, -2]], dtype=np.float32)
-#: Pixels per block of the colourfulness sums (a few buffers of 64-192 KiB, reused).
-COLOUR_BLOCK = 16384
-#: Values summed in float32 at a time: 64 squares of 2·yb (each at most 510²) add up to
-#: at most 16 646 400 < 2²⁴, so every float32 sum is of integers and exact.
-_EXACT_RUN = 64
-
-
-def _moments(total: float, squares: float, n: int) -> tuple[float, float]:
-    """Mean and (population) variance of n integer values from their sum and sum of squares."""
-    mean = total / n
-    return mean, max(0.0, squares / n - mean * mean)
-
-
-def colourfulness(rgb: RGBImage) -> float:
-    """Colourfulness M of Hasler & Süsstrunk (2003) of an 8-bit RGB picture.
-
-    With the opponent channels rg = R - G and yb = (R + G)/2 - B (on 0..255),
-    M = sqrt(σ_rg² + σ_yb²) + 0.3 · sqrt(μ_rg² + μ_yb²): 0 for any grey picture,
-    about 15 for a dull one, above 100 for a vivid one (pure red: 85.5; half red,
-    half green: 293.25).
-    """
-    rgb = np.asarray(rgb)
-    if rgb.ndim != 3 or rgb.shape[2] < 3 or rgb.dtype != np.uint8:
-        raise ValueError(f"want an 8-bit RGB image (H, W, 3), not {rgb.dtype} {rgb.shape}")
-    n = rgb.shape[0] * rgb.shape[1]
-    if n == 0:
-        raise ValueError("an empty image has no colourfulness")
-    # Exact integer sums of rg, 2·yb and their squares, in float32 blocks: runs of 64
-    # values summed by BLAS (exact, see _EXACT_RUN), the runs' sums added in float64
-    # (integers below 2⁵³, exact too), so M is what integer arithmetic gives.
-    pixels = rgb.reshape(n, rgb.shape[2])[:, :3]
-    block = np.zeros((COLOUR_BLOCK, 3), dtype=np.float32)
-    opponent = np.empty(COLOUR_BLOCK, dtype=np.float32)
-    square = np.empty(COLOUR_BLOCK, dtype=np.float32)
-    ones = np.ones(_EXACT_RUN, dtype=np.float32)
-    sums = np.zeros(4)  # Σ rg, Σ rg², Σ 2yb, Σ (2yb)²
-    for start in range(0, n, COLOUR_BLOCK):
-        count = min(COLOUR_BLOCK, n - start)
-        padded = -(-count // _EXACT_RUN) * _EXACT_RUN  # zero pixels pad the last run
-        np.copyto(block[:count], pixels[start:start + count])
-        block[count:padded] = 0.0
-        for k in range(2):
-            values = opponent[:padded]
-            np.matmul(block[:padded], _OPPONENTS[:, k], out=values)
-            np.multiply(values, values, out=square[:padded])
-            sums[2 * k] += (values.reshape(-1, _EXACT_RUN) @ ones).sum(dtype=np.float64)
-            sums[2 * k + 1] += (square[:padded].reshape(-1, _EXACT_RUN) @ ones).sum(dtype=np.float64)
-    mean_rg, var_rg = _moments(float(sums[0]), float(sums[1]), n)
-    mean_yb2, var_yb2 = _moments(float(sums[2]), float(sums[3]), n)
-    mean_yb, var_yb = mean_yb2 / 2, var_yb2 / 4
-    return float(np.sqrt(var_rg + var_yb) + 0.3 * np.hypot(mean_rg, mean_yb))
-
-
-# --- fractal dimension of the edges -----------------------------------------------------
-
-#: A pixel is an edge where its grey value differs from its right or lower
-#: neighbour by at least this much (0..255).
-EDGE_THRESHOLD = 12
-#: The dimension landscape-preference studies find people prefer (D ≈ 1.3-1.5).
-PREFERRED_DIMENSION = 1.4
-#: Box sides for the count, in pixels.
-BOX_SIDES = (2, 4, 8, 16, 32, 64)
-
-
-def edge_map(grey: GreyImage, threshold: int = EDGE_THRESHOLD) -> npt.NDArray[np.bool_]:
-    """Where the grey value steps by ``threshold`` or more to the right or downwards."""
-    signed = np.asarray(grey).astype(np.int16)
-    edges = np.zeros(signed.shape, dtype=np.bool_)
-    step = np.subtract(signed[:, 1:], signed[:, :-1])
-    np.abs(step, out=step)
-    np.greater_equal(step, threshold, out=edges[:, :-1])
-    step = np.subtract(signed[1:, :], signed[:-1, :])
-    np.abs(step, out=step)
-    edges[:-1, :] |= step >= threshold
-    return edges
-
-
-def box_counting_dimension(mask: npt.NDArray[np.bool_], sides: tuple[int, ...] = BOX_SIDES) -> float:
-    """Box-counting dimension of the set pixels: the slope of log N(s) against log(1/s).
-
-    N(s) counts the s×s boxes (on a grid from the top left; a partial box at the
-    right or bottom counts) holding at least one set pixel. 0 for an empty mask;
-    about 1 for a line, 2 for a filled picture.
-    """
-    mask = np.asarray(mask, dtype=np.bool_)
-    if not mask.any():
-        return 0.0
-    if any(b != 2 * a for a, b in pairwise(sides)) or sides[0] < 1:
-        raise ValueError(f"box sides must double from one to the next: {sides}")
-    # pad once to whole boxes of the largest side; each level ORs 2x2 boxes of the one before
-    top = sides[-1]
-    h, w = mask.shape
-    boxes = np.zeros((-(-h // top) * top, -(-w // top) * top), dtype=np.bool_)
-    boxes[:h, :w] = mask
-    side, counts = 1, []
-    for s in sides:
-        while side < s:  # OR of the four quarters: 7x faster than reshape(...).any(axis=(1, 3))
-            boxes = (boxes[0::2, 0::2] | boxes[1::2, 0::2]) | (boxes[0::2, 1::2] | boxes[1::2, 1::2])
-            side *= 2
-        counts.append(int(np.count_nonzero(boxes)))
-    x = np.log(1.0 / np.asarray(sides, dtype=np.float64))
-    y = np.log(np.asarray(counts, dtype=np.float64))
-    return float(np.polyfit(x, y, 1)[0])
-
-
-def fractal(grey: GreyImage) -> float:
-    """How near the box-counting dimension D of the picture's edges is to the preferred 1.4.
-
-    ``1 - |D - 1.4|``: 1 at D = 1.4, 0.6 for a single straight edge (D = 1) or
-    for edges everywhere (D = 2), 0 for a picture without edges (D = 0, the
-    lowest it gets: -0.4 would need D < 0).
-    """
-    grey = np.asarray(grey)
-    if grey.ndim != 2 or grey.dtype != np.uint8:
-        raise ValueError(f"want an 8-bit grey image (H, W), not {grey.dtype} {grey.shape}")
-    return max(0.0, 1.0 - abs(box_counting_dimension(edge_map(grey)) - PREFERRED_DIMENSION))
-
-
-# --- the horizon's placement ------------------------------------------------------------
-
-def horizon_row(grey: GreyImage) -> float:
-    """Where the horizon is, as a fraction of the height from the top (0..1).
-
-    The row between two rows whose mean grey values differ most, after smoothing
-    the row means over about 2 % of the height: the boundary between sky and
-    land is the strongest horizontal step of a landscape's brightness.
-    """
-    grey = np.asarray(grey)
-    h = grey.shape[0]
-    if h < 2:
-        return 0.5
-    means = grey.mean(axis=1, dtype=np.float64)
-    width = max(1, h // 50)
-    if width > 1:
-        kernel = np.ones(width) / width
-        means = np.convolve(np.pad(means, (width // 2, width - 1 - width // 2), mode="edge"), kernel, "valid")
-    steps = np.abs(np.diff(means))
-    return float(int(np.argmax(steps)) + 1) / float(h)
-
-
-def horizon(grey: GreyImage) -> float:
-    """How near the horizon sits to a third of the height (the rule of thirds).
-
-    ``1 - 3·d``, d the distance of :func:`horizon_row` from the nearer of the
-    two thirds: 1 on a third, 0.5 in the middle, 0 at the top or bottom edge.
-    """
-    grey = np.asarray(grey)
-    if grey.ndim != 2 or grey.dtype != np.uint8:
-        raise ValueError(f"want an 8-bit grey image (H, W), not {grey.dtype} {grey.shape}")
-    row = horizon_row(grey)
-    return max(0.0, 1.0 - 3.0 * min(abs(row - 1 / 3), abs(row - 2 / 3)))
 
 
 # --- the registry -----------------------------------------------------------------------
@@ -409,7 +47,7 @@ class Measure:
     """A per-image measure: higher values are better."""
 
     name: str
-    function: Callable[[npt.NDArray[np.uint8]], float]
+    function: Callable[[Pixels], float]
     description: str
     #: Changes whenever the measure's values could change, so cached values are dropped.
     version: str
@@ -418,8 +56,10 @@ class Measure:
     #: Where the measure comes from: "terravolve", or the distribution that registered it.
     source: str = "terravolve"
 
-    def __call__(self, pixels: npt.NDArray[np.uint8]) -> float:
+    def __call__(self, pixels: Pixels) -> float:
         """The measure of a grey image (H, W) or an RGB picture (H, W, 3)."""
+        import numpy as np
+
         pixels = np.asarray(pixels)
         if self.colour and pixels.ndim == 2:
             pixels = np.repeat(pixels[:, :, None], 3, axis=2)
@@ -427,10 +67,29 @@ class Measure:
             raise ValueError(f"measure {self.name} wants the grey image, not an RGB picture")
         return float(self.function(pixels))
 
-    def of(self, grey: GreyImage, rgb: RGBImage) -> float:
+    def of(self, grey: Pixels, rgb: Pixels) -> float:
         """The measure of a picture given both as grey and as RGB."""
         return float(self.function(rgb if self.colour else grey))
 
+
+def _pixel_function(name: str) -> Callable[[Pixels], float]:
+    """The function ``name`` of :mod:`terravolve.score.pixels`, which that module (and numpy with
+    it) is imported for on the first call."""
+    def measure(pixels: Pixels) -> float:
+        from terravolve.score import pixels as module
+
+        function: Callable[[Pixels], float] = getattr(module, name)
+        return function(pixels)
+
+    measure.__name__ = measure.__qualname__ = name
+    return measure
+
+
+gcf = _pixel_function("gcf")
+kolmogorov = _pixel_function("kolmogorov")
+colourfulness = _pixel_function("colourfulness")
+fractal = _pixel_function("fractal")
+horizon = _pixel_function("horizon")
 
 MEASURES: dict[str, Measure] = {
     "gcf": Measure("gcf", gcf, "Global Contrast Factor (Matkovic et al. 2005)", "1"),
@@ -480,12 +139,55 @@ def _plugin_measure(entry: metadata.EntryPoint) -> Measure:
                    source)
 
 
+def _may_declare(group: str) -> bool:
+    """Whether any distribution on ``sys.path`` may declare entry points of ``group``.
+
+    A look at the ``entry_points.txt`` of each ``*.dist-info`` and ``*.egg-info`` folder (where
+    importlib.metadata finds them), so that without a plugin, the common case, no command pays
+    for importlib.metadata and its parsing of every distribution (about 40 ms). What this cannot
+    tell (a zip on the path, a finder of distributions of its own) counts as yes.
+    """
+    import importlib.machinery
+    import os
+    import sys
+
+    if any(finder is not importlib.machinery.PathFinder and hasattr(finder, "find_distributions")
+           for finder in sys.meta_path):
+        return True
+    needle = f"[{group}]"
+    for entry in sys.path:
+        folder = entry or "."
+        try:
+            with os.scandir(folder) as entries:
+                infos = [item for item in entries if item.name.lower().endswith((".dist-info", ".egg-info"))]
+        except NotADirectoryError:
+            if os.path.exists(folder):  # a zip or egg file: importlib.metadata looks inside
+                return True
+            continue
+        except OSError:  # a folder that is not there (python311.zip) or not readable: nothing found there
+            continue
+        for info in infos:
+            if not info.is_dir():  # an egg-info file: importlib.metadata reads it
+                return True
+            try:
+                with open(os.path.join(info.path, "entry_points.txt"), encoding="utf-8", errors="replace") as handle:
+                    if needle in handle.read():
+                        return True
+            except OSError:
+                continue
+    return False
+
+
 def load_plugins(registry: dict[str, Measure]) -> None:
     """Add the measures other distributions register (entry points of :data:`ENTRY_POINT_GROUP`).
 
     A plugin that fails to load, or whose name is taken or not a plain name, is
     left out with a warning: it never stops the built-in measures from working.
     """
+    if not _may_declare(ENTRY_POINT_GROUP):
+        return
+    from importlib import metadata
+
     for entry in metadata.entry_points(group=ENTRY_POINT_GROUP):
         if (entry.name in registry or entry.name in COMBINATIONS or entry.name in LEARNED
                 or not NAME.fullmatch(entry.name)):
@@ -622,29 +324,29 @@ def weights(measure: str) -> dict[str, float]:
     return dict(parse_measure(measure).terms)
 
 
-def normalise(values: npt.ArrayLike) -> npt.NDArray[np.float64]:
+def normalise(values: Iterable[float]) -> tuple[float, ...]:
     """Min-max normalisation over a population to [0, 1] (paper eq. 10-11, as intended).
 
     When every value is equal, every image gets :data:`TIED_SCORE`, so such a
     measure does not decide a combination.
     """
-    array = np.asarray(values, dtype=np.float64)
-    if array.size == 0:
+    array = tuple(float(v) for v in values)
+    if not array:
         return array
-    low, high = array.min(), array.max()
+    low, high = min(array), max(array)
     if high == low:
-        return np.full_like(array, TIED_SCORE)
-    normalised: npt.NDArray[np.float64] = (array - low) / (high - low)
-    return normalised
+        return (TIED_SCORE,) * len(array)
+    return tuple((v - low) / (high - low) for v in array)
 
 
-def combine(raw: Mapping[str, npt.ArrayLike], measure: str) -> npt.NDArray[np.float64]:
+def combine(raw: Mapping[str, Iterable[float]], measure: str) -> tuple[float, ...]:
     """The total score of every image of a population under ``measure`` (higher is better).
 
     A per-image measure's total is its raw value; a combination's total is the
     mean of its components' normalised scores (paper eq. 12 without its scale
     factor S_max, which changes no ranking), weighted for a weighted combination
-    (the weights divided by their sum, so a total stays within 0..1).
+    (the weights divided by their sum, so a total stays within 0..1), added in the
+    components' order.
 
     Args:
         raw: per-image measure name → values, one per image, in population order.
@@ -656,11 +358,13 @@ def combine(raw: Mapping[str, npt.ArrayLike], measure: str) -> npt.NDArray[np.fl
     if missing:
         raise KeyError(f"measure {measure!r} needs raw values of {', '.join(missing)}")
     if spec.single:
-        return np.asarray(raw[measure], dtype=np.float64).copy()
+        return tuple(float(v) for v in raw[measure])
     weighting = dict(spec.terms)
     total = sum(weighting.values())
-    total_values: npt.NDArray[np.float64] = np.sum([normalise(raw[n]) * (weighting[n] / total) for n in names], axis=0)
-    return total_values
+    columns = [[v * (weighting[n] / total) for v in normalise(raw[n])] for n in names]
+    if len({len(column) for column in columns}) > 1:
+        raise ValueError(f"measure {measure!r}: its components have different numbers of values")
+    return tuple(sum(parts, 0.0) for parts in zip(*columns, strict=True))
 
 
 def best_first_key(gid: str, score: float | None) -> tuple[int, float, str]:
@@ -676,13 +380,14 @@ def best_first(ids: Iterable[str], scores: Mapping[str, float]) -> list[str]:
     return sorted(ids, key=lambda gid: best_first_key(gid, scores.get(gid)))
 
 
-def ranks(totals: npt.ArrayLike, ids: list[str] | tuple[str, ...]) -> npt.NDArray[np.int64]:
+def ranks(totals: Iterable[float], ids: Sequence[str]) -> tuple[int, ...]:
     """Rank of every image (1 = highest total; equal totals ranked by id; NaN last)."""
-    totals = np.asarray(totals, dtype=np.float64)
-    order = sorted(range(len(ids)), key=lambda i: best_first_key(str(ids[i]), float(totals[i])))
-    result = np.empty(len(order), dtype=np.int64)
-    result[order] = np.arange(1, len(order) + 1)
-    return result
+    values = [float(v) for v in totals]
+    order = sorted(range(len(ids)), key=lambda i: best_first_key(str(ids[i]), values[i]))
+    result = [0] * len(order)
+    for place, i in enumerate(order, start=1):
+        result[i] = place
+    return tuple(result)
 
 
 load_plugins(MEASURES)

@@ -17,9 +17,6 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-import numpy.typing as npt
-
 from terravolve.core import atomic, tables
 from terravolve.core.errors import (
     DamagedFileError,
@@ -31,7 +28,6 @@ from terravolve.core.errors import (
     TerravolveError,
     shown,
 )
-from terravolve.core.images import grey8, image_size, read_rgb8
 from terravolve.core.paths import Layout, generation_name, is_genome_id, parse_genome_id
 from terravolve.score.measures import (
     COMBINATIONS,
@@ -55,7 +51,8 @@ MEASURE_LINE = "# measure:"
 #: 22 in threads, 16 take 74 and 44, 8 of 1024x768 take 363 and 197.
 PARALLEL_MIN_PIXELS = 1_000_000
 
-FloatArray = npt.NDArray[np.float64]
+#: One value per picture, in the table's id order.
+Values = tuple[float, ...]
 
 #: Learns a generation's values of the learned measure (taste) from its pictures' measured
 #: table, in the table's id order: made by the rank stage (terravolve.rank.taste.taste_learner)
@@ -67,17 +64,18 @@ Learner = Callable[["ScoreTable"], Sequence[float]]
 class ScoreTable:
     """The scores of one generation: raw and normalised values, total and rank per id.
 
-    Arrays are aligned with ``ids`` (ascending). ``computed`` names the ids whose
-    pictures were measured by the call that made the table (not taken from the cache).
+    Values are tuples aligned with ``ids`` (ascending), so reading a table needs no numpy.
+    ``computed`` names the ids whose pictures were measured by the call that made the table
+    (not taken from the cache).
     """
 
     generation: int
     measure: str
     ids: tuple[str, ...]
-    raw: Mapping[str, FloatArray]
-    normalised: Mapping[str, FloatArray]
-    total: FloatArray
-    rank: npt.NDArray[np.int64]
+    raw: Mapping[str, Values]
+    normalised: Mapping[str, Values]
+    total: Values
+    rank: tuple[int, ...]
     computed: tuple[str, ...] = ()
 
     def index(self, gid: str) -> int:
@@ -98,7 +96,7 @@ class ScoreTable:
 
     def ranked_ids(self) -> list[str]:
         """Ids best first."""
-        return [self.ids[i] for i in np.argsort(self.rank, kind="stable")]
+        return [self.ids[i] for i in sorted(range(len(self.ids)), key=self.rank.__getitem__)]
 
     def to_dict(self) -> dict[str, object]:
         """The table for ``score --json``: per picture, best first, rank, total and raw measures."""
@@ -110,12 +108,12 @@ class ScoreTable:
 
 
 def build_table(generation: int, measure: str, ids: Sequence[str],
-                raw: Mapping[str, npt.ArrayLike], *, computed: Sequence[str] = ()) -> ScoreTable:
+                raw: Mapping[str, Sequence[float]], *, computed: Sequence[str] = ()) -> ScoreTable:
     """A score table from raw values aligned with ``ids`` (any order; stored ascending)."""
     components(measure)  # an unknown measure fails here, before anything is computed
     order = sorted(range(len(ids)), key=lambda i: ids[i])
     sorted_ids = tuple(ids[i] for i in order)
-    raw_sorted = {name: np.asarray(values, dtype=np.float64)[order] for name, values in raw.items()}
+    raw_sorted = {name: tuple(float(values[i]) for i in order) for name, values in raw.items()}
     normalised = {name: normalise(values) for name, values in raw_sorted.items()}
     total = combine(raw_sorted, measure)
     return ScoreTable(generation, measure, sorted_ids, raw_sorted, normalised, total,
@@ -161,6 +159,8 @@ def _digest(path: Path) -> str:
 
 def measure_picture(path: Path, names: Sequence[str]) -> dict[str, float]:
     """Raw values of the named per-image measures of one picture (read once)."""
+    from terravolve.core.images import grey8, read_rgb8
+
     rgb = read_rgb8(path)
     grey = grey8(rgb)
     return {name: MEASURES[name].of(grey, rgb) for name in names}
@@ -202,6 +202,8 @@ def _generation_ids(layout: Layout, generation: int) -> list[str]:
 
 def _one_size(pictures: Mapping[str, Path]) -> tuple[int, int]:
     """The (width, height) of all pictures; a LayoutError if they differ (GCF compares one size)."""
+    from terravolve.core.images import image_size
+
     sizes: dict[tuple[int, int], list[str]] = {}
     for gid, path in pictures.items():
         sizes.setdefault(image_size(path), []).append(gid)
@@ -394,7 +396,7 @@ def measure_totals(layout: Layout, generation: int, measure: str | None = None, 
     if table is None:
         return None
     if measure is not None and measure != table.measure:
-        raw: dict[str, npt.ArrayLike] = {**table.raw, **_learned_values(
+        raw: dict[str, Sequence[float]] = {**table.raw, **_learned_values(
             generation, measure, table.ids, {n: list(v) for n, v in table.raw.items()}, learner)}
         table = build_table(generation, measure, table.ids, raw)
     return {gid: table.total_of(gid) for gid in table.ids}, table.measure
