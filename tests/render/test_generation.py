@@ -181,6 +181,36 @@ def test_previews_are_planned_for_missing_pictures_larger_than_a_batch_s(tmp_pat
     assert preview_jobs(layout, plan_jobs(layout, genomes, size=(160, 120))) == []
 
 
+def test_a_preview_renamed_with_a_rank_hands_its_name_to_its_picture(tmp_path: Path) -> None:
+    """A person ranks previews in a file manager while the pictures render: none stays behind,
+    and each ranked one's picture takes the person's name, tags and rating when it is written."""
+    from terravolve.rank.ranking import RATING_ATTRIBUTE, generation_ranking
+    from terravolve.render.generation import remove_previews
+    from tests.helpers.runs import make_run, place_pictures
+
+    layout = make_run(tmp_path / "run", population=4)
+    ids = layout.genome_ids(0)
+    pictures = place_pictures(layout, grey_step=40)
+    layout.picture_file(ids[3]).unlink()  # still rendering
+    ranked = layout.render_dir(0) / f"2-{ids[0]}.preview.png"
+    ranked.write_bytes(b"preview")
+    atomic.set_user_attributes(ranked, {RATING_ATTRIBUTE: b"8"})
+    rated = atomic.user_attribute(ranked, RATING_ATTRIBUTE) == b"8"  # False where no xattrs: the name alone
+    for name in (f"{ids[1]}.preview.png", f"1_{ids[3]}.preview.png"):
+        (layout.render_dir(0) / name).write_bytes(b"preview")
+    assert sorted(gid for _, gid in layout.preview_files(0).values()) == sorted([ids[0], ids[1], ids[3]])
+    assert generation_ranking(layout, 0).person_ranked == ()  # a preview is no picture: no claim, no error
+    assert ids[0] in layout.pictures_by_id(0) and ids[3] not in layout.pictures_by_id(0)
+    remove_previews(layout, 0, [ids[0], ids[1]])
+    assert [gid for _, gid in layout.preview_files(0).values()] == [ids[3]]
+    assert not pictures[ids[0]].exists() and layout.pictures_by_id(0)[ids[0]].name == f"2-{ids[0]}.png"
+    if rated:
+        assert atomic.user_attribute(layout.pictures_by_id(0)[ids[0]], RATING_ATTRIBUTE) == b"8"
+    assert generation_ranking(layout, 0).person_ranked == (ids[0],)
+    remove_previews(layout, 0)  # the render ends: its picture failed, the last preview goes too
+    assert layout.preview_files(0) == {} and ids[3] not in layout.pictures_by_id(0)
+
+
 @pytest.mark.povray
 def test_previews_come_first_and_leave_the_pictures_unchanged(tmp_path: Path, experiment1: Profile) -> None:
     genomes = random_genomes(experiment1, 0, 3, seed=4)
@@ -199,7 +229,7 @@ def test_previews_come_first_and_leave_the_pictures_unchanged(tmp_path: Path, ex
     render_generation(previewed, 0, settings=settings, progress=False, preview=True,
                       on_preview=seen).raise_for_failures()
     assert sorted(shown) == [(g.id, (40, 30), False) for g in genomes]  # each before its picture
-    assert previewed.preview_files(0) == []
+    assert previewed.preview_files(0) == {}
     for genome in genomes:
         assert (atomic.read_regular(previewed.picture_file(genome.id))
                 == atomic.read_regular(plain.picture_file(genome.id)))

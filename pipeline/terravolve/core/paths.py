@@ -216,6 +216,18 @@ def parse_ranked_picture(name: str) -> tuple[int, str] | None:
     return int(match["rank"]), match["id"]
 
 
+def parse_preview_name(name: str) -> tuple[int | None, str] | None:
+    """(rank or None, id) of a preview's file name: ``g0003-07.preview.png``, or rank-prefixed as a
+    person renamed it (``1-g0003-07.preview.png``); None for any other name."""
+    if not name.endswith(PREVIEW_SUFFIX):
+        return None
+    stem = name[:-len(PREVIEW_SUFFIX)]
+    if is_genome_id(stem):
+        return None, stem
+    ranked = parse_ranked_picture(stem + PICTURE_SUFFIX)
+    return ranked if ranked is not None and is_genome_id(ranked[1]) else None
+
+
 def id_of_picture_name(text: str) -> str | None:
     """The genome id a command-line argument names: an id, or a picture's file name or path,
     plain or rank-prefixed (``g0003-07``, ``g0003-07.png``, ``1-g0003-07.png``, ``1-g0003-07``);
@@ -388,9 +400,14 @@ class Layout:
         generation, _ = parse_genome_id(gid)
         return self.render_dir(generation) / f"{gid}{PREVIEW_SUFFIX}"
 
-    def preview_files(self, generation: int) -> list[Path]:
-        """The previews left in a generation's folder."""
-        return sorted(self.render_dir(generation).glob(f"g*{PREVIEW_SUFFIX}"))
+    def preview_files(self, generation: int) -> dict[Path, tuple[int | None, str]]:
+        """The previews in a generation's folder, each with its (rank or None, id): plain, or
+        renamed with a rank as a person ranks a picture (``1-g0003-07.preview.png``)."""
+        folder = self.render_dir(generation)
+        if not folder.is_dir():
+            return {}
+        return {path: parsed for path in sorted(folder.glob(f"*{PREVIEW_SUFFIX}"))
+                if not path.name.startswith(".") and (parsed := parse_preview_name(path.name)) is not None}
 
     def preview_work_file(self, gid: str, suffix: str) -> Path:
         """A preview's log or cache key: in ``.work/preview/``, apart from the pictures' own."""
@@ -458,7 +475,8 @@ class Layout:
         folder = self.render_dir(generation)
         if not folder.is_dir():
             return []
-        return sorted(p for p in folder.glob(f"*{PICTURE_SUFFIX}") if not p.name.startswith(".") and p.is_file())
+        return sorted(p for p in folder.glob(f"*{PICTURE_SUFFIX}")
+                      if not p.name.startswith(".") and not p.name.endswith(PREVIEW_SUFFIX) and p.is_file())
 
     def genome_ids(self, generation: int) -> list[str]:
         """The ids of a generation's genome files, sorted (other .xml names are not genomes)."""
@@ -717,6 +735,8 @@ class Layout:
         renamed: dict[str, list[Path]] = {}
         if folder.is_dir():
             for child in sorted(folder.glob(f"*{PICTURE_SUFFIX}")):
+                if child.name.endswith(PREVIEW_SUFFIX):  # a stand-in, not the picture
+                    continue
                 if is_genome_id(child.stem):
                     plain[child.stem] = child
                 elif (ranked := parse_ranked_picture(child.name)) is not None:

@@ -12,8 +12,8 @@ from dataclasses import replace
 from pathlib import Path
 
 from terravolve.core import atomic
-from terravolve.core.errors import InputError, LayoutError, SettingsError
-from terravolve.core.paths import KEY_SUFFIX, LOG_SUFFIX, Layout, output_path
+from terravolve.core.errors import InputError, LayoutError, SettingsError, TerravolveError
+from terravolve.core.paths import KEY_SUFFIX, LOG_SUFFIX, PICTURE_SUFFIX, PREVIEW_SUFFIX, Layout, output_path
 from terravolve.core.png import is_whole_png
 from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome
@@ -288,10 +288,33 @@ def preview_jobs(layout: Layout, jobs: Iterable[RenderJob]) -> list[RenderJob]:
 
 
 def remove_previews(layout: Layout, generation: int, ids: Iterable[str] | None = None) -> None:
-    """Remove the previews of ``ids`` (None: every preview of the generation)."""
-    paths = layout.preview_files(generation) if ids is None else [layout.preview_file(gid) for gid in ids]
-    for path in paths:
+    """Remove the previews of ``ids`` (None: every preview of the generation), under any name.
+
+    A preview a person renamed with a rank (``1-g0003-07.preview.png``, ranking it in a file
+    manager) hands its name to its picture when the picture is written as ``<id>.png``: the
+    picture becomes ``1-g0003-07.png`` (unless that name is taken), with the tags and rating the
+    person gave the preview, so the ranking is kept.
+    """
+    wanted = None if ids is None else set(ids)
+    for path, (rank, gid) in layout.preview_files(generation).items():
+        if wanted is not None and gid not in wanted:
+            continue
+        if rank is not None:
+            _hand_rank_to_picture(path, layout.picture_file(gid))
         path.unlink(missing_ok=True)
+
+
+def _hand_rank_to_picture(preview: Path, picture: Path) -> None:
+    """Give ``picture`` (``<id>.png``) the renamed preview's name and its user attributes."""
+    target = picture.with_name(preview.name.removesuffix(PREVIEW_SUFFIX) + PICTURE_SUFFIX)
+    if not picture.is_file() or picture.is_symlink() or os.path.lexists(target):
+        return
+    attributes = atomic.user_attributes(preview)
+    try:
+        atomic.set_user_attributes(picture, attributes)
+        os.rename(picture, target)
+    except (OSError, TerravolveError):  # a read-only folder: the ranking stays the person's to redo
+        pass
 
 
 def render_previews(layout: Layout, jobs: list[RenderJob], settings: RenderSettings,
