@@ -18,6 +18,7 @@ from enum import StrEnum
 from terravolve.core.errors import BusyError, TerravolveError, error_lines
 from terravolve.core.paths import Layout
 from terravolve.render.job import RenderRecord
+from terravolve.render.manifest import RenderStatus
 from terravolve.render.settings import RenderSettings
 from terravolve.run.autopilot import evolve, next_generation
 from terravolve.run.steering import Steered
@@ -94,6 +95,8 @@ class Breeder:
     def _watch(self, generation: int, record: RenderRecord) -> None:
         with self._lock:
             state = self._state
+            if state.frozen is not None and generation <= state.frozen and record.status is not RenderStatus.RENDERED:
+                return  # the generation bred from, found up to date: not the one the person waits for
             if state.generation != generation:
                 total = len(self.layout.genome_ids(generation))
                 state = replace(state, generation=generation, done=0, total=total)
@@ -105,9 +108,10 @@ class Breeder:
 
     def start_next(self, measure: str | None = None) -> JobState:
         """Breed the next generation from the person's ranking, render and score it (``terravolve next``)."""
+        latest = self.layout.latest_generation()
         return self._start(NEXT, lambda: next_generation(self.layout, measure=measure, render=self.render,
                                                          progress=False, watch=self._watch),
-                           frozen=self.layout.latest_generation())
+                           generation=latest + 1, total=len(self.layout.genome_ids(latest)), frozen=latest)
 
     def start_export(self, gid: str) -> JobState:
         """Render a genome at the run's size in final quality into exports/ (``terravolve export``),
