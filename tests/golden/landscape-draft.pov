@@ -306,7 +306,7 @@ fog {
   }
   transform { GroundMetres }
 }
-// The rock's strata are tilted (a dip of about 28 degrees) and folded (a warp over
+// The rock's strata are tilted (a dip of about 28 degrees, across the view) and folded (a warp over
 // kilometres), so they cross the contour lines instead of ringing the mountains; they
 // show only where the rock is bare and steep (POV-Ray's slope of the surface itself):
 // gentler rock is weathered, its colour in patches.
@@ -320,7 +320,7 @@ fog {
         scale <6, 1, 6>
         turbulence 0.3
         scale 900
-        rotate <24, 0, -14>
+        rotate <14, 0, -24>
         color_map { [0 rgb <0.00560539, 0.0368895, 0.104616>*0.78] [0.45 rgb <0.00560539, 0.0368895, 0.104616>*1.05] [0.7 rgb <0.00560539, 0.0368895, 0.104616>*0.9] [1 rgb <0.00560539, 0.0368895, 0.104616>*0.78] }
         transform { GroundMetres }]
       [0.811111 bozo turbulence 0.5 scale 1200
@@ -330,12 +330,13 @@ fog {
   }
   finish { ambient 0.07 diffuse 0.8 }
 }
-// Scree at the foot of the rock: its fallen stones, lighter, with the vegetation between.
+// Scree at the foot of the rock: its fallen stones in patches, with the vegetation
+// between them (half of each, so the way from grass to rock has no edge of its own).
 #declare Scree = texture {
   normal { LowlandRoughness }
   pigment {
     bozo turbulence 0.4 scale 500
-    color_map { [0 rgb <0.00560539, 0.0368895, 0.104616>*1.05] [0.6 rgb (<0.00560539, 0.0368895, 0.104616>*0.7 + <0.215861, 0.376262, 0.590619>*0.3)] [1 rgb <0.215861, 0.376262, 0.590619>*0.9] }
+    color_map { [0 rgb (<0.00560539, 0.0368895, 0.104616>*0.6 + <0.215861, 0.376262, 0.590619>*0.4)] [1 rgb (<0.00560539, 0.0368895, 0.104616>*0.3 + <0.215861, 0.376262, 0.590619>*0.65)] }
     transform { GroundMetres }
   }
   finish { ambient 0.07 diffuse 0.75 }
@@ -347,13 +348,13 @@ fog {
   finish { ambient 0.07 diffuse 0.75 }
 }
 // The ground's steepness in degrees over 90 (0 flat, 1 a wall): the height's gradient
-// over 30 m (the relief, not the rock's bumps), plus a noise of about
+// over 60 m (the relief, not the rock's bumps), plus a noise of about
 // +-9 degrees over patches of some hundred metres, so grass, scree and rock
 // meet along wandering edges that run across the slopes rather than along them.
 // (A pattern's value wraps around 1: it is kept within 0..0.999.)
 #declare GroundSteepness = function(x, z) {
-  min(0.999, max(0, degrees(atan(sqrt(pow(Height(x + 30, z) - Height(x - 30, z), 2)
-                     + pow(Height(x, z + 30) - Height(x, z - 30), 2))/(2*30)))
+  min(0.999, max(0, degrees(atan(sqrt(pow(Height(x + 60, z) - Height(x - 60, z), 2)
+                     + pow(Height(x, z + 60) - Height(x, z - 60), 2))/(2*60)))
    + 9*2*(f_noise3d(x*0.00142857, 0, z*0.00142857)
                           + 0.5*f_noise3d(x*0.00555556, 0, z*0.00555556) - 0.75))/90)
 }
@@ -364,7 +365,7 @@ fog {
   + 0.5*f_noise3d(x*23.0907, y*23.0907, z*23.0907) - 0.75
 }
 #declare GroundBand = function(f, n) {
-  0.2*(min(1, max(0, (f + 0.0000805721*n - 0.101285)/(0.101385 - 0.101285))) + min(1, max(0, (f + 0.00060429*n - 0.102292)/(0.1035 - 0.102292)))
+  0.2*(min(1, max(0, (f + 0.0000805721*n - 0.101198)/(0.101299 - 0.101198))) + min(1, max(0, (f + 0.0000846007*n - 0.101339)/(0.101742 - 0.101339)))
        + min(1, max(0, (f + 0.0805721*n - 0.298822)/(0.41968 - 0.298822))) + min(1, max(0, (f + 0.0966865*n - 0.530466)/(0.58586 - 0.530466))))
 }
 // grass on gentle slopes, scree at the foot of the rock, rock on steep slopes (by
@@ -372,9 +373,9 @@ fog {
 #declare Vegetation = texture {
   function { GroundSteepness(x*9929, z*9929) }
   texture_map {
-    [24/90 Grass]
-    [31/90 Scree]
-    [38/90 Rock]
+    [23/90 Grass]
+    [34/90 Scree]
+    [43/90 Rock]
   }
 }
 // above the snow line snow lies where the slope holds it, rock shows on the cliffs
@@ -431,9 +432,9 @@ fog {
 #declare VegetationUnderClouds = texture {
   function { GroundSteepness(x*9929, z*9929) }
   texture_map {
-    [24/90 GrassUnderClouds]
-    [31/90 ScreeUnderClouds]
-    [38/90 RockUnderClouds]
+    [23/90 GrassUnderClouds]
+    [34/90 ScreeUnderClouds]
+    [43/90 RockUnderClouds]
   }
 }
 // above the snow line snow lies where the slope holds it, rock shows on the cliffs
@@ -660,8 +661,8 @@ plane {
       [0 pigment {
       function { min(1, max(0, (-162.745 - Height(x, z))/30)) }
       color_map {
-        [0 rgb <0.168911, 0.298413, 0.438272>]
-        [0.15 rgb <0.0468961, 0.139447, 0.218112>]
+        [0 rgb <0.214978, 0.379798, 0.557801>]
+        [0.15 rgb <0.0593341, 0.17607, 0.275486>]
         [1 rgb <0.00322549, 0.012902, 0.0193529>]
       }
     }
@@ -671,76 +672,76 @@ plane {
         [1 spherical normal_map {
              [0.0 bumps 0]
              [0.4 spherical normal_map {
-                    [0.0 bumps 0.036/16 scale <168, 168, 84>/(16*WaveReach(0.036))]
-                    [0.5 bumps 0.036/8 scale <168, 168, 84>/(16*WaveReach(0.036))]
-                    [0.75 bumps 0.036/4 scale <168, 168, 84>/(16*WaveReach(0.036))]
-                    [0.875 bumps 0.036/2 scale <168, 168, 84>/(16*WaveReach(0.036))]
-                    [0.9375 bumps 0.036/1 scale <168, 168, 84>/(16*WaveReach(0.036))]
+                    [0.0 bumps 0.051/16 scale <168, 168, 84>/(16*WaveReach(0.051))]
+                    [0.5 bumps 0.051/8 scale <168, 168, 84>/(16*WaveReach(0.051))]
+                    [0.75 bumps 0.051/4 scale <168, 168, 84>/(16*WaveReach(0.051))]
+                    [0.875 bumps 0.051/2 scale <168, 168, 84>/(16*WaveReach(0.051))]
+                    [0.9375 bumps 0.051/1 scale <168, 168, 84>/(16*WaveReach(0.051))]
                   }
-                  scale 16*WaveReach(0.036)/1.6*Resolved(84)]
+                  scale 16*WaveReach(0.051)/1.6*Resolved(84)]
            }
            scale 1.6*Resolved(84)]
         [1 spherical normal_map {
              [0.0 bumps 0]
              [0.4 spherical normal_map {
-                    [0.0 bumps 0.0306/16 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
-                    [0.5 bumps 0.0306/8 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
-                    [0.75 bumps 0.0306/4 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
-                    [0.875 bumps 0.0306/2 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
-                    [0.9375 bumps 0.0306/1 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
+                    [0.0 bumps 0.04335/16 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.04335))]
+                    [0.5 bumps 0.04335/8 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.04335))]
+                    [0.75 bumps 0.04335/4 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.04335))]
+                    [0.875 bumps 0.04335/2 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.04335))]
+                    [0.9375 bumps 0.04335/1 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.04335))]
                   }
-                  scale 16*WaveReach(0.0306)/1.6*Resolved(36.5217)]
+                  scale 16*WaveReach(0.04335)/1.6*Resolved(36.5217)]
            }
            scale 1.6*Resolved(36.5217)]
         [1 spherical normal_map {
              [0.0 bumps 0]
              [0.4 spherical normal_map {
-                    [0.0 bumps 0.0252/16 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
-                    [0.5 bumps 0.0252/8 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
-                    [0.75 bumps 0.0252/4 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
-                    [0.875 bumps 0.0252/2 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
-                    [0.9375 bumps 0.0252/1 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
+                    [0.0 bumps 0.0357/16 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0357))]
+                    [0.5 bumps 0.0357/8 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0357))]
+                    [0.75 bumps 0.0357/4 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0357))]
+                    [0.875 bumps 0.0357/2 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0357))]
+                    [0.9375 bumps 0.0357/1 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0357))]
                   }
-                  scale 16*WaveReach(0.0252)/1.6*Resolved(16.4706)]
+                  scale 16*WaveReach(0.0357)/1.6*Resolved(16.4706)]
            }
            scale 1.6*Resolved(16.4706)]
         [1 spherical normal_map {
              [0.0 bumps 0]
              [0.4 spherical normal_map {
-                    [0.0 bumps 0.0479529/16 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
-                    [0.5 bumps 0.0479529/8 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
-                    [0.75 bumps 0.0479529/4 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
-                    [0.875 bumps 0.0479529/2 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
-                    [0.9375 bumps 0.0479529/1 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
+                    [0.0 bumps 0.0879529/16 scale <45, 45, 22.5>/(16*WaveReach(0.0879529))]
+                    [0.5 bumps 0.0879529/8 scale <45, 45, 22.5>/(16*WaveReach(0.0879529))]
+                    [0.75 bumps 0.0879529/4 scale <45, 45, 22.5>/(16*WaveReach(0.0879529))]
+                    [0.875 bumps 0.0879529/2 scale <45, 45, 22.5>/(16*WaveReach(0.0879529))]
+                    [0.9375 bumps 0.0879529/1 scale <45, 45, 22.5>/(16*WaveReach(0.0879529))]
                   }
-                  scale 16*WaveReach(0.0479529)/1.6*Resolved(15)]
+                  scale 16*WaveReach(0.0879529)/1.6*Resolved(22.5)]
            }
-           scale 1.6*Resolved(15)]
+           scale 1.6*Resolved(22.5)]
         [1 spherical normal_map {
              [0.0 bumps 0]
              [0.4 spherical normal_map {
-                    [0.0 bumps 0.0357059/16 scale <11.1111, 11.1111, 5.55556>/(16*WaveReach(0.0357059))]
-                    [0.5 bumps 0.0357059/8 scale <11.1111, 11.1111, 5.55556>/(16*WaveReach(0.0357059))]
-                    [0.75 bumps 0.0357059/4 scale <11.1111, 11.1111, 5.55556>/(16*WaveReach(0.0357059))]
-                    [0.875 bumps 0.0357059/2 scale <11.1111, 11.1111, 5.55556>/(16*WaveReach(0.0357059))]
-                    [0.9375 bumps 0.0357059/1 scale <11.1111, 11.1111, 5.55556>/(16*WaveReach(0.0357059))]
+                    [0.0 bumps 0.0657059/16 scale <16.6667, 16.6667, 8.33333>/(16*WaveReach(0.0657059))]
+                    [0.5 bumps 0.0657059/8 scale <16.6667, 16.6667, 8.33333>/(16*WaveReach(0.0657059))]
+                    [0.75 bumps 0.0657059/4 scale <16.6667, 16.6667, 8.33333>/(16*WaveReach(0.0657059))]
+                    [0.875 bumps 0.0657059/2 scale <16.6667, 16.6667, 8.33333>/(16*WaveReach(0.0657059))]
+                    [0.9375 bumps 0.0657059/1 scale <16.6667, 16.6667, 8.33333>/(16*WaveReach(0.0657059))]
                   }
-                  scale 16*WaveReach(0.0357059)/1.6*Resolved(5.55556)]
+                  scale 16*WaveReach(0.0657059)/1.6*Resolved(8.33333)]
            }
-           scale 1.6*Resolved(5.55556)]
+           scale 1.6*Resolved(8.33333)]
       }
     }
     finish {
       ambient 0 diffuse 0.6
       specular 0.152047 roughness 0.00503529
-      reflection { 0.0496471*0.25, 0.612941*0.25 fresnel on }
+      reflection { 0.0496471*0.75, 0.612941*0.75 fresnel on }
       conserve_energy
     }]
       [1 pigment {
       function { min(1, max(0, (-162.745 - Height(x, z))/30)) }
       color_map {
-        [0 rgb <0.168911, 0.298413, 0.438272>]
-        [0.15 rgb <0.0468961, 0.139447, 0.218112>]
+        [0 rgb <0.214978, 0.379798, 0.557801>]
+        [0.15 rgb <0.0593341, 0.17607, 0.275486>]
         [1 rgb <0.00322549, 0.012902, 0.0193529>]
       }
     }
@@ -750,63 +751,63 @@ plane {
         [1 spherical normal_map {
              [0.0 bumps 0]
              [0.4 spherical normal_map {
-                    [0.0 bumps 0.036/16 scale <168, 168, 84>/(16*WaveReach(0.036))]
-                    [0.5 bumps 0.036/8 scale <168, 168, 84>/(16*WaveReach(0.036))]
-                    [0.75 bumps 0.036/4 scale <168, 168, 84>/(16*WaveReach(0.036))]
-                    [0.875 bumps 0.036/2 scale <168, 168, 84>/(16*WaveReach(0.036))]
-                    [0.9375 bumps 0.036/1 scale <168, 168, 84>/(16*WaveReach(0.036))]
+                    [0.0 bumps 0.051/16 scale <168, 168, 84>/(16*WaveReach(0.051))]
+                    [0.5 bumps 0.051/8 scale <168, 168, 84>/(16*WaveReach(0.051))]
+                    [0.75 bumps 0.051/4 scale <168, 168, 84>/(16*WaveReach(0.051))]
+                    [0.875 bumps 0.051/2 scale <168, 168, 84>/(16*WaveReach(0.051))]
+                    [0.9375 bumps 0.051/1 scale <168, 168, 84>/(16*WaveReach(0.051))]
                   }
-                  scale 16*WaveReach(0.036)/1.6*Resolved(84)]
+                  scale 16*WaveReach(0.051)/1.6*Resolved(84)]
            }
            scale 1.6*Resolved(84)]
         [1 spherical normal_map {
              [0.0 bumps 0]
              [0.4 spherical normal_map {
-                    [0.0 bumps 0.0306/16 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
-                    [0.5 bumps 0.0306/8 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
-                    [0.75 bumps 0.0306/4 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
-                    [0.875 bumps 0.0306/2 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
-                    [0.9375 bumps 0.0306/1 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
+                    [0.0 bumps 0.04335/16 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.04335))]
+                    [0.5 bumps 0.04335/8 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.04335))]
+                    [0.75 bumps 0.04335/4 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.04335))]
+                    [0.875 bumps 0.04335/2 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.04335))]
+                    [0.9375 bumps 0.04335/1 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.04335))]
                   }
-                  scale 16*WaveReach(0.0306)/1.6*Resolved(36.5217)]
+                  scale 16*WaveReach(0.04335)/1.6*Resolved(36.5217)]
            }
            scale 1.6*Resolved(36.5217)]
         [1 spherical normal_map {
              [0.0 bumps 0]
              [0.4 spherical normal_map {
-                    [0.0 bumps 0.0252/16 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
-                    [0.5 bumps 0.0252/8 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
-                    [0.75 bumps 0.0252/4 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
-                    [0.875 bumps 0.0252/2 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
-                    [0.9375 bumps 0.0252/1 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
+                    [0.0 bumps 0.0357/16 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0357))]
+                    [0.5 bumps 0.0357/8 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0357))]
+                    [0.75 bumps 0.0357/4 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0357))]
+                    [0.875 bumps 0.0357/2 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0357))]
+                    [0.9375 bumps 0.0357/1 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0357))]
                   }
-                  scale 16*WaveReach(0.0252)/1.6*Resolved(16.4706)]
+                  scale 16*WaveReach(0.0357)/1.6*Resolved(16.4706)]
            }
            scale 1.6*Resolved(16.4706)]
         [1 spherical normal_map {
              [0.0 bumps 0]
              [0.4 spherical normal_map {
-                    [0.0 bumps 0.0479529/16 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
-                    [0.5 bumps 0.0479529/8 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
-                    [0.75 bumps 0.0479529/4 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
-                    [0.875 bumps 0.0479529/2 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
-                    [0.9375 bumps 0.0479529/1 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
+                    [0.0 bumps 0.0879529/16 scale <45, 45, 22.5>/(16*WaveReach(0.0879529))]
+                    [0.5 bumps 0.0879529/8 scale <45, 45, 22.5>/(16*WaveReach(0.0879529))]
+                    [0.75 bumps 0.0879529/4 scale <45, 45, 22.5>/(16*WaveReach(0.0879529))]
+                    [0.875 bumps 0.0879529/2 scale <45, 45, 22.5>/(16*WaveReach(0.0879529))]
+                    [0.9375 bumps 0.0879529/1 scale <45, 45, 22.5>/(16*WaveReach(0.0879529))]
                   }
-                  scale 16*WaveReach(0.0479529)/1.6*Resolved(15)]
+                  scale 16*WaveReach(0.0879529)/1.6*Resolved(22.5)]
            }
-           scale 1.6*Resolved(15)]
+           scale 1.6*Resolved(22.5)]
         [1 spherical normal_map {
              [0.0 bumps 0]
              [0.4 spherical normal_map {
-                    [0.0 bumps 0.0357059/16 scale <11.1111, 11.1111, 5.55556>/(16*WaveReach(0.0357059))]
-                    [0.5 bumps 0.0357059/8 scale <11.1111, 11.1111, 5.55556>/(16*WaveReach(0.0357059))]
-                    [0.75 bumps 0.0357059/4 scale <11.1111, 11.1111, 5.55556>/(16*WaveReach(0.0357059))]
-                    [0.875 bumps 0.0357059/2 scale <11.1111, 11.1111, 5.55556>/(16*WaveReach(0.0357059))]
-                    [0.9375 bumps 0.0357059/1 scale <11.1111, 11.1111, 5.55556>/(16*WaveReach(0.0357059))]
+                    [0.0 bumps 0.0657059/16 scale <16.6667, 16.6667, 8.33333>/(16*WaveReach(0.0657059))]
+                    [0.5 bumps 0.0657059/8 scale <16.6667, 16.6667, 8.33333>/(16*WaveReach(0.0657059))]
+                    [0.75 bumps 0.0657059/4 scale <16.6667, 16.6667, 8.33333>/(16*WaveReach(0.0657059))]
+                    [0.875 bumps 0.0657059/2 scale <16.6667, 16.6667, 8.33333>/(16*WaveReach(0.0657059))]
+                    [0.9375 bumps 0.0657059/1 scale <16.6667, 16.6667, 8.33333>/(16*WaveReach(0.0657059))]
                   }
-                  scale 16*WaveReach(0.0357059)/1.6*Resolved(5.55556)]
+                  scale 16*WaveReach(0.0657059)/1.6*Resolved(8.33333)]
            }
-           scale 1.6*Resolved(5.55556)]
+           scale 1.6*Resolved(8.33333)]
       }
     }
     finish {

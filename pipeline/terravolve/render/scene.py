@@ -99,7 +99,7 @@ WAVE_TILT_SHARE = 0.5
 WAVE_TILT_MAX = 0.1
 #: The water's octaves: each one's length over the swell's, and strength over the swell's.
 WAVE_OCTAVES: tuple[tuple[float, float], ...] = ((1.0, 1.0), (1 / 2.3, 0.85), (1 / 5.1, 0.7))
-RIPPLE_LENGTH = 30.0         # metres: the ripples (water_roughness)
+RIPPLE_LENGTH = 45.0         # metres: the ripples (water_roughness)
 SHALLOW_DEPTH = 30.0         # metres of water beyond which the bottom no longer shows
 SHALLOW_SHARE = 0.15         # of SHALLOW_DEPTH: where the shallows' colour stands (the bottom fades fast)
 FINE_RIPPLE_RATIO = 2.7      # the fine ripples' length: the ripples' over this
@@ -107,7 +107,8 @@ WATER_SPECULAR = 0.18        # the sun's glint on calm water (less on rippled wa
 #: The shore's first metres of water (SHORE_DEPTH + 4 cm per metre of waves) mirror
 #: SHORE_REFLECTION of what deeper water does: a soft waterline.
 SHORE_DEPTH = 2.5
-SHORE_REFLECTION = 0.25
+SHORE_REFLECTION = 0.75
+SHORE_WATER = 0.7            # the bottom's colour under the first centimetres of water, over the sand's
 #: The ground's bands: snow lies above LOWLAND top + SNOW_LINE_BASE + SNOW_LINE_SHARE x relief
 #: (so low relief stays bare and high relief is white above a few kilometres), fully
 #: white SNOW_BLEND_SHARE x relief + 150 m higher. Each band's edge wanders up and down
@@ -121,15 +122,15 @@ BAND_JITTER = {"wet": 0.8}
 #: above it, blending into the vegetation over BEACH_BLEND; its edge wanders by
 #: BEACH_JITTER of its height. Dry sand lies further inland only where the vegetation's
 #: colour is a desert's (desert_share): up to DESERT_SAND higher, over DESERT_BLEND more.
-WET_RUN_UP = 0.6
-WET_RUN_UP_PER_WAVE = 0.04
-BEACH = 5.0
-BEACH_PER_WAVE = 0.25
-BEACH_BLEND = 12.0
+WET_RUN_UP = 0.3
+WET_RUN_UP_PER_WAVE = 0.012
+BEACH = 0.8
+BEACH_PER_WAVE = 0.03
+BEACH_BLEND = 4.0
 BEACH_JITTER = 0.6
-DESERT_SAND = 160.0
-DESERT_BLEND = 140.0
-DESERT_JITTER = 90.0
+DESERT_SAND = 60.0
+DESERT_BLEND = 120.0
+DESERT_JITTER = 80.0
 #: The ground's slope bands, in degrees of the height's gradient over SLOPE_STEP metres
 #: (the relief a pixel resolves, not the rock's bumps) plus a noise of SLOPE_JITTER degrees
 #: over patches SLOPE_JITTER_LENGTHS across, so the edges wander across the slopes: grass
@@ -137,12 +138,12 @@ DESERT_JITTER = 90.0
 #: ROCK_ANGLE; above the snow line snow holds up to SNOW_ANGLE, rock shows from
 #: SNOW_ROCK_ANGLE. Strata show only on rock steeper than STRATA_ANGLES (blended over
 #: the two: POV-Ray's slope pattern of the surface itself).
-SLOPE_STEP = 30.0
+SLOPE_STEP = 60.0
 SLOPE_JITTER = 9.0
 SLOPE_JITTER_LENGTHS = (700.0, 180.0)
-GRASS_ANGLE = 24.0
-SCREE_ANGLE = 31.0
-ROCK_ANGLE = 38.0
+GRASS_ANGLE = 23.0
+SCREE_ANGLE = 34.0
+ROCK_ANGLE = 43.0
 SNOW_ANGLE = 38.0
 SNOW_ROCK_ANGLE = 50.0
 STRATA_ANGLES = (34.0, 46.0)
@@ -239,7 +240,7 @@ RED_HUES = (8.0, 20.0)
 #: Wet sand's colour over the sand's.
 WET_SAND = 0.55
 #: The rock's strata: rotated so (degrees about x and z) they dip across the slopes.
-STRATA_TILT = (24.0, 0.0, -14.0)
+STRATA_TILT = (14.0, 0.0, -24.0)
 
 
 
@@ -701,16 +702,17 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
     snow_jitter = SNOW_JITTER_SHARE * height / ground_span if snow_line < 1.0 else 0.0
     wave = _clamp(waves / 100.0, 0.0, 1.0)
     swell = 120.0 + 240.0 * wave
-    octaves = [(swell * length, (0.02 + 0.08 * wave) * strength) for length, strength in WAVE_OCTAVES]
-    octaves.append((RIPPLE_LENGTH, 0.02 + 0.27 * roughness))
-    octaves.append((RIPPLE_LENGTH / FINE_RIPPLE_RATIO, 0.015 + 0.2 * roughness))
+    octaves = [(swell * length, (0.035 + 0.08 * wave) * strength) for length, strength in WAVE_OCTAVES]
+    # (the normal map averages its octaves: each tilts the water by a fifth of its strength)
+    octaves.append((RIPPLE_LENGTH, 0.06 + 0.27 * roughness))
+    octaves.append((RIPPLE_LENGTH / FINE_RIPPLE_RATIO, 0.045 + 0.2 * roughness))
     water_diffuse = 0.05 + roughness + 0.002 * waves
     # the pigment carries what the diffuse did: the deep water looks as before, the
     # shallows show the bottom (the sand's colour, darkened and tinted by the water)
     diffuse = max(0.6, water_diffuse)
     deep = tuple(c * water_diffuse / diffuse for c in (0.01, 0.04, 0.06))
     sand = _colour(v, "sand")
-    shore = tuple(c * WET_SAND * t for c, t in zip(sand, (0.85, 0.95, 0.95), strict=True))
+    shore = tuple(c * SHORE_WATER * t for c, t in zip(sand, (0.85, 0.95, 0.95), strict=True))
     shallow = _mix(tuple(c * t for c, t in zip(shore, (0.45, 0.75, 0.8), strict=True)), deep, 0.4)
 
     thickness = max(v["cloud_depth"], 0.0) * CLOUD_DEPTH_UNIT
