@@ -623,12 +623,29 @@ isosurface {
 // terrain's coarse octaves, 25 m lower, was searched along the sun as well: it lay under the
 // stand-in where ridges cast their shadows, so it shaded nothing the stand-in did not, and
 // cost up to half a low-sun picture's CPU.)
+// What the water mirrors: the same height function on a grid half as fine each way, not
+// lowered (the shadows' stand-in lies 165 m under the ground: mirrored, the
+// shore and the land just behind it sank under the water, and the lake showed the far hills
+// as a dark band at its edge); neither seen by the camera nor casting shadows.
+#declare WaterMirror = height_field {
+  function int(StandInColumns/2), int(StandInRows/2) {
+    (Height(-110000 + x*220000, 140000*(1 - y)) - -1166)/9927
+  }
+  smooth
+  scale <220000, 9927, 140000>
+  translate <-110000, -1166, 0>
+  texture { Ground }
+  scale 0.001
+  no_image
+  no_shadow
+}
 light_group {
-  object { StandIn1 }
-  object { StandIn2 }
-  object { StandIn3 }
-  object { StandIn4 }
-  object { StandIn5 }
+  object { StandIn1 no_reflection }
+  object { StandIn2 no_reflection }
+  object { StandIn3 no_reflection }
+  object { StandIn4 no_reflection }
+  object { StandIn5 no_reflection }
+  object { WaterMirror }
   Sun(false)
   SkyLights()
   global_lights off

@@ -128,9 +128,9 @@ BEACH = 0.8
 BEACH_PER_WAVE = 0.03
 BEACH_BLEND = 4.0
 BEACH_JITTER = 0.6
-DESERT_SAND = 60.0
-DESERT_BLEND = 120.0
-DESERT_JITTER = 80.0
+DESERT_SAND = 25.0
+DESERT_BLEND = 60.0
+DESERT_JITTER = 45.0
 #: The ground's slope bands, in degrees of the height's gradient over SLOPE_STEP metres
 #: (the relief a pixel resolves, not the rock's bumps) plus a noise of SLOPE_JITTER degrees
 #: over patches SLOPE_JITTER_LENGTHS across, so the edges wander across the slopes: grass
