@@ -47,7 +47,7 @@ camera {
 #macro Sun(Shadows)
 light_source {
   SunDirection*100000000
-  rgb <0.62613, 0.392677, 0.242913>
+  rgb <0.807028, 0.506126, 0.313093>
   parallel
   point_at <0, 0, 0>
   #if (!Shadows) shadowless #end
@@ -57,7 +57,7 @@ light_source {
 #macro SkyLights()
 light_source {
   <0.305159, 0.944095, 0.124753>*100000000
-  rgb <0.124927, 0.0944087, 0.116206>
+  rgb <0.10012, 0.121239, 0.203557>
   parallel
   point_at <0, 0, 0>
   shadowless
@@ -65,7 +65,7 @@ light_source {
 }
 light_source {
   <-0.886355, 0.288228, -0.362352>*100000000
-  rgb <0.100181, 0.057802, 0.0303155>
+  rgb <0.21827, 0.18245, 0.220317>
   parallel
   point_at <0, 0, 0>
   shadowless
@@ -84,37 +84,38 @@ sky_sphere {
       [1.00 rgb <0.0527641, 0.105933, 0.305036>]
     }
   }
-  // the glow around the sun: a power of the cosine of the angle to it
+  // the glow around the sun: a broad soft halo and a tighter aureole, each a power of
+  // the cosine of the angle to it (no hot point: the water would mirror it as a column)
   pigment {
-    function { pow(max(0, x*0.923513 + y*0.067708 + z*0.377543), 14.2923) }
+    function { pow(max(0, x*0.923513 + y*0.067708 + z*0.377543), 5) }
     color_map {
       [0 rgbt <0.85, 0.604533, 0.372474, 1>]
-      [1 rgbt <0.85, 0.604533, 0.372474, 0>]
+      [1 rgbt <0.85, 0.604533, 0.372474, 0.65>]
+    }
+  }
+  pigment {
+    function { pow(max(0, x*0.923513 + y*0.067708 + z*0.377543), 42.243) }
+    color_map {
+      [0 rgbt <0.85, 0.604533, 0.372474, 1>]
+      [1 rgbt <0.85, 0.604533, 0.372474, 0.25>]
     }
   }
 }
 
-// Aerial perspective, two layers of air (distances and altitudes in kilometres: fog
-// lives in world space). Each is a ground fog, thinning with height, so a ray into the
-// sky meets a finite amount of it and the sky stays the sky.
-// 1. The air itself: a filtering fog, so it both takes light away, red and green more
-//    than blue (the far ground turns blue and darker, not grey), and adds the sky's blue.
+// Aerial perspective (distances and altitudes in kilometres: fog lives in world space):
+// the air, a ground fog thinning with height, so a ray into the sky meets a finite amount
+// of it and the sky stays the sky. It is a filtering fog: it takes light away, red and
+// green more than blue (the far ground turns blue and darker, not grey), and adds the
+// air's colour: blue, whitened by the low air's dust and water, warmer the more the camera
+// looks towards a low sun (the light it scatters forwards). One fog only: where a ray
+// crosses the most low air, two fogs together came out brighter than either (a white line
+// along the skyline).
 fog {
   fog_type 2
   distance 150
-  color rgbf <0.564101, 0.38501, 0.364749, 0.15>
+  color rgbf <0.576415, 0.55495, 0.641899, 0.15>
   fog_offset 0
-  fog_alt 4
-}
-// 2. A whitish haze in the low air (dust and water), thinner, lying over the lowland
-//    and in the valleys, so near ridges stand out against the valleys behind them;
-//    warmer the more the camera looks towards a low sun (the light it scatters forwards).
-fog {
-  fog_type 2
-  distance 120
-  color rgb <0.773138, 0.629243, 0.558871>
-  fog_offset -0.2
-  fog_alt 0.7
+  fog_alt 3
 }
 
 // ---- clouds (cloud_altitude, cloud_depth, cloud_density, cloud_mix) ------
@@ -158,22 +159,22 @@ fog {
   pigment {
     function { select(y - 14371.2, 0, 0, max(0, 1 - sqrt((x*x + z*z)*pow((14371.2 - CloudCamera)/(y - CloudCamera), 2) + 14371.2*14371.2)/(10*14371.2))) }
     pigment_map {
-      [0.0 rgbt <0.585164, 0.396567, 0.355889, 1>]
+      [0.0 rgbt <0.660863, 0.444041, 0.385257, 1>]
       [0.5 function { CloudShade(x*(14371.2 - CloudCamera)/(y - CloudCamera), 14371.2, z*(14371.2 - CloudCamera)/(y - CloudCamera), 1149.02) }
            pigment_map {
              [0 function { CloudValue(x*(14371.2 - CloudCamera)/(y - CloudCamera), 14371.2, z*(14371.2 - CloudCamera)/(y - CloudCamera)) }
                 color_map {
-                  [0.00 rgbt <0.585164, 0.396567, 0.355889, 1>]
-                  [0.335686 rgbt <0.585164, 0.396567, 0.355889, 1>]
-                  [0.515686 rgbt <0.585164, 0.396567, 0.355889, 0.55696>]
-                  [1.00 rgbt <0.399861, 0.270986, 0.24319, 0.187838>]
+                  [0.00 rgbt <0.660863, 0.444041, 0.385257, 1>]
+                  [0.335686 rgbt <0.660863, 0.444041, 0.385257, 1>]
+                  [0.515686 rgbt <0.660863, 0.444041, 0.385257, 0.55696>]
+                  [1.00 rgbt <0.451589, 0.303427, 0.263258, 0.187838>]
                 }]
              [1 function { CloudValue(x*(14371.2 - CloudCamera)/(y - CloudCamera), 14371.2, z*(14371.2 - CloudCamera)/(y - CloudCamera)) }
                 color_map {
-                  [0.00 rgbt <0.375554, 0.26511, 0.274569, 1>]
-                  [0.335686 rgbt <0.375554, 0.26511, 0.274569, 1>]
-                  [0.515686 rgbt <0.375554, 0.26511, 0.274569, 0.55696>]
-                  [1.00 rgbt <0.256628, 0.181158, 0.187622, 0.187838>]
+                  [0.00 rgbt <0.390694, 0.274605, 0.280443, 1>]
+                  [0.335686 rgbt <0.390694, 0.274605, 0.280443, 1>]
+                  [0.515686 rgbt <0.390694, 0.274605, 0.280443, 0.55696>]
+                  [1.00 rgbt <0.266973, 0.187646, 0.191635, 0.187838>]
                 }]
            }]
     }
@@ -184,22 +185,22 @@ fog {
   pigment {
     function { select(y - 14407.8, 0, 0, max(0, 1 - sqrt((x*x + z*z)*pow((14407.8 - CloudCamera)/(y - CloudCamera), 2) + 14407.8*14407.8)/(10*14407.8))) }
     pigment_map {
-      [0.0 rgbt <0.670588, 0.45014, 0.38903, 1>]
+      [0.0 rgbt <0.770967, 0.513092, 0.427973, 1>]
       [0.5 function { CloudShade(x*(14407.8 - CloudCamera)/(y - CloudCamera), 14407.8, z*(14407.8 - CloudCamera)/(y - CloudCamera), 966.013) }
            pigment_map {
              [0 function { CloudValue(x*(14407.8 - CloudCamera)/(y - CloudCamera), 14407.8, z*(14407.8 - CloudCamera)/(y - CloudCamera)) }
                 color_map {
-                  [0.00 rgbt <0.670588, 0.45014, 0.38903, 1>]
-                  [0.335686 rgbt <0.670588, 0.45014, 0.38903, 1>]
-                  [0.515686 rgbt <0.670588, 0.45014, 0.38903, 0.55696>]
-                  [1.00 rgbt <0.458234, 0.307595, 0.265836, 0.187838>]
+                  [0.00 rgbt <0.770967, 0.513092, 0.427973, 1>]
+                  [0.335686 rgbt <0.770967, 0.513092, 0.427973, 1>]
+                  [0.515686 rgbt <0.770967, 0.513092, 0.427973, 0.55696>]
+                  [1.00 rgbt <0.526826, 0.350612, 0.292447, 0.187838>]
                 }]
              [1 function { CloudValue(x*(14407.8 - CloudCamera)/(y - CloudCamera), 14407.8, z*(14407.8 - CloudCamera)/(y - CloudCamera)) }
                 color_map {
-                  [0.00 rgbt <0.392639, 0.275825, 0.281197, 1>]
-                  [0.335686 rgbt <0.392639, 0.275825, 0.281197, 1>]
-                  [0.515686 rgbt <0.392639, 0.275825, 0.281197, 0.55696>]
-                  [1.00 rgbt <0.268302, 0.18848, 0.192151, 0.187838>]
+                  [0.00 rgbt <0.412715, 0.288415, 0.288986, 1>]
+                  [0.335686 rgbt <0.412715, 0.288415, 0.288986, 1>]
+                  [0.515686 rgbt <0.412715, 0.288415, 0.288986, 0.55696>]
+                  [1.00 rgbt <0.282021, 0.197083, 0.197473, 0.187838>]
                 }]
            }]
     }
@@ -210,22 +211,22 @@ fog {
   pigment {
     function { select(y - 14444.4, 0, 0, max(0, 1 - sqrt((x*x + z*z)*pow((14444.4 - CloudCamera)/(y - CloudCamera), 2) + 14444.4*14444.4)/(10*14444.4))) }
     pigment_map {
-      [0.0 rgbt <0.823963, 0.546328, 0.448533, 1>]
+      [0.0 rgbt <0.9, 0.591919, 0.468899, 1>]
       [0.5 function { CloudShade(x*(14444.4 - CloudCamera)/(y - CloudCamera), 14444.4, z*(14444.4 - CloudCamera)/(y - CloudCamera), 783.007) }
            pigment_map {
              [0 function { CloudValue(x*(14444.4 - CloudCamera)/(y - CloudCamera), 14444.4, z*(14444.4 - CloudCamera)/(y - CloudCamera)) }
                 color_map {
-                  [0.00 rgbt <0.823963, 0.546328, 0.448533, 1>]
-                  [0.335686 rgbt <0.823963, 0.546328, 0.448533, 1>]
-                  [0.515686 rgbt <0.823963, 0.546328, 0.448533, 0.55696>]
-                  [1.00 rgbt <0.563039, 0.373323, 0.306497, 0.187838>]
+                  [0.00 rgbt <0.9, 0.591919, 0.468899, 1>]
+                  [0.335686 rgbt <0.9, 0.591919, 0.468899, 1>]
+                  [0.515686 rgbt <0.9, 0.591919, 0.468899, 0.55696>]
+                  [1.00 rgbt <0.661911, 0.435331, 0.344855, 0.187838>]
                 }]
              [1 function { CloudValue(x*(14444.4 - CloudCamera)/(y - CloudCamera), 14444.4, z*(14444.4 - CloudCamera)/(y - CloudCamera)) }
                 color_map {
-                  [0.00 rgbt <0.423314, 0.295062, 0.293098, 1>]
-                  [0.335686 rgbt <0.423314, 0.295062, 0.293098, 1>]
-                  [0.515686 rgbt <0.423314, 0.295062, 0.293098, 0.55696>]
-                  [1.00 rgbt <0.289264, 0.201625, 0.200283, 0.187838>]
+                  [0.00 rgbt <0.452252, 0.313211, 0.304325, 1>]
+                  [0.335686 rgbt <0.452252, 0.313211, 0.304325, 1>]
+                  [0.515686 rgbt <0.452252, 0.313211, 0.304325, 0.55696>]
+                  [1.00 rgbt <0.309038, 0.214027, 0.207955, 0.187838>]
                 }]
            }]
     }
@@ -708,22 +709,22 @@ plane {
     pigment {
       function { max(0, 1 - sqrt((x*x + z*z)*pow((14444.4 - CloudMirror)/(y - CloudMirror), 2) + 14444.4*14444.4)/(10*14444.4)) }
       pigment_map {
-        [0.0 rgbt <0.823963, 0.546328, 0.448533, 1>]
+        [0.0 rgbt <0.9, 0.591919, 0.468899, 1>]
         [0.5 function { CloudShade(x*(14444.4 - CloudMirror)/(y - CloudMirror), 14444.4, z*(14444.4 - CloudMirror)/(y - CloudMirror), 783.007) }
              pigment_map {
                [0 function { CloudValue(x*(14444.4 - CloudMirror)/(y - CloudMirror), 14444.4, z*(14444.4 - CloudMirror)/(y - CloudMirror)) }
                   color_map {
-                    [0.00 rgbt <0.823963, 0.546328, 0.448533, 1>]
-                    [0.335686 rgbt <0.823963, 0.546328, 0.448533, 1>]
-                    [0.515686 rgbt <0.823963, 0.546328, 0.448533, 0.55696>]
-                    [1.00 rgbt <0.563039, 0.373323, 0.306497, 0.187838>]
+                    [0.00 rgbt <0.9, 0.591919, 0.468899, 1>]
+                    [0.335686 rgbt <0.9, 0.591919, 0.468899, 1>]
+                    [0.515686 rgbt <0.9, 0.591919, 0.468899, 0.55696>]
+                    [1.00 rgbt <0.661911, 0.435331, 0.344855, 0.187838>]
                   }]
                [1 function { CloudValue(x*(14444.4 - CloudMirror)/(y - CloudMirror), 14444.4, z*(14444.4 - CloudMirror)/(y - CloudMirror)) }
                   color_map {
-                    [0.00 rgbt <0.423314, 0.295062, 0.293098, 1>]
-                    [0.335686 rgbt <0.423314, 0.295062, 0.293098, 1>]
-                    [0.515686 rgbt <0.423314, 0.295062, 0.293098, 0.55696>]
-                    [1.00 rgbt <0.289264, 0.201625, 0.200283, 0.187838>]
+                    [0.00 rgbt <0.452252, 0.313211, 0.304325, 1>]
+                    [0.335686 rgbt <0.452252, 0.313211, 0.304325, 1>]
+                    [0.515686 rgbt <0.452252, 0.313211, 0.304325, 0.55696>]
+                    [1.00 rgbt <0.309038, 0.214027, 0.207955, 0.187838>]
                   }]
              }]
       }
@@ -734,22 +735,22 @@ plane {
     pigment {
       function { max(0, 1 - sqrt((x*x + z*z)*pow((14407.8 - CloudMirror)/(y - CloudMirror), 2) + 14407.8*14407.8)/(10*14407.8)) }
       pigment_map {
-        [0.0 rgbt <0.670588, 0.45014, 0.38903, 1>]
+        [0.0 rgbt <0.770967, 0.513092, 0.427973, 1>]
         [0.5 function { CloudShade(x*(14407.8 - CloudMirror)/(y - CloudMirror), 14407.8, z*(14407.8 - CloudMirror)/(y - CloudMirror), 966.013) }
              pigment_map {
                [0 function { CloudValue(x*(14407.8 - CloudMirror)/(y - CloudMirror), 14407.8, z*(14407.8 - CloudMirror)/(y - CloudMirror)) }
                   color_map {
-                    [0.00 rgbt <0.670588, 0.45014, 0.38903, 1>]
-                    [0.335686 rgbt <0.670588, 0.45014, 0.38903, 1>]
-                    [0.515686 rgbt <0.670588, 0.45014, 0.38903, 0.55696>]
-                    [1.00 rgbt <0.458234, 0.307595, 0.265836, 0.187838>]
+                    [0.00 rgbt <0.770967, 0.513092, 0.427973, 1>]
+                    [0.335686 rgbt <0.770967, 0.513092, 0.427973, 1>]
+                    [0.515686 rgbt <0.770967, 0.513092, 0.427973, 0.55696>]
+                    [1.00 rgbt <0.526826, 0.350612, 0.292447, 0.187838>]
                   }]
                [1 function { CloudValue(x*(14407.8 - CloudMirror)/(y - CloudMirror), 14407.8, z*(14407.8 - CloudMirror)/(y - CloudMirror)) }
                   color_map {
-                    [0.00 rgbt <0.392639, 0.275825, 0.281197, 1>]
-                    [0.335686 rgbt <0.392639, 0.275825, 0.281197, 1>]
-                    [0.515686 rgbt <0.392639, 0.275825, 0.281197, 0.55696>]
-                    [1.00 rgbt <0.268302, 0.18848, 0.192151, 0.187838>]
+                    [0.00 rgbt <0.412715, 0.288415, 0.288986, 1>]
+                    [0.335686 rgbt <0.412715, 0.288415, 0.288986, 1>]
+                    [0.515686 rgbt <0.412715, 0.288415, 0.288986, 0.55696>]
+                    [1.00 rgbt <0.282021, 0.197083, 0.197473, 0.187838>]
                   }]
              }]
       }
@@ -760,22 +761,22 @@ plane {
     pigment {
       function { max(0, 1 - sqrt((x*x + z*z)*pow((14371.2 - CloudMirror)/(y - CloudMirror), 2) + 14371.2*14371.2)/(10*14371.2)) }
       pigment_map {
-        [0.0 rgbt <0.585164, 0.396567, 0.355889, 1>]
+        [0.0 rgbt <0.660863, 0.444041, 0.385257, 1>]
         [0.5 function { CloudShade(x*(14371.2 - CloudMirror)/(y - CloudMirror), 14371.2, z*(14371.2 - CloudMirror)/(y - CloudMirror), 1149.02) }
              pigment_map {
                [0 function { CloudValue(x*(14371.2 - CloudMirror)/(y - CloudMirror), 14371.2, z*(14371.2 - CloudMirror)/(y - CloudMirror)) }
                   color_map {
-                    [0.00 rgbt <0.585164, 0.396567, 0.355889, 1>]
-                    [0.335686 rgbt <0.585164, 0.396567, 0.355889, 1>]
-                    [0.515686 rgbt <0.585164, 0.396567, 0.355889, 0.55696>]
-                    [1.00 rgbt <0.399861, 0.270986, 0.24319, 0.187838>]
+                    [0.00 rgbt <0.660863, 0.444041, 0.385257, 1>]
+                    [0.335686 rgbt <0.660863, 0.444041, 0.385257, 1>]
+                    [0.515686 rgbt <0.660863, 0.444041, 0.385257, 0.55696>]
+                    [1.00 rgbt <0.451589, 0.303427, 0.263258, 0.187838>]
                   }]
                [1 function { CloudValue(x*(14371.2 - CloudMirror)/(y - CloudMirror), 14371.2, z*(14371.2 - CloudMirror)/(y - CloudMirror)) }
                   color_map {
-                    [0.00 rgbt <0.375554, 0.26511, 0.274569, 1>]
-                    [0.335686 rgbt <0.375554, 0.26511, 0.274569, 1>]
-                    [0.515686 rgbt <0.375554, 0.26511, 0.274569, 0.55696>]
-                    [1.00 rgbt <0.256628, 0.181158, 0.187622, 0.187838>]
+                    [0.00 rgbt <0.390694, 0.274605, 0.280443, 1>]
+                    [0.335686 rgbt <0.390694, 0.274605, 0.280443, 1>]
+                    [0.515686 rgbt <0.390694, 0.274605, 0.280443, 0.55696>]
+                    [1.00 rgbt <0.266973, 0.187646, 0.191635, 0.187838>]
                   }]
              }]
       }

@@ -153,23 +153,50 @@ CLOUD_SHADE_REACH = 4000.0
 #: surface (it was 0.25 of the sky's colour), the sky's dome as a shadowless light from
 #: above (tilted this much towards the sun, where the sky is brightest) and its strength
 #: over the sky's colour, and the bounce light from low (this elevation, sin) opposite the
-#: sun, its strength over the sun's light.
+#: sun, its strength over the sun's light. The dome's colour is the sky's average, bluer
+#: than its horizon: at a low sun the horizon glows orange around the sun, but most of the
+#: dome is still blue.
 AMBIENT = 0.07
+#: The sun's strength at the horizon and high up (before 0.2 x the sine of its elevation): a
+#: low sun still lights the slopes turned to it warmly against the sky's blue in the shadows
+#: (it was 0.35 at the horizon, and a low sun's landscape was one dull blue-grey).
+SUN_LOW = 0.6
+SUN_HIGH = 1.3
 SKY_LIGHT = 0.34
 SKY_LIGHT_TILT = 0.35
 BOUNCE_LIGHT = 0.16
 BOUNCE_ELEVATION = 0.3
-#: Aerial perspective (metres; see the template): the air (a filtering fog, this share of
-#: it filtering) and the low whitish haze over the lowland.
+#: The sky's dome, seen as a light: its colour under a high sun and at the horizon's sun.
+DOME_DAY = (0.28, 0.40, 0.70)
+DOME_DUSK = (0.30, 0.34, 0.56)
+#: Back light (the sun ahead of the camera): the slopes the camera sees face away from
+#: the sun, so the sky behind the camera (blue, brightest near the horizon) lights them, as
+#: Terragen's "reverse light" does: the bounce light gains this much of the dome's colour
+#: times how far ahead the sun stands (the cosine of its heading off the view, 0 from the side on).
+BACK_FILL = 0.8
+#: Aerial perspective (metres; see the template): one filtering fog thinning with height
+#: (this share of it filtering), so the far ground turns blue and darker, not grey. Its
+#: colour is the air's own (Rayleigh blue; under a low sun dimmer and a little violet),
+#: whitened by the dust and water of the low air (this share of grey), and towards the
+#: sun's hue at full brightness when the camera looks into a low sun (the light the air
+#: scatters forwards: HAZE_FORWARD straight at a sun on the horizon, less as it climbs or
+#: stands to the side, none behind the camera). There was a second, whitish fog over the
+#: lowland: where a ray crosses the most low air (the far ground just under the horizon)
+#: POV-Ray's two fogs together came out brighter than either, a white line under the sky.
 AIR_DISTANCE = 150000.0
-AIR_ALTITUDE = 4000.0
+AIR_ALTITUDE = 3000.0
 AIR_FILTER = 0.15
-LOW_HAZE_DISTANCE = 120000.0
-LOW_HAZE_OFFSET = -200.0
-LOW_HAZE_ALTITUDE = 700.0
-#: How far the haze's colour turns to the sun's when the camera looks straight at a sun on
-#: the horizon (less as the sun climbs or stands to the side; none behind the camera).
+AIR_DAY = (0.50, 0.63, 0.86)
+AIR_DUSK = (0.42, 0.42, 0.58)
+AIR_WHITE = 0.25
 HAZE_FORWARD = 0.4
+#: The glow around the sun: a broad soft halo (a low power of the cosine to the sun) and a
+#: tighter aureole, each the share of the sky it turns to the glow's colour at the sun, so a low sun brightens a wide
+#: part of the sky instead of one hot point (which the water mirrors as a white column).
+HALO_POWER = 5.0
+HALO = 0.35
+AUREOLE_POWER = (24.0, 90.0)   # under a low sun, under a high one
+AUREOLE = 0.75
 
 # ---- the extra genes (genes.EXTRA_GENES), when a profile has them ----------
 #: The ridged multifractal's H and lacunarity without the terrain_roughness gene.
@@ -601,7 +628,7 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
     low_sun = math.exp(-max(elevation, 0.0) / 12.0)  # 1 at the horizon, ~0 above 40 degrees
     zenith = _mix((0.06, 0.20, 0.58), (0.05, 0.07, 0.20), low_sun)
     horizon = _mix((0.55, 0.68, 0.86), (0.95, 0.48, 0.22), low_sun)
-    strength = 0.35 + 0.95 * (1.0 - low_sun) + 0.2 * math.sin(math.radians(max(elevation, 0.0)))
+    strength = SUN_LOW + (SUN_HIGH - SUN_LOW) * (1.0 - low_sun) + 0.2 * math.sin(math.radians(max(elevation, 0.0)))
     sun_hue = _mix((1.0, 0.96, 0.88), (1.0, 0.50, 0.20), low_sun)
     sun = tuple(c * strength for c in sun_hue)
     ambient_light = _mix(horizon, zenith, 0.5)
@@ -611,6 +638,14 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
     to_sun = sun_direction(elevation, v["sun_heading"] - (camera.heading or 0.0))
     sky_light_direction = _unit((SKY_LIGHT_TILT * to_sun[0], 1.0, SKY_LIGHT_TILT * to_sun[2]))
     bounce_direction = _unit((-to_sun[0], BOUNCE_ELEVATION * math.hypot(to_sun[0], to_sun[2]) + 1e-3, -to_sun[2]))
+    dome = _mix(DOME_DAY, DOME_DUSK, low_sun)
+    ahead = max(0.0, to_sun[2] / max(math.hypot(to_sun[0], to_sun[2]), 1e-6))  # 1: the sun straight ahead
+    bounce = tuple(BOUNCE_LIGHT * c * w + BACK_FILL * ahead * d
+                   for c, w, d in zip(sun, (1.0, 0.92, 0.78), dome, strict=True))
+    sun_glare = tuple(c / max(sun_hue) for c in sun_hue)
+    air = _mix(_mix(AIR_DAY, AIR_DUSK, low_sun), (0.8, 0.8, 0.8), AIR_WHITE)
+    air = _mix(air, tuple(0.85 * c for c in sun_glare), HAZE_FORWARD * max(0.0, to_sun[2]) * (1.0 - to_sun[1]))
+    glow = tuple(0.85 * c for c in _mix((1.0, 0.95, 0.80), (1.0, 0.62, 0.30), low_sun))
 
     height = max(v["terrain_height"], 1.0)
     spikes = v["terrain_spikes"]
@@ -680,26 +715,24 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "zenith_colour": fv(zenith),
         "horizon_colour": fv(horizon),
         "sky_blend": f(0.35 - 0.15 * low_sun),
-        "glow_colour": fv(tuple(0.85 * c for c in _mix((1.0, 0.95, 0.80), (1.0, 0.62, 0.30), low_sun))),
-        "glow_power": f(6.0 + 30.0 * (1.0 - low_sun)),
+        "glow_colour": fv(glow),
+        "halo_power": f(HALO_POWER),
+        "halo_transmit": f(1.0 - HALO),
+        "glow_transmit": f(1.0 - AUREOLE),
+        "glow_power": f(AUREOLE_POWER[0] + (AUREOLE_POWER[1] - AUREOLE_POWER[0]) * (1.0 - low_sun)),
         "ambient_light": fv(ambient_light),
         "ambient": f(AMBIENT),
         "sky_light_direction": fv(sky_light_direction),
-        "sky_light_colour": fv(tuple(SKY_LIGHT * c for c in _mix(horizon, zenith, 0.6))),
+        "sky_light_colour": fv(tuple(SKY_LIGHT * c for c in dome)),
         "bounce_direction": fv(bounce_direction),
-        "bounce_colour": fv(tuple(BOUNCE_LIGHT * c * w for c, w in zip(sun, (1.0, 0.92, 0.78), strict=True))),
+        "bounce_colour": fv(bounce),
         "world_scale": f(WORLD_SCALE),
         "metres_per_unit": f(1.0 / WORLD_SCALE),
         "air_distance": f(AIR_DISTANCE * WORLD_SCALE),
         "air_offset": f(0.0),
         "air_altitude": f(AIR_ALTITUDE * WORLD_SCALE),
-        "air_colour": fv(_mix(horizon, zenith, 0.35)),
+        "air_colour": fv(air),
         "air_filter": f(AIR_FILTER),
-        "haze_distance": f(LOW_HAZE_DISTANCE * WORLD_SCALE),
-        "haze_offset": f(LOW_HAZE_OFFSET * WORLD_SCALE),
-        "haze_altitude": f(LOW_HAZE_ALTITUDE * WORLD_SCALE),
-        "haze_colour": fv(_mix(_mix(horizon, (0.8, 0.8, 0.8), 0.55), tuple(min(1.0, 0.8 * c) for c in sun),
-                               HAZE_FORWARD * max(0.0, to_sun[2]) * (1.0 - to_sun[1]))),
         "field_x": field_coordinate(shift_x, camera.heading, "x"),
         "field_z": field_coordinate(shift_z, camera.heading, "z"),
         "lowland_frequency": f(2.0 / TERRAIN_SCALE),
