@@ -13,7 +13,8 @@ the scene (the clouds and the water are no_shadow or cannot be between a point a
 sun), so M / N is the share of the points the camera sees whose sun the terrain hides. A
 picture counts as *the terrain shading itself* when that share is at least
 ``--threshold`` (1 %: at 320x240 a few hundred shaded samples, a shadow one can see).
-Prints the figure's definition, per genome each checkout's share and CPU-seconds, then
+Prints the figure's definition, per genome the sun's elevation/heading in degrees (each
+checkout decodes the same codes by its own profile) and each checkout's share and CPU-seconds, then
 per profile and checkout the share of pictures over the threshold (target: at least
 90 %), the median share and the median CPU-seconds; the load average at the start and
 the end. (Only the stand-in casts the sun's shadows since the shadow-only copy of the
@@ -94,7 +95,9 @@ def shadows_of_profile(args: argparse.Namespace, trees: dict[str, str], size: tu
             for label in (list(trees) if n % 2 == 0 else list(reversed(trees))):
                 cpu[label][genome_id] = render(base / label, genome_id, plans[label]["options"], size, False)
                 share[label][genome_id] = shadow_share(base / label / f"{genome_id}.log")
-            print(f"  {genome_id}  " + "  ".join(
+            sun = " ".join(f"{label} sun {plan['suns'][n][0]:4.1f}/{plan['suns'][n][1]:6.1f}"
+                           for label, plan in plans.items() if "suns" in plan)
+            print(f"  {genome_id}  {sun}  " + "  ".join(
                 f"{label} {100 * share[label][genome_id]:6.2f} % {cpu[label][genome_id]:5.2f} s" for label in trees),
                 flush=True)
     lines = []

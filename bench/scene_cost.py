@@ -40,6 +40,7 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -72,14 +73,15 @@ for genome in genomes:
     (folder / f"{genome.id}.pov").write_text(scene.scene_text(genome, quality), encoding="utf-8")
     ids.append(genome.id)
 (folder / "render.ini").write_text(job.render_ini(), encoding="utf-8")
-print(json.dumps({"ids": ids, "options": options}))
+suns = [[g.values["sun_elevation"], g.values["sun_heading"]] for g in genomes]
+print(json.dumps({"ids": ids, "options": options, "suns": suns}))
 """
 
 _INSTRUCTIONS = re.compile(r"^summary:\s+(\d+)", re.MULTILINE)
 
 
 def write_scenes(tree: str, folder: Path, args: argparse.Namespace,
-                 sun_below: float | None = None, profile: str | None = None) -> dict[str, list[str]]:
+                 sun_below: float | None = None, profile: str | None = None) -> dict[str, list[Any]]:
     """Have the checkout ``PATH[@QUALITY]`` write its scenes into ``folder``: the ids and POV-Ray options.
 
     With ``sun_below``, the first ``args.count`` genomes of the seed whose sun is lower than that.
@@ -91,7 +93,7 @@ def write_scenes(tree: str, folder: Path, args: argparse.Namespace,
     out = subprocess.run([sys.executable, "-c", WRITE_SCENES, profile or args.profile, str(args.count), str(args.seed),
                           quality or args.quality, str(folder), *extra],
                          env=env, check=True, capture_output=True, text=True)
-    result: dict[str, list[str]] = json.loads(out.stdout)
+    result: dict[str, list[Any]] = json.loads(out.stdout)
     return result
 
 
