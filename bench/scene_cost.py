@@ -89,7 +89,8 @@ for genome in genomes:
     text = scene.scene_text(genome, quality) if measured is None else scene.scene_text(genome, quality, measured)
     (folder / f"{genome.id}.pov").write_text(text, encoding="utf-8")
     ids.append(genome.id)
-print(json.dumps({"ids": ids, "options": options, "extra": extra}))
+suns = [[g.values["sun_elevation"], g.values["sun_heading"]] for g in genomes]
+print(json.dumps({"ids": ids, "options": options, "extra": extra, "suns": suns}))
 """
 
 _INSTRUCTIONS = re.compile(r"^summary:\s+(\d+)", re.MULTILINE)
