@@ -123,6 +123,11 @@ def test_slope_bound_holds_the_steepest_slope(tmp_path: Path, monkeypatch: pytes
         return {gid: [round(r, 3) for r in rs] for gid, rs in ratios.items() if max(rs) > 0.95}
 
     margin = scene.slope_margin(PROOF_SIZE[0], scene.PRESETS["draft"].aa_depth)
+    needed = max((f - min(scene.camera_steepness(*PROOF_SIZE), float(s["ray_steepness"]))) / m
+                 for g in genomes
+                 for f, s, m in zip(found[g.id], scene.genome_slices(g, measured[g.id], "draft"), measured[g.id],
+                                    strict=True))
+    print(f"margin {margin:.3f}; the steepest slope needed {needed:.3f} of the map's")
     assert steep(margin) == {}
     assert steep(CUT * margin) != {}, "the proof holds with the margin cut: it proves nothing"
 

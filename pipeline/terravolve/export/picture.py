@@ -27,8 +27,9 @@ from terravolve.rank.favourites import genome_ids_of
 from terravolve.render.generation import cores, run_jobs
 from terravolve.render.job import LIGHT, RenderJob, RenderRecord, RenderSummary, is_up_to_date, write_settings
 from terravolve.render.manifest import RenderStatus
-from terravolve.render.scene import scene_text
+from terravolve.render.scene import TEMPLATE_NAME, render_template, scene_values, with_slopes
 from terravolve.render.settings import RenderSettings, quality_of, size_problem
+from terravolve.render.slopes import bound_slopes
 from terravolve.render.tone import tone_map
 
 #: What an export renders at unless told otherwise.
@@ -64,9 +65,16 @@ def plan_exports(layout: Layout, ids: Iterable[str], settings: RenderSettings, *
         output=output_path(layout.export_file(genome.id, size, quality)),
         log=output_path(layout.export_log_file(genome.id, size, quality)),
         key_file=output_path(layout.export_key_file(genome.id, size, quality)),
-        settings_dir=settings_dir, text=scene_text(genome, quality), size=size, quality=quality,
+        settings_dir=settings_dir, text=export_text(layout, genome, quality), size=size, quality=quality,
         timeout=settings.timeout, threads=threads, retries=settings.retries, sandbox=settings.sandbox)
         for genome in genomes]
+
+
+def export_text(layout: Layout, genome: Genome, quality: str) -> str:
+    """An exported picture's scene: bounded by its terrain's measured slopes when its generation's
+    render measured them (render/slopes.py), else by the envelope."""
+    values = scene_values(genome, quality)
+    return render_template(TEMPLATE_NAME, with_slopes(genome, values, bound_slopes(layout, genome, values), quality))
 
 
 def check_export_settings(settings: RenderSettings) -> None:
