@@ -148,3 +148,44 @@ def test_kept_slopes_are_read_by_their_key(tmp_path: Path) -> None:
     assert job.text == scene.scene_text(genome, "draft")
     # a twin of another id reads the same slopes; explorer's genomes are never measured
     assert not slopes.measured(random_genomes(load_profile("explorer"), 0, 1, seed=3)[0])
+
+
+def test_only_new_pictures_are_measured(tmp_path: Path) -> None:
+    """A genome whose picture exists (rendered before, or ranked) keeps the bound it was rendered
+    with; one whose slopes are kept is not measured again. Nothing here runs POV-Ray."""
+    layout = Layout(tmp_path)
+    genomes = random_genomes(load_profile("landscape"), 0, 2, seed=3)
+    explorer = random_genomes(load_profile("explorer"), 0, 1, seed=3)[0].derive("g0000-02", [0] * 26, genomes[0].origin)
+    layout.render_dir(0).mkdir(parents=True)
+    (layout.render_dir(0) / "1-g0000-00.png").write_bytes(b"")  # ranked by a person
+    values = scene.scene_values(genomes[1], "draft")
+    kept = layout.slopes_file(slopes.slopes_key(values))
+    kept.parent.mkdir(parents=True)
+    kept.write_text(json.dumps({"format": slopes.SLOPES_FORMAT, "slopes": [0.1] * 5}))
+    assert measure_slopes(layout, [*genomes, explorer], RenderSettings(size=(48, 36))) == 0
+    assert not layout.slopes_work_file("g0000-00", ".pov").exists()
+
+
+@pytest.mark.povray
+def test_a_render_measures_once_and_an_up_to_date_one_never(tmp_path: Path) -> None:
+    from terravolve.model.genome_xml import write_genome
+    from terravolve.render.generation import render_generation
+    from terravolve.render.manifest import RenderStatus
+
+    layout = Layout(tmp_path)
+    genomes = random_genomes(load_profile("landscape"), 0, 2, seed=5)
+    for genome in genomes:
+        write_genome(genome, layout.generation_dir(0))
+    settings = RenderSettings(size=(48, 36))
+    summary = render_generation(layout, 0, settings=settings, progress=False)
+    assert summary.failed == []
+    for genome in genomes:
+        kept = slopes.cached_slopes(layout, scene.scene_values(genome, "draft"))
+        assert kept is not None and all(0 < s < slopes.SLOPE_FULL for s in kept)
+        # the picture was rendered with its own bound
+        text = layout.scene_file(genome.id).read_text(encoding="utf-8")
+        assert text == scene.scene_text(genome, "draft", kept)
+    maps = {p: p.stat().st_mtime_ns for p in (layout.slopes_work_file(g.id, ".key") for g in genomes)}
+    again = render_generation(layout, 0, settings=settings, progress=False)
+    assert {r.status for r in again.records} == {RenderStatus.CACHED}
+    assert {p: p.stat().st_mtime_ns for p in maps} == maps
