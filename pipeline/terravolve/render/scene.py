@@ -142,11 +142,12 @@ PEAK_MARGIN = 1.02           # the sampled maxima are on a grid: room for peaks 
 #: are about 530 m apart, and maps of 130 m found up to 1.21 times their slopes).
 #: bench/gradients.py --slopes (10 genomes of landscape and experiment1, draft) found the
 #: steepest slope along the rays needing up to 0.94 of the map's slope at 160 x 120 and 1.06
-#: at 320 x 240 (the far slice; the near ones 0.69 and less); these leave 10 % or more above
-#: them. test_slope_bound_holds_the_steepest_slope proves it.
+#: at 320 x 240 (the far slice; the near ones 0.69 and less), the proof's 16 genomes up to
+#: 1.12 at 160 x 120; these leave 10 % or more above them.
+#: test_slope_bound_holds_the_steepest_slope proves it.
 SLOPE_MARGIN = 1.45
-SLOPE_MARGIN_BASE = 1.05
-SLOPE_MARGIN_PER_DOUBLING = 0.12
+SLOPE_MARGIN_BASE = 1.25
+SLOPE_MARGIN_PER_DOUBLING = 0.06
 SLOPE_MARGIN_RAYS = 320
 #: Objects are written in metres and scaled by this into kilometres: POV-Ray
 #: tests an object whose bounding box holds more than about 2e10 cubic units
