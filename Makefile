@@ -102,7 +102,7 @@ FAST_TESTS = not povray and not browser and not slow and not cluster and not slu
 CHECK_WORKERS ?= 2
 
 check: lint  ## The fast loop: lint, types, contracts, and the tests needing no POV-Ray or browser
-	$(BIN)/python -m pytest -q -n $(CHECK_WORKERS) -m "$(FAST_TESTS)"
+	$(BIN)/python -m pytest -q -n $(CHECK_WORKERS) --dist loadgroup -m "$(FAST_TESTS)"
 
 test: setup chromium ffmpeg $(if $(SLURM),slurm)  ## Lint, type-check and run the whole test suite (SLURM=1: with Slurm)
 	@$(MAKE) -s --no-print-directory lint

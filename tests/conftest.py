@@ -81,7 +81,11 @@ def own_run(reported_run: Layout, tmp_path: Path) -> Layout:
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     """A test given a browser (the studio's ``browser`` fixture) opens pages in Chromium: marked
-    ``browser``, so that ``make check`` can leave it out."""
+    ``browser``, so that ``make check`` can leave it out; the tests of the reported run share a
+    pytest-xdist group, so one worker makes it."""
     for item in items:
         if "browser" in getattr(item, "fixturenames", ()):
             item.add_marker(pytest.mark.browser)
+        if "reported_run" in getattr(item, "fixturenames", ()):
+            # one worker of `make check` (--dist loadgroup) makes the session's reported run, not each
+            item.add_marker(pytest.mark.xdist_group("reported_run"))

@@ -10,6 +10,7 @@ import random
 import shutil
 from pathlib import Path
 
+import pytest
 from click.testing import CliRunner
 
 from terravolve.cli import cli
@@ -38,6 +39,7 @@ def _replace(path: Path, kind: str, folder: Path, rng: random.Random) -> None:
         path.mkdir()
 
 
+@pytest.mark.slow  # every run file under every command that reads it: about 25 s
 def test_every_file_replaced_by_what_it_should_not_be_ends_on_one_line(scored_run: Layout,
                                                                          tmp_path: Path) -> None:
     rng = random.Random(13)

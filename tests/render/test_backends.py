@@ -35,7 +35,8 @@ def _square(n: int) -> int:
     return n * n
 
 
-@pytest.mark.parametrize("name", sorted(BACKENDS))
+@pytest.mark.parametrize("name", [pytest.param(name, marks=[pytest.mark.cluster] if name == "dask" else [])
+                                  for name in sorted(BACKENDS)])  # a local Dask cluster: 10-25 s to start
 def test_every_backend_maps_all_jobs(name: str) -> None:
     results = list(BACKENDS[name](_square, range(6), 2, BackendOptions()))
     squares = [r for r in results if isinstance(r, int)]

@@ -109,6 +109,7 @@ def test_a_failed_write_leaves_the_old_output_whole(own_run: Layout, monkeypatch
     assert not [p for p in own_run.report_dir.iterdir() if p.name.startswith(".")]
 
 
+@pytest.mark.slow  # two report runs of their own, with the taste model fitted: about 20 s
 def test_a_run_ranked_by_a_person_gets_the_agreement_plot(tmp_path: Path) -> None:
     from terravolve.core.images import image_size
     from terravolve.report.build import write_report
