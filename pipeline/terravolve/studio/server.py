@@ -5,6 +5,7 @@ from __future__ import annotations
 import errno
 import ipaddress
 import secrets
+import signal
 import socket
 import threading
 import webbrowser
@@ -131,12 +132,32 @@ def serve(layout: Layout, *, host: str = LOOPBACK, port: int = DEFAULT_PORT, ope
     echo(url if quiet else f"the studio of {layout.root.resolve()} is at {url}")
     if open_browser:
         webbrowser.open(url)
+    previous = _exit_on_sigterm()
     try:
         server.run(sockets=[sock])
     finally:
         sock.close()
         app.state.breeder.stop()
         end_render_workers()
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _terminated(signum: int, frame: object) -> None:
+    raise SystemExit(128 + signum)
+
+
+def _exit_on_sigterm() -> Any:
+    """Make SIGTERM end the studio as an exit that runs its clean-up, and return the handler it
+    replaced (None off the main thread, where no handler can be set).
+
+    uvicorn shuts down gracefully on SIGTERM, then restores the handler it found and raises the
+    signal again: with the default one, the process died there, before its render workers were
+    ended (loky's resource tracker then warned of leaked semaphores and folders).
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    return signal.signal(signal.SIGTERM, _terminated)
 
 
 def end_render_workers() -> None:
