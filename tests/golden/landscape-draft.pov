@@ -238,7 +238,9 @@ fog {
 // -1000 m and +600 m, and a ridged multifractal of the given height whose
 // weight grows with distance from the camera and varies across the view.
 // f_ridged_mf caches its octave weights from its first call, so H and the
-// lacunarity stay fixed here and ruggedness goes through the gain instead.
+// lacunarity stay fixed here and ruggedness goes through the gain instead (at most
+// 1.3: a higher gain puts the fine octaves in the valleys too, round humps with
+// V-shaped notches between them). Its field is warped by two sines, so the ridges wind.
 // The noises are called directly (not through declared functions): each
 // function call costs, and this one runs for every step of every ray.
 // Short of where the mountains begin the height is the lowland's alone: select()
@@ -257,8 +259,10 @@ fog {
     * pow(min(1, (z - 5000)/25000), 2)*(3 - 2*min(1, (z - 5000)/25000))
     * (0.25 + (1 - 0.25)
        * min(1, f_noise3d((x + 45929.4)*0.000025 + 17.3, 0, (z + 27200)*0.000025 + 4.1)/0.84))
-    * Profile(f_ridged_mf((x + 45929.4)*0.0000416667, 0, (z + 27200)*0.0000416667, 0.9, 2.1, 5, 1.0, 1.69608, 2)
-              /2.04))
+    * Profile(f_ridged_mf(((x + 45929.4) + 1000*sin((z + 27200)*0.000261799 + 1.3))*0.0000416667, 0,
+                          ((z + 27200) + 1000*sin((x + 45929.4)*0.000261799 + 0.4))*0.0000416667,
+                          0.9, 2.1, 5, 1.0, 0.934902, 2)
+              /1.93928))
 }
 
 // Each ground colour varies around the gene's colour over patches of a few
@@ -462,15 +466,15 @@ fog {
 // its steepest slope above the highest sample.
 #declare StandInReach = sqrt(pow(StandInColumnStep/2, 2) + pow(StandInRowStep/2 + 100, 2));
 #declare StandIn1 = StandInPart(0, StandInRow(5000))
-#declare TerrainTop1 = min(601.391, max_extent(StandIn1).y*1000 + 165 + 0.141074*StandInReach + 1);
+#declare TerrainTop1 = min(601.391, max_extent(StandIn1).y*1000 + 165 + 0.141096*StandInReach + 1);
 #declare StandIn2 = StandInPart(StandInRow(5000), StandInRow(10000))
-#declare TerrainTop2 = min(1481.21, max_extent(StandIn2).y*1000 + 165 + 0.634984*StandInReach + 1);
+#declare TerrainTop2 = min(1481.21, max_extent(StandIn2).y*1000 + 165 + 0.684611*StandInReach + 1);
 #declare StandIn3 = StandInPart(StandInRow(10000), StandInRow(17500))
-#declare TerrainTop3 = min(4729.96, max_extent(StandIn3).y*1000 + 165 + 1.503*StandInReach + 1);
+#declare TerrainTop3 = min(4729.96, max_extent(StandIn3).y*1000 + 165 + 1.73579*StandInReach + 1);
 #declare StandIn4 = StandInPart(StandInRow(17500), StandInRow(30100))
-#declare TerrainTop4 = min(8761, max_extent(StandIn4).y*1000 + 165 + 2.02896*StandInReach + 1);
+#declare TerrainTop4 = min(8761, max_extent(StandIn4).y*1000 + 165 + 2.46567*StandInReach + 1);
 #declare StandIn5 = StandInPart(StandInRow(30100), StandInRows - 1)
-#declare TerrainTop5 = min(8761, max_extent(StandIn5).y*1000 + 165 + 2.55004*StandInReach + 1);
+#declare TerrainTop5 = min(8761, max_extent(StandIn5).y*1000 + 165 + 2.58338*StandInReach + 1);
 
 // The terrain the camera sees, in slices from near to far: one function, but
 // each slice has its own tight box and max_gradient (the mountains, and so the
@@ -489,7 +493,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, -z*1000)*0.001 }
   contained_by { box { <-110, -0.164745, -5.1>, <110, TerrainTop1*0.001, 0> } }
-  max_gradient CameraSteepness + 0.0846446
+  max_gradient CameraSteepness + 0.0846578
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -508,7 +512,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, -z*1000)*0.001 }
   contained_by { box { <-110, -0.164745, -10.1>, <110, TerrainTop2*0.001, -4.9> } }
-  max_gradient CameraSteepness + 0.222244
+  max_gradient CameraSteepness + 0.191691
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -527,7 +531,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, -z*1000)*0.001 }
   contained_by { box { <-110, -0.164745, -17.6>, <110, TerrainTop3*0.001, -9.9> } }
-  max_gradient CameraSteepness + 0.856708
+  max_gradient CameraSteepness + 0.791521
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -546,7 +550,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, -z*1000)*0.001 }
   contained_by { box { <-110, -0.164745, -30.2>, <110, TerrainTop4*0.001, -17.4> } }
-  max_gradient CameraSteepness + 1.58259
+  max_gradient CameraSteepness + 1.53858
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -565,7 +569,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, -z*1000)*0.001 }
   contained_by { box { <-110, -0.164745, -140>, <110, TerrainTop5*0.001, -30> } }
-  max_gradient CameraSteepness + 2.55004
+  max_gradient CameraSteepness + 2.58338
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box

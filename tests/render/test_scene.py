@@ -302,8 +302,8 @@ def test_the_extra_terrain_genes_reach_the_ridged_multifractal() -> None:
     assert values["ridge_maximum"] == format_number(scene.ridge_bound(shape.gain, 0.5, 8))
     assert shape.detail > 2 and shape.fine > 2  # steeper, finer: wider bounds, a lower stand-in
     text = scene_text(genome)
-    assert f"{values['field_x']}*{values['ridge_frequency']}, 0, {values['field_z']}*" in text
-    assert ", 0.5, 2.1, 8, 1.0, " in text
+    assert f"f_ridged_mf(({values['field_x']} + {values['warp_shift']}*sin({values['field_z']}*" in text
+    assert "0.5, 2.1, 8, 1.0, " in text
 
 
 def test_the_camera_heading_turns_the_field_and_the_sun() -> None:

@@ -122,7 +122,12 @@ JITTER_LENGTHS = (1300.0, 430.0)   # metres: the band noise's two octaves
 #: 0.52 while its bound held the linear ramp's slope (its box reaches 100 m past where the
 #: mountains began); the smoothstep ramp starts flat, so its bound lost that part, and its
 #: lowland reached 0.92 of 0.52 x the envelope (test_max_gradient_bounds_the_steepest_slope).
-SLICE_MARGINS: tuple[tuple[float, float], ...] = ((0.6, 0.0), (0.35, 0.0), (0.35, 0.55), (0.5, 0.7), (1.35, 0.0))
+#: Since the ridges' gain stays at 1.3 or less (RIDGE_GAINS) and they are warped (the envelope
+#: times WARP_STRETCH), bench/gradients.py (36 random genomes of landscape and experiment1 at
+#: 160 x 120) found at most 0.50, 0.11, 0.32, 0.46 and 0.71 of the envelope in the five slices
+#: (0.83, 0.31, 0.53, 0.45 and 0.53 of the margins then: 0.6, 0.35, 0.35 + 0.55, 0.5 + 0.7,
+#: 1.35); the margins beyond the near slice are 0.8 of those.
+SLICE_MARGINS: tuple[tuple[float, float], ...] = ((0.6, 0.0), (0.28, 0.0), (0.28, 0.44), (0.4, 0.56), (1.1, 0.0))
 MARGIN_RELIEF = 20000.0      # metres: the highest terrain_height of the profiles
 #: With extra genes the near slices' bound is not loose: a camera looking down from 4 km
 #: at another part of the field meets the mountains' ramp and slopes together (explorer
@@ -174,6 +179,16 @@ HAZE_FORWARD = 0.4
 # ---- the extra genes (genes.EXTRA_GENES), when a profile has them ----------
 #: The ridged multifractal's H and lacunarity without the terrain_roughness gene.
 RIDGE_H = 0.9
+#: The ridged multifractal's gain at terrain_spikes 0 and 1 (ridge_gain).
+RIDGE_GAINS = (0.6, 1.3)
+#: The ridges' domain warp: the field's coordinates are shifted by up to WARP_SHIFT metres,
+#: each by a sine of the other of WARP_LENGTH metres (a noise would cost a seventh more
+#: of the mountains' height), so the ridges wind instead of running in straight creases.
+WARP_SHIFT = 1000.0
+WARP_LENGTH = 24000.0
+#: How much steeper the warp can make the ridges: a coordinate changes by up to 1 + its
+#: shift's slope per metre.
+WARP_STRETCH = 1.0 + 2.0 * math.pi * WARP_SHIFT / WARP_LENGTH
 RIDGE_LACUNARITY = 2.1
 #: terrain_seed: one unit moves the field this far (metres east, north), more than the
 #: view spans, so each seed is another landscape; the noise lattice repeats only after
@@ -257,8 +272,14 @@ def sun_direction(elevation: float, heading: float) -> tuple[float, float, float
 
 
 def ridge_gain(spikes: float) -> float:
-    """The ridged multifractal's gain: how much fine octaves break up the ridges."""
-    return 0.5 + 2.5 * _clamp(spikes, 0.0, 1.0)
+    """The ridged multifractal's gain: how much fine octaves break up the ridges.
+
+    f_ridged_mf weights each octave by gain x the octave before's signal (at most 1): at a
+    gain of 1 or less the fine octaves lie on the crests and fade into the valleys (sharp
+    crests, smooth valley floors, as in real ranges); above about 1.5 they are at full
+    strength everywhere, and their sum is round humps with V-shaped notches between them.
+    """
+    return RIDGE_GAINS[0] + (RIDGE_GAINS[1] - RIDGE_GAINS[0]) * _clamp(spikes, 0.0, 1.0)
 
 
 def peak_sharpness(spikes: float) -> float:
@@ -462,7 +483,7 @@ def slope_bound(terrain_height: float, spikes: float, *, z_near: float = TERRAIN
     relief = max(terrain_height, 0.0)
     per_relief = 2.5 + 4.0 * math.sqrt(s)  # |grad height| x TERRAIN_SCALE / relief
     lowland = 2.0 * LOWLAND_RELIEF / TERRAIN_SCALE
-    steepest = relief * per_relief * detail / TERRAIN_SCALE
+    steepest = relief * per_relief * detail * WARP_STRETCH / TERRAIN_SCALE
     if z_far <= MOUNTAIN_START or z_near >= MOUNTAIN_START + MOUNTAIN_RAMP:
         mountains = mountain_weight(z_far) * steepest
     else:
@@ -705,6 +726,8 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "lowland_frequency": f(2.0 / TERRAIN_SCALE),
         "range_frequency": f(0.6 / TERRAIN_SCALE),
         "ridge_frequency": f(1.0 / TERRAIN_SCALE),
+        "warp_shift": f(WARP_SHIFT),
+        "warp_frequency": f(2.0 * math.pi / WARP_LENGTH),
         "ridge_h": f(shape.h),
         "ridge_lacunarity": f(RIDGE_LACUNARITY),
         "octaves": str(shape.octaves),
