@@ -12,8 +12,8 @@ from dataclasses import replace
 from pathlib import Path
 
 from terravolve.core import atomic
-from terravolve.core.errors import InputError, LayoutError, SettingsError
-from terravolve.core.paths import KEY_SUFFIX, LOG_SUFFIX, Layout, output_path
+from terravolve.core.errors import InputError, LayoutError, SettingsError, TerravolveError
+from terravolve.core.paths import KEY_SUFFIX, LOG_SUFFIX, PICTURE_SUFFIX, PREVIEW_SUFFIX, Layout, output_path
 from terravolve.core.png import is_whole_png
 from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome
@@ -30,7 +30,7 @@ from terravolve.render.job import (
 )
 from terravolve.render.manifest import ManifestEntry, RenderStatus, read_render_manifest, write_render_manifest
 from terravolve.render.sandbox import remove_abandoned, require_sandbox
-from terravolve.render.scene import write_scene
+from terravolve.render.scene import scene_values, with_slopes, write_scene
 from terravolve.render.settings import (
     DEFAULT_RETRIES,
     DEFAULT_SIZE,
@@ -41,19 +41,25 @@ from terravolve.render.settings import (
     size_problem,
 )
 from terravolve.render.shard import Shard, ShardRow, read_shard_manifests, select, write_shard_manifest
+from terravolve.render.slopes import SlopeMap, bound_slopes, cached_slopes, keep_slopes, measured, slope_map
 
 
 def plan_jobs(layout: Layout, genomes: Iterable[Genome], *, size: tuple[int, int] = DEFAULT_SIZE,
               quality: str = Quality.DRAFT, timeout: float | None = None, threads: int = 1,
               retries: int = DEFAULT_RETRIES, sandbox: bool = True) -> list[RenderJob]:
-    """Write the scenes (from the genomes, always) and POV-Ray's settings; one job per genome, absolute paths."""
+    """Write the scenes (from the genomes, always) and POV-Ray's settings; one job per genome, absolute paths.
+
+    A genome whose terrain's slopes were measured (measure_slopes) is bounded by them.
+    """
     quality_of(quality)
     problem = size_problem(size)
     if problem is not None:
         raise SettingsError(problem)
     jobs = []
     for genome in genomes:
-        scene, text = write_scene(layout, genome, quality)
+        values = scene_values(genome, quality)
+        slopes = bound_slopes(layout, genome, values)
+        scene, text = write_scene(layout, genome, quality, with_slopes(genome, values, slopes, quality))
         generation = genome.generation
         settings_dir = layout.povray_dir(generation).resolve()
         work = layout.work_dir(generation).resolve()
@@ -288,10 +294,33 @@ def preview_jobs(layout: Layout, jobs: Iterable[RenderJob]) -> list[RenderJob]:
 
 
 def remove_previews(layout: Layout, generation: int, ids: Iterable[str] | None = None) -> None:
-    """Remove the previews of ``ids`` (None: every preview of the generation)."""
-    paths = layout.preview_files(generation) if ids is None else [layout.preview_file(gid) for gid in ids]
-    for path in paths:
+    """Remove the previews of ``ids`` (None: every preview of the generation), under any name.
+
+    A preview a person renamed with a rank (``1-g0003-07.preview.png``, ranking it in a file
+    manager) hands its name to its picture when the picture is written as ``<id>.png``: the
+    picture becomes ``1-g0003-07.png`` (unless that name is taken), with the tags and rating the
+    person gave the preview, so the ranking is kept.
+    """
+    wanted = None if ids is None else set(ids)
+    for path, (rank, gid) in layout.preview_files(generation).items():
+        if wanted is not None and gid not in wanted:
+            continue
+        if rank is not None:
+            _hand_rank_to_picture(path, layout.picture_file(gid))
         path.unlink(missing_ok=True)
+
+
+def _hand_rank_to_picture(preview: Path, picture: Path) -> None:
+    """Give ``picture`` (``<id>.png``) the renamed preview's name and its user attributes."""
+    target = picture.with_name(preview.name.removesuffix(PREVIEW_SUFFIX) + PICTURE_SUFFIX)
+    if not picture.is_file() or picture.is_symlink() or os.path.lexists(target):
+        return
+    attributes = atomic.user_attributes(preview)
+    try:
+        atomic.set_user_attributes(picture, attributes)
+        os.rename(picture, target)
+    except (OSError, TerravolveError):  # a read-only folder: the ranking stays the person's to redo
+        pass
 
 
 def render_previews(layout: Layout, jobs: list[RenderJob], settings: RenderSettings,
@@ -307,6 +336,35 @@ def render_previews(layout: Layout, jobs: list[RenderJob], settings: RenderSetti
 
     run_jobs(previews, n_jobs=settings.jobs, backend=settings.backend, progress=False, on_record=shown,
              options=settings.options, label="preview")
+
+
+def measure_slopes(layout: Layout, genomes: Iterable[Genome], settings: RenderSettings) -> int:
+    """Measure the slopes of the genomes' terrains that have no picture yet and none measured
+    (render/slopes.py), their slope maps rendered on the backend; how many were measured.
+
+    A map that fails measures nothing: its genome keeps the envelope's bound.
+    """
+    maps: list[SlopeMap] = []
+    keys = set()
+    pictures: dict[int, dict[str, Path]] = {}
+    for genome in genomes:
+        if genome.generation not in pictures:
+            pictures[genome.generation] = layout.pictures_by_id(genome.generation)
+        if not measured(genome) or genome.id in pictures[genome.generation]:
+            continue
+        values = scene_values(genome, Quality.DRAFT)
+        if cached_slopes(layout, values) is not None:
+            continue
+        found = slope_map(layout, genome, values, sandbox=settings.sandbox, timeout=settings.timeout)
+        if found.key not in keys:  # twins: one map
+            keys.add(found.key)
+            maps.append(found)
+    if not maps:
+        return 0
+    by_id = {m.job.id: m for m in maps}
+    summary = run_jobs([m.job for m in maps], n_jobs=settings.jobs, backend=settings.backend, progress=False,
+                       options=settings.options, label="slopes", batch_pixels=0)
+    return sum(1 for record in summary.records if record.ok and keep_slopes(layout, by_id[record.id]) is not None)
 
 
 def generation_genomes(layout: Layout, generation: int) -> list[Genome]:
@@ -373,10 +431,19 @@ def render_generation(layout: Layout, generation: int, *, settings: RenderSettin
     """
     atomic.remove_stale_temporaries(layout.genomes_dir)  # a killed breed's staged generation
     genomes = generation_genomes(layout, generation)
-    planned = plan_jobs(layout, genomes, size=settings.size, quality=settings.quality, timeout=settings.timeout,
-                        retries=settings.retries, sandbox=settings.sandbox)
+
+    def plan(chosen: list[Genome]) -> list[RenderJob]:
+        return plan_jobs(layout, chosen, size=settings.size, quality=settings.quality, timeout=settings.timeout,
+                         retries=settings.retries, sandbox=settings.sandbox)
+
+    planned = plan(genomes)
     if shard is not None:
         planned = [job for group in select(group_identical(planned), shard) for job in group]
+    # the new pictures' terrains measured first, so they render with their own bound
+    ids = {job.id for job in planned}
+    chosen = [genome for genome in genomes if genome.id in ids]
+    if measure_slopes(layout, chosen, settings):
+        planned = plan(chosen)
     kept, planned = adopt_renamed_pictures(layout, generation, planned)
     if never_replace:
         refuse_replacing(layout, generation, planned, settings)
