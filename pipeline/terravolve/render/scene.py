@@ -169,6 +169,25 @@ MARGIN_RELIEF = 20000.0      # metres: the highest terrain_height of the profile
 #: (or the margin above, where that is larger).
 EXTRA_SLICE_MARGINS: tuple[float, ...] = (1.0, 1.0, 1.0, 0.9, 1.35)
 PEAK_MARGIN = 1.02           # the sampled maxima are on a grid: room for peaks between
+#: The per-genome bound (render/slopes.py): a slice's max_gradient from the genome's own
+#: terrain, the steepest camera ray that can enter the slice's box (ray_steepness) plus a
+#: margin times the steepest radial slope (towards or away from the camera: the only direction
+#: a camera ray crosses a point of the ground in) that the genome's slope map sampled in the
+#: slice. The rays of a picture meet only some of the ground's slopes, the more of the
+#: steepest the finer they are: the margin grows by SLOPE_MARGIN_PER_DOUBLING per doubling of
+#: the rays across the view (image_width x 2^aa_depth: the anti-aliasing's rays are where
+#: pixels differ, at the ridges) from SLOPE_MARGIN_BASE at SLOPE_MARGIN_RAYS (a 160 x 120
+#: draft), up to SLOPE_MARGIN (the ground's steepest slope wherever it is: the map's samples
+#: are about 530 m apart, and maps of 130 m found up to 1.21 times their slopes).
+#: bench/gradients.py --slopes (10 genomes of landscape and experiment1, draft) found the
+#: steepest slope along the rays needing up to 0.94 of the map's slope at 160 x 120 and 1.06
+#: at 320 x 240 (the far slice; the near ones 0.69 and less), the proof's 16 genomes up to
+#: 1.12 at 160 x 120; these leave 10 % or more above them.
+#: test_slope_bound_holds_the_steepest_slope proves it.
+SLOPE_MARGIN = 1.45
+SLOPE_MARGIN_BASE = 1.25
+SLOPE_MARGIN_PER_DOUBLING = 0.06
+SLOPE_MARGIN_RAYS = 320
 #: Objects are written in metres and scaled by this into kilometres: POV-Ray
 #: tests an object whose bounding box holds more than about 2e10 cubic units
 #: against every ray, as if it were infinite (measured: a 1.6e10 box is culled
@@ -192,23 +211,50 @@ CLOUD_SHADE_REACH = 4000.0
 #: surface (it was 0.25 of the sky's colour), the sky's dome as a shadowless light from
 #: above (tilted this much towards the sun, where the sky is brightest) and its strength
 #: over the sky's colour, and the bounce light from low (this elevation, sin) opposite the
-#: sun, its strength over the sun's light.
+#: sun, its strength over the sun's light. The dome's colour is the sky's average, bluer
+#: than its horizon: at a low sun the horizon glows orange around the sun, but most of the
+#: dome is still blue.
 AMBIENT = 0.07
+#: The sun's strength at the horizon and high up (before 0.2 x the sine of its elevation): a
+#: low sun still lights the slopes turned to it warmly against the sky's blue in the shadows
+#: (it was 0.35 at the horizon, and a low sun's landscape was one dull blue-grey).
+SUN_LOW = 0.6
+SUN_HIGH = 1.3
 SKY_LIGHT = 0.34
 SKY_LIGHT_TILT = 0.35
 BOUNCE_LIGHT = 0.16
 BOUNCE_ELEVATION = 0.3
-#: Aerial perspective (metres; see the template): the air (a filtering fog, this share of
-#: it filtering) and the low whitish haze over the lowland.
+#: The sky's dome, seen as a light: its colour under a high sun and at the horizon's sun.
+DOME_DAY = (0.28, 0.40, 0.70)
+DOME_DUSK = (0.30, 0.34, 0.56)
+#: Back light (the sun ahead of the camera): the slopes the camera sees face away from
+#: the sun, so the sky behind the camera (blue, brightest near the horizon) lights them, as
+#: Terragen's "reverse light" does: the bounce light gains this much of the dome's colour
+#: times how far ahead the sun stands (the cosine of its heading off the view, 0 from the side on).
+BACK_FILL = 0.8
+#: Aerial perspective (metres; see the template): one filtering fog thinning with height
+#: (this share of it filtering), so the far ground turns blue and darker, not grey. Its
+#: colour is the air's own (Rayleigh blue; under a low sun dimmer and a little violet),
+#: whitened by the dust and water of the low air (this share of grey), and towards the
+#: sun's hue at full brightness when the camera looks into a low sun (the light the air
+#: scatters forwards: HAZE_FORWARD straight at a sun on the horizon, less as it climbs or
+#: stands to the side, none behind the camera). There was a second, whitish fog over the
+#: lowland: where a ray crosses the most low air (the far ground just under the horizon)
+#: POV-Ray's two fogs together came out brighter than either, a white line under the sky.
 AIR_DISTANCE = 150000.0
-AIR_ALTITUDE = 4000.0
+AIR_ALTITUDE = 3000.0
 AIR_FILTER = 0.15
-LOW_HAZE_DISTANCE = 120000.0
-LOW_HAZE_OFFSET = -200.0
-LOW_HAZE_ALTITUDE = 700.0
-#: How far the haze's colour turns to the sun's when the camera looks straight at a sun on
-#: the horizon (less as the sun climbs or stands to the side; none behind the camera).
+AIR_DAY = (0.50, 0.63, 0.86)
+AIR_DUSK = (0.42, 0.42, 0.58)
+AIR_WHITE = 0.25
 HAZE_FORWARD = 0.4
+#: The glow around the sun: a broad soft halo (a low power of the cosine to the sun) and a
+#: tighter aureole, each the share of the sky it turns to the glow's colour at the sun, so a low sun brightens a wide
+#: part of the sky instead of one hot point (which the water mirrors as a white column).
+HALO_POWER = 5.0
+HALO = 0.35
+AUREOLE_POWER = (24.0, 90.0)   # under a low sun, under a high one
+AUREOLE = 0.75
 
 # ---- the extra genes (genes.EXTRA_GENES), when a profile has them ----------
 #: The ridged multifractal's H and lacunarity without the terrain_roughness gene.
@@ -544,9 +590,43 @@ def slice_margins(terrain_height: float, extra_genes: bool = False) -> tuple[flo
     return margins
 
 
+def ray_steepness(camera_altitude: float, bottom: float, top: float, near: float) -> float:
+    """The steepest |d_y| (of a unit direction) of a camera ray that can enter a slice's box.
+
+    The camera stands at <0, camera_altitude, 0>; the box lies ``near`` metres or more ahead,
+    between ``bottom`` and ``top``: a ray that reaches it climbs or falls at most
+    (the larger height difference) over ``near`` per metre it goes across.
+    """
+    if near <= 0.0:
+        return 1.0
+    slope = max(camera_altitude - bottom, top - camera_altitude, 0.0) / near
+    return slope / math.sqrt(1.0 + slope * slope)
+
+
+def slope_margin(width: int, aa_depth: int) -> float:
+    """The per-genome bound's margin over the measured slope in a picture ``width`` pixels wide,
+    anti-aliased ``aa_depth`` deep (0: not at all): what the template works out (slope_margin_text)."""
+    rays = width * 2 ** aa_depth / SLOPE_MARGIN_RAYS
+    return min(SLOPE_MARGIN, SLOPE_MARGIN_BASE + SLOPE_MARGIN_PER_DOUBLING * max(0.0, math.log2(rays)))
+
+
+def slope_margin_text(aa_depth: int) -> str:
+    """slope_margin as POV-Ray works it out from the picture's width (image_width)."""
+    f = format_number
+    return (f"min({f(SLOPE_MARGIN)}, {f(SLOPE_MARGIN_BASE)} + {f(SLOPE_MARGIN_PER_DOUBLING)}"
+            f"*max(0, log(image_width*{2 ** aa_depth}/{SLOPE_MARGIN_RAYS})/log(2)))")
+
+
 def terrain_slices(terrain_height: float, spikes: float, *, water_level: float = LOWLAND_BASE,
-                   detail: float = 1.0, margins: tuple[float, ...] | None = None) -> list[dict[str, str]]:
+                   detail: float = 1.0, margins: tuple[float, ...] | None = None,
+                   slopes: Sequence[float] | None = None, camera_altitude: float = CAMERA_ALTITUDE,
+                   aa_depth: int = 3) -> list[dict[str, str]]:
     """Box corners, max_gradient and top's bounds of each terrain slice, formatted for the template.
+
+    With ``slopes`` (a genome's steepest radial slope in each slice, render/slopes.py) each
+    slice's max_gradient is also held under the per-genome bound, ray_steepness (at most the
+    picture's CameraSteepness) + slope_margin x its slope (for pictures anti-aliased
+    ``aa_depth`` deep), when that is the lower one.
 
     The boxes stop just under the water: the water is opaque, so rays that
     hit it need not search the drowned terrain behind it. ``top`` is the
@@ -558,8 +638,10 @@ def terrain_slices(terrain_height: float, spikes: float, *, water_level: float =
     relief = max(terrain_height, 0.0)
     if margins is None:
         margins = slice_margins(relief)
+    if slopes is not None and len(slopes) != len(SLICE_EDGES) - 1:
+        raise ValueError(f"{len(slopes)} slopes for {len(SLICE_EDGES) - 1} terrain slices")
     slices = []
-    for (edge, next_edge), margin in zip(pairwise(SLICE_EDGES), margins, strict=True):
+    for k, ((edge, next_edge), margin) in enumerate(zip(pairwise(SLICE_EDGES), margins, strict=True)):
         # neighbours overlap: a ray that meets the ground right at an edge is
         # then found by the nearer slice, never as the face of the farther box
         near = max(SLICE_EDGES[0], edge - SLICE_OVERLAP)
@@ -576,6 +658,9 @@ def terrain_slices(terrain_height: float, spikes: float, *, water_level: float =
             "terrain_gradient": format_number(terrain_gradient(relief, spikes, near, far, margin, detail=detail)),
             "top": format_number(top),
             "top_slope": format_number(max(1.0, margin) * envelope),
+            # the per-genome bound's parts ("": none, the envelope's bound alone)
+            "ray_steepness": "" if slopes is None else format_number(ray_steepness(camera_altitude, bottom, top, near)),
+            "slope_gradient": "" if slopes is None else f"{format_number(slopes[k])}*{slope_margin_text(aa_depth)}",
         })
     return slices
 
@@ -651,15 +736,37 @@ def terrain_bounds(terrain_height: float) -> tuple[float, float]:
     return LOWLAND_BASE - 1.0, LOWLAND_BASE + LOWLAND_RELIEF + relief * PEAK_MARGIN + 1.0
 
 
-def scene_values(genome: Genome, quality: str) -> dict[str, object]:
-    """Every number the template needs, formatted, from a genome's decoded values."""
+def genome_slices(genome: Genome, slopes: Sequence[float] | None = None,
+                  quality: str = Quality.FINAL) -> list[dict[str, str]]:
+    """A genome's terrain slices (terrain_slices), bounded by its measured ``slopes`` if any (with
+    the margin of the quality's anti-aliasing)."""
+    v = genome.values
+    height = max(v["terrain_height"], 1.0)
+    return terrain_slices(height, v["terrain_spikes"], water_level=v["water_level"],
+                          detail=terrain_shape(v).detail, margins=slice_margins(height, bool(genome.extra_genes)),
+                          slopes=slopes, camera_altitude=camera_view(v).altitude,
+                          aa_depth=PRESETS[quality_of(quality)].aa_depth)
+
+
+def with_slopes(genome: Genome, values: Mapping[str, object], slopes: Sequence[float] | None,
+                quality: str) -> dict[str, object]:
+    """``scene_values(genome, quality)`` made ``scene_values(genome, quality, slopes)``, the rest not worked out again."""
+    return dict(values) if slopes is None else {**values, "terrain_slices": genome_slices(genome, slopes, quality)}
+
+
+def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = None) -> dict[str, object]:
+    """Every number the template needs, formatted, from a genome's decoded values.
+
+    ``slopes``: the genome's measured slopes (render/slopes.py), which bound each terrain
+    slice's search tighter (terrain_slices); None, the envelope's bound alone.
+    """
     quality_of(quality)  # the scene is the same at every quality; a wrong name is still an error
     v = genome.values
     elevation = _clamp(v["sun_elevation"], -5.0, 90.0)
     low_sun = math.exp(-max(elevation, 0.0) / 12.0)  # 1 at the horizon, ~0 above 40 degrees
     zenith = _mix((0.06, 0.20, 0.58), (0.05, 0.07, 0.20), low_sun)
     horizon = _mix((0.55, 0.68, 0.86), (0.95, 0.48, 0.22), low_sun)
-    strength = 0.35 + 0.95 * (1.0 - low_sun) + 0.2 * math.sin(math.radians(max(elevation, 0.0)))
+    strength = SUN_LOW + (SUN_HIGH - SUN_LOW) * (1.0 - low_sun) + 0.2 * math.sin(math.radians(max(elevation, 0.0)))
     sun_hue = _mix((1.0, 0.96, 0.88), (1.0, 0.50, 0.20), low_sun)
     sun = tuple(c * strength for c in sun_hue)
     ambient_light = _mix(horizon, zenith, 0.5)
@@ -669,6 +776,14 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
     to_sun = sun_direction(elevation, v["sun_heading"] - (camera.heading or 0.0))
     sky_light_direction = _unit((SKY_LIGHT_TILT * to_sun[0], 1.0, SKY_LIGHT_TILT * to_sun[2]))
     bounce_direction = _unit((-to_sun[0], BOUNCE_ELEVATION * math.hypot(to_sun[0], to_sun[2]) + 1e-3, -to_sun[2]))
+    dome = _mix(DOME_DAY, DOME_DUSK, low_sun)
+    ahead = max(0.0, to_sun[2] / max(math.hypot(to_sun[0], to_sun[2]), 1e-6))  # 1: the sun straight ahead
+    bounce = tuple(BOUNCE_LIGHT * c * w + BACK_FILL * ahead * d
+                   for c, w, d in zip(sun, (1.0, 0.92, 0.78), dome, strict=True))
+    sun_glare = tuple(c / max(sun_hue) for c in sun_hue)
+    air = _mix(_mix(AIR_DAY, AIR_DUSK, low_sun), (0.8, 0.8, 0.8), AIR_WHITE)
+    air = _mix(air, tuple(0.85 * c for c in sun_glare), HAZE_FORWARD * max(0.0, to_sun[2]) * (1.0 - to_sun[1]))
+    glow = tuple(0.85 * c for c in _mix((1.0, 0.95, 0.80), (1.0, 0.62, 0.30), low_sun))
 
     height = max(v["terrain_height"], 1.0)
     spikes = v["terrain_spikes"]
@@ -745,26 +860,24 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "zenith_colour": fv(zenith),
         "horizon_colour": fv(horizon),
         "sky_blend": f(0.35 - 0.15 * low_sun),
-        "glow_colour": fv(tuple(0.85 * c for c in _mix((1.0, 0.95, 0.80), (1.0, 0.62, 0.30), low_sun))),
-        "glow_power": f(6.0 + 30.0 * (1.0 - low_sun)),
+        "glow_colour": fv(glow),
+        "halo_power": f(HALO_POWER),
+        "halo_transmit": f(1.0 - HALO),
+        "glow_transmit": f(1.0 - AUREOLE),
+        "glow_power": f(AUREOLE_POWER[0] + (AUREOLE_POWER[1] - AUREOLE_POWER[0]) * (1.0 - low_sun)),
         "ambient_light": fv(ambient_light),
         "ambient": f(AMBIENT),
         "sky_light_direction": fv(sky_light_direction),
-        "sky_light_colour": fv(tuple(SKY_LIGHT * c for c in _mix(horizon, zenith, 0.6))),
+        "sky_light_colour": fv(tuple(SKY_LIGHT * c for c in dome)),
         "bounce_direction": fv(bounce_direction),
-        "bounce_colour": fv(tuple(BOUNCE_LIGHT * c * w for c, w in zip(sun, (1.0, 0.92, 0.78), strict=True))),
+        "bounce_colour": fv(bounce),
         "world_scale": f(WORLD_SCALE),
         "metres_per_unit": f(1.0 / WORLD_SCALE),
         "air_distance": f(AIR_DISTANCE * WORLD_SCALE),
         "air_offset": f(0.0),
         "air_altitude": f(AIR_ALTITUDE * WORLD_SCALE),
-        "air_colour": fv(_mix(horizon, zenith, 0.35)),
+        "air_colour": fv(air),
         "air_filter": f(AIR_FILTER),
-        "haze_distance": f(LOW_HAZE_DISTANCE * WORLD_SCALE),
-        "haze_offset": f(LOW_HAZE_OFFSET * WORLD_SCALE),
-        "haze_altitude": f(LOW_HAZE_ALTITUDE * WORLD_SCALE),
-        "haze_colour": fv(_mix(_mix(horizon, (0.8, 0.8, 0.8), 0.55), tuple(min(1.0, 0.8 * c) for c in sun),
-                               HAZE_FORWARD * max(0.0, to_sun[2]) * (1.0 - to_sun[1]))),
         "field_x": field_coordinate(shift_x, camera.heading, "x"),
         "field_z": field_coordinate(shift_z, camera.heading, "z"),
         "lowland_frequency": f(2.0 / TERRAIN_SCALE),
@@ -784,8 +897,7 @@ def scene_values(genome: Genome, quality: str) -> dict[str, object]:
         "mountain_start": f(MOUNTAIN_START),
         "mountain_ramp": f(MOUNTAIN_RAMP),
         "range_floor": f(RANGE_FLOOR),
-        "terrain_slices": terrain_slices(height, spikes, water_level=water, detail=shape.detail,
-                                         margins=slice_margins(height, bool(genome.extra_genes))),
+        "terrain_slices": genome_slices(genome, slopes, quality),
         "stand_in_columns": str(STAND_IN_GRID[0]),
         "stand_in_rows": str(STAND_IN_GRID[1]),
         "stand_in_west": f(-TERRAIN_HALF_WIDTH),
@@ -869,9 +981,10 @@ def render_template(name: str, values: Mapping[str, object]) -> str:
     return _template(name).render(**values)
 
 
-def scene_text(genome: Genome, quality: str = Quality.DRAFT) -> str:
-    """The POV-Ray scene of a genome at a quality preset (same inputs, same text)."""
-    return _template().render(**scene_values(genome, quality))
+def scene_text(genome: Genome, quality: str = Quality.DRAFT, slopes: Sequence[float] | None = None) -> str:
+    """The POV-Ray scene of a genome at a quality preset (same inputs, same text); ``slopes``
+    as scene_values takes them."""
+    return _template().render(**scene_values(genome, quality, slopes))
 
 
 def _genomes(layout: Layout, generation: int | Iterable[Genome]) -> list[Genome]:
@@ -882,13 +995,16 @@ def _genomes(layout: Layout, generation: int | Iterable[Genome]) -> list[Genome]
     return list(generation)
 
 
-def write_scene(layout: Layout, genome: Genome, quality: str = Quality.DRAFT) -> tuple[Path, str]:
-    """Write a genome's scene ``renders/gen-N/.work/<id>.pov`` from the genome; its path and text.
+def write_scene(layout: Layout, genome: Genome, quality: str = Quality.DRAFT,
+                values: Mapping[str, object] | None = None) -> tuple[Path, str]:
+    """Write a genome's scene ``renders/gen-N/.work/<id>.pov`` from the genome (or from its
+    ``values``, scene_values' or with_slopes'); its path and text.
 
     Whatever the file held is replaced (it is left alone only when its text is
     already right): a scene on disk, edited or received, is never what is rendered.
     """
-    path, text = layout.scene_file(genome.id), scene_text(genome, quality)
+    text = scene_text(genome, quality) if values is None else _template().render(**values)
+    path = layout.scene_file(genome.id)
     atomic.write_if_changed(path, text.encode("utf-8"))
     return path, text
 
