@@ -7,13 +7,15 @@ measures each genome's own terrain instead: a slope map (templates/slopes.pov.j2
 landscape's own Height function, whatever its form) gives the steepest radial slope
 (towards or away from the camera, the only direction a camera ray crosses a point of the
 ground in) on a grid over the part of the ground plan any picture's camera sees, and each
-slice's max_gradient is then held under ray_steepness + SLOPE_MARGIN x the slice's slope
+slice's max_gradient is then held under ray_steepness + a margin x the slice's slope
 (scene.terrain_slices) where that is lower than the envelope.
 
-The bound is the same at every size and quality: it holds the slope over the whole
-ground in view, not the slopes one resolution's rays happen to meet (finer rays meet
-steeper ones, up to that), and the ray's own climb or fall is the picture's (the
-template's CameraSteepness, at most the slice's ray_steepness).
+The measured slopes are the same for every size and quality; the margin is not: a
+picture's rays meet only some of the ground's slopes, the steeper ones the finer they are
+(more pixels, deeper anti-aliasing), so it grows with the rays across the view
+(scene.slope_margin, worked out by POV-Ray from the picture's width) up to one that holds
+the ground's steepest slope wherever it is. The ray's own climb or fall is the picture's
+(the template's CameraSteepness, at most the slice's ray_steepness).
 
 A slope map is a render job like every picture (sandboxed, 16-bit grey), its files in
 ``renders/gen-N/.work/slopes/``; the measured slopes are kept by a key of everything the
