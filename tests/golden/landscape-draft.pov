@@ -47,7 +47,7 @@ camera {
 #macro Sun(Shadows)
 light_source {
   SunDirection*100000000
-  rgb <0.62613, 0.392677, 0.242913>
+  rgb <0.807028, 0.506126, 0.313093>
   parallel
   point_at <0, 0, 0>
   #if (!Shadows) shadowless #end
@@ -57,7 +57,7 @@ light_source {
 #macro SkyLights()
 light_source {
   <0.305159, 0.944095, 0.124753>*100000000
-  rgb <0.124927, 0.0944087, 0.116206>
+  rgb <0.10012, 0.121239, 0.203557>
   parallel
   point_at <0, 0, 0>
   shadowless
@@ -65,7 +65,7 @@ light_source {
 }
 light_source {
   <-0.886355, 0.288228, -0.362352>*100000000
-  rgb <0.100181, 0.057802, 0.0303155>
+  rgb <0.21827, 0.18245, 0.220317>
   parallel
   point_at <0, 0, 0>
   shadowless
@@ -84,37 +84,38 @@ sky_sphere {
       [1.00 rgb <0.0527641, 0.105933, 0.305036>]
     }
   }
-  // the glow around the sun: a power of the cosine of the angle to it
+  // the glow around the sun: a broad soft halo and a tighter aureole, each a power of
+  // the cosine of the angle to it (no hot point: the water would mirror it as a column)
   pigment {
-    function { pow(max(0, x*0.923513 + y*0.067708 + z*0.377543), 14.2923) }
+    function { pow(max(0, x*0.923513 + y*0.067708 + z*0.377543), 5) }
     color_map {
       [0 rgbt <0.85, 0.604533, 0.372474, 1>]
-      [1 rgbt <0.85, 0.604533, 0.372474, 0>]
+      [1 rgbt <0.85, 0.604533, 0.372474, 0.65>]
+    }
+  }
+  pigment {
+    function { pow(max(0, x*0.923513 + y*0.067708 + z*0.377543), 42.243) }
+    color_map {
+      [0 rgbt <0.85, 0.604533, 0.372474, 1>]
+      [1 rgbt <0.85, 0.604533, 0.372474, 0.25>]
     }
   }
 }
 
-// Aerial perspective, two layers of air (distances and altitudes in kilometres: fog
-// lives in world space). Each is a ground fog, thinning with height, so a ray into the
-// sky meets a finite amount of it and the sky stays the sky.
-// 1. The air itself: a filtering fog, so it both takes light away, red and green more
-//    than blue (the far ground turns blue and darker, not grey), and adds the sky's blue.
+// Aerial perspective (distances and altitudes in kilometres: fog lives in world space):
+// the air, a ground fog thinning with height, so a ray into the sky meets a finite amount
+// of it and the sky stays the sky. It is a filtering fog: it takes light away, red and
+// green more than blue (the far ground turns blue and darker, not grey), and adds the
+// air's colour: blue, whitened by the low air's dust and water, warmer the more the camera
+// looks towards a low sun (the light it scatters forwards). One fog only: where a ray
+// crosses the most low air, two fogs together came out brighter than either (a white line
+// along the skyline).
 fog {
   fog_type 2
   distance 150
-  color rgbf <0.564101, 0.38501, 0.364749, 0.15>
+  color rgbf <0.576415, 0.55495, 0.641899, 0.15>
   fog_offset 0
-  fog_alt 4
-}
-// 2. A whitish haze in the low air (dust and water), thinner, lying over the lowland
-//    and in the valleys, so near ridges stand out against the valleys behind them;
-//    warmer the more the camera looks towards a low sun (the light it scatters forwards).
-fog {
-  fog_type 2
-  distance 120
-  color rgb <0.773138, 0.629243, 0.558871>
-  fog_offset -0.2
-  fog_alt 0.7
+  fog_alt 3
 }
 
 // ---- clouds (cloud_altitude, cloud_depth, cloud_density, cloud_mix) ------
@@ -158,22 +159,22 @@ fog {
   pigment {
     function { select(y - 14371.2, 0, 0, max(0, 1 - sqrt((x*x + z*z)*pow((14371.2 - CloudCamera)/(y - CloudCamera), 2) + 14371.2*14371.2)/(10*14371.2))) }
     pigment_map {
-      [0.0 rgbt <0.585164, 0.396567, 0.355889, 1>]
+      [0.0 rgbt <0.660863, 0.444041, 0.385257, 1>]
       [0.5 function { CloudShade(x*(14371.2 - CloudCamera)/(y - CloudCamera), 14371.2, z*(14371.2 - CloudCamera)/(y - CloudCamera), 1149.02) }
            pigment_map {
              [0 function { CloudValue(x*(14371.2 - CloudCamera)/(y - CloudCamera), 14371.2, z*(14371.2 - CloudCamera)/(y - CloudCamera)) }
                 color_map {
-                  [0.00 rgbt <0.585164, 0.396567, 0.355889, 1>]
-                  [0.335686 rgbt <0.585164, 0.396567, 0.355889, 1>]
-                  [0.515686 rgbt <0.585164, 0.396567, 0.355889, 0.55696>]
-                  [1.00 rgbt <0.399861, 0.270986, 0.24319, 0.187838>]
+                  [0.00 rgbt <0.660863, 0.444041, 0.385257, 1>]
+                  [0.335686 rgbt <0.660863, 0.444041, 0.385257, 1>]
+                  [0.515686 rgbt <0.660863, 0.444041, 0.385257, 0.55696>]
+                  [1.00 rgbt <0.451589, 0.303427, 0.263258, 0.187838>]
                 }]
              [1 function { CloudValue(x*(14371.2 - CloudCamera)/(y - CloudCamera), 14371.2, z*(14371.2 - CloudCamera)/(y - CloudCamera)) }
                 color_map {
-                  [0.00 rgbt <0.375554, 0.26511, 0.274569, 1>]
-                  [0.335686 rgbt <0.375554, 0.26511, 0.274569, 1>]
-                  [0.515686 rgbt <0.375554, 0.26511, 0.274569, 0.55696>]
-                  [1.00 rgbt <0.256628, 0.181158, 0.187622, 0.187838>]
+                  [0.00 rgbt <0.390694, 0.274605, 0.280443, 1>]
+                  [0.335686 rgbt <0.390694, 0.274605, 0.280443, 1>]
+                  [0.515686 rgbt <0.390694, 0.274605, 0.280443, 0.55696>]
+                  [1.00 rgbt <0.266973, 0.187646, 0.191635, 0.187838>]
                 }]
            }]
     }
@@ -184,22 +185,22 @@ fog {
   pigment {
     function { select(y - 14407.8, 0, 0, max(0, 1 - sqrt((x*x + z*z)*pow((14407.8 - CloudCamera)/(y - CloudCamera), 2) + 14407.8*14407.8)/(10*14407.8))) }
     pigment_map {
-      [0.0 rgbt <0.670588, 0.45014, 0.38903, 1>]
+      [0.0 rgbt <0.770967, 0.513092, 0.427973, 1>]
       [0.5 function { CloudShade(x*(14407.8 - CloudCamera)/(y - CloudCamera), 14407.8, z*(14407.8 - CloudCamera)/(y - CloudCamera), 966.013) }
            pigment_map {
              [0 function { CloudValue(x*(14407.8 - CloudCamera)/(y - CloudCamera), 14407.8, z*(14407.8 - CloudCamera)/(y - CloudCamera)) }
                 color_map {
-                  [0.00 rgbt <0.670588, 0.45014, 0.38903, 1>]
-                  [0.335686 rgbt <0.670588, 0.45014, 0.38903, 1>]
-                  [0.515686 rgbt <0.670588, 0.45014, 0.38903, 0.55696>]
-                  [1.00 rgbt <0.458234, 0.307595, 0.265836, 0.187838>]
+                  [0.00 rgbt <0.770967, 0.513092, 0.427973, 1>]
+                  [0.335686 rgbt <0.770967, 0.513092, 0.427973, 1>]
+                  [0.515686 rgbt <0.770967, 0.513092, 0.427973, 0.55696>]
+                  [1.00 rgbt <0.526826, 0.350612, 0.292447, 0.187838>]
                 }]
              [1 function { CloudValue(x*(14407.8 - CloudCamera)/(y - CloudCamera), 14407.8, z*(14407.8 - CloudCamera)/(y - CloudCamera)) }
                 color_map {
-                  [0.00 rgbt <0.392639, 0.275825, 0.281197, 1>]
-                  [0.335686 rgbt <0.392639, 0.275825, 0.281197, 1>]
-                  [0.515686 rgbt <0.392639, 0.275825, 0.281197, 0.55696>]
-                  [1.00 rgbt <0.268302, 0.18848, 0.192151, 0.187838>]
+                  [0.00 rgbt <0.412715, 0.288415, 0.288986, 1>]
+                  [0.335686 rgbt <0.412715, 0.288415, 0.288986, 1>]
+                  [0.515686 rgbt <0.412715, 0.288415, 0.288986, 0.55696>]
+                  [1.00 rgbt <0.282021, 0.197083, 0.197473, 0.187838>]
                 }]
            }]
     }
@@ -210,22 +211,22 @@ fog {
   pigment {
     function { select(y - 14444.4, 0, 0, max(0, 1 - sqrt((x*x + z*z)*pow((14444.4 - CloudCamera)/(y - CloudCamera), 2) + 14444.4*14444.4)/(10*14444.4))) }
     pigment_map {
-      [0.0 rgbt <0.823963, 0.546328, 0.448533, 1>]
+      [0.0 rgbt <0.9, 0.591919, 0.468899, 1>]
       [0.5 function { CloudShade(x*(14444.4 - CloudCamera)/(y - CloudCamera), 14444.4, z*(14444.4 - CloudCamera)/(y - CloudCamera), 783.007) }
            pigment_map {
              [0 function { CloudValue(x*(14444.4 - CloudCamera)/(y - CloudCamera), 14444.4, z*(14444.4 - CloudCamera)/(y - CloudCamera)) }
                 color_map {
-                  [0.00 rgbt <0.823963, 0.546328, 0.448533, 1>]
-                  [0.335686 rgbt <0.823963, 0.546328, 0.448533, 1>]
-                  [0.515686 rgbt <0.823963, 0.546328, 0.448533, 0.55696>]
-                  [1.00 rgbt <0.563039, 0.373323, 0.306497, 0.187838>]
+                  [0.00 rgbt <0.9, 0.591919, 0.468899, 1>]
+                  [0.335686 rgbt <0.9, 0.591919, 0.468899, 1>]
+                  [0.515686 rgbt <0.9, 0.591919, 0.468899, 0.55696>]
+                  [1.00 rgbt <0.661911, 0.435331, 0.344855, 0.187838>]
                 }]
              [1 function { CloudValue(x*(14444.4 - CloudCamera)/(y - CloudCamera), 14444.4, z*(14444.4 - CloudCamera)/(y - CloudCamera)) }
                 color_map {
-                  [0.00 rgbt <0.423314, 0.295062, 0.293098, 1>]
-                  [0.335686 rgbt <0.423314, 0.295062, 0.293098, 1>]
-                  [0.515686 rgbt <0.423314, 0.295062, 0.293098, 0.55696>]
-                  [1.00 rgbt <0.289264, 0.201625, 0.200283, 0.187838>]
+                  [0.00 rgbt <0.452252, 0.313211, 0.304325, 1>]
+                  [0.335686 rgbt <0.452252, 0.313211, 0.304325, 1>]
+                  [0.515686 rgbt <0.452252, 0.313211, 0.304325, 0.55696>]
+                  [1.00 rgbt <0.309038, 0.214027, 0.207955, 0.187838>]
                 }]
            }]
     }
@@ -306,27 +307,57 @@ fog {
   }
   transform { GroundMetres }
 }
-// The rock's strata are tilted (a dip of about 28 degrees) and folded (a warp over
-// kilometres), so they cross the contour lines instead of ringing the mountains.
+// The rock's strata are tilted (a dip of about 28 degrees, across the view) and folded (a warp over
+// kilometres), so they cross the contour lines instead of ringing the mountains; they
+// show only where the rock is bare and steep (POV-Ray's slope of the surface itself):
+// gentler rock is weathered, its colour in patches.
 #declare Rock = texture {
   normal { RockRoughness }
   pigment {
-    gradient y
-    warp { turbulence <0.25, 0.1, 0.25> octaves 3 lambda 2.2 omega 0.5 }
-    scale <6, 1, 6>
-    turbulence 0.3
-    scale 900
-    rotate <24, 0, -14>
-    color_map { [0 rgb <0.00560539, 0.0368895, 0.104616>*0.78] [0.45 rgb <0.00560539, 0.0368895, 0.104616>*1.05] [0.7 rgb <0.00560539, 0.0368895, 0.104616>*0.9] [1 rgb <0.00560539, 0.0368895, 0.104616>*0.78] }
-    transform { GroundMetres }
+    slope { y }
+    pigment_map {
+      [0.744444 gradient y
+        warp { turbulence <0.25, 0.1, 0.25> octaves 3 lambda 2.2 omega 0.5 }
+        scale <6, 1, 6>
+        turbulence 0.3
+        scale 900
+        rotate <14, 0, -24>
+        color_map { [0 rgb <0.00560539, 0.0368895, 0.104616>*0.78] [0.45 rgb <0.00560539, 0.0368895, 0.104616>*1.05] [0.7 rgb <0.00560539, 0.0368895, 0.104616>*0.9] [1 rgb <0.00560539, 0.0368895, 0.104616>*0.78] }
+        transform { GroundMetres }]
+      [0.811111 bozo turbulence 0.5 scale 1200
+        color_map { [0 rgb <0.00560539, 0.0368895, 0.104616>*0.8] [1 rgb <0.00560539, 0.0368895, 0.104616>*1.02] }
+        transform { GroundMetres }]
+    }
   }
   finish { ambient 0.07 diffuse 0.8 }
+}
+// Scree at the foot of the rock: its fallen stones in patches, with the vegetation
+// between them (half of each, so the way from grass to rock has no edge of its own).
+#declare Scree = texture {
+  normal { LowlandRoughness }
+  pigment {
+    bozo turbulence 0.4 scale 500
+    color_map { [0 rgb (<0.00560539, 0.0368895, 0.104616>*0.6 + <0.215861, 0.376262, 0.590619>*0.4)] [1 rgb (<0.00560539, 0.0368895, 0.104616>*0.3 + <0.215861, 0.376262, 0.590619>*0.65)] }
+    transform { GroundMetres }
+  }
+  finish { ambient 0.07 diffuse 0.75 }
 }
 // Snow, a little blue in its shadows, with drifts (the lowland's bumps).
 #declare Snow = texture {
   pigment { bozo scale 3000 color_map { [0 rgb <0.8, 0.83, 0.88>*0.9] [1 rgb <0.8, 0.83, 0.88>] } transform { GroundMetres } }
   normal { LowlandRoughness }
   finish { ambient 0.07 diffuse 0.75 }
+}
+// The ground's steepness in degrees over 90 (0 flat, 1 a wall): the height's gradient
+// over 60 m (the relief, not the rock's bumps), plus a noise of about
+// +-9 degrees over patches of some hundred metres, so grass, scree and rock
+// meet along wandering edges that run across the slopes rather than along them.
+// (A pattern's value wraps around 1: it is kept within 0..0.999.)
+#declare GroundSteepness = function(x, z) {
+  min(0.999, max(0, degrees(atan(sqrt(pow(Height(x + 60, z) - Height(x - 60, z), 2)
+                     + pow(Height(x, z + 60) - Height(x, z - 60), 2))/(2*60)))
+   + 9*2*(f_noise3d(x*0.00142857, 0, z*0.00142857)
+                          + 0.5*f_noise3d(x*0.00555556, 0, z*0.00555556) - 0.75))/90)
 }
 // The altitude's noise, about -0.4..0.4 over bands some 1300 m and 430 m across (in
 // the map's units: the ground's span).
@@ -335,24 +366,25 @@ fog {
   + 0.5*f_noise3d(x*23.0907, y*23.0907, z*23.0907) - 0.75
 }
 #declare GroundBand = function(f, n) {
-  0.2*(min(1, max(0, (f + 0.000302145*n - 0.101295)/(0.101607 - 0.101295))) + min(1, max(0, (f + 0.0120858*n - 0.113229)/(0.133372 - 0.113229)))
+  0.2*(min(1, max(0, (f + 0.0000805721*n - 0.101198)/(0.101299 - 0.101198))) + min(1, max(0, (f + 0.0000846007*n - 0.101339)/(0.101742 - 0.101339)))
        + min(1, max(0, (f + 0.0805721*n - 0.298822)/(0.41968 - 0.298822))) + min(1, max(0, (f + 0.0966865*n - 0.530466)/(0.58586 - 0.530466))))
 }
-// grass on gentle slopes, rock on steep ones (the slope pattern is 1 on flat
-// ground and 0.5 on a vertical wall)
+// grass on gentle slopes, scree at the foot of the rock, rock on steep slopes (by
+// GroundSteepness: degrees, with a noise, in the ground's map units)
 #declare Vegetation = texture {
-  slope { y }
+  function { GroundSteepness(x*9929, z*9929) }
   texture_map {
-    [0.86 Rock]
-    [0.91 Grass]
+    [23/90 Grass]
+    [34/90 Scree]
+    [43/90 Rock]
   }
 }
 // above the snow line snow lies where the slope holds it, rock shows on the cliffs
 #declare SnowCover = texture {
-  slope { y }
+  function { GroundSteepness(x*9929, z*9929) }
   texture_map {
-    [0.66 Rock]
-    [0.74 Snow]
+    [38/90 Snow]
+    [50/90 Rock]
   }
 }
 // by altitude (0..1 over the ground's span): wet sand at the water, sand along the
@@ -384,6 +416,10 @@ fog {
   texture { CloudSeen3 translate -y*-1167 scale 1/9929 }
   texture { CloudSeen2 translate -y*-1167 scale 1/9929 }
   texture { CloudSeen1 translate -y*-1167 scale 1/9929 }
+#declare ScreeUnderClouds = texture { Scree }
+  texture { CloudSeen3 translate -y*-1167 scale 1/9929 }
+  texture { CloudSeen2 translate -y*-1167 scale 1/9929 }
+  texture { CloudSeen1 translate -y*-1167 scale 1/9929 }
 #declare RockUnderClouds = texture { Rock }
   texture { CloudSeen3 translate -y*-1167 scale 1/9929 }
   texture { CloudSeen2 translate -y*-1167 scale 1/9929 }
@@ -392,21 +428,22 @@ fog {
   texture { CloudSeen3 translate -y*-1167 scale 1/9929 }
   texture { CloudSeen2 translate -y*-1167 scale 1/9929 }
   texture { CloudSeen1 translate -y*-1167 scale 1/9929 }
-// grass on gentle slopes, rock on steep ones (the slope pattern is 1 on flat
-// ground and 0.5 on a vertical wall)
+// grass on gentle slopes, scree at the foot of the rock, rock on steep slopes (by
+// GroundSteepness: degrees, with a noise, in the ground's map units)
 #declare VegetationUnderClouds = texture {
-  slope { y }
+  function { GroundSteepness(x*9929, z*9929) }
   texture_map {
-    [0.86 RockUnderClouds]
-    [0.91 GrassUnderClouds]
+    [23/90 GrassUnderClouds]
+    [34/90 ScreeUnderClouds]
+    [43/90 RockUnderClouds]
   }
 }
 // above the snow line snow lies where the slope holds it, rock shows on the cliffs
 #declare SnowCoverUnderClouds = texture {
-  slope { y }
+  function { GroundSteepness(x*9929, z*9929) }
   texture_map {
-    [0.66 RockUnderClouds]
-    [0.74 SnowUnderClouds]
+    [38/90 SnowUnderClouds]
+    [50/90 RockUnderClouds]
   }
 }
 // by altitude (0..1 over the ground's span): wet sand at the water, sand along the
@@ -587,12 +624,29 @@ isosurface {
 // terrain's coarse octaves, 25 m lower, was searched along the sun as well: it lay under the
 // stand-in where ridges cast their shadows, so it shaded nothing the stand-in did not, and
 // cost up to half a low-sun picture's CPU.)
+// What the water mirrors: the same height function on a grid half as fine each way, not
+// lowered (the shadows' stand-in lies 165 m under the ground: mirrored, the
+// shore and the land just behind it sank under the water, and the lake showed the far hills
+// as a dark band at its edge); neither seen by the camera nor casting shadows.
+#declare WaterMirror = height_field {
+  function int(StandInColumns/2), int(StandInRows/2) {
+    (Height(-110000 + x*220000, 140000*(1 - y)) - -1166)/9927
+  }
+  smooth
+  scale <220000, 9927, 140000>
+  translate <-110000, -1166, 0>
+  texture { Ground }
+  scale 0.001
+  no_image
+  no_shadow
+}
 light_group {
-  object { StandIn1 }
-  object { StandIn2 }
-  object { StandIn3 }
-  object { StandIn4 }
-  object { StandIn5 }
+  object { StandIn1 no_reflection }
+  object { StandIn2 no_reflection }
+  object { StandIn3 no_reflection }
+  object { StandIn4 no_reflection }
+  object { StandIn5 no_reflection }
+  object { WaterMirror }
   Sun(false)
   SkyLights()
   global_lights off
@@ -614,14 +668,19 @@ light_group {
 // height): the sand's colour, darkened and tinted, at the shore, the deep water's
 // beyond a few tens of metres.
 #macro WaveReach(S) (0.5*max(1, 1800 - -162.745)/max(S, 0.001)) #end
+// The shore is soft: over the first 3.3 m of depth the water mirrors less
+// (a film over the wet sand), so the waterline is no hard rim of reflected sky; beyond
+// it the water's own texture stands alone (the map computes both only in between).
 plane {
   y, -162.745
   texture {
-    pigment {
+    function { min(1, max(0, (-162.745 - Height(x, z))/3.3)) }
+    texture_map {
+      [0 pigment {
       function { min(1, max(0, (-162.745 - Height(x, z))/30)) }
       color_map {
-        [0 rgb <0.168911, 0.298413, 0.438272>]
-        [0.3 rgb <0.0468961, 0.139447, 0.218112>]
+        [0 rgb <0.214978, 0.379798, 0.557801>]
+        [0.15 rgb <0.0593341, 0.17607, 0.275486>]
         [1 rgb <0.00322549, 0.012902, 0.0193529>]
       }
     }
@@ -631,58 +690,150 @@ plane {
         [1 spherical normal_map {
              [0.0 bumps 0]
              [0.4 spherical normal_map {
-                    [0.0 bumps 0.036/16 scale <168, 168, 84>/(16*WaveReach(0.036))]
-                    [0.5 bumps 0.036/8 scale <168, 168, 84>/(16*WaveReach(0.036))]
-                    [0.75 bumps 0.036/4 scale <168, 168, 84>/(16*WaveReach(0.036))]
-                    [0.875 bumps 0.036/2 scale <168, 168, 84>/(16*WaveReach(0.036))]
-                    [0.9375 bumps 0.036/1 scale <168, 168, 84>/(16*WaveReach(0.036))]
+                    [0.0 bumps 0.051/16 scale <168, 168, 84>/(16*WaveReach(0.051))]
+                    [0.5 bumps 0.051/8 scale <168, 168, 84>/(16*WaveReach(0.051))]
+                    [0.75 bumps 0.051/4 scale <168, 168, 84>/(16*WaveReach(0.051))]
+                    [0.875 bumps 0.051/2 scale <168, 168, 84>/(16*WaveReach(0.051))]
+                    [0.9375 bumps 0.051/1 scale <168, 168, 84>/(16*WaveReach(0.051))]
                   }
-                  scale 16*WaveReach(0.036)/1.6*Resolved(84)]
+                  scale 16*WaveReach(0.051)/1.6*Resolved(84)]
            }
            scale 1.6*Resolved(84)]
         [1 spherical normal_map {
              [0.0 bumps 0]
              [0.4 spherical normal_map {
-                    [0.0 bumps 0.0306/16 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
-                    [0.5 bumps 0.0306/8 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
-                    [0.75 bumps 0.0306/4 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
-                    [0.875 bumps 0.0306/2 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
-                    [0.9375 bumps 0.0306/1 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.0306))]
+                    [0.0 bumps 0.04335/16 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.04335))]
+                    [0.5 bumps 0.04335/8 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.04335))]
+                    [0.75 bumps 0.04335/4 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.04335))]
+                    [0.875 bumps 0.04335/2 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.04335))]
+                    [0.9375 bumps 0.04335/1 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.04335))]
                   }
-                  scale 16*WaveReach(0.0306)/1.6*Resolved(36.5217)]
+                  scale 16*WaveReach(0.04335)/1.6*Resolved(36.5217)]
            }
            scale 1.6*Resolved(36.5217)]
         [1 spherical normal_map {
              [0.0 bumps 0]
              [0.4 spherical normal_map {
-                    [0.0 bumps 0.0252/16 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
-                    [0.5 bumps 0.0252/8 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
-                    [0.75 bumps 0.0252/4 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
-                    [0.875 bumps 0.0252/2 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
-                    [0.9375 bumps 0.0252/1 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0252))]
+                    [0.0 bumps 0.0357/16 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0357))]
+                    [0.5 bumps 0.0357/8 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0357))]
+                    [0.75 bumps 0.0357/4 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0357))]
+                    [0.875 bumps 0.0357/2 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0357))]
+                    [0.9375 bumps 0.0357/1 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0357))]
                   }
-                  scale 16*WaveReach(0.0252)/1.6*Resolved(16.4706)]
+                  scale 16*WaveReach(0.0357)/1.6*Resolved(16.4706)]
            }
            scale 1.6*Resolved(16.4706)]
         [1 spherical normal_map {
              [0.0 bumps 0]
              [0.4 spherical normal_map {
-                    [0.0 bumps 0.0479529/16 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
-                    [0.5 bumps 0.0479529/8 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
-                    [0.75 bumps 0.0479529/4 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
-                    [0.875 bumps 0.0479529/2 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
-                    [0.9375 bumps 0.0479529/1 scale <30, 30, 15>/(16*WaveReach(0.0479529))]
+                    [0.0 bumps 0.0879529/16 scale <45, 45, 22.5>/(16*WaveReach(0.0879529))]
+                    [0.5 bumps 0.0879529/8 scale <45, 45, 22.5>/(16*WaveReach(0.0879529))]
+                    [0.75 bumps 0.0879529/4 scale <45, 45, 22.5>/(16*WaveReach(0.0879529))]
+                    [0.875 bumps 0.0879529/2 scale <45, 45, 22.5>/(16*WaveReach(0.0879529))]
+                    [0.9375 bumps 0.0879529/1 scale <45, 45, 22.5>/(16*WaveReach(0.0879529))]
                   }
-                  scale 16*WaveReach(0.0479529)/1.6*Resolved(15)]
+                  scale 16*WaveReach(0.0879529)/1.6*Resolved(22.5)]
            }
-           scale 1.6*Resolved(15)]
+           scale 1.6*Resolved(22.5)]
+        [1 spherical normal_map {
+             [0.0 bumps 0]
+             [0.4 spherical normal_map {
+                    [0.0 bumps 0.0657059/16 scale <16.6667, 16.6667, 8.33333>/(16*WaveReach(0.0657059))]
+                    [0.5 bumps 0.0657059/8 scale <16.6667, 16.6667, 8.33333>/(16*WaveReach(0.0657059))]
+                    [0.75 bumps 0.0657059/4 scale <16.6667, 16.6667, 8.33333>/(16*WaveReach(0.0657059))]
+                    [0.875 bumps 0.0657059/2 scale <16.6667, 16.6667, 8.33333>/(16*WaveReach(0.0657059))]
+                    [0.9375 bumps 0.0657059/1 scale <16.6667, 16.6667, 8.33333>/(16*WaveReach(0.0657059))]
+                  }
+                  scale 16*WaveReach(0.0657059)/1.6*Resolved(8.33333)]
+           }
+           scale 1.6*Resolved(8.33333)]
       }
     }
     finish {
       ambient 0 diffuse 0.6
-      specular 0.4 roughness 0.0191765
-      reflection { 0.0496471, 0.612941 fresnel on }
+      specular 0.152047 roughness 0.00503529
+      reflection { 0.0496471*0.75, 0.612941*0.75 fresnel on }
       conserve_energy
+    }]
+      [1 pigment {
+      function { min(1, max(0, (-162.745 - Height(x, z))/30)) }
+      color_map {
+        [0 rgb <0.214978, 0.379798, 0.557801>]
+        [0.15 rgb <0.0593341, 0.17607, 0.275486>]
+        [1 rgb <0.00322549, 0.012902, 0.0193529>]
+      }
+    }
+    normal {
+      average
+      normal_map {
+        [1 spherical normal_map {
+             [0.0 bumps 0]
+             [0.4 spherical normal_map {
+                    [0.0 bumps 0.051/16 scale <168, 168, 84>/(16*WaveReach(0.051))]
+                    [0.5 bumps 0.051/8 scale <168, 168, 84>/(16*WaveReach(0.051))]
+                    [0.75 bumps 0.051/4 scale <168, 168, 84>/(16*WaveReach(0.051))]
+                    [0.875 bumps 0.051/2 scale <168, 168, 84>/(16*WaveReach(0.051))]
+                    [0.9375 bumps 0.051/1 scale <168, 168, 84>/(16*WaveReach(0.051))]
+                  }
+                  scale 16*WaveReach(0.051)/1.6*Resolved(84)]
+           }
+           scale 1.6*Resolved(84)]
+        [1 spherical normal_map {
+             [0.0 bumps 0]
+             [0.4 spherical normal_map {
+                    [0.0 bumps 0.04335/16 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.04335))]
+                    [0.5 bumps 0.04335/8 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.04335))]
+                    [0.75 bumps 0.04335/4 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.04335))]
+                    [0.875 bumps 0.04335/2 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.04335))]
+                    [0.9375 bumps 0.04335/1 scale <73.0435, 73.0435, 36.5217>/(16*WaveReach(0.04335))]
+                  }
+                  scale 16*WaveReach(0.04335)/1.6*Resolved(36.5217)]
+           }
+           scale 1.6*Resolved(36.5217)]
+        [1 spherical normal_map {
+             [0.0 bumps 0]
+             [0.4 spherical normal_map {
+                    [0.0 bumps 0.0357/16 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0357))]
+                    [0.5 bumps 0.0357/8 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0357))]
+                    [0.75 bumps 0.0357/4 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0357))]
+                    [0.875 bumps 0.0357/2 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0357))]
+                    [0.9375 bumps 0.0357/1 scale <32.9412, 32.9412, 16.4706>/(16*WaveReach(0.0357))]
+                  }
+                  scale 16*WaveReach(0.0357)/1.6*Resolved(16.4706)]
+           }
+           scale 1.6*Resolved(16.4706)]
+        [1 spherical normal_map {
+             [0.0 bumps 0]
+             [0.4 spherical normal_map {
+                    [0.0 bumps 0.0879529/16 scale <45, 45, 22.5>/(16*WaveReach(0.0879529))]
+                    [0.5 bumps 0.0879529/8 scale <45, 45, 22.5>/(16*WaveReach(0.0879529))]
+                    [0.75 bumps 0.0879529/4 scale <45, 45, 22.5>/(16*WaveReach(0.0879529))]
+                    [0.875 bumps 0.0879529/2 scale <45, 45, 22.5>/(16*WaveReach(0.0879529))]
+                    [0.9375 bumps 0.0879529/1 scale <45, 45, 22.5>/(16*WaveReach(0.0879529))]
+                  }
+                  scale 16*WaveReach(0.0879529)/1.6*Resolved(22.5)]
+           }
+           scale 1.6*Resolved(22.5)]
+        [1 spherical normal_map {
+             [0.0 bumps 0]
+             [0.4 spherical normal_map {
+                    [0.0 bumps 0.0657059/16 scale <16.6667, 16.6667, 8.33333>/(16*WaveReach(0.0657059))]
+                    [0.5 bumps 0.0657059/8 scale <16.6667, 16.6667, 8.33333>/(16*WaveReach(0.0657059))]
+                    [0.75 bumps 0.0657059/4 scale <16.6667, 16.6667, 8.33333>/(16*WaveReach(0.0657059))]
+                    [0.875 bumps 0.0657059/2 scale <16.6667, 16.6667, 8.33333>/(16*WaveReach(0.0657059))]
+                    [0.9375 bumps 0.0657059/1 scale <16.6667, 16.6667, 8.33333>/(16*WaveReach(0.0657059))]
+                  }
+                  scale 16*WaveReach(0.0657059)/1.6*Resolved(8.33333)]
+           }
+           scale 1.6*Resolved(8.33333)]
+      }
+    }
+    finish {
+      ambient 0 diffuse 0.6
+      specular 0.152047 roughness 0.00503529
+      reflection { 0.0496471*1, 0.612941*1 fresnel on }
+      conserve_energy
+    }]
     }
   }
   interior { ior 1.33 }
@@ -708,22 +859,22 @@ plane {
     pigment {
       function { max(0, 1 - sqrt((x*x + z*z)*pow((14444.4 - CloudMirror)/(y - CloudMirror), 2) + 14444.4*14444.4)/(10*14444.4)) }
       pigment_map {
-        [0.0 rgbt <0.823963, 0.546328, 0.448533, 1>]
+        [0.0 rgbt <0.9, 0.591919, 0.468899, 1>]
         [0.5 function { CloudShade(x*(14444.4 - CloudMirror)/(y - CloudMirror), 14444.4, z*(14444.4 - CloudMirror)/(y - CloudMirror), 783.007) }
              pigment_map {
                [0 function { CloudValue(x*(14444.4 - CloudMirror)/(y - CloudMirror), 14444.4, z*(14444.4 - CloudMirror)/(y - CloudMirror)) }
                   color_map {
-                    [0.00 rgbt <0.823963, 0.546328, 0.448533, 1>]
-                    [0.335686 rgbt <0.823963, 0.546328, 0.448533, 1>]
-                    [0.515686 rgbt <0.823963, 0.546328, 0.448533, 0.55696>]
-                    [1.00 rgbt <0.563039, 0.373323, 0.306497, 0.187838>]
+                    [0.00 rgbt <0.9, 0.591919, 0.468899, 1>]
+                    [0.335686 rgbt <0.9, 0.591919, 0.468899, 1>]
+                    [0.515686 rgbt <0.9, 0.591919, 0.468899, 0.55696>]
+                    [1.00 rgbt <0.661911, 0.435331, 0.344855, 0.187838>]
                   }]
                [1 function { CloudValue(x*(14444.4 - CloudMirror)/(y - CloudMirror), 14444.4, z*(14444.4 - CloudMirror)/(y - CloudMirror)) }
                   color_map {
-                    [0.00 rgbt <0.423314, 0.295062, 0.293098, 1>]
-                    [0.335686 rgbt <0.423314, 0.295062, 0.293098, 1>]
-                    [0.515686 rgbt <0.423314, 0.295062, 0.293098, 0.55696>]
-                    [1.00 rgbt <0.289264, 0.201625, 0.200283, 0.187838>]
+                    [0.00 rgbt <0.452252, 0.313211, 0.304325, 1>]
+                    [0.335686 rgbt <0.452252, 0.313211, 0.304325, 1>]
+                    [0.515686 rgbt <0.452252, 0.313211, 0.304325, 0.55696>]
+                    [1.00 rgbt <0.309038, 0.214027, 0.207955, 0.187838>]
                   }]
              }]
       }
@@ -734,22 +885,22 @@ plane {
     pigment {
       function { max(0, 1 - sqrt((x*x + z*z)*pow((14407.8 - CloudMirror)/(y - CloudMirror), 2) + 14407.8*14407.8)/(10*14407.8)) }
       pigment_map {
-        [0.0 rgbt <0.670588, 0.45014, 0.38903, 1>]
+        [0.0 rgbt <0.770967, 0.513092, 0.427973, 1>]
         [0.5 function { CloudShade(x*(14407.8 - CloudMirror)/(y - CloudMirror), 14407.8, z*(14407.8 - CloudMirror)/(y - CloudMirror), 966.013) }
              pigment_map {
                [0 function { CloudValue(x*(14407.8 - CloudMirror)/(y - CloudMirror), 14407.8, z*(14407.8 - CloudMirror)/(y - CloudMirror)) }
                   color_map {
-                    [0.00 rgbt <0.670588, 0.45014, 0.38903, 1>]
-                    [0.335686 rgbt <0.670588, 0.45014, 0.38903, 1>]
-                    [0.515686 rgbt <0.670588, 0.45014, 0.38903, 0.55696>]
-                    [1.00 rgbt <0.458234, 0.307595, 0.265836, 0.187838>]
+                    [0.00 rgbt <0.770967, 0.513092, 0.427973, 1>]
+                    [0.335686 rgbt <0.770967, 0.513092, 0.427973, 1>]
+                    [0.515686 rgbt <0.770967, 0.513092, 0.427973, 0.55696>]
+                    [1.00 rgbt <0.526826, 0.350612, 0.292447, 0.187838>]
                   }]
                [1 function { CloudValue(x*(14407.8 - CloudMirror)/(y - CloudMirror), 14407.8, z*(14407.8 - CloudMirror)/(y - CloudMirror)) }
                   color_map {
-                    [0.00 rgbt <0.392639, 0.275825, 0.281197, 1>]
-                    [0.335686 rgbt <0.392639, 0.275825, 0.281197, 1>]
-                    [0.515686 rgbt <0.392639, 0.275825, 0.281197, 0.55696>]
-                    [1.00 rgbt <0.268302, 0.18848, 0.192151, 0.187838>]
+                    [0.00 rgbt <0.412715, 0.288415, 0.288986, 1>]
+                    [0.335686 rgbt <0.412715, 0.288415, 0.288986, 1>]
+                    [0.515686 rgbt <0.412715, 0.288415, 0.288986, 0.55696>]
+                    [1.00 rgbt <0.282021, 0.197083, 0.197473, 0.187838>]
                   }]
              }]
       }
@@ -760,22 +911,22 @@ plane {
     pigment {
       function { max(0, 1 - sqrt((x*x + z*z)*pow((14371.2 - CloudMirror)/(y - CloudMirror), 2) + 14371.2*14371.2)/(10*14371.2)) }
       pigment_map {
-        [0.0 rgbt <0.585164, 0.396567, 0.355889, 1>]
+        [0.0 rgbt <0.660863, 0.444041, 0.385257, 1>]
         [0.5 function { CloudShade(x*(14371.2 - CloudMirror)/(y - CloudMirror), 14371.2, z*(14371.2 - CloudMirror)/(y - CloudMirror), 1149.02) }
              pigment_map {
                [0 function { CloudValue(x*(14371.2 - CloudMirror)/(y - CloudMirror), 14371.2, z*(14371.2 - CloudMirror)/(y - CloudMirror)) }
                   color_map {
-                    [0.00 rgbt <0.585164, 0.396567, 0.355889, 1>]
-                    [0.335686 rgbt <0.585164, 0.396567, 0.355889, 1>]
-                    [0.515686 rgbt <0.585164, 0.396567, 0.355889, 0.55696>]
-                    [1.00 rgbt <0.399861, 0.270986, 0.24319, 0.187838>]
+                    [0.00 rgbt <0.660863, 0.444041, 0.385257, 1>]
+                    [0.335686 rgbt <0.660863, 0.444041, 0.385257, 1>]
+                    [0.515686 rgbt <0.660863, 0.444041, 0.385257, 0.55696>]
+                    [1.00 rgbt <0.451589, 0.303427, 0.263258, 0.187838>]
                   }]
                [1 function { CloudValue(x*(14371.2 - CloudMirror)/(y - CloudMirror), 14371.2, z*(14371.2 - CloudMirror)/(y - CloudMirror)) }
                   color_map {
-                    [0.00 rgbt <0.375554, 0.26511, 0.274569, 1>]
-                    [0.335686 rgbt <0.375554, 0.26511, 0.274569, 1>]
-                    [0.515686 rgbt <0.375554, 0.26511, 0.274569, 0.55696>]
-                    [1.00 rgbt <0.256628, 0.181158, 0.187622, 0.187838>]
+                    [0.00 rgbt <0.390694, 0.274605, 0.280443, 1>]
+                    [0.335686 rgbt <0.390694, 0.274605, 0.280443, 1>]
+                    [0.515686 rgbt <0.390694, 0.274605, 0.280443, 0.55696>]
+                    [1.00 rgbt <0.266973, 0.187646, 0.191635, 0.187838>]
                   }]
              }]
       }

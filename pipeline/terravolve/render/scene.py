@@ -7,6 +7,7 @@ Only numbers formatted here reach the scene: no text from a genome does.
 
 from __future__ import annotations
 
+import colorsys
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -98,8 +99,16 @@ WAVE_TILT_SHARE = 0.5
 WAVE_TILT_MAX = 0.1
 #: The water's octaves: each one's length over the swell's, and strength over the swell's.
 WAVE_OCTAVES: tuple[tuple[float, float], ...] = ((1.0, 1.0), (1 / 2.3, 0.85), (1 / 5.1, 0.7))
-RIPPLE_LENGTH = 30.0         # metres: the ripples (water_roughness)
+RIPPLE_LENGTH = 45.0         # metres: the ripples (water_roughness)
 SHALLOW_DEPTH = 30.0         # metres of water beyond which the bottom no longer shows
+SHALLOW_SHARE = 0.15         # of SHALLOW_DEPTH: where the shallows' colour stands (the bottom fades fast)
+FINE_RIPPLE_RATIO = 2.7      # the fine ripples' length: the ripples' over this
+WATER_SPECULAR = 0.18        # the sun's glint on calm water (less on rippled water)
+#: The shore's first metres of water (SHORE_DEPTH + 4 cm per metre of waves) mirror
+#: SHORE_REFLECTION of what deeper water does: a soft waterline.
+SHORE_DEPTH = 2.5
+SHORE_REFLECTION = 0.75
+SHORE_WATER = 0.7            # the bottom's colour under the first centimetres of water, over the sand's
 #: The ground's bands: snow lies above LOWLAND top + SNOW_LINE_BASE + SNOW_LINE_SHARE x relief
 #: (so low relief stays bare and high relief is white above a few kilometres), fully
 #: white SNOW_BLEND_SHARE x relief + 150 m higher. Each band's edge wanders up and down
@@ -107,7 +116,37 @@ SHALLOW_DEPTH = 30.0         # metres of water beyond which the bottom no longer
 SNOW_LINE_BASE = 1500.0
 SNOW_LINE_SHARE = 0.25
 SNOW_BLEND_SHARE = 0.05
-BAND_JITTER = {"wet": 3.0, "sand": 120.0}
+BAND_JITTER = {"wet": 0.8}
+#: The shore (metres above the water): wet sand as high as the waves run up (WET_RUN_UP +
+#: WET_RUN_UP_PER_WAVE x water_waves), a beach BEACH + BEACH_PER_WAVE x water_waves high
+#: above it, blending into the vegetation over BEACH_BLEND; its edge wanders by
+#: BEACH_JITTER of its height. Dry sand lies further inland only where the vegetation's
+#: colour is a desert's (desert_share): up to DESERT_SAND higher, over DESERT_BLEND more.
+WET_RUN_UP = 0.3
+WET_RUN_UP_PER_WAVE = 0.012
+BEACH = 0.8
+BEACH_PER_WAVE = 0.03
+BEACH_BLEND = 4.0
+BEACH_JITTER = 0.6
+DESERT_SAND = 25.0
+DESERT_BLEND = 60.0
+DESERT_JITTER = 45.0
+#: The ground's slope bands, in degrees of the height's gradient over SLOPE_STEP metres
+#: (the relief a pixel resolves, not the rock's bumps) plus a noise of SLOPE_JITTER degrees
+#: over patches SLOPE_JITTER_LENGTHS across, so the edges wander across the slopes: grass
+#: up to GRASS_ANGLE, scree at the foot of the rock (SCREE_ANGLE), bare rock from
+#: ROCK_ANGLE; above the snow line snow holds up to SNOW_ANGLE, rock shows from
+#: SNOW_ROCK_ANGLE. Strata show only on rock steeper than STRATA_ANGLES (blended over
+#: the two: POV-Ray's slope pattern of the surface itself).
+SLOPE_STEP = 60.0
+SLOPE_JITTER = 9.0
+SLOPE_JITTER_LENGTHS = (700.0, 180.0)
+GRASS_ANGLE = 23.0
+SCREE_ANGLE = 34.0
+ROCK_ANGLE = 43.0
+SNOW_ANGLE = 38.0
+SNOW_ROCK_ANGLE = 50.0
+STRATA_ANGLES = (34.0, 46.0)
 ROCK_JITTER_SHARE = 0.1
 SNOW_JITTER_SHARE = 0.12
 JITTER_LENGTHS = (1300.0, 430.0)   # metres: the band noise's two octaves
@@ -172,23 +211,50 @@ CLOUD_SHADE_REACH = 4000.0
 #: surface (it was 0.25 of the sky's colour), the sky's dome as a shadowless light from
 #: above (tilted this much towards the sun, where the sky is brightest) and its strength
 #: over the sky's colour, and the bounce light from low (this elevation, sin) opposite the
-#: sun, its strength over the sun's light.
+#: sun, its strength over the sun's light. The dome's colour is the sky's average, bluer
+#: than its horizon: at a low sun the horizon glows orange around the sun, but most of the
+#: dome is still blue.
 AMBIENT = 0.07
+#: The sun's strength at the horizon and high up (before 0.2 x the sine of its elevation): a
+#: low sun still lights the slopes turned to it warmly against the sky's blue in the shadows
+#: (it was 0.35 at the horizon, and a low sun's landscape was one dull blue-grey).
+SUN_LOW = 0.6
+SUN_HIGH = 1.3
 SKY_LIGHT = 0.34
 SKY_LIGHT_TILT = 0.35
 BOUNCE_LIGHT = 0.16
 BOUNCE_ELEVATION = 0.3
-#: Aerial perspective (metres; see the template): the air (a filtering fog, this share of
-#: it filtering) and the low whitish haze over the lowland.
+#: The sky's dome, seen as a light: its colour under a high sun and at the horizon's sun.
+DOME_DAY = (0.28, 0.40, 0.70)
+DOME_DUSK = (0.30, 0.34, 0.56)
+#: Back light (the sun ahead of the camera): the slopes the camera sees face away from
+#: the sun, so the sky behind the camera (blue, brightest near the horizon) lights them, as
+#: Terragen's "reverse light" does: the bounce light gains this much of the dome's colour
+#: times how far ahead the sun stands (the cosine of its heading off the view, 0 from the side on).
+BACK_FILL = 0.8
+#: Aerial perspective (metres; see the template): one filtering fog thinning with height
+#: (this share of it filtering), so the far ground turns blue and darker, not grey. Its
+#: colour is the air's own (Rayleigh blue; under a low sun dimmer and a little violet),
+#: whitened by the dust and water of the low air (this share of grey), and towards the
+#: sun's hue at full brightness when the camera looks into a low sun (the light the air
+#: scatters forwards: HAZE_FORWARD straight at a sun on the horizon, less as it climbs or
+#: stands to the side, none behind the camera). There was a second, whitish fog over the
+#: lowland: where a ray crosses the most low air (the far ground just under the horizon)
+#: POV-Ray's two fogs together came out brighter than either, a white line under the sky.
 AIR_DISTANCE = 150000.0
-AIR_ALTITUDE = 4000.0
+AIR_ALTITUDE = 3000.0
 AIR_FILTER = 0.15
-LOW_HAZE_DISTANCE = 120000.0
-LOW_HAZE_OFFSET = -200.0
-LOW_HAZE_ALTITUDE = 700.0
-#: How far the haze's colour turns to the sun's when the camera looks straight at a sun on
-#: the horizon (less as the sun climbs or stands to the side; none behind the camera).
+AIR_DAY = (0.50, 0.63, 0.86)
+AIR_DUSK = (0.42, 0.42, 0.58)
+AIR_WHITE = 0.25
 HAZE_FORWARD = 0.4
+#: The glow around the sun: a broad soft halo (a low power of the cosine to the sun) and a
+#: tighter aureole, each the share of the sky it turns to the glow's colour at the sun, so a low sun brightens a wide
+#: part of the sky instead of one hot point (which the water mirrors as a white column).
+HALO_POWER = 5.0
+HALO = 0.35
+AUREOLE_POWER = (24.0, 90.0)   # under a low sun, under a high one
+AUREOLE = 0.75
 
 # ---- the extra genes (genes.EXTRA_GENES), when a profile has them ----------
 #: The ridged multifractal's H and lacunarity without the terrain_roughness gene.
@@ -214,10 +280,13 @@ DETAIL_MARGIN = 1.25
 #: measurable cost (12.3 s of CPU either way).
 EXTRA_ACCURACY = 0.5
 CLOUD_CLEARANCE = 300.0
+#: Vegetation hues (degrees) that say desert (desert_share).
+DESERT_HUES = (32.0, 52.0)
+RED_HUES = (8.0, 20.0)
 #: Wet sand's colour over the sand's.
 WET_SAND = 0.55
 #: The rock's strata: rotated so (degrees about x and z) they dip across the slopes.
-STRATA_TILT = (24.0, 0.0, -14.0)
+STRATA_TILT = (14.0, 0.0, -24.0)
 
 
 
@@ -267,6 +336,22 @@ def _colour(values: Mapping[str, float], name: str) -> tuple[float, float, float
     """A material's colour in linear light, from its genes (R, G, B, or hue, saturation, lightness)."""
     r, g, b = material_rgb(values, name)
     return (_linear(r), _linear(g), _linear(b))
+
+
+def desert_share(grass: Sequence[float]) -> float:
+    """How much a vegetation colour (8-bit sRGB) says desert, 0..1: dry yellow to brown grass.
+
+    1 for hues from RED_HUES[1] to DESERT_HUES[0] degrees (browns, oranges), falling to 0 at
+    DESERT_HUES[1] (yellow-green: dry grass is not yet a desert) and at RED_HUES[0] (a red is
+    no desert's colour), none for greens and beyond or for a grey.
+    """
+    hue, saturation, _ = colorsys.rgb_to_hsv(*(_clamp(c, 0.0, 255.0) / 255.0 for c in grass))
+    degrees = hue * 360.0
+    if degrees > 180.0:   # blues, purples, magentas: no desert
+        return 0.0
+    share = min(_clamp((degrees - RED_HUES[0]) / (RED_HUES[1] - RED_HUES[0]), 0.0, 1.0),
+                _clamp((DESERT_HUES[1] - degrees) / (DESERT_HUES[1] - DESERT_HUES[0]), 0.0, 1.0))
+    return share * _clamp(saturation / 0.15, 0.0, 1.0)
 
 
 def sun_direction(elevation: float, heading: float) -> tuple[float, float, float]:
@@ -681,7 +766,7 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
     low_sun = math.exp(-max(elevation, 0.0) / 12.0)  # 1 at the horizon, ~0 above 40 degrees
     zenith = _mix((0.06, 0.20, 0.58), (0.05, 0.07, 0.20), low_sun)
     horizon = _mix((0.55, 0.68, 0.86), (0.95, 0.48, 0.22), low_sun)
-    strength = 0.35 + 0.95 * (1.0 - low_sun) + 0.2 * math.sin(math.radians(max(elevation, 0.0)))
+    strength = SUN_LOW + (SUN_HIGH - SUN_LOW) * (1.0 - low_sun) + 0.2 * math.sin(math.radians(max(elevation, 0.0)))
     sun_hue = _mix((1.0, 0.96, 0.88), (1.0, 0.50, 0.20), low_sun)
     sun = tuple(c * strength for c in sun_hue)
     ambient_light = _mix(horizon, zenith, 0.5)
@@ -691,6 +776,14 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
     to_sun = sun_direction(elevation, v["sun_heading"] - (camera.heading or 0.0))
     sky_light_direction = _unit((SKY_LIGHT_TILT * to_sun[0], 1.0, SKY_LIGHT_TILT * to_sun[2]))
     bounce_direction = _unit((-to_sun[0], BOUNCE_ELEVATION * math.hypot(to_sun[0], to_sun[2]) + 1e-3, -to_sun[2]))
+    dome = _mix(DOME_DAY, DOME_DUSK, low_sun)
+    ahead = max(0.0, to_sun[2] / max(math.hypot(to_sun[0], to_sun[2]), 1e-6))  # 1: the sun straight ahead
+    bounce = tuple(BOUNCE_LIGHT * c * w + BACK_FILL * ahead * d
+                   for c, w, d in zip(sun, (1.0, 0.92, 0.78), dome, strict=True))
+    sun_glare = tuple(c / max(sun_hue) for c in sun_hue)
+    air = _mix(_mix(AIR_DAY, AIR_DUSK, low_sun), (0.8, 0.8, 0.8), AIR_WHITE)
+    air = _mix(air, tuple(0.85 * c for c in sun_glare), HAZE_FORWARD * max(0.0, to_sun[2]) * (1.0 - to_sun[1]))
+    glow = tuple(0.85 * c for c in _mix((1.0, 0.95, 0.80), (1.0, 0.62, 0.30), low_sun))
 
     height = max(v["terrain_height"], 1.0)
     spikes = v["terrain_spikes"]
@@ -707,10 +800,15 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
     def ground_stop(altitude: float) -> float:
         return _clamp((altitude - ground_bottom) / ground_span, 0.0, 1.0)
 
-    wet_top = ground_stop(water + 1.5)
-    sand_bottom = max(wet_top, ground_stop(water + 3.0 + 0.08 * waves))
-    sand_top = max(sand_bottom, ground_stop(water + 120.0))
-    vegetation_bottom = max(sand_top, ground_stop(water + 320.0))
+    desert = desert_share(material_rgb(v, "grass"))
+    run_up = WET_RUN_UP + WET_RUN_UP_PER_WAVE * waves
+    beach = BEACH + BEACH_PER_WAVE * waves
+    wet_top = ground_stop(water + run_up)
+    sand_bottom = max(wet_top, ground_stop(water + run_up + 1.0))
+    sand_top = max(sand_bottom, ground_stop(water + run_up + beach + DESERT_SAND * desert))
+    vegetation_bottom = max(sand_top, ground_stop(water + run_up + beach + BEACH_BLEND
+                                                  + (DESERT_SAND + DESERT_BLEND) * desert))
+    sand_jitter = BEACH_JITTER * beach + DESERT_JITTER * desert
     grass_line = max(vegetation_bottom, ground_stop(LOWLAND_BASE + LOWLAND_RELIEF + 0.15 * height))
     rock_line = max(grass_line, ground_stop(LOWLAND_BASE + LOWLAND_RELIEF + 0.30 * height))
     snow_altitude = LOWLAND_BASE + LOWLAND_RELIEF + SNOW_LINE_BASE + SNOW_LINE_SHARE * height
@@ -719,15 +817,17 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
     snow_jitter = SNOW_JITTER_SHARE * height / ground_span if snow_line < 1.0 else 0.0
     wave = _clamp(waves / 100.0, 0.0, 1.0)
     swell = 120.0 + 240.0 * wave
-    octaves = [(swell * length, (0.02 + 0.08 * wave) * strength) for length, strength in WAVE_OCTAVES]
-    octaves.append((RIPPLE_LENGTH, 0.02 + 0.27 * roughness))
+    octaves = [(swell * length, (0.035 + 0.08 * wave) * strength) for length, strength in WAVE_OCTAVES]
+    # (the normal map averages its octaves: each tilts the water by a fifth of its strength)
+    octaves.append((RIPPLE_LENGTH, 0.06 + 0.27 * roughness))
+    octaves.append((RIPPLE_LENGTH / FINE_RIPPLE_RATIO, 0.045 + 0.2 * roughness))
     water_diffuse = 0.05 + roughness + 0.002 * waves
     # the pigment carries what the diffuse did: the deep water looks as before, the
     # shallows show the bottom (the sand's colour, darkened and tinted by the water)
     diffuse = max(0.6, water_diffuse)
     deep = tuple(c * water_diffuse / diffuse for c in (0.01, 0.04, 0.06))
     sand = _colour(v, "sand")
-    shore = tuple(c * WET_SAND * t for c, t in zip(sand, (0.85, 0.95, 0.95), strict=True))
+    shore = tuple(c * SHORE_WATER * t for c, t in zip(sand, (0.85, 0.95, 0.95), strict=True))
     shallow = _mix(tuple(c * t for c, t in zip(shore, (0.45, 0.75, 0.8), strict=True)), deep, 0.4)
 
     thickness = max(v["cloud_depth"], 0.0) * CLOUD_DEPTH_UNIT
@@ -760,26 +860,24 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
         "zenith_colour": fv(zenith),
         "horizon_colour": fv(horizon),
         "sky_blend": f(0.35 - 0.15 * low_sun),
-        "glow_colour": fv(tuple(0.85 * c for c in _mix((1.0, 0.95, 0.80), (1.0, 0.62, 0.30), low_sun))),
-        "glow_power": f(6.0 + 30.0 * (1.0 - low_sun)),
+        "glow_colour": fv(glow),
+        "halo_power": f(HALO_POWER),
+        "halo_transmit": f(1.0 - HALO),
+        "glow_transmit": f(1.0 - AUREOLE),
+        "glow_power": f(AUREOLE_POWER[0] + (AUREOLE_POWER[1] - AUREOLE_POWER[0]) * (1.0 - low_sun)),
         "ambient_light": fv(ambient_light),
         "ambient": f(AMBIENT),
         "sky_light_direction": fv(sky_light_direction),
-        "sky_light_colour": fv(tuple(SKY_LIGHT * c for c in _mix(horizon, zenith, 0.6))),
+        "sky_light_colour": fv(tuple(SKY_LIGHT * c for c in dome)),
         "bounce_direction": fv(bounce_direction),
-        "bounce_colour": fv(tuple(BOUNCE_LIGHT * c * w for c, w in zip(sun, (1.0, 0.92, 0.78), strict=True))),
+        "bounce_colour": fv(bounce),
         "world_scale": f(WORLD_SCALE),
         "metres_per_unit": f(1.0 / WORLD_SCALE),
         "air_distance": f(AIR_DISTANCE * WORLD_SCALE),
         "air_offset": f(0.0),
         "air_altitude": f(AIR_ALTITUDE * WORLD_SCALE),
-        "air_colour": fv(_mix(horizon, zenith, 0.35)),
+        "air_colour": fv(air),
         "air_filter": f(AIR_FILTER),
-        "haze_distance": f(LOW_HAZE_DISTANCE * WORLD_SCALE),
-        "haze_offset": f(LOW_HAZE_OFFSET * WORLD_SCALE),
-        "haze_altitude": f(LOW_HAZE_ALTITUDE * WORLD_SCALE),
-        "haze_colour": fv(_mix(_mix(horizon, (0.8, 0.8, 0.8), 0.55), tuple(min(1.0, 0.8 * c) for c in sun),
-                               HAZE_FORWARD * max(0.0, to_sun[2]) * (1.0 - to_sun[1]))),
         "field_x": field_coordinate(shift_x, camera.heading, "x"),
         "field_z": field_coordinate(shift_z, camera.heading, "z"),
         "lowland_frequency": f(2.0 / TERRAIN_SCALE),
@@ -816,14 +914,21 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
         "snow_colour": fv((0.80, 0.83, 0.88)),
         "wet_sand_darkening": f(WET_SAND),
         "strata_tilt": fv(STRATA_TILT),
-        "rock_slope": f(0.86),
-        "grass_slope": f(0.91),
-        "snow_rock_slope": f(0.66),
-        "snow_slope": f(0.74),
+        "slope_step": f(SLOPE_STEP),
+        "slope_jitter": f(SLOPE_JITTER),
+        "slope_jitter_frequency": f(1.0 / SLOPE_JITTER_LENGTHS[0]),
+        "slope_jitter_frequency_fine": f(1.0 / SLOPE_JITTER_LENGTHS[1]),
+        "grass_angle": f(GRASS_ANGLE),
+        "scree_angle": f(SCREE_ANGLE),
+        "rock_angle": f(ROCK_ANGLE),
+        "snow_angle": f(SNOW_ANGLE),
+        "snow_rock_angle": f(SNOW_ROCK_ANGLE),
+        # POV-Ray's slope pattern: 1 - the angle/180 degrees
+        "strata_slopes": [f(1.0 - a / 180.0) for a in reversed(STRATA_ANGLES)],
         "jitter_frequency": f(ground_span / JITTER_LENGTHS[0]),
         "jitter_frequency_fine": f(ground_span / JITTER_LENGTHS[1]),
         "wet_jitter": f(BAND_JITTER["wet"] / ground_span),
-        "sand_jitter": f(BAND_JITTER["sand"] / ground_span),
+        "sand_jitter": f(sand_jitter / ground_span),
         "rock_jitter": f(ROCK_JITTER_SHARE * height / ground_span),
         "snow_jitter": f(snow_jitter),
         "wet_top": f(wet_top),
@@ -849,8 +954,12 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
         # choppy surface mirrors less, shows more of its own colour and spreads the
         # sun's glint wider.
         "water_diffuse": f(diffuse),
-        "water_specular": f(0.4),
-        "water_specular_roughness": f(0.002 + 0.05 * roughness + 0.0006 * waves),
+        # the sun's glint: a narrow path, never a white sheen over the water
+        "water_specular": f(WATER_SPECULAR * (1.0 - 1.5 * roughness)),
+        "water_specular_roughness": f(0.002 + 0.01 * roughness + 0.0001 * waves),
+        "shallow_share": f(SHALLOW_SHARE),
+        "shore_depth": f(SHORE_DEPTH + 0.04 * waves),
+        "shore_reflection": f(SHORE_REFLECTION),
         "reflection_min": f(_clamp(0.06 - 0.1 * roughness, 0.02, 0.06)),
         "reflection_max": f(_clamp(0.9 - 2.0 * roughness - 0.004 * waves, 0.15, 0.9)),
         "clouds": clouds,
