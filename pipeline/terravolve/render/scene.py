@@ -183,15 +183,16 @@ PEAK_MARGIN = 1.02           # the sampled maxima are on a grid: room for peaks 
 #: the rays across the view (image_width x 2^aa_depth: the anti-aliasing's rays are where
 #: pixels differ, at the ridges) from SLOPE_MARGIN_BASE at SLOPE_MARGIN_RAYS (a 160 x 120
 #: draft), up to SLOPE_MARGIN (the ground's steepest slope wherever it is: the map's samples
-#: are about 530 m apart, and maps of 130 m found up to 1.21 times their slopes).
-#: bench/gradients.py --slopes (10 genomes of landscape and experiment1, draft) found the
-#: steepest slope along the rays needing up to 0.94 of the map's slope at 160 x 120 and 1.06
-#: at 320 x 240 (the far slice; the near ones 0.69 and less), the proof's 16 genomes up to
-#: 1.12 at 160 x 120; these leave 10 % or more above them.
+#: are about 530 m apart, and maps of 130 m found up to 1.21 times their slopes before the
+#: ridges' domain warp). bench/gradients.py --slopes (10 genomes of landscape and
+#: experiment1, draft, before the warp) found the steepest slope along the rays needing up
+#: to 0.94 of the map's slope at 160 x 120 and 1.06 at 320 x 240 (the far slice; the near
+#: ones 0.69 and less); the proof's 16 genomes needed up to 1.12 at 160 x 120 before the
+#: warp and 1.23 with it. These leave 9 % or more above them.
 #: test_slope_bound_holds_the_steepest_slope proves it.
-SLOPE_MARGIN = 1.45
-SLOPE_MARGIN_BASE = 1.25
-SLOPE_MARGIN_PER_DOUBLING = 0.06
+SLOPE_MARGIN = 1.6
+SLOPE_MARGIN_BASE = 1.35
+SLOPE_MARGIN_PER_DOUBLING = 0.05
 SLOPE_MARGIN_RAYS = 320
 #: Objects are written in metres and scaled by this into kilometres: POV-Ray
 #: tests an object whose bounding box holds more than about 2e10 cubic units
