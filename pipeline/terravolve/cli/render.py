@@ -33,7 +33,7 @@ def scene(targets: tuple[Path, ...], quality: str, as_json: bool, root: Path) ->
     """Write POV-Ray scenes renders/gen-N/.work/<id>.pov (default: the latest generation)."""
     from terravolve.core.paths import Layout
     from terravolve.model.genome_xml import read_genome
-    from terravolve.render.scene import write_scenes
+    from terravolve.render.slopes import write_bounded_scenes
 
     layout = Layout(root)
     files = [t for t in targets if t.suffix == ".xml"]
@@ -42,10 +42,10 @@ def scene(targets: tuple[Path, ...], quality: str, as_json: bool, root: Path) ->
     if len(targets) > 1 and not files:
         raise click.UsageError("give one generation at most")
     if files:
-        paths = write_scenes(layout, [read_genome(f) for f in files], quality)
+        paths = write_bounded_scenes(layout, [read_genome(f) for f in files], quality)
     else:
         generation = layout.resolve_generation(str(targets[0]) if targets else None)
-        paths = write_scenes(layout, generation, quality)
+        paths = write_bounded_scenes(layout, generation, quality)
     if as_json:
         click.echo(json.dumps({"written": [str(p) for p in paths]}, indent=2))
         return

@@ -30,7 +30,7 @@ from terravolve.render.job import (
 )
 from terravolve.render.manifest import ManifestEntry, RenderStatus, read_render_manifest, write_render_manifest
 from terravolve.render.sandbox import remove_abandoned, require_sandbox
-from terravolve.render.scene import scene_values, with_slopes, write_scene
+from terravolve.render.scene import scene_values
 from terravolve.render.settings import (
     DEFAULT_RETRIES,
     DEFAULT_SIZE,
@@ -41,7 +41,7 @@ from terravolve.render.settings import (
     size_problem,
 )
 from terravolve.render.shard import Shard, ShardRow, read_shard_manifests, select, write_shard_manifest
-from terravolve.render.slopes import SlopeMap, bound_slopes, cached_slopes, keep_slopes, measured, slope_map
+from terravolve.render.slopes import SlopeMap, cached_slopes, keep_slopes, measured, slope_map, write_bounded_scene
 
 
 def plan_jobs(layout: Layout, genomes: Iterable[Genome], *, size: tuple[int, int] = DEFAULT_SIZE,
@@ -57,9 +57,7 @@ def plan_jobs(layout: Layout, genomes: Iterable[Genome], *, size: tuple[int, int
         raise SettingsError(problem)
     jobs = []
     for genome in genomes:
-        values = scene_values(genome, quality)
-        slopes = bound_slopes(layout, genome, values)
-        scene, text = write_scene(layout, genome, quality, with_slopes(genome, values, slopes, quality))
+        scene, text = write_bounded_scene(layout, genome, quality)
         generation = genome.generation
         settings_dir = layout.povray_dir(generation).resolve()
         work = layout.work_dir(generation).resolve()
@@ -439,11 +437,6 @@ def render_generation(layout: Layout, generation: int, *, settings: RenderSettin
     planned = plan(genomes)
     if shard is not None:
         planned = [job for group in select(group_identical(planned), shard) for job in group]
-    # the new pictures' terrains measured first, so they render with their own bound
-    ids = {job.id for job in planned}
-    chosen = [genome for genome in genomes if genome.id in ids]
-    if measure_slopes(layout, chosen, settings):
-        planned = plan(chosen)
     kept, planned = adopt_renamed_pictures(layout, generation, planned)
     if never_replace:
         refuse_replacing(layout, generation, planned, settings)
@@ -453,6 +446,12 @@ def render_generation(layout: Layout, generation: int, *, settings: RenderSettin
             on_record(record)
     if preview and shard is None:
         render_previews(layout, pending, settings, on_preview)
+    # the new pictures' terrains measured (after the previews a person waits for, which keep
+    # the envelope's bound), so they render with their own bound
+    ids = {job.id for job in pending}
+    chosen = [genome for genome in genomes if genome.id in ids]
+    if measure_slopes(layout, chosen, settings):
+        pending = plan(chosen)
 
     def done(record: RenderRecord) -> None:
         if preview:

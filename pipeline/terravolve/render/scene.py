@@ -1011,7 +1011,8 @@ def scene_text(genome: Genome, quality: str = Quality.DRAFT, slopes: Sequence[fl
     return _template().render(**scene_values(genome, quality, slopes))
 
 
-def _genomes(layout: Layout, generation: int | Iterable[Genome]) -> list[Genome]:
+def genome_list(layout: Layout, generation: int | Iterable[Genome]) -> list[Genome]:
+    """The genomes of a generation (a number, read from its files) or the given ones."""
     if isinstance(generation, int):
         from terravolve.model.genome_xml import read_genome
 
@@ -1035,4 +1036,4 @@ def write_scene(layout: Layout, genome: Genome, quality: str = Quality.DRAFT,
 
 def write_scenes(layout: Layout, generation: int | Iterable[Genome], quality: str = Quality.DRAFT) -> list[Path]:
     """Write the scenes of a generation (a number) or of given genomes (see ``write_scene``)."""
-    return [write_scene(layout, genome, quality)[0] for genome in _genomes(layout, generation)]
+    return [write_scene(layout, genome, quality)[0] for genome in genome_list(layout, generation)]

@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
@@ -56,7 +56,11 @@ from terravolve.render.scene import (
     TEMPLATE_NAME,
     TERRAIN_DEPTH,
     format_number,
+    genome_list,
     render_template,
+    scene_values,
+    with_slopes,
+    write_scene,
 )
 from terravolve.render.settings import Quality
 
@@ -194,3 +198,15 @@ def keep_slopes(layout: Layout, slope_map: SlopeMap) -> tuple[float, ...] | None
 def bound_slopes(layout: Layout, genome: Genome, values: Mapping[str, object]) -> Sequence[float] | None:
     """The slopes a genome's scene is bounded by: its kept ones, or None (the envelope alone)."""
     return cached_slopes(layout, values) if measured(genome) else None
+
+
+def write_bounded_scene(layout: Layout, genome: Genome, quality: str) -> tuple[Path, str]:
+    """Write a genome's scene as its render writes it: bounded by its kept slopes, where it has
+    them (write_scene); its path and text."""
+    values = scene_values(genome, quality)
+    return write_scene(layout, genome, quality, with_slopes(genome, values, bound_slopes(layout, genome, values), quality))
+
+
+def write_bounded_scenes(layout: Layout, generation: int | Iterable[Genome], quality: str) -> list[Path]:
+    """Write the scenes of a generation (a number) or of given genomes as their renders write them."""
+    return [write_bounded_scene(layout, genome, quality)[0] for genome in genome_list(layout, generation)]
