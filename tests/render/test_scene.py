@@ -150,7 +150,7 @@ def test_every_gene_is_visible(tmp_path: Path, profile_name: str) -> None:
     (code 190) that there is water in view for the water genes to show on. The
     headings are angles, where the minimum 0 and maximum 360 are the same
     direction, so they are compared at 0 and 180 degrees (landscape's sun_heading, over
-    220 degrees, at its ends). experiment1 covers the paper's 20 genes; explorer its extra
+    70 degrees, at its ends). experiment1 covers the paper's 20 genes; explorer its extra
     genes (the 20 are the same there); landscape its 20 in their narrower ranges, the
     colours as hue, saturation and lightness: a hue at its colour's highest saturation. A
     gene is visible when the pictures differ by VISIBLE on average, or when VISIBLE_SHARE
@@ -161,8 +161,8 @@ def test_every_gene_is_visible(tmp_path: Path, profile_name: str) -> None:
     base = {"cloud_mix": 64, "water_level": 190}
     own_base: dict[str, dict[str, int]] = {}
     if profile_name == "landscape":
-        # its mid-range sun is straight ahead, which leaves the slopes in view in shadow: light
-        # from the side instead, over high mountains (rock) and a wide shore (sand); its water
+        # the sun from the side (code 220: 90 degrees), over high mountains (rock) and a wide
+        # shore (sand); its water
         # genes are compared on a lake in front of lower mountains, its highest water level
         base = {"cloud_mix": 64, "water_level": 230, "sun_heading": 220, "terrain_height": CODE_MAX}
         lake = {"cloud_mix": 64, "water_level": CODE_MAX, "sun_heading": 220}
