@@ -161,8 +161,7 @@ def test_every_gene_is_visible(tmp_path: Path, profile_name: str) -> None:
     base = {"cloud_mix": 64, "water_level": 190}
     own_base: dict[str, dict[str, int]] = {}
     if profile_name == "landscape":
-        # the sun from the side (code 220: 90 degrees), over high mountains (rock) and a wide
-        # shore (sand); its water
+        # the sun from the side (code 220: 90 degrees), over high mountains (rock); its water
         # genes are compared on a lake in front of lower mountains, its highest water level
         base = {"cloud_mix": 64, "water_level": 230, "sun_heading": 220, "terrain_height": CODE_MAX}
         lake = {"cloud_mix": 64, "water_level": CODE_MAX, "sun_heading": 220}
@@ -170,6 +169,14 @@ def test_every_gene_is_visible(tmp_path: Path, profile_name: str) -> None:
         meadow = {"cloud_mix": 64, "water_level": 0, "sun_heading": 220, "terrain_height": 64}
         own_base = {"water_waves": lake, "water_roughness": lake,
                     **{f"grass_{channel}": meadow for channel in ("hue", "saturation", "lightness")}}
+    # sand lies on beaches a metre or two high and inland only where the grass's colour says
+    # desert (scene.desert_share): the sand genes are compared on a dry lowland of brown grass
+    # beside a lake whose water lies just under much of the lowland (the desert's sand rises
+    # some 25 m above it: 23-29 % of the pixels change with a sand gene there)
+    desert = {**base, "terrain_height": 64,
+              **({"water_level": 190, "grass_hue": 0, "grass_saturation": CODE_MAX} if profile_name == "landscape"
+                 else {"water_level": 150, "grass_r": 200, "grass_g": 140, "grass_b": 90})}
+    own_base.update({name: desert for name in profile.gene_names if name.startswith("sand_")})
     genomes = [make_genome(profile, "g0000-00", **base)]
     pairs: dict[str, tuple[str, str]] = {}
     names = profile.gene_names[len(GENE_NAMES):] if profile_name == "explorer" else profile.gene_names
