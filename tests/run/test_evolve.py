@@ -64,7 +64,6 @@ def test_autopilot_then_the_person_ranks(tmp_path: Path) -> None:
     assert not any(layout.picture_file(gid).exists() for gid in picks)
 
 
-@pytest.mark.xfail(strict=False, reason="known bug, open in issue 28: on a quiet machine a run killed while generation 1 is measured and rendered resumed to different files (first seen after the per-genome isosurface bound's slope maps landed); under load it passes")
 def test_interrupted_autopilot_resumes_to_the_same_result(tmp_path: Path) -> None:
     command = [sys.executable, "-m", "terravolve", "evolve", "-n", "2", *TINY]
     whole, broken = tmp_path / "whole", tmp_path / "broken"

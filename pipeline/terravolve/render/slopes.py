@@ -183,11 +183,14 @@ def measure_map(path: Path) -> tuple[float, ...] | None:
 
 
 def keep_slopes(layout: Layout, slope_map: SlopeMap) -> tuple[float, ...] | None:
-    """Measure a rendered slope map and keep its slopes by its key; they, or None (nothing measured)."""
+    """Measure a rendered slope map and keep its slopes by its key; they, or None (nothing measured).
+    The map's picture is removed once read: the kept slopes are what stays of it."""
     try:
         slopes = measure_map(slope_map.job.output)
     except TerravolveError:
         return None
+    finally:
+        slope_map.job.output.unlink(missing_ok=True)
     if slopes is None:
         return None
     atomic.write_text(layout.slopes_file(slope_map.key),
