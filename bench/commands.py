@@ -23,25 +23,18 @@ import os
 import resource
 import statistics
 import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 
-
-def environment(tree: Path) -> dict[str, str]:
-    """The environment of a command run with ``tree``'s library, bytecode written as an install has it."""
-    env = {**os.environ, "PYTHONPATH": str(tree.resolve() / "pipeline")}
-    env.pop("PYTHONDONTWRITEBYTECODE", None)
-    return env
+from checkouts import command, environment
 
 
 def timed(tree: Path, args: list[str], cwd: Path) -> tuple[float, float]:
     """Wall and CPU seconds of one ``terravolve ARGS`` run with ``tree``'s library."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "terravolve", *args], env=environment(tree), cwd=cwd, check=True,
-                   stdout=subprocess.DEVNULL)
+    subprocess.run(command(tree, *args), env=environment(tree), cwd=cwd, check=True, stdout=subprocess.DEVNULL)
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -49,8 +42,8 @@ def timed(tree: Path, args: list[str], cwd: Path) -> tuple[float, float]:
 
 def make_run(tree: Path, root: Path) -> None:
     def run(*args: str) -> None:
-        subprocess.run([sys.executable, "-m", "terravolve", *args, "--root", str(root)], env=environment(tree),
-                       check=True, stdout=subprocess.DEVNULL)
+        subprocess.run(command(tree, *args, "--root", str(root)), env=environment(tree), check=True,
+                       stdout=subprocess.DEVNULL)
 
     run("init", "--profile", "experiment1", "--population", "16", "--seed", "1")
     run("render", "--size", "64x48", "-q")
@@ -67,29 +60,33 @@ def main() -> None:
     args = parser.parse_args()
     trees = {label: Path(path) for label, path in (t.split("=", 1) for t in args.tree)}
     with tempfile.TemporaryDirectory() as folder:
-        root = Path(folder) / "run"
-        make_run(next(iter(trees.values())), root)
-        genome = str(root / "genomes" / "gen-0001" / "g0001-04.xml")
-        commands = {
-            "--version": ["--version"],
-            "render (up to date)": ["render", "-q"],
-            "rank": ["rank"],
-            "history": ["history"],
-            "show": ["show", genome],
-            "keep": ["keep"],
-        }
+        roots = {label: Path(folder) / label for label in trees}
+        for label, tree in trees.items():  # each checkout's own run: its templates are in the render keys
+            make_run(tree, roots[label])
+
+        def commands(root: Path) -> dict[str, list[str]]:
+            return {
+                "--version": ["--version"],
+                "render (up to date)": ["render", "-q"],
+                "rank": ["rank"],
+                "history": ["history"],
+                "show": ["show", str(root / "genomes" / "gen-0001" / "g0001-04.xml")],
+                "keep": ["keep"],
+            }
+
+        names = list(commands(Path(folder)))
         times: dict[tuple[str, str], list[tuple[float, float]]] = {}
         loads = []
         for round_ in range(args.rounds + 1):
-            for name, command in commands.items():
+            for name in names:
                 for label, tree in trees.items():
-                    figure = timed(tree, command, root)
+                    figure = timed(tree, commands(roots[label])[name], roots[label])
                     if round_ > 0:
                         times.setdefault((name, label), []).append(figure)
             loads.append(os.getloadavg()[0])
     print(f"whole `terravolve` processes, median of {args.rounds} rounds (wall s, CPU-s):")
     print(f"  {'command':<20}" + "".join(f"{label:>22}" for label in trees))
-    for name in commands:
+    for name in names:
         cells = []
         for label in trees:
             runs = times[(name, label)]

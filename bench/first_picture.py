@@ -25,17 +25,12 @@ import os
 import shutil
 import statistics
 import subprocess
-import sys
 import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
-
-def environment(tree: Path) -> dict[str, str]:
-    env = {**os.environ, "PYTHONPATH": str(tree.resolve() / "pipeline")}
-    env.pop("PYTHONDONTWRITEBYTECODE", None)
-    return env
+from checkouts import command, environment
 
 
 def cpu_times() -> tuple[int, int]:
@@ -61,7 +56,7 @@ def one_next(tree: Path, run: Path) -> Round:
 
     busy0, total0 = cpu_times()
     start = time.perf_counter()
-    process = subprocess.Popen([sys.executable, "-m", "terravolve", "next", "--root", str(run), "-q"],
+    process = subprocess.Popen(command(tree, "next", "--root", str(run), "-q"),
                                env=environment(tree), stdout=subprocess.DEVNULL)
     first_file = first_picture = None
     used: dict[int, float] = {}  # CPU seconds of every process of the tree, as last read
@@ -107,8 +102,8 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as folder:
         base = Path(folder) / "base"
 
-        def run(*command: str) -> None:
-            subprocess.run([sys.executable, "-m", "terravolve", *command, "--root", str(base)],
+        def run(*step: str) -> None:
+            subprocess.run(command(first, *step, "--root", str(base)),
                            env=environment(first), check=True, stdout=subprocess.DEVNULL)
 
         run("init", "--profile", "landscape", "--population", "16", "--seed", "1")

@@ -21,7 +21,6 @@ Medians (and best) of the rounds, and the load average before and after.
 from __future__ import annotations
 
 import argparse
-import os
 import re
 import shutil
 import statistics
@@ -32,6 +31,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from checkouts import command, environment
+
 HERE = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(HERE))
 ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
@@ -39,23 +40,6 @@ ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-net
 LOAD_TIME = "() => { const t = performance.getEntriesByType('navigation')[0]; return t.loadEventEnd - t.startTime; }"
 PAGE = 3  # the latest generation: not bred from, so it can be ranked
 WARM = 4
-
-#: Runs a checkout's command line with its own templates and profiles (an installed Terravolve
-#: would find those of the editable install it came with: this one's).
-LAUNCHER = """
-import importlib.util, sys
-tree = sys.argv[1]
-for name, folder in (("terravolve.templates", "templates"), ("terravolve.profiles", "genomes/profiles")):
-    spec = importlib.util.spec_from_file_location(name, f"{tree}/{folder}/__init__.py",
-                                                  submodule_search_locations=[f"{tree}/{folder}"])
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-sys.argv = ["terravolve", *sys.argv[2:]]
-from terravolve.cli import main
-main()
-"""
-
 
 def figures(values: list[float]) -> str:
     return f"median {statistics.median(values):.0f} ms (best {min(values):.0f}, worst {max(values):.0f})"
@@ -69,10 +53,9 @@ def start(tree: Path, root: Path) -> tuple[subprocess.Popen[str], str, float]:
     """The studio of ``root`` started with ``tree``'s code: its process, address, and the
     milliseconds until it printed the address."""
     started = time.perf_counter()
-    env = {**os.environ, "PYTHONPATH": str(tree / "pipeline"), "PYTHONUNBUFFERED": "1"}
-    process = subprocess.Popen([sys.executable, "-c", LAUNCHER, str(tree), "studio", "--no-browser", "--port", "0",
-                                "--root", str(root)], stdout=subprocess.PIPE,
-                               stderr=subprocess.DEVNULL, text=True, env=env)
+    process = subprocess.Popen(command(tree, "studio", "--no-browser", "--port", "0", "--root", str(root)),
+                               stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True,
+                               env=environment(tree, PYTHONUNBUFFERED="1"))
     assert process.stdout is not None
     line = process.stdout.readline()
     found = re.search(r"http://\S+", line)

@@ -17,19 +17,18 @@ import os
 import resource
 import statistics
 import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 
+from checkouts import command, environment
+
 
 def timed(tree: Path, root: Path) -> tuple[float, float]:
     """Wall and CPU seconds of one `terravolve render -q` in ``root``, run with ``tree``'s library."""
-    env = {**os.environ, "PYTHONPATH": str(tree.resolve() / "pipeline")}
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "terravolve", "render", "--root", str(root), "-q"],
-                   env=env, check=True)
+    subprocess.run(command(tree, "render", "--root", str(root), "-q"), env=environment(tree), check=True)
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -44,18 +43,16 @@ def main() -> None:
     args = parser.parse_args()
     trees = {label: Path(path) for label, path in (t.split("=", 1) for t in args.tree)}
     with tempfile.TemporaryDirectory() as folder:
-        root = Path(folder) / "run"
-        first = next(iter(trees.values()))
-        env = {**os.environ, "PYTHONPATH": str(first.resolve() / "pipeline")}
-        subprocess.run([sys.executable, "-m", "terravolve", "init", "--root", str(root), "--profile",
-                        "experiment1", "--population", "16", "--seed", "1"], env=env, check=True,
-                       stdout=subprocess.DEVNULL)
-        subprocess.run([sys.executable, "-m", "terravolve", "render", "--root", str(root), "--size",
-                        args.size, "-q"], env=env, check=True)
+        roots = {label: Path(folder) / label for label in trees}
+        for label, tree in trees.items():  # each checkout's own run: its templates are in the render keys
+            for step in (["init", "--profile", "experiment1", "--population", "16", "--seed", "1"],
+                         ["render", "--size", args.size, "-q"]):
+                subprocess.run(command(tree, *step, "--root", str(roots[label])), env=environment(tree), check=True,
+                               stdout=subprocess.DEVNULL)
         runs: dict[str, list[tuple[float, float]]] = {label: [] for label in trees}
         for _ in range(args.rounds):
             for label, tree in trees.items():
-                runs[label].append(timed(tree, root))
+                runs[label].append(timed(tree, roots[label]))
     print(f"an up-to-date render of 16 pictures ({args.size}), median of {args.rounds} rounds:")
     for label, times in runs.items():
         print(f"  {label:>8}: {statistics.median(w for w, _ in times):6.2f} s wall, "
