@@ -108,9 +108,11 @@ def write_scenes(tree: str, folder: Path, args: argparse.Namespace, sun_below: f
     if slopes:
         env["TERRAVOLVE_BENCH_SLOPES"] = "1"
     extra = [] if sun_below is None else [str(sun_below)]
+    # in the new, empty folder: a profile's name is looked up in the working folder's genomes/profiles
+    # first (run from a checkout, every tree got that checkout's profiles)
     out = subprocess.run([sys.executable, "-c", WRITE_SCENES, profile or args.profile, str(args.count), str(args.seed),
-                          quality or args.quality, str(folder), *extra],
-                         env=env, check=True, capture_output=True, text=True)
+                          quality or args.quality, str(folder.resolve()), *extra],
+                         env=env, cwd=folder, check=True, capture_output=True, text=True)
     result: dict[str, Any] = json.loads(out.stdout)
     return result
 
