@@ -480,11 +480,18 @@ fog {
 #declare StandInRowStep = 140000/(StandInRows - 1);
 #declare StandInColumnStep = 220000/(StandInColumns - 1);
 #macro StandInRow(Z) min(StandInRows - 1, int((Z)/StandInRowStep + 0.5)) #end
+// How far the stand-in lies under the terrain at a distance: the lowland's drop short of
+// the mountains, growing with their weight (the terrain's ramp) to the whole relief's.
+#declare StandInDrop = function(Z) {
+  37 + (165 - 37)
+  * pow(min(1, max(0, (Z - 5000)/25000)), 2)*(3 - 2*min(1, max(0, (Z - 5000)/25000)))
+}
 // the grid's rows First to Last (0 nearest the camera)
 #macro StandInPart(First, Last)
   height_field {
     function StandInColumns, Last - First + 1 {
-      (Height(-110000 + x*220000, StandInRowStep*(Last - y*(Last - First))) - 165 - -1166)
+      (Height(-110000 + x*220000, StandInRowStep*(Last - y*(Last - First)))
+       - StandInDrop(StandInRowStep*(Last - y*(Last - First))) - -1166)
       / 9927
     }
     smooth

@@ -58,7 +58,7 @@ def test_higher_waves_wet_more_shore(experiment1: Profile) -> None:
 
 def test_water_mirrors_an_unlowered_terrain(experiment1: Profile) -> None:
     genome = _grass(experiment1, (60, 140, 50))
-    text, drop = scene_text(genome, "draft"), f") - {scene_values(genome, 'draft')['stand_in_drop']} -"
+    text, drop = scene_text(genome, "draft"), "- StandInDrop("
     shadows = text[text.index("#macro StandInPart"):text.index("#declare StandInReach")]
     mirror = text[text.index("#declare WaterMirror"):text.index("light_group {")]
     assert drop in shadows and drop not in mirror
@@ -67,3 +67,16 @@ def test_water_mirrors_an_unlowered_terrain(experiment1: Profile) -> None:
     group = group[:group.index("global_lights off")]
     assert group.count("no_reflection") == group.count("object { StandIn")
     assert "object { WaterMirror }" in group
+
+
+def test_the_stand_in_lies_closer_under_the_lowland(experiment1: Profile) -> None:
+    """Its drop is the lowland's short of the mountains and grows with their weight to the relief's."""
+    from terravolve.render.scene import LOWLAND_RELIEF, MOUNTAIN_START, STAND_IN_DROP_RELIEF
+
+    values = scene_values(_grass(experiment1, (60, 140, 50)), "draft")
+    near, far = float(str(values["stand_in_lowland_drop"])), float(str(values["stand_in_drop"]))
+    assert near <= 10.0 + STAND_IN_DROP_RELIEF * LOWLAND_RELIEF < far
+    text = scene_text(_grass(experiment1, (60, 140, 50)), "draft")
+    drop = text[text.index("#declare StandInDrop"):text.index("#macro StandInPart")]
+    assert f"{values['stand_in_lowland_drop']} + ({values['stand_in_drop']} - " in drop
+    assert f"(Z - {values['mountain_start']})" in drop and float(str(values["mountain_start"])) == MOUNTAIN_START

@@ -81,7 +81,11 @@ ACCURACY = 3.0               # metres: coarser leaves shadow acne (dark single p
 SLICE_EDGES: tuple[float, ...] = (0.0, 5000.0, 10000.0, 17500.0, 30100.0, TERRAIN_DEPTH)
 #: The height field standing in for the terrain in shadows and reflections:
 #: grid cells of about 370 m, lowered by a few metres plus 2 % of the relief
-#: (more than the grid's error in the rounded valleys of the ridged noise).
+#: (more than the grid's error in the rounded valleys of the ridged noise). The relief
+#: grows with the mountains' weight, and so does the drop: short of the mountains it is the
+#: lowland's (2 % of LOWLAND_RELIEF, one smooth octave), so a lowland hill shades the ground
+#: behind it (lowered by the whole relief's drop, hundreds of metres, it shaded almost
+#: nothing of the lowland under a sun of 10-20 degrees).
 STAND_IN_GRID = (600, 400)
 STAND_IN_DROP_METRES = 5.0
 STAND_IN_DROP_RELIEF = 0.02
@@ -815,7 +819,8 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
     roughness = _clamp(v["water_roughness"], 0.0, 1.0)
 
     terrain_bottom, terrain_top = terrain_bounds(height)
-    stand_in_drop = STAND_IN_DROP_METRES + STAND_IN_DROP_RELIEF * shape.fine * height
+    stand_in_lowland_drop = STAND_IN_DROP_METRES + STAND_IN_DROP_RELIEF * LOWLAND_RELIEF
+    stand_in_drop = max(stand_in_lowland_drop, STAND_IN_DROP_METRES + STAND_IN_DROP_RELIEF * shape.fine * height)
     ground_bottom = terrain_bottom - stand_in_drop - 1.0
     ground_span = terrain_top - ground_bottom + 1.0
 
@@ -930,6 +935,7 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
         "stand_in_bottom": f(terrain_bottom - stand_in_drop),
         "stand_in_span": f(terrain_top - terrain_bottom + stand_in_drop),
         "stand_in_drop": f(stand_in_drop),
+        "stand_in_lowland_drop": f(stand_in_lowland_drop),
         "slice_overlap": f(SLICE_OVERLAP),
         "accuracy": f(shape.accuracy * WORLD_SCALE),
         "sand_colour": fv(_colour(v, "sand")),
