@@ -167,8 +167,12 @@ def test_every_gene_is_visible(tmp_path: Path, profile_name: str) -> None:
         lake = {"cloud_mix": 64, "water_level": CODE_MAX, "sun_heading": 220}
         # and its grass genes on a wide lowland with no lake (grass grows below the mountains)
         meadow = {"cloud_mix": 64, "water_level": 0, "sun_heading": 220, "terrain_height": 64}
+        # and its rock genes under its highest sun (16 degrees: at 10 the rock hue changed 9 % of the
+        # pixels, most of the rock faces in shadow)
+        lit_rock = {**base, "sun_elevation": CODE_MAX}
         own_base = {"water_waves": lake, "water_roughness": lake,
-                    **{f"grass_{channel}": meadow for channel in ("hue", "saturation", "lightness")}}
+                    **{f"grass_{channel}": meadow for channel in ("hue", "saturation", "lightness")},
+                    **{f"rock_{channel}": lit_rock for channel in ("hue", "saturation", "lightness")}}
     # sand lies on beaches a metre or two high and inland only where the grass's colour says
     # desert (scene.desert_share): the sand genes are compared on a dry lowland of brown grass
     # beside a lake whose water lies just under much of the lowland (the desert's sand rises
