@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 import time
+from pathlib import Path
 from typing import Any
 
 from tests.helpers.browser import find_chromium
@@ -35,3 +39,17 @@ def wait_until(page: Any, function: str, timeout: float = 30.0, arg: object = No
         if time.monotonic() > deadline:
             raise AssertionError(f"the page never satisfied {function}")
         time.sleep(0.05)
+
+
+def start_studio(root: Path, log: Path, *args: str) -> tuple[subprocess.Popen[str], str]:
+    """``terravolve studio --no-browser`` of ``root`` in its own process, its stderr into ``log``:
+    the process and the first line it printed ("" when it ended without one)."""
+    with log.open("w") as errors:
+        process = subprocess.Popen([sys.executable, "-m", "terravolve", "studio", "--no-browser", "--root",
+                                    str(root), *args], stdout=subprocess.PIPE, stderr=errors, text=True,
+                                   env={**os.environ, "PYTHONUNBUFFERED": "1"})
+    assert process.stdout is not None
+    line = process.stdout.readline()
+    if not line:
+        process.wait(60)
+    return process, line

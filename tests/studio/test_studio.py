@@ -686,3 +686,64 @@ def test_a_picture_the_gallery_links_to_is_still_served(authed: TestClient, stud
     assert authed.get("/picture/g0001-06").content == picture.read_bytes()
     os.link(picture, tmp_path / "elsewhere.png")  # a third name, outside the run: not served
     assert authed.get("/picture/g0001-06").status_code == 404
+
+
+# -- the first page right after start ------------------------------------------------------------
+
+def test_the_studio_s_connections_send_each_answer_at_once() -> None:
+    """Nagle's algorithm is off on every connection the studio's socket accepts (it held each
+    answer's last part until the browser's delayed acknowledgement: 40 ms a response)."""
+    import asyncio
+    import socket
+
+    from terravolve.studio.server import listening_socket
+
+    async def accepted_nodelay() -> int:
+        loop = asyncio.get_running_loop()
+        found: asyncio.Future[int] = loop.create_future()
+
+        class Accepting(asyncio.Protocol):
+            def connection_made(self, transport: asyncio.BaseTransport) -> None:
+                found.set_result(transport.get_extra_info("socket").getsockopt(socket.IPPROTO_TCP,
+                                                                               socket.TCP_NODELAY))
+
+        server = await loop.create_server(Accepting, sock=listening_socket("127.0.0.1", 0))  # as uvicorn serves it
+        _, writer = await asyncio.open_connection(*server.sockets[0].getsockname())
+        value = await asyncio.wait_for(found, 30)
+        writer.close()
+        server.close()
+        return value
+
+    assert asyncio.run(accepted_nodelay()) != 0
+
+
+def test_a_request_answered_in_the_process_goes_through_the_token_check(studio_run: Layout) -> None:
+    import asyncio
+
+    from terravolve.studio.server import answer_once
+
+    app = create_app(studio_run, TOKEN)
+    assert asyncio.run(answer_once(app, f"/generation/{LATEST}", f"token={TOKEN}")) == 200
+    assert asyncio.run(answer_once(app, f"/generation/{LATEST}", "token=wrong")) == 403
+    assert asyncio.run(answer_once(app, "/generation/9", f"token={TOKEN}")) == 404
+
+
+def test_a_started_studio_has_the_latest_sheet_made_before_it_shows_its_address(studio_run: Layout) -> None:
+    import re
+    import urllib.request
+
+    from tests.helpers.studio import start_studio
+
+    assert studio_run.sheet_files(LATEST, 0) == []
+    process, line = start_studio(studio_run.root, studio_run.root.parent / "studio.log", "--port", "0")
+    try:
+        found = re.search(r"http://(\S+)/\?token=(\S+)", line)
+        assert found is not None, line
+        [made] = studio_run.sheet_files(LATEST, 0)  # made before the address was printed
+        with urllib.request.urlopen(f"http://{found[1]}/generation/{LATEST}?token={found[2]}", timeout=60) as answer:
+            page = answer.read().decode()
+        version = made.name.split(".")[1]  # sheet-0.<version>.jpg
+        assert {card_sources(page, gid)[0] for gid in studio_run.genome_ids(LATEST)} == {f"/sheet/{LATEST}/0?v={version}"}
+    finally:
+        process.terminate()
+        process.wait(60)

@@ -3,10 +3,7 @@ and two studios at once, in Debian's Chromium (Playwright)."""
 
 from __future__ import annotations
 
-import os
 import re
-import subprocess
-import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -14,7 +11,7 @@ import pytest
 
 from terravolve.core.paths import Layout
 from terravolve.studio.app import create_app
-from tests.helpers.studio import TOKEN, wait_until
+from tests.helpers.studio import TOKEN, start_studio, wait_until
 
 if TYPE_CHECKING:
     from playwright.sync_api import Browser, Page
@@ -173,20 +170,6 @@ def test_the_keepers_page_plays_the_fly_overs(studio_run: Layout, browser: Brows
         assert size[:2] == [64, 48] and size[2] == pytest.approx(0.5, abs=0.1)
         assert page.get_attribute(f"#keeper-g0001-04 a[href='#flyover-{movie.name}']", "href") is not None
         assert errors == []
-
-
-def start_studio(root: Path, log: Path, *args: str) -> tuple[subprocess.Popen[str], str]:
-    """``terravolve studio --no-browser`` of ``root`` in its own process, its stderr into ``log``:
-    the process and the first line it printed ("" when it ended without one)."""
-    with log.open("w") as errors:
-        process = subprocess.Popen([sys.executable, "-m", "terravolve", "studio", "--no-browser", "--root",
-                                    str(root), *args], stdout=subprocess.PIPE, stderr=errors, text=True,
-                                   env={**os.environ, "PYTHONUNBUFFERED": "1"})
-    assert process.stdout is not None
-    line = process.stdout.readline()
-    if not line:
-        process.wait(60)
-    return process, line
 
 
 def test_two_studios_never_send_the_browser_to_the_other(studio_run: Layout, fresh: Layout,

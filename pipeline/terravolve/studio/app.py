@@ -537,11 +537,4 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
     app.state.sheets = sheets
     app.state.book = book
 
-    def warm_up() -> None:
-        """Make the latest generation's page once (its genomes read, the templates compiled, the
-        modules a page needs imported), so the first page a browser asks for comes at once."""
-        number = layout.latest_generation()
-        page("generation", generation_page(layout, number, read=genomes, ready=sheets.ready,
-                                           frozen=book.frozen, diversity=diversity))
-    app.state.warm_up = warm_up
     return app

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import asyncio
 import errno
 import ipaddress
 import secrets
@@ -19,6 +20,9 @@ from terravolve.render.settings import RenderSettings
 
 LOOPBACK = "127.0.0.1"
 DEFAULT_PORT = 8765
+#: How long a studio that starts waits for the latest generation's sheets before it shows its
+#: address (a generation of hundreds of large pictures: the rest are made in the background).
+SHEETS_WAIT = 5.0
 
 
 def new_token() -> str:
@@ -49,9 +53,12 @@ def listening_socket(host: str, port: int) -> socket.socket:
         BusyError: the port is taken (another studio, say), or the address is not this machine's.
     """
     family = socket.AF_INET6 if ":" in host else socket.AF_INET
-    sock = socket.socket(family, socket.SOCK_STREAM)
+    # IPPROTO_TCP named: asyncio sets TCP_NODELAY only on connections whose socket says so (with
+    # proto 0, Nagle's algorithm held each answer's last part for the browser's delayed ACK: 40 ms)
+    sock = socket.socket(family, socket.SOCK_STREAM, socket.IPPROTO_TCP)
     try:
         sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
         sock.bind((host, port))
         sock.listen(128)
     except OSError as exc:
@@ -118,13 +125,19 @@ def serve(layout: Layout, *, host: str = LOOPBACK, port: int = DEFAULT_PORT, ope
     port = int(sock.getsockname()[1])
     token = new_token()
     app = create_app(layout, token, render, host=host)
-    # the latest generation's sheets of thumbnails, made while the browser starts
-    threading.Thread(target=app.state.sheets.prepare, args=(layout.latest_generation(),),
-                     name="studio-thumbnails", daemon=True).start()
-    try:  # the first page's work done before its address is shown, so it comes at once
-        app.state.warm_up()
+    # the first page's work done before its address is shown, so it comes at once: the latest
+    # generation's sheets of thumbnails made (beside the page's own work, for SHEETS_WAIT at most),
+    # so its grid never waits for each picture instead
+    making = app.state.sheets.prepare_soon(layout.latest_generation())
+    # the latest generation's page answered once, through the whole application (the token's
+    # check, the routing, a worker thread, the templates): the modules a request needs imported,
+    # the genomes read
+    try:
+        asyncio.run(answer_once(app, f"/generation/{layout.latest_generation()}", f"token={token}"))
     except TerravolveError:  # a run file's problem: the page itself tells it
         pass
+    if making is not None:
+        making.join(SHEETS_WAIT)
     # uvicorn's own lines would show the address without its token: only its warnings are shown
     config = uvicorn.Config(app, host=host, port=port, log_level="warning", access_log=False)
     server = uvicorn.Server(config)
@@ -141,6 +154,27 @@ def serve(layout: Layout, *, host: str = LOOPBACK, port: int = DEFAULT_PORT, ope
         end_render_workers()
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+
+
+async def answer_once(app: Any, path: str, query: str) -> int:
+    """The status of the application's answer to a GET of ``path?query`` from the loopback (the
+    answer itself is dropped): a request made in the process, as a browser's would be."""
+    scope: dict[str, Any] = {"type": "http", "asgi": {"version": "3.0"}, "http_version": "1.1", "method": "GET",
+                    "scheme": "http", "path": path, "raw_path": path.encode(), "query_string": query.encode(),
+                    "root_path": "", "headers": [(b"host", LOOPBACK.encode())],
+                    "client": (LOOPBACK, 0), "server": (LOOPBACK, 0)}
+    status = 0
+
+    async def receive() -> dict[str, Any]:
+        return {"type": "http.request", "body": b"", "more_body": False}
+
+    async def send(message: dict[str, Any]) -> None:
+        nonlocal status
+        if message["type"] == "http.response.start":
+            status = int(message["status"])
+
+    await app(scope, receive, send)
+    return status
 
 
 def _terminated(signum: int, frame: object) -> None:
