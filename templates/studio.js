@@ -5,6 +5,16 @@
   const body = document.body;
   const messages = document.getElementById("messages");
 
+  // the address with the token (as `terravolve studio` printed it) is shown as the page's own, so
+  // the token stays out of the address bar and the history (the cookie carries it from here)
+  const query = new URLSearchParams(location.search);
+  if (query.has("token")) {
+    query.delete("token");
+    const own = location.pathname === "/" && body.dataset.generation !== undefined
+      ? `/generation/${body.dataset.generation}` : location.pathname;
+    history.replaceState(history.state, "", own + (query.toString() ? `?${query}` : "") + location.hash);
+  }
+
   async function post(url, data) {
     const response = await fetch(url, {
       method: "POST", credentials: "same-origin",

@@ -747,3 +747,16 @@ def test_a_started_studio_has_the_latest_sheet_made_before_it_shows_its_address(
     finally:
         process.terminate()
         process.wait(60)
+
+
+def test_cards_after_the_first_sixteen_load_their_pictures_when_scrolled_near(tmp_path: Path) -> None:
+    from terravolve.studio.pictures import SHEET_CELLS
+    from tests.helpers.report import make_report_run
+
+    layout = make_report_run(tmp_path / "run", population=20, generations=1)
+    with TestClient(create_app(layout, TOKEN), base_url="http://127.0.0.1") as client:
+        page = client.get(f"/?token={TOKEN}").text
+    cards = page.split('<li class="card')[1:]
+    assert len(cards) == 20 and SHEET_CELLS == 16
+    assert all("<img " in card for card in cards)
+    assert ['loading="lazy"' in card for card in cards] == [False] * 16 + [True] * 4

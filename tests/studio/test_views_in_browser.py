@@ -206,6 +206,20 @@ def test_two_studios_never_send_the_browser_to_the_other(studio_run: Layout, fre
     assert all("leaked" not in log.read_text() for log in logs)
 
 
+def test_the_first_page_comes_without_a_redirect_and_shows_its_own_address(served: str, browser: Browser) -> None:
+    page = browser.new_page(viewport=VIEWPORT)  # type: ignore[arg-type]
+    response = page.goto(served)  # /?token=…, as the studio prints it
+    assert response is not None and response.status == 200 and response.request.redirected_from is None
+    wait_until(page, "() => location.pathname === '/generation/1' && location.search === ''")
+    assert page.locator("#grid .card").count() == 16
+    page.reload()  # the address shown is the page's own: it comes again, with the cookie
+    assert page.url.endswith("/generation/1") and page.locator("#grid .card").count() == 16
+    page.goto(served.replace("/?token=", "/compare?a=g0001-00&b=g0001-03&token="))
+    wait_until(page, "() => location.pathname === '/compare' && location.search === '?a=g0001-00&b=g0001-03'")
+    page.reload()
+    assert page.locator(".compare img").count() == 2
+
+
 def test_a_genome_page_shows_its_picture_large(served: str, browser: Browser) -> None:
     page, errors = opened(browser, served.replace("/?token=", "/genome/g0001-03?token="))
     page.wait_for_selector("#genome-picture")

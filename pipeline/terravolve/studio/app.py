@@ -19,7 +19,7 @@ from starlette.concurrency import run_in_threadpool
 from starlette.datastructures import MutableHeaders
 from starlette.middleware import Middleware
 from starlette.requests import Request
-from starlette.responses import HTMLResponse, JSONResponse, PlainTextResponse, RedirectResponse, Response
+from starlette.responses import HTMLResponse, JSONResponse, PlainTextResponse, Response
 from starlette.routing import Route
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
@@ -214,10 +214,14 @@ def create_app(layout: Layout, token: str, render: RenderSettings = RenderSettin
         return None if gid is None else servable(layout, layout.pictures_by_id(parse_genome_id(gid)[0]).get(gid))
 
     async def home(request: Request) -> Response:
-        return RedirectResponse(f"/generation/{layout.latest_generation()}", 303)
+        """The latest generation's page itself, not a redirect to it: a round trip less for the first
+        page (the page's script shows its own address, /generation/N, in the token's)."""
+        return await generation_response(layout.latest_generation())
 
     async def generation(request: Request) -> Response:
-        number = request.path_params["number"]
+        return await generation_response(request.path_params["number"])
+
+    async def generation_response(number: int) -> Response:
         if number not in layout.generations():
             return PlainTextResponse(f"404: no generation {number}\n", 404)
         view = await run_in_threadpool(functools.partial(

@@ -129,11 +129,11 @@ def serve(layout: Layout, *, host: str = LOOPBACK, port: int = DEFAULT_PORT, ope
     # generation's sheets of thumbnails made (beside the page's own work, for SHEETS_WAIT at most),
     # so its grid never waits for each picture instead
     making = app.state.sheets.prepare_soon(layout.latest_generation())
-    # the latest generation's page answered once, through the whole application (the token's
+    # the first page (the latest generation's) answered once, through the whole application (the token's
     # check, the routing, a worker thread, the templates): the modules a request needs imported,
     # the genomes read
     try:
-        asyncio.run(answer_once(app, f"/generation/{layout.latest_generation()}", f"token={token}"))
+        asyncio.run(answer_once(app, "/", f"token={token}"))
     except TerravolveError:  # a run file's problem: the page itself tells it
         pass
     if making is not None:

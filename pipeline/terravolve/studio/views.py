@@ -21,7 +21,15 @@ from terravolve.render.settings import format_size
 from terravolve.report.gather import Generation, gather_generation, ranking_summary, score_parts
 from terravolve.report.history import diversity_text, generation_stats
 from terravolve.report.lineage import ancestry, descendants, lineage_svg
-from terravolve.studio.pictures import Cell, picture_version, sheet_cell, sheet_pictures, sheet_version, versioned
+from terravolve.studio.pictures import (
+    SHEET_CELLS,
+    Cell,
+    picture_version,
+    sheet_cell,
+    sheet_pictures,
+    sheet_version,
+    versioned,
+)
 
 #: Reads a genome file (the studio passes one that keeps what it read).
 GenomeReader = Callable[[Path], Genome]
@@ -83,6 +91,9 @@ class GenerationPage:
     diversity: str | None = None
     #: The generation whose ranks are frozen while a breed runs from it (and those after it).
     frozen: bool = False
+    #: The cards after the first ``eager`` load their pictures only when scrolled near (a 1366x900
+    #: window shows 10 to 15 cards): they do not hold up the first page's load.
+    eager: int = SHEET_CELLS
 
 
 def sheet_url(generation: int, block: int, version: str | None) -> str | None:
