@@ -3,10 +3,7 @@ and two studios at once, in Debian's Chromium (Playwright)."""
 
 from __future__ import annotations
 
-import os
 import re
-import subprocess
-import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -14,7 +11,7 @@ import pytest
 
 from terravolve.core.paths import Layout
 from terravolve.studio.app import create_app
-from tests.helpers.studio import TOKEN, wait_until
+from tests.helpers.studio import TOKEN, start_studio, wait_until
 
 if TYPE_CHECKING:
     from playwright.sync_api import Browser, Page
@@ -175,20 +172,6 @@ def test_the_keepers_page_plays_the_fly_overs(studio_run: Layout, browser: Brows
         assert errors == []
 
 
-def start_studio(root: Path, log: Path, *args: str) -> tuple[subprocess.Popen[str], str]:
-    """``terravolve studio --no-browser`` of ``root`` in its own process, its stderr into ``log``:
-    the process and the first line it printed ("" when it ended without one)."""
-    with log.open("w") as errors:
-        process = subprocess.Popen([sys.executable, "-m", "terravolve", "studio", "--no-browser", "--root",
-                                    str(root), *args], stdout=subprocess.PIPE, stderr=errors, text=True,
-                                   env={**os.environ, "PYTHONUNBUFFERED": "1"})
-    assert process.stdout is not None
-    line = process.stdout.readline()
-    if not line:
-        process.wait(60)
-    return process, line
-
-
 def test_two_studios_never_send_the_browser_to_the_other(studio_run: Layout, fresh: Layout,
                                                          browser: Browser) -> None:
     logs = [studio_run.root.parent / f"studio-{n}.log" for n in range(3)]
@@ -221,6 +204,20 @@ def test_two_studios_never_send_the_browser_to_the_other(studio_run: Layout, fre
         first.terminate()
         first.wait(30)
     assert all("leaked" not in log.read_text() for log in logs)
+
+
+def test_the_first_page_comes_without_a_redirect_and_shows_its_own_address(served: str, browser: Browser) -> None:
+    page = browser.new_page(viewport=VIEWPORT)  # type: ignore[arg-type]
+    response = page.goto(served)  # /?token=…, as the studio prints it
+    assert response is not None and response.status == 200 and response.request.redirected_from is None
+    wait_until(page, "() => location.pathname === '/generation/1' && location.search === ''")
+    assert page.locator("#grid .card").count() == 16
+    page.reload()  # the address shown is the page's own: it comes again, with the cookie
+    assert page.url.endswith("/generation/1") and page.locator("#grid .card").count() == 16
+    page.goto(served.replace("/?token=", "/compare?a=g0001-00&b=g0001-03&token="))
+    wait_until(page, "() => location.pathname === '/compare' && location.search === '?a=g0001-00&b=g0001-03'")
+    page.reload()
+    assert page.locator(".compare img").count() == 2
 
 
 def test_a_genome_page_shows_its_picture_large(served: str, browser: Browser) -> None:
