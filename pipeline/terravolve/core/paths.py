@@ -90,6 +90,8 @@ WORK_DIR = ".work"
 SCENE_SUFFIX = ".pov"
 LOG_SUFFIX = ".log"
 KEY_SUFFIX = ".key"
+#: What a picture's scene was made of, beside its key (render/inputs.py).
+INPUTS_SUFFIX = ".inputs"
 #: A picture's stand-in while it renders (renders/gen-N/<id>.preview.png), and its work folder.
 PREVIEW_SUFFIX = ".preview.png"
 PREVIEW_DIR = "preview"
@@ -396,6 +398,11 @@ class Layout:
     def key_file(self, gid: str) -> Path:
         """The cache key of a genome's picture: what it was rendered from."""
         return self._work_file(gid, KEY_SUFFIX)
+
+    def inputs_file(self, gid: str) -> Path:
+        """What a genome's picture's scene was made of, with its key: an unchanged genome is
+        told up to date without its scene (render/inputs.py)."""
+        return self._work_file(gid, INPUTS_SUFFIX)
 
     def preview_file(self, gid: str) -> Path:
         """A genome's preview while its picture renders: ``<id>.preview.png``, a fifth-size draft."""

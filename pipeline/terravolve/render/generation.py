@@ -19,6 +19,7 @@ from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome
 from terravolve.render.backends import BACKENDS, BackendOptions, TaskLost, local_workers
 from terravolve.render.batch import BATCH_MAX_PIXELS, RenderUnit, jobs_of, plan_units, render_unit
+from terravolve.render.inputs import remember, scene_inputs, unchanged
 from terravolve.render.job import (
     PICTURE,
     RenderJob,
@@ -429,12 +430,17 @@ def render_generation(layout: Layout, generation: int, *, settings: RenderSettin
     """
     atomic.remove_stale_temporaries(layout.genomes_dir)  # a killed breed's staged generation
     genomes = generation_genomes(layout, generation)
+    # the genomes whose pictures are up to date by what their scenes were made of: no scene
+    # generated (render/inputs.py); the others are planned
+    unchanged_records = [] if shard is not None else recognise_unchanged(layout, generation, genomes, settings)
+    recognised = {record.id for record in unchanged_records}
 
     def plan(chosen: list[Genome]) -> list[RenderJob]:
         return plan_jobs(layout, chosen, size=settings.size, quality=settings.quality, timeout=settings.timeout,
                          retries=settings.retries, sandbox=settings.sandbox)
 
-    planned = plan(genomes)
+    planned = plan([genome for genome in genomes if genome.id not in recognised])
+    to_remember = list(planned)
     if shard is not None:
         planned = [job for group in select(group_identical(planned), shard) for job in group]
     kept, planned = adopt_renamed_pictures(layout, generation, planned)
@@ -442,7 +448,7 @@ def render_generation(layout: Layout, generation: int, *, settings: RenderSettin
         refuse_replacing(layout, generation, planned, settings)
     copies, pending = reuse_earlier_renders(layout, planned)
     if on_record is not None:
-        for record in kept + copies:
+        for record in unchanged_records + kept + copies:
             on_record(record)
     if preview and shard is None:
         render_previews(layout, pending, settings, on_preview)
@@ -452,6 +458,8 @@ def render_generation(layout: Layout, generation: int, *, settings: RenderSettin
     chosen = [genome for genome in genomes if genome.id in ids]
     if measure_slopes(layout, chosen, settings):
         pending = plan(chosen)
+        replanned = {job.id: job for job in pending}
+        to_remember = [replanned.get(job.id, job) for job in to_remember]
 
     def done(record: RenderRecord) -> None:
         if preview:
@@ -465,7 +473,8 @@ def render_generation(layout: Layout, generation: int, *, settings: RenderSettin
     finally:
         if preview:
             remove_previews(layout, generation)
-    summary.records = sorted(kept + copies + summary.records, key=lambda r: r.id)
+    summary.records = sorted(unchanged_records + kept + copies + summary.records, key=lambda r: r.id)
+    remember_inputs(layout, genomes, to_remember, settings)
     if shard is None:
         record_manifest(layout, generation, summary, quality=settings.quality)
     else:
@@ -473,6 +482,32 @@ def render_generation(layout: Layout, generation: int, *, settings: RenderSettin
             ShardRow(r.id, r.status, r.seconds, r.attempts) for r in summary.records])
         merge_shard_manifests(layout, generation, shard.count, quality=settings.quality)
     return summary
+
+
+def recognise_unchanged(layout: Layout, generation: int, genomes: Iterable[Genome],
+                        settings: RenderSettings) -> list[RenderRecord]:
+    """Cached records of the genomes whose pictures are up to date by what their scenes were made
+    of (render/inputs.py), their scenes not generated; a picture renamed with a rank counts too."""
+    pictures = layout.pictures_by_id(generation)
+    records = []
+    for genome in genomes:
+        picture = pictures.get(genome.id)
+        if picture is not None and unchanged(layout, genome, picture, settings.size, settings.quality):
+            message = "" if picture == layout.picture_file(genome.id) else f"kept as {picture.name}"
+            records.append(RenderRecord(genome.id, RenderStatus.CACHED, 0.0, output_path(layout.log_file(genome.id)),
+                                        message))
+    return records
+
+
+def remember_inputs(layout: Layout, genomes: Iterable[Genome], jobs: Iterable[RenderJob],
+                    settings: RenderSettings) -> None:
+    """Remember what the scenes of the planned jobs' pictures were made of, where they are up to
+    date now (rendered, copied or found so), so the next render tells them without their scenes."""
+    by_id = {genome.id: genome for genome in genomes}
+    for job in jobs:
+        genome = by_id.get(job.id)
+        if genome is not None and job.output_kind == PICTURE:
+            remember(layout, job, scene_inputs(layout, genome, settings.size, settings.quality))
 
 
 def merge_shard_manifests(layout: Layout, generation: int, count: int, *, quality: str | None = None) -> bool:

@@ -129,8 +129,13 @@ def slopes_text(values: Mapping[str, object]) -> str:
 
 def cached_slopes(layout: Layout, values: Mapping[str, object]) -> tuple[float, ...] | None:
     """The slopes measured for a terrain of these scene values, or None (never measured, or not whole)."""
+    return kept_slopes(layout, slopes_key(values))
+
+
+def kept_slopes(layout: Layout, key: str) -> tuple[float, ...] | None:
+    """The slopes kept by a terrain's key (slopes_key), or None (never measured, or not whole)."""
     try:
-        saved = json.loads(atomic.read_text(layout.slopes_file(slopes_key(values))))
+        saved = json.loads(atomic.read_text(layout.slopes_file(key)))
         slopes = tuple(float(s) for s in saved["slopes"])
     except (OSError, InputError, ValueError, KeyError, TypeError):
         return None
