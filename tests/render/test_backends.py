@@ -21,7 +21,7 @@ from click.testing import CliRunner
 from terravolve.cli import cli
 from terravolve.core.errors import RenderError
 from terravolve.core.paths import Layout
-from terravolve.render.backends import BACKENDS, BackendOptions
+from terravolve.render.backends import BACKENDS, THREADS, BackendOptions, backend_map
 from terravolve.render.generation import generation_genomes, plan_jobs, render_generation, run_jobs
 from terravolve.render.manifest import RenderStatus, read_render_manifest
 from terravolve.render.settings import RenderSettings
@@ -42,6 +42,30 @@ def test_every_backend_maps_all_jobs(name: str) -> None:
     squares = [r for r in results if isinstance(r, int)]
     assert len(squares) == len(results) and sorted(squares) == [0, 1, 4, 9, 16, 25]
     assert list(BACKENDS[name](_square, [], 2, BackendOptions())) == []
+
+
+def test_the_threads_map_yields_each_result_as_it_is_ready_and_starts_no_process() -> None:
+    import threading
+
+    import psutil
+
+    release = threading.Event()
+
+    def work(name: str) -> str:
+        if name == "held":
+            release.wait(30)
+        return name
+
+    before = {child.pid for child in psutil.Process().children(recursive=True)}
+    results = backend_map(THREADS)(work, ["held", "free"], 2, BackendOptions())
+    assert next(results) == "free"  # while the first is still held
+    release.set()
+    assert list(results) == ["held"]
+    assert {child.pid for child in psutil.Process().children(recursive=True)} == before
+    squares = [r for r in backend_map(THREADS)(_square, range(6), 2, BackendOptions()) if isinstance(r, int)]
+    assert sorted(squares) == [0, 1, 4, 9, 16, 25]
+    assert list(backend_map(THREADS)(_square, [], 2, BackendOptions())) == []
+    assert THREADS not in BACKENDS  # not a choice of the command line
 
 
 # -- the dask backend on a real Dask cluster (marked cluster) -----------------------------------

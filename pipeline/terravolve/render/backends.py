@@ -160,6 +160,33 @@ def loky_map(func: Callable[[J], R], jobs: Iterable[J], n_jobs: int,
     return results
 
 
+def thread_map(func: Callable[[J], R], jobs: Iterable[J], n_jobs: int,
+               options: BackendOptions = BackendOptions()) -> Iterator[R]:
+    """Threads of this process, ``n_jobs`` at a time, results in order of completion: for work
+    that waits on processes of its own (POV-Ray), so no worker process is started before the
+    first of them. A result not taken yet when the caller stops is cancelled; one running ends."""
+    from concurrent.futures import ThreadPoolExecutor, as_completed
+
+    job_list = list(jobs)
+    if not job_list:
+        return iter(())
+    if n_jobs <= 1 or len(job_list) == 1:
+        return serial_map(func, job_list)
+
+    def results() -> Iterator[R]:
+        with ThreadPoolExecutor(max_workers=min(n_jobs, len(job_list)), thread_name_prefix="terravolve-render"
+                                ) as pool:
+            futures = [pool.submit(func, job) for job in job_list]
+            try:
+                for future in as_completed(futures):
+                    yield future.result()
+            finally:
+                for future in futures:
+                    future.cancel()
+
+    return results()
+
+
 def shutdown_local_workers() -> None:
     """Stop loky's worker processes, if this process started any, and wait for them to exit.
 
@@ -289,7 +316,18 @@ def local_workers(backend: str, n_jobs: int) -> int | None:
     renders small pictures in batches, one unit of work per batch); None for Dask, which
     keeps one picture per task: a task lost with its worker then costs one picture, and
     how many workers a cluster has is not known in advance."""
-    return {"serial": 1, "loky": max(1, n_jobs)}.get(backend)
+    return {"serial": 1, "loky": max(1, n_jobs), THREADS: max(1, n_jobs)}.get(backend)
+
+
+#: The backend of what renders on this machine while a person waits for it (previews): POV-Rays
+#: started from this process's threads (thread_map), no worker process started first. Not a
+#: choice of the command line.
+THREADS = "threads"
+
+
+def backend_map(name: str) -> Backend[Any, Any]:
+    """The parallel map of a backend's name (BACKENDS, or THREADS); KeyError for another."""
+    return thread_map if name == THREADS else BACKENDS[name]
 
 
 #: Backends by name; the CLI's choices come from here.

@@ -17,7 +17,7 @@ from terravolve.core.paths import KEY_SUFFIX, LOG_SUFFIX, PICTURE_SUFFIX, PREVIE
 from terravolve.core.png import is_whole_png
 from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome
-from terravolve.render.backends import BACKENDS, BackendOptions, TaskLost, local_workers
+from terravolve.render.backends import BACKENDS, THREADS, BackendOptions, TaskLost, backend_map, local_workers
 from terravolve.render.batch import BATCH_MAX_PIXELS, RenderUnit, jobs_of, plan_units, render_unit
 from terravolve.render.inputs import remember, scene_inputs, unchanged
 from terravolve.render.job import (
@@ -216,7 +216,7 @@ def run_jobs(jobs: list[RenderJob], *, n_jobs: int | None = None, backend: str =
     batch's pictures when it ends.
     """
     try:
-        parallel_map = BACKENDS[backend]
+        parallel_map = backend_map(backend)
     except KeyError:
         raise SettingsError(f"unknown render backend {backend!r} (known: {', '.join(BACKENDS)})") from None
     groups = group_identical(jobs)
@@ -333,7 +333,10 @@ def render_previews(layout: Layout, jobs: list[RenderJob], settings: RenderSetti
         if record.ok and on_preview is not None:
             on_preview(layout.preview_file(record.id))
 
-    run_jobs(previews, n_jobs=settings.jobs, backend=settings.backend, progress=False, on_record=shown,
+    # POV-Rays started from this process's threads: no worker process is started (and its
+    # imports waited for) before the first preview; the pictures' workers start after them
+    backend = THREADS if settings.backend == "loky" else settings.backend
+    run_jobs(previews, n_jobs=settings.jobs, backend=backend, progress=False, on_record=shown,
              options=settings.options, label="preview")
 
 

@@ -342,14 +342,23 @@ def _povray_env(job: RenderJob) -> dict[str, str]:
     return env
 
 
-def die_with_parent() -> None:  # pragma: no cover - runs in the child before exec
-    """Ask Linux to kill this process (POV-Ray, a worker) when the one that started it dies."""
+@lru_cache(maxsize=1)
+def _prctl() -> Callable[..., int] | None:
+    """libc's prctl, looked up in the parent (a child forked from a process with threads must
+    not load a library: another thread may have held the loader's lock at the fork)."""
     try:
         import ctypes
 
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+        prctl: Callable[..., int] = ctypes.CDLL("libc.so.6", use_errno=True).prctl
     except (OSError, AttributeError):
-        pass
+        return None
+    return prctl
+
+
+def die_with_parent(prctl: Callable[..., int] | None) -> None:  # pragma: no cover - runs in the child before exec
+    """Ask Linux to kill this process (POV-Ray) when the one that started it dies."""
+    if prctl is not None:
+        prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
 
 
 def job_limits(job: RenderJob, frames: int = 1) -> PovrayLimits:
@@ -358,8 +367,14 @@ def job_limits(job: RenderJob, frames: int = 1) -> PovrayLimits:
 
 
 def _child_setup(limits: PovrayLimits) -> Callable[[], None]:
+    """What the child runs before POV-Ray; everything it calls is loaded here, in the parent
+    (POV-Rays are started from threads, too: render.backends.thread_map)."""
+    import resource  # noqa: F401 - loaded before the fork: apply_limits only finds it
+
+    prctl = _prctl()
+
     def setup() -> None:  # pragma: no cover - runs in the child before exec
-        die_with_parent()
+        die_with_parent(prctl)
         apply_limits(limits)
     return setup
 
