@@ -760,3 +760,4 @@ def test_cards_after_the_first_sixteen_load_their_pictures_when_scrolled_near(tm
     assert len(cards) == 20 and SHEET_CELLS == 16
     assert all("<img " in card for card in cards)
     assert ['loading="lazy"' in card for card in cards] == [False] * 16 + [True] * 4
+    assert "studio.js" in page and "steering.js" not in page  # no lever on this page: not its script

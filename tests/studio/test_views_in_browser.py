@@ -91,6 +91,28 @@ def test_the_large_view_fills_the_window_zooms_pans_and_goes_fullscreen(served: 
     assert errors == []
 
 
+def test_the_large_view_smooths_a_final_picture_and_keeps_a_draft_s_pixels(studio_run: Layout,
+                                                                         browser: Browser) -> None:
+    from terravolve.render.manifest import ManifestEntry, RenderStatus, write_render_manifest
+    from terravolve.studio.server import serving_in_thread, studio_url
+
+    write_render_manifest(studio_run, 1, [ManifestEntry("g0001-00", RenderStatus.RENDERED, 1.0, "draft"),
+                                          ManifestEntry("g0001-01", RenderStatus.RENDERED, 1.0, "final")])
+    with serving_in_thread(create_app(studio_run, TOKEN)) as port:
+        page, errors = opened(browser, studio_url("127.0.0.1", port, TOKEN))
+        page.wait_for_selector("#card-g0001-15 img")
+        page.keyboard.press("Enter")  # g0001-00 (the first selected), a draft
+        shown = ("() => { const i = document.getElementById('large-picture'); return i.complete && i.naturalWidth > 0 && "
+                 "document.getElementById('large-id').textContent + ' ' + getComputedStyle(i).imageRendering; }")
+        wait_until(page, f"() => ({shown})() === 'g0001-00 pixelated'")
+        page.keyboard.press("ArrowRight")  # g0001-01, final: scaled smoothly
+        wait_until(page, f"() => ({shown})() === 'g0001-01 auto'")
+        page.keyboard.press("ArrowRight")  # g0001-02: no quality recorded, shown as a draft
+        wait_until(page, f"() => ({shown})() === 'g0001-02 pixelated'")
+        assert box(page, "#large-picture")["width"] > 800
+        assert errors == []
+
+
 def test_the_question_mark_lists_every_key_and_the_help_folds_away(served: str, browser: Browser) -> None:
     page, errors = opened(browser, served)
     page.wait_for_selector("#card-g0001-15 img")

@@ -140,6 +140,7 @@ def serve(layout: Layout, *, host: str = LOOPBACK, port: int = DEFAULT_PORT, ope
         making.join(SHEETS_WAIT)
     # uvicorn's own lines would show the address without its token: only its warnings are shown
     config = uvicorn.Config(app, host=host, port=port, log_level="warning", access_log=False)
+    config.load()  # its protocol modules imported now: the browser's first request is not kept waiting
     server = uvicorn.Server(config)
     url = studio_url(host, port, token)
     echo(url if quiet else f"the studio of {layout.root.resolve()} is at {url}")
