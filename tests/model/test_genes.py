@@ -5,7 +5,15 @@ from __future__ import annotations
 from hypothesis import given
 from hypothesis import strategies as st
 
-from terravolve.model.genes import GENE_NAMES, GeneSpec, decode_gene, encode_gene, format_value, values_agree
+from terravolve.model.genes import (
+    GENE_NAMES,
+    GeneSpec,
+    decode_gene,
+    encode_gene,
+    format_value,
+    step_value,
+    values_agree,
+)
 
 
 def test_twenty_genes() -> None:
@@ -45,3 +53,20 @@ def test_written_value_agrees_with_its_code(b: tuple[float, float], code: int) -
 def test_static_gene_decodes_to_its_value() -> None:
     spec = GeneSpec("sand_r", 194, 194, static=True)
     assert decode_gene(0, spec) == 194 and encode_gene(7, spec) == 0
+
+
+def test_a_value_is_shown_to_its_gene_s_step() -> None:
+    assert step_value(21.176470588235297, GeneSpec("sun_elevation", 0.0, 90.0)) == "21.2"  # a step of 0.35
+    assert step_value(128 / 255, GeneSpec("terrain_spikes", 0.0, 1.0)) == "0.502"  # 1/255
+    assert step_value(5234.7, GeneSpec("terrain_height", 0.0, 10000.0)) == "5235"  # 39
+    assert step_value(-0.01, GeneSpec("water_level", -1.0, 1.0)) == "-0.010"  # 2/255
+    assert step_value(0.0001, GeneSpec("water_level", -1.0, 1.0)) == "0.000"  # no "-0.000"
+    assert step_value(-0.0001, GeneSpec("water_level", -1.0, 1.0)) == "0.000"
+    assert step_value(7.0, GeneSpec("water_level", 7.0, 7.0, static=True)) == "7"
+    for spec in (GeneSpec("sun_elevation", 4.0, 32.0), GeneSpec("cloud_density", 0.0, 0.05)):
+        for code in (0, 1, 77, 255):  # each code's value is told apart from its neighbours', within half a step
+            value = decode_gene(code, spec)
+            shown = float(step_value(value, spec))
+            assert abs(shown - value) <= spec.step / 2
+            neighbour = code + 1 if code < 255 else code - 1
+            assert step_value(value, spec) != step_value(decode_gene(neighbour, spec), spec)

@@ -667,14 +667,21 @@ def test_the_browser_finds_an_icon(authed: TestClient) -> None:
     assert icon.content.startswith(b"<svg")
 
 
-def test_gene_values_are_shown_to_four_digits(authed: TestClient, studio_run: Layout) -> None:
+def test_gene_values_are_shown_to_their_step_with_units(authed: TestClient, studio_run: Layout) -> None:
     import re
 
+    from terravolve.model.genome_xml import read_genome
+
+    genome = read_genome(studio_run.genome_file("g0001-03"))
     page = authed.get("/genome/g0001-03").text
-    values = re.findall(r'<th scope="row">[a-z_]+</th><td>([-0-9.e+]+) ', page)
-    assert values and all("e" not in v and len(v.replace("-", "").replace(".", "").lstrip("0")) <= 5
-                          for v in values), values
-    assert any("." in v for v in values)  # fractions are shown, cut to four digits
+    rows = dict(re.findall(r'<th scope="row">([a-z_]+)</th><td>([-0-9.]+) <span class="dim">', page))
+    assert set(rows) == set(genome.gene_names)
+    for spec in genome.specs:
+        shown, value = rows[spec.name], genome.values[spec.name]
+        decimals = len(shown.split(".")[1]) if "." in shown else 0
+        assert abs(float(shown) - value) <= max(spec.step, 1e-9) / 2 + 1e-9, spec.name
+        assert spec.static or 10 ** -decimals <= spec.step < 10 ** (1 - decimals) or decimals == 0, (spec.name, shown)
+    assert 'sun_elevation</th><td>' in page and '<span class="dim">deg</span>' in page  # units shown
 
 
 def test_a_picture_the_gallery_links_to_is_still_served(authed: TestClient, studio_run: Layout,

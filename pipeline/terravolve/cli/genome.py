@@ -16,6 +16,7 @@ from terravolve.cli.options import json_option, root_option, say
 def show(genome: Path, as_json: bool) -> None:
     """Print a genome's genes: name, code, value and range."""
     from terravolve.model.genes import display_value as format_value
+    from terravolve.model.genes import step_value
     from terravolve.model.genome_xml import read_genome
     from terravolve.model.sharecode import share_code_or_none
 
@@ -32,7 +33,7 @@ def show(genome: Path, as_json: bool) -> None:
     width = max(len(name) for name in ("gene", *g.gene_names))
     click.echo(f"{'gene':<{width}} {'code':>4} {'value':>10}  range")
     for spec, code in zip(g.specs, g.codes, strict=True):
-        value = format_value(g.values[spec.name])
+        value = step_value(g.values[spec.name], spec)
         span = "static" if spec.static else f"{format_value(spec.minimum)} .. {format_value(spec.maximum)}"
         unit = f" {spec.unit}" if spec.unit not in ("", "rgb") else ""
         click.echo(f"{spec.name:<{width}} {code:>4} {value:>10}  {span}{unit}")

@@ -211,6 +211,18 @@ def display_value(value: float) -> str:
     return f"{value:.0f}" if abs(value) >= 1000 else f"{value:.4g}"
 
 
+def step_value(value: float, spec: GeneSpec) -> str:
+    """A gene's value for a person to read, to its step: as many decimals as one code step needs
+    (``21.2`` for a step of 0.35, ``0.502`` for 1/255, ``5234`` for a step of 39); a static
+    gene's, or one of no step, as display_value shows it."""
+    step = spec.step
+    if spec.static or not math.isfinite(step) or step <= 0:
+        return display_value(value)
+    decimals = max(0, math.ceil(-math.log10(step) - 1e-9))
+    shown = f"{value:.{decimals}f}"
+    return shown[1:] if shown.startswith("-") and float(shown) == 0 else shown  # no "-0.0"
+
+
 def values_agree(value: float, code: int, spec: GeneSpec) -> bool:
     """Whether a written value is the decoding of its code (to 1% of a step)."""
     expected = decode_gene(code, spec)

@@ -12,7 +12,7 @@ from markupsafe import Markup
 from terravolve.core.errors import TerravolveError, error_lines
 from terravolve.core.paths import Layout, is_genome_id, parse_genome_id
 from terravolve.export.picture import Export, list_exports, list_flyovers
-from terravolve.model.genes import GeneSpec, display_value
+from terravolve.model.genes import GeneSpec, display_value, step_value
 from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome
 from terravolve.model.sharecode import share_code_or_none
@@ -398,7 +398,7 @@ def gene_rows(genome: Genome, parents: Sequence[tuple[str, Genome | None]], *,
                  for _, parent in parents]
         compared = [ParentGene(pid, parent_code, parent_code is not None and parent_code != code)
                     for (pid, _), parent_code in zip(parents, codes, strict=True)]
-        rows.append(GeneRow(spec.name, spec.unit, display_value(genome.values[spec.name]), code,
+        rows.append(GeneRow(spec.name, spec.unit, step_value(genome.values[spec.name], spec), code,
                             _range(spec), spec.static, compared, (marks or {}).get(spec.name, ()),
                             spec.name in locks))
     return rows
@@ -619,14 +619,16 @@ def sweep_page(layout: Layout, number: int, *, read: GenomeReader = read_genome)
     genomes = [read(layout.genome_file(gid)) for gid in g.ids]
     gene = next((found for genome in genomes if (found := swept_gene(genome)) is not None), None)
     source = genomes[0].origin.parents[0] if gene is not None and genomes[0].origin.parents else None
-    unit = genomes[0].specs[genomes[0].gene_names.index(gene)].unit if gene is not None else ""
+    swept = genomes[0].specs[genomes[0].gene_names.index(gene)] if gene is not None else None
+    unit = swept.unit if swept is not None else ""
     cells = []
     for genome in sorted(genomes, key=lambda x: (x.code(gene) if gene is not None else 0, x.id)):
         entry = g.ranking.entries.get(genome.id)
         by_person = entry is not None and entry.decider.by_person
         cells.append(SweepCell(genome.id, thumbnail_url(genome.id, g.pictures.get(genome.id)),
                                genome.code(gene) if gene is not None else 0,
-                               display_value(genome.values[gene]) if gene is not None else "",
+                               step_value(genome.values[gene], swept) if gene is not None and swept is not None
+                               else "",
                                entry.rank if entry is not None and by_person else None))
     generations = layout.generations()
     return SweepPage(number, generations, generations[-1], source, gene, unit, cells,
