@@ -251,7 +251,11 @@ BACK_FILL = 0.8
 #: stands to the side, none behind the camera). There was a second, whitish fog over the
 #: lowland: where a ray crosses the most low air (the far ground just under the horizon)
 #: POV-Ray's two fogs together came out brighter than either, a white line under the sky.
-AIR_DISTANCE = 150000.0
+#: At 150 km the fog veiled the lowland a few kilometres from the camera grey-green (the
+#: ground fog is densest where the ground is low) and layered the middle distance like
+#: cardboard; at 600 km the near ground keeps its colour and the far ranges still turn blue
+#: (looked at on seed 11's genomes 3, 5 and 11 at 480x360 final, 150/600/1500 km and none).
+AIR_DISTANCE = 600000.0
 AIR_ALTITUDE = 3000.0
 AIR_FILTER = 0.15
 AIR_DAY = (0.50, 0.63, 0.86)
