@@ -68,6 +68,37 @@ def test_the_threads_map_yields_each_result_as_it_is_ready_and_starts_no_process
     assert THREADS not in BACKENDS  # not a choice of the command line
 
 
+def test_a_threads_map_its_caller_stops_taking_from_tells_its_running_threads_to_stop() -> None:
+    """What an interrupt does: the caller stops taking results, and a thread still waiting on
+    its POV-Ray is told (orphaned), so it kills it instead of rendering on."""
+    import threading
+    from collections.abc import Generator
+    from typing import cast
+
+    from terravolve.render.backends import orphaned
+
+    started, stopped = threading.Event(), []
+
+    def work(name: str) -> str:
+        if name == "long":
+            started.set()
+            deadline = time.monotonic() + 30
+            while not orphaned():
+                if time.monotonic() > deadline:
+                    return name
+                time.sleep(0.01)
+            stopped.append(name)
+            return name
+        started.wait(30)
+        return name
+
+    results = cast(Generator[str, None, None], backend_map(THREADS)(work, ["long", "short"], 2, BackendOptions()))
+    assert next(results) == "short"
+    results.close()  # returns once the running thread has ended
+    assert stopped == ["long"]
+    assert not orphaned()  # the caller's own thread is no render's
+
+
 # -- the dask backend on a real Dask cluster (marked cluster) -----------------------------------
 
 def _pictures(layout: Layout) -> dict[str, bytes]:

@@ -74,10 +74,34 @@ _watching_parent = False
 _parent: int | None = None
 
 
+#: A thread_map's thread: the event set when its caller stopped taking results.
+_thread_state = threading.local()
+
+
+class Abandoned(Exception):
+    """Raised in a thread_map's thread when the caller stopped taking results (the command was
+    interrupted): the POV-Ray it waits on is stopped. Deliberately no TerravolveError, so no
+    render falls back to rendering again on its own."""
+
+
+def abandoned() -> bool:
+    """True in a thread_map's thread whose caller stopped taking results (an interrupt)."""
+    stop: threading.Event | None = getattr(_thread_state, "stop", None)
+    return stop is not None and stop.is_set()
+
+
 def orphaned() -> bool:
-    """True in a loky worker whose command has died (its parent is gone): what it would deliver
-    now nobody waits for, so it delivers nothing (the watch thread ends it a moment later)."""
-    return _parent is not None and os.getppid() != _parent
+    """True in a loky worker whose command has died (its parent is gone), or in a thread_map's
+    thread whose caller stopped taking results: what it would deliver now nobody waits for, so it
+    delivers nothing (the watch thread ends a worker a moment later; a thread stops its POV-Ray)."""
+    return abandoned() or (_parent is not None and os.getppid() != _parent)
+
+
+def stop_if_abandoned() -> None:
+    """Raise Abandoned in a thread_map's thread whose caller stopped taking results: its wait for
+    POV-Ray ends, and POV-Ray is killed. (An orphaned loky worker is ended by its watch thread.)"""
+    if abandoned():
+        raise Abandoned("nobody waits for this render any more")
 
 
 #: What joblib and loky leave in /dev/shm when the process that made them is killed: its
@@ -164,7 +188,9 @@ def thread_map(func: Callable[[J], R], jobs: Iterable[J], n_jobs: int,
                options: BackendOptions = BackendOptions()) -> Iterator[R]:
     """Threads of this process, ``n_jobs`` at a time, results in order of completion: for work
     that waits on processes of its own (POV-Ray), so no worker process is started before the
-    first of them. A result not taken yet when the caller stops is cancelled; one running ends."""
+    first of them. When the caller stops taking results (an interrupt), the jobs not begun are
+    cancelled and those running stop (``orphaned`` turns True in their threads: a POV-Ray
+    waited on is killed, nothing more delivered)."""
     from concurrent.futures import ThreadPoolExecutor, as_completed
 
     job_list = list(jobs)
@@ -173,14 +199,20 @@ def thread_map(func: Callable[[J], R], jobs: Iterable[J], n_jobs: int,
     if n_jobs <= 1 or len(job_list) == 1:
         return serial_map(func, job_list)
 
+    stop = threading.Event()
+
+    def started() -> None:
+        _thread_state.stop = stop
+
     def results() -> Iterator[R]:
-        with ThreadPoolExecutor(max_workers=min(n_jobs, len(job_list)), thread_name_prefix="terravolve-render"
-                                ) as pool:
+        with ThreadPoolExecutor(max_workers=min(n_jobs, len(job_list)), thread_name_prefix="terravolve-render",
+                                initializer=started) as pool:
             futures = [pool.submit(func, job) for job in job_list]
             try:
                 for future in as_completed(futures):
                     yield future.result()
-            finally:
+            finally:  # all taken, or the caller stopped (interrupted): what still runs stops
+                stop.set()
                 for future in futures:
                     future.cancel()
 

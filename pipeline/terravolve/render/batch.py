@@ -40,6 +40,7 @@ from typing import TypeVar
 from terravolve.core import atomic
 from terravolve.core.errors import TerravolveError
 from terravolve.core.paths import BATCH_LABEL, BatchFiles
+from terravolve.render.backends import stop_if_abandoned
 from terravolve.render.job import (
     PICTURE,
     Prepared,
@@ -241,6 +242,7 @@ def _render_frames(ready: list[tuple[RenderJob, Prepared]], files: BatchFiles, s
                     returncode: int | None = process.wait(timeout=FRAME_POLL)
                 except subprocess.TimeoutExpired:
                     returncode = None
+                    stop_if_abandoned()  # the command stopped waiting: POV-Ray is killed below
                 log += reader.read()
                 current = max(frame_starts(log, frames), default=1)
                 now = time.monotonic()

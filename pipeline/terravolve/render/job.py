@@ -40,7 +40,7 @@ from terravolve.core.paths import (
     rendered_light,
 )
 from terravolve.core.png import is_whole_png
-from terravolve.render.backends import orphaned
+from terravolve.render.backends import orphaned, stop_if_abandoned
 from terravolve.render.manifest import RenderStatus
 from terravolve.render.sandbox import (
     PovrayLimits,
@@ -614,6 +614,7 @@ def watch(process: subprocess.Popen[bytes], folder: Path, limits: PovrayLimits, 
         except subprocess.TimeoutExpired:
             if deadline is not None and time.monotonic() >= deadline:
                 raise subprocess.TimeoutExpired(process.args, timeout or 0.0) from None
+            stop_if_abandoned()  # the command stopped waiting (the caller kills the group)
         overflow = folder_overflow(folder, limits)  # also once it is done: what it left counts
         if overflow is not None:
             raise OverLimit(f"POV-Ray was stopped: its private folder held {overflow} "
