@@ -112,7 +112,7 @@ sky_sphere {
 // along the skyline).
 fog {
   fog_type 2
-  distance 150
+  distance 600
   color rgbf <0.576415, 0.55495, 0.641899, 0.15>
   fog_offset 0
   fog_alt 3
