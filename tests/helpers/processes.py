@@ -35,7 +35,11 @@ while child.poll() is None:
     except psutil.Error:
         pass
     time.sleep(0.003)
-time.sleep(0.5)  # a process killed as the command ends has the time to be gone
+# a process ended as the command ends has up to 10 s to be gone (a loaded machine is slow
+# to reap); one the command leaves behind stays far longer (an idle pool worker: minutes)
+deadline = time.monotonic() + 10
+while me.children(recursive=True) and time.monotonic() < deadline:
+    time.sleep(0.05)
 left = []
 for process in me.children(recursive=True):
     try:
