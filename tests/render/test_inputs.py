@@ -33,10 +33,17 @@ def test_an_unchanged_genome_is_told_without_its_scene_and_a_changed_one_renders
     layout, _, _ = init_run(tmp_path / "run", "experiment1", 3, 4)
     first, second, third = ids = layout.genome_ids(0)
     assert set(_render(layout).values()) == {RENDERED}
-    for gid in ids:
-        layout.scene_file(gid).unlink()
+    def scenes() -> dict[str, tuple[int, int]]:
+        return {gid: (layout.scene_file(gid).stat().st_ino, layout.scene_file(gid).stat().st_mtime_ns) for gid in ids}
+
+    written = scenes()
     assert _render(layout) == dict.fromkeys(ids, CACHED)
-    assert not any(layout.scene_file(gid).exists() for gid in ids)  # no scene was generated
+    assert scenes() == written  # no scene was generated (a scene is written atomically: a new file)
+    # an edited scene is not taken as the picture's: written again from the genome, the ordinary way
+    text = layout.scene_file(first).read_text(encoding="utf-8")
+    layout.scene_file(first).write_text(text + "// edited\n", encoding="utf-8")
+    assert _render(layout) == dict.fromkeys(ids, CACHED)
+    assert layout.scene_file(first).read_text(encoding="utf-8") == text
 
     # a changed genome: one evolved gene one code up (or down)
     genome = read_genome(layout.genome_file(first))

@@ -9,8 +9,9 @@ the text), the scene templates, the package's code and Jinja2 (each by its files
 Python's and POV-Ray's versions, and the terrain's kept slopes (render/slopes.py) that bound
 its search. Once a picture is up to date, the digest of all but the slopes is written with the
 picture's key, the slopes' key and the slopes themselves in ``renders/gen-N/.work/<id>.inputs``.
-A later render counts the picture up to date without its scene when the digest is the same,
-the slopes kept under that key are the same, the key file still holds that key and the
+A later render counts the picture up to date without generating its scene when the digest is
+the same, the slopes kept under that key are the same, the key file still holds that key, the
+scene file beside it still hashes to that key (an edited scene is written again) and the
 picture is a whole PNG; anything else (no record, a changed genome, template, package file or
 slope) takes the ordinary way: the scene is generated and its key compared.
 """
@@ -34,7 +35,7 @@ from terravolve.core.filestat import file_version
 from terravolve.core.paths import Layout, templates_dir
 from terravolve.core.png import is_whole_png
 from terravolve.model.genome import Genome
-from terravolve.render.job import RenderJob, povray_version
+from terravolve.render.job import RenderJob, povray_version, render_key
 from terravolve.render.scene import scene_values
 from terravolve.render.slopes import kept_slopes, measured, slopes_key
 
@@ -134,6 +135,11 @@ def unchanged(layout: Layout, genome: Genome, picture: Path, size: tuple[int, in
         if key is not None and kept_slopes(layout, key) != slopes:
             return False
         stored = atomic.read_regular(layout.key_file(genome.id)).decode("ascii").strip()
+        if stored != record["key"]:
+            return False
+        # the scene beside the picture is still the one it was rendered from (an edited one is
+        # written again from the genome, the ordinary way)
+        scene = atomic.read_regular(layout.scene_file(genome.id)).decode("utf-8")
     except (OSError, InputError, UnicodeDecodeError, ValueError, KeyError, TypeError):
         return False
-    return stored == record["key"] and is_whole_png(picture)
+    return render_key(scene, size, quality) == stored and is_whole_png(picture)
