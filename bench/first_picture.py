@@ -4,7 +4,7 @@ from its start to the first picture file in the new generation's folder (a previ
 generation rendered and scored); and how busy the cores were meanwhile.
 
 The run: the landscape profile, 16 genomes (seed 1), generation 0 rendered at --size and ranked
-by a person (three ids). Each round copies it and runs ``next`` once per checkout given with
+by a person (three ids), by each checkout for itself. Each round copies it and runs ``next`` once per checkout given with
 --tree (its own library on PYTHONPATH), the checkouts alternating round by round, so each figure
 has its baseline measured in the same run: say a worktree of main and this one. Both breed the
 same generation 1 (breeding is seeded by the run).
@@ -96,23 +96,22 @@ def main() -> None:
     parser.add_argument("--size", default="320x240")
     args = parser.parse_args()
     trees = {label: Path(path) for label, path in (t.split("=", 1) for t in args.tree)}
-    first = next(iter(trees.values()))
     results: dict[str, list[Round]] = {label: [] for label in trees}
     loads = []
     with tempfile.TemporaryDirectory() as folder:
-        base = Path(folder) / "base"
-
-        def run(*step: str) -> None:
-            subprocess.run(command(first, *step, "--root", str(base)),
-                           env=environment(first), check=True, stdout=subprocess.DEVNULL)
-
-        run("init", "--profile", "landscape", "--population", "16", "--seed", "1")
-        run("render", "--size", args.size, "-q")
-        run("rank", "0", "g0000-03", "g0000-07", "g0000-01")
+        # Each checkout renders and ranks generation 0 itself: a picture of another checkout's
+        # scene is not one of its own, and `next` refuses to re-render a ranked generation.
+        bases = {label: Path(folder) / f"base-{label}" for label in trees}
+        for label, tree in trees.items():
+            for step in (("init", "--profile", "landscape", "--population", "16", "--seed", "1"),
+                         ("render", "--size", args.size, "-q"),
+                         ("rank", "0", "g0000-03", "g0000-07", "g0000-01")):
+                subprocess.run(command(tree, *step, "--root", str(bases[label])),
+                               env=environment(tree), check=True, stdout=subprocess.DEVNULL)
         for round_ in range(args.rounds):
             for label, tree in trees.items():
                 copy = Path(folder) / f"{label}-{round_}"
-                shutil.copytree(base, copy, symlinks=True)
+                shutil.copytree(bases[label], copy, symlinks=True)
                 loads.append(os.getloadavg()[0])
                 results[label].append(one_next(tree, copy))
                 shutil.rmtree(copy)
