@@ -70,6 +70,38 @@ LOWLAND_RELIEF = 1600.0      # lowland from LOWLAND_BASE to LOWLAND_BASE + relie
 MOUNTAIN_START = 5000.0      # mountains begin this far north of the camera ...
 MOUNTAIN_RAMP = 25000.0      # ... and reach full height this much further
 RANGE_FLOOR = 0.25           # weakest mountains across the view, as a fraction
+
+
+@dataclass(frozen=True)
+class Framing:
+    """Where the mountains stand and how wide the camera sees: the paper's, or a profile's own.
+
+    ``mountain_start``: the mountains begin this far north of the camera (metres) and reach
+    full height ``mountain_ramp`` further; ``camera_angle``: the camera's horizontal field of
+    view (degrees).
+    """
+
+    mountain_start: float = MOUNTAIN_START
+    mountain_ramp: float = MOUNTAIN_RAMP
+    camera_angle: float = CAMERA_ANGLE
+
+
+#: The paper's framing (experiment1, experiment2, explorer and any profile not in FRAMINGS).
+PAPER_FRAMING = Framing()
+#: Profiles with a framing of their own, by name. The landscape's relief was a strip on the
+#: horizon (mountains beyond 5 km, full height at 30 km, seen at 62 degrees: the skyline
+#: under a tenth of the picture's height above eye level, bench/look_framing.py): its
+#: mountains begin at 2.5 km and stand full at 17.5 km, seen at 45 degrees (a longer lens,
+#: the composition of a landscape photograph), so near ranges, valleys and lakes fill the
+#: view and the far ranges rise behind them.
+FRAMINGS: dict[str, Framing] = {
+    "landscape": Framing(mountain_start=2500.0, mountain_ramp=15000.0, camera_angle=45.0),
+}
+
+
+def profile_framing(profile: str) -> Framing:
+    """A profile's framing (by its name): its own in FRAMINGS, else the paper's."""
+    return FRAMINGS.get(profile, PAPER_FRAMING)
 #: Largest value of the ridged multifractal over the terrain, by gain: sampled
 #: with POV-Ray on a 300 x 300 grid of the ground plan, plus 5 %.
 RIDGE_MAXIMA: tuple[tuple[float, float], ...] = ((0.5, 1.40), (1.0, 2.02), (1.5, 2.04))
@@ -506,22 +538,24 @@ class CameraView:
     altitude: float = CAMERA_ALTITUDE
     look_at_altitude: float = LOOK_AT_ALTITUDE
     heading: float | None = None  # None: no camera_heading gene (the paper's fixed view north)
+    angle: float = CAMERA_ANGLE   # horizontal field of view, degrees (the profile's Framing)
 
 
-def camera_view(values: Mapping[str, float]) -> CameraView:
+def camera_view(values: Mapping[str, float], framing: Framing = PAPER_FRAMING) -> CameraView:
     """The camera of a genome: the paper's fixed camera, moved by camera_height and camera_heading.
 
     The camera stays CAMERA_CLEARANCE above the lowland near it and above the water,
     and CLOUD_CLEARANCE under the cloud base; it looks at the same point ahead as the
-    fixed camera, never upwards (a camera below it looks level).
+    fixed camera, never upwards (a camera below it looks level). Its field of view is the
+    framing's.
     """
     heading = values.get("camera_heading")
     if "camera_height" not in values:
-        return CameraView(heading=heading)
+        return CameraView(heading=heading, angle=framing.camera_angle)
     floor = max(LOWLAND_BASE + LOWLAND_RELIEF, values["water_level"]) + CAMERA_CLEARANCE
     ceiling = max(floor, values["cloud_altitude"] - CLOUD_CLEARANCE)
     altitude = _clamp(values["camera_height"], floor, ceiling)
-    return CameraView(altitude, min(LOOK_AT_ALTITUDE, altitude), heading)
+    return CameraView(altitude, min(LOOK_AT_ALTITUDE, altitude), heading, framing.camera_angle)
 
 
 def camera_pitch(camera: CameraView = CameraView()) -> float:
@@ -536,25 +570,25 @@ def camera_steepness(width: int, height: int, camera: CameraView = CameraView())
     picture it renders; this is for the benches and tests that check it.
     """
     pitch = camera_pitch(camera)
-    half = math.tan(math.radians(CAMERA_ANGLE / 2)) * height / width
+    half = math.tan(math.radians(camera.angle / 2)) * height / width
     return (math.sin(pitch) + half * math.cos(pitch)) / math.sqrt(1 + half * half)
 
 
-def mountain_weight(z: float) -> float:
+def mountain_weight(z: float, framing: Framing = PAPER_FRAMING) -> float:
     """How much of the mountains' height stands at distance z (0 near, 1 far).
 
     A smoothstep r^2 (3 - 2r) of the ramp's share r: a linear ramp kinked where the
     mountains begin (a straight seam across the view, and a wedge of rock-coloured
-    slope, at MOUNTAIN_START); this one starts and ends flat.
+    slope, at the mountains' start); this one starts and ends flat.
     """
-    r = _clamp((z - MOUNTAIN_START) / MOUNTAIN_RAMP, 0.0, 1.0)
+    r = _clamp((z - framing.mountain_start) / framing.mountain_ramp, 0.0, 1.0)
     return r * r * (3.0 - 2.0 * r)
 
 
-def ramp_slope(z: float) -> float:
-    """How fast the mountains' weight rises at distance z, per metre: 6r(1 - r)/MOUNTAIN_RAMP."""
-    r = _clamp((z - MOUNTAIN_START) / MOUNTAIN_RAMP, 0.0, 1.0)
-    return 6.0 * r * (1.0 - r) / MOUNTAIN_RAMP
+def ramp_slope(z: float, framing: Framing = PAPER_FRAMING) -> float:
+    """How fast the mountains' weight rises at distance z, per metre: 6r(1 - r)/the ramp's length."""
+    r = _clamp((z - framing.mountain_start) / framing.mountain_ramp, 0.0, 1.0)
+    return 6.0 * r * (1.0 - r) / framing.mountain_ramp
 
 
 #: Points along a slice where its mountains' slope is bounded (ramp_slope and
@@ -563,15 +597,15 @@ RAMP_SAMPLES = 200
 
 
 @cache
-def _ramp_samples(z_near: float, z_far: float) -> tuple[tuple[float, float], ...]:
+def _ramp_samples(z_near: float, z_far: float, framing: Framing) -> tuple[tuple[float, float], ...]:
     """(ramp_slope, mountain_weight) at RAMP_SAMPLES + 1 points from z_near to z_far: the same for
     every genome, so worked out once per slice and process."""
     zs = (z_near + (z_far - z_near) * k / RAMP_SAMPLES for k in range(RAMP_SAMPLES + 1))
-    return tuple((ramp_slope(z), mountain_weight(z)) for z in zs)
+    return tuple((ramp_slope(z, framing), mountain_weight(z, framing)) for z in zs)
 
 
 def slope_bound(terrain_height: float, spikes: float, *, z_near: float = TERRAIN_DEPTH,
-                z_far: float = TERRAIN_DEPTH, detail: float = 1.0) -> float:
+                z_far: float = TERRAIN_DEPTH, detail: float = 1.0, framing: Framing = PAPER_FRAMING) -> float:
     """An envelope of the height's slope (metres per metre) between two distances.
 
     The height grows linearly with terrain_height over TERRAIN_SCALE; the
@@ -597,18 +631,19 @@ def slope_bound(terrain_height: float, spikes: float, *, z_near: float = TERRAIN
     per_relief = 2.5 + 4.0 * math.sqrt(s)  # |grad height| x TERRAIN_SCALE / relief
     lowland = 2.0 * LOWLAND_RELIEF / TERRAIN_SCALE
     steepest = relief * per_relief * detail * WARP_STRETCH / TERRAIN_SCALE
-    if z_far <= MOUNTAIN_START or z_near >= MOUNTAIN_START + MOUNTAIN_RAMP:
-        mountains = mountain_weight(z_far) * steepest
+    start, ramp = framing.mountain_start, framing.mountain_ramp
+    if z_far <= start or z_near >= start + ramp:
+        mountains = mountain_weight(z_far, framing) * steepest
     else:
         mountains = max(relief * slope + weight * steepest
-                        for slope, weight in _ramp_samples(z_near, z_far)) * 1.001
+                        for slope, weight in _ramp_samples(z_near, z_far, framing)) * 1.001
     return mountains + lowland
 
 
 def terrain_gradient(terrain_height: float, spikes: float, z_near: float, z_far: float,
-                     margin: float, *, detail: float = 1.0) -> float:
+                     margin: float, *, detail: float = 1.0, framing: Framing = PAPER_FRAMING) -> float:
     """A slice's slope bound with its margin: the terrain's part of its max_gradient."""
-    return margin * slope_bound(terrain_height, spikes, z_near=z_near, z_far=z_far, detail=detail)
+    return margin * slope_bound(terrain_height, spikes, z_near=z_near, z_far=z_far, detail=detail, framing=framing)
 
 
 def slice_margins(terrain_height: float, extra_genes: bool = False) -> tuple[float, ...]:
@@ -650,7 +685,7 @@ def slope_margin_text(aa_depth: int) -> str:
 def terrain_slices(terrain_height: float, spikes: float, *, water_level: float = LOWLAND_BASE,
                    detail: float = 1.0, margins: tuple[float, ...] | None = None,
                    slopes: Sequence[float] | None = None, camera_altitude: float = CAMERA_ALTITUDE,
-                   aa_depth: int = 3) -> list[dict[str, str]]:
+                   aa_depth: int = 3, framing: Framing = PAPER_FRAMING) -> list[dict[str, str]]:
     """Box corners, max_gradient and top's bounds of each terrain slice, formatted for the template.
 
     With ``slopes`` (a genome's steepest radial slope in each slice, render/slopes.py) each
@@ -676,16 +711,17 @@ def terrain_slices(terrain_height: float, spikes: float, *, water_level: float =
         # then found by the nearer slice, never as the face of the farther box
         near = max(SLICE_EDGES[0], edge - SLICE_OVERLAP)
         far = min(SLICE_EDGES[-1], next_edge + SLICE_OVERLAP)
-        top = LOWLAND_BASE + LOWLAND_RELIEF + relief * mountain_weight(far) * PEAK_MARGIN + 1.0
+        top = LOWLAND_BASE + LOWLAND_RELIEF + relief * mountain_weight(far, framing) * PEAK_MARGIN + 1.0
         bottom = min(max(LOWLAND_BASE - 1.0, water_level - WATER_FLOOR_DEPTH), top - 1.0)
-        envelope = slope_bound(relief, spikes, z_near=near, z_far=far, detail=detail)
+        envelope = slope_bound(relief, spikes, z_near=near, z_far=far, detail=detail, framing=framing)
         slices.append({
             # the box in the slice's own space, mirrored north-south (see the template)
             "min": format_vector(tuple(WORLD_SCALE * v for v in (-TERRAIN_HALF_WIDTH, bottom, -far))),
             "east": format_number(WORLD_SCALE * TERRAIN_HALF_WIDTH),
             "near": format_number(-WORLD_SCALE * near),
             "edge": format_number(edge),
-            "terrain_gradient": format_number(terrain_gradient(relief, spikes, near, far, margin, detail=detail)),
+            "terrain_gradient": format_number(terrain_gradient(relief, spikes, near, far, margin, detail=detail,
+                                                               framing=framing)),
             "top": format_number(top),
             "top_slope": format_number(max(1.0, margin) * envelope),
             # the per-genome bound's parts ("": none, the envelope's bound alone)
@@ -772,10 +808,11 @@ def genome_slices(genome: Genome, slopes: Sequence[float] | None = None,
     the margin of the quality's anti-aliasing)."""
     v = genome.values
     height = max(v["terrain_height"], 1.0)
+    framing = profile_framing(genome.profile)
     return terrain_slices(height, v["terrain_spikes"], water_level=v["water_level"],
                           detail=terrain_shape(v).detail, margins=slice_margins(height, bool(genome.extra_genes)),
-                          slopes=slopes, camera_altitude=camera_view(v).altitude,
-                          aa_depth=PRESETS[quality_of(quality)].aa_depth)
+                          slopes=slopes, camera_altitude=camera_view(v, framing).altitude,
+                          aa_depth=PRESETS[quality_of(quality)].aa_depth, framing=framing)
 
 
 def with_slopes(genome: Genome, values: Mapping[str, object], slopes: Sequence[float] | None,
@@ -800,7 +837,8 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
     sun_hue = _mix((1.0, 0.96, 0.88), (1.0, 0.50, 0.20), low_sun)
     sun = tuple(c * strength for c in sun_hue)
     ambient_light = _mix(horizon, zenith, 0.5)
-    camera = camera_view(v)
+    framing = profile_framing(genome.profile)
+    camera = camera_view(v, framing)
     # the view turns with camera_heading: in the scene the camera looks north, so the sun
     # and the terrain's noise field turn the other way around it
     to_sun = sun_direction(elevation, v["sun_heading"] - (camera.heading or 0.0))
@@ -881,7 +919,7 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
         "camera_altitude": f(camera.altitude),
         "look_at_altitude": f(camera.look_at_altitude),
         "look_at_distance": f(LOOK_AT_DISTANCE),
-        "camera_angle": f(CAMERA_ANGLE),
+        "camera_angle": f(camera.angle),
         "camera_pitch": f(camera_pitch(camera)),
         "sun_direction": fv(to_sun),
         "sun_x": f(to_sun[0]),
@@ -927,8 +965,8 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
         "lowland_base": f(LOWLAND_BASE),
         "lowland_relief": f(LOWLAND_RELIEF),
         "mountain_height": f(height),
-        "mountain_start": f(MOUNTAIN_START),
-        "mountain_ramp": f(MOUNTAIN_RAMP),
+        "mountain_start": f(framing.mountain_start),
+        "mountain_ramp": f(framing.mountain_ramp),
         "range_floor": f(RANGE_FLOOR),
         "terrain_slices": genome_slices(genome, slopes, quality),
         "stand_in_columns": str(STAND_IN_GRID[0]),
