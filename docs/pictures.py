@@ -5,8 +5,9 @@ Each part prints the seconds it took and the load average, for the README's figu
 * ``sheets``: bench/preview.py's experiment1 pictures (16 genomes, seed 11, 320x240, draft and
   final, with its figures) as two 4x4 contact sheets, and the 15th genome at 1280x960 final
   (contact-sheet-draft.png, contact-sheet-final.png, final-1280x960.png);
-* ``experiment``: the run's fitness plot and its last generation's contact sheet
-  (fitness-experiment1.png, experiment1-generation10.png);
+* ``experiment``: the run's fitness plot and its last generation's contact sheet, named by the
+  run's profile (fitness-experiment1.png, experiment1-generation10.png; with
+  ``--run runs/experiment2``, fitness-experiment2.png, experiment2-generation10.png);
 * ``export``: the best picture of the run's last generation at 1920x1080 final
   (export-<id>-1920x1080-final.png);
 * ``heightmap``: its height map, contrast-stretched to 8 bits with the camera's view in orange
@@ -55,6 +56,7 @@ from terravolve.export.heightmap import visible_ground
 from terravolve.model.genome import random_genomes
 from terravolve.model.profile import load_profile
 from terravolve.render.generation import cores, plan_jobs, run_jobs
+from terravolve.run.settings import read_settings
 from terravolve.score.scores import read_scores
 
 DOCS = Path(__file__).resolve().parent
@@ -113,9 +115,10 @@ def sheets(run: Layout, work: Path) -> None:
 
 def experiment(run: Layout, work: Path) -> None:
     last = run.latest_generation()
+    profile = read_settings(run).profile
     terravolve("report", "--root", run.root)
-    put(run.fitness_plot, "fitness-experiment1.png")
-    put(run.contact_sheet(last), f"experiment1-generation{last}.png")
+    put(run.fitness_plot, f"fitness-{profile}.png")
+    put(run.contact_sheet(last), f"{profile}-generation{last}.png")
 
 
 def best(run: Layout) -> str:
