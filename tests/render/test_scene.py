@@ -47,6 +47,27 @@ def test_golden_scene(experiment1: Profile) -> None:
         "scene text changed: check the pictures, then rerun with TERRAVOLVE_UPDATE_GOLDEN=1"
 
 
+def test_the_landscape_profile_frames_its_own_view(experiment1: Profile) -> None:
+    """Its mountains begin nearer and it sees through a longer lens; the paper's profiles keep the paper's view."""
+    paper, landscape = golden_genome(experiment1), random_genomes(load_profile("landscape"), 0, 1, seed=1)[0]
+    assert scene.profile_framing(paper.profile) == scene.PAPER_FRAMING == scene.profile_framing("explorer")
+    own = scene.profile_framing(landscape.profile)
+    assert own.mountain_start < scene.MOUNTAIN_START and own.camera_angle < scene.CAMERA_ANGLE
+    for genome, framing in ((paper, scene.PAPER_FRAMING), (landscape, own)):
+        values = scene_values(genome, "draft")
+        assert float(str(values["mountain_start"])) == framing.mountain_start
+        assert float(str(values["mountain_ramp"])) == framing.mountain_ramp
+        assert float(str(values["camera_angle"])) == framing.camera_angle
+        text = scene_text(genome, "draft")
+        assert f"angle {values['camera_angle']}" in text and f"(z - {values['mountain_start']})" in text
+    # the landscape's slices are bounded for its own ramp: its near slice holds mountains the paper's has not
+    near = [scene.terrain_slices(10000.0, 0.5, framing=f)[1]["top"] for f in (scene.PAPER_FRAMING, own)]
+    assert float(near[1]) > float(near[0])
+    # a narrower view: its steepest ray is less steep
+    wide, narrow = (scene.camera_steepness(320, 240, scene.camera_view(paper.values, f)) for f in (scene.PAPER_FRAMING, own))
+    assert narrow < wide
+
+
 def test_template_gets_every_variable(experiment1: Profile) -> None:
     import jinja2
     from jinja2 import meta
