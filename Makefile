@@ -98,16 +98,23 @@ lint: $(STAMP)
 # The tests that need no POV-Ray, browser or cluster.
 FAST_TESTS = not povray and not browser and not slow and not cluster and not slurm
 
-# Two pytest workers (pytest-xdist): each test has its own folders, so they share nothing.
+# Two pytest workers (pytest-xdist): each test has its own folders (the reported run they
+# share is made once, under a lock: tests/conftest.py), and a worker out of tests takes the
+# other's (worksteal), so neither idles while the other has a queue.
 CHECK_WORKERS ?= 2
 
+# Python keeps its bytecode and pytest its rewritten test modules (in __pycache__) even where
+# the environment says PYTHONDONTWRITEBYTECODE: else every worker and every command a test
+# starts compiles them again, each run (about 4 CPU-s a worker for the tests alone).
+PYTEST = PYTHONDONTWRITEBYTECODE= $(BIN)/python -m pytest
+
 check: lint  ## The fast loop: lint, types, contracts, and the tests needing no POV-Ray or browser
-	$(BIN)/python -m pytest -q -n $(CHECK_WORKERS) --dist loadgroup -m "$(FAST_TESTS)"
+	$(PYTEST) -q -n $(CHECK_WORKERS) --dist worksteal -m "$(FAST_TESTS)"
 
 test: setup chromium ffmpeg $(if $(SLURM),slurm)  ## Lint, type-check and run the whole test suite (SLURM=1: with Slurm)
 	@$(MAKE) -s --no-print-directory lint
 	@# the Slurm daemons the slurm target started are stopped again, whatever the tests did
-	status=0; $(BIN)/python -m pytest -q --durations=15 || status=$$?; \
+	status=0; $(PYTEST) -q --durations=15 || status=$$?; \
 	$(if $(SLURM),[ "$$(id -u)" != 0 ] || bash tests/slurm_single_node.sh stop;) exit $$status
 
 clean:  ## Remove what runs produce (keeps the environment)

@@ -3,6 +3,7 @@ reported run (each package's own fixtures: its conftest.py)."""
 
 from __future__ import annotations
 
+import fcntl
 import os
 import shutil
 from collections.abc import Iterator
@@ -61,12 +62,22 @@ def reported_run(tmp_path_factory: pytest.TempPathFactory) -> Layout:
     """16 genomes, 3 generations: 0 ranked by gcf, 1 by a person (top three), 2 not bred from.
 
     Made and reported once a session for every module of report and export tests: they only
-    read it, and change copies of it (``own_run``).
+    read it, and change copies of it (``own_run``). Under pytest-xdist the workers share one:
+    the first to need it makes it in the session's common folder under a file lock, the others
+    wait for it there (each test still runs on whichever worker is free).
     """
-    layout = make_report_run(tmp_path_factory.mktemp("report") / "run", population=16,
-                             generations=3)
-    write_report(layout)
-    return layout
+    base = tmp_path_factory.getbasetemp()
+    shared = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+    root = shared / "reported-run" / "run"
+    with open(shared / "reported-run.lock", "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file is closed
+        made = root.parent / "made"
+        if not made.exists():
+            shutil.rmtree(root.parent, ignore_errors=True)  # a worker that died making it
+            layout = make_report_run(root, population=16, generations=3)
+            write_report(layout)
+            made.touch()
+    return Layout(root)
 
 
 @pytest.fixture
@@ -81,11 +92,7 @@ def own_run(reported_run: Layout, tmp_path: Path) -> Layout:
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     """A test given a browser (the studio's ``browser`` fixture) opens pages in Chromium: marked
-    ``browser``, so that ``make check`` can leave it out; the tests of the reported run share a
-    pytest-xdist group, so one worker makes it."""
+    ``browser``, so that ``make check`` can leave it out."""
     for item in items:
         if "browser" in getattr(item, "fixturenames", ()):
             item.add_marker(pytest.mark.browser)
-        if "reported_run" in getattr(item, "fixturenames", ()):
-            # one worker of `make check` (--dist loadgroup) makes the session's reported run, not each
-            item.add_marker(pytest.mark.xdist_group("reported_run"))
