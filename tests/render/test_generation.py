@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -182,8 +183,9 @@ def test_previews_are_planned_for_missing_pictures_larger_than_a_batch_s(tmp_pat
 
 
 def test_a_preview_renamed_with_a_rank_hands_its_name_to_its_picture(tmp_path: Path) -> None:
-    """A person ranks previews in a file manager while the pictures render: none stays behind,
-    and each ranked one's picture takes the person's name, tags and rating when it is written."""
+    """A person ranks previews in a file manager while the pictures render: each ranked one's
+    picture takes the person's name, tags and rating when it is written; a ranked preview whose
+    picture is not written stays (the person's ranking), the command's own previews go."""
     from terravolve.rank.ranking import RATING_ATTRIBUTE, generation_ranking
     from terravolve.render.generation import remove_previews
     from tests.helpers.runs import make_run, place_pictures
@@ -207,8 +209,15 @@ def test_a_preview_renamed_with_a_rank_hands_its_name_to_its_picture(tmp_path: P
     if rated:
         assert atomic.user_attribute(layout.pictures_by_id(0)[ids[0]], RATING_ATTRIBUTE) == b"8"
     assert generation_ranking(layout, 0).person_ranked == (ids[0],)
-    remove_previews(layout, 0)  # the render ends: its picture failed, the last preview goes too
-    assert layout.preview_files(0) == {} and ids[3] not in layout.pictures_by_id(0)
+    remove_previews(layout, 0)  # the render ends, its picture failed: the person's ranked preview stays
+    assert [p.name for p in layout.preview_files(0)] == [f"1_{ids[3]}.preview.png"]
+    assert ids[3] not in layout.pictures_by_id(0)
+    (layout.render_dir(0) / f"{ids[2]}.preview.png").write_bytes(b"preview")  # one of the command's own
+    remove_previews(layout, 0)
+    assert [p.name for p in layout.preview_files(0)] == [f"1_{ids[3]}.preview.png"]
+    pictures[ids[3]].write_bytes(pictures[ids[1]].read_bytes())  # a later render writes its picture
+    remove_previews(layout, 0, [ids[3]])
+    assert layout.preview_files(0) == {} and layout.pictures_by_id(0)[ids[3]].name == f"1_{ids[3]}.png"
 
 
 @pytest.mark.povray
@@ -233,3 +242,46 @@ def test_previews_come_first_and_leave_the_pictures_unchanged(tmp_path: Path, ex
     for genome in genomes:
         assert (atomic.read_regular(previewed.picture_file(genome.id))
                 == atomic.read_regular(plain.picture_file(genome.id)))
+
+
+@pytest.mark.povray
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_an_interrupt_during_the_previews_removes_them_and_keeps_a_ranked_one(tmp_path: Path, signum: int) -> None:
+    """Ctrl-C (SIGINT to the command alone: its POV-Rays are its own to stop) or SIGTERM while
+    the previews render: the command's previews go with it, the one a person renamed to rank
+    it stays, no POV-Ray is left running."""
+    import psutil
+
+    from tests.helpers.runs import make_run
+
+    layout = make_run(tmp_path / "run", population=6)
+    ids = layout.genome_ids(0)
+    ranked = layout.render_dir(0) / f"1-{ids[5]}.preview.png"
+    ranked.parent.mkdir(parents=True, exist_ok=True)
+    ranked.write_bytes(b"a preview a person ranked")  # left by an earlier, broken render
+    process = subprocess.Popen([sys.executable, "-m", "terravolve", "render", "--root", str(layout.root),
+                                "--size", "480x360", "--jobs", "1", "-q"], start_new_session=True)
+    deadline = time.monotonic() + 120
+    try:
+        while not any(gid for rank, gid in layout.preview_files(0).values() if rank is None):
+            assert process.poll() is None, "the render ended before its first preview"
+            assert time.monotonic() < deadline, "no preview in 120 s"
+            time.sleep(0.01)
+        assert layout.pictures_by_id(0) == {}  # the previews' pass: no picture written yet
+        process.send_signal(signum)
+        code = process.wait(timeout=60)
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait()
+    assert code == (130 if signum == signal.SIGINT else 128 + signal.SIGTERM)
+    assert [path.name for path in layout.preview_files(0)] == [ranked.name]
+    assert ranked.read_bytes() == b"a preview a person ranked"
+    left = []  # the command's process group (its POV-Rays, their sandboxes) ended with it
+    for other in psutil.process_iter(["name", "status"]):
+        try:
+            if os.getpgid(other.pid) == process.pid and other.info["status"] != psutil.STATUS_ZOMBIE:
+                left.append(other.info["name"])
+        except OSError:
+            pass
+    assert left == []

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import importlib
 import os
+import signal
 import sys
+import threading
 from typing import Any
 
 import click
@@ -20,6 +22,23 @@ def os_error_line(exc: OSError) -> str:
     text = f"{' -> '.join(names)}: {cause}" if names else str(exc) or cause
     text = " ".join(text.split())
     return short_line(text, 300)
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the command's main thread: it ends the command as an interrupt does
+    (its clean-up runs: render workers and POV-Rays stopped, previews removed), with 143."""
+
+
+def _terminated(signum: int, frame: object) -> None:
+    raise Terminated
+
+
+def _interrupt_on_sigterm() -> Any:
+    """Make SIGTERM an interrupt for the command's time; the handler it replaced (None off the
+    main thread, where no handler can be set)."""
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    return signal.signal(signal.SIGTERM, _terminated)
 
 
 class TerravolveGroup(click.Group):
@@ -41,6 +60,7 @@ class TerravolveGroup(click.Group):
         return self.commands.get(cmd_name)
 
     def invoke(self, ctx: click.Context) -> Any:
+        previous = _interrupt_on_sigterm()
         try:
             return super().invoke(ctx)
         except TerravolveError as exc:
@@ -49,9 +69,10 @@ class TerravolveGroup(click.Group):
             for line in error_lines(exc):
                 click.echo(short_line(line), err=True)
             ctx.exit(exc.exit_code)
-        except KeyboardInterrupt:
-            click.echo("terravolve: interrupted", err=True)
-            ctx.exit(130)
+        except KeyboardInterrupt as exc:
+            terminated = isinstance(exc, Terminated)
+            click.echo(f"terravolve: {'terminated' if terminated else 'interrupted'}", err=True)
+            ctx.exit(128 + signal.SIGTERM if terminated else 130)
         except BrokenPipeError:
             # the reader went away (`terravolve rank | head -1`): stop quietly, as git and ls do;
             # what is still buffered goes nowhere, so that leaving does not raise again
@@ -71,6 +92,8 @@ class TerravolveGroup(click.Group):
             backends = sys.modules.get("terravolve.render.backends")
             if backends is not None:
                 backends.shutdown_local_workers()
+            if previous is not None:
+                signal.signal(signal.SIGTERM, previous)
 
 
 @click.group(cls=TerravolveGroup, context_settings={"help_option_names": ["-h", "--help"]})

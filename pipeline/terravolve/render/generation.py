@@ -298,28 +298,34 @@ def remove_previews(layout: Layout, generation: int, ids: Iterable[str] | None =
     A preview a person renamed with a rank (``1-g0003-07.preview.png``, ranking it in a file
     manager) hands its name to its picture when the picture is written as ``<id>.png``: the
     picture becomes ``1-g0003-07.png`` (unless that name is taken), with the tags and rating the
-    person gave the preview, so the ranking is kept.
+    person gave the preview, so the ranking is kept. Until then (the picture failed, or the
+    command was interrupted before it) the renamed preview stays: it is the person's ranking,
+    handed on by the render that writes its picture.
     """
     wanted = None if ids is None else set(ids)
     for path, (rank, gid) in layout.preview_files(generation).items():
         if wanted is not None and gid not in wanted:
             continue
-        if rank is not None:
-            _hand_rank_to_picture(path, layout.picture_file(gid))
+        if rank is not None and not _hand_rank_to_picture(path, layout.picture_file(gid)):
+            continue
         path.unlink(missing_ok=True)
 
 
-def _hand_rank_to_picture(preview: Path, picture: Path) -> None:
-    """Give ``picture`` (``<id>.png``) the renamed preview's name and its user attributes."""
+def _hand_rank_to_picture(preview: Path, picture: Path) -> bool:
+    """Give ``picture`` (``<id>.png``) the renamed preview's name and its user attributes;
+    whether the preview's rank is the picture's now (or was already: its name is taken)."""
     target = picture.with_name(preview.name.removesuffix(PREVIEW_SUFFIX) + PICTURE_SUFFIX)
-    if not picture.is_file() or picture.is_symlink() or os.path.lexists(target):
-        return
+    if os.path.lexists(target):
+        return True
+    if not picture.is_file() or picture.is_symlink():
+        return False
     attributes = atomic.user_attributes(preview)
     try:
         atomic.set_user_attributes(picture, attributes)
         os.rename(picture, target)
     except (OSError, TerravolveError):  # a read-only folder: the ranking stays the person's to redo
-        pass
+        return False
+    return True
 
 
 def render_previews(layout: Layout, jobs: list[RenderJob], settings: RenderSettings,
@@ -453,16 +459,6 @@ def render_generation(layout: Layout, generation: int, *, settings: RenderSettin
     if on_record is not None:
         for record in unchanged_records + kept + copies:
             on_record(record)
-    if preview and shard is None:
-        render_previews(layout, pending, settings, on_preview)
-    # the new pictures' terrains measured (after the previews a person waits for, which keep
-    # the envelope's bound), so they render with their own bound
-    ids = {job.id for job in pending}
-    chosen = [genome for genome in genomes if genome.id in ids]
-    if measure_slopes(layout, chosen, settings):
-        pending = plan(chosen)
-        replanned = {job.id: job for job in pending}
-        to_remember = [replanned.get(job.id, job) for job in to_remember]
 
     def done(record: RenderRecord) -> None:
         if preview:
@@ -470,7 +466,17 @@ def render_generation(layout: Layout, generation: int, *, settings: RenderSettin
         if on_record is not None:
             on_record(record)
 
-    try:
+    try:  # the previews go however the command ends (an interrupt during them, or the pictures)
+        if preview and shard is None:
+            render_previews(layout, pending, settings, on_preview)
+        # the new pictures' terrains measured (after the previews a person waits for, which keep
+        # the envelope's bound), so they render with their own bound
+        ids = {job.id for job in pending}
+        chosen = [genome for genome in genomes if genome.id in ids]
+        if measure_slopes(layout, chosen, settings):
+            pending = plan(chosen)
+            replanned = {job.id: job for job in pending}
+            to_remember = [replanned.get(job.id, job) for job in to_remember]
         summary = run_jobs(pending, n_jobs=settings.jobs, backend=settings.backend, progress=progress,
                            on_record=done, options=settings.options)
     finally:
