@@ -517,8 +517,12 @@ fog {
 #declare TerrainTop3 = min(4729.96, max_extent(StandIn3).y*1000 + 165 + 1.73579*StandInReach + 1);
 #declare StandIn4 = StandInPart(StandInRow(17500), StandInRow(30100))
 #declare TerrainTop4 = min(8761, max_extent(StandIn4).y*1000 + 165 + 2.46567*StandInReach + 1);
-#declare StandIn5 = StandInPart(StandInRow(30100), StandInRows - 1)
+#declare StandIn5 = StandInPart(StandInRow(30100), StandInRow(45000))
 #declare TerrainTop5 = min(8761, max_extent(StandIn5).y*1000 + 165 + 2.58338*StandInReach + 1);
+#declare StandIn6 = StandInPart(StandInRow(45000), StandInRow(70000))
+#declare TerrainTop6 = min(8761, max_extent(StandIn6).y*1000 + 165 + 2.58338*StandInReach + 1);
+#declare StandIn7 = StandInPart(StandInRow(70000), StandInRows - 1)
+#declare TerrainTop7 = min(8761, max_extent(StandIn7).y*1000 + 165 + 2.58338*StandInReach + 1);
 
 // The terrain the camera sees, in slices from near to far: one function, but
 // each slice has its own tight box and max_gradient (the mountains, and so the
@@ -557,7 +561,7 @@ isosurface {
   function { y - Height(x*1000, -z*1000)*0.001 }
   contained_by { box { <-110, -0.164745, -10.1>, <110, TerrainTop2*0.001, -4.9> } }
   max_gradient CameraSteepness + 0.191691
-  accuracy 0.003
+  accuracy max(0.003, 2.45*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open
@@ -576,7 +580,7 @@ isosurface {
   function { y - Height(x*1000, -z*1000)*0.001 }
   contained_by { box { <-110, -0.164745, -17.6>, <110, TerrainTop3*0.001, -9.9> } }
   max_gradient CameraSteepness + 0.791521
-  accuracy 0.003
+  accuracy max(0.003, 4.95*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open
@@ -595,7 +599,7 @@ isosurface {
   function { y - Height(x*1000, -z*1000)*0.001 }
   contained_by { box { <-110, -0.164745, -30.2>, <110, TerrainTop4*0.001, -17.4> } }
   max_gradient CameraSteepness + 1.53858
-  accuracy 0.003
+  accuracy max(0.003, 8.7*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open
@@ -612,13 +616,51 @@ isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
   function { y - Height(x*1000, -z*1000)*0.001 }
-  contained_by { box { <-110, -0.164745, -140>, <110, TerrainTop5*0.001, -30> } }
+  contained_by { box { <-110, -0.164745, -45.1>, <110, TerrainTop5*0.001, -30> } }
   max_gradient CameraSteepness + 2.58338
-  accuracy 0.003
+  accuracy max(0.003, 15*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open
   #if (TerrainTop5 > 14371.2)
+  texture { GroundUnderClouds scale 0.001 scale <1, 1, -1> }
+  #else
+  texture { Ground scale 0.001 scale <1, 1, -1> }
+  #end
+  no_shadow
+  no_reflection
+  scale <1, 1, -1>
+}
+isosurface {
+  // in kilometres, like its box and accuracy: the height function works in
+  // metres, and max_gradient has no unit (metres per metre)
+  function { y - Height(x*1000, -z*1000)*0.001 }
+  contained_by { box { <-110, -0.164745, -70.1>, <110, TerrainTop6*0.001, -44.9> } }
+  max_gradient CameraSteepness + 2.58338
+  accuracy max(0.003, 22.45*PixelAngle)
+  // no faces of its own: where a ray meets the ground right at a slice's
+  // edge, it shades as ground, never as the side of a box
+  open
+  #if (TerrainTop6 > 14371.2)
+  texture { GroundUnderClouds scale 0.001 scale <1, 1, -1> }
+  #else
+  texture { Ground scale 0.001 scale <1, 1, -1> }
+  #end
+  no_shadow
+  no_reflection
+  scale <1, 1, -1>
+}
+isosurface {
+  // in kilometres, like its box and accuracy: the height function works in
+  // metres, and max_gradient has no unit (metres per metre)
+  function { y - Height(x*1000, -z*1000)*0.001 }
+  contained_by { box { <-110, -0.164745, -140>, <110, TerrainTop7*0.001, -69.9> } }
+  max_gradient CameraSteepness + 2.58338
+  accuracy max(0.003, 34.95*PixelAngle)
+  // no faces of its own: where a ray meets the ground right at a slice's
+  // edge, it shades as ground, never as the side of a box
+  open
+  #if (TerrainTop7 > 14371.2)
   texture { GroundUnderClouds scale 0.001 scale <1, 1, -1> }
   #else
   texture { Ground scale 0.001 scale <1, 1, -1> }
@@ -657,6 +699,8 @@ light_group {
   object { StandIn3 no_reflection }
   object { StandIn4 no_reflection }
   object { StandIn5 no_reflection }
+  object { StandIn6 no_reflection }
+  object { StandIn7 no_reflection }
   object { WaterMirror }
   Sun(false)
   SkyLights()

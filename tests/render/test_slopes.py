@@ -21,6 +21,8 @@ from tests.render.test_scene import GRADIENT_REPORT
 PROOF_SIZE = (160, 120)
 #: The margin cut this far, the proof must fail (the margin is what holds the steepest slopes).
 CUT = 0.5
+#: Some slopes, one per terrain slice.
+SLOPES = tuple(0.1 * (k + 1) for k in range(len(scene.SLICE_EDGES) - 1))
 
 
 def test_slice_rows_cover_every_slice_and_its_overlap() -> None:
@@ -44,7 +46,7 @@ def test_ray_steepness() -> None:
 
 def test_without_slopes_the_scene_is_the_envelope_s() -> None:
     genome = random_genomes(load_profile("landscape"), 0, 1, seed=3)[0]
-    bounded = scene.scene_text(genome, "draft", (0.1, 0.2, 0.3, 0.4, 0.5))
+    bounded = scene.scene_text(genome, "draft", SLOPES)
     assert scene.scene_text(genome, "draft") != bounded
     assert bounded.count("min(CameraSteepness, ") == len(scene.SLICE_EDGES) - 1
     assert "min(CameraSteepness, 1) + 0.1*min(" in bounded
@@ -139,10 +141,10 @@ def test_kept_slopes_are_read_by_their_key(tmp_path: Path) -> None:
     assert slopes.cached_slopes(layout, values) is None
     path = layout.slopes_file(slopes.slopes_key(values))
     path.parent.mkdir(parents=True)
-    path.write_text(json.dumps({"format": slopes.SLOPES_FORMAT, "slopes": [0.1, 0.2, 0.3, 0.4, 0.5]}))
-    assert slopes.cached_slopes(layout, values) == (0.1, 0.2, 0.3, 0.4, 0.5)
+    path.write_text(json.dumps({"format": slopes.SLOPES_FORMAT, "slopes": list(SLOPES)}))
+    assert slopes.cached_slopes(layout, values) == SLOPES
     [job] = plan_jobs(layout, [genome], size=(48, 36))
-    assert job.text == scene.scene_text(genome, "draft", (0.1, 0.2, 0.3, 0.4, 0.5))
+    assert job.text == scene.scene_text(genome, "draft", SLOPES)
     path.write_text("{not json")  # a damaged file measures nothing: the envelope's bound
     [job] = plan_jobs(layout, [genome], size=(48, 36))
     assert job.text == scene.scene_text(genome, "draft")
@@ -161,7 +163,7 @@ def test_only_new_pictures_are_measured(tmp_path: Path) -> None:
     values = scene.scene_values(genomes[1], "draft")
     kept = layout.slopes_file(slopes.slopes_key(values))
     kept.parent.mkdir(parents=True)
-    kept.write_text(json.dumps({"format": slopes.SLOPES_FORMAT, "slopes": [0.1] * 5}))
+    kept.write_text(json.dumps({"format": slopes.SLOPES_FORMAT, "slopes": [0.1] * len(SLOPES)}))
     assert measure_slopes(layout, [*genomes, explorer], RenderSettings(size=(48, 36))) == 0
     assert not layout.slopes_work_file("g0000-00", ".pov").exists()
 
@@ -189,3 +191,20 @@ def test_a_render_measures_once_and_an_up_to_date_one_never(tmp_path: Path) -> N
     again = render_generation(layout, 0, settings=settings, progress=False)
     assert {r.status for r in again.records} == {RenderStatus.CACHED}
     assert {p: p.stat().st_mtime_ns for p in maps} == maps
+
+
+def test_far_slices_search_to_a_share_of_a_pixel() -> None:
+    """Beyond the near slice the root search may stop at ACCURACY_PIXEL_SHARE of a pixel's width at
+    the slice's near edge (never finer than the accuracy); explorer's moving camera keeps the accuracy."""
+    genome = random_genomes(load_profile("landscape"), 0, 1, seed=3)[0]
+    text = scene.scene_text(genome, "draft")
+    accuracy = [line.strip() for line in text.splitlines() if line.lstrip().startswith("accuracy ")]
+    assert len(accuracy) == len(scene.SLICE_EDGES) - 1
+    assert accuracy[0] == f"accuracy {scene.format_number(scene.ACCURACY * scene.WORLD_SCALE)}"
+    for line, edge in zip(accuracy[1:], scene.SLICE_EDGES[1:], strict=False):
+        reach = scene.WORLD_SCALE * (edge - scene.SLICE_OVERLAP) * scene.ACCURACY_PIXEL_SHARE
+        assert line == f"accuracy max({scene.format_number(scene.ACCURACY * scene.WORLD_SCALE)}, " \
+                       f"{scene.format_number(reach)}*PixelAngle)"
+    explorer = random_genomes(load_profile("explorer"), 0, 1, seed=3)[0]
+    assert "PixelAngle)" not in "".join(line for line in scene.scene_text(explorer, "draft").splitlines()
+                                        if line.lstrip().startswith("accuracy "))

@@ -76,9 +76,18 @@ RIDGE_MAXIMA: tuple[tuple[float, float], ...] = ((0.5, 1.40), (1.0, 2.02), (1.5,
 RANGES_MAXIMUM = 0.84        # largest value of the noise that varies the ranges
 OCTAVES = 5                  # finer octaves would be smaller than a pixel at 320 x 240
 ACCURACY = 3.0               # metres: coarser leaves shadow acne (dark single pixels)
+#: Farther off, a slice's accuracy is this share of a pixel's width at its near edge (the
+#: template's PixelAngle x its distance), where that is coarser than ACCURACY: the root
+#: search stops a few levels sooner where a pixel spans tens of metres (at 320 x 240, 25 m
+#: from 15 km, 75 m from 45 km), the point found moving along the ray, inside the pixel.
+#: Not with extra genes (their camera moves). bench/scene_cost.py: the same pictures.
+ACCURACY_PIXEL_SHARE = 0.5
 #: Where the terrain is cut into slices (metres north of the camera), each with
-#: its own box and max_gradient: the mountains' weight ramps up over them.
-SLICE_EDGES: tuple[float, ...] = (0.0, 5000.0, 10000.0, 17500.0, 30100.0, TERRAIN_DEPTH)
+#: its own box and max_gradient: the mountains' weight ramps up over them. Beyond the
+#: ramp the ground is cut again (45 and 70 km), so that each part's per-genome bound,
+#: box top and accuracy are its own (the far ground's steepest slopes, highest peaks
+#: and coarsest pixels are not the nearer ground's).
+SLICE_EDGES: tuple[float, ...] = (0.0, 5000.0, 10000.0, 17500.0, 30100.0, 45000.0, 70000.0, TERRAIN_DEPTH)
 #: The height field standing in for the terrain in shadows and reflections:
 #: grid cells of about 370 m, lowered by a few metres plus 2 % of the relief
 #: (more than the grid's error in the rounded valleys of the ridged noise). The relief
@@ -170,13 +179,14 @@ JITTER_LENGTHS = (1300.0, 430.0)   # metres: the band noise's two octaves
 #: 160 x 120) found at most 0.50, 0.11, 0.32, 0.46 and 0.71 of the envelope in the five slices
 #: (0.83, 0.31, 0.53, 0.45 and 0.53 of the margins then: 0.6, 0.35, 0.35 + 0.55, 0.5 + 0.7,
 #: 1.35); the margins beyond the near slice are 0.8 of those.
-SLICE_MARGINS: tuple[tuple[float, float], ...] = ((0.6, 0.0), (0.28, 0.0), (0.28, 0.44), (0.4, 0.56), (1.1, 0.0))
+SLICE_MARGINS: tuple[tuple[float, float], ...] = ((0.6, 0.0), (0.28, 0.0), (0.28, 0.44), (0.4, 0.56), (1.1, 0.0),
+                                                 (1.1, 0.0), (1.1, 0.0))
 MARGIN_RELIEF = 20000.0      # metres: the highest terrain_height of the profiles
 #: With extra genes the near slices' bound is not loose: a camera looking down from 4 km
 #: at another part of the field meets the mountains' ramp and slopes together (explorer
 #: genomes reached 0.9 of the envelope up to 17.5 km); these keep the whole envelope there
 #: (or the margin above, where that is larger).
-EXTRA_SLICE_MARGINS: tuple[float, ...] = (1.0, 1.0, 1.0, 0.9, 1.35)
+EXTRA_SLICE_MARGINS: tuple[float, ...] = (1.0, 1.0, 1.0, 0.9, 1.35, 1.35, 1.35)
 PEAK_MARGIN = 1.02           # the sampled maxima are on a grid: room for peaks between
 #: The per-genome bound (render/slopes.py): a slice's max_gradient from the genome's own
 #: terrain, the steepest camera ray that can enter the slice's box (ray_steepness) plus a
@@ -650,13 +660,15 @@ def slope_margin_text(aa_depth: int) -> str:
 def terrain_slices(terrain_height: float, spikes: float, *, water_level: float = LOWLAND_BASE,
                    detail: float = 1.0, margins: tuple[float, ...] | None = None,
                    slopes: Sequence[float] | None = None, camera_altitude: float = CAMERA_ALTITUDE,
-                   aa_depth: int = 3) -> list[dict[str, str]]:
+                   aa_depth: int = 3, pixel_share: float = ACCURACY_PIXEL_SHARE) -> list[dict[str, str]]:
     """Box corners, max_gradient and top's bounds of each terrain slice, formatted for the template.
 
     With ``slopes`` (a genome's steepest radial slope in each slice, render/slopes.py) each
     slice's max_gradient is also held under the per-genome bound, ray_steepness (at most the
     picture's CameraSteepness) + slope_margin x its slope (for pictures anti-aliased
-    ``aa_depth`` deep), when that is the lower one.
+    ``aa_depth`` deep), when that is the lower one. Each slice's ``accuracy_reach`` (kilometres,
+    "" for none) times the picture's PixelAngle is the coarsest accuracy its search may stop at
+    (``pixel_share`` of a pixel's width at its near edge: ACCURACY_PIXEL_SHARE; 0, the accuracy alone).
 
     The boxes stop just under the water: the water is opaque, so rays that
     hit it need not search the drowned terrain behind it. ``top`` is the
@@ -691,6 +703,7 @@ def terrain_slices(terrain_height: float, spikes: float, *, water_level: float =
             # the per-genome bound's parts ("": none, the envelope's bound alone)
             "ray_steepness": "" if slopes is None else format_number(ray_steepness(camera_altitude, bottom, top, near)),
             "slope_gradient": "" if slopes is None else f"{format_number(slopes[k])}*{slope_margin_text(aa_depth)}",
+            "accuracy_reach": format_number(WORLD_SCALE * near * pixel_share) if pixel_share > 0 and near > 0 else "",
         })
     return slices
 
@@ -775,7 +788,8 @@ def genome_slices(genome: Genome, slopes: Sequence[float] | None = None,
     return terrain_slices(height, v["terrain_spikes"], water_level=v["water_level"],
                           detail=terrain_shape(v).detail, margins=slice_margins(height, bool(genome.extra_genes)),
                           slopes=slopes, camera_altitude=camera_view(v).altitude,
-                          aa_depth=PRESETS[quality_of(quality)].aa_depth)
+                          aa_depth=PRESETS[quality_of(quality)].aa_depth,
+                          pixel_share=0.0 if genome.extra_genes else ACCURACY_PIXEL_SHARE)
 
 
 def with_slopes(genome: Genome, values: Mapping[str, object], slopes: Sequence[float] | None,

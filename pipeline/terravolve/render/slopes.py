@@ -66,7 +66,7 @@ from terravolve.render.settings import Quality
 
 SLOPES_TEMPLATE = "slopes.pov.j2"
 #: Bumped when what a slope map measures, or how, changes.
-SLOPES_FORMAT = 1
+SLOPES_FORMAT = 2
 #: The map's pixels (each one sample): about 530 m apart over the ground in view.
 MAP_SIZE = (400, 266)
 #: The ground in view: |x| <= VIEW_SPREAD x z + VIEW_REACH (metres), wider than any picture's
