@@ -19,7 +19,9 @@ valgrind's instruction count, which does not vary from run to run.
 
 Prints per genome each tree's cost, then per tree the median and total and,
 against the first tree, the median of the per-genome ratios and the ratio of
-the totals; the load average at the start and the end. With ``--compare LABEL``
+the totals (and the same of POV-Ray's "Function VM calls", the function evaluations, most of
+them the terrain's search: a count the load does not move, the slope maps left out);
+the load average at the start and the end. With ``--compare LABEL``
 it also prints how much each tree's pictures differ from that tree's: the mean
 absolute sRGB difference per pixel (0..255), median and worst over the genomes
 (a Radiance HDR picture goes through this checkout's tone curve first).
@@ -45,7 +47,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from povray_log import cpu_seconds
+from povray_log import cpu_seconds, vm_calls
 from terravolve.core.images import read_linear_rgb, read_rgb8
 from terravolve.render.tone import tone_map
 
@@ -193,6 +195,7 @@ def main() -> None:
         if any(plan["ids"] != ids for plan in plans.values()):
             raise SystemExit("the trees made different genomes")
         cost: dict[str, dict[str, float]] = {label: {} for label in trees}
+        calls: dict[str, dict[str, int]] = {label: {} for label in trees}
         rounds = 1 if args.callgrind else max(1, args.repeat)
         for n, genome_id in enumerate(ids):
             for r in range(rounds):
@@ -202,6 +205,9 @@ def main() -> None:
                     if not args.callgrind:
                         value += plans[label].get("extra", {}).get(genome_id, 0.0)
                     cost[label][genome_id] = min(value, cost[label].get(genome_id, value))
+                    counted = None if args.callgrind else vm_calls(base / label / f"{genome_id}.log")
+                    if counted is not None:
+                        calls[label][genome_id] = counted
             print(f"  {genome_id}  " + "  ".join(f"{label} {cost[label][genome_id]:.4g}" for label in trees),
                   flush=True)
         if args.compare:
@@ -217,6 +223,10 @@ def main() -> None:
             ratios = [cost[label][i] / cost[first][i] for i in ids]
             line += (f"; /{first}: median ratio {statistics.median(ratios):.3f}, "
                      f"total ratio {sum(values) / sum(cost[first].values()):.3f}")
+            if all(i in calls[label] and i in calls[first] for i in ids):
+                vm = [calls[label][i] / calls[first][i] for i in ids]
+                line += (f"; function calls /{first}: median ratio {statistics.median(vm):.3f}, total ratio "
+                         f"{sum(calls[label][i] for i in ids) / sum(calls[first][i] for i in ids):.3f}")
         print(line)
     print(f"load average {os.getloadavg()[0]:.2f} at the end")
 
