@@ -178,7 +178,8 @@ JITTER_LENGTHS = (1300.0, 430.0)   # metres: the band noise's two octaves
 #: times WARP_STRETCH), bench/gradients.py (36 random genomes of landscape and experiment1 at
 #: 160 x 120) found at most 0.50, 0.11, 0.32, 0.46 and 0.71 of the envelope in the five slices
 #: (0.83, 0.31, 0.53, 0.45 and 0.53 of the margins then: 0.6, 0.35, 0.35 + 0.55, 0.5 + 0.7,
-#: 1.35); the margins beyond the near slice are 0.8 of those.
+#: 1.35); the margins beyond the near slice are 0.8 of those. The far slice (beyond 30 km) is
+#: now three (SLICE_EDGES), each with its margin: the envelope is flat beyond the ramp.
 SLICE_MARGINS: tuple[tuple[float, float], ...] = ((0.6, 0.0), (0.28, 0.0), (0.28, 0.44), (0.4, 0.56), (1.1, 0.0),
                                                  (1.1, 0.0), (1.1, 0.0))
 MARGIN_RELIEF = 20000.0      # metres: the highest terrain_height of the profiles
