@@ -400,10 +400,12 @@ def test_what_a_killed_command_leaves_in_dev_shm_is_swept_by_the_next(tmp_path: 
     killed = subprocess.Popen([sys.executable, "-c", _KILLED_WITH_A_POOL], env=env, stdout=subprocess.PIPE,
                               text=True, start_new_session=True)
     assert killed.stdout is not None and killed.stdout.readline() == "ready\n"
+    # its semaphores and its memmapping folder, while it runs (once it is killed, any parallel
+    # map on the machine may sweep them: another test's, on another worker)
+    assert _left_in_shared_memory(killed.pid)
     os.killpg(killed.pid, signal.SIGKILL)
     killed.wait()
     time.sleep(0.5)  # its workers see it gone
-    assert _left_in_shared_memory(killed.pid)  # its semaphores, and its memmapping folder
     assert sorted(loky_map(abs, [-1, -2], 2)) == [1, 2]
     assert _left_in_shared_memory(killed.pid) == []
 
