@@ -182,16 +182,21 @@ def test_every_gene_is_visible(tmp_path: Path, profile_name: str) -> None:
     base = {"cloud_mix": 64, "water_level": 190}
     own_base: dict[str, dict[str, int]] = {}
     if profile_name == "landscape":
-        # the sun from the side (code 220: 90 degrees), over high mountains (rock); its water
-        # genes are compared on a lake in front of lower mountains, its highest water level
-        base = {"cloud_mix": 64, "water_level": 230, "sun_heading": 220, "terrain_height": CODE_MAX}
+        # the sun from the side (code 220: 90 degrees), over high mountains (rock) behind a lake
+        # and under open sky (terrain_spikes 192: at 128 the landscape's near range fills the view);
+        # its water genes are compared on a lake in front of lower mountains, its highest water level
+        base = {"cloud_mix": 64, "water_level": 230, "sun_heading": 220, "terrain_height": CODE_MAX,
+                "terrain_spikes": 192}
         lake = {"cloud_mix": 64, "water_level": CODE_MAX, "sun_heading": 220}
         # and its grass genes on a wide lowland with no lake (grass grows below the mountains)
         meadow = {"cloud_mix": 64, "water_level": 0, "sun_heading": 220, "terrain_height": 64}
         # and its rock genes under its highest sun (16 degrees: at 10 the rock hue changed 9 % of the
         # pixels, most of the rock faces in shadow)
         lit_rock = {**base, "sun_elevation": CODE_MAX}
-        own_base = {"water_waves": lake, "water_roughness": lake,
+        # and its cloud genes over lower mountains under a low cloud base (the 45 degree view
+        # shows less sky than the paper's 62)
+        clouds = {**base, "terrain_height": 64, "cloud_altitude": 0}
+        own_base = {"water_waves": lake, "water_roughness": lake, "cloud_density": clouds, "cloud_depth": clouds,
                     **{f"grass_{channel}": meadow for channel in ("hue", "saturation", "lightness")},
                     **{f"rock_{channel}": lit_rock for channel in ("hue", "saturation", "lightness")}}
     # sand lies on beaches a metre or two high and inland only where the grass's colour says
@@ -199,7 +204,8 @@ def test_every_gene_is_visible(tmp_path: Path, profile_name: str) -> None:
     # beside a lake whose water lies just under much of the lowland (the desert's sand rises
     # some 25 m above it: 23-29 % of the pixels change with a sand gene there)
     desert = {**base, "terrain_height": 64,
-              **({"water_level": 190, "grass_hue": 0, "grass_saturation": CODE_MAX} if profile_name == "landscape"
+              **({"water_level": 230, "terrain_spikes": CODE_MAX, "grass_hue": 0, "grass_saturation": CODE_MAX}
+                 if profile_name == "landscape"
                  else {"water_level": 150, "grass_r": 200, "grass_g": 140, "grass_b": 90})}
     own_base.update({name: desert for name in profile.gene_names if name.startswith("sand_")})
     genomes = [make_genome(profile, "g0000-00", **base)]
