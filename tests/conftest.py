@@ -7,6 +7,7 @@ import fcntl
 import os
 import shutil
 from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -57,6 +58,17 @@ def experiment1() -> Profile:
     return load_profile("experiment1")
 
 
+@contextmanager
+def session_lock(tmp_path_factory: pytest.TempPathFactory, name: str) -> Iterator[Path]:
+    """Hold a lock shared by the session's pytest-xdist workers (a file lock in their common
+    folder); yields that folder."""
+    base = tmp_path_factory.getbasetemp()
+    shared = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+    with open(shared / f"{name}.lock", "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file is closed
+        yield shared
+
+
 @pytest.fixture(scope="session")
 def reported_run(tmp_path_factory: pytest.TempPathFactory) -> Layout:
     """16 genomes, 3 generations: 0 ranked by gcf, 1 by a person (top three), 2 not bred from.
@@ -66,11 +78,8 @@ def reported_run(tmp_path_factory: pytest.TempPathFactory) -> Layout:
     the first to need it makes it in the session's common folder under a file lock, the others
     wait for it there (each test still runs on whichever worker is free).
     """
-    base = tmp_path_factory.getbasetemp()
-    shared = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
-    root = shared / "reported-run" / "run"
-    with open(shared / "reported-run.lock", "a") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file is closed
+    with session_lock(tmp_path_factory, "reported-run") as shared:
+        root = shared / "reported-run" / "run"
         made = root.parent / "made"
         if not made.exists():
             shutil.rmtree(root.parent, ignore_errors=True)  # a worker that died making it
@@ -78,6 +87,15 @@ def reported_run(tmp_path_factory: pytest.TempPathFactory) -> Layout:
             write_report(layout)
             made.touch()
     return Layout(root)
+
+
+@pytest.fixture
+def loky_alone(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:
+    """The test's loky pools are the only ones of the session meanwhile: every loky map sweeps
+    what dead commands left in /dev/shm (render.backends.sweep_shared_memory), so another
+    worker's map would sweep what a test leaves there to look at."""
+    with session_lock(tmp_path_factory, "loky"):
+        yield
 
 
 @pytest.fixture

@@ -37,7 +37,7 @@ def _square(n: int) -> int:
 
 @pytest.mark.parametrize("name", [pytest.param(name, marks=[pytest.mark.cluster] if name == "dask" else [])
                                   for name in sorted(BACKENDS)])  # a local Dask cluster: 10-25 s to start
-def test_every_backend_maps_all_jobs(name: str) -> None:
+def test_every_backend_maps_all_jobs(name: str, loky_alone: None) -> None:
     results = list(BACKENDS[name](_square, range(6), 2, BackendOptions()))
     squares = [r for r in results if isinstance(r, int)]
     assert len(squares) == len(results) and sorted(squares) == [0, 1, 4, 9, 16, 25]
@@ -351,7 +351,7 @@ def _alive(pid: int) -> bool:
         return stat.read().rsplit(")", 1)[1].split()[0] != "Z"
 
 
-def test_loky_workers_die_with_a_killed_command(tmp_path: Path) -> None:
+def test_loky_workers_die_with_a_killed_command(tmp_path: Path, loky_alone: None) -> None:
     """kill -9 of the process that started the loky workers ends them (they do not sit idle,
     or finish renders nobody waits for, for minutes)."""
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
@@ -391,7 +391,7 @@ def _left_in_shared_memory(pid: int) -> list[str]:
                   if name.startswith((f"sem.loky-{pid}-", f"joblib_memmapping_folder_{pid}_")))
 
 
-def test_what_a_killed_command_leaves_in_dev_shm_is_swept_by_the_next(tmp_path: Path) -> None:
+def test_what_a_killed_command_leaves_in_dev_shm_is_swept_by_the_next(tmp_path: Path, loky_alone: None) -> None:
     """kill -9 of a command's whole process group (as a terminal's kill does) takes loky's resource
     tracker with it, which would have removed them: the next parallel map sweeps them instead."""
     from terravolve.render.backends import loky_map
