@@ -52,8 +52,9 @@ import numpy.typing as npt
 
 from terravolve.core.images import read_grey16, read_rgb8, write_png
 from terravolve.core.paths import Layout
-from terravolve.export.heightmap import visible_ground
+from terravolve.export.heightmap import genome_view, visible_ground
 from terravolve.model.genome import random_genomes
+from terravolve.model.genome_xml import read_genome
 from terravolve.model.profile import load_profile
 from terravolve.render.generation import cores, plan_jobs, run_jobs
 from terravolve.run.settings import read_settings
@@ -178,7 +179,7 @@ def heightmap(run: Layout, work: Path) -> None:
     area = json.loads(run.heightmap_sidecar(gid, (1920, 1080)).read_text(encoding="utf-8"))["area"]
     west, north = area["west"], area["north"]
     metres = (area["east"] - west) / pixels.shape[1]
-    half, _, depth = visible_ground()
+    half, _, depth = visible_ground(genome_view(read_genome(run.genome_file(gid))))
 
     def at(x: float, z: float) -> tuple[float, float]:
         return (x - west) / metres, (north - z) / metres

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -12,10 +13,12 @@ import pytest
 
 from terravolve.core.images import read_grey16
 from terravolve.core.paths import Layout
-from terravolve.export.heightmap import GREY_LEVELS, map_area, read_heightmap, visible_ground
+from terravolve.export.heightmap import GREY_LEVELS, map_area, plan_heightmaps, read_heightmap, visible_ground
 from terravolve.export.probe import parse_probe_log, probe_heights
 from terravolve.model.genome_xml import read_genome
-from terravolve.render.scene import ACCURACY, CAMERA_ANGLE, TERRAIN_DEPTH, terrain_bounds
+from terravolve.render.scene import ACCURACY, CAMERA_ANGLE, TERRAIN_DEPTH, profile_framing, terrain_bounds
+from terravolve.render.settings import RenderSettings
+from terravolve.run.settings import init_run
 from tests.helpers.cli import invoke
 
 
@@ -29,6 +32,22 @@ def test_a_map_covers_the_visible_ground_with_square_pixels(size: tuple[int, int
     # one side is the visible ground's own: the map is no larger than it must be
     assert math.isclose(area.east - area.west, 2 * half) or math.isclose(area.north - area.south, north - south)
     assert area.pixel_centre(0, 0) == (area.west + area.metres_per_pixel / 2, area.north - area.metres_per_pixel / 2)
+
+
+def test_a_map_covers_what_its_profile_s_camera_sees(tmp_path: Path) -> None:
+    """The landscape's longer lens (its framing) sees a narrower wedge of ground than the
+    paper's 62 degrees: its map covers that wedge, not the paper's."""
+    areas: dict[str, Any] = {}
+    for profile in ("landscape", "experiment1"):
+        layout, _, _ = init_run(tmp_path / profile, profile, 2, 5)
+        _, sidecars = plan_heightmaps(layout, ["g0000-01"], RenderSettings((400, 400), "draft"))
+        areas[profile] = sidecars["g0000-01"]["area"]
+    narrow = profile_framing("landscape").camera_angle
+    assert narrow < CAMERA_ANGLE
+    for profile, angle in (("landscape", narrow), ("experiment1", CAMERA_ANGLE)):
+        area = map_area((400, 400), angle)
+        assert areas[profile] == {"west": area.west, "east": area.east, "south": area.south, "north": area.north}
+    assert areas["landscape"]["east"] < areas["experiment1"]["east"]
 
 
 def test_a_probe_log_needs_every_height() -> None:

@@ -44,6 +44,7 @@ from terravolve.render.scene import (
     TERRAIN_DEPTH,
     TERRAIN_HALF_WIDTH,
     format_number,
+    profile_framing,
     render_template,
     scene_values,
     terrain_bounds,
@@ -81,19 +82,25 @@ class MapArea:
         return self.west + (column + 0.5) * m, self.north - (row + 0.5) * m
 
 
-def visible_ground() -> tuple[float, float, float]:
+def visible_ground(camera_angle: float = CAMERA_ANGLE) -> tuple[float, float, float]:
     """The ground the picture's camera sees: (half its width, its south edge, its north edge), metres.
 
-    The camera stands at x = z = 0 and looks north with a horizontal view of
-    CAMERA_ANGLE; the terrain ends TERRAIN_DEPTH north of it, where the view is widest.
+    The camera stands at x = z = 0 and looks north with a horizontal view of ``camera_angle``
+    degrees (the paper's CAMERA_ANGLE, or a profile's own framing: ``genome_view``); the
+    terrain ends TERRAIN_DEPTH north of it, where the view is widest.
     """
-    half = min(TERRAIN_HALF_WIDTH, TERRAIN_DEPTH * math.tan(math.radians(CAMERA_ANGLE / 2)))
+    half = min(TERRAIN_HALF_WIDTH, TERRAIN_DEPTH * math.tan(math.radians(camera_angle / 2)))
     return half, 0.0, TERRAIN_DEPTH
 
 
-def map_area(size: tuple[int, int]) -> MapArea:
+def genome_view(genome: Genome) -> float:
+    """The horizontal field of view (degrees) a genome's pictures are seen with: its profile's framing."""
+    return profile_framing(genome.profile).camera_angle
+
+
+def map_area(size: tuple[int, int], camera_angle: float = CAMERA_ANGLE) -> MapArea:
     """The area a ``size`` height map covers: the visible ground, grown to the map's shape (square pixels)."""
-    half, south, north = visible_ground()
+    half, south, north = visible_ground(camera_angle)
     width, depth = 2.0 * half, north - south
     if width / depth < size[0] / size[1]:
         width = depth * size[0] / size[1]
@@ -213,12 +220,12 @@ def plan_heightmaps(layout: Layout, ids: Iterable[str], settings: RenderSettings
     """
     check_export_settings(settings)
     size = settings.size
-    area = map_area(size)
     settings_dir = export_settings(layout)
     genomes = export_genomes(layout, ids)
     threads = local_threads(settings, len(genomes))  # one map renders on every core
     jobs, sidecars = [], {}
     for genome in genomes:
+        area = map_area(size, genome_view(genome))
         output = output_path(layout.heightmap_file(genome.id, size))
         jobs.append(RenderJob(
             id=genome.id, scene=output_path(layout.heightmap_work_file(genome.id, size, SCENE_SUFFIX)),
@@ -264,7 +271,10 @@ def export_heightmaps(layout: Layout, ids: Iterable[str], settings: RenderSettin
         heights = low + grey.astype(np.float64) / GREY_LEVELS * (high - low)
         info["heights"] = {"min": float(heights.min()), "max": float(heights.max()),
                            "note": "the map's actual lowest and highest ground, metres"}
-        area = map_area(job.size)
+        bounds_of = info["area"]
+        assert isinstance(bounds_of, dict)
+        west, east, south, north = (float(bounds_of[edge]) for edge in ("west", "east", "south", "north"))
+        area = MapArea(west, east, south, north, job.size)
         world = layout.heightmap_world_file(job.id, job.size)
         atomic.write_if_changed(world, world_file(area).encode("ascii"))
         made = []
