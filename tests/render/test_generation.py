@@ -244,6 +244,13 @@ def test_previews_come_first_and_leave_the_pictures_unchanged(tmp_path: Path, ex
                 == atomic.read_regular(plain.picture_file(genome.id)))
 
 
+def _interruptible() -> None:
+    """In the command's process before it starts: Ctrl-C's default. A shell runs a background
+    job with SIGINT ignored, and a Python started so keeps ignoring it (as it should: the
+    shell asked), so the suite run in the background would see no interrupt at all."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.povray
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_an_interrupt_during_the_previews_removes_them_and_keeps_a_ranked_one(tmp_path: Path, signum: int) -> None:
@@ -260,7 +267,8 @@ def test_an_interrupt_during_the_previews_removes_them_and_keeps_a_ranked_one(tm
     ranked.parent.mkdir(parents=True, exist_ok=True)
     ranked.write_bytes(b"a preview a person ranked")  # left by an earlier, broken render
     process = subprocess.Popen([sys.executable, "-m", "terravolve", "render", "--root", str(layout.root),
-                                "--size", "480x360", "--jobs", "1", "-q"], start_new_session=True)
+                                "--size", "480x360", "--jobs", "1", "-q"], start_new_session=True,
+                               preexec_fn=_interruptible)
     deadline = time.monotonic() + 120
     try:
         while not any(gid for rank, gid in layout.preview_files(0).values() if rank is None):
