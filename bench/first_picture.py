@@ -89,6 +89,21 @@ def one_next(tree: Path, run: Path) -> Round:
                  cpu / (wall * cores))
 
 
+def prepare_bases(trees: dict[str, Path], folder: Path, size: str) -> dict[str, Path]:
+    """Each checkout's run in ``folder``: landscape, 16 genomes (seed 1), generation 0 rendered at
+    ``size`` and ranked by a person. Each checkout renders and ranks generation 0 itself: a
+    picture of another checkout's scene is not one of its own, and `next` refuses to re-render a
+    ranked generation."""
+    bases = {label: folder / f"base-{label}" for label in trees}
+    for label, tree in trees.items():
+        for step in (("init", "--profile", "landscape", "--population", "16", "--seed", "1"),
+                     ("render", "--size", size, "-q"),
+                     ("rank", "0", "g0000-03", "g0000-07", "g0000-01")):
+            subprocess.run(command(tree, *step, "--root", str(bases[label])),
+                           env=environment(tree), check=True, stdout=subprocess.DEVNULL)
+    return bases
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tree", action="append", required=True, metavar="LABEL=PATH")
@@ -99,15 +114,7 @@ def main() -> None:
     results: dict[str, list[Round]] = {label: [] for label in trees}
     loads = []
     with tempfile.TemporaryDirectory() as folder:
-        # Each checkout renders and ranks generation 0 itself: a picture of another checkout's
-        # scene is not one of its own, and `next` refuses to re-render a ranked generation.
-        bases = {label: Path(folder) / f"base-{label}" for label in trees}
-        for label, tree in trees.items():
-            for step in (("init", "--profile", "landscape", "--population", "16", "--seed", "1"),
-                         ("render", "--size", args.size, "-q"),
-                         ("rank", "0", "g0000-03", "g0000-07", "g0000-01")):
-                subprocess.run(command(tree, *step, "--root", str(bases[label])),
-                               env=environment(tree), check=True, stdout=subprocess.DEVNULL)
+        bases = prepare_bases(trees, Path(folder), args.size)
         for round_ in range(args.rounds):
             for label, tree in trees.items():
                 copy = Path(folder) / f"{label}-{round_}"

@@ -17,10 +17,11 @@ from terravolve.core import atomic
 from terravolve.core.errors import RenderError, SettingsError
 from terravolve.core.images import image_size
 from terravolve.core.paths import Layout, private_outputs
-from terravolve.model.genome import random_genomes
+from terravolve.model.genome import Genome, random_genomes
 from terravolve.model.genome_xml import write_genome
 from terravolve.model.profile import Profile
 from terravolve.render.generation import plan_jobs, render_generation, run_jobs
+from terravolve.render.job import RenderJob
 from terravolve.render.manifest import RenderStatus
 from terravolve.render.settings import RenderSettings, format_size
 from terravolve.run.settings import init_run, read_settings
@@ -293,3 +294,56 @@ def test_an_interrupt_during_the_previews_removes_them_and_keeps_a_ranked_one(tm
         except OSError:
             pass
     assert left == []
+
+
+@pytest.mark.povray
+def test_each_picture_renders_bounded_by_the_slopes_measured_in_its_thread(tmp_path: Path,
+                                                                           experiment1: Profile) -> None:
+    """On this machine a picture's slope map renders in the thread that renders the picture, right
+    before it: every picture's key is that of its scene bounded by its own kept slopes (what the
+    maps' pass then the pictures' rendered), and twins render once."""
+    from terravolve.render.job import render_key
+    from terravolve.render.scene import scene_values
+    from terravolve.render.slopes import cached_slopes, write_bounded_scene
+
+    layout = Layout(tmp_path)
+    genomes = random_genomes(experiment1, 0, 3, seed=11)
+    for genome in [*genomes, replace(genomes[0], id="g0000-03")]:
+        write_genome(genome, layout.generation_dir(0))
+    summary = render_generation(layout, 0, settings=RenderSettings((48, 36), jobs=2), progress=False)
+    summary.raise_for_failures()
+    assert sorted(r.status for r in summary.records) == sorted([RenderStatus.RENDERED] * 3 + [RenderStatus.COPIED])
+    for genome in read_generation(layout):
+        assert cached_slopes(layout, scene_values(genome, "draft")) is not None
+        _, text = write_bounded_scene(layout, genome, "draft")
+        assert atomic.read_text(layout.key_file(genome.id)).strip() == render_key(text, (48, 36), "draft")
+    # and the next render recognises every picture without planning a scene
+    again = render_generation(layout, 0, settings=RenderSettings((48, 36), jobs=2), progress=False)
+    assert all(r.status == RenderStatus.CACHED for r in again.records)
+
+
+def read_generation(layout: Layout) -> list[Genome]:
+    from terravolve.render.generation import generation_genomes
+
+    return generation_genomes(layout, 0)
+
+
+@pytest.mark.povray
+def test_the_dearest_pictures_begin_first(tmp_path: Path, experiment1: Profile) -> None:
+    """Given what each picture costs, the jobs begin dearest first (those without an estimate
+    before them), so the cheapest end the generation; every picture is rendered all the same."""
+    layout = Layout(tmp_path)
+    jobs = plan_jobs(layout, random_genomes(experiment1, 0, 4, seed=3), size=(32, 24))
+    begun: list[str] = []
+
+    def prepare(job: RenderJob) -> RenderJob:
+        begun.append(job.id)
+        return job
+
+    costs = {jobs[0].id: 1.0, jobs[1].id: 30.0, jobs[3].id: 7.0}
+    summary = run_jobs(jobs, backend="serial", progress=False, batch_pixels=0, prepare=prepare, cost=costs)
+    summary.raise_for_failures()
+    assert begun == [jobs[2].id, jobs[1].id, jobs[3].id, jobs[0].id]
+    assert all(layout.picture_file(job.id).is_file() for job in jobs)
+    with pytest.raises(ValueError, match="threads or serial"):
+        run_jobs(jobs, backend="loky", progress=False, prepare=prepare)

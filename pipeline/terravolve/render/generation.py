@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import itertools
+import math
 import os
+import re
 import sys
+import threading
 import time
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
@@ -18,7 +21,7 @@ from terravolve.core.png import is_whole_png
 from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome
 from terravolve.render.backends import BACKENDS, THREADS, BackendOptions, TaskLost, backend_map, local_workers
-from terravolve.render.batch import BATCH_MAX_PIXELS, RenderUnit, jobs_of, plan_units, render_unit
+from terravolve.render.batch import BATCH_MAX_PIXELS, RenderBatch, RenderUnit, jobs_of, plan_units, render_unit
 from terravolve.render.inputs import remember, scene_inputs, unchanged
 from terravolve.render.job import (
     PICTURE,
@@ -27,6 +30,7 @@ from terravolve.render.job import (
     RenderSummary,
     is_up_to_date,
     record_maker,
+    render_one,
     write_settings,
 )
 from terravolve.render.manifest import ManifestEntry, RenderStatus, read_render_manifest, write_render_manifest
@@ -203,10 +207,21 @@ def _progress_bar(total: int, label: str, show: bool, unit: str = "picture") -> 
         yield bar
 
 
+def _prepared(prepare: Callable[[RenderJob], RenderJob]) -> Callable[[RenderUnit], list[RenderRecord]]:
+    """render_unit of the unit's jobs as ``prepare`` gives them."""
+    def render(unit: RenderUnit) -> list[RenderRecord]:
+        if isinstance(unit, RenderBatch):
+            return render_unit(RenderBatch(tuple(prepare(job) for job in unit.jobs)))
+        return render_unit(prepare(unit))
+    return render
+
+
 def run_jobs(jobs: list[RenderJob], *, n_jobs: int | None = None, backend: str = "loky",
              progress: bool = True, on_record: Callable[[RenderRecord], None] | None = None,
              options: BackendOptions = BackendOptions(), label: str = "render",
-             batch_pixels: int = BATCH_MAX_PIXELS, unit: str = "picture") -> RenderSummary:
+             batch_pixels: int = BATCH_MAX_PIXELS, unit: str = "picture",
+             prepare: Callable[[RenderJob], RenderJob] | None = None,
+             cost: Mapping[str, float] | None = None) -> RenderSummary:
     """Render every job through a backend; identical scenes render once (``label`` names the progress
     bar, ``unit`` what it counts: pictures, an export's bands, a fly-over's frames).
 
@@ -214,6 +229,12 @@ def run_jobs(jobs: list[RenderJob], *, n_jobs: int | None = None, backend: str =
     0: none) that are not up to date render in batches, one POV-Ray per batch and about
     one batch per worker (terravolve.render.batch); the progress bar advances by a
     batch's pictures when it ends.
+
+    ``prepare`` (THREADS or serial only: it runs where the job renders, as it is begun) gives
+    the job to render in place of a planned one (a scene bounded by slopes measured right
+    before it). ``cost`` (id → an estimate of what its render costs) starts the dearest first,
+    so the last to end are the cheapest and the cores stay busy to the end; a job without an
+    estimate goes first.
     """
     try:
         parallel_map = backend_map(backend)
@@ -231,6 +252,13 @@ def run_jobs(jobs: list[RenderJob], *, n_jobs: int | None = None, backend: str =
     workers = n_jobs or default_jobs()
     local = local_workers(backend, workers)
     units: list[RenderUnit] = plan_units(pending, local, batch_pixels) if local is not None else list(pending)
+    if cost is not None:
+        units.sort(key=lambda u: -sum(cost.get(job.id, math.inf) for job in jobs_of(u)))
+    func: Callable[[RenderUnit], list[RenderRecord]] = render_unit
+    if prepare is not None:
+        if backend not in (THREADS, "serial"):
+            raise ValueError(f"a job prepared where it renders needs the threads or serial backend, not {backend!r}")
+        func = _prepared(prepare)
     cached: list[list[RenderRecord] | TaskLost[RenderUnit]] = [
         [record_maker(job)(RenderStatus.CACHED)] for job in fresh]
 
@@ -238,7 +266,7 @@ def run_jobs(jobs: list[RenderJob], *, n_jobs: int | None = None, backend: str =
     show = progress and sys.stderr.isatty()
     with _progress_bar(len(jobs), label, show, unit) as bar:
         results: Iterator[list[RenderRecord] | TaskLost[RenderUnit]] = itertools.chain(
-            cached, parallel_map(render_unit, units, workers, options) if units else ())
+            cached, parallel_map(func, units, workers, options) if units else ())
         for answer in results:
             for result in lost_records(answer) if isinstance(answer, TaskLost) else answer:
                 group = firsts[result.id]
@@ -328,12 +356,39 @@ def _hand_rank_to_picture(preview: Path, picture: Path) -> bool:
     return True
 
 
+#: What POV-Ray's statistics say of a frame's isosurface work: how many times it ran a function
+#: (most of a landscape's cost; a count the machine's load does not move).
+_FUNCTION_CALLS = re.compile(rb"Function VM calls:\s+([0-9]+)")
+
+
+def function_calls(log: Path) -> int | None:
+    """How many function calls POV-Ray's log of one frame counts, or None (no such line, no log)."""
+    try:
+        match = _FUNCTION_CALLS.search(atomic.read_regular(log))
+    except (OSError, InputError):
+        return None
+    return None if match is None else int(match[1])
+
+
+def local_backend(backend: str) -> str:
+    """What a generation's renders on this machine run on: loky's choice (this machine, in
+    parallel) renders from this process's threads (render.backends.thread_map), which only wait
+    on their POV-Rays: no worker process is started (or its imports waited for) between the
+    passes, and a picture's scene can be bounded by the slopes measured in its thread."""
+    return THREADS if backend == "loky" else backend
+
+
 def render_previews(layout: Layout, jobs: list[RenderJob], settings: RenderSettings,
-                    on_preview: Callable[[Path], None] | None = None) -> None:
-    """Render the previews of ``jobs`` (preview_jobs) on this machine; a failed one is only missing."""
+                    on_preview: Callable[[Path], None] | None = None) -> dict[str, float]:
+    """Render the previews of ``jobs`` (preview_jobs) on this machine; a failed one is only missing.
+
+    Returns what each rendered preview cost POV-Ray (id → its function calls): a fifth-size
+    frame of the same scene, so the pictures' costs in proportion (render_generation renders the
+    dearest first).
+    """
     previews = preview_jobs(layout, jobs)
     if len(previews) < 2 or local_workers(settings.backend, settings.jobs or default_jobs()) is None:
-        return  # one picture is its own first picture; a cluster's renders come back whole
+        return {}  # one picture is its own first picture; a cluster's renders come back whole
 
     def shown(record: RenderRecord) -> None:
         if record.ok and on_preview is not None:
@@ -341,9 +396,64 @@ def render_previews(layout: Layout, jobs: list[RenderJob], settings: RenderSetti
 
     # POV-Rays started from this process's threads: no worker process is started (and its
     # imports waited for) before the first preview; the pictures' workers start after them
-    backend = THREADS if settings.backend == "loky" else settings.backend
-    run_jobs(previews, n_jobs=settings.jobs, backend=backend, progress=False, on_record=shown,
-             options=settings.options, label="preview")
+    summary = run_jobs(previews, n_jobs=settings.jobs, backend=local_backend(settings.backend), progress=False,
+                       on_record=shown, options=settings.options, label="preview")
+    costs = {}
+    for record in summary.records:
+        calls = function_calls(record.log) if record.status == RenderStatus.RENDERED else None
+        if calls is not None:
+            costs[record.id] = float(calls)
+    return costs
+
+
+class SlopesWhereRendered:
+    """Each picture's terrain measured in the thread that renders it, right before (``prepare``
+    for run_jobs): its slope map rendered (render/slopes.py) unless kept already, then its scene
+    written bounded by them. The same pictures as measure_slopes then plan_jobs, without a pass
+    (and its last, lone maps) between the previews and the pictures.
+
+    ``planned`` holds the jobs rendered in place of the planned ones. A map that fails measures
+    nothing: its picture keeps the envelope's bound, as planned.
+    """
+
+    def __init__(self, layout: Layout, genomes: Iterable[Genome], settings: RenderSettings) -> None:
+        self.layout = layout
+        self.settings = settings
+        pictures: dict[int, dict[str, Path]] = {}
+        self.genomes: dict[str, Genome] = {}
+        for genome in genomes:
+            if genome.generation not in pictures:
+                pictures[genome.generation] = layout.pictures_by_id(genome.generation)
+            if measured(genome) and genome.id not in pictures[genome.generation]:
+                self.genomes[genome.id] = genome
+        self.planned: dict[str, RenderJob] = {}
+        self._lock = threading.Lock()
+        self._terrain_locks: dict[str, threading.Lock] = {}  # terrains shared by genomes: one map
+
+    def prepare(self, job: RenderJob) -> RenderJob:
+        genome = self.genomes.get(job.id)
+        if genome is None or is_up_to_date(job):
+            return job
+        values = scene_values(genome, Quality.DRAFT)
+        found = slope_map(self.layout, genome, values, sandbox=self.settings.sandbox, timeout=self.settings.timeout)
+        with self._lock:
+            terrain = self._terrain_locks.setdefault(found.key, threading.Lock())
+        with terrain:
+            if cached_slopes(self.layout, values) is None:
+                if not render_one(found.job).ok or keep_slopes(self.layout, found) is None:
+                    self.planned[job.id] = job
+                    return job
+        scene, text = write_bounded_scene(self.layout, genome, job.quality)
+        bounded = replace(job, scene=output_path(scene), text=text)
+        self.planned[job.id] = bounded
+        return bounded
+
+    def bounded(self, job: RenderJob) -> RenderJob:
+        """The job as rendered; a twin's (a copy of its first's picture) planned again, bounded."""
+        if job.id in self.planned or job.id not in self.genomes:
+            return self.planned.get(job.id, job)
+        scene, text = write_bounded_scene(self.layout, self.genomes[job.id], job.quality)
+        return replace(job, scene=output_path(scene), text=text)
 
 
 def measure_slopes(layout: Layout, genomes: Iterable[Genome], settings: RenderSettings) -> int:
@@ -467,18 +577,27 @@ def render_generation(layout: Layout, generation: int, *, settings: RenderSettin
             on_record(record)
 
     try:  # the previews go however the command ends (an interrupt during them, or the pictures)
+        costs: dict[str, float] = {}
         if preview and shard is None:
-            render_previews(layout, pending, settings, on_preview)
+            costs = render_previews(layout, pending, settings, on_preview)
         # the new pictures' terrains measured (after the previews a person waits for, which keep
         # the envelope's bound), so they render with their own bound
         ids = {job.id for job in pending}
         chosen = [genome for genome in genomes if genome.id in ids]
-        if measure_slopes(layout, chosen, settings):
-            pending = plan(chosen)
-            replanned = {job.id: job for job in pending}
-            to_remember = [replanned.get(job.id, job) for job in to_remember]
-        summary = run_jobs(pending, n_jobs=settings.jobs, backend=settings.backend, progress=progress,
-                           on_record=done, options=settings.options)
+        backend = local_backend(settings.backend)
+        if backend in (THREADS, "serial"):  # measured in each picture's thread, right before it
+            slopes = SlopesWhereRendered(layout, chosen, settings)
+            summary = run_jobs(pending, n_jobs=settings.jobs, backend=backend, progress=progress, on_record=done,
+                               options=settings.options, prepare=slopes.prepare, cost=costs or None)
+            rendered = {job.id: slopes.bounded(job) for job in pending}
+            to_remember = [rendered.get(job.id, job) for job in to_remember]
+        else:  # a cluster: the maps' pass, then the pictures'
+            if measure_slopes(layout, chosen, settings):
+                pending = plan(chosen)
+                replanned = {job.id: job for job in pending}
+                to_remember = [replanned.get(job.id, job) for job in to_remember]
+            summary = run_jobs(pending, n_jobs=settings.jobs, backend=backend, progress=progress,
+                               on_record=done, options=settings.options)
     finally:
         if preview:
             remove_previews(layout, generation)
