@@ -273,3 +273,34 @@ def test_pictures_of_different_sizes_are_refused(synthetic_run: tuple[Layout, li
     with pytest.raises(LayoutError, match=f"{ids[1]} is 96x72; the others 48x36"):
         score_generation(layout, 0, "gcf")
     assert not layout.scores_file(0).exists()
+
+
+def test_pictures_measured_as_they_come_are_not_measured_again(tmp_path: Path,
+                                                               monkeypatch: pytest.MonkeyPatch) -> None:
+    """What a PictureMeasurer measured while the pictures were written is what scoring would
+    have measured; scoring then measures only the pictures it was not given (here the one
+    written again since), and counts both as measured by it."""
+    layout = make_run(tmp_path, population=4, seed=5)
+    ids = layout.genome_ids(0)
+    for i, gid in enumerate(ids):
+        write_png(layout.picture_file(gid), distinct_picture(i))
+    with scores.PictureMeasurer(layout, 0) as measurer:
+        for gid in [*ids, "g0000-99"]:  # an id without a picture is left out
+            measurer.add(gid)
+        measured = measurer.measured()
+    assert len(measured) == len(ids)
+    write_png(layout.picture_file(ids[2]), distinct_picture(7))  # written again since
+    seen: list[str] = []
+    measure = scores.measure_picture
+
+    def spy(path: Path, names: tuple[str, ...]) -> dict[str, float]:
+        seen.append(path.stem)
+        return measure(path, names)
+
+    monkeypatch.setattr(scores, "measure_picture", spy)
+    table = score_generation(layout, 0, "both", jobs=1, measured=measured)
+    assert seen == [ids[2]] and table.computed == tuple(ids)
+    layout.scores_cache_file(0).unlink()
+    plain = score_generation(layout, 0, "both", jobs=1)
+    for name in MEASURES:
+        assert np.array_equal(plain.raw[name], table.raw[name])

@@ -570,9 +570,18 @@ def render_generation(layout: Layout, generation: int, *, settings: RenderSettin
         for record in unchanged_records + kept + copies:
             on_record(record)
 
+    by_id = {genome.id: genome for genome in genomes}
+    rendered_as: Callable[[RenderJob], RenderJob] = lambda job: job  # noqa: E731 - the job a picture rendered
+    remembered: set[str] = set()
+    pending_by_id = {job.id: job for job in pending}
+
     def done(record: RenderRecord) -> None:
         if preview:
             remove_previews(layout, generation, [record.id])  # the picture (or its failure) is there
+        job = pending_by_id.get(record.id)
+        if record.ok and job is not None and record.id in by_id:  # remembered while the others render
+            remember_inputs(layout, [by_id[record.id]], [rendered_as(job)], settings)
+            remembered.add(record.id)
         if on_record is not None:
             on_record(record)
 
@@ -587,6 +596,7 @@ def render_generation(layout: Layout, generation: int, *, settings: RenderSettin
         backend = local_backend(settings.backend)
         if backend in (THREADS, "serial"):  # measured in each picture's thread, right before it
             slopes = SlopesWhereRendered(layout, chosen, settings)
+            rendered_as = slopes.bounded
             summary = run_jobs(pending, n_jobs=settings.jobs, backend=backend, progress=progress, on_record=done,
                                options=settings.options, prepare=slopes.prepare, cost=costs or None)
             rendered = {job.id: slopes.bounded(job) for job in pending}
@@ -596,13 +606,14 @@ def render_generation(layout: Layout, generation: int, *, settings: RenderSettin
                 pending = plan(chosen)
                 replanned = {job.id: job for job in pending}
                 to_remember = [replanned.get(job.id, job) for job in to_remember]
+                pending_by_id.update(replanned)
             summary = run_jobs(pending, n_jobs=settings.jobs, backend=backend, progress=progress,
                                on_record=done, options=settings.options)
     finally:
         if preview:
             remove_previews(layout, generation)
     summary.records = sorted(unchanged_records + kept + copies + summary.records, key=lambda r: r.id)
-    remember_inputs(layout, genomes, to_remember, settings)
+    remember_inputs(layout, genomes, [job for job in to_remember if job.id not in remembered], settings)
     if shard is None:
         record_manifest(layout, generation, summary, quality=settings.quality)
     else:

@@ -28,12 +28,13 @@ from terravolve.rank.ranking import Ranking, generation_ranking, read_claims
 from terravolve.rank.taste import taste_learner
 from terravolve.render.generation import render_generation
 from terravolve.render.job import RenderRecord
+from terravolve.render.manifest import RenderStatus
 from terravolve.render.settings import RenderSettings, format_size
 from terravolve.run.breeding import breed, resolve_breed_settings
 from terravolve.run.records import write_generation_record
 from terravolve.run.settings import record_render_settings
 from terravolve.score import DEFAULT_MEASURE
-from terravolve.score.scores import ScoreTable, score_generation
+from terravolve.score.scores import PictureMeasurer, ScoreTable, score_generation
 
 Echo = Callable[[str], None]
 #: Told of every picture of a generation as its render is done: (generation, record).
@@ -201,12 +202,21 @@ def render_and_score(layout: Layout, generation: int, measure: str, render: Rend
         RenderError: renders failed or timed out, naming them (exit 4).
         SettingsError: with ``never_replace``, pictures that would be rendered again (exit 3).
     """
-    on_record = None if watch is None else (lambda record: watch(generation, record))
-    summary = render_generation(layout, generation, settings=render, progress=progress, on_record=on_record,
-                                never_replace=never_replace, preview=preview)
-    record_render_settings(layout, render.size, render.quality)
-    summary.raise_for_failures()
-    table = score_generation(layout, generation, measure, learner=taste_learner(layout, generation))
+    with PictureMeasurer(layout, generation) as measurer:  # each new picture measured as it comes
+
+        def on_record(record: RenderRecord) -> None:
+            if record.status in (RenderStatus.RENDERED, RenderStatus.COPIED):
+                measurer.add(record.id)
+            if watch is not None:
+                watch(generation, record)
+
+        summary = render_generation(layout, generation, settings=render, progress=progress, on_record=on_record,
+                                    never_replace=never_replace, preview=preview)
+        record_render_settings(layout, render.size, render.quality)
+        summary.raise_for_failures()
+        measured = measurer.measured()
+    table = score_generation(layout, generation, measure, learner=taste_learner(layout, generation),
+                             measured=measured)
     best = table.ranked_ids()[0]
     mean = f"mean {math.fsum(table.total) / len(table.total):.4f}"
     chosen = (generation_ranking(layout, generation, measure, learner=taste_learner(layout, generation))

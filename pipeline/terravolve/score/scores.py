@@ -179,10 +179,58 @@ def _measure_all(work: list[tuple[Path, tuple[str, ...]]], jobs: int | None,
     workers = min(workers, len(work))
     if workers <= 1 or len(work) * pixels < PARALLEL_MIN_PIXELS:
         return [measure_picture(path, names) for path, names in work]
-    from joblib import Parallel, delayed
+    from concurrent.futures import ThreadPoolExecutor  # not joblib: its import alone costs more
 
-    parallel = Parallel(n_jobs=workers, backend="threading")
-    return list(parallel(delayed(measure_picture)(path, names) for path, names in work))
+    with ThreadPoolExecutor(max_workers=workers, thread_name_prefix="terravolve-measure") as pool:
+        return list(pool.map(lambda item: measure_picture(*item), work))
+
+
+class PictureMeasurer:
+    """Measures a generation's pictures as they are written, in one thread of this process
+    (while the others render), so scoring the generation after its last picture measures only
+    what is left: ``add`` each picture's id when it is done, then pass ``measured()`` to
+    score_generation. Values are kept by the content hash of the picture measured, so a
+    picture written again since is simply measured again; a picture that cannot be read here
+    is left to score_generation, which names it. ``close`` (or the with block's end) stops it.
+    """
+
+    def __init__(self, layout: Layout, generation: int) -> None:
+        from concurrent.futures import Future, ThreadPoolExecutor
+
+        self.layout = layout
+        self.generation = generation
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="terravolve-measure")
+        self._futures: list[Future[tuple[str, dict[str, float]] | None]] = []
+
+    def __enter__(self) -> PictureMeasurer:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def add(self, gid: str) -> None:
+        self._futures.append(self._pool.submit(self._measure, gid))
+
+    def _measure(self, gid: str) -> tuple[str, dict[str, float]] | None:
+        path = self.layout.pictures_by_id(self.generation).get(gid)
+        if path is None:
+            return None
+        try:
+            return _digest(path), measure_picture(path, tuple(MEASURES))
+        except TerravolveError:
+            return None
+
+    def measured(self) -> dict[str, dict[str, float]]:
+        """Content hash → raw values of every picture added (waits for those still measured)."""
+        found: dict[str, dict[str, float]] = {}
+        for future in self._futures:
+            result = future.result()
+            if result is not None:
+                found[result[0]] = result[1]
+        return found
+
+    def close(self) -> None:
+        self._pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _raise_all(errors: list[TerravolveError]) -> None:
@@ -218,7 +266,8 @@ def _one_size(pictures: Mapping[str, Path]) -> tuple[int, int]:
 
 
 def score_generation(layout: Layout, generation: int, measure: str, *,
-                     jobs: int | None = None, learner: Learner | None = None) -> ScoreTable:
+                     jobs: int | None = None, learner: Learner | None = None,
+                     measured: Mapping[str, Mapping[str, float]] | None = None) -> ScoreTable:
     """Measure every picture of a generation and write ``renders/gen-N/scores.tsv``.
 
     Only pictures whose content is not in the cache are measured; the files are
@@ -230,6 +279,8 @@ def score_generation(layout: Layout, generation: int, measure: str, *,
         measure: the measure that gives the total and rank (see measures.measure_names).
         jobs: threads to measure with (None: one per core; 1: serial).
         learner: the values of the learned measure, needed when ``measure`` uses taste.
+        measured: raw values already measured (content hash → values: PictureMeasurer), taken
+            as if measured by this call.
 
     Raises:
         LayoutError: a genome has no picture (each missing one is named), or the
@@ -248,6 +299,11 @@ def score_generation(layout: Layout, generation: int, measure: str, *,
     cache = _load_cache(cache_file)
     names = tuple(MEASURES)
     digests = {gid: _digest(pictures[gid]) for gid in ids}
+    fresh = set()
+    for digest, values in (measured or {}).items():
+        if digest in set(digests.values()) and any(n not in cache.get(digest, {}) for n in names):
+            cache.setdefault(digest, {}).update(values)
+            fresh.add(digest)
     todo: dict[str, tuple[str, ...]] = {}  # digest → measures it lacks (duplicates measured once)
     owners: dict[str, str] = {}
     for gid in ids:
@@ -262,7 +318,7 @@ def score_generation(layout: Layout, generation: int, measure: str, *,
     raw = {name: [kept[digests[gid]][name] for gid in ids] for name in names}
     raw.update(_learned_values(generation, measure, ids, raw, learner))
     table = build_table(generation, measure, ids, raw,
-                        computed=[gid for gid in ids if digests[gid] in todo])
+                        computed=[gid for gid in ids if digests[gid] in todo or digests[gid] in fresh])
     # Scores first: a crash in between leaves a cache that is merely incomplete.
     scores_file = layout.scores_file(generation)
     if not tables.write_table(scores_file, format_scores(table)):
