@@ -347,3 +347,41 @@ def test_the_dearest_pictures_begin_first(tmp_path: Path, experiment1: Profile) 
     assert all(layout.picture_file(job.id).is_file() for job in jobs)
     with pytest.raises(ValueError, match="threads or serial"):
         run_jobs(jobs, backend="loky", progress=False, prepare=prepare)
+
+
+@pytest.mark.povray
+def test_an_interrupt_during_the_pictures_stops_their_threads_povrays(tmp_path: Path) -> None:
+    """Ctrl-C once the pictures render from the command's threads (each after its slope map):
+    the command ends with 130, no POV-Ray of its group is left, and every picture there is whole."""
+    import psutil
+
+    from terravolve.core.png import is_whole_png
+    from tests.helpers.runs import make_run
+
+    layout = make_run(tmp_path / "run", population=6)
+    process = subprocess.Popen([sys.executable, "-m", "terravolve", "render", "--root", str(layout.root),
+                                "--size", "400x300", "--jobs", "2", "-q"], start_new_session=True,
+                               preexec_fn=_interruptible)
+    deadline = time.monotonic() + 240
+    try:
+        while not layout.pictures_by_id(0):
+            assert process.poll() is None, "the render ended before its first picture"
+            assert time.monotonic() < deadline, "no picture in 240 s"
+            time.sleep(0.01)
+        process.send_signal(signal.SIGINT)
+        code = process.wait(timeout=60)
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait()
+    assert code == 130
+    pictures = layout.pictures_by_id(0)
+    assert 0 < len(pictures) < 6 and all(is_whole_png(path) for path in pictures.values())
+    left = []
+    for other in psutil.process_iter(["name", "status"]):
+        try:
+            if os.getpgid(other.pid) == process.pid and other.info["status"] != psutil.STATUS_ZOMBIE:
+                left.append(other.info["name"])
+        except OSError:
+            pass
+    assert left == []
