@@ -407,16 +407,19 @@ def render_previews(layout: Layout, jobs: list[RenderJob], settings: RenderSetti
 
 
 class SlopesWhereRendered:
-    """Each picture's terrain measured in the thread that renders it, right before (``prepare``
-    for run_jobs): its slope map rendered (render/slopes.py) unless kept already, then its scene
-    written bounded by them. The same pictures as measure_slopes then plan_jobs, without a pass
-    (and its last, lone maps) between the previews and the pictures.
+    """Each picture's terrain measured in the threads that render the pictures (``prepare`` for
+    run_jobs): before its picture, a thread renders its slope map (render/slopes.py) unless kept
+    already, and one more, of the last picture in ``order`` whose map is not begun (so the last
+    pictures begin without one, and the cores stay busy to the end); then it writes the scene
+    bounded by them. The same pictures as measure_slopes then plan_jobs, without a pass (and its
+    last, lone maps) between the previews and the pictures.
 
     ``planned`` holds the jobs rendered in place of the planned ones. A map that fails measures
-    nothing: its picture keeps the envelope's bound, as planned.
+    nothing (it is tried once): its picture keeps the envelope's bound, as planned.
     """
 
-    def __init__(self, layout: Layout, genomes: Iterable[Genome], settings: RenderSettings) -> None:
+    def __init__(self, layout: Layout, genomes: Iterable[Genome], settings: RenderSettings,
+                 order: Iterable[str] = ()) -> None:
         self.layout = layout
         self.settings = settings
         pictures: dict[int, dict[str, Path]] = {}
@@ -429,20 +432,38 @@ class SlopesWhereRendered:
         self.planned: dict[str, RenderJob] = {}
         self._lock = threading.Lock()
         self._terrain_locks: dict[str, threading.Lock] = {}  # terrains shared by genomes: one map
+        self._tried: set[str] = set()
+        self._ahead = [gid for gid in order if gid in self.genomes]  # maps not begun, in the pictures' order
 
-    def prepare(self, job: RenderJob) -> RenderJob:
-        genome = self.genomes.get(job.id)
-        if genome is None or is_up_to_date(job):
-            return job
+    def _measure(self, genome: Genome) -> bool:
+        """Whether the genome's terrain has kept slopes, its map rendered here if none was yet."""
         values = scene_values(genome, Quality.DRAFT)
         found = slope_map(self.layout, genome, values, sandbox=self.settings.sandbox, timeout=self.settings.timeout)
         with self._lock:
             terrain = self._terrain_locks.setdefault(found.key, threading.Lock())
         with terrain:
-            if cached_slopes(self.layout, values) is None:
-                if not render_one(found.job).ok or keep_slopes(self.layout, found) is None:
-                    self.planned[job.id] = job
-                    return job
+            if cached_slopes(self.layout, values) is not None:
+                return True
+            if found.key in self._tried:
+                return False
+            self._tried.add(found.key)
+            return render_one(found.job).ok and keep_slopes(self.layout, found) is not None
+
+    def prepare(self, job: RenderJob) -> RenderJob:
+        genome = self.genomes.get(job.id)
+        if genome is None or is_up_to_date(job):
+            return job
+        with self._lock:
+            if job.id in self._ahead:
+                self._ahead.remove(job.id)
+        kept = self._measure(genome)
+        with self._lock:
+            later = self._ahead.pop() if self._ahead else None
+        if later is not None:
+            self._measure(self.genomes[later])
+        if not kept:
+            self.planned[job.id] = job
+            return job
         scene, text = write_bounded_scene(self.layout, genome, job.quality)
         bounded = replace(job, scene=output_path(scene), text=text)
         self.planned[job.id] = bounded
@@ -595,7 +616,8 @@ def render_generation(layout: Layout, generation: int, *, settings: RenderSettin
         chosen = [genome for genome in genomes if genome.id in ids]
         backend = local_backend(settings.backend)
         if backend in (THREADS, "serial"):  # measured in each picture's thread, right before it
-            slopes = SlopesWhereRendered(layout, chosen, settings)
+            order = sorted((job.id for job in pending), key=lambda gid: -costs.get(gid, math.inf))  # as run_jobs begins them
+            slopes = SlopesWhereRendered(layout, chosen, settings, order)
             rendered_as = slopes.bounded
             summary = run_jobs(pending, n_jobs=settings.jobs, backend=backend, progress=progress, on_record=done,
                                options=settings.options, prepare=slopes.prepare, cost=costs or None)
