@@ -17,7 +17,16 @@ Prints the figure's definition, per genome the sun's elevation/heading in degree
 checkout decodes the same codes by its own profile) and each checkout's share and CPU-seconds, then
 per profile and checkout the share of pictures over the threshold (target: at least
 90 %), the median share and the median CPU-seconds; the load average at the start and
-the end. (Only the stand-in casts the sun's shadows since the shadow-only copy of the
+the end.
+
+The brightness of the same pictures (through this checkout's tone curve; pass
+``--quality final`` for the finals): per genome and checkout the mean sRGB level (0..255,
+every channel) of the picture and of its lower half (the ground, nearly always) and the
+share of its pixels clipped white (every channel >= 250, bench/preview.py's figure); per
+profile and checkout their medians, the darkest lower half and the worst clipped share.
+Targets for landscape (issue 26, a picture one can read: experiment1's finals measured 110
+and 79): picture median >= 95, lower half median >= 70 and none under ~45, clipped white
+median <= 1 %. (Only the stand-in casts the sun's shadows since the shadow-only copy of the
 terrain left the scene: it lay under the stand-in where ridges cast shadows and shaded
 nothing more, measured with this bench and bench/scene_cost.py --compare. Pictures
 under the threshold are those whose sun lights the slopes in view from behind the
@@ -26,7 +35,7 @@ under 0.2 % of their shadow rays too.)
 
 Usage: python bench/look_shadows.py --tree main=/work/main --tree new=. [--profile landscape,experiment1]
        [--count 24] [--seed 2000]
-       [--sun-below 35] [--size 320x240] [--threshold 0.01] [--keep DIR]
+       [--sun-below 35] [--size 320x240] [--quality draft|final] [--threshold 0.01] [--keep DIR]
 """
 
 from __future__ import annotations
@@ -38,7 +47,11 @@ import statistics
 import tempfile
 from pathlib import Path
 
-from scene_cost import render, write_scenes
+import numpy as np
+import numpy.typing as npt
+
+from preview import clipped
+from scene_cost import picture, render, write_scenes
 
 _SHADOWS = re.compile(r"Shadow Ray Tests:\s+(\d+)\s+Succeeded:\s+(\d+)")
 
@@ -48,6 +61,11 @@ def shadow_share(log: Path) -> float:
     found = _SHADOWS.findall(log.read_text(encoding="utf-8", errors="replace"))
     tests = sum(int(t) for t, _ in found)
     return sum(int(s) for _, s in found) / tests if tests else 0.0
+
+
+def brightness(pixels: npt.NDArray[np.int16]) -> tuple[float, float, float]:
+    """Mean sRGB level (0..255) of a picture and of its lower half, and its share of clipped white."""
+    return float(pixels.mean()), float(pixels[pixels.shape[0] // 2:].mean()), clipped(pixels)
 
 
 def main() -> None:
@@ -84,6 +102,7 @@ def shadows_of_profile(args: argparse.Namespace, trees: dict[str, str], size: tu
           f"{size[0]}x{size[1]} {args.quality}")
     share: dict[str, dict[str, float]] = {label: {} for label in trees}
     cpu: dict[str, dict[str, float]] = {label: {} for label in trees}
+    light: dict[str, dict[str, tuple[float, float, float]]] = {label: {} for label in trees}
     with tempfile.TemporaryDirectory(prefix="terravolve-shadows-") as tmp:
         base = (args.keep / args.profile) if args.keep is not None else Path(tmp)
         plans = {label: write_scenes(tree, base / label, args, sun_below=args.sun_below)
@@ -95,11 +114,13 @@ def shadows_of_profile(args: argparse.Namespace, trees: dict[str, str], size: tu
             for label in (list(trees) if n % 2 == 0 else list(reversed(trees))):
                 cpu[label][genome_id] = render(base / label, genome_id, plans[label]["options"], size, False)
                 share[label][genome_id] = shadow_share(base / label / f"{genome_id}.log")
+                light[label][genome_id] = brightness(picture(base / label, genome_id))
             sun = " ".join(f"{label} sun {plan['suns'][n][0]:4.1f}/{plan['suns'][n][1]:6.1f}"
                            for label, plan in plans.items() if "suns" in plan)
             print(f"  {genome_id}  {sun}  " + "  ".join(
-                f"{label} {100 * share[label][genome_id]:6.2f} % {cpu[label][genome_id]:5.2f} s" for label in trees),
-                flush=True)
+                f"{label} {100 * share[label][genome_id]:6.2f} % {cpu[label][genome_id]:5.2f} s "
+                "sRGB {:3.0f}/{:3.0f} white {:4.1f} %".format(*light[label][genome_id][:2], 100 * light[label][genome_id][2])
+                for label in trees), flush=True)
     lines = []
     for label in trees:
         shares = list(share[label].values())
@@ -111,6 +132,10 @@ def shadows_of_profile(args: argparse.Namespace, trees: dict[str, str], size: tu
                      f"blocked) in {over} of {len(shares)} pictures ({100 * over / len(shares):.0f} %); median share "
                      f"{100 * statistics.median(shares):.2f} %; median {statistics.median(cpu[label].values()):.3g} "
                      "CPU-s")
+        means, lows, whites = zip(*light[label].values(), strict=True)
+        lines.append(f"{args.profile} {label}: brightness ({args.quality}): mean sRGB median {statistics.median(means):.0f}, "
+                     f"lower half median {statistics.median(lows):.0f} (darkest {min(lows):.0f}); clipped white "
+                     f"median {100 * statistics.median(whites):.2f} %, worst {100 * max(whites):.2f} %")
     return lines
 
 
