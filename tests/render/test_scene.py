@@ -23,6 +23,8 @@ from terravolve.render.scene import PRESETS, TEMPLATE_NAME, format_number, scene
 from tests.helpers.runs import TINY, make_genome
 
 GOLDEN = Path(__file__).resolve().parents[1] / "golden" / "landscape-draft.pov"
+#: The same genome's codes in the landscape profile (its own framing and light).
+LANDSCAPE_GOLDEN = GOLDEN.with_name("landscape-profile-draft.pov")
 #: Mean absolute difference (0..255 per channel) two pictures must exceed to
 #: count as visibly different. Renders are deterministic, so the noise floor is
 #: exactly 0; 2.0 is, for instance, a tenth of the picture changing by 20 levels,
@@ -45,6 +47,33 @@ def test_golden_scene(experiment1: Profile) -> None:
         GOLDEN.write_text(text, encoding="utf-8")
     assert text == GOLDEN.read_text(encoding="utf-8"), \
         "scene text changed: check the pictures, then rerun with TERRAVOLVE_UPDATE_GOLDEN=1"
+
+
+def test_golden_landscape_profile_scene(experiment1: Profile) -> None:
+    landscape = load_profile("landscape")
+    genome = Genome("g0003-07", 3, "landscape", landscape.specs, golden_genome(experiment1).codes)
+    text = scene_text(genome, "draft")
+    if os.environ.get("TERRAVOLVE_UPDATE_GOLDEN"):
+        LANDSCAPE_GOLDEN.write_text(text, encoding="utf-8")
+    assert text == LANDSCAPE_GOLDEN.read_text(encoding="utf-8"), \
+        "scene text changed: check the pictures, then rerun with TERRAVOLVE_UPDATE_GOLDEN=1"
+
+
+def test_the_landscape_profile_has_its_own_light() -> None:
+    """Brighter lights on the ground and a fill from the camera's side; the paper's profiles keep the paper's."""
+    assert (scene.profile_lighting("experiment1") == scene.profile_lighting("experiment2")
+            == scene.profile_lighting("explorer") == scene.PAPER_LIGHTING == scene.Lighting())
+    own = scene.profile_lighting("landscape")
+    assert own.sun > 1.0 and own.sky_light > scene.SKY_LIGHT and own.camera_fill > 0.0
+    paper = {name: scene_values(random_genomes(load_profile(name), 0, 1, seed=5)[0], "draft")
+             for name in ("experiment1", "experiment2")}
+    landscape = scene_values(random_genomes(load_profile("landscape"), 0, 1, seed=5)[0], "draft")
+    for values in paper.values():
+        assert values["camera_fill_direction"] == "" and "camera's side" not in scene.render_template(
+            TEMPLATE_NAME, values)
+        assert values["ambient"] == format_number(scene.AMBIENT)
+    assert landscape["camera_fill_direction"] != "" and "camera's side" in scene.render_template(TEMPLATE_NAME, landscape)
+    assert landscape["ambient"] == format_number(own.ambient)
 
 
 def test_the_landscape_profile_frames_its_own_view(experiment1: Profile) -> None:

@@ -285,6 +285,51 @@ DOME_DUSK = (0.30, 0.34, 0.56)
 #: Terragen's "reverse light" does: the bounce light gains this much of the dome's colour
 #: times how far ahead the sun stands (the cosine of its heading off the view, 0 from the side on).
 BACK_FILL = 0.8
+#: A fill from the camera's side (a profile's own, see Lighting): a shadowless light from
+#: behind the camera, this high (sin), its colour halfway between the dome's and the sun's.
+CAMERA_FILL_ELEVATION = 0.35
+
+
+@dataclass(frozen=True)
+class Lighting:
+    """How strong the sun and the sky's lights are: the paper's, or a profile's own.
+
+    ``sun``: the sun's strength, times SUN_LOW..SUN_HIGH's; ``sky_light`` and ``bounce_light``:
+    the dome's and the bounce light's, as SKY_LIGHT and BOUNCE_LIGHT; ``camera_fill``: a
+    shadowless light from behind the camera (CAMERA_FILL_ELEVATION), its strength (0: none,
+    the paper's scene has none); ``ambient``: the constant ambient of every surface, as AMBIENT.
+    Only the lights on the ground change: the sky, the clouds and the air stay as they are.
+    """
+
+    sun: float = 1.0
+    sky_light: float = SKY_LIGHT
+    bounce_light: float = BOUNCE_LIGHT
+    camera_fill: float = 0.0
+    ambient: float = AMBIENT
+
+
+#: The paper's light (experiment1, experiment2, explorer and any profile not in LIGHTINGS).
+PAPER_LIGHTING = Lighting()
+#: Profiles with a light of their own, by name. The landscape's low sun (4-16 degrees, from
+#: the right: the shadows it casts) grazes the slopes the camera sees, and its pictures were
+#: dark and muddy (bench/look_shadows.py, seed 11 at 160x120: mean sRGB median 65, lower half
+#: 39, darkest 30; experiment1's finals 110 and 79). Measured one at a time there: a higher
+#: sun more behind the camera (8-28 degrees, 60-118) +10/+8 but the terrain shaded itself in
+#: 62 % of the pictures, not 94 %; the sky's dome 0.34 -> 0.8 +5/+7; a fill from the camera's
+#: side (0.5) +8/+7; the sun alone x1.5 +1/+2. What lifts the ground is the exposure of all
+#: its lights together, the sky itself left as it is (a whiter sky was a 2x exposure's flaw):
+#: x4 of the sun (and its bounce), the dome and the ambient, and a fill from the camera's
+#: side of 0.6, 99/70, darkest 49, nothing clipped, the shadows the same.
+LIGHTINGS: dict[str, Lighting] = {
+    "landscape": Lighting(sun=4.0, sky_light=4.0 * SKY_LIGHT, camera_fill=0.6, ambient=4.0 * AMBIENT),
+}
+
+
+def profile_lighting(profile: str) -> Lighting:
+    """A profile's light (by its name): its own in LIGHTINGS, else the paper's."""
+    return LIGHTINGS.get(profile, PAPER_LIGHTING)
+
+
 #: Aerial perspective (metres; see the template): one filtering fog thinning with height
 #: (this share of it filtering), so the far ground turns blue and darker, not grey. Its
 #: colour is the air's own (Rayleigh blue; under a low sun dimmer and a little violet),
@@ -849,7 +894,9 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
     low_sun = math.exp(-max(elevation, 0.0) / 12.0)  # 1 at the horizon, ~0 above 40 degrees
     zenith = _mix((0.06, 0.20, 0.58), (0.05, 0.07, 0.20), low_sun)
     horizon = _mix((0.55, 0.68, 0.86), (0.95, 0.48, 0.22), low_sun)
-    strength = SUN_LOW + (SUN_HIGH - SUN_LOW) * (1.0 - low_sun) + 0.2 * math.sin(math.radians(max(elevation, 0.0)))
+    lighting = profile_lighting(genome.profile)
+    strength = lighting.sun * (SUN_LOW + (SUN_HIGH - SUN_LOW) * (1.0 - low_sun)
+                               + 0.2 * math.sin(math.radians(max(elevation, 0.0))))
     sun_hue = _mix((1.0, 0.96, 0.88), (1.0, 0.50, 0.20), low_sun)
     sun = tuple(c * strength for c in sun_hue)
     ambient_light = _mix(horizon, zenith, 0.5)
@@ -862,8 +909,11 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
     bounce_direction = _unit((-to_sun[0], BOUNCE_ELEVATION * math.hypot(to_sun[0], to_sun[2]) + 1e-3, -to_sun[2]))
     dome = _mix(DOME_DAY, DOME_DUSK, low_sun)
     ahead = max(0.0, to_sun[2] / max(math.hypot(to_sun[0], to_sun[2]), 1e-6))  # 1: the sun straight ahead
-    bounce = tuple(BOUNCE_LIGHT * c * w + BACK_FILL * ahead * d
+    bounce = tuple(lighting.bounce_light * c * w + BACK_FILL * ahead * d
                    for c, w, d in zip(sun, (1.0, 0.92, 0.78), dome, strict=True))
+    # from behind the camera, whichever way it looks (camera_heading turns the view, not this)
+    fill_direction = _unit((0.0, CAMERA_FILL_ELEVATION, -math.sqrt(1.0 - CAMERA_FILL_ELEVATION ** 2)))
+    fill = tuple(lighting.camera_fill * 0.5 * (d + h) for d, h in zip(dome, sun_hue, strict=True))
     sun_glare = tuple(c / max(sun_hue) for c in sun_hue)
     air = _mix(_mix(AIR_DAY, AIR_DUSK, low_sun), (0.8, 0.8, 0.8), AIR_WHITE)
     air = _mix(air, tuple(0.85 * c for c in sun_glare), HAZE_FORWARD * max(0.0, to_sun[2]) * (1.0 - to_sun[1]))
@@ -951,9 +1001,11 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
         "glow_transmit": f(1.0 - AUREOLE),
         "glow_power": f(AUREOLE_POWER[0] + (AUREOLE_POWER[1] - AUREOLE_POWER[0]) * (1.0 - low_sun)),
         "ambient_light": fv(ambient_light),
-        "ambient": f(AMBIENT),
+        "ambient": f(lighting.ambient),
         "sky_light_direction": fv(sky_light_direction),
-        "sky_light_colour": fv(tuple(SKY_LIGHT * c for c in dome)),
+        "sky_light_colour": fv(tuple(lighting.sky_light * c for c in dome)),
+        "camera_fill_direction": fv(fill_direction) if lighting.camera_fill > 0.0 else "",
+        "camera_fill_colour": fv(fill),
         "bounce_direction": fv(bounce_direction),
         "bounce_colour": fv(bounce),
         "world_scale": f(WORLD_SCALE),
