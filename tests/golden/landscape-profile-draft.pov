@@ -474,7 +474,7 @@ fog {
   translate y*-1207
 }
 
-// The terrain's stand-in for shadows and reflections in the water: the same height
+// The terrain's stand-in for the sun's shadows: the same height
 // function sampled on a grid (a height field traces several times faster than
 // the isosurface), lowered a little so that it never rises through the terrain
 // it stands for and shades it by mistake. The grid follows the picture (it is
@@ -503,14 +503,15 @@ fog {
        - StandInDrop(StandInRowStep*(Last - y*(Last - First))) - -1206)
       / 12007
     }
-    smooth
     no_image
     scale <220000, 12007, StandInRowStep*(Last - First)>
     translate <-110000, -1206, StandInRowStep*First>
-    // in metres, like the terrain's (given before the scale and translation above it would
-    // see the grid's unit square: one band of colour in every reflection), and raised by
-    // the drop, so each point of the stand-in has the colour of the ground it stands for
-    texture { Ground translate y*205 }
+    // Seen by no camera ray and no reflection (the water mirrors WaterMirror), only by the
+    // sun's shadow rays: plain and opaque. A shadow ray evaluates the texture where it meets
+    // the stand-in (is it transparent?), and the ground's texture cost two functions, four
+    // heights for its steepness among them, for every shaded point of a low sun (a quarter of
+    // some drafts' CPU-seconds, the same pictures); not smooth either (its normals are never used).
+    pigment { rgb 0 }
     scale 0.001
   }
 #end
