@@ -128,6 +128,11 @@ SLICE_EDGES: tuple[float, ...] = (0.0, 5000.0, 10000.0, 17500.0, 30100.0, 45000.
 #: behind it (lowered by the whole relief's drop, hundreds of metres, it shaded almost
 #: nothing of the lowland under a sun of 10-20 degrees).
 STAND_IN_GRID = (600, 400)
+#: The ground any picture without extra genes sees: |x| <= VIEW_SPREAD x z + VIEW_REACH (metres),
+#: wider than any picture's (the paper's 62 degrees see |x| <= 0.6 z ahead, 0.64 z at the
+#: corners of a tall picture; the landscape's 45 degrees less). The slope map measures it.
+VIEW_SPREAD = 0.75
+VIEW_REACH = 500.0
 STAND_IN_DROP_METRES = 5.0
 STAND_IN_DROP_RELIEF = 0.02
 SLICE_OVERLAP = 100.0        # metres each slice reaches into its neighbours
@@ -419,6 +424,26 @@ def desert_share(grass: Sequence[float]) -> float:
     share = min(_clamp((degrees - RED_HUES[0]) / (RED_HUES[1] - RED_HUES[0]), 0.0, 1.0),
                 _clamp((DESERT_HUES[1] - degrees) / (DESERT_HUES[1] - DESERT_HUES[0]), 0.0, 1.0))
     return share * _clamp(saturation / 0.15, 0.0, 1.0)
+
+
+def stand_in_crop(to_sun: Sequence[float], extra_genes: bool = False) -> str:
+    """Which sides of the stand-in's grid beyond the view no shadow ray meets: "west", "east",
+    "both" or "" (neither), from the unit vector ``to_sun`` (x east, z north).
+
+    A shadow ray leaves a point in view (|x| <= VIEW_SPREAD x z + VIEW_REACH, z >= 0) towards
+    the sun, (x, z) moving by (e, n) per unit. The view's western edge moves by -VIEW_SPREAD x n
+    along x as the ray's z changes: while e >= -VIEW_SPREAD x n the ray never falls behind it,
+    so it never meets the ground west of the view (likewise east while e <= VIEW_SPREAD x n). The
+    stand-in there shades nothing in any picture: it is not sampled (nor counted in the slices'
+    box tops: no camera ray meets the ground there either). Not with extra genes (their camera
+    moves).
+    """
+    if extra_genes:
+        return ""
+    east, north = to_sun[0], to_sun[2]
+    spread = VIEW_SPREAD * north
+    west_free, east_free = east + spread > 1e-6, spread - east > 1e-6
+    return "both" if west_free and east_free else "west" if west_free else "east" if east_free else ""
 
 
 def sun_direction(elevation: float, heading: float) -> tuple[float, float, float]:
@@ -994,6 +1019,9 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
         "stand_in_span": f(terrain_top - terrain_bottom + stand_in_drop),
         "stand_in_drop": f(stand_in_drop),
         "stand_in_lowland_drop": f(stand_in_lowland_drop),
+        "stand_in_crop": stand_in_crop(to_sun, bool(genome.extra_genes)),
+        "view_spread": f(VIEW_SPREAD),
+        "view_reach": f(VIEW_REACH),
         "slice_overlap": f(SLICE_OVERLAP),
         "accuracy": f(shape.accuracy * WORLD_SCALE),
         "sand_colour": fv(_colour(v, "sand")),

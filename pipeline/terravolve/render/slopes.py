@@ -55,6 +55,8 @@ from terravolve.render.scene import (
     SLICE_OVERLAP,
     TEMPLATE_NAME,
     TERRAIN_DEPTH,
+    VIEW_REACH,
+    VIEW_SPREAD,
     format_number,
     genome_list,
     render_template,
@@ -69,10 +71,6 @@ SLOPES_TEMPLATE = "slopes.pov.j2"
 SLOPES_FORMAT = 2
 #: The map's pixels (each one sample): about 530 m apart over the ground in view.
 MAP_SIZE = (400, 266)
-#: The ground in view: |x| <= VIEW_SPREAD x z + VIEW_REACH (metres), wider than any picture's
-#: (the camera's 62 degrees see |x| <= 0.6 z ahead, 0.64 z at the corners of a tall picture).
-VIEW_SPREAD = 0.75
-VIEW_REACH = 500.0
 MAP_HALF_WIDTH = VIEW_SPREAD * TERRAIN_DEPTH + VIEW_REACH
 #: Metres: the forward difference of each sample's slope.
 SLOPE_STEP = 1.0
