@@ -495,13 +495,18 @@ fog {
   37 + (205 - 37)
   * pow(min(1, max(0, (Z - 2500)/15000)), 2)*(3 - 2*min(1, max(0, (Z - 2500)/15000)))
 }
+// No shadow ray from the ground in view (|x| <= 0.75 z + 500 m) reaches the ground
+// beyond the view's west edge (the sun's side: scene.stand_in_crop), so the grid is
+// sampled up to two cells beyond it (a cell's triangles reach one) and lies at its bottom past it.
+#declare StandInKeep = 500 + 2*(StandInColumnStep + StandInRowStep);
 // the grid's rows First to Last (0 nearest the camera)
 #macro StandInPart(First, Last)
   height_field {
     function StandInColumns, Last - First + 1 {
+      select((-110000 + x*220000) + 0.75*StandInRowStep*(Last - y*(Last - First)) + StandInKeep, 0,
       (Height(-110000 + x*220000, StandInRowStep*(Last - y*(Last - First)))
        - StandInDrop(StandInRowStep*(Last - y*(Last - First))) - -1206)
-      / 12007
+      / 12007)
     }
     no_image
     scale <220000, 12007, StandInRowStep*(Last - First)>
