@@ -102,6 +102,8 @@ FRAMINGS: dict[str, Framing] = {
 def profile_framing(profile: str) -> Framing:
     """A profile's framing (by its name): its own in FRAMINGS, else the paper's."""
     return FRAMINGS.get(profile, PAPER_FRAMING)
+
+
 #: Largest value of the ridged multifractal over the terrain, by gain: sampled
 #: with POV-Ray on a 300 x 300 grid of the ground plan, plus 5 %.
 RIDGE_MAXIMA: tuple[tuple[float, float], ...] = ((0.5, 1.40), (1.0, 2.02), (1.5, 2.04))
