@@ -24,16 +24,14 @@ from __future__ import annotations
 
 import argparse
 import os
-import shutil
 import statistics
 import subprocess
-import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 from checkouts import command, environment
-from first_picture import prepare_bases
+from first_picture import alternating
 
 
 def povrays_below(root: int) -> list[int]:
@@ -140,18 +138,12 @@ def main() -> None:
     args = parser.parse_args()
     trees = {label: Path(path) for label, path in (t.split("=", 1) for t in args.tree)}
     cores = len(os.sched_getaffinity(0))
-    results: dict[str, list[Round]] = {label: [] for label in trees}
-    loads = []
-    with tempfile.TemporaryDirectory() as folder:
-        bases = prepare_bases(trees, Path(folder), args.size)
-        for round_ in range(args.rounds):
-            for label, tree in trees.items():
-                copy = Path(folder) / f"{label}-{round_}"
-                shutil.copytree(bases[label], copy, symlinks=True)
-                loads.append(os.getloadavg()[0])
-                trace = None if args.trace is None else args.trace.with_name(f"{args.trace.name}-{label}-{round_}.tsv")
-                results[label].append(one_next(tree, copy, cores, args.every, trace))
-                shutil.rmtree(copy)
+
+    def one(label: str, tree: Path, run: Path, round_: int) -> Round:
+        trace = None if args.trace is None else args.trace.with_name(f"{args.trace.name}-{label}-{round_}.tsv")
+        return one_next(tree, run, cores, args.every, trace)
+
+    results, loads = alternating(trees, args.size, args.rounds, one)
     print(f"`terravolve next`, 16 landscape pictures at {args.size}, {cores} cores, median of {args.rounds} rounds:")
     print(f"  {'':>8}  {'full':>5}  {'whole':>7}  {'start':>6}  {'none':>6}  {'short':>6}  {'end':>6}")
     for label, rounds in results.items():

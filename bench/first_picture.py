@@ -27,8 +27,10 @@ import statistics
 import subprocess
 import tempfile
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TypeVar
 
 from checkouts import command, environment
 
@@ -104,6 +106,28 @@ def prepare_bases(trees: dict[str, Path], folder: Path, size: str) -> dict[str, 
     return bases
 
 
+T = TypeVar("T")
+
+
+def alternating(trees: dict[str, Path], size: str, rounds: int,
+                one: Callable[[str, Path, Path, int], T]) -> tuple[dict[str, list[T]], list[float]]:
+    """``one(label, tree, run, round)`` for each round and checkout, the checkouts alternating, each
+    on a fresh copy of its own run (prepare_bases); the results by label and the load average at
+    each one's start."""
+    results: dict[str, list[T]] = {label: [] for label in trees}
+    loads = []
+    with tempfile.TemporaryDirectory() as folder:
+        bases = prepare_bases(trees, Path(folder), size)
+        for round_ in range(rounds):
+            for label, tree in trees.items():
+                copy = Path(folder) / f"{label}-{round_}"
+                shutil.copytree(bases[label], copy, symlinks=True)
+                loads.append(os.getloadavg()[0])
+                results[label].append(one(label, tree, copy, round_))
+                shutil.rmtree(copy)
+    return results, loads
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tree", action="append", required=True, metavar="LABEL=PATH")
@@ -111,17 +135,7 @@ def main() -> None:
     parser.add_argument("--size", default="320x240")
     args = parser.parse_args()
     trees = {label: Path(path) for label, path in (t.split("=", 1) for t in args.tree)}
-    results: dict[str, list[Round]] = {label: [] for label in trees}
-    loads = []
-    with tempfile.TemporaryDirectory() as folder:
-        bases = prepare_bases(trees, Path(folder), args.size)
-        for round_ in range(args.rounds):
-            for label, tree in trees.items():
-                copy = Path(folder) / f"{label}-{round_}"
-                shutil.copytree(bases[label], copy, symlinks=True)
-                loads.append(os.getloadavg()[0])
-                results[label].append(one_next(tree, copy))
-                shutil.rmtree(copy)
+    results, loads = alternating(trees, args.size, args.rounds, lambda label, tree, run, round_: one_next(tree, run))
     print(f"`terravolve next` of a 16-picture landscape generation at {args.size}, median of {args.rounds} rounds:")
     print(f"  {'':>8}  {'first file':>10}  {'first picture':>13}  {'whole':>8}  {'busy':>5}  {'own':>5}")
     for label, rounds in results.items():

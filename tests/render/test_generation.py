@@ -245,6 +245,20 @@ def test_previews_come_first_and_leave_the_pictures_unchanged(tmp_path: Path, ex
                 == atomic.read_regular(plain.picture_file(genome.id)))
 
 
+def left_in_group(group: int) -> list[str]:
+    """The names of the live processes (not zombies) of process group ``group``."""
+    import psutil
+
+    left = []
+    for other in psutil.process_iter(["name", "status"]):
+        try:
+            if os.getpgid(other.pid) == group and other.info["status"] != psutil.STATUS_ZOMBIE:
+                left.append(other.info["name"])
+        except OSError:
+            pass
+    return left
+
+
 def _interruptible() -> None:
     """In the command's process before it starts: Ctrl-C's default. A shell runs a background
     job with SIGINT ignored, and a Python started so keeps ignoring it (as it should: the
@@ -258,8 +272,6 @@ def test_an_interrupt_during_the_previews_removes_them_and_keeps_a_ranked_one(tm
     """Ctrl-C (SIGINT to the command alone: its POV-Rays are its own to stop) or SIGTERM while
     the previews render: the command's previews go with it, the one a person renamed to rank
     it stays, no POV-Ray is left running."""
-    import psutil
-
     from tests.helpers.runs import make_run
 
     layout = make_run(tmp_path / "run", population=6)
@@ -286,14 +298,7 @@ def test_an_interrupt_during_the_previews_removes_them_and_keeps_a_ranked_one(tm
     assert code == (130 if signum == signal.SIGINT else 128 + signal.SIGTERM)
     assert [path.name for path in layout.preview_files(0)] == [ranked.name]
     assert ranked.read_bytes() == b"a preview a person ranked"
-    left = []  # the command's process group (its POV-Rays, their sandboxes) ended with it
-    for other in psutil.process_iter(["name", "status"]):
-        try:
-            if os.getpgid(other.pid) == process.pid and other.info["status"] != psutil.STATUS_ZOMBIE:
-                left.append(other.info["name"])
-        except OSError:
-            pass
-    assert left == []
+    assert left_in_group(process.pid) == []  # its POV-Rays and their sandboxes ended with it
 
 
 @pytest.mark.povray
@@ -353,8 +358,6 @@ def test_the_dearest_pictures_begin_first(tmp_path: Path, experiment1: Profile) 
 def test_an_interrupt_during_the_pictures_stops_their_threads_povrays(tmp_path: Path) -> None:
     """Ctrl-C once the pictures render from the command's threads (each after its slope map):
     the command ends with 130, no POV-Ray of its group is left, and every picture there is whole."""
-    import psutil
-
     from terravolve.core.png import is_whole_png
     from tests.helpers.runs import make_run
 
@@ -377,11 +380,4 @@ def test_an_interrupt_during_the_pictures_stops_their_threads_povrays(tmp_path: 
     assert code == 130
     pictures = layout.pictures_by_id(0)
     assert 0 < len(pictures) < 6 and all(is_whole_png(path) for path in pictures.values())
-    left = []
-    for other in psutil.process_iter(["name", "status"]):
-        try:
-            if os.getpgid(other.pid) == process.pid and other.info["status"] != psutil.STATUS_ZOMBIE:
-                left.append(other.info["name"])
-        except OSError:
-            pass
-    assert left == []
+    assert left_in_group(process.pid) == []
