@@ -22,6 +22,15 @@ def test_show_prints_every_gene(runner: CliRunner, run_root: Path) -> None:
     assert "0 .. 90 deg" in result.output and "-800 .. 500 m" in result.output
 
 
+def test_show_takes_an_id_of_the_run(runner: CliRunner, run_root: Path) -> None:
+    by_file = runner.invoke(cli, ["show", str(run_root / "genomes" / "gen-0000" / "g0000-03.xml")])
+    by_id = runner.invoke(cli, ["show", "g0000-03", "--root", str(run_root)])
+    assert by_id.exit_code == 0, by_id.output
+    assert by_id.output == by_file.output and by_id.output.startswith("g0000-03  generation 0")
+    missing = runner.invoke(cli, ["show", "g0009-03", "--root", str(run_root)])
+    assert missing.exit_code != 0 and "g0009-03.xml" in missing.output
+
+
 def test_show_of_a_landscape_genome_gives_the_colours_its_hsl_genes_decode_to(runner: CliRunner,
                                                                                tmp_path: Path) -> None:
     from terravolve.model.genome import random_genomes

@@ -13,13 +13,20 @@ from terravolve.cli.options import json_option, root_option, say
 @click.command()
 @click.argument("genome", type=click.Path(dir_okay=False, path_type=Path))
 @json_option
-def show(genome: Path, as_json: bool) -> None:
-    """Print a genome's genes: name, code, value and range."""
+@root_option
+def show(genome: Path, as_json: bool, root: Path) -> None:
+    """Print a genome's genes: name, code, value and range.
+
+    GENOME is a genome file, or the id of one of the run's genomes (g0007-04).
+    """
+    from terravolve.core.paths import Layout, is_genome_id
     from terravolve.model.genes import display_value as format_value
     from terravolve.model.genes import step_value
     from terravolve.model.genome_xml import read_genome
     from terravolve.model.sharecode import share_code_or_none
 
+    if not genome.exists() and genome.parent == Path() and is_genome_id(genome.name):
+        genome = Layout(root).genome_file(genome.name)
     g = read_genome(genome)
     shared = share_code_or_none(g)
     if as_json:
