@@ -300,8 +300,9 @@ def score_generation(layout: Layout, generation: int, measure: str, *,
     names = tuple(MEASURES)
     digests = {gid: _digest(pictures[gid]) for gid in ids}
     fresh = set()
+    present = set(digests.values())
     for digest, values in (measured or {}).items():
-        if digest in set(digests.values()) and any(n not in cache.get(digest, {}) for n in names):
+        if digest in present and any(n not in cache.get(digest, {}) for n in names):
             cache.setdefault(digest, {}).update(values)
             fresh.add(digest)
     todo: dict[str, tuple[str, ...]] = {}  # digest → measures it lacks (duplicates measured once)
