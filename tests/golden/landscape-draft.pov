@@ -272,7 +272,7 @@ fog {
 // textures are used inside Ground, which is scaled to the ground's span (its map's
 // pattern is the altitude in 0..1), and a map's transformations reach its textures:
 // GroundMetres undoes them, so their patterns are in metres as written.
-#declare GroundMetres = transform { translate -y*-1167 scale 1/9929 }
+#declare GroundMetres = transform { translate -y*-1223 scale 1/9985 }
 // Sand and grass are uneven: bumps of 150 m (dunes, clumps of vegetation) that fade out
 // where a pixel no longer resolves them on ground seen at a grazing angle (as the
 // water's waves), so the plains in front are not one flat colour.
@@ -366,17 +366,17 @@ fog {
 // The altitude's noise, about -0.4..0.4 over bands some 1300 m and 430 m across (in
 // the map's units: the ground's span).
 #declare GroundJitter = function(x, y, z) {
-  f_noise3d(x*7.63769, y*7.63769, z*7.63769)
-  + 0.5*f_noise3d(x*23.0907, y*23.0907, z*23.0907) - 0.75
+  f_noise3d(x*7.68077, y*7.68077, z*7.68077)
+  + 0.5*f_noise3d(x*23.2209, y*23.2209, z*23.2209) - 0.75
 }
 #declare GroundBand = function(f, n) {
-  0.2*(min(1, max(0, (f + 0.0000805721*n - 0.101198)/(0.101299 - 0.101198))) + min(1, max(0, (f + 0.0000846007*n - 0.101339)/(0.101742 - 0.101339)))
-       + min(1, max(0, (f + 0.0805721*n - 0.298822)/(0.41968 - 0.298822))) + min(1, max(0, (f + 0.0966865*n - 0.530466)/(0.58586 - 0.530466))))
+  0.2*(min(1, max(0, (f + 0.0000801202*n - 0.106239)/(0.106339 - 0.106239))) + min(1, max(0, (f + 0.0000841262*n - 0.106379)/(0.10678 - 0.106379)))
+       + min(1, max(0, (f + 0.0801202*n - 0.302754)/(0.422934 - 0.302754))) + min(1, max(0, (f + 0.0961442*n - 0.5331)/(0.588182 - 0.5331))))
 }
 // grass on gentle slopes, scree at the foot of the rock, rock on steep slopes (by
 // GroundSteepness: degrees, with a noise, in the ground's map units)
 #declare Vegetation = texture {
-  function { GroundSteepness(x*9929, z*9929) }
+  function { GroundSteepness(x*9985, z*9985) }
   texture_map {
     [23/90 Grass]
     [34/90 Scree]
@@ -385,7 +385,7 @@ fog {
 }
 // above the snow line snow lies where the slope holds it, rock shows on the cliffs
 #declare SnowCover = texture {
-  function { GroundSteepness(x*9929, z*9929) }
+  function { GroundSteepness(x*9985, z*9985) }
   texture_map {
     [38/90 Snow]
     [50/90 Rock]
@@ -402,40 +402,40 @@ fog {
     [0.6 Rock]
     [0.8 SnowCover]
   }
-  scale 9929
-  translate y*-1167
+  scale 9985
+  translate y*-1223
 }
 // Where the terrain rises above the cloud base: the slices in front of it, layered
 // over each ground texture (a texture map cannot be layered over), the ground's
 // scale and translation undone for them.
 #declare WetSandUnderClouds = texture { WetSand }
-  texture { CloudSeen3 translate -y*-1167 scale 1/9929 }
-  texture { CloudSeen2 translate -y*-1167 scale 1/9929 }
-  texture { CloudSeen1 translate -y*-1167 scale 1/9929 }
+  texture { CloudSeen3 translate -y*-1223 scale 1/9985 }
+  texture { CloudSeen2 translate -y*-1223 scale 1/9985 }
+  texture { CloudSeen1 translate -y*-1223 scale 1/9985 }
 #declare SandUnderClouds = texture { Sand }
-  texture { CloudSeen3 translate -y*-1167 scale 1/9929 }
-  texture { CloudSeen2 translate -y*-1167 scale 1/9929 }
-  texture { CloudSeen1 translate -y*-1167 scale 1/9929 }
+  texture { CloudSeen3 translate -y*-1223 scale 1/9985 }
+  texture { CloudSeen2 translate -y*-1223 scale 1/9985 }
+  texture { CloudSeen1 translate -y*-1223 scale 1/9985 }
 #declare GrassUnderClouds = texture { Grass }
-  texture { CloudSeen3 translate -y*-1167 scale 1/9929 }
-  texture { CloudSeen2 translate -y*-1167 scale 1/9929 }
-  texture { CloudSeen1 translate -y*-1167 scale 1/9929 }
+  texture { CloudSeen3 translate -y*-1223 scale 1/9985 }
+  texture { CloudSeen2 translate -y*-1223 scale 1/9985 }
+  texture { CloudSeen1 translate -y*-1223 scale 1/9985 }
 #declare ScreeUnderClouds = texture { Scree }
-  texture { CloudSeen3 translate -y*-1167 scale 1/9929 }
-  texture { CloudSeen2 translate -y*-1167 scale 1/9929 }
-  texture { CloudSeen1 translate -y*-1167 scale 1/9929 }
+  texture { CloudSeen3 translate -y*-1223 scale 1/9985 }
+  texture { CloudSeen2 translate -y*-1223 scale 1/9985 }
+  texture { CloudSeen1 translate -y*-1223 scale 1/9985 }
 #declare RockUnderClouds = texture { Rock }
-  texture { CloudSeen3 translate -y*-1167 scale 1/9929 }
-  texture { CloudSeen2 translate -y*-1167 scale 1/9929 }
-  texture { CloudSeen1 translate -y*-1167 scale 1/9929 }
+  texture { CloudSeen3 translate -y*-1223 scale 1/9985 }
+  texture { CloudSeen2 translate -y*-1223 scale 1/9985 }
+  texture { CloudSeen1 translate -y*-1223 scale 1/9985 }
 #declare SnowUnderClouds = texture { Snow }
-  texture { CloudSeen3 translate -y*-1167 scale 1/9929 }
-  texture { CloudSeen2 translate -y*-1167 scale 1/9929 }
-  texture { CloudSeen1 translate -y*-1167 scale 1/9929 }
+  texture { CloudSeen3 translate -y*-1223 scale 1/9985 }
+  texture { CloudSeen2 translate -y*-1223 scale 1/9985 }
+  texture { CloudSeen1 translate -y*-1223 scale 1/9985 }
 // grass on gentle slopes, scree at the foot of the rock, rock on steep slopes (by
 // GroundSteepness: degrees, with a noise, in the ground's map units)
 #declare VegetationUnderClouds = texture {
-  function { GroundSteepness(x*9929, z*9929) }
+  function { GroundSteepness(x*9985, z*9985) }
   texture_map {
     [23/90 GrassUnderClouds]
     [34/90 ScreeUnderClouds]
@@ -444,7 +444,7 @@ fog {
 }
 // above the snow line snow lies where the slope holds it, rock shows on the cliffs
 #declare SnowCoverUnderClouds = texture {
-  function { GroundSteepness(x*9929, z*9929) }
+  function { GroundSteepness(x*9985, z*9985) }
   texture_map {
     [38/90 SnowUnderClouds]
     [50/90 RockUnderClouds]
@@ -461,29 +461,32 @@ fog {
     [0.6 RockUnderClouds]
     [0.8 SnowCoverUnderClouds]
   }
-  scale 9929
-  translate y*-1167
+  scale 9985
+  translate y*-1223
 }
 
 // The terrain's stand-in for the sun's shadows: the same height
 // function sampled on a grid (a height field traces several times faster than
 // the isosurface), lowered a little so that it never rises through the terrain
 // it stands for and shades it by mistake. The grid follows the picture (it is
-// built at every parse: 600 x 400 at most, cells of
+// built at every parse: 520 x 346 at most, cells of
 // about a pixel across the view (coarser showed steps in shadows at 160 x 120), so a small picture parses fast.
 // It is one height field per terrain slice, cut at the grid row nearest the slice's
 // edge (neighbours share that row), so that each slice knows the highest ground in
 // its part: the slice's box stops just above it (TerrainTop), and a ray that passes
 // above the mountains leaves the box sooner and is searched over less of its way.
-#declare StandInColumns = min(600, max(120, int(image_width*3)));
-#declare StandInRows = min(400, max(30, int(StandInColumns*400/600)));
+#declare StandInColumns = min(520, max(120, int(image_width*3)));
+#declare StandInRows = min(346, max(30, int(StandInColumns*346/520)));
 #declare StandInRowStep = 140000/(StandInRows - 1);
 #declare StandInColumnStep = 220000/(StandInColumns - 1);
 #macro StandInRow(Z) min(StandInRows - 1, int((Z)/StandInRowStep + 0.5)) #end
+// The water's mirror (below) is half of a grid of its own, as fine as the stand-in's was.
+#declare MirrorColumns = min(600, max(120, int(image_width*3)));
+#declare MirrorRows = min(400, max(30, int(MirrorColumns*400/600)));
 // How far the stand-in lies under the terrain at a distance: the lowland's drop short of
 // the mountains, growing with their weight (the terrain's ramp) to the whole relief's.
 #declare StandInDrop = function(Z) {
-  37 + (165 - 37)
+  48.2 + (221 - 48.2)
   * pow(min(1, max(0, (Z - 5000)/25000)), 2)*(3 - 2*min(1, max(0, (Z - 5000)/25000)))
 }
 // No shadow ray from the ground in view (|x| <= 0.75 z + 500 m) reaches the ground
@@ -496,12 +499,12 @@ fog {
     function StandInColumns, Last - First + 1 {
       select((-110000 + x*220000) + 0.75*StandInRowStep*(Last - y*(Last - First)) + StandInKeep, 0,
       (Height(-110000 + x*220000, StandInRowStep*(Last - y*(Last - First)))
-       - StandInDrop(StandInRowStep*(Last - y*(Last - First))) - -1166)
-      / 9927)
+       - StandInDrop(StandInRowStep*(Last - y*(Last - First))) - -1222)
+      / 9983)
     }
     no_image
-    scale <220000, 9927, StandInRowStep*(Last - First)>
-    translate <-110000, -1166, StandInRowStep*First>
+    scale <220000, 9983, StandInRowStep*(Last - First)>
+    translate <-110000, -1222, StandInRowStep*First>
     // Seen by no camera ray and no reflection (the water mirrors WaterMirror), only by the
     // sun's shadow rays: plain and opaque. A shadow ray evaluates the texture where it meets
     // the stand-in (is it transparent?), and the ground's texture cost two functions, four
@@ -516,19 +519,59 @@ fog {
 // its steepest slope above the highest sample.
 #declare StandInReach = sqrt(pow(StandInColumnStep/2, 2) + pow(StandInRowStep/2 + 100, 2));
 #declare StandIn1 = StandInPart(0, StandInRow(5000))
-#declare TerrainTop1 = min(601.391, max_extent(StandIn1).y*1000 + 165 + 0.141096*StandInReach + 1);
+#declare TerrainTop1 = min(601.391, max_extent(StandIn1).y*1000 + 221 + 0.141096*StandInReach + 1);
 #declare StandIn2 = StandInPart(StandInRow(5000), StandInRow(10000))
-#declare TerrainTop2 = min(1481.21, max_extent(StandIn2).y*1000 + 165 + 0.684611*StandInReach + 1);
+#declare TerrainTop2 = min(1481.21, max_extent(StandIn2).y*1000 + 221 + 0.684611*StandInReach + 1);
 #declare StandIn3 = StandInPart(StandInRow(10000), StandInRow(17500))
-#declare TerrainTop3 = min(4729.96, max_extent(StandIn3).y*1000 + 165 + 1.73579*StandInReach + 1);
+#declare TerrainTop3 = min(4729.96, max_extent(StandIn3).y*1000 + 221 + 1.73579*StandInReach + 1);
 #declare StandIn4 = StandInPart(StandInRow(17500), StandInRow(30100))
-#declare TerrainTop4 = min(8761, max_extent(StandIn4).y*1000 + 165 + 2.46567*StandInReach + 1);
+#declare TerrainTop4 = min(8761, max_extent(StandIn4).y*1000 + 221 + 2.46567*StandInReach + 1);
 #declare StandIn5 = StandInPart(StandInRow(30100), StandInRow(45000))
-#declare TerrainTop5 = min(8761, max_extent(StandIn5).y*1000 + 165 + 2.58338*StandInReach + 1);
+#declare TerrainTop5 = min(8761, max_extent(StandIn5).y*1000 + 221 + 2.58338*StandInReach + 1);
 #declare StandIn6 = StandInPart(StandInRow(45000), StandInRow(70000))
-#declare TerrainTop6 = min(8761, max_extent(StandIn6).y*1000 + 165 + 2.58338*StandInReach + 1);
+#declare TerrainTop6 = min(8761, max_extent(StandIn6).y*1000 + 221 + 2.58338*StandInReach + 1);
 #declare StandIn7 = StandInPart(StandInRow(70000), StandInRows - 1)
-#declare TerrainTop7 = min(8761, max_extent(StandIn7).y*1000 + 165 + 2.58338*StandInReach + 1);
+#declare TerrainTop7 = min(8761, max_extent(StandIn7).y*1000 + 221 + 2.58338*StandInReach + 1);
+// Finer stand-ins nested in the grid by distance, casting the sun's shadows only: the grid's
+// cells span hundreds of metres, so near ridges and bumps cast polygons with straight edges,
+// and the drop that covers its error between samples hides the mountains' gullies. Each band
+// samples the view to its far edge (and beyond it on the sun's side) with cells of its own
+// (coarser in a small picture, as the grid's), lowered by 5 m and the grid's drop
+// times (its cell over the grid's) squared, so it lies above the grid there and casts the
+// shadows; the grid still bounds the slices, and casts those of the ground beyond the bands.
+#declare StandInFineness = StandInColumns/520;
+#declare StandInBand1Columns = max(2, int(10800*StandInFineness/50) + 1);
+#declare StandInBand1Rows = max(2, int(6000*StandInFineness/50) + 1);
+#declare StandInBand1Share = min(1, 0.0139133/(StandInFineness*StandInFineness));
+#declare StandInBand1 = height_field {
+  function StandInBand1Columns, StandInBand1Rows {
+    select((-5100 + x*10800) + 0.75*(0 + 6000*(1 - y)) + 600, 0,
+    (Height(-5100 + x*10800, 0 + 6000*(1 - y))
+     - 5 - StandInBand1Share*(StandInDrop(0 + 6000*(1 - y)) - 5) - -1222)
+    / 9983)
+  }
+  no_image
+  scale <10800, 9983, 6000>
+  translate <-5100, -1222, 0>
+  pigment { rgb 0 }
+  scale 0.001
+}
+#declare StandInBand2Columns = max(2, int(40000*StandInFineness/150) + 1);
+#declare StandInBand2Rows = max(2, int(18000*StandInFineness/150) + 1);
+#declare StandInBand2Share = min(1, 0.125219/(StandInFineness*StandInFineness));
+#declare StandInBand2 = height_field {
+  function StandInBand2Columns, StandInBand2Rows {
+    select((-18800 + x*40000) + 0.75*(6000 + 18000*(1 - y)) + 800, 0,
+    (Height(-18800 + x*40000, 6000 + 18000*(1 - y))
+     - 5 - StandInBand2Share*(StandInDrop(6000 + 18000*(1 - y)) - 5) - -1222)
+    / 9983)
+  }
+  no_image
+  scale <40000, 9983, 18000>
+  translate <-18800, -1222, 6000>
+  pigment { rgb 0 }
+  scale 0.001
+}
 
 // The terrain the camera sees, in slices from near to far: one function, but
 // each slice has its own tight box and max_gradient (the mountains, and so the
@@ -684,16 +727,16 @@ isosurface {
 // stand-in where ridges cast their shadows, so it shaded nothing the stand-in did not, and
 // cost up to half a low-sun picture's CPU.)
 // What the water mirrors: the same height function on a grid half as fine each way, not
-// lowered (the shadows' stand-in lies 165 m under the ground: mirrored, the
+// lowered (the shadows' stand-in lies 221 m under the ground: mirrored, the
 // shore and the land just behind it sank under the water, and the lake showed the far hills
 // as a dark band at its edge); neither seen by the camera nor casting shadows.
 #declare WaterMirror = height_field {
-  function int(StandInColumns/2), int(StandInRows/2) {
-    (Height(-110000 + x*220000, 140000*(1 - y)) - -1166)/9927
+  function int(MirrorColumns/2), int(MirrorRows/2) {
+    (Height(-110000 + x*220000, 140000*(1 - y)) - -1222)/9983
   }
   smooth
-  scale <220000, 9927, 140000>
-  translate <-110000, -1166, 0>
+  scale <220000, 9983, 140000>
+  translate <-110000, -1222, 0>
   texture { Ground }
   scale 0.001
   no_image
@@ -707,6 +750,8 @@ light_group {
   object { StandIn5 no_reflection }
   object { StandIn6 no_reflection }
   object { StandIn7 no_reflection }
+  object { StandInBand1 no_reflection }
+  object { StandInBand2 no_reflection }
   object { WaterMirror }
   Sun(false)
   SkyLights()

@@ -281,7 +281,7 @@ fog {
 // textures are used inside Ground, which is scaled to the ground's span (its map's
 // pattern is the altitude in 0..1), and a map's transformations reach its textures:
 // GroundMetres undoes them, so their patterns are in metres as written.
-#declare GroundMetres = transform { translate -y*-1207 scale 1/12009 }
+#declare GroundMetres = transform { translate -y*-1277 scale 1/12079 }
 // Sand and grass are uneven: bumps of 150 m (dunes, clumps of vegetation) that fade out
 // where a pixel no longer resolves them on ground seen at a grazing angle (as the
 // water's waves), so the plains in front are not one flat colour.
@@ -375,17 +375,17 @@ fog {
 // The altitude's noise, about -0.4..0.4 over bands some 1300 m and 430 m across (in
 // the map's units: the ground's span).
 #declare GroundJitter = function(x, y, z) {
-  f_noise3d(x*9.23769, y*9.23769, z*9.23769)
-  + 0.5*f_noise3d(x*27.9279, y*27.9279, z*27.9279) - 0.75
+  f_noise3d(x*9.29154, y*9.29154, z*9.29154)
+  + 0.5*f_noise3d(x*28.0907, y*28.0907, z*28.0907) - 0.75
 }
 #declare GroundBand = function(f, n) {
-  0.2*(min(1, max(0, (f + 0.0000666167*n - 0.0747473)/(0.0748306 - 0.0747473))) + min(1, max(0, (f + 0.0000579565*n - 0.0748439)/(0.075177 - 0.0748439)))
-       + min(1, max(0, (f + 0.0832709*n - 0.275377)/(0.400283 - 0.275377))) + min(1, max(0, (f + 0.0999251*n - 0.483554)/(0.53768 - 0.483554))))
+  0.2*(min(1, max(0, (f + 0.0000662306*n - 0.0801093)/(0.0801921 - 0.0801093))) + min(1, max(0, (f + 0.0000576207*n - 0.0802053)/(0.0805365 - 0.0802053)))
+       + min(1, max(0, (f + 0.0827883*n - 0.279576)/(0.403759 - 0.279576))) + min(1, max(0, (f + 0.099346*n - 0.486547)/(0.540359 - 0.486547))))
 }
 // grass on gentle slopes, scree at the foot of the rock, rock on steep slopes (by
 // GroundSteepness: degrees, with a noise, in the ground's map units)
 #declare Vegetation = texture {
-  function { GroundSteepness(x*12009, z*12009) }
+  function { GroundSteepness(x*12079, z*12079) }
   texture_map {
     [23/90 Grass]
     [34/90 Scree]
@@ -394,7 +394,7 @@ fog {
 }
 // above the snow line snow lies where the slope holds it, rock shows on the cliffs
 #declare SnowCover = texture {
-  function { GroundSteepness(x*12009, z*12009) }
+  function { GroundSteepness(x*12079, z*12079) }
   texture_map {
     [38/90 Snow]
     [50/90 Rock]
@@ -411,40 +411,40 @@ fog {
     [0.6 Rock]
     [0.8 SnowCover]
   }
-  scale 12009
-  translate y*-1207
+  scale 12079
+  translate y*-1277
 }
 // Where the terrain rises above the cloud base: the slices in front of it, layered
 // over each ground texture (a texture map cannot be layered over), the ground's
 // scale and translation undone for them.
 #declare WetSandUnderClouds = texture { WetSand }
-  texture { CloudSeen3 translate -y*-1207 scale 1/12009 }
-  texture { CloudSeen2 translate -y*-1207 scale 1/12009 }
-  texture { CloudSeen1 translate -y*-1207 scale 1/12009 }
+  texture { CloudSeen3 translate -y*-1277 scale 1/12079 }
+  texture { CloudSeen2 translate -y*-1277 scale 1/12079 }
+  texture { CloudSeen1 translate -y*-1277 scale 1/12079 }
 #declare SandUnderClouds = texture { Sand }
-  texture { CloudSeen3 translate -y*-1207 scale 1/12009 }
-  texture { CloudSeen2 translate -y*-1207 scale 1/12009 }
-  texture { CloudSeen1 translate -y*-1207 scale 1/12009 }
+  texture { CloudSeen3 translate -y*-1277 scale 1/12079 }
+  texture { CloudSeen2 translate -y*-1277 scale 1/12079 }
+  texture { CloudSeen1 translate -y*-1277 scale 1/12079 }
 #declare GrassUnderClouds = texture { Grass }
-  texture { CloudSeen3 translate -y*-1207 scale 1/12009 }
-  texture { CloudSeen2 translate -y*-1207 scale 1/12009 }
-  texture { CloudSeen1 translate -y*-1207 scale 1/12009 }
+  texture { CloudSeen3 translate -y*-1277 scale 1/12079 }
+  texture { CloudSeen2 translate -y*-1277 scale 1/12079 }
+  texture { CloudSeen1 translate -y*-1277 scale 1/12079 }
 #declare ScreeUnderClouds = texture { Scree }
-  texture { CloudSeen3 translate -y*-1207 scale 1/12009 }
-  texture { CloudSeen2 translate -y*-1207 scale 1/12009 }
-  texture { CloudSeen1 translate -y*-1207 scale 1/12009 }
+  texture { CloudSeen3 translate -y*-1277 scale 1/12079 }
+  texture { CloudSeen2 translate -y*-1277 scale 1/12079 }
+  texture { CloudSeen1 translate -y*-1277 scale 1/12079 }
 #declare RockUnderClouds = texture { Rock }
-  texture { CloudSeen3 translate -y*-1207 scale 1/12009 }
-  texture { CloudSeen2 translate -y*-1207 scale 1/12009 }
-  texture { CloudSeen1 translate -y*-1207 scale 1/12009 }
+  texture { CloudSeen3 translate -y*-1277 scale 1/12079 }
+  texture { CloudSeen2 translate -y*-1277 scale 1/12079 }
+  texture { CloudSeen1 translate -y*-1277 scale 1/12079 }
 #declare SnowUnderClouds = texture { Snow }
-  texture { CloudSeen3 translate -y*-1207 scale 1/12009 }
-  texture { CloudSeen2 translate -y*-1207 scale 1/12009 }
-  texture { CloudSeen1 translate -y*-1207 scale 1/12009 }
+  texture { CloudSeen3 translate -y*-1277 scale 1/12079 }
+  texture { CloudSeen2 translate -y*-1277 scale 1/12079 }
+  texture { CloudSeen1 translate -y*-1277 scale 1/12079 }
 // grass on gentle slopes, scree at the foot of the rock, rock on steep slopes (by
 // GroundSteepness: degrees, with a noise, in the ground's map units)
 #declare VegetationUnderClouds = texture {
-  function { GroundSteepness(x*12009, z*12009) }
+  function { GroundSteepness(x*12079, z*12079) }
   texture_map {
     [23/90 GrassUnderClouds]
     [34/90 ScreeUnderClouds]
@@ -453,7 +453,7 @@ fog {
 }
 // above the snow line snow lies where the slope holds it, rock shows on the cliffs
 #declare SnowCoverUnderClouds = texture {
-  function { GroundSteepness(x*12009, z*12009) }
+  function { GroundSteepness(x*12079, z*12079) }
   texture_map {
     [38/90 SnowUnderClouds]
     [50/90 RockUnderClouds]
@@ -470,29 +470,32 @@ fog {
     [0.6 RockUnderClouds]
     [0.8 SnowCoverUnderClouds]
   }
-  scale 12009
-  translate y*-1207
+  scale 12079
+  translate y*-1277
 }
 
 // The terrain's stand-in for the sun's shadows: the same height
 // function sampled on a grid (a height field traces several times faster than
 // the isosurface), lowered a little so that it never rises through the terrain
 // it stands for and shades it by mistake. The grid follows the picture (it is
-// built at every parse: 600 x 400 at most, cells of
+// built at every parse: 520 x 346 at most, cells of
 // about a pixel across the view (coarser showed steps in shadows at 160 x 120), so a small picture parses fast.
 // It is one height field per terrain slice, cut at the grid row nearest the slice's
 // edge (neighbours share that row), so that each slice knows the highest ground in
 // its part: the slice's box stops just above it (TerrainTop), and a ray that passes
 // above the mountains leaves the box sooner and is searched over less of its way.
-#declare StandInColumns = min(600, max(120, int(image_width*3)));
-#declare StandInRows = min(400, max(30, int(StandInColumns*400/600)));
+#declare StandInColumns = min(520, max(120, int(image_width*3)));
+#declare StandInRows = min(346, max(30, int(StandInColumns*346/520)));
 #declare StandInRowStep = 140000/(StandInRows - 1);
 #declare StandInColumnStep = 220000/(StandInColumns - 1);
 #macro StandInRow(Z) min(StandInRows - 1, int((Z)/StandInRowStep + 0.5)) #end
+// The water's mirror (below) is half of a grid of its own, as fine as the stand-in's was.
+#declare MirrorColumns = min(600, max(120, int(image_width*3)));
+#declare MirrorRows = min(400, max(30, int(MirrorColumns*400/600)));
 // How far the stand-in lies under the terrain at a distance: the lowland's drop short of
 // the mountains, growing with their weight (the terrain's ramp) to the whole relief's.
 #declare StandInDrop = function(Z) {
-  37 + (205 - 37)
+  48.2 + (275 - 48.2)
   * pow(min(1, max(0, (Z - 2500)/15000)), 2)*(3 - 2*min(1, max(0, (Z - 2500)/15000)))
 }
 // No shadow ray from the ground in view (|x| <= 0.75 z + 500 m) reaches the ground
@@ -505,12 +508,12 @@ fog {
     function StandInColumns, Last - First + 1 {
       select((-110000 + x*220000) + 0.75*StandInRowStep*(Last - y*(Last - First)) + StandInKeep, 0,
       (Height(-110000 + x*220000, StandInRowStep*(Last - y*(Last - First)))
-       - StandInDrop(StandInRowStep*(Last - y*(Last - First))) - -1206)
-      / 12007)
+       - StandInDrop(StandInRowStep*(Last - y*(Last - First))) - -1276)
+      / 12077)
     }
     no_image
-    scale <220000, 12007, StandInRowStep*(Last - First)>
-    translate <-110000, -1206, StandInRowStep*First>
+    scale <220000, 12077, StandInRowStep*(Last - First)>
+    translate <-110000, -1276, StandInRowStep*First>
     // Seen by no camera ray and no reflection (the water mirrors WaterMirror), only by the
     // sun's shadow rays: plain and opaque. A shadow ray evaluates the texture where it meets
     // the stand-in (is it transparent?), and the ground's texture cost two functions, four
@@ -525,19 +528,59 @@ fog {
 // its steepest slope above the highest sample.
 #declare StandInReach = sqrt(pow(StandInColumnStep/2, 2) + pow(StandInRowStep/2 + 100, 2));
 #declare StandIn1 = StandInPart(0, StandInRow(5000))
-#declare TerrainTop1 = min(1414.12, max_extent(StandIn1).y*1000 + 205 + 0.928021*StandInReach + 1);
+#declare TerrainTop1 = min(1414.12, max_extent(StandIn1).y*1000 + 275 + 0.928021*StandInReach + 1);
 #declare StandIn2 = StandInPart(StandInRow(5000), StandInRow(10000))
-#declare TerrainTop2 = min(5802.99, max_extent(StandIn2).y*1000 + 205 + 2.54775*StandInReach + 1);
+#declare TerrainTop2 = min(5802.99, max_extent(StandIn2).y*1000 + 275 + 2.54775*StandInReach + 1);
 #declare StandIn3 = StandInPart(StandInRow(10000), StandInRow(17500))
-#declare TerrainTop3 = min(10801, max_extent(StandIn3).y*1000 + 205 + 3.25931*StandInReach + 1);
+#declare TerrainTop3 = min(10801, max_extent(StandIn3).y*1000 + 275 + 3.25931*StandInReach + 1);
 #declare StandIn4 = StandInPart(StandInRow(17500), StandInRow(30100))
-#declare TerrainTop4 = min(10801, max_extent(StandIn4).y*1000 + 205 + 2.93124*StandInReach + 1);
+#declare TerrainTop4 = min(10801, max_extent(StandIn4).y*1000 + 275 + 2.93124*StandInReach + 1);
 #declare StandIn5 = StandInPart(StandInRow(30100), StandInRow(45000))
-#declare TerrainTop5 = min(10801, max_extent(StandIn5).y*1000 + 205 + 3.19256*StandInReach + 1);
+#declare TerrainTop5 = min(10801, max_extent(StandIn5).y*1000 + 275 + 3.19256*StandInReach + 1);
 #declare StandIn6 = StandInPart(StandInRow(45000), StandInRow(70000))
-#declare TerrainTop6 = min(10801, max_extent(StandIn6).y*1000 + 205 + 3.19256*StandInReach + 1);
+#declare TerrainTop6 = min(10801, max_extent(StandIn6).y*1000 + 275 + 3.19256*StandInReach + 1);
 #declare StandIn7 = StandInPart(StandInRow(70000), StandInRows - 1)
-#declare TerrainTop7 = min(10801, max_extent(StandIn7).y*1000 + 205 + 3.19256*StandInReach + 1);
+#declare TerrainTop7 = min(10801, max_extent(StandIn7).y*1000 + 275 + 3.19256*StandInReach + 1);
+// Finer stand-ins nested in the grid by distance, casting the sun's shadows only: the grid's
+// cells span hundreds of metres, so near ridges and bumps cast polygons with straight edges,
+// and the drop that covers its error between samples hides the mountains' gullies. Each band
+// samples the view to its far edge (and beyond it on the sun's side) with cells of its own
+// (coarser in a small picture, as the grid's), lowered by 5 m and the grid's drop
+// times (its cell over the grid's) squared, so it lies above the grid there and casts the
+// shadows; the grid still bounds the slices, and casts those of the ground beyond the bands.
+#declare StandInFineness = StandInColumns/520;
+#declare StandInBand1Columns = max(2, int(10800*StandInFineness/50) + 1);
+#declare StandInBand1Rows = max(2, int(6000*StandInFineness/50) + 1);
+#declare StandInBand1Share = min(1, 0.0139133/(StandInFineness*StandInFineness));
+#declare StandInBand1 = height_field {
+  function StandInBand1Columns, StandInBand1Rows {
+    select((-5100 + x*10800) + 0.75*(0 + 6000*(1 - y)) + 600, 0,
+    (Height(-5100 + x*10800, 0 + 6000*(1 - y))
+     - 5 - StandInBand1Share*(StandInDrop(0 + 6000*(1 - y)) - 5) - -1276)
+    / 12077)
+  }
+  no_image
+  scale <10800, 12077, 6000>
+  translate <-5100, -1276, 0>
+  pigment { rgb 0 }
+  scale 0.001
+}
+#declare StandInBand2Columns = max(2, int(40000*StandInFineness/150) + 1);
+#declare StandInBand2Rows = max(2, int(18000*StandInFineness/150) + 1);
+#declare StandInBand2Share = min(1, 0.125219/(StandInFineness*StandInFineness));
+#declare StandInBand2 = height_field {
+  function StandInBand2Columns, StandInBand2Rows {
+    select((-18800 + x*40000) + 0.75*(6000 + 18000*(1 - y)) + 800, 0,
+    (Height(-18800 + x*40000, 6000 + 18000*(1 - y))
+     - 5 - StandInBand2Share*(StandInDrop(6000 + 18000*(1 - y)) - 5) - -1276)
+    / 12077)
+  }
+  no_image
+  scale <40000, 12077, 18000>
+  translate <-18800, -1276, 6000>
+  pigment { rgb 0 }
+  scale 0.001
+}
 
 // The terrain the camera sees, in slices from near to far: one function, but
 // each slice has its own tight box and max_gradient (the mountains, and so the
@@ -693,16 +736,16 @@ isosurface {
 // stand-in where ridges cast their shadows, so it shaded nothing the stand-in did not, and
 // cost up to half a low-sun picture's CPU.)
 // What the water mirrors: the same height function on a grid half as fine each way, not
-// lowered (the shadows' stand-in lies 205 m under the ground: mirrored, the
+// lowered (the shadows' stand-in lies 275 m under the ground: mirrored, the
 // shore and the land just behind it sank under the water, and the lake showed the far hills
 // as a dark band at its edge); neither seen by the camera nor casting shadows.
 #declare WaterMirror = height_field {
-  function int(StandInColumns/2), int(StandInRows/2) {
-    (Height(-110000 + x*220000, 140000*(1 - y)) - -1206)/12007
+  function int(MirrorColumns/2), int(MirrorRows/2) {
+    (Height(-110000 + x*220000, 140000*(1 - y)) - -1276)/12077
   }
   smooth
-  scale <220000, 12007, 140000>
-  translate <-110000, -1206, 0>
+  scale <220000, 12077, 140000>
+  translate <-110000, -1276, 0>
   texture { Ground }
   scale 0.001
   no_image
@@ -716,6 +759,8 @@ light_group {
   object { StandIn5 no_reflection }
   object { StandIn6 no_reflection }
   object { StandIn7 no_reflection }
+  object { StandInBand1 no_reflection }
+  object { StandInBand2 no_reflection }
   object { WaterMirror }
   Sun(false)
   SkyLights()

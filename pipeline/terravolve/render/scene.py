@@ -129,14 +129,37 @@ SLICE_EDGES: tuple[float, ...] = (0.0, 5000.0, 10000.0, 17500.0, 30100.0, 45000.
 #: lowland's (2 % of LOWLAND_RELIEF, one smooth octave), so a lowland hill shades the ground
 #: behind it (lowered by the whole relief's drop, hundreds of metres, it shaded almost
 #: nothing of the lowland under a sun of 10-20 degrees).
-STAND_IN_GRID = (600, 400)
+STAND_IN_GRID = (520, 346)
+#: The grid the water's mirror is half of (the stand-in's grid until the finer bands below).
+MIRROR_GRID = (600, 400)
 #: The ground any picture without extra genes sees: |x| <= VIEW_SPREAD x z + VIEW_REACH (metres),
 #: wider than any picture's (the paper's 62 degrees see |x| <= 0.6 z ahead, 0.64 z at the
 #: corners of a tall picture; the landscape's 45 degrees less). The slope map measures it.
 VIEW_SPREAD = 0.75
 VIEW_REACH = 500.0
 STAND_IN_DROP_METRES = 5.0
-STAND_IN_DROP_RELIEF = 0.02
+STAND_IN_DROP_RELIEF = 0.027
+#: The grid's cell across (metres) in a picture 200 pixels wide or more (the template's grid
+#: follows the picture below that).
+STAND_IN_CELL = 2.0 * TERRAIN_HALF_WIDTH / (STAND_IN_GRID[0] - 1)
+#: Finer stand-ins nested in the grid by distance, for the sun's shadows only: (near, far,
+#: cell), metres north of the camera and across a cell in a picture 200 pixels wide or more
+#: (coarser in smaller ones, as the grid). A grid cell spans about 370 m, 70 pixels of a
+#: 320 x 240 picture at 2.5 km: near ridges and lowland bumps cast shadows with straight,
+#: polygonal edges, and lowered by the grid's drop (which grows with the cell, below) the
+#: gullies of the mountains in the middle distance cast none. Each band covers the view
+#: (VIEW_SPREAD, VIEW_REACH) as far as its far edge, and STAND_IN_BAND_SUN times its far
+#: edge's distance beyond it on the sun's side (where the shadows of the ground in view
+#: come from); the grid under it stays as it was (it bounds the terrain's slices), lower.
+STAND_IN_BANDS: tuple[tuple[float, float, float], ...] = ((0.0, 6000.0, 50.0), (6000.0, 24000.0, 150.0))
+STAND_IN_BAND_SUN = 0.1
+#: A band lies STAND_IN_BAND_METRES under the terrain plus the grid's drop beyond those
+#: metres times (its cell over the grid's) squared: the height field's error between its
+#: samples (where the ground is hollow, its flat triangles above it) shrinks with the
+#: square of the cell (its cell in the picture: in one under 200 pixels wide, coarser, as the
+#: grid's, the share grows with it, at most the grid's drop; at 80 x 60 a band lowered by the
+#: share of its nominal cell shaded 3 % of an experiment1 lake under a 60-degree sun).
+STAND_IN_BAND_METRES = 5.0
 SLICE_OVERLAP = 100.0        # metres each slice reaches into its neighbours
 WATER_FLOOR_DEPTH = 2.0      # metres below the water where the terrain's boxes end
 #: How far a wave may tilt the water, as a share of the angle the camera's ray meets it at
@@ -491,6 +514,37 @@ def stand_in_crop(to_sun: Sequence[float], extra_genes: bool = False) -> str:
     spread = VIEW_SPREAD * north
     west_free, east_free = east + spread > 1e-6, spread - east > 1e-6
     return "both" if west_free and east_free else "west" if west_free else "east" if east_free else ""
+
+
+def stand_in_bands(crop: str, extra_genes: bool = False) -> list[dict[str, str]]:
+    """The fine stand-ins (STAND_IN_BANDS), formatted for the template: each one's west edge,
+    width, near edge, depth, cell, its crop (stand_in_crop's) and the sign of the crop's test
+    ("", "-" or "-abs", as the grid's), and its drop's metres and share of the grid's drop beyond STAND_IN_DROP_METRES.
+
+    ``crop`` is stand_in_crop's answer: a band reaches beyond the view only on the sun's side
+    (for a sun behind, "", on both). None with extra genes (their camera moves over the field).
+    """
+    if extra_genes:
+        return []
+    bands = []
+    for near, far, cell in STAND_IN_BANDS:
+        half = VIEW_SPREAD * far + VIEW_REACH + 2.0 * cell
+        reach = STAND_IN_BAND_SUN * far
+        west = -half - (reach if crop in ("east", "") else 0.0)
+        east = half + (reach if crop in ("west", "") else 0.0)
+        bands.append({
+            "west": format_number(west),
+            "width": format_number(east - west),
+            "near": format_number(near),
+            "depth": format_number(far - near),
+            "cell": format_number(cell),
+            "crop": crop,
+            "sign": {"west": "", "east": "-", "both": "-abs", "": ""}[crop],
+            "keep": format_number(VIEW_REACH + 2.0 * cell),
+            "metres": format_number(STAND_IN_BAND_METRES),
+            "share": format_number((cell / STAND_IN_CELL) ** 2),
+        })
+    return bands
 
 
 def sun_direction(elevation: float, heading: float) -> tuple[float, float, float]:
@@ -1066,6 +1120,8 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
         "terrain_slices": genome_slices(genome, slopes, quality),
         "stand_in_columns": str(STAND_IN_GRID[0]),
         "stand_in_rows": str(STAND_IN_GRID[1]),
+        "mirror_columns": str(MIRROR_GRID[0]),
+        "mirror_rows": str(MIRROR_GRID[1]),
         "stand_in_west": f(-TERRAIN_HALF_WIDTH),
         "stand_in_width": f(2.0 * TERRAIN_HALF_WIDTH),
         "stand_in_depth": f(TERRAIN_DEPTH),
@@ -1073,7 +1129,9 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
         "stand_in_span": f(terrain_top - terrain_bottom + stand_in_drop),
         "stand_in_drop": f(stand_in_drop),
         "stand_in_lowland_drop": f(stand_in_lowland_drop),
+        "stand_in_drop_metres": f(STAND_IN_DROP_METRES),
         "stand_in_crop": stand_in_crop(to_sun, bool(genome.extra_genes)),
+        "stand_in_bands": stand_in_bands(stand_in_crop(to_sun, bool(genome.extra_genes)), bool(genome.extra_genes)),
         "view_spread": f(VIEW_SPREAD),
         "view_reach": f(VIEW_REACH),
         "slice_overlap": f(SLICE_OVERLAP),
