@@ -537,8 +537,9 @@ fog {
 // and the drop that covers its error between samples hides the mountains' gullies. Each band
 // samples the view to its far edge (and beyond it on the sun's side) with cells of its own
 // (coarser in a small picture, as the grid's), lowered by 5 m and the grid's drop
-// times (its cell over the grid's) squared, so it lies above the grid there and casts the
-// shadows; the grid still bounds the slices, and casts those of the ground beyond the bands.
+// times (its cell over the grid's) squared (the height field's error between its samples
+// shrinks so), so it lies above the grid there and casts the shadows; the grid still bounds
+// the slices, and casts those of the ground beyond the bands.
 #declare StandInFineness = StandInColumns/520;
 #declare StandInBand1Columns = max(2, int(10800*StandInFineness/50) + 1);
 #declare StandInBand1Rows = max(2, int(6000*StandInFineness/50) + 1);

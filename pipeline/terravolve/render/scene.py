@@ -122,9 +122,11 @@ ACCURACY_PIXEL_SHARE = 0.5
 #: box top and accuracy are its own (the far ground's steepest slopes, highest peaks
 #: and coarsest pixels are not the nearer ground's).
 SLICE_EDGES: tuple[float, ...] = (0.0, 5000.0, 10000.0, 17500.0, 30100.0, 45000.0, 70000.0, TERRAIN_DEPTH)
-#: The height field standing in for the terrain in shadows and reflections:
-#: grid cells of about 370 m, lowered by a few metres plus 2 % of the relief
-#: (more than the grid's error in the rounded valleys of the ridged noise). The relief
+#: The height field standing in for the terrain in shadows (and bounding its slices' boxes):
+#: grid cells of about 420 m, lowered by a few metres plus 2.7 % of the relief (more than the
+#: grid's error in the rounded valleys of the ridged noise: 2 % for the 370 m cells of a 600 x
+#: 400 grid, scaled by the square of the cell; the finer bands below pay for the coarser grid,
+#: the scene's parse no dearer than with the 600 x 400 grid alone). The relief
 #: grows with the mountains' weight, and so does the drop: short of the mountains it is the
 #: lowland's (2 % of LOWLAND_RELIEF, one smooth octave), so a lowland hill shades the ground
 #: behind it (lowered by the whole relief's drop, hundreds of metres, it shaded almost
@@ -144,7 +146,7 @@ STAND_IN_DROP_RELIEF = 0.027
 STAND_IN_CELL = 2.0 * TERRAIN_HALF_WIDTH / (STAND_IN_GRID[0] - 1)
 #: Finer stand-ins nested in the grid by distance, for the sun's shadows only: (near, far,
 #: cell), metres north of the camera and across a cell in a picture 200 pixels wide or more
-#: (coarser in smaller ones, as the grid). A grid cell spans about 370 m, 70 pixels of a
+#: (coarser in smaller ones, as the grid). A grid cell spans about 400 m, 80 pixels of a
 #: 320 x 240 picture at 2.5 km: near ridges and lowland bumps cast shadows with straight,
 #: polygonal edges, and lowered by the grid's drop (which grows with the cell, below) the
 #: gullies of the mountains in the middle distance cast none. Each band covers the view
@@ -407,7 +409,7 @@ RIDGE_LACUNARITY = 2.1
 #: 4096 units (98,000 km at the ridges' scale), far beyond 255 seeds.
 SEED_STEP = (173000.0, 131000.0)
 OCTAVES_RANGE = (1, 10)      # terrain_octaves is rounded and kept within these
-#: The fine octaves are those whose features a stand-in grid cell (about 370 m) cannot
+#: The fine octaves are those whose features a stand-in grid cell (about 400 m) cannot
 #: follow: the stand-in drops by their share of the relief beyond the paper's terrain.
 FINE_OCTAVE = 3
 #: camera_height: the camera stays this far above the highest ground near it (the
