@@ -66,7 +66,7 @@ def main() -> None:
         scene.terrain_gradient = lambda *a, **k: 3.0 * real(*a, **k) + 1.0
         text = scene.scene_text(genome)
         (folder / f"{stem}.pov").write_text(text, encoding="utf-8")
-        lines = [n for n, line in enumerate(text.splitlines(), 1) if line.lstrip().startswith("function { y - Height")]
+        lines = [n for n, line in enumerate(text.splitlines(), 1) if line.lstrip().startswith("function { y - (")]
         preset = scene.PRESETS["final" if args.final else "draft"]
         options = ["-A"] if preset.antialias is None else [f"+A{preset.antialias}", f"+R{preset.aa_depth}", "+AM2", "-J"]
         log = subprocess.run(["povray", "-D", "+WT1", f"+W{width}", f"+H{height}", *options,

@@ -88,7 +88,7 @@ def test_the_landscape_profile_frames_its_own_view(experiment1: Profile) -> None
         assert float(str(values["mountain_ramp"])) == framing.mountain_ramp
         assert float(str(values["camera_angle"])) == framing.camera_angle
         text = scene_text(genome, "draft")
-        assert f"angle {values['camera_angle']}" in text and f"(z - {values['mountain_start']})" in text
+        assert f"angle {values['camera_angle']}" in text and f"select(z - {values['mountain_start']}, 0, " in text
     # the landscape's slices are bounded for its own ramp: its near slice holds mountains the paper's has not
     near = [scene.terrain_slices(10000.0, 0.5, framing=f)[1]["top"] for f in (scene.PAPER_FRAMING, own)]
     assert float(near[1]) > float(near[0])
@@ -322,7 +322,7 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
     for genome in genomes:
         steepness = scene.camera_steepness(*sizes[genome.id], scene.camera_view(genome.values))
         text = layout.scene_file(genome.id).read_text(encoding="utf-8").splitlines()
-        lines = [n for n, line in enumerate(text, 1) if line.lstrip().startswith("function { y - Height")]
+        lines = [n for n, line in enumerate(text, 1) if line.lstrip().startswith("function { y - (")]
         found = {int(line): float(slope) for line, slope in GRADIENT_REPORT.findall(
             layout.log_file(genome.id).read_text(encoding="utf-8"))}
         assert set(found) <= set(lines)
@@ -364,12 +364,16 @@ def test_the_extra_terrain_genes_reach_the_ridged_multifractal() -> None:
                          ridge_sharpness=0, terrain_seed=10)
     values = scene_values(genome, "draft")
     assert values["octaves"] == "8" and values["ridge_h"] == "0.5"
-    assert values["profile_linear"] == "2" and values["profile_square"] == "-1"
     shape = scene.terrain_shape(genome.values)
-    assert values["ridge_maximum"] == format_number(scene.ridge_bound(shape.gain, 0.5, 8))
+    assert (shape.sharpness, shape.maximum) == (0.0, scene.ridge_bound(shape.gain, 0.5, 8))
+    # the profile 2r - r^2 of r over the maximum, folded: r (2/maximum - r/maximum^2)
+    terms = scene.terrain_terms(genome.values)
+    maximum = float(format_number(shape.maximum))
+    assert float(terms["profile_linear"]) == pytest.approx(2 / maximum, rel=1e-11)
+    assert float(terms["profile_square"]) == pytest.approx(-1 / maximum ** 2, rel=1e-11)
     assert shape.detail > 2 and shape.fine > 2  # steeper, finer: wider bounds, a lower stand-in
     text = scene_text(genome)
-    assert f"f_ridged_mf(({values['field_x']} + {values['warp_shift']}*sin({values['field_z']}*" in text
+    assert f"f_ridged_mf({terms['ridge_x']} + {terms['warp']}*sin({terms['warp_x']}), 0, " in text
     assert "0.5, 2.1, 8, 1.0, " in text
 
 
@@ -377,11 +381,14 @@ def test_the_camera_heading_turns_the_field_and_the_sun() -> None:
     explorer = load_profile("explorer")
     north = make_genome(explorer, "g0000-01", camera_heading=0, sun_heading=64)
     east = make_genome(explorer, "g0000-02", camera_heading=64, sun_heading=64)  # both 90.35 degrees
-    assert scene_values(north, "draft")["field_x"] == "(1*x + 0*z + 22192200)"  # seed 128 x 173 km east
-    values = scene_values(east, "draft")
+    # the lowland's noise at a 12 km scale (2/24 km): seed 128 shifts the field 128 x 173 km east
+    assert scene.terrain_terms(north.values)["lowland_x"] == "x*0.0000833333 + 1849.34926026"
+    assert scene.terrain_terms(north.values)["lowland_z"] == "z*0.0000833333 + 1400.45777315"
     # looking east, the scene's z (ahead) is the field's east, its x (right) the field's south
-    assert values["field_x"] == "(- 0.00615995*x + 0.999981*z + 22192200)"
-    assert values["field_z"] == "(- 0.999981*x - 0.00615995*z + 16805500)"
+    terms = scene.terrain_terms(east.values)
+    assert terms["lowland_x"] == "-x*0.000000513328961335 + z*0.0000833317166673 + 1849.34926026"
+    assert terms["lowland_z"] == "-x*0.0000833317166673 - z*0.000000513328961335 + 1400.45777315"
+    values = scene_values(east, "draft")
     # the sun the camera faces: straight ahead (+z in the scene)
     direction = values["sun_direction"]
     assert isinstance(direction, str)

@@ -112,7 +112,7 @@ def test_slope_bound_holds_the_steepest_slope(tmp_path: Path, monkeypatch: pytes
     found = {}
     for genome in genomes:
         text = inflated.scene_file(genome.id).read_text(encoding="utf-8").splitlines()
-        lines = [n for n, line in enumerate(text, 1) if line.lstrip().startswith("function { y - Height")]
+        lines = [n for n, line in enumerate(text, 1) if line.lstrip().startswith("function { y - (")]
         reports = {int(line): float(slope) for line, slope in GRADIENT_REPORT.findall(
             inflated.log_file(genome.id).read_text(encoding="utf-8"))}
         found[genome.id] = [reports.get(line, 0.0) for line in lines]

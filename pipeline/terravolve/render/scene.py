@@ -409,8 +409,8 @@ STRATA_TILT = (14.0, 0.0, -24.0)
 
 
 
-def format_number(value: float) -> str:
-    """A float as POV-Ray reads it: positional, 6 significant digits, no exponent."""
+def format_number(value: float, digits: int = 6) -> str:
+    """A float as POV-Ray reads it: positional, 6 (or ``digits``) significant digits, no exponent."""
     if not math.isfinite(value):
         raise GenomeError(f"cannot put {value!r} into a scene")
     # the binary value's exact decimal, rounded half to even at its 6th digit: what numpy's
@@ -419,9 +419,9 @@ def format_number(value: float) -> str:
     exact = Decimal(value)
     if not exact:
         return "0"
-    rounded = exact.quantize(Decimal(1).scaleb(exact.adjusted() - 5), rounding=ROUND_HALF_EVEN)
+    rounded = exact.quantize(Decimal(1).scaleb(exact.adjusted() - digits + 1), rounding=ROUND_HALF_EVEN)
     if rounded.adjusted() > exact.adjusted():  # 999999.5 rounds to 1000000: 6 digits of that
-        rounded = exact.quantize(Decimal(1).scaleb(exact.adjusted() - 4), rounding=ROUND_HALF_EVEN)
+        rounded = exact.quantize(Decimal(1).scaleb(exact.adjusted() - digits + 2), rounding=ROUND_HALF_EVEN)
     text = f"{rounded:f}"
     if "." in text:
         text = text.rstrip("0").rstrip(".")
@@ -814,26 +814,118 @@ def terrain_slices(terrain_height: float, spikes: float, *, water_level: float =
             "ray_steepness": "" if slopes is None else format_number(ray_steepness(camera_altitude, bottom, top, near)),
             "slope_gradient": "" if slopes is None else f"{format_number(slopes[k])}*{slope_margin_text(aa_depth)}",
             "accuracy_reach": format_number(WORLD_SCALE * near * pixel_share) if pixel_share > 0 and near > 0 else "",
+            "kind": slice_kind(near, far, framing),
         })
     return slices
 
 
-def field_coordinate(shift: float, heading: float | None, axis: str) -> str:
-    """The noise field's coordinate along ``axis`` at the scene's (x, z), as POV-Ray text.
+def slice_kind(near: float, far: float, framing: Framing = PAPER_FRAMING) -> str:
+    """Which part of the height a terrain slice between ``near`` and ``far`` (metres) evaluates:
+    the lowland alone ("lowland": short of the mountains), the mountains at full weight ("full":
+    beyond their ramp), on their ramp ("ramp"), or either by where each point lies ("select")."""
+    start = float(format_number(framing.mountain_start))
+    full = start + float(format_number(framing.mountain_ramp))
+    if far <= start:
+        return "lowland"
+    if near >= full:
+        return "full"
+    return "ramp" if near >= start else "select"
 
-    The field is shifted by ``shift`` metres; with a camera heading h (degrees, clockwise)
-    the scene's x and z turn by h first: the camera looks along the scene's z, which is
-    compass heading h in the field. Without the camera_heading gene: ``(x + shift)``.
-    """
+
+#: Digits of the terrain's folded constants (terrain_terms): the products of the scene's own
+#: 6-digit numbers, written closely enough that the folded terrain is the same function.
+TERRAIN_DIGITS = 12
+
+
+def _field_axes(heading: float | None) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The noise field's (east, north) per metre of the scene's x, and per metre of its z: turned by
+    the camera's heading (degrees, clockwise: the camera looks along the scene's z, which is that
+    compass heading in the field), its cosine and sine at 6 digits."""
     if heading is None:
-        return f"({axis} + {format_number(shift)})"
+        return (1.0, 0.0), (0.0, 1.0)
     c, s = math.cos(math.radians(heading)), math.sin(math.radians(heading))
-    # east = x cos h + z sin h, north = -x sin h + z cos h
-    a, b = (c, s) if axis == "x" else (-s, c)
+    return ((float(format_number(c)), float(format_number(s))),
+            (float(format_number(-s)), float(format_number(c))))
 
-    terms = " ".join(f"{'-' if value < 0 else '+'} {format_number(abs(value))}{what}"
-                     for value, what in ((a, "*x"), (b, "*z"), (shift, "")))
-    return f"({terms.removeprefix('+ ')})"
+
+def terrain_terms(values: Mapping[str, float], *, kilometres: bool = False,
+                  framing: Framing = PAPER_FRAMING) -> dict[str, str]:
+    """The terrain's height (the template's terrain_height) with its constants folded, for the template.
+
+    The height in metres at the scene's (x, z) in metres, or (``kilometres``) in kilometres at
+    the point (x, -z) of the isosurfaces' mirrored, kilometre space (see the template): each
+    noise's coordinates a linear form ``x*a + z*b + c`` of the frame's own x and z (the field's
+    shift, turn and frequency folded in), the mountains' constants folded into the functions
+    ``mountains`` (of the ridge value and the ranges' noise) and ``ramp`` (times the share of
+    the ramp). The same values as the unfolded height up to rounding: fewer operations for
+    POV-Ray's function machine, which runs the height at every step of every ray's search.
+    """
+    f = format_number
+
+    def number(value: float) -> float:
+        return float(f(value))
+
+    def precise(value: float) -> str:
+        return format_number(value, TERRAIN_DIGITS)
+
+    shape = terrain_shape(values)
+    height = number(max(values["terrain_height"], 1.0))
+    spikes = values["terrain_spikes"]
+    seed = values.get("terrain_seed", 0.0)
+    shift = (number(FIELD_SHIFT_BY_SPIKES * _clamp(spikes, 0.0, 1.0) + SEED_STEP[0] * seed),
+             number(FIELD_SHIFT_BY_HEIGHT * height + SEED_STEP[1] * seed))
+    axes = _field_axes(camera_view(values, framing).heading)
+    unit_x, unit_z = (1000.0, -1000.0) if kilometres else (1.0, 1.0)
+    out = WORLD_SCALE if kilometres else 1.0
+
+    def form(x: float, z: float, constant: float) -> str:
+        """x*a + z*b + c in the frame's own x and z (no term of 0, no factor of 1)."""
+        text = ""
+        for value, what in ((x, "x"), (z, "z"), (constant, "")):
+            if value == 0.0 and what:
+                continue
+            number_text = precise(abs(value))
+            term = what if what and number_text == "1" else f"{what}*{number_text}" if what else number_text
+            text += (" - " if value < 0 else " + ") + term if text else ("-" if value < 0 else "") + term
+        return text
+
+    def linear(axis: int, frequency: float, offset: float = 0.0) -> str:
+        """The field's coordinate ``axis`` (0 east, 1 north) times ``frequency``, plus ``offset``."""
+        a, b = axes[axis]
+        return form(a * unit_x * frequency, b * unit_z * frequency, shift[axis] * frequency + offset)
+
+    lowland_frequency, range_frequency = number(2.0 / TERRAIN_SCALE), number(0.6 / TERRAIN_SCALE)
+    ridge_frequency, warp_frequency = number(1.0 / TERRAIN_SCALE), number(2.0 * math.pi / WARP_LENGTH)
+    warp = number(WARP_SHIFT)
+    maximum, ranges = number(shape.maximum), number(RANGES_MAXIMUM)
+    linear_part, square_part = number(2.0 - shape.sharpness), number(shape.sharpness - 1.0)
+    start, length = number(framing.mountain_start), number(framing.mountain_ramp)
+    floor = number(RANGE_FLOOR)
+    return {
+        "lowland_base": precise(LOWLAND_BASE * out),
+        "lowland_relief": precise(LOWLAND_RELIEF * out),
+        "lowland_x": linear(0, lowland_frequency),
+        "lowland_z": linear(1, lowland_frequency),
+        "ranges_x": linear(0, range_frequency, 17.3),
+        "ranges_z": linear(1, range_frequency, 4.1),
+        "ridge_x": linear(0, ridge_frequency),
+        "ridge_z": linear(1, ridge_frequency),
+        "warp_x": linear(1, warp_frequency, 1.3),   # the east coordinate's warp: a sine of the north
+        "warp_z": linear(0, warp_frequency, 0.4),
+        "warp": precise(warp * ridge_frequency),
+        # ridge value r, ranges' noise n: height x ranges (a floor, then growing with n up to its
+        # maximum) x profile (r over its maximum, blended towards its square by the sharpness)
+        "profile_linear": precise(linear_part / maximum),
+        "profile_square": precise(square_part / maximum ** 2),
+        "ranges_floor": precise(height * out * floor),
+        "ranges_rise": precise(height * out * (1.0 - floor) / ranges),
+        "ranges_maximum": f(ranges),
+        # the scene's z less where the mountains begin, and less where they stand full; the
+        # ramp's share, (z - start)/length
+        "start": form(0.0, unit_z, -start),
+        "full": form(0.0, unit_z, -(start + length)),
+        "ramp": form(0.0, unit_z / length, -start / length),
+    }
 
 
 def cloud_layers(altitude: float, thickness: float, density: float,
@@ -947,7 +1039,6 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
     glow = tuple(0.85 * c for c in _mix((1.0, 0.95, 0.80), (1.0, 0.62, 0.30), low_sun))
 
     height = max(v["terrain_height"], 1.0)
-    spikes = v["terrain_spikes"]
     shape = terrain_shape(v)
     water = v["water_level"]
     waves = max(v["water_waves"], 0.0)
@@ -999,9 +1090,6 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
     clouds = thickness >= 1.0 and density > 0.0
     cloud_edge = 0.72 - 0.5 * mix
     layers = cloud_layers(altitude, thickness, density, sun, ambient_light, low_sun, to_sun)
-    seed = v.get("terrain_seed", 0.0)
-    shift_x = FIELD_SHIFT_BY_SPIKES * _clamp(spikes, 0.0, 1.0) + SEED_STEP[0] * seed
-    shift_z = FIELD_SHIFT_BY_HEIGHT * height + SEED_STEP[1] * seed
     f = format_number
     fv = format_vector
     return {
@@ -1042,28 +1130,15 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
         "air_altitude": f(AIR_ALTITUDE * WORLD_SCALE),
         "air_colour": fv(air),
         "air_filter": f(AIR_FILTER),
-        "field_x": field_coordinate(shift_x, camera.heading, "x"),
-        "field_z": field_coordinate(shift_z, camera.heading, "z"),
-        "lowland_frequency": f(2.0 / TERRAIN_SCALE),
-        "range_frequency": f(0.6 / TERRAIN_SCALE),
-        "ridge_frequency": f(1.0 / TERRAIN_SCALE),
-        "warp_shift": f(WARP_SHIFT),
-        "warp_frequency": f(2.0 * math.pi / WARP_LENGTH),
         "ridge_h": f(shape.h),
         "ridge_lacunarity": f(RIDGE_LACUNARITY),
         "octaves": str(shape.octaves),
         "ridge_gain": f(shape.gain),
-        "ridge_maximum": f(shape.maximum),
-        "ranges_maximum": f(RANGES_MAXIMUM),
-        "profile_linear": f(2.0 - shape.sharpness),
-        "profile_square": f(shape.sharpness - 1.0),
-        "lowland_base": f(LOWLAND_BASE),
-        "lowland_relief": f(LOWLAND_RELIEF),
-        "mountain_height": f(height),
         "mountain_start": f(framing.mountain_start),
         "mountain_ramp": f(framing.mountain_ramp),
-        "range_floor": f(RANGE_FLOOR),
         "terrain_slices": genome_slices(genome, slopes, quality),
+        "height_terms": terrain_terms(v, framing=framing),
+        "terrain_terms": terrain_terms(v, kilometres=True, framing=framing),
         "stand_in_columns": str(STAND_IN_GRID[0]),
         "stand_in_rows": str(STAND_IN_GRID[1]),
         "stand_in_west": f(-TERRAIN_HALF_WIDTH),
