@@ -40,7 +40,7 @@ def test_show_of_a_landscape_genome_gives_the_colours_its_hsl_genes_decode_to(ru
     genome = random_genomes(load_profile("landscape"), 0, 1, seed=6)[0]
     result = runner.invoke(cli, ["show", str(write_genome(genome, tmp_path))])
     assert result.exit_code == 0, result.output
-    assert "\ngrass_hue " in result.output and "28 .. 115 deg" in result.output
+    assert "\ngrass_hue " in result.output and "28 .. 110 deg" in result.output
     expected = "  ".join("{} #{:02x}{:02x}{:02x}".format(m, *(round(c) for c in genome.colour(m)))
                          for m in ("sand", "rock", "grass"))
     assert f"\ncolours  {expected}\n" in result.output

@@ -370,7 +370,7 @@ fog {
   + 0.5*f_noise3d(x*23.0907, y*23.0907, z*23.0907) - 0.75
 }
 #declare GroundBand = function(f, n) {
-  0.2*(min(1, max(0, (f + 0.0000805721*n - 0.101198)/(0.101299 - 0.101198))) + min(1, max(0, (f + 0.0000846007*n - 0.101339)/(0.101742 - 0.101339)))
+  0.2*(min(1, max(0, (f + 0.0000805721*n - 0.101198)/(0.101339 - 0.101198))) + min(1, max(0, (f + 0.0000846007*n - 0.101339)/(0.101742 - 0.101339)))
        + min(1, max(0, (f + 0.0805721*n - 0.298822)/(0.41968 - 0.298822))) + min(1, max(0, (f + 0.0966865*n - 0.530466)/(0.58586 - 0.530466))))
 }
 // grass on gentle slopes, scree at the foot of the rock, rock on steep slopes (by
@@ -401,6 +401,55 @@ fog {
     [0.4 Vegetation]
     [0.6 Rock]
     [0.8 SnowCover]
+  }
+  scale 9929
+  translate y*-1167
+}
+// What the water mirrors (WaterMirror, below): each ground texture under a veil of the
+// air's colour. Water is no perfect mirror: its ripples, too fine for a pixel, spread each
+// reflected ray over a little of the sky, so the mirrored land is paler and its skyline
+// softer than the land itself (mirrored as it was, a dark far ridge lay in the lake as a
+// hard black silhouette). One more layer where a reflected ray meets the land: no more rays.
+#declare WetSandMirrored = texture { WetSand }
+  texture { pigment { rgbt <0.576415, 0.55495, 0.641899, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare SandMirrored = texture { Sand }
+  texture { pigment { rgbt <0.576415, 0.55495, 0.641899, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare GrassMirrored = texture { Grass }
+  texture { pigment { rgbt <0.576415, 0.55495, 0.641899, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare ScreeMirrored = texture { Scree }
+  texture { pigment { rgbt <0.576415, 0.55495, 0.641899, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare RockMirrored = texture { Rock }
+  texture { pigment { rgbt <0.576415, 0.55495, 0.641899, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare SnowMirrored = texture { Snow }
+  texture { pigment { rgbt <0.576415, 0.55495, 0.641899, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+// grass on gentle slopes, scree at the foot of the rock, rock on steep slopes (by
+// GroundSteepness: degrees, with a noise, in the ground's map units)
+#declare VegetationMirrored = texture {
+  function { GroundSteepness(x*9929, z*9929) }
+  texture_map {
+    [23/90 GrassMirrored]
+    [34/90 ScreeMirrored]
+    [43/90 RockMirrored]
+  }
+}
+// above the snow line snow lies where the slope holds it, rock shows on the cliffs
+#declare SnowCoverMirrored = texture {
+  function { GroundSteepness(x*9929, z*9929) }
+  texture_map {
+    [38/90 SnowMirrored]
+    [50/90 RockMirrored]
+  }
+}
+// by altitude (0..1 over the ground's span): wet sand at the water, sand along the
+// shore, then vegetation, then bare rock, then snow
+#declare GroundMirrored = texture {
+  function { GroundBand(y - floor(y), GroundJitter(x, y, z)) }
+  texture_map {
+    [0 WetSandMirrored]
+    [0.2 SandMirrored]
+    [0.4 VegetationMirrored]
+    [0.6 RockMirrored]
+    [0.8 SnowCoverMirrored]
   }
   scale 9929
   translate y*-1167
@@ -694,7 +743,7 @@ isosurface {
   smooth
   scale <220000, 9927, 140000>
   translate <-110000, -1166, 0>
-  texture { Ground }
+  texture { GroundMirrored }
   scale 0.001
   no_image
   no_shadow
@@ -740,9 +789,9 @@ plane {
       [0 pigment {
       function { min(1, max(0, (-162.745 - Height(x, z))/30)) }
       color_map {
-        [0 rgb <0.214978, 0.379798, 0.557801>]
-        [0.15 rgb <0.0593341, 0.17607, 0.275486>]
-        [1 rgb <0.00322549, 0.012902, 0.0193529>]
+        [0 rgb <0.128987, 0.227879, 0.334681>]
+        [0.15 rgb <0.0372264, 0.112145, 0.175047>]
+        [1 rgb <0.006, 0.024, 0.036>]
       }
     }
     normal {
@@ -819,9 +868,9 @@ plane {
       [1 pigment {
       function { min(1, max(0, (-162.745 - Height(x, z))/30)) }
       color_map {
-        [0 rgb <0.214978, 0.379798, 0.557801>]
-        [0.15 rgb <0.0593341, 0.17607, 0.275486>]
-        [1 rgb <0.00322549, 0.012902, 0.0193529>]
+        [0 rgb <0.128987, 0.227879, 0.334681>]
+        [0.15 rgb <0.0372264, 0.112145, 0.175047>]
+        [1 rgb <0.006, 0.024, 0.036>]
       }
     }
     normal {

@@ -290,19 +290,19 @@ fog {
   transform { GroundMetres }
 }
 #declare Sand = texture {
-  pigment { bozo scale 2500 color_map { [0 rgb <0.742503, 0.64212, 0.407697>*0.85] [1 rgb <0.742503, 0.64212, 0.407697>*1.08] } transform { GroundMetres } }
+  pigment { bozo scale 2500 color_map { [0 rgb <0.565475, 0.444591, 0.194551>*0.85] [1 rgb <0.565475, 0.444591, 0.194551>*1.08] } transform { GroundMetres } }
   normal { LowlandRoughness }
   finish { ambient 0.28 diffuse 0.75 }
 }
 // Wet sand: the band the water reaches, darker and a little glossy.
 #declare WetSand = texture {
-  pigment { bozo scale 2500 color_map { [0 rgb <0.742503, 0.64212, 0.407697>*0.55*0.9] [1 rgb <0.742503, 0.64212, 0.407697>*0.55] } transform { GroundMetres } }
+  pigment { bozo scale 2500 color_map { [0 rgb <0.565475, 0.444591, 0.194551>*0.55*0.9] [1 rgb <0.565475, 0.444591, 0.194551>*0.55] } transform { GroundMetres } }
   finish { ambient 0.28 diffuse 0.7 specular 0.2 roughness 0.02 }
 }
 #declare Grass = texture {
   pigment {
     bozo turbulence 0.6 scale 4000
-    color_map { [0 rgb <0.178236, 0.229138, 0.0411689>*0.72] [0.5 rgb <0.178236, 0.229138, 0.0411689>] [1 rgb <0.178236, 0.229138, 0.0411689>*1.12] }
+    color_map { [0 rgb <0.276403, 0.340827, 0.0508103>*0.72] [0.5 rgb <0.276403, 0.340827, 0.0508103>] [1 rgb <0.276403, 0.340827, 0.0508103>*1.12] }
     transform { GroundMetres }
   }
   normal { LowlandRoughness }
@@ -350,7 +350,7 @@ fog {
   normal { LowlandRoughness }
   pigment {
     bozo turbulence 0.4 scale 500
-    color_map { [0 rgb (<0.0928552, 0.0708339, 0.065695>*0.6 + <0.178236, 0.229138, 0.0411689>*0.4)] [1 rgb (<0.0928552, 0.0708339, 0.065695>*0.3 + <0.178236, 0.229138, 0.0411689>*0.65)] }
+    color_map { [0 rgb (<0.0928552, 0.0708339, 0.065695>*0.6 + <0.276403, 0.340827, 0.0508103>*0.4)] [1 rgb (<0.0928552, 0.0708339, 0.065695>*0.3 + <0.276403, 0.340827, 0.0508103>*0.65)] }
     transform { GroundMetres }
   }
   finish { ambient 0.28 diffuse 0.75 }
@@ -379,7 +379,7 @@ fog {
   + 0.5*f_noise3d(x*27.9279, y*27.9279, z*27.9279) - 0.75
 }
 #declare GroundBand = function(f, n) {
-  0.2*(min(1, max(0, (f + 0.0000666167*n - 0.0747473)/(0.0748306 - 0.0747473))) + min(1, max(0, (f + 0.0000579565*n - 0.0748439)/(0.075177 - 0.0748439)))
+  0.2*(min(1, max(0, (f + 0.0000666167*n - 0.0747473)/(0.0748439 - 0.0747473))) + min(1, max(0, (f + 0.0000579565*n - 0.0748439)/(0.075177 - 0.0748439)))
        + min(1, max(0, (f + 0.0832709*n - 0.275377)/(0.400283 - 0.275377))) + min(1, max(0, (f + 0.0999251*n - 0.483554)/(0.53768 - 0.483554))))
 }
 // grass on gentle slopes, scree at the foot of the rock, rock on steep slopes (by
@@ -410,6 +410,55 @@ fog {
     [0.4 Vegetation]
     [0.6 Rock]
     [0.8 SnowCover]
+  }
+  scale 12009
+  translate y*-1207
+}
+// What the water mirrors (WaterMirror, below): each ground texture under a veil of the
+// air's colour. Water is no perfect mirror: its ripples, too fine for a pixel, spread each
+// reflected ray over a little of the sky, so the mirrored land is paler and its skyline
+// softer than the land itself (mirrored as it was, a dark far ridge lay in the lake as a
+// hard black silhouette). One more layer where a reflected ray meets the land: no more rays.
+#declare WetSandMirrored = texture { WetSand }
+  texture { pigment { rgbt <0.606453, 0.560564, 0.620586, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare SandMirrored = texture { Sand }
+  texture { pigment { rgbt <0.606453, 0.560564, 0.620586, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare GrassMirrored = texture { Grass }
+  texture { pigment { rgbt <0.606453, 0.560564, 0.620586, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare ScreeMirrored = texture { Scree }
+  texture { pigment { rgbt <0.606453, 0.560564, 0.620586, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare RockMirrored = texture { Rock }
+  texture { pigment { rgbt <0.606453, 0.560564, 0.620586, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare SnowMirrored = texture { Snow }
+  texture { pigment { rgbt <0.606453, 0.560564, 0.620586, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+// grass on gentle slopes, scree at the foot of the rock, rock on steep slopes (by
+// GroundSteepness: degrees, with a noise, in the ground's map units)
+#declare VegetationMirrored = texture {
+  function { GroundSteepness(x*12009, z*12009) }
+  texture_map {
+    [23/90 GrassMirrored]
+    [34/90 ScreeMirrored]
+    [43/90 RockMirrored]
+  }
+}
+// above the snow line snow lies where the slope holds it, rock shows on the cliffs
+#declare SnowCoverMirrored = texture {
+  function { GroundSteepness(x*12009, z*12009) }
+  texture_map {
+    [38/90 SnowMirrored]
+    [50/90 RockMirrored]
+  }
+}
+// by altitude (0..1 over the ground's span): wet sand at the water, sand along the
+// shore, then vegetation, then bare rock, then snow
+#declare GroundMirrored = texture {
+  function { GroundBand(y - floor(y), GroundJitter(x, y, z)) }
+  texture_map {
+    [0 WetSandMirrored]
+    [0.2 SandMirrored]
+    [0.4 VegetationMirrored]
+    [0.6 RockMirrored]
+    [0.8 SnowCoverMirrored]
   }
   scale 12009
   translate y*-1207
@@ -703,7 +752,7 @@ isosurface {
   smooth
   scale <220000, 12007, 140000>
   translate <-110000, -1206, 0>
-  texture { Ground }
+  texture { GroundMirrored }
   scale 0.001
   no_image
   no_shadow
@@ -749,9 +798,9 @@ plane {
       [0 pigment {
       function { min(1, max(0, (-309.804 - Height(x, z))/30)) }
       color_map {
-        [0 rgb <0.441789, 0.42701, 0.271119>]
-        [0.15 rgb <0.120467, 0.196888, 0.137238>]
-        [1 rgb <0.00295882, 0.0118353, 0.0177529>]
+        [0 rgb <0.201875, 0.177392, 0.077626>]
+        [0.15 rgb <0.0569061, 0.0894264, 0.0516605>]
+        [1 rgb <0.006, 0.024, 0.036>]
       }
     }
     normal {
@@ -828,9 +877,9 @@ plane {
       [1 pigment {
       function { min(1, max(0, (-309.804 - Height(x, z))/30)) }
       color_map {
-        [0 rgb <0.441789, 0.42701, 0.271119>]
-        [0.15 rgb <0.120467, 0.196888, 0.137238>]
-        [1 rgb <0.00295882, 0.0118353, 0.0177529>]
+        [0 rgb <0.201875, 0.177392, 0.077626>]
+        [0.15 rgb <0.0569061, 0.0894264, 0.0516605>]
+        [1 rgb <0.006, 0.024, 0.036>]
       }
     }
     normal {

@@ -153,7 +153,7 @@ def test_landscape_is_the_default_of_init(runner: CliRunner, tmp_path: Path) -> 
 # ---- the schema ------------------------------------------------------------------------
 
 BASE = (SHIPPED / "landscape.toml").read_text()
-GRASS = 'grass = { space = "hsl", hue = [28, 115], saturation = [0.20, 0.50], lightness = [0.18, 0.42] }'
+GRASS = 'grass = { space = "hsl", hue = [28, 110], saturation = [0.25, 0.52], lightness = [0.26, 0.48] }'
 
 
 def test_the_base_profile_holds_the_grass_line() -> None:
@@ -175,16 +175,16 @@ def test_a_channel_may_be_static_or_given_gene_by_gene(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("edit, message", [
-    (lambda t: t.replace('space = "hsl", hue = [28, 115]', 'space = "hsv", hue = [28, 115]'),
+    (lambda t: t.replace('space = "hsl", hue = [28, 110]', 'space = "hsv", hue = [28, 110]'),
      "space 'hsv' is not one of rgb, hsl"),
-    (lambda t: t.replace("saturation = [0.20, 0.50], lightness = [0.18, 0.42] }", "saturation = [0.20, 0.50] }"),
+    (lambda t: t.replace("saturation = [0.25, 0.52], lightness = [0.26, 0.48] }", "saturation = [0.25, 0.52] }"),
      "missing lightness"),
-    (lambda t: t.replace("hue = [28, 115]", "hue = [28, 115], value = 1"), "unknown value"),
-    (lambda t: t.replace("hue = [28, 115]", "hue = [28, 100, 125]"), "needs [min, max] or one value"),
-    (lambda t: t.replace("saturation = [0.20, 0.50], lightness = [0.18, 0.42]",
-                         "saturation = [0.20, 1.5], lightness = [0.18, 0.42]"), "outside 0..1"),
-    (lambda t: t.replace("hue = [28, 115]", "hue = [-200, 300]"), "spans more than 360 degrees"),
-    (lambda t: t.replace("hue = [28, 115]", "hue = [125, 28]"), ">= max"),
+    (lambda t: t.replace("hue = [28, 110]", "hue = [28, 110], value = 1"), "unknown value"),
+    (lambda t: t.replace("hue = [28, 110]", "hue = [28, 100, 125]"), "needs [min, max] or one value"),
+    (lambda t: t.replace("saturation = [0.25, 0.52], lightness = [0.26, 0.48]",
+                         "saturation = [0.25, 1.5], lightness = [0.26, 0.48]"), "outside 0..1"),
+    (lambda t: t.replace("hue = [28, 110]", "hue = [-200, 300]"), "spans more than 360 degrees"),
+    (lambda t: t.replace("hue = [28, 110]", "hue = [125, 28]"), ">= max"),
     (lambda t: t.replace(GRASS, GRASS + "\ngrass_r = { min = 0, max = 255 }"), "mixes rgb and hsl"),
     (lambda t: t.replace(GRASS, "grass_hue = { min = 0, max = 90 }"), "missing gene(s): grass_saturation, grass_lightness"),
     (lambda t: t.replace(GRASS, 'grass = { space = "hsl", hue = ["a", 125], saturation = 0.2, lightness = 0.3 }'),
@@ -231,7 +231,7 @@ def test_a_genome_with_hsl_colours_and_extra_genes_is_version_3(tmp_path: Path) 
                                                          "format version 3, and this file is version 2"),
     (lambda t: t.replace('name="grass_hue"', 'name="grass_r"'), "colour grass mixes RGB and HSL genes"),
     (lambda t: t.replace('name="grass_hue"', 'name="grass_tint"'), "unknown gene 'grass_tint'"),
-    (lambda t: t.replace('min="0.2" max="0.5"', 'min="0.15" max="1.55"'), "outside 0..1"),
+    (lambda t: t.replace('min="0.25" max="0.52"', 'min="0.15" max="1.55"'), "outside 0..1"),
 ])
 def test_bad_version_3_genome_is_refused(tmp_path: Path, landscape: Profile, edit: Callable[[str], str],
                                          message: str) -> None:

@@ -159,8 +159,18 @@ WATER_SPECULAR = 0.18        # the sun's glint on calm water (less on rippled wa
 #: The shore's first metres of water (SHORE_DEPTH + 4 cm per metre of waves) mirror
 #: SHORE_REFLECTION of what deeper water does: a soft waterline.
 SHORE_DEPTH = 2.5
+#: What the water mirrors of the land lies under a veil of the air's colour, this share of
+#: it: the sky that ripples too fine for a pixel spread each reflected ray over (the
+#: template's GroundMirrored); the sky's own reflection is as it was.
+MIRROR_VEIL = 0.4
+#: The deep water's own colour (its body's scattered light) keeps at least this share of a
+#: rough water's however calm it is: calm water was a black mirror.
+WATER_BODY_FLOOR = 0.6
 SHORE_REFLECTION = 0.75
-SHORE_WATER = 0.7            # the bottom's colour under the first centimetres of water, over the sand's
+#: The bottom's colour under the first centimetres of water, over the sand's: darker than the
+#: wet sand beside it (WET_SAND), so the shore darkens from the beach into the water (at 0.7,
+#: brighter than the wet sand, the waterline was a pale line of its own).
+SHORE_WATER = 0.42
 #: The ground's bands: snow lies above LOWLAND top + SNOW_LINE_BASE + SNOW_LINE_SHARE x relief
 #: (so low relief stays bare and high relief is white above a few kilometres), fully
 #: white SNOW_BLEND_SHARE x relief + 150 m higher. Each band's edge wanders up and down
@@ -170,9 +180,11 @@ SNOW_LINE_SHARE = 0.25
 SNOW_BLEND_SHARE = 0.05
 BAND_JITTER = {"wet": 0.8}
 #: The shore (metres above the water): wet sand as high as the waves run up (WET_RUN_UP +
-#: WET_RUN_UP_PER_WAVE x water_waves), a beach BEACH + BEACH_PER_WAVE x water_waves high
-#: above it, blending into the vegetation over BEACH_BLEND; its edge wanders by
-#: BEACH_JITTER of its height. Dry sand lies further inland only where the vegetation's
+#: WET_RUN_UP_PER_WAVE x water_waves), then a beach BEACH + BEACH_PER_WAVE x water_waves high
+#: above it whose damp sand dries over its whole height (the wet sand's colour turning the
+#: dry sand's: a hard step from wet to dry a metre up, seen edge-on across a lake, was a
+#: bright dashed line along the shore), blending into the vegetation over BEACH_BLEND; its
+#: edge wanders by BEACH_JITTER of its height. Dry sand lies further inland only where the vegetation's
 #: colour is a desert's (desert_share): up to DESERT_SAND higher, over DESERT_BLEND more.
 WET_RUN_UP = 0.3
 WET_RUN_UP_PER_WAVE = 0.012
@@ -966,7 +978,7 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
     run_up = WET_RUN_UP + WET_RUN_UP_PER_WAVE * waves
     beach = BEACH + BEACH_PER_WAVE * waves
     wet_top = ground_stop(water + run_up)
-    sand_bottom = max(wet_top, ground_stop(water + run_up + 1.0))
+    sand_bottom = max(wet_top, ground_stop(water + run_up + beach))
     sand_top = max(sand_bottom, ground_stop(water + run_up + beach + DESERT_SAND * desert))
     vegetation_bottom = max(sand_top, ground_stop(water + run_up + beach + BEACH_BLEND
                                                   + (DESERT_SAND + DESERT_BLEND) * desert))
@@ -987,7 +999,7 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
     # the pigment carries what the diffuse did: the deep water looks as before, the
     # shallows show the bottom (the sand's colour, darkened and tinted by the water)
     diffuse = max(0.6, water_diffuse)
-    deep = tuple(c * water_diffuse / diffuse for c in (0.01, 0.04, 0.06))
+    deep = tuple(c * max(WATER_BODY_FLOOR, water_diffuse / diffuse) for c in (0.01, 0.04, 0.06))
     sand = _colour(v, "sand")
     shore = tuple(c * SHORE_WATER * t for c, t in zip(sand, (0.85, 0.95, 0.95), strict=True))
     shallow = _mix(tuple(c * t for c, t in zip(shore, (0.45, 0.75, 0.8), strict=True)), deep, 0.4)
@@ -1116,6 +1128,8 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
         "shallow_water_colour": fv(shallow),
         "shore_water_colour": fv(shore),
         "shallow_depth": f(SHALLOW_DEPTH),
+        "mirror_veil_colour": fv(air),
+        "mirror_veil_transmit": f(1.0 - MIRROR_VEIL),
         "wave_tilt_share": f(WAVE_TILT_SHARE),
         "water_octaves": [{"strength": f(min(WAVE_TILT_MAX, strength)), "length": f(length),
                            "across": f(0.5 * length)} for length, strength in octaves],
