@@ -290,7 +290,7 @@ fog {
   pigment { bozo scale 2500 color_map { [0 rgb <0.361307, 0.571125, 0.838799>*0.55*0.9] [1 rgb <0.361307, 0.571125, 0.838799>*0.55] } transform { GroundMetres } }
   finish { ambient 0.07 diffuse 0.7 specular 0.2 roughness 0.02 }
 }
-#declare Grass = texture {
+#declare GrassFar = texture {
   pigment {
     bozo turbulence 0.6 scale 4000
     color_map { [0 rgb <0.215861, 0.376262, 0.590619>*0.72] [0.5 rgb <0.215861, 0.376262, 0.590619>] [1 rgb <0.215861, 0.376262, 0.590619>*1.12] }
@@ -298,6 +298,39 @@ fog {
   }
   normal { LowlandRoughness }
   finish { ambient 0.07 diffuse 0.7 }
+}
+// Close to the camera, where a pixel resolves patches of 25 m (a large picture's
+// near ground: a 1920 x 1080 picture's first 10 km, none of a 160 x 120 draft's), the grass has
+// detail of that size too, tufts and bushes in its colour and its relief (it was a smeared
+// blur there: the finest detail was the 150 m bumps); it fades into the plain grass with
+// distance, and beyond that only the plain grass is computed.
+#declare GrassNear = texture {
+  pigment {
+    average pigment_map {
+      [3 bozo turbulence 0.6 scale 4000
+         color_map { [0 rgb <0.215861, 0.376262, 0.590619>*0.72] [0.5 rgb <0.215861, 0.376262, 0.590619>] [1 rgb <0.215861, 0.376262, 0.590619>*1.12] }]
+      [1 bozo turbulence 0.8 octaves 4 scale 25
+         color_map { [0 rgb <0.215861, 0.376262, 0.590619>*0.6] [0.5 rgb <0.215861, 0.376262, 0.590619>] [1 rgb <0.215861, 0.376262, 0.590619>*1.3] }]
+    }
+    transform { GroundMetres }
+  }
+  // the 150 m bumps at the same strength (an average halves each; they fade out only far
+  // beyond this texture's reach), with the fine ones
+  normal {
+    average normal_map {
+      [1 bumps 0.7 scale 150]
+      [1 spherical normal_map { [0 bumps 0] [0.4 bumps 0.5 scale 25/(1.6*Resolved(25))] } scale 1.6*Resolved(25)]
+    }
+    transform { GroundMetres }
+  }
+  finish { ambient 0.07 diffuse 0.7 }
+}
+// (in the ground's map units, as GrassNear's and GrassFar's patterns are before GroundMetres:
+// the distance from the camera's ground point, as the fading patterns measure it)
+#declare Grass = texture {
+  function { min(1, sqrt(pow(x*9929 - 0, 2) + pow(y*9929 + -1167, 2)
+                         + pow(z*9929 - 0, 2))/Resolved(25)) }
+  texture_map { [0.6 GrassNear] [1 GrassFar] }
 }
 // Rock is rough: bumps of 300, 80 and 25 m, each fading out with distance where
 // a pixel no longer resolves it (as the water's waves), so a larger picture shows
@@ -414,7 +447,7 @@ fog {
   texture { pigment { rgbt <0.576415, 0.55495, 0.641899, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
 #declare SandMirrored = texture { Sand }
   texture { pigment { rgbt <0.576415, 0.55495, 0.641899, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
-#declare GrassMirrored = texture { Grass }
+#declare GrassMirrored = texture { GrassFar }
   texture { pigment { rgbt <0.576415, 0.55495, 0.641899, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
 #declare ScreeMirrored = texture { Scree }
   texture { pigment { rgbt <0.576415, 0.55495, 0.641899, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
@@ -465,7 +498,7 @@ fog {
   texture { CloudSeen3 translate -y*-1167 scale 1/9929 }
   texture { CloudSeen2 translate -y*-1167 scale 1/9929 }
   texture { CloudSeen1 translate -y*-1167 scale 1/9929 }
-#declare GrassUnderClouds = texture { Grass }
+#declare GrassUnderClouds = texture { GrassFar }
   texture { CloudSeen3 translate -y*-1167 scale 1/9929 }
   texture { CloudSeen2 translate -y*-1167 scale 1/9929 }
   texture { CloudSeen1 translate -y*-1167 scale 1/9929 }

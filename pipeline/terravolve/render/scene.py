@@ -416,6 +416,8 @@ DESERT_HUES = (32.0, 52.0)
 RED_HUES = (8.0, 20.0)
 #: Wet sand's colour over the sand's.
 WET_SAND = 0.55
+#: Metres: the grass's finest detail (tufts, bushes), where a pixel resolves it near the camera.
+GRASS_DETAIL = 25.0
 #: The rock's strata: rotated so (degrees about x and z) they dip across the slopes.
 STRATA_TILT = (14.0, 0.0, -24.0)
 
@@ -1095,6 +1097,7 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
         "rock_colour": fv(_colour(v, "rock")),
         "snow_colour": fv((0.80, 0.83, 0.88)),
         "wet_sand_darkening": f(WET_SAND),
+        "grass_detail": f(GRASS_DETAIL),
         "strata_tilt": fv(STRATA_TILT),
         "slope_step": f(SLOPE_STEP),
         "slope_jitter": f(SLOPE_JITTER),
