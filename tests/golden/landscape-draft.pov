@@ -292,7 +292,7 @@ fog {
   pigment { bozo scale 2500 color_map { [0 rgb <0.361307, 0.571125, 0.838799>*0.55*0.9] [1 rgb <0.361307, 0.571125, 0.838799>*0.55] } transform { GroundMetres } }
   finish { ambient 0.07 diffuse 0.7 specular 0.2 roughness 0.02 }
 }
-#declare Grass = texture {
+#declare GrassFar = texture {
   pigment {
     bozo turbulence 0.6 scale 4000
     color_map { [0 rgb <0.215861, 0.376262, 0.590619>*0.72] [0.5 rgb <0.215861, 0.376262, 0.590619>] [1 rgb <0.215861, 0.376262, 0.590619>*1.12] }
@@ -300,6 +300,39 @@ fog {
   }
   normal { LowlandRoughness }
   finish { ambient 0.07 diffuse 0.7 }
+}
+// Close to the camera, where a pixel resolves patches of 25 m (a large picture's
+// near ground: a 1920 x 1080 picture's first 10 km, none of a 160 x 120 draft's), the grass has
+// detail of that size too, tufts and bushes in its colour and its relief (it was a smeared
+// blur there: the finest detail was the 150 m bumps); it fades into the plain grass with
+// distance, and beyond that only the plain grass is computed.
+#declare GrassNear = texture {
+  pigment {
+    average pigment_map {
+      [3 bozo turbulence 0.6 scale 4000
+         color_map { [0 rgb <0.215861, 0.376262, 0.590619>*0.72] [0.5 rgb <0.215861, 0.376262, 0.590619>] [1 rgb <0.215861, 0.376262, 0.590619>*1.12] }]
+      [1 bozo turbulence 0.8 octaves 4 scale 25
+         color_map { [0 rgb <0.215861, 0.376262, 0.590619>*0.6] [0.5 rgb <0.215861, 0.376262, 0.590619>] [1 rgb <0.215861, 0.376262, 0.590619>*1.3] }]
+    }
+    transform { GroundMetres }
+  }
+  // the 150 m bumps at the same strength (an average halves each; they fade out only far
+  // beyond this texture's reach), with the fine ones
+  normal {
+    average normal_map {
+      [1 bumps 0.7 scale 150]
+      [1 spherical normal_map { [0 bumps 0] [0.4 bumps 0.5 scale 25/(1.6*Resolved(25))] } scale 1.6*Resolved(25)]
+    }
+    transform { GroundMetres }
+  }
+  finish { ambient 0.07 diffuse 0.7 }
+}
+// (in the ground's map units, as GrassNear's and GrassFar's patterns are before GroundMetres:
+// the distance from the camera's ground point, as the fading patterns measure it)
+#declare Grass = texture {
+  function { min(1, sqrt(pow(x*9985 - 0, 2) + pow(y*9985 + -1223, 2)
+                         + pow(z*9985 - 0, 2))/Resolved(25)) }
+  texture_map { [0.6 GrassNear] [1 GrassFar] }
 }
 // Rock is rough: bumps of 300, 80 and 25 m, each fading out with distance where
 // a pixel no longer resolves it (as the water's waves), so a larger picture shows
@@ -372,7 +405,7 @@ fog {
   + 0.5*f_noise3d(x*23.2209, y*23.2209, z*23.2209) - 0.75
 }
 #declare GroundBand = function(f, n) {
-  0.2*(min(1, max(0, (f + 0.0000801202*n - 0.106239)/(0.106339 - 0.106239))) + min(1, max(0, (f + 0.0000841262*n - 0.106379)/(0.10678 - 0.106379)))
+  0.2*(min(1, max(0, (f + 0.0000801202*n - 0.106239)/(0.106379 - 0.106239))) + min(1, max(0, (f + 0.0000841262*n - 0.106379)/(0.10678 - 0.106379)))
        + min(1, max(0, (f + 0.0801202*n - 0.302754)/(0.422934 - 0.302754))) + min(1, max(0, (f + 0.0961442*n - 0.5331)/(0.588182 - 0.5331))))
 }
 // grass on gentle slopes, scree at the foot of the rock, rock on steep slopes (by
@@ -407,6 +440,55 @@ fog {
   scale 9985
   translate y*-1223
 }
+// What the water mirrors (WaterMirror, below): each ground texture under a veil of the
+// air's colour. Water is no perfect mirror: its ripples, too fine for a pixel, spread each
+// reflected ray over a little of the sky, so the mirrored land is paler and its skyline
+// softer than the land itself (mirrored as it was, a dark far ridge lay in the lake as a
+// hard black silhouette). One more layer where a reflected ray meets the land: no more rays.
+#declare WetSandMirrored = texture { WetSand }
+  texture { pigment { rgbt <0.576415, 0.55495, 0.641899, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare SandMirrored = texture { Sand }
+  texture { pigment { rgbt <0.576415, 0.55495, 0.641899, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare GrassMirrored = texture { GrassFar }
+  texture { pigment { rgbt <0.576415, 0.55495, 0.641899, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare ScreeMirrored = texture { Scree }
+  texture { pigment { rgbt <0.576415, 0.55495, 0.641899, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare RockMirrored = texture { Rock }
+  texture { pigment { rgbt <0.576415, 0.55495, 0.641899, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare SnowMirrored = texture { Snow }
+  texture { pigment { rgbt <0.576415, 0.55495, 0.641899, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+// grass on gentle slopes, scree at the foot of the rock, rock on steep slopes (by
+// GroundSteepness: degrees, with a noise, in the ground's map units)
+#declare VegetationMirrored = texture {
+  function { GroundSteepness(x*9985, z*9985) }
+  texture_map {
+    [23/90 GrassMirrored]
+    [34/90 ScreeMirrored]
+    [43/90 RockMirrored]
+  }
+}
+// above the snow line snow lies where the slope holds it, rock shows on the cliffs
+#declare SnowCoverMirrored = texture {
+  function { GroundSteepness(x*9985, z*9985) }
+  texture_map {
+    [38/90 SnowMirrored]
+    [50/90 RockMirrored]
+  }
+}
+// by altitude (0..1 over the ground's span): wet sand at the water, sand along the
+// shore, then vegetation, then bare rock, then snow
+#declare GroundMirrored = texture {
+  function { GroundBand(y - floor(y), GroundJitter(x, y, z)) }
+  texture_map {
+    [0 WetSandMirrored]
+    [0.2 SandMirrored]
+    [0.4 VegetationMirrored]
+    [0.6 RockMirrored]
+    [0.8 SnowCoverMirrored]
+  }
+  scale 9985
+  translate y*-1223
+}
 // Where the terrain rises above the cloud base: the slices in front of it, layered
 // over each ground texture (a texture map cannot be layered over), the ground's
 // scale and translation undone for them.
@@ -418,7 +500,7 @@ fog {
   texture { CloudSeen3 translate -y*-1223 scale 1/9985 }
   texture { CloudSeen2 translate -y*-1223 scale 1/9985 }
   texture { CloudSeen1 translate -y*-1223 scale 1/9985 }
-#declare GrassUnderClouds = texture { Grass }
+#declare GrassUnderClouds = texture { GrassFar }
   texture { CloudSeen3 translate -y*-1223 scale 1/9985 }
   texture { CloudSeen2 translate -y*-1223 scale 1/9985 }
   texture { CloudSeen1 translate -y*-1223 scale 1/9985 }
@@ -763,7 +845,7 @@ isosurface {
   smooth
   scale <220000, 9983, 140000>
   translate <-110000, -1222, 0>
-  texture { Ground }
+  texture { GroundMirrored }
   scale 0.001
   no_image
   no_shadow
@@ -811,9 +893,9 @@ plane {
       [0 pigment {
       function { min(1, max(0, (-162.745 - Height(x, z))/30)) }
       color_map {
-        [0 rgb <0.214978, 0.379798, 0.557801>]
-        [0.15 rgb <0.0593341, 0.17607, 0.275486>]
-        [1 rgb <0.00322549, 0.012902, 0.0193529>]
+        [0 rgb <0.128987, 0.227879, 0.334681>]
+        [0.15 rgb <0.0372264, 0.112145, 0.175047>]
+        [1 rgb <0.006, 0.024, 0.036>]
       }
     }
     normal {
@@ -890,9 +972,9 @@ plane {
       [1 pigment {
       function { min(1, max(0, (-162.745 - Height(x, z))/30)) }
       color_map {
-        [0 rgb <0.214978, 0.379798, 0.557801>]
-        [0.15 rgb <0.0593341, 0.17607, 0.275486>]
-        [1 rgb <0.00322549, 0.012902, 0.0193529>]
+        [0 rgb <0.128987, 0.227879, 0.334681>]
+        [0.15 rgb <0.0372264, 0.112145, 0.175047>]
+        [1 rgb <0.006, 0.024, 0.036>]
       }
     }
     normal {

@@ -292,23 +292,56 @@ fog {
   transform { GroundMetres }
 }
 #declare Sand = texture {
-  pigment { bozo scale 2500 color_map { [0 rgb <0.742503, 0.64212, 0.407697>*0.85] [1 rgb <0.742503, 0.64212, 0.407697>*1.08] } transform { GroundMetres } }
+  pigment { bozo scale 2500 color_map { [0 rgb <0.565475, 0.444591, 0.194551>*0.85] [1 rgb <0.565475, 0.444591, 0.194551>*1.08] } transform { GroundMetres } }
   normal { LowlandRoughness }
   finish { ambient 0.28 diffuse 0.75 }
 }
 // Wet sand: the band the water reaches, darker and a little glossy.
 #declare WetSand = texture {
-  pigment { bozo scale 2500 color_map { [0 rgb <0.742503, 0.64212, 0.407697>*0.55*0.9] [1 rgb <0.742503, 0.64212, 0.407697>*0.55] } transform { GroundMetres } }
+  pigment { bozo scale 2500 color_map { [0 rgb <0.565475, 0.444591, 0.194551>*0.55*0.9] [1 rgb <0.565475, 0.444591, 0.194551>*0.55] } transform { GroundMetres } }
   finish { ambient 0.28 diffuse 0.7 specular 0.2 roughness 0.02 }
 }
-#declare Grass = texture {
+#declare GrassFar = texture {
   pigment {
     bozo turbulence 0.6 scale 4000
-    color_map { [0 rgb <0.178236, 0.229138, 0.0411689>*0.72] [0.5 rgb <0.178236, 0.229138, 0.0411689>] [1 rgb <0.178236, 0.229138, 0.0411689>*1.12] }
+    color_map { [0 rgb <0.276403, 0.340827, 0.0508103>*0.72] [0.5 rgb <0.276403, 0.340827, 0.0508103>] [1 rgb <0.276403, 0.340827, 0.0508103>*1.12] }
     transform { GroundMetres }
   }
   normal { LowlandRoughness }
   finish { ambient 0.28 diffuse 0.7 }
+}
+// Close to the camera, where a pixel resolves patches of 25 m (a large picture's
+// near ground: a 1920 x 1080 picture's first 10 km, none of a 160 x 120 draft's), the grass has
+// detail of that size too, tufts and bushes in its colour and its relief (it was a smeared
+// blur there: the finest detail was the 150 m bumps); it fades into the plain grass with
+// distance, and beyond that only the plain grass is computed.
+#declare GrassNear = texture {
+  pigment {
+    average pigment_map {
+      [3 bozo turbulence 0.6 scale 4000
+         color_map { [0 rgb <0.276403, 0.340827, 0.0508103>*0.72] [0.5 rgb <0.276403, 0.340827, 0.0508103>] [1 rgb <0.276403, 0.340827, 0.0508103>*1.12] }]
+      [1 bozo turbulence 0.8 octaves 4 scale 25
+         color_map { [0 rgb <0.276403, 0.340827, 0.0508103>*0.6] [0.5 rgb <0.276403, 0.340827, 0.0508103>] [1 rgb <0.276403, 0.340827, 0.0508103>*1.3] }]
+    }
+    transform { GroundMetres }
+  }
+  // the 150 m bumps at the same strength (an average halves each; they fade out only far
+  // beyond this texture's reach), with the fine ones
+  normal {
+    average normal_map {
+      [1 bumps 0.7 scale 150]
+      [1 spherical normal_map { [0 bumps 0] [0.4 bumps 0.5 scale 25/(1.6*Resolved(25))] } scale 1.6*Resolved(25)]
+    }
+    transform { GroundMetres }
+  }
+  finish { ambient 0.28 diffuse 0.7 }
+}
+// (in the ground's map units, as GrassNear's and GrassFar's patterns are before GroundMetres:
+// the distance from the camera's ground point, as the fading patterns measure it)
+#declare Grass = texture {
+  function { min(1, sqrt(pow(x*12079 - 0, 2) + pow(y*12079 + -1277, 2)
+                         + pow(z*12079 - 0, 2))/Resolved(25)) }
+  texture_map { [0.6 GrassNear] [1 GrassFar] }
 }
 // Rock is rough: bumps of 300, 80 and 25 m, each fading out with distance where
 // a pixel no longer resolves it (as the water's waves), so a larger picture shows
@@ -352,7 +385,7 @@ fog {
   normal { LowlandRoughness }
   pigment {
     bozo turbulence 0.4 scale 500
-    color_map { [0 rgb (<0.0928552, 0.0708339, 0.065695>*0.6 + <0.178236, 0.229138, 0.0411689>*0.4)] [1 rgb (<0.0928552, 0.0708339, 0.065695>*0.3 + <0.178236, 0.229138, 0.0411689>*0.65)] }
+    color_map { [0 rgb (<0.0928552, 0.0708339, 0.065695>*0.6 + <0.276403, 0.340827, 0.0508103>*0.4)] [1 rgb (<0.0928552, 0.0708339, 0.065695>*0.3 + <0.276403, 0.340827, 0.0508103>*0.65)] }
     transform { GroundMetres }
   }
   finish { ambient 0.28 diffuse 0.75 }
@@ -381,7 +414,7 @@ fog {
   + 0.5*f_noise3d(x*28.0907, y*28.0907, z*28.0907) - 0.75
 }
 #declare GroundBand = function(f, n) {
-  0.2*(min(1, max(0, (f + 0.0000662306*n - 0.0801093)/(0.0801921 - 0.0801093))) + min(1, max(0, (f + 0.0000576207*n - 0.0802053)/(0.0805365 - 0.0802053)))
+  0.2*(min(1, max(0, (f + 0.0000662306*n - 0.0801093)/(0.0802053 - 0.0801093))) + min(1, max(0, (f + 0.0000576207*n - 0.0802053)/(0.0805365 - 0.0802053)))
        + min(1, max(0, (f + 0.0827883*n - 0.279576)/(0.403759 - 0.279576))) + min(1, max(0, (f + 0.099346*n - 0.486547)/(0.540359 - 0.486547))))
 }
 // grass on gentle slopes, scree at the foot of the rock, rock on steep slopes (by
@@ -416,6 +449,55 @@ fog {
   scale 12079
   translate y*-1277
 }
+// What the water mirrors (WaterMirror, below): each ground texture under a veil of the
+// air's colour. Water is no perfect mirror: its ripples, too fine for a pixel, spread each
+// reflected ray over a little of the sky, so the mirrored land is paler and its skyline
+// softer than the land itself (mirrored as it was, a dark far ridge lay in the lake as a
+// hard black silhouette). One more layer where a reflected ray meets the land: no more rays.
+#declare WetSandMirrored = texture { WetSand }
+  texture { pigment { rgbt <0.606453, 0.560564, 0.620586, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare SandMirrored = texture { Sand }
+  texture { pigment { rgbt <0.606453, 0.560564, 0.620586, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare GrassMirrored = texture { GrassFar }
+  texture { pigment { rgbt <0.606453, 0.560564, 0.620586, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare ScreeMirrored = texture { Scree }
+  texture { pigment { rgbt <0.606453, 0.560564, 0.620586, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare RockMirrored = texture { Rock }
+  texture { pigment { rgbt <0.606453, 0.560564, 0.620586, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare SnowMirrored = texture { Snow }
+  texture { pigment { rgbt <0.606453, 0.560564, 0.620586, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+// grass on gentle slopes, scree at the foot of the rock, rock on steep slopes (by
+// GroundSteepness: degrees, with a noise, in the ground's map units)
+#declare VegetationMirrored = texture {
+  function { GroundSteepness(x*12079, z*12079) }
+  texture_map {
+    [23/90 GrassMirrored]
+    [34/90 ScreeMirrored]
+    [43/90 RockMirrored]
+  }
+}
+// above the snow line snow lies where the slope holds it, rock shows on the cliffs
+#declare SnowCoverMirrored = texture {
+  function { GroundSteepness(x*12079, z*12079) }
+  texture_map {
+    [38/90 SnowMirrored]
+    [50/90 RockMirrored]
+  }
+}
+// by altitude (0..1 over the ground's span): wet sand at the water, sand along the
+// shore, then vegetation, then bare rock, then snow
+#declare GroundMirrored = texture {
+  function { GroundBand(y - floor(y), GroundJitter(x, y, z)) }
+  texture_map {
+    [0 WetSandMirrored]
+    [0.2 SandMirrored]
+    [0.4 VegetationMirrored]
+    [0.6 RockMirrored]
+    [0.8 SnowCoverMirrored]
+  }
+  scale 12079
+  translate y*-1277
+}
 // Where the terrain rises above the cloud base: the slices in front of it, layered
 // over each ground texture (a texture map cannot be layered over), the ground's
 // scale and translation undone for them.
@@ -427,7 +509,7 @@ fog {
   texture { CloudSeen3 translate -y*-1277 scale 1/12079 }
   texture { CloudSeen2 translate -y*-1277 scale 1/12079 }
   texture { CloudSeen1 translate -y*-1277 scale 1/12079 }
-#declare GrassUnderClouds = texture { Grass }
+#declare GrassUnderClouds = texture { GrassFar }
   texture { CloudSeen3 translate -y*-1277 scale 1/12079 }
   texture { CloudSeen2 translate -y*-1277 scale 1/12079 }
   texture { CloudSeen1 translate -y*-1277 scale 1/12079 }
@@ -772,7 +854,7 @@ isosurface {
   smooth
   scale <220000, 12077, 140000>
   translate <-110000, -1276, 0>
-  texture { Ground }
+  texture { GroundMirrored }
   scale 0.001
   no_image
   no_shadow
@@ -820,9 +902,9 @@ plane {
       [0 pigment {
       function { min(1, max(0, (-309.804 - Height(x, z))/30)) }
       color_map {
-        [0 rgb <0.441789, 0.42701, 0.271119>]
-        [0.15 rgb <0.120467, 0.196888, 0.137238>]
-        [1 rgb <0.00295882, 0.0118353, 0.0177529>]
+        [0 rgb <0.201875, 0.177392, 0.077626>]
+        [0.15 rgb <0.0569061, 0.0894264, 0.0516605>]
+        [1 rgb <0.006, 0.024, 0.036>]
       }
     }
     normal {
@@ -899,9 +981,9 @@ plane {
       [1 pigment {
       function { min(1, max(0, (-309.804 - Height(x, z))/30)) }
       color_map {
-        [0 rgb <0.441789, 0.42701, 0.271119>]
-        [0.15 rgb <0.120467, 0.196888, 0.137238>]
-        [1 rgb <0.00295882, 0.0118353, 0.0177529>]
+        [0 rgb <0.201875, 0.177392, 0.077626>]
+        [0.15 rgb <0.0569061, 0.0894264, 0.0516605>]
+        [1 rgb <0.006, 0.024, 0.036>]
       }
     }
     normal {
