@@ -251,19 +251,21 @@ fog {
 // The mountain profile of a normalised ridge value r in 0..1: r itself
 // (rounded) blended towards r*r (broad valleys, sharp peaks) by the
 // sharpness; cheaper than pow(r, sharpness) and shaped much like it.
-#declare Profile = function(r) { r*(0.521569 + 0.478431*r) }
+// The ranges vary the mountains' height across the view: a floor, then growing with a
+// coarse noise up to its maximum.
+
+#declare HeightMountains = function(r, n) {
+  r*(0.268949816427 + 0.12721498614*r)*(2000 + 7142.85714286*min(0.84, n))
+}
+// on the ramp, times its smoothstep s^2 (3 - 2s)
+#declare HeightRampMountains = function(r, n, s) {
+  r*(0.268949816427 + 0.12721498614*r)*(2000 + 7142.85714286*min(0.84, n))*s*s*(3 - 2*s)
+}
 #declare Height = function(x, z) {
-  select(z - 5000,
-  -1000 + 1600*f_noise3d((x + 45929.4)*0.0000833333, 0, (z + 27200)*0.0000833333),
-  -1000 + 1600*f_noise3d((x + 45929.4)*0.0000833333, 0, (z + 27200)*0.0000833333)
-  + 8000
-    * pow(min(1, (z - 5000)/25000), 2)*(3 - 2*min(1, (z - 5000)/25000))
-    * (0.25 + (1 - 0.25)
-       * min(1, f_noise3d((x + 45929.4)*0.000025 + 17.3, 0, (z + 27200)*0.000025 + 4.1)/0.84))
-    * Profile(f_ridged_mf(((x + 45929.4) + 1000*sin((z + 27200)*0.000261799 + 1.3))*0.0000416667, 0,
-                          ((z + 27200) + 1000*sin((x + 45929.4)*0.000261799 + 0.4))*0.0000416667,
-                          0.9, 2.1, 5, 1.0, 0.934902, 2)
-              /1.93928))
+  -1000 + 1600*f_noise3d(x*0.0000833333 + 3.82744846902, 0, z*0.0000833333 + 2.26666576)
+  + select(z - 5000, 0, select(z - 30000, HeightRampMountains(f_ridged_mf(x*0.0000416667 + 1.91372653098 + 0.0416667*sin(z*0.000261799 + 8.4209328), 0, z*0.0000416667 + 1.13333424 + 0.0416667*sin(x*0.000261799 + 12.4242709906),
+                0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.000025 + 18.448235, 0, z*0.000025 + 4.78), min(1, z*0.00004 - 0.2)), HeightMountains(f_ridged_mf(x*0.0000416667 + 1.91372653098 + 0.0416667*sin(z*0.000261799 + 8.4209328), 0, z*0.0000416667 + 1.13333424 + 0.0416667*sin(x*0.000261799 + 12.4242709906),
+                0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.000025 + 18.448235, 0, z*0.000025 + 4.78))))
 }
 
 // Each ground colour varies around the gene's colour over patches of a few
@@ -290,7 +292,7 @@ fog {
   pigment { bozo scale 2500 color_map { [0 rgb <0.361307, 0.571125, 0.838799>*0.55*0.9] [1 rgb <0.361307, 0.571125, 0.838799>*0.55] } transform { GroundMetres } }
   finish { ambient 0.07 diffuse 0.7 specular 0.2 roughness 0.02 }
 }
-#declare Grass = texture {
+#declare GrassFar = texture {
   pigment {
     bozo turbulence 0.6 scale 4000
     color_map { [0 rgb <0.215861, 0.376262, 0.590619>*0.72] [0.5 rgb <0.215861, 0.376262, 0.590619>] [1 rgb <0.215861, 0.376262, 0.590619>*1.12] }
@@ -298,6 +300,39 @@ fog {
   }
   normal { LowlandRoughness }
   finish { ambient 0.07 diffuse 0.7 }
+}
+// Close to the camera, where a pixel resolves patches of 25 m (a large picture's
+// near ground: a 1920 x 1080 picture's first 10 km, none of a 160 x 120 draft's), the grass has
+// detail of that size too, tufts and bushes in its colour and its relief (it was a smeared
+// blur there: the finest detail was the 150 m bumps); it fades into the plain grass with
+// distance, and beyond that only the plain grass is computed.
+#declare GrassNear = texture {
+  pigment {
+    average pigment_map {
+      [3 bozo turbulence 0.6 scale 4000
+         color_map { [0 rgb <0.215861, 0.376262, 0.590619>*0.72] [0.5 rgb <0.215861, 0.376262, 0.590619>] [1 rgb <0.215861, 0.376262, 0.590619>*1.12] }]
+      [1 bozo turbulence 0.8 octaves 4 scale 25
+         color_map { [0 rgb <0.215861, 0.376262, 0.590619>*0.6] [0.5 rgb <0.215861, 0.376262, 0.590619>] [1 rgb <0.215861, 0.376262, 0.590619>*1.3] }]
+    }
+    transform { GroundMetres }
+  }
+  // the 150 m bumps at the same strength (an average halves each; they fade out only far
+  // beyond this texture's reach), with the fine ones
+  normal {
+    average normal_map {
+      [1 bumps 0.7 scale 150]
+      [1 spherical normal_map { [0 bumps 0] [0.4 bumps 0.5 scale 25/(1.6*Resolved(25))] } scale 1.6*Resolved(25)]
+    }
+    transform { GroundMetres }
+  }
+  finish { ambient 0.07 diffuse 0.7 }
+}
+// (in the ground's map units, as GrassNear's and GrassFar's patterns are before GroundMetres:
+// the distance from the camera's ground point, as the fading patterns measure it)
+#declare Grass = texture {
+  function { min(1, sqrt(pow(x*9985 - 0, 2) + pow(y*9985 + -1223, 2)
+                         + pow(z*9985 - 0, 2))/Resolved(25)) }
+  texture_map { [0.6 GrassNear] [1 GrassFar] }
 }
 // Rock is rough: bumps of 300, 80 and 25 m, each fading out with distance where
 // a pixel no longer resolves it (as the water's waves), so a larger picture shows
@@ -370,7 +405,7 @@ fog {
   + 0.5*f_noise3d(x*23.2209, y*23.2209, z*23.2209) - 0.75
 }
 #declare GroundBand = function(f, n) {
-  0.2*(min(1, max(0, (f + 0.0000801202*n - 0.106239)/(0.106339 - 0.106239))) + min(1, max(0, (f + 0.0000841262*n - 0.106379)/(0.10678 - 0.106379)))
+  0.2*(min(1, max(0, (f + 0.0000801202*n - 0.106239)/(0.106379 - 0.106239))) + min(1, max(0, (f + 0.0000841262*n - 0.106379)/(0.10678 - 0.106379)))
        + min(1, max(0, (f + 0.0801202*n - 0.302754)/(0.422934 - 0.302754))) + min(1, max(0, (f + 0.0961442*n - 0.5331)/(0.588182 - 0.5331))))
 }
 // grass on gentle slopes, scree at the foot of the rock, rock on steep slopes (by
@@ -405,6 +440,55 @@ fog {
   scale 9985
   translate y*-1223
 }
+// What the water mirrors (WaterMirror, below): each ground texture under a veil of the
+// air's colour. Water is no perfect mirror: its ripples, too fine for a pixel, spread each
+// reflected ray over a little of the sky, so the mirrored land is paler and its skyline
+// softer than the land itself (mirrored as it was, a dark far ridge lay in the lake as a
+// hard black silhouette). One more layer where a reflected ray meets the land: no more rays.
+#declare WetSandMirrored = texture { WetSand }
+  texture { pigment { rgbt <0.576415, 0.55495, 0.641899, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare SandMirrored = texture { Sand }
+  texture { pigment { rgbt <0.576415, 0.55495, 0.641899, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare GrassMirrored = texture { GrassFar }
+  texture { pigment { rgbt <0.576415, 0.55495, 0.641899, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare ScreeMirrored = texture { Scree }
+  texture { pigment { rgbt <0.576415, 0.55495, 0.641899, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare RockMirrored = texture { Rock }
+  texture { pigment { rgbt <0.576415, 0.55495, 0.641899, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare SnowMirrored = texture { Snow }
+  texture { pigment { rgbt <0.576415, 0.55495, 0.641899, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+// grass on gentle slopes, scree at the foot of the rock, rock on steep slopes (by
+// GroundSteepness: degrees, with a noise, in the ground's map units)
+#declare VegetationMirrored = texture {
+  function { GroundSteepness(x*9985, z*9985) }
+  texture_map {
+    [23/90 GrassMirrored]
+    [34/90 ScreeMirrored]
+    [43/90 RockMirrored]
+  }
+}
+// above the snow line snow lies where the slope holds it, rock shows on the cliffs
+#declare SnowCoverMirrored = texture {
+  function { GroundSteepness(x*9985, z*9985) }
+  texture_map {
+    [38/90 SnowMirrored]
+    [50/90 RockMirrored]
+  }
+}
+// by altitude (0..1 over the ground's span): wet sand at the water, sand along the
+// shore, then vegetation, then bare rock, then snow
+#declare GroundMirrored = texture {
+  function { GroundBand(y - floor(y), GroundJitter(x, y, z)) }
+  texture_map {
+    [0 WetSandMirrored]
+    [0.2 SandMirrored]
+    [0.4 VegetationMirrored]
+    [0.6 RockMirrored]
+    [0.8 SnowCoverMirrored]
+  }
+  scale 9985
+  translate y*-1223
+}
 // Where the terrain rises above the cloud base: the slices in front of it, layered
 // over each ground texture (a texture map cannot be layered over), the ground's
 // scale and translation undone for them.
@@ -416,7 +500,7 @@ fog {
   texture { CloudSeen3 translate -y*-1223 scale 1/9985 }
   texture { CloudSeen2 translate -y*-1223 scale 1/9985 }
   texture { CloudSeen1 translate -y*-1223 scale 1/9985 }
-#declare GrassUnderClouds = texture { Grass }
+#declare GrassUnderClouds = texture { GrassFar }
   texture { CloudSeen3 translate -y*-1223 scale 1/9985 }
   texture { CloudSeen2 translate -y*-1223 scale 1/9985 }
   texture { CloudSeen1 translate -y*-1223 scale 1/9985 }
@@ -586,10 +670,22 @@ fog {
 // in front of farther ground) were dotted with single pixels shaded like the slopes facing
 // away; mirrored, the step goes towards the camera (a third to two thirds fewer dots,
 // measured; 0.7 % more instructions).
+// The height in kilometres at the mirrored point (x, -z), its constants folded for that
+// frame: each slice evaluates only the part of it its ground needs (the lowland alone short
+// of the mountains, no ramp beyond it: scene.slice_kind).
+#declare TerrainMountains = function(r, n) {
+  r*(0.268949816427 + 0.12721498614*r)*(2 + 7.14285714286*min(0.84, n))
+}
+// on the ramp, times its smoothstep s^2 (3 - 2s)
+#declare TerrainRampMountains = function(r, n, s) {
+  r*(0.268949816427 + 0.12721498614*r)*(2 + 7.14285714286*min(0.84, n))*s*s*(3 - 2*s)
+}
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - Height(x*1000, -z*1000)*0.001 }
+  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, -z*0.0833333 + 2.26666576)
+      + select(-z*1000 - 5000, 0, TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(-z*0.261799 + 8.4209328), 0, -z*0.0416667 + 1.13333424 + 0.0416667*sin(x*0.261799 + 12.4242709906),
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, -z*0.025 + 4.78), min(1, -z*0.04 - 0.2)))) }
   contained_by { box { <-110, -0.164745, -5.1>, <110, TerrainTop1*0.001, 0> } }
   max_gradient CameraSteepness + 0.0846578
   accuracy 0.003
@@ -608,7 +704,9 @@ isosurface {
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - Height(x*1000, -z*1000)*0.001 }
+  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, -z*0.0833333 + 2.26666576)
+      + select(-z*1000 - 5000, 0, TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(-z*0.261799 + 8.4209328), 0, -z*0.0416667 + 1.13333424 + 0.0416667*sin(x*0.261799 + 12.4242709906),
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, -z*0.025 + 4.78), min(1, -z*0.04 - 0.2)))) }
   contained_by { box { <-110, -0.164745, -10.1>, <110, TerrainTop2*0.001, -4.9> } }
   max_gradient CameraSteepness + 0.191691
   accuracy max(0.003, 2.45*PixelAngle)
@@ -627,7 +725,9 @@ isosurface {
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - Height(x*1000, -z*1000)*0.001 }
+  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, -z*0.0833333 + 2.26666576)
+      + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(-z*0.261799 + 8.4209328), 0, -z*0.0416667 + 1.13333424 + 0.0416667*sin(x*0.261799 + 12.4242709906),
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, -z*0.025 + 4.78), min(1, -z*0.04 - 0.2))) }
   contained_by { box { <-110, -0.164745, -17.6>, <110, TerrainTop3*0.001, -9.9> } }
   max_gradient CameraSteepness + 0.791521
   accuracy max(0.003, 4.95*PixelAngle)
@@ -646,7 +746,9 @@ isosurface {
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - Height(x*1000, -z*1000)*0.001 }
+  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, -z*0.0833333 + 2.26666576)
+      + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(-z*0.261799 + 8.4209328), 0, -z*0.0416667 + 1.13333424 + 0.0416667*sin(x*0.261799 + 12.4242709906),
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, -z*0.025 + 4.78), min(1, -z*0.04 - 0.2))) }
   contained_by { box { <-110, -0.164745, -30.2>, <110, TerrainTop4*0.001, -17.4> } }
   max_gradient CameraSteepness + 1.53858
   accuracy max(0.003, 8.7*PixelAngle)
@@ -665,7 +767,9 @@ isosurface {
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - Height(x*1000, -z*1000)*0.001 }
+  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, -z*0.0833333 + 2.26666576)
+      + TerrainMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(-z*0.261799 + 8.4209328), 0, -z*0.0416667 + 1.13333424 + 0.0416667*sin(x*0.261799 + 12.4242709906),
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, -z*0.025 + 4.78))) }
   contained_by { box { <-110, -0.164745, -45.1>, <110, TerrainTop5*0.001, -30> } }
   max_gradient CameraSteepness + 2.58338
   accuracy max(0.003, 15*PixelAngle)
@@ -684,7 +788,9 @@ isosurface {
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - Height(x*1000, -z*1000)*0.001 }
+  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, -z*0.0833333 + 2.26666576)
+      + TerrainMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(-z*0.261799 + 8.4209328), 0, -z*0.0416667 + 1.13333424 + 0.0416667*sin(x*0.261799 + 12.4242709906),
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, -z*0.025 + 4.78))) }
   contained_by { box { <-110, -0.164745, -70.1>, <110, TerrainTop6*0.001, -44.9> } }
   max_gradient CameraSteepness + 2.58338
   accuracy max(0.003, 22.45*PixelAngle)
@@ -703,7 +809,9 @@ isosurface {
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - Height(x*1000, -z*1000)*0.001 }
+  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, -z*0.0833333 + 2.26666576)
+      + TerrainMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(-z*0.261799 + 8.4209328), 0, -z*0.0416667 + 1.13333424 + 0.0416667*sin(x*0.261799 + 12.4242709906),
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, -z*0.025 + 4.78))) }
   contained_by { box { <-110, -0.164745, -140>, <110, TerrainTop7*0.001, -69.9> } }
   max_gradient CameraSteepness + 2.58338
   accuracy max(0.003, 34.95*PixelAngle)
@@ -738,7 +846,7 @@ isosurface {
   smooth
   scale <220000, 9983, 140000>
   translate <-110000, -1222, 0>
-  texture { Ground }
+  texture { GroundMirrored }
   scale 0.001
   no_image
   no_shadow
@@ -786,9 +894,9 @@ plane {
       [0 pigment {
       function { min(1, max(0, (-162.745 - Height(x, z))/30)) }
       color_map {
-        [0 rgb <0.214978, 0.379798, 0.557801>]
-        [0.15 rgb <0.0593341, 0.17607, 0.275486>]
-        [1 rgb <0.00322549, 0.012902, 0.0193529>]
+        [0 rgb <0.128987, 0.227879, 0.334681>]
+        [0.15 rgb <0.0372264, 0.112145, 0.175047>]
+        [1 rgb <0.006, 0.024, 0.036>]
       }
     }
     normal {
@@ -865,9 +973,9 @@ plane {
       [1 pigment {
       function { min(1, max(0, (-162.745 - Height(x, z))/30)) }
       color_map {
-        [0 rgb <0.214978, 0.379798, 0.557801>]
-        [0.15 rgb <0.0593341, 0.17607, 0.275486>]
-        [1 rgb <0.00322549, 0.012902, 0.0193529>]
+        [0 rgb <0.128987, 0.227879, 0.334681>]
+        [0.15 rgb <0.0372264, 0.112145, 0.175047>]
+        [1 rgb <0.006, 0.024, 0.036>]
       }
     }
     normal {
