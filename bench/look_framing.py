@@ -15,15 +15,17 @@ the rays that climb. Per picture:
 * skyline: per column, the opaque pixels whose ray climbs (the terrain above the camera:
   the water and the lowland lie below it), as a share of the picture's height; the
   median over the columns. A strip on the horizon is a few per cent;
-* relief area: the share of the whole picture that is terrain above eye level.
+* relief area: the share of the whole picture that is terrain above eye level;
+* sky: the share of the whole picture that is transparent (sky, air and clouds). A picture
+  under ``--wall`` (15 %) of sky is a wall of terrain in front of the camera, not a view.
 
 Prints per genome each checkout's skyline and area, then per profile and checkout the
 median, the quartiles and the range of the skyline, the share of pictures whose skyline
-stands at least ``--strip`` (10 %) of the picture's height above eye level, and the
-median area; the load average at the start and the end.
+stands at least ``--strip`` (10 %) of the picture's height above eye level, the
+median area, the least sky and the pictures that are walls; the load average at the start and the end.
 
 Usage: python bench/look_framing.py --tree main=/work/main --tree new=. [--profile landscape,experiment1]
-       [--count 16] [--seed 2000] [--size 160x120] [--strip 0.10] [--keep DIR]
+       [--count 16] [--seed 2000] [--size 160x120] [--strip 0.10] [--wall 0.15] [--keep DIR]
 """
 
 from __future__ import annotations
@@ -105,13 +107,13 @@ def climbing(size: tuple[int, int], pitch: float, angle: float) -> npt.NDArray[n
     return np.repeat(rows[:, None], width, axis=1)
 
 
-def framing(alpha: npt.NDArray[np.float64], above: npt.NDArray[np.bool_]) -> tuple[float, float]:
-    """(skyline, relief area): the median column's share of the height, and the picture's share,
-    of the pixels that are opaque and above eye level."""
+def framing(alpha: npt.NDArray[np.float64], above: npt.NDArray[np.bool_]) -> tuple[float, float, float]:
+    """(skyline, relief area, sky): the median column's share of the height, and the picture's
+    share, of the pixels that are opaque and above eye level; the picture's share of sky."""
     relief = (alpha > 0.5) & above
     height = alpha.shape[0]
     skyline = float(np.median(relief.sum(axis=0))) / height
-    return skyline, float(relief.mean())
+    return skyline, float(relief.mean()), float((alpha <= 0.5).mean())
 
 
 def main() -> None:
@@ -122,6 +124,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=2000)
     parser.add_argument("--size", default="160x120")
     parser.add_argument("--strip", type=float, default=0.10)
+    parser.add_argument("--wall", type=float, default=0.15)
     parser.add_argument("--keep", type=Path, default=None)
     args = parser.parse_args()
     size = tuple(int(v) for v in args.size.split("x"))
@@ -130,7 +133,8 @@ def main() -> None:
     trees = dict(item.split("=", 1) for item in args.tree)
     print("The figure: skyline = the median column's share of the picture's height that is terrain above eye "
           f"level (from the render's geometry: sky, air and clouds off, +UA); a strip on the horizon is under "
-          f"{100 * args.strip:g} %; area = the picture's share of terrain above eye level")
+          f"{100 * args.strip:g} %; area = the picture's share of terrain above eye level; sky = the picture's "
+          f"share of sky (a wall of terrain under {100 * args.wall:g} %)")
     print(f"load average {os.getloadavg()[0]:.2f} at the start")
     summary = []
     with tempfile.TemporaryDirectory(prefix="terravolve-framing-") as tmp:
@@ -140,24 +144,30 @@ def main() -> None:
             cameras = {label: write_masks(tree, base / profile / label, profile, args.count, args.seed)
                        for label, tree in trees.items()}
             ids = list(next(iter(cameras.values())))
-            found: dict[str, dict[str, tuple[float, float]]] = {label: {} for label in trees}
+            found: dict[str, dict[str, tuple[float, float, float]]] = {label: {} for label in trees}
             for genome_id in ids:
                 for label in trees:
                     pitch, angle = cameras[label][genome_id]
                     alpha = render_alpha(base / profile / label, genome_id, (size[0], size[1]))
                     found[label][genome_id] = framing(alpha, climbing((size[0], size[1]), pitch, angle))
                 print(f"  {genome_id}  " + "  ".join(
-                    f"{label} skyline {100 * found[label][genome_id][0]:5.1f} % area {100 * found[label][genome_id][1]:5.1f} %"
+                    f"{label} skyline {100 * found[label][genome_id][0]:5.1f} % area {100 * found[label][genome_id][1]:5.1f} % "
+                    f"sky {100 * found[label][genome_id][2]:5.1f} %"
                     for label in trees), flush=True)
             for label in trees:
-                skylines = sorted(s for s, _ in found[label].values())
+                skylines = sorted(s for s, _, _ in found[label].values())
+                skies = [sky for _, _, sky in found[label].values()]
+                walls = [gid for gid, (_, _, sky) in found[label].items() if sky < args.wall]
                 quartiles = statistics.quantiles(skylines, n=4) if len(skylines) > 1 else skylines * 3
                 over = sum(s >= args.strip for s in skylines)
                 summary.append(
                     f"{profile} {label}: skyline median {100 * statistics.median(skylines):.1f} % of the height "
                     f"(quartiles {100 * quartiles[0]:.1f}-{100 * quartiles[2]:.1f} %, range {100 * skylines[0]:.1f}-"
                     f"{100 * skylines[-1]:.1f} %); at least {100 * args.strip:g} % in {over} of {len(skylines)}; "
-                    f"relief area median {100 * statistics.median(a for _, a in found[label].values()):.1f} %")
+                    f"relief area median {100 * statistics.median(a for _, a, _ in found[label].values()):.1f} %; "
+                    f"sky median {100 * statistics.median(skies):.1f} %, least {100 * min(skies):.1f} %; walls "
+                    f"(sky under {100 * args.wall:g} %) {len(walls)} of {len(skies)}{': ' if walls else ''}"
+                    f"{' '.join(walls)}")
     for line in summary:
         print(line)
     print(f"load average {os.getloadavg()[0]:.2f} at the end")
