@@ -50,9 +50,10 @@ def main() -> None:
                for g in random_genomes(load_profile(name), 0, args.count, seed=args.seed + i)]
 
     def slope_map(folder: Path, stem: str, genome: Genome) -> tuple[float, ...] | None:
-        (folder / f"{stem}-slopes.pov").write_text(slopes.slopes_text(scene.scene_values(genome, "draft")),
-                                                   encoding="utf-8")
-        subprocess.run(["povray", "-D", "+WT1", f"+W{slopes.MAP_SIZE[0]}", f"+H{slopes.MAP_SIZE[1]}", "-A", "+FN16",
+        values = scene.scene_values(genome, "draft")
+        (folder / f"{stem}-slopes.pov").write_text(slopes.slopes_text(values), encoding="utf-8")
+        size = slopes.map_size(values)
+        subprocess.run(["povray", "-D", "+WT1", f"+W{size[0]}", f"+H{size[1]}", "-A", "+FN16",
                         "File_Gamma=1.0", "Grayscale_Output=on", f"+I{stem}-slopes.pov", f"+O{stem}-slopes.png"],
                        cwd=folder, capture_output=True, check=True)
         return slopes.measure_map(folder / f"{stem}-slopes.png")
@@ -103,7 +104,7 @@ def main() -> None:
           f"load average {Path('/proc/loadavg').read_text().split()[0]}")
     if args.slopes:
         margin = scene.slope_margin(width, scene.PRESETS["final" if args.final else "draft"].aa_depth)
-        print(f"the per-genome bound: margin {margin:.3f} at this size over slope maps of {slopes.MAP_SIZE[0]}x"
+        print(f"the per-genome bound: margin {margin:.3f} at this size over slope maps of (up to) {slopes.MAP_SIZE[0]}x"
               f"{slopes.MAP_SIZE[1]} (explorer genomes keep the envelope: left out)")
         results = [r for r in results if r]
         for k in range(len(edges) - 1):

@@ -80,9 +80,12 @@ for genome in genomes:
         from terravolve.render import slopes
         if slopes.measured(genome):
             stem = f"{genome.id}-slopes"
-            (folder / f"{stem}.pov").write_text(slopes.slopes_text(scene.scene_values(genome, quality)), encoding="utf-8")
+            values = scene.scene_values(genome, quality)
+            (folder / f"{stem}.pov").write_text(slopes.slopes_text(values), encoding="utf-8")
+            # the map's size (a narrower lens's map is narrower, in trees that have map_size)
+            size = slopes.map_size(values) if hasattr(slopes, "map_size") else slopes.MAP_SIZE
             with (folder / f"{stem}.log").open("wb") as log:
-                subprocess.run(["povray", "render.ini", "-D", "+WT1", f"+W{slopes.MAP_SIZE[0]}", f"+H{slopes.MAP_SIZE[1]}",
+                subprocess.run(["povray", "render.ini", "-D", "+WT1", f"+W{size[0]}", f"+H{size[1]}",
                                 "-A", "+FN16", "File_Gamma=1.0", "Grayscale_Output=on", f"+I{stem}.pov", f"+O{stem}.png"],
                                cwd=folder, stdout=log, stderr=subprocess.STDOUT, check=True)
             text = (folder / f"{stem}.log").read_text(encoding="utf-8", errors="replace")

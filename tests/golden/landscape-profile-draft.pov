@@ -368,9 +368,15 @@ fog {
 // +-9 degrees over patches of some hundred metres, so grass, scree and rock
 // meet along wandering edges that run across the slopes rather than along them.
 // (A pattern's value wraps around 1: it is kept within 0..0.999.)
+// The gradient is the plane's through three heights 60 m from the point, north,
+// south-west and south-east of it (a, b, c): three heights a shaded point, not four.
+#declare GroundTilt = function(a, b, c) {
+  sqrt(pow(c - b, 2)/3 + pow(2*a - b - c, 2)/9)/60
+}
 #declare GroundSteepness = function(x, z) {
-  min(0.999, max(0, degrees(atan(sqrt(pow(Height(x + 60, z) - Height(x - 60, z), 2)
-                     + pow(Height(x, z + 60) - Height(x, z - 60), 2))/(2*60)))
+  min(0.999, max(0, degrees(atan(GroundTilt(Height(x, z + 60),
+                                            Height(x - 51.9615, z - 30),
+                                            Height(x + 51.9615, z - 30))))
    + 9*2*(f_noise3d(x*0.00142857, 0, z*0.00142857)
                           + 0.5*f_noise3d(x*0.00555556, 0, z*0.00555556) - 0.75))/90)
 }
@@ -566,9 +572,9 @@ fog {
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, -z*0.0833333 + 2.8333322)
-      + select(-z*1000 - 2500, 0, TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(-z*0.261799 + 10.201166), 0, -z*0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, -z*0.025 + 4.95), min(1, -z*0.0666666666667 - 0.166666666667)))) }
+  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
+      + select(z*-1000 - 2500, 0, TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0666666666667 - 0.166666666667)))) }
   contained_by { box { <-110, -0.311804, -5.1>, <110, TerrainTop1*0.001, 0> } }
   max_gradient CameraSteepness + 0.556813
   accuracy 0.003
@@ -587,9 +593,9 @@ isosurface {
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, -z*0.0833333 + 2.8333322)
-      + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(-z*0.261799 + 10.201166), 0, -z*0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, -z*0.025 + 4.95), min(1, -z*0.0666666666667 - 0.166666666667))) }
+  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
+      + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0666666666667 - 0.166666666667))) }
   contained_by { box { <-110, -0.311804, -10.1>, <110, TerrainTop2*0.001, -4.9> } }
   max_gradient CameraSteepness + 0.713371
   accuracy max(0.003, 2.45*PixelAngle)
@@ -608,9 +614,9 @@ isosurface {
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, -z*0.0833333 + 2.8333322)
-      + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(-z*0.261799 + 10.201166), 0, -z*0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, -z*0.025 + 4.95), min(1, -z*0.0666666666667 - 0.166666666667))) }
+  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
+      + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0666666666667 - 0.166666666667))) }
   contained_by { box { <-110, -0.311804, -17.6>, <110, TerrainTop3*0.001, -9.9> } }
   max_gradient CameraSteepness + 1.62966
   accuracy max(0.003, 4.95*PixelAngle)
@@ -629,9 +635,9 @@ isosurface {
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, -z*0.0833333 + 2.8333322)
-      + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(-z*0.261799 + 10.201166), 0, -z*0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, -z*0.025 + 4.95), min(1, -z*0.0666666666667 - 0.166666666667))) }
+  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
+      + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0666666666667 - 0.166666666667))) }
   contained_by { box { <-110, -0.311804, -30.2>, <110, TerrainTop4*0.001, -17.4> } }
   max_gradient CameraSteepness + 1.99324
   accuracy max(0.003, 8.7*PixelAngle)
@@ -650,9 +656,9 @@ isosurface {
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, -z*0.0833333 + 2.8333322)
-      + TerrainMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(-z*0.261799 + 10.201166), 0, -z*0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, -z*0.025 + 4.95))) }
+  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
+      + TerrainMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95))) }
   contained_by { box { <-110, -0.311804, -45.1>, <110, TerrainTop5*0.001, -30> } }
   max_gradient CameraSteepness + 3.19256
   accuracy max(0.003, 15*PixelAngle)
@@ -671,9 +677,9 @@ isosurface {
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, -z*0.0833333 + 2.8333322)
-      + TerrainMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(-z*0.261799 + 10.201166), 0, -z*0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, -z*0.025 + 4.95))) }
+  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
+      + TerrainMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95))) }
   contained_by { box { <-110, -0.311804, -70.1>, <110, TerrainTop6*0.001, -44.9> } }
   max_gradient CameraSteepness + 3.19256
   accuracy max(0.003, 22.45*PixelAngle)
@@ -692,9 +698,9 @@ isosurface {
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, -z*0.0833333 + 2.8333322)
-      + TerrainMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(-z*0.261799 + 10.201166), 0, -z*0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, -z*0.025 + 4.95))) }
+  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
+      + TerrainMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95))) }
   contained_by { box { <-110, -0.311804, -140>, <110, TerrainTop7*0.001, -69.9> } }
   max_gradient CameraSteepness + 3.19256
   accuracy max(0.003, 34.95*PixelAngle)

@@ -386,8 +386,8 @@ def test_the_camera_heading_turns_the_field_and_the_sun() -> None:
     assert scene.terrain_terms(north.values)["lowland_z"] == "z*0.0000833333 + 1400.45777315"
     # looking east, the scene's z (ahead) is the field's east, its x (right) the field's south
     terms = scene.terrain_terms(east.values)
-    assert terms["lowland_x"] == "-x*0.000000513328961335 + z*0.0000833317166673 + 1849.34926026"
-    assert terms["lowland_z"] == "-x*0.0000833317166673 - z*0.000000513328961335 + 1400.45777315"
+    assert terms["lowland_x"] == "x*-0.000000513328961335 + z*0.0000833317166673 + 1849.34926026"
+    assert terms["lowland_z"] == "x*-0.0000833317166673 + z*-0.000000513328961335 + 1400.45777315"
     values = scene_values(east, "draft")
     # the sun the camera faces: straight ahead (+z in the scene)
     direction = values["sun_direction"]

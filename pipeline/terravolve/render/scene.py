@@ -879,15 +879,12 @@ def terrain_terms(values: Mapping[str, float], *, kilometres: bool = False,
     out = WORLD_SCALE if kilometres else 1.0
 
     def form(x: float, z: float, constant: float) -> str:
-        """x*a + z*b + c in the frame's own x and z (no term of 0, no factor of 1)."""
-        text = ""
-        for value, what in ((x, "x"), (z, "z"), (constant, "")):
-            if value == 0.0 and what:
-                continue
-            number_text = precise(abs(value))
-            term = what if what and number_text == "1" else f"{what}*{number_text}" if what else number_text
-            text += (" - " if value < 0 else " + ") + term if text else ("-" if value < 0 else "") + term
-        return text
+        """x*a + z*b + c in the frame's own x and z (no term of 0, no factor of 1; a negative
+        factor written as a negative number, which costs no operation of its own)."""
+        terms = [what if precise(value) == "1" else f"{what}*{precise(value)}"
+                 for value, what in ((x, "x"), (z, "z")) if value != 0.0]
+        sign = " - " if constant < 0 else " + "
+        return " + ".join(terms) + sign + precise(abs(constant))
 
     def linear(axis: int, frequency: float, offset: float = 0.0) -> str:
         """The field's coordinate ``axis`` (0 east, 1 north) times ``frequency``, plus ``offset``."""
@@ -1160,6 +1157,8 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
         "wet_sand_darkening": f(WET_SAND),
         "strata_tilt": fv(STRATA_TILT),
         "slope_step": f(SLOPE_STEP),
+        "slope_step_across": f(SLOPE_STEP * math.sqrt(3.0) / 2.0),
+        "slope_step_back": f(SLOPE_STEP / 2.0),
         "slope_jitter": f(SLOPE_JITTER),
         "slope_jitter_frequency": f(1.0 / SLOPE_JITTER_LENGTHS[0]),
         "slope_jitter_frequency_fine": f(1.0 / SLOPE_JITTER_LENGTHS[1]),

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import cache
@@ -51,6 +52,7 @@ from terravolve.core.paths import (
 from terravolve.model.genome import Genome
 from terravolve.render.job import GREY16, RenderJob, povray_version, write_settings
 from terravolve.render.scene import (
+    CAMERA_ANGLE,
     SLICE_EDGES,
     SLICE_OVERLAP,
     TEMPLATE_NAME,
@@ -69,7 +71,9 @@ from terravolve.render.settings import Quality
 SLOPES_TEMPLATE = "slopes.pov.j2"
 #: Bumped when what a slope map measures, or how, changes.
 SLOPES_FORMAT = 2
-#: The map's pixels (each one sample): about 530 m apart over the ground in view.
+#: The map's pixels (each one sample): about 530 m apart over the ground the paper's 62 degree
+#: view sees (|x| <= VIEW_SPREAD x z + VIEW_REACH); a narrower lens's map is as much narrower
+#: (map_spread, map_size), its samples as far apart.
 MAP_SIZE = (400, 266)
 MAP_HALF_WIDTH = VIEW_SPREAD * TERRAIN_DEPTH + VIEW_REACH
 #: Metres: the forward difference of each sample's slope.
@@ -110,17 +114,34 @@ def slopes_key(values: Mapping[str, object]) -> str:
     return digest.hexdigest()
 
 
+def map_spread(values: Mapping[str, object]) -> float:
+    """How wide the ground the map measures is (|x| <= spread x z + VIEW_REACH): VIEW_SPREAD for
+    the paper's 62 degree view, as much narrower as the tangent of a narrower lens's half angle
+    (the landscape's 45 degrees: 0.517; its pictures see |x| <= 0.44 z at most)."""
+    half = math.radians(float(str(values["camera_angle"]))) / 2
+    return min(VIEW_SPREAD, VIEW_SPREAD * math.tan(half) / math.tan(math.radians(CAMERA_ANGLE) / 2))
+
+
+def map_size(values: Mapping[str, object]) -> tuple[int, int]:
+    """The slope map's pixels for a genome's scene values: MAP_SIZE, fewer columns for a narrower view."""
+    half_width = map_spread(values) * TERRAIN_DEPTH + VIEW_REACH
+    return max(2, math.ceil(MAP_SIZE[0] * half_width / MAP_HALF_WIDTH)), MAP_SIZE[1]
+
+
 def slopes_text(values: Mapping[str, object]) -> str:
     """The slope map's scene from a genome's scene values."""
+    spread = map_spread(values)
+    columns = map_size(values)[0]
     return render_template(SLOPES_TEMPLATE, {
         **values,
         "slope_step": format_number(SLOPE_STEP),
         "slope_full": format_number(SLOPE_FULL),
-        "view_spread": format_number(VIEW_SPREAD),
+        "view_spread": format_number(spread),
         "view_reach": format_number(VIEW_REACH),
         "map_centre_x": "0",
         "map_centre_z": format_number(TERRAIN_DEPTH / 2),
-        "map_width": format_number(2 * MAP_HALF_WIDTH),
+        # the columns as far apart as MAP_SIZE's over the widest map
+        "map_width": format_number(2 * MAP_HALF_WIDTH * columns / MAP_SIZE[0]),
         "map_depth": format_number(TERRAIN_DEPTH),
     })
 
@@ -152,7 +173,7 @@ def slope_map(layout: Layout, genome: Genome, values: Mapping[str, object], *, s
         output=output_path(layout.slopes_work_file(genome.id, PICTURE_SUFFIX)),
         log=output_path(layout.slopes_work_file(genome.id, LOG_SUFFIX)),
         key_file=output_path(layout.slopes_work_file(genome.id, KEY_SUFFIX)),
-        settings_dir=settings_dir, text=slopes_text(values), size=MAP_SIZE, quality=Quality.DRAFT,
+        settings_dir=settings_dir, text=slopes_text(values), size=map_size(values), quality=Quality.DRAFT,
         timeout=timeout, retries=0, sandbox=sandbox, output_kind=GREY16)
     return SlopeMap(job, slopes_key(values))
 
