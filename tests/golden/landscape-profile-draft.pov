@@ -283,7 +283,7 @@ fog {
 // textures are used inside Ground, which is scaled to the ground's span (its map's
 // pattern is the altitude in 0..1), and a map's transformations reach its textures:
 // GroundMetres undoes them, so their patterns are in metres as written.
-#declare GroundMetres = transform { translate -y*-1207 scale 1/12009 }
+#declare GroundMetres = transform { translate -y*-1277 scale 1/12079 }
 // Sand and grass are uneven: bumps of 150 m (dunes, clumps of vegetation) that fade out
 // where a pixel no longer resolves them on ground seen at a grazing angle (as the
 // water's waves), so the plains in front are not one flat colour.
@@ -292,23 +292,56 @@ fog {
   transform { GroundMetres }
 }
 #declare Sand = texture {
-  pigment { bozo scale 2500 color_map { [0 rgb <0.742503, 0.64212, 0.407697>*0.85] [1 rgb <0.742503, 0.64212, 0.407697>*1.08] } transform { GroundMetres } }
+  pigment { bozo scale 2500 color_map { [0 rgb <0.565475, 0.444591, 0.194551>*0.85] [1 rgb <0.565475, 0.444591, 0.194551>*1.08] } transform { GroundMetres } }
   normal { LowlandRoughness }
   finish { ambient 0.28 diffuse 0.75 }
 }
 // Wet sand: the band the water reaches, darker and a little glossy.
 #declare WetSand = texture {
-  pigment { bozo scale 2500 color_map { [0 rgb <0.742503, 0.64212, 0.407697>*0.55*0.9] [1 rgb <0.742503, 0.64212, 0.407697>*0.55] } transform { GroundMetres } }
+  pigment { bozo scale 2500 color_map { [0 rgb <0.565475, 0.444591, 0.194551>*0.55*0.9] [1 rgb <0.565475, 0.444591, 0.194551>*0.55] } transform { GroundMetres } }
   finish { ambient 0.28 diffuse 0.7 specular 0.2 roughness 0.02 }
 }
-#declare Grass = texture {
+#declare GrassFar = texture {
   pigment {
     bozo turbulence 0.6 scale 4000
-    color_map { [0 rgb <0.178236, 0.229138, 0.0411689>*0.72] [0.5 rgb <0.178236, 0.229138, 0.0411689>] [1 rgb <0.178236, 0.229138, 0.0411689>*1.12] }
+    color_map { [0 rgb <0.276403, 0.340827, 0.0508103>*0.72] [0.5 rgb <0.276403, 0.340827, 0.0508103>] [1 rgb <0.276403, 0.340827, 0.0508103>*1.12] }
     transform { GroundMetres }
   }
   normal { LowlandRoughness }
   finish { ambient 0.28 diffuse 0.7 }
+}
+// Close to the camera, where a pixel resolves patches of 25 m (a large picture's
+// near ground: a 1920 x 1080 picture's first 10 km, none of a 160 x 120 draft's), the grass has
+// detail of that size too, tufts and bushes in its colour and its relief (it was a smeared
+// blur there: the finest detail was the 150 m bumps); it fades into the plain grass with
+// distance, and beyond that only the plain grass is computed.
+#declare GrassNear = texture {
+  pigment {
+    average pigment_map {
+      [3 bozo turbulence 0.6 scale 4000
+         color_map { [0 rgb <0.276403, 0.340827, 0.0508103>*0.72] [0.5 rgb <0.276403, 0.340827, 0.0508103>] [1 rgb <0.276403, 0.340827, 0.0508103>*1.12] }]
+      [1 bozo turbulence 0.8 octaves 4 scale 25
+         color_map { [0 rgb <0.276403, 0.340827, 0.0508103>*0.6] [0.5 rgb <0.276403, 0.340827, 0.0508103>] [1 rgb <0.276403, 0.340827, 0.0508103>*1.3] }]
+    }
+    transform { GroundMetres }
+  }
+  // the 150 m bumps at the same strength (an average halves each; they fade out only far
+  // beyond this texture's reach), with the fine ones
+  normal {
+    average normal_map {
+      [1 bumps 0.7 scale 150]
+      [1 spherical normal_map { [0 bumps 0] [0.4 bumps 0.5 scale 25/(1.6*Resolved(25))] } scale 1.6*Resolved(25)]
+    }
+    transform { GroundMetres }
+  }
+  finish { ambient 0.28 diffuse 0.7 }
+}
+// (in the ground's map units, as GrassNear's and GrassFar's patterns are before GroundMetres:
+// the distance from the camera's ground point, as the fading patterns measure it)
+#declare Grass = texture {
+  function { min(1, sqrt(pow(x*12079 - 0, 2) + pow(y*12079 + -1277, 2)
+                         + pow(z*12079 - 0, 2))/Resolved(25)) }
+  texture_map { [0.6 GrassNear] [1 GrassFar] }
 }
 // Rock is rough: bumps of 300, 80 and 25 m, each fading out with distance where
 // a pixel no longer resolves it (as the water's waves), so a larger picture shows
@@ -352,7 +385,7 @@ fog {
   normal { LowlandRoughness }
   pigment {
     bozo turbulence 0.4 scale 500
-    color_map { [0 rgb (<0.0928552, 0.0708339, 0.065695>*0.6 + <0.178236, 0.229138, 0.0411689>*0.4)] [1 rgb (<0.0928552, 0.0708339, 0.065695>*0.3 + <0.178236, 0.229138, 0.0411689>*0.65)] }
+    color_map { [0 rgb (<0.0928552, 0.0708339, 0.065695>*0.6 + <0.276403, 0.340827, 0.0508103>*0.4)] [1 rgb (<0.0928552, 0.0708339, 0.065695>*0.3 + <0.276403, 0.340827, 0.0508103>*0.65)] }
     transform { GroundMetres }
   }
   finish { ambient 0.28 diffuse 0.75 }
@@ -383,17 +416,17 @@ fog {
 // The altitude's noise, about -0.4..0.4 over bands some 1300 m and 430 m across (in
 // the map's units: the ground's span).
 #declare GroundJitter = function(x, y, z) {
-  f_noise3d(x*9.23769, y*9.23769, z*9.23769)
-  + 0.5*f_noise3d(x*27.9279, y*27.9279, z*27.9279) - 0.75
+  f_noise3d(x*9.29154, y*9.29154, z*9.29154)
+  + 0.5*f_noise3d(x*28.0907, y*28.0907, z*28.0907) - 0.75
 }
 #declare GroundBand = function(f, n) {
-  0.2*(min(1, max(0, (f + 0.0000666167*n - 0.0747473)/(0.0748306 - 0.0747473))) + min(1, max(0, (f + 0.0000579565*n - 0.0748439)/(0.075177 - 0.0748439)))
-       + min(1, max(0, (f + 0.0832709*n - 0.275377)/(0.400283 - 0.275377))) + min(1, max(0, (f + 0.0999251*n - 0.483554)/(0.53768 - 0.483554))))
+  0.2*(min(1, max(0, (f + 0.0000662306*n - 0.0801093)/(0.0802053 - 0.0801093))) + min(1, max(0, (f + 0.0000576207*n - 0.0802053)/(0.0805365 - 0.0802053)))
+       + min(1, max(0, (f + 0.0827883*n - 0.279576)/(0.403759 - 0.279576))) + min(1, max(0, (f + 0.099346*n - 0.486547)/(0.540359 - 0.486547))))
 }
 // grass on gentle slopes, scree at the foot of the rock, rock on steep slopes (by
 // GroundSteepness: degrees, with a noise, in the ground's map units)
 #declare Vegetation = texture {
-  function { GroundSteepness(x*12009, z*12009) }
+  function { GroundSteepness(x*12079, z*12079) }
   texture_map {
     [23/90 Grass]
     [34/90 Scree]
@@ -402,7 +435,7 @@ fog {
 }
 // above the snow line snow lies where the slope holds it, rock shows on the cliffs
 #declare SnowCover = texture {
-  function { GroundSteepness(x*12009, z*12009) }
+  function { GroundSteepness(x*12079, z*12079) }
   texture_map {
     [38/90 Snow]
     [50/90 Rock]
@@ -419,40 +452,89 @@ fog {
     [0.6 Rock]
     [0.8 SnowCover]
   }
-  scale 12009
-  translate y*-1207
+  scale 12079
+  translate y*-1277
+}
+// What the water mirrors (WaterMirror, below): each ground texture under a veil of the
+// air's colour. Water is no perfect mirror: its ripples, too fine for a pixel, spread each
+// reflected ray over a little of the sky, so the mirrored land is paler and its skyline
+// softer than the land itself (mirrored as it was, a dark far ridge lay in the lake as a
+// hard black silhouette). One more layer where a reflected ray meets the land: no more rays.
+#declare WetSandMirrored = texture { WetSand }
+  texture { pigment { rgbt <0.606453, 0.560564, 0.620586, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare SandMirrored = texture { Sand }
+  texture { pigment { rgbt <0.606453, 0.560564, 0.620586, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare GrassMirrored = texture { GrassFar }
+  texture { pigment { rgbt <0.606453, 0.560564, 0.620586, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare ScreeMirrored = texture { Scree }
+  texture { pigment { rgbt <0.606453, 0.560564, 0.620586, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare RockMirrored = texture { Rock }
+  texture { pigment { rgbt <0.606453, 0.560564, 0.620586, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+#declare SnowMirrored = texture { Snow }
+  texture { pigment { rgbt <0.606453, 0.560564, 0.620586, 0.6> } finish { ambient 0 diffuse 0 emission 1 } }
+// grass on gentle slopes, scree at the foot of the rock, rock on steep slopes (by
+// GroundSteepness: degrees, with a noise, in the ground's map units)
+#declare VegetationMirrored = texture {
+  function { GroundSteepness(x*12079, z*12079) }
+  texture_map {
+    [23/90 GrassMirrored]
+    [34/90 ScreeMirrored]
+    [43/90 RockMirrored]
+  }
+}
+// above the snow line snow lies where the slope holds it, rock shows on the cliffs
+#declare SnowCoverMirrored = texture {
+  function { GroundSteepness(x*12079, z*12079) }
+  texture_map {
+    [38/90 SnowMirrored]
+    [50/90 RockMirrored]
+  }
+}
+// by altitude (0..1 over the ground's span): wet sand at the water, sand along the
+// shore, then vegetation, then bare rock, then snow
+#declare GroundMirrored = texture {
+  function { GroundBand(y - floor(y), GroundJitter(x, y, z)) }
+  texture_map {
+    [0 WetSandMirrored]
+    [0.2 SandMirrored]
+    [0.4 VegetationMirrored]
+    [0.6 RockMirrored]
+    [0.8 SnowCoverMirrored]
+  }
+  scale 12079
+  translate y*-1277
 }
 // Where the terrain rises above the cloud base: the slices in front of it, layered
 // over each ground texture (a texture map cannot be layered over), the ground's
 // scale and translation undone for them.
 #declare WetSandUnderClouds = texture { WetSand }
-  texture { CloudSeen3 translate -y*-1207 scale 1/12009 }
-  texture { CloudSeen2 translate -y*-1207 scale 1/12009 }
-  texture { CloudSeen1 translate -y*-1207 scale 1/12009 }
+  texture { CloudSeen3 translate -y*-1277 scale 1/12079 }
+  texture { CloudSeen2 translate -y*-1277 scale 1/12079 }
+  texture { CloudSeen1 translate -y*-1277 scale 1/12079 }
 #declare SandUnderClouds = texture { Sand }
-  texture { CloudSeen3 translate -y*-1207 scale 1/12009 }
-  texture { CloudSeen2 translate -y*-1207 scale 1/12009 }
-  texture { CloudSeen1 translate -y*-1207 scale 1/12009 }
-#declare GrassUnderClouds = texture { Grass }
-  texture { CloudSeen3 translate -y*-1207 scale 1/12009 }
-  texture { CloudSeen2 translate -y*-1207 scale 1/12009 }
-  texture { CloudSeen1 translate -y*-1207 scale 1/12009 }
+  texture { CloudSeen3 translate -y*-1277 scale 1/12079 }
+  texture { CloudSeen2 translate -y*-1277 scale 1/12079 }
+  texture { CloudSeen1 translate -y*-1277 scale 1/12079 }
+#declare GrassUnderClouds = texture { GrassFar }
+  texture { CloudSeen3 translate -y*-1277 scale 1/12079 }
+  texture { CloudSeen2 translate -y*-1277 scale 1/12079 }
+  texture { CloudSeen1 translate -y*-1277 scale 1/12079 }
 #declare ScreeUnderClouds = texture { Scree }
-  texture { CloudSeen3 translate -y*-1207 scale 1/12009 }
-  texture { CloudSeen2 translate -y*-1207 scale 1/12009 }
-  texture { CloudSeen1 translate -y*-1207 scale 1/12009 }
+  texture { CloudSeen3 translate -y*-1277 scale 1/12079 }
+  texture { CloudSeen2 translate -y*-1277 scale 1/12079 }
+  texture { CloudSeen1 translate -y*-1277 scale 1/12079 }
 #declare RockUnderClouds = texture { Rock }
-  texture { CloudSeen3 translate -y*-1207 scale 1/12009 }
-  texture { CloudSeen2 translate -y*-1207 scale 1/12009 }
-  texture { CloudSeen1 translate -y*-1207 scale 1/12009 }
+  texture { CloudSeen3 translate -y*-1277 scale 1/12079 }
+  texture { CloudSeen2 translate -y*-1277 scale 1/12079 }
+  texture { CloudSeen1 translate -y*-1277 scale 1/12079 }
 #declare SnowUnderClouds = texture { Snow }
-  texture { CloudSeen3 translate -y*-1207 scale 1/12009 }
-  texture { CloudSeen2 translate -y*-1207 scale 1/12009 }
-  texture { CloudSeen1 translate -y*-1207 scale 1/12009 }
+  texture { CloudSeen3 translate -y*-1277 scale 1/12079 }
+  texture { CloudSeen2 translate -y*-1277 scale 1/12079 }
+  texture { CloudSeen1 translate -y*-1277 scale 1/12079 }
 // grass on gentle slopes, scree at the foot of the rock, rock on steep slopes (by
 // GroundSteepness: degrees, with a noise, in the ground's map units)
 #declare VegetationUnderClouds = texture {
-  function { GroundSteepness(x*12009, z*12009) }
+  function { GroundSteepness(x*12079, z*12079) }
   texture_map {
     [23/90 GrassUnderClouds]
     [34/90 ScreeUnderClouds]
@@ -461,7 +543,7 @@ fog {
 }
 // above the snow line snow lies where the slope holds it, rock shows on the cliffs
 #declare SnowCoverUnderClouds = texture {
-  function { GroundSteepness(x*12009, z*12009) }
+  function { GroundSteepness(x*12079, z*12079) }
   texture_map {
     [38/90 SnowUnderClouds]
     [50/90 RockUnderClouds]
@@ -478,29 +560,32 @@ fog {
     [0.6 RockUnderClouds]
     [0.8 SnowCoverUnderClouds]
   }
-  scale 12009
-  translate y*-1207
+  scale 12079
+  translate y*-1277
 }
 
 // The terrain's stand-in for the sun's shadows: the same height
 // function sampled on a grid (a height field traces several times faster than
 // the isosurface), lowered a little so that it never rises through the terrain
 // it stands for and shades it by mistake. The grid follows the picture (it is
-// built at every parse: 600 x 400 at most, cells of
+// built at every parse: 520 x 346 at most, cells of
 // about a pixel across the view (coarser showed steps in shadows at 160 x 120), so a small picture parses fast.
 // It is one height field per terrain slice, cut at the grid row nearest the slice's
 // edge (neighbours share that row), so that each slice knows the highest ground in
 // its part: the slice's box stops just above it (TerrainTop), and a ray that passes
 // above the mountains leaves the box sooner and is searched over less of its way.
-#declare StandInColumns = min(600, max(120, int(image_width*3)));
-#declare StandInRows = min(400, max(30, int(StandInColumns*400/600)));
+#declare StandInColumns = min(520, max(120, int(image_width*3)));
+#declare StandInRows = min(346, max(30, int(StandInColumns*346/520)));
 #declare StandInRowStep = 140000/(StandInRows - 1);
 #declare StandInColumnStep = 220000/(StandInColumns - 1);
 #macro StandInRow(Z) min(StandInRows - 1, int((Z)/StandInRowStep + 0.5)) #end
+// The water's mirror (below) is half of a grid of its own, as fine as the stand-in's was.
+#declare MirrorColumns = min(600, max(120, int(image_width*3)));
+#declare MirrorRows = min(400, max(30, int(MirrorColumns*400/600)));
 // How far the stand-in lies under the terrain at a distance: the lowland's drop short of
 // the mountains, growing with their weight (the terrain's ramp) to the whole relief's.
 #declare StandInDrop = function(Z) {
-  37 + (205 - 37)
+  48.2 + (275 - 48.2)
   * pow(min(1, max(0, (Z - 2500)/15000)), 2)*(3 - 2*min(1, max(0, (Z - 2500)/15000)))
 }
 // No shadow ray from the ground in view (|x| <= 0.75 z + 500 m) reaches the ground
@@ -513,12 +598,12 @@ fog {
     function StandInColumns, Last - First + 1 {
       select((-110000 + x*220000) + 0.75*StandInRowStep*(Last - y*(Last - First)) + StandInKeep, 0,
       (Height(-110000 + x*220000, StandInRowStep*(Last - y*(Last - First)))
-       - StandInDrop(StandInRowStep*(Last - y*(Last - First))) - -1206)
-      / 12007)
+       - StandInDrop(StandInRowStep*(Last - y*(Last - First))) - -1276)
+      / 12077)
     }
     no_image
-    scale <220000, 12007, StandInRowStep*(Last - First)>
-    translate <-110000, -1206, StandInRowStep*First>
+    scale <220000, 12077, StandInRowStep*(Last - First)>
+    translate <-110000, -1276, StandInRowStep*First>
     // Seen by no camera ray and no reflection (the water mirrors WaterMirror), only by the
     // sun's shadow rays: plain and opaque. A shadow ray evaluates the texture where it meets
     // the stand-in (is it transparent?), and the ground's texture cost two functions, four
@@ -533,19 +618,59 @@ fog {
 // its steepest slope above the highest sample.
 #declare StandInReach = sqrt(pow(StandInColumnStep/2, 2) + pow(StandInRowStep/2 + 100, 2));
 #declare StandIn1 = StandInPart(0, StandInRow(5000))
-#declare TerrainTop1 = min(1414.12, max_extent(StandIn1).y*1000 + 205 + 0.928021*StandInReach + 1);
+#declare TerrainTop1 = min(1414.12, max_extent(StandIn1).y*1000 + 275 + 0.928021*StandInReach + 1);
 #declare StandIn2 = StandInPart(StandInRow(5000), StandInRow(10000))
-#declare TerrainTop2 = min(5802.99, max_extent(StandIn2).y*1000 + 205 + 2.54775*StandInReach + 1);
+#declare TerrainTop2 = min(5802.99, max_extent(StandIn2).y*1000 + 275 + 2.54775*StandInReach + 1);
 #declare StandIn3 = StandInPart(StandInRow(10000), StandInRow(17500))
-#declare TerrainTop3 = min(10801, max_extent(StandIn3).y*1000 + 205 + 3.25931*StandInReach + 1);
+#declare TerrainTop3 = min(10801, max_extent(StandIn3).y*1000 + 275 + 3.25931*StandInReach + 1);
 #declare StandIn4 = StandInPart(StandInRow(17500), StandInRow(30100))
-#declare TerrainTop4 = min(10801, max_extent(StandIn4).y*1000 + 205 + 2.93124*StandInReach + 1);
+#declare TerrainTop4 = min(10801, max_extent(StandIn4).y*1000 + 275 + 2.93124*StandInReach + 1);
 #declare StandIn5 = StandInPart(StandInRow(30100), StandInRow(45000))
-#declare TerrainTop5 = min(10801, max_extent(StandIn5).y*1000 + 205 + 3.19256*StandInReach + 1);
+#declare TerrainTop5 = min(10801, max_extent(StandIn5).y*1000 + 275 + 3.19256*StandInReach + 1);
 #declare StandIn6 = StandInPart(StandInRow(45000), StandInRow(70000))
-#declare TerrainTop6 = min(10801, max_extent(StandIn6).y*1000 + 205 + 3.19256*StandInReach + 1);
+#declare TerrainTop6 = min(10801, max_extent(StandIn6).y*1000 + 275 + 3.19256*StandInReach + 1);
 #declare StandIn7 = StandInPart(StandInRow(70000), StandInRows - 1)
-#declare TerrainTop7 = min(10801, max_extent(StandIn7).y*1000 + 205 + 3.19256*StandInReach + 1);
+#declare TerrainTop7 = min(10801, max_extent(StandIn7).y*1000 + 275 + 3.19256*StandInReach + 1);
+// Finer stand-ins nested in the grid by distance, casting the sun's shadows only: the grid's
+// cells span hundreds of metres, so near ridges and bumps cast polygons with straight edges,
+// and the drop that covers its error between samples hides the mountains' gullies. Each band
+// samples the view to its far edge (and beyond it on the sun's side) with cells of its own
+// (coarser in a small picture, as the grid's), lowered by 5 m and the grid's drop
+// times (its cell over the grid's) squared, so it lies above the grid there and casts the
+// shadows; the grid still bounds the slices, and casts those of the ground beyond the bands.
+#declare StandInFineness = StandInColumns/520;
+#declare StandInBand1Columns = max(2, int(10800*StandInFineness/50) + 1);
+#declare StandInBand1Rows = max(2, int(6000*StandInFineness/50) + 1);
+#declare StandInBand1Share = min(1, 0.0139133/(StandInFineness*StandInFineness));
+#declare StandInBand1 = height_field {
+  function StandInBand1Columns, StandInBand1Rows {
+    select((-5100 + x*10800) + 0.75*(0 + 6000*(1 - y)) + 600, 0,
+    (Height(-5100 + x*10800, 0 + 6000*(1 - y))
+     - 5 - StandInBand1Share*(StandInDrop(0 + 6000*(1 - y)) - 5) - -1276)
+    / 12077)
+  }
+  no_image
+  scale <10800, 12077, 6000>
+  translate <-5100, -1276, 0>
+  pigment { rgb 0 }
+  scale 0.001
+}
+#declare StandInBand2Columns = max(2, int(40000*StandInFineness/150) + 1);
+#declare StandInBand2Rows = max(2, int(18000*StandInFineness/150) + 1);
+#declare StandInBand2Share = min(1, 0.125219/(StandInFineness*StandInFineness));
+#declare StandInBand2 = height_field {
+  function StandInBand2Columns, StandInBand2Rows {
+    select((-18800 + x*40000) + 0.75*(6000 + 18000*(1 - y)) + 800, 0,
+    (Height(-18800 + x*40000, 6000 + 18000*(1 - y))
+     - 5 - StandInBand2Share*(StandInDrop(6000 + 18000*(1 - y)) - 5) - -1276)
+    / 12077)
+  }
+  no_image
+  scale <40000, 12077, 18000>
+  translate <-18800, -1276, 6000>
+  pigment { rgb 0 }
+  scale 0.001
+}
 
 // The terrain the camera sees, in slices from near to far: one function, but
 // each slice has its own tight box and max_gradient (the mountains, and so the
@@ -725,17 +850,17 @@ isosurface {
 // stand-in where ridges cast their shadows, so it shaded nothing the stand-in did not, and
 // cost up to half a low-sun picture's CPU.)
 // What the water mirrors: the same height function on a grid half as fine each way, not
-// lowered (the shadows' stand-in lies 205 m under the ground: mirrored, the
+// lowered (the shadows' stand-in lies 275 m under the ground: mirrored, the
 // shore and the land just behind it sank under the water, and the lake showed the far hills
 // as a dark band at its edge); neither seen by the camera nor casting shadows.
 #declare WaterMirror = height_field {
-  function int(StandInColumns/2), int(StandInRows/2) {
-    (Height(-110000 + x*220000, 140000*(1 - y)) - -1206)/12007
+  function int(MirrorColumns/2), int(MirrorRows/2) {
+    (Height(-110000 + x*220000, 140000*(1 - y)) - -1276)/12077
   }
   smooth
-  scale <220000, 12007, 140000>
-  translate <-110000, -1206, 0>
-  texture { Ground }
+  scale <220000, 12077, 140000>
+  translate <-110000, -1276, 0>
+  texture { GroundMirrored }
   scale 0.001
   no_image
   no_shadow
@@ -748,6 +873,8 @@ light_group {
   object { StandIn5 no_reflection }
   object { StandIn6 no_reflection }
   object { StandIn7 no_reflection }
+  object { StandInBand1 no_reflection }
+  object { StandInBand2 no_reflection }
   object { WaterMirror }
   Sun(false)
   SkyLights()
@@ -781,9 +908,9 @@ plane {
       [0 pigment {
       function { min(1, max(0, (-309.804 - Height(x, z))/30)) }
       color_map {
-        [0 rgb <0.441789, 0.42701, 0.271119>]
-        [0.15 rgb <0.120467, 0.196888, 0.137238>]
-        [1 rgb <0.00295882, 0.0118353, 0.0177529>]
+        [0 rgb <0.201875, 0.177392, 0.077626>]
+        [0.15 rgb <0.0569061, 0.0894264, 0.0516605>]
+        [1 rgb <0.006, 0.024, 0.036>]
       }
     }
     normal {
@@ -860,9 +987,9 @@ plane {
       [1 pigment {
       function { min(1, max(0, (-309.804 - Height(x, z))/30)) }
       color_map {
-        [0 rgb <0.441789, 0.42701, 0.271119>]
-        [0.15 rgb <0.120467, 0.196888, 0.137238>]
-        [1 rgb <0.00295882, 0.0118353, 0.0177529>]
+        [0 rgb <0.201875, 0.177392, 0.077626>]
+        [0.15 rgb <0.0569061, 0.0894264, 0.0516605>]
+        [1 rgb <0.006, 0.024, 0.036>]
       }
     }
     normal {
