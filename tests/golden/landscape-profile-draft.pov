@@ -334,11 +334,9 @@ fog {
   }
   finish { ambient 0.28 diffuse 0.7 }
 }
-// (in the ground's map units, as GrassNear's and GrassFar's patterns are before GroundMetres:
-// the distance from the camera's ground point, as the fading patterns measure it)
 #declare Grass = texture {
   function { min(1, sqrt(pow(x*12009 - 0, 2) + pow(y*12009 + -1207, 2)
-                         + pow(z*12009 - 0, 2))/Resolved(25)) }
+            + pow(z*12009 - 0, 2))/(Resolved(25))) }
   texture_map { [0.6 GrassNear] [1 GrassFar] }
 }
 // Rock is rough: bumps of 300, 80 and 25 m, each fading out with distance where
@@ -356,23 +354,34 @@ fog {
 // The rock's strata are tilted (a dip of about 28 degrees, across the view) and folded (a warp over
 // kilometres), so they cross the contour lines instead of ringing the mountains; they
 // show only where the rock is bare and steep (POV-Ray's slope of the surface itself):
-// gentler rock is weathered, its colour in patches.
+// gentler rock is weathered, its colour in patches. Far off, where their bands (300 m,
+// narrower where a slope turns them away) span less than two pixels, the strata fade into
+// the weathered rock (from 0.6 of that distance): in a small picture they were stripes
+// of one pixel, aliased into red bands across the far mountains.
+#declare RockWeathered = pigment {
+  bozo turbulence 0.5 scale 1200
+  color_map { [0 rgb <0.0928552, 0.0708339, 0.065695>*0.8] [1 rgb <0.0928552, 0.0708339, 0.065695>*1.02] }
+  transform { GroundMetres }
+}
 #declare Rock = texture {
   normal { RockRoughness }
   pigment {
     slope { y }
     pigment_map {
-      [0.744444 gradient y
-        warp { turbulence <0.25, 0.1, 0.25> octaves 3 lambda 2.2 omega 0.5 }
-        scale <6, 1, 6>
-        turbulence 0.3
-        scale 900
-        rotate <14, 0, -24>
-        color_map { [0 rgb <0.0928552, 0.0708339, 0.065695>*0.78] [0.45 rgb <0.0928552, 0.0708339, 0.065695>*1.05] [0.7 rgb <0.0928552, 0.0708339, 0.065695>*0.9] [1 rgb <0.0928552, 0.0708339, 0.065695>*0.78] }
-        transform { GroundMetres }]
-      [0.811111 bozo turbulence 0.5 scale 1200
-        color_map { [0 rgb <0.0928552, 0.0708339, 0.065695>*0.8] [1 rgb <0.0928552, 0.0708339, 0.065695>*1.02] }
-        transform { GroundMetres }]
+      [0.744444 function { min(1, sqrt(pow(x*12009 - 0, 2) + pow(y*12009 + -1207, 2)
+            + pow(z*12009 - 0, 2))/(Facing(300))) }
+        pigment_map {
+          [0.6 gradient y
+            warp { turbulence <0.25, 0.1, 0.25> octaves 3 lambda 2.2 omega 0.5 }
+            scale <6, 1, 6>
+            turbulence 0.3
+            scale 900
+            rotate <14, 0, -24>
+            color_map { [0 rgb <0.0928552, 0.0708339, 0.065695>*0.78] [0.45 rgb <0.0928552, 0.0708339, 0.065695>*1.05] [0.7 rgb <0.0928552, 0.0708339, 0.065695>*0.9] [1 rgb <0.0928552, 0.0708339, 0.065695>*0.78] }
+            transform { GroundMetres }]
+          [1 RockWeathered]
+        }]
+      [0.811111 RockWeathered]
     }
   }
   finish { ambient 0.28 diffuse 0.8 }
