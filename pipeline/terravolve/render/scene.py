@@ -129,14 +129,37 @@ SLICE_EDGES: tuple[float, ...] = (0.0, 5000.0, 10000.0, 17500.0, 30100.0, 45000.
 #: lowland's (2 % of LOWLAND_RELIEF, one smooth octave), so a lowland hill shades the ground
 #: behind it (lowered by the whole relief's drop, hundreds of metres, it shaded almost
 #: nothing of the lowland under a sun of 10-20 degrees).
-STAND_IN_GRID = (600, 400)
+STAND_IN_GRID = (520, 346)
+#: The grid the water's mirror is half of (the stand-in's grid until the finer bands below).
+MIRROR_GRID = (600, 400)
 #: The ground any picture without extra genes sees: |x| <= VIEW_SPREAD x z + VIEW_REACH (metres),
 #: wider than any picture's (the paper's 62 degrees see |x| <= 0.6 z ahead, 0.64 z at the
 #: corners of a tall picture; the landscape's 45 degrees less). The slope map measures it.
 VIEW_SPREAD = 0.75
 VIEW_REACH = 500.0
 STAND_IN_DROP_METRES = 5.0
-STAND_IN_DROP_RELIEF = 0.02
+STAND_IN_DROP_RELIEF = 0.027
+#: The grid's cell across (metres) in a picture 200 pixels wide or more (the template's grid
+#: follows the picture below that).
+STAND_IN_CELL = 2.0 * TERRAIN_HALF_WIDTH / (STAND_IN_GRID[0] - 1)
+#: Finer stand-ins nested in the grid by distance, for the sun's shadows only: (near, far,
+#: cell), metres north of the camera and across a cell in a picture 200 pixels wide or more
+#: (coarser in smaller ones, as the grid). A grid cell spans about 370 m, 70 pixels of a
+#: 320 x 240 picture at 2.5 km: near ridges and lowland bumps cast shadows with straight,
+#: polygonal edges, and lowered by the grid's drop (which grows with the cell, below) the
+#: gullies of the mountains in the middle distance cast none. Each band covers the view
+#: (VIEW_SPREAD, VIEW_REACH) as far as its far edge, and STAND_IN_BAND_SUN times its far
+#: edge's distance beyond it on the sun's side (where the shadows of the ground in view
+#: come from); the grid under it stays as it was (it bounds the terrain's slices), lower.
+STAND_IN_BANDS: tuple[tuple[float, float, float], ...] = ((0.0, 6000.0, 50.0), (6000.0, 24000.0, 150.0))
+STAND_IN_BAND_SUN = 0.1
+#: A band lies STAND_IN_BAND_METRES under the terrain plus the grid's drop beyond those
+#: metres times (its cell over the grid's) squared: the height field's error between its
+#: samples (where the ground is hollow, its flat triangles above it) shrinks with the
+#: square of the cell (its cell in the picture: in one under 200 pixels wide, coarser, as the
+#: grid's, the share grows with it, at most the grid's drop; at 80 x 60 a band lowered by the
+#: share of its nominal cell shaded 3 % of an experiment1 lake under a 60-degree sun).
+STAND_IN_BAND_METRES = 5.0
 SLICE_OVERLAP = 100.0        # metres each slice reaches into its neighbours
 WATER_FLOOR_DEPTH = 2.0      # metres below the water where the terrain's boxes end
 #: How far a wave may tilt the water, as a share of the angle the camera's ray meets it at
@@ -423,8 +446,8 @@ STRATA_TILT = (14.0, 0.0, -24.0)
 
 
 
-def format_number(value: float) -> str:
-    """A float as POV-Ray reads it: positional, 6 significant digits, no exponent."""
+def format_number(value: float, digits: int = 6) -> str:
+    """A float as POV-Ray reads it: positional, 6 (or ``digits``) significant digits, no exponent."""
     if not math.isfinite(value):
         raise GenomeError(f"cannot put {value!r} into a scene")
     # the binary value's exact decimal, rounded half to even at its 6th digit: what numpy's
@@ -433,9 +456,9 @@ def format_number(value: float) -> str:
     exact = Decimal(value)
     if not exact:
         return "0"
-    rounded = exact.quantize(Decimal(1).scaleb(exact.adjusted() - 5), rounding=ROUND_HALF_EVEN)
+    rounded = exact.quantize(Decimal(1).scaleb(exact.adjusted() - digits + 1), rounding=ROUND_HALF_EVEN)
     if rounded.adjusted() > exact.adjusted():  # 999999.5 rounds to 1000000: 6 digits of that
-        rounded = exact.quantize(Decimal(1).scaleb(exact.adjusted() - 4), rounding=ROUND_HALF_EVEN)
+        rounded = exact.quantize(Decimal(1).scaleb(exact.adjusted() - digits + 2), rounding=ROUND_HALF_EVEN)
     text = f"{rounded:f}"
     if "." in text:
         text = text.rstrip("0").rstrip(".")
@@ -505,6 +528,37 @@ def stand_in_crop(to_sun: Sequence[float], extra_genes: bool = False) -> str:
     spread = VIEW_SPREAD * north
     west_free, east_free = east + spread > 1e-6, spread - east > 1e-6
     return "both" if west_free and east_free else "west" if west_free else "east" if east_free else ""
+
+
+def stand_in_bands(crop: str, extra_genes: bool = False) -> list[dict[str, str]]:
+    """The fine stand-ins (STAND_IN_BANDS), formatted for the template: each one's west edge,
+    width, near edge, depth, cell, its crop (stand_in_crop's) and the sign of the crop's test
+    ("", "-" or "-abs", as the grid's), and its drop's metres and share of the grid's drop beyond STAND_IN_DROP_METRES.
+
+    ``crop`` is stand_in_crop's answer: a band reaches beyond the view only on the sun's side
+    (for a sun behind, "", on both). None with extra genes (their camera moves over the field).
+    """
+    if extra_genes:
+        return []
+    bands = []
+    for near, far, cell in STAND_IN_BANDS:
+        half = VIEW_SPREAD * far + VIEW_REACH + 2.0 * cell
+        reach = STAND_IN_BAND_SUN * far
+        west = -half - (reach if crop in ("east", "") else 0.0)
+        east = half + (reach if crop in ("west", "") else 0.0)
+        bands.append({
+            "west": format_number(west),
+            "width": format_number(east - west),
+            "near": format_number(near),
+            "depth": format_number(far - near),
+            "cell": format_number(cell),
+            "crop": crop,
+            "sign": {"west": "", "east": "-", "both": "-abs", "": ""}[crop],
+            "keep": format_number(VIEW_REACH + 2.0 * cell),
+            "metres": format_number(STAND_IN_BAND_METRES),
+            "share": format_number((cell / STAND_IN_CELL) ** 2),
+        })
+    return bands
 
 
 def sun_direction(elevation: float, heading: float) -> tuple[float, float, float]:
@@ -828,26 +882,118 @@ def terrain_slices(terrain_height: float, spikes: float, *, water_level: float =
             "ray_steepness": "" if slopes is None else format_number(ray_steepness(camera_altitude, bottom, top, near)),
             "slope_gradient": "" if slopes is None else f"{format_number(slopes[k])}*{slope_margin_text(aa_depth)}",
             "accuracy_reach": format_number(WORLD_SCALE * near * pixel_share) if pixel_share > 0 and near > 0 else "",
+            "kind": slice_kind(near, far, framing),
         })
     return slices
 
 
-def field_coordinate(shift: float, heading: float | None, axis: str) -> str:
-    """The noise field's coordinate along ``axis`` at the scene's (x, z), as POV-Ray text.
+def slice_kind(near: float, far: float, framing: Framing = PAPER_FRAMING) -> str:
+    """Which part of the height a terrain slice between ``near`` and ``far`` (metres) evaluates:
+    the lowland alone ("lowland": short of the mountains), the mountains at full weight ("full":
+    beyond their ramp), on their ramp ("ramp"), or either by where each point lies ("select")."""
+    start = float(format_number(framing.mountain_start))
+    full = start + float(format_number(framing.mountain_ramp))
+    if far <= start:
+        return "lowland"
+    if near >= full:
+        return "full"
+    return "ramp" if near >= start else "select"
 
-    The field is shifted by ``shift`` metres; with a camera heading h (degrees, clockwise)
-    the scene's x and z turn by h first: the camera looks along the scene's z, which is
-    compass heading h in the field. Without the camera_heading gene: ``(x + shift)``.
-    """
+
+#: Digits of the terrain's folded constants (terrain_terms): the products of the scene's own
+#: 6-digit numbers, written closely enough that the folded terrain is the same function.
+TERRAIN_DIGITS = 12
+
+
+def _field_axes(heading: float | None) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The noise field's (east, north) per metre of the scene's x, and per metre of its z: turned by
+    the camera's heading (degrees, clockwise: the camera looks along the scene's z, which is that
+    compass heading in the field), its cosine and sine at 6 digits."""
     if heading is None:
-        return f"({axis} + {format_number(shift)})"
+        return (1.0, 0.0), (0.0, 1.0)
     c, s = math.cos(math.radians(heading)), math.sin(math.radians(heading))
-    # east = x cos h + z sin h, north = -x sin h + z cos h
-    a, b = (c, s) if axis == "x" else (-s, c)
+    return ((float(format_number(c)), float(format_number(s))),
+            (float(format_number(-s)), float(format_number(c))))
 
-    terms = " ".join(f"{'-' if value < 0 else '+'} {format_number(abs(value))}{what}"
-                     for value, what in ((a, "*x"), (b, "*z"), (shift, "")))
-    return f"({terms.removeprefix('+ ')})"
+
+def terrain_terms(values: Mapping[str, float], *, kilometres: bool = False,
+                  framing: Framing = PAPER_FRAMING) -> dict[str, str]:
+    """The terrain's height (the template's terrain_height) with its constants folded, for the template.
+
+    The height in metres at the scene's (x, z) in metres, or (``kilometres``) in kilometres at
+    the point (x, -z) of the isosurfaces' mirrored, kilometre space (see the template): each
+    noise's coordinates a linear form ``x*a + z*b + c`` of the frame's own x and z (the field's
+    shift, turn and frequency folded in), the mountains' constants folded into the functions
+    ``mountains`` (of the ridge value and the ranges' noise) and ``ramp`` (times the share of
+    the ramp). The same values as the unfolded height up to rounding: fewer operations for
+    POV-Ray's function machine, which runs the height at every step of every ray's search.
+    """
+    f = format_number
+
+    def number(value: float) -> float:
+        return float(f(value))
+
+    def precise(value: float) -> str:
+        return format_number(value, TERRAIN_DIGITS)
+
+    shape = terrain_shape(values)
+    height = number(max(values["terrain_height"], 1.0))
+    spikes = values["terrain_spikes"]
+    seed = values.get("terrain_seed", 0.0)
+    shift = (number(FIELD_SHIFT_BY_SPIKES * _clamp(spikes, 0.0, 1.0) + SEED_STEP[0] * seed),
+             number(FIELD_SHIFT_BY_HEIGHT * height + SEED_STEP[1] * seed))
+    axes = _field_axes(camera_view(values, framing).heading)
+    unit_x, unit_z = (1000.0, -1000.0) if kilometres else (1.0, 1.0)
+    out = WORLD_SCALE if kilometres else 1.0
+
+    def form(x: float, z: float, constant: float) -> str:
+        """x*a + z*b + c in the frame's own x and z (no term of 0, no factor of 1)."""
+        text = ""
+        for value, what in ((x, "x"), (z, "z"), (constant, "")):
+            if value == 0.0 and what:
+                continue
+            number_text = precise(abs(value))
+            term = what if what and number_text == "1" else f"{what}*{number_text}" if what else number_text
+            text += (" - " if value < 0 else " + ") + term if text else ("-" if value < 0 else "") + term
+        return text
+
+    def linear(axis: int, frequency: float, offset: float = 0.0) -> str:
+        """The field's coordinate ``axis`` (0 east, 1 north) times ``frequency``, plus ``offset``."""
+        a, b = axes[axis]
+        return form(a * unit_x * frequency, b * unit_z * frequency, shift[axis] * frequency + offset)
+
+    lowland_frequency, range_frequency = number(2.0 / TERRAIN_SCALE), number(0.6 / TERRAIN_SCALE)
+    ridge_frequency, warp_frequency = number(1.0 / TERRAIN_SCALE), number(2.0 * math.pi / WARP_LENGTH)
+    warp = number(WARP_SHIFT)
+    maximum, ranges = number(shape.maximum), number(RANGES_MAXIMUM)
+    linear_part, square_part = number(2.0 - shape.sharpness), number(shape.sharpness - 1.0)
+    start, length = number(framing.mountain_start), number(framing.mountain_ramp)
+    floor = number(RANGE_FLOOR)
+    return {
+        "lowland_base": precise(LOWLAND_BASE * out),
+        "lowland_relief": precise(LOWLAND_RELIEF * out),
+        "lowland_x": linear(0, lowland_frequency),
+        "lowland_z": linear(1, lowland_frequency),
+        "ranges_x": linear(0, range_frequency, 17.3),
+        "ranges_z": linear(1, range_frequency, 4.1),
+        "ridge_x": linear(0, ridge_frequency),
+        "ridge_z": linear(1, ridge_frequency),
+        "warp_x": linear(1, warp_frequency, 1.3),   # the east coordinate's warp: a sine of the north
+        "warp_z": linear(0, warp_frequency, 0.4),
+        "warp": precise(warp * ridge_frequency),
+        # ridge value r, ranges' noise n: height x ranges (a floor, then growing with n up to its
+        # maximum) x profile (r over its maximum, blended towards its square by the sharpness)
+        "profile_linear": precise(linear_part / maximum),
+        "profile_square": precise(square_part / maximum ** 2),
+        "ranges_floor": precise(height * out * floor),
+        "ranges_rise": precise(height * out * (1.0 - floor) / ranges),
+        "ranges_maximum": f(ranges),
+        # the scene's z less where the mountains begin, and less where they stand full; the
+        # ramp's share, (z - start)/length
+        "start": form(0.0, unit_z, -start),
+        "full": form(0.0, unit_z, -(start + length)),
+        "ramp": form(0.0, unit_z / length, -start / length),
+    }
 
 
 def cloud_layers(altitude: float, thickness: float, density: float,
@@ -961,7 +1107,6 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
     glow = tuple(0.85 * c for c in _mix((1.0, 0.95, 0.80), (1.0, 0.62, 0.30), low_sun))
 
     height = max(v["terrain_height"], 1.0)
-    spikes = v["terrain_spikes"]
     shape = terrain_shape(v)
     water = v["water_level"]
     waves = max(v["water_waves"], 0.0)
@@ -1013,9 +1158,6 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
     clouds = thickness >= 1.0 and density > 0.0
     cloud_edge = 0.72 - 0.5 * mix
     layers = cloud_layers(altitude, thickness, density, sun, ambient_light, low_sun, to_sun)
-    seed = v.get("terrain_seed", 0.0)
-    shift_x = FIELD_SHIFT_BY_SPIKES * _clamp(spikes, 0.0, 1.0) + SEED_STEP[0] * seed
-    shift_z = FIELD_SHIFT_BY_HEIGHT * height + SEED_STEP[1] * seed
     f = format_number
     fv = format_vector
     return {
@@ -1056,30 +1198,19 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
         "air_altitude": f(AIR_ALTITUDE * WORLD_SCALE),
         "air_colour": fv(air),
         "air_filter": f(AIR_FILTER),
-        "field_x": field_coordinate(shift_x, camera.heading, "x"),
-        "field_z": field_coordinate(shift_z, camera.heading, "z"),
-        "lowland_frequency": f(2.0 / TERRAIN_SCALE),
-        "range_frequency": f(0.6 / TERRAIN_SCALE),
-        "ridge_frequency": f(1.0 / TERRAIN_SCALE),
-        "warp_shift": f(WARP_SHIFT),
-        "warp_frequency": f(2.0 * math.pi / WARP_LENGTH),
         "ridge_h": f(shape.h),
         "ridge_lacunarity": f(RIDGE_LACUNARITY),
         "octaves": str(shape.octaves),
         "ridge_gain": f(shape.gain),
-        "ridge_maximum": f(shape.maximum),
-        "ranges_maximum": f(RANGES_MAXIMUM),
-        "profile_linear": f(2.0 - shape.sharpness),
-        "profile_square": f(shape.sharpness - 1.0),
-        "lowland_base": f(LOWLAND_BASE),
-        "lowland_relief": f(LOWLAND_RELIEF),
-        "mountain_height": f(height),
         "mountain_start": f(framing.mountain_start),
         "mountain_ramp": f(framing.mountain_ramp),
-        "range_floor": f(RANGE_FLOOR),
         "terrain_slices": genome_slices(genome, slopes, quality),
+        "height_terms": terrain_terms(v, framing=framing),
+        "terrain_terms": terrain_terms(v, kilometres=True, framing=framing),
         "stand_in_columns": str(STAND_IN_GRID[0]),
         "stand_in_rows": str(STAND_IN_GRID[1]),
+        "mirror_columns": str(MIRROR_GRID[0]),
+        "mirror_rows": str(MIRROR_GRID[1]),
         "stand_in_west": f(-TERRAIN_HALF_WIDTH),
         "stand_in_width": f(2.0 * TERRAIN_HALF_WIDTH),
         "stand_in_depth": f(TERRAIN_DEPTH),
@@ -1087,7 +1218,9 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
         "stand_in_span": f(terrain_top - terrain_bottom + stand_in_drop),
         "stand_in_drop": f(stand_in_drop),
         "stand_in_lowland_drop": f(stand_in_lowland_drop),
+        "stand_in_drop_metres": f(STAND_IN_DROP_METRES),
         "stand_in_crop": stand_in_crop(to_sun, bool(genome.extra_genes)),
+        "stand_in_bands": stand_in_bands(stand_in_crop(to_sun, bool(genome.extra_genes)), bool(genome.extra_genes)),
         "view_spread": f(VIEW_SPREAD),
         "view_reach": f(VIEW_REACH),
         "slice_overlap": f(SLICE_OVERLAP),
