@@ -336,11 +336,9 @@ fog {
   }
   finish { ambient 0.28 diffuse 0.7 }
 }
-// (in the ground's map units, as GrassNear's and GrassFar's patterns are before GroundMetres:
-// the distance from the camera's ground point, as the fading patterns measure it)
 #declare Grass = texture {
   function { min(1, sqrt(pow(x*12079 - 0, 2) + pow(y*12079 + -1277, 2)
-                         + pow(z*12079 - 0, 2))/Resolved(25)) }
+            + pow(z*12079 - 0, 2))/(Resolved(25))) }
   texture_map { [0.6 GrassNear] [1 GrassFar] }
 }
 // Rock is rough: bumps of 300, 80 and 25 m, each fading out with distance where
@@ -358,23 +356,34 @@ fog {
 // The rock's strata are tilted (a dip of about 28 degrees, across the view) and folded (a warp over
 // kilometres), so they cross the contour lines instead of ringing the mountains; they
 // show only where the rock is bare and steep (POV-Ray's slope of the surface itself):
-// gentler rock is weathered, its colour in patches.
+// gentler rock is weathered, its colour in patches. Far off, where their bands (300 m,
+// narrower where a slope turns them away) span less than two pixels, the strata fade into
+// the weathered rock (from 0.6 of that distance): in a small picture they were stripes
+// of one pixel, aliased into red bands across the far mountains.
+#declare RockWeathered = pigment {
+  bozo turbulence 0.5 scale 1200
+  color_map { [0 rgb <0.0928552, 0.0708339, 0.065695>*0.8] [1 rgb <0.0928552, 0.0708339, 0.065695>*1.02] }
+  transform { GroundMetres }
+}
 #declare Rock = texture {
   normal { RockRoughness }
   pigment {
     slope { y }
     pigment_map {
-      [0.744444 gradient y
-        warp { turbulence <0.25, 0.1, 0.25> octaves 3 lambda 2.2 omega 0.5 }
-        scale <6, 1, 6>
-        turbulence 0.3
-        scale 900
-        rotate <14, 0, -24>
-        color_map { [0 rgb <0.0928552, 0.0708339, 0.065695>*0.78] [0.45 rgb <0.0928552, 0.0708339, 0.065695>*1.05] [0.7 rgb <0.0928552, 0.0708339, 0.065695>*0.9] [1 rgb <0.0928552, 0.0708339, 0.065695>*0.78] }
-        transform { GroundMetres }]
-      [0.811111 bozo turbulence 0.5 scale 1200
-        color_map { [0 rgb <0.0928552, 0.0708339, 0.065695>*0.8] [1 rgb <0.0928552, 0.0708339, 0.065695>*1.02] }
-        transform { GroundMetres }]
+      [0.744444 function { min(1, sqrt(pow(x*12079 - 0, 2) + pow(y*12079 + -1277, 2)
+            + pow(z*12079 - 0, 2))/(Facing(300))) }
+        pigment_map {
+          [0.6 gradient y
+            warp { turbulence <0.25, 0.1, 0.25> octaves 3 lambda 2.2 omega 0.5 }
+            scale <6, 1, 6>
+            turbulence 0.3
+            scale 900
+            rotate <14, 0, -24>
+            color_map { [0 rgb <0.0928552, 0.0708339, 0.065695>*0.78] [0.45 rgb <0.0928552, 0.0708339, 0.065695>*1.05] [0.7 rgb <0.0928552, 0.0708339, 0.065695>*0.9] [1 rgb <0.0928552, 0.0708339, 0.065695>*0.78] }
+            transform { GroundMetres }]
+          [1 RockWeathered]
+        }]
+      [0.811111 RockWeathered]
     }
   }
   finish { ambient 0.28 diffuse 0.8 }
@@ -401,9 +410,15 @@ fog {
 // +-9 degrees over patches of some hundred metres, so grass, scree and rock
 // meet along wandering edges that run across the slopes rather than along them.
 // (A pattern's value wraps around 1: it is kept within 0..0.999.)
+// The gradient is the plane's through three heights 60 m from the point, north,
+// south-west and south-east of it (a, b, c): three heights a shaded point, not four.
+#declare GroundTilt = function(a, b, c) {
+  sqrt(pow(c - b, 2)/3 + pow(2*a - b - c, 2)/9)/60
+}
 #declare GroundSteepness = function(x, z) {
-  min(0.999, max(0, degrees(atan(sqrt(pow(Height(x + 60, z) - Height(x - 60, z), 2)
-                     + pow(Height(x, z + 60) - Height(x, z - 60), 2))/(2*60)))
+  min(0.999, max(0, degrees(atan(GroundTilt(Height(x, z + 60),
+                                            Height(x - 51.9615, z - 30),
+                                            Height(x + 51.9615, z - 30))))
    + 9*2*(f_noise3d(x*0.00142857, 0, z*0.00142857)
                           + 0.5*f_noise3d(x*0.00555556, 0, z*0.00555556) - 0.75))/90)
 }
@@ -692,9 +707,9 @@ fog {
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, -z*0.0833333 + 2.8333322)
-      + select(-z*1000 - 2500, 0, TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(-z*0.261799 + 10.201166), 0, -z*0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, -z*0.025 + 4.95), min(1, -z*0.0666666666667 - 0.166666666667)))) }
+  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
+      + select(z*-1000 - 2500, 0, TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0666666666667 - 0.166666666667)))) }
   contained_by { box { <-110, -0.311804, -5.1>, <110, TerrainTop1*0.001, 0> } }
   max_gradient CameraSteepness + 0.556813
   accuracy 0.003
@@ -713,9 +728,9 @@ isosurface {
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, -z*0.0833333 + 2.8333322)
-      + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(-z*0.261799 + 10.201166), 0, -z*0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, -z*0.025 + 4.95), min(1, -z*0.0666666666667 - 0.166666666667))) }
+  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
+      + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0666666666667 - 0.166666666667))) }
   contained_by { box { <-110, -0.311804, -10.1>, <110, TerrainTop2*0.001, -4.9> } }
   max_gradient CameraSteepness + 0.713371
   accuracy max(0.003, 2.45*PixelAngle)
@@ -734,9 +749,9 @@ isosurface {
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, -z*0.0833333 + 2.8333322)
-      + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(-z*0.261799 + 10.201166), 0, -z*0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, -z*0.025 + 4.95), min(1, -z*0.0666666666667 - 0.166666666667))) }
+  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
+      + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0666666666667 - 0.166666666667))) }
   contained_by { box { <-110, -0.311804, -17.6>, <110, TerrainTop3*0.001, -9.9> } }
   max_gradient CameraSteepness + 1.62966
   accuracy max(0.003, 4.95*PixelAngle)
@@ -755,9 +770,9 @@ isosurface {
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, -z*0.0833333 + 2.8333322)
-      + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(-z*0.261799 + 10.201166), 0, -z*0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, -z*0.025 + 4.95), min(1, -z*0.0666666666667 - 0.166666666667))) }
+  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
+      + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0666666666667 - 0.166666666667))) }
   contained_by { box { <-110, -0.311804, -30.2>, <110, TerrainTop4*0.001, -17.4> } }
   max_gradient CameraSteepness + 1.99324
   accuracy max(0.003, 8.7*PixelAngle)
@@ -776,9 +791,9 @@ isosurface {
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, -z*0.0833333 + 2.8333322)
-      + TerrainMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(-z*0.261799 + 10.201166), 0, -z*0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, -z*0.025 + 4.95))) }
+  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
+      + TerrainMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95))) }
   contained_by { box { <-110, -0.311804, -45.1>, <110, TerrainTop5*0.001, -30> } }
   max_gradient CameraSteepness + 3.19256
   accuracy max(0.003, 15*PixelAngle)
@@ -797,9 +812,9 @@ isosurface {
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, -z*0.0833333 + 2.8333322)
-      + TerrainMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(-z*0.261799 + 10.201166), 0, -z*0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, -z*0.025 + 4.95))) }
+  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
+      + TerrainMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95))) }
   contained_by { box { <-110, -0.311804, -70.1>, <110, TerrainTop6*0.001, -44.9> } }
   max_gradient CameraSteepness + 3.19256
   accuracy max(0.003, 22.45*PixelAngle)
@@ -818,9 +833,9 @@ isosurface {
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
-  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, -z*0.0833333 + 2.8333322)
-      + TerrainMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(-z*0.261799 + 10.201166), 0, -z*0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, -z*0.025 + 4.95))) }
+  function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
+      + TerrainMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95))) }
   contained_by { box { <-110, -0.311804, -140>, <110, TerrainTop7*0.001, -69.9> } }
   max_gradient CameraSteepness + 3.19256
   accuracy max(0.003, 34.95*PixelAngle)
