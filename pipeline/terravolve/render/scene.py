@@ -134,7 +134,8 @@ STAND_IN_GRID = (520, 346)
 MIRROR_GRID = (600, 400)
 #: The ground any picture without extra genes sees: |x| <= VIEW_SPREAD x z + VIEW_REACH (metres),
 #: wider than any picture's (the paper's 62 degrees see |x| <= 0.6 z ahead, 0.64 z at the
-#: corners of a tall picture; the landscape's 45 degrees less). The slope map measures it.
+#: corners of a tall picture; the landscape's 45 degrees less). The slope map measures it (a narrower
+#: lens's map as much narrower: slopes.map_spread).
 VIEW_SPREAD = 0.75
 VIEW_REACH = 500.0
 STAND_IN_DROP_METRES = 5.0
