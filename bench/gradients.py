@@ -75,7 +75,7 @@ def main() -> None:
                              cwd=folder, capture_output=True, text=True).stderr
         found = {int(line): float(slope) for line, slope in REPORT.findall(log)}
         v = genome.values
-        steepness = scene.camera_steepness(width, height, scene.camera_view(v))
+        steepness = scene.camera_steepness(width, height, scene.genome_camera(genome))
         detail = scene.terrain_shape(v).detail
         margins = scene.slice_margins(max(v["terrain_height"], 1.0), bool(genome.extra_genes))
         needed = []

@@ -13,7 +13,7 @@ global_settings {
   ambient_light rgb <0.4461, 0.320608, 0.350969>
 }
 
-// ---- camera: fixed for every genome --------------------------------------
+// ---- camera: the paper's, fixed; the landscape's looks up at a taller relief ----
 camera {
   perspective
   location <0, 1800, 0>
@@ -22,12 +22,12 @@ camera {
   right x*image_width/image_height
   scale 0.001
 }
-// How steeply the steepest camera ray (at the bottom middle of the picture)
-// climbs or falls, as |d_y| of its unit direction: the terrain's max_gradient
+// How steeply the steepest camera ray (at the bottom middle of the picture, or
+// the top middle of a camera looking up) climbs or falls, as |d_y| of its unit direction: the terrain's max_gradient
 // needs it, and it depends on the picture's shape (the angle is horizontal).
 #declare CameraPitch = 0.0449697;
 #declare HalfHeight = tan(radians(62/2))*image_height/image_width;
-#declare CameraSteepness = (sin(CameraPitch) + HalfHeight*cos(CameraPitch))/sqrt(1 + HalfHeight*HalfHeight);
+#declare CameraSteepness = (abs(sin(CameraPitch)) + HalfHeight*cos(CameraPitch))/sqrt(1 + HalfHeight*HalfHeight);
 // The angle one pixel spans, and the distance (metres) beyond which a pattern of
 // a given size L on the ground is smaller than a pixel seen at a grazing angle
 // from the camera's height: sqrt(L x altitude / pixel angle).

@@ -13,21 +13,21 @@ global_settings {
   ambient_light rgb <0.438824, 0.326764, 0.369998>
 }
 
-// ---- camera: fixed for every genome --------------------------------------
+// ---- camera: the paper's, fixed; the landscape's looks up at a taller relief ----
 camera {
   perspective
   location <0, 1800, 0>
-  look_at <0, 900, 20000>
+  look_at <0, 1500, 20000>
   angle 45
   right x*image_width/image_height
   scale 0.001
 }
-// How steeply the steepest camera ray (at the bottom middle of the picture)
-// climbs or falls, as |d_y| of its unit direction: the terrain's max_gradient
+// How steeply the steepest camera ray (at the bottom middle of the picture, or
+// the top middle of a camera looking up) climbs or falls, as |d_y| of its unit direction: the terrain's max_gradient
 // needs it, and it depends on the picture's shape (the angle is horizontal).
-#declare CameraPitch = 0.0449697;
+#declare CameraPitch = 0.0149989;
 #declare HalfHeight = tan(radians(45/2))*image_height/image_width;
-#declare CameraSteepness = (sin(CameraPitch) + HalfHeight*cos(CameraPitch))/sqrt(1 + HalfHeight*HalfHeight);
+#declare CameraSteepness = (abs(sin(CameraPitch)) + HalfHeight*cos(CameraPitch))/sqrt(1 + HalfHeight*HalfHeight);
 // The angle one pixel spans, and the distance (metres) beyond which a pattern of
 // a given size L on the ground is smaller than a pixel seen at a grazing angle
 // from the camera's height: sqrt(L x altitude / pixel angle).
@@ -272,8 +272,8 @@ fog {
 }
 #declare Height = function(x, z) {
   -1000 + 1600*f_noise3d(x*0.0000833333 + 3.82744846902, 0, z*0.0000833333 + 2.8333322)
-  + select(z - 2500, 0, select(z - 17500, HeightRampMountains(f_ridged_mf(x*0.0000416667 + 1.91372653098 + 0.0416667*sin(z*0.000261799 + 10.201166), 0, z*0.0000416667 + 1.4166678 + 0.0416667*sin(x*0.000261799 + 12.4242709906),
-                0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.000025 + 18.448235, 0, z*0.000025 + 4.95), min(1, z*0.0000666666666667 - 0.166666666667)), HeightMountains(f_ridged_mf(x*0.0000416667 + 1.91372653098 + 0.0416667*sin(z*0.000261799 + 10.201166), 0, z*0.0000416667 + 1.4166678 + 0.0416667*sin(x*0.000261799 + 12.4242709906),
+  + select(z - 2988, 0, select(z - 20916, HeightRampMountains(f_ridged_mf(x*0.0000416667 + 1.91372653098 + 0.0416667*sin(z*0.000261799 + 10.201166), 0, z*0.0000416667 + 1.4166678 + 0.0416667*sin(x*0.000261799 + 12.4242709906),
+                0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.000025 + 18.448235, 0, z*0.000025 + 4.95), min(1, z*0.0000557786702365 - 0.166666666667)), HeightMountains(f_ridged_mf(x*0.0000416667 + 1.91372653098 + 0.0416667*sin(z*0.000261799 + 10.201166), 0, z*0.0000416667 + 1.4166678 + 0.0416667*sin(x*0.000261799 + 12.4242709906),
                 0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.000025 + 18.448235, 0, z*0.000025 + 4.95))))
 }
 
@@ -595,7 +595,7 @@ fog {
 // the mountains, growing with their weight (the terrain's ramp) to the whole relief's.
 #declare StandInDrop = function(Z) {
   48.2 + (275 - 48.2)
-  * pow(min(1, max(0, (Z - 2500)/15000)), 2)*(3 - 2*min(1, max(0, (Z - 2500)/15000)))
+  * pow(min(1, max(0, (Z - 2988)/17928)), 2)*(3 - 2*min(1, max(0, (Z - 2988)/17928)))
 }
 // No shadow ray from the ground in view (|x| <= 0.75 z + 500 m) reaches the ground
 // beyond the view's west edge (the sun's side: scene.stand_in_crop), so the grid is
@@ -627,13 +627,13 @@ fog {
 // its steepest slope above the highest sample.
 #declare StandInReach = sqrt(pow(StandInColumnStep/2, 2) + pow(StandInRowStep/2 + 100, 2));
 #declare StandIn1 = StandInPart(0, StandInRow(5000))
-#declare TerrainTop1 = min(1414.12, max_extent(StandIn1).y*1000 + 275 + 0.928021*StandInReach + 1);
+#declare TerrainTop1 = min(992.313, max_extent(StandIn1).y*1000 + 275 + 0.58783*StandInReach + 1);
 #declare StandIn2 = StandInPart(StandInRow(5000), StandInRow(10000))
-#declare TerrainTop2 = min(5802.99, max_extent(StandIn2).y*1000 + 275 + 2.54775*StandInReach + 1);
+#declare TerrainTop2 = min(4142.97, max_extent(StandIn2).y*1000 + 275 + 1.8976*StandInReach + 1);
 #declare StandIn3 = StandInPart(StandInRow(10000), StandInRow(17500))
-#declare TerrainTop3 = min(10801, max_extent(StandIn3).y*1000 + 275 + 3.25931*StandInReach + 1);
+#declare TerrainTop3 = min(9883.23, max_extent(StandIn3).y*1000 + 275 + 3.16072*StandInReach + 1);
 #declare StandIn4 = StandInPart(StandInRow(17500), StandInRow(30100))
-#declare TerrainTop4 = min(10801, max_extent(StandIn4).y*1000 + 275 + 2.93124*StandInReach + 1);
+#declare TerrainTop4 = min(10801, max_extent(StandIn4).y*1000 + 275 + 3.16521*StandInReach + 1);
 #declare StandIn5 = StandInPart(StandInRow(30100), StandInRow(45000))
 #declare TerrainTop5 = min(10801, max_extent(StandIn5).y*1000 + 275 + 3.19256*StandInReach + 1);
 #declare StandIn6 = StandInPart(StandInRow(45000), StandInRow(70000))
@@ -708,10 +708,10 @@ isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
-      + select(z*-1000 - 2500, 0, TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0666666666667 - 0.166666666667)))) }
+      + select(z*-1000 - 2988, 0, TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0557786702365 - 0.166666666667)))) }
   contained_by { box { <-110, -0.311804, -5.1>, <110, TerrainTop1*0.001, 0> } }
-  max_gradient CameraSteepness + 0.556813
+  max_gradient CameraSteepness + 0.352698
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -730,9 +730,9 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
       + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0666666666667 - 0.166666666667))) }
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0557786702365 - 0.166666666667))) }
   contained_by { box { <-110, -0.311804, -10.1>, <110, TerrainTop2*0.001, -4.9> } }
-  max_gradient CameraSteepness + 0.713371
+  max_gradient CameraSteepness + 0.531328
   accuracy max(0.003, 2.45*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -751,9 +751,9 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
       + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0666666666667 - 0.166666666667))) }
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0557786702365 - 0.166666666667))) }
   contained_by { box { <-110, -0.311804, -17.6>, <110, TerrainTop3*0.001, -9.9> } }
-  max_gradient CameraSteepness + 1.62966
+  max_gradient CameraSteepness + 1.58036
   accuracy max(0.003, 4.95*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -772,9 +772,9 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
       + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0666666666667 - 0.166666666667))) }
+                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0557786702365 - 0.166666666667))) }
   contained_by { box { <-110, -0.311804, -30.2>, <110, TerrainTop4*0.001, -17.4> } }
-  max_gradient CameraSteepness + 1.99324
+  max_gradient CameraSteepness + 2.15234
   accuracy max(0.003, 8.7*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import re
 from pathlib import Path
@@ -82,7 +83,8 @@ def test_the_landscape_profile_frames_its_own_view(experiment1: Profile) -> None
     assert scene.profile_framing(paper.profile) == scene.PAPER_FRAMING == scene.profile_framing("explorer")
     own = scene.profile_framing(landscape.profile)
     assert own.mountain_start < scene.MOUNTAIN_START and own.camera_angle < scene.CAMERA_ANGLE
-    for genome, framing in ((paper, scene.PAPER_FRAMING), (landscape, own)):
+    for genome, framing in ((paper, scene.PAPER_FRAMING), (landscape, own.for_relief(landscape.values["terrain_height"]))):
+        assert scene.genome_framing(genome) == framing
         values = scene_values(genome, "draft")
         assert float(str(values["mountain_start"])) == framing.mountain_start
         assert float(str(values["mountain_ramp"])) == framing.mountain_ramp
@@ -95,6 +97,31 @@ def test_the_landscape_profile_frames_its_own_view(experiment1: Profile) -> None
     # a narrower view: its steepest ray is less steep
     wide, narrow = (scene.camera_steepness(320, 240, scene.camera_view(paper.values, f)) for f in (scene.PAPER_FRAMING, own))
     assert narrow < wide
+
+
+def test_a_taller_landscape_relief_stands_farther_off_and_is_looked_up_at(experiment1: Profile) -> None:
+    """So a tall range is not a wall filling the view; the lowest relief keeps the profile's
+    framing, and the paper's profiles keep the paper's at every height."""
+    landscape = load_profile("landscape")
+    low, high = (make_genome(landscape, "g0000-01", terrain_height=code) for code in (0, CODE_MAX))
+    own = scene.profile_framing("landscape")
+    assert scene.genome_framing(low) == dataclasses.replace(own, relief=None)
+    tall = scene.genome_framing(high)
+    assert tall.mountain_start > own.mountain_start and tall.mountain_ramp > own.mountain_ramp
+    assert tall.camera_angle == own.camera_angle
+    cameras = [scene.genome_camera(g) for g in (low, high)]
+    assert scene.camera_pitch(cameras[0]) > 0 > scene.camera_pitch(cameras[1])
+    # looking up, the steepest ray is the top one, as steep as a ray looking as far down
+    down = scene.CameraView(look_at_altitude=2 * scene.CAMERA_ALTITUDE - cameras[1].look_at_altitude,
+                            angle=cameras[1].angle)
+    assert scene.camera_steepness(320, 240, cameras[1]) == pytest.approx(scene.camera_steepness(320, 240, down))
+    values = scene_values(high, "draft")
+    assert float(str(values["look_at_altitude"])) == tall.look_at_altitude > scene.CAMERA_ALTITUDE
+    assert float(str(values["mountain_start"])) == tall.mountain_start
+    for code in (0, CODE_MAX):
+        paper = make_genome(experiment1, "g0000-01", terrain_height=code)
+        assert scene.genome_framing(paper) == scene.PAPER_FRAMING
+        assert scene.genome_camera(paper) == scene.CameraView()
 
 
 def test_template_gets_every_variable(experiment1: Profile) -> None:
@@ -231,9 +258,11 @@ def test_every_gene_is_visible(tmp_path: Path, profile_name: str) -> None:
     # sand lies on beaches a metre or two high and inland only where the grass's colour says
     # desert (scene.desert_share): the sand genes are compared on a dry lowland of brown grass
     # beside a lake whose water lies just under much of the lowland (the desert's sand rises
-    # some 25 m above it: 23-29 % of the pixels change with a sand gene there)
+    # some 25 m above it: 23-29 % of the pixels change with a sand gene there; the landscape's
+    # lowest relief, whose camera looks down on the lowland: a taller one's looks up)
     desert = {**base, "terrain_height": 64,
-              **({"water_level": 230, "terrain_spikes": CODE_MAX, "grass_hue": 0, "grass_saturation": CODE_MAX}
+              **({"water_level": 230, "terrain_spikes": CODE_MAX, "grass_hue": 0, "grass_saturation": CODE_MAX,
+                  "terrain_height": 0}
                  if profile_name == "landscape"
                  else {"water_level": 150, "grass_r": 200, "grass_g": 140, "grass_b": 90})}
     own_base.update({name: desert for name in profile.gene_names if name.startswith("sand_")})
@@ -320,7 +349,7 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
     assert summary.failed == []
     ratios = {}
     for genome in genomes:
-        steepness = scene.camera_steepness(*sizes[genome.id], scene.camera_view(genome.values))
+        steepness = scene.camera_steepness(*sizes[genome.id], scene.genome_camera(genome))
         text = layout.scene_file(genome.id).read_text(encoding="utf-8").splitlines()
         lines = [n for n, line in enumerate(text, 1) if line.lstrip().startswith("function { y - (")]
         found = {int(line): float(slope) for line, slope in GRADIENT_REPORT.findall(

@@ -69,7 +69,7 @@ def proof_genomes() -> list[Genome]:
 
 def slice_bounds(genome: Genome, measured: tuple[float, ...], size: tuple[int, int], margin: float) -> list[float]:
     """Each slice's max_gradient in a draft of ``size``, as the template works it out, with ``margin``."""
-    steepness = scene.camera_steepness(*size, scene.camera_view(genome.values))
+    steepness = scene.camera_steepness(*size, scene.genome_camera(genome))
     bounds = []
     for s, slope in zip(scene.genome_slices(genome, measured, "draft"), measured, strict=True):
         envelope = steepness + float(s["terrain_gradient"])

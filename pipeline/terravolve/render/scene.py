@@ -78,12 +78,29 @@ class Framing:
 
     ``mountain_start``: the mountains begin this far north of the camera (metres) and reach
     full height ``mountain_ramp`` further; ``camera_angle``: the camera's horizontal field of
-    view (degrees).
+    view (degrees); ``look_at_altitude``: the camera looks at this altitude (metres)
+    LOOK_AT_DISTANCE ahead. ``relief``: None, the same for every genome; else the
+    terrain_height (metres) these are for, a taller relief's framing following from them
+    (``for_relief``).
     """
 
     mountain_start: float = MOUNTAIN_START
     mountain_ramp: float = MOUNTAIN_RAMP
     camera_angle: float = CAMERA_ANGLE
+    look_at_altitude: float = LOOK_AT_ALTITUDE
+    relief: float | None = None
+
+    def for_relief(self, terrain_height: float) -> Framing:
+        """The framing of a genome of this terrain_height: this one, or (with a ``relief``) for a
+        taller relief its mountains farther off, by the heights' ratio to RELIEF_DISTANCE_POWER,
+        and the camera looking up, by LOOK_UP metres of look-at altitude per metre of relief
+        over the framing's."""
+        if self.relief is None:
+            return self
+        taller = max(terrain_height, self.relief)
+        farther = (taller / self.relief) ** RELIEF_DISTANCE_POWER
+        return Framing(round(self.mountain_start * farther), round(self.mountain_ramp * farther), self.camera_angle,
+                       round(self.look_at_altitude + LOOK_UP * (taller - self.relief)))
 
 
 #: The paper's framing (experiment1, experiment2, explorer and any profile not in FRAMINGS).
@@ -94,14 +111,30 @@ PAPER_FRAMING = Framing()
 #: mountains begin at 2.5 km and stand full at 17.5 km, seen at 45 degrees (a longer lens,
 #: the composition of a landscape photograph), so near ranges, valleys and lakes fill the
 #: view and the far ranges rise behind them.
+#: That is its lowest relief's (7 km): a taller one rose as a wall of rock filling the view
+#: (12 % of random landscapes had under 15 % of sky, all of them 11.7 km or more: near peaks
+#: at the ramp's start, or a full range's crest above the frame's top edge), so a taller
+#: relief's mountains stand farther off and the camera looks up at them (Framing.for_relief:
+#: at 16 km they begin at 3.8 km and the camera looks 2.6 degrees up instead of 2.6 down).
 FRAMINGS: dict[str, Framing] = {
-    "landscape": Framing(mountain_start=2500.0, mountain_ramp=15000.0, camera_angle=45.0),
+    "landscape": Framing(mountain_start=2500.0, mountain_ramp=15000.0, camera_angle=45.0, relief=7000.0),
 }
+#: Framing.for_relief: how much farther a taller relief's mountains stand (the heights' ratio
+#: to this power: 1 would keep the range's angle, a tall range no grander than a low one,
+#: and fewer pictures with more than a strip of relief, bench/look_framing.py), and how many
+#: metres higher the camera looks per metre of relief (LOOK_AT_DISTANCE ahead).
+RELIEF_DISTANCE_POWER = 0.5
+LOOK_UP = 0.2
 
 
 def profile_framing(profile: str) -> Framing:
     """A profile's framing (by its name): its own in FRAMINGS, else the paper's."""
     return FRAMINGS.get(profile, PAPER_FRAMING)
+
+
+def genome_framing(genome: Genome) -> Framing:
+    """A genome's framing: its profile's, for its terrain_height (Framing.for_relief)."""
+    return profile_framing(genome.profile).for_relief(max(genome.values["terrain_height"], 1.0))
 
 
 #: Largest value of the ridged multifractal over the terrain, by gain: sampled
@@ -700,12 +733,12 @@ def camera_view(values: Mapping[str, float], framing: Framing = PAPER_FRAMING) -
 
     The camera stays CAMERA_CLEARANCE above the lowland near it and above the water,
     and CLOUD_CLEARANCE under the cloud base; it looks at the same point ahead as the
-    fixed camera, never upwards (a camera below it looks level). Its field of view is the
-    framing's.
+    fixed camera, never upwards (a camera below it looks level). Its field of view and
+    (without camera_height) the point it looks at are the framing's.
     """
     heading = values.get("camera_heading")
     if "camera_height" not in values:
-        return CameraView(heading=heading, angle=framing.camera_angle)
+        return CameraView(look_at_altitude=framing.look_at_altitude, heading=heading, angle=framing.camera_angle)
     floor = max(LOWLAND_BASE + LOWLAND_RELIEF, values["water_level"]) + CAMERA_CLEARANCE
     ceiling = max(floor, values["cloud_altitude"] - CLOUD_CLEARANCE)
     altitude = _clamp(values["camera_height"], floor, ceiling)
@@ -713,19 +746,25 @@ def camera_view(values: Mapping[str, float], framing: Framing = PAPER_FRAMING) -
 
 
 def camera_pitch(camera: CameraView = CameraView()) -> float:
-    """How far the camera looks down, in radians (never negative)."""
+    """How far the camera looks down, in radians (negative: up, as at a landscape's tall relief)."""
     return math.atan2(camera.altitude - camera.look_at_altitude, LOOK_AT_DISTANCE)
 
 
+def genome_camera(genome: Genome) -> CameraView:
+    """A genome's camera: camera_view in its framing (genome_framing)."""
+    return camera_view(genome.values, genome_framing(genome))
+
+
 def camera_steepness(width: int, height: int, camera: CameraView = CameraView()) -> float:
-    """|d_y| of the steepest camera ray (bottom middle) of a width x height picture.
+    """|d_y| of the steepest camera ray (bottom middle; top middle if the camera looks up) of a
+    width x height picture.
 
     The template computes the same in POV-Ray (CameraSteepness) from the
     picture it renders; this is for the benches and tests that check it.
     """
     pitch = camera_pitch(camera)
     half = math.tan(math.radians(camera.angle / 2)) * height / width
-    return (math.sin(pitch) + half * math.cos(pitch)) / math.sqrt(1 + half * half)
+    return (abs(math.sin(pitch)) + half * math.cos(pitch)) / math.sqrt(1 + half * half)
 
 
 def mountain_weight(z: float, framing: Framing = PAPER_FRAMING) -> float:
@@ -1055,7 +1094,7 @@ def genome_slices(genome: Genome, slopes: Sequence[float] | None = None,
     the margin of the quality's anti-aliasing)."""
     v = genome.values
     height = max(v["terrain_height"], 1.0)
-    framing = profile_framing(genome.profile)
+    framing = genome_framing(genome)
     return terrain_slices(height, v["terrain_spikes"], water_level=v["water_level"],
                           detail=terrain_shape(v).detail, margins=slice_margins(height, bool(genome.extra_genes)),
                           slopes=slopes, camera_altitude=camera_view(v, framing).altitude,
@@ -1087,7 +1126,7 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
     sun_hue = _mix((1.0, 0.96, 0.88), (1.0, 0.50, 0.20), low_sun)
     sun = tuple(c * strength for c in sun_hue)
     ambient_light = _mix(horizon, zenith, 0.5)
-    framing = profile_framing(genome.profile)
+    framing = genome_framing(genome)
     camera = camera_view(v, framing)
     # the view turns with camera_heading: in the scene the camera looks north, so the sun
     # and the terrain's noise field turn the other way around it
