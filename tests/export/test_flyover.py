@@ -4,6 +4,7 @@ a real 4-frame fly-over at 64x48 is rendered, encoded to an MP4 of 4 frames, and
 from __future__ import annotations
 
 import json
+import math
 import re
 from dataclasses import replace
 from pathlib import Path
@@ -28,6 +29,7 @@ from terravolve.export.flyover import (
     frame_count,
     frame_text,
     plan_flyovers,
+    pose_drop,
     probe_points,
     track,
 )
@@ -35,7 +37,7 @@ from terravolve.export.probe import probe_heights
 from terravolve.model.genes import CODE_MAX
 from terravolve.model.genome import Genome
 from terravolve.model.genome_xml import read_genome
-from terravolve.model.profile import Profile
+from terravolve.model.profile import Profile, load_profile
 from terravolve.render.generation import plan_jobs
 from terravolve.render.job import render_one
 from terravolve.render.manifest import RenderStatus
@@ -213,6 +215,21 @@ def _render_frame(layout: Layout, genome: Genome, pose: CameraPose) -> npt.NDArr
     record = render_one(replace(job, text=frame_text(genome, "draft", pose)))
     assert record.status == RenderStatus.RENDERED, record.message
     return read_rgb8(job.output)
+
+
+def test_a_frame_looks_as_its_picture_does(experiment1: Profile) -> None:
+    """A frame's aim falls (or, over a landscape's tall relief, rises) as its picture's: the
+    pitch the scene's max_gradient is worked out for (CameraPitch) is the frame's own."""
+    tall = make_genome(load_profile("landscape"), "g0000-01", terrain_height=CODE_MAX)
+    paper = make_genome(experiment1, "g0000-02", terrain_height=CODE_MAX)
+    assert pose_drop(tall) < 0 < pose_drop(paper)
+    for genome in (tall, paper):
+        text = frame_text(genome, "draft", CameraPose(0.0, 3000.0, 2500.0, pose_drop(genome)))
+        look = re.search(r"look_at <([-0-9.]+), ([-0-9.]+), ([-0-9.]+)>", text)
+        pitch = re.search(r"#declare CameraPitch = ([-0-9.e]+);", text)
+        assert look is not None and pitch is not None
+        assert float(pitch.group(1)) == pytest.approx(
+            math.atan2(2500.0 - float(look.group(2)), float(look.group(3)) - 3000.0), abs=1e-5)
 
 
 @pytest.mark.povray

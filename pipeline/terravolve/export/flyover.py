@@ -46,6 +46,7 @@ from terravolve.render.scene import (
     TEMPLATE_NAME,
     format_number,
     format_vector,
+    genome_camera,
     render_template,
     scene_values,
 )
@@ -77,11 +78,20 @@ class CameraPose:
     x: float
     z: float
     altitude: float
+    #: How far the aim falls over LOOK_AT_DISTANCE (metres; negative: it rises): the picture's
+    #: pitch (pose_drop), so the picture's max_gradient holds.
+    drop: float = CAMERA_ALTITUDE - LOOK_AT_ALTITUDE
 
     @property
     def look_at(self) -> tuple[float, float, float]:
-        drop = CAMERA_ALTITUDE - LOOK_AT_ALTITUDE  # the picture's pitch, so its max_gradient holds
-        return self.x, self.altitude - drop, self.z + LOOK_AT_DISTANCE
+        return self.x, self.altitude - self.drop, self.z + LOOK_AT_DISTANCE
+
+
+def pose_drop(genome: Genome) -> float:
+    """How far a genome's picture's aim falls over LOOK_AT_DISTANCE (metres): a landscape's taller
+    relief is looked up at (scene.Framing.for_relief), and its fly-over looks the same way."""
+    camera = genome_camera(genome)
+    return camera.altitude - camera.look_at_altitude
 
 
 @dataclass(frozen=True)
@@ -156,7 +166,8 @@ def flight_path(layout: Layout, genome: Genome, count: int, fps: float, *, sandb
         raise RenderError("the height probe of the flight path found no height somewhere",
                           layout.probe_work_file(genome.id, "flight", LOG_SUFFIX))
     ground = heights.reshape(len(along), len(TRACK_OFFSETS)).max(axis=1)
-    return [CameraPose(0.0, float(zi), float(a)) for zi, a in zip(z, camera_altitudes(along, ground, z), strict=True)]
+    drop = pose_drop(genome)
+    return [CameraPose(0.0, float(zi), float(a), drop) for zi, a in zip(z, camera_altitudes(along, ground, z), strict=True)]
 
 
 def frame_text(genome: Genome, quality: str, pose: CameraPose) -> str:
