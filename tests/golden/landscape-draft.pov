@@ -724,7 +724,7 @@ isosurface {
                     0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.78), min(1, z*-0.04 - 0.2)))) }
   contained_by { box { <-110, -0.164745, -10.1>, <110, TerrainTop2*0.001, -4.9> } }
   max_gradient CameraSteepness + 0.191691
-  accuracy max(0.003, 3.92*PixelAngle)
+  accuracy max(0.003, 2.45*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open
@@ -745,7 +745,7 @@ isosurface {
                     0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.78), min(1, z*-0.04 - 0.2))) }
   contained_by { box { <-110, -0.164745, -17.6>, <110, TerrainTop3*0.001, -9.9> } }
   max_gradient CameraSteepness + 0.791521
-  accuracy max(0.003, 7.92*PixelAngle)
+  accuracy max(0.003, 4.95*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open
@@ -766,7 +766,7 @@ isosurface {
                     0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.78), min(1, z*-0.04 - 0.2))) }
   contained_by { box { <-110, -0.164745, -30.2>, <110, TerrainTop4*0.001, -17.4> } }
   max_gradient CameraSteepness + 1.53858
-  accuracy max(0.003, 13.92*PixelAngle)
+  accuracy max(0.003, 8.7*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open
@@ -787,7 +787,7 @@ isosurface {
                     0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.78))) }
   contained_by { box { <-110, -0.164745, -45.1>, <110, TerrainTop5*0.001, -30> } }
   max_gradient CameraSteepness + 2.58338
-  accuracy max(0.003, 24*PixelAngle)
+  accuracy max(0.003, 15*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open
@@ -808,7 +808,7 @@ isosurface {
                     0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.78))) }
   contained_by { box { <-110, -0.164745, -70.1>, <110, TerrainTop6*0.001, -44.9> } }
   max_gradient CameraSteepness + 2.58338
-  accuracy max(0.003, 35.92*PixelAngle)
+  accuracy max(0.003, 22.45*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open
@@ -829,7 +829,7 @@ isosurface {
                     0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.78))) }
   contained_by { box { <-110, -0.164745, -140>, <110, TerrainTop7*0.001, -69.9> } }
   max_gradient CameraSteepness + 2.58338
-  accuracy max(0.003, 55.92*PixelAngle)
+  accuracy max(0.003, 34.95*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
   open

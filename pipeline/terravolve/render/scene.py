@@ -147,9 +147,8 @@ ACCURACY = 3.0               # metres: coarser leaves shadow acne (dark single p
 #: template's PixelAngle x its distance), where that is coarser than ACCURACY: the root
 #: search stops a few levels sooner where a pixel spans tens of metres (at 320 x 240, 25 m
 #: from 15 km, 75 m from 45 km), the point found moving along the ray, inside the pixel.
-#: Not with extra genes (their camera moves). bench/scene_cost.py: the same pictures (0.8
-#: against 0.5: 0.96x the function calls, |dsRGB| 0.07 median, 0.10 worst, 8 landscapes).
-ACCURACY_PIXEL_SHARE = 0.8
+#: Not with extra genes (their camera moves). bench/scene_cost.py: the same pictures.
+ACCURACY_PIXEL_SHARE = 0.5
 #: Where the terrain is cut into slices (metres north of the camera), each with
 #: its own box and max_gradient: the mountains' weight ramps up over them. Beyond the
 #: ramp the ground is cut again (45 and 70 km), so that each part's per-genome bound,
