@@ -23,8 +23,9 @@ camera {
   scale 0.001
 }
 // How steeply the steepest camera ray (at the bottom middle of the picture, or
-// the top middle of a camera looking up) climbs or falls, as |d_y| of its unit direction: the terrain's max_gradient
-// needs it, and it depends on the picture's shape (the angle is horizontal).
+// the top middle of a camera looking up) climbs or falls, as |d_y| of its unit
+// direction: the terrain's max_gradient needs it, and it depends on the picture's
+// shape (the angle is horizontal).
 #declare CameraPitch = 0.0149989;
 #declare HalfHeight = tan(radians(45/2))*image_height/image_width;
 #declare CameraSteepness = (abs(sin(CameraPitch)) + HalfHeight*cos(CameraPitch))/sqrt(1 + HalfHeight*HalfHeight);
