@@ -91,7 +91,8 @@ def main() -> None:
         for k, line in enumerate(lines):
             near = max(edges[0], edges[k] - scene.SLICE_OVERLAP)
             far = min(edges[-1], edges[k + 1] + scene.SLICE_OVERLAP)
-            bound = scene.slope_bound(max(v["terrain_height"], 1.0), v["terrain_spikes"], z_near=near, z_far=far, detail=detail)
+            bound = scene.slope_bound(max(v["terrain_height"], 1.0), v["terrain_spikes"], z_near=near, z_far=far,
+                                      detail=detail, framing=scene.genome_framing(genome))
             need = (found.get(line, 0.0) - steepness) / bound
             needed.append((need, need / margins[k], stem))
         return needed

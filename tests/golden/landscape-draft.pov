@@ -256,17 +256,17 @@ fog {
 // coarse noise up to its maximum.
 
 #declare HeightMountains = function(r, n) {
-  r*(0.268949816427 + 0.12721498614*r)*(2000 + 7142.85714286*min(0.84, n))
+  r*(0.166121177568 + 0.0485339649944*r)*(2000 + 7142.85714286*min(0.84, n))
 }
 // on the ramp, times its smoothstep s^2 (3 - 2s)
 #declare HeightRampMountains = function(r, n, s) {
-  r*(0.268949816427 + 0.12721498614*r)*(2000 + 7142.85714286*min(0.84, n))*s*s*(3 - 2*s)
+  r*(0.166121177568 + 0.0485339649944*r)*(2000 + 7142.85714286*min(0.84, n))*s*s*(3 - 2*s)
 }
 #declare Height = function(x, z) {
   -1000 + 1600*f_noise3d(x*0.0000833333 + 3.82744846902, 0, z*0.0000833333 + 2.26666576)
   + select(z - 5000, 0, select(z - 30000, HeightRampMountains(f_ridged_mf(x*0.0000416667 + 1.91372653098 + 0.0416667*sin(z*0.000261799 + 8.4209328), 0, z*0.0000416667 + 1.13333424 + 0.0416667*sin(x*0.000261799 + 12.4242709906),
-                0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.000025 + 18.448235, 0, z*0.000025 + 4.78), min(1, z*0.00004 - 0.2)), HeightMountains(f_ridged_mf(x*0.0000416667 + 1.91372653098 + 0.0416667*sin(z*0.000261799 + 8.4209328), 0, z*0.0000416667 + 1.13333424 + 0.0416667*sin(x*0.000261799 + 12.4242709906),
-                0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.000025 + 18.448235, 0, z*0.000025 + 4.78))))
+                0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.000025 + 18.448235, 0, z*0.000025 + 4.78), min(1, z*0.00004 - 0.2)), HeightMountains(f_ridged_mf(x*0.0000416667 + 1.91372653098 + 0.0416667*sin(z*0.000261799 + 8.4209328), 0, z*0.0000416667 + 1.13333424 + 0.0416667*sin(x*0.000261799 + 12.4242709906),
+                0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.000025 + 18.448235, 0, z*0.000025 + 4.78))))
 }
 
 // Each ground colour varies around the gene's colour over patches of a few
@@ -690,20 +690,20 @@ fog {
 // frame: each slice evaluates only the part of it its ground needs (the lowland alone short
 // of the mountains, no ramp beyond it: scene.slice_kind).
 #declare TerrainMountains = function(r, n) {
-  r*(0.268949816427 + 0.12721498614*r)*(2 + 7.14285714286*min(0.84, n))
+  r*(0.166121177568 + 0.0485339649944*r)*(2 + 7.14285714286*min(0.84, n))
 }
 // on the ramp, times its smoothstep s^2 (3 - 2s)
 #declare TerrainRampMountains = function(r, n, s) {
-  r*(0.268949816427 + 0.12721498614*r)*(2 + 7.14285714286*min(0.84, n))*s*s*(3 - 2*s)
+  r*(0.166121177568 + 0.0485339649944*r)*(2 + 7.14285714286*min(0.84, n))*s*s*(3 - 2*s)
 }
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.26666576)
       + select(z*-1000 - 5000, 0, TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 8.4209328), 0, z*-0.0416667 + 1.13333424 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.78), min(1, z*-0.04 - 0.2)))) }
+                    0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.78), min(1, z*-0.04 - 0.2)))) }
   contained_by { box { <-110, -0.164745, -5.1>, <110, TerrainTop1*0.001, 0> } }
-  max_gradient CameraSteepness + 0.0846578
+  max_gradient CameraSteepness + 0.112877
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -722,9 +722,9 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.26666576)
       + select(z*-1000 - 5000, 0, TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 8.4209328), 0, z*-0.0416667 + 1.13333424 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.78), min(1, z*-0.04 - 0.2)))) }
+                    0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.78), min(1, z*-0.04 - 0.2)))) }
   contained_by { box { <-110, -0.164745, -10.1>, <110, TerrainTop2*0.001, -4.9> } }
-  max_gradient CameraSteepness + 0.191691
+  max_gradient CameraSteepness + 0.342306
   accuracy max(0.003, 2.45*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -743,9 +743,9 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.26666576)
       + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 8.4209328), 0, z*-0.0416667 + 1.13333424 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.78), min(1, z*-0.04 - 0.2))) }
+                    0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.78), min(1, z*-0.04 - 0.2))) }
   contained_by { box { <-110, -0.164745, -17.6>, <110, TerrainTop3*0.001, -9.9> } }
-  max_gradient CameraSteepness + 0.791521
+  max_gradient CameraSteepness + 0.989401
   accuracy max(0.003, 4.95*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -764,7 +764,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.26666576)
       + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 8.4209328), 0, z*-0.0416667 + 1.13333424 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.78), min(1, z*-0.04 - 0.2))) }
+                    0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.78), min(1, z*-0.04 - 0.2))) }
   contained_by { box { <-110, -0.164745, -30.2>, <110, TerrainTop4*0.001, -17.4> } }
   max_gradient CameraSteepness + 1.53858
   accuracy max(0.003, 8.7*PixelAngle)
@@ -785,7 +785,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.26666576)
       + TerrainMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 8.4209328), 0, z*-0.0416667 + 1.13333424 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.78))) }
+                    0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.78))) }
   contained_by { box { <-110, -0.164745, -45.1>, <110, TerrainTop5*0.001, -30> } }
   max_gradient CameraSteepness + 2.58338
   accuracy max(0.003, 15*PixelAngle)
@@ -806,7 +806,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.26666576)
       + TerrainMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 8.4209328), 0, z*-0.0416667 + 1.13333424 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.78))) }
+                    0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.78))) }
   contained_by { box { <-110, -0.164745, -70.1>, <110, TerrainTop6*0.001, -44.9> } }
   max_gradient CameraSteepness + 2.58338
   accuracy max(0.003, 22.45*PixelAngle)
@@ -827,7 +827,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.26666576)
       + TerrainMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 8.4209328), 0, z*-0.0416667 + 1.13333424 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.78))) }
+                    0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.78))) }
   contained_by { box { <-110, -0.164745, -140>, <110, TerrainTop7*0.001, -69.9> } }
   max_gradient CameraSteepness + 2.58338
   accuracy max(0.003, 34.95*PixelAngle)

@@ -265,17 +265,17 @@ fog {
 // coarse noise up to its maximum.
 
 #declare HeightMountains = function(r, n) {
-  r*(0.268949816427 + 0.12721498614*r)*(2500 + 8928.57142857*min(0.84, n))
+  r*(0.166121177568 + 0.0485339649944*r)*(2500 + 8928.57142857*min(0.84, n))
 }
 // on the ramp, times its smoothstep s^2 (3 - 2s)
 #declare HeightRampMountains = function(r, n, s) {
-  r*(0.268949816427 + 0.12721498614*r)*(2500 + 8928.57142857*min(0.84, n))*s*s*(3 - 2*s)
+  r*(0.166121177568 + 0.0485339649944*r)*(2500 + 8928.57142857*min(0.84, n))*s*s*(3 - 2*s)
 }
 #declare Height = function(x, z) {
   -1000 + 1600*f_noise3d(x*0.0000833333 + 3.82744846902, 0, z*0.0000833333 + 2.8333322)
   + select(z - 2988, 0, select(z - 20916, HeightRampMountains(f_ridged_mf(x*0.0000416667 + 1.91372653098 + 0.0416667*sin(z*0.000261799 + 10.201166), 0, z*0.0000416667 + 1.4166678 + 0.0416667*sin(x*0.000261799 + 12.4242709906),
-                0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.000025 + 18.448235, 0, z*0.000025 + 4.95), min(1, z*0.0000557786702365 - 0.166666666667)), HeightMountains(f_ridged_mf(x*0.0000416667 + 1.91372653098 + 0.0416667*sin(z*0.000261799 + 10.201166), 0, z*0.0000416667 + 1.4166678 + 0.0416667*sin(x*0.000261799 + 12.4242709906),
-                0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.000025 + 18.448235, 0, z*0.000025 + 4.95))))
+                0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.000025 + 18.448235, 0, z*0.000025 + 4.95), min(1, z*0.0000557786702365 - 0.166666666667)), HeightMountains(f_ridged_mf(x*0.0000416667 + 1.91372653098 + 0.0416667*sin(z*0.000261799 + 10.201166), 0, z*0.0000416667 + 1.4166678 + 0.0416667*sin(x*0.000261799 + 12.4242709906),
+                0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.000025 + 18.448235, 0, z*0.000025 + 4.95))))
 }
 
 // Each ground colour varies around the gene's colour over patches of a few
@@ -699,20 +699,20 @@ fog {
 // frame: each slice evaluates only the part of it its ground needs (the lowland alone short
 // of the mountains, no ramp beyond it: scene.slice_kind).
 #declare TerrainMountains = function(r, n) {
-  r*(0.268949816427 + 0.12721498614*r)*(2.5 + 8.92857142857*min(0.84, n))
+  r*(0.166121177568 + 0.0485339649944*r)*(2.5 + 8.92857142857*min(0.84, n))
 }
 // on the ramp, times its smoothstep s^2 (3 - 2s)
 #declare TerrainRampMountains = function(r, n, s) {
-  r*(0.268949816427 + 0.12721498614*r)*(2.5 + 8.92857142857*min(0.84, n))*s*s*(3 - 2*s)
+  r*(0.166121177568 + 0.0485339649944*r)*(2.5 + 8.92857142857*min(0.84, n))*s*s*(3 - 2*s)
 }
 isosurface {
   // in kilometres, like its box and accuracy: the height function works in
   // metres, and max_gradient has no unit (metres per metre)
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
       + select(z*-1000 - 2988, 0, TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0557786702365 - 0.166666666667)))) }
+                    0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0557786702365 - 0.166666666667)))) }
   contained_by { box { <-110, -0.311804, -5.1>, <110, TerrainTop1*0.001, 0> } }
-  max_gradient CameraSteepness + 0.352698
+  max_gradient CameraSteepness + 0.470264
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -731,9 +731,9 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
       + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0557786702365 - 0.166666666667))) }
+                    0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0557786702365 - 0.166666666667))) }
   contained_by { box { <-110, -0.311804, -10.1>, <110, TerrainTop2*0.001, -4.9> } }
-  max_gradient CameraSteepness + 0.531328
+  max_gradient CameraSteepness + 0.948799
   accuracy max(0.003, 2.45*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -752,9 +752,9 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
       + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0557786702365 - 0.166666666667))) }
+                    0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0557786702365 - 0.166666666667))) }
   contained_by { box { <-110, -0.311804, -17.6>, <110, TerrainTop3*0.001, -9.9> } }
-  max_gradient CameraSteepness + 1.58036
+  max_gradient CameraSteepness + 1.97545
   accuracy max(0.003, 4.95*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -773,7 +773,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
       + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0557786702365 - 0.166666666667))) }
+                    0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0557786702365 - 0.166666666667))) }
   contained_by { box { <-110, -0.311804, -30.2>, <110, TerrainTop4*0.001, -17.4> } }
   max_gradient CameraSteepness + 2.15234
   accuracy max(0.003, 8.7*PixelAngle)
@@ -794,7 +794,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
       + TerrainMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95))) }
+                    0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95))) }
   contained_by { box { <-110, -0.311804, -45.1>, <110, TerrainTop5*0.001, -30> } }
   max_gradient CameraSteepness + 3.19256
   accuracy max(0.003, 15*PixelAngle)
@@ -815,7 +815,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
       + TerrainMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95))) }
+                    0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95))) }
   contained_by { box { <-110, -0.311804, -70.1>, <110, TerrainTop6*0.001, -44.9> } }
   max_gradient CameraSteepness + 3.19256
   accuracy max(0.003, 22.45*PixelAngle)
@@ -836,7 +836,7 @@ isosurface {
   // metres, and max_gradient has no unit (metres per metre)
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
       + TerrainMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
-                    0.9, 2.1, 5, 1.0, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95))) }
+                    0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95))) }
   contained_by { box { <-110, -0.311804, -140>, <110, TerrainTop7*0.001, -69.9> } }
   max_gradient CameraSteepness + 3.19256
   accuracy max(0.003, 34.95*PixelAngle)

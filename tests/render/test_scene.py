@@ -403,7 +403,7 @@ def test_the_extra_terrain_genes_reach_the_ridged_multifractal() -> None:
     assert shape.detail > 2 and shape.fine > 2  # steeper, finer: wider bounds, a lower stand-in
     text = scene_text(genome)
     assert f"f_ridged_mf({terms['ridge_x']} + {terms['warp']}*sin({terms['warp_x']}), 0, " in text
-    assert "0.5, 2.1, 8, 1.0, " in text
+    assert f"0.5, 2.1, 8, {format_number(scene.RIDGE_OFFSET)}, " in text
 
 
 def test_the_camera_heading_turns_the_field_and_the_sun() -> None:

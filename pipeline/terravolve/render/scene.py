@@ -137,9 +137,9 @@ def genome_framing(genome: Genome) -> Framing:
     return profile_framing(genome.profile).for_relief(max(genome.values["terrain_height"], 1.0))
 
 
-#: Largest value of the ridged multifractal over the terrain, by gain: sampled
-#: with POV-Ray on a 300 x 300 grid of the ground plan, plus 5 %.
-RIDGE_MAXIMA: tuple[tuple[float, float], ...] = ((0.5, 1.40), (1.0, 2.02), (1.5, 2.04))
+#: Largest value of the ridged multifractal over the terrain, by gain: sampled with POV-Ray
+#: on a 300 x 300 grid of the ground plan in four fields (bench/ridge_maxima.py), plus 5 %.
+RIDGE_MAXIMA: tuple[tuple[float, float], ...] = ((0.5, 2.67), (1.0, 3.21), (1.5, 3.21))
 RANGES_MAXIMUM = 0.84        # largest value of the noise that varies the ranges
 OCTAVES = 5                  # finer octaves would be smaller than a pixel at 320 x 240
 ACCURACY = 3.0               # metres: coarser leaves shadow acne (dark single pixels)
@@ -290,7 +290,14 @@ JITTER_LENGTHS = (1300.0, 430.0)   # metres: the band noise's two octaves
 #: (0.83, 0.31, 0.53, 0.45 and 0.53 of the margins then: 0.6, 0.35, 0.35 + 0.55, 0.5 + 0.7,
 #: 1.35); the margins beyond the near slice are 0.8 of those. The far slice (beyond 30 km) is
 #: now three (SLICE_EDGES), each with its margin: the envelope is flat beyond the ramp.
-SLICE_MARGINS: tuple[tuple[float, float], ...] = ((0.6, 0.0), (0.28, 0.0), (0.28, 0.44), (0.4, 0.56), (1.1, 0.0),
+#: Held against each genome's own framing (the landscape's mountains start nearer and its tall
+#: reliefs are looked up at) and with f_ridged_mf's offset at 1.25 (RIDGE_OFFSET), the same
+#: bench (36 genomes of landscape and experiment1 and 40 more of landscape, 160 x 120) found at
+#: most 0.69, 0.31, 0.47, 0.60, 0.71, 0.74 and 0.51 in the seven slices, and a landscape genome
+#: of the slope proof 0.42 in the second; at the offset of 1 (the framing's bench then held
+#: against the paper's) 0.69, 0.34, 0.52 (1.23 and 0.97 of the second and third slices'
+#: margins then: 0.28, 0.28 + 0.44): the near three margins are 0.8, 0.5 and 0.35 + 0.55.
+SLICE_MARGINS: tuple[tuple[float, float], ...] = ((0.8, 0.0), (0.5, 0.0), (0.35, 0.55), (0.4, 0.56), (1.1, 0.0),
                                                  (1.1, 0.0), (1.1, 0.0))
 MARGIN_RELIEF = 20000.0      # metres: the highest terrain_height of the profiles
 #: With extra genes the near slices' bound is not loose: a camera looking down from 4 km
@@ -450,6 +457,13 @@ WARP_LENGTH = 24000.0
 #: shift's slope per metre.
 WARP_STRETCH = 1.0 + 2.0 * math.pi * WARP_SHIFT / WARP_LENGTH
 RIDGE_LACUNARITY = 2.1
+#: f_ridged_mf's offset: each octave's signal is (offset - |noise|)^2 and weights the next
+#: octave by gain x itself. At POV-Ray's 1 a flank's signal is small, so under a gain of 1
+#: the fine octaves fade on the flanks too: seen from a few kilometres, a mountain is the
+#: first octave's planar faces split by one straight crease (folded paper). At 1.25 they
+#: carry on down the flanks (gullies, spurs), the valley floors a little higher, and the
+#: root search takes fewer steps (bench/scene_cost.py).
+RIDGE_OFFSET = 1.25
 #: terrain_seed: one unit moves the field this far (metres east, north), more than the
 #: view spans, so each seed is another landscape; the noise lattice repeats only after
 #: 4096 units (98,000 km at the ridges' scale), far beyond 255 seeds.
@@ -634,42 +648,45 @@ def ridge_maximum(gain: float) -> float:
 
 
 def ridge_weights(gain: float, h: float, octaves: int) -> list[tuple[float, float]]:
-    """Per octave of f_ridged_mf: (its amplitude lacunarity^-iH, the bound of its weighted signal).
+    """Per octave of f_ridged_mf: (its amplitude lacunarity^-iH, the bound of its weight).
 
-    POV-Ray's f_ridged_mf: each octave's signal (offset 1 - |noise|)^2 is at most 1,
-    times a weight clamp(gain x the previous signal, 0, 1); so octave i's signal is at
-    most min(1, gain x the bound of octave i - 1).
+    POV-Ray's f_ridged_mf: each octave's signal (RIDGE_OFFSET - |noise|)^2 is at most
+    RIDGE_OFFSET^2 times its weight, clamp(gain x the previous octave's signal, 0, 1) (the
+    first octave's is 1); so octave i's weight is at most min(1, gain x RIDGE_OFFSET^2 x the
+    bound of octave i - 1's).
     """
     weights, bound = [], 1.0
     for i in range(octaves):
         if i:
-            bound = min(1.0, gain * bound)
+            bound = min(1.0, gain * RIDGE_OFFSET ** 2 * bound)
         weights.append((RIDGE_LACUNARITY ** (-h * i), bound))
     return weights
 
 
 def ridge_bound(gain: float, h: float, octaves: int) -> float:
-    """An upper bound of f_ridged_mf (offset 1): the sum of each octave's amplitude x signal bound.
+    """An upper bound of f_ridged_mf: the sum of each octave's amplitude x signal bound.
 
     Within 1-3 % of the maxima POV-Ray samples for the paper's terrain (RIDGE_MAXIMA
     less its 5 %): for extra terrain genes it normalises the ridge value instead.
     """
-    return sum(a * b for a, b in ridge_weights(gain, h, octaves))
+    return RIDGE_OFFSET ** 2 * sum(a * b for a, b in ridge_weights(gain, h, octaves))
 
 
 def ridge_detail(gain: float, h: float, octaves: int) -> float:
     """An envelope of the ridged multifractal's gradient over its bound (per unit frequency).
 
-    Octave i's slope is its amplitude x lacunarity^i x its signal bound.
+    Octave i's slope is its amplitude x lacunarity^i x RIDGE_OFFSET x its weight's bound (the
+    signal's derivative 2 (offset - |noise|) |noise'|, the constant 2 |noise'| left out).
     """
-    slope = sum(a * b * RIDGE_LACUNARITY ** i for i, (a, b) in enumerate(ridge_weights(gain, h, octaves)))
+    slope = RIDGE_OFFSET * sum(a * b * RIDGE_LACUNARITY ** i
+                               for i, (a, b) in enumerate(ridge_weights(gain, h, octaves)))
     return slope / ridge_bound(gain, h, octaves)
 
 
 def fine_share(gain: float, h: float, octaves: int) -> float:
     """The share of the ridge bound in octaves FINE_OCTAVE and finer."""
     weights = ridge_weights(gain, h, octaves)
-    return sum(a * b for a, b in weights[FINE_OCTAVE:]) / ridge_bound(gain, h, octaves)
+    return RIDGE_OFFSET ** 2 * sum(a * b for a, b in weights[FINE_OCTAVE:]) / ridge_bound(gain, h, octaves)
 
 
 def profile_slope(sharpness: float) -> float:
@@ -1239,6 +1256,7 @@ def scene_values(genome: Genome, quality: str, slopes: Sequence[float] | None = 
         "air_filter": f(AIR_FILTER),
         "ridge_h": f(shape.h),
         "ridge_lacunarity": f(RIDGE_LACUNARITY),
+        "ridge_offset": f(RIDGE_OFFSET),
         "octaves": str(shape.octaves),
         "ridge_gain": f(shape.gain),
         "mountain_start": f(framing.mountain_start),
