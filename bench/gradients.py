@@ -4,8 +4,9 @@ For random genomes of both profiles it renders every scene with the terrain
 bounds inflated (so POV-Ray's root search samples densely and reports each
 slice's steepest slope), then prints, per slice, the margin the bound in
 pipeline/terravolve/render/scene.py would need: (steepest slope - camera steepness) /
-scene.slope_bound, and that over the genome's own margin (scene.slice_margins).
-A share above 1 means a genome whose terrain is steeper than its max_gradient
+scene.slope_bound, and (steepest slope - camera steepness) over the slice's envelope with its
+margins (scene.terrain_gradient: scene.slice_margins, the lowland's part at least
+scene.LOWLAND_MARGIN). A share above 1 means a genome whose terrain is steeper than its max_gradient
 allows (holes are possible).
 
 With ``--slopes`` it measures each genome's own slope map first (render/slopes.py) and prints
@@ -91,10 +92,12 @@ def main() -> None:
         for k, line in enumerate(lines):
             near = max(edges[0], edges[k] - scene.SLICE_OVERLAP)
             far = min(edges[-1], edges[k + 1] + scene.SLICE_OVERLAP)
-            bound = scene.slope_bound(max(v["terrain_height"], 1.0), v["terrain_spikes"], z_near=near, z_far=far,
-                                      detail=detail, framing=scene.genome_framing(genome))
+            relief, framing = max(v["terrain_height"], 1.0), scene.genome_framing(genome)
+            bound = scene.slope_bound(relief, v["terrain_spikes"], z_near=near, z_far=far, detail=detail,
+                                      framing=framing)
+            gradient = real(relief, v["terrain_spikes"], near, far, margins[k], detail=detail, framing=framing)
             need = (found.get(line, 0.0) - steepness) / bound
-            needed.append((need, need / margins[k], stem))
+            needed.append((need, (found.get(line, 0.0) - steepness) / gradient, stem))
         return needed
 
     with tempfile.TemporaryDirectory(prefix="terravolve-gradients-") as folder:
@@ -120,7 +123,7 @@ def main() -> None:
         mean = sum(m for m, _, _ in column) / len(column)
         share = max(column, key=lambda r: r[1])
         print(f"slice {k} ({edges[k] / 1000:g}-{edges[k + 1] / 1000:g} km): margin needed max {column[0][0]:.3f} "
-              f"({column[0][2]}), mean {mean:.3f}; of the genome's own margin max {share[1]:.3f} ({share[2]})")
+              f"({column[0][2]}), mean {mean:.3f}; of the envelope with its margins max {share[1]:.3f} ({share[2]})")
 
 
 if __name__ == "__main__":

@@ -703,7 +703,7 @@ isosurface {
       + select(z*-1000 - 5000, 0, TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 8.4209328), 0, z*-0.0416667 + 1.13333424 + 0.0416667*sin(x*0.261799 + 12.4242709906),
                     0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.78), min(1, z*-0.04 - 0.2)))) }
   contained_by { box { <-110, -0.164745, -5.1>, <110, TerrainTop1*0.001, 0> } }
-  max_gradient CameraSteepness + 0.112877
+  max_gradient CameraSteepness + 0.111325
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -724,7 +724,7 @@ isosurface {
       + select(z*-1000 - 5000, 0, TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 8.4209328), 0, z*-0.0416667 + 1.13333424 + 0.0416667*sin(x*0.261799 + 12.4242709906),
                     0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.78), min(1, z*-0.04 - 0.2)))) }
   contained_by { box { <-110, -0.164745, -10.1>, <110, TerrainTop2*0.001, -4.9> } }
-  max_gradient CameraSteepness + 0.342306
+  max_gradient CameraSteepness + 0.382306
   accuracy max(0.003, 2.45*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -745,7 +745,7 @@ isosurface {
       + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 8.4209328), 0, z*-0.0416667 + 1.13333424 + 0.0416667*sin(x*0.261799 + 12.4242709906),
                     0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.78), min(1, z*-0.04 - 0.2))) }
   contained_by { box { <-110, -0.164745, -17.6>, <110, TerrainTop3*0.001, -9.9> } }
-  max_gradient CameraSteepness + 0.989401
+  max_gradient CameraSteepness + 1.02007
   accuracy max(0.003, 4.95*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -766,7 +766,7 @@ isosurface {
       + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 8.4209328), 0, z*-0.0416667 + 1.13333424 + 0.0416667*sin(x*0.261799 + 12.4242709906),
                     0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.78), min(1, z*-0.04 - 0.2))) }
   contained_by { box { <-110, -0.164745, -30.2>, <110, TerrainTop4*0.001, -17.4> } }
-  max_gradient CameraSteepness + 1.53858
+  max_gradient CameraSteepness + 1.56205
   accuracy max(0.003, 8.7*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box

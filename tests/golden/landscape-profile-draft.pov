@@ -17,7 +17,7 @@ global_settings {
 camera {
   perspective
   location <0, 1800, 0>
-  look_at <0, 1500, 20000>
+  look_at <0, 1800, 20000>
   angle 45
   right x*image_width/image_height
   scale 0.001
@@ -26,7 +26,7 @@ camera {
 // the top middle of a camera looking up) climbs or falls, as |d_y| of its unit
 // direction: the terrain's max_gradient needs it, and it depends on the picture's
 // shape (the angle is horizontal).
-#declare CameraPitch = 0.0149989;
+#declare CameraPitch = 0;
 #declare HalfHeight = tan(radians(45/2))*image_height/image_width;
 #declare CameraSteepness = (abs(sin(CameraPitch)) + HalfHeight*cos(CameraPitch))/sqrt(1 + HalfHeight*HalfHeight);
 // The angle one pixel spans, and the distance (metres) beyond which a pattern of
@@ -712,7 +712,7 @@ isosurface {
       + select(z*-1000 - 2988, 0, TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
                     0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0557786702365 - 0.166666666667)))) }
   contained_by { box { <-110, -0.311804, -5.1>, <110, TerrainTop1*0.001, 0> } }
-  max_gradient CameraSteepness + 0.470264
+  max_gradient CameraSteepness + 0.379365
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -733,7 +733,7 @@ isosurface {
       + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
                     0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0557786702365 - 0.166666666667))) }
   contained_by { box { <-110, -0.311804, -10.1>, <110, TerrainTop2*0.001, -4.9> } }
-  max_gradient CameraSteepness + 0.948799
+  max_gradient CameraSteepness + 0.988799
   accuracy max(0.003, 2.45*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -754,7 +754,7 @@ isosurface {
       + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
                     0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0557786702365 - 0.166666666667))) }
   contained_by { box { <-110, -0.311804, -17.6>, <110, TerrainTop3*0.001, -9.9> } }
-  max_gradient CameraSteepness + 1.97545
+  max_gradient CameraSteepness + 1.99879
   accuracy max(0.003, 4.95*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box
@@ -775,7 +775,7 @@ isosurface {
       + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
                     0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0557786702365 - 0.166666666667))) }
   contained_by { box { <-110, -0.311804, -30.2>, <110, TerrainTop4*0.001, -17.4> } }
-  max_gradient CameraSteepness + 2.15234
+  max_gradient CameraSteepness + 2.16834
   accuracy max(0.003, 8.7*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
   // edge, it shades as ground, never as the side of a box

@@ -358,6 +358,7 @@ def test_max_gradient_bounds_the_steepest_slope(tmp_path: Path, experiment1: Pro
         ratios[genome.id] = [found[line] / (steepness + bound)
                              for line, bound in zip(lines, bounds[genome.id], strict=True) if line in found]
     assert sum(len(r) for r in ratios.values()) >= 3 * len(genomes), "POV-Ray reported too few slopes"
+    print(f"the steepest slope reached {max(max(r) for r in ratios.values() if r):.3f} of its max_gradient")
     steep = {gid: [round(r, 3) for r in rs] for gid, rs in ratios.items() if max(rs) > 0.95}
     assert steep == {}
 

@@ -67,6 +67,8 @@ TERRAIN_HALF_WIDTH = 110000.0
 TERRAIN_DEPTH = 140000.0     # how far north the terrain reaches
 LOWLAND_BASE = -1000.0       # the lowest lowland, below every profile's water
 LOWLAND_RELIEF = 1600.0      # lowland from LOWLAND_BASE to LOWLAND_BASE + relief
+#: An envelope of the lowland's slope (metres per metre): its noise at twice the ridges' frequency.
+LOWLAND_SLOPE = 2.0 * LOWLAND_RELIEF / TERRAIN_SCALE
 MOUNTAIN_START = 5000.0      # mountains begin this far north of the camera ...
 MOUNTAIN_RAMP = 25000.0      # ... and reach full height this much further
 RANGE_FLOOR = 0.25           # weakest mountains across the view, as a fraction
@@ -122,9 +124,11 @@ FRAMINGS: dict[str, Framing] = {
 #: Framing.for_relief: how much farther a taller relief's mountains stand (the heights' ratio
 #: to this power: 1 would keep the range's angle, a tall range no grander than a low one,
 #: and fewer pictures with more than a strip of relief, bench/look_framing.py), and how many
-#: metres higher the camera looks per metre of relief (LOOK_AT_DISTANCE ahead).
+#: metres higher the camera looks per metre of relief (LOOK_AT_DISTANCE ahead: 0.2 until the
+#: ridged noise's offset of 1.25 made the masses heavier, when 3 of 48 landscapes of seeds 11,
+#: 2000 and 5 were walls again; 0.3 none, a farther distance, power 0.65, did not help).
 RELIEF_DISTANCE_POWER = 0.5
-LOOK_UP = 0.2
+LOOK_UP = 0.3
 
 
 def profile_framing(profile: str) -> Framing:
@@ -296,10 +300,19 @@ JITTER_LENGTHS = (1300.0, 430.0)   # metres: the band noise's two octaves
 #: most 0.69, 0.31, 0.47, 0.60, 0.71, 0.74 and 0.51 in the seven slices, and a landscape genome
 #: of the slope proof 0.42 in the second; at the offset of 1 (the framing's bench then held
 #: against the paper's) 0.69, 0.34, 0.52 (1.23 and 0.97 of the second and third slices'
-#: margins then: 0.28, 0.28 + 0.44): the near three margins are 0.8, 0.5 and 0.35 + 0.55.
-SLICE_MARGINS: tuple[tuple[float, float], ...] = ((0.8, 0.0), (0.5, 0.0), (0.35, 0.55), (0.4, 0.56), (1.1, 0.0),
+#: margins then: 0.28, 0.28 + 0.44): the second and third margins are 0.5 and 0.35 + 0.55,
+#: and the lowland's part of each bound has at least LOWLAND_MARGIN. Against these bounds the
+#: 76 genomes reached at most 0.87 of them (experiment1's near lowland; the landscape's 0.65,
+#: 0.58, 0.80, 0.87, 0.63, 0.65, 0.45).
+SLICE_MARGINS: tuple[tuple[float, float], ...] = ((0.6, 0.0), (0.5, 0.0), (0.35, 0.55), (0.4, 0.56), (1.1, 0.0),
                                                  (1.1, 0.0), (1.1, 0.0))
 MARGIN_RELIEF = 20000.0      # metres: the highest terrain_height of the profiles
+#: The lowland's part of every slope bound needs more than the near slices' margins: short of
+#: the paper's mountains (5 km) an experiment1 genome's lowland needed 0.69 of it (seed 8's
+#: g0000-14 in bench/gradients.py), where the landscape's near slice, with its mountains from
+#: 2.5 km, needed at most 0.42 of its whole bound; so a slice's margin applies to its
+#: mountains' part and at least LOWLAND_MARGIN to the lowland's (slope_bound's last term).
+LOWLAND_MARGIN = 0.8
 #: With extra genes the near slices' bound is not loose: a camera looking down from 4 km
 #: at another part of the field meets the mountains' ramp and slopes together (explorer
 #: genomes reached 0.9 of the envelope up to 17.5 km); these keep the whole envelope there
@@ -839,7 +852,7 @@ def slope_bound(terrain_height: float, spikes: float, *, z_near: float = TERRAIN
     s = _clamp(spikes, 0.0, 1.0)
     relief = max(terrain_height, 0.0)
     per_relief = 2.5 + 4.0 * math.sqrt(s)  # |grad height| x TERRAIN_SCALE / relief
-    lowland = 2.0 * LOWLAND_RELIEF / TERRAIN_SCALE
+    lowland = LOWLAND_SLOPE
     steepest = relief * per_relief * detail * WARP_STRETCH / TERRAIN_SCALE
     start, ramp = framing.mountain_start, framing.mountain_ramp
     if z_far <= start or z_near >= start + ramp:
@@ -852,8 +865,11 @@ def slope_bound(terrain_height: float, spikes: float, *, z_near: float = TERRAIN
 
 def terrain_gradient(terrain_height: float, spikes: float, z_near: float, z_far: float,
                      margin: float, *, detail: float = 1.0, framing: Framing = PAPER_FRAMING) -> float:
-    """A slice's slope bound with its margin: the terrain's part of its max_gradient."""
-    return margin * slope_bound(terrain_height, spikes, z_near=z_near, z_far=z_far, detail=detail, framing=framing)
+    """A slice's slope bound with its margin: the terrain's part of its max_gradient (the
+    lowland's part of the bound with at least LOWLAND_MARGIN)."""
+    bound = slope_bound(terrain_height, spikes, z_near=z_near, z_far=z_far, detail=detail, framing=framing)
+    lowland = LOWLAND_SLOPE
+    return margin * (bound - lowland) + max(margin, LOWLAND_MARGIN) * lowland
 
 
 def slice_margins(terrain_height: float, extra_genes: bool = False) -> tuple[float, ...]:
