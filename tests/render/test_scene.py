@@ -240,10 +240,14 @@ def test_every_gene_is_visible(tmp_path: Path, profile_name: str) -> None:
     if profile_name == "landscape":
         # the sun from the side (code 220: 90 degrees), over high mountains (rock) behind a lake
         # and under open sky (terrain_spikes 192: at 128 the landscape's near range fills the view);
-        # its water genes are compared on a lake in front of lower mountains, its highest water level
+        # its water genes are compared on a lake before mountains, its highest water level (where
+        # the terrain genes put the view on a wide lake: the water genes changed 11-15 % of the
+        # pixels at terrain_height 144, terrain_spikes 128; 9 % at the mid-range 128, 128, 0-10 %
+        # elsewhere, most views having little or no water since the ridged noise's offset of 1.25)
         base = {"cloud_mix": 64, "water_level": 230, "sun_heading": 220, "terrain_height": CODE_MAX,
                 "terrain_spikes": 192}
-        lake = {"cloud_mix": 64, "water_level": CODE_MAX, "sun_heading": 220}
+        lake = {"cloud_mix": 64, "water_level": CODE_MAX, "sun_heading": 220, "terrain_height": 144,
+                "terrain_spikes": 128}
         # and its grass genes on a wide lowland with no lake (grass grows below the mountains)
         meadow = {"cloud_mix": 64, "water_level": 0, "sun_heading": 220, "terrain_height": 64}
         # and its rock genes under its highest sun (16 degrees: at 10 the rock hue changed 9 % of the
@@ -252,7 +256,8 @@ def test_every_gene_is_visible(tmp_path: Path, profile_name: str) -> None:
         # and its cloud genes over lower mountains under a low cloud base (the 45 degree view
         # shows less sky than the paper's 62)
         clouds = {**base, "terrain_height": 64, "cloud_altitude": 0}
-        own_base = {"water_waves": lake, "water_roughness": lake, "cloud_density": clouds, "cloud_depth": clouds,
+        own_base = {"water_waves": lake, "water_roughness": lake, "water_level": {**lake, "water_level": 230},
+                    "cloud_density": clouds, "cloud_depth": clouds,
                     **{f"grass_{channel}": meadow for channel in ("hue", "saturation", "lightness")},
                     **{f"rock_{channel}": lit_rock for channel in ("hue", "saturation", "lightness")}}
     # sand lies on beaches a metre or two high and inland only where the grass's colour says
