@@ -146,7 +146,7 @@ fog {
 // In metres, in the clouds' frame: fade_origin is the camera's ground point (empty
 // when it stands over the origin), so the camera stands at <0, CloudCamera, 0> here.
 #declare CloudCamera = 1800;
-#declare CloudMirror = 2*-309.804 - CloudCamera;
+#declare CloudMirror = 2*-260.784 - CloudCamera;
 #declare CloudValue = function {
   pattern {
     bozo
@@ -430,7 +430,7 @@ fog {
   + 0.5*f_noise3d(x*28.0907, y*28.0907, z*28.0907) - 0.75
 }
 #declare GroundBand = function(f, n) {
-  0.2*(min(1, max(0, (f + 0.0000662306*n - 0.0801093)/(0.0802053 - 0.0801093))) + min(1, max(0, (f + 0.0000576207*n - 0.0802053)/(0.0805365 - 0.0802053)))
+  0.2*(min(1, max(0, (f + 0.0000662306*n - 0.0841675)/(0.0842636 - 0.0841675))) + min(1, max(0, (f + 0.0000576207*n - 0.0842636)/(0.0845947 - 0.0842636)))
        + min(1, max(0, (f + 0.0827883*n - 0.279576)/(0.403759 - 0.279576))) + min(1, max(0, (f + 0.099346*n - 0.486547)/(0.540359 - 0.486547))))
 }
 // grass on gentle slopes, scree at the foot of the rock, rock on steep slopes (by
@@ -711,7 +711,7 @@ isosurface {
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
       + select(z*-1000 - 2988, 0, TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
                     0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0557786702365 - 0.166666666667)))) }
-  contained_by { box { <-110, -0.311804, -5.1>, <110, TerrainTop1*0.001, 0> } }
+  contained_by { box { <-110, -0.262784, -5.1>, <110, TerrainTop1*0.001, 0> } }
   max_gradient CameraSteepness + 0.379365
   accuracy 0.003
   // no faces of its own: where a ray meets the ground right at a slice's
@@ -732,7 +732,7 @@ isosurface {
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
       + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
                     0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0557786702365 - 0.166666666667))) }
-  contained_by { box { <-110, -0.311804, -10.1>, <110, TerrainTop2*0.001, -4.9> } }
+  contained_by { box { <-110, -0.262784, -10.1>, <110, TerrainTop2*0.001, -4.9> } }
   max_gradient CameraSteepness + 0.988799
   accuracy max(0.003, 2.45*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
@@ -753,7 +753,7 @@ isosurface {
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
       + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
                     0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0557786702365 - 0.166666666667))) }
-  contained_by { box { <-110, -0.311804, -17.6>, <110, TerrainTop3*0.001, -9.9> } }
+  contained_by { box { <-110, -0.262784, -17.6>, <110, TerrainTop3*0.001, -9.9> } }
   max_gradient CameraSteepness + 1.99879
   accuracy max(0.003, 4.95*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
@@ -774,7 +774,7 @@ isosurface {
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
       + TerrainRampMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
                     0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95), min(1, z*-0.0557786702365 - 0.166666666667))) }
-  contained_by { box { <-110, -0.311804, -30.2>, <110, TerrainTop4*0.001, -17.4> } }
+  contained_by { box { <-110, -0.262784, -30.2>, <110, TerrainTop4*0.001, -17.4> } }
   max_gradient CameraSteepness + 2.16834
   accuracy max(0.003, 8.7*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
@@ -795,7 +795,7 @@ isosurface {
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
       + TerrainMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
                     0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95))) }
-  contained_by { box { <-110, -0.311804, -45.1>, <110, TerrainTop5*0.001, -30> } }
+  contained_by { box { <-110, -0.262784, -45.1>, <110, TerrainTop5*0.001, -30> } }
   max_gradient CameraSteepness + 3.19256
   accuracy max(0.003, 15*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
@@ -816,7 +816,7 @@ isosurface {
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
       + TerrainMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
                     0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95))) }
-  contained_by { box { <-110, -0.311804, -70.1>, <110, TerrainTop6*0.001, -44.9> } }
+  contained_by { box { <-110, -0.262784, -70.1>, <110, TerrainTop6*0.001, -44.9> } }
   max_gradient CameraSteepness + 3.19256
   accuracy max(0.003, 22.45*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
@@ -837,7 +837,7 @@ isosurface {
   function { y - (-1 + 1.6*f_noise3d(x*0.0833333 + 3.82744846902, 0, z*-0.0833333 + 2.8333322)
       + TerrainMountains(f_ridged_mf(x*0.0416667 + 1.91372653098 + 0.0416667*sin(z*-0.261799 + 10.201166), 0, z*-0.0416667 + 1.4166678 + 0.0416667*sin(x*0.261799 + 12.4242709906),
                     0.9, 2.1, 5, 1.25, 0.934902, 2), f_noise3d(x*0.025 + 18.448235, 0, z*-0.025 + 4.95))) }
-  contained_by { box { <-110, -0.311804, -140>, <110, TerrainTop7*0.001, -69.9> } }
+  contained_by { box { <-110, -0.262784, -140>, <110, TerrainTop7*0.001, -69.9> } }
   max_gradient CameraSteepness + 3.19256
   accuracy max(0.003, 34.95*PixelAngle)
   // no faces of its own: where a ray meets the ground right at a slice's
@@ -907,17 +907,17 @@ light_group {
 // angles. The water's colour is its depth's (the water level less the terrain's
 // height): the sand's colour, darkened and tinted, at the shore, the deep water's
 // beyond a few tens of metres.
-#macro WaveReach(S) (0.5*max(1, 1800 - -309.804)/max(S, 0.001)) #end
+#macro WaveReach(S) (0.5*max(1, 1800 - -260.784)/max(S, 0.001)) #end
 // The shore is soft: over the first 2.98 m of depth the water mirrors less
 // (a film over the wet sand), so the waterline is no hard rim of reflected sky; beyond
 // it the water's own texture stands alone (the map computes both only in between).
 plane {
-  y, -309.804
+  y, -260.784
   texture {
-    function { min(1, max(0, (-309.804 - Height(x, z))/2.98)) }
+    function { min(1, max(0, (-260.784 - Height(x, z))/2.98)) }
     texture_map {
       [0 pigment {
-      function { min(1, max(0, (-309.804 - Height(x, z))/30)) }
+      function { min(1, max(0, (-260.784 - Height(x, z))/30)) }
       color_map {
         [0 rgb <0.201875, 0.177392, 0.077626>]
         [0.15 rgb <0.0569061, 0.0894264, 0.0516605>]
@@ -996,7 +996,7 @@ plane {
       conserve_energy
     }]
       [1 pigment {
-      function { min(1, max(0, (-309.804 - Height(x, z))/30)) }
+      function { min(1, max(0, (-260.784 - Height(x, z))/30)) }
       color_map {
         [0 rgb <0.201875, 0.177392, 0.077626>]
         [0.15 rgb <0.0569061, 0.0894264, 0.0516605>]

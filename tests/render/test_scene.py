@@ -244,7 +244,8 @@ def test_every_gene_is_visible(tmp_path: Path, profile_name: str) -> None:
         # the terrain genes put the view on a wide lake: the water genes changed 11-15 % of the
         # pixels at terrain_height 144, terrain_spikes 128; 9 % at the mid-range 128, 128, 0-10 %
         # elsewhere, most views having little or no water since the ridged noise's offset of 1.25)
-        base = {"cloud_mix": 64, "water_level": 230, "sun_heading": 220, "terrain_height": CODE_MAX,
+        # (water_level 209: about 100 m)
+        base = {"cloud_mix": 64, "water_level": 209, "sun_heading": 220, "terrain_height": CODE_MAX,
                 "terrain_spikes": 192}
         lake = {"cloud_mix": 64, "water_level": CODE_MAX, "sun_heading": 220, "terrain_height": 144,
                 "terrain_spikes": 128}
@@ -256,7 +257,7 @@ def test_every_gene_is_visible(tmp_path: Path, profile_name: str) -> None:
         # and its cloud genes over lower mountains under a low cloud base (the 45 degree view
         # shows less sky than the paper's 62)
         clouds = {**base, "terrain_height": 64, "cloud_altitude": 0}
-        own_base = {"water_waves": lake, "water_roughness": lake, "water_level": {**lake, "water_level": 230},
+        own_base = {"water_waves": lake, "water_roughness": lake, "water_level": {**lake, "water_level": 209},
                     "cloud_density": clouds, "cloud_depth": clouds,
                     **{f"grass_{channel}": meadow for channel in ("hue", "saturation", "lightness")},
                     **{f"rock_{channel}": lit_rock for channel in ("hue", "saturation", "lightness")}}
@@ -266,7 +267,7 @@ def test_every_gene_is_visible(tmp_path: Path, profile_name: str) -> None:
     # some 25 m above it: 23-29 % of the pixels change with a sand gene there; the landscape's
     # lowest relief, whose camera looks down on the lowland: a taller one's looks up)
     desert = {**base, "terrain_height": 64,
-              **({"water_level": 230, "terrain_spikes": CODE_MAX, "grass_hue": 0, "grass_saturation": CODE_MAX,
+              **({"water_level": 209, "terrain_spikes": CODE_MAX, "grass_hue": 0, "grass_saturation": CODE_MAX,
                   "terrain_height": 0}
                  if profile_name == "landscape"
                  else {"water_level": 150, "grass_r": 200, "grass_g": 140, "grass_b": 90})}
