@@ -243,7 +243,8 @@ def test_every_gene_is_visible(tmp_path: Path, profile_name: str) -> None:
         # its water genes are compared on a lake before mountains, its highest water level (where
         # the terrain genes put the view on a wide lake: the water genes changed 11-15 % of the
         # pixels at terrain_height 144, terrain_spikes 128; 9 % at the mid-range 128, 128, 0-10 %
-        # elsewhere, most views having little or no water since the ridged noise's offset of 1.25)
+        # elsewhere, with the water up to 200 m: since the ridged noise's offset of 1.25 most views
+        # have little or no water)
         # (water_level 209: about 100 m)
         base = {"cloud_mix": 64, "water_level": 209, "sun_heading": 220, "terrain_height": CODE_MAX,
                 "terrain_spikes": 192}

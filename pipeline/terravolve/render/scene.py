@@ -474,8 +474,8 @@ RIDGE_LACUNARITY = 2.1
 #: octave by gain x itself. At POV-Ray's 1 a flank's signal is small, so under a gain of 1
 #: the fine octaves fade on the flanks too: seen from a few kilometres, a mountain is the
 #: first octave's planar faces split by one straight crease (folded paper). At 1.25 they
-#: carry on down the flanks (gullies, spurs), the valley floors a little higher, and the
-#: root search takes fewer steps (bench/scene_cost.py).
+#: carry on down the flanks (gullies, spurs), the valley floors a little higher (the noise's
+#: median 0.65 of its largest value, 0.47 at 1: bench/ridge_maxima.py).
 RIDGE_OFFSET = 1.25
 #: terrain_seed: one unit moves the field this far (metres east, north), more than the
 #: view spans, so each seed is another landscape; the noise lattice repeats only after
